@@ -1,0 +1,176 @@
+//! Typed errors of the planning core.
+//!
+//! Every variant carries the field, value or object at fault so that the binary can print one
+//! line a user can act on. The core never prints and never panics on user input.
+
+use thiserror::Error;
+
+/// A scene file that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SceneError {
+    /// The JSON is malformed, or a field is missing or has the wrong type.
+    #[error("{}{message}", if path.is_empty() || path == "." { String::new() } else { format!("at `{path}`: ") })]
+    Parse {
+        /// Path of the offending field, e.g. `objects[2].min`.
+        path: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// A field has a value outside its domain.
+    #[error("`{field}`: {reason}")]
+    Invalid {
+        /// The field, e.g. `objects[1].passable`.
+        field: String,
+        /// Why the value is refused.
+        reason: String,
+    },
+    /// Two objects share an id.
+    #[error("duplicate object id `{id}` (objects[{first}] and objects[{second}])")]
+    DuplicateId {
+        /// The repeated id.
+        id: String,
+        /// Index of the first object with it.
+        first: usize,
+        /// Index of the second.
+        second: usize,
+    },
+    /// An id that no object of the scene has.
+    #[error("unknown object id `{id}`; the scene has: {}", known.join(", "))]
+    UnknownObject {
+        /// The id asked for.
+        id: String,
+        /// The ids the scene does have.
+        known: Vec<String>,
+    },
+    /// More uncertain objects than the hypothesis bit set holds.
+    #[error("the scene has {count} uncertain objects (0 < passable < 1); at most {max} are supported")]
+    TooManyUncertain {
+        /// How many the scene has.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+}
+
+impl SceneError {
+    pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        SceneError::Invalid {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// A planning request the grid or the search cannot serve.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    /// The grid would need more cells than allowed.
+    #[error("the grid would have {nx} x {ny} = {cells} cells, more than the limit of {max}; use a coarser `resolution` or raise the limit")]
+    GridTooLarge {
+        /// Cells along x.
+        nx: u64,
+        /// Cells along y.
+        ny: u64,
+        /// Their product.
+        cells: u64,
+        /// The configured limit.
+        max: u64,
+    },
+    /// A start or goal outside the arena.
+    #[error("the {which} {point:?} lies outside the arena {min:?}..{max:?}")]
+    OutsideArena {
+        /// `"start"` or `"goal"`.
+        which: &'static str,
+        /// The point.
+        point: [f64; 2],
+        /// Arena lower corner.
+        min: [f64; 2],
+        /// Arena upper corner.
+        max: [f64; 2],
+    },
+    /// A start or goal inside a certain obstacle (after inflation by radius and margin).
+    #[error("the {which} {point:?} lies inside certain obstacle `{object}` (inflated by robot radius + safety margin)")]
+    InsideObstacle {
+        /// `"start"` or `"goal"`.
+        which: &'static str,
+        /// The point.
+        point: [f64; 2],
+        /// The obstacle's id.
+        object: String,
+    },
+    /// More objects matter to the mission's routes than the query policy handles.
+    #[error("{count} uncertain objects lie on candidate routes; the query policy handles at most {max}")]
+    TooManyDecisionObjects {
+        /// How many.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The hypothesis search grew past its state budget.
+    #[error("the hypothesis search exceeded its budget of {max} states; raise the budget or coarsen the grid")]
+    SearchBudget {
+        /// The budget, in ⟨cell, hypothesis⟩ states.
+        max: u64,
+    },
+}
+
+/// A decision problem the query policy cannot solve.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PolicyError {
+    /// More objects in the decision than the policy's bit sets hold.
+    #[error("{count} objects take part in the decision; at most {max} are supported")]
+    TooManyObjects {
+        /// How many.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// A prior outside [0, 1] or not finite.
+    #[error("prior of `{id}` must be a probability in [0, 1], got {value}")]
+    BadPrior {
+        /// The object.
+        id: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A candidate cost that is negative or not finite.
+    #[error("candidates[{index}].cost must be a finite non-negative number, got {value}")]
+    BadCost {
+        /// Candidate index.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// A hypothesis names an object with no prior.
+    #[error("candidates[{index}].hypothesis names `{id}`, which has no entry in `priors`")]
+    MissingPrior {
+        /// Candidate index.
+        index: usize,
+        /// The object.
+        id: String,
+    },
+    /// λ1 or λ2 negative or not finite.
+    #[error("`{name}` must be a finite non-negative number, got {value}")]
+    BadCostParameter {
+        /// `query_cost` or `verify_cost`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// A failure while executing a policy against an answer source.
+#[derive(Debug, Error)]
+pub enum ExecError {
+    /// The answer source failed (closed input, network error, …).
+    #[error("answer source failed: {0}")]
+    Source(String),
+    /// The answer source returned the wrong number of answers.
+    #[error("asked about {asked} objects but got {got} answers")]
+    AnswerCount {
+        /// Batch size.
+        asked: usize,
+        /// Answers received.
+        got: usize,
+    },
+}

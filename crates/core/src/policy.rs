@@ -1,0 +1,926 @@
+//! The decision tree T and the exact query policy over it.
+//!
+//! After the hypothesis search, each leg of a mission has a cost-ordered list of candidates, each
+//! resting on a hypothesis H (a set of uncertain objects assumed passable). For a truth
+//! assignment of the objects, T picks per leg the cheapest candidate whose H holds, or "no safe
+//! path". The robot asks the human batches U of objects, paying λ1 + |U|·λ2 a batch, until every
+//! leg's outcome is certain; the paper's Bellman equation (section "Uncertainty-Mitigation Joint
+//! Planning", Algorithm 1) gives the batches of least expected cost under independent
+//! Bernoulli(p_i) answers.
+//!
+//! The dynamic program here is exact and provably keeps the optimum while pruning:
+//! - A belief state is reduced to its *residual structure*: per leg, the candidates still
+//!   possible, each with only its still-unknown objects, dropping any candidate whose residual
+//!   contains an earlier one's (it can never be chosen). The value of a state depends on nothing
+//!   else, so states with equal structure share one memo entry.
+//! - After that reduction an object is relevant exactly when it occurs in some residual (a short
+//!   proof is in `docs/policy.md`); asking an irrelevant object costs λ2 and changes no outcome,
+//!   so batches are drawn from relevant objects only.
+//! - For a state with k relevant objects, the expected value of every batch is read from a table
+//!   of 2^k entries filled by conditioning on one object at a time, so each state costs O(2^k)
+//!   rather than the O(3^k) of enumerating batches and answers separately.
+//!
+//! Above a configurable number of relevant objects (or a memory budget) the solver falls back to
+//! a documented greedy policy and says so: at each step it asks, together, the unknown objects of
+//! every undetermined leg's cheapest still-possible candidate.
+
+use rustc_hash::FxHashMap;
+
+use crate::error::{ExecError, PolicyError};
+
+/// Most objects one decision may involve (bit 63 is reserved as a separator).
+pub const MAX_OBJECTS: usize = 63;
+
+/// Default number of relevant objects up to which the exact DP runs (sized from
+/// `crates/core/benches/policy.rs`; see `docs/benchmarks.md`).
+pub const DEFAULT_EXACT_LIMIT: usize = 16;
+
+/// Default budget of DP table entries (8 bytes each): 2^26 entries, 512 MiB.
+pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
+
+const SEP: u64 = u64::MAX;
+
+/// λ1 and λ2 of the paper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Costs {
+    /// λ1: the cost of asking one question (one batch), default 10.
+    pub query: f64,
+    /// λ2: the cost of verifying one object in a batch, default 1.
+    pub verify: f64,
+}
+
+impl Default for Costs {
+    fn default() -> Self {
+        Costs {
+            query: 10.0,
+            verify: 1.0,
+        }
+    }
+}
+
+impl Costs {
+    /// Checks both are finite and non-negative.
+    pub fn validate(&self) -> Result<(), PolicyError> {
+        for (name, value) in [("query_cost", self.query), ("verify_cost", self.verify)] {
+            if !value.is_finite() || value < 0.0 {
+                return Err(PolicyError::BadCostParameter { name, value });
+            }
+        }
+        Ok(())
+    }
+
+    /// The cost of one batch of `size` objects.
+    pub fn batch(&self, size: usize) -> f64 {
+        self.query + size as f64 * self.verify
+    }
+}
+
+/// A decision problem: named objects with priors, and per leg the hypotheses of its candidates
+/// in cost order (bit i of a mask is object i).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    names: Vec<String>,
+    priors: Vec<f64>,
+    legs: Vec<Vec<u64>>,
+}
+
+impl Problem {
+    /// Builds a problem. `legs[l]` lists leg l's candidates cheapest first, each as the object
+    /// indices its hypothesis assumes passable.
+    pub fn new(
+        names: Vec<String>,
+        priors: Vec<f64>,
+        legs: Vec<Vec<Vec<usize>>>,
+    ) -> Result<Problem, PolicyError> {
+        if names.len() > MAX_OBJECTS {
+            return Err(PolicyError::TooManyObjects {
+                count: names.len(),
+                max: MAX_OBJECTS,
+            });
+        }
+        assert_eq!(names.len(), priors.len(), "one prior per object name");
+        for (id, &value) in names.iter().zip(&priors) {
+            if !value.is_finite() || !(0.0..=1.0).contains(&value) {
+                return Err(PolicyError::BadPrior {
+                    id: id.clone(),
+                    value,
+                });
+            }
+        }
+        let legs = legs
+            .into_iter()
+            .map(|leg| {
+                leg.into_iter()
+                    .map(|h| {
+                        h.into_iter().fold(0u64, |m, i| {
+                            assert!(i < names.len(), "hypothesis index in range");
+                            m | 1 << i
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Problem {
+            names,
+            priors,
+            legs,
+        })
+    }
+
+    /// Object names.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Object priors.
+    pub fn priors(&self) -> &[f64] {
+        &self.priors
+    }
+
+    /// Per leg, the candidate hypotheses as bit masks.
+    pub fn legs(&self) -> &[Vec<u64>] {
+        &self.legs
+    }
+
+    /// The initial belief: objects whose prior is exactly 0 or 1 are already known.
+    pub fn initial_belief(&self) -> Belief {
+        let mut b = Belief::default();
+        for (i, &p) in self.priors.iter().enumerate() {
+            if p <= 0.0 {
+                b.blocked |= 1 << i;
+            } else if p >= 1.0 {
+                b.passable |= 1 << i;
+            }
+        }
+        b
+    }
+
+    /// The residual structure of a belief (the memo key of the DP).
+    fn key(&self, b: Belief) -> Vec<u64> {
+        let mut out = Vec::new();
+        for leg in &self.legs {
+            reduce_into(leg.iter().copied(), b, &mut out);
+            out.push(SEP);
+        }
+        out
+    }
+
+    /// Per leg, the candidate T picks when the belief has settled that leg, or `None` for "no
+    /// safe path"; the outer `None` while some leg is still open.
+    pub fn outcomes(&self, b: Belief) -> Option<Vec<Option<usize>>> {
+        self.legs.iter().map(|leg| leg_outcome(leg, b)).collect()
+    }
+
+    /// T itself: per leg, the cheapest candidate whose hypothesis holds under a full truth
+    /// assignment (bit set = passable).
+    pub fn truth_outcome(&self, passable: u64) -> Vec<Option<usize>> {
+        self.legs
+            .iter()
+            .map(|leg| leg.iter().position(|&h| h & !passable == 0))
+            .collect()
+    }
+
+    /// The objects whose answer can still change some leg's outcome.
+    pub fn relevant(&self, b: Belief) -> u64 {
+        relevant_of(&self.key(b))
+    }
+}
+
+/// What is known so far: bits of objects answered passable and answered blocked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Belief {
+    /// Objects known passable.
+    pub passable: u64,
+    /// Objects known blocked (or left unknown by the human and so treated as blocked).
+    pub blocked: u64,
+}
+
+impl Belief {
+    /// The belief with object `i` set.
+    pub fn with(self, i: usize, passable: bool) -> Belief {
+        let bit = 1u64 << i;
+        if passable {
+            Belief {
+                passable: self.passable | bit,
+                blocked: self.blocked & !bit,
+            }
+        } else {
+            Belief {
+                passable: self.passable & !bit,
+                blocked: self.blocked | bit,
+            }
+        }
+    }
+
+    /// Whether object `i` is known.
+    pub fn known(self, i: usize) -> bool {
+        (self.passable | self.blocked) >> i & 1 == 1
+    }
+}
+
+/// Outcome of one leg under a belief: `Some(Some(c))` when candidate c is certain, `Some(None)`
+/// when no candidate can hold, `None` while open.
+fn leg_outcome(leg: &[u64], b: Belief) -> Option<Option<usize>> {
+    let mut open = false;
+    for (i, &h) in leg.iter().enumerate() {
+        if h & b.blocked != 0 {
+            continue;
+        }
+        if h & !b.passable == 0 {
+            return if open { None } else { Some(Some(i)) };
+        }
+        open = true;
+    }
+    if open {
+        None
+    } else {
+        Some(None)
+    }
+}
+
+/// Appends a leg's reduced residual list under belief `b` to `out`.
+fn reduce_into(leg: impl Iterator<Item = u64>, b: Belief, out: &mut Vec<u64>) {
+    let start = out.len();
+    for h in leg {
+        if h & b.blocked != 0 {
+            continue;
+        }
+        let r = h & !b.passable;
+        if out[start..].iter().any(|&q| q & !r == 0) {
+            continue; // an earlier residual is a subset: this candidate is never chosen
+        }
+        out.push(r);
+        if r == 0 {
+            break;
+        }
+    }
+}
+
+fn relevant_of(key: &[u64]) -> u64 {
+    key.iter().filter(|&&m| m != SEP).fold(0, |a, &m| a | m)
+}
+
+fn is_terminal(key: &[u64]) -> bool {
+    // Every leg is `[]` (no path) or `[0]` (one certain candidate).
+    let mut count = 0usize;
+    let mut zero = true;
+    for &m in key {
+        if m == SEP {
+            if count > 1 || (count == 1 && !zero) {
+                return false;
+            }
+            count = 0;
+            zero = true;
+        } else {
+            count += 1;
+            zero &= m == 0;
+        }
+    }
+    true
+}
+
+/// Applies the answer `object = passable` to a residual structure.
+fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
+    let bit = 1u64 << object;
+    let b = if passable {
+        Belief {
+            passable: bit,
+            blocked: 0,
+        }
+    } else {
+        Belief {
+            passable: 0,
+            blocked: bit,
+        }
+    };
+    let mut out = Vec::with_capacity(key.len());
+    let mut leg_start = 0;
+    for (i, &m) in key.iter().enumerate() {
+        if m == SEP {
+            reduce_into(key[leg_start..i].iter().copied(), b, &mut out);
+            out.push(SEP);
+            leg_start = i + 1;
+        }
+    }
+    out
+}
+
+/// How the solver produced its policy.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Method {
+    /// The exact dynamic program.
+    Exact,
+    /// The greedy fallback, with the reason.
+    Greedy(String),
+}
+
+struct Node {
+    key: Box<[u64]>,
+    rel: u64,
+    /// G(s, U) for every U ⊆ rel, indexed by U compressed over `rel`; entry 0 is V(s).
+    table: Vec<f64>,
+    /// The optimal batch (global bit mask), 0 at terminal states.
+    best: u64,
+}
+
+/// The exact query-policy solver, with its memo (reusable across calls on one problem).
+pub struct Solver<'p> {
+    problem: &'p Problem,
+    costs: Costs,
+    exact_limit: usize,
+    max_entries: u64,
+    used_entries: u64,
+    nodes: Vec<Node>,
+    index: FxHashMap<Box<[u64]>, u32>,
+    greedy_memo: FxHashMap<Box<[u64]>, f64>,
+    method: Method,
+}
+
+struct OverBudget;
+
+impl<'p> Solver<'p> {
+    /// A solver with λ1, λ2 from `costs`, [`DEFAULT_EXACT_LIMIT`] and
+    /// [`DEFAULT_MAX_TABLE_ENTRIES`].
+    pub fn new(problem: &'p Problem, costs: Costs) -> Result<Solver<'p>, PolicyError> {
+        costs.validate()?;
+        Ok(Solver {
+            problem,
+            costs,
+            exact_limit: DEFAULT_EXACT_LIMIT,
+            max_entries: DEFAULT_MAX_TABLE_ENTRIES,
+            used_entries: 0,
+            nodes: Vec::new(),
+            index: FxHashMap::default(),
+            greedy_memo: FxHashMap::default(),
+            method: Method::Exact,
+        })
+    }
+
+    /// Sets the largest number of relevant objects the exact DP takes on (default
+    /// [`DEFAULT_EXACT_LIMIT`]); above it the greedy policy is used.
+    pub fn exact_limit(mut self, n: usize) -> Self {
+        self.exact_limit = n;
+        self
+    }
+
+    /// Sets the DP's memory budget in table entries (default [`DEFAULT_MAX_TABLE_ENTRIES`]).
+    pub fn max_table_entries(mut self, n: u64) -> Self {
+        self.max_entries = n;
+        self
+    }
+
+    /// The problem being solved.
+    pub fn problem(&self) -> &Problem {
+        self.problem
+    }
+
+    /// The costs in use.
+    pub fn costs(&self) -> Costs {
+        self.costs
+    }
+
+    /// Solves from `belief` and returns the expected interaction cost V. Falls back to the
+    /// greedy policy (see [`Solver::method`]) when the exact DP is out of bounds.
+    pub fn solve(&mut self, belief: Belief) -> f64 {
+        let key = self.problem.key(belief);
+        if matches!(self.method, Method::Exact) {
+            let k = relevant_of(&key).count_ones() as usize;
+            if k > self.exact_limit {
+                self.method = Method::Greedy(format!(
+                    "{k} relevant objects exceed the exact limit of {}",
+                    self.exact_limit
+                ));
+            } else {
+                match self.solve_key(key.clone()) {
+                    Ok(id) => return self.nodes[id as usize].table[0],
+                    Err(OverBudget) => {
+                        self.method = Method::Greedy(format!(
+                            "the exact DP needed more than {} table entries",
+                            self.max_entries
+                        ));
+                        self.nodes.clear();
+                        self.index.clear();
+                    }
+                }
+            }
+        }
+        self.greedy_value(&key)
+    }
+
+    /// Whether the last solve was exact, or why not.
+    pub fn method(&self) -> &Method {
+        &self.method
+    }
+
+    /// The batch to ask at `belief` (object indices, ascending); empty when every leg is
+    /// settled. Solves first if needed.
+    pub fn batch(&mut self, belief: Belief) -> Vec<usize> {
+        let key = self.problem.key(belief);
+        if is_terminal(&key) {
+            return Vec::new();
+        }
+        let mask = match self.method {
+            Method::Exact => {
+                let id = match self.index.get(key.as_slice()) {
+                    Some(&id) => Some(id),
+                    None => {
+                        self.solve(belief);
+                        self.index.get(key.as_slice()).copied()
+                    }
+                };
+                match (id, &self.method) {
+                    (Some(id), Method::Exact) => self.nodes[id as usize].best,
+                    _ => greedy_batch(&key),
+                }
+            }
+            Method::Greedy(_) => greedy_batch(&key),
+        };
+        bits(mask).collect()
+    }
+
+    fn intern(&mut self, key: Vec<u64>) -> u32 {
+        if let Some(&id) = self.index.get(key.as_slice()) {
+            return id;
+        }
+        let id = self.nodes.len() as u32;
+        let key: Box<[u64]> = key.into_boxed_slice();
+        self.nodes.push(Node {
+            key: key.clone(),
+            rel: relevant_of(&key),
+            table: Vec::new(),
+            best: 0,
+        });
+        self.index.insert(key, id);
+        id
+    }
+
+    fn solve_key(&mut self, key: Vec<u64>) -> Result<u32, OverBudget> {
+        let id = self.intern(key);
+        if !self.nodes[id as usize].table.is_empty() {
+            return Ok(id);
+        }
+        let key = self.nodes[id as usize].key.clone();
+        if is_terminal(&key) {
+            self.nodes[id as usize].table = vec![0.0];
+            return Ok(id);
+        }
+        let rel = self.nodes[id as usize].rel;
+        let objs: Vec<usize> = bits(rel).collect();
+        let k = objs.len();
+        let entries = 1u64 << k;
+        if self.used_entries + entries > self.max_entries {
+            return Err(OverBudget);
+        }
+        // Children for each relevant object and answer (solved first; the recursion depth is
+        // at most the number of objects).
+        let mut kids: Vec<[u32; 2]> = Vec::with_capacity(k);
+        for &o in &objs {
+            let c0 = self.solve_key(apply(&key, o, false))?;
+            let c1 = self.solve_key(apply(&key, o, true))?;
+            kids.push([c0, c1]);
+        }
+        self.used_entries += entries;
+        // Position maps from this node's compressed indices to each child's.
+        let maps: Vec<[Option<Vec<u64>>; 2]> = objs
+            .iter()
+            .zip(&kids)
+            .map(|(&o, kid)| {
+                let without = rel & !(1u64 << o);
+                let map = |c: u32| {
+                    let crel = self.nodes[c as usize].rel;
+                    if crel == without {
+                        None // fast path: the child's index is `rest >> 1`
+                    } else {
+                        Some(
+                            objs.iter()
+                                .map(|&g| {
+                                    if crel >> g & 1 == 1 {
+                                        1u64 << (crel & ((1u64 << g) - 1)).count_ones()
+                                    } else {
+                                        0
+                                    }
+                                })
+                                .collect(),
+                        )
+                    }
+                };
+                [map(kid[0]), map(kid[1])]
+            })
+            .collect();
+        let mut table = vec![0.0f64; entries as usize];
+        let (lq, lv) = (self.costs.query, self.costs.verify);
+        let mut best_i = 0usize;
+        let mut best_v = f64::INFINITY;
+        for i in 1..entries as usize {
+            let j = i.trailing_zeros() as usize;
+            let rest = (i & (i - 1)) as u64;
+            let p = self.problem.priors[objs[j]];
+            let look = |side: usize| -> f64 {
+                let child = &self.nodes[kids[j][side] as usize];
+                let ci = match &maps[j][side] {
+                    None => rest >> 1,
+                    Some(m) => bits(rest).fold(0u64, |a, pos| a | m[pos]),
+                };
+                child.table[ci as usize]
+            };
+            let g = p * look(1) + (1.0 - p) * look(0);
+            table[i] = g;
+            let v = lq + lv * i.count_ones() as f64 + g;
+            // Near-ties go to the smaller batch, then the lower index: deterministic output.
+            let tol = 1e-12 * (1.0 + best_v.abs());
+            let better = best_i == 0
+                || v < best_v - tol
+                || (v <= best_v + tol && i.count_ones() < best_i.count_ones());
+            if better {
+                best_v = v;
+                best_i = i;
+            }
+        }
+        table[0] = best_v;
+        let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
+        let node = &mut self.nodes[id as usize];
+        node.table = table;
+        node.best = best;
+        Ok(id)
+    }
+
+    fn greedy_value(&mut self, key: &[u64]) -> f64 {
+        if is_terminal(key) {
+            return 0.0;
+        }
+        if let Some(&v) = self.greedy_memo.get(key) {
+            return v;
+        }
+        let batch: Vec<usize> = bits(greedy_batch(key)).collect();
+        let mut expect = 0.0;
+        for answers in 0u64..1 << batch.len() {
+            let mut k = key.to_vec();
+            let mut prob = 1.0;
+            for (t, &o) in batch.iter().enumerate() {
+                let yes = answers >> t & 1 == 1;
+                let p = self.problem.priors[o];
+                prob *= if yes { p } else { 1.0 - p };
+                k = apply(&k, o, yes);
+            }
+            if prob > 0.0 {
+                expect += prob * self.greedy_value(&k);
+            }
+        }
+        let v = self.costs.batch(batch.len()) + expect;
+        self.greedy_memo.insert(key.into(), v);
+        v
+    }
+}
+
+/// The greedy batch: the unknown objects of every open leg's cheapest possible candidate.
+fn greedy_batch(key: &[u64]) -> u64 {
+    let mut mask = 0;
+    let mut first = true;
+    let mut count = 0;
+    let mut first_mask = 0;
+    for &m in key {
+        if m == SEP {
+            if count > 1 || (count == 1 && first_mask != 0) {
+                mask |= first_mask;
+            }
+            first = true;
+            count = 0;
+        } else {
+            if first {
+                first_mask = m;
+                first = false;
+            }
+            count += 1;
+        }
+    }
+    mask
+}
+
+fn bits(mut m: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        if m == 0 {
+            None
+        } else {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            Some(i)
+        }
+    })
+}
+
+/// One node of a policy tree.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PolicyNode {
+    /// Every leg is settled: per leg the chosen candidate index, or `None` for no safe path.
+    Done(Vec<Option<usize>>),
+    /// Ask these objects together, then follow the branch the answers select.
+    Ask {
+        /// The batch (object indices).
+        batch: Vec<usize>,
+        /// Disjoint, exhaustive partial answers (objects not named do not matter there).
+        branches: Vec<Branch>,
+    },
+    /// The tree was cut here to bound its size.
+    Truncated,
+}
+
+/// One answer pattern of a batch and what follows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch {
+    /// Objects answered passable in this pattern.
+    pub passable: Vec<usize>,
+    /// Objects answered blocked in this pattern.
+    pub blocked: Vec<usize>,
+    /// The prior probability of the pattern.
+    pub probability: f64,
+    /// The policy after these answers.
+    pub then: PolicyNode,
+}
+
+/// Default cap on policy tree nodes when building a tree for output.
+pub const DEFAULT_MAX_TREE_NODES: usize = 100_000;
+
+impl Solver<'_> {
+    /// The whole policy tree from `belief` (solving first), with at most `max_nodes` nodes.
+    /// Answer combinations that lead to the same continuation are merged into one branch.
+    pub fn tree(&mut self, belief: Belief, max_nodes: usize) -> PolicyNode {
+        self.solve(belief);
+        let mut budget = max_nodes;
+        self.subtree(belief, &mut budget)
+    }
+
+    fn subtree(&mut self, belief: Belief, budget: &mut usize) -> PolicyNode {
+        if *budget == 0 {
+            return PolicyNode::Truncated;
+        }
+        *budget -= 1;
+        if let Some(out) = self.problem.outcomes(belief) {
+            return PolicyNode::Done(out);
+        }
+        let batch = self.batch(belief);
+        let mut branches = Vec::new();
+        self.answer_tree(&batch, 0, belief, belief, &mut branches, budget);
+        PolicyNode::Ask { batch, branches }
+    }
+
+    /// Enumerates answers to `batch[t..]` as a reduced decision diagram: an object whose two
+    /// answers lead to identical continuations is left out of the branch pattern.
+    fn answer_tree(
+        &mut self,
+        batch: &[usize],
+        t: usize,
+        origin: Belief,
+        belief: Belief,
+        out: &mut Vec<Branch>,
+        budget: &mut usize,
+    ) {
+        if t == batch.len() {
+            let then = self.subtree(belief, budget);
+            let passable: Vec<usize> = batch
+                .iter()
+                .copied()
+                .filter(|&o| belief.passable >> o & 1 == 1 && origin.passable >> o & 1 == 0)
+                .collect();
+            let blocked: Vec<usize> = batch
+                .iter()
+                .copied()
+                .filter(|&o| belief.blocked >> o & 1 == 1 && origin.blocked >> o & 1 == 0)
+                .collect();
+            out.push(Branch {
+                probability: 1.0,
+                passable,
+                blocked,
+                then,
+            });
+            return;
+        }
+        let o = batch[t];
+        let p = self.problem.priors[o];
+        let mut yes = Vec::new();
+        self.answer_tree(batch, t + 1, origin, belief.with(o, true), &mut yes, budget);
+        let mut no = Vec::new();
+        self.answer_tree(batch, t + 1, origin, belief.with(o, false), &mut no, budget);
+        let same = yes.len() == no.len()
+            && yes.iter().zip(&no).all(|(a, b)| {
+                a.then == b.then
+                    && strip(&a.passable, o) == strip(&b.passable, o)
+                    && strip(&a.blocked, o) == strip(&b.blocked, o)
+            });
+        if same {
+            for mut br in yes {
+                br.passable.retain(|&x| x != o);
+                out.push(br);
+            }
+        } else {
+            for mut br in yes {
+                br.probability *= p;
+                out.push(br);
+            }
+            for mut br in no {
+                br.probability *= 1.0 - p;
+                out.push(br);
+            }
+        }
+    }
+}
+
+fn strip(v: &[usize], o: usize) -> Vec<usize> {
+    v.iter().copied().filter(|&x| x != o).collect()
+}
+
+/// An answer about one object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Answer {
+    /// The robot can pass.
+    Passable,
+    /// The robot cannot pass.
+    Blocked,
+    /// The human does not know; the object is then treated as blocked (a plan never rests on an
+    /// unverified assumption) and never asked again.
+    Unknown,
+}
+
+/// The seam between the policy and whoever answers: a terminal, a web page, a simulated human,
+/// a ROS topic.
+pub trait AnswerSource {
+    /// Asks about `objects` (their names) in one question; returns one answer per object, in
+    /// order.
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError>;
+}
+
+/// An answer source that reads the truth: object name → passable. Objects it has no entry for
+/// are answered [`Answer::Unknown`].
+#[derive(Debug, Clone, Default)]
+pub struct ScriptedSource {
+    truth: std::collections::BTreeMap<String, bool>,
+}
+
+impl ScriptedSource {
+    /// A source answering from `truth`.
+    pub fn new(truth: std::collections::BTreeMap<String, bool>) -> Self {
+        ScriptedSource { truth }
+    }
+}
+
+impl AnswerSource for ScriptedSource {
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError> {
+        Ok(objects
+            .iter()
+            .map(|o| match self.truth.get(*o) {
+                Some(true) => Answer::Passable,
+                Some(false) => Answer::Blocked,
+                None => Answer::Unknown,
+            })
+            .collect())
+    }
+}
+
+/// One question and its answers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Turn {
+    /// Object indices asked.
+    pub asked: Vec<usize>,
+    /// The answers, in order.
+    pub answers: Vec<Answer>,
+}
+
+/// The result of running a policy to the end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Execution {
+    /// Per leg, the chosen candidate, or `None` for no safe path.
+    pub outcomes: Vec<Option<usize>>,
+    /// Questions asked (batches).
+    pub queries: usize,
+    /// Objects verified (sum of batch sizes).
+    pub verified: usize,
+    /// Interaction cost Σ λ1 + |U|·λ2.
+    pub cost: f64,
+    /// Every question and answer.
+    pub turns: Vec<Turn>,
+    /// The final belief.
+    pub belief: Belief,
+}
+
+/// Runs the policy against `source` until every leg is settled.
+pub fn execute(
+    solver: &mut Solver<'_>,
+    source: &mut dyn AnswerSource,
+) -> Result<Execution, ExecError> {
+    let problem = solver.problem();
+    let mut belief = problem.initial_belief();
+    solver.solve(belief);
+    let mut turns = Vec::new();
+    let (mut queries, mut verified, mut cost) = (0, 0, 0.0);
+    loop {
+        if let Some(outcomes) = solver.problem().outcomes(belief) {
+            return Ok(Execution {
+                outcomes,
+                queries,
+                verified,
+                cost,
+                turns,
+                belief,
+            });
+        }
+        let batch = solver.batch(belief);
+        // Relevant objects of an open state are never empty, and the policy asks only unknown
+        // objects; this guards the loop's progress all the same.
+        assert!(
+            !batch.is_empty() && batch.iter().all(|&o| !belief.known(o)),
+            "an open state has a non-empty batch of unknown objects"
+        );
+        let names: Vec<&str> = batch
+            .iter()
+            .map(|&o| solver.problem().names[o].as_str())
+            .collect();
+        let answers = source.ask(&names)?;
+        if answers.len() != batch.len() {
+            return Err(ExecError::AnswerCount {
+                asked: batch.len(),
+                got: answers.len(),
+            });
+        }
+        queries += 1;
+        verified += batch.len();
+        cost += solver.costs().batch(batch.len());
+        for (&o, a) in batch.iter().zip(&answers) {
+            belief = belief.with(o, *a == Answer::Passable);
+        }
+        turns.push(Turn {
+            asked: batch,
+            answers,
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(priors: &[f64], legs: Vec<Vec<Vec<usize>>>) -> Problem {
+        let names = (0..priors.len()).map(|i| format!("o{i}")).collect();
+        Problem::new(names, priors.to_vec(), legs).expect("valid problem")
+    }
+
+    #[test]
+    fn single_uncertain_door_costs_one_question() {
+        let p = problem(&[0.5], vec![vec![vec![0], vec![]]]);
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        assert!((s.solve(p.initial_belief()) - 11.0).abs() < 1e-12);
+        assert_eq!(s.batch(p.initial_belief()), vec![0]);
+    }
+
+    #[test]
+    fn certain_candidate_first_needs_no_question() {
+        let p = problem(&[0.5], vec![vec![vec![], vec![0]]]);
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        assert_eq!(s.solve(p.initial_belief()), 0.0);
+        assert!(s.batch(p.initial_belief()).is_empty());
+    }
+
+    #[test]
+    fn paper_example_asks_fire_and_smoke_first() {
+        // Candidates: through the fire+net (cheapest), through the smoke, around (certain).
+        // Objects: 0 fire (p = 0.05), 1 net (p = 0.5), 2 smoke (p = 0.5). Asking all three
+        // costs 13; fire and smoke first costs 12 + 0.05 · 11 = 12.55.
+        let p = problem(
+            &[0.05, 0.5, 0.5],
+            vec![vec![vec![0, 1], vec![2], vec![]]],
+        );
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        let v = s.solve(p.initial_belief());
+        let batch = s.batch(p.initial_belief());
+        assert_eq!(batch, vec![0, 2], "ask fire and smoke, defer the net (V = {v})");
+        assert!((v - 12.55).abs() < 1e-9);
+    }
+
+    #[test]
+    fn reduction_drops_dominated_candidates() {
+        // {0} before {0,1}: the second is never chosen, object 1 is irrelevant.
+        let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![0, 1], vec![]]]);
+        assert_eq!(p.relevant(p.initial_belief()), 0b01);
+    }
+
+    #[test]
+    fn joint_legs_ask_a_shared_object_once() {
+        let p = problem(&[0.5], vec![vec![vec![0], vec![]], vec![vec![0], vec![]]]);
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        assert!((s.solve(p.initial_belief()) - 11.0).abs() < 1e-12);
+        let mut src = ScriptedSource::new([("o0".to_string(), false)].into_iter().collect());
+        let run = execute(&mut s, &mut src).expect("runs");
+        assert_eq!(run.queries, 1);
+        assert_eq!(run.outcomes, vec![Some(1), Some(1)]);
+    }
+
+    #[test]
+    fn greedy_fallback_is_reported() {
+        let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
+        let mut s = Solver::new(&p, Costs::default())
+            .expect("solver")
+            .exact_limit(1);
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Greedy(_)));
+        // Greedy asks o0 (11), then o1 if o0 is blocked (prob 0.5 → 5.5).
+        assert!((v - 16.5).abs() < 1e-12);
+    }
+}
