@@ -43,7 +43,9 @@ pub enum SceneError {
         known: Vec<String>,
     },
     /// More uncertain objects than the hypothesis bit set holds.
-    #[error("the scene has {count} uncertain objects (0 < passable < 1); at most {max} are supported")]
+    #[error(
+        "the scene has {count} uncertain objects (0 < passable < 1); at most {max} are supported"
+    )]
     TooManyUncertain {
         /// How many the scene has.
         count: usize,
@@ -99,7 +101,9 @@ pub enum PlanError {
         object: String,
     },
     /// More objects matter to the mission's routes than the query policy handles.
-    #[error("{count} uncertain objects lie on candidate routes; the query policy handles at most {max}")]
+    #[error(
+        "{count} uncertain objects lie on candidate routes; the query policy handles at most {max}"
+    )]
     TooManyDecisionObjects {
         /// How many.
         count: usize,

@@ -267,7 +267,10 @@ impl Grid {
                 break;
             }
             let diff = t_max_x - t_max_y;
-            if diff.abs() <= 1e-9 * (1.0 + t_max_x.abs()) {
+            let corner = t_max_x.is_finite()
+                && t_max_y.is_finite()
+                && diff.abs() <= 1e-9 * (1.0 + t_max_x.abs());
+            if corner {
                 // Through a corner: include both side cells, then move diagonally.
                 if in_bounds(x + step_x, y) {
                     out.push(((x + step_x) as u32, y as u32));

@@ -88,9 +88,7 @@ pub struct Leg {
 impl Leg {
     /// Scene object indices of a hypothesis of this leg.
     pub fn hyp_objects(&self, h: Hyp) -> Vec<usize> {
-        h.iter()
-            .map(|b| self.grid.uncertain_objects()[b])
-            .collect()
+        h.iter().map(|b| self.grid.uncertain_objects()[b]).collect()
     }
 }
 
@@ -119,12 +117,7 @@ pub fn plan_leg(
         }
     }
     let grid = Grid::new(scene, &exempt, limits.max_cells)?;
-    let set = hypothesis_astar(
-        &grid,
-        from.point(scene),
-        to.point(scene),
-        limits.max_states,
-    )?;
+    let set = hypothesis_astar(&grid, from.point(scene), to.point(scene), limits.max_states)?;
     Ok(Leg {
         from,
         to,
@@ -176,10 +169,7 @@ impl Mission {
             .iter()
             .map(|&o| scene.objects[o].id.clone())
             .collect();
-        let priors = objects
-            .iter()
-            .map(|&o| scene.objects[o].passable)
-            .collect();
+        let priors = objects.iter().map(|&o| scene.objects[o].passable).collect();
         let problem = Problem::new(names, priors, hyps)
             .expect("scene priors are validated probabilities and the object count is checked");
         Ok(Mission {

@@ -883,14 +883,15 @@ mod tests {
         // Candidates: through the fire+net (cheapest), through the smoke, around (certain).
         // Objects: 0 fire (p = 0.05), 1 net (p = 0.5), 2 smoke (p = 0.5). Asking all three
         // costs 13; fire and smoke first costs 12 + 0.05 · 11 = 12.55.
-        let p = problem(
-            &[0.05, 0.5, 0.5],
-            vec![vec![vec![0, 1], vec![2], vec![]]],
-        );
+        let p = problem(&[0.05, 0.5, 0.5], vec![vec![vec![0, 1], vec![2], vec![]]]);
         let mut s = Solver::new(&p, Costs::default()).expect("solver");
         let v = s.solve(p.initial_belief());
         let batch = s.batch(p.initial_belief());
-        assert_eq!(batch, vec![0, 2], "ask fire and smoke, defer the net (V = {v})");
+        assert_eq!(
+            batch,
+            vec![0, 2],
+            "ask fire and smoke, defer the net (V = {v})"
+        );
         assert!((v - 12.55).abs() < 1e-9);
     }
 

@@ -413,8 +413,8 @@ mod tests {
     fn free_arena_gives_one_candidate_straight_line() {
         let s = scene("");
         let g = Grid::new(&s, &[], DEFAULT_MAX_CELLS).expect("grid");
-        let set = hypothesis_astar(&g, [0.25, 1.05], [2.75, 1.05], DEFAULT_MAX_STATES)
-            .expect("search");
+        let set =
+            hypothesis_astar(&g, [0.25, 1.05], [2.75, 1.05], DEFAULT_MAX_STATES).expect("search");
         assert_eq!(set.candidates.len(), 1);
         let c = &set.candidates[0];
         assert!(c.hyp.is_empty());
@@ -432,8 +432,8 @@ mod tests {
                {"id":"w2","label":"wall","min":[1.5,1.2],"max":[1.6,1.8],"passable":0}"#,
         );
         let g = Grid::new(&s, &[], DEFAULT_MAX_CELLS).expect("grid");
-        let set = hypothesis_astar(&g, [0.25, 1.05], [2.75, 1.05], DEFAULT_MAX_STATES)
-            .expect("search");
+        let set =
+            hypothesis_astar(&g, [0.25, 1.05], [2.75, 1.05], DEFAULT_MAX_STATES).expect("search");
         assert_eq!(set.candidates.len(), 2);
         assert_eq!(set.candidates[0].hyp, Hyp::single(0));
         assert!(set.candidates[1].hyp.is_empty());
@@ -447,6 +447,9 @@ mod tests {
         let g = Grid::new(&s, &[], DEFAULT_MAX_CELLS).expect("grid");
         let e = hypothesis_astar(&g, [0.25, 1.05], [2.75, 1.05], DEFAULT_MAX_STATES)
             .expect_err("inside");
-        assert!(matches!(e, PlanError::InsideObstacle { which: "start", .. }));
+        assert!(matches!(
+            e,
+            PlanError::InsideObstacle { which: "start", .. }
+        ));
     }
 }

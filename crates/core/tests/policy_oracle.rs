@@ -1,0 +1,227 @@
+//! The pruned, memoised DP against an unpruned brute-force DP over full belief states, and (for
+//! n ≤ 3) against the enumeration of every policy tree; plus execution invariants.
+
+use coplan_core::policy::{Belief, Costs, Problem, Solver};
+use coplan_core::{execute, ScriptedSource};
+use proptest::prelude::*;
+
+/// Distinct outcome vectors over every completion of belief `b`.
+fn outcomes_over_completions(p: &Problem, b: Belief) -> usize {
+    let n = p.names().len();
+    let unknown: Vec<usize> = (0..n).filter(|&i| !b.known(i)).collect();
+    let mut seen = Vec::new();
+    for m in 0u64..1 << unknown.len() {
+        let mut truth = b.passable;
+        for (t, &o) in unknown.iter().enumerate() {
+            if m >> t & 1 == 1 {
+                truth |= 1 << o;
+            }
+        }
+        let out = p.truth_outcome(truth);
+        if !seen.contains(&out) {
+            seen.push(out);
+        }
+    }
+    seen.len()
+}
+
+fn answers(b: Belief, batch: &[usize], m: u64, priors: &[f64]) -> (Belief, f64) {
+    let mut nb = b;
+    let mut prob = 1.0;
+    for (t, &o) in batch.iter().enumerate() {
+        let yes = m >> t & 1 == 1;
+        prob *= if yes { priors[o] } else { 1.0 - priors[o] };
+        nb = nb.with(o, yes);
+    }
+    (nb, prob)
+}
+
+fn subsets_of(items: &[usize]) -> impl Iterator<Item = Vec<usize>> + '_ {
+    (1u64..1 << items.len()).map(move |m| {
+        items
+            .iter()
+            .enumerate()
+            .filter(|(t, _)| m >> t & 1 == 1)
+            .map(|(_, &o)| o)
+            .collect()
+    })
+}
+
+/// The Bellman equation over {0, 1, unknown}^n with every non-empty batch of unknown objects
+/// (relevant or not) and terminality by enumerating completions.
+fn brute_force(p: &Problem, c: Costs, b: Belief) -> f64 {
+    if outcomes_over_completions(p, b) == 1 {
+        return 0.0;
+    }
+    let unknown: Vec<usize> = (0..p.names().len()).filter(|&i| !b.known(i)).collect();
+    subsets_of(&unknown)
+        .map(|u| {
+            let e: f64 = (0u64..1 << u.len())
+                .map(|m| {
+                    let (nb, prob) = answers(b, &u, m, p.priors());
+                    if prob == 0.0 {
+                        0.0
+                    } else {
+                        prob * brute_force(p, c, nb)
+                    }
+                })
+                .sum();
+            c.batch(u.len()) + e
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every policy tree's expected cost, enumerated (the cross product of the children's trees).
+fn all_tree_costs(p: &Problem, c: Costs, b: Belief) -> Vec<f64> {
+    if outcomes_over_completions(p, b) == 1 {
+        return vec![0.0];
+    }
+    let unknown: Vec<usize> = (0..p.names().len()).filter(|&i| !b.known(i)).collect();
+    let mut out = Vec::new();
+    for u in subsets_of(&unknown) {
+        let mut acc = vec![c.batch(u.len())];
+        for m in 0u64..1 << u.len() {
+            let (nb, prob) = answers(b, &u, m, p.priors());
+            let child = all_tree_costs(p, c, nb);
+            acc = acc
+                .iter()
+                .flat_map(|a| child.iter().map(move |x| a + prob * x))
+                .collect();
+        }
+        out.extend(acc);
+    }
+    out
+}
+
+fn problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
+    (1..=max_n).prop_flat_map(|n| {
+        let prior = prop_oneof![
+            8 => 0.05..0.95f64,
+            1 => Just(0.0),
+            1 => Just(1.0),
+        ];
+        let hyp = prop::collection::vec(0..n, 0..=3);
+        let leg = prop::collection::vec(hyp, 1..=5);
+        (
+            prop::collection::vec(prior, n),
+            prop::collection::vec(leg, 1..=2),
+        )
+            .prop_map(move |(priors, legs)| {
+                let names = (0..n).map(|i| format!("o{i}")).collect();
+                Problem::new(names, priors, legs).expect("valid")
+            })
+    })
+}
+
+fn costs_strategy() -> impl Strategy<Value = Costs> {
+    prop_oneof![
+        2 => Just(Costs::default()),
+        1 => (0.0..20.0f64, 0.0..5.0f64).prop_map(|(query, verify)| Costs { query, verify }),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn dp_equals_brute_force(p in problem_strategy(5), c in costs_strategy()) {
+        let b = p.initial_belief();
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(b);
+        let bf = brute_force(&p, c, b);
+        prop_assert!((v - bf).abs() <= 1e-9 * (1.0 + bf), "dp {} vs brute force {}", v, bf);
+    }
+
+    #[test]
+    fn dp_equals_best_enumerated_tree(p in problem_strategy(3), c in costs_strategy()) {
+        let b = p.initial_belief();
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(b);
+        let best = all_tree_costs(&p, c, b).into_iter().fold(f64::INFINITY, f64::min);
+        prop_assert!((v - best).abs() <= 1e-9 * (1.0 + best), "dp {} vs trees {}", v, best);
+    }
+
+    #[test]
+    fn execution_ends_with_the_true_outcome(p in problem_strategy(8), truth in any::<u64>()) {
+        let n = p.names().len();
+        let truth = {
+            // Objects with prior 0 or 1 are what their prior says.
+            let mut t = truth & ((1u64 << n) - 1);
+            for (i, &q) in p.priors().iter().enumerate() {
+                if q <= 0.0 { t &= !(1 << i); }
+                if q >= 1.0 { t |= 1 << i; }
+            }
+            t
+        };
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        let expected = s.solve(p.initial_belief());
+        let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
+        let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+        prop_assert_eq!(run.outcomes, p.truth_outcome(truth));
+        // Never asks about an object twice, never asks an object with a certain prior.
+        let mut asked = 0u64;
+        for t in &run.turns {
+            for &o in &t.asked {
+                prop_assert!(asked >> o & 1 == 0);
+                prop_assert!(p.priors()[o] > 0.0 && p.priors()[o] < 1.0);
+                asked |= 1 << o;
+            }
+        }
+        prop_assert!(run.cost >= 0.0 && expected >= 0.0);
+    }
+
+    #[test]
+    fn realised_cost_averages_to_expected(p in problem_strategy(5)) {
+        // E over all truths (weighted by priors) of the realised cost equals V(s0).
+        let n = p.names().len();
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        let v = s.solve(p.initial_belief());
+        let mut mean = 0.0;
+        for truth in 0u64..1 << n {
+            let prob: f64 = (0..n).map(|i| {
+                let q = p.priors()[i];
+                if truth >> i & 1 == 1 { q } else { 1.0 - q }
+            }).product();
+            if prob == 0.0 { continue; }
+            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
+            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+            mean += prob * run.cost;
+        }
+        prop_assert!((mean - v).abs() <= 1e-9 * (1.0 + v), "mean {} vs V {}", mean, v);
+    }
+
+    #[test]
+    fn greedy_is_never_better_than_exact(p in problem_strategy(6)) {
+        let b = p.initial_belief();
+        let exact = Solver::new(&p, Costs::default()).expect("solver").solve(b);
+        let mut g = Solver::new(&p, Costs::default()).expect("solver").exact_limit(0);
+        let greedy = g.solve(b);
+        prop_assert!(greedy + 1e-9 >= exact);
+        if p.relevant(b) != 0 {
+            prop_assert!(matches!(g.method(), coplan_core::Method::Greedy(_)));
+        }
+    }
+}
+
+#[test]
+fn tree_branches_are_disjoint_and_exhaustive() {
+    let names = ["fire", "net", "smoke"].map(String::from).to_vec();
+    let p = Problem::new(
+        names,
+        vec![0.05, 0.5, 0.5],
+        vec![vec![vec![0, 1], vec![2], vec![]]],
+    )
+    .expect("valid");
+    let mut s = Solver::new(&p, Costs::default()).expect("solver");
+    let tree = s.tree(p.initial_belief(), 1000);
+    let coplan_core::PolicyNode::Ask { batch, branches } = tree else {
+        panic!("the root asks");
+    };
+    assert_eq!(batch, vec![0, 2]);
+    let total: f64 = branches.iter().map(|b| b.probability).sum();
+    assert!((total - 1.0).abs() < 1e-12);
+    // Fire blocked: the net does not matter and the smoke decides; fire passable: ask the net.
+    assert!(branches.iter().any(|b| b.blocked == vec![0]
+        && b.passable == vec![2]
+        && matches!(b.then, coplan_core::PolicyNode::Done(_))));
+}
