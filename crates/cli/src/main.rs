@@ -1,1 +1,328 @@
-fn main() {}
+//! `coplan`: the command-line front of the coplan planner.
+//!
+//! A thin layer over `coplan-core`: it reads files (or standard input for `-`), calls the core,
+//! prints JSON on standard output and human messages on standard error, and maps failures to
+//! exit codes (see [`exit`]).
+
+mod exit;
+mod json;
+mod terminal;
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use coplan_core::policy::{DEFAULT_EXACT_LIMIT, DEFAULT_MAX_TABLE_ENTRIES, DEFAULT_MAX_TREE_NODES};
+use coplan_core::{
+    execute, plan_leg, Costs, Endpoint, Method, Mission, PlanLimits, Problem, Scene,
+    ScriptedSource, Solver,
+};
+use serde_json::{json, Value};
+
+use crate::exit::{BadInput, NoSafePath};
+
+/// Human–robot joint planning: ask only the questions whose answers change the plan.
+///
+/// Every command prints JSON on standard output; questions, warnings and errors go to standard
+/// error. A file argument of `-` reads standard input. Exit codes: 0 success, 1 internal or I/O
+/// failure, 2 bad input (the message names the field or value), 3 no safe path exists.
+#[derive(Parser, Debug)]
+#[command(name = "coplan", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the candidate paths to a target with the uncertain objects each assumes passable.
+    ///
+    /// Prints {"candidates": [{"cost", "length", "hypothesis": [ids], "waypoints"}], "priors":
+    /// {id: p}, "pruned": [ids]}. `cost` is the grid path cost in metres (what orders the
+    /// candidates), `length` the length of the smoothed waypoint path. Uncertain objects that no
+    /// candidate assumes are listed under "pruned": they cannot change the plan.
+    Candidates(CandidatesArgs),
+    /// Compute the optimal query policy for a candidate set (the output of `candidates`).
+    ///
+    /// Reads {"candidates": [{"cost", "hypothesis": [ids]}], "priors": {id: p}} and prints
+    /// {"expected_cost", "exact", "policy"}. The policy is a tree: {"ask": [ids], "cost",
+    /// "answers": [{"passable": [ids], "blocked": [ids], "probability", "then": subtree}]},
+    /// ending in {"result": {"candidate": index, "cost", "hypothesis"}} or {"result": null} (no
+    /// safe path). Answer patterns that lead to the same continuation are merged, so an object
+    /// missing from a pattern does not matter there.
+    Policy(PolicyArgs),
+    /// Plan a mission and run the query policy: questions on the terminal, or answers from a
+    /// truth file; prints the final paths and the interaction cost.
+    ///
+    /// Give `--to` once per leg: `--to black-box --to person --to start` flies start → black box
+    /// → person → back to the start, solving the legs jointly (an object on two routes is asked
+    /// about once). Each answer is y (passable), n (blocked) or ? (unknown: treated as blocked,
+    /// never asked again).
+    Navigate(NavigateArgs),
+}
+
+#[derive(Args, Debug)]
+struct PlanningArgs {
+    /// Largest grid allowed, in cells.
+    #[arg(long, default_value_t = coplan_core::grid::DEFAULT_MAX_CELLS)]
+    max_cells: u64,
+    /// Largest hypothesis search allowed, in ⟨cell, hypothesis⟩ states.
+    #[arg(long, default_value_t = coplan_core::search::DEFAULT_MAX_STATES)]
+    max_states: u64,
+}
+
+impl PlanningArgs {
+    fn limits(&self) -> PlanLimits {
+        PlanLimits {
+            max_cells: self.max_cells,
+            max_states: self.max_states,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+struct PolicyCostArgs {
+    /// λ1: the cost of one question (one batch of objects).
+    #[arg(long, default_value_t = 10.0)]
+    query_cost: f64,
+    /// λ2: the cost of verifying one object within a question.
+    #[arg(long, default_value_t = 1.0)]
+    verify_cost: f64,
+    /// Largest number of relevant objects the exact dynamic program takes on; above it a greedy
+    /// policy is used and the output says so ("exact": false).
+    #[arg(long, default_value_t = DEFAULT_EXACT_LIMIT)]
+    exact_limit: usize,
+    /// Memory budget of the exact dynamic program, in table entries of 8 bytes; past it the
+    /// greedy policy is used and the output says so.
+    #[arg(long, default_value_t = DEFAULT_MAX_TABLE_ENTRIES)]
+    max_table_entries: u64,
+}
+
+impl PolicyCostArgs {
+    fn solver<'p>(&self, problem: &'p Problem) -> Result<Solver<'p>> {
+        let costs = Costs {
+            query: self.query_cost,
+            verify: self.verify_cost,
+        };
+        Ok(Solver::new(problem, costs)
+            .map_err(BadInput::wrap)?
+            .exact_limit(self.exact_limit)
+            .max_table_entries(self.max_table_entries))
+    }
+}
+
+#[derive(Args, Debug)]
+struct CandidatesArgs {
+    /// The scene file (JSON, see docs/scene-format.md), or - for standard input.
+    #[arg(long)]
+    scene: PathBuf,
+    /// The target: an object id, `start` (the robot's start), or a point `x,y` in metres.
+    #[arg(long, allow_hyphen_values = true)]
+    to: String,
+    /// Where to start: an object id or `x,y`; defaults to the robot's start.
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<String>,
+    #[command(flatten)]
+    planning: PlanningArgs,
+}
+
+#[derive(Args, Debug)]
+struct PolicyArgs {
+    /// The candidate set (JSON, the output of `coplan candidates`), or - for standard input.
+    #[arg(long)]
+    candidates: PathBuf,
+    #[command(flatten)]
+    costs: PolicyCostArgs,
+    /// Cap on the nodes of the printed policy tree; deeper parts print as {"truncated": true}.
+    #[arg(long, default_value_t = DEFAULT_MAX_TREE_NODES)]
+    max_tree_nodes: usize,
+}
+
+#[derive(Args, Debug)]
+struct NavigateArgs {
+    /// The scene file (JSON), or - for standard input.
+    #[arg(long)]
+    scene: PathBuf,
+    /// A target per leg: an object id, `start`, or `x,y`. Repeat for a multi-leg mission.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    to: Vec<String>,
+    /// Where the first leg starts: an object id or `x,y`; defaults to the robot's start.
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<String>,
+    /// Answer from a truth file {"object id": true|false} instead of asking on the terminal.
+    /// Objects it does not mention are answered "unknown".
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    #[command(flatten)]
+    costs: PolicyCostArgs,
+    #[command(flatten)]
+    planning: PlanningArgs,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Candidates(a) => candidates(a),
+        Command::Policy(a) => policy(a),
+        Command::Navigate(a) => navigate(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => exit::report(&e),
+    }
+}
+
+/// Reads a file, or standard input for `-`.
+fn read_input(path: &Path) -> Result<String> {
+    if path == Path::new("-") {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .context("reading standard input")
+            .map_err(BadInput::wrap_anyhow)?;
+        Ok(s)
+    } else {
+        std::fs::read_to_string(path)
+            .with_context(|| format!("reading {}", path.display()))
+            .map_err(BadInput::wrap_anyhow)
+    }
+}
+
+fn load_scene(path: &Path) -> Result<Scene> {
+    let text = read_input(path)?;
+    Scene::from_json(&text)
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("scene {}", path.display()))
+}
+
+fn endpoint(scene: &Scene, text: &str, flag: &str) -> Result<Endpoint> {
+    if text == "start" && scene.object_index("start").is_none() {
+        return Ok(Endpoint::Point(scene.robot.start));
+    }
+    Endpoint::parse(scene, text)
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("--{flag} {text}: not an object id, `start`, or x,y"))
+}
+
+fn print(v: &Value) -> Result<()> {
+    use std::io::Write;
+    let text = serde_json::to_string_pretty(v).context("encoding output")?;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        // A closed pipe (`coplan … | head`) is the reader's choice, not a failure.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("writing standard output"),
+    }
+}
+
+fn candidates(a: &CandidatesArgs) -> Result<()> {
+    let scene = load_scene(&a.scene)?;
+    let from = match &a.from {
+        Some(f) => endpoint(&scene, f, "from")?,
+        None => Endpoint::Point(scene.robot.start),
+    };
+    let to = endpoint(&scene, &a.to, "to")?;
+    let leg = plan_leg(&scene, from, to, a.planning.limits()).map_err(BadInput::wrap)?;
+    print(&json::candidates(&scene, &leg))
+}
+
+fn policy(a: &PolicyArgs) -> Result<()> {
+    let text = read_input(&a.candidates)?;
+    let input = json::CandidateInput::parse(&text)
+        .map_err(BadInput::wrap_anyhow)
+        .with_context(|| format!("candidates {}", a.candidates.display()))?;
+    let (problem, order) = input.problem().map_err(BadInput::wrap)?;
+    let mut solver = a.costs.solver(&problem)?;
+    let belief = problem.initial_belief();
+    let expected = solver.solve(belief);
+    let tree = solver.tree(belief, a.max_tree_nodes);
+    let mut out = json!({
+        "expected_cost": expected,
+        "exact": matches!(solver.method(), Method::Exact),
+        "policy": json::policy_tree(&problem, &tree, &|_, c| input.result(order[c])),
+    });
+    if let Method::Greedy(why) = solver.method() {
+        eprintln!("coplan: using the greedy policy: {why}");
+        out["fallback"] = json!(why);
+    }
+    print(&out)
+}
+
+fn navigate(a: &NavigateArgs) -> Result<()> {
+    let scene = load_scene(&a.scene)?;
+    let mut route = vec![match &a.from {
+        Some(f) => endpoint(&scene, f, "from")?,
+        None => Endpoint::Point(scene.robot.start),
+    }];
+    for t in &a.to {
+        route.push(endpoint(&scene, t, "to")?);
+    }
+    let truth = match &a.truth {
+        Some(p) => Some(load_truth(&scene, p)?),
+        None => None,
+    };
+    let mission = Mission::plan(&scene, &route, a.planning.limits()).map_err(BadInput::wrap)?;
+    for (i, leg) in mission.legs.iter().enumerate() {
+        if leg.set.candidates.is_empty() {
+            return Err(NoSafePath(format!(
+                "leg {} ({} → {}) has no path even if every uncertain object were passable",
+                i + 1,
+                leg.from.label(&scene),
+                leg.to.label(&scene)
+            ))
+            .into());
+        }
+    }
+    let mut solver = a.costs.solver(&mission.problem)?;
+    let expected = solver.solve(mission.problem.initial_belief());
+    if let Method::Greedy(why) = solver.method() {
+        eprintln!("coplan: using the greedy policy: {why}");
+    }
+    let run = match truth {
+        Some(t) => execute(&mut solver, &mut ScriptedSource::new(t)),
+        None => execute(&mut solver, &mut terminal::TerminalSource::new(&scene)),
+    }
+    .context("running the query policy")?;
+    let out = json::navigation(&scene, &mission, &run, expected, solver.method());
+    print(&out)?;
+    let failed: Vec<String> = run
+        .outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.is_none())
+        .map(|(i, _)| {
+            let leg = &mission.legs[i];
+            format!(
+                "leg {} ({} → {})",
+                i + 1,
+                leg.from.label(&scene),
+                leg.to.label(&scene)
+            )
+        })
+        .collect();
+    if !failed.is_empty() {
+        return Err(NoSafePath(format!(
+            "no safe path under the answers given for {}",
+            failed.join(", ")
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn load_truth(scene: &Scene, path: &Path) -> Result<BTreeMap<String, bool>> {
+    let text = read_input(path)?;
+    let truth: BTreeMap<String, bool> = serde_json::from_str(&text)
+        .map_err(|e| BadInput::msg(format!("{e}: expected {{\"object id\": true|false, …}}")))
+        .with_context(|| format!("truth file {}", path.display()))?;
+    for id in truth.keys() {
+        scene
+            .object(id)
+            .map_err(BadInput::wrap)
+            .with_context(|| format!("truth file {}", path.display()))?;
+    }
+    Ok(truth)
+}

@@ -9,7 +9,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SceneError {
     /// The JSON is malformed, or a field is missing or has the wrong type.
-    #[error("{}{message}", if path.is_empty() || path == "." { String::new() } else { format!("at `{path}`: ") })]
+    #[error("{}{message}", if path.is_empty() || path == "." || path == "?" { String::new() } else { format!("at `{path}`: ") })]
     Parse {
         /// Path of the offending field, e.g. `objects[2].min`.
         path: String,

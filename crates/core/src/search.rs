@@ -337,7 +337,7 @@ pub fn polyline_length(points: &[Point]) -> f64 {
     points
         .windows(2)
         .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
-        .sum()
+        .fold(0.0, |a, b| a + b) // `sum()` of nothing is −0.0
 }
 
 /// A plain Dijkstra over cells with the uncertain objects of `passable` passable and every other

@@ -1,0 +1,274 @@
+//! JSON shapes of the command line: the candidate set, the policy tree, the navigation result.
+//!
+//! Names live here, at the edge: the core works on indices and bit sets.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+use coplan_core::{
+    Answer, Candidate, Execution, Leg, Method, Mission, PolicyError, PolicyNode, Problem, Scene,
+};
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+fn round(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
+
+fn points(ps: &[[f64; 2]]) -> Value {
+    Value::Array(
+        ps.iter()
+            .map(|p| json!([round(p[0]), round(p[1])]))
+            .collect(),
+    )
+}
+
+fn hyp_ids(scene: &Scene, leg: &Leg, c: &Candidate) -> Vec<String> {
+    leg.hyp_objects(c.hyp)
+        .into_iter()
+        .map(|o| scene.objects[o].id.clone())
+        .collect()
+}
+
+fn endpoint_json(scene: &Scene, e: &coplan_core::Endpoint) -> Value {
+    match e {
+        coplan_core::Endpoint::Object(i) => json!({"object": scene.objects[*i].id}),
+        coplan_core::Endpoint::Point(p) => json!([p[0], p[1]]),
+    }
+}
+
+/// The output of `coplan candidates`.
+pub fn candidates(scene: &Scene, leg: &Leg) -> Value {
+    let cands: Vec<Value> = leg
+        .set
+        .candidates
+        .iter()
+        .map(|c| {
+            json!({
+                "cost": round(c.cost),
+                "length": round(c.length),
+                "hypothesis": hyp_ids(scene, leg, c),
+                "waypoints": points(&c.waypoints),
+            })
+        })
+        .collect();
+    let mut priors = BTreeMap::new();
+    let mut pruned = Vec::new();
+    for (bit, &o) in leg.grid.uncertain_objects().iter().enumerate() {
+        let obj = &scene.objects[o];
+        if leg.set.relevant.contains(bit) {
+            priors.insert(obj.id.clone(), obj.passable);
+        } else {
+            pruned.push(obj.id.clone());
+        }
+    }
+    pruned.sort();
+    json!({
+        "from": endpoint_json(scene, &leg.from),
+        "to": endpoint_json(scene, &leg.to),
+        "candidates": cands,
+        "priors": priors,
+        "pruned": pruned,
+    })
+}
+
+/// One candidate of `coplan policy`'s input.
+#[derive(Debug, Deserialize)]
+pub struct CandidateIn {
+    /// Path cost (orders the candidates).
+    pub cost: f64,
+    /// Object ids assumed passable.
+    pub hypothesis: Vec<String>,
+}
+
+/// The input of `coplan policy`: the same shape `coplan candidates` prints (other fields are
+/// ignored).
+#[derive(Debug, Deserialize)]
+pub struct CandidateInput {
+    /// The candidates.
+    pub candidates: Vec<CandidateIn>,
+    /// Prior probability that each object is passable.
+    pub priors: BTreeMap<String, f64>,
+}
+
+impl CandidateInput {
+    /// Parses, naming the offending field on error.
+    pub fn parse(text: &str) -> Result<CandidateInput> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            if path.is_empty() || path == "." || path == "?" {
+                anyhow::anyhow!("{}", e.inner())
+            } else {
+                anyhow::anyhow!("at `{path}`: {}", e.inner())
+            }
+        })
+    }
+
+    /// The decision problem, with candidates sorted by cost (stable); also the input index of
+    /// each sorted candidate.
+    pub fn problem(&self) -> Result<(Problem, Vec<usize>), PolicyError> {
+        for (index, c) in self.candidates.iter().enumerate() {
+            if !c.cost.is_finite() || c.cost < 0.0 {
+                return Err(PolicyError::BadCost {
+                    index,
+                    value: c.cost,
+                });
+            }
+            for id in &c.hypothesis {
+                if !self.priors.contains_key(id) {
+                    return Err(PolicyError::MissingPrior {
+                        index,
+                        id: id.clone(),
+                    });
+                }
+            }
+        }
+        for (id, &value) in &self.priors {
+            if !value.is_finite() || !(0.0..=1.0).contains(&value) {
+                return Err(PolicyError::BadPrior {
+                    id: id.clone(),
+                    value,
+                });
+            }
+        }
+        let mut ids: Vec<&String> = self
+            .candidates
+            .iter()
+            .flat_map(|c| c.hypothesis.iter())
+            .collect();
+        ids.sort();
+        ids.dedup();
+        let mut order: Vec<usize> = (0..self.candidates.len()).collect();
+        order.sort_by(|&a, &b| self.candidates[a].cost.total_cmp(&self.candidates[b].cost));
+        let leg = order
+            .iter()
+            .map(|&i| {
+                self.candidates[i]
+                    .hypothesis
+                    .iter()
+                    .map(|id| ids.binary_search(&id).expect("collected above"))
+                    .collect()
+            })
+            .collect();
+        let names = ids.iter().map(|s| s.to_string()).collect();
+        let priors = ids.iter().map(|id| self.priors[*id]).collect();
+        Ok((Problem::new(names, priors, vec![leg])?, order))
+    }
+
+    /// The leaf of the policy for input candidate `i`.
+    pub fn result(&self, i: usize) -> Value {
+        let c = &self.candidates[i];
+        json!({"candidate": i, "cost": c.cost, "hypothesis": c.hypothesis})
+    }
+}
+
+/// A policy tree as JSON; `result(leg, candidate)` renders a leaf.
+pub fn policy_tree(
+    problem: &Problem,
+    node: &PolicyNode,
+    result: &dyn Fn(usize, usize) -> Value,
+) -> Value {
+    let names =
+        |v: &[usize]| -> Vec<String> { v.iter().map(|&o| problem.names()[o].clone()).collect() };
+    match node {
+        PolicyNode::Done(outcomes) => {
+            let rs: Vec<Value> = outcomes
+                .iter()
+                .enumerate()
+                .map(|(leg, o)| o.map_or(Value::Null, |c| result(leg, c)))
+                .collect();
+            if rs.len() == 1 {
+                json!({"result": rs[0]})
+            } else {
+                json!({"results": rs})
+            }
+        }
+        PolicyNode::Ask { batch, branches } => {
+            let answers: Vec<Value> = branches
+                .iter()
+                .map(|b| {
+                    json!({
+                        "passable": names(&b.passable),
+                        "blocked": names(&b.blocked),
+                        "probability": (b.probability * 1e12).round() / 1e12,
+                        "then": policy_tree(problem, &b.then, result),
+                    })
+                })
+                .collect();
+            json!({"ask": names(batch), "answers": answers})
+        }
+        PolicyNode::Truncated => json!({"truncated": true}),
+    }
+}
+
+fn answer_word(a: Answer) -> &'static str {
+    match a {
+        Answer::Passable => "passable",
+        Answer::Blocked => "blocked",
+        Answer::Unknown => "unknown",
+    }
+}
+
+/// The output of `coplan navigate`.
+pub fn navigation(
+    scene: &Scene,
+    mission: &Mission,
+    run: &Execution,
+    expected: f64,
+    method: &Method,
+) -> Value {
+    let legs: Vec<Value> = mission
+        .legs
+        .iter()
+        .zip(&run.outcomes)
+        .map(|(leg, o)| {
+            let mut v = json!({
+                "from": endpoint_json(scene, &leg.from),
+                "to": endpoint_json(scene, &leg.to),
+            });
+            match o {
+                Some(c) => {
+                    let c = &leg.set.candidates[*c];
+                    v["cost"] = json!(round(c.cost));
+                    v["length"] = json!(round(c.length));
+                    v["hypothesis"] = json!(hyp_ids(scene, leg, c));
+                    v["waypoints"] = points(&c.waypoints);
+                }
+                None => v["path"] = Value::Null,
+            }
+            v
+        })
+        .collect();
+    let transcript: Vec<Value> = run
+        .turns
+        .iter()
+        .map(|t| {
+            let answers: BTreeMap<String, &str> = t
+                .asked
+                .iter()
+                .zip(&t.answers)
+                .map(|(&o, &a)| (mission.problem.names()[o].clone(), answer_word(a)))
+                .collect();
+            let ask: Vec<&String> = t
+                .asked
+                .iter()
+                .map(|&o| &mission.problem.names()[o])
+                .collect();
+            json!({"ask": ask, "answers": answers})
+        })
+        .collect();
+    let mut out = json!({
+        "legs": legs,
+        "queries": run.queries,
+        "objects_verified": run.verified,
+        "interaction_cost": run.cost,
+        "expected_cost": expected,
+        "exact": matches!(method, Method::Exact),
+        "transcript": transcript,
+    });
+    if let Method::Greedy(why) = method {
+        out["fallback"] = json!(why);
+    }
+    out
+}

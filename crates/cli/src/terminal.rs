@@ -1,0 +1,81 @@
+//! The terminal answer source: questions on standard error, answers from standard input.
+
+use std::io::{BufRead, Write};
+
+use coplan_core::{Answer, AnswerSource, ExecError, Scene};
+
+/// Asks on the terminal. Each object of a batch gets one prompt; `y`/`yes`, `n`/`no` and
+/// `?`/`unknown` are understood, anything else is asked again (twice at most, then unknown).
+pub struct TerminalSource<'s> {
+    scene: &'s Scene,
+    question: usize,
+}
+
+impl<'s> TerminalSource<'s> {
+    /// A source describing objects from `scene`.
+    pub fn new(scene: &'s Scene) -> Self {
+        TerminalSource { scene, question: 0 }
+    }
+
+    fn describe(&self, id: &str) -> String {
+        match self.scene.object(id) {
+            Ok(o) => format!("{} `{}` (prior {:.2})", o.describe(), id, o.passable),
+            Err(_) => format!("`{id}`"),
+        }
+    }
+}
+
+/// Reads one answer word; `None` when the word is not understood.
+pub fn parse_answer(line: &str) -> Option<Answer> {
+    match line.trim().to_ascii_lowercase().as_str() {
+        "y" | "yes" | "passable" | "true" => Some(Answer::Passable),
+        "n" | "no" | "blocked" | "false" => Some(Answer::Blocked),
+        "?" | "unknown" | "dunno" | "don't know" | "i don't know" => Some(Answer::Unknown),
+        _ => None,
+    }
+}
+
+impl AnswerSource for TerminalSource<'_> {
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError> {
+        self.question += 1;
+        let stdin = std::io::stdin();
+        let mut err = std::io::stderr();
+        let names: Vec<String> = objects.iter().map(|o| self.describe(o)).collect();
+        let _ = writeln!(
+            err,
+            "Question {}: can I pass through {}?",
+            self.question,
+            names.join(" and ")
+        );
+        let mut answers = Vec::with_capacity(objects.len());
+        for (id, name) in objects.iter().zip(&names) {
+            let mut answer = None;
+            for attempt in 0..3 {
+                let _ = write!(err, "  {name}: passable? [y/n/?] ");
+                let _ = err.flush();
+                let mut line = String::new();
+                let n = stdin
+                    .lock()
+                    .read_line(&mut line)
+                    .map_err(|e| ExecError::Source(format!("reading standard input: {e}")))?;
+                if n == 0 {
+                    return Err(ExecError::Source(format!(
+                        "standard input closed before an answer about `{id}`"
+                    )));
+                }
+                answer = parse_answer(&line);
+                if answer.is_some() {
+                    break;
+                }
+                if attempt < 2 {
+                    let _ = writeln!(
+                        err,
+                        "  Please answer y (yes, passable), n (no) or ? (don't know)."
+                    );
+                }
+            }
+            answers.push(answer.unwrap_or(Answer::Unknown));
+        }
+        Ok(answers)
+    }
+}
