@@ -86,10 +86,10 @@ impl PlanningArgs {
 #[derive(Args, Debug)]
 struct PolicyCostArgs {
     /// λ1: the cost of one question (one batch of objects).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     query_cost: f64,
     /// λ2: the cost of verifying one object within a question.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     verify_cost: f64,
     /// Largest number of relevant objects the exact dynamic program takes on; above it a greedy
     /// policy is used and the output says so ("exact": false).

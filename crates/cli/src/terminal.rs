@@ -25,6 +25,15 @@ impl<'s> TerminalSource<'s> {
     }
 }
 
+/// "a", "a and b", "a, b and c".
+fn join_and(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
 /// Reads one answer word; `None` when the word is not understood.
 pub fn parse_answer(line: &str) -> Option<Answer> {
     match line.trim().to_ascii_lowercase().as_str() {
@@ -45,7 +54,7 @@ impl AnswerSource for TerminalSource<'_> {
             err,
             "Question {}: can I pass through {}?",
             self.question,
-            names.join(" and ")
+            join_and(&names)
         );
         let mut answers = Vec::with_capacity(objects.len());
         for (id, name) in objects.iter().zip(&names) {

@@ -34,6 +34,7 @@ pub mod grid;
 pub mod hyp;
 pub mod mission;
 pub mod policy;
+pub mod random;
 pub mod scene;
 pub mod search;
 

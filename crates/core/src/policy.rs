@@ -511,6 +511,7 @@ impl<'p> Solver<'p> {
         let (lq, lv) = (self.costs.query, self.costs.verify);
         let mut best_i = 0usize;
         let mut best_v = f64::INFINITY;
+        #[allow(clippy::needless_range_loop)] // `i` is a subset mask, not just an index
         for i in 1..entries as usize {
             let j = i.trailing_zeros() as usize;
             let rest = (i & (i - 1)) as u64;

@@ -118,6 +118,10 @@ fn moves(grid: &Grid, cell: Cell) -> impl Iterator<Item = (Cell, u64, Hyp)> + '_
 
 const NONE: u64 = u64::MAX;
 
+/// A queue entry: (f, |H|, u64::MAX − g, layer, cell). Ties on f go to the smaller hypothesis,
+/// then to the deeper node; the rest only makes the order total.
+type QueueEntry = (u64, u32, u64, u32, u32);
+
 struct Layer {
     hyp: Hyp,
     g: Vec<u64>,
@@ -145,7 +149,7 @@ pub fn hypothesis_astar(
     let mut layers: Vec<Layer> = Vec::new();
     let mut layer_of: FxHashMap<Hyp, u32> = FxHashMap::default();
     let mut recorded: Vec<(u32, u32)> = Vec::new(); // (layer, goal flat index)
-    let mut heap: BinaryHeap<Reverse<(u64, u32, u64, u32, u32)>> = BinaryHeap::new();
+    let mut heap: BinaryHeap<Reverse<QueueEntry>> = BinaryHeap::new();
     let mut expanded = 0u64;
 
     let new_layer = |layers: &mut Vec<Layer>,
