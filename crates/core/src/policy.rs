@@ -407,6 +407,11 @@ impl<'p> Solver<'p> {
         self.greedy_value(&key)
     }
 
+    /// Memo statistics: (states, DP table entries).
+    pub fn stats(&self) -> (usize, u64) {
+        (self.nodes.len(), self.used_entries)
+    }
+
     /// Whether the last solve was exact, or why not.
     pub fn method(&self) -> &Method {
         &self.method
@@ -480,52 +485,52 @@ impl<'p> Solver<'p> {
             kids.push([c0, c1]);
         }
         self.used_entries += entries;
-        // Position maps from this node's compressed indices to each child's.
-        let maps: Vec<[Option<Vec<u64>>; 2]> = objs
-            .iter()
-            .zip(&kids)
-            .map(|(&o, kid)| {
-                let without = rel & !(1u64 << o);
-                let map = |c: u32| {
-                    let crel = self.nodes[c as usize].rel;
-                    if crel == without {
-                        None // fast path: the child's index is `rest >> 1`
-                    } else {
-                        Some(
-                            objs.iter()
-                                .map(|&g| {
-                                    if crel >> g & 1 == 1 {
-                                        1u64 << (crel & ((1u64 << g) - 1)).count_ones()
-                                    } else {
-                                        0
-                                    }
-                                })
-                                .collect(),
-                        )
-                    }
-                };
-                [map(kid[0]), map(kid[1])]
-            })
-            .collect();
+        // Fill G(s, U) for every U ≠ ∅, conditioning on U's lowest object u_j:
+        //   G(s, U) = p_j · G(s|u_j=1, U∖u_j) + (1 − p_j) · G(s|u_j=0, U∖u_j),
+        // where the pending set U∖u_j is re-indexed over the child's relevant objects (objects
+        // that became irrelevant drop out: their answers no longer matter). For a fixed j the
+        // entries are U = (t << (j+1)) | 1 << j over the subsets t of the objects above j. Writing
+        // t = a | b with a the part still relevant in the child and b the rest, the child index
+        // of U∖u_j is pext(a) shifted past the child's relevant objects below j; enumerating the
+        // subsets a in increasing order makes pext(a) a plain counter, so no bit is remapped.
         let mut table = vec![0.0f64; entries as usize];
+        for j in 0..k {
+            let above = k - j - 1;
+            let q_all: u64 = (1u64 << above) - 1;
+            let p = self.problem.priors[objs[j]];
+            for (side, w) in [(0usize, 1.0 - p), (1usize, p)] {
+                let child = &self.nodes[kids[j][side] as usize];
+                let crel = child.rel;
+                let below = objs[..j].iter().filter(|&&g| crel >> g & 1 == 1).count();
+                let m: u64 = (0..above)
+                    .filter(|&q| crel >> objs[j + 1 + q] & 1 == 1)
+                    .fold(0u64, |acc, q| acc | 1 << q);
+                let gone = q_all & !m;
+                let ct = &child.table;
+                let mut a = 0u64;
+                let mut c = 0usize;
+                loop {
+                    let val = w * ct[c << below];
+                    let mut b = 0u64;
+                    loop {
+                        table[((((a | b) << (j + 1)) | (1 << j)) as usize)] += val;
+                        if b == gone {
+                            break;
+                        }
+                        b = (b | !gone).wrapping_add(1) & gone;
+                    }
+                    if a == m {
+                        break;
+                    }
+                    a = (a | !m).wrapping_add(1) & m;
+                    c += 1;
+                }
+            }
+        }
         let (lq, lv) = (self.costs.query, self.costs.verify);
         let mut best_i = 0usize;
         let mut best_v = f64::INFINITY;
-        #[allow(clippy::needless_range_loop)] // `i` is a subset mask, not just an index
-        for i in 1..entries as usize {
-            let j = i.trailing_zeros() as usize;
-            let rest = (i & (i - 1)) as u64;
-            let p = self.problem.priors[objs[j]];
-            let look = |side: usize| -> f64 {
-                let child = &self.nodes[kids[j][side] as usize];
-                let ci = match &maps[j][side] {
-                    None => rest >> 1,
-                    Some(m) => bits(rest).fold(0u64, |a, pos| a | m[pos]),
-                };
-                child.table[ci as usize]
-            };
-            let g = p * look(1) + (1.0 - p) * look(0);
-            table[i] = g;
+        for (i, &g) in table.iter().enumerate().skip(1) {
             let v = lq + lv * i.count_ones() as f64 + g;
             // Near-ties go to the smaller batch, then the lower index: deterministic output.
             let tol = 1e-12 * (1.0 + best_v.abs());
