@@ -4,8 +4,12 @@
 //! prints JSON on standard output and human messages on standard error, and maps failures to
 //! exit codes (see [`exit`]).
 
+// The doc comments on the argument types are clap's help text, where `[ids]` is JSON, not a link.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 mod exit;
 mod json;
+mod mode2;
 mod terminal;
 
 use std::collections::BTreeMap;
@@ -62,6 +66,12 @@ enum Command {
     /// about once). Each answer is y (passable), n (blocked) or ? (unknown: treated as blocked,
     /// never asked again).
     Navigate(NavigateArgs),
+    /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
+    /// {"t", "belief": {task: p}, "target", "confidence"}.
+    Intent(mode2::IntentCmd),
+    /// Simulate one mode-2 episode at 100 Hz (robot and human sharing tasks) and print its
+    /// metrics: completion time, distances, tasks with who did them, intent recognition.
+    Sim(mode2::SimCmd),
 }
 
 #[derive(Args, Debug)]
@@ -168,6 +178,8 @@ fn main() -> ExitCode {
         Command::Candidates(a) => candidates(a),
         Command::Policy(a) => policy(a),
         Command::Navigate(a) => navigate(a),
+        Command::Intent(a) => mode2::intent(a),
+        Command::Sim(a) => mode2::sim(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

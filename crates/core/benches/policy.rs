@@ -1,6 +1,7 @@
-//! The exact query DP on random candidate sets with n = 4…16 relevant objects
-//! (`coplan_core::random::random_problem`), and on the hardest shape we know for it: a chain of
-//! n single-object routes (every subset of still-open routes is a distinct state).
+//! The exact query DP on random candidate sets with n = 4…14 relevant objects
+//! (`coplan_core::random::random_problem`), and on a chain of n single-object routes. Larger n
+//! (15, 16) take seconds a run and more than the default table budget; `examples/dpstats.rs`
+//! measures them.
 #![allow(missing_docs)]
 
 use coplan_core::random::random_problem;
@@ -19,7 +20,7 @@ fn solve(p: &Problem) -> f64 {
 fn random_sets(c: &mut Criterion) {
     let mut g = c.benchmark_group("dp_random");
     g.sample_size(10);
-    for n in [4usize, 6, 8, 10, 12, 14, 16] {
+    for n in [4usize, 6, 8, 10, 12, 14] {
         let problems: Vec<Problem> = (0..4).map(|s| random_problem(100 + s, n)).collect();
         g.bench_with_input(BenchmarkId::from_parameter(n), &problems, |b, ps| {
             b.iter(|| {

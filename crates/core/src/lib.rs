@@ -32,6 +32,7 @@
 pub mod error;
 pub mod grid;
 pub mod hyp;
+pub mod intent;
 pub mod mission;
 pub mod policy;
 pub mod random;

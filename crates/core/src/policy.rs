@@ -33,7 +33,7 @@ pub const MAX_OBJECTS: usize = 63;
 
 /// Default number of relevant objects up to which the exact DP runs (sized from
 /// `crates/core/benches/policy.rs`; see `docs/benchmarks.md`).
-pub const DEFAULT_EXACT_LIMIT: usize = 16;
+pub const DEFAULT_EXACT_LIMIT: usize = 14;
 
 /// Default budget of DP table entries (8 bytes each): 2^26 entries, 512 MiB.
 pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
@@ -513,7 +513,7 @@ impl<'p> Solver<'p> {
                     let val = w * ct[c << below];
                     let mut b = 0u64;
                     loop {
-                        table[((((a | b) << (j + 1)) | (1 << j)) as usize)] += val;
+                        table[(((a | b) << (j + 1)) | (1 << j)) as usize] += val;
                         if b == gone {
                             break;
                         }

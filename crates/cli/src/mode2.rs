@@ -1,0 +1,325 @@
+//! `coplan intent` and `coplan sim`: mode 2 on the command line.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use coplan_core::intent::{IntentBelief, IntentParams, Policy};
+use coplan_sim::{run_episode, Episode, Layout, Pattern, StepRecord};
+use serde_json::json;
+
+use crate::exit::BadInput;
+use crate::read_input;
+
+/// The intent-belief parameters as flags.
+#[derive(Args, Debug, Clone)]
+pub struct IntentArgs {
+    /// α: distance sensitivity of the evidence exp(−α·d + β·c), 1/m.
+    #[arg(long, default_value_t = 0.3)]
+    alpha: f64,
+    /// β: weight of the heading-alignment cue.
+    #[arg(long, default_value_t = 1.0)]
+    beta: f64,
+    /// γ: smoothing rate per update, in (0, 1] (0.02 at 100 Hz is a 0.5 s time constant).
+    #[arg(long, default_value_t = 0.02)]
+    gamma: f64,
+    /// ε: speed (m/s) below which the heading cue is neutral.
+    #[arg(long, default_value_t = 0.05)]
+    epsilon: f64,
+}
+
+impl IntentArgs {
+    fn params(&self) -> Result<IntentParams> {
+        let p = IntentParams {
+            alpha: self.alpha,
+            beta: self.beta,
+            gamma: self.gamma,
+            epsilon: self.epsilon,
+        };
+        p.validate().map_err(|name| {
+            BadInput::msg(format!(
+                "--{name}: out of range (α > 0, β ≥ 0, 0 < γ ≤ 1, ε ≥ 0, all finite)"
+            ))
+        })?;
+        Ok(p)
+    }
+}
+
+/// `coplan intent` arguments.
+#[derive(Args, Debug)]
+pub struct IntentCmd {
+    /// The layout (JSON, see docs/layout-format.md), or - for standard input.
+    #[arg(long)]
+    layout: PathBuf,
+    /// The human trajectory: CSV with header `t,x,y,completed`; `completed` lists finished task
+    /// ids separated by `;` (may be empty).
+    #[arg(long)]
+    trajectory: PathBuf,
+    #[command(flatten)]
+    intent: IntentArgs,
+}
+
+/// `coplan sim` arguments.
+#[derive(Args, Debug)]
+pub struct SimCmd {
+    /// The layout (JSON), or - for standard input.
+    #[arg(long)]
+    layout: PathBuf,
+    /// The human's behaviour: rational-a (independent tasks first), rational-b (cooperative
+    /// first) or ambiguous (a decoy, a hesitation, then a plan).
+    #[arg(long, value_parser = ["rational-a", "rational-b", "ambiguous"])]
+    human: String,
+    /// The operator profile: 1 (0.8 m/s, 0.4 s reaction, low heading noise) or 2 (0.6 m/s,
+    /// 0.8 s reaction, more noise).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+    operator: u8,
+    /// The robot's policy: proposed (intent-aware coordination) or noncoop (nearest task).
+    #[arg(long, value_parser = ["proposed", "noncoop"])]
+    policy: String,
+    /// Seed of the human model.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Write every step (positions, targets, belief, task status) to this CSV file.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    #[command(flatten)]
+    intent: IntentArgs,
+}
+
+fn load_layout(path: &Path) -> Result<Layout> {
+    let text = read_input(path)?;
+    Layout::from_json(&text)
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("layout {}", path.display()))
+}
+
+/// Parses a `Policy` name.
+pub fn policy(name: &str) -> Policy {
+    if name == "noncoop" {
+        Policy::NonCooperative
+    } else {
+        Policy::Proposed
+    }
+}
+
+/// One row of a trajectory file.
+struct Row {
+    t: f64,
+    x: f64,
+    y: f64,
+    completed: Vec<bool>,
+}
+
+fn parse_trajectory(text: &str, layout: &Layout, file: &Path) -> Result<Vec<Row>> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| BadInput::msg(format!("{}: the trajectory is empty", file.display())))?;
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    if cols.len() < 3 || cols[0] != "t" || cols[1] != "x" || cols[2] != "y" {
+        return Err(BadInput::msg(format!(
+            "{}: the header must be `t,x,y,completed`, got `{header}`",
+            file.display()
+        )));
+    }
+    let mut rows = Vec::new();
+    let mut last_t = f64::NEG_INFINITY;
+    for (i, line) in lines {
+        let n = i + 1;
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() < 3 || f.len() > 4 {
+            return Err(BadInput::msg(format!(
+                "{} line {n}: expected 3 or 4 fields (t,x,y,completed), got {}",
+                file.display(),
+                f.len()
+            )));
+        }
+        let num = |k: usize, name: &str| -> Result<f64> {
+            let v: f64 = f[k].parse().map_err(|_| {
+                BadInput::msg(format!(
+                    "{} line {n}: `{name}` is not a number: `{}`",
+                    file.display(),
+                    f[k]
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(BadInput::msg(format!(
+                    "{} line {n}: `{name}` must be finite, got {v}",
+                    file.display()
+                )));
+            }
+            Ok(v)
+        };
+        let (t, x, y) = (num(0, "t")?, num(1, "x")?, num(2, "y")?);
+        if t <= last_t {
+            return Err(BadInput::msg(format!(
+                "{} line {n}: time {t} does not increase (previous {last_t})",
+                file.display()
+            )));
+        }
+        last_t = t;
+        let mut completed = vec![false; layout.tasks.len()];
+        if let Some(list) = f.get(3) {
+            for id in list.split(';').map(str::trim).filter(|s| !s.is_empty()) {
+                let k = layout.task_index(id).ok_or_else(|| {
+                    BadInput::msg(format!(
+                        "{} line {n}: unknown task id `{id}`; the layout has: {}",
+                        file.display(),
+                        layout
+                            .tasks
+                            .iter()
+                            .map(|t| t.id.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                })?;
+                completed[k] = true;
+            }
+        }
+        rows.push(Row { t, x, y, completed });
+    }
+    Ok(rows)
+}
+
+/// Runs `coplan intent`.
+pub fn intent(a: &IntentCmd) -> Result<()> {
+    let params = a.intent.params()?;
+    let layout = load_layout(&a.layout)?;
+    let text = read_input(&a.trajectory)?;
+    let rows = parse_trajectory(&text, &layout, &a.trajectory)?;
+    let pos: Vec<_> = layout.tasks.iter().map(|t| t.pos).collect();
+    let mut belief = IntentBelief::new(&pos, params);
+    let mut out = std::io::stdout().lock();
+    let mut prev_t: Option<f64> = None;
+    for r in &rows {
+        let dt = prev_t.map_or(0.0, |p| r.t - p);
+        prev_t = Some(r.t);
+        belief.update([r.x, r.y], dt, &r.completed);
+        let map: serde_json::Map<String, serde_json::Value> = layout
+            .tasks
+            .iter()
+            .zip(belief.probabilities())
+            .map(|(t, p)| (t.id.clone(), json!(p)))
+            .collect();
+        let (target, conf) = match belief.most_likely() {
+            Some((i, p)) => (json!(layout.tasks[i].id), json!(p)),
+            None => (serde_json::Value::Null, serde_json::Value::Null),
+        };
+        let line = json!({"t": r.t, "belief": map, "target": target, "confidence": conf});
+        if let Err(e) = writeln!(out, "{line}") {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                return Ok(());
+            }
+            return Err(e).context("writing standard output");
+        }
+    }
+    Ok(())
+}
+
+/// Runs `coplan sim`.
+pub fn sim(a: &SimCmd) -> Result<()> {
+    let params = a.intent.params()?;
+    let layout = load_layout(&a.layout)?;
+    let pattern = Pattern::parse(&a.human).expect("clap restricts the values");
+    let ep = Episode::new(&layout, pattern, a.operator, policy(&a.policy), a.seed)
+        .and_then(|e| e.with_intent(params))
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("layout {}", a.layout.display()))?;
+    let started = std::time::Instant::now();
+    let result = match &a.trace {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("creating trace {}", path.display()))?;
+            let mut w = std::io::BufWriter::new(file);
+            let mut header =
+                String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
+            for t in &layout.tasks {
+                header.push_str(&format!(",p_{}", t.id));
+            }
+            header.push_str(",completed");
+            writeln!(w, "{header}").context("writing the trace")?;
+            let mut err: Option<std::io::Error> = None;
+            let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
+            let mut write = |s: &StepRecord| {
+                if err.is_some() {
+                    return;
+                }
+                let name = |o: Option<usize>| o.map_or("", |i| ids[i]);
+                let mut line = format!(
+                    "{:.2},{:.4},{:.4},{:.4},{:.4},{},{:?},{}",
+                    s.t,
+                    s.robot[0],
+                    s.robot[1],
+                    s.human[0],
+                    s.human[1],
+                    name(s.robot_target),
+                    s.reason,
+                    name(s.human_goal)
+                );
+                for p in &s.belief {
+                    line.push_str(&format!(",{p:.5}"));
+                }
+                let done: Vec<&str> = s
+                    .completed
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &c)| c)
+                    .map(|(i, _)| ids[i])
+                    .collect();
+                line.push(',');
+                line.push_str(&done.join(";"));
+                if let Err(e) = writeln!(w, "{line}") {
+                    err = Some(e);
+                }
+            };
+            let r = run_episode(&ep, Some(&mut write));
+            if let Some(e) = err {
+                return Err(e).with_context(|| format!("writing trace {}", path.display()));
+            }
+            w.flush()
+                .with_context(|| format!("writing trace {}", path.display()))?;
+            r
+        }
+        None => run_episode(&ep, None),
+    };
+    let wall = started.elapsed().as_secs_f64();
+    let tasks: Vec<_> = result
+        .completions
+        .iter()
+        .map(|c| json!({"id": layout.tasks[c.task].id, "time": c.time, "by": c.by.name()}))
+        .collect();
+    let v = json!({
+        "layout": layout.name,
+        "human": pattern.name(),
+        "operator": a.operator,
+        "policy": a.policy,
+        "seed": a.seed,
+        "completion_time": result.completion_time,
+        "timed_out": result.timed_out,
+        "total_distance": result.total_distance,
+        "robot_distance": result.robot_distance,
+        "human_distance": result.human_distance,
+        "tasks": tasks,
+        "intent": {
+            "avg_true_prob": result.intent.avg_true_prob,
+            "top1": result.intent.top1,
+            "steps": result.intent.steps,
+        },
+        "steps": result.steps,
+        "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
+    });
+    crate::print(&v)?;
+    if result.timed_out {
+        eprintln!(
+            "coplan: the episode reached its time limit of {} s with {} of {} tasks done",
+            layout.time_limit,
+            result.completions.len(),
+            layout.tasks.len()
+        );
+    }
+    Ok(())
+}

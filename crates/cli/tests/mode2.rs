@@ -1,0 +1,256 @@
+//! `coplan sim` and `coplan intent` as a user runs them.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+fn layout(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/layouts")
+        .join(format!("{name}.json"))
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("coplan starts");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(stdin.as_bytes())
+        .expect("write");
+    child.wait_with_output().expect("finishes")
+}
+
+fn sim(layout_name: &str, human: &str, op: &str, policy: &str, extra: &[&str]) -> Value {
+    let l = layout(layout_name);
+    let mut args = vec![
+        "sim",
+        "--layout",
+        &l,
+        "--human",
+        human,
+        "--operator",
+        op,
+        "--policy",
+        policy,
+        "--seed",
+        "7",
+    ];
+    args.extend_from_slice(extra);
+    let out = run(&args, "");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("json")
+}
+
+#[test]
+fn sim_runs_every_layout_to_completion() {
+    for l in ["triangle", "line", "wall", "paper-arena"] {
+        for policy in ["proposed", "noncoop"] {
+            let v = sim(l, "ambiguous", "2", policy, &[]);
+            assert_eq!(v["timed_out"], false, "{l} {policy}");
+            assert_eq!(v["tasks"].as_array().expect("tasks").len(), 3);
+            let total = v["total_distance"].as_f64().expect("n");
+            let parts =
+                v["robot_distance"].as_f64().expect("n") + v["human_distance"].as_f64().expect("n");
+            assert!((total - parts).abs() < 1e-9);
+            let p = v["intent"]["avg_true_prob"].as_f64().expect("n");
+            assert!((0.0..=1.0).contains(&p));
+            assert!(v["realtime_factor"].as_f64().expect("n") > 1000.0, "{v}");
+        }
+    }
+}
+
+#[test]
+fn sim_is_deterministic_for_a_seed() {
+    let mut a = sim("triangle", "rational-b", "1", "proposed", &[]);
+    let mut b = sim("triangle", "rational-b", "1", "proposed", &[]);
+    a.as_object_mut().expect("obj").remove("realtime_factor");
+    b.as_object_mut().expect("obj").remove("realtime_factor");
+    assert_eq!(a, b);
+}
+
+#[test]
+fn sim_trace_has_one_row_per_step_and_belief_is_a_distribution() {
+    let dir = std::env::temp_dir().join(format!("coplan-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let trace = dir.join("trace.csv");
+    let v = sim(
+        "wall",
+        "rational-a",
+        "1",
+        "proposed",
+        &["--trace", trace.to_str().expect("utf8")],
+    );
+    let text = std::fs::read_to_string(&trace).expect("trace written");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header[0], "t");
+    assert!(header.contains(&"p_casualty"));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len() as u64, v["steps"].as_u64().expect("steps"));
+    let first_p = header
+        .iter()
+        .position(|h| h.starts_with("p_"))
+        .expect("p cols");
+    for r in rows.iter().step_by(97) {
+        let f: Vec<&str> = r.split(',').collect();
+        let done = f[f.len() - 1];
+        let mut sum = 0.0;
+        for (k, h) in header.iter().enumerate().skip(first_p).take(3) {
+            let p: f64 = f[k].parse().expect("p");
+            if done.split(';').any(|d| format!("p_{d}") == *h) {
+                assert_eq!(p, 0.0, "finished tasks have no mass");
+            }
+            sum += p;
+        }
+        if done.split(';').filter(|s| !s.is_empty()).count() < 3 {
+            assert!((sum - 1.0).abs() < 1e-3, "row {r}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn intent_replays_a_trajectory() {
+    let mut csv = String::from("t,x,y,completed\n");
+    // Walk from (11, 1) straight to box-east (9.5, 4.5), which is then finished.
+    for k in 0..=200 {
+        let f = k as f64 / 200.0;
+        let (x, y) = (11.0 - 1.5 * f, 1.0 + 3.5 * f);
+        let done = if k > 190 { "box-east" } else { "" };
+        csv.push_str(&format!("{:.2},{x:.4},{y:.4},{done}\n", k as f64 * 0.02));
+    }
+    let l = layout("triangle");
+    let out = run(&["intent", "--layout", &l, "--trajectory", "-"], &csv);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<Value> = String::from_utf8(out.stdout)
+        .expect("utf8")
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("json line"))
+        .collect();
+    assert_eq!(lines.len(), 201);
+    assert!(lines[0]["belief"]["box-east"].as_f64().expect("p") < 0.5);
+    assert_eq!(lines[150]["target"], "box-east");
+    assert_eq!(lines[200]["belief"]["box-east"], 0.0);
+    for v in &lines {
+        let s: f64 = v["belief"]
+            .as_object()
+            .expect("map")
+            .values()
+            .map(|p| p.as_f64().expect("p"))
+            .sum();
+        assert!((s - 1.0).abs() < 1e-9);
+    }
+}
+
+fn bad(args: &[&str], stdin: &str, needle: &str) {
+    let out = run(args, stdin);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(needle), "expected {needle:?} in {err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn bad_mode2_input_is_named() {
+    let l = layout("triangle");
+    let intent = ["intent", "--layout", l.as_str(), "--trajectory", "-"];
+    bad(&intent, "", "the trajectory is empty");
+    bad(&intent, "a,b,c\n", "the header must be `t,x,y,completed`");
+    bad(
+        &intent,
+        "t,x,y,completed\n0,1,1,\n0,1,1,\n",
+        "line 3: time 0 does not increase",
+    );
+    bad(
+        &intent,
+        "t,x,y,completed\n0,1,one,\n",
+        "line 2: `y` is not a number",
+    );
+    bad(
+        &intent,
+        "t,x,y,completed\n0,1,1,ghost\n",
+        "unknown task id `ghost`",
+    );
+    bad(
+        &[
+            "intent",
+            "--layout",
+            l.as_str(),
+            "--trajectory",
+            "-",
+            "--gamma",
+            "0",
+        ],
+        "t,x,y\n0,1,1\n",
+        "--gamma",
+    );
+    let sim = |stdin: &str, needle: &str| {
+        bad(
+            &[
+                "sim",
+                "--layout",
+                "-",
+                "--human",
+                "ambiguous",
+                "--operator",
+                "1",
+                "--policy",
+                "proposed",
+            ],
+            stdin,
+            needle,
+        )
+    };
+    sim(r#"{"tasks": []}"#, "`tasks`: at least one task");
+    sim(
+        r#"{"tasks": [{"id": "a", "kind": "independent", "pos": [1, 1]}, {"id": "a", "kind": "cooperative", "pos": [2, 2]}]}"#,
+        "duplicate task id `a`",
+    );
+    sim(
+        r#"{"tasks": [{"id": "a", "kind": "helpful", "pos": [1, 1]}]}"#,
+        "tasks[0].kind",
+    );
+    sim(
+        r#"{"tasks": [{"id": "a", "kind": "independent", "pos": [20, 1]}]}"#,
+        "tasks[0].pos",
+    );
+    sim(
+        r#"{"tasks": [{"id": "a", "kind": "independent", "pos": [3, 3]}],
+            "obstacles": [{"min": [2, 0], "max": [2.2, 6]}]}"#,
+        "cannot be reached",
+    );
+    let out = run(
+        &[
+            "sim",
+            "--layout",
+            &l,
+            "--human",
+            "ambiguous",
+            "--operator",
+            "3",
+            "--policy",
+            "proposed",
+        ],
+        "",
+    );
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,253 @@
+//! Layout files: the tasks, starts and obstacles of a mode-2 episode.
+//!
+//! The JSON form is documented in `docs/layout-format.md`. Only `tasks` is required; every other
+//! field has a default (a 12 m × 6 m arena, starts in two corners, no obstacles, r_commit 1.5 m).
+
+use coplan_core::intent::{Task, TaskKind};
+use coplan_core::scene::{Point, Rect};
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// Task kind as written in a layout file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KindName {
+    /// Either agent alone.
+    Independent,
+    /// Both agents at once.
+    Cooperative,
+}
+
+/// One task of a layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Unique id.
+    pub id: String,
+    /// `independent` or `cooperative`.
+    pub kind: KindName,
+    /// Location `[x, y]`, metres.
+    pub pos: Point,
+}
+
+/// An obstacle: an axis-aligned box both agents go around.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Optional name.
+    #[serde(default)]
+    pub id: Option<String>,
+    /// Lower-left corner.
+    pub min: Point,
+    /// Upper-right corner.
+    pub max: Point,
+}
+
+fn default_arena() -> Rect {
+    Rect {
+        min: [0.0, 0.0],
+        max: [12.0, 6.0],
+    }
+}
+fn default_robot_start() -> Point {
+    [1.0, 1.0]
+}
+fn default_human_start() -> Point {
+    [11.0, 5.0]
+}
+fn default_r_commit() -> f64 {
+    1.5
+}
+fn default_completion_radius() -> f64 {
+    0.5
+}
+fn default_dwell() -> f64 {
+    0.5
+}
+fn default_wait() -> f64 {
+    5.0
+}
+fn default_time_limit() -> f64 {
+    120.0
+}
+fn default_agent_radius() -> f64 {
+    0.3
+}
+fn default_resolution() -> f64 {
+    0.1
+}
+
+/// A whole layout file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layout {
+    /// A name for reports (default: empty).
+    #[serde(default)]
+    pub name: String,
+    /// The arena (default 12 m × 6 m from the origin).
+    #[serde(default = "default_arena")]
+    pub arena: Rect,
+    /// The tasks.
+    pub tasks: Vec<TaskSpec>,
+    /// The robot's (UAV's) start (default `[1, 1]`).
+    #[serde(default = "default_robot_start")]
+    pub robot_start: Point,
+    /// The human-driven agent's (UGV's) start (default `[11, 5]`).
+    #[serde(default = "default_human_start")]
+    pub human_start: Point,
+    /// Obstacles (default none).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// r_commit, metres (default 1.5; the paper uses 1.0 in its denser real-world layout).
+    #[serde(default = "default_r_commit")]
+    pub r_commit: f64,
+    /// Distance within which an agent works on a task, metres (default 0.5).
+    #[serde(default = "default_completion_radius")]
+    pub completion_radius: f64,
+    /// Time an agent (both, for a cooperative task) must stay within the radius, s (default 0.5).
+    #[serde(default = "default_dwell")]
+    pub dwell: f64,
+    /// How long either agent waits alone at a cooperative task, s (default 5, the paper's value).
+    #[serde(default = "default_wait")]
+    pub wait_timeout: f64,
+    /// Episode time limit, s (default 120); reaching it is reported as `timed_out`.
+    #[serde(default = "default_time_limit")]
+    pub time_limit: f64,
+    /// Radius by which obstacles are grown for path planning, metres (default 0.3).
+    #[serde(default = "default_agent_radius")]
+    pub agent_radius: f64,
+    /// Grid resolution for planning around obstacles, metres (default 0.1).
+    #[serde(default = "default_resolution")]
+    pub resolution: f64,
+}
+
+impl Layout {
+    /// Parses and validates a layout; errors name the field.
+    pub fn from_json(text: &str) -> Result<Layout, SimError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let layout: Layout = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
+            path: e.path().to_string(),
+            message: e.inner().to_string(),
+        })?;
+        layout.validate()?;
+        Ok(layout)
+    }
+
+    /// Checks every field the simulator relies on.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |field: String, reason: String| Err(SimError::Invalid { field, reason });
+        let finite = |p: Point| p[0].is_finite() && p[1].is_finite();
+        if !finite(self.arena.min)
+            || !finite(self.arena.max)
+            || self.arena.min[0] >= self.arena.max[0]
+            || self.arena.min[1] >= self.arena.max[1]
+        {
+            return bad("arena".into(), "min must be below max, finite".into());
+        }
+        if self.tasks.is_empty() {
+            return bad("tasks".into(), "at least one task is needed".into());
+        }
+        for (name, v, positive) in [
+            ("r_commit", self.r_commit, false),
+            ("completion_radius", self.completion_radius, true),
+            ("dwell", self.dwell, false),
+            ("wait_timeout", self.wait_timeout, false),
+            ("time_limit", self.time_limit, true),
+            ("agent_radius", self.agent_radius, false),
+            ("resolution", self.resolution, true),
+        ] {
+            if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
+                return bad(
+                    name.into(),
+                    format!(
+                        "must be a finite {} number, got {v}",
+                        if positive { "positive" } else { "non-negative" }
+                    ),
+                );
+            }
+        }
+        let mut ids: Vec<&str> = Vec::new();
+        for (i, t) in self.tasks.iter().enumerate() {
+            if t.id.trim().is_empty() {
+                return bad(format!("tasks[{i}].id"), "must not be empty".into());
+            }
+            if ids.contains(&t.id.as_str()) {
+                return bad(
+                    format!("tasks[{i}].id"),
+                    format!("duplicate task id `{}`", t.id),
+                );
+            }
+            ids.push(&t.id);
+            if !finite(t.pos) || !self.arena.contains(t.pos) {
+                return bad(
+                    format!("tasks[{i}].pos"),
+                    format!("{:?} lies outside the arena", t.pos),
+                );
+            }
+        }
+        for (name, p) in [
+            ("robot_start", self.robot_start),
+            ("human_start", self.human_start),
+        ] {
+            if !finite(p) || !self.arena.contains(p) {
+                return bad(name.into(), format!("{p:?} lies outside the arena"));
+            }
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            if !finite(o.min) || !finite(o.max) || o.min[0] > o.max[0] || o.min[1] > o.max[1] {
+                return bad(
+                    format!("obstacles[{i}]"),
+                    format!("min {:?} must not exceed max {:?}", o.min, o.max),
+                );
+            }
+            let grown = Rect {
+                min: o.min,
+                max: o.max,
+            }
+            .inflate(self.agent_radius);
+            for (j, t) in self.tasks.iter().enumerate() {
+                if grown.contains(t.pos) {
+                    return bad(
+                        format!("tasks[{j}].pos"),
+                        format!(
+                            "task `{}` lies inside obstacles[{i}] (grown by agent_radius)",
+                            t.id
+                        ),
+                    );
+                }
+            }
+            for (name, p) in [
+                ("robot_start", self.robot_start),
+                ("human_start", self.human_start),
+            ] {
+                if grown.contains(p) {
+                    return bad(
+                        name.into(),
+                        format!("{p:?} lies inside obstacles[{i}] (grown by agent_radius)"),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The tasks as the core sees them.
+    pub fn core_tasks(&self) -> Vec<Task> {
+        self.tasks
+            .iter()
+            .map(|t| Task {
+                pos: t.pos,
+                kind: match t.kind {
+                    KindName::Independent => TaskKind::Independent,
+                    KindName::Cooperative => TaskKind::Cooperative,
+                },
+            })
+            .collect()
+    }
+
+    /// The index of a task id.
+    pub fn task_index(&self, id: &str) -> Option<usize> {
+        self.tasks.iter().position(|t| t.id == id)
+    }
+}
