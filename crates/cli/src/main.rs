@@ -10,6 +10,7 @@
 mod exit;
 mod json;
 mod mode2;
+mod plan;
 mod terminal;
 
 use std::collections::BTreeMap;
@@ -66,6 +67,10 @@ enum Command {
     /// about once). Each answer is y (passable), n (blocked) or ? (unknown: treated as blocked,
     /// never asked again).
     Navigate(NavigateArgs),
+    /// Mode 1 end to end: an instruction in words → plan prototype → target grounding →
+    /// clarification dialogue → waypoint plan. Questions on the terminal, or answered from a
+    /// truth file (--answers), or replayed from a recording (--replay).
+    Plan(Box<plan::PlanCmd>),
     /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
     /// {"t", "belief": {task: p}, "target", "confidence"}.
     Intent(mode2::IntentCmd),
@@ -178,6 +183,7 @@ fn main() -> ExitCode {
         Command::Candidates(a) => candidates(a),
         Command::Policy(a) => policy(a),
         Command::Navigate(a) => navigate(a),
+        Command::Plan(a) => plan::plan(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
     };

@@ -1,0 +1,404 @@
+//! `coplan plan`: mode 1 end to end on the terminal, from a truth file, or replayed.
+
+use std::collections::VecDeque;
+use std::fs::OpenOptions;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use coplan_core::{Costs, PlanLimits, Scene};
+use coplan_dialogue::{
+    evaluate, run_session, scene_digest, Config, DialogueError, Human, KnowledgeBase,
+    LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question, Recorder, ScriptedHuman,
+    Strategy, Truth,
+};
+use serde_json::{json, Value};
+
+use crate::exit::{BadInput, NoSafePath};
+use crate::{load_scene, read_input};
+
+/// `coplan plan` arguments.
+#[derive(Args, Debug)]
+pub struct PlanCmd {
+    /// The instruction, e.g. "Get the medicine from the box and deliver it to the person".
+    /// May be left out with --replay (the recorded one is used).
+    instruction: Option<String>,
+    /// The scene file (JSON), or - for standard input.
+    #[arg(long)]
+    scene: PathBuf,
+    /// Answer from a scripted truth instead of the terminal: {"items": {item: object id},
+    /// "targets": {description: object id}, "passable": {object id: bool}}. The scripted human
+    /// answers in words, so the answer interpreter is exercised.
+    #[arg(long)]
+    answers: Option<PathBuf>,
+    /// Print the whole session as JSON: transcript, plan, metrics (and the evaluation against
+    /// --answers).
+    #[arg(long)]
+    json: bool,
+    /// proposed (ask only what changes the plan), passive (never ask), or exhaustive (ask
+    /// about every ambiguity and every uncertain object, one question each).
+    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive"])]
+    strategy: String,
+    /// Append the session to this file as JSON lines (scene digest, instruction, every
+    /// question and answer, the knowledge base, the plan), flushed after every turn.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Replay a recorded session: its human answers are given again, in order.
+    #[arg(long, conflicts_with = "answers")]
+    replay: Option<PathBuf>,
+    /// Start from this knowledge base (JSON, as recorded in a session's "kb" events).
+    #[arg(long)]
+    kb: Option<PathBuf>,
+    /// Grounding threshold τ: objects with a prior at least this are target candidates.
+    #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
+    tau: f64,
+    /// λ1: the cost of one question.
+    #[arg(long, default_value_t = 10.0)]
+    query_cost: f64,
+    /// λ2: the cost of verifying one object.
+    #[arg(long, default_value_t = 1.0)]
+    verify_cost: f64,
+    /// Seed of the random-choice tool ("any will do").
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Language backend: offline (rule-based, no network) or openai (any OpenAI-compatible
+    /// Chat Completions endpoint).
+    #[arg(long, default_value = "offline", value_parser = ["offline", "openai"])]
+    backend: String,
+    /// Base URL of the endpoint, up to /v1 [env: COPLAN_LLM_BASE_URL, else OPENAI_BASE_URL,
+    /// else https://api.openai.com/v1].
+    #[arg(long)]
+    base_url: Option<String>,
+    /// Model name [env: COPLAN_LLM_MODEL, else gpt-4o-mini].
+    #[arg(long)]
+    model: Option<String>,
+    /// API key [env: COPLAN_LLM_API_KEY, else OPENAI_API_KEY].
+    #[arg(long)]
+    api_key: Option<String>,
+    /// Time-out of one LLM request, seconds.
+    #[arg(long, default_value_t = 60.0)]
+    llm_timeout: f64,
+    /// Most LLM calls per session.
+    #[arg(long, default_value_t = 64)]
+    llm_max_calls: u64,
+}
+
+struct FileRecorder {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl Recorder for FileRecorder {
+    fn record(&mut self, event: &Value) -> Result<(), DialogueError> {
+        let line =
+            serde_json::to_string(event).map_err(|e| DialogueError::Record(e.to_string()))?;
+        writeln!(self.file, "{line}")
+            .and_then(|()| self.file.flush())
+            .map_err(|e| DialogueError::Record(format!("{}: {e}", self.path.display())))
+    }
+}
+
+/// Asks on the terminal: the question on standard error, the answer from standard input.
+struct TerminalHuman;
+
+impl Human for TerminalHuman {
+    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+        let mut err = std::io::stderr();
+        let _ = write!(err, "robot: {}\nyou: ", q.text);
+        let _ = err.flush();
+        let mut line = String::new();
+        let n = std::io::stdin()
+            .lock()
+            .read_line(&mut line)
+            .map_err(|e| DialogueError::Human(format!("reading standard input: {e}")))?;
+        if n == 0 {
+            return Err(DialogueError::Human(
+                "standard input closed before an answer (use --answers FILE to answer from a file)"
+                    .into(),
+            ));
+        }
+        Ok(line.trim().to_string())
+    }
+}
+
+/// Gives recorded answers again.
+struct ReplayHuman {
+    answers: VecDeque<String>,
+}
+
+impl Human for ReplayHuman {
+    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+        self.answers.pop_front().ok_or_else(|| {
+            DialogueError::Human(format!(
+                "the recording has no more answers, but the robot asks: {}",
+                q.text
+            ))
+        })
+    }
+}
+
+fn model(a: &PlanCmd) -> Result<Box<dyn LanguageModel>> {
+    if a.backend == "offline" {
+        return Ok(Box::new(Offline::new()));
+    }
+    let env = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+    let base = a
+        .base_url
+        .clone()
+        .or_else(|| env("COPLAN_LLM_BASE_URL"))
+        .or_else(|| env("OPENAI_BASE_URL"))
+        .unwrap_or_else(|| "https://api.openai.com/v1".into());
+    let model = a
+        .model
+        .clone()
+        .or_else(|| env("COPLAN_LLM_MODEL"))
+        .unwrap_or_else(|| "gpt-4o-mini".into());
+    let key = a
+        .api_key
+        .clone()
+        .or_else(|| env("COPLAN_LLM_API_KEY"))
+        .or_else(|| env("OPENAI_API_KEY"));
+    if !a.llm_timeout.is_finite() || a.llm_timeout <= 0.0 {
+        return Err(BadInput::msg(format!(
+            "--llm-timeout must be a positive number of seconds, got {}",
+            a.llm_timeout
+        )));
+    }
+    let mut cfg = OpenAiConfig::new(base, model, key);
+    cfg.timeout = std::time::Duration::from_secs_f64(a.llm_timeout);
+    cfg.max_calls = a.llm_max_calls;
+    Ok(Box::new(OpenAi::new(cfg)))
+}
+
+fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
+    let text = read_input(path)?;
+    serde_json::from_str(&text)
+        .map_err(|e| BadInput::msg(format!("{what} {}: {e}", path.display())))
+}
+
+/// Reads a recording: (instruction, scene digest, human answers in order).
+fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
+    let text = read_input(path)?;
+    let (mut instruction, mut digest) = (None, None);
+    let mut answers = VecDeque::new();
+    for (i, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
+        let v: Value = serde_json::from_str(line).map_err(|e| {
+            BadInput::msg(format!("recording {} line {}: {e}", path.display(), i + 1))
+        })?;
+        match v["event"].as_str() {
+            // The last session in the file is the one replayed.
+            Some("session") => {
+                instruction = v["instruction"].as_str().map(str::to_string);
+                digest = v["scene_digest"].as_str().map(str::to_string);
+                answers.clear();
+            }
+            Some("turn") if v["speaker"] == "human" && !v["about"].is_null() => {
+                answers.push_back(v["text"].as_str().unwrap_or_default().to_string());
+            }
+            _ => {}
+        }
+    }
+    match (instruction, digest) {
+        (Some(i), Some(d)) => Ok((i, d, answers)),
+        _ => Err(BadInput::msg(format!(
+            "recording {}: no session event found",
+            path.display()
+        ))),
+    }
+}
+
+fn classify(e: DialogueError) -> anyhow::Error {
+    match e {
+        DialogueError::EmptyInstruction
+        | DialogueError::NotUnderstood { .. }
+        | DialogueError::NoMatch { .. }
+        | DialogueError::Plan(_)
+        | DialogueError::Policy(_)
+        | DialogueError::Scene(_) => BadInput::wrap(e),
+        DialogueError::TargetUnresolved { .. } => NoSafePath(e.to_string()).into(),
+        other => anyhow::Error::new(other),
+    }
+}
+
+/// Runs `coplan plan`.
+pub fn plan(a: &PlanCmd) -> Result<()> {
+    let scene: Scene = load_scene(&a.scene)?;
+    if !a.tau.is_finite() || !(0.0..=1.0).contains(&a.tau) {
+        return Err(BadInput::msg(format!(
+            "--tau must be in [0, 1], got {}",
+            a.tau
+        )));
+    }
+    let costs = Costs {
+        query: a.query_cost,
+        verify: a.verify_cost,
+    };
+    costs.validate().map_err(BadInput::wrap)?;
+    let strategy = Strategy::parse(&a.strategy).expect("clap restricts the values");
+    let truth: Option<Truth> = match &a.answers {
+        Some(p) => {
+            let t: Truth = load_json(p, "answers file")?;
+            t.validate(&scene)
+                .map_err(|e| BadInput::msg(format!("answers file {}: {e}", p.display())))?;
+            Some(t)
+        }
+        None => None,
+    };
+    let kb: KnowledgeBase = match &a.kb {
+        Some(p) => load_json(p, "knowledge base")?,
+        None => KnowledgeBase::default(),
+    };
+    let (instruction, mut human): (String, Box<dyn Human + '_>) = match &a.replay {
+        Some(p) => {
+            let (instr, digest, answers) = read_recording(p)?;
+            if digest != scene_digest(&scene) {
+                return Err(BadInput::msg(format!(
+                    "recording {} was made on another scene ({digest}, this one is {})",
+                    p.display(),
+                    scene_digest(&scene)
+                )));
+            }
+            (
+                a.instruction.clone().unwrap_or(instr),
+                Box::new(ReplayHuman { answers }),
+            )
+        }
+        None => {
+            let instr = a.instruction.clone().ok_or_else(|| {
+                BadInput::msg("give the instruction, e.g. coplan plan --scene S.json \"get the medicine from the box and deliver it to the person\"".into())
+            })?;
+            match &truth {
+                Some(t) => (instr, Box::new(ScriptedHuman::new(t.clone(), &scene))),
+                None => (instr, Box::new(TerminalHuman)),
+            }
+        }
+    };
+    let mut recorder: Box<dyn Recorder> = match &a.record {
+        Some(p) => Box::new(FileRecorder {
+            file: OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(p)
+                .with_context(|| format!("opening the record file {}", p.display()))?,
+            path: p.clone(),
+        }),
+        None => Box::new(coplan_dialogue::NoRecord),
+    };
+    let mut llm = model(a)?;
+    let config = Config {
+        strategy,
+        tau: a.tau,
+        costs,
+        seed: a.seed,
+        limits: PlanLimits::default(),
+        ..Config::default()
+    };
+    let outcome = run_session(
+        &scene,
+        &instruction,
+        llm.as_mut(),
+        human.as_mut(),
+        recorder.as_mut(),
+        config,
+        kb,
+    )
+    .map_err(classify)?;
+    let evaluation = truth.as_ref().map(|t| evaluate(&outcome, t));
+    if a.json {
+        let mut v = serde_json::to_value(&outcome).context("encoding the outcome")?;
+        v["metrics"]["queries"] = json!(outcome.metrics.queries());
+        if let Some(e) = evaluation {
+            v["evaluation"] = serde_json::to_value(e).context("encoding the evaluation")?;
+        }
+        crate::print(&v)?;
+    } else {
+        print_text(&outcome, evaluation.as_ref())?;
+    }
+    if let Some(note) = &outcome.note {
+        eprintln!("coplan: {note}");
+    }
+    let missing: Vec<String> = outcome
+        .legs
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.path.is_none())
+        .map(|(i, l)| format!("leg {} ({} → {})", i + 1, l.from, l.to))
+        .collect();
+    if !missing.is_empty() {
+        return Err(NoSafePath(format!("no safe path for {}", missing.join(", "))).into());
+    }
+    Ok(())
+}
+
+fn print_text(o: &Outcome, e: Option<&coplan_dialogue::Evaluation>) -> Result<()> {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "Plan ({}, {}): {}\n",
+        o.strategy.name(),
+        o.backend,
+        o.prototype.summary()
+    ));
+    for t in &o.targets {
+        s.push_str(&format!(
+            "  target \"{}\" → {} ({})\n",
+            t.description, t.object, t.how
+        ));
+    }
+    for (i, l) in o.legs.iter().enumerate() {
+        match &l.path {
+            Some(p) => {
+                let wps: Vec<String> = p
+                    .waypoints
+                    .iter()
+                    .map(|w| format!("({:.2}, {:.2})", w[0], w[1]))
+                    .collect();
+                let through = if p.hypothesis.is_empty() {
+                    String::new()
+                } else {
+                    format!(", through {}", p.hypothesis.join(", "))
+                };
+                s.push_str(&format!(
+                    "  leg {}: {} → {}: {:.2} m{through}: {}\n",
+                    i + 1,
+                    l.from,
+                    l.to,
+                    p.length,
+                    wps.join(" ")
+                ));
+            }
+            None => s.push_str(&format!(
+                "  leg {}: {} → {}: no safe path\n",
+                i + 1,
+                l.from,
+                l.to
+            )),
+        }
+    }
+    let m = &o.metrics;
+    s.push_str(&format!(
+        "Queries: {} (target {}, traversability {}); objects verified {}; interaction cost {}\n",
+        m.queries(),
+        m.target_queries,
+        m.traversability_queries,
+        m.objects_verified,
+        m.interaction_cost
+    ));
+    if let Some(e) = e {
+        s.push_str(&format!(
+            "Against the answers file: targets {}, path {}, {}\n",
+            if e.targets_correct { "right" } else { "WRONG" },
+            if e.safe { "safe" } else { "UNSAFE" },
+            if e.success { "success" } else { "failure" }
+        ));
+    }
+    let mut out = std::io::stdout().lock();
+    match out.write_all(s.as_bytes()).and_then(|()| out.flush()) {
+        Err(err) if err.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("writing standard output"),
+    }
+}

@@ -1,0 +1,119 @@
+//! The seam between the dialogue and a language model.
+//!
+//! The paper uses GPT with structured output for three jobs: drafting the plan prototype,
+//! assigning each object a prior of being the target, and reading the human's answers. Each is a
+//! method here, so the offline rule-based backend and any OpenAI-compatible endpoint are
+//! interchangeable.
+
+use coplan_core::{Answer, Scene};
+use serde::{Deserialize, Serialize};
+
+use crate::kb::KnowledgeBase;
+use crate::prototype::{Prototype, TargetDescription};
+use crate::DialogueError;
+
+/// Language-model usage, the paper's token metric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Usage {
+    /// Calls made.
+    pub calls: u64,
+    /// Prompt tokens, from the API's `usage` field.
+    pub prompt_tokens: u64,
+    /// Completion tokens, from the API's `usage` field.
+    pub completion_tokens: u64,
+}
+
+/// A comparison the words of a description call for, to tell candidates apart without asking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tool {
+    /// No tool: ask the human if several candidates remain.
+    None,
+    /// The candidate nearest the robot, or nearest a reference object (scene index).
+    Nearest {
+        /// The reference object, or `None` for the robot.
+        from: Option<usize>,
+    },
+    /// The candidate farthest from the robot or a reference object.
+    Farthest {
+        /// The reference object, or `None` for the robot.
+        from: Option<usize>,
+    },
+    /// The largest footprint.
+    Largest,
+    /// The smallest footprint.
+    Smallest,
+    /// The smallest x (map view: left).
+    Leftmost,
+    /// The largest x (map view: right).
+    Rightmost,
+    /// Any will do: a seeded random choice.
+    Random,
+}
+
+/// The result of grounding one target description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Grounding {
+    /// Per scene object, the prior probability that it is the intended target.
+    pub priors: Vec<f64>,
+    /// The tool the words call for.
+    pub tool: Tool,
+}
+
+/// How the human's answer to a "which one?" question reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Choice {
+    /// This candidate (scene index).
+    Object(usize),
+    /// Any of them will do.
+    Any,
+    /// The human does not know.
+    Unknown,
+    /// The answer could not be read.
+    Unreadable,
+}
+
+/// A language backend.
+pub trait LanguageModel {
+    /// A short name for reports (`offline`, `openai:<model>`).
+    fn name(&self) -> String;
+
+    /// Drafts a plan prototype from the instruction, the map and the knowledge base.
+    fn prototype(
+        &mut self,
+        instruction: &str,
+        scene: &Scene,
+        kb: &KnowledgeBase,
+    ) -> Result<Prototype, DialogueError>;
+
+    /// Assigns every scene object a prior of being the target of `target`, and names the tool
+    /// its words call for.
+    fn ground(
+        &mut self,
+        target: &TargetDescription,
+        scene: &Scene,
+        kb: &KnowledgeBase,
+    ) -> Result<Grounding, DialogueError>;
+
+    /// Reads the human's answer to a question asking which of `candidates` is meant.
+    fn interpret_choice(
+        &mut self,
+        question: &str,
+        answer: &str,
+        candidates: &[usize],
+        scene: &Scene,
+    ) -> Result<Choice, DialogueError>;
+
+    /// Reads the human's answer to a question about whether the robot can pass through each of
+    /// `objects`: one entry per object, `None` where the answer says nothing readable about it.
+    fn interpret_passability(
+        &mut self,
+        question: &str,
+        answer: &str,
+        objects: &[usize],
+        scene: &Scene,
+    ) -> Result<Vec<Option<Answer>>, DialogueError>;
+
+    /// Usage so far.
+    fn usage(&self) -> Usage;
+}

@@ -1,0 +1,93 @@
+//! Mode 1 end to end: from a spoken or typed instruction to a waypoint plan, asking the human
+//! only what changes the plan (the paper's "Uncertainty-Mitigation Joint Planning").
+//!
+//! A [`LanguageModel`] drafts a plan prototype of steps from a fixed action list, assigns every
+//! object a prior of being each step's target, and reads the human's answers. Targets with
+//! several candidates (prior ≥ τ) are told apart by a tool the words call for (size, distance,
+//! direction), a random choice when any will do, or a question; answers become knowledge-base
+//! facts reused for the rest of the session. Then the mission's legs go to the core's joint
+//! query policy, whose batches become questions in words.
+//!
+//! ```
+//! use coplan_core::Scene;
+//! use coplan_dialogue::{run_session, Config, KnowledgeBase, NoRecord, Offline, ScriptedHuman, Truth};
+//!
+//! let scene = Scene::from_json(&std::fs::read_to_string(
+//!     concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenes/paper-arena.json")).unwrap()).unwrap();
+//! let truth: Truth = serde_json::from_str(
+//!     r#"{"items": {"medicine": "black-box"}, "passable": {"net": false, "yellow-box": false}}"#).unwrap();
+//! let mut human = ScriptedHuman::new(truth, &scene);
+//! let out = run_session(&scene, "Get the medicine from the box and deliver it to the person",
+//!     &mut Offline::new(), &mut human, &mut NoRecord, Config::default(), KnowledgeBase::default()).unwrap();
+//! assert_eq!(out.targets[0].object, "black-box");
+//! assert!(out.complete());
+//! ```
+
+pub mod backend;
+pub mod human;
+pub mod kb;
+pub mod offline;
+pub mod openai;
+pub mod prototype;
+pub mod session;
+
+use thiserror::Error;
+
+pub use backend::{Choice, Grounding, LanguageModel, Tool, Usage};
+pub use human::{Human, Question, ScriptedHuman, Topic, Truth};
+pub use kb::KnowledgeBase;
+pub use offline::Offline;
+pub use openai::{OpenAi, OpenAiConfig};
+pub use prototype::{Prototype, Step, TargetDescription, ACTIONS};
+pub use session::{
+    evaluate, run_session, scene_digest, Config, Evaluation, LegOut, Metrics, NoRecord, Outcome,
+    PathOut, Recorder, ResolvedTarget, Strategy, Turn,
+};
+
+/// Errors of a dialogue session.
+#[derive(Debug, Error)]
+pub enum DialogueError {
+    /// The instruction is empty.
+    #[error("the instruction is empty; say what the robot should do, e.g. \"get the medicine from the box and deliver it to the person\"")]
+    EmptyInstruction,
+    /// The offline parser did not understand part of the instruction.
+    #[error("the offline parser did not understand \"{unparsed}\" (understood so far: {}); rephrase with get/pick up/take X from Y, deliver/bring it to Z, go to Z, back to your initial position, hover, land — or select a language model with --backend openai --base-url URL --model NAME", if understood.is_empty() { "nothing" } else { understood.as_str() })]
+    NotUnderstood {
+        /// The steps parsed before the failure.
+        understood: String,
+        /// The text that was not understood.
+        unparsed: String,
+    },
+    /// No object in the map matches a target description.
+    #[error("no object in the map matches \"{description}\"; the map has: {}", known.join(", "))]
+    NoMatch {
+        /// The description.
+        description: String,
+        /// What the map has.
+        known: Vec<String>,
+    },
+    /// The human's answers never settled a target.
+    #[error("could not tell which object \"{description}\" means after asking three times")]
+    TargetUnresolved {
+        /// The description.
+        description: String,
+    },
+    /// The human (terminal, web, …) could not be asked.
+    #[error("asking the human failed: {0}")]
+    Human(String),
+    /// A language-model backend failed or replied out of shape.
+    #[error("language model: {0}")]
+    Backend(String),
+    /// The scene does not allow the plan (target inside an obstacle, grid too large, …).
+    #[error("{0}")]
+    Plan(coplan_core::PlanError),
+    /// The query policy could not be set up.
+    #[error("{0}")]
+    Policy(coplan_core::PolicyError),
+    /// A scene lookup failed (an unknown id in a truth file).
+    #[error("{0}")]
+    Scene(coplan_core::SceneError),
+    /// Recording the session failed.
+    #[error("recording the session: {0}")]
+    Record(String),
+}

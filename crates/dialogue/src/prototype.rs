@@ -1,0 +1,106 @@
+//! The plan prototype: a sequence of steps from a fixed action list.
+//!
+//! The paper's first stage ("the LLM drafts a plan prototype based on I, M and K. Each step is
+//! selected from an available action list. If the action is navigation, a target description in
+//! natural language will be added"). The action list, documented in `docs/dialogue.md`:
+//!
+//! | action | meaning |
+//! | --- | --- |
+//! | `navigate` | fly to the object a target description names |
+//! | `pick_up` | pick up an item at the current target |
+//! | `drop_off` | drop off the carried item(s) at the current target |
+//! | `return_to_start` | fly back to the robot's start position |
+//! | `hover` | hover in place |
+//! | `land` | land |
+
+use serde::{Deserialize, Serialize};
+
+/// A description of a navigation target, in words and as parsed attributes.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub struct TargetDescription {
+    /// The words, as the instruction gave them ("the black box").
+    pub text: String,
+    /// The item to pick up there, if any ("medicine"): what the knowledge base's location facts
+    /// are about.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub item: Option<String>,
+}
+
+/// One step of a plan prototype.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "action", rename_all = "snake_case")]
+pub enum Step {
+    /// Fly to the target the description names.
+    Navigate {
+        /// The target in words.
+        target: TargetDescription,
+    },
+    /// Pick up an item at the current position.
+    PickUp {
+        /// The item.
+        item: String,
+    },
+    /// Drop off carried items at the current position.
+    DropOff {
+        /// The items.
+        items: Vec<String>,
+    },
+    /// Fly back to the start.
+    ReturnToStart,
+    /// Hover in place.
+    Hover,
+    /// Land.
+    Land,
+}
+
+impl Step {
+    /// The action's name in the documented list.
+    pub fn action(&self) -> &'static str {
+        match self {
+            Step::Navigate { .. } => "navigate",
+            Step::PickUp { .. } => "pick_up",
+            Step::DropOff { .. } => "drop_off",
+            Step::ReturnToStart => "return_to_start",
+            Step::Hover => "hover",
+            Step::Land => "land",
+        }
+    }
+
+    /// Whether the step moves the robot somewhere.
+    pub fn moves(&self) -> bool {
+        matches!(self, Step::Navigate { .. } | Step::ReturnToStart)
+    }
+}
+
+/// Every action name a prototype may use, in order.
+pub const ACTIONS: [&str; 6] = [
+    "navigate",
+    "pick_up",
+    "drop_off",
+    "return_to_start",
+    "hover",
+    "land",
+];
+
+/// A plan prototype.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub struct Prototype {
+    /// The steps in order.
+    pub steps: Vec<Step>,
+}
+
+impl Prototype {
+    /// A one-line summary: "navigate(the box) → pick_up(medicine) → …".
+    pub fn summary(&self) -> String {
+        self.steps
+            .iter()
+            .map(|s| match s {
+                Step::Navigate { target } => format!("navigate({})", target.text),
+                Step::PickUp { item } => format!("pick_up({item})"),
+                Step::DropOff { items } => format!("drop_off({})", items.join(", ")),
+                other => other.action().to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join(" → ")
+    }
+}
