@@ -4,8 +4,9 @@
 //! prints JSON on standard output and human messages on standard error, and maps failures to
 //! exit codes (see [`exit`]).
 
-// The doc comments on the argument types are clap's help text, where `[ids]` is JSON, not a link.
-#![allow(rustdoc::broken_intra_doc_links)]
+// The doc comments on the argument types are clap's help text: `[ids]` is JSON, not a link,
+// and URLs are printed as text.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::bare_urls)]
 
 mod exit;
 mod json;

@@ -1,0 +1,262 @@
+//! `coplan plan` end to end on the offline backend: the paper's three real-world commands on its
+//! arena, bad input, unreadable answers, recording and replay.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+fn path(p: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(p)
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("coplan starts");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(stdin.as_bytes())
+        .expect("write");
+    child.wait_with_output().expect("finishes")
+}
+
+const COMMANDS: [&str; 3] = [
+    "Get the medicine from the box and deliver it to the person.",
+    "Pick up the medicine from the box, deliver it to the person and back to your initial position.",
+    "Pick up medicine from the black box and then take the bandage from the blue box and deliver both of them to the person",
+];
+
+fn plan_json(strategy: &str, instruction: &str) -> Value {
+    let scene = path("scenes/paper-arena.json");
+    let answers = path("truth/paper-arena-answers.json");
+    let out = run(
+        &[
+            "plan",
+            "--scene",
+            &scene,
+            "--answers",
+            &answers,
+            "--strategy",
+            strategy,
+            "--json",
+            instruction,
+        ],
+        "",
+    );
+    let v: Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|_| panic!("json; stderr: {}", String::from_utf8_lossy(&out.stderr)));
+    v
+}
+
+#[test]
+fn the_papers_three_commands() {
+    let mut queries = std::collections::BTreeMap::new();
+    for strategy in ["proposed", "exhaustive", "passive"] {
+        let mut total = 0;
+        for (k, c) in COMMANDS.iter().enumerate() {
+            let v = plan_json(strategy, c);
+            let success = v["evaluation"]["success"].as_bool().expect("evaluated");
+            match strategy {
+                "passive" => {
+                    // The paper: passive flies to the yellow box, the nearest box, for the first
+                    // two commands, which name no box, and fails; the third names both boxes.
+                    assert_eq!(success, k == 2, "passive on command {k}: {v}");
+                    if k < 2 {
+                        assert_eq!(v["targets"][0]["object"], "yellow-box");
+                    }
+                }
+                _ => assert!(success, "{strategy} on command {k}: {v}"),
+            }
+            let m = &v["metrics"];
+            let q = m["queries"].as_u64().expect("queries");
+            let cost = m["interaction_cost"].as_f64().expect("cost");
+            let verified = m["objects_verified"].as_u64().expect("verified");
+            assert!((cost - (10.0 * q as f64 + verified as f64)).abs() < 1e-9);
+            total += q;
+        }
+        queries.insert(strategy, total);
+    }
+    assert!(queries["proposed"] < queries["exhaustive"], "{queries:?}");
+    assert_eq!(queries["passive"], 0);
+    // The proposed method asks which box holds the medicine (commands 1, 2) and asks about the
+    // net (and the yellow box, in one joint question, on the way back in command 2).
+    let v = plan_json("proposed", COMMANDS[1]);
+    assert_eq!(v["metrics"]["target_queries"], 1);
+    assert_eq!(v["metrics"]["traversability_queries"], 1);
+    assert_eq!(v["kb"]["item_location"]["medicine"], "black-box");
+}
+
+fn bad(args: &[&str], stdin: &str, code: i32, needle: &str) {
+    let out = run(args, stdin);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+    assert!(err.contains(needle), "expected {needle:?} in {err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn bad_instructions_are_explained() {
+    let scene = path("scenes/paper-arena.json");
+    let answers = path("truth/paper-arena-answers.json");
+    let a = |i: &str| {
+        vec![
+            "plan".to_string(),
+            "--scene".into(),
+            scene.clone(),
+            "--answers".into(),
+            answers.clone(),
+            i.to_string(),
+        ]
+    };
+    let v = a("   ");
+    bad(
+        &v.iter().map(String::as_str).collect::<Vec<_>>(),
+        "",
+        2,
+        "the instruction is empty",
+    );
+    let v = a("Get the medicine from the ambulance and deliver it to the person");
+    bad(
+        &v.iter().map(String::as_str).collect::<Vec<_>>(),
+        "",
+        2,
+        "no object in the map matches \"the ambulance\"",
+    );
+    let v = a("Sing me a song");
+    bad(
+        &v.iter().map(String::as_str).collect::<Vec<_>>(),
+        "",
+        2,
+        "--backend openai",
+    );
+    bad(&["plan", "--scene", &scene], "", 2, "give the instruction");
+}
+
+#[test]
+fn unreachable_target_has_no_safe_path() {
+    let scene = r#"{"arena": {"min": [0, 0], "max": [6, 4]}, "robot": {"start": [0.5, 0.5], "radius": 0.2},
+      "objects": [
+        {"id": "person", "label": "person", "min": [4.4, 2.4], "max": [4.6, 2.6], "passable": 0},
+        {"id": "w1", "label": "wall", "min": [3.5, 1.5], "max": [5.5, 1.7], "passable": 0},
+        {"id": "w2", "label": "wall", "min": [3.5, 3.3], "max": [5.5, 3.5], "passable": 0},
+        {"id": "w3", "label": "wall", "min": [3.5, 1.5], "max": [3.7, 3.5], "passable": 0},
+        {"id": "w4", "label": "wall", "min": [5.3, 1.5], "max": [5.5, 3.5], "passable": 0}]}"#;
+    let out = run(&["plan", "--scene", "-", "Fly to the person"], scene);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no safe path for leg 1 (start → person)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unreadable_answers_are_rephrased_twice_then_unknown() {
+    let scene = path("scenes/paper-arena.json");
+    // Target question answered well; the net question three times unreadably.
+    let out = run(
+        &[
+            "plan",
+            "--scene",
+            &scene,
+            "--json",
+            "Get the medicine from the black box and deliver it to the person",
+        ],
+        "purple elephants\nhmm\nwhat?\n",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    let robot_q: Vec<&str> = v["transcript"]
+        .as_array()
+        .expect("turns")
+        .iter()
+        .filter(|t| t["speaker"] == "robot" && t["about"] == "obstacle")
+        .map(|t| t["text"].as_str().expect("text"))
+        .collect();
+    assert_eq!(robot_q.len(), 3, "{robot_q:?}");
+    assert!(robot_q[0].starts_with("Can I fly through the net"));
+    assert_ne!(robot_q[0], robot_q[1], "asked again in other words");
+    assert_eq!(v["kb"]["unknown"][0], "net");
+    // Treated as blocked: the path goes around.
+    assert!(v["legs"][1]["path"]["hypothesis"]
+        .as_array()
+        .expect("h")
+        .is_empty());
+}
+
+#[test]
+fn terminal_dialogue_record_and_replay() {
+    let scene = path("scenes/paper-arena.json");
+    let dir = std::env::temp_dir().join(format!("coplan-record-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let rec = dir.join("session.jsonl");
+    let rec_s = rec.to_str().expect("utf8");
+    let cmd = "Get the medicine from the box and deliver it to the person";
+    // Interrupted: the input ends after the first answer. The record keeps what happened.
+    let out = run(
+        &["plan", "--scene", &scene, "--record", rec_s, cmd],
+        "the black one\n",
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&rec).expect("record");
+    assert!(text.contains("\"event\":\"session\""));
+    assert!(text.contains("the black one"));
+    assert!(
+        text.contains("\"medicine\":\"black-box\""),
+        "the knowledge base was recorded"
+    );
+    // Complete session, recorded.
+    std::fs::remove_file(&rec).expect("rm");
+    let out = run(
+        &["plan", "--scene", &scene, "--record", rec_s, "--json", cmd],
+        "the black one\nno, you can't\n",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let first: Value = serde_json::from_slice(&out.stdout).expect("json");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("robot: Which one has the medicine"), "{err}");
+    // Replayed: same answers, same plan, no terminal input needed.
+    let out = run(
+        &["plan", "--scene", &scene, "--replay", rec_s, "--json"],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let again: Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(first["legs"], again["legs"]);
+    assert_eq!(first["transcript"], again["transcript"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,324 @@
+//! The OpenAI-compatible client against a fake server on 127.0.0.1 (real HTTP over loopback):
+//! structured replies, token accounting, malformed JSON, a time-out, 429 then success.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpListener;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use coplan_core::{Answer, Scene};
+use coplan_dialogue::{
+    run_session, Config, DialogueError, KnowledgeBase, LanguageModel, NoRecord, OpenAi,
+    OpenAiConfig, ScriptedHuman, Step, TargetDescription, Tool, Truth,
+};
+use serde_json::{json, Value};
+
+/// One scripted reply: status, body, and a delay before answering.
+#[derive(Clone)]
+struct Reply {
+    status: u16,
+    body: String,
+    delay: Duration,
+}
+
+fn ok(content: &Value, prompt: u64, completion: u64) -> Reply {
+    Reply {
+        status: 200,
+        body: json!({
+            "id": "x", "object": "chat.completion",
+            "choices": [{"index": 0, "message": {"role": "assistant", "content": content.to_string()}}],
+            "usage": {"prompt_tokens": prompt, "completion_tokens": completion, "total_tokens": prompt + completion}
+        })
+        .to_string(),
+        delay: Duration::ZERO,
+    }
+}
+
+fn raw(content: &str) -> Reply {
+    Reply {
+        status: 200,
+        body: json!({"choices": [{"message": {"content": content}}],
+                     "usage": {"prompt_tokens": 5, "completion_tokens": 1}})
+        .to_string(),
+        delay: Duration::ZERO,
+    }
+}
+
+/// A fake server answering the scripted replies in order; returns its base URL and the request
+/// bodies it received.
+fn serve(replies: Vec<Reply>) -> (String, Arc<Mutex<Vec<Value>>>) {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
+    let addr = listener.local_addr().expect("addr");
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let seen2 = seen.clone();
+    std::thread::spawn(move || {
+        for reply in replies {
+            let Ok((stream, _)) = listener.accept() else {
+                return;
+            };
+            let mut reader = BufReader::new(stream.try_clone().expect("clone"));
+            let mut len = 0usize;
+            let mut line = String::new();
+            loop {
+                line.clear();
+                if reader.read_line(&mut line).unwrap_or(0) == 0 {
+                    break;
+                }
+                let l = line.trim_end();
+                if l.is_empty() {
+                    break;
+                }
+                if let Some(v) = l.to_ascii_lowercase().strip_prefix("content-length:") {
+                    len = v.trim().parse().unwrap_or(0);
+                }
+            }
+            let mut body = vec![0u8; len];
+            let _ = reader.read_exact(&mut body);
+            if let Ok(v) = serde_json::from_slice::<Value>(&body) {
+                seen2.lock().expect("lock").push(v);
+            }
+            std::thread::sleep(reply.delay);
+            let reason = if reply.status == 200 { "OK" } else { "Error" };
+            let mut s = stream;
+            let _ = write!(
+                s,
+                "HTTP/1.1 {} {reason}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{}",
+                reply.status,
+                reply.body.len(),
+                reply.body
+            );
+            let _ = s.flush();
+        }
+    });
+    (format!("http://{addr}/v1"), seen)
+}
+
+fn client(base: &str) -> OpenAi {
+    let mut cfg = OpenAiConfig::new(base, "test-model", Some("sk-test".into()));
+    cfg.timeout = Duration::from_millis(500);
+    cfg.backoff = Duration::from_millis(10);
+    cfg.max_retries = 2;
+    OpenAi::new(cfg)
+}
+
+fn arena() -> Scene {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/paper-arena.json"
+    ))
+    .expect("scene");
+    Scene::from_json(&text).expect("valid")
+}
+
+fn prototype_reply() -> Value {
+    json!({"steps": [
+        {"action": "navigate", "target": "the box", "item": "medicine", "items": []},
+        {"action": "pick_up", "target": null, "item": "medicine", "items": []},
+        {"action": "navigate", "target": "the person", "item": null, "items": []},
+        {"action": "drop_off", "target": null, "item": null, "items": ["medicine"]}
+    ]})
+}
+
+#[test]
+fn structured_prototype_and_token_accounting() {
+    let (base, seen) = serve(vec![ok(&prototype_reply(), 120, 40)]);
+    let mut m = client(&base);
+    let p = m
+        .prototype(
+            "Get the medicine from the box and deliver it to the person",
+            &arena(),
+            &KnowledgeBase::default(),
+        )
+        .expect("prototype");
+    assert_eq!(p.steps.len(), 4);
+    assert!(matches!(&p.steps[0], Step::Navigate { target } if target.text == "the box"));
+    let u = m.usage();
+    assert_eq!(
+        (u.calls, u.prompt_tokens, u.completion_tokens),
+        (1, 120, 40)
+    );
+    let req = &seen.lock().expect("lock")[0];
+    assert_eq!(req["model"], "test-model");
+    assert_eq!(req["response_format"]["type"], "json_schema");
+    assert_eq!(req["temperature"], 0);
+}
+
+#[test]
+fn malformed_reply_is_asked_again_once_then_fails() {
+    let (base, seen) = serve(vec![raw("{not json"), ok(&prototype_reply(), 10, 5)]);
+    let mut m = client(&base);
+    let p = m.prototype("get the medicine", &arena(), &KnowledgeBase::default());
+    assert!(p.is_ok(), "{p:?}");
+    // The second request carries the reason.
+    let reqs = seen.lock().expect("lock");
+    let msgs = reqs[1]["messages"].as_array().expect("messages");
+    assert!(msgs.last().expect("msg")["content"]
+        .as_str()
+        .expect("s")
+        .contains("invalid"));
+    drop(reqs);
+
+    let bad = json!({"steps": [{"action": "dance", "target": null, "item": null, "items": []}]});
+    let (base, _) = serve(vec![ok(&bad, 1, 1), raw("[]")]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect_err("fails");
+    let msg = e.to_string();
+    assert!(msg.contains("invalid twice"), "{msg}");
+}
+
+#[test]
+fn grounding_reply_is_validated() {
+    let scene = arena();
+    let ids: Vec<String> = scene.objects.iter().map(|o| o.id.clone()).collect();
+    let priors: Vec<Value> = ids
+        .iter()
+        .map(|id| json!({"id": id, "p": if id.ends_with("box") { 0.9 } else { 0.0 }}))
+        .collect();
+    let missing: Vec<Value> = priors[1..].to_vec();
+    let good = json!({"priors": priors, "tool": "nearest", "reference": null});
+    let (base, _) = serve(vec![
+        ok(
+            &json!({"priors": missing, "tool": "none", "reference": null}),
+            1,
+            1,
+        ),
+        ok(&good, 1, 1),
+    ]);
+    let mut m = client(&base);
+    let g = m
+        .ground(
+            &TargetDescription {
+                text: "the nearest box".into(),
+                item: None,
+            },
+            &scene,
+            &KnowledgeBase::default(),
+        )
+        .expect("second reply is valid");
+    assert_eq!(g.tool, Tool::Nearest { from: None });
+    assert_eq!(g.priors.len(), scene.objects.len());
+}
+
+#[test]
+fn passability_reply_per_object() {
+    let scene = arena();
+    let net = scene.object_index("net").expect("net");
+    let yb = scene.object_index("yellow-box").expect("yb");
+    let reply = json!({"answers": [{"id": "net", "answer": "passable"}, {"id": "yellow-box", "answer": "unknown"}]});
+    let (base, _) = serve(vec![ok(&reply, 1, 1)]);
+    let mut m = client(&base);
+    let a = m
+        .interpret_passability(
+            "Can I fly through the net and the yellow box?",
+            "the net yes, no idea about the box",
+            &[net, yb],
+            &scene,
+        )
+        .expect("reads");
+    assert_eq!(a, vec![Some(Answer::Passable), Some(Answer::Unknown)]);
+}
+
+#[test]
+fn timeout_is_a_clear_error() {
+    let slow = Reply {
+        status: 200,
+        body: "{}".into(),
+        delay: Duration::from_millis(1500),
+    };
+    let (base, _) = serve(vec![slow.clone(), slow.clone(), slow]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect_err("times out");
+    let msg = e.to_string();
+    assert!(msg.contains("gave up after 3 attempts"), "{msg}");
+    assert!(
+        msg.to_lowercase().contains("timed out") || msg.to_lowercase().contains("timeout"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn rate_limit_then_success() {
+    let limited = Reply {
+        status: 429,
+        body: r#"{"error": {"message": "rate limited"}}"#.into(),
+        delay: Duration::ZERO,
+    };
+    let (base, _) = serve(vec![limited, ok(&prototype_reply(), 7, 3)]);
+    let mut m = client(&base);
+    let p = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("retried");
+    assert_eq!(p.steps.len(), 4);
+    assert_eq!(m.usage().calls, 2);
+    assert_eq!(m.usage().prompt_tokens, 7);
+}
+
+#[test]
+fn client_error_is_not_retried() {
+    let bad = Reply {
+        status: 401,
+        body: r#"{"error": {"message": "bad key"}}"#.into(),
+        delay: Duration::ZERO,
+    };
+    let (base, _) = serve(vec![bad]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("x", &arena(), &KnowledgeBase::default())
+        .expect_err("401");
+    assert!(
+        matches!(e, DialogueError::Backend(ref s) if s.contains("HTTP 401")),
+        "{e}"
+    );
+    assert_eq!(m.usage().calls, 1);
+}
+
+#[test]
+fn whole_session_over_the_api() {
+    let scene = arena();
+    let ids: Vec<String> = scene.objects.iter().map(|o| o.id.clone()).collect();
+    let ground = |winners: &[&str]| {
+        let priors: Vec<Value> = ids
+            .iter()
+            .map(|id| json!({"id": id, "p": if winners.contains(&id.as_str()) { 0.9 } else { 0.01 }}))
+            .collect();
+        json!({"priors": priors, "tool": "none", "reference": null})
+    };
+    let replies = vec![
+        ok(&prototype_reply(), 100, 50),
+        ok(&ground(&["blue-box", "black-box", "yellow-box"]), 100, 20),
+        ok(&json!({"choice": "black-box"}), 50, 5),
+        ok(&ground(&["black-box"]), 100, 20),
+        ok(&ground(&["person"]), 100, 20),
+        ok(
+            &json!({"answers": [{"id": "net", "answer": "blocked"}]}),
+            50,
+            5,
+        ),
+    ];
+    let (base, _) = serve(replies);
+    let mut m = client(&base);
+    let truth: Truth = serde_json::from_value(json!({
+        "items": {"medicine": "black-box"}, "passable": {"net": false, "yellow-box": false}
+    }))
+    .expect("truth");
+    let mut human = ScriptedHuman::new(truth, &scene);
+    let out = run_session(
+        &scene,
+        "Get the medicine from the box and deliver it to the person",
+        &mut m,
+        &mut human,
+        &mut NoRecord,
+        Config::default(),
+        KnowledgeBase::default(),
+    )
+    .expect("session");
+    assert_eq!(out.targets[0].object, "black-box");
+    assert!(out.complete());
+    assert_eq!(out.metrics.usage.calls, 6);
+    assert_eq!(out.metrics.usage.prompt_tokens, 500);
+    assert_eq!(out.metrics.usage.completion_tokens, 120);
+}
