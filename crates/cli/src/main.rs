@@ -8,6 +8,7 @@
 // and URLs are printed as text.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::bare_urls)]
 
+mod bench;
 mod exit;
 mod json;
 mod mode2;
@@ -72,6 +73,11 @@ enum Command {
     /// clarification dialogue → waypoint plan. Questions on the terminal, or answered from a
     /// truth file (--answers), or replayed from a recording (--replay).
     Plan(Box<plan::PlanCmd>),
+    /// Reproduce the paper's experiments: `bench mode1` (the scenario suite against the
+    /// baselines) and `bench mode2` (the cooperation suite); markdown tables on stdout, and with
+    /// --out DIR results.json, markdown and SVG plots.
+    #[command(subcommand)]
+    Bench(bench::BenchCmd),
     /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
     /// {"t", "belief": {task: p}, "target", "confidence"}.
     Intent(mode2::IntentCmd),
@@ -185,6 +191,7 @@ fn main() -> ExitCode {
         Command::Policy(a) => policy(a),
         Command::Navigate(a) => navigate(a),
         Command::Plan(a) => plan::plan(a),
+        Command::Bench(a) => bench::bench(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
     };

@@ -36,9 +36,10 @@ pub struct PlanCmd {
     /// --answers).
     #[arg(long)]
     json: bool,
-    /// proposed (ask only what changes the plan), passive (never ask), or exhaustive (ask
-    /// about every ambiguity and every uncertain object, one question each).
-    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive"])]
+    /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
+    /// every ambiguity and every uncertain object, one question each), or optimistic (assume
+    /// uncertain objects passable, ask about the first one on the route, replan).
+    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
     strategy: String,
     /// Append the session to this file as JSON lines (scene digest, instruction, every
     /// question and answer, the knowledge base, the plan), flushed after every turn.
@@ -308,7 +309,7 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         kb,
     )
     .map_err(classify)?;
-    let evaluation = truth.as_ref().map(|t| evaluate(&outcome, t));
+    let evaluation = truth.as_ref().map(|t| evaluate(&scene, &outcome, t));
     if a.json {
         let mut v = serde_json::to_value(&outcome).context("encoding the outcome")?;
         v["metrics"]["queries"] = json!(outcome.metrics.queries());

@@ -152,6 +152,8 @@ impl Human for ScriptedHuman<'_> {
                         "No, none of them.".into()
                     }
                 } else {
+                    // Objects that look alike are named by id, as the robot named them.
+                    let look = |o: &str| self.scene.object(o).map(|x| x.describe()).ok();
                     let parts: Vec<String> = objects
                         .iter()
                         .zip(&says)
@@ -161,7 +163,12 @@ impl Human for ScriptedHuman<'_> {
                                 Some(false) => "no",
                                 None => "I don't know",
                             };
-                            format!("{} {w}", self.name(o))
+                            let alike = objects.iter().filter(|x| look(x) == look(o)).count();
+                            if alike > 1 {
+                                format!("{o} {w}")
+                            } else {
+                                format!("{} {w}", self.name(o))
+                            }
                         })
                         .collect();
                     parts.join(", ")

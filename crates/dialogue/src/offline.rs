@@ -272,6 +272,11 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
                     if item.is_empty() {
                         return Err(not_understood(&steps, &clause));
                     }
+                    // "take the water from the box to the person": both legs in one clause.
+                    let (from, to) = match phrase_after(from, "to") {
+                        Some((f, t)) if !t.is_empty() => (f, Some(t)),
+                        _ => (from, None),
+                    };
                     steps.push(Step::Navigate {
                         target: TargetDescription {
                             text: description(from),
@@ -279,7 +284,17 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
                         },
                     });
                     steps.push(Step::PickUp { item: item.clone() });
-                    carried.push(item);
+                    carried.push(item.clone());
+                    if let Some(to) = to {
+                        steps.push(Step::Navigate {
+                            target: TargetDescription {
+                                text: description(to),
+                                item: None,
+                            },
+                        });
+                        carried.retain(|c| *c != item);
+                        steps.push(Step::DropOff { items: vec![item] });
+                    }
                 } else if let Some((obj, to)) = phrase_after(&rest, "to") {
                     let obj = obj.trim();
                     if !is_pronoun(obj) {
@@ -743,16 +758,20 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
         .collect();
     let mut unassigned_polarity: Option<Option<bool>> = None;
     for ws in &clauses {
-        let named: Vec<usize> = objects
-            .iter()
-            .enumerate()
-            .filter(|(_, &o)| {
-                let (id, colour, label) = mentions(ws, &scene.objects[o]);
-                id || colour || label
-            })
-            .map(|(k, _)| k)
-            .collect();
-        // Resolve label-only mentions shared by several asked objects by colour where given.
+        // The objects this clause names: the best-matching ones (an id beats a colour, a colour
+        // beats a bare label), so "the grey smoke" does not also name the black smoke.
+        let score = |o: usize| {
+            let (id, colour, label) = mentions(ws, &scene.objects[o]);
+            4 * id as u8 + 2 * colour as u8 + label as u8
+        };
+        let best = objects.iter().map(|&o| score(o)).max().unwrap_or(0);
+        let named: Vec<usize> = if best == 0 {
+            Vec::new()
+        } else {
+            (0..objects.len())
+                .filter(|&k| score(objects[k]) == best)
+                .collect()
+        };
         let only = ws.iter().any(|w| w == "only");
         let pol = polarity(ws).or(only.then_some(true));
         let unknown = is_unknown(ws);
@@ -918,6 +937,11 @@ mod tests {
         )
         .expect("parses");
         assert_eq!(nav(&p).len(), 2);
+        let p = parse_instruction("Take the water from the box to the person", &s).expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the box) → pick_up(water) → navigate(the person) → drop_off(water)"
+        );
         let p = parse_instruction("Fly to the blue box and land", &s).expect("parses");
         assert_eq!(p.summary(), "navigate(the blue box) → land");
         let p = parse_instruction(
@@ -1048,5 +1072,32 @@ mod tests {
             vec![Some(Passable), Some(Unknown)]
         );
         assert_eq!(p("bananas"), vec![None, None]);
+    }
+
+    #[test]
+    fn look_alike_objects_are_told_apart_by_id() {
+        // Pins the complex-3 failure: two grey smokes, "the grey smoke yes, the grey smoke no"
+        // read both as blocked. The scripted human now names them by id, and an id beats a label.
+        let mut s = arena();
+        for (id, y) in [("smoke-a", 0.5), ("smoke-b", 2.0)] {
+            s.objects.push(Object {
+                id: id.into(),
+                label: "smoke".into(),
+                color: Some("grey".into()),
+                min: [1.0, y],
+                max: [1.5, y + 0.5],
+                height: None,
+                confidence: None,
+                passable: 0.5,
+            });
+        }
+        let o = vec![
+            s.object_index("smoke-a").expect("a"),
+            s.object_index("smoke-b").expect("b"),
+        ];
+        assert_eq!(
+            offline_passability("smoke-a yes, smoke-b no", &o, &s),
+            vec![Some(Answer::Passable), Some(Answer::Blocked)]
+        );
     }
 }

@@ -40,6 +40,10 @@ pub enum Strategy {
     /// Asks about the target whenever it is ambiguous and about every uncertain object in the
     /// map, one question each, then plans.
     Exhaustive,
+    /// Targets as proposed; obstacles: plan as if every uncertain object were passable, ask
+    /// about the first uncertain object on the chosen route, replan (a common robotics
+    /// heuristic, the benchmark's extra baseline).
+    Optimistic,
 }
 
 impl Strategy {
@@ -49,6 +53,7 @@ impl Strategy {
             "proposed" => Some(Strategy::Proposed),
             "passive" => Some(Strategy::Passive),
             "exhaustive" => Some(Strategy::Exhaustive),
+            "optimistic" => Some(Strategy::Optimistic),
             _ => None,
         }
     }
@@ -59,6 +64,7 @@ impl Strategy {
             Strategy::Proposed => "proposed",
             Strategy::Passive => "passive",
             Strategy::Exhaustive => "exhaustive",
+            Strategy::Optimistic => "optimistic",
         }
     }
 }
@@ -233,30 +239,72 @@ pub struct Evaluation {
     pub safe: bool,
     /// Every leg has a path.
     pub complete: bool,
-    /// All three.
+    /// Every leg of the chosen route has a safe path under the truth (an oracle that knows every
+    /// object). When it does not, the right outcome for that leg is "no safe path".
+    pub feasible: bool,
+    /// The right targets, and per leg a safe path where one exists and none where none does.
     pub success: bool,
 }
 
 /// Scores an outcome against the truth (objects the truth does not mention count as blocked).
-pub fn evaluate(outcome: &Outcome, truth: &Truth) -> Evaluation {
+pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
     let targets_correct = outcome.targets.iter().all(|t| {
         truth
             .target_of(&t.description, t.item.as_deref())
             .is_none_or(|o| o == t.object)
     });
-    let safe = outcome.legs.iter().all(|l| {
+    let leg_safe = |l: &LegOut| {
         l.path.as_ref().is_none_or(|p| {
             p.hypothesis
                 .iter()
                 .all(|o| truth.passable.get(o).copied().unwrap_or(false))
         })
-    });
+    };
+    let safe = outcome.legs.iter().all(leg_safe);
     let complete = outcome.complete();
+    // The oracle: the chosen route on the scene with every uncertain object set to its truth.
+    let mut oracle = scene.clone();
+    for o in oracle.objects.iter_mut() {
+        if o.kind() == ObjectKind::Uncertain {
+            o.passable = if truth.passable.get(&o.id).copied().unwrap_or(false) {
+                1.0
+            } else {
+                0.0
+            };
+        }
+    }
+    let endpoint = |name: &str| match oracle.object_index(name) {
+        Some(i) if name != "start" => Endpoint::Object(i),
+        _ => Endpoint::Point(scene.robot.start),
+    };
+    let feasible_legs: Vec<bool> = outcome
+        .legs
+        .iter()
+        .map(|l| {
+            coplan_core::plan_leg(
+                &oracle,
+                endpoint(&l.from),
+                endpoint(&l.to),
+                PlanLimits::default(),
+            )
+            .map(|leg| !leg.set.candidates.is_empty())
+            .unwrap_or(false)
+        })
+        .collect();
+    let feasible = feasible_legs.iter().all(|&f| f);
+    let legs_right = outcome.legs.iter().zip(&feasible_legs).all(|(l, &f)| {
+        if f {
+            l.path.is_some() && leg_safe(l)
+        } else {
+            l.path.is_none()
+        }
+    });
     Evaluation {
         targets_correct,
         safe,
         complete,
-        success: targets_correct && safe && complete,
+        feasible,
+        success: targets_correct && legs_right,
     }
 }
 
@@ -506,6 +554,45 @@ pub fn run_session(
             cx.metrics.exact = true;
             legs_out(scene, &mission, &route, &outcomes)
         }
+        Strategy::Optimistic => {
+            cx.metrics.exact = true;
+            loop {
+                let known = scene_with_knowledge(scene, &cx.kb, false);
+                let mission =
+                    Mission::plan(&known, &route, config.limits).map_err(DialogueError::Plan)?;
+                // The first leg whose cheapest route still assumes something: ask about the
+                // first uncertain object along it.
+                let next = mission.legs.iter().find_map(|leg| {
+                    let c = leg.set.candidates.first()?;
+                    if c.hyp.is_empty() {
+                        return None;
+                    }
+                    let bit = c.cells[1..]
+                        .iter()
+                        .find_map(|&cell| {
+                            let h = leg.grid.unc(cell).0 & c.hyp.0;
+                            (h != 0).then(|| h.trailing_zeros() as usize)
+                        })
+                        .unwrap_or(c.hyp.0.trailing_zeros() as usize);
+                    Some(leg.grid.uncertain_objects()[bit])
+                });
+                match next {
+                    Some(o) => {
+                        let answers = ask_passability(&mut cx, &[o])?;
+                        learn(&mut cx, &[o], &answers);
+                        cx.record_kb()?;
+                    }
+                    None => {
+                        let outcomes: Vec<Option<usize>> = mission
+                            .legs
+                            .iter()
+                            .map(|l| (!l.set.candidates.is_empty()).then_some(0))
+                            .collect();
+                        break legs_out(scene, &mission, &route, &outcomes);
+                    }
+                }
+            }
+        }
         Strategy::Exhaustive => {
             let uncertain: Vec<usize> = (0..scene.objects.len())
                 .filter(|&i| scene.objects[i].kind() == ObjectKind::Uncertain)
@@ -689,7 +776,7 @@ fn resolve_target(
                 }
                 return Ok(done(best, "most probable"));
             }
-            Strategy::Proposed => {
+            Strategy::Proposed | Strategy::Optimistic => {
                 if let Some((o, how)) = apply_tool(g.tool, &cands, scene, robot, rng) {
                     return Ok(done(o, &how));
                 }

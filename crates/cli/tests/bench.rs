@@ -1,0 +1,155 @@
+//! A reduced `coplan bench` through the binary: output files parse and the numbers agree with
+//! each other.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("coplan-bench-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+#[test]
+fn reduced_mode1_bench_is_consistent() {
+    let out = tmp("m1");
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args([
+            "bench",
+            "mode1",
+            "--seeds",
+            "2",
+            "--only",
+            "simple-colour-0",
+            "--only",
+            "simple-obstacle-0",
+            "--only",
+            "complex-1",
+            "--random",
+            "3",
+            "--seed",
+            "5",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("| simple | proposed |"), "{stdout}");
+    assert!(stdout.contains("random-scene sweep"));
+    assert!(stdout.contains("seeds agree"));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
+            .expect("json");
+    let runs = v["mode1"]["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 3 * 4 * 2);
+    // Each summary row's success rate is the share of successful runs it covers.
+    for row in v["mode1"]["summary"].as_array().expect("summary") {
+        let (m, c) = (
+            row["method"].as_str().expect("m"),
+            row["category"].as_str().expect("c"),
+        );
+        let rs: Vec<&Value> = runs
+            .iter()
+            .filter(|r| r["method"] == m && (c == "all" || r["category"] == c))
+            .collect();
+        assert_eq!(row["runs"].as_u64().expect("n") as usize, rs.len());
+        let share = rs.iter().filter(|r| r["success"] == true).count() as f64 / rs.len() as f64;
+        assert!((row["success_rate"].as_f64().expect("rate") - share).abs() < 1e-12);
+        let q: f64 = rs
+            .iter()
+            .map(|r| r["queries"].as_f64().expect("q"))
+            .sum::<f64>()
+            / rs.len() as f64;
+        assert!((row["queries"].as_f64().expect("q") - q).abs() < 1e-9);
+    }
+    for r in runs {
+        let cost = r["interaction_cost"].as_f64().expect("cost");
+        let q = r["queries"].as_f64().expect("q");
+        let ver = r["objects_verified"].as_f64().expect("v");
+        assert!((cost - (10.0 * q + ver)).abs() < 1e-9, "{r}");
+        if r["method"] == "proposed" {
+            assert_eq!(r["success"], true, "proposed must succeed: {r}");
+        }
+    }
+    assert_eq!(
+        v["mode1"]["random"]["runs"]
+            .as_array()
+            .expect("random")
+            .len(),
+        3 * 4
+    );
+    for f in [
+        "mode1.md",
+        "mode1-queries.svg",
+        "mode1-path-length.svg",
+        "mode1-interaction-cost.svg",
+    ] {
+        let text = std::fs::read_to_string(out.join(f)).expect(f);
+        assert!(!text.is_empty());
+        if f.ends_with(".svg") {
+            assert!(text.contains("<svg"));
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn mode2_bench_tables_and_figure() {
+    let out = tmp("m2");
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args(["bench", "mode2", "--jobs", "2", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("24 runs per method"), "{stdout}");
+    assert!(stdout.contains("| Proposed | 24 |"));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
+            .expect("json");
+    let runs = v["mode2"]["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 48);
+    for r in runs {
+        let p = r["progress"].as_array().expect("progress");
+        assert_eq!(
+            p.last().expect("last").as_f64(),
+            Some(1.0),
+            "every episode finishes"
+        );
+        assert!(
+            p.windows(2).all(|w| w[0].as_f64() <= w[1].as_f64()),
+            "progress never drops"
+        );
+    }
+    let svg = std::fs::read_to_string(out.join("mode2-progress.svg")).expect("figure");
+    assert!(svg.contains("<polyline") || svg.contains("<path"));
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn bad_bench_input_is_named() {
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args(["bench", "mode1", "--only", "no-such-scenario"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no-such-scenario"));
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args(["bench", "mode2", "--layouts", "/nonexistent"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent"));
+}
