@@ -105,10 +105,7 @@ pub fn mode1_bars(
 
 /// The mode-2 comparison figure: task progress (left) and expected remaining travel distance
 /// (right) over time, one line per policy.
-pub fn mode2_progress(
-    path: &Path,
-    series: &[(&str, Series)],
-) -> Result<(), BenchError> {
+pub fn mode2_progress(path: &Path, series: &[(&str, Series)]) -> Result<(), BenchError> {
     let root = SVGBackend::new(path, (1000, 400)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(500);
