@@ -12,6 +12,7 @@ mod bench;
 mod exit;
 mod json;
 mod mode2;
+mod perception;
 mod plan;
 mod terminal;
 
@@ -78,6 +79,10 @@ enum Command {
     /// --out DIR results.json, markdown and SVG plots.
     #[command(subcommand)]
     Bench(bench::BenchCmd),
+    /// Perception: `map build` fuses RGB-D frames and detections into a scene file; `map query`
+    /// ranks a scene's objects for a prompt.
+    #[command(subcommand)]
+    Map(perception::MapCmd),
     /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
     /// {"t", "belief": {task: p}, "target", "confidence"}.
     Intent(mode2::IntentCmd),
@@ -192,6 +197,7 @@ fn main() -> ExitCode {
         Command::Navigate(a) => navigate(a),
         Command::Plan(a) => plan::plan(a),
         Command::Bench(a) => bench::bench(a),
+        Command::Map(a) => perception::map(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
     };

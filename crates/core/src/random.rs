@@ -54,6 +54,7 @@ fn obj(id: String, label: &str, min: [f64; 2], max: [f64; 2], passable: f64) -> 
         height: None,
         confidence: None,
         passable,
+        embedding: None,
     }
 }
 

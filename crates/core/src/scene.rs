@@ -91,6 +91,9 @@ pub struct Object {
     /// Prior probability p_i that the robot can pass through the object: `0` is a certain
     /// obstacle, `1` free space, anything in between an uncertain object.
     pub passable: f64,
+    /// A feature embedding from the perception pipeline (for language retrieval), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub embedding: Option<Vec<f32>>,
 }
 
 impl Object {
@@ -255,6 +258,14 @@ impl Scene {
                     return Err(SceneError::invalid(
                         field("confidence"),
                         format!("must be in [0, 1], got {c}"),
+                    ));
+                }
+            }
+            if let Some(e) = &o.embedding {
+                if e.iter().any(|v| !v.is_finite()) {
+                    return Err(SceneError::invalid(
+                        field("embedding"),
+                        "every value must be a finite number",
                     ));
                 }
             }

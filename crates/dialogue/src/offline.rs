@@ -1089,6 +1089,7 @@ mod tests {
                 height: None,
                 confidence: None,
                 passable: 0.5,
+                embedding: None,
             });
         }
         let o = vec![

@@ -157,6 +157,7 @@ impl Planner {
                     height: None,
                     confidence: None,
                     passable: 0.0,
+                    embedding: None,
                 })
                 .collect(),
         };

@@ -1,0 +1,214 @@
+//! `coplan map build` and `coplan map query`: perception on the command line.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use coplan_core::{Rect, Robot};
+use coplan_dialogue::offline::{canonical_label, object_label, words};
+use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
+use serde_json::json;
+
+use crate::exit::BadInput;
+use crate::{load_scene, read_input};
+
+/// `coplan map` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum MapCmd {
+    /// Fuse a folder of RGB-D frames with detections into a scene file (docs/perception-format.md).
+    Build(BuildArgs),
+    /// Rank a scene's objects for a prompt such as "the injured person".
+    Query(QueryArgs),
+}
+
+/// `coplan map build` arguments.
+#[derive(Args, Debug)]
+pub struct BuildArgs {
+    /// The frames folder.
+    #[arg(long)]
+    frames: PathBuf,
+    /// Where to write the scene (JSON), or - for standard output.
+    #[arg(long)]
+    out: PathBuf,
+    /// The arena as x0,y0,x1,y1 (metres); objects outside are dropped.
+    #[arg(long, default_value = "0,0,12,6", allow_hyphen_values = true)]
+    arena: String,
+    /// The robot's start x,y in the scene written.
+    #[arg(long, default_value = "0.5,0.5", allow_hyphen_values = true)]
+    start: String,
+    /// Passable prior for a label, label=p (repeatable), e.g. --passable net=0.5. Defaults:
+    /// person, box, wall, rubble, debris, table 0; net 0.5; curtain 0.6; smoke 0.7; fire 0.1.
+    #[arg(long)]
+    passable: Vec<String>,
+    /// Prior for labels with no rule (0: unknown things are obstacles).
+    #[arg(long, default_value_t = 0.0)]
+    default_passable: f64,
+    /// Voxel size of the Gaussian map, metres.
+    #[arg(long, default_value_t = 0.04)]
+    voxel: f64,
+}
+
+/// `coplan map query` arguments.
+#[derive(Args, Debug)]
+pub struct QueryArgs {
+    /// The scene file.
+    scene: PathBuf,
+    /// The prompt.
+    prompt: String,
+    /// The prompt's embedding (a JSON array of numbers) in the detector's feature space; objects
+    /// with embeddings are then ranked by cosine similarity.
+    #[arg(long)]
+    embedding: Option<PathBuf>,
+}
+
+fn numbers(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            BadInput::msg(format!(
+                "--{flag} {text}: expected {n} comma-separated numbers"
+            ))
+        })?;
+    if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+        return Err(BadInput::msg(format!(
+            "--{flag} {text}: expected {n} comma-separated finite numbers"
+        )));
+    }
+    Ok(v)
+}
+
+/// Runs `coplan map`.
+pub fn map(cmd: &MapCmd) -> Result<()> {
+    match cmd {
+        MapCmd::Build(a) => build(a),
+        MapCmd::Query(a) => query(a),
+    }
+}
+
+fn build(a: &BuildArgs) -> Result<()> {
+    let ar = numbers(&a.arena, 4, "arena")?;
+    if ar[0] >= ar[2] || ar[1] >= ar[3] {
+        return Err(BadInput::msg(format!(
+            "--arena {}: x0 < x1 and y0 < y1 needed",
+            a.arena
+        )));
+    }
+    let st = numbers(&a.start, 2, "start")?;
+    if !(a.voxel.is_finite() && a.voxel > 0.0) {
+        return Err(BadInput::msg(format!(
+            "--voxel must be positive, got {}",
+            a.voxel
+        )));
+    }
+    let mut opt = SceneOptions {
+        arena: Rect {
+            min: [ar[0], ar[1]],
+            max: [ar[2], ar[3]],
+        },
+        robot: Robot {
+            start: [st[0], st[1]],
+            radius: 0.25,
+        },
+        default_passable: a.default_passable,
+        ..SceneOptions::default()
+    };
+    for rule in &a.passable {
+        let (l, p) = rule.split_once('=').ok_or_else(|| {
+            BadInput::msg(format!("--passable {rule}: expected label=probability"))
+        })?;
+        let p: f64 = p
+            .trim()
+            .parse()
+            .ok()
+            .filter(|p: &f64| (0.0..=1.0).contains(p))
+            .ok_or_else(|| {
+                BadInput::msg(format!(
+                    "--passable {rule}: the probability must be in [0, 1]"
+                ))
+            })?;
+        opt.passable.insert(l.trim().to_lowercase(), p);
+    }
+    let params = Params {
+        voxel: a.voxel,
+        ..Params::default()
+    };
+    let (map, reports) = build_map(&a.frames, params).map_err(BadInput::wrap)?;
+    let scene = map_to_scene(&map, &opt);
+    scene
+        .validate()
+        .map_err(|e| anyhow::anyhow!("the built scene is invalid: {e}"))?;
+    let text = scene.to_json();
+    if a.out == std::path::Path::new("-") {
+        println!("{text}");
+    } else {
+        std::fs::write(&a.out, text + "\n")
+            .with_context(|| format!("writing {}", a.out.display()))?;
+    }
+    eprintln!(
+        "coplan: fused {} frames into {} Gaussians, {} objects",
+        reports.len(),
+        map.gaussians.len(),
+        scene.objects.len()
+    );
+    Ok(())
+}
+
+fn query(a: &QueryArgs) -> Result<()> {
+    let scene = load_scene(&a.scene)?;
+    let prompt_embedding: Option<Vec<f32>> = match &a.embedding {
+        Some(p) => Some(
+            serde_json::from_str(&read_input(p)?)
+                .map_err(|e| BadInput::msg(format!("embedding {}: {e}", p.display())))?,
+        ),
+        None => None,
+    };
+    let pw = words(&a.prompt);
+    let labels: Vec<String> = pw
+        .iter()
+        .filter_map(|w| canonical_label(w).map(str::to_string))
+        .collect();
+    let mut ranked: Vec<(f64, &str, &str)> = scene
+        .objects
+        .iter()
+        .map(|o| {
+            let score = match (&prompt_embedding, &o.embedding) {
+                (Some(p), Some(e)) => coplan_perception::cosine(p, e),
+                _ => {
+                    let label = object_label(o);
+                    let mut s = if labels.contains(&label) || pw.contains(&o.label.to_lowercase()) {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    if o.color
+                        .as_ref()
+                        .is_some_and(|c| pw.contains(&c.to_lowercase()))
+                    {
+                        s += 0.5;
+                    }
+                    s
+                }
+            };
+            (score, o.id.as_str(), o.label.as_str())
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(b.1)));
+    let by: BTreeMap<&str, &str> = [(
+        "method",
+        if prompt_embedding.is_some() {
+            "cosine similarity of embeddings"
+        } else {
+            "label match"
+        },
+    )]
+    .into();
+    let out = json!({
+        "prompt": a.prompt,
+        "ranking": ranked.iter().map(|(s, id, l)| json!({"id": id, "label": l, "score": s})).collect::<Vec<_>>(),
+        "by": by["method"],
+    });
+    crate::print(&out)
+}

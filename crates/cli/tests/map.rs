@@ -1,0 +1,199 @@
+//! `coplan map build` and `coplan map query` as a user runs them, on a synthetic sequence.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use coplan_perception::synthetic::{default_objects, render_frames, SynthConfig};
+use serde_json::Value;
+
+fn coplan(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("coplan-map-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp");
+    d
+}
+
+fn frames(dir: &Path) {
+    let cfg = SynthConfig {
+        frames: 8,
+        width: 240,
+        height: 180,
+        focal: 200.0,
+        ..SynthConfig::default()
+    };
+    render_frames(dir, &default_objects(), &cfg).expect("render");
+}
+
+#[test]
+fn build_then_plan_then_query() {
+    let dir = tmp("build");
+    let f = dir.join("frames");
+    frames(&f);
+    let scene = dir.join("scene.json");
+    let o = coplan(&[
+        "map",
+        "build",
+        "--frames",
+        f.to_str().expect("utf8"),
+        "--out",
+        scene.to_str().expect("utf8"),
+        "--passable",
+        "box=0.3",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(&scene).expect("scene")).expect("json");
+    let objs = v["objects"].as_array().expect("objects");
+    assert_eq!(objs.len(), 4, "{v}");
+    let person = objs
+        .iter()
+        .find(|o| o["label"] == "person")
+        .expect("person");
+    assert_eq!(person["passable"], 0.0);
+    assert_eq!(person["color"], "orange");
+    assert!(objs
+        .iter()
+        .filter(|o| o["label"] == "box")
+        .all(|o| o["passable"] == 0.3));
+    // The planner reads it.
+    let o = coplan(&[
+        "plan",
+        "--scene",
+        scene.to_str().expect("utf8"),
+        "--json",
+        "Fly to the person",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Retrieval by label.
+    let o = coplan(&[
+        "map",
+        "query",
+        scene.to_str().expect("utf8"),
+        "the injured person",
+    ]);
+    assert!(o.status.success());
+    let r: Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(r["ranking"][0]["label"], "person");
+    let o = coplan(&[
+        "map",
+        "query",
+        scene.to_str().expect("utf8"),
+        "the blue box",
+    ]);
+    let r: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let top = r["ranking"][0]["id"].as_str().expect("id");
+    let blue = objs.iter().find(|o| o["id"] == top).expect("exists");
+    assert_eq!(blue["color"], "blue");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A corruption: its name, what it does to a good frames folder, the expected message.
+type Case<'a> = (&'a str, &'a dyn Fn(&Path), &'a str);
+
+fn bad(args: &[&str], needle: &str) {
+    let o = coplan(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(needle), "expected {needle:?} in {err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn bad_frames_name_the_file() {
+    let dir = tmp("bad");
+    let out = dir.join("s.json");
+    let out = out.to_str().expect("utf8");
+    // Empty folder.
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).expect("mkdir");
+    bad(
+        &[
+            "map",
+            "build",
+            "--frames",
+            empty.to_str().expect("utf8"),
+            "--out",
+            out,
+        ],
+        "no frame folders",
+    );
+    // Each corruption on a fresh copy of a good sequence.
+    let cases: [Case; 4] = [
+        (
+            "missing-depth",
+            &|f: &Path| std::fs::remove_file(f.join("frame_0002/depth.png")).expect("rm"),
+            "frame_0002/depth.png: missing",
+        ),
+        (
+            "small-depth",
+            &|f: &Path| {
+                coplan_perception::io::write_depth_png(
+                    &f.join("frame_0001/depth.png"),
+                    10,
+                    10,
+                    &[1000; 100],
+                )
+                .expect("w")
+            },
+            "frame_0001/depth.png: is 10×10",
+        ),
+        (
+            "small-mask",
+            &|f: &Path| {
+                let dets: Value = serde_json::from_str(
+                    &std::fs::read_to_string(f.join("frame_0003/detections.json")).expect("r"),
+                )
+                .expect("json");
+                let name = dets[0]["mask"].as_str().expect("a detection");
+                coplan_perception::io::write_png8(
+                    &f.join("frame_0003").join(name),
+                    5,
+                    5,
+                    1,
+                    &[255; 25],
+                )
+                .expect("w")
+            },
+            ".png: mask is 5×5",
+        ),
+        (
+            "bad-pose",
+            &|f: &Path| {
+                std::fs::write(
+                    f.join("frame_0000/pose.json"),
+                    r#"{"position": [0, 0, 3], "orientation": [0, 0, 0, 2]}"#,
+                )
+                .expect("w")
+            },
+            "frame_0000/pose.json: orientation must be a unit quaternion",
+        ),
+    ];
+    for (name, corrupt, needle) in cases {
+        let f = dir.join(name);
+        frames(&f);
+        corrupt(&f);
+        bad(
+            &[
+                "map",
+                "build",
+                "--frames",
+                f.to_str().expect("utf8"),
+                "--out",
+                out,
+            ],
+            needle,
+        );
+    }
+    bad(
+        &["map", "build", "--frames", "/nonexistent", "--out", out],
+        "/nonexistent",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

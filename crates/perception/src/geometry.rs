@@ -1,0 +1,357 @@
+//! Camera geometry: intrinsics, poses (world from camera), back-projection and projection, and
+//! the Euclidean distance transform of a mask.
+//!
+//! Camera frame as in OpenCV: x right, y down, z forward; depth is the z coordinate.
+
+use serde::{Deserialize, Serialize};
+
+/// A 3D vector.
+pub type V3 = [f64; 3];
+
+/// Pinhole intrinsics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Intrinsics {
+    /// Focal length along x, pixels.
+    pub fx: f64,
+    /// Focal length along y, pixels.
+    pub fy: f64,
+    /// Principal point x, pixels.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+}
+
+/// A rigid transform world ← camera: a position and a unit quaternion `[x, y, z, w]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// Camera position in the world, metres.
+    pub position: V3,
+    /// Orientation as a unit quaternion `[x, y, z, w]`.
+    pub orientation: [f64; 4],
+}
+
+impl Pose {
+    /// Whether the quaternion is of unit length (within 1e-3).
+    pub fn is_unit(&self) -> bool {
+        let n: f64 = self.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        n.is_finite() && (n - 1.0).abs() < 1e-3 && self.position.iter().all(|v| v.is_finite())
+    }
+
+    /// The rotation matrix (rows), world ← camera.
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let [x, y, z, w] = self.orientation;
+        [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - z * w),
+                2.0 * (x * z + y * w),
+            ],
+            [
+                2.0 * (x * y + z * w),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - x * w),
+            ],
+            [
+                2.0 * (x * z - y * w),
+                2.0 * (y * z + x * w),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ]
+    }
+
+    /// A camera at `eye` looking at `target`, with world `up` (z up) kept up in the image.
+    pub fn look_at(eye: V3, target: V3) -> Pose {
+        let f = normalise(sub(target, eye));
+        let up = [0.0, 0.0, 1.0];
+        let mut right = cross(f, up);
+        if norm(right) < 1e-9 {
+            right = [1.0, 0.0, 0.0];
+        }
+        let right = normalise(right);
+        let down = cross(f, right);
+        // Columns: camera x = right, y = down, z = forward.
+        let m = [
+            [right[0], down[0], f[0]],
+            [right[1], down[1], f[1]],
+            [right[2], down[2], f[2]],
+        ];
+        Pose {
+            position: eye,
+            orientation: quaternion_from(m),
+        }
+    }
+}
+
+fn quaternion_from(m: [[f64; 3]; 3]) -> [f64; 4] {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    let (x, y, z, w);
+    if tr > 0.0 {
+        let s = (tr + 1.0).sqrt() * 2.0;
+        w = 0.25 * s;
+        x = (m[2][1] - m[1][2]) / s;
+        y = (m[0][2] - m[2][0]) / s;
+        z = (m[1][0] - m[0][1]) / s;
+    } else if m[0][0] > m[1][1] && m[0][0] > m[2][2] {
+        let s = (1.0 + m[0][0] - m[1][1] - m[2][2]).sqrt() * 2.0;
+        w = (m[2][1] - m[1][2]) / s;
+        x = 0.25 * s;
+        y = (m[0][1] + m[1][0]) / s;
+        z = (m[0][2] + m[2][0]) / s;
+    } else if m[1][1] > m[2][2] {
+        let s = (1.0 + m[1][1] - m[0][0] - m[2][2]).sqrt() * 2.0;
+        w = (m[0][2] - m[2][0]) / s;
+        x = (m[0][1] + m[1][0]) / s;
+        y = 0.25 * s;
+        z = (m[1][2] + m[2][1]) / s;
+    } else {
+        let s = (1.0 + m[2][2] - m[0][0] - m[1][1]).sqrt() * 2.0;
+        w = (m[1][0] - m[0][1]) / s;
+        x = (m[0][2] + m[2][0]) / s;
+        y = (m[1][2] + m[2][1]) / s;
+        z = 0.25 * s;
+    }
+    [x, y, z, w]
+}
+
+/// a − b.
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// a × b.
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// ‖a‖.
+pub fn norm(a: V3) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+fn normalise(a: V3) -> V3 {
+    let n = norm(a);
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+
+/// A camera: intrinsics and pose, with the rotation cached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Intrinsics.
+    pub k: Intrinsics,
+    /// Pose.
+    pub pose: Pose,
+    r: [[f64; 3]; 3],
+}
+
+impl Camera {
+    /// A camera from intrinsics and a pose.
+    pub fn new(k: Intrinsics, pose: Pose) -> Camera {
+        Camera {
+            k,
+            pose,
+            r: pose.rotation(),
+        }
+    }
+
+    /// The world point seen at pixel `(u, v)` (pixel centres at +0.5) with depth `z` metres.
+    pub fn back_project(&self, u: f64, v: f64, z: f64) -> V3 {
+        let xc = (u - self.k.cx) / self.k.fx * z;
+        let yc = (v - self.k.cy) / self.k.fy * z;
+        let r = &self.r;
+        let p = self.pose.position;
+        [
+            p[0] + r[0][0] * xc + r[0][1] * yc + r[0][2] * z,
+            p[1] + r[1][0] * xc + r[1][1] * yc + r[1][2] * z,
+            p[2] + r[2][0] * xc + r[2][1] * yc + r[2][2] * z,
+        ]
+    }
+
+    /// A world point in the camera frame.
+    pub fn to_camera(&self, w: V3) -> V3 {
+        let d = sub(w, self.pose.position);
+        let r = &self.r;
+        [
+            r[0][0] * d[0] + r[1][0] * d[1] + r[2][0] * d[2],
+            r[0][1] * d[0] + r[1][1] * d[1] + r[2][1] * d[2],
+            r[0][2] * d[0] + r[1][2] * d[1] + r[2][2] * d[2],
+        ]
+    }
+
+    /// The pixel `(u, v)` and depth of a world point, if it is in front of the camera.
+    pub fn project(&self, w: V3) -> Option<(f64, f64, f64)> {
+        let c = self.to_camera(w);
+        (c[2] > 1e-6).then(|| {
+            (
+                self.k.fx * c[0] / c[2] + self.k.cx,
+                self.k.fy * c[1] / c[2] + self.k.cy,
+                c[2],
+            )
+        })
+    }
+
+    /// The direction of the ray through pixel `(u, v)`, in the world (not normalised; its
+    /// camera-z component is 1, so the ray parameter is the depth).
+    pub fn ray(&self, u: f64, v: f64) -> V3 {
+        sub(self.back_project(u, v, 1.0), self.pose.position)
+    }
+}
+
+/// The exact Euclidean distance transform of a mask: per pixel, the distance (pixels) to the
+/// nearest pixel outside the mask (0 outside). Felzenszwalb–Huttenlocher's separable algorithm on
+/// squared distances, O(width · height).
+pub fn distance_transform(mask: &[bool], width: usize, height: usize) -> Vec<f32> {
+    const INF: f64 = 1e20;
+    let mut f = vec![0.0f64; width * height];
+    for (i, &m) in mask.iter().enumerate() {
+        f[i] = if m { INF } else { 0.0 };
+    }
+    let n = width.max(height);
+    let mut d = vec![0.0f64; n];
+    let mut v = vec![0usize; n];
+    let mut z = vec![0.0f64; n + 1];
+    let mut line = vec![0.0f64; n];
+    // Columns, then rows.
+    for x in 0..width {
+        for y in 0..height {
+            line[y] = f[y * width + x];
+        }
+        edt_1d(&line[..height], &mut d[..height], &mut v, &mut z);
+        for y in 0..height {
+            f[y * width + x] = d[y];
+        }
+    }
+    for y in 0..height {
+        line[..width].copy_from_slice(&f[y * width..(y + 1) * width]);
+        edt_1d(&line[..width], &mut d[..width], &mut v, &mut z);
+        f[y * width..(y + 1) * width].copy_from_slice(&d[..width]);
+    }
+    // Pixels at the image border count as one pixel from the outside.
+    f.iter().map(|&s| s.sqrt() as f32).collect()
+}
+
+fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    let mut k = 0usize;
+    v[0] = 0;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    for q in 1..n {
+        loop {
+            let p = v[k];
+            let s =
+                ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64));
+            if s <= z[k] && k > 0 {
+                k -= 1;
+                continue;
+            }
+            if s <= z[k] {
+                // k == 0: replace the first parabola.
+                v[0] = q;
+                z[0] = f64::NEG_INFINITY;
+                z[1] = f64::INFINITY;
+                break;
+            }
+            k += 1;
+            v[k] = q;
+            z[k] = s;
+            z[k + 1] = f64::INFINITY;
+            break;
+        }
+    }
+    k = 0;
+    for (q, out) in d.iter_mut().enumerate().take(n) {
+        while z[k + 1] < q as f64 {
+            k += 1;
+        }
+        let p = v[k];
+        *out = (q as f64 - p as f64).powi(2) + f[p];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn k() -> Intrinsics {
+        Intrinsics {
+            fx: 100.0,
+            fy: 100.0,
+            cx: 50.0,
+            cy: 40.0,
+            width: 100,
+            height: 80,
+        }
+    }
+
+    #[test]
+    fn back_projection_and_projection_are_inverse() {
+        let cam = Camera::new(k(), Pose::look_at([1.0, -2.0, 3.0], [4.0, 2.0, 0.0]));
+        for (u, v, z) in [(10.5, 20.5, 2.0), (50.0, 40.0, 5.0), (99.0, 1.0, 0.7)] {
+            let w = cam.back_project(u, v, z);
+            let (u2, v2, z2) = cam.project(w).expect("in front");
+            assert!((u - u2).abs() < 1e-9 && (v - v2).abs() < 1e-9 && (z - z2).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn principal_ray_points_at_the_target() {
+        let cam = Camera::new(k(), Pose::look_at([0.0, 0.0, 2.0], [3.0, 0.0, 2.0]));
+        let w = cam.back_project(50.0, 40.0, 3.0);
+        assert!((w[0] - 3.0).abs() < 1e-9 && w[1].abs() < 1e-9 && (w[2] - 2.0).abs() < 1e-9);
+        // Image "down" (larger v) is world −z.
+        let below = cam.back_project(50.0, 60.0, 3.0);
+        assert!(below[2] < 2.0);
+        assert!(cam.pose.is_unit());
+    }
+
+    #[test]
+    fn distance_transform_matches_brute_force() {
+        let (w, h) = (23usize, 17usize);
+        let mut mask = vec![false; w * h];
+        for y in 2..14 {
+            for x in 3..20 {
+                if (x * 7 + y * 3) % 11 != 0 {
+                    mask[y * w + x] = true;
+                }
+            }
+        }
+        let dt = distance_transform(&mask, w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let mut best = f64::INFINITY;
+                if mask[y * w + x] {
+                    for yy in 0..h {
+                        for xx in 0..w {
+                            if !mask[yy * w + xx] {
+                                let d = ((x as f64 - xx as f64).powi(2)
+                                    + (y as f64 - yy as f64).powi(2))
+                                .sqrt();
+                                best = best.min(d);
+                            }
+                        }
+                    }
+                } else {
+                    best = 0.0;
+                }
+                assert!(
+                    (dt[y * w + x] as f64 - best).abs() < 1e-4,
+                    "({x},{y}): {} vs {best}",
+                    dt[y * w + x]
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,799 @@
+//! The 3D Gaussian semantic map and its recursive fusion (the paper's "3D Semantic Map
+//! Representation", "Recursive Semantic Fusion" and "Object Localization and Outlier
+//! Mitigation").
+//!
+//! Back-projected depth points are merged into Gaussians kept in a voxel hash: each Gaussian
+//! accumulates the mean and covariance of its points (its opacity grows with the number of
+//! points), and carries a semantic object id, a confidence in [0, 1] and, through its object, a
+//! feature embedding (embeddings are stored once per object and shared by its Gaussians: 500 k
+//! copies of a 256-float vector would not fit the frame budget). Rendering the map into a camera
+//! (splatting each Gaussian as a disk with a z-buffer) gives the depth and object images used to
+//! validate associations and to gate fusion.
+
+use rustc_hash::FxHashMap;
+
+use crate::geometry::{Camera, V3};
+
+/// No object.
+pub const NO_OBJECT: u32 = u32::MAX;
+
+/// Cap on a Gaussian's accumulated fusion weight: each agreeing observation of full weight moves
+/// its confidence at least 1/(1 + MAX_WEIGHT) of the way to the detector's score.
+pub const MAX_WEIGHT: f32 = 4.0;
+
+/// Fusion parameters (defaults from the paper where it gives them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Voxel edge, metres (default 0.04).
+    pub voxel: f64,
+    /// Depth-continuity gate for label fusion, metres (the paper's Δz = 0.05).
+    pub delta_z: f64,
+    /// Confidence decay on a label conflict (the paper's γ = 0.85).
+    pub decay: f64,
+    /// Minimum semantic similarity for an association candidate (default 0.5).
+    pub min_similarity: f64,
+    /// Minimum mask overlap with the candidate's rendered pixels (default 0.2).
+    pub min_overlap: f64,
+    /// Overlap at which a detection joins an object whatever its label (a conflicting
+    /// observation of the same physical object), default 0.5.
+    pub strong_overlap: f64,
+    /// Points below this height are floor, not object, metres (default 0.02).
+    pub floor: f64,
+    /// Share of points kept per axis when computing object bounds (the paper's 92 %).
+    pub keep: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            voxel: 0.04,
+            delta_z: 0.05,
+            decay: 0.85,
+            min_similarity: 0.5,
+            min_overlap: 0.2,
+            strong_overlap: 0.5,
+            floor: 0.02,
+            keep: 0.92,
+        }
+    }
+}
+
+/// One Gaussian of the map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gaussian {
+    sum: V3,
+    sq: [f64; 6],
+    /// Points merged.
+    pub n: u32,
+    /// Semantic object id, or [`NO_OBJECT`].
+    pub object: u32,
+    votes: u32,
+    /// Confidence of its label, in [0, 1].
+    pub confidence: f32,
+    weight: f32,
+}
+
+impl Gaussian {
+    /// The mean.
+    pub fn mean(&self) -> V3 {
+        let n = self.n.max(1) as f64;
+        [self.sum[0] / n, self.sum[1] / n, self.sum[2] / n]
+    }
+
+    /// The covariance `[xx, xy, xz, yy, yz, zz]`.
+    pub fn covariance(&self) -> [f64; 6] {
+        let n = self.n.max(1) as f64;
+        let m = self.mean();
+        let idx = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+        let mut c = [0.0; 6];
+        for (k, (i, j)) in idx.iter().enumerate() {
+            c[k] = self.sq[k] / n - m[*i] * m[*j];
+        }
+        c
+    }
+
+    /// Opacity from the evidence: 1 − exp(−n/3).
+    pub fn opacity(&self) -> f64 {
+        1.0 - (-(self.n as f64) / 3.0).exp()
+    }
+}
+
+/// An object of the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapObject {
+    /// Label votes (label, accumulated score), in first-seen order.
+    pub votes: Vec<(String, f64)>,
+    /// Mean embedding of its detections, if they had any.
+    pub embedding: Option<Vec<f32>>,
+    embed_n: u32,
+    /// Sum of RGB colours of its pixels, and their count.
+    pub colour: ([f64; 3], u64),
+    /// Frames it was detected in.
+    pub observations: u32,
+}
+
+impl MapObject {
+    /// The label with the most accumulated detector score.
+    pub fn label(&self) -> &str {
+        let mut best: Option<&(String, f64)> = None;
+        for v in &self.votes {
+            if best.is_none_or(|b| v.1 > b.1) {
+                best = Some(v);
+            }
+        }
+        best.map_or("", |b| b.0.as_str())
+    }
+}
+
+/// A rendered view: per pixel the depth (0 for nothing) and the front Gaussian's index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Render {
+    /// Width.
+    pub width: usize,
+    /// Height.
+    pub height: usize,
+    /// Depth per pixel, metres (0: empty).
+    pub depth: Vec<f32>,
+    /// Front Gaussian per pixel (`u32::MAX`: none).
+    pub gaussian: Vec<u32>,
+}
+
+/// The map.
+#[derive(Debug, Clone)]
+pub struct Map {
+    /// Parameters.
+    pub params: Params,
+    /// The Gaussians.
+    pub gaussians: Vec<Gaussian>,
+    index: FxHashMap<(i32, i32, i32), u32>,
+    /// The objects.
+    pub objects: Vec<MapObject>,
+}
+
+fn cosine(a: &[f32], b: &[f32]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return 0.0;
+    }
+    let (mut ab, mut aa, mut bb) = (0.0f64, 0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        ab += (*x as f64) * (*y as f64);
+        aa += (*x as f64).powi(2);
+        bb += (*y as f64).powi(2);
+    }
+    if aa == 0.0 || bb == 0.0 {
+        0.0
+    } else {
+        ab / (aa.sqrt() * bb.sqrt())
+    }
+}
+
+/// Label text similarity: 1 for equal labels (case-insensitive), else the Jaccard overlap of
+/// their words.
+pub fn label_similarity(a: &str, b: &str) -> f64 {
+    let wa: Vec<String> = a
+        .to_lowercase()
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
+    let wb: Vec<String> = b
+        .to_lowercase()
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
+    if wa == wb {
+        return 1.0;
+    }
+    let inter = wa.iter().filter(|w| wb.contains(w)).count();
+    let union = wa.len() + wb.len() - inter;
+    if union == 0 {
+        0.0
+    } else {
+        inter as f64 / union as f64
+    }
+}
+
+/// One detection as fusion sees it.
+#[derive(Debug, Clone)]
+pub struct Detection {
+    /// Label text.
+    pub label: String,
+    /// Detector score in [0, 1].
+    pub score: f64,
+    /// Mask, row-major, same size as the depth image.
+    pub mask: Vec<bool>,
+    /// Optional embedding.
+    pub embedding: Option<Vec<f32>>,
+}
+
+/// One frame as fusion sees it.
+#[derive(Debug, Clone)]
+pub struct FrameData {
+    /// The camera.
+    pub camera: Camera,
+    /// Depth per pixel, metres (0 or non-finite: no reading).
+    pub depth: Vec<f32>,
+    /// Optional RGB per pixel.
+    pub rgb: Option<Vec<[u8; 3]>>,
+    /// Detections.
+    pub detections: Vec<Detection>,
+}
+
+/// What fusing one frame did (for logs and tests).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FuseReport {
+    /// Per detection: the object it joined (or created), and whether it was new.
+    pub associations: Vec<(u32, bool)>,
+    /// Pixels whose label agreed with the map, and pixels that conflicted.
+    pub agree: usize,
+    /// See `agree`.
+    pub conflict: usize,
+    /// The Gaussians whose confidence a conflict decayed, ascending.
+    pub conflicted: Vec<u32>,
+}
+
+impl Map {
+    /// An empty map.
+    pub fn new(params: Params) -> Map {
+        Map {
+            params,
+            gaussians: Vec::new(),
+            index: FxHashMap::default(),
+            objects: Vec::new(),
+        }
+    }
+
+    fn key(&self, p: V3) -> (i32, i32, i32) {
+        let v = self.params.voxel;
+        (
+            (p[0] / v).floor() as i32,
+            (p[1] / v).floor() as i32,
+            (p[2] / v).floor() as i32,
+        )
+    }
+
+    /// Adds one point, optionally belonging to `object` with confidence `conf`; returns the
+    /// Gaussian's index.
+    pub fn insert_point(&mut self, p: V3, object: u32, conf: f32) -> u32 {
+        let key = self.key(p);
+        let next = self.gaussians.len() as u32;
+        let gi = *self.index.entry(key).or_insert(next);
+        if gi == next {
+            self.gaussians.push(Gaussian {
+                sum: [0.0; 3],
+                sq: [0.0; 6],
+                n: 0,
+                object: NO_OBJECT,
+                votes: 0,
+                confidence: 0.0,
+                weight: 0.0,
+            });
+        }
+        let g = &mut self.gaussians[gi as usize];
+        g.n += 1;
+        for (s, v) in g.sum.iter_mut().zip(p) {
+            *s += v;
+        }
+        let sq = [
+            p[0] * p[0],
+            p[0] * p[1],
+            p[0] * p[2],
+            p[1] * p[1],
+            p[1] * p[2],
+            p[2] * p[2],
+        ];
+        for (a, b) in g.sq.iter_mut().zip(sq) {
+            *a += b;
+        }
+        // Majority vote on the object id (Boyer–Moore): a few stray pixels do not relabel it.
+        if object != NO_OBJECT {
+            if g.object == object {
+                g.votes += 1;
+            } else if g.votes == 0 {
+                g.object = object;
+                g.votes = 1;
+                g.confidence = conf;
+                g.weight = 1.0;
+            } else {
+                g.votes -= 1;
+            }
+        }
+        gi
+    }
+
+    /// Splats the map into `camera`: each Gaussian with at least 2 points is a disk of radius
+    /// 1.5 σ (σ from its covariance, at least a quarter voxel) at its mean's depth.
+    pub fn render(&self, camera: &Camera) -> Render {
+        let (w, h) = (camera.k.width as usize, camera.k.height as usize);
+        let mut depth = vec![0.0f32; w * h];
+        let mut gaussian = vec![u32::MAX; w * h];
+        let f = camera.k.fx.max(camera.k.fy);
+        for (gi, g) in self.gaussians.iter().enumerate() {
+            if g.n < 2 {
+                continue;
+            }
+            let inv = 1.0 / g.n as f64;
+            let m = [g.sum[0] * inv, g.sum[1] * inv, g.sum[2] * inv];
+            let Some((u, v, z)) = camera.project(m) else {
+                continue;
+            };
+            // Only the trace of the covariance is needed for an isotropic splat.
+            let trace =
+                (g.sq[0] + g.sq[3] + g.sq[5]) * inv - (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+            let sigma = (trace.max(0.0) / 3.0)
+                .sqrt()
+                .clamp(self.params.voxel / 4.0, self.params.voxel);
+            let r = (1.5 * sigma * f / z).max(0.5);
+            let (x0, x1) = ((u - r).floor().max(0.0), (u + r).ceil().min(w as f64 - 1.0));
+            let (y0, y1) = ((v - r).floor().max(0.0), (v + r).ceil().min(h as f64 - 1.0));
+            if x0 > x1 || y0 > y1 {
+                continue;
+            }
+            let zf = z as f32;
+            for py in y0 as usize..=y1 as usize {
+                for px in x0 as usize..=x1 as usize {
+                    let (dx, dy) = (px as f64 + 0.5 - u, py as f64 + 0.5 - v);
+                    if dx * dx + dy * dy > r * r + 0.5 {
+                        continue;
+                    }
+                    let k = py * w + px;
+                    if depth[k] == 0.0 || zf < depth[k] {
+                        depth[k] = zf;
+                        gaussian[k] = gi as u32;
+                    }
+                }
+            }
+        }
+        Render {
+            width: w,
+            height: h,
+            depth,
+            gaussian,
+        }
+    }
+
+    fn similarity(&self, o: usize, d: &Detection) -> f64 {
+        let obj = &self.objects[o];
+        match (&obj.embedding, &d.embedding) {
+            (Some(a), Some(b)) => cosine(a, b),
+            _ => label_similarity(obj.label(), &d.label),
+        }
+    }
+
+    /// Fuses one frame: association (semantic similarity, then validation against the rendered
+    /// reprojection), recursive label fusion gated by depth continuity and weighted by the mask's
+    /// distance transform, then geometry.
+    pub fn fuse(&mut self, frame: &FrameData) -> FuseReport {
+        let cam = &frame.camera;
+        let (w, h) = (cam.k.width as usize, cam.k.height as usize);
+        let render = self.render(cam);
+        let object_at = |k: usize| -> u32 {
+            let g = render.gaussian[k];
+            if g == u32::MAX {
+                NO_OBJECT
+            } else {
+                self.gaussians[g as usize].object
+            }
+        };
+        let mut report = FuseReport::default();
+        // Per pixel, the object the frame assigns it to.
+        let mut pixel_object = vec![NO_OBJECT; w * h];
+        let mut fuse_ops: Vec<(usize, u32, f32)> = Vec::new(); // (pixel, object, weight)
+        for d in &frame.detections {
+            let pixels: Vec<usize> = (0..w * h)
+                .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
+                .collect();
+            if pixels.is_empty() {
+                continue;
+            }
+            // Stage 2 input: overlap of the mask with each object's rendered pixels.
+            let mut overlap: FxHashMap<u32, usize> = FxHashMap::default();
+            for &k in &pixels {
+                let o = object_at(k);
+                if o != NO_OBJECT {
+                    *overlap.entry(o).or_default() += 1;
+                }
+            }
+            let mut ranked: Vec<(u32, f64, f64)> = overlap
+                .iter()
+                .map(|(&o, &c)| {
+                    (
+                        o,
+                        self.similarity(o as usize, d),
+                        c as f64 / pixels.len() as f64,
+                    )
+                })
+                .collect();
+            ranked.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+            let semantic = ranked.iter().find(|(_, s, ov)| {
+                *s >= self.params.min_similarity && *ov >= self.params.min_overlap
+            });
+            let geometric = ranked
+                .first()
+                .filter(|(_, _, ov)| *ov >= self.params.strong_overlap);
+            let (obj, new) = match semantic.or(geometric) {
+                Some(&(o, _, _)) => (o, false),
+                None => {
+                    self.objects.push(MapObject {
+                        votes: Vec::new(),
+                        embedding: None,
+                        embed_n: 0,
+                        colour: ([0.0; 3], 0),
+                        observations: 0,
+                    });
+                    ((self.objects.len() - 1) as u32, true)
+                }
+            };
+            report.associations.push((obj, new));
+            // Object statistics: label votes, embedding, colour.
+            {
+                let o = &mut self.objects[obj as usize];
+                o.observations += 1;
+                match o.votes.iter_mut().find(|v| v.0 == d.label) {
+                    Some(v) => v.1 += d.score,
+                    None => o.votes.push((d.label.clone(), d.score)),
+                }
+                if let Some(e) = &d.embedding {
+                    match &mut o.embedding {
+                        Some(m) if m.len() == e.len() => {
+                            let n = o.embed_n as f32;
+                            for (a, b) in m.iter_mut().zip(e) {
+                                *a = (*a * n + b) / (n + 1.0);
+                            }
+                        }
+                        _ => o.embedding = Some(e.clone()),
+                    }
+                    o.embed_n += 1;
+                }
+                if let Some(rgb) = &frame.rgb {
+                    for &k in &pixels {
+                        for (acc, v) in o.colour.0.iter_mut().zip(rgb[k]) {
+                            *acc += v as f64;
+                        }
+                        o.colour.1 += 1;
+                    }
+                }
+            }
+            // Geometry assignment: depth-consistent mask pixels that are not floor.
+            let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
+            ds.sort_by(f32::total_cmp);
+            let median = ds[ds.len() / 2];
+            let dt = crate::geometry::distance_transform(&d.mask, w, h);
+            let max_dt = pixels
+                .iter()
+                .map(|&k| dt[k])
+                .fold(0.0f32, f32::max)
+                .max(1.0);
+            for &k in &pixels {
+                let z = frame.depth[k];
+                let rendered = render.depth[k];
+                let consistent = if rendered > 0.0 && object_at(k) == obj {
+                    (z - rendered).abs() < 0.3
+                } else {
+                    (z - median).abs() < 1.0
+                };
+                if consistent {
+                    pixel_object[k] = obj;
+                }
+                // Label fusion only where the measured depth matches the rendered surface.
+                if !new && rendered > 0.0 && ((z - rendered).abs() as f64) < self.params.delta_z {
+                    fuse_ops.push((k, obj, dt[k] / max_dt));
+                }
+                let _ = d.score;
+            }
+        }
+        // Recursive fusion on the Gaussians the pixels see.
+        let det_label: Vec<(u32, String, f64)> = frame
+            .detections
+            .iter()
+            .zip(&report.associations)
+            .map(|(d, &(o, _))| (o, d.label.clone(), d.score))
+            .collect();
+        for (k, obj, wgt) in fuse_ops {
+            let gi = render.gaussian[k];
+            if gi == u32::MAX {
+                continue;
+            }
+            let g_obj = self.gaussians[gi as usize].object;
+            if g_obj == NO_OBJECT || g_obj as usize >= self.objects.len() {
+                continue;
+            }
+            let Some((_, label, score)) = det_label.iter().find(|(o, _, _)| *o == obj) else {
+                continue;
+            };
+            let map_label = self.objects[g_obj as usize].label().to_string();
+            let g = &mut self.gaussians[gi as usize];
+            if label_similarity(&map_label, label) >= 1.0 && g_obj == obj {
+                // Weighted average of the stored confidence and the detector's score.
+                let total = g.weight + wgt;
+                g.confidence = ((g.confidence * g.weight + *score as f32 * wgt) / total).min(1.0);
+                // The weight saturates so that the confidence keeps following recent evidence
+                // (the map self-corrects after a conflict) instead of freezing.
+                g.weight = total.min(MAX_WEIGHT);
+                report.agree += 1;
+            } else {
+                g.confidence *= 1.0 - wgt * (1.0 - self.params.decay as f32);
+                report.conflict += 1;
+                report.conflicted.push(gi);
+            }
+        }
+        report.conflicted.sort_unstable();
+        report.conflicted.dedup();
+        // Geometry: every valid pixel becomes a point.
+        let score_of: FxHashMap<u32, f32> = frame
+            .detections
+            .iter()
+            .zip(&report.associations)
+            .map(|(d, a)| (a.0, d.score as f32))
+            .collect();
+        for py in 0..h {
+            for px in 0..w {
+                let k = py * w + px;
+                let z = frame.depth[k];
+                if z <= 0.0 || !z.is_finite() {
+                    continue;
+                }
+                let p = cam.back_project(px as f64 + 0.5, py as f64 + 0.5, z as f64);
+                let obj = if p[2] < self.params.floor {
+                    NO_OBJECT
+                } else {
+                    pixel_object[k]
+                };
+                let conf = if obj == NO_OBJECT {
+                    0.0
+                } else {
+                    score_of.get(&obj).copied().unwrap_or(0.0)
+                };
+                self.insert_point(p, obj, conf);
+            }
+        }
+        report
+    }
+
+    /// Merges objects that are the same physical thing seen twice: a later object whose
+    /// Gaussians mostly (≥ 50 %) fall inside an earlier object's bounds, with a similar label (or
+    /// embedding), joins the earlier one. This catches a first sighting from a new side whose mask
+    /// barely overlapped the rendered reprojection. Returns how many objects were merged away.
+    pub fn merge_duplicates(&mut self) -> usize {
+        let n = self.objects.len();
+        let bounds: Vec<Option<(V3, V3)>> = (0..n as u32).map(|o| self.object_bounds(o)).collect();
+        let mut into: Vec<u32> = (0..n as u32).collect();
+        let grow = self.params.voxel;
+        for later in 0..n {
+            if self.objects[later].observations == 0 {
+                continue;
+            }
+            for earlier in 0..later {
+                if into[earlier] != earlier as u32 {
+                    continue;
+                }
+                let (Some((lo, hi)), Some(_)) = (bounds[earlier], bounds[later]) else {
+                    continue;
+                };
+                let sim = match (
+                    &self.objects[earlier].embedding,
+                    &self.objects[later].embedding,
+                ) {
+                    (Some(a), Some(b)) => cosine(a, b),
+                    _ => {
+                        label_similarity(self.objects[earlier].label(), self.objects[later].label())
+                    }
+                };
+                if sim < self.params.min_similarity {
+                    continue;
+                }
+                let (mut inside, mut total) = (0usize, 0usize);
+                for g in self.gaussians.iter().filter(|g| g.object == later as u32) {
+                    let m = g.mean();
+                    total += 1;
+                    if (0..3).all(|a| m[a] >= lo[a] - grow && m[a] <= hi[a] + grow) {
+                        inside += 1;
+                    }
+                }
+                if total > 0 && inside * 2 >= total {
+                    into[later] = earlier as u32;
+                    break;
+                }
+            }
+        }
+        let mut merged = 0;
+        for (later, &target) in into.iter().enumerate() {
+            if target == later as u32 {
+                continue;
+            }
+            merged += 1;
+            for g in self
+                .gaussians
+                .iter_mut()
+                .filter(|g| g.object == later as u32)
+            {
+                g.object = target;
+            }
+            let src = std::mem::replace(
+                &mut self.objects[later],
+                MapObject {
+                    votes: Vec::new(),
+                    embedding: None,
+                    embed_n: 0,
+                    colour: ([0.0; 3], 0),
+                    observations: 0,
+                },
+            );
+            let dst = &mut self.objects[target as usize];
+            for (l, s) in src.votes {
+                match dst.votes.iter_mut().find(|v| v.0 == l) {
+                    Some(v) => v.1 += s,
+                    None => dst.votes.push((l, s)),
+                }
+            }
+            for c in 0..3 {
+                dst.colour.0[c] += src.colour.0[c];
+            }
+            dst.colour.1 += src.colour.1;
+            dst.observations += src.observations;
+            if dst.embedding.is_none() {
+                dst.embedding = src.embedding;
+            }
+        }
+        merged
+    }
+
+    /// The mean confidence of the Gaussians at these indices (indices past the map's end are
+    /// skipped; 0 when none exists).
+    pub fn confidence_of(&self, gaussians: &[u32]) -> f64 {
+        let c: Vec<f64> = gaussians
+            .iter()
+            .filter_map(|&g| self.gaussians.get(g as usize))
+            .map(|g| g.confidence as f64)
+            .collect();
+        if c.is_empty() {
+            0.0
+        } else {
+            c.iter().sum::<f64>() / c.len() as f64
+        }
+    }
+
+    /// The mean confidence of an object's Gaussians.
+    pub fn object_confidence(&self, o: u32) -> f64 {
+        let (mut s, mut n) = (0.0, 0usize);
+        for g in &self.gaussians {
+            if g.object == o {
+                s += g.confidence as f64;
+                n += 1;
+            }
+        }
+        if n == 0 {
+            0.0
+        } else {
+            s / n as f64
+        }
+    }
+
+    /// An object's axis-aligned bounds from its Gaussians' means, keeping the central
+    /// `params.keep` share of them on each axis (outlier trimming); `None` with fewer than 3.
+    pub fn object_bounds(&self, o: u32) -> Option<(V3, V3)> {
+        let pts: Vec<V3> = self
+            .gaussians
+            .iter()
+            .filter(|g| g.object == o && g.n >= 1)
+            .map(|g| g.mean())
+            .collect();
+        if pts.len() < 3 {
+            return None;
+        }
+        Some(trimmed_bounds_contiguous(
+            &pts,
+            self.params.keep,
+            2.0 * self.params.voxel,
+        ))
+    }
+}
+
+/// Per axis, the bounds of the central `keep` share of the values (the extreme (1 − keep)/2 on
+/// each side are discarded, the paper's outlier trimming).
+pub fn trimmed_bounds(points: &[V3], keep: f64) -> (V3, V3) {
+    trimmed_bounds_contiguous(points, keep, 0.0)
+}
+
+/// Like [`trimmed_bounds`], then each bound is extended again over trimmed values that continue
+/// the kept cluster without a gap wider than `gap`. Trimming alone shrinks a surface whose points
+/// are spread evenly (a 1.6 m long body loses 6 cm at each end at 92 %); outliers are what lies
+/// beyond a gap, so re-admitting the contiguous ones removes the bias and keeps the outlier
+/// rejection. `gap = 0` is plain trimming.
+pub fn trimmed_bounds_contiguous(points: &[V3], keep: f64, gap: f64) -> (V3, V3) {
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    let cut = ((1.0 - keep).max(0.0) / 2.0 * points.len() as f64).floor() as usize;
+    for axis in 0..3 {
+        let mut v: Vec<f64> = points.iter().map(|p| p[axis]).collect();
+        v.sort_by(f64::total_cmp);
+        let mut a = cut.min(v.len() - 1);
+        let mut b = (v.len() - 1 - cut).max(a);
+        if gap > 0.0 {
+            while a > 0 && v[a] - v[a - 1] <= gap {
+                a -= 1;
+            }
+            while b + 1 < v.len() && v[b + 1] - v[b] <= gap {
+                b += 1;
+            }
+        }
+        lo[axis] = v[a];
+        hi[axis] = v[b];
+    }
+    (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Intrinsics, Pose};
+
+    fn cam() -> Camera {
+        Camera::new(
+            Intrinsics {
+                fx: 200.0,
+                fy: 200.0,
+                cx: 80.0,
+                cy: 60.0,
+                width: 160,
+                height: 120,
+            },
+            Pose::look_at([0.0, 0.0, 1.0], [5.0, 0.0, 1.0]),
+        )
+    }
+
+    #[test]
+    fn a_single_gaussian_renders_at_its_projection() {
+        let mut m = Map::new(Params::default());
+        for _ in 0..3 {
+            m.insert_point([5.0, 0.0, 1.0], NO_OBJECT, 0.0);
+        }
+        let r = m.render(&cam());
+        let k = 60 * 160 + 80;
+        assert!((r.depth[k] - 5.0).abs() < 1e-6, "{}", r.depth[k]);
+        assert_eq!(r.gaussian[k], 0);
+        // A point disk: σ clamps to a quarter voxel, r = 1.5·0.01·200/5 = 0.6 px.
+        let covered = r.depth.iter().filter(|&&d| d > 0.0).count();
+        assert!((1..=9).contains(&covered), "{covered}");
+    }
+
+    #[test]
+    fn the_nearer_gaussian_wins_the_z_buffer() {
+        let mut m = Map::new(Params::default());
+        for _ in 0..3 {
+            m.insert_point([5.0, 0.0, 1.0], NO_OBJECT, 0.0);
+            m.insert_point([3.0, 0.0, 1.0], NO_OBJECT, 0.0);
+        }
+        let r = m.render(&cam());
+        let k = 60 * 160 + 80;
+        assert!((r.depth[k] - 3.0).abs() < 1e-6);
+        assert_eq!(r.gaussian[k], 1);
+    }
+
+    #[test]
+    fn points_merge_per_voxel_with_mean_and_covariance() {
+        let mut m = Map::new(Params::default());
+        m.insert_point([1.001, 1.001, 1.001], NO_OBJECT, 0.0);
+        m.insert_point([1.011, 1.001, 1.001], NO_OBJECT, 0.0);
+        assert_eq!(m.gaussians.len(), 1);
+        let g = m.gaussians[0];
+        assert!((g.mean()[0] - 1.006).abs() < 1e-12);
+        assert!((g.covariance()[0] - 0.000025).abs() < 1e-12);
+        assert!(g.opacity() > 0.4);
+        m.insert_point([2.0, 1.0, 1.0], NO_OBJECT, 0.0);
+        assert_eq!(m.gaussians.len(), 2);
+    }
+
+    #[test]
+    fn trimmed_bounds_drop_the_extremes() {
+        let mut pts: Vec<V3> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+        pts.push([1000.0, 0.0, 0.0]);
+        pts.push([-1000.0, 0.0, 0.0]);
+        let (lo, hi) = trimmed_bounds(&pts, 0.92);
+        // 102 points, 4 % each side = 4 dropped per side.
+        assert_eq!(lo[0], 3.0);
+        assert_eq!(hi[0], 96.0);
+        // Contiguous points come back, the outliers beyond a gap do not.
+        let (lo, hi) = trimmed_bounds_contiguous(&pts, 0.92, 1.5);
+        assert_eq!((lo[0], hi[0]), (0.0, 99.0));
+    }
+}
