@@ -14,6 +14,7 @@ mod json;
 mod mode2;
 mod perception;
 mod plan;
+mod serve;
 mod terminal;
 
 use std::collections::BTreeMap;
@@ -83,6 +84,9 @@ enum Command {
     /// ranks a scene's objects for a prompt.
     #[command(subcommand)]
     Map(perception::MapCmd),
+    /// The web interface: map, dialogue with voice, cooperation view (see docs/api.md). Prints
+    /// the URL with its access token.
+    Serve(serve::ServeCmd),
     /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
     /// {"t", "belief": {task: p}, "target", "confidence"}.
     Intent(mode2::IntentCmd),
@@ -198,6 +202,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::plan(a),
         Command::Bench(a) => bench::bench(a),
         Command::Map(a) => perception::map(a),
+        Command::Serve(a) => serve::serve(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
     };

@@ -244,78 +244,176 @@ pub struct EpisodeResult {
     pub steps: usize,
 }
 
-/// Runs one episode; `trace` receives every step.
-pub fn run_episode(ep: &Episode, mut trace: Option<&mut dyn FnMut(&StepRecord)>) -> EpisodeResult {
-    let layout = &ep.layout;
-    let tasks = layout.core_tasks();
-    let n = tasks.len();
-    let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
-    let mut belief = IntentBelief::new(&positions, ep.intent);
-    let mut coord = Coordinator::new(
-        &tasks,
-        ep.policy,
-        CoordParams {
-            r_commit: layout.r_commit,
-            wait_timeout: layout.wait_timeout,
-            arrive_radius: layout.completion_radius,
-            ..CoordParams::default()
-        },
-    );
-    let mut human = Human::new(&tasks, layout.human_start, ep.pattern, ep.operator, ep.seed);
-    let mut h_agent = Agent::new(layout.human_start, ep.operator.limits);
-    let mut r_agent = Agent::new(layout.robot_start, ep.robot);
-    let mut completed = vec![false; n];
-    let mut dwell_r = vec![0.0f64; n];
-    let mut dwell_h = vec![0.0f64; n];
-    let mut completions = Vec::new();
-    let mut h_goal_planned: Option<Option<usize>> = None;
-    let mut r_goal_planned: Option<Option<usize>> = None;
-    // Per step: the argmax and the belief, to score once the true targets are known.
-    let max_steps = (layout.time_limit / DT).ceil() as usize;
-    let mut argmax: Vec<Option<usize>> = Vec::with_capacity(max_steps.min(1 << 20));
-    let mut beliefs: Vec<f64> = Vec::with_capacity((max_steps * n).min(1 << 24));
-    let radius = layout.completion_radius;
-    let mut step = 0usize;
-    let mut t = 0.0;
-    let mut timed_out = false;
-    loop {
-        // Human.
-        let (goal, noise) =
-            human.decide(t, DT, h_agent.pos, &completed, layout.wait_timeout, radius);
-        if h_goal_planned != Some(goal) {
-            match goal.and_then(|g| ep.planner.path(h_agent.pos, tasks[g].pos)) {
-                Some(p) => h_agent.set_path(p),
-                None => h_agent.clear_path(),
-            }
-            h_goal_planned = Some(goal);
+/// A running episode, stepped one 10 ms tick at a time (the web interface drives it at real
+/// speed; [`run_episode`] drives it as fast as it can).
+pub struct World<'e> {
+    ep: &'e Episode,
+    tasks: Vec<coplan_core::intent::Task>,
+    belief: IntentBelief,
+    coord: Coordinator,
+    human: Human,
+    /// The human-driven agent.
+    pub h_agent: Agent,
+    /// The robot.
+    pub r_agent: Agent,
+    completed: Vec<bool>,
+    dwell_r: Vec<f64>,
+    dwell_h: Vec<f64>,
+    completions: Vec<Completion>,
+    h_goal_planned: Option<Option<usize>>,
+    r_goal_planned: Option<Option<usize>>,
+    manual: Option<Option<usize>>,
+    argmax: Vec<Option<usize>>,
+    beliefs: Vec<f64>,
+    step: usize,
+    t: f64,
+    target: Option<usize>,
+    reason: Reason,
+}
+
+impl<'e> World<'e> {
+    /// The world at time 0.
+    pub fn new(ep: &'e Episode) -> World<'e> {
+        let layout = &ep.layout;
+        let tasks = layout.core_tasks();
+        let n = tasks.len();
+        let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
+        let max_steps = (layout.time_limit / DT).ceil() as usize;
+        World {
+            ep,
+            belief: IntentBelief::new(&positions, ep.intent),
+            coord: Coordinator::new(
+                &tasks,
+                ep.policy,
+                CoordParams {
+                    r_commit: layout.r_commit,
+                    wait_timeout: layout.wait_timeout,
+                    arrive_radius: layout.completion_radius,
+                    ..CoordParams::default()
+                },
+            ),
+            human: Human::new(&tasks, layout.human_start, ep.pattern, ep.operator, ep.seed),
+            h_agent: Agent::new(layout.human_start, ep.operator.limits),
+            r_agent: Agent::new(layout.robot_start, ep.robot),
+            completed: vec![false; n],
+            dwell_r: vec![0.0; n],
+            dwell_h: vec![0.0; n],
+            completions: Vec::new(),
+            h_goal_planned: None,
+            r_goal_planned: None,
+            manual: None,
+            argmax: Vec::with_capacity(max_steps.min(1 << 20)),
+            beliefs: Vec::with_capacity((max_steps * n).min(1 << 24)),
+            step: 0,
+            t: 0.0,
+            target: None,
+            reason: Reason::Keep,
+            tasks,
         }
-        h_agent.step(DT, noise);
-        // Belief and robot.
-        belief.update(h_agent.pos, DT, &completed);
-        let (target, reason) = coord.step(r_agent.pos, h_agent.pos, &belief, &completed, DT);
-        if r_goal_planned != Some(target) {
-            match target.and_then(|g| ep.planner.path(r_agent.pos, tasks[g].pos)) {
-                Some(p) => r_agent.set_path(p),
-                None => r_agent.clear_path(),
-            }
-            r_goal_planned = Some(target);
+    }
+
+    /// Takes the human over: from now on it heads for `goal` (or stands still for `None`),
+    /// ignoring its behaviour model.
+    pub fn set_human_goal(&mut self, goal: Option<usize>) {
+        self.manual = Some(goal);
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Whether every task is done or the time limit is reached.
+    pub fn finished(&self) -> bool {
+        self.completed.iter().all(|&c| c)
+            || self.step >= (self.ep.layout.time_limit / DT).ceil() as usize
+    }
+
+    /// Which tasks are done.
+    pub fn completed(&self) -> &[bool] {
+        &self.completed
+    }
+
+    /// The belief over tasks.
+    pub fn belief(&self) -> &[f64] {
+        self.belief.probabilities()
+    }
+
+    /// The robot's current target and why.
+    pub fn robot_target(&self) -> (Option<usize>, Reason) {
+        (self.target, self.reason)
+    }
+
+    /// The human's current goal.
+    pub fn human_goal(&self) -> Option<usize> {
+        match self.manual {
+            Some(g) => g,
+            None => self.human.goal(),
         }
-        r_agent.step(DT, 0.0);
-        t = (step + 1) as f64 * DT;
-        // Tasks.
-        for i in 0..n {
-            if completed[i] {
+    }
+
+    /// Finished tasks so far.
+    pub fn completions(&self) -> &[Completion] {
+        &self.completions
+    }
+
+    /// Advances one tick.
+    pub fn step(&mut self) {
+        let ep = self.ep;
+        let layout = &ep.layout;
+        let radius = layout.completion_radius;
+        let (goal, noise) = match self.manual {
+            Some(g) => (g, 0.0),
+            None => self.human.decide(
+                self.t,
+                DT,
+                self.h_agent.pos,
+                &self.completed,
+                layout.wait_timeout,
+                radius,
+            ),
+        };
+        if self.h_goal_planned != Some(goal) {
+            match goal.and_then(|g| ep.planner.path(self.h_agent.pos, self.tasks[g].pos)) {
+                Some(p) => self.h_agent.set_path(p),
+                None => self.h_agent.clear_path(),
+            }
+            self.h_goal_planned = Some(goal);
+        }
+        self.h_agent.step(DT, noise);
+        self.belief.update(self.h_agent.pos, DT, &self.completed);
+        let (target, reason) = self.coord.step(
+            self.r_agent.pos,
+            self.h_agent.pos,
+            &self.belief,
+            &self.completed,
+            DT,
+        );
+        self.target = target;
+        self.reason = reason;
+        if self.r_goal_planned != Some(target) {
+            match target.and_then(|g| ep.planner.path(self.r_agent.pos, self.tasks[g].pos)) {
+                Some(p) => self.r_agent.set_path(p),
+                None => self.r_agent.clear_path(),
+            }
+            self.r_goal_planned = Some(target);
+        }
+        self.r_agent.step(DT, 0.0);
+        self.t = (self.step + 1) as f64 * DT;
+        for i in 0..self.tasks.len() {
+            if self.completed[i] {
                 continue;
             }
-            let r_in = dist(r_agent.pos, tasks[i].pos) <= radius;
-            let h_in = dist(h_agent.pos, tasks[i].pos) <= radius;
-            dwell_r[i] = if r_in { dwell_r[i] + DT } else { 0.0 };
-            dwell_h[i] = if h_in { dwell_h[i] + DT } else { 0.0 };
-            let done = match tasks[i].kind {
+            let r_in = dist(self.r_agent.pos, self.tasks[i].pos) <= radius;
+            let h_in = dist(self.h_agent.pos, self.tasks[i].pos) <= radius;
+            self.dwell_r[i] = if r_in { self.dwell_r[i] + DT } else { 0.0 };
+            self.dwell_h[i] = if h_in { self.dwell_h[i] + DT } else { 0.0 };
+            let done = match self.tasks[i].kind {
                 TaskKind::Independent => {
-                    let r = dwell_r[i] >= layout.dwell;
-                    let h = dwell_h[i] >= layout.dwell;
-                    match (r, h) {
+                    match (
+                        self.dwell_r[i] >= layout.dwell,
+                        self.dwell_h[i] >= layout.dwell,
+                    ) {
                         (true, true) => Some(Doer::Both),
                         (true, false) => Some(Doer::Robot),
                         (false, true) => Some(Doer::Human),
@@ -323,85 +421,102 @@ pub fn run_episode(ep: &Episode, mut trace: Option<&mut dyn FnMut(&StepRecord)>)
                     }
                 }
                 TaskKind::Cooperative => {
-                    (dwell_r[i].min(dwell_h[i]) >= layout.dwell && r_in && h_in)
+                    (self.dwell_r[i].min(self.dwell_h[i]) >= layout.dwell && r_in && h_in)
                         .then_some(Doer::Both)
                 }
             };
             if let Some(by) = done {
-                completed[i] = true;
-                completions.push(Completion {
+                self.completed[i] = true;
+                self.completions.push(Completion {
                     task: i,
-                    time: t,
+                    time: self.t,
                     by,
                 });
             }
         }
-        argmax.push(belief.most_likely().map(|(i, _)| i));
-        beliefs.extend_from_slice(belief.probabilities());
-        if let Some(f) = trace.as_mut() {
-            f(&StepRecord {
-                t,
-                robot: r_agent.pos,
-                human: h_agent.pos,
-                robot_target: target,
-                reason,
-                human_goal: human.goal(),
-                belief: belief.probabilities().to_vec(),
-                completed: completed.clone(),
-            });
-        }
-        step += 1;
-        if completed.iter().all(|&c| c) {
-            break;
-        }
-        if step >= max_steps {
-            timed_out = true;
-            break;
+        self.argmax.push(self.belief.most_likely().map(|(i, _)| i));
+        self.beliefs.extend_from_slice(self.belief.probabilities());
+        self.step += 1;
+    }
+
+    /// The step just taken, as a trace record.
+    pub fn record(&self) -> StepRecord {
+        StepRecord {
+            t: self.t,
+            robot: self.r_agent.pos,
+            human: self.h_agent.pos,
+            robot_target: self.target,
+            reason: self.reason,
+            human_goal: self.human_goal(),
+            belief: self.belief.probabilities().to_vec(),
+            completed: self.completed.clone(),
         }
     }
-    // Intent metrics: the true target at a step is the next task the human completes.
-    let human_done: Vec<(usize, f64)> = completions
-        .iter()
-        .filter(|c| c.by.human())
-        .map(|c| (c.task, c.time))
-        .collect();
-    let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
-    let mut next = 0usize;
-    for (k, am) in argmax.iter().enumerate() {
-        let tk = (k + 1) as f64 * DT;
-        while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
-            next += 1;
+
+    /// The episode's metrics so far (final once [`World::finished`]).
+    pub fn result(&self) -> EpisodeResult {
+        let n = self.tasks.len();
+        let timed_out = !self.completed.iter().all(|&c| c);
+        // Intent metrics: the true target at a step is the next task the human completes.
+        let human_done: Vec<(usize, f64)> = self
+            .completions
+            .iter()
+            .filter(|c| c.by.human())
+            .map(|c| (c.task, c.time))
+            .collect();
+        let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
+        let mut next = 0usize;
+        for (k, am) in self.argmax.iter().enumerate() {
+            let tk = (k + 1) as f64 * DT;
+            while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
+                next += 1;
+            }
+            let Some(&(truth, _)) = human_done.get(next) else {
+                break;
+            };
+            sum_p += self.beliefs[k * n + truth];
+            hits += usize::from(*am == Some(truth));
+            counted += 1;
         }
-        let Some(&(truth, _)) = human_done.get(next) else {
-            break;
-        };
-        sum_p += beliefs[k * n + truth];
-        hits += usize::from(*am == Some(truth));
-        counted += 1;
-    }
-    let intent = if counted > 0 {
-        IntentMetrics {
-            avg_true_prob: sum_p / counted as f64,
-            top1: hits as f64 / counted as f64,
-            steps: counted,
-        }
-    } else {
-        IntentMetrics::default()
-    };
-    EpisodeResult {
-        completion_time: completions.last().map_or(t, |c| c.time).max(if timed_out {
-            t
+        let intent = if counted > 0 {
+            IntentMetrics {
+                avg_true_prob: sum_p / counted as f64,
+                top1: hits as f64 / counted as f64,
+                steps: counted,
+            }
         } else {
-            0.0
-        }),
-        timed_out,
-        total_distance: r_agent.distance + h_agent.distance,
-        robot_distance: r_agent.distance,
-        human_distance: h_agent.distance,
-        completions,
-        intent,
-        steps: step,
+            IntentMetrics::default()
+        };
+        EpisodeResult {
+            completion_time: if timed_out {
+                self.t
+            } else {
+                self.completions.last().map_or(self.t, |c| c.time)
+            },
+            timed_out,
+            total_distance: self.r_agent.distance + self.h_agent.distance,
+            robot_distance: self.r_agent.distance,
+            human_distance: self.h_agent.distance,
+            completions: self.completions.clone(),
+            intent,
+            steps: self.step,
+        }
     }
+}
+
+/// Runs one episode to its end; `trace` receives every step.
+pub fn run_episode(ep: &Episode, mut trace: Option<&mut dyn FnMut(&StepRecord)>) -> EpisodeResult {
+    let mut w = World::new(ep);
+    loop {
+        w.step();
+        if let Some(f) = trace.as_mut() {
+            f(&w.record());
+        }
+        if w.finished() {
+            break;
+        }
+    }
+    w.result()
 }
 
 fn dist(a: Point, b: Point) -> f64 {

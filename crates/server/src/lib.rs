@@ -1,0 +1,742 @@
+//! The coplan web interface: one page (map, dialogue, cooperation view, voice) served with a REST
+//! and WebSocket API (documented in `docs/api.md`).
+//!
+//! Mode-1 missions run the dialogue of `coplan-dialogue` on a worker thread whose `Human` is a
+//! channel: each question is published (REST state and WebSocket event) and the thread waits for
+//! `POST …/answer`. Mode-2 episodes step a `coplan_sim::World` at real speed and stream its state
+//! at 25 Hz. Mutating endpoints need the bearer token `coplan serve` prints; bodies are size
+//! limited and validated, and every error is JSON `{"error": "…"}`.
+
+pub mod speech;
+
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use axum::extract::rejection::JsonRejection;
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{DefaultBodyLimit, Path, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use coplan_core::intent::Policy;
+use coplan_core::{Endpoint, PlanLimits, Scene};
+use coplan_dialogue::{
+    run_session, Config, DialogueError, Human, KnowledgeBase, Offline, Question, Recorder, Strategy,
+};
+use coplan_sim::{Episode, Layout, Pattern, World};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use tokio::sync::broadcast;
+
+pub use speech::{Stt, Tts};
+
+/// Largest JSON request body, bytes.
+pub const MAX_JSON_BODY: usize = 64 * 1024;
+/// Largest audio upload, bytes.
+pub const MAX_AUDIO_BODY: usize = 8 * 1024 * 1024;
+
+/// An API error: a status and a message, sent as JSON.
+#[derive(Debug)]
+pub struct ApiError(pub StatusCode, pub String);
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        (self.0, Json(json!({"error": self.1}))).into_response()
+    }
+}
+
+fn bad(msg: impl Into<String>) -> ApiError {
+    ApiError(StatusCode::BAD_REQUEST, msg.into())
+}
+
+fn body<T>(r: Result<Json<T>, JsonRejection>) -> Result<T, ApiError> {
+    r.map(|Json(v)| v)
+        .map_err(|e| ApiError(e.status(), e.body_text()))
+}
+
+/// Server settings.
+#[derive(Debug, Clone)]
+pub struct ServerConfig {
+    /// The scene missions plan on.
+    pub scene: Scene,
+    /// Bearer token for mutating endpoints.
+    pub token: String,
+    /// Layouts offered for cooperation, by name.
+    pub layouts: Vec<Layout>,
+    /// Text to speech.
+    pub tts: Tts,
+    /// Speech to text.
+    pub stt: Stt,
+}
+
+struct Mission {
+    state: Mutex<Value>,
+    events: broadcast::Sender<String>,
+    answers: Mutex<std::sync::mpsc::Sender<String>>,
+}
+
+struct Sim {
+    state: Mutex<Value>,
+    events: broadcast::Sender<String>,
+    commands: tokio::sync::mpsc::Sender<Option<usize>>,
+}
+
+/// Shared server state.
+pub struct AppState {
+    config: ServerConfig,
+    scene: Mutex<Scene>,
+    missions: Mutex<BTreeMap<u64, Arc<Mission>>>,
+    sims: Mutex<BTreeMap<u64, Arc<Sim>>>,
+    next: AtomicU64,
+}
+
+impl AppState {
+    fn authorise(&self, headers: &HeaderMap) -> Result<(), ApiError> {
+        let want = format!("Bearer {}", self.config.token);
+        match headers
+            .get(header::AUTHORIZATION)
+            .and_then(|v| v.to_str().ok())
+        {
+            Some(v) if v == want => Ok(()),
+            Some(_) => Err(ApiError(
+                StatusCode::UNAUTHORIZED,
+                "wrong bearer token".into(),
+            )),
+            None => Err(ApiError(
+                StatusCode::UNAUTHORIZED,
+                "this endpoint needs `Authorization: Bearer <token>` (printed by coplan serve)"
+                    .into(),
+            )),
+        }
+    }
+}
+
+const INDEX: &str = include_str!("../static/index.html");
+const APP_JS: &str = include_str!("../static/app.js");
+const STYLE: &str = include_str!("../static/style.css");
+
+/// The router for a configuration.
+pub fn router(config: ServerConfig) -> Router {
+    let state = Arc::new(AppState {
+        scene: Mutex::new(config.scene.clone()),
+        config,
+        missions: Mutex::new(BTreeMap::new()),
+        sims: Mutex::new(BTreeMap::new()),
+        next: AtomicU64::new(1),
+    });
+    let audio = Router::new()
+        .route("/api/speech/transcribe", post(transcribe))
+        .layer(DefaultBodyLimit::max(MAX_AUDIO_BODY));
+    Router::new()
+        .route(
+            "/",
+            get(|| async { ([(header::CONTENT_TYPE, "text/html; charset=utf-8")], INDEX) }),
+        )
+        .route(
+            "/app.js",
+            get(|| async { ([(header::CONTENT_TYPE, "text/javascript")], APP_JS) }),
+        )
+        .route(
+            "/style.css",
+            get(|| async { ([(header::CONTENT_TYPE, "text/css")], STYLE) }),
+        )
+        .route("/api/config", get(get_config))
+        .route("/api/scene", get(get_scene).put(put_scene))
+        .route("/api/layouts", get(get_layouts))
+        .route("/api/candidates", post(candidates))
+        .route("/api/missions", post(start_mission))
+        .route("/api/missions/:id", get(get_mission))
+        .route("/api/missions/:id/answer", post(answer))
+        .route("/api/missions/:id/execute", post(execute))
+        .route("/api/missions/:id/ws", get(mission_ws))
+        .route("/api/sims", post(start_sim))
+        .route("/api/sims/:id", get(get_sim))
+        .route("/api/sims/:id/human", post(sim_human))
+        .route("/api/sims/:id/ws", get(sim_ws))
+        .route("/api/speech/synthesize", post(synthesize))
+        .layer(DefaultBodyLimit::max(MAX_JSON_BODY))
+        .merge(audio)
+        .fallback(|| async { ApiError(StatusCode::NOT_FOUND, "no such endpoint".into()) })
+        .with_state(state)
+}
+
+/// Serves until the process ends.
+pub async fn serve(addr: SocketAddr, config: ServerConfig) -> std::io::Result<()> {
+    let listener = tokio::net::TcpListener::bind(addr).await?;
+    axum::serve(listener, router(config)).await
+}
+
+type St = State<Arc<AppState>>;
+
+async fn get_config(State(s): St) -> Json<Value> {
+    Json(json!({
+        "backend": "offline",
+        "tts": s.config.tts.name(),
+        "stt": s.config.stt.name(),
+        "limits": {"json_body": MAX_JSON_BODY, "audio_body": MAX_AUDIO_BODY},
+    }))
+}
+
+async fn get_scene(State(s): St) -> Json<Value> {
+    let scene = s.scene.lock().expect("scene lock").clone();
+    Json(serde_json::to_value(scene).expect("a scene serialises"))
+}
+
+async fn put_scene(
+    State(s): St,
+    headers: HeaderMap,
+    text: String,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let scene = Scene::from_json(&text).map_err(|e| bad(format!("scene: {e}")))?;
+    *s.scene.lock().expect("scene lock") = scene;
+    Ok(Json(json!({"ok": true})))
+}
+
+async fn get_layouts(State(s): St) -> Json<Value> {
+    Json(Value::Array(
+        s.config
+            .layouts
+            .iter()
+            .map(|l| serde_json::to_value(l).expect("a layout serialises"))
+            .collect(),
+    ))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CandidatesReq {
+    from: String,
+    to: String,
+}
+
+fn endpoint(scene: &Scene, name: &str) -> Result<Endpoint, ApiError> {
+    if name == "start" {
+        return Ok(Endpoint::Point(scene.robot.start));
+    }
+    Endpoint::parse(scene, name).map_err(|e| bad(e.to_string()))
+}
+
+/// The candidate paths of one leg with their hypotheses (for drawing).
+async fn candidates(
+    State(s): St,
+    req: Result<Json<CandidatesReq>, JsonRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let req = body(req)?;
+    let scene = s.scene.lock().expect("scene lock").clone();
+    let (from, to) = (endpoint(&scene, &req.from)?, endpoint(&scene, &req.to)?);
+    let leg = coplan_core::plan_leg(&scene, from, to, PlanLimits::default())
+        .map_err(|e| bad(e.to_string()))?;
+    let c: Vec<Value> = leg
+        .set
+        .candidates
+        .iter()
+        .map(|c| {
+            let ids: Vec<String> = leg
+                .hyp_objects(c.hyp)
+                .into_iter()
+                .map(|o| scene.objects[o].id.clone())
+                .collect();
+            json!({"cost": c.cost, "hypothesis": ids, "waypoints": c.waypoints})
+        })
+        .collect();
+    Ok(Json(json!({"candidates": c})))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MissionReq {
+    instruction: String,
+    #[serde(default)]
+    strategy: Option<String>,
+}
+
+/// The dialogue's human: questions go out as events, answers come in from `POST …/answer`.
+struct ChannelHuman {
+    mission: Arc<Mission>,
+    answers: std::sync::mpsc::Receiver<String>,
+}
+
+fn publish(m: &Mission, event: Value) {
+    let _ = m.events.send(event.to_string());
+}
+
+impl Human for ChannelHuman {
+    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+        {
+            let mut st = self.mission.state.lock().expect("mission lock");
+            st["status"] = json!("asking");
+            st["question"] = serde_json::to_value(q).expect("a question serialises");
+        }
+        publish(&self.mission, json!({"type": "question", "question": q}));
+        let a = self
+            .answers
+            .recv_timeout(Duration::from_secs(30 * 60))
+            .map_err(|_| DialogueError::Human("no answer within 30 minutes".into()))?;
+        let mut st = self.mission.state.lock().expect("mission lock");
+        st["status"] = json!("planning");
+        st["question"] = Value::Null;
+        Ok(a)
+    }
+}
+
+/// Forwards the session's record events to the page.
+struct Forward(Arc<Mission>);
+
+impl Recorder for Forward {
+    fn record(&mut self, event: &Value) -> Result<(), DialogueError> {
+        if event["event"] == "turn" {
+            let mut st = self.0.state.lock().expect("mission lock");
+            if let Some(t) = st["transcript"].as_array_mut() {
+                t.push(json!({"speaker": event["speaker"], "text": event["text"], "about": event["about"]}));
+            }
+        }
+        publish(&self.0, json!({"type": "event", "event": event}));
+        Ok(())
+    }
+}
+
+async fn start_mission(
+    State(s): St,
+    headers: HeaderMap,
+    req: Result<Json<MissionReq>, JsonRejection>,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let req = body(req)?;
+    if req.instruction.trim().is_empty() {
+        return Err(bad("`instruction` must not be empty"));
+    }
+    if req.instruction.len() > 2000 {
+        return Err(bad("`instruction` is longer than 2000 characters"));
+    }
+    let strategy = match req.strategy.as_deref() {
+        None => Strategy::Proposed,
+        Some(n) => Strategy::parse(n).ok_or_else(|| {
+            bad(format!(
+                "`strategy` {n:?}: use proposed, passive, exhaustive or optimistic"
+            ))
+        })?,
+    };
+    let id = s.next.fetch_add(1, Ordering::Relaxed);
+    let (tx, rx) = std::sync::mpsc::channel();
+    let (events, _) = broadcast::channel(256);
+    let mission = Arc::new(Mission {
+        state: Mutex::new(json!({
+            "id": id, "kind": "mission", "status": "planning", "instruction": req.instruction,
+            "strategy": strategy.name(), "transcript": [], "question": null, "outcome": null,
+            "error": null, "uav": null,
+        })),
+        events,
+        answers: Mutex::new(tx),
+    });
+    s.missions
+        .lock()
+        .expect("missions lock")
+        .insert(id, mission.clone());
+    let scene = s.scene.lock().expect("scene lock").clone();
+    let instruction = req.instruction.clone();
+    std::thread::spawn(move || {
+        let mut human = ChannelHuman {
+            mission: mission.clone(),
+            answers: rx,
+        };
+        let mut rec = Forward(mission.clone());
+        let config = Config {
+            strategy,
+            ..Config::default()
+        };
+        let r = run_session(
+            &scene,
+            &instruction,
+            &mut Offline::new(),
+            &mut human,
+            &mut rec,
+            config,
+            KnowledgeBase::default(),
+        );
+        let mut st = mission.state.lock().expect("mission lock");
+        match r {
+            Ok(o) => {
+                st["status"] = json!(if o.complete() { "done" } else { "no_safe_path" });
+                st["outcome"] = serde_json::to_value(&o).expect("an outcome serialises");
+                st["question"] = Value::Null;
+            }
+            Err(e) => {
+                st["status"] = json!("failed");
+                st["error"] = json!(e.to_string());
+            }
+        }
+        let snapshot = st.clone();
+        drop(st);
+        publish(&mission, json!({"type": "finished", "state": snapshot}));
+    });
+    Ok(Json(json!({"id": id})))
+}
+
+fn mission(s: &AppState, id: u64) -> Result<Arc<Mission>, ApiError> {
+    s.missions
+        .lock()
+        .expect("missions lock")
+        .get(&id)
+        .cloned()
+        .ok_or_else(|| ApiError(StatusCode::NOT_FOUND, format!("no mission {id}")))
+}
+
+async fn get_mission(State(s): St, Path(id): Path<u64>) -> Result<Json<Value>, ApiError> {
+    Ok(Json(
+        mission(&s, id)?.state.lock().expect("mission lock").clone(),
+    ))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnswerReq {
+    text: String,
+}
+
+async fn answer(
+    State(s): St,
+    headers: HeaderMap,
+    Path(id): Path<u64>,
+    req: Result<Json<AnswerReq>, JsonRejection>,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let req = body(req)?;
+    let m = mission(&s, id)?;
+    if m.state.lock().expect("mission lock")["question"].is_null() {
+        return Err(ApiError(
+            StatusCode::CONFLICT,
+            "the robot is not asking anything now".into(),
+        ));
+    }
+    if req.text.len() > 2000 {
+        return Err(bad("`text` is longer than 2000 characters"));
+    }
+    m.answers
+        .lock()
+        .expect("answer lock")
+        .send(req.text)
+        .map_err(|_| ApiError(StatusCode::CONFLICT, "the mission has ended".into()))?;
+    Ok(Json(json!({"ok": true})))
+}
+
+/// Flies a simulated UAV along the plan at 1 m/s, streaming its position at 25 Hz.
+async fn execute(
+    State(s): St,
+    headers: HeaderMap,
+    Path(id): Path<u64>,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let m = mission(&s, id)?;
+    let legs = {
+        let st = m.state.lock().expect("mission lock");
+        if st["status"] != "done" {
+            return Err(ApiError(
+                StatusCode::CONFLICT,
+                "there is no complete plan to execute".into(),
+            ));
+        }
+        st["outcome"]["legs"].clone()
+    };
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for l in legs.as_array().into_iter().flatten() {
+        for w in l["path"]["waypoints"].as_array().into_iter().flatten() {
+            if let (Some(x), Some(y)) = (w[0].as_f64(), w[1].as_f64()) {
+                pts.push([x, y]);
+            }
+        }
+    }
+    m.state.lock().expect("mission lock")["status"] = json!("executing");
+    tokio::spawn(async move {
+        let speed = 1.0;
+        let dt = 0.04;
+        let mut tick = tokio::time::interval(Duration::from_secs_f64(dt));
+        for w in pts.windows(2) {
+            let len = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
+            let steps = (len / (speed * dt)).ceil().max(1.0) as usize;
+            for k in 1..=steps {
+                tick.tick().await;
+                let f = k as f64 / steps as f64;
+                let p = [
+                    w[0][0] + f * (w[1][0] - w[0][0]),
+                    w[0][1] + f * (w[1][1] - w[0][1]),
+                ];
+                m.state.lock().expect("mission lock")["uav"] = json!(p);
+                publish(&m, json!({"type": "uav", "pos": p}));
+            }
+        }
+        m.state.lock().expect("mission lock")["status"] = json!("executed");
+        publish(&m, json!({"type": "executed"}));
+    });
+    Ok(Json(json!({"ok": true})))
+}
+
+async fn stream(mut socket: WebSocket, snapshot: Value, mut rx: broadcast::Receiver<String>) {
+    if socket
+        .send(Message::Text(
+            json!({"type": "snapshot", "state": snapshot}).to_string(),
+        ))
+        .await
+        .is_err()
+    {
+        return;
+    }
+    loop {
+        tokio::select! {
+            ev = rx.recv() => match ev {
+                Ok(text) => if socket.send(Message::Text(text)).await.is_err() { return },
+                Err(broadcast::error::RecvError::Lagged(_)) => continue,
+                Err(broadcast::error::RecvError::Closed) => return,
+            },
+            msg = socket.recv() => match msg {
+                Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
+                _ => {}
+            },
+        }
+    }
+}
+
+async fn mission_ws(
+    State(s): St,
+    Path(id): Path<u64>,
+    ws: WebSocketUpgrade,
+) -> Result<Response, ApiError> {
+    let m = mission(&s, id)?;
+    let snapshot = m.state.lock().expect("mission lock").clone();
+    let rx = m.events.subscribe();
+    Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimReq {
+    layout: String,
+    human: String,
+    #[serde(default = "one")]
+    operator: u8,
+    policy: String,
+    #[serde(default)]
+    seed: u64,
+}
+
+fn one() -> u8 {
+    1
+}
+
+async fn start_sim(
+    State(s): St,
+    headers: HeaderMap,
+    req: Result<Json<SimReq>, JsonRejection>,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let req = body(req)?;
+    let layout = s
+        .config
+        .layouts
+        .iter()
+        .find(|l| l.name == req.layout)
+        .cloned()
+        .ok_or_else(|| bad(format!("`layout` {:?}: no such layout", req.layout)))?;
+    let manual = req.human == "manual";
+    let pattern = if manual {
+        Pattern::RationalA
+    } else {
+        Pattern::parse(&req.human).ok_or_else(|| {
+            bad(format!(
+                "`human` {:?}: use rational-a, rational-b, ambiguous or manual",
+                req.human
+            ))
+        })?
+    };
+    let policy = match req.policy.as_str() {
+        "proposed" => Policy::Proposed,
+        "noncoop" => Policy::NonCooperative,
+        other => return Err(bad(format!("`policy` {other:?}: use proposed or noncoop"))),
+    };
+    let ep = Episode::new(&layout, pattern, req.operator, policy, req.seed)
+        .map_err(|e| bad(e.to_string()))?;
+    let id = s.next.fetch_add(1, Ordering::Relaxed);
+    let (events, _) = broadcast::channel(512);
+    let (tx, mut rx) = tokio::sync::mpsc::channel(16);
+    let sim = Arc::new(Sim {
+        state: Mutex::new(
+            json!({"id": id, "kind": "sim", "status": "running", "layout": layout.name}),
+        ),
+        events,
+        commands: tx,
+    });
+    s.sims.lock().expect("sims lock").insert(id, sim.clone());
+    let ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
+    tokio::spawn(async move {
+        let mut w = World::new(&ep);
+        if manual {
+            w.set_human_goal(None);
+        }
+        let mut tick = tokio::time::interval(Duration::from_millis(10));
+        let mut k = 0u64;
+        loop {
+            tick.tick().await;
+            while let Ok(goal) = rx.try_recv() {
+                w.set_human_goal(goal);
+            }
+            w.step();
+            k += 1;
+            let done = w.finished();
+            if k % 4 == 0 || done {
+                let name = |o: Option<usize>| o.map(|i| ids[i].clone());
+                let belief: BTreeMap<&String, f64> =
+                    ids.iter().zip(w.belief()).map(|(i, p)| (i, *p)).collect();
+                let completed: Vec<&String> = ids
+                    .iter()
+                    .zip(w.completed())
+                    .filter(|(_, &c)| c)
+                    .map(|(i, _)| i)
+                    .collect();
+                let state = json!({
+                    "type": "state", "t": w.time(), "robot": w.r_agent.pos, "human": w.h_agent.pos,
+                    "belief": belief, "target": name(w.robot_target().0),
+                    "reason": format!("{:?}", w.robot_target().1), "human_goal": name(w.human_goal()),
+                    "completed": completed,
+                });
+                *sim.state.lock().expect("sim lock") = json!({"id": id, "kind": "sim", "status": if done { "done" } else { "running" }, "state": state});
+                let _ = sim.events.send(state.to_string());
+            }
+            if done {
+                let r = w.result();
+                let metrics = json!({"type": "done", "completion_time": r.completion_time, "timed_out": r.timed_out,
+                    "total_distance": r.total_distance, "human_distance": r.human_distance,
+                    "avg_true_prob": r.intent.avg_true_prob, "top1": r.intent.top1});
+                sim.state.lock().expect("sim lock")["metrics"] = metrics.clone();
+                let _ = sim.events.send(metrics.to_string());
+                return;
+            }
+        }
+    });
+    Ok(Json(json!({"id": id})))
+}
+
+fn sim(s: &AppState, id: u64) -> Result<Arc<Sim>, ApiError> {
+    s.sims
+        .lock()
+        .expect("sims lock")
+        .get(&id)
+        .cloned()
+        .ok_or_else(|| ApiError(StatusCode::NOT_FOUND, format!("no episode {id}")))
+}
+
+async fn get_sim(State(s): St, Path(id): Path<u64>) -> Result<Json<Value>, ApiError> {
+    Ok(Json(sim(&s, id)?.state.lock().expect("sim lock").clone()))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HumanReq {
+    target: Option<String>,
+}
+
+async fn sim_human(
+    State(s): St,
+    headers: HeaderMap,
+    Path(id): Path<u64>,
+    req: Result<Json<HumanReq>, JsonRejection>,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    let req = body(req)?;
+    let sm = sim(&s, id)?;
+    let layout_name = sm.state.lock().expect("sim lock")["layout"]
+        .as_str()
+        .map(str::to_string);
+    let goal = match &req.target {
+        None => None,
+        Some(t) => {
+            let layout = s
+                .config
+                .layouts
+                .iter()
+                .find(|l| Some(&l.name) == layout_name.as_ref());
+            Some(
+                layout
+                    .and_then(|l| l.task_index(t))
+                    .ok_or_else(|| bad(format!("`target` {t:?}: no such task")))?,
+            )
+        }
+    };
+    sm.commands
+        .send(goal)
+        .await
+        .map_err(|_| ApiError(StatusCode::CONFLICT, "the episode has ended".into()))?;
+    Ok(Json(json!({"ok": true})))
+}
+
+async fn sim_ws(
+    State(s): St,
+    Path(id): Path<u64>,
+    ws: WebSocketUpgrade,
+) -> Result<Response, ApiError> {
+    let sm = sim(&s, id)?;
+    let snapshot = sm.state.lock().expect("sim lock").clone();
+    let rx = sm.events.subscribe();
+    Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpeakReq {
+    text: String,
+}
+
+async fn synthesize(
+    State(s): St,
+    req: Result<Json<SpeakReq>, JsonRejection>,
+) -> Result<Response, ApiError> {
+    let req = body(req)?;
+    if req.text.trim().is_empty() || req.text.len() > 2000 {
+        return Err(bad("`text` must be 1 to 2000 characters"));
+    }
+    let tts = s.config.tts.clone();
+    let wav = tokio::task::spawn_blocking(move || tts.synthesize(&req.text))
+        .await
+        .map_err(|e| ApiError(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?
+        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    Ok(([(header::CONTENT_TYPE, "audio/wav")], wav).into_response())
+}
+
+async fn transcribe(
+    State(s): St,
+    headers: HeaderMap,
+    audio: axum::body::Bytes,
+) -> Result<Json<Value>, ApiError> {
+    s.authorise(&headers)?;
+    if audio.is_empty() {
+        return Err(bad("the body must be a WAV recording"));
+    }
+    let stt = s.config.stt.clone();
+    let text = tokio::task::spawn_blocking(move || stt.transcribe(&audio))
+        .await
+        .map_err(|e| ApiError(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?
+        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    Ok(Json(json!({"text": text})))
+}
+
+/// The layouts shipped in `examples/layouts/`, compiled in.
+pub fn builtin_layouts() -> Vec<Layout> {
+    [
+        include_str!("../../../examples/layouts/triangle.json"),
+        include_str!("../../../examples/layouts/line.json"),
+        include_str!("../../../examples/layouts/wall.json"),
+        include_str!("../../../examples/layouts/paper-arena.json"),
+    ]
+    .iter()
+    .map(|t| Layout::from_json(t).expect("shipped layouts are valid"))
+    .collect()
+}
+
+/// The paper's real-world arena, compiled in (the default scene).
+pub fn default_scene() -> Scene {
+    Scene::from_json(include_str!("../../../examples/scenes/paper-arena.json"))
+        .expect("the shipped scene is valid")
+}

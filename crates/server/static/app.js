@@ -1,0 +1,306 @@
+// coplan web interface: the map, the mission dialogue, the cooperation view and voice.
+// Plain JavaScript, no build step; talks to the REST + WebSocket API of docs/api.md.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const state = {
+  scene: null, config: null, mission: null, missionState: null, question: null,
+  candidatePaths: [], uav: null, sim: null, simState: null, layouts: [], mode: "mission",
+  simLayout: null,
+};
+
+// The token comes from the URL fragment (#token=…) that `coplan serve` prints, or the box.
+const fromHash = new URLSearchParams(location.hash.slice(1)).get("token");
+if (fromHash) $("token").value = fromHash;
+const auth = () => ({ "Authorization": "Bearer " + $("token").value.trim(), "Content-Type": "application/json" });
+
+async function api(method, path, body) {
+  const r = await fetch(path, { method, headers: auth(), body: body === undefined ? undefined : JSON.stringify(body) });
+  const data = await r.json().catch(() => ({}));
+  if (!r.ok) throw new Error(data.error || ("HTTP " + r.status));
+  return data;
+}
+
+function say(speaker, text, cls) {
+  const div = document.createElement("div");
+  div.className = "msg " + speaker + (cls ? " " + cls : "");
+  div.textContent = text;
+  $("chat").appendChild(div);
+  $("chat").scrollTop = $("chat").scrollHeight;
+  return div;
+}
+
+// ---------- map drawing ----------
+const canvas = $("map");
+const ctx = canvas.getContext("2d");
+function view() {
+  const a = state.mode === "coop" && state.simLayout ? state.simLayout.arena : state.scene.arena;
+  const w = a.max[0] - a.min[0], h = a.max[1] - a.min[1];
+  const s = Math.min((canvas.width - 20) / w, (canvas.height - 20) / h);
+  return { s, ox: 10 - a.min[0] * s, oy: canvas.height - 10 + a.min[1] * s, a };
+}
+const px = (v, p) => [v.ox + p[0] * v.s, v.oy - p[1] * v.s];
+
+function drawPath(v, pts, colour, width, dash) {
+  if (!pts || pts.length < 2) return;
+  ctx.beginPath();
+  ctx.setLineDash(dash || []);
+  ctx.strokeStyle = colour; ctx.lineWidth = width;
+  pts.forEach((p, i) => { const q = px(v, p); i ? ctx.lineTo(q[0], q[1]) : ctx.moveTo(q[0], q[1]); });
+  ctx.stroke();
+  ctx.setLineDash([]);
+}
+
+function dot(v, p, colour, r, label) {
+  const q = px(v, p);
+  ctx.fillStyle = colour; ctx.beginPath(); ctx.arc(q[0], q[1], r, 0, 2 * Math.PI); ctx.fill();
+  if (label) { ctx.fillStyle = "#111"; ctx.font = "12px sans-serif"; ctx.fillText(label, q[0] + r + 2, q[1] - r); }
+}
+
+function candidatesNow() {
+  const m = state.missionState;
+  const ids = new Map();
+  if (m && m.outcome) for (const t of m.outcome.targets) for (const [id, p] of t.candidates) ids.set(id, p);
+  if (state.question && state.question.topic.kind === "target")
+    for (const id of state.question.topic.candidates) if (!ids.has(id)) ids.set(id, null);
+  return ids;
+}
+
+function draw() {
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  if (!state.scene) return;
+  const v = view();
+  ctx.strokeStyle = "#999"; ctx.lineWidth = 1;
+  const c0 = px(v, v.a.min), c1 = px(v, v.a.max);
+  ctx.strokeRect(c0[0], c1[1], c1[0] - c0[0], c0[1] - c1[1]);
+  if (state.mode === "coop") return drawCoop(v);
+  const cands = candidatesNow();
+  const asked = state.question && state.question.topic.kind === "passability" ? state.question.topic.objects : [];
+  for (const o of state.scene.objects) {
+    const a = px(v, o.min), b = px(v, o.max);
+    let fill = "#555";
+    if (o.passable >= 1) fill = "#ddd"; else if (o.passable > 0) fill = "#f0a030";
+    if (cands.has(o.id)) fill = "#3bb273";
+    ctx.fillStyle = fill; ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
+    if (asked.includes(o.id)) { ctx.strokeStyle = "#e4572e"; ctx.lineWidth = 3; ctx.strokeRect(a[0] - 2, b[1] - 2, b[0] - a[0] + 4, a[1] - b[1] + 4); }
+    ctx.fillStyle = "#111"; ctx.font = "11px sans-serif";
+    let label = o.id;
+    if (o.passable > 0 && o.passable < 1) label += " p=" + o.passable;
+    if (cands.has(o.id) && cands.get(o.id) !== null) label += " prior " + cands.get(o.id).toFixed(2);
+    ctx.fillText(label, a[0], b[1] - 3);
+  }
+  for (const c of state.candidatePaths) drawPath(v, c.waypoints, "#999", 1.5, [5, 4]);
+  const m = state.missionState;
+  if (m && m.outcome) for (const l of m.outcome.legs) if (l.path) drawPath(v, l.path.waypoints, "#1f6feb", 3);
+  dot(v, state.scene.robot.start, "#1f3a5f", 6, "start");
+  if (state.uav) dot(v, state.uav, "#e4572e", 7, "UAV");
+}
+
+function drawCoop(v) {
+  const l = state.simLayout;
+  for (const o of l.obstacles || []) {
+    const a = px(v, o.min), b = px(v, o.max);
+    ctx.fillStyle = "#555"; ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
+  }
+  const st = state.simState;
+  const done = st ? st.completed : [];
+  for (const t of l.tasks) {
+    const colour = done.includes(t.id) ? "#bbb" : (t.kind === "cooperative" ? "#e4572e" : "#3bb273");
+    dot(v, t.pos, colour, 10, t.id + (t.kind === "cooperative" ? " (coop)" : ""));
+  }
+  if (st) {
+    dot(v, st.robot, "#1f6feb", 7, "robot → " + (st.target || "–"));
+    dot(v, st.human, "#f0a030", 7, "human");
+  }
+}
+
+// Hover shows an object's attributes; a click answers the open question.
+function objectAt(ev) {
+  if (!state.scene || state.mode !== "mission") return null;
+  const v = view(); const r = canvas.getBoundingClientRect();
+  const x = (ev.clientX - r.left - v.ox) / v.s, y = (v.oy - (ev.clientY - r.top)) / v.s;
+  return state.scene.objects.find((o) => x >= o.min[0] - 0.1 && x <= o.max[0] + 0.1 && y >= o.min[1] - 0.1 && y <= o.max[1] + 0.1);
+}
+canvas.addEventListener("mousemove", (ev) => {
+  const o = objectAt(ev); const tip = $("tooltip");
+  if (!o) { tip.hidden = true; return; }
+  tip.hidden = false;
+  tip.style.left = (ev.offsetX + 14) + "px"; tip.style.top = (ev.offsetY + 10) + "px";
+  tip.textContent = [o.id, "label: " + o.label, o.color ? "colour: " + o.color : null, "passable prior: " + o.passable,
+    o.confidence !== undefined ? "confidence: " + o.confidence : null, o.height !== undefined ? "height: " + o.height + " m" : null,
+    "footprint: [" + o.min + "] – [" + o.max + "]"].filter(Boolean).join("\n");
+});
+canvas.addEventListener("click", (ev) => {
+  if (state.mode === "coop") return coopClick(ev);
+  const o = objectAt(ev);
+  if (!o || !state.question) return;
+  const text = state.question.topic.kind === "target" ? o.id : (o.id + (ev.shiftKey ? " no" : " yes"));
+  sendAnswer(text);
+});
+
+// ---------- mission dialogue ----------
+function speak(text) {
+  if (state.config && state.config.tts === "espeak-ng") {
+    fetch("/api/speech/synthesize", { method: "POST", headers: auth(), body: JSON.stringify({ text }) })
+      .then((r) => r.ok ? r.blob() : null).then((b) => { if (b) new Audio(URL.createObjectURL(b)).play().catch(() => {}); });
+  } else if (window.speechSynthesis) {
+    try { speechSynthesis.speak(new SpeechSynthesisUtterance(text)); } catch (e) { /* no voice */ }
+  }
+}
+
+function showPlan(m) {
+  const list = $("plan"); list.innerHTML = "";
+  if (!m.outcome) return;
+  $("plan-box").hidden = false;
+  m.outcome.targets.forEach((t) => {
+    const li = document.createElement("li"); li.className = "target";
+    li.textContent = `"${t.description}" → ${t.object} (${t.how})`; list.appendChild(li);
+  });
+  m.outcome.legs.forEach((l, i) => {
+    const li = document.createElement("li"); li.className = "leg";
+    li.textContent = l.path
+      ? `leg ${i + 1}: ${l.from} → ${l.to}, ${l.path.length.toFixed(2)} m` + (l.path.hypothesis.length ? `, through ${l.path.hypothesis.join(", ")}` : "") +
+        ": " + l.path.waypoints.map((w) => `(${w[0].toFixed(2)}, ${w[1].toFixed(2)})`).join(" ")
+      : `leg ${i + 1}: ${l.from} → ${l.to}: no safe path`;
+    list.appendChild(li);
+  });
+  const q = m.outcome.metrics;
+  const li = document.createElement("li"); li.className = "metrics";
+  li.textContent = `questions ${q.target_queries + q.traversability_queries}, objects verified ${q.objects_verified}, interaction cost ${q.interaction_cost}`;
+  list.appendChild(li);
+  // Candidate paths of each leg, for the map.
+  state.candidatePaths = [];
+  for (const l of m.outcome.legs)
+    api("POST", "/api/candidates", { from: l.from, to: l.to }).then((c) => { state.candidatePaths.push(...c.candidates); draw(); }).catch(() => {});
+}
+
+function onMissionEvent(ev) {
+  if (ev.type === "snapshot") {
+    // Turns that happened before this tab connected.
+    state.missionState = ev.state;
+    for (const t of ev.state.transcript || [])
+      if (t.speaker === "robot") { say("robot", t.text, t.about ? "question" : ""); speak(t.text); }
+    if (ev.state.question) state.question = ev.state.question;
+    if (ev.state.outcome) showPlan(ev.state);
+  }
+  if (ev.type === "event" && ev.event.event === "turn" && ev.event.speaker === "robot") {
+    say("robot", ev.event.text, ev.event.about ? "question" : "");
+    speak(ev.event.text);
+  }
+  if (ev.type === "question") { state.question = ev.question; $("input").placeholder = "Answer the robot…"; }
+  if (ev.type === "event" && ev.event.event === "prototype") say("system", "plan prototype: " + ev.event.prototype.steps.map((s) => s.action).join(" → "));
+  if (ev.type === "finished") {
+    state.missionState = ev.state; state.question = null;
+    if (ev.state.status === "failed") say("system", "failed: " + ev.state.error);
+    else say("system", ev.state.status === "done" ? "plan ready" : "no safe path for some leg");
+    showPlan(ev.state); $("input").placeholder = "Type an instruction…";
+  }
+  if (ev.type === "uav") state.uav = ev.pos;
+  if (ev.type === "executed") say("system", "flight finished");
+  draw();
+}
+
+function connect(path, onEvent) {
+  const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + path);
+  ws.onmessage = (m) => onEvent(JSON.parse(m.data));
+  return ws;
+}
+
+async function sendAnswer(text) {
+  say("human", text);
+  // Cleared before the request: the next question may arrive before the response does.
+  const asked = state.question;
+  state.question = null;
+  try { await api("POST", `/api/missions/${state.mission}/answer`, { text }); }
+  catch (e) { state.question = asked; say("system", "error: " + e.message); }
+}
+
+$("say").addEventListener("submit", async (ev) => {
+  ev.preventDefault();
+  const text = $("input").value.trim();
+  if (!text) return;
+  $("input").value = "";
+  if (state.question) return sendAnswer(text);
+  say("human", text);
+  $("plan-box").hidden = true; state.candidatePaths = []; state.uav = null; state.missionState = null;
+  try {
+    const r = await api("POST", "/api/missions", { instruction: text });
+    state.mission = r.id;
+    connect(`/api/missions/${r.id}/ws`, onMissionEvent);
+  } catch (e) { say("system", "error: " + e.message); }
+});
+
+$("execute").addEventListener("click", () => api("POST", `/api/missions/${state.mission}/execute`).catch((e) => say("system", "error: " + e.message)));
+
+// Voice in: the browser's recogniser where it exists, else record and let the server transcribe.
+$("mic").addEventListener("click", async () => {
+  const Rec = window.SpeechRecognition || window.webkitSpeechRecognition;
+  if (Rec && (!state.config || state.config.stt === "browser")) {
+    const r = new Rec(); r.lang = "en-US";
+    r.onresult = (e) => { $("input").value = e.results[0][0].transcript; $("say").requestSubmit(); };
+    r.start(); return;
+  }
+  if (!navigator.mediaDevices) { say("system", "no microphone available"); return; }
+  const stream = await navigator.mediaDevices.getUserMedia({ audio: true });
+  const rec = new MediaRecorder(stream); const chunks = [];
+  rec.ondataavailable = (e) => chunks.push(e.data);
+  rec.onstop = async () => {
+    const r = await fetch("/api/speech/transcribe", { method: "POST", headers: { "Authorization": auth().Authorization }, body: new Blob(chunks) });
+    const d = await r.json();
+    if (d.text) { $("input").value = d.text; $("say").requestSubmit(); } else say("system", "speech: " + (d.error || "nothing heard"));
+  };
+  rec.start(); setTimeout(() => rec.stop(), 4000);
+});
+
+// ---------- cooperation ----------
+function coopClick(ev) {
+  if (!state.sim || !state.simLayout) return;
+  const v = view(); const r = canvas.getBoundingClientRect();
+  const x = (ev.clientX - r.left - v.ox) / v.s, y = (v.oy - (ev.clientY - r.top)) / v.s;
+  const t = state.simLayout.tasks.find((t) => Math.hypot(t.pos[0] - x, t.pos[1] - y) < 0.6);
+  if (t) api("POST", `/api/sims/${state.sim}/human`, { target: t.id }).catch((e) => ($("sim-status").textContent = e.message));
+}
+
+function drawBars(st) {
+  const box = $("bars"); box.innerHTML = "";
+  for (const t of state.simLayout.tasks) {
+    const p = st.belief[t.id] || 0;
+    const row = document.createElement("div"); row.className = "bar" + (st.completed.includes(t.id) ? " done" : "");
+    row.innerHTML = `<span class="name">${t.id}</span><span class="fill" style="width:${Math.round(p * 200)}px"></span><span>${p.toFixed(2)}</span>`;
+    box.appendChild(row);
+  }
+}
+
+$("start-sim").addEventListener("click", async () => {
+  state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
+  try {
+    const r = await api("POST", "/api/sims", { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value });
+    state.sim = r.id;
+    connect(`/api/sims/${r.id}/ws`, (ev) => {
+      if (ev.type === "state") { state.simState = ev; drawBars(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.target || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
+      if (ev.type === "done") $("sim-status").textContent += ` — finished in ${ev.completion_time.toFixed(1)} s, top-1 ${ev.top1.toFixed(2)}`;
+    });
+  } catch (e) { $("sim-status").textContent = "error: " + e.message; }
+});
+
+function setMode(mode) {
+  state.mode = mode;
+  $("tab-mission").classList.toggle("active", mode === "mission");
+  $("tab-coop").classList.toggle("active", mode === "coop");
+  $("mission-panel").hidden = mode !== "mission";
+  $("coop-panel").hidden = mode !== "coop";
+  if (mode === "coop" && !state.simLayout) state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
+  draw();
+}
+$("tab-mission").addEventListener("click", () => setMode("mission"));
+$("tab-coop").addEventListener("click", () => setMode("coop"));
+
+(async () => {
+  state.config = await (await fetch("/api/config")).json();
+  $("voice-info").textContent = `language: ${state.config.backend} · speech out: ${state.config.tts} · speech in: ${state.config.stt}`;
+  state.scene = await (await fetch("/api/scene")).json();
+  state.layouts = await (await fetch("/api/layouts")).json();
+  for (const l of state.layouts) { const o = document.createElement("option"); o.textContent = l.name; $("layout").appendChild(o); }
+  say("system", "Type or speak an instruction, e.g. \"Get the medicine from the box and deliver it to the person\".");
+  draw();
+})();

@@ -1,0 +1,438 @@
+//! The API against the real server on 127.0.0.1: a whole mode-1 dialogue to a plan, the token
+//! on mutating calls, bad bodies, WebSocket streams watched by several clients, a mode-2
+//! episode, and the offline voice path (espeak-ng → server recogniser → dialogue).
+
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+
+use coplan_server::{builtin_layouts, default_scene, router, ServerConfig, Stt, Tts};
+use serde_json::{json, Value};
+
+const TOKEN: &str = "test-token";
+
+fn start(stt: Stt) -> String {
+    let std_listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
+    let addr = std_listener.local_addr().expect("addr");
+    std_listener.set_nonblocking(true).expect("nonblocking");
+    let mut vocabulary = Vec::new();
+    let scene = default_scene();
+    for o in &scene.objects {
+        vocabulary.extend(o.id.split('-').map(str::to_string));
+    }
+    let stt = match stt {
+        Stt::PocketSphinx { .. } => Stt::PocketSphinx { vocabulary },
+        s => s,
+    };
+    let config = ServerConfig {
+        scene,
+        token: TOKEN.into(),
+        layouts: builtin_layouts(),
+        tts: Tts::EspeakNg,
+        stt,
+    };
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Runtime::new().expect("runtime");
+        rt.block_on(async move {
+            let listener = tokio::net::TcpListener::from_std(std_listener).expect("listener");
+            axum::serve(listener, router(config)).await.expect("serve");
+        });
+    });
+    format!("http://{addr}")
+}
+
+fn post(base: &str, path: &str, body: Value, token: Option<&str>) -> (u16, Value) {
+    let mut req = ureq::post(&format!("{base}{path}")).set("Content-Type", "application/json");
+    if let Some(t) = token {
+        req = req.set("Authorization", &format!("Bearer {t}"));
+    }
+    match req.send_string(&body.to_string()) {
+        Ok(r) => (r.status(), r.into_json().unwrap_or(Value::Null)),
+        Err(ureq::Error::Status(code, r)) => (code, r.into_json().unwrap_or(Value::Null)),
+        Err(e) => panic!("transport: {e}"),
+    }
+}
+
+fn get(base: &str, path: &str) -> Value {
+    ureq::get(&format!("{base}{path}"))
+        .call()
+        .expect("get")
+        .into_json()
+        .expect("json")
+}
+
+/// Polls the mission until `pred` holds.
+fn wait(base: &str, id: u64, pred: impl Fn(&Value) -> bool) -> Value {
+    let t0 = Instant::now();
+    loop {
+        let s = get(base, &format!("/api/missions/{id}"));
+        if pred(&s) {
+            return s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "timed out; state {s}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn asking(s: &Value) -> bool {
+    !s["question"].is_null()
+}
+
+#[test]
+fn whole_mode1_dialogue_over_the_api() {
+    let base = start(Stt::Browser);
+    let page = ureq::get(&base)
+        .call()
+        .expect("page")
+        .into_string()
+        .expect("html");
+    assert!(page.contains("<canvas id=\"map\""));
+    let (code, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "Get the medicine from the box and deliver it to the person"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    let id = r["id"].as_u64().expect("id");
+    let s = wait(&base, id, asking);
+    assert_eq!(s["question"]["topic"]["kind"], "target");
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/missions/{id}/answer"),
+            json!({"text": "the black one"}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    let s = wait(&base, id, |s| {
+        asking(s) && s["question"]["topic"]["kind"] == "passability"
+    });
+    assert_eq!(s["question"]["topic"]["objects"], json!(["net"]));
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/missions/{id}/answer"),
+            json!({"text": "no"}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    let s = wait(&base, id, |s| s["status"] == "done");
+    let legs = s["outcome"]["legs"].as_array().expect("legs");
+    assert_eq!(legs.len(), 2);
+    assert_eq!(s["outcome"]["targets"][0]["object"], "black-box");
+    assert!(legs.iter().all(|l| l["path"]["waypoints"].is_array()));
+    // Answering now is a conflict; executing flies the UAV.
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/missions/{id}/answer"),
+            json!({"text": "yes"}),
+            Some(TOKEN)
+        )
+        .0,
+        409
+    );
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/missions/{id}/execute"),
+            json!({}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let s = get(&base, &format!("/api/missions/{id}"));
+    assert!(s["uav"].is_array(), "{s}");
+    // Candidate paths of a leg, for drawing.
+    let (code, c) = post(
+        &base,
+        "/api/candidates",
+        json!({"from": "black-box", "to": "person"}),
+        None,
+    );
+    assert_eq!(code, 200);
+    assert!(c["candidates"].as_array().expect("c").len() >= 2);
+}
+
+#[test]
+fn token_limits_and_errors() {
+    let base = start(Stt::Browser);
+    let instr = json!({"instruction": "Fly to the person"});
+    let (code, r) = post(&base, "/api/missions", instr.clone(), None);
+    assert_eq!(code, 401);
+    assert!(r["error"].as_str().expect("msg").contains("Bearer"));
+    assert_eq!(
+        post(&base, "/api/missions", instr.clone(), Some("wrong")).0,
+        401
+    );
+    assert_eq!(
+        post(
+            &base,
+            "/api/sims",
+            json!({"layout": "line", "human": "manual", "policy": "proposed"}),
+            None
+        )
+        .0,
+        401
+    );
+    // Oversized body.
+    let big = json!({"instruction": "x".repeat(100_000)});
+    let (code, r) = post(&base, "/api/missions", big, Some(TOKEN));
+    assert_eq!(code, 413, "{r}");
+    assert!(r["error"].is_string());
+    // Malformed and wrong-shaped bodies.
+    let raw = ureq::post(&format!("{base}/api/missions"))
+        .set("Content-Type", "application/json")
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_string("{not json");
+    match raw {
+        Err(ureq::Error::Status(code, r)) => {
+            assert_eq!(code, 400);
+            let v: Value = r.into_json().expect("json error");
+            assert!(v["error"]
+                .as_str()
+                .expect("msg")
+                .to_lowercase()
+                .contains("json"));
+        }
+        other => panic!("expected 400, got {other:?}"),
+    }
+    let (code, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instructions": "typo"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 422, "{r}");
+    assert!(r["error"].as_str().expect("msg").contains("instruction"));
+    let (code, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "   "}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    assert!(r["error"].as_str().expect("msg").contains("empty"));
+    let (code, _) = post(
+        &base,
+        "/api/missions/999/answer",
+        json!({"text": "yes"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 404);
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "nope", "human": "manual", "policy": "proposed"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    assert!(r["error"].as_str().expect("msg").contains("nope"));
+    // A mission whose instruction the offline parser refuses fails with its message.
+    let (_, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "sing a song"}),
+        Some(TOKEN),
+    );
+    let id = r["id"].as_u64().expect("id");
+    let s = wait(&base, id, |s| s["status"] == "failed");
+    assert!(s["error"]
+        .as_str()
+        .expect("msg")
+        .contains("did not understand"));
+}
+
+fn ws(
+    base: &str,
+    path: &str,
+) -> tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>> {
+    let url = format!("{}{path}", base.replacen("http://", "ws://", 1));
+    let (sock, _) = tungstenite::connect(url).expect("ws connect");
+    if let tungstenite::stream::MaybeTlsStream::Plain(s) = sock.get_ref() {
+        s.set_read_timeout(Some(Duration::from_secs(10)))
+            .expect("timeout");
+    }
+    sock
+}
+
+fn next_json(
+    sock: &mut tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
+) -> Value {
+    loop {
+        match sock.read().expect("ws message") {
+            tungstenite::Message::Text(t) => return serde_json::from_str(&t).expect("json"),
+            _ => continue,
+        }
+    }
+}
+
+#[test]
+fn websocket_streams_reach_every_tab() {
+    let base = start(Stt::Browser);
+    let (_, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "Get the medicine from the box and deliver it to the person"}),
+        Some(TOKEN),
+    );
+    let id = r["id"].as_u64().expect("id");
+    let mut a = ws(&base, &format!("/api/missions/{id}/ws"));
+    let mut b = ws(&base, &format!("/api/missions/{id}/ws"));
+    assert_eq!(next_json(&mut a)["type"], "snapshot");
+    assert_eq!(next_json(&mut b)["type"], "snapshot");
+    wait(&base, id, asking);
+    post(
+        &base,
+        &format!("/api/missions/{id}/answer"),
+        json!({"text": "the black box"}),
+        Some(TOKEN),
+    );
+    // Both tabs see the next question.
+    for sock in [&mut a, &mut b] {
+        loop {
+            let ev = next_json(sock);
+            if ev["type"] == "question" && ev["question"]["topic"]["kind"] == "passability" {
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn mode2_episode_streams_belief_and_follows_the_human() {
+    let base = start(Stt::Browser);
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "line", "human": "manual", "policy": "proposed"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    let id = r["id"].as_u64().expect("id");
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/sims/{id}/human"),
+            json!({"target": "supply-2"}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    let t0 = Instant::now();
+    let mut states = 0;
+    let mut last_t = 0.0;
+    while t0.elapsed() < Duration::from_secs(3) {
+        let ev = next_json(&mut sock);
+        if ev["type"] == "state" {
+            states += 1;
+            let b: f64 = ev["belief"]
+                .as_object()
+                .expect("belief")
+                .values()
+                .map(|v| v.as_f64().expect("p"))
+                .sum();
+            assert!((b - 1.0).abs() < 1e-6 || ev["completed"].as_array().expect("c").len() == 3);
+            last_t = ev["t"].as_f64().expect("t");
+            if ev["human_goal"] == "supply-2" && last_t > 2.0 {
+                break;
+            }
+        }
+    }
+    // About real time: ~25 states a second.
+    assert!(states >= 20, "{states} states in {:?}", t0.elapsed());
+    assert!(
+        last_t > 1.0 && last_t < t0.elapsed().as_secs_f64() + 0.5,
+        "simulated {last_t} s in {:?}",
+        t0.elapsed()
+    );
+    let (code, _) = post(
+        &base,
+        &format!("/api/sims/{id}/human"),
+        json!({"target": "nowhere"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+}
+
+fn have(cmd: &str) -> bool {
+    std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {cmd}"))
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+}
+
+#[test]
+fn offline_voice_answer_moves_the_dialogue_on() {
+    if !(have("espeak-ng") && have("sox") && have("pocketsphinx_continuous")) {
+        // .ci/run installs them; a developer machine may not have them.
+        eprintln!("skipping: espeak-ng, sox or pocketsphinx_continuous is not installed");
+        return;
+    }
+    let base = start(Stt::PocketSphinx {
+        vocabulary: Vec::new(),
+    });
+    let (_, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "Get the medicine from the black box and deliver it to the person"}),
+        Some(TOKEN),
+    );
+    let id = r["id"].as_u64().expect("id");
+    wait(&base, id, |s| {
+        asking(s) && s["question"]["topic"]["kind"] == "passability"
+    });
+    // The server speaks the answer "no" (espeak-ng), then transcribes the recording.
+    let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
+        .set("Content-Type", "application/json")
+        .send_string(&json!({"text": "no"}).to_string())
+        .expect("tts");
+    let mut audio = Vec::new();
+    std::io::Read::read_to_end(&mut wav.into_reader(), &mut audio).expect("wav");
+    assert!(audio.starts_with(b"RIFF"));
+    let t: Value = ureq::post(&format!("{base}/api/speech/transcribe"))
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_bytes(&audio)
+        .expect("stt")
+        .into_json()
+        .expect("json");
+    let text = t["text"].as_str().expect("text").to_string();
+    assert!(!text.is_empty(), "heard nothing");
+    // The transcription is the answer, as if typed.
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/missions/{id}/answer"),
+            json!({"text": text}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    let s = wait(&base, id, |s| {
+        s["status"] == "done" || (asking(s) && s["question"]["attempt"].as_u64() > Some(0))
+    });
+    let heard = s["transcript"]
+        .as_array()
+        .expect("t")
+        .iter()
+        .any(|t| t["speaker"] == "human" && t["text"] == text.as_str());
+    assert!(heard, "the recognised words are in the transcript: {s}");
+    if s["status"] == "done" {
+        // "no" read as blocked: the path goes around the net.
+        assert!(s["outcome"]["kb"]["passable"]["net"] == false, "{s}");
+    }
+}
