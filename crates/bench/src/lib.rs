@@ -14,7 +14,20 @@ pub mod mode2;
 pub mod plot;
 pub mod stats;
 
+use std::path::{Path, PathBuf};
+
 use thiserror::Error;
+
+/// The `*.json` files of a folder, sorted by name.
+pub(crate) fn json_files(dir: &Path) -> Result<Vec<PathBuf>, BenchError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| BenchError::Io(format!("{}: {e}", dir.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
 
 /// Errors of the benchmark harness.
 #[derive(Debug, Error)]

@@ -34,12 +34,7 @@ pub struct Scenario {
 
 /// Reads every `*.json` scenario in `dir`, sorted by name, validating each scene.
 pub fn load_scenarios(dir: &Path) -> Result<Vec<Scenario>, BenchError> {
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| BenchError::Io(format!("{}: {e}", dir.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
+    let files = crate::json_files(dir)?;
     let mut out = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f)

@@ -16,12 +16,7 @@ pub const SAMPLE_DT: f64 = 0.5;
 
 /// Reads every `*.json` layout in `dir`, sorted by file name.
 pub fn load_layouts(dir: &Path) -> Result<Vec<Layout>, BenchError> {
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| BenchError::Io(format!("{}: {e}", dir.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
+    let files = crate::json_files(dir)?;
     let mut out = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f)

@@ -539,20 +539,11 @@ pub fn run_session(
                 }
                 r.map_err(|e| DialogueError::Human(e.to_string()))?
             };
-            let _ = run.belief;
             legs_out(scene, &mission, &route, &run.outcomes)
         }
         Strategy::Passive => {
-            let blocked = scene_with_knowledge(scene, &cx.kb, true);
-            let mission =
-                Mission::plan(&blocked, &route, config.limits).map_err(DialogueError::Plan)?;
-            let outcomes: Vec<Option<usize>> = mission
-                .legs
-                .iter()
-                .map(|l| l.set.candidates.iter().position(|c| c.hyp.is_empty()))
-                .collect();
             cx.metrics.exact = true;
-            legs_out(scene, &mission, &route, &outcomes)
+            plan_without_assumptions(scene, &cx.kb, &route, config.limits)?
         }
         Strategy::Optimistic => {
             cx.metrics.exact = true;
@@ -606,16 +597,8 @@ pub fn run_session(
                 learn(&mut cx, &[o], &answers);
             }
             cx.record_kb()?;
-            let known = scene_with_knowledge(scene, &cx.kb, true);
-            let mission =
-                Mission::plan(&known, &route, config.limits).map_err(DialogueError::Plan)?;
-            let outcomes: Vec<Option<usize>> = mission
-                .legs
-                .iter()
-                .map(|l| l.set.candidates.iter().position(|c| c.hyp.is_empty()))
-                .collect();
             cx.metrics.exact = true;
-            legs_out(scene, &mission, &route, &outcomes)
+            plan_without_assumptions(scene, &cx.kb, &route, config.limits)?
         }
     };
     cx.record_kb()?;
@@ -641,6 +624,24 @@ pub fn run_session(
         "metrics": outcome.metrics,
     }))?;
     Ok(outcome)
+}
+
+/// Plans the route with what is known and every other uncertain object blocked: each leg's path
+/// (if any) assumes nothing.
+fn plan_without_assumptions(
+    scene: &Scene,
+    kb: &KnowledgeBase,
+    route: &[Endpoint],
+    limits: PlanLimits,
+) -> Result<Vec<LegOut>, DialogueError> {
+    let known = scene_with_knowledge(scene, kb, true);
+    let mission = Mission::plan(&known, route, limits).map_err(DialogueError::Plan)?;
+    let outcomes: Vec<Option<usize>> = mission
+        .legs
+        .iter()
+        .map(|l| l.set.candidates.iter().position(|c| c.hyp.is_empty()))
+        .collect();
+    Ok(legs_out(scene, &mission, route, &outcomes))
 }
 
 /// The scene with knowledge applied: known passable objects become free, known blocked or
