@@ -20,14 +20,28 @@ pub struct ServeCmd {
     /// Address to bind; keep it on 127.0.0.1 unless you mean to expose the robot.
     #[arg(long, default_value = "127.0.0.1:8080")]
     addr: SocketAddr,
-    /// Speech out: browser (the page's speech synthesis) or espeak-ng (the server's) [env:
-    /// COPLAN_TTS].
+    /// Speech out: browser (the page's speech synthesis), espeak-ng (the server's) or openai
+    /// (an OpenAI-compatible /v1/audio/speech) [env: COPLAN_TTS].
     #[arg(long)]
     tts: Option<String>,
-    /// Speech in: browser (the page's recogniser) or pocketsphinx (recordings sent to the
-    /// server) [env: COPLAN_STT].
+    /// Speech in: browser (the page's recogniser), pocketsphinx (recordings sent to the server)
+    /// or openai (an OpenAI-compatible /v1/audio/transcriptions, e.g. Whisper) [env: COPLAN_STT].
     #[arg(long)]
     stt: Option<String>,
+    /// Base URL of the audio endpoints for openai, up to /v1 [env: COPLAN_AUDIO_BASE_URL, else
+    /// OPENAI_BASE_URL, else https://api.openai.com/v1]; the key comes from
+    /// COPLAN_AUDIO_API_KEY or OPENAI_API_KEY.
+    #[arg(long)]
+    audio_base_url: Option<String>,
+    /// Speech model for --tts openai.
+    #[arg(long, default_value = "tts-1")]
+    tts_model: String,
+    /// Voice for --tts openai.
+    #[arg(long, default_value = "alloy")]
+    voice: String,
+    /// Transcription model for --stt openai.
+    #[arg(long, default_value = "whisper-1")]
+    stt_model: String,
 }
 
 fn token() -> Result<String> {
@@ -56,10 +70,29 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
     };
     let tts_name = pick(&a.tts, "COPLAN_TTS", "browser");
     let stt_name = pick(&a.stt, "COPLAN_STT", "browser");
-    let tts = Tts::parse(&tts_name)
-        .ok_or_else(|| BadInput::msg(format!("--tts {tts_name}: use browser or espeak-ng")))?;
-    let stt = Stt::parse(&stt_name)
-        .ok_or_else(|| BadInput::msg(format!("--stt {stt_name}: use browser or pocketsphinx")))?;
+    let env = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+    let audio = |model: &str| coplan_server::speech::AudioApi {
+        base_url: a
+            .audio_base_url
+            .clone()
+            .or_else(|| env("COPLAN_AUDIO_BASE_URL"))
+            .or_else(|| env("OPENAI_BASE_URL"))
+            .unwrap_or_else(|| "https://api.openai.com/v1".into()),
+        model: model.to_string(),
+        api_key: env("COPLAN_AUDIO_API_KEY").or_else(|| env("OPENAI_API_KEY")),
+        voice: a.voice.clone(),
+    };
+    let tts = match tts_name.as_str() {
+        "openai" => Tts::OpenAi(audio(&a.tts_model)),
+        n => Tts::parse(n)
+            .ok_or_else(|| BadInput::msg(format!("--tts {n}: use browser, espeak-ng or openai")))?,
+    };
+    let stt = match stt_name.as_str() {
+        "openai" => Stt::OpenAi(audio(&a.stt_model)),
+        n => Stt::parse(n).ok_or_else(|| {
+            BadInput::msg(format!("--stt {n}: use browser, pocketsphinx or openai"))
+        })?,
+    };
     let stt = match stt {
         // Let the recogniser expect the scene's words.
         Stt::PocketSphinx { .. } => {

@@ -11,6 +11,77 @@ pub enum Tts {
     Browser,
     /// The server runs `espeak-ng --stdout`.
     EspeakNg,
+    /// An OpenAI-compatible `/v1/audio/speech` endpoint.
+    OpenAi(AudioApi),
+}
+
+/// An OpenAI-compatible audio endpoint: base URL up to `/v1`, model, key, and (for speech) the
+/// voice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AudioApi {
+    /// Base URL, e.g. `https://api.openai.com/v1`.
+    pub base_url: String,
+    /// Model, e.g. `tts-1` or `whisper-1`.
+    pub model: String,
+    /// API key (bearer), if any.
+    pub api_key: Option<String>,
+    /// Voice for speech synthesis.
+    pub voice: String,
+}
+
+impl AudioApi {
+    fn post(&self, path: &str) -> ureq::Request {
+        let url = format!("{}/{path}", self.base_url.trim_end_matches('/'));
+        let req = ureq::AgentBuilder::new()
+            .timeout(std::time::Duration::from_secs(60))
+            .build()
+            .post(&url);
+        match &self.api_key {
+            Some(k) => req.set("Authorization", &format!("Bearer {k}")),
+            None => req,
+        }
+    }
+
+    fn speech(&self, text: &str) -> Result<Vec<u8>, String> {
+        let r = self
+            .post("audio/speech")
+            .send_json(serde_json::json!({"model": self.model, "input": text, "voice": self.voice, "response_format": "wav"}))
+            .map_err(|e| format!("audio/speech: {e}"))?;
+        let mut out = Vec::new();
+        std::io::Read::read_to_end(&mut r.into_reader(), &mut out).map_err(|e| e.to_string())?;
+        Ok(out)
+    }
+
+    fn transcription(&self, wav: &[u8]) -> Result<String, String> {
+        // multipart/form-data with the file and the model.
+        let boundary = "coplan-boundary-7d1c3f";
+        let mut body = Vec::new();
+        body.extend(
+            format!(
+                "--{boundary}\r\nContent-Disposition: form-data; name=\"model\"\r\n\r\n{}\r\n",
+                self.model
+            )
+            .bytes(),
+        );
+        body.extend(format!("--{boundary}\r\nContent-Disposition: form-data; name=\"file\"; filename=\"speech.wav\"\r\nContent-Type: audio/wav\r\n\r\n").bytes());
+        body.extend_from_slice(wav);
+        body.extend(format!("\r\n--{boundary}--\r\n").bytes());
+        let r = self
+            .post("audio/transcriptions")
+            .set(
+                "Content-Type",
+                &format!("multipart/form-data; boundary={boundary}"),
+            )
+            .send_bytes(&body)
+            .map_err(|e| format!("audio/transcriptions: {e}"))?;
+        let v: serde_json::Value = r
+            .into_json()
+            .map_err(|e| format!("audio/transcriptions: {e}"))?;
+        v["text"]
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| "audio/transcriptions: the reply has no `text`".to_string())
+    }
 }
 
 /// Speech to text.
@@ -26,6 +97,8 @@ pub enum Stt {
         /// Extra words the answers may use.
         vocabulary: Vec<String>,
     },
+    /// An OpenAI-compatible `/v1/audio/transcriptions` endpoint (Whisper).
+    OpenAi(AudioApi),
 }
 
 /// Words every answer may use.
@@ -73,6 +146,7 @@ impl Tts {
         match self {
             Tts::Browser => "browser",
             Tts::EspeakNg => "espeak-ng",
+            Tts::OpenAi(_) => "openai",
         }
     }
 
@@ -82,6 +156,7 @@ impl Tts {
             Tts::Browser => {
                 Err("server speech synthesis is off (--tts browser): the page speaks itself".into())
             }
+            Tts::OpenAi(api) => api.speech(text),
             Tts::EspeakNg => {
                 let out = Command::new("espeak-ng")
                     .arg("--stdout")
@@ -119,6 +194,7 @@ impl Stt {
         match self {
             Stt::Browser => "browser",
             Stt::PocketSphinx { .. } => "pocketsphinx",
+            Stt::OpenAi(_) => "openai",
         }
     }
 
@@ -126,6 +202,7 @@ impl Stt {
     pub fn transcribe(&self, wav: &[u8]) -> Result<String, String> {
         match self {
             Stt::Browser => Err("server speech recognition is off (--stt browser)".into()),
+            Stt::OpenAi(api) => api.transcription(wav),
             Stt::PocketSphinx { vocabulary } => {
                 let dir = std::env::temp_dir().join(format!(
                     "coplan-stt-{}-{}",

@@ -89,7 +89,15 @@ function draw() {
     if (cands.has(o.id) && cands.get(o.id) !== null) label += " prior " + cands.get(o.id).toFixed(2);
     ctx.fillText(label, a[0], b[1] - 3);
   }
-  for (const c of state.candidatePaths) drawPath(v, c.waypoints, "#999", 1.5, [5, 4]);
+  for (const c of state.candidatePaths) {
+    drawPath(v, c.waypoints, "#999", 1.5, [5, 4]);
+    // Label each candidate with the objects it assumes passable.
+    const mid = c.waypoints[Math.floor(c.waypoints.length / 2)];
+    if (mid && c.hypothesis.length) {
+      const q = px(v, mid); ctx.fillStyle = "#666"; ctx.font = "10px sans-serif";
+      ctx.fillText("assumes " + c.hypothesis.join(", "), q[0] + 4, q[1] + 12);
+    }
+  }
   const m = state.missionState;
   if (m && m.outcome) for (const l of m.outcome.legs) if (l.path) drawPath(v, l.path.waypoints, "#1f6feb", 3);
   dot(v, state.scene.robot.start, "#1f3a5f", 6, "start");
@@ -140,7 +148,7 @@ canvas.addEventListener("click", (ev) => {
 
 // ---------- mission dialogue ----------
 function speak(text) {
-  if (state.config && state.config.tts === "espeak-ng") {
+  if (state.config && state.config.tts !== "browser") {
     fetch("/api/speech/synthesize", { method: "POST", headers: auth(), body: JSON.stringify({ text }) })
       .then((r) => r.ok ? r.blob() : null).then((b) => { if (b) new Audio(URL.createObjectURL(b)).play().catch(() => {}); });
   } else if (window.speechSynthesis) {

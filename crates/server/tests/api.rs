@@ -436,3 +436,69 @@ fn offline_voice_answer_moves_the_dialogue_on() {
         assert!(s["outcome"]["kb"]["passable"]["net"] == false, "{s}");
     }
 }
+
+#[test]
+fn openai_compatible_audio_endpoints() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let base = format!("http://{}/v1", listener.local_addr().expect("addr"));
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::<(String, Vec<u8>)>::new()));
+    let seen2 = seen.clone();
+    std::thread::spawn(move || {
+        for _ in 0..2 {
+            let Ok((stream, _)) = listener.accept() else {
+                return;
+            };
+            let mut r = BufReader::new(stream.try_clone().expect("clone"));
+            let mut first = String::new();
+            r.read_line(&mut first).expect("request line");
+            let mut len = 0;
+            loop {
+                let mut l = String::new();
+                r.read_line(&mut l).expect("header");
+                if l.trim().is_empty() {
+                    break;
+                }
+                if let Some(v) = l.to_ascii_lowercase().strip_prefix("content-length:") {
+                    len = v.trim().parse().expect("len");
+                }
+            }
+            let mut body = vec![0; len];
+            r.read_exact(&mut body).expect("body");
+            let (ctype, reply): (&str, Vec<u8>) = if first.contains("/audio/speech") {
+                ("audio/wav", b"RIFF-fake-wav".to_vec())
+            } else {
+                ("application/json", br#"{"text": "the black box"}"#.to_vec())
+            };
+            seen2.lock().expect("lock").push((first, body));
+            let mut s = stream;
+            write!(s, "HTTP/1.1 200 OK\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", reply.len()).expect("w");
+            s.write_all(&reply).expect("w");
+        }
+    });
+    let api = |model: &str| coplan_server::speech::AudioApi {
+        base_url: base.clone(),
+        model: model.into(),
+        api_key: Some("k".into()),
+        voice: "alloy".into(),
+    };
+    let wav = Tts::OpenAi(api("tts-1"))
+        .synthesize("Can I fly through the net?")
+        .expect("speech");
+    assert_eq!(wav, b"RIFF-fake-wav");
+    let text = Stt::OpenAi(api("whisper-1"))
+        .transcribe(b"RIFFaudio")
+        .expect("transcription");
+    assert_eq!(text, "the black box");
+    let seen = seen.lock().expect("lock");
+    let speech: Value = serde_json::from_slice(&seen[0].1).expect("json body");
+    assert_eq!(speech["input"], "Can I fly through the net?");
+    assert_eq!(speech["model"], "tts-1");
+    let multipart = String::from_utf8_lossy(&seen[1].1);
+    assert!(
+        multipart.contains("name=\"model\"")
+            && multipart.contains("whisper-1")
+            && multipart.contains("RIFFaudio"),
+        "{multipart}"
+    );
+}
