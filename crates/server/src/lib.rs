@@ -80,9 +80,19 @@ struct Mission {
 }
 
 struct Sim {
+    layout: String,
     state: Mutex<Value>,
     events: broadcast::Sender<String>,
-    commands: tokio::sync::mpsc::Sender<Option<usize>>,
+    commands: tokio::sync::mpsc::Sender<HumanCommand>,
+}
+
+/// A command for a manually driven human.
+#[derive(Debug, Clone, Copy)]
+enum HumanCommand {
+    /// Head for this task (or stop).
+    Goal(Option<usize>),
+    /// Head for this point.
+    Point([f64; 2]),
 }
 
 /// Shared server state.
@@ -563,6 +573,7 @@ async fn start_sim(
     let (events, _) = broadcast::channel(512);
     let (tx, mut rx) = tokio::sync::mpsc::channel(16);
     let sim = Arc::new(Sim {
+        layout: layout.name.clone(),
         state: Mutex::new(
             json!({"id": id, "kind": "sim", "status": "running", "layout": layout.name}),
         ),
@@ -580,8 +591,11 @@ async fn start_sim(
         let mut k = 0u64;
         loop {
             tick.tick().await;
-            while let Ok(goal) = rx.try_recv() {
-                w.set_human_goal(goal);
+            while let Ok(cmd) = rx.try_recv() {
+                match cmd {
+                    HumanCommand::Goal(g) => w.set_human_goal(g),
+                    HumanCommand::Point(p) => w.set_human_point(p),
+                }
             }
             w.step();
             k += 1;
@@ -602,7 +616,7 @@ async fn start_sim(
                     "reason": format!("{:?}", w.robot_target().1), "human_goal": name(w.human_goal()),
                     "completed": completed,
                 });
-                *sim.state.lock().expect("sim lock") = json!({"id": id, "kind": "sim", "status": if done { "done" } else { "running" }, "state": state});
+                *sim.state.lock().expect("sim lock") = json!({"id": id, "kind": "sim", "layout": sim.layout, "status": if done { "done" } else { "running" }, "state": state});
                 let _ = sim.events.send(state.to_string());
             }
             if done {
@@ -635,7 +649,11 @@ async fn get_sim(State(s): St, Path(id): Path<u64>) -> Result<Json<Value>, ApiEr
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct HumanReq {
+    #[serde(default)]
     target: Option<String>,
+    /// A point to head for instead of a task (arrow-key driving).
+    #[serde(default)]
+    point: Option<[f64; 2]>,
 }
 
 async fn sim_human(
@@ -647,26 +665,26 @@ async fn sim_human(
     s.authorise(&headers)?;
     let req = body(req)?;
     let sm = sim(&s, id)?;
-    let layout_name = sm.state.lock().expect("sim lock")["layout"]
-        .as_str()
-        .map(str::to_string);
-    let goal = match &req.target {
-        None => None,
-        Some(t) => {
-            let layout = s
-                .config
-                .layouts
-                .iter()
-                .find(|l| Some(&l.name) == layout_name.as_ref());
-            Some(
-                layout
-                    .and_then(|l| l.task_index(t))
-                    .ok_or_else(|| bad(format!("`target` {t:?}: no such task")))?,
-            )
+    let layout = s.config.layouts.iter().find(|l| l.name == sm.layout);
+    let cmd = match (&req.target, req.point) {
+        (Some(_), Some(_)) => return Err(bad("give `target` or `point`, not both")),
+        (None, Some(p)) => {
+            let inside =
+                layout.is_some_and(|l| p.iter().all(|v| v.is_finite()) && l.arena.contains(p));
+            if !inside {
+                return Err(bad(format!("`point` {p:?} lies outside the arena")));
+            }
+            HumanCommand::Point(p)
         }
+        (None, None) => HumanCommand::Goal(None),
+        (Some(t), None) => HumanCommand::Goal(Some(
+            layout
+                .and_then(|l| l.task_index(t))
+                .ok_or_else(|| bad(format!("`target` {t:?}: no such task")))?,
+        )),
     };
     sm.commands
-        .send(goal)
+        .send(cmd)
         .await
         .map_err(|_| ApiError(StatusCode::CONFLICT, "the episode has ended".into()))?;
     Ok(Json(json!({"ok": true})))

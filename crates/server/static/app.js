@@ -266,8 +266,21 @@ function coopClick(ev) {
   const v = view(); const r = canvas.getBoundingClientRect();
   const x = (ev.clientX - r.left - v.ox) / v.s, y = (v.oy - (ev.clientY - r.top)) / v.s;
   const t = state.simLayout.tasks.find((t) => Math.hypot(t.pos[0] - x, t.pos[1] - y) < 0.6);
+  state.manualPoint = null;
   if (t) api("POST", `/api/sims/${state.sim}/human`, { target: t.id }).catch((e) => ($("sim-status").textContent = e.message));
 }
+
+// Arrow keys steer a manually driven human: each press moves its goal point by 0.5 m.
+document.addEventListener("keydown", (ev) => {
+  const d = { ArrowLeft: [-0.5, 0], ArrowRight: [0.5, 0], ArrowUp: [0, 0.5], ArrowDown: [0, -0.5] }[ev.key];
+  if (!d || state.mode !== "coop" || !state.sim || !state.simState || $("human").value !== "manual") return;
+  ev.preventDefault();
+  const base = state.manualPoint || state.simState.human;
+  const a = state.simLayout.arena;
+  const p = [Math.min(a.max[0], Math.max(a.min[0], base[0] + d[0])), Math.min(a.max[1], Math.max(a.min[1], base[1] + d[1]))];
+  state.manualPoint = p;
+  api("POST", `/api/sims/${state.sim}/human`, { point: p }).catch((e) => ($("sim-status").textContent = e.message));
+});
 
 function drawBars(st) {
   const box = $("bars"); box.innerHTML = "";

@@ -364,6 +364,51 @@ fn mode2_episode_streams_belief_and_follows_the_human() {
         Some(TOKEN),
     );
     assert_eq!(code, 400);
+    // Arrow-key driving: head for a point near the human; outside the arena is refused.
+    let (code, r) = post(
+        &base,
+        &format!("/api/sims/{id}/human"),
+        json!({"point": [50.0, 1.0]}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400, "{r}");
+    let here = loop {
+        let ev = next_json(&mut sock);
+        if ev["type"] == "state" {
+            break [
+                ev["human"][0].as_f64().expect("x"),
+                ev["human"][1].as_f64().expect("y"),
+            ];
+        }
+    };
+    let goal = [(here[0] - 1.5).max(0.5), here[1]];
+    assert_eq!(
+        post(
+            &base,
+            &format!("/api/sims/{id}/human"),
+            json!({"point": goal}),
+            Some(TOKEN)
+        )
+        .0,
+        200
+    );
+    let t1 = Instant::now();
+    loop {
+        let ev = next_json(&mut sock);
+        if ev["type"] == "state" {
+            let h = &ev["human"];
+            let d = ((h[0].as_f64().expect("x") - goal[0]).powi(2)
+                + (h[1].as_f64().expect("y") - goal[1]).powi(2))
+            .sqrt();
+            if d < 0.2 {
+                break;
+            }
+        }
+        assert!(
+            t1.elapsed() < Duration::from_secs(15),
+            "the human reaches the point"
+        );
+    }
 }
 
 fn have(cmd: &str) -> bool {

@@ -263,6 +263,7 @@ pub struct World<'e> {
     h_goal_planned: Option<Option<usize>>,
     r_goal_planned: Option<Option<usize>>,
     manual: Option<Option<usize>>,
+    manual_point: Option<Point>,
     argmax: Vec<Option<usize>>,
     beliefs: Vec<f64>,
     step: usize,
@@ -302,6 +303,7 @@ impl<'e> World<'e> {
             h_goal_planned: None,
             r_goal_planned: None,
             manual: None,
+            manual_point: None,
             argmax: Vec::with_capacity(max_steps.min(1 << 20)),
             beliefs: Vec::with_capacity((max_steps * n).min(1 << 24)),
             step: 0,
@@ -316,6 +318,19 @@ impl<'e> World<'e> {
     /// ignoring its behaviour model.
     pub fn set_human_goal(&mut self, goal: Option<usize>) {
         self.manual = Some(goal);
+        self.manual_point = None;
+    }
+
+    /// Takes the human over and steers it to a point (arrow-key driving): it heads there and
+    /// stops; tasks it reaches on the way count as usual.
+    pub fn set_human_point(&mut self, p: Point) {
+        self.manual = Some(None);
+        self.manual_point = Some(p);
+        match self.ep.planner.path(self.h_agent.pos, p) {
+            Some(path) => self.h_agent.set_path(path),
+            None => self.h_agent.clear_path(),
+        }
+        self.h_goal_planned = Some(None);
     }
 
     /// Simulated time, seconds.
@@ -373,7 +388,7 @@ impl<'e> World<'e> {
                 radius,
             ),
         };
-        if self.h_goal_planned != Some(goal) {
+        if self.h_goal_planned != Some(goal) && self.manual_point.is_none() {
             match goal.and_then(|g| ep.planner.path(self.h_agent.pos, self.tasks[g].pos)) {
                 Some(p) => self.h_agent.set_path(p),
                 None => self.h_agent.clear_path(),
