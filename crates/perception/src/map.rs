@@ -304,10 +304,50 @@ impl Map {
     /// 1.5 σ (σ from its covariance, at least a quarter voxel) at its mean's depth.
     pub fn render(&self, camera: &Camera) -> Render {
         let (w, h) = (camera.k.width as usize, camera.k.height as usize);
+        // Two halves of the Gaussians splat on two threads into their own buffers; the merge
+        // keeps the nearer depth and, on a tie, the lower index, exactly as one serial pass.
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(2);
+        if threads < 2 || self.gaussians.len() < 20_000 {
+            let (depth, gaussian) = self.splat(camera, 0, self.gaussians.len());
+            return Render {
+                width: w,
+                height: h,
+                depth,
+                gaussian,
+            };
+        }
+        let mid = self.gaussians.len() / 2;
+        let ((mut depth, mut gaussian), (d2, g2)) = std::thread::scope(|sc| {
+            let second = sc.spawn(|| self.splat(camera, mid, self.gaussians.len()));
+            let first = self.splat(camera, 0, mid);
+            (
+                first,
+                second.join().expect("the splatting thread does not panic"),
+            )
+        });
+        for k in 0..w * h {
+            if d2[k] > 0.0 && (depth[k] == 0.0 || d2[k] < depth[k]) {
+                depth[k] = d2[k];
+                gaussian[k] = g2[k];
+            }
+        }
+        Render {
+            width: w,
+            height: h,
+            depth,
+            gaussian,
+        }
+    }
+
+    /// Splats Gaussians `from..to` into fresh depth and index buffers.
+    fn splat(&self, camera: &Camera, from: usize, to: usize) -> (Vec<f32>, Vec<u32>) {
+        let (w, h) = (camera.k.width as usize, camera.k.height as usize);
         let mut depth = vec![0.0f32; w * h];
         let mut gaussian = vec![u32::MAX; w * h];
         let f = camera.k.fx.max(camera.k.fy);
-        for (gi, g) in self.gaussians.iter().enumerate() {
+        for (gi, g) in self.gaussians.iter().enumerate().take(to).skip(from) {
             if g.n < 2 {
                 continue;
             }
@@ -343,12 +383,7 @@ impl Map {
                 }
             }
         }
-        Render {
-            width: w,
-            height: h,
-            depth,
-            gaussian,
-        }
+        (depth, gaussian)
     }
 
     fn similarity(&self, o: usize, d: &Detection) -> f64 {
@@ -754,6 +789,22 @@ mod tests {
         // A point disk: σ clamps to a quarter voxel, r = 1.5·0.01·200/5 = 0.6 px.
         let covered = r.depth.iter().filter(|&&d| d > 0.0).count();
         assert!((1..=9).contains(&covered), "{covered}");
+    }
+
+    #[test]
+    fn the_two_thread_render_equals_one_serial_pass() {
+        let mut m = Map::new(Params::default());
+        let mut rng = coplan_core::random::SplitMix64::new(3);
+        for _ in 0..60_000 {
+            let p = [rng.range(2.0, 8.0), rng.range(-2.0, 2.0), rng.range(0.0, 2.0)];
+            m.insert_point(p, NO_OBJECT, 0.0);
+            m.insert_point(p, NO_OBJECT, 0.0);
+        }
+        assert!(m.gaussians.len() > 20_000);
+        let r = m.render(&cam());
+        let (d, g) = m.splat(&cam(), 0, m.gaussians.len());
+        assert_eq!(r.depth, d);
+        assert_eq!(r.gaussian, g);
     }
 
     #[test]
