@@ -239,6 +239,46 @@ pub fn distance_transform(mask: &[bool], width: usize, height: usize) -> Vec<f32
     f.iter().map(|&s| s.sqrt() as f32).collect()
 }
 
+/// [`distance_transform`] computed only over the mask's bounding box grown by one pixel: the
+/// ring around the box is outside the mask, and any outside pixel beyond the ring is at least as
+/// far from an inside pixel as the ring pixel it projects to, so the result is the same.
+pub fn distance_transform_cropped(mask: &[bool], width: usize, height: usize) -> Vec<f32> {
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
+    for (i, &m) in mask.iter().enumerate() {
+        if m {
+            let (x, y) = (i % width, i / width);
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    let mut out = vec![0.0f32; width * height];
+    if x0 == usize::MAX {
+        return out;
+    }
+    if x0 == 0 || y0 == 0 || x1 == width - 1 || y1 == height - 1 {
+        // Where the mask reaches the image border there is no outside ring to crop to.
+        return distance_transform(mask, width, height);
+    }
+    let (cx0, cy0) = (x0 - 1, y0 - 1);
+    let (cx1, cy1) = (x1 + 1, y1 + 1);
+    let (cw, ch) = (cx1 - cx0 + 1, cy1 - cy0 + 1);
+    let mut sub = vec![false; cw * ch];
+    for y in 0..ch {
+        for x in 0..cw {
+            sub[y * cw + x] = mask[(y + cy0) * width + x + cx0];
+        }
+    }
+    let d = distance_transform(&sub, cw, ch);
+    for y in 0..ch {
+        for x in 0..cw {
+            out[(y + cy0) * width + x + cx0] = d[y * cw + x];
+        }
+    }
+    out
+}
+
 fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     let n = f.len();
     if n == 0 {
@@ -315,6 +355,25 @@ mod tests {
         let below = cam.back_project(50.0, 60.0, 3.0);
         assert!(below[2] < 2.0);
         assert!(cam.pose.is_unit());
+    }
+
+    #[test]
+    fn cropped_distance_transform_equals_the_full_one() {
+        let (w, h) = (40usize, 30usize);
+        for (ox, oy) in [(5usize, 4usize), (0, 0), (25, 20)] {
+            let mut mask = vec![false; w * h];
+            for y in oy..(oy + 9).min(h) {
+                for x in ox..(ox + 14).min(w) {
+                    if (x * 5 + y * 3) % 7 != 0 {
+                        mask[y * w + x] = true;
+                    }
+                }
+            }
+            assert_eq!(
+                distance_transform_cropped(&mask, w, h),
+                distance_transform(&mask, w, h)
+            );
+        }
     }
 
     #[test]

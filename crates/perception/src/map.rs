@@ -490,9 +490,9 @@ impl Map {
             }
             // Geometry assignment: depth-consistent mask pixels that are not floor.
             let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
-            ds.sort_by(f32::total_cmp);
-            let median = ds[ds.len() / 2];
-            let dt = crate::geometry::distance_transform(&d.mask, w, h);
+            let mid = ds.len() / 2;
+            let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
+            let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
             let max_dt = pixels
                 .iter()
                 .map(|&k| dt[k])
@@ -796,7 +796,11 @@ mod tests {
         let mut m = Map::new(Params::default());
         let mut rng = coplan_core::random::SplitMix64::new(3);
         for _ in 0..60_000 {
-            let p = [rng.range(2.0, 8.0), rng.range(-2.0, 2.0), rng.range(0.0, 2.0)];
+            let p = [
+                rng.range(2.0, 8.0),
+                rng.range(-2.0, 2.0),
+                rng.range(0.0, 2.0),
+            ];
             m.insert_point(p, NO_OBJECT, 0.0);
             m.insert_point(p, NO_OBJECT, 0.0);
         }
