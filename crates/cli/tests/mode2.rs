@@ -1,10 +1,11 @@
 //! `coplan sim` and `coplan intent` as a user runs them.
 
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
+
+mod common;
+use common::run;
 
 fn layout(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -12,23 +13,6 @@ fn layout(name: &str) -> String {
         .join(format!("{name}.json"))
         .display()
         .to_string()
-}
-
-fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("coplan starts");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(stdin.as_bytes())
-        .expect("write");
-    child.wait_with_output().expect("finishes")
 }
 
 fn sim(layout_name: &str, human: &str, op: &str, policy: &str, extra: &[&str]) -> Value {

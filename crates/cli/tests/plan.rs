@@ -1,11 +1,12 @@
 //! `coplan plan` end to end on the offline backend: the paper's three real-world commands on its
 //! arena, bad input, unreadable answers, recording and replay.
 
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
+
+mod common;
+use common::run;
 
 fn path(p: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -13,23 +14,6 @@ fn path(p: &str) -> String {
         .join(p)
         .display()
         .to_string()
-}
-
-fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("coplan starts");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(stdin.as_bytes())
-        .expect("write");
-    child.wait_with_output().expect("finishes")
 }
 
 const COMMANDS: [&str; 3] = [

@@ -742,15 +742,7 @@ async fn transcribe(
 
 /// The layouts shipped in `examples/layouts/`, compiled in.
 pub fn builtin_layouts() -> Vec<Layout> {
-    [
-        include_str!("../../../examples/layouts/triangle.json"),
-        include_str!("../../../examples/layouts/line.json"),
-        include_str!("../../../examples/layouts/wall.json"),
-        include_str!("../../../examples/layouts/paper-arena.json"),
-    ]
-    .iter()
-    .map(|t| Layout::from_json(t).expect("shipped layouts are valid"))
-    .collect()
+    coplan_sim::example_layouts()
 }
 
 /// The paper's real-world arena, compiled in (the default scene).

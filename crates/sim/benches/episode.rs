@@ -7,14 +7,7 @@ use coplan_sim::{run_episode, Episode, Layout, Pattern};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 fn layouts() -> Vec<Layout> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/layouts");
-    ["triangle", "line", "wall", "paper-arena"]
-        .iter()
-        .map(|n| {
-            let text = std::fs::read_to_string(format!("{dir}/{n}.json")).expect("layout file");
-            Layout::from_json(&text).expect("valid layout")
-        })
-        .collect()
+    coplan_sim::example_layouts()
 }
 
 fn episodes(c: &mut Criterion) {

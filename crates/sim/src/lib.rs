@@ -534,6 +534,19 @@ pub fn run_episode(ep: &Episode, mut trace: Option<&mut dyn FnMut(&StepRecord)>)
     w.result()
 }
 
+/// The four layouts of `examples/layouts/` (three synthetic, the paper's arena), compiled in.
+pub fn example_layouts() -> Vec<Layout> {
+    [
+        include_str!("../../../examples/layouts/triangle.json"),
+        include_str!("../../../examples/layouts/line.json"),
+        include_str!("../../../examples/layouts/wall.json"),
+        include_str!("../../../examples/layouts/paper-arena.json"),
+    ]
+    .iter()
+    .map(|t| Layout::from_json(t).expect("the shipped layouts are valid"))
+    .collect()
+}
+
 fn dist(a: Point, b: Point) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }

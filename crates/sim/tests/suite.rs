@@ -8,14 +8,7 @@ use coplan_core::intent::Policy;
 use coplan_sim::{run_episode, Episode, EpisodeResult, Layout, Pattern};
 
 fn layouts() -> Vec<Layout> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/layouts");
-    ["triangle", "line", "wall", "paper-arena"]
-        .iter()
-        .map(|n| {
-            let text = std::fs::read_to_string(format!("{dir}/{n}.json")).expect("layout file");
-            Layout::from_json(&text).expect("valid layout")
-        })
-        .collect()
+    coplan_sim::example_layouts()
 }
 
 fn suite(policy: Policy) -> Vec<(String, Pattern, u8, EpisodeResult)> {
