@@ -58,6 +58,34 @@ impl Default for Params {
     }
 }
 
+/// Point sums of consecutive pixels that fall into one voxel, merged with one hash lookup.
+#[derive(Debug, Clone, Copy, Default)]
+struct Run {
+    sum: V3,
+    sq: [f64; 6],
+    n: u32,
+}
+
+impl Run {
+    fn add(&mut self, p: V3) {
+        for (s, v) in self.sum.iter_mut().zip(p) {
+            *s += v;
+        }
+        let sq = [
+            p[0] * p[0],
+            p[0] * p[1],
+            p[0] * p[2],
+            p[1] * p[1],
+            p[1] * p[2],
+            p[2] * p[2],
+        ];
+        for (a, b) in self.sq.iter_mut().zip(sq) {
+            *a += b;
+        }
+        self.n += 1;
+    }
+}
+
 /// One Gaussian of the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gaussian {
@@ -254,7 +282,14 @@ impl Map {
     /// Adds one point, optionally belonging to `object` with confidence `conf`; returns the
     /// Gaussian's index.
     pub fn insert_point(&mut self, p: V3, object: u32, conf: f32) -> u32 {
-        let key = self.key(p);
+        let mut run = Run::default();
+        run.add(p);
+        self.merge_run(self.key(p), &run, object, conf)
+    }
+
+    /// Merges `run` (points of one voxel, all voting for `object`) into that voxel's Gaussian;
+    /// the same as inserting the points one by one.
+    fn merge_run(&mut self, key: (i32, i32, i32), run: &Run, object: u32, conf: f32) -> u32 {
         let next = self.gaussians.len() as u32;
         let gi = *self.index.entry(key).or_insert(next);
         if gi == next {
@@ -269,32 +304,26 @@ impl Map {
             });
         }
         let g = &mut self.gaussians[gi as usize];
-        g.n += 1;
-        for (s, v) in g.sum.iter_mut().zip(p) {
+        g.n += run.n;
+        for (s, v) in g.sum.iter_mut().zip(run.sum) {
             *s += v;
         }
-        let sq = [
-            p[0] * p[0],
-            p[0] * p[1],
-            p[0] * p[2],
-            p[1] * p[1],
-            p[1] * p[2],
-            p[2] * p[2],
-        ];
-        for (a, b) in g.sq.iter_mut().zip(sq) {
+        for (a, b) in g.sq.iter_mut().zip(run.sq) {
             *a += b;
         }
-        // Majority vote on the object id (Boyer–Moore): a few stray pixels do not relabel it.
+        // Majority vote on the object id (Boyer–Moore, `run.n` votes at once): a few stray
+        // pixels do not relabel a Gaussian.
         if object != NO_OBJECT {
+            let c = run.n;
             if g.object == object {
-                g.votes += 1;
-            } else if g.votes == 0 {
+                g.votes += c;
+            } else if c <= g.votes {
+                g.votes -= c;
+            } else {
                 g.object = object;
-                g.votes = 1;
+                g.votes = c - g.votes;
                 g.confidence = conf;
                 g.weight = 1.0;
-            } else {
-                g.votes -= 1;
             }
         }
         gi
@@ -421,19 +450,21 @@ impl Map {
                 continue;
             }
             // Stage 2 input: overlap of the mask with each object's rendered pixels.
-            let mut overlap: FxHashMap<u32, usize> = FxHashMap::default();
+            let mut overlap = vec![0usize; self.objects.len()];
             for &k in &pixels {
                 let o = object_at(k);
-                if o != NO_OBJECT {
-                    *overlap.entry(o).or_default() += 1;
+                if (o as usize) < overlap.len() {
+                    overlap[o as usize] += 1;
                 }
             }
             let mut ranked: Vec<(u32, f64, f64)> = overlap
                 .iter()
-                .map(|(&o, &c)| {
+                .enumerate()
+                .filter(|(_, &c)| c > 0)
+                .map(|(o, &c)| {
                     (
-                        o,
-                        self.similarity(o as usize, d),
+                        o as u32,
+                        self.similarity(o, d),
                         c as f64 / pixels.len() as f64,
                     )
                 })
@@ -560,26 +591,64 @@ impl Map {
             .zip(&report.associations)
             .map(|(d, a)| (a.0, d.score as f32))
             .collect();
-        for py in 0..h {
-            for px in 0..w {
-                let k = py * w + px;
-                let z = frame.depth[k];
-                if z <= 0.0 || !z.is_finite() {
-                    continue;
+        // Back-projection runs on both cores (rows split in two, concatenated in order, so the
+        // result is that of one serial pass); consecutive pixels of a row usually land in the
+        // same voxel and are merged as a run with one hash lookup.
+        let floor = self.params.floor;
+        let voxel = self.params.voxel;
+        let project_rows = |rows: std::ops::Range<usize>| {
+            let mut out: Vec<((i32, i32, i32), u32, V3)> = Vec::with_capacity(rows.len() * w);
+            for py in rows {
+                for px in 0..w {
+                    let k = py * w + px;
+                    let z = frame.depth[k];
+                    if z <= 0.0 || !z.is_finite() {
+                        continue;
+                    }
+                    let p = cam.back_project(px as f64 + 0.5, py as f64 + 0.5, z as f64);
+                    let obj = if p[2] < floor {
+                        NO_OBJECT
+                    } else {
+                        pixel_object[k]
+                    };
+                    let key = (
+                        (p[0] / voxel).floor() as i32,
+                        (p[1] / voxel).floor() as i32,
+                        (p[2] / voxel).floor() as i32,
+                    );
+                    out.push((key, obj, p));
                 }
-                let p = cam.back_project(px as f64 + 0.5, py as f64 + 0.5, z as f64);
-                let obj = if p[2] < self.params.floor {
-                    NO_OBJECT
-                } else {
-                    pixel_object[k]
-                };
-                let conf = if obj == NO_OBJECT {
-                    0.0
-                } else {
-                    score_of.get(&obj).copied().unwrap_or(0.0)
-                };
-                self.insert_point(p, obj, conf);
             }
+            out
+        };
+        let (top, bottom) = std::thread::scope(|sc| {
+            let lower = sc.spawn(|| project_rows(h / 2..h));
+            let upper = project_rows(0..h / 2);
+            (
+                upper,
+                lower
+                    .join()
+                    .expect("the back-projection thread does not panic"),
+            )
+        });
+        let mut run: Option<((i32, i32, i32), u32, Run)> = None;
+        for (key, obj, p) in top.into_iter().chain(bottom) {
+            match &mut run {
+                Some((rk, ro, r)) if *rk == key && *ro == obj => r.add(p),
+                _ => {
+                    if let Some((rk, ro, r)) = run.take() {
+                        let conf = score_of.get(&ro).copied().unwrap_or(0.0);
+                        self.merge_run(rk, &r, ro, conf);
+                    }
+                    let mut r = Run::default();
+                    r.add(p);
+                    run = Some((key, obj, r));
+                }
+            }
+        }
+        if let Some((rk, ro, r)) = run.take() {
+            let conf = score_of.get(&ro).copied().unwrap_or(0.0);
+            self.merge_run(rk, &r, ro, conf);
         }
         report
     }
@@ -789,6 +858,41 @@ mod tests {
         // A point disk: σ clamps to a quarter voxel, r = 1.5·0.01·200/5 = 0.6 px.
         let covered = r.depth.iter().filter(|&&d| d > 0.0).count();
         assert!((1..=9).contains(&covered), "{covered}");
+    }
+
+    #[test]
+    fn a_merged_run_equals_its_points_one_by_one() {
+        let mut rng = coplan_core::random::SplitMix64::new(11);
+        for _ in 0..200 {
+            let (mut a, mut b) = (Map::new(Params::default()), Map::new(Params::default()));
+            let mut pending: Option<(u32, Run)> = None;
+            for _ in 0..rng.below(30) + 1 {
+                let p = [
+                    1.0 + 0.03 * rng.unit(),
+                    2.0 + 0.03 * rng.unit(),
+                    0.49 + 0.02 * rng.unit(),
+                ];
+                let obj = [NO_OBJECT, 0, 1][rng.below(3)];
+                a.insert_point(p, obj, 0.7);
+                match &mut pending {
+                    Some((o, r)) if *o == obj => r.add(p),
+                    _ => {
+                        if let Some((o, r)) = pending.take() {
+                            b.merge_run(b.key(p), &r, o, 0.7);
+                        }
+                        let mut r = Run::default();
+                        r.add(p);
+                        pending = Some((obj, r));
+                    }
+                }
+            }
+            if let Some((o, r)) = pending.take() {
+                b.merge_run((25, 50, 12), &r, o, 0.7);
+            }
+            let (ga, gb) = (a.gaussians[0], b.gaussians[0]);
+            assert_eq!((ga.n, ga.object, ga.votes), (gb.n, gb.object, gb.votes));
+            assert!((0..3).all(|i| (ga.sum[i] - gb.sum[i]).abs() < 1e-9));
+        }
     }
 
     #[test]
