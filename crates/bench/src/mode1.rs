@@ -116,16 +116,7 @@ pub struct Run {
 fn fingerprint(o: &coplan_dialogue::Outcome) -> String {
     let legs = serde_json::to_string(&o.legs).unwrap_or_default();
     let talk: Vec<&str> = o.transcript.iter().map(|t| t.text.as_str()).collect();
-    format!("{:x}", fnv(&(legs + &talk.join("|"))))
-}
-
-fn fnv(s: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in s.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    format!("{:x}", coplan_dialogue::fnv1a64(&(legs + &talk.join("|"))))
 }
 
 /// Runs one scenario with one method.

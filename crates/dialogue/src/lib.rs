@@ -40,8 +40,8 @@ pub use offline::Offline;
 pub use openai::{OpenAi, OpenAiConfig};
 pub use prototype::{Prototype, Step, TargetDescription, ACTIONS};
 pub use session::{
-    evaluate, run_session, scene_digest, Config, Evaluation, LegOut, Metrics, NoRecord, Outcome,
-    PathOut, Recorder, ResolvedTarget, Strategy, Turn,
+    evaluate, fnv1a64, run_session, scene_digest, Config, Evaluation, LegOut, Metrics, NoRecord,
+    Outcome, PathOut, Recorder, ResolvedTarget, Strategy, Turn,
 };
 
 /// Errors of a dialogue session.

@@ -310,12 +310,17 @@ pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
 
 /// FNV-1a 64-bit digest of the scene's canonical JSON, for records.
 pub fn scene_digest(scene: &Scene) -> String {
+    format!("fnv1a64:{:016x}", fnv1a64(&scene.to_json()))
+}
+
+/// The FNV-1a 64-bit hash of a text (for digests and fingerprints, not security).
+pub fn fnv1a64(text: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in scene.to_json().bytes() {
+    for b in text.bytes() {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
-    format!("fnv1a64:{h:016x}")
+    h
 }
 
 /// Shared state of a running session.

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use coplan_core::{Object, Rect, Robot, Scene};
 use thiserror::Error;
 
-pub use map::{Map, Params};
+pub use map::{cosine, Map, Params};
 
 /// Errors of the perception pipeline; each names the file at fault.
 #[derive(Debug, Error)]
@@ -195,20 +195,5 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
         robot: opt.robot,
         safety_margin: opt.safety_margin,
         objects,
-    }
-}
-
-/// Cosine similarity of two vectors (0 for mismatched or zero vectors).
-pub fn cosine(a: &[f32], b: &[f32]) -> f64 {
-    if a.len() != b.len() || a.is_empty() {
-        return 0.0;
-    }
-    let dot: f64 = a.iter().zip(b).map(|(x, y)| *x as f64 * *y as f64).sum();
-    let na: f64 = a.iter().map(|x| (*x as f64).powi(2)).sum::<f64>().sqrt();
-    let nb: f64 = b.iter().map(|x| (*x as f64).powi(2)).sum::<f64>().sqrt();
-    if na == 0.0 || nb == 0.0 {
-        0.0
-    } else {
-        dot / (na * nb)
     }
 }

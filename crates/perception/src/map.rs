@@ -178,7 +178,8 @@ pub struct Map {
     pub objects: Vec<MapObject>,
 }
 
-fn cosine(a: &[f32], b: &[f32]) -> f64 {
+/// Cosine similarity of two vectors (0 for mismatched or zero vectors).
+pub fn cosine(a: &[f32], b: &[f32]) -> f64 {
     if a.len() != b.len() || a.is_empty() {
         return 0.0;
     }
