@@ -14,6 +14,7 @@ mod json;
 mod mode2;
 mod perception;
 mod plan;
+mod ros;
 mod serve;
 mod terminal;
 
@@ -93,6 +94,10 @@ enum Command {
     /// Simulate one mode-2 episode at 100 Hz (robot and human sharing tasks) and print its
     /// metrics: completion time, distances, tasks with who did them, intent recognition.
     Sim(mode2::SimCmd),
+    /// The ROS 2 bridge: `ros planner` and `ros sim` nodes over DDS, `ros latency`, `ros
+    /// topics` (see docs/ros2.md).
+    #[command(subcommand)]
+    Ros(ros::RosCmd),
 }
 
 #[derive(Args, Debug)]
@@ -205,6 +210,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => serve::serve(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
+        Command::Ros(c) => ros::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -87,7 +87,8 @@ pub struct SimCmd {
     intent: IntentArgs,
 }
 
-fn load_layout(path: &Path) -> Result<Layout> {
+/// Reads a layout file.
+pub fn load_layout(path: &Path) -> Result<Layout> {
     let text = read_input(path)?;
     Layout::from_json(&text)
         .map_err(BadInput::wrap)

@@ -63,26 +63,33 @@ pub struct PlanCmd {
     /// Seed of the random-choice tool ("any will do").
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    #[command(flatten)]
+    llm: LlmArgs,
+}
+
+/// How to reach a language model (shared by `plan` and `ros planner`).
+#[derive(Args, Debug)]
+pub struct LlmArgs {
     /// Language backend: offline (rule-based, no network) or openai (any OpenAI-compatible
     /// Chat Completions endpoint).
     #[arg(long, default_value = "offline", value_parser = ["offline", "openai"])]
-    backend: String,
+    pub backend: String,
     /// Base URL of the endpoint, up to /v1 [env: COPLAN_LLM_BASE_URL, else OPENAI_BASE_URL,
     /// else https://api.openai.com/v1].
     #[arg(long)]
-    base_url: Option<String>,
+    pub base_url: Option<String>,
     /// Model name [env: COPLAN_LLM_MODEL, else gpt-4o-mini].
     #[arg(long)]
-    model: Option<String>,
+    pub model: Option<String>,
     /// API key [env: COPLAN_LLM_API_KEY, else OPENAI_API_KEY].
     #[arg(long)]
-    api_key: Option<String>,
+    pub api_key: Option<String>,
     /// Time-out of one LLM request, seconds.
     #[arg(long, default_value_t = 60.0)]
-    llm_timeout: f64,
+    pub llm_timeout: f64,
     /// Most LLM calls per session.
     #[arg(long, default_value_t = 64)]
-    llm_max_calls: u64,
+    pub llm_max_calls: u64,
 }
 
 struct FileRecorder {
@@ -139,7 +146,8 @@ impl Human for ReplayHuman {
     }
 }
 
-fn model(a: &PlanCmd) -> Result<Box<dyn LanguageModel>> {
+/// The language model the arguments select.
+pub fn model(a: &LlmArgs) -> Result<Box<dyn LanguageModel + Send>> {
     if a.backend == "offline" {
         return Ok(Box::new(Offline::new()));
     }
@@ -290,7 +298,7 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         }),
         None => Box::new(coplan_dialogue::NoRecord),
     };
-    let mut llm = model(a)?;
+    let mut llm = model(&a.llm)?;
     let config = Config {
         strategy,
         tau: a.tau,

@@ -270,6 +270,7 @@ pub struct World<'e> {
     t: f64,
     target: Option<usize>,
     reason: Reason,
+    external: bool,
 }
 
 impl<'e> World<'e> {
@@ -310,8 +311,55 @@ impl<'e> World<'e> {
             t: 0.0,
             target: None,
             reason: Reason::Keep,
+            external: false,
             tasks,
         }
+    }
+
+    /// Hands the robot to an outside planner (the ROS bridge): from now on the built-in
+    /// coordinator no longer picks its target; it stands still until
+    /// [`World::command_robot_path`] or [`World::command_robot_goal`] moves it.
+    pub fn drive_robot_externally(&mut self) {
+        self.external = true;
+        self.r_agent.clear_path();
+        self.target = None;
+    }
+
+    /// Whether the robot is driven from outside.
+    pub fn robot_external(&self) -> bool {
+        self.external
+    }
+
+    /// An outside planner's path for the robot: followed as given (its first point is normally
+    /// where the robot is). Only after [`World::drive_robot_externally`].
+    pub fn command_robot_path(&mut self, path: Vec<Point>) {
+        if self.external {
+            self.r_agent.set_path(path);
+        }
+    }
+
+    /// An outside planner's goal point: the robot flies there around the layout's obstacles.
+    /// Returns `false` (and stops the robot) when no path reaches it. Only after
+    /// [`World::drive_robot_externally`].
+    pub fn command_robot_goal(&mut self, goal: Point) -> bool {
+        if !self.external {
+            return false;
+        }
+        match self.ep.planner.path(self.r_agent.pos, goal) {
+            Some(p) => {
+                self.r_agent.set_path(p);
+                true
+            }
+            None => {
+                self.r_agent.clear_path();
+                false
+            }
+        }
+    }
+
+    /// The layout's tasks, in order.
+    pub fn tasks(&self) -> &[coplan_core::intent::Task] {
+        &self.tasks
     }
 
     /// Takes the human over: from now on it heads for `goal` (or stands still for `None`),
@@ -397,16 +445,19 @@ impl<'e> World<'e> {
         }
         self.h_agent.step(DT, noise);
         self.belief.update(self.h_agent.pos, DT, &self.completed);
-        let (target, reason) = self.coord.step(
-            self.r_agent.pos,
-            self.h_agent.pos,
-            &self.belief,
-            &self.completed,
-            DT,
-        );
-        self.target = target;
-        self.reason = reason;
-        if self.r_goal_planned != Some(target) {
+        if !self.external {
+            let (target, reason) = self.coord.step(
+                self.r_agent.pos,
+                self.h_agent.pos,
+                &self.belief,
+                &self.completed,
+                DT,
+            );
+            self.target = target;
+            self.reason = reason;
+        }
+        let target = self.target;
+        if !self.external && self.r_goal_planned != Some(target) {
             match target.and_then(|g| ep.planner.path(self.r_agent.pos, self.tasks[g].pos)) {
                 Some(p) => self.r_agent.set_path(p),
                 None => self.r_agent.clear_path(),

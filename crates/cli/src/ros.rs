@@ -1,0 +1,328 @@
+//! `coplan ros …`: the ROS 2 bridge from the command line — the planner node, the simulated
+//! world node, the latency probe, and the topic table.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use coplan_core::Costs;
+use coplan_dialogue::{Config, Strategy};
+use coplan_ros::config::{parse_domain, Durability, Reliability};
+use coplan_ros::latency::{probe, ProbeOptions};
+use coplan_ros::planner::{run_planner, PlannerOptions};
+use coplan_ros::simnode::{run_sim, SimOptions};
+use coplan_ros::{RosConfig, RosError};
+use coplan_sim::Pattern;
+
+use crate::exit::BadInput;
+use crate::plan::{model, LlmArgs};
+use crate::{load_scene, read_input};
+
+/// `coplan ros` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum RosCmd {
+    /// The planner node: mode 1 (instruction and answers in, questions and the plan per leg
+    /// out) with --scene, mode 2 (human pose in, belief and goal out at the pose rate) with
+    /// --layout; both at once is allowed (a mode-1 mission owns the goal while it is flown).
+    Planner(Box<PlannerArgs>),
+    /// The simulated world node: publishes the robot's and the human's poses and the task
+    /// status at 100 Hz and flies the robot along published paths and to published goals.
+    Sim(SimArgs),
+    /// Time human pose → goal through a running planner (started with --layout): prints
+    /// percentiles in milliseconds as JSON.
+    Latency(LatencyArgs),
+    /// Print the topic table (name, type, QoS) after --ros-config and --remap, as markdown.
+    Topics(CommonArgs),
+}
+
+/// Options every ROS command shares.
+#[derive(Args, Debug)]
+pub struct CommonArgs {
+    /// ROS domain id [env: ROS_DOMAIN_ID, else 0].
+    #[arg(long)]
+    domain: Option<String>,
+    /// A JSON file of topic names, QoS, frame, height, domain (see docs/ros2.md).
+    #[arg(long)]
+    ros_config: Option<PathBuf>,
+    /// Rename a topic: KEY:=/name (repeatable), e.g. --remap goal:=/uav1/goal.
+    #[arg(long)]
+    remap: Vec<String>,
+    /// The frame of every pose and path [default: map].
+    #[arg(long)]
+    frame: Option<String>,
+    /// Stop after this many seconds (default: run until interrupted).
+    #[arg(long)]
+    duration: Option<f64>,
+}
+
+impl CommonArgs {
+    fn config(&self) -> Result<RosConfig> {
+        let mut c = RosConfig::from_env().map_err(BadInput::wrap)?;
+        if let Some(p) = &self.ros_config {
+            let text = read_input(p)?;
+            c.apply_file(&text, &p.display().to_string()).map_err(BadInput::wrap)?;
+        }
+        if let Some(d) = &self.domain {
+            let d = parse_domain(d, "--domain").map_err(BadInput::wrap)?;
+            c.set_domain(d).map_err(BadInput::wrap)?;
+        }
+        for r in &self.remap {
+            c.remap(r).map_err(BadInput::wrap)?;
+        }
+        if let Some(f) = &self.frame {
+            c.frame = f.clone();
+        }
+        c.validate().map_err(BadInput::wrap)?;
+        if let Some(d) = self.duration {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(BadInput::msg(format!("--duration must be a positive number of seconds, got {d}")));
+            }
+        }
+        Ok(c)
+    }
+
+    fn stopper(&self) -> impl FnMut() -> bool {
+        let until = self.duration;
+        let start = Instant::now();
+        move || until.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
+    }
+}
+
+/// `coplan ros planner` arguments.
+#[derive(Args, Debug)]
+pub struct PlannerArgs {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// The scene (mode 1); it can also arrive later on the scene topic.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The task layout (mode 2), as for `coplan sim`.
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    /// Mode-2 policy: proposed (intent-aware) or noncoop (nearest task).
+    #[arg(long, default_value = "proposed", value_parser = ["proposed", "noncoop"])]
+    policy: String,
+    /// Mode-1 strategy, as for `coplan plan`.
+    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
+    strategy: String,
+    /// Grounding threshold τ.
+    #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
+    tau: f64,
+    /// λ1: the cost of one question.
+    #[arg(long, default_value_t = 10.0)]
+    query_cost: f64,
+    /// λ2: the cost of verifying one object.
+    #[arg(long, default_value_t = 1.0)]
+    verify_cost: f64,
+    /// How long a question waits for an answer before the session gives up, seconds.
+    #[arg(long, default_value_t = 300.0)]
+    answer_timeout: f64,
+    /// How close the robot must come to a leg's end for the next leg, metres.
+    #[arg(long, default_value_t = 0.25)]
+    arrive_radius: f64,
+    /// Mode-2 watchdog: hold the robot when no human pose arrived for this long, seconds
+    /// [default: 0.5, or the config file's human_timeout].
+    #[arg(long)]
+    human_timeout: Option<f64>,
+    #[command(flatten)]
+    llm: LlmArgs,
+}
+
+/// `coplan ros sim` arguments.
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// The layout (tasks, starts, obstacles), as for `coplan sim`.
+    #[arg(long)]
+    layout: PathBuf,
+    /// The human's behaviour, or `still` for a human standing at its start.
+    #[arg(long, default_value = "rational-a", value_parser = ["rational-a", "rational-b", "ambiguous", "still"])]
+    human: String,
+    /// Operator profile (1 or 2).
+    #[arg(long, default_value_t = 1)]
+    operator: u8,
+    /// Seed of the human model.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Withhold the human's pose from START for SECONDS of simulated time (a tracker dropout,
+    /// for testing a planner's watchdog): START,SECONDS.
+    #[arg(long)]
+    human_pose_outage: Option<String>,
+    /// Exit when every task is done (prints the episode's result as JSON).
+    #[arg(long)]
+    exit_when_done: bool,
+}
+
+/// `coplan ros latency` arguments.
+#[derive(Args, Debug)]
+pub struct LatencyArgs {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// Poses to time.
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
+    /// Pose rate, Hz.
+    #[arg(long, default_value_t = 100.0)]
+    rate: f64,
+    /// Longest wait for the first goal (discovery), seconds.
+    #[arg(long, default_value_t = 30.0)]
+    discovery_timeout: f64,
+    /// The robot's position x,y.
+    #[arg(long, default_value = "4.0,-2.2", allow_hyphen_values = true)]
+    robot: String,
+    /// The human walks back and forth between two points: x1,y1,x2,y2.
+    #[arg(long, default_value = "9.0,2.2,0.5,0.5", allow_hyphen_values = true)]
+    walk: String,
+}
+
+fn numbers(s: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()
+        .filter(|v: &Vec<f64>| v.len() == n && v.iter().all(|x| x.is_finite()))
+        .ok_or_else(|| BadInput::msg(format!("{flag} {s}: expected {n} comma-separated numbers")))?;
+    Ok(v)
+}
+
+fn dds_error(e: RosError) -> anyhow::Error {
+    match e {
+        RosError::Config { .. } | RosError::Scene(_) | RosError::Layout(_) => BadInput::wrap(e),
+        other => anyhow::Error::new(other),
+    }
+}
+
+/// Runs `coplan ros …`.
+pub fn run(cmd: &RosCmd) -> Result<()> {
+    match cmd {
+        RosCmd::Planner(a) => planner(a),
+        RosCmd::Sim(a) => sim(a),
+        RosCmd::Latency(a) => latency(a),
+        RosCmd::Topics(a) => topics(a),
+    }
+}
+
+fn planner(a: &PlannerArgs) -> Result<()> {
+    let mut config = a.common.config()?;
+    if let Some(t) = a.human_timeout {
+        config.human_timeout = t;
+        config.validate().map_err(|_| {
+            BadInput::msg(format!("--human-timeout must be a positive number of seconds, got {t}"))
+        })?;
+    }
+    let scene = a.scene.as_deref().map(load_scene).transpose()?;
+    let layout = a.layout.as_deref().map(crate::mode2::load_layout).transpose()?;
+    if scene.is_none() && layout.is_none() {
+        eprintln!("coplan ros planner: no --scene or --layout: waiting for a scene on the scene topic");
+    }
+    let costs = Costs {
+        query: a.query_cost,
+        verify: a.verify_cost,
+    };
+    costs.validate().map_err(BadInput::wrap)?;
+    if !(a.tau > 0.0 && a.tau <= 1.0) {
+        return Err(BadInput::msg(format!("--tau must be in (0, 1], got {}", a.tau)));
+    }
+    let options = PlannerOptions {
+        scene,
+        layout,
+        policy: crate::mode2::policy(&a.policy),
+        session: Config {
+            strategy: Strategy::parse(&a.strategy).expect("clap restricts the values"),
+            tau: a.tau,
+            costs,
+            ..Config::default()
+        },
+        model: model(&a.llm)?,
+        answer_timeout: a.answer_timeout,
+        arrive_radius: a.arrive_radius,
+    };
+    run_planner(&config, options, a.common.stopper()).map_err(dds_error)
+}
+
+fn sim(a: &SimArgs) -> Result<()> {
+    let config = a.common.config()?;
+    let layout = crate::mode2::load_layout(&a.layout)?;
+    if coplan_sim::operator(a.operator).is_none() {
+        return Err(BadInput::msg(format!("--operator {}: the operators are 1 and 2", a.operator)));
+    }
+    let outage = match &a.human_pose_outage {
+        Some(s) => {
+            let v = numbers(s, 2, "--human-pose-outage")?;
+            if v[0] < 0.0 || v[1] <= 0.0 {
+                return Err(BadInput::msg(format!(
+                    "--human-pose-outage {s}: START must be ≥ 0 and SECONDS > 0"
+                )));
+            }
+            Some((v[0], v[1]))
+        }
+        None => None,
+    };
+    let options = SimOptions {
+        layout,
+        pattern: Pattern::parse(&a.human),
+        operator: a.operator,
+        seed: a.seed,
+        outage,
+        exit_when_done: a.exit_when_done,
+    };
+    let result = run_sim(&config, &options, a.common.stopper()).map_err(dds_error)?;
+    crate::print(&result)
+}
+
+fn latency(a: &LatencyArgs) -> Result<()> {
+    let config = a.common.config()?;
+    let r = numbers(&a.robot, 2, "--robot")?;
+    let w = numbers(&a.walk, 4, "--walk")?;
+    if a.samples == 0 {
+        return Err(BadInput::msg("--samples must be at least 1".into()));
+    }
+    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 10_000.0) {
+        return Err(BadInput::msg(format!("--rate must be in (0, 10000] Hz, got {}", a.rate)));
+    }
+    let report = probe(
+        &config,
+        &ProbeOptions {
+            samples: a.samples,
+            rate_hz: a.rate,
+            discovery_timeout: a.discovery_timeout,
+            robot: [r[0], r[1]],
+            walk: ([w[0], w[1]], [w[2], w[3]]),
+        },
+    )
+    .map_err(dds_error)?;
+    crate::print(&serde_json::to_value(&report).context("encoding the report")?)
+}
+
+fn topics(a: &CommonArgs) -> Result<()> {
+    let c = a.config()?;
+    let mut out = String::from("| key | topic (DDS name) | type | QoS |\n|---|---|---|---|\n");
+    for (k, t) in c.topics() {
+        let ty = coplan_ros::config::message_type(k);
+        let qos = format!(
+            "{}, {}, depth {}",
+            match t.reliability {
+                Reliability::Reliable => "reliable",
+                Reliability::BestEffort => "best-effort",
+            },
+            match t.durability {
+                Durability::Volatile => "volatile",
+                Durability::TransientLocal => "transient-local",
+            },
+            t.depth
+        );
+        out.push_str(&format!(
+            "| `{}` | `{}` (`rt{}`) | `{}` | {} |\n",
+            k.name(),
+            t.name,
+            t.name,
+            ty,
+            qos
+        ));
+    }
+    print!("{out}");
+    Ok(())
+}

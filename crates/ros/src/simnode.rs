@@ -1,0 +1,422 @@
+//! The simulated world node: the coplan simulator stepped at 100 Hz in real time, publishing the
+//! robot's and the human's poses and the task status, and flying the robot along the paths and
+//! to the goals the planner publishes — so the whole loop runs over ROS 2 without Gazebo.
+//!
+//! The human moves by one of the simulator's behaviour models (or stands still); its pose can be
+//! withheld for a stretch (`--human-pose-outage START,SECONDS`) to exercise a planner's
+//! watchdog the way a tracker dropout would.
+
+use std::time::{Duration, Instant};
+
+use coplan_core::intent::Policy;
+use coplan_core::scene::Point;
+use coplan_sim::{Episode, Layout, Pattern, World, DT};
+use serde_json::{json, Value};
+
+use crate::config::{RosConfig, TopicKey};
+use crate::msg::{Path, PoseStamped, StringMsg, Time};
+use crate::transport::{drain, Ros};
+use crate::RosError;
+
+/// Settings of the simulated world.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// The layout.
+    pub layout: Layout,
+    /// The human's behaviour, or `None` for a human standing at its start.
+    pub pattern: Option<Pattern>,
+    /// Operator profile 1 or 2.
+    pub operator: u8,
+    /// Seed of the human model.
+    pub seed: u64,
+    /// Withhold the human's pose from `start` for `seconds` (simulated time).
+    pub outage: Option<(f64, f64)>,
+    /// Stop when every task is done (else keep publishing until stopped).
+    pub exit_when_done: bool,
+}
+
+/// What the simulated world receives.
+#[derive(Debug, Clone)]
+pub enum SimInput {
+    /// A goal to fly to.
+    Goal(PoseStamped),
+    /// A path to follow.
+    Path(Path),
+}
+
+/// What the simulated world publishes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimOutput {
+    /// The robot's pose.
+    RobotPose(PoseStamped),
+    /// The human's pose.
+    HumanPose(PoseStamped),
+    /// Task status JSON `{"t", "completed": [ids]}`.
+    TaskStatus(String),
+    /// An event JSON.
+    Status(String),
+}
+
+/// The simulated world's state.
+pub struct SimCore<'e> {
+    world: World<'e>,
+    config: RosConfig,
+    ids: Vec<String>,
+    outage: Option<(f64, f64)>,
+    commanded_end: Option<Point>,
+    done_reported: bool,
+    reported: usize,
+    in_outage: bool,
+    last_status_t: f64,
+    warned_frame: bool,
+}
+
+fn dist(a: Point, b: Point) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+fn heading(v: Point) -> f64 {
+    if v[0].hypot(v[1]) < 1e-6 {
+        0.0
+    } else {
+        v[1].atan2(v[0])
+    }
+}
+
+impl<'e> SimCore<'e> {
+    /// The world at time 0 for `ep`, the robot waiting for commands.
+    pub fn new(ep: &'e Episode, config: RosConfig, options: &SimOptions) -> SimCore<'e> {
+        let mut world = World::new(ep);
+        world.drive_robot_externally();
+        if options.pattern.is_none() {
+            world.set_human_goal(None);
+        }
+        SimCore {
+            world,
+            ids: ep.layout.tasks.iter().map(|t| t.id.clone()).collect(),
+            config,
+            outage: options.outage,
+            commanded_end: None,
+            done_reported: false,
+            reported: 0,
+            in_outage: false,
+            last_status_t: f64::NEG_INFINITY,
+            warned_frame: false,
+        }
+    }
+
+    /// The world (for tests).
+    pub fn world(&self) -> &World<'e> {
+        &self.world
+    }
+
+    fn frame_ok(&mut self, frame: &str, what: &str) -> Option<SimOutput> {
+        if frame == self.config.frame {
+            return None;
+        }
+        if self.warned_frame {
+            return Some(SimOutput::Status(String::new()));
+        }
+        self.warned_frame = true;
+        Some(SimOutput::Status(
+            json!({"event": "error", "message": format!(
+                "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)", self.config.frame)})
+            .to_string(),
+        ))
+    }
+
+    /// Handles a command.
+    pub fn handle(&mut self, input: SimInput) -> Vec<SimOutput> {
+        match input {
+            SimInput::Goal(g) => {
+                if let Some(o) = self.frame_ok(&g.header.frame_id.clone(), "goal") {
+                    return keep_nonempty(o);
+                }
+                if !g.finite() {
+                    return Vec::new();
+                }
+                let p = g.xy();
+                // Goals repeat at 100 Hz in mode 2 and end the path just sent in mode 1: only a
+                // new point is planned for.
+                if self.commanded_end.is_some_and(|e| dist(e, p) < 0.01) {
+                    return Vec::new();
+                }
+                self.commanded_end = Some(p);
+                if self.world.command_robot_goal(p) {
+                    Vec::new()
+                } else {
+                    vec![SimOutput::Status(
+                        json!({"event": "unreachable", "goal": p,
+                            "message": "no path to the goal around the layout's obstacles; the robot stops"})
+                        .to_string(),
+                    )]
+                }
+            }
+            SimInput::Path(path) => {
+                if let Some(o) = self.frame_ok(&path.header.frame_id.clone(), "path") {
+                    return keep_nonempty(o);
+                }
+                let pts: Vec<Point> = path
+                    .poses
+                    .iter()
+                    .filter(|p| p.finite())
+                    .map(PoseStamped::xy)
+                    .collect();
+                if pts.is_empty() {
+                    return Vec::new();
+                }
+                let mut full = vec![self.world.r_agent.pos];
+                full.extend(pts.iter().copied());
+                self.commanded_end = pts.last().copied();
+                self.world.command_robot_path(full);
+                Vec::new()
+            }
+        }
+    }
+
+    /// Whether the episode is over (every task done or the time limit).
+    pub fn finished(&self) -> bool {
+        self.world.finished()
+    }
+
+    /// Advances one 10 ms step and returns what to publish, stamped `stamp`.
+    pub fn step(&mut self, stamp: Time) -> Vec<SimOutput> {
+        let mut out = Vec::new();
+        if !self.world.finished() {
+            self.world.step();
+        }
+        let t = self.world.time();
+        let frame = self.config.frame.clone();
+        let z = self.config.height;
+        let r = &self.world.r_agent;
+        out.push(SimOutput::RobotPose(PoseStamped::at(r.pos, z, heading(r.vel), &frame, stamp)));
+        let outage = self
+            .outage
+            .is_some_and(|(s, d)| t >= s && t < s + d);
+        if outage != self.in_outage {
+            self.in_outage = outage;
+            out.push(SimOutput::Status(
+                json!({"event": if outage { "human_pose_outage" } else { "human_pose_back" }, "t": t}).to_string(),
+            ));
+        }
+        if !outage {
+            let h = &self.world.h_agent;
+            out.push(SimOutput::HumanPose(PoseStamped::at(h.pos, 0.0, heading(h.vel), &frame, stamp)));
+        }
+        let completions = self.world.completions();
+        let changed = completions.len() > self.reported;
+        for c in &completions[self.reported..] {
+            out.push(SimOutput::Status(
+                json!({"event": "completed", "task": self.ids[c.task], "t": c.time, "by": c.by.name()}).to_string(),
+            ));
+        }
+        self.reported = completions.len();
+        if changed || t - self.last_status_t >= 1.0 {
+            self.last_status_t = t;
+            let done: Vec<&str> = self
+                .ids
+                .iter()
+                .zip(self.world.completed())
+                .filter(|(_, c)| **c)
+                .map(|(id, _)| id.as_str())
+                .collect();
+            out.push(SimOutput::TaskStatus(json!({"t": t, "completed": done}).to_string()));
+        }
+        if self.world.finished() && !self.done_reported {
+            self.done_reported = true;
+            out.push(SimOutput::Status(self.result_json().to_string()));
+        }
+        out
+    }
+
+    /// The episode's result as the final status event.
+    pub fn result_json(&self) -> Value {
+        let r = self.world.result();
+        json!({
+            "event": "finished",
+            "timed_out": r.timed_out,
+            "completion_time": r.completion_time,
+            "robot_distance": r.robot_distance,
+            "human_distance": r.human_distance,
+            "completions": r.completions.iter().map(|c| json!({"task": self.ids[c.task], "t": c.time, "by": c.by.name()})).collect::<Vec<_>>(),
+        })
+    }
+}
+
+fn keep_nonempty(o: SimOutput) -> Vec<SimOutput> {
+    match &o {
+        SimOutput::Status(s) if s.is_empty() => Vec::new(),
+        _ => vec![o],
+    }
+}
+
+/// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
+/// `stop` returns true; returns the final result.
+pub fn run_sim(
+    config: &RosConfig,
+    options: &SimOptions,
+    mut stop: impl FnMut() -> bool,
+) -> Result<Value, RosError> {
+    // The robot's policy is the planner's business; the episode's own is never consulted.
+    let ep = Episode::new(
+        &options.layout,
+        options.pattern.unwrap_or(Pattern::RationalA),
+        options.operator,
+        Policy::Proposed,
+        options.seed,
+    )
+    .map_err(|e| RosError::Layout(e.to_string()))?;
+    let mut core = SimCore::new(&ep, config.clone(), options);
+    let mut ros = Ros::new(config, "sim")?;
+    let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
+    let path = ros.subscription::<Path>(TopicKey::Path)?;
+    let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
+    let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
+    let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
+    let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
+    let goal_name = config.topic(TopicKey::Goal).name.clone();
+    let path_name = config.topic(TopicKey::Path).name.clone();
+    let publish = |out: Vec<SimOutput>| {
+        for o in out {
+            let r = match o {
+                SimOutput::RobotPose(p) => robot_pub.publish(p).map_err(|e| format!("{e:?}")),
+                SimOutput::HumanPose(p) => human_pub.publish(p).map_err(|e| format!("{e:?}")),
+                SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}")),
+                SimOutput::Status(s) => {
+                    eprintln!("coplan ros sim: {s}");
+                    status_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}"))
+                }
+            };
+            if let Err(e) = r {
+                eprintln!("coplan ros sim: publishing failed: {e}");
+            }
+        }
+    };
+    eprintln!(
+        "coplan ros sim: layout {}, {} tasks, domain {}",
+        options.layout.name,
+        options.layout.tasks.len(),
+        config.domain
+    );
+    let started = Instant::now();
+    let mut k: u64 = 0;
+    loop {
+        for p in drain(&path, &path_name) {
+            publish(core.handle(SimInput::Path(p)));
+        }
+        for g in drain(&goal, &goal_name) {
+            publish(core.handle(SimInput::Goal(g)));
+        }
+        publish(core.step(Time::now()));
+        if (options.exit_when_done && core.finished()) || stop() {
+            // Give reliable readers a moment to take the last status before the writer goes.
+            std::thread::sleep(Duration::from_millis(300));
+            return Ok(core.result_json());
+        }
+        k += 1;
+        let next = started + Duration::from_secs_f64(k as f64 * DT);
+        if let Some(d) = next.checked_duration_since(Instant::now()) {
+            std::thread::sleep(d);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn layout() -> Layout {
+        Layout::from_json(
+            r#"{"tasks": [
+              {"id": "a", "kind": "independent", "pos": [3, 3]},
+              {"id": "b", "kind": "independent", "pos": [9, 3]}],
+              "robot_start": [1, 1], "human_start": [11, 1],
+              "obstacles": [{"min": [5, 0], "max": [6, 4]}]}"#,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_robot_waits_then_flies_to_a_goal_around_obstacles() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = SimOptions {
+            layout: l.clone(),
+            pattern: None,
+            operator: 1,
+            seed: 1,
+            outage: None,
+            exit_when_done: true,
+        };
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        for _ in 0..50 {
+            sim.step(Time::default());
+        }
+        assert_eq!(sim.world().r_agent.pos, [1.0, 1.0], "no command, no motion");
+        let goal = PoseStamped::at([9.0, 3.0], 1.0, 0.0, "map", Time::default());
+        assert!(sim.handle(SimInput::Goal(goal)).is_empty());
+        let mut max_in_wall = 0usize;
+        for _ in 0..3000 {
+            sim.step(Time::default());
+            let p = sim.world().r_agent.pos;
+            if p[0] > 5.0 && p[0] < 6.0 && p[1] < 4.0 {
+                max_in_wall += 1;
+            }
+        }
+        assert!(dist(sim.world().r_agent.pos, [9.0, 3.0]) < 0.1, "{:?}", sim.world().r_agent.pos);
+        assert_eq!(max_in_wall, 0, "the robot went through the obstacle");
+        assert_eq!(sim.world().completed(), &[false, true]);
+    }
+
+    #[test]
+    fn outage_withholds_human_poses_and_says_so() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = SimOptions {
+            layout: l.clone(),
+            pattern: Some(Pattern::RationalA),
+            operator: 1,
+            seed: 1,
+            outage: Some((0.5, 0.3)),
+            exit_when_done: true,
+        };
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let mut human = Vec::new();
+        let mut events = Vec::new();
+        for k in 0..100 {
+            for o in sim.step(Time::default()) {
+                match o {
+                    SimOutput::HumanPose(_) => human.push(k),
+                    SimOutput::Status(s) => events.push(s),
+                    _ => {}
+                }
+            }
+        }
+        // About 30 steps have t in [0.5, 0.8) (one either way from rounding of k·0.01).
+        assert!((69..=71).contains(&human.len()), "{human:?}");
+        assert!(!human.contains(&60));
+        assert!(events.iter().any(|e| e.contains("human_pose_outage")));
+        assert!(events.iter().any(|e| e.contains("human_pose_back")));
+    }
+
+    #[test]
+    fn commands_in_another_frame_are_refused_once() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = SimOptions {
+            layout: l.clone(),
+            pattern: None,
+            operator: 1,
+            seed: 1,
+            outage: None,
+            exit_when_done: true,
+        };
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let g = PoseStamped::at([9.0, 3.0], 1.0, 0.0, "odom", Time::default());
+        let out = sim.handle(SimInput::Goal(g.clone()));
+        assert!(matches!(&out[..], [SimOutput::Status(s)] if s.contains("odom")), "{out:?}");
+        assert!(sim.handle(SimInput::Goal(g)).is_empty());
+        sim.step(Time::default());
+        assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
+    }
+}
