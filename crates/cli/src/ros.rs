@@ -197,6 +197,10 @@ fn dds_error(e: RosError) -> anyhow::Error {
 
 /// Runs `coplan ros …`.
 pub fn run(cmd: &RosCmd) -> Result<()> {
+    // RustDDS logs through `log`: RUST_LOG=rustdds=info shows discovery and matching.
+    if std::env::var_os("RUST_LOG").is_some() {
+        let _ = env_logger::try_init();
+    }
     match cmd {
         RosCmd::Planner(a) => planner(a),
         RosCmd::Sim(a) => sim(a),

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::config::{RosConfig, TopicKey};
 use crate::msg::{PoseStamped, Time};
-use crate::transport::{drain, Ros};
+use crate::transport::Ros;
 use crate::RosError;
 
 /// What the probe measured, milliseconds.
@@ -71,8 +71,8 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
         });
     }
     let mut ros = Ros::new(config, "latency_probe")?;
-    let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
     let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
+    let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
     let goals = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
     let goal_name = config.topic(TopicKey::Goal).name.clone();
     let frame = config.frame.clone();
@@ -97,7 +97,7 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
         send(k);
         k += 1;
         std::thread::sleep(period);
-        if !drain(&goals, &goal_name).is_empty() {
+        if !goals.drain().is_empty() {
             break;
         }
         if start.elapsed().as_secs_f64() > o.discovery_timeout {
@@ -116,7 +116,7 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
     let total = warm + o.samples;
     let mut i = 0usize;
     let receive = |pending: &mut BTreeMap<Time, ()>, latencies: &mut Vec<f64>| {
-        for g in drain(&goals, &goal_name) {
+        for g in goals.drain() {
             let now = Time::from_system(SystemTime::now());
             if pending.remove(&g.header.stamp).is_some() {
                 latencies.push((now.seconds() - g.header.stamp.seconds()) * 1e3);

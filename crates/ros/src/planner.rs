@@ -29,7 +29,7 @@ use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
-use crate::transport::{drain, Ros};
+use crate::transport::Ros;
 use crate::RosError;
 
 /// A language model the session thread can own.
@@ -632,47 +632,47 @@ pub fn run_planner(
 ) -> Result<(), RosError> {
     let mut core = PlannerCore::new(config.clone(), options)?;
     let mut ros = Ros::new(config, "planner")?;
+    // Creation order is discovery order (see `transport`): what the control loop needs first.
+    let human = ros.subscription::<PoseStamped>(TopicKey::HumanPose)?;
+    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose)?;
+    let goal_pub = ros.publisher::<PoseStamped>(TopicKey::Goal)?;
+    let path_pub = ros.publisher::<Path>(TopicKey::Path)?;
     let instr = ros.subscription::<StringMsg>(TopicKey::Instruction)?;
     let answer = ros.subscription::<StringMsg>(TopicKey::Answer)?;
-    let scene = ros.subscription::<StringMsg>(TopicKey::Scene)?;
-    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose)?;
-    let human = ros.subscription::<PoseStamped>(TopicKey::HumanPose)?;
-    let tasks = ros.subscription::<StringMsg>(TopicKey::TaskStatus)?;
     let question_pub = ros.publisher::<StringMsg>(TopicKey::Question)?;
-    let plan_pub = ros.publisher::<Path>(TopicKey::Plan)?;
-    let path_pub = ros.publisher::<Path>(TopicKey::Path)?;
-    let goal_pub = ros.publisher::<PoseStamped>(TopicKey::Goal)?;
-    let intent_pub = ros.publisher::<StringMsg>(TopicKey::Intent)?;
+    let tasks = ros.subscription::<StringMsg>(TopicKey::TaskStatus)?;
     let status_pub = ros.publisher::<StringMsg>(TopicKey::Status)?;
+    let plan_pub = ros.publisher::<Path>(TopicKey::Plan)?;
+    let intent_pub = ros.publisher::<StringMsg>(TopicKey::Intent)?;
+    let scene = ros.subscription::<StringMsg>(TopicKey::Scene)?;
 
     let poll = Poll::new().map_err(|e| RosError::dds("creating the poller", e))?;
     let subs: [(&dyn mio::Evented, usize); 6] = [
-        (&instr, 0),
-        (&answer, 1),
-        (&scene, 2),
-        (&robot, 3),
-        (&human, 4),
-        (&tasks, 5),
+        (instr.evented(), 0),
+        (answer.evented(), 1),
+        (scene.evented(), 2),
+        (robot.evented(), 3),
+        (human.evented(), 4),
+        (tasks.evented(), 5),
     ];
     for (s, t) in subs {
         poll.register(s, Token(t), Ready::readable(), PollOpt::edge())
             .map_err(|e| RosError::dds("registering a subscription", e))?;
     }
-    let name = |k: TopicKey| config.topic(k).name.clone();
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
     let mut next_tick = 0.0;
     let publish = |out: Vec<Output>| {
         for o in out {
             let r = match o {
-                Output::Question(q) => question_pub.publish(StringMsg { data: q }).map_err(|e| format!("{e:?}")),
-                Output::PlanLeg(p) => plan_pub.publish(p).map_err(|e| format!("{e:?}")),
-                Output::Path(p) => path_pub.publish(p).map_err(|e| format!("{e:?}")),
-                Output::Goal(g) => goal_pub.publish(g).map_err(|e| format!("{e:?}")),
-                Output::Intent(s) => intent_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}")),
+                Output::Question(q) => question_pub.publish(StringMsg { data: q }),
+                Output::PlanLeg(p) => plan_pub.publish(p),
+                Output::Path(p) => path_pub.publish(p),
+                Output::Goal(g) => goal_pub.publish(g),
+                Output::Intent(s) => intent_pub.publish(StringMsg { data: s }),
                 Output::Status(s) => {
                     eprintln!("coplan ros planner: {s}");
-                    status_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}"))
+                    status_pub.publish(StringMsg { data: s })
                 }
             };
             if let Err(e) = r {
@@ -693,22 +693,22 @@ pub fn run_planner(
             .map_err(|e| RosError::dds("polling", e))?;
         let now = started.elapsed().as_secs_f64();
         // Edge-triggered: drain every subscription that fired (and cheaply the rest).
-        for m in drain(&robot, &name(TopicKey::RobotPose)) {
+        for m in robot.drain() {
             publish(core.handle(Input::RobotPose(m), now));
         }
-        for m in drain(&tasks, &name(TopicKey::TaskStatus)) {
+        for m in tasks.drain() {
             publish(core.handle(Input::TaskStatus(m.data), now));
         }
-        for m in drain(&human, &name(TopicKey::HumanPose)) {
+        for m in human.drain() {
             publish(core.handle(Input::HumanPose(m), now));
         }
-        for m in drain(&scene, &name(TopicKey::Scene)) {
+        for m in scene.drain() {
             publish(core.handle(Input::Scene(m.data), now));
         }
-        for m in drain(&instr, &name(TopicKey::Instruction)) {
+        for m in instr.drain() {
             publish(core.handle(Input::Instruction(m.data), now));
         }
-        for m in drain(&answer, &name(TopicKey::Answer)) {
+        for m in answer.drain() {
             publish(core.handle(Input::Answer(m.data), now));
         }
         if now >= next_tick {

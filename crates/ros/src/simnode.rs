@@ -15,7 +15,7 @@ use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
-use crate::transport::{drain, Ros};
+use crate::transport::Ros;
 use crate::RosError;
 
 /// Settings of the simulated world.
@@ -274,17 +274,15 @@ pub fn run_sim(
     let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
     let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
     let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
-    let goal_name = config.topic(TopicKey::Goal).name.clone();
-    let path_name = config.topic(TopicKey::Path).name.clone();
     let publish = |out: Vec<SimOutput>| {
         for o in out {
             let r = match o {
-                SimOutput::RobotPose(p) => robot_pub.publish(p).map_err(|e| format!("{e:?}")),
-                SimOutput::HumanPose(p) => human_pub.publish(p).map_err(|e| format!("{e:?}")),
-                SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}")),
+                SimOutput::RobotPose(p) => robot_pub.publish(p),
+                SimOutput::HumanPose(p) => human_pub.publish(p),
+                SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
                 SimOutput::Status(s) => {
                     eprintln!("coplan ros sim: {s}");
-                    status_pub.publish(StringMsg { data: s }).map_err(|e| format!("{e:?}"))
+                    status_pub.publish(StringMsg { data: s })
                 }
             };
             if let Err(e) = r {
@@ -301,10 +299,10 @@ pub fn run_sim(
     let started = Instant::now();
     let mut k: u64 = 0;
     loop {
-        for p in drain(&path, &path_name) {
+        for p in path.drain() {
             publish(core.handle(SimInput::Path(p)));
         }
-        for g in drain(&goal, &goal_name) {
+        for g in goal.drain() {
             publish(core.handle(SimInput::Goal(g)));
         }
         publish(core.step(Time::now()));
