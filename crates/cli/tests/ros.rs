@@ -1,0 +1,365 @@
+//! The ROS 2 bridge end to end: `coplan ros planner` and `coplan ros sim` as separate processes
+//! talking DDS, the test itself a third participant playing the operator; a Cyclone DDS peer in
+//! Python for interoperability.
+//!
+//! Every packet stays on this machine: each test re-runs itself inside a private network
+//! namespace (`scripts/netns-run`: `unshare -n` with a veth pair whose both ends are inside), so
+//! discovery multicast has nowhere to go but back to this test's own processes.
+
+mod common;
+
+use std::path::{Path as FsPath, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use coplan_core::Scene;
+use coplan_dialogue::{
+    run_session, Config, DialogueError, Human, KnowledgeBase, NoRecord, Offline, Question,
+    ScriptedHuman, Truth,
+};
+use coplan_ros::msg::{Path, PoseStamped, StringMsg};
+use coplan_ros::{Ros, RosConfig, TopicKey};
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Inside the namespace: true (run the body). Outside: re-runs this one test inside a fresh
+/// namespace, asserts it passed, and returns false.
+fn in_netns(test: &str) -> bool {
+    if std::env::var("COPLAN_NETNS").as_deref() == Ok("1") {
+        return true;
+    }
+    let exe = std::env::current_exe().expect("test binary path");
+    let out = Command::new(root().join("scripts/netns-run"))
+        .arg(exe)
+        .args([test, "--exact", "--nocapture", "--test-threads=1"])
+        .env("COPLAN_BIN", env!("CARGO_BIN_EXE_coplan"))
+        .output()
+        .expect("scripts/netns-run starts");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.status.success(),
+        "{test} inside a private network namespace failed ({}):\n{text}",
+        out.status
+    );
+    assert!(
+        text.contains("1 passed"),
+        "{test} did not run inside the namespace:\n{text}"
+    );
+    false
+}
+
+/// A node process, killed when dropped; its standard error is shown when the test fails.
+struct Node(Child, PathBuf);
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+        if std::thread::panicking() {
+            let log = std::fs::read_to_string(&self.1).unwrap_or_default();
+            let tail: Vec<&str> = log.lines().rev().take(40).collect();
+            eprintln!("--- {} (last lines) ---", self.1.display());
+            for l in tail.iter().rev() {
+                eprintln!("{l}");
+            }
+        }
+    }
+}
+
+fn spawn(name: &'static str, args: &[&str]) -> Node {
+    let log = std::env::temp_dir().join(format!("coplan-ros-test-{name}.log"));
+    let child = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).expect("log file"))
+        .spawn()
+        .expect("coplan starts");
+    Node(child, log)
+}
+
+fn path(p: &str) -> String {
+    root().join(p).display().to_string()
+}
+
+fn config(domain: u16) -> RosConfig {
+    let mut c = RosConfig::default();
+    c.set_domain(domain).expect("test domain");
+    c
+}
+
+fn events(sub: &coplan_ros::transport::Sub<StringMsg>, into: &mut Vec<Value>) {
+    for m in sub.drain() {
+        into.push(serde_json::from_str(&m.data).expect("status is JSON"));
+    }
+}
+
+/// Records the questions an offline session asks and the scripted answers, so the test can
+/// answer the same questions over ROS and check the plan is the one the library makes.
+struct Recording<'s> {
+    inner: ScriptedHuman<'s>,
+    turns: Vec<(String, String)>,
+}
+
+impl Human for Recording<'_> {
+    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+        let a = self.inner.ask(q)?;
+        self.turns.push((q.text.clone(), a.clone()));
+        Ok(a)
+    }
+}
+
+const INSTRUCTION: &str = "Get the medicine from the box and deliver it to the person";
+
+#[test]
+fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
+    if !in_netns("mode1_mission_over_ros_matches_the_library_and_is_flown") {
+        return;
+    }
+    let scene_path = path("examples/scenes/paper-arena.json");
+    let scene = Scene::from_json(&std::fs::read_to_string(&scene_path).unwrap()).unwrap();
+    let truth: Truth = serde_json::from_str(
+        &std::fs::read_to_string(path("examples/truth/paper-arena-answers.json")).unwrap(),
+    )
+    .unwrap();
+    // The oracle: the same session in process.
+    let mut rec = Recording {
+        inner: ScriptedHuman::new(truth, &scene),
+        turns: Vec::new(),
+    };
+    let expected = run_session(
+        &scene,
+        INSTRUCTION,
+        &mut Offline::new(),
+        &mut rec,
+        &mut NoRecord,
+        Config::default(),
+        KnowledgeBase::default(),
+    )
+    .unwrap();
+    assert!(expected.complete());
+    assert!(!rec.turns.is_empty(), "the paper's first command asks questions");
+
+    let d = "21";
+    let _sim = spawn(
+        "sim1",
+        &["ros", "sim", "--layout", &path("examples/layouts/paper-arena.json"), "--human", "still", "--domain", d],
+    );
+    let _planner = spawn("planner1", &["ros", "planner", "--scene", &scene_path, "--domain", d]);
+
+    let mut ros = Ros::new(&config(21), "operator").unwrap();
+    let questions = ros.subscription::<StringMsg>(TopicKey::Question).unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let plan = ros.subscription::<Path>(TopicKey::Plan).unwrap();
+    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let instr = ros.publisher::<StringMsg>(TopicKey::Instruction).unwrap();
+    let answers = ros.publisher::<StringMsg>(TopicKey::Answer).unwrap();
+
+    let start = Instant::now();
+    let mut log: Vec<Value> = Vec::new();
+    // The instruction topic is volatile: repeat it until the planner says a session started.
+    let mut last_sent = Instant::now() - Duration::from_secs(10);
+    while !log.iter().any(|e| e["event"] == "session") {
+        assert!(start.elapsed() < Duration::from_secs(30), "planner never started a session: {log:?}");
+        if last_sent.elapsed() > Duration::from_millis(500) {
+            instr.publish(StringMsg { data: INSTRUCTION.into() }).unwrap();
+            last_sent = Instant::now();
+        }
+        std::thread::sleep(Duration::from_millis(20));
+        events(&status, &mut log);
+    }
+    let mut asked = Vec::new();
+    let mut legs: Vec<Path> = Vec::new();
+    let mut last_robot = None;
+    while !log.iter().any(|e| e["event"] == "mission_complete") {
+        assert!(start.elapsed() < Duration::from_secs(120), "mission not complete: {log:?}");
+        for q in questions.drain() {
+            let a = rec
+                .turns
+                .iter()
+                .find(|(t, _)| *t == q.data)
+                .map(|(_, a)| a.clone())
+                .unwrap_or_else(|| panic!("the planner asked a question the library did not: {}", q.data));
+            asked.push(q.data);
+            answers.publish(StringMsg { data: a }).unwrap();
+        }
+        legs.extend(plan.drain());
+        if let Some(p) = robot.drain().pop() {
+            last_robot = Some(p);
+        }
+        events(&status, &mut log);
+        assert!(
+            !log.iter().any(|e| e["event"] == "error" || e["event"] == "no_safe_path"),
+            "{log:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let expected_q: Vec<String> = rec.turns.iter().map(|(q, _)| q.clone()).collect();
+    assert_eq!(asked, expected_q, "same questions, same order");
+    // The plan: one nav_msgs/Path per leg, the library's waypoints, in the map frame.
+    let want: Vec<Vec<[f64; 2]>> = expected
+        .legs
+        .iter()
+        .map(|l| l.path.as_ref().unwrap().waypoints.clone())
+        .collect();
+    let got: Vec<Vec<[f64; 2]>> = legs.iter().map(Path::points).collect();
+    assert_eq!(got, want);
+    assert!(legs.iter().all(|l| l.header.frame_id == "map" && l.poses.iter().all(|p| p.header.frame_id == "map")));
+    let reached = log.iter().filter(|e| e["event"] == "leg_reached").count();
+    assert_eq!(reached, want.len(), "{log:?}");
+    // The simulated robot really flew there: it ends at the last leg's end.
+    let end = *want.last().unwrap().last().unwrap();
+    let at = last_robot.expect("robot poses arrived").xy();
+    assert!(((at[0] - end[0]).powi(2) + (at[1] - end[1]).powi(2)).sqrt() < 0.3, "{at:?} vs {end:?}");
+}
+
+#[test]
+fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
+    if !in_netns("mode2_episode_over_ros_completes_with_watchdog_hold_and_resume") {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "22";
+    let mut ros = Ros::new(&config(22), "observer").unwrap();
+    let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
+    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let _planner = spawn("planner2", &["ros", "planner", "--layout", &layout, "--domain", d]);
+    // Let the planner's endpoints be discovered before the episode clock starts.
+    std::thread::sleep(Duration::from_secs(3));
+    // The tracker drops out for 1.5 s from t = 4 s of the episode.
+    let _sim = spawn(
+        "sim2",
+        &["ros", "sim", "--layout", &layout, "--human", "rational-a", "--seed", "3", "--exit-when-done",
+          "--human-pose-outage", "4,1.5", "--domain", d],
+    );
+    let start = Instant::now();
+    let (mut log, mut sim_log) = (Vec::new(), Vec::new());
+    let mut goal_times: Vec<(Instant, PoseStamped)> = Vec::new();
+    let mut robot_track: Vec<(Instant, [f64; 2])> = Vec::new();
+    let mut intents = 0usize;
+    while !sim_log.iter().any(|e: &Value| e["event"] == "finished") {
+        assert!(start.elapsed() < Duration::from_secs(90), "episode did not finish: {sim_log:?} {log:?}");
+        let now = Instant::now();
+        goal_times.extend(goals.drain().into_iter().map(|g| (now, g)));
+        robot_track.extend(robot.drain().into_iter().map(|p| (now, p.xy())));
+        intents += intent.drain().len();
+        events(&status, &mut log);
+        events(&sim_status, &mut sim_log);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let fin = sim_log.iter().find(|e| e["event"] == "finished").unwrap();
+    assert_eq!(fin["timed_out"], false, "{fin}");
+    assert_eq!(fin["completions"].as_array().unwrap().len(), 3, "{fin}");
+    assert!(fin["robot_distance"].as_f64().unwrap() > 1.0, "the robot took part: {fin}");
+    // Goals at the pose rate: over the episode, ≥ 80 Hz on average (100 Hz nominal).
+    let span = goal_times.last().unwrap().0 - goal_times.first().unwrap().0;
+    let rate = goal_times.len() as f64 / span.as_secs_f64();
+    assert!(rate > 80.0, "goal rate {rate:.1} Hz");
+    assert!(intents as f64 > 0.8 * goal_times.len() as f64 - 200.0, "intent messages: {intents}");
+
+    // Watchdog: it held during the outage and resumed after it.
+    let hold = log.iter().find(|e| e["event"] == "hold").unwrap_or_else(|| panic!("no hold: {log:?}"));
+    let at = hold["at"].as_array().unwrap();
+    let hold_at = [at[0].as_f64().unwrap(), at[1].as_f64().unwrap()];
+    let resumed = log.iter().position(|e| e["event"] == "resume");
+    assert!(resumed.is_some(), "no resume: {log:?}");
+    assert!(log.iter().position(|e| e["event"] == "hold") < resumed);
+    // While holding, every goal is the hold point.
+    let held: Vec<&PoseStamped> = goal_times
+        .iter()
+        .map(|(_, g)| g)
+        .filter(|g| g.xy() == hold_at)
+        .collect();
+    assert!(held.len() > 50, "the hold goal streamed at 100 Hz: {}", held.len());
+    // The robot stays near the hold point while held: no more than its braking distance away
+    // (1 m/s, 1 m/s²: 0.5 m).
+    let first_hold = goal_times.iter().position(|(_, g)| g.xy() == hold_at).unwrap();
+    let last_hold = goal_times.iter().rposition(|(_, g)| g.xy() == hold_at).unwrap();
+    let (t0, t1) = (goal_times[first_hold].0, goal_times[last_hold].0);
+    let during: Vec<[f64; 2]> = robot_track
+        .iter()
+        .filter(|(t, _)| *t >= t0 && *t <= t1)
+        .map(|(_, p)| *p)
+        .collect();
+    assert!(!during.is_empty());
+    for p in &during {
+        let d = ((p[0] - hold_at[0]).powi(2) + (p[1] - hold_at[1]).powi(2)).sqrt();
+        assert!(d < 0.6, "robot {p:?} strayed {d:.2} m from the hold point {hold_at:?}");
+    }
+    // And goals other than the hold point come after it: the robot resumed.
+    assert!(goal_times[last_hold + 1..].iter().any(|(_, g)| g.xy() != hold_at));
+}
+
+#[test]
+fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
+    if !in_netns("cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose") {
+        return;
+    }
+    let script = root().join("crates/ros/tests/cyclone_peer.py");
+    let _planner = spawn(
+        "planner3",
+        &["ros", "planner", "--scene", &path("examples/scenes/paper-arena.json"), "--domain", "23"],
+    );
+    let out = Command::new("python3")
+        .arg(&script)
+        .args(["--domain", "23", "--timeout", "60"])
+        .env("CYCLONEDDS_URI", "<General><Interfaces><NetworkInterface name=\"coplan0\"/></Interfaces></General>")
+        .output()
+        .expect("python3 runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the Cyclone DDS peer failed (is `pip install cyclonedds` done?):\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    // The path starts where the Python peer said the robot is: our node decoded its
+    // PoseStamped, and the Python peer decoded our nav_msgs/Path.
+    let first = v["first_pose"].as_array().unwrap();
+    let sent = v["sent_pose"].as_array().unwrap();
+    for k in 0..2 {
+        assert!((first[k].as_f64().unwrap() - sent[k].as_f64().unwrap()).abs() < 1e-9, "{v}");
+    }
+    assert!(v["poses"].as_u64().unwrap() >= 2, "{v}");
+    assert_eq!(v["frame_id"], "map");
+    assert_eq!(v["type_ok"], true);
+}
+
+#[test]
+fn ros_commands_reject_bad_input_naming_the_value() {
+    let cases: [(&[&str], &str); 6] = [
+        (&["ros", "planner", "--domain", "999"], "999"),
+        (&["ros", "planner", "--remap", "gaol:=/x"], "gaol"),
+        (&["ros", "planner", "--remap", "goal:=x"], "absolute"),
+        (&["ros", "sim", "--layout", "/nonexistent.json"], "nonexistent"),
+        (&["ros", "sim", "--layout", "-", "--human-pose-outage", "x"], "--human-pose-outage"),
+        (&["ros", "planner", "--human-timeout", "0"], "--human-timeout"),
+    ];
+    for (args, needle) in cases {
+        let stdin = if args.contains(&"-") {
+            std::fs::read_to_string(root().join("examples/layouts/paper-arena.json")).unwrap()
+        } else {
+            String::new()
+        };
+        let out = common::run(args, &stdin);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let bad = std::env::temp_dir().join("coplan-bad-ros.json");
+    std::fs::write(&bad, r#"{"topics": {"goal": {"depth": 0}}}"#).unwrap();
+    let out = common::run(&["ros", "topics", "--ros-config", bad.to_str().unwrap()], "");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("topics.goal.depth"), "{err}");
+    let _ = FsPath::new(&bad);
+}
