@@ -242,6 +242,14 @@ impl RosConfig {
 
     /// Applies a config file's JSON text; `origin` names it in errors.
     pub fn apply_file(&mut self, text: &str, origin: &str) -> Result<(), RosError> {
+        // All or nothing: a rejected file leaves the configuration as it was.
+        let mut next = self.clone();
+        next.apply_file_inner(text, origin)?;
+        *self = next;
+        Ok(())
+    }
+
+    fn apply_file_inner(&mut self, text: &str, origin: &str) -> Result<(), RosError> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let file: ConfigFile = serde_path_to_error::deserialize(de).map_err(|e| RosError::Config {
             field: format!("{origin}: {}", e.path()),
@@ -291,8 +299,11 @@ impl RosConfig {
             field: format!("--remap {arg}"),
             reason: format!("no topic `{key}`; the topics are {}", key_list()),
         })?;
-        self.topics.get_mut(&k).expect("every key has a topic").name = name.to_string();
-        self.validate()
+        let mut next = self.clone();
+        next.topics.get_mut(&k).expect("every key has a topic").name = name.to_string();
+        next.validate()?;
+        *self = next;
+        Ok(())
     }
 
     /// Sets the domain id, checked.
@@ -415,6 +426,7 @@ mod tests {
         assert!(e.contains("absolute"), "{e}");
         let e = c.remap("path:=/uav1/goal").unwrap_err().to_string();
         assert!(e.contains("already"), "{e}");
+        assert_eq!(c.topic(TopicKey::Path).name, "/coplan/path", "a rejected remap changes nothing");
 
         let mut c = RosConfig::default();
         c.apply_file(

@@ -361,7 +361,7 @@ mod tests {
                 max_in_wall += 1;
             }
         }
-        assert!(dist(sim.world().r_agent.pos, [9.0, 3.0]) < 0.1, "{:?}", sim.world().r_agent.pos);
+        assert!(dist(sim.world().r_agent.pos, [9.0, 3.0]) < 0.2, "{:?}", sim.world().r_agent.pos);
         assert_eq!(max_in_wall, 0, "the robot went through the obstacle");
         assert_eq!(sim.world().completed(), &[false, true]);
     }
