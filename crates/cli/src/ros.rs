@@ -61,7 +61,8 @@ impl CommonArgs {
         let mut c = RosConfig::from_env().map_err(BadInput::wrap)?;
         if let Some(p) = &self.ros_config {
             let text = read_input(p)?;
-            c.apply_file(&text, &p.display().to_string()).map_err(BadInput::wrap)?;
+            c.apply_file(&text, &p.display().to_string())
+                .map_err(BadInput::wrap)?;
         }
         if let Some(d) = &self.domain {
             let d = parse_domain(d, "--domain").map_err(BadInput::wrap)?;
@@ -76,7 +77,9 @@ impl CommonArgs {
         c.validate().map_err(BadInput::wrap)?;
         if let Some(d) = self.duration {
             if !(d.is_finite() && d > 0.0) {
-                return Err(BadInput::msg(format!("--duration must be a positive number of seconds, got {d}")));
+                return Err(BadInput::msg(format!(
+                    "--duration must be a positive number of seconds, got {d}"
+                )));
             }
         }
         Ok(c)
@@ -184,7 +187,9 @@ fn numbers(s: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
         .collect::<Result<_, _>>()
         .ok()
         .filter(|v: &Vec<f64>| v.len() == n && v.iter().all(|x| x.is_finite()))
-        .ok_or_else(|| BadInput::msg(format!("{flag} {s}: expected {n} comma-separated numbers")))?;
+        .ok_or_else(|| {
+            BadInput::msg(format!("{flag} {s}: expected {n} comma-separated numbers"))
+        })?;
     Ok(v)
 }
 
@@ -214,13 +219,21 @@ fn planner(a: &PlannerArgs) -> Result<()> {
     if let Some(t) = a.human_timeout {
         config.human_timeout = t;
         config.validate().map_err(|_| {
-            BadInput::msg(format!("--human-timeout must be a positive number of seconds, got {t}"))
+            BadInput::msg(format!(
+                "--human-timeout must be a positive number of seconds, got {t}"
+            ))
         })?;
     }
     let scene = a.scene.as_deref().map(load_scene).transpose()?;
-    let layout = a.layout.as_deref().map(crate::mode2::load_layout).transpose()?;
+    let layout = a
+        .layout
+        .as_deref()
+        .map(crate::mode2::load_layout)
+        .transpose()?;
     if scene.is_none() && layout.is_none() {
-        eprintln!("coplan ros planner: no --scene or --layout: waiting for a scene on the scene topic");
+        eprintln!(
+            "coplan ros planner: no --scene or --layout: waiting for a scene on the scene topic"
+        );
     }
     let costs = Costs {
         query: a.query_cost,
@@ -228,7 +241,10 @@ fn planner(a: &PlannerArgs) -> Result<()> {
     };
     costs.validate().map_err(BadInput::wrap)?;
     if !(a.tau > 0.0 && a.tau <= 1.0) {
-        return Err(BadInput::msg(format!("--tau must be in (0, 1], got {}", a.tau)));
+        return Err(BadInput::msg(format!(
+            "--tau must be in (0, 1], got {}",
+            a.tau
+        )));
     }
     let options = PlannerOptions {
         scene,
@@ -251,7 +267,10 @@ fn sim(a: &SimArgs) -> Result<()> {
     let config = a.common.config()?;
     let layout = crate::mode2::load_layout(&a.layout)?;
     if coplan_sim::operator(a.operator).is_none() {
-        return Err(BadInput::msg(format!("--operator {}: the operators are 1 and 2", a.operator)));
+        return Err(BadInput::msg(format!(
+            "--operator {}: the operators are 1 and 2",
+            a.operator
+        )));
     }
     let outage = match &a.human_pose_outage {
         Some(s) => {
@@ -285,7 +304,10 @@ fn latency(a: &LatencyArgs) -> Result<()> {
         return Err(BadInput::msg("--samples must be at least 1".into()));
     }
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 10_000.0) {
-        return Err(BadInput::msg(format!("--rate must be in (0, 10000] Hz, got {}", a.rate)));
+        return Err(BadInput::msg(format!(
+            "--rate must be in (0, 10000] Hz, got {}",
+            a.rate
+        )));
     }
     let report = probe(
         &config,

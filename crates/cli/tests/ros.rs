@@ -6,6 +6,9 @@
 //! namespace (`scripts/netns-run`: `unshare -n` with a veth pair whose both ends are inside), so
 //! discovery multicast has nowhere to go but back to this test's own processes.
 
+// A failed unwrap here is the test's failure report, with its location.
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::path::{Path as FsPath, PathBuf};
@@ -144,20 +147,37 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
     )
     .unwrap();
     assert!(expected.complete());
-    assert!(!rec.turns.is_empty(), "the paper's first command asks questions");
+    assert!(
+        !rec.turns.is_empty(),
+        "the paper's first command asks questions"
+    );
 
     let d = "21";
     let _sim = spawn(
         "sim1",
-        &["ros", "sim", "--layout", &path("examples/layouts/paper-arena.json"), "--human", "still", "--domain", d],
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &path("examples/layouts/paper-arena.json"),
+            "--human",
+            "still",
+            "--domain",
+            d,
+        ],
     );
-    let _planner = spawn("planner1", &["ros", "planner", "--scene", &scene_path, "--domain", d]);
+    let _planner = spawn(
+        "planner1",
+        &["ros", "planner", "--scene", &scene_path, "--domain", d],
+    );
 
     let mut ros = Ros::new(&config(21), "operator").unwrap();
     let questions = ros.subscription::<StringMsg>(TopicKey::Question).unwrap();
     let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
     let plan = ros.subscription::<Path>(TopicKey::Plan).unwrap();
-    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let robot = ros
+        .subscription::<PoseStamped>(TopicKey::RobotPose)
+        .unwrap();
     let instr = ros.publisher::<StringMsg>(TopicKey::Instruction).unwrap();
     let answers = ros.publisher::<StringMsg>(TopicKey::Answer).unwrap();
 
@@ -166,9 +186,16 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
     // The instruction topic is volatile: repeat it until the planner says a session started.
     let mut last_sent = Instant::now() - Duration::from_secs(10);
     while !log.iter().any(|e| e["event"] == "session") {
-        assert!(start.elapsed() < Duration::from_secs(30), "planner never started a session: {log:?}");
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "planner never started a session: {log:?}"
+        );
         if last_sent.elapsed() > Duration::from_millis(500) {
-            instr.publish(StringMsg { data: INSTRUCTION.into() }).unwrap();
+            instr
+                .publish(StringMsg {
+                    data: INSTRUCTION.into(),
+                })
+                .unwrap();
             last_sent = Instant::now();
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -178,14 +205,22 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
     let mut legs: Vec<Path> = Vec::new();
     let mut last_robot = None;
     while !log.iter().any(|e| e["event"] == "mission_complete") {
-        assert!(start.elapsed() < Duration::from_secs(120), "mission not complete: {log:?}");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "mission not complete: {log:?}"
+        );
         for q in questions.drain() {
             let a = rec
                 .turns
                 .iter()
                 .find(|(t, _)| *t == q.data)
                 .map(|(_, a)| a.clone())
-                .unwrap_or_else(|| panic!("the planner asked a question the library did not: {}", q.data));
+                .unwrap_or_else(|| {
+                    panic!(
+                        "the planner asked a question the library did not: {}",
+                        q.data
+                    )
+                });
             asked.push(q.data);
             answers.publish(StringMsg { data: a }).unwrap();
         }
@@ -195,7 +230,8 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
         }
         events(&status, &mut log);
         assert!(
-            !log.iter().any(|e| e["event"] == "error" || e["event"] == "no_safe_path"),
+            !log.iter()
+                .any(|e| e["event"] == "error" || e["event"] == "no_safe_path"),
             "{log:?}"
         );
         std::thread::sleep(Duration::from_millis(20));
@@ -210,13 +246,18 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
         .collect();
     let got: Vec<Vec<[f64; 2]>> = legs.iter().map(Path::points).collect();
     assert_eq!(got, want);
-    assert!(legs.iter().all(|l| l.header.frame_id == "map" && l.poses.iter().all(|p| p.header.frame_id == "map")));
+    assert!(legs
+        .iter()
+        .all(|l| l.header.frame_id == "map" && l.poses.iter().all(|p| p.header.frame_id == "map")));
     let reached = log.iter().filter(|e| e["event"] == "leg_reached").count();
     assert_eq!(reached, want.len(), "{log:?}");
     // The simulated robot really flew there: it ends at the last leg's end.
     let end = *want.last().unwrap().last().unwrap();
     let at = last_robot.expect("robot poses arrived").xy();
-    assert!(((at[0] - end[0]).powi(2) + (at[1] - end[1]).powi(2)).sqrt() < 0.3, "{at:?} vs {end:?}");
+    assert!(
+        ((at[0] - end[0]).powi(2) + (at[1] - end[1]).powi(2)).sqrt() < 0.3,
+        "{at:?} vs {end:?}"
+    );
 }
 
 #[test]
@@ -228,18 +269,36 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     let d = "22";
     let mut ros = Ros::new(&config(22), "observer").unwrap();
     let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
-    let robot = ros.subscription::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let robot = ros
+        .subscription::<PoseStamped>(TopicKey::RobotPose)
+        .unwrap();
     let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
     let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
     let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
-    let _planner = spawn("planner2", &["ros", "planner", "--layout", &layout, "--domain", d]);
+    let _planner = spawn(
+        "planner2",
+        &["ros", "planner", "--layout", &layout, "--domain", d],
+    );
     // Let the planner's endpoints be discovered before the episode clock starts.
     std::thread::sleep(Duration::from_secs(3));
     // The tracker drops out for 1.5 s from t = 4 s of the episode.
     let _sim = spawn(
         "sim2",
-        &["ros", "sim", "--layout", &layout, "--human", "rational-a", "--seed", "3", "--exit-when-done",
-          "--human-pose-outage", "4,1.5", "--domain", d],
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--seed",
+            "3",
+            "--exit-when-done",
+            "--human-pose-outage",
+            "4,1.5",
+            "--domain",
+            d,
+        ],
     );
     let start = Instant::now();
     let (mut log, mut sim_log) = (Vec::new(), Vec::new());
@@ -247,7 +306,10 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     let mut robot_track: Vec<(Instant, [f64; 2])> = Vec::new();
     let mut intents = 0usize;
     while !sim_log.iter().any(|e: &Value| e["event"] == "finished") {
-        assert!(start.elapsed() < Duration::from_secs(90), "episode did not finish: {sim_log:?} {log:?}");
+        assert!(
+            start.elapsed() < Duration::from_secs(90),
+            "episode did not finish: {sim_log:?} {log:?}"
+        );
         let now = Instant::now();
         goal_times.extend(goals.drain().into_iter().map(|g| (now, g)));
         robot_track.extend(robot.drain().into_iter().map(|p| (now, p.xy())));
@@ -259,15 +321,24 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     let fin = sim_log.iter().find(|e| e["event"] == "finished").unwrap();
     assert_eq!(fin["timed_out"], false, "{fin}");
     assert_eq!(fin["completions"].as_array().unwrap().len(), 3, "{fin}");
-    assert!(fin["robot_distance"].as_f64().unwrap() > 1.0, "the robot took part: {fin}");
+    assert!(
+        fin["robot_distance"].as_f64().unwrap() > 1.0,
+        "the robot took part: {fin}"
+    );
     // Goals at the pose rate: over the episode, ≥ 80 Hz on average (100 Hz nominal).
     let span = goal_times.last().unwrap().0 - goal_times.first().unwrap().0;
     let rate = goal_times.len() as f64 / span.as_secs_f64();
     assert!(rate > 80.0, "goal rate {rate:.1} Hz");
-    assert!(intents as f64 > 0.8 * goal_times.len() as f64 - 200.0, "intent messages: {intents}");
+    assert!(
+        intents as f64 > 0.8 * goal_times.len() as f64 - 200.0,
+        "intent messages: {intents}"
+    );
 
     // Watchdog: it held during the outage and resumed after it.
-    let hold = log.iter().find(|e| e["event"] == "hold").unwrap_or_else(|| panic!("no hold: {log:?}"));
+    let hold = log
+        .iter()
+        .find(|e| e["event"] == "hold")
+        .unwrap_or_else(|| panic!("no hold: {log:?}"));
     let at = hold["at"].as_array().unwrap();
     let hold_at = [at[0].as_f64().unwrap(), at[1].as_f64().unwrap()];
     let resumed = log.iter().position(|e| e["event"] == "resume");
@@ -279,11 +350,21 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
         .map(|(_, g)| g)
         .filter(|g| g.xy() == hold_at)
         .collect();
-    assert!(held.len() > 50, "the hold goal streamed at 100 Hz: {}", held.len());
+    assert!(
+        held.len() > 50,
+        "the hold goal streamed at 100 Hz: {}",
+        held.len()
+    );
     // The robot stays near the hold point while held: no more than its braking distance away
     // (1 m/s, 1 m/s²: 0.5 m).
-    let first_hold = goal_times.iter().position(|(_, g)| g.xy() == hold_at).unwrap();
-    let last_hold = goal_times.iter().rposition(|(_, g)| g.xy() == hold_at).unwrap();
+    let first_hold = goal_times
+        .iter()
+        .position(|(_, g)| g.xy() == hold_at)
+        .unwrap();
+    let last_hold = goal_times
+        .iter()
+        .rposition(|(_, g)| g.xy() == hold_at)
+        .unwrap();
     let (t0, t1) = (goal_times[first_hold].0, goal_times[last_hold].0);
     let during: Vec<[f64; 2]> = robot_track
         .iter()
@@ -293,10 +374,15 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     assert!(!during.is_empty());
     for p in &during {
         let d = ((p[0] - hold_at[0]).powi(2) + (p[1] - hold_at[1]).powi(2)).sqrt();
-        assert!(d < 0.6, "robot {p:?} strayed {d:.2} m from the hold point {hold_at:?}");
+        assert!(
+            d < 0.6,
+            "robot {p:?} strayed {d:.2} m from the hold point {hold_at:?}"
+        );
     }
     // And goals other than the hold point come after it: the robot resumed.
-    assert!(goal_times[last_hold + 1..].iter().any(|(_, g)| g.xy() != hold_at));
+    assert!(goal_times[last_hold + 1..]
+        .iter()
+        .any(|(_, g)| g.xy() != hold_at));
 }
 
 #[test]
@@ -307,12 +393,22 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     let script = root().join("crates/ros/tests/cyclone_peer.py");
     let _planner = spawn(
         "planner3",
-        &["ros", "planner", "--scene", &path("examples/scenes/paper-arena.json"), "--domain", "23"],
+        &[
+            "ros",
+            "planner",
+            "--scene",
+            &path("examples/scenes/paper-arena.json"),
+            "--domain",
+            "23",
+        ],
     );
     let out = Command::new("python3")
         .arg(&script)
         .args(["--domain", "23", "--timeout", "60"])
-        .env("CYCLONEDDS_URI", "<General><Interfaces><NetworkInterface name=\"coplan0\"/></Interfaces></General>")
+        .env(
+            "CYCLONEDDS_URI",
+            "<General><Interfaces><NetworkInterface name=\"coplan0\"/></Interfaces></General>",
+        )
         .output()
         .expect("python3 runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -327,7 +423,10 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     let first = v["first_pose"].as_array().unwrap();
     let sent = v["sent_pose"].as_array().unwrap();
     for k in 0..2 {
-        assert!((first[k].as_f64().unwrap() - sent[k].as_f64().unwrap()).abs() < 1e-9, "{v}");
+        assert!(
+            (first[k].as_f64().unwrap() - sent[k].as_f64().unwrap()).abs() < 1e-9,
+            "{v}"
+        );
     }
     assert!(v["poses"].as_u64().unwrap() >= 2, "{v}");
     assert_eq!(v["frame_id"], "map");
@@ -340,9 +439,18 @@ fn ros_commands_reject_bad_input_naming_the_value() {
         (&["ros", "planner", "--domain", "999"], "999"),
         (&["ros", "planner", "--remap", "gaol:=/x"], "gaol"),
         (&["ros", "planner", "--remap", "goal:=x"], "absolute"),
-        (&["ros", "sim", "--layout", "/nonexistent.json"], "nonexistent"),
-        (&["ros", "sim", "--layout", "-", "--human-pose-outage", "x"], "--human-pose-outage"),
-        (&["ros", "planner", "--human-timeout", "0"], "--human-timeout"),
+        (
+            &["ros", "sim", "--layout", "/nonexistent.json"],
+            "nonexistent",
+        ),
+        (
+            &["ros", "sim", "--layout", "-", "--human-pose-outage", "x"],
+            "--human-pose-outage",
+        ),
+        (
+            &["ros", "planner", "--human-timeout", "0"],
+            "--human-timeout",
+        ),
     ];
     for (args, needle) in cases {
         let stdin = if args.contains(&"-") {
@@ -357,7 +465,10 @@ fn ros_commands_reject_bad_input_naming_the_value() {
     }
     let bad = std::env::temp_dir().join("coplan-bad-ros.json");
     std::fs::write(&bad, r#"{"topics": {"goal": {"depth": 0}}}"#).unwrap();
-    let out = common::run(&["ros", "topics", "--ros-config", bad.to_str().unwrap()], "");
+    let out = common::run(
+        &["ros", "topics", "--ros-config", bad.to_str().unwrap()],
+        "",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("topics.goal.depth"), "{err}");

@@ -251,10 +251,11 @@ impl RosConfig {
 
     fn apply_file_inner(&mut self, text: &str, origin: &str) -> Result<(), RosError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let file: ConfigFile = serde_path_to_error::deserialize(de).map_err(|e| RosError::Config {
-            field: format!("{origin}: {}", e.path()),
-            reason: e.inner().to_string(),
-        })?;
+        let file: ConfigFile =
+            serde_path_to_error::deserialize(de).map_err(|e| RosError::Config {
+                field: format!("{origin}: {}", e.path()),
+                reason: e.inner().to_string(),
+            })?;
         if let Some(d) = file.domain {
             self.set_domain(d)?;
         }
@@ -338,12 +339,18 @@ impl RosConfig {
             return Err(bad("frame", "must not be empty".into()));
         }
         if !(self.height.is_finite()) {
-            return Err(bad("height", format!("{} is not a finite number", self.height)));
+            return Err(bad(
+                "height",
+                format!("{} is not a finite number", self.height),
+            ));
         }
         if !(self.human_timeout.is_finite() && self.human_timeout > 0.0) {
             return Err(bad(
                 "human_timeout",
-                format!("{} must be a positive number of seconds", self.human_timeout),
+                format!(
+                    "{} must be a positive number of seconds",
+                    self.human_timeout
+                ),
             ));
         }
         let mut seen: BTreeMap<&str, TopicKey> = BTreeMap::new();
@@ -388,7 +395,9 @@ pub fn parse_domain(s: &str, field: &str) -> Result<u16, RosError> {
 /// The ROS 2 message type on topic `k`.
 pub fn message_type(k: TopicKey) -> &'static str {
     match k {
-        TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Goal => "geometry_msgs/msg/PoseStamped",
+        TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Goal => {
+            "geometry_msgs/msg/PoseStamped"
+        }
         TopicKey::Plan | TopicKey::Path => "nav_msgs/msg/Path",
         _ => "std_msgs/msg/String",
     }
@@ -399,6 +408,7 @@ fn key_list() -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
@@ -407,9 +417,18 @@ mod tests {
         let c = RosConfig::default();
         c.validate().unwrap();
         assert_eq!(c.topic(TopicKey::Goal).name, "/coplan/goal");
-        assert_eq!(c.topic(TopicKey::HumanPose).reliability, Reliability::BestEffort);
-        assert_eq!(c.topic(TopicKey::Plan).durability, Durability::TransientLocal);
-        assert_eq!(c.topic(TopicKey::Question).reliability, Reliability::Reliable);
+        assert_eq!(
+            c.topic(TopicKey::HumanPose).reliability,
+            Reliability::BestEffort
+        );
+        assert_eq!(
+            c.topic(TopicKey::Plan).durability,
+            Durability::TransientLocal
+        );
+        assert_eq!(
+            c.topic(TopicKey::Question).reliability,
+            Reliability::Reliable
+        );
         assert_eq!(c.frame, "map");
     }
 
@@ -426,7 +445,11 @@ mod tests {
         assert!(e.contains("absolute"), "{e}");
         let e = c.remap("path:=/uav1/goal").unwrap_err().to_string();
         assert!(e.contains("already"), "{e}");
-        assert_eq!(c.topic(TopicKey::Path).name, "/coplan/path", "a rejected remap changes nothing");
+        assert_eq!(
+            c.topic(TopicKey::Path).name,
+            "/coplan/path",
+            "a rejected remap changes nothing"
+        );
 
         let mut c = RosConfig::default();
         c.apply_file(
@@ -437,16 +460,37 @@ mod tests {
         assert_eq!(c.domain, 42);
         assert_eq!(c.frame, "world");
         let t = c.topic(TopicKey::HumanPose);
-        assert_eq!((t.reliability, t.depth, t.name.as_str()), (Reliability::Reliable, 5, "/coplan/human_pose"));
+        assert_eq!(
+            (t.reliability, t.depth, t.name.as_str()),
+            (Reliability::Reliable, 5, "/coplan/human_pose")
+        );
 
-        let e = c.apply_file(r#"{"topics": {"goal": {"depth": "x"}}}"#, "ros.json").unwrap_err().to_string();
-        assert!(e.contains("ros.json") && e.contains("topics.goal.depth"), "{e}");
-        let e = c.apply_file(r#"{"topics": {"nope": {}}}"#, "ros.json").unwrap_err().to_string();
+        let e = c
+            .apply_file(r#"{"topics": {"goal": {"depth": "x"}}}"#, "ros.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("ros.json") && e.contains("topics.goal.depth"),
+            "{e}"
+        );
+        let e = c
+            .apply_file(r#"{"topics": {"nope": {}}}"#, "ros.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("topics.nope"), "{e}");
-        let e = c.apply_file(r#"{"domain": 300}"#, "ros.json").unwrap_err().to_string();
+        let e = c
+            .apply_file(r#"{"domain": 300}"#, "ros.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("domain") && e.contains("300"), "{e}");
-        let e = c.apply_file(r#"{"human_timeout": 0}"#, "ros.json").unwrap_err().to_string();
+        let e = c
+            .apply_file(r#"{"human_timeout": 0}"#, "ros.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("human_timeout"), "{e}");
-        assert!(parse_domain("abc", "--domain").unwrap_err().to_string().contains("--domain"));
+        assert!(parse_domain("abc", "--domain")
+            .unwrap_err()
+            .to_string()
+            .contains("--domain"));
     }
 }

@@ -159,6 +159,7 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::quantile;
 

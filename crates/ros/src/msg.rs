@@ -21,7 +21,9 @@ pub struct StringMsg {
 
 /// `builtin_interfaces/Time`: seconds and nanoseconds since the Unix epoch (wall clock; the
 /// bridge does not use `/clock`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 pub struct Time {
     /// Whole seconds.
     pub sec: i32,
@@ -129,7 +131,11 @@ impl PoseStamped {
                 frame_id: frame.to_string(),
             },
             pose: Pose {
-                position: Point { x: p[0], y: p[1], z },
+                position: Point {
+                    x: p[0],
+                    y: p[1],
+                    z,
+                },
                 orientation: Quaternion::yaw(yaw),
             },
         }
@@ -215,6 +221,7 @@ impl RosType for Path {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
@@ -228,9 +235,20 @@ mod tests {
 
     #[test]
     fn path_poses_face_the_next_waypoint() {
-        let p = Path::through(&[[0.0, 0.0], [0.0, 2.0], [1.0, 2.0]], 1.0, "map", Time::default());
+        let p = Path::through(
+            &[[0.0, 0.0], [0.0, 2.0], [1.0, 2.0]],
+            1.0,
+            "map",
+            Time::default(),
+        );
         assert_eq!(p.points(), vec![[0.0, 0.0], [0.0, 2.0], [1.0, 2.0]]);
-        let yaw = |i: usize| 2.0 * p.poses[i].pose.orientation.z.atan2(p.poses[i].pose.orientation.w);
+        let yaw = |i: usize| {
+            2.0 * p.poses[i]
+                .pose
+                .orientation
+                .z
+                .atan2(p.poses[i].pose.orientation.w)
+        };
         assert!((yaw(0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!(yaw(1).abs() < 1e-12);
         assert!(yaw(2).abs() < 1e-12, "the last pose keeps the last heading");
@@ -239,8 +257,17 @@ mod tests {
 
     #[test]
     fn type_names_are_the_ros_ones() {
-        assert_eq!(PoseStamped::type_name().dds_msg_type(), "geometry_msgs::msg::dds_::PoseStamped_");
-        assert_eq!(Path::type_name().dds_msg_type(), "nav_msgs::msg::dds_::Path_");
-        assert_eq!(StringMsg::type_name().dds_msg_type(), "std_msgs::msg::dds_::String_");
+        assert_eq!(
+            PoseStamped::type_name().dds_msg_type(),
+            "geometry_msgs::msg::dds_::PoseStamped_"
+        );
+        assert_eq!(
+            Path::type_name().dds_msg_type(),
+            "nav_msgs::msg::dds_::Path_"
+        );
+        assert_eq!(
+            StringMsg::type_name().dds_msg_type(),
+            "std_msgs::msg::dds_::String_"
+        );
     }
 }

@@ -15,7 +15,9 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use coplan_core::intent::{CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, Task};
+use coplan_core::intent::{
+    CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, Task,
+};
 use coplan_core::scene::Point;
 use coplan_core::Scene;
 use coplan_dialogue::{
@@ -189,13 +191,19 @@ impl PlannerCore {
         if !(options.answer_timeout.is_finite() && options.answer_timeout > 0.0) {
             return Err(RosError::Config {
                 field: "answer timeout".into(),
-                reason: format!("{} must be a positive number of seconds", options.answer_timeout),
+                reason: format!(
+                    "{} must be a positive number of seconds",
+                    options.answer_timeout
+                ),
             });
         }
         if !(options.arrive_radius.is_finite() && options.arrive_radius > 0.0) {
             return Err(RosError::Config {
                 field: "arrive radius".into(),
-                reason: format!("{} must be a positive number of metres", options.arrive_radius),
+                reason: format!(
+                    "{} must be a positive number of metres",
+                    options.arrive_radius
+                ),
             });
         }
         let mode2 = options.layout.map(|layout| {
@@ -273,9 +281,11 @@ impl PlannerCore {
                 "message": "a dialogue is running; answer its question first"}))];
         }
         let Some(scene) = &self.scene else {
-            return vec![status(json!({"event": "error", "instruction": text, "message": format!(
+            return vec![status(
+                json!({"event": "error", "instruction": text, "message": format!(
                 "no scene yet: start the planner with --scene or publish the scene JSON on {}",
-                self.config.topic(TopicKey::Scene).name)}))];
+                self.config.topic(TopicKey::Scene).name)}),
+            )];
         };
         let mut scene = scene.clone();
         if let Some((p, _)) = self.robot {
@@ -320,7 +330,9 @@ impl PlannerCore {
                 let _ = ev_tx.send(SessionEvent::Done(Box::new(result)));
             });
         if let Err(e) = spawned {
-            return vec![status(json!({"event": "error", "message": format!("starting the dialogue: {e}")}))];
+            return vec![status(
+                json!({"event": "error", "message": format!("starting the dialogue: {e}")}),
+            )];
         }
         self.session = Some(Session {
             events: ev_rx,
@@ -329,7 +341,9 @@ impl PlannerCore {
         });
         // A new instruction replaces the mission being flown.
         self.mission = None;
-        vec![status(json!({"event": "session", "from": scene_start(&self.robot, &self.scene)}))]
+        vec![status(
+            json!({"event": "session", "from": scene_start(&self.robot, &self.scene)}),
+        )]
     }
 
     fn answer(&mut self, text: String) -> Vec<Output> {
@@ -361,7 +375,9 @@ impl PlannerCore {
 
     fn robot_pose(&mut self, p: PoseStamped) -> Vec<Output> {
         if !p.finite() {
-            return vec![status(json!({"event": "error", "message": "robot pose with a non-finite position dropped"}))];
+            return vec![status(
+                json!({"event": "error", "message": "robot pose with a non-finite position dropped"}),
+            )];
         }
         let xy = p.xy();
         self.robot = Some((xy, p.header.stamp));
@@ -370,10 +386,14 @@ impl PlannerCore {
         if let Some(m) = &mut self.mission {
             let end = *m.legs[m.current].last().expect("legs have points");
             if dist(xy, end) <= self.arrive_radius {
-                out.push(status(json!({"event": "leg_reached", "leg": m.current, "at": xy})));
+                out.push(status(
+                    json!({"event": "leg_reached", "leg": m.current, "at": xy}),
+                ));
                 m.current += 1;
                 if m.current == m.legs.len() {
-                    out.push(status(json!({"event": "mission_complete", "legs": m.legs.len()})));
+                    out.push(status(
+                        json!({"event": "mission_complete", "legs": m.legs.len()}),
+                    ));
                     self.mission = None;
                 } else {
                     let leg = m.legs[m.current].clone();
@@ -386,7 +406,9 @@ impl PlannerCore {
 
     fn human_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
         if !p.finite() {
-            return vec![status(json!({"event": "error", "message": "human pose with a non-finite position dropped"}))];
+            return vec![status(
+                json!({"event": "error", "message": "human pose with a non-finite position dropped"}),
+            )];
         }
         let robot = self.robot;
         let flying = self.mission.is_some();
@@ -409,7 +431,9 @@ impl PlannerCore {
         };
         let mut out = Vec::new();
         if m.holding.take().is_some() {
-            out.push(status(json!({"event": "resume", "message": "human pose is back"})));
+            out.push(status(
+                json!({"event": "resume", "message": "human pose is back"}),
+            ));
         }
         m.last_human = Some((now, stamp, xy));
         m.belief.update(xy, dt, &m.completed);
@@ -559,7 +583,8 @@ impl PlannerCore {
         if !o.complete() {
             let mut v = summary;
             v["event"] = "no_safe_path".into();
-            v["message"] = "no leg-by-leg safe path exists under the answers given; nothing to fly".into();
+            v["message"] =
+                "no leg-by-leg safe path exists under the answers given; nothing to fly".into();
             return vec![status(v)];
         }
         let legs: Vec<Vec<Point>> = o
@@ -572,7 +597,14 @@ impl PlannerCore {
         let stamp = Time::now();
         let mut out: Vec<Output> = legs
             .iter()
-            .map(|l| Output::PlanLeg(Path::through(l, self.config.height, &self.config.frame, stamp)))
+            .map(|l| {
+                Output::PlanLeg(Path::through(
+                    l,
+                    self.config.height,
+                    &self.config.frame,
+                    stamp,
+                ))
+            })
             .collect();
         let mut v = summary;
         v["event"] = "plan".into();
@@ -592,8 +624,19 @@ impl PlannerCore {
             _ => 0.0,
         };
         vec![
-            Output::Path(Path::through(leg, self.config.height, &self.config.frame, stamp)),
-            Output::Goal(PoseStamped::at(end, self.config.height, yaw, &self.config.frame, stamp)),
+            Output::Path(Path::through(
+                leg,
+                self.config.height,
+                &self.config.frame,
+                stamp,
+            )),
+            Output::Goal(PoseStamped::at(
+                end,
+                self.config.height,
+                yaw,
+                &self.config.frame,
+                stamp,
+            )),
         ]
     }
 }
@@ -683,8 +726,16 @@ pub fn run_planner(
     eprintln!(
         "coplan ros planner: domain {}, mode 1 {}, mode 2 {}",
         config.domain,
-        if core.scene.is_some() { "ready" } else { "waiting for a scene" },
-        if core.mode2.is_some() { "on" } else { "off (no --layout)" }
+        if core.scene.is_some() {
+            "ready"
+        } else {
+            "waiting for a scene"
+        },
+        if core.mode2.is_some() {
+            "on"
+        } else {
+            "off (no --layout)"
+        }
     );
     loop {
         let now = started.elapsed().as_secs_f64();
@@ -723,4 +774,5 @@ pub fn run_planner(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests;

@@ -59,7 +59,9 @@ fn goals(out: &[Output]) -> Vec<Point> {
 #[test]
 fn every_human_pose_is_answered_by_a_goal_stamped_like_it() {
     let mut c = core(Some(layout()));
-    assert!(c.handle(Input::RobotPose(pose([1.0, 1.0], 0.0)), 0.0).is_empty());
+    assert!(c
+        .handle(Input::RobotPose(pose([1.0, 1.0], 0.0)), 0.0)
+        .is_empty());
     for k in 0..100 {
         let t = k as f64 * 0.01;
         let h = pose([11.0 - 0.008 * k as f64, 1.0 + 0.02 * k as f64], 100.0 + t);
@@ -72,7 +74,10 @@ fn every_human_pose_is_answered_by_a_goal_stamped_like_it() {
             })
             .collect();
         assert_eq!(g.len(), 1, "one goal per pose");
-        assert_eq!(g[0].header.stamp, h.header.stamp, "the goal carries the pose's stamp");
+        assert_eq!(
+            g[0].header.stamp, h.header.stamp,
+            "the goal carries the pose's stamp"
+        );
         assert!(out.iter().any(|o| matches!(o, Output::Intent(_))));
         assert!(c.tick(t).is_empty(), "no hold while poses flow");
     }
@@ -92,18 +97,31 @@ fn watchdog_holds_at_the_robot_and_resumes_when_poses_return() {
     for k in 50..150 {
         let t = k as f64 * 0.01;
         let out = c.tick(t);
-        hold_events += statuses(&out).iter().filter(|e| e["event"] == "hold").count();
+        hold_events += statuses(&out)
+            .iter()
+            .filter(|e| e["event"] == "hold")
+            .count();
         held.extend(goals(&out));
     }
     assert_eq!(hold_events, 1, "hold is said once");
     assert!(c.holding());
-    assert!(held.len() >= 45, "the hold goal streams at the tick rate: {}", held.len());
-    assert!(held.iter().all(|g| *g == [2.0, 1.5]), "hold goal = where the robot is");
+    assert!(
+        held.len() >= 45,
+        "the hold goal streams at the tick rate: {}",
+        held.len()
+    );
+    assert!(
+        held.iter().all(|g| *g == [2.0, 1.5]),
+        "hold goal = where the robot is"
+    );
     let out = c.handle(Input::HumanPose(pose([10.0, 2.0], 1.5)), 1.5);
     assert!(statuses(&out).iter().any(|e| e["event"] == "resume"));
     assert!(!c.holding());
     assert_eq!(goals(&out).len(), 1);
-    assert!(goals(&c.tick(1.51)).is_empty(), "no hold goals after resuming");
+    assert!(
+        goals(&c.tick(1.51)).is_empty(),
+        "no hold goals after resuming"
+    );
 }
 
 #[test]
@@ -117,9 +135,15 @@ fn task_status_marks_tasks_and_names_unknown_ids() {
     let m = e["message"].as_str().unwrap();
     assert!(m.contains("zz") && m.contains("a, b, c"), "{m}");
     let out = c.handle(Input::TaskStatus("not json".into()), 0.0);
-    assert!(statuses(&out)[0]["message"].as_str().unwrap().contains("completed"));
+    assert!(statuses(&out)[0]["message"]
+        .as_str()
+        .unwrap()
+        .contains("completed"));
     // With every task done the coordinator has nothing left: the goal is the robot itself.
-    c.handle(Input::TaskStatus(r#"{"completed": ["a", "b", "c"]}"#.into()), 0.0);
+    c.handle(
+        Input::TaskStatus(r#"{"completed": ["a", "b", "c"]}"#.into()),
+        0.0,
+    );
     c.handle(Input::RobotPose(pose([1.0, 1.0], 0.0)), 0.0);
     let out = c.handle(Input::HumanPose(pose([5.0, 5.0], 0.0)), 0.0);
     assert_eq!(goals(&out), vec![[1.0, 1.0]]);
@@ -131,19 +155,30 @@ fn refusals_say_why() {
     let out = c.handle(Input::Instruction("go to the person".into()), 0.0);
     let e = &statuses(&out)[0];
     assert_eq!(e["event"], "error");
-    assert!(e["message"].as_str().unwrap().contains("/coplan/scene"), "{e}");
+    assert!(
+        e["message"].as_str().unwrap().contains("/coplan/scene"),
+        "{e}"
+    );
     let out = c.handle(Input::Answer("yes".into()), 0.0);
     assert_eq!(statuses(&out)[0]["event"], "ignored");
     let out = c.handle(Input::Scene("{\"arena\": 3}".into()), 0.0);
     let e = &statuses(&out)[0];
-    assert!(e["message"].as_str().unwrap().contains("previous map stays"), "{e}");
+    assert!(
+        e["message"]
+            .as_str()
+            .unwrap()
+            .contains("previous map stays"),
+        "{e}"
+    );
     // Non-finite poses are dropped, not planned from.
     let mut bad = pose([0.0, 0.0], 0.0);
     bad.pose.position.x = f64::NAN;
     let out = c.handle(Input::RobotPose(bad), 0.0);
     assert_eq!(statuses(&out)[0]["event"], "error");
     // Mode 2 is off without a layout: human poses produce nothing.
-    assert!(c.handle(Input::HumanPose(pose([1.0, 1.0], 0.0)), 0.0).is_empty());
+    assert!(c
+        .handle(Input::HumanPose(pose([1.0, 1.0], 0.0)), 0.0)
+        .is_empty());
 }
 
 #[test]
