@@ -267,7 +267,16 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     }
     let layout = path("examples/layouts/paper-arena.json");
     let d = "22";
-    let mut ros = Ros::new(&config(22), "observer").unwrap();
+    // The observer keeps a deep history so it counts every goal and belief message even when
+    // the test thread is descheduled for a few periods (the nodes keep their own QoS).
+    let mut observer = config(22);
+    observer
+        .apply_file(
+            r#"{"topics": {"goal": {"depth": 1000}, "intent": {"depth": 1000}, "robot_pose": {"depth": 1000}}}"#,
+            "observer",
+        )
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
     let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
     let robot = ros
         .subscription::<PoseStamped>(TopicKey::RobotPose)
@@ -328,6 +337,10 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     // Goals at the pose rate: over the episode, ≥ 80 Hz on average (100 Hz nominal).
     let span = goal_times.last().unwrap().0 - goal_times.first().unwrap().0;
     let rate = goal_times.len() as f64 / span.as_secs_f64();
+    eprintln!(
+        "goal rate {rate:.1} Hz over {:.1} s, {intents} intent messages",
+        span.as_secs_f64()
+    );
     assert!(rate > 80.0, "goal rate {rate:.1} Hz");
     assert!(
         intents as f64 > 0.8 * goal_times.len() as f64 - 200.0,

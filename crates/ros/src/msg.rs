@@ -255,6 +255,47 @@ mod tests {
         assert_eq!(p.header.frame_id, "map");
     }
 
+    fn cdr(v: &impl Serialize) -> Vec<u8> {
+        cdr_encoding::to_vec::<_, byteorder::LittleEndian>(v).unwrap()
+    }
+
+    #[test]
+    fn pose_stamped_has_the_ros_cdr_layout_byte_for_byte() {
+        // Written out from the .msg definitions and the CDR rules (little endian, each
+        // primitive aligned to its size, strings as u32 length with the NUL, then bytes).
+        let p = PoseStamped::at([1.5, -2.0], 0.25, 0.0, "map", Time { sec: 1, nanosec: 2 });
+        let mut want = vec![1, 0, 0, 0, 2, 0, 0, 0, 4, 0, 0, 0, b'm', b'a', b'p', 0];
+        for f in [1.5f64, -2.0, 0.25, 0.0, 0.0, 0.0, 1.0] {
+            want.extend_from_slice(&f.to_le_bytes());
+        }
+        assert_eq!(cdr(&p), want);
+        // A 4-character frame: 5 string bytes, then padding to the next multiple of 8.
+        let p = PoseStamped::at([1.5, -2.0], 0.25, 0.0, "odom", Time { sec: 1, nanosec: 2 });
+        let b = cdr(&p);
+        assert_eq!(&b[8..17], &[5, 0, 0, 0, b'o', b'd', b'o', b'm', 0]);
+        assert_eq!(&b[17..24], &[0; 7]);
+        assert_eq!(&b[24..32], &1.5f64.to_le_bytes());
+        assert_eq!(b.len(), 24 + 7 * 8);
+    }
+
+    #[test]
+    fn path_is_a_header_then_a_counted_sequence_and_round_trips() {
+        let path = Path::through(
+            &[[0.0, 0.0], [1.0, 0.0]],
+            1.0,
+            "map",
+            Time { sec: 3, nanosec: 0 },
+        );
+        let b = cdr(&path);
+        // Header (4 + 4 + 4 + 4 bytes), then the sequence length.
+        assert_eq!(&b[16..20], &[2, 0, 0, 0]);
+        let (back, _): (Path, usize) =
+            cdr_encoding::from_bytes::<Path, byteorder::LittleEndian>(&b).unwrap();
+        assert_eq!(back, path);
+        let s = cdr(&StringMsg { data: "hi".into() });
+        assert_eq!(s, vec![3, 0, 0, 0, b'h', b'i', 0]);
+    }
+
     #[test]
     fn type_names_are_the_ros_ones() {
         assert_eq!(
