@@ -36,11 +36,8 @@ pub struct PlanCmd {
     /// --answers).
     #[arg(long)]
     json: bool,
-    /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
-    /// every ambiguity and every uncertain object, one question each), or optimistic (assume
-    /// uncertain objects passable, ask about the first one on the route, replan).
-    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
-    strategy: String,
+    #[command(flatten)]
+    session: SessionArgs,
     /// Append the session to this file as JSON lines (scene digest, instruction, every
     /// question and answer, the knowledge base, the plan), flushed after every turn.
     #[arg(long)]
@@ -51,20 +48,55 @@ pub struct PlanCmd {
     /// Start from this knowledge base (JSON, as recorded in a session's "kb" events).
     #[arg(long)]
     kb: Option<PathBuf>,
-    /// Grounding threshold τ: objects with a prior at least this are target candidates.
-    #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
-    tau: f64,
-    /// λ1: the cost of one question.
-    #[arg(long, default_value_t = 10.0)]
-    query_cost: f64,
-    /// λ2: the cost of verifying one object.
-    #[arg(long, default_value_t = 1.0)]
-    verify_cost: f64,
-    /// Seed of the random-choice tool ("any will do").
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
     #[command(flatten)]
     llm: LlmArgs,
+}
+
+/// How a dialogue session decides (shared by `plan` and `ros planner`).
+#[derive(Args, Debug)]
+pub struct SessionArgs {
+    /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
+    /// every ambiguity and every uncertain object, one question each), or optimistic (assume
+    /// uncertain objects passable, ask about the first one on the route, replan).
+    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
+    pub strategy: String,
+    /// Grounding threshold τ: objects with a prior at least this are target candidates.
+    #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
+    pub tau: f64,
+    /// λ1: the cost of one question.
+    #[arg(long, default_value_t = 10.0)]
+    pub query_cost: f64,
+    /// λ2: the cost of verifying one object.
+    #[arg(long, default_value_t = 1.0)]
+    pub verify_cost: f64,
+    /// Seed of the random-choice tool ("any will do").
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+impl SessionArgs {
+    /// The session settings, checked.
+    pub fn config(&self) -> Result<Config> {
+        if !self.tau.is_finite() || !(0.0..=1.0).contains(&self.tau) {
+            return Err(BadInput::msg(format!(
+                "--tau must be in [0, 1], got {}",
+                self.tau
+            )));
+        }
+        let costs = Costs {
+            query: self.query_cost,
+            verify: self.verify_cost,
+        };
+        costs.validate().map_err(BadInput::wrap)?;
+        Ok(Config {
+            strategy: Strategy::parse(&self.strategy).expect("clap restricts the values"),
+            tau: self.tau,
+            costs,
+            seed: self.seed,
+            limits: PlanLimits::default(),
+            ..Config::default()
+        })
+    }
 }
 
 /// How to reach a language model (shared by `plan` and `ros planner`).
@@ -237,18 +269,7 @@ fn classify(e: DialogueError) -> anyhow::Error {
 /// Runs `coplan plan`.
 pub fn plan(a: &PlanCmd) -> Result<()> {
     let scene: Scene = load_scene(&a.scene)?;
-    if !a.tau.is_finite() || !(0.0..=1.0).contains(&a.tau) {
-        return Err(BadInput::msg(format!(
-            "--tau must be in [0, 1], got {}",
-            a.tau
-        )));
-    }
-    let costs = Costs {
-        query: a.query_cost,
-        verify: a.verify_cost,
-    };
-    costs.validate().map_err(BadInput::wrap)?;
-    let strategy = Strategy::parse(&a.strategy).expect("clap restricts the values");
+    let config = a.session.config()?;
     let truth: Option<Truth> = match &a.answers {
         Some(p) => {
             let t: Truth = load_json(p, "answers file")?;
@@ -299,14 +320,6 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         None => Box::new(coplan_dialogue::NoRecord),
     };
     let mut llm = model(&a.llm)?;
-    let config = Config {
-        strategy,
-        tau: a.tau,
-        costs,
-        seed: a.seed,
-        limits: PlanLimits::default(),
-        ..Config::default()
-    };
     let outcome = run_session(
         &scene,
         &instruction,

@@ -6,8 +6,6 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use coplan_core::Costs;
-use coplan_dialogue::{Config, Strategy};
 use coplan_ros::config::{parse_domain, Durability, Reliability};
 use coplan_ros::latency::{probe, ProbeOptions};
 use coplan_ros::planner::{run_planner, PlannerOptions};
@@ -16,7 +14,7 @@ use coplan_ros::{RosConfig, RosError};
 use coplan_sim::Pattern;
 
 use crate::exit::BadInput;
-use crate::plan::{model, LlmArgs};
+use crate::plan::{model, LlmArgs, SessionArgs};
 use crate::{load_scene, read_input};
 
 /// `coplan ros` subcommands.
@@ -106,18 +104,8 @@ pub struct PlannerArgs {
     /// Mode-2 policy: proposed (intent-aware) or noncoop (nearest task).
     #[arg(long, default_value = "proposed", value_parser = ["proposed", "noncoop"])]
     policy: String,
-    /// Mode-1 strategy, as for `coplan plan`.
-    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
-    strategy: String,
-    /// Grounding threshold τ.
-    #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
-    tau: f64,
-    /// λ1: the cost of one question.
-    #[arg(long, default_value_t = 10.0)]
-    query_cost: f64,
-    /// λ2: the cost of verifying one object.
-    #[arg(long, default_value_t = 1.0)]
-    verify_cost: f64,
+    #[command(flatten)]
+    session: SessionArgs,
     /// How long a question waits for an answer before the session gives up, seconds.
     #[arg(long, default_value_t = 300.0)]
     answer_timeout: f64,
@@ -235,27 +223,11 @@ fn planner(a: &PlannerArgs) -> Result<()> {
             "coplan ros planner: no --scene or --layout: waiting for a scene on the scene topic"
         );
     }
-    let costs = Costs {
-        query: a.query_cost,
-        verify: a.verify_cost,
-    };
-    costs.validate().map_err(BadInput::wrap)?;
-    if !(a.tau > 0.0 && a.tau <= 1.0) {
-        return Err(BadInput::msg(format!(
-            "--tau must be in (0, 1], got {}",
-            a.tau
-        )));
-    }
     let options = PlannerOptions {
         scene,
         layout,
         policy: crate::mode2::policy(&a.policy),
-        session: Config {
-            strategy: Strategy::parse(&a.strategy).expect("clap restricts the values"),
-            tau: a.tau,
-            costs,
-            ..Config::default()
-        },
+        session: a.session.config()?,
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,
         arrive_radius: a.arrive_radius,

@@ -11,7 +11,7 @@
 
 mod common;
 
-use std::path::{Path as FsPath, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -485,5 +485,4 @@ fn ros_commands_reject_bad_input_naming_the_value() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("topics.goal.depth"), "{err}");
-    let _ = FsPath::new(&bad);
 }

@@ -304,10 +304,6 @@ impl Coordinator {
         self.params
     }
 
-    fn dist(a: Point, b: Point) -> f64 {
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-    }
-
     /// The nearest remaining task to `from` satisfying `keep`, ties to the lower index.
     fn nearest(
         &self,
@@ -320,7 +316,7 @@ impl Coordinator {
             if completed[i] || !keep(i, t) {
                 continue;
             }
-            let d = Self::dist(from, t.pos);
+            let d = crate::scene::distance(from, t.pos);
             if best.is_none_or(|(_, b)| d < b) {
                 best = Some((i, d));
             }
@@ -347,7 +343,8 @@ impl Coordinator {
         }
         if let Some(g) = self.given_up {
             let remaining = completed.iter().filter(|&&c| !c).count();
-            let human_there = Self::dist(human, self.tasks[g].pos) <= self.params.r_commit;
+            let human_there =
+                crate::scene::distance(human, self.tasks[g].pos) <= self.params.r_commit;
             if completed[g] || remaining == 1 || human_there {
                 self.given_up = None;
             }
@@ -359,7 +356,8 @@ impl Coordinator {
         // Waiting at a cooperative target: count, and re-evaluate after the timeout.
         let mut timed_out = false;
         if let Some(t) = self.target {
-            let arrived = Self::dist(robot, self.tasks[t].pos) <= self.params.arrive_radius;
+            let arrived =
+                crate::scene::distance(robot, self.tasks[t].pos) <= self.params.arrive_radius;
             if self.tasks[t].kind == TaskKind::Cooperative && arrived {
                 self.waited += dt;
                 if self.waited >= self.params.wait_timeout {
@@ -406,7 +404,8 @@ impl Coordinator {
         completed: &[bool],
     ) -> (Option<usize>, Reason) {
         let committed = self.target.is_some_and(|t| {
-            !completed[t] && Self::dist(robot, self.tasks[t].pos) <= self.params.r_commit
+            !completed[t]
+                && crate::scene::distance(robot, self.tasks[t].pos) <= self.params.r_commit
         });
         let likely = belief.most_likely();
         if let Some((g, rho)) = likely {

@@ -13,6 +13,11 @@ use crate::error::SceneError;
 /// A point or vector in the arena plane, metres.
 pub type Point = [f64; 2];
 
+/// Euclidean distance between two points, metres.
+pub fn distance(a: Point, b: Point) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
 /// Default grid cell size in metres.
 pub const DEFAULT_RESOLUTION: f64 = 0.1;
 

@@ -384,11 +384,12 @@ pub fn parse_domain(s: &str, field: &str) -> Result<u16, RosError> {
         field: field.to_string(),
         reason: format!("`{s}` is not a domain id (0..={MAX_DOMAIN})"),
     })?;
-    let mut c = RosConfig::default();
-    c.set_domain(d).map_err(|_| RosError::Config {
-        field: field.to_string(),
-        reason: format!("{d} is above {MAX_DOMAIN}, the largest the RTPS ports allow"),
-    })?;
+    if d > MAX_DOMAIN {
+        return Err(RosError::Config {
+            field: field.to_string(),
+            reason: format!("{d} is above {MAX_DOMAIN}, the largest the RTPS ports allow"),
+        });
+    }
     Ok(d)
 }
 

@@ -6,7 +6,7 @@
 //! figure includes serialisation, RTPS over UDP (loopback on one host), the planner's wake-up,
 //! belief update and coordinator step, and the way back.
 
-use std::collections::BTreeMap;
+use std::collections::BTreeSet;
 use std::time::{Duration, Instant, SystemTime};
 
 use coplan_core::scene::Point;
@@ -109,16 +109,16 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
     }
     // Warm up for half a second, then measure.
     let warm = (o.rate_hz / 2.0).ceil() as usize;
-    let mut pending: BTreeMap<Time, ()> = BTreeMap::new();
+    let mut pending: BTreeSet<Time> = BTreeSet::new();
     let mut latencies = Vec::with_capacity(o.samples);
     let mut sent = 0usize;
     let mut next = Instant::now();
     let total = warm + o.samples;
     let mut i = 0usize;
-    let receive = |pending: &mut BTreeMap<Time, ()>, latencies: &mut Vec<f64>| {
+    let receive = |pending: &mut BTreeSet<Time>, latencies: &mut Vec<f64>| {
         for g in goals.drain() {
             let now = Time::from_system(SystemTime::now());
-            if pending.remove(&g.header.stamp).is_some() {
+            if pending.remove(&g.header.stamp) {
                 latencies.push((now.seconds() - g.header.stamp.seconds()) * 1e3);
             }
         }
@@ -127,7 +127,7 @@ pub fn probe(config: &RosConfig, o: &ProbeOptions) -> Result<LatencyReport, RosE
         let stamp = send(k);
         k += 1;
         if i >= warm {
-            pending.insert(stamp, ());
+            pending.insert(stamp);
             sent += 1;
         }
         i += 1;

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, Task,
 };
-use coplan_core::scene::Point;
+use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 use coplan_dialogue::{
     run_session, Config, DialogueError, Human, KnowledgeBase, LanguageModel, NoRecord, Outcome,
@@ -139,8 +139,8 @@ struct Mode2 {
     belief: IntentBelief,
     coord: Coordinator,
     completed: Vec<bool>,
-    /// Receipt time (node seconds), stamp and position of the last human pose.
-    last_human: Option<(f64, Time, Point)>,
+    /// Receipt time (node seconds) and stamp of the last human pose.
+    last_human: Option<(f64, Time)>,
     holding: Option<Point>,
     last_publish: f64,
     target: Option<usize>,
@@ -168,17 +168,12 @@ pub struct PlannerCore {
     session: Option<Session>,
     mission: Option<Mission>,
     mode2: Option<Mode2>,
-    robot: Option<(Point, Time)>,
-    robot_z: f64,
+    robot: Option<Point>,
     started_waiting: bool,
 }
 
 /// The period of the mode-2 goal stream and the watchdog check, seconds.
 pub const PERIOD: f64 = 0.01;
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
 
 fn status(v: Value) -> Output {
     Output::Status(v.to_string())
@@ -232,7 +227,6 @@ impl PlannerCore {
             }
         });
         Ok(PlannerCore {
-            robot_z: config.height,
             config,
             scene: options.scene,
             session_cfg: options.session,
@@ -288,7 +282,7 @@ impl PlannerCore {
             )];
         };
         let mut scene = scene.clone();
-        if let Some((p, _)) = self.robot {
+        if let Some(p) = self.robot {
             // Plan from where the robot is, not from where the map file says it started.
             scene.robot.start = p;
         }
@@ -380,12 +374,11 @@ impl PlannerCore {
             )];
         }
         let xy = p.xy();
-        self.robot = Some((xy, p.header.stamp));
-        self.robot_z = p.pose.position.z;
+        self.robot = Some(xy);
         let mut out = Vec::new();
         if let Some(m) = &mut self.mission {
             let end = *m.legs[m.current].last().expect("legs have points");
-            if dist(xy, end) <= self.arrive_radius {
+            if distance(xy, end) <= self.arrive_radius {
                 out.push(status(
                     json!({"event": "leg_reached", "leg": m.current, "at": xy}),
                 ));
@@ -410,11 +403,14 @@ impl PlannerCore {
                 json!({"event": "error", "message": "human pose with a non-finite position dropped"}),
             )];
         }
-        let robot = self.robot;
-        let flying = self.mission.is_some();
-        let frame = self.config.frame.clone();
-        let z = self.config.height;
-        let Some(m) = &mut self.mode2 else {
+        let PlannerCore {
+            mode2,
+            config,
+            robot,
+            mission,
+            ..
+        } = self;
+        let Some(m) = mode2 else {
             return Vec::new();
         };
         let xy = p.xy();
@@ -422,7 +418,7 @@ impl PlannerCore {
         // dt from the stamps (the sender's clock ticks evenly even when DDS delivers in bursts),
         // falling back to receipt times; clamped so one lost stretch does not look like a leap.
         let dt = match m.last_human {
-            Some((t0, s0, _)) => {
+            Some((t0, s0)) => {
                 let ds = stamp.seconds() - s0.seconds();
                 let d = if ds > 0.0 { ds } else { now - t0 };
                 d.clamp(1e-4, 0.1)
@@ -435,13 +431,13 @@ impl PlannerCore {
                 json!({"event": "resume", "message": "human pose is back"}),
             ));
         }
-        m.last_human = Some((now, stamp, xy));
+        m.last_human = Some((now, stamp));
         m.belief.update(xy, dt, &m.completed);
         // Mode 1 owns the goal while a mission is flown; the belief keeps tracking meanwhile.
-        let Some((r, _)) = robot else {
+        let Some(r) = *robot else {
             return out;
         };
-        if flying {
+        if mission.is_some() {
             return out;
         }
         let (target, reason) = m.coord.step(r, xy, &m.belief, &m.completed, dt);
@@ -450,7 +446,13 @@ impl PlannerCore {
         let goal = target.map_or(r, |i| m.positions[i]);
         // The goal carries the stamp of the pose it answers (the ROS convention for derived
         // data), which is also how the latency probe matches goals to poses.
-        out.push(Output::Goal(PoseStamped::at(goal, z, 0.0, &frame, stamp)));
+        out.push(Output::Goal(PoseStamped::at(
+            goal,
+            config.height,
+            0.0,
+            &config.frame,
+            stamp,
+        )));
         out.push(Output::Intent(intent_json(m, stamp, false)));
         m.last_publish = now;
         out
@@ -480,41 +482,51 @@ impl PlannerCore {
 
     /// Periodic work at `now`: the watchdog, the hold goal stream.
     pub fn tick(&mut self, now: f64) -> Vec<Output> {
-        let robot = self.robot;
-        let flying = self.mission.is_some();
-        let frame = self.config.frame.clone();
-        let z = self.config.height;
-        let limit = self.config.human_timeout;
-        let topic = self.config.topic(TopicKey::HumanPose).name.clone();
+        let PlannerCore {
+            mode2,
+            config,
+            robot,
+            mission,
+            started_waiting,
+            ..
+        } = self;
         let mut out = Vec::new();
-        let Some(m) = &mut self.mode2 else {
+        let Some(m) = mode2 else {
             return out;
         };
-        if flying {
+        if mission.is_some() {
             return out;
         }
-        let Some((r, _)) = robot else {
-            if !self.started_waiting {
-                self.started_waiting = true;
+        let Some(r) = *robot else {
+            if !*started_waiting {
+                *started_waiting = true;
                 out.push(status(json!({"event": "waiting", "message": format!(
-                    "no robot pose yet on {}", self.config.topic(TopicKey::RobotPose).name)})));
+                    "no robot pose yet on {}", config.topic(TopicKey::RobotPose).name)})));
             }
             return out;
         };
-        let Some((last, _, _)) = m.last_human else {
+        let Some((last, _)) = m.last_human else {
             return out;
         };
         let age = now - last;
+        let limit = config.human_timeout;
         if age > limit && m.holding.is_none() {
             m.holding = Some(r);
             out.push(status(json!({"event": "hold", "message": format!(
-                "no human pose on {topic} for {age:.2} s (limit {limit} s): holding the robot where it is"),
+                "no human pose on {} for {age:.2} s (limit {limit} s): holding the robot where it is",
+                config.topic(TopicKey::HumanPose).name),
                 "at": r})));
         }
         if let Some(h) = m.holding {
             if now - m.last_publish >= PERIOD - 1e-9 {
                 let stamp = Time::now();
-                out.push(Output::Goal(PoseStamped::at(h, z, 0.0, &frame, stamp)));
+                out.push(Output::Goal(PoseStamped::at(
+                    h,
+                    config.height,
+                    0.0,
+                    &config.frame,
+                    stamp,
+                )));
                 out.push(Output::Intent(intent_json(m, stamp, true)));
                 m.last_publish = now;
             }
@@ -641,9 +653,9 @@ impl PlannerCore {
     }
 }
 
-fn scene_start(robot: &Option<(Point, Time)>, scene: &Option<Scene>) -> Value {
+fn scene_start(robot: &Option<Point>, scene: &Option<Scene>) -> Value {
     match (robot, scene) {
-        (Some((p, _)), _) => json!({"robot_pose": p}),
+        (Some(p), _) => json!({"robot_pose": p}),
         (None, Some(s)) => json!({"scene_start": s.robot.start}),
         _ => Value::Null,
     }

@@ -6,6 +6,7 @@
 //! withheld for a stretch (`--human-pose-outage START,SECONDS`) to exercise a planner's
 //! watchdog the way a tracker dropout would.
 
+use coplan_core::scene::distance as dist;
 use std::time::{Duration, Instant};
 
 use coplan_core::intent::Policy;
@@ -71,10 +72,6 @@ pub struct SimCore<'e> {
     warned_frame: bool,
 }
 
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
 fn heading(v: Point) -> f64 {
     if v[0].hypot(v[1]) < 1e-6 {
         0.0
@@ -110,27 +107,27 @@ impl<'e> SimCore<'e> {
         &self.world
     }
 
-    fn frame_ok(&mut self, frame: &str, what: &str) -> Option<SimOutput> {
+    /// `None` for a command in our frame; else what to publish about refusing it (said once).
+    fn refuse_frame(&mut self, frame: &str, what: &str) -> Option<Vec<SimOutput>> {
         if frame == self.config.frame {
             return None;
         }
-        if self.warned_frame {
-            return Some(SimOutput::Status(String::new()));
+        if std::mem::replace(&mut self.warned_frame, true) {
+            return Some(Vec::new());
         }
-        self.warned_frame = true;
-        Some(SimOutput::Status(
+        Some(vec![SimOutput::Status(
             json!({"event": "error", "message": format!(
                 "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)", self.config.frame)})
             .to_string(),
-        ))
+        )])
     }
 
     /// Handles a command.
     pub fn handle(&mut self, input: SimInput) -> Vec<SimOutput> {
         match input {
             SimInput::Goal(g) => {
-                if let Some(o) = self.frame_ok(&g.header.frame_id.clone(), "goal") {
-                    return keep_nonempty(o);
+                if let Some(out) = self.refuse_frame(&g.header.frame_id, "goal") {
+                    return out;
                 }
                 if !g.finite() {
                     return Vec::new();
@@ -153,8 +150,8 @@ impl<'e> SimCore<'e> {
                 }
             }
             SimInput::Path(path) => {
-                if let Some(o) = self.frame_ok(&path.header.frame_id.clone(), "path") {
-                    return keep_nonempty(o);
+                if let Some(out) = self.refuse_frame(&path.header.frame_id, "path") {
+                    return out;
                 }
                 let pts: Vec<Point> = path
                     .poses
@@ -255,13 +252,6 @@ impl<'e> SimCore<'e> {
     }
 }
 
-fn keep_nonempty(o: SimOutput) -> Vec<SimOutput> {
-    match &o {
-        SimOutput::Status(s) if s.is_empty() => Vec::new(),
-        _ => vec![o],
-    }
-}
-
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -347,18 +337,22 @@ mod tests {
         .unwrap()
     }
 
+    fn options(pattern: Option<Pattern>, outage: Option<(f64, f64)>) -> SimOptions {
+        SimOptions {
+            layout: layout(),
+            pattern,
+            operator: 1,
+            seed: 1,
+            outage,
+            exit_when_done: true,
+        }
+    }
+
     #[test]
     fn the_robot_waits_then_flies_to_a_goal_around_obstacles() {
         let l = layout();
         let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
-        let opts = SimOptions {
-            layout: l.clone(),
-            pattern: None,
-            operator: 1,
-            seed: 1,
-            outage: None,
-            exit_when_done: true,
-        };
+        let opts = options(None, None);
         let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
         for _ in 0..50 {
             sim.step(Time::default());
@@ -387,14 +381,7 @@ mod tests {
     fn outage_withholds_human_poses_and_says_so() {
         let l = layout();
         let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
-        let opts = SimOptions {
-            layout: l.clone(),
-            pattern: Some(Pattern::RationalA),
-            operator: 1,
-            seed: 1,
-            outage: Some((0.5, 0.3)),
-            exit_when_done: true,
-        };
+        let opts = options(Some(Pattern::RationalA), Some((0.5, 0.3)));
         let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
         let mut human = Vec::new();
         let mut events = Vec::new();
@@ -418,14 +405,7 @@ mod tests {
     fn commands_in_another_frame_are_refused_once() {
         let l = layout();
         let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
-        let opts = SimOptions {
-            layout: l.clone(),
-            pattern: None,
-            operator: 1,
-            seed: 1,
-            outage: None,
-            exit_when_done: true,
-        };
+        let opts = options(None, None);
         let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
         let g = PoseStamped::at([9.0, 3.0], 1.0, 0.0, "odom", Time::default());
         let out = sim.handle(SimInput::Goal(g.clone()));

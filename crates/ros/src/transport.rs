@@ -13,8 +13,6 @@
 //! to three seconds. The cost: `ros2 node list` does not show our processes (`ros2 topic list`,
 //! `echo` and `info` do, since they read DDS discovery).
 
-use std::marker::PhantomData;
-
 use ros2_client::{Message, Name, NodeName};
 use rustdds::no_key::{DataWriter, SimpleDataReader};
 use rustdds::{
@@ -51,7 +49,6 @@ impl<M: serde::Serialize> Pub<M> {
 pub struct Sub<M: DeserializeOwned + 'static> {
     reader: SimpleDataReader<M, CDRDeserializerAdapter<M>>,
     topic: String,
-    _m: PhantomData<M>,
 }
 
 impl<M: DeserializeOwned + 'static> Sub<M> {
@@ -106,11 +103,6 @@ impl Ros {
         })
     }
 
-    /// The configuration.
-    pub fn config(&self) -> &RosConfig {
-        &self.config
-    }
-
     fn topic<M: RosType>(&self, key: TopicKey) -> Result<(rustdds::Topic, String), RosError> {
         let t = self.config.topic(key);
         let name: Name = t.ros_name()?;
@@ -152,7 +144,6 @@ impl Ros {
         Ok(Sub {
             reader,
             topic: name,
-            _m: PhantomData,
         })
     }
 }

@@ -14,6 +14,7 @@
 
 use coplan_core::intent::{Task, TaskKind};
 use coplan_core::random::SplitMix64;
+use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 
 use crate::motion::Limits;
@@ -104,10 +105,6 @@ pub struct Human {
     wander: f64,
     started: bool,
     rng: SplitMix64,
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
 /// Independent tasks in greedy nearest-neighbour order from `from`.

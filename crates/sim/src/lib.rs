@@ -28,6 +28,7 @@ pub mod motion;
 use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, TaskKind,
 };
+use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 use thiserror::Error;
 
@@ -325,11 +326,6 @@ impl<'e> World<'e> {
         self.target = None;
     }
 
-    /// Whether the robot is driven from outside.
-    pub fn robot_external(&self) -> bool {
-        self.external
-    }
-
     /// An outside planner's path for the robot: followed as given (its first point is normally
     /// where the robot is). Only after [`World::drive_robot_externally`].
     pub fn command_robot_path(&mut self, path: Vec<Point>) {
@@ -355,11 +351,6 @@ impl<'e> World<'e> {
                 false
             }
         }
-    }
-
-    /// The layout's tasks, in order.
-    pub fn tasks(&self) -> &[coplan_core::intent::Task] {
-        &self.tasks
     }
 
     /// Takes the human over: from now on it heads for `goal` (or stands still for `None`),
@@ -596,8 +587,4 @@ pub fn example_layouts() -> Vec<Layout> {
     .iter()
     .map(|t| Layout::from_json(t).expect("the shipped layouts are valid"))
     .collect()
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }

@@ -7,6 +7,7 @@
 //! line.
 
 use coplan_core::grid::{Grid, DEFAULT_MAX_CELLS};
+use coplan_core::scene::distance as dist;
 use coplan_core::scene::{Object, Point, Robot, Scene};
 use coplan_core::search::{hypothesis_astar, DEFAULT_MAX_STATES};
 
@@ -38,10 +39,6 @@ pub struct Agent {
 
 /// Distance at which an intermediate waypoint counts as reached.
 const WAYPOINT_TOLERANCE: f64 = 0.15;
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
 
 impl Agent {
     /// An agent at rest at `pos`.
