@@ -34,10 +34,17 @@ fn in_netns(test: &str) -> bool {
     if std::env::var("COPLAN_NETNS").as_deref() == Ok("1") {
         return true;
     }
+    require_netns();
     let exe = std::env::current_exe().expect("test binary path");
     let out = Command::new(root().join("scripts/netns-run"))
         .arg(exe)
-        .args([test, "--exact", "--nocapture", "--test-threads=1"])
+        .args([
+            test,
+            "--exact",
+            "--include-ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env("COPLAN_BIN", env!("CARGO_BIN_EXE_coplan"))
         .output()
         .expect("scripts/netns-run starts");
@@ -56,6 +63,59 @@ fn in_netns(test: &str) -> bool {
         "{test} did not run inside the namespace:\n{text}"
     );
     false
+}
+
+/// The DDS tests are ignored in a plain `cargo test`: they need `ip`, `unshare` and the right
+/// to make a network namespace; `scripts/test` installs the tools and runs them.
+/// This fails in one line, before anything starts, when a private network namespace cannot be made.
+fn require_netns() {
+    for tool in ["ip", "unshare"] {
+        let found = Command::new("sh")
+            .args(["-c", &format!("command -v {tool}")])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        assert!(
+            found,
+            "`{tool}` is not installed (scripts/test installs iproute2 and util-linux)"
+        );
+    }
+    let flag = if is_root() { "-n" } else { "-rn" };
+    let ok = Command::new("unshare")
+        .args([flag, "true"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(
+        ok,
+        "`unshare {flag} true` fails: run as root or enable user namespaces"
+    );
+}
+
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout.starts_with(b"0\n"))
+}
+
+/// The Python that has the cyclonedds package: `$COPLAN_PYTHON` (scripts/test points it at its
+/// cached virtual environment), else `python3`.
+fn python() -> String {
+    std::env::var("COPLAN_PYTHON").unwrap_or_else(|_| "python3".to_owned())
+}
+
+/// Fails in one line when `python` cannot import `module`.
+fn require_python_module(module: &str) {
+    let py = python();
+    let ok = Command::new(&py)
+        .args(["-c", &format!("import {module}")])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(
+        ok,
+        "`{py}` cannot import {module} (scripts/test installs it into ~/.cache/coplan/venv)"
+    );
 }
 
 /// A node process, killed when dropped; its standard error is shown when the test fails.
@@ -121,6 +181,7 @@ impl Human for Recording<'_> {
 const INSTRUCTION: &str = "Get the medicine from the box and deliver it to the person";
 
 #[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
     if !in_netns("mode1_mission_over_ros_matches_the_library_and_is_flown") {
         return;
@@ -261,6 +322,7 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
 }
 
 #[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     if !in_netns("mode2_episode_over_ros_completes_with_watchdog_hold_and_resume") {
         return;
@@ -399,7 +461,11 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
 }
 
 #[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module("cyclonedds");
+    }
     if !in_netns("cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose") {
         return;
     }
@@ -415,7 +481,7 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
             "23",
         ],
     );
-    let out = Command::new("python3")
+    let out = Command::new(python())
         .arg(&script)
         .args(["--domain", "23", "--timeout", "60"])
         .env(
@@ -427,7 +493,7 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
-        "the Cyclone DDS peer failed (is `pip install cyclonedds` done?):\n{stdout}\n{}",
+        "the Cyclone DDS peer failed :\n{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();

@@ -421,11 +421,14 @@ fn have(cmd: &str) -> bool {
 }
 
 #[test]
+#[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
 fn offline_voice_answer_moves_the_dialogue_on() {
-    if !(have("espeak-ng") && have("sox") && have("pocketsphinx_continuous")) {
-        // .ci/run installs them; a developer machine may not have them.
-        eprintln!("skipping: espeak-ng, sox or pocketsphinx_continuous is not installed");
-        return;
+    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
+        // One line that says what is missing, not a failure deep inside the test.
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
+        );
     }
     let base = start(Stt::PocketSphinx {
         vocabulary: Vec::new(),

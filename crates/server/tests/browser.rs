@@ -119,12 +119,14 @@ impl Driver {
 }
 
 #[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
 fn paper_command_in_a_real_browser() {
     let (chromium, chromedriver) = ("/usr/bin/chromium", "/usr/bin/chromedriver");
-    if !std::path::Path::new(chromium).exists() || !std::path::Path::new(chromedriver).exists() {
-        // .ci/run installs Debian's chromium and chromium-driver.
-        eprintln!("skipping: {chromium} or {chromedriver} is not installed");
-        return;
+    for tool in [chromium, chromedriver] {
+        if !std::path::Path::new(tool).exists() {
+            // One line that says what is missing, not a failure deep inside the test.
+            panic!("{tool} is not installed (scripts/test installs chromium and chromium-driver)");
+        }
     }
     let site = start_server();
     let port = free_port();
