@@ -1,75 +1,19 @@
-//! JSON shapes of the command line: the candidate set, the policy tree, the navigation result.
+//! JSON shapes only the command line prints: the policy tree and the navigation result (the
+//! candidate set's shape is the core's `wire::LegCandidates`, shared with the web API).
 //!
 //! Names live here, at the edge: the core works on indices and bit sets.
 
 use std::collections::BTreeMap;
 
 use anyhow::Result;
-use coplan_core::{
-    Answer, Candidate, Execution, Leg, Method, Mission, PolicyError, PolicyNode, Problem, Scene,
-};
+use coplan_core::{Answer, Execution, Method, Mission, PolicyError, PolicyNode, Problem, Scene};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-fn round(x: f64) -> f64 {
-    (x * 1e6).round() / 1e6
-}
-
-fn points(ps: &[[f64; 2]]) -> Value {
-    Value::Array(
-        ps.iter()
-            .map(|p| json!([round(p[0]), round(p[1])]))
-            .collect(),
-    )
-}
-
-fn hyp_ids(scene: &Scene, leg: &Leg, c: &Candidate) -> Vec<String> {
-    leg.hyp_objects(c.hyp)
-        .into_iter()
-        .map(|o| scene.objects[o].id.clone())
-        .collect()
-}
+use coplan_core::wire::CandidateOut;
 
 fn endpoint_json(scene: &Scene, e: &coplan_core::Endpoint) -> Value {
-    match e {
-        coplan_core::Endpoint::Object(i) => json!({"object": scene.objects[*i].id}),
-        coplan_core::Endpoint::Point(p) => json!([p[0], p[1]]),
-    }
-}
-
-/// The output of `coplan candidates`.
-pub fn candidates(scene: &Scene, leg: &Leg) -> Value {
-    let cands: Vec<Value> = leg
-        .set
-        .candidates
-        .iter()
-        .map(|c| {
-            json!({
-                "cost": round(c.cost),
-                "length": round(c.length),
-                "hypothesis": hyp_ids(scene, leg, c),
-                "waypoints": points(&c.waypoints),
-            })
-        })
-        .collect();
-    let mut priors = BTreeMap::new();
-    let mut pruned = Vec::new();
-    for (bit, &o) in leg.grid.uncertain_objects().iter().enumerate() {
-        let obj = &scene.objects[o];
-        if leg.set.relevant.contains(bit) {
-            priors.insert(obj.id.clone(), obj.passable);
-        } else {
-            pruned.push(obj.id.clone());
-        }
-    }
-    pruned.sort();
-    json!({
-        "from": endpoint_json(scene, &leg.from),
-        "to": endpoint_json(scene, &leg.to),
-        "candidates": cands,
-        "priors": priors,
-        "pruned": pruned,
-    })
+    json!(coplan_core::wire::EndpointOut::new(scene, e))
 }
 
 /// One candidate of `coplan policy`'s input.
@@ -229,11 +173,11 @@ pub fn navigation(
             });
             match o {
                 Some(c) => {
-                    let c = &leg.set.candidates[*c];
-                    v["cost"] = json!(round(c.cost));
-                    v["length"] = json!(round(c.length));
-                    v["hypothesis"] = json!(hyp_ids(scene, leg, c));
-                    v["waypoints"] = points(&c.waypoints);
+                    let c = CandidateOut::new(scene, leg, &leg.set.candidates[*c]);
+                    v["cost"] = json!(c.cost);
+                    v["length"] = json!(c.length);
+                    v["hypothesis"] = json!(c.hypothesis);
+                    v["waypoints"] = json!(c.waypoints);
                 }
                 None => v["path"] = Value::Null,
             }

@@ -89,7 +89,7 @@ enum Command {
     /// the URL with its access token.
     Serve(serve::ServeCmd),
     /// Replay a human trajectory through the intent belief (mode 2); one JSON line per row:
-    /// {"t", "belief": {task: p}, "target", "confidence"}.
+    /// {"t", "belief": {task: p}, "human_intent", "confidence"}.
     Intent(mode2::IntentCmd),
     /// Simulate one mode-2 episode at 100 Hz (robot and human sharing tasks) and print its
     /// metrics: completion time, distances, tasks with who did them, intent recognition.
@@ -241,10 +241,21 @@ fn load_scene(path: &Path) -> Result<Scene> {
         .with_context(|| format!("scene {}", path.display()))
 }
 
+/// A clap value parser for a list of names, each read by the type's `FromStr` (so the library
+/// owns the names and `--help` lists them).
+pub(crate) fn names<T>(
+    names: &'static [&'static str],
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Debug,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .map(|s| s.parse::<T>().expect("every listed name parses"))
+}
+
 fn endpoint(scene: &Scene, text: &str, flag: &str) -> Result<Endpoint> {
-    if text == "start" && scene.object_index("start").is_none() {
-        return Ok(Endpoint::Point(scene.robot.start));
-    }
     Endpoint::parse(scene, text)
         .map_err(BadInput::wrap)
         .with_context(|| format!("--{flag} {text}: not an object id, `start`, or x,y"))
@@ -269,7 +280,9 @@ fn candidates(a: &CandidatesArgs) -> Result<()> {
     };
     let to = endpoint(&scene, &a.to, "to")?;
     let leg = plan_leg(&scene, from, to, a.planning.limits()).map_err(BadInput::wrap)?;
-    print(&json::candidates(&scene, &leg))
+    print(&serde_json::to_value(
+        coplan_core::wire::LegCandidates::new(&scene, &leg),
+    )?)
 }
 
 fn policy(a: &PolicyArgs) -> Result<()> {
@@ -325,10 +338,12 @@ fn navigate(a: &NavigateArgs) -> Result<()> {
         eprintln!("coplan: using the greedy policy: {why}");
     }
     let run = match truth {
-        Some(t) => execute(&mut solver, &mut ScriptedSource::new(t)),
-        None => execute(&mut solver, &mut terminal::TerminalSource::new(&scene)),
-    }
-    .context("running the query policy")?;
+        Some(t) => {
+            execute(&mut solver, &mut ScriptedSource::new(t)).map_err(|e| anyhow::anyhow!("{e}"))?
+        }
+        None => execute(&mut solver, &mut terminal::TerminalSource::new(&scene))
+            .context("running the query policy")?,
+    };
     let out = json::navigation(&scene, &mission, &run, expected, solver.method());
     print(&out)?;
     let failed: Vec<String> = run

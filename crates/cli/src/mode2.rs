@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 use coplan_core::intent::{IntentBelief, IntentParams, Policy};
+use coplan_core::wire::IntentReport;
 use coplan_sim::{run_episode, Episode, Layout, Pattern, StepRecord};
 use serde_json::json;
 
@@ -68,15 +69,15 @@ pub struct SimCmd {
     layout: PathBuf,
     /// The human's behaviour: rational-a (independent tasks first), rational-b (cooperative
     /// first) or ambiguous (a decoy, a hesitation, then a plan).
-    #[arg(long, value_parser = ["rational-a", "rational-b", "ambiguous"])]
-    human: String,
+    #[arg(long, value_parser = crate::names::<Pattern>(Pattern::NAMES))]
+    human: Pattern,
     /// The operator profile: 1 (0.8 m/s, 0.4 s reaction, low heading noise) or 2 (0.6 m/s,
     /// 0.8 s reaction, more noise).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     operator: u8,
     /// The robot's policy: proposed (intent-aware coordination) or noncoop (nearest task).
-    #[arg(long, value_parser = ["proposed", "noncoop"])]
-    policy: String,
+    #[arg(long, value_parser = crate::names::<Policy>(Policy::NAMES))]
+    policy: Policy,
     /// Seed of the human model.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -93,15 +94,6 @@ pub fn load_layout(path: &Path) -> Result<Layout> {
     Layout::from_json(&text)
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", path.display()))
-}
-
-/// Parses a `Policy` name.
-pub fn policy(name: &str) -> Policy {
-    if name == "noncoop" {
-        Policy::NonCooperative
-    } else {
-        Policy::Proposed
-    }
 }
 
 /// One row of a trajectory file.
@@ -196,21 +188,14 @@ pub fn intent(a: &IntentCmd) -> Result<()> {
     let mut belief = IntentBelief::new(&pos, params);
     let mut out = std::io::stdout().lock();
     let mut prev_t: Option<f64> = None;
+    let ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
     for r in &rows {
         let dt = prev_t.map_or(0.0, |p| r.t - p);
         prev_t = Some(r.t);
         belief.update([r.x, r.y], dt, &r.completed);
-        let map: serde_json::Map<String, serde_json::Value> = layout
-            .tasks
-            .iter()
-            .zip(belief.probabilities())
-            .map(|(t, p)| (t.id.clone(), json!(p)))
-            .collect();
-        let (target, conf) = match belief.most_likely() {
-            Some((i, p)) => (json!(layout.tasks[i].id), json!(p)),
-            None => (serde_json::Value::Null, serde_json::Value::Null),
-        };
-        let line = json!({"t": r.t, "belief": map, "target": target, "confidence": conf});
+        let report = IntentReport::new(&ids, belief.probabilities());
+        let mut line = serde_json::to_value(&report).context("encoding the belief")?;
+        line["t"] = json!(r.t);
         if let Err(e) = writeln!(out, "{line}") {
             if e.kind() == std::io::ErrorKind::BrokenPipe {
                 return Ok(());
@@ -225,8 +210,8 @@ pub fn intent(a: &IntentCmd) -> Result<()> {
 pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
     let layout = load_layout(&a.layout)?;
-    let pattern = Pattern::parse(&a.human).expect("clap restricts the values");
-    let ep = Episode::new(&layout, pattern, a.operator, policy(&a.policy), a.seed)
+    let pattern = a.human;
+    let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
         .and_then(|e| e.with_intent(params))
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", a.layout.display()))?;
@@ -251,14 +236,14 @@ pub fn sim(a: &SimCmd) -> Result<()> {
                 }
                 let name = |o: Option<usize>| o.map_or("", |i| ids[i]);
                 let mut line = format!(
-                    "{:.2},{:.4},{:.4},{:.4},{:.4},{},{:?},{}",
+                    "{:.2},{:.4},{:.4},{:.4},{:.4},{},{},{}",
                     s.t,
                     s.robot[0],
                     s.robot[1],
                     s.human[0],
                     s.human[1],
                     name(s.robot_target),
-                    s.reason,
+                    s.reason.name(),
                     name(s.human_goal)
                 );
                 for p in &s.belief {
@@ -297,7 +282,7 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         "layout": layout.name,
         "human": pattern.name(),
         "operator": a.operator,
-        "policy": a.policy,
+        "policy": a.policy.name(),
         "seed": a.seed,
         "completion_time": result.completion_time,
         "timed_out": result.timed_out,

@@ -1,12 +1,10 @@
 //! `coplan map build` and `coplan map query`: perception on the command line.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use coplan_core::{Rect, Robot};
-use coplan_dialogue::offline::{canonical_label, object_label, words};
 use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
 use serde_json::json;
 
@@ -165,50 +163,8 @@ fn query(a: &QueryArgs) -> Result<()> {
         ),
         None => None,
     };
-    let pw = words(&a.prompt);
-    let labels: Vec<String> = pw
-        .iter()
-        .filter_map(|w| canonical_label(w).map(str::to_string))
-        .collect();
-    let mut ranked: Vec<(f64, &str, &str)> = scene
-        .objects
-        .iter()
-        .map(|o| {
-            let score = match (&prompt_embedding, &o.embedding) {
-                (Some(p), Some(e)) => coplan_perception::cosine(p, e),
-                _ => {
-                    let label = object_label(o);
-                    let mut s = if labels.contains(&label) || pw.contains(&o.label.to_lowercase()) {
-                        1.0
-                    } else {
-                        0.0
-                    };
-                    if o.color
-                        .as_ref()
-                        .is_some_and(|c| pw.contains(&c.to_lowercase()))
-                    {
-                        s += 0.5;
-                    }
-                    s
-                }
-            };
-            (score, o.id.as_str(), o.label.as_str())
-        })
-        .collect();
-    ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(b.1)));
-    let by: BTreeMap<&str, &str> = [(
-        "method",
-        if prompt_embedding.is_some() {
-            "cosine similarity of embeddings"
-        } else {
-            "label match"
-        },
-    )]
-    .into();
-    let out = json!({
-        "prompt": a.prompt,
-        "ranking": ranked.iter().map(|(s, id, l)| json!({"id": id, "label": l, "score": s})).collect::<Vec<_>>(),
-        "by": by["method"],
-    });
+    let (ranking, by) =
+        coplan_perception::retrieval::rank(&scene, &a.prompt, prompt_embedding.as_deref());
+    let out = json!({"prompt": a.prompt, "ranking": ranking, "by": by});
     crate::print(&out)
 }

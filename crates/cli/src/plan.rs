@@ -9,11 +9,11 @@ use anyhow::{Context, Result};
 use clap::Args;
 use coplan_core::{Costs, PlanLimits, Scene};
 use coplan_dialogue::{
-    evaluate, run_session, scene_digest, Config, DialogueError, Human, KnowledgeBase,
-    LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question, Recorder, ScriptedHuman,
-    Strategy, Truth,
+    evaluate, run_session, scene_digest, Config, DialogueError, Event, Human, HumanError,
+    ImmediateHuman, KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question,
+    Recorder, ScriptedHuman, Speaker, Strategy, Truth,
 };
-use serde_json::{json, Value};
+use serde_json::json;
 
 use crate::exit::{BadInput, NoSafePath};
 use crate::{load_scene, read_input};
@@ -58,8 +58,8 @@ pub struct SessionArgs {
     /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
     /// every ambiguity and every uncertain object, one question each), or optimistic (assume
     /// uncertain objects passable, ask about the first one on the route, replan).
-    #[arg(long, default_value = "proposed", value_parser = ["proposed", "passive", "exhaustive", "optimistic"])]
-    pub strategy: String,
+    #[arg(long, default_value = "proposed", value_parser = crate::names::<Strategy>(Strategy::NAMES))]
+    pub strategy: Strategy,
     /// Grounding threshold τ: objects with a prior at least this are target candidates.
     #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
     pub tau: f64,
@@ -89,7 +89,7 @@ impl SessionArgs {
         };
         costs.validate().map_err(BadInput::wrap)?;
         Ok(Config {
-            strategy: Strategy::parse(&self.strategy).expect("clap restricts the values"),
+            strategy: self.strategy,
             tau: self.tau,
             costs,
             seed: self.seed,
@@ -130,7 +130,7 @@ struct FileRecorder {
 }
 
 impl Recorder for FileRecorder {
-    fn record(&mut self, event: &Value) -> Result<(), DialogueError> {
+    fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
         let line =
             serde_json::to_string(event).map_err(|e| DialogueError::Record(e.to_string()))?;
         writeln!(self.file, "{line}")
@@ -142,8 +142,8 @@ impl Recorder for FileRecorder {
 /// Asks on the terminal: the question on standard error, the answer from standard input.
 struct TerminalHuman;
 
-impl Human for TerminalHuman {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+impl ImmediateHuman for TerminalHuman {
+    fn answer(&mut self, q: &Question) -> Result<String, HumanError> {
         let mut err = std::io::stderr();
         let _ = write!(err, "robot: {}\nyou: ", q.text);
         let _ = err.flush();
@@ -151,9 +151,12 @@ impl Human for TerminalHuman {
         let n = std::io::stdin()
             .lock()
             .read_line(&mut line)
-            .map_err(|e| DialogueError::Human(format!("reading standard input: {e}")))?;
+            .map_err(|source| HumanError::Io {
+                what: "reading standard input".into(),
+                source,
+            })?;
         if n == 0 {
-            return Err(DialogueError::Human(
+            return Err(HumanError::Closed(
                 "standard input closed before an answer (use --answers FILE to answer from a file)"
                     .into(),
             ));
@@ -167,10 +170,10 @@ struct ReplayHuman {
     answers: VecDeque<String>,
 }
 
-impl Human for ReplayHuman {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+impl ImmediateHuman for ReplayHuman {
+    fn answer(&mut self, q: &Question) -> Result<String, HumanError> {
         self.answers.pop_front().ok_or_else(|| {
-            DialogueError::Human(format!(
+            HumanError::Script(format!(
                 "the recording has no more answers, but the robot asks: {}",
                 q.text
             ))
@@ -228,18 +231,18 @@ fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
     {
-        let v: Value = serde_json::from_str(line).map_err(|e| {
+        let event: Event = serde_json::from_str(line).map_err(|e| {
             BadInput::msg(format!("recording {} line {}: {e}", path.display(), i + 1))
         })?;
-        match v["event"].as_str() {
+        match event {
             // The last session in the file is the one replayed.
-            Some("session") => {
-                instruction = v["instruction"].as_str().map(str::to_string);
-                digest = v["scene_digest"].as_str().map(str::to_string);
+            Event::Session(info) => {
+                instruction = Some(info.instruction);
+                digest = Some(info.scene_digest);
                 answers.clear();
             }
-            Some("turn") if v["speaker"] == "human" && !v["about"].is_null() => {
-                answers.push_back(v["text"].as_str().unwrap_or_default().to_string());
+            Event::Turn(t) if t.speaker == Speaker::Human && t.about.is_some() => {
+                answers.push_back(t.text);
             }
             _ => {}
         }

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use coplan_core::intent::Policy;
 use coplan_ros::config::{parse_domain, Durability, Reliability};
 use coplan_ros::latency::{probe, ProbeOptions};
 use coplan_ros::planner::{run_planner, PlannerOptions};
@@ -102,8 +103,8 @@ pub struct PlannerArgs {
     #[arg(long)]
     layout: Option<PathBuf>,
     /// Mode-2 policy: proposed (intent-aware) or noncoop (nearest task).
-    #[arg(long, default_value = "proposed", value_parser = ["proposed", "noncoop"])]
-    policy: String,
+    #[arg(long, default_value = "proposed", value_parser = crate::names::<Policy>(Policy::NAMES))]
+    policy: Policy,
     #[command(flatten)]
     session: SessionArgs,
     /// How long a question waits for an answer before the session gives up, seconds.
@@ -226,7 +227,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
     let options = PlannerOptions {
         scene,
         layout,
-        policy: crate::mode2::policy(&a.policy),
+        policy: a.policy,
         session: a.session.config()?,
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,
@@ -258,7 +259,11 @@ fn sim(a: &SimArgs) -> Result<()> {
     };
     let options = SimOptions {
         layout,
-        pattern: Pattern::parse(&a.human),
+        // `still` is the one name that is not a behaviour pattern: no pattern, no motion.
+        pattern: match a.human.as_str() {
+            "still" => None,
+            name => Some(name.parse::<Pattern>().map_err(BadInput::wrap)?),
+        },
         operator: a.operator,
         seed: a.seed,
         outage,

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use coplan_server::{builtin_layouts, default_scene, ServerConfig, Stt, Tts};
+use coplan_server::{default_scene, ServerConfig, Stt, Tts};
 
 use crate::exit::BadInput;
 use crate::load_scene;
@@ -95,24 +95,16 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
     };
     let stt = match stt {
         // Let the recogniser expect the scene's words.
-        Stt::PocketSphinx { .. } => {
-            let mut vocabulary = Vec::new();
-            for o in &scene.objects {
-                vocabulary.extend(o.id.split(['-', '_']).map(str::to_string));
-                vocabulary.push(o.label.clone());
-                vocabulary.extend(o.color.clone());
-            }
-            Stt::PocketSphinx { vocabulary }
-        }
+        Stt::PocketSphinx { .. } => Stt::PocketSphinx {
+            vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
+        },
         other => other,
     };
     let token = token()?;
     let config = ServerConfig {
-        scene,
-        token: token.clone(),
-        layouts: builtin_layouts(),
         tts,
         stt,
+        ..ServerConfig::new(scene, token.clone())
     };
     let rt = tokio::runtime::Runtime::new().context("starting the async runtime")?;
     rt.block_on(async move {

@@ -2,7 +2,7 @@
 
 use std::io::{BufRead, Write};
 
-use coplan_core::{Answer, AnswerSource, ExecError, Scene};
+use coplan_core::{Answer, AnswerSource, Scene};
 
 /// Asks on the terminal. Each object of a batch gets one prompt; `y`/`yes`, `n`/`no` and
 /// `?`/`unknown` are understood, anything else is asked again (twice at most, then unknown).
@@ -34,18 +34,19 @@ fn join_and(items: &[String]) -> String {
     }
 }
 
-/// Reads one answer word; `None` when the word is not understood.
+/// Reads one answer word (the lexicon's strict reading); `None` when it is not understood.
 pub fn parse_answer(line: &str) -> Option<Answer> {
-    match line.trim().to_ascii_lowercase().as_str() {
-        "y" | "yes" | "passable" | "true" => Some(Answer::Passable),
-        "n" | "no" | "blocked" | "false" => Some(Answer::Blocked),
-        "?" | "unknown" | "dunno" | "don't know" | "i don't know" => Some(Answer::Unknown),
-        _ => None,
-    }
+    coplan_core::lexicon::strict_answer(line).map(|a| match a {
+        Some(true) => Answer::Passable,
+        Some(false) => Answer::Blocked,
+        None => Answer::Unknown,
+    })
 }
 
 impl AnswerSource for TerminalSource<'_> {
-    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError> {
+    type Error = std::io::Error;
+
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, Self::Error> {
         self.question += 1;
         let stdin = std::io::stdin();
         let mut err = std::io::stderr();
@@ -63,14 +64,12 @@ impl AnswerSource for TerminalSource<'_> {
                 let _ = write!(err, "  {name}: passable? [y/n/?] ");
                 let _ = err.flush();
                 let mut line = String::new();
-                let n = stdin
-                    .lock()
-                    .read_line(&mut line)
-                    .map_err(|e| ExecError::Source(format!("reading standard input: {e}")))?;
+                let n = stdin.lock().read_line(&mut line)?;
                 if n == 0 {
-                    return Err(ExecError::Source(format!(
-                        "standard input closed before an answer about `{id}`"
-                    )));
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::UnexpectedEof,
+                        format!("standard input closed before an answer about `{id}`"),
+                    ));
                 }
                 answer = parse_answer(&line);
                 if answer.is_some() {

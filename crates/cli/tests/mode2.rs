@@ -132,7 +132,7 @@ fn intent_replays_a_trajectory() {
         .collect();
     assert_eq!(lines.len(), 201);
     assert!(lines[0]["belief"]["box-east"].as_f64().expect("p") < 0.5);
-    assert_eq!(lines[150]["target"], "box-east");
+    assert_eq!(lines[150]["human_intent"], "box-east");
     assert_eq!(lines[200]["belief"]["box-east"], 0.0);
     for v in &lines {
         let s: f64 = v["belief"]

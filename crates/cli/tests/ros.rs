@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use coplan_core::Scene;
 use coplan_dialogue::{
-    run_session, Config, DialogueError, Human, KnowledgeBase, NoRecord, Offline, Question,
+    run_session, Config, HumanError, ImmediateHuman, KnowledgeBase, NoRecord, Offline, Question,
     ScriptedHuman, Truth,
 };
 use coplan_ros::msg::{Path, PoseStamped, StringMsg};
@@ -170,9 +170,9 @@ struct Recording<'s> {
     turns: Vec<(String, String)>,
 }
 
-impl Human for Recording<'_> {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
-        let a = self.inner.ask(q)?;
+impl ImmediateHuman for Recording<'_> {
+    fn answer(&mut self, q: &Question) -> Result<String, HumanError> {
+        let a = self.inner.answer(q)?;
         self.turns.push((q.text.clone(), a.clone()));
         Ok(a)
     }

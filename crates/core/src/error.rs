@@ -163,12 +163,12 @@ pub enum PolicyError {
     },
 }
 
-/// A failure while executing a policy against an answer source.
+/// A failure while executing a policy against an answer source whose errors are `E`.
 #[derive(Debug, Error)]
-pub enum ExecError {
+pub enum ExecError<E> {
     /// The answer source failed (closed input, network error, …).
     #[error("answer source failed: {0}")]
-    Source(String),
+    Source(#[source] E),
     /// The answer source returned the wrong number of answers.
     #[error("asked about {asked} objects but got {got} answers")]
     AnswerCount {
@@ -177,4 +177,16 @@ pub enum ExecError {
         /// Answers received.
         got: usize,
     },
+}
+
+/// A name (of a strategy, policy, human pattern, …) that is not one of the known ones.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("unknown {what} {given:?}: use {}", expected.join(", "))]
+pub struct UnknownName {
+    /// What kind of name it is ("strategy", "policy", …).
+    pub what: &'static str,
+    /// What was given.
+    pub given: String,
+    /// Every accepted name.
+    pub expected: &'static [&'static str],
 }

@@ -20,6 +20,7 @@
 //!   uses max(·, ε), so a human standing on a task gets a neutral cue for it.
 
 use crate::scene::Point;
+use serde::{Deserialize, Serialize};
 
 /// Whether one agent can finish a task alone.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -238,12 +239,43 @@ impl Default for CoordParams {
 }
 
 /// Which task-selection policy the robot runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Policy {
-    /// The paper's coordination-aware selection on the intent belief.
+    /// The paper's coordination-aware selection on the intent belief (`proposed`).
+    #[serde(rename = "proposed")]
     Proposed,
-    /// The baseline: the nearest uncompleted task, no intent model.
+    /// The baseline: the nearest uncompleted task, no intent model (`noncoop`).
+    #[serde(rename = "noncoop")]
     NonCooperative,
+}
+
+impl Policy {
+    /// Every policy's name, as the command line and the APIs spell it.
+    pub const NAMES: &'static [&'static str] = &["proposed", "noncoop"];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Proposed => "proposed",
+            Policy::NonCooperative => "noncoop",
+        }
+    }
+}
+
+impl std::str::FromStr for Policy {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "proposed" => Ok(Policy::Proposed),
+            "noncoop" => Ok(Policy::NonCooperative),
+            _ => Err(crate::error::UnknownName {
+                what: "policy",
+                given: s.to_string(),
+                expected: Self::NAMES,
+            }),
+        }
+    }
 }
 
 /// The robot's task choice, kept across steps.
@@ -262,8 +294,9 @@ pub struct Coordinator {
     given_up: Option<usize>,
 }
 
-/// Why the coordinator chose what it chose (for traces and tests).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Why the coordinator chose what it chose (for traces, the APIs and tests).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Reason {
     /// Every task is done.
     Done,
@@ -279,6 +312,21 @@ pub enum Reason {
     Follow,
     /// The wait at a cooperative task timed out.
     WaitTimeout,
+}
+
+impl Reason {
+    /// Its name (as serialised).
+    pub fn name(self) -> &'static str {
+        match self {
+            Reason::Done => "done",
+            Reason::Keep => "keep",
+            Reason::Nearest => "nearest",
+            Reason::JoinCooperative => "join_cooperative",
+            Reason::Complement => "complement",
+            Reason::Follow => "follow",
+            Reason::WaitTimeout => "wait_timeout",
+        }
+    }
 }
 
 impl Coordinator {

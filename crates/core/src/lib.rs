@@ -33,11 +33,13 @@ pub mod error;
 pub mod grid;
 pub mod hyp;
 pub mod intent;
+pub mod lexicon;
 pub mod mission;
 pub mod policy;
 pub mod random;
 pub mod scene;
 pub mod search;
+pub mod wire;
 
 pub use error::{ExecError, PlanError, PolicyError, SceneError};
 pub use grid::Grid;
@@ -45,7 +47,7 @@ pub use hyp::Hyp;
 pub use mission::{plan_leg, Endpoint, Leg, Mission, PlanLimits};
 pub use policy::{
     execute, Answer, AnswerSource, Belief, Branch, Costs, Execution, Method, PolicyNode, Problem,
-    ScriptedSource, Solver, Turn,
+    Run, ScriptedSource, Solver, Turn,
 };
 pub use scene::{Object, ObjectKind, Rect, Robot, Scene};
 pub use search::{hypothesis_astar, Candidate, CandidateSet};

@@ -39,10 +39,14 @@ impl Endpoint {
         }
     }
 
-    /// Parses an object id or `x,y`.
+    /// Parses an object id, `start` (the robot's start, unless an object is called `start`) or
+    /// `x,y`.
     pub fn parse(scene: &Scene, text: &str) -> Result<Endpoint, SceneError> {
         if let Some(i) = scene.object_index(text) {
             return Ok(Endpoint::Object(i));
+        }
+        if text == "start" {
+            return Ok(Endpoint::Point(scene.robot.start));
         }
         if let Some(p) = crate::scene::parse_point(text) {
             return Ok(Endpoint::Point(p));

@@ -747,11 +747,15 @@ pub enum Answer {
 }
 
 /// The seam between the policy and whoever answers: a terminal, a web page, a simulated human,
-/// a ROS topic.
+/// a ROS topic. Like ripgrep's `Sink`, it names its own error type, so a source's real failure
+/// reaches the caller intact.
 pub trait AnswerSource {
+    /// What can go wrong while asking.
+    type Error;
+
     /// Asks about `objects` (their names) in one question; returns one answer per object, in
     /// order.
-    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError>;
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, Self::Error>;
 }
 
 /// An answer source that reads the truth: object name → passable. Objects it has no entry for
@@ -769,7 +773,9 @@ impl ScriptedSource {
 }
 
 impl AnswerSource for ScriptedSource {
-    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, ExecError> {
+    type Error = std::convert::Infallible;
+
+    fn ask(&mut self, objects: &[&str]) -> Result<Vec<Answer>, Self::Error> {
         Ok(objects
             .iter()
             .map(|o| match self.truth.get(*o) {
@@ -807,56 +813,106 @@ pub struct Execution {
     pub belief: Belief,
 }
 
-/// Runs the policy against `source` until every leg is settled.
-pub fn execute(
-    solver: &mut Solver<'_>,
-    source: &mut dyn AnswerSource,
-) -> Result<Execution, ExecError> {
-    let problem = solver.problem();
-    let mut belief = problem.initial_belief();
-    solver.solve(belief);
-    let mut turns = Vec::new();
-    let (mut queries, mut verified, mut cost) = (0, 0, 0.0);
-    loop {
-        if let Some(outcomes) = solver.problem().outcomes(belief) {
-            return Ok(Execution {
-                outcomes,
-                queries,
-                verified,
-                cost,
-                turns,
-                belief,
-            });
+/// A policy run one question at a time: the caller asks [`Run::next_batch`], gets the answers
+/// however it can (at once, or after an `await`, or when a message arrives) and gives them to
+/// [`Run::answer`]. [`execute`] is this loop with a synchronous [`AnswerSource`].
+pub struct Run<'s, 'p> {
+    solver: &'s mut Solver<'p>,
+    belief: Belief,
+    turns: Vec<Turn>,
+    queries: usize,
+    verified: usize,
+    cost: f64,
+}
+
+impl<'s, 'p> Run<'s, 'p> {
+    /// A run from the problem's initial belief (solving it first).
+    pub fn new(solver: &'s mut Solver<'p>) -> Self {
+        let belief = solver.problem().initial_belief();
+        solver.solve(belief);
+        Run {
+            solver,
+            belief,
+            turns: Vec::new(),
+            queries: 0,
+            verified: 0,
+            cost: 0.0,
         }
-        let batch = solver.batch(belief);
+    }
+
+    /// The objects to ask about next (problem indices), or `None` once every leg is settled.
+    pub fn next_batch(&mut self) -> Option<Vec<usize>> {
+        if self.solver.problem().outcomes(self.belief).is_some() {
+            return None;
+        }
+        let batch = self.solver.batch(self.belief);
         // Relevant objects of an open state are never empty, and the policy asks only unknown
         // objects; this guards the loop's progress all the same.
         assert!(
-            !batch.is_empty() && batch.iter().all(|&o| !belief.known(o)),
+            !batch.is_empty() && batch.iter().all(|&o| !self.belief.known(o)),
             "an open state has a non-empty batch of unknown objects"
         );
-        let names: Vec<&str> = batch
+        Some(batch)
+    }
+
+    /// The names of `batch`'s objects.
+    pub fn names(&self, batch: &[usize]) -> Vec<&str> {
+        batch
             .iter()
-            .map(|&o| solver.problem().names[o].as_str())
-            .collect();
-        let answers = source.ask(&names)?;
+            .map(|&o| self.solver.problem().names[o].as_str())
+            .collect()
+    }
+
+    /// Records the answers to `batch` (one per object, in order).
+    pub fn answer(
+        &mut self,
+        batch: Vec<usize>,
+        answers: Vec<Answer>,
+    ) -> Result<(), (usize, usize)> {
         if answers.len() != batch.len() {
-            return Err(ExecError::AnswerCount {
-                asked: batch.len(),
-                got: answers.len(),
-            });
+            return Err((batch.len(), answers.len()));
         }
-        queries += 1;
-        verified += batch.len();
-        cost += solver.costs().batch(batch.len());
+        self.queries += 1;
+        self.verified += batch.len();
+        self.cost += self.solver.costs().batch(batch.len());
         for (&o, a) in batch.iter().zip(&answers) {
-            belief = belief.with(o, *a == Answer::Passable);
+            self.belief = self.belief.with(o, *a == Answer::Passable);
         }
-        turns.push(Turn {
+        self.turns.push(Turn {
             asked: batch,
             answers,
         });
+        Ok(())
     }
+
+    /// The result, once every leg is settled.
+    pub fn finish(self) -> Option<Execution> {
+        let outcomes = self.solver.problem().outcomes(self.belief)?;
+        Some(Execution {
+            outcomes,
+            queries: self.queries,
+            verified: self.verified,
+            cost: self.cost,
+            turns: self.turns,
+            belief: self.belief,
+        })
+    }
+}
+
+/// Runs the policy against `source` until every leg is settled.
+pub fn execute<S: AnswerSource + ?Sized>(
+    solver: &mut Solver<'_>,
+    source: &mut S,
+) -> Result<Execution, ExecError<S::Error>> {
+    let mut run = Run::new(solver);
+    while let Some(batch) = run.next_batch() {
+        let answers = source.ask(&run.names(&batch)).map_err(ExecError::Source)?;
+        run.answer(batch, answers)
+            .map_err(|(asked, got)| ExecError::AnswerCount { asked, got })?;
+    }
+    Ok(run
+        .finish()
+        .expect("the loop ends when every leg is settled"))
 }
 
 #[cfg(test)]

@@ -1,11 +1,22 @@
 //! Who answers the robot's questions in words: the seam for a terminal, a web page, a simulated
-//! human or a ROS topic; and a scripted human that answers from a truth file.
+//! human or a ROS topic; a scripted human that answers from a truth file; and the channel-backed
+//! human every networked front end uses.
+//!
+//! [`Human::ask`] returns a future, so a session waiting for an answer is a parked future rather
+//! than a blocked thread: the web server keeps hundreds of waiting missions on a small worker
+//! pool. Humans that answer at once (terminal, script, replay) implement [`ImmediateHuman`]
+//! instead and get [`Human`] for free.
 
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::task::{Poll, Waker};
+use std::time::Duration;
 
 use coplan_core::Scene;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
+use crate::wait::{BoxFuture, Deadline};
 use crate::DialogueError;
 
 /// What a question is about, for sources that answer from structure (the scripted human) or
@@ -32,6 +43,9 @@ pub enum Topic {
 /// A question in words, with its topic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Question {
+    /// Its number in the session, from 1: an answer names the question it answers, so an answer
+    /// meant for one question can never be taken for the next.
+    pub id: u64,
     /// The words the robot says.
     pub text: String,
     /// What it is about.
@@ -40,10 +54,245 @@ pub struct Question {
     pub attempt: u8,
 }
 
+/// Why a human could not be asked.
+#[derive(Debug, Error)]
+pub enum HumanError {
+    /// No answer came within the time-out.
+    #[error("no answer within {seconds} s")]
+    Timeout {
+        /// The time-out, seconds.
+        seconds: f64,
+    },
+    /// Nobody can answer any more (input closed, page gone, node stopped).
+    #[error("{0}")]
+    Closed(String),
+    /// Reading the answer failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being read.
+        what: String,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Scripted or recorded answers cannot answer this question.
+    #[error("{0}")]
+    Script(String),
+}
+
 /// Someone who answers in words.
 pub trait Human {
+    /// Asks `q`; the future resolves to the answer text.
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>>;
+}
+
+/// Someone who answers at once, without waiting for anything else to happen (a terminal, a
+/// script, a recording). Every such human is a [`Human`].
+pub trait ImmediateHuman {
     /// Asks `q`, returns the answer text.
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError>;
+    fn answer(&mut self, q: &Question) -> Result<String, HumanError>;
+}
+
+impl<T: ImmediateHuman> Human for T {
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>> {
+        let r = self.answer(q);
+        Box::pin(std::future::ready(r))
+    }
+}
+
+/// The channel-backed human: questions go out through a callback, answers come in through an
+/// [`Answerer`] (a web request, a ROS topic), bound to the question they answer.
+pub struct ChannelHuman {
+    shared: Arc<Mutex<Shared>>,
+    timeout: Option<Duration>,
+    on_ask: Option<OnAsk>,
+}
+
+/// What a [`ChannelHuman`] calls with each question it opens.
+type OnAsk = Box<dyn FnMut(&Question) + Send>;
+
+/// The answering end of a [`ChannelHuman`]; clone it freely. When every clone is gone, a
+/// waiting question fails with [`HumanError::Closed`].
+pub struct Answerer {
+    shared: Arc<Mutex<Shared>>,
+}
+
+#[derive(Default)]
+struct Shared {
+    /// The question waiting for its answer.
+    open: Option<Question>,
+    /// The answer given to it, not yet taken by the session.
+    answer: Option<String>,
+    waker: Option<Waker>,
+    /// Why nobody can answer any more.
+    closed: Option<String>,
+    answerers: usize,
+}
+
+impl Shared {
+    fn wake(&mut self) {
+        if let Some(w) = self.waker.take() {
+            w.wake();
+        }
+    }
+}
+
+/// Why an answer was not taken.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum AnswerRejected {
+    /// No question is open.
+    #[error("the robot is not asking anything now")]
+    NotAsking,
+    /// The answer names a question that is not the open one.
+    #[error("question {given} is not the open question (question {open} is)")]
+    Stale {
+        /// The open question's id.
+        open: u64,
+        /// The id the answer named.
+        given: u64,
+    },
+    /// The open question already has its answer.
+    #[error("question {id} has already been answered")]
+    AlreadyAnswered {
+        /// The question's id.
+        id: u64,
+    },
+    /// The session has ended.
+    #[error("the session has ended")]
+    Closed,
+}
+
+/// A channel-backed human and its answering end. A question waits at most `timeout` (forever
+/// with `None`), then fails with [`HumanError::Timeout`].
+pub fn channel(timeout: Option<Duration>) -> (ChannelHuman, Answerer) {
+    let shared = Arc::new(Mutex::new(Shared {
+        answerers: 1,
+        ..Shared::default()
+    }));
+    (
+        ChannelHuman {
+            shared: shared.clone(),
+            timeout,
+            on_ask: None,
+        },
+        Answerer { shared },
+    )
+}
+
+impl ChannelHuman {
+    /// Calls `f` with every question once it is open for answers (to publish it).
+    pub fn on_ask(mut self, f: impl FnMut(&Question) + Send + 'static) -> Self {
+        self.on_ask = Some(Box::new(f));
+        self
+    }
+}
+
+impl Human for ChannelHuman {
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>> {
+        {
+            let mut s = self.shared.lock().expect("channel lock");
+            s.open = Some(q.clone());
+            s.answer = None;
+        }
+        // Published only once open, so an answer to it can never arrive too early.
+        if let Some(f) = self.on_ask.as_mut() {
+            f(q);
+        }
+        let deadline = self.timeout.map(Deadline::after);
+        let timeout = self.timeout;
+        let shared = self.shared.clone();
+        Box::pin(std::future::poll_fn(move |cx| {
+            let mut s = shared.lock().expect("channel lock");
+            if let Some(a) = s.answer.take() {
+                s.open = None;
+                return Poll::Ready(Ok(a));
+            }
+            if let Some(why) = &s.closed {
+                let why = why.clone();
+                s.open = None;
+                return Poll::Ready(Err(HumanError::Closed(why)));
+            }
+            if deadline.is_some_and(|d| d.poll_passed(cx)) {
+                s.open = None;
+                return Poll::Ready(Err(HumanError::Timeout {
+                    seconds: timeout.map_or(0.0, |t| t.as_secs_f64()),
+                }));
+            }
+            s.waker = Some(cx.waker().clone());
+            Poll::Pending
+        }))
+    }
+}
+
+impl Drop for ChannelHuman {
+    fn drop(&mut self) {
+        let mut s = self.shared.lock().expect("channel lock");
+        s.open = None;
+        s.closed
+            .get_or_insert_with(|| "the session has ended".into());
+    }
+}
+
+impl Answerer {
+    /// The open question, if the robot is asking.
+    pub fn question(&self) -> Option<Question> {
+        let s = self.shared.lock().expect("channel lock");
+        s.open.clone().filter(|_| s.answer.is_none())
+    }
+
+    /// Answers question `question_id` with `text`. Exactly one answer is taken per question:
+    /// a second copy, an answer to an earlier or later question, or one after the session
+    /// ended is rejected and changes nothing.
+    pub fn answer(&self, question_id: u64, text: impl Into<String>) -> Result<(), AnswerRejected> {
+        let mut s = self.shared.lock().expect("channel lock");
+        if s.closed.is_some() {
+            return Err(AnswerRejected::Closed);
+        }
+        let open = match &s.open {
+            None => return Err(AnswerRejected::NotAsking),
+            Some(q) => q.id,
+        };
+        if open != question_id {
+            return Err(AnswerRejected::Stale {
+                open,
+                given: question_id,
+            });
+        }
+        if s.answer.is_some() {
+            return Err(AnswerRejected::AlreadyAnswered { id: open });
+        }
+        s.answer = Some(text.into());
+        s.wake();
+        Ok(())
+    }
+
+    /// Ends the session's wait: the open question (and any later one) fails with `why`.
+    pub fn close(&self, why: impl Into<String>) {
+        let mut s = self.shared.lock().expect("channel lock");
+        s.closed.get_or_insert_with(|| why.into());
+        s.wake();
+    }
+}
+
+impl Clone for Answerer {
+    fn clone(&self) -> Self {
+        self.shared.lock().expect("channel lock").answerers += 1;
+        Answerer {
+            shared: self.shared.clone(),
+        }
+    }
+}
+
+impl Drop for Answerer {
+    fn drop(&mut self) {
+        let mut s = self.shared.lock().expect("channel lock");
+        s.answerers -= 1;
+        if s.answerers == 0 {
+            s.closed
+                .get_or_insert_with(|| "nobody can answer any more".into());
+            s.wake();
+        }
+    }
 }
 
 /// The truth a scripted human knows (`--answers FILE`, documented in `docs/dialogue.md`).
@@ -104,8 +353,8 @@ impl<'s> ScriptedHuman<'s> {
     }
 }
 
-impl Human for ScriptedHuman<'_> {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
+impl ImmediateHuman for ScriptedHuman<'_> {
+    fn answer(&mut self, q: &Question) -> Result<String, HumanError> {
         Ok(match &q.topic {
             Topic::Target {
                 description,
@@ -115,7 +364,10 @@ impl Human for ScriptedHuman<'_> {
                 Some(id) if candidates.iter().any(|c| c == id) => {
                     // Name it by colour and label when that is unique among the candidates,
                     // else by id.
-                    let o = self.scene.object(id).map_err(DialogueError::Scene)?;
+                    let o = self
+                        .scene
+                        .object(id)
+                        .map_err(|e| HumanError::Script(e.to_string()))?;
                     let same = candidates
                         .iter()
                         .filter_map(|c| self.scene.object(c).ok())
@@ -175,5 +427,59 @@ impl Human for ScriptedHuman<'_> {
                 }
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wait::block_on;
+
+    fn q(id: u64) -> Question {
+        Question {
+            id,
+            text: format!("question {id}?"),
+            topic: Topic::Passability {
+                objects: vec!["net".into()],
+            },
+            attempt: 0,
+        }
+    }
+
+    #[test]
+    fn answers_are_bound_to_their_question() {
+        let (mut h, a) = channel(None);
+        assert_eq!(a.answer(1, "yes"), Err(AnswerRejected::NotAsking));
+        let a2 = a.clone();
+        let t = std::thread::spawn(move || {
+            while a2.question().is_none() {
+                std::thread::yield_now();
+            }
+            assert_eq!(
+                a2.answer(2, "no"),
+                Err(AnswerRejected::Stale { open: 1, given: 2 })
+            );
+            assert_eq!(a2.answer(1, "yes"), Ok(()));
+            assert_eq!(
+                a2.answer(1, "yes again"),
+                Err(AnswerRejected::AlreadyAnswered { id: 1 })
+            );
+        });
+        let question = q(1);
+        assert_eq!(block_on(h.ask(&question)).expect("answered"), "yes");
+        t.join().expect("answerer");
+        assert_eq!(a.question(), None);
+    }
+
+    #[test]
+    fn a_question_times_out_and_a_closed_channel_fails() {
+        let (mut h, a) = channel(Some(Duration::from_millis(20)));
+        let question = q(1);
+        assert!(matches!(
+            block_on(h.ask(&question)),
+            Err(HumanError::Timeout { .. })
+        ));
+        drop(a);
+        assert!(matches!(block_on(h.ask(&q(2))), Err(HumanError::Closed(_))));
     }
 }

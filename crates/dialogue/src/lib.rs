@@ -30,18 +30,23 @@ pub mod offline;
 pub mod openai;
 pub mod prototype;
 pub mod session;
+pub mod wait;
 
 use thiserror::Error;
 
 pub use backend::{Choice, Grounding, LanguageModel, Tool, Usage};
-pub use human::{Human, Question, ScriptedHuman, Topic, Truth};
+pub use human::{
+    channel, AnswerRejected, Answerer, ChannelHuman, Human, HumanError, ImmediateHuman, Question,
+    ScriptedHuman, Topic, Truth,
+};
 pub use kb::KnowledgeBase;
 pub use offline::Offline;
 pub use openai::{OpenAi, OpenAiConfig};
 pub use prototype::{Prototype, Step, TargetDescription, ACTIONS};
 pub use session::{
-    evaluate, fnv1a64, run_session, scene_digest, Config, Evaluation, LegOut, Metrics, NoRecord,
-    Outcome, PathOut, Recorder, ResolvedTarget, Strategy, Turn,
+    evaluate, fnv1a64, run_session, scene_digest, session, About, Config, Evaluation, Event,
+    LegOut, Metrics, NoRecord, Outcome, PathOut, PlanSummary, Recorder, ResolvedTarget,
+    SessionInfo, Speaker, Strategy, Turn,
 };
 
 /// Errors of a dialogue session.
@@ -74,7 +79,7 @@ pub enum DialogueError {
     },
     /// The human (terminal, web, …) could not be asked.
     #[error("asking the human failed: {0}")]
-    Human(String),
+    Human(#[from] HumanError),
     /// A language-model backend failed or replied out of shape.
     #[error("language model: {0}")]
     Backend(String),

@@ -17,6 +17,7 @@
 pub mod geometry;
 pub mod io;
 pub mod map;
+pub mod retrieval;
 pub mod synthetic;
 
 use std::collections::BTreeMap;
@@ -77,7 +78,8 @@ pub struct SceneOptions {
     pub robot: Robot,
     /// Safety margin.
     pub safety_margin: f64,
-    /// Passable prior per label (lower case); labels not listed get `default_passable`.
+    /// Passable prior per label (lower case); a label not listed takes its head noun's entry
+    /// ("fishing net" → "net"), else `default_passable`.
     pub passable: BTreeMap<String, f64>,
     /// Prior for labels not in `passable` (default 0: an unknown thing is an obstacle).
     pub default_passable: f64,
@@ -87,21 +89,11 @@ pub struct SceneOptions {
 
 impl Default for SceneOptions {
     fn default() -> Self {
-        let passable = [
-            ("person", 0.0),
-            ("box", 0.0),
-            ("wall", 0.0),
-            ("rubble", 0.0),
-            ("debris", 0.0),
-            ("table", 0.0),
-            ("net", 0.5),
-            ("curtain", 0.6),
-            ("smoke", 0.7),
-            ("fire", 0.1),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
+        // The lexicon's prior per kind; a detection's head noun picks its kind.
+        let passable = coplan_core::lexicon::KINDS
+            .iter()
+            .map(|k| (k.label.to_string(), k.passable_prior))
+            .collect();
         SceneOptions {
             arena: Rect {
                 min: [0.0, 0.0],
@@ -120,29 +112,9 @@ impl Default for SceneOptions {
     }
 }
 
-const COLOUR_NAMES: [(&str, [f64; 3]); 11] = [
-    ("black", [20.0, 20.0, 20.0]),
-    ("white", [240.0, 240.0, 240.0]),
-    ("grey", [128.0, 128.0, 128.0]),
-    ("red", [200.0, 30.0, 30.0]),
-    ("green", [30.0, 160.0, 60.0]),
-    ("blue", [30.0, 60.0, 200.0]),
-    ("yellow", [230.0, 210.0, 40.0]),
-    ("orange", [240.0, 130.0, 30.0]),
-    ("brown", [120.0, 80.0, 40.0]),
-    ("purple", [120.0, 50.0, 160.0]),
-    ("pink", [230.0, 120.0, 170.0]),
-];
-
-/// The nearest colour name to an RGB mean.
+/// The nearest colour name to an RGB mean (the lexicon's colours).
 pub fn colour_name(rgb: [f64; 3]) -> &'static str {
-    COLOUR_NAMES
-        .iter()
-        .min_by(|a, b| {
-            let d = |c: &[f64; 3]| (0..3).map(|i| (c[i] - rgb[i]).powi(2)).sum::<f64>();
-            d(&a.1).total_cmp(&d(&b.1))
-        })
-        .map_or("grey", |c| c.0)
+    coplan_core::lexicon::nearest_colour(rgb)
 }
 
 /// The scene the planner reads: one object per fused map object (footprint from the trimmed
@@ -185,7 +157,14 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
             max: [round(clamp(hi[0], 0)), round(clamp(hi[1], 1))],
             height: Some(round(hi[2].max(0.0))),
             confidence: Some(round(map.object_confidence(i as u32).clamp(0.0, 1.0))),
-            passable: *opt.passable.get(&label).unwrap_or(&opt.default_passable),
+            passable: *opt
+                .passable
+                .get(&label)
+                .or_else(|| {
+                    opt.passable
+                        .get(&coplan_core::lexicon::canonical_phrase(&label))
+                })
+                .unwrap_or(&opt.default_passable),
             embedding: o.embedding.clone(),
         });
     }

@@ -196,29 +196,10 @@ pub fn cosine(a: &[f32], b: &[f32]) -> f64 {
     }
 }
 
-/// Label text similarity: 1 for equal labels (case-insensitive), else the Jaccard overlap of
-/// their words.
+/// Label similarity through the one lexicon ([`coplan_core::lexicon::label_similarity`]): the
+/// dialogue's synonyms are perception's synonyms.
 pub fn label_similarity(a: &str, b: &str) -> f64 {
-    let wa: Vec<String> = a
-        .to_lowercase()
-        .split_whitespace()
-        .map(str::to_string)
-        .collect();
-    let wb: Vec<String> = b
-        .to_lowercase()
-        .split_whitespace()
-        .map(str::to_string)
-        .collect();
-    if wa == wb {
-        return 1.0;
-    }
-    let inter = wa.iter().filter(|w| wb.contains(w)).count();
-    let union = wa.len() + wb.len() - inter;
-    if union == 0 {
-        0.0
-    } else {
-        inter as f64 / union as f64
-    }
+    coplan_core::lexicon::label_similarity(a, b)
 }
 
 /// One detection as fusion sees it.

@@ -11,7 +11,7 @@
 //! on any subscription (so a human pose is answered with a goal at once, not at the next tick)
 //! and at least every 10 ms for the watchdog and the session.
 
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::mpsc::{self, Receiver};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -19,17 +19,18 @@ use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, Task,
 };
 use coplan_core::scene::{distance, Point};
+use coplan_core::wire::{completed_ids, IntentReport};
 use coplan_core::Scene;
 use coplan_dialogue::{
-    run_session, Config, DialogueError, Human, KnowledgeBase, LanguageModel, NoRecord, Outcome,
-    Question,
+    channel, run_session, Answerer, Config, DialogueError, KnowledgeBase, LanguageModel, NoRecord,
+    Outcome,
 };
 use coplan_sim::Layout;
 use mio::{Events, Poll, PollOpt, Ready, Token};
 use serde::Deserialize;
-use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
+use crate::events::{IntentMsg, PlanFrom, PlannerEvent};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
 use crate::transport::Ros;
 use crate::RosError;
@@ -94,38 +95,9 @@ enum SessionEvent {
     Done(Box<Result<Outcome, DialogueError>>),
 }
 
-/// Answers questions from the answer topic: the question goes out through the event channel,
-/// the answer comes back through `answers`.
-struct TopicHuman {
-    events: Sender<SessionEvent>,
-    answers: Receiver<String>,
-    timeout: Duration,
-    answer_topic: String,
-}
-
-impl Human for TopicHuman {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
-        self.events
-            .send(SessionEvent::Question(q.text.clone()))
-            .map_err(|_| DialogueError::Human("the planner node stopped".into()))?;
-        match self.answers.recv_timeout(self.timeout) {
-            Ok(a) => Ok(a),
-            Err(RecvTimeoutError::Timeout) => Err(DialogueError::Human(format!(
-                "no answer on {} within {} s",
-                self.answer_topic,
-                self.timeout.as_secs_f64()
-            ))),
-            Err(RecvTimeoutError::Disconnected) => {
-                Err(DialogueError::Human("the planner node stopped".into()))
-            }
-        }
-    }
-}
-
 struct Session {
     events: Receiver<SessionEvent>,
-    answers: Sender<String>,
-    waiting: bool,
+    answers: Answerer,
 }
 
 struct Mission {
@@ -175,8 +147,8 @@ pub struct PlannerCore {
 /// The period of the mode-2 goal stream and the watchdog check, seconds.
 pub const PERIOD: f64 = 0.01;
 
-fn status(v: Value) -> Output {
-    Output::Status(v.to_string())
+fn status(e: PlannerEvent) -> Output {
+    Output::Status(e.text())
 }
 
 impl PlannerCore {
@@ -271,15 +243,19 @@ impl PlannerCore {
 
     fn instruction(&mut self, text: String) -> Vec<Output> {
         if self.session.is_some() {
-            return vec![status(json!({"event": "busy", "instruction": text,
-                "message": "a dialogue is running; answer its question first"}))];
+            return vec![status(PlannerEvent::Busy {
+                instruction: text,
+                message: "a dialogue is running; answer its question first".into(),
+            })];
         }
         let Some(scene) = &self.scene else {
-            return vec![status(
-                json!({"event": "error", "instruction": text, "message": format!(
-                "no scene yet: start the planner with --scene or publish the scene JSON on {}",
-                self.config.topic(TopicKey::Scene).name)}),
-            )];
+            return vec![status(PlannerEvent::Error {
+                message: format!(
+                    "no scene yet: start the planner with --scene or publish the scene JSON on {}",
+                    self.config.topic(TopicKey::Scene).name
+                ),
+                instruction: Some(text),
+            })];
         };
         let mut scene = scene.clone();
         if let Some(p) = self.robot {
@@ -287,13 +263,11 @@ impl PlannerCore {
             scene.robot.start = p;
         }
         let (ev_tx, ev_rx) = mpsc::channel();
-        let (ans_tx, ans_rx) = mpsc::channel();
-        let mut human = TopicHuman {
-            events: ev_tx.clone(),
-            answers: ans_rx,
-            timeout: self.answer_timeout,
-            answer_topic: self.config.topic(TopicKey::Answer).name.clone(),
-        };
+        let (human, answers) = channel(Some(self.answer_timeout));
+        let questions = ev_tx.clone();
+        let mut human = human.on_ask(move |q| {
+            let _ = questions.send(SessionEvent::Question(q.text.clone()));
+        });
         let model = Arc::clone(&self.model);
         let kb = Arc::clone(&self.kb);
         let cfg = self.session_cfg;
@@ -324,31 +298,33 @@ impl PlannerCore {
                 let _ = ev_tx.send(SessionEvent::Done(Box::new(result)));
             });
         if let Err(e) = spawned {
-            return vec![status(
-                json!({"event": "error", "message": format!("starting the dialogue: {e}")}),
-            )];
+            return vec![status(PlannerEvent::error(format!(
+                "starting the dialogue: {e}"
+            )))];
         }
         self.session = Some(Session {
             events: ev_rx,
-            answers: ans_tx,
-            waiting: false,
+            answers,
         });
         // A new instruction replaces the mission being flown.
         self.mission = None;
-        vec![status(
-            json!({"event": "session", "from": scene_start(&self.robot, &self.scene)}),
-        )]
+        vec![status(PlannerEvent::Session {
+            from: plan_from(&self.robot, &self.scene),
+        })]
     }
 
     fn answer(&mut self, text: String) -> Vec<Output> {
-        match &mut self.session {
-            Some(s) if s.waiting => {
-                s.waiting = false;
-                let _ = s.answers.send(text);
-                Vec::new()
-            }
-            _ => vec![status(json!({"event": "ignored", "answer": text,
-                "message": "no question is waiting for an answer"}))],
+        // The topic carries no question id: an answer answers the question open now.
+        let taken = self.session.as_ref().and_then(|s| {
+            let q = s.answers.question()?;
+            s.answers.answer(q.id, text.clone()).ok()
+        });
+        match taken {
+            Some(()) => Vec::new(),
+            None => vec![status(PlannerEvent::Ignored {
+                answer: text,
+                message: "no question is waiting for an answer".into(),
+            })],
         }
     }
 
@@ -359,19 +335,26 @@ impl PlannerCore {
                 self.scene = Some(s);
                 // Facts about the old map may not hold in the new one.
                 *self.kb.lock().unwrap_or_else(|e| e.into_inner()) = KnowledgeBase::default();
-                vec![status(json!({"event": "scene", "objects": n,
-                    "applies": if self.session.is_some() { "to the next instruction" } else { "now" }}))]
+                vec![status(PlannerEvent::Scene {
+                    objects: n,
+                    applies: if self.session.is_some() {
+                        "to the next instruction"
+                    } else {
+                        "now"
+                    },
+                })]
             }
-            Err(e) => vec![status(json!({"event": "error",
-                "message": format!("scene update rejected, the previous map stays: {e}")}))],
+            Err(e) => vec![status(PlannerEvent::error(format!(
+                "scene update rejected, the previous map stays: {e}"
+            )))],
         }
     }
 
     fn robot_pose(&mut self, p: PoseStamped) -> Vec<Output> {
         if !p.finite() {
-            return vec![status(
-                json!({"event": "error", "message": "robot pose with a non-finite position dropped"}),
-            )];
+            return vec![status(PlannerEvent::error(
+                "robot pose with a non-finite position dropped",
+            ))];
         }
         let xy = p.xy();
         self.robot = Some(xy);
@@ -379,14 +362,13 @@ impl PlannerCore {
         if let Some(m) = &mut self.mission {
             let end = *m.legs[m.current].last().expect("legs have points");
             if distance(xy, end) <= self.arrive_radius {
-                out.push(status(
-                    json!({"event": "leg_reached", "leg": m.current, "at": xy}),
-                ));
+                out.push(status(PlannerEvent::LegReached {
+                    leg: m.current,
+                    at: xy,
+                }));
                 m.current += 1;
                 if m.current == m.legs.len() {
-                    out.push(status(
-                        json!({"event": "mission_complete", "legs": m.legs.len()}),
-                    ));
+                    out.push(status(PlannerEvent::MissionComplete { legs: m.legs.len() }));
                     self.mission = None;
                 } else {
                     let leg = m.legs[m.current].clone();
@@ -399,9 +381,9 @@ impl PlannerCore {
 
     fn human_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
         if !p.finite() {
-            return vec![status(
-                json!({"event": "error", "message": "human pose with a non-finite position dropped"}),
-            )];
+            return vec![status(PlannerEvent::error(
+                "human pose with a non-finite position dropped",
+            ))];
         }
         let PlannerCore {
             mode2,
@@ -427,9 +409,9 @@ impl PlannerCore {
         };
         let mut out = Vec::new();
         if m.holding.take().is_some() {
-            out.push(status(
-                json!({"event": "resume", "message": "human pose is back"}),
-            ));
+            out.push(status(PlannerEvent::Resume {
+                message: "human pose is back".into(),
+            }));
         }
         m.last_human = Some((now, stamp));
         m.belief.update(xy, dt, &m.completed);
@@ -465,16 +447,19 @@ impl PlannerCore {
         let msg: TaskStatusMsg = match serde_json::from_str(text) {
             Ok(v) => v,
             Err(e) => {
-                return vec![status(json!({"event": "error", "message": format!(
-                    "task status rejected (expected {{\"completed\": [task ids]}}): {e}")}))]
+                return vec![status(PlannerEvent::error(format!(
+                    "task status rejected (expected {{\"completed\": [task ids]}}): {e}"
+                )))]
             }
         };
         let mut out = Vec::new();
         for id in &msg.completed {
             match m.ids.iter().position(|x| x == id) {
                 Some(i) => m.completed[i] = true,
-                None => out.push(status(json!({"event": "error", "message": format!(
-                    "task status names `{id}`, which is not a task of the layout ({})", m.ids.join(", "))}))),
+                None => out.push(status(PlannerEvent::error(format!(
+                    "task status names `{id}`, which is not a task of the layout ({})",
+                    m.ids.join(", ")
+                )))),
             }
         }
         out
@@ -500,8 +485,12 @@ impl PlannerCore {
         let Some(r) = *robot else {
             if !*started_waiting {
                 *started_waiting = true;
-                out.push(status(json!({"event": "waiting", "message": format!(
-                    "no robot pose yet on {}", config.topic(TopicKey::RobotPose).name)})));
+                out.push(status(PlannerEvent::Waiting {
+                    message: format!(
+                        "no robot pose yet on {}",
+                        config.topic(TopicKey::RobotPose).name
+                    ),
+                }));
             }
             return out;
         };
@@ -512,10 +501,13 @@ impl PlannerCore {
         let limit = config.human_timeout;
         if age > limit && m.holding.is_none() {
             m.holding = Some(r);
-            out.push(status(json!({"event": "hold", "message": format!(
-                "no human pose on {} for {age:.2} s (limit {limit} s): holding the robot where it is",
-                config.topic(TopicKey::HumanPose).name),
-                "at": r})));
+            out.push(status(PlannerEvent::Hold {
+                message: format!(
+                    "no human pose on {} for {age:.2} s (limit {limit} s): holding the robot where it is",
+                    config.topic(TopicKey::HumanPose).name
+                ),
+                at: r,
+            }));
         }
         if let Some(h) = m.holding {
             if now - m.last_publish >= PERIOD - 1e-9 {
@@ -543,10 +535,7 @@ impl PlannerCore {
         let mut done = None;
         while let Ok(ev) = s.events.try_recv() {
             match ev {
-                SessionEvent::Question(q) => {
-                    s.waiting = true;
-                    out.push(Output::Question(q));
-                }
+                SessionEvent::Question(q) => out.push(Output::Question(q)),
                 SessionEvent::Done(r) => done = Some(*r),
             }
         }
@@ -572,32 +561,14 @@ impl PlannerCore {
     fn finish(&mut self, r: Result<Outcome, DialogueError>) -> Vec<Output> {
         let o = match r {
             Ok(o) => o,
-            Err(e) => return vec![status(json!({"event": "error", "message": e.to_string()}))],
+            Err(e) => return vec![status(PlannerEvent::error(e.to_string()))],
         };
-        let legs_json: Vec<Value> = o
-            .legs
-            .iter()
-            .map(|l| {
-                json!({"from": l.from, "to": l.to,
-                    "length": l.path.as_ref().map(|p| p.length),
-                    "hypothesis": l.path.as_ref().map(|p| p.hypothesis.clone())})
-            })
-            .collect();
-        let summary = json!({
-            "instruction": o.instruction,
-            "targets": o.targets.iter().map(|t| json!({"description": t.description, "object": t.object, "how": t.how})).collect::<Vec<_>>(),
-            "legs": legs_json,
-            "questions": o.metrics.queries(),
-            "interaction_cost": o.metrics.interaction_cost,
-            "exact": o.metrics.exact,
-            "note": o.note,
-        });
         if !o.complete() {
-            let mut v = summary;
-            v["event"] = "no_safe_path".into();
-            v["message"] =
-                "no leg-by-leg safe path exists under the answers given; nothing to fly".into();
-            return vec![status(v)];
+            return vec![status(PlannerEvent::NoSafePath {
+                summary: o.summary(),
+                message: "no leg-by-leg safe path exists under the answers given; nothing to fly"
+                    .into(),
+            })];
         }
         let legs: Vec<Vec<Point>> = o
             .legs
@@ -618,9 +589,9 @@ impl PlannerCore {
                 ))
             })
             .collect();
-        let mut v = summary;
-        v["event"] = "plan".into();
-        out.push(status(v));
+        out.push(status(PlannerEvent::Plan {
+            summary: o.summary(),
+        }));
         if legs.is_empty() {
             return out;
         }
@@ -653,30 +624,23 @@ impl PlannerCore {
     }
 }
 
-fn scene_start(robot: &Option<Point>, scene: &Option<Scene>) -> Value {
+fn plan_from(robot: &Option<Point>, scene: &Option<Scene>) -> Option<PlanFrom> {
     match (robot, scene) {
-        (Some(p), _) => json!({"robot_pose": p}),
-        (None, Some(s)) => json!({"scene_start": s.robot.start}),
-        _ => Value::Null,
+        (Some(p), _) => Some(PlanFrom::RobotPose(*p)),
+        (None, Some(s)) => Some(PlanFrom::SceneStart(s.robot.start)),
+        _ => None,
     }
 }
 
 fn intent_json(m: &Mode2, stamp: Time, holding: bool) -> String {
-    let belief: serde_json::Map<String, Value> = m
-        .ids
-        .iter()
-        .zip(m.belief.probabilities())
-        .map(|(id, p)| (id.clone(), json!(p)))
-        .collect();
-    json!({
-        "stamp": stamp.seconds(),
-        "belief": belief,
-        "task": m.target.map(|i| m.ids[i].clone()),
-        "reason": format!("{:?}", m.reason),
-        "holding": holding,
-        "completed": m.ids.iter().zip(&m.completed).filter(|(_, c)| **c).map(|(id, _)| id.clone()).collect::<Vec<_>>(),
-    })
-    .to_string()
+    let msg = IntentMsg {
+        stamp: stamp.seconds(),
+        intent: IntentReport::new(&m.ids, m.belief.probabilities())
+            .with_robot(&m.ids, m.target, m.reason),
+        holding,
+        completed: completed_ids(&m.ids, &m.completed),
+    };
+    serde_json::to_string(&msg).expect("intent messages serialise")
 }
 
 /// Runs the planner node until `stop` returns true (checked every period).

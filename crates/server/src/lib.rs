@@ -1,13 +1,17 @@
 //! The coplan web interface: one page (map, dialogue, cooperation view, voice) served with a REST
 //! and WebSocket API (documented in `docs/api.md`).
 //!
-//! Mode-1 missions run the dialogue of `coplan-dialogue` on a worker thread whose `Human` is a
-//! channel: each question is published (REST state and WebSocket event) and the thread waits for
-//! `POST …/answer`. Mode-2 episodes step a `coplan_sim::World` at real speed and stream its state
-//! at 25 Hz. Mutating endpoints need the bearer token `coplan serve` prints; bodies are size
-//! limited and validated, and every error is JSON `{"error": "…"}`.
+//! Mode-1 missions run the dialogue of `coplan-dialogue` as futures on a small worker pool
+//! ([`pool`]); each mission's `Human` is the dialogue's channel human: a question is published
+//! (REST state and WebSocket event) and the session waits, holding no thread, until `POST
+//! …/answer` answers that very question. Mode-2 episodes step a `coplan_sim::World` at real speed
+//! and stream its state at 25 Hz. Mutating endpoints need the bearer token `coplan serve`
+//! prints; bodies are size limited and validated, and every error is JSON `{"error": "…"}`. The
+//! shapes of every state and event are in [`state`].
 
+pub mod pool;
 pub mod speech;
+pub mod state;
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -23,9 +27,11 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::{Json, Router};
 use coplan_core::intent::Policy;
+use coplan_core::wire::{completed_ids, IntentReport, LegCandidates};
 use coplan_core::{Endpoint, PlanLimits, Scene};
 use coplan_dialogue::{
-    run_session, Config, DialogueError, Human, KnowledgeBase, Offline, Question, Recorder, Strategy,
+    channel, session, AnswerRejected, Answerer, Config, DialogueError, Event, KnowledgeBase,
+    Offline, Recorder, Strategy,
 };
 use coplan_sim::{Episode, Layout, Pattern, World};
 use serde::Deserialize;
@@ -33,6 +39,9 @@ use serde_json::{json, Value};
 use tokio::sync::broadcast;
 
 pub use speech::{Stt, Tts};
+use state::{
+    Kind, MissionState, MissionStatus, SimFrame, SimMetrics, SimState, SimStatus, StreamEvent,
+};
 
 /// Largest JSON request body, bytes.
 pub const MAX_JSON_BODY: usize = 64 * 1024;
@@ -71,17 +80,38 @@ pub struct ServerConfig {
     pub tts: Tts,
     /// Speech to text.
     pub stt: Stt,
+    /// How long a mission's question waits for its answer before the mission fails (default
+    /// 30 minutes; `None` waits forever).
+    pub answer_timeout: Option<Duration>,
+    /// Worker threads that run mission sessions (default 2).
+    pub session_threads: usize,
+}
+
+impl ServerConfig {
+    /// A configuration on `scene` with access token `token`, the built-in layouts, speech in the
+    /// browser, and the defaults documented on each field.
+    pub fn new(scene: Scene, token: impl Into<String>) -> ServerConfig {
+        ServerConfig {
+            scene,
+            token: token.into(),
+            layouts: builtin_layouts(),
+            tts: Tts::Browser,
+            stt: Stt::Browser,
+            answer_timeout: Some(Duration::from_secs(30 * 60)),
+            session_threads: 2,
+        }
+    }
 }
 
 struct Mission {
-    state: Mutex<Value>,
+    state: Mutex<MissionState>,
     events: broadcast::Sender<String>,
-    answers: Mutex<std::sync::mpsc::Sender<String>>,
+    answers: Answerer,
 }
 
 struct Sim {
     layout: String,
-    state: Mutex<Value>,
+    state: Mutex<SimState>,
     events: broadcast::Sender<String>,
     commands: tokio::sync::mpsc::Sender<HumanCommand>,
 }
@@ -98,6 +128,7 @@ enum HumanCommand {
 /// Shared server state.
 pub struct AppState {
     config: ServerConfig,
+    pool: pool::SessionPool,
     scene: Mutex<Scene>,
     missions: Mutex<BTreeMap<u64, Arc<Mission>>>,
     sims: Mutex<BTreeMap<u64, Arc<Sim>>>,
@@ -133,6 +164,7 @@ const STYLE: &str = include_str!("../static/style.css");
 pub fn router(config: ServerConfig) -> Router {
     let state = Arc::new(AppState {
         scene: Mutex::new(config.scene.clone()),
+        pool: pool::SessionPool::new(config.session_threads),
         config,
         missions: Mutex::new(BTreeMap::new()),
         sims: Mutex::new(BTreeMap::new()),
@@ -225,9 +257,6 @@ struct CandidatesReq {
 }
 
 fn endpoint(scene: &Scene, name: &str) -> Result<Endpoint, ApiError> {
-    if name == "start" {
-        return Ok(Endpoint::Point(scene.robot.start));
-    }
     Endpoint::parse(scene, name).map_err(|e| bad(e.to_string()))
 }
 
@@ -241,20 +270,7 @@ async fn candidates(
     let (from, to) = (endpoint(&scene, &req.from)?, endpoint(&scene, &req.to)?);
     let leg = coplan_core::plan_leg(&scene, from, to, PlanLimits::default())
         .map_err(|e| bad(e.to_string()))?;
-    let c: Vec<Value> = leg
-        .set
-        .candidates
-        .iter()
-        .map(|c| {
-            let ids: Vec<String> = leg
-                .hyp_objects(c.hyp)
-                .into_iter()
-                .map(|o| scene.objects[o].id.clone())
-                .collect();
-            json!({"cost": c.cost, "hypothesis": ids, "waypoints": c.waypoints})
-        })
-        .collect();
-    Ok(Json(json!({"candidates": c})))
+    Ok(Json(json!(LegCandidates::new(&scene, &leg))))
 }
 
 #[derive(Deserialize)]
@@ -265,47 +281,29 @@ struct MissionReq {
     strategy: Option<String>,
 }
 
-/// The dialogue's human: questions go out as events, answers come in from `POST …/answer`.
-struct ChannelHuman {
-    mission: Arc<Mission>,
-    answers: std::sync::mpsc::Receiver<String>,
+fn publish(m: &Mission, event: &StreamEvent) {
+    let _ = m.events.send(event.text());
 }
 
-fn publish(m: &Mission, event: Value) {
-    let _ = m.events.send(event.to_string());
-}
-
-impl Human for ChannelHuman {
-    fn ask(&mut self, q: &Question) -> Result<String, DialogueError> {
-        {
-            let mut st = self.mission.state.lock().expect("mission lock");
-            st["status"] = json!("asking");
-            st["question"] = serde_json::to_value(q).expect("a question serialises");
-        }
-        publish(&self.mission, json!({"type": "question", "question": q}));
-        let a = self
-            .answers
-            .recv_timeout(Duration::from_secs(30 * 60))
-            .map_err(|_| DialogueError::Human("no answer within 30 minutes".into()))?;
-        let mut st = self.mission.state.lock().expect("mission lock");
-        st["status"] = json!("planning");
-        st["question"] = Value::Null;
-        Ok(a)
-    }
-}
-
-/// Forwards the session's record events to the page.
+/// Forwards the session's events to the page and keeps the transcript.
 struct Forward(Arc<Mission>);
 
 impl Recorder for Forward {
-    fn record(&mut self, event: &Value) -> Result<(), DialogueError> {
-        if event["event"] == "turn" {
-            let mut st = self.0.state.lock().expect("mission lock");
-            if let Some(t) = st["transcript"].as_array_mut() {
-                t.push(json!({"speaker": event["speaker"], "text": event["text"], "about": event["about"]}));
-            }
+    fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
+        if let Event::Turn(t) = event {
+            self.0
+                .state
+                .lock()
+                .expect("mission lock")
+                .transcript
+                .push(t.clone());
         }
-        publish(&self.0, json!({"type": "event", "event": event}));
+        publish(
+            &self.0,
+            &StreamEvent::Event {
+                event: event.clone(),
+            },
+        );
         Ok(())
     }
 }
@@ -325,65 +323,90 @@ async fn start_mission(
     }
     let strategy = match req.strategy.as_deref() {
         None => Strategy::Proposed,
-        Some(n) => Strategy::parse(n).ok_or_else(|| {
-            bad(format!(
-                "`strategy` {n:?}: use proposed, passive, exhaustive or optimistic"
-            ))
-        })?,
+        Some(n) => n
+            .parse::<Strategy>()
+            .map_err(|e| bad(format!("`strategy`: {e}")))?,
     };
     let id = s.next.fetch_add(1, Ordering::Relaxed);
-    let (tx, rx) = std::sync::mpsc::channel();
+    let (human, answers) = channel(s.config.answer_timeout);
     let (events, _) = broadcast::channel(256);
     let mission = Arc::new(Mission {
-        state: Mutex::new(json!({
-            "id": id, "kind": "mission", "status": "planning", "instruction": req.instruction,
-            "strategy": strategy.name(), "transcript": [], "question": null, "outcome": null,
-            "error": null, "uav": null,
-        })),
+        state: Mutex::new(MissionState {
+            id,
+            kind: Kind::Mission,
+            status: MissionStatus::Planning,
+            instruction: req.instruction.clone(),
+            strategy,
+            transcript: Vec::new(),
+            question: None,
+            outcome: None,
+            error: None,
+            uav: None,
+        }),
         events,
-        answers: Mutex::new(tx),
+        answers,
     });
     s.missions
         .lock()
         .expect("missions lock")
         .insert(id, mission.clone());
     let scene = s.scene.lock().expect("scene lock").clone();
-    let instruction = req.instruction.clone();
-    std::thread::spawn(move || {
-        let mut human = ChannelHuman {
-            mission: mission.clone(),
-            answers: rx,
-        };
-        let mut rec = Forward(mission.clone());
-        let config = Config {
-            strategy,
-            ..Config::default()
-        };
-        let r = run_session(
-            &scene,
-            &instruction,
-            &mut Offline::new(),
-            &mut human,
-            &mut rec,
-            config,
-            KnowledgeBase::default(),
-        );
-        let mut st = mission.state.lock().expect("mission lock");
-        match r {
-            Ok(o) => {
-                st["status"] = json!(if o.complete() { "done" } else { "no_safe_path" });
-                st["outcome"] = serde_json::to_value(&o).expect("an outcome serialises");
-                st["question"] = Value::Null;
-            }
-            Err(e) => {
-                st["status"] = json!("failed");
-                st["error"] = json!(e.to_string());
-            }
+    let instruction = req.instruction;
+    let m = mission.clone();
+    let mut human = human.on_ask(move |q| {
+        {
+            let mut st = m.state.lock().expect("mission lock");
+            st.status = MissionStatus::Asking;
+            st.question = Some(q.clone());
         }
-        let snapshot = st.clone();
-        drop(st);
-        publish(&mission, json!({"type": "finished", "state": snapshot}));
+        publish(
+            &m,
+            &StreamEvent::Question {
+                question: q.clone(),
+            },
+        );
     });
+    s.pool.spawn(Box::new(move || {
+        Box::pin(async move {
+            let mut rec = Forward(mission.clone());
+            let config = Config {
+                strategy,
+                ..Config::default()
+            };
+            let mut model = Offline::new();
+            let r = session(
+                &scene,
+                &instruction,
+                &mut model,
+                &mut human,
+                &mut rec,
+                config,
+                KnowledgeBase::default(),
+            )
+            .await;
+            drop(human);
+            let snapshot = {
+                let mut st = mission.state.lock().expect("mission lock");
+                st.question = None;
+                match r {
+                    Ok(o) => {
+                        st.status = if o.complete() {
+                            MissionStatus::Done
+                        } else {
+                            MissionStatus::NoSafePath
+                        };
+                        st.outcome = Some(o);
+                    }
+                    Err(e) => {
+                        st.status = MissionStatus::Failed;
+                        st.error = Some(e.to_string());
+                    }
+                }
+                st.clone()
+            };
+            publish(&mission, &StreamEvent::Finished { state: snapshot });
+        })
+    }));
     Ok(Json(json!({"id": id})))
 }
 
@@ -397,15 +420,17 @@ fn mission(s: &AppState, id: u64) -> Result<Arc<Mission>, ApiError> {
 }
 
 async fn get_mission(State(s): St, Path(id): Path<u64>) -> Result<Json<Value>, ApiError> {
-    Ok(Json(
-        mission(&s, id)?.state.lock().expect("mission lock").clone(),
-    ))
+    let st = mission(&s, id)?.state.lock().expect("mission lock").clone();
+    Ok(Json(json!(st)))
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AnswerReq {
     text: String,
+    /// The question this answers (`question.id`); without it, the open question.
+    #[serde(default)]
+    question_id: Option<u64>,
 }
 
 async fn answer(
@@ -417,20 +442,25 @@ async fn answer(
     s.authorise(&headers)?;
     let req = body(req)?;
     let m = mission(&s, id)?;
-    if m.state.lock().expect("mission lock")["question"].is_null() {
-        return Err(ApiError(
-            StatusCode::CONFLICT,
-            "the robot is not asking anything now".into(),
-        ));
-    }
     if req.text.len() > 2000 {
         return Err(bad("`text` is longer than 2000 characters"));
     }
-    m.answers
-        .lock()
-        .expect("answer lock")
-        .send(req.text)
-        .map_err(|_| ApiError(StatusCode::CONFLICT, "the mission has ended".into()))?;
+    let open = m.answers.question().map(|q| q.id);
+    let qid = req.question_id.or(open).ok_or_else(|| {
+        ApiError(
+            StatusCode::CONFLICT,
+            "the robot is not asking anything now".into(),
+        )
+    })?;
+    m.answers.answer(qid, req.text).map_err(|e| match e {
+        AnswerRejected::Closed => ApiError(StatusCode::CONFLICT, "the mission has ended".into()),
+        other => ApiError(StatusCode::CONFLICT, other.to_string()),
+    })?;
+    {
+        let mut st = m.state.lock().expect("mission lock");
+        st.status = MissionStatus::Planning;
+        st.question = None;
+    }
     Ok(Json(json!({"ok": true})))
 }
 
@@ -442,31 +472,29 @@ async fn execute(
 ) -> Result<Json<Value>, ApiError> {
     s.authorise(&headers)?;
     let m = mission(&s, id)?;
-    let legs = {
-        let st = m.state.lock().expect("mission lock");
-        if st["status"] != "done" {
-            return Err(ApiError(
-                StatusCode::CONFLICT,
-                "there is no complete plan to execute".into(),
-            ));
-        }
-        st["outcome"]["legs"].clone()
-    };
-    let mut pts: Vec<[f64; 2]> = Vec::new();
-    for l in legs.as_array().into_iter().flatten() {
-        for w in l["path"]["waypoints"].as_array().into_iter().flatten() {
-            if let (Some(x), Some(y)) = (w[0].as_f64(), w[1].as_f64()) {
-                pts.push([x, y]);
+    let pts: Vec<[f64; 2]> = {
+        let mut st = m.state.lock().expect("mission lock");
+        let legs = match (&st.status, &st.outcome) {
+            (MissionStatus::Done, Some(o)) => o.legs.clone(),
+            _ => {
+                return Err(ApiError(
+                    StatusCode::CONFLICT,
+                    "there is no complete plan to execute".into(),
+                ))
             }
-        }
-    }
-    m.state.lock().expect("mission lock")["status"] = json!("executing");
+        };
+        st.status = MissionStatus::Executing;
+        legs.iter()
+            .filter_map(|l| l.path.as_ref())
+            .flat_map(|p| p.waypoints.iter().copied())
+            .collect()
+    };
     tokio::spawn(async move {
         let speed = 1.0;
         let dt = 0.04;
         let mut tick = tokio::time::interval(Duration::from_secs_f64(dt));
         for w in pts.windows(2) {
-            let len = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
+            let len = coplan_core::scene::distance(w[0], w[1]);
             let steps = (len / (speed * dt)).ceil().max(1.0) as usize;
             for k in 1..=steps {
                 tick.tick().await;
@@ -475,24 +503,18 @@ async fn execute(
                     w[0][0] + f * (w[1][0] - w[0][0]),
                     w[0][1] + f * (w[1][1] - w[0][1]),
                 ];
-                m.state.lock().expect("mission lock")["uav"] = json!(p);
-                publish(&m, json!({"type": "uav", "pos": p}));
+                m.state.lock().expect("mission lock").uav = Some(p);
+                publish(&m, &StreamEvent::Uav { pos: p });
             }
         }
-        m.state.lock().expect("mission lock")["status"] = json!("executed");
-        publish(&m, json!({"type": "executed"}));
+        m.state.lock().expect("mission lock").status = MissionStatus::Executed;
+        publish(&m, &StreamEvent::Executed);
     });
     Ok(Json(json!({"ok": true})))
 }
 
-async fn stream(mut socket: WebSocket, snapshot: Value, mut rx: broadcast::Receiver<String>) {
-    if socket
-        .send(Message::Text(
-            json!({"type": "snapshot", "state": snapshot}).to_string(),
-        ))
-        .await
-        .is_err()
-    {
+async fn stream(mut socket: WebSocket, snapshot: String, mut rx: broadcast::Receiver<String>) {
+    if socket.send(Message::Text(snapshot)).await.is_err() {
         return;
     }
     loop {
@@ -516,7 +538,8 @@ async fn mission_ws(
     ws: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
     let m = mission(&s, id)?;
-    let snapshot = m.state.lock().expect("mission lock").clone();
+    let state = m.state.lock().expect("mission lock").clone();
+    let snapshot = StreamEvent::MissionSnapshot { state }.text();
     let rx = m.events.subscribe();
     Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
 }
@@ -551,22 +574,19 @@ async fn start_sim(
         .find(|l| l.name == req.layout)
         .cloned()
         .ok_or_else(|| bad(format!("`layout` {:?}: no such layout", req.layout)))?;
+    // `manual` is the one name that is not a behaviour pattern: the page drives the human.
     let manual = req.human == "manual";
     let pattern = if manual {
         Pattern::RationalA
     } else {
-        Pattern::parse(&req.human).ok_or_else(|| {
-            bad(format!(
-                "`human` {:?}: use rational-a, rational-b, ambiguous or manual",
-                req.human
-            ))
-        })?
+        req.human
+            .parse::<Pattern>()
+            .map_err(|e| bad(format!("`human`: {e} (or manual)")))?
     };
-    let policy = match req.policy.as_str() {
-        "proposed" => Policy::Proposed,
-        "noncoop" => Policy::NonCooperative,
-        other => return Err(bad(format!("`policy` {other:?}: use proposed or noncoop"))),
-    };
+    let policy = req
+        .policy
+        .parse::<Policy>()
+        .map_err(|e| bad(format!("`policy`: {e}")))?;
     let ep = Episode::new(&layout, pattern, req.operator, policy, req.seed)
         .map_err(|e| bad(e.to_string()))?;
     let id = s.next.fetch_add(1, Ordering::Relaxed);
@@ -574,9 +594,14 @@ async fn start_sim(
     let (tx, mut rx) = tokio::sync::mpsc::channel(16);
     let sim = Arc::new(Sim {
         layout: layout.name.clone(),
-        state: Mutex::new(
-            json!({"id": id, "kind": "sim", "status": "running", "layout": layout.name}),
-        ),
+        state: Mutex::new(SimState {
+            id,
+            kind: Kind::Sim,
+            status: SimStatus::Running,
+            layout: layout.name.clone(),
+            state: None,
+            metrics: None,
+        }),
         events,
         commands: tx,
     });
@@ -601,31 +626,37 @@ async fn start_sim(
             k += 1;
             let done = w.finished();
             if k % 4 == 0 || done {
-                let name = |o: Option<usize>| o.map(|i| ids[i].clone());
-                let belief: BTreeMap<&String, f64> =
-                    ids.iter().zip(w.belief()).map(|(i, p)| (i, *p)).collect();
-                let completed: Vec<&String> = ids
-                    .iter()
-                    .zip(w.completed())
-                    .filter(|(_, &c)| c)
-                    .map(|(i, _)| i)
-                    .collect();
-                let state = json!({
-                    "type": "state", "t": w.time(), "robot": w.r_agent.pos, "human": w.h_agent.pos,
-                    "belief": belief, "target": name(w.robot_target().0),
-                    "reason": format!("{:?}", w.robot_target().1), "human_goal": name(w.human_goal()),
-                    "completed": completed,
-                });
-                *sim.state.lock().expect("sim lock") = json!({"id": id, "kind": "sim", "layout": sim.layout, "status": if done { "done" } else { "running" }, "state": state});
-                let _ = sim.events.send(state.to_string());
+                let (task, reason) = w.robot_target();
+                let frame = SimFrame {
+                    t: w.time(),
+                    robot: w.r_agent.pos,
+                    human: w.h_agent.pos,
+                    intent: IntentReport::new(&ids, w.belief()).with_robot(&ids, task, reason),
+                    human_goal: w.human_goal().map(|i| ids[i].clone()),
+                    completed: completed_ids(&ids, w.completed()),
+                };
+                let text = StreamEvent::State(frame.clone()).text();
+                {
+                    let mut st = sim.state.lock().expect("sim lock");
+                    st.state = Some(frame);
+                    if done {
+                        st.status = SimStatus::Done;
+                    }
+                }
+                let _ = sim.events.send(text);
             }
             if done {
                 let r = w.result();
-                let metrics = json!({"type": "done", "completion_time": r.completion_time, "timed_out": r.timed_out,
-                    "total_distance": r.total_distance, "human_distance": r.human_distance,
-                    "avg_true_prob": r.intent.avg_true_prob, "top1": r.intent.top1});
-                sim.state.lock().expect("sim lock")["metrics"] = metrics.clone();
-                let _ = sim.events.send(metrics.to_string());
+                let metrics = SimMetrics {
+                    completion_time: r.completion_time,
+                    timed_out: r.timed_out,
+                    total_distance: r.total_distance,
+                    human_distance: r.human_distance,
+                    avg_true_prob: r.intent.avg_true_prob,
+                    top1: r.intent.top1,
+                };
+                sim.state.lock().expect("sim lock").metrics = Some(metrics.clone());
+                let _ = sim.events.send(StreamEvent::Done(metrics).text());
                 return;
             }
         }
@@ -643,7 +674,8 @@ fn sim(s: &AppState, id: u64) -> Result<Arc<Sim>, ApiError> {
 }
 
 async fn get_sim(State(s): St, Path(id): Path<u64>) -> Result<Json<Value>, ApiError> {
-    Ok(Json(sim(&s, id)?.state.lock().expect("sim lock").clone()))
+    let st = sim(&s, id)?.state.lock().expect("sim lock").clone();
+    Ok(Json(json!(st)))
 }
 
 #[derive(Deserialize)]
@@ -696,7 +728,8 @@ async fn sim_ws(
     ws: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
     let sm = sim(&s, id)?;
-    let snapshot = sm.state.lock().expect("sim lock").clone();
+    let state = sm.state.lock().expect("sim lock").clone();
+    let snapshot = StreamEvent::SimSnapshot { state }.text();
     let rx = sm.events.subscribe();
     Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
 }

@@ -90,9 +90,10 @@ pub enum Stt {
     /// The page uses the browser's speech recognition where it has one.
     Browser,
     /// The server runs PocketSphinx (`pocketsphinx_continuous`) on the uploaded WAV, after `sox`
-    /// converts it to 16 kHz mono. Decoding is constrained to a bag-of-words grammar of answer
-    /// words plus `vocabulary` (the scene's labels, colours and id parts): the generic language
-    /// model mishears synthetic and accented speech badly, the grammar much less.
+    /// converts it to 16 kHz mono. Decoding is constrained to a bag-of-words grammar of
+    /// `vocabulary` (`coplan_core::lexicon::recogniser_vocabulary`: the answer words and the
+    /// scene's labels, colours and id parts): the generic language model mishears synthetic and
+    /// accented speech badly, the grammar much less.
     PocketSphinx {
         /// Extra words the answers may use.
         vocabulary: Vec<String>,
@@ -100,14 +101,6 @@ pub enum Stt {
     /// An OpenAI-compatible `/v1/audio/transcriptions` endpoint (Whisper).
     OpenAi(AudioApi),
 }
-
-/// Words every answer may use.
-const ANSWER_WORDS: &[&str] = &[
-    "yes", "no", "yeah", "nope", "not", "the", "a", "an", "it", "it's", "is", "one", "neither",
-    "both", "all", "none", "only", "any", "of", "them", "i", "don't", "know", "you", "can",
-    "can't", "fly", "through", "pass", "and", "but", "first", "second", "third", "left", "right",
-    "big", "small",
-];
 
 const DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
 
@@ -118,8 +111,7 @@ fn grammar(vocabulary: &[String]) -> Option<String> {
         .lines()
         .filter_map(|l| l.split_whitespace().next())
         .collect();
-    let mut words: Vec<String> = ANSWER_WORDS.iter().map(|w| w.to_string()).collect();
-    words.extend(vocabulary.iter().map(|w| w.to_lowercase()));
+    let mut words: Vec<String> = vocabulary.iter().map(|w| w.to_lowercase()).collect();
     words.sort();
     words.dedup();
     words.retain(|w| known.contains(w.as_str()));

@@ -117,7 +117,7 @@ function drawCoop(v) {
     dot(v, t.pos, colour, 10, t.id + (t.kind === "cooperative" ? " (coop)" : ""));
   }
   if (st) {
-    dot(v, st.robot, "#1f6feb", 7, "robot → " + (st.target || "–"));
+    dot(v, st.robot, "#1f6feb", 7, "robot → " + (st.robot_task || "–"));
     dot(v, st.human, "#f0a030", 7, "human");
   }
 }
@@ -219,7 +219,8 @@ async function sendAnswer(text) {
   // Cleared before the request: the next question may arrive before the response does.
   const asked = state.question;
   state.question = null;
-  try { await api("POST", `/api/missions/${state.mission}/answer`, { text }); }
+  // The answer names the question it answers: it can never be taken for the next one.
+  try { await api("POST", `/api/missions/${state.mission}/answer`, { text, question_id: asked.id }); }
   catch (e) { state.question = asked; say("system", "error: " + e.message); }
 }
 
@@ -298,7 +299,7 @@ $("start-sim").addEventListener("click", async () => {
     const r = await api("POST", "/api/sims", { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value });
     state.sim = r.id;
     connect(`/api/sims/${r.id}/ws`, (ev) => {
-      if (ev.type === "state") { state.simState = ev; drawBars(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.target || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
+      if (ev.type === "state") { state.simState = ev; drawBars(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
       if (ev.type === "done") $("sim-status").textContent += ` — finished in ${ev.completion_time.toFixed(1)} s, top-1 ${ev.top1.toFixed(2)}`;
     });
   } catch (e) { $("sim-status").textContent = "error: " + e.message; }

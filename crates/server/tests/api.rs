@@ -5,7 +5,7 @@
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
 
-use coplan_server::{builtin_layouts, default_scene, router, ServerConfig, Stt, Tts};
+use coplan_server::{default_scene, router, ServerConfig, Stt, Tts};
 use serde_json::{json, Value};
 
 const TOKEN: &str = "test-token";
@@ -14,21 +14,18 @@ fn start(stt: Stt) -> String {
     let std_listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
     let addr = std_listener.local_addr().expect("addr");
     std_listener.set_nonblocking(true).expect("nonblocking");
-    let mut vocabulary = Vec::new();
     let scene = default_scene();
-    for o in &scene.objects {
-        vocabulary.extend(o.id.split('-').map(str::to_string));
-    }
+    // The recogniser expects what `coplan serve` tells it to: the lexicon's words for this scene.
     let stt = match stt {
-        Stt::PocketSphinx { .. } => Stt::PocketSphinx { vocabulary },
+        Stt::PocketSphinx { .. } => Stt::PocketSphinx {
+            vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
+        },
         s => s,
     };
     let config = ServerConfig {
-        scene,
-        token: TOKEN.into(),
-        layouts: builtin_layouts(),
         tts: Tts::EspeakNg,
         stt,
+        ..ServerConfig::new(scene, TOKEN)
     };
     std::thread::spawn(move || {
         let rt = tokio::runtime::Runtime::new().expect("runtime");

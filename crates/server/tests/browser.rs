@@ -6,7 +6,7 @@ use std::net::TcpListener;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use coplan_server::{builtin_layouts, default_scene, router, ServerConfig, Stt, Tts};
+use coplan_server::{default_scene, router, ServerConfig};
 use serde_json::{json, Value};
 
 struct Kill(Child);
@@ -29,13 +29,7 @@ fn start_server() -> String {
     let l = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
     let addr = l.local_addr().expect("addr");
     l.set_nonblocking(true).expect("nonblocking");
-    let config = ServerConfig {
-        scene: default_scene(),
-        token: "browser-token".into(),
-        layouts: builtin_layouts(),
-        tts: Tts::Browser,
-        stt: Stt::Browser,
-    };
+    let config = ServerConfig::new(default_scene(), "browser-token");
     std::thread::spawn(move || {
         tokio::runtime::Runtime::new()
             .expect("rt")

@@ -31,15 +31,11 @@ pub enum Pattern {
 }
 
 impl Pattern {
-    /// Parses `rational-a`, `rational-b` or `ambiguous`.
-    pub fn parse(s: &str) -> Option<Pattern> {
-        match s {
-            "rational-a" => Some(Pattern::RationalA),
-            "rational-b" => Some(Pattern::RationalB),
-            "ambiguous" => Some(Pattern::Ambiguous),
-            _ => None,
-        }
-    }
+    /// Every pattern's name, as the command line and the APIs spell it.
+    pub const NAMES: &'static [&'static str] = &["rational-a", "rational-b", "ambiguous"];
+
+    /// Every pattern, in the order of [`Pattern::NAMES`].
+    pub const ALL: [Pattern; 3] = [Pattern::RationalA, Pattern::RationalB, Pattern::Ambiguous];
 
     /// The name used on the command line.
     pub fn name(self) -> &'static str {
@@ -53,6 +49,21 @@ impl Pattern {
     /// Whether the pattern counts as rational in the intent metrics.
     pub fn is_rational(self) -> bool {
         !matches!(self, Pattern::Ambiguous)
+    }
+}
+
+impl std::str::FromStr for Pattern {
+    type Err = coplan_core::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Pattern::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| coplan_core::error::UnknownName {
+                what: "human pattern",
+                given: s.to_string(),
+                expected: Pattern::NAMES,
+            })
     }
 }
 

@@ -2,6 +2,7 @@
 
 use super::*;
 use coplan_dialogue::Offline;
+use serde_json::Value;
 
 fn layout() -> Layout {
     Layout::from_json(

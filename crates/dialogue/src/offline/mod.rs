@@ -1,0 +1,348 @@
+//! The offline backend: a deterministic, rule-based stand-in for the language model.
+//!
+//! It covers the imperative forms of the paper's commands and their everyday variants:
+//! "get / pick up / take / grab / fetch X from Y", "deliver / bring / take / give it (them, both
+//! of them) to Z", "go / fly to Z", "and then …", "(and) back to your initial position" /
+//! "return to the start", "hover", "land". Grounding matches label synonyms, colours, size words
+//! (big, small), distance words (nearest, farthest, "nearest the door") and map-view directions
+//! (left = smaller x, right = larger x). Answers are read as yes/no, per-object lists ("the net
+//! yes, the smoke no"), "neither"/"both", "only the net", an object named by id, label or colour,
+//! "any will do", and "I don't know".
+//!
+//! What it cannot parse it says so, with what it did understand, and never guesses a plan.
+//!
+//! One file per stage: `instruction` (instruction → prototype), `grounding` (description →
+//! priors and tool), `answers` (answer text → choice or passability). Words come from the one
+//! lexicon, [`coplan_core::lexicon`].
+
+mod answers;
+mod grounding;
+mod instruction;
+
+use coplan_core::{Answer, Scene};
+
+pub use answers::{offline_choice, offline_passability};
+pub use coplan_core::lexicon::{canonical_label, object_label, words};
+pub use grounding::{offline_priors, offline_tool};
+pub use instruction::parse_instruction;
+
+use crate::backend::{Choice, Grounding, LanguageModel, Usage};
+use crate::kb::KnowledgeBase;
+use crate::prototype::{Prototype, TargetDescription};
+use crate::DialogueError;
+
+/// Articles and determiners that carry no meaning for grounding.
+const STOP: &[&str] = &[
+    "the", "a", "an", "some", "your", "my", "our", "this", "that", "one",
+];
+
+fn strip_articles(ws: &[String]) -> Vec<String> {
+    ws.iter()
+        .filter(|w| !STOP.contains(&w.as_str()))
+        .cloned()
+        .collect()
+}
+
+/// A colour word in its canonical spelling ("gray" → "grey"); other words lower-cased.
+fn normalise_colour(c: &str) -> String {
+    coplan_core::lexicon::canonical_colour(c).map_or_else(|| c.to_lowercase(), str::to_string)
+}
+
+/// The offline backend.
+#[derive(Debug, Clone, Default)]
+pub struct Offline {
+    usage: Usage,
+}
+
+impl Offline {
+    /// A new offline backend.
+    pub fn new() -> Self {
+        Offline::default()
+    }
+}
+
+impl LanguageModel for Offline {
+    fn name(&self) -> String {
+        "offline".into()
+    }
+
+    fn prototype(
+        &mut self,
+        instruction: &str,
+        scene: &Scene,
+        _kb: &KnowledgeBase,
+    ) -> Result<Prototype, DialogueError> {
+        self.usage.calls += 1;
+        parse_instruction(instruction, scene)
+    }
+
+    fn ground(
+        &mut self,
+        target: &TargetDescription,
+        scene: &Scene,
+        kb: &KnowledgeBase,
+    ) -> Result<Grounding, DialogueError> {
+        self.usage.calls += 1;
+        Ok(Grounding {
+            priors: offline_priors(target, scene, kb),
+            tool: offline_tool(target, scene, kb),
+        })
+    }
+
+    fn interpret_choice(
+        &mut self,
+        _question: &str,
+        answer: &str,
+        candidates: &[usize],
+        scene: &Scene,
+    ) -> Result<Choice, DialogueError> {
+        self.usage.calls += 1;
+        Ok(offline_choice(answer, candidates, scene))
+    }
+
+    fn interpret_passability(
+        &mut self,
+        _question: &str,
+        answer: &str,
+        objects: &[usize],
+        scene: &Scene,
+    ) -> Result<Vec<Option<Answer>>, DialogueError> {
+        self.usage.calls += 1;
+        Ok(offline_passability(answer, objects, scene))
+    }
+
+    fn usage(&self) -> Usage {
+        self.usage
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::Tool;
+    use crate::prototype::Step;
+    use coplan_core::Object;
+
+    fn arena() -> Scene {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/scenes/paper-arena.json"
+        ))
+        .expect("example scene");
+        Scene::from_json(&text).expect("valid")
+    }
+
+    fn nav(p: &Prototype) -> Vec<(String, Option<String>)> {
+        p.steps
+            .iter()
+            .filter_map(|s| match s {
+                Step::Navigate { target } => Some((target.text.clone(), target.item.clone())),
+                Step::ReturnToStart => Some(("START".into(), None)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn parses_the_papers_three_commands() {
+        let s = arena();
+        let p = parse_instruction(
+            "Get the medicine from the box and deliver it to the person.",
+            &s,
+        )
+        .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the box) → pick_up(medicine) → navigate(the person) → drop_off(medicine)"
+        );
+        let p = parse_instruction(
+            "Pick up the medicine from the box, deliver it to the person and back to your initial position.",
+            &s,
+        )
+        .expect("parses");
+        assert_eq!(nav(&p).last().expect("some").0, "START");
+        let p = parse_instruction(
+            "Pick up medicine from the black box and then take the bandage from the blue box and deliver both of them to the person",
+            &s,
+        )
+        .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the black box) → pick_up(medicine) → navigate(the blue box) → pick_up(bandage) → navigate(the person) → drop_off(medicine, bandage)"
+        );
+    }
+
+    #[test]
+    fn everyday_variants() {
+        let s = arena();
+        let p = parse_instruction(
+            "grab the medicine from the black box then bring it to the injured person",
+            &s,
+        )
+        .expect("parses");
+        assert_eq!(nav(&p).len(), 2);
+        let p = parse_instruction("Take the water from the box to the person", &s).expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the box) → pick_up(water) → navigate(the person) → drop_off(water)"
+        );
+        let p = parse_instruction("Fly to the blue box and land", &s).expect("parses");
+        assert_eq!(p.summary(), "navigate(the blue box) → land");
+        let p = parse_instruction(
+            "Take the medicine to the person, then return to the start",
+            &s,
+        )
+        .expect("parses");
+        assert_eq!(nav(&p)[0].0, "where the medicine is");
+        assert_eq!(nav(&p)[2].0, "START");
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_parse() {
+        let s = arena();
+        assert!(matches!(
+            parse_instruction("   ", &s),
+            Err(DialogueError::EmptyInstruction)
+        ));
+        let e = parse_instruction("Get the medicine from the box and sing a song", &s)
+            .expect_err("not understood");
+        let msg = e.to_string();
+        assert!(msg.contains("sing a song"), "{msg}");
+        assert!(msg.contains("navigate(the box)"), "{msg}");
+        assert!(msg.contains("--backend openai"), "{msg}");
+    }
+
+    #[test]
+    fn grounding_priors_and_tools() {
+        let s = arena();
+        let kb = KnowledgeBase::default();
+        let box_ = TargetDescription {
+            text: "the box".into(),
+            item: Some("medicine".into()),
+        };
+        let p = offline_priors(&box_, &s, &kb);
+        let ids: Vec<&str> = (0..p.len())
+            .filter(|&i| p[i] >= 0.5)
+            .map(|i| s.objects[i].id.as_str())
+            .collect();
+        assert_eq!(ids, vec!["blue-box", "black-box", "yellow-box"]);
+        let black = TargetDescription {
+            text: "the black box".into(),
+            item: None,
+        };
+        let p = offline_priors(&black, &s, &kb);
+        assert_eq!((0..p.len()).filter(|&i| p[i] >= 0.5).count(), 1);
+        let near = TargetDescription {
+            text: "the nearest box".into(),
+            item: None,
+        };
+        assert_eq!(offline_tool(&near, &s, &kb), Tool::Nearest { from: None });
+        let near_net = TargetDescription {
+            text: "the box nearest the net".into(),
+            item: None,
+        };
+        let net = s.object_index("net");
+        assert_eq!(
+            offline_tool(&near_net, &s, &kb),
+            Tool::Nearest { from: net }
+        );
+        let big = TargetDescription {
+            text: "the big box".into(),
+            item: None,
+        };
+        assert_eq!(offline_tool(&big, &s, &kb), Tool::Largest);
+        let mut kb2 = KnowledgeBase::default();
+        kb2.item_location
+            .insert("medicine".into(), "black-box".into());
+        let p = offline_priors(&box_, &s, &kb2);
+        assert_eq!(p[s.object_index("black-box").expect("exists")], 1.0);
+        assert_eq!(p.iter().sum::<f64>(), 1.0);
+    }
+
+    #[test]
+    fn reads_choices() {
+        let s = arena();
+        let c: Vec<usize> = ["blue-box", "black-box", "yellow-box"]
+            .iter()
+            .map(|i| s.object_index(i).expect("exists"))
+            .collect();
+        assert_eq!(
+            offline_choice("The black box.", &c, &s),
+            Choice::Object(c[1])
+        );
+        assert_eq!(
+            offline_choice("it's in the yellow one", &c, &s),
+            Choice::Object(c[2])
+        );
+        assert_eq!(
+            offline_choice("not the yellow one, the blue one", &c, &s),
+            Choice::Object(c[0])
+        );
+        assert_eq!(offline_choice("the second", &c, &s), Choice::Object(c[1]));
+        assert_eq!(offline_choice("any of them", &c, &s), Choice::Any);
+        assert_eq!(offline_choice("I don't know", &c, &s), Choice::Unknown);
+        assert_eq!(offline_choice("the box", &c, &s), Choice::Unreadable);
+        assert_eq!(
+            offline_choice("purple elephants", &c, &s),
+            Choice::Unreadable
+        );
+    }
+
+    #[test]
+    fn reads_passability() {
+        let s = arena();
+        let o = vec![
+            s.object_index("net").expect("net"),
+            s.object_index("yellow-box").expect("yb"),
+        ];
+        let p = |a: &str| offline_passability(a, &o, &s);
+        use Answer::*;
+        assert_eq!(p("yes"), vec![Some(Passable), Some(Passable)]);
+        assert_eq!(p("No."), vec![Some(Blocked), Some(Blocked)]);
+        assert_eq!(p("neither"), vec![Some(Blocked), Some(Blocked)]);
+        assert_eq!(p("yes, both"), vec![Some(Passable), Some(Passable)]);
+        assert_eq!(
+            p("the net yes, the yellow box no"),
+            vec![Some(Passable), Some(Blocked)]
+        );
+        assert_eq!(
+            p("you can fly through the net but not the box"),
+            vec![Some(Passable), Some(Blocked)]
+        );
+        assert_eq!(p("only the net"), vec![Some(Passable), Some(Blocked)]);
+        assert_eq!(p("I don't know"), vec![Some(Unknown), Some(Unknown)]);
+        assert_eq!(
+            p("the net is fine, not sure about the yellow box"),
+            vec![Some(Passable), Some(Unknown)]
+        );
+        assert_eq!(p("bananas"), vec![None, None]);
+    }
+
+    #[test]
+    fn look_alike_objects_are_told_apart_by_id() {
+        // Pins the complex-3 failure: two grey smokes, "the grey smoke yes, the grey smoke no"
+        // read both as blocked. The scripted human now names them by id, and an id beats a label.
+        let mut s = arena();
+        for (id, y) in [("smoke-a", 0.5), ("smoke-b", 2.0)] {
+            s.objects.push(Object {
+                id: id.into(),
+                label: "smoke".into(),
+                color: Some("grey".into()),
+                min: [1.0, y],
+                max: [1.5, y + 0.5],
+                height: None,
+                confidence: None,
+                passable: 0.5,
+                embedding: None,
+            });
+        }
+        let o = vec![
+            s.object_index("smoke-a").expect("a"),
+            s.object_index("smoke-b").expect("b"),
+        ];
+        assert_eq!(
+            offline_passability("smoke-a yes, smoke-b no", &o, &s),
+            vec![Some(Answer::Passable), Some(Answer::Blocked)]
+        );
+    }
+}

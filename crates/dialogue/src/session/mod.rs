@@ -1,0 +1,420 @@
+//! One mode-1 session: instruction → plan prototype → target grounding (tools or questions) →
+//! joint obstacle queries → waypoint plan. The strategies of the paper's evaluation (proposed,
+//! passive, exhaustive) and the optimistic baseline share everything but their decisions
+//! (the private `obstacles::Decide` trait).
+//!
+//! [`session`] is `async`: it waits for answers through the [`Human`] seam without holding a
+//! thread, so a server can keep many sessions waiting. [`run_session`] drives one session to the
+//! end on the calling thread. Layout: this module is the driver; `targets` settles targets,
+//! `obstacles` holds the strategies, `evaluate` scores an outcome against the truth.
+
+mod evaluate;
+mod obstacles;
+mod outcome;
+mod targets;
+
+use std::time::{Duration, Instant};
+
+use coplan_core::error::UnknownName;
+use coplan_core::random::SplitMix64;
+use coplan_core::{Costs, Endpoint, PlanLimits, Scene};
+use serde::{Deserialize, Serialize};
+
+use crate::backend::LanguageModel;
+use crate::human::{Human, Question, Topic};
+use crate::kb::KnowledgeBase;
+use crate::prototype::{Prototype, Step};
+use crate::DialogueError;
+
+pub use evaluate::{evaluate, fnv1a64, scene_digest, Evaluation};
+pub use outcome::{
+    About, LegOut, LegSummary, Metrics, Outcome, PathOut, PlanSummary, ResolvedTarget, Speaker,
+    TargetSummary, Turn,
+};
+
+/// Default grounding threshold τ: an object is a target candidate when its prior is at least
+/// this. The offline grounder scores a label match 1 and a colour mismatch 0.02, so 0.5 keeps
+/// every object of the right kind and colour and drops the rest; an LLM's priors are scores of
+/// the same kind.
+pub const DEFAULT_TAU: f64 = 0.5;
+
+/// How many times an unreadable answer is followed by the question in other words.
+pub const MAX_REPHRASE: u8 = 2;
+
+/// Which strategy decides when to ask.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Strategy {
+    /// The paper's method: tools first, questions only when they change the plan, the exact
+    /// joint query policy for obstacles.
+    Proposed,
+    /// No questions: the most probable target (ties by distance from the robot), uncertain
+    /// objects treated as obstacles. It may fail.
+    Passive,
+    /// Asks about the target whenever it is ambiguous and about every uncertain object in the
+    /// map, one question each, then plans.
+    Exhaustive,
+    /// Targets as proposed; obstacles: plan as if every uncertain object were passable, ask
+    /// about the first uncertain object on the chosen route, replan (a common robotics
+    /// heuristic, the benchmark's extra baseline).
+    Optimistic,
+}
+
+impl Strategy {
+    /// Every strategy's name, as the command line and the APIs spell it.
+    pub const NAMES: &'static [&'static str] = &["proposed", "passive", "exhaustive", "optimistic"];
+
+    /// Every strategy, in the order of [`Strategy::NAMES`].
+    pub const ALL: [Strategy; 4] = [
+        Strategy::Proposed,
+        Strategy::Passive,
+        Strategy::Exhaustive,
+        Strategy::Optimistic,
+    ];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::Proposed => "proposed",
+            Strategy::Passive => "passive",
+            Strategy::Exhaustive => "exhaustive",
+            Strategy::Optimistic => "optimistic",
+        }
+    }
+}
+
+impl std::str::FromStr for Strategy {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Strategy::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| UnknownName {
+                what: "strategy",
+                given: s.to_string(),
+                expected: Strategy::NAMES,
+            })
+    }
+}
+
+/// Session settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Grounding threshold τ (default [`DEFAULT_TAU`]).
+    pub tau: f64,
+    /// λ1 and λ2.
+    pub costs: Costs,
+    /// Seed of the random-choice tool.
+    pub seed: u64,
+    /// Grid and search limits.
+    pub limits: PlanLimits,
+    /// Exact-DP limit (relevant objects) before the greedy fallback.
+    pub exact_limit: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            strategy: Strategy::Proposed,
+            tau: DEFAULT_TAU,
+            costs: Costs::default(),
+            seed: 0,
+            limits: PlanLimits::default(),
+            exact_limit: coplan_core::policy::DEFAULT_EXACT_LIMIT,
+        }
+    }
+}
+
+/// The session's header event: what was run, on which scene, with which settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionInfo {
+    /// Digest of the scene ([`scene_digest`]).
+    pub scene_digest: String,
+    /// The instruction.
+    pub instruction: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The language backend's name.
+    pub backend: String,
+    /// τ.
+    pub tau: f64,
+    /// λ1.
+    pub query_cost: f64,
+    /// λ2.
+    pub verify_cost: f64,
+    /// Seed of the random-choice tool.
+    pub seed: u64,
+}
+
+/// One event of a session, as recorded (`--record`: one JSON object per line, tagged by
+/// `"event"`) and streamed (the web API, the ROS status topic).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    /// The session starts.
+    Session(SessionInfo),
+    /// Someone spoke.
+    Turn(Turn),
+    /// The plan prototype.
+    Prototype {
+        /// The prototype.
+        prototype: Prototype,
+    },
+    /// A question, with its topic, as it is asked.
+    Question {
+        /// The question.
+        question: Question,
+    },
+    /// The knowledge base after a change.
+    Kb {
+        /// The knowledge base.
+        kb: KnowledgeBase,
+    },
+    /// The final plan.
+    Plan {
+        /// The legs.
+        legs: Vec<LegOut>,
+        /// The targets.
+        targets: Vec<ResolvedTarget>,
+        /// The counters.
+        metrics: Metrics,
+    },
+}
+
+/// Receives every event of a session as it happens (the `--record` file, a web page).
+pub trait Recorder {
+    /// Records one event; implementations flush before returning.
+    fn record(&mut self, event: &Event) -> Result<(), DialogueError>;
+}
+
+/// A recorder that drops everything.
+pub struct NoRecord;
+
+impl Recorder for NoRecord {
+    fn record(&mut self, _event: &Event) -> Result<(), DialogueError> {
+        Ok(())
+    }
+}
+
+/// Shared state of a running session.
+pub(crate) struct Ctx<'a> {
+    scene: &'a Scene,
+    model: &'a mut dyn LanguageModel,
+    human: &'a mut dyn Human,
+    recorder: &'a mut dyn Recorder,
+    config: Config,
+    kb: KnowledgeBase,
+    transcript: Vec<Turn>,
+    metrics: Metrics,
+    waiting: Duration,
+    /// The id of the last question asked (0 before the first).
+    last_question: u64,
+    /// A note on the obstacle policy (the greedy fallback's reason).
+    note: Option<String>,
+}
+
+impl Ctx<'_> {
+    fn say(
+        &mut self,
+        speaker: Speaker,
+        text: &str,
+        about: Option<About>,
+    ) -> Result<(), DialogueError> {
+        let turn = Turn {
+            speaker,
+            text: text.into(),
+            about,
+        };
+        self.recorder.record(&Event::Turn(turn.clone()))?;
+        self.transcript.push(turn);
+        Ok(())
+    }
+
+    fn record_kb(&mut self) -> Result<(), DialogueError> {
+        self.recorder.record(&Event::Kb {
+            kb: self.kb.clone(),
+        })
+    }
+
+    /// A new question with the next id.
+    fn question(&mut self, text: String, topic: Topic, attempt: u8) -> Question {
+        self.last_question += 1;
+        Question {
+            id: self.last_question,
+            text,
+            topic,
+            attempt,
+        }
+    }
+
+    /// Asks a question, counting its cost, and returns the answer.
+    async fn ask(&mut self, q: &Question, verified: usize) -> Result<String, DialogueError> {
+        let about = match q.topic {
+            Topic::Target { .. } => About::Target,
+            Topic::Passability { .. } => About::Obstacle,
+        };
+        self.say(Speaker::Robot, &q.text, Some(about))?;
+        self.recorder.record(&Event::Question {
+            question: q.clone(),
+        })?;
+        match q.topic {
+            Topic::Target { .. } => self.metrics.target_queries += 1,
+            Topic::Passability { .. } => self.metrics.traversability_queries += 1,
+        }
+        self.metrics.objects_verified += verified;
+        self.metrics.interaction_cost += self.config.costs.batch(verified);
+        let started = Instant::now();
+        let answer = self.human.ask(q).await?;
+        self.waiting += started.elapsed();
+        self.say(Speaker::Human, &answer, Some(about))?;
+        Ok(answer)
+    }
+
+    fn name(&self, i: usize, among: &[usize]) -> String {
+        let o = &self.scene.objects[i];
+        let same = among
+            .iter()
+            .filter(|&&j| self.scene.objects[j].describe() == o.describe())
+            .count();
+        if same > 1 {
+            format!(
+                "the {} `{}` at ({:.1}, {:.1})",
+                o.describe(),
+                o.id,
+                o.rect().centre()[0],
+                o.rect().centre()[1]
+            )
+        } else {
+            format!("the {}", o.describe())
+        }
+    }
+
+    fn list(&self, items: &[usize], conj: &str) -> String {
+        let names: Vec<String> = items.iter().map(|&i| self.name(i, items)).collect();
+        match names.as_slice() {
+            [] => String::new(),
+            [one] => one.clone(),
+            [init @ .., last] => format!("{} {conj} {last}", init.join(", ")),
+        }
+    }
+}
+
+/// Runs one session to the end on the calling thread (see [`session`]).
+pub fn run_session(
+    scene: &Scene,
+    instruction: &str,
+    model: &mut dyn LanguageModel,
+    human: &mut dyn Human,
+    recorder: &mut dyn Recorder,
+    config: Config,
+    kb: KnowledgeBase,
+) -> Result<Outcome, DialogueError> {
+    crate::wait::block_on(session(
+        scene,
+        instruction,
+        model,
+        human,
+        recorder,
+        config,
+        kb,
+    ))
+}
+
+/// One session: the instruction read into a prototype, every target settled, the obstacles
+/// settled by the strategy, the legs planned. The future waits only inside [`Human::ask`].
+pub async fn session(
+    scene: &Scene,
+    instruction: &str,
+    model: &mut dyn LanguageModel,
+    human: &mut dyn Human,
+    recorder: &mut dyn Recorder,
+    config: Config,
+    kb: KnowledgeBase,
+) -> Result<Outcome, DialogueError> {
+    let started = Instant::now();
+    if instruction.trim().is_empty() {
+        return Err(DialogueError::EmptyInstruction);
+    }
+    let mut cx = Ctx {
+        scene,
+        model,
+        human,
+        recorder,
+        config,
+        kb,
+        transcript: Vec::new(),
+        metrics: Metrics::default(),
+        waiting: Duration::ZERO,
+        last_question: 0,
+        note: None,
+    };
+    let info = SessionInfo {
+        scene_digest: scene_digest(scene),
+        instruction: instruction.to_string(),
+        strategy: config.strategy,
+        backend: cx.model.name(),
+        tau: config.tau,
+        query_cost: config.costs.query,
+        verify_cost: config.costs.verify,
+        seed: config.seed,
+    };
+    cx.recorder.record(&Event::Session(info))?;
+    cx.say(Speaker::Human, instruction, None)?;
+    let prototype = cx.model.prototype(instruction, scene, &cx.kb)?;
+    cx.recorder.record(&Event::Prototype {
+        prototype: prototype.clone(),
+    })?;
+
+    // Targets.
+    let mut rng = SplitMix64::new(config.seed);
+    let mut targets = Vec::new();
+    let mut route = vec![Endpoint::Point(scene.robot.start)];
+    let mut here = scene.robot.start;
+    for (k, step) in prototype.steps.iter().enumerate() {
+        match step {
+            Step::Navigate { target } => {
+                let t = targets::resolve_target(&mut cx, k, target, here, &mut rng).await?;
+                let idx = scene
+                    .object_index(&t.object)
+                    .expect("resolved to a scene object");
+                here = scene.objects[idx].rect().centre();
+                route.push(Endpoint::Object(idx));
+                targets.push(t);
+            }
+            Step::ReturnToStart => {
+                here = scene.robot.start;
+                route.push(Endpoint::Point(scene.robot.start));
+            }
+            _ => {}
+        }
+    }
+    cx.record_kb()?;
+
+    // Obstacles.
+    let legs = obstacles::obstacles(config.strategy, &mut cx, &route).await?;
+    cx.record_kb()?;
+    cx.metrics.usage = cx.model.usage();
+    cx.metrics.planning_time_ms =
+        (started.elapsed().saturating_sub(cx.waiting)).as_secs_f64() * 1e3;
+    let outcome = Outcome {
+        instruction: instruction.to_string(),
+        strategy: config.strategy,
+        backend: cx.model.name(),
+        prototype,
+        targets,
+        legs,
+        transcript: cx.transcript,
+        kb: cx.kb,
+        metrics: cx.metrics,
+        note: cx.note,
+    };
+    cx.recorder.record(&Event::Plan {
+        legs: outcome.legs.clone(),
+        targets: outcome.targets.clone(),
+        metrics: outcome.metrics,
+    })?;
+    Ok(outcome)
+}

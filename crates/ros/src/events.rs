@@ -1,0 +1,130 @@
+//! The JSON the nodes publish on `std_msgs/String` topics: one typed event per thing that can
+//! happen (the planner's and the sim's `status`) and the mode-2 intent message. Documented in
+//! `docs/ros2.md`; the JSON is the `"event"`-tagged form of these types.
+
+use coplan_core::scene::Point;
+use coplan_core::wire::IntentReport;
+use coplan_dialogue::PlanSummary;
+use serde::Serialize;
+
+/// Where a dialogue plans from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanFrom {
+    /// The last robot pose received.
+    RobotPose(Point),
+    /// The scene file's start (no robot pose yet).
+    SceneStart(Point),
+}
+
+/// One event on the planner's `status` topic.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum PlannerEvent {
+    /// An instruction arrived while a dialogue runs.
+    Busy {
+        /// The instruction.
+        instruction: String,
+        /// Why it was refused.
+        message: String,
+    },
+    /// Something was refused or failed.
+    Error {
+        /// The instruction concerned, if any.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        instruction: Option<String>,
+        /// What went wrong.
+        message: String,
+    },
+    /// A dialogue started.
+    Session {
+        /// Where it plans from.
+        from: Option<PlanFrom>,
+    },
+    /// An answer arrived with no question open.
+    Ignored {
+        /// The answer.
+        answer: String,
+        /// Why it was ignored.
+        message: String,
+    },
+    /// A new scene was accepted.
+    Scene {
+        /// Its number of objects.
+        objects: usize,
+        /// `now`, or `to the next instruction` while a dialogue runs.
+        applies: &'static str,
+    },
+    /// The robot reached the end of a leg.
+    LegReached {
+        /// The leg's index.
+        leg: usize,
+        /// Where the robot was.
+        at: Point,
+    },
+    /// The last leg is reached.
+    MissionComplete {
+        /// The number of legs.
+        legs: usize,
+    },
+    /// Human poses arrive again after a hold.
+    Resume {
+        /// In words.
+        message: String,
+    },
+    /// The planner waits for its first robot pose.
+    Waiting {
+        /// In words.
+        message: String,
+    },
+    /// The watchdog holds the robot.
+    Hold {
+        /// In words.
+        message: String,
+        /// The hold point.
+        at: Point,
+    },
+    /// The dialogue ended without a safe path for some leg.
+    NoSafePath {
+        /// The plan.
+        #[serde(flatten)]
+        summary: PlanSummary,
+        /// In words.
+        message: String,
+    },
+    /// The dialogue ended with a plan (its legs follow on `plan`).
+    Plan {
+        /// The plan.
+        #[serde(flatten)]
+        summary: PlanSummary,
+    },
+}
+
+impl PlannerEvent {
+    /// An error event without an instruction.
+    pub fn error(message: impl Into<String>) -> PlannerEvent {
+        PlannerEvent::Error {
+            instruction: None,
+            message: message.into(),
+        }
+    }
+
+    /// The event as JSON text.
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("status events serialise")
+    }
+}
+
+/// The planner's mode-2 `intent` message.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IntentMsg {
+    /// The stamp of the pose it answers (of the hold goal while holding), seconds.
+    pub stamp: f64,
+    /// The belief, the human's most likely task, the robot's task and why.
+    #[serde(flatten)]
+    pub intent: IntentReport,
+    /// Whether the watchdog holds the robot.
+    pub holding: bool,
+    /// Completed task ids.
+    pub completed: Vec<String>,
+}

@@ -1,0 +1,176 @@
+//! The server's wire types: the state of a mission and of an episode (what `GET` returns and a
+//! WebSocket's first message carries) and every event a stream sends. `docs/api.md` documents
+//! them; the page's `app.js` reads exactly these fields.
+
+use coplan_core::scene::Point;
+use coplan_core::wire::IntentReport;
+use coplan_dialogue::{Event, Outcome, Question, Strategy, Turn};
+use serde::Serialize;
+
+/// Where a mission is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionStatus {
+    /// The robot is reading, grounding or planning.
+    Planning,
+    /// A question is open (`question` says which).
+    Asking,
+    /// A complete plan is ready to execute.
+    Done,
+    /// Some leg has no safe path under the answers given.
+    NoSafePath,
+    /// The session failed (`error` says why).
+    Failed,
+    /// The simulated UAV is flying the plan.
+    Executing,
+    /// The flight is over.
+    Executed,
+}
+
+/// Which kind of state this is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// A mode-1 mission.
+    Mission,
+    /// A mode-2 episode.
+    Sim,
+}
+
+/// A mission's state.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionState {
+    /// Its id.
+    pub id: u64,
+    /// Always [`Kind::Mission`].
+    pub kind: Kind,
+    /// Where it is.
+    pub status: MissionStatus,
+    /// The instruction.
+    pub instruction: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The dialogue so far.
+    pub transcript: Vec<Turn>,
+    /// The open question, with its id (answers must name it).
+    pub question: Option<Question>,
+    /// The outcome, once planned.
+    pub outcome: Option<Outcome>,
+    /// Why it failed.
+    pub error: Option<String>,
+    /// The simulated UAV's position during execution.
+    pub uav: Option<Point>,
+}
+
+/// Where an episode is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimStatus {
+    /// Stepping.
+    Running,
+    /// Every task is done, or the time limit was reached.
+    Done,
+}
+
+/// One frame of an episode (the `state` event, 25 Hz).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimFrame {
+    /// Simulated time, seconds.
+    pub t: f64,
+    /// The robot's position.
+    pub robot: Point,
+    /// The human's position.
+    pub human: Point,
+    /// The belief, the human's most likely task, the robot's task and why.
+    #[serde(flatten)]
+    pub intent: IntentReport,
+    /// The task the simulated human heads for (ground truth, for display).
+    pub human_goal: Option<String>,
+    /// Completed task ids.
+    pub completed: Vec<String>,
+}
+
+/// An episode's final metrics (the `done` event).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimMetrics {
+    /// Time of the last completion, seconds.
+    pub completion_time: f64,
+    /// Whether the time limit was reached first.
+    pub timed_out: bool,
+    /// Robot plus human distance, metres.
+    pub total_distance: f64,
+    /// Human distance, metres.
+    pub human_distance: f64,
+    /// Mean probability of the human's true target.
+    pub avg_true_prob: f64,
+    /// Share of steps whose most likely task was the true one.
+    pub top1: f64,
+}
+
+/// An episode's state.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimState {
+    /// Its id.
+    pub id: u64,
+    /// Always [`Kind::Sim`].
+    pub kind: Kind,
+    /// Where it is.
+    pub status: SimStatus,
+    /// The layout's name.
+    pub layout: String,
+    /// The latest frame.
+    pub state: Option<SimFrame>,
+    /// The final metrics, once done.
+    pub metrics: Option<SimMetrics>,
+}
+
+/// One message of a mission's or an episode's WebSocket stream, tagged by `"type"`.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum StreamEvent {
+    /// A mission's state when the stream opens.
+    #[serde(rename = "snapshot")]
+    MissionSnapshot {
+        /// The state.
+        state: MissionState,
+    },
+    /// An episode's state when the stream opens.
+    #[serde(rename = "snapshot")]
+    SimSnapshot {
+        /// The state.
+        state: SimState,
+    },
+    /// The robot asks (the question carries the id an answer must name).
+    Question {
+        /// The question.
+        question: Question,
+    },
+    /// A dialogue event (turns, prototype, knowledge base, plan), as `--record` writes it.
+    Event {
+        /// The event.
+        event: Event,
+    },
+    /// The mission's session ended (planned, no safe path, or failed).
+    Finished {
+        /// The final state.
+        state: MissionState,
+    },
+    /// The simulated UAV moved.
+    Uav {
+        /// Its position.
+        pos: Point,
+    },
+    /// The flight is over.
+    Executed,
+    /// An episode frame.
+    State(SimFrame),
+    /// The episode is over.
+    Done(SimMetrics),
+}
+
+impl StreamEvent {
+    /// The event as the JSON text a stream sends.
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("stream events serialise")
+    }
+}
