@@ -96,94 +96,14 @@ pub fn load_layout(path: &Path) -> Result<Layout> {
         .with_context(|| format!("layout {}", path.display()))
 }
 
-/// One row of a trajectory file.
-struct Row {
-    t: f64,
-    x: f64,
-    y: f64,
-    completed: Vec<bool>,
-}
-
-fn parse_trajectory(text: &str, layout: &Layout, file: &Path) -> Result<Vec<Row>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| BadInput::msg(format!("{}: the trajectory is empty", file.display())))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols.len() < 3 || cols[0] != "t" || cols[1] != "x" || cols[2] != "y" {
-        return Err(BadInput::msg(format!(
-            "{}: the header must be `t,x,y,completed`, got `{header}`",
-            file.display()
-        )));
-    }
-    let mut rows = Vec::new();
-    let mut last_t = f64::NEG_INFINITY;
-    for (i, line) in lines {
-        let n = i + 1;
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() < 3 || f.len() > 4 {
-            return Err(BadInput::msg(format!(
-                "{} line {n}: expected 3 or 4 fields (t,x,y,completed), got {}",
-                file.display(),
-                f.len()
-            )));
-        }
-        let num = |k: usize, name: &str| -> Result<f64> {
-            let v: f64 = f[k].parse().map_err(|_| {
-                BadInput::msg(format!(
-                    "{} line {n}: `{name}` is not a number: `{}`",
-                    file.display(),
-                    f[k]
-                ))
-            })?;
-            if !v.is_finite() {
-                return Err(BadInput::msg(format!(
-                    "{} line {n}: `{name}` must be finite, got {v}",
-                    file.display()
-                )));
-            }
-            Ok(v)
-        };
-        let (t, x, y) = (num(0, "t")?, num(1, "x")?, num(2, "y")?);
-        if t <= last_t {
-            return Err(BadInput::msg(format!(
-                "{} line {n}: time {t} does not increase (previous {last_t})",
-                file.display()
-            )));
-        }
-        last_t = t;
-        let mut completed = vec![false; layout.tasks.len()];
-        if let Some(list) = f.get(3) {
-            for id in list.split(';').map(str::trim).filter(|s| !s.is_empty()) {
-                let k = layout.task_index(id).ok_or_else(|| {
-                    BadInput::msg(format!(
-                        "{} line {n}: unknown task id `{id}`; the layout has: {}",
-                        file.display(),
-                        layout
-                            .tasks
-                            .iter()
-                            .map(|t| t.id.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ))
-                })?;
-                completed[k] = true;
-            }
-        }
-        rows.push(Row { t, x, y, completed });
-    }
-    Ok(rows)
-}
-
 /// Runs `coplan intent`.
 pub fn intent(a: &IntentCmd) -> Result<()> {
     let params = a.intent.params()?;
     let layout = load_layout(&a.layout)?;
     let text = read_input(&a.trajectory)?;
-    let rows = parse_trajectory(&text, &layout, &a.trajectory)?;
+    let rows = coplan_sim::trajectory::parse(&text, &layout)
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("trajectory {}", a.trajectory.display()))?;
     let pos: Vec<_> = layout.tasks.iter().map(|t| t.pos).collect();
     let mut belief = IntentBelief::new(&pos, params);
     let mut out = std::io::stdout().lock();
@@ -192,7 +112,7 @@ pub fn intent(a: &IntentCmd) -> Result<()> {
     for r in &rows {
         let dt = prev_t.map_or(0.0, |p| r.t - p);
         prev_t = Some(r.t);
-        belief.update([r.x, r.y], dt, &r.completed);
+        belief.update(r.pos, dt, &r.completed);
         let report = IntentReport::new(&ids, belief.probabilities());
         let mut line = serde_json::to_value(&report).context("encoding the belief")?;
         line["t"] = json!(r.t);

@@ -1,20 +1,12 @@
 //! A reduced `coplan bench` through the binary: output files parse and the numbers agree with
 //! each other.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use serde_json::Value;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("coplan-bench-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("tmp dir");
-    d
-}
+mod common;
+use common::{root, tmp};
 
 #[test]
 fn reduced_mode1_bench_is_consistent() {

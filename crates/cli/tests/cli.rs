@@ -1,32 +1,19 @@
 //! Runs the `coplan` binary as a user would, on the example scenes and on bad input.
 
-use std::path::PathBuf;
 use std::process::Output;
 
 use serde_json::Value;
 
 mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn example(p: &str) -> String {
-    root().join("examples").join(p).display().to_string()
-}
+use common::example;
 
 fn run(args: &[&str], stdin: Option<&str>) -> Output {
     common::run(args, stdin.unwrap_or(""))
 }
 
 fn ok_json(args: &[&str], stdin: Option<&str>) -> Value {
-    let out = run(args, stdin);
-    assert!(
-        out.status.success(),
-        "coplan {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+    common::ok_json(args, stdin.unwrap_or(""))
 }
 
 fn strings(v: &Value) -> Vec<String> {
@@ -315,11 +302,7 @@ const GOOD: &str = r#"{"arena": {"min": [0, 0], "max": [4, 2]}, "resolution": 0.
   "objects": [{"id": "box", "label": "box", "min": [2, 0.8], "max": [2.4, 1.2], "passable": 0}]}"#;
 
 fn bad(args: &[&str], stdin: &str, needle: &str) {
-    let out = run(args, Some(stdin));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "args {args:?}: {err}");
-    assert!(err.contains(needle), "expected {needle:?} in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let err = common::fails(args, stdin, 2, needle);
     assert_eq!(err.lines().count(), 1, "one line: {err}");
 }
 

@@ -1,23 +1,16 @@
 //! `coplan map build` and `coplan map query` as a user runs them, on a synthetic sequence.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 use coplan_perception::synthetic::{default_objects, render_frames, SynthConfig};
 use serde_json::Value;
 
-fn coplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+mod common;
+use common::tmp;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("coplan-map-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("tmp");
-    d
+fn coplan(args: &[&str]) -> Output {
+    common::run(args, "")
 }
 
 fn frames(dir: &Path) {
@@ -98,11 +91,7 @@ fn build_then_plan_then_query() {
 type Case<'a> = (&'a str, &'a dyn Fn(&Path), &'a str);
 
 fn bad(args: &[&str], needle: &str) {
-    let o = coplan(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "expected {needle:?} in {err}");
-    assert!(!err.contains("panicked"));
+    common::fails(args, "", 2, needle);
 }
 
 #[test]

@@ -1,18 +1,12 @@
 //! `coplan sim` and `coplan intent` as a user runs them.
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 
 mod common;
 use common::run;
 
 fn layout(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/layouts")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
+    common::example(&format!("layouts/{name}.json"))
 }
 
 fn sim(layout_name: &str, human: &str, op: &str, policy: &str, extra: &[&str]) -> Value {
@@ -146,11 +140,7 @@ fn intent_replays_a_trajectory() {
 }
 
 fn bad(args: &[&str], stdin: &str, needle: &str) {
-    let out = run(args, stdin);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "expected {needle:?} in {err}");
-    assert!(!err.contains("panicked"));
+    common::fails(args, stdin, 2, needle);
 }
 
 #[test]

@@ -1,19 +1,13 @@
 //! `coplan plan` end to end on the offline backend: the paper's three real-world commands on its
 //! arena, bad input, unreadable answers, recording and replay.
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 
 mod common;
 use common::run;
 
 fn path(p: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(p)
-        .display()
-        .to_string()
+    common::example(p)
 }
 
 const COMMANDS: [&str; 3] = [
@@ -83,11 +77,7 @@ fn the_papers_three_commands() {
 }
 
 fn bad(args: &[&str], stdin: &str, code: i32, needle: &str) {
-    let out = run(args, stdin);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
-    assert!(err.contains(needle), "expected {needle:?} in {err}");
-    assert!(!err.contains("panicked"));
+    common::fails(args, stdin, code, needle);
 }
 
 #[test]

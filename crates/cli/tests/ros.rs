@@ -24,9 +24,7 @@ use coplan_ros::msg::{Path, PoseStamped, StringMsg};
 use coplan_ros::{Ros, RosConfig, TopicKey};
 use serde_json::Value;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::root;
 
 /// Inside the namespace: true (run the body). Outside: re-runs this one test inside a fresh
 /// namespace, asserts it passed, and returns false.

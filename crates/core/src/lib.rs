@@ -50,4 +50,4 @@ pub use policy::{
     Run, ScriptedSource, Solver, Turn,
 };
 pub use scene::{Object, ObjectKind, Rect, Robot, Scene};
-pub use search::{hypothesis_astar, Candidate, CandidateSet};
+pub use search::{hypothesis_astar, hypothesis_search, Candidate, CandidateSet, HypPaths};

@@ -42,6 +42,13 @@ impl SplitMix64 {
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
+
+    /// A standard normal draw (Box–Muller, one of the pair).
+    pub fn gaussian(&mut self) -> f64 {
+        let u1 = self.unit().max(1e-300);
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
 }
 
 fn obj(id: String, label: &str, min: [f64; 2], max: [f64; 2], passable: f64) -> Object {

@@ -131,24 +131,38 @@ struct Layer {
     dead: bool,
 }
 
-/// Runs the hypothesis-augmented A* from `start` to `goal` (points in metres).
-///
-/// Fails when either point lies outside the arena or in a certain obstacle, or when the search
-/// needs more than `max_states` ⟨cell, H⟩ states.
-pub fn hypothesis_astar(
-    grid: &Grid,
-    start: Point,
-    goal: Point,
-    max_states: u64,
-) -> Result<CandidateSet, PlanError> {
-    let sc = endpoint_cell(grid, start, "start")?;
-    let gc = endpoint_cell(grid, goal, "goal")?;
-    let cells = grid.len();
-    let goal_k = grid.index(gc);
+/// The goal paths of a hypothesis search, in the order the search reached them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HypPaths {
+    /// Per goal reached: the node path (start first), its cost, its hypothesis.
+    pub paths: Vec<(Vec<usize>, u64, Hyp)>,
+    /// States expanded.
+    pub expanded: u64,
+}
 
+/// The hypothesis-augmented A* over any graph of `nodes` dense node indices, in the shape of
+/// pathfinding's `astar`: `successors(n)` yields (neighbour, step cost, the uncertain objects the
+/// step needs), `heuristic(n)` must be consistent, `success(n)` marks goals. Each goal reached
+/// with some H is recorded and every state with a superset of H discarded; the search ends at a
+/// goal with ∅ or when the queue runs dry. States live in dense per-hypothesis layers of `nodes`
+/// entries; more than `max_states` of them is an error.
+pub fn hypothesis_search<FN, IN, FH, FS>(
+    nodes: usize,
+    start: usize,
+    mut successors: FN,
+    mut heuristic: FH,
+    mut success: FS,
+    max_states: u64,
+) -> Result<HypPaths, PlanError>
+where
+    FN: FnMut(usize) -> IN,
+    IN: IntoIterator<Item = (usize, u64, Hyp)>,
+    FH: FnMut(usize) -> u64,
+    FS: FnMut(usize) -> bool,
+{
     let mut layers: Vec<Layer> = Vec::new();
     let mut layer_of: FxHashMap<Hyp, u32> = FxHashMap::default();
-    let mut recorded: Vec<(u32, u32)> = Vec::new(); // (layer, goal flat index)
+    let mut recorded: Vec<(u32, u32)> = Vec::new(); // (layer, goal node)
     let mut heap: BinaryHeap<Reverse<QueueEntry>> = BinaryHeap::new();
     let mut expanded = 0u64;
 
@@ -160,7 +174,7 @@ pub fn hypothesis_astar(
         if let Some(&l) = layer_of.get(&hyp) {
             return Ok(l);
         }
-        if (layers.len() as u64 + 1).saturating_mul(cells as u64) > max_states {
+        if (layers.len() as u64 + 1).saturating_mul(nodes as u64) > max_states {
             return Err(PlanError::SearchBudget { max: max_states });
         }
         let dead = recorded
@@ -169,9 +183,9 @@ pub fn hypothesis_astar(
         let id = layers.len() as u32;
         layers.push(Layer {
             hyp,
-            g: vec![u64::MAX; cells],
-            parent: vec![NONE; cells],
-            closed: vec![false; cells],
+            g: vec![u64::MAX; nodes],
+            parent: vec![NONE; nodes],
+            closed: vec![false; nodes],
             dead,
         });
         layer_of.insert(hyp, id);
@@ -179,9 +193,8 @@ pub fn hypothesis_astar(
     };
 
     let l0 = new_layer(&mut layers, &mut layer_of, &recorded, Hyp::EMPTY)?;
-    let sk = grid.index(sc);
-    layers[l0 as usize].g[sk] = 0;
-    heap.push(Reverse((octile(sc, gc), 0, 0, l0, sk as u32)));
+    layers[l0 as usize].g[start] = 0;
+    heap.push(Reverse((heuristic(start), 0, 0, l0, start as u32)));
 
     while let Some(Reverse((_f, _hl, _ng, l, k))) = heap.pop() {
         let (l, k) = (l as usize, k as usize);
@@ -189,7 +202,7 @@ pub fn hypothesis_astar(
             continue;
         }
         layers[l].closed[k] = true;
-        if k == goal_k {
+        if success(k) {
             recorded.push((l as u32, k as u32));
             let h = layers[l].hyp;
             for layer in layers.iter_mut() {
@@ -205,8 +218,7 @@ pub fn hypothesis_astar(
         expanded += 1;
         let g = layers[l].g[k];
         let h = layers[l].hyp;
-        let cell = grid.cell(k);
-        for (n, step, need) in moves(grid, cell) {
+        for (nk, step, need) in successors(k) {
             let h2 = h.union(need);
             let l2 = if h2 == h {
                 l
@@ -216,7 +228,6 @@ pub fn hypothesis_astar(
             if layers[l2].dead {
                 continue;
             }
-            let nk = grid.index(n);
             let g2 = g + step;
             if layers[l2].closed[nk] || g2 >= layers[l2].g[nk] {
                 continue;
@@ -224,7 +235,7 @@ pub fn hypothesis_astar(
             layers[l2].g[nk] = g2;
             layers[l2].parent[nk] = (l as u64) << 32 | k as u64;
             heap.push(Reverse((
-                g2 + octile(n, gc),
+                g2 + heuristic(nk),
                 h2.len(),
                 u64::MAX - g2,
                 l2 as u32,
@@ -233,27 +244,61 @@ pub fn hypothesis_astar(
         }
     }
 
-    let start_unc = grid.unc(sc);
-    let mut candidates: Vec<Candidate> = recorded
+    let paths = recorded
         .iter()
         .map(|&(l, k)| {
             let layer = &layers[l as usize];
-            let cost_units = layer.g[k as usize];
-            let mut path = vec![grid.cell(k as usize)];
+            let mut path = vec![k as usize];
             let (mut pl, mut pk) = (l as usize, k as usize);
             while layers[pl].parent[pk] != NONE {
                 let p = layers[pl].parent[pk];
                 pl = (p >> 32) as usize;
                 pk = (p & 0xffff_ffff) as usize;
-                path.push(grid.cell(pk));
+                path.push(pk);
             }
             path.reverse();
-            let waypoints = smooth(grid, &path, start, goal, layer.hyp.union(start_unc));
+            (path, layer.g[k as usize], layer.hyp)
+        })
+        .collect();
+    Ok(HypPaths { paths, expanded })
+}
+
+/// Runs the hypothesis-augmented A* from `start` to `goal` (points in metres) on the grid: the
+/// grid's cells are the nodes, its 8-connected moves the successors, the octile distance the
+/// heuristic; each goal path is then smoothed into waypoints and the candidates kept
+/// Pareto-minimal.
+///
+/// Fails when either point lies outside the arena or in a certain obstacle, or when the search
+/// needs more than `max_states` ⟨cell, H⟩ states.
+pub fn hypothesis_astar(
+    grid: &Grid,
+    start: Point,
+    goal: Point,
+    max_states: u64,
+) -> Result<CandidateSet, PlanError> {
+    let sc = endpoint_cell(grid, start, "start")?;
+    let gc = endpoint_cell(grid, goal, "goal")?;
+    let goal_k = grid.index(gc);
+    let found = hypothesis_search(
+        grid.len(),
+        grid.index(sc),
+        |k| moves(grid, grid.cell(k)).map(|(n, step, need)| (grid.index(n), step, need)),
+        |k| octile(grid.cell(k), gc),
+        |k| k == goal_k,
+        max_states,
+    )?;
+    let start_unc = grid.unc(sc);
+    let mut candidates: Vec<Candidate> = found
+        .paths
+        .into_iter()
+        .map(|(nodes, cost_units, hyp)| {
+            let path: Vec<Cell> = nodes.into_iter().map(|k| grid.cell(k)).collect();
+            let waypoints = smooth(grid, &path, start, goal, hyp.union(start_unc));
             let length = polyline_length(&waypoints);
             Candidate {
                 cost_units,
                 cost: cost_units as f64 / STRAIGHT as f64 * grid.resolution(),
-                hyp: layer.hyp,
+                hyp,
                 cells: path,
                 waypoints,
                 length,
@@ -280,7 +325,7 @@ pub fn hypothesis_astar(
     Ok(CandidateSet {
         candidates,
         relevant,
-        expanded,
+        expanded: found.expanded,
     })
 }
 

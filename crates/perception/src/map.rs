@@ -241,6 +241,16 @@ pub struct FuseReport {
     pub conflicted: Vec<u32>,
 }
 
+/// What one call of [`Map::fuse`] collects across its phases.
+struct Scratch {
+    /// Per pixel, the object the frame assigns it to.
+    pixel_object: Vec<u32>,
+    /// Queued label-fusion steps: (pixel, object, weight).
+    fuse_ops: Vec<(usize, u32, f32)>,
+    /// Per associated detection: its object, label and score.
+    detections: Vec<(u32, String, f64)>,
+}
+
 impl Map {
     /// An empty map.
     pub fn new(params: Params) -> Map {
@@ -405,25 +415,31 @@ impl Map {
         }
     }
 
-    /// Fuses one frame: association (semantic similarity, then validation against the rendered
-    /// reprojection), recursive label fusion gated by depth continuity and weighted by the mask's
-    /// distance transform, then geometry.
+    /// The object whose Gaussian `render` shows at pixel `k`, or [`NO_OBJECT`].
+    fn object_at(&self, render: &Render, k: usize) -> u32 {
+        match render.gaussian[k] {
+            u32::MAX => NO_OBJECT,
+            g => self.gaussians[g as usize].object,
+        }
+    }
+
+    /// Fuses one frame, in the paper's order: per detection, association (semantic similarity,
+    /// then validation against the rendered reprojection), the object's statistics and the
+    /// geometry assignment of its pixels; then recursive label fusion gated by depth continuity
+    /// and weighted by the mask's distance transform; then the frame's points into the
+    /// Gaussians.
     pub fn fuse(&mut self, frame: &FrameData) -> FuseReport {
-        let cam = &frame.camera;
-        let (w, h) = (cam.k.width as usize, cam.k.height as usize);
-        let render = self.render(cam);
-        let object_at = |k: usize| -> u32 {
-            let g = render.gaussian[k];
-            if g == u32::MAX {
-                NO_OBJECT
-            } else {
-                self.gaussians[g as usize].object
-            }
-        };
+        let (w, h) = (
+            frame.camera.k.width as usize,
+            frame.camera.k.height as usize,
+        );
+        let render = self.render(&frame.camera);
         let mut report = FuseReport::default();
-        // Per pixel, the object the frame assigns it to.
-        let mut pixel_object = vec![NO_OBJECT; w * h];
-        let mut fuse_ops: Vec<(usize, u32, f32)> = Vec::new(); // (pixel, object, weight)
+        let mut scratch = Scratch {
+            pixel_object: vec![NO_OBJECT; w * h],
+            fuse_ops: Vec::new(),
+            detections: Vec::new(),
+        };
         for d in &frame.detections {
             let pixels: Vec<usize> = (0..w * h)
                 .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
@@ -431,112 +447,141 @@ impl Map {
             if pixels.is_empty() {
                 continue;
             }
-            // Stage 2 input: overlap of the mask with each object's rendered pixels.
-            let mut overlap = vec![0usize; self.objects.len()];
-            for &k in &pixels {
-                let o = object_at(k);
-                if (o as usize) < overlap.len() {
-                    overlap[o as usize] += 1;
-                }
-            }
-            let mut ranked: Vec<(u32, f64, f64)> = overlap
-                .iter()
-                .enumerate()
-                .filter(|(_, &c)| c > 0)
-                .map(|(o, &c)| {
-                    (
-                        o as u32,
-                        self.similarity(o, d),
-                        c as f64 / pixels.len() as f64,
-                    )
-                })
-                .collect();
-            ranked.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
-            let semantic = ranked.iter().find(|(_, s, ov)| {
-                *s >= self.params.min_similarity && *ov >= self.params.min_overlap
-            });
-            let geometric = ranked
-                .first()
-                .filter(|(_, _, ov)| *ov >= self.params.strong_overlap);
-            let (obj, new) = match semantic.or(geometric) {
-                Some(&(o, _, _)) => (o, false),
-                None => {
-                    self.objects.push(MapObject {
-                        votes: Vec::new(),
-                        embedding: None,
-                        embed_n: 0,
-                        colour: ([0.0; 3], 0),
-                        observations: 0,
-                    });
-                    ((self.objects.len() - 1) as u32, true)
-                }
-            };
+            let (obj, new) = self.associate(d, &pixels, &render);
             report.associations.push((obj, new));
-            // Object statistics: label votes, embedding, colour.
-            {
-                let o = &mut self.objects[obj as usize];
-                o.observations += 1;
-                match o.votes.iter_mut().find(|v| v.0 == d.label) {
-                    Some(v) => v.1 += d.score,
-                    None => o.votes.push((d.label.clone(), d.score)),
-                }
-                if let Some(e) = &d.embedding {
-                    match &mut o.embedding {
-                        Some(m) if m.len() == e.len() => {
-                            let n = o.embed_n as f32;
-                            for (a, b) in m.iter_mut().zip(e) {
-                                *a = (*a * n + b) / (n + 1.0);
-                            }
-                        }
-                        _ => o.embedding = Some(e.clone()),
-                    }
-                    o.embed_n += 1;
-                }
-                if let Some(rgb) = &frame.rgb {
-                    for &k in &pixels {
-                        for (acc, v) in o.colour.0.iter_mut().zip(rgb[k]) {
-                            *acc += v as f64;
-                        }
-                        o.colour.1 += 1;
-                    }
-                }
-            }
-            // Geometry assignment: depth-consistent mask pixels that are not floor.
-            let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
-            let mid = ds.len() / 2;
-            let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
-            let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
-            let max_dt = pixels
-                .iter()
-                .map(|&k| dt[k])
-                .fold(0.0f32, f32::max)
-                .max(1.0);
-            for &k in &pixels {
-                let z = frame.depth[k];
-                let rendered = render.depth[k];
-                let consistent = if rendered > 0.0 && object_at(k) == obj {
-                    (z - rendered).abs() < 0.3
-                } else {
-                    (z - median).abs() < 1.0
-                };
-                if consistent {
-                    pixel_object[k] = obj;
-                }
-                // Label fusion only where the measured depth matches the rendered surface.
-                if !new && rendered > 0.0 && ((z - rendered).abs() as f64) < self.params.delta_z {
-                    fuse_ops.push((k, obj, dt[k] / max_dt));
-                }
-                let _ = d.score;
+            scratch.detections.push((obj, d.label.clone(), d.score));
+            self.observe(obj, d, &pixels, frame);
+            self.assign_pixels(obj, new, d, &pixels, frame, &render, &mut scratch);
+        }
+        self.fuse_labels(&render, &scratch, &mut report);
+        self.add_points(frame, &scratch);
+        report
+    }
+
+    /// Association: the object a detection belongs to, and whether it is new. Stage 1 ranks the
+    /// objects the mask overlaps in the rendering; stage 2 takes the most-overlapped one that is
+    /// semantically similar enough, or any object overlapped strongly enough; else a new object.
+    fn associate(&mut self, d: &Detection, pixels: &[usize], render: &Render) -> (u32, bool) {
+        let mut overlap = vec![0usize; self.objects.len()];
+        for &k in pixels {
+            let o = self.object_at(render, k);
+            if (o as usize) < overlap.len() {
+                overlap[o as usize] += 1;
             }
         }
-        // Recursive fusion on the Gaussians the pixels see.
-        let det_label: Vec<(u32, String, f64)> = frame
-            .detections
+        let mut ranked: Vec<(u32, f64, f64)> = overlap
             .iter()
-            .zip(&report.associations)
-            .map(|(d, &(o, _))| (o, d.label.clone(), d.score))
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(o, &c)| {
+                (
+                    o as u32,
+                    self.similarity(o, d),
+                    c as f64 / pixels.len() as f64,
+                )
+            })
             .collect();
-        for (k, obj, wgt) in fuse_ops {
+        ranked.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+        let semantic = ranked
+            .iter()
+            .find(|(_, s, ov)| *s >= self.params.min_similarity && *ov >= self.params.min_overlap);
+        let geometric = ranked
+            .first()
+            .filter(|(_, _, ov)| *ov >= self.params.strong_overlap);
+        match semantic.or(geometric) {
+            Some(&(o, _, _)) => (o, false),
+            None => {
+                self.objects.push(MapObject {
+                    votes: Vec::new(),
+                    embedding: None,
+                    embed_n: 0,
+                    colour: ([0.0; 3], 0),
+                    observations: 0,
+                });
+                ((self.objects.len() - 1) as u32, true)
+            }
+        }
+    }
+
+    /// Object statistics from one detection: label votes, the running mean embedding, colour.
+    fn observe(&mut self, obj: u32, d: &Detection, pixels: &[usize], frame: &FrameData) {
+        let o = &mut self.objects[obj as usize];
+        o.observations += 1;
+        match o.votes.iter_mut().find(|v| v.0 == d.label) {
+            Some(v) => v.1 += d.score,
+            None => o.votes.push((d.label.clone(), d.score)),
+        }
+        if let Some(e) = &d.embedding {
+            match &mut o.embedding {
+                Some(m) if m.len() == e.len() => {
+                    let n = o.embed_n as f32;
+                    for (a, b) in m.iter_mut().zip(e) {
+                        *a = (*a * n + b) / (n + 1.0);
+                    }
+                }
+                _ => o.embedding = Some(e.clone()),
+            }
+            o.embed_n += 1;
+        }
+        if let Some(rgb) = &frame.rgb {
+            for &k in pixels {
+                for (acc, v) in o.colour.0.iter_mut().zip(rgb[k]) {
+                    *acc += v as f64;
+                }
+                o.colour.1 += 1;
+            }
+        }
+    }
+
+    /// Geometry assignment: the mask's depth-consistent pixels become the object's; where the
+    /// measured depth matches the rendered surface (the Δz gate) a label-fusion step is queued,
+    /// weighted by the pixel's distance from the mask's edge.
+    #[allow(clippy::too_many_arguments)] // one phase of `fuse`, over that call's state
+    fn assign_pixels(
+        &self,
+        obj: u32,
+        new: bool,
+        d: &Detection,
+        pixels: &[usize],
+        frame: &FrameData,
+        render: &Render,
+        scratch: &mut Scratch,
+    ) {
+        let (w, h) = (
+            frame.camera.k.width as usize,
+            frame.camera.k.height as usize,
+        );
+        let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
+        let mid = ds.len() / 2;
+        let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
+        let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
+        let max_dt = pixels
+            .iter()
+            .map(|&k| dt[k])
+            .fold(0.0f32, f32::max)
+            .max(1.0);
+        for &k in pixels {
+            let z = frame.depth[k];
+            let rendered = render.depth[k];
+            let consistent = if rendered > 0.0 && self.object_at(render, k) == obj {
+                (z - rendered).abs() < 0.3
+            } else {
+                (z - median).abs() < 1.0
+            };
+            if consistent {
+                scratch.pixel_object[k] = obj;
+            }
+            // Label fusion only where the measured depth matches the rendered surface.
+            if !new && rendered > 0.0 && ((z - rendered).abs() as f64) < self.params.delta_z {
+                scratch.fuse_ops.push((k, obj, dt[k] / max_dt));
+            }
+        }
+    }
+
+    /// Recursive label fusion on the Gaussians the queued pixels see: an agreeing label averages
+    /// the stored confidence with the detector's score; a conflicting one decays it.
+    fn fuse_labels(&mut self, render: &Render, scratch: &Scratch, report: &mut FuseReport) {
+        for &(k, obj, wgt) in &scratch.fuse_ops {
             let gi = render.gaussian[k];
             if gi == u32::MAX {
                 continue;
@@ -545,7 +590,8 @@ impl Map {
             if g_obj == NO_OBJECT || g_obj as usize >= self.objects.len() {
                 continue;
             }
-            let Some((_, label, score)) = det_label.iter().find(|(o, _, _)| *o == obj) else {
+            let Some((_, label, score)) = scratch.detections.iter().find(|(o, _, _)| *o == obj)
+            else {
                 continue;
             };
             let map_label = self.objects[g_obj as usize].label().to_string();
@@ -566,18 +612,24 @@ impl Map {
         }
         report.conflicted.sort_unstable();
         report.conflicted.dedup();
-        // Geometry: every valid pixel becomes a point.
-        let score_of: FxHashMap<u32, f32> = frame
+    }
+
+    /// Geometry: every valid pixel becomes a point of the Gaussian of its voxel, carrying the
+    /// object its pixel was assigned (none below the floor cut).
+    fn add_points(&mut self, frame: &FrameData, scratch: &Scratch) {
+        let cam = &frame.camera;
+        let (w, h) = (cam.k.width as usize, cam.k.height as usize);
+        let score_of: FxHashMap<u32, f32> = scratch
             .detections
             .iter()
-            .zip(&report.associations)
-            .map(|(d, a)| (a.0, d.score as f32))
+            .map(|(o, _, score)| (*o, *score as f32))
             .collect();
         // Back-projection runs on both cores (rows split in two, concatenated in order, so the
         // result is that of one serial pass); consecutive pixels of a row usually land in the
         // same voxel and are merged as a run with one hash lookup.
         let floor = self.params.floor;
         let voxel = self.params.voxel;
+        let pixel_object = &scratch.pixel_object;
         let project_rows = |rows: std::ops::Range<usize>| {
             let mut out: Vec<((i32, i32, i32), u32, V3)> = Vec::with_capacity(rows.len() * w);
             for py in rows {
@@ -632,7 +684,6 @@ impl Map {
             let conf = score_of.get(&ro).copied().unwrap_or(0.0);
             self.merge_run(rk, &r, ro, conf);
         }
-        report
     }
 
     /// Merges objects that are the same physical thing seen twice: a later object whose

@@ -106,11 +106,6 @@ fn hit_box(o: V3, d: V3, b: &SynthObject) -> Option<f64> {
     (t0 > 1e-6).then_some(t0)
 }
 
-fn gaussian(rng: &mut SplitMix64) -> f64 {
-    let u1 = rng.unit().max(1e-300);
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * rng.unit()).cos()
-}
-
 /// Ray-casts one view: depth (metres, 0 beyond 15 m) and the object index per pixel.
 pub fn cast(cam: &Camera, objects: &[SynthObject]) -> (Vec<f64>, Vec<Option<usize>>) {
     let (w, h) = (cam.k.width as usize, cam.k.height as usize);
@@ -177,7 +172,7 @@ pub fn render_frames(
                 if d <= 0.0 {
                     0
                 } else {
-                    ((d + cfg.depth_noise * gaussian(&mut rng)) * 1000.0)
+                    ((d + cfg.depth_noise * rng.gaussian()) * 1000.0)
                         .round()
                         .clamp(1.0, 65535.0) as u16
                 }

@@ -154,13 +154,6 @@ fn rational_plan(tasks: &[Task], start: Point, cooperative_first: bool) -> Vec<u
     }
 }
 
-/// Standard normal draw (Box–Muller).
-pub fn gaussian(rng: &mut SplitMix64) -> f64 {
-    let u1 = rng.unit().max(1e-300);
-    let u2 = rng.unit();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 impl Human {
     /// A human with `pattern` and `op`, starting at `start`, seeded.
     pub fn new(tasks: &[Task], start: Point, pattern: Pattern, op: Operator, seed: u64) -> Human {
@@ -267,7 +260,7 @@ impl Human {
         // Ornstein–Uhlenbeck heading wander, correlation time 1 s.
         let tau = 1.0;
         self.wander += -self.wander * dt / tau
-            + self.op.heading_noise * (2.0 * dt / tau).sqrt() * gaussian(&mut self.rng);
+            + self.op.heading_noise * (2.0 * dt / tau).sqrt() * self.rng.gaussian();
         (self.goal, self.wander)
     }
 }

@@ -24,6 +24,7 @@
 pub mod human;
 pub mod layout;
 pub mod motion;
+pub mod trajectory;
 
 use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, TaskKind,
@@ -62,6 +63,14 @@ pub enum SimError {
         /// The field.
         field: String,
         /// Why.
+        reason: String,
+    },
+    /// A trajectory file's line is malformed.
+    #[error("line {line}: {reason}")]
+    Trajectory {
+        /// The line, from 1.
+        line: usize,
+        /// What is wrong.
         reason: String,
     },
     /// An operator profile that does not exist.
