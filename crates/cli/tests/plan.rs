@@ -161,14 +161,21 @@ fn unreadable_answers_are_rephrased_twice_then_unknown() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_slice(&out.stdout).expect("json");
-    let robot_q: Vec<&str> = v["transcript"]
+    let robot: Vec<&str> = v["transcript"]
         .as_array()
         .expect("turns")
         .iter()
         .filter(|t| t["speaker"] == "robot" && t["about"] == "obstacle")
         .map(|t| t["text"].as_str().expect("text"))
         .collect();
+    let robot_q: Vec<&str> = robot.iter().copied().filter(|t| t.contains('?')).collect();
     assert_eq!(robot_q.len(), 3, "{robot_q:?}");
+    // The robot says what it will do with what it could not read.
+    assert_eq!(
+        robot.last(),
+        Some(&"I'll treat the net as blocked."),
+        "{robot:?}"
+    );
     assert!(robot_q[0].starts_with("Can I fly through the net"));
     assert_ne!(robot_q[0], robot_q[1], "asked again in other words");
     assert_eq!(v["kb"]["unknown"][0], "net");

@@ -735,7 +735,8 @@ fn strip(v: &[usize], o: usize) -> Vec<usize> {
 }
 
 /// An answer about one object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Answer {
     /// The robot can pass.
     Passable,

@@ -69,8 +69,67 @@ pub enum Choice {
     Any,
     /// The human does not know.
     Unknown,
+    /// None of the candidates is meant.
+    NoneOfThem,
     /// The answer could not be read.
     Unreadable,
+}
+
+/// A choice and whether it was hedged ("I think the black one"): a hedged choice is read back
+/// before the robot relies on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ChoiceReading {
+    /// The choice.
+    pub choice: Choice,
+    /// Whether the operator sounded unsure.
+    pub hedged: bool,
+}
+
+impl ChoiceReading {
+    /// A choice said plainly.
+    pub fn clear(choice: Choice) -> Self {
+        ChoiceReading {
+            choice,
+            hedged: false,
+        }
+    }
+}
+
+/// How an answer reads about one asked object: passable, blocked, unknown ("I don't know"), or
+/// `None` when it says nothing readable about it; `hedged` when the operator sounded unsure
+/// ("I think so", "probably", a yes inferred rather than said about this object). The session's
+/// safety rule ([`crate::session`]) decides what the robot does with it: only an unhedged,
+/// typed passable is taken as it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Reading {
+    /// What the answer says, if anything.
+    pub answer: Option<Answer>,
+    /// Whether it was hedged.
+    pub hedged: bool,
+}
+
+impl Reading {
+    /// Nothing readable.
+    pub const UNREADABLE: Reading = Reading {
+        answer: None,
+        hedged: false,
+    };
+
+    /// A plain reading.
+    pub fn clear(answer: Answer) -> Self {
+        Reading {
+            answer: Some(answer),
+            hedged: false,
+        }
+    }
+
+    /// A hedged reading.
+    pub fn hedged(answer: Answer) -> Self {
+        Reading {
+            answer: Some(answer),
+            hedged: true,
+        }
+    }
 }
 
 /// A language backend.
@@ -95,24 +154,26 @@ pub trait LanguageModel {
         kb: &KnowledgeBase,
     ) -> Result<Grounding, DialogueError>;
 
-    /// Reads the human's answer to a question asking which of `candidates` is meant.
+    /// Reads the human's answer to a question asking which of `candidates` (in the order the
+    /// question offered them) is meant; `robot` is where the robot is ("the nearest one").
     fn interpret_choice(
         &mut self,
         question: &str,
         answer: &str,
         candidates: &[usize],
         scene: &Scene,
-    ) -> Result<Choice, DialogueError>;
+        robot: [f64; 2],
+    ) -> Result<ChoiceReading, DialogueError>;
 
     /// Reads the human's answer to a question about whether the robot can pass through each of
-    /// `objects`: one entry per object, `None` where the answer says nothing readable about it.
+    /// `objects`: one reading per object.
     fn interpret_passability(
         &mut self,
         question: &str,
         answer: &str,
         objects: &[usize],
         scene: &Scene,
-    ) -> Result<Vec<Option<Answer>>, DialogueError>;
+    ) -> Result<Vec<Reading>, DialogueError>;
 
     /// Usage so far.
     fn usage(&self) -> Usage;

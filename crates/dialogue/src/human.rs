@@ -38,6 +38,82 @@ pub enum Topic {
         /// Object ids.
         objects: Vec<String>,
     },
+    /// A read-back: the robot says what it understood and asks whether that is right. Only a
+    /// plain yes confirms it.
+    ReadBack {
+        /// What the robot understood.
+        claim: Claim,
+    },
+}
+
+/// What a read-back asks the operator to confirm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "claim", rename_all = "snake_case")]
+pub enum Claim {
+    /// The robot can pass through these objects.
+    Passable {
+        /// Object ids.
+        objects: Vec<String>,
+    },
+    /// This object is what the description means.
+    Target {
+        /// The description in words.
+        description: String,
+        /// The item to pick up there, if any.
+        item: Option<String>,
+        /// The object understood.
+        object: String,
+    },
+    /// The robot may choose among these candidates itself (after "I don't know").
+    MayChoose {
+        /// The description in words.
+        description: String,
+        /// The item, if any.
+        item: Option<String>,
+        /// Candidate object ids.
+        candidates: Vec<String>,
+    },
+}
+
+/// An answer: its words, and whether they came from speech recognition (a spoken reading is
+/// read back before the robot relies on a passable).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Reply {
+    /// The words.
+    pub text: String,
+    /// Whether a speech recogniser heard them.
+    #[serde(default)]
+    pub spoken: bool,
+}
+
+impl Reply {
+    /// A typed answer.
+    pub fn typed(text: impl Into<String>) -> Reply {
+        Reply {
+            text: text.into(),
+            spoken: false,
+        }
+    }
+
+    /// A spoken answer, as the recogniser heard it.
+    pub fn spoken(text: impl Into<String>) -> Reply {
+        Reply {
+            text: text.into(),
+            spoken: true,
+        }
+    }
+}
+
+impl From<String> for Reply {
+    fn from(text: String) -> Reply {
+        Reply::typed(text)
+    }
+}
+
+impl From<&str> for Reply {
+    fn from(text: &str) -> Reply {
+        Reply::typed(text)
+    }
 }
 
 /// A question in words, with its topic.
@@ -82,20 +158,20 @@ pub enum HumanError {
 
 /// Someone who answers in words.
 pub trait Human {
-    /// Asks `q`; the future resolves to the answer text.
-    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>>;
+    /// Asks `q`; the future resolves to the answer.
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<Reply, HumanError>>;
 }
 
-/// Someone who answers at once, without waiting for anything else to happen (a terminal, a
-/// script, a recording). Every such human is a [`Human`].
+/// Someone who answers at once, in typed words, without waiting for anything else to happen
+/// (a terminal, a script, a recording). Every such human is a [`Human`].
 pub trait ImmediateHuman {
     /// Asks `q`, returns the answer text.
     fn answer(&mut self, q: &Question) -> Result<String, HumanError>;
 }
 
 impl<T: ImmediateHuman> Human for T {
-    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>> {
-        let r = self.answer(q);
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<Reply, HumanError>> {
+        let r = self.answer(q).map(Reply::typed);
         Box::pin(std::future::ready(r))
     }
 }
@@ -122,7 +198,7 @@ struct Shared {
     /// The question waiting for its answer.
     open: Option<Question>,
     /// The answer given to it, not yet taken by the session.
-    answer: Option<String>,
+    answer: Option<Reply>,
     waker: Option<Waker>,
     /// Why nobody can answer any more.
     closed: Option<String>,
@@ -188,7 +264,7 @@ impl ChannelHuman {
 }
 
 impl Human for ChannelHuman {
-    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<String, HumanError>> {
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<Reply, HumanError>> {
         {
             let mut s = self.shared.lock().expect("channel lock");
             s.open = Some(q.clone());
@@ -243,7 +319,7 @@ impl Answerer {
     /// Answers question `question_id` with `text`. Exactly one answer is taken per question:
     /// a second copy, an answer to an earlier or later question, or one after the session
     /// ended is rejected and changes nothing.
-    pub fn answer(&self, question_id: u64, text: impl Into<String>) -> Result<(), AnswerRejected> {
+    pub fn answer(&self, question_id: u64, reply: impl Into<Reply>) -> Result<(), AnswerRejected> {
         let mut s = self.shared.lock().expect("channel lock");
         if s.closed.is_some() {
             return Err(AnswerRejected::Closed);
@@ -261,7 +337,7 @@ impl Answerer {
         if s.answer.is_some() {
             return Err(AnswerRejected::AlreadyAnswered { id: open });
         }
-        s.answer = Some(text.into());
+        s.answer = Some(reply.into());
         s.wake();
         Ok(())
     }
@@ -382,6 +458,30 @@ impl ImmediateHuman for ScriptedHuman<'_> {
                 Some(_) => "None of those.".into(),
                 None => "I don't know.".into(),
             },
+            // A read-back is confirmed when the truth agrees with it; a robot that may choose
+            // for a human who does not know is let choose.
+            Topic::ReadBack { claim } => match claim {
+                Claim::Passable { objects } => {
+                    if objects
+                        .iter()
+                        .all(|o| self.truth.passable.get(o) == Some(&true))
+                    {
+                        "Yes, that's right.".into()
+                    } else {
+                        "No.".into()
+                    }
+                }
+                Claim::Target {
+                    description,
+                    item,
+                    object,
+                } => match self.truth.target_of(description, item.as_deref()) {
+                    Some(id) if id == object => "Yes, that's right.".into(),
+                    Some(_) => "No.".into(),
+                    None => "I'm not sure.".into(),
+                },
+                Claim::MayChoose { .. } => "Yes, go ahead.".into(),
+            },
             Topic::Passability { objects } => {
                 let says: Vec<Option<bool>> = objects
                     .iter()
@@ -460,13 +560,15 @@ mod tests {
                 Err(AnswerRejected::Stale { open: 1, given: 2 })
             );
             assert_eq!(a2.answer(1, "yes"), Ok(()));
-            assert_eq!(
+            // A second copy is refused: already answered, or (once the session took the
+            // answer) no longer asking.
+            assert!(matches!(
                 a2.answer(1, "yes again"),
-                Err(AnswerRejected::AlreadyAnswered { id: 1 })
-            );
+                Err(AnswerRejected::AlreadyAnswered { id: 1 } | AnswerRejected::NotAsking)
+            ));
         });
         let question = q(1);
-        assert_eq!(block_on(h.ask(&question)).expect("answered"), "yes");
+        assert_eq!(block_on(h.ask(&question)).expect("answered").text, "yes");
         t.join().expect("answerer");
         assert_eq!(a.question(), None);
     }

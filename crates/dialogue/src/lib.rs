@@ -34,10 +34,10 @@ pub mod wait;
 
 use thiserror::Error;
 
-pub use backend::{Choice, Grounding, LanguageModel, Tool, Usage};
+pub use backend::{Choice, ChoiceReading, Grounding, LanguageModel, Reading, Tool, Usage};
 pub use human::{
-    channel, AnswerRejected, Answerer, ChannelHuman, Human, HumanError, ImmediateHuman, Question,
-    ScriptedHuman, Topic, Truth,
+    channel, AnswerRejected, Answerer, ChannelHuman, Claim, Human, HumanError, ImmediateHuman,
+    Question, Reply, ScriptedHuman, Topic, Truth,
 };
 pub use kb::KnowledgeBase;
 pub use offline::Offline;
@@ -72,10 +72,33 @@ pub enum DialogueError {
         known: Vec<String>,
     },
     /// The human's answers never settled a target.
-    #[error("could not tell which object \"{description}\" means after asking three times")]
+    #[error("could not tell which object \"{description}\" means after asking three times; nothing to fly")]
     TargetUnresolved {
         /// The description.
         description: String,
+    },
+    /// The operator does not know which object a description means, and did not let the robot
+    /// choose.
+    #[error("the operator does not know which object \"{description}\" means and did not let the robot choose; nothing to fly")]
+    OperatorUnsure {
+        /// The description.
+        description: String,
+    },
+    /// The operator says none of the candidates is meant.
+    #[error("the operator says none of {} is \"{description}\"; nothing else in the map matches, so there is nothing to fly", candidates.join(", "))]
+    TargetRejected {
+        /// The description.
+        description: String,
+        /// The candidates offered.
+        candidates: Vec<String>,
+    },
+    /// The plan prototype cannot be executed as it stands.
+    #[error("the plan does not make sense: {reason} (plan: {plan})")]
+    BadPlan {
+        /// What is wrong.
+        reason: String,
+        /// The prototype's summary.
+        plan: String,
     },
     /// The human (terminal, web, …) could not be asked.
     #[error("asking the human failed: {0}")]

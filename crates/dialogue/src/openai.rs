@@ -1,16 +1,22 @@
 //! A backend on any OpenAI-compatible Chat Completions endpoint (OpenAI, Ollama, vLLM,
 //! llama.cpp server, LM Studio).
 //!
-//! Every call asks for structured output (`response_format` with a JSON schema, temperature 0)
-//! and every reply is validated against what the dialogue needs (known action names, one prior
-//! per object in [0, 1], answers only about the asked objects). An invalid reply is asked for
-//! once more with the reason; a second invalid reply fails clearly. HTTP 429 and 5xx, and
-//! transport errors such as time-outs, are retried with exponential back-off; the number of
+//! Every call asks for structured output (`response_format` with a JSON schema whose lists are
+//! bounded by `maxItems`, temperature 0, `max_tokens`). A server that rejects the schema (HTTP
+//! 400/422 naming `response_format`) is asked again in plain JSON mode with the schema in the
+//! prompt, and that mode is kept for the session. A reply cut at the length limit is reported
+//! as such. Every reply is validated against what the dialogue needs, in shape and in meaning
+//! (known action names, a plan that moves and picks up only after flying somewhere, one prior
+//! per object in [0, 1], answers only about the asked objects); an invalid reply gets one repair
+//! turn with the validation error, and a second invalid reply fails clearly. HTTP 429 and 5xx,
+//! and transport errors such as time-outs, are retried with exponential back-off; the number of
 //! calls per session is capped. Tokens are counted from the API's `usage` field.
 
 use std::time::Duration;
 
 use coplan_core::{Answer, Scene};
+
+use crate::backend::{ChoiceReading, Reading};
 use serde_json::{json, Value};
 
 use crate::backend::{Choice, Grounding, LanguageModel, Tool, Usage};
@@ -36,6 +42,8 @@ pub struct OpenAiConfig {
     pub backoff: Duration,
     /// Most HTTP calls per session (default 64).
     pub max_calls: u64,
+    /// `max_tokens` of every request (default 1024): a model that loops stops there.
+    pub max_tokens: u32,
 }
 
 impl OpenAiConfig {
@@ -53,15 +61,31 @@ impl OpenAiConfig {
             max_retries: 3,
             backoff: Duration::from_millis(500),
             max_calls: 64,
+            max_tokens: 1024,
         }
     }
 }
+
+/// Most steps a plan prototype may have (the schema's `maxItems`).
+pub const MAX_STEPS: usize = 32;
 
 /// The OpenAI-compatible backend.
 pub struct OpenAi {
     cfg: OpenAiConfig,
     agent: ureq::Agent,
     usage: Usage,
+    /// The server rejected `json_schema`: ask in plain JSON mode.
+    json_mode: bool,
+}
+
+/// Why one HTTP call did not return content.
+enum CallError {
+    /// The server refused the structured-output schema.
+    SchemaRejected(String),
+    /// The reply stopped at `max_tokens`.
+    Truncated(String),
+    /// Anything else, final.
+    Failed(DialogueError),
 }
 
 const SYSTEM: &str = "You are the planning assistant of a search-and-rescue drone. \
@@ -89,6 +113,7 @@ impl OpenAi {
             cfg,
             agent,
             usage: Usage::default(),
+            json_mode: false,
         }
     }
 
@@ -98,23 +123,30 @@ impl OpenAi {
         messages: &[Value],
         name: &str,
         schema: &Value,
-    ) -> Result<String, DialogueError> {
+    ) -> Result<String, CallError> {
         let url = format!(
             "{}/chat/completions",
             self.cfg.base_url.trim_end_matches('/')
         );
+        let response_format = if self.json_mode {
+            json!({"type": "json_object"})
+        } else {
+            json!({"type": "json_schema",
+                   "json_schema": {"name": name, "strict": true, "schema": schema}})
+        };
         let body = json!({
             "model": self.cfg.model,
             "temperature": 0,
+            "max_tokens": self.cfg.max_tokens,
             "messages": messages,
-            "response_format": {"type": "json_schema",
-                                "json_schema": {"name": name, "strict": true, "schema": schema}},
+            "response_format": response_format,
         });
+        let fail = |e: String| CallError::Failed(DialogueError::Backend(e));
         let mut delay = self.cfg.backoff;
         let mut last_err = String::new();
         for attempt in 0..=self.cfg.max_retries {
             if self.usage.calls >= self.cfg.max_calls {
-                return Err(DialogueError::Backend(format!(
+                return Err(fail(format!(
                     "the budget of {} calls per session is used up",
                     self.cfg.max_calls
                 )));
@@ -129,22 +161,26 @@ impl OpenAi {
             }
             let retryable = match req.send_json(body.clone()) {
                 Ok(resp) => {
-                    let v: Value = resp.into_json().map_err(|e| {
-                        DialogueError::Backend(format!("{url}: the response is not JSON: {e}"))
-                    })?;
+                    let v: Value = resp
+                        .into_json()
+                        .map_err(|e| fail(format!("{url}: the response is not JSON: {e}")))?;
                     if let Some(u) = v.get("usage") {
                         self.usage.prompt_tokens += u["prompt_tokens"].as_u64().unwrap_or(0);
                         self.usage.completion_tokens +=
                             u["completion_tokens"].as_u64().unwrap_or(0);
                     }
-                    return v["choices"][0]["message"]["content"]
+                    let content = v["choices"][0]["message"]["content"]
                         .as_str()
                         .map(str::to_string)
                         .ok_or_else(|| {
-                            DialogueError::Backend(format!(
+                            fail(format!(
                                 "{url}: the response has no choices[0].message.content"
                             ))
-                        });
+                        })?;
+                    if v["choices"][0]["finish_reason"] == "length" {
+                        return Err(CallError::Truncated(content));
+                    }
+                    return Ok(content);
                 }
                 Err(ureq::Error::Status(code, resp)) => {
                     let text = resp.into_string().unwrap_or_default();
@@ -152,6 +188,15 @@ impl OpenAi {
                         "HTTP {code}: {}",
                         text.chars().take(200).collect::<String>()
                     );
+                    let lower = text.to_lowercase();
+                    if (code == 400 || code == 422)
+                        && !self.json_mode
+                        && (lower.contains("response_format")
+                            || lower.contains("json_schema")
+                            || lower.contains("schema"))
+                    {
+                        return Err(CallError::SchemaRejected(last_err));
+                    }
                     code == 429 || code >= 500
                 }
                 Err(ureq::Error::Transport(t)) => {
@@ -160,20 +205,20 @@ impl OpenAi {
                 }
             };
             if !retryable {
-                return Err(DialogueError::Backend(format!("{url}: {last_err}")));
+                return Err(fail(format!("{url}: {last_err}")));
             }
             if attempt < self.cfg.max_retries {
                 std::thread::sleep(delay);
                 delay *= 2;
             }
         }
-        Err(DialogueError::Backend(format!(
+        Err(fail(format!(
             "{url}: gave up after {} attempts: {last_err}",
             self.cfg.max_retries + 1
         )))
     }
 
-    /// Asks with a schema and validates; one more try with the reason on an invalid reply.
+    /// Asks with a schema and validates; one repair turn with the reason on an invalid reply.
     fn structured<T>(
         &mut self,
         user: String,
@@ -186,14 +231,44 @@ impl OpenAi {
             json!({"role": "user", "content": user}),
         ];
         let mut reason = String::new();
-        for _ in 0..2 {
-            let content = self.call(&messages, name, &schema)?;
-            let parsed: Result<Value, String> =
-                serde_json::from_str(&content).map_err(|e| format!("not valid JSON ({e})"));
+        let mut repairs = 0;
+        while repairs < 2 {
+            let content = match self.call(&messages, name, &schema) {
+                Ok(c) => c,
+                Err(CallError::SchemaRejected(why)) => {
+                    // Plain JSON mode from now on: the schema goes into the prompt.
+                    self.json_mode = true;
+                    let last = messages.len() - 1;
+                    let text = messages[last]["content"].as_str().unwrap_or("").to_string();
+                    messages[last]["content"] = json!(format!(
+                        "{text}\nReply with one JSON object matching this JSON schema: {schema}"
+                    ));
+                    reason = format!("the server refused the JSON schema ({why})");
+                    continue;
+                }
+                Err(CallError::Truncated(content)) => {
+                    reason = format!(
+                        "the reply was cut at the length limit (max_tokens {})",
+                        self.cfg.max_tokens
+                    );
+                    repairs += 1;
+                    messages.push(json!({"role": "assistant", "content": content}));
+                    messages.push(json!({"role": "user", "content": format!(
+                        "Your reply was cut at the length limit. Reply again, shorter, with JSON matching the schema.")}));
+                    continue;
+                }
+                Err(CallError::Failed(e)) => return Err(e),
+            };
+            let parsed: Result<Value, String> = if content.trim().is_empty() {
+                Err("the reply is empty".into())
+            } else {
+                serde_json::from_str(&content).map_err(|e| format!("not valid JSON ({e})"))
+            };
             match parsed.and_then(|v| validate(&v)) {
                 Ok(t) => return Ok(t),
                 Err(why) => {
                     reason = why;
+                    repairs += 1;
                     messages.push(json!({"role": "assistant", "content": content}));
                     messages.push(json!({"role": "user", "content": format!(
                         "That reply was invalid: {reason}. Reply again with JSON matching the schema.")}));
@@ -223,13 +298,13 @@ impl LanguageModel for OpenAi {
     ) -> Result<Prototype, DialogueError> {
         let schema = json!({
             "type": "object", "additionalProperties": false, "required": ["steps"],
-            "properties": {"steps": {"type": "array", "items": {
+            "properties": {"steps": {"type": "array", "maxItems": MAX_STEPS, "items": {
                 "type": "object", "additionalProperties": false,
                 "required": ["action", "target", "item", "items"],
                 "properties": {
                     "action": {"type": "string", "enum": ACTIONS},
                     "target": str_or_null(), "item": str_or_null(),
-                    "items": {"type": "array", "items": {"type": "string"}}}}}}
+                    "items": {"type": "array", "maxItems": MAX_STEPS, "items": {"type": "string"}}}}}}
         });
         let user = format!(
             "Instruction: {instruction:?}\nMap objects: {}\nKnown facts: {:?}\n\
@@ -279,6 +354,16 @@ impl LanguageModel for OpenAi {
                 };
                 steps.push(step);
             }
+            if steps.is_empty() {
+                return Ok(steps);
+            }
+            // Meaning, not only shape: a plan that does not move, or picks up before flying
+            // anywhere, gets the repair turn.
+            Prototype {
+                steps: steps.clone(),
+            }
+            .validate()
+            .map_err(|why| format!("the plan is not executable: {why}"))?;
             Ok(steps)
         })?;
         if steps.is_empty() {
@@ -300,7 +385,7 @@ impl LanguageModel for OpenAi {
         let schema = json!({
             "type": "object", "additionalProperties": false, "required": ["priors", "tool", "reference"],
             "properties": {
-                "priors": {"type": "array", "items": {"type": "object", "additionalProperties": false,
+                "priors": {"type": "array", "maxItems": ids.len(), "items": {"type": "object", "additionalProperties": false,
                     "required": ["id", "p"], "properties": {"id": {"type": "string", "enum": ids},
                     "p": {"type": "number"}}}},
                 "tool": {"type": "string", "enum": ["none", "nearest", "farthest", "largest", "smallest", "leftmost", "rightmost", "random"]},
@@ -375,34 +460,41 @@ impl LanguageModel for OpenAi {
         answer: &str,
         candidates: &[usize],
         scene: &Scene,
-    ) -> Result<Choice, DialogueError> {
+        robot: [f64; 2],
+    ) -> Result<ChoiceReading, DialogueError> {
         let ids: Vec<String> = candidates
             .iter()
             .map(|&i| scene.objects[i].id.clone())
             .collect();
         let mut options = ids.clone();
-        options.extend(["any", "unknown", "unreadable"].map(String::from));
-        let schema = json!({"type": "object", "additionalProperties": false, "required": ["choice"],
-            "properties": {"choice": {"type": "string", "enum": options}}});
+        options.extend(["any", "unknown", "none", "unreadable"].map(String::from));
+        let schema = json!({"type": "object", "additionalProperties": false, "required": ["choice", "hedged"],
+            "properties": {"choice": {"type": "string", "enum": options}, "hedged": {"type": "boolean"}}});
         let user = format!(
-            "The drone asked: {question:?}\nThe human answered: {answer:?}\nCandidates: {}\n\
+            "The drone asked: {question:?}\nThe human answered: {answer:?}\nCandidates, in the \
+             order offered: {}\nThe drone is at {robot:?}.\n\
              Which candidate id does the answer pick? `any` if any will do, `unknown` if the \
-             human does not know, `unreadable` if the answer does not say.",
+             human does not know, `none` if the human says none of them, `unreadable` if the \
+             answer does not say or names more than one. Only the human's last correction \
+             counts. `hedged` is true when the human sounds unsure (\"I think\", \"probably\").",
             Value::Array(
                 candidates
                     .iter()
                     .map(|&i| {
                         let o = &scene.objects[i];
-                        json!({"id": o.id, "label": o.label, "color": o.color})
+                        let c = o.rect().centre();
+                        json!({"id": o.id, "label": o.label, "color": o.color, "centre": c})
                     })
                     .collect()
             )
         );
         self.structured(user, "choice", schema, |v| {
             let c = v["choice"].as_str().ok_or("`choice` is not a string")?;
-            Ok(match c {
+            let hedged = v["hedged"].as_bool().ok_or("`hedged` is not a boolean")?;
+            let choice = match c {
                 "any" => Choice::Any,
                 "unknown" => Choice::Unknown,
+                "none" => Choice::NoneOfThem,
                 "unreadable" => Choice::Unreadable,
                 id => Choice::Object(
                     candidates[ids
@@ -410,7 +502,8 @@ impl LanguageModel for OpenAi {
                         .position(|x| x == id)
                         .ok_or(format!("`{id}` is not a candidate"))?],
                 ),
-            })
+            };
+            Ok(ChoiceReading { choice, hedged })
         })
     }
 
@@ -420,20 +513,24 @@ impl LanguageModel for OpenAi {
         answer: &str,
         objects: &[usize],
         scene: &Scene,
-    ) -> Result<Vec<Option<Answer>>, DialogueError> {
+    ) -> Result<Vec<Reading>, DialogueError> {
         let ids: Vec<String> = objects
             .iter()
             .map(|&i| scene.objects[i].id.clone())
             .collect();
         let schema = json!({"type": "object", "additionalProperties": false, "required": ["answers"],
-            "properties": {"answers": {"type": "array", "items": {"type": "object",
-                "additionalProperties": false, "required": ["id", "answer"],
+            "properties": {"answers": {"type": "array", "maxItems": ids.len(), "items": {"type": "object",
+                "additionalProperties": false, "required": ["id", "answer", "hedged"],
                 "properties": {"id": {"type": "string", "enum": ids},
-                    "answer": {"type": "string", "enum": ["passable", "blocked", "unknown", "unreadable"]}}}}}});
+                    "answer": {"type": "string", "enum": ["passable", "blocked", "unknown", "unreadable"]},
+                    "hedged": {"type": "boolean"}}}}}});
         let user = format!(
             "The drone asked: {question:?}\nThe human answered: {answer:?}\nObjects asked about: {}\n\
-             For each object id, is it passable, blocked, unknown (the human does not know), or \
-             unreadable (the answer says nothing about it)?",
+             For each object id: passable only if the human clearly says the drone may fly \
+             through that object; blocked if they say no, or to go around or avoid it; unknown \
+             if they do not know; unreadable if the answer says nothing clear about it. Only \
+             the human's last correction counts. `hedged` is true when the human sounds unsure \
+             about that object or the reading is an inference.",
             Value::Array(objects.iter().map(|&i| {
                 let o = &scene.objects[i];
                 json!({"id": o.id, "label": o.label, "color": o.color})
@@ -441,7 +538,7 @@ impl LanguageModel for OpenAi {
         );
         self.structured(user, "passability", schema, |v| {
             let arr = v["answers"].as_array().ok_or("`answers` is not an array")?;
-            let mut out: Vec<Option<Option<Answer>>> = vec![None; ids.len()];
+            let mut out: Vec<Option<Reading>> = vec![None; ids.len()];
             for e in arr {
                 let id = e["id"].as_str().ok_or("an answer without an id")?;
                 let k = ids
@@ -451,13 +548,17 @@ impl LanguageModel for OpenAi {
                 if out[k].is_some() {
                     return Err(format!("`{id}` answered twice"));
                 }
-                out[k] = Some(match e["answer"].as_str().unwrap_or("") {
+                let hedged = e["hedged"]
+                    .as_bool()
+                    .ok_or(format!("`hedged` of `{id}` is not a boolean"))?;
+                let answer = match e["answer"].as_str().unwrap_or("") {
                     "passable" => Some(Answer::Passable),
                     "blocked" => Some(Answer::Blocked),
                     "unknown" => Some(Answer::Unknown),
                     "unreadable" => None,
                     other => return Err(format!("unknown answer `{other}` for `{id}`")),
-                });
+                };
+                out[k] = Some(Reading { answer, hedged });
             }
             if let Some(k) = out.iter().position(|a| a.is_none()) {
                 return Err(format!("no answer for `{}`", ids[k]));

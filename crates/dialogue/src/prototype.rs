@@ -90,6 +90,50 @@ pub struct Prototype {
 }
 
 impl Prototype {
+    /// Checks that the steps make a plan the robot can carry out: it moves somewhere, picks up
+    /// only after flying to a target, and drops off only what it carries. The error says what
+    /// is wrong in words.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.steps.iter().any(Step::moves) {
+            return Err("it never moves the robot (no navigate or return step)".into());
+        }
+        let mut navigated = false;
+        let mut carried: Vec<&str> = Vec::new();
+        for s in &self.steps {
+            match s {
+                Step::Navigate { .. } | Step::ReturnToStart => navigated = true,
+                Step::PickUp { item } => {
+                    if !navigated {
+                        return Err(format!("it picks up the {item} before flying anywhere"));
+                    }
+                    carried.push(item);
+                }
+                Step::DropOff { items } => {
+                    if items.is_empty() {
+                        return Err("it drops off nothing (no item is carried)".into());
+                    }
+                    if !navigated {
+                        return Err("it drops off before flying anywhere".into());
+                    }
+                    for i in items {
+                        match carried.iter().position(|c| c == i) {
+                            Some(k) => {
+                                carried.remove(k);
+                            }
+                            None => {
+                                return Err(format!(
+                                    "it drops off the {i}, which it does not carry"
+                                ))
+                            }
+                        }
+                    }
+                }
+                Step::Hover | Step::Land => {}
+            }
+        }
+        Ok(())
+    }
+
     /// A one-line summary: "navigate(the box) → pick_up(medicine) → …".
     pub fn summary(&self) -> String {
         self.steps

@@ -9,7 +9,7 @@ use std::time::Duration;
 use coplan_core::{Answer, Scene};
 use coplan_dialogue::{
     run_session, Config, DialogueError, KnowledgeBase, LanguageModel, NoRecord, OpenAi,
-    OpenAiConfig, ScriptedHuman, Step, TargetDescription, Tool, Truth,
+    OpenAiConfig, Reading, ScriptedHuman, Step, TargetDescription, Tool, Truth,
 };
 use serde_json::{json, Value};
 
@@ -206,7 +206,7 @@ fn passability_reply_per_object() {
     let scene = arena();
     let net = scene.object_index("net").expect("net");
     let yb = scene.object_index("yellow-box").expect("yb");
-    let reply = json!({"answers": [{"id": "net", "answer": "passable"}, {"id": "yellow-box", "answer": "unknown"}]});
+    let reply = json!({"answers": [{"id": "net", "answer": "passable", "hedged": false}, {"id": "yellow-box", "answer": "unknown", "hedged": false}]});
     let (base, _) = serve(vec![ok(&reply, 1, 1)]);
     let mut m = client(&base);
     let a = m
@@ -217,7 +217,13 @@ fn passability_reply_per_object() {
             &scene,
         )
         .expect("reads");
-    assert_eq!(a, vec![Some(Answer::Passable), Some(Answer::Unknown)]);
+    assert_eq!(
+        a,
+        vec![
+            Reading::clear(Answer::Passable),
+            Reading::clear(Answer::Unknown)
+        ]
+    );
 }
 
 #[test]
@@ -287,14 +293,17 @@ fn whole_session_over_the_api() {
             .collect();
         json!({"priors": priors, "tool": "none", "reference": null})
     };
+    // Every target is grounded once before the first question (the box, the person), then the
+    // box again once the answer is known, and the person again with the new knowledge.
     let replies = vec![
         ok(&prototype_reply(), 100, 50),
         ok(&ground(&["blue-box", "black-box", "yellow-box"]), 100, 20),
-        ok(&json!({"choice": "black-box"}), 50, 5),
+        ok(&ground(&["person"]), 100, 20),
+        ok(&json!({"choice": "black-box", "hedged": false}), 50, 5),
         ok(&ground(&["black-box"]), 100, 20),
         ok(&ground(&["person"]), 100, 20),
         ok(
-            &json!({"answers": [{"id": "net", "answer": "blocked"}]}),
+            &json!({"answers": [{"id": "net", "answer": "blocked", "hedged": false}]}),
             50,
             5,
         ),
@@ -318,7 +327,150 @@ fn whole_session_over_the_api() {
     .expect("session");
     assert_eq!(out.targets[0].object, "black-box");
     assert!(out.complete());
-    assert_eq!(out.metrics.usage.calls, 6);
-    assert_eq!(out.metrics.usage.prompt_tokens, 500);
-    assert_eq!(out.metrics.usage.completion_tokens, 120);
+    assert_eq!(out.metrics.usage.calls, 7);
+    assert_eq!(out.metrics.usage.prompt_tokens, 600);
+    assert_eq!(out.metrics.usage.completion_tokens, 140);
+}
+
+/// A reply stopped by `max_tokens` (a model that loops) is reported as cut, repaired once.
+fn cut(content: &str) -> Reply {
+    Reply {
+        status: 200,
+        body: json!({"choices": [{"message": {"content": content}, "finish_reason": "length"}],
+                     "usage": {"prompt_tokens": 5, "completion_tokens": 1024}})
+        .to_string(),
+        delay: Duration::ZERO,
+    }
+}
+
+#[test]
+fn requests_bound_the_reply_and_the_lists() {
+    let (base, seen) = serve(vec![ok(&prototype_reply(), 1, 1)]);
+    let mut m = client(&base);
+    m.prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("prototype");
+    let req = &seen.lock().expect("lock")[0];
+    assert_eq!(req["max_tokens"], 1024);
+    let steps = &req["response_format"]["json_schema"]["schema"]["properties"]["steps"];
+    assert_eq!(steps["maxItems"], 32);
+}
+
+#[test]
+fn a_looping_model_is_cut_and_said_so() {
+    let looping = "{\"steps\": [".to_string() + &"{\"action\": \"hover\"},".repeat(200);
+    let (base, _) = serve(vec![cut(&looping), cut(&looping)]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect_err("cut twice");
+    assert!(e.to_string().contains("cut at the length limit"), "{e}");
+    assert_eq!(m.usage().calls, 2);
+}
+
+#[test]
+fn a_truncated_reply_is_repaired() {
+    let (base, seen) = serve(vec![
+        cut("{\"steps\": [{\"action\": \"navi"),
+        ok(&prototype_reply(), 1, 1),
+    ]);
+    let mut m = client(&base);
+    let p = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("repaired");
+    assert_eq!(p.steps.len(), 4);
+    let second = &seen.lock().expect("lock")[1];
+    let last = second["messages"]
+        .as_array()
+        .expect("messages")
+        .last()
+        .cloned();
+    assert!(last.expect("a repair turn")["content"]
+        .as_str()
+        .expect("text")
+        .contains("cut at the length limit"));
+}
+
+#[test]
+fn empty_and_out_of_range_replies_get_one_repair_turn() {
+    let (base, _) = serve(vec![raw(""), raw("")]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect_err("empty twice");
+    assert!(e.to_string().contains("empty"), "{e}");
+
+    let scene = arena();
+    let priors: Vec<Value> = scene
+        .objects
+        .iter()
+        .map(|o| json!({"id": o.id, "p": 1.7}))
+        .collect();
+    let bad = json!({"priors": priors, "tool": "none", "reference": null});
+    let (base, seen) = serve(vec![ok(&bad, 1, 1), ok(&bad, 1, 1)]);
+    let mut m = client(&base);
+    let e = m
+        .ground(
+            &TargetDescription {
+                text: "the box".into(),
+                item: None,
+            },
+            &scene,
+            &KnowledgeBase::default(),
+        )
+        .expect_err("out of range twice");
+    assert!(e.to_string().contains("outside [0, 1]"), "{e}");
+    let second = &seen.lock().expect("lock")[1];
+    assert!(second["messages"].to_string().contains("outside [0, 1]"));
+}
+
+#[test]
+fn a_plan_in_the_wrong_order_gets_a_repair_turn() {
+    let wrong = json!({"steps": [
+        {"action": "pick_up", "target": null, "item": "medicine", "items": []},
+        {"action": "navigate", "target": "the person", "item": null, "items": []}
+    ]});
+    let (base, seen) = serve(vec![ok(&wrong, 1, 1), ok(&prototype_reply(), 1, 1)]);
+    let mut m = client(&base);
+    let p = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("repaired");
+    assert_eq!(p.steps.len(), 4);
+    assert!(seen.lock().expect("lock")[1]["messages"]
+        .to_string()
+        .contains("before flying anywhere"));
+    // No navigate step at all, twice: refused, never "success".
+    let still =
+        json!({"steps": [{"action": "pick_up", "target": null, "item": "box", "items": []}]});
+    let (base, _) = serve(vec![ok(&still, 1, 1), ok(&still, 1, 1)]);
+    let mut m = client(&base);
+    let e = m
+        .prototype("pick up the box", &arena(), &KnowledgeBase::default())
+        .expect_err("never moves");
+    assert!(e.to_string().contains("never moves"), "{e}");
+}
+
+#[test]
+fn a_server_without_json_schema_gets_plain_json_mode() {
+    let refuse = Reply {
+        status: 400,
+        body: r#"{"error": {"message": "response_format json_schema is not supported"}}"#.into(),
+        delay: Duration::ZERO,
+    };
+    let (base, seen) = serve(vec![
+        refuse,
+        ok(&prototype_reply(), 1, 1),
+        ok(&prototype_reply(), 1, 1),
+    ]);
+    let mut m = client(&base);
+    let p = m
+        .prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("json mode");
+    assert_eq!(p.steps.len(), 4);
+    // The mode sticks for the session.
+    m.prototype("get the medicine", &arena(), &KnowledgeBase::default())
+        .expect("json mode again");
+    let seen = seen.lock().expect("lock");
+    assert_eq!(seen[1]["response_format"]["type"], "json_object");
+    assert!(seen[1]["messages"].to_string().contains("JSON schema"));
+    assert_eq!(seen[2]["response_format"]["type"], "json_object");
 }

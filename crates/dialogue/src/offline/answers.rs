@@ -1,13 +1,397 @@
-//! Answer text → a choice among candidates, or a passability reading per asked object.
+//! Answer text → a choice among candidates, or a reading per asked object.
+//!
+//! Both readers first keep only what follows the operator's last correction ("the blue one? no
+//! wait, the black one"), then rewrite phrases into markers, longest and most specific first:
+//! "I don't know" forms, idioms whose words look negative but mean yes ("no problem", "not
+//! blocked"), negations with the words they govern ("can't go through", "not safe"), route
+//! words that mean "do not pass" ("go around it", "avoid"), hedges ("I think", "probably"), and
+//! only then single yes and no words. A passability answer is then split into clauses and each
+//! clause's verdict goes to the asked objects it names, to every asked object when it names none
+//! (a pronoun, or nothing), and to nobody when it names another object of the scene. A passable
+//! reading is *hedged* whenever it was not said plainly about that very object: a hedge word, a
+//! trailing "?", a yes inferred by elimination ("yes, but not the smoke" about the fire), or a
+//! yes together with "not sure". The session's safety rule reads a hedged passable back before
+//! the robot relies on it; nothing here can make an object passable on its own.
 
 use coplan_core::lexicon::{
-    canonical_label, object_label, says_unknown, words, AFFIRMATIVE, ANY_PHRASES, NEGATIVE,
-    NO_CUES, ORDINALS, YES_CUES,
+    canonical_colour, canonical_label, has_phrase, object_label, says_unknown, words, AFFIRMATIVE,
+    ANY_PHRASES, NEGATIVE, ORDINALS, UNKNOWN_PHRASES,
 };
+use coplan_core::scene::{distance, Point};
 use coplan_core::{Answer, Object, Scene};
 
-use super::normalise_colour;
-use crate::backend::Choice;
+use crate::backend::{Choice, ChoiceReading, Reading};
+
+/// Markers the phrase pass writes in place of the words it read.
+const YES: &str = "⟨yes⟩";
+const NO: &str = "⟨no⟩";
+const UNKNOWN: &str = "⟨unknown⟩";
+const HEDGE: &str = "⟨hedge⟩";
+
+/// Words after which the operator's earlier words no longer count.
+const CORRECTIONS: &[&str] = &[
+    "no wait",
+    "wait no",
+    "wait",
+    "actually",
+    "i mean",
+    "i meant",
+    "sorry",
+    "scratch that",
+    "correction",
+    "on second thought",
+    "on second thoughts",
+    "let me correct",
+    "rather",
+];
+
+/// Idioms that contain a negative word but mean yes.
+const YES_IDIOMS: &[&str] = &[
+    "no problem at all",
+    "not a problem",
+    "no problem",
+    "no problems",
+    "no worries",
+    "not an issue",
+    "no issue",
+    "no issues",
+    "nothing in the way",
+    "nothing blocking",
+    "not blocked",
+    "isn't blocked",
+    "is not blocked",
+    "not dangerous",
+    "isn't dangerous",
+    "not unsafe",
+    "no risk",
+    "no danger",
+    "not a risk",
+    "can't hurt",
+    "won't hurt",
+    "nothing wrong",
+    "why not",
+];
+
+/// Idioms that carry no verdict ("don't worry" says nothing about the net).
+const NEUTRAL_IDIOMS: &[&str] = &["don't worry", "dont worry", "do not worry", "no rush"];
+
+/// Route words that mean "do not pass through it".
+const AVOID_PHRASES: &[&str] = &[
+    "go around",
+    "go round",
+    "fly around",
+    "fly round",
+    "around",
+    "avoid",
+    "avoiding",
+    "stay away",
+    "keep away",
+    "keep clear",
+    "stay clear",
+    "steer clear",
+    "detour",
+    "the long way",
+    "another way",
+    "another route",
+    "other way",
+    "different way",
+    "different route",
+    "better not",
+    "rather not",
+    "no way",
+    "no go",
+    "too dangerous",
+    "too risky",
+];
+
+/// Phrases that say yes, beyond the lexicon's single words.
+const YES_PHRASES: &[&str] = &[
+    "go ahead",
+    "go for it",
+    "of course",
+    "you bet",
+    "by all means",
+    "feel free",
+    "you can",
+    "you may",
+    "it's fine",
+    "it is fine",
+    "that's fine",
+    "is fine",
+    "it's ok",
+    "it's okay",
+    "that's ok",
+    "that's okay",
+    "is ok",
+    "is okay",
+    "it's safe",
+    "it is safe",
+    "is safe",
+    "safe to",
+    "it's clear",
+    "it is clear",
+    "is clear",
+    "all clear",
+    "can pass",
+    "can go",
+    "can fly",
+    "go through",
+    "fly through",
+    "pass through",
+    "think so",
+    "guess so",
+    "suppose so",
+    "believe so",
+    "hope so",
+];
+
+/// Words that, alone, lean yes inside a longer answer.
+const YES_CUES: &[&str] = &[
+    "fine", "safe", "clear", "through", "can", "go", "free", "open",
+];
+
+/// Hedges: the operator is not sure of what they say.
+const HEDGES: &[&str] = &[
+    "i think",
+    "i guess",
+    "i believe",
+    "i suppose",
+    "i reckon",
+    "i hope",
+    "probably",
+    "maybe",
+    "perhaps",
+    "possibly",
+    "should be",
+    "might be",
+    "could be",
+    "must be",
+    "pretty sure",
+    "fairly sure",
+    "quite sure",
+    "likely",
+    "seems",
+    "it seems",
+    "looks like",
+    "looks",
+    "apparently",
+    "as far as i know",
+    "afaik",
+    "hopefully",
+    "kind of",
+    "sort of",
+    "kinda",
+    "mostly",
+    "not sure though",
+    "i'd say",
+    "think so",
+    "guess so",
+    "suppose so",
+    "believe so",
+    "hope so",
+];
+
+/// Negation words: each governs the yes-cue words after it in its clause ("can't go through").
+fn is_negation(w: &str) -> bool {
+    NEGATIVE.contains(&w)
+        || matches!(
+            w,
+            "not"
+                | "cannot"
+                | "cant"
+                | "dont"
+                | "nor"
+                | "without"
+                | "none"
+                | "neither"
+                | "nothing"
+                | "nobody"
+        )
+        || (w.ends_with("n't") && w != "n't")
+}
+
+/// Keeps what follows the operator's last correction, if anything does.
+fn after_correction(text: &str) -> String {
+    let ws = words(text);
+    let joined = ws.join(" ");
+    let mut best: Option<usize> = None;
+    for c in CORRECTIONS {
+        let pat = format!(" {c} ");
+        let padded = format!(" {joined} ");
+        if let Some(i) = padded.rfind(&pat) {
+            let end = i + pat.len() - 1;
+            // A correction needs something after it.
+            if end < padded.len() - 1 && best.is_none_or(|b| end > b) {
+                best = Some(end);
+            }
+        }
+    }
+    match best {
+        Some(end) => {
+            // Map the cut in the joined words back to the original text's clauses: take the
+            // same number of trailing words from the original, keeping its punctuation.
+            let kept = format!(" {joined} ")[end..].split_whitespace().count();
+            let raw_words: Vec<&str> = text.split_whitespace().collect();
+            // Words in the original can hold punctuation; count from the end on `words()`.
+            let mut taken = 0;
+            let mut cut = raw_words.len();
+            while cut > 0 && taken < kept {
+                cut -= 1;
+                taken += words(raw_words[cut]).len();
+            }
+            raw_words[cut..].join(" ")
+        }
+        None => text.to_string(),
+    }
+}
+
+/// Rewrites `ws` by `phrases` (matched as whole words), replacing each match with `marker`.
+fn mark(ws: &mut Vec<String>, phrases: &[&str], marker: &str) {
+    let mut sorted: Vec<Vec<&str>> = phrases
+        .iter()
+        .map(|p| p.split(' ').collect::<Vec<_>>())
+        .collect();
+    sorted.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    let mut out: Vec<String> = Vec::with_capacity(ws.len());
+    let mut i = 0;
+    'outer: while i < ws.len() {
+        for p in &sorted {
+            if i + p.len() <= ws.len() && ws[i..i + p.len()].iter().zip(p).all(|(a, b)| a == b) {
+                if !marker.is_empty() {
+                    out.push(marker.to_string());
+                }
+                i += p.len();
+                continue 'outer;
+            }
+        }
+        out.push(ws[i].clone());
+        i += 1;
+    }
+    *ws = out;
+}
+
+/// One clause read into markers and remaining words.
+fn marked_clause(text: &str) -> Vec<String> {
+    let mut ws = words(text);
+    mark(&mut ws, UNKNOWN_PHRASES, UNKNOWN);
+    mark(&mut ws, NEUTRAL_IDIOMS, "");
+    mark(&mut ws, YES_IDIOMS, YES);
+    mark(&mut ws, AVOID_PHRASES, NO);
+    mark(&mut ws, HEDGES, HEDGE);
+    // "think so" and friends are a hedge *and* a yes: the hedge pass consumed them; a plain
+    // "I think so" must still say yes.
+    let t = words(text).join(" ");
+    let hedged_yes = [
+        "think so",
+        "guess so",
+        "suppose so",
+        "believe so",
+        "hope so",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    // Negations govern the yes cues after them.
+    let mut out = Vec::with_capacity(ws.len());
+    let mut negating = false;
+    for w in ws {
+        if is_negation(&w) {
+            negating = true;
+            out.push(NO.to_string());
+            continue;
+        }
+        if negating && (YES_CUES.contains(&w.as_str()) || is_filler(&w)) {
+            continue;
+        }
+        if w.starts_with('⟨') {
+            negating = false;
+            out.push(w);
+            continue;
+        }
+        negating = false;
+        out.push(w);
+    }
+    let mut ws = out;
+    mark(&mut ws, YES_PHRASES, YES);
+    let mut out: Vec<String> = ws
+        .into_iter()
+        .map(|w| {
+            if AFFIRMATIVE.contains(&w.as_str()) || YES_CUES.contains(&w.as_str()) {
+                YES.to_string()
+            } else {
+                w
+            }
+        })
+        .collect();
+    if hedged_yes && !out.iter().any(|w| w == NO) {
+        out.push(YES.to_string());
+        out.push(HEDGE.to_string());
+    }
+    out
+}
+
+/// Words a negation may govern without ending its scope ("can't *go through it*").
+fn is_filler(w: &str) -> bool {
+    matches!(
+        w,
+        "go" | "fly"
+            | "pass"
+            | "get"
+            | "it"
+            | "that"
+            | "this"
+            | "the"
+            | "be"
+            | "really"
+            | "safely"
+            | "there"
+            | "across"
+            | "in"
+            | "into"
+            | "risk"
+            | "think"
+            | "is"
+            | "it's"
+            | "a"
+            | "to"
+            | "so"
+    )
+}
+
+/// The verdict of a clause's markers, if any; `None` for nothing readable, `Some(None)` for a
+/// conflict ("yes, no").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    Yes,
+    No,
+    Unknown,
+}
+
+/// The clause's verdict and whether it was hedged. A yes after "not sure" ("not sure it's
+/// safe") is an unknown; a yes before it ("yes, not sure though") a hedged yes.
+fn clause_verdict(ws: &[String]) -> (Option<Verdict>, bool, bool) {
+    let yes = ws.iter().position(|w| w == YES);
+    let no = ws.iter().any(|w| w == NO);
+    let unknown = ws.iter().position(|w| w == UNKNOWN);
+    let hedge = ws.iter().any(|w| w == HEDGE);
+    let conflict = yes.is_some() && no;
+    let v = match (yes, no, unknown) {
+        (Some(_), true, _) => None,
+        (None, true, _) => Some(Verdict::No),
+        (Some(y), false, Some(u)) if u < y => Some(Verdict::Unknown),
+        (Some(_), false, Some(_)) => Some(Verdict::Yes),
+        (Some(_), false, None) => Some(Verdict::Yes),
+        (None, false, Some(_)) => Some(Verdict::Unknown),
+        (None, false, None) => None,
+    };
+    let hedged = hedge || (v == Some(Verdict::Yes) && unknown.is_some());
+    (v, hedged, conflict)
+}
+
+/// How strongly the words name object `o`: its id 4, its colour 2, its label 1 (summed).
+fn mention_score(ws: &[String], o: &Object) -> u8 {
+    let (id, colour, label) = mentions(ws, o);
+    4 * id as u8 + 2 * colour as u8 + label as u8
+}
 
 /// Words that name object `o`: its id (with `-` as spaces), colour and label.
 fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
@@ -15,11 +399,11 @@ fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
     let id = o.id.to_lowercase().replace(['-', '_'], " ");
     let id_hit = joined.contains(&format!(" {id} "))
         || joined.contains(&format!(" {} ", o.id.to_lowercase()));
-    let colour_hit = o.color.as_ref().is_some_and(|c| {
-        answer_words
-            .iter()
-            .any(|w| normalise_colour(w) == normalise_colour(c))
-    });
+    let colour_hit = o
+        .color
+        .as_deref()
+        .and_then(canonical_colour)
+        .is_some_and(|c| answer_words.iter().any(|w| canonical_colour(w) == Some(c)));
     let label = object_label(o);
     let label_hit = answer_words
         .iter()
@@ -27,179 +411,363 @@ fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
     (id_hit, colour_hit, label_hit)
 }
 
-fn is_unknown(ws: &[String]) -> bool {
-    says_unknown(ws)
+/// Whether the words name an object of the scene by its id or label (not by colour alone).
+fn names_by_kind(ws: &[String], o: &Object) -> bool {
+    let (id, _, label) = mentions(ws, o);
+    id || label
 }
 
-/// Reads a "which one" answer.
-pub fn offline_choice(answer: &str, candidates: &[usize], scene: &Scene) -> Choice {
-    let ws = words(answer);
-    if answer.trim() == "?" || is_unknown(&ws) {
-        return Choice::Unknown;
-    }
-    let t = format!(" {} ", ws.join(" "));
-    if ANY_PHRASES.iter().any(|p| t.contains(&format!(" {p} "))) {
-        return Choice::Any;
-    }
-    for &(w, k) in ORDINALS {
-        if ws.iter().any(|x| x == w) && k < candidates.len() {
-            return Choice::Object(candidates[k]);
-        }
-    }
-    if ws.iter().any(|x| x == "last") {
-        if let Some(&c) = candidates.last() {
-            return Choice::Object(c);
-        }
-    }
-    // Score candidates: id 4, colour 2, label 1; a "not" right before a mention excludes it.
-    let mut scores: Vec<(usize, i32)> = candidates
-        .iter()
-        .map(|&c| {
-            let (id, colour, label) = mentions(&ws, &scene.objects[c]);
-            (c, 4 * id as i32 + 2 * colour as i32 + label as i32)
-        })
-        .collect();
-    if t.contains(" not ") {
-        // "not the yellow one, the black one": drop what follows "not" up to the next comma.
-        let neg: Vec<String> = answer
-            .to_lowercase()
-            .split(',')
-            .filter(|c| c.contains("not "))
-            .flat_map(words)
-            .collect();
-        for (c, s) in scores.iter_mut() {
-            let (id, colour, _) = mentions(&neg, &scene.objects[*c]);
-            if id || colour {
-                *s = -1;
-            }
-        }
-    }
-    let best = scores.iter().map(|s| s.1).max().unwrap_or(0);
-    let winners: Vec<usize> = scores.iter().filter(|s| s.1 == best).map(|s| s.0).collect();
-    if best > 0 && winners.len() == 1 {
-        Choice::Object(winners[0])
-    } else {
-        Choice::Unreadable
-    }
-}
+/// Pronouns that stand for one object: with several objects asked, a yes about "it" is an
+/// inference about which one.
+const SINGULAR: &[&str] = &["it", "it's", "its", "this", "that", "that's"];
 
-fn is_yes(w: &str) -> bool {
-    AFFIRMATIVE.contains(&w) || YES_CUES.contains(&w)
-}
-
-fn is_no(w: &str) -> bool {
-    NEGATIVE.contains(&w) || NO_CUES.contains(&w)
-}
-
-fn polarity(ws: &[String]) -> Option<bool> {
-    if is_unknown(ws) {
-        return None;
+/// Reads a passability answer, one reading per asked object.
+pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Vec<Reading> {
+    let n = objects.len();
+    let text = after_correction(answer);
+    if text.trim() == "?" || answer.trim() == "?" {
+        return vec![Reading::clear(Answer::Unknown); n];
     }
-    let neg = ws.iter().any(|w| is_no(w));
-    let pos = ws.iter().any(|w| is_yes(w));
-    if neg {
-        Some(false)
-    } else if pos {
-        Some(true)
-    } else {
-        None
+    let all_ws = words(&text);
+    if all_ws.is_empty() {
+        return vec![Reading::UNREADABLE; n];
     }
-}
-
-/// Reads a passability answer, per asked object.
-pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Vec<Option<Answer>> {
-    let all_ws = words(answer);
-    let mut out: Vec<Option<Answer>> = vec![None; objects.len()];
-    if answer.trim() == "?" {
-        return vec![Some(Answer::Unknown); objects.len()];
-    }
-    let t = format!(" {} ", all_ws.join(" "));
+    let question_mark = text.trim_end().ends_with('?');
+    let whole = marked_clause(&text);
+    let joined = all_ws.join(" ");
     // Whole-answer forms.
-    if t.contains(" neither ") || t.contains(" none ") || t.contains(" no to all ") {
-        return vec![Some(Answer::Blocked); objects.len()];
+    if ["neither", "none", "no to all", "none of them", "not any"]
+        .iter()
+        .any(|p| has_phrase(&joined, p))
+        && !whole.iter().any(|w| w == YES)
+    {
+        return vec![Reading::clear(Answer::Blocked); n];
     }
-    let everything = [
-        " both ",
-        " all of them ",
-        " all ",
-        " each of them ",
-        " everything ",
-    ]
-    .iter()
-    .any(|p| t.contains(p));
-    if everything && polarity(&all_ws) == Some(true) && !t.contains(" only ") {
-        return vec![Some(Answer::Passable); objects.len()];
+    let only = all_ws.iter().any(|w| w == "only" || w == "just");
+    // Clauses.
+    let mut t = text.to_lowercase();
+    for sep in [
+        ";",
+        " but ",
+        " and ",
+        " while ",
+        " whereas ",
+        " though ",
+        " although ",
+        ".",
+    ] {
+        t = t.replace(sep, ",");
     }
-    // Per-clause reading: "the net yes, but not the smoke", "only the net".
-    let mut text = answer.to_lowercase();
-    for sep in [";", " but ", " and ", " while ", " whereas "] {
-        text = text.replace(sep, ",");
-    }
-    let clauses: Vec<Vec<String>> = text
-        .split(',')
-        .map(words)
-        .filter(|w| !w.is_empty())
-        .collect();
-    let mut unassigned_polarity: Option<Option<bool>> = None;
-    for ws in &clauses {
-        // The objects this clause names: the best-matching ones (an id beats a colour, a colour
-        // beats a bare label), so "the grey smoke" does not also name the black smoke.
-        let score = |o: usize| {
-            let (id, colour, label) = mentions(ws, &scene.objects[o]);
-            4 * id as u8 + 2 * colour as u8 + label as u8
-        };
-        let best = objects.iter().map(|&o| score(o)).max().unwrap_or(0);
+    let clauses: Vec<&str> = t.split(',').filter(|c| !words(c).is_empty()).collect();
+    let mut out: Vec<Option<Reading>> = vec![None; n];
+    let mut unassigned: Vec<(Verdict, bool)> = Vec::new();
+    let mut conflict = false;
+    for c in &clauses {
+        let cw = words(c);
+        let marked = marked_clause(c);
+        let (v, hedged, clash) = clause_verdict(&marked);
+        conflict |= clash;
+        let hedged = hedged || question_mark;
+        // The asked objects it names: the best-matching ones (an id beats a colour, a colour a
+        // bare label), so "the grey smoke" does not also name the black smoke.
+        let best = objects
+            .iter()
+            .map(|&o| mention_score(&cw, &scene.objects[o]))
+            .max()
+            .unwrap_or(0);
         let named: Vec<usize> = if best == 0 {
             Vec::new()
         } else {
-            (0..objects.len())
-                .filter(|&k| score(objects[k]) == best)
+            (0..n)
+                .filter(|&k| mention_score(&cw, &scene.objects[objects[k]]) == best)
                 .collect()
         };
-        let only = ws.iter().any(|w| w == "only");
-        let pol = polarity(ws).or(only.then_some(true));
-        let unknown = is_unknown(ws);
         if named.is_empty() {
-            unassigned_polarity = Some(if unknown { None } else { pol });
+            // About another object of the scene: it says nothing about the asked ones.
+            let other = scene
+                .objects
+                .iter()
+                .enumerate()
+                .any(|(i, o)| !objects.contains(&i) && names_by_kind(&cw, o));
+            if !other {
+                if let Some(v) = v {
+                    unassigned.push((v, hedged));
+                }
+            }
             continue;
         }
         for k in named {
-            out[k] = if unknown {
-                Some(Answer::Unknown)
-            } else {
-                pol.map(|p| if p { Answer::Passable } else { Answer::Blocked })
+            let r = match v {
+                Some(Verdict::Yes) => Some(Reading {
+                    answer: Some(Answer::Passable),
+                    hedged,
+                }),
+                Some(Verdict::No) => Some(Reading::clear(Answer::Blocked)),
+                Some(Verdict::Unknown) => Some(Reading::clear(Answer::Unknown)),
+                None if only => Some(Reading {
+                    answer: Some(Answer::Passable),
+                    hedged,
+                }),
+                None => None,
+            };
+            // Two clauses about one object that disagree leave it unreadable.
+            out[k] = match (out[k], r) {
+                (Some(a), Some(b)) if a.answer != b.answer => Some(Reading::UNREADABLE),
+                (prev, None) => prev,
+                (_, r) => r,
             };
         }
     }
-    if t.contains(" only ") {
-        // "only the net": the named ones as said, the rest the opposite.
-        let said: Vec<bool> = out
-            .iter()
-            .filter_map(|a| a.map(|a| a == Answer::Passable))
-            .collect();
-        if let Some(&p) = said.first() {
-            for a in out.iter_mut() {
-                if a.is_none() {
-                    *a = Some(if p { Answer::Blocked } else { Answer::Passable });
-                }
-            }
+    if conflict && clauses.len() == 1 {
+        return vec![Reading::UNREADABLE; n];
+    }
+    let named_any = out.iter().any(|r| r.is_some());
+    if only && named_any {
+        // "only the net": the named ones as said, the rest the opposite; a passable inferred
+        // this way is hedged.
+        let said: Option<Answer> = out.iter().flatten().find_map(|r| r.answer);
+        for r in out.iter_mut().filter(|r| r.is_none()) {
+            *r = match said {
+                Some(Answer::Passable) => Some(Reading::clear(Answer::Blocked)),
+                Some(Answer::Blocked) => Some(Reading::hedged(Answer::Passable)),
+                _ => None,
+            };
         }
     }
-    // A bare "yes" / "no" with nothing named applies to every object still open.
-    if let Some(p) = unassigned_polarity {
-        let any_named = out.iter().any(|a| a.is_some());
-        if !any_named || clauses.len() > 1 {
-            for a in out.iter_mut() {
-                if a.is_none() {
-                    *a = match p {
-                        Some(true) => Some(Answer::Passable),
-                        Some(false) => Some(Answer::Blocked),
-                        None if is_unknown(&all_ws) => Some(Answer::Unknown),
-                        None => None,
-                    };
-                }
-            }
+    // What no clause named: the verdicts of the clauses that named nothing.
+    let singular = SINGULAR.iter().any(|w| all_ws.iter().any(|x| x == w));
+    let combined = combine(&unassigned);
+    for r in out.iter_mut().filter(|r| r.is_none()) {
+        *r = match combined {
+            Some((Verdict::Yes, hedged)) => Some(Reading {
+                answer: Some(Answer::Passable),
+                // A yes about nothing in particular is plain for a single object, or for all of
+                // them ("yes", "yes, both"); a yes left over for the objects other clauses did
+                // not name, or about "it" with several asked, is an inference.
+                hedged: hedged || (n > 1 && (named_any || singular)),
+            }),
+            Some((Verdict::No, _)) => Some(Reading::clear(Answer::Blocked)),
+            Some((Verdict::Unknown, _)) => Some(Reading::clear(Answer::Unknown)),
+            None => None,
+        };
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or(Reading::UNREADABLE))
+        .collect()
+}
+
+/// The verdict of the clauses that named no object: a yes with a no is a conflict; a yes with an
+/// unknown a hedged yes; a no with an unknown a no.
+fn combine(vs: &[(Verdict, bool)]) -> Option<(Verdict, bool)> {
+    let yes = vs.iter().any(|v| v.0 == Verdict::Yes);
+    let no = vs.iter().any(|v| v.0 == Verdict::No);
+    let unknown = vs.iter().any(|v| v.0 == Verdict::Unknown);
+    let hedged = vs.iter().any(|v| v.1);
+    match (yes, no, unknown) {
+        (true, true, _) => None,
+        (true, false, u) => Some((Verdict::Yes, hedged || u)),
+        (false, true, _) => Some((Verdict::No, false)),
+        (false, false, true) => Some((Verdict::Unknown, false)),
+        (false, false, false) => None,
+    }
+}
+
+/// Whether a reply to a read-back ("I understood that I can fly through the net. Is that
+/// right?") confirms it: `Some(true)` only for a plain yes, `Some(false)` for a no, `None` for
+/// anything else. A hedge, an "I don't know" or a mixed answer never confirms.
+pub fn confirmation(reply: &str) -> Option<bool> {
+    let text = after_correction(reply);
+    let ws = words(&text);
+    if ws.is_empty() || says_unknown(&ws) {
+        return None;
+    }
+    let t = ws.join(" ");
+    let plain_yes = [
+        "that's right",
+        "that is right",
+        "right",
+        "exactly",
+        "confirmed",
+        "confirm",
+        "yes that's right",
+        "that's correct",
+        "correct",
+        "go ahead",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    let marked = marked_clause(&text);
+    let (v, hedged, _) = clause_verdict(&marked);
+    if hedged {
+        return if v == Some(Verdict::No) {
+            Some(false)
+        } else {
+            None
+        };
+    }
+    match v {
+        Some(Verdict::No) => Some(false),
+        Some(Verdict::Yes) => Some(true),
+        Some(Verdict::Unknown) => None,
+        None if plain_yes => Some(true),
+        None => None,
+    }
+}
+
+/// Reads a "which one" answer; `candidates` in the order the question offered them, `robot`
+/// where the robot is (for "the nearest one").
+pub fn offline_choice(
+    answer: &str,
+    candidates: &[usize],
+    scene: &Scene,
+    robot: Point,
+) -> ChoiceReading {
+    let text = after_correction(answer);
+    let ws = words(&text);
+    let marked = marked_clause(&text);
+    let hedged = marked.iter().any(|w| w == HEDGE) || text.trim_end().ends_with('?');
+    let reading = |choice| ChoiceReading { choice, hedged };
+    if answer.trim() == "?" || ws.is_empty() {
+        return ChoiceReading::clear(if ws.is_empty() && answer.trim() != "?" {
+            Choice::Unreadable
+        } else {
+            Choice::Unknown
+        });
+    }
+    let t = ws.join(" ");
+    // Objects named positively, and excluded ("not the yellow one").
+    let neg_words: Vec<String> = text
+        .to_lowercase()
+        .split(',')
+        .filter(|c| {
+            let w = words(c);
+            w.iter()
+                .any(|x| x == "not" || x == "except" || x.ends_with("n't"))
+        })
+        .flat_map(words)
+        .collect();
+    let excluded: Vec<usize> = candidates
+        .iter()
+        .copied()
+        .filter(|&c| {
+            let (id, colour, label) = mentions(&neg_words, &scene.objects[c]);
+            id || colour
+                || (label
+                    && candidates
+                        .iter()
+                        .filter(|&&d| mentions(&neg_words, &scene.objects[d]).2)
+                        .count()
+                        == 1)
+        })
+        .collect();
+    let pos_words: Vec<String> = text
+        .to_lowercase()
+        .split(',')
+        .filter(|c| {
+            let w = words(c);
+            !w.iter()
+                .any(|x| x == "not" || x == "except" || x.ends_with("n't"))
+        })
+        .flat_map(words)
+        .collect();
+    let open: Vec<usize> = candidates
+        .iter()
+        .copied()
+        .filter(|c| !excluded.contains(c))
+        .collect();
+    // Scored mentions among the candidates not excluded.
+    let scores: Vec<(usize, u8)> = open
+        .iter()
+        .map(|&c| (c, mention_score(&pos_words, &scene.objects[c])))
+        .collect();
+    let best = scores.iter().map(|s| s.1).max().unwrap_or(0);
+    let winners: Vec<usize> = scores
+        .iter()
+        .filter(|s| s.1 == best && best > 0)
+        .map(|s| s.0)
+        .collect();
+    let unknown = marked.iter().any(|w| w == UNKNOWN);
+    // One candidate named (by id, colour, or a label no other open candidate has).
+    if winners.len() == 1 {
+        return ChoiceReading {
+            choice: Choice::Object(winners[0]),
+            hedged: hedged || unknown,
+        };
+    }
+    // Two or more named ("the black one or the blue one"): not a choice.
+    if winners.len() > 1 && best >= 2 {
+        return reading(Choice::Unreadable);
+    }
+    if unknown {
+        return reading(Choice::Unknown);
+    }
+    if ANY_PHRASES.iter().any(|p| has_phrase(&t, p)) {
+        return reading(Choice::Any);
+    }
+    if [
+        "none of them",
+        "none of those",
+        "neither",
+        "none",
+        "not there",
+        "nowhere",
+        "not any of them",
+        "neither of them",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p))
+    {
+        return reading(Choice::NoneOfThem);
+    }
+    // Ordinals and words relative to the offered options.
+    for &(w, k) in ORDINALS {
+        if ws.iter().any(|x| x == w) && k < candidates.len() {
+            return reading(Choice::Object(candidates[k]));
         }
     }
-    out
+    let pick = |f: &dyn Fn(usize) -> f64| -> usize {
+        let mut best = open[0];
+        for &c in &open[1..] {
+            if f(c) < f(best) {
+                best = c;
+            }
+        }
+        best
+    };
+    if !open.is_empty() {
+        let centre = |i: usize| scene.objects[i].rect().centre();
+        let area = |i: usize| scene.objects[i].rect().area();
+        let has = |w: &[&str]| w.iter().any(|x| ws.iter().any(|y| y == x));
+        if has(&["last"]) && open.len() == candidates.len() {
+            return reading(Choice::Object(*candidates.last().expect("candidates")));
+        }
+        let relative: Option<usize> = if has(&["left", "leftmost", "left-hand", "western", "west"])
+        {
+            Some(pick(&|i| centre(i)[0]))
+        } else if has(&["right", "rightmost", "right-hand", "eastern", "east"]) {
+            Some(pick(&|i| -centre(i)[0]))
+        } else if has(&["nearest", "closest", "nearer", "closer", "near"]) {
+            Some(pick(&|i| distance(centre(i), robot)))
+        } else if has(&["farthest", "furthest", "farther", "further", "far"]) {
+            Some(pick(&|i| -distance(centre(i), robot)))
+        } else if has(&["biggest", "largest", "bigger", "larger", "big", "large"]) {
+            Some(pick(&|i| -area(i)))
+        } else if has(&["smallest", "smaller", "small", "little", "tiny"]) {
+            Some(pick(&|i| area(i)))
+        } else if has(&["top", "upper", "north", "northern"]) {
+            Some(pick(&|i| -centre(i)[1]))
+        } else if has(&["bottom", "lower", "south", "southern"]) {
+            Some(pick(&|i| centre(i)[1]))
+        } else {
+            None
+        };
+        if let Some(o) = relative {
+            return reading(Choice::Object(o));
+        }
+    }
+    // An exclusion that leaves one candidate ("not the yellow one" of two).
+    if !excluded.is_empty() && open.len() == 1 {
+        return reading(Choice::Object(open[0]));
+    }
+    reading(Choice::Unreadable)
 }

@@ -19,14 +19,14 @@ mod answers;
 mod grounding;
 mod instruction;
 
-use coplan_core::{Answer, Scene};
+use coplan_core::Scene;
 
-pub use answers::{offline_choice, offline_passability};
+pub use answers::{confirmation, offline_choice, offline_passability};
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
 
-use crate::backend::{Choice, Grounding, LanguageModel, Usage};
+use crate::backend::{ChoiceReading, Grounding, LanguageModel, Reading, Usage};
 use crate::kb::KnowledgeBase;
 use crate::prototype::{Prototype, TargetDescription};
 use crate::DialogueError;
@@ -95,9 +95,10 @@ impl LanguageModel for Offline {
         answer: &str,
         candidates: &[usize],
         scene: &Scene,
-    ) -> Result<Choice, DialogueError> {
+        robot: [f64; 2],
+    ) -> Result<ChoiceReading, DialogueError> {
         self.usage.calls += 1;
-        Ok(offline_choice(answer, candidates, scene))
+        Ok(offline_choice(answer, candidates, scene, robot))
     }
 
     fn interpret_passability(
@@ -106,7 +107,7 @@ impl LanguageModel for Offline {
         answer: &str,
         objects: &[usize],
         scene: &Scene,
-    ) -> Result<Vec<Option<Answer>>, DialogueError> {
+    ) -> Result<Vec<Reading>, DialogueError> {
         self.usage.calls += 1;
         Ok(offline_passability(answer, objects, scene))
     }
@@ -119,7 +120,12 @@ impl LanguageModel for Offline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::backend::Tool;
+    use crate::backend::{Choice, Tool};
+    use coplan_core::Answer;
+
+    fn choose(answer: &str, c: &[usize], s: &Scene) -> Choice {
+        offline_choice(answer, c, s, s.robot.start).choice
+    }
     use crate::prototype::Step;
     use coplan_core::Object;
 
@@ -266,26 +272,20 @@ mod tests {
             .iter()
             .map(|i| s.object_index(i).expect("exists"))
             .collect();
+        assert_eq!(choose("The black box.", &c, &s), Choice::Object(c[1]));
         assert_eq!(
-            offline_choice("The black box.", &c, &s),
-            Choice::Object(c[1])
-        );
-        assert_eq!(
-            offline_choice("it's in the yellow one", &c, &s),
+            choose("it's in the yellow one", &c, &s),
             Choice::Object(c[2])
         );
         assert_eq!(
-            offline_choice("not the yellow one, the blue one", &c, &s),
+            choose("not the yellow one, the blue one", &c, &s),
             Choice::Object(c[0])
         );
-        assert_eq!(offline_choice("the second", &c, &s), Choice::Object(c[1]));
-        assert_eq!(offline_choice("any of them", &c, &s), Choice::Any);
-        assert_eq!(offline_choice("I don't know", &c, &s), Choice::Unknown);
-        assert_eq!(offline_choice("the box", &c, &s), Choice::Unreadable);
-        assert_eq!(
-            offline_choice("purple elephants", &c, &s),
-            Choice::Unreadable
-        );
+        assert_eq!(choose("the second", &c, &s), Choice::Object(c[1]));
+        assert_eq!(choose("any of them", &c, &s), Choice::Any);
+        assert_eq!(choose("I don't know", &c, &s), Choice::Unknown);
+        assert_eq!(choose("the box", &c, &s), Choice::Unreadable);
+        assert_eq!(choose("purple elephants", &c, &s), Choice::Unreadable);
     }
 
     #[test]
@@ -295,7 +295,12 @@ mod tests {
             s.object_index("net").expect("net"),
             s.object_index("yellow-box").expect("yb"),
         ];
-        let p = |a: &str| offline_passability(a, &o, &s);
+        let p = |a: &str| -> Vec<Option<Answer>> {
+            offline_passability(a, &o, &s)
+                .into_iter()
+                .map(|r| r.answer)
+                .collect()
+        };
         use Answer::*;
         assert_eq!(p("yes"), vec![Some(Passable), Some(Passable)]);
         assert_eq!(p("No."), vec![Some(Blocked), Some(Blocked)]);
@@ -341,7 +346,10 @@ mod tests {
             s.object_index("smoke-b").expect("b"),
         ];
         assert_eq!(
-            offline_passability("smoke-a yes, smoke-b no", &o, &s),
+            offline_passability("smoke-a yes, smoke-b no", &o, &s)
+                .iter()
+                .map(|r| r.answer)
+                .collect::<Vec<_>>(),
             vec![Some(Answer::Passable), Some(Answer::Blocked)]
         );
     }

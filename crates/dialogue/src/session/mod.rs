@@ -11,6 +11,7 @@
 mod evaluate;
 mod obstacles;
 mod outcome;
+pub mod safety;
 mod targets;
 
 use std::time::{Duration, Instant};
@@ -21,7 +22,7 @@ use coplan_core::{Costs, Endpoint, PlanLimits, Scene};
 use serde::{Deserialize, Serialize};
 
 use crate::backend::LanguageModel;
-use crate::human::{Human, Question, Topic};
+use crate::human::{Human, Question, Reply, Topic};
 use crate::kb::KnowledgeBase;
 use crate::prototype::{Prototype, Step};
 use crate::DialogueError;
@@ -251,25 +252,29 @@ impl Ctx<'_> {
     }
 
     /// Asks a question, counting its cost, and returns the answer.
-    async fn ask(&mut self, q: &Question, verified: usize) -> Result<String, DialogueError> {
-        let about = match q.topic {
+    async fn ask(&mut self, q: &Question, verified: usize) -> Result<Reply, DialogueError> {
+        let about = match &q.topic {
             Topic::Target { .. } => About::Target,
             Topic::Passability { .. } => About::Obstacle,
+            Topic::ReadBack { claim } => match claim {
+                crate::human::Claim::Passable { .. } => About::Obstacle,
+                _ => About::Target,
+            },
         };
         self.say(Speaker::Robot, &q.text, Some(about))?;
         self.recorder.record(&Event::Question {
             question: q.clone(),
         })?;
-        match q.topic {
-            Topic::Target { .. } => self.metrics.target_queries += 1,
-            Topic::Passability { .. } => self.metrics.traversability_queries += 1,
+        match about {
+            About::Target => self.metrics.target_queries += 1,
+            About::Obstacle => self.metrics.traversability_queries += 1,
         }
         self.metrics.objects_verified += verified;
         self.metrics.interaction_cost += self.config.costs.batch(verified);
         let started = Instant::now();
         let answer = self.human.ask(q).await?;
         self.waiting += started.elapsed();
-        self.say(Speaker::Human, &answer, Some(about))?;
+        self.say(Speaker::Human, &answer.text, Some(about))?;
         Ok(answer)
     }
 
@@ -367,16 +372,33 @@ pub async fn session(
     cx.recorder.record(&Event::Prototype {
         prototype: prototype.clone(),
     })?;
+    // Whatever the backend, a plan that cannot be carried out is refused before anything else.
+    prototype
+        .validate()
+        .map_err(|reason| DialogueError::BadPlan {
+            reason,
+            plan: prototype.summary(),
+        })?;
+    // Every target must name something in the map before the first question is asked: an
+    // operator should not answer "which box?" only to learn that "the doctor" is not there.
+    let mut grounded = Vec::new();
+    for step in &prototype.steps {
+        if let Step::Navigate { target } = step {
+            grounded.push(Some((targets::candidates(&mut cx, target)?, cx.kb.clone())));
+        }
+    }
 
     // Targets.
     let mut rng = SplitMix64::new(config.seed);
     let mut targets = Vec::new();
     let mut route = vec![Endpoint::Point(scene.robot.start)];
     let mut here = scene.robot.start;
+    let mut pre = grounded.into_iter();
     for (k, step) in prototype.steps.iter().enumerate() {
         match step {
             Step::Navigate { target } => {
-                let t = targets::resolve_target(&mut cx, k, target, here, &mut rng).await?;
+                let first = pre.next().flatten();
+                let t = targets::resolve_target(&mut cx, k, target, here, &mut rng, first).await?;
                 let idx = scene
                     .object_index(&t.object)
                     .expect("resolved to a scene object");

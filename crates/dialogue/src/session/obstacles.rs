@@ -8,10 +8,11 @@ use coplan_core::scene::{distance, Point};
 use coplan_core::{Answer, Endpoint, Method, Mission, ObjectKind, PlanLimits, Run, Scene, Solver};
 
 use crate::backend::{Grounding, Tool};
-use crate::human::Topic;
+use crate::human::{Claim, Topic};
 use crate::kb::KnowledgeBase;
+use crate::session::safety::{self, Decision};
 use crate::session::targets::apply_tool;
-use crate::session::{Ctx, LegOut, PathOut, Strategy, MAX_REPHRASE};
+use crate::session::{About, Ctx, LegOut, PathOut, Speaker, Strategy, MAX_REPHRASE};
 use crate::DialogueError;
 
 /// What the strategies of the paper's evaluation decide differently: how a target with several
@@ -261,16 +262,20 @@ impl Decide for Optimistic {
     }
 }
 
+/// Asks about `objects` until each is settled, through the safety rule ([`safety::decide`]):
+/// unreadable ones are asked again in other words (at most [`MAX_REPHRASE`] times), hedged or
+/// spoken passables are read back, and whatever stays unsettled, or the operator cannot judge,
+/// is treated as blocked, which the robot says.
 pub(super) async fn ask_passability(
     cx: &mut Ctx<'_>,
     objects: &[usize],
 ) -> Result<Vec<Answer>, DialogueError> {
     let scene = cx.scene;
-    let mut answers: Vec<Option<Answer>> = vec![None; objects.len()];
+    let mut settled: Vec<Option<Answer>> = vec![None; objects.len()];
     let mut attempt: u8 = 0;
     while attempt <= MAX_REPHRASE {
         let open: Vec<usize> = (0..objects.len())
-            .filter(|&k| answers[k].is_none())
+            .filter(|&k| settled[k].is_none())
             .collect();
         if open.is_empty() {
             break;
@@ -288,17 +293,18 @@ pub(super) async fn ask_passability(
                 if objs.len() > 1 { ", one per object" } else { "" }
             ),
         };
+        let ids: Vec<String> = objs.iter().map(|&i| scene.objects[i].id.clone()).collect();
         let q = cx.question(
             text.clone(),
             Topic::Passability {
-                objects: objs.iter().map(|&i| scene.objects[i].id.clone()).collect(),
+                objects: ids.clone(),
             },
             attempt,
         );
-        let answer = cx.ask(&q, objs.len()).await?;
+        let reply = cx.ask(&q, objs.len()).await?;
         let read = cx
             .model
-            .interpret_passability(&text, &answer, &objs, scene)?;
+            .interpret_passability(&text, &reply.text, &objs, scene)?;
         if read.len() != objs.len() {
             return Err(DialogueError::Backend(format!(
                 "the answer interpreter returned {} readings for {} objects",
@@ -306,15 +312,55 @@ pub(super) async fn ask_passability(
                 objs.len()
             )));
         }
-        for (k, r) in open.iter().zip(read) {
-            answers[*k] = r;
+        let mut read_back = Vec::new();
+        for (&k, r) in open.iter().zip(read) {
+            match safety::decide(r, reply.spoken) {
+                Decision::Passable => settled[k] = Some(Answer::Passable),
+                Decision::Blocked => settled[k] = Some(Answer::Blocked),
+                Decision::Unknown => settled[k] = Some(Answer::Unknown),
+                Decision::ReadBack => read_back.push(k),
+                Decision::AskAgain => {}
+            }
+        }
+        if !read_back.is_empty() {
+            let objs: Vec<usize> = read_back.iter().map(|&k| objects[k]).collect();
+            let q = cx.question(
+                format!(
+                    "I understood that I can fly through {}. Is that right?",
+                    cx.list(&objs, "and")
+                ),
+                Topic::ReadBack {
+                    claim: Claim::Passable {
+                        objects: objs.iter().map(|&i| scene.objects[i].id.clone()).collect(),
+                    },
+                },
+                attempt,
+            );
+            let reply = cx.ask(&q, objs.len()).await?;
+            if safety::confirms(&reply) {
+                for k in read_back {
+                    settled[k] = Some(Answer::Passable);
+                }
+            }
+            // Not confirmed: still open, asked again.
         }
         attempt += 1;
     }
-    Ok(answers
+    let answers: Vec<Answer> = settled
         .into_iter()
         .map(|a| a.unwrap_or(Answer::Unknown))
-        .collect())
+        .collect();
+    let unknown: Vec<usize> = objects
+        .iter()
+        .zip(&answers)
+        .filter(|(_, a)| **a == Answer::Unknown)
+        .map(|(&o, _)| o)
+        .collect();
+    if !unknown.is_empty() {
+        let text = format!("I'll treat {} as blocked.", cx.list(&unknown, "and"));
+        cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
+    }
+    Ok(answers)
 }
 
 pub(super) fn learn(cx: &mut Ctx<'_>, objects: &[usize], answers: &[Answer]) {
