@@ -15,7 +15,7 @@ use coplan_dialogue::{
 };
 use serde_json::json;
 
-use crate::exit::{BadInput, NoSafePath};
+use crate::exit::{BadInput, NoSafePath, NotUnderstood};
 use crate::{load_scene, read_input};
 
 /// `coplan plan` arguments.
@@ -256,15 +256,20 @@ fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
     }
 }
 
+/// The exit code of a dialogue failure: the operator's words the robot could not settle on
+/// a target are 4, input that cannot be planned 2, everything else (I/O, a backend) 1.
 fn classify(e: DialogueError) -> anyhow::Error {
     match e {
         DialogueError::EmptyInstruction
         | DialogueError::NotUnderstood { .. }
         | DialogueError::NoMatch { .. }
+        | DialogueError::BadPlan { .. }
         | DialogueError::Plan(_)
         | DialogueError::Policy(_)
         | DialogueError::Scene(_) => BadInput::wrap(e),
-        DialogueError::TargetUnresolved { .. } => NoSafePath(e.to_string()).into(),
+        DialogueError::TargetUnresolved { .. }
+        | DialogueError::OperatorUnsure { .. }
+        | DialogueError::TargetRejected { .. } => NotUnderstood(e.to_string()).into(),
         other => anyhow::Error::new(other),
     }
 }

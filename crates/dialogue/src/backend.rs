@@ -47,6 +47,10 @@ pub enum Tool {
     Leftmost,
     /// The largest x (map view: right).
     Rightmost,
+    /// The largest y (map view: top).
+    Topmost,
+    /// The smallest y (map view: bottom).
+    Bottommost,
     /// Any will do: a seeded random choice.
     Random,
 }

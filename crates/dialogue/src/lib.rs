@@ -102,7 +102,7 @@ pub enum DialogueError {
     },
     /// The human (terminal, web, …) could not be asked.
     #[error("asking the human failed: {0}")]
-    Human(#[from] HumanError),
+    Human(HumanError),
     /// A language-model backend failed or replied out of shape.
     #[error("language model: {0}")]
     Backend(String),
@@ -118,4 +118,12 @@ pub enum DialogueError {
     /// Recording the session failed.
     #[error("recording the session: {0}")]
     Record(String),
+}
+
+// By hand rather than `#[from]`: the message already includes the human's error, and a source
+// would print it twice in an error chain.
+impl From<HumanError> for DialogueError {
+    fn from(e: HumanError) -> Self {
+        DialogueError::Human(e)
+    }
 }

@@ -21,7 +21,7 @@ use serde_json::{json, Value};
 
 use crate::backend::{Choice, Grounding, LanguageModel, Tool, Usage};
 use crate::kb::KnowledgeBase;
-use crate::prototype::{Prototype, Step, TargetDescription, ACTIONS};
+use crate::prototype::{Prototype, RouteConstraint, Step, TargetDescription, ACTIONS};
 use crate::DialogueError;
 
 /// Connection settings.
@@ -297,8 +297,13 @@ impl LanguageModel for OpenAi {
         kb: &KnowledgeBase,
     ) -> Result<Prototype, DialogueError> {
         let schema = json!({
-            "type": "object", "additionalProperties": false, "required": ["steps"],
-            "properties": {"steps": {"type": "array", "maxItems": MAX_STEPS, "items": {
+            "type": "object", "additionalProperties": false, "required": ["steps", "route"],
+            "properties": {
+                "route": {"type": "array", "maxItems": MAX_STEPS, "items": {
+                    "type": "object", "additionalProperties": false, "required": ["object", "rule"],
+                    "properties": {"object": {"type": "string"},
+                                   "rule": {"type": "string", "enum": ["avoid", "through"]}}}},
+                "steps": {"type": "array", "maxItems": MAX_STEPS, "items": {
                 "type": "object", "additionalProperties": false,
                 "required": ["action", "target", "item", "items"],
                 "properties": {
@@ -311,12 +316,32 @@ impl LanguageModel for OpenAi {
              Draft the plan as steps from this action list: navigate (set `target` to the \
              target's description in words, e.g. \"the box\", and `item` to what is picked up \
              there, if anything), pick_up (`item`), drop_off (`items`), return_to_start, hover, \
-             land. Keep the instruction's words for targets; do not resolve ambiguity. If the \
-             instruction is not a task for the drone, return no steps.",
+             land. Keep the instruction's words for targets; do not resolve ambiguity. Route \
+             phrases are never targets: list in `route` each object the instruction says to \
+             avoid, go around or stay clear of (`avoid`), or to fly through or via \
+             (`through`); \"past X\" and \"by X\" are neither. If the instruction is not a task \
+             for the drone, return no steps.",
             objects_json(scene),
             kb.facts()
         );
-        let steps = self.structured(user, "plan_prototype", schema, |v| {
+        let (steps, route) = self.structured(user, "plan_prototype", schema, |v| {
+            let mut route = Vec::new();
+            for (i, r) in v["route"].as_array().into_iter().flatten().enumerate() {
+                let object = r["object"]
+                    .as_str()
+                    .map(str::trim)
+                    .filter(|t| !t.is_empty())
+                    .ok_or(format!("route[{i}]: no object"))?;
+                let passable = match r["rule"].as_str() {
+                    Some("through") => true,
+                    Some("avoid") => false,
+                    other => return Err(format!("route[{i}]: unknown rule {other:?}")),
+                };
+                route.push(RouteConstraint {
+                    description: object.to_string(),
+                    passable,
+                });
+            }
             let arr = v["steps"].as_array().ok_or("`steps` is not an array")?;
             let mut steps = Vec::new();
             for (i, s) in arr.iter().enumerate() {
@@ -355,16 +380,17 @@ impl LanguageModel for OpenAi {
                 steps.push(step);
             }
             if steps.is_empty() {
-                return Ok(steps);
+                return Ok((steps, route));
             }
             // Meaning, not only shape: a plan that does not move, or picks up before flying
             // anywhere, gets the repair turn.
             Prototype {
                 steps: steps.clone(),
+                route: Vec::new(),
             }
             .validate()
             .map_err(|why| format!("the plan is not executable: {why}"))?;
-            Ok(steps)
+            Ok((steps, route))
         })?;
         if steps.is_empty() {
             return Err(DialogueError::NotUnderstood {
@@ -372,7 +398,7 @@ impl LanguageModel for OpenAi {
                 unparsed: instruction.to_string(),
             });
         }
-        Ok(Prototype { steps })
+        Ok(Prototype { steps, route })
     }
 
     fn ground(
@@ -388,7 +414,7 @@ impl LanguageModel for OpenAi {
                 "priors": {"type": "array", "maxItems": ids.len(), "items": {"type": "object", "additionalProperties": false,
                     "required": ["id", "p"], "properties": {"id": {"type": "string", "enum": ids},
                     "p": {"type": "number"}}}},
-                "tool": {"type": "string", "enum": ["none", "nearest", "farthest", "largest", "smallest", "leftmost", "rightmost", "random"]},
+                "tool": {"type": "string", "enum": ["none", "nearest", "farthest", "largest", "smallest", "leftmost", "rightmost", "topmost", "bottommost", "random"]},
                 "reference": str_or_null()}
         });
         let user = format!(
@@ -447,6 +473,8 @@ impl LanguageModel for OpenAi {
                 "smallest" => Tool::Smallest,
                 "leftmost" => Tool::Leftmost,
                 "rightmost" => Tool::Rightmost,
+                "topmost" => Tool::Topmost,
+                "bottommost" => Tool::Bottommost,
                 "random" => Tool::Random,
                 other => return Err(format!("unknown tool `{other}`")),
             };

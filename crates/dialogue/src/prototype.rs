@@ -82,11 +82,25 @@ pub const ACTIONS: [&str; 6] = [
     "land",
 ];
 
+/// What the operator said about the route: "avoid the fire", "go around the net" (blocked for
+/// this mission), "fly through the smoke", "via the net" (the operator vouches that it is
+/// passable). "Past X" and "by X" say nothing about passability and are not recorded.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RouteConstraint {
+    /// The object in words ("the fire").
+    pub description: String,
+    /// True for through/via, false for avoid/around.
+    pub passable: bool,
+}
+
 /// A plan prototype.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub struct Prototype {
     /// The steps in order.
     pub steps: Vec<Step>,
+    /// Route constraints the instruction states.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub route: Vec<RouteConstraint>,
 }
 
 impl Prototype {

@@ -77,6 +77,11 @@ const NEUTRAL_IDIOMS: &[&str] = &["don't worry", "dont worry", "do not worry", "
 
 /// Route words that mean "do not pass through it".
 const AVOID_PHRASES: &[&str] = &[
+    "absolutely not",
+    "definitely not",
+    "certainly not",
+    "of course not",
+    "surely not",
     "go around",
     "go round",
     "fly around",
@@ -387,10 +392,18 @@ fn clause_verdict(ws: &[String]) -> (Option<Verdict>, bool, bool) {
     (v, hedged, conflict)
 }
 
-/// How strongly the words name object `o`: its id 4, its colour 2, its label 1 (summed).
+/// How strongly the words name object `o`: its id 8, its colour 4, its kind 1 plus one per word
+/// of its own label said as a phrase ("the injured person" names the object labelled "injured
+/// person" more strongly than the one labelled "person"), summed.
 fn mention_score(ws: &[String], o: &Object) -> u8 {
     let (id, colour, label) = mentions(ws, o);
-    4 * id as u8 + 2 * colour as u8 + label as u8
+    let own = words(&o.label);
+    let phrase = if !own.is_empty() && has_phrase(&ws.join(" "), &own.join(" ")) {
+        own.len().min(3) as u8
+    } else {
+        0
+    };
+    8 * id as u8 + 4 * colour as u8 + if label { 1 + phrase } else { 0 }
 }
 
 /// Words that name object `o`: its id (with `-` as spaces), colour and label.
@@ -462,6 +475,9 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
     let mut out: Vec<Option<Reading>> = vec![None; n];
     let mut unassigned: Vec<(Verdict, bool)> = Vec::new();
     let mut conflict = false;
+    // Objects named without a verdict wait for the next clause's ("the smoke and the net are
+    // fine": both fine).
+    let mut pending: Vec<usize> = Vec::new();
     for c in &clauses {
         let cw = words(c);
         let marked = marked_clause(c);
@@ -496,6 +512,18 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
             }
             continue;
         }
+        let named: Vec<usize> = if v.is_some() {
+            let mut all = std::mem::take(&mut pending);
+            all.extend(named);
+            all.sort_unstable();
+            all.dedup();
+            all
+        } else if !only {
+            pending.extend(named);
+            continue;
+        } else {
+            named
+        };
         for k in named {
             let r = match v {
                 Some(Verdict::Yes) => Some(Reading {
@@ -695,7 +723,7 @@ pub fn offline_choice(
         };
     }
     // Two or more named ("the black one or the blue one"): not a choice.
-    if winners.len() > 1 && best >= 2 {
+    if winners.len() > 1 && best >= 4 {
         return reading(Choice::Unreadable);
     }
     if unknown {

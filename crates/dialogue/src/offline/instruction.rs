@@ -1,12 +1,109 @@
-//! Instruction → plan prototype: the instruction is split into clauses at sequencing words,
-//! each clause read by its verb (fetch, deliver, go, return, hover, land) into steps.
+//! Instruction → plan prototype: a small, lexicon-driven reader for the imperative English an
+//! operator uses. Its rules, in order (documented in `docs/dialogue.md`):
+//!
+//! 1. **Words.** Lower-case; contractions expanded ("isn't" → "is not"); misspelt words
+//!    corrected to the nearest verb, label, colour or scene word within one edit (two for long
+//!    words) when that nearest word is unique and the word is not itself a known word; polite
+//!    openers and closers dropped ("please", "could you", "thanks").
+//! 2. **Clauses** at punctuation and sequencing words ("then", "after that", "first",
+//!    "finally"), and at "and" only when a verb follows, so "the medicine and the bandage" stays
+//!    one list. Courtesy clauses ("be careful") are dropped; a clause "not the yellow one" narrows
+//!    the previous target.
+//! 3. **Route phrases** are taken out of each clause before it is read, and are never targets:
+//!    "avoid X", "around X", "stay clear of X" block X for the mission; "through X", "via X"
+//!    vouch that X is passable; "past X", "by X" say nothing about X.
+//! 4. **Verbs**: fetch (get, pick up, take, grab, …), deliver (deliver, give, drop off, …), go
+//!    (go, fly, head, visit, …), return, hover, land. A fetch reads "ITEMS (from | out of | in |
+//!    on | at) SOURCE (to DESTINATION)"; items may be a list with a source each; an item without a
+//!    source is fetched where it is ("where the medicine is"), or at the place just flown to ("go
+//!    to the box and pick up the medicine"). A delivery of an item not carried fetches it first.
+//! 5. **Descriptions** keep their words ("the crate that is not blue", "the box on the far
+//!    left", "the box near the net"): grounding reads negation, direction and reference from
+//!    them. Item names lose articles and stray words ("me", "some").
+//!
+//! What it cannot read it refuses, saying what it did understand; it never guesses a plan.
 
-use coplan_core::lexicon::{canonical_label, object_label, words};
+use coplan_core::lexicon::{canonical_label, object_label, words, COLOURS, KINDS};
 use coplan_core::Scene;
 
-use super::{strip_articles, STOP};
-use crate::prototype::{Prototype, Step, TargetDescription};
+use crate::prototype::{Prototype, RouteConstraint, Step, TargetDescription};
 use crate::DialogueError;
+
+/// Verbs by what they do, with their particles ("pick up", "drop off").
+const FETCH: &[&str] = &[
+    "get", "pick", "take", "grab", "fetch", "collect", "retrieve", "bring", "carry", "obtain",
+    "gather", "load", "recover",
+];
+const DELIVER: &[&str] = &[
+    "deliver",
+    "give",
+    "drop",
+    "hand",
+    "leave",
+    "put",
+    "place",
+    "supply",
+    "provide",
+    "transport",
+];
+const GO: &[&str] = &[
+    "go", "fly", "move", "navigate", "head", "travel", "proceed", "visit", "check", "inspect",
+    "approach", "reach", "find", "locate", "look",
+];
+const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter"];
+const LAND: &[&str] = &["land", "touch"];
+const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
+const PARTICLES: &[&str] = &["up", "off", "over", "down", "out", "at"];
+
+/// Words that open a polite request and carry no meaning for the plan.
+const OPENERS: &[&[&str]] = &[
+    &["could", "you", "please"],
+    &["can", "you", "please"],
+    &["would", "you", "please"],
+    &["i", "need", "you", "to"],
+    &["i", "want", "you", "to"],
+    &["i", "would", "like", "you", "to"],
+    &["i'd", "like", "you", "to"],
+    &["go", "ahead", "and"],
+    &["could", "you"],
+    &["can", "you"],
+    &["would", "you"],
+    &["will", "you"],
+    &["please"],
+    &["kindly"],
+    &["hey"],
+    &["ok"],
+    &["okay"],
+    &["now"],
+    &["so"],
+    &["alright"],
+    &["robot"],
+    &["drone"],
+];
+
+/// Clauses that are courtesy, not steps.
+const COURTESY: &[&str] = &[
+    "be careful",
+    "careful",
+    "be quick",
+    "be safe",
+    "take care",
+    "thanks",
+    "thank you",
+    "watch out",
+    "hurry",
+    "hurry up",
+    "quickly",
+    "asap",
+    "as soon as possible",
+    "please",
+    "stay safe",
+    "good luck",
+    "over",
+];
+
+/// Words a clause may end with that carry no meaning.
+const TRAILERS: &[&str] = &["please", "now", "quickly", "asap", "thanks", "immediately"];
 
 /// Phrases that stand for the items already carried.
 const PRONOUNS: &[&str] = &[
@@ -15,65 +112,977 @@ const PRONOUNS: &[&str] = &[
     "both",
     "both of them",
     "all of them",
+    "all of it",
     "everything",
     "all",
     "these",
     "those",
     "the items",
     "the things",
+    "the stuff",
+    "that",
+    "this",
 ];
 
-fn is_pronoun(phrase: &str) -> bool {
-    let p = phrase.trim();
-    PRONOUNS.contains(&p) || p.is_empty()
+/// Articles, determiners and stray words dropped from item names.
+const ITEM_STOP: &[&str] = &[
+    "the", "a", "an", "some", "your", "my", "our", "this", "that", "me", "us", "any", "few", "of",
+    "please",
+];
+
+/// Prepositions that introduce the place an item is fetched from.
+const SOURCES: &[&[&str]] = &[
+    &["out", "of"],
+    &["from", "inside"],
+    &["from", "within"],
+    &["from"],
+    &["inside"],
+    &["in"],
+    &["on"],
+    &["at"],
+    &["off"],
+];
+
+/// Route prepositions: (words, passable: Some(true) vouch, Some(false) block, None no statement).
+const ROUTE: &[(&[&str], Option<bool>)] = &[
+    (&["without", "going", "through"], Some(false)),
+    (&["do", "not", "go", "through"], Some(false)),
+    (&["do", "not", "fly", "through"], Some(false)),
+    (&["not", "through"], Some(false)),
+    (&["stay", "clear", "of"], Some(false)),
+    (&["keep", "clear", "of"], Some(false)),
+    (&["steer", "clear", "of"], Some(false)),
+    (&["stay", "away", "from"], Some(false)),
+    (&["keep", "away", "from"], Some(false)),
+    (&["go", "around"], Some(false)),
+    (&["fly", "around"], Some(false)),
+    (&["go", "round"], Some(false)),
+    (&["around"], Some(false)),
+    (&["avoiding"], Some(false)),
+    (&["avoid"], Some(false)),
+    (&["by", "way", "of"], Some(true)),
+    (&["through"], Some(true)),
+    (&["via"], Some(true)),
+    (&["passing"], None),
+    (&["past"], None),
+    (&["by"], None),
+];
+
+/// Words that are never corrected (common English and common item names that lie within an
+/// edit of a verb, a label or a colour).
+const KNOWN: &[&str] = &[
+    "the",
+    "a",
+    "an",
+    "and",
+    "then",
+    "to",
+    "from",
+    "of",
+    "it",
+    "them",
+    "with",
+    "that",
+    "this",
+    "is",
+    "are",
+    "be",
+    "in",
+    "on",
+    "at",
+    "off",
+    "up",
+    "out",
+    "over",
+    "into",
+    "onto",
+    "near",
+    "next",
+    "left",
+    "right",
+    "back",
+    "home",
+    "here",
+    "there",
+    "where",
+    "which",
+    "what",
+    "who",
+    "not",
+    "no",
+    "yes",
+    "all",
+    "both",
+    "first",
+    "last",
+    "one",
+    "two",
+    "three",
+    "tape",
+    "rope",
+    "kit",
+    "water",
+    "food",
+    "radio",
+    "phone",
+    "pills",
+    "meds",
+    "medicine",
+    "medicines",
+    "medication",
+    "bandage",
+    "bandages",
+    "blanket",
+    "blankets",
+    "flare",
+    "flares",
+    "mask",
+    "masks",
+    "oxygen",
+    "battery",
+    "batteries",
+    "supplies",
+    "tools",
+    "tool",
+    "torch",
+    "flashlight",
+    "vest",
+    "helmet",
+    "map",
+    "key",
+    "keys",
+    "camera",
+    "beacon",
+    "bottle",
+    "bottles",
+    "package",
+    "parcel",
+    "aid",
+    "drugs",
+    "drug",
+    "snacks",
+    "gloves",
+    "stretcher",
+    "defibrillator",
+    "splint",
+    "sample",
+    "samples",
+    "insulin",
+    "epipen",
+    "inhaler",
+    "sensor",
+    "your",
+    "you",
+    "me",
+    "my",
+    "our",
+    "us",
+    "some",
+    "any",
+    "take",
+    "make",
+    "like",
+    "have",
+    "give",
+    "gave",
+    "goes",
+    "gone",
+    "land",
+    "hand",
+    "find",
+    "fine",
+    "side",
+    "start",
+    "base",
+    "initial",
+    "position",
+    "starting",
+    "far",
+    "farthest",
+    "nearest",
+    "closest",
+    "big",
+    "small",
+    "large",
+    "other",
+    "else",
+    "except",
+    "without",
+    "around",
+    "through",
+    "via",
+    "past",
+    "by",
+    "careful",
+    "please",
+    "thanks",
+    "quickly",
+    "safely",
+    "carefully",
+    "before",
+    "after",
+    "again",
+    "item",
+    "items",
+    "thing",
+    "things",
+    "stuff",
+    "object",
+    "objects",
+    "place",
+    "area",
+    "spot",
+    "room",
+    "corner",
+    "middle",
+    "center",
+    "centre",
+    "north",
+    "south",
+    "east",
+    "west",
+    "top",
+    "bottom",
+    "upper",
+    "lower",
+    "front",
+    "behind",
+    "between",
+    "beside",
+    "across",
+    "above",
+    "below",
+    "under",
+    "toward",
+    "towards",
+    "location",
+    "point",
+];
+
+/// Corrects a misspelt word to the unique nearest word of `vocab`.
+fn correct(word: &str, vocab: &[String]) -> Option<String> {
+    let n = word.chars().count();
+    if n < 4 || KNOWN.contains(&word) || vocab.iter().any(|v| v == word) {
+        return None;
+    }
+    if word.chars().any(|c| !c.is_alphabetic()) {
+        return None;
+    }
+    let limit = if n >= 8 { 2 } else { 1 };
+    // Nearest first; among equally near words, the one of the same length ("balck" is
+    // "black", not "back").
+    let mut best: Option<((usize, usize), &String)> = None;
+    let mut tie = false;
+    for v in vocab {
+        let d = osa_distance(word, v);
+        if d > limit {
+            continue;
+        }
+        let key = (d, v.chars().count().abs_diff(n));
+        match best {
+            Some((bk, bv)) if key == bk && bv != v => tie = true,
+            Some((bk, _)) if key >= bk => {}
+            _ => {
+                best = Some((key, v));
+                tie = false;
+            }
+        }
+    }
+    match best {
+        Some((_, v)) if !tie => Some(v.clone()),
+        _ => None,
+    }
 }
 
-/// A clause split out of an instruction.
-fn clauses(instruction: &str) -> Vec<String> {
-    let mut text = format!(" {} ", instruction.to_lowercase());
-    for p in [".", ";", "!", "?"] {
+/// The optimal-string-alignment distance (Levenshtein with adjacent transpositions).
+fn osa_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let (n, m) = (a.len(), b.len());
+    if n.abs_diff(m) > 2 {
+        return usize::MAX;
+    }
+    let mut d = vec![vec![0usize; m + 1]; n + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            d[i][j] = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    d[n][m]
+}
+
+/// The words a misspelling may be corrected to: the verbs, the lexicon's kinds and colours, and
+/// the scene's labels and id parts.
+fn vocabulary(scene: &Scene) -> Vec<String> {
+    let mut v: Vec<String> = FETCH
+        .iter()
+        .chain(DELIVER)
+        .chain(GO)
+        .chain(HOVER)
+        .chain(LAND)
+        .chain(RETURN)
+        .map(|w| w.to_string())
+        .collect();
+    v.extend(["deliver", "return", "person", "back", "avoid"].map(String::from));
+    for k in KINDS {
+        v.extend(k.words.iter().map(|w| w.to_string()));
+    }
+    v.extend(COLOURS.iter().map(|(c, _)| c.to_string()));
+    for o in &scene.objects {
+        v.extend(words(&o.label));
+        v.extend(o.id.split(['-', '_']).map(str::to_lowercase));
+    }
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// Expands the contractions the reader cares about.
+fn expand(w: &str) -> Vec<String> {
+    let out: &[&str] = match w {
+        "isn't" => &["is", "not"],
+        "aren't" => &["are", "not"],
+        "don't" => &["do", "not"],
+        "doesn't" => &["does", "not"],
+        "can't" | "cannot" => &["can", "not"],
+        "won't" => &["will", "not"],
+        "it's" => &["it", "is"],
+        "that's" => &["that", "is"],
+        "there's" => &["there", "is"],
+        "what's" => &["what", "is"],
+        "i'd" => &["i", "would"],
+        "we're" => &["we", "are"],
+        "you're" => &["you", "are"],
+        "shouldn't" => &["should", "not"],
+        _ => return vec![w.to_string()],
+    };
+    out.iter().map(|s| s.to_string()).collect()
+}
+
+/// Rule 1: the instruction's tokens, with "," for clause punctuation.
+fn tokens(instruction: &str, scene: &Scene) -> Vec<String> {
+    let vocab = vocabulary(scene);
+    let mut text = instruction.to_lowercase().replace(['’', '‘'], "'");
+    for p in [",", ";", ".", "!", "?", ":", "(", ")"] {
         text = text.replace(p, " , ");
     }
-    for sep in [
-        " and then ",
-        ", then ",
-        " then ",
-        " after that ",
-        " afterwards ",
-        " and finally ",
-        " finally ",
-        ", and ",
-        " and ",
-    ] {
-        text = text.replace(sep, " , ");
+    let mut out = Vec::new();
+    for raw in text.split_whitespace() {
+        if raw == "," {
+            out.push(",".to_string());
+            continue;
+        }
+        for w in words(raw) {
+            for e in expand(&w) {
+                out.push(correct(&e, &vocab).unwrap_or(e));
+            }
+        }
     }
-    text.split(',')
-        .map(|c| c.split_whitespace().collect::<Vec<_>>().join(" "))
-        .filter(|c| !c.is_empty() && c != "please")
+    out
+}
+
+/// Drops polite openers at the start of a clause and meaningless trailers at its end.
+fn trim_politeness(mut c: Vec<String>) -> Vec<String> {
+    loop {
+        let before = c.len();
+        for o in OPENERS {
+            if c.len() >= o.len() && c[..o.len()].iter().zip(o.iter()).all(|(a, b)| a == b) {
+                c.drain(..o.len());
+                break;
+            }
+        }
+        while c.last().is_some_and(|w| TRAILERS.contains(&w.as_str())) {
+            c.pop();
+        }
+        if c.len() == before {
+            return c;
+        }
+    }
+}
+
+fn is_verb(w: &str) -> bool {
+    FETCH.contains(&w)
+        || DELIVER.contains(&w)
+        || GO.contains(&w)
+        || HOVER.contains(&w)
+        || LAND.contains(&w)
+        || RETURN.contains(&w)
+        || w == "avoid"
+        || w == "stay"
+        || w == "keep"
+        || w == "be"
+        || w == "then"
+        || w == "back"
+}
+
+/// Whether a word can open a noun phrase ("and *the* bandage", "and *bandages*"): after "and",
+/// such a word continues a list; anything else starts a new clause ("and sing a song").
+fn opens_noun_phrase(w: &str, scene: &Scene) -> bool {
+    matches!(
+        w,
+        "the"
+            | "a"
+            | "an"
+            | "some"
+            | "my"
+            | "your"
+            | "our"
+            | "this"
+            | "that"
+            | "these"
+            | "those"
+            | "both"
+            | "all"
+            | "one"
+            | "two"
+            | "three"
+            | "any"
+            | "another"
+            | "its"
+            | "their"
+    ) || canonical_label(w).is_some()
+        || coplan_core::lexicon::canonical_colour(w).is_some()
+        || KNOWN.contains(&w)
+        || scene
+            .objects
+            .iter()
+            .any(|o| words(&o.label).iter().any(|l| l == w) || o.id.eq_ignore_ascii_case(w))
+}
+
+/// Rule 2: clauses.
+fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = Vec::new();
+    let mut cur: Vec<String> = Vec::new();
+    let flush = |cur: &mut Vec<String>, out: &mut Vec<Vec<String>>| {
+        let c = trim_politeness(std::mem::take(cur));
+        if !c.is_empty() {
+            out.push(c);
+        }
+    };
+    let mut i = 0;
+    while i < toks.len() {
+        let w = toks[i].as_str();
+        let next = toks.get(i + 1).map(String::as_str).unwrap_or("");
+        match w {
+            "," => {
+                // ", and" / ", then": the conjunction goes with the comma.
+                flush(&mut cur, &mut out);
+            }
+            "then" | "afterwards" | "finally" | "lastly" | "next"
+                if cur.is_empty() || next != "to" =>
+            {
+                flush(&mut cur, &mut out)
+            }
+            "first" | "firstly" if cur.is_empty() => {}
+            "after" if next == "that" || next == "this" => {
+                flush(&mut cur, &mut out);
+                i += 1;
+            }
+            "and" if next == "then" || next == "finally" || next == "after" => {
+                flush(&mut cur, &mut out)
+            }
+            // "the box that is not blue and not yellow": one description.
+            "and" if next == "not" => cur.push(w.to_string()),
+            "and" if is_verb(next) || !opens_noun_phrase(next, scene) => flush(&mut cur, &mut out),
+            _ => cur.push(w.to_string()),
+        }
+        i += 1;
+    }
+    flush(&mut cur, &mut out);
+    // A leading "and" or "then" left by a split.
+    out.into_iter()
+        .map(|mut c| {
+            while c
+                .first()
+                .is_some_and(|w| w == "and" || w == "then" || w == "but")
+            {
+                c.remove(0);
+            }
+            trim_politeness(c)
+        })
+        .filter(|c| !c.is_empty())
         .collect()
 }
 
-fn phrase_after<'a>(clause: &'a str, word: &str) -> Option<(&'a str, &'a str)> {
-    let pat = format!(" {word} ");
-    let padded = clause;
-    let i = format!(" {padded} ").find(&pat)?;
-    // Indices into the padded string map back by one.
-    let before = clause.get(..i.saturating_sub(1).min(clause.len()))?;
-    let after = clause.get((i + pat.len() - 1).min(clause.len())..)?;
-    Some((before.trim(), after.trim()))
+fn join(ws: &[String]) -> String {
+    ws.join(" ")
 }
 
-fn item_name(phrase: &str) -> String {
-    strip_articles(&words(phrase)).join(" ")
+fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
+    at + p.len() <= ws.len() && ws[at..at + p.len()].iter().zip(p).all(|(a, b)| a == b)
 }
 
-fn description(phrase: &str) -> String {
-    let p = phrase.trim();
-    let ws = words(p);
-    if ws.first().is_some_and(|w| STOP.contains(&w.as_str())) {
-        ws.join(" ")
-    } else {
-        format!("the {}", ws.join(" "))
+/// Rule 3: takes the route phrases out of a clause.
+fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    'outer: while i < c.len() {
+        for (p, passable) in ROUTE {
+            if !starts(c, i, p) {
+                continue;
+            }
+            // "by" is a route word only when a destination follows ("fly by the net to the
+            // person"); otherwise it belongs to a description ("the box by the door").
+            let mut j = i + p.len();
+            // The phrase's object runs to the destination, the next route phrase, or an "and"
+            // that starts a new action; an "and" between objects makes a list ("avoid the fire
+            // and the smoke").
+            let end = (j..c.len())
+                .find(|&k| {
+                    c[k] == "to"
+                        || c[k] == "then"
+                        || (c[k] == "and" && c.get(k + 1).is_some_and(|w| is_verb(w)))
+                        || ROUTE.iter().any(|(q, _)| starts(c, k, q))
+                })
+                .unwrap_or(c.len());
+            if *p == ["by"] && !(end < c.len() && c[end] == "to") {
+                break;
+            }
+            let object: Vec<String> = c[j..end].to_vec();
+            if object.is_empty() {
+                break;
+            }
+            if let Some(pass) = passable {
+                for o in list(&object) {
+                    route.push(RouteConstraint {
+                        description: description(&o),
+                        passable: *pass,
+                    });
+                }
+            }
+            j = end;
+            i = j;
+            continue 'outer;
+        }
+        out.push(c[i].clone());
+        i += 1;
+    }
+    out
+}
+
+/// A target description from a noun phrase: its words, with an article.
+fn description(np: &[String]) -> String {
+    let ws: Vec<&str> = np
+        .iter()
+        .map(String::as_str)
+        .filter(|w| !TRAILERS.contains(w))
+        .collect();
+    match ws.first() {
+        Some(&("the" | "a" | "an" | "any" | "some" | "your" | "my" | "our" | "that" | "this")) => {
+            ws.join(" ")
+        }
+        _ => format!("the {}", ws.join(" ")),
+    }
+}
+
+/// An item's name: the noun phrase without articles and stray words.
+fn item_name(np: &[String]) -> String {
+    np.iter()
+        .map(String::as_str)
+        .filter(|w| !ITEM_STOP.contains(w))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn is_pronoun(np: &[String]) -> bool {
+    let p = join(np);
+    np.is_empty() || PRONOUNS.contains(&p.as_str())
+}
+
+/// Splits a noun-phrase list at "and" and ",": "the medicine and the bandage"; an "and not"
+/// continues the description before it ("the box that is not blue and not yellow").
+fn list(np: &[String]) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = vec![Vec::new()];
+    for (i, w) in np.iter().enumerate() {
+        let next = np.get(i + 1).map(String::as_str);
+        if (w == "and" || w == "," || w == "plus") && next != Some("not") {
+            out.push(Vec::new());
+        } else {
+            out.last_mut().expect("never empty").push(w.clone());
+        }
+    }
+    out.retain(|p| !p.is_empty());
+    out
+}
+
+/// Splits "X <prep> Y" at the first preposition of `preps`, if any.
+fn split_at(np: &[String], preps: &[&[&str]]) -> Option<(Vec<String>, Vec<String>)> {
+    for i in 0..np.len() {
+        for p in preps {
+            if starts(np, i, p) {
+                return Some((np[..i].to_vec(), np[i + p.len()..].to_vec()));
+            }
+        }
+    }
+    None
+}
+
+/// Splits at the last " to " that is followed by something ("the water from the box to the
+/// person").
+fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
+    // "closest to you", "next to the door": a reference, not a destination.
+    let reference = |k: usize| {
+        k > 0
+            && matches!(
+                np[k - 1].as_str(),
+                "closest" | "nearest" | "next" | "close" | "closer" | "nearer" | "due" | "similar"
+            )
+    };
+    let i = (0..np.len())
+        .rev()
+        .find(|&k| np[k] == "to" && !reference(k))?;
+    if i + 1 >= np.len() {
+        return None;
+    }
+    Some((np[..i].to_vec(), np[i + 1..].to_vec()))
+}
+
+/// Whether a noun phrase names a kind of object the map has ("the box").
+fn names_map_object(np: &[String], scene: &Scene) -> bool {
+    let labels: Vec<String> = scene.objects.iter().map(object_label).collect();
+    np.iter().any(|w| {
+        canonical_label(w).is_some_and(|c| labels.iter().any(|l| l == c))
+            || labels.iter().any(|l| l == w)
+            || scene.objects.iter().any(|o| o.id.eq_ignore_ascii_case(w))
+    })
+}
+
+/// Whether a noun phrase is only a colour or a direction ("the yellow one"), i.e. narrows the
+/// previous description.
+fn is_narrowing(np: &[String]) -> bool {
+    np.first()
+        .is_some_and(|w| w == "not" || w == "except" || w == "but")
+}
+
+/// The reader's state while it walks the clauses.
+struct Reader<'s> {
+    scene: &'s Scene,
+    steps: Vec<Step>,
+    carried: Vec<String>,
+    route: Vec<RouteConstraint>,
+    /// Whether the last clause was a "go": a bare noun phrase then continues it.
+    last_go: bool,
+}
+
+impl Reader<'_> {
+    fn navigate(&mut self, text: String, item: Option<String>) {
+        self.steps.push(Step::Navigate {
+            target: TargetDescription { text, item },
+        });
+    }
+
+    /// Fetches `item`: from `source`, or at the place just flown to, or where it is.
+    fn fetch(&mut self, item_np: &[String], source: Option<&[String]>) {
+        let item = item_name(item_np);
+        match source {
+            Some(src) if !src.is_empty() => self.navigate(description(src), Some(item.clone())),
+            _ => {
+                let here = matches!(
+                    self.steps.last(),
+                    Some(Step::Navigate { target }) if target.item.is_none()
+                );
+                if here {
+                    // "go to the box and pick up the medicine": the medicine is at the box.
+                    if let Some(Step::Navigate { target }) = self.steps.last_mut() {
+                        target.item = Some(item.clone());
+                    }
+                } else if names_map_object(item_np, self.scene) {
+                    // "get the box": the object itself.
+                    self.navigate(description(item_np), Some(item.clone()));
+                } else {
+                    self.navigate(format!("where the {item} is"), Some(item.clone()));
+                }
+            }
+        }
+        self.steps.push(Step::PickUp { item: item.clone() });
+        self.carried.push(item);
+    }
+
+    /// Fetches a list of items, each with its source, or one source for all when only the last
+    /// names one ("the medicine and the bandage from the box"), or all at the place just flown
+    /// to.
+    fn fetch_list(&mut self, np: &[String]) {
+        let parts: Vec<(Vec<String>, Option<Vec<String>>)> = list(np)
+            .into_iter()
+            .map(|part| match split_at(&part, SOURCES) {
+                Some((item, src)) if !item.is_empty() && !src.is_empty() => (item, Some(src)),
+                _ => (part, None),
+            })
+            .collect();
+        let shared = parts.len() > 1
+            && parts[..parts.len() - 1].iter().all(|p| p.1.is_none())
+            && parts[parts.len() - 1].1.is_some();
+        let here = matches!(
+            self.steps.last(),
+            Some(Step::Navigate { target }) if target.item.is_none()
+        );
+        if shared || (here && parts.iter().all(|p| p.1.is_none()) && parts.len() > 1) {
+            // One place for every item: fly there once, pick up each.
+            let src = parts[parts.len() - 1].1.clone();
+            self.fetch(&parts[0].0, src.as_deref());
+            for (item, _) in &parts[1..] {
+                let item = item_name(item);
+                self.steps.push(Step::PickUp { item: item.clone() });
+                self.carried.push(item);
+            }
+            return;
+        }
+        for (item, src) in parts {
+            self.fetch(&item, src.as_deref());
+        }
+    }
+
+    /// Delivers `items` (or whatever is carried, for a pronoun) to `dest`.
+    fn deliver(&mut self, items_np: &[String], dest: &[String]) {
+        // "hand it over to", "give them back to": the particle goes with the verb.
+        let mut items_np = items_np;
+        while items_np
+            .last()
+            .is_some_and(|w| PARTICLES.contains(&w.as_str()) || w == "back")
+        {
+            items_np = &items_np[..items_np.len() - 1];
+        }
+        let items: Vec<String> = if is_pronoun(items_np) {
+            std::mem::take(&mut self.carried)
+        } else {
+            let mut out = Vec::new();
+            for part in list(items_np) {
+                let (np, src) = match split_at(&part, SOURCES) {
+                    Some((np, src)) if !np.is_empty() => (np, Some(src)),
+                    _ => (part.clone(), None),
+                };
+                let item = item_name(&np);
+                if !self.carried.contains(&item) {
+                    // "take the medicine to the person": fetch it first.
+                    self.fetch(&np, src.as_deref());
+                }
+                self.carried.retain(|c| *c != item);
+                out.push(item);
+            }
+            out
+        };
+        for target in list(dest) {
+            self.navigate(description(&target), None);
+        }
+        self.steps.push(Step::DropOff { items });
+    }
+
+    /// Where a double object splits ("the person | the medicine"): the first noun phrase names
+    /// a map object and the rest does not.
+    fn double_object(&self, obj: &[String]) -> Option<usize> {
+        (2..obj.len()).find(|&k| {
+            names_map_object(&obj[..k], self.scene)
+                && !names_map_object(&obj[k..k + 1], self.scene)
+                && matches!(
+                    obj[k].as_str(),
+                    "the" | "a" | "an" | "some" | "this" | "that"
+                )
+        })
+    }
+
+    /// "hover (over X)", "land (next to X)": fly there first when a place is named.
+    fn hover_or_land(&mut self, verb: &str, rest: &[String]) -> bool {
+        let mut place: &[String] = rest;
+        for p in [
+            &["on", "top", "of"][..],
+            &["next", "to"],
+            &["close", "to"],
+            &["down", "at"],
+            &["down", "next", "to"],
+            &["down", "near"],
+            &["down", "by"],
+            &["down"],
+            &["over"],
+            &["above"],
+            &["at"],
+            &["by"],
+            &["near"],
+            &["beside"],
+            &["on"],
+            &["in", "place"],
+            &["here"],
+            &["there"],
+            &["for"],
+        ] {
+            if starts(place, 0, p) {
+                place = &place[p.len()..];
+                break;
+            }
+        }
+        let waiting = [
+            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now",
+        ];
+        if !place.is_empty()
+            && !place
+                .iter()
+                .all(|w| waiting.contains(&w.as_str()) || w.chars().all(|c| c.is_ascii_digit()))
+        {
+            self.navigate(description(place), None);
+        }
+        self.steps.push(if LAND.contains(&verb) {
+            Step::Land
+        } else {
+            Step::Hover
+        });
+        true
+    }
+
+    /// One clause; `false` when it is not understood.
+    fn clause(&mut self, c: &[String]) -> bool {
+        let joined = join(c);
+        if COURTESY.contains(&joined.as_str()) {
+            return true;
+        }
+        // Returning.
+        let returning = [
+            "initial position",
+            "starting position",
+            "start position",
+            "starting point",
+            "back to start",
+            "back to the start",
+            "back to base",
+            "return home",
+            "go home",
+            "come back",
+            "fly back",
+            "go back",
+            "head back",
+            "get back",
+            "return to base",
+            "return to the start",
+            "return to start",
+            "where you started",
+            "launch point",
+            "home base",
+        ]
+        .iter()
+        .any(|p| coplan_core::lexicon::has_phrase(&joined, p));
+        if returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"))
+        {
+            // "return the medicine to the person" is a delivery, not a return.
+            if !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3) {
+                self.steps.push(Step::ReturnToStart);
+                return true;
+            }
+        }
+        let mut c = route_phrases(c, &mut self.route);
+        if c.is_empty() {
+            return true;
+        }
+        // "then to the black box", "go around the net to the person": the verb is "go".
+        if c[0] == "to" || (c[0] == "over" && c.get(1).is_some_and(|w| w == "to")) {
+            c.insert(0, "go".to_string());
+        }
+        // "fly to the blue box, then the black box": a bare noun phrase after a go continues it.
+        if !is_verb(&c[0]) && self.last_go && opens_noun_phrase(&c[0], self.scene) {
+            c.insert(0, "go".to_string());
+        }
+        // "get to the person", "make it to the person": a go.
+        if (c[0] == "get" || c[0] == "make") && c.get(1).is_some_and(|w| w == "to") {
+            c[0] = "go".to_string();
+        }
+        let verb = c[0].as_str();
+        self.last_go = GO.contains(&verb);
+        if HOVER.contains(&verb) || LAND.contains(&verb) {
+            return self.hover_or_land(verb, &c[1..]);
+        }
+        let mut rest: &[String] = &c[1..];
+        while rest.first().is_some_and(|w| {
+            PARTICLES.contains(&w.as_str()) && !(verb == "look" && w == "at" && rest.len() == 1)
+        }) {
+            rest = &rest[1..];
+        }
+        if GO.contains(&verb) || verb == "return" {
+            let mut dest: &[String] = rest;
+            for p in [
+                &["over", "to"][..],
+                &["up", "to"],
+                &["to"],
+                &["towards"],
+                &["toward"],
+                &["at"],
+                &["for"],
+            ] {
+                if starts(dest, 0, p) {
+                    dest = &dest[p.len()..];
+                    break;
+                }
+            }
+            // "go to the box with the medicine": a target that holds an item.
+            if dest.is_empty() {
+                // Only a route phrase ("go around the net"): a constraint, not a step.
+                return !self.route.is_empty();
+            }
+            for t in list(dest) {
+                match split_at(
+                    &t,
+                    &[
+                        &["with"],
+                        &["containing"],
+                        &["that", "has"],
+                        &["that", "holds"],
+                    ],
+                ) {
+                    Some((place, item))
+                        if !place.is_empty()
+                            && !item.is_empty()
+                            && !names_map_object(&item, self.scene) =>
+                    {
+                        self.navigate(description(&place), Some(item_name(&item)))
+                    }
+                    _ => self.navigate(description(&t), None),
+                }
+            }
+            return true;
+        }
+        let fetch = FETCH.contains(&verb);
+        let deliver = DELIVER.contains(&verb);
+        if !fetch && !deliver {
+            return false;
+        }
+        // "get me the medicine", "bring us the kit".
+        let mut obj: Vec<String> = rest.to_vec();
+        if obj.first().is_some_and(|w| w == "me" || w == "us") {
+            obj.remove(0);
+        }
+        if obj.is_empty() {
+            return false;
+        }
+        match split_to(&obj) {
+            Some((items, dest)) if !dest.is_empty() => {
+                // Per-item sources go with the items ("the water from the box to the person").
+                self.deliver(&items, &dest);
+            }
+            // "give the person the medicine": a double object with a map object first.
+            _ if ["give", "hand", "bring", "take"].contains(&verb)
+                && self.double_object(&obj).is_some() =>
+            {
+                let k = self.double_object(&obj).expect("checked");
+                let (dest, items) = obj.split_at(k);
+                self.deliver(items, dest);
+            }
+            _ if deliver => return false,
+            _ => {
+                if is_pronoun(&obj) {
+                    return false;
+                }
+                self.fetch_list(&obj);
+            }
+        }
+        true
     }
 }
 
@@ -82,171 +1091,60 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     if instruction.trim().is_empty() {
         return Err(DialogueError::EmptyInstruction);
     }
-    let labels: Vec<String> = scene.objects.iter().map(object_label).collect();
-    let names_map_object = |phrase: &str| {
-        strip_articles(&words(phrase)).iter().any(|w| {
-            canonical_label(w).is_some_and(|c| labels.iter().any(|l| l == c)) || labels.contains(w)
-        })
+    let toks = tokens(instruction, scene);
+    let mut r = Reader {
+        scene,
+        steps: Vec::new(),
+        carried: Vec::new(),
+        route: Vec::new(),
+        last_go: false,
     };
-    // Where to fetch an item named without a place: the object itself when the words name a
-    // kind of map object ("get the box"), else wherever the item is ("get the medicine").
-    let fetch_target = |phrase: &str, item: &str| TargetDescription {
-        text: if names_map_object(phrase) {
-            description(phrase)
-        } else {
-            format!("where the {item} is")
-        },
-        item: Some(item.to_string()),
-    };
-    let mut steps: Vec<Step> = Vec::new();
-    let mut carried: Vec<String> = Vec::new();
-    for clause in clauses(instruction) {
-        let ws: Vec<&str> = clause.split_whitespace().collect();
-        let first = ws.first().copied().unwrap_or("");
-        let rest_from = |n: usize| ws[n.min(ws.len())..].join(" ");
-        // Returning.
-        let returning = clause.contains("initial position")
-            || clause.contains("starting position")
-            || clause.contains("start position")
-            || clause.contains("back to start")
-            || clause.contains("back to the start")
-            || clause.contains("return home")
-            || clause.contains("go home")
-            || clause.contains("come back")
-            || clause.contains("fly back")
-            || clause.contains("go back")
-            || clause.starts_with("return")
-            || clause.starts_with("back to");
-        if returning {
-            steps.push(Step::ReturnToStart);
-            continue;
-        }
-        match first {
-            "land" => {
-                steps.push(Step::Land);
+    for c in clauses(&toks, scene) {
+        if is_narrowing(&c) {
+            // "…, not the yellow one, …": narrows the target just named.
+            if let Some(Step::Navigate { target }) = r
+                .steps
+                .iter_mut()
+                .rev()
+                .find(|s| matches!(s, Step::Navigate { .. }))
+            {
+                target.text = format!("{} {}", target.text, join(&c));
                 continue;
             }
-            "hover" | "wait" => {
-                steps.push(Step::Hover);
-                continue;
-            }
-            _ => {}
+            return Err(not_understood(&r.steps, &join(&c)));
         }
-        let (verb_len, kind) = if ws.len() >= 2 && ws[0] == "pick" && ws[1] == "up" {
-            (2, "pick")
-        } else {
-            match first {
-                "get" | "take" | "grab" | "fetch" | "collect" | "retrieve" | "pick" | "bring"
-                | "carry" => (1, "pick"),
-                "deliver" | "give" | "drop" | "hand" | "leave" | "put" => (1, "deliver"),
-                "go" | "fly" | "move" | "navigate" | "head" | "travel" | "proceed" => (1, "go"),
-                _ => (0, "unknown"),
-            }
-        };
-        let rest = rest_from(verb_len);
-        let rest = rest.strip_suffix(" up").unwrap_or(&rest).to_string();
-        match kind {
-            "pick" | "deliver" => {
-                if let Some((obj, from)) = phrase_after(&rest, "from") {
-                    let item = item_name(obj);
-                    if item.is_empty() {
-                        return Err(not_understood(&steps, &clause));
-                    }
-                    // "take the water from the box to the person": both legs in one clause.
-                    let (from, to) = match phrase_after(from, "to") {
-                        Some((f, t)) if !t.is_empty() => (f, Some(t)),
-                        _ => (from, None),
-                    };
-                    steps.push(Step::Navigate {
-                        target: TargetDescription {
-                            text: description(from),
-                            item: Some(item.clone()),
-                        },
-                    });
-                    steps.push(Step::PickUp { item: item.clone() });
-                    carried.push(item.clone());
-                    if let Some(to) = to {
-                        steps.push(Step::Navigate {
-                            target: TargetDescription {
-                                text: description(to),
-                                item: None,
-                            },
-                        });
-                        carried.retain(|c| *c != item);
-                        steps.push(Step::DropOff { items: vec![item] });
-                    }
-                } else if let Some((obj, to)) = phrase_after(&rest, "to") {
-                    let obj = obj.trim();
-                    if !is_pronoun(obj) {
-                        let item = item_name(obj);
-                        if !carried.contains(&item) {
-                            // "take the medicine to the person": fetch it first.
-                            steps.push(Step::Navigate {
-                                target: fetch_target(obj, &item),
-                            });
-                            steps.push(Step::PickUp { item: item.clone() });
-                            carried.push(item);
-                        }
-                    }
-                    if to.is_empty() {
-                        return Err(not_understood(&steps, &clause));
-                    }
-                    steps.push(Step::Navigate {
-                        target: TargetDescription {
-                            text: description(to),
-                            item: None,
-                        },
-                    });
-                    let items = if is_pronoun(obj) {
-                        std::mem::take(&mut carried)
-                    } else {
-                        let item = item_name(obj);
-                        carried.retain(|c| *c != item);
-                        vec![item]
-                    };
-                    steps.push(Step::DropOff { items });
-                } else if kind == "pick" && !rest.trim().is_empty() && !is_pronoun(&rest) {
-                    // "get the medicine": where it is, grounding will find out.
-                    let item = item_name(&rest);
-                    steps.push(Step::Navigate {
-                        target: fetch_target(&rest, &item),
-                    });
-                    steps.push(Step::PickUp { item: item.clone() });
-                    carried.push(item);
-                } else {
-                    return Err(not_understood(&steps, &clause));
-                }
-            }
-            "go" => {
-                let to = rest
-                    .strip_prefix("to ")
-                    .or_else(|| rest.strip_prefix("over to "))
-                    .unwrap_or(&rest);
-                if to.trim().is_empty() {
-                    return Err(not_understood(&steps, &clause));
-                }
-                steps.push(Step::Navigate {
-                    target: TargetDescription {
-                        text: description(to),
-                        item: None,
-                    },
-                });
-            }
-            _ => return Err(not_understood(&steps, &clause)),
+        if !r.clause(&c) {
+            return Err(not_understood(&r.steps, &join(&c)));
         }
     }
-    if steps.is_empty() {
-        return Err(not_understood(&steps, instruction));
+    if r.steps.is_empty() && r.route.is_empty() {
+        return Err(not_understood(&r.steps, instruction));
     }
-    Ok(Prototype { steps })
+    Ok(Prototype {
+        steps: r.steps,
+        route: r.route,
+    })
 }
 
 fn not_understood(steps: &[Step], clause: &str) -> DialogueError {
     DialogueError::NotUnderstood {
         understood: Prototype {
             steps: steps.to_vec(),
+            route: Vec::new(),
         }
         .summary(),
         unparsed: clause.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn osa_distance_counts_transpositions() {
+        assert_eq!(osa_distance("delievr", "deliver"), 1);
+        assert_eq!(osa_distance("persn", "person"), 1);
+        assert_eq!(osa_distance("box", "box"), 0);
     }
 }

@@ -36,18 +36,6 @@ const STOP: &[&str] = &[
     "the", "a", "an", "some", "your", "my", "our", "this", "that", "one",
 ];
 
-fn strip_articles(ws: &[String]) -> Vec<String> {
-    ws.iter()
-        .filter(|w| !STOP.contains(&w.as_str()))
-        .cloned()
-        .collect()
-}
-
-/// A colour word in its canonical spelling ("gray" → "grey"); other words lower-cased.
-fn normalise_colour(c: &str) -> String {
-    coplan_core::lexicon::canonical_colour(c).map_or_else(|| c.to_lowercase(), str::to_string)
-}
-
 /// The offline backend.
 #[derive(Debug, Clone, Default)]
 pub struct Offline {

@@ -14,6 +14,7 @@ mod outcome;
 pub mod safety;
 mod targets;
 
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use coplan_core::error::UnknownName;
@@ -114,6 +115,9 @@ pub struct Config {
     pub limits: PlanLimits,
     /// Exact-DP limit (relevant objects) before the greedy fallback.
     pub exact_limit: usize,
+    /// Whether the instruction came from speech recognition: a "through X" in it is then read
+    /// back before the robot relies on it, like any spoken passable.
+    pub spoken_instruction: bool,
 }
 
 impl Default for Config {
@@ -125,6 +129,7 @@ impl Default for Config {
             seed: 0,
             limits: PlanLimits::default(),
             exact_limit: coplan_core::policy::DEFAULT_EXACT_LIMIT,
+            spoken_instruction: false,
         }
     }
 }
@@ -215,9 +220,23 @@ pub(crate) struct Ctx<'a> {
     last_question: u64,
     /// A note on the obstacle policy (the greedy fallback's reason).
     note: Option<String>,
+    /// What the instruction said about the route, for this mission only: object id →
+    /// passable (through/via) or blocked (avoid/around).
+    route: BTreeMap<String, bool>,
 }
 
 impl Ctx<'_> {
+    /// The knowledge the planner uses: the knowledge base with this mission's route facts on
+    /// top (an "avoid the net" now outweighs an earlier "the net is passable").
+    fn knowledge(&self) -> KnowledgeBase {
+        let mut kb = self.kb.clone();
+        for (id, &p) in &self.route {
+            kb.passable.insert(id.clone(), p);
+            kb.unknown.retain(|u| u != id);
+        }
+        kb
+    }
+
     fn say(
         &mut self,
         speaker: Speaker,
@@ -355,6 +374,7 @@ pub async fn session(
         waiting: Duration::ZERO,
         last_question: 0,
         note: None,
+        route: BTreeMap::new(),
     };
     let info = SessionInfo {
         scene_digest: scene_digest(scene),
@@ -393,6 +413,7 @@ pub async fn session(
     let mut targets = Vec::new();
     let mut route = vec![Endpoint::Point(scene.robot.start)];
     let mut here = scene.robot.start;
+    obstacles::route_facts(&mut cx, &prototype).await?;
     let mut pre = grounded.into_iter();
     for (k, step) in prototype.steps.iter().enumerate() {
         match step {
@@ -430,6 +451,7 @@ pub async fn session(
         legs,
         transcript: cx.transcript,
         kb: cx.kb,
+        route: cx.route,
         metrics: cx.metrics,
         note: cx.note,
     };

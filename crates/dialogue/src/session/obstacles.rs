@@ -95,7 +95,7 @@ impl Decide for Proposed {
         route: &[Endpoint],
     ) -> Result<Vec<LegOut>, DialogueError> {
         let scene = cx.scene;
-        let known = scene_with_knowledge(scene, &cx.kb, false);
+        let known = scene_with_knowledge(scene, &cx.knowledge(), false);
         let mission =
             Mission::plan(&known, route, cx.config.limits).map_err(DialogueError::Plan)?;
         let mut solver = Solver::new(&mission.problem, cx.config.costs)
@@ -160,7 +160,7 @@ impl Decide for Passive {
         route: &[Endpoint],
     ) -> Result<Vec<LegOut>, DialogueError> {
         cx.metrics.exact = true;
-        plan_without_assumptions(cx.scene, &cx.kb, route, cx.config.limits)
+        plan_without_assumptions(cx.scene, &cx.knowledge(), route, cx.config.limits)
     }
 }
 
@@ -191,7 +191,8 @@ impl Decide for Exhaustive {
             .filter(|&i| scene.objects[i].kind() == ObjectKind::Uncertain)
             .filter(|&i| {
                 let id = &scene.objects[i].id;
-                !cx.kb.passable.contains_key(id) && !cx.kb.unknown.contains(id)
+                let kb = cx.knowledge();
+                !kb.passable.contains_key(id) && !kb.unknown.contains(id)
             })
             .collect();
         for o in uncertain {
@@ -200,7 +201,7 @@ impl Decide for Exhaustive {
         }
         cx.record_kb()?;
         cx.metrics.exact = true;
-        plan_without_assumptions(scene, &cx.kb, route, cx.config.limits)
+        plan_without_assumptions(scene, &cx.knowledge(), route, cx.config.limits)
     }
 }
 
@@ -224,7 +225,7 @@ impl Decide for Optimistic {
         let scene = cx.scene;
         cx.metrics.exact = true;
         loop {
-            let known = scene_with_knowledge(scene, &cx.kb, false);
+            let known = scene_with_knowledge(scene, &cx.knowledge(), false);
             let mission =
                 Mission::plan(&known, route, cx.config.limits).map_err(DialogueError::Plan)?;
             // The first leg whose cheapest route still assumes something: ask about the first
@@ -260,6 +261,69 @@ impl Decide for Optimistic {
             }
         }
     }
+}
+
+/// Applies the instruction's route phrases for this mission: "avoid X" blocks every object the
+/// description matches; "through X" marks X passable when the description names exactly one
+/// object (read back first when the instruction was spoken), and is ignored, with a word from
+/// the robot, when it names several. The robot says what it will do.
+pub(super) async fn route_facts(
+    cx: &mut Ctx<'_>,
+    prototype: &crate::prototype::Prototype,
+) -> Result<(), DialogueError> {
+    let scene = cx.scene;
+    for c in &prototype.route {
+        let target = crate::prototype::TargetDescription {
+            text: c.description.clone(),
+            item: None,
+        };
+        let (_, cands) = super::targets::candidates(cx, &target)?;
+        let ids: Vec<String> = cands.iter().map(|&i| scene.objects[i].id.clone()).collect();
+        if !c.passable {
+            for id in &ids {
+                cx.route.insert(id.clone(), false);
+            }
+            let text = format!("I will avoid {}.", cx.list(&cands, "and"));
+            cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
+            continue;
+        }
+        let [only] = cands[..] else {
+            let text = format!(
+                "You said I can fly through {}, but that could be {}: I will not assume any of them is passable.",
+                c.description,
+                cx.list(&cands, "or")
+            );
+            cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
+            continue;
+        };
+        let vouched = if cx.config.spoken_instruction {
+            let q = cx.question(
+                format!(
+                    "I understood that I can fly through {}. Is that right?",
+                    cx.list(&[only], "and")
+                ),
+                Topic::ReadBack {
+                    claim: Claim::Passable {
+                        objects: vec![ids[0].clone()],
+                    },
+                },
+                0,
+            );
+            let reply = cx.ask(&q, 1).await?;
+            safety::confirms(&reply)
+        } else {
+            true
+        };
+        if vouched {
+            cx.route.insert(ids[0].clone(), true);
+            let text = format!(
+                "As you said, I will treat {} as passable.",
+                cx.list(&[only], "and")
+            );
+            cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
+        }
+    }
+    Ok(())
 }
 
 /// Asks about `objects` until each is settled, through the safety rule ([`safety::decide`]):
@@ -405,6 +469,10 @@ fn plan_without_assumptions(
 fn scene_with_knowledge(scene: &Scene, kb: &KnowledgeBase, all_blocked: bool) -> Scene {
     let mut s = scene.clone();
     for o in s.objects.iter_mut() {
+        // "Avoid the smoke" blocks even an object the map thinks free.
+        if o.kind() == ObjectKind::Free && kb.passable.get(&o.id) == Some(&false) {
+            o.passable = 0.0;
+        }
         if o.kind() != ObjectKind::Uncertain {
             continue;
         }

@@ -2,6 +2,8 @@
 //! and the short plan summary the server and the ROS node publish. These are the dialogue's
 //! wire types: every front end prints them as they are.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Usage;
@@ -131,6 +133,9 @@ pub struct Outcome {
     pub transcript: Vec<Turn>,
     /// The knowledge base at the end.
     pub kb: KnowledgeBase,
+    /// What the instruction said about the route (object id → passable), for this mission.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub route: BTreeMap<String, bool>,
     /// Counters.
     pub metrics: Metrics,
     /// A note on the obstacle policy (the greedy fallback's reason).

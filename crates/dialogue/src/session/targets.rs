@@ -54,6 +54,8 @@ pub(super) fn apply_tool(
         ),
         Tool::Leftmost => (key(&|i| centre(i)[0]), "tool:leftmost".into()),
         Tool::Rightmost => (key(&|i| -centre(i)[0]), "tool:rightmost".into()),
+        Tool::Topmost => (key(&|i| -centre(i)[1]), "tool:topmost".into()),
+        Tool::Bottommost => (key(&|i| centre(i)[1]), "tool:bottommost".into()),
         Tool::Random => (cands[rng.below(cands.len())], "random".into()),
     })
 }
