@@ -38,7 +38,8 @@ use crate::exit::{BadInput, NoSafePath};
 ///
 /// Every command prints JSON on standard output; questions, warnings and errors go to standard
 /// error. A file argument of `-` reads standard input. Exit codes: 0 success, 1 internal or I/O
-/// failure, 2 bad input (the message names the field or value), 3 no safe path exists.
+/// failure (a missing file included), 2 bad input (the message names the field or value), 3 no
+/// safe path exists, 4 the operator's answers could not be understood.
 #[derive(Parser, Debug)]
 #[command(name = "coplan", version, about, long_about)]
 struct Cli {
@@ -218,19 +219,26 @@ fn main() -> ExitCode {
     }
 }
 
-/// Reads a file, or standard input for `-`.
+/// Reads a file, or standard input for `-`. A file that is missing or unreadable is an I/O
+/// failure (exit 1); one that is not UTF-8 text is bad input (exit 2).
 fn read_input(path: &Path) -> Result<String> {
-    if path == Path::new("-") {
+    let read = if path == Path::new("-") {
         let mut s = String::new();
-        std::io::stdin()
-            .read_to_string(&mut s)
-            .context("reading standard input")
-            .map_err(BadInput::wrap_anyhow)?;
-        Ok(s)
+        std::io::stdin().read_to_string(&mut s).map(|_| s)
     } else {
         std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))
-            .map_err(BadInput::wrap_anyhow)
+    };
+    let what = if path == Path::new("-") {
+        "standard input".to_string()
+    } else {
+        path.display().to_string()
+    };
+    match read {
+        Ok(s) => Ok(s),
+        Err(e) if e.kind() == std::io::ErrorKind::InvalidData => {
+            Err(BadInput::msg(format!("reading {what}: not UTF-8 text")))
+        }
+        Err(e) => Err(anyhow::Error::new(e).context(format!("reading {what}"))),
     }
 }
 

@@ -11,7 +11,7 @@ use coplan_core::{Costs, PlanLimits, Scene};
 use coplan_dialogue::{
     evaluate, run_session, scene_digest, Config, DialogueError, Event, Human, HumanError,
     ImmediateHuman, KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question,
-    Recorder, ScriptedHuman, Speaker, Strategy, Truth,
+    Recorder, ScriptedHuman, Speaker, Step, Strategy, Truth,
 };
 use serde_json::json;
 
@@ -347,7 +347,12 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         }
         crate::print(&v)?;
     } else {
-        print_text(&outcome, evaluation.as_ref())?;
+        // A scripted or replayed dialogue did not appear on the terminal: print it.
+        print_text(
+            &outcome,
+            evaluation.as_ref(),
+            a.answers.is_some() || a.replay.is_some(),
+        )?;
     }
     if let Some(note) = &outcome.note {
         eprintln!("coplan: {note}");
@@ -365,18 +370,61 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
     Ok(())
 }
 
-fn print_text(o: &Outcome, e: Option<&coplan_dialogue::Evaluation>) -> Result<()> {
+/// How a target was settled, in plain words.
+fn how_in_words(how: &str) -> String {
+    match how {
+        "unique" => "the only match in the map".into(),
+        "knowledge" => "known from your earlier answers".into(),
+        "question" => "you told me".into(),
+        "random" => "chosen at random: you said any will do".into(),
+        "most probable" => "the most likely match (passive: no question asked)".into(),
+        other => match other.strip_prefix("tool:") {
+            Some(t) => format!("the {t} one"),
+            None => other.into(),
+        },
+    }
+}
+
+/// A plan step in plain words.
+fn step_in_words(s: &Step) -> String {
+    match s {
+        Step::Navigate { target } => format!("fly to {}", target.text),
+        Step::PickUp { item } => format!("pick up the {item}"),
+        Step::DropOff { items } => format!("drop off the {}", items.join(" and the ")),
+        Step::ReturnToStart => "fly back to the start".into(),
+        Step::Hover => "hover".into(),
+        Step::Land => "land".into(),
+    }
+}
+
+fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+fn print_text(
+    o: &Outcome,
+    e: Option<&coplan_dialogue::Evaluation>,
+    transcript: bool,
+) -> Result<()> {
     let mut s = String::new();
-    s.push_str(&format!(
-        "Plan ({}, {}): {}\n",
-        o.strategy.name(),
-        o.backend,
-        o.prototype.summary()
-    ));
+    let steps: Vec<String> = o.prototype.steps.iter().map(step_in_words).collect();
+    s.push_str(&format!("Plan: {}.\n", steps.join(", then ")));
     for t in &o.targets {
         s.push_str(&format!(
-            "  target \"{}\" → {} ({})\n",
-            t.description, t.object, t.how
+            "  {} is {} ({})\n",
+            t.description,
+            t.object,
+            how_in_words(&t.how)
+        ));
+    }
+    for (id, p) in &o.route {
+        s.push_str(&format!(
+            "  {id}: {} (you said so)\n",
+            if *p {
+                "may be flown through"
+            } else {
+                "avoided"
+            }
         ));
     }
     for (i, l) in o.legs.iter().enumerate() {
@@ -409,18 +457,38 @@ fn print_text(o: &Outcome, e: Option<&coplan_dialogue::Evaluation>) -> Result<()
             )),
         }
     }
+    if transcript && o.transcript.len() > 1 {
+        s.push_str("Dialogue:\n");
+        for t in &o.transcript[1..] {
+            let who = match t.speaker {
+                Speaker::Robot => "robot",
+                Speaker::Human => "you",
+            };
+            s.push_str(&format!("  {who}: {}\n", t.text));
+        }
+    }
     let m = &o.metrics;
+    let asked: std::collections::BTreeSet<&str> =
+        o.kb.passable
+            .keys()
+            .chain(&o.kb.unknown)
+            .map(String::as_str)
+            .collect();
     s.push_str(&format!(
-        "Queries: {} (target {}, traversability {}); objects verified {}; interaction cost {}\n",
-        m.queries(),
+        "Asked {} ({} about targets, {} about obstacles{}); interaction cost {}.\n",
+        count(m.queries(), "question", "questions"),
         m.target_queries,
         m.traversability_queries,
-        m.objects_verified,
+        if asked.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", asked.into_iter().collect::<Vec<_>>().join(", "))
+        },
         m.interaction_cost
     ));
     if let Some(e) = e {
         s.push_str(&format!(
-            "Against the answers file: targets {}, path {}, {}\n",
+            "Against the answers file: targets {}, path {}: {}.\n",
             if e.targets_correct { "right" } else { "WRONG" },
             if e.safe { "safe" } else { "UNSAFE" },
             if e.success { "success" } else { "failure" }

@@ -398,7 +398,8 @@ fn bad_targets_name_the_value() {
         GOOD,
         "start [-1.0, 1.0] lies outside the arena",
     );
-    bad(
+    // A missing file is an I/O failure (exit 1), not bad input.
+    common::fails(
         &[
             "navigate",
             "--scene",
@@ -409,9 +410,10 @@ fn bad_targets_name_the_value() {
             "/nonexistent/t.json",
         ],
         GOOD,
+        1,
         "reading /nonexistent/t.json",
     );
-    bad(
+    common::fails(
         &[
             "candidates",
             "--scene",
@@ -420,6 +422,7 @@ fn bad_targets_name_the_value() {
             "1,1",
         ],
         "",
+        1,
         "reading /nonexistent/scene.json",
     );
 }

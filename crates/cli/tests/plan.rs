@@ -241,3 +241,160 @@ fn terminal_dialogue_record_and_replay() {
     assert_eq!(first["transcript"], again["transcript"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn exit_codes_of_plan() {
+    let scene = path("scenes/paper-arena.json");
+    let cmd = "Get the medicine from the box and deliver it to the person";
+    // 1: an I/O failure, a missing file included.
+    bad(
+        &["plan", "--scene", "/nonexistent/s.json", cmd],
+        "",
+        1,
+        "/nonexistent/s.json",
+    );
+    bad(
+        &[
+            "plan",
+            "--scene",
+            &scene,
+            "--answers",
+            "/nonexistent/a.json",
+            cmd,
+        ],
+        "",
+        1,
+        "/nonexistent/a.json",
+    );
+    // 2: bad input, a plan that cannot be carried out included.
+    bad(
+        &["plan", "--scene", &scene, "hover"],
+        "",
+        2,
+        "never moves the robot",
+    );
+    // 4: the operator's answers to "which box?" could not be understood, three times.
+    bad(
+        &["plan", "--scene", &scene, cmd],
+        "purple\nelephants\nbananas\nagain\n",
+        4,
+        "after asking three times",
+    );
+    // 4: the operator does not know, and does not let the robot choose.
+    bad(
+        &["plan", "--scene", &scene, cmd],
+        "I don't know\nno\n",
+        4,
+        "does not know",
+    );
+}
+
+#[test]
+fn dont_know_lets_the_robot_choose_when_allowed() {
+    let scene = path("scenes/paper-arena.json");
+    let out = run(
+        &[
+            "plan",
+            "--scene",
+            &scene,
+            "--json",
+            "Get the medicine from the box and deliver it to the person",
+        ],
+        "I don't know\nyes\nno\n",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["targets"][0]["how"], "nearest (you let me choose)");
+    let robot: Vec<&str> = v["transcript"]
+        .as_array()
+        .expect("turns")
+        .iter()
+        .filter(|t| t["speaker"] == "robot")
+        .map(|t| t["text"].as_str().expect("text"))
+        .collect();
+    assert!(
+        robot[1].starts_with("All right, you don't know which one has the medicine"),
+        "{robot:?}"
+    );
+}
+
+#[test]
+fn the_summary_uses_plain_words_and_shows_a_scripted_dialogue() {
+    let scene = path("scenes/paper-arena.json");
+    let answers = path("truth/paper-arena-answers.json");
+    let out = run(
+        &[
+            "plan",
+            "--scene",
+            &scene,
+            "--answers",
+            &answers,
+            "Get the medicine from the box and deliver it to the person",
+        ],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Dialogue:\n  robot: Which one has the medicine"),
+        "{text}"
+    );
+    assert!(text.contains("you: It's the black box."), "{text}");
+    assert!(
+        text.contains("the person is person (the only match in the map)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("Asked 2 questions (1 about targets, 1 about obstacles: net)"),
+        "{text}"
+    );
+    for internal in ["(unique)", "objects verified", "tool:", "navigate("] {
+        assert!(!text.contains(internal), "{internal:?} in: {text}");
+    }
+}
+
+#[test]
+fn go_around_is_never_permission_and_a_hedge_is_read_back() {
+    let scene = path("scenes/paper-arena.json");
+    let cmd = "Get the medicine from the black box and deliver it to the person";
+    let legs = |stdin: &str| -> Value {
+        let out = run(&["plan", "--scene", &scene, "--json", cmd], stdin);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+        v
+    };
+    let v = legs("go around it\n");
+    assert_eq!(v["legs"][1]["path"]["hypothesis"], serde_json::json!([]));
+    // "I think so" is read back; "no" to the read-back asks again; "no" then blocks.
+    let v = legs("I think so\nno\nno\n");
+    let robot: Vec<&str> = v["transcript"]
+        .as_array()
+        .expect("turns")
+        .iter()
+        .filter(|t| t["speaker"] == "robot")
+        .map(|t| t["text"].as_str().expect("text"))
+        .collect();
+    assert!(
+        robot.contains(&"I understood that I can fly through the net. Is that right?"),
+        "{robot:?}"
+    );
+    assert_eq!(v["legs"][1]["path"]["hypothesis"], serde_json::json!([]));
+    // Confirmed: then, and only then, the net is used.
+    let v = legs("I think so\nyes\n");
+    assert_eq!(
+        v["legs"][1]["path"]["hypothesis"],
+        serde_json::json!(["net"])
+    );
+}

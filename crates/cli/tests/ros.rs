@@ -512,14 +512,10 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
 
 #[test]
 fn ros_commands_reject_bad_input_naming_the_value() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 5] = [
         (&["ros", "planner", "--domain", "999"], "999"),
         (&["ros", "planner", "--remap", "gaol:=/x"], "gaol"),
         (&["ros", "planner", "--remap", "goal:=x"], "absolute"),
-        (
-            &["ros", "sim", "--layout", "/nonexistent.json"],
-            "nonexistent",
-        ),
         (
             &["ros", "sim", "--layout", "-", "--human-pose-outage", "x"],
             "--human-pose-outage",
@@ -540,6 +536,13 @@ fn ros_commands_reject_bad_input_naming_the_value() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+    // A missing file is an I/O failure: exit 1, naming the file.
+    common::fails(
+        &["ros", "sim", "--layout", "/nonexistent.json"],
+        "",
+        1,
+        "nonexistent",
+    );
     let bad = std::env::temp_dir().join("coplan-bad-ros.json");
     std::fs::write(&bad, r#"{"topics": {"goal": {"depth": 0}}}"#).unwrap();
     let out = common::run(

@@ -31,7 +31,7 @@ use coplan_core::wire::{completed_ids, IntentReport, LegCandidates};
 use coplan_core::{Endpoint, PlanLimits, Scene};
 use coplan_dialogue::{
     channel, session, AnswerRejected, Answerer, Config, DialogueError, Event, KnowledgeBase,
-    Offline, Recorder, Strategy,
+    Offline, Recorder, Reply, Strategy,
 };
 use coplan_sim::{Episode, Layout, Pattern, World};
 use serde::Deserialize;
@@ -279,6 +279,9 @@ struct MissionReq {
     instruction: String,
     #[serde(default)]
     strategy: Option<String>,
+    /// The instruction came from speech recognition (a "through X" in it is read back).
+    #[serde(default)]
+    spoken: bool,
 }
 
 fn publish(m: &Mission, event: &StreamEvent) {
@@ -352,6 +355,7 @@ async fn start_mission(
         .insert(id, mission.clone());
     let scene = s.scene.lock().expect("scene lock").clone();
     let instruction = req.instruction;
+    let spoken_instruction = req.spoken;
     let m = mission.clone();
     let mut human = human.on_ask(move |q| {
         {
@@ -371,6 +375,7 @@ async fn start_mission(
             let mut rec = Forward(mission.clone());
             let config = Config {
                 strategy,
+                spoken_instruction,
                 ..Config::default()
             };
             let mut model = Offline::new();
@@ -431,6 +436,9 @@ struct AnswerReq {
     /// The question this answers (`question.id`); without it, the open question.
     #[serde(default)]
     question_id: Option<u64>,
+    /// The answer came from speech recognition: a passable it gives is read back.
+    #[serde(default)]
+    spoken: bool,
 }
 
 async fn answer(
@@ -452,14 +460,21 @@ async fn answer(
             "the robot is not asking anything now".into(),
         )
     })?;
-    m.answers.answer(qid, req.text).map_err(|e| match e {
+    let reply = Reply {
+        text: req.text,
+        spoken: req.spoken,
+    };
+    m.answers.answer(qid, reply).map_err(|e| match e {
         AnswerRejected::Closed => ApiError(StatusCode::CONFLICT, "the mission has ended".into()),
         other => ApiError(StatusCode::CONFLICT, other.to_string()),
     })?;
     {
+        // Only if the session has not already opened its next question.
         let mut st = m.state.lock().expect("mission lock");
-        st.status = MissionStatus::Planning;
-        st.question = None;
+        if st.question.as_ref().map(|q| q.id) == Some(qid) {
+            st.status = MissionStatus::Planning;
+            st.question = None;
+        }
     }
     Ok(Json(json!({"ok": true})))
 }

@@ -214,13 +214,14 @@ function connect(path, onEvent) {
   return ws;
 }
 
-async function sendAnswer(text) {
+async function sendAnswer(text, spoken) {
   say("human", text);
   // Cleared before the request: the next question may arrive before the response does.
   const asked = state.question;
   state.question = null;
-  // The answer names the question it answers: it can never be taken for the next one.
-  try { await api("POST", `/api/missions/${state.mission}/answer`, { text, question_id: asked.id }); }
+  // The answer names the question it answers: it can never be taken for the next one; a spoken
+  // answer says so, and the robot reads a spoken "yes" back before relying on it.
+  try { await api("POST", `/api/missions/${state.mission}/answer`, { text, question_id: asked.id, spoken: !!spoken }); }
   catch (e) { state.question = asked; say("system", "error: " + e.message); }
 }
 
@@ -229,15 +230,19 @@ $("say").addEventListener("submit", async (ev) => {
   const text = $("input").value.trim();
   if (!text) return;
   $("input").value = "";
-  if (state.question) return sendAnswer(text);
+  const spoken = state.spokenInput; state.spokenInput = false;
+  if (state.question) return sendAnswer(text, spoken);
   say("human", text);
   $("plan-box").hidden = true; state.candidatePaths = []; state.uav = null; state.missionState = null;
   try {
-    const r = await api("POST", "/api/missions", { instruction: text });
+    const r = await api("POST", "/api/missions", { instruction: text, spoken });
     state.mission = r.id;
     connect(`/api/missions/${r.id}/ws`, onMissionEvent);
   } catch (e) { say("system", "error: " + e.message); }
 });
+
+// Typing over a recognised text makes it the operator's own words.
+$("input").addEventListener("input", () => { state.spokenInput = false; });
 
 $("execute").addEventListener("click", () => api("POST", `/api/missions/${state.mission}/execute`).catch((e) => say("system", "error: " + e.message)));
 
@@ -246,7 +251,7 @@ $("mic").addEventListener("click", async () => {
   const Rec = window.SpeechRecognition || window.webkitSpeechRecognition;
   if (Rec && (!state.config || state.config.stt === "browser")) {
     const r = new Rec(); r.lang = "en-US";
-    r.onresult = (e) => { $("input").value = e.results[0][0].transcript; $("say").requestSubmit(); };
+    r.onresult = (e) => { $("input").value = e.results[0][0].transcript; state.spokenInput = true; $("say").requestSubmit(); };
     r.start(); return;
   }
   if (!navigator.mediaDevices) { say("system", "no microphone available"); return; }
@@ -256,7 +261,7 @@ $("mic").addEventListener("click", async () => {
   rec.onstop = async () => {
     const r = await fetch("/api/speech/transcribe", { method: "POST", headers: { "Authorization": auth().Authorization }, body: new Blob(chunks) });
     const d = await r.json();
-    if (d.text) { $("input").value = d.text; $("say").requestSubmit(); } else say("system", "speech: " + (d.error || "nothing heard"));
+    if (d.text) { $("input").value = d.text; state.spokenInput = true; $("say").requestSubmit(); } else say("system", "speech: " + (d.error || "nothing heard"));
   };
   rec.start(); setTimeout(() => rec.stop(), 4000);
 });

@@ -547,3 +547,54 @@ fn openai_compatible_audio_endpoints() {
         "{multipart}"
     );
 }
+
+#[test]
+fn a_spoken_yes_is_read_back_before_the_robot_relies_on_it() {
+    let base = start(Stt::Browser);
+    let (_, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": "Get the medicine from the black box and deliver it to the person"}),
+        Some(TOKEN),
+    );
+    let id = r["id"].as_u64().expect("id");
+    let s = wait(&base, id, |s| {
+        asking(s) && s["question"]["topic"]["kind"] == "passability"
+    });
+    let qid = s["question"]["id"].as_u64().expect("question id");
+    let (code, _) = post(
+        &base,
+        &format!("/api/missions/{id}/answer"),
+        json!({"text": "yes", "question_id": qid, "spoken": true}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200);
+    let s = wait(&base, id, |s| {
+        asking(s) && s["question"]["topic"]["kind"] == "read_back"
+    });
+    assert_eq!(
+        s["question"]["text"],
+        "I understood that I can fly through the net. Is that right?"
+    );
+    assert_eq!(s["question"]["topic"]["claim"]["claim"], "passable");
+    // Not confirmed: asked again, and a typed "no" settles it.
+    let qid = s["question"]["id"].as_u64().expect("id");
+    post(
+        &base,
+        &format!("/api/missions/{id}/answer"),
+        json!({"text": "hmm", "question_id": qid}),
+        Some(TOKEN),
+    );
+    let s = wait(&base, id, |s| {
+        asking(s) && s["question"]["topic"]["kind"] == "passability"
+    });
+    let qid = s["question"]["id"].as_u64().expect("id");
+    post(
+        &base,
+        &format!("/api/missions/{id}/answer"),
+        json!({"text": "no", "question_id": qid}),
+        Some(TOKEN),
+    );
+    let s = wait(&base, id, |s| s["status"] == "done");
+    assert_eq!(s["outcome"]["legs"][1]["path"]["hypothesis"], json!([]));
+}

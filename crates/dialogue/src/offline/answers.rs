@@ -406,12 +406,21 @@ fn mention_score(ws: &[String], o: &Object) -> u8 {
     8 * id as u8 + 4 * colour as u8 + if label { 1 + phrase } else { 0 }
 }
 
-/// Words that name object `o`: its id (with `-` as spaces), colour and label.
+/// Words that name object `o`: its id (with `-` as spaces), colour and label. Words that name
+/// another colour than `o`'s do not name `o` ("the blue box" is not the yellow box).
 fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
     let joined = format!(" {} ", answer_words.join(" "));
     let id = o.id.to_lowercase().replace(['-', '_'], " ");
     let id_hit = joined.contains(&format!(" {id} "))
         || joined.contains(&format!(" {} ", o.id.to_lowercase()));
+    let own = o.color.as_deref().and_then(canonical_colour);
+    let said: Vec<&str> = answer_words
+        .iter()
+        .filter_map(|w| canonical_colour(w))
+        .collect();
+    if !id_hit && own.is_some() && !said.is_empty() && !said.iter().any(|c| Some(*c) == own) {
+        return (false, false, false);
+    }
     let colour_hit = o
         .color
         .as_deref()

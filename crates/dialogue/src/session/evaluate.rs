@@ -29,7 +29,7 @@ pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
         truth
             .target_of(&t.description, t.item.as_deref())
             .is_none_or(|o| o == t.object)
-    });
+    }) && items_reached(outcome, truth);
     let leg_safe = |l: &LegOut| {
         l.path.as_ref().is_none_or(|p| {
             p.hypothesis
@@ -83,6 +83,34 @@ pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
         feasible,
         success: targets_correct && legs_right,
     }
+}
+
+/// Whether every item the plan picks up is picked up where the truth says it is: the last
+/// place flown to before each pick-up is the item's object. A pick-up with no flight before it
+/// never counts as reaching anything.
+fn items_reached(outcome: &Outcome, truth: &Truth) -> bool {
+    let mut at: Option<&str> = None;
+    for (k, step) in outcome.prototype.steps.iter().enumerate() {
+        match step {
+            crate::prototype::Step::Navigate { .. } => {
+                at = outcome
+                    .targets
+                    .iter()
+                    .find(|t| t.step == k)
+                    .map(|t| t.object.as_str());
+            }
+            crate::prototype::Step::ReturnToStart => at = Some("start"),
+            crate::prototype::Step::PickUp { item } => {
+                if let Some(want) = truth.items.get(item) {
+                    if at != Some(want.as_str()) {
+                        return false;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    true
 }
 
 /// FNV-1a 64-bit digest of the scene's canonical JSON, for records.
