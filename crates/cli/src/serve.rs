@@ -42,6 +42,22 @@ pub struct ServeCmd {
     /// Transcription model for --stt openai.
     #[arg(long, default_value = "whisper-1")]
     stt_model: String,
+    /// Write the access token to this file (created with mode 0600) instead of printing it.
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// Also answer to this `Host` (host:port), e.g. behind a reverse proxy; repeatable. The
+    /// bound address (and localhost on loopback) is always accepted.
+    #[arg(long)]
+    allowed_host: Vec<String>,
+    /// How long a question waits for an answer before its mission expires, seconds.
+    #[arg(long, default_value_t = 1800.0)]
+    answer_timeout: f64,
+    /// Missions planning or waiting for answers at once (more get HTTP 429).
+    #[arg(long, default_value_t = 500)]
+    max_live_missions: usize,
+    /// How long a finished mission stays readable, seconds.
+    #[arg(long, default_value_t = 600.0)]
+    retention: f64,
 }
 
 fn token() -> Result<String> {
@@ -55,6 +71,23 @@ fn token() -> Result<String> {
         .and_then(|mut f| f.read_exact(&mut b))
         .context("reading /dev/urandom for the access token (or set COPLAN_TOKEN)")?;
     Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+/// Writes the token to `path`, readable by its owner only.
+fn write_token(path: &std::path::Path, token: &str) -> Result<()> {
+    use std::io::Write;
+    use std::os::unix::fs::OpenOptionsExt;
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .mode(0o600)
+        .open(path)
+        .with_context(|| format!("creating the token file {}", path.display()))?;
+    // An existing file keeps its mode on open: make sure it is the owner's only.
+    std::fs::set_permissions(path, std::os::unix::fs::PermissionsExt::from_mode(0o600))
+        .with_context(|| format!("restricting the token file {}", path.display()))?;
+    writeln!(f, "{token}").with_context(|| format!("writing the token file {}", path.display()))
 }
 
 /// Runs `coplan serve`.
@@ -101,11 +134,28 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
         other => other,
     };
     let token = token()?;
+    for (name, v) in [
+        ("--answer-timeout", a.answer_timeout),
+        ("--retention", a.retention),
+    ] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(BadInput::msg(format!(
+                "{name} must be a positive number of seconds, got {v}"
+            )));
+        }
+    }
     let config = ServerConfig {
         tts,
         stt,
+        allowed_hosts: a.allowed_host.clone(),
+        answer_timeout: Some(std::time::Duration::from_secs_f64(a.answer_timeout)),
+        max_live_missions: a.max_live_missions,
+        retention: std::time::Duration::from_secs_f64(a.retention),
         ..ServerConfig::new(scene, token.clone())
     };
+    if let Some(p) = &a.token_file {
+        write_token(p, &token)?;
+    }
     let rt = tokio::runtime::Runtime::new().context("starting the async runtime")?;
     rt.block_on(async move {
         let listener = tokio::net::TcpListener::bind(a.addr)
@@ -113,9 +163,23 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
             .with_context(|| format!("binding {}", a.addr))
             .map_err(BadInput::wrap_anyhow)?;
         let addr = listener.local_addr().context("local address")?;
-        eprintln!("coplan: serving http://{addr}/#token={token}");
-        eprintln!("coplan: mutating API calls need the header `Authorization: Bearer {token}`");
-        axum::serve(listener, coplan_server::router(config))
+        match &a.token_file {
+            Some(p) => {
+                eprintln!(
+                    "coplan: serving http://{addr}/ (paste the token from {} into the page)",
+                    p.display()
+                );
+                eprintln!(
+                    "coplan: API calls need the header `Authorization: Bearer <the token in {}>`",
+                    p.display()
+                );
+            }
+            None => {
+                eprintln!("coplan: serving http://{addr}/#token={token}");
+                eprintln!("coplan: API calls need the header `Authorization: Bearer {token}`");
+            }
+        }
+        coplan_server::serve_listener(listener, config)
             .await
             .context("serving")
     })

@@ -102,7 +102,7 @@ impl ChoiceReading {
 /// How an answer reads about one asked object: passable, blocked, unknown ("I don't know"), or
 /// `None` when it says nothing readable about it; `hedged` when the operator sounded unsure
 /// ("I think so", "probably", a yes inferred rather than said about this object). The session's
-/// safety rule ([`crate::session`]) decides what the robot does with it: only an unhedged,
+/// safety rule ([`crate::session::safety`]) decides what the robot does with it: only an unhedged,
 /// typed passable is taken as it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Reading {

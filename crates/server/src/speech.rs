@@ -1,8 +1,27 @@
 //! Voice backends: text to speech and speech to text, offline (espeak-ng, PocketSphinx) or the
 //! browser's own (then the server does nothing), chosen by flags or environment.
 
+use std::ffi::OsStr;
 use std::io::Write;
-use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use crate::child::{self, Limits};
+
+/// Limits on espeak-ng: 2000 characters of text speak for about two minutes (~3 MB of WAV).
+const TTS_LIMITS: Limits = Limits {
+    time: Duration::from_secs(20),
+    output: 16 << 20,
+};
+/// Limits on sox and PocketSphinx for one recording.
+const STT_LIMITS: Limits = Limits {
+    time: Duration::from_secs(30),
+    output: 64 << 10,
+};
+/// Limits on sox's converted copy.
+const SOX_LIMITS: Limits = Limits {
+    time: Duration::from_secs(20),
+    output: 1 << 10,
+};
 
 /// Text to speech.
 #[derive(Debug, Clone, PartialEq)]
@@ -150,20 +169,19 @@ impl Tts {
             }
             Tts::OpenAi(api) => api.speech(text),
             Tts::EspeakNg => {
-                let out = Command::new("espeak-ng")
-                    .arg("--stdout")
-                    .arg(text)
-                    .output()
-                    .map_err(|e| {
-                        format!("espeak-ng could not run: {e} (install the espeak-ng package)")
-                    })?;
-                if !out.status.success() || out.stdout.is_empty() {
-                    return Err(format!(
-                        "espeak-ng failed: {}",
-                        String::from_utf8_lossy(&out.stderr)
-                    ));
+                // The text goes on standard input, never as an argument: a text that starts with
+                // "-" is spoken, not obeyed.
+                let wav = child::run(
+                    "espeak-ng",
+                    &[OsStr::new("--stdout"), OsStr::new("--stdin")],
+                    text.as_bytes(),
+                    TTS_LIMITS,
+                )
+                .map_err(|e| e.to_string())?;
+                if wav.is_empty() {
+                    return Err("espeak-ng produced no audio".into());
                 }
-                Ok(out.stdout)
+                Ok(wav)
             }
         }
     }
@@ -196,54 +214,58 @@ impl Stt {
             Stt::Browser => Err("server speech recognition is off (--stt browser)".into()),
             Stt::OpenAi(api) => api.transcription(wav),
             Stt::PocketSphinx { vocabulary } => {
-                let dir = std::env::temp_dir().join(format!(
-                    "coplan-stt-{}-{}",
-                    std::process::id(),
-                    std::time::SystemTime::now()
-                        .duration_since(std::time::UNIX_EPOCH)
-                        .map(|d| d.as_nanos())
-                        .unwrap_or(0)
-                ));
-                std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+                // Every argument is fixed; the recording and the grammar are files this server
+                // creates in a fresh folder of its own.
+                let dir =
+                    std::env::temp_dir().join(format!("coplan-stt-{:016x}", crate::random_u64()));
+                std::fs::create_dir_all(&dir)
+                    .map_err(|_| "the server could not store the recording".to_string())?;
                 let input = dir.join("in.wav");
                 let conv = dir.join("16k.wav");
-                std::fs::File::create(&input)
-                    .and_then(|mut f| f.write_all(wav))
-                    .map_err(|e| e.to_string())?;
-                let sox = Command::new("sox")
-                    .arg(&input)
-                    .args(["-r", "16000", "-c", "1", "-b", "16"])
-                    .arg(&conv)
-                    .stderr(Stdio::piped())
-                    .output()
-                    .map_err(|e| format!("sox could not run: {e} (install the sox package)"))?;
-                if !sox.status.success() {
-                    let _ = std::fs::remove_dir_all(&dir);
-                    return Err(format!(
-                        "not a readable recording: {}",
-                        String::from_utf8_lossy(&sox.stderr).trim()
-                    ));
-                }
-                let mut cmd = Command::new("pocketsphinx_continuous");
-                cmd.arg("-infile").arg(&conv).args(["-logfn", "/dev/null"]);
-                if let Some(g) = grammar(vocabulary) {
+                let result = (|| {
+                    std::fs::File::create(&input)
+                        .and_then(|mut f| f.write_all(wav))
+                        .map_err(|_| "the server could not store the recording".to_string())?;
+                    child::run(
+                        "sox",
+                        &[
+                            input.as_os_str(),
+                            OsStr::new("-r"),
+                            OsStr::new("16000"),
+                            OsStr::new("-c"),
+                            OsStr::new("1"),
+                            OsStr::new("-b"),
+                            OsStr::new("16"),
+                            conv.as_os_str(),
+                        ],
+                        b"",
+                        SOX_LIMITS,
+                    )
+                    .map_err(|e| match e {
+                        child::ChildError::Failed { .. } => {
+                            "the upload is not a recording sox can read (send WAV)".to_string()
+                        }
+                        other => other.to_string(),
+                    })?;
                     let gp = dir.join("answers.jsgf");
-                    if std::fs::write(&gp, g).is_ok() {
-                        cmd.arg("-jsgf").arg(&gp);
+                    let mut args: Vec<&OsStr> = vec![
+                        OsStr::new("-infile"),
+                        conv.as_os_str(),
+                        OsStr::new("-logfn"),
+                        OsStr::new("/dev/null"),
+                    ];
+                    if let Some(g) = grammar(vocabulary) {
+                        if std::fs::write(&gp, g).is_ok() {
+                            args.push(OsStr::new("-jsgf"));
+                            args.push(gp.as_os_str());
+                        }
                     }
-                }
-                let ps = cmd
-                    .output()
-                    .map_err(|e| format!("pocketsphinx could not run: {e} (install pocketsphinx and pocketsphinx-en-us)"));
+                    child::run("pocketsphinx_continuous", &args, b"", STT_LIMITS)
+                        .map_err(|e| e.to_string())
+                })();
                 let _ = std::fs::remove_dir_all(&dir);
-                let ps = ps?;
-                if !ps.status.success() {
-                    return Err(format!(
-                        "pocketsphinx failed: {}",
-                        String::from_utf8_lossy(&ps.stderr).trim()
-                    ));
-                }
-                let text = String::from_utf8_lossy(&ps.stdout)
+                let out = result?;
+                let text = String::from_utf8_lossy(&out)
                     .lines()
                     .map(str::trim)
                     .filter(|l| !l.is_empty())

@@ -21,6 +21,8 @@ pub enum MissionStatus {
     NoSafePath,
     /// The session failed (`error` says why).
     Failed,
+    /// A question went unanswered for the configured time: the mission ended.
+    Expired,
     /// The simulated UAV is flying the plan.
     Executing,
     /// The flight is over.

@@ -138,13 +138,41 @@ canvas.addEventListener("mousemove", (ev) => {
     o.confidence !== undefined ? "confidence: " + o.confidence : null, o.height !== undefined ? "height: " + o.height + " m" : null,
     "footprint: [" + o.min + "] – [" + o.max + "]"].filter(Boolean).join("\n");
 });
+// A click answers only a question about the clicked object: for "which one?" it picks a
+// candidate; for "can I fly through …?" it opens an explicit yes / no choice for that object (a
+// click never means "passable" by itself); any other click is ignored, with a hint.
+function hint(text) { say("system", text, "hint"); }
+function clickAnswer(o) {
+  const q = state.question;
+  if (!q) return hint(`${o.id}: the robot is not asking anything now.`);
+  if (q.topic.kind === "target") {
+    if (!q.topic.candidates.includes(o.id))
+      return hint(`${o.id} is not one of the objects the robot asks about (${q.topic.candidates.join(", ")}).`);
+    return sendAnswer(o.id);
+  }
+  if (q.topic.kind === "passability" && q.topic.objects.includes(o.id)) return choosePassable(o.id);
+  hint(`The robot is not asking about ${o.id}; answer its question in words or click an object it names.`);
+}
+function choosePassable(id) {
+  const box = $("choice"); box.hidden = false;
+  $("choice-text").textContent = `Can the robot fly through ${id}?`;
+  $("choice-yes").onclick = () => { box.hidden = true; sendAnswer(`${id} yes`); };
+  $("choice-no").onclick = () => { box.hidden = true; sendAnswer(`${id} no`); };
+  $("choice-cancel").onclick = () => { box.hidden = true; };
+  $("choice-no").focus();
+}
 canvas.addEventListener("click", (ev) => {
   if (state.mode === "coop") return coopClick(ev);
   const o = objectAt(ev);
-  if (!o || !state.question) return;
-  const text = state.question.topic.kind === "target" ? o.id : (o.id + (ev.shiftKey ? " no" : " yes"));
-  sendAnswer(text);
+  if (o) clickAnswer(o);
 });
+// For tests and scripts: the page pixel of an object's centre.
+window.coplanObjectPixel = (id) => {
+  const o = state.scene.objects.find((x) => x.id === id); const v = view();
+  const c = px(v, [(o.min[0] + o.max[0]) / 2, (o.min[1] + o.max[1]) / 2]);
+  const r = canvas.getBoundingClientRect();
+  return [r.left + c[0] * r.width / canvas.width, r.top + c[1] * r.height / canvas.height];
+};
 
 // ---------- mission dialogue ----------
 function speak(text) {
@@ -208,8 +236,10 @@ function onMissionEvent(ev) {
   draw();
 }
 
-function connect(path, onEvent) {
-  const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + path);
+// A WebSocket carries a one-time ticket from an authenticated request, never the token.
+async function connect(path, onEvent) {
+  const t = await api("POST", "/api/tickets", {});
+  const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + path + "?ticket=" + encodeURIComponent(t.ticket));
   ws.onmessage = (m) => onEvent(JSON.parse(m.data));
   return ws;
 }
@@ -293,7 +323,10 @@ function drawBars(st) {
   for (const t of state.simLayout.tasks) {
     const p = st.belief[t.id] || 0;
     const row = document.createElement("div"); row.className = "bar" + (st.completed.includes(t.id) ? " done" : "");
-    row.innerHTML = `<span class="name">${t.id}</span><span class="fill" style="width:${Math.round(p * 200)}px"></span><span>${p.toFixed(2)}</span>`;
+    const name = document.createElement("span"); name.className = "name"; name.textContent = t.id;
+    const fill = document.createElement("span"); fill.className = "fill"; fill.style.width = Math.round(p * 200) + "px";
+    const val = document.createElement("span"); val.textContent = p.toFixed(2);
+    row.append(name, fill, val);
     box.appendChild(row);
   }
 }
@@ -322,12 +355,19 @@ function setMode(mode) {
 $("tab-mission").addEventListener("click", () => setMode("mission"));
 $("tab-coop").addEventListener("click", () => setMode("coop"));
 
-(async () => {
-  state.config = await (await fetch("/api/config")).json();
+async function start() {
+  try {
+    state.config = await api("GET", "/api/config");
+  } catch (e) {
+    say("system", "This page needs the access token `coplan serve` printed when it started (the URL it prints ends in #token=…; with --token-file the token is in that file). Paste it in the token box above. (" + e.message + ")", "hint");
+    return;
+  }
   $("voice-info").textContent = `language: ${state.config.backend} · speech out: ${state.config.tts} · speech in: ${state.config.stt}`;
-  state.scene = await (await fetch("/api/scene")).json();
-  state.layouts = await (await fetch("/api/layouts")).json();
+  state.scene = await api("GET", "/api/scene");
+  state.layouts = await api("GET", "/api/layouts");
   for (const l of state.layouts) { const o = document.createElement("option"); o.textContent = l.name; $("layout").appendChild(o); }
   say("system", "Type or speak an instruction, e.g. \"Get the medicine from the box and deliver it to the person\".");
   draw();
-})();
+}
+$("token").addEventListener("change", () => { if (!state.config) start(); });
+start();

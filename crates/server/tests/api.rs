@@ -5,7 +5,7 @@
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
 
-use coplan_server::{default_scene, router, ServerConfig, Stt, Tts};
+use coplan_server::{default_scene, serve_listener, ServerConfig, Stt, Tts};
 use serde_json::{json, Value};
 
 const TOKEN: &str = "test-token";
@@ -31,7 +31,7 @@ fn start(stt: Stt) -> String {
         let rt = tokio::runtime::Runtime::new().expect("runtime");
         rt.block_on(async move {
             let listener = tokio::net::TcpListener::from_std(std_listener).expect("listener");
-            axum::serve(listener, router(config)).await.expect("serve");
+            serve_listener(listener, config).await.expect("serve");
         });
     });
     format!("http://{addr}")
@@ -51,10 +51,24 @@ fn post(base: &str, path: &str, body: Value, token: Option<&str>) -> (u16, Value
 
 fn get(base: &str, path: &str) -> Value {
     ureq::get(&format!("{base}{path}"))
+        .set("Authorization", &format!("Bearer {TOKEN}"))
         .call()
         .expect("get")
         .into_json()
         .expect("json")
+}
+
+/// Answers the question mission `id` asks now, naming its id.
+fn answer(base: &str, id: u64, text: &str) -> u16 {
+    let s = get(base, &format!("/api/missions/{id}"));
+    let qid = s["question"]["id"].as_u64().unwrap_or(0);
+    post(
+        base,
+        &format!("/api/missions/{id}/answer"),
+        json!({"text": text, "question_id": qid}),
+        Some(TOKEN),
+    )
+    .0
 }
 
 /// Polls the mission until `pred` holds.
@@ -96,46 +110,19 @@ fn whole_mode1_dialogue_over_the_api() {
     let id = r["id"].as_u64().expect("id");
     let s = wait(&base, id, asking);
     assert_eq!(s["question"]["topic"]["kind"], "target");
-    assert_eq!(
-        post(
-            &base,
-            &format!("/api/missions/{id}/answer"),
-            json!({"text": "the black one"}),
-            Some(TOKEN)
-        )
-        .0,
-        200
-    );
+    assert_eq!(answer(&base, id, "the black one"), 200);
     let s = wait(&base, id, |s| {
         asking(s) && s["question"]["topic"]["kind"] == "passability"
     });
     assert_eq!(s["question"]["topic"]["objects"], json!(["net"]));
-    assert_eq!(
-        post(
-            &base,
-            &format!("/api/missions/{id}/answer"),
-            json!({"text": "no"}),
-            Some(TOKEN)
-        )
-        .0,
-        200
-    );
+    assert_eq!(answer(&base, id, "no"), 200);
     let s = wait(&base, id, |s| s["status"] == "done");
     let legs = s["outcome"]["legs"].as_array().expect("legs");
     assert_eq!(legs.len(), 2);
     assert_eq!(s["outcome"]["targets"][0]["object"], "black-box");
     assert!(legs.iter().all(|l| l["path"]["waypoints"].is_array()));
     // Answering now is a conflict; executing flies the UAV.
-    assert_eq!(
-        post(
-            &base,
-            &format!("/api/missions/{id}/answer"),
-            json!({"text": "yes"}),
-            Some(TOKEN)
-        )
-        .0,
-        409
-    );
+    assert_eq!(answer(&base, id, "yes"), 409);
     assert_eq!(
         post(
             &base,
@@ -154,7 +141,7 @@ fn whole_mode1_dialogue_over_the_api() {
         &base,
         "/api/candidates",
         json!({"from": "black-box", "to": "person"}),
-        None,
+        Some(TOKEN),
     );
     assert_eq!(code, 200);
     assert!(c["candidates"].as_array().expect("c").len() >= 2);
@@ -181,11 +168,19 @@ fn token_limits_and_errors() {
         .0,
         401
     );
-    // Oversized body.
-    let big = json!({"instruction": "x".repeat(100_000)});
-    let (code, r) = post(&base, "/api/missions", big, Some(TOKEN));
-    assert_eq!(code, 413, "{r}");
-    assert!(r["error"].is_string());
+    // Oversized body: refused on its declared length, before it is read (so the server may
+    // close the connection while the client still sends; read the answer first).
+    {
+        use std::io::{Read, Write};
+        let addr = base.trim_start_matches("http://");
+        let mut s = std::net::TcpStream::connect(addr).expect("connect");
+        s.write_all(format!("POST /api/missions HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Type: application/json\r\nContent-Length: 100000\r\n\r\n").as_bytes()).expect("send");
+        let mut buf = [0u8; 1024];
+        let n = s.read(&mut buf).expect("answer");
+        let text = String::from_utf8_lossy(&buf[..n]);
+        assert!(text.starts_with("HTTP/1.1 413"), "{text}");
+        assert!(text.contains("{\"error\""), "{text}");
+    }
     // Malformed and wrong-shaped bodies.
     let raw = ureq::post(&format!("{base}/api/missions"))
         .set("Content-Type", "application/json")
@@ -222,7 +217,7 @@ fn token_limits_and_errors() {
     let (code, _) = post(
         &base,
         "/api/missions/999/answer",
-        json!({"text": "yes"}),
+        json!({"text": "yes", "question_id": 1}),
         Some(TOKEN),
     );
     assert_eq!(code, 404);
@@ -253,7 +248,13 @@ fn ws(
     base: &str,
     path: &str,
 ) -> tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>> {
-    let url = format!("{}{path}", base.replacen("http://", "ws://", 1));
+    // A WebSocket carries a one-time ticket, as the page's do.
+    let (_, t) = post(base, "/api/tickets", json!({}), Some(TOKEN));
+    let ticket = t["ticket"].as_str().expect("ticket");
+    let url = format!(
+        "{}{path}?ticket={ticket}",
+        base.replacen("http://", "ws://", 1)
+    );
     let (sock, _) = tungstenite::connect(url).expect("ws connect");
     if let tungstenite::stream::MaybeTlsStream::Plain(s) = sock.get_ref() {
         s.set_read_timeout(Some(Duration::from_secs(10)))
@@ -288,12 +289,7 @@ fn websocket_streams_reach_every_tab() {
     assert_eq!(next_json(&mut a)["type"], "snapshot");
     assert_eq!(next_json(&mut b)["type"], "snapshot");
     wait(&base, id, asking);
-    post(
-        &base,
-        &format!("/api/missions/{id}/answer"),
-        json!({"text": "the black box"}),
-        Some(TOKEN),
-    );
+    answer(&base, id, "the black box");
     // Both tabs see the next question.
     for sock in [&mut a, &mut b] {
         loop {
@@ -443,6 +439,7 @@ fn offline_voice_answer_moves_the_dialogue_on() {
     // The server speaks the answer "no" (espeak-ng), then transcribes the recording.
     let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
         .set("Content-Type", "application/json")
+        .set("Authorization", &format!("Bearer {TOKEN}"))
         .send_string(&json!({"text": "no"}).to_string())
         .expect("tts");
     let mut audio = Vec::new();
@@ -457,16 +454,7 @@ fn offline_voice_answer_moves_the_dialogue_on() {
     let text = t["text"].as_str().expect("text").to_string();
     assert!(!text.is_empty(), "heard nothing");
     // The transcription is the answer, as if typed.
-    assert_eq!(
-        post(
-            &base,
-            &format!("/api/missions/{id}/answer"),
-            json!({"text": text}),
-            Some(TOKEN)
-        )
-        .0,
-        200
-    );
+    assert_eq!(answer(&base, id, &text), 200);
     let s = wait(&base, id, |s| {
         s["status"] == "done" || (asking(s) && s["question"]["attempt"].as_u64() > Some(0))
     });

@@ -6,7 +6,7 @@ use std::net::TcpListener;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use coplan_server::{default_scene, router, ServerConfig};
+use coplan_server::{default_scene, serve_listener, ServerConfig};
 use serde_json::{json, Value};
 
 struct Kill(Child);
@@ -35,7 +35,7 @@ fn start_server() -> String {
             .expect("rt")
             .block_on(async move {
                 let listener = tokio::net::TcpListener::from_std(l).expect("listener");
-                axum::serve(listener, router(config)).await.expect("serve");
+                serve_listener(listener, config).await.expect("serve");
             })
     });
     format!("http://{addr}")
@@ -183,12 +183,45 @@ fn paper_command_in_a_real_browser() {
             .contains("Which one has the medicine"),
         "{q}"
     );
+    // A click on an object the robot does not ask about answers nothing: a hint, the
+    // question stays open.
+    let click = |id: &str| {
+        d.js(&format!(
+            "const p = coplanObjectPixel('{id}'); document.getElementById('map').dispatchEvent(new MouseEvent('click', {{clientX: p[0], clientY: p[1], bubbles: true}})); return true;"
+        ));
+    };
+    click("net");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system.hint').length >= 1",
+        "a hint for a click on an object not offered",
+    );
+    assert_eq!(
+        d.js("return document.querySelectorAll('.msg.human').length"),
+        json!(1),
+        "the click sent no answer"
+    );
     d.type_and_send("the black one");
     d.wait_js(
         "return document.querySelectorAll('.msg.robot.question').length >= 2",
         "the second question",
     );
-    d.type_and_send("no");
+    // Asked about the net: a click on the yellow box is ignored; a click on the net opens an
+    // explicit yes / no choice, and "No" answers.
+    click("yellow-box");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system.hint').length >= 2",
+        "a hint for a click on an object not asked about",
+    );
+    assert_eq!(
+        d.js("return document.getElementById('choice').hidden"),
+        json!(true)
+    );
+    click("net");
+    d.wait_js(
+        "return !document.getElementById('choice').hidden",
+        "the yes / no choice for the net",
+    );
+    d.js("document.getElementById('choice-no').click(); return true;");
     d.wait_js(
         "return document.querySelectorAll('#plan li.leg').length == 2",
         "the plan",

@@ -1,0 +1,287 @@
+//! What every request passes before a handler sees it, and what every response carries: the
+//! server's side of the threat model in `docs/api.md`.
+//!
+//! In order, outermost first: security headers on every response (a Content-Security-Policy
+//! allowing only this origin, `X-Frame-Options: DENY`, `X-Content-Type-Options: nosniff`); the
+//! `Host` check (DNS rebinding: a page on another name cannot reach the API), 421 otherwise; a
+//! time limit on reading and handling the request, 408 after it; errors normalised to JSON
+//! `{"error": …}`; the token on every `/api/` route (the `Authorization` header, or for a
+//! WebSocket upgrade a one-time ticket from `POST /api/tickets`), with the `Origin` of a
+//! WebSocket upgrade checked; and the body limit checked on `Content-Length` before anything is
+//! read.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::extract::{Request, State};
+use axum::http::{header, HeaderValue, Method, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde_json::json;
+
+use crate::AppState;
+
+/// An API error: a status and a message, sent as JSON.
+#[derive(Debug)]
+pub struct ApiError(pub StatusCode, pub String);
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        (self.0, Json(json!({"error": self.1}))).into_response()
+    }
+}
+
+/// A 400 with `msg`.
+pub fn bad(msg: impl Into<String>) -> ApiError {
+    ApiError(StatusCode::BAD_REQUEST, msg.into())
+}
+
+/// Parses a JSON body that must be an object, naming the field at fault (a JSON array or a
+/// bare string is never a request, even when its values would fit the fields in order).
+pub fn json_object<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    let v: serde_json::Value = serde_json::from_slice(bytes)
+        .map_err(|e| bad(format!("the body is not valid JSON: {e}")))?;
+    if !v.is_object() {
+        return Err(ApiError(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "the body must be a JSON object".into(),
+        ));
+    }
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string();
+        let msg = if path.is_empty() || path == "." {
+            e.inner().to_string()
+        } else {
+            format!("`{path}`: {}", e.inner())
+        };
+        ApiError(StatusCode::UNPROCESSABLE_ENTITY, msg)
+    })
+}
+
+/// Equal in constant time (for the token).
+fn same(a: &str, b: &str) -> bool {
+    a.len() == b.len()
+        && a.bytes()
+            .zip(b.bytes())
+            .fold(0u8, |acc, (x, y)| acc | (x ^ y))
+            == 0
+}
+
+/// Security headers on every response.
+pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let host = req
+        .headers()
+        .get(header::HOST)
+        .and_then(|h| h.to_str().ok())
+        .filter(|h| s.allowed_host(h))
+        .map(str::to_string);
+    let mut resp = next.run(req).await;
+    let connect = match &host {
+        Some(h) => format!("'self' ws://{h} wss://{h}"),
+        None => "'self'".to_string(),
+    };
+    let csp = format!(
+        "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; \
+         media-src 'self' blob: data:; connect-src {connect}; base-uri 'none'; \
+         form-action 'self'; frame-ancestors 'none'"
+    );
+    let h = resp.headers_mut();
+    if let Ok(v) = HeaderValue::from_str(&csp) {
+        h.insert(header::CONTENT_SECURITY_POLICY, v);
+    }
+    h.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
+    h.insert(
+        header::X_CONTENT_TYPE_OPTIONS,
+        HeaderValue::from_static("nosniff"),
+    );
+    h.insert(
+        header::REFERRER_POLICY,
+        HeaderValue::from_static("no-referrer"),
+    );
+    resp
+}
+
+/// The `Host` header must name this server: 421 otherwise.
+pub async fn host(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let ok = req
+        .headers()
+        .get(header::HOST)
+        .and_then(|h| h.to_str().ok())
+        .is_some_and(|h| s.allowed_host(h));
+    if !ok {
+        return ApiError(
+            StatusCode::MISDIRECTED_REQUEST,
+            format!("this server answers only to {}", s.allowed_hosts.join(", ")),
+        )
+        .into_response();
+    }
+    next.run(req).await
+}
+
+/// A request must be read and handled within the time limit: 408 otherwise.
+pub async fn timeout(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    match tokio::time::timeout(s.config.request_timeout, next.run(req)).await {
+        Ok(r) => r,
+        Err(_) => {
+            let mut r = ApiError(
+                StatusCode::REQUEST_TIMEOUT,
+                format!(
+                    "the request was not received and handled within {} s",
+                    s.config.request_timeout.as_secs()
+                ),
+            )
+            .into_response();
+            // The rest of a half-sent body is not read: close the connection.
+            r.headers_mut()
+                .insert(header::CONNECTION, HeaderValue::from_static("close"));
+            r
+        }
+    }
+}
+
+/// Every error response is JSON `{"error": …}` (axum's own rejections and 405s included).
+pub async fn json_errors(req: Request, next: Next) -> Response {
+    let resp = next.run(req).await;
+    let status = resp.status();
+    if !(status.is_client_error() || status.is_server_error()) {
+        return resp;
+    }
+    let is_json = resp
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if is_json {
+        return resp;
+    }
+    let (parts, body) = resp.into_parts();
+    let text = axum::body::to_bytes(body, 4096)
+        .await
+        .map(|b| String::from_utf8_lossy(&b).trim().to_string())
+        .unwrap_or_default();
+    let msg = if text.is_empty() {
+        status.canonical_reason().unwrap_or("error").to_lowercase()
+    } else {
+        text
+    };
+    let mut r = ApiError(status, msg).into_response();
+    for (k, v) in parts.headers.iter() {
+        if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
+            r.headers_mut().insert(k, v.clone());
+        }
+    }
+    r
+}
+
+/// Whether a request is a WebSocket upgrade.
+fn is_upgrade(req: &Request) -> bool {
+    req.method() == Method::GET
+        && req
+            .headers()
+            .get(header::UPGRADE)
+            .and_then(|v| v.to_str().ok())
+            .is_some_and(|v| v.eq_ignore_ascii_case("websocket"))
+}
+
+/// The token on every `/api/` route; a WebSocket upgrade may carry a one-time ticket instead,
+/// and its `Origin`, when sent, must be this server's.
+pub async fn auth(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    if !req.uri().path().starts_with("/api/") {
+        return next.run(req).await;
+    }
+    let upgrade = is_upgrade(&req);
+    if upgrade {
+        if let Some(origin) = req.headers().get(header::ORIGIN) {
+            let ok = origin.to_str().ok().is_some_and(|o| {
+                let host = o
+                    .strip_prefix("http://")
+                    .or_else(|| o.strip_prefix("https://"));
+                host.is_some_and(|h| s.allowed_host(h))
+            });
+            if !ok {
+                return ApiError(
+                    StatusCode::FORBIDDEN,
+                    "WebSocket connections are accepted only from this server's own page".into(),
+                )
+                .into_response();
+            }
+        }
+    }
+    let bearer = req
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok());
+    let want = format!("Bearer {}", s.config.token);
+    let token_ok = bearer.is_some_and(|b| same(b, &want));
+    let ticket_ok = upgrade
+        && req
+            .uri()
+            .query()
+            .and_then(|q| q.split('&').find_map(|kv| kv.strip_prefix("ticket=")))
+            .is_some_and(|t| s.take_ticket(t));
+    if token_ok || ticket_ok {
+        return next.run(req).await;
+    }
+    let msg = match (bearer, upgrade) {
+        (Some(_), _) => "wrong bearer token: use the token `coplan serve` printed (or wrote to its --token-file)",
+        (None, true) => "this WebSocket needs a ticket: POST /api/tickets with the bearer token, then connect with ?ticket=…",
+        (None, false) => "this endpoint needs `Authorization: Bearer <token>`: the token `coplan serve` printed (or wrote to its --token-file)",
+    };
+    ApiError(StatusCode::UNAUTHORIZED, msg.into()).into_response()
+}
+
+/// Refuses, before reading anything, a body whose declared length is over the route's limit.
+pub async fn length(req: Request, next: Next) -> Response {
+    let limit = match req.uri().path() {
+        "/api/speech/transcribe" => crate::MAX_AUDIO_BODY,
+        "/api/scene" => crate::MAX_SCENE_BODY,
+        _ => crate::MAX_JSON_BODY,
+    };
+    let declared = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        let mut r = ApiError(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!("the body is larger than this route's limit of {limit} bytes"),
+        )
+        .into_response();
+        r.headers_mut()
+            .insert(header::CONNECTION, HeaderValue::from_static("close"));
+        return r;
+    }
+    next.run(req).await
+}
+
+/// One-time WebSocket tickets.
+#[derive(Default)]
+pub struct Tickets {
+    live: std::sync::Mutex<std::collections::BTreeMap<String, Instant>>,
+}
+
+/// How long a ticket stays valid.
+pub const TICKET_LIFETIME: Duration = Duration::from_secs(30);
+
+impl Tickets {
+    /// A new ticket.
+    pub fn issue(&self) -> String {
+        let t = format!("{:016x}{:016x}", crate::random_u64(), crate::random_u64());
+        let mut live = self.live.lock().expect("tickets lock");
+        let now = Instant::now();
+        live.retain(|_, at| now.duration_since(*at) < TICKET_LIFETIME);
+        live.insert(t.clone(), now);
+        t
+    }
+
+    /// Takes `t` if it is live: a ticket is good once.
+    pub fn take(&self, t: &str) -> bool {
+        let mut live = self.live.lock().expect("tickets lock");
+        match live.remove(t) {
+            Some(at) => at.elapsed() < TICKET_LIFETIME,
+            None => false,
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! The smaller routes: configuration, scene, layouts, candidate paths, WebSocket tickets, and
+//! speech.
+
+use std::sync::Arc;
+
+use axum::body::Bytes;
+use axum::extract::State;
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use coplan_core::wire::LegCandidates;
+use coplan_core::{Endpoint, PlanLimits, Scene};
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use crate::guard::{bad, json_object, ApiError, TICKET_LIFETIME};
+use crate::{AppState, MAX_AUDIO_BODY, MAX_JSON_BODY, MAX_SCENE_BODY};
+
+type St = State<Arc<AppState>>;
+
+/// `GET /api/config`.
+pub async fn get_config(State(s): St) -> Json<Value> {
+    Json(json!({
+        "backend": "offline",
+        "tts": s.config.tts.name(),
+        "stt": s.config.stt.name(),
+        "limits": {"json_body": MAX_JSON_BODY, "audio_body": MAX_AUDIO_BODY,
+                   "scene_body": MAX_SCENE_BODY, "scene_objects": s.config.max_scene_objects},
+    }))
+}
+
+/// `POST /api/tickets`: a one-time ticket for one WebSocket connection.
+pub async fn ticket(State(s): St) -> Json<Value> {
+    Json(json!({"ticket": s.tickets.issue(), "expires_in": TICKET_LIFETIME.as_secs()}))
+}
+
+/// `GET /api/scene`.
+pub async fn get_scene(State(s): St) -> Json<Value> {
+    let scene = s.scene.lock().expect("scene lock").clone();
+    Json(serde_json::to_value(scene).expect("a scene serialises"))
+}
+
+/// Whether the server can plan on `scene`: its grid and its objects within the limits.
+fn check_scene(scene: &Scene, max_objects: usize) -> Result<(), ApiError> {
+    let too_big = |msg: String| ApiError(StatusCode::UNPROCESSABLE_ENTITY, msg);
+    if scene.objects.len() > max_objects {
+        return Err(too_big(format!(
+            "the scene has {} objects; this server plans on at most {max_objects}",
+            scene.objects.len()
+        )));
+    }
+    let a = scene.arena;
+    let cells = ((a.max[0] - a.min[0]) / scene.resolution).ceil()
+        * ((a.max[1] - a.min[1]) / scene.resolution).ceil();
+    let max = PlanLimits::default().max_cells as f64;
+    if cells > max {
+        return Err(too_big(format!(
+            "the arena at resolution {} m is {cells:.0} grid cells; this server plans on at most {max:.0} (use a coarser resolution or a smaller arena)",
+            scene.resolution
+        )));
+    }
+    Ok(())
+}
+
+/// `PUT /api/scene`: a new scene for the next missions.
+pub async fn put_scene(State(s): St, text: String) -> Result<Json<Value>, ApiError> {
+    let scene = Scene::from_json(&text)
+        .map_err(|e| ApiError(StatusCode::UNPROCESSABLE_ENTITY, format!("scene: {e}")))?;
+    check_scene(&scene, s.config.max_scene_objects)?;
+    *s.scene.lock().expect("scene lock") = scene;
+    Ok(Json(json!({"ok": true})))
+}
+
+/// `GET /api/layouts`.
+pub async fn get_layouts(State(s): St) -> Json<Value> {
+    Json(Value::Array(
+        s.config
+            .layouts
+            .iter()
+            .map(|l| serde_json::to_value(l).expect("a layout serialises"))
+            .collect(),
+    ))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CandidatesReq {
+    from: String,
+    to: String,
+}
+
+/// `POST /api/candidates`: the candidate paths of one leg, searched on the session pool so a
+/// large scene never holds up the API.
+pub async fn candidates(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
+    let req: CandidatesReq = json_object(&body)?;
+    let scene = s.scene.lock().expect("scene lock").clone();
+    let endpoint = |name: &str| Endpoint::parse(&scene, name).map_err(|e| bad(e.to_string()));
+    let (from, to) = (endpoint(&req.from)?, endpoint(&req.to)?);
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    s.pool.spawn(Box::new(move || {
+        Box::pin(async move {
+            let r = coplan_core::plan_leg(&scene, from, to, PlanLimits::default())
+                .map(|leg| json!(LegCandidates::new(&scene, &leg)))
+                .map_err(|e| e.to_string());
+            let _ = tx.send(r);
+        })
+    }));
+    let r = rx.await.map_err(|_| {
+        ApiError(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "the search stopped".into(),
+        )
+    })?;
+    r.map(Json).map_err(bad)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpeakReq {
+    text: String,
+}
+
+/// `POST /api/speech/synthesize`: a WAV of the text (the text goes to espeak-ng on standard
+/// input: a text that starts with "-" is spoken, not obeyed).
+pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError> {
+    let req: SpeakReq = json_object(&body)?;
+    if req.text.trim().is_empty() || req.text.len() > 2000 {
+        return Err(bad("`text` must be 1 to 2000 characters"));
+    }
+    let tts = s.config.tts.clone();
+    let wav = tokio::task::spawn_blocking(move || tts.synthesize(&req.text))
+        .await
+        .map_err(|_| ApiError(StatusCode::INTERNAL_SERVER_ERROR, "speech stopped".into()))?
+        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    Ok(([(header::CONTENT_TYPE, "audio/wav")], wav).into_response())
+}
+
+/// `POST /api/speech/transcribe`: the words in a recording.
+pub async fn transcribe(State(s): St, audio: Bytes) -> Result<Json<Value>, ApiError> {
+    if audio.is_empty() {
+        return Err(bad("the body must be a WAV recording"));
+    }
+    let stt = s.config.stt.clone();
+    let text = tokio::task::spawn_blocking(move || stt.transcribe(&audio))
+        .await
+        .map_err(|_| {
+            ApiError(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "recognition stopped".into(),
+            )
+        })?
+        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    Ok(Json(json!({"text": text})))
+}
