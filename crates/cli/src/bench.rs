@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use coplan_bench::{mode1, mode2, plot};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value};
 
 use crate::exit::BadInput;
+use crate::progress::Progress;
 
 /// `coplan bench` subcommands.
 #[derive(Subcommand, Debug)]
@@ -31,6 +31,9 @@ pub struct OutArgs {
     /// Parallel jobs (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
+    /// No progress on standard error (a bar on a terminal, else a line every 5 s).
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// `coplan bench mode1` arguments.
@@ -74,15 +77,6 @@ fn jobs(j: Option<usize>) -> usize {
         .max(1)
 }
 
-fn bar(total: usize) -> ProgressBar {
-    let pb = ProgressBar::new(total as u64);
-    pb.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
-            .expect("a valid template"),
-    );
-    pb
-}
-
 fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
     let p = dir.join(name);
     std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
@@ -115,6 +109,15 @@ fn print_out(text: &str) -> Result<()> {
     }
 }
 
+/// A missing folder or unreadable file is an I/O failure (exit 1), a malformed scenario or
+/// layout bad input (exit 2).
+fn bench_error(e: coplan_bench::BenchError) -> anyhow::Error {
+    match e {
+        e @ coplan_bench::BenchError::Io(_) => anyhow::Error::new(e),
+        e => BadInput::wrap(e),
+    }
+}
+
 /// Runs `coplan bench`.
 pub fn bench(cmd: &BenchCmd) -> Result<()> {
     match cmd {
@@ -127,7 +130,7 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
     if a.seeds == 0 {
         return Err(BadInput::msg("--seeds must be at least 1".into()));
     }
-    let mut scenarios = mode1::load_scenarios(&a.scenarios).map_err(BadInput::wrap)?;
+    let mut scenarios = mode1::load_scenarios(&a.scenarios).map_err(bench_error)?;
     if !a.only.is_empty() {
         for n in &a.only {
             if !scenarios.iter().any(|s| &s.name == n) {
@@ -146,17 +149,17 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
         .collect();
     let total =
         scenarios.len() * methods.len() * seeds.len() + a.random.unwrap_or(0) * methods.len();
-    let pb = bar(total);
+    let pb = Progress::new("bench mode1", "runs", total, a.out.quiet);
     let j = jobs(a.out.jobs);
-    let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, j, || pb.inc(1));
+    let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, j, || pb.inc());
     let random_runs = match a.random {
         Some(n) => {
             let rs = mode1::random_scenarios(n, a.seed);
-            mode1::run_all(&rs, &mode1::METHODS, &[0], j, || pb.inc(1))
+            mode1::run_all(&rs, &mode1::METHODS, &[0], j, || pb.inc())
         }
         None => Vec::new(),
     };
-    pb.finish_and_clear();
+    pb.finish();
     let rows = mode1::summarise(&runs, &methods);
     let disagree = mode1::disagreements(&runs);
     let errors: Vec<&mode1::Run> = runs
@@ -254,12 +257,12 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
 }
 
 fn run_mode2(a: &Mode2Args) -> Result<()> {
-    let layouts = mode2::load_layouts(&a.layouts).map_err(BadInput::wrap)?;
+    let layouts = mode2::load_layouts(&a.layouts).map_err(bench_error)?;
     let total = layouts.len() * 3 * 2 * a.repeat.max(1) * 2;
-    let pb = bar(total);
-    let runs = mode2::run_all(&layouts, a.repeat, jobs(a.out.jobs), || pb.inc(1))
+    let pb = Progress::new("bench mode2", "runs", total, a.out.quiet);
+    let runs = mode2::run_all(&layouts, a.repeat, jobs(a.out.jobs), || pb.inc())
         .map_err(BadInput::wrap)?;
-    pb.finish_and_clear();
+    pb.finish();
     let per = runs.iter().filter(|r| r.policy == "proposed").count();
     let timeouts = runs.iter().filter(|r| r.timed_out).count();
     let mut md = format!(

@@ -14,6 +14,7 @@ mod json;
 mod mode2;
 mod perception;
 mod plan;
+mod progress;
 mod ros;
 mod serve;
 mod terminal;
@@ -36,8 +37,9 @@ use crate::exit::{BadInput, NoSafePath};
 
 /// Human–robot joint planning: ask only the questions whose answers change the plan.
 ///
-/// Every command prints JSON on standard output; questions, warnings and errors go to standard
-/// error. A file argument of `-` reads standard input. Exit codes: 0 success, 1 internal or I/O
+/// Commands print JSON on standard output (`plan` a readable summary unless --json, `bench`
+/// markdown tables, `intent` one JSON line per row, `serve` its URL on standard error, `map
+/// synth` files); progress, questions, warnings and errors go to standard error. A file argument of `-` reads standard input. Exit codes: 0 success, 1 internal or I/O
 /// failure (a missing file included), 2 bad input (the message names the field or value), 3 no
 /// safe path exists, 4 the operator's answers could not be understood.
 #[derive(Parser, Debug)]

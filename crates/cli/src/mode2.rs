@@ -53,8 +53,9 @@ pub struct IntentCmd {
     /// The layout (JSON, see docs/layout-format.md), or - for standard input.
     #[arg(long)]
     layout: PathBuf,
-    /// The human trajectory: CSV with header `t,x,y,completed`; `completed` lists finished task
-    /// ids separated by `;` (may be empty).
+    /// The human trajectory: CSV with header `t,x,y,completed` (`completed` lists finished task
+    /// ids separated by `;`, may be empty), as `coplan sim --human-trajectory` writes it; the
+    /// trace of `coplan sim --trace` is read too (its human columns).
     #[arg(long)]
     trajectory: PathBuf,
     #[command(flatten)]
@@ -84,6 +85,10 @@ pub struct SimCmd {
     /// Write every step (positions, targets, belief, task status) to this CSV file.
     #[arg(long)]
     trace: Option<PathBuf>,
+    /// Write the human's trajectory to this CSV file in the format `coplan intent` reads
+    /// (`t,x,y,completed`).
+    #[arg(long)]
+    human_trajectory: Option<PathBuf>,
     #[command(flatten)]
     intent: IntentArgs,
 }
@@ -126,6 +131,35 @@ pub fn intent(a: &IntentCmd) -> Result<()> {
     Ok(())
 }
 
+/// One step of the `--trace` CSV.
+fn trace_row(s: &StepRecord, ids: &[&str]) -> String {
+    let name = |o: Option<usize>| o.map_or("", |i| ids[i]);
+    let mut line = format!(
+        "{:.2},{:.4},{:.4},{:.4},{:.4},{},{},{}",
+        s.t,
+        s.robot[0],
+        s.robot[1],
+        s.human[0],
+        s.human[1],
+        name(s.robot_target),
+        s.reason.name(),
+        name(s.human_goal)
+    );
+    for p in &s.belief {
+        line.push_str(&format!(",{p:.5}"));
+    }
+    let done: Vec<&str> = s
+        .completed
+        .iter()
+        .enumerate()
+        .filter(|(_, &c)| c)
+        .map(|(i, _)| ids[i])
+        .collect();
+    line.push(',');
+    line.push_str(&done.join(";"));
+    line
+}
+
 /// Runs `coplan sim`.
 pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
@@ -136,62 +170,64 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", a.layout.display()))?;
     let started = std::time::Instant::now();
-    let result = match &a.trace {
-        Some(path) => {
-            let file = std::fs::File::create(path)
-                .with_context(|| format!("creating trace {}", path.display()))?;
-            let mut w = std::io::BufWriter::new(file);
-            let mut header =
-                String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
-            for t in &layout.tasks {
-                header.push_str(&format!(",p_{}", t.id));
-            }
-            header.push_str(",completed");
-            writeln!(w, "{header}").context("writing the trace")?;
-            let mut err: Option<std::io::Error> = None;
-            let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
-            let mut write = |s: &StepRecord| {
-                if err.is_some() {
-                    return;
-                }
-                let name = |o: Option<usize>| o.map_or("", |i| ids[i]);
-                let mut line = format!(
-                    "{:.2},{:.4},{:.4},{:.4},{:.4},{},{},{}",
-                    s.t,
-                    s.robot[0],
-                    s.robot[1],
-                    s.human[0],
-                    s.human[1],
-                    name(s.robot_target),
-                    s.reason.name(),
-                    name(s.human_goal)
-                );
-                for p in &s.belief {
-                    line.push_str(&format!(",{p:.5}"));
-                }
-                let done: Vec<&str> = s
-                    .completed
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, &c)| c)
-                    .map(|(i, _)| ids[i])
-                    .collect();
-                line.push(',');
-                line.push_str(&done.join(";"));
-                if let Err(e) = writeln!(w, "{line}") {
-                    err = Some(e);
-                }
-            };
-            let r = run_episode(&ep, Some(&mut write));
-            if let Some(e) = err {
-                return Err(e).with_context(|| format!("writing trace {}", path.display()));
-            }
-            w.flush()
-                .with_context(|| format!("writing trace {}", path.display()))?;
-            r
-        }
-        None => run_episode(&ep, None),
+    let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
+    let create = |path: &Path, what: &str| -> Result<std::io::BufWriter<std::fs::File>> {
+        std::fs::File::create(path)
+            .map(std::io::BufWriter::new)
+            .with_context(|| format!("creating {what} {}", path.display()))
     };
+    let mut trace = a.trace.as_deref().map(|p| create(p, "trace")).transpose()?;
+    let mut human = a
+        .human_trajectory
+        .as_deref()
+        .map(|p| create(p, "human trajectory"))
+        .transpose()?;
+    if let Some(w) = trace.as_mut() {
+        let mut header =
+            String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
+        for t in &layout.tasks {
+            header.push_str(&format!(",p_{}", t.id));
+        }
+        header.push_str(",completed");
+        writeln!(w, "{header}").context("writing the trace")?;
+    }
+    if let Some(w) = human.as_mut() {
+        writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
+    }
+    let writing = trace.is_some() || human.is_some();
+    let mut err: Option<std::io::Error> = None;
+    let mut write = |s: &StepRecord| {
+        if err.is_some() {
+            return;
+        }
+        if let Some(w) = trace.as_mut() {
+            if let Err(e) = writeln!(w, "{}", trace_row(s, &ids)) {
+                err = Some(e);
+            }
+        }
+        if let Some(w) = human.as_mut() {
+            let sample = coplan_sim::trajectory::Sample {
+                t: s.t,
+                pos: s.human,
+                completed: s.completed.clone(),
+            };
+            if let Err(e) = writeln!(w, "{}", coplan_sim::trajectory::row(&sample, &layout)) {
+                err = Some(e);
+            }
+        }
+    };
+    let result = if writing {
+        run_episode(&ep, Some(&mut write))
+    } else {
+        run_episode(&ep, None)
+    };
+    let flushed = [trace.as_mut(), human.as_mut()]
+        .into_iter()
+        .flatten()
+        .try_for_each(|w| w.flush());
+    if let Some(e) = err.or(flushed.err()) {
+        return Err(e).context("writing the trace or trajectory");
+    }
     let wall = started.elapsed().as_secs_f64();
     let tasks: Vec<_> = result
         .completions

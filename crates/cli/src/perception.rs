@@ -18,6 +18,33 @@ pub enum MapCmd {
     Build(BuildArgs),
     /// Rank a scene's objects for a prompt such as "the injured person".
     Query(QueryArgs),
+    /// Write a synthetic RGB-D sequence (a 12 × 6 m room with labelled boxes, seen from a loop of
+    /// camera poses) as a frames folder `map build` reads: for trying perception without a
+    /// camera (`examples/frames` was made this way).
+    Synth(SynthArgs),
+}
+
+/// `coplan map synth` arguments.
+#[derive(Args, Debug)]
+pub struct SynthArgs {
+    /// The folder to write (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Number of frames around the room.
+    #[arg(long, default_value_t = 8)]
+    frames: usize,
+    /// Image width, pixels.
+    #[arg(long, default_value_t = 240)]
+    width: u32,
+    /// Image height, pixels.
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    /// Standard deviation of the depth noise, metres.
+    #[arg(long, default_value_t = 0.005)]
+    depth_noise: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
 }
 
 /// `coplan map build` arguments.
@@ -83,7 +110,72 @@ pub fn map(cmd: &MapCmd) -> Result<()> {
     match cmd {
         MapCmd::Build(a) => build(a),
         MapCmd::Query(a) => query(a),
+        MapCmd::Synth(a) => synth(a),
     }
+}
+
+fn synth(a: &SynthArgs) -> Result<()> {
+    use coplan_perception::synthetic::{default_objects, render_frames, SynthConfig};
+    if a.frames == 0 || a.width < 16 || a.height < 16 {
+        return Err(BadInput::msg(format!(
+            "--frames must be at least 1 and the image at least 16 × 16, got {} frames of {} × {}",
+            a.frames, a.width, a.height
+        )));
+    }
+    if !(a.depth_noise.is_finite() && a.depth_noise >= 0.0) {
+        return Err(BadInput::msg(format!(
+            "--depth-noise must be a non-negative number of metres, got {}",
+            a.depth_noise
+        )));
+    }
+    let cfg = SynthConfig {
+        width: a.width,
+        height: a.height,
+        // The field of view of the default 320 × 240 camera at 260 px.
+        focal: 260.0 * a.width as f64 / 320.0,
+        frames: a.frames,
+        depth_noise: a.depth_noise,
+        seed: a.seed,
+        ..SynthConfig::default()
+    };
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let objects = default_objects();
+    render_frames(&a.out, &objects, &cfg)
+        .with_context(|| format!("writing frames into {}", a.out.display()))?;
+    // The true objects as a scene, to compare `map build`'s result with.
+    let truth = coplan_core::Scene {
+        objects: objects
+            .iter()
+            .enumerate()
+            .map(|(k, o)| coplan_core::Object {
+                id: format!("true-{k}"),
+                label: o.label.clone(),
+                color: Some(coplan_perception::colour_name(o.colour.map(f64::from)).to_string()),
+                min: [o.min[0], o.min[1]],
+                max: [o.max[0], o.max[1]],
+                height: Some(o.max[2]),
+                confidence: None,
+                passable: 0.0,
+                embedding: None,
+            })
+            .collect(),
+        ..coplan_perception::map_to_scene(
+            &coplan_perception::Map::new(Default::default()),
+            &coplan_perception::SceneOptions::default(),
+        )
+    };
+    let path = a.out.join("truth-scene.json");
+    std::fs::write(&path, truth.to_json() + "\n")
+        .with_context(|| format!("writing {}", path.display()))?;
+    eprintln!(
+        "coplan: wrote {} frames of {} × {} into {}, and the true objects as {}",
+        a.frames,
+        a.width,
+        a.height,
+        a.out.display(),
+        path.display()
+    );
+    Ok(())
 }
 
 fn build(a: &BuildArgs) -> Result<()> {
@@ -133,7 +225,12 @@ fn build(a: &BuildArgs) -> Result<()> {
         voxel: a.voxel,
         ..Params::default()
     };
-    let (map, reports) = build_map(&a.frames, params).map_err(BadInput::wrap)?;
+    let (map, reports) = build_map(&a.frames, params).map_err(|e| match e {
+        // A missing folder or unreadable file is an I/O failure (exit 1), a malformed one bad
+        // input (exit 2).
+        e @ coplan_perception::PerceptionError::Io { .. } => anyhow::Error::new(e),
+        e => BadInput::wrap(e),
+    })?;
     let scene = map_to_scene(&map, &opt);
     scene
         .validate()

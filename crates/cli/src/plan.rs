@@ -217,8 +217,13 @@ pub fn model(a: &LlmArgs) -> Result<Box<dyn LanguageModel + Send>> {
 
 fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
     let text = read_input(path)?;
-    serde_json::from_str(&text)
-        .map_err(|e| BadInput::msg(format!("{what} {}: {e}", path.display())))
+    serde_json::from_str(&text).map_err(|e| {
+        BadInput::msg(format!(
+            "{what} {}: {}",
+            path.display(),
+            coplan_core::error::json_message(&text, e.to_string())
+        ))
+    })
 }
 
 /// Reads a recording: (instruction, scene digest, human answers in order).

@@ -142,6 +142,7 @@ fn bad_bench_input_is_named() {
         .args(["bench", "mode2", "--layouts", "/nonexistent"])
         .output()
         .expect("runs");
-    assert_eq!(o.status.code(), Some(2));
+    // A missing folder is an I/O failure.
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent"));
 }

@@ -180,8 +180,11 @@ fn bad_frames_name_the_file() {
             needle,
         );
     }
-    bad(
+    // A missing folder is an I/O failure (exit 1), not bad input.
+    common::fails(
         &["map", "build", "--frames", "/nonexistent", "--out", out],
+        "",
+        1,
         "/nonexistent",
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -190,3 +190,22 @@ pub struct UnknownName {
     /// Every accepted name.
     pub expected: &'static [&'static str],
 }
+
+/// A JSON parser's message, with a hint when the text uses NaN or Infinity, which JSON does
+/// not have ("expected value at line 1 column 866" says nothing of it).
+pub fn json_message(text: &str, message: String) -> String {
+    let bare = |w: &str| {
+        text.match_indices(w).any(|(i, _)| {
+            let before = text[..i].chars().next_back();
+            let after = text[i + w.len()..].chars().next();
+            // Not inside a string: not preceded by a quote or letter, nor followed by one.
+            !before.is_some_and(|c| c == '"' || c.is_alphanumeric())
+                && !after.is_some_and(|c| c == '"' || c.is_alphanumeric())
+        })
+    };
+    if message.starts_with("expected value") && (bare("NaN") || bare("Infinity") || bare("inf")) {
+        format!("{message} (JSON has no NaN or Infinity: write a finite number)")
+    } else {
+        message
+    }
+}

@@ -179,7 +179,7 @@ impl Scene {
         let de = &mut serde_json::Deserializer::from_str(text);
         let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| SceneError::Parse {
             path: e.path().to_string(),
-            message: e.inner().to_string(),
+            message: crate::error::json_message(text, e.inner().to_string()),
         })?;
         scene.validate()?;
         Ok(scene)

@@ -21,8 +21,7 @@ struct Image {
 }
 
 fn read_png(path: &Path) -> Result<Image, PerceptionError> {
-    let file =
-        File::open(path).map_err(|e| PerceptionError::file(path, format!("cannot open: {e}")))?;
+    let file = File::open(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
     let mut decoder = png::Decoder::new(file);
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder
@@ -59,7 +58,7 @@ pub fn write_depth_png(
     height: u32,
     mm: &[u16],
 ) -> Result<(), PerceptionError> {
-    let f = File::create(path).map_err(|e| PerceptionError::file(path, e.to_string()))?;
+    let f = File::create(path).map_err(|e| PerceptionError::io(path, "cannot create", e))?;
     let mut enc = png::Encoder::new(BufWriter::new(f), width, height);
     enc.set_color(png::ColorType::Grayscale);
     enc.set_depth(png::BitDepth::Sixteen);
@@ -79,7 +78,7 @@ pub fn write_png8(
     channels: usize,
     data: &[u8],
 ) -> Result<(), PerceptionError> {
-    let f = File::create(path).map_err(|e| PerceptionError::file(path, e.to_string()))?;
+    let f = File::create(path).map_err(|e| PerceptionError::io(path, "cannot create", e))?;
     let mut enc = png::Encoder::new(BufWriter::new(f), width, height);
     enc.set_color(if channels == 3 {
         png::ColorType::Rgb
@@ -116,15 +115,14 @@ struct GroundedSamEntry {
 }
 
 fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, PerceptionError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| PerceptionError::file(path, format!("cannot read: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
     serde_json::from_str(&text).map_err(|e| PerceptionError::file(path, e.to_string()))
 }
 
 /// The frame folders of `dir`, sorted by name.
 pub fn frame_dirs(dir: &Path) -> Result<Vec<PathBuf>, PerceptionError> {
-    let entries = std::fs::read_dir(dir)
-        .map_err(|e| PerceptionError::file(dir, format!("cannot list: {e}")))?;
+    let entries = std::fs::read_dir(dir).map_err(|e| PerceptionError::io(dir, "cannot list", e))?;
     let mut frames: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_dir())

@@ -144,7 +144,7 @@ pub fn render_frames(
     objects: &[SynthObject],
     cfg: &SynthConfig,
 ) -> Result<(), PerceptionError> {
-    std::fs::create_dir_all(dir).map_err(|e| PerceptionError::file(dir, e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(|e| PerceptionError::io(dir, "cannot create", e))?;
     let k = Intrinsics {
         fx: cfg.focal,
         fy: cfg.focal,
@@ -161,7 +161,8 @@ pub fn render_frames(
     for f in 0..cfg.frames {
         let cam = camera(f, cfg.frames, k);
         let fdir = dir.join(format!("frame_{f:04}"));
-        std::fs::create_dir_all(&fdir).map_err(|e| PerceptionError::file(&fdir, e.to_string()))?;
+        std::fs::create_dir_all(&fdir)
+            .map_err(|e| PerceptionError::io(&fdir, "cannot create", e))?;
         let pose = serde_json::to_string_pretty(&cam.pose).expect("pose serialises");
         std::fs::write(fdir.join("pose.json"), pose)
             .map_err(|e| PerceptionError::file(&fdir, e.to_string()))?;

@@ -128,7 +128,7 @@ impl Layout {
         let de = &mut serde_json::Deserializer::from_str(text);
         let layout: Layout = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
             path: e.path().to_string(),
-            message: e.inner().to_string(),
+            message: coplan_core::error::json_message(text, e.inner().to_string()),
         })?;
         layout.validate()?;
         Ok(layout)

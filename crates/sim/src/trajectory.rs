@@ -1,6 +1,8 @@
 //! The human-trajectory file `coplan intent` replays: CSV with the header `t,x,y,completed`,
 //! one row per sample, `completed` listing the finished task ids separated by `;` (may be
-//! empty). Documented in `docs/layout-format.md`.
+//! empty). The per-step trace `coplan sim --trace` writes is read too: its `human_x`,
+//! `human_y` and `completed` columns are the same trajectory. Documented in
+//! `docs/layout-format.md`.
 
 use crate::layout::Layout;
 use crate::SimError;
@@ -34,22 +36,41 @@ pub fn parse(text: &str, layout: &Layout) -> Result<Vec<Sample>, SimError> {
         return Err(at(1, "the trajectory is empty"));
     };
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cols.len() < 3 || cols[0] != "t" || cols[1] != "x" || cols[2] != "y" {
-        return Err(at(
-            1,
-            format!("the header must be `t,x,y,completed`, got `{header}`"),
-        ));
-    }
+    // Either the trajectory format, or the simulator's trace (positions of both agents).
+    let col = |name: &str| cols.iter().position(|c| *c == name);
+    let (xi, yi, ci, width) = match (col("t"), col("x"), col("y"), col("human_x"), col("human_y")) {
+        (Some(0), Some(1), Some(2), _, _) => (1, 2, 3, None),
+        (Some(0), _, _, Some(x), Some(y)) => {
+            (x, y, col("completed").unwrap_or(usize::MAX), Some(cols.len()))
+        }
+        _ => {
+            return Err(at(
+                1,
+                format!(
+                    "the header must be `t,x,y,completed` (or the trace of `coplan sim --trace`), got `{header}`"
+                ),
+            ))
+        }
+    };
     let mut rows = Vec::new();
     let mut last_t = f64::NEG_INFINITY;
     for (i, line) in lines {
         let n = i + 1;
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() < 3 || f.len() > 4 {
-            return Err(at(
-                n,
-                format!("expected 3 or 4 fields (t,x,y,completed), got {}", f.len()),
-            ));
+        match width {
+            None if f.len() < 3 || f.len() > 4 => {
+                return Err(at(
+                    n,
+                    format!("expected 3 or 4 fields (t,x,y,completed), got {}", f.len()),
+                ))
+            }
+            Some(w) if f.len() != w => {
+                return Err(at(
+                    n,
+                    format!("expected {w} fields as in the header, got {}", f.len()),
+                ))
+            }
+            _ => {}
         }
         let num = |k: usize, name: &str| -> Result<f64, SimError> {
             let v: f64 = f[k]
@@ -60,7 +81,7 @@ pub fn parse(text: &str, layout: &Layout) -> Result<Vec<Sample>, SimError> {
             }
             Ok(v)
         };
-        let (t, x, y) = (num(0, "t")?, num(1, "x")?, num(2, "y")?);
+        let (t, x, y) = (num(0, "t")?, num(xi, "x")?, num(yi, "y")?);
         if t <= last_t {
             return Err(at(
                 n,
@@ -69,7 +90,7 @@ pub fn parse(text: &str, layout: &Layout) -> Result<Vec<Sample>, SimError> {
         }
         last_t = t;
         let mut completed = vec![false; layout.tasks.len()];
-        if let Some(list) = f.get(3) {
+        if let Some(list) = f.get(ci) {
             for id in list.split(';').map(str::trim).filter(|s| !s.is_empty()) {
                 let k = layout.task_index(id).ok_or_else(|| {
                     at(
