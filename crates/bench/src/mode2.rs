@@ -1,11 +1,25 @@
-//! The mode-2 benchmark: every layout × human behaviour × operator × policy, seeded, with the
-//! paper's two tables and its comparison figure (task progress and expected remaining travel
-//! distance over time).
+//! The mode-2 benchmark: suites of layouts × human behaviour × operator × policy, seeded, with
+//! the hindsight ceiling of each configuration, the paper's two tables, per-layout rows, and its
+//! comparison figure (task progress and expected remaining travel distance over time).
+//!
+//! A *configuration* is a layout, a behaviour pattern, an operator, a seed and a human model.
+//! Every policy runs on it with the same seed (the same human). Its *hindsight ceiling* is the
+//! best completion time over every fixed robot task order (the robot visits its tasks in that
+//! order and waits at a cooperative one until it is done), each simulated against the same human
+//! model and seed, so a human that reacts to the robot reacts in each simulation. The *room* a
+//! configuration leaves is the baseline's time minus the ceiling; a policy's *share* of it is
+//! how much of that it recovers (the ratio of the summed savings over the summed room, so
+//! configurations without room weigh nothing). An adaptive policy can beat a fixed order, so a
+//! share above 100 % is possible.
+//!
+//! The suites are fixed before any result is seen: the shipped layouts, and two random suites
+//! of [`RANDOM_COUNT`] layouts from [`RANDOM_SEED`] ([`coplan_sim::layout::random_layout`]).
 
 use std::path::Path;
 
-use coplan_core::intent::{Policy, TaskKind};
-use coplan_sim::{run_episode, Episode, Layout, Pattern, StepRecord};
+use coplan_core::intent::{Evidence, Policy, TaskKind};
+use coplan_sim::layout::{random_suite, Starts};
+use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde::{Deserialize, Serialize};
 
 use crate::stats::{mean, mean_se, par_map};
@@ -13,6 +27,71 @@ use crate::BenchError;
 
 /// Seconds between samples of the time series.
 pub const SAMPLE_DT: f64 = 0.5;
+
+/// Seed of the random suites.
+pub const RANDOM_SEED: u64 = 2026;
+
+/// Layouts per random suite.
+pub const RANDOM_COUNT: usize = 50;
+
+/// Most tasks for which the ceiling enumerates every order (6! = 720 simulations).
+pub const CEILING_MAX_TASKS: usize = 6;
+
+/// A suite of layouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Suite {
+    /// The layouts of a folder (`examples/layouts/` by default).
+    #[serde(rename = "shipped")]
+    Shipped,
+    /// [`RANDOM_COUNT`] random layouts, agents starting more than 4 m apart.
+    #[serde(rename = "random")]
+    Random,
+    /// [`RANDOM_COUNT`] random layouts, the human starting 1 m from the robot.
+    #[serde(rename = "shared-start")]
+    SharedStart,
+}
+
+impl Suite {
+    /// Every suite's name.
+    pub const NAMES: &'static [&'static str] = &["shipped", "random", "shared-start"];
+
+    /// Every suite, in the order of [`Suite::NAMES`].
+    pub const ALL: [Suite; 3] = [Suite::Shipped, Suite::Random, Suite::SharedStart];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Suite::Shipped => "shipped",
+            Suite::Random => "random",
+            Suite::SharedStart => "shared-start",
+        }
+    }
+}
+
+impl std::str::FromStr for Suite {
+    type Err = coplan_core::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Suite::ALL
+            .into_iter()
+            .find(|x| x.name() == s)
+            .ok_or_else(|| coplan_core::error::UnknownName {
+                what: "suite",
+                given: s.to_string(),
+                expected: Suite::NAMES,
+            })
+    }
+}
+
+/// The layouts of a suite; `shipped` is the folder of the shipped suite, `seed` that of the
+/// random ones ([`RANDOM_SEED`] for the reported figures).
+pub fn suite_layouts(suite: Suite, shipped: &Path, seed: u64) -> Result<Vec<Layout>, BenchError> {
+    Ok(match suite {
+        Suite::Shipped => load_layouts(shipped)?,
+        Suite::Random => random_suite(seed, RANDOM_COUNT, Starts::Apart),
+        Suite::SharedStart => random_suite(seed, RANDOM_COUNT, Starts::Shared),
+    })
+}
 
 /// Reads every `*.json` layout in `dir`, sorted by file name.
 pub fn load_layouts(dir: &Path) -> Result<Vec<Layout>, BenchError> {
@@ -40,16 +119,47 @@ pub fn load_layouts(dir: &Path) -> Result<Vec<Layout>, BenchError> {
     Ok(out)
 }
 
+/// What to run on a suite.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Seeds per configuration.
+    pub repeat: usize,
+    /// How the belief mixes its evidence.
+    pub evidence: Evidence,
+    /// The human models, each a separate group of configurations.
+    pub human_models: Vec<HumanModel>,
+    /// The policies, the baseline first (shares are relative to it).
+    pub policies: Vec<Policy>,
+    /// Whether to compute the hindsight ceiling.
+    pub ceiling: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            repeat: 1,
+            evidence: Evidence::Raw,
+            human_models: vec![HumanModel::OMNISCIENT],
+            policies: vec![Policy::NonCooperative, Policy::Proposed, Policy::Lookahead],
+            ceiling: true,
+        }
+    }
+}
+
 /// One episode's results.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Run {
+    /// Suite name.
+    pub suite: String,
+    /// Human model name.
+    pub human_model: String,
     /// Layout name.
     pub layout: String,
     /// Human pattern.
     pub human: String,
     /// Operator profile.
     pub operator: u8,
-    /// `proposed` or `noncoop`.
+    /// `noncoop`, `proposed` or `lookahead`.
     pub policy: String,
     /// Seed.
     pub seed: u64,
@@ -73,12 +183,57 @@ pub struct Run {
     pub remaining: Vec<f64>,
 }
 
+/// The hindsight ceiling of one configuration.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Ceiling {
+    /// Suite name.
+    pub suite: String,
+    /// Human model name.
+    pub human_model: String,
+    /// Layout name.
+    pub layout: String,
+    /// Human pattern.
+    pub human: String,
+    /// Operator profile.
+    pub operator: u8,
+    /// Seed.
+    pub seed: u64,
+    /// The best completion time over every fixed robot order, s (`None` when the layout has
+    /// more than [`CEILING_MAX_TASKS`] tasks or every order timed out).
+    pub time: Option<f64>,
+    /// The best order (task ids).
+    pub order: Vec<String>,
+}
+
 /// Policy name.
 pub fn policy_name(p: Policy) -> &'static str {
-    match p {
-        Policy::Proposed => "proposed",
-        Policy::NonCooperative => "noncoop",
-    }
+    p.name()
+}
+
+/// One configuration.
+#[derive(Debug, Clone, Copy)]
+struct Config {
+    layout: usize,
+    pattern: Pattern,
+    op: u8,
+    seed: u64,
+    model: HumanModel,
+}
+
+fn episode(
+    layout: &Layout,
+    c: &Config,
+    policy: Policy,
+    evidence: Evidence,
+) -> Result<Episode, BenchError> {
+    let bad = |e: coplan_sim::SimError| BenchError::Input(format!("layout {}: {e}", layout.name));
+    let ep = Episode::new(layout, c.pattern, c.op, policy, c.seed).map_err(bad)?;
+    let mut intent = ep.intent;
+    intent.evidence = evidence;
+    Ok(ep
+        .with_intent(intent)
+        .map_err(bad)?
+        .with_human_model(c.model))
 }
 
 /// Runs one episode and samples its time series.
@@ -93,8 +248,24 @@ pub fn run_one(
     policy: Policy,
     seed: u64,
 ) -> Result<Run, BenchError> {
-    let ep = Episode::new(layout, pattern, op, policy, seed)
-        .map_err(|e| BenchError::Input(format!("layout {}: {e}", layout.name)))?;
+    let c = Config {
+        layout: 0,
+        pattern,
+        op,
+        seed,
+        model: HumanModel::OMNISCIENT,
+    };
+    run_config("", layout, &c, policy, Evidence::Raw)
+}
+
+fn run_config(
+    suite: &str,
+    layout: &Layout,
+    c: &Config,
+    policy: Policy,
+    evidence: Evidence,
+) -> Result<Run, BenchError> {
+    let ep = episode(layout, c, policy, evidence)?;
     let tasks = layout.core_tasks();
     let every = (SAMPLE_DT / coplan_sim::DT).round() as usize;
     let mut progress = Vec::new();
@@ -129,11 +300,13 @@ pub fn run_one(
         0.0
     });
     Ok(Run {
+        suite: suite.into(),
+        human_model: c.model.name().into(),
         layout: layout.name.clone(),
-        human: pattern.name().into(),
-        operator: op,
+        human: c.pattern.name().into(),
+        operator: c.op,
         policy: policy_name(policy).into(),
-        seed,
+        seed: c.seed,
         time: r.completion_time,
         timed_out: r.timed_out,
         total_distance: r.total_distance,
@@ -150,97 +323,343 @@ pub fn run_one(
     })
 }
 
-/// The suite: layouts × 3 patterns × 2 operators × both policies × `repeat` seeds.
-pub fn run_all(
+/// Every order of `0..n`, lexicographic.
+pub fn permutations(n: usize) -> Vec<Vec<usize>> {
+    fn go(rest: &mut Vec<usize>, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if rest.is_empty() {
+            out.push(cur.clone());
+            return;
+        }
+        for k in 0..rest.len() {
+            let x = rest.remove(k);
+            cur.push(x);
+            go(rest, cur, out);
+            cur.pop();
+            rest.insert(k, x);
+        }
+    }
+    let mut out = Vec::new();
+    go(&mut (0..n).collect(), &mut Vec::new(), &mut out);
+    out
+}
+
+/// The time of one fixed robot order (`None` when it timed out).
+fn run_order(
+    layout: &Layout,
+    c: &Config,
+    order: &[usize],
+    evidence: Evidence,
+) -> Result<Option<f64>, BenchError> {
+    let ep = episode(layout, c, Policy::NonCooperative, evidence)?
+        .with_robot_order(order.to_vec())
+        .map_err(|e| BenchError::Input(format!("layout {}: {e}", layout.name)))?;
+    let r = run_episode(&ep, None);
+    Ok((!r.timed_out).then_some(r.completion_time))
+}
+
+enum Job {
+    Policy(Policy),
+    Order(usize),
+}
+
+enum Out {
+    Run(Box<Run>),
+    Order(Option<f64>),
+}
+
+/// Episodes a suite of `layouts` needs under `opts` (for progress bars).
+pub fn episodes(layouts: &[Layout], opts: &Options) -> usize {
+    let per: usize = layouts
+        .iter()
+        .map(|l| {
+            let orders = if opts.ceiling && l.tasks.len() <= CEILING_MAX_TASKS {
+                (1..=l.tasks.len()).product::<usize>()
+            } else {
+                0
+            };
+            opts.policies.len() + orders
+        })
+        .sum();
+    per * 3 * 2 * opts.repeat.max(1) * opts.human_models.len()
+}
+
+/// Runs a suite: every layout × 3 patterns × 2 operators × `repeat` seeds × human model, each
+/// policy and (with `opts.ceiling`) every fixed robot order.
+pub fn run_suite(
+    suite: &str,
     layouts: &[Layout],
-    repeat: usize,
+    opts: &Options,
     jobs: usize,
     tick: impl Fn() + Sync,
-) -> Result<Vec<Run>, BenchError> {
-    let mut work = Vec::new();
-    for (li, _) in layouts.iter().enumerate() {
-        for pattern in [Pattern::RationalA, Pattern::RationalB, Pattern::Ambiguous] {
-            for op in [1u8, 2] {
-                for r in 0..repeat.max(1) {
-                    for policy in [Policy::Proposed, Policy::NonCooperative] {
-                        // The same seed for both policies: the same human.
-                        work.push((li, pattern, op, policy, 1000 + op as u64 + 100 * r as u64));
+) -> Result<(Vec<Run>, Vec<Ceiling>), BenchError> {
+    let mut configs = Vec::new();
+    for &model in &opts.human_models {
+        for (li, _) in layouts.iter().enumerate() {
+            for pattern in Pattern::ALL {
+                for op in [1u8, 2] {
+                    for r in 0..opts.repeat.max(1) {
+                        configs.push(Config {
+                            layout: li,
+                            pattern,
+                            op,
+                            seed: 1000 + op as u64 + 100 * r as u64,
+                            model,
+                        });
                     }
                 }
             }
         }
     }
-    par_map(
+    let orders: Vec<Vec<Vec<usize>>> = layouts
+        .iter()
+        .map(|l| {
+            if opts.ceiling && l.tasks.len() <= CEILING_MAX_TASKS {
+                permutations(l.tasks.len())
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let mut work = Vec::new();
+    for (ci, c) in configs.iter().enumerate() {
+        for &p in &opts.policies {
+            work.push((ci, Job::Policy(p)));
+        }
+        for k in 0..orders[c.layout].len() {
+            work.push((ci, Job::Order(k)));
+        }
+    }
+    let outs = par_map(
         &work,
         jobs,
-        |&(li, p, op, pol, seed)| run_one(&layouts[li], p, op, pol, seed),
+        |(ci, job)| {
+            let c = &configs[*ci];
+            let l = &layouts[c.layout];
+            match job {
+                Job::Policy(p) => {
+                    run_config(suite, l, c, *p, opts.evidence).map(|r| Out::Run(Box::new(r)))
+                }
+                Job::Order(k) => {
+                    run_order(l, c, &orders[c.layout][*k], opts.evidence).map(Out::Order)
+                }
+            }
+        },
         tick,
-    )
-    .into_iter()
-    .collect()
+    );
+    let mut runs = Vec::new();
+    let mut best: Vec<Option<(f64, usize)>> = vec![None; configs.len()];
+    for ((ci, job), out) in work.iter().zip(outs) {
+        match (job, out?) {
+            (_, Out::Run(r)) => runs.push(*r),
+            (Job::Order(k), Out::Order(Some(t))) if best[*ci].is_none_or(|(b, _)| t < b) => {
+                best[*ci] = Some((t, *k));
+            }
+            _ => {}
+        }
+    }
+    let ceilings = if opts.ceiling {
+        configs
+            .iter()
+            .zip(best)
+            .map(|(c, b)| {
+                let l = &layouts[c.layout];
+                Ceiling {
+                    suite: suite.into(),
+                    human_model: c.model.name().into(),
+                    layout: l.name.clone(),
+                    human: c.pattern.name().into(),
+                    operator: c.op,
+                    seed: c.seed,
+                    time: b.map(|(t, _)| t),
+                    order: b
+                        .map(|(_, k)| {
+                            orders[c.layout][k]
+                                .iter()
+                                .map(|&i| l.tasks[i].id.clone())
+                                .collect()
+                        })
+                        .unwrap_or_default(),
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok((runs, ceilings))
 }
 
 fn pm(xs: &[f64], scale: f64, unit: &str) -> String {
+    if xs.is_empty() {
+        return "–".into();
+    }
     let (m, se) = mean_se(xs);
     format!("{:.2}{unit} ± {:.2}{unit}", m * scale, se * scale)
 }
 
-/// Table 1: time and distances per policy, with the relative change of proposed.
-pub fn table1(runs: &[Run]) -> String {
+/// The key of a configuration within a suite and human model.
+fn key(layout: &str, human: &str, op: u8, seed: u64) -> (String, String, u8, u64) {
+    (layout.to_string(), human.to_string(), op, seed)
+}
+
+fn display(policy: &str) -> &str {
+    match policy {
+        "noncoop" => "Non-cooperative (baseline)",
+        "proposed" => "Proposed (paper's rules)",
+        "lookahead" => "Look-ahead",
+        other => other,
+    }
+}
+
+/// Table 1 of one group (a suite × human model): time and distances per policy, the change
+/// against the baseline (the first policy), the share of the room each recovers, and the
+/// hindsight ceiling.
+pub fn table1(runs: &[Run], ceilings: &[Ceiling], policies: &[&str]) -> String {
     let col = |p: &str, f: fn(&Run) -> f64| -> Vec<f64> {
         runs.iter().filter(|r| r.policy == p).map(f).collect()
     };
+    let base = policies.first().copied().unwrap_or("noncoop");
+    let base_time = mean(&col(base, |r| r.time));
+    let ceiling_of = |r: &Run| {
+        ceilings
+            .iter()
+            .find(|c| {
+                key(&c.layout, &c.human, c.operator, c.seed)
+                    == key(&r.layout, &r.human, r.operator, r.seed)
+            })
+            .and_then(|c| c.time)
+    };
+    // The room: Σ (baseline − ceiling) over the configurations with a ceiling.
+    let base_runs: Vec<&Run> = runs.iter().filter(|r| r.policy == base).collect();
+    let room: f64 = base_runs
+        .iter()
+        .filter_map(|r| ceiling_of(r).map(|c| r.time - c))
+        .sum();
     let mut s = String::from(
-        "| method | runs | time (s) | total distance (m) | human distance (m) |\n| --- | --- | --- | --- | --- |\n",
+        "| method | runs | time (s) | vs baseline | share of room | timed out | total distance (m) | human distance (m) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
-    for (p, name) in [("proposed", "Proposed"), ("noncoop", "Non-cooperative")] {
+    for p in policies {
+        let times = col(p, |r| r.time);
+        let saved: f64 = runs
+            .iter()
+            .filter(|r| r.policy == *p)
+            .filter_map(|r| {
+                let b = base_runs.iter().find(|b| {
+                    key(&b.layout, &b.human, b.operator, b.seed)
+                        == key(&r.layout, &r.human, r.operator, r.seed)
+                })?;
+                ceiling_of(r).map(|_| b.time - r.time)
+            })
+            .sum();
+        let share = if room > 1e-9 {
+            format!("{:.0} %", 100.0 * saved / room)
+        } else {
+            "–".into()
+        };
         s.push_str(&format!(
-            "| {name} | {} | {} | {} | {} |\n",
-            col(p, |r| r.time).len(),
-            pm(&col(p, |r| r.time), 1.0, ""),
+            "| {} | {} | {} | {:+.1} % | {share} | {} | {} | {} |\n",
+            display(p),
+            times.len(),
+            pm(&times, 1.0, ""),
+            100.0 * (mean(&times) - base_time) / base_time,
+            runs.iter()
+                .filter(|r| r.policy == *p && r.timed_out)
+                .count(),
             pm(&col(p, |r| r.total_distance), 1.0, ""),
             pm(&col(p, |r| r.human_distance), 1.0, "")
         ));
     }
-    let change = |f: fn(&Run) -> f64| {
-        let a = mean(&col("proposed", f));
-        let b = mean(&col("noncoop", f));
-        format!("{:+.1} %", 100.0 * (a - b) / b)
-    };
-    s.push_str(&format!(
-        "| change (proposed vs non-cooperative) | | {} | {} | {} |\n",
-        change(|r| r.time),
-        change(|r| r.total_distance),
-        change(|r| r.human_distance)
-    ));
+    let ct: Vec<f64> = ceilings.iter().filter_map(|c| c.time).collect();
+    if !ct.is_empty() {
+        s.push_str(&format!(
+            "| Hindsight ceiling (best fixed robot order) | {} | {} | {:+.1} % | 100 % | | | |\n",
+            ct.len(),
+            pm(&ct, 1.0, ""),
+            100.0 * (mean(&ct) - base_time) / base_time,
+        ));
+    }
     s
 }
 
-/// Table 2: intent recognition of the proposed runs, rational / ambiguous / overall.
-pub fn table2(runs: &[Run]) -> String {
+/// Per-layout rows of one group: the mean time of each policy and of the ceiling over the
+/// layout's configurations.
+pub fn per_layout(runs: &[Run], ceilings: &[Ceiling], policies: &[&str]) -> String {
+    let mut layouts: Vec<&str> = Vec::new();
+    for r in runs {
+        if !layouts.contains(&r.layout.as_str()) {
+            layouts.push(&r.layout);
+        }
+    }
+    let mut s = String::from("| layout |");
+    for p in policies {
+        s.push_str(&format!(" {p} (s) |"));
+    }
+    s.push_str(" ceiling (s) | room (s) |\n| --- |");
+    for _ in policies {
+        s.push_str(" --- |");
+    }
+    s.push_str(" --- | --- |\n");
+    for l in layouts {
+        s.push_str(&format!("| {l} |"));
+        for p in policies {
+            let t: Vec<f64> = runs
+                .iter()
+                .filter(|r| r.layout == l && r.policy == *p)
+                .map(|r| r.time)
+                .collect();
+            s.push_str(&format!(" {} |", pm(&t, 1.0, "")));
+        }
+        let c: Vec<f64> = ceilings
+            .iter()
+            .filter(|c| c.layout == l)
+            .filter_map(|c| c.time)
+            .collect();
+        let base: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.layout == l && Some(r.policy.as_str()) == policies.first().copied())
+            .map(|r| r.time)
+            .collect();
+        let room = if c.is_empty() || base.is_empty() {
+            "–".into()
+        } else {
+            format!("{:.2}", mean(&base) - mean(&c))
+        };
+        s.push_str(&format!(" {} | {room} |\n", pm(&c, 1.0, "")));
+    }
+    s
+}
+
+/// The paper's Table 2 (simulation): average true-target probability and top-1 accuracy.
+pub const PAPER_TABLE2: (f64, f64) = (0.719, 0.840);
+
+/// Table 2: intent recognition of the `policy` runs, rational / ambiguous / overall, with the
+/// paper's overall figures.
+pub fn table2(runs: &[Run], policy: &str) -> String {
     let sel = |f: &dyn Fn(&Run) -> bool, g: fn(&Run) -> f64| -> Vec<f64> {
         runs.iter()
-            .filter(|r| r.policy == "proposed" && f(r))
+            .filter(|r| r.policy == policy && f(r))
             .map(g)
             .collect()
     };
     let rational = |r: &Run| r.human != "ambiguous";
     let ambiguous = |r: &Run| r.human == "ambiguous";
     let all = |_: &Run| true;
-    let mut s =
-        String::from("| metric | rational | ambiguous | overall |\n| --- | --- | --- | --- |\n");
-    for (name, g) in [
+    let mut s = String::from(
+        "| metric | rational | ambiguous | overall | paper (overall) |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for (name, g, paper) in [
         (
             "average true-target probability",
             (|r: &Run| r.avg_true_prob) as fn(&Run) -> f64,
+            PAPER_TABLE2.0,
         ),
-        ("top-1 accuracy", |r: &Run| r.top1),
+        ("top-1 accuracy", |r: &Run| r.top1, PAPER_TABLE2.1),
     ] {
         s.push_str(&format!(
-            "| {name} | {} | {} | {} |\n",
+            "| {name} | {} | {} | {} | {:.1} % |\n",
             pm(&sel(&rational, g), 100.0, " %"),
             pm(&sel(&ambiguous, g), 100.0, " %"),
-            pm(&sel(&all, g), 100.0, " %")
+            pm(&sel(&all, g), 100.0, " %"),
+            paper * 100.0
         ));
     }
     s
@@ -262,4 +681,98 @@ pub fn mean_series(runs: &[Run], policy: &str) -> Series {
         .map(|i| mean(&rs.iter().map(|r| at(&r.remaining, i)).collect::<Vec<_>>()))
         .collect();
     (t, p, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permutations_are_every_order_once() {
+        let p = permutations(4);
+        assert_eq!(p.len(), 24);
+        let mut sorted = p.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), 24);
+        assert!(p.iter().all(|o| {
+            let mut s = o.clone();
+            s.sort();
+            s == vec![0, 1, 2, 3]
+        }));
+    }
+
+    #[test]
+    fn random_suites_follow_their_rules() {
+        for (starts, far) in [(Starts::Apart, true), (Starts::Shared, false)] {
+            let ls = random_suite(RANDOM_SEED, RANDOM_COUNT, starts);
+            assert_eq!(ls.len(), RANDOM_COUNT);
+            for l in &ls {
+                l.validate().expect("valid");
+                let d = coplan_core::scene::distance;
+                assert_eq!(l.tasks.len(), 3);
+                let coop = l
+                    .tasks
+                    .iter()
+                    .filter(|t| t.kind == coplan_sim::layout::KindName::Cooperative)
+                    .count();
+                assert_eq!(coop, 1);
+                for (i, t) in l.tasks.iter().enumerate() {
+                    assert!((0.8..=11.2).contains(&t.pos[0]) && (0.8..=5.2).contains(&t.pos[1]));
+                    for u in &l.tasks[..i] {
+                        assert!(d(t.pos, u.pos) >= 2.0 - 1e-3);
+                    }
+                    assert!(d(t.pos, l.robot_start) >= 1.6 - 1e-3);
+                    assert!(d(t.pos, l.human_start) >= 1.6 - 1e-3);
+                }
+                let apart = d(l.robot_start, l.human_start);
+                if far {
+                    assert!(apart > 4.0 - 1e-3);
+                } else {
+                    assert!((apart - 1.0).abs() < 1e-2, "{apart}");
+                }
+            }
+            // Shuffled kinds: the cooperative task is not always in the same slot.
+            let slots: std::collections::BTreeSet<usize> = ls
+                .iter()
+                .map(|l| {
+                    l.tasks
+                        .iter()
+                        .position(|t| t.kind == coplan_sim::layout::KindName::Cooperative)
+                        .unwrap_or(0)
+                })
+                .collect();
+            assert_eq!(slots.len(), 3);
+        }
+    }
+
+    #[test]
+    fn the_ceiling_is_no_worse_than_the_best_order_and_the_room_adds_up() {
+        let layouts = coplan_sim::example_layouts();
+        let opts = Options::default();
+        let (runs, ceilings) = run_suite("shipped", &layouts[..1], &opts, 2, || {}).expect("runs");
+        assert_eq!(ceilings.len(), 6);
+        assert_eq!(runs.len(), 18);
+        for c in &ceilings {
+            let t = c.time.expect("some order finishes");
+            assert_eq!(c.order.len(), 3);
+            // Recompute the best order by hand.
+            let l = &layouts[0];
+            let cfg = Config {
+                layout: 0,
+                pattern: c.human.parse().expect("pattern"),
+                op: c.operator,
+                seed: c.seed,
+                model: HumanModel::OMNISCIENT,
+            };
+            let best = permutations(3)
+                .iter()
+                .filter_map(|o| run_order(l, &cfg, o, Evidence::Raw).expect("runs"))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(t, best);
+        }
+        let md = table1(&runs, &ceilings, &["noncoop", "proposed", "lookahead"]);
+        assert!(md.contains("Hindsight ceiling"), "{md}");
+        assert!(md.contains("| Non-cooperative (baseline) | 6 |"), "{md}");
+    }
 }

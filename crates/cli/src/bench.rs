@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use coplan_bench::mode2::Suite;
 use coplan_bench::{mode1, mode2, plot};
+use coplan_core::intent::Evidence;
+use coplan_sim::HumanModel;
 use serde_json::{json, Value};
 
 use crate::exit::BadInput;
@@ -17,8 +20,9 @@ pub enum BenchCmd {
     /// The mode-1 suite: passive, exhaustive, optimistic and proposed (λ1 = 10, λ2 = 1) on every
     /// scenario, several seeds each; optionally a random-scene sweep.
     Mode1(Mode1Args),
-    /// The mode-2 suite: every layout × human behaviour × operator, proposed and
-    /// non-cooperative.
+    /// The mode-2 suites: every layout × human behaviour × operator × human model, the
+    /// baseline, the paper's rules and the look-ahead, with each configuration's hindsight
+    /// ceiling (the best fixed robot task order).
     Mode2(Mode2Args),
 }
 
@@ -62,14 +66,55 @@ pub struct Mode1Args {
 /// `coplan bench mode2` arguments.
 #[derive(Args, Debug)]
 pub struct Mode2Args {
-    /// Folder of layout files.
+    /// Folder of layout files for the `shipped` suite.
     #[arg(long, default_value = "examples/layouts")]
     layouts: PathBuf,
+    /// Suites to run (repeatable, or `all`): shipped (the layouts folder), random (50 random
+    /// layouts, agents > 4 m apart), shared-start (50, the human 1 m from the robot).
+    #[arg(long, default_value = "shipped", value_parser = suite_name)]
+    suite: Vec<String>,
+    /// Human models to run (repeatable, or `all`): omniscient (knows every completion at once),
+    /// sight (learns a task is done only within 2.5 m of it), give-way (defers an independent
+    /// task the robot is clearly closer to).
+    #[arg(long, default_value = "omniscient", value_parser = model_name)]
+    human_model: Vec<String>,
+    /// How the belief mixes its evidence: raw (the paper's formula) or normalised.
+    #[arg(long, default_value = "raw", value_parser = crate::names::<Evidence>(Evidence::NAMES))]
+    evidence: Evidence,
     /// Seeds per configuration (1 gives the paper's 24 runs per method with 4 layouts).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
+    /// Seed of the random suites (the reported figures use the default; another seed gives a
+    /// fresh set of layouts, e.g. to develop a policy without tuning it to the reported ones).
+    #[arg(long, default_value_t = mode2::RANDOM_SEED)]
+    random_seed: u64,
+    /// Skip the hindsight ceiling (every fixed robot order of every configuration).
+    #[arg(long)]
+    no_ceiling: bool,
     #[command(flatten)]
     out: OutArgs,
+}
+
+fn suite_name(s: &str) -> std::result::Result<String, String> {
+    if s == "all" || Suite::NAMES.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "expected all or one of {}",
+            Suite::NAMES.join(", ")
+        ))
+    }
+}
+
+fn model_name(s: &str) -> std::result::Result<String, String> {
+    if s == "all" || HumanModel::NAMES.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "expected all or one of {}",
+            HumanModel::NAMES.join(", ")
+        ))
+    }
 }
 
 fn jobs(j: Option<usize>) -> usize {
@@ -257,35 +302,96 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
 }
 
 fn run_mode2(a: &Mode2Args) -> Result<()> {
-    let layouts = mode2::load_layouts(&a.layouts).map_err(bench_error)?;
-    let total = layouts.len() * 3 * 2 * a.repeat.max(1) * 2;
-    let pb = Progress::new("bench mode2", "runs", total, a.out.quiet);
-    let runs = mode2::run_all(&layouts, a.repeat, jobs(a.out.jobs), || pb.inc())
-        .map_err(BadInput::wrap)?;
-    pb.finish();
-    let per = runs.iter().filter(|r| r.policy == "proposed").count();
-    let timeouts = runs.iter().filter(|r| r.timed_out).count();
-    let mut md = format!(
-        "## Mode 2: cooperation suite\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method.\n\n### Table 1\n\n{}\n### Table 2 (proposed runs)\n\n{}",
-        layouts.len(),
-        a.repeat.max(1),
-        mode2::table1(&runs),
-        mode2::table2(&runs)
-    );
-    if timeouts > 0 {
-        md.push_str(&format!("\n{timeouts} episodes reached the time limit.\n"));
+    let pick = |given: &[String], names: &[&'static str]| -> Vec<&'static str> {
+        if given.iter().any(|g| g == "all") {
+            return names.to_vec();
+        }
+        names
+            .iter()
+            .copied()
+            .filter(|n| given.iter().any(|g| g == n))
+            .collect()
+    };
+    let suites: Vec<Suite> = pick(&a.suite, Suite::NAMES)
+        .iter()
+        .map(|n| n.parse().expect("a listed suite"))
+        .collect();
+    let models: Vec<HumanModel> = pick(&a.human_model, HumanModel::NAMES)
+        .iter()
+        .map(|n| n.parse().expect("a listed model"))
+        .collect();
+    let opts = mode2::Options {
+        repeat: a.repeat.max(1),
+        evidence: a.evidence,
+        human_models: models.clone(),
+        ceiling: !a.no_ceiling,
+        ..mode2::Options::default()
+    };
+    let mut loaded = Vec::new();
+    for &suite in &suites {
+        loaded.push((
+            suite,
+            mode2::suite_layouts(suite, &a.layouts, a.random_seed).map_err(bench_error)?,
+        ));
     }
+    let total: usize = loaded.iter().map(|(_, l)| mode2::episodes(l, &opts)).sum();
+    let pb = Progress::new("bench mode2", "episodes", total, a.out.quiet);
+    let policies: Vec<&str> = opts.policies.iter().map(|p| p.name()).collect();
+    let mut md = String::new();
+    let mut all_runs = Vec::new();
+    let mut all_ceilings = Vec::new();
+    let mut figures = Vec::new();
+    for (suite, layouts) in &loaded {
+        let (runs, ceilings) =
+            mode2::run_suite(suite.name(), layouts, &opts, jobs(a.out.jobs), || pb.inc())
+                .map_err(BadInput::wrap)?;
+        for model in &models {
+            let m = model.name();
+            let rs: Vec<mode2::Run> = runs
+                .iter()
+                .filter(|r| r.human_model == m)
+                .cloned()
+                .collect();
+            let cs: Vec<mode2::Ceiling> = ceilings
+                .iter()
+                .filter(|c| c.human_model == m)
+                .cloned()
+                .collect();
+            let per = rs.iter().filter(|r| r.policy == policies[0]).count();
+            md.push_str(&format!(
+                "## Mode 2: {} suite, {m} human\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method; evidence {}.\n\n### Table 1\n\n{}\n### Per layout (mean time over its configurations)\n\n{}\n### Table 2 (proposed runs)\n\n{}\n",
+                suite.name(),
+                layouts.len(),
+                opts.repeat,
+                opts.evidence.name(),
+                mode2::table1(&rs, &cs, &policies),
+                mode2::per_layout(&rs, &cs, &policies),
+                mode2::table2(&rs, "proposed")
+            ));
+            figures.push((
+                format!("mode2-progress-{}-{m}.svg", suite.name()),
+                policies
+                    .iter()
+                    .map(|p| (*p, mode2::mean_series(&rs, p)))
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        all_runs.extend(runs);
+        all_ceilings.extend(ceilings);
+    }
+    pb.finish();
     print_out(&md)?;
     if let Some(dir) = &a.out.out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        write_results(dir, "mode2", json!({"runs": runs}))?;
+        write_results(
+            dir,
+            "mode2",
+            json!({"evidence": opts.evidence.name(), "runs": all_runs, "ceilings": all_ceilings}),
+        )?;
         write(dir, "mode2.md", &md)?;
-        let series = [
-            ("proposed", mode2::mean_series(&runs, "proposed")),
-            ("non-cooperative", mode2::mean_series(&runs, "noncoop")),
-        ];
-        plot::mode2_progress(&dir.join("mode2-progress.svg"), &series)
-            .map_err(anyhow::Error::new)?;
+        for (name, series) in &figures {
+            plot::mode2_progress(&dir.join(name), series).map_err(anyhow::Error::new)?;
+        }
     }
     Ok(())
 }

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use coplan_core::intent::{IntentBelief, IntentParams, Policy};
+use coplan_core::intent::{Evidence, IntentBelief, IntentParams, Policy};
 use coplan_core::wire::IntentReport;
-use coplan_sim::{run_episode, Episode, Layout, Pattern, StepRecord};
+use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde_json::json;
 
 use crate::exit::BadInput;
@@ -28,6 +28,11 @@ pub struct IntentArgs {
     /// ε: speed (m/s) below which the heading cue is neutral.
     #[arg(long, default_value_t = 0.05)]
     epsilon: f64,
+    /// How the evidence enters the belief: raw (the paper's p_t ∝ (1−γ)p_{t−1} + γ·exp(−αd+βc),
+    /// mixed then normalised) or normalised (the evidence normalised over the remaining tasks
+    /// before mixing). See docs/intent.md.
+    #[arg(long, default_value = "raw", value_parser = crate::names::<Evidence>(Evidence::NAMES))]
+    evidence: Evidence,
 }
 
 impl IntentArgs {
@@ -37,6 +42,7 @@ impl IntentArgs {
             beta: self.beta,
             gamma: self.gamma,
             epsilon: self.epsilon,
+            evidence: self.evidence,
         };
         p.validate().map_err(|name| {
             BadInput::msg(format!(
@@ -76,9 +82,16 @@ pub struct SimCmd {
     /// 0.8 s reaction, more noise).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     operator: u8,
-    /// The robot's policy: proposed (intent-aware coordination) or noncoop (nearest task).
+    /// The robot's policy: proposed (the paper's intent-aware rules), noncoop (the nearest
+    /// task, no intent model) or lookahead (the task that finishes everything soonest in
+    /// expectation under the belief; beyond the paper, see docs/intent.md).
     #[arg(long, value_parser = crate::names::<Policy>(Policy::NAMES))]
     policy: Policy,
+    /// What the simulated human knows: omniscient (every completion at once), sight (learns a
+    /// task is done only within 2.5 m of it) or give-way (defers an independent task the robot
+    /// heads for and is clearly closer to).
+    #[arg(long, default_value = "omniscient", value_parser = crate::names::<HumanModel>(HumanModel::NAMES))]
+    human_model: HumanModel,
     /// Seed of the human model.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -167,6 +180,7 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     let pattern = a.human;
     let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
         .and_then(|e| e.with_intent(params))
+        .map(|e| e.with_human_model(a.human_model))
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", a.layout.display()))?;
     let started = std::time::Instant::now();
@@ -239,6 +253,8 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         "human": pattern.name(),
         "operator": a.operator,
         "policy": a.policy.name(),
+        "human_model": a.human_model.name(),
+        "evidence": params.evidence.name(),
         "seed": a.seed,
         "completion_time": result.completion_time,
         "timed_out": result.timed_out,

@@ -102,9 +102,13 @@ pub struct PlannerArgs {
     /// The task layout (mode 2), as for `coplan sim`.
     #[arg(long)]
     layout: Option<PathBuf>,
-    /// Mode-2 policy: proposed (intent-aware) or noncoop (nearest task).
+    /// Mode-2 policy: proposed (the paper's intent-aware rules), noncoop (nearest task) or
+    /// lookahead (least expected time to finish everything; docs/intent.md).
     #[arg(long, default_value = "proposed", value_parser = crate::names::<Policy>(Policy::NAMES))]
     policy: Policy,
+    /// How the mode-2 belief mixes its evidence: raw (the paper's formula) or normalised.
+    #[arg(long, default_value = "raw", value_parser = crate::names::<coplan_core::intent::Evidence>(coplan_core::intent::Evidence::NAMES))]
+    evidence: coplan_core::intent::Evidence,
     #[command(flatten)]
     session: SessionArgs,
     /// How long a question waits for an answer before the session gives up, seconds.
@@ -228,6 +232,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         scene,
         layout,
         policy: a.policy,
+        evidence: a.evidence,
         session: a.session.config()?,
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,

@@ -58,6 +58,10 @@ pub struct ServeCmd {
     /// How long a finished mission stays readable, seconds.
     #[arg(long, default_value_t = 600.0)]
     retention: f64,
+    /// How cooperation episodes' intent beliefs mix their evidence when a request does not
+    /// say: raw (the paper's formula) or normalised (docs/intent.md).
+    #[arg(long, default_value = "raw", value_parser = crate::names::<coplan_core::intent::Evidence>(coplan_core::intent::Evidence::NAMES))]
+    evidence: coplan_core::intent::Evidence,
 }
 
 fn token() -> Result<String> {
@@ -151,6 +155,7 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
         answer_timeout: Some(std::time::Duration::from_secs_f64(a.answer_timeout)),
         max_live_missions: a.max_live_missions,
         retention: std::time::Duration::from_secs_f64(a.retention),
+        evidence: a.evidence,
         ..ServerConfig::new(scene, token.clone())
     };
     if let Some(p) = &a.token_file {

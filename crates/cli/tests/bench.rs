@@ -105,13 +105,28 @@ fn mode2_bench_tables_and_figure() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("24 runs per method"), "{stdout}");
-    assert!(stdout.contains("| Proposed | 24 |"));
+    assert!(
+        stdout.contains("24 runs per method; evidence raw"),
+        "{stdout}"
+    );
+    for row in [
+        "| Non-cooperative (baseline) | 24 |",
+        "| Proposed (paper's rules) | 24 |",
+        "| Look-ahead | 24 |",
+        "| Hindsight ceiling (best fixed robot order) | 24 |",
+        "| paper-arena |",
+        "| wall |",
+        "| 71.9 % |",
+    ] {
+        assert!(stdout.contains(row), "{row} in {stdout}");
+    }
     let v: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
             .expect("json");
     let runs = v["mode2"]["runs"].as_array().expect("runs");
-    assert_eq!(runs.len(), 48);
+    assert_eq!(runs.len(), 72);
+    let ceilings = v["mode2"]["ceilings"].as_array().expect("ceilings");
+    assert_eq!(ceilings.len(), 24);
     for r in runs {
         let p = r["progress"].as_array().expect("progress");
         assert_eq!(
@@ -124,9 +139,60 @@ fn mode2_bench_tables_and_figure() {
             "progress never drops"
         );
     }
-    let svg = std::fs::read_to_string(out.join("mode2-progress.svg")).expect("figure");
+    for c in ceilings {
+        // The best order is an order of the layout's three tasks.
+        let mut order: Vec<&str> = c["order"]
+            .as_array()
+            .expect("order")
+            .iter()
+            .map(|x| x.as_str().expect("id"))
+            .collect();
+        order.sort();
+        order.dedup();
+        assert_eq!(order.len(), 3, "{c}");
+        assert!(c["time"].as_f64().expect("time") > 0.0);
+    }
+    let svg =
+        std::fs::read_to_string(out.join("mode2-progress-shipped-omniscient.svg")).expect("figure");
     assert!(svg.contains("<polyline") || svg.contains("<path"));
     std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args([
+            "bench",
+            "mode2",
+            "--human-model",
+            "all",
+            "--no-ceiling",
+            "--evidence",
+            "normalised",
+            "--quiet",
+        ])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for m in ["omniscient", "sight", "give-way"] {
+        assert!(
+            stdout.contains(&format!("## Mode 2: shipped suite, {m} human")),
+            "{stdout}"
+        );
+    }
+    assert!(stdout.contains("evidence normalised"));
+    assert!(!stdout.contains("Hindsight ceiling"));
+    for (flag, value) in [("--suite", "everything"), ("--human-model", "psychic")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+            .current_dir(root())
+            .args(["bench", "mode2", flag, value])
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(value));
+    }
 }
 
 #[test]

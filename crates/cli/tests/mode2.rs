@@ -228,3 +228,84 @@ fn bad_mode2_input_is_named() {
     );
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn intent_follows_the_papers_formula_by_default_and_the_old_reading_on_request() {
+    // Two tasks 1 m and 3 m from the human's start; γ = 0.5. The expected beliefs were
+    // computed by hand from p_t ∝ (1 − γ)·p_{t−1} + γ·exp(−0.3·d + c) (see the unit test
+    // `the_literal_formula_matches_a_hand_computed_trace` for the arithmetic).
+    let layout = r#"{"tasks": [
+        {"id": "near", "kind": "independent", "pos": [6, 1]},
+        {"id": "far", "kind": "independent", "pos": [2, 1]}]}"#;
+    let dir = common::tmp("intent-literal");
+    let lp = dir.join("layout.json");
+    std::fs::write(&lp, layout).expect("layout");
+    let csv = "t,x,y,completed\n0.00,5,1,\n0.01,5.01,1,\n0.02,5.0101,1,\n";
+    let beliefs = |extra: &[&str]| -> Vec<f64> {
+        let mut args = vec![
+            "intent",
+            "--layout",
+            lp.to_str().expect("utf8"),
+            "--trajectory",
+            "-",
+            "--gamma",
+            "0.5",
+        ];
+        args.extend_from_slice(extra);
+        let out = run(&args, csv);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout)
+            .expect("utf8")
+            .lines()
+            .map(|l| {
+                let v: Value = serde_json::from_str(l).expect("json");
+                v["belief"]["near"].as_f64().expect("p")
+            })
+            .collect()
+    };
+    let raw = beliefs(&[]);
+    let want = [0.577_826_778_289, 0.819_719_918_952, 0.727_416_642_666];
+    for (got, want) in raw.iter().zip(want) {
+        assert!((got - want).abs() < 1e-9, "{raw:?}");
+    }
+    assert_eq!(raw, beliefs(&["--evidence", "raw"]));
+    // The normalised reading: the first step is 0.25 + 0.5·e^−0.3/(e^−0.3 + e^−0.9).
+    let norm = beliefs(&["--evidence", "normalised"]);
+    let (e1, e2) = ((-0.3f64).exp(), (-0.9f64).exp());
+    assert!(
+        (norm[0] - (0.25 + 0.5 * e1 / (e1 + e2))).abs() < 1e-12,
+        "{norm:?}"
+    );
+    assert_ne!(norm, raw);
+    let out = run(
+        &[
+            "intent",
+            "--layout",
+            lp.to_str().expect("utf8"),
+            "--trajectory",
+            "-",
+            "--evidence",
+            "mixed",
+        ],
+        csv,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sim_takes_every_policy_and_human_model() {
+    for policy in ["proposed", "noncoop", "lookahead"] {
+        for model in ["omniscient", "sight", "give-way"] {
+            let v = sim("wall", "rational-b", "1", policy, &["--human-model", model]);
+            assert_eq!(v["timed_out"], false, "{policy} {model}");
+            assert_eq!(v["human_model"], model);
+            assert_eq!(v["policy"], policy);
+            assert_eq!(v["evidence"], "raw");
+        }
+    }
+}

@@ -416,7 +416,7 @@ fn long_commands_report_progress_without_a_terminal() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("coplan bench mode2:") && err.contains("runs in"),
+        err.contains("coplan bench mode2:") && err.contains("episodes in"),
         "{err}"
     );
     let quiet = Command::new(env!("CARGO_BIN_EXE_coplan"))
@@ -425,7 +425,7 @@ fn long_commands_report_progress_without_a_terminal() {
         .output()
         .expect("bench");
     assert!(
-        !String::from_utf8_lossy(&quiet.stderr).contains("runs"),
+        !String::from_utf8_lossy(&quiet.stderr).contains("episodes"),
         "--quiet"
     );
 }

@@ -4,9 +4,14 @@
 //! p_t over which remaining task the human is heading for, from two geometric cues: the distance
 //! d to each task and the alignment c between the human's heading and the direction to the task.
 //! Evidence is p̃(i) = exp(−α·d + β·c); the belief is smoothed as
-//! p_t ∝ (1 − γ)·p_{t−1} + γ·p̃_t. On it, the [`Coordinator`] applies the paper's rules: switch
-//! targets only when confident and not committed, join the human on a cooperative task, and take
-//! complementary work when the human heads for an independent one.
+//! p_t ∝ (1 − γ)·p_{t−1} + γ·p̃_t, literally (the raw score mixed, then normalised:
+//! [`Evidence::Raw`], the default); [`Evidence::Normalised`] normalises p̃ over the remaining
+//! tasks before mixing, our earlier reading. On the belief, the [`Coordinator`] applies the
+//! paper's rules: switch targets only when confident and not committed, join the human on a
+//! cooperative task, and take complementary work when the human heads for an independent one.
+//! Beyond the paper, [`Policy::Lookahead`] picks the robot's task by the expected time to finish
+//! everything, and [`Coordinator::fixed`] follows a given order (the hindsight ceiling of the
+//! benchmark tries every one).
 //!
 //! Everything here is allocation-free per step: buffers are sized once, for the task list.
 //!
@@ -40,6 +45,47 @@ pub struct Task {
     pub kind: TaskKind,
 }
 
+/// How the evidence enters the belief.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Evidence {
+    /// The paper's formula as written: p_t ∝ (1 − γ)·p_{t−1} + γ·exp(−αd + βc).
+    #[default]
+    Raw,
+    /// The evidence normalised over the remaining tasks first, then mixed (our earlier
+    /// reading): the evidence's weight does not depend on how far all tasks are.
+    Normalised,
+}
+
+impl Evidence {
+    /// Every mode's name.
+    pub const NAMES: &'static [&'static str] = &["raw", "normalised"];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Evidence::Raw => "raw",
+            Evidence::Normalised => "normalised",
+        }
+    }
+}
+
+impl std::str::FromStr for Evidence {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "raw" => Ok(Evidence::Raw),
+            "normalised" | "normalized" => Ok(Evidence::Normalised),
+            _ => Err(crate::error::UnknownName {
+                what: "evidence mode",
+                given: s.to_string(),
+                expected: Self::NAMES,
+            }),
+        }
+    }
+}
+
 /// Parameters of the intent belief.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntentParams {
@@ -51,6 +97,8 @@ pub struct IntentParams {
     pub gamma: f64,
     /// ε: speed below which the heading cue is neutral, m/s, default 0.05.
     pub epsilon: f64,
+    /// How the evidence is mixed in, default [`Evidence::Raw`] (the paper's formula).
+    pub evidence: Evidence,
 }
 
 impl Default for IntentParams {
@@ -60,6 +108,7 @@ impl Default for IntentParams {
             beta: 1.0,
             gamma: 0.02,
             epsilon: 0.05,
+            evidence: Evidence::Raw,
         }
     }
 }
@@ -84,6 +133,10 @@ impl IntentParams {
         Ok(())
     }
 }
+
+/// How much closer (metres of path) the human must have come to a cooperative task during a
+/// wait window for the look-ahead to keep waiting there.
+const LOOKAHEAD_APPROACH: f64 = 0.5;
 
 /// Distance under which the direction to a task is taken as undefined (metres).
 const DIR_EPS: f64 = 1e-3;
@@ -135,15 +188,18 @@ impl IntentBelief {
 
     /// One update from the human's position `x` after `dt` seconds, with `completed[i]` true
     /// for finished tasks. The order is: (1) mask finished tasks and renormalise the previous
-    /// belief over the remaining ones, (2) normalise the evidence over the remaining tasks,
-    /// (3) mix, which is again a distribution. The first update (no previous position) has a
-    /// neutral heading cue.
+    /// belief over the remaining ones; then with [`Evidence::Raw`] (2) mix the raw evidence
+    /// exp(−αd + βc) with the previous belief and (3) normalise, the paper's formula; with
+    /// [`Evidence::Normalised`] (2) normalise the evidence over the remaining tasks and (3) mix,
+    /// which is again a distribution. The first update (no previous position) has a neutral
+    /// heading cue.
     pub fn update(&mut self, x: Point, dt: f64, completed: &[bool]) {
         let IntentParams {
             alpha,
             beta,
             gamma,
             epsilon,
+            evidence,
         } = self.params;
         // (1) Mask and renormalise the previous belief.
         let mut mass = 0.0;
@@ -182,8 +238,7 @@ impl IntentBelief {
             _ => None,
         };
         self.prev = Some(x);
-        // (2) Evidence, normalised over the remaining tasks. Exponents are shifted by their
-        // maximum before exp() so that distant tasks never underflow everything to zero.
+        // (2) Evidence per remaining task (its exponent first).
         let mut top = f64::NEG_INFINITY;
         for (i, t) in self.tasks.iter().enumerate() {
             if completed.get(i).copied().unwrap_or(false) {
@@ -200,14 +255,33 @@ impl IntentBelief {
             self.evidence[i] = e;
             top = top.max(e);
         }
-        let mut z = 0.0;
-        for e in self.evidence.iter_mut() {
-            *e = if e.is_finite() { (*e - top).exp() } else { 0.0 };
-            z += *e;
-        }
-        // (3) Mix.
-        for (q, e) in self.p.iter_mut().zip(&self.evidence) {
-            *q = (1.0 - gamma) * *q + gamma * e / z;
+        match evidence {
+            Evidence::Raw => {
+                // p ∝ (1 − γ)·p + γ·exp(e), then normalised.
+                let mut z = 0.0;
+                for (q, e) in self.p.iter_mut().zip(&self.evidence) {
+                    let raw = if e.is_finite() { e.exp() } else { 0.0 };
+                    *q = (1.0 - gamma) * *q + gamma * raw;
+                    z += *q;
+                }
+                if z > 0.0 {
+                    for q in self.p.iter_mut() {
+                        *q /= z;
+                    }
+                }
+            }
+            Evidence::Normalised => {
+                // Exponents shifted by their maximum before exp() so that distant tasks never
+                // underflow everything to zero.
+                let mut z = 0.0;
+                for e in self.evidence.iter_mut() {
+                    *e = if e.is_finite() { (*e - top).exp() } else { 0.0 };
+                    z += *e;
+                }
+                for (q, e) in self.p.iter_mut().zip(&self.evidence) {
+                    *q = (1.0 - gamma) * *q + gamma * e / z;
+                }
+            }
         }
     }
 }
@@ -247,17 +321,22 @@ pub enum Policy {
     /// The baseline: the nearest uncompleted task, no intent model (`noncoop`).
     #[serde(rename = "noncoop")]
     NonCooperative,
+    /// Beyond the paper: the task that minimises the expected time to finish everything, under
+    /// the belief, by path distances ([`crate::lookahead`]) (`lookahead`).
+    #[serde(rename = "lookahead")]
+    Lookahead,
 }
 
 impl Policy {
     /// Every policy's name, as the command line and the APIs spell it.
-    pub const NAMES: &'static [&'static str] = &["proposed", "noncoop"];
+    pub const NAMES: &'static [&'static str] = &["proposed", "noncoop", "lookahead"];
 
     /// Its name.
     pub fn name(self) -> &'static str {
         match self {
             Policy::Proposed => "proposed",
             Policy::NonCooperative => "noncoop",
+            Policy::Lookahead => "lookahead",
         }
     }
 }
@@ -269,6 +348,7 @@ impl std::str::FromStr for Policy {
         match s {
             "proposed" => Ok(Policy::Proposed),
             "noncoop" => Ok(Policy::NonCooperative),
+            "lookahead" => Ok(Policy::Lookahead),
             _ => Err(crate::error::UnknownName {
                 what: "policy",
                 given: s.to_string(),
@@ -278,8 +358,40 @@ impl std::str::FromStr for Policy {
     }
 }
 
+/// Parameters of the look-ahead policy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LookaheadParams {
+    /// The robot's cruise speed, m/s (default 1.0, the simulator's UAV).
+    pub robot_speed: f64,
+    /// The human's speed before any is observed, m/s (default 0.7).
+    pub human_speed: f64,
+    /// Smallest human speed the estimate may fall to, m/s (default 0.2: a human standing still
+    /// is about to move, not gone).
+    pub min_human_speed: f64,
+    /// Smoothing rate of the human-speed estimate per update (default 0.01: about 1 s at
+    /// 100 Hz).
+    pub speed_gamma: f64,
+    /// Time both agents stay at a task to complete it, seconds (default 1.0).
+    pub dwell: f64,
+    /// A better task must save at least this much expected time to switch to it, seconds
+    /// (default 0.5): stability against a flickering belief.
+    pub switch_margin: f64,
+}
+
+impl Default for LookaheadParams {
+    fn default() -> Self {
+        LookaheadParams {
+            robot_speed: 1.0,
+            human_speed: 0.7,
+            min_human_speed: 0.2,
+            speed_gamma: 0.01,
+            dwell: 1.0,
+            switch_margin: 0.5,
+        }
+    }
+}
+
 /// The robot's task choice, kept across steps.
-#[derive(Debug, Clone)]
 pub struct Coordinator {
     params: CoordParams,
     policy: Policy,
@@ -287,11 +399,36 @@ pub struct Coordinator {
     target: Option<usize>,
     /// Seconds spent waiting at the current (cooperative) target.
     waited: f64,
-    /// A cooperative task whose wait timed out: not chosen again while other tasks remain,
-    /// until the human is committed to it (within r_commit). Without this rule the robot
-    /// oscillates: the timeout sends it away, and a belief still near τ from the distance cue
-    /// alone calls it straight back to wait again.
+    /// The cooperative task whose wait just timed out: not chosen again until the robot has
+    /// reached another task or it is done (the baseline), or until the belief says the human
+    /// heads for it (the paper's rules, which re-evaluate the belief after a time-out).
     given_up: Option<usize>,
+    /// A fixed task order (the benchmark's hindsight ceiling): the first uncompleted task, with
+    /// no time-out at a cooperative one.
+    order: Option<Vec<usize>>,
+    /// Travel distances for the look-ahead.
+    dist: Box<dyn crate::lookahead::Distances + Send + Sync>,
+    look: LookaheadParams,
+    /// The human's estimated speed and last position, for the look-ahead.
+    human_speed: f64,
+    last_human: Option<Point>,
+    /// The human's travel distance to the waited-at task when the current wait window began
+    /// (the look-ahead's time-out rule).
+    wait_start_human: f64,
+    /// Scratch belief for the look-ahead (sized once).
+    scratch: Vec<f64>,
+}
+
+impl std::fmt::Debug for Coordinator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Coordinator")
+            .field("policy", &self.policy)
+            .field("target", &self.target)
+            .field("waited", &self.waited)
+            .field("given_up", &self.given_up)
+            .field("order", &self.order)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Why the coordinator chose what it chose (for traces, the APIs and tests).
@@ -312,6 +449,10 @@ pub enum Reason {
     Follow,
     /// The wait at a cooperative task timed out.
     WaitTimeout,
+    /// The look-ahead found a task that finishes everything sooner.
+    Lookahead,
+    /// The next task of a fixed order.
+    Order,
 }
 
 impl Reason {
@@ -325,13 +466,17 @@ impl Reason {
             Reason::Complement => "complement",
             Reason::Follow => "follow",
             Reason::WaitTimeout => "wait_timeout",
+            Reason::Lookahead => "lookahead",
+            Reason::Order => "order",
         }
     }
 }
 
 impl Coordinator {
-    /// A coordinator for `tasks`.
+    /// A coordinator for `tasks` (straight-line distances for the look-ahead; see
+    /// [`Coordinator::with_distances`]).
     pub fn new(tasks: &[Task], policy: Policy, params: CoordParams) -> Self {
+        let look = LookaheadParams::default();
         Coordinator {
             params,
             policy,
@@ -339,7 +484,38 @@ impl Coordinator {
             target: None,
             waited: 0.0,
             given_up: None,
+            order: None,
+            dist: Box::new(crate::lookahead::Euclidean(
+                tasks.iter().map(|t| t.pos).collect(),
+            )),
+            human_speed: look.human_speed,
+            look,
+            last_human: None,
+            wait_start_human: f64::INFINITY,
+            scratch: vec![0.0; tasks.len()],
         }
+    }
+
+    /// A coordinator that visits `tasks` in `order` (task indices), waiting at a cooperative
+    /// task until it is done.
+    pub fn fixed(tasks: &[Task], order: Vec<usize>, params: CoordParams) -> Self {
+        Coordinator {
+            order: Some(order),
+            ..Coordinator::new(tasks, Policy::NonCooperative, params)
+        }
+    }
+
+    /// Plans the look-ahead with these distances (path lengths around obstacles).
+    pub fn with_distances(mut self, d: Box<dyn crate::lookahead::Distances + Send + Sync>) -> Self {
+        self.dist = d;
+        self
+    }
+
+    /// Sets the look-ahead's parameters.
+    pub fn with_lookahead(mut self, look: LookaheadParams) -> Self {
+        self.human_speed = look.human_speed;
+        self.look = look;
+        self
     }
 
     /// The current target.
@@ -372,6 +548,10 @@ impl Coordinator {
         best.map(|(i, _)| i)
     }
 
+    fn arrived(&self, robot: Point, t: usize) -> bool {
+        crate::scene::distance(robot, self.tasks[t].pos) <= self.params.arrive_radius
+    }
+
     /// One decision: the robot at `robot`, the human at `human`, the belief `belief` (the
     /// baseline ignores both), tasks done in `completed`, `dt` seconds since the last call.
     /// Returns the target and why.
@@ -383,30 +563,40 @@ impl Coordinator {
         completed: &[bool],
         dt: f64,
     ) -> (Option<usize>, Reason) {
+        self.observe_human(human, dt);
         if let Some(t) = self.target {
             if completed[t] {
+                // The other task it turned to is done (by either agent): the task given up on
+                // may be chosen again.
+                if self.given_up.is_some_and(|g| g != t) {
+                    self.given_up = None;
+                }
                 self.target = None;
                 self.waited = 0.0;
-            }
-        }
-        if let Some(g) = self.given_up {
-            let remaining = completed.iter().filter(|&&c| !c).count();
-            let human_there =
-                crate::scene::distance(human, self.tasks[g].pos) <= self.params.r_commit;
-            if completed[g] || remaining == 1 || human_there {
-                self.given_up = None;
             }
         }
         if completed.iter().all(|&c| c) {
             self.target = None;
             return (None, Reason::Done);
         }
+        if let Some(order) = &self.order {
+            let next = order.iter().copied().find(|&i| !completed[i]);
+            let reason = if next == self.target {
+                Reason::Keep
+            } else {
+                Reason::Order
+            };
+            self.target = next;
+            return (self.target, reason);
+        }
+        self.release_given_up(robot, belief, completed);
         // Waiting at a cooperative target: count, and re-evaluate after the timeout.
         let mut timed_out = false;
         if let Some(t) = self.target {
-            let arrived =
-                crate::scene::distance(robot, self.tasks[t].pos) <= self.params.arrive_radius;
-            if self.tasks[t].kind == TaskKind::Cooperative && arrived {
+            if self.tasks[t].kind == TaskKind::Cooperative && self.arrived(robot, t) {
+                if self.waited == 0.0 {
+                    self.wait_start_human = self.dist.to_task(human, t);
+                }
                 self.waited += dt;
                 if self.waited >= self.params.wait_timeout {
                     timed_out = true;
@@ -415,10 +605,24 @@ impl Coordinator {
                 self.waited = 0.0;
             }
         }
+        if timed_out && self.policy == Policy::Lookahead {
+            let current = self.target.expect("timed out on a target");
+            self.waited = 0.0;
+            return self.lookahead_timeout(robot, human, belief, completed, current);
+        }
         if timed_out {
             let current = self.target.expect("timed out on a target");
-            self.given_up = Some(current);
             self.waited = 0.0;
+            // The paper's rules re-evaluate the belief: a human still heading here is waited
+            // for; otherwise, and always for the baseline, the robot turns to other work.
+            let human_coming = self.policy != Policy::NonCooperative
+                && belief
+                    .most_likely()
+                    .is_some_and(|(g, rho)| g == current && rho >= self.params.tau);
+            if human_coming {
+                return (self.target, Reason::Keep);
+            }
+            self.given_up = Some(current);
             let other = self.nearest(robot, completed, |i, _| i != current);
             return match other {
                 Some(o) => {
@@ -442,7 +646,190 @@ impl Coordinator {
                 (self.target, Reason::Keep)
             }
             Policy::Proposed => self.step_proposed(robot, belief, completed),
+            Policy::Lookahead => self.step_lookahead(robot, human, belief, completed),
         }
+    }
+
+    /// When the task given up after a time-out may be chosen again. Only what the paper's
+    /// robot knows is used: for the baseline and the look-ahead, its own progress (it reached
+    /// another task, or that task is done) and the task status; for the paper's rules, also the
+    /// belief ("re-evaluate the belief").
+    fn release_given_up(&mut self, robot: Point, belief: &IntentBelief, completed: &[bool]) {
+        let Some(g) = self.given_up else {
+            return;
+        };
+        let remaining = completed.iter().filter(|&&c| !c).count();
+        let reached_other = self
+            .target
+            .is_some_and(|t| t != g && self.arrived(robot, t));
+        // The look-ahead's time-out rule already weighed the belief: only its own progress
+        // releases the task.
+        let belief_says = self.policy == Policy::Proposed
+            && belief
+                .most_likely()
+                .is_some_and(|(i, rho)| i == g && rho >= self.params.tau);
+        if completed[g] || remaining == 1 || reached_other || belief_says {
+            self.given_up = None;
+        }
+    }
+
+    /// Updates the human-speed estimate from the human's displacement.
+    fn observe_human(&mut self, human: Point, dt: f64) {
+        if let Some(prev) = self.last_human {
+            if dt > 0.0 {
+                let v = crate::scene::distance(prev, human) / dt;
+                // Only moving steps count: a human standing still is about to move.
+                if v > 0.05 && v.is_finite() {
+                    let g = self.look.speed_gamma;
+                    self.human_speed = (1.0 - g) * self.human_speed + g * v;
+                }
+            }
+        }
+        self.last_human = Some(human);
+    }
+
+    /// The look-ahead: the task whose expected completion time of everything is least; the
+    /// current target is kept unless another saves at least the switching margin, or while the
+    /// robot is committed to it (within r_commit), as in the paper's rules.
+    fn step_lookahead(
+        &mut self,
+        robot: Point,
+        human: Point,
+        belief: &IntentBelief,
+        completed: &[bool],
+    ) -> (Option<usize>, Reason) {
+        let committed = self.target.is_some_and(|t| {
+            !completed[t]
+                && crate::scene::distance(robot, self.tasks[t].pos) <= self.params.r_commit
+        });
+        if committed {
+            return (self.target, Reason::Keep);
+        }
+        self.scratch.copy_from_slice(belief.probabilities());
+        let Some((pick, e)) = self.lookahead_best(robot, human, completed, self.given_up) else {
+            return (self.target, Reason::Keep);
+        };
+        if Some(pick) == self.target {
+            return (self.target, Reason::Keep);
+        }
+        // The current target's value, for the switching margin.
+        if let Some(t) = self
+            .target
+            .filter(|&t| !completed[t] && self.given_up != Some(t))
+        {
+            let current = self.expected_for(robot, human, completed, t);
+            if e > current - self.look.switch_margin {
+                return (self.target, Reason::Keep);
+            }
+        }
+        self.target = Some(pick);
+        (self.target, Reason::Lookahead)
+    }
+
+    /// The model's expected completion time if the robot heads for `t` (belief in scratch).
+    fn expected_for(&self, robot: Point, human: Point, completed: &[bool], t: usize) -> f64 {
+        let mut remaining = 0u64;
+        for (i, &c) in completed
+            .iter()
+            .enumerate()
+            .take(crate::lookahead::MAX_TASKS)
+        {
+            if !c {
+                remaining |= 1 << i;
+            }
+        }
+        self.model()
+            .expected_time(robot, human, remaining, &self.scratch, t)
+    }
+
+    fn model(&self) -> crate::lookahead::Model<'_> {
+        crate::lookahead::Model {
+            tasks: &self.tasks,
+            dist: self.dist.as_ref(),
+            robot_speed: self.look.robot_speed,
+            human_speed: self.human_speed.max(self.look.min_human_speed),
+            dwell: self.look.dwell,
+            wait_timeout: self.params.wait_timeout,
+        }
+    }
+
+    /// The look-ahead at the end of a wait window: keep waiting while the belief says the human
+    /// is coming and the human has actually got closer during the window (a human passing by
+    /// looks like one coming); otherwise the belief in this task is set aside (the human did not
+    /// come) and the model picks among every remaining task, staying included.
+    fn lookahead_timeout(
+        &mut self,
+        robot: Point,
+        human: Point,
+        belief: &IntentBelief,
+        completed: &[bool],
+        current: usize,
+    ) -> (Option<usize>, Reason) {
+        let now = self.dist.to_task(human, current);
+        let approached = now < self.wait_start_human - LOOKAHEAD_APPROACH;
+        let coming = belief
+            .most_likely()
+            .is_some_and(|(g, rho)| g == current && rho >= self.params.tau);
+        if coming && approached {
+            return (self.target, Reason::Keep);
+        }
+        let mut z = 0.0;
+        for (i, q) in self.scratch.iter_mut().enumerate() {
+            *q = if i == current || completed[i] {
+                0.0
+            } else {
+                belief.probabilities()[i]
+            };
+            z += *q;
+        }
+        if z > 0.0 {
+            for q in self.scratch.iter_mut() {
+                *q /= z;
+            }
+        }
+        let pick = self.lookahead_best(robot, human, completed, None);
+        match pick {
+            Some((p, _)) if p != current => {
+                self.given_up = Some(current);
+                self.target = Some(p);
+                (self.target, Reason::WaitTimeout)
+            }
+            _ => (self.target, Reason::Keep),
+        }
+    }
+
+    /// The task with the least expected completion time of everything under the belief in
+    /// `self.scratch`, skipping `skip`.
+    fn lookahead_best(
+        &self,
+        robot: Point,
+        human: Point,
+        completed: &[bool],
+        skip: Option<usize>,
+    ) -> Option<(usize, f64)> {
+        let mut remaining = 0u64;
+        for (i, &c) in completed
+            .iter()
+            .enumerate()
+            .take(crate::lookahead::MAX_TASKS)
+        {
+            if !c {
+                remaining |= 1 << i;
+            }
+        }
+        let model = self.model();
+        let mut best: Option<(usize, f64)> = None;
+        let n = self.tasks.len().min(crate::lookahead::MAX_TASKS);
+        for (i, &done) in completed.iter().enumerate().take(n) {
+            if done || skip == Some(i) {
+                continue;
+            }
+            let e = model.expected_time(robot, human, remaining, &self.scratch, i);
+            if best.is_none_or(|(_, b)| e < b) {
+                best = Some((i, e));
+            }
+        }
+        best
     }
 
     fn step_proposed(
@@ -507,15 +894,65 @@ mod tests {
     }
 
     #[test]
-    fn first_update_matches_hand_computation() {
-        // Tasks at distance 1 and 3 from the human; first step: neutral heading.
+    fn the_literal_formula_matches_a_hand_computed_trace() {
+        // p_t ∝ (1 − γ)·p_{t−1} + γ·exp(−α·d + β·c), γ = 0.5, α = 0.3, β = 1. Tasks at x = 1 and
+        // x = −3. The values below were computed by hand (a calculator), step by step.
         let mut b = IntentBelief::new(&[[1.0, 0.0], [-3.0, 0.0]], params(0.5));
+        // Step 1 at the origin, no heading yet: raw scores e^−0.3 = 0.740818, e^−0.9 =
+        // 0.406570; mixed 0.25 + 0.370409 = 0.620409 and 0.25 + 0.203285 = 0.453285; their
+        // sum 1.073694; normalised 0.577827 / 0.422173.
+        b.update([0.0, 0.0], 0.01, &[false, false]);
+        assert!((b.probabilities()[0] - 0.577_826_778_289).abs() < 1e-9);
+        assert!((b.probabilities()[1] - 0.422_173_221_711).abs() < 1e-9);
+        // Step 2: 1 cm towards task 0 in 10 ms (1 m/s ≥ ε): c = +1 and −1, d = 0.99 and 3.01;
+        // raw e^0.703 = 2.019811, e^−1.903 = 0.149124.
+        b.update([0.01, 0.0], 0.01, &[false, false]);
+        assert!((b.probabilities()[0] - 0.819_719_918_952).abs() < 1e-9);
+        assert!((b.probabilities()[1] - 0.180_280_081_048).abs() < 1e-9);
+        // Step 3: 0.1 mm in 10 ms (0.01 m/s < ε): no heading cue, d = 0.9899 and 3.0101.
+        b.update([0.0101, 0.0], 0.01, &[false, false]);
+        assert!((b.probabilities()[0] - 0.727_416_642_666).abs() < 1e-9);
+        assert!((b.probabilities()[1] - 0.272_583_357_334).abs() < 1e-9);
+    }
+
+    #[test]
+    fn normalised_evidence_mixes_a_distribution() {
+        // Our earlier reading: the evidence normalised over the remaining tasks, then mixed.
+        let mut b = IntentBelief::new(
+            &[[1.0, 0.0], [-3.0, 0.0]],
+            IntentParams {
+                evidence: Evidence::Normalised,
+                ..params(0.5)
+            },
+        );
         b.update([0.0, 0.0], 0.01, &[false, false]);
         let e1 = (-0.3f64).exp();
         let e2 = (-0.9f64).exp();
         let want = 0.5 * 0.5 + 0.5 * e1 / (e1 + e2);
         assert!((b.probabilities()[0] - want).abs() < 1e-12);
         assert!((b.probabilities()[1] - (1.0 - want)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn far_tasks_move_the_literal_belief_slowly() {
+        // With the raw score, evidence from tasks 10 m away (e^−3 ≈ 0.05) weighs little
+        // against the previous belief; normalised, it always weighs γ.
+        let tasks = [[10.0, 0.0], [-10.0, 1.0]];
+        let mut raw = IntentBelief::new(&tasks, params(0.1));
+        let mut norm = IntentBelief::new(
+            &tasks,
+            IntentParams {
+                evidence: Evidence::Normalised,
+                ..params(0.1)
+            },
+        );
+        let mut x = 0.0;
+        for _ in 0..20 {
+            x += 0.01;
+            raw.update([x, 0.0], 0.01, &[false, false]);
+            norm.update([x, 0.0], 0.01, &[false, false]);
+        }
+        assert!(raw.probabilities()[0] > 0.5 && norm.probabilities()[0] > raw.probabilities()[0]);
     }
 
     #[test]
@@ -651,6 +1088,157 @@ mod tests {
         }
         // 5 s at 100 Hz.
         assert!((499..=501).contains(&steps), "{steps}");
+    }
+
+    #[test]
+    fn baseline_skips_only_the_task_it_timed_out_on_until_it_reaches_another() {
+        let none = [false; 3];
+        let mut c = Coordinator::new(&tasks(), Policy::NonCooperative, CoordParams::default());
+        // Start next to the cooperative task: the nearest, so the baseline goes there.
+        let at_coop = [0.0, 3.9];
+        let (t, _) = c.step(at_coop, [20.0, 20.0], &belief_on(2, 0.9), &none, 0.01);
+        assert_eq!(t, Some(2));
+        let mut reason = Reason::Keep;
+        for _ in 0..600 {
+            let (t, r) = c.step(at_coop, [20.0, 20.0], &belief_on(2, 0.9), &none, 0.01);
+            if r == Reason::WaitTimeout {
+                assert_ne!(t, Some(2), "the baseline ignores the belief");
+                reason = r;
+                break;
+            }
+        }
+        assert_eq!(reason, Reason::WaitTimeout);
+        let other = c.target().expect("another task");
+        // On the way (still nearest to the cooperative task) it does not turn back...
+        let (t, _) = c.step([0.0, 3.5], [0.0, 3.6], &belief_on(2, 0.9), &none, 0.01);
+        assert_eq!(t, Some(other));
+        // ...and once that task is done it may pick the cooperative task again.
+        let mut done = none;
+        done[other] = true;
+        let (t, r) = c.step([0.0, 3.5], [0.0, 3.6], &belief_on(2, 0.9), &done, 0.01);
+        assert_eq!((t, r), (Some(2), Reason::Nearest));
+    }
+
+    #[test]
+    fn the_baseline_never_reads_the_human_or_the_belief() {
+        let none = [false; 3];
+        let mut a = Coordinator::new(&tasks(), Policy::NonCooperative, CoordParams::default());
+        let mut b = Coordinator::new(&tasks(), Policy::NonCooperative, CoordParams::default());
+        for k in 0..2000 {
+            let robot = [-1.0 + 0.001 * k as f64, 3.0 - 0.002 * k as f64];
+            let ra = a.step(robot, [20.0, 20.0], &belief_on(0, 0.9), &none, 0.01);
+            let rb = b.step(
+                robot,
+                [k as f64 * 0.01, 1.0],
+                &belief_on(2, 0.6),
+                &none,
+                0.01,
+            );
+            assert_eq!(ra, rb, "step {k}");
+        }
+    }
+
+    #[test]
+    fn the_papers_rules_keep_waiting_while_the_belief_says_the_human_comes() {
+        let none = [false; 3];
+        let mut c = Coordinator::new(&tasks(), Policy::Proposed, CoordParams::default());
+        for _ in 0..1200 {
+            let (t, r) = c.step([0.0, 4.0], [20.0, 20.0], &belief_on(2, 0.9), &none, 0.01);
+            assert_eq!(t, Some(2));
+            assert_ne!(r, Reason::WaitTimeout);
+        }
+    }
+
+    fn spread() -> Vec<Task> {
+        vec![
+            Task {
+                pos: [2.0, 0.0],
+                kind: TaskKind::Independent,
+            },
+            Task {
+                pos: [10.0, 0.0],
+                kind: TaskKind::Independent,
+            },
+            Task {
+                pos: [6.0, 5.0],
+                kind: TaskKind::Cooperative,
+            },
+        ]
+    }
+
+    fn belief_over(t: &[Task], task: usize, p: f64) -> IntentBelief {
+        let pos: Vec<Point> = t.iter().map(|t| t.pos).collect();
+        let mut b = IntentBelief::new(&pos, params(1.0));
+        let n = t.len() as f64;
+        for (i, q) in b.p.iter_mut().enumerate() {
+            *q = if i == task { p } else { (1.0 - p) / (n - 1.0) };
+        }
+        b
+    }
+
+    #[test]
+    fn the_lookahead_takes_complementary_work_and_joins_when_that_is_quicker() {
+        let t = spread();
+        let none = [false; 3];
+        // The human near task 1 and heading there: the robot takes task 0.
+        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default());
+        let (g, r) = c.step(
+            [3.0, 1.0],
+            [9.0, 0.5],
+            &belief_over(&t, 1, 0.9),
+            &none,
+            0.01,
+        );
+        assert_eq!((g, r), (Some(0), Reason::Lookahead));
+        // Only the cooperative task and task 1 are left, the human heads for the cooperative
+        // one and the robot is next to it: join.
+        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default());
+        let (g, _) = c.step(
+            [6.0, 3.0],
+            [8.0, 4.0],
+            &belief_over(&t, 2, 0.9),
+            &[true, false, false],
+            0.01,
+        );
+        assert_eq!(g, Some(2));
+    }
+
+    #[test]
+    fn the_lookahead_keeps_waiting_for_an_approaching_human_and_leaves_one_who_passes_by() {
+        let t = spread();
+        let none = [false; 3];
+        let params = CoordParams::default();
+        // Approaching: the human walks straight at the cooperative task during the wait.
+        let mut c = Coordinator::new(&t, Policy::Lookahead, params);
+        c.target = Some(2);
+        let mut h = [6.0, -3.0];
+        for _ in 0..700 {
+            h[1] += 0.005;
+            let (g, r) = c.step([6.0, 5.0], h, &belief_over(&t, 2, 0.9), &none, 0.01);
+            assert_eq!(g, Some(2));
+            assert_ne!(r, Reason::WaitTimeout);
+        }
+        // Standing 4 m away, the belief still on the task: after the window the robot turns to
+        // other work.
+        let mut c = Coordinator::new(&t, Policy::Lookahead, params);
+        c.target = Some(2);
+        let mut left = None;
+        for k in 0..700 {
+            let (g, r) = c.step(
+                [6.0, 5.0],
+                [10.0, 1.0],
+                &belief_over(&t, 2, 0.9),
+                &none,
+                0.01,
+            );
+            if r == Reason::WaitTimeout {
+                left = Some((k, g));
+                break;
+            }
+        }
+        let (k, g) = left.expect("the robot stops waiting");
+        assert!((495..=505).contains(&k), "after one window: {k}");
+        assert_ne!(g, Some(2));
     }
 
     #[test]

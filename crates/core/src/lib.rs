@@ -34,6 +34,7 @@ pub mod grid;
 pub mod hyp;
 pub mod intent;
 pub mod lexicon;
+pub mod lookahead;
 pub mod mission;
 pub mod policy;
 pub mod random;

@@ -16,7 +16,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coplan_core::intent::{
-    CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, Task,
+    CoordParams, Coordinator, Evidence, IntentBelief, IntentParams, LookaheadParams, Policy,
+    Reason, Task,
 };
 use coplan_core::scene::{distance, Point};
 use coplan_core::wire::{completed_ids, IntentReport};
@@ -80,6 +81,8 @@ pub struct PlannerOptions {
     pub layout: Option<Layout>,
     /// The mode-2 policy.
     pub policy: Policy,
+    /// How the mode-2 belief mixes its evidence (the paper's raw formula by default).
+    pub evidence: Evidence,
     /// Session settings (strategy, τ, λ1/λ2, limits).
     pub session: Config,
     /// The language model.
@@ -173,30 +176,49 @@ impl PlannerCore {
                 ),
             });
         }
-        let mode2 = options.layout.map(|layout| {
-            let tasks: Vec<Task> = layout.core_tasks();
-            let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
-            Mode2 {
-                ids: layout.tasks.iter().map(|t| t.id.clone()).collect(),
-                belief: IntentBelief::new(&positions, IntentParams::default()),
-                coord: Coordinator::new(
-                    &tasks,
-                    options.policy,
-                    CoordParams {
-                        r_commit: layout.r_commit,
-                        wait_timeout: layout.wait_timeout,
-                        arrive_radius: layout.completion_radius,
-                        ..CoordParams::default()
-                    },
-                ),
-                completed: vec![false; tasks.len()],
-                positions,
-                last_human: None,
-                holding: None,
-                last_publish: f64::NEG_INFINITY,
-                target: None,
-                reason: Reason::Keep,
+        let intent = IntentParams {
+            evidence: options.evidence,
+            ..IntentParams::default()
+        };
+        let mode2 = match options.layout {
+            None => None,
+            Some(layout) => {
+                let tasks: Vec<Task> = layout.core_tasks();
+                let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
+                // The look-ahead plans with path lengths around the layout's obstacles.
+                let planner = coplan_sim::Planner::new(&layout).map_err(|e| RosError::Config {
+                    field: "layout".into(),
+                    reason: e.to_string(),
+                })?;
+                let distances = coplan_sim::PathDistances::new(&planner, &positions);
+                Some((layout, tasks, positions, distances))
             }
+        };
+        let mode2 = mode2.map(|(layout, tasks, positions, distances)| Mode2 {
+            ids: layout.tasks.iter().map(|t| t.id.clone()).collect(),
+            belief: IntentBelief::new(&positions, intent),
+            coord: Coordinator::new(
+                &tasks,
+                options.policy,
+                CoordParams {
+                    r_commit: layout.r_commit,
+                    wait_timeout: layout.wait_timeout,
+                    arrive_radius: layout.completion_radius,
+                    ..CoordParams::default()
+                },
+            )
+            .with_distances(Box::new(distances))
+            .with_lookahead(LookaheadParams {
+                dwell: layout.dwell,
+                ..LookaheadParams::default()
+            }),
+            completed: vec![false; tasks.len()],
+            positions,
+            last_human: None,
+            holding: None,
+            last_publish: f64::NEG_INFINITY,
+            target: None,
+            reason: Reason::Keep,
         });
         Ok(PlannerCore {
             config,

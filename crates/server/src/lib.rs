@@ -78,6 +78,8 @@ pub struct ServerConfig {
     pub request_timeout: Duration,
     /// Time to receive a request's headers.
     pub header_timeout: Duration,
+    /// How episodes' intent beliefs mix their evidence unless a request says otherwise.
+    pub evidence: coplan_core::intent::Evidence,
 }
 
 impl ServerConfig {
@@ -85,7 +87,7 @@ impl ServerConfig {
     /// layouts, speech in the browser, answers waited for 30 minutes, 2 session threads, no
     /// extra allowed hosts, 500 live missions, 16 live episodes, finished ones kept 10 minutes
     /// and at most 1000 of them, scenes of at most 2000 objects, 8 s per request and 5 s for
-    /// its headers.
+    /// its headers, the paper's raw-evidence belief.
     pub fn new(scene: Scene, token: impl Into<String>) -> ServerConfig {
         ServerConfig {
             scene,
@@ -103,6 +105,7 @@ impl ServerConfig {
             max_scene_objects: 2000,
             request_timeout: Duration::from_secs(8),
             header_timeout: Duration::from_secs(5),
+            evidence: coplan_core::intent::Evidence::Raw,
         }
     }
 }

@@ -10,7 +10,7 @@ use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Json;
-use coplan_core::intent::Policy;
+use coplan_core::intent::{Evidence, IntentParams, Policy};
 use coplan_core::wire::{completed_ids, IntentReport};
 use coplan_sim::{Episode, Pattern, World};
 use serde::Deserialize;
@@ -59,6 +59,9 @@ struct SimReq {
     policy: String,
     #[serde(default)]
     seed: u64,
+    /// `raw` (the paper's formula) or `normalised`; the server's `--evidence` by default.
+    #[serde(default)]
+    evidence: Option<String>,
 }
 
 fn one() -> u8 {
@@ -88,7 +91,20 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
         .policy
         .parse::<Policy>()
         .map_err(|e| bad(format!("`policy`: {e}")))?;
+    let evidence = match &req.evidence {
+        None => s.config.evidence,
+        Some(e) => e
+            .parse::<Evidence>()
+            .map_err(|e| bad(format!("`evidence`: {e}")))?,
+    };
     let ep = Episode::new(&layout, pattern, req.operator, policy, req.seed)
+        .and_then(|ep| {
+            let intent = IntentParams {
+                evidence,
+                ..ep.intent
+            };
+            ep.with_intent(intent)
+        })
         .map_err(|e| bad(e.to_string()))?;
     s.sweep();
     let running = s

@@ -229,6 +229,26 @@ fn token_limits_and_errors() {
     );
     assert_eq!(code, 400);
     assert!(r["error"].as_str().expect("msg").contains("nope"));
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "line", "human": "rational-a", "policy": "lookahead", "evidence": "bogus"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    let msg = r["error"].as_str().expect("msg");
+    assert!(
+        msg.contains("`evidence`") && msg.contains("normalised"),
+        "{msg}"
+    );
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "line", "human": "rational-a", "policy": "lookahead", "evidence": "normalised"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    assert!(r["id"].as_u64().is_some());
     // A mission whose instruction the offline parser refuses fails with its message.
     let (_, r) = post(
         &base,

@@ -11,6 +11,11 @@
 //! heading noise (an Ornstein–Uhlenbeck wander of the commanded heading with the given standard
 //! deviation and a 1 s correlation time). A human alone at a cooperative task waits at most the
 //! layout's wait timeout, then moves the task to the end of its plan and carries on.
+//!
+//! How much the human knows is a [`HumanModel`]: by default it learns of every completion at
+//! once wherever it is ([`HumanModel::OMNISCIENT`]); with a sight radius it learns a task is
+//! done only when within that distance of it (or when it did it); a human that gives way defers
+//! an independent task the robot is heading for and is clearly closer to.
 
 use coplan_core::intent::{Task, TaskKind};
 use coplan_core::random::SplitMix64;
@@ -101,10 +106,92 @@ pub fn operator(n: u8) -> Option<Operator> {
     }
 }
 
+/// What the simulated human knows and how it reacts to the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HumanModel {
+    /// The human learns that a task is done only within this distance of it, metres; `None`:
+    /// at once, wherever it is.
+    pub sight_radius: Option<f64>,
+    /// Whether the human defers an independent task when the robot heads for it and is clearly
+    /// closer ([`GIVE_WAY_MARGIN`]).
+    pub give_way: bool,
+}
+
+/// How much closer (metres of path) the robot must be to the human's independent task for a
+/// human that gives way to defer it.
+pub const GIVE_WAY_MARGIN: f64 = 1.0;
+
+/// The sight radius of [`HumanModel::SIGHT`], metres.
+pub const SIGHT_RADIUS: f64 = 2.5;
+
+impl HumanModel {
+    /// Knows every completion at once; ignores the robot (the default).
+    pub const OMNISCIENT: HumanModel = HumanModel {
+        sight_radius: None,
+        give_way: false,
+    };
+    /// Learns a task is done only within [`SIGHT_RADIUS`] of it.
+    pub const SIGHT: HumanModel = HumanModel {
+        sight_radius: Some(SIGHT_RADIUS),
+        give_way: false,
+    };
+    /// Knows every completion; gives way to a robot clearly closer to its independent task.
+    pub const GIVE_WAY: HumanModel = HumanModel {
+        sight_radius: None,
+        give_way: true,
+    };
+
+    /// Every named model's name.
+    pub const NAMES: &'static [&'static str] = &["omniscient", "sight", "give-way"];
+
+    /// The named models, in the order of [`HumanModel::NAMES`].
+    pub const ALL: [HumanModel; 3] = [Self::OMNISCIENT, Self::SIGHT, Self::GIVE_WAY];
+
+    /// Its name, or `custom` for a combination without one.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .position(|m| *m == self)
+            .map_or("custom", |k| Self::NAMES[k])
+    }
+}
+
+impl Default for HumanModel {
+    fn default() -> Self {
+        Self::OMNISCIENT
+    }
+}
+
+impl std::str::FromStr for HumanModel {
+    type Err = coplan_core::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|k| Self::ALL[k])
+            .ok_or_else(|| coplan_core::error::UnknownName {
+                what: "human model",
+                given: s.to_string(),
+                expected: Self::NAMES,
+            })
+    }
+}
+
+/// What the human sees of the robot at a decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotView {
+    /// The task the robot is visibly heading for, and its path distance to it, metres.
+    pub target: Option<(usize, f64)>,
+}
+
 /// The human's decision state.
 #[derive(Debug, Clone)]
 pub struct Human {
     op: Operator,
+    model: HumanModel,
+    /// Completions the human knows of.
+    known: Vec<bool>,
     tasks: Vec<Task>,
     /// Task order the human intends (deferred cooperative tasks move to the end).
     plan: Vec<usize>,
@@ -155,7 +242,8 @@ fn rational_plan(tasks: &[Task], start: Point, cooperative_first: bool) -> Vec<u
 }
 
 impl Human {
-    /// A human with `pattern` and `op`, starting at `start`, seeded.
+    /// A human with `pattern` and `op`, starting at `start`, seeded, knowing every completion
+    /// at once ([`HumanModel::OMNISCIENT`]; see [`Human::with_model`]).
     pub fn new(tasks: &[Task], start: Point, pattern: Pattern, op: Operator, seed: u64) -> Human {
         let mut rng = SplitMix64::new(seed ^ 0x005e_ed0f_4a11_u64);
         let (plan, decoy, hesitate_until) = match pattern {
@@ -176,6 +264,8 @@ impl Human {
         };
         Human {
             op,
+            model: HumanModel::OMNISCIENT,
+            known: vec![false; tasks.len()],
             tasks: tasks.to_vec(),
             plan,
             decoy,
@@ -189,9 +279,20 @@ impl Human {
         }
     }
 
+    /// The same human with another knowledge model.
+    pub fn with_model(mut self, model: HumanModel) -> Human {
+        self.model = model;
+        self
+    }
+
     /// The operator profile.
     pub fn operator(&self) -> Operator {
         self.op
+    }
+
+    /// Which completions the human knows of.
+    pub fn known(&self) -> &[bool] {
+        &self.known
     }
 
     /// The goal the human is acting on.
@@ -213,7 +314,10 @@ impl Human {
     }
 
     /// One decision step: returns the goal to head for (or `None` to stand still) and the
-    /// heading noise to apply this step.
+    /// heading noise to apply this step. `completed` is the true task status; the human acts on
+    /// what its [`HumanModel`] lets it know of it. `robot` is what it sees of the robot and
+    /// `own_distance(i)` its own path distance to task i (for giving way).
+    #[allow(clippy::too_many_arguments)] // the world's state the human reacts to
     pub fn decide(
         &mut self,
         t: f64,
@@ -222,7 +326,68 @@ impl Human {
         completed: &[bool],
         wait_timeout: f64,
         radius: f64,
+        robot: RobotView,
+        own_distance: impl Fn(usize) -> f64,
     ) -> (Option<usize>, f64) {
+        // Learn of completions: at once, or within sight of the task (always for the task the
+        // human is standing on: it sees it finish).
+        for (i, k) in self.known.iter_mut().enumerate() {
+            if completed[i] && !*k {
+                let near = dist(pos, self.tasks[i].pos);
+                *k = match self.model.sight_radius {
+                    None => true,
+                    Some(r) => near <= r.max(radius),
+                };
+            }
+        }
+        // The rest decides on what the human knows (taken out of `self` for the borrow).
+        let known = std::mem::take(&mut self.known);
+        let out = self.decide_known(
+            t,
+            dt,
+            pos,
+            &known,
+            wait_timeout,
+            radius,
+            robot,
+            own_distance,
+        );
+        self.known = known;
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn decide_known(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pos: Point,
+        completed: &[bool],
+        wait_timeout: f64,
+        radius: f64,
+        robot: RobotView,
+        own_distance: impl Fn(usize) -> f64,
+    ) -> (Option<usize>, f64) {
+        // Giving way: the robot heads for the human's independent task and is clearly closer.
+        if self.model.give_way {
+            if let (Some(g), Some((rt, rd))) = (self.goal, robot.target) {
+                let others = self.plan.iter().any(|&i| i != g && !completed[i]);
+                if rt == g
+                    && self.tasks[g].kind == TaskKind::Independent
+                    && !completed[g]
+                    && others
+                    && rd + GIVE_WAY_MARGIN < own_distance(g)
+                {
+                    self.plan.retain(|&i| i != g);
+                    self.plan.push(g);
+                    if let Some((d, _)) = self.decoy {
+                        if d == g {
+                            self.decoy = None;
+                        }
+                    }
+                }
+            }
+        }
         // Waiting alone at a cooperative task: give up after the timeout.
         if let Some(g) = self.goal {
             let at = dist(pos, self.tasks[g].pos) <= radius;
@@ -298,13 +463,14 @@ mod tests {
         let op = operator(2).expect("profile 2");
         let mut h = Human::new(&tasks(), [11.0, 5.0], Pattern::RationalA, op, 1);
         let mut done = [false; 3];
-        let (g, _) = h.decide(0.0, 0.01, [11.0, 5.0], &done, 5.0, 0.5);
+        let none = RobotView { target: None };
+        let (g, _) = h.decide(0.0, 0.01, [11.0, 5.0], &done, 5.0, 0.5, none, |_| 0.0);
         assert_eq!(g, Some(1));
         done[1] = true; // the robot finished it
         let mut t = 0.01;
         let mut switched_at = None;
         while t < 2.0 {
-            let (g, _) = h.decide(t, 0.01, [10.5, 5.0], &done, 5.0, 0.5);
+            let (g, _) = h.decide(t, 0.01, [10.5, 5.0], &done, 5.0, 0.5, none, |_| 0.0);
             if g == Some(0) {
                 switched_at = Some(t);
                 break;
@@ -313,5 +479,83 @@ mod tests {
         }
         let s = switched_at.expect("switches");
         assert!((s - 0.81).abs() < 0.02, "switched at {s}");
+    }
+
+    fn run_until_switch(
+        h: &mut Human,
+        done: &[bool],
+        pos: Point,
+        robot: RobotView,
+        own: impl Fn(usize) -> f64 + Copy,
+        from: Option<usize>,
+    ) -> Option<(f64, Option<usize>)> {
+        let mut t = 0.01;
+        while t < 3.0 {
+            let (g, _) = h.decide(t, 0.01, pos, done, 5.0, 0.5, robot, own);
+            if g != from {
+                return Some((t, g));
+            }
+            t += 0.01;
+        }
+        None
+    }
+
+    #[test]
+    fn a_sighted_human_learns_of_a_completion_only_near_the_task() {
+        let op = operator(1).expect("profile 1");
+        let none = RobotView { target: None };
+        // Rational-a from (11, 5): task 1 at (10, 5) first.
+        let mut omni = Human::new(&tasks(), [11.0, 5.0], Pattern::RationalA, op, 1);
+        let mut sight = Human::new(&tasks(), [11.0, 5.0], Pattern::RationalA, op, 1)
+            .with_model(HumanModel::SIGHT);
+        let start = [false; 3];
+        for h in [&mut omni, &mut sight] {
+            let (g, _) = h.decide(0.0, 0.01, [14.0, 5.0], &start, 5.0, 0.5, none, |_| 0.0);
+            assert_eq!(g, Some(1));
+        }
+        // The robot finishes task 1 while the human is 4 m from it.
+        let done = [false, true, false];
+        let far = [14.0, 5.0];
+        let switched = run_until_switch(&mut omni, &done, far, none, |_| 0.0, Some(1));
+        assert!(matches!(switched, Some((_, Some(0)))), "{switched:?}");
+        assert_eq!(
+            run_until_switch(&mut sight, &done, far, none, |_| 0.0, Some(1)),
+            None
+        );
+        assert!(!sight.known()[1]);
+        // Within 2.5 m it sees it and moves on.
+        let near = [12.0, 5.0];
+        let switched = run_until_switch(&mut sight, &done, near, none, |_| 0.0, Some(1));
+        assert!(matches!(switched, Some((_, Some(0)))), "{switched:?}");
+        assert!(sight.known()[1]);
+    }
+
+    #[test]
+    fn a_human_who_gives_way_defers_a_task_the_robot_is_clearly_closer_to() {
+        let op = operator(1).expect("profile 1");
+        let start = [false; 3];
+        let own = |i: usize| if i == 1 { 5.0 } else { 9.0 };
+        let none = RobotView { target: None };
+        for (model, robot_dist, gives_way) in [
+            (HumanModel::GIVE_WAY, 1.0, true),
+            // Not clearly closer (less than the margin): keeps its task.
+            (HumanModel::GIVE_WAY, 4.5, false),
+            // The default human never gives way.
+            (HumanModel::OMNISCIENT, 1.0, false),
+        ] {
+            let mut h =
+                Human::new(&tasks(), [11.0, 5.0], Pattern::RationalA, op, 1).with_model(model);
+            let (g, _) = h.decide(0.0, 0.01, [11.0, 5.0], &start, 5.0, 0.5, none, own);
+            assert_eq!(g, Some(1));
+            let robot = RobotView {
+                target: Some((1, robot_dist)),
+            };
+            let switched = run_until_switch(&mut h, &start, [11.0, 5.0], robot, own, Some(1));
+            assert_eq!(switched.is_some(), gives_way, "{model:?} at {robot_dist} m");
+            if let Some((t, g)) = switched {
+                assert_eq!(g, Some(0));
+                assert!((t - 0.4).abs() < 0.03, "after the reaction delay: {t}");
+            }
+        }
     }
 }

@@ -251,3 +251,111 @@ impl Layout {
         self.tasks.iter().position(|t| t.id == id)
     }
 }
+
+/// How the agents start in a [`random_layout`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Starts {
+    /// Anywhere, more than 4 m apart.
+    Apart,
+    /// The human 1 m from the robot (the UAV launched next to the teleoperated UGV).
+    Shared,
+}
+
+/// A random mode-2 layout, drawn from `rng` with the benchmark's fixed parameters: a 12 m × 6 m
+/// arena without obstacles; three tasks uniform in [0.8, 11.2] × [0.8, 5.2] m and at least 2 m
+/// apart, two independent and one cooperative with the kinds shuffled; both agents at least
+/// 1.6 m from every task, starting more than 4 m apart ([`Starts::Apart`], anywhere in
+/// [0.5, 11.5] × [0.5, 5.5]) or with the human 1 m from the robot in a random direction
+/// ([`Starts::Shared`]); every other field at its default (r_commit 1.5 m). Rejection
+/// sampling: a draw that breaks a rule is redrawn.
+pub fn random_layout(
+    rng: &mut coplan_core::random::SplitMix64,
+    starts: Starts,
+    name: String,
+) -> Layout {
+    let tasks = loop {
+        let ps: Vec<Point> = (0..3)
+            .map(|_| [rng.range(0.8, 11.2), rng.range(0.8, 5.2)])
+            .collect();
+        let apart =
+            (0..3).all(|i| (0..i).all(|j| coplan_core::scene::distance(ps[i], ps[j]) >= 2.0));
+        if apart {
+            break ps;
+        }
+    };
+    let mut kinds = [
+        KindName::Independent,
+        KindName::Independent,
+        KindName::Cooperative,
+    ];
+    // Fisher–Yates.
+    for i in (1..kinds.len()).rev() {
+        kinds.swap(i, rng.below(i + 1));
+    }
+    let clear = |p: Point| {
+        (0.5..=11.5).contains(&p[0])
+            && (0.5..=5.5).contains(&p[1])
+            && tasks
+                .iter()
+                .all(|&t| coplan_core::scene::distance(p, t) >= 1.6)
+    };
+    let (robot, human) = loop {
+        let r = [rng.range(0.5, 11.5), rng.range(0.5, 5.5)];
+        let h = match starts {
+            Starts::Apart => [rng.range(0.5, 11.5), rng.range(0.5, 5.5)],
+            Starts::Shared => {
+                let a = rng.range(0.0, std::f64::consts::TAU);
+                [r[0] + a.cos(), r[1] + a.sin()]
+            }
+        };
+        let far = match starts {
+            Starts::Apart => coplan_core::scene::distance(r, h) > 4.0,
+            Starts::Shared => true,
+        };
+        if clear(r) && clear(h) && far {
+            break (r, h);
+        }
+    };
+    let round = |p: Point| {
+        [
+            (p[0] * 1000.0).round() / 1000.0,
+            (p[1] * 1000.0).round() / 1000.0,
+        ]
+    };
+    Layout {
+        name,
+        arena: default_arena(),
+        tasks: tasks
+            .iter()
+            .zip(kinds)
+            .zip(["a", "b", "c"])
+            .map(|((&pos, kind), id)| TaskSpec {
+                id: id.into(),
+                kind,
+                pos: round(pos),
+            })
+            .collect(),
+        robot_start: round(robot),
+        human_start: round(human),
+        obstacles: Vec::new(),
+        r_commit: default_r_commit(),
+        completion_radius: default_completion_radius(),
+        dwell: default_dwell(),
+        wait_timeout: default_wait(),
+        time_limit: default_time_limit(),
+        agent_radius: default_agent_radius(),
+        resolution: default_resolution(),
+    }
+}
+
+/// The benchmark's random suites: `count` layouts from `seed`, named `{prefix}-00`, ….
+pub fn random_suite(seed: u64, count: usize, starts: Starts) -> Vec<Layout> {
+    let mut rng = coplan_core::random::SplitMix64::new(seed);
+    let prefix = match starts {
+        Starts::Apart => "random",
+        Starts::Shared => "shared",
+    };
+    (0..count)
+        .map(|k| random_layout(&mut rng, starts, format!("{prefix}-{k:02}")))
+        .collect()
+}

@@ -26,16 +26,19 @@ pub mod layout;
 pub mod motion;
 pub mod trajectory;
 
+use std::sync::Arc;
+
 use coplan_core::intent::{
-    CoordParams, Coordinator, IntentBelief, IntentParams, Policy, Reason, TaskKind,
+    CoordParams, Coordinator, IntentBelief, IntentParams, LookaheadParams, Policy, Reason, TaskKind,
 };
+use coplan_core::lookahead::Distances;
 use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 use thiserror::Error;
 
-pub use human::{operator, Human, Operator, Pattern};
+pub use human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
 pub use layout::Layout;
-pub use motion::{Agent, Limits, Planner};
+pub use motion::{Agent, Limits, PathDistances, Planner};
 
 /// The fixed step, seconds (100 Hz).
 pub const DT: f64 = 0.01;
@@ -111,7 +114,14 @@ pub struct Episode {
     pub intent: IntentParams,
     /// The robot's limits.
     pub robot: Limits,
+    /// What the simulated human knows and how it reacts to the robot.
+    pub human_model: HumanModel,
+    /// A fixed robot task order instead of the policy (the benchmark's hindsight ceiling).
+    pub robot_order: Option<Vec<usize>>,
+    /// The look-ahead policy's parameters (its robot speed and dwell follow the episode's).
+    pub lookahead: LookaheadParams,
     planner: Planner,
+    distances: Arc<PathDistances>,
 }
 
 impl Episode {
@@ -136,6 +146,8 @@ impl Episode {
                 }
             }
         }
+        let positions: Vec<Point> = layout.tasks.iter().map(|t| t.pos).collect();
+        let distances = Arc::new(PathDistances::new(&planner, &positions));
         Ok(Episode {
             layout: layout.clone(),
             pattern,
@@ -145,8 +157,44 @@ impl Episode {
             seed,
             intent: IntentParams::default(),
             robot: ROBOT_LIMITS,
+            human_model: HumanModel::default(),
+            robot_order: None,
+            lookahead: LookaheadParams {
+                robot_speed: ROBOT_LIMITS.speed,
+                dwell: layout.dwell,
+                ..LookaheadParams::default()
+            },
             planner,
+            distances,
         })
+    }
+
+    /// Replaces the human's knowledge model.
+    pub fn with_human_model(mut self, model: HumanModel) -> Episode {
+        self.human_model = model;
+        self
+    }
+
+    /// Replaces the policy by a fixed robot task order (task indices, each at most once): the
+    /// robot visits the uncompleted ones in that order and waits at a cooperative one until it
+    /// is done.
+    pub fn with_robot_order(mut self, order: Vec<usize>) -> Result<Episode, SimError> {
+        let n = self.layout.tasks.len();
+        for (k, &i) in order.iter().enumerate() {
+            if i >= n || order[..k].contains(&i) {
+                return Err(SimError::Invalid {
+                    field: "robot order".into(),
+                    reason: format!("task index {i} is out of range or repeated"),
+                });
+            }
+        }
+        self.robot_order = Some(order);
+        Ok(self)
+    }
+
+    /// Path distances from anywhere to every task, around the obstacles.
+    pub fn distances(&self) -> &Arc<PathDistances> {
+        &self.distances
     }
 
     /// Replaces the intent parameters (validated).
@@ -291,20 +339,27 @@ impl<'e> World<'e> {
         let n = tasks.len();
         let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
         let max_steps = (layout.time_limit / DT).ceil() as usize;
+        let params = CoordParams {
+            r_commit: layout.r_commit,
+            wait_timeout: layout.wait_timeout,
+            arrive_radius: layout.completion_radius,
+            ..CoordParams::default()
+        };
+        let coord = match &ep.robot_order {
+            Some(order) => Coordinator::fixed(&tasks, order.clone(), params),
+            None => Coordinator::new(&tasks, ep.policy, params)
+                .with_distances(Box::new(ep.distances.clone()))
+                .with_lookahead(LookaheadParams {
+                    robot_speed: ep.robot.speed,
+                    ..ep.lookahead
+                }),
+        };
         World {
             ep,
             belief: IntentBelief::new(&positions, ep.intent),
-            coord: Coordinator::new(
-                &tasks,
-                ep.policy,
-                CoordParams {
-                    r_commit: layout.r_commit,
-                    wait_timeout: layout.wait_timeout,
-                    arrive_radius: layout.completion_radius,
-                    ..CoordParams::default()
-                },
-            ),
-            human: Human::new(&tasks, layout.human_start, ep.pattern, ep.operator, ep.seed),
+            coord,
+            human: Human::new(&tasks, layout.human_start, ep.pattern, ep.operator, ep.seed)
+                .with_model(ep.human_model),
             h_agent: Agent::new(layout.human_start, ep.operator.limits),
             r_agent: Agent::new(layout.robot_start, ep.robot),
             completed: vec![false; n],
@@ -427,14 +482,23 @@ impl<'e> World<'e> {
         let radius = layout.completion_radius;
         let (goal, noise) = match self.manual {
             Some(g) => (g, 0.0),
-            None => self.human.decide(
-                self.t,
-                DT,
-                self.h_agent.pos,
-                &self.completed,
-                layout.wait_timeout,
-                radius,
-            ),
+            None => {
+                let d = ep.distances.as_ref();
+                let (r, h) = (self.r_agent.pos, self.h_agent.pos);
+                let robot = RobotView {
+                    target: self.target.map(|t| (t, d.to_task(r, t))),
+                };
+                self.human.decide(
+                    self.t,
+                    DT,
+                    h,
+                    &self.completed,
+                    layout.wait_timeout,
+                    radius,
+                    robot,
+                    |i| d.to_task(h, i),
+                )
+            }
         };
         if self.h_goal_planned != Some(goal) && self.manual_point.is_none() {
             match goal.and_then(|g| ep.planner.path(self.h_agent.pos, self.tasks[g].pos)) {

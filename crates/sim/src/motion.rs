@@ -191,6 +191,125 @@ impl Planner {
     }
 }
 
+/// Path distances to the tasks for the look-ahead coordinator: per task, a Dijkstra field over
+/// the planner's grid (8-connected, octile steps; straight lines where the layout has no
+/// obstacles), so a distance from anywhere is one lookup, and the task-to-task distances of
+/// the planner's smoothed paths.
+#[derive(Debug)]
+pub struct PathDistances {
+    grid: Option<Grid>,
+    /// Per task, the distance of every cell to it, metres.
+    fields: Vec<Vec<f64>>,
+    /// Task-to-task path lengths.
+    between: Vec<Vec<f64>>,
+    tasks: Vec<Point>,
+}
+
+impl PathDistances {
+    /// The fields of `tasks` on `planner`'s grid.
+    pub fn new(planner: &Planner, tasks: &[Point]) -> PathDistances {
+        let between = tasks
+            .iter()
+            .map(|&a| tasks.iter().map(|&b| planner.distance(a, b)).collect())
+            .collect();
+        let fields = match &planner.grid {
+            None => Vec::new(),
+            Some(g) => tasks.iter().map(|&t| field(g, t)).collect(),
+        };
+        PathDistances {
+            grid: planner.grid.clone(),
+            fields,
+            between,
+            tasks: tasks.to_vec(),
+        }
+    }
+}
+
+/// Dijkstra from the cell of `goal` over free cells, octile steps (a diagonal needs both side
+/// cells free, as in the planner); unreachable cells are infinite.
+fn field(g: &Grid, goal: Point) -> Vec<f64> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let (nx, ny) = (g.nx() as i64, g.ny() as i64);
+    let mut d = vec![u64::MAX; g.len()];
+    let mut heap = BinaryHeap::new();
+    if let Some(c) = g.cell_of(goal) {
+        let k = g.index(c);
+        d[k] = 0;
+        heap.push(Reverse((0u64, k)));
+    }
+    const S: u64 = 1_000;
+    const D: u64 = 1_414;
+    while let Some(Reverse((dk, k))) = heap.pop() {
+        if dk > d[k] {
+            continue;
+        }
+        let (x, y) = g.cell(k);
+        for (dx, dy, step) in [
+            (1, 0, S),
+            (-1, 0, S),
+            (0, 1, S),
+            (0, -1, S),
+            (1, 1, D),
+            (1, -1, D),
+            (-1, 1, D),
+            (-1, -1, D),
+        ] {
+            let (ax, ay) = (x as i64 + dx, y as i64 + dy);
+            if ax < 0 || ay < 0 || ax >= nx || ay >= ny {
+                continue;
+            }
+            let n = (ax as u32, ay as u32);
+            if g.blocked(n) {
+                continue;
+            }
+            if dx != 0 && dy != 0 && (g.blocked((ax as u32, y)) || g.blocked((x, ay as u32))) {
+                continue;
+            }
+            let nk = g.index(n);
+            let nd = dk + step;
+            if nd < d[nk] {
+                d[nk] = nd;
+                heap.push(Reverse((nd, nk)));
+            }
+        }
+    }
+    let res = g.resolution();
+    d.into_iter()
+        .map(|v| {
+            if v == u64::MAX {
+                f64::INFINITY
+            } else {
+                v as f64 / S as f64 * res
+            }
+        })
+        .collect()
+}
+
+impl coplan_core::lookahead::Distances for PathDistances {
+    fn to_task(&self, from: Point, i: usize) -> f64 {
+        match &self.grid {
+            None => dist(from, self.tasks[i]),
+            Some(g) => match g.cell_of(from) {
+                Some(c) => {
+                    let v = self.fields[i][g.index(c)];
+                    if v.is_finite() {
+                        v
+                    } else {
+                        // Drifted into an obstacle's margin: measure from the task itself.
+                        dist(from, self.tasks[i]) * 1.5
+                    }
+                }
+                None => dist(from, self.tasks[i]) * 1.5,
+            },
+        }
+    }
+
+    fn between(&self, i: usize, j: usize) -> f64 {
+        self.between[i][j]
+    }
+}
+
 fn nearest_free(grid: &Grid, p: Point) -> Option<Point> {
     let c = grid.cell_of(p)?;
     for r in 1..=10i64 {

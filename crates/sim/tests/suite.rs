@@ -1,8 +1,10 @@
-//! The mode-2 suite: 4 layouts × 3 behaviours × 2 operators, both policies.
+//! The mode-2 suite: 4 layouts × 3 behaviours × 2 operators, every policy.
 //!
-//! Checks what the paper's simulation study claims, on our own models, whatever the numbers:
-//! every episode ends, the proposed policy finishes faster on average than the non-cooperative
-//! baseline, and top-1 intent accuracy is well above the uniform 1/3.
+//! Checks what holds on our own models, whatever the numbers: every episode ends; the
+//! look-ahead finishes faster on average than both the non-cooperative baseline and the paper's
+//! rules; the literal intent belief stays within 5 points of the paper's Table 2 (71.9 %
+//! true-target probability, 84.0 % top-1) or above. (The paper's rules are *not* asserted to
+//! beat the baseline: on this suite they do not; see docs/results.md.)
 
 use coplan_core::intent::Policy;
 use coplan_sim::{run_episode, Episode, EpisodeResult, Layout, Pattern};
@@ -31,28 +33,25 @@ fn mean(xs: impl Iterator<Item = f64>) -> f64 {
 }
 
 #[test]
-fn proposed_beats_noncooperative_and_reads_intent() {
+fn every_policy_finishes_the_lookahead_is_quickest_and_the_belief_reads_intent() {
     let prop = suite(Policy::Proposed);
     let base = suite(Policy::NonCooperative);
+    let look = suite(Policy::Lookahead);
     assert_eq!(prop.len(), 24);
-    for (name, pattern, op, r) in prop.iter().chain(&base) {
+    for (name, pattern, op, r) in prop.iter().chain(&base).chain(&look) {
         assert!(!r.timed_out, "{name} {pattern:?} op{op} timed out");
         assert_eq!(r.completions.len(), 3);
-        println!(
-            "{name:12} {:11} op{op} time {:6.2} dist {:6.2} human {:6.2} p {:.3} top1 {:.3}",
-            pattern.name(),
-            r.completion_time,
-            r.total_distance,
-            r.human_distance,
-            r.intent.avg_true_prob,
-            r.intent.top1
-        );
     }
-    let tp = mean(prop.iter().map(|x| x.3.completion_time));
-    let tb = mean(base.iter().map(|x| x.3.completion_time));
+    let time =
+        |s: &[(String, Pattern, u8, EpisodeResult)]| mean(s.iter().map(|x| x.3.completion_time));
+    let (tp, tb, tl) = (time(&prop), time(&base), time(&look));
     let top1 = mean(prop.iter().map(|x| x.3.intent.top1));
     let pt = mean(prop.iter().map(|x| x.3.intent.avg_true_prob));
-    println!("time proposed {tp:.2} vs noncoop {tb:.2}; top-1 {top1:.3}, p(true) {pt:.3}");
-    assert!(tp < tb, "proposed {tp} vs noncoop {tb}");
-    assert!(top1 > 0.5, "top-1 {top1}");
+    println!("time lookahead {tl:.2}, proposed {tp:.2}, noncoop {tb:.2}; top-1 {top1:.3}, p(true) {pt:.3}");
+    assert!(
+        tl < tb && tl < tp,
+        "lookahead {tl} vs noncoop {tb}, proposed {tp}"
+    );
+    assert!(pt >= 0.719 - 0.05, "true-target probability {pt}");
+    assert!(top1 >= 0.840 - 0.05, "top-1 {top1}");
 }

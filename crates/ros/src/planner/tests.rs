@@ -22,6 +22,7 @@ fn core(layout: Option<Layout>) -> PlannerCore {
             scene: None,
             layout,
             policy: Policy::Proposed,
+            evidence: Default::default(),
             session: Config::default(),
             model: Box::new(Offline::new()),
             answer_timeout: 5.0,
