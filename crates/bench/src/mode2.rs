@@ -665,6 +665,111 @@ pub fn table2(runs: &[Run], policy: &str) -> String {
     s
 }
 
+/// One line per run: the header and rows of `mode2-runs.csv`.
+pub fn runs_csv(runs: &[Run]) -> String {
+    let mut s = String::from(
+        "suite,human_model,layout,human,operator,policy,seed,time,timed_out,total_distance,human_distance,avg_true_prob,top1,robot_tasks\n",
+    );
+    for r in runs {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{:.2},{},{:.4},{:.4},{:.5},{:.5},{}\n",
+            r.suite,
+            r.human_model,
+            r.layout,
+            r.human,
+            r.operator,
+            r.policy,
+            r.seed,
+            r.time,
+            r.timed_out,
+            r.total_distance,
+            r.human_distance,
+            r.avg_true_prob,
+            r.top1,
+            r.robot_tasks
+        ));
+    }
+    s
+}
+
+/// One line per configuration: the header and rows of `mode2-ceilings.csv` (the best order's
+/// task ids separated by `;`; an empty time when no order finished).
+pub fn ceilings_csv(ceilings: &[Ceiling]) -> String {
+    let mut s = String::from("suite,human_model,layout,human,operator,seed,time,order\n");
+    for c in ceilings {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{}\n",
+            c.suite,
+            c.human_model,
+            c.layout,
+            c.human,
+            c.operator,
+            c.seed,
+            c.time.map_or(String::new(), |t| format!("{t:.2}")),
+            c.order.join(";")
+        ));
+    }
+    s
+}
+
+/// A group's (suite × human model) summary for `results.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupSummary {
+    /// Suite name.
+    pub suite: String,
+    /// Human model name.
+    pub human_model: String,
+    /// Per policy: runs, mean time and its standard error, timed-out runs.
+    pub policies: Vec<PolicySummary>,
+    /// The ceiling's mean time and standard error (when computed).
+    pub ceiling: Option<(f64, f64)>,
+}
+
+/// One policy within a [`GroupSummary`].
+#[derive(Debug, Clone, Serialize)]
+pub struct PolicySummary {
+    /// Policy name.
+    pub policy: String,
+    /// Runs.
+    pub runs: usize,
+    /// Mean completion time and its standard error, s.
+    pub time: (f64, f64),
+    /// Runs that reached the time limit.
+    pub timed_out: usize,
+    /// Mean true-target probability and top-1 accuracy.
+    pub intent: (f64, f64),
+}
+
+/// The summary of one group's runs.
+pub fn summary(
+    suite: &str,
+    human_model: &str,
+    runs: &[Run],
+    ceilings: &[Ceiling],
+    policies: &[&str],
+) -> GroupSummary {
+    let ct: Vec<f64> = ceilings.iter().filter_map(|c| c.time).collect();
+    GroupSummary {
+        suite: suite.into(),
+        human_model: human_model.into(),
+        policies: policies
+            .iter()
+            .map(|p| {
+                let rs: Vec<&Run> = runs.iter().filter(|r| r.policy == *p).collect();
+                let col = |f: fn(&Run) -> f64| rs.iter().map(|r| f(r)).collect::<Vec<_>>();
+                PolicySummary {
+                    policy: p.to_string(),
+                    runs: rs.len(),
+                    time: mean_se(&col(|r| r.time)),
+                    timed_out: rs.iter().filter(|r| r.timed_out).count(),
+                    intent: (mean(&col(|r| r.avg_true_prob)), mean(&col(|r| r.top1))),
+                }
+            })
+            .collect(),
+        ceiling: (!ct.is_empty()).then(|| mean_se(&ct)),
+    }
+}
+
 /// Mean time series: sample times, task progress, expected remaining distance.
 pub type Series = (Vec<f64>, Vec<f64>, Vec<f64>);
 
@@ -770,6 +875,14 @@ mod tests {
                 .filter_map(|o| run_order(l, &cfg, o, Evidence::Raw).expect("runs"))
                 .fold(f64::INFINITY, f64::min);
             assert_eq!(t, best);
+        }
+        for r in &runs {
+            assert!(!r.timed_out);
+            assert_eq!(r.progress.last(), Some(&1.0), "every episode finishes");
+            assert!(
+                r.progress.windows(2).all(|w| w[0] <= w[1]),
+                "progress never drops"
+            );
         }
         let md = table1(&runs, &ceilings, &["noncoop", "proposed", "lookahead"]);
         assert!(md.contains("Hindsight ceiling"), "{md}");

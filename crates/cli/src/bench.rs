@@ -341,6 +341,7 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
     let mut all_runs = Vec::new();
     let mut all_ceilings = Vec::new();
     let mut figures = Vec::new();
+    let mut summaries = Vec::new();
     for (suite, layouts) in &loaded {
         let (runs, ceilings) =
             mode2::run_suite(suite.name(), layouts, &opts, jobs(a.out.jobs), || pb.inc())
@@ -358,16 +359,26 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
                 .cloned()
                 .collect();
             let per = rs.iter().filter(|r| r.policy == policies[0]).count();
+            let rows = mode2::per_layout(&rs, &cs, &policies);
+            // Long per-layout tables fold away (GitHub renders <details>).
+            let rows = if layouts.len() > 8 {
+                format!(
+                    "<details><summary>{} layouts</summary>\n\n{rows}\n</details>\n",
+                    layouts.len()
+                )
+            } else {
+                rows
+            };
             md.push_str(&format!(
-                "## Mode 2: {} suite, {m} human\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method; evidence {}.\n\n### Table 1\n\n{}\n### Per layout (mean time over its configurations)\n\n{}\n### Table 2 (proposed runs)\n\n{}\n",
+                "## Mode 2: {} suite, {m} human\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method; evidence {}.\n\n### Table 1\n\n{}\n### Per layout (mean time over its configurations)\n\n{rows}\n### Table 2 (proposed runs)\n\n{}\n",
                 suite.name(),
                 layouts.len(),
                 opts.repeat,
                 opts.evidence.name(),
                 mode2::table1(&rs, &cs, &policies),
-                mode2::per_layout(&rs, &cs, &policies),
                 mode2::table2(&rs, "proposed")
             ));
+            summaries.push(mode2::summary(suite.name(), m, &rs, &cs, &policies));
             figures.push((
                 format!("mode2-progress-{}-{m}.svg", suite.name()),
                 policies
@@ -383,10 +394,22 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
     print_out(&md)?;
     if let Some(dir) = &a.out.out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        // Every episode goes to CSV (thousands of rows); results.json keeps the summaries.
+        write(dir, "mode2-runs.csv", &mode2::runs_csv(&all_runs))?;
+        write(
+            dir,
+            "mode2-ceilings.csv",
+            &mode2::ceilings_csv(&all_ceilings),
+        )?;
         write_results(
             dir,
             "mode2",
-            json!({"evidence": opts.evidence.name(), "runs": all_runs, "ceilings": all_ceilings}),
+            json!({
+                "evidence": opts.evidence.name(),
+                "groups": summaries,
+                "runs": "mode2-runs.csv",
+                "ceilings": "mode2-ceilings.csv",
+            }),
         )?;
         write(dir, "mode2.md", &md)?;
         for (name, series) in &figures {

@@ -123,34 +123,30 @@ fn mode2_bench_tables_and_figure() {
     let v: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
             .expect("json");
-    let runs = v["mode2"]["runs"].as_array().expect("runs");
-    assert_eq!(runs.len(), 72);
-    let ceilings = v["mode2"]["ceilings"].as_array().expect("ceilings");
-    assert_eq!(ceilings.len(), 24);
-    for r in runs {
-        let p = r["progress"].as_array().expect("progress");
-        assert_eq!(
-            p.last().expect("last").as_f64(),
-            Some(1.0),
-            "every episode finishes"
-        );
-        assert!(
-            p.windows(2).all(|w| w[0].as_f64() <= w[1].as_f64()),
-            "progress never drops"
-        );
+    let groups = v["mode2"]["groups"].as_array().expect("groups");
+    assert_eq!(groups.len(), 1);
+    assert_eq!(groups[0]["policies"].as_array().expect("policies").len(), 3);
+    let runs = std::fs::read_to_string(out.join("mode2-runs.csv")).expect("runs csv");
+    let mut lines = runs.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 72);
+    for r in &rows {
+        assert_eq!(r.len(), header.len());
+        assert_eq!(r[col("timed_out")], "false", "{r:?}");
+        assert!(r[col("time")].parse::<f64>().expect("time") > 0.0);
     }
-    for c in ceilings {
+    let ceilings = std::fs::read_to_string(out.join("mode2-ceilings.csv")).expect("ceilings");
+    let rows: Vec<&str> = ceilings.lines().skip(1).collect();
+    assert_eq!(rows.len(), 24);
+    for r in rows {
         // The best order is an order of the layout's three tasks.
-        let mut order: Vec<&str> = c["order"]
-            .as_array()
-            .expect("order")
-            .iter()
-            .map(|x| x.as_str().expect("id"))
-            .collect();
-        order.sort();
-        order.dedup();
-        assert_eq!(order.len(), 3, "{c}");
-        assert!(c["time"].as_f64().expect("time") > 0.0);
+        let order = r.rsplit(',').next().expect("order");
+        let mut ids: Vec<&str> = order.split(';').collect();
+        ids.sort();
+        ids.dedup();
+        assert_eq!(ids.len(), 3, "{r}");
     }
     let svg =
         std::fs::read_to_string(out.join("mode2-progress-shipped-omniscient.svg")).expect("figure");

@@ -1,4 +1,4 @@
-//! Whole-episode simulation speed: one 100 Hz episode per layout, proposed and baseline.
+//! Whole-episode simulation speed: one 100 Hz episode per layout and policy.
 //! The target is at least 1000× real time; the bench asserts each episode finished.
 #![allow(missing_docs)]
 
@@ -14,7 +14,7 @@ fn episodes(c: &mut Criterion) {
     let mut g = c.benchmark_group("episode");
     g.sample_size(20);
     for layout in layouts() {
-        for policy in [Policy::Proposed, Policy::NonCooperative] {
+        for policy in [Policy::Proposed, Policy::NonCooperative, Policy::Lookahead] {
             let ep = Episode::new(&layout, Pattern::Ambiguous, 2, policy, 3).expect("episode");
             let sim_seconds = run_episode(&ep, None).completion_time;
             let id = format!("{}/{:?}/{sim_seconds:.1}s", layout.name, policy);
