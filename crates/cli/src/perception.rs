@@ -143,27 +143,7 @@ fn synth(a: &SynthArgs) -> Result<()> {
     render_frames(&a.out, &objects, &cfg)
         .with_context(|| format!("writing frames into {}", a.out.display()))?;
     // The true objects as a scene, to compare `map build`'s result with.
-    let truth = coplan_core::Scene {
-        objects: objects
-            .iter()
-            .enumerate()
-            .map(|(k, o)| coplan_core::Object {
-                id: format!("true-{k}"),
-                label: o.label.clone(),
-                color: Some(coplan_perception::colour_name(o.colour.map(f64::from)).to_string()),
-                min: [o.min[0], o.min[1]],
-                max: [o.max[0], o.max[1]],
-                height: Some(o.max[2]),
-                confidence: None,
-                passable: 0.0,
-                embedding: None,
-            })
-            .collect(),
-        ..coplan_perception::map_to_scene(
-            &coplan_perception::Map::new(Default::default()),
-            &coplan_perception::SceneOptions::default(),
-        )
-    };
+    let truth = coplan_perception::synthetic::truth_scene(&objects);
     let path = a.out.join("truth-scene.json");
     std::fs::write(&path, truth.to_json() + "\n")
         .with_context(|| format!("writing {}", path.display()))?;

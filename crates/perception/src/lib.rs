@@ -14,6 +14,9 @@
 //! println!("{}", scene.to_json());
 //! ```
 
+pub mod eval;
+pub mod extent;
+pub mod floor;
 pub mod geometry;
 pub mod io;
 pub mod map;
@@ -147,7 +150,7 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
             .iter()
             .filter(|g| g.object == i as u32)
             .count();
-        if n < opt.min_gaussians || o.observations == 0 {
+        if n < opt.min_gaussians || !o.confirmed(&map.params) {
             continue;
         }
         let Some((lo, hi)) = map.object_bounds(i as u32) else {

@@ -17,6 +17,9 @@ use crate::geometry::{Camera, V3};
 /// No object.
 pub const NO_OBJECT: u32 = u32::MAX;
 
+/// Depth noise (σ of the floor fit's residuals, metres) above which masks are median-filtered.
+pub const SMOOTH_ABOVE_SIGMA: f64 = 0.008;
+
 /// Cap on a Gaussian's accumulated fusion weight: each agreeing observation of full weight moves
 /// its confidence at least 1/(1 + MAX_WEIGHT) of the way to the detector's score.
 pub const MAX_WEIGHT: f32 = 4.0;
@@ -37,10 +40,26 @@ pub struct Params {
     /// Overlap at which a detection joins an object whatever its label (a conflicting
     /// observation of the same physical object), default 0.5.
     pub strong_overlap: f64,
-    /// Points below this height are floor, not object, metres (default 0.02).
+    /// Least distance from the floor plane for a point to belong to an object, metres (default
+    /// 0.02; widened to 2.5 σ of the floor fit's residuals when the depth is noisier).
     pub floor: f64,
     /// Share of points kept per axis when computing object bounds (the paper's 92 %).
     pub keep: f64,
+    /// Frames an object must be detected in before it enters the scene (default 2).
+    pub min_frames: u32,
+    /// Existence log-odds added per detection (default 1.0).
+    pub hit: f32,
+    /// Existence log-odds removed per frame that sees the object's region, unoccluded, and does
+    /// not detect it (default 0.7).
+    pub miss: f32,
+    /// Rendered, visible pixels an object needs in a frame for a missed detection to count
+    /// against it (default 150).
+    pub min_visible: usize,
+    /// Radius of the median filter applied to the depth inside each detection's mask when the
+    /// frame's depth is noisy (the floor fit's σ above [`SMOOTH_ABOVE_SIGMA`]), pixels (default
+    /// 2: 5 × 5; 0 turns it off). Only pixels of the same mask are mixed, so object edges stay
+    /// sharp.
+    pub smooth: usize,
 }
 
 impl Default for Params {
@@ -54,6 +73,11 @@ impl Default for Params {
             strong_overlap: 0.5,
             floor: 0.02,
             keep: 0.92,
+            min_frames: 2,
+            hit: 1.0,
+            miss: 0.7,
+            min_visible: 150,
+            smooth: 2,
         }
     }
 }
@@ -99,9 +123,29 @@ pub struct Gaussian {
     /// Confidence of its label, in [0, 1].
     pub confidence: f32,
     weight: f32,
+    /// Sums of the points that voted for its current object only (the floor or background
+    /// points sharing its voxel are left out of the object's extent).
+    osum: V3,
+    osq: [f64; 6],
+    on: u32,
 }
 
 impl Gaussian {
+    /// The mean and per-axis variance of the points of its object (`None` without any).
+    pub fn object_moments(&self) -> Option<(V3, V3)> {
+        if self.on == 0 {
+            return None;
+        }
+        let n = self.on as f64;
+        let m = [self.osum[0] / n, self.osum[1] / n, self.osum[2] / n];
+        let var = [
+            self.osq[0] / n - m[0] * m[0],
+            self.osq[3] / n - m[1] * m[1],
+            self.osq[5] / n - m[2] * m[2],
+        ];
+        Some((m, var))
+    }
+
     /// The mean.
     pub fn mean(&self) -> V3 {
         let n = self.n.max(1) as f64;
@@ -138,9 +182,31 @@ pub struct MapObject {
     pub colour: ([f64; 3], u64),
     /// Frames it was detected in.
     pub observations: u32,
+    /// Frames that saw its region, unoccluded, without detecting it.
+    pub misses: u32,
+    /// Existence log-odds: raised by detections, lowered by misses.
+    pub existence: f32,
 }
 
 impl MapObject {
+    fn empty() -> MapObject {
+        MapObject {
+            votes: Vec::new(),
+            embedding: None,
+            embed_n: 0,
+            colour: ([0.0; 3], 0),
+            observations: 0,
+            misses: 0,
+            existence: 0.0,
+        }
+    }
+
+    /// Whether the evidence says it is there: detected in at least `min_frames` frames and more
+    /// evidence for than against.
+    pub fn confirmed(&self, params: &Params) -> bool {
+        self.observations >= params.min_frames && self.existence > 0.0
+    }
+
     /// The label with the most accumulated detector score.
     pub fn label(&self) -> &str {
         let mut best: Option<&(String, f64)> = None;
@@ -239,6 +305,10 @@ pub struct FuseReport {
     pub conflict: usize,
     /// The Gaussians whose confidence a conflict decayed, ascending.
     pub conflicted: Vec<u32>,
+    /// Objects whose region this frame saw without detecting them.
+    pub missed: Vec<u32>,
+    /// The floor plane fitted to this frame, if one was found.
+    pub floor: Option<crate::floor::Plane>,
 }
 
 /// What one call of [`Map::fuse`] collects across its phases.
@@ -293,6 +363,9 @@ impl Map {
                 votes: 0,
                 confidence: 0.0,
                 weight: 0.0,
+                osum: [0.0; 3],
+                osq: [0.0; 6],
+                on: 0,
             });
         }
         let g = &mut self.gaussians[gi as usize];
@@ -309,6 +382,13 @@ impl Map {
             let c = run.n;
             if g.object == object {
                 g.votes += c;
+                g.on += run.n;
+                for (s, v) in g.osum.iter_mut().zip(run.sum) {
+                    *s += v;
+                }
+                for (a, b) in g.osq.iter_mut().zip(run.sq) {
+                    *a += b;
+                }
             } else if c <= g.votes {
                 g.votes -= c;
             } else {
@@ -316,6 +396,9 @@ impl Map {
                 g.votes = c - g.votes;
                 g.confidence = conf;
                 g.weight = 1.0;
+                g.on = run.n;
+                g.osum = run.sum;
+                g.osq = run.sq;
             }
         }
         gi
@@ -440,6 +523,22 @@ impl Map {
             fuse_ops: Vec::new(),
             detections: Vec::new(),
         };
+        let smoothed;
+        let frame_in = frame;
+        // The floor's fit residuals measure this frame's depth noise: smooth only noisy depth
+        // (on clean depth the median rounds corners and edges for nothing).
+        let floor = crate::floor::fit(frame_in, self.params.floor);
+        let noisy = floor.is_some_and(|f| f.sigma > SMOOTH_ABOVE_SIGMA);
+        let frame: &FrameData = if noisy && self.params.smooth > 0 && !frame.detections.is_empty()
+        {
+            smoothed = FrameData {
+                depth: smooth_in_masks(frame, self.params.smooth),
+                ..frame.clone()
+            };
+            &smoothed
+        } else {
+            frame
+        };
         for d in &frame.detections {
             let pixels: Vec<usize> = (0..w * h)
                 .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
@@ -454,8 +553,48 @@ impl Map {
             self.assign_pixels(obj, new, d, &pixels, frame, &render, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
-        self.add_points(frame, &scratch);
+        self.negative_evidence(frame_in, &render, &scratch, &mut report);
+        report.floor = floor;
+        self.add_points(frame, &scratch, floor);
         report
+    }
+
+    /// Objects this frame should have detected and did not: their rendered pixels are in view,
+    /// the measured depth there agrees with the rendering (nothing in front, the surface really
+    /// seen), and no detection of the frame was associated with them. Each such frame lowers the
+    /// object's existence.
+    fn negative_evidence(
+        &mut self,
+        frame: &FrameData,
+        render: &Render,
+        scratch: &Scratch,
+        report: &mut FuseReport,
+    ) {
+        let mut visible = vec![0usize; self.objects.len()];
+        for (k, &g) in render.gaussian.iter().enumerate() {
+            if g == u32::MAX {
+                continue;
+            }
+            let o = self.gaussians[g as usize].object;
+            if o as usize >= visible.len() {
+                continue;
+            }
+            let z = frame.depth[k];
+            let r = render.depth[k];
+            if z > 0.0 && z.is_finite() && (z - r).abs() < 0.1 + 0.03 * r {
+                visible[o as usize] += 1;
+            }
+        }
+        let detected: Vec<u32> = scratch.detections.iter().map(|d| d.0).collect();
+        let miss = self.params.miss;
+        for (o, &v) in visible.iter().enumerate() {
+            if v >= self.params.min_visible && !detected.contains(&(o as u32)) {
+                let obj = &mut self.objects[o];
+                obj.misses += 1;
+                obj.existence -= miss;
+                report.missed.push(o as u32);
+            }
+        }
     }
 
     /// Association: the object a detection belongs to, and whether it is new. Stage 1 ranks the
@@ -491,13 +630,7 @@ impl Map {
         match semantic.or(geometric) {
             Some(&(o, _, _)) => (o, false),
             None => {
-                self.objects.push(MapObject {
-                    votes: Vec::new(),
-                    embedding: None,
-                    embed_n: 0,
-                    colour: ([0.0; 3], 0),
-                    observations: 0,
-                });
+                self.objects.push(MapObject::empty());
                 ((self.objects.len() - 1) as u32, true)
             }
         }
@@ -505,8 +638,10 @@ impl Map {
 
     /// Object statistics from one detection: label votes, the running mean embedding, colour.
     fn observe(&mut self, obj: u32, d: &Detection, pixels: &[usize], frame: &FrameData) {
+        let hit = self.params.hit;
         let o = &mut self.objects[obj as usize];
         o.observations += 1;
+        o.existence += hit;
         match o.votes.iter_mut().find(|v| v.0 == d.label) {
             Some(v) => v.1 += d.score,
             None => o.votes.push((d.label.clone(), d.score)),
@@ -616,7 +751,12 @@ impl Map {
 
     /// Geometry: every valid pixel becomes a point of the Gaussian of its voxel, carrying the
     /// object its pixel was assigned (none below the floor cut).
-    fn add_points(&mut self, frame: &FrameData, scratch: &Scratch) {
+    fn add_points(
+        &mut self,
+        frame: &FrameData,
+        scratch: &Scratch,
+        floor_plane: Option<crate::floor::Plane>,
+    ) {
         let cam = &frame.camera;
         let (w, h) = (cam.k.width as usize, cam.k.height as usize);
         let score_of: FxHashMap<u32, f32> = scratch
@@ -629,6 +769,11 @@ impl Map {
         // same voxel and are merged as a run with one hash lookup.
         let floor = self.params.floor;
         let voxel = self.params.voxel;
+        // Floor: within the gate of the plane fitted to this frame, else below the fixed height.
+        let is_floor = |p: V3| match &floor_plane {
+            Some(pl) => pl.height(p) < pl.gate,
+            None => p[2] < floor,
+        };
         let pixel_object = &scratch.pixel_object;
         let project_rows = |rows: std::ops::Range<usize>| {
             let mut out: Vec<((i32, i32, i32), u32, V3)> = Vec::with_capacity(rows.len() * w);
@@ -640,7 +785,7 @@ impl Map {
                         continue;
                     }
                     let p = cam.back_project(px as f64 + 0.5, py as f64 + 0.5, z as f64);
-                    let obj = if p[2] < floor {
+                    let obj = if is_floor(p) {
                         NO_OBJECT
                     } else {
                         pixel_object[k]
@@ -686,48 +831,54 @@ impl Map {
         }
     }
 
-    /// Merges objects that are the same physical thing seen twice: a later object whose
-    /// Gaussians mostly (≥ 50 %) fall inside an earlier object's bounds, with a similar label (or
-    /// embedding), joins the earlier one. This catches a first sighting from a new side whose mask
-    /// barely overlapped the rendered reprojection. Returns how many objects were merged away.
+    /// Merges objects that are the same physical thing seen twice: when most (≥ 50 %) of one
+    /// object's Gaussians fall inside the other's bounds (grown by a voxel) and their labels (or
+    /// embeddings) are similar, the smaller joins the larger — whichever was seen first, so an
+    /// early partial view (an object at the image edge) folds into the fuller object a later
+    /// frame starts, as a later sliver folds into an earlier object. Returns how many objects
+    /// were merged away.
     pub fn merge_duplicates(&mut self) -> usize {
         let n = self.objects.len();
         let bounds: Vec<Option<(V3, V3)>> = (0..n as u32).map(|o| self.object_bounds(o)).collect();
+        let mut means: Vec<Vec<V3>> = vec![Vec::new(); n];
+        for g in &self.gaussians {
+            if (g.object as usize) < n {
+                means[g.object as usize].push(g.mean());
+            }
+        }
         let mut into: Vec<u32> = (0..n as u32).collect();
         let grow = self.params.voxel;
-        for later in 0..n {
-            if self.objects[later].observations == 0 {
+        let inside = |pts: &[V3], b: (V3, V3)| {
+            let (lo, hi) = b;
+            let k = pts
+                .iter()
+                .filter(|m| (0..3).all(|a| m[a] >= lo[a] - grow && m[a] <= hi[a] + grow))
+                .count();
+            !pts.is_empty() && k * 2 >= pts.len()
+        };
+        // Larger objects first: each smaller one looks for a larger one to join.
+        let mut order: Vec<usize> = (0..n).filter(|&o| !means[o].is_empty()).collect();
+        order.sort_by(|&a, &b| means[b].len().cmp(&means[a].len()).then(a.cmp(&b)));
+        for (rank, &small) in order.iter().enumerate().rev() {
+            if self.objects[small].observations == 0 {
                 continue;
             }
-            for earlier in 0..later {
-                if into[earlier] != earlier as u32 {
+            for &big in &order[..rank] {
+                if into[big] != big as u32 {
                     continue;
                 }
-                let (Some((lo, hi)), Some(_)) = (bounds[earlier], bounds[later]) else {
+                let (Some(bb), Some(bs)) = (bounds[big], bounds[small]) else {
                     continue;
                 };
-                let sim = match (
-                    &self.objects[earlier].embedding,
-                    &self.objects[later].embedding,
-                ) {
+                let sim = match (&self.objects[big].embedding, &self.objects[small].embedding) {
                     (Some(a), Some(b)) => cosine(a, b),
-                    _ => {
-                        label_similarity(self.objects[earlier].label(), self.objects[later].label())
-                    }
+                    _ => label_similarity(self.objects[big].label(), self.objects[small].label()),
                 };
                 if sim < self.params.min_similarity {
                     continue;
                 }
-                let (mut inside, mut total) = (0usize, 0usize);
-                for g in self.gaussians.iter().filter(|g| g.object == later as u32) {
-                    let m = g.mean();
-                    total += 1;
-                    if (0..3).all(|a| m[a] >= lo[a] - grow && m[a] <= hi[a] + grow) {
-                        inside += 1;
-                    }
-                }
-                if total > 0 && inside * 2 >= total {
-                    into[later] = earlier as u32;
+                if inside(&means[small], bb) || inside(&means[big], bs) {
+                    into[small] = big as u32;
                     break;
                 }
             }
@@ -745,16 +896,7 @@ impl Map {
             {
                 g.object = target;
             }
-            let src = std::mem::replace(
-                &mut self.objects[later],
-                MapObject {
-                    votes: Vec::new(),
-                    embedding: None,
-                    embed_n: 0,
-                    colour: ([0.0; 3], 0),
-                    observations: 0,
-                },
-            );
+            let src = std::mem::replace(&mut self.objects[later], MapObject::empty());
             let dst = &mut self.objects[target as usize];
             for (l, s) in src.votes {
                 match dst.votes.iter_mut().find(|v| v.0 == l) {
@@ -767,6 +909,8 @@ impl Map {
             }
             dst.colour.1 += src.colour.1;
             dst.observations += src.observations;
+            dst.misses += src.misses;
+            dst.existence += src.existence;
             if dst.embedding.is_none() {
                 dst.embedding = src.embedding;
             }
@@ -805,24 +949,89 @@ impl Map {
         }
     }
 
-    /// An object's axis-aligned bounds from its Gaussians' means, keeping the central
-    /// `params.keep` share of them on each axis (outlier trimming); `None` with fewer than 3.
+    /// An object's axis-aligned bounds from its Gaussians ([`crate::extent::robust_bounds`]:
+    /// per-Gaussian extents, outlier removal, the paper's trimming, density-based extension);
+    /// `None` with fewer than 3 Gaussians.
     pub fn object_bounds(&self, o: u32) -> Option<(V3, V3)> {
-        let pts: Vec<V3> = self
+        let v = self.params.voxel;
+        let samples: Vec<crate::extent::Sample> = self
             .gaussians
             .iter()
             .filter(|g| g.object == o && g.n >= 1)
-            .map(|g| g.mean())
+            .filter_map(|g| {
+                let (m, var) = g.object_moments()?;
+                let key = self.key(m);
+                let cell = [key.0, key.1, key.2];
+                let mut lo = [0.0; 3];
+                let mut hi = [0.0; 3];
+                for a in 0..3 {
+                    let half = 3f64.sqrt() * var[a].max(0.0).sqrt();
+                    let (c0, c1) = (cell[a] as f64 * v, (cell[a] + 1) as f64 * v);
+                    lo[a] = (m[a] - half).max(c0);
+                    hi[a] = (m[a] + half).min(c1);
+                }
+                Some(crate::extent::Sample {
+                    key,
+                    mean: m,
+                    lo,
+                    hi,
+                    weight: g.on as f64,
+                })
+            })
             .collect();
-        if pts.len() < 3 {
+        if samples.len() < 3 {
             return None;
         }
-        Some(trimmed_bounds_contiguous(
-            &pts,
-            self.params.keep,
-            2.0 * self.params.voxel,
-        ))
+        crate::extent::robust_bounds(&samples, self.params.keep, v)
     }
+}
+
+/// The frame's depth with every pixel of a detection's mask replaced by the median of the valid
+/// depths of the same mask within `radius` pixels (the first detection covering a pixel owns
+/// it). Pixels outside every mask are unchanged.
+pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
+    let (w, h) = (frame.camera.k.width as usize, frame.camera.k.height as usize);
+    let mut owner = vec![u16::MAX; w * h];
+    for (i, d) in frame.detections.iter().enumerate() {
+        for (k, &m) in d.mask.iter().enumerate() {
+            if m && owner[k] == u16::MAX {
+                owner[k] = i.min(u16::MAX as usize - 1) as u16;
+            }
+        }
+    }
+    let valid = |z: f32| z > 0.0 && z.is_finite();
+    let mut out = frame.depth.clone();
+    let r = radius as i64;
+    let mut buf: Vec<f32> = Vec::with_capacity((2 * radius + 1).pow(2));
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let k = y as usize * w + x as usize;
+            let o = owner[k];
+            if o == u16::MAX || !valid(frame.depth[k]) {
+                continue;
+            }
+            buf.clear();
+            for dy in -r..=r {
+                let ny = y + dy;
+                if ny < 0 || ny >= h as i64 {
+                    continue;
+                }
+                for dx in -r..=r {
+                    let nx = x + dx;
+                    if nx < 0 || nx >= w as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if owner[j] == o && valid(frame.depth[j]) {
+                        buf.push(frame.depth[j]);
+                    }
+                }
+            }
+            let mid = buf.len() / 2;
+            out[k] = *buf.select_nth_unstable_by(mid, f32::total_cmp).1;
+        }
+    }
+    out
 }
 
 /// Per axis, the bounds of the central `keep` share of the values (the extreme (1 − keep)/2 on
