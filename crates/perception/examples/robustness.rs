@@ -8,21 +8,77 @@ use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
 fn main() {
     let conditions: Vec<(&str, SynthConfig)> = vec![
         ("clean", SynthConfig::room()),
-        ("depth noise 3 cm", SynthConfig { depth_noise: 0.03, ..SynthConfig::room() }),
-        ("pose error 1° + 2 cm", SynthConfig { pose_error: Some((1.0, 0.02)), ..SynthConfig::room() }),
-        ("false detection", SynthConfig { false_detection: Some((5, "person".into())), ..SynthConfig::room() }),
-        ("box/crate relabel", SynthConfig { relabel: Some((1, "crate".into())), ..SynthConfig::room() }),
-        ("missing depth 20 %", SynthConfig { missing_depth: 0.2, ..SynthConfig::room() }),
-        ("masks dilated 3 px", SynthConfig { mask_morph: 3, ..SynthConfig::room() }),
-        ("masks eroded 3 px", SynthConfig { mask_morph: -3, ..SynthConfig::room() }),
-        ("all together", SynthConfig { depth_noise: 0.03, pose_error: Some((1.0, 0.02)), false_detection: Some((5, "person".into())), relabel: Some((1, "crate".into())), ..SynthConfig::room() }),
+        (
+            "depth noise 3 cm",
+            SynthConfig {
+                depth_noise: 0.03,
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "pose error 1° + 2 cm",
+            SynthConfig {
+                pose_error: Some((1.0, 0.02)),
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "false detection",
+            SynthConfig {
+                false_detection: Some((5, "person".into())),
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "box/crate relabel",
+            SynthConfig {
+                relabel: Some((1, "crate".into())),
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "missing depth 20 %",
+            SynthConfig {
+                missing_depth: 0.2,
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "masks dilated 3 px",
+            SynthConfig {
+                mask_morph: 3,
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "masks eroded 3 px",
+            SynthConfig {
+                mask_morph: -3,
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "all together",
+            SynthConfig {
+                depth_noise: 0.03,
+                pose_error: Some((1.0, 0.02)),
+                false_detection: Some((5, "person".into())),
+                relabel: Some((1, "crate".into())),
+                ..SynthConfig::room()
+            },
+        ),
     ];
     let only: Option<String> = std::env::args().nth(1);
     let objects = room_objects();
     let truth = truth_scene(&objects);
     for (name, cfg) in conditions {
-        if only.as_deref().is_some_and(|o| !name.contains(o)) { continue; }
-        let dir = std::env::temp_dir().join(format!("coplan-robust-{}", name.replace([' ', '/', '%', '°', '+'], "_")));
+        if only.as_deref().is_some_and(|o| !name.contains(o)) {
+            continue;
+        }
+        let dir = std::env::temp_dir().join(format!(
+            "coplan-robust-{}",
+            name.replace([' ', '/', '%', '°', '+'], "_")
+        ));
         let _ = std::fs::remove_dir_all(&dir);
         render_frames(&dir, &objects, &cfg).expect("render");
         let t = std::time::Instant::now();
@@ -30,13 +86,38 @@ fn main() {
         let el = t.elapsed();
         let scene = map_to_scene(&map, &SceneOptions::default());
         let e = evaluate(&scene, &truth);
-        println!("{name:22} IoU {:.3}  spurious {} {:?}  missed {:?}  ({:.0} ms/frame)", e.mean_iou, e.spurious.len(), e.spurious, e.missed, el.as_secs_f64() * 1000.0 / cfg.frames as f64);
+        println!(
+            "{name:22} IoU {:.3}  spurious {} {:?}  missed {:?}  ({:.0} ms/frame)",
+            e.mean_iou,
+            e.spurious.len(),
+            e.spurious,
+            e.missed,
+            el.as_secs_f64() * 1000.0 / cfg.frames as f64
+        );
         for m in &e.matches {
-            println!("    {:8} -> {:?} iou {:.3} centre {:?} label {}", m.truth, m.built, m.iou, m.centre_error.map(|c| (c * 1000.0).round() / 1000.0), m.label_ok);
+            println!(
+                "    {:8} -> {:?} iou {:.3} centre {:?} label {}",
+                m.truth,
+                m.built,
+                m.iou,
+                m.centre_error.map(|c| (c * 1000.0).round() / 1000.0),
+                m.label_ok
+            );
             if std::env::var("VERBOSE").is_ok() {
-                let t = truth.objects.iter().find(|o| o.id == m.truth).unwrap();
-                if let Some(b) = m.built.as_ref().and_then(|b| scene.objects.iter().find(|o| &o.id == b)) {
-                    println!("        truth {:?}..{:?} h {:?}   built {:?}..{:?} h {:?}", t.min, t.max, t.height, b.min, b.max, b.height);
+                let t = truth
+                    .objects
+                    .iter()
+                    .find(|o| o.id == m.truth)
+                    .expect("every match names a true object");
+                if let Some(b) = m
+                    .built
+                    .as_ref()
+                    .and_then(|b| scene.objects.iter().find(|o| &o.id == b))
+                {
+                    println!(
+                        "        truth {:?}..{:?} h {:?}   built {:?}..{:?} h {:?}",
+                        t.min, t.max, t.height, b.min, b.max, b.height
+                    );
                 }
             }
         }

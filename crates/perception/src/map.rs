@@ -529,8 +529,7 @@ impl Map {
         // (on clean depth the median rounds corners and edges for nothing).
         let floor = crate::floor::fit(frame_in, self.params.floor);
         let noisy = floor.is_some_and(|f| f.sigma > SMOOTH_ABOVE_SIGMA);
-        let frame: &FrameData = if noisy && self.params.smooth > 0 && !frame.detections.is_empty()
-        {
+        let frame: &FrameData = if noisy && self.params.smooth > 0 && !frame.detections.is_empty() {
             smoothed = FrameData {
                 depth: smooth_in_masks(frame, self.params.smooth),
                 ..frame.clone()
@@ -990,7 +989,10 @@ impl Map {
 /// depths of the same mask within `radius` pixels (the first detection covering a pixel owns
 /// it). Pixels outside every mask are unchanged.
 pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
-    let (w, h) = (frame.camera.k.width as usize, frame.camera.k.height as usize);
+    let (w, h) = (
+        frame.camera.k.width as usize,
+        frame.camera.k.height as usize,
+    );
     let mut owner = vec![u16::MAX; w * h];
     for (i, d) in frame.detections.iter().enumerate() {
         for (k, &m) in d.mask.iter().enumerate() {

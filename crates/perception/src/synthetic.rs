@@ -558,12 +558,18 @@ mod tests {
         for _ in 0..50 {
             let q = perturb(p, 1.0, 0.02, &mut rng);
             assert!(q.is_unit());
-            let d: f64 = (0..3).map(|i| (q.position[i] - p.position[i]).powi(2)).sum();
+            let d: f64 = (0..3)
+                .map(|i| (q.position[i] - p.position[i]).powi(2))
+                .sum();
             assert!((d.sqrt() - 0.02).abs() < 1e-9);
             // The angle between the orientations: 2·acos(|⟨p, q⟩|).
             let dot: f64 = (0..4).map(|i| p.orientation[i] * q.orientation[i]).sum();
             let angle = 2.0 * dot.abs().min(1.0).acos();
-            assert!((angle.to_degrees() - 1.0).abs() < 1e-6, "{}", angle.to_degrees());
+            assert!(
+                (angle.to_degrees() - 1.0).abs() < 1e-6,
+                "{}",
+                angle.to_degrees()
+            );
         }
     }
 
