@@ -72,6 +72,18 @@ pub struct BuildArgs {
     /// Voxel size of the Gaussian map, metres.
     #[arg(long, default_value_t = 0.04)]
     voxel: f64,
+    /// Depth units per metre of integer depth images (default: the layout's own, 1000 =
+    /// millimetres for frame folders and ScanNet, 5000 for TUM RGB-D); float `.npy` depth is in
+    /// metres unless this is given.
+    #[arg(long)]
+    depth_scale: Option<f64>,
+    /// Order of the quaternions in pose.json and groundtruth.txt: xyzw or wxyz.
+    #[arg(long, default_value = "xyzw")]
+    quaternion_order: coplan_perception::sequence::QuaternionOrder,
+    /// What the poses map: world-from-camera (the camera's pose in the world, as TUM, ScanNet
+    /// and ROS tf give it) or camera-from-world (a view matrix; inverted on reading).
+    #[arg(long, default_value = "world-from-camera")]
+    pose_direction: coplan_perception::sequence::PoseDirection,
 }
 
 /// `coplan map query` arguments.
@@ -205,12 +217,30 @@ fn build(a: &BuildArgs) -> Result<()> {
         voxel: a.voxel,
         ..Params::default()
     };
-    let (map, reports) = build_map(&a.frames, params).map_err(|e| match e {
+    let arena = opt.arena;
+    let load = coplan_perception::sequence::LoadOptions {
+        depth_scale: a.depth_scale,
+        quaternion_order: a.quaternion_order,
+        pose_direction: a.pose_direction,
+        arena: Some(arena),
+    };
+    if let Some(s) = a.depth_scale {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(BadInput::msg(format!(
+                "--depth-scale must be a positive number of depth units per metre, got {s}"
+            )));
+        }
+    }
+    let built = build_map(&a.frames, params, &load).map_err(|e| match e {
         // A missing folder or unreadable file is an I/O failure (exit 1), a malformed one bad
         // input (exit 2).
         e @ coplan_perception::PerceptionError::Io { .. } => anyhow::Error::new(e),
         e => BadInput::wrap(e),
     })?;
+    for w in &built.warnings {
+        eprintln!("coplan: warning: {w}");
+    }
+    let (map, reports) = (built.map, built.reports);
     let scene = map_to_scene(&map, &opt);
     scene
         .validate()
@@ -223,8 +253,9 @@ fn build(a: &BuildArgs) -> Result<()> {
             .with_context(|| format!("writing {}", a.out.display()))?;
     }
     eprintln!(
-        "coplan: fused {} frames into {} Gaussians, {} objects",
+        "coplan: fused {} frames ({} layout) into {} Gaussians, {} objects",
         reports.len(),
+        built.layout.name(),
         map.gaussians.len(),
         scene.objects.len()
     );
@@ -240,6 +271,27 @@ fn query(a: &QueryArgs) -> Result<()> {
         ),
         None => None,
     };
+    if let Some(p) = &prompt_embedding {
+        // An embedding of another model's dimension would score 0 everywhere, silently.
+        if let Some(o) = scene
+            .objects
+            .iter()
+            .find(|o| o.embedding.as_ref().is_some_and(|e| e.len() != p.len()))
+        {
+            return Err(BadInput::msg(format!(
+                "--embedding has {} dimensions, object {} has {}: embed the prompt with the \
+                 detector's model",
+                p.len(),
+                o.id,
+                o.embedding.as_ref().map_or(0, Vec::len)
+            )));
+        }
+        if p.is_empty() || p.iter().any(|v| !v.is_finite()) {
+            return Err(BadInput::msg(
+                "--embedding must be a non-empty array of finite numbers".to_string(),
+            ));
+        }
+    }
     let (ranking, by) =
         coplan_perception::retrieval::rank(&scene, &a.prompt, prompt_embedding.as_deref());
     let out = json!({"prompt": a.prompt, "ranking": ranking, "by": by});

@@ -111,7 +111,7 @@ fn bad_frames_name_the_file() {
             "--out",
             out,
         ],
-        "no frame folders",
+        "no frames: expected frame folders",
     );
     // Each corruption on a fresh copy of a good sequence.
     let cases: [Case; 4] = [
@@ -186,6 +186,65 @@ fn bad_frames_name_the_file() {
         "",
         1,
         "/nonexistent",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn query_refuses_an_embedding_of_the_wrong_dimension_and_bad_scales_are_named() {
+    let dir = tmp("query-dim");
+    std::fs::create_dir_all(&dir).expect("mkdir");
+    let scene = serde_json::json!({
+        "arena": {"min": [0.0, 0.0], "max": [10.0, 6.0]},
+        "resolution": 0.1,
+        "robot": {"start": [0.5, 0.5], "radius": 0.25},
+        "safety_margin": 0.1,
+        "objects": [{"id": "box-0", "label": "box", "min": [2.0, 2.0], "max": [3.0, 3.0],
+                     "passable": 0.0, "embedding": [0.1, 0.2, 0.3]}]
+    });
+    let sp = dir.join("scene.json");
+    std::fs::write(&sp, scene.to_string()).expect("write");
+    let ep = dir.join("prompt.json");
+    std::fs::write(&ep, "[0.1, 0.2]").expect("write");
+    bad(
+        &[
+            "map",
+            "query",
+            sp.to_str().expect("utf8"),
+            "the box",
+            "--embedding",
+            ep.to_str().expect("utf8"),
+        ],
+        "--embedding has 2 dimensions, object box-0 has 3",
+    );
+    std::fs::write(&ep, "[0.1, 0.2, 0.25]").expect("write");
+    let out = coplan(&[
+        "map",
+        "query",
+        sp.to_str().expect("utf8"),
+        "the box",
+        "--embedding",
+        ep.to_str().expect("utf8"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let f = dir.join("frames");
+    frames(&f);
+    bad(
+        &[
+            "map",
+            "build",
+            "--frames",
+            f.to_str().expect("utf8"),
+            "--out",
+            dir.join("s.json").to_str().expect("utf8"),
+            "--depth-scale",
+            "0",
+        ],
+        "--depth-scale must be a positive number",
     );
     std::fs::remove_dir_all(&dir).ok();
 }

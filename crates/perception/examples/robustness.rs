@@ -30,6 +30,20 @@ fn main() {
             },
         ),
         (
+            "phantom in 2 frames",
+            SynthConfig {
+                persistent_false: Some((5, 2, "person".into())),
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "phantom in 3 frames",
+            SynthConfig {
+                persistent_false: Some((5, 3, "person".into())),
+                ..SynthConfig::room()
+            },
+        ),
+        (
             "box/crate relabel",
             SynthConfig {
                 relabel: Some((1, "crate".into())),
@@ -47,6 +61,13 @@ fn main() {
             "masks dilated 3 px",
             SynthConfig {
                 mask_morph: 3,
+                ..SynthConfig::room()
+            },
+        ),
+        (
+            "masks eroded 2 px",
+            SynthConfig {
+                mask_morph: -2,
                 ..SynthConfig::room()
             },
         ),
@@ -82,7 +103,9 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         render_frames(&dir, &objects, &cfg).expect("render");
         let t = std::time::Instant::now();
-        let (map, _) = build_map(&dir, Params::default()).expect("build");
+        let map = build_map(&dir, Params::default(), &Default::default())
+            .expect("build")
+            .map;
         let el = t.elapsed();
         let scene = map_to_scene(&map, &SceneOptions::default());
         let e = evaluate(&scene, &truth);

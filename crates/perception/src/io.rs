@@ -1,29 +1,30 @@
-//! Reading a folder of frames (format in `docs/perception-format.md`), and writing the PNGs the
-//! synthetic tests render.
+//! Images: reading PNG (8/16-bit, low bit depths, palette indices kept) and NumPy depth arrays,
+//! writing the PNGs and arrays the synthetic sequences render. The layouts that use them are in
+//! [`crate::sequence`], the detector formats in [`crate::detections`].
 
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use serde::Deserialize;
-
-use crate::geometry::{Camera, Intrinsics, Pose};
-use crate::map::{Detection, FrameData};
 use crate::PerceptionError;
 
-/// A decoded image: width, height, channels, and 8- or 16-bit samples widened to u16.
-struct Image {
-    width: u32,
-    height: u32,
-    channels: usize,
-    data: Vec<u16>,
-    bits16: bool,
+/// A decoded image: width, height, channels, and samples widened to u16 (8- or 16-bit, or
+/// 1/2/4-bit unpacked). A palette image keeps its indices (one channel), not the colours they
+/// map to: label images are written as palette PNGs by PIL and many annotation tools, and their
+/// indices are the labels.
+pub(crate) struct Image {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) channels: usize,
+    pub(crate) data: Vec<u16>,
+    pub(crate) bits16: bool,
+    pub(crate) indexed: bool,
 }
 
-fn read_png(path: &Path) -> Result<Image, PerceptionError> {
+pub(crate) fn read_png(path: &Path) -> Result<Image, PerceptionError> {
     let file = File::open(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
-    let mut decoder = png::Decoder::new(file);
-    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::IDENTITY);
     let mut reader = decoder
         .read_info()
         .map_err(|e| PerceptionError::file(path, format!("not a readable PNG: {e}")))?;
@@ -32,23 +33,178 @@ fn read_png(path: &Path) -> Result<Image, PerceptionError> {
         .next_frame(&mut buf)
         .map_err(|e| PerceptionError::file(path, format!("not a readable PNG: {e}")))?;
     let channels = info.color_type.samples();
-    let bits16 = info.bit_depth == png::BitDepth::Sixteen;
-    let bytes = &buf[..info.buffer_size()];
-    let data: Vec<u16> = if bits16 {
-        bytes
-            .chunks_exact(2)
-            .map(|c| u16::from_be_bytes([c[0], c[1]]))
-            .collect()
-    } else {
-        bytes.iter().map(|&b| b as u16).collect()
-    };
+    let bits = info.bit_depth as usize;
+    let (w, h) = (info.width as usize, info.height as usize);
+    let line = info.line_size;
+    let mut data = Vec::with_capacity(w * h * channels);
+    for row in buf[..info.buffer_size()].chunks_exact(line).take(h) {
+        match bits {
+            16 => data.extend(
+                row.chunks_exact(2)
+                    .take(w * channels)
+                    .map(|c| u16::from_be_bytes([c[0], c[1]])),
+            ),
+            8 => data.extend(row.iter().take(w * channels).map(|&b| b as u16)),
+            b => {
+                // 1, 2 or 4 bits per sample, most significant first, rows byte-aligned.
+                let per = 8 / b;
+                let mask = (1u16 << b) - 1;
+                data.extend((0..w * channels).map(|i| {
+                    let byte = row[i / per] as u16;
+                    let shift = 8 - b * (i % per + 1);
+                    (byte >> shift) & mask
+                }));
+            }
+        }
+    }
     Ok(Image {
         width: info.width,
         height: info.height,
         channels,
         data,
-        bits16,
+        bits16: bits == 16,
+        indexed: info.color_type == png::ColorType::Indexed,
     })
+}
+
+/// A depth image in metres (0: no reading) and its size, from a 16-bit PNG (`scale` units per
+/// metre) or a NumPy `.npy` array of shape (height, width): float32/float64 in metres (divided
+/// by `scale` if one is given), or uint16 in `scale` units.
+pub(crate) fn read_depth(
+    path: &Path,
+    scale: f64,
+    float_scale: Option<f64>,
+) -> Result<(u32, u32, Vec<f32>), PerceptionError> {
+    let clean = |v: f32| if v.is_finite() && v > 0.0 { v } else { 0.0 };
+    if path.extension().is_some_and(|e| e == "npy") {
+        let (h, w, values) = read_npy(path)?;
+        let div = match values {
+            NpyData::Float(_) => float_scale.unwrap_or(1.0),
+            NpyData::U16(_) => scale,
+        };
+        let depth = match values {
+            NpyData::Float(v) => v.into_iter().map(|d| clean((d / div) as f32)).collect(),
+            NpyData::U16(v) => v
+                .into_iter()
+                .map(|d| clean((d as f64 / div) as f32))
+                .collect(),
+        };
+        return Ok((w as u32, h as u32, depth));
+    }
+    let d = read_png(path)?;
+    if !d.bits16 || d.channels != 1 {
+        return Err(PerceptionError::file(
+            path,
+            "must be a 16-bit greyscale PNG (depth units set by --depth-scale; millimetres by default)",
+        ));
+    }
+    let depth = d
+        .data
+        .iter()
+        .map(|&v| clean((v as f64 / scale) as f32))
+        .collect();
+    Ok((d.width, d.height, depth))
+}
+
+enum NpyData {
+    Float(Vec<f64>),
+    U16(Vec<u16>),
+}
+
+/// A 2-D NumPy array (format versions 1–3, C order, little-endian float32, float64 or uint16).
+fn read_npy(path: &Path) -> Result<(usize, usize, NpyData), PerceptionError> {
+    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
+    let bad = |why: &str| PerceptionError::file(path, format!("not a depth .npy: {why}"));
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        return Err(bad("no NumPy magic"));
+    }
+    let (hlen, start) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 if bytes.len() >= 12 => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
+        v => return Err(bad(&format!("format version {v}"))),
+    };
+    let header = bytes
+        .get(start..start + hlen)
+        .and_then(|h| std::str::from_utf8(h).ok())
+        .ok_or_else(|| bad("truncated header"))?;
+    let field = |key: &str| -> Option<&str> {
+        let i = header.find(&format!("'{key}'"))? + key.len() + 2;
+        Some(header[i..].trim_start_matches([' ', ':']))
+    };
+    let descr = field("descr")
+        .and_then(|r| r.strip_prefix('\'').and_then(|r| r.split('\'').next()))
+        .ok_or_else(|| bad("no descr"))?;
+    if field("fortran_order").is_some_and(|r| r.starts_with("True")) {
+        return Err(bad("Fortran order (save with np.ascontiguousarray)"));
+    }
+    let shape: Vec<usize> = field("shape")
+        .and_then(|r| r.strip_prefix('(').and_then(|r| r.split(')').next()))
+        .map(|r| {
+            r.split(',')
+                .map(str::trim)
+                .filter(|t| !t.is_empty())
+                .map(|t| t.parse().unwrap_or(0))
+                .collect()
+        })
+        .ok_or_else(|| bad("no shape"))?;
+    let [h, w] = shape[..] else {
+        return Err(bad(&format!("shape {shape:?}, expected (height, width)")));
+    };
+    let body = &bytes[start + hlen..];
+    let n = h * w;
+    let take = |size: usize| -> Result<&[u8], PerceptionError> {
+        body.get(..n * size)
+            .ok_or_else(|| bad(&format!("{} bytes of data for {h} × {w}", body.len())))
+    };
+    let data = match descr {
+        "<f4" => NpyData::Float(
+            take(4)?
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64)
+                .collect(),
+        ),
+        "<f8" => NpyData::Float(
+            take(8)?
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect(),
+        ),
+        "<u2" => NpyData::U16(
+            take(2)?
+                .chunks_exact(2)
+                .map(|c| u16::from_le_bytes([c[0], c[1]]))
+                .collect(),
+        ),
+        d => {
+            return Err(bad(&format!(
+                "dtype {d}, expected float32, float64 or uint16"
+            )))
+        }
+    };
+    Ok((h, w, data))
+}
+
+/// Writes a 2-D little-endian float32 `.npy` (the synthetic sequences' float depth).
+pub fn write_npy_f32(
+    path: &Path,
+    width: u32,
+    height: u32,
+    v: &[f32],
+) -> Result<(), PerceptionError> {
+    let mut header =
+        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({height}, {width}), }}");
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((header.len() as u16).to_le_bytes());
+    out.extend(header.as_bytes());
+    out.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    std::fs::write(path, out).map_err(|e| PerceptionError::io(path, "cannot write", e))
 }
 
 /// Writes a 16-bit greyscale PNG (depth in millimetres).
@@ -93,201 +249,25 @@ pub fn write_png8(
         .map_err(|e| PerceptionError::file(path, e.to_string()))
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DetectionFile {
-    label: String,
-    score: f64,
-    mask: String,
-    #[serde(default)]
-    embedding: Option<Vec<f32>>,
-}
-
-/// An entry of Grounded-SAM's `mask.json` (written by its `grounded_sam_demo.py`):
-/// `{"value": 0, "label": "background"}` then `{"value": i, "label": name, "logit": score,
-/// "box": [x0, y0, x1, y1]}` per detection.
-#[derive(Deserialize)]
-struct GroundedSamEntry {
-    value: u16,
-    label: String,
-    #[serde(default)]
-    logit: Option<f64>,
-}
-
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, PerceptionError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
-    serde_json::from_str(&text).map_err(|e| PerceptionError::file(path, e.to_string()))
-}
-
-/// The frame folders of `dir`, sorted by name.
-pub fn frame_dirs(dir: &Path) -> Result<Vec<PathBuf>, PerceptionError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| PerceptionError::io(dir, "cannot list", e))?;
-    let mut frames: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
+/// Writes an 8-bit palette PNG whose pixel values are `indices` (a label image as PIL writes
+/// one); the palette gives index i a distinct colour.
+pub fn write_indexed_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    indices: &[u8],
+) -> Result<(), PerceptionError> {
+    let f = File::create(path).map_err(|e| PerceptionError::io(path, "cannot create", e))?;
+    let mut enc = png::Encoder::new(BufWriter::new(f), width, height);
+    enc.set_color(png::ColorType::Indexed);
+    enc.set_depth(png::BitDepth::Eight);
+    let palette: Vec<u8> = (0..=255u8)
+        .flat_map(|i| [i.wrapping_mul(67), i.wrapping_mul(151), i.wrapping_mul(29)])
         .collect();
-    frames.sort();
-    if frames.is_empty() {
-        return Err(PerceptionError::file(
-            dir,
-            "no frame folders (each frame is a folder with depth.png and pose.json)",
-        ));
-    }
-    Ok(frames)
-}
-
-/// Loads one frame folder; `camera` is the intrinsics from the top-level `camera.json`, if any.
-pub fn load_frame(dir: &Path, camera: Option<Intrinsics>) -> Result<FrameData, PerceptionError> {
-    let local = dir.join("camera.json");
-    let k: Intrinsics = if local.exists() {
-        read_json(&local)?
-    } else {
-        camera.ok_or_else(|| {
-            PerceptionError::file(
-                &local,
-                "no camera intrinsics (camera.json here or in the frames folder)",
-            )
-        })?
-    };
-    if !(k.fx > 0.0 && k.fy > 0.0 && k.width > 0 && k.height > 0) {
-        return Err(PerceptionError::file(
-            &local,
-            "intrinsics need positive fx, fy, width, height",
-        ));
-    }
-    let pose_path = dir.join("pose.json");
-    let pose: Pose = read_json(&pose_path)?;
-    if !pose.is_unit() {
-        let n: f64 = pose.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
-        return Err(PerceptionError::file(
-            &pose_path,
-            format!("orientation must be a unit quaternion [x, y, z, w], its norm is {n}"),
-        ));
-    }
-    let depth_path = dir.join("depth.png");
-    if !depth_path.exists() {
-        return Err(PerceptionError::file(
-            &depth_path,
-            "missing (16-bit PNG, millimetres)",
-        ));
-    }
-    let d = read_png(&depth_path)?;
-    if d.width != k.width || d.height != k.height {
-        return Err(PerceptionError::file(
-            &depth_path,
-            format!(
-                "is {}×{}, the camera is {}×{}",
-                d.width, d.height, k.width, k.height
-            ),
-        ));
-    }
-    if !d.bits16 || d.channels != 1 {
-        return Err(PerceptionError::file(
-            &depth_path,
-            "must be a 16-bit greyscale PNG in millimetres",
-        ));
-    }
-    let depth: Vec<f32> = d.data.iter().map(|&mm| mm as f32 / 1000.0).collect();
-    let n = (k.width * k.height) as usize;
-    let rgb_path = dir.join("rgb.png");
-    let rgb = if rgb_path.exists() {
-        let im = read_png(&rgb_path)?;
-        if im.width != k.width || im.height != k.height || im.channels < 3 {
-            return Err(PerceptionError::file(
-                &rgb_path,
-                format!("must be an RGB image of {}×{}", k.width, k.height),
-            ));
-        }
-        let scale = |v: u16| if im.bits16 { (v >> 8) as u8 } else { v as u8 };
-        Some(
-            (0..n)
-                .map(|i| {
-                    let b = i * im.channels;
-                    [
-                        scale(im.data[b]),
-                        scale(im.data[b + 1]),
-                        scale(im.data[b + 2]),
-                    ]
-                })
-                .collect(),
-        )
-    } else {
-        None
-    };
-    let mask_of = |path: &Path, value: Option<u16>| -> Result<Vec<bool>, PerceptionError> {
-        let im = read_png(path)?;
-        if im.width != k.width || im.height != k.height {
-            return Err(PerceptionError::file(
-                path,
-                format!(
-                    "mask is {}×{}, the depth image is {}×{}",
-                    im.width, im.height, k.width, k.height
-                ),
-            ));
-        }
-        Ok((0..n)
-            .map(|i| {
-                let v = im.data[i * im.channels];
-                match value {
-                    Some(x) => v == x,
-                    None => v != 0,
-                }
-            })
-            .collect())
-    };
-    let mut detections = Vec::new();
-    let det_path = dir.join("detections.json");
-    let gsam = dir.join("mask.json");
-    if det_path.exists() {
-        let list: Vec<DetectionFile> = read_json(&det_path)?;
-        for (i, d) in list.into_iter().enumerate() {
-            if !(0.0..=1.0).contains(&d.score) {
-                return Err(PerceptionError::file(
-                    &det_path,
-                    format!("[{i}].score must be in [0, 1], got {}", d.score),
-                ));
-            }
-            let mask = mask_of(&dir.join(&d.mask), None)?;
-            detections.push(Detection {
-                label: d.label,
-                score: d.score,
-                mask,
-                embedding: d.embedding,
-            });
-        }
-    } else if gsam.exists() {
-        let entries: Vec<GroundedSamEntry> = read_json(&gsam)?;
-        let labels = dir.join("labels.png");
-        for e in entries.into_iter().filter(|e| e.value != 0) {
-            // The demo writes names as "label(0.85)" in some versions: split the score off.
-            let (label, score) = match e.label.split_once('(') {
-                Some((l, s)) => (l.trim().to_string(), s.trim_end_matches(')').parse().ok()),
-                None => (e.label.trim().to_string(), None),
-            };
-            let score: f64 = e.logit.or(score).unwrap_or(0.5).clamp(0.0, 1.0);
-            detections.push(Detection {
-                label,
-                score,
-                mask: mask_of(&labels, Some(e.value))?,
-                embedding: None,
-            });
-        }
-    }
-    Ok(FrameData {
-        camera: Camera::new(k, pose),
-        depth,
-        rgb,
-        detections,
-    })
-}
-
-/// The top-level intrinsics of a frames folder, if it has `camera.json`.
-pub fn folder_camera(dir: &Path) -> Result<Option<Intrinsics>, PerceptionError> {
-    let p = dir.join("camera.json");
-    if p.exists() {
-        Ok(Some(read_json(&p)?))
-    } else {
-        Ok(None)
-    }
+    enc.set_palette(palette);
+    let mut w = enc
+        .write_header()
+        .map_err(|e| PerceptionError::file(path, e.to_string()))?;
+    w.write_image_data(indices)
+        .map_err(|e| PerceptionError::file(path, e.to_string()))
 }

@@ -9,18 +9,26 @@
 //!
 //! ```no_run
 //! use coplan_perception::{build_map, map_to_scene, SceneOptions};
-//! let map = build_map(std::path::Path::new("frames/"), Default::default()).unwrap();
-//! let scene = map_to_scene(&map.0, &SceneOptions::default());
+//! let build = build_map(std::path::Path::new("frames/"), Default::default(), &Default::default())
+//!     .unwrap();
+//! for w in &build.warnings {
+//!     eprintln!("warning: {w}");
+//! }
+//! let scene = map_to_scene(&build.map, &SceneOptions::default());
 //! println!("{}", scene.to_json());
 //! ```
 
+pub mod detections;
 pub mod eval;
 pub mod extent;
 pub mod floor;
 pub mod geometry;
 pub mod io;
 pub mod map;
+pub mod paged;
+pub mod register;
 pub mod retrieval;
+pub mod sequence;
 pub mod synthetic;
 
 use std::collections::BTreeMap;
@@ -71,21 +79,110 @@ impl PerceptionError {
     }
 }
 
-/// Fuses every frame of a folder, in name order. Returns the map and, per frame, the fusion
-/// report.
+/// A fused sequence: the map, each fused frame's report, and what the input looked wrong in.
+#[derive(Debug)]
+pub struct Build {
+    /// The map.
+    pub map: Map,
+    /// Per fused frame, the fusion report.
+    pub reports: Vec<map::FuseReport>,
+    /// Warnings about the input (poses that do not see the arena, a depth scale that looks
+    /// wrong, frames skipped), each once with the frames it concerns.
+    pub warnings: Vec<String>,
+    /// The layout read.
+    pub layout: sequence::Layout,
+}
+
+fn list_frames(names: &[String]) -> String {
+    let shown: Vec<&str> = names.iter().take(4).map(String::as_str).collect();
+    let more = if names.len() > 4 {
+        format!(" and {} more", names.len() - 4)
+    } else {
+        String::new()
+    };
+    format!("{}{more}", shown.join(", "))
+}
+
+/// Fuses every frame of a sequence folder (any layout [`sequence::Sequence`] reads), in time
+/// order.
 pub fn build_map(
     dir: &Path,
     params: Params,
-) -> Result<(Map, Vec<map::FuseReport>), PerceptionError> {
-    let cam = io::folder_camera(dir)?;
+    opts: &sequence::LoadOptions,
+) -> Result<Build, PerceptionError> {
+    let seq = sequence::Sequence::open(dir, *opts)?;
     let mut m = Map::new(params);
     let mut reports = Vec::new();
-    for f in io::frame_dirs(dir)? {
-        let frame = io::load_frame(&f, cam)?;
+    let mut warnings = seq.warnings.clone();
+    let mut invalid = Vec::new();
+    let mut blind: Vec<String> = Vec::new();
+    let mut fixes: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let mut medians = Vec::new();
+    for (i, f) in seq.frames.iter().enumerate() {
+        let Some(frame) = seq.load(i)? else {
+            invalid.push(f.name.clone());
+            continue;
+        };
+        let mut valid: Vec<f32> = frame
+            .depth
+            .iter()
+            .step_by(7)
+            .copied()
+            .filter(|d| *d > 0.0)
+            .collect();
+        if !valid.is_empty() {
+            let mid = valid.len() / 2;
+            medians.push(*valid.select_nth_unstable_by(mid, f32::total_cmp).1 as f64);
+        }
+        if let Some(check) = seq.check_pose(&frame) {
+            match check.better {
+                Some((flag, _)) => fixes.entry(flag).or_default().push(f.name.clone()),
+                None if check.seen < 0.5 => blind.push(f.name.clone()),
+                None => {}
+            }
+        }
         reports.push(m.fuse(&frame));
         m.merge_duplicates();
     }
-    Ok((m, reports))
+    if !invalid.is_empty() {
+        warnings.push(format!(
+            "{} frame(s) skipped, their poses are not finite (lost tracking): {}",
+            invalid.len(),
+            list_frames(&invalid)
+        ));
+    }
+    for (flag, frames) in &fixes {
+        warnings.push(format!(
+            "{} frame(s) see mostly outside the arena as their poses are read, but inside it \
+             with {flag}: {}",
+            frames.len(),
+            list_frames(frames)
+        ));
+    }
+    if !blind.is_empty() {
+        warnings.push(format!(
+            "{} frame(s) see mostly outside the arena (check the poses and --arena): {}",
+            blind.len(),
+            list_frames(&blind)
+        ));
+    }
+    if !medians.is_empty() {
+        medians.sort_by(f64::total_cmp);
+        let med = medians[medians.len() / 2];
+        if !(0.1..=20.0).contains(&med) {
+            warnings.push(format!(
+                "the median depth is {med:.2} m at {} units per metre: is --depth-scale right? \
+                 (1000 for millimetres, 5000 for TUM RGB-D, 1 for metres)",
+                seq.depth_scale()
+            ));
+        }
+    }
+    Ok(Build {
+        map: m,
+        reports,
+        warnings,
+        layout: seq.layout,
+    })
 }
 
 /// How a map becomes a scene.
@@ -138,9 +235,25 @@ pub fn colour_name(rgb: [f64; 3]) -> &'static str {
     coplan_core::lexicon::nearest_colour(rgb)
 }
 
+/// An id stem from a label: lower-case words joined by hyphens ("Cardboard box" →
+/// "cardboard-box"), anything but letters and digits dropped.
+pub fn slug(label: &str) -> String {
+    let parts: Vec<String> = label
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(|w| w.to_lowercase())
+        .collect();
+    if parts.is_empty() {
+        "object".to_string()
+    } else {
+        parts.join("-")
+    }
+}
+
 /// The scene the planner reads: one object per fused map object (footprint from the trimmed
 /// bounds, height from the top, colour from the RGB pixels, confidence from its Gaussians),
-/// dropping objects outside the arena or with too little evidence. Ids are `label-k`.
+/// dropping objects outside the arena or with too little evidence. Ids are the label's
+/// [`slug`] and a count (`cardboard-box-0`).
 pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut objects = Vec::new();
@@ -160,9 +273,15 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
         if !opt.arena.contains(centre) {
             continue;
         }
-        let label = o.label().to_lowercase();
-        let k = counts.entry(label.clone()).or_default();
-        let id = format!("{label}-{k}");
+        // The label as the detector phrased it, whitespace collapsed; an empty phrase is an
+        // "object" (a scene needs a label to ground and an id to name it by).
+        let label = match coplan_core::lexicon::words(o.label()).join(" ") {
+            l if l.is_empty() => "object".to_string(),
+            l => l,
+        };
+        let slug = slug(&label);
+        let k = counts.entry(slug.clone()).or_default();
+        let id = format!("{slug}-{k}");
         *k += 1;
         let color = (o.colour.1 > 0).then(|| {
             let c = o.colour.0.map(|v| v / o.colour.1 as f64);

@@ -60,6 +60,27 @@ pub struct Params {
     /// 2: 5 × 5; 0 turns it off). Only pixels of the same mask are mixed, so object edges stay
     /// sharp.
     pub smooth: usize,
+    /// Whether each frame's pose is corrected against the map before fusion
+    /// ([`crate::register`], default on).
+    pub register: bool,
+    /// The depth sensor's noise model σ(z) = a + b·z² metres (default a = 0.0012, b = 0.0019:
+    /// a structured-light or stereo sensor, Nguyen et al. 2012). The frame's own noise, measured
+    /// by the floor fit, replaces it when larger.
+    pub sensor_noise: (f64, f64),
+    /// Geometry gate: a mask pixel belongs to its object's rendered surface when its depth is
+    /// within `surface_gate + 3 σ(z)` of it (default 0.15 m: voxel spread and the object's
+    /// thickness along the ray), and a pixel of a new object when within `extent_gate + 3 σ(z)`
+    /// of the mask's median depth (default 0.85 m: the object's depth extent).
+    pub surface_gate: f64,
+    /// See [`Params::surface_gate`].
+    pub extent_gate: f64,
+}
+
+impl Params {
+    /// The depth noise σ at range `z` (metres), at least `measured` (the frame's floor fit).
+    pub fn sigma(&self, z: f64, measured: f64) -> f64 {
+        (self.sensor_noise.0 + self.sensor_noise.1 * z * z).max(measured)
+    }
 }
 
 impl Default for Params {
@@ -78,6 +99,10 @@ impl Default for Params {
             miss: 0.7,
             min_visible: 150,
             smooth: 2,
+            register: true,
+            sensor_noise: (0.0012, 0.0019),
+            surface_gate: 0.15,
+            extent_gate: 0.85,
         }
     }
 }
@@ -110,6 +135,55 @@ impl Run {
     }
 }
 
+/// `x.floor()` for pixel coordinates (|x| < 2⁶³), without the libm call the baseline x86-64
+/// target makes for `floor` (no SSE4.1 rounding instruction): a tenth of the splatting time.
+#[inline]
+fn floor_fast(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// `x.ceil()`, as [`floor_fast`].
+#[inline]
+fn ceil_fast(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t < x {
+        t + 1.0
+    } else {
+        t
+    }
+}
+
+/// A Gaussian as the renderer draws it: its mean and an isotropic σ (from the trace of its
+/// covariance, clamped to a quarter voxel .. one voxel); σ = 0 for a Gaussian of fewer than two
+/// points, which is not drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Splat {
+    mean: [f32; 3],
+    sigma: f32,
+}
+
+impl Splat {
+    fn of(g: &Gaussian, voxel: f64) -> Splat {
+        if g.n < 2 {
+            return Splat::default();
+        }
+        let inv = 1.0 / g.n as f64;
+        let m = [g.sum[0] * inv, g.sum[1] * inv, g.sum[2] * inv];
+        // Only the trace of the covariance is needed for an isotropic splat.
+        let trace = (g.sq[0] + g.sq[3] + g.sq[5]) * inv - (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        let sigma = (trace.max(0.0) / 3.0).sqrt().clamp(voxel / 4.0, voxel);
+        Splat {
+            mean: [m[0] as f32, m[1] as f32, m[2] as f32],
+            sigma: sigma as f32,
+        }
+    }
+}
+
 /// One Gaussian of the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gaussian {
@@ -123,29 +197,37 @@ pub struct Gaussian {
     /// Confidence of its label, in [0, 1].
     pub confidence: f32,
     weight: f32,
-    /// Sums of the points that voted for its current object only (the floor or background
-    /// points sharing its voxel are left out of the object's extent).
-    osum: V3,
-    osq: [f64; 6],
-    on: u32,
 }
 
-impl Gaussian {
-    /// The mean and per-axis variance of the points of its object (`None` without any).
-    pub fn object_moments(&self) -> Option<(V3, V3)> {
-        if self.on == 0 {
+/// The points of a Gaussian that voted for its current object only (the floor or background
+/// points sharing its voxel are left out of the object's extent). Kept beside the Gaussians, not
+/// in them: rendering streams every Gaussian once per frame and needs none of this.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObjectMoments {
+    sum: V3,
+    /// Per-axis sums of squares (the extents need only the variances).
+    sq: V3,
+    n: u32,
+}
+
+impl ObjectMoments {
+    /// The mean and per-axis variance of the points (`None` without any).
+    pub fn get(&self) -> Option<(V3, V3)> {
+        if self.n == 0 {
             return None;
         }
-        let n = self.on as f64;
-        let m = [self.osum[0] / n, self.osum[1] / n, self.osum[2] / n];
+        let n = self.n as f64;
+        let m = [self.sum[0] / n, self.sum[1] / n, self.sum[2] / n];
         let var = [
-            self.osq[0] / n - m[0] * m[0],
-            self.osq[3] / n - m[1] * m[1],
-            self.osq[5] / n - m[2] * m[2],
+            self.sq[0] / n - m[0] * m[0],
+            self.sq[1] / n - m[1] * m[1],
+            self.sq[2] / n - m[2] * m[2],
         ];
         Some((m, var))
     }
+}
 
+impl Gaussian {
     /// The mean.
     pub fn mean(&self) -> V3 {
         let n = self.n.max(1) as f64;
@@ -238,7 +320,13 @@ pub struct Map {
     /// Parameters.
     pub params: Params,
     /// The Gaussians.
-    pub gaussians: Vec<Gaussian>,
+    pub gaussians: crate::paged::Paged<Gaussian>,
+    /// The moments of each Gaussian's object points, by Gaussian index, for the Gaussians that
+    /// ever held an object (a small share of the map: floor and walls have none).
+    pub moments: FxHashMap<u32, ObjectMoments>,
+    /// Per Gaussian, what rendering reads: kept up to date by every merge, so a frame's render
+    /// streams 16 bytes per Gaussian instead of its sums (a third of a frame's time went there).
+    splats: crate::paged::Paged<Splat>,
     index: FxHashMap<(i32, i32, i32), u32>,
     /// The objects.
     pub objects: Vec<MapObject>,
@@ -309,6 +397,8 @@ pub struct FuseReport {
     pub missed: Vec<u32>,
     /// The floor plane fitted to this frame, if one was found.
     pub floor: Option<crate::floor::Plane>,
+    /// The pose correction against the map.
+    pub registration: crate::register::Registration,
 }
 
 /// What one call of [`Map::fuse`] collects across its phases.
@@ -326,10 +416,40 @@ impl Map {
     pub fn new(params: Params) -> Map {
         Map {
             params,
-            gaussians: Vec::new(),
+            gaussians: crate::paged::Paged::new(),
+            moments: FxHashMap::default(),
+            splats: crate::paged::Paged::new(),
             index: FxHashMap::default(),
             objects: Vec::new(),
         }
+    }
+
+    /// The mean and surface normal of the nearest Gaussian to `p` among its voxel and the 26
+    /// around it, within `max_d` metres (Gaussians of at least 5 points on a surface only).
+    pub fn nearest_surface(&self, p: V3, _voxel: f64, max_d: f64) -> Option<(V3, V3)> {
+        let (kx, ky, kz) = self.key(p);
+        let mut best: Option<(f64, u32)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(&gi) = self.index.get(&(kx + dx, ky + dy, kz + dz)) {
+                        let g = &self.gaussians[gi as usize];
+                        if g.n < 5 {
+                            continue;
+                        }
+                        let m = g.mean();
+                        let d2 =
+                            (m[0] - p[0]).powi(2) + (m[1] - p[1]).powi(2) + (m[2] - p[2]).powi(2);
+                        if d2 <= max_d * max_d && best.is_none_or(|(b, _)| d2 < b) {
+                            best = Some((d2, gi));
+                        }
+                    }
+                }
+            }
+        }
+        let g = &self.gaussians[best?.1 as usize];
+        let n = crate::register::surface_normal(g.covariance())?;
+        Some((g.mean(), n))
     }
 
     fn key(&self, p: V3) -> (i32, i32, i32) {
@@ -363,10 +483,8 @@ impl Map {
                 votes: 0,
                 confidence: 0.0,
                 weight: 0.0,
-                osum: [0.0; 3],
-                osq: [0.0; 6],
-                on: 0,
             });
+            self.splats.push(Splat::default());
         }
         let g = &mut self.gaussians[gi as usize];
         g.n += run.n;
@@ -382,11 +500,12 @@ impl Map {
             let c = run.n;
             if g.object == object {
                 g.votes += c;
-                g.on += run.n;
-                for (s, v) in g.osum.iter_mut().zip(run.sum) {
+                let om = self.moments.entry(gi).or_default();
+                om.n += run.n;
+                for (s, v) in om.sum.iter_mut().zip(run.sum) {
                     *s += v;
                 }
-                for (a, b) in g.osq.iter_mut().zip(run.sq) {
+                for (a, b) in om.sq.iter_mut().zip([run.sq[0], run.sq[3], run.sq[5]]) {
                     *a += b;
                 }
             } else if c <= g.votes {
@@ -396,11 +515,17 @@ impl Map {
                 g.votes = c - g.votes;
                 g.confidence = conf;
                 g.weight = 1.0;
-                g.on = run.n;
-                g.osum = run.sum;
-                g.osq = run.sq;
+                self.moments.insert(
+                    gi,
+                    ObjectMoments {
+                        sum: run.sum,
+                        sq: [run.sq[0], run.sq[3], run.sq[5]],
+                        n: run.n,
+                    },
+                );
             }
         }
+        self.splats[gi as usize] = Splat::of(&self.gaussians[gi as usize], self.params.voxel);
         gi
     }
 
@@ -451,38 +576,49 @@ impl Map {
         let mut depth = vec![0.0f32; w * h];
         let mut gaussian = vec![u32::MAX; w * h];
         let f = camera.k.fx.max(camera.k.fy);
-        for (gi, g) in self.gaussians.iter().enumerate().take(to).skip(from) {
-            if g.n < 2 {
+        for (gi, sp) in self.splats.range(from, to) {
+            if sp.sigma == 0.0 {
                 continue;
             }
-            let inv = 1.0 / g.n as f64;
-            let m = [g.sum[0] * inv, g.sum[1] * inv, g.sum[2] * inv];
+            let m = sp.mean.map(f64::from);
             let Some((u, v, z)) = camera.project(m) else {
                 continue;
             };
-            // Only the trace of the covariance is needed for an isotropic splat.
-            let trace =
-                (g.sq[0] + g.sq[3] + g.sq[5]) * inv - (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-            let sigma = (trace.max(0.0) / 3.0)
-                .sqrt()
-                .clamp(self.params.voxel / 4.0, self.params.voxel);
+            let sigma = sp.sigma as f64;
             let r = (1.5 * sigma * f / z).max(0.5);
-            let (x0, x1) = ((u - r).floor().max(0.0), (u + r).ceil().min(w as f64 - 1.0));
-            let (y0, y1) = ((v - r).floor().max(0.0), (v + r).ceil().min(h as f64 - 1.0));
+            let (x0, x1) = (
+                floor_fast(u - r).max(0.0),
+                ceil_fast(u + r).min(w as f64 - 1.0),
+            );
+            let (y0, y1) = (
+                floor_fast(v - r).max(0.0),
+                ceil_fast(v + r).min(h as f64 - 1.0),
+            );
             if x0 > x1 || y0 > y1 {
                 continue;
             }
             let zf = z as f32;
+            let r2 = r * r + 0.5;
             for py in y0 as usize..=y1 as usize {
-                for px in x0 as usize..=x1 as usize {
-                    let (dx, dy) = (px as f64 + 0.5 - u, py as f64 + 0.5 - v);
-                    if dx * dx + dy * dy > r * r + 0.5 {
-                        continue;
-                    }
-                    let k = py * w + px;
-                    if depth[k] == 0.0 || zf < depth[k] {
-                        depth[k] = zf;
-                        gaussian[k] = gi as u32;
+                // The disk's span on this row: the pixels whose centre is within it, solved
+                // for directly rather than tested one by one.
+                let dy = py as f64 + 0.5 - v;
+                let rest = r2 - dy * dy;
+                if rest < 0.0 {
+                    continue;
+                }
+                let s = rest.sqrt();
+                let a = ceil_fast(u - 0.5 - s).max(x0);
+                let b = floor_fast(u - 0.5 + s).min(x1);
+                if a > b {
+                    continue;
+                }
+                let row = &mut depth[py * w + a as usize..=py * w + b as usize];
+                let ids = &mut gaussian[py * w + a as usize..=py * w + b as usize];
+                for (d, id) in row.iter_mut().zip(ids.iter_mut()) {
+                    if *d == 0.0 || zf < *d {
+                        *d = zf;
+                        *id = gi as u32;
                     }
                 }
             }
@@ -516,13 +652,30 @@ impl Map {
             frame.camera.k.width as usize,
             frame.camera.k.height as usize,
         );
-        let render = self.render(&frame.camera);
         let mut report = FuseReport::default();
+
         let mut scratch = Scratch {
             pixel_object: vec![NO_OBJECT; w * h],
             fuse_ops: Vec::new(),
             detections: Vec::new(),
         };
+        let registered;
+        let frame = if self.params.register {
+            let (pose, reg) = crate::register::register(self, frame);
+            report.registration = reg;
+            if reg.applied {
+                registered = FrameData {
+                    camera: crate::geometry::Camera::new(frame.camera.k, pose),
+                    ..frame.clone()
+                };
+                &registered
+            } else {
+                frame
+            }
+        } else {
+            frame
+        };
+        let render = self.render(&frame.camera);
         let smoothed;
         let frame_in = frame;
         // The floor's fit residuals measure this frame's depth noise: smooth only noisy depth
@@ -549,7 +702,8 @@ impl Map {
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
             self.observe(obj, d, &pixels, frame);
-            self.assign_pixels(obj, new, d, &pixels, frame, &render, &mut scratch);
+            let measured = floor.map_or(0.0, |f| f.sigma);
+            self.assign_pixels(obj, new, d, &pixels, frame, &render, measured, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
         self.negative_evidence(frame_in, &render, &scratch, &mut report);
@@ -679,6 +833,7 @@ impl Map {
         pixels: &[usize],
         frame: &FrameData,
         render: &Render,
+        measured_sigma: f64,
         scratch: &mut Scratch,
     ) {
         let (w, h) = (
@@ -697,10 +852,13 @@ impl Map {
         for &k in pixels {
             let z = frame.depth[k];
             let rendered = render.depth[k];
+            // Gates that widen with range and with the frame's measured noise (the paper's
+            // Δz gate is for label fusion, below; geometry needs the object's thickness too).
+            let noise = 3.0 * self.params.sigma(z as f64, measured_sigma) as f32;
             let consistent = if rendered > 0.0 && self.object_at(render, k) == obj {
-                (z - rendered).abs() < 0.3
+                (z - rendered).abs() < self.params.surface_gate as f32 + noise
             } else {
-                (z - median).abs() < 1.0
+                (z - median).abs() < self.params.extent_gate as f32 + noise
             };
             if consistent {
                 scratch.pixel_object[k] = obj;
@@ -956,9 +1114,11 @@ impl Map {
         let samples: Vec<crate::extent::Sample> = self
             .gaussians
             .iter()
-            .filter(|g| g.object == o && g.n >= 1)
-            .filter_map(|g| {
-                let (m, var) = g.object_moments()?;
+            .enumerate()
+            .filter(|(_, g)| g.object == o && g.n >= 1)
+            .filter_map(|(i, _)| {
+                let om = self.moments.get(&(i as u32))?;
+                let (m, var) = om.get()?;
                 let key = self.key(m);
                 let cell = [key.0, key.1, key.2];
                 let mut lo = [0.0; 3];
@@ -974,7 +1134,7 @@ impl Map {
                     mean: m,
                     lo,
                     hi,
-                    weight: g.on as f64,
+                    weight: om.n as f64,
                 })
             })
             .collect();

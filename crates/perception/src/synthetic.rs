@@ -82,6 +82,10 @@ pub struct SynthConfig {
     /// `(frame, label)`: a false detection in that frame, a patch of background (wall, else
     /// floor) with this label.
     pub false_detection: Option<(usize, String)>,
+    /// `(first frame, frames, label)`: a false detection fixed in the world (a detector fooled
+    /// by a poster again and again): a 0.3 m-radius patch of background around the centre of the
+    /// first frame's phantom patch, detected in that many consecutive frames.
+    pub persistent_false: Option<(usize, usize, String)>,
     /// Depth units per metre in the PNG (1000: millimetres; 5000: TUM RGB-D).
     pub depth_scale: f64,
     /// Seed.
@@ -110,6 +114,7 @@ impl Default for SynthConfig {
             wrong_label: None,
             relabel: None,
             false_detection: None,
+            persistent_false: None,
             depth_scale: 1000.0,
             seed: 7,
         }
@@ -378,45 +383,43 @@ pub fn morph(mask: &[bool], w: usize, h: usize, r: i32) -> Vec<bool> {
     out
 }
 
-/// Renders the sequence into `dir` in the documented frames format.
-pub fn render_frames(
-    dir: &Path,
-    objects: &[SynthObject],
-    cfg: &SynthConfig,
-) -> Result<(), PerceptionError> {
-    std::fs::create_dir_all(dir).map_err(|e| PerceptionError::io(dir, "cannot create", e))?;
+/// One synthesised frame, before it is written in some layout.
+#[derive(Debug, Clone)]
+pub struct SynthFrame {
+    /// The pose the frame reports (the true one, or perturbed by `pose_error`).
+    pub reported: Pose,
+    /// Depth in metres, noise and missing readings applied (0: no reading).
+    pub depth: Vec<f64>,
+    /// RGB, row-major.
+    pub rgb: Vec<u8>,
+    /// Detections: label, score, mask.
+    pub detections: Vec<(String, f64, Vec<bool>)>,
+}
+
+/// The sequence's frames, in order: ray-cast from the true poses, corrupted as `cfg` says.
+pub fn synthesise(objects: &[SynthObject], cfg: &SynthConfig) -> Vec<SynthFrame> {
     let k = cfg.intrinsics();
-    let cam_json = serde_json::to_string_pretty(&k).expect("intrinsics serialise");
-    std::fs::write(dir.join("camera.json"), cam_json)
-        .map_err(|e| PerceptionError::file(dir, e.to_string()))?;
     let mut rng = SplitMix64::new(cfg.seed);
     let (w, h) = (cfg.width as usize, cfg.height as usize);
+    let mut out = Vec::new();
+    let mut poster: Option<V3> = None;
     for f in 0..cfg.frames {
         let cam = orbit_camera(&cfg.orbit, f, cfg.frames, k);
-        let fdir = dir.join(format!("frame_{f:04}"));
-        std::fs::create_dir_all(&fdir)
-            .map_err(|e| PerceptionError::io(&fdir, "cannot create", e))?;
         let reported = match cfg.pose_error {
             Some((deg, m)) => perturb(cam.pose, deg, m, &mut rng),
             None => cam.pose,
         };
-        let pose = serde_json::to_string_pretty(&reported).expect("pose serialises");
-        std::fs::write(fdir.join("pose.json"), pose)
-            .map_err(|e| PerceptionError::file(&fdir, e.to_string()))?;
-        let (depth, hits) = cast_world(&cam, objects, cfg.walls);
-        let raw: Vec<u16> = depth
+        let (true_depth, hits) = cast_world(&cam, objects, cfg.walls);
+        let depth: Vec<f64> = true_depth
             .iter()
             .map(|&d| {
                 if d <= 0.0 || (cfg.missing_depth > 0.0 && rng.unit() < cfg.missing_depth) {
-                    0
+                    0.0
                 } else {
-                    ((d + cfg.depth_noise * rng.gaussian()) * cfg.depth_scale)
-                        .round()
-                        .clamp(1.0, 65535.0) as u16
+                    (d + cfg.depth_noise * rng.gaussian()).max(1e-3)
                 }
             })
             .collect();
-        write_depth_png(&fdir.join("depth.png"), cfg.width, cfg.height, &raw)?;
         let rgb: Vec<u8> = hits
             .iter()
             .flat_map(|hit| match hit {
@@ -425,7 +428,6 @@ pub fn render_frames(
                 _ => [110, 110, 110],
             })
             .collect();
-        write_png8(&fdir.join("rgb.png"), cfg.width, cfg.height, 3, &rgb)?;
         let mut dets = Vec::new();
         for (i, o) in objects.iter().enumerate() {
             let mask: Vec<bool> = hits.iter().map(|l| *l == Hit::Object(i)).collect();
@@ -434,33 +436,281 @@ pub fn render_frames(
             }
             let mut mask = morph(&mask, w, h, cfg.mask_morph);
             bleed(&mut mask, w, h, cfg.boundary_errors, &mut rng);
-            let name = format!("mask_{i}.png");
-            let bytes: Vec<u8> = mask.iter().map(|&m| if m { 255 } else { 0 }).collect();
-            write_png8(&fdir.join(&name), cfg.width, cfg.height, 1, &bytes)?;
             let lab = match (&cfg.wrong_label, &cfg.relabel) {
                 (Some((wf, wo, l)), _) if *wf == f && *wo == i => l.clone(),
                 (_, Some((ro, l))) if *ro == i && f % 2 == 1 => l.clone(),
                 _ => o.label.clone(),
             };
-            dets.push(
-                serde_json::json!({"label": lab, "score": 0.7 + 0.25 * rng.unit(), "mask": name}),
-            );
+            dets.push((lab, 0.7 + 0.25 * rng.unit(), mask));
         }
         if let Some((ff, label)) = &cfg.false_detection {
             if *ff == f {
                 if let Some(mask) = phantom(&hits, w, h) {
-                    let name = "mask_false.png";
-                    let bytes: Vec<u8> = mask.iter().map(|&m| if m { 255 } else { 0 }).collect();
-                    write_png8(&fdir.join(name), cfg.width, cfg.height, 1, &bytes)?;
-                    dets.push(serde_json::json!({"label": label, "score": 0.8, "mask": name}));
+                    dets.push((label.clone(), 0.8, mask));
                 }
             }
         }
-        std::fs::write(
-            fdir.join("detections.json"),
-            serde_json::to_string_pretty(&dets).expect("json"),
-        )
-        .map_err(|e| PerceptionError::file(&fdir, e.to_string()))?;
+        if let Some((first, count, label)) = &cfg.persistent_false {
+            if f == *first {
+                poster = phantom(&hits, w, h).and_then(|m| {
+                    let ks: Vec<usize> = (0..w * h).filter(|&k| m[k]).collect();
+                    let c = *ks.get(ks.len() / 2)?;
+                    let (u, v) = ((c % w) as f64 + 0.5, (c / w) as f64 + 0.5);
+                    Some(cam.back_project(u, v, true_depth[c]))
+                });
+            }
+            if let Some(centre) = poster.filter(|_| f >= *first && f < first + count) {
+                let td = &true_depth;
+                let mask: Vec<bool> = (0..w * h)
+                    .map(|k| {
+                        matches!(hits[k], Hit::Wall | Hit::Floor) && td[k] > 0.0 && {
+                            let p =
+                                cam.back_project((k % w) as f64 + 0.5, (k / w) as f64 + 0.5, td[k]);
+                            norm(crate::geometry::sub(p, centre)) < 0.3
+                        }
+                    })
+                    .collect();
+                if mask.iter().filter(|&&m| m).count() >= 40 {
+                    dets.push((label.clone(), 0.8, mask));
+                }
+            }
+        }
+        out.push(SynthFrame {
+            reported,
+            depth,
+            rgb,
+            detections: dets,
+        });
+    }
+    out
+}
+
+fn write(path: &Path, text: String) -> Result<(), PerceptionError> {
+    std::fs::write(path, text).map_err(|e| PerceptionError::io(path, "cannot write", e))
+}
+
+fn create(dir: &Path) -> Result<(), PerceptionError> {
+    std::fs::create_dir_all(dir).map_err(|e| PerceptionError::io(dir, "cannot create", e))
+}
+
+/// Depth in `scale` units per metre, as a 16-bit image stores it.
+fn depth_units(depth: &[f64], scale: f64) -> Vec<u16> {
+    depth
+        .iter()
+        .map(|&d| {
+            if d <= 0.0 {
+                0
+            } else {
+                (d * scale).round().clamp(1.0, 65535.0) as u16
+            }
+        })
+        .collect()
+}
+
+/// Writes a frame's detections into `dir` as coplan's `detections.json` and mask PNGs.
+fn write_detections(
+    dir: &Path,
+    frame: &SynthFrame,
+    cfg: &SynthConfig,
+) -> Result<(), PerceptionError> {
+    let mut dets = Vec::new();
+    for (i, (label, score, mask)) in frame.detections.iter().enumerate() {
+        let name = format!("mask_{i}.png");
+        let bytes: Vec<u8> = mask.iter().map(|&m| if m { 255 } else { 0 }).collect();
+        write_png8(&dir.join(&name), cfg.width, cfg.height, 1, &bytes)?;
+        dets.push(serde_json::json!({"label": label, "score": score, "mask": name}));
+    }
+    write(
+        &dir.join("detections.json"),
+        serde_json::to_string_pretty(&dets).expect("json"),
+    )
+}
+
+/// Writes a frame's detections as Grounded-SAM-2's results JSON, masks as compressed RLE.
+pub fn write_gsam2(
+    dir: &Path,
+    frame: &SynthFrame,
+    cfg: &SynthConfig,
+) -> Result<(), PerceptionError> {
+    let (w, h) = (cfg.width as usize, cfg.height as usize);
+    let annotations: Vec<serde_json::Value> = frame
+        .detections
+        .iter()
+        .map(|(label, score, mask)| {
+            let rle = crate::detections::Rle::encode(mask, w, h);
+            let counts = match rle.counts {
+                crate::detections::RleCounts::Compressed(s) => serde_json::json!(s),
+                crate::detections::RleCounts::Plain(c) => serde_json::json!(c),
+            };
+            serde_json::json!({
+                "class_name": label,
+                "bbox": [0.0, 0.0, w as f64, h as f64],
+                "segmentation": {"size": [h, w], "counts": counts},
+                "score": [score],
+            })
+        })
+        .collect();
+    let results = serde_json::json!({
+        "image_path": "rgb.png",
+        "annotations": annotations,
+        "box_format": "xyxy",
+        "img_width": w,
+        "img_height": h,
+    });
+    write(
+        &dir.join("detections.json"),
+        serde_json::to_string_pretty(&results).expect("json"),
+    )
+}
+
+/// Renders the sequence into `dir` in the documented frames format (`depth.png` in
+/// `cfg.depth_scale` units per metre).
+pub fn render_frames(
+    dir: &Path,
+    objects: &[SynthObject],
+    cfg: &SynthConfig,
+) -> Result<(), PerceptionError> {
+    create(dir)?;
+    let k = cfg.intrinsics();
+    write(
+        &dir.join("camera.json"),
+        serde_json::to_string_pretty(&k).expect("intrinsics serialise"),
+    )?;
+    for (f, frame) in synthesise(objects, cfg).iter().enumerate() {
+        let fdir = dir.join(format!("frame_{f:04}"));
+        create(&fdir)?;
+        write(
+            &fdir.join("pose.json"),
+            serde_json::to_string_pretty(&frame.reported).expect("pose serialises"),
+        )?;
+        write_depth_png(
+            &fdir.join("depth.png"),
+            cfg.width,
+            cfg.height,
+            &depth_units(&frame.depth, cfg.depth_scale),
+        )?;
+        write_png8(&fdir.join("rgb.png"), cfg.width, cfg.height, 3, &frame.rgb)?;
+        write_detections(&fdir, frame, cfg)?;
+    }
+    Ok(())
+}
+
+/// Renders the sequence in the TUM RGB-D layout: `rgb/` and `depth/` images named by
+/// timestamp (depth at 5000 units per metre, TUM's scale), `rgb.txt`, `depth.txt`,
+/// `groundtruth.txt` (`timestamp tx ty tz qx qy qz qw`, at twice the frame rate and offset in
+/// time as motion capture is), `camera.json`, and detections in Grounded-SAM-2's JSON under
+/// `detections/<rgb stem>/`.
+pub fn render_tum(
+    dir: &Path,
+    objects: &[SynthObject],
+    cfg: &SynthConfig,
+) -> Result<(), PerceptionError> {
+    for sub in ["rgb", "depth", "detections"] {
+        create(&dir.join(sub))?;
+    }
+    let k = cfg.intrinsics();
+    write(
+        &dir.join("camera.json"),
+        serde_json::to_string_pretty(&k).expect("intrinsics serialise"),
+    )?;
+    let frames = synthesise(objects, cfg);
+    let mut rgb_txt = String::from("# color images\n# timestamp filename\n");
+    let mut depth_txt = String::from("# depth maps\n# timestamp filename\n");
+    let mut gt = String::from("# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n");
+    let t0 = 1_305_031_102.0;
+    for (f, frame) in frames.iter().enumerate() {
+        // 10 frames per second; the depth image 4 ms after the colour one.
+        let t = t0 + f as f64 * 0.1;
+        let (tr, td) = (format!("{t:.6}"), format!("{:.6}", t + 0.004));
+        let rgb = format!("rgb/{tr}.png");
+        let depth = format!("depth/{td}.png");
+        write_png8(&dir.join(&rgb), cfg.width, cfg.height, 3, &frame.rgb)?;
+        write_depth_png(
+            &dir.join(&depth),
+            cfg.width,
+            cfg.height,
+            &depth_units(&frame.depth, 5000.0),
+        )?;
+        rgb_txt += &format!("{tr} {rgb}\n");
+        depth_txt += &format!("{td} {depth}\n");
+        let ddir = dir.join("detections").join(&tr);
+        create(&ddir)?;
+        write_gsam2(&ddir, frame, cfg)?;
+        // The pose holds over the frame: samples just before and after the depth time.
+        let p = frame.reported;
+        for dt in [-0.003, 0.007] {
+            gt += &format!(
+                "{:.6} {} {} {} {} {} {} {}\n",
+                t + 0.004 + dt,
+                p.position[0],
+                p.position[1],
+                p.position[2],
+                p.orientation[0],
+                p.orientation[1],
+                p.orientation[2],
+                p.orientation[3]
+            );
+        }
+    }
+    write(&dir.join("rgb.txt"), rgb_txt)?;
+    write(&dir.join("depth.txt"), depth_txt)?;
+    write(&dir.join("groundtruth.txt"), gt)
+}
+
+/// Renders the sequence as ScanNet's exporter lays it out: `depth/<i>.png` (millimetres),
+/// `color/<i>.png`, `pose/<i>.txt` (4 × 4, world ← camera), `intrinsic/intrinsic_depth.txt`,
+/// and coplan detections under `detections/<i>/`.
+pub fn render_scannet(
+    dir: &Path,
+    objects: &[SynthObject],
+    cfg: &SynthConfig,
+) -> Result<(), PerceptionError> {
+    for sub in ["depth", "color", "pose", "intrinsic", "detections"] {
+        create(&dir.join(sub))?;
+    }
+    let k = cfg.intrinsics();
+    write(
+        &dir.join("intrinsic").join("intrinsic_depth.txt"),
+        format!(
+            "{} 0 {} 0\n0 {} {} 0\n0 0 1 0\n0 0 0 1\n",
+            k.fx, k.cx, k.fy, k.cy
+        ),
+    )?;
+    for (f, frame) in synthesise(objects, cfg).iter().enumerate() {
+        write_depth_png(
+            &dir.join("depth").join(format!("{f}.png")),
+            cfg.width,
+            cfg.height,
+            &depth_units(&frame.depth, 1000.0),
+        )?;
+        write_png8(
+            &dir.join("color").join(format!("{f}.png")),
+            cfg.width,
+            cfg.height,
+            3,
+            &frame.rgb,
+        )?;
+        let r = frame.reported.rotation();
+        let t = frame.reported.position;
+        let m = format!(
+            "{} {} {} {}\n{} {} {} {}\n{} {} {} {}\n0 0 0 1\n",
+            r[0][0],
+            r[0][1],
+            r[0][2],
+            t[0],
+            r[1][0],
+            r[1][1],
+            r[1][2],
+            t[1],
+            r[2][0],
+            r[2][1],
+            r[2][2],
+            t[2]
+        );
+        write(&dir.join("pose").join(format!("{f}.txt")), m)?;
+        let ddir = dir.join("detections").join(f.to_string());
+        create(&ddir)?;
+        write_detections(&ddir, frame, cfg)?;
     }
     Ok(())
 }

@@ -18,7 +18,8 @@ fn fused_map_recovers_boxes_labels_and_confidence() {
         ..SynthConfig::default()
     };
     render_frames(&dir, &objects, &cfg).expect("render");
-    let (map, reports) = build_map(&dir, Params::default()).expect("fuse");
+    let built = build_map(&dir, Params::default(), &Default::default()).expect("fuse");
+    let (map, reports) = (built.map, built.reports);
     let scene = map_to_scene(&map, &SceneOptions::default());
     assert_eq!(scene.objects.len(), objects.len(), "{:#?}", scene.objects);
     for truth in &objects {
@@ -73,13 +74,11 @@ fn fused_map_recovers_boxes_labels_and_confidence() {
     // Confidence over time: fuse frame by frame and watch the red box.
     let dir = tmp("seq2");
     render_frames(&dir, &objects, &cfg).expect("render");
-    let cam = coplan_perception::io::folder_camera(&dir).expect("camera");
     let mut m = coplan_perception::Map::new(Params::default());
     // Track the Gaussians the wrong label decayed, from just before it to the end.
-    let frames = coplan_perception::io::frame_dirs(&dir).expect("frames");
-    let loaded: Vec<_> = frames
-        .iter()
-        .map(|f| coplan_perception::io::load_frame(f, cam).expect("frame"))
+    let seq = coplan_perception::sequence::Sequence::open(&dir, Default::default()).expect("open");
+    let loaded: Vec<_> = (0..seq.frames.len())
+        .map(|i| seq.load(i).expect("frame").expect("valid pose"))
         .collect();
     let mut probe = coplan_perception::Map::new(Params::default());
     let mut tracked = Vec::new();

@@ -1,0 +1,298 @@
+//! Frame-to-map registration: a frame's reported pose corrected by point-to-plane ICP against
+//! the map before it is fused.
+//!
+//! Trackers drift and motion capture jitters; fusing a frame whose pose is 1° and 2 cm off smears
+//! every object by 5–15 cm across a room. The map already holds the room (floor, walls, objects)
+//! as Gaussians in a voxel hash, each with a normal (the direction of least spread of its
+//! points), so the frame can be aligned to it: a sample of the frame's pixels is back-projected
+//! with the current estimate, each point is paired with the nearest Gaussian mean among its voxel
+//! and the 26 around it, and the small rotation and translation minimising the point-to-plane
+//! distances is solved from the 6 × 6 normal equations; five rounds, the pairing distance
+//! shrinking. The correction is kept only when it is well conditioned (enough pairs, geometry
+//! that constrains all six directions) and plausible (at most [`MAX_ROTATION_DEG`] and
+//! [`MAX_TRANSLATION`]); otherwise the reported pose stands.
+
+use crate::geometry::{cross, Camera, Pose, V3};
+use crate::map::{FrameData, Map};
+
+/// Largest rotation correction accepted, degrees.
+pub const MAX_ROTATION_DEG: f64 = 4.0;
+
+/// Largest translation correction accepted, metres.
+pub const MAX_TRANSLATION: f64 = 0.15;
+
+/// Least number of point pairs for a correction.
+const MIN_PAIRS: usize = 300;
+
+/// What a registration did.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Registration {
+    /// Whether the correction was applied.
+    pub applied: bool,
+    /// Its rotation, degrees.
+    pub rotation_deg: f64,
+    /// Its translation, metres.
+    pub translation: f64,
+    /// Point pairs in the last round.
+    pub pairs: usize,
+    /// RMS point-to-plane distance of the last round, metres.
+    pub rms: f64,
+}
+
+/// The unit normal of a Gaussian's covariance `[xx, xy, xz, yy, yz, zz]` (its eigenvector of
+/// least eigenvalue), when its points lie on a surface (least eigenvalue under a fifth of the
+/// middle one).
+pub fn surface_normal(c: [f64; 6]) -> Option<V3> {
+    let [a, b, d, e, f, g] = c; // [[a b d] [b e f] [d f g]]
+                                // Eigenvalues of a symmetric 3 × 3 matrix (trigonometric method).
+    let p1 = b * b + d * d + f * f;
+    let q = (a + e + g) / 3.0;
+    let p2 = (a - q).powi(2) + (e - q).powi(2) + (g - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if p < 1e-12 {
+        return None;
+    }
+    let bm = [
+        [(a - q) / p, b / p, d / p],
+        [b / p, (e - q) / p, f / p],
+        [d / p, f / p, (g - q) / p],
+    ];
+    let det = bm[0][0] * (bm[1][1] * bm[2][2] - bm[1][2] * bm[2][1])
+        - bm[0][1] * (bm[1][0] * bm[2][2] - bm[1][2] * bm[2][0])
+        + bm[0][2] * (bm[1][0] * bm[2][1] - bm[1][1] * bm[2][0]);
+    let r = (det / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let l1 = q + 2.0 * p * phi.cos();
+    let l3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    let l2 = 3.0 * q - l1 - l3;
+    if l2 <= 0.0 || l3 > 0.2 * l2 {
+        return None;
+    }
+    // The eigenvector of l3: the largest cross product of two rows of (C − l3 I).
+    let m = [[a - l3, b, d], [b, e - l3, f], [d, f, g - l3]];
+    let cands = [cross(m[0], m[1]), cross(m[0], m[2]), cross(m[1], m[2])];
+    let best = cands
+        .iter()
+        .copied()
+        .max_by(|x, y| crate::geometry::norm(*x).total_cmp(&crate::geometry::norm(*y)))?;
+    let n = crate::geometry::norm(best);
+    (n > 1e-12).then(|| [best[0] / n, best[1] / n, best[2] / n])
+}
+
+/// Solves the 6 × 6 system `a x = b` (Gaussian elimination with partial pivoting); `None` when
+/// it is singular or badly conditioned.
+fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
+    let scale = (0..6).map(|i| a[i][i].abs()).fold(0.0, f64::max).max(1e-30);
+    for col in 0..6 {
+        let piv = (col..6).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[piv][col].abs() < 1e-9 * scale {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        for row in col + 1..6 {
+            let f = a[row][col] / a[col][col];
+            let pivot_row = a[col];
+            for (v, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
+                *v -= f * p;
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 6];
+    for row in (0..6).rev() {
+        let mut s = b[row];
+        for k in row + 1..6 {
+            s -= a[row][k] * x[k];
+        }
+        x[row] = s / a[row][row];
+    }
+    Some(x)
+}
+
+/// Rotation by the vector ω (axis × angle), as a matrix.
+fn rotation(w: V3) -> [[f64; 3]; 3] {
+    let th = crate::geometry::norm(w);
+    if th < 1e-15 {
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    }
+    let k = [w[0] / th, w[1] / th, w[2] / th];
+    let (s, c) = th.sin_cos();
+    let v = 1.0 - c;
+    [
+        [
+            c + k[0] * k[0] * v,
+            k[0] * k[1] * v - k[2] * s,
+            k[0] * k[2] * v + k[1] * s,
+        ],
+        [
+            k[1] * k[0] * v + k[2] * s,
+            c + k[1] * k[1] * v,
+            k[1] * k[2] * v - k[0] * s,
+        ],
+        [
+            k[2] * k[0] * v - k[1] * s,
+            k[2] * k[1] * v + k[0] * s,
+            c + k[2] * k[2] * v,
+        ],
+    ]
+}
+
+fn mat_vec(m: &[[f64; 3]; 3], v: V3) -> V3 {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut m = [[0.0; 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    m
+}
+
+/// The pose of `frame` corrected against `map` (see the module docs), and what was done.
+pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
+    let cam = frame.camera;
+    let (w, h) = (cam.k.width as usize, cam.k.height as usize);
+    // A sample of the frame's points in the camera frame.
+    // About 1 800 points at 640 × 480: enough for six unknowns, and each costs 27 hash lookups
+    // per round.
+    let step = (w.max(h) / 80).max(1);
+    let mut local: Vec<V3> = Vec::new();
+    for py in (step / 2..h).step_by(step) {
+        for px in (step / 2..w).step_by(step) {
+            let z = frame.depth[py * w + px] as f64;
+            if z > 0.0 && z.is_finite() {
+                let xc = (px as f64 + 0.5 - cam.k.cx) / cam.k.fx * z;
+                let yc = (py as f64 + 0.5 - cam.k.cy) / cam.k.fy * z;
+                local.push([xc, yc, z]);
+            }
+        }
+    }
+    let mut report = Registration::default();
+    if local.len() < MIN_PAIRS || map.gaussians.len() < 1000 {
+        return (cam.pose, report);
+    }
+    let mut rot = cam.pose.rotation();
+    let mut pos = cam.pose.position;
+    let r0 = rot;
+    let p0 = pos;
+    let voxel = map.params.voxel;
+    for round in 0..5 {
+        let max_d = [0.12, 0.08, 0.05, 0.04, 0.03][round];
+        let mut ata = [[0.0f64; 6]; 6];
+        let mut atb = [0.0f64; 6];
+        let (mut pairs, mut sq) = (0usize, 0.0f64);
+        for l in &local {
+            let c = mat_vec(&rot, *l);
+            let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+            let Some((q, n)) = map.nearest_surface(p, voxel, max_d) else {
+                continue;
+            };
+            let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+            if r.abs() > max_d {
+                continue;
+            }
+            let pn = cross(p, n);
+            let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
+            for a in 0..6 {
+                for b in 0..6 {
+                    ata[a][b] += j[a] * j[b];
+                }
+                atb[a] -= j[a] * r;
+            }
+            pairs += 1;
+            sq += r * r;
+        }
+        report.pairs = pairs;
+        report.rms = if pairs > 0 {
+            (sq / pairs as f64).sqrt()
+        } else {
+            0.0
+        };
+        if pairs < MIN_PAIRS {
+            return (cam.pose, Registration::default());
+        }
+        let Some(x) = solve6(ata, atb) else {
+            return (cam.pose, Registration::default());
+        };
+        // Apply the small motion on the world side: p' = R_d p + t_d.
+        let rd = rotation([x[0], x[1], x[2]]);
+        rot = mat_mul(&rd, &rot);
+        let moved = mat_vec(&rd, pos);
+        pos = [moved[0] + x[3], moved[1] + x[4], moved[2] + x[5]];
+    }
+    // The total correction.
+    let r_corr = mat_mul(&rot, &transpose(&r0));
+    let angle = ((r_corr[0][0] + r_corr[1][1] + r_corr[2][2] - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees();
+    let dt = crate::geometry::norm(crate::geometry::sub(pos, p0));
+    report.rotation_deg = angle;
+    report.translation = dt;
+    if angle > MAX_ROTATION_DEG || dt > MAX_TRANSLATION {
+        return (cam.pose, report);
+    }
+    report.applied = true;
+    let pose = Pose {
+        position: pos,
+        orientation: crate::geometry::quaternion_of(rot),
+    };
+    (pose, report)
+}
+
+fn transpose(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut t = [[0.0; 3]; 3];
+    for (i, row) in m.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            t[j][i] = *v;
+        }
+    }
+    t
+}
+
+/// The camera with `pose`.
+pub fn with_pose(cam: &Camera, pose: Pose) -> Camera {
+    Camera::new(cam.k, pose)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_normal_of_a_flat_spread_is_its_thin_axis() {
+        // Points spread in x and y, thin in z.
+        let n = surface_normal([0.01, 0.0, 0.0, 0.02, 0.0, 0.00001]).expect("planar");
+        assert!(n[2].abs() > 0.999, "{n:?}");
+        // A tilted plane: spread along (1, 0, 1)/√2 and y.
+        let s = 0.01;
+        let c = [s / 2.0, 0.0, s / 2.0, s, 0.0, s / 2.0];
+        let n = surface_normal(c).expect("planar");
+        assert!(
+            (n[0] + n[2]).abs() < 1e-6 || (n[0] - n[2]).abs() > 1.0,
+            "{n:?}"
+        );
+        assert!(
+            surface_normal([0.01, 0.0, 0.0, 0.01, 0.0, 0.01]).is_none(),
+            "a blob"
+        );
+    }
+
+    #[test]
+    fn small_systems_solve() {
+        let mut a = [[0.0; 6]; 6];
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] = 2.0;
+        }
+        let x = solve6(a, [2.0, 4.0, 6.0, 8.0, 10.0, 12.0]).expect("regular");
+        assert_eq!(x, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    }
+}
