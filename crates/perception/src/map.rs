@@ -184,6 +184,26 @@ impl Splat {
     }
 }
 
+/// A back-projected pixel: its voxel, the object it votes for, the point.
+type PointRecord = ((i32, i32, i32), u32, V3);
+
+/// Scratch space for [`Map::fuse`]'s back-projection, one buffer per thread. A clone starts
+/// empty (it is scratch, not map state).
+#[derive(Default)]
+struct PointBuffers(Vec<PointRecord>, Vec<PointRecord>);
+
+impl Clone for PointBuffers {
+    fn clone(&self) -> Self {
+        PointBuffers::default()
+    }
+}
+
+impl std::fmt::Debug for PointBuffers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("PointBuffers")
+    }
+}
+
 /// One Gaussian of the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gaussian {
@@ -327,6 +347,7 @@ pub struct Map {
     /// Per Gaussian, what rendering reads: kept up to date by every merge, so a frame's render
     /// streams 16 bytes per Gaussian instead of its sums (a third of a frame's time went there).
     splats: crate::paged::Paged<Splat>,
+    point_buffers: PointBuffers,
     index: FxHashMap<(i32, i32, i32), u32>,
     /// The objects.
     pub objects: Vec<MapObject>,
@@ -419,9 +440,19 @@ impl Map {
             gaussians: crate::paged::Paged::new(),
             moments: FxHashMap::default(),
             splats: crate::paged::Paged::new(),
+            point_buffers: PointBuffers::default(),
             index: FxHashMap::default(),
             objects: Vec::new(),
         }
+    }
+
+    /// Whether `p`'s own voxel holds a surface Gaussian (of at least 5 points): one lookup, for
+    /// telling quickly whether a view overlaps the map at all.
+    pub fn surface_in_voxel(&self, p: V3) -> bool {
+        self.index.get(&self.key(p)).is_some_and(|&gi| {
+            let g = &self.gaussians[gi as usize];
+            g.n >= 5 && crate::register::surface_normal(g.covariance()).is_some()
+        })
     }
 
     /// The mean and surface normal of the nearest Gaussian to `p` among its voxel and the 26
@@ -466,7 +497,14 @@ impl Map {
     pub fn insert_point(&mut self, p: V3, object: u32, conf: f32) -> u32 {
         let mut run = Run::default();
         run.add(p);
-        self.merge_run(self.key(p), &run, object, conf)
+        let gi = self.merge_run(self.key(p), &run, object, conf);
+        self.update_splat(gi);
+        gi
+    }
+
+    /// Recomputes Gaussian `gi`'s splat after its points changed.
+    fn update_splat(&mut self, gi: u32) {
+        self.splats[gi as usize] = Splat::of(&self.gaussians[gi as usize], self.params.voxel);
     }
 
     /// Merges `run` (points of one voxel, all voting for `object`) into that voxel's Gaussian;
@@ -525,7 +563,6 @@ impl Map {
                 );
             }
         }
-        self.splats[gi as usize] = Splat::of(&self.gaussians[gi as usize], self.params.voxel);
         gi
     }
 
@@ -538,30 +575,26 @@ impl Map {
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(2);
-        if threads < 2 || self.gaussians.len() < 20_000 {
-            let (depth, gaussian) = self.splat(camera, 0, self.gaussians.len());
-            return Render {
-                width: w,
-                height: h,
-                depth,
-                gaussian,
-            };
-        }
-        let mid = self.gaussians.len() / 2;
-        let ((mut depth, mut gaussian), (d2, g2)) = std::thread::scope(|sc| {
-            let second = sc.spawn(|| self.splat(camera, mid, self.gaussians.len()));
-            let first = self.splat(camera, 0, mid);
-            (
-                first,
-                second.join().expect("the splatting thread does not panic"),
-            )
-        });
-        for k in 0..w * h {
-            if d2[k] > 0.0 && (depth[k] == 0.0 || d2[k] < depth[k]) {
-                depth[k] = d2[k];
-                gaussian[k] = g2[k];
+        let zbuf = if threads < 2 || self.gaussians.len() < 20_000 {
+            self.splat(camera, 0, self.gaussians.len())
+        } else {
+            let mid = self.gaussians.len() / 2;
+            let (mut first, second) = std::thread::scope(|sc| {
+                let second = sc.spawn(|| self.splat(camera, mid, self.gaussians.len()));
+                let first = self.splat(camera, 0, mid);
+                (
+                    first,
+                    second.join().expect("the splatting thread does not panic"),
+                )
+            });
+            for (a, b) in first.iter_mut().zip(&second) {
+                if b.0 > 0.0 && (a.0 == 0.0 || b.0 < a.0) {
+                    *a = *b;
+                }
             }
-        }
+            first
+        };
+        let (depth, gaussian) = zbuf.into_iter().unzip();
         Render {
             width: w,
             height: h,
@@ -571,10 +604,10 @@ impl Map {
     }
 
     /// Splats Gaussians `from..to` into fresh depth and index buffers.
-    fn splat(&self, camera: &Camera, from: usize, to: usize) -> (Vec<f32>, Vec<u32>) {
+    fn splat(&self, camera: &Camera, from: usize, to: usize) -> Vec<(f32, u32)> {
         let (w, h) = (camera.k.width as usize, camera.k.height as usize);
-        let mut depth = vec![0.0f32; w * h];
-        let mut gaussian = vec![u32::MAX; w * h];
+        // Depth and Gaussian side by side: a splat's row touches one cache line, not two.
+        let mut zbuf = vec![(0.0f32, u32::MAX); w * h];
         let f = camera.k.fx.max(camera.k.fy);
         for (gi, sp) in self.splats.range(from, to) {
             if sp.sigma == 0.0 {
@@ -613,17 +646,14 @@ impl Map {
                 if a > b {
                     continue;
                 }
-                let row = &mut depth[py * w + a as usize..=py * w + b as usize];
-                let ids = &mut gaussian[py * w + a as usize..=py * w + b as usize];
-                for (d, id) in row.iter_mut().zip(ids.iter_mut()) {
-                    if *d == 0.0 || zf < *d {
-                        *d = zf;
-                        *id = gi as u32;
+                for px in &mut zbuf[py * w + a as usize..=py * w + b as usize] {
+                    if px.0 == 0.0 || zf < px.0 {
+                        *px = (zf, gi as u32);
                     }
                 }
             }
         }
-        (depth, gaussian)
+        zbuf
     }
 
     fn similarity(&self, o: usize, d: &Detection) -> f64 {
@@ -723,6 +753,10 @@ impl Map {
         scratch: &Scratch,
         report: &mut FuseReport,
     ) {
+        let detected: Vec<u32> = scratch.detections.iter().map(|d| d.0).collect();
+        if (0..self.objects.len() as u32).all(|o| detected.contains(&o)) {
+            return; // every object was detected: nothing to count against
+        }
         let mut visible = vec![0usize; self.objects.len()];
         for (k, &g) in render.gaussian.iter().enumerate() {
             if g == u32::MAX {
@@ -738,7 +772,6 @@ impl Map {
                 visible[o as usize] += 1;
             }
         }
-        let detected: Vec<u32> = scratch.detections.iter().map(|d| d.0).collect();
         let miss = self.params.miss;
         for (o, &v) in visible.iter().enumerate() {
             if v >= self.params.min_visible && !detected.contains(&(o as u32)) {
@@ -932,8 +965,12 @@ impl Map {
             None => p[2] < floor,
         };
         let pixel_object = &scratch.pixel_object;
-        let project_rows = |rows: std::ops::Range<usize>| {
-            let mut out: Vec<((i32, i32, i32), u32, V3)> = Vec::with_capacity(rows.len() * w);
+        // The two halves' point buffers are the map's, reused frame after frame: 12 MB of
+        // fresh memory per frame otherwise, and the page faults to go with it.
+        let mut bufs = std::mem::take(&mut self.point_buffers);
+        let project_rows = |rows: std::ops::Range<usize>, out: &mut Vec<PointRecord>| {
+            out.clear();
+            out.reserve(rows.len() * w);
             for py in rows {
                 for px in 0..w {
                     let k = py * w + px;
@@ -948,33 +985,36 @@ impl Map {
                         pixel_object[k]
                     };
                     let key = (
-                        (p[0] / voxel).floor() as i32,
-                        (p[1] / voxel).floor() as i32,
-                        (p[2] / voxel).floor() as i32,
+                        floor_fast(p[0] / voxel) as i32,
+                        floor_fast(p[1] / voxel) as i32,
+                        floor_fast(p[2] / voxel) as i32,
                     );
                     out.push((key, obj, p));
                 }
             }
-            out
         };
-        let (top, bottom) = std::thread::scope(|sc| {
-            let lower = sc.spawn(|| project_rows(h / 2..h));
-            let upper = project_rows(0..h / 2);
-            (
-                upper,
+        {
+            let (top, bottom) = (&mut bufs.0, &mut bufs.1);
+            std::thread::scope(|sc| {
+                let lower = sc.spawn(|| project_rows(h / 2..h, bottom));
+                project_rows(0..h / 2, top);
                 lower
                     .join()
-                    .expect("the back-projection thread does not panic"),
-            )
-        });
+                    .expect("the back-projection thread does not panic");
+            });
+        }
+        let (top, bottom) = (&bufs.0, &bufs.1);
+        // A Gaussian takes several runs per frame (one per image row it spans): its splat is
+        // recomputed once, after all of them.
+        let mut touched: Vec<u32> = Vec::with_capacity(top.len() / 2);
         let mut run: Option<((i32, i32, i32), u32, Run)> = None;
-        for (key, obj, p) in top.into_iter().chain(bottom) {
+        for &(key, obj, p) in top.iter().chain(bottom) {
             match &mut run {
                 Some((rk, ro, r)) if *rk == key && *ro == obj => r.add(p),
                 _ => {
                     if let Some((rk, ro, r)) = run.take() {
                         let conf = score_of.get(&ro).copied().unwrap_or(0.0);
-                        self.merge_run(rk, &r, ro, conf);
+                        touched.push(self.merge_run(rk, &r, ro, conf));
                     }
                     let mut r = Run::default();
                     r.add(p);
@@ -984,7 +1024,13 @@ impl Map {
         }
         if let Some((rk, ro, r)) = run.take() {
             let conf = score_of.get(&ro).copied().unwrap_or(0.0);
-            self.merge_run(rk, &r, ro, conf);
+            touched.push(self.merge_run(rk, &r, ro, conf));
+        }
+        self.point_buffers = bufs;
+        touched.sort_unstable();
+        touched.dedup();
+        for gi in touched {
+            self.update_splat(gi);
         }
     }
 
@@ -1314,7 +1360,8 @@ mod tests {
         }
         assert!(m.gaussians.len() > 20_000);
         let r = m.render(&cam());
-        let (d, g) = m.splat(&cam(), 0, m.gaussians.len());
+        let (d, g): (Vec<f32>, Vec<u32>) =
+            m.splat(&cam(), 0, m.gaussians.len()).into_iter().unzip();
         assert_eq!(r.depth, d);
         assert_eq!(r.gaussian, g);
     }

@@ -184,6 +184,20 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
     let r0 = rot;
     let p0 = pos;
     let voxel = map.params.voxel;
+    // A map with no surface near this view (the first frames, a new area) cannot register it:
+    // an eighth of the points, one voxel lookup each, tells. A point near a surface finds one in
+    // its own voxel about half the time, so under a quarter of the needed pairs means no.
+    let probe = local
+        .iter()
+        .step_by(8)
+        .filter(|l| {
+            let c = mat_vec(&rot, **l);
+            map.surface_in_voxel([pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]])
+        })
+        .count();
+    if probe * 8 * 4 < MIN_PAIRS {
+        return (cam.pose, report);
+    }
     for round in 0..5 {
         let max_d = [0.12, 0.08, 0.05, 0.04, 0.03][round];
         let mut ata = [[0.0f64; 6]; 6];
