@@ -184,6 +184,82 @@ impl Splat {
     }
 }
 
+/// A detection's map-independent data for one frame.
+struct Prepared {
+    /// Mask pixels with a valid depth.
+    pixels: Vec<usize>,
+    /// Their median depth.
+    median: f32,
+    /// The mask's distance transform (full image).
+    dt: Vec<f32>,
+    /// Its largest value over `pixels`, at least 1.
+    max_dt: f32,
+}
+
+fn prepare(frame: &FrameData, d: &Detection) -> Option<Prepared> {
+    let (w, h) = (
+        frame.camera.k.width as usize,
+        frame.camera.k.height as usize,
+    );
+    let pixels: Vec<usize> = (0..w * h)
+        .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
+        .collect();
+    if pixels.is_empty() {
+        return None;
+    }
+    let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
+    let mid = ds.len() / 2;
+    let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
+    let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
+    let max_dt = pixels
+        .iter()
+        .map(|&k| dt[k])
+        .fold(0.0f32, f32::max)
+        .max(1.0);
+    Some(Prepared {
+        pixels,
+        median,
+        dt,
+        max_dt,
+    })
+}
+
+/// [`prepare`] for every detection of the frame, in order, split over two threads.
+fn prepare_detections(frame: &FrameData) -> Vec<Option<Prepared>> {
+    let n = frame.detections.len();
+    if n < 2 {
+        return frame.detections.iter().map(|d| prepare(frame, d)).collect();
+    }
+    // Alternate detections between the threads: masks differ in size, neighbours less so.
+    let (even, odd) = std::thread::scope(|sc| {
+        let odd = sc.spawn(|| {
+            frame
+                .detections
+                .iter()
+                .skip(1)
+                .step_by(2)
+                .map(|d| prepare(frame, d))
+                .collect::<Vec<_>>()
+        });
+        let even: Vec<_> = frame
+            .detections
+            .iter()
+            .step_by(2)
+            .map(|d| prepare(frame, d))
+            .collect();
+        (
+            even,
+            odd.join().expect("the preparing thread does not panic"),
+        )
+    });
+    let mut out = Vec::with_capacity(n);
+    let (mut e, mut o) = (even.into_iter(), odd.into_iter());
+    for i in 0..n {
+        out.push(if i % 2 == 0 { e.next() } else { o.next() }.flatten());
+    }
+    out
+}
+
 /// A back-projected pixel: its voxel, the object it votes for, the point.
 type PointRecord = ((i32, i32, i32), u32, V3);
 
@@ -328,10 +404,23 @@ pub struct Render {
     pub width: usize,
     /// Height.
     pub height: usize,
-    /// Depth per pixel, metres (0: empty).
-    pub depth: Vec<f32>,
-    /// Front Gaussian per pixel (`u32::MAX`: none).
-    pub gaussian: Vec<u32>,
+    /// Per pixel, row-major: the depth in metres (0: empty) and the front Gaussian
+    /// (`u32::MAX`: none), side by side as the splatting writes them.
+    pub pixels: Vec<(f32, u32)>,
+}
+
+impl Render {
+    /// The rendered depth at pixel `k`, metres (0: empty).
+    #[inline]
+    pub fn depth(&self, k: usize) -> f32 {
+        self.pixels[k].0
+    }
+
+    /// The front Gaussian at pixel `k` (`u32::MAX`: none).
+    #[inline]
+    pub fn gaussian(&self, k: usize) -> u32 {
+        self.pixels[k].1
+    }
 }
 
 /// The map.
@@ -594,12 +683,10 @@ impl Map {
             }
             first
         };
-        let (depth, gaussian) = zbuf.into_iter().unzip();
         Render {
             width: w,
             height: h,
-            depth,
-            gaussian,
+            pixels: zbuf,
         }
     }
 
@@ -607,7 +694,9 @@ impl Map {
     fn splat(&self, camera: &Camera, from: usize, to: usize) -> Vec<(f32, u32)> {
         let (w, h) = (camera.k.width as usize, camera.k.height as usize);
         // Depth and Gaussian side by side: a splat's row touches one cache line, not two.
-        let mut zbuf = vec![(0.0f32, u32::MAX); w * h];
+        // Empty pixels hold +∞ while splatting, so the depth test is one comparison the compiler
+        // turns into a conditional move (overlapping splats make the branch unpredictable).
+        let mut zbuf = vec![(f32::INFINITY, u32::MAX); w * h];
         let f = camera.k.fx.max(camera.k.fy);
         for (gi, sp) in self.splats.range(from, to) {
             if sp.sigma == 0.0 {
@@ -646,11 +735,17 @@ impl Map {
                 if a > b {
                     continue;
                 }
+                let id = gi as u32;
                 for px in &mut zbuf[py * w + a as usize..=py * w + b as usize] {
-                    if px.0 == 0.0 || zf < px.0 {
-                        *px = (zf, gi as u32);
-                    }
+                    let nearer = zf < px.0;
+                    px.0 = if nearer { zf } else { px.0 };
+                    px.1 = if nearer { id } else { px.1 };
                 }
+            }
+        }
+        for px in &mut zbuf {
+            if px.0 == f32::INFINITY {
+                px.0 = 0.0;
             }
         }
         zbuf
@@ -666,7 +761,7 @@ impl Map {
 
     /// The object whose Gaussian `render` shows at pixel `k`, or [`NO_OBJECT`].
     fn object_at(&self, render: &Render, k: usize) -> u32 {
-        match render.gaussian[k] {
+        match render.gaussian(k) {
             u32::MAX => NO_OBJECT,
             g => self.gaussians[g as usize].object,
         }
@@ -721,19 +816,20 @@ impl Map {
         } else {
             frame
         };
-        for d in &frame.detections {
-            let pixels: Vec<usize> = (0..w * h)
-                .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
-                .collect();
-            if pixels.is_empty() {
+        // What each detection needs that does not depend on the map (its valid pixels, their
+        // median depth, the mask's distance transform) is computed on both cores first; the
+        // association and updates then run in order, as the paper's loop does.
+        let prepared = prepare_detections(frame);
+        for (d, prep) in frame.detections.iter().zip(&prepared) {
+            let Some(prep) = prep else {
                 continue;
-            }
-            let (obj, new) = self.associate(d, &pixels, &render);
+            };
+            let (obj, new) = self.associate(d, &prep.pixels, &render);
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
-            self.observe(obj, d, &pixels, frame);
+            self.observe(obj, d, &prep.pixels, frame);
             let measured = floor.map_or(0.0, |f| f.sigma);
-            self.assign_pixels(obj, new, d, &pixels, frame, &render, measured, &mut scratch);
+            self.assign_pixels(obj, new, prep, frame, &render, measured, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
         self.negative_evidence(frame_in, &render, &scratch, &mut report);
@@ -758,7 +854,7 @@ impl Map {
             return; // every object was detected: nothing to count against
         }
         let mut visible = vec![0usize; self.objects.len()];
-        for (k, &g) in render.gaussian.iter().enumerate() {
+        for (k, &(r, g)) in render.pixels.iter().enumerate() {
             if g == u32::MAX {
                 continue;
             }
@@ -767,7 +863,6 @@ impl Map {
                 continue;
             }
             let z = frame.depth[k];
-            let r = render.depth[k];
             if z > 0.0 && z.is_finite() && (z - r).abs() < 0.1 + 0.03 * r {
                 visible[o as usize] += 1;
             }
@@ -862,29 +957,16 @@ impl Map {
         &self,
         obj: u32,
         new: bool,
-        d: &Detection,
-        pixels: &[usize],
+        prep: &Prepared,
         frame: &FrameData,
         render: &Render,
         measured_sigma: f64,
         scratch: &mut Scratch,
     ) {
-        let (w, h) = (
-            frame.camera.k.width as usize,
-            frame.camera.k.height as usize,
-        );
-        let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
-        let mid = ds.len() / 2;
-        let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
-        let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
-        let max_dt = pixels
-            .iter()
-            .map(|&k| dt[k])
-            .fold(0.0f32, f32::max)
-            .max(1.0);
+        let (pixels, median, dt, max_dt) = (&prep.pixels, prep.median, &prep.dt, prep.max_dt);
         for &k in pixels {
             let z = frame.depth[k];
-            let rendered = render.depth[k];
+            let rendered = render.depth(k);
             // Gates that widen with range and with the frame's measured noise (the paper's
             // Δz gate is for label fusion, below; geometry needs the object's thickness too).
             let noise = 3.0 * self.params.sigma(z as f64, measured_sigma) as f32;
@@ -907,7 +989,7 @@ impl Map {
     /// the stored confidence with the detector's score; a conflicting one decays it.
     fn fuse_labels(&mut self, render: &Render, scratch: &Scratch, report: &mut FuseReport) {
         for &(k, obj, wgt) in &scratch.fuse_ops {
-            let gi = render.gaussian[k];
+            let gi = render.gaussian(k);
             if gi == u32::MAX {
                 continue;
             }
@@ -1303,10 +1385,10 @@ mod tests {
         }
         let r = m.render(&cam());
         let k = 60 * 160 + 80;
-        assert!((r.depth[k] - 5.0).abs() < 1e-6, "{}", r.depth[k]);
-        assert_eq!(r.gaussian[k], 0);
+        assert!((r.depth(k) - 5.0).abs() < 1e-6, "{}", r.depth(k));
+        assert_eq!(r.gaussian(k), 0);
         // A point disk: σ clamps to a quarter voxel, r = 1.5·0.01·200/5 = 0.6 px.
-        let covered = r.depth.iter().filter(|&&d| d > 0.0).count();
+        let covered = r.pixels.iter().filter(|p| p.0 > 0.0).count();
         assert!((1..=9).contains(&covered), "{covered}");
     }
 
@@ -1362,8 +1444,8 @@ mod tests {
         let r = m.render(&cam());
         let (d, g): (Vec<f32>, Vec<u32>) =
             m.splat(&cam(), 0, m.gaussians.len()).into_iter().unzip();
-        assert_eq!(r.depth, d);
-        assert_eq!(r.gaussian, g);
+        assert_eq!(r.pixels.iter().map(|p| p.0).collect::<Vec<_>>(), d);
+        assert_eq!(r.pixels.iter().map(|p| p.1).collect::<Vec<_>>(), g);
     }
 
     #[test]
@@ -1375,8 +1457,8 @@ mod tests {
         }
         let r = m.render(&cam());
         let k = 60 * 160 + 80;
-        assert!((r.depth[k] - 3.0).abs() < 1e-6);
-        assert_eq!(r.gaussian[k], 1);
+        assert!((r.depth(k) - 3.0).abs() < 1e-6);
+        assert_eq!(r.gaussian(k), 1);
     }
 
     #[test]
