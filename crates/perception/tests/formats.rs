@@ -476,3 +476,38 @@ fn the_documented_example_pose_is_accepted_and_looks_at_the_arena() {
     // And image "down" (camera y) points down in the world.
     assert!(r[2][1] < 0.0, "the image is upside down");
 }
+
+/// Masks encoded by pycocotools 2.x itself (`mask.encode` of Fortran-ordered uint8 arrays, made
+/// once with `pip install pycocotools`): every string decodes to the pixels it was made from, and
+/// encoding those pixels gives the same string.
+#[test]
+fn pycocotools_strings_decode_and_encode_identically() {
+    use coplan_perception::detections::{Rle, RleCounts};
+    #[derive(serde::Deserialize)]
+    struct Case {
+        size: [usize; 2],
+        counts: String,
+        ones: Vec<usize>,
+    }
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/pycocotools-rle.json"),
+    )
+    .expect("fixture");
+    let cases: Vec<Case> = serde_json::from_str(&text).expect("json");
+    assert_eq!(cases.len(), 3);
+    for c in cases {
+        let [h, w] = c.size;
+        let rle = Rle {
+            size: c.size,
+            counts: RleCounts::Compressed(c.counts.clone()),
+        };
+        let mask = rle.decode(w, h).expect("decodes");
+        let ones: Vec<usize> = (0..w * h).filter(|&k| mask[k]).collect();
+        assert_eq!(ones, c.ones, "{h}×{w}");
+        assert_eq!(
+            Rle::encode(&mask, w, h).counts,
+            RleCounts::Compressed(c.counts),
+            "{h}×{w}"
+        );
+    }
+}
