@@ -389,6 +389,86 @@ pub fn says_unknown(ws: &[String]) -> bool {
 /// The words a speech recogniser should expect for answers about `scene`: the answer words, and
 /// every object's label words, colour and id parts; sorted, without duplicates.
 pub fn recogniser_vocabulary(scene: &Scene) -> Vec<String> {
+    let all: Vec<&str> = scene.objects.iter().map(|o| o.id.as_str()).collect();
+    question_vocabulary(scene, &all)
+}
+
+/// What an answer to one question may say, in parts a recogniser's grammar can be built from:
+/// the objects' colours, nouns (label words) and id words, the ordinals, yes and no words,
+/// and the phrases for "don't know" and "any".
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExpectedAnswer {
+    /// Colour words of the objects asked about.
+    pub colours: Vec<String>,
+    /// Label words of those objects ("box", "fishing", "net").
+    pub nouns: Vec<String>,
+    /// Their id parts ("black", "box" of "black-box").
+    pub names: Vec<String>,
+    /// Ordinal words ("first", …).
+    pub ordinals: Vec<String>,
+    /// Relative words ("left", "nearest", "big", …).
+    pub relative: Vec<String>,
+    /// Yes words.
+    pub yes: Vec<String>,
+    /// No words.
+    pub no: Vec<String>,
+    /// Multi-word phrases: "don't know", "any of them", ….
+    pub phrases: Vec<String>,
+}
+
+/// The parts of an answer about the objects `ids` (one open question's), sorted, deduplicated.
+pub fn expected_answer(scene: &Scene, ids: &[&str]) -> ExpectedAnswer {
+    let mut e = ExpectedAnswer::default();
+    for o in scene
+        .objects
+        .iter()
+        .filter(|o| ids.contains(&o.id.as_str()))
+    {
+        e.nouns.extend(words(&o.label));
+        e.names
+            .extend(o.id.split(['-', '_']).map(str::to_lowercase));
+        e.colours.extend(o.color.iter().map(|c| c.to_lowercase()));
+    }
+    e.ordinals = ORDINALS
+        .iter()
+        .map(|(w, _)| w.to_string())
+        .chain(["last".to_string()])
+        .collect();
+    e.relative = [
+        "left", "right", "big", "small", "nearest", "closest", "farthest",
+    ]
+    .iter()
+    .map(|w| w.to_string())
+    .collect();
+    e.yes = AFFIRMATIVE.iter().map(|w| w.to_string()).collect();
+    e.no = NEGATIVE.iter().map(|w| w.to_string()).collect();
+    e.phrases = UNKNOWN_PHRASES
+        .iter()
+        .chain(ANY_PHRASES)
+        .map(|p| words(p).join(" "))
+        .collect();
+    for v in [
+        &mut e.colours,
+        &mut e.nouns,
+        &mut e.names,
+        &mut e.ordinals,
+        &mut e.relative,
+        &mut e.yes,
+        &mut e.no,
+        &mut e.phrases,
+    ] {
+        v.retain(|w| !w.is_empty() && w.chars().any(char::is_alphabetic));
+        v.sort();
+        v.dedup();
+    }
+    e
+}
+
+/// The words a recogniser should expect for an answer about the objects `ids` only (one open
+/// question's candidates or objects): the answer words, and those objects' label words, colours
+/// and id parts. A question's grammar is far smaller than the scene's, and the recogniser is
+/// then much less likely to hear a word nobody said.
+pub fn question_vocabulary(scene: &Scene, ids: &[&str]) -> Vec<String> {
     let mut v: Vec<String> = AFFIRMATIVE
         .iter()
         .chain(NEGATIVE)
@@ -401,7 +481,11 @@ pub fn recogniser_vocabulary(scene: &Scene) -> Vec<String> {
         v.extend(words(p));
     }
     v.extend(ORDINALS.iter().map(|(w, _)| w.to_string()));
-    for o in &scene.objects {
+    for o in scene
+        .objects
+        .iter()
+        .filter(|o| ids.contains(&o.id.as_str()))
+    {
         v.extend(words(&o.label));
         v.extend(o.id.split(['-', '_']).map(str::to_lowercase));
         v.extend(o.color.iter().map(|c| c.to_lowercase()));

@@ -11,8 +11,8 @@ use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Json;
 use coplan_dialogue::{
-    channel, session, AnswerRejected, Answerer, Config, DialogueError, Event, HumanError,
-    KnowledgeBase, Offline, Recorder, Reply, Strategy,
+    channel, session, AnswerRejected, Answerer, Claim, Config, DialogueError, Event, HumanError,
+    KnowledgeBase, Offline, Recorder, Reply, Strategy, Topic,
 };
 use serde::Deserialize;
 use serde_json::{json, Value};
@@ -348,4 +348,30 @@ pub async fn ws(
     let snapshot = StreamEvent::MissionSnapshot { state }.text();
     let rx = m.events.subscribe();
     Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+}
+
+impl Mission {
+    /// The objects the open question is about, and whether it takes a yes or no (not a
+    /// "which one?"), if a question is open.
+    pub(crate) fn open_question_objects(&self) -> Option<(Vec<String>, bool)> {
+        let st = self.state.lock().expect("mission lock");
+        st.question.as_ref().map(|q| {
+            let yes_no = !matches!(q.topic, Topic::Target { .. });
+            (question_objects(&q.topic), yes_no)
+        })
+    }
+}
+
+/// The objects a question is about (its candidates, or the objects whose passability or
+/// identity it asks), for the recogniser's per-question grammar.
+pub fn question_objects(topic: &Topic) -> Vec<String> {
+    match topic {
+        Topic::Target { candidates, .. } => candidates.clone(),
+        Topic::Passability { objects } => objects.clone(),
+        Topic::ReadBack { claim } => match claim {
+            Claim::Passable { objects } => objects.clone(),
+            Claim::Target { object, .. } => vec![object.clone()],
+            Claim::MayChoose { candidates, .. } => candidates.clone(),
+        },
+    }
 }

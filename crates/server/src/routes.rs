@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use axum::body::Bytes;
-use axum::extract::State;
+use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -135,20 +135,45 @@ pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError>
     Ok(([(header::CONTENT_TYPE, "audio/wav")], wav).into_response())
 }
 
-/// `POST /api/speech/transcribe`: the words in a recording.
-pub async fn transcribe(State(s): St, audio: Bytes) -> Result<Json<Value>, ApiError> {
+/// `POST /api/speech/transcribe[?mission=ID]`: the words in a recording. With a mission whose
+/// question is open, the recogniser first expects that question's words only (its objects'
+/// names and colours, the answer words), then the whole scene's.
+pub async fn transcribe(
+    State(s): St,
+    Query(q): Query<TranscribeQuery>,
+    audio: Bytes,
+) -> Result<Json<Value>, ApiError> {
     if audio.is_empty() {
         return Err(bad("the body must be a WAV recording"));
     }
+    let expected: Option<String> = q.mission.and_then(|id| {
+        let missions = s.missions.lock().expect("missions lock");
+        let (ids, yes_no) = missions.get(&id)?.open_question_objects()?;
+        let scene = s.scene.lock().expect("scene lock");
+        let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
+        crate::speech::question_grammar(
+            &coplan_core::lexicon::expected_answer(&scene, &ids),
+            yes_no,
+        )
+    });
     let stt = s.config.stt.clone();
-    let text = tokio::task::spawn_blocking(move || stt.transcribe(&audio))
-        .await
-        .map_err(|_| {
-            ApiError(
-                StatusCode::INTERNAL_SERVER_ERROR,
-                "recognition stopped".into(),
-            )
-        })?
-        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
-    Ok(Json(json!({"text": text})))
+    let (text, grammar) =
+        tokio::task::spawn_blocking(move || stt.transcribe_for(&audio, expected.as_deref()))
+            .await
+            .map_err(|_| {
+                ApiError(
+                    StatusCode::INTERNAL_SERVER_ERROR,
+                    "recognition stopped".into(),
+                )
+            })?
+            .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    Ok(Json(json!({"text": text, "grammar": grammar})))
+}
+
+/// The query of `POST /api/speech/transcribe`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TranscribeQuery {
+    /// The mission whose open question the recording answers.
+    mission: Option<u64>,
 }

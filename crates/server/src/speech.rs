@@ -142,6 +142,110 @@ fn grammar(vocabulary: &[String]) -> Option<String> {
     })
 }
 
+/// A JSGF grammar for the answers to one question (`expected`): a reference to one of its
+/// objects ("the black one", "the second", "the box on the left", its name), optionally after a
+/// yes or no and a "you can fly through"; a bare yes or no; or a "don't know"/"any" phrase.
+/// Words the dictionary lacks are left out (with the alternatives they were in); `None` without
+/// a dictionary or anything left. Far tighter than a loop over the scene's words: espeak-ng's
+/// "the black one" decodes right at 120, 150, 175 and 220 words a minute with it, and as "blue
+/// blocked the all you" with the word loop.
+/// `yes_no` says whether the question takes a yes or no (a passability question or a read-back;
+/// not "which one?", where a stray yes-word would only absorb noise).
+pub fn question_grammar(
+    expected: &coplan_core::lexicon::ExpectedAnswer,
+    yes_no: bool,
+) -> Option<String> {
+    let dict = std::fs::read_to_string(DICT).ok()?;
+    let known: std::collections::BTreeSet<&str> = dict
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    // Single letters ("y", "n") match any short noise: left out of spoken grammars.
+    let alt = |items: &[String]| -> Option<String> {
+        let kept: Vec<&str> = items
+            .iter()
+            .map(String::as_str)
+            .filter(|p| p.len() > 1 && p.split(' ').all(|w| known.contains(w)))
+            .collect();
+        (!kept.is_empty()).then(|| kept.join(" | "))
+    };
+    let mut rules = Vec::new();
+    let mut answer = Vec::new();
+    let yesno: Vec<String> = expected.yes.iter().chain(&expected.no).cloned().collect();
+    let yn = if yes_no { alt(&yesno) } else { None };
+    if let Some(a) = &yn {
+        rules.push(format!("<yesno> = {a};"));
+    }
+    let mut refs = Vec::new();
+    let noun = match (alt(&expected.nouns), known.contains("one")) {
+        (Some(n), true) => Some(format!("({n} | one)")),
+        (Some(n), false) => Some(format!("({n})")),
+        (None, true) => Some("one".to_string()),
+        (None, false) => None,
+    };
+    if let Some(noun) = &noun {
+        let colour = alt(&expected.colours)
+            .map(|c| format!("[{c}]"))
+            .unwrap_or_default();
+        let rel = alt(&expected.relative)
+            .map(|r| format!("[{r}]"))
+            .unwrap_or_default();
+        refs.push(format!(
+            "[the] {rel} {colour} {noun} [on the (left | right)]"
+        ));
+    }
+    if let Some(o) = alt(&expected.ordinals) {
+        refs.push(format!("[the] ({o}) [one]"));
+    }
+    if let Some(r) = alt(&expected.relative) {
+        refs.push(format!("[the] ({r}) [one]"));
+    }
+    if let Some(n) = alt(&expected.names) {
+        refs.push(format!("[the] ({n})+"));
+    }
+    if !refs.is_empty() {
+        rules.push(format!("<ref> = {};", refs.join(" | ")));
+        let leads: &[&str] = if yes_no {
+            &[
+                "you can fly through",
+                "you can't fly through",
+                "you can pass",
+                "avoid",
+            ]
+        } else {
+            &[]
+        };
+        let lead = leads
+            .iter()
+            .filter(|p| p.split(' ').all(|w| known.contains(w)))
+            .copied()
+            .collect::<Vec<_>>()
+            .join(" | ");
+        let lead = if lead.is_empty() {
+            String::new()
+        } else {
+            format!("[{lead}]")
+        };
+        let pre = if yn.is_some() { "[<yesno>]" } else { "" };
+        answer.push(format!("{pre} {lead} <ref>"));
+    }
+    if yn.is_some() {
+        answer.push("<yesno>".to_string());
+    }
+    if let Some(p) = alt(&expected.phrases) {
+        rules.push(format!("<phrase> = {p};"));
+        answer.push("[i] <phrase>".to_string());
+    }
+    if answer.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "#JSGF V1.0;\ngrammar answer;\npublic <answer> = {};\n{}\n",
+        answer.join(" | "),
+        rules.join("\n")
+    ))
+}
+
 impl Tts {
     /// Parses `browser` or `espeak-ng`.
     pub fn parse(s: &str) -> Option<Tts> {
@@ -210,10 +314,41 @@ impl Stt {
 
     /// The words in a WAV recording.
     pub fn transcribe(&self, wav: &[u8]) -> Result<String, String> {
+        self.transcribe_for(wav, None).map(|(text, _)| text)
+    }
+
+    /// The words in a WAV recording, decoded first with `question` (one open question's
+    /// grammar, [`question_grammar`]) when given, then, if that hears nothing, with the
+    /// scene-wide word loop. Returns the text and which grammar gave it (`"question"` or
+    /// `"scene"`).
+    pub fn transcribe_for(
+        &self,
+        wav: &[u8],
+        question: Option<&str>,
+    ) -> Result<(String, &'static str), String> {
+        if let (Stt::PocketSphinx { .. }, Some(g)) = (self, question) {
+            let text = self.decode(wav, Some(g), &[])?;
+            if !text.trim().is_empty() {
+                return Ok((text, "question"));
+            }
+        }
+        let text = match self {
+            Stt::PocketSphinx { vocabulary } => self.decode(wav, None, vocabulary)?,
+            _ => self.decode(wav, None, &[])?,
+        };
+        Ok((text, "scene"))
+    }
+
+    fn decode(
+        &self,
+        wav: &[u8],
+        jsgf: Option<&str>,
+        vocabulary: &[String],
+    ) -> Result<String, String> {
         match self {
             Stt::Browser => Err("server speech recognition is off (--stt browser)".into()),
             Stt::OpenAi(api) => api.transcription(wav),
-            Stt::PocketSphinx { vocabulary } => {
+            Stt::PocketSphinx { .. } => {
                 // Every argument is fixed; the recording and the grammar are files this server
                 // creates in a fresh folder of its own.
                 let dir =
@@ -254,7 +389,7 @@ impl Stt {
                         OsStr::new("-logfn"),
                         OsStr::new("/dev/null"),
                     ];
-                    if let Some(g) = grammar(vocabulary) {
+                    if let Some(g) = jsgf.map(str::to_string).or_else(|| grammar(vocabulary)) {
                         if std::fs::write(&gp, g).is_ok() {
                             args.push(OsStr::new("-jsgf"));
                             args.push(gp.as_os_str());

@@ -17,9 +17,11 @@ const auth = () => ({ "Authorization": "Bearer " + $("token").value.trim(), "Con
 async function api(method, path, body) {
   const r = await fetch(path, { method, headers: auth(), body: body === undefined ? undefined : JSON.stringify(body) });
   const data = await r.json().catch(() => ({}));
+  if (r.status === 401) throw new Error((data.error || "unauthorised") + TOKEN_HINT);
   if (!r.ok) throw new Error(data.error || ("HTTP " + r.status));
   return data;
 }
+const TOKEN_HINT = " — this page needs the access token `coplan serve` printed when it started (the URL it prints ends in #token=…; with --token-file the token is in that file): paste it in the token box above.";
 
 function say(speaker, text, cls) {
   const div = document.createElement("div");
@@ -129,6 +131,7 @@ function objectAt(ev) {
   const x = (ev.clientX - r.left - v.ox) / v.s, y = (v.oy - (ev.clientY - r.top)) / v.s;
   return state.scene.objects.find((o) => x >= o.min[0] - 0.1 && x <= o.max[0] + 0.1 && y >= o.min[1] - 0.1 && y <= o.max[1] + 0.1);
 }
+canvas.addEventListener("mouseleave", () => { $("tooltip").hidden = true; });
 canvas.addEventListener("mousemove", (ev) => {
   const o = objectAt(ev); const tip = $("tooltip");
   if (!o) { tip.hidden = true; return; }
@@ -176,6 +179,7 @@ window.coplanObjectPixel = (id) => {
 
 // ---------- mission dialogue ----------
 function speak(text) {
+  if ($("mute").checked) return;
   if (state.config && state.config.tts !== "browser") {
     fetch("/api/speech/synthesize", { method: "POST", headers: auth(), body: JSON.stringify({ text }) })
       .then((r) => r.ok ? r.blob() : null).then((b) => { if (b) new Audio(URL.createObjectURL(b)).play().catch(() => {}); });
@@ -210,7 +214,9 @@ function showPlan(m) {
     api("POST", "/api/candidates", { from: l.from, to: l.to }).then((c) => { state.candidatePaths.push(...c.candidates); draw(); }).catch(() => {});
 }
 
-function onMissionEvent(ev) {
+function onMissionEvent(id, ev) {
+  // A stream of an earlier mission says nothing about this one.
+  if (id !== state.mission) return;
   if (ev.type === "snapshot") {
     // Turns that happened before this tab connected.
     state.missionState = ev.state;
@@ -231,9 +237,26 @@ function onMissionEvent(ev) {
     else say("system", ev.state.status === "done" ? "plan ready" : "no safe path for some leg");
     showPlan(ev.state); $("input").placeholder = "Type an instruction…";
   }
-  if (ev.type === "uav") state.uav = ev.pos;
-  if (ev.type === "executed") say("system", "flight finished");
+  if (ev.type === "uav") { state.uav = ev.pos; state.flying = true; }
+  if (ev.type === "executed") state.flying = false;
+  if (ev.type === "executed") { say("system", "flight finished"); state.flown = true; }
+  updateExecute();
   draw();
+}
+
+// Execute only with a complete plan that has not flown (or is flying).
+function updateExecute() {
+  const m = state.missionState;
+  const ready = !!(m && m.status === "done" && m.outcome && m.outcome.legs.every((l) => l.path));
+  $("execute").disabled = !ready || state.flying || state.flown;
+  $("execute").title = state.flown ? "this plan has been flown; give a new instruction" :
+    state.flying ? "flying" : ready ? "fly the plan" : "no complete plan yet";
+}
+
+// The connection status line: the stream of the current mission or episode.
+function setConnection(s) {
+  const el = $("connection");
+  if (el) { el.textContent = s === "connected" ? "live updates: connected" : "live updates: closed"; el.className = s; }
 }
 
 // A WebSocket carries a one-time ticket from an authenticated request, never the token.
@@ -241,6 +264,9 @@ async function connect(path, onEvent) {
   const t = await api("POST", "/api/tickets", {});
   const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + path + "?ticket=" + encodeURIComponent(t.ticket));
   ws.onmessage = (m) => onEvent(JSON.parse(m.data));
+  ws.onclose = () => onEvent({ type: "closed" });
+  setConnection("connected");
+  ws.addEventListener("close", () => setConnection("closed"));
   return ws;
 }
 
@@ -263,37 +289,148 @@ $("say").addEventListener("submit", async (ev) => {
   const spoken = state.spokenInput; state.spokenInput = false;
   if (state.question) return sendAnswer(text, spoken);
   say("human", text);
+  // A new mission: the old one's stream is closed and its state forgotten.
+  if (state.missionWs) { state.missionWs.close(); state.missionWs = null; }
+  state.mission = null; state.question = null;
   $("plan-box").hidden = true; state.candidatePaths = []; state.uav = null; state.missionState = null;
+  state.flying = false; state.flown = false; updateExecute();
   try {
     const r = await api("POST", "/api/missions", { instruction: text, spoken });
     state.mission = r.id;
-    connect(`/api/missions/${r.id}/ws`, onMissionEvent);
+    state.missionWs = await connect(`/api/missions/${r.id}/ws`, (ev) => onMissionEvent(r.id, ev));
   } catch (e) { say("system", "error: " + e.message); }
 });
 
 // Typing over a recognised text makes it the operator's own words.
 $("input").addEventListener("input", () => { state.spokenInput = false; });
 
-$("execute").addEventListener("click", () => api("POST", `/api/missions/${state.mission}/execute`).catch((e) => say("system", "error: " + e.message)));
+$("execute").addEventListener("click", () => {
+  state.flying = true; updateExecute();
+  api("POST", `/api/missions/${state.mission}/execute`).catch((e) => { state.flying = false; updateExecute(); say("system", "error: " + e.message); });
+});
 
-// Voice in: the browser's recogniser where it exists, else record and let the server transcribe.
-$("mic").addEventListener("click", async () => {
-  const Rec = window.SpeechRecognition || window.webkitSpeechRecognition;
-  if (Rec && (!state.config || state.config.stt === "browser")) {
-    const r = new Rec(); r.lang = "en-US";
-    r.onresult = (e) => { $("input").value = e.results[0][0].transcript; state.spokenInput = true; $("say").requestSubmit(); };
-    r.start(); return;
+// ---------- voice in ----------
+// The page records PCM itself (Web Audio), encodes it as 16 kHz 16-bit WAV and uploads it:
+// Chromium's MediaRecorder writes only WebM/Opus, which the offline recogniser cannot read. What
+// was heard goes into the input box for the operator to check and edit; nothing spoken is sent
+// without the operator pressing Send (and a spoken "yes" about an object is read back by the robot
+// before it counts).
+const voice = { rec: null };
+const MAX_SECONDS = 6, SILENCE_SECONDS = 1.2;
+
+function micMessage(e) {
+  if (e && (e.name === "NotAllowedError" || e.name === "SecurityError" || e === "not-allowed"))
+    return "The microphone is blocked for this page: allow it in the browser (the icon in the address bar), or type the answer.";
+  if (e && (e.name === "NotFoundError" || e === "audio-capture")) return "No microphone was found: type the answer instead.";
+  return "The microphone could not be used (" + (e && (e.message || e.name || e)) + "): type the answer instead.";
+}
+
+function setRecording(on, text) {
+  const b = $("mic");
+  b.classList.toggle("recording", on);
+  b.setAttribute("aria-pressed", on ? "true" : "false");
+  b.textContent = on ? (text || "Stop") : "Speak";
+  $("level").hidden = !on;
+}
+
+// 16-bit mono WAV at `rate` from Float32 samples at `from` Hz (box-filter decimation).
+function encodeWav(chunks, from, rate) {
+  const n = chunks.reduce((a, c) => a + c.length, 0);
+  const all = new Float32Array(n); let o = 0;
+  for (const c of chunks) { all.set(c, o); o += c.length; }
+  const ratio = from / rate, out = Math.floor(n / ratio);
+  const pcm = new Int16Array(out);
+  for (let i = 0; i < out; i++) {
+    const a = Math.floor(i * ratio), b = Math.min(n, Math.floor((i + 1) * ratio));
+    let s = 0; for (let k = a; k < b; k++) s += all[k];
+    const v = Math.max(-1, Math.min(1, s / Math.max(1, b - a)));
+    pcm[i] = v < 0 ? v * 0x8000 : v * 0x7fff;
   }
-  if (!navigator.mediaDevices) { say("system", "no microphone available"); return; }
-  const stream = await navigator.mediaDevices.getUserMedia({ audio: true });
-  const rec = new MediaRecorder(stream); const chunks = [];
-  rec.ondataavailable = (e) => chunks.push(e.data);
-  rec.onstop = async () => {
-    const r = await fetch("/api/speech/transcribe", { method: "POST", headers: { "Authorization": auth().Authorization }, body: new Blob(chunks) });
-    const d = await r.json();
-    if (d.text) { $("input").value = d.text; state.spokenInput = true; $("say").requestSubmit(); } else say("system", "speech: " + (d.error || "nothing heard"));
+  const buf = new ArrayBuffer(44 + pcm.length * 2), d = new DataView(buf);
+  const str = (off, t) => { for (let i = 0; i < t.length; i++) d.setUint8(off + i, t.charCodeAt(i)); };
+  str(0, "RIFF"); d.setUint32(4, 36 + pcm.length * 2, true); str(8, "WAVE"); str(12, "fmt ");
+  d.setUint32(16, 16, true); d.setUint16(20, 1, true); d.setUint16(22, 1, true);
+  d.setUint32(24, rate, true); d.setUint32(28, rate * 2, true); d.setUint16(32, 2, true); d.setUint16(34, 16, true);
+  str(36, "data"); d.setUint32(40, pcm.length * 2, true);
+  new Int16Array(buf, 44).set(pcm);
+  return new Blob([buf], { type: "audio/wav" });
+}
+
+async function startRecording() {
+  let stream;
+  try {
+    stream = await navigator.mediaDevices.getUserMedia({ audio: { channelCount: 1, echoCancellation: false, noiseSuppression: false, autoGainControl: false } });
+  } catch (e) { say("system", micMessage(e), "hint"); return; }
+  const ac = new AudioContext();
+  const src = ac.createMediaStreamSource(stream);
+  const proc = ac.createScriptProcessor(4096, 1, 1);
+  const rec = { stream, ac, proc, chunks: [], heard: false, quiet: 0, t0: performance.now(), done: false };
+  voice.rec = rec;
+  proc.onaudioprocess = (e) => {
+    if (rec.done) return;
+    const x = e.inputBuffer.getChannelData(0);
+    rec.chunks.push(new Float32Array(x));
+    let sum = 0; for (let i = 0; i < x.length; i++) sum += x[i] * x[i];
+    const rms = Math.sqrt(sum / x.length);
+    $("level-bar").style.width = Math.min(100, Math.round(rms * 400)) + "%";
+    const dt = x.length / ac.sampleRate;
+    if (rms > 0.02) { rec.heard = true; rec.quiet = 0; } else if (rec.heard) rec.quiet += dt;
+    const elapsed = (performance.now() - rec.t0) / 1000;
+    setRecording(true, `Stop (${Math.max(0, MAX_SECONDS - elapsed).toFixed(0)} s)`);
+    // Stop after a pause once something was said, or at the limit.
+    if ((rec.heard && rec.quiet > SILENCE_SECONDS) || elapsed > MAX_SECONDS) stopRecording();
   };
-  rec.start(); setTimeout(() => rec.stop(), 4000);
+  src.connect(proc); proc.connect(ac.destination);
+  setRecording(true, `Stop (${MAX_SECONDS} s)`);
+}
+
+async function stopRecording() {
+  const rec = voice.rec;
+  if (!rec || rec.done) return;
+  rec.done = true; voice.rec = null;
+  setRecording(false);
+  rec.stream.getTracks().forEach((t) => t.stop());
+  const rate = rec.ac.sampleRate;
+  rec.ac.close();
+  if (!rec.heard) { say("system", "Nothing was heard: speak closer to the microphone, or type the answer.", "hint"); return; }
+  const wav = encodeWav(rec.chunks, rate, 16000);
+  window.coplanLastRecording = wav; // for tests and debugging: what was sent
+  $("mic").disabled = true;
+  const q = state.question && state.mission !== null ? `?mission=${state.mission}` : "";
+  try {
+    const r = await fetch("/api/speech/transcribe" + q, { method: "POST", headers: { "Authorization": auth().Authorization, "Content-Type": "audio/wav" }, body: wav });
+    const d = await r.json().catch(() => ({}));
+    if (!r.ok) throw new Error(d.error || ("HTTP " + r.status));
+    heard(d.text || "");
+  } catch (e) {
+    say("system", "Speech recognition is unavailable (" + e.message + "): type the answer.", "hint");
+  } finally { $("mic").disabled = false; }
+}
+
+// What the recogniser heard goes into the box, marked as spoken, for the operator to confirm.
+function heard(text) {
+  text = text.trim();
+  if (!text) { say("system", "Nothing was recognised: try again, or type the answer.", "hint"); return; }
+  $("input").value = text; state.spokenInput = true;
+  $("input").focus();
+  say("system", `Heard "${text}". Check it, edit it if needed, then press Send.`, "heard");
+}
+
+$("mic").addEventListener("click", () => {
+  if (voice.rec) return stopRecording();
+  const Rec = window.SpeechRecognition || window.webkitSpeechRecognition;
+  if (Rec && state.config && state.config.stt === "browser") {
+    const r = new Rec(); r.lang = "en-US";
+    r.onresult = (e) => heard(e.results[0][0].transcript);
+    r.onerror = (e) => say("system", e.error === "no-speech" ? "Nothing was heard: try again, or type the answer." : micMessage(e.error), "hint");
+    r.onend = () => setRecording(false);
+    try { r.start(); setRecording(true, "Listening…"); } catch (e) { say("system", micMessage(e), "hint"); }
+    return;
+  }
+  if (state.config && state.config.stt === "browser")
+    return say("system", "This browser has no speech recognition, and the server's is off (--stt browser): type the answer.", "hint");
+  if (!navigator.mediaDevices || !window.AudioContext) return say("system", "This page cannot use a microphone here (it needs http://localhost or https): type the answer.", "hint");
+  startRecording();
 });
 
 // ---------- cooperation ----------
@@ -332,19 +469,27 @@ function drawBars(st) {
 }
 
 $("start-sim").addEventListener("click", async () => {
+  // One episode at a time: Start is off until this one ends, and an old stream is closed.
+  if (state.simWs) { state.simWs.close(); state.simWs = null; }
+  $("start-sim").disabled = true;
   state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
+  state.simState = null; state.sim = null;
   try {
     const r = await api("POST", "/api/sims", { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value });
     state.sim = r.id;
-    connect(`/api/sims/${r.id}/ws`, (ev) => {
+    state.simWs = await connect(`/api/sims/${r.id}/ws`, (ev) => {
+      if (r.id !== state.sim) return;
+      if (ev.type === "done" || ev.type === "closed" || (ev.type === "snapshot" && ev.state.status !== "running"))
+        $("start-sim").disabled = false;
       if (ev.type === "state") { state.simState = ev; drawBars(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
       if (ev.type === "done") $("sim-status").textContent += ` — finished in ${ev.completion_time.toFixed(1)} s, top-1 ${ev.top1.toFixed(2)}`;
     });
-  } catch (e) { $("sim-status").textContent = "error: " + e.message; }
+  } catch (e) { $("sim-status").textContent = "error: " + e.message; $("start-sim").disabled = false; }
 });
 
 function setMode(mode) {
   state.mode = mode;
+  $("tooltip").hidden = true;
   $("tab-mission").classList.toggle("active", mode === "mission");
   $("tab-coop").classList.toggle("active", mode === "coop");
   $("mission-panel").hidden = mode !== "mission";
@@ -359,13 +504,14 @@ async function start() {
   try {
     state.config = await api("GET", "/api/config");
   } catch (e) {
-    say("system", "This page needs the access token `coplan serve` printed when it started (the URL it prints ends in #token=…; with --token-file the token is in that file). Paste it in the token box above. (" + e.message + ")", "hint");
+    say("system", "The page cannot start: " + e.message, "hint");
     return;
   }
   $("voice-info").textContent = `language: ${state.config.backend} · speech out: ${state.config.tts} · speech in: ${state.config.stt}`;
   state.scene = await api("GET", "/api/scene");
   state.layouts = await api("GET", "/api/layouts");
   for (const l of state.layouts) { const o = document.createElement("option"); o.textContent = l.name; $("layout").appendChild(o); }
+  updateExecute();
   say("system", "Type or speak an instruction, e.g. \"Get the medicine from the box and deliver it to the person\".");
   draw();
 }

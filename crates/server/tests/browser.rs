@@ -26,10 +26,13 @@ fn free_port() -> u16 {
 }
 
 fn start_server() -> String {
+    start_server_with(ServerConfig::new(default_scene(), "browser-token"))
+}
+
+fn start_server_with(config: ServerConfig) -> String {
     let l = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
     let addr = l.local_addr().expect("addr");
     l.set_nonblocking(true).expect("nonblocking");
-    let config = ServerConfig::new(default_scene(), "browser-token");
     std::thread::spawn(move || {
         tokio::runtime::Runtime::new()
             .expect("rt")
@@ -104,7 +107,7 @@ impl Driver {
                 return v;
             }
             assert!(
-                t0.elapsed() < Duration::from_secs(30),
+                t0.elapsed() < Duration::from_secs(60),
                 "timed out waiting for {what}"
             );
             std::thread::sleep(Duration::from_millis(100));
@@ -112,56 +115,96 @@ impl Driver {
     }
 }
 
+/// ChromeDriver and a headless Chromium session with `extra` arguments; closed on drop.
+struct Browser {
+    driver: Driver,
+    profile: std::path::PathBuf,
+    _chromedriver: Kill,
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.driver.call("DELETE", "", None)
+        }));
+        let _ = std::fs::remove_dir_all(&self.profile);
+    }
+}
+
+impl Browser {
+    fn open(extra: &[String]) -> Browser {
+        let (chromium, chromedriver) = ("/usr/bin/chromium", "/usr/bin/chromedriver");
+        for tool in [chromium, chromedriver] {
+            if !std::path::Path::new(tool).exists() {
+                // One line that says what is missing, not a failure deep inside the test.
+                panic!(
+                    "{tool} is not installed (scripts/test installs chromium and chromium-driver)"
+                );
+            }
+        }
+        let port = free_port();
+        let driver = Kill(
+            Command::new(chromedriver)
+                .arg(format!("--port={port}"))
+                .arg("--allowed-ips=127.0.0.1")
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("chromedriver starts"),
+        );
+        let base = format!("http://127.0.0.1:{port}");
+        let t0 = Instant::now();
+        while ureq::get(&format!("{base}/status")).call().is_err() {
+            assert!(
+                t0.elapsed() < Duration::from_secs(15),
+                "chromedriver did not start"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let profile =
+            std::env::temp_dir().join(format!("coplan-chromium-{}-{}", std::process::id(), port));
+        let mut args: Vec<String> = [
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--window-size=1500,950",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .collect();
+        args.push(format!("--user-data-dir={}", profile.display()));
+        args.extend(extra.iter().cloned());
+        let caps = json!({"capabilities": {"alwaysMatch": {"browserName": "chrome",
+            "goog:chromeOptions": {"binary": chromium, "args": args}}}});
+        let resp: Value = ureq::post(&format!("{base}/session"))
+            .set("Content-Type", "application/json")
+            .send_string(&caps.to_string())
+            .expect("a browser session")
+            .into_json()
+            .expect("json");
+        let session = resp["value"]["sessionId"]
+            .as_str()
+            .expect("session id")
+            .to_string();
+        Browser {
+            driver: Driver { base, session },
+            profile,
+            _chromedriver: driver,
+        }
+    }
+}
+
 #[test]
 #[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
 fn paper_command_in_a_real_browser() {
-    let (chromium, chromedriver) = ("/usr/bin/chromium", "/usr/bin/chromedriver");
-    for tool in [chromium, chromedriver] {
-        if !std::path::Path::new(tool).exists() {
-            // One line that says what is missing, not a failure deep inside the test.
-            panic!("{tool} is not installed (scripts/test installs chromium and chromium-driver)");
-        }
-    }
     let site = start_server();
-    let port = free_port();
-    let _driver = Kill(
-        Command::new(chromedriver)
-            .arg(format!("--port={port}"))
-            .arg("--allowed-ips=127.0.0.1")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("chromedriver starts"),
-    );
-    let base = format!("http://127.0.0.1:{port}");
-    let t0 = Instant::now();
-    while ureq::get(&format!("{base}/status")).call().is_err() {
-        assert!(
-            t0.elapsed() < Duration::from_secs(15),
-            "chromedriver did not start"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let profile = std::env::temp_dir().join(format!("coplan-chromium-{}", std::process::id()));
-    let caps = json!({"capabilities": {"alwaysMatch": {"browserName": "chrome", "goog:chromeOptions": {
-        "binary": chromium,
-        "args": ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 format!("--user-data-dir={}", profile.display()), "--window-size=1500,950"]}}}});
-    let resp: Value = ureq::post(&format!("{base}/session"))
-        .set("Content-Type", "application/json")
-        .send_string(&caps.to_string())
-        .expect("a browser session")
-        .into_json()
-        .expect("json");
-    let session = resp["value"]["sessionId"]
-        .as_str()
-        .expect("session id")
-        .to_string();
-    let d = Driver {
-        base: base.clone(),
-        session,
-    };
+    let b = Browser::open(&[]);
+    let d = &b.driver;
     d.call(
         "POST",
         "/url",
@@ -257,8 +300,6 @@ fn paper_command_in_a_real_browser() {
         let bytes = decode_base64(b64);
         std::fs::write(dir, bytes).expect("write screenshot");
     }
-    d.call("DELETE", "", None);
-    let _ = std::fs::remove_dir_all(&profile);
 }
 
 fn decode_base64(s: &str) -> Vec<u8> {
@@ -282,4 +323,238 @@ fn decode_base64(s: &str) -> Vec<u8> {
         }
     }
     out
+}
+
+fn have(tool: &str) -> bool {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {tool}"))
+        .stdout(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// `text` spoken by espeak-ng, padded with silence, as a WAV Chromium's fake microphone plays.
+fn spoken_wav(text: &str, dir: &std::path::Path) -> std::path::PathBuf {
+    std::fs::create_dir_all(dir).expect("dir");
+    let raw = dir.join("raw.wav");
+    let wav = dir.join("speech.wav");
+    let ok = Command::new("espeak-ng")
+        .args(["-s", "150", "-w"])
+        .arg(&raw)
+        .arg(text)
+        .status()
+        .expect("espeak-ng runs");
+    assert!(ok.success());
+    let ok = Command::new("sox")
+        .arg(&raw)
+        .args(["-r", "48000", "-c", "1", "-b", "16"])
+        .arg(&wav)
+        .args(["pad", "0.4", "2.0"])
+        .status()
+        .expect("sox runs");
+    assert!(ok.success());
+    wav
+}
+
+fn open_page(d: &Driver, site: &str) {
+    d.call(
+        "POST",
+        "/url",
+        Some(json!({"url": format!("{site}/#token=browser-token")})),
+    );
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system').length",
+        "the page to load",
+    );
+}
+
+#[test]
+#[ignore = "needs chromium, chromium-driver, espeak-ng, sox and pocketsphinx: scripts/test installs them"]
+fn an_answer_spoken_into_the_page_is_shown_confirmed_and_moves_the_mission_on() {
+    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("coplan-fake-mic-{}", std::process::id()));
+    let wav = spoken_wav("the black one", &dir);
+    let scene = default_scene();
+    let mut config = ServerConfig::new(scene.clone(), "browser-token");
+    config.stt = coplan_server::speech::Stt::PocketSphinx {
+        vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
+    };
+    let site = start_server_with(config);
+    // The page's own recording path: Chromium's fake microphone plays the WAV once.
+    let b = Browser::open(&[
+        "--use-fake-ui-for-media-stream".into(),
+        "--use-fake-device-for-media-stream".into(),
+        format!("--use-file-for-fake-audio-capture={}%noloop", wav.display()),
+        "--autoplay-policy=no-user-gesture-required".into(),
+    ]);
+    let d = &b.driver;
+    open_page(d, &site);
+    d.type_and_send("Get the medicine from the box and deliver it to the person");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 1",
+        "the first question",
+    );
+    let mic = d.element("#mic");
+    d.call("POST", &format!("/element/{mic}/click"), Some(json!({})));
+    d.wait_js(
+        "return document.getElementById('mic').classList.contains('recording')",
+        "the recording indicator",
+    );
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system.heard').length >= 1 || document.querySelectorAll('.msg.system.hint').length >= 1",
+        "the recognised words",
+    );
+    let heard = d.js("return document.getElementById('input').value");
+    let heard = heard.as_str().expect("text").to_string();
+    if !heard.contains("black") {
+        // Keep what the page recorded, to listen to.
+        let b64 = d.call("POST", "/execute/async", Some(json!({"script": "const done = arguments[0]; const r = new FileReader(); r.onload = () => done(r.result.split(',')[1]); r.readAsDataURL(window.coplanLastRecording);", "args": []})));
+        if let Some(b64) = b64.as_str() {
+            let _ = std::fs::write(
+                std::env::temp_dir().join("coplan-page-recording.wav"),
+                decode_base64(b64),
+            );
+        }
+    }
+    assert!(
+        heard.contains("black"),
+        "heard {heard:?}; messages: {}",
+        d.js("return Array.from(document.querySelectorAll('.msg')).map(e => e.textContent).join(' | ')")
+    );
+    // Shown, not sent: nothing went to the robot until the operator presses Send.
+    assert_eq!(
+        d.js("return document.querySelectorAll('.msg.human').length"),
+        json!(1)
+    );
+    let send = d.element("#send");
+    d.call("POST", &format!("/element/{send}/click"), Some(json!({})));
+    // A spoken reading is read back before the robot relies on it.
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 2",
+        "the read-back",
+    );
+    let readback = d.js("return document.querySelectorAll('.msg.robot.question')[1].textContent");
+    let readback = readback.as_str().expect("text").to_string();
+    assert!(readback.contains("black box"), "{readback}");
+    d.type_and_send("yes");
+    // The mission continues with the black box: its next question is about the net on the way.
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 3",
+        "the question about the net",
+    );
+    let net = d.js("return document.querySelectorAll('.msg.robot.question')[2].textContent");
+    assert!(net.as_str().expect("text").contains("net"), "{net}");
+    d.type_and_send("no");
+    d.wait_js(
+        "return document.querySelectorAll('#plan li.leg').length == 2",
+        "the plan",
+    );
+    let legs = d
+        .js("return Array.from(document.querySelectorAll('#plan li.leg')).map(e => e.textContent)");
+    let legs: Vec<String> = serde_json::from_value(legs).expect("strings");
+    assert!(legs[0].contains("start → black-box"), "{legs:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn the_pages_state_follows_what_the_operator_did() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    // Execute is off until a complete plan exists.
+    assert_eq!(
+        d.js("return document.getElementById('execute').disabled"),
+        json!(true)
+    );
+    d.type_and_send("Get the medicine from the black box and deliver it to the person");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 1",
+        "the question about the net",
+    );
+    d.type_and_send("no");
+    d.wait_js(
+        "return !document.getElementById('execute').disabled",
+        "Execute enabled by the complete plan",
+    );
+    // Flying: Execute is off during the flight and stays off after it.
+    let flight = Instant::now();
+    d.js("document.getElementById('execute').click(); return true;");
+    assert_eq!(
+        d.js("return document.getElementById('execute').disabled"),
+        json!(true)
+    );
+    d.wait_js(
+        "return Array.from(document.querySelectorAll('.msg.system')).some(e => e.textContent === 'flight finished')",
+        "the flight",
+    );
+    let flight = flight.elapsed();
+    assert_eq!(
+        d.js("return document.getElementById('execute').disabled"),
+        json!(true),
+        "a flown plan cannot be flown again by accident"
+    );
+    // A new mission while an old one flies: the old stream is closed, so its flight never
+    // reaches the new mission's page.
+    d.type_and_send("Get the medicine from the black box and deliver it to the person");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 2",
+        "the new mission's question",
+    );
+    d.type_and_send("no");
+    d.wait_js(
+        "return !document.getElementById('execute').disabled",
+        "the second plan",
+    );
+    d.js("document.getElementById('execute').click(); return true;");
+    std::thread::sleep(Duration::from_millis(300));
+    d.type_and_send("Get the medicine from the black box and deliver it to the person");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 3",
+        "the third mission's question",
+    );
+    let finished_before = d.js("return Array.from(document.querySelectorAll('.msg.system')).filter(e => e.textContent === 'flight finished').length");
+    // Long enough for the abandoned flight (the same plan) to have finished.
+    std::thread::sleep(flight + Duration::from_secs(2));
+    let finished_after = d.js("return Array.from(document.querySelectorAll('.msg.system')).filter(e => e.textContent === 'flight finished').length");
+    assert_eq!(
+        finished_before, finished_after,
+        "the abandoned mission's flight reached the new one"
+    );
+    // The tooltip hides when the pointer leaves the map and when the tab changes.
+    d.js("const p = coplanObjectPixel('net'); document.getElementById('map').dispatchEvent(new MouseEvent('mousemove', {clientX: p[0], clientY: p[1], bubbles: true})); return true;");
+    assert_eq!(
+        d.js("return document.getElementById('tooltip').hidden"),
+        json!(false)
+    );
+    d.js("document.getElementById('tab-coop').click(); return true;");
+    assert_eq!(
+        d.js("return document.getElementById('tooltip').hidden"),
+        json!(true)
+    );
+    // Start is off while an episode runs.
+    d.js("document.getElementById('start-sim').click(); return true;");
+    assert_eq!(
+        d.js("return document.getElementById('start-sim').disabled"),
+        json!(true)
+    );
+    d.wait_js(
+        "return !document.getElementById('start-sim').disabled",
+        "the episode's end",
+    );
+    // Without a token, the page says where the token comes from.
+    d.call("POST", "/url", Some(json!({"url": format!("{site}/")})));
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system.hint').length >= 1",
+        "the token hint",
+    );
+    let hint = d.js("return document.querySelector('.msg.system.hint').textContent");
+    assert!(hint.as_str().expect("text").contains("#token="), "{hint}");
 }
