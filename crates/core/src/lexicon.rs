@@ -402,7 +402,7 @@ pub struct ExpectedAnswer {
     pub colours: Vec<String>,
     /// Label words of those objects ("box", "fishing", "net").
     pub nouns: Vec<String>,
-    /// Their id parts ("black", "box" of "black-box").
+    /// Their ids as words ("black box" for "black-box").
     pub names: Vec<String>,
     /// Ordinal words ("first", …).
     pub ordinals: Vec<String>,
@@ -425,8 +425,13 @@ pub fn expected_answer(scene: &Scene, ids: &[&str]) -> ExpectedAnswer {
         .filter(|o| ids.contains(&o.id.as_str()))
     {
         e.nouns.extend(words(&o.label));
-        e.names
-            .extend(o.id.split(['-', '_']).map(str::to_lowercase));
+        e.names.push(
+            o.id.split(['-', '_'])
+                .filter(|w| !w.is_empty())
+                .map(str::to_lowercase)
+                .collect::<Vec<_>>()
+                .join(" "),
+        );
         e.colours.extend(o.color.iter().map(|c| c.to_lowercase()));
     }
     e.ordinals = ORDINALS
@@ -499,6 +504,26 @@ pub fn question_vocabulary(scene: &Scene, ids: &[&str]) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_expected_answer_covers_only_the_objects_asked_about() {
+        let scene = Scene::from_json(
+            r#"{"arena": {"min": [0, 0], "max": [10, 6]}, "resolution": 0.1,
+                "robot": {"start": [0.5, 0.5], "radius": 0.25}, "safety_margin": 0.1,
+                "objects": [
+                  {"id": "black-box", "label": "box", "color": "black", "min": [1, 1], "max": [2, 2], "passable": 0},
+                  {"id": "fishing-net", "label": "fishing net", "min": [3, 1], "max": [4, 2], "passable": 0.5},
+                  {"id": "blue-box", "label": "box", "color": "blue", "min": [5, 1], "max": [6, 2], "passable": 0}]}"#,
+        )
+        .expect("scene");
+        let e = expected_answer(&scene, &["black-box", "fishing-net"]);
+        assert_eq!(e.colours, vec!["black"]);
+        assert_eq!(e.nouns, vec!["box", "fishing", "net"]);
+        assert_eq!(e.names, vec!["black box", "fishing net"]);
+        assert!(e.yes.contains(&"yes".to_string()) && e.no.contains(&"no".to_string()));
+        assert!(e.phrases.contains(&"don't know".to_string()));
+        assert!(!e.colours.contains(&"blue".to_string()));
+    }
 
     #[test]
     fn synonyms_share_a_kind() {

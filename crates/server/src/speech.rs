@@ -160,12 +160,13 @@ pub fn question_grammar(
         .lines()
         .filter_map(|l| l.split_whitespace().next())
         .collect();
-    // Single letters ("y", "n") match any short noise: left out of spoken grammars.
+    // Single letters ("y", "n") match any short noise, and "nah" swallows a spoken "no" (the
+    // same answer, but heard as the rarer word): left out of spoken grammars.
     let alt = |items: &[String]| -> Option<String> {
         let kept: Vec<&str> = items
             .iter()
             .map(String::as_str)
-            .filter(|p| p.len() > 1 && p.split(' ').all(|w| known.contains(w)))
+            .filter(|p| p.len() > 1 && *p != "nah" && p.split(' ').all(|w| known.contains(w)))
             .collect();
         (!kept.is_empty()).then(|| kept.join(" | "))
     };
@@ -201,7 +202,7 @@ pub fn question_grammar(
         refs.push(format!("[the] ({r}) [one]"));
     }
     if let Some(n) = alt(&expected.names) {
-        refs.push(format!("[the] ({n})+"));
+        refs.push(format!("[the] ({n})"));
     }
     if !refs.is_empty() {
         rules.push(format!("<ref> = {};", refs.join(" | ")));
@@ -409,5 +410,31 @@ impl Stt {
                 Ok(text)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore = "needs PocketSphinx's dictionary: scripts/test installs pocketsphinx"]
+    fn a_question_grammar_names_only_the_offered_objects() {
+        assert!(
+            std::path::Path::new(DICT).exists(),
+            "{DICT} is missing (scripts/test installs pocketsphinx)"
+        );
+        let scene = crate::default_scene();
+        let which = coplan_core::lexicon::expected_answer(&scene, &["blue-box", "black-box"]);
+        let g = question_grammar(&which, false).expect("a grammar");
+        assert!(g.contains("black") && g.contains("blue"), "{g}");
+        assert!(!g.contains("yellow"), "only the offered objects: {g}");
+        assert!(!g.contains("<yesno>"), "no yes or no for which-one: {g}");
+        assert!(g.contains("don't know"), "{g}");
+        let net = coplan_core::lexicon::expected_answer(&scene, &["net"]);
+        let g = question_grammar(&net, true).expect("a grammar");
+        assert!(g.contains("<yesno> = ") && g.contains("| no |"), "{g}");
+        assert!(!g.contains("| y |") && !g.contains("nah"), "{g}");
+        assert!(g.contains("fly through"), "{g}");
     }
 }
