@@ -373,6 +373,11 @@ impl Stt {
                             OsStr::new("-b"),
                             OsStr::new("16"),
                             conv.as_os_str(),
+                            // Level normalised (peak at −3 dB): microphones and browsers differ,
+                            // and the decoder's grammar search is sensitive to it.
+                            OsStr::new("gain"),
+                            OsStr::new("-n"),
+                            OsStr::new("-3"),
                         ],
                         b"",
                         SOX_LIMITS,

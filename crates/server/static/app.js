@@ -33,15 +33,43 @@ function say(speaker, text, cls) {
 }
 
 // ---------- map drawing ----------
+// World → canvas: the arena fitted into the canvas (leaving room for the axes), then the
+// operator's zoom and pan. Metres, x right, y up.
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
+const cam = { zoom: 1, panX: 0, panY: 0 };
+const MARGIN = 38;
 function view() {
   const a = state.mode === "coop" && state.simLayout ? state.simLayout.arena : state.scene.arena;
   const w = a.max[0] - a.min[0], h = a.max[1] - a.min[1];
-  const s = Math.min((canvas.width - 20) / w, (canvas.height - 20) / h);
-  return { s, ox: 10 - a.min[0] * s, oy: canvas.height - 10 + a.min[1] * s, a };
+  const s0 = Math.min((canvas.width - MARGIN - 12) / w, (canvas.height - MARGIN - 12) / h);
+  const s = s0 * cam.zoom;
+  return { s, ox: MARGIN + cam.panX - a.min[0] * s, oy: canvas.height - MARGIN + cam.panY + a.min[1] * s, a };
 }
 const px = (v, p) => [v.ox + p[0] * v.s, v.oy - p[1] * v.s];
+const world = (v, x, y) => [(x - v.ox) / v.s, (v.oy - y) / v.s];
+
+// Labels are placed where they overlap no label already drawn (and, if nothing fits, where they
+// overlap least), on a white box so they read over anything.
+let placed = [];
+function label(text, x, y, opts) {
+  const o = opts || {};
+  ctx.font = (o.size || 12) + "px sans-serif";
+  const w = ctx.measureText(text).width + 6, h = (o.size || 12) + 4;
+  const tries = o.tries || [[0, -h - 2], [0, 4], [w / 2 + 6, -h / 2], [-w - 6, -h / 2], [0, -2 * h - 4], [0, h + 6]];
+  let best = null, bestOver = Infinity;
+  for (const [dx, dy] of tries) {
+    const r = { x: x + dx - (o.center ? w / 2 : 0), y: y + dy, w, h };
+    const over = placed.reduce((acc, q) => acc + Math.max(0, Math.min(r.x + r.w, q.x + q.w) - Math.max(r.x, q.x)) * Math.max(0, Math.min(r.y + r.h, q.y + q.h) - Math.max(r.y, q.y)), 0);
+    if (over < bestOver) { best = r; bestOver = over; }
+    if (over === 0) break;
+  }
+  placed.push(best);
+  ctx.fillStyle = "rgba(255,255,255,0.85)"; ctx.fillRect(best.x, best.y, best.w, best.h);
+  ctx.fillStyle = o.colour || "#111"; ctx.textBaseline = "top";
+  ctx.fillText(text, best.x + 3, best.y + 2);
+  ctx.textBaseline = "alphabetic";
+}
 
 function drawPath(v, pts, colour, width, dash) {
   if (!pts || pts.length < 2) return;
@@ -53,10 +81,37 @@ function drawPath(v, pts, colour, width, dash) {
   ctx.setLineDash([]);
 }
 
-function dot(v, p, colour, r, label) {
+function dot(v, p, colour, r, text) {
   const q = px(v, p);
   ctx.fillStyle = colour; ctx.beginPath(); ctx.arc(q[0], q[1], r, 0, 2 * Math.PI); ctx.fill();
-  if (label) { ctx.fillStyle = "#111"; ctx.font = "12px sans-serif"; ctx.fillText(label, q[0] + r + 2, q[1] - r); }
+  if (text) label(text, q[0] + r + 2, q[1], { tries: [[0, -18], [0, 4], [-r * 2 - 40, -8]] });
+}
+
+// A metric grid, axes with ticks in metres, and a scale bar.
+function drawGrid(v) {
+  const steps = [0.25, 0.5, 1, 2, 5, 10, 20, 50];
+  const step = steps.find((st) => st * v.s >= 45) || 50;
+  const [x0, y1] = world(v, MARGIN, 0), [x1, y0] = world(v, canvas.width, canvas.height - MARGIN);
+  ctx.strokeStyle = "#eee"; ctx.lineWidth = 1; ctx.font = "11px sans-serif"; ctx.fillStyle = "#666";
+  for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) {
+    const q = px(v, [x, 0]);
+    ctx.beginPath(); ctx.moveTo(q[0], 0); ctx.lineTo(q[0], canvas.height - MARGIN); ctx.stroke();
+    ctx.fillText(+x.toFixed(2) + "", q[0] - 6, canvas.height - MARGIN + 14);
+  }
+  for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
+    const q = px(v, [0, y]);
+    ctx.beginPath(); ctx.moveTo(MARGIN, q[1]); ctx.lineTo(canvas.width, q[1]); ctx.stroke();
+    ctx.fillText(+y.toFixed(2) + "", 4, q[1] + 4);
+  }
+  ctx.fillText("x (m)", canvas.width - 40, canvas.height - 6);
+  ctx.save(); ctx.translate(12, 40); ctx.rotate(-Math.PI / 2); ctx.fillText("y (m)", -30, 0); ctx.restore();
+  // Scale bar, bottom right.
+  const len = step * v.s, bx = canvas.width - len - 20, by = canvas.height - MARGIN - 12;
+  ctx.fillStyle = "rgba(255,255,255,0.85)"; ctx.fillRect(bx - 6, by - 16, len + 12, 24);
+  ctx.strokeStyle = "#111"; ctx.lineWidth = 2;
+  ctx.beginPath(); ctx.moveTo(bx, by); ctx.lineTo(bx + len, by); ctx.moveTo(bx, by - 4); ctx.lineTo(bx, by + 4);
+  ctx.moveTo(bx + len, by - 4); ctx.lineTo(bx + len, by + 4); ctx.stroke();
+  ctx.fillStyle = "#111"; ctx.fillText(step + " m", bx + len / 2 - 10, by - 5);
 }
 
 function candidatesNow() {
@@ -68,67 +123,120 @@ function candidatesNow() {
   return ids;
 }
 
+// What is known now about an object's passability: the operator's answers override the prior.
+function knownNow(o) {
+  const kb = state.kb || (state.missionState && state.missionState.outcome && state.missionState.outcome.kb);
+  const said = kb && kb.passable ? kb.passable[o.id] : undefined;
+  if (said === true) return "passable";
+  if (said === false) return "blocked";
+  if (o.passable >= 1) return "free";
+  if (o.passable <= 0) return "obstacle";
+  return "unknown";
+}
+
+function fillOf(o) {
+  ctx.fillStyle = "#777";
+  if (o.color) ctx.fillStyle = o.color === "grey" ? "gray" : o.color; // unknown names keep #777
+  return ctx.fillStyle;
+}
+
+function drawUav(v) {
+  const t = state.trail || [];
+  if (t.length > 1) drawPath(v, t, "rgba(228,87,46,0.5)", 2, [2, 3]);
+  if (!state.uav) return;
+  const q = px(v, state.uav);
+  const prev = t.length > 1 ? t[t.length - 2] : null;
+  const ang = prev ? Math.atan2(-(state.uav[1] - prev[1]), state.uav[0] - prev[0]) : 0;
+  ctx.save(); ctx.translate(q[0], q[1]); ctx.rotate(ang);
+  ctx.fillStyle = "#e4572e"; ctx.beginPath(); ctx.moveTo(11, 0); ctx.lineTo(-7, -7); ctx.lineTo(-3, 0); ctx.lineTo(-7, 7); ctx.closePath(); ctx.fill();
+  ctx.restore();
+  label("UAV", q[0] + 10, q[1], { colour: "#e4572e" });
+}
+
 function draw() {
   ctx.clearRect(0, 0, canvas.width, canvas.height);
+  placed = [];
   if (!state.scene) return;
   const v = view();
+  drawGrid(v);
   ctx.strokeStyle = "#999"; ctx.lineWidth = 1;
   const c0 = px(v, v.a.min), c1 = px(v, v.a.max);
   ctx.strokeRect(c0[0], c1[1], c1[0] - c0[0], c0[1] - c1[1]);
   if (state.mode === "coop") return drawCoop(v);
   const cands = candidatesNow();
   const asked = state.question && state.question.topic.kind === "passability" ? state.question.topic.objects : [];
+  const m = state.missionState;
   for (const o of state.scene.objects) {
     const a = px(v, o.min), b = px(v, o.max);
-    let fill = "#555";
-    if (o.passable >= 1) fill = "#ddd"; else if (o.passable > 0) fill = "#f0a030";
-    if (cands.has(o.id)) fill = "#3bb273";
-    ctx.fillStyle = fill; ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
-    if (asked.includes(o.id)) { ctx.strokeStyle = "#e4572e"; ctx.lineWidth = 3; ctx.strokeRect(a[0] - 2, b[1] - 2, b[0] - a[0] + 4, a[1] - b[1] + 4); }
-    ctx.fillStyle = "#111"; ctx.font = "11px sans-serif";
-    let label = o.id;
-    if (o.passable > 0 && o.passable < 1) label += " p=" + o.passable;
-    if (cands.has(o.id) && cands.get(o.id) !== null) label += " prior " + cands.get(o.id).toFixed(2);
-    ctx.fillText(label, a[0], b[1] - 3);
+    const k = knownNow(o);
+    ctx.globalAlpha = k === "passable" || k === "free" ? 0.35 : 0.9;
+    fillOf(o); ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
+    ctx.globalAlpha = 1;
+    // The outline says what is known: unknown dashed orange, confirmed passable dotted green,
+    // confirmed blocked solid red; plain obstacles thin dark.
+    const style = { unknown: ["#f0a030", 3, [6, 4]], passable: ["#2a9d55", 3, [2, 3]], blocked: ["#c0392b", 3, []], obstacle: ["#333", 1, []], free: ["#aaa", 1, [2, 3]] }[k];
+    ctx.strokeStyle = style[0]; ctx.lineWidth = style[1]; ctx.setLineDash(style[2]);
+    ctx.strokeRect(a[0], b[1], b[0] - a[0], a[1] - b[1]); ctx.setLineDash([]);
+    if (cands.has(o.id)) { ctx.strokeStyle = "#3bb273"; ctx.lineWidth = 3; ctx.strokeRect(a[0] - 3, b[1] - 3, b[0] - a[0] + 6, a[1] - b[1] + 6); }
+    if (asked.includes(o.id)) { ctx.strokeStyle = "#e4572e"; ctx.lineWidth = 3; ctx.strokeRect(a[0] - 5, b[1] - 5, b[0] - a[0] + 10, a[1] - b[1] + 10); }
+    let text = o.id;
+    if (k === "unknown") text += " ?";
+    if (k === "passable") text += " ✓ passable";
+    if (k === "blocked") text += " ✗ blocked";
+    if (cands.has(o.id) && cands.get(o.id) !== null) text += " · prior " + cands.get(o.id).toFixed(2);
+    label(text, (a[0] + b[0]) / 2, b[1], { center: true, size: 11, tries: [[0, -18], [0, a[1] - b[1] + 3], [0, -34], [0, a[1] - b[1] + 19]] });
   }
   for (const c of state.candidatePaths) {
     drawPath(v, c.waypoints, "#999", 1.5, [5, 4]);
-    // Label each candidate with the objects it assumes passable.
     const mid = c.waypoints[Math.floor(c.waypoints.length / 2)];
-    if (mid && c.hypothesis.length) {
-      const q = px(v, mid); ctx.fillStyle = "#666"; ctx.font = "10px sans-serif";
-      ctx.fillText("assumes " + c.hypothesis.join(", "), q[0] + 4, q[1] + 12);
-    }
+    if (mid && c.hypothesis.length) { const q = px(v, mid); label("assumes " + c.hypothesis.join(", "), q[0] + 4, q[1] + 4, { size: 10, colour: "#555" }); }
   }
-  const m = state.missionState;
-  if (m && m.outcome) for (const l of m.outcome.legs) if (l.path) drawPath(v, l.path.waypoints, "#1f6feb", 3);
+  if (m && m.outcome) {
+    for (const l of m.outcome.legs) if (l.path) drawPath(v, l.path.waypoints, "#1f6feb", 3);
+    // Where the item is picked up and where it is delivered: the ends of the legs.
+    m.outcome.legs.forEach((l, i) => {
+      if (!l.path) return;
+      const end = l.path.waypoints[l.path.waypoints.length - 1];
+      const last = i === m.outcome.legs.length - 1;
+      const q = px(v, end);
+      ctx.fillStyle = last ? "#6a3d9a" : "#1f6feb";
+      ctx.beginPath(); ctx.arc(q[0], q[1], 6, 0, 2 * Math.PI); ctx.fill();
+      label((i + 1) + " " + (last ? "drop-off" : "pick-up"), q[0] + 8, q[1], { size: 11, colour: ctx.fillStyle });
+    });
+  }
   dot(v, state.scene.robot.start, "#1f3a5f", 6, "start");
-  if (state.uav) dot(v, state.uav, "#e4572e", 7, "UAV");
+  drawUav(v);
 }
 
-function drawCoop(v) {
-  const l = state.simLayout;
-  for (const o of l.obstacles || []) {
-    const a = px(v, o.min), b = px(v, o.max);
-    ctx.fillStyle = "#555"; ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
-  }
-  const st = state.simState;
-  const done = st ? st.completed : [];
-  for (const t of l.tasks) {
-    const colour = done.includes(t.id) ? "#bbb" : (t.kind === "cooperative" ? "#e4572e" : "#3bb273");
-    dot(v, t.pos, colour, 10, t.id + (t.kind === "cooperative" ? " (coop)" : ""));
-  }
-  if (st) {
-    dot(v, st.robot, "#1f6feb", 7, "robot → " + (st.robot_task || "–"));
-    dot(v, st.human, "#f0a030", 7, "human");
-  }
+// Zoom (wheel about the pointer, or the buttons) and pan (drag); a drag is not a click.
+function zoomAt(f, x, y) {
+  const v = view(); const w = world(v, x, y);
+  cam.zoom = Math.min(20, Math.max(0.5, cam.zoom * f));
+  const v2 = view(); const q = px(v2, w);
+  cam.panX += x - q[0]; cam.panY += y - q[1];
+  draw();
 }
+function canvasXY(ev) { const r = canvas.getBoundingClientRect(); return [(ev.clientX - r.left) * canvas.width / r.width, (ev.clientY - r.top) * canvas.height / r.height]; }
+canvas.addEventListener("wheel", (ev) => { ev.preventDefault(); const [x, y] = canvasXY(ev); zoomAt(ev.deltaY < 0 ? 1.2 : 1 / 1.2, x, y); }, { passive: false });
+let drag = null;
+canvas.addEventListener("mousedown", (ev) => { drag = { x: ev.clientX, y: ev.clientY, panX: cam.panX, panY: cam.panY, moved: false }; });
+window.addEventListener("mousemove", (ev) => {
+  if (!drag || !(ev.buttons & 1)) return;
+  const dx = ev.clientX - drag.x, dy = ev.clientY - drag.y;
+  if (Math.abs(dx) + Math.abs(dy) > 4) drag.moved = true;
+  if (drag.moved) { const r = canvas.getBoundingClientRect(); cam.panX = drag.panX + dx * canvas.width / r.width; cam.panY = drag.panY + dy * canvas.height / r.height; draw(); }
+});
+window.addEventListener("mouseup", () => { setTimeout(() => { drag = null; }, 0); });
+$("zoom-in").addEventListener("click", () => zoomAt(1.25, canvas.width / 2, canvas.height / 2));
+$("zoom-out").addEventListener("click", () => zoomAt(0.8, canvas.width / 2, canvas.height / 2));
+$("zoom-fit").addEventListener("click", () => { cam.zoom = 1; cam.panX = 0; cam.panY = 0; draw(); });
+// For tests and scripts: set the zoom directly.
+window.coplanZoom = (z) => { cam.zoom = z; cam.panX = 0; cam.panY = 0; draw(); };
 
 // Hover shows an object's attributes; a click answers the open question.
 function objectAt(ev) {
   if (!state.scene || state.mode !== "mission") return null;
-  const v = view(); const r = canvas.getBoundingClientRect();
-  const x = (ev.clientX - r.left - v.ox) / v.s, y = (v.oy - (ev.clientY - r.top)) / v.s;
+  const v = view(); const [cx, cy] = canvasXY(ev); const [x, y] = world(v, cx, cy);
   return state.scene.objects.find((o) => x >= o.min[0] - 0.1 && x <= o.max[0] + 0.1 && y >= o.min[1] - 0.1 && y <= o.max[1] + 0.1);
 }
 canvas.addEventListener("mouseleave", () => { $("tooltip").hidden = true; });
@@ -136,8 +244,9 @@ canvas.addEventListener("mousemove", (ev) => {
   const o = objectAt(ev); const tip = $("tooltip");
   if (!o) { tip.hidden = true; return; }
   tip.hidden = false;
+  if (drag && drag.moved) { tip.hidden = true; return; }
   tip.style.left = (ev.offsetX + 14) + "px"; tip.style.top = (ev.offsetY + 10) + "px";
-  tip.textContent = [o.id, "label: " + o.label, o.color ? "colour: " + o.color : null, "passable prior: " + o.passable,
+  tip.textContent = [o.id, "label: " + o.label, o.color ? "colour: " + o.color : null, "passable prior: " + o.passable, "known now: " + knownNow(o),
     o.confidence !== undefined ? "confidence: " + o.confidence : null, o.height !== undefined ? "height: " + o.height + " m" : null,
     "footprint: [" + o.min + "] – [" + o.max + "]"].filter(Boolean).join("\n");
 });
@@ -165,6 +274,7 @@ function choosePassable(id) {
   $("choice-no").focus();
 }
 canvas.addEventListener("click", (ev) => {
+  if (drag && drag.moved) return;
   if (state.mode === "coop") return coopClick(ev);
   const o = objectAt(ev);
   if (o) clickAnswer(o);
@@ -237,7 +347,8 @@ function onMissionEvent(id, ev) {
     else say("system", ev.state.status === "done" ? "plan ready" : "no safe path for some leg");
     showPlan(ev.state); $("input").placeholder = "Type an instruction…";
   }
-  if (ev.type === "uav") { state.uav = ev.pos; state.flying = true; }
+  if (ev.type === "event" && ev.event.event === "kb") state.kb = ev.event.kb;
+  if (ev.type === "uav") { state.uav = ev.pos; state.flying = true; (state.trail = state.trail || []).push(ev.pos); }
   if (ev.type === "executed") state.flying = false;
   if (ev.type === "executed") { say("system", "flight finished"); state.flown = true; }
   updateExecute();
@@ -293,6 +404,7 @@ $("say").addEventListener("submit", async (ev) => {
   if (state.missionWs) { state.missionWs.close(); state.missionWs = null; }
   state.mission = null; state.question = null;
   $("plan-box").hidden = true; state.candidatePaths = []; state.uav = null; state.missionState = null;
+  state.kb = null; state.trail = [];
   state.flying = false; state.flown = false; updateExecute();
   try {
     const r = await api("POST", "/api/missions", { instruction: text, spoken });
