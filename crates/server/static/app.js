@@ -2,6 +2,11 @@
 // Plain JavaScript, no build step; talks to the REST + WebSocket API of docs/api.md.
 "use strict";
 
+// Script errors are kept for tests (and shown in the console as usual).
+window.coplanErrors = [];
+window.addEventListener("error", (e) => window.coplanErrors.push(String(e.message)));
+window.addEventListener("unhandledrejection", (e) => window.coplanErrors.push(String(e.reason)));
+
 const $ = (id) => document.getElementById(id);
 const state = {
   scene: null, config: null, mission: null, missionState: null, question: null,
@@ -206,6 +211,32 @@ function draw() {
   }
   dot(v, state.scene.robot.start, "#1f3a5f", 6, "start");
   drawUav(v);
+}
+
+function drawCoop(v) {
+  const l = state.simLayout;
+  for (const o of l.obstacles || []) {
+    const a = px(v, o.min), b = px(v, o.max);
+    ctx.fillStyle = "#555"; ctx.fillRect(a[0], b[1], b[0] - a[0], a[1] - b[1]);
+  }
+  const st = state.simState;
+  const done = st ? st.completed : [];
+  // Tasks: circles are independent, squares cooperative (both must be there); done ones grey
+  // with a tick; the robot's and the human's current targets ringed in their colours.
+  for (const t of l.tasks) {
+    const q = px(v, t.pos), r = 10;
+    ctx.fillStyle = done.includes(t.id) ? "#bbb" : (t.kind === "cooperative" ? "#e4572e" : "#3bb273");
+    ctx.beginPath();
+    if (t.kind === "cooperative") ctx.rect(q[0] - r, q[1] - r, 2 * r, 2 * r); else ctx.arc(q[0], q[1], r, 0, 2 * Math.PI);
+    ctx.fill();
+    if (st && st.robot_task === t.id) { ctx.strokeStyle = "#1f6feb"; ctx.lineWidth = 3; ctx.beginPath(); ctx.arc(q[0], q[1], r + 5, 0, 2 * Math.PI); ctx.stroke(); }
+    if (st && st.human_goal === t.id) { ctx.strokeStyle = "#f0a030"; ctx.lineWidth = 3; ctx.setLineDash([3, 3]); ctx.beginPath(); ctx.arc(q[0], q[1], r + 9, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]); }
+    label(t.id + (done.includes(t.id) ? " ✓" : "") + (t.kind === "cooperative" ? " (together)" : ""), q[0], q[1] + r + 3, { center: true, size: 11, tries: [[0, 0], [0, -2 * r - 20], [r + 16, -r], [-r - 60, -r]] });
+  }
+  if (st) {
+    dot(v, st.robot, "#1f6feb", 7, "robot");
+    dot(v, st.human, "#f0a030", 7, "human");
+  }
 }
 
 // Zoom (wheel about the pointer, or the buttons) and pan (drag); a drag is not a click.
@@ -569,14 +600,40 @@ document.addEventListener("keydown", (ev) => {
 
 function drawBars(st) {
   const box = $("bars"); box.innerHTML = "";
+  const tau = state.config && state.config.tau !== undefined ? state.config.tau : 0.5;
+  const head = document.createElement("div"); head.className = "bar head";
+  head.textContent = `belief over the human's next task (the robot switches above τ = ${tau})`;
+  box.appendChild(head);
   for (const t of state.simLayout.tasks) {
     const p = st.belief[t.id] || 0;
     const row = document.createElement("div"); row.className = "bar" + (st.completed.includes(t.id) ? " done" : "");
-    const name = document.createElement("span"); name.className = "name"; name.textContent = t.id;
+    const name = document.createElement("span"); name.className = "name"; name.textContent = t.id + (t.kind === "cooperative" ? " (together)" : "");
+    const track = document.createElement("span"); track.className = "track";
     const fill = document.createElement("span"); fill.className = "fill"; fill.style.width = Math.round(p * 200) + "px";
-    const val = document.createElement("span"); val.textContent = p.toFixed(2);
-    row.append(name, fill, val);
+    const line = document.createElement("span"); line.className = "tau"; line.style.left = Math.round(tau * 200) + "px";
+    track.append(fill, line);
+    const val = document.createElement("span"); val.textContent = p.toFixed(2) + (st.human_intent === t.id ? " ← most likely" : "");
+    row.append(name, track, val);
     box.appendChild(row);
+  }
+}
+
+// Who finished what, when: a task completed while the robot was nearer to it than the human was
+// the robot's (cooperative ones are both's).
+function noteCompletions(st) {
+  const seen = state.timeline || (state.timeline = []);
+  for (const id of st.completed) {
+    if (seen.some((e) => e.task === id)) continue;
+    const t = state.simLayout.tasks.find((x) => x.id === id);
+    const dr = Math.hypot(st.robot[0] - t.pos[0], st.robot[1] - t.pos[1]);
+    const dh = Math.hypot(st.human[0] - t.pos[0], st.human[1] - t.pos[1]);
+    seen.push({ t: st.t, task: id, by: t.kind === "cooperative" ? "both" : (dr <= dh ? "robot" : "human") });
+  }
+  $("timeline").innerHTML = "";
+  for (const e of seen) {
+    const li = document.createElement("li");
+    li.textContent = `${e.t.toFixed(1)} s: ${e.task} — ${e.by}`;
+    $("timeline").appendChild(li);
   }
 }
 
@@ -585,7 +642,7 @@ $("start-sim").addEventListener("click", async () => {
   if (state.simWs) { state.simWs.close(); state.simWs = null; }
   $("start-sim").disabled = true;
   state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
-  state.simState = null; state.sim = null;
+  state.simState = null; state.sim = null; state.timeline = [];
   try {
     const r = await api("POST", "/api/sims", { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value });
     state.sim = r.id;
@@ -593,8 +650,14 @@ $("start-sim").addEventListener("click", async () => {
       if (r.id !== state.sim) return;
       if (ev.type === "done" || ev.type === "closed" || (ev.type === "snapshot" && ev.state.status !== "running"))
         $("start-sim").disabled = false;
-      if (ev.type === "state") { state.simState = ev; drawBars(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
-      if (ev.type === "done") $("sim-status").textContent += ` — finished in ${ev.completion_time.toFixed(1)} s, top-1 ${ev.top1.toFixed(2)}`;
+      if (ev.type === "state") { state.simState = ev; drawBars(ev); noteCompletions(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
+      if (ev.type === "done") {
+        const by = (w) => (state.timeline || []).filter((e) => e.by === w).map((e) => e.task).join(", ") || "none";
+        $("sim-status").textContent = `Finished in ${ev.completion_time.toFixed(1)} s${ev.timed_out ? " (time limit)" : ""}. ` +
+          `Robot: ${by("robot")}; human: ${by("human")}; together: ${by("both")}. ` +
+          `Distances: human ${ev.human_distance.toFixed(1)} m, robot ${(ev.total_distance - ev.human_distance).toFixed(1)} m. ` +
+          `Intent read right ${(ev.top1 * 100).toFixed(0)} % of the time.`;
+      }
     });
   } catch (e) { $("sim-status").textContent = "error: " + e.message; $("start-sim").disabled = false; }
 });
@@ -606,6 +669,8 @@ function setMode(mode) {
   $("tab-coop").classList.toggle("active", mode === "coop");
   $("mission-panel").hidden = mode !== "mission";
   $("coop-panel").hidden = mode !== "coop";
+  $("legend").hidden = mode !== "mission";
+  $("coop-legend").hidden = mode !== "coop";
   if (mode === "coop" && !state.simLayout) state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
   draw();
 }

@@ -549,6 +549,17 @@ fn the_pages_state_follows_what_the_operator_did() {
         "return !document.getElementById('start-sim').disabled",
         "the episode's end",
     );
+    // The cooperation view drew the episode and summarised it.
+    let status = d.js("return document.getElementById('sim-status').textContent");
+    assert!(
+        status.as_str().expect("text").starts_with("Finished in"),
+        "{status}"
+    );
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
     // Without a token, the page says where the token comes from.
     d.call("POST", "/url", Some(json!({"url": format!("{site}/")})));
     d.wait_js(
@@ -557,4 +568,75 @@ fn the_pages_state_follows_what_the_operator_did() {
     );
     let hint = d.js("return document.querySelector('.msg.system.hint').textContent");
     assert!(hint.as_str().expect("text").contains("#token="), "{hint}");
+}
+
+fn screenshot(d: &Driver, name: &str) -> usize {
+    let shot = d.call("GET", "/screenshot", None);
+    let bytes = decode_base64(shot.as_str().expect("base64"));
+    if let Ok(dir) = std::env::var("COPLAN_SCREENSHOT_DIR") {
+        std::fs::create_dir_all(&dir).expect("screenshot folder");
+        std::fs::write(std::path::Path::new(&dir).join(name), &bytes).expect("write screenshot");
+    }
+    bytes.len()
+}
+
+/// The screenshots in docs/screenshots (`scripts/screenshots` regenerates them): the map at two
+/// zoom levels, the dialogue with a read-back, the flight, and the cooperation view.
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn screenshots_of_the_console() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    d.type_and_send("Get the medicine from the box and deliver it to the person");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 1",
+        "the first question",
+    );
+    d.type_and_send("the black one");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 2",
+        "the question about the net",
+    );
+    // A hedged yes is read back before it counts.
+    d.type_and_send("probably yes");
+    d.wait_js(
+        "return document.querySelectorAll('.msg.robot.question').length >= 3",
+        "the read-back",
+    );
+    let readback = d.js("return document.querySelectorAll('.msg.robot.question')[2].textContent");
+    assert!(
+        readback.as_str().expect("text").contains("Is that right"),
+        "{readback}"
+    );
+    assert!(screenshot(d, "dialogue-read-back.png") > 20_000);
+    d.type_and_send("yes");
+    d.wait_js(
+        "return document.querySelectorAll('#plan li.leg').length == 2",
+        "the plan",
+    );
+    let canvas = "return document.getElementById('map').toDataURL()";
+    let whole = d.js(canvas);
+    assert!(screenshot(d, "map.png") > 20_000);
+    d.js("coplanZoom(2.5); return true;");
+    let zoomed = d.js(canvas);
+    assert_ne!(whole, zoomed, "zooming changed the map");
+    assert!(screenshot(d, "map-zoomed.png") > 20_000);
+    d.js("coplanZoom(1); return true;");
+    d.js("document.getElementById('execute').click(); return true;");
+    std::thread::sleep(Duration::from_secs(4));
+    assert!(screenshot(d, "execution.png") > 20_000);
+    d.js("document.getElementById('tab-coop').click(); return true;");
+    d.js("document.getElementById('start-sim').click(); return true;");
+    d.wait_js(
+        "return document.getElementById('sim-status').textContent.startsWith('Finished in')",
+        "the episode",
+    );
+    assert!(screenshot(d, "cooperation.png") > 20_000);
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
 }
