@@ -677,6 +677,117 @@ function setMode(mode) {
 $("tab-mission").addEventListener("click", () => setMode("mission"));
 $("tab-coop").addEventListener("click", () => setMode("coop"));
 
+// ---------- replay ----------
+// A recorded session played back on the map: the JSON lines `coplan plan --record` writes (on the
+// scene the server has loaded), or the CSV `coplan sim --trace` writes (on the layout whose tasks
+// it names). A time slider, play / pause and a speed; nothing is sent to the robot.
+const replay = { kind: null, t: 0, end: 0, playing: false, timer: null };
+
+function replayMission(events) {
+  // One second per dialogue event, then the flight at 1 m/s along the planned legs.
+  const plan = events.find((e) => e.event === "plan");
+  const pts = plan ? plan.legs.filter((l) => l.path).flatMap((l, i) => i ? l.path.waypoints.slice(1) : l.path.waypoints) : [];
+  let len = 0; const cum = [0];
+  for (let i = 1; i < pts.length; i++) { len += Math.hypot(pts[i][0] - pts[i - 1][0], pts[i][1] - pts[i - 1][1]); cum.push(len); }
+  Object.assign(replay, { kind: "mission", events, pts, cum, flightStart: events.length, end: events.length + len });
+}
+
+function replayTrace(text) {
+  const lines = text.trim().split(/\r?\n/);
+  const head = lines[0].split(",");
+  const col = (n) => head.indexOf(n);
+  for (const need of ["t", "robot_x", "robot_y", "human_x", "human_y"])
+    if (col(need) < 0) throw new Error(`not a sim trace: no ${need} column`);
+  const tasks = head.filter((h) => h.startsWith("p_")).map((h) => h.slice(2));
+  const layout = state.layouts.find((l) => l.tasks.length === tasks.length && l.tasks.every((t) => tasks.includes(t.id)));
+  if (!layout) throw new Error(`no layout on this server has the tasks ${tasks.join(", ")}`);
+  const rows = lines.slice(1).map((l) => l.split(","));
+  Object.assign(replay, { kind: "trace", rows, col, tasks, layout, end: +rows[rows.length - 1][col("t")] });
+}
+
+function showReplay() {
+  const t = replay.t;
+  $("replay-time").textContent = `${t.toFixed(1)} / ${replay.end.toFixed(1)} s`;
+  $("replay-slider").value = String(Math.round(1000 * t / Math.max(replay.end, 1e-9)));
+  if (replay.kind === "mission") {
+    if (state.mode !== "mission") setMode("mission");
+    const upto = replay.events.slice(0, Math.min(replay.events.length, Math.floor(t) + 1));
+    $("chat").innerHTML = "";
+    state.kb = null; state.question = null; state.missionState = null; state.uav = null; state.trail = [];
+    for (const e of upto) {
+      if (e.event === "turn") say(e.speaker === "robot" ? "robot" : "human", e.text, e.speaker === "robot" && e.about ? "question" : "");
+      if (e.event === "question") state.question = e.question;
+      if (e.event === "kb") state.kb = e.kb;
+      if (e.event === "plan") {
+        state.question = null;
+        state.missionState = { status: e.legs.every((l) => l.path) ? "done" : "no_safe_path", outcome: { legs: e.legs, targets: e.targets, metrics: e.metrics, kb: state.kb } };
+        showPlan(state.missionState);
+      }
+    }
+    if (t > replay.flightStart && replay.pts.length) {
+      const d = t - replay.flightStart;
+      let i = replay.cum.findIndex((c) => c >= d); if (i < 1) i = i === 0 ? 1 : replay.pts.length - 1;
+      const a = replay.pts[i - 1], b = replay.pts[i], f = Math.min(1, (d - replay.cum[i - 1]) / Math.max(1e-9, replay.cum[i] - replay.cum[i - 1]));
+      state.uav = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+      state.trail = replay.pts.slice(0, i).concat([state.uav]);
+    }
+  } else if (replay.kind === "trace") {
+    if (state.mode !== "coop") setMode("coop");
+    state.simLayout = replay.layout;
+    const c = replay.col;
+    let r = replay.rows.find((row) => +row[c("t")] >= t - 1e-9) || replay.rows[replay.rows.length - 1];
+    const belief = {}; for (const id of replay.tasks) belief[id] = +r[c("p_" + id)];
+    const completed = c("completed") >= 0 && r[c("completed")] ? r[c("completed")].split(";") : [];
+    const best = replay.tasks.reduce((a, b) => (belief[b] > belief[a] ? b : a));
+    state.simState = { t: +r[c("t")], robot: [+r[c("robot_x")], +r[c("robot_y")]], human: [+r[c("human_x")], +r[c("human_y")]],
+      belief, completed, robot_task: r[c("robot_target")] || null, human_goal: r[c("human_goal")] || null, human_intent: best, reason: r[c("reason")] || "" };
+    state.timeline = [];
+    // Completions up to now, from the rows (the trace says when each task appeared as done).
+    for (const row of replay.rows) {
+      if (+row[c("t")] > t + 1e-9) break;
+      const done = row[c("completed")] ? row[c("completed")].split(";") : [];
+      noteCompletions({ t: +row[c("t")], robot: [+row[c("robot_x")], +row[c("robot_y")]], human: [+row[c("human_x")], +row[c("human_y")]], completed: done });
+    }
+    drawBars(state.simState);
+    $("sim-status").textContent = `replay: t = ${state.simState.t.toFixed(1)} s, robot → ${state.simState.robot_task || "–"} (${state.simState.reason}), done: ${completed.join(", ") || "none"}`;
+  }
+  draw();
+}
+
+function stopPlaying() { replay.playing = false; clearInterval(replay.timer); $("replay-play").textContent = "Play"; }
+$("replay-file").addEventListener("change", async () => {
+  const f = $("replay-file").files[0]; if (!f) return;
+  stopPlaying();
+  // Live streams are closed: a replay shows only what was recorded.
+  if (state.missionWs) { state.missionWs.close(); state.missionWs = null; }
+  if (state.simWs) { state.simWs.close(); state.simWs = null; }
+  state.mission = null; state.sim = null;
+  try {
+    const text = await f.text();
+    if (text.trimStart().startsWith("{")) {
+      const events = text.split(/\r?\n/).filter((l) => l.trim()).map((l, i) => { try { return JSON.parse(l); } catch (e) { throw new Error(`line ${i + 1} is not JSON`); } });
+      if (!events.length || events[0].event !== "session") throw new Error("not a `coplan plan --record` file: the first line is not a session event");
+      replayMission(events);
+    } else replayTrace(text);
+    $("replay-controls").hidden = false;
+    replay.t = 0; showReplay();
+    $("replay-info").textContent = `replaying ${f.name} (${replay.kind === "mission" ? "a recorded mission, on the server's scene" : "a simulation trace, on layout " + replay.layout.name}); nothing is sent to the robot`;
+  } catch (e) { say("system", "Cannot replay " + f.name + ": " + e.message, "hint"); }
+});
+$("replay-slider").addEventListener("input", () => { stopPlaying(); replay.t = replay.end * +$("replay-slider").value / 1000; showReplay(); });
+$("replay-play").addEventListener("click", () => {
+  if (replay.playing) return stopPlaying();
+  if (replay.t >= replay.end) replay.t = 0;
+  replay.playing = true; $("replay-play").textContent = "Pause";
+  replay.timer = setInterval(() => {
+    replay.t = Math.min(replay.end, replay.t + 0.1 * +$("replay-speed").value);
+    showReplay();
+    if (replay.t >= replay.end) stopPlaying();
+  }, 100);
+});
+// For tests: jump to a time.
+window.coplanReplayAt = (t) => { stopPlaying(); replay.t = Math.min(replay.end, t); showReplay(); return replay.end; };
+
 async function start() {
   try {
     state.config = await api("GET", "/api/config");

@@ -549,6 +549,18 @@ fn the_pages_state_follows_what_the_operator_did() {
         "return !document.getElementById('start-sim').disabled",
         "the episode's end",
     );
+    // Every control has a name a screen reader can say, and none is kept out of the tab order.
+    let unnamed = d.js(
+        "return Array.from(document.querySelectorAll('button, input, select')).filter(e => {
+           const name = (e.getAttribute('aria-label') || e.textContent || '').trim() ||
+             (e.labels && e.labels.length ? e.labels[0].textContent.trim() : '') || (e.placeholder || '');
+           return !name || e.tabIndex < 0; }).map(e => e.id)",
+    );
+    assert_eq!(
+        unnamed,
+        json!([]),
+        "controls without a name or out of the tab order"
+    );
     // The cooperation view drew the episode and summarised it.
     let status = d.js("return document.getElementById('sim-status').textContent");
     assert!(
@@ -634,6 +646,81 @@ fn screenshots_of_the_console() {
         "the episode",
     );
     assert!(screenshot(d, "cooperation.png") > 20_000);
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
+}
+
+/// A recorded mission (`coplan plan --record`) and a simulation trace (`coplan sim --trace`),
+/// opened in the page and played back with the slider.
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn recorded_sessions_replay_on_the_map() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let open = |name: &str| {
+        let input = d.element("#replay-file");
+        d.call(
+            "POST",
+            &format!("/element/{input}/value"),
+            Some(json!({"text": fixtures.join(name).display().to_string()})),
+        );
+        d.wait_js(
+            "return !document.getElementById('replay-controls').hidden && document.getElementById('replay-info').textContent.includes('replaying')",
+            "the replay to open",
+        );
+    };
+    open("paper-mission.jsonl");
+    // At the start only the instruction; at the end the whole dialogue, the plan and the UAV at
+    // the end of its flight.
+    let end = d.js("return coplanReplayAt(0)");
+    assert!(end.as_f64().expect("seconds") > 10.0, "{end}");
+    assert_eq!(
+        d.js("return document.querySelectorAll('#plan li.leg').length"),
+        json!(0)
+    );
+    d.js("coplanReplayAt(1e9); return true;");
+    assert_eq!(
+        d.js("return document.querySelectorAll('#plan li.leg').length"),
+        json!(2)
+    );
+    let robot = d.js("return document.querySelectorAll('.msg.robot').length");
+    assert!(robot.as_u64().expect("n") >= 2, "{robot}");
+    let time = d.js("return document.getElementById('replay-time').textContent");
+    assert!(time.as_str().expect("text").contains('/'), "{time}");
+    // Play moves time on.
+    d.js("coplanReplayAt(0); document.getElementById('replay-play').click(); return true;");
+    std::thread::sleep(Duration::from_millis(700));
+    let slider = d.js("return +document.getElementById('replay-slider').value");
+    assert!(slider.as_f64().expect("n") > 0.0, "{slider}");
+    // A simulation trace switches to the cooperation view on its layout.
+    open("triangle-trace.csv");
+    d.js("coplanReplayAt(1e9); return true;");
+    assert_eq!(
+        d.js("return document.getElementById('coop-panel').hidden"),
+        json!(false)
+    );
+    let done = d.js("return document.querySelectorAll('#timeline li').length");
+    assert_eq!(done, json!(3), "three completions in the trace");
+    // A file that is neither is refused with a message, and nothing breaks.
+    let bad = std::env::temp_dir().join(format!("coplan-bad-{}.csv", std::process::id()));
+    std::fs::write(&bad, "a,b\n1,2\n").expect("write");
+    let input = d.element("#replay-file");
+    d.call(
+        "POST",
+        &format!("/element/{input}/value"),
+        Some(json!({"text": bad.display().to_string()})),
+    );
+    d.wait_js(
+        "return Array.from(document.querySelectorAll('.msg.system.hint')).some(e => e.textContent.includes('Cannot replay'))",
+        "the refusal",
+    );
+    let _ = std::fs::remove_file(&bad);
     assert_eq!(
         d.js("return window.coplanErrors"),
         json!([]),
