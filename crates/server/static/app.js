@@ -261,6 +261,8 @@ window.addEventListener("mouseup", () => { setTimeout(() => { drag = null; }, 0)
 $("zoom-in").addEventListener("click", () => zoomAt(1.25, canvas.width / 2, canvas.height / 2));
 $("zoom-out").addEventListener("click", () => zoomAt(0.8, canvas.width / 2, canvas.height / 2));
 $("zoom-fit").addEventListener("click", () => { cam.zoom = 1; cam.panX = 0; cam.panY = 0; draw(); });
+// For tests and scripts: what the map shows as known about an object now.
+window.coplanKnown = (id) => knownNow(state.scene.objects.find((o) => o.id === id));
 // For tests and scripts: set the zoom directly.
 window.coplanZoom = (z) => { cam.zoom = z; cam.panX = 0; cam.panY = 0; draw(); };
 

@@ -479,11 +479,14 @@ fn the_pages_state_follows_what_the_operator_did() {
         "return document.querySelectorAll('.msg.robot.question').length >= 1",
         "the question about the net",
     );
+    assert_eq!(d.js("return coplanKnown('net')"), json!("unknown"));
     d.type_and_send("no");
     d.wait_js(
         "return !document.getElementById('execute').disabled",
         "Execute enabled by the complete plan",
     );
+    // The map shows what the operator said, not the prior any more.
+    assert_eq!(d.js("return coplanKnown('net')"), json!("blocked"));
     // Flying: Execute is off during the flight and stays off after it.
     let flight = Instant::now();
     d.js("document.getElementById('execute').click(); return true;");
