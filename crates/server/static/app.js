@@ -288,6 +288,7 @@ canvas.addEventListener("mousemove", (ev) => {
 // click never means "passable" by itself); any other click is ignored, with a hint.
 function hint(text) { say("system", text, "hint"); }
 function clickAnswer(o) {
+  if (replay.kind) return hint(`${o.id}: this is a replay; nothing is sent to the robot.`);
   const q = state.question;
   if (!q) return hint(`${o.id}: the robot is not asking anything now.`);
   if (q.topic.kind === "target") {
@@ -431,9 +432,11 @@ $("say").addEventListener("submit", async (ev) => {
   if (!text) return;
   $("input").value = "";
   const spoken = state.spokenInput; state.spokenInput = false;
-  if (state.question) return sendAnswer(text, spoken);
+  if (state.question && !replay.kind) return sendAnswer(text, spoken);
+  // Leaving a replay: its transcript and controls go.
+  if (replay.kind) { stopPlaying(); replay.kind = null; $("replay-controls").hidden = true; $("chat").innerHTML = ""; state.question = null; }
   say("human", text);
-  // A new mission: the old one's stream is closed and its state forgotten.
+  // A new mission: the old one's stream is closed and its state forgotten (a replay too).
   if (state.missionWs) { state.missionWs.close(); state.missionWs = null; }
   state.mission = null; state.question = null;
   $("plan-box").hidden = true; state.candidatePaths = []; state.uav = null; state.missionState = null;
