@@ -388,11 +388,6 @@ pub fn says_unknown(ws: &[String]) -> bool {
 
 /// The words a speech recogniser should expect for answers about `scene`: the answer words, and
 /// every object's label words, colour and id parts; sorted, without duplicates.
-pub fn recogniser_vocabulary(scene: &Scene) -> Vec<String> {
-    let all: Vec<&str> = scene.objects.iter().map(|o| o.id.as_str()).collect();
-    question_vocabulary(scene, &all)
-}
-
 /// What an answer to one question may say, in parts a recogniser's grammar can be built from:
 /// the objects' colours, nouns (label words) and id words, the ordinals, yes and no words,
 /// and the phrases for "don't know" and "any".
@@ -469,11 +464,10 @@ pub fn expected_answer(scene: &Scene, ids: &[&str]) -> ExpectedAnswer {
     e
 }
 
-/// The words a recogniser should expect for an answer about the objects `ids` only (one open
-/// question's candidates or objects): the answer words, and those objects' label words, colours
-/// and id parts. A question's grammar is far smaller than the scene's, and the recogniser is
-/// then much less likely to hear a word nobody said.
-pub fn question_vocabulary(scene: &Scene, ids: &[&str]) -> Vec<String> {
+/// The words a speech recogniser should expect for answers about `scene`: the answer words, and
+/// every object's label words, colour and id parts; sorted, without duplicates (the word loop
+/// the recogniser falls back to when a question's own grammar hears nothing).
+pub fn recogniser_vocabulary(scene: &Scene) -> Vec<String> {
     let mut v: Vec<String> = AFFIRMATIVE
         .iter()
         .chain(NEGATIVE)
@@ -486,11 +480,7 @@ pub fn question_vocabulary(scene: &Scene, ids: &[&str]) -> Vec<String> {
         v.extend(words(p));
     }
     v.extend(ORDINALS.iter().map(|(w, _)| w.to_string()));
-    for o in scene
-        .objects
-        .iter()
-        .filter(|o| ids.contains(&o.id.as_str()))
-    {
+    for o in &scene.objects {
         v.extend(words(&o.label));
         v.extend(o.id.split(['-', '_']).map(str::to_lowercase));
         v.extend(o.color.iter().map(|c| c.to_lowercase()));

@@ -14,7 +14,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::io::read_png;
+use crate::io::{read_json, read_png};
 use crate::map::Detection;
 use crate::PerceptionError;
 
@@ -203,12 +203,6 @@ impl Rle {
             counts: RleCounts::Compressed(encode_counts(&counts)),
         }
     }
-}
-
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, PerceptionError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
-    serde_json::from_str(&text).map_err(|e| PerceptionError::file(path, e.to_string()))
 }
 
 fn check_score(path: &Path, what: &str, score: f64) -> Result<f64, PerceptionError> {

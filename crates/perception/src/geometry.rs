@@ -83,17 +83,13 @@ impl Pose {
         ];
         Pose {
             position: eye,
-            orientation: quaternion_from(m),
+            orientation: quaternion_of(m),
         }
     }
 }
 
 /// The unit quaternion `[x, y, z, w]` of a rotation matrix (rows).
 pub fn quaternion_of(m: [[f64; 3]; 3]) -> [f64; 4] {
-    quaternion_from(m)
-}
-
-fn quaternion_from(m: [[f64; 3]; 3]) -> [f64; 4] {
     let tr = m[0][0] + m[1][1] + m[2][2];
     let (x, y, z, w);
     if tr > 0.0 {

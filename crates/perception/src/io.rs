@@ -207,6 +207,15 @@ pub fn write_npy_f32(
     std::fs::write(path, out).map_err(|e| PerceptionError::io(path, "cannot write", e))
 }
 
+/// A JSON file parsed as `T`; errors name the file.
+pub(crate) fn read_json<T: for<'de> serde::Deserialize<'de>>(
+    path: &Path,
+) -> Result<T, PerceptionError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
+    serde_json::from_str(&text).map_err(|e| PerceptionError::file(path, e.to_string()))
+}
+
 /// Writes a 16-bit greyscale PNG (depth in millimetres).
 pub fn write_depth_png(
     path: &Path,

@@ -25,7 +25,7 @@ use serde::Deserialize;
 
 use crate::detections::read_detections;
 use crate::geometry::{quaternion_of, Camera, Intrinsics, Pose};
-use crate::io::{read_depth, read_png};
+use crate::io::{read_depth, read_json, read_png};
 use crate::map::FrameData;
 use crate::PerceptionError;
 
@@ -146,12 +146,6 @@ pub struct Sequence {
     opts: LoadOptions,
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, PerceptionError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
-    serde_json::from_str(&text).map_err(|e| PerceptionError::file(path, e.to_string()))
-}
-
 fn read_text(path: &Path) -> Result<String, PerceptionError> {
     std::fs::read_to_string(path).map_err(|e| PerceptionError::io(path, "cannot read", e))
 }
@@ -245,6 +239,31 @@ pub fn pose_from_matrix(m: &[f64]) -> Result<Option<Pose>, String> {
         position: [m[3], m[7], m[11]],
         orientation: quaternion_of(r),
     }))
+}
+
+/// A pose as a 4 × 4 homogeneous matrix (rows), the inverse of [`pose_from_matrix`].
+pub fn pose_matrix(p: &Pose) -> [f64; 16] {
+    let r = p.rotation();
+    let t = p.position;
+    [
+        r[0][0], r[0][1], r[0][2], t[0], r[1][0], r[1][1], r[1][2], t[1], r[2][0], r[2][1],
+        r[2][2], t[2], 0.0, 0.0, 0.0, 1.0,
+    ]
+}
+
+/// A pose as the text of a 4 × 4 matrix file (ScanNet's `pose/<i>.txt`): four rows of four
+/// numbers.
+pub fn pose_matrix_text(p: &Pose) -> String {
+    pose_matrix(p)
+        .chunks(4)
+        .map(|row| {
+            row.iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+                + "\n"
+        })
+        .collect()
 }
 
 fn numbers(text: &str) -> Result<Vec<f64>, String> {
@@ -819,25 +838,7 @@ mod tests {
     #[test]
     fn matrices_become_poses_and_inversion_is_an_involution() {
         let p = Pose::look_at([1.0, 2.0, 3.0], [4.0, 2.5, 0.0]);
-        let r = p.rotation();
-        let m = [
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            p.position[0],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            p.position[1],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            p.position[2],
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-        ];
+        let m = pose_matrix(&p);
         let q = pose_from_matrix(&m).expect("rigid").expect("finite");
         let back = invert(invert(q));
         for k in 0..3 {

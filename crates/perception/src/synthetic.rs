@@ -690,23 +690,7 @@ pub fn render_scannet(
             3,
             &frame.rgb,
         )?;
-        let r = frame.reported.rotation();
-        let t = frame.reported.position;
-        let m = format!(
-            "{} {} {} {}\n{} {} {} {}\n{} {} {} {}\n0 0 0 1\n",
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            t[0],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            t[1],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            t[2]
-        );
+        let m = crate::sequence::pose_matrix_text(&frame.reported);
         write(&dir.join("pose").join(format!("{f}.txt")), m)?;
         let ddir = dir.join("detections").join(f.to_string());
         create(&ddir)?;

@@ -55,17 +55,22 @@ fn score(b: &Build) -> (f64, usize, usize) {
     (e.mean_iou, e.spurious.len(), e.missed.len())
 }
 
+/// Every object found (IoU ≥ 0.9), nothing extra.
+fn assert_recovers_the_room(b: &Build) {
+    let (iou, spurious, missed) = score(b);
+    assert!(
+        iou >= 0.9 && spurious == 0 && missed == 0,
+        "{iou} {spurious} {missed}"
+    );
+}
+
 #[test]
 fn frames_layout_baseline_has_no_warnings() {
     let dir = tmp("frames");
     render_frames(&dir, &room_objects(), &small()).expect("render");
     let b = build(&dir, opts()).expect("build");
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -78,11 +83,7 @@ fn tum_layout_with_gsam2_rle_detections() {
     assert_eq!(b.layout.name(), "TUM RGB-D");
     assert_eq!(b.reports.len(), 8);
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
 
     // TUM depth read as millimetres is five times too far: the build says so.
     let wrong = build(
@@ -108,11 +109,7 @@ fn scannet_layout_with_matrix_poses() {
     let b = build(&dir, opts()).expect("build");
     assert_eq!(b.layout.name(), "ScanNet");
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
     // A frame whose pose is -inf (ScanNet's lost tracking) is skipped with a warning.
     std::fs::write(
         dir.join("pose").join("3.txt"),
@@ -145,11 +142,7 @@ fn float_depth_in_npy_and_scaled_png_depth() {
     }
     let b = build(&dir, opts()).expect("build");
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
     std::fs::remove_dir_all(&dir).ok();
 
     // 16-bit PNG depth at 5000 units per metre in the frames layout needs --depth-scale.
@@ -171,11 +164,7 @@ fn float_depth_in_npy_and_scaled_png_depth() {
         },
     )
     .expect("build");
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
     let unscaled = build(&dir, opts()).expect("build");
     assert!(
         unscaled
@@ -225,11 +214,7 @@ fn wrong_quaternion_order_is_detected_and_the_flag_fixes_it() {
     )
     .expect("build");
     assert!(fixed.warnings.is_empty(), "{:?}", fixed.warnings);
-    let (iou, spurious, missed) = score(&fixed);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&fixed);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -304,33 +289,13 @@ fn pose_txt_matrices_in_the_frames_layout() {
         }
         let pose: coplan_perception::geometry::Pose =
             serde_json::from_str(&std::fs::read_to_string(&p).expect("read")).expect("pose");
-        let r = pose.rotation();
-        let t = pose.position;
-        let text = format!(
-            "{} {} {} {}\n{} {} {} {}\n{} {} {} {}\n0 0 0 1\n",
-            r[0][0],
-            r[0][1],
-            r[0][2],
-            t[0],
-            r[1][0],
-            r[1][1],
-            r[1][2],
-            t[1],
-            r[2][0],
-            r[2][1],
-            r[2][2],
-            t[2]
-        );
+        let text = coplan_perception::sequence::pose_matrix_text(&pose);
         std::fs::write(d.join("pose.txt"), text).expect("write");
         std::fs::remove_file(&p).expect("remove");
     }
     let b = build(&dir, opts()).expect("build");
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
-    let (iou, spurious, missed) = score(&b);
-    assert!(
-        iou >= 0.9 && spurious == 0 && missed == 0,
-        "{iou} {spurious} {missed}"
-    );
+    assert_recovers_the_room(&b);
     std::fs::remove_dir_all(&dir).ok();
 }
 

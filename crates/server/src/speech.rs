@@ -123,13 +123,27 @@ pub enum Stt {
 
 const DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
 
+/// The words PocketSphinx's dictionary knows, read once (3 MB; every recognition needs them),
+/// or `None` without a dictionary.
+fn dictionary_words() -> Option<&'static std::collections::BTreeSet<String>> {
+    static WORDS: std::sync::OnceLock<Option<std::collections::BTreeSet<String>>> =
+        std::sync::OnceLock::new();
+    WORDS
+        .get_or_init(|| {
+            let dict = std::fs::read_to_string(DICT).ok()?;
+            Some(
+                dict.lines()
+                    .filter_map(|l| l.split_whitespace().next())
+                    .map(str::to_string)
+                    .collect(),
+            )
+        })
+        .as_ref()
+}
+
 /// A JSGF grammar over the words the dictionary knows, or `None` without a dictionary.
 fn grammar(vocabulary: &[String]) -> Option<String> {
-    let dict = std::fs::read_to_string(DICT).ok()?;
-    let known: std::collections::BTreeSet<&str> = dict
-        .lines()
-        .filter_map(|l| l.split_whitespace().next())
-        .collect();
+    let known = dictionary_words()?;
     let mut words: Vec<String> = vocabulary.iter().map(|w| w.to_lowercase()).collect();
     words.sort();
     words.dedup();
@@ -155,11 +169,7 @@ pub fn question_grammar(
     expected: &coplan_core::lexicon::ExpectedAnswer,
     yes_no: bool,
 ) -> Option<String> {
-    let dict = std::fs::read_to_string(DICT).ok()?;
-    let known: std::collections::BTreeSet<&str> = dict
-        .lines()
-        .filter_map(|l| l.split_whitespace().next())
-        .collect();
+    let known = dictionary_words()?;
     // Single letters ("y", "n") match any short noise, and "nah" swallows a spoken "no" (the
     // same answer, but heard as the rarer word): left out of spoken grammars.
     let alt = |items: &[String]| -> Option<String> {

@@ -205,15 +205,7 @@ fn paper_command_in_a_real_browser() {
     let site = start_server();
     let b = Browser::open(&[]);
     let d = &b.driver;
-    d.call(
-        "POST",
-        "/url",
-        Some(json!({"url": format!("{site}/#token=browser-token")})),
-    );
-    d.wait_js(
-        "return document.querySelectorAll('.msg.system').length",
-        "the page to load",
-    );
+    open_page(d, &site);
     d.type_and_send("Get the medicine from the box and deliver it to the person");
     d.wait_js(
         "return document.querySelectorAll('.msg.robot.question').length >= 1",
