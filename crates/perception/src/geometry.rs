@@ -177,6 +177,11 @@ impl Camera {
         ]
     }
 
+    /// The camera-to-world rotation (its columns: the camera's x, y and z axes in the world).
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        self.r
+    }
+
     /// A world point in the camera frame.
     pub fn to_camera(&self, w: V3) -> V3 {
         let d = sub(w, self.pose.position);
@@ -240,44 +245,82 @@ pub fn distance_transform(mask: &[bool], width: usize, height: usize) -> Vec<f32
     f.iter().map(|&s| s.sqrt() as f32).collect()
 }
 
-/// [`distance_transform`] computed only over the mask's bounding box grown by one pixel: the
-/// ring around the box is outside the mask, and any outside pixel beyond the ring is at least as
-/// far from an inside pixel as the ring pixel it projects to, so the result is the same.
-pub fn distance_transform_cropped(mask: &[bool], width: usize, height: usize) -> Vec<f32> {
+/// A mask's distance transform kept only over the mask's bounding box grown by one pixel (0
+/// everywhere else, as outside the mask): a full-image field is 1.2 MB of fresh memory per
+/// detection at 640×480, read only at the mask's pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CroppedDistance {
+    width: usize,
+    x0: usize,
+    y0: usize,
+    cw: usize,
+    ch: usize,
+    data: Vec<f32>,
+}
+
+impl CroppedDistance {
+    /// The distance at image pixel `k` (row-major, `width` pixels a row).
+    pub fn get(&self, k: usize) -> f32 {
+        let (x, y) = (k % self.width, k / self.width);
+        if x < self.x0 || y < self.y0 || x >= self.x0 + self.cw || y >= self.y0 + self.ch {
+            return 0.0;
+        }
+        self.data[(y - self.y0) * self.cw + x - self.x0]
+    }
+
+    /// The full-image field, as [`distance_transform`] returns it.
+    pub fn to_full(&self, height: usize) -> Vec<f32> {
+        let mut out = vec![0.0f32; self.width * height];
+        for y in 0..self.ch {
+            let row = (y + self.y0) * self.width + self.x0;
+            out[row..row + self.cw].copy_from_slice(&self.data[y * self.cw..(y + 1) * self.cw]);
+        }
+        out
+    }
+}
+
+/// [`distance_transform`] computed only over the mask's bounding box grown by one pixel where the
+/// image allows: the ring around the box is outside the mask, and any outside pixel beyond the
+/// ring is at least as far from an inside pixel as the ring pixel it projects to (projection onto
+/// a rectangle brings a point nearer to everything inside it), so the result is the same. Where
+/// the box reaches the image border there is no ring on that side, and nothing beyond it either.
+pub fn distance_transform_cropped(mask: &[bool], width: usize, height: usize) -> CroppedDistance {
+    // The bounding box, row by row (no division per mask pixel).
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0usize, 0usize);
-    for (i, &m) in mask.iter().enumerate() {
-        if m {
-            let (x, y) = (i % width, i / width);
-            x0 = x0.min(x);
-            x1 = x1.max(x);
+    for (y, row) in mask.chunks_exact(width.max(1)).take(height).enumerate() {
+        if let Some(first) = row.iter().position(|&m| m) {
+            let last = row.iter().rposition(|&m| m).unwrap_or(first);
+            x0 = x0.min(first);
+            x1 = x1.max(last);
             y0 = y0.min(y);
-            y1 = y1.max(y);
+            y1 = y;
         }
     }
-    let mut out = vec![0.0f32; width * height];
     if x0 == usize::MAX {
-        return out;
+        return CroppedDistance {
+            width,
+            x0: 0,
+            y0: 0,
+            cw: 0,
+            ch: 0,
+            data: Vec::new(),
+        };
     }
-    if x0 == 0 || y0 == 0 || x1 == width - 1 || y1 == height - 1 {
-        // Where the mask reaches the image border there is no outside ring to crop to.
-        return distance_transform(mask, width, height);
-    }
-    let (cx0, cy0) = (x0 - 1, y0 - 1);
-    let (cx1, cy1) = (x1 + 1, y1 + 1);
+    let (cx0, cy0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+    let (cx1, cy1) = ((x1 + 1).min(width - 1), (y1 + 1).min(height - 1));
     let (cw, ch) = (cx1 - cx0 + 1, cy1 - cy0 + 1);
-    let mut sub = vec![false; cw * ch];
-    for y in 0..ch {
-        for x in 0..cw {
-            sub[y * cw + x] = mask[(y + cy0) * width + x + cx0];
-        }
+    let mut sub = Vec::with_capacity(cw * ch);
+    for y in cy0..=cy1 {
+        sub.extend_from_slice(&mask[y * width + cx0..=y * width + cx1]);
     }
-    let d = distance_transform(&sub, cw, ch);
-    for y in 0..ch {
-        for x in 0..cw {
-            out[(y + cy0) * width + x + cx0] = d[y * cw + x];
-        }
+    CroppedDistance {
+        width,
+        x0: cx0,
+        y0: cy0,
+        cw,
+        ch,
+        data: distance_transform(&sub, cw, ch),
     }
-    out
 }
 
 fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
@@ -361,20 +404,32 @@ mod tests {
     #[test]
     fn cropped_distance_transform_equals_the_full_one() {
         let (w, h) = (40usize, 30usize);
-        for (ox, oy) in [(5usize, 4usize), (0, 0), (25, 20)] {
+        // Inside, at a corner, at the far corner, along one edge, along two opposite edges.
+        for (ox, oy, bw, bh) in [
+            (5usize, 4usize, 14usize, 9usize),
+            (0, 0, 14, 9),
+            (25, 20, 14, 9),
+            (10, 0, 8, 6),
+            (0, 7, 40, 5),
+            (0, 0, 40, 30),
+        ] {
             let mut mask = vec![false; w * h];
-            for y in oy..(oy + 9).min(h) {
-                for x in ox..(ox + 14).min(w) {
+            for y in oy..(oy + bh).min(h) {
+                for x in ox..(ox + bw).min(w) {
                     if (x * 5 + y * 3) % 7 != 0 {
                         mask[y * w + x] = true;
                     }
                 }
             }
-            assert_eq!(
-                distance_transform_cropped(&mask, w, h),
-                distance_transform(&mask, w, h)
-            );
+            let cropped = distance_transform_cropped(&mask, w, h);
+            let full = distance_transform(&mask, w, h);
+            assert_eq!(cropped.to_full(h), full, "box at ({ox}, {oy}) {bw}×{bh}");
+            for (k, &d) in full.iter().enumerate() {
+                assert_eq!(cropped.get(k), d);
+            }
         }
+        let empty = distance_transform_cropped(&vec![false; w * h], w, h);
+        assert_eq!(empty.to_full(h), vec![0.0; w * h]);
     }
 
     #[test]

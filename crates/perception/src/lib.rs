@@ -30,6 +30,7 @@ pub mod register;
 pub mod retrieval;
 pub mod sequence;
 pub mod synthetic;
+pub mod voxels;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -133,6 +133,17 @@ impl Run {
         }
         self.n += 1;
     }
+
+    /// Adds another run's points.
+    fn join(&mut self, other: &Run) {
+        for (s, v) in self.sum.iter_mut().zip(other.sum) {
+            *s += v;
+        }
+        for (a, b) in self.sq.iter_mut().zip(other.sq) {
+            *a += b;
+        }
+        self.n += other.n;
+    }
 }
 
 /// `x.floor()` for pixel coordinates (|x| < 2⁶³), without the libm call the baseline x86-64
@@ -147,10 +158,22 @@ fn floor_fast(x: f64) -> f64 {
     }
 }
 
-/// `x.ceil()`, as [`floor_fast`].
+/// [`floor_fast`] in single precision, for splatting (|x| beyond 2³¹ saturates, which the
+/// caller clamps to the image anyway).
 #[inline]
-fn ceil_fast(x: f64) -> f64 {
-    let t = x as i64 as f64;
+fn floor32(x: f32) -> f32 {
+    let t = x as i32 as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// `x.ceil()`, as [`floor32`].
+#[inline]
+fn ceil32(x: f32) -> f32 {
+    let t = x as i32 as f32;
     if t < x {
         t + 1.0
     } else {
@@ -190,8 +213,8 @@ struct Prepared {
     pixels: Vec<usize>,
     /// Their median depth.
     median: f32,
-    /// The mask's distance transform (full image).
-    dt: Vec<f32>,
+    /// The mask's distance transform.
+    dt: crate::geometry::CroppedDistance,
     /// Its largest value over `pixels`, at least 1.
     max_dt: f32,
 }
@@ -213,7 +236,7 @@ fn prepare(frame: &FrameData, d: &Detection) -> Option<Prepared> {
     let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
     let max_dt = pixels
         .iter()
-        .map(|&k| dt[k])
+        .map(|&k| dt.get(k))
         .fold(0.0f32, f32::max)
         .max(1.0);
     Some(Prepared {
@@ -260,24 +283,46 @@ fn prepare_detections(frame: &FrameData) -> Vec<Option<Prepared>> {
     out
 }
 
-/// A back-projected pixel: its voxel, the object it votes for, the point.
-type PointRecord = ((i32, i32, i32), u32, V3);
-
-/// Scratch space for [`Map::fuse`]'s back-projection, one buffer per thread. A clone starts
-/// empty (it is scratch, not map state).
-#[derive(Default)]
-struct PointBuffers(Vec<PointRecord>, Vec<PointRecord>);
-
-impl Clone for PointBuffers {
-    fn clone(&self) -> Self {
-        PointBuffers::default()
-    }
+/// Consecutive back-projected pixels of one voxel voting for one object, with the voxel's
+/// Gaussian as found before the frame (`u32::MAX`: none yet).
+#[derive(Debug, Clone, Copy)]
+struct VoxelRun {
+    key: (i32, i32, i32),
+    object: u32,
+    run: Run,
+    gaussian: u32,
+    /// For a voxel without a Gaussian before the frame: the earlier run (of the same half) of the
+    /// same voxel, whose Gaussian the merge reuses; `u32::MAX`: none.
+    link: u32,
 }
 
-impl std::fmt::Debug for PointBuffers {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("PointBuffers")
-    }
+/// A splatting z-buffer: per pixel, depth and front Gaussian.
+type ZBuffer = Vec<(f32, u32)>;
+
+/// Per-frame scratch of [`Map::fuse`]: the two halves' voxel runs and the two splatting
+/// z-buffers. At 640×480 that is about 13 MB, and fresh memory costs a page fault per 4 KiB on
+/// first touch (measured: 3 300 faults and a quarter of a frame's time when every frame
+/// allocated it), so it is kept per calling thread and reused across frames and maps (a map's
+/// clone shares nothing with it, and two maps fused on one thread take turns).
+#[derive(Default)]
+struct FrameBuffers {
+    runs: (Vec<VoxelRun>, Vec<VoxelRun>),
+    zbuf: (ZBuffer, ZBuffer),
+}
+
+thread_local! {
+    static FRAME_BUFFERS: std::cell::RefCell<FrameBuffers> =
+        std::cell::RefCell::new(FrameBuffers::default());
+}
+
+/// Takes this thread's frame buffers (empty ones if a caller up the stack holds them).
+fn take_buffers() -> FrameBuffers {
+    FRAME_BUFFERS.with(|b| std::mem::take(&mut *b.borrow_mut()))
+}
+
+/// Returns frame buffers to this thread for the next frame.
+fn give_back(buffers: FrameBuffers) {
+    FRAME_BUFFERS.with(|b| *b.borrow_mut() = buffers);
 }
 
 /// One Gaussian of the map.
@@ -436,8 +481,7 @@ pub struct Map {
     /// Per Gaussian, what rendering reads: kept up to date by every merge, so a frame's render
     /// streams 16 bytes per Gaussian instead of its sums (a third of a frame's time went there).
     splats: crate::paged::Paged<Splat>,
-    point_buffers: PointBuffers,
-    index: FxHashMap<(i32, i32, i32), u32>,
+    index: crate::voxels::VoxelIndex,
     /// The objects.
     pub objects: Vec<MapObject>,
 }
@@ -529,8 +573,7 @@ impl Map {
             gaussians: crate::paged::Paged::new(),
             moments: FxHashMap::default(),
             splats: crate::paged::Paged::new(),
-            point_buffers: PointBuffers::default(),
-            index: FxHashMap::default(),
+            index: crate::voxels::VoxelIndex::new(),
             objects: Vec::new(),
         }
     }
@@ -538,7 +581,7 @@ impl Map {
     /// Whether `p`'s own voxel holds a surface Gaussian (of at least 5 points): one lookup, for
     /// telling quickly whether a view overlaps the map at all.
     pub fn surface_in_voxel(&self, p: V3) -> bool {
-        self.index.get(&self.key(p)).is_some_and(|&gi| {
+        self.index.get(self.key(p)).is_some_and(|gi| {
             let g = &self.gaussians[gi as usize];
             g.n >= 5 && crate::register::surface_normal(g.covariance()).is_some()
         })
@@ -552,7 +595,7 @@ impl Map {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(&gi) = self.index.get(&(kx + dx, ky + dy, kz + dz)) {
+                    if let Some(gi) = self.index.get((kx + dx, ky + dy, kz + dz)) {
                         let g = &self.gaussians[gi as usize];
                         if g.n < 5 {
                             continue;
@@ -599,9 +642,16 @@ impl Map {
     /// Merges `run` (points of one voxel, all voting for `object`) into that voxel's Gaussian;
     /// the same as inserting the points one by one.
     fn merge_run(&mut self, key: (i32, i32, i32), run: &Run, object: u32, conf: f32) -> u32 {
+        let gi = self.gaussian_of(key);
+        self.merge_into(gi, run, object, conf);
+        gi
+    }
+
+    /// The Gaussian of voxel `key`, made (empty) if the voxel has none.
+    fn gaussian_of(&mut self, key: (i32, i32, i32)) -> u32 {
         let next = self.gaussians.len() as u32;
-        let gi = *self.index.entry(key).or_insert(next);
-        if gi == next {
+        let (gi, new) = self.index.get_or_insert(key, next);
+        if new {
             self.gaussians.push(Gaussian {
                 sum: [0.0; 3],
                 sq: [0.0; 6],
@@ -613,6 +663,11 @@ impl Map {
             });
             self.splats.push(Splat::default());
         }
+        gi
+    }
+
+    /// Merges `run` into Gaussian `gi`.
+    fn merge_into(&mut self, gi: u32, run: &Run, object: u32, conf: f32) {
         let g = &mut self.gaussians[gi as usize];
         g.n += run.n;
         for (s, v) in g.sum.iter_mut().zip(run.sum) {
@@ -652,103 +707,121 @@ impl Map {
                 );
             }
         }
-        gi
     }
 
     /// Splats the map into `camera`: each Gaussian with at least 2 points is a disk of radius
     /// 1.5 σ (σ from its covariance, at least a quarter voxel) at its mean's depth.
     pub fn render(&self, camera: &Camera) -> Render {
+        self.render_into(camera, (Vec::new(), Vec::new())).0
+    }
+
+    /// [`Map::render`] into the given buffers (their contents are overwritten): the render
+    /// holds the first, the second is handed back for reuse.
+    fn render_into(
+        &self,
+        camera: &Camera,
+        (mut first, mut second): (ZBuffer, ZBuffer),
+    ) -> (Render, ZBuffer) {
         let (w, h) = (camera.k.width as usize, camera.k.height as usize);
         // Two halves of the Gaussians splat on two threads into their own buffers; the merge
         // keeps the nearer depth and, on a tie, the lower index, exactly as one serial pass.
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(2);
-        let zbuf = if threads < 2 || self.gaussians.len() < 20_000 {
-            self.splat(camera, 0, self.gaussians.len())
+        if threads < 2 || self.gaussians.len() < 20_000 {
+            self.splat(camera, 0, self.gaussians.len(), &mut first);
         } else {
             let mid = self.gaussians.len() / 2;
-            let (mut first, second) = std::thread::scope(|sc| {
-                let second = sc.spawn(|| self.splat(camera, mid, self.gaussians.len()));
-                let first = self.splat(camera, 0, mid);
-                (
-                    first,
-                    second.join().expect("the splatting thread does not panic"),
-                )
+            std::thread::scope(|sc| {
+                let lower = sc.spawn(|| self.splat(camera, mid, self.gaussians.len(), &mut second));
+                self.splat(camera, 0, mid, &mut first);
+                lower.join().expect("the splatting thread does not panic");
             });
+            // Empty pixels are +∞ in both: nearer wins, a tie keeps the first half's.
             for (a, b) in first.iter_mut().zip(&second) {
-                if b.0 > 0.0 && (a.0 == 0.0 || b.0 < a.0) {
+                if b.0 < a.0 {
                     *a = *b;
                 }
             }
-            first
-        };
-        Render {
-            width: w,
-            height: h,
-            pixels: zbuf,
         }
+        for px in &mut first {
+            if px.0 == f32::INFINITY {
+                px.0 = 0.0;
+            }
+        }
+        (
+            Render {
+                width: w,
+                height: h,
+                pixels: first,
+            },
+            second,
+        )
     }
 
-    /// Splats Gaussians `from..to` into fresh depth and index buffers.
-    fn splat(&self, camera: &Camera, from: usize, to: usize) -> Vec<(f32, u32)> {
+    /// Splats Gaussians `from..to` into `zbuf` (resized to the image; +∞ depth where empty).
+    fn splat(&self, camera: &Camera, from: usize, to: usize, zbuf: &mut ZBuffer) {
         let (w, h) = (camera.k.width as usize, camera.k.height as usize);
         // Depth and Gaussian side by side: a splat's row touches one cache line, not two.
         // Empty pixels hold +∞ while splatting, so the depth test is one comparison the compiler
         // turns into a conditional move (overlapping splats make the branch unpredictable).
-        let mut zbuf = vec![(f32::INFINITY, u32::MAX); w * h];
-        let f = camera.k.fx.max(camera.k.fy);
+        zbuf.clear();
+        zbuf.resize(w * h, (f32::INFINITY, u32::MAX));
+        // Single precision throughout: the splats are f32 already, a pixel position is needed to
+        // a hundredth of a pixel at most, and f32 division and square root are the cheaper ones.
+        let (wf, hf) = (w as f32 - 1.0, h as f32 - 1.0);
+        let k = &camera.k;
+        let (fx, fy, cx, cy) = (k.fx as f32, k.fy as f32, k.cx as f32, k.cy as f32);
+        let f = fx.max(fy);
+        // World to camera: the rows are the camera's axes (the columns of its rotation).
+        let cr = camera.rotation();
+        let rot = [0, 1, 2].map(|i| [cr[0][i] as f32, cr[1][i] as f32, cr[2][i] as f32]);
+        let origin = camera.pose.position.map(|x| x as f32);
         for (gi, sp) in self.splats.range(from, to) {
             if sp.sigma == 0.0 {
                 continue;
             }
-            let m = sp.mean.map(f64::from);
-            let Some((u, v, z)) = camera.project(m) else {
+            let d = [
+                sp.mean[0] - origin[0],
+                sp.mean[1] - origin[1],
+                sp.mean[2] - origin[2],
+            ];
+            let dot = |r: [f32; 3]| r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
+            let z = dot(rot[2]);
+            if z <= 1e-6 {
                 continue;
-            };
-            let sigma = sp.sigma as f64;
-            let r = (1.5 * sigma * f / z).max(0.5);
-            let (x0, x1) = (
-                floor_fast(u - r).max(0.0),
-                ceil_fast(u + r).min(w as f64 - 1.0),
-            );
-            let (y0, y1) = (
-                floor_fast(v - r).max(0.0),
-                ceil_fast(v + r).min(h as f64 - 1.0),
-            );
+            }
+            let iz = 1.0 / z;
+            let (u, v) = (fx * dot(rot[0]) * iz + cx, fy * dot(rot[1]) * iz + cy);
+            let r = (1.5 * sp.sigma * f * iz).max(0.5);
+            let (x0, x1) = (floor32(u - r).max(0.0), ceil32(u + r).min(wf));
+            let (y0, y1) = (floor32(v - r).max(0.0), ceil32(v + r).min(hf));
             if x0 > x1 || y0 > y1 {
                 continue;
             }
-            let zf = z as f32;
             let r2 = r * r + 0.5;
+            let id = gi as u32;
             for py in y0 as usize..=y1 as usize {
                 // The disk's span on this row: the pixels whose centre is within it, solved
                 // for directly rather than tested one by one.
-                let dy = py as f64 + 0.5 - v;
+                let dy = py as f32 + 0.5 - v;
                 let rest = r2 - dy * dy;
                 if rest < 0.0 {
                     continue;
                 }
                 let s = rest.sqrt();
-                let a = ceil_fast(u - 0.5 - s).max(x0);
-                let b = floor_fast(u - 0.5 + s).min(x1);
+                let a = ceil32(u - 0.5 - s).max(x0);
+                let b = floor32(u - 0.5 + s).min(x1);
                 if a > b {
                     continue;
                 }
-                let id = gi as u32;
                 for px in &mut zbuf[py * w + a as usize..=py * w + b as usize] {
-                    let nearer = zf < px.0;
-                    px.0 = if nearer { zf } else { px.0 };
+                    let nearer = z < px.0;
+                    px.0 = if nearer { z } else { px.0 };
                     px.1 = if nearer { id } else { px.1 };
                 }
             }
         }
-        for px in &mut zbuf {
-            if px.0 == f32::INFINITY {
-                px.0 = 0.0;
-            }
-        }
-        zbuf
     }
 
     fn similarity(&self, o: usize, d: &Detection) -> f64 {
@@ -800,7 +873,8 @@ impl Map {
         } else {
             frame
         };
-        let render = self.render(&frame.camera);
+        let mut buffers = take_buffers();
+        let (render, spare) = self.render_into(&frame.camera, std::mem::take(&mut buffers.zbuf));
         let smoothed;
         let frame_in = frame;
         // The floor's fit residuals measure this frame's depth noise: smooth only noisy depth
@@ -834,7 +908,9 @@ impl Map {
         self.fuse_labels(&render, &scratch, &mut report);
         self.negative_evidence(frame_in, &render, &scratch, &mut report);
         report.floor = floor;
-        self.add_points(frame, &scratch, floor);
+        self.add_points(frame, &scratch, floor, &mut buffers.runs);
+        buffers.zbuf = (render.pixels, spare);
+        give_back(buffers);
         report
     }
 
@@ -980,7 +1056,7 @@ impl Map {
             }
             // Label fusion only where the measured depth matches the rendered surface.
             if !new && rendered > 0.0 && ((z - rendered).abs() as f64) < self.params.delta_z {
-                scratch.fuse_ops.push((k, obj, dt[k] / max_dt));
+                scratch.fuse_ops.push((k, obj, dt.get(k) / max_dt));
             }
         }
     }
@@ -1028,6 +1104,7 @@ impl Map {
         frame: &FrameData,
         scratch: &Scratch,
         floor_plane: Option<crate::floor::Plane>,
+        bufs: &mut (Vec<VoxelRun>, Vec<VoxelRun>),
     ) {
         let cam = &frame.camera;
         let (w, h) = (cam.k.width as usize, cam.k.height as usize);
@@ -1047,13 +1124,25 @@ impl Map {
             None => p[2] < floor,
         };
         let pixel_object = &scratch.pixel_object;
-        // The two halves' point buffers are the map's, reused frame after frame: 12 MB of
-        // fresh memory per frame otherwise, and the page faults to go with it.
-        let mut bufs = std::mem::take(&mut self.point_buffers);
-        let project_rows = |rows: std::ops::Range<usize>, out: &mut Vec<PointRecord>| {
+        let index = &self.index;
+        // Each half's runs (consecutive pixels of one voxel and one object), with the voxel's
+        // Gaussian looked up there and then: the lookups miss the cache, and on two cores they
+        // cost half.
+        let runs_of_rows = |rows: std::ops::Range<usize>, out: &mut Vec<VoxelRun>| {
             out.clear();
-            out.reserve(rows.len() * w);
+            let mut cur: Option<VoxelRun> = None;
+            // The runs that started on the row above (first pixel, voxel, Gaussian): a voxel
+            // spans several rows, so the run above usually names the same voxel and the hash
+            // lookup (a cache miss) is skipped.
+            // A voxel new to the map has no Gaussian to copy yet: its run links to the run
+            // above, and the merge reuses the Gaussian it made there.
+            type Above = (usize, (i32, i32, i32), u32, u32);
+            let (mut above, mut this_row): (Vec<Above>, Vec<Above>) =
+                (Vec::with_capacity(w), Vec::with_capacity(w));
             for py in rows {
+                std::mem::swap(&mut above, &mut this_row);
+                this_row.clear();
+                let mut j = 0;
                 for px in 0..w {
                     let k = py * w + px;
                     let z = frame.depth[k];
@@ -1071,48 +1160,82 @@ impl Map {
                         floor_fast(p[1] / voxel) as i32,
                         floor_fast(p[2] / voxel) as i32,
                     );
-                    out.push((key, obj, p));
+                    match &mut cur {
+                        Some(r) if r.key == key && r.object == obj => r.run.add(p),
+                        _ => {
+                            out.extend(cur.take());
+                            let mut run = Run::default();
+                            run.add(p);
+                            while j + 1 < above.len() && above[j + 1].0 <= px {
+                                j += 1;
+                            }
+                            let (gaussian, link) = match above
+                                .get(j.saturating_sub(1)..(j + 2).min(above.len()))
+                                .and_then(|near| near.iter().find(|a| a.1 == key))
+                            {
+                                Some(&(_, _, g, at)) => (g, at),
+                                None => (index.get(key).unwrap_or(u32::MAX), u32::MAX),
+                            };
+                            // `cur` is pushed next, so this is its index.
+                            let at = out.len() as u32;
+                            this_row.push((px, key, gaussian, at));
+                            cur = Some(VoxelRun {
+                                key,
+                                object: obj,
+                                run,
+                                gaussian,
+                                link: if gaussian == u32::MAX { link } else { u32::MAX },
+                            });
+                        }
+                    }
                 }
             }
+            out.extend(cur);
         };
         {
             let (top, bottom) = (&mut bufs.0, &mut bufs.1);
             std::thread::scope(|sc| {
-                let lower = sc.spawn(|| project_rows(h / 2..h, bottom));
-                project_rows(0..h / 2, top);
+                let lower = sc.spawn(|| runs_of_rows(h / 2..h, bottom));
+                runs_of_rows(0..h / 2, top);
                 lower
                     .join()
                     .expect("the back-projection thread does not panic");
             });
         }
-        let (top, bottom) = (&bufs.0, &bufs.1);
-        // A Gaussian takes several runs per frame (one per image row it spans): its splat is
-        // recomputed once, after all of them.
-        let mut touched: Vec<u32> = Vec::with_capacity(top.len() / 2);
-        let mut run: Option<((i32, i32, i32), u32, Run)> = None;
-        for &(key, obj, p) in top.iter().chain(bottom) {
-            match &mut run {
-                Some((rk, ro, r)) if *rk == key && *ro == obj => r.add(p),
-                _ => {
-                    if let Some((rk, ro, r)) = run.take() {
-                        let conf = score_of.get(&ro).copied().unwrap_or(0.0);
-                        touched.push(self.merge_run(rk, &r, ro, conf));
-                    }
-                    let mut r = Run::default();
-                    r.add(p);
-                    run = Some((key, obj, r));
-                }
+        // A run may continue across the halves' seam: join it, so the runs are those of one
+        // serial pass over the image.
+        let mut seam = 0;
+        if let (Some(last), Some(first)) = (bufs.0.last_mut(), bufs.1.first()) {
+            if last.key == first.key && last.object == first.object {
+                last.run.join(&first.run);
+                seam = 1;
             }
         }
-        if let Some((rk, ro, r)) = run.take() {
-            let conf = score_of.get(&ro).copied().unwrap_or(0.0);
-            touched.push(self.merge_run(rk, &r, ro, conf));
-        }
-        self.point_buffers = bufs;
-        touched.sort_unstable();
-        touched.dedup();
-        for gi in touched {
-            self.update_splat(gi);
+        // A Gaussian takes several runs per frame (one per image row it spans); its splat is
+        // recomputed after each, while the Gaussian is in cache (cheaper than collecting,
+        // sorting and revisiting the touched Gaussians once), and the last one stands.
+        for half in 0..2 {
+            let runs = if half == 0 { &mut bufs.0 } else { &mut bufs.1 };
+            let from = if half == 1 { seam } else { 0 };
+            for i in from..runs.len() {
+                let r = runs[i];
+                let gi = match (r.gaussian, r.link) {
+                    (u32::MAX, u32::MAX) => self.gaussian_of(r.key),
+                    // Linked runs come later than the run they link to, which is resolved.
+                    (u32::MAX, at) => runs[at as usize].gaussian,
+                    (gi, _) => gi,
+                };
+                // New voxels were looked up before this frame added any Gaussian: resolved
+                // here, in order, for the runs that link to this one.
+                runs[i].gaussian = gi;
+                let conf = score_of.get(&r.object).copied().unwrap_or(0.0);
+                self.merge_into(gi, &r.run, r.object, conf);
+                self.update_splat(gi);
+            }
+            if half == 0 && seam == 1 {
+                // The seam's run was merged as the top half's last: runs below link to it.
+                bufs.1[0].gaussian = bufs.0.last().map_or(u32::MAX, |r| r.gaussian);
+            }
         }
     }
 
@@ -1442,10 +1565,84 @@ mod tests {
         }
         assert!(m.gaussians.len() > 20_000);
         let r = m.render(&cam());
-        let (d, g): (Vec<f32>, Vec<u32>) =
-            m.splat(&cam(), 0, m.gaussians.len()).into_iter().unzip();
+        let mut serial = Vec::new();
+        m.splat(&cam(), 0, m.gaussians.len(), &mut serial);
+        let (d, g): (Vec<f32>, Vec<u32>) = serial
+            .into_iter()
+            .map(|(z, g)| (if z == f32::INFINITY { 0.0 } else { z }, g))
+            .unzip();
         assert_eq!(r.pixels.iter().map(|p| p.0).collect::<Vec<_>>(), d);
         assert_eq!(r.pixels.iter().map(|p| p.1).collect::<Vec<_>>(), g);
+    }
+
+    /// The room sequence's first frames as fusion takes them.
+    fn room_frames(n: usize) -> Vec<FrameData> {
+        use crate::synthetic::{room_objects, synthesise, SynthConfig};
+        let cfg = SynthConfig {
+            frames: n,
+            ..SynthConfig::room()
+        };
+        let k = cfg.intrinsics();
+        synthesise(&room_objects(), &cfg)
+            .into_iter()
+            .map(|f| FrameData {
+                camera: Camera::new(k, f.reported),
+                depth: f.depth.iter().map(|&d| d as f32).collect(),
+                rgb: None,
+                detections: f
+                    .detections
+                    .into_iter()
+                    .map(|(label, score, mask)| Detection {
+                        label,
+                        score,
+                        mask,
+                        embedding: None,
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    fn same_map(a: &Map, b: &Map) -> bool {
+        a.gaussians.iter().eq(b.gaussians.iter())
+            && a.objects.len() == b.objects.len()
+            && a.objects
+                .iter()
+                .zip(&b.objects)
+                .all(|(x, y)| x.label() == y.label() && x.observations == y.observations)
+    }
+
+    #[test]
+    fn frame_buffers_reused_across_maps_and_threads_change_nothing() {
+        // Fusion keeps its per-frame scratch per thread: two maps fused in turn on one thread,
+        // and a map fused on a fresh thread, must equal maps fused alone.
+        let frames = room_frames(4);
+        let fuse_all = |order: &mut dyn Iterator<Item = &FrameData>| {
+            let mut m = Map::new(Params::default());
+            for f in order {
+                m.fuse(f);
+            }
+            m
+        };
+        let forward = fuse_all(&mut frames.iter());
+        let backward = fuse_all(&mut frames.iter().rev());
+        let (mut a, mut b) = (Map::new(Params::default()), Map::new(Params::default()));
+        for (fa, fb) in frames.iter().zip(frames.iter().rev()) {
+            a.fuse(fa);
+            b.fuse(fb);
+        }
+        assert!(same_map(&a, &forward));
+        assert!(same_map(&b, &backward));
+        assert!(
+            !same_map(&forward, &backward),
+            "the orders differ, so should the maps"
+        );
+        let elsewhere = std::thread::scope(|sc| {
+            sc.spawn(|| fuse_all(&mut frames.iter()))
+                .join()
+                .expect("fusing does not panic")
+        });
+        assert!(same_map(&elsewhere, &forward));
     }
 
     #[test]
