@@ -97,7 +97,11 @@ impl CandidateInput {
             .collect();
         let names = ids.iter().map(|s| s.to_string()).collect();
         let priors = ids.iter().map(|id| self.priors[*id]).collect();
-        Ok((Problem::new(names, priors, vec![leg])?, order))
+        let path_costs = vec![order.iter().map(|&i| self.candidates[i].cost).collect()];
+        Ok((
+            Problem::new(names, priors, vec![leg])?.with_path_costs(path_costs)?,
+            order,
+        ))
     }
 
     /// The leaf of the policy for input candidate `i`.
@@ -142,6 +146,18 @@ pub fn policy_tree(
                 .collect();
             json!({"ask": names(batch), "answers": answers})
         }
+        PolicyNode::Stop(flown) => {
+            let rs: Vec<Value> = flown
+                .iter()
+                .enumerate()
+                .map(|(leg, o)| o.map_or(Value::Null, |c| result(leg, c)))
+                .collect();
+            if rs.len() == 1 {
+                json!({"stop": true, "result": rs[0]})
+            } else {
+                json!({"stop": true, "results": rs})
+            }
+        }
         PolicyNode::Truncated => json!({"truncated": true}),
     }
 }
@@ -161,6 +177,7 @@ pub fn navigation(
     run: &Execution,
     expected: f64,
     method: &Method,
+    distance_cost: Option<f64>,
 ) -> Value {
     let legs: Vec<Value> = mission
         .legs
@@ -211,6 +228,12 @@ pub fn navigation(
         "exact": matches!(method, Method::Exact),
         "transcript": transcript,
     });
+    if let Some(mu) = distance_cost {
+        // Value of information: the expectation and this run both count μ × the flown paths.
+        out["distance_cost"] = json!(mu);
+        out["flight_cost"] = json!(run.flight_cost);
+        out["total_cost"] = json!(run.cost + run.flight_cost);
+    }
     if let Method::Greedy(why) = method {
         out["fallback"] = json!(why);
     }

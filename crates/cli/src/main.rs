@@ -138,6 +138,14 @@ struct PolicyCostArgs {
     /// greedy policy is used and the output says so.
     #[arg(long, default_value_t = DEFAULT_MAX_TABLE_ENTRIES)]
     max_table_entries: u64,
+    /// μ: price flying, per metre of the chosen candidate's path cost, in the units of λ1 and
+    /// λ2 (value of information): the robot stops asking and flies the cheapest candidate
+    /// already known to be safe once a question is not worth its cost, and "expected_cost" is
+    /// then questions + μ × path. Without the flag: the paper's policy (ask until the outcome
+    /// is certain). Note that 0 is not the paper's policy: flying is then free, so the robot
+    /// never asks once a known-safe candidate exists.
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    distance_cost: Option<f64>,
 }
 
 impl PolicyCostArgs {
@@ -145,6 +153,7 @@ impl PolicyCostArgs {
         let costs = Costs {
             query: self.query_cost,
             verify: self.verify_cost,
+            distance: self.distance_cost,
         };
         Ok(Solver::new(problem, costs)
             .map_err(BadInput::wrap)?
@@ -310,6 +319,9 @@ fn policy(a: &PolicyArgs) -> Result<()> {
         "exact": matches!(solver.method(), Method::Exact),
         "policy": json::policy_tree(&problem, &tree, &|_, c| input.result(order[c])),
     });
+    if let Some(mu) = solver.costs().distance {
+        out["distance_cost"] = json!(mu);
+    }
     if let Method::Greedy(why) = solver.method() {
         eprintln!("coplan: using the greedy policy: {why}");
         out["fallback"] = json!(why);
@@ -354,7 +366,14 @@ fn navigate(a: &NavigateArgs) -> Result<()> {
         None => execute(&mut solver, &mut terminal::TerminalSource::new(&scene))
             .context("running the query policy")?,
     };
-    let out = json::navigation(&scene, &mission, &run, expected, solver.method());
+    let out = json::navigation(
+        &scene,
+        &mission,
+        &run,
+        expected,
+        solver.method(),
+        solver.costs().distance,
+    );
     print(&out)?;
     let failed: Vec<String> = run
         .outcomes

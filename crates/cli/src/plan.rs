@@ -69,6 +69,12 @@ pub struct SessionArgs {
     /// λ2: the cost of verifying one object.
     #[arg(long, default_value_t = 1.0)]
     pub verify_cost: f64,
+    /// μ: price flying, per metre of path cost, in the units of λ1 and λ2 (value of
+    /// information): stop asking and fly the cheapest known-safe candidate once a question is
+    /// not worth it. Without the flag: the paper's policy. 0 is not the paper's policy (flying is
+    /// then free: the robot never asks once a known-safe candidate exists).
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    pub distance_cost: Option<f64>,
     /// Seed of the random-choice tool ("any will do").
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -86,6 +92,7 @@ impl SessionArgs {
         let costs = Costs {
             query: self.query_cost,
             verify: self.verify_cost,
+            distance: self.distance_cost,
         };
         costs.validate().map_err(BadInput::wrap)?;
         Ok(Config {

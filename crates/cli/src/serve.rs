@@ -55,6 +55,12 @@ pub struct ServeCmd {
     /// Missions planning or waiting for answers at once (more get HTTP 429).
     #[arg(long, default_value_t = 500)]
     max_live_missions: usize,
+    /// μ for missions that do not give `distance_cost`: price flying per metre of path cost, in
+    /// the units of λ1 and λ2 (value of information: stop asking once a question is not worth
+    /// it and fly the cheapest known-safe path). Without it: the paper's policy. 0 is not the
+    /// paper's policy (flying is then free: never ask once a known-safe path exists).
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    distance_cost: Option<f64>,
     /// How long a finished mission stays readable, seconds.
     #[arg(long, default_value_t = 600.0)]
     retention: f64,
@@ -148,7 +154,15 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
             )));
         }
     }
+    if let Some(mu) = a.distance_cost {
+        if !mu.is_finite() || mu < 0.0 {
+            return Err(BadInput::msg(format!(
+                "--distance-cost must be a finite non-negative number, got {mu}"
+            )));
+        }
+    }
     let config = ServerConfig {
+        distance_cost: a.distance_cost,
         tts,
         stt,
         allowed_hosts: a.allowed_host.clone(),

@@ -115,6 +115,98 @@ fn policy_with_cheap_questions_asks_one_object_at_a_time() {
     assert_eq!(v["policy"]["ask"].as_array().expect("ask").len(), 1);
 }
 
+/// The paper arena's leg from the black box to the person: through the net (p = 0.5) or around
+/// it, a little longer.
+fn net_leg() -> (String, f64, f64) {
+    let out = run(
+        &[
+            "candidates",
+            "--scene",
+            &example("scenes/paper-arena.json"),
+            "--from",
+            "black-box",
+            "--to",
+            "person",
+        ],
+        None,
+    );
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).expect("utf8");
+    let v: Value = serde_json::from_str(&text).expect("json");
+    let cost = |i: usize| v["candidates"][i]["cost"].as_f64().expect("cost");
+    assert_eq!(strings(&v["candidates"][0]["hypothesis"]), vec!["net"]);
+    assert!(strings(&v["candidates"][1]["hypothesis"]).is_empty());
+    (text, cost(0), cost(1))
+}
+
+#[test]
+fn distance_cost_asks_about_the_net_only_when_the_detour_is_worth_a_question() {
+    let (cands, through, around) = net_leg();
+    // Asking costs λ1 + λ2 = 11 and saves μ × (around − through) half the time.
+    let threshold = 11.0 / (0.5 * (around - through));
+    let policy = |mu: f64| {
+        ok_json(
+            &[
+                "policy",
+                "--candidates",
+                "-",
+                "--distance-cost",
+                &mu.to_string(),
+            ],
+            Some(&cands),
+        )
+    };
+    let below = policy(threshold * 0.95);
+    assert_eq!(below["policy"]["stop"], true, "{below}");
+    assert_eq!(below["policy"]["result"]["candidate"], 1);
+    let e = below["expected_cost"].as_f64().expect("number");
+    assert!((e - threshold * 0.95 * around).abs() < 1e-6 * e);
+    assert_eq!(below["distance_cost"], threshold * 0.95);
+    let above = policy(threshold * 1.05);
+    assert_eq!(strings(&above["policy"]["ask"]), vec!["net"], "{above}");
+    let e = above["expected_cost"].as_f64().expect("number");
+    let mu = threshold * 1.05;
+    assert!((e - (11.0 + mu * 0.5 * (through + around))).abs() < 1e-6 * e);
+    // Without the flag: the paper's policy, which asks whatever the detour.
+    let paper = ok_json(&["policy", "--candidates", "-"], Some(&cands));
+    assert_eq!(strings(&paper["policy"]["ask"]), vec!["net"]);
+    assert_eq!(paper["expected_cost"], 11.0);
+    assert!(paper.get("distance_cost").is_none());
+    // 0 is not the paper's policy: flying is free, so nothing is asked.
+    assert_eq!(policy(0.0)["policy"]["stop"], true);
+    bad(
+        &["policy", "--candidates", "-", "--distance-cost", "-1"],
+        &cands,
+        "`distance_cost` must be a finite non-negative number",
+    );
+}
+
+#[test]
+fn navigate_with_a_distance_cost_flies_around_the_net_without_asking() {
+    let v = ok_json(
+        &[
+            "navigate",
+            "--scene",
+            &example("scenes/paper-arena.json"),
+            "--from",
+            "black-box",
+            "--to",
+            "person",
+            "--truth",
+            &example("truth/paper-arena.json"),
+            "--distance-cost",
+            "1",
+        ],
+        None,
+    );
+    assert_eq!(v["queries"], 0, "{v}");
+    let (_, _, around) = net_leg();
+    assert!((v["flight_cost"].as_f64().expect("number") - around).abs() < 1e-6);
+    assert_eq!(v["total_cost"], v["flight_cost"]);
+    assert!(strings(&v["legs"][0]["hypothesis"]).is_empty());
+    assert!((v["legs"][0]["cost"].as_f64().expect("cost") - around).abs() < 1e-6);
+}
+
 #[test]
 fn policy_fallback_is_reported() {
     let input = r#"{"candidates": [{"cost": 1, "hypothesis": ["a"]}, {"cost": 2, "hypothesis": ["b"]}],

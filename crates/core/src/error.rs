@@ -153,10 +153,23 @@ pub enum PolicyError {
         /// The object.
         id: String,
     },
-    /// λ1 or λ2 negative or not finite.
+    /// A candidate's path cost that is not finite, negative, or below the previous candidate's
+    /// (candidates come in cost order).
+    #[error(
+        "leg {leg}, candidate {candidate}: path cost must be finite, non-negative and no less than the previous candidate's, got {value}"
+    )]
+    BadPathCost {
+        /// The leg.
+        leg: usize,
+        /// The candidate (in cost order).
+        candidate: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// λ1, λ2 or μ negative or not finite.
     #[error("`{name}` must be a finite non-negative number, got {value}")]
     BadCostParameter {
-        /// `query_cost` or `verify_cost`.
+        /// `query_cost`, `verify_cost` or `distance_cost`.
         name: &'static str,
         /// The value given.
         value: f64,

@@ -174,8 +174,18 @@ impl Mission {
             .map(|&o| scene.objects[o].id.clone())
             .collect();
         let priors = objects.iter().map(|&o| scene.objects[o].passable).collect();
+        // The path costs (metres, what the A* minimised) price flying for the value of
+        // information; the candidates come cheapest first.
+        let path_costs = legs
+            .iter()
+            .map(|l| l.set.candidates.iter().map(|c| c.cost).collect())
+            .collect();
         let problem = Problem::new(names, priors, hyps)
-            .expect("scene priors are validated probabilities and the object count is checked");
+            .and_then(|p| p.with_path_costs(path_costs))
+            .expect(
+                "scene priors are validated probabilities, the object count is checked and the \
+                 candidates come in cost order",
+            );
         Ok(Mission {
             legs,
             problem,

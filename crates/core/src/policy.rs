@@ -40,13 +40,20 @@ pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
 
 const SEP: u64 = u64::MAX;
 
-/// λ1 and λ2 of the paper.
+/// λ1 and λ2 of the paper, and optionally a price on flying (value of information).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Costs {
     /// λ1: the cost of asking one question (one batch), default 10.
     pub query: f64,
     /// λ2: the cost of verifying one object in a batch, default 1.
     pub verify: f64,
+    /// μ: the cost of flying per unit of a candidate's path cost, in the units of λ1 and λ2.
+    /// `None` (the default) is the paper's policy: questions only, asked until every leg's
+    /// outcome is certain. With `Some(μ)` the objective is questions + μ × the flown paths' cost,
+    /// and at any belief the robot may stop asking and fly each leg's cheapest candidate already
+    /// known to be safe. `Some(0.0)` is not the paper's policy: flying is then free, so the robot
+    /// never asks once every leg has a known-safe candidate.
+    pub distance: Option<f64>,
 }
 
 impl Default for Costs {
@@ -54,6 +61,7 @@ impl Default for Costs {
         Costs {
             query: 10.0,
             verify: 1.0,
+            distance: None,
         }
     }
 }
@@ -61,7 +69,11 @@ impl Default for Costs {
 impl Costs {
     /// Checks both are finite and non-negative.
     pub fn validate(&self) -> Result<(), PolicyError> {
-        for (name, value) in [("query_cost", self.query), ("verify_cost", self.verify)] {
+        for (name, value) in [
+            ("query_cost", self.query),
+            ("verify_cost", self.verify),
+            ("distance_cost", self.distance.unwrap_or(0.0)),
+        ] {
             if !value.is_finite() || value < 0.0 {
                 return Err(PolicyError::BadCostParameter { name, value });
             }
@@ -82,6 +94,8 @@ pub struct Problem {
     names: Vec<String>,
     priors: Vec<f64>,
     legs: Vec<Vec<u64>>,
+    /// Per leg, each candidate's path cost (what the A* minimised); all 0 unless given.
+    path_costs: Vec<Vec<f64>>,
 }
 
 impl Problem {
@@ -107,7 +121,7 @@ impl Problem {
                 });
             }
         }
-        let legs = legs
+        let legs: Vec<Vec<u64>> = legs
             .into_iter()
             .map(|leg| {
                 leg.into_iter()
@@ -120,11 +134,45 @@ impl Problem {
                     .collect()
             })
             .collect();
+        let path_costs = legs.iter().map(|l| vec![0.0; l.len()]).collect();
         Ok(Problem {
             names,
             priors,
             legs,
+            path_costs,
         })
+    }
+
+    /// Sets each candidate's path cost, `costs[leg][candidate]`, for the value-of-information
+    /// objective ([`Costs::distance`]). Each must be finite, non-negative and no less than the
+    /// previous candidate's (the candidates are in cost order: the reduction of belief states
+    /// relies on it).
+    pub fn with_path_costs(mut self, costs: Vec<Vec<f64>>) -> Result<Problem, PolicyError> {
+        assert_eq!(
+            costs.iter().map(Vec::len).collect::<Vec<_>>(),
+            self.legs.iter().map(Vec::len).collect::<Vec<_>>(),
+            "one path cost per candidate"
+        );
+        for (leg, cs) in costs.iter().enumerate() {
+            let mut previous = 0.0;
+            for (candidate, &value) in cs.iter().enumerate() {
+                if !value.is_finite() || value < previous {
+                    return Err(PolicyError::BadPathCost {
+                        leg,
+                        candidate,
+                        value,
+                    });
+                }
+                previous = value;
+            }
+        }
+        self.path_costs = costs;
+        Ok(self)
+    }
+
+    /// Per leg, each candidate's path cost.
+    pub fn path_costs(&self) -> &[Vec<f64>] {
+        &self.path_costs
     }
 
     /// Object names.
@@ -155,20 +203,42 @@ impl Problem {
         b
     }
 
-    /// The residual structure of a belief (the memo key of the DP).
-    fn key(&self, b: Belief) -> Vec<u64> {
+    /// The residual structure of a belief (the memo key of the DP); with `tagged`, each residual
+    /// follows its candidate's index (the value of information depends on which candidate a
+    /// residual belongs to, through its path cost).
+    fn key(&self, b: Belief, tagged: bool) -> Vec<u64> {
         let mut out = Vec::new();
         for leg in &self.legs {
-            reduce_into(leg.iter().copied(), b, &mut out);
+            reduce_into(leg.iter().copied().enumerate(), b, &mut out, tagged);
             out.push(SEP);
         }
         out
+    }
+
+    /// Per leg, the cheapest candidate known to be safe under `b` (every object of its
+    /// hypothesis answered passable), or `None` when none is.
+    pub fn known_safe(&self, b: Belief) -> Vec<Option<usize>> {
+        self.legs
+            .iter()
+            .map(|leg| leg.iter().position(|&h| h & !b.passable == 0))
+            .collect()
     }
 
     /// Per leg, the candidate T picks when the belief has settled that leg, or `None` for "no
     /// safe path"; the outer `None` while some leg is still open.
     pub fn outcomes(&self, b: Belief) -> Option<Vec<Option<usize>>> {
         self.legs.iter().map(|leg| leg_outcome(leg, b)).collect()
+    }
+
+    /// Per leg, whether some candidate is still possible but not known safe (the leg is open
+    /// for the value of information).
+    fn outcomes_partial(&self, b: Belief) -> Vec<bool> {
+        self.legs
+            .iter()
+            .map(|leg| {
+                leg.iter().all(|&h| h & !b.passable != 0) && leg.iter().any(|&h| h & b.blocked == 0)
+            })
+            .collect()
     }
 
     /// T itself: per leg, the cheapest candidate whose hypothesis holds under a full truth
@@ -182,7 +252,7 @@ impl Problem {
 
     /// The objects whose answer can still change some leg's outcome.
     pub fn relevant(&self, b: Belief) -> u64 {
-        relevant_of(&self.key(b))
+        relevant_of(&self.key(b, false))
     }
 }
 
@@ -238,16 +308,39 @@ fn leg_outcome(leg: &[u64], b: Belief) -> Option<Option<usize>> {
     }
 }
 
-/// Appends a leg's reduced residual list under belief `b` to `out`.
-fn reduce_into(leg: impl Iterator<Item = u64>, b: Belief, out: &mut Vec<u64>) {
+/// Marks a key word that holds a candidate index, not a residual (residuals use bits 0..63 and
+/// the separator is all ones).
+const TAG: u64 = 1 << 63;
+
+/// Whether a key word is a residual (not a separator or a candidate tag).
+#[inline]
+fn is_residual(w: u64) -> bool {
+    w & TAG == 0
+}
+
+/// Appends a leg's reduced residual list under belief `b` to `out`, from its (candidate index,
+/// hypothesis or residual) pairs; with `tagged` each residual follows `TAG | index`.
+///
+/// A candidate is dropped when an earlier (no more expensive) one's residual is a subset of
+/// its own: whenever it would be known safe, so would the earlier one, and the paper's T never
+/// picks it either. The list ends at the first empty residual (a candidate known safe).
+fn reduce_into(
+    leg: impl Iterator<Item = (usize, u64)>,
+    b: Belief,
+    out: &mut Vec<u64>,
+    tagged: bool,
+) {
     let start = out.len();
-    for h in leg {
+    for (i, h) in leg {
         if h & b.blocked != 0 {
             continue;
         }
         let r = h & !b.passable;
-        if out[start..].iter().any(|&q| q & !r == 0) {
+        if out[start..].iter().any(|&q| is_residual(q) && q & !r == 0) {
             continue; // an earlier residual is a subset: this candidate is never chosen
+        }
+        if tagged {
+            out.push(TAG | i as u64);
         }
         out.push(r);
         if r == 0 {
@@ -257,7 +350,28 @@ fn reduce_into(leg: impl Iterator<Item = u64>, b: Belief, out: &mut Vec<u64>) {
 }
 
 fn relevant_of(key: &[u64]) -> u64 {
-    key.iter().filter(|&&m| m != SEP).fold(0, |a, &m| a | m)
+    key.iter()
+        .filter(|&&m| is_residual(m))
+        .fold(0, |a, &m| a | m)
+}
+
+/// One leg of a key as (candidate index, residual) pairs (index 0 throughout when untagged).
+fn leg_pairs(leg: &[u64]) -> impl Iterator<Item = (usize, u64)> + '_ {
+    let mut index = 0usize;
+    leg.iter().filter_map(move |&w| {
+        if is_residual(w) {
+            Some((index, w))
+        } else {
+            index = (w & !TAG) as usize;
+            None
+        }
+    })
+}
+
+/// The legs of a key (without their separators).
+fn key_legs(key: &[u64]) -> impl Iterator<Item = &[u64]> {
+    key.split(|&w| w == SEP)
+        .take(key.iter().filter(|&&w| w == SEP).count())
 }
 
 fn is_terminal(key: &[u64]) -> bool {
@@ -265,6 +379,9 @@ fn is_terminal(key: &[u64]) -> bool {
     let mut count = 0usize;
     let mut zero = true;
     for &m in key {
+        if m != SEP && !is_residual(m) {
+            continue; // a candidate tag
+        }
         if m == SEP {
             if count > 1 || (count == 1 && !zero) {
                 return false;
@@ -279,7 +396,7 @@ fn is_terminal(key: &[u64]) -> bool {
     true
 }
 
-/// Applies the answer `object = passable` to a residual structure.
+/// Applies the answer `object = passable` to a residual structure (tagged or not).
 fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
     let bit = 1u64 << object;
     let b = if passable {
@@ -293,14 +410,11 @@ fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
             blocked: bit,
         }
     };
+    let tagged = key.iter().any(|&w| w != SEP && !is_residual(w));
     let mut out = Vec::with_capacity(key.len());
-    let mut leg_start = 0;
-    for (i, &m) in key.iter().enumerate() {
-        if m == SEP {
-            reduce_into(key[leg_start..i].iter().copied(), b, &mut out);
-            out.push(SEP);
-            leg_start = i + 1;
-        }
+    for leg in key_legs(key) {
+        reduce_into(leg_pairs(leg), b, &mut out, tagged);
+        out.push(SEP);
     }
     out
 }
@@ -382,7 +496,7 @@ impl<'p> Solver<'p> {
     /// Solves from `belief` and returns the expected interaction cost V. Falls back to the
     /// greedy policy (see [`Solver::method`]) when the exact DP is out of bounds.
     pub fn solve(&mut self, belief: Belief) -> f64 {
-        let key = self.problem.key(belief);
+        let key = self.problem.key(belief, self.priced());
         if matches!(self.method, Method::Exact) {
             let k = relevant_of(&key).count_ones() as usize;
             if k > self.exact_limit {
@@ -420,7 +534,7 @@ impl<'p> Solver<'p> {
     /// The batch to ask at `belief` (object indices, ascending); empty when every leg is
     /// settled. Solves first if needed.
     pub fn batch(&mut self, belief: Belief) -> Vec<usize> {
-        let key = self.problem.key(belief);
+        let key = self.problem.key(belief, self.priced());
         if is_terminal(&key) {
             return Vec::new();
         }
@@ -438,9 +552,41 @@ impl<'p> Solver<'p> {
                     _ => greedy_batch(&key),
                 }
             }
-            Method::Greedy(_) => greedy_batch(&key),
+            Method::Greedy(_) => {
+                // With a price on distance the greedy policy, too, stops where flying a known
+                // safe path is no dearer than going on asking.
+                if self.priced() && self.stop_cost(&key) <= self.greedy_value(&key) {
+                    0
+                } else {
+                    greedy_batch(&key)
+                }
+            }
         };
         bits(mask).collect()
+    }
+
+    /// Whether distance has a price (the value-of-information objective).
+    fn priced(&self) -> bool {
+        self.costs.distance.is_some()
+    }
+
+    /// What stopping now costs under the value-of-information objective: per leg 0 when no
+    /// candidate can be safe, μ × the path cost of its cheapest known-safe candidate when there
+    /// is one, and +∞ (stopping is not allowed) while a leg has neither. Always +∞ for the
+    /// paper's policy, whose only stop is the terminal state.
+    fn stop_cost(&self, key: &[u64]) -> f64 {
+        let Some(mu) = self.costs.distance else {
+            return f64::INFINITY;
+        };
+        let mut total = 0.0;
+        for (leg, residuals) in key_legs(key).enumerate() {
+            match leg_pairs(residuals).last() {
+                None => {}
+                Some((c, 0)) => total += mu * self.problem.path_costs[leg][c],
+                Some(_) => return f64::INFINITY,
+            }
+        }
+        total
     }
 
     fn intern(&mut self, key: Vec<u64>) -> u32 {
@@ -465,8 +611,9 @@ impl<'p> Solver<'p> {
             return Ok(id);
         }
         let key = self.nodes[id as usize].key.clone();
+        let stop = self.stop_cost(&key);
         if is_terminal(&key) {
-            self.nodes[id as usize].table = vec![0.0];
+            self.nodes[id as usize].table = vec![if stop.is_finite() { stop } else { 0.0 }];
             return Ok(id);
         }
         let rel = self.nodes[id as usize].rel;
@@ -542,6 +689,12 @@ impl<'p> Solver<'p> {
                 best_i = i;
             }
         }
+        // Value of information: stop and fly when that is no dearer than the best question
+        // (ties go to stopping: fewer questions). `best` 0 marks the stop.
+        if stop <= best_v + 1e-12 * (1.0 + best_v.abs()) {
+            best_v = stop;
+            best_i = 0;
+        }
         table[0] = best_v;
         let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
         let node = &mut self.nodes[id as usize];
@@ -551,8 +704,9 @@ impl<'p> Solver<'p> {
     }
 
     fn greedy_value(&mut self, key: &[u64]) -> f64 {
+        let stop = self.stop_cost(key);
         if is_terminal(key) {
-            return 0.0;
+            return if stop.is_finite() { stop } else { 0.0 };
         }
         if let Some(&v) = self.greedy_memo.get(key) {
             return v;
@@ -572,7 +726,7 @@ impl<'p> Solver<'p> {
                 expect += prob * self.greedy_value(&k);
             }
         }
-        let v = self.costs.batch(batch.len()) + expect;
+        let v = (self.costs.batch(batch.len()) + expect).min(stop);
         self.greedy_memo.insert(key.into(), v);
         v
     }
@@ -585,6 +739,9 @@ fn greedy_batch(key: &[u64]) -> u64 {
     let mut count = 0;
     let mut first_mask = 0;
     for &m in key {
+        if m != SEP && !is_residual(m) {
+            continue; // a candidate tag
+        }
         if m == SEP {
             if count > 1 || (count == 1 && first_mask != 0) {
                 mask |= first_mask;
@@ -626,6 +783,9 @@ pub enum PolicyNode {
         /// Disjoint, exhaustive partial answers (objects not named do not matter there).
         branches: Vec<Branch>,
     },
+    /// Value of information: stop asking and fly, per leg, this candidate (known safe), or
+    /// nothing for a leg with no safe path, although the paper's T is not settled yet.
+    Stop(Vec<Option<usize>>),
     /// The tree was cut here to bound its size.
     Truncated,
 }
@@ -664,6 +824,9 @@ impl Solver<'_> {
             return PolicyNode::Done(out);
         }
         let batch = self.batch(belief);
+        if batch.is_empty() {
+            return PolicyNode::Stop(self.problem.known_safe(belief));
+        }
         let mut branches = Vec::new();
         self.answer_tree(&batch, 0, belief, belief, &mut branches, budget);
         PolicyNode::Ask { batch, branches }
@@ -808,6 +971,8 @@ pub struct Execution {
     pub verified: usize,
     /// Interaction cost Σ λ1 + |U|·λ2.
     pub cost: f64,
+    /// With a price on distance: μ × the path cost of the candidates flown (0 otherwise).
+    pub flight_cost: f64,
     /// Every question and answer.
     pub turns: Vec<Turn>,
     /// The final belief.
@@ -847,6 +1012,9 @@ impl<'s, 'p> Run<'s, 'p> {
             return None;
         }
         let batch = self.solver.batch(self.belief);
+        if batch.is_empty() && self.solver.priced() {
+            return None; // the value of information says stop and fly a known-safe path
+        }
         // Relevant objects of an open state are never empty, and the policy asks only unknown
         // objects; this guards the loop's progress all the same.
         assert!(
@@ -886,14 +1054,40 @@ impl<'s, 'p> Run<'s, 'p> {
         Ok(())
     }
 
-    /// The result, once every leg is settled.
-    pub fn finish(self) -> Option<Execution> {
-        let outcomes = self.solver.problem().outcomes(self.belief)?;
+    /// The result, once every leg is settled (or, with a price on distance, once the policy
+    /// stops asking: each leg then flies its cheapest known-safe candidate).
+    pub fn finish(mut self) -> Option<Execution> {
+        let problem = self.solver.problem();
+        let (outcomes, flight_cost) = match self.solver.costs().distance {
+            None => (problem.outcomes(self.belief)?, 0.0),
+            Some(mu) => {
+                if self.next_batch().is_some() {
+                    return None;
+                }
+                let problem = self.solver.problem();
+                let flown = problem.known_safe(self.belief);
+                // A leg without a known-safe candidate stops only when none can be safe.
+                if flown
+                    .iter()
+                    .zip(problem.outcomes_partial(self.belief))
+                    .any(|(f, open)| f.is_none() && open)
+                {
+                    return None;
+                }
+                let cost: f64 = flown
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(leg, c)| c.map(|c| problem.path_costs()[leg][c]))
+                    .sum();
+                (flown, mu * cost)
+            }
+        };
         Some(Execution {
             outcomes,
             queries: self.queries,
             verified: self.verified,
             cost: self.cost,
+            flight_cost,
             turns: self.turns,
             belief: self.belief,
         })

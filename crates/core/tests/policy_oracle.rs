@@ -71,6 +71,78 @@ fn brute_force(p: &Problem, c: Costs, b: Belief) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The value-of-information Bellman equation over {0, 1, unknown}^n, written from the issue's
+/// definition with no reduction: V(b) = min(stop(b), min over non-empty batches U of unknown
+/// objects of λ1 + |U|λ2 + E V(b′)), where stop(b) sums per leg 0 when every candidate holds a
+/// known-blocked object, μ × the path cost of the cheapest candidate whose objects are all known
+/// passable when there is one, and is +∞ otherwise.
+fn brute_force_voi(p: &Problem, c: Costs, b: Belief) -> f64 {
+    let mu = c.distance.expect("a price on distance");
+    let mut stop = 0.0;
+    for (leg, hyps) in p.legs().iter().enumerate() {
+        if let Some(k) = hyps.iter().position(|&h| h & !b.passable == 0) {
+            stop += mu * p.path_costs()[leg][k];
+        } else if hyps.iter().any(|&h| h & b.blocked == 0) {
+            stop = f64::INFINITY;
+        }
+    }
+    let unknown: Vec<usize> = (0..p.names().len()).filter(|&i| !b.known(i)).collect();
+    let ask = subsets_of(&unknown)
+        .map(|u| {
+            let e: f64 = (0u64..1 << u.len())
+                .map(|m| {
+                    let (nb, prob) = answers(b, &u, m, p.priors());
+                    if prob == 0.0 {
+                        0.0
+                    } else {
+                        prob * brute_force_voi(p, c, nb)
+                    }
+                })
+                .sum();
+            c.batch(u.len()) + e
+        })
+        .fold(f64::INFINITY, f64::min);
+    stop.min(ask)
+}
+
+/// Problems with path costs: per leg ascending costs from random increments.
+fn priced_problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
+    (
+        problem_strategy(max_n),
+        prop::collection::vec(0.0..8.0f64, 12),
+    )
+        .prop_map(|(p, steps)| {
+            let mut k = 0;
+            let costs = p
+                .legs()
+                .iter()
+                .map(|leg| {
+                    let mut total = 2.0;
+                    leg.iter()
+                        .map(|_| {
+                            total += steps[k % steps.len()];
+                            k += 1;
+                            total
+                        })
+                        .collect()
+                })
+                .collect();
+            p.with_path_costs(costs).expect("ascending costs")
+        })
+}
+
+fn priced_costs_strategy() -> impl Strategy<Value = Costs> {
+    (
+        prop_oneof![Just((10.0, 1.0)), (0.0..20.0f64, 0.0..5.0f64)],
+        prop_oneof![Just(0.0), 0.0..10.0f64],
+    )
+        .prop_map(|((query, verify), mu)| Costs {
+            query,
+            verify,
+            distance: Some(mu),
+        })
+}
+
 /// Every policy tree's expected cost, enumerated (the cross product of the children's trees).
 fn all_tree_costs(p: &Problem, c: Costs, b: Belief) -> Vec<f64> {
     if outcomes_over_completions(p, b) == 1 {
@@ -116,7 +188,7 @@ fn problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
 fn costs_strategy() -> impl Strategy<Value = Costs> {
     prop_oneof![
         2 => Just(Costs::default()),
-        1 => (0.0..20.0f64, 0.0..5.0f64).prop_map(|(query, verify)| Costs { query, verify }),
+        1 => (0.0..20.0f64, 0.0..5.0f64).prop_map(|(query, verify)| Costs { query, verify, distance: None }),
     ]
 }
 
@@ -130,6 +202,53 @@ proptest! {
         let v = s.solve(b);
         let bf = brute_force(&p, c, b);
         prop_assert!((v - bf).abs() <= 1e-9 * (1.0 + bf), "dp {} vs brute force {}", v, bf);
+    }
+
+    #[test]
+    fn value_of_information_equals_brute_force(
+        p in priced_problem_strategy(6),
+        c in priced_costs_strategy(),
+    ) {
+        let b = p.initial_belief();
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(b);
+        let bf = brute_force_voi(&p, c, b);
+        prop_assert!((v - bf).abs() <= 1e-9 * (1.0 + bf), "dp {} vs brute force {}", v, bf);
+        // The greedy fallback with stopping is a policy too: never below the optimum.
+        let greedy = Solver::new(&p, c).expect("solver").exact_limit(0).solve(b);
+        prop_assert!(greedy + 1e-9 >= v, "greedy {} below the optimum {}", greedy, v);
+    }
+
+    #[test]
+    fn value_of_information_runs_average_to_expected_and_fly_known_safe_paths(
+        p in priced_problem_strategy(5),
+        c in priced_costs_strategy(),
+    ) {
+        // E over all truths of (questions + μ × flown path) equals V; every flown candidate's
+        // objects were answered passable (or were certain).
+        let n = p.names().len();
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(p.initial_belief());
+        let mut mean = 0.0;
+        for truth in 0u64..1 << n {
+            let prob: f64 = (0..n).map(|i| {
+                let q = p.priors()[i];
+                if truth >> i & 1 == 1 { q } else { 1.0 - q }
+            }).product();
+            if prob == 0.0 { continue; }
+            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
+            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+            for (leg, out) in run.outcomes.iter().enumerate() {
+                match out {
+                    Some(k) => prop_assert!(p.legs()[leg][*k] & !run.belief.passable == 0,
+                        "leg {} flies candidate {} without every object known passable", leg, k),
+                    None => prop_assert!(p.legs()[leg].iter().all(|&h| h & run.belief.blocked != 0),
+                        "leg {} gives up while a candidate may be safe", leg),
+                }
+            }
+            mean += prob * (run.cost + run.flight_cost);
+        }
+        prop_assert!((mean - v).abs() <= 1e-9 * (1.0 + v), "mean {} vs V {}", mean, v);
     }
 
     #[test]

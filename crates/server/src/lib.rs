@@ -80,6 +80,9 @@ pub struct ServerConfig {
     pub header_timeout: Duration,
     /// How episodes' intent beliefs mix their evidence unless a request says otherwise.
     pub evidence: coplan_core::intent::Evidence,
+    /// μ, the price of flying per metre of path cost, for missions whose request does not give
+    /// `distance_cost` (`None`: the paper's policy; see [`coplan_core::Costs::distance`]).
+    pub distance_cost: Option<f64>,
 }
 
 impl ServerConfig {
@@ -87,7 +90,8 @@ impl ServerConfig {
     /// layouts, speech in the browser, answers waited for 30 minutes, 2 session threads, no
     /// extra allowed hosts, 500 live missions, 16 live episodes, finished ones kept 10 minutes
     /// and at most 1000 of them, scenes of at most 2000 objects, 8 s per request and 5 s for
-    /// its headers, the paper's raw-evidence belief.
+    /// its headers, the paper's raw-evidence belief, the paper's query policy (no price on
+    /// distance).
     pub fn new(scene: Scene, token: impl Into<String>) -> ServerConfig {
         ServerConfig {
             scene,
@@ -106,6 +110,7 @@ impl ServerConfig {
             request_timeout: Duration::from_secs(8),
             header_timeout: Duration::from_secs(5),
             evidence: coplan_core::intent::Evidence::Raw,
+            distance_cost: None,
         }
     }
 }

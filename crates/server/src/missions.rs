@@ -87,6 +87,10 @@ struct MissionReq {
     /// The instruction came from speech recognition (a "through X" in it is read back).
     #[serde(default)]
     spoken: bool,
+    /// μ, the price of flying per metre of path cost (value of information); absent: the
+    /// server's default (`coplan serve --distance-cost`).
+    #[serde(default)]
+    distance_cost: Option<f64>,
 }
 
 /// `POST /api/missions`: starts the dialogue.
@@ -104,6 +108,14 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             .parse::<Strategy>()
             .map_err(|e| bad(format!("`strategy`: {e}")))?,
     };
+    let distance = req.distance_cost.or(s.config.distance_cost);
+    if let Some(mu) = distance {
+        if !mu.is_finite() || mu < 0.0 {
+            return Err(bad(format!(
+                "`distance_cost` must be a finite non-negative number, got {mu}"
+            )));
+        }
+    }
     s.sweep();
     let live = s
         .missions
@@ -167,6 +179,10 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             let config = Config {
                 strategy,
                 spoken_instruction,
+                costs: coplan_core::Costs {
+                    distance,
+                    ..coplan_core::Costs::default()
+                },
                 ..Config::default()
             };
             let mut model = Offline::new();

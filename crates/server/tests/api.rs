@@ -148,6 +148,37 @@ fn whole_mode1_dialogue_over_the_api() {
 }
 
 #[test]
+fn a_mission_with_a_price_on_distance_flies_around_the_net_without_asking() {
+    let base = start(Stt::Browser);
+    let instruction = "Get the medicine from the box and deliver it to the person";
+    let (code, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": instruction, "distance_cost": -1}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400, "{r}");
+    let (code, r) = post(
+        &base,
+        "/api/missions",
+        json!({"instruction": instruction, "distance_cost": 1}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    let id = r["id"].as_u64().expect("id");
+    let s = wait(&base, id, asking);
+    assert_eq!(s["question"]["topic"]["kind"], "target");
+    assert_eq!(answer(&base, id, "the black one"), 200);
+    // The detour around the net is 8 cm: at μ = 1 a question (11) is not worth it.
+    let s = wait(&base, id, |s| s["status"] != "planning" && s["status"] != "asking");
+    assert_eq!(s["status"], "done", "{s}");
+    let transcript = s["transcript"].to_string();
+    assert!(!transcript.contains("passab"), "{transcript}");
+    let legs = s["outcome"]["legs"].as_array().expect("legs");
+    assert!(legs.iter().all(|l| !l.to_string().contains("\"net\"")), "{s}");
+}
+
+#[test]
 fn token_limits_and_errors() {
     let base = start(Stt::Browser);
     let instr = json!({"instruction": "Fly to the person"});
