@@ -170,12 +170,17 @@ fn a_mission_with_a_price_on_distance_flies_around_the_net_without_asking() {
     assert_eq!(s["question"]["topic"]["kind"], "target");
     assert_eq!(answer(&base, id, "the black one"), 200);
     // The detour around the net is 8 cm: at μ = 1 a question (11) is not worth it.
-    let s = wait(&base, id, |s| s["status"] != "planning" && s["status"] != "asking");
+    let s = wait(&base, id, |s| {
+        s["status"] != "planning" && s["status"] != "asking"
+    });
     assert_eq!(s["status"], "done", "{s}");
     let transcript = s["transcript"].to_string();
     assert!(!transcript.contains("passab"), "{transcript}");
     let legs = s["outcome"]["legs"].as_array().expect("legs");
-    assert!(legs.iter().all(|l| !l.to_string().contains("\"net\"")), "{s}");
+    assert!(
+        legs.iter().all(|l| !l.to_string().contains("\"net\"")),
+        "{s}"
+    );
 }
 
 #[test]
