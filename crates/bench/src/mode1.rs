@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use coplan_core::random::{random_scene, SplitMix64};
-use coplan_core::{ObjectKind, Scene};
+use coplan_core::{Costs, ObjectKind, Scene};
 use coplan_dialogue::{
     evaluate, run_session, Config, KnowledgeBase, NoRecord, Offline, ScriptedHuman, Strategy, Truth,
 };
@@ -121,10 +121,16 @@ fn fingerprint(o: &coplan_dialogue::Outcome) -> String {
 
 /// Runs one scenario with one method.
 pub fn run_one(s: &Scenario, method: Strategy, seed: u64) -> Run {
+    run_with(s, method, seed, Costs::default())
+}
+
+/// Runs one scenario with one method and the given costs (λ1, λ2 and the price on distance).
+pub fn run_with(s: &Scenario, method: Strategy, seed: u64, costs: Costs) -> Run {
     let mut human = ScriptedHuman::new(s.truth.clone(), &s.scene);
     let config = Config {
         strategy: method,
         seed,
+        costs,
         ..Config::default()
     };
     let result = run_session(
@@ -407,4 +413,106 @@ pub fn expected_vs_realised(runs: &[Run]) -> Vec<(String, usize, f64, f64)> {
             })
         })
         .collect()
+}
+
+/// One point of the sweep over the price on distance: the proposed method on every scenario with
+/// `--distance-cost μ` (`mu: None`: the paper's policy, for reference).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct SweepRow {
+    /// μ, or `None` for the paper's policy.
+    pub mu: Option<f64>,
+    /// Runs.
+    pub runs: usize,
+    /// Share of successful runs.
+    pub success_rate: f64,
+    /// Mean passability questions (the ones μ trades against flight).
+    pub traversability_queries: f64,
+    /// Mean questions of any kind.
+    pub queries: f64,
+    /// Mean interaction cost (λ1 and λ2).
+    pub interaction_cost: f64,
+    /// Mean flown path length over complete runs, metres.
+    pub path_length: f64,
+}
+
+/// The sweep: the proposed method on every scenario (seed 0) for the paper's policy and for
+/// each μ in `mus`, on `jobs` threads; `tick` after each run.
+pub fn distance_sweep(
+    scenarios: &[Scenario],
+    mus: &[f64],
+    jobs: usize,
+    tick: impl Fn() + Sync,
+) -> Vec<SweepRow> {
+    let points: Vec<Option<f64>> = std::iter::once(None)
+        .chain(mus.iter().map(|&m| Some(m)))
+        .collect();
+    let work: Vec<(usize, Option<f64>)> = points
+        .iter()
+        .flat_map(|&mu| (0..scenarios.len()).map(move |i| (i, mu)))
+        .collect();
+    let runs = par_map(
+        &work,
+        jobs,
+        |&(i, mu)| {
+            let costs = Costs {
+                distance: mu,
+                ..Costs::default()
+            };
+            run_with(&scenarios[i], Strategy::Proposed, 0, costs)
+        },
+        tick,
+    );
+    points
+        .iter()
+        .map(|&mu| {
+            let rs: Vec<&Run> = work
+                .iter()
+                .zip(&runs)
+                .filter(|((_, m), _)| *m == mu)
+                .map(|(_, r)| r)
+                .collect();
+            let complete: Vec<f64> = rs
+                .iter()
+                .filter(|r| r.complete)
+                .map(|r| r.path_length)
+                .collect();
+            SweepRow {
+                mu,
+                runs: rs.len(),
+                success_rate: mean(
+                    &rs.iter()
+                        .map(|r| f64::from(u8::from(r.success)))
+                        .collect::<Vec<_>>(),
+                ),
+                traversability_queries: mean(
+                    &rs.iter()
+                        .map(|r| r.traversability_queries as f64)
+                        .collect::<Vec<_>>(),
+                ),
+                queries: mean(&rs.iter().map(|r| r.queries as f64).collect::<Vec<_>>()),
+                interaction_cost: mean(&rs.iter().map(|r| r.interaction_cost).collect::<Vec<_>>()),
+                path_length: mean(&complete),
+            }
+        })
+        .collect()
+}
+
+/// The sweep as a markdown table.
+pub fn sweep_table(rows: &[SweepRow]) -> String {
+    let mut t = String::from(
+        "| μ | runs | success | passability questions | questions | interaction cost | path length (m) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for r in rows {
+        let mu = r.mu.map_or("paper (none)".to_string(), |m| format!("{m}"));
+        t.push_str(&format!(
+            "| {mu} | {} | {:.0} % | {:.2} | {:.2} | {:.2} | {:.2} |\n",
+            r.runs,
+            100.0 * r.success_rate,
+            r.traversability_queries,
+            r.queries,
+            r.interaction_cost,
+            r.path_length
+        ));
+    }
+    t
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::mode1::Row;
+use crate::mode1::{Row, SweepRow};
 use crate::mode2::Series;
 use crate::BenchError;
 
@@ -96,6 +96,98 @@ pub fn mode1_bars(
     }
     chart
         .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}
+
+/// The sweep over the price on distance: mean passability questions against mean path length,
+/// one point per μ (labelled), joined in μ order, and the paper's policy as a separate marker.
+pub fn distance_sweep(path: &Path, rows: &[SweepRow]) -> Result<(), BenchError> {
+    let finite: Vec<&SweepRow> = rows
+        .iter()
+        .filter(|r| r.path_length.is_finite() && r.traversability_queries.is_finite())
+        .collect();
+    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y1 = 0.0f64;
+    for r in &finite {
+        x0 = x0.min(r.path_length);
+        x1 = x1.max(r.path_length);
+        y1 = y1.max(r.traversability_queries);
+    }
+    if finite.is_empty() {
+        (x0, x1) = (0.0, 1.0);
+    }
+    let pad = ((x1 - x0) * 0.15).max(0.05);
+    let root = SVGBackend::new(path, (760, 460)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "price on distance μ: questions vs path length",
+            ("sans-serif", 20),
+        )
+        .margin(14)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d((x0 - pad)..(x1 + pad), 0.0..(y1 * 1.25).max(0.5))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("mean path length (m)")
+        .y_desc("mean passability questions")
+        .draw()
+        .map_err(err)?;
+    let priced: Vec<&SweepRow> = finite.iter().copied().filter(|r| r.mu.is_some()).collect();
+    let line = COLOURS[2];
+    chart
+        .draw_series(LineSeries::new(
+            priced
+                .iter()
+                .map(|r| (r.path_length, r.traversability_queries)),
+            line.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("--distance-cost μ")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], line.stroke_width(2)));
+    // Several μ often give the same point (the same policies): one label lists them all.
+    let mut points: Vec<((f64, f64), Vec<String>)> = Vec::new();
+    for r in &priced {
+        let at = (r.path_length, r.traversability_queries);
+        let mu = format!("{}", r.mu.unwrap_or(0.0));
+        match points
+            .iter_mut()
+            .find(|(p, _)| (p.0 - at.0).abs() < 1e-9 && (p.1 - at.1).abs() < 1e-9)
+        {
+            Some((_, mus)) => mus.push(mu),
+            None => points.push((at, vec![mu])),
+        }
+    }
+    chart
+        .draw_series(points.iter().map(|(at, mus)| {
+            EmptyElement::at(*at)
+                + Circle::new((0, 0), 4, line.filled())
+                + Text::new(
+                    format!("μ = {}", mus.join(", ")),
+                    (6, -16),
+                    ("sans-serif", 13),
+                )
+        }))
+        .map_err(err)?;
+    let paper = COLOURS[1];
+    chart
+        .draw_series(finite.iter().filter(|r| r.mu.is_none()).map(|r| {
+            EmptyElement::at((r.path_length, r.traversability_queries))
+                + Cross::new((0, 0), 7, paper.stroke_width(2))
+                + Text::new("paper's policy", (10, 2), ("sans-serif", 13))
+        }))
+        .map_err(err)?
+        .label("paper's policy (no price on distance)")
+        .legend(move |(x, y)| Cross::new((x + 6, y), 5, paper.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()

@@ -59,6 +59,16 @@ pub struct Mode1Args {
     /// Seed of the random-scene sweep.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Also sweep the price on distance: the proposed method on every scenario (seed 0) with
+    /// `--distance-cost μ` for each μ given (comma-separated, e.g. 0.5,2,10,50,300) and with the
+    /// paper's policy; a table of questions against path length, and `mode1-distance.svg`.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "MU,MU,…",
+        allow_negative_numbers = true
+    )]
+    distance_sweep: Vec<f64>,
     #[command(flatten)]
     out: OutArgs,
 }
@@ -187,13 +197,28 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
         }
         scenarios.retain(|s| a.only.contains(&s.name));
     }
+    if let Some(mu) = a
+        .distance_sweep
+        .iter()
+        .find(|m| !m.is_finite() || **m < 0.0)
+    {
+        return Err(BadInput::msg(format!(
+            "--distance-sweep: each μ must be a finite non-negative number, got {mu}"
+        )));
+    }
     let seeds: Vec<u64> = (0..a.seeds).collect();
     let methods: Vec<String> = mode1::METHODS
         .iter()
         .map(|m| m.name().to_string())
         .collect();
-    let total =
-        scenarios.len() * methods.len() * seeds.len() + a.random.unwrap_or(0) * methods.len();
+    let sweep_points = if a.distance_sweep.is_empty() {
+        0
+    } else {
+        a.distance_sweep.len() + 1
+    };
+    let total = scenarios.len() * methods.len() * seeds.len()
+        + a.random.unwrap_or(0) * methods.len()
+        + sweep_points * scenarios.len();
     let pb = Progress::new("bench mode1", "runs", total, a.out.quiet);
     let j = jobs(a.out.jobs);
     let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, j, || pb.inc());
@@ -203,6 +228,11 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
             mode1::run_all(&rs, &mode1::METHODS, &[0], j, || pb.inc())
         }
         None => Vec::new(),
+    };
+    let sweep = if a.distance_sweep.is_empty() {
+        Vec::new()
+    } else {
+        mode1::distance_sweep(&scenarios, &a.distance_sweep, j, || pb.inc())
     };
     pb.finish();
     let rows = mode1::summarise(&runs, &methods);
@@ -267,14 +297,25 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
         random_summary = json!({"runs": random_runs, "summary": rrows,
             "expected_vs_realised": evr.iter().map(|(c, n, e, o)| json!({"category": c, "runs": n, "expected": e, "realised": o})).collect::<Vec<_>>()});
     }
+    if !sweep.is_empty() {
+        md.push_str(&format!(
+            "\n## Mode 1: price on distance\n\nThe proposed method on the {} scenarios (seed 0) with `--distance-cost μ` (questions + μ × path, stop asking once a question is not worth it) and with the paper's policy.\n\n{}",
+            scenarios.len(),
+            mode1::sweep_table(&sweep)
+        ));
+    }
     print_out(&md)?;
     if let Some(dir) = &a.out.out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         write_results(
             dir,
             "mode1",
-            json!({"runs": runs, "summary": rows, "disagreements": disagree, "random": random_summary}),
+            json!({"runs": runs, "summary": rows, "disagreements": disagree, "random": random_summary, "distance_sweep": sweep}),
         )?;
+        if !sweep.is_empty() {
+            plot::distance_sweep(&dir.join("mode1-distance.svg"), &sweep)
+                .map_err(anyhow::Error::new)?;
+        }
         write(dir, "mode1.md", &md)?;
         plot::mode1_bars(
             &dir.join("mode1-queries.svg"),

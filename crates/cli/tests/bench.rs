@@ -192,6 +192,61 @@ fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
 }
 
 #[test]
+fn distance_sweep_trades_questions_for_path_length() {
+    let out = tmp("m1-distance");
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args([
+            "bench",
+            "mode1",
+            "--seeds",
+            "1",
+            "--distance-sweep",
+            "0,5,1000",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("price on distance"));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
+            .expect("json");
+    let rows = v["mode1"]["distance_sweep"].as_array().expect("sweep");
+    assert_eq!(rows.len(), 4);
+    assert!(rows[0]["mu"].is_null(), "the paper's policy first");
+    let q = |i: usize| rows[i]["traversability_queries"].as_f64().expect("q");
+    let len = |i: usize| rows[i]["path_length"].as_f64().expect("len");
+    // Free flight asks least and flies furthest; a dear one asks like the paper's policy.
+    assert!(q(1) <= q(2) && q(2) <= q(3), "{rows:?}");
+    assert!(
+        len(1) >= len(2) - 1e-9 && len(2) >= len(3) - 1e-9,
+        "{rows:?}"
+    );
+    assert!(
+        q(1) < q(0),
+        "somewhere a known-safe detour beats a question: {rows:?}"
+    );
+    for r in rows {
+        assert_eq!(
+            r["success_rate"], 1.0,
+            "a price on distance is never unsafe: {r}"
+        );
+    }
+    let svg = std::fs::read_to_string(out.join("mode1-distance.svg")).expect("plot");
+    assert!(svg.contains("<svg") && svg.contains("μ = 5"));
+    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .current_dir(root())
+        .args(["bench", "mode1", "--distance-sweep", "1,-2"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--distance-sweep"));
+}
+
+#[test]
 fn bad_bench_input_is_named() {
     let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
         .current_dir(root())
