@@ -632,35 +632,44 @@ impl<'p> Solver<'p> {
             kids.push([c0, c1]);
         }
         self.used_entries += entries;
-        // Fill G(s, U) for every U ≠ ∅, conditioning on U's lowest object u_j:
+        // Fill G(s, U) for every U ≠ ∅, conditioning on U's highest object u_j:
         //   G(s, U) = p_j · G(s|u_j=1, U∖u_j) + (1 − p_j) · G(s|u_j=0, U∖u_j),
         // where the pending set U∖u_j is re-indexed over the child's relevant objects (objects
         // that became irrelevant drop out: their answers no longer matter). For a fixed j the
-        // entries are U = (t << (j+1)) | 1 << j over the subsets t of the objects above j. Writing
+        // entries are U = t | 1 << j over the subsets t of the objects below j: one contiguous
+        // run of the table. A child's relevant objects are some of the parent's, so those below
+        // u_j are the child's lowest and U∖u_j indexes the start of the child's table: writing
         // t = a | b with a the part still relevant in the child and b the rest, the child index
-        // of U∖u_j is pext(a) shifted past the child's relevant objects below j; enumerating the
-        // subsets a in increasing order makes pext(a) a plain counter, so no bit is remapped.
+        // is pext(a), a plain counter when the subsets a are enumerated in increasing order. Both
+        // the writes and the child reads run forward through memory (conditioning on the lowest
+        // object instead read the children with a stride and was cache-bound).
         let mut table = vec![0.0f64; entries as usize];
         for j in 0..k {
-            let above = k - j - 1;
-            let q_all: u64 = (1u64 << above) - 1;
+            let lower: u64 = (1u64 << j) - 1;
             let p = self.problem.priors[objs[j]];
+            let run = &mut table[1 << j..1 << (j + 1)];
             for (side, w) in [(0usize, 1.0 - p), (1usize, p)] {
                 let child = &self.nodes[kids[j][side] as usize];
                 let crel = child.rel;
-                let below = objs[..j].iter().filter(|&&g| crel >> g & 1 == 1).count();
-                let m: u64 = (0..above)
-                    .filter(|&q| crel >> objs[j + 1 + q] & 1 == 1)
+                let m: u64 = (0..j)
+                    .filter(|&q| crel >> objs[q] & 1 == 1)
                     .fold(0u64, |acc, q| acc | 1 << q);
-                let gone = q_all & !m;
+                let gone = lower & !m;
                 let ct = &child.table;
+                if gone == 0 {
+                    // Every object below u_j is still relevant in the child: entry for entry.
+                    for (t, &g) in run.iter_mut().zip(&ct[..1 << j]) {
+                        *t += w * g;
+                    }
+                    continue;
+                }
                 let mut a = 0u64;
                 let mut c = 0usize;
                 loop {
-                    let val = w * ct[c << below];
+                    let val = w * ct[c];
                     let mut b = 0u64;
                     loop {
-                        table[(((a | b) << (j + 1)) | (1 << j)) as usize] += val;
+                        run[(a | b) as usize] += val;
                         if b == gone {
                             break;
                         }
