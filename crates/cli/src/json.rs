@@ -170,12 +170,33 @@ fn answer_word(a: Answer) -> &'static str {
     }
 }
 
+/// The certificate of a policy's quality: `"lower_bound"` (a sound bound on the optimal
+/// expected cost) and `"gap_percent"` (how far above it the policy's expected cost may be), set
+/// on `out` when a bound is known.
+pub fn add_bound(out: &mut Value, expected: f64, lower_bound: Option<f64>) {
+    if let Some(lb) = lower_bound {
+        out["lower_bound"] = json!(lb);
+        let gap = if expected <= lb {
+            0.0
+        } else if lb > 0.0 {
+            100.0 * (expected - lb) / lb
+        } else {
+            f64::INFINITY
+        };
+        // JSON has no infinity: a zero bound under a positive cost leaves the gap out.
+        if gap.is_finite() {
+            out["gap_percent"] = json!((gap * 1e6).round() / 1e6);
+        }
+    }
+}
+
 /// The output of `coplan navigate`.
 pub fn navigation(
     scene: &Scene,
     mission: &Mission,
     run: &Execution,
     expected: f64,
+    lower_bound: Option<f64>,
     method: &Method,
     distance_cost: Option<f64>,
 ) -> Value {
@@ -234,7 +255,8 @@ pub fn navigation(
         out["flight_cost"] = json!(run.flight_cost);
         out["total_cost"] = json!(run.cost + run.flight_cost);
     }
-    if let Method::Greedy(why) = method {
+    add_bound(&mut out, expected, lower_bound);
+    if let Some(why) = method.fallback_reason() {
         out["fallback"] = json!(why);
     }
     out

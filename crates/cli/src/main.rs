@@ -304,6 +304,17 @@ fn candidates(a: &CandidatesArgs) -> Result<()> {
     )?)
 }
 
+/// Says on standard error which policy stands in for the exact one, and why.
+fn report_fallback(method: &Method) {
+    match method {
+        Method::Exact => {}
+        Method::Bounded(why) => eprintln!(
+            "coplan: using the bounded policy (exact on the cheapest candidates, with a lower bound): {why}"
+        ),
+        Method::Greedy(why) => eprintln!("coplan: using the greedy policy: {why}"),
+    }
+}
+
 fn policy(a: &PolicyArgs) -> Result<()> {
     let text = read_input(&a.candidates)?;
     let input = json::CandidateInput::parse(&text)
@@ -313,6 +324,7 @@ fn policy(a: &PolicyArgs) -> Result<()> {
     let mut solver = a.costs.solver(&problem)?;
     let belief = problem.initial_belief();
     let expected = solver.solve(belief);
+    let lower_bound = solver.lower_bound(belief);
     let tree = solver.tree(belief, a.max_tree_nodes);
     let mut out = json!({
         "expected_cost": expected,
@@ -322,8 +334,9 @@ fn policy(a: &PolicyArgs) -> Result<()> {
     if let Some(mu) = solver.costs().distance {
         out["distance_cost"] = json!(mu);
     }
-    if let Method::Greedy(why) = solver.method() {
-        eprintln!("coplan: using the greedy policy: {why}");
+    json::add_bound(&mut out, expected, lower_bound);
+    report_fallback(solver.method());
+    if let Some(why) = solver.method().fallback_reason() {
         out["fallback"] = json!(why);
     }
     print(&out)
@@ -356,9 +369,8 @@ fn navigate(a: &NavigateArgs) -> Result<()> {
     }
     let mut solver = a.costs.solver(&mission.problem)?;
     let expected = solver.solve(mission.problem.initial_belief());
-    if let Method::Greedy(why) = solver.method() {
-        eprintln!("coplan: using the greedy policy: {why}");
-    }
+    let lower_bound = solver.lower_bound(mission.problem.initial_belief());
+    report_fallback(solver.method());
     let run = match truth {
         Some(t) => {
             execute(&mut solver, &mut ScriptedSource::new(t)).map_err(|e| anyhow::anyhow!("{e}"))?
@@ -371,6 +383,7 @@ fn navigate(a: &NavigateArgs) -> Result<()> {
         &mission,
         &run,
         expected,
+        lower_bound,
         solver.method(),
         solver.costs().distance,
     );

@@ -222,7 +222,26 @@ fn policy_fallback_is_reported() {
         .as_str()
         .expect("reason")
         .contains("exact limit"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bounded"));
+    // The bounded policy certifies itself: a sound lower bound and the gap to it.
+    let (e, lb) = (
+        v["expected_cost"].as_f64().expect("cost"),
+        v["lower_bound"].as_f64().expect("bound"),
+    );
+    assert!(lb <= e && lb > 0.0, "{v}");
+    let gap = v["gap_percent"].as_f64().expect("gap");
+    assert!((gap - 100.0 * (e - lb) / lb).abs() < 1e-4, "{v}");
+    // The exact policy's bound is its own cost; the greedy one's is one question.
+    let exact = ok_json(&["policy", "--candidates", "-"], Some(input));
+    assert_eq!(exact["lower_bound"], exact["expected_cost"]);
+    assert_eq!(exact["gap_percent"], 0.0);
+    let out = run(
+        &["policy", "--candidates", "-", "--exact-limit", "0"],
+        Some(input),
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("greedy"));
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["lower_bound"], 11.0);
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Prints exact-DP statistics (states, table entries, time) for the random decision problems of
 //! the `policy` benchmark, to size the exact limit:
-//! `cargo run --release -p coplan-core --example dpstats -- 12 16`.
+//! `cargo run --release -p coplan-core --example dpstats -- 12 16`; a third number sets the exact
+//! limit (default: none), e.g. `-- 24 24 14` for the bounded fallback with its lower bound.
 #![allow(missing_docs)]
 use coplan_core::random::random_problem;
 use coplan_core::{Costs, Method, Solver};
@@ -10,26 +11,43 @@ fn main() {
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let (lo, hi) = match args.as_slice() {
-        [a, b] => (*a, *b),
-        _ => (8, 14),
+    let (lo, hi, limit) = match args.as_slice() {
+        [a, b] => (*a, *b, 64),
+        [a, b, l, ..] => (*a, *b, *l),
+        _ => (8, 14, 64),
+    };
+    // A fourth and fifth number set λ1 and λ2 (default 10 and 1).
+    let costs = match args.as_slice() {
+        [_, _, _, q, v] => Costs {
+            query: *q as f64,
+            verify: *v as f64,
+            distance: None,
+        },
+        _ => Costs::default(),
     };
     for n in lo..=hi {
         let mut worst = std::time::Duration::ZERO;
         for seed in 100..104 {
             let p = random_problem(seed, n);
             let t = std::time::Instant::now();
-            let mut s = Solver::new(&p, Costs::default())
-                .expect("default costs are valid")
-                .exact_limit(64)
-                .max_table_entries(1 << 29);
+            let mut s = Solver::new(&p, costs)
+                .expect("the costs are valid")
+                .exact_limit(limit)
+                .max_table_entries(if limit == 64 {
+                    1 << 29
+                } else {
+                    coplan_core::policy::DEFAULT_MAX_TABLE_ENTRIES
+                });
             let v = s.solve(p.initial_belief());
+            let lb = s.lower_bound(p.initial_belief());
             let el = t.elapsed();
             worst = worst.max(el);
             let (nodes, entries) = s.stats();
             let exact = matches!(s.method(), Method::Exact);
+            let gap = lb.map_or(f64::NAN, |lb| 100.0 * (v - lb) / lb);
             println!(
-                "n={n} seed={seed} V={v:.3} exact={exact} states={nodes} entries={entries} time={el:.2?}"
+                "n={n} seed={seed} V={v:.3} lower_bound={:.3} gap={gap:.1}% exact={exact} states={nodes} entries={entries} time={el:.2?}",
+                lb.unwrap_or(f64::NAN)
             );
         }
         println!("n={n} worst={worst:.2?}");

@@ -424,8 +424,36 @@ fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
 pub enum Method {
     /// The exact dynamic program.
     Exact,
+    /// Above the exact range: the exact policy of the truncated problem (each leg's cheapest
+    /// candidates, as many as fit in the exact limit), then, should every kept candidate of a
+    /// leg turn out blocked, the exact (or greedy) policy of what remains. The truncated
+    /// problem's exact value is a sound lower bound on the optimum ([`Solver::lower_bound`]).
+    Bounded(String),
     /// The greedy fallback, with the reason.
     Greedy(String),
+}
+
+impl Method {
+    /// Why the policy is not the exact one, if it is not.
+    pub fn fallback_reason(&self) -> Option<&str> {
+        match self {
+            Method::Exact => None,
+            Method::Bounded(why) | Method::Greedy(why) => Some(why),
+        }
+    }
+}
+
+/// The bounded fallback: which candidates the truncated problem keeps, and what it bounds.
+struct Truncation {
+    /// Per leg, the indices of the candidates kept (a prefix of the leg's residual list at the
+    /// belief it was made for).
+    kept: Vec<Vec<usize>>,
+    /// The exact value of the truncated problem at that belief.
+    lower_bound: f64,
+    /// The belief it was made for.
+    root: Belief,
+    /// Values of the bounded policy by (truncated key, full key).
+    memo: FxHashMap<Box<[u64]>, f64>,
 }
 
 struct Node {
@@ -448,6 +476,7 @@ pub struct Solver<'p> {
     index: FxHashMap<Box<[u64]>, u32>,
     greedy_memo: FxHashMap<Box<[u64]>, f64>,
     method: Method,
+    truncation: Option<Truncation>,
 }
 
 struct OverBudget;
@@ -467,6 +496,7 @@ impl<'p> Solver<'p> {
             index: FxHashMap::default(),
             greedy_memo: FxHashMap::default(),
             method: Method::Exact,
+            truncation: None,
         })
     }
 
@@ -499,26 +529,208 @@ impl<'p> Solver<'p> {
         let key = self.problem.key(belief, self.priced());
         if matches!(self.method, Method::Exact) {
             let k = relevant_of(&key).count_ones() as usize;
-            if k > self.exact_limit {
-                self.method = Method::Greedy(format!(
+            let why = if k > self.exact_limit {
+                format!(
                     "{k} relevant objects exceed the exact limit of {}",
                     self.exact_limit
-                ));
+                )
             } else {
                 match self.solve_key(key.clone()) {
                     Ok(id) => return self.nodes[id as usize].table[0],
                     Err(OverBudget) => {
-                        self.method = Method::Greedy(format!(
-                            "the exact DP needed more than {} table entries",
-                            self.max_entries
-                        ));
                         self.nodes.clear();
                         self.index.clear();
+                        self.used_entries = 0;
+                        format!(
+                            "the exact DP needed more than {} table entries",
+                            self.max_entries
+                        )
                     }
+                }
+            };
+            // The paper's objective only: with a price on distance, dropping candidates can
+            // remove a leg's known-safe one, so the truncated value bounds nothing.
+            self.method = if !self.priced() && self.truncate(belief, &key, k) {
+                Method::Bounded(why)
+            } else {
+                Method::Greedy(why)
+            };
+        }
+        if matches!(self.method, Method::Bounded(_)) {
+            let t = self.truncated_key(belief);
+            if let Ok(v) = self.bounded_value(key.clone(), t) {
+                return v;
+            }
+            self.method = Method::Greedy(format!(
+                "the bounded policy needed more than {} table entries",
+                self.max_entries
+            ));
+        }
+        self.greedy_value(&key)
+    }
+
+    /// A sound lower bound on the optimal expected cost from `belief` (solving first): the
+    /// optimum itself when the solver is exact; with the bounded fallback, the exact value of
+    /// the truncated problem (dropping a leg's most expensive candidates can only make the
+    /// outcome easier to settle: any policy for the whole problem settles the truncated one no
+    /// later, asking no more); with the greedy fallback, λ1 + λ2 while some leg is open (at
+    /// least one question about one object). `None` with a price on distance outside the exact
+    /// range (no bound is computed there).
+    pub fn lower_bound(&mut self, belief: Belief) -> Option<f64> {
+        let v = self.solve(belief);
+        match self.method {
+            Method::Exact => Some(v),
+            Method::Bounded(_) => self
+                .truncation
+                .as_ref()
+                .filter(|t| t.root == belief)
+                .map(|t| t.lower_bound),
+            Method::Greedy(_) if self.priced() => None,
+            Method::Greedy(_) => Some(if self.problem.outcomes(belief).is_some() {
+                0.0
+            } else {
+                self.costs.batch(1)
+            }),
+        }
+    }
+
+    /// Chooses the truncation for `belief` (whose untagged key is `key`, with `k` relevant
+    /// objects) and solves it exactly, shrinking it until it fits the table budget; whether one
+    /// did.
+    fn truncate(&mut self, belief: Belief, key: &[u64], k: usize) -> bool {
+        let tagged = self.problem.key(belief, true);
+        let mut limit = self.exact_limit.min(k.saturating_sub(1));
+        while limit > 0 {
+            let Some(kept) = prefix_within(&tagged, limit) else {
+                return false;
+            };
+            let t = truncated(self.problem, &kept, belief);
+            debug_assert!(relevant_of(&t) & !relevant_of(key) == 0);
+            match self.solve_key(t) {
+                Ok(id) => {
+                    self.truncation = Some(Truncation {
+                        kept,
+                        lower_bound: self.nodes[id as usize].table[0],
+                        root: belief,
+                        memo: FxHashMap::default(),
+                    });
+                    return true;
+                }
+                Err(OverBudget) => {
+                    self.nodes.clear();
+                    self.index.clear();
+                    self.used_entries = 0;
+                    limit -= 1;
                 }
             }
         }
-        self.greedy_value(&key)
+        false
+    }
+
+    /// The truncated problem's key at `belief`.
+    fn truncated_key(&self, belief: Belief) -> Vec<u64> {
+        let kept = &self
+            .truncation
+            .as_ref()
+            .expect("a bounded solver has its truncation")
+            .kept;
+        truncated(self.problem, kept, belief)
+    }
+
+    /// The expected cost of the bounded policy from full key `s` whose truncated key is `t`:
+    /// the truncated problem's exact batches while it is open, then what remains exactly (or
+    /// greedily above the exact limit).
+    fn bounded_value(&mut self, s: Vec<u64>, t: Vec<u64>) -> Result<f64, OverBudget> {
+        if is_terminal(&s) {
+            return Ok(0.0);
+        }
+        if is_terminal(&t) {
+            // Every kept candidate of an open leg is blocked: the rest, afresh.
+            return self.tail_value(s);
+        }
+        let mut pair = t.clone();
+        pair.push(SEP);
+        pair.extend_from_slice(&s);
+        if let Some(&v) = self
+            .truncation
+            .as_ref()
+            .and_then(|tr| tr.memo.get(pair.as_slice()))
+        {
+            return Ok(v);
+        }
+        let tid = self.solve_key(t.clone())?;
+        let batch: Vec<usize> = bits(self.nodes[tid as usize].best).collect();
+        let expect = self.bounded_answers(&batch, &s, &t, 1.0)?;
+        let v = self.costs.batch(batch.len()) + expect;
+        if let Some(tr) = self.truncation.as_mut() {
+            tr.memo.insert(pair.into_boxed_slice(), v);
+        }
+        Ok(v)
+    }
+
+    /// The bounded policy once its truncated problem is settled and the whole is not: exact
+    /// from where the rest fits the exact limit, greedy batches until then.
+    fn tail_value(&mut self, s: Vec<u64>) -> Result<f64, OverBudget> {
+        if is_terminal(&s) {
+            return Ok(0.0);
+        }
+        if relevant_of(&s).count_ones() as usize <= self.exact_limit {
+            let id = self.solve_key(s)?;
+            return Ok(self.nodes[id as usize].table[0]);
+        }
+        // Memoised beside the (truncated, full) pairs as a pair with no truncated legs.
+        let mut pair = vec![SEP];
+        pair.extend_from_slice(&s);
+        if let Some(&v) = self
+            .truncation
+            .as_ref()
+            .and_then(|tr| tr.memo.get(pair.as_slice()))
+        {
+            return Ok(v);
+        }
+        let batch: Vec<usize> = bits(greedy_batch(&s)).collect();
+        let mut expect = 0.0;
+        for answers in 0u64..1 << batch.len() {
+            let mut k = s.clone();
+            let mut prob = 1.0;
+            for (i, &o) in batch.iter().enumerate() {
+                let yes = answers >> i & 1 == 1;
+                let p = self.problem.priors[o];
+                prob *= if yes { p } else { 1.0 - p };
+                k = apply(&k, o, yes);
+            }
+            if prob > 0.0 {
+                expect += prob * self.tail_value(k)?;
+            }
+        }
+        let v = self.costs.batch(batch.len()) + expect;
+        if let Some(tr) = self.truncation.as_mut() {
+            tr.memo.insert(pair.into_boxed_slice(), v);
+        }
+        Ok(v)
+    }
+
+    /// Σ over the answers to `batch` of probability × the bounded policy's value after them,
+    /// one object at a time (answers leading to the same keys share the work below them).
+    fn bounded_answers(
+        &mut self,
+        batch: &[usize],
+        s: &[u64],
+        t: &[u64],
+        prob: f64,
+    ) -> Result<f64, OverBudget> {
+        let Some((&o, rest)) = batch.split_first() else {
+            return Ok(prob * self.bounded_value(s.to_vec(), t.to_vec())?);
+        };
+        let p = self.problem.priors[o];
+        let mut total = 0.0;
+        for (yes, w) in [(true, p), (false, 1.0 - p)] {
+            if w > 0.0 {
+                let (s2, t2) = (apply(s, o, yes), apply(t, o, yes));
+                total += self.bounded_answers(rest, &s2, &t2, prob * w)?;
+            }
+        }
+        Ok(total)
     }
 
     /// Memo statistics: (states, DP table entries).
@@ -550,6 +762,23 @@ impl<'p> Solver<'p> {
                 match (id, &self.method) {
                     (Some(id), Method::Exact) => self.nodes[id as usize].best,
                     _ => greedy_batch(&key),
+                }
+            }
+            Method::Bounded(_) => {
+                let t = self.truncated_key(belief);
+                let k = relevant_of(&key).count_ones() as usize;
+                if !is_terminal(&t) {
+                    match self.solve_key(t) {
+                        Ok(id) => self.nodes[id as usize].best,
+                        Err(OverBudget) => greedy_batch(&key),
+                    }
+                } else if k <= self.exact_limit {
+                    match self.solve_key(key.clone()) {
+                        Ok(id) => self.nodes[id as usize].best,
+                        Err(OverBudget) => greedy_batch(&key),
+                    }
+                } else {
+                    greedy_batch(&key)
                 }
             }
             Method::Greedy(_) => {
@@ -739,6 +968,57 @@ impl<'p> Solver<'p> {
         self.greedy_memo.insert(key.into(), v);
         v
     }
+}
+
+/// The candidates to keep for a truncated problem: per leg a prefix of its residual list in the
+/// tagged key `key`, extended one candidate per leg in turn while the kept residuals' objects
+/// number at most `limit`; `None` when even the first candidate of every open leg does not fit.
+fn prefix_within(key: &[u64], limit: usize) -> Option<Vec<Vec<usize>>> {
+    let legs: Vec<Vec<(usize, u64)>> = key_legs(key).map(|l| leg_pairs(l).collect()).collect();
+    let mut kept: Vec<Vec<usize>> = vec![Vec::new(); legs.len()];
+    let mut objects = 0u64;
+    for (leg, pairs) in legs.iter().enumerate() {
+        if let Some(&(c, r)) = pairs.first() {
+            objects |= r;
+            kept[leg].push(c);
+        }
+    }
+    if objects.count_ones() as usize > limit {
+        return None;
+    }
+    let mut open = vec![true; legs.len()];
+    let mut depth = 1;
+    while open.iter().any(|&o| o) {
+        for (leg, pairs) in legs.iter().enumerate() {
+            if !open[leg] {
+                continue;
+            }
+            match pairs.get(depth) {
+                Some(&(c, r)) if (objects | r).count_ones() as usize <= limit => {
+                    objects |= r;
+                    kept[leg].push(c);
+                }
+                _ => open[leg] = false,
+            }
+        }
+        depth += 1;
+    }
+    Some(kept)
+}
+
+/// The residual structure at `belief` of the problem restricted to the `kept` candidates.
+fn truncated(problem: &Problem, kept: &[Vec<usize>], belief: Belief) -> Vec<u64> {
+    let mut out = Vec::new();
+    for (leg, cs) in kept.iter().enumerate() {
+        reduce_into(
+            cs.iter().map(|&c| (c, problem.legs[leg][c])),
+            belief,
+            &mut out,
+            false,
+        );
+        out.push(SEP);
+    }
+    out
 }
 
 /// The greedy batch: the unknown objects of every open leg's cheapest possible candidate.
@@ -1180,11 +1460,26 @@ mod tests {
     }
 
     #[test]
-    fn greedy_fallback_is_reported() {
+    fn bounded_fallback_is_reported_with_its_bound() {
+        // Exact limit 1: the truncated problem keeps o0's route; its value, 11, bounds the
+        // optimum (16.5) from below, and the policy asks o0, then o1 if o0 is blocked.
         let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
         let mut s = Solver::new(&p, Costs::default())
             .expect("solver")
             .exact_limit(1);
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Bounded(_)));
+        assert!((v - 16.5).abs() < 1e-12);
+        assert_eq!(s.lower_bound(p.initial_belief()), Some(11.0));
+        assert_eq!(s.batch(p.initial_belief()), vec![0]);
+    }
+
+    #[test]
+    fn greedy_fallback_is_reported() {
+        let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
+        let mut s = Solver::new(&p, Costs::default())
+            .expect("solver")
+            .exact_limit(0);
         let v = s.solve(p.initial_belief());
         assert!(matches!(s.method(), Method::Greedy(_)));
         // Greedy asks o0 (11), then o1 if o0 is blocked (prob 0.5 → 5.5).

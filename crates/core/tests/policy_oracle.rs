@@ -310,6 +310,42 @@ proptest! {
     }
 
     #[test]
+    fn the_bounded_fallback_brackets_the_optimum_and_runs_to_its_expected_cost(
+        p in problem_strategy(7),
+        c in costs_strategy(),
+        cut in 1usize..5,
+    ) {
+        // Forced: the exact limit below the number of relevant objects.
+        let b = p.initial_belief();
+        let k = p.relevant(b).count_ones() as usize;
+        prop_assume!(k >= 2);
+        let limit = k.saturating_sub(cut).max(1);
+        let exact = Solver::new(&p, c).expect("solver").solve(b);
+        let mut s = Solver::new(&p, c).expect("solver").exact_limit(limit);
+        let ub = s.solve(b);
+        let lb = s.lower_bound(b).expect("a bound for the paper's objective");
+        let tol = 1e-9 * (1.0 + exact);
+        prop_assert!(lb <= exact + tol, "lower bound {} above the optimum {}", lb, exact);
+        prop_assert!(exact <= ub + tol, "policy {} below the optimum {}", ub, exact);
+        prop_assert!(s.method().fallback_reason().is_some());
+        // The reported expected cost is the policy's: the mean realised cost over every truth.
+        let n = p.names().len();
+        let mut mean = 0.0;
+        for truth in 0u64..1 << n {
+            let prob: f64 = (0..n).map(|i| {
+                let q = p.priors()[i];
+                if truth >> i & 1 == 1 { q } else { 1.0 - q }
+            }).product();
+            if prob == 0.0 { continue; }
+            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
+            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+            prop_assert_eq!(&run.outcomes, &p.truth_outcome(truth));
+            mean += prob * run.cost;
+        }
+        prop_assert!((mean - ub).abs() <= 1e-9 * (1.0 + ub), "mean {} vs expected {}", mean, ub);
+    }
+
+    #[test]
     fn greedy_is_never_better_than_exact(p in problem_strategy(6)) {
         let b = p.initial_belief();
         let exact = Solver::new(&p, Costs::default()).expect("solver").solve(b);
@@ -317,6 +353,7 @@ proptest! {
         let greedy = g.solve(b);
         prop_assert!(greedy + 1e-9 >= exact);
         if p.relevant(b) != 0 {
+            // An exact limit of 0 leaves no room for a truncated problem either.
             prop_assert!(matches!(g.method(), coplan_core::Method::Greedy(_)));
         }
     }

@@ -103,9 +103,16 @@ impl Decide for Proposed {
             .exact_limit(cx.config.exact_limit);
         let expected = solver.solve(mission.problem.initial_belief());
         cx.metrics.expected_obstacle_cost = Some(expected);
+        cx.metrics.obstacle_cost_lower_bound = solver.lower_bound(mission.problem.initial_belief());
         cx.metrics.exact = matches!(solver.method(), Method::Exact);
-        if let Method::Greedy(why) = solver.method() {
-            cx.note = Some(format!("greedy query policy: {why}"));
+        match solver.method() {
+            Method::Exact => {}
+            Method::Bounded(why) => {
+                cx.note = Some(format!(
+                    "bounded query policy (exact on the cheapest candidates): {why}"
+                ))
+            }
+            Method::Greedy(why) => cx.note = Some(format!("greedy query policy: {why}")),
         }
         let mut run = Run::new(&mut solver);
         while let Some(batch) = run.next_batch() {

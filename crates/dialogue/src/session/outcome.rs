@@ -99,6 +99,10 @@ pub struct Metrics {
     pub interaction_cost: f64,
     /// The query policy's expected cost for the obstacles (proposed only).
     pub expected_obstacle_cost: Option<f64>,
+    /// A sound lower bound on the optimal expected obstacle-query cost (equal to it when the
+    /// policy is exact), when the proposed policy ran and one is known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_cost_lower_bound: Option<f64>,
     /// Whether the obstacle policy was exact.
     pub exact: bool,
     /// Language-model usage.
