@@ -130,12 +130,15 @@ struct PolicyCostArgs {
     /// λ2: the cost of verifying one object within a question.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     verify_cost: f64,
-    /// Largest number of relevant objects the exact dynamic program takes on; above it a greedy
-    /// policy is used and the output says so ("exact": false).
+    /// Largest number of relevant objects the exact dynamic program takes on; above it the
+    /// bounded policy is used (exact on each leg's cheapest candidates, as many as fit this
+    /// limit) and the output says so ("exact": false, "fallback") and certifies it
+    /// ("lower_bound": a sound bound on the optimum, "gap_percent"). 0: the greedy policy.
     #[arg(long, default_value_t = DEFAULT_EXACT_LIMIT)]
     exact_limit: usize,
     /// Memory budget of the exact dynamic program, in table entries of 8 bytes; past it the
-    /// greedy policy is used and the output says so.
+    /// bounded policy (or, if it does not fit either, the greedy one) is used and the output
+    /// says so.
     #[arg(long, default_value_t = DEFAULT_MAX_TABLE_ENTRIES)]
     max_table_entries: u64,
     /// μ: price flying, per metre of the chosen candidate's path cost, in the units of λ1 and
