@@ -105,6 +105,10 @@ pub struct Run {
     pub planning_ms: f64,
     /// The proposed policy's expected obstacle-query cost, when it ran.
     pub expected_cost: Option<f64>,
+    /// A sound lower bound on the optimal expected obstacle-query cost (equal to
+    /// `expected_cost` when the policy is exact), when the proposed policy ran.
+    #[serde(default)]
+    pub expected_cost_lower_bound: Option<f64>,
     /// The realised cost of the obstacle questions alone.
     pub obstacle_cost: f64,
     /// A fingerprint of the plan and dialogue, to check that seeds agree.
@@ -161,6 +165,7 @@ pub fn run_with(s: &Scenario, method: Strategy, seed: u64, costs: Costs) -> Run 
         llm_calls: 0,
         planning_ms: 0.0,
         expected_cost: None,
+        expected_cost_lower_bound: None,
         obstacle_cost: 0.0,
         fingerprint: String::new(),
         error: None,
@@ -191,6 +196,7 @@ pub fn run_with(s: &Scenario, method: Strategy, seed: u64, costs: Costs) -> Run 
             run.llm_calls = m.usage.calls;
             run.planning_ms = m.planning_time_ms;
             run.expected_cost = m.expected_obstacle_cost;
+            run.expected_cost_lower_bound = m.obstacle_cost_lower_bound;
             run.obstacle_cost =
                 m.interaction_cost - m.target_queries as f64 * config.costs.batch(1);
             run.fingerprint = fingerprint(&o);

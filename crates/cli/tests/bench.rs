@@ -43,6 +43,10 @@ fn reduced_mode1_bench_is_consistent() {
             .expect("json");
     let runs = v["mode1"]["runs"].as_array().expect("runs");
     assert_eq!(runs.len(), 3 * 4 * 2);
+    // Every proposed run that asked about obstacles carries its certificate; these are exact.
+    for r in runs.iter().filter(|r| r["expected_cost"].is_number()) {
+        assert_eq!(r["expected_cost_lower_bound"], r["expected_cost"], "{r}");
+    }
     // Each summary row's success rate is the share of successful runs it covers.
     for row in v["mode1"]["summary"].as_array().expect("summary") {
         let (m, c) = (
