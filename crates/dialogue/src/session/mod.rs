@@ -151,6 +151,9 @@ pub struct SessionInfo {
     pub query_cost: f64,
     /// λ2.
     pub verify_cost: f64,
+    /// μ, the price on distance, when the session has one (value of information).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distance_cost: Option<f64>,
     /// Seed of the random-choice tool.
     pub seed: u64,
 }
@@ -384,6 +387,7 @@ pub async fn session(
         tau: config.tau,
         query_cost: config.costs.query,
         verify_cost: config.costs.verify,
+        distance_cost: config.costs.distance,
         seed: config.seed,
     };
     cx.recorder.record(&Event::Session(info))?;
