@@ -20,8 +20,15 @@
 //!   of 2^k entries filled by conditioning on one object at a time, so each state costs O(2^k)
 //!   rather than the O(3^k) of enumerating batches and answers separately.
 //!
-//! Above a configurable number of relevant objects (or a memory budget) the solver falls back to
-//! a documented greedy policy and says so: at each step it asks, together, the unknown objects of
+//! With a price on distance ([`Costs::distance`], the value of information) the same DP also
+//! weighs stopping: at any belief the robot may fly each leg's cheapest candidate known to be
+//! safe, and asks only while a question is worth it.
+//!
+//! Above a configurable number of relevant objects (or a memory budget) the solver says so and
+//! falls back to the *bounded* policy: exact on a truncated problem (each leg's cheapest
+//! candidates, as many as fit the limit), whose value is a sound lower bound on the optimum, so
+//! the fallback certifies how far from optimal it may be ([`Solver::lower_bound`]). The last
+//! resort is a documented greedy policy: at each step it asks, together, the unknown objects of
 //! every undetermined leg's cheapest still-possible candidate.
 
 use rustc_hash::FxHashMap;
