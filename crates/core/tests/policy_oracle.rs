@@ -360,6 +360,43 @@ proptest! {
 }
 
 #[test]
+fn value_of_information_equals_brute_force_on_planned_scenes() {
+    // Random search-and-rescue scenes, planned by the hypothesis A* (path costs in metres), one
+    // leg to the person and a second one back to the start: the DP with a price on distance
+    // against the brute-force reference, for prices from free to dear.
+    use coplan_core::mission::{Endpoint, Mission, PlanLimits};
+    use coplan_core::random::random_scene;
+    let mut compared = 0;
+    for seed in 0..30u64 {
+        let (scene, person) = random_scene(seed, 2 + (seed % 5) as usize, 0.1);
+        let start = Endpoint::Point(scene.robot.start);
+        let route = [start, Endpoint::Object(person), start];
+        let Ok(mission) = Mission::plan(&scene, &route, PlanLimits::default()) else {
+            continue;
+        };
+        let p = &mission.problem;
+        if p.names().is_empty() || p.names().len() > 6 {
+            continue; // nothing to decide, or too big for the brute force
+        }
+        for mu in [0.0, 0.5, 2.0, 10.0, 100.0] {
+            let c = Costs {
+                distance: Some(mu),
+                ..Costs::default()
+            };
+            let b = p.initial_belief();
+            let v = Solver::new(p, c).expect("solver").solve(b);
+            let bf = brute_force_voi(p, c, b);
+            assert!(
+                (v - bf).abs() <= 1e-9 * (1.0 + bf),
+                "seed {seed}, μ = {mu}: dp {v} vs brute force {bf}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 50, "only {compared} scene comparisons");
+}
+
+#[test]
 fn tree_branches_are_disjoint_and_exhaustive() {
     let names = ["fire", "net", "smoke"].map(String::from).to_vec();
     let p = Problem::new(
