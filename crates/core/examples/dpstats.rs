@@ -1,12 +1,42 @@
 //! Prints exact-DP statistics (states, table entries, time) for the random decision problems of
 //! the `policy` benchmark, to size the exact limit:
 //! `cargo run --release -p coplan-core --example dpstats -- 12 16`; a third number sets the exact
-//! limit (default: none), e.g. `-- 24 24 14` for the bounded fallback with its lower bound.
+//! limit (default: none), e.g. `-- 24 24 14` for the bounded fallback with its lower bound;
+//! `-- json N SEED` prints one set as `coplan policy` input.
 #![allow(missing_docs)]
 use coplan_core::random::random_problem;
 use coplan_core::{Costs, Method, Solver};
 
 fn main() {
+    // `dpstats json N SEED`: the random set as `coplan policy` input, to time the whole process.
+    let words: Vec<String> = std::env::args().skip(1).collect();
+    if let [cmd, n, seed] = words.as_slice() {
+        if cmd == "json" {
+            let p = random_problem(seed.parse().expect("seed"), n.parse().expect("n"));
+            let candidates: Vec<serde_json::Value> = p.legs()[0]
+                .iter()
+                .enumerate()
+                .map(|(i, &h)| {
+                    let ids: Vec<&String> = (0..64)
+                        .filter(|b| h >> b & 1 == 1)
+                        .map(|b| &p.names()[b])
+                        .collect();
+                    serde_json::json!({"cost": i + 1, "hypothesis": ids})
+                })
+                .collect();
+            let priors: serde_json::Map<String, serde_json::Value> = p
+                .names()
+                .iter()
+                .zip(p.priors())
+                .map(|(n, &q)| (n.clone(), serde_json::json!(q)))
+                .collect();
+            println!(
+                "{}",
+                serde_json::json!({"candidates": candidates, "priors": priors})
+            );
+            return;
+        }
+    }
     let args: Vec<usize> = std::env::args()
         .skip(1)
         .filter_map(|a| a.parse().ok())
