@@ -405,6 +405,13 @@ fn is_terminal(key: &[u64]) -> bool {
 
 /// Applies the answer `object = passable` to a residual structure (tagged or not).
 fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
+    let mut out = Vec::with_capacity(key.len());
+    apply_into(key, object, passable, &mut out);
+    out
+}
+
+/// [`apply`] into `out` (cleared first), so a caller reuses one buffer for many children.
+fn apply_into(key: &[u64], object: usize, passable: bool, out: &mut Vec<u64>) {
     let bit = 1u64 << object;
     let b = if passable {
         Belief {
@@ -418,12 +425,11 @@ fn apply(key: &[u64], object: usize, passable: bool) -> Vec<u64> {
         }
     };
     let tagged = key.iter().any(|&w| w != SEP && !is_residual(w));
-    let mut out = Vec::with_capacity(key.len());
+    out.clear();
     for leg in key_legs(key) {
-        reduce_into(leg_pairs(leg), b, &mut out, tagged);
+        reduce_into(leg_pairs(leg), b, out, tagged);
         out.push(SEP);
     }
-    out
 }
 
 /// How the solver produced its policy.
@@ -464,7 +470,6 @@ struct Truncation {
 }
 
 struct Node {
-    key: Box<[u64]>,
     rel: u64,
     /// G(s, U) for every U ⊆ rel, indexed by U compressed over `rel`; entry 0 is V(s).
     table: Vec<f64>,
@@ -825,30 +830,32 @@ impl<'p> Solver<'p> {
         total
     }
 
-    fn intern(&mut self, key: Vec<u64>) -> u32 {
-        if let Some(&id) = self.index.get(key.as_slice()) {
+    /// The state of `key`, added (unsolved) if new; the key is stored once, in the index.
+    fn intern(&mut self, key: &[u64]) -> u32 {
+        if let Some(&id) = self.index.get(key) {
             return id;
         }
         let id = self.nodes.len() as u32;
-        let key: Box<[u64]> = key.into_boxed_slice();
         self.nodes.push(Node {
-            key: key.clone(),
-            rel: relevant_of(&key),
+            rel: relevant_of(key),
             table: Vec::new(),
             best: 0,
         });
-        self.index.insert(key, id);
+        self.index.insert(key.into(), id);
         id
     }
 
     fn solve_key(&mut self, key: Vec<u64>) -> Result<u32, OverBudget> {
+        self.solve_slice(&key)
+    }
+
+    fn solve_slice(&mut self, key: &[u64]) -> Result<u32, OverBudget> {
         let id = self.intern(key);
         if !self.nodes[id as usize].table.is_empty() {
             return Ok(id);
         }
-        let key = self.nodes[id as usize].key.clone();
-        let stop = self.stop_cost(&key);
-        if is_terminal(&key) {
+        let stop = self.stop_cost(key);
+        if is_terminal(key) {
             self.nodes[id as usize].table = vec![if stop.is_finite() { stop } else { 0.0 }];
             return Ok(id);
         }
@@ -862,9 +869,12 @@ impl<'p> Solver<'p> {
         // Children for each relevant object and answer (solved first; the recursion depth is
         // at most the number of objects).
         let mut kids: Vec<[u32; 2]> = Vec::with_capacity(k);
+        let mut child = Vec::with_capacity(key.len());
         for &o in &objs {
-            let c0 = self.solve_key(apply(&key, o, false))?;
-            let c1 = self.solve_key(apply(&key, o, true))?;
+            apply_into(key, o, false, &mut child);
+            let c0 = self.solve_slice(&child)?;
+            apply_into(key, o, true, &mut child);
+            let c1 = self.solve_slice(&child)?;
             kids.push([c0, c1]);
         }
         self.used_entries += entries;
