@@ -120,7 +120,13 @@ struct Browser {
     driver: Driver,
     profile: std::path::PathBuf,
     _chromedriver: Kill,
+    /// One browser at a time: five Chromiums on two cores starve the page's audio processing
+    /// (the fake microphone's words came out garbled in one CI run). Dropped last.
+    _turn: std::sync::MutexGuard<'static, ()>,
 }
+
+/// Held by the one open [`Browser`].
+static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 impl Drop for Browser {
     fn drop(&mut self) {
@@ -142,6 +148,8 @@ impl Browser {
                 );
             }
         }
+        // A test that failed while holding the turn poisons it; the next one may still run.
+        let turn = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
         let port = free_port();
         let driver = Kill(
             Command::new(chromedriver)
@@ -195,6 +203,7 @@ impl Browser {
             driver: Driver { base, session },
             profile,
             _chromedriver: driver,
+            _turn: turn,
         }
     }
 }
@@ -392,27 +401,53 @@ fn an_answer_spoken_into_the_page_is_shown_confirmed_and_moves_the_mission_on() 
         "return document.querySelectorAll('.msg.robot.question').length >= 1",
         "the first question",
     );
+    // PocketSphinx on synthetic speech sits on a knife's edge: the same words, shifted by a few
+    // milliseconds of silence, come out as "the black one" or as "up to you" (measured offline
+    // on a page recording). So the operator does what the page asks of them: reads what was
+    // heard and, when it is wrong, speaks again (each recording opens the fake microphone
+    // afresh, which plays the words again). Every attempt must show its words without sending
+    // them.
     let mic = d.element("#mic");
-    d.call("POST", &format!("/element/{mic}/click"), Some(json!({})));
-    d.wait_js(
-        "return document.getElementById('mic').classList.contains('recording')",
-        "the recording indicator",
-    );
-    d.wait_js(
-        "return document.querySelectorAll('.msg.system.heard').length >= 1 || document.querySelectorAll('.msg.system.hint').length >= 1",
-        "the recognised words",
-    );
-    let heard = d.js("return document.getElementById('input').value");
-    let heard = heard.as_str().expect("text").to_string();
-    if !heard.contains("black") {
-        // Keep what the page recorded, to listen to.
-        let b64 = d.call("POST", "/execute/async", Some(json!({"script": "const done = arguments[0]; const r = new FileReader(); r.onload = () => done(r.result.split(',')[1]); r.readAsDataURL(window.coplanLastRecording);", "args": []})));
-        if let Some(b64) = b64.as_str() {
-            let _ = std::fs::write(
-                std::env::temp_dir().join("coplan-page-recording.wav"),
-                decode_base64(b64),
-            );
+    let mut heard = String::new();
+    for attempt in 1..=4 {
+        let before =
+            d.js("return document.querySelectorAll('.msg.system.heard, .msg.system.hint').length");
+        d.call("POST", &format!("/element/{mic}/click"), Some(json!({})));
+        d.wait_js(
+            "return document.getElementById('mic').classList.contains('recording')",
+            "the recording indicator",
+        );
+        d.wait_js(
+            &format!(
+                "return document.querySelectorAll('.msg.system.heard, .msg.system.hint').length > {before}"
+            ),
+            "the recognised words",
+        );
+        heard = d
+            .js("return document.getElementById('input').value")
+            .as_str()
+            .expect("text")
+            .to_string();
+        assert_eq!(
+            d.js("return document.querySelectorAll('.msg.human').length"),
+            json!(1),
+            "attempt {attempt}: what was heard must not be sent by itself"
+        );
+        if heard.contains("black") {
+            break;
         }
+        if attempt == 1 {
+            // Keep what the page recorded, to listen to.
+            let b64 = d.call("POST", "/execute/async", Some(json!({"script": "const done = arguments[0]; const r = new FileReader(); r.onload = () => done(r.result.split(',')[1]); r.readAsDataURL(window.coplanLastRecording);", "args": []})));
+            if let Some(b64) = b64.as_str() {
+                let _ = std::fs::write(
+                    std::env::temp_dir().join("coplan-page-recording.wav"),
+                    decode_base64(b64),
+                );
+            }
+        }
+        eprintln!("attempt {attempt} heard {heard:?}; speaking again");
+        d.js("document.getElementById('input').value = ''; return true");
     }
     assert!(
         heard.contains("black"),
