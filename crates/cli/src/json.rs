@@ -119,19 +119,21 @@ pub fn policy_tree(
 ) -> Value {
     let names =
         |v: &[usize]| -> Vec<String> { v.iter().map(|&o| problem.names()[o].clone()).collect() };
-    match node {
-        PolicyNode::Done(outcomes) => {
-            let rs: Vec<Value> = outcomes
-                .iter()
-                .enumerate()
-                .map(|(leg, o)| o.map_or(Value::Null, |c| result(leg, c)))
-                .collect();
-            if rs.len() == 1 {
-                json!({"result": rs[0]})
-            } else {
-                json!({"results": rs})
-            }
+    // A leaf: per leg the candidate flown, or null for no safe path.
+    let leaf = |outcomes: &[Option<usize>]| {
+        let rs: Vec<Value> = outcomes
+            .iter()
+            .enumerate()
+            .map(|(leg, o)| o.map_or(Value::Null, |c| result(leg, c)))
+            .collect();
+        if rs.len() == 1 {
+            json!({"result": rs[0]})
+        } else {
+            json!({"results": rs})
         }
+    };
+    match node {
+        PolicyNode::Done(outcomes) => leaf(outcomes),
         PolicyNode::Ask { batch, branches } => {
             let answers: Vec<Value> = branches
                 .iter()
@@ -147,16 +149,9 @@ pub fn policy_tree(
             json!({"ask": names(batch), "answers": answers})
         }
         PolicyNode::Stop(flown) => {
-            let rs: Vec<Value> = flown
-                .iter()
-                .enumerate()
-                .map(|(leg, o)| o.map_or(Value::Null, |c| result(leg, c)))
-                .collect();
-            if rs.len() == 1 {
-                json!({"stop": true, "result": rs[0]})
-            } else {
-                json!({"stop": true, "results": rs})
-            }
+            let mut v = leaf(flown);
+            v["stop"] = json!(true);
+            v
         }
         PolicyNode::Truncated => json!({"truncated": true}),
     }

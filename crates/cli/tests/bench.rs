@@ -8,11 +8,17 @@ use serde_json::Value;
 mod common;
 use common::{root, tmp};
 
+/// The binary, run from the repository root (where the scenario and layout folders are).
+fn coplan() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_coplan"));
+    c.current_dir(root());
+    c
+}
+
 #[test]
 fn reduced_mode1_bench_is_consistent() {
     let out = tmp("m1");
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args([
             "bench",
             "mode1",
@@ -101,8 +107,7 @@ fn reduced_mode1_bench_is_consistent() {
 #[test]
 fn mode2_bench_tables_and_figure() {
     let out = tmp("m2");
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args(["bench", "mode2", "--jobs", "2", "--out"])
         .arg(&out)
         .output()
@@ -160,8 +165,7 @@ fn mode2_bench_tables_and_figure() {
 
 #[test]
 fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args([
             "bench",
             "mode2",
@@ -185,8 +189,7 @@ fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
     assert!(stdout.contains("evidence normalised"));
     assert!(!stdout.contains("Hindsight ceiling"));
     for (flag, value) in [("--suite", "everything"), ("--human-model", "psychic")] {
-        let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-            .current_dir(root())
+        let o = coplan()
             .args(["bench", "mode2", flag, value])
             .output()
             .expect("runs");
@@ -198,8 +201,7 @@ fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
 #[test]
 fn distance_sweep_trades_questions_for_path_length() {
     let out = tmp("m1-distance");
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args([
             "bench",
             "mode1",
@@ -241,8 +243,7 @@ fn distance_sweep_trades_questions_for_path_length() {
     }
     let svg = std::fs::read_to_string(out.join("mode1-distance.svg")).expect("plot");
     assert!(svg.contains("<svg") && svg.contains("μ = 5"));
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args(["bench", "mode1", "--distance-sweep", "1,-2"])
         .output()
         .expect("runs");
@@ -252,8 +253,7 @@ fn distance_sweep_trades_questions_for_path_length() {
 
 #[test]
 fn bad_bench_input_is_named() {
-    let o = Command::new(env!("CARGO_BIN_EXE_coplan"))
-        .current_dir(root())
+    let o = coplan()
         .args(["bench", "mode1", "--only", "no-such-scenario"])
         .output()
         .expect("runs");

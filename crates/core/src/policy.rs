@@ -702,18 +702,8 @@ impl<'p> Solver<'p> {
         }
         let batch: Vec<usize> = bits(greedy_batch(&s)).collect();
         let mut expect = 0.0;
-        for answers in 0u64..1 << batch.len() {
-            let mut k = s.clone();
-            let mut prob = 1.0;
-            for (i, &o) in batch.iter().enumerate() {
-                let yes = answers >> i & 1 == 1;
-                let p = self.problem.priors[o];
-                prob *= if yes { p } else { 1.0 - p };
-                k = apply(&k, o, yes);
-            }
-            if prob > 0.0 {
-                expect += prob * self.tail_value(k)?;
-            }
+        for (prob, k) in self.answer_outcomes(&s, &batch) {
+            expect += prob * self.tail_value(k)?;
         }
         let v = self.costs.batch(batch.len()) + expect;
         if let Some(tr) = self.truncation.as_mut() {
@@ -958,6 +948,24 @@ impl<'p> Solver<'p> {
         Ok(id)
     }
 
+    /// Every answer pattern to `batch` at `key` with a positive probability: the probability
+    /// and the key after it.
+    fn answer_outcomes(&self, key: &[u64], batch: &[usize]) -> Vec<(f64, Vec<u64>)> {
+        (0u64..1 << batch.len())
+            .filter_map(|answers| {
+                let mut k = key.to_vec();
+                let mut prob = 1.0;
+                for (t, &o) in batch.iter().enumerate() {
+                    let yes = answers >> t & 1 == 1;
+                    let p = self.problem.priors[o];
+                    prob *= if yes { p } else { 1.0 - p };
+                    k = apply(&k, o, yes);
+                }
+                (prob > 0.0).then_some((prob, k))
+            })
+            .collect()
+    }
+
     fn greedy_value(&mut self, key: &[u64]) -> f64 {
         let stop = self.stop_cost(key);
         if is_terminal(key) {
@@ -968,18 +976,8 @@ impl<'p> Solver<'p> {
         }
         let batch: Vec<usize> = bits(greedy_batch(key)).collect();
         let mut expect = 0.0;
-        for answers in 0u64..1 << batch.len() {
-            let mut k = key.to_vec();
-            let mut prob = 1.0;
-            for (t, &o) in batch.iter().enumerate() {
-                let yes = answers >> t & 1 == 1;
-                let p = self.problem.priors[o];
-                prob *= if yes { p } else { 1.0 - p };
-                k = apply(&k, o, yes);
-            }
-            if prob > 0.0 {
-                expect += prob * self.greedy_value(&k);
-            }
+        for (prob, k) in self.answer_outcomes(key, &batch) {
+            expect += prob * self.greedy_value(&k);
         }
         let v = (self.costs.batch(batch.len()) + expect).min(stop);
         self.greedy_memo.insert(key.into(), v);

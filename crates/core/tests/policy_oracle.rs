@@ -53,6 +53,11 @@ fn brute_force(p: &Problem, c: Costs, b: Belief) -> f64 {
     if outcomes_over_completions(p, b) == 1 {
         return 0.0;
     }
+    best_question(p, c, b, &|nb| brute_force(p, c, nb))
+}
+
+/// min over non-empty batches U of unknown objects (relevant or not) of λ1 + |U|λ2 + E value(b′).
+fn best_question(p: &Problem, c: Costs, b: Belief, value: &dyn Fn(Belief) -> f64) -> f64 {
     let unknown: Vec<usize> = (0..p.names().len()).filter(|&i| !b.known(i)).collect();
     subsets_of(&unknown)
         .map(|u| {
@@ -62,7 +67,7 @@ fn brute_force(p: &Problem, c: Costs, b: Belief) -> f64 {
                     if prob == 0.0 {
                         0.0
                     } else {
-                        prob * brute_force(p, c, nb)
+                        prob * value(nb)
                     }
                 })
                 .sum();
@@ -86,23 +91,7 @@ fn brute_force_voi(p: &Problem, c: Costs, b: Belief) -> f64 {
             stop = f64::INFINITY;
         }
     }
-    let unknown: Vec<usize> = (0..p.names().len()).filter(|&i| !b.known(i)).collect();
-    let ask = subsets_of(&unknown)
-        .map(|u| {
-            let e: f64 = (0u64..1 << u.len())
-                .map(|m| {
-                    let (nb, prob) = answers(b, &u, m, p.priors());
-                    if prob == 0.0 {
-                        0.0
-                    } else {
-                        prob * brute_force_voi(p, c, nb)
-                    }
-                })
-                .sum();
-            c.batch(u.len()) + e
-        })
-        .fold(f64::INFINITY, f64::min);
-    stop.min(ask)
+    stop.min(best_question(p, c, b, &|nb| brute_force_voi(p, c, nb)))
 }
 
 /// Problems with path costs: per leg ascending costs from random increments.

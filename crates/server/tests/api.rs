@@ -87,6 +87,13 @@ fn wait(base: &str, id: u64, pred: impl Fn(&Value) -> bool) -> Value {
     }
 }
 
+/// Starts a mission with request `body`; its id.
+fn start_mission(base: &str, body: Value) -> u64 {
+    let (code, r) = post(base, "/api/missions", body, Some(TOKEN));
+    assert_eq!(code, 200, "{r}");
+    r["id"].as_u64().expect("id")
+}
+
 fn asking(s: &Value) -> bool {
     !s["question"].is_null()
 }
@@ -100,14 +107,10 @@ fn whole_mode1_dialogue_over_the_api() {
         .into_string()
         .expect("html");
     assert!(page.contains("<canvas id=\"map\""));
-    let (code, r) = post(
+    let id = start_mission(
         &base,
-        "/api/missions",
         json!({"instruction": "Get the medicine from the box and deliver it to the person"}),
-        Some(TOKEN),
     );
-    assert_eq!(code, 200, "{r}");
-    let id = r["id"].as_u64().expect("id");
     let s = wait(&base, id, asking);
     assert_eq!(s["question"]["topic"]["kind"], "target");
     assert_eq!(answer(&base, id, "the black one"), 200);
@@ -158,14 +161,10 @@ fn a_mission_with_a_price_on_distance_flies_around_the_net_without_asking() {
         Some(TOKEN),
     );
     assert_eq!(code, 400, "{r}");
-    let (code, r) = post(
+    let id = start_mission(
         &base,
-        "/api/missions",
         json!({"instruction": instruction, "distance_cost": 1}),
-        Some(TOKEN),
     );
-    assert_eq!(code, 200, "{r}");
-    let id = r["id"].as_u64().expect("id");
     let s = wait(&base, id, asking);
     assert_eq!(s["question"]["topic"]["kind"], "target");
     assert_eq!(answer(&base, id, "the black one"), 200);

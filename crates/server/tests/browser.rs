@@ -99,6 +99,15 @@ impl Driver {
         self.call("POST", &format!("/element/{send}/click"), Some(json!({})));
     }
 
+    /// Gives the paper's instruction and waits for its first question (which box).
+    fn ask_for_the_medicine(&self) {
+        self.type_and_send("Get the medicine from the box and deliver it to the person");
+        self.wait_js(
+            "return document.querySelectorAll('.msg.robot.question').length >= 1",
+            "the first question",
+        );
+    }
+
     fn wait_js(&self, script: &str, what: &str) -> Value {
         let t0 = Instant::now();
         loop {
@@ -215,11 +224,7 @@ fn paper_command_in_a_real_browser() {
     let b = Browser::open(&[]);
     let d = &b.driver;
     open_page(d, &site);
-    d.type_and_send("Get the medicine from the box and deliver it to the person");
-    d.wait_js(
-        "return document.querySelectorAll('.msg.robot.question').length >= 1",
-        "the first question",
-    );
+    d.ask_for_the_medicine();
     let q = d.js("return document.querySelector('.msg.robot.question').textContent");
     assert!(
         q.as_str()
@@ -396,11 +401,7 @@ fn an_answer_spoken_into_the_page_is_shown_confirmed_and_moves_the_mission_on() 
     ]);
     let d = &b.driver;
     open_page(d, &site);
-    d.type_and_send("Get the medicine from the box and deliver it to the person");
-    d.wait_js(
-        "return document.querySelectorAll('.msg.robot.question').length >= 1",
-        "the first question",
-    );
+    d.ask_for_the_medicine();
     // PocketSphinx on synthetic speech sits on a knife's edge: the same words, shifted by a few
     // milliseconds of silence, come out as "the black one" or as "up to you" (measured offline
     // on a page recording). So the operator does what the page asks of them: reads what was
@@ -631,11 +632,7 @@ fn screenshots_of_the_console() {
     let b = Browser::open(&[]);
     let d = &b.driver;
     open_page(d, &site);
-    d.type_and_send("Get the medicine from the box and deliver it to the person");
-    d.wait_js(
-        "return document.querySelectorAll('.msg.robot.question').length >= 1",
-        "the first question",
-    );
+    d.ask_for_the_medicine();
     d.type_and_send("the black one");
     d.wait_js(
         "return document.querySelectorAll('.msg.robot.question').length >= 2",
