@@ -26,7 +26,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use coplan_core::policy::{DEFAULT_EXACT_LIMIT, DEFAULT_MAX_TABLE_ENTRIES, DEFAULT_MAX_TREE_NODES};
+use coplan_core::policy::{
+    DEFAULT_EXACT_LIMIT, DEFAULT_MAX_SEARCH_STEPS, DEFAULT_MAX_TABLE_ENTRIES,
+    DEFAULT_MAX_TREE_NODES,
+};
 use coplan_core::{
     execute, plan_leg, Costs, Endpoint, Method, Mission, PlanLimits, Problem, Scene,
     ScriptedSource, Solver,
@@ -136,11 +139,16 @@ struct PolicyCostArgs {
     /// ("lower_bound": a sound bound on the optimum, "gap_percent"). 0: the greedy policy.
     #[arg(long, default_value_t = DEFAULT_EXACT_LIMIT)]
     exact_limit: usize,
-    /// Memory budget of the exact dynamic program, in table entries of 8 bytes; past it the
-    /// bounded policy (or, if it does not fit either, the greedy one) is used and the output
-    /// says so.
+    /// Memory budget of the exact solver, in words of 8 bytes (its memo of states and
+    /// expectations); past it the bounded policy (or, if it does not fit either, the greedy
+    /// one) is used and the output says so.
     #[arg(long, default_value_t = DEFAULT_MAX_TABLE_ENTRIES)]
     max_table_entries: u64,
+    /// Step budget of the exact search (a step is one batch weighed or one expectation
+    /// expanded, about half a microsecond); past it the bounded policy is used, as past the
+    /// memory budget, and the output says so.
+    #[arg(long, default_value_t = DEFAULT_MAX_SEARCH_STEPS)]
+    max_search_steps: u64,
     /// μ: price flying, per metre of the chosen candidate's path cost, in the units of λ1 and
     /// λ2 (value of information): the robot stops asking and flies the cheapest candidate
     /// already known to be safe once a question is not worth its cost, and "expected_cost" is
@@ -161,7 +169,8 @@ impl PolicyCostArgs {
         Ok(Solver::new(problem, costs)
             .map_err(BadInput::wrap)?
             .exact_limit(self.exact_limit)
-            .max_table_entries(self.max_table_entries))
+            .max_table_entries(self.max_table_entries)
+            .max_search_steps(self.max_search_steps))
     }
 }
 

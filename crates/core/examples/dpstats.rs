@@ -57,18 +57,36 @@ fn main() {
     };
     for n in lo..=hi {
         let mut worst = std::time::Duration::ZERO;
-        for seed in 100..104 {
+        // COPLAN_DP_SEEDS=8: seeds 100–107 (the four of the benchmark and four more, fixed
+        // before measuring them).
+        let seeds: u64 = std::env::var("COPLAN_DP_SEEDS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(4);
+        for seed in 100..100 + seeds {
             let p = random_problem(seed, n);
             let t = std::time::Instant::now();
-            let mut s = Solver::new(&p, costs)
-                .expect("the costs are valid")
+            let solver = Solver::new(&p, costs).expect("the costs are valid");
+            // COPLAN_DP_TABLES=1: the reference table DP instead of the search.
+            let solver = if std::env::var_os("COPLAN_DP_TABLES").is_some() {
+                solver.reference_tables()
+            } else {
+                solver
+            };
+            let mut s = solver
                 .exact_limit(limit)
                 .max_table_entries(if limit == 64 {
                     1 << 29
                 } else {
                     coplan_core::policy::DEFAULT_MAX_TABLE_ENTRIES
+                })
+                .max_search_steps(if limit == 64 {
+                    u64::MAX
+                } else {
+                    coplan_core::policy::DEFAULT_MAX_SEARCH_STEPS
                 });
             let v = s.solve(p.initial_belief());
+            let steps = s.steps();
             let lb = s.lower_bound(p.initial_belief());
             let el = t.elapsed();
             worst = worst.max(el);
@@ -76,8 +94,9 @@ fn main() {
             let exact = matches!(s.method(), Method::Exact);
             let gap = lb.map_or(f64::NAN, |lb| 100.0 * (v - lb) / lb);
             println!(
-                "n={n} seed={seed} V={v:.3} lower_bound={:.3} gap={gap:.1}% exact={exact} states={nodes} entries={entries} time={el:.2?}",
-                lb.unwrap_or(f64::NAN)
+                "n={n} seed={seed} V={v:.3} lower_bound={:.3} gap={gap:.1}% exact={exact} states={nodes} entries={entries} steps={} time={el:.2?}",
+                lb.unwrap_or(f64::NAN),
+                steps
             );
         }
         println!("n={n} worst={worst:.2?}");

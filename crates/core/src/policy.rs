@@ -18,7 +18,10 @@
 //!   so batches are drawn from relevant objects only.
 //! - For a state with k relevant objects, the expected value of every batch is read from a table
 //!   of 2^k entries filled by conditioning on one object at a time, so each state costs O(2^k)
-//!   rather than the O(3^k) of enumerating batches and answers separately.
+//!   rather than the O(3^k) of enumerating batches and answers separately. That table DP is the
+//!   reference ([`Solver::reference_tables`]); by default the same equation is solved by a
+//!   branch and bound (`search.rs`) that weighs a batch only while an admissible lower bound on
+//!   its cost is below the best found, which at n = 16 needs a fraction of the tables.
 //!
 //! With a price on distance ([`Costs::distance`], the value of information) the same DP also
 //! weighs stopping: at any belief the robot may fly each leg's cheapest candidate known to be
@@ -31,6 +34,8 @@
 //! resort is a documented greedy policy: at each step it asks, together, the unknown objects of
 //! every undetermined leg's cheapest still-possible candidate.
 
+use std::sync::Arc;
+
 use rustc_hash::FxHashMap;
 
 use crate::error::{ExecError, PolicyError};
@@ -40,12 +45,19 @@ pub const MAX_OBJECTS: usize = 63;
 
 /// Default number of relevant objects up to which the exact DP runs (sized from
 /// `crates/core/benches/policy.rs`; see `docs/benchmarks.md`).
-pub const DEFAULT_EXACT_LIMIT: usize = 14;
+pub const DEFAULT_EXACT_LIMIT: usize = 16;
 
-/// Default budget of DP table entries (8 bytes each): 2^26 entries, 512 MiB.
+/// Default memory budget of the exact solver in 8-byte words (table entries of the table DP,
+/// memo words of the search): 2^26 words, 512 MiB.
 pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
 
+/// Default step budget of the exact search (about 1–1.5 s on the benchmark machine; see
+/// [`Solver::max_search_steps`]).
+pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 1 << 21;
+
 const SEP: u64 = u64::MAX;
+
+mod search;
 
 /// λ1 and λ2 of the paper, and optionally a price on flying (value of information).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -470,11 +482,23 @@ struct Truncation {
 }
 
 struct Node {
+    /// The state's residual structure (shared with the index).
+    key: Arc<[u64]>,
     rel: u64,
-    /// G(s, U) for every U ⊆ rel, indexed by U compressed over `rel`; entry 0 is V(s).
+    /// V(s) once solved; before, a proven lower bound on it (the search's memo).
+    value: f64,
+    solved: bool,
+    /// The reference table DP only: G(s, U) for every U ⊆ rel, indexed by U compressed over
+    /// `rel`; entry 0 is V(s).
     table: Vec<f64>,
-    /// The optimal batch (global bit mask), 0 at terminal states.
+    /// The optimal batch (global bit mask), 0 at terminal states and where stopping is best.
     best: u64,
+    /// The search only: the child states per relevant object (ascending), [no, yes]; `u32::MAX`
+    /// until first needed.
+    kids: Box<[[u32; 2]]>,
+    /// The search only, the paper's objective: the terms of the lower bound on the objects
+    /// still to verify (see `search.rs`), computed when the search first needs them.
+    chosen: Option<Box<[(f64, u64)]>>,
 }
 
 /// The exact query-policy solver, with its memo (reusable across calls on one problem).
@@ -485,13 +509,29 @@ pub struct Solver<'p> {
     max_entries: u64,
     used_entries: u64,
     nodes: Vec<Node>,
-    index: FxHashMap<Box<[u64]>, u32>,
+    index: FxHashMap<Arc<[u64]>, u32>,
+    /// The search's memo of G(s, P), by state and pending set (see `search.rs`).
+    pending: FxHashMap<u64, f64>,
+    /// Whether to use the table DP (the reference) instead of the search.
+    tables: bool,
+    /// A key buffer reused for children (the search).
+    scratch: Vec<u64>,
+    /// The search's step budget, and the steps taken since the last reset.
+    max_steps: u64,
+    steps: u64,
     greedy_memo: FxHashMap<Box<[u64]>, f64>,
     method: Method,
     truncation: Option<Truncation>,
 }
 
-struct OverBudget;
+/// Which budget the exact solver ran out of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum OverBudget {
+    /// Memory: table entries (the table DP) or memo words (the search).
+    Memory,
+    /// The search's steps.
+    Steps,
+}
 
 impl<'p> Solver<'p> {
     /// A solver with λ1, λ2 from `costs`, [`DEFAULT_EXACT_LIMIT`] and
@@ -506,6 +546,11 @@ impl<'p> Solver<'p> {
             used_entries: 0,
             nodes: Vec::new(),
             index: FxHashMap::default(),
+            pending: FxHashMap::default(),
+            tables: false,
+            scratch: Vec::new(),
+            max_steps: DEFAULT_MAX_SEARCH_STEPS,
+            steps: 0,
             greedy_memo: FxHashMap::default(),
             method: Method::Exact,
             truncation: None,
@@ -523,6 +568,47 @@ impl<'p> Solver<'p> {
     pub fn max_table_entries(mut self, n: u64) -> Self {
         self.max_entries = n;
         self
+    }
+
+    /// Solves with the table DP, the reference the search is tested against: every batch of
+    /// every reachable state, 2^k table entries for a state of k relevant objects.
+    pub fn reference_tables(mut self) -> Self {
+        self.tables = true;
+        self
+    }
+
+    /// Sets the exact search's budget of steps (default [`DEFAULT_MAX_SEARCH_STEPS`]): a step is
+    /// one batch considered or one expectation expanded, about half a microsecond on the
+    /// benchmark machine. Past it the bounded policy is used, as past the memory budget.
+    pub fn max_search_steps(mut self, n: u64) -> Self {
+        self.max_steps = n;
+        self
+    }
+
+    /// Why the exact solver stopped, for the fallback reason.
+    fn over_budget(&self, over: OverBudget) -> String {
+        match (over, self.tables) {
+            (OverBudget::Memory, true) => format!(
+                "the exact DP needed more than {} table entries",
+                self.max_entries
+            ),
+            (OverBudget::Memory, false) => format!(
+                "the exact search needed more than {} words of memory",
+                self.max_entries
+            ),
+            (OverBudget::Steps, _) => {
+                format!("the exact search needed more than {} steps", self.max_steps)
+            }
+        }
+    }
+
+    /// Forgets every solved state (after the budget ran out).
+    fn reset(&mut self) {
+        self.nodes.clear();
+        self.index.clear();
+        self.pending.clear();
+        self.used_entries = 0;
+        self.steps = 0;
     }
 
     /// The problem being solved.
@@ -548,15 +634,10 @@ impl<'p> Solver<'p> {
                 )
             } else {
                 match self.solve_key(key.clone()) {
-                    Ok(id) => return self.nodes[id as usize].table[0],
-                    Err(OverBudget) => {
-                        self.nodes.clear();
-                        self.index.clear();
-                        self.used_entries = 0;
-                        format!(
-                            "the exact DP needed more than {} table entries",
-                            self.max_entries
-                        )
+                    Ok(id) => return self.nodes[id as usize].value,
+                    Err(over) => {
+                        self.reset();
+                        self.over_budget(over)
                     }
                 }
             };
@@ -570,13 +651,13 @@ impl<'p> Solver<'p> {
         }
         if matches!(self.method, Method::Bounded(_)) {
             let t = self.truncated_key(belief);
-            if let Ok(v) = self.bounded_value(key.clone(), t) {
-                return v;
+            match self.bounded_value(key.clone(), t) {
+                Ok(v) => return v,
+                Err(over) => {
+                    let why = self.over_budget(over);
+                    self.method = Method::Greedy(format!("the bounded policy: {why}"));
+                }
             }
-            self.method = Method::Greedy(format!(
-                "the bounded policy needed more than {} table entries",
-                self.max_entries
-            ));
         }
         self.greedy_value(&key)
     }
@@ -612,8 +693,26 @@ impl<'p> Solver<'p> {
     fn truncate(&mut self, belief: Belief, key: &[u64], k: usize) -> bool {
         let tagged = self.problem.key(belief, true);
         let mut limit = self.exact_limit.min(k.saturating_sub(1));
-        while limit > 0 {
-            let Some(kept) = prefix_within(&tagged, limit) else {
+        // Each try, from the largest truncation down, gets a quarter of the step budget, so a
+        // hard problem reaches a truncation it can solve in a bounded time.
+        let full = self.max_steps;
+        self.max_steps = full / 4;
+        let found = self.truncate_within(belief, key, &tagged, &mut limit);
+        self.max_steps = full;
+        found
+    }
+
+    /// [`Solver::truncate`]'s tries, from `limit` objects down.
+    fn truncate_within(
+        &mut self,
+        belief: Belief,
+        key: &[u64],
+        tagged: &[u64],
+        limit: &mut usize,
+    ) -> bool {
+        while *limit > 0 {
+            let limit_now = *limit;
+            let Some(kept) = prefix_within(tagged, limit_now) else {
                 return false;
             };
             let t = truncated(self.problem, &kept, belief);
@@ -622,17 +721,15 @@ impl<'p> Solver<'p> {
                 Ok(id) => {
                     self.truncation = Some(Truncation {
                         kept,
-                        lower_bound: self.nodes[id as usize].table[0],
+                        lower_bound: self.nodes[id as usize].value,
                         root: belief,
                         memo: FxHashMap::default(),
                     });
                     return true;
                 }
-                Err(OverBudget) => {
-                    self.nodes.clear();
-                    self.index.clear();
-                    self.used_entries = 0;
-                    limit -= 1;
+                Err(_) => {
+                    self.reset();
+                    *limit -= 1;
                 }
             }
         }
@@ -688,7 +785,7 @@ impl<'p> Solver<'p> {
         }
         if relevant_of(&s).count_ones() as usize <= self.exact_limit {
             let id = self.solve_key(s)?;
-            return Ok(self.nodes[id as usize].table[0]);
+            return Ok(self.nodes[id as usize].value);
         }
         // Memoised beside the (truncated, full) pairs as a pair with no truncated legs.
         let mut pair = vec![SEP];
@@ -735,9 +832,14 @@ impl<'p> Solver<'p> {
         Ok(total)
     }
 
-    /// Memo statistics: (states, DP table entries).
+    /// Memo statistics: (states, DP table entries, or words of the search's memo).
     pub fn stats(&self) -> (usize, u64) {
         (self.nodes.len(), self.used_entries)
+    }
+
+    /// The exact search's steps in its last solve.
+    pub fn steps(&self) -> u64 {
+        self.steps
     }
 
     /// Whether the last solve was exact, or why not.
@@ -755,8 +857,8 @@ impl<'p> Solver<'p> {
         let mask = match self.method {
             Method::Exact => {
                 let id = match self.index.get(key.as_slice()) {
-                    Some(&id) => Some(id),
-                    None => {
+                    Some(&id) if self.nodes[id as usize].solved => Some(id),
+                    _ => {
                         self.solve(belief);
                         self.index.get(key.as_slice()).copied()
                     }
@@ -772,12 +874,12 @@ impl<'p> Solver<'p> {
                 if !is_terminal(&t) {
                     match self.solve_key(t) {
                         Ok(id) => self.nodes[id as usize].best,
-                        Err(OverBudget) => greedy_batch(&key),
+                        Err(_) => greedy_batch(&key),
                     }
                 } else if k <= self.exact_limit {
                     match self.solve_key(key.clone()) {
                         Ok(id) => self.nodes[id as usize].best,
-                        Err(OverBudget) => greedy_batch(&key),
+                        Err(_) => greedy_batch(&key),
                     }
                 } else {
                     greedy_batch(&key)
@@ -826,12 +928,24 @@ impl<'p> Solver<'p> {
             return id;
         }
         let id = self.nodes.len() as u32;
+        let key: Arc<[u64]> = key.into();
+        let (value, solved) = self.initial_value(&key);
+        // What a state holds, in 8-byte words, against the budget (the search's nodes; the
+        // table DP counts its tables).
+        if !self.tables {
+            self.used_entries += 12 + key.len() as u64;
+        }
         self.nodes.push(Node {
-            rel: relevant_of(key),
+            key: key.clone(),
+            rel: relevant_of(&key),
+            value,
+            solved,
             table: Vec::new(),
             best: 0,
+            kids: Box::default(),
+            chosen: None,
         });
-        self.index.insert(key.into(), id);
+        self.index.insert(key, id);
         id
     }
 
@@ -840,6 +954,21 @@ impl<'p> Solver<'p> {
     }
 
     fn solve_slice(&mut self, key: &[u64]) -> Result<u32, OverBudget> {
+        if !self.tables {
+            let id = self.intern(key);
+            if self.used_entries > self.max_entries {
+                return Err(OverBudget::Memory);
+            }
+            // The step budget is per solve (the memo, and so the memory, carries over).
+            self.steps = 0;
+            self.search_value(id, f64::INFINITY)?;
+            return Ok(id);
+        }
+        self.solve_tables(key)
+    }
+
+    /// The reference table DP from `key`.
+    fn solve_tables(&mut self, key: &[u64]) -> Result<u32, OverBudget> {
         let id = self.intern(key);
         if !self.nodes[id as usize].table.is_empty() {
             return Ok(id);
@@ -854,7 +983,7 @@ impl<'p> Solver<'p> {
         let k = objs.len();
         let entries = 1u64 << k;
         if self.used_entries + entries > self.max_entries {
-            return Err(OverBudget);
+            return Err(OverBudget::Memory);
         }
         // Children for each relevant object and answer (solved first; the recursion depth is
         // at most the number of objects).
@@ -862,9 +991,9 @@ impl<'p> Solver<'p> {
         let mut child = Vec::with_capacity(key.len());
         for &o in &objs {
             apply_into(key, o, false, &mut child);
-            let c0 = self.solve_slice(&child)?;
+            let c0 = self.solve_tables(&child)?;
             apply_into(key, o, true, &mut child);
-            let c1 = self.solve_slice(&child)?;
+            let c1 = self.solve_tables(&child)?;
             kids.push([c0, c1]);
         }
         self.used_entries += entries;
@@ -945,6 +1074,8 @@ impl<'p> Solver<'p> {
         let node = &mut self.nodes[id as usize];
         node.table = table;
         node.best = best;
+        node.value = best_v;
+        node.solved = true;
         Ok(id)
     }
 

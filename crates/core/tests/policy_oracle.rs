@@ -174,6 +174,36 @@ fn problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
     })
 }
 
+/// Problems with more candidates per leg (up to 9), to give the search's bounds room.
+fn wide_problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
+    (2..=max_n).prop_flat_map(|n| {
+        let prior = prop_oneof![
+            8 => 0.05..0.95f64,
+            1 => Just(0.0),
+            1 => Just(1.0),
+        ];
+        let hyp = prop::collection::vec(0..n, 0..=3);
+        let leg = prop::collection::vec(hyp, 1..=9);
+        (
+            prop::collection::vec(prior, n),
+            prop::collection::vec(leg, 1..=2),
+        )
+            .prop_map(move |(priors, legs)| {
+                let names = (0..n).map(|i| format!("o{i}")).collect();
+                Problem::new(names, priors, legs).expect("valid")
+            })
+    })
+}
+
+/// Questions cheap against verifications (λ1 ≤ λ2): the hardest case for the search's pruning.
+fn cheap_question_costs() -> impl Strategy<Value = Costs> {
+    (0.0..2.0f64, 0.5..3.0f64).prop_map(|(query, verify)| Costs {
+        query,
+        verify,
+        distance: None,
+    })
+}
+
 fn costs_strategy() -> impl Strategy<Value = Costs> {
     prop_oneof![
         2 => Just(Costs::default()),
@@ -335,6 +365,73 @@ proptest! {
     }
 
     #[test]
+    fn the_search_equals_the_table_dp_and_runs_to_its_value(
+        p in wide_problem_strategy(9),
+        c in prop_oneof![costs_strategy(), cheap_question_costs()],
+    ) {
+        // The branch and bound (default) against the reference tables, at every cost ratio,
+        // and its stored batches achieve its value (the mean realised cost over every truth).
+        let b = p.initial_belief();
+        let mut tables = Solver::new(&p, c).expect("solver").reference_tables();
+        let want = tables.solve(b);
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(b);
+        prop_assert!(matches!(s.method(), coplan_core::Method::Exact));
+        prop_assert!((v - want).abs() <= 1e-9 * (1.0 + want), "search {} vs tables {}", v, want);
+        // Near-ties are broken alike: the same first question.
+        prop_assert_eq!(s.batch(b), tables.batch(b));
+        let n = p.names().len();
+        let mut mean = 0.0;
+        for truth in 0u64..1 << n {
+            let prob: f64 = (0..n).map(|i| {
+                let q = p.priors()[i];
+                if truth >> i & 1 == 1 { q } else { 1.0 - q }
+            }).product();
+            if prob == 0.0 { continue; }
+            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
+            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+            prop_assert_eq!(&run.outcomes, &p.truth_outcome(truth));
+            mean += prob * run.cost;
+        }
+        prop_assert!((mean - v).abs() <= 1e-9 * (1.0 + v), "mean {} vs V {}", mean, v);
+    }
+
+    #[test]
+    fn the_search_equals_the_table_dp_with_a_price_on_distance(
+        p in priced_problem_strategy(8),
+        c in priced_costs_strategy(),
+    ) {
+        let b = p.initial_belief();
+        let mut tables = Solver::new(&p, c).expect("solver").reference_tables();
+        let want = tables.solve(b);
+        let mut s = Solver::new(&p, c).expect("solver");
+        let v = s.solve(b);
+        prop_assert!((v - want).abs() <= 1e-9 * (1.0 + want), "search {} vs tables {}", v, want);
+        prop_assert_eq!(s.batch(b), tables.batch(b));
+    }
+
+    #[test]
+    fn out_of_steps_the_search_falls_back_with_a_sound_bound(
+        p in wide_problem_strategy(8),
+        c in costs_strategy(),
+        steps in 1u64..40,
+    ) {
+        let b = p.initial_belief();
+        let exact = Solver::new(&p, c).expect("solver").reference_tables().solve(b);
+        let mut s = Solver::new(&p, c).expect("solver").max_search_steps(steps);
+        let ub = s.solve(b);
+        let tol = 1e-9 * (1.0 + exact);
+        prop_assert!(exact <= ub + tol, "policy {} below the optimum {}", ub, exact);
+        if let Some(why) = s.method().fallback_reason() {
+            prop_assert!(why.contains("steps"), "{}", why);
+            let lb = s.lower_bound(b).expect("a bound for the paper's objective");
+            prop_assert!(lb <= exact + tol, "lower bound {} above the optimum {}", lb, exact);
+        } else {
+            prop_assert!((ub - exact).abs() <= tol);
+        }
+    }
+
+    #[test]
     fn greedy_is_never_better_than_exact(p in problem_strategy(6)) {
         let b = p.initial_belief();
         let exact = Solver::new(&p, Costs::default()).expect("solver").solve(b);
@@ -383,6 +480,34 @@ fn value_of_information_equals_brute_force_on_planned_scenes() {
         }
     }
     assert!(compared >= 50, "only {compared} scene comparisons");
+}
+
+#[test]
+fn the_search_equals_the_table_dp_on_the_benchmark_sets() {
+    // The benchmark's random sets (seeds 100–107) up to 11 objects, at the default costs and
+    // with λ1 = λ2 = 1.
+    let unit = Costs {
+        query: 1.0,
+        verify: 1.0,
+        distance: None,
+    };
+    for n in [6, 9, 11] {
+        for seed in 100..108 {
+            let p = coplan_core::random::random_problem(seed, n);
+            for c in [Costs::default(), unit] {
+                let b = p.initial_belief();
+                let want = Solver::new(&p, c)
+                    .expect("solver")
+                    .reference_tables()
+                    .solve(b);
+                let got = Solver::new(&p, c).expect("solver").solve(b);
+                assert!(
+                    (got - want).abs() <= 1e-9 * (1.0 + want),
+                    "n={n} seed={seed} {c:?}: search {got} vs tables {want}"
+                );
+            }
+        }
+    }
 }
 
 #[test]
