@@ -119,8 +119,12 @@ pub struct PlannerArgs {
     arrive_radius: f64,
     /// Mode-2 watchdog: hold the robot when no human pose arrived for this long, seconds
     /// [default: 0.5, or the config file's human_timeout].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     human_timeout: Option<f64>,
+    /// Mode-2 watchdog: hold the robot (and plan no goal from its old pose) when no robot pose
+    /// arrived for this long, seconds [default: 0.5, or the config file's robot_timeout].
+    #[arg(long, allow_negative_numbers = true)]
+    robot_timeout: Option<f64>,
     #[command(flatten)]
     llm: LlmArgs,
 }
@@ -214,6 +218,14 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         config.validate().map_err(|_| {
             BadInput::msg(format!(
                 "--human-timeout must be a positive number of seconds, got {t}"
+            ))
+        })?;
+    }
+    if let Some(t) = a.robot_timeout {
+        config.robot_timeout = t;
+        config.validate().map_err(|_| {
+            BadInput::msg(format!(
+                "--robot-timeout must be a positive number of seconds, got {t}"
             ))
         })?;
     }

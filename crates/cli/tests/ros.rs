@@ -512,7 +512,7 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
 
 #[test]
 fn ros_commands_reject_bad_input_naming_the_value() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["ros", "planner", "--domain", "999"], "999"),
         (&["ros", "planner", "--remap", "gaol:=/x"], "gaol"),
         (&["ros", "planner", "--remap", "goal:=x"], "absolute"),
@@ -523,6 +523,10 @@ fn ros_commands_reject_bad_input_naming_the_value() {
         (
             &["ros", "planner", "--human-timeout", "0"],
             "--human-timeout",
+        ),
+        (
+            &["ros", "planner", "--robot-timeout", "-1"],
+            "--robot-timeout",
         ),
     ];
     for (args, needle) in cases {

@@ -523,6 +523,17 @@ impl Coordinator {
         self.target
     }
 
+    /// Forgets the episode so far (target, wait, time-outs, the human's speed estimate), as
+    /// when a new episode starts with the same tasks and settings.
+    pub fn reset(&mut self) {
+        self.target = None;
+        self.waited = 0.0;
+        self.given_up = None;
+        self.human_speed = self.look.human_speed;
+        self.last_human = None;
+        self.wait_start_human = f64::INFINITY;
+    }
+
     /// The parameters.
     pub fn params(&self) -> CoordParams {
         self.params

@@ -197,6 +197,7 @@ struct ConfigFile {
     frame: Option<String>,
     height: Option<f64>,
     human_timeout: Option<f64>,
+    robot_timeout: Option<f64>,
     #[serde(default)]
     topics: BTreeMap<String, TopicOverride>,
 }
@@ -212,6 +213,9 @@ pub struct RosConfig {
     pub height: f64,
     /// Mode-2 watchdog: longest gap between human poses before the robot holds, seconds.
     pub human_timeout: f64,
+    /// Mode-2 watchdog: longest gap between robot poses before the robot holds (no goal is
+    /// computed from a stale robot pose), seconds.
+    pub robot_timeout: f64,
     topics: BTreeMap<TopicKey, TopicQos>,
 }
 
@@ -222,6 +226,7 @@ impl Default for RosConfig {
             frame: "map".into(),
             height: 1.0,
             human_timeout: 0.5,
+            robot_timeout: 0.5,
             topics: TopicKey::ALL
                 .into_iter()
                 .map(|k| (k, k.default_topic()))
@@ -267,6 +272,9 @@ impl RosConfig {
         }
         if let Some(t) = file.human_timeout {
             self.human_timeout = t;
+        }
+        if let Some(t) = file.robot_timeout {
+            self.robot_timeout = t;
         }
         for (key, o) in file.topics {
             let k = TopicKey::parse(&key).ok_or_else(|| RosError::Config {
@@ -350,6 +358,15 @@ impl RosConfig {
                 format!(
                     "{} must be a positive number of seconds",
                     self.human_timeout
+                ),
+            ));
+        }
+        if !(self.robot_timeout.is_finite() && self.robot_timeout > 0.0) {
+            return Err(bad(
+                "robot_timeout",
+                format!(
+                    "{} must be a positive number of seconds",
+                    self.robot_timeout
                 ),
             ));
         }
@@ -489,6 +506,13 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("human_timeout"), "{e}");
+        let e = c
+            .apply_file(r#"{"robot_timeout": -2}"#, "ros.json")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("robot_timeout"), "{e}");
+        c.apply_file(r#"{"robot_timeout": 2}"#, "ros.json").unwrap();
+        assert_eq!(c.robot_timeout, 2.0);
         assert!(parse_domain("abc", "--domain")
             .unwrap_err()
             .to_string()

@@ -35,6 +35,9 @@ pub enum PlannerEvent {
         instruction: Option<String>,
         /// What went wrong.
         message: String,
+        /// Errors of the same kind not reported since the last one (at most one a second is).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        suppressed: Option<u64>,
     },
     /// A dialogue started.
     Session {
@@ -77,6 +80,14 @@ pub enum PlannerEvent {
         /// In words.
         message: String,
     },
+    /// The task status names a new epoch: the simulator (or the task tracker) restarted, so the
+    /// belief, the coordinator and any hold start afresh.
+    Restart {
+        /// The new epoch.
+        epoch: String,
+        /// The one before.
+        previous: String,
+    },
     /// The watchdog holds the robot.
     Hold {
         /// In words.
@@ -106,6 +117,7 @@ impl PlannerEvent {
         PlannerEvent::Error {
             instruction: None,
             message: message.into(),
+            suppressed: None,
         }
     }
 

@@ -50,6 +50,16 @@ impl Time {
     pub fn seconds(self) -> f64 {
         f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
     }
+
+    /// This time `seconds` later (≥ 0; saturating at the end of the range).
+    pub fn plus(self, seconds: f64) -> Time {
+        let add = (seconds.max(0.0) * 1e9).round();
+        let total = i128::from(self.sec) * 1_000_000_000 + i128::from(self.nanosec) + add as i128;
+        Time {
+            sec: i32::try_from(total.div_euclid(1_000_000_000)).unwrap_or(i32::MAX),
+            nanosec: total.rem_euclid(1_000_000_000) as u32,
+        }
+    }
 }
 
 /// `std_msgs/Header`.

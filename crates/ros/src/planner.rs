@@ -116,12 +116,63 @@ struct Mode2 {
     completed: Vec<bool>,
     /// Receipt time (node seconds) and stamp of the last human pose.
     last_human: Option<(f64, Time)>,
-    holding: Option<Point>,
+    /// The hold point (the robot's pose when holding started) and why the robot holds.
+    holding: Option<(Point, Stale)>,
     last_publish: f64,
     target: Option<usize>,
     reason: Reason,
+    /// The belief's settings, to start it afresh after a restart.
+    intent: IntentParams,
+    /// The task status's epoch and sequence number last seen.
+    epoch: Option<String>,
+    seq: Option<u64>,
 }
 
+/// Which pose feed went quiet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stale {
+    Human,
+    Robot,
+}
+
+/// The kinds of refusal whose error events are rate-limited.
+#[derive(Debug, Clone, Copy)]
+enum Refusal {
+    NonFinite = 0,
+    Frame = 1,
+}
+
+/// At most one error event of a kind per [`THROTTLE`] seconds; the rest are counted and the
+/// count goes out with the next one (a flood of bad poses must not push useful events out of
+/// the latched status history).
+#[derive(Debug, Clone, Copy, Default)]
+struct Throttle {
+    last: Option<f64>,
+    suppressed: u64,
+}
+
+/// The rate limit of repeated error events, seconds.
+pub const THROTTLE: f64 = 1.0;
+
+impl Throttle {
+    fn report(&mut self, now: f64, message: String) -> Vec<Output> {
+        if self.last.is_some_and(|t| now - t < THROTTLE) {
+            self.suppressed += 1;
+            return Vec::new();
+        }
+        self.last = Some(now);
+        let suppressed = std::mem::take(&mut self.suppressed);
+        vec![status(PlannerEvent::Error {
+            instruction: None,
+            message,
+            suppressed: (suppressed > 0).then_some(suppressed),
+        })]
+    }
+}
+
+/// The task status: a full snapshot of the completed tasks (a task missing from it is not
+/// done, so a restart clears completions), with the publisher's epoch (a new one means it
+/// restarted) and a sequence number within the epoch (older snapshots are dropped).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TaskStatusMsg {
@@ -129,6 +180,10 @@ struct TaskStatusMsg {
     #[serde(default)]
     #[allow(dead_code)]
     t: Option<f64>,
+    #[serde(default)]
+    epoch: Option<String>,
+    #[serde(default)]
+    seq: Option<u64>,
 }
 
 /// The planner node's state.
@@ -144,7 +199,10 @@ pub struct PlannerCore {
     mission: Option<Mission>,
     mode2: Option<Mode2>,
     robot: Option<Point>,
+    /// Receipt time (node seconds) of the last robot pose.
+    robot_at: Option<f64>,
     started_waiting: bool,
+    refusals: [Throttle; 2],
 }
 
 /// The period of the mode-2 goal stream and the watchdog check, seconds.
@@ -219,6 +277,9 @@ impl PlannerCore {
             last_publish: f64::NEG_INFINITY,
             target: None,
             reason: Reason::Keep,
+            intent,
+            epoch: None,
+            seq: None,
         });
         Ok(PlannerCore {
             config,
@@ -232,7 +293,9 @@ impl PlannerCore {
             mission: None,
             mode2,
             robot: None,
+            robot_at: None,
             started_waiting: false,
+            refusals: [Throttle::default(); 2],
         })
     }
 
@@ -257,7 +320,7 @@ impl PlannerCore {
             Input::Instruction(text) => self.instruction(text),
             Input::Answer(text) => self.answer(text),
             Input::Scene(text) => self.scene_update(&text),
-            Input::RobotPose(p) => self.robot_pose(p),
+            Input::RobotPose(p) => self.robot_pose(p, now),
             Input::HumanPose(p) => self.human_pose(p, now),
             Input::TaskStatus(text) => self.task_status(&text),
         }
@@ -277,6 +340,7 @@ impl PlannerCore {
                     self.config.topic(TopicKey::Scene).name
                 ),
                 instruction: Some(text),
+                suppressed: None,
             })];
         };
         let mut scene = scene.clone();
@@ -372,15 +436,45 @@ impl PlannerCore {
         }
     }
 
-    fn robot_pose(&mut self, p: PoseStamped) -> Vec<Output> {
+    /// `None` for a pose the planner can use; else what to say about refusing it (errors
+    /// rate-limited): a pose in another frame (the planner has no tf, as the simulator) or with
+    /// a non-finite position.
+    fn refuse_pose(&mut self, p: &PoseStamped, what: &str, now: f64) -> Option<Vec<Output>> {
+        let frame = &p.header.frame_id;
+        if *frame != self.config.frame {
+            let message = format!(
+                "{what} pose in frame `{frame}` dropped: the planner works in `{}` (no tf)",
+                self.config.frame
+            );
+            return Some(self.refusals[Refusal::Frame as usize].report(now, message));
+        }
         if !p.finite() {
-            return vec![status(PlannerEvent::error(
-                "robot pose with a non-finite position dropped",
-            ))];
+            let message = format!("{what} pose with a non-finite position dropped");
+            return Some(self.refusals[Refusal::NonFinite as usize].report(now, message));
+        }
+        None
+    }
+
+    fn robot_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
+        if let Some(out) = self.refuse_pose(&p, "robot", now) {
+            return out;
         }
         let xy = p.xy();
         self.robot = Some(xy);
+        self.robot_at = Some(now);
         let mut out = Vec::new();
+        // A hold for a quiet robot feed ends when it is back (and the human's is fresh).
+        if let Some(m) = &mut self.mode2 {
+            let human_fresh = m
+                .last_human
+                .is_some_and(|(t, _)| now - t <= self.config.human_timeout);
+            if matches!(m.holding, Some((_, Stale::Robot))) && human_fresh {
+                m.holding = None;
+                out.push(status(PlannerEvent::Resume {
+                    message: "robot pose is back".into(),
+                }));
+            }
+        }
         if let Some(m) = &mut self.mission {
             let end = *m.legs[m.current].last().expect("legs have points");
             if distance(xy, end) <= self.arrive_radius {
@@ -402,15 +496,17 @@ impl PlannerCore {
     }
 
     fn human_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
-        if !p.finite() {
-            return vec![status(PlannerEvent::error(
-                "human pose with a non-finite position dropped",
-            ))];
+        if self.mode2.is_none() {
+            return Vec::new();
+        }
+        if let Some(out) = self.refuse_pose(&p, "human", now) {
+            return out;
         }
         let PlannerCore {
             mode2,
             config,
             robot,
+            robot_at,
             mission,
             ..
         } = self;
@@ -430,10 +526,17 @@ impl PlannerCore {
             None => PERIOD,
         };
         let mut out = Vec::new();
-        if m.holding.take().is_some() {
-            out.push(status(PlannerEvent::Resume {
-                message: "human pose is back".into(),
-            }));
+        let robot_stale = robot_at.is_some_and(|t| now - t > config.robot_timeout);
+        if !robot_stale {
+            if let Some((_, why)) = m.holding.take() {
+                out.push(status(PlannerEvent::Resume {
+                    message: match why {
+                        Stale::Human => "human pose is back",
+                        Stale::Robot => "robot pose is back",
+                    }
+                    .into(),
+                }));
+            }
         }
         m.last_human = Some((now, stamp));
         m.belief.update(xy, dt, &m.completed);
@@ -442,6 +545,19 @@ impl PlannerCore {
             return out;
         };
         if mission.is_some() {
+            return out;
+        }
+        if robot_stale {
+            // No goal from where the robot was seconds ago: hold there (the tick streams it).
+            if m.holding.is_none() {
+                out.extend(start_hold(
+                    m,
+                    config,
+                    r,
+                    Stale::Robot,
+                    now - robot_at.unwrap_or(now),
+                ));
+            }
             return out;
         }
         let (target, reason) = m.coord.step(r, xy, &m.belief, &m.completed, dt);
@@ -470,20 +586,48 @@ impl PlannerCore {
             Ok(v) => v,
             Err(e) => {
                 return vec![status(PlannerEvent::error(format!(
-                    "task status rejected (expected {{\"completed\": [task ids]}}): {e}"
+                    "task status rejected (expected {{\"completed\": [task ids], \"epoch\": \"…\", \"seq\": n}}): {e}"
                 )))]
             }
         };
         let mut out = Vec::new();
+        if let Some(epoch) = &msg.epoch {
+            if let Some(previous) = m.epoch.as_ref().filter(|p| *p != epoch) {
+                // The publisher restarted: nothing of the old run carries over.
+                out.push(status(PlannerEvent::Restart {
+                    epoch: epoch.clone(),
+                    previous: previous.clone(),
+                }));
+                m.belief = IntentBelief::new(&m.positions, m.intent);
+                m.coord.reset();
+                m.holding = None;
+                m.last_human = None;
+                m.target = None;
+                m.reason = Reason::Keep;
+                m.seq = None;
+            }
+            m.epoch = Some(epoch.clone());
+        }
+        if let (Some(seq), Some(last)) = (msg.seq, m.seq) {
+            if seq <= last {
+                return out; // an older snapshot, delivered late
+            }
+        }
+        if msg.seq.is_some() {
+            m.seq = msg.seq;
+        }
+        let mut completed = vec![false; m.completed.len()];
         for id in &msg.completed {
             match m.ids.iter().position(|x| x == id) {
-                Some(i) => m.completed[i] = true,
+                Some(i) => completed[i] = true,
                 None => out.push(status(PlannerEvent::error(format!(
                     "task status names `{id}`, which is not a task of the layout ({})",
                     m.ids.join(", ")
                 )))),
             }
         }
+        // A snapshot: what it does not list is not done.
+        m.completed = completed;
         out
     }
 
@@ -493,6 +637,7 @@ impl PlannerCore {
             mode2,
             config,
             robot,
+            robot_at,
             mission,
             started_waiting,
             ..
@@ -516,24 +661,23 @@ impl PlannerCore {
             }
             return out;
         };
-        let Some((last, _)) = m.last_human else {
+        let Some((last, last_stamp)) = m.last_human else {
             return out;
         };
         let age = now - last;
-        let limit = config.human_timeout;
-        if age > limit && m.holding.is_none() {
-            m.holding = Some(r);
-            out.push(status(PlannerEvent::Hold {
-                message: format!(
-                    "no human pose on {} for {age:.2} s (limit {limit} s): holding the robot where it is",
-                    config.topic(TopicKey::HumanPose).name
-                ),
-                at: r,
-            }));
+        let robot_age = now - robot_at.unwrap_or(now);
+        if m.holding.is_none() {
+            if robot_age > config.robot_timeout {
+                out.extend(start_hold(m, config, r, Stale::Robot, robot_age));
+            } else if age > config.human_timeout {
+                out.extend(start_hold(m, config, r, Stale::Human, age));
+            }
         }
-        if let Some(h) = m.holding {
+        if let Some((h, _)) = m.holding {
             if now - m.last_publish >= PERIOD - 1e-9 {
-                let stamp = Time::now();
+                // One clock per topic: the hold goal runs on the clock of the human poses the
+                // other goals copy, advanced by the time since the last of them.
+                let stamp = last_stamp.plus(age);
                 out.push(Output::Goal(PoseStamped::at(
                     h,
                     config.height,
@@ -646,6 +790,22 @@ impl PlannerCore {
     }
 }
 
+/// Starts holding the robot at `r` (its pose now) because the `why` feed is `age` seconds old.
+fn start_hold(m: &mut Mode2, config: &RosConfig, r: Point, why: Stale, age: f64) -> Vec<Output> {
+    m.holding = Some((r, why));
+    let (key, limit, which) = match why {
+        Stale::Human => (TopicKey::HumanPose, config.human_timeout, "human"),
+        Stale::Robot => (TopicKey::RobotPose, config.robot_timeout, "robot"),
+    };
+    vec![status(PlannerEvent::Hold {
+        message: format!(
+            "no {which} pose on {} for {age:.2} s (limit {limit} s): holding the robot where it is",
+            config.topic(key).name
+        ),
+        at: r,
+    })]
+}
+
 fn plan_from(robot: &Option<Point>, scene: &Option<Scene>) -> Option<PlanFrom> {
     match (robot, scene) {
         (Some(p), _) => Some(PlanFrom::RobotPose(*p)),
@@ -702,7 +862,7 @@ pub fn run_planner(
     }
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
-    let mut next_tick = 0.0;
+    let mut next_tick: f64 = 0.0;
     let publish = |out: Vec<Output>| {
         for o in out {
             let r = match o {
@@ -735,21 +895,37 @@ pub fn run_planner(
             "off (no --layout)"
         }
     );
+    // Bounded work under floods: of the poses that arrived since the last wake only the newest
+    // of each feed counts, and a human pose is answered at once only if the last answer is at
+    // least half a period old (else at the next wake after that): goals go out at most at twice
+    // the control rate however fast poses come, and at once at the simulator's 100 Hz.
+    let mut pending_human: Option<PoseStamped> = None;
+    let mut last_answer = f64::NEG_INFINITY;
     loop {
         let now = started.elapsed().as_secs_f64();
-        let wait = (next_tick - now).max(0.0);
+        let mut due = next_tick;
+        if pending_human.is_some() {
+            due = due.min(last_answer + PERIOD / 2.0);
+        }
+        let wait = (due - now).max(0.0);
         poll.poll(&mut events, Some(Duration::from_secs_f64(wait)))
             .map_err(|e| RosError::dds("polling", e))?;
         let now = started.elapsed().as_secs_f64();
         // Edge-triggered: drain every subscription that fired (and cheaply the rest).
-        for m in robot.drain() {
+        if let Some(m) = robot.drain().pop() {
             publish(core.handle(Input::RobotPose(m), now));
         }
         for m in tasks.drain() {
             publish(core.handle(Input::TaskStatus(m.data), now));
         }
-        for m in human.drain() {
-            publish(core.handle(Input::HumanPose(m), now));
+        if let Some(m) = human.drain().pop() {
+            pending_human = Some(m);
+        }
+        if now - last_answer >= PERIOD / 2.0 {
+            if let Some(m) = pending_human.take() {
+                publish(core.handle(Input::HumanPose(m), now));
+                last_answer = now;
+            }
         }
         for m in scene.drain() {
             publish(core.handle(Input::Scene(m.data), now));

@@ -70,6 +70,15 @@ pub struct SimCore<'e> {
     in_outage: bool,
     last_status_t: f64,
     warned_frame: bool,
+    /// The arena: commands outside it are not flown.
+    arena: coplan_core::scene::Rect,
+    /// This run's epoch (on every task status, so a planner can tell a restart) and the
+    /// snapshots' sequence number.
+    epoch: String,
+    seq: u64,
+    /// Simulated time of the last bad-command error event, and how many were not said since.
+    last_refusal: Option<f64>,
+    refused: u64,
 }
 
 fn heading(v: Point) -> f64 {
@@ -99,7 +108,45 @@ impl<'e> SimCore<'e> {
             in_outage: false,
             last_status_t: f64::NEG_INFINITY,
             warned_frame: false,
+            arena: ep.layout.arena,
+            epoch: run_epoch(),
+            seq: 0,
+            last_refusal: None,
+            refused: 0,
         }
+    }
+
+    /// Sets the epoch the task status carries (a fresh one per run by default).
+    pub fn with_epoch(mut self, epoch: impl Into<String>) -> Self {
+        self.epoch = epoch.into();
+        self
+    }
+
+    /// An error event about a refused command, at most one a second (simulated time), with the
+    /// number not said since.
+    fn refuse(&mut self, message: String) -> Vec<SimOutput> {
+        let t = self.world.time();
+        if self.last_refusal.is_some_and(|l| t - l < 1.0) {
+            self.refused += 1;
+            return Vec::new();
+        }
+        self.last_refusal = Some(t);
+        let mut e = json!({"event": "error", "message": message});
+        let n = std::mem::take(&mut self.refused);
+        if n > 0 {
+            e["suppressed"] = json!(n);
+        }
+        vec![SimOutput::Status(e.to_string())]
+    }
+
+    /// Stops the robot where it is and says the command cannot be flown.
+    fn unreachable(&mut self, goal: Point, message: &str) -> Vec<SimOutput> {
+        let here = self.world.r_agent.pos;
+        self.world.command_robot_goal(here);
+        self.commanded_end = None;
+        vec![SimOutput::Status(
+            json!({"event": "unreachable", "goal": goal, "message": message}).to_string(),
+        )]
     }
 
     /// The world (for tests).
@@ -130,13 +177,16 @@ impl<'e> SimCore<'e> {
                     return out;
                 }
                 if !g.finite() {
-                    return Vec::new();
+                    return self.refuse("goal with a non-finite position ignored".into());
                 }
                 let p = g.xy();
                 // Goals repeat at 100 Hz in mode 2 and end the path just sent in mode 1: only a
                 // new point is planned for.
                 if self.commanded_end.is_some_and(|e| dist(e, p) < 0.01) {
                     return Vec::new();
+                }
+                if !self.arena.contains(p) {
+                    return self.unreachable(p, "the goal is outside the arena; the robot stops");
                 }
                 self.commanded_end = Some(p);
                 if self.world.command_robot_goal(p) {
@@ -160,7 +210,13 @@ impl<'e> SimCore<'e> {
                     .map(PoseStamped::xy)
                     .collect();
                 if pts.is_empty() {
-                    return Vec::new();
+                    return self.refuse(format!(
+                        "path of {} poses without one finite position ignored",
+                        path.poses.len()
+                    ));
+                }
+                if let Some(&out) = pts.iter().find(|&&q| !self.arena.contains(q)) {
+                    return self.unreachable(out, "the path leaves the arena; the robot stops");
                 }
                 let mut full = vec![self.world.r_agent.pos];
                 full.extend(pts.iter().copied());
@@ -227,8 +283,10 @@ impl<'e> SimCore<'e> {
                 .filter(|(_, c)| **c)
                 .map(|(id, _)| id.as_str())
                 .collect();
+            self.seq += 1;
             out.push(SimOutput::TaskStatus(
-                json!({"t": t, "completed": done}).to_string(),
+                json!({"t": t, "completed": done, "epoch": self.epoch, "seq": self.seq})
+                    .to_string(),
             ));
         }
         if self.world.finished() && !self.done_reported {
@@ -250,6 +308,15 @@ impl<'e> SimCore<'e> {
             "completions": r.completions.iter().map(|c| json!({"task": self.ids[c.task], "t": c.time, "by": c.by.name()})).collect::<Vec<_>>(),
         })
     }
+}
+
+/// A fresh epoch for a run: the wall clock in nanoseconds and the process id (two runs of the
+/// simulator never share one).
+fn run_epoch() -> String {
+    let ns = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    format!("{ns}-{}", std::process::id())
 }
 
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
@@ -416,5 +483,89 @@ mod tests {
         assert!(sim.handle(SimInput::Goal(g)).is_empty());
         sim.step(Time::default());
         assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
+    }
+
+    #[test]
+    fn a_goal_outside_the_arena_is_unreachable_and_the_robot_stays() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let g = PoseStamped::at([100.0, 100.0], 1.0, 0.0, "map", Time::default());
+        let out = sim.handle(SimInput::Goal(g));
+        assert!(
+            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable") && s.contains("arena")),
+            "{out:?}"
+        );
+        let path = Path::through(&[[2.0, 1.0], [30.0, 1.0]], 1.0, "map", Time::default());
+        let out = sim.handle(SimInput::Path(path));
+        assert!(
+            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable")),
+            "{out:?}"
+        );
+        for _ in 0..300 {
+            sim.step(Time::default());
+        }
+        assert_eq!(
+            sim.world().r_agent.pos,
+            [1.0, 1.0],
+            "the robot did not move"
+        );
+    }
+
+    #[test]
+    fn non_finite_commands_are_refused_with_one_error_a_second() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let nan = PoseStamped::at([f64::NAN, 1.0], 1.0, 0.0, "map", Time::default());
+        let out = sim.handle(SimInput::Goal(nan.clone()));
+        assert!(
+            matches!(&out[..], [SimOutput::Status(s)] if s.contains("non-finite")),
+            "{out:?}"
+        );
+        let mut path = Path::through(&[[2.0, 1.0], [3.0, 1.0]], 1.0, "map", Time::default());
+        for p in &mut path.poses {
+            p.pose.position.y = f64::NAN;
+        }
+        assert!(
+            sim.handle(SimInput::Path(path.clone())).is_empty(),
+            "rate-limited"
+        );
+        assert!(sim.handle(SimInput::Goal(nan)).is_empty(), "rate-limited");
+        for _ in 0..101 {
+            sim.step(Time::default());
+        }
+        let out = sim.handle(SimInput::Path(path));
+        let SimOutput::Status(s) = &out[0] else {
+            panic!("{out:?}")
+        };
+        let e: Value = serde_json::from_str(s).unwrap();
+        assert_eq!(e["suppressed"], 2, "{e}");
+        assert!(e["message"].as_str().unwrap().contains("2 poses"), "{e}");
+        assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
+    }
+
+    #[test]
+    fn task_status_carries_the_run_epoch_and_a_rising_sequence() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts).with_epoch("e1");
+        let mut seqs = Vec::new();
+        for _ in 0..250 {
+            for o in sim.step(Time::default()) {
+                if let SimOutput::TaskStatus(s) = o {
+                    let v: Value = serde_json::from_str(&s).unwrap();
+                    assert_eq!(v["epoch"], "e1");
+                    seqs.push(v["seq"].as_u64().unwrap());
+                }
+            }
+        }
+        assert!(seqs.len() >= 3, "{seqs:?}");
+        assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "{seqs:?}");
+        let other = SimCore::new(&ep, RosConfig::default(), &opts);
+        assert_ne!(other.epoch, sim.epoch, "every run has its own epoch");
     }
 }

@@ -66,6 +66,7 @@ fn every_human_pose_is_answered_by_a_goal_stamped_like_it() {
         .is_empty());
     for k in 0..100 {
         let t = k as f64 * 0.01;
+        c.handle(Input::RobotPose(pose([1.0, 1.0], 100.0 + t)), t);
         let h = pose([11.0 - 0.008 * k as f64, 1.0 + 0.02 * k as f64], 100.0 + t);
         let out = c.handle(Input::HumanPose(h.clone()), t);
         let g: Vec<&PoseStamped> = out
@@ -88,17 +89,18 @@ fn every_human_pose_is_answered_by_a_goal_stamped_like_it() {
 #[test]
 fn watchdog_holds_at_the_robot_and_resumes_when_poses_return() {
     let mut c = core(Some(layout()));
-    c.handle(Input::RobotPose(pose([2.0, 1.5], 0.0)), 0.0);
     for k in 0..50 {
         let t = k as f64 * 0.01;
+        c.handle(Input::RobotPose(pose([2.0, 1.5], t)), t);
         c.handle(Input::HumanPose(pose([10.0, 2.0], t)), t);
     }
-    // Poses stop at t = 0.49; the limit is 0.5 s.
+    // Human poses stop at t = 0.49 (the robot's go on); the limit is 0.5 s.
     let mut held = Vec::new();
     let mut hold_events = 0;
     for k in 50..150 {
         let t = k as f64 * 0.01;
-        let out = c.tick(t);
+        let mut out = c.handle(Input::RobotPose(pose([2.0, 1.5], t)), t);
+        out.extend(c.tick(t));
         hold_events += statuses(&out)
             .iter()
             .filter(|e| e["event"] == "hold")
@@ -221,4 +223,175 @@ fn a_mode1_session_asks_over_the_channel_and_flies_leg_by_leg() {
     assert_eq!(ev[0]["event"], "leg_reached");
     assert_eq!(ev[1]["event"], "mission_complete");
     assert!(!c.flying_mission());
+}
+
+fn human_and_robot(c: &mut PlannerCore, k: usize, robot: bool) -> Vec<Output> {
+    let t = k as f64 * 0.01;
+    let mut out = Vec::new();
+    if robot {
+        out.extend(c.handle(Input::RobotPose(pose([2.0, 1.5], t)), t));
+    }
+    out.extend(c.handle(Input::HumanPose(pose([10.0, 2.0], t)), t));
+    out.extend(c.tick(t));
+    out
+}
+
+#[test]
+fn a_stale_robot_pose_holds_the_robot_instead_of_planning_from_it() {
+    let mut c = core(Some(layout()));
+    for k in 0..50 {
+        let out = human_and_robot(&mut c, k, true);
+        assert_eq!(goals(&out).len(), 1);
+        assert_ne!(goals(&out)[0], [2.0, 1.5], "a task, not a hold");
+    }
+    // The robot's feed stops at t = 0.49; human poses go on for 5 s.
+    let mut holds = Vec::new();
+    let mut late = Vec::new();
+    for k in 50..550 {
+        let out = human_and_robot(&mut c, k, false);
+        holds.extend(statuses(&out).into_iter().filter(|e| e["event"] == "hold"));
+        if k > 100 {
+            late.extend(goals(&out));
+        }
+    }
+    assert_eq!(holds.len(), 1, "said once: {holds:?}");
+    let m = holds[0]["message"].as_str().unwrap();
+    assert!(
+        m.contains("robot pose") && m.contains("/coplan/robot_pose"),
+        "{m}"
+    );
+    assert!(c.holding());
+    // Once the robot's pose is older than 0.5 s only the hold point, where the robot last was,
+    // streams: no goal is planned from a pose seconds old.
+    assert!(
+        late.iter().all(|g| *g == [2.0, 1.5]),
+        "goals from a stale robot pose"
+    );
+    assert!(late.len() >= 440, "the hold streams: {}", late.len());
+    // The feed is back: the hold ends and goals answer poses again.
+    let out = human_and_robot(&mut c, 550, true);
+    assert!(statuses(&out)
+        .iter()
+        .any(|e| e["event"] == "resume" && e["message"] == "robot pose is back"));
+    assert!(!c.holding());
+    assert_ne!(goals(&out)[0], [2.0, 1.5]);
+}
+
+#[test]
+fn a_flood_of_bad_poses_gives_one_error_a_second_with_the_count() {
+    let mut c = core(Some(layout()));
+    let mut bad = pose([0.0, 0.0], 0.0);
+    bad.pose.position.x = f64::NAN;
+    let mut errors = Vec::new();
+    for k in 0..50 {
+        let t = k as f64 * 0.01;
+        errors.extend(statuses(&c.handle(Input::HumanPose(bad.clone()), t)));
+    }
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(errors[0].get("suppressed").is_none());
+    let out = c.handle(Input::RobotPose(bad), 1.2);
+    let e = &statuses(&out)[0];
+    assert_eq!(e["event"], "error");
+    assert_eq!(e["suppressed"], 49, "{e}");
+}
+
+#[test]
+fn poses_in_another_frame_are_refused_like_the_simulator_does() {
+    let mut c = core(Some(layout()));
+    c.handle(Input::RobotPose(pose([1.0, 1.0], 0.0)), 0.0);
+    let mut p = pose([5.0, 5.0], 0.0);
+    p.header.frame_id = "odom".into();
+    let out = c.handle(Input::HumanPose(p.clone()), 0.0);
+    assert!(
+        goals(&out).is_empty(),
+        "no goal from a pose in another frame"
+    );
+    let e = &statuses(&out)[0];
+    assert!(e["message"].as_str().unwrap().contains("`odom`"), "{e}");
+    let out = c.handle(Input::RobotPose(p), 0.1);
+    assert!(out.is_empty(), "rate-limited");
+}
+
+fn intent_of(out: &[Output]) -> Value {
+    out.iter()
+        .find_map(|o| match o {
+            Output::Intent(s) => Some(serde_json::from_str(s).unwrap()),
+            _ => None,
+        })
+        .unwrap()
+}
+
+#[test]
+fn task_status_is_a_snapshot_and_a_new_epoch_starts_afresh() {
+    let mut c = core(Some(layout()));
+    let status_msg = |done: &str, epoch: &str, seq: u64| {
+        Input::TaskStatus(format!(
+            r#"{{"completed": [{done}], "epoch": "{epoch}", "seq": {seq}}}"#
+        ))
+    };
+    assert!(c.handle(status_msg(r#""a""#, "run1", 1), 0.0).is_empty());
+    let out = human_and_robot(&mut c, 0, true);
+    assert_eq!(intent_of(&out)["completed"], serde_json::json!(["a"]));
+    // A snapshot without `a`: its completion is cleared.
+    c.handle(status_msg("", "run1", 2), 0.01);
+    let out = human_and_robot(&mut c, 1, true);
+    assert_eq!(intent_of(&out)["completed"], serde_json::json!([]));
+    // An older snapshot, delivered late, is dropped.
+    c.handle(status_msg(r#""b""#, "run1", 1), 0.02);
+    let out = human_and_robot(&mut c, 2, true);
+    assert_eq!(intent_of(&out)["completed"], serde_json::json!([]));
+    // Let the belief move, then hold on a quiet human feed.
+    for k in 3..100 {
+        human_and_robot(&mut c, k, true);
+    }
+    let before = intent_of(&human_and_robot(&mut c, 100, true))["belief"].clone();
+    for k in 101..200 {
+        let t = k as f64 * 0.01;
+        c.handle(Input::RobotPose(pose([2.0, 1.5], t)), t);
+        c.tick(t);
+    }
+    assert!(c.holding());
+    // The sim restarts: a new epoch resets the belief and ends the hold.
+    let out = c.handle(status_msg("", "run2", 1), 2.0);
+    let e = &statuses(&out)[0];
+    assert_eq!(e["event"], "restart");
+    assert_eq!(e["previous"], "run1");
+    assert!(!c.holding(), "the old run's hold point is forgotten");
+    let after = intent_of(&human_and_robot(&mut c, 201, true));
+    assert_ne!(before, after["belief"]);
+    // Exactly what a planner started now would say after the same poses.
+    let mut fresh = core(Some(layout()));
+    let want = intent_of(&human_and_robot(&mut fresh, 201, true));
+    assert_eq!(after, want);
+    // Sequence numbers start again in the new epoch.
+    c.handle(status_msg(r#""c""#, "run2", 2), 2.1);
+    let out = human_and_robot(&mut c, 202, true);
+    assert_eq!(intent_of(&out)["completed"], serde_json::json!(["c"]));
+}
+
+#[test]
+fn hold_goals_run_on_the_clock_of_the_poses() {
+    let mut c = core(Some(layout()));
+    for k in 0..50 {
+        let t = k as f64 * 0.01;
+        c.handle(Input::RobotPose(pose([2.0, 1.5], 100.0 + t)), t);
+        c.handle(Input::HumanPose(pose([10.0, 2.0], 100.0 + t)), t);
+    }
+    let mut stamps = Vec::new();
+    for k in 50..120 {
+        let t = k as f64 * 0.01;
+        c.handle(Input::RobotPose(pose([2.0, 1.5], 100.0 + t)), t);
+        for o in c.tick(t) {
+            if let Output::Goal(g) = o {
+                stamps.push((t, g.header.stamp.seconds()));
+            }
+        }
+    }
+    assert!(!stamps.is_empty());
+    for (t, s) in stamps {
+        assert!(
+            (s - (100.0 + t)).abs() < 1e-6,
+            "hold goal at {t} stamped {s}"
+        );
+    }
 }
