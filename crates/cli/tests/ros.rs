@@ -460,6 +460,91 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
 
 #[test]
 #[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
+fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
+    if !in_netns("floods_of_poses_and_of_bad_poses_keep_the_planner_bounded") {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let mut observer = config(25);
+    observer
+        .apply_file(
+            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100}}}"#,
+            "observer",
+        )
+        .unwrap();
+    let mut ros = Ros::new(&observer, "flooder").unwrap();
+    let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let human = ros.publisher::<PoseStamped>(TopicKey::HumanPose).unwrap();
+    let robot = ros.publisher::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let _planner = spawn(
+        "planner-flood",
+        &["ros", "planner", "--layout", &layout, "--domain", "25"],
+    );
+    let stamp = |k: u64| coplan_ros::msg::Time {
+        sec: (k / 10_000) as i32,
+        nanosec: ((k % 10_000) * 100_000) as u32,
+    };
+    let pose = |xy: [f64; 2], k: u64| PoseStamped::at(xy, 0.0, 0.0, "map", stamp(k));
+    // Until the planner answers: the robot and the human at 100 Hz.
+    let start = Instant::now();
+    let mut k = 0u64;
+    while goals.drain().is_empty() {
+        assert!(start.elapsed() < Duration::from_secs(30), "no goal at all");
+        robot.publish(pose([1.0, 1.0], k)).unwrap();
+        human.publish(pose([10.0, 2.0], k)).unwrap();
+        k += 100;
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // The flood: 10 000 human poses at about 10 kHz (the robot's at 100 Hz go on).
+    let mut received: Vec<PoseStamped> = Vec::new();
+    let flood_start = Instant::now();
+    for i in 0..10_000u64 {
+        if i % 100 == 0 {
+            robot.publish(pose([1.0, 1.0], k)).unwrap();
+            received.extend(goals.drain());
+        }
+        human
+            .publish(pose([10.0, 2.0 + 1e-5 * i as f64], k))
+            .unwrap();
+        k += 1;
+        std::thread::sleep(Duration::from_micros(100));
+    }
+    let flood = flood_start.elapsed().as_secs_f64();
+    let last_stamp = stamp(k - 1);
+    std::thread::sleep(Duration::from_millis(300));
+    received.extend(goals.drain());
+    // At most twice the control rate, however fast poses come (plus slack for the edges).
+    let bound = 200.0 * (flood + 0.3) + 20.0;
+    assert!(
+        (received.len() as f64) < bound,
+        "{} goals in {flood:.2} s (bound {bound:.0})",
+        received.len()
+    );
+    assert!(
+        received.len() as f64 > 50.0 * flood,
+        "goals went on during the flood: {} in {flood:.2} s",
+        received.len()
+    );
+    // The newest pose is the one answered: the last goal carries the last pose's stamp.
+    assert_eq!(received.last().unwrap().header.stamp, last_stamp);
+
+    // 50 non-finite poses: one error event (rate-limited), not 50.
+    let mut bad = pose([0.0, 0.0], k);
+    bad.pose.position.x = f64::NAN;
+    for _ in 0..50 {
+        human.publish(bad.clone()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let mut log = Vec::new();
+    events(&status, &mut log);
+    let errors = log.iter().filter(|e| e["event"] == "error").count();
+    assert!((1..=2).contains(&errors), "{errors} error events: {log:?}");
+}
+
+#[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     if std::env::var("COPLAN_NETNS").is_err() {
         require_python_module("cyclonedds");
