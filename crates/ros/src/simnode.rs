@@ -218,8 +218,9 @@ impl<'e> SimCore<'e> {
                 if let Some(&out) = pts.iter().find(|&&q| !self.arena.contains(q)) {
                     return self.unreachable(out, "the path leaves the arena; the robot stops");
                 }
-                let mut full = vec![self.world.r_agent.pos];
-                full.extend(pts.iter().copied());
+                let here = self.world.r_agent.pos;
+                let mut full = vec![here];
+                full.extend_from_slice(&pts[join_at(&pts, here)..]);
                 self.commanded_end = pts.last().copied();
                 self.world.command_robot_path(full);
                 Vec::new()
@@ -308,6 +309,33 @@ impl<'e> SimCore<'e> {
             "completions": r.completions.iter().map(|c| json!({"task": self.ids[c.task], "t": c.time, "by": c.by.name()})).collect::<Vec<_>>(),
         })
     }
+}
+
+/// How close the robot must be to a path, metres, to join it where it is rather than at its
+/// first waypoint.
+const JOIN_RADIUS: f64 = 0.3;
+
+/// The index of the first waypoint of `pts` to fly to from `here`: 0, unless the robot is
+/// already within [`JOIN_RADIUS`] of a later stretch of the path (a restarted simulator that got
+/// the latched goal before the latched path has flown part of the way): then the end of the
+/// last such segment, so it never flies back along a path it is on.
+fn join_at(pts: &[Point], here: Point) -> usize {
+    let mut at = 0;
+    for (i, w) in pts.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let t = if len2 > 0.0 {
+            (((here[0] - a[0]) * ab[0] + (here[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
+        if dist(q, here) <= JOIN_RADIUS && t > 0.0 {
+            at = i + 1;
+        }
+    }
+    at
 }
 
 /// A fresh epoch for a run: the wall clock in nanoseconds and the process id (two runs of the
@@ -567,5 +595,39 @@ mod tests {
         assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "{seqs:?}");
         let other = SimCore::new(&ep, RosConfig::default(), &opts);
         assert_ne!(other.epoch, sim.epoch, "every run has its own epoch");
+    }
+
+    #[test]
+    fn a_path_that_arrives_after_its_goal_is_joined_where_the_robot_is() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        // The latched goal first (as a restarted simulator may get it), then its path.
+        let g = PoseStamped::at([4.0, 1.0], 1.0, 0.0, "map", Time::default());
+        sim.handle(SimInput::Goal(g));
+        for _ in 0..100 {
+            sim.step(Time::default());
+        }
+        let x0 = sim.world().r_agent.pos[0];
+        assert!(x0 > 1.2, "the robot set off: {x0}");
+        let path = Path::through(&[[1.0, 1.0], [4.0, 1.0]], 1.0, "map", Time::default());
+        assert!(sim.handle(SimInput::Path(path)).is_empty());
+        let mut least = x0;
+        for _ in 0..300 {
+            sim.step(Time::default());
+            least = least.min(sim.world().r_agent.pos[0]);
+        }
+        assert!(
+            least >= x0 - 1e-9,
+            "it flew back to the path's start: {least} < {x0}"
+        );
+        assert!(dist(sim.world().r_agent.pos, [4.0, 1.0]) < 0.1);
+        // Far from a path, the robot flies from its first waypoint.
+        assert_eq!(join_at(&[[0.0, 5.0], [4.0, 5.0]], [2.0, 1.0]), 0);
+        assert_eq!(
+            join_at(&[[0.0, 1.0], [4.0, 1.0], [4.0, 3.0]], [2.0, 1.1]),
+            1
+        );
     }
 }
