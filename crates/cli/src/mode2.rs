@@ -102,8 +102,72 @@ pub struct SimCmd {
     /// (`t,x,y,completed`).
     #[arg(long)]
     human_trajectory: Option<PathBuf>,
+    /// Record the episode as the ROS 2 bridge would carry it, by the file's extension: `.mcap`
+    /// (MCAP with ROS 2 schemas: /coplan/robot_pose and /coplan/human_pose as
+    /// geometry_msgs/PoseStamped every step, /coplan/intent and /coplan/task_status as
+    /// std_msgs/String JSON; `ros2 bag` and Foxglove open it) or `.jsonl` (the same messages as
+    /// JSON lines). Log times are simulated time.
+    #[arg(long)]
+    record: Option<PathBuf>,
     #[command(flatten)]
     intent: IntentArgs,
+}
+
+/// One simulated step as the ROS 2 bridge's messages (see `SimCmd::record`); the task status
+/// only when it changes, as the ROS simulator publishes it.
+fn record_step(
+    r: &mut coplan_ros::record::Recording,
+    s: &StepRecord,
+    ids: &[&str],
+    last_completed: &mut Option<Vec<bool>>,
+) -> Result<(), coplan_ros::RosError> {
+    use coplan_ros::msg::{PoseStamped, StringMsg, Time};
+    let ns = (s.t.max(0.0) * 1e9).round() as u64;
+    let stamp = Time::default().plus(s.t);
+    r.write(
+        "/coplan/robot_pose",
+        ns,
+        &PoseStamped::at(s.robot, 1.0, 0.0, "map", stamp),
+    )?;
+    r.write(
+        "/coplan/human_pose",
+        ns,
+        &PoseStamped::at(s.human, 0.0, 0.0, "map", stamp),
+    )?;
+    let owned: Vec<String> = ids.iter().map(|x| x.to_string()).collect();
+    let done: Vec<&str> = ids
+        .iter()
+        .zip(&s.completed)
+        .filter(|(_, c)| **c)
+        .map(|(id, _)| *id)
+        .collect();
+    // The payload of the planner's `intent` topic: the report, with the stamp and completions.
+    let report = coplan_core::wire::IntentReport::new(&owned, &s.belief).with_robot(
+        &owned,
+        s.robot_target,
+        s.reason,
+    );
+    let mut intent = serde_json::to_value(report).unwrap_or_default();
+    intent["stamp"] = json!(s.t);
+    intent["completed"] = json!(done);
+    r.write(
+        "/coplan/intent",
+        ns,
+        &StringMsg {
+            data: intent.to_string(),
+        },
+    )?;
+    if last_completed.as_ref() != Some(&s.completed) {
+        *last_completed = Some(s.completed.clone());
+        r.write(
+            "/coplan/task_status",
+            ns,
+            &StringMsg {
+                data: json!({"t": s.t, "completed": done}).to_string(),
+            },
+        )?;
+    }
+    Ok(())
 }
 
 /// Reads a layout file.
@@ -208,9 +272,22 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     if let Some(w) = human.as_mut() {
         writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
     }
-    let writing = trace.is_some() || human.is_some();
+    let mut rec = a
+        .record
+        .as_deref()
+        .map(coplan_ros::record::Recording::create)
+        .transpose()
+        .map_err(BadInput::wrap)?;
+    let writing = trace.is_some() || human.is_some() || rec.is_some();
     let mut err: Option<std::io::Error> = None;
+    let mut rec_err: Option<coplan_ros::RosError> = None;
+    let mut last_completed: Option<Vec<bool>> = None;
     let mut write = |s: &StepRecord| {
+        if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
+            if let Err(e) = record_step(r, s, &ids, &mut last_completed) {
+                rec_err = Some(e);
+            }
+        }
         if err.is_some() {
             return;
         }
@@ -241,6 +318,12 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         .try_for_each(|w| w.flush());
     if let Some(e) = err.or(flushed.err()) {
         return Err(e).context("writing the trace or trajectory");
+    }
+    if let Some(e) = rec_err {
+        return Err(e).context("writing the record file");
+    }
+    if let Some(r) = rec {
+        r.finish().context("finishing the record file")?;
     }
     let wall = started.elapsed().as_secs_f64();
     let tasks: Vec<_> = result

@@ -38,8 +38,11 @@ pub struct PlanCmd {
     json: bool,
     #[command(flatten)]
     session: SessionArgs,
-    /// Append the session to this file as JSON lines (scene digest, instruction, every
-    /// question and answer, the knowledge base, the plan), flushed after every turn.
+    /// Record the session to this file, by its extension: `.mcap` writes MCAP with ROS 2
+    /// messages (every event on /coplan/status, questions on /coplan/question, answers on
+    /// /coplan/answer, each leg's path on /coplan/plan; `ros2 bag` and Foxglove open it); any
+    /// other name appends JSON lines (scene digest, instruction, every question and answer, the
+    /// knowledge base, the plan), flushed after every turn, which --replay reads.
     #[arg(long)]
     record: Option<PathBuf>,
     /// Replay a recorded session: its human answers are given again, in order.
@@ -143,6 +146,65 @@ impl Recorder for FileRecorder {
         writeln!(self.file, "{line}")
             .and_then(|()| self.file.flush())
             .map_err(|e| DialogueError::Record(format!("{}: {e}", self.path.display())))
+    }
+}
+
+/// `--record FILE.mcap`: the session as ROS 2 messages (see `RunArgs::record`).
+struct McapRecorder {
+    rec: Option<coplan_ros::record::Recording>,
+}
+
+impl McapRecorder {
+    fn write<M: coplan_ros::msg::RosType + serde::Serialize>(
+        &mut self,
+        topic: &str,
+        msg: &M,
+    ) -> Result<(), DialogueError> {
+        match self.rec.as_mut() {
+            Some(r) => r
+                .write(topic, coplan_ros::record::now_ns(), msg)
+                .map_err(|e| DialogueError::Record(e.to_string())),
+            None => Ok(()),
+        }
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        match self.rec.take() {
+            Some(r) => r.finish().context("finishing the record file"),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Recorder for McapRecorder {
+    fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
+        use coplan_ros::msg::{Path as RosPath, StringMsg, Time};
+        let text =
+            serde_json::to_string(event).map_err(|e| DialogueError::Record(e.to_string()))?;
+        match event {
+            Event::Turn(t) => {
+                let topic = match t.speaker {
+                    Speaker::Robot => "/coplan/question",
+                    Speaker::Human => "/coplan/answer",
+                };
+                self.write(
+                    topic,
+                    &StringMsg {
+                        data: t.text.clone(),
+                    },
+                )?;
+            }
+            Event::Plan { legs, .. } => {
+                for leg in legs {
+                    if let Some(p) = &leg.path {
+                        let path = RosPath::through(&p.waypoints, 1.0, "map", Time::now());
+                        self.write("/coplan/plan", &path)?;
+                    }
+                }
+            }
+            _ => {}
+        }
+        self.write("/coplan/status", &StringMsg { data: text })
     }
 }
 
@@ -328,16 +390,30 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
             }
         }
     };
-    let mut recorder: Box<dyn Recorder> = match &a.record {
-        Some(p) => Box::new(FileRecorder {
-            file: OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(p)
-                .with_context(|| format!("opening the record file {}", p.display()))?,
-            path: p.clone(),
-        }),
-        None => Box::new(coplan_dialogue::NoRecord),
+    let mut mcap: Option<McapRecorder> = None;
+    let mut lines: Option<FileRecorder> = None;
+    match &a.record {
+        Some(p) if p.extension().is_some_and(|e| e == "mcap") => {
+            let rec = coplan_ros::record::Recording::create(p).map_err(BadInput::wrap)?;
+            mcap = Some(McapRecorder { rec: Some(rec) });
+        }
+        Some(p) => {
+            lines = Some(FileRecorder {
+                file: OpenOptions::new()
+                    .create(true)
+                    .append(true)
+                    .open(p)
+                    .with_context(|| format!("opening the record file {}", p.display()))?,
+                path: p.clone(),
+            })
+        }
+        None => {}
+    }
+    let mut none = coplan_dialogue::NoRecord;
+    let recorder: &mut dyn Recorder = match (mcap.as_mut(), lines.as_mut()) {
+        (Some(m), _) => m,
+        (None, Some(l)) => l,
+        (None, None) => &mut none,
     };
     let mut llm = model(&a.llm)?;
     let outcome = run_session(
@@ -345,11 +421,15 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         &instruction,
         llm.as_mut(),
         human.as_mut(),
-        recorder.as_mut(),
+        recorder,
         config,
         kb,
-    )
-    .map_err(classify)?;
+    );
+    // The MCAP file gets its summary and footer whatever the session's end.
+    if let Some(m) = mcap.as_mut() {
+        m.finish()?;
+    }
+    let outcome = outcome.map_err(classify)?;
     let evaluation = truth.as_ref().map(|t| evaluate(&scene, &outcome, t));
     if a.json {
         let mut v = serde_json::to_value(&outcome).context("encoding the outcome")?;

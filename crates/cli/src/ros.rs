@@ -84,10 +84,20 @@ impl CommonArgs {
         Ok(c)
     }
 
+    /// Stops the node after `--duration`, or on SIGINT or SIGTERM (so a recording is finished
+    /// and the node leaves cleanly on Ctrl-C or `kill`).
     fn stopper(&self) -> impl FnMut() -> bool {
         let until = self.duration;
         let start = Instant::now();
-        move || until.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
+        let signalled = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            // Without the handler the signal keeps its default action: the node just ends.
+            let _ = signal_hook::flag::register(sig, std::sync::Arc::clone(&signalled));
+        }
+        move || {
+            signalled.load(std::sync::atomic::Ordering::Relaxed)
+                || until.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
+        }
     }
 }
 
@@ -125,6 +135,12 @@ pub struct PlannerArgs {
     /// arrived for this long, seconds [default: 0.5, or the config file's robot_timeout].
     #[arg(long, allow_negative_numbers = true)]
     robot_timeout: Option<f64>,
+    /// Record every message the planner receives and publishes, by the file's extension:
+    /// `.mcap` (MCAP with ROS 2 schemas, CDR payloads; `ros2 bag` and Foxglove open it) or
+    /// `.jsonl` (one JSON object a message). Finished when the node stops (--duration, Ctrl-C
+    /// or SIGTERM).
+    #[arg(long)]
+    record: Option<PathBuf>,
     #[command(flatten)]
     llm: LlmArgs,
 }
@@ -250,7 +266,13 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         answer_timeout: a.answer_timeout,
         arrive_radius: a.arrive_radius,
     };
-    run_planner(&config, options, a.common.stopper()).map_err(dds_error)
+    let record = a
+        .record
+        .as_deref()
+        .map(coplan_ros::record::Recording::create)
+        .transpose()
+        .map_err(BadInput::wrap)?;
+    run_planner(&config, options, record, a.common.stopper()).map_err(dds_error)
 }
 
 fn sim(a: &SimArgs) -> Result<()> {

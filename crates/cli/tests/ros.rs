@@ -344,9 +344,19 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
     let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
     let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
-    let _planner = spawn(
+    let record = std::env::temp_dir().join("coplan-ros-test-planner2.mcap");
+    let mut planner = spawn(
         "planner2",
-        &["ros", "planner", "--layout", &layout, "--domain", d],
+        &[
+            "ros",
+            "planner",
+            "--layout",
+            &layout,
+            "--domain",
+            d,
+            "--record",
+            record.to_str().unwrap(),
+        ],
     );
     // Let the planner's endpoints be discovered before the episode clock starts.
     std::thread::sleep(Duration::from_secs(3));
@@ -456,6 +466,54 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     assert!(goal_times[last_hold + 1..]
         .iter()
         .any(|(_, g)| g.xy() != hold_at));
+
+    // The planner's recording, finished on SIGTERM: what it received and published, as MCAP.
+    let pid = planner.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while planner.0.try_wait().unwrap().is_none() {
+        assert!(
+            Instant::now() < deadline,
+            "the planner did not stop on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let bytes = std::fs::read(&record).unwrap();
+    let mut counts: std::collections::BTreeMap<String, (String, usize)> = Default::default();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap().name.clone();
+        counts
+            .entry(m.channel.topic.clone())
+            .or_insert((schema, 0))
+            .1 += 1;
+    }
+    for (topic, schema) in [
+        ("/coplan/goal", "geometry_msgs/msg/PoseStamped"),
+        ("/coplan/human_pose", "geometry_msgs/msg/PoseStamped"),
+        ("/coplan/robot_pose", "geometry_msgs/msg/PoseStamped"),
+        ("/coplan/intent", "std_msgs/msg/String"),
+        ("/coplan/status", "std_msgs/msg/String"),
+        ("/coplan/task_status", "std_msgs/msg/String"),
+    ] {
+        let (s, n) = counts
+            .get(topic)
+            .unwrap_or_else(|| panic!("no {topic} in the recording: {counts:?}"));
+        assert_eq!(s, schema);
+        assert!(*n > 0);
+    }
+    // It published at least every goal the observer saw.
+    assert!(
+        counts["/coplan/goal"].1 >= goal_times.len(),
+        "{} recorded goals, {} seen",
+        counts["/coplan/goal"].1,
+        goal_times.len()
+    );
+    std::fs::remove_file(&record).ok();
 }
 
 #[test]

@@ -15,6 +15,7 @@ pub mod events;
 pub mod latency;
 pub mod msg;
 pub mod planner;
+pub mod record;
 pub mod simnode;
 pub mod transport;
 
@@ -45,6 +46,9 @@ pub enum RosError {
     /// The scene given to the planner is invalid.
     #[error("scene: {0}")]
     Scene(String),
+    /// Writing the `--record` file failed.
+    #[error("recording: {0}")]
+    Record(String),
     /// The layout given to the planner or simulator is invalid.
     #[error("layout: {0}")]
     Layout(String),

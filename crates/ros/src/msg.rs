@@ -210,11 +210,16 @@ impl Message for Path {}
 pub trait RosType {
     /// Package and type, e.g. `geometry_msgs`, `PoseStamped`.
     fn type_name() -> MessageTypeName;
+    /// The ROS 2 name, e.g. `geometry_msgs/msg/PoseStamped` (recordings' schema names).
+    fn ros2_name() -> &'static str;
 }
 
 impl RosType for StringMsg {
     fn type_name() -> MessageTypeName {
         MessageTypeName::new("std_msgs", "String")
+    }
+    fn ros2_name() -> &'static str {
+        "std_msgs/msg/String"
     }
 }
 
@@ -222,11 +227,17 @@ impl RosType for PoseStamped {
     fn type_name() -> MessageTypeName {
         MessageTypeName::new("geometry_msgs", "PoseStamped")
     }
+    fn ros2_name() -> &'static str {
+        "geometry_msgs/msg/PoseStamped"
+    }
 }
 
 impl RosType for Path {
     fn type_name() -> MessageTypeName {
         MessageTypeName::new("nav_msgs", "Path")
+    }
+    fn ros2_name() -> &'static str {
+        "nav_msgs/msg/Path"
     }
 }
 

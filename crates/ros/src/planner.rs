@@ -825,12 +825,26 @@ fn intent_json(m: &Mode2, stamp: Time, holding: bool) -> String {
     serde_json::to_string(&msg).expect("intent messages serialise")
 }
 
-/// Runs the planner node until `stop` returns true (checked every period).
+/// Runs the planner node until `stop` returns true (checked every period), recording every
+/// message it receives and publishes to `record` when given (`--record`; the file is finished
+/// when the node stops; a failing write stops the recording and says so, not the node).
 pub fn run_planner(
     config: &RosConfig,
     options: PlannerOptions,
+    record: Option<crate::record::Recording>,
     mut stop: impl FnMut() -> bool,
 ) -> Result<(), RosError> {
+    let rec = std::cell::RefCell::new(record);
+    let note =
+        |topic: &str, write: &dyn Fn(&mut crate::record::Recording) -> Result<(), RosError>| {
+            let mut slot = rec.borrow_mut();
+            if let Some(r) = slot.as_mut() {
+                if let Err(e) = write(r) {
+                    eprintln!("coplan ros planner: {e}; recording stopped (on {topic})");
+                    *slot = None;
+                }
+            }
+        };
     let mut core = PlannerCore::new(config.clone(), options)?;
     let mut ros = Ros::new(config, "planner")?;
     // Creation order is discovery order (see `transport`): what the control loop needs first.
@@ -863,8 +877,39 @@ pub fn run_planner(
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
     let mut next_tick: f64 = 0.0;
+    let topic = |k: TopicKey| config.topic(k).name.clone();
+    let record_msg = |k: TopicKey, o: &Output| {
+        let t = crate::record::now_ns();
+        let name = topic(k);
+        note(&name, &|r| match o {
+            Output::Question(q) | Output::Intent(q) | Output::Status(q) => {
+                r.write(&name, t, &StringMsg { data: q.clone() })
+            }
+            Output::PlanLeg(p) | Output::Path(p) => r.write(&name, t, p),
+            Output::Goal(g) => r.write(&name, t, g),
+        });
+    };
+    let record_in = |k: TopicKey, input: &Input| {
+        let t = crate::record::now_ns();
+        let name = topic(k);
+        note(&name, &|r| match input {
+            Input::Instruction(x) | Input::Answer(x) | Input::Scene(x) | Input::TaskStatus(x) => {
+                r.write(&name, t, &StringMsg { data: x.clone() })
+            }
+            Input::RobotPose(p) | Input::HumanPose(p) => r.write(&name, t, p),
+        });
+    };
     let publish = |out: Vec<Output>| {
         for o in out {
+            let key = match &o {
+                Output::Question(_) => TopicKey::Question,
+                Output::PlanLeg(_) => TopicKey::Plan,
+                Output::Path(_) => TopicKey::Path,
+                Output::Goal(_) => TopicKey::Goal,
+                Output::Intent(_) => TopicKey::Intent,
+                Output::Status(_) => TopicKey::Status,
+            };
+            record_msg(key, &o);
             let r = match o {
                 Output::Question(q) => question_pub.publish(StringMsg { data: q }),
                 Output::PlanLeg(p) => plan_pub.publish(p),
@@ -912,35 +957,42 @@ pub fn run_planner(
             .map_err(|e| RosError::dds("polling", e))?;
         let now = started.elapsed().as_secs_f64();
         // Edge-triggered: drain every subscription that fired (and cheaply the rest).
+        let feed = |k: TopicKey, input: Input, core: &mut PlannerCore| {
+            record_in(k, &input);
+            publish(core.handle(input, now));
+        };
         if let Some(m) = robot.drain().pop() {
-            publish(core.handle(Input::RobotPose(m), now));
+            feed(TopicKey::RobotPose, Input::RobotPose(m), &mut core);
         }
         for m in tasks.drain() {
-            publish(core.handle(Input::TaskStatus(m.data), now));
+            feed(TopicKey::TaskStatus, Input::TaskStatus(m.data), &mut core);
         }
         if let Some(m) = human.drain().pop() {
             pending_human = Some(m);
         }
         if now - last_answer >= PERIOD / 2.0 {
             if let Some(m) = pending_human.take() {
-                publish(core.handle(Input::HumanPose(m), now));
+                feed(TopicKey::HumanPose, Input::HumanPose(m), &mut core);
                 last_answer = now;
             }
         }
         for m in scene.drain() {
-            publish(core.handle(Input::Scene(m.data), now));
+            feed(TopicKey::Scene, Input::Scene(m.data), &mut core);
         }
         for m in instr.drain() {
-            publish(core.handle(Input::Instruction(m.data), now));
+            feed(TopicKey::Instruction, Input::Instruction(m.data), &mut core);
         }
         for m in answer.drain() {
-            publish(core.handle(Input::Answer(m.data), now));
+            feed(TopicKey::Answer, Input::Answer(m.data), &mut core);
         }
         if now >= next_tick {
             publish(core.poll_session());
             publish(core.tick(now));
             next_tick = now + PERIOD;
             if stop() {
+                if let Some(r) = rec.borrow_mut().take() {
+                    r.finish()?;
+                }
                 return Ok(());
             }
         }

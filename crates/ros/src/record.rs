@@ -1,0 +1,308 @@
+//! Recording what a node sends and receives, by the file's extension: `.jsonl` (one JSON object
+//! per message: time, topic, ROS type and the message) or `.mcap` (MCAP with ROS 2 message
+//! schemas in `ros2msg` and CDR payloads, the layout `ros2 bag` and Foxglove read).
+//!
+//! Messages are CDR-encoded as on the wire (little endian, behind the 4-byte encapsulation
+//! header), so a recording replays into any ROS 2 tool. Each topic becomes one channel with the
+//! schema of its type; schemas are the `.msg` definitions with their dependencies, separated as
+//! `ros2 bag` writes them.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path as FsPath, PathBuf};
+
+use serde::Serialize;
+
+use crate::msg::RosType;
+use crate::RosError;
+
+/// The separator `ros2 bag` puts between a schema's message definitions.
+const SEPARATOR: &str =
+    "================================================================================\n";
+
+/// `builtin_interfaces/Time` and `std_msgs/Header`, which every stamped message includes.
+const HEADER_DEPS: &str = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n";
+const TIME_DEP: &str = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
+const POSE_DEPS: &str = "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n";
+const POINT_DEP: &str = "MSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
+const QUATERNION_DEP: &str =
+    "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
+
+/// A message type's `ros2msg` schema: its definition, then each dependency after a separator.
+pub fn schema(ros_name: &str) -> Option<String> {
+    let join = |main: &str, deps: &[&str]| {
+        let mut s = main.to_string();
+        for d in deps {
+            s.push_str(SEPARATOR);
+            s.push_str(d);
+        }
+        s
+    };
+    let pose_stamped = "std_msgs/Header header\ngeometry_msgs/Pose pose\n";
+    let pose_deps = [HEADER_DEPS, TIME_DEP, POSE_DEPS, POINT_DEP, QUATERNION_DEP];
+    Some(match ros_name {
+        "std_msgs/msg/String" => "string data\n".to_string(),
+        "geometry_msgs/msg/PoseStamped" => join(pose_stamped, &pose_deps),
+        "nav_msgs/msg/Path" => {
+            let mut deps = vec![
+                "MSG: geometry_msgs/PoseStamped\nstd_msgs/Header header\ngeometry_msgs/Pose pose\n",
+            ];
+            deps.extend(pose_deps);
+            join(
+                "std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n",
+                &deps,
+            )
+        }
+        _ => return None,
+    })
+}
+
+enum Sink {
+    Jsonl(BufWriter<File>),
+    Mcap(Box<mcap::Writer<BufWriter<File>>>),
+}
+
+/// A recording being written (see the module docs).
+pub struct Recording {
+    sink: Sink,
+    path: PathBuf,
+    /// MCAP channel ids by topic.
+    channels: BTreeMap<String, u16>,
+    /// Messages written, by topic.
+    counts: BTreeMap<String, u64>,
+}
+
+/// The JSON lines form of one message.
+#[derive(Serialize)]
+struct Line<'a, M: Serialize> {
+    /// Log time, seconds.
+    t: f64,
+    topic: &'a str,
+    #[serde(rename = "type")]
+    ros_type: &'a str,
+    message: &'a M,
+}
+
+impl Recording {
+    /// Creates `path` (replacing a file there), in the format its extension names.
+    pub fn create(path: &FsPath) -> Result<Recording, RosError> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        let bad = |reason: String| RosError::Config {
+            field: format!("--record {}", path.display()),
+            reason,
+        };
+        if ext != "jsonl" && ext != "mcap" {
+            return Err(bad(format!(
+                "unknown format `.{ext}`: the file must end in .jsonl (JSON lines) or .mcap (MCAP)"
+            )));
+        }
+        let file = File::create(path).map_err(|e| bad(format!("cannot create it: {e}")))?;
+        let w = BufWriter::new(file);
+        let sink = if ext == "jsonl" {
+            Sink::Jsonl(w)
+        } else {
+            let opts = mcap::WriteOptions::new()
+                .compression(None)
+                .profile("ros2")
+                .library(concat!("coplan ", env!("CARGO_PKG_VERSION")));
+            let m = opts
+                .create(w)
+                .map_err(|e| bad(format!("cannot start the MCAP file: {e}")))?;
+            Sink::Mcap(Box::new(m))
+        };
+        Ok(Recording {
+            sink,
+            path: path.to_path_buf(),
+            channels: BTreeMap::new(),
+            counts: BTreeMap::new(),
+        })
+    }
+
+    fn failed(&self, what: impl std::fmt::Display) -> RosError {
+        RosError::Record(format!("{}: {what}", self.path.display()))
+    }
+
+    /// Writes `msg`, sent or received on `topic` at `t_ns` (nanoseconds since the epoch of the
+    /// node's clock).
+    pub fn write<M: RosType + Serialize>(
+        &mut self,
+        topic: &str,
+        t_ns: u64,
+        msg: &M,
+    ) -> Result<(), RosError> {
+        let ros_name = M::ros2_name();
+        if let Sink::Jsonl(_) = self.sink {
+            let line = Line {
+                t: t_ns as f64 * 1e-9,
+                topic,
+                ros_type: ros_name,
+                message: msg,
+            };
+            let text = serde_json::to_string(&line).map_err(|e| self.failed(e))?;
+            let written = match &mut self.sink {
+                Sink::Jsonl(w) => writeln!(w, "{text}"),
+                Sink::Mcap(_) => unreachable!("checked above"),
+            };
+            written.map_err(|e| self.failed(e))?;
+        } else {
+            let id = self.channel(topic, ros_name)?;
+            // CDR, little endian, behind its encapsulation header (as on the wire).
+            let mut data = vec![0u8, 1, 0, 0];
+            let body = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(msg)
+                .map_err(|e| self.failed(format!("encoding a {ros_name}: {e}")))?;
+            data.extend_from_slice(&body);
+            let header = mcap::records::MessageHeader {
+                channel_id: id,
+                sequence: self.counts.get(topic).copied().unwrap_or(0) as u32,
+                log_time: t_ns,
+                publish_time: t_ns,
+            };
+            let written = match &mut self.sink {
+                Sink::Mcap(m) => m.write_to_known_channel(&header, &data),
+                Sink::Jsonl(_) => unreachable!("checked above"),
+            };
+            written.map_err(|e| self.failed(e))?;
+        }
+        *self.counts.entry(topic.to_string()).or_default() += 1;
+        Ok(())
+    }
+
+    /// The MCAP channel of `topic`, added with its schema on first use.
+    fn channel(&mut self, topic: &str, ros_name: &str) -> Result<u16, RosError> {
+        if let Some(&id) = self.channels.get(topic) {
+            return Ok(id);
+        }
+        let text =
+            schema(ros_name).ok_or_else(|| self.failed(format!("no schema for {ros_name}")))?;
+        let added = match &mut self.sink {
+            Sink::Mcap(m) => m
+                .add_schema(ros_name, "ros2msg", text.as_bytes())
+                .and_then(|sid| m.add_channel(sid, topic, "cdr", &BTreeMap::new())),
+            Sink::Jsonl(_) => unreachable!("channels are MCAP's"),
+        };
+        let id = added.map_err(|e| self.failed(e))?;
+        self.channels.insert(topic.to_string(), id);
+        Ok(id)
+    }
+
+    /// Messages written so far, by topic.
+    pub fn counts(&self) -> &BTreeMap<String, u64> {
+        &self.counts
+    }
+
+    /// Finishes the file (MCAP's summary and footer) and flushes it.
+    pub fn finish(self) -> Result<(), RosError> {
+        let path = self.path.clone();
+        let fail = |e: String| RosError::Record(format!("{}: {e}", path.display()));
+        match self.sink {
+            Sink::Jsonl(mut w) => w.flush().map_err(|e| fail(e.to_string())),
+            Sink::Mcap(mut m) => {
+                m.finish().map_err(|e| fail(e.to_string()))?;
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Nanoseconds since the Unix epoch, now.
+pub fn now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::msg::{Path, PoseStamped, StringMsg, Time};
+
+    fn sample(dir: &FsPath, name: &str) -> PathBuf {
+        let p = dir.join(name);
+        let mut r = Recording::create(&p).unwrap();
+        let stamp = Time { sec: 5, nanosec: 7 };
+        for k in 0..3u64 {
+            let pose = PoseStamped::at([k as f64, 2.0], 1.0, 0.0, "map", stamp);
+            r.write("/coplan/robot_pose", 1_000 + k, &pose).unwrap();
+        }
+        let path = Path::through(&[[0.0, 0.0], [1.0, 1.0]], 1.0, "map", stamp);
+        r.write("/coplan/path", 2_000, &path).unwrap();
+        r.write(
+            "/coplan/status",
+            3_000,
+            &StringMsg {
+                data: "{\"event\":\"x\"}".into(),
+            },
+        )
+        .unwrap();
+        assert_eq!(r.counts()["/coplan/robot_pose"], 3);
+        r.finish().unwrap();
+        p
+    }
+
+    #[test]
+    fn mcap_recordings_read_back_with_channels_schemas_and_cdr_messages() {
+        let dir = std::env::temp_dir().join(format!("coplan-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = sample(&dir, "r.mcap");
+        let bytes = std::fs::read(&p).unwrap();
+        let mut by_topic: BTreeMap<String, Vec<mcap::Message>> = BTreeMap::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            by_topic.entry(m.channel.topic.clone()).or_default().push(m);
+        }
+        assert_eq!(
+            by_topic.keys().collect::<Vec<_>>(),
+            ["/coplan/path", "/coplan/robot_pose", "/coplan/status"]
+        );
+        let poses = &by_topic["/coplan/robot_pose"];
+        assert_eq!(poses.len(), 3);
+        let ch = &poses[0].channel;
+        assert_eq!(ch.message_encoding, "cdr");
+        let schema = ch.schema.as_ref().unwrap();
+        assert_eq!(schema.name, "geometry_msgs/msg/PoseStamped");
+        assert_eq!(schema.encoding, "ros2msg");
+        let text = String::from_utf8(schema.data.to_vec()).unwrap();
+        assert!(text.starts_with("std_msgs/Header header\ngeometry_msgs/Pose pose\n"));
+        assert!(text.contains("MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"));
+        assert_eq!(poses[1].log_time, 1_001);
+        // The payload is the message in CDR behind the little-endian encapsulation header.
+        assert_eq!(&poses[1].data[..4], &[0, 1, 0, 0]);
+        let (back, _): (PoseStamped, usize) =
+            cdr_encoding::from_bytes::<PoseStamped, byteorder::LittleEndian>(&poses[1].data[4..])
+                .unwrap();
+        assert_eq!(back.xy(), [1.0, 2.0]);
+        assert_eq!(back.header.stamp, Time { sec: 5, nanosec: 7 });
+        let path_schema = by_topic["/coplan/path"][0].channel.schema.as_ref().unwrap();
+        assert_eq!(path_schema.name, "nav_msgs/msg/Path");
+        // The summary counts what was written, per channel.
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let stats = summary.stats.unwrap();
+        assert_eq!(stats.message_count, 5);
+        assert_eq!(stats.channel_count, 3);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn jsonl_recordings_hold_one_message_a_line_and_bad_extensions_are_named() {
+        let dir = std::env::temp_dir().join(format!("coplan-record-j-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = sample(&dir, "r.jsonl");
+        let text = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<serde_json::Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 5);
+        assert_eq!(lines[0]["topic"], "/coplan/robot_pose");
+        assert_eq!(lines[0]["type"], "geometry_msgs/msg/PoseStamped");
+        assert_eq!(lines[4]["message"]["data"], "{\"event\":\"x\"}");
+        let e = Recording::create(&dir.join("r.bag"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains(".bag") && e.contains(".mcap"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
