@@ -2,7 +2,7 @@
 //! n ≤ 3) against the enumeration of every policy tree; plus execution invariants.
 
 use coplan_core::policy::{Belief, Costs, Problem, Solver};
-use coplan_core::{execute, ScriptedSource};
+use coplan_core::{execute, Execution, ScriptedSource};
 use proptest::prelude::*;
 
 /// Distinct outcome vectors over every completion of belief `b`.
@@ -155,14 +155,25 @@ fn all_tree_costs(p: &Problem, c: Costs, b: Belief) -> Vec<f64> {
 }
 
 fn problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
-    (1..=max_n).prop_flat_map(|n| {
+    problems(1, max_n, 5)
+}
+
+/// Problems with more candidates per leg (up to 9), to give the search's bounds room.
+fn wide_problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
+    problems(2, max_n, 9)
+}
+
+/// Problems of `min_n..=max_n` objects, 1–2 legs of 1..=`max_candidates` candidates of 0–3
+/// objects each; a tenth of the priors are exactly 0 and a tenth exactly 1.
+fn problems(min_n: usize, max_n: usize, max_candidates: usize) -> impl Strategy<Value = Problem> {
+    (min_n..=max_n).prop_flat_map(move |n| {
         let prior = prop_oneof![
             8 => 0.05..0.95f64,
             1 => Just(0.0),
             1 => Just(1.0),
         ];
         let hyp = prop::collection::vec(0..n, 0..=3);
-        let leg = prop::collection::vec(hyp, 1..=5);
+        let leg = prop::collection::vec(hyp, 1..=max_candidates);
         (
             prop::collection::vec(prior, n),
             prop::collection::vec(leg, 1..=2),
@@ -174,25 +185,32 @@ fn problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
     })
 }
 
-/// Problems with more candidates per leg (up to 9), to give the search's bounds room.
-fn wide_problem_strategy(max_n: usize) -> impl Strategy<Value = Problem> {
-    (2..=max_n).prop_flat_map(|n| {
-        let prior = prop_oneof![
-            8 => 0.05..0.95f64,
-            1 => Just(0.0),
-            1 => Just(1.0),
-        ];
-        let hyp = prop::collection::vec(0..n, 0..=3);
-        let leg = prop::collection::vec(hyp, 1..=9);
-        (
-            prop::collection::vec(prior, n),
-            prop::collection::vec(leg, 1..=2),
-        )
-            .prop_map(move |(priors, legs)| {
-                let names = (0..n).map(|i| format!("o{i}")).collect();
-                Problem::new(names, priors, legs).expect("valid")
-            })
-    })
+/// The solver's run under every truth assignment of positive prior probability: (the truth,
+/// its probability, the run).
+fn every_truth(p: &Problem, s: &mut Solver<'_>) -> Vec<(u64, f64, Execution)> {
+    let n = p.names().len();
+    (0u64..1 << n)
+        .filter_map(|truth| {
+            let prob: f64 = (0..n)
+                .map(|i| {
+                    let q = p.priors()[i];
+                    if truth >> i & 1 == 1 {
+                        q
+                    } else {
+                        1.0 - q
+                    }
+                })
+                .product();
+            if prob == 0.0 {
+                return None;
+            }
+            let map = (0..n)
+                .map(|i| (format!("o{i}"), truth >> i & 1 == 1))
+                .collect();
+            let run = execute(s, &mut ScriptedSource::new(map)).expect("runs");
+            Some((truth, prob, run))
+        })
+        .collect()
 }
 
 /// Questions cheap against verifications (λ1 ≤ λ2): the hardest case for the search's pruning.
@@ -245,18 +263,10 @@ proptest! {
     ) {
         // E over all truths of (questions + μ × flown path) equals V; every flown candidate's
         // objects were answered passable (or were certain).
-        let n = p.names().len();
         let mut s = Solver::new(&p, c).expect("solver");
         let v = s.solve(p.initial_belief());
         let mut mean = 0.0;
-        for truth in 0u64..1 << n {
-            let prob: f64 = (0..n).map(|i| {
-                let q = p.priors()[i];
-                if truth >> i & 1 == 1 { q } else { 1.0 - q }
-            }).product();
-            if prob == 0.0 { continue; }
-            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
-            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+        for (_, prob, run) in every_truth(&p, &mut s) {
             for (leg, out) in run.outcomes.iter().enumerate() {
                 match out {
                     Some(k) => prop_assert!(p.legs()[leg][*k] & !run.belief.passable == 0,
@@ -311,18 +321,10 @@ proptest! {
     #[test]
     fn realised_cost_averages_to_expected(p in problem_strategy(5)) {
         // E over all truths (weighted by priors) of the realised cost equals V(s0).
-        let n = p.names().len();
         let mut s = Solver::new(&p, Costs::default()).expect("solver");
         let v = s.solve(p.initial_belief());
         let mut mean = 0.0;
-        for truth in 0u64..1 << n {
-            let prob: f64 = (0..n).map(|i| {
-                let q = p.priors()[i];
-                if truth >> i & 1 == 1 { q } else { 1.0 - q }
-            }).product();
-            if prob == 0.0 { continue; }
-            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
-            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+        for (_, prob, run) in every_truth(&p, &mut s) {
             mean += prob * run.cost;
         }
         prop_assert!((mean - v).abs() <= 1e-9 * (1.0 + v), "mean {} vs V {}", mean, v);
@@ -348,16 +350,8 @@ proptest! {
         prop_assert!(exact <= ub + tol, "policy {} below the optimum {}", ub, exact);
         prop_assert!(s.method().fallback_reason().is_some());
         // The reported expected cost is the policy's: the mean realised cost over every truth.
-        let n = p.names().len();
         let mut mean = 0.0;
-        for truth in 0u64..1 << n {
-            let prob: f64 = (0..n).map(|i| {
-                let q = p.priors()[i];
-                if truth >> i & 1 == 1 { q } else { 1.0 - q }
-            }).product();
-            if prob == 0.0 { continue; }
-            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
-            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+        for (truth, prob, run) in every_truth(&p, &mut s) {
             prop_assert_eq!(&run.outcomes, &p.truth_outcome(truth));
             mean += prob * run.cost;
         }
@@ -380,16 +374,8 @@ proptest! {
         prop_assert!((v - want).abs() <= 1e-9 * (1.0 + want), "search {} vs tables {}", v, want);
         // Near-ties are broken alike: the same first question.
         prop_assert_eq!(s.batch(b), tables.batch(b));
-        let n = p.names().len();
         let mut mean = 0.0;
-        for truth in 0u64..1 << n {
-            let prob: f64 = (0..n).map(|i| {
-                let q = p.priors()[i];
-                if truth >> i & 1 == 1 { q } else { 1.0 - q }
-            }).product();
-            if prob == 0.0 { continue; }
-            let map = (0..n).map(|i| (format!("o{i}"), truth >> i & 1 == 1)).collect();
-            let run = execute(&mut s, &mut ScriptedSource::new(map)).expect("runs");
+        for (truth, prob, run) in every_truth(&p, &mut s) {
             prop_assert_eq!(&run.outcomes, &p.truth_outcome(truth));
             mean += prob * run.cost;
         }
