@@ -41,28 +41,35 @@ fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("coplan-record-{}-{name}", std::process::id()))
 }
 
+/// `coplan sim` on `layout` with the rational-a human, operator 1 and the paper's policy, then
+/// `extra`.
+fn sim_args<'a>(layout: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "sim",
+        "--layout",
+        layout,
+        "--human",
+        "rational-a",
+        "--operator",
+        "1",
+        "--policy",
+        "proposed",
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 #[test]
 fn sim_records_the_episode_as_ros_2_messages() {
     let layout = example("layouts/paper-arena.json");
+    let sim = |extra: &[&str]| run(&sim_args(&layout, extra), "");
     let (mcap_path, trace) = (tmp("sim.mcap"), tmp("sim.csv"));
-    let out = run(
-        &[
-            "sim",
-            "--layout",
-            &layout,
-            "--human",
-            "rational-a",
-            "--operator",
-            "1",
-            "--policy",
-            "proposed",
-            "--record",
-            mcap_path.to_str().unwrap(),
-            "--trace",
-            trace.to_str().unwrap(),
-        ],
-        "",
-    );
+    let out = sim(&[
+        "--record",
+        mcap_path.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",
@@ -102,41 +109,14 @@ fn sim_records_the_episode_as_ros_2_messages() {
     assert_eq!(v["completed"].as_array().unwrap().len(), 3, "{v}");
     // The same episode as JSON lines.
     let jsonl = tmp("sim.jsonl");
-    let out = run(
-        &[
-            "sim",
-            "--layout",
-            &layout,
-            "--human",
-            "rational-a",
-            "--operator",
-            "1",
-            "--policy",
-            "proposed",
-            "--record",
-            jsonl.to_str().unwrap(),
-        ],
-        "",
-    );
+    let out = sim(&["--record", jsonl.to_str().unwrap()]);
     assert!(out.status.success());
     let lines = std::fs::read_to_string(&jsonl).unwrap();
     let total: usize = ch.values().map(|c| c.3.len()).sum();
     assert_eq!(lines.lines().count(), total);
     // An unknown extension is refused, naming it.
     common::fails(
-        &[
-            "sim",
-            "--layout",
-            &layout,
-            "--human",
-            "rational-a",
-            "--operator",
-            "1",
-            "--policy",
-            "proposed",
-            "--record",
-            "/tmp/x.bag",
-        ],
+        &sim_args(&layout, &["--record", "/tmp/x.bag"]),
         "",
         2,
         ".bag",
