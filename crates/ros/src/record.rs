@@ -119,10 +119,6 @@ impl Recording {
         })
     }
 
-    fn failed(&self, what: impl std::fmt::Display) -> RosError {
-        RosError::Record(format!("{}: {what}", self.path.display()))
-    }
-
     /// Writes `msg`, sent or received on `topic` at `t_ns` (nanoseconds since the epoch of the
     /// node's clock).
     pub fn write<M: RosType + Serialize>(
@@ -132,58 +128,53 @@ impl Recording {
         msg: &M,
     ) -> Result<(), RosError> {
         let ros_name = M::ros2_name();
-        if let Sink::Jsonl(_) = self.sink {
-            let line = Line {
-                t: t_ns as f64 * 1e-9,
-                topic,
-                ros_type: ros_name,
-                message: msg,
-            };
-            let text = serde_json::to_string(&line).map_err(|e| self.failed(e))?;
-            let written = match &mut self.sink {
-                Sink::Jsonl(w) => writeln!(w, "{text}"),
-                Sink::Mcap(_) => unreachable!("checked above"),
-            };
-            written.map_err(|e| self.failed(e))?;
-        } else {
-            let id = self.channel(topic, ros_name)?;
-            // CDR, little endian, behind its encapsulation header (as on the wire).
-            let mut data = vec![0u8, 1, 0, 0];
-            let body = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(msg)
-                .map_err(|e| self.failed(format!("encoding a {ros_name}: {e}")))?;
-            data.extend_from_slice(&body);
-            let header = mcap::records::MessageHeader {
-                channel_id: id,
-                sequence: self.counts.get(topic).copied().unwrap_or(0) as u32,
-                log_time: t_ns,
-                publish_time: t_ns,
-            };
-            let written = match &mut self.sink {
-                Sink::Mcap(m) => m.write_to_known_channel(&header, &data),
-                Sink::Jsonl(_) => unreachable!("checked above"),
-            };
-            written.map_err(|e| self.failed(e))?;
+        let path = &self.path;
+        let failed =
+            |what: &dyn std::fmt::Display| RosError::Record(format!("{}: {what}", path.display()));
+        let seq = self.counts.get(topic).copied().unwrap_or(0);
+        match &mut self.sink {
+            Sink::Jsonl(w) => {
+                let line = Line {
+                    t: t_ns as f64 * 1e-9,
+                    topic,
+                    ros_type: ros_name,
+                    message: msg,
+                };
+                let text = serde_json::to_string(&line).map_err(|e| failed(&e))?;
+                writeln!(w, "{text}").map_err(|e| failed(&e))?;
+            }
+            Sink::Mcap(m) => {
+                let id = match self.channels.get(topic) {
+                    Some(&id) => id,
+                    None => {
+                        // The channel of `topic`, added with its schema on first use.
+                        let text = schema(ros_name)
+                            .ok_or_else(|| failed(&format!("no schema for {ros_name}")))?;
+                        let id = m
+                            .add_schema(ros_name, "ros2msg", text.as_bytes())
+                            .and_then(|sid| m.add_channel(sid, topic, "cdr", &BTreeMap::new()))
+                            .map_err(|e| failed(&e))?;
+                        self.channels.insert(topic.to_string(), id);
+                        id
+                    }
+                };
+                // CDR, little endian, behind its encapsulation header (as on the wire).
+                let mut data = vec![0u8, 1, 0, 0];
+                let body = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(msg)
+                    .map_err(|e| failed(&format!("encoding a {ros_name}: {e}")))?;
+                data.extend_from_slice(&body);
+                let header = mcap::records::MessageHeader {
+                    channel_id: id,
+                    sequence: seq as u32,
+                    log_time: t_ns,
+                    publish_time: t_ns,
+                };
+                m.write_to_known_channel(&header, &data)
+                    .map_err(|e| failed(&e))?;
+            }
         }
         *self.counts.entry(topic.to_string()).or_default() += 1;
         Ok(())
-    }
-
-    /// The MCAP channel of `topic`, added with its schema on first use.
-    fn channel(&mut self, topic: &str, ros_name: &str) -> Result<u16, RosError> {
-        if let Some(&id) = self.channels.get(topic) {
-            return Ok(id);
-        }
-        let text =
-            schema(ros_name).ok_or_else(|| self.failed(format!("no schema for {ros_name}")))?;
-        let added = match &mut self.sink {
-            Sink::Mcap(m) => m
-                .add_schema(ros_name, "ros2msg", text.as_bytes())
-                .and_then(|sid| m.add_channel(sid, topic, "cdr", &BTreeMap::new())),
-            Sink::Jsonl(_) => unreachable!("channels are MCAP's"),
-        };
-        let id = added.map_err(|e| self.failed(e))?;
-        self.channels.insert(topic.to_string(), id);
-        Ok(id)
     }
 
     /// Messages written so far, by topic.
