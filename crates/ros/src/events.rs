@@ -1,6 +1,7 @@
 //! The JSON the nodes publish on `std_msgs/String` topics: one typed event per thing that can
 //! happen (the planner's and the sim's `status`) and the mode-2 intent message. Documented in
-//! `docs/ros2.md`; the JSON is the `"event"`-tagged form of these types.
+//! `docs/ros2.md`; the JSON is the `"event"`-tagged form of these types. Both nodes rate-limit
+//! their error events with one [`Throttle`].
 
 use coplan_core::scene::Point;
 use coplan_core::wire::IntentReport;
@@ -139,4 +140,30 @@ pub struct IntentMsg {
     pub holding: bool,
     /// Completed task ids.
     pub completed: Vec<String>,
+}
+
+/// The rate limit of repeated error events, seconds.
+pub const THROTTLE: f64 = 1.0;
+
+/// At most one error event of a kind per [`THROTTLE`] seconds; the rest are counted and the
+/// count goes out with the next one (a flood of bad input must not push useful events out of a
+/// latched status history). Time is the caller's: node seconds for the planner, simulated time
+/// for the simulator.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Throttle {
+    last: Option<f64>,
+    suppressed: u64,
+}
+
+impl Throttle {
+    /// Whether an event may go out at `now`: `Some(n)` with the number suppressed since the
+    /// last one, or `None` (then it is counted).
+    pub fn admit(&mut self, now: f64) -> Option<u64> {
+        if self.last.is_some_and(|t| now - t < THROTTLE) {
+            self.suppressed += 1;
+            return None;
+        }
+        self.last = Some(now);
+        Some(std::mem::take(&mut self.suppressed))
+    }
 }

@@ -31,7 +31,7 @@ use mio::{Events, Poll, PollOpt, Ready, Token};
 use serde::Deserialize;
 
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{IntentMsg, PlanFrom, PlannerEvent};
+use crate::events::{IntentMsg, PlanFrom, PlannerEvent, Throttle};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
 use crate::transport::Ros;
 use crate::RosError;
@@ -142,31 +142,15 @@ enum Refusal {
     Frame = 1,
 }
 
-/// At most one error event of a kind per [`THROTTLE`] seconds; the rest are counted and the
-/// count goes out with the next one (a flood of bad poses must not push useful events out of
-/// the latched status history).
-#[derive(Debug, Clone, Copy, Default)]
-struct Throttle {
-    last: Option<f64>,
-    suppressed: u64,
-}
-
-/// The rate limit of repeated error events, seconds.
-pub const THROTTLE: f64 = 1.0;
-
-impl Throttle {
-    fn report(&mut self, now: f64, message: String) -> Vec<Output> {
-        if self.last.is_some_and(|t| now - t < THROTTLE) {
-            self.suppressed += 1;
-            return Vec::new();
-        }
-        self.last = Some(now);
-        let suppressed = std::mem::take(&mut self.suppressed);
-        vec![status(PlannerEvent::Error {
+/// An error event through `throttle`: said, with the count suppressed since, or counted.
+fn throttled(throttle: &mut Throttle, now: f64, message: String) -> Vec<Output> {
+    match throttle.admit(now) {
+        Some(suppressed) => vec![status(PlannerEvent::Error {
             instruction: None,
             message,
             suppressed: (suppressed > 0).then_some(suppressed),
-        })]
+        })],
+        None => Vec::new(),
     }
 }
 
@@ -446,11 +430,19 @@ impl PlannerCore {
                 "{what} pose in frame `{frame}` dropped: the planner works in `{}` (no tf)",
                 self.config.frame
             );
-            return Some(self.refusals[Refusal::Frame as usize].report(now, message));
+            return Some(throttled(
+                &mut self.refusals[Refusal::Frame as usize],
+                now,
+                message,
+            ));
         }
         if !p.finite() {
             let message = format!("{what} pose with a non-finite position dropped");
-            return Some(self.refusals[Refusal::NonFinite as usize].report(now, message));
+            return Some(throttled(
+                &mut self.refusals[Refusal::NonFinite as usize],
+                now,
+                message,
+            ));
         }
         None
     }

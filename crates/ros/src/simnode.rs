@@ -15,6 +15,7 @@ use coplan_sim::{Episode, Layout, Pattern, World, DT};
 use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
+use crate::events::Throttle;
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
 use crate::transport::Ros;
 use crate::RosError;
@@ -76,9 +77,8 @@ pub struct SimCore<'e> {
     /// snapshots' sequence number.
     epoch: String,
     seq: u64,
-    /// Simulated time of the last bad-command error event, and how many were not said since.
-    last_refusal: Option<f64>,
-    refused: u64,
+    /// Rate-limits the bad-command error events (in simulated time).
+    refusals: Throttle,
 }
 
 fn heading(v: Point) -> f64 {
@@ -111,8 +111,7 @@ impl<'e> SimCore<'e> {
             arena: ep.layout.arena,
             epoch: run_epoch(),
             seq: 0,
-            last_refusal: None,
-            refused: 0,
+            refusals: Throttle::default(),
         }
     }
 
@@ -125,14 +124,10 @@ impl<'e> SimCore<'e> {
     /// An error event about a refused command, at most one a second (simulated time), with the
     /// number not said since.
     fn refuse(&mut self, message: String) -> Vec<SimOutput> {
-        let t = self.world.time();
-        if self.last_refusal.is_some_and(|l| t - l < 1.0) {
-            self.refused += 1;
+        let Some(n) = self.refusals.admit(self.world.time()) else {
             return Vec::new();
-        }
-        self.last_refusal = Some(t);
+        };
         let mut e = json!({"event": "error", "message": message});
-        let n = std::mem::take(&mut self.refused);
         if n > 0 {
             e["suppressed"] = json!(n);
         }
