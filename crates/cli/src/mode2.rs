@@ -118,7 +118,7 @@ pub struct SimCmd {
 fn record_step(
     r: &mut coplan_ros::record::Recording,
     s: &StepRecord,
-    ids: &[&str],
+    ids: &[String],
     last_completed: &mut Option<Vec<bool>>,
 ) -> Result<(), coplan_ros::RosError> {
     use coplan_ros::msg::{PoseStamped, StringMsg, Time};
@@ -134,16 +134,15 @@ fn record_step(
         ns,
         &PoseStamped::at(s.human, 0.0, 0.0, "map", stamp),
     )?;
-    let owned: Vec<String> = ids.iter().map(|x| x.to_string()).collect();
     let done: Vec<&str> = ids
         .iter()
         .zip(&s.completed)
         .filter(|(_, c)| **c)
-        .map(|(id, _)| *id)
+        .map(|(id, _)| id.as_str())
         .collect();
     // The payload of the planner's `intent` topic: the report, with the stamp and completions.
-    let report = coplan_core::wire::IntentReport::new(&owned, &s.belief).with_robot(
-        &owned,
+    let report = coplan_core::wire::IntentReport::new(ids, &s.belief).with_robot(
+        ids,
         s.robot_target,
         s.reason,
     );
@@ -282,9 +281,10 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     let mut err: Option<std::io::Error> = None;
     let mut rec_err: Option<coplan_ros::RosError> = None;
     let mut last_completed: Option<Vec<bool>> = None;
+    let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
     let mut write = |s: &StepRecord| {
         if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
-            if let Err(e) = record_step(r, s, &ids, &mut last_completed) {
+            if let Err(e) = record_step(r, s, &task_ids, &mut last_completed) {
                 rec_err = Some(e);
             }
         }
