@@ -178,19 +178,18 @@ impl ImmediateHuman for Recording<'_> {
 
 const INSTRUCTION: &str = "Get the medicine from the box and deliver it to the person";
 
-#[test]
-#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
-fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
-    if !in_netns("mode1_mission_over_ros_matches_the_library_and_is_flown") {
-        return;
-    }
+/// A leg's waypoints.
+type Waypoints = Vec<[f64; 2]>;
+
+/// The oracle for the paper's first mission: the same session in process, with the scripted
+/// truth. Returns the questions with their answers, in order, and each leg's waypoints.
+fn first_mission_oracle() -> (Vec<(String, String)>, Vec<Waypoints>) {
     let scene_path = path("examples/scenes/paper-arena.json");
     let scene = Scene::from_json(&std::fs::read_to_string(&scene_path).unwrap()).unwrap();
     let truth: Truth = serde_json::from_str(
         &std::fs::read_to_string(path("examples/truth/paper-arena-answers.json")).unwrap(),
     )
     .unwrap();
-    // The oracle: the same session in process.
     let mut rec = Recording {
         inner: ScriptedHuman::new(truth, &scene),
         turns: Vec::new(),
@@ -210,7 +209,22 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
         !rec.turns.is_empty(),
         "the paper's first command asks questions"
     );
+    let legs = expected
+        .legs
+        .iter()
+        .map(|l| l.path.as_ref().unwrap().waypoints.clone())
+        .collect();
+    (rec.turns, legs)
+}
 
+#[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
+fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
+    if !in_netns("mode1_mission_over_ros_matches_the_library_and_is_flown") {
+        return;
+    }
+    let scene_path = path("examples/scenes/paper-arena.json");
+    let (turns, want) = first_mission_oracle();
     let d = "21";
     let _sim = spawn(
         "sim1",
@@ -269,8 +283,7 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
             "mission not complete: {log:?}"
         );
         for q in questions.drain() {
-            let a = rec
-                .turns
+            let a = turns
                 .iter()
                 .find(|(t, _)| *t == q.data)
                 .map(|(_, a)| a.clone())
@@ -295,14 +308,9 @@ fn mode1_mission_over_ros_matches_the_library_and_is_flown() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let expected_q: Vec<String> = rec.turns.iter().map(|(q, _)| q.clone()).collect();
+    let expected_q: Vec<String> = turns.iter().map(|(q, _)| q.clone()).collect();
     assert_eq!(asked, expected_q, "same questions, same order");
     // The plan: one nav_msgs/Path per leg, the library's waypoints, in the map frame.
-    let want: Vec<Vec<[f64; 2]>> = expected
-        .legs
-        .iter()
-        .map(|l| l.path.as_ref().unwrap().waypoints.clone())
-        .collect();
     let got: Vec<Vec<[f64; 2]>> = legs.iter().map(Path::points).collect();
     assert_eq!(got, want);
     assert!(legs
@@ -651,6 +659,157 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     assert!(v["poses"].as_u64().unwrap() >= 2, "{v}");
     assert_eq!(v["frame_id"], "map");
     assert_eq!(v["type_ok"], true);
+}
+
+/// Runs `crates/ros/tests/rclpy_peer.py MODE`; once it says `ready`, starts `then` (the nodes
+/// that must discover it late); returns its JSON report.
+fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+    use std::io::{BufRead, BufReader};
+    let script = root().join("crates/ros/tests/rclpy_peer.py");
+    let mut child = Command::new(python())
+        .arg(&script)
+        .arg(mode)
+        .args(extra)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let first = lines.next().and_then(Result::ok).unwrap_or_default();
+    assert_eq!(first, "ready", "the rclpy peer did not start");
+    let _nodes = then();
+    let report = lines.map_while(Result::ok).last().unwrap_or_default();
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    let v: Value = serde_json::from_str(&report)
+        .unwrap_or_else(|e| panic!("no report from the rclpy peer ({e}): {report}\n{err}"));
+    assert!(status.success(), "the rclpy peer failed: {v}\n{err}");
+    v
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module("rclpy");
+    }
+    if !in_netns("rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes") {
+        return;
+    }
+    let (turns, want) = first_mission_oracle();
+    let table: serde_json::Map<String, Value> = turns
+        .iter()
+        .map(|(q, a)| (q.clone(), Value::String(a.clone())))
+        .collect();
+    let answers = std::env::temp_dir().join("coplan-rclpy-answers.json");
+    std::fs::write(&answers, Value::Object(table).to_string()).unwrap();
+    let d = "25";
+    let scene = path("examples/scenes/paper-arena.json");
+    let layout = path("examples/layouts/paper-arena.json");
+    let answers = answers.display().to_string();
+    // The planner starts only after the peer latched its instruction: it must still get it.
+    let v = rclpy_peer(
+        "mission",
+        &["--answers", &answers, "--instruction", INSTRUCTION],
+        d,
+        || {
+            vec![
+                spawn(
+                    "sim5",
+                    &[
+                        "ros", "sim", "--layout", &layout, "--human", "still", "--domain", d,
+                    ],
+                ),
+                spawn(
+                    "planner5",
+                    &["ros", "planner", "--scene", &scene, "--domain", d],
+                ),
+            ]
+        },
+    );
+    let expected_q: Vec<Value> = turns.iter().map(|(q, _)| Value::from(q.clone())).collect();
+    assert_eq!(v["questions"].as_array().unwrap(), &expected_q, "{v}");
+    assert_eq!(v["unexpected"], serde_json::json!([]), "{v}");
+    let legs: Vec<Vec<[f64; 2]>> = serde_json::from_value(v["legs"].clone()).unwrap();
+    assert_eq!(legs, want, "{v}");
+    let events = v["events"].as_array().unwrap();
+    assert!(events.iter().any(|e| e == "mission_complete"), "{v}");
+    assert!(
+        !events
+            .iter()
+            .any(|e| e == "qos_incompatible" || e == "error"),
+        "{v}"
+    );
+    // Our processes are ROS nodes in the graph, by name.
+    let nodes = v["nodes"].as_array().unwrap();
+    for n in ["/coplan/planner", "/coplan/sim"] {
+        assert!(nodes.iter().any(|x| x == n), "{n} not in the graph: {v}");
+    }
+    // rclpy's default (volatile) publishers are matched by the planner's inputs.
+    for k in ["instruction", "answer", "task_status"] {
+        assert!(
+            v["matched"][k].as_u64().unwrap() >= 1,
+            "{k} not matched: {v}"
+        );
+    }
+    let rosout = v["rosout"].as_array().unwrap();
+    assert!(rosout.iter().any(|x| x == "coplan.planner"), "{v}");
+    // Every sample carried a real source timestamp.
+    let stamps = v["stamps"].as_u64().unwrap();
+    assert!(stamps > 0, "{v}");
+    assert_eq!(v["stamps_zero"], 0, "{v}");
+    assert_eq!(v["stamps_recent"].as_u64().unwrap(), stamps, "{v}");
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module("rclpy");
+    }
+    if !in_netns("rclpy_node_with_default_qos_watches_a_mode2_episode") {
+        return;
+    }
+    let d = "26";
+    let layout = path("examples/layouts/paper-arena.json");
+    let v = rclpy_peer("episode", &[], d, || {
+        vec![
+            spawn(
+                "sim6",
+                &[
+                    "ros",
+                    "sim",
+                    "--layout",
+                    &layout,
+                    "--human",
+                    "rational-a",
+                    "--domain",
+                    d,
+                    "--exit-when-done",
+                ],
+            ),
+            spawn(
+                "planner6",
+                &["ros", "planner", "--layout", &layout, "--domain", d],
+            ),
+        ]
+    });
+    assert!(
+        v["sim_events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e == "completed"),
+        "{v}"
+    );
+    assert!(v["goals"].as_u64().unwrap() > 10, "{v}");
+    let nodes = v["nodes"].as_array().unwrap();
+    for n in ["/coplan/planner", "/coplan/sim"] {
+        assert!(nodes.iter().any(|x| x == n), "{n} not in the graph: {v}");
+    }
+    assert_eq!(v["stamps_zero"], 0, "{v}");
 }
 
 #[test]

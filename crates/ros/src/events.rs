@@ -104,6 +104,8 @@ pub enum PlannerEvent {
         /// In words.
         message: String,
     },
+    /// A peer's QoS does not match one of our topics' (no data flows between the two).
+    QosIncompatible(crate::transport::QosMismatch),
     /// The dialogue ended with a plan (its legs follow on `plan`).
     Plan {
         /// The plan.
@@ -140,6 +142,22 @@ pub struct IntentMsg {
     pub holding: bool,
     /// Completed task ids.
     pub completed: Vec<String>,
+}
+
+/// The `/rosout` level of a status event's JSON text: errors at ERROR; holds, refusals, QoS
+/// mismatches, unreachable goals and missing safe paths at WARN; the rest at INFO.
+pub fn log_level(event_json: &str) -> u8 {
+    use crate::msg::Log;
+    let event = serde_json::from_str::<serde_json::Value>(event_json)
+        .ok()
+        .and_then(|v| v["event"].as_str().map(str::to_string))
+        .unwrap_or_default();
+    match event.as_str() {
+        "error" => Log::ERROR,
+        "hold" | "busy" | "ignored" | "no_safe_path" | "qos_incompatible" | "unreachable"
+        | "human_pose_outage" => Log::WARN,
+        _ => Log::INFO,
+    }
 }
 
 /// The rate limit of repeated error events, seconds.

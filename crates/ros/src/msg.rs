@@ -5,6 +5,11 @@
 //!
 //! The DDS type names follow the ROS 2 convention (`geometry_msgs::msg::dds_::PoseStamped_`);
 //! ros2-client derives them from the package and type given to [`MessageTypeName`].
+//!
+//! Strings are decoded strictly: a CDR string is a length that counts a NUL terminator, and a
+//! string whose last byte is not NUL (or that holds a NUL inside) is refused, not shortened by a
+//! byte as the CDR library would (it drops the last byte whatever it is). Also here: the node
+//! graph's `rmw_dds_common/ParticipantEntitiesInfo` and `/rosout`'s `rcl_interfaces/Log`.
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -12,10 +17,61 @@ use coplan_core::scene::Point as MapPoint;
 use ros2_client::{Message, MessageTypeName};
 use serde::{Deserialize, Serialize};
 
+/// Strict decoding of a CDR string field (`#[serde(deserialize_with = "strict_string")]`): the
+/// length, then that many bytes of which the last, and only the last, is NUL, in UTF-8.
+fn strict_string<'de, D: serde::Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+    struct V;
+    impl<'de> serde::de::Visitor<'de> for V {
+        type Value = String;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a CDR string: a length, then the bytes and their NUL terminator")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<String, A::Error> {
+            use serde::de::Error;
+            let len: u32 = seq
+                .next_element()?
+                .ok_or_else(|| A::Error::custom("a CDR string without its length"))?;
+            if len == 0 {
+                return Err(A::Error::custom(
+                    "a CDR string of length 0 (it must hold at least its NUL terminator)",
+                ));
+            }
+            // Capacity bounded by what can arrive; a lying length fails at the end of the buffer.
+            let mut bytes = Vec::with_capacity((len as usize).min(1 << 16));
+            for _ in 0..len {
+                let b: u8 = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::custom("a CDR string cut short"))?;
+                bytes.push(b);
+            }
+            match bytes.pop() {
+                Some(0) => {}
+                Some(b) => {
+                    return Err(A::Error::custom(format!(
+                        "a CDR string of length {len} whose last byte is {b:#04x}, not its NUL terminator"
+                    )))
+                }
+                None => unreachable!("len > 0"),
+            }
+            if let Some(i) = bytes.iter().position(|&b| b == 0) {
+                return Err(A::Error::custom(format!(
+                    "a CDR string with a NUL inside, at byte {i} of {len}"
+                )));
+            }
+            String::from_utf8(bytes)
+                .map_err(|e| A::Error::custom(format!("a CDR string that is not UTF-8: {e}")))
+        }
+    }
+    // The CDR deserializer reads a tuple element by element, with no count of its own: the
+    // length and the bytes come exactly as they are on the wire.
+    d.deserialize_tuple(usize::MAX, V)
+}
+
 /// `std_msgs/String`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct StringMsg {
     /// The text.
+    #[serde(deserialize_with = "strict_string")]
     pub data: String,
 }
 
@@ -68,6 +124,7 @@ pub struct Header {
     /// When the data was true.
     pub stamp: Time,
     /// The frame the data is expressed in.
+    #[serde(deserialize_with = "strict_string")]
     pub frame_id: String,
 }
 
@@ -202,9 +259,75 @@ impl Path {
     }
 }
 
+/// `rmw_dds_common/Gid`: a DDS entity's GUID (12-byte prefix, 4-byte entity id).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
+pub struct Gid {
+    /// The GUID's bytes.
+    pub data: [u8; 16],
+}
+
+/// `rmw_dds_common/NodeEntitiesInfo`: one ROS node and the readers and writers it owns.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct NodeEntitiesInfo {
+    /// The node's namespace, e.g. `/coplan`.
+    #[serde(deserialize_with = "strict_string")]
+    pub node_namespace: String,
+    /// The node's name, e.g. `planner`.
+    #[serde(deserialize_with = "strict_string")]
+    pub node_name: String,
+    /// Its readers.
+    pub reader_gid_seq: Vec<Gid>,
+    /// Its writers.
+    pub writer_gid_seq: Vec<Gid>,
+}
+
+/// `rmw_dds_common/ParticipantEntitiesInfo` on `ros_discovery_info`: how ROS 2 tools learn
+/// which nodes a DDS participant holds (`ros2 node list`, rclpy's `get_node_names()`).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ParticipantEntitiesInfo {
+    /// The participant's GUID.
+    pub gid: Gid,
+    /// Its nodes.
+    pub node_entities_info_seq: Vec<NodeEntitiesInfo>,
+}
+
+/// `rcl_interfaces/Log` on `/rosout`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Log {
+    /// When it was said.
+    pub stamp: Time,
+    /// [`Log::INFO`], [`Log::WARN`] or [`Log::ERROR`] here.
+    pub level: u8,
+    /// The logger, the node's name with dots (`coplan.planner`).
+    #[serde(deserialize_with = "strict_string")]
+    pub name: String,
+    /// The message.
+    #[serde(deserialize_with = "strict_string")]
+    pub msg: String,
+    /// Source file (empty: these are events, not code locations).
+    #[serde(deserialize_with = "strict_string")]
+    pub file: String,
+    /// Function (empty).
+    #[serde(deserialize_with = "strict_string")]
+    pub function: String,
+    /// Line (0).
+    pub line: u32,
+}
+
+impl Log {
+    /// `rcl_interfaces/Log.INFO`.
+    pub const INFO: u8 = 20;
+    /// `rcl_interfaces/Log.WARN`.
+    pub const WARN: u8 = 30;
+    /// `rcl_interfaces/Log.ERROR`.
+    pub const ERROR: u8 = 40;
+}
+
 impl Message for StringMsg {}
 impl Message for PoseStamped {}
 impl Message for Path {}
+impl Message for ParticipantEntitiesInfo {}
+impl Message for Log {}
 
 /// The ROS 2 type of each message.
 pub trait RosType {
@@ -229,6 +352,24 @@ impl RosType for PoseStamped {
     }
     fn ros2_name() -> &'static str {
         "geometry_msgs/msg/PoseStamped"
+    }
+}
+
+impl RosType for ParticipantEntitiesInfo {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("rmw_dds_common", "ParticipantEntitiesInfo")
+    }
+    fn ros2_name() -> &'static str {
+        "rmw_dds_common/msg/ParticipantEntitiesInfo"
+    }
+}
+
+impl RosType for Log {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("rcl_interfaces", "Log")
+    }
+    fn ros2_name() -> &'static str {
+        "rcl_interfaces/msg/Log"
     }
 }
 
@@ -315,6 +456,76 @@ mod tests {
         assert_eq!(back, path);
         let s = cdr(&StringMsg { data: "hi".into() });
         assert_eq!(s, vec![3, 0, 0, 0, b'h', b'i', 0]);
+    }
+
+    #[test]
+    fn strings_without_their_nul_terminator_are_refused_not_shortened() {
+        let de = |b: &[u8]| cdr_encoding::from_bytes::<StringMsg, byteorder::LittleEndian>(b);
+        assert_eq!(de(&[3, 0, 0, 0, b'h', b'i', 0]).unwrap().0.data, "hi");
+        assert_eq!(de(&[1, 0, 0, 0, 0]).unwrap().0.data, "");
+        let err = |b: &[u8]| de(b).unwrap_err().to_string();
+        // "hi" with a length of 2 and no NUL: the CDR library alone would return "h".
+        assert!(
+            err(&[2, 0, 0, 0, b'h', b'i']).contains("0x69"),
+            "{}",
+            err(&[2, 0, 0, 0, b'h', b'i'])
+        );
+        assert!(err(&[0, 0, 0, 0]).contains("length 0"));
+        assert!(err(&[4, 0, 0, 0, b'h', 0, b'i', 0]).contains("NUL inside"));
+        assert!(err(&[3, 0, 0, 0, 0xff, 0xfe, 0]).contains("UTF-8"));
+        assert!(
+            de(&[9, 0, 0, 0, b'h', b'i', 0]).is_err(),
+            "a length past the buffer"
+        );
+        // The frame of a pose is a string too.
+        let mut p = cdr(&PoseStamped::at(
+            [1.0, 2.0],
+            0.0,
+            0.0,
+            "map",
+            Time::default(),
+        ));
+        p[15] = b'x';
+        assert!(cdr_encoding::from_bytes::<PoseStamped, byteorder::LittleEndian>(&p).is_err());
+    }
+
+    #[test]
+    fn discovery_info_and_log_have_the_ros_layout() {
+        let info = ParticipantEntitiesInfo {
+            gid: Gid { data: [7; 16] },
+            node_entities_info_seq: vec![NodeEntitiesInfo {
+                node_namespace: "/coplan".into(),
+                node_name: "planner".into(),
+                reader_gid_seq: vec![Gid { data: [1; 16] }],
+                writer_gid_seq: vec![],
+            }],
+        };
+        let b = cdr(&info);
+        // 16 gid bytes (no length: a fixed array), then the node count.
+        assert_eq!(&b[..16], &[7; 16]);
+        assert_eq!(&b[16..20], &[1, 0, 0, 0]);
+        assert_eq!(&b[20..32], b"\x08\0\0\0/coplan\0");
+        let (back, _) =
+            cdr_encoding::from_bytes::<ParticipantEntitiesInfo, byteorder::LittleEndian>(&b)
+                .unwrap();
+        assert_eq!(back, info);
+        assert_eq!(
+            ParticipantEntitiesInfo::type_name().dds_msg_type(),
+            "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"
+        );
+        let log = Log {
+            stamp: Time { sec: 1, nanosec: 2 },
+            level: Log::WARN,
+            name: "coplan.planner".into(),
+            msg: "hold".into(),
+            ..Log::default()
+        };
+        let b = cdr(&log);
+        assert_eq!(&b[8..9], &[30]);
+        // The level is one byte; the name's length is aligned to 4.
+        assert_eq!(&b[12..16], &[15, 0, 0, 0]);
+        let (back, _) = cdr_encoding::from_bytes::<Log, byteorder::LittleEndian>(&b).unwrap();
+        assert_eq!(back, log);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use coplan_dialogue::{
     Outcome,
 };
 use coplan_sim::Layout;
-use mio::{Events, Poll, PollOpt, Ready, Token};
+use mio::{Events, Poll, Token};
 use serde::Deserialize;
 
 use crate::config::{RosConfig, TopicKey};
@@ -852,20 +852,15 @@ pub fn run_planner(
     let plan_pub = ros.publisher::<Path>(TopicKey::Plan)?;
     let intent_pub = ros.publisher::<StringMsg>(TopicKey::Intent)?;
     let scene = ros.subscription::<StringMsg>(TopicKey::Scene)?;
+    ros.join_graph()?;
+    let ros = ros;
 
     let poll = Poll::new().map_err(|e| RosError::dds("creating the poller", e))?;
-    let subs: [(&dyn mio::Evented, usize); 6] = [
-        (instr.evented(), 0),
-        (answer.evented(), 1),
-        (scene.evented(), 2),
-        (robot.evented(), 3),
-        (human.evented(), 4),
-        (tasks.evented(), 5),
-    ];
-    for (s, t) in subs {
-        poll.register(s, Token(t), Ready::readable(), PollOpt::edge())
-            .map_err(|e| RosError::dds("registering a subscription", e))?;
+    for (t, sub) in [&instr, &answer, &scene, &tasks].into_iter().enumerate() {
+        sub.register(&poll, Token(t))?;
     }
+    robot.register(&poll, Token(4))?;
+    human.register(&poll, Token(5))?;
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
     let mut next_tick: f64 = 0.0;
@@ -910,6 +905,7 @@ pub fn run_planner(
                 Output::Intent(s) => intent_pub.publish(StringMsg { data: s }),
                 Output::Status(s) => {
                     eprintln!("coplan ros planner: {s}");
+                    ros.log(crate::events::log_level(&s), &s);
                     status_pub.publish(StringMsg { data: s })
                 }
             };
@@ -978,6 +974,21 @@ pub fn run_planner(
             feed(TopicKey::Answer, Input::Answer(m.data), &mut core);
         }
         if now >= next_tick {
+            let mismatches = [&instr, &answer, &scene, &tasks]
+                .into_iter()
+                .flat_map(|s| s.mismatches())
+                .chain([&robot, &human].into_iter().flat_map(|s| s.mismatches()))
+                .chain(goal_pub.mismatches())
+                .chain(path_pub.mismatches())
+                .chain(question_pub.mismatches())
+                .chain(status_pub.mismatches())
+                .chain(plan_pub.mismatches())
+                .chain(intent_pub.mismatches());
+            publish(
+                mismatches
+                    .map(|m| status(PlannerEvent::QosIncompatible(m)))
+                    .collect(),
+            );
             publish(core.poll_session());
             publish(core.tick(now));
             next_tick = now + PERIOD;

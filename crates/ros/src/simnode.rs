@@ -366,6 +366,8 @@ pub fn run_sim(
     let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
     let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
     let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
+    ros.join_graph()?;
+    let ros = ros;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
             let r = match o {
@@ -374,6 +376,7 @@ pub fn run_sim(
                 SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
                 SimOutput::Status(s) => {
                     eprintln!("coplan ros sim: {s}");
+                    ros.log(crate::events::log_level(&s), &s);
                     status_pub.publish(StringMsg { data: s })
                 }
             };
@@ -396,6 +399,25 @@ pub fn run_sim(
         }
         for g in goal.drain() {
             publish(core.handle(SimInput::Goal(g)));
+        }
+        if k % 100 == 0 {
+            let mismatches = goal
+                .mismatches()
+                .into_iter()
+                .chain(path.mismatches())
+                .chain(robot_pub.mismatches())
+                .chain(human_pub.mismatches())
+                .chain(tasks_pub.mismatches())
+                .chain(status_pub.mismatches());
+            publish(
+                mismatches
+                    .map(|m| {
+                        let mut e = json!(m);
+                        e["event"] = json!("qos_incompatible");
+                        SimOutput::Status(e.to_string())
+                    })
+                    .collect(),
+            );
         }
         publish(core.step(Time::now()));
         if (options.exit_when_done && core.finished()) || stop() {

@@ -1,0 +1,140 @@
+"""A real ROS 2 node (rclpy on Fast DDS) driving coplan's bridge with rclpy's default QoS.
+
+`mission`: the operator of the paper's first mission. It latches the instruction on a
+transient-local publisher *before* the planner exists (late discovery), answers each question
+from the answer table it is given, and watches status and plan until the mission is complete.
+Its task-status publisher uses rclpy's default (volatile) QoS and must be matched by the planner.
+
+`episode`: watches a mode-2 episode (goals and the simulator's status) until it finishes.
+
+Both print one JSON line with what they saw, including the ROS graph's node names, the
+source timestamps of the samples and the loggers heard on /rosout. ROS_DOMAIN_ID comes from the
+environment.
+"""
+
+import argparse
+import json
+import sys
+import time
+
+import rclpy
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import Log
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_msgs.msg import String
+from geometry_msgs.msg import PoseStamped
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("mode", choices=["mission", "episode"])
+    ap.add_argument("--answers", help="JSON file: question text -> answer")
+    ap.add_argument("--instruction", default="")
+    ap.add_argument("--timeout", type=float, default=90.0)
+    args = ap.parse_args()
+
+    rclpy.init()
+    node = Node("operator", namespace="/rclpy_test")
+    seen = {"events": [], "sim_events": [], "questions": [], "unexpected": [], "legs": [],
+            "rosout": set(), "stamps": [], "goals": 0}
+
+    def stamp(info):
+        seen["stamps"].append(info["source_timestamp"])
+
+    def on_status(msg, info):
+        stamp(info)
+        seen["events"].append(json.loads(msg.data))
+
+    def on_sim_status(msg, info):
+        stamp(info)
+        seen["sim_events"].append(json.loads(msg.data))
+
+    def on_plan(msg, info):
+        stamp(info)
+        seen["legs"].append([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+
+    def on_goal(msg, info):
+        stamp(info)
+        seen["goals"] += 1
+
+    def on_rosout(msg):
+        seen["rosout"].add(msg.name)
+
+    # rclpy's default QoS everywhere: reliable, volatile, depth 10.
+    node.create_subscription(String, "/coplan/status", on_status, 10)
+    node.create_subscription(Log, "/rosout", on_rosout, 10)
+    matched = {}
+    start = time.time()
+
+    if args.mode == "mission":
+        answers = json.load(open(args.answers))
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        instr = node.create_publisher(String, "/coplan/instruction", latched)
+        answer = node.create_publisher(String, "/coplan/answer", 10)
+        tasks = node.create_publisher(String, "/coplan/task_status", 10)
+        instr.publish(String(data=args.instruction))
+
+        pending = []
+
+        def on_question(msg, info):
+            stamp(info)
+            seen["questions"].append(msg.data)
+            if msg.data in answers:
+                pending.append(answers[msg.data])
+            else:
+                seen["unexpected"].append(msg.data)
+
+        node.create_subscription(String, "/coplan/question", on_question, 10)
+        node.create_subscription(Path, "/coplan/plan", on_plan, 10)
+        print("ready", flush=True)
+        done = lambda: any(e.get("event") == "mission_complete" for e in seen["events"])
+    else:
+        node.create_subscription(String, "/coplan/sim_status", on_sim_status, 10)
+        node.create_subscription(PoseStamped, "/coplan/goal", on_goal, 10)
+        print("ready", flush=True)
+        done = lambda: any(e.get("event") == "finished" for e in seen["sim_events"])
+
+    first_match = None
+    while not done() and time.time() - start < args.timeout:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if args.mode == "mission" and pending:
+            # The answer topic is volatile: what is published before the planner has matched
+            # this publisher is lost. The question is latched, so an operator can wait: until
+            # the publisher is matched, and a moment more for the other side to match it too.
+            if answer.get_subscription_count() >= 1 and first_match is None:
+                first_match = time.time()
+            if first_match is not None and time.time() - first_match > 1.5:
+                answer.publish(String(data=pending.pop(0)))
+    # A little longer, for the graph and /rosout to settle.
+    end = time.time() + 1.0
+    while time.time() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if args.mode == "mission":
+        matched = {"instruction": instr.get_subscription_count(),
+                   "answer": answer.get_subscription_count(),
+                   "task_status": tasks.get_subscription_count()}
+    now_ns = time.time_ns()
+    out = {
+        "done": done(),
+        "nodes": sorted(f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces()),
+        "matched": matched,
+        "questions": seen["questions"],
+        "unexpected": seen["unexpected"],
+        "legs": seen["legs"],
+        "events": [e.get("event") for e in seen["events"]],
+        "sim_events": [e.get("event") for e in seen["sim_events"]],
+        "goals": seen["goals"],
+        "rosout": sorted(seen["rosout"]),
+        "stamps": len(seen["stamps"]),
+        "stamps_zero": sum(1 for s in seen["stamps"] if s == 0),
+        "stamps_recent": sum(1 for s in seen["stamps"] if 0 < now_ns - s < 300e9),
+    }
+    print(json.dumps(out), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0 if out["done"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
