@@ -16,6 +16,7 @@ mod perception;
 mod plan;
 mod progress;
 mod ros;
+mod rosargs;
 mod serve;
 mod terminal;
 
@@ -222,8 +223,18 @@ struct NavigateArgs {
     planning: PlanningArgs,
 }
 
+/// The whole command-line interface, for introspection (the ROS parameter names).
+pub(crate) fn command() -> clap::Command {
+    <Cli as clap::CommandFactory>::command()
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // `coplan ros …` also takes ROS 2's own arguments (--ros-args, parameter files).
+    let argv = match rosargs::expand(std::env::args().collect()) {
+        Ok(a) => a,
+        Err(e) => return exit::report(&e),
+    };
+    let cli = Cli::parse_from(argv);
     let result = match &cli.command {
         Command::Candidates(a) => candidates(a),
         Command::Policy(a) => policy(a),

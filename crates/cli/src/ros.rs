@@ -41,9 +41,21 @@ pub struct CommonArgs {
     /// ROS domain id [env: ROS_DOMAIN_ID, else 0].
     #[arg(long)]
     domain: Option<String>,
-    /// A JSON file of topic names, QoS, frame, height, domain (see docs/ros2.md).
+    /// The configuration: a ROS 2 parameters file (`.yaml`, the `ros__parameters` layout; any
+    /// parameter of the node) or, deprecated, a JSON file of topic names, QoS, frame, height and
+    /// domain (see docs/ros2.md). ROS 2 arguments are taken too: `--ros-args -p name:=value -r
+    /// from:=to --params-file FILE`.
     #[arg(long)]
     ros_config: Option<PathBuf>,
+    /// The node's name in the ROS graph (`-r __node:=NAME`) [default: planner, sim, …].
+    #[arg(long)]
+    node_name: Option<String>,
+    /// The node's namespace (`-r __ns:=/NS`) [default: /coplan]. Topic names are absolute.
+    #[arg(long)]
+    node_namespace: Option<String>,
+    /// One configuration field as JSON, from a ROS parameter (internal: see `--ros-args`).
+    #[arg(long, hide = true)]
+    config_json: Vec<String>,
     /// Rename a topic: KEY:=/name (repeatable), e.g. --remap goal:=/uav1/goal.
     #[arg(long)]
     remap: Vec<String>,
@@ -62,6 +74,20 @@ impl CommonArgs {
             let text = read_input(p)?;
             c.apply_file(&text, &p.display().to_string())
                 .map_err(BadInput::wrap)?;
+            eprintln!(
+                "coplan ros: the JSON configuration file is deprecated; use a ROS 2 parameters \
+                 file (--ros-config FILE.yaml or --ros-args --params-file FILE.yaml, see \
+                 docs/ros2.md)"
+            );
+        }
+        for j in &self.config_json {
+            c.apply_file(j, "a ROS parameter").map_err(BadInput::wrap)?;
+        }
+        if let Some(n) = &self.node_name {
+            c.node_name = Some(n.clone());
+        }
+        if let Some(n) = &self.node_namespace {
+            c.node_namespace = Some(n.clone());
         }
         if let Some(d) = &self.domain {
             let d = parse_domain(d, "--domain").map_err(BadInput::wrap)?;

@@ -859,3 +859,85 @@ fn ros_commands_reject_bad_input_naming_the_value() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("topics.goal.depth"), "{err}");
 }
+
+#[test]
+fn ros_parameters_files_and_ros_args_configure_the_nodes() {
+    let topics = |args: &[&str]| {
+        let mut a = vec!["ros", "topics"];
+        a.extend_from_slice(args);
+        let out = common::run(&a, "");
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(out.status.success(), "{a:?}: {err}");
+        (String::from_utf8_lossy(&out.stdout).to_string(), err)
+    };
+    let row = |table: &str, key: &str| {
+        table
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{key}`")))
+            .unwrap_or_default()
+            .to_string()
+    };
+    // The shipped parameters file, in the ros__parameters layout: no deprecation warning.
+    let (t, err) = topics(&["--ros-config", &path("examples/ros/params.yaml")]);
+    assert!(row(&t, "goal").contains("`/coplan/goal`"), "{t}");
+    assert!(!err.contains("deprecated"), "{err}");
+    // ROS 2 arguments: remaps by topic name or key, nested parameters, a file overridden by -p.
+    let file = std::env::temp_dir().join("coplan-params-test.yaml");
+    std::fs::write(
+        &file,
+        "/**:\n  ros__parameters:\n    topics:\n      path:\n        depth: 7\n        durability: volatile\n",
+    )
+    .unwrap();
+    let (t, _) = topics(&[
+        "--ros-args",
+        "-r",
+        "/coplan/goal:=/uav1/goal",
+        "-r",
+        "intent:=/uav1/intent",
+        "--params-file",
+        file.to_str().unwrap(),
+        "-p",
+        "topics.path.depth:=3",
+    ]);
+    assert!(
+        row(&t, "goal").contains("`/uav1/goal` (`rt/uav1/goal`)"),
+        "{t}"
+    );
+    assert!(row(&t, "intent").contains("`/uav1/intent`"), "{t}");
+    assert!(row(&t, "path").contains("volatile, depth 3"), "{t}");
+    // The JSON file still works, with a warning.
+    let json = std::env::temp_dir().join("coplan-params-test.json");
+    std::fs::write(&json, r#"{"topics": {"goal": {"name": "/g"}}}"#).unwrap();
+    let (t, err) = topics(&["--ros-config", json.to_str().unwrap()]);
+    assert!(row(&t, "goal").contains("`/g`"), "{t}");
+    assert!(err.contains("deprecated"), "{err}");
+    // Bad parameters: exit 2, naming the parameter (and what it should be).
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["ros", "planner", "--ros-args", "-p", "distnce_cost:=1"],
+            "distance_cost",
+        ),
+        (
+            &["ros", "topics", "--ros-args", "-p", "topics.goal.depth:=0"],
+            "topics.goal.depth",
+        ),
+        (
+            &["ros", "planner", "--ros-args", "-r", "/nope:=/x"],
+            "/nope",
+        ),
+        (
+            &["ros", "planner", "--ros-args", "-p", "policy:=nope"],
+            "nope",
+        ),
+        (
+            &["ros", "topics", "--ros-args", "-r", "__ns:=relative"],
+            "absolute",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = common::run(args, "");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

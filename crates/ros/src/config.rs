@@ -216,6 +216,12 @@ pub struct RosConfig {
     /// Mode-2 watchdog: longest gap between robot poses before the robot holds (no goal is
     /// computed from a stale robot pose), seconds.
     pub robot_timeout: f64,
+    /// The node's name in the ROS graph (`__node:=`); `None`: the command's own (`planner`,
+    /// `sim`).
+    pub node_name: Option<String>,
+    /// The node's namespace (`__ns:=`); `None`: `/coplan`. Topic names are absolute and do not
+    /// move with it (remap them).
+    pub node_namespace: Option<String>,
     topics: BTreeMap<TopicKey, TopicQos>,
 }
 
@@ -227,6 +233,8 @@ impl Default for RosConfig {
             height: 1.0,
             human_timeout: 0.5,
             robot_timeout: 0.5,
+            node_name: None,
+            node_namespace: None,
             topics: TopicKey::ALL
                 .into_iter()
                 .map(|k| (k, k.default_topic()))
@@ -370,6 +378,17 @@ impl RosConfig {
                 ),
             ));
         }
+        if let Some(ns) = &self.node_namespace {
+            if !ns.starts_with('/') {
+                return Err(bad(
+                    "node namespace",
+                    format!("`{ns}` must be absolute (start with `/`)"),
+                ));
+            }
+        }
+        let (ns, name) = self.node("planner");
+        ros2_client::NodeName::new(&ns, &name)
+            .map_err(|e| bad("node name", format!("`{ns}` `{name}`: {e:?}")))?;
         let mut seen: BTreeMap<&str, TopicKey> = BTreeMap::new();
         for (k, t) in &self.topics {
             if t.depth < 1 {
@@ -392,6 +411,20 @@ impl RosConfig {
             }
         }
         Ok(())
+    }
+}
+
+impl RosConfig {
+    /// The node's namespace and name in the ROS graph, `default` being the command's name.
+    pub fn node(&self, default: &str) -> (String, String) {
+        (
+            self.node_namespace
+                .clone()
+                .unwrap_or_else(|| "/coplan".to_string()),
+            self.node_name
+                .clone()
+                .unwrap_or_else(|| default.to_string()),
+        )
     }
 }
 

@@ -220,10 +220,12 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
 }
 
 impl Ros {
-    /// Joins the domain. `name` is the node's name in messages (`/coplan/<name>`).
+    /// Joins the domain. `name` is the node's name (`/coplan/<name>` unless the config
+    /// renames it or moves it to another namespace).
     pub fn new(config: &RosConfig, name: &str) -> Result<Ros, RosError> {
         config.validate()?;
-        NodeName::new("/coplan", name).map_err(|e| RosError::Config {
+        let (ns, name) = config.node(name);
+        NodeName::new(&ns, &name).map_err(|e| RosError::Config {
             field: "node name".into(),
             reason: format!("`{name}`: {e:?}"),
         })?;
@@ -242,7 +244,7 @@ impl Ros {
             publisher,
             subscriber,
             config: config.clone(),
-            node: ("/coplan".to_string(), name.to_string()),
+            node: (ns, name),
             readers: Vec::new(),
             writers: Vec::new(),
             rosout: None,
