@@ -195,6 +195,10 @@ pub struct SimArgs {
     /// Exit when every task is done (prints the episode's result as JSON).
     #[arg(long)]
     exit_when_done: bool,
+    /// Stamp every message with the simulated time (the time on /clock, from 0) instead of the
+    /// wall clock, as a ROS simulator does for nodes with use_sim_time.
+    #[arg(long)]
+    use_sim_time: bool,
 }
 
 /// `coplan ros latency` arguments.
@@ -333,6 +337,7 @@ fn sim(a: &SimArgs) -> Result<()> {
         seed: a.seed,
         outage,
         exit_when_done: a.exit_when_done,
+        use_sim_time: a.use_sim_time,
     };
     let result = run_sim(&config, &options, a.common.stopper()).map_err(dds_error)?;
     crate::print(&result)

@@ -788,6 +788,7 @@ fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
                     "--domain",
                     d,
                     "--exit-when-done",
+                    "--use-sim-time",
                 ],
             ),
             spawn(
@@ -810,6 +811,17 @@ fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
         assert!(nodes.iter().any(|x| x == n), "{n} not in the graph: {v}");
     }
     assert_eq!(v["stamps_zero"], 0, "{v}");
+    // The simulator's odometry and clock, in simulated time (from 0, not the wall clock).
+    assert!(v["odom"].as_u64().unwrap() > 100, "{v}");
+    assert_eq!(v["odom_frames"], serde_json::json!(["base_link"]), "{v}");
+    assert!(v["odom_max_speed"].as_f64().unwrap() > 0.1, "{v}");
+    assert!(v["clock"].as_u64().unwrap() > 100, "{v}");
+    let (odom_t, clock_t) = (
+        v["odom_last_stamp"].as_f64().unwrap(),
+        v["clock_last"].as_f64().unwrap(),
+    );
+    assert!(clock_t > 1.0 && clock_t < 1000.0, "{v}");
+    assert!((odom_t - clock_t).abs() < 1.0, "{v}");
 }
 
 #[test]

@@ -46,11 +46,18 @@ pub enum TopicKey {
     Status,
     /// Events of the simulated world (JSON `std_msgs/String`): completions, episode result.
     SimStatus,
+    /// Transforms `map` → `base_link` (robot) and `map` → `human` (`tf2_msgs/TFMessage`), from
+    /// the simulator.
+    Tf,
+    /// The robot's odometry (`nav_msgs/Odometry`), from the simulator.
+    Odom,
+    /// Simulated time (`rosgraph_msgs/Clock`), from the simulator.
+    Clock,
 }
 
 impl TopicKey {
     /// All keys, in table order.
-    pub const ALL: [TopicKey; 13] = [
+    pub const ALL: [TopicKey; 16] = [
         TopicKey::Instruction,
         TopicKey::Answer,
         TopicKey::Question,
@@ -64,6 +71,9 @@ impl TopicKey {
         TopicKey::Intent,
         TopicKey::Status,
         TopicKey::SimStatus,
+        TopicKey::Tf,
+        TopicKey::Odom,
+        TopicKey::Clock,
     ];
 
     /// The key as written in configs and remaps.
@@ -82,6 +92,9 @@ impl TopicKey {
             TopicKey::Intent => "intent",
             TopicKey::Status => "status",
             TopicKey::SimStatus => "sim_status",
+            TopicKey::Tf => "tf",
+            TopicKey::Odom => "odom",
+            TopicKey::Clock => "clock",
         }
     }
 
@@ -105,9 +118,18 @@ impl TopicKey {
             TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Intent => {
                 (BestEffort, Volatile, 1)
             }
+            // tf2's and the ROS clock's conventions; a reliable writer also serves the
+            // best-effort readers `/clock` usually has.
+            TopicKey::Tf => (Reliable, Volatile, 100),
+            TopicKey::Odom => (Reliable, Volatile, 10),
+            TopicKey::Clock => (Reliable, Volatile, 1),
         };
         TopicQos {
-            name: format!("/coplan/{}", self.name()),
+            name: match self {
+                TopicKey::Tf => "/tf".to_string(),
+                TopicKey::Clock => "/clock".to_string(),
+                _ => format!("/coplan/{}", self.name()),
+            },
             reliability,
             durability,
             depth,
@@ -450,6 +472,9 @@ pub fn message_type(k: TopicKey) -> &'static str {
             "geometry_msgs/msg/PoseStamped"
         }
         TopicKey::Plan | TopicKey::Path => "nav_msgs/msg/Path",
+        TopicKey::Tf => "tf2_msgs/msg/TFMessage",
+        TopicKey::Odom => "nav_msgs/msg/Odometry",
+        TopicKey::Clock => "rosgraph_msgs/msg/Clock",
         _ => "std_msgs/msg/String",
     }
 }

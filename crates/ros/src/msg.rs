@@ -259,6 +259,158 @@ impl Path {
     }
 }
 
+/// `geometry_msgs/Vector3`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+
+/// `geometry_msgs/Transform`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Transform {
+    /// Translation, metres.
+    pub translation: Vector3,
+    /// Rotation.
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/TransformStamped`: `child_frame_id` in `header.frame_id`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TransformStamped {
+    /// Stamp and parent frame.
+    pub header: Header,
+    /// The child frame.
+    #[serde(deserialize_with = "strict_string")]
+    pub child_frame_id: String,
+    /// The child's pose in the parent frame.
+    pub transform: Transform,
+}
+
+impl TransformStamped {
+    /// The transform `parent` → `child` of a pose.
+    pub fn of(pose: &PoseStamped, child: &str) -> TransformStamped {
+        let p = pose.pose.position;
+        TransformStamped {
+            header: pose.header.clone(),
+            child_frame_id: child.to_string(),
+            transform: Transform {
+                translation: Vector3 {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                },
+                rotation: pose.pose.orientation,
+            },
+        }
+    }
+}
+
+/// `tf2_msgs/TFMessage` on `/tf`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TfMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+
+/// A 6×6 covariance, row-major (`float64[36]`: a fixed array, no length on the wire).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Covariance(pub [f64; 36]);
+
+impl Default for Covariance {
+    fn default() -> Self {
+        Covariance([0.0; 36])
+    }
+}
+
+impl Serialize for Covariance {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut t = s.serialize_tuple(36)?;
+        for v in &self.0 {
+            t.serialize_element(v)?;
+        }
+        t.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Covariance {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Covariance;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("36 numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Covariance, A::Error> {
+                let mut c = [0.0; 36];
+                for (i, v) in c.iter_mut().enumerate() {
+                    *v = seq
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                }
+                Ok(Covariance(c))
+            }
+        }
+        d.deserialize_tuple(36, V)
+    }
+}
+
+/// `geometry_msgs/PoseWithCovariance`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PoseWithCovariance {
+    /// The pose.
+    pub pose: Pose,
+    /// Its covariance.
+    pub covariance: Covariance,
+}
+
+/// `geometry_msgs/Twist`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Twist {
+    /// Linear velocity, m/s.
+    pub linear: Vector3,
+    /// Angular velocity, rad/s.
+    pub angular: Vector3,
+}
+
+/// `geometry_msgs/TwistWithCovariance`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TwistWithCovariance {
+    /// The twist.
+    pub twist: Twist,
+    /// Its covariance.
+    pub covariance: Covariance,
+}
+
+/// `nav_msgs/Odometry`: the pose in `header.frame_id`, the twist in `child_frame_id`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Odometry {
+    /// Stamp and the pose's frame.
+    pub header: Header,
+    /// The body frame (the twist's).
+    #[serde(deserialize_with = "strict_string")]
+    pub child_frame_id: String,
+    /// The pose.
+    pub pose: PoseWithCovariance,
+    /// The velocity.
+    pub twist: TwistWithCovariance,
+}
+
+/// `rosgraph_msgs/Clock` on `/clock`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Clock {
+    /// The simulated time.
+    pub clock: Time,
+}
+
 /// `rmw_dds_common/Gid`: a DDS entity's GUID (12-byte prefix, 4-byte entity id).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct Gid {
@@ -327,6 +479,9 @@ impl Message for StringMsg {}
 impl Message for PoseStamped {}
 impl Message for Path {}
 impl Message for ParticipantEntitiesInfo {}
+impl Message for TfMessage {}
+impl Message for Odometry {}
+impl Message for Clock {}
 impl Message for Log {}
 
 /// The ROS 2 type of each message.
@@ -361,6 +516,33 @@ impl RosType for ParticipantEntitiesInfo {
     }
     fn ros2_name() -> &'static str {
         "rmw_dds_common/msg/ParticipantEntitiesInfo"
+    }
+}
+
+impl RosType for TfMessage {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("tf2_msgs", "TFMessage")
+    }
+    fn ros2_name() -> &'static str {
+        "tf2_msgs/msg/TFMessage"
+    }
+}
+
+impl RosType for Odometry {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("nav_msgs", "Odometry")
+    }
+    fn ros2_name() -> &'static str {
+        "nav_msgs/msg/Odometry"
+    }
+}
+
+impl RosType for Clock {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("rosgraph_msgs", "Clock")
+    }
+    fn ros2_name() -> &'static str {
+        "rosgraph_msgs/msg/Clock"
     }
 }
 
@@ -526,6 +708,43 @@ mod tests {
         assert_eq!(&b[12..16], &[15, 0, 0, 0]);
         let (back, _) = cdr_encoding::from_bytes::<Log, byteorder::LittleEndian>(&b).unwrap();
         assert_eq!(back, log);
+    }
+
+    #[test]
+    fn odometry_and_tf_have_the_ros_layout() {
+        let pose = PoseStamped::at([1.0, 2.0], 0.5, 0.0, "map", Time { sec: 1, nanosec: 0 });
+        let odom = Odometry {
+            header: pose.header.clone(),
+            child_frame_id: "base_link".into(),
+            pose: PoseWithCovariance {
+                pose: pose.pose,
+                covariance: Covariance([0.25; 36]),
+            },
+            twist: TwistWithCovariance::default(),
+        };
+        let b = cdr(&odom);
+        // Header 16 bytes, child frame 4 + 10 = 14 (to 30), padded to 32; then 7 + 36 doubles
+        // of the pose, 6 + 36 of the twist, with no sequence lengths.
+        assert_eq!(&b[16..30], b"\x0a\0\0\0base_link\0");
+        assert_eq!(b.len(), 32 + 8 * (7 + 36 + 6 + 36));
+        assert_eq!(&b[32..40], &1.0f64.to_le_bytes());
+        assert_eq!(&b[32 + 56..32 + 64], &0.25f64.to_le_bytes());
+        let (back, _) = cdr_encoding::from_bytes::<Odometry, byteorder::LittleEndian>(&b).unwrap();
+        assert_eq!(back, odom);
+        let tf = TfMessage {
+            transforms: vec![TransformStamped::of(&pose, "base_link")],
+        };
+        let b = cdr(&tf);
+        assert_eq!(&b[..4], &[1, 0, 0, 0]);
+        let (back, _) = cdr_encoding::from_bytes::<TfMessage, byteorder::LittleEndian>(&b).unwrap();
+        assert_eq!(back, tf);
+        assert_eq!(back.transforms[0].transform.translation.y, 2.0);
+        assert_eq!(
+            cdr(&Clock {
+                clock: Time { sec: 3, nanosec: 4 }
+            }),
+            vec![3, 0, 0, 0, 4, 0, 0, 0]
+        );
     }
 
     #[test]

@@ -5,6 +5,10 @@
 //! The human moves by one of the simulator's behaviour models (or stands still); its pose can be
 //! withheld for a stretch (`--human-pose-outage START,SECONDS`) to exercise a planner's
 //! watchdog the way a tracker dropout would.
+//!
+//! Like a ROS simulator it also publishes `/tf` (`map` → `base_link` for the robot, `map` →
+//! `human`), the robot's `nav_msgs/Odometry` and `/clock` (simulated time, from 0). Every stamp is
+//! the wall clock, or with `use_sim_time` the simulated time on `/clock`: one clock for all.
 
 use coplan_core::scene::distance as dist;
 use std::time::{Duration, Instant};
@@ -16,7 +20,10 @@ use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
 use crate::events::Throttle;
-use crate::msg::{Path, PoseStamped, StringMsg, Time};
+use crate::msg::{
+    Clock, Odometry, Path, PoseStamped, PoseWithCovariance, StringMsg, TfMessage, Time,
+    TransformStamped, Twist, TwistWithCovariance, Vector3,
+};
 use crate::transport::Ros;
 use crate::RosError;
 
@@ -35,6 +42,8 @@ pub struct SimOptions {
     pub outage: Option<(f64, f64)>,
     /// Stop when every task is done (else keep publishing until stopped).
     pub exit_when_done: bool,
+    /// Stamp everything with the simulated time published on `/clock` (else the wall clock).
+    pub use_sim_time: bool,
 }
 
 /// What the simulated world receives.
@@ -57,6 +66,12 @@ pub enum SimOutput {
     TaskStatus(String),
     /// An event JSON.
     Status(String),
+    /// The robot's and the human's transforms.
+    Tf(TfMessage),
+    /// The robot's odometry.
+    Odom(Odometry),
+    /// The simulated time.
+    Clock(Time),
 }
 
 /// The simulated world's state.
@@ -238,13 +253,30 @@ impl<'e> SimCore<'e> {
         let frame = self.config.frame.clone();
         let z = self.config.height;
         let r = &self.world.r_agent;
-        out.push(SimOutput::RobotPose(PoseStamped::at(
-            r.pos,
-            z,
-            heading(r.vel),
-            &frame,
-            stamp,
-        )));
+        let robot = PoseStamped::at(r.pos, z, heading(r.vel), &frame, stamp);
+        let mut transforms = vec![TransformStamped::of(&robot, "base_link")];
+        // The body frame faces the velocity, so the twist is forward speed only.
+        let odom = Odometry {
+            header: robot.header.clone(),
+            child_frame_id: "base_link".into(),
+            pose: PoseWithCovariance {
+                pose: robot.pose,
+                ..PoseWithCovariance::default()
+            },
+            twist: TwistWithCovariance {
+                twist: Twist {
+                    linear: Vector3 {
+                        x: r.vel[0].hypot(r.vel[1]),
+                        ..Vector3::default()
+                    },
+                    ..Twist::default()
+                },
+                ..TwistWithCovariance::default()
+            },
+        };
+        out.push(SimOutput::Clock(Time::default().plus(t)));
+        out.push(SimOutput::RobotPose(robot));
+        out.push(SimOutput::Odom(odom));
         let outage = self.outage.is_some_and(|(s, d)| t >= s && t < s + d);
         if outage != self.in_outage {
             self.in_outage = outage;
@@ -252,15 +284,13 @@ impl<'e> SimCore<'e> {
                 json!({"event": if outage { "human_pose_outage" } else { "human_pose_back" }, "t": t}).to_string(),
             ));
         }
+        let h = &self.world.h_agent;
+        let human = PoseStamped::at(h.pos, 0.0, heading(h.vel), &frame, stamp);
+        // The transform is the world's truth, the pose topic is the tracker's (it drops out).
+        transforms.push(TransformStamped::of(&human, "human"));
+        out.push(SimOutput::Tf(TfMessage { transforms }));
         if !outage {
-            let h = &self.world.h_agent;
-            out.push(SimOutput::HumanPose(PoseStamped::at(
-                h.pos,
-                0.0,
-                heading(h.vel),
-                &frame,
-                stamp,
-            )));
+            out.push(SimOutput::HumanPose(human));
         }
         let completions = self.world.completions();
         let changed = completions.len() > self.reported;
@@ -366,6 +396,9 @@ pub fn run_sim(
     let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
     let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
     let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
+    let tf_pub = ros.publisher::<TfMessage>(TopicKey::Tf)?;
+    let odom_pub = ros.publisher::<Odometry>(TopicKey::Odom)?;
+    let clock_pub = ros.publisher::<Clock>(TopicKey::Clock)?;
     ros.join_graph()?;
     let ros = ros;
     let publish = |out: Vec<SimOutput>| {
@@ -374,6 +407,9 @@ pub fn run_sim(
                 SimOutput::RobotPose(p) => robot_pub.publish(p),
                 SimOutput::HumanPose(p) => human_pub.publish(p),
                 SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
+                SimOutput::Tf(m) => tf_pub.publish(m),
+                SimOutput::Odom(m) => odom_pub.publish(m),
+                SimOutput::Clock(t) => clock_pub.publish(Clock { clock: t }),
                 SimOutput::Status(s) => {
                     eprintln!("coplan ros sim: {s}");
                     ros.log(crate::events::log_level(&s), &s);
@@ -408,7 +444,10 @@ pub fn run_sim(
                 .chain(robot_pub.mismatches())
                 .chain(human_pub.mismatches())
                 .chain(tasks_pub.mismatches())
-                .chain(status_pub.mismatches());
+                .chain(status_pub.mismatches())
+                .chain(tf_pub.mismatches())
+                .chain(odom_pub.mismatches())
+                .chain(clock_pub.mismatches());
             publish(
                 mismatches
                     .map(|m| {
@@ -419,7 +458,12 @@ pub fn run_sim(
                     .collect(),
             );
         }
-        publish(core.step(Time::now()));
+        let stamp = if options.use_sim_time {
+            Time::default().plus(core.world().time() + DT)
+        } else {
+            Time::now()
+        };
+        publish(core.step(stamp));
         if (options.exit_when_done && core.finished()) || stop() {
             // Give reliable readers a moment to take the last status before the writer goes.
             std::thread::sleep(Duration::from_millis(300));
@@ -457,6 +501,7 @@ mod tests {
             seed: 1,
             outage,
             exit_when_done: true,
+            use_sim_time: false,
         }
     }
 
@@ -487,6 +532,55 @@ mod tests {
         );
         assert_eq!(max_in_wall, 0, "the robot went through the obstacle");
         assert!(sim.world().completed()[1], "the task at the goal is done");
+    }
+
+    #[test]
+    fn tf_odometry_and_clock_follow_the_world() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(Some(Pattern::RationalA), Some((0.0, 10.0)));
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let goal = PoseStamped::at([3.0, 3.0], 1.0, 0.0, "map", Time::default());
+        sim.handle(SimInput::Goal(goal));
+        let (mut clock, mut tf, mut odom) = (None, None, None);
+        for _ in 0..100 {
+            for o in sim.step(Time { sec: 7, nanosec: 0 }) {
+                match o {
+                    SimOutput::Clock(t) => clock = Some(t),
+                    SimOutput::Tf(m) => tf = Some(m),
+                    SimOutput::Odom(m) => odom = Some(m),
+                    SimOutput::HumanPose(_) => panic!("the human's pose is withheld"),
+                    _ => {}
+                }
+            }
+        }
+        let clock = clock.unwrap();
+        assert!(
+            (clock.seconds() - sim.world().time()).abs() < 1e-9,
+            "{clock:?}"
+        );
+        let tf = tf.unwrap();
+        let frames: Vec<(&str, &str)> = tf
+            .transforms
+            .iter()
+            .map(|t| (t.header.frame_id.as_str(), t.child_frame_id.as_str()))
+            .collect();
+        assert_eq!(frames, [("map", "base_link"), ("map", "human")]);
+        let r = sim.world().r_agent.pos;
+        let h = sim.world().h_agent.pos;
+        let tr = |i: usize| tf.transforms[i].transform.translation;
+        assert_eq!([tr(0).x, tr(0).y], r);
+        // The transform is the truth even while the tracker's pose topic is silent.
+        assert_eq!([tr(1).x, tr(1).y], h);
+        let odom = odom.unwrap();
+        assert_eq!(odom.child_frame_id, "base_link");
+        assert_eq!(odom.header.stamp, Time { sec: 7, nanosec: 0 });
+        let v = sim.world().r_agent.vel;
+        assert!((odom.twist.twist.linear.x - v[0].hypot(v[1])).abs() < 1e-12);
+        assert!(
+            odom.twist.twist.linear.x > 0.1,
+            "the robot is flying to its goal"
+        );
     }
 
     #[test]

@@ -24,6 +24,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
 
 
 def main():
@@ -37,7 +39,7 @@ def main():
     rclpy.init()
     node = Node("operator", namespace="/rclpy_test")
     seen = {"events": [], "sim_events": [], "questions": [], "unexpected": [], "legs": [],
-            "rosout": set(), "stamps": [], "goals": 0}
+            "rosout": set(), "stamps": [], "goals": 0, "odom": [], "clock": []}
 
     def stamp(info):
         seen["stamps"].append(info["source_timestamp"])
@@ -57,6 +59,13 @@ def main():
     def on_goal(msg, info):
         stamp(info)
         seen["goals"] += 1
+
+    def on_odom(msg):
+        s = msg.header.stamp
+        seen["odom"].append((s.sec + s.nanosec * 1e-9, msg.child_frame_id, msg.twist.twist.linear.x))
+
+    def on_clock(msg):
+        seen["clock"].append(msg.clock.sec + msg.clock.nanosec * 1e-9)
 
     def on_rosout(msg):
         seen["rosout"].add(msg.name)
@@ -92,6 +101,8 @@ def main():
     else:
         node.create_subscription(String, "/coplan/sim_status", on_sim_status, 10)
         node.create_subscription(PoseStamped, "/coplan/goal", on_goal, 10)
+        node.create_subscription(Odometry, "/coplan/odom", on_odom, 10)
+        node.create_subscription(Clock, "/clock", on_clock, 10)
         print("ready", flush=True)
         done = lambda: any(e.get("event") == "finished" for e in seen["sim_events"])
 
@@ -126,6 +137,12 @@ def main():
         "sim_events": [e.get("event") for e in seen["sim_events"]],
         "goals": seen["goals"],
         "rosout": sorted(seen["rosout"]),
+        "odom": len(seen["odom"]),
+        "odom_frames": sorted({f for _, f, _ in seen["odom"]}),
+        "odom_last_stamp": seen["odom"][-1][0] if seen["odom"] else None,
+        "odom_max_speed": max((v for _, _, v in seen["odom"]), default=0.0),
+        "clock": len(seen["clock"]),
+        "clock_last": seen["clock"][-1] if seen["clock"] else None,
         "stamps": len(seen["stamps"]),
         "stamps_zero": sum(1 for s in seen["stamps"] if s == 0),
         "stamps_recent": sum(1 for s in seen["stamps"] if 0 < now_ns - s < 300e9),
