@@ -68,8 +68,8 @@ pub enum SimOutput {
     Status(String),
     /// The robot's and the human's transforms.
     Tf(TfMessage),
-    /// The robot's odometry.
-    Odom(Odometry),
+    /// The robot's odometry (boxed: its two covariances make it ten times a pose).
+    Odom(Box<Odometry>),
     /// The simulated time.
     Clock(Time),
 }
@@ -276,7 +276,7 @@ impl<'e> SimCore<'e> {
         };
         out.push(SimOutput::Clock(Time::default().plus(t)));
         out.push(SimOutput::RobotPose(robot));
-        out.push(SimOutput::Odom(odom));
+        out.push(SimOutput::Odom(Box::new(odom)));
         let outage = self.outage.is_some_and(|(s, d)| t >= s && t < s + d);
         if outage != self.in_outage {
             self.in_outage = outage;
@@ -408,7 +408,7 @@ pub fn run_sim(
                 SimOutput::HumanPose(p) => human_pub.publish(p),
                 SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
                 SimOutput::Tf(m) => tf_pub.publish(m),
-                SimOutput::Odom(m) => odom_pub.publish(m),
+                SimOutput::Odom(m) => odom_pub.publish(*m),
                 SimOutput::Clock(t) => clock_pub.publish(Clock { clock: t }),
                 SimOutput::Status(s) => {
                     eprintln!("coplan ros sim: {s}");
