@@ -822,6 +822,18 @@ fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
     );
     assert!(clock_t > 1.0 && clock_t < 1000.0, "{v}");
     assert!((odom_t - clock_t).abs() < 1.0, "{v}");
+    // The typed belief: one value per task of the layout, in id order, each a probability.
+    assert!(v["belief"].as_u64().unwrap() > 100, "{v}");
+    let layout: coplan_sim::Layout =
+        serde_json::from_str(&std::fs::read_to_string(&layout).unwrap()).unwrap();
+    let mut ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
+    ids.sort();
+    assert_eq!(
+        v["belief_labels"],
+        serde_json::json!([format!("tasks:{}", ids.join(","))]),
+        "{v}"
+    );
+    assert_eq!(v["belief_sums_ok"], true, "{v}");
 }
 
 #[test]

@@ -53,11 +53,13 @@ pub enum TopicKey {
     Odom,
     /// Simulated time (`rosgraph_msgs/Clock`), from the simulator.
     Clock,
+    /// The mode-2 belief as numbers (`std_msgs/Float64MultiArray`), the typed twin of `intent`.
+    Belief,
 }
 
 impl TopicKey {
     /// All keys, in table order.
-    pub const ALL: [TopicKey; 16] = [
+    pub const ALL: [TopicKey; 17] = [
         TopicKey::Instruction,
         TopicKey::Answer,
         TopicKey::Question,
@@ -74,6 +76,7 @@ impl TopicKey {
         TopicKey::Tf,
         TopicKey::Odom,
         TopicKey::Clock,
+        TopicKey::Belief,
     ];
 
     /// The key as written in configs and remaps.
@@ -95,6 +98,7 @@ impl TopicKey {
             TopicKey::Tf => "tf",
             TopicKey::Odom => "odom",
             TopicKey::Clock => "clock",
+            TopicKey::Belief => "belief",
         }
     }
 
@@ -115,7 +119,7 @@ impl TopicKey {
             TopicKey::Plan => (Reliable, TransientLocal, 32),
             TopicKey::Status | TopicKey::SimStatus => (Reliable, TransientLocal, 16),
             TopicKey::Goal => (Reliable, TransientLocal, 1),
-            TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Intent => {
+            TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Intent | TopicKey::Belief => {
                 (BestEffort, Volatile, 1)
             }
             // tf2's and the ROS clock's conventions; a reliable writer also serves the
@@ -475,6 +479,7 @@ pub fn message_type(k: TopicKey) -> &'static str {
         TopicKey::Tf => "tf2_msgs/msg/TFMessage",
         TopicKey::Odom => "nav_msgs/msg/Odometry",
         TopicKey::Clock => "rosgraph_msgs/msg/Clock",
+        TopicKey::Belief => "std_msgs/msg/Float64MultiArray",
         _ => "std_msgs/msg/String",
     }
 }

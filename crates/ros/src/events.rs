@@ -144,6 +144,31 @@ pub struct IntentMsg {
     pub completed: Vec<String>,
 }
 
+/// The typed twin of an `intent` message: the belief as a `std_msgs/Float64MultiArray` for
+/// plotting and `ros2 topic echo --field data`, tasks in id order, one dimension labelled
+/// `tasks:<id>,<id>,…` so a reader knows which value is which; the robot's task and the reason
+/// stay in the JSON. `None` for text that is not an intent message.
+pub fn belief_array(intent_json: &str) -> Option<crate::msg::Float64MultiArray> {
+    use crate::msg::{Float64MultiArray, MultiArrayDimension, MultiArrayLayout};
+    let v: serde_json::Value = serde_json::from_str(intent_json).ok()?;
+    // serde_json's map is ordered by key: the ids come out sorted.
+    let belief = v.get("belief")?.as_object()?;
+    let ids: Vec<&str> = belief.keys().map(String::as_str).collect();
+    let data: Vec<f64> = belief.values().map(|p| p.as_f64().unwrap_or(0.0)).collect();
+    let n = u32::try_from(data.len()).ok()?;
+    Some(Float64MultiArray {
+        layout: MultiArrayLayout {
+            dim: vec![MultiArrayDimension {
+                label: format!("tasks:{}", ids.join(",")),
+                size: n,
+                stride: n,
+            }],
+            data_offset: 0,
+        },
+        data,
+    })
+}
+
 /// The `/rosout` level of a status event's JSON text: errors at ERROR; holds, refusals, QoS
 /// mismatches, unreachable goals and missing safe paths at WARN; the rest at INFO.
 pub fn log_level(event_json: &str) -> u8 {
@@ -157,6 +182,23 @@ pub fn log_level(event_json: &str) -> u8 {
         "hold" | "busy" | "ignored" | "no_safe_path" | "qos_incompatible" | "unreachable"
         | "human_pose_outage" => Log::WARN,
         _ => Log::INFO,
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_belief_array_lists_tasks_in_id_order() {
+        let a =
+            belief_array(r#"{"stamp": 1.0, "belief": {"b": 0.25, "a": 0.75}, "holding": false}"#)
+                .unwrap();
+        assert_eq!(a.data, vec![0.75, 0.25]);
+        assert_eq!(a.layout.dim[0].label, "tasks:a,b");
+        assert_eq!(a.layout.dim[0].size, 2);
+        assert!(belief_array(r#"{"event": "hold"}"#).is_none());
     }
 }
 

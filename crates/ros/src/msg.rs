@@ -411,6 +411,36 @@ pub struct Clock {
     pub clock: Time,
 }
 
+/// `std_msgs/MultiArrayDimension`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    /// The dimension's label.
+    #[serde(deserialize_with = "strict_string")]
+    pub label: String,
+    /// Its size.
+    pub size: u32,
+    /// Its stride.
+    pub stride: u32,
+}
+
+/// `std_msgs/MultiArrayLayout`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    /// The dimensions.
+    pub dim: Vec<MultiArrayDimension>,
+    /// Padding before the data.
+    pub data_offset: u32,
+}
+
+/// `std_msgs/Float64MultiArray`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    /// The layout.
+    pub layout: MultiArrayLayout,
+    /// The values.
+    pub data: Vec<f64>,
+}
+
 /// `rmw_dds_common/Gid`: a DDS entity's GUID (12-byte prefix, 4-byte entity id).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct Gid {
@@ -482,6 +512,7 @@ impl Message for ParticipantEntitiesInfo {}
 impl Message for TfMessage {}
 impl Message for Odometry {}
 impl Message for Clock {}
+impl Message for Float64MultiArray {}
 impl Message for Log {}
 
 /// The ROS 2 type of each message.
@@ -534,6 +565,15 @@ impl RosType for Odometry {
     }
     fn ros2_name() -> &'static str {
         "nav_msgs/msg/Odometry"
+    }
+}
+
+impl RosType for Float64MultiArray {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("std_msgs", "Float64MultiArray")
+    }
+    fn ros2_name() -> &'static str {
+        "std_msgs/msg/Float64MultiArray"
     }
 }
 

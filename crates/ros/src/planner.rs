@@ -851,6 +851,7 @@ pub fn run_planner(
     let status_pub = ros.publisher::<StringMsg>(TopicKey::Status)?;
     let plan_pub = ros.publisher::<Path>(TopicKey::Plan)?;
     let intent_pub = ros.publisher::<StringMsg>(TopicKey::Intent)?;
+    let belief_pub = ros.publisher::<crate::msg::Float64MultiArray>(TopicKey::Belief)?;
     let scene = ros.subscription::<StringMsg>(TopicKey::Scene)?;
     ros.join_graph()?;
     let ros = ros;
@@ -902,7 +903,14 @@ pub fn run_planner(
                 Output::PlanLeg(p) => plan_pub.publish(p),
                 Output::Path(p) => path_pub.publish(p),
                 Output::Goal(g) => goal_pub.publish(g),
-                Output::Intent(s) => intent_pub.publish(StringMsg { data: s }),
+                Output::Intent(s) => {
+                    if let Some(a) = crate::events::belief_array(&s) {
+                        if let Err(e) = belief_pub.publish(a) {
+                            eprintln!("coplan ros planner: publishing failed: {e}");
+                        }
+                    }
+                    intent_pub.publish(StringMsg { data: s })
+                }
                 Output::Status(s) => {
                     eprintln!("coplan ros planner: {s}");
                     ros.log(crate::events::log_level(&s), &s);
@@ -983,7 +991,8 @@ pub fn run_planner(
                 .chain(question_pub.mismatches())
                 .chain(status_pub.mismatches())
                 .chain(plan_pub.mismatches())
-                .chain(intent_pub.mismatches());
+                .chain(intent_pub.mismatches())
+                .chain(belief_pub.mismatches());
             publish(
                 mismatches
                     .map(|m| status(PlannerEvent::QosIncompatible(m)))

@@ -22,7 +22,8 @@ from nav_msgs.msg import Path
 from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from std_msgs.msg import String
+from std_msgs.msg import Float64MultiArray, String
+from rclpy.qos import qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -39,7 +40,7 @@ def main():
     rclpy.init()
     node = Node("operator", namespace="/rclpy_test")
     seen = {"events": [], "sim_events": [], "questions": [], "unexpected": [], "legs": [],
-            "rosout": set(), "stamps": [], "goals": 0, "odom": [], "clock": []}
+            "rosout": set(), "stamps": [], "goals": 0, "odom": [], "clock": [], "belief": []}
 
     def stamp(info):
         seen["stamps"].append(info["source_timestamp"])
@@ -63,6 +64,9 @@ def main():
     def on_odom(msg):
         s = msg.header.stamp
         seen["odom"].append((s.sec + s.nanosec * 1e-9, msg.child_frame_id, msg.twist.twist.linear.x))
+
+    def on_belief(msg):
+        seen["belief"].append((msg.layout.dim[0].label if msg.layout.dim else "", list(msg.data)))
 
     def on_clock(msg):
         seen["clock"].append(msg.clock.sec + msg.clock.nanosec * 1e-9)
@@ -103,6 +107,9 @@ def main():
         node.create_subscription(PoseStamped, "/coplan/goal", on_goal, 10)
         node.create_subscription(Odometry, "/coplan/odom", on_odom, 10)
         node.create_subscription(Clock, "/clock", on_clock, 10)
+        # Our belief stream is best-effort: the sensor-data profile, as for any such topic.
+        node.create_subscription(Float64MultiArray, "/coplan/belief", on_belief,
+                                 qos_profile_sensor_data)
         print("ready", flush=True)
         done = lambda: any(e.get("event") == "finished" for e in seen["sim_events"])
 
@@ -142,6 +149,10 @@ def main():
         "odom_last_stamp": seen["odom"][-1][0] if seen["odom"] else None,
         "odom_max_speed": max((v for _, _, v in seen["odom"]), default=0.0),
         "clock": len(seen["clock"]),
+        "belief": len(seen["belief"]),
+        "belief_labels": sorted({l for l, _ in seen["belief"]}),
+        "belief_sums_ok": all(0.0 <= sum(d) <= 1.0 + 1e-9 and all(0.0 <= x <= 1.0 for x in d)
+                              for _, d in seen["belief"]),
         "clock_last": seen["clock"][-1] if seen["clock"] else None,
         "stamps": len(seen["stamps"]),
         "stamps_zero": sum(1 for s in seen["stamps"] if s == 0),
