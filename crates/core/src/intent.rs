@@ -149,6 +149,10 @@ pub struct IntentBelief {
     p: Vec<f64>,
     evidence: Vec<f64>,
     prev: Option<Point>,
+    /// Log-likelihood added to each task's evidence by an answer (0 without one), fading with
+    /// the time constant `hold` (see [`IntentBelief::observe`]).
+    bias: Vec<f64>,
+    hold: f64,
 }
 
 impl IntentBelief {
@@ -161,6 +165,28 @@ impl IntentBelief {
             p: vec![if n == 0 { 0.0 } else { 1.0 / n as f64 }; n],
             evidence: vec![0.0; n],
             prev: None,
+            bias: vec![0.0; n],
+            hold: f64::INFINITY,
+        }
+    }
+
+    /// An explicit observation of the human's target (the answer to a mode-2 question, beyond
+    /// the paper): `log_weight` (ln of a likelihood ratio; negative for "not that one") for
+    /// task `i`, applied to the belief at once and kept in the evidence exp(−αd + βc + bias)
+    /// of later updates, fading with time constant `hold` seconds. It is evidence, not an
+    /// override: motion that keeps pointing elsewhere wins as the weight fades.
+    pub fn observe(&mut self, i: usize, log_weight: f64, hold: f64) {
+        if i >= self.p.len() || !log_weight.is_finite() {
+            return;
+        }
+        self.bias[i] += log_weight;
+        self.hold = hold.max(1e-6);
+        self.p[i] *= log_weight.exp();
+        let z: f64 = self.p.iter().sum();
+        if z > 0.0 {
+            for q in self.p.iter_mut() {
+                *q /= z;
+            }
         }
     }
 
@@ -251,9 +277,15 @@ impl IntentBelief {
                 Some(h) => (h[0] * u[0] + h[1] * u[1]) / d.max(DIR_EPS),
                 None => 0.0,
             };
-            let e = -alpha * d + beta * c;
+            let e = -alpha * d + beta * c + self.bias[i];
             self.evidence[i] = e;
             top = top.max(e);
+        }
+        if self.hold.is_finite() && dt > 0.0 {
+            let fade = (-dt / self.hold).exp();
+            for b in self.bias.iter_mut() {
+                *b *= fade;
+            }
         }
         match evidence {
             Evidence::Raw => {
@@ -924,6 +956,41 @@ mod tests {
         b.update([0.0101, 0.0], 0.01, &[false, false]);
         assert!((b.probabilities()[0] - 0.727_416_642_666).abs() < 1e-9);
         assert!((b.probabilities()[1] - 0.272_583_357_334).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_answer_is_strong_evidence_that_motion_can_still_overturn() {
+        // Two tasks 8 m apart; the human stands between them, then walks steadily to task 1.
+        let tasks = [[0.0, 0.0], [8.0, 0.0]];
+        let mut b = IntentBelief::new(&tasks, IntentParams::default());
+        for _ in 0..100 {
+            b.update([4.0, 0.0], 0.01, &[false, false]);
+        }
+        assert!((b.probabilities()[0] - 0.5).abs() < 1e-9);
+        // "I am taking task 0": at once the belief is the likelihood ratio 20 : 1.
+        b.observe(0, 20f64.ln(), 10.0);
+        assert!((b.probabilities()[0] - 20.0 / 21.0).abs() < 1e-9);
+        // Standing still, the answer holds: a second later task 0 still leads clearly.
+        for _ in 0..100 {
+            b.update([4.0, 0.0], 0.01, &[false, false]);
+        }
+        assert!(b.probabilities()[0] > 0.8, "{:?}", b.probabilities());
+        // Walking to task 1 at 1 m/s: the motion cues take over before the human gets there.
+        let mut x = 4.0;
+        let mut overturned_at = None;
+        for k in 0..380 {
+            x += 0.01;
+            b.update([x, 0.0], 0.01, &[false, false]);
+            if overturned_at.is_none() && b.most_likely().map(|m| m.0) == Some(1) {
+                overturned_at = Some(k);
+            }
+        }
+        let k = overturned_at.expect("the motion cues win");
+        assert!(k > 20, "the answer is not overturned at once ({k} steps)");
+        // A "no" lowers the task named by the same ratio.
+        let mut b = IntentBelief::new(&tasks, IntentParams::default());
+        b.observe(1, -(20f64.ln()), 10.0);
+        assert!((b.probabilities()[0] - 20.0 / 21.0).abs() < 1e-9);
     }
 
     #[test]

@@ -30,6 +30,7 @@
 //! ```
 
 pub mod error;
+pub mod escalate;
 pub mod grid;
 pub mod hyp;
 pub mod intent;
