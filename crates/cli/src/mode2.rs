@@ -111,6 +111,54 @@ pub struct SimCmd {
     record: Option<PathBuf>,
     #[command(flatten)]
     intent: IntentArgs,
+    #[command(flatten)]
+    ask: AskArgs,
+}
+
+/// Beyond the paper: the robot may ask the human which task it is taking (docs/intent.md).
+#[derive(clap::Args, Debug)]
+pub struct AskArgs {
+    /// Let the robot ask one question when the motion cues stay ambiguous and knowing the
+    /// human's target saves more time than the question costs; the simulated human answers
+    /// with the task it will really do next, after the response delay, slowing down meanwhile.
+    #[arg(long)]
+    ask: bool,
+    /// The price of a question: seconds of the operator's distraction.
+    #[arg(long, default_value_t = 2.0, requires = "ask")]
+    question_cost: f64,
+    /// Seconds until the answer comes (the rule adds them to the price).
+    #[arg(long, default_value_t = 1.5, requires = "ask")]
+    response_delay: f64,
+    /// Shortest time between two questions, seconds.
+    #[arg(long, default_value_t = 10.0, requires = "ask")]
+    ask_cooldown: f64,
+    /// How long the belief must stay below τ_intent before a question, seconds.
+    #[arg(long, default_value_t = coplan_core::escalate::EscalationParams::default().min_dwell, requires = "ask")]
+    ask_min_dwell: f64,
+    /// The probability that the simulated human names another task than the one it will do.
+    #[arg(long, default_value_t = 0.0, requires = "ask")]
+    ask_wrong: f64,
+    /// The simulated human says "I don't know yet" while it has not decided.
+    #[arg(long, requires = "ask")]
+    ask_dont_know: bool,
+}
+
+impl AskArgs {
+    /// The settings, `None` without `--ask`.
+    pub fn asking(&self) -> Option<coplan_sim::Asking> {
+        self.ask.then(|| coplan_sim::Asking {
+            rule: coplan_core::escalate::EscalationParams {
+                question_cost: self.question_cost,
+                response_delay: self.response_delay,
+                cooldown: self.ask_cooldown,
+                min_dwell: self.ask_min_dwell,
+                ..Default::default()
+            },
+            wrong: self.ask_wrong,
+            dont_know_while_undecided: self.ask_dont_know,
+            ..Default::default()
+        })
+    }
 }
 
 /// One simulated step as the ROS 2 bridge's messages (see `SimCmd::record`); the task status
@@ -244,6 +292,10 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
         .and_then(|e| e.with_intent(params))
         .map(|e| e.with_human_model(a.human_model))
+        .and_then(|e| match a.ask.asking() {
+            Some(k) => e.with_asking(k),
+            None => Ok(e),
+        })
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", a.layout.display()))?;
     let started = std::time::Instant::now();
@@ -331,6 +383,21 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         .iter()
         .map(|c| json!({"id": layout.tasks[c.task].id, "time": c.time, "by": c.by.name()}))
         .collect();
+    let name = |i: Option<usize>| i.map(|i| layout.tasks[i].id.clone());
+    let asked: Vec<serde_json::Value> = result
+        .questions
+        .iter()
+        .map(|q| {
+            let [a, b] = q.ask.tasks();
+            let about: Vec<String> = [name(a), name(b)].into_iter().flatten().collect();
+            let answer = match q.reply {
+                coplan_core::escalate::Reply::Taking(i) => json!({ "taking": name(Some(i)) }),
+                coplan_core::escalate::Reply::NotTaking(i) => json!({ "not": name(Some(i)) }),
+                coplan_core::escalate::Reply::DontKnow => json!("don't know"),
+            };
+            json!({"t": q.t, "about": about, "saving": q.saving, "answer": answer})
+        })
+        .collect();
     let v = json!({
         "layout": layout.name,
         "human": pattern.name(),
@@ -350,6 +417,8 @@ pub fn sim(a: &SimCmd) -> Result<()> {
             "top1": result.intent.top1,
             "steps": result.intent.steps,
         },
+        "questions": result.questions.len(),
+        "asked": asked,
         "steps": result.steps,
         "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
     });

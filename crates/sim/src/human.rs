@@ -300,6 +300,18 @@ impl Human {
         self.goal
     }
 
+    /// The task the human will do next by its own plan, as it would answer "which one are you
+    /// taking?": for the ambiguous human its real plan, not the decoy it may be walking to.
+    pub fn intended_next(&self) -> Option<usize> {
+        self.plan.iter().copied().find(|&i| !self.known[i])
+    }
+
+    /// Whether the human has not decided yet at `t` (the ambiguous human before it settles on
+    /// its plan: walking to its decoy, then hesitating).
+    pub fn undecided(&self, t: f64) -> bool {
+        self.decoy.is_some() && t < self.hesitate_until
+    }
+
     /// What the human wants now, before the reaction delay.
     fn desired(&self, t: f64, completed: &[bool]) -> Option<usize> {
         if let Some((d, until)) = self.decoy {

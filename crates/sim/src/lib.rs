@@ -28,10 +28,12 @@ pub mod trajectory;
 
 use std::sync::Arc;
 
+use coplan_core::escalate::{Ask, Escalation, EscalationParams, Reply, Verdict};
 use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, LookaheadParams, Policy, Reason, TaskKind,
 };
 use coplan_core::lookahead::Distances;
+use coplan_core::random::SplitMix64;
 use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 use thiserror::Error;
@@ -120,6 +122,9 @@ pub struct Episode {
     pub robot_order: Option<Vec<usize>>,
     /// The look-ahead policy's parameters (its robot speed and dwell follow the episode's).
     pub lookahead: LookaheadParams,
+    /// Beyond the paper: the robot may ask the human which task it is taking
+    /// ([`coplan_core::escalate`]); `None`: it never asks (the paper).
+    pub asking: Option<Asking>,
     planner: Planner,
     distances: Arc<PathDistances>,
 }
@@ -164,9 +169,32 @@ impl Episode {
                 dwell: layout.dwell,
                 ..LookaheadParams::default()
             },
+            asking: None,
             planner,
             distances,
         })
+    }
+
+    /// Lets the robot ask (validated).
+    pub fn with_asking(mut self, asking: Asking) -> Result<Episode, SimError> {
+        asking.rule.validate().map_err(|f| SimError::Invalid {
+            field: format!("asking.{f}"),
+            reason: "out of range".into(),
+        })?;
+        if !(0.0..=1.0).contains(&asking.wrong) {
+            return Err(SimError::Invalid {
+                field: "asking.wrong".into(),
+                reason: format!("{} is not a probability", asking.wrong),
+            });
+        }
+        if !(asking.slow > 0.0 && asking.slow <= 1.0) {
+            return Err(SimError::Invalid {
+                field: "asking.slow".into(),
+                reason: format!("{} is not in (0, 1]", asking.slow),
+            });
+        }
+        self.asking = Some(asking);
+        Ok(self)
     }
 
     /// Replaces the human's knowledge model.
@@ -208,6 +236,43 @@ impl Episode {
     pub fn planner(&self) -> &Planner {
         &self.planner
     }
+}
+
+/// How the robot asks and how the simulated human answers (beyond the paper).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Asking {
+    /// When to ask.
+    pub rule: EscalationParams,
+    /// The probability that the human names another task than the one it will do.
+    pub wrong: f64,
+    /// Whether an undecided human says "I don't know yet" (else it names its plan).
+    pub dont_know_while_undecided: bool,
+    /// The human's speed factor while it answers (it slows down to talk), in (0, 1].
+    pub slow: f64,
+}
+
+impl Default for Asking {
+    fn default() -> Self {
+        Asking {
+            rule: EscalationParams::default(),
+            wrong: 0.0,
+            dont_know_while_undecided: false,
+            slow: 0.5,
+        }
+    }
+}
+
+/// One question of an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Asked {
+    /// When it was asked, seconds.
+    pub t: f64,
+    /// The question.
+    pub ask: Ask,
+    /// The expected seconds it saves.
+    pub saving: f64,
+    /// The simulated human's answer (given after the response delay).
+    pub reply: Reply,
 }
 
 /// Who finished a task.
@@ -300,6 +365,8 @@ pub struct EpisodeResult {
     pub intent: IntentMetrics,
     /// Steps simulated.
     pub steps: usize,
+    /// The questions the robot asked (none unless the episode allows asking).
+    pub questions: Vec<Asked>,
 }
 
 /// A running episode, stepped one 10 ms tick at a time (the web interface drives it at real
@@ -329,6 +396,11 @@ pub struct World<'e> {
     target: Option<usize>,
     reason: Reason,
     external: bool,
+    escalation: Option<Escalation>,
+    /// An answer on its way: when it arrives, and what it says.
+    pending_reply: Option<(f64, Reply)>,
+    asked: Vec<Asked>,
+    answer_rng: SplitMix64,
 }
 
 impl<'e> World<'e> {
@@ -377,8 +449,86 @@ impl<'e> World<'e> {
             target: None,
             reason: Reason::Keep,
             external: false,
+            escalation: ep.asking.map(|a| Escalation::new(a.rule)),
+            pending_reply: None,
+            asked: Vec::new(),
+            answer_rng: SplitMix64::new(ep.seed ^ 0x0a5c_ed00_u64),
             tasks,
         }
+    }
+
+    /// The escalation rule's step (beyond the paper): delivers an answer that is due, or asks
+    /// when the rule says it pays, and has the simulated human answer after the response delay
+    /// (slowing down meanwhile).
+    fn escalate(&mut self) {
+        let (Some(asking), Some(mut esc)) = (self.ep.asking, self.escalation.take()) else {
+            return;
+        };
+        let layout = &self.ep.layout;
+        if let Some((at, reply)) = self.pending_reply {
+            if self.t >= at {
+                esc.answer(reply, &mut self.belief);
+                self.pending_reply = None;
+                self.h_agent.limits.speed = self.ep.operator.limits.speed;
+            }
+        } else {
+            let n = self.tasks.len().min(64);
+            let remaining = (0..n)
+                .filter(|&i| !self.completed[i])
+                .fold(0u64, |m, i| m | (1 << i));
+            let committed = self.target.is_some_and(|g| {
+                !self.completed[g] && dist(self.r_agent.pos, self.tasks[g].pos) <= layout.r_commit
+            });
+            let model = coplan_core::lookahead::Model {
+                tasks: &self.tasks,
+                dist: self.coord.distances(),
+                robot_speed: self.ep.robot.speed,
+                human_speed: self.coord.human_speed_estimate(),
+                dwell: layout.dwell,
+                wait_timeout: layout.wait_timeout,
+            };
+            let (r, h) = (self.r_agent.pos, self.h_agent.pos);
+            let verdict = esc.step(
+                self.t,
+                self.belief.probabilities(),
+                remaining,
+                committed,
+                |a, g| model.makespan(r, h, remaining, a, g),
+            );
+            if let Verdict::Ask { ask, saving } = verdict {
+                let reply = self.simulated_reply(asking, remaining);
+                self.asked.push(Asked {
+                    t: self.t,
+                    ask,
+                    saving,
+                    reply,
+                });
+                self.pending_reply = Some((self.t + asking.rule.response_delay, reply));
+                self.h_agent.limits.speed = self.ep.operator.limits.speed * asking.slow;
+            }
+        }
+        self.escalation = Some(esc);
+    }
+
+    /// What the simulated human says: the task its behaviour model does next (the real plan,
+    /// not a decoy), another remaining task with probability `wrong`, or "I don't know yet"
+    /// while undecided when so configured.
+    fn simulated_reply(&mut self, asking: Asking, remaining: u64) -> Reply {
+        if asking.dont_know_while_undecided && self.human.undecided(self.t) {
+            return Reply::DontKnow;
+        }
+        let Some(truth) = self.human.intended_next() else {
+            return Reply::DontKnow;
+        };
+        if asking.wrong > 0.0 && self.answer_rng.unit() < asking.wrong {
+            let others: Vec<usize> = (0..self.tasks.len().min(64))
+                .filter(|&i| i != truth && remaining & (1 << i) != 0)
+                .collect();
+            if !others.is_empty() {
+                return Reply::Taking(others[self.answer_rng.below(others.len())]);
+            }
+        }
+        Reply::Taking(truth)
     }
 
     /// Hands the robot to an outside planner (the ROS bridge): from now on the built-in
@@ -510,6 +660,9 @@ impl<'e> World<'e> {
         self.h_agent.step(DT, noise);
         self.belief.update(self.h_agent.pos, DT, &self.completed);
         if !self.external {
+            self.escalate();
+        }
+        if !self.external {
             let (target, reason) = self.coord.step(
                 self.r_agent.pos,
                 self.h_agent.pos,
@@ -630,6 +783,7 @@ impl<'e> World<'e> {
             completions: self.completions.clone(),
             intent,
             steps: self.step,
+            questions: self.asked.clone(),
         }
     }
 }
