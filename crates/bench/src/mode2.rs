@@ -132,6 +132,8 @@ pub struct Options {
     pub policies: Vec<Policy>,
     /// Whether to compute the hindsight ceiling.
     pub ceiling: bool,
+    /// Beyond the paper: also run every belief-driven policy with asking (`<policy>+ask`).
+    pub asking: Option<coplan_sim::Asking>,
 }
 
 impl Default for Options {
@@ -142,8 +144,38 @@ impl Default for Options {
             human_models: vec![HumanModel::OMNISCIENT],
             policies: vec![Policy::NonCooperative, Policy::Proposed, Policy::Lookahead],
             ceiling: true,
+            asking: None,
         }
     }
+}
+
+impl Options {
+    /// The policies that also run with asking: every one but the baseline, which ignores the
+    /// belief (a question could not change what it does).
+    pub fn asking_policies(&self) -> Vec<Policy> {
+        if self.asking.is_none() {
+            return Vec::new();
+        }
+        self.policies
+            .iter()
+            .copied()
+            .filter(|&p| p != Policy::NonCooperative)
+            .collect()
+    }
+
+    /// Every method's name as the runs carry it: the policies, then the asking variants.
+    pub fn method_names(&self) -> Vec<String> {
+        self.policies
+            .iter()
+            .map(|p| p.name().to_string())
+            .chain(self.asking_policies().iter().map(|p| ask_name(*p)))
+            .collect()
+    }
+}
+
+/// The name of a policy's asking variant, e.g. `proposed+ask`.
+pub fn ask_name(p: Policy) -> String {
+    format!("{}+ask", p.name())
 }
 
 /// One episode's results.
@@ -181,6 +213,9 @@ pub struct Run {
     pub progress: Vec<f64>,
     /// Expected remaining travel distance (shortest paths), every [`SAMPLE_DT`] from 0.
     pub remaining: Vec<f64>,
+    /// Questions the robot asked (only with asking).
+    #[serde(default)]
+    pub questions: usize,
 }
 
 /// The hindsight ceiling of one configuration.
@@ -225,15 +260,20 @@ fn episode(
     c: &Config,
     policy: Policy,
     evidence: Evidence,
+    asking: Option<coplan_sim::Asking>,
 ) -> Result<Episode, BenchError> {
     let bad = |e: coplan_sim::SimError| BenchError::Input(format!("layout {}: {e}", layout.name));
     let ep = Episode::new(layout, c.pattern, c.op, policy, c.seed).map_err(bad)?;
     let mut intent = ep.intent;
     intent.evidence = evidence;
-    Ok(ep
+    let ep = ep
         .with_intent(intent)
         .map_err(bad)?
-        .with_human_model(c.model))
+        .with_human_model(c.model);
+    match asking {
+        Some(a) => ep.with_asking(a).map_err(bad),
+        None => Ok(ep),
+    }
 }
 
 /// Runs one episode and samples its time series.
@@ -255,7 +295,7 @@ pub fn run_one(
         seed,
         model: HumanModel::OMNISCIENT,
     };
-    run_config("", layout, &c, policy, Evidence::Raw)
+    run_config("", layout, &c, policy, Evidence::Raw, None)
 }
 
 fn run_config(
@@ -264,8 +304,9 @@ fn run_config(
     c: &Config,
     policy: Policy,
     evidence: Evidence,
+    asking: Option<coplan_sim::Asking>,
 ) -> Result<Run, BenchError> {
-    let ep = episode(layout, c, policy, evidence)?;
+    let ep = episode(layout, c, policy, evidence, asking)?;
     let tasks = layout.core_tasks();
     let every = (SAMPLE_DT / coplan_sim::DT).round() as usize;
     let mut progress = Vec::new();
@@ -305,7 +346,11 @@ fn run_config(
         layout: layout.name.clone(),
         human: c.pattern.name().into(),
         operator: c.op,
-        policy: policy_name(policy).into(),
+        policy: if asking.is_some() {
+            ask_name(policy)
+        } else {
+            policy_name(policy).into()
+        },
         seed: c.seed,
         time: r.completion_time,
         timed_out: r.timed_out,
@@ -320,6 +365,7 @@ fn run_config(
             .count(),
         progress,
         remaining,
+        questions: r.questions.len(),
     })
 }
 
@@ -350,7 +396,7 @@ fn run_order(
     order: &[usize],
     evidence: Evidence,
 ) -> Result<Option<f64>, BenchError> {
-    let ep = episode(layout, c, Policy::NonCooperative, evidence)?
+    let ep = episode(layout, c, Policy::NonCooperative, evidence, None)?
         .with_robot_order(order.to_vec())
         .map_err(|e| BenchError::Input(format!("layout {}: {e}", layout.name)))?;
     let r = run_episode(&ep, None);
@@ -359,6 +405,7 @@ fn run_order(
 
 enum Job {
     Policy(Policy),
+    Asking(Policy),
     Order(usize),
 }
 
@@ -377,7 +424,7 @@ pub fn episodes(layouts: &[Layout], opts: &Options) -> usize {
             } else {
                 0
             };
-            opts.policies.len() + orders
+            opts.policies.len() + opts.asking_policies().len() + orders
         })
         .sum();
     per * 3 * 2 * opts.repeat.max(1) * opts.human_models.len()
@@ -425,6 +472,9 @@ pub fn run_suite(
         for &p in &opts.policies {
             work.push((ci, Job::Policy(p)));
         }
+        for p in opts.asking_policies() {
+            work.push((ci, Job::Asking(p)));
+        }
         for k in 0..orders[c.layout].len() {
             work.push((ci, Job::Order(k)));
         }
@@ -436,9 +486,10 @@ pub fn run_suite(
             let c = &configs[*ci];
             let l = &layouts[c.layout];
             match job {
-                Job::Policy(p) => {
-                    run_config(suite, l, c, *p, opts.evidence).map(|r| Out::Run(Box::new(r)))
-                }
+                Job::Policy(p) => run_config(suite, l, c, *p, opts.evidence, None)
+                    .map(|r| Out::Run(Box::new(r))),
+                Job::Asking(p) => run_config(suite, l, c, *p, opts.evidence, opts.asking)
+                    .map(|r| Out::Run(Box::new(r))),
                 Job::Order(k) => {
                     run_order(l, c, &orders[c.layout][*k], opts.evidence).map(Out::Order)
                 }
@@ -506,6 +557,8 @@ fn display(policy: &str) -> &str {
         "noncoop" => "Non-cooperative (baseline)",
         "proposed" => "Proposed (paper's rules)",
         "lookahead" => "Look-ahead",
+        "proposed+ask" => "Proposed, asking (beyond the paper)",
+        "lookahead+ask" => "Look-ahead, asking (beyond the paper)",
         other => other,
     }
 }
@@ -665,14 +718,43 @@ pub fn table2(runs: &[Run], policy: &str) -> String {
     s
 }
 
+/// Asking against not asking, per human pattern: for each `<policy>+ask` among `methods`, its
+/// questions per episode, completion time and top-1 accuracy next to the policy's own.
+pub fn asking_table(runs: &[Run], methods: &[&str]) -> String {
+    let mut s = String::from(
+        "| policy | human | questions / episode | time, not asking | time, asking | top-1, not asking | top-1, asking |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for m in methods.iter().filter(|m| m.ends_with("+ask")) {
+        let base = m.trim_end_matches("+ask");
+        for human in ["rational-a", "rational-b", "ambiguous"] {
+            let col = |p: &str, f: fn(&Run) -> f64| -> Vec<f64> {
+                runs.iter()
+                    .filter(|r| r.policy == p && r.human == human)
+                    .map(f)
+                    .collect()
+            };
+            let q = col(m, |r| r.questions as f64);
+            s.push_str(&format!(
+                "| {base} | {human} | {} | {} | {} | {} | {} |\n",
+                pm(&q, 1.0, ""),
+                pm(&col(base, |r| r.time), 1.0, " s"),
+                pm(&col(m, |r| r.time), 1.0, " s"),
+                pm(&col(base, |r| r.top1), 100.0, " %"),
+                pm(&col(m, |r| r.top1), 100.0, " %"),
+            ));
+        }
+    }
+    s
+}
+
 /// One line per run: the header and rows of `mode2-runs.csv`.
 pub fn runs_csv(runs: &[Run]) -> String {
     let mut s = String::from(
-        "suite,human_model,layout,human,operator,policy,seed,time,timed_out,total_distance,human_distance,avg_true_prob,top1,robot_tasks\n",
+        "suite,human_model,layout,human,operator,policy,seed,time,timed_out,total_distance,human_distance,avg_true_prob,top1,robot_tasks,questions\n",
     );
     for r in runs {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.2},{},{:.4},{:.4},{:.5},{:.5},{}\n",
+            "{},{},{},{},{},{},{},{:.2},{},{:.4},{:.4},{:.5},{:.5},{},{}\n",
             r.suite,
             r.human_model,
             r.layout,
@@ -686,7 +768,8 @@ pub fn runs_csv(runs: &[Run]) -> String {
             r.human_distance,
             r.avg_true_prob,
             r.top1,
-            r.robot_tasks
+            r.robot_tasks,
+            r.questions
         ));
     }
     s
