@@ -486,8 +486,9 @@ pub fn run_suite(
             let c = &configs[*ci];
             let l = &layouts[c.layout];
             match job {
-                Job::Policy(p) => run_config(suite, l, c, *p, opts.evidence, None)
-                    .map(|r| Out::Run(Box::new(r))),
+                Job::Policy(p) => {
+                    run_config(suite, l, c, *p, opts.evidence, None).map(|r| Out::Run(Box::new(r)))
+                }
                 Job::Asking(p) => run_config(suite, l, c, *p, opts.evidence, opts.asking)
                     .map(|r| Out::Run(Box::new(r))),
                 Job::Order(k) => {

@@ -391,9 +391,9 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
         ..mode2::Options::default()
     };
     if let Some(k) = &opts.asking {
-        k.rule.validate().map_err(|f| {
-            BadInput::msg(format!("--ask: `{f}` is out of range (see --help)"))
-        })?;
+        k.rule
+            .validate()
+            .map_err(|f| BadInput::msg(format!("--ask: `{f}` is out of range (see --help)")))?;
     }
     let mut loaded = Vec::new();
     for &suite in &suites {

@@ -25,6 +25,7 @@
 
 pub mod backend;
 pub mod human;
+pub mod intent_question;
 pub mod kb;
 pub mod offline;
 pub mod openai;

@@ -104,6 +104,23 @@ pub enum PlannerEvent {
         /// In words.
         message: String,
     },
+    /// Mode 2 asks the human which task it is taking (beyond the paper): the question also goes
+    /// out on `question`.
+    IntentQuestion {
+        /// The question in words.
+        question: String,
+        /// The task ids it names.
+        tasks: Vec<String>,
+        /// The expected seconds knowing the answer saves.
+        saving: f64,
+    },
+    /// The answer to a mode-2 question, as read (evidence for the belief, never an order).
+    IntentAnswer {
+        /// The answer as given.
+        answer: String,
+        /// How it was read.
+        reading: String,
+    },
     /// A peer's QoS does not match one of our topics' (no data flows between the two).
     QosIncompatible(crate::transport::QosMismatch),
     /// The dialogue ended with a plan (its legs follow on `plan`).

@@ -35,6 +35,7 @@ use crate::events::{IntentMsg, PlanFrom, PlannerEvent, Throttle};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
 use crate::transport::Ros;
 use crate::RosError;
+use coplan_core::escalate::{Ask, Escalation, EscalationParams, Reply, Verdict};
 
 /// A language model the session thread can own.
 pub type Model = Box<dyn LanguageModel + Send>;
@@ -91,6 +92,9 @@ pub struct PlannerOptions {
     pub answer_timeout: f64,
     /// How close the robot must come to a leg's end for the next leg to start, metres.
     pub arrive_radius: f64,
+    /// Beyond the paper: in mode 2, ask the human which task it is taking when the motion cues
+    /// stay ambiguous and it pays (`coplan_core::escalate`); `None`: never ask (the paper).
+    pub ask: Option<EscalationParams>,
 }
 
 enum SessionEvent {
@@ -126,6 +130,62 @@ struct Mode2 {
     /// The task status's epoch and sequence number last seen.
     epoch: Option<String>,
     seq: Option<u64>,
+    /// The asking rule and its open question (beyond the paper; `None` without `--ask`).
+    escalation: Option<Escalation>,
+    question: Option<Ask>,
+    tasks: Vec<Task>,
+    dwell: f64,
+    wait_timeout: f64,
+}
+
+impl Mode2 {
+    /// The asking rule's step at a human pose (robot at `r`, human at `h`, node time `now`):
+    /// the question and a status event when it asks.
+    fn ask_if_it_pays(&mut self, r: Point, h: Point, now: f64) -> Option<Vec<Output>> {
+        let esc = self.escalation.as_mut()?;
+        let n = self.tasks.len().min(64);
+        let remaining = (0..n)
+            .filter(|&i| !self.completed[i])
+            .fold(0u64, |acc, i| acc | (1 << i));
+        let r_commit = self.coord.params().r_commit;
+        let committed = self.target.is_some_and(|g| {
+            !self.completed[g] && coplan_core::scene::distance(r, self.positions[g]) <= r_commit
+        });
+        let model = coplan_core::lookahead::Model {
+            tasks: &self.tasks,
+            dist: self.coord.distances(),
+            robot_speed: LookaheadParams::default().robot_speed,
+            human_speed: self.coord.human_speed_estimate(),
+            dwell: self.dwell,
+            wait_timeout: self.wait_timeout,
+        };
+        let verdict = esc.step(
+            now,
+            self.belief.probabilities(),
+            remaining,
+            committed,
+            |a, g| model.makespan(r, h, remaining, a, g),
+        );
+        let Verdict::Ask { ask, saving } = verdict else {
+            return None;
+        };
+        self.question = Some(ask);
+        let text = coplan_dialogue::intent_question::ask_text(ask, &self.ids);
+        let tasks = ask
+            .tasks()
+            .into_iter()
+            .flatten()
+            .map(|i| self.ids[i].clone())
+            .collect();
+        Some(vec![
+            Output::Question(text.clone()),
+            status(PlannerEvent::IntentQuestion {
+                question: text,
+                tasks,
+                saving,
+            }),
+        ])
+    }
 }
 
 /// Which pose feed went quiet.
@@ -209,6 +269,12 @@ impl PlannerCore {
                 ),
             });
         }
+        if let Some(f) = options.ask.as_ref().and_then(|a| a.validate().err()) {
+            return Err(RosError::Config {
+                field: format!("ask {f}"),
+                reason: "out of range".into(),
+            });
+        }
         if !(options.arrive_radius.is_finite() && options.arrive_radius > 0.0) {
             return Err(RosError::Config {
                 field: "arrive radius".into(),
@@ -264,6 +330,11 @@ impl PlannerCore {
             intent,
             epoch: None,
             seq: None,
+            escalation: options.ask.map(Escalation::new),
+            question: None,
+            dwell: layout.dwell,
+            wait_timeout: layout.wait_timeout,
+            tasks,
         });
         Ok(PlannerCore {
             config,
@@ -389,6 +460,11 @@ impl PlannerCore {
             let q = s.answers.question()?;
             s.answers.answer(q.id, text.clone()).ok()
         });
+        if taken.is_none() {
+            if let Some(out) = self.mode2_answer(&text) {
+                return out;
+            }
+        }
         match taken {
             Some(()) => Vec::new(),
             None => vec![status(PlannerEvent::Ignored {
@@ -396,6 +472,31 @@ impl PlannerCore {
                 message: "no question is waiting for an answer".into(),
             })],
         }
+    }
+
+    /// An answer to the open mode-2 question, if there is one: read by the dialogue layer's
+    /// reader and entered into the belief as evidence.
+    fn mode2_answer(&mut self, text: &str) -> Option<Vec<Output>> {
+        let m = self.mode2.as_mut()?;
+        let ask = m.question?;
+        let esc = m.escalation.as_mut()?;
+        let t = m.last_human.map_or(0.0, |(at, _)| at);
+        if !esc.is_open(t) {
+            m.question = None;
+            return None;
+        }
+        let reply = coplan_dialogue::intent_question::read_reply(ask, text, &m.ids);
+        esc.answer(reply, &mut m.belief);
+        m.question = None;
+        let reading = match reply {
+            Reply::Taking(i) => format!("taking {}", m.ids[i]),
+            Reply::NotTaking(i) => format!("not taking {}", m.ids[i]),
+            Reply::DontKnow => "not clear: nothing changes".to_string(),
+        };
+        Some(vec![status(PlannerEvent::IntentAnswer {
+            answer: text.to_string(),
+            reading,
+        })])
     }
 
     fn scene_update(&mut self, text: &str) -> Vec<Output> {
@@ -551,6 +652,9 @@ impl PlannerCore {
                 ));
             }
             return out;
+        }
+        if let Some(ask) = m.ask_if_it_pays(r, xy, now) {
+            out.extend(ask);
         }
         let (target, reason) = m.coord.step(r, xy, &m.belief, &m.completed, dt);
         m.target = target;

@@ -27,6 +27,7 @@ fn core(layout: Option<Layout>) -> PlannerCore {
             model: Box::new(Offline::new()),
             answer_timeout: 5.0,
             arrive_radius: 0.25,
+            ask: None,
         },
     )
     .unwrap()
@@ -394,4 +395,80 @@ fn hold_goals_run_on_the_clock_of_the_poses() {
             "hold goal at {t} stamped {s}"
         );
     }
+}
+
+#[test]
+fn mode2_asks_when_it_pays_and_the_answer_moves_the_belief() {
+    // Three independent tasks around a human standing still: the belief stays a third each,
+    // and the robot's best task depends on which one the human takes.
+    let layout = Layout::from_json(
+        r#"{"tasks": [
+          {"id": "left-box", "kind": "independent", "pos": [1, 5]},
+          {"id": "right-box", "kind": "independent", "pos": [9, 5]},
+          {"id": "top-box", "kind": "independent", "pos": [5, 9]}],
+          "robot_start": [5, 1], "human_start": [5, 5],
+          "arena": {"min": [0, 0], "max": [10, 10]}}"#,
+    )
+    .unwrap();
+    let ask = |cost: f64| {
+        let mut c = PlannerCore::new(
+            RosConfig::default(),
+            PlannerOptions {
+                scene: None,
+                layout: Some(layout.clone()),
+                policy: Policy::Lookahead,
+                evidence: Default::default(),
+                session: Config::default(),
+                model: Box::new(Offline::new()),
+                answer_timeout: 5.0,
+                arrive_radius: 0.25,
+                ask: Some(EscalationParams {
+                    question_cost: cost,
+                    response_delay: 0.0,
+                    min_dwell: 0.2,
+                    ..EscalationParams::default()
+                }),
+            },
+        )
+        .unwrap();
+        let mut questions = Vec::new();
+        let mut events = Vec::new();
+        for k in 0..100 {
+            let t = k as f64 * 0.01;
+            let mut out = c.handle(Input::RobotPose(pose([5.0, 1.0], t)), t);
+            out.extend(c.handle(Input::HumanPose(pose([5.0, 5.0], t)), t));
+            for o in &out {
+                if let Output::Question(q) = o {
+                    questions.push(q.clone());
+                }
+            }
+            events.extend(statuses(&out));
+        }
+        (c, questions, events)
+    };
+    let (mut c, questions, events) = ask(0.0);
+    assert_eq!(questions.len(), 1, "one question at most: {questions:?}");
+    assert!(
+        questions[0].starts_with("Which one are you taking: the "),
+        "{questions:?}"
+    );
+    let e = events
+        .iter()
+        .find(|e| e["event"] == "intent_question")
+        .unwrap();
+    assert!(e["saving"].as_f64().unwrap() > 0.0, "{e}");
+    // The answer goes into the belief: the task named leads at the next pose.
+    let out = c.handle(Input::Answer("the right box".into()), 1.0);
+    let ev = statuses(&out);
+    assert_eq!(ev[0]["event"], "intent_answer", "{ev:?}");
+    assert_eq!(ev[0]["reading"], "taking right-box");
+    let out = c.handle(Input::HumanPose(pose([5.0, 5.0], 1.01)), 1.01);
+    let intent = intent_of(&out);
+    assert_eq!(intent["human_intent"], "right-box", "{intent}");
+    // A second answer has no question: it is ignored, as on mode 1.
+    let out = c.handle(Input::Answer("the left box".into()), 1.02);
+    assert_eq!(statuses(&out)[0]["event"], "ignored");
+    // At a price above the saving, no question at all.
+    let (_, questions, _) = ask(1000.0);
+    assert!(questions.is_empty(), "{questions:?}");
 }
