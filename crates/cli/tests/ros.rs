@@ -661,6 +661,113 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     assert_eq!(v["type_ok"], true);
 }
 
+#[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
+fn mode2_question_over_ros_is_answered_and_moves_the_belief() {
+    if !in_netns("mode2_question_over_ros_is_answered_and_moves_the_belief") {
+        return;
+    }
+    // Three tasks around a human standing still: ambiguous, and the robot's best task depends
+    // on the human's, so a free question pays.
+    let layout = std::env::temp_dir().join("coplan-ask-layout.json");
+    std::fs::write(
+        &layout,
+        r#"{"tasks": [
+          {"id": "left-box", "kind": "independent", "pos": [1, 5]},
+          {"id": "right-box", "kind": "independent", "pos": [9, 5]},
+          {"id": "top-box", "kind": "independent", "pos": [5, 9]}],
+          "robot_start": [5, 1], "human_start": [5, 5],
+          "arena": {"min": [0, 0], "max": [10, 10]}}"#,
+    )
+    .unwrap();
+    let d = "27";
+    let _planner = spawn(
+        "planner7",
+        &[
+            "ros",
+            "planner",
+            "--layout",
+            layout.to_str().unwrap(),
+            "--policy",
+            "lookahead",
+            "--domain",
+            d,
+            "--ros-args",
+            "-p",
+            "ask:=true",
+            "-p",
+            "question_cost:=0",
+            "-p",
+            "response_delay:=0",
+            "-p",
+            "ask_min_dwell:=0.2",
+        ],
+    );
+    let mut ros = Ros::new(&config(27), "operator").unwrap();
+    let questions = ros.subscription::<StringMsg>(TopicKey::Question).unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let robot = ros.publisher::<PoseStamped>(TopicKey::RobotPose).unwrap();
+    let human = ros.publisher::<PoseStamped>(TopicKey::HumanPose).unwrap();
+    let answer = ros.publisher::<StringMsg>(TopicKey::Answer).unwrap();
+    let start = Instant::now();
+    let mut log: Vec<Value> = Vec::new();
+    let mut asked: Vec<String> = Vec::new();
+    let mut answered_at: Option<Instant> = None;
+    let mut last_intent: Option<Value> = None;
+    loop {
+        assert!(
+            start.elapsed() < Duration::from_secs(40),
+            "no answered question: asked {asked:?}, events {log:?}"
+        );
+        let stamp = coplan_ros::msg::Time::now();
+        robot
+            .publish(PoseStamped::at([5.0, 1.0], 1.0, 0.0, "map", stamp))
+            .unwrap();
+        human
+            .publish(PoseStamped::at([5.0, 5.0], 0.0, 0.0, "map", stamp))
+            .unwrap();
+        asked.extend(questions.drain().into_iter().map(|q| q.data));
+        events(&status, &mut log);
+        if let Some(m) = intent.drain().pop() {
+            last_intent = Some(serde_json::from_str(&m.data).unwrap());
+        }
+        let read = log.iter().find(|e| e["event"] == "intent_answer");
+        if let Some(r) = read {
+            assert_eq!(r["reading"], "taking right-box", "{log:?}");
+            // The belief follows the answer: its most likely task is the one named.
+            if last_intent
+                .as_ref()
+                .is_some_and(|i| i["human_intent"] == "right-box")
+            {
+                break;
+            }
+        } else if !asked.is_empty()
+            && answered_at.is_none_or(|t| t.elapsed() > Duration::from_secs(3))
+        {
+            // Volatile: an answer sent before the planner matched this writer is lost (and
+            // then nothing was read, so sending it again cannot count twice).
+            answer
+                .publish(StringMsg {
+                    data: "the right box".into(),
+                })
+                .unwrap();
+            answered_at = Some(Instant::now());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(asked.len(), 1, "{asked:?}");
+    assert!(
+        asked[0].starts_with("Which one are you taking"),
+        "{asked:?}"
+    );
+    let q = log
+        .iter()
+        .find(|e| e["event"] == "intent_question")
+        .unwrap();
+    assert!(q["saving"].as_f64().unwrap() > 0.0, "{q}");
+}
+
 /// Runs `crates/ros/tests/rclpy_peer.py MODE`; once it says `ready`, starts `then` (the nodes
 /// that must discover it late); returns its JSON report.
 fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
