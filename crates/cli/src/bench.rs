@@ -101,19 +101,10 @@ pub struct Mode2Args {
     /// Skip the hindsight ceiling (every fixed robot order of every configuration).
     #[arg(long)]
     no_ceiling: bool,
-    /// Beyond the paper: also run the belief-driven policies asking one question when the
-    /// motion cues stay ambiguous and it pays (`proposed+ask`, `lookahead+ask`; docs/intent.md).
-    #[arg(long)]
-    ask: bool,
-    /// The price of a question with --ask: seconds of the operator's distraction.
-    #[arg(long, default_value_t = 2.0, requires = "ask")]
-    question_cost: f64,
-    /// With --ask: how long the belief must stay below τ_intent before a question, seconds.
-    #[arg(long, default_value_t = coplan_core::escalate::EscalationParams::default().min_dwell, requires = "ask")]
-    ask_min_dwell: f64,
-    /// With --ask: seconds until the simulated human's answer (added to the price).
-    #[arg(long, default_value_t = coplan_core::escalate::EscalationParams::default().response_delay, requires = "ask")]
-    response_delay: f64,
+    /// Beyond the paper: with --ask, also run the belief-driven policies asking
+    /// (`proposed+ask`, `lookahead+ask`).
+    #[command(flatten)]
+    ask: crate::mode2::AskRuleArgs,
     #[command(flatten)]
     out: OutArgs,
 }
@@ -379,22 +370,12 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
         evidence: a.evidence,
         human_models: models.clone(),
         ceiling: !a.no_ceiling,
-        asking: a.ask.then(|| coplan_sim::Asking {
-            rule: coplan_core::escalate::EscalationParams {
-                question_cost: a.question_cost,
-                min_dwell: a.ask_min_dwell,
-                response_delay: a.response_delay,
-                ..Default::default()
-            },
+        asking: a.ask.params()?.map(|rule| coplan_sim::Asking {
+            rule,
             ..Default::default()
         }),
         ..mode2::Options::default()
     };
-    if let Some(k) = &opts.asking {
-        k.rule
-            .validate()
-            .map_err(|f| BadInput::msg(format!("--ask: `{f}` is out of range (see --help)")))?;
-    }
     let mut loaded = Vec::new();
     for &suite in &suites {
         loaded.push((
@@ -450,8 +431,8 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
             if opts.asking.is_some() {
                 md.push_str(&format!(
                     "### Asking (beyond the paper; question price {} s, response delay {} s)\n\n{}\n",
-                    a.question_cost,
-                    a.response_delay,
+                    opts.asking.map_or(0.0, |k| k.rule.question_cost),
+                    opts.asking.map_or(0.0, |k| k.rule.response_delay),
                     mode2::asking_table(&rs, &policies)
                 ));
             }

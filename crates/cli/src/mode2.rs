@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
+use coplan_core::escalate::EscalationParams;
 use coplan_core::intent::{Evidence, IntentBelief, IntentParams, Policy};
 use coplan_core::wire::IntentReport;
 use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
@@ -115,49 +116,79 @@ pub struct SimCmd {
     ask: AskArgs,
 }
 
-/// Beyond the paper: the robot may ask the human which task it is taking (docs/intent.md).
+/// Beyond the paper: when the robot asks the human which task it is taking (docs/intent.md),
+/// the same flags on `sim`, `bench mode2` and `ros planner`.
+#[derive(clap::Args, Debug)]
+pub struct AskRuleArgs {
+    /// Let the robot ask one question when the motion cues stay ambiguous and knowing the
+    /// human's target saves more time than the question costs (docs/intent.md).
+    #[arg(long)]
+    pub ask: bool,
+    /// With --ask: the price of a question, seconds of the operator's distraction.
+    #[arg(long, default_value_t = EscalationParams::default().question_cost, requires = "ask")]
+    question_cost: f64,
+    /// With --ask: the expected seconds until the answer comes (added to the price).
+    #[arg(long, default_value_t = EscalationParams::default().response_delay, requires = "ask")]
+    pub response_delay: f64,
+    /// With --ask: the shortest time between two questions, seconds.
+    #[arg(long, default_value_t = EscalationParams::default().cooldown, requires = "ask")]
+    ask_cooldown: f64,
+    /// With --ask: how long the belief must stay below τ_intent before a question, seconds.
+    #[arg(long, default_value_t = EscalationParams::default().min_dwell, requires = "ask")]
+    ask_min_dwell: f64,
+}
+
+impl AskRuleArgs {
+    /// The rule's parameters, `None` without `--ask`; out-of-range values are bad input naming
+    /// the flag.
+    pub fn params(&self) -> Result<Option<EscalationParams>> {
+        if !self.ask {
+            return Ok(None);
+        }
+        let p = EscalationParams {
+            question_cost: self.question_cost,
+            response_delay: self.response_delay,
+            cooldown: self.ask_cooldown,
+            min_dwell: self.ask_min_dwell,
+            ..EscalationParams::default()
+        };
+        p.validate().map_err(|f| {
+            let flag = match f {
+                "question_cost" => "--question-cost",
+                "response_delay" => "--response-delay",
+                "cooldown" => "--ask-cooldown",
+                "min_dwell" => "--ask-min-dwell",
+                other => other,
+            };
+            BadInput::msg(format!("{flag}: out of range (a number of seconds ≥ 0)"))
+        })?;
+        Ok(Some(p))
+    }
+}
+
+/// `coplan sim`'s asking flags: the rule's, and how the simulated human answers.
 #[derive(clap::Args, Debug)]
 pub struct AskArgs {
-    /// Let the robot ask one question when the motion cues stay ambiguous and knowing the
-    /// human's target saves more time than the question costs; the simulated human answers
-    /// with the task it will really do next, after the response delay, slowing down meanwhile.
-    #[arg(long)]
-    ask: bool,
-    /// The price of a question: seconds of the operator's distraction.
-    #[arg(long, default_value_t = 2.0, requires = "ask")]
-    question_cost: f64,
-    /// Seconds until the answer comes (the rule adds them to the price).
-    #[arg(long, default_value_t = 1.5, requires = "ask")]
-    response_delay: f64,
-    /// Shortest time between two questions, seconds.
-    #[arg(long, default_value_t = 10.0, requires = "ask")]
-    ask_cooldown: f64,
-    /// How long the belief must stay below τ_intent before a question, seconds.
-    #[arg(long, default_value_t = coplan_core::escalate::EscalationParams::default().min_dwell, requires = "ask")]
-    ask_min_dwell: f64,
-    /// The probability that the simulated human names another task than the one it will do.
+    #[command(flatten)]
+    rule: AskRuleArgs,
+    /// With --ask: the probability that the simulated human names another task than the one it
+    /// will do (it answers with its real next task, after the response delay, at half speed).
     #[arg(long, default_value_t = 0.0, requires = "ask")]
     ask_wrong: f64,
-    /// The simulated human says "I don't know yet" while it has not decided.
+    /// With --ask: the simulated human says "I don't know yet" while it has not decided.
     #[arg(long, requires = "ask")]
     ask_dont_know: bool,
 }
 
 impl AskArgs {
     /// The settings, `None` without `--ask`.
-    pub fn asking(&self) -> Option<coplan_sim::Asking> {
-        self.ask.then(|| coplan_sim::Asking {
-            rule: coplan_core::escalate::EscalationParams {
-                question_cost: self.question_cost,
-                response_delay: self.response_delay,
-                cooldown: self.ask_cooldown,
-                min_dwell: self.ask_min_dwell,
-                ..Default::default()
-            },
+    pub fn asking(&self) -> Result<Option<coplan_sim::Asking>> {
+        Ok(self.rule.params()?.map(|rule| coplan_sim::Asking {
+            rule,
             wrong: self.ask_wrong,
             dont_know_while_undecided: self.ask_dont_know,
             ..Default::default()
-        })
+        }))
     }
 }
 
@@ -289,10 +320,11 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
     let layout = load_layout(&a.layout)?;
     let pattern = a.human;
+    let asking = a.ask.asking()?;
     let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
         .and_then(|e| e.with_intent(params))
         .map(|e| e.with_human_model(a.human_model))
-        .and_then(|e| match a.ask.asking() {
+        .and_then(|e| match asking {
             Some(k) => e.with_asking(k),
             None => Ok(e),
         })

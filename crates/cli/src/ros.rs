@@ -153,20 +153,10 @@ pub struct PlannerArgs {
     /// How close the robot must come to a leg's end for the next leg, metres.
     #[arg(long, default_value_t = 0.25)]
     arrive_radius: f64,
-    /// Mode 2, beyond the paper: ask the human which task it is taking (on the question topic;
-    /// the answer comes on the answer topic) when the motion cues stay ambiguous and knowing
-    /// saves more time than the question costs (docs/intent.md).
-    #[arg(long)]
-    ask: bool,
-    /// With --ask: the price of a question, seconds of the operator's distraction.
-    #[arg(long, default_value_t = 2.0, requires = "ask")]
-    question_cost: f64,
-    /// With --ask: the expected seconds until the answer (added to the price).
-    #[arg(long, default_value_t = 1.5, requires = "ask")]
-    response_delay: f64,
-    /// With --ask: how long the belief must stay below τ_intent before a question, seconds.
-    #[arg(long, default_value_t = 1.0, requires = "ask")]
-    ask_min_dwell: f64,
+    /// Mode 2, beyond the paper: the question goes out on the question topic and its answer
+    /// comes on the answer topic.
+    #[command(flatten)]
+    ask: crate::mode2::AskRuleArgs,
     /// Mode-2 watchdog: hold the robot when no human pose arrived for this long, seconds
     /// [default: 0.5, or the config file's human_timeout].
     #[arg(long, allow_negative_numbers = true)]
@@ -309,12 +299,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,
         arrive_radius: a.arrive_radius,
-        ask: a.ask.then(|| coplan_core::escalate::EscalationParams {
-            question_cost: a.question_cost,
-            response_delay: a.response_delay,
-            min_dwell: a.ask_min_dwell,
-            ..Default::default()
-        }),
+        ask: a.ask.params()?,
     };
     let record = a
         .record
