@@ -63,6 +63,15 @@ fn in_netns(test: &str) -> bool {
     false
 }
 
+/// [`in_netns`] for a test that also needs a Python module (checked outside the namespace, so
+/// a missing one fails in one line before anything starts).
+fn in_netns_with(test: &str, module: &str) -> bool {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module(module);
+    }
+    in_netns(test)
+}
+
 /// The DDS tests are ignored in a plain `cargo test`: they need `ip`, `unshare` and the right
 /// to make a network namespace; `scripts/test` installs the tools and runs them.
 /// This fails in one line, before anything starts, when a private network namespace cannot be made.
@@ -612,10 +621,10 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
 #[test]
 #[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
-    if std::env::var("COPLAN_NETNS").is_err() {
-        require_python_module("cyclonedds");
-    }
-    if !in_netns("cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose") {
+    if !in_netns_with(
+        "cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose",
+        "cyclonedds",
+    ) {
         return;
     }
     let script = root().join("crates/ros/tests/cyclone_peer.py");
@@ -669,17 +678,7 @@ fn mode2_question_over_ros_is_answered_and_moves_the_belief() {
     }
     // Three tasks around a human standing still: ambiguous, and the robot's best task depends
     // on the human's, so a free question pays.
-    let layout = std::env::temp_dir().join("coplan-ask-layout.json");
-    std::fs::write(
-        &layout,
-        r#"{"tasks": [
-          {"id": "left-box", "kind": "independent", "pos": [1, 5]},
-          {"id": "right-box", "kind": "independent", "pos": [9, 5]},
-          {"id": "top-box", "kind": "independent", "pos": [5, 9]}],
-          "robot_start": [5, 1], "human_start": [5, 5],
-          "arena": {"min": [0, 0], "max": [10, 10]}}"#,
-    )
-    .unwrap();
+    let layout = root().join("crates/ros/tests/three-tasks.json");
     let d = "27";
     let _planner = spawn(
         "planner7",
@@ -799,10 +798,10 @@ fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> V
 #[test]
 #[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
 fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() {
-    if std::env::var("COPLAN_NETNS").is_err() {
-        require_python_module("rclpy");
-    }
-    if !in_netns("rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes") {
+    if !in_netns_with(
+        "rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes",
+        "rclpy",
+    ) {
         return;
     }
     let (turns, want) = first_mission_oracle();
@@ -873,10 +872,10 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
 #[test]
 #[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
 fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
-    if std::env::var("COPLAN_NETNS").is_err() {
-        require_python_module("rclpy");
-    }
-    if !in_netns("rclpy_node_with_default_qos_watches_a_mode2_episode") {
+    if !in_netns_with(
+        "rclpy_node_with_default_qos_watches_a_mode2_episode",
+        "rclpy",
+    ) {
         return;
     }
     let d = "26";

@@ -26,7 +26,19 @@
 //!
 //! Everything is allocation-free per step: the plausible targets are at most three.
 
-use crate::intent::IntentBelief;
+use crate::intent::{Coordinator, IntentBelief};
+use crate::scene::Point;
+
+/// Bit i set for each of the first 64 tasks not yet `completed` (the rule's and the look-ahead
+/// model's task sets).
+pub fn remaining(completed: &[bool]) -> u64 {
+    completed
+        .iter()
+        .take(64)
+        .enumerate()
+        .filter(|(_, &c)| !c)
+        .fold(0, |m, (i, _)| m | (1 << i))
+}
 
 /// The rule's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,6 +290,29 @@ impl Escalation {
         self.last_asked = Some(t);
         self.asked += 1;
         Verdict::Ask { ask, saving }
+    }
+
+    /// [`Escalation::step`] for a robot driven by `coord`, at `robot` with the human at `human`:
+    /// the makespans are the coordinator's own look-ahead model ([`Coordinator::model`]), and
+    /// the robot is committed within r_commit of the coordinator's uncompleted target.
+    pub fn step_with(
+        &mut self,
+        t: f64,
+        robot: Point,
+        human: Point,
+        belief: &IntentBelief,
+        coord: &Coordinator,
+        completed: &[bool],
+    ) -> Verdict {
+        let rem = remaining(completed);
+        let model = coord.model();
+        let committed = coord.target().is_some_and(|g| {
+            !completed.get(g).copied().unwrap_or(true)
+                && crate::scene::distance(robot, model.tasks[g].pos) <= coord.params().r_commit
+        });
+        self.step(t, belief.probabilities(), rem, committed, |a, g| {
+            model.makespan(robot, human, rem, a, g)
+        })
     }
 
     /// The answer to the open question arrived: closes it and enters it into `belief`.

@@ -537,17 +537,6 @@ impl Coordinator {
         }
     }
 
-    /// The human's speed as the coordinator estimates it from the poses, m/s (never below the
-    /// look-ahead's floor).
-    pub fn human_speed_estimate(&self) -> f64 {
-        self.human_speed.max(self.look.min_human_speed)
-    }
-
-    /// The travel distances it plans with.
-    pub fn distances(&self) -> &dyn crate::lookahead::Distances {
-        self.dist.as_ref()
-    }
-
     /// Plans the look-ahead with these distances (path lengths around obstacles).
     pub fn with_distances(mut self, d: Box<dyn crate::lookahead::Distances + Send + Sync>) -> Self {
         self.dist = d;
@@ -796,7 +785,10 @@ impl Coordinator {
             .expected_time(robot, human, remaining, &self.scratch, t)
     }
 
-    fn model(&self) -> crate::lookahead::Model<'_> {
+    /// The look-ahead's completion-time model as the coordinator sees the episode now: its
+    /// tasks, distances, speeds (the human's as estimated from the poses), dwell and wait
+    /// time-out.
+    pub fn model(&self) -> crate::lookahead::Model<'_> {
         crate::lookahead::Model {
             tasks: &self.tasks,
             dist: self.dist.as_ref(),

@@ -121,7 +121,8 @@ pub enum PlannerEvent {
         /// How it was read.
         reading: String,
     },
-    /// A peer's QoS does not match one of our topics' (no data flows between the two).
+    /// A peer's QoS does not match one of our topics' (no data flows between the two); the
+    /// simulator reports its own with this event too.
     QosIncompatible(crate::transport::QosMismatch),
     /// The dialogue ended with a plan (its legs follow on `plan`).
     Plan {
@@ -161,29 +162,27 @@ pub struct IntentMsg {
     pub completed: Vec<String>,
 }
 
-/// The typed twin of an `intent` message: the belief as a `std_msgs/Float64MultiArray` for
-/// plotting and `ros2 topic echo --field data`, tasks in id order, one dimension labelled
-/// `tasks:<id>,<id>,…` so a reader knows which value is which; the robot's task and the reason
-/// stay in the JSON. `None` for text that is not an intent message.
-pub fn belief_array(intent_json: &str) -> Option<crate::msg::Float64MultiArray> {
+/// The typed twin of an `intent` message: the belief `p` over the tasks named `ids` as a
+/// `std_msgs/Float64MultiArray` for plotting and `ros2 topic echo --field data`, tasks in id
+/// order (as the JSON lists them), one dimension labelled `tasks:<id>,<id>,…` so a reader knows
+/// which value is which; the robot's task and the reason stay in the JSON.
+pub fn belief_array(ids: &[String], p: &[f64]) -> crate::msg::Float64MultiArray {
     use crate::msg::{Float64MultiArray, MultiArrayDimension, MultiArrayLayout};
-    let v: serde_json::Value = serde_json::from_str(intent_json).ok()?;
-    // serde_json's map is ordered by key: the ids come out sorted.
-    let belief = v.get("belief")?.as_object()?;
-    let ids: Vec<&str> = belief.keys().map(String::as_str).collect();
-    let data: Vec<f64> = belief.values().map(|p| p.as_f64().unwrap_or(0.0)).collect();
-    let n = u32::try_from(data.len()).ok()?;
-    Some(Float64MultiArray {
+    let mut order: Vec<usize> = (0..ids.len().min(p.len())).collect();
+    order.sort_by(|&a, &b| ids[a].cmp(&ids[b]));
+    let label: Vec<&str> = order.iter().map(|&i| ids[i].as_str()).collect();
+    let n = u32::try_from(order.len()).unwrap_or(u32::MAX);
+    Float64MultiArray {
         layout: MultiArrayLayout {
             dim: vec![MultiArrayDimension {
-                label: format!("tasks:{}", ids.join(",")),
+                label: format!("tasks:{}", label.join(",")),
                 size: n,
                 stride: n,
             }],
             data_offset: 0,
         },
-        data,
-    })
+        data: order.iter().map(|&i| p[i]).collect(),
+    }
 }
 
 /// The `/rosout` level of a status event's JSON text: errors at ERROR; holds, refusals, QoS
@@ -209,13 +208,10 @@ mod tests {
 
     #[test]
     fn the_belief_array_lists_tasks_in_id_order() {
-        let a =
-            belief_array(r#"{"stamp": 1.0, "belief": {"b": 0.25, "a": 0.75}, "holding": false}"#)
-                .unwrap();
+        let a = belief_array(&["b".to_string(), "a".to_string()], &[0.25, 0.75]);
         assert_eq!(a.data, vec![0.75, 0.25]);
         assert_eq!(a.layout.dim[0].label, "tasks:a,b");
         assert_eq!(a.layout.dim[0].size, 2);
-        assert!(belief_array(r#"{"event": "hold"}"#).is_none());
     }
 }
 

@@ -33,7 +33,7 @@ use serde::Deserialize;
 use crate::config::{RosConfig, TopicKey};
 use crate::events::{IntentMsg, PlanFrom, PlannerEvent, Throttle};
 use crate::msg::{Path, PoseStamped, StringMsg, Time};
-use crate::transport::Ros;
+use crate::transport::{QosCheck, Ros};
 use crate::RosError;
 use coplan_core::escalate::{Ask, Escalation, EscalationParams, Reply, Verdict};
 
@@ -70,6 +70,8 @@ pub enum Output {
     Goal(PoseStamped),
     /// Mode-2 belief and chosen task, JSON.
     Intent(String),
+    /// The same belief as numbers (`std_msgs/Float64MultiArray`), right after each `Intent`.
+    Belief(crate::msg::Float64MultiArray),
     /// An event, JSON.
     Status(String),
 }
@@ -133,9 +135,6 @@ struct Mode2 {
     /// The asking rule and its open question (beyond the paper; `None` without `--ask`).
     escalation: Option<Escalation>,
     question: Option<Ask>,
-    tasks: Vec<Task>,
-    dwell: f64,
-    wait_timeout: f64,
 }
 
 impl Mode2 {
@@ -143,29 +142,7 @@ impl Mode2 {
     /// the question and a status event when it asks.
     fn ask_if_it_pays(&mut self, r: Point, h: Point, now: f64) -> Option<Vec<Output>> {
         let esc = self.escalation.as_mut()?;
-        let n = self.tasks.len().min(64);
-        let remaining = (0..n)
-            .filter(|&i| !self.completed[i])
-            .fold(0u64, |acc, i| acc | (1 << i));
-        let r_commit = self.coord.params().r_commit;
-        let committed = self.target.is_some_and(|g| {
-            !self.completed[g] && coplan_core::scene::distance(r, self.positions[g]) <= r_commit
-        });
-        let model = coplan_core::lookahead::Model {
-            tasks: &self.tasks,
-            dist: self.coord.distances(),
-            robot_speed: LookaheadParams::default().robot_speed,
-            human_speed: self.coord.human_speed_estimate(),
-            dwell: self.dwell,
-            wait_timeout: self.wait_timeout,
-        };
-        let verdict = esc.step(
-            now,
-            self.belief.probabilities(),
-            remaining,
-            committed,
-            |a, g| model.makespan(r, h, remaining, a, g),
-        );
+        let verdict = esc.step_with(now, r, h, &self.belief, &self.coord, &self.completed);
         let Verdict::Ask { ask, saving } = verdict else {
             return None;
         };
@@ -332,9 +309,6 @@ impl PlannerCore {
             seq: None,
             escalation: options.ask.map(Escalation::new),
             question: None,
-            dwell: layout.dwell,
-            wait_timeout: layout.wait_timeout,
-            tasks,
         });
         Ok(PlannerCore {
             config,
@@ -669,7 +643,7 @@ impl PlannerCore {
             &config.frame,
             stamp,
         )));
-        out.push(Output::Intent(intent_json(m, stamp, false)));
+        out.extend(intent_outputs(m, stamp, false));
         m.last_publish = now;
         out
     }
@@ -781,7 +755,7 @@ impl PlannerCore {
                     &config.frame,
                     stamp,
                 )));
-                out.push(Output::Intent(intent_json(m, stamp, true)));
+                out.extend(intent_outputs(m, stamp, true));
                 m.last_publish = now;
             }
         }
@@ -910,6 +884,17 @@ fn plan_from(robot: &Option<Point>, scene: &Option<Scene>) -> Option<PlanFrom> {
     }
 }
 
+/// The intent message (JSON) and its typed twin, the belief as numbers.
+fn intent_outputs(m: &Mode2, stamp: Time, holding: bool) -> [Output; 2] {
+    [
+        Output::Intent(intent_json(m, stamp, holding)),
+        Output::Belief(crate::events::belief_array(
+            &m.ids,
+            m.belief.probabilities(),
+        )),
+    ]
+}
+
 fn intent_json(m: &Mode2, stamp: Time, holding: bool) -> String {
     let msg = IntentMsg {
         stamp: stamp.seconds(),
@@ -966,6 +951,21 @@ pub fn run_planner(
     }
     robot.register(&poll, Token(4))?;
     human.register(&poll, Token(5))?;
+    let endpoints: [&dyn QosCheck; 13] = [
+        &instr,
+        &answer,
+        &scene,
+        &tasks,
+        &robot,
+        &human,
+        &goal_pub,
+        &path_pub,
+        &question_pub,
+        &status_pub,
+        &plan_pub,
+        &intent_pub,
+        &belief_pub,
+    ];
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
     let mut next_tick: f64 = 0.0;
@@ -979,6 +979,8 @@ pub fn run_planner(
             }
             Output::PlanLeg(p) | Output::Path(p) => r.write(&name, t, p),
             Output::Goal(g) => r.write(&name, t, g),
+            // Recordings keep the JSON intent; its typed twin adds nothing to replay.
+            Output::Belief(_) => Ok(()),
         });
     };
     let record_in = |k: TopicKey, input: &Input| {
@@ -999,6 +1001,7 @@ pub fn run_planner(
                 Output::Path(_) => TopicKey::Path,
                 Output::Goal(_) => TopicKey::Goal,
                 Output::Intent(_) => TopicKey::Intent,
+                Output::Belief(_) => TopicKey::Belief,
                 Output::Status(_) => TopicKey::Status,
             };
             record_msg(key, &o);
@@ -1007,14 +1010,8 @@ pub fn run_planner(
                 Output::PlanLeg(p) => plan_pub.publish(p),
                 Output::Path(p) => path_pub.publish(p),
                 Output::Goal(g) => goal_pub.publish(g),
-                Output::Intent(s) => {
-                    if let Some(a) = crate::events::belief_array(&s) {
-                        if let Err(e) = belief_pub.publish(a) {
-                            eprintln!("coplan ros planner: publishing failed: {e}");
-                        }
-                    }
-                    intent_pub.publish(StringMsg { data: s })
-                }
+                Output::Intent(s) => intent_pub.publish(StringMsg { data: s }),
+                Output::Belief(a) => belief_pub.publish(a),
                 Output::Status(s) => {
                     eprintln!("coplan ros planner: {s}");
                     ros.log(crate::events::log_level(&s), &s);
@@ -1086,19 +1083,10 @@ pub fn run_planner(
             feed(TopicKey::Answer, Input::Answer(m.data), &mut core);
         }
         if now >= next_tick {
-            let mismatches = [&instr, &answer, &scene, &tasks]
-                .into_iter()
-                .flat_map(|s| s.mismatches())
-                .chain([&robot, &human].into_iter().flat_map(|s| s.mismatches()))
-                .chain(goal_pub.mismatches())
-                .chain(path_pub.mismatches())
-                .chain(question_pub.mismatches())
-                .chain(status_pub.mismatches())
-                .chain(plan_pub.mismatches())
-                .chain(intent_pub.mismatches())
-                .chain(belief_pub.mismatches());
             publish(
-                mismatches
+                endpoints
+                    .iter()
+                    .flat_map(|e| e.mismatches())
                     .map(|m| status(PlannerEvent::QosIncompatible(m)))
                     .collect(),
             );

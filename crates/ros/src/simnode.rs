@@ -19,12 +19,12 @@ use coplan_sim::{Episode, Layout, Pattern, World, DT};
 use serde_json::{json, Value};
 
 use crate::config::{RosConfig, TopicKey};
-use crate::events::Throttle;
+use crate::events::{PlannerEvent, Throttle};
 use crate::msg::{
     Clock, Odometry, Path, PoseStamped, PoseWithCovariance, StringMsg, TfMessage, Time,
     TransformStamped, Twist, TwistWithCovariance, Vector3,
 };
-use crate::transport::Ros;
+use crate::transport::{QosCheck, Ros};
 use crate::RosError;
 
 /// Settings of the simulated world.
@@ -427,6 +427,17 @@ pub fn run_sim(
         options.layout.tasks.len(),
         config.domain
     );
+    let endpoints: [&dyn QosCheck; 9] = [
+        &goal,
+        &path,
+        &robot_pub,
+        &human_pub,
+        &tasks_pub,
+        &status_pub,
+        &tf_pub,
+        &odom_pub,
+        &clock_pub,
+    ];
     let started = Instant::now();
     let mut k: u64 = 0;
     loop {
@@ -437,24 +448,11 @@ pub fn run_sim(
             publish(core.handle(SimInput::Goal(g)));
         }
         if k % 100 == 0 {
-            let mismatches = goal
-                .mismatches()
-                .into_iter()
-                .chain(path.mismatches())
-                .chain(robot_pub.mismatches())
-                .chain(human_pub.mismatches())
-                .chain(tasks_pub.mismatches())
-                .chain(status_pub.mismatches())
-                .chain(tf_pub.mismatches())
-                .chain(odom_pub.mismatches())
-                .chain(clock_pub.mismatches());
             publish(
-                mismatches
-                    .map(|m| {
-                        let mut e = json!(m);
-                        e["event"] = json!("qos_incompatible");
-                        SimOutput::Status(e.to_string())
-                    })
+                endpoints
+                    .iter()
+                    .flat_map(|e| e.mismatches())
+                    .map(|m| SimOutput::Status(PlannerEvent::QosIncompatible(m).text()))
                     .collect(),
             );
         }

@@ -51,6 +51,8 @@ pub struct Ros {
     config: RosConfig,
     /// The node's namespace and name, as the ROS graph shows them.
     node: (String, String),
+    /// Its logger on `/rosout`: the full name with dots (`coplan.planner`).
+    logger: String,
     /// Every reader and writer made, for the node graph.
     readers: Vec<GUID>,
     writers: Vec<GUID>,
@@ -105,26 +107,63 @@ impl<M: serde::Serialize> Pub<M> {
                 ..
             } = st
             {
-                out.push(QosMismatch {
-                    topic: self.topic.clone(),
-                    side: "offered",
-                    policy: format!("{last_policy_id:?}"),
-                    ours: describe(&offered_qos),
-                    theirs: describe(&requested_qos),
-                });
+                out.push(QosMismatch::new(
+                    &self.topic,
+                    "offered",
+                    last_policy_id,
+                    &offered_qos,
+                    &requested_qos,
+                ));
             }
         }
         out
     }
 }
 
-/// Reliability and durability of a QoS set, the two a ROS user chooses.
-fn describe(q: &rustdds::QosPolicies) -> String {
-    format!(
-        "reliability {:?}, durability {:?}",
-        q.reliability(),
-        q.durability()
-    )
+/// Our publishers and subscriptions, whose QoS a peer may fail to match: the node checks them
+/// all the same way (`endpoints.iter().flat_map(|e| e.mismatches())`).
+pub trait QosCheck {
+    /// The mismatches found since the last call.
+    fn mismatches(&self) -> Vec<QosMismatch>;
+}
+
+impl<M: serde::Serialize> QosCheck for Pub<M> {
+    fn mismatches(&self) -> Vec<QosMismatch> {
+        Pub::mismatches(self)
+    }
+}
+
+impl<M: DeserializeOwned + 'static> QosCheck for Sub<M> {
+    fn mismatches(&self) -> Vec<QosMismatch> {
+        Sub::mismatches(self)
+    }
+}
+
+impl QosMismatch {
+    /// A mismatch on `topic` of `policy`, between our QoS and the peer's, each described by the
+    /// two policies a ROS user chooses (reliability and durability).
+    fn new(
+        topic: &str,
+        side: &'static str,
+        policy: QosPolicyId,
+        ours: &rustdds::QosPolicies,
+        theirs: &rustdds::QosPolicies,
+    ) -> QosMismatch {
+        let describe = |q: &rustdds::QosPolicies| {
+            format!(
+                "reliability {:?}, durability {:?}",
+                q.reliability(),
+                q.durability()
+            )
+        };
+        QosMismatch {
+            topic: topic.to_string(),
+            side,
+            policy: format!("{policy:?}"),
+            ours: describe(ours),
+            theirs: describe(theirs),
+        }
+    }
 }
 
 type Reader<M> = SimpleDataReader<M, CDRDeserializerAdapter<M>>;
@@ -205,13 +244,13 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                     if pair && last_policy_id == QosPolicyId::Durability {
                         continue;
                     }
-                    out.push(QosMismatch {
-                        topic: self.topic.clone(),
-                        side: "requested",
-                        policy: format!("{last_policy_id:?}"),
-                        ours: describe(&requested_qos),
-                        theirs: describe(&offered_qos),
-                    });
+                    out.push(QosMismatch::new(
+                        &self.topic,
+                        "requested",
+                        last_policy_id,
+                        &requested_qos,
+                        &offered_qos,
+                    ));
                 }
             }
         }
@@ -244,6 +283,9 @@ impl Ros {
             publisher,
             subscriber,
             config: config.clone(),
+            logger: format!("{}.{name}", ns.trim_matches('/'))
+                .trim_start_matches('.')
+                .replace('/', "."),
             node: (ns, name),
             readers: Vec::new(),
             writers: Vec::new(),
@@ -262,29 +304,29 @@ impl Ros {
             let guid = make(&self.subscriber)?;
             self.readers.push(guid);
         }
+        // Both reliable and transient-local, as the topic table's latched topics.
+        let latched = |name: &str, depth: i32| {
+            crate::config::TopicQos {
+                name: name.to_string(),
+                reliability: Reliability::Reliable,
+                durability: Durability::TransientLocal,
+                depth,
+            }
+            .qos()
+        };
         if self.rosout.is_none() {
             // rcl's `/rosout` QoS: reliable, transient-local, depth 1000, 10 s lifespan.
-            let qos = rustdds::QosPolicyBuilder::new()
-                .reliability(rustdds::policy::Reliability::Reliable {
-                    max_blocking_time: rustdds::Duration::from_millis(100),
-                })
-                .durability(rustdds::policy::Durability::TransientLocal)
-                .history(rustdds::policy::History::KeepLast { depth: 1000 })
+            let lifespan = rustdds::QosPolicyBuilder::new()
                 .lifespan(rustdds::policy::Lifespan {
                     duration: rustdds::Duration::from_secs(10),
                 })
                 .build();
+            let qos = latched("/rosout", 1000).modify_by(&lifespan);
             self.rosout = Some(self.raw_publisher("rt/rosout", "/rosout", qos)?);
         }
         if self.discovery.is_none() {
             // rmw_dds_common's QoS: reliable, transient-local, depth 1.
-            let qos = rustdds::QosPolicyBuilder::new()
-                .reliability(rustdds::policy::Reliability::Reliable {
-                    max_blocking_time: rustdds::Duration::from_millis(100),
-                })
-                .durability(rustdds::policy::Durability::TransientLocal)
-                .history(rustdds::policy::History::KeepLast { depth: 1 })
-                .build();
+            let qos = latched("ros_discovery_info", 1);
             self.discovery =
                 Some(self.raw_publisher("ros_discovery_info", "ros_discovery_info", qos)?);
         }
@@ -308,13 +350,10 @@ impl Ros {
     /// Says `msg` on `/rosout` at `level` ([`Log::INFO`] …), once [`Ros::join_graph`] ran.
     pub fn log(&self, level: u8, msg: &str) {
         if let Some(r) = &self.rosout {
-            let name = format!("{}.{}", self.node.0.trim_start_matches('/'), self.node.1)
-                .trim_start_matches('.')
-                .replace('/', ".");
             let m = Log {
                 stamp: Time::now(),
                 level,
-                name,
+                name: self.logger.clone(),
                 msg: msg.to_string(),
                 ..Log::default()
             };

@@ -28,7 +28,7 @@ pub mod trajectory;
 
 use std::sync::Arc;
 
-use coplan_core::escalate::{Ask, Escalation, EscalationParams, Reply, Verdict};
+use coplan_core::escalate::{remaining, Ask, Escalation, EscalationParams, Reply, Verdict};
 use coplan_core::intent::{
     CoordParams, Coordinator, IntentBelief, IntentParams, LookaheadParams, Policy, Reason, TaskKind,
 };
@@ -464,7 +464,6 @@ impl<'e> World<'e> {
         let (Some(asking), Some(mut esc)) = (self.ep.asking, self.escalation.take()) else {
             return;
         };
-        let layout = &self.ep.layout;
         if let Some((at, reply)) = self.pending_reply {
             if self.t >= at {
                 esc.answer(reply, &mut self.belief);
@@ -472,31 +471,16 @@ impl<'e> World<'e> {
                 self.h_agent.limits.speed = self.ep.operator.limits.speed;
             }
         } else {
-            let n = self.tasks.len().min(64);
-            let remaining = (0..n)
-                .filter(|&i| !self.completed[i])
-                .fold(0u64, |m, i| m | (1 << i));
-            let committed = self.target.is_some_and(|g| {
-                !self.completed[g] && dist(self.r_agent.pos, self.tasks[g].pos) <= layout.r_commit
-            });
-            let model = coplan_core::lookahead::Model {
-                tasks: &self.tasks,
-                dist: self.coord.distances(),
-                robot_speed: self.ep.robot.speed,
-                human_speed: self.coord.human_speed_estimate(),
-                dwell: layout.dwell,
-                wait_timeout: layout.wait_timeout,
-            };
-            let (r, h) = (self.r_agent.pos, self.h_agent.pos);
-            let verdict = esc.step(
+            let verdict = esc.step_with(
                 self.t,
-                self.belief.probabilities(),
-                remaining,
-                committed,
-                |a, g| model.makespan(r, h, remaining, a, g),
+                self.r_agent.pos,
+                self.h_agent.pos,
+                &self.belief,
+                &self.coord,
+                &self.completed,
             );
             if let Verdict::Ask { ask, saving } = verdict {
-                let reply = self.simulated_reply(asking, remaining);
+                let reply = self.simulated_reply(asking);
                 self.asked.push(Asked {
                     t: self.t,
                     ask,
@@ -513,7 +497,8 @@ impl<'e> World<'e> {
     /// What the simulated human says: the task its behaviour model does next (the real plan,
     /// not a decoy), another remaining task with probability `wrong`, or "I don't know yet"
     /// while undecided when so configured.
-    fn simulated_reply(&mut self, asking: Asking, remaining: u64) -> Reply {
+    fn simulated_reply(&mut self, asking: Asking) -> Reply {
+        let remaining = remaining(&self.completed);
         if asking.dont_know_while_undecided && self.human.undecided(self.t) {
             return Reply::DontKnow;
         }

@@ -401,15 +401,8 @@ fn hold_goals_run_on_the_clock_of_the_poses() {
 fn mode2_asks_when_it_pays_and_the_answer_moves_the_belief() {
     // Three independent tasks around a human standing still: the belief stays a third each,
     // and the robot's best task depends on which one the human takes.
-    let layout = Layout::from_json(
-        r#"{"tasks": [
-          {"id": "left-box", "kind": "independent", "pos": [1, 5]},
-          {"id": "right-box", "kind": "independent", "pos": [9, 5]},
-          {"id": "top-box", "kind": "independent", "pos": [5, 9]}],
-          "robot_start": [5, 1], "human_start": [5, 5],
-          "arena": {"min": [0, 0], "max": [10, 10]}}"#,
-    )
-    .unwrap();
+    // The same layout as the DDS test of this (crates/cli/tests/ros.rs).
+    let layout = Layout::from_json(include_str!("../../tests/three-tasks.json")).unwrap();
     let ask = |cost: f64| {
         let mut c = PlannerCore::new(
             RosConfig::default(),
