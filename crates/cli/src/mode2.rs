@@ -423,9 +423,10 @@ pub fn sim(a: &SimCmd) -> Result<()> {
             let [a, b] = q.ask.tasks();
             let about: Vec<String> = [name(a), name(b)].into_iter().flatten().collect();
             let answer = match q.reply {
-                coplan_core::escalate::Reply::Taking(i) => json!({ "taking": name(Some(i)) }),
-                coplan_core::escalate::Reply::NotTaking(i) => json!({ "not": name(Some(i)) }),
-                coplan_core::escalate::Reply::DontKnow => json!("don't know"),
+                Some(coplan_core::escalate::Reply::Taking(i)) => json!({ "taking": name(Some(i)) }),
+                Some(coplan_core::escalate::Reply::NotTaking(i)) => json!({ "not": name(Some(i)) }),
+                Some(coplan_core::escalate::Reply::DontKnow) => json!("don't know"),
+                None => json!(null),
             };
             json!({"t": q.t, "about": about, "saving": q.saving, "answer": answer})
         })

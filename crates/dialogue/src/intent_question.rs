@@ -33,6 +33,21 @@ pub fn ask_text(ask: Ask, ids: &[String]) -> String {
     }
 }
 
+/// The read-back of an answer as it was understood, to say and show before it counts: the
+/// operator hears what the robot will go by ("Understood: you are taking the blue box."), and
+/// that an unclear answer changes nothing.
+pub fn read_back(reply: Reply, ids: &[String]) -> String {
+    let name = |i: usize| {
+        ids.get(i)
+            .map_or_else(|| format!("task {i}"), |s| task_phrase(s))
+    };
+    match reply {
+        Reply::Taking(i) => format!("Understood: you are taking {}.", name(i)),
+        Reply::NotTaking(i) => format!("Understood: you are not taking {}.", name(i)),
+        Reply::DontKnow => "Not clear, so nothing changes: I will go by how you move.".into(),
+    }
+}
+
 /// Reads the answer to `ask` about tasks named by `ids`.
 pub fn read_reply(ask: Ask, text: &str, ids: &[String]) -> Reply {
     let ws = words(&text.to_lowercase());
@@ -105,6 +120,19 @@ mod tests {
             ask_text(Ask::Choose(1, 0), &ids()),
             "Which one are you taking: the blue box or the black box?"
         );
+    }
+
+    #[test]
+    fn the_read_back_says_what_counts() {
+        assert_eq!(
+            read_back(Reply::Taking(1), &ids()),
+            "Understood: you are taking the blue box."
+        );
+        assert_eq!(
+            read_back(Reply::NotTaking(0), &ids()),
+            "Understood: you are not taking the black box."
+        );
+        assert!(read_back(Reply::DontKnow, &ids()).contains("nothing changes"));
     }
 
     #[test]

@@ -263,6 +263,7 @@ fn routes(state: Arc<AppState>) -> Router {
         .route("/api/sims", post(sims::start))
         .route("/api/sims/:id", get(sims::get))
         .route("/api/sims/:id/human", post(sims::human))
+        .route("/api/sims/:id/answer", post(sims::answer))
         .route("/api/sims/:id/ws", get(sims::ws))
         .route("/api/speech/synthesize", post(routes::synthesize))
         .layer(DefaultBodyLimit::max(MAX_JSON_BODY))

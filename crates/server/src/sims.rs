@@ -1,5 +1,11 @@
 //! Mode-2 episodes: a `coplan_sim::World` stepped at real speed, its frames streamed at 25 Hz, a
-//! human the page can drive.
+//! human the page can drive, and (with `ask`, beyond the paper) the robot's questions about the
+//! human's target, answered by the page's operator or by the simulated human.
+//!
+//! An answer names the question it answers, and is refused unless that question is still open,
+//! so a late click can never be taken for the next question. Typed words are read by the
+//! dialogue layer's strict reader; the read-back says what the robot will go by, and an unclear
+//! answer changes nothing (an answer is evidence for the belief, never an order).
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -10,16 +16,18 @@ use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Json;
+use coplan_core::escalate::{Ask, EscalationParams, Reply};
 use coplan_core::intent::{Evidence, IntentParams, Policy};
 use coplan_core::wire::{completed_ids, IntentReport};
-use coplan_sim::{Episode, Pattern, World};
+use coplan_dialogue::intent_question::{ask_text, read_back, read_reply};
+use coplan_sim::{Answers, Asked, Asking, Episode, Pattern, World};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::broadcast;
 
 use crate::guard::{bad, json_object, ApiError};
 use crate::missions::stream;
-use crate::state::{Kind, SimFrame, SimMetrics, SimState, SimStatus, StreamEvent};
+use crate::state::{Kind, SimFrame, SimMetrics, SimQuestion, SimState, SimStatus, StreamEvent};
 use crate::AppState;
 
 type St = State<Arc<AppState>>;
@@ -40,13 +48,81 @@ impl Sim {
     }
 }
 
-/// A command for a manually driven human.
-#[derive(Debug, Clone, Copy)]
+/// A command for the running episode.
+#[derive(Debug)]
 enum HumanCommand {
     /// Head for this task (or stop).
     Goal(Option<usize>),
     /// Head for this point.
     Point([f64; 2]),
+    /// The operator's answer to question `number`; the reading (or why it was refused) goes
+    /// back on `done`.
+    Answer {
+        number: usize,
+        said: Said,
+        done: tokio::sync::oneshot::Sender<Result<Value, String>>,
+    },
+}
+
+/// What the operator answered.
+#[derive(Debug)]
+enum Said {
+    /// Words, read by the dialogue layer.
+    Text(String),
+    /// A task, by index (an answer button).
+    Task(usize),
+}
+
+/// `ask` of a request: the asking rule's settings (the core's defaults where absent).
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct AskReq {
+    /// The operator's distraction by a question, seconds.
+    #[serde(default)]
+    question_cost: Option<f64>,
+    /// The expected time until the answer, seconds.
+    #[serde(default)]
+    response_delay: Option<f64>,
+    /// How long the belief must stay ambiguous before a question, seconds.
+    #[serde(default)]
+    min_dwell: Option<f64>,
+    /// The shortest time between questions, seconds.
+    #[serde(default)]
+    cooldown: Option<f64>,
+    /// How long a question waits for its answer, seconds.
+    #[serde(default)]
+    answer_timeout: Option<f64>,
+    /// `operator` (the page answers; the default) or `simulated` (the simulated human does).
+    #[serde(default)]
+    answers: Option<String>,
+}
+
+impl AskReq {
+    fn asking(&self) -> Result<Asking, ApiError> {
+        let d = EscalationParams::default();
+        let rule = EscalationParams {
+            question_cost: self.question_cost.unwrap_or(d.question_cost),
+            response_delay: self.response_delay.unwrap_or(d.response_delay),
+            min_dwell: self.min_dwell.unwrap_or(d.min_dwell),
+            cooldown: self.cooldown.unwrap_or(d.cooldown),
+            answer_timeout: self.answer_timeout.unwrap_or(d.answer_timeout),
+            ..d
+        };
+        let answers = match self.answers.as_deref() {
+            None | Some("operator") => Answers::Outside,
+            Some("simulated") => Answers::Simulated,
+            Some(other) => {
+                return Err(bad(format!(
+                    "`ask.answers` {other:?}: expected operator or simulated"
+                )))
+            }
+        };
+        Ok(Asking {
+            rule,
+            answers,
+            ..Asking::default()
+        })
+    }
 }
 
 #[derive(Deserialize)]
@@ -62,6 +138,9 @@ struct SimReq {
     /// `raw` (the paper's formula) or `normalised`; the server's `--evidence` by default.
     #[serde(default)]
     evidence: Option<String>,
+    /// Beyond the paper: let the robot ask about the human's target (`{}` for the defaults).
+    #[serde(default)]
+    ask: Option<AskReq>,
 }
 
 fn one() -> u8 {
@@ -106,6 +185,16 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             ep.with_intent(intent)
         })
         .map_err(|e| bad(e.to_string()))?;
+    let ep =
+        match &req.ask {
+            None => ep,
+            Some(a) if manual && a.answers.as_deref() == Some("simulated") => return Err(bad(
+                "`ask.answers` simulated: a manual human has no simulated answers (use operator)",
+            )),
+            Some(a) => ep
+                .with_asking(a.asking()?)
+                .map_err(|e| bad(format!("`ask`: {e}")))?,
+        };
     s.sweep();
     let running = s
         .sims
@@ -157,16 +246,28 @@ async fn run(
     }
     let mut tick = tokio::time::interval(Duration::from_millis(10));
     let mut k = 0u64;
+    let mut talk = Talk::default();
     loop {
         tick.tick().await;
         while let Ok(cmd) = rx.try_recv() {
             match cmd {
                 HumanCommand::Goal(g) => w.set_human_goal(g),
                 HumanCommand::Point(p) => w.set_human_point(p),
+                HumanCommand::Answer { number, said, done } => {
+                    let r = operator_answer(&mut w, &ids, number, said);
+                    if let Ok(v) = &r {
+                        talk.answered = talk.answered.max(number);
+                        let _ = sim.events.send(answer_event(number, v).text());
+                    }
+                    let _ = done.send(r);
+                }
             }
         }
         w.step();
         k += 1;
+        for ev in talk.events(&w, &ep, &ids) {
+            let _ = sim.events.send(ev.text());
+        }
         let done = w.finished();
         if k % 4 == 0 || done {
             let (task, reason) = w.robot_target();
@@ -177,6 +278,10 @@ async fn run(
                 intent: IntentReport::new(&ids, w.belief()).with_robot(&ids, task, reason),
                 human_goal: w.human_goal().map(|i| ids[i].clone()),
                 completed: completed_ids(&ids, w.completed()),
+                question: w
+                    .open_question()
+                    .map(|(n, q)| question_view(n, &q, &ep, &ids)),
+                questions: w.questions().len(),
             };
             let text = StreamEvent::State(frame.clone()).text();
             {
@@ -197,12 +302,149 @@ async fn run(
                 human_distance: r.human_distance,
                 avg_true_prob: r.intent.avg_true_prob,
                 top1: r.intent.top1,
+                questions: r.questions.len(),
             };
             sim.state.lock().expect("sim lock").metrics = Some(metrics.clone());
             *sim.ended.lock().expect("sim lock") = Some(Instant::now());
             let _ = sim.events.send(StreamEvent::Done(metrics).text());
             return;
         }
+    }
+}
+
+/// The question as the page shows it.
+fn question_view(number: usize, q: &Asked, ep: &Episode, ids: &[String]) -> SimQuestion {
+    let timeout = ep.asking.map_or(0.0, |a| a.rule.answer_timeout);
+    SimQuestion {
+        id: number,
+        text: ask_text(q.ask, ids),
+        kind: match q.ask {
+            Ask::Confirm(_) => "confirm",
+            Ask::Choose(..) => "choose",
+        },
+        tasks: q
+            .ask
+            .tasks()
+            .into_iter()
+            .flatten()
+            .map(|i| ids[i].clone())
+            .collect(),
+        asked_at: q.t,
+        open_until: q.t + timeout,
+    }
+}
+
+/// A reply as the answer event and the HTTP response carry it.
+fn reading(answer: Option<&str>, reply: Option<Reply>, ids: &[String]) -> Value {
+    let (reading, task, text) = match reply {
+        None => (
+            "timeout",
+            None,
+            "No answer in time, so nothing changes: I will go by how you move.".to_string(),
+        ),
+        Some(r) => {
+            let (kind, task) = match r {
+                Reply::Taking(i) => ("taking", Some(ids[i].clone())),
+                Reply::NotTaking(i) => ("not_taking", Some(ids[i].clone())),
+                Reply::DontKnow => ("dont_know", None),
+            };
+            (kind, task, read_back(r, ids))
+        }
+    };
+    json!({"answer": answer, "reading": reading, "task": task, "text": text})
+}
+
+fn answer_event(number: usize, v: &Value) -> StreamEvent {
+    let reading = match v["reading"].as_str() {
+        Some("taking") => "taking",
+        Some("not_taking") => "not_taking",
+        Some("dont_know") => "dont_know",
+        _ => "timeout",
+    };
+    StreamEvent::SimAnswer {
+        question_id: number,
+        answer: v["answer"].as_str().map(String::from),
+        reading,
+        task: v["task"].as_str().map(String::from),
+        text: v["text"].as_str().unwrap_or_default().to_string(),
+    }
+}
+
+/// Enters the operator's answer to question `number`, read against the question it answers.
+fn operator_answer(
+    w: &mut World<'_>,
+    ids: &[String],
+    number: usize,
+    said: Said,
+) -> Result<Value, String> {
+    let ask = match w.open_question() {
+        Some((n, q)) if n == number => q.ask,
+        Some((n, _)) => return Err(format!("question {number} is not open (question {n} is)")),
+        None => return Err(format!("question {number} is not open (no question is)")),
+    };
+    let (answer, reply) = match said {
+        Said::Text(t) => {
+            let r = read_reply(ask, &t, ids);
+            (t, r)
+        }
+        Said::Task(i) => (ids[i].clone(), Reply::Taking(i)),
+    };
+    w.answer_question(number, reply)
+        .map_err(|e| e.to_string())?;
+    Ok(reading(Some(&answer), Some(reply), ids))
+}
+
+/// What the episode has said about questions so far, to announce each question once, the
+/// simulated human's answers when they arrive, and a question that timed out unanswered.
+#[derive(Default)]
+struct Talk {
+    /// Questions announced.
+    announced: usize,
+    /// The highest question number answered by the operator.
+    answered: usize,
+    /// Questions whose fate (answer or timeout) was announced.
+    settled: usize,
+}
+
+impl Talk {
+    fn events(&mut self, w: &World<'_>, ep: &Episode, ids: &[String]) -> Vec<StreamEvent> {
+        let mut out = Vec::new();
+        let qs = w.questions();
+        let Some(asking) = ep.asking else {
+            return out;
+        };
+        while self.announced < qs.len() {
+            let q = qs[self.announced];
+            self.announced += 1;
+            out.push(StreamEvent::SimQuestion {
+                question: question_view(self.announced, &q, ep, ids),
+            });
+        }
+        while self.settled < qs.len() {
+            let n = self.settled + 1;
+            let q = qs[self.settled];
+            let open = w.open_question().is_some_and(|(m, _)| m == n);
+            let ev = match (asking.answers, q.reply) {
+                // The simulated human speaks after the response delay.
+                (Answers::Simulated, Some(r)) if w.time() >= q.t + asking.rule.response_delay => {
+                    let said = match r {
+                        Reply::Taking(i) => ids[i].clone(),
+                        Reply::NotTaking(i) => format!("not {}", ids[i]),
+                        Reply::DontKnow => "I don't know yet".into(),
+                    };
+                    Some(answer_event(n, &reading(Some(&said), Some(r), ids)))
+                }
+                // The operator's answer was announced when it came.
+                (Answers::Outside, Some(_)) if self.answered >= n => None,
+                (Answers::Outside, None) if !open => {
+                    Some(answer_event(n, &reading(None, None, ids)))
+                }
+                _ => break,
+            };
+            out.extend(ev);
+            self.settled += 1;
+        }
+        out
     }
 }
 
@@ -262,6 +504,54 @@ pub async fn human(
         .await
         .map_err(|_| ApiError(StatusCode::CONFLICT, "the episode has ended".into()))?;
     Ok(Json(json!({"ok": true})))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnswerReq {
+    /// The id of the question answered (its `id`).
+    question_id: usize,
+    /// The answer in words ("the blue box", "yes", "I don't know yet").
+    #[serde(default)]
+    text: Option<String>,
+    /// Or the task answered, by id (an answer button).
+    #[serde(default)]
+    task: Option<String>,
+}
+
+/// `POST /api/sims/{id}/answer`: the operator answers the robot's open question.
+pub async fn answer(
+    State(s): St,
+    Path(id): Path<u64>,
+    body: Bytes,
+) -> Result<Json<Value>, ApiError> {
+    let req: AnswerReq = json_object(&body)?;
+    let sm = sim(&s, id)?;
+    let layout = s.config.layouts.iter().find(|l| l.name == sm.layout);
+    let said = match (req.text, &req.task) {
+        (Some(_), Some(_)) => return Err(bad("give `text` or `task`, not both")),
+        (None, None) => return Err(bad("give `text` (the answer in words) or `task`")),
+        (Some(t), None) => Said::Text(t),
+        (None, Some(t)) => Said::Task(
+            layout
+                .and_then(|l| l.task_index(t))
+                .ok_or_else(|| bad(format!("`task` {t:?}: no such task")))?,
+        ),
+    };
+    let (done, got) = tokio::sync::oneshot::channel();
+    let ended = || ApiError(StatusCode::CONFLICT, "the episode has ended".into());
+    sm.commands
+        .send(HumanCommand::Answer {
+            number: req.question_id,
+            said,
+            done,
+        })
+        .await
+        .map_err(|_| ended())?;
+    match got.await.map_err(|_| ended())? {
+        Ok(v) => Ok(Json(v)),
+        Err(why) => Err(ApiError(StatusCode::CONFLICT, why)),
+    }
 }
 
 /// `GET /api/sims/{id}/ws`.

@@ -90,6 +90,28 @@ pub struct SimFrame {
     pub human_goal: Option<String>,
     /// Completed task ids.
     pub completed: Vec<String>,
+    /// The robot's open question, when the episode asks (beyond the paper) and the operator has
+    /// not answered it yet.
+    pub question: Option<SimQuestion>,
+    /// Questions asked so far.
+    pub questions: usize,
+}
+
+/// A mode-2 question waiting for the operator (`--ask`, beyond the paper).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimQuestion {
+    /// Its number in the episode, from 1: the answer must name it (`question_id`).
+    pub id: usize,
+    /// The question in words.
+    pub text: String,
+    /// `confirm` ("Are you taking …?": answer yes or no) or `choose` (name one of `tasks`).
+    pub kind: &'static str,
+    /// The task ids it names.
+    pub tasks: Vec<String>,
+    /// When it was asked, simulated seconds.
+    pub asked_at: f64,
+    /// Until when it stays open, simulated seconds.
+    pub open_until: f64,
 }
 
 /// An episode's final metrics (the `done` event).
@@ -107,6 +129,8 @@ pub struct SimMetrics {
     pub avg_true_prob: f64,
     /// Share of steps whose most likely task was the true one.
     pub top1: f64,
+    /// Questions the robot asked.
+    pub questions: usize,
 }
 
 /// An episode's state.
@@ -166,6 +190,25 @@ pub enum StreamEvent {
     Executed,
     /// An episode frame.
     State(SimFrame),
+    /// The robot asks the operator about the human's target (sent once; frames carry it while
+    /// it is open).
+    SimQuestion {
+        /// The question.
+        question: SimQuestion,
+    },
+    /// The answer to a mode-2 question as it was read, or that none came in time.
+    SimAnswer {
+        /// The question's id.
+        question_id: usize,
+        /// What the operator said (`None`: no answer within the timeout).
+        answer: Option<String>,
+        /// How it was read: `taking`, `not_taking`, `dont_know` or `timeout`.
+        reading: &'static str,
+        /// The task the reading names.
+        task: Option<String>,
+        /// The read-back, to show and say.
+        text: String,
+    },
     /// The episode is over.
     Done(SimMetrics),
 }

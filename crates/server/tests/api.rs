@@ -641,3 +641,200 @@ fn a_spoken_yes_is_read_back_before_the_robot_relies_on_it() {
     let s = wait(&base, id, |s| s["status"] == "done");
     assert_eq!(s["outcome"]["legs"][1]["path"]["hypothesis"], json!([]));
 }
+
+/// Reads a stream until an event of `kind`, within `secs` seconds.
+fn until(
+    sock: &mut tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
+    kind: &str,
+    secs: u64,
+) -> Value {
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(secs) {
+        let ev = next_json(sock);
+        if ev["type"] == kind {
+            return ev;
+        }
+        assert_ne!(ev["type"], "done", "the episode ended before a {kind}");
+    }
+    panic!("no {kind} event in {secs} s");
+}
+
+/// The paper arena with a manual human standing at its start, between the person and the blue
+/// box: the belief stays split between them, and a free question pays at once.
+fn asking_episode(base: &str, ask: Value) -> u64 {
+    let (code, r) = post(
+        base,
+        "/api/sims",
+        json!({"layout": "paper-arena", "human": "manual", "policy": "proposed", "ask": ask}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    r["id"].as_u64().expect("id")
+}
+
+#[test]
+fn a_mode2_question_is_shown_answered_by_the_operator_and_read_back() {
+    let base = start(Stt::Browser);
+    let id = asking_episode(
+        &base,
+        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3}),
+    );
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    let qid = q["id"].as_u64().expect("id");
+    assert_eq!(qid, 1, "{q}");
+    let text = q["text"].as_str().expect("text");
+    assert!(text.ends_with('?'), "{text}");
+    let tasks: Vec<&str> = q["tasks"]
+        .as_array()
+        .expect("tasks")
+        .iter()
+        .map(|t| t.as_str().expect("id"))
+        .collect();
+    assert!(tasks.contains(&"blue-box"), "{q}");
+    // Frames carry the open question while it waits.
+    let frame = until(&mut sock, "state", 5);
+    assert_eq!(frame["question"]["id"], qid, "{frame}");
+    assert_eq!(frame["questions"], 1);
+    let before = frame["belief"]["blue-box"].as_f64().expect("p");
+    // An answer must name the open question: another id is refused, and so is a bad body.
+    let path = format!("/api/sims/{id}/answer");
+    let (code, r) = post(
+        &base,
+        &path,
+        json!({"question_id": 2, "text": "the blue box"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 409, "{r}");
+    let (code, _) = post(
+        &base,
+        &path,
+        json!({"question_id": 1, "text": "the blue box", "task": "blue-box"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    let (code, _) = post(
+        &base,
+        &path,
+        json!({"question_id": 1, "task": "nowhere"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    let (code, _) = post(
+        &base,
+        &path,
+        json!({"question_id": 1, "text": "the blue box"}),
+        None,
+    );
+    assert_eq!(code, 401, "answers need the token");
+    // The words are read by the dialogue layer and read back.
+    let (code, r) = post(
+        &base,
+        &path,
+        json!({"question_id": 1, "text": "I'm taking the blue box"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    assert_eq!(r["reading"], "taking", "{r}");
+    assert_eq!(r["task"], "blue-box", "{r}");
+    assert_eq!(r["text"], "Understood: you are taking the blue box.");
+    let ev = until(&mut sock, "sim_answer", 5);
+    assert_eq!(ev["question_id"], 1, "{ev}");
+    assert_eq!(ev["reading"], "taking", "{ev}");
+    // The answer is strong evidence: the belief moves to the blue box, and the question closes.
+    let frame = until(&mut sock, "state", 5);
+    assert!(frame["question"].is_null(), "{frame}");
+    let after = frame["belief"]["blue-box"].as_f64().expect("p");
+    assert!(after > 0.8 && after > before, "{before} → {after}");
+    // Answered once: the same answer again is refused.
+    let (code, _) = post(
+        &base,
+        &path,
+        json!({"question_id": 1, "task": "blue-box"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 409);
+    let st = get(&base, &format!("/api/sims/{id}"));
+    assert_eq!(st["state"]["questions"], 1, "{st}");
+}
+
+#[test]
+fn an_unclear_or_missing_mode2_answer_changes_nothing() {
+    let base = start(Stt::Browser);
+    // An unclear answer: read as "don't know", the belief is not moved by it.
+    let id = asking_episode(
+        &base,
+        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3}),
+    );
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    let (code, r) = post(
+        &base,
+        &format!("/api/sims/{id}/answer"),
+        json!({"question_id": q["id"], "text": "maybe the blue box or the person"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    assert_eq!(r["reading"], "dont_know", "{r}");
+    assert!(r["task"].is_null(), "{r}");
+    // No answer within the timeout: the question closes and the stream says so.
+    let id = asking_episode(
+        &base,
+        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3, "answer_timeout": 0.5}),
+    );
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    until(&mut sock, "sim_question", 10);
+    let ev = until(&mut sock, "sim_answer", 5);
+    assert_eq!(ev["reading"], "timeout", "{ev}");
+    assert!(ev["answer"].is_null(), "{ev}");
+    let (code, _) = post(
+        &base,
+        &format!("/api/sims/{id}/answer"),
+        json!({"question_id": 1, "text": "the blue box"}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 409, "a late answer is refused");
+    // Bad settings name the field.
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "paper-arena", "human": "manual", "policy": "proposed",
+               "ask": {"question_cost": -1.0}}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400);
+    assert!(r.to_string().contains("question_cost"), "{r}");
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "paper-arena", "human": "manual", "policy": "proposed",
+               "ask": {"answers": "simulated"}}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400, "{r}");
+}
+
+#[test]
+fn a_simulated_human_answers_the_robot_in_a_web_episode() {
+    let base = start(Stt::Browser);
+    let (code, r) = post(
+        &base,
+        "/api/sims",
+        json!({"layout": "paper-arena", "human": "ambiguous", "policy": "proposed",
+               "ask": {"question_cost": 0.0, "response_delay": 0.5, "min_dwell": 0.3,
+                       "answers": "simulated"}}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    let id = r["id"].as_u64().expect("id");
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    let q = until(&mut sock, "sim_question", 10);
+    let ev = until(&mut sock, "sim_answer", 5);
+    assert_eq!(ev["question_id"], q["question"]["id"], "{ev}");
+    assert!(
+        ["taking", "not_taking", "dont_know"].contains(&ev["reading"].as_str().unwrap_or("")),
+        "{ev}"
+    );
+    let done = until(&mut sock, "done", 40);
+    assert!(done["questions"].as_u64().expect("n") >= 1, "{done}");
+}

@@ -249,6 +249,21 @@ pub struct Asking {
     pub dont_know_while_undecided: bool,
     /// The human's speed factor while it answers (it slows down to talk), in (0, 1].
     pub slow: f64,
+    /// Who answers: the simulated human, or someone outside the world (the web page's operator)
+    /// through [`World::answer_question`].
+    pub answers: Answers,
+}
+
+/// Who answers the robot's questions in an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Answers {
+    /// The simulated human, after the response delay (`wrong` and `dont_know_while_undecided`
+    /// shape what it says).
+    #[default]
+    Simulated,
+    /// Whoever drives the world from outside: the question stays open until
+    /// [`World::answer_question`] or the rule's answer timeout.
+    Outside,
 }
 
 impl Default for Asking {
@@ -258,6 +273,7 @@ impl Default for Asking {
             wrong: 0.0,
             dont_know_while_undecided: false,
             slow: 0.5,
+            answers: Answers::Simulated,
         }
     }
 }
@@ -271,8 +287,9 @@ pub struct Asked {
     pub ask: Ask,
     /// The expected seconds it saves.
     pub saving: f64,
-    /// The simulated human's answer (given after the response delay).
-    pub reply: Reply,
+    /// The answer: the simulated human's (given after the response delay), or the outside
+    /// answer once it came; `None` while open or when it never came.
+    pub reply: Option<Reply>,
 }
 
 /// Who finished a task.
@@ -480,18 +497,71 @@ impl<'e> World<'e> {
                 &self.completed,
             );
             if let Verdict::Ask { ask, saving } = verdict {
-                let reply = self.simulated_reply(asking);
+                let reply = match asking.answers {
+                    Answers::Simulated => Some(self.simulated_reply(asking)),
+                    Answers::Outside => None,
+                };
                 self.asked.push(Asked {
                     t: self.t,
                     ask,
                     saving,
                     reply,
                 });
-                self.pending_reply = Some((self.t + asking.rule.response_delay, reply));
-                self.h_agent.limits.speed = self.ep.operator.limits.speed * asking.slow;
+                if let Some(reply) = reply {
+                    self.pending_reply = Some((self.t + asking.rule.response_delay, reply));
+                    self.h_agent.limits.speed = self.ep.operator.limits.speed * asking.slow;
+                }
             }
         }
         self.escalation = Some(esc);
+    }
+
+    /// The question waiting for an outside answer, numbered from 1 in the order asked: asked,
+    /// not yet answered and not timed out. Always `None` unless the episode's answers come from
+    /// outside ([`Answers::Outside`]).
+    pub fn open_question(&self) -> Option<(usize, Asked)> {
+        let esc = self.escalation.as_ref()?;
+        let last = self.asked.last()?;
+        (self.ep.asking?.answers == Answers::Outside && last.reply.is_none() && esc.is_open(self.t))
+            .then(|| (self.asked.len(), *last))
+    }
+
+    /// The outside answer to question `number` (as [`World::open_question`] numbers it): enters
+    /// it into the belief as the rule's strong observation. An answer to a question that is not
+    /// the open one (answered already, timed out, or never asked) is refused, so it can never be
+    /// taken for another question.
+    pub fn answer_question(&mut self, number: usize, reply: Reply) -> Result<(), SimError> {
+        match self.open_question() {
+            Some((open, _)) if open == number => {}
+            Some((open, _)) => {
+                return Err(SimError::Invalid {
+                    field: "question".into(),
+                    reason: format!("question {number} is not open (question {open} is)"),
+                })
+            }
+            None => {
+                return Err(SimError::Invalid {
+                    field: "question".into(),
+                    reason: format!("question {number} is not open (no question is)"),
+                })
+            }
+        }
+        let n = self.tasks.len();
+        if let Reply::Taking(i) | Reply::NotTaking(i) = reply {
+            if i >= n {
+                return Err(SimError::Invalid {
+                    field: "answer".into(),
+                    reason: format!("task {i} does not exist ({n} tasks)"),
+                });
+            }
+        }
+        if let Some(esc) = self.escalation.as_mut() {
+            esc.answer(reply, &mut self.belief);
+        }
+        if let Some(q) = self.asked.last_mut() {
+            q.reply = Some(reply);
+        }
+        Ok(())
     }
 
     /// What the simulated human says: the task its behaviour model does next (the real plan,
@@ -603,6 +673,11 @@ impl<'e> World<'e> {
             Some(g) => g,
             None => self.human.goal(),
         }
+    }
+
+    /// The questions asked so far, in order (empty unless the episode asks).
+    pub fn questions(&self) -> &[Asked] {
+        &self.asked
     }
 
     /// Finished tasks so far.

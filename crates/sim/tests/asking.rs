@@ -35,7 +35,7 @@ fn the_answer_is_the_humans_real_next_task_and_the_belief_follows_it() {
             let r = run_episode(&ep, Some(&mut rec));
             for q in &r.questions {
                 asked += 1;
-                let Reply::Taking(said) = q.reply else {
+                let Some(Reply::Taking(said)) = q.reply else {
                     panic!("{q:?}")
                 };
                 // The next task the human completes after the question is the one it named.
@@ -117,7 +117,7 @@ fn a_wrong_answer_is_followed_by_the_motion_cues_in_the_end() {
                 let Some(done) = r.completions.iter().find(|c| c.by.human() && c.time > q.t) else {
                     continue;
                 };
-                let Reply::Taking(said) = q.reply else {
+                let Some(Reply::Taking(said)) = q.reply else {
                     continue;
                 };
                 if said == done.task {
