@@ -523,7 +523,7 @@ impl<'e> World<'e> {
         let esc = self.escalation.as_ref()?;
         let last = self.asked.last()?;
         (self.ep.asking?.answers == Answers::Outside && last.reply.is_none() && esc.is_open(self.t))
-            .then(|| (self.asked.len(), *last))
+            .then_some((self.asked.len(), *last))
     }
 
     /// The outside answer to question `number` (as [`World::open_question`] numbers it): enters
