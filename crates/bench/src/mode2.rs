@@ -748,6 +748,80 @@ pub fn asking_table(runs: &[Run], methods: &[&str]) -> String {
     s
 }
 
+/// One point of the price-of-a-question sweep: an asking policy on one human pattern at one
+/// price, against the same policy not asking on the same episodes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// The question price, seconds.
+    pub price: f64,
+    /// The policy (without `+ask`).
+    pub policy: String,
+    /// The human pattern.
+    pub human: String,
+    /// Mean questions per episode.
+    pub questions: f64,
+    /// Mean completion time saved by asking, seconds (negative: asking was slower).
+    pub saved: f64,
+    /// Mean top-1 accuracy, asking.
+    pub top1: f64,
+    /// Mean top-1 accuracy, not asking.
+    pub top1_base: f64,
+}
+
+/// The sweep points of `runs` (one suite and human model, run at `price`): one per asking
+/// policy and human pattern.
+pub fn sweep_points(price: f64, runs: &[Run], methods: &[&str]) -> Vec<SweepPoint> {
+    let mean = |xs: Vec<f64>| xs.iter().sum::<f64>() / xs.len().max(1) as f64;
+    let mut out = Vec::new();
+    for m in methods.iter().filter(|m| m.ends_with("+ask")) {
+        let base = m.trim_end_matches("+ask");
+        for human in ["rational-a", "rational-b", "ambiguous"] {
+            let col = |p: &str, f: fn(&Run) -> f64| -> Vec<f64> {
+                runs.iter()
+                    .filter(|r| r.policy == p && r.human == human)
+                    .map(f)
+                    .collect()
+            };
+            out.push(SweepPoint {
+                price,
+                policy: base.to_string(),
+                human: human.to_string(),
+                questions: mean(col(m, |r| r.questions as f64)),
+                saved: mean(col(base, |r| r.time)) - mean(col(m, |r| r.time)),
+                top1: mean(col(m, |r| r.top1)),
+                top1_base: mean(col(base, |r| r.top1)),
+            });
+        }
+    }
+    out
+}
+
+/// The sweep as a markdown table, by policy, human and price.
+pub fn sweep_table(points: &[SweepPoint]) -> String {
+    let mut s = String::from(
+        "| policy | human | price | questions / episode | time saved | top-1, not asking | top-1, asking |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    let mut sorted: Vec<&SweepPoint> = points.iter().collect();
+    sorted.sort_by(|a, b| {
+        (&a.policy, &a.human)
+            .cmp(&(&b.policy, &b.human))
+            .then(a.price.total_cmp(&b.price))
+    });
+    for p in sorted {
+        s.push_str(&format!(
+            "| {} | {} | {} s | {:.2} | {:+.2} s | {:.1} % | {:.1} % |\n",
+            p.policy,
+            p.human,
+            p.price,
+            p.questions,
+            p.saved,
+            p.top1_base * 100.0,
+            p.top1 * 100.0
+        ));
+    }
+    s
+}
+
 /// One line per run: the header and rows of `mode2-runs.csv`.
 pub fn runs_csv(runs: &[Run]) -> String {
     let mut s = String::from(

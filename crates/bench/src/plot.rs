@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::mode1::{Row, SweepRow};
-use crate::mode2::Series;
+use crate::mode2::{Series, SweepPoint};
 use crate::BenchError;
 
 fn err<E: std::fmt::Display>(e: E) -> BenchError {
@@ -252,5 +252,82 @@ pub fn mode2_progress(path: &Path, series: &[(&str, Series)]) -> Result<(), Benc
             .draw()
             .map_err(err)?;
     }
+    root.present().map_err(err)
+}
+
+/// The price-of-a-question sweep: time saved by asking against questions per episode, one line
+/// per policy and human pattern through its prices (each point labelled with its price).
+pub fn ask_sweep(path: &Path, title: &str, points: &[SweepPoint]) -> Result<(), BenchError> {
+    let mut lines: Vec<(String, Vec<&SweepPoint>)> = Vec::new();
+    for p in points {
+        let key = format!("{} · {}", p.policy, p.human);
+        match lines.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, v)) => v.push(p),
+            None => lines.push((key, vec![p])),
+        }
+    }
+    for (_, v) in &mut lines {
+        v.sort_by(|a, b| a.price.total_cmp(&b.price));
+    }
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let x1 = points
+        .iter()
+        .map(|p| finite(p.questions))
+        .fold(0.0, f64::max);
+    let (y0, y1) = points
+        .iter()
+        .map(|p| finite(p.saved))
+        .fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let ypad = ((y1 - y0) * 0.15).max(0.05);
+    let root = SVGBackend::new(path, (760, 460)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..(x1 * 1.6).max(0.1), (y0 - ypad)..(y1 + ypad))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("questions per episode")
+        .y_desc("time saved by asking (s)")
+        .draw()
+        .map_err(err)?;
+    let palette = [
+        RGBColor(0x2e, 0x86, 0xab),
+        RGBColor(0x3b, 0xb2, 0x73),
+        RGBColor(0xe4, 0x57, 0x2e),
+        RGBColor(0x6a, 0x4c, 0x93),
+        RGBColor(0xf0, 0xa0, 0x30),
+        RGBColor(0x55, 0x55, 0x55),
+    ];
+    for (i, (key, v)) in lines.iter().enumerate() {
+        let colour = palette[i % palette.len()];
+        chart
+            .draw_series(LineSeries::new(
+                v.iter().map(|p| (finite(p.questions), finite(p.saved))),
+                colour.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(key.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2))
+            });
+        chart
+            .draw_series(v.iter().map(|p| {
+                EmptyElement::at((finite(p.questions), finite(p.saved)))
+                    + Circle::new((0, 0), 3, colour.filled())
+                    + Text::new(format!("{} s", p.price), (5, -14), ("sans-serif", 11))
+            }))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
     root.present().map_err(err)
 }

@@ -105,6 +105,17 @@ pub struct Mode2Args {
     /// (`proposed+ask`, `lookahead+ask`).
     #[command(flatten)]
     ask: crate::mode2::AskRuleArgs,
+    /// With --ask: also sweep the price of a question over these values (seconds,
+    /// comma-separated, e.g. 0,0.5,1,2,4), each run like --question-cost; a table of
+    /// questions against time saved per policy and human, and `mode2-ask-sweep-<suite>-<model>.svg`.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "S,S,…",
+        requires = "ask",
+        allow_negative_numbers = true
+    )]
+    ask_prices: Vec<f64>,
     #[command(flatten)]
     out: OutArgs,
 }
@@ -376,6 +387,11 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
         }),
         ..mode2::Options::default()
     };
+    if let Some(bad) = a.ask_prices.iter().find(|p| !(p.is_finite() && **p >= 0.0)) {
+        return Err(BadInput::msg(format!(
+            "--ask-prices: {bad} is not a price (seconds, 0 or more)"
+        )));
+    }
     let mut loaded = Vec::new();
     for &suite in &suites {
         loaded.push((
@@ -383,7 +399,26 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
             mode2::suite_layouts(suite, &a.layouts, a.random_seed).map_err(bench_error)?,
         ));
     }
-    let total: usize = loaded.iter().map(|(_, l)| mode2::episodes(l, &opts)).sum();
+    let sweep_opts = |price: f64| mode2::Options {
+        ceiling: false,
+        asking: opts.asking.map(|k| coplan_sim::Asking {
+            rule: coplan_core::escalate::EscalationParams {
+                question_cost: price,
+                ..k.rule
+            },
+            ..k
+        }),
+        ..opts.clone()
+    };
+    let per_price: usize = loaded
+        .iter()
+        .map(|(_, l)| mode2::episodes(l, &sweep_opts(0.0)))
+        .sum();
+    let total: usize = loaded
+        .iter()
+        .map(|(_, l)| mode2::episodes(l, &opts))
+        .sum::<usize>()
+        + per_price * a.ask_prices.len();
     let pb = Progress::new("bench mode2", "episodes", total, a.out.quiet);
     let names = opts.method_names();
     let policies: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -392,6 +427,7 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
     let mut all_ceilings = Vec::new();
     let mut figures = Vec::new();
     let mut summaries = Vec::new();
+    let mut sweeps = Vec::new();
     for (suite, layouts) in &loaded {
         let (runs, ceilings) =
             mode2::run_suite(suite.name(), layouts, &opts, jobs(a.out.jobs), || pb.inc())
@@ -436,6 +472,33 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
                     mode2::asking_table(&rs, &policies)
                 ));
             }
+            if !a.ask_prices.is_empty() {
+                let mut points = Vec::new();
+                for &price in &a.ask_prices {
+                    let (runs, _) = mode2::run_suite(
+                        suite.name(),
+                        layouts,
+                        &sweep_opts(price),
+                        jobs(a.out.jobs),
+                        || pb.inc(),
+                    )
+                    .map_err(BadInput::wrap)?;
+                    let rs: Vec<mode2::Run> =
+                        runs.into_iter().filter(|r| r.human_model == m).collect();
+                    points.extend(mode2::sweep_points(price, &rs, &policies));
+                }
+                md.push_str(&format!(
+                    "### Price of a question (beyond the paper; response delay {} s, min dwell {} s)\n\n{}\n",
+                    opts.asking.map_or(0.0, |k| k.rule.response_delay),
+                    opts.asking.map_or(0.0, |k| k.rule.min_dwell),
+                    mode2::sweep_table(&points)
+                ));
+                sweeps.push((
+                    format!("mode2-ask-sweep-{}-{m}.svg", suite.name()),
+                    format!("price of a question: {} suite, {m} human", suite.name()),
+                    points,
+                ));
+            }
             summaries.push(mode2::summary(suite.name(), m, &rs, &cs, &policies));
             figures.push((
                 format!("mode2-progress-{}-{m}.svg", suite.name()),
@@ -467,11 +530,15 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
                 "groups": summaries,
                 "runs": "mode2-runs.csv",
                 "ceilings": "mode2-ceilings.csv",
+                "ask_sweep": sweeps.iter().map(|(_, title, points)| json!({"figure": title, "points": points})).collect::<Vec<_>>(),
             }),
         )?;
         write(dir, "mode2.md", &md)?;
         for (name, series) in &figures {
             plot::mode2_progress(&dir.join(name), series).map_err(anyhow::Error::new)?;
+        }
+        for (name, title, points) in &sweeps {
+            plot::ask_sweep(&dir.join(name), title, points).map_err(anyhow::Error::new)?;
         }
     }
     Ok(())

@@ -267,3 +267,68 @@ fn bad_bench_input_is_named() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent"));
 }
+
+#[test]
+fn ask_price_sweep_tables_plots_and_prices_out_questions() {
+    let out = tmp("m2-ask-sweep");
+    let o = coplan()
+        .args([
+            "bench",
+            "mode2",
+            "--no-ceiling",
+            "--ask",
+            "--ask-min-dwell",
+            "0.3",
+            "--response-delay",
+            "0",
+            "--ask-prices",
+            "0,1000",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Price of a question"));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
+            .expect("json");
+    let points = v["mode2"]["ask_sweep"][0]["points"]
+        .as_array()
+        .expect("points");
+    // Two asking policies × three humans × two prices.
+    assert_eq!(points.len(), 12, "{points:?}");
+    let at = |price: f64| -> Vec<&Value> {
+        points
+            .iter()
+            .filter(|p| p["price"].as_f64() == Some(price))
+            .collect()
+    };
+    // Free questions are asked somewhere; at a prohibitive price none is, and nothing changes.
+    assert!(
+        at(0.0)
+            .iter()
+            .any(|p| p["questions"].as_f64().expect("q") > 0.0),
+        "{points:?}"
+    );
+    for p in at(1000.0) {
+        assert_eq!(p["questions"], 0.0, "{p}");
+        assert!(p["saved"].as_f64().expect("saved").abs() < 1e-9, "{p}");
+        assert_eq!(p["top1"], p["top1_base"], "{p}");
+    }
+    let svg =
+        std::fs::read_to_string(out.join("mode2-ask-sweep-shipped-omniscient.svg")).expect("plot");
+    assert!(svg.contains("<svg") && svg.contains("questions per episode"));
+    let o = coplan()
+        .args(["bench", "mode2", "--ask", "--ask-prices", "1,-2"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--ask-prices"));
+    let o = coplan()
+        .args(["bench", "mode2", "--ask-prices", "1"])
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2), "--ask-prices needs --ask");
+}

@@ -642,26 +642,84 @@ function noteCompletions(st) {
   }
 }
 
+// ---------- mode-2 questions (beyond the paper) ----------
+// A question is spoken and shown with its answer buttons; the answer names the question's id,
+// so a late click can never answer the next one. What the robot understood is shown and said.
+const taskName = (id) => { const n = id.replace(/[-_]/g, " "); return n.startsWith("the ") ? n : "the " + n; };
+function showSimQuestion(q) {
+  if (state.simQuestion && state.simQuestion.id === q.id) return;
+  state.simQuestion = q;
+  $("sim-question-text").textContent = q.text;
+  const box = $("sim-question-buttons"); box.innerHTML = "";
+  const operator = state.simAnswers === "operator";
+  const add = (label, body) => {
+    const b = document.createElement("button"); b.type = "button"; b.textContent = label;
+    b.addEventListener("click", () => answerSim(body));
+    box.appendChild(b);
+  };
+  if (operator) {
+    if (q.kind === "confirm") { add("Yes", { text: "yes" }); add("No", { text: "no" }); }
+    else for (const t of q.tasks) add(taskName(t), { task: t });
+    add("I don't know", { text: "I don't know" });
+  }
+  $("sim-say").hidden = !operator;
+  $("sim-question").hidden = false;
+  const li = document.createElement("li"); li.textContent = `${q.asked_at.toFixed(1)} s, robot: ${q.text}`;
+  $("sim-dialogue").appendChild(li);
+  speak(q.text);
+}
+function closeSimQuestion() { state.simQuestion = null; $("sim-question").hidden = true; $("sim-answer-text").value = ""; }
+async function answerSim(body) {
+  const q = state.simQuestion;
+  if (!q || state.sim === null) return;
+  try { await api("POST", `/api/sims/${state.sim}/answer`, { question_id: q.id, ...body }); }
+  catch (e) { const li = document.createElement("li"); li.textContent = "not taken: " + e.message; $("sim-dialogue").appendChild(li); }
+}
+$("sim-say").addEventListener("submit", (e) => {
+  e.preventDefault();
+  const text = $("sim-answer-text").value.trim();
+  if (text) answerSim({ text });
+});
+function noteSimAnswer(ev) {
+  if (state.simQuestion && state.simQuestion.id === ev.question_id) closeSimQuestion();
+  const li = document.createElement("li");
+  li.textContent = (ev.answer === null ? "(no answer)" : `"${ev.answer}"`) + ` → ${ev.text}`;
+  li.className = "reading " + ev.reading;
+  $("sim-dialogue").appendChild(li);
+  speak(ev.text);
+}
+
 $("start-sim").addEventListener("click", async () => {
   // One episode at a time: Start is off until this one ends, and an old stream is closed.
   if (state.simWs) { state.simWs.close(); state.simWs = null; }
   $("start-sim").disabled = true;
   state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
   state.simState = null; state.sim = null; state.timeline = [];
+  closeSimQuestion(); $("sim-dialogue").innerHTML = "";
+  state.simAnswers = $("human").value === "manual" ? "operator" : $("sim-answers").value;
+  const req = { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value };
+  if ($("sim-ask").checked)
+    req.ask = { answers: state.simAnswers, question_cost: +$("sim-question-cost").value, response_delay: +$("sim-response-delay").value };
   try {
-    const r = await api("POST", "/api/sims", { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value });
+    const r = await api("POST", "/api/sims", req);
     state.sim = r.id;
     state.simWs = await connect(`/api/sims/${r.id}/ws`, (ev) => {
       if (r.id !== state.sim) return;
       if (ev.type === "done" || ev.type === "closed" || (ev.type === "snapshot" && ev.state.status !== "running"))
         $("start-sim").disabled = false;
+      if (ev.type === "sim_question") showSimQuestion(ev.question);
+      if (ev.type === "sim_answer") noteSimAnswer(ev);
+      if (ev.type === "snapshot" && ev.state.state && ev.state.state.question) showSimQuestion(ev.state.state.question);
+      if (ev.type === "state" && !ev.question && state.simQuestion && state.simAnswers === "operator") closeSimQuestion();
       if (ev.type === "state") { state.simState = ev; drawBars(ev); noteCompletions(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
       if (ev.type === "done") {
         const by = (w) => (state.timeline || []).filter((e) => e.by === w).map((e) => e.task).join(", ") || "none";
         $("sim-status").textContent = `Finished in ${ev.completion_time.toFixed(1)} s${ev.timed_out ? " (time limit)" : ""}. ` +
           `Robot: ${by("robot")}; human: ${by("human")}; together: ${by("both")}. ` +
           `Distances: human ${ev.human_distance.toFixed(1)} m, robot ${(ev.total_distance - ev.human_distance).toFixed(1)} m. ` +
-          `Intent read right ${(ev.top1 * 100).toFixed(0)} % of the time.`;
+          `Intent read right ${(ev.top1 * 100).toFixed(0)} % of the time.` +
+          (ev.questions ? ` The robot asked ${ev.questions} question${ev.questions > 1 ? "s" : ""}.` : "");
+        closeSimQuestion();
       }
     });
   } catch (e) { $("sim-status").textContent = "error: " + e.message; $("start-sim").disabled = false; }

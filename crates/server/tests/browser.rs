@@ -754,3 +754,86 @@ fn recorded_sessions_replay_on_the_map() {
         "script errors"
     );
 }
+
+/// Beyond the paper: in the cooperation view the robot asks which task the human takes; the
+/// question is spoken and shown with answer buttons, the operator answers, and the page shows
+/// and says how the answer was read.
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn the_cooperation_view_asks_speaks_and_reads_the_answer_back() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    // What the page says aloud, whatever voice the browser has.
+    d.js("window.spokenTexts = []; speechSynthesis.speak = (u) => window.spokenTexts.push(u.text); return true;");
+    d.js("document.getElementById('tab-coop').click();
+          document.getElementById('layout').value = 'paper-arena';
+          document.getElementById('human').value = 'manual';
+          document.getElementById('sim-ask').checked = true;
+          document.getElementById('sim-question-cost').value = '0';
+          document.getElementById('sim-response-delay').value = '0';
+          document.getElementById('start-sim').click(); return true;");
+    // The human stands between the person and the blue box: the robot asks.
+    d.wait_js(
+        "return !document.getElementById('sim-question').hidden",
+        "the robot's question",
+    );
+    let text = d.js("return document.getElementById('sim-question-text').textContent");
+    let text = text.as_str().expect("text").to_string();
+    assert!(
+        text.ends_with('?') && text.contains("the blue box"),
+        "{text}"
+    );
+    let buttons = d.js("return Array.from(document.querySelectorAll('#sim-question-buttons button')).map(b => b.textContent)");
+    let buttons: Vec<&str> = buttons
+        .as_array()
+        .expect("buttons")
+        .iter()
+        .map(|b| b.as_str().expect("label"))
+        .collect();
+    assert!(buttons.len() >= 3, "{buttons:?}");
+    assert!(buttons.contains(&"I don't know"), "{buttons:?}");
+    assert!(
+        buttons.contains(&"the blue box") || buttons.contains(&"Yes"),
+        "{buttons:?}"
+    );
+    assert_eq!(
+        d.js("return window.spokenTexts.includes(document.getElementById('sim-question-text').textContent)"),
+        json!(true),
+        "the question is spoken"
+    );
+    // The operator answers in words; the page shows and says what the robot understood.
+    let input = d.element("#sim-answer-text");
+    d.call(
+        "POST",
+        &format!("/element/{input}/value"),
+        Some(json!({"text": "I am taking the blue box"})),
+    );
+    d.js("document.querySelector('#sim-say button').click(); return true;");
+    let heard = "Understood: you are taking the blue box.";
+    d.wait_js(
+        &format!("return document.getElementById('sim-dialogue').textContent.includes({heard:?})"),
+        "the read-back",
+    );
+    assert_eq!(
+        d.js("return document.getElementById('sim-question').hidden"),
+        json!(true),
+        "the answered question closes"
+    );
+    assert_eq!(
+        d.js(&format!("return window.spokenTexts.includes({heard:?})")),
+        json!(true),
+        "the read-back is spoken"
+    );
+    // The belief follows the answer: the blue box's bar says it is the most likely task.
+    d.wait_js(
+        "return Array.from(document.querySelectorAll('#bars .bar')).some(r => r.textContent.startsWith('blue-box') && r.textContent.includes('most likely'))",
+        "the belief on the blue box",
+    );
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
+}
