@@ -5,6 +5,7 @@
 //! method here, so the offline rule-based backend and any OpenAI-compatible endpoint are
 //! interchangeable.
 
+use coplan_core::escalate::{Ask, Reply as IntentReply};
 use coplan_core::{Answer, Scene};
 use serde::{Deserialize, Serialize};
 
@@ -178,6 +179,21 @@ pub trait LanguageModel {
         objects: &[usize],
         scene: &Scene,
     ) -> Result<Vec<Reading>, DialogueError>;
+
+    /// Reads the answer to a mode-2 question (beyond the paper) about which task the human is
+    /// taking, the tasks named by `ids`. The default is the offline reader
+    /// ([`crate::intent_question::read_reply`]); a backend may read it otherwise, under the same
+    /// rule: only a clear answer naming one task (or yes/no to a confirmation) counts, anything
+    /// else is "don't know".
+    fn interpret_intent(
+        &mut self,
+        ask: Ask,
+        _question: &str,
+        answer: &str,
+        ids: &[String],
+    ) -> Result<IntentReply, DialogueError> {
+        Ok(crate::intent_question::read_reply(ask, answer, ids))
+    }
 
     /// Usage so far.
     fn usage(&self) -> Usage;

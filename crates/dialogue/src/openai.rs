@@ -14,6 +14,7 @@
 
 use std::time::Duration;
 
+use coplan_core::escalate::{Ask, Reply as IntentReply};
 use coplan_core::{Answer, Scene};
 
 use crate::backend::{ChoiceReading, Reading};
@@ -479,6 +480,63 @@ impl LanguageModel for OpenAi {
                 other => return Err(format!("unknown tool `{other}`")),
             };
             Ok(Grounding { priors, tool })
+        })
+    }
+
+    fn interpret_intent(
+        &mut self,
+        ask: Ask,
+        question: &str,
+        answer: &str,
+        ids: &[String],
+    ) -> Result<IntentReply, DialogueError> {
+        let mut options: Vec<String> = ids.to_vec();
+        options.push("none".into());
+        let schema = json!({"type": "object", "additionalProperties": false,
+            "required": ["reading", "task", "hedged"],
+            "properties": {
+                "reading": {"type": "string", "enum": ["taking", "not_taking", "dont_know"]},
+                "task": {"type": "string", "enum": options},
+                "hedged": {"type": "boolean"}}});
+        let user = format!(
+            "The robot asked the human working beside it: {question:?}\nThe human answered: \
+             {answer:?}\nTask ids: {ids:?}.\n\
+             `reading` is `taking` when the answer clearly names the one task the human is \
+             taking (or says yes to the task a yes/no question names), `not_taking` when it \
+             says no to the task a yes/no question names, else `dont_know` (no task, two tasks, \
+             a hedge, a task that is not listed). `task` is the task id the reading is about, \
+             `none` for `dont_know`. Only the human's last correction counts. `hedged` is true \
+             when the human sounds unsure (\"I think\", \"maybe\")."
+        );
+        let confirm = match ask {
+            Ask::Confirm(a) => Some(a),
+            Ask::Choose(..) => None,
+        };
+        self.structured(user, "intent_answer", schema, |v| {
+            let reading = v["reading"].as_str().ok_or("`reading` is not a string")?;
+            let task = v["task"].as_str().ok_or("`task` is not a string")?;
+            let hedged = v["hedged"].as_bool().ok_or("`hedged` is not a boolean")?;
+            let index = || {
+                ids.iter()
+                    .position(|x| x == task)
+                    .ok_or(format!("`{task}` is not a task id"))
+            };
+            Ok(match reading {
+                // An unsure answer is not used: it is evidence, and unclear evidence is none.
+                _ if hedged => IntentReply::DontKnow,
+                "taking" => IntentReply::Taking(index()?),
+                "not_taking" => {
+                    let i = index()?;
+                    if confirm != Some(i) {
+                        return Err(format!(
+                            "`not_taking` is only an answer about the task a yes/no question names, not `{task}`"
+                        ));
+                    }
+                    IntentReply::NotTaking(i)
+                }
+                "dont_know" => IntentReply::DontKnow,
+                other => return Err(format!("`reading` {other:?} is not one of the three")),
+            })
         })
     }
 

@@ -474,3 +474,56 @@ fn a_server_without_json_schema_gets_plain_json_mode() {
     assert!(seen[1]["messages"].to_string().contains("JSON schema"));
     assert_eq!(seen[2]["response_format"]["type"], "json_object");
 }
+
+/// Mode 2 (beyond the paper): the answer to "which task are you taking?" read by the model,
+/// under the offline reader's rule (a hedge or a reading about an unnamed task does not count).
+#[test]
+fn mode2_answers_are_read_by_the_model_under_the_strict_rule() {
+    use coplan_core::escalate::{Ask, Reply as IntentReply};
+    let ids: Vec<String> = ["black-box", "blue-box", "person"]
+        .map(String::from)
+        .to_vec();
+    let q = "Which one are you taking: the blue box or the person?";
+    let taking = json!({"reading": "taking", "task": "blue-box", "hedged": false});
+    let hedged = json!({"reading": "taking", "task": "blue-box", "hedged": true});
+    // "not taking" is only about the task a yes/no question names: one repair turn, then fixed.
+    let wrong = json!({"reading": "not_taking", "task": "person", "hedged": false});
+    let unknown = json!({"reading": "dont_know", "task": "none", "hedged": false});
+    let (base, seen) = serve(vec![
+        ok(&taking, 1, 1),
+        ok(&hedged, 1, 1),
+        ok(&wrong, 1, 1),
+        ok(&unknown, 1, 1),
+    ]);
+    let mut m = client(&base);
+    let ask = Ask::Choose(1, 2);
+    assert_eq!(
+        m.interpret_intent(ask, q, "the blue one", &ids)
+            .expect("reads"),
+        IntentReply::Taking(1)
+    );
+    assert_eq!(
+        m.interpret_intent(ask, q, "I think the blue one", &ids)
+            .expect("reads"),
+        IntentReply::DontKnow
+    );
+    assert_eq!(
+        m.interpret_intent(ask, q, "not the person", &ids)
+            .expect("reads after a repair"),
+        IntentReply::DontKnow
+    );
+    let seen = seen.lock().expect("lock");
+    assert!(seen[0]["messages"]
+        .to_string()
+        .contains("blue box or the person"));
+    assert!(seen[3]["messages"]
+        .to_string()
+        .contains("only an answer about the task a yes/no question names"));
+    // The offline backend reads with the lexicon.
+    let mut off = coplan_dialogue::Offline::new();
+    assert_eq!(
+        off.interpret_intent(Ask::Confirm(1), "Are you taking the blue box?", "yes", &ids)
+            .expect("reads"),
+        IntentReply::Taking(1)
+    );
+}

@@ -459,7 +459,26 @@ impl PlannerCore {
             m.question = None;
             return None;
         }
-        let reply = coplan_dialogue::intent_question::read_reply(ask, text, &m.ids);
+        // The planner's language backend reads it (the offline one by default); while a mode-1
+        // session holds the backend, the offline reader does. A backend that fails reads as
+        // "don't know": an answer is evidence, and none is used rather than a guess.
+        let question = coplan_dialogue::intent_question::ask_text(ask, &m.ids);
+        let mut failed = None;
+        let reply = match self
+            .model
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_mut()
+        {
+            Some(model) => match model.interpret_intent(ask, &question, text, &m.ids) {
+                Ok(r) => r,
+                Err(e) => {
+                    failed = Some(e.to_string());
+                    Reply::DontKnow
+                }
+            },
+            None => coplan_dialogue::intent_question::read_reply(ask, text, &m.ids),
+        };
         esc.answer(reply, &mut m.belief);
         m.question = None;
         let reading = match reply {
@@ -467,10 +486,17 @@ impl PlannerCore {
             Reply::NotTaking(i) => format!("not taking {}", m.ids[i]),
             Reply::DontKnow => "not clear: nothing changes".to_string(),
         };
-        Some(vec![status(PlannerEvent::IntentAnswer {
+        let mut out = Vec::new();
+        if let Some(e) = failed {
+            out.push(status(PlannerEvent::error(format!(
+                "the language backend could not read the answer, so it changes nothing: {e}"
+            ))));
+        }
+        out.push(status(PlannerEvent::IntentAnswer {
             answer: text.to_string(),
             reading,
-        })])
+        }));
+        Some(out)
     }
 
     fn scene_update(&mut self, text: &str) -> Vec<Output> {
