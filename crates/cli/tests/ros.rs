@@ -29,12 +29,38 @@ use common::root;
 /// Inside the namespace: true (run the body). Outside: re-runs this one test inside a fresh
 /// namespace, asserts it passed, and returns false.
 fn in_netns(test: &str) -> bool {
+    netns(test, false)
+}
+
+/// [`in_netns`] in a namespace with nothing but `lo`, and
+/// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` (`scripts/netns-run --lo-only`): the nodes must
+/// pick the loopback carrier (Cyclone DDS) by themselves.
+fn in_netns_lo_only(test: &str, module: &str) -> bool {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module(module);
+        require_libddsc();
+    }
+    netns(test, true)
+}
+
+/// Cyclone DDS 0.10's library, which the loopback carrier loads at run time.
+fn require_libddsc() {
+    if let Err(e) = coplan_ros::cyclone::available() {
+        panic!("{e} (scripts/test installs it)");
+    }
+}
+
+fn netns(test: &str, lo_only: bool) -> bool {
     if std::env::var("COPLAN_NETNS").as_deref() == Ok("1") {
         return true;
     }
     require_netns();
     let exe = std::env::current_exe().expect("test binary path");
-    let out = Command::new(root().join("scripts/netns-run"))
+    let mut cmd = Command::new(root().join("scripts/netns-run"));
+    if lo_only {
+        cmd.arg("--lo-only");
+    }
+    let out = cmd
         .arg(exe)
         .args([
             test,
@@ -804,6 +830,32 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
     ) {
         return;
     }
+    rclpy_first_mission("25");
+}
+
+/// The "done means": on a host with only `lo` and
+/// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`, an rclpy node completes the paper's first
+/// mission, sees our nodes by name, and its default-QoS publishers are matched (the nodes
+/// choose the Cyclone DDS carrier themselves).
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_an_rclpy_operator_flies_the_first_mission_and_sees_our_nodes() {
+    if !in_netns_lo_only(
+        "on_loopback_only_an_rclpy_operator_flies_the_first_mission_and_sees_our_nodes",
+        "rclpy",
+    ) {
+        return;
+    }
+    assert_eq!(
+        std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").as_deref(),
+        Ok("LOCALHOST")
+    );
+    rclpy_first_mission("28");
+}
+
+/// The paper's first mission from `rclpy_peer.py mission` on domain `d`, checked against the
+/// library's session.
+fn rclpy_first_mission(d: &str) {
     let (turns, want) = first_mission_oracle();
     let table: serde_json::Map<String, Value> = turns
         .iter()
@@ -811,7 +863,6 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
         .collect();
     let answers = std::env::temp_dir().join("coplan-rclpy-answers.json");
     std::fs::write(&answers, Value::Object(table).to_string()).unwrap();
-    let d = "25";
     let scene = path("examples/scenes/paper-arena.json");
     let layout = path("examples/layouts/paper-arena.json");
     let answers = answers.display().to_string();

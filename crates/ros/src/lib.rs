@@ -11,6 +11,7 @@
 //! the table of every topic and how to connect Gazebo or a flight controller.
 
 pub mod config;
+pub mod cyclone;
 pub mod events;
 pub mod latency;
 pub mod msg;

@@ -1050,8 +1050,9 @@ pub fn run_planner(
         }
     };
     eprintln!(
-        "coplan ros planner: domain {}, mode 1 {}, mode 2 {}",
+        "coplan ros planner: domain {} on {}, mode 1 {}, mode 2 {}",
         config.domain,
+        ros.carrier_name(),
         if core.scene.is_some() {
             "ready"
         } else {

@@ -422,10 +422,11 @@ pub fn run_sim(
         }
     };
     eprintln!(
-        "coplan ros sim: layout {}, {} tasks, domain {}",
+        "coplan ros sim: layout {}, {} tasks, domain {} on {}",
         options.layout.name,
         options.layout.tasks.len(),
-        config.domain
+        config.domain,
+        ros.carrier_name()
     );
     let endpoints: [&dyn QosCheck; 9] = [
         &goal,

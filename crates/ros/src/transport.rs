@@ -23,6 +23,12 @@
 //! they do not delay the announcement of the endpoints the loop needs first. Incompatible-QoS reports of either side are kept for the
 //! node's status topic, except the companion pair's expected durability mismatch.
 //! Every sample carries its source timestamp (the wall clock at publication).
+//!
+//! Two carriers move the bytes ([`Carrier`]): RustDDS, and Cyclone DDS's C library
+//! ([`crate::cyclone`]) where RustDDS cannot connect — `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`
+//! or `OFF`, `ROS_LOCALHOST_ONLY=1`, or a host whose only interface is `lo` (RustDDS drops
+//! loopback by design). Topic names, type names, QoS, the CDR layouts, the companion readers
+//! and the node graph are the same on both.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -39,23 +45,22 @@ use rustdds::{
 };
 use serde::de::DeserializeOwned;
 
-use crate::config::{Durability, Reliability, RosConfig, TopicKey};
+use crate::config::{Durability, Reliability, RosConfig, TopicKey, TopicQos};
+use crate::cyclone;
 use crate::msg::{Gid, Log, NodeEntitiesInfo, ParticipantEntitiesInfo, RosType, Time};
 use crate::RosError;
 
 /// A DDS participant on the configured domain, holding one ROS node.
 pub struct Ros {
-    participant: DomainParticipant,
-    publisher: rustdds::Publisher,
-    subscriber: rustdds::Subscriber,
+    carrier: Dds,
     config: RosConfig,
     /// The node's namespace and name, as the ROS graph shows them.
     node: (String, String),
     /// Its logger on `/rosout`: the full name with dots (`coplan.planner`).
     logger: String,
     /// Every reader and writer made, for the node graph.
-    readers: Vec<GUID>,
-    writers: Vec<GUID>,
+    readers: Vec<[u8; 16]>,
+    writers: Vec<[u8; 16]>,
     rosout: Option<Pub<Log>>,
     discovery: Option<Pub<ParticipantEntitiesInfo>>,
     /// Companion readers still to create (see the module notes), in subscription order.
@@ -63,7 +68,178 @@ pub struct Ros {
 }
 
 /// Creates one companion reader and hands it to its subscription; returns its GUID.
-type Companion = Box<dyn FnOnce(&rustdds::Subscriber) -> Result<GUID, RosError>>;
+type Companion = Box<dyn FnOnce(&Dds) -> Result<[u8; 16], RosError>>;
+
+/// Which DDS implementation carries the bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Carrier {
+    /// RustDDS (pure Rust; needs a non-loopback interface).
+    RustDds,
+    /// Cyclone DDS's C library, loaded at run time, on `lo` only; `peers`: localhost is a
+    /// discovery peer (`false`: discovery off, as ROS's `OFF`).
+    CycloneLocalhost {
+        /// Whether localhost participants are discovered.
+        peers: bool,
+    },
+    /// Cyclone DDS with its default configuration (multicast on the default interface).
+    Cyclone,
+}
+
+impl Carrier {
+    /// The carrier ROS's environment asks for: `COPLAN_DDS` (`rustdds`, `cyclone`) first, then
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE` (`LOCALHOST`, `OFF`; `SUBNET` and `SYSTEM_DEFAULT` are
+    /// the default) and the older `ROS_LOCALHOST_ONLY=1`; by default RustDDS, unless the host
+    /// has no interface but `lo` up (then Cyclone on `lo`, the only thing that can connect).
+    pub fn from_env(var: impl Fn(&str) -> Option<String>) -> Result<Carrier, RosError> {
+        let range = var("ROS_AUTOMATIC_DISCOVERY_RANGE").map(|v| v.trim().to_uppercase());
+        let localhost = match range.as_deref() {
+            Some("LOCALHOST") => Some(true),
+            Some("OFF") => Some(false),
+            Some("SUBNET") | Some("SYSTEM_DEFAULT") | Some("") | None => {
+                (var("ROS_LOCALHOST_ONLY").as_deref() == Some("1")).then_some(true)
+            }
+            Some(other) => {
+                return Err(RosError::Config {
+                    field: "ROS_AUTOMATIC_DISCOVERY_RANGE".into(),
+                    reason: format!("`{other}`: expected SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT"),
+                })
+            }
+        };
+        match var("COPLAN_DDS").as_deref().map(str::trim) {
+            Some("cyclone") => Ok(match localhost {
+                Some(peers) => Carrier::CycloneLocalhost { peers },
+                None => Carrier::Cyclone,
+            }),
+            Some("rustdds") => match localhost {
+                Some(_) => Err(RosError::Config {
+                    field: "COPLAN_DDS".into(),
+                    reason: "rustdds cannot use loopback (ROS_AUTOMATIC_DISCOVERY_RANGE / \
+                             ROS_LOCALHOST_ONLY ask for it): use cyclone"
+                        .into(),
+                }),
+                None => Ok(Carrier::RustDds),
+            },
+            Some("") | None => Ok(match localhost {
+                Some(peers) => Carrier::CycloneLocalhost { peers },
+                None if only_loopback() => Carrier::CycloneLocalhost { peers: true },
+                None => Carrier::RustDds,
+            }),
+            Some(other) => Err(RosError::Config {
+                field: "COPLAN_DDS".into(),
+                reason: format!("`{other}`: expected rustdds or cyclone"),
+            }),
+        }
+    }
+
+    /// Its name in status events and errors.
+    pub fn name(self) -> &'static str {
+        match self {
+            Carrier::RustDds => "rustdds",
+            Carrier::CycloneLocalhost { .. } | Carrier::Cyclone => "cyclone",
+        }
+    }
+}
+
+/// Whether every interface that is up is a loopback one (Linux: `/sys/class/net`); `false`
+/// where that cannot be read.
+fn only_loopback() -> bool {
+    let Ok(dir) = std::fs::read_dir("/sys/class/net") else {
+        return false;
+    };
+    let mut any = false;
+    for e in dir.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let flags = std::fs::read_to_string(e.path().join("flags")).unwrap_or_default();
+        let flags = u32::from_str_radix(flags.trim().trim_start_matches("0x"), 16).unwrap_or(0);
+        // IFF_UP = 0x1, IFF_LOOPBACK = 0x8.
+        if flags & 0x1 != 0 && flags & 0x8 == 0 && name != "lo" {
+            any = true;
+        }
+    }
+    !any
+}
+
+/// The participant of one carrier, with what it needs to make endpoints.
+enum Dds {
+    RustDds {
+        participant: DomainParticipant,
+        publisher: rustdds::Publisher,
+        subscriber: rustdds::Subscriber,
+        /// Each topic is created once; its readers and writers share it.
+        topics: RefCell<BTreeMap<String, rustdds::Topic>>,
+    },
+    Cyclone(cyclone::Participant),
+}
+
+impl Dds {
+    /// The RustDDS topic `dds_name` of `M`, created on first use with `qos`.
+    fn rustdds_topic<M: RosType>(
+        participant: &DomainParticipant,
+        topics: &RefCell<BTreeMap<String, rustdds::Topic>>,
+        dds_name: &str,
+        ros_name: &str,
+        qos: &rustdds::QosPolicies,
+    ) -> Result<rustdds::Topic, RosError> {
+        if let Some(t) = topics.borrow().get(dds_name) {
+            return Ok(t.clone());
+        }
+        let t = participant
+            .create_topic(
+                dds_name.to_string(),
+                M::type_name().dds_msg_type(),
+                qos,
+                TopicKind::NoKey,
+            )
+            .map_err(|e| RosError::dds(format!("creating topic {ros_name}"), e))?;
+        topics.borrow_mut().insert(dds_name.to_string(), t.clone());
+        Ok(t)
+    }
+}
+
+/// A topic's QoS for Cyclone.
+fn cyclone_qos(t: &TopicQos, lifespan_ns: Option<i64>) -> cyclone::Qos {
+    cyclone::Qos {
+        reliable: t.reliability == Reliability::Reliable,
+        transient_local: t.durability == Durability::TransientLocal,
+        depth: t.depth,
+        lifespan_ns,
+    }
+}
+
+/// A topic's QoS as a status event describes it.
+fn describe(t: &TopicQos) -> String {
+    format!(
+        "reliability {:?}, durability {:?}",
+        t.reliability, t.durability
+    )
+}
+
+/// The CDR encoding of `m` with its little-endian encapsulation header.
+fn cdr<M: serde::Serialize>(m: &M) -> Result<Vec<u8>, String> {
+    let mut out = vec![0, 1, 0, 0];
+    out.extend(cdr_encoding::to_vec::<_, byteorder::LittleEndian>(m).map_err(|e| e.to_string())?);
+    Ok(out)
+}
+
+/// Decodes a CDR sample with its encapsulation header (either byte order).
+fn from_cdr<M: DeserializeOwned>(b: &[u8]) -> Result<M, String> {
+    if b.len() < 4 {
+        return Err(format!("{} bytes: no encapsulation header", b.len()));
+    }
+    let body = &b[4..];
+    let r = match b[1] {
+        1 => cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body),
+        0 => cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body),
+        k => return Err(format!("encapsulation kind {k} is not plain CDR")),
+    };
+    r.map(|(m, _)| m).map_err(|e| e.to_string())
+}
+
+fn now_ns() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
+}
 
 /// A publisher or subscription whose QoS a peer's does not match: which topic, which policy,
 /// and the two sides' settings, for the node's status topic (event `qos_incompatible`).
@@ -84,22 +260,41 @@ pub struct QosMismatch {
 
 /// A typed publisher.
 pub struct Pub<M: serde::Serialize> {
-    writer: DataWriter<M, CDRSerializerAdapter<M>>,
+    writer: Writer<M>,
     topic: String,
+    /// Our QoS, as status events describe it.
+    ours: String,
+}
+
+enum Writer<M: serde::Serialize> {
+    RustDds(Box<DataWriter<M, CDRSerializerAdapter<M>>>),
+    Cyclone(cyclone::Writer),
 }
 
 impl<M: serde::Serialize> Pub<M> {
     /// Publishes one message, stamped with the wall clock as its source timestamp.
     pub fn publish(&self, m: M) -> Result<(), String> {
-        self.writer
-            .write(m, Some(Timestamp::now()))
-            .map_err(|e| e.to_string())
+        match &self.writer {
+            Writer::RustDds(w) => w
+                .write(m, Some(Timestamp::now()))
+                .map_err(|e| e.to_string()),
+            Writer::Cyclone(w) => w.write(&cdr(&m)?, now_ns()).map_err(|e| e.to_string()),
+        }
     }
 
     /// Subscribers that asked for more than this publisher offers, since the last call.
     pub fn mismatches(&self) -> Vec<QosMismatch> {
         let mut out = Vec::new();
-        while let Some(st) = self.writer.try_recv_status() {
+        let writer = match &self.writer {
+            Writer::RustDds(w) => w,
+            Writer::Cyclone(w) => {
+                out.extend(w.incompatible().map(|policy| {
+                    QosMismatch::reported(&self.topic, "offered", policy, &self.ours)
+                }));
+                return out;
+            }
+        };
+        while let Some(st) = writer.try_recv_status() {
             if let DataWriterStatus::OfferedIncompatibleQos {
                 last_policy_id,
                 requested_qos,
@@ -140,6 +335,17 @@ impl<M: DeserializeOwned + 'static> QosCheck for Sub<M> {
 }
 
 impl QosMismatch {
+    /// A mismatch as Cyclone reports it: the policy, not the peer's QoS.
+    fn reported(topic: &str, side: &'static str, policy: String, ours: &str) -> QosMismatch {
+        QosMismatch {
+            topic: topic.to_string(),
+            side,
+            policy,
+            ours: ours.to_string(),
+            theirs: "not reported by Cyclone DDS".into(),
+        }
+    }
+
     /// A mismatch on `topic` of `policy`, between our QoS and the peer's, each described by the
     /// two policies a ROS user chooses (reliability and durability).
     fn new(
@@ -166,7 +372,12 @@ impl QosMismatch {
     }
 }
 
-type Reader<M> = SimpleDataReader<M, CDRDeserializerAdapter<M>>;
+/// One reader of a subscription, on either carrier.
+enum Reader<M: DeserializeOwned + 'static> {
+    RustDds(Box<SimpleDataReader<M, CDRDeserializerAdapter<M>>>),
+    /// With the registration its data-available callback wakes.
+    Cyclone(cyclone::Reader, mio::Registration),
+}
 
 /// A typed subscription: the reader its topic's QoS asks for and, for a reliable input, a
 /// companion with the other durability (see the module notes).
@@ -177,7 +388,11 @@ pub struct Sub<M: DeserializeOwned + 'static> {
     /// readers received is delivered once, and a latched sample older than one already
     /// delivered is not delivered after it.
     newest: RefCell<BTreeMap<GUID, SequenceNumber>>,
+    /// The same on Cyclone, which numbers neither: the newest source timestamp per writer.
+    newest_stamp: RefCell<BTreeMap<u64, i64>>,
     topic: String,
+    /// Our QoS, as status events describe it.
+    ours: String,
 }
 
 impl<M: DeserializeOwned + 'static> Sub<M> {
@@ -189,6 +404,29 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
         let readers = self.readers.borrow();
         let merge = readers.len() > 1;
         for reader in readers.iter() {
+            let reader = match reader {
+                Reader::RustDds(r) => r,
+                Reader::Cyclone(r, _) => {
+                    let mut stamps = self.newest_stamp.borrow_mut();
+                    for s in r.take(10_000) {
+                        if merge {
+                            let last = stamps.entry(s.writer).or_insert(i64::MIN);
+                            if s.stamp_ns <= *last {
+                                continue;
+                            }
+                            *last = s.stamp_ns;
+                        }
+                        match from_cdr::<M>(&s.cdr) {
+                            Ok(m) => out.push(m),
+                            Err(e) => eprintln!(
+                                "coplan ros: dropped a sample on {} that did not decode: {e}",
+                                self.topic
+                            ),
+                        }
+                    }
+                    continue;
+                }
+            };
             reader.drain_read_notifications();
             // Bounded, so a peer flooding us cannot starve the rest of the loop.
             for _ in 0..10_000 {
@@ -220,8 +458,15 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
     /// [`Ros::join_graph`], so the companion is among them).
     pub fn register(&self, poll: &mio::Poll, token: mio::Token) -> Result<(), RosError> {
         for r in self.readers.borrow().iter() {
-            poll.register(r, token, mio::Ready::readable(), mio::PollOpt::edge())
-                .map_err(|e| RosError::dds(format!("registering {}", self.topic), e))?;
+            let done = match r {
+                Reader::RustDds(r) => {
+                    poll.register(&**r, token, mio::Ready::readable(), mio::PollOpt::edge())
+                }
+                Reader::Cyclone(_, reg) => {
+                    poll.register(reg, token, mio::Ready::readable(), mio::PollOpt::edge())
+                }
+            };
+            done.map_err(|e| RosError::dds(format!("registering {}", self.topic), e))?;
         }
         Ok(())
     }
@@ -233,6 +478,22 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
         let readers = self.readers.borrow();
         let pair = readers.len() > 1;
         for reader in readers.iter() {
+            let reader = match reader {
+                Reader::RustDds(r) => r,
+                Reader::Cyclone(r, _) => {
+                    if let Some(policy) = r.incompatible() {
+                        if !(pair && policy == "Durability") {
+                            out.push(QosMismatch::reported(
+                                &self.topic,
+                                "requested",
+                                policy,
+                                &self.ours,
+                            ));
+                        }
+                    }
+                    continue;
+                }
+            };
             while let Some(st) = reader.try_recv_status() {
                 if let DataReaderStatus::RequestedIncompatibleQos {
                     last_policy_id,
@@ -259,29 +520,56 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
 }
 
 impl Ros {
-    /// Joins the domain. `name` is the node's name (`/coplan/<name>` unless the config
-    /// renames it or moves it to another namespace).
+    /// Joins the domain on the carrier ROS's environment asks for ([`Carrier::from_env`]).
+    /// `name` is the node's name (`/coplan/<name>` unless the config renames it or moves it to
+    /// another namespace).
     pub fn new(config: &RosConfig, name: &str) -> Result<Ros, RosError> {
+        let carrier = Carrier::from_env(|k| std::env::var(k).ok())?;
+        Ros::with_carrier(config, name, carrier)
+    }
+
+    /// Joins the domain on `carrier`.
+    pub fn with_carrier(config: &RosConfig, name: &str, carrier: Carrier) -> Result<Ros, RosError> {
         config.validate()?;
         let (ns, name) = config.node(name);
         NodeName::new(&ns, &name).map_err(|e| RosError::Config {
             field: "node name".into(),
             reason: format!("`{name}`: {e:?}"),
         })?;
-        let participant = DomainParticipantBuilder::new(config.domain)
-            .build()
-            .map_err(|e| RosError::dds(format!("joining domain {}", config.domain), e))?;
-        let qos = rustdds::QosPolicyBuilder::new().build();
-        let publisher = participant
-            .create_publisher(&qos)
-            .map_err(|e| RosError::dds("creating the DDS publisher", e))?;
-        let subscriber = participant
-            .create_subscriber(&qos)
-            .map_err(|e| RosError::dds("creating the DDS subscriber", e))?;
+        let joining = format!("joining domain {} on {}", config.domain, carrier.name());
+        let dds = match carrier {
+            Carrier::RustDds => {
+                let participant = DomainParticipantBuilder::new(config.domain)
+                    .build()
+                    .map_err(|e| RosError::dds(joining.clone(), e))?;
+                let qos = rustdds::QosPolicyBuilder::new().build();
+                let publisher = participant
+                    .create_publisher(&qos)
+                    .map_err(|e| RosError::dds("creating the DDS publisher", e))?;
+                let subscriber = participant
+                    .create_subscriber(&qos)
+                    .map_err(|e| RosError::dds("creating the DDS subscriber", e))?;
+                Dds::RustDds {
+                    participant,
+                    publisher,
+                    subscriber,
+                    topics: RefCell::new(BTreeMap::new()),
+                }
+            }
+            Carrier::CycloneLocalhost { peers } => Dds::Cyclone(
+                cyclone::Participant::new(
+                    u32::from(config.domain),
+                    &cyclone::localhost_config(peers),
+                )
+                .map_err(|e| RosError::dds(joining.clone(), e.0))?,
+            ),
+            Carrier::Cyclone => Dds::Cyclone(
+                cyclone::Participant::new(u32::from(config.domain), "")
+                    .map_err(|e| RosError::dds(joining.clone(), e.0))?,
+            ),
+        };
         Ok(Ros {
-            participant,
-            publisher,
-            subscriber,
+            carrier: dds,
             config: config.clone(),
             logger: format!("{}.{name}", ns.trim_matches('/'))
                 .trim_start_matches('.')
@@ -295,44 +583,53 @@ impl Ros {
         })
     }
 
+    /// Which carrier this node is on.
+    pub fn carrier_name(&self) -> &'static str {
+        match self.carrier {
+            Dds::RustDds { .. } => "rustdds",
+            Dds::Cyclone(_) => "cyclone",
+        }
+    }
+
     /// Joins the ROS graph: creates `/rosout` and `ros_discovery_info` and announces this node
     /// with every reader and writer made so far, so `ros2 node list` and rclpy's
     /// `get_node_names()` show it and `ros2 topic info -v` names it. Call it once the node's own
     /// endpoints exist: they are then announced to peers (SEDP) before these two.
     pub fn join_graph(&mut self) -> Result<(), RosError> {
         for make in std::mem::take(&mut self.companions) {
-            let guid = make(&self.subscriber)?;
+            let guid = make(&self.carrier)?;
             self.readers.push(guid);
         }
         // Both reliable and transient-local, as the topic table's latched topics.
-        let latched = |name: &str, depth: i32| {
-            crate::config::TopicQos {
-                name: name.to_string(),
-                reliability: Reliability::Reliable,
-                durability: Durability::TransientLocal,
-                depth,
-            }
-            .qos()
+        let latched = |name: &str, depth: i32| TopicQos {
+            name: name.to_string(),
+            reliability: Reliability::Reliable,
+            durability: Durability::TransientLocal,
+            depth,
         };
         if self.rosout.is_none() {
             // rcl's `/rosout` QoS: reliable, transient-local, depth 1000, 10 s lifespan.
-            let lifespan = rustdds::QosPolicyBuilder::new()
-                .lifespan(rustdds::policy::Lifespan {
-                    duration: rustdds::Duration::from_secs(10),
-                })
-                .build();
-            let qos = latched("/rosout", 1000).modify_by(&lifespan);
-            self.rosout = Some(self.raw_publisher("rt/rosout", "/rosout", qos)?);
+            self.rosout = Some(self.raw_publisher(
+                "rt/rosout",
+                &latched("/rosout", 1000),
+                Some(10_000_000_000),
+            )?);
         }
         if self.discovery.is_none() {
             // rmw_dds_common's QoS: reliable, transient-local, depth 1.
-            let qos = latched("ros_discovery_info", 1);
-            self.discovery =
-                Some(self.raw_publisher("ros_discovery_info", "ros_discovery_info", qos)?);
+            self.discovery = Some(self.raw_publisher(
+                "ros_discovery_info",
+                &latched("ros_discovery_info", 1),
+                None,
+            )?);
         }
-        let gid = |g: &GUID| Gid { data: g.to_bytes() };
+        let gid = |g: &[u8; 16]| Gid { data: *g };
+        let participant = match &self.carrier {
+            Dds::RustDds { participant, .. } => participant.guid().to_bytes(),
+            Dds::Cyclone(p) => p.guid(),
+        };
         let info = ParticipantEntitiesInfo {
-            gid: gid(&self.participant.guid()),
+            gid: gid(&participant),
             node_entities_info_seq: vec![NodeEntitiesInfo {
                 node_namespace: self.node.0.clone(),
                 node_name: self.node.1.clone(),
@@ -363,63 +660,82 @@ impl Ros {
         }
     }
 
+    /// A writer on DDS topic `dds_name` with `t`'s QoS (and a lifespan).
+    fn writer<M: Message + RosType>(
+        &mut self,
+        dds_name: &str,
+        t: &TopicQos,
+        lifespan_ns: Option<i64>,
+    ) -> Result<Pub<M>, RosError> {
+        let ros_name = t.name.clone();
+        let writer = match &self.carrier {
+            Dds::RustDds {
+                participant,
+                publisher,
+                topics,
+                ..
+            } => {
+                let mut qos = t.qos();
+                if let Some(ns) = lifespan_ns {
+                    let lifespan = rustdds::QosPolicyBuilder::new()
+                        .lifespan(rustdds::policy::Lifespan {
+                            duration: rustdds::Duration::from_nanos(ns),
+                        })
+                        .build();
+                    qos = qos.modify_by(&lifespan);
+                }
+                let topic =
+                    Dds::rustdds_topic::<M>(participant, topics, dds_name, &ros_name, &qos)?;
+                let w = publisher
+                    .create_datawriter_no_key::<M, CDRSerializerAdapter<M>>(&topic, Some(qos))
+                    .map_err(|e| RosError::dds(format!("creating a publisher on {ros_name}"), e))?;
+                self.writers.push(w.guid().to_bytes());
+                Writer::RustDds(Box::new(w))
+            }
+            Dds::Cyclone(p) => {
+                let w = p
+                    .writer(
+                        dds_name,
+                        &M::type_name().dds_msg_type(),
+                        cyclone_qos(t, lifespan_ns),
+                    )
+                    .map_err(|e| {
+                        RosError::dds(format!("creating a publisher on {ros_name}"), e.0)
+                    })?;
+                self.writers.push(w.guid());
+                Writer::Cyclone(w)
+            }
+        };
+        Ok(Pub {
+            writer,
+            topic: ros_name,
+            ours: describe(t),
+        })
+    }
+
     /// A writer outside the topic table (the ROS graph's own topics).
     fn raw_publisher<M: Message + RosType>(
         &mut self,
         dds_name: &str,
-        ros_name: &str,
-        qos: rustdds::QosPolicies,
+        t: &TopicQos,
+        lifespan_ns: Option<i64>,
     ) -> Result<Pub<M>, RosError> {
-        let topic = self
-            .participant
-            .create_topic(
-                dds_name.to_string(),
-                M::type_name().dds_msg_type(),
-                &qos,
-                TopicKind::NoKey,
-            )
-            .map_err(|e| RosError::dds(format!("creating topic {ros_name}"), e))?;
-        let writer = self
-            .publisher
-            .create_datawriter_no_key::<M, CDRSerializerAdapter<M>>(&topic, None)
-            .map_err(|e| RosError::dds(format!("creating a publisher on {ros_name}"), e))?;
-        self.writers.push(writer.guid());
-        Ok(Pub {
-            writer,
-            topic: ros_name.to_string(),
-        })
+        self.writer(dds_name, t, lifespan_ns)
     }
 
-    fn topic<M: RosType>(&self, key: TopicKey) -> Result<(rustdds::Topic, String), RosError> {
-        let t = self.config.topic(key);
-        let name: Name = t.ros_name()?;
+    /// The DDS name of topic `key`.
+    fn dds_name(&self, key: TopicKey) -> Result<String, RosError> {
+        let name: Name = self.config.topic(key).ros_name()?;
         // Absolute names map to `rt/…` whatever the node is called.
         let node = NodeName::new("/", "coplan").map_err(|e| RosError::dds("naming", e))?;
-        let dds_name = name.to_dds_name("rt", &node, "");
-        let topic = self
-            .participant
-            .create_topic(
-                dds_name,
-                M::type_name().dds_msg_type(),
-                &t.qos(),
-                TopicKind::NoKey,
-            )
-            .map_err(|e| RosError::dds(format!("creating topic {}", t.name), e))?;
-        Ok((topic, t.name.clone()))
+        Ok(name.to_dds_name("rt", &node, ""))
     }
 
     /// A publisher on topic `key`.
     pub fn publisher<M: Message + RosType>(&mut self, key: TopicKey) -> Result<Pub<M>, RosError> {
-        let (topic, name) = self.topic::<M>(key)?;
-        let writer = self
-            .publisher
-            .create_datawriter_no_key::<M, CDRSerializerAdapter<M>>(&topic, None)
-            .map_err(|e| RosError::dds(format!("creating a publisher on {name}"), e))?;
-        self.writers.push(writer.guid());
-        Ok(Pub {
-            writer,
-            topic: name,
-        })
+        let dds_name = self.dds_name(key)?;
+        let t = self.config.topic(key).clone();
+        self.writer(&dds_name, &t, None)
     }
 
     /// A subscription to topic `key`.
@@ -427,38 +743,161 @@ impl Ros {
         &mut self,
         key: TopicKey,
     ) -> Result<Sub<M>, RosError> {
-        let (topic, name) = self.topic::<M>(key)?;
+        let dds_name = self.dds_name(key)?;
         let t = self.config.topic(key).clone();
-        let reader = self
-            .subscriber
-            .create_simple_datareader_no_key::<M, CDRDeserializerAdapter<M>>(&topic, None)
-            .map_err(|e| RosError::dds(format!("subscribing to {name}"), e))?;
-        self.readers.push(reader.guid());
+        let name = t.name.clone();
+        let (reader, guid) = make_reader::<M>(&self.carrier, &dds_name, &t)?;
+        self.readers.push(guid);
         let readers = Rc::new(RefCell::new(vec![reader]));
         if t.reliability == Reliability::Reliable && key != TopicKey::Answer {
-            let mut companion = t;
+            let mut companion = t.clone();
             companion.durability = match companion.durability {
                 Durability::Volatile => Durability::TransientLocal,
                 Durability::TransientLocal => Durability::Volatile,
             };
-            let (into, name) = (Rc::clone(&readers), name.clone());
-            self.companions
-                .push(Box::new(move |subscriber: &rustdds::Subscriber| {
-                    let r = subscriber
-                        .create_simple_datareader_no_key::<M, CDRDeserializerAdapter<M>>(
-                            &topic,
-                            Some(companion.qos()),
-                        )
-                        .map_err(|e| RosError::dds(format!("subscribing to {name}"), e))?;
-                    let guid = r.guid();
-                    into.borrow_mut().push(r);
-                    Ok(guid)
-                }));
+            let into = Rc::clone(&readers);
+            self.companions.push(Box::new(move |dds: &Dds| {
+                let (r, guid) = make_reader::<M>(dds, &dds_name, &companion)?;
+                into.borrow_mut().push(r);
+                Ok(guid)
+            }));
         }
         Ok(Sub {
             readers,
             newest: RefCell::new(BTreeMap::new()),
+            newest_stamp: RefCell::new(BTreeMap::new()),
             topic: name,
+            ours: describe(&t),
         })
+    }
+}
+
+/// A reader on DDS topic `dds_name` with `t`'s QoS, and its GUID.
+fn make_reader<M: Message + RosType + 'static>(
+    dds: &Dds,
+    dds_name: &str,
+    t: &TopicQos,
+) -> Result<(Reader<M>, [u8; 16]), RosError> {
+    let subscribing = || format!("subscribing to {}", t.name);
+    match dds {
+        Dds::RustDds {
+            participant,
+            subscriber,
+            topics,
+            ..
+        } => {
+            let topic = Dds::rustdds_topic::<M>(participant, topics, dds_name, &t.name, &t.qos())?;
+            let r = subscriber
+                .create_simple_datareader_no_key::<M, CDRDeserializerAdapter<M>>(
+                    &topic,
+                    Some(t.qos()),
+                )
+                .map_err(|e| RosError::dds(subscribing(), e))?;
+            let guid = r.guid().to_bytes();
+            Ok((Reader::RustDds(Box::new(r)), guid))
+        }
+        Dds::Cyclone(p) => {
+            let (registration, set) = mio::Registration::new2();
+            let r = p
+                .reader(
+                    dds_name,
+                    &M::type_name().dds_msg_type(),
+                    cyclone_qos(t, None),
+                    set,
+                )
+                .map_err(|e| RosError::dds(subscribing(), e.0))?;
+            let guid = r.guid();
+            Ok((Reader::Cyclone(r, registration), guid))
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| {
+            vars.iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| v.to_string())
+        }
+    }
+
+    #[test]
+    fn the_carrier_follows_ros_discovery_settings() {
+        let pick = |vars: &[(&str, &str)]| Carrier::from_env(env(vars));
+        let lo = Carrier::CycloneLocalhost { peers: true };
+        assert_eq!(
+            pick(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")]).unwrap(),
+            lo
+        );
+        assert_eq!(
+            pick(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "localhost")]).unwrap(),
+            lo
+        );
+        assert_eq!(
+            pick(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")]).unwrap(),
+            Carrier::CycloneLocalhost { peers: false }
+        );
+        assert_eq!(pick(&[("ROS_LOCALHOST_ONLY", "1")]).unwrap(), lo);
+        // The newer variable wins over the older one.
+        assert_eq!(
+            pick(&[
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF"),
+                ("ROS_LOCALHOST_ONLY", "1")
+            ])
+            .unwrap(),
+            Carrier::CycloneLocalhost { peers: false }
+        );
+        assert_eq!(
+            pick(&[
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET"),
+                ("COPLAN_DDS", "rustdds")
+            ])
+            .unwrap(),
+            Carrier::RustDds
+        );
+        assert_eq!(
+            pick(&[("COPLAN_DDS", "cyclone")]).unwrap(),
+            Carrier::Cyclone
+        );
+        // Bad values name the variable.
+        let e = pick(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "EVERYWHERE")]).unwrap_err();
+        assert!(
+            e.to_string().contains("ROS_AUTOMATIC_DISCOVERY_RANGE"),
+            "{e}"
+        );
+        let e = pick(&[("COPLAN_DDS", "fastdds")]).unwrap_err();
+        assert!(e.to_string().contains("COPLAN_DDS"), "{e}");
+        // RustDDS cannot do loopback: asking for both is an error, not a silent failure.
+        let e = pick(&[("COPLAN_DDS", "rustdds"), ("ROS_LOCALHOST_ONLY", "1")]).unwrap_err();
+        assert!(e.to_string().contains("loopback"), "{e}");
+    }
+
+    #[test]
+    fn cdr_samples_carry_their_encapsulation_header() {
+        let m = crate::msg::StringMsg { data: "go".into() };
+        let b = cdr(&m).unwrap();
+        assert_eq!(&b[..4], &[0, 1, 0, 0]);
+        let back: crate::msg::StringMsg = from_cdr(&b).unwrap();
+        assert_eq!(back.data, "go");
+        // Big-endian from a peer that sends it.
+        let mut be = vec![0, 0, 0, 0];
+        be.extend(cdr_encoding::to_vec::<_, byteorder::BigEndian>(&m).unwrap());
+        let back: crate::msg::StringMsg = from_cdr(&be).unwrap();
+        assert_eq!(back.data, "go");
+        assert!(from_cdr::<crate::msg::StringMsg>(&[0, 1]).is_err());
+        assert!(from_cdr::<crate::msg::StringMsg>(&[0, 7, 0, 0, 1, 0, 0, 0, 0]).is_err());
+    }
+
+    #[test]
+    fn the_loopback_configuration_is_lo_without_multicast() {
+        let c = cyclone::localhost_config(true);
+        assert!(c.contains("<NetworkInterface name=\"lo\"/>"));
+        assert!(c.contains("<AllowMulticast>false</AllowMulticast>"));
+        assert!(c.contains("<Peer address=\"localhost\"/>"));
+        assert!(!cyclone::localhost_config(false).contains("<Peer"));
     }
 }
