@@ -653,6 +653,29 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
     ) {
         return;
     }
+    cyclone_peer(
+        "23",
+        "<General><Interfaces><NetworkInterface name=\"coplan0\"/></Interfaces></General>",
+    );
+}
+
+/// The same with only `lo`: the planner on its loopback carrier, the Python peer configured the
+/// way rmw_cyclonedds configures LOCALHOST.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the cyclonedds Python package and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose() {
+    if !in_netns_lo_only(
+        "on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose",
+        "cyclonedds",
+    ) {
+        return;
+    }
+    cyclone_peer("29", &coplan_ros::cyclone::localhost_config(true));
+}
+
+/// `crates/ros/tests/cyclone_peer.py` against a planner on domain `d`, the peer configured
+/// by `cyclone_uri`.
+fn cyclone_peer(d: &str, cyclone_uri: &str) {
     let script = root().join("crates/ros/tests/cyclone_peer.py");
     let _planner = spawn(
         "planner3",
@@ -662,16 +685,13 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
             "--scene",
             &path("examples/scenes/paper-arena.json"),
             "--domain",
-            "23",
+            d,
         ],
     );
     let out = Command::new(python())
         .arg(&script)
-        .args(["--domain", "23", "--timeout", "60"])
-        .env(
-            "CYCLONEDDS_URI",
-            "<General><Interfaces><NetworkInterface name=\"coplan0\"/></Interfaces></General>",
-        )
+        .args(["--domain", d, "--timeout", "60"])
+        .env("CYCLONEDDS_URI", cyclone_uri)
         .output()
         .expect("python3 runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -929,7 +949,24 @@ fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
     ) {
         return;
     }
-    let d = "26";
+    rclpy_mode2_episode("26");
+}
+
+/// The same with only `lo` and `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_an_rclpy_node_watches_a_mode2_episode() {
+    if !in_netns_lo_only(
+        "on_loopback_only_an_rclpy_node_watches_a_mode2_episode",
+        "rclpy",
+    ) {
+        return;
+    }
+    rclpy_mode2_episode("30");
+}
+
+/// A mode-2 episode watched by `rclpy_peer.py episode` on domain `d`.
+fn rclpy_mode2_episode(d: &str) {
     let layout = path("examples/layouts/paper-arena.json");
     let v = rclpy_peer("episode", &[], d, || {
         vec![
