@@ -1028,6 +1028,13 @@ fn rclpy_mode2_episode(d: &str) {
         "{v}"
     );
     assert_eq!(v["belief_sums_ok"], true, "{v}");
+    // The typed task status: key-value pairs, the last one with every task done.
+    assert!(v["tasks"].as_u64().unwrap() >= 1, "{v}");
+    let last = &v["tasks_last"];
+    assert!(last["epoch"].is_string() && last["seq"].is_string(), "{v}");
+    for id in &ids {
+        assert_eq!(last[id.as_str()], "done", "{v}");
+    }
 }
 
 #[test]

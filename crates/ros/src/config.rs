@@ -55,11 +55,14 @@ pub enum TopicKey {
     Clock,
     /// The mode-2 belief as numbers (`std_msgs/Float64MultiArray`), the typed twin of `intent`.
     Belief,
+    /// The task status as key-value pairs (`diagnostic_msgs/DiagnosticStatus`), the typed twin
+    /// of `task_status`, sim → anyone.
+    Tasks,
 }
 
 impl TopicKey {
     /// All keys, in table order.
-    pub const ALL: [TopicKey; 17] = [
+    pub const ALL: [TopicKey; 18] = [
         TopicKey::Instruction,
         TopicKey::Answer,
         TopicKey::Question,
@@ -77,6 +80,7 @@ impl TopicKey {
         TopicKey::Odom,
         TopicKey::Clock,
         TopicKey::Belief,
+        TopicKey::Tasks,
     ];
 
     /// The key as written in configs and remaps.
@@ -99,6 +103,7 @@ impl TopicKey {
             TopicKey::Odom => "odom",
             TopicKey::Clock => "clock",
             TopicKey::Belief => "belief",
+            TopicKey::Tasks => "tasks",
         }
     }
 
@@ -113,9 +118,11 @@ impl TopicKey {
         use Reliability::*;
         let (reliability, durability, depth) = match self {
             TopicKey::Instruction | TopicKey::Answer => (Reliable, Volatile, 10),
-            TopicKey::Question | TopicKey::Scene | TopicKey::TaskStatus | TopicKey::Path => {
-                (Reliable, TransientLocal, 1)
-            }
+            TopicKey::Question
+            | TopicKey::Scene
+            | TopicKey::TaskStatus
+            | TopicKey::Path
+            | TopicKey::Tasks => (Reliable, TransientLocal, 1),
             TopicKey::Plan => (Reliable, TransientLocal, 32),
             TopicKey::Status | TopicKey::SimStatus => (Reliable, TransientLocal, 16),
             TopicKey::Goal => (Reliable, TransientLocal, 1),
@@ -480,6 +487,7 @@ pub fn message_type(k: TopicKey) -> &'static str {
         TopicKey::Odom => "nav_msgs/msg/Odometry",
         TopicKey::Clock => "rosgraph_msgs/msg/Clock",
         TopicKey::Belief => "std_msgs/msg/Float64MultiArray",
+        TopicKey::Tasks => "diagnostic_msgs/msg/DiagnosticStatus",
         _ => "std_msgs/msg/String",
     }
 }

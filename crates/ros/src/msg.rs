@@ -473,6 +473,36 @@ pub struct ParticipantEntitiesInfo {
     pub node_entities_info_seq: Vec<NodeEntitiesInfo>,
 }
 
+/// `diagnostic_msgs/KeyValue`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// The key.
+    #[serde(deserialize_with = "strict_string")]
+    pub key: String,
+    /// The value.
+    #[serde(deserialize_with = "strict_string")]
+    pub value: String,
+}
+
+/// `diagnostic_msgs/DiagnosticStatus`: the typed task status (key-value pairs `ros2 topic echo`
+/// shows one per line).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// `OK` (0), `WARN` (1), `ERROR` (2) or `STALE` (3).
+    pub level: u8,
+    /// What the status is about.
+    #[serde(deserialize_with = "strict_string")]
+    pub name: String,
+    /// A summary.
+    #[serde(deserialize_with = "strict_string")]
+    pub message: String,
+    /// Who reports it.
+    #[serde(deserialize_with = "strict_string")]
+    pub hardware_id: String,
+    /// The values.
+    pub values: Vec<KeyValue>,
+}
+
 /// `rcl_interfaces/Log` on `/rosout`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Log {
@@ -506,6 +536,7 @@ impl Log {
 }
 
 impl Message for StringMsg {}
+impl Message for DiagnosticStatus {}
 impl Message for PoseStamped {}
 impl Message for Path {}
 impl Message for ParticipantEntitiesInfo {}
@@ -574,6 +605,15 @@ impl RosType for Float64MultiArray {
     }
     fn ros2_name() -> &'static str {
         "std_msgs/msg/Float64MultiArray"
+    }
+}
+
+impl RosType for DiagnosticStatus {
+    fn type_name() -> MessageTypeName {
+        MessageTypeName::new("diagnostic_msgs", "DiagnosticStatus")
+    }
+    fn ros2_name() -> &'static str {
+        "diagnostic_msgs/msg/DiagnosticStatus"
     }
 }
 
@@ -709,6 +749,33 @@ mod tests {
         ));
         p[15] = b'x';
         assert!(cdr_encoding::from_bytes::<PoseStamped, byteorder::LittleEndian>(&p).is_err());
+    }
+
+    #[test]
+    fn diagnostic_status_has_the_ros_layout() {
+        let d = DiagnosticStatus {
+            level: 0,
+            name: "ab".into(),
+            message: String::new(),
+            hardware_id: "h".into(),
+            values: vec![KeyValue {
+                key: "k".into(),
+                value: "done".into(),
+            }],
+        };
+        let b = cdr(&d);
+        // byte level, padding to 4, then each string as length (with NUL), bytes, NUL.
+        let mut want = vec![0u8, 0, 0, 0, 3, 0, 0, 0, b'a', b'b', 0, 0];
+        want.extend([1, 0, 0, 0, 0, 0, 0, 0]);
+        want.extend([2, 0, 0, 0, b'h', 0, 0, 0]);
+        want.extend([1, 0, 0, 0]);
+        want.extend([
+            2, 0, 0, 0, b'k', 0, 0, 0, 5, 0, 0, 0, b'd', b'o', b'n', b'e', 0,
+        ]);
+        assert_eq!(b, want);
+        let (back, _) =
+            cdr_encoding::from_bytes::<DiagnosticStatus, byteorder::LittleEndian>(&b).unwrap();
+        assert_eq!(back, d);
     }
 
     #[test]

@@ -43,6 +43,11 @@ pub fn schema(ros_name: &str) -> Option<String> {
     let pose_deps = [HEADER_DEPS, TIME_DEP, POSE_DEPS, POINT_DEP, QUATERNION_DEP];
     Some(match ros_name {
         "std_msgs/msg/String" => "string data\n".to_string(),
+        "diagnostic_msgs/msg/DiagnosticStatus" => join(
+            "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\nbyte level\nstring name\n\
+             string message\nstring hardware_id\nKeyValue[] values\n",
+            &["MSG: diagnostic_msgs/KeyValue\nstring key\nstring value\n"],
+        ),
         "geometry_msgs/msg/PoseStamped" => join(pose_stamped, &pose_deps),
         "nav_msgs/msg/Path" => {
             let mut deps = vec![

@@ -64,6 +64,8 @@ pub enum SimOutput {
     HumanPose(PoseStamped),
     /// Task status JSON `{"t", "completed": [ids]}`.
     TaskStatus(String),
+    /// The same snapshot typed (`/coplan/tasks`).
+    Tasks(crate::msg::DiagnosticStatus),
     /// An event JSON.
     Status(String),
     /// The robot's and the human's transforms.
@@ -314,12 +316,43 @@ impl<'e> SimCore<'e> {
                 json!({"t": t, "completed": done, "epoch": self.epoch, "seq": self.seq})
                     .to_string(),
             ));
+            out.push(SimOutput::Tasks(self.tasks_status(t)));
         }
         if self.world.finished() && !self.done_reported {
             self.done_reported = true;
             out.push(SimOutput::Status(self.result_json().to_string()));
         }
         out
+    }
+
+    /// The task status as `diagnostic_msgs/DiagnosticStatus`: `epoch`, `seq` and `t`, then one
+    /// pair per task (`done` or `pending`), in the layout's order.
+    fn tasks_status(&self, t: f64) -> crate::msg::DiagnosticStatus {
+        use crate::msg::KeyValue;
+        let kv = |key: &str, value: String| KeyValue {
+            key: key.to_string(),
+            value,
+        };
+        let completed = self.world.completed();
+        let n_done = completed.iter().filter(|c| **c).count();
+        let mut values = vec![
+            kv("epoch", self.epoch.to_string()),
+            kv("seq", self.seq.to_string()),
+            kv("t", format!("{t:.2}")),
+        ];
+        values.extend(
+            self.ids
+                .iter()
+                .zip(completed)
+                .map(|(id, &c)| kv(id, if c { "done" } else { "pending" }.to_string())),
+        );
+        crate::msg::DiagnosticStatus {
+            level: 0,
+            name: "coplan/sim tasks".into(),
+            message: format!("{n_done} of {} tasks done", self.ids.len()),
+            hardware_id: "coplan-sim".into(),
+            values,
+        }
     }
 
     /// The episode's result as the final status event.
@@ -395,6 +428,7 @@ pub fn run_sim(
     let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
     let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
     let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
+    let tasks_typed_pub = ros.publisher::<crate::msg::DiagnosticStatus>(TopicKey::Tasks)?;
     let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
     let tf_pub = ros.publisher::<TfMessage>(TopicKey::Tf)?;
     let odom_pub = ros.publisher::<Odometry>(TopicKey::Odom)?;
@@ -407,6 +441,7 @@ pub fn run_sim(
                 SimOutput::RobotPose(p) => robot_pub.publish(p),
                 SimOutput::HumanPose(p) => human_pub.publish(p),
                 SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
+                SimOutput::Tasks(m) => tasks_typed_pub.publish(m),
                 SimOutput::Tf(m) => tf_pub.publish(m),
                 SimOutput::Odom(m) => odom_pub.publish(*m),
                 SimOutput::Clock(t) => clock_pub.publish(Clock { clock: t }),
@@ -428,12 +463,13 @@ pub fn run_sim(
         config.domain,
         ros.carrier_name()
     );
-    let endpoints: [&dyn QosCheck; 9] = [
+    let endpoints: [&dyn QosCheck; 10] = [
         &goal,
         &path,
         &robot_pub,
         &human_pub,
         &tasks_pub,
+        &tasks_typed_pub,
         &status_pub,
         &tf_pub,
         &odom_pub,
@@ -692,16 +728,39 @@ mod tests {
         let opts = options(None, None);
         let mut sim = SimCore::new(&ep, RosConfig::default(), &opts).with_epoch("e1");
         let mut seqs = Vec::new();
+        let mut typed = Vec::new();
         for _ in 0..250 {
             for o in sim.step(Time::default()) {
-                if let SimOutput::TaskStatus(s) = o {
-                    let v: Value = serde_json::from_str(&s).unwrap();
-                    assert_eq!(v["epoch"], "e1");
-                    seqs.push(v["seq"].as_u64().unwrap());
+                match o {
+                    SimOutput::TaskStatus(s) => {
+                        let v: Value = serde_json::from_str(&s).unwrap();
+                        assert_eq!(v["epoch"], "e1");
+                        seqs.push(v["seq"].as_u64().unwrap());
+                    }
+                    SimOutput::Tasks(d) => typed.push(d),
+                    _ => {}
                 }
             }
         }
         assert!(seqs.len() >= 3, "{seqs:?}");
+        // The typed twin says the same, snapshot for snapshot: epoch, seq, then every task.
+        assert_eq!(typed.len(), seqs.len());
+        for (d, seq) in typed.iter().zip(&seqs) {
+            let get = |k: &str| {
+                d.values
+                    .iter()
+                    .find(|kv| kv.key == k)
+                    .map(|kv| kv.value.clone())
+            };
+            assert_eq!(get("epoch").as_deref(), Some("e1"));
+            assert_eq!(get("seq"), Some(seq.to_string()));
+            for t in &l.tasks {
+                assert!(
+                    matches!(get(&t.id).as_deref(), Some("done" | "pending")),
+                    "{d:?}"
+                );
+            }
+        }
         assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "{seqs:?}");
         let other = SimCore::new(&ep, RosConfig::default(), &opts);
         assert_ne!(other.epoch, sim.epoch, "every run has its own epoch");

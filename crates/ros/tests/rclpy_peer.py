@@ -27,6 +27,7 @@ from rclpy.qos import qos_profile_sensor_data
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from diagnostic_msgs.msg import DiagnosticStatus
 
 
 def main():
@@ -40,7 +41,8 @@ def main():
     rclpy.init()
     node = Node("operator", namespace="/rclpy_test")
     seen = {"events": [], "sim_events": [], "questions": [], "unexpected": [], "legs": [],
-            "rosout": set(), "stamps": [], "goals": 0, "odom": [], "clock": [], "belief": []}
+            "rosout": set(), "stamps": [], "goals": 0, "odom": [], "clock": [], "belief": [],
+            "tasks": []}
 
     def stamp(info):
         seen["stamps"].append(info["source_timestamp"])
@@ -64,6 +66,9 @@ def main():
     def on_odom(msg):
         s = msg.header.stamp
         seen["odom"].append((s.sec + s.nanosec * 1e-9, msg.child_frame_id, msg.twist.twist.linear.x))
+
+    def on_tasks(msg):
+        seen["tasks"].append({kv.key: kv.value for kv in msg.values})
 
     def on_belief(msg):
         seen["belief"].append((msg.layout.dim[0].label if msg.layout.dim else "", list(msg.data)))
@@ -107,6 +112,8 @@ def main():
         node.create_subscription(PoseStamped, "/coplan/goal", on_goal, 10)
         node.create_subscription(Odometry, "/coplan/odom", on_odom, 10)
         node.create_subscription(Clock, "/clock", on_clock, 10)
+        # The typed task status, with rclpy's default QoS (volatile reader of a latched topic).
+        node.create_subscription(DiagnosticStatus, "/coplan/tasks", on_tasks, 10)
         # Our belief stream is best-effort: the sensor-data profile, as for any such topic.
         node.create_subscription(Float64MultiArray, "/coplan/belief", on_belief,
                                  qos_profile_sensor_data)
@@ -149,6 +156,8 @@ def main():
         "odom_last_stamp": seen["odom"][-1][0] if seen["odom"] else None,
         "odom_max_speed": max((v for _, _, v in seen["odom"]), default=0.0),
         "clock": len(seen["clock"]),
+        "tasks": len(seen["tasks"]),
+        "tasks_last": seen["tasks"][-1] if seen["tasks"] else None,
         "belief": len(seen["belief"]),
         "belief_labels": sorted({l for l, _ in seen["belief"]}),
         "belief_sums_ok": all(0.0 <= sum(d) <= 1.0 + 1e-9 and all(0.0 <= x <= 1.0 for x in d)
