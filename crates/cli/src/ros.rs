@@ -153,6 +153,11 @@ pub struct PlannerArgs {
     /// How close the robot must come to a leg's end for the next leg, metres.
     #[arg(long, default_value_t = 0.25)]
     arrive_radius: f64,
+    /// Stamp plans, paths and mission goals with the time on /clock (0 until it is heard), as a
+    /// ROS node with use_sim_time does (pair with `coplan ros sim --use-sim-time`); mode-2 goals
+    /// always carry their human pose's stamp.
+    #[arg(long)]
+    use_sim_time: bool,
     /// Mode 2, beyond the paper: the question goes out on the question topic and its answer
     /// comes on the answer topic.
     #[command(flatten)]
@@ -300,6 +305,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         answer_timeout: a.answer_timeout,
         arrive_radius: a.arrive_radius,
         ask: a.ask.params()?,
+        use_sim_time: a.use_sim_time,
     };
     let record = a
         .record

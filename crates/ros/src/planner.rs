@@ -55,6 +55,8 @@ pub enum Input {
     HumanPose(PoseStamped),
     /// Task status JSON: `{"completed": [task ids]}`.
     TaskStatus(String),
+    /// The simulated time on `/clock` (only with `use_sim_time`).
+    Clock(Time),
 }
 
 /// What the planner publishes.
@@ -97,6 +99,10 @@ pub struct PlannerOptions {
     /// Beyond the paper: in mode 2, ask the human which task it is taking when the motion cues
     /// stay ambiguous and it pays (`coplan_core::escalate`); `None`: never ask (the paper).
     pub ask: Option<EscalationParams>,
+    /// Stamp plans, paths and mission goals with the time on `/clock` (0 until it is heard), as
+    /// a ROS node with `use_sim_time` does; else with the wall clock. Mode-2 goals always carry
+    /// the stamp of the pose they answer.
+    pub use_sim_time: bool,
 }
 
 enum SessionEvent {
@@ -224,6 +230,9 @@ pub struct PlannerCore {
     robot_at: Option<f64>,
     started_waiting: bool,
     refusals: [Throttle; 2],
+    use_sim_time: bool,
+    /// The latest `/clock` time.
+    clock: Option<Time>,
 }
 
 /// The period of the mode-2 goal stream and the watchdog check, seconds.
@@ -325,6 +334,8 @@ impl PlannerCore {
             robot_at: None,
             started_waiting: false,
             refusals: [Throttle::default(); 2],
+            use_sim_time: options.use_sim_time,
+            clock: None,
         })
     }
 
@@ -352,6 +363,20 @@ impl PlannerCore {
             Input::RobotPose(p) => self.robot_pose(p, now),
             Input::HumanPose(p) => self.human_pose(p, now),
             Input::TaskStatus(text) => self.task_status(&text),
+            Input::Clock(t) => {
+                self.clock = Some(t);
+                Vec::new()
+            }
+        }
+    }
+
+    /// The stamp for what the planner publishes now: `/clock`'s time with `use_sim_time` (0
+    /// before the first), else the wall clock.
+    fn stamp_now(&self) -> Time {
+        if self.use_sim_time {
+            self.clock.unwrap_or_default()
+        } else {
+            Time::now()
         }
     }
 
@@ -581,7 +606,7 @@ impl PlannerCore {
                     self.mission = None;
                 } else {
                     let leg = m.legs[m.current].clone();
-                    out.extend(self.leg_outputs(&leg, Time::now()));
+                    out.extend(self.leg_outputs(&leg, self.stamp_now()));
                 }
             }
         }
@@ -839,7 +864,7 @@ impl PlannerCore {
             .map(|p| p.waypoints.clone())
             .filter(|w| !w.is_empty())
             .collect();
-        let stamp = Time::now();
+        let stamp = self.stamp_now();
         let mut out: Vec<Output> = legs
             .iter()
             .map(|l| {
@@ -968,6 +993,11 @@ pub fn run_planner(
     let intent_pub = ros.publisher::<StringMsg>(TopicKey::Intent)?;
     let belief_pub = ros.publisher::<crate::msg::Float64MultiArray>(TopicKey::Belief)?;
     let scene = ros.subscription::<StringMsg>(TopicKey::Scene)?;
+    let clock = if core.use_sim_time {
+        Some(ros.subscription::<crate::msg::Clock>(TopicKey::Clock)?)
+    } else {
+        None
+    };
     ros.join_graph()?;
     let ros = ros;
 
@@ -977,7 +1007,10 @@ pub fn run_planner(
     }
     robot.register(&poll, Token(4))?;
     human.register(&poll, Token(5))?;
-    let endpoints: [&dyn QosCheck; 13] = [
+    if let Some(c) = &clock {
+        c.register(&poll, Token(6))?;
+    }
+    let mut endpoints: Vec<&dyn QosCheck> = vec![
         &instr,
         &answer,
         &scene,
@@ -992,6 +1025,9 @@ pub fn run_planner(
         &intent_pub,
         &belief_pub,
     ];
+    if let Some(c) = &clock {
+        endpoints.push(c);
+    }
     let started = Instant::now();
     let mut events = Events::with_capacity(16);
     let mut next_tick: f64 = 0.0;
@@ -1017,6 +1053,7 @@ pub fn run_planner(
                 r.write(&name, t, &StringMsg { data: x.clone() })
             }
             Input::RobotPose(p) | Input::HumanPose(p) => r.write(&name, t, p),
+            Input::Clock(c) => r.write(&name, t, &crate::msg::Clock { clock: *c }),
         });
     };
     let publish = |out: Vec<Output>| {
@@ -1085,6 +1122,9 @@ pub fn run_planner(
             record_in(k, &input);
             publish(core.handle(input, now));
         };
+        if let Some(m) = clock.as_ref().and_then(|c| c.drain().pop()) {
+            feed(TopicKey::Clock, Input::Clock(m.clock), &mut core);
+        }
         if let Some(m) = robot.drain().pop() {
             feed(TopicKey::RobotPose, Input::RobotPose(m), &mut core);
         }

@@ -16,6 +16,10 @@ fn layout() -> Layout {
 }
 
 fn core(layout: Option<Layout>) -> PlannerCore {
+    core_with(layout, false)
+}
+
+fn core_with(layout: Option<Layout>, use_sim_time: bool) -> PlannerCore {
     PlannerCore::new(
         RosConfig::default(),
         PlannerOptions {
@@ -28,6 +32,7 @@ fn core(layout: Option<Layout>) -> PlannerCore {
             answer_timeout: 5.0,
             arrive_radius: 0.25,
             ask: None,
+            use_sim_time,
         },
     )
     .unwrap()
@@ -188,12 +193,48 @@ fn refusals_say_why() {
 
 #[test]
 fn a_mode1_session_asks_over_the_channel_and_flies_leg_by_leg() {
+    let stamps = mode1_session(false);
+    // The wall clock: now, give or take.
+    let now = Time::now();
+    for s in stamps {
+        assert!(
+            (f64::from(now.sec) - f64::from(s.sec)).abs() < 60.0,
+            "{s:?}"
+        );
+    }
+}
+
+#[test]
+fn with_use_sim_time_plans_and_goals_are_stamped_with_the_clock() {
+    for s in mode1_session(true) {
+        assert_eq!(
+            s,
+            Time {
+                sec: 12,
+                nanosec: 500_000_000
+            },
+            "{s:?}"
+        );
+    }
+}
+
+/// The paper arena's "Go to the person" flown leg by leg; the stamps of every plan leg, path
+/// and goal published. With `use_sim_time`, `/clock` says 12.5 s before the instruction.
+fn mode1_session(use_sim_time: bool) -> Vec<Time> {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/scenes/paper-arena.json"
     ))
     .unwrap();
-    let mut c = core(None);
+    let mut c = core_with(None, use_sim_time);
+    if use_sim_time {
+        let t = Time {
+            sec: 12,
+            nanosec: 500_000_000,
+        };
+        assert!(c.handle(Input::Clock(t), 0.0).is_empty());
+    }
+    let mut stamps = Vec::new();
     c.handle(Input::Scene(text), 0.0);
     c.handle(Input::RobotPose(pose([4.0, -2.2], 0.0)), 0.0);
     let out = c.handle(Input::Instruction("Go to the person".into()), 0.0);
@@ -208,8 +249,15 @@ fn a_mode1_session_asks_over_the_channel_and_flies_leg_by_leg() {
                 Output::Question(_) => {
                     c.handle(Input::Answer("No.".into()), 0.0);
                 }
-                Output::PlanLeg(p) => legs.push(p.points()),
-                Output::Goal(g) => goal = Some(g.xy()),
+                Output::PlanLeg(p) => {
+                    stamps.push(p.header.stamp);
+                    legs.push(p.points());
+                }
+                Output::Path(p) => stamps.push(p.header.stamp),
+                Output::Goal(g) => {
+                    stamps.push(g.header.stamp);
+                    goal = Some(g.xy());
+                }
                 _ => {}
             }
         }
@@ -224,6 +272,8 @@ fn a_mode1_session_asks_over_the_channel_and_flies_leg_by_leg() {
     assert_eq!(ev[0]["event"], "leg_reached");
     assert_eq!(ev[1]["event"], "mission_complete");
     assert!(!c.flying_mission());
+    assert!(stamps.len() >= 3, "{stamps:?}");
+    stamps
 }
 
 fn human_and_robot(c: &mut PlannerCore, k: usize, robot: bool) -> Vec<Output> {
@@ -421,6 +471,7 @@ fn mode2_asks_when_it_pays_and_the_answer_moves_the_belief() {
                     min_dwell: 0.2,
                     ..EscalationParams::default()
                 }),
+                use_sim_time: false,
             },
         )
         .unwrap();
