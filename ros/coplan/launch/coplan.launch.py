@@ -28,11 +28,14 @@ def _nodes(context):
     if get("layout"):
         planner += ["--layout", get("layout")]
     planner += ros_args + ["-p", f"policy:={get('policy')}"]
+    sim_time = get("use_sim_time").lower() in ("true", "1", "yes")
+    if sim_time:
+        planner += ["-p", "use_sim_time:=true"]
     actions = [ExecuteProcess(cmd=planner, name="coplan_planner", output="screen")]
     if get("sim").lower() in ("true", "1", "yes") and get("layout"):
         sim = [coplan, "ros", "sim", "--layout", get("layout"), *common] + ros_args
         sim += ["-p", f"human:={get('human')}"]
-        if get("use_sim_time").lower() in ("true", "1", "yes"):
+        if sim_time:
             sim += ["-p", "use_sim_time:=true"]
         actions.append(ExecuteProcess(cmd=sim, name="coplan_sim", output="screen"))
     return actions
@@ -49,7 +52,7 @@ def generate_launch_description():
         ("policy", "proposed", "mode-2 policy: proposed, noncoop or lookahead"),
         ("sim", "true", "also start the simulated world (needs layout)"),
         ("human", "rational-a", "simulated human: rational-a, rational-b, ambiguous, still"),
-        ("use_sim_time", "false", "stamp with simulated time and publish /clock"),
+        ("use_sim_time", "false", "both nodes on the simulated time the sim publishes on /clock"),
         ("domain", "", "ROS domain id (default: ROS_DOMAIN_ID)"),
     ]
     return LaunchDescription(
