@@ -1166,3 +1166,51 @@ fn ros_parameters_files_and_ros_args_configure_the_nodes() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// On a host whose only interface is `lo`, with no ROS discovery variable set, the nodes pick
+/// the loopback carrier by themselves and fly a mode-2 episode together (the simulator's human
+/// cannot finish the cooperative task without the robot the planner sends).
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_a_host_with_only_lo_the_nodes_choose_cyclone_by_themselves() {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_libddsc();
+    }
+    if !netns(
+        "on_a_host_with_only_lo_the_nodes_choose_cyclone_by_themselves",
+        true,
+    ) {
+        return;
+    }
+    // netns-run --lo-only sets LOCALHOST; this test is about the default.
+    std::env::remove_var("ROS_AUTOMATIC_DISCOVERY_RANGE");
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "31";
+    let _planner = spawn(
+        "planner7",
+        &["ros", "planner", "--layout", &layout, "--domain", d],
+    );
+    let sim = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args([
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--domain",
+            d,
+            "--exit-when-done",
+        ])
+        .output()
+        .expect("coplan runs");
+    let err = String::from_utf8_lossy(&sim.stderr);
+    assert!(sim.status.success(), "{err}");
+    assert!(err.contains("on cyclone"), "{err}");
+    let v: Value = serde_json::from_slice(&sim.stdout).expect("the episode's result");
+    assert_eq!(v["timed_out"], false, "{v}");
+    let planner_log =
+        std::fs::read_to_string(std::env::temp_dir().join("coplan-ros-test-planner7.log"))
+            .unwrap_or_default();
+    assert!(planner_log.contains("on cyclone"), "{planner_log}");
+}

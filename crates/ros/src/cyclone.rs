@@ -363,6 +363,37 @@ fn load() -> Result<Lib, CycloneError> {
     })
 }
 
+/// Whether every network interface that is up with an address is a loopback one (then only
+/// this carrier can connect). Read with `getifaddrs`, which sees the current network namespace
+/// (`/sys/class/net` shows the namespace sysfs was mounted in).
+pub fn only_loopback_up() -> bool {
+    let mut head: *mut libc::ifaddrs = std::ptr::null_mut();
+    // SAFETY: getifaddrs fills a list we walk read-only and free with freeifaddrs.
+    unsafe {
+        if libc::getifaddrs(&mut head) != 0 {
+            return false;
+        }
+        let mut other = false;
+        let mut p = head;
+        while !p.is_null() {
+            let a = &*p;
+            let up = a.ifa_flags & libc::IFF_UP as u32 != 0;
+            let lo = a.ifa_flags & libc::IFF_LOOPBACK as u32 != 0;
+            let ip = !a.ifa_addr.is_null()
+                && matches!(
+                    i32::from((*a.ifa_addr).sa_family),
+                    libc::AF_INET | libc::AF_INET6
+                );
+            if up && !lo && ip {
+                other = true;
+            }
+            p = a.ifa_next;
+        }
+        libc::freeifaddrs(head);
+        !other
+    }
+}
+
 /// Whether Cyclone DDS can be loaded here (and why not).
 pub fn available() -> Result<(), CycloneError> {
     lib().map(|_| ())

@@ -121,7 +121,7 @@ impl Carrier {
             },
             Some("") | None => Ok(match localhost {
                 Some(peers) => Carrier::CycloneLocalhost { peers },
-                None if only_loopback() => Carrier::CycloneLocalhost { peers: true },
+                None if cyclone::only_loopback_up() => Carrier::CycloneLocalhost { peers: true },
                 None => Carrier::RustDds,
             }),
             Some(other) => Err(RosError::Config {
@@ -138,25 +138,6 @@ impl Carrier {
             Carrier::CycloneLocalhost { .. } | Carrier::Cyclone => "cyclone",
         }
     }
-}
-
-/// Whether every interface that is up is a loopback one (Linux: `/sys/class/net`); `false`
-/// where that cannot be read.
-fn only_loopback() -> bool {
-    let Ok(dir) = std::fs::read_dir("/sys/class/net") else {
-        return false;
-    };
-    let mut any = false;
-    for e in dir.flatten() {
-        let name = e.file_name().to_string_lossy().to_string();
-        let flags = std::fs::read_to_string(e.path().join("flags")).unwrap_or_default();
-        let flags = u32::from_str_radix(flags.trim().trim_start_matches("0x"), 16).unwrap_or(0);
-        // IFF_UP = 0x1, IFF_LOOPBACK = 0x8.
-        if flags & 0x1 != 0 && flags & 0x8 == 0 && name != "lo" {
-            any = true;
-        }
-    }
-    !any
 }
 
 /// The participant of one carrier, with what it needs to make endpoints.
