@@ -136,7 +136,8 @@ pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError>
     Ok(([(header::CONTENT_TYPE, "audio/wav")], wav).into_response())
 }
 
-/// `POST /api/speech/transcribe[?mission=ID]`: the words in a recording. With a mission whose
+/// `POST /api/speech/transcribe[?mission=ID | ?sim=ID]`: the words in a recording. With a mission
+/// or an episode whose question is open, the recogniser expects that question's words. With a mission whose
 /// question is open, the recogniser first expects that question's words only (its objects'
 /// names and colours, the answer words), then the whole scene's.
 pub async fn transcribe(
@@ -147,15 +148,21 @@ pub async fn transcribe(
     if audio.is_empty() {
         return Err(bad("the body must be a WAV recording"));
     }
-    let expected: Option<String> = q.mission.and_then(|id| {
-        let missions = s.missions.lock().expect("missions lock");
-        let (ids, yes_no) = missions.get(&id)?.open_question_objects()?;
-        let scene = s.scene.lock().expect("scene lock");
-        let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
-        crate::speech::question_grammar(
-            &coplan_core::lexicon::expected_answer(&scene, &ids),
-            yes_no,
-        )
+    if q.mission.is_some() && q.sim.is_some() {
+        return Err(bad("give `mission` or `sim`, not both"));
+    }
+    let sim_grammar = q.sim.and_then(|id| crate::sims::question_grammar(&s, id));
+    let expected: Option<String> = sim_grammar.or_else(|| {
+        q.mission.and_then(|id| {
+            let missions = s.missions.lock().expect("missions lock");
+            let (ids, yes_no) = missions.get(&id)?.open_question_objects()?;
+            let scene = s.scene.lock().expect("scene lock");
+            let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
+            crate::speech::question_grammar(
+                &coplan_core::lexicon::expected_answer(&scene, &ids),
+                yes_no,
+            )
+        })
     });
     let stt = s.config.stt.clone();
     let (text, grammar) =
@@ -177,4 +184,6 @@ pub async fn transcribe(
 pub struct TranscribeQuery {
     /// The mission whose open question the recording answers.
     mission: Option<u64>,
+    /// Or the episode whose open question (mode 2, beyond the paper) it answers.
+    sim: Option<u64>,
 }

@@ -448,6 +448,35 @@ impl Talk {
     }
 }
 
+/// The recogniser's grammar for the open question of episode `id` (the tasks' words, and yes
+/// and no to a confirmation); `None` without one.
+pub(crate) fn question_grammar(s: &AppState, id: u64) -> Option<String> {
+    let q = sim(s, id)
+        .ok()?
+        .state
+        .lock()
+        .expect("sim lock")
+        .state
+        .as_ref()?
+        .question
+        .clone()?;
+    // The answer words of every question (yes, no, "don't know", …), no scene object's.
+    let mut e = coplan_core::lexicon::expected_answer(&s.scene.lock().expect("scene lock"), &[]);
+    for t in &q.tasks {
+        let ws: Vec<String> = coplan_core::lexicon::words(&t.replace(['-', '_'], " "));
+        e.names.push(ws.join(" "));
+        if let Some((noun, rest)) = ws.split_last() {
+            e.nouns.push(noun.clone());
+            e.colours.extend(rest.iter().cloned());
+        }
+    }
+    e.nouns.sort();
+    e.nouns.dedup();
+    e.colours.sort();
+    e.colours.dedup();
+    crate::speech::question_grammar(&e, q.kind == "confirm")
+}
+
 fn sim(s: &AppState, id: u64) -> Result<Arc<Sim>, ApiError> {
     s.sims
         .lock()

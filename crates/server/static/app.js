@@ -473,12 +473,21 @@ function micMessage(e) {
   return "The microphone could not be used (" + (e && (e.message || e.name || e)) + "): type the answer instead.";
 }
 
+// The microphone of the view in use: the mission's, or the cooperation view's question box.
+const micButton = () => $(state.mode === "coop" ? "sim-mic" : "mic");
+// Voice hints go where the operator is looking.
+function voiceHint(text, cls) {
+  if (state.mode !== "coop") return say("system", text, cls || "hint");
+  const li = document.createElement("li"); li.textContent = text; li.className = cls || "hint";
+  $("sim-dialogue").appendChild(li);
+}
+
 function setRecording(on, text) {
-  const b = $("mic");
+  const b = micButton();
   b.classList.toggle("recording", on);
   b.setAttribute("aria-pressed", on ? "true" : "false");
   b.textContent = on ? (text || "Stop") : "Speak";
-  $("level").hidden = !on;
+  if (state.mode !== "coop") $("level").hidden = !on;
 }
 
 // 16-bit mono WAV at `rate` from Float32 samples at `from` Hz (box-filter decimation).
@@ -508,7 +517,7 @@ async function startRecording() {
   let stream;
   try {
     stream = await navigator.mediaDevices.getUserMedia({ audio: { channelCount: 1, echoCancellation: false, noiseSuppression: false, autoGainControl: false } });
-  } catch (e) { say("system", micMessage(e), "hint"); return; }
+  } catch (e) { voiceHint(micMessage(e)); return; }
   const ac = new AudioContext();
   const src = ac.createMediaStreamSource(stream);
   const proc = ac.createScriptProcessor(4096, 1, 1);
@@ -540,46 +549,56 @@ async function stopRecording() {
   rec.stream.getTracks().forEach((t) => t.stop());
   const rate = rec.ac.sampleRate;
   rec.ac.close();
-  if (!rec.heard) { say("system", "Nothing was heard: speak closer to the microphone, or type the answer.", "hint"); return; }
+  if (!rec.heard) { voiceHint("Nothing was heard: speak closer to the microphone, or type the answer."); return; }
   const wav = encodeWav(rec.chunks, rate, 16000);
   window.coplanLastRecording = wav; // for tests and debugging: what was sent
-  $("mic").disabled = true;
-  const q = state.question && state.mission !== null ? `?mission=${state.mission}` : "";
+  const button = micButton();
+  button.disabled = true;
+  // The recogniser expects the words of the open question (the mission's or the episode's).
+  const q = state.mode === "coop" ? (state.simQuestion && state.sim !== null ? `?sim=${state.sim}` : "")
+    : state.question && state.mission !== null ? `?mission=${state.mission}` : "";
   try {
     const r = await fetch("/api/speech/transcribe" + q, { method: "POST", headers: { "Authorization": auth().Authorization, "Content-Type": "audio/wav" }, body: wav });
     const d = await r.json().catch(() => ({}));
     if (!r.ok) throw new Error(d.error || ("HTTP " + r.status));
     heard(d.text || "");
   } catch (e) {
-    say("system", "Speech recognition is unavailable (" + e.message + "): type the answer.", "hint");
-  } finally { $("mic").disabled = false; }
+    voiceHint("Speech recognition is unavailable (" + e.message + "): type the answer.");
+  } finally { button.disabled = false; }
 }
 
 // What the recogniser heard goes into the box, marked as spoken, for the operator to confirm.
 function heard(text) {
   text = text.trim();
-  if (!text) { say("system", "Nothing was recognised: try again, or type the answer.", "hint"); return; }
+  if (!text) { voiceHint("Nothing was recognised: try again, or type the answer."); return; }
+  if (state.mode === "coop") {
+    $("sim-answer-text").value = text; $("sim-answer-text").focus();
+    voiceHint(`Heard "${text}". Check it, edit it if needed, then press Send.`, "heard");
+    return;
+  }
   $("input").value = text; state.spokenInput = true;
   $("input").focus();
   say("system", `Heard "${text}". Check it, edit it if needed, then press Send.`, "heard");
 }
 
-$("mic").addEventListener("click", () => {
+function listen() {
   if (voice.rec) return stopRecording();
   const Rec = window.SpeechRecognition || window.webkitSpeechRecognition;
   if (Rec && state.config && state.config.stt === "browser") {
     const r = new Rec(); r.lang = "en-US";
     r.onresult = (e) => heard(e.results[0][0].transcript);
-    r.onerror = (e) => say("system", e.error === "no-speech" ? "Nothing was heard: try again, or type the answer." : micMessage(e.error), "hint");
+    r.onerror = (e) => voiceHint(e.error === "no-speech" ? "Nothing was heard: try again, or type the answer." : micMessage(e.error));
     r.onend = () => setRecording(false);
-    try { r.start(); setRecording(true, "Listening…"); } catch (e) { say("system", micMessage(e), "hint"); }
+    try { r.start(); setRecording(true, "Listening…"); } catch (e) { voiceHint(micMessage(e)); }
     return;
   }
   if (state.config && state.config.stt === "browser")
-    return say("system", "This browser has no speech recognition, and the server's is off (--stt browser): type the answer.", "hint");
-  if (!navigator.mediaDevices || !window.AudioContext) return say("system", "This page cannot use a microphone here (it needs http://localhost or https): type the answer.", "hint");
+    return voiceHint("This browser has no speech recognition, and the server's is off (--stt browser): type the answer.");
+  if (!navigator.mediaDevices || !window.AudioContext) return voiceHint("This page cannot use a microphone here (it needs http://localhost or https): type the answer.");
   startRecording();
-});
+}
+$("mic").addEventListener("click", listen);
+$("sim-mic").addEventListener("click", listen);
 
 // ---------- cooperation ----------
 function coopClick(ev) {
@@ -699,7 +718,8 @@ $("start-sim").addEventListener("click", async () => {
   state.simAnswers = $("human").value === "manual" ? "operator" : $("sim-answers").value;
   const req = { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value };
   if ($("sim-ask").checked)
-    req.ask = { answers: state.simAnswers, question_cost: +$("sim-question-cost").value, response_delay: +$("sim-response-delay").value };
+    req.ask = { answers: state.simAnswers, question_cost: +$("sim-question-cost").value, response_delay: +$("sim-response-delay").value,
+      answer_timeout: +$("sim-answer-timeout").value };
   try {
     const r = await api("POST", "/api/sims", req);
     state.sim = r.id;

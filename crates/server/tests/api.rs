@@ -838,3 +838,56 @@ fn a_simulated_human_answers_the_robot_in_a_web_episode() {
     let done = until(&mut sock, "done", 40);
     assert!(done["questions"].as_u64().expect("n") >= 1, "{done}");
 }
+
+/// A spoken answer to a mode-2 question: with `?sim=ID` the recogniser expects the question's
+/// words (a grammar of its tasks, and yes/no to a confirmation); the words are then an answer
+/// like typed ones.
+#[test]
+#[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
+fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
+    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
+        );
+    }
+    let base = start(Stt::PocketSphinx {
+        vocabulary: Vec::new(),
+    });
+    let id = asking_episode(
+        &base,
+        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3,
+               "answer_timeout": 120.0}),
+    );
+    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
+    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    // A frame carries the question before the recogniser is asked for it.
+    until(&mut sock, "state", 5);
+    let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
+        .set("Content-Type", "application/json")
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_string(&json!({"text": "the blue box"}).to_string())
+        .expect("tts");
+    let mut audio = Vec::new();
+    std::io::Read::read_to_end(&mut wav.into_reader(), &mut audio).expect("wav");
+    let t: Value = ureq::post(&format!("{base}/api/speech/transcribe?sim={id}"))
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_bytes(&audio)
+        .expect("stt")
+        .into_json()
+        .expect("json");
+    assert_eq!(
+        t["grammar"], "question",
+        "the question's grammar was used: {t}"
+    );
+    let text = t["text"].as_str().expect("text").to_string();
+    assert!(text.contains("blue"), "heard {text:?}");
+    let (code, r) = post(
+        &base,
+        &format!("/api/sims/{id}/answer"),
+        json!({"question_id": q["id"], "text": text}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 200, "{r}");
+    assert_eq!(r["task"], "blue-box", "{r}");
+}

@@ -810,7 +810,7 @@ fn the_cooperation_view_asks_speaks_and_reads_the_answer_back() {
         &format!("/element/{input}/value"),
         Some(json!({"text": "I am taking the blue box"})),
     );
-    d.js("document.querySelector('#sim-say button').click(); return true;");
+    d.js("document.getElementById('sim-send').click(); return true;");
     let heard = "Understood: you are taking the blue box.";
     d.wait_js(
         &format!("return document.getElementById('sim-dialogue').textContent.includes({heard:?})"),
@@ -830,6 +830,97 @@ fn the_cooperation_view_asks_speaks_and_reads_the_answer_back() {
     d.wait_js(
         "return Array.from(document.querySelectorAll('#bars .bar')).some(r => r.textContent.startsWith('blue-box') && r.textContent.includes('most likely'))",
         "the belief on the blue box",
+    );
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
+}
+
+/// The cooperation view's question answered by voice: the operator speaks into the page's
+/// microphone, what was heard is shown in the answer box and not sent, and only Send makes it
+/// count; the recogniser expects the question's words (`?sim=`).
+#[test]
+#[ignore = "needs chromium, chromium-driver, espeak-ng, sox and pocketsphinx: scripts/test installs them"]
+fn a_spoken_answer_to_the_robots_mode2_question_is_shown_then_sent() {
+    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("coplan-fake-mic-coop-{}", std::process::id()));
+    let wav = spoken_wav("the blue box", &dir);
+    let scene = default_scene();
+    let mut config = ServerConfig::new(scene.clone(), "browser-token");
+    config.stt = coplan_server::speech::Stt::PocketSphinx {
+        vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
+    };
+    let site = start_server_with(config);
+    let b = Browser::open(&[
+        "--use-fake-ui-for-media-stream".into(),
+        "--use-fake-device-for-media-stream".into(),
+        format!("--use-file-for-fake-audio-capture={}%noloop", wav.display()),
+        "--autoplay-policy=no-user-gesture-required".into(),
+    ]);
+    let d = &b.driver;
+    open_page(d, &site);
+    d.js("document.getElementById('tab-coop').click();
+          document.getElementById('layout').value = 'paper-arena';
+          document.getElementById('human').value = 'manual';
+          document.getElementById('sim-ask').checked = true;
+          document.getElementById('sim-question-cost').value = '0';
+          document.getElementById('sim-response-delay').value = '0';
+          document.getElementById('sim-answer-timeout').value = '120';
+          document.getElementById('start-sim').click(); return true;");
+    d.wait_js(
+        "return !document.getElementById('sim-question').hidden",
+        "the robot's question",
+    );
+    let mic = d.element("#sim-mic");
+    let mut heard = String::new();
+    // Synthetic speech through PocketSphinx is not always heard right the first time (see the
+    // mission's voice test): the operator reads what was heard and speaks again if it is wrong.
+    for attempt in 1..=4 {
+        let before = d.js("return document.querySelectorAll('#sim-dialogue li').length");
+        d.call("POST", &format!("/element/{mic}/click"), Some(json!({})));
+        d.wait_js(
+            &format!("return document.querySelectorAll('#sim-dialogue li').length > {before}"),
+            "the recognised words",
+        );
+        heard = d
+            .js("return document.getElementById('sim-answer-text').value")
+            .as_str()
+            .expect("text")
+            .to_string();
+        // Shown, not sent: the question is still open and nothing was read back.
+        assert_eq!(
+            d.js("return document.getElementById('sim-question').hidden"),
+            json!(false),
+            "attempt {attempt}: what was heard must not be sent by itself"
+        );
+        assert_eq!(
+            d.js(
+                "return document.getElementById('sim-dialogue').textContent.includes('Understood')"
+            ),
+            json!(false)
+        );
+        if heard.contains("blue") {
+            break;
+        }
+        eprintln!("attempt {attempt} heard {heard:?}; speaking again");
+        d.js("document.getElementById('sim-answer-text').value = ''; return true");
+    }
+    assert!(
+        heard.contains("blue"),
+        "heard {heard:?}; {}",
+        d.js("return document.getElementById('sim-dialogue').textContent")
+    );
+    d.js("document.getElementById('sim-send').click(); return true;");
+    d.wait_js(
+        "return document.getElementById('sim-dialogue').textContent.includes('Understood: you are taking the blue box.')",
+        "the read-back of the spoken answer",
     );
     assert_eq!(
         d.js("return window.coplanErrors"),
