@@ -678,16 +678,20 @@ pub struct Participant {
 }
 
 impl Participant {
-    /// Joins `domain` with Cyclone's XML `config` (see [`localhost_config`]).
-    pub fn new(domain: u32, config: &str) -> Result<Participant, CycloneError> {
+    /// Joins `domain` with Cyclone's XML `config` (see [`localhost_config`]); `None`: Cyclone's
+    /// own configuration (its defaults, or the file `CYCLONEDDS_URI` names).
+    pub fn new(domain: u32, config: Option<&str>) -> Result<Participant, CycloneError> {
         let l = lib()?;
-        let xml = CString::new(config).map_err(|_| CycloneError("config has a NUL".into()))?;
         // SAFETY: plain calls into libddsc with valid arguments.
         unsafe {
-            let d = (l.create_domain)(domain, xml.as_ptr());
-            // An existing domain (a second participant in this process) is fine.
-            if d < 0 && d != -4 {
-                return Err(err(&format!("creating domain {domain}"), d));
+            if let Some(config) = config {
+                let xml =
+                    CString::new(config).map_err(|_| CycloneError("config has a NUL".into()))?;
+                let d = (l.create_domain)(domain, xml.as_ptr());
+                // An existing domain (a second participant in this process) is fine.
+                if d < 0 && d != -4 {
+                    return Err(err(&format!("creating domain {domain}"), d));
+                }
             }
             let p = (l.create_participant)(domain, std::ptr::null(), std::ptr::null());
             if p < 0 {

@@ -81,7 +81,8 @@ pub enum Carrier {
         /// Whether localhost participants are discovered.
         peers: bool,
     },
-    /// Cyclone DDS with its default configuration (multicast on the default interface).
+    /// Cyclone DDS with its own configuration: its defaults (multicast on the default
+    /// interface) or the file `CYCLONEDDS_URI` names.
     Cyclone,
 }
 
@@ -540,12 +541,12 @@ impl Ros {
             Carrier::CycloneLocalhost { peers } => Dds::Cyclone(
                 cyclone::Participant::new(
                     u32::from(config.domain),
-                    &cyclone::localhost_config(peers),
+                    Some(&cyclone::localhost_config(peers)),
                 )
                 .map_err(|e| RosError::dds(joining.clone(), e.0))?,
             ),
             Carrier::Cyclone => Dds::Cyclone(
-                cyclone::Participant::new(u32::from(config.domain), "")
+                cyclone::Participant::new(u32::from(config.domain), None)
                     .map_err(|e| RosError::dds(joining.clone(), e.0))?,
             ),
         };
