@@ -1214,3 +1214,86 @@ fn on_a_host_with_only_lo_the_nodes_choose_cyclone_by_themselves() {
             .unwrap_or_default();
     assert!(planner_log.contains("on cyclone"), "{planner_log}");
 }
+
+/// The ROS 2 launch file (`ros/coplan/launch/coplan.launch.py`), through a stand-in for ros2
+/// launch's API (`crates/ros/tests/launch_harness.py`; `ros2 launch` is not on PyPI): the
+/// commands it builds name both nodes with the package's parameters file, pass the launch
+/// arguments on, and run — both nodes start on the domain and fly a mode-2 episode.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and python3: run scripts/test"]
+fn the_launch_file_starts_both_nodes_with_the_packages_parameters() {
+    if !in_netns("the_launch_file_starts_both_nodes_with_the_packages_parameters") {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let scene = path("examples/scenes/paper-arena.json");
+    let out = Command::new(python())
+        .arg(root().join("crates/ros/tests/launch_harness.py"))
+        .arg(root().join("ros/coplan/launch/coplan.launch.py"))
+        .arg(format!("coplan:={}", env!("CARGO_BIN_EXE_coplan")))
+        .arg(format!("scene:={scene}"))
+        .arg(format!("layout:={layout}"))
+        .args(["domain:=35", "use_sim_time:=true", "policy:=lookahead"])
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let procs: Vec<Value> = serde_json::from_slice(&out.stdout).expect("the commands");
+    assert_eq!(procs.len(), 2, "{procs:?}");
+    let cmd = |i: usize| -> Vec<String> {
+        serde_json::from_value(procs[i]["cmd"].clone()).expect("a command")
+    };
+    let (planner, sim) = (cmd(0), cmd(1));
+    let params = std::fs::canonicalize(root().join("ros/coplan/config/params.yaml")).unwrap();
+    for c in [&planner, &sim] {
+        let has = |a: &str| c.iter().any(|x| x == a);
+        let file = c.iter().skip_while(|x| *x != "--params-file").nth(1);
+        assert_eq!(
+            file.and_then(|f| std::fs::canonicalize(f).ok()).as_ref(),
+            Some(&params),
+            "{c:?}"
+        );
+        assert!(has("use_sim_time:=true") && has("35"), "{c:?}");
+    }
+    assert!(
+        planner.iter().any(|x| x == "policy:=lookahead"),
+        "{planner:?}"
+    );
+    assert_eq!(&planner[1..3], ["ros", "planner"]);
+    assert_eq!(&sim[1..3], ["ros", "sim"]);
+    // Run them as launch would: both must start (they refuse arguments they do not take) and
+    // the episode runs to completions.
+    let log = |n: &str| std::env::temp_dir().join(format!("coplan-launch-{n}.log"));
+    let start = |c: &[String], n: &str| {
+        Node(
+            Command::new(&c[0])
+                .args(&c[1..])
+                .stdout(Stdio::null())
+                .stderr(std::fs::File::create(log(n)).unwrap())
+                .spawn()
+                .expect("starts"),
+            log(n),
+        )
+    };
+    let _p = start(&planner, "planner");
+    let _s = start(&sim, "sim");
+    let t0 = std::time::Instant::now();
+    let mut sim_log = String::new();
+    while t0.elapsed() < Duration::from_secs(40) {
+        sim_log = std::fs::read_to_string(log("sim")).unwrap_or_default();
+        if sim_log.contains("\"event\":\"completed\"") {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let planner_log = std::fs::read_to_string(log("planner")).unwrap_or_default();
+    assert!(planner_log.contains("domain 35"), "{planner_log}");
+    assert!(sim_log.contains("domain 35"), "{sim_log}");
+    assert!(
+        sim_log.contains("\"event\":\"completed\""),
+        "no task completed: {sim_log}\n{planner_log}"
+    );
+}
