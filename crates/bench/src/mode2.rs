@@ -719,31 +719,46 @@ pub fn table2(runs: &[Run], policy: &str) -> String {
     s
 }
 
+/// A metric of the runs of one method on one human pattern.
+type Column<'a> = Box<dyn Fn(&str, fn(&Run) -> f64) -> Vec<f64> + 'a>;
+
+/// For each `<policy>+ask` among `methods` and each human pattern: the asking method, its
+/// policy without asking, the pattern, and the metric column of either method on that pattern.
+fn asking_pairs<'a>(
+    runs: &'a [Run],
+    methods: &'a [&'a str],
+) -> impl Iterator<Item = (&'a str, &'a str, &'static str, Column<'a>)> + 'a {
+    methods
+        .iter()
+        .filter(|m| m.ends_with("+ask"))
+        .flat_map(move |m| {
+            ["rational-a", "rational-b", "ambiguous"].map(move |human| {
+                let col: Column<'a> = Box::new(move |p: &str, f: fn(&Run) -> f64| {
+                    runs.iter()
+                        .filter(|r| r.policy == p && r.human == human)
+                        .map(f)
+                        .collect()
+                });
+                (*m, m.trim_end_matches("+ask"), human, col)
+            })
+        })
+}
+
 /// Asking against not asking, per human pattern: for each `<policy>+ask` among `methods`, its
 /// questions per episode, completion time and top-1 accuracy next to the policy's own.
 pub fn asking_table(runs: &[Run], methods: &[&str]) -> String {
     let mut s = String::from(
         "| policy | human | questions / episode | time, not asking | time, asking | top-1, not asking | top-1, asking |\n| --- | --- | --- | --- | --- | --- | --- |\n",
     );
-    for m in methods.iter().filter(|m| m.ends_with("+ask")) {
-        let base = m.trim_end_matches("+ask");
-        for human in ["rational-a", "rational-b", "ambiguous"] {
-            let col = |p: &str, f: fn(&Run) -> f64| -> Vec<f64> {
-                runs.iter()
-                    .filter(|r| r.policy == p && r.human == human)
-                    .map(f)
-                    .collect()
-            };
-            let q = col(m, |r| r.questions as f64);
-            s.push_str(&format!(
-                "| {base} | {human} | {} | {} | {} | {} | {} |\n",
-                pm(&q, 1.0, ""),
-                pm(&col(base, |r| r.time), 1.0, " s"),
-                pm(&col(m, |r| r.time), 1.0, " s"),
-                pm(&col(base, |r| r.top1), 100.0, " %"),
-                pm(&col(m, |r| r.top1), 100.0, " %"),
-            ));
-        }
+    for (m, base, human, col) in asking_pairs(runs, methods) {
+        s.push_str(&format!(
+            "| {base} | {human} | {} | {} | {} | {} | {} |\n",
+            pm(&col(m, |r| r.questions as f64), 1.0, ""),
+            pm(&col(base, |r| r.time), 1.0, " s"),
+            pm(&col(m, |r| r.time), 1.0, " s"),
+            pm(&col(base, |r| r.top1), 100.0, " %"),
+            pm(&col(m, |r| r.top1), 100.0, " %"),
+        ));
     }
     s
 }
@@ -772,28 +787,17 @@ pub struct SweepPoint {
 /// policy and human pattern.
 pub fn sweep_points(price: f64, runs: &[Run], methods: &[&str]) -> Vec<SweepPoint> {
     let mean = |xs: Vec<f64>| xs.iter().sum::<f64>() / xs.len().max(1) as f64;
-    let mut out = Vec::new();
-    for m in methods.iter().filter(|m| m.ends_with("+ask")) {
-        let base = m.trim_end_matches("+ask");
-        for human in ["rational-a", "rational-b", "ambiguous"] {
-            let col = |p: &str, f: fn(&Run) -> f64| -> Vec<f64> {
-                runs.iter()
-                    .filter(|r| r.policy == p && r.human == human)
-                    .map(f)
-                    .collect()
-            };
-            out.push(SweepPoint {
-                price,
-                policy: base.to_string(),
-                human: human.to_string(),
-                questions: mean(col(m, |r| r.questions as f64)),
-                saved: mean(col(base, |r| r.time)) - mean(col(m, |r| r.time)),
-                top1: mean(col(m, |r| r.top1)),
-                top1_base: mean(col(base, |r| r.top1)),
-            });
-        }
-    }
-    out
+    asking_pairs(runs, methods)
+        .map(|(m, base, human, col)| SweepPoint {
+            price,
+            policy: base.to_string(),
+            human: human.to_string(),
+            questions: mean(col(m, |r| r.questions as f64)),
+            saved: mean(col(base, |r| r.time)) - mean(col(m, |r| r.time)),
+            top1: mean(col(m, |r| r.top1)),
+            top1_base: mean(col(base, |r| r.top1)),
+        })
+        .collect()
 }
 
 /// The sweep as a markdown table, by policy, human and price.

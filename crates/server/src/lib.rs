@@ -37,6 +37,8 @@ use coplan_sim::Layout;
 pub use guard::ApiError;
 pub use speech::{Stt, Tts};
 
+/// Longest instruction or answer text, characters (bytes of UTF-8).
+pub const MAX_TEXT: usize = 2000;
 /// Largest JSON request body, bytes.
 pub const MAX_JSON_BODY: usize = 64 * 1024;
 /// Largest audio upload, bytes.

@@ -99,8 +99,11 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     if req.instruction.trim().is_empty() {
         return Err(bad("`instruction` must not be empty"));
     }
-    if req.instruction.len() > 2000 {
-        return Err(bad("`instruction` is longer than 2000 characters"));
+    if req.instruction.len() > crate::MAX_TEXT {
+        return Err(bad(format!(
+            "`instruction` is longer than {} characters",
+            crate::MAX_TEXT
+        )));
     }
     let strategy = match req.strategy.as_deref() {
         None => Strategy::Proposed,
@@ -262,8 +265,11 @@ pub async fn answer(
 ) -> Result<Json<Value>, ApiError> {
     let req: AnswerReq = json_object(&body)?;
     let m = mission(&s, id)?;
-    if req.text.len() > 2000 {
-        return Err(bad("`text` is longer than 2000 characters"));
+    if req.text.len() > crate::MAX_TEXT {
+        return Err(bad(format!(
+            "`text` is longer than {} characters",
+            crate::MAX_TEXT
+        )));
     }
     let qid = req.question_id;
     let reply = Reply {

@@ -125,8 +125,11 @@ struct SpeakReq {
 /// input: a text that starts with "-" is spoken, not obeyed).
 pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError> {
     let req: SpeakReq = json_object(&body)?;
-    if req.text.trim().is_empty() || req.text.len() > 2000 {
-        return Err(bad("`text` must be 1 to 2000 characters"));
+    if req.text.trim().is_empty() || req.text.len() > crate::MAX_TEXT {
+        return Err(bad(format!(
+            "`text` must be 1 to {} characters",
+            crate::MAX_TEXT
+        )));
     }
     let tts = s.config.tts.clone();
     let wav = tokio::task::spawn_blocking(move || tts.synthesize(&req.text))

@@ -555,6 +555,12 @@ pub async fn answer(
     body: Bytes,
 ) -> Result<Json<Value>, ApiError> {
     let req: AnswerReq = json_object(&body)?;
+    if req.text.as_ref().is_some_and(|t| t.len() > crate::MAX_TEXT) {
+        return Err(bad(format!(
+            "`text` is longer than {} characters",
+            crate::MAX_TEXT
+        )));
+    }
     let sm = sim(&s, id)?;
     let layout = s.config.layouts.iter().find(|l| l.name == sm.layout);
     let said = match (req.text, &req.task) {

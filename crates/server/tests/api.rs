@@ -468,16 +468,33 @@ fn have(cmd: &str) -> bool {
         .unwrap_or(false)
 }
 
-#[test]
-#[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
-fn offline_voice_answer_moves_the_dialogue_on() {
+/// The offline voice tools, named in one line when one is missing (not a failure deep inside the
+/// test).
+fn require_voice_tools() {
     for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
-        // One line that says what is missing, not a failure deep inside the test.
         assert!(
             have(tool),
             "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
         );
     }
+}
+
+/// `text` spoken by the server (espeak-ng), as WAV.
+fn synthesize(base: &str, text: &str) -> Vec<u8> {
+    let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
+        .set("Content-Type", "application/json")
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_string(&json!({ "text": text }).to_string())
+        .expect("tts");
+    let mut audio = Vec::new();
+    std::io::Read::read_to_end(&mut wav.into_reader(), &mut audio).expect("wav");
+    audio
+}
+
+#[test]
+#[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
+fn offline_voice_answer_moves_the_dialogue_on() {
+    require_voice_tools();
     let base = start(Stt::PocketSphinx {
         vocabulary: Vec::new(),
     });
@@ -492,13 +509,7 @@ fn offline_voice_answer_moves_the_dialogue_on() {
         asking(s) && s["question"]["topic"]["kind"] == "passability"
     });
     // The server speaks the answer "no" (espeak-ng), then transcribes the recording.
-    let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
-        .set("Content-Type", "application/json")
-        .set("Authorization", &format!("Bearer {TOKEN}"))
-        .send_string(&json!({"text": "no"}).to_string())
-        .expect("tts");
-    let mut audio = Vec::new();
-    std::io::Read::read_to_end(&mut wav.into_reader(), &mut audio).expect("wav");
+    let audio = synthesize(&base, "no");
     assert!(audio.starts_with(b"RIFF"));
     let t: Value = ureq::post(&format!("{base}/api/speech/transcribe"))
         .set("Authorization", &format!("Bearer {TOKEN}"))
@@ -777,6 +788,13 @@ fn an_unclear_or_missing_mode2_answer_changes_nothing() {
     assert_eq!(code, 200, "{r}");
     assert_eq!(r["reading"], "dont_know", "{r}");
     assert!(r["task"].is_null(), "{r}");
+    let (code, r) = post(
+        &base,
+        &format!("/api/sims/{id}/answer"),
+        json!({"question_id": q["id"], "text": "the blue box ".repeat(200)}),
+        Some(TOKEN),
+    );
+    assert_eq!(code, 400, "an answer has a length limit: {r}");
     // No answer within the timeout: the question closes and the stream says so.
     let id = asking_episode(
         &base,
@@ -845,12 +863,7 @@ fn a_simulated_human_answers_the_robot_in_a_web_episode() {
 #[test]
 #[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
 fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
-    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
-        assert!(
-            have(tool),
-            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
-        );
-    }
+    require_voice_tools();
     let base = start(Stt::PocketSphinx {
         vocabulary: Vec::new(),
     });
@@ -863,13 +876,7 @@ fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
     let q = until(&mut sock, "sim_question", 10)["question"].clone();
     // A frame carries the question before the recogniser is asked for it.
     until(&mut sock, "state", 5);
-    let wav = ureq::post(&format!("{base}/api/speech/synthesize"))
-        .set("Content-Type", "application/json")
-        .set("Authorization", &format!("Bearer {TOKEN}"))
-        .send_string(&json!({"text": "the blue box"}).to_string())
-        .expect("tts");
-    let mut audio = Vec::new();
-    std::io::Read::read_to_end(&mut wav.into_reader(), &mut audio).expect("wav");
+    let audio = synthesize(&base, "the blue box");
     let t: Value = ureq::post(&format!("{base}/api/speech/transcribe?sim={id}"))
         .set("Authorization", &format!("Bearer {TOKEN}"))
         .send_bytes(&audio)

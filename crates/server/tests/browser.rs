@@ -363,6 +363,33 @@ fn spoken_wav(text: &str, dir: &std::path::Path) -> std::path::PathBuf {
     wav
 }
 
+/// A server with the offline recogniser and a browser whose fake microphone says `words`
+/// (espeak-ng through sox), played once per recording; `name` keeps the WAVs of tests apart.
+fn speaking_operator(words: &str, name: &str) -> (String, Browser, std::path::PathBuf) {
+    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("coplan-fake-mic-{name}-{}", std::process::id()));
+    let wav = spoken_wav(words, &dir);
+    let scene = default_scene();
+    let mut config = ServerConfig::new(scene.clone(), "browser-token");
+    config.stt = coplan_server::speech::Stt::PocketSphinx {
+        vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
+    };
+    let site = start_server_with(config);
+    // The page's own recording path: Chromium's fake microphone plays the WAV once.
+    let b = Browser::open(&[
+        "--use-fake-ui-for-media-stream".into(),
+        "--use-fake-device-for-media-stream".into(),
+        format!("--use-file-for-fake-audio-capture={}%noloop", wav.display()),
+        "--autoplay-policy=no-user-gesture-required".into(),
+    ]);
+    (site, b, dir)
+}
+
 fn open_page(d: &Driver, site: &str) {
     d.call(
         "POST",
@@ -378,27 +405,7 @@ fn open_page(d: &Driver, site: &str) {
 #[test]
 #[ignore = "needs chromium, chromium-driver, espeak-ng, sox and pocketsphinx: scripts/test installs them"]
 fn an_answer_spoken_into_the_page_is_shown_confirmed_and_moves_the_mission_on() {
-    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
-        assert!(
-            have(tool),
-            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
-        );
-    }
-    let dir = std::env::temp_dir().join(format!("coplan-fake-mic-{}", std::process::id()));
-    let wav = spoken_wav("the black one", &dir);
-    let scene = default_scene();
-    let mut config = ServerConfig::new(scene.clone(), "browser-token");
-    config.stt = coplan_server::speech::Stt::PocketSphinx {
-        vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
-    };
-    let site = start_server_with(config);
-    // The page's own recording path: Chromium's fake microphone plays the WAV once.
-    let b = Browser::open(&[
-        "--use-fake-ui-for-media-stream".into(),
-        "--use-fake-device-for-media-stream".into(),
-        format!("--use-file-for-fake-audio-capture={}%noloop", wav.display()),
-        "--autoplay-policy=no-user-gesture-required".into(),
-    ]);
+    let (site, b, dir) = speaking_operator("the black one", "mission");
     let d = &b.driver;
     open_page(d, &site);
     d.ask_for_the_medicine();
@@ -844,26 +851,7 @@ fn the_cooperation_view_asks_speaks_and_reads_the_answer_back() {
 #[test]
 #[ignore = "needs chromium, chromium-driver, espeak-ng, sox and pocketsphinx: scripts/test installs them"]
 fn a_spoken_answer_to_the_robots_mode2_question_is_shown_then_sent() {
-    for tool in ["espeak-ng", "sox", "pocketsphinx_continuous"] {
-        assert!(
-            have(tool),
-            "{tool} is not installed (scripts/test installs espeak-ng, sox and pocketsphinx)"
-        );
-    }
-    let dir = std::env::temp_dir().join(format!("coplan-fake-mic-coop-{}", std::process::id()));
-    let wav = spoken_wav("the blue box", &dir);
-    let scene = default_scene();
-    let mut config = ServerConfig::new(scene.clone(), "browser-token");
-    config.stt = coplan_server::speech::Stt::PocketSphinx {
-        vocabulary: coplan_core::lexicon::recogniser_vocabulary(&scene),
-    };
-    let site = start_server_with(config);
-    let b = Browser::open(&[
-        "--use-fake-ui-for-media-stream".into(),
-        "--use-fake-device-for-media-stream".into(),
-        format!("--use-file-for-fake-audio-capture={}%noloop", wav.display()),
-        "--autoplay-policy=no-user-gesture-required".into(),
-    ]);
+    let (site, b, dir) = speaking_operator("the blue box", "coop");
     let d = &b.driver;
     open_page(d, &site);
     d.js("document.getElementById('tab-coop').click();
@@ -927,4 +915,5 @@ fn a_spoken_answer_to_the_robots_mode2_question_is_shown_then_sent() {
         json!([]),
         "script errors"
     );
+    let _ = std::fs::remove_dir_all(&dir);
 }
