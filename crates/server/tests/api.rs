@@ -94,6 +94,19 @@ fn start_mission(base: &str, body: Value) -> u64 {
     r["id"].as_u64().expect("id")
 }
 
+/// [`asking_episode`] with free questions (`extra` settings added), its stream, and its first
+/// question.
+fn asked(base: &str, extra: Value) -> (u64, Socket, Value) {
+    let mut ask = json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3});
+    for (k, v) in extra.as_object().expect("settings") {
+        ask[k] = v.clone();
+    }
+    let id = asking_episode(base, ask);
+    let mut sock = ws(base, &format!("/api/sims/{id}/ws"));
+    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    (id, sock, q)
+}
+
 fn asking(s: &Value) -> bool {
     !s["question"].is_null()
 }
@@ -299,10 +312,10 @@ fn token_limits_and_errors() {
         .contains("did not understand"));
 }
 
-fn ws(
-    base: &str,
-    path: &str,
-) -> tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>> {
+/// A test's WebSocket client.
+type Socket = tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>;
+
+fn ws(base: &str, path: &str) -> Socket {
     // A WebSocket carries a one-time ticket, as the page's do.
     let (_, t) = post(base, "/api/tickets", json!({}), Some(TOKEN));
     let ticket = t["ticket"].as_str().expect("ticket");
@@ -318,9 +331,7 @@ fn ws(
     sock
 }
 
-fn next_json(
-    sock: &mut tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
-) -> Value {
+fn next_json(sock: &mut Socket) -> Value {
     loop {
         match sock.read().expect("ws message") {
             tungstenite::Message::Text(t) => return serde_json::from_str(&t).expect("json"),
@@ -654,11 +665,7 @@ fn a_spoken_yes_is_read_back_before_the_robot_relies_on_it() {
 }
 
 /// Reads a stream until an event of `kind`, within `secs` seconds.
-fn until(
-    sock: &mut tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
-    kind: &str,
-    secs: u64,
-) -> Value {
+fn until(sock: &mut Socket, kind: &str, secs: u64) -> Value {
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(secs) {
         let ev = next_json(sock);
@@ -686,12 +693,7 @@ fn asking_episode(base: &str, ask: Value) -> u64 {
 #[test]
 fn a_mode2_question_is_shown_answered_by_the_operator_and_read_back() {
     let base = start(Stt::Browser);
-    let id = asking_episode(
-        &base,
-        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3}),
-    );
-    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
-    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    let (id, mut sock, q) = asked(&base, json!({}));
     let qid = q["id"].as_u64().expect("id");
     assert_eq!(qid, 1, "{q}");
     let text = q["text"].as_str().expect("text");
@@ -773,12 +775,7 @@ fn a_mode2_question_is_shown_answered_by_the_operator_and_read_back() {
 fn an_unclear_or_missing_mode2_answer_changes_nothing() {
     let base = start(Stt::Browser);
     // An unclear answer: read as "don't know", the belief is not moved by it.
-    let id = asking_episode(
-        &base,
-        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3}),
-    );
-    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
-    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    let (id, _sock, q) = asked(&base, json!({}));
     let (code, r) = post(
         &base,
         &format!("/api/sims/{id}/answer"),
@@ -796,12 +793,7 @@ fn an_unclear_or_missing_mode2_answer_changes_nothing() {
     );
     assert_eq!(code, 400, "an answer has a length limit: {r}");
     // No answer within the timeout: the question closes and the stream says so.
-    let id = asking_episode(
-        &base,
-        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3, "answer_timeout": 0.5}),
-    );
-    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
-    until(&mut sock, "sim_question", 10);
+    let (id, mut sock, _) = asked(&base, json!({"answer_timeout": 0.5}));
     let ev = until(&mut sock, "sim_answer", 5);
     assert_eq!(ev["reading"], "timeout", "{ev}");
     assert!(ev["answer"].is_null(), "{ev}");
@@ -867,13 +859,7 @@ fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
     let base = start(Stt::PocketSphinx {
         vocabulary: Vec::new(),
     });
-    let id = asking_episode(
-        &base,
-        json!({"question_cost": 0.0, "response_delay": 0.0, "min_dwell": 0.3,
-               "answer_timeout": 120.0}),
-    );
-    let mut sock = ws(&base, &format!("/api/sims/{id}/ws"));
-    let q = until(&mut sock, "sim_question", 10)["question"].clone();
+    let (id, mut sock, q) = asked(&base, json!({"answer_timeout": 120.0}));
     // A frame carries the question before the recogniser is asked for it.
     until(&mut sock, "state", 5);
     let audio = synthesize(&base, "the blue box");

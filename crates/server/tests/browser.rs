@@ -762,6 +762,26 @@ fn recorded_sessions_replay_on_the_map() {
     );
 }
 
+/// Starts, from the cooperation view, a paper-arena episode with a manual human and free
+/// questions that wait `timeout` seconds, and waits for the robot's question: the human stands
+/// between the person and the blue box, so the robot asks.
+fn start_asking_episode(d: &Driver, timeout: u32) {
+    d.js(&format!(
+        "document.getElementById('tab-coop').click();
+         document.getElementById('layout').value = 'paper-arena';
+         document.getElementById('human').value = 'manual';
+         document.getElementById('sim-ask').checked = true;
+         document.getElementById('sim-question-cost').value = '0';
+         document.getElementById('sim-response-delay').value = '0';
+         document.getElementById('sim-answer-timeout').value = '{timeout}';
+         document.getElementById('start-sim').click(); return true;"
+    ));
+    d.wait_js(
+        "return !document.getElementById('sim-question').hidden",
+        "the robot's question",
+    );
+}
+
 /// Beyond the paper: in the cooperation view the robot asks which task the human takes; the
 /// question is spoken and shown with answer buttons, the operator answers, and the page shows
 /// and says how the answer was read.
@@ -774,18 +794,7 @@ fn the_cooperation_view_asks_speaks_and_reads_the_answer_back() {
     open_page(d, &site);
     // What the page says aloud, whatever voice the browser has.
     d.js("window.spokenTexts = []; speechSynthesis.speak = (u) => window.spokenTexts.push(u.text); return true;");
-    d.js("document.getElementById('tab-coop').click();
-          document.getElementById('layout').value = 'paper-arena';
-          document.getElementById('human').value = 'manual';
-          document.getElementById('sim-ask').checked = true;
-          document.getElementById('sim-question-cost').value = '0';
-          document.getElementById('sim-response-delay').value = '0';
-          document.getElementById('start-sim').click(); return true;");
-    // The human stands between the person and the blue box: the robot asks.
-    d.wait_js(
-        "return !document.getElementById('sim-question').hidden",
-        "the robot's question",
-    );
+    start_asking_episode(d, 6);
     let text = d.js("return document.getElementById('sim-question-text').textContent");
     let text = text.as_str().expect("text").to_string();
     assert!(
@@ -854,18 +863,7 @@ fn a_spoken_answer_to_the_robots_mode2_question_is_shown_then_sent() {
     let (site, b, dir) = speaking_operator("the blue box", "coop");
     let d = &b.driver;
     open_page(d, &site);
-    d.js("document.getElementById('tab-coop').click();
-          document.getElementById('layout').value = 'paper-arena';
-          document.getElementById('human').value = 'manual';
-          document.getElementById('sim-ask').checked = true;
-          document.getElementById('sim-question-cost').value = '0';
-          document.getElementById('sim-response-delay').value = '0';
-          document.getElementById('sim-answer-timeout').value = '120';
-          document.getElementById('start-sim').click(); return true;");
-    d.wait_js(
-        "return !document.getElementById('sim-question').hidden",
-        "the robot's question",
-    );
+    start_asking_episode(d, 120);
     let mic = d.element("#sim-mic");
     let mut heard = String::new();
     // Synthetic speech through PocketSphinx is not always heard right the first time (see the
