@@ -44,10 +44,17 @@ pub struct Qos {
 }
 
 /// Why Cyclone could not be used.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Clone, PartialEq, Eq)]
 pub struct CycloneError(pub String);
 
 impl std::fmt::Display for CycloneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// The message itself (error reports print errors with `{:?}`).
+impl std::fmt::Debug for CycloneError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.0)
     }
@@ -270,7 +277,7 @@ fn load() -> Result<Lib, CycloneError> {
     if handle.is_null() {
         return Err(CycloneError(format!(
             "Cyclone DDS 0.10 (libddsc) is not installed: tried {}; install Debian's \
-             libddsc0debian (apt install cyclonedds-tools) or set COPLAN_DDSC to its path",
+             libddsc0debian (apt install libddsc0debian) or set COPLAN_DDSC to its path",
             tried.join(", ")
         )));
     }

@@ -543,11 +543,11 @@ impl Ros {
                     u32::from(config.domain),
                     Some(&cyclone::localhost_config(peers)),
                 )
-                .map_err(|e| RosError::dds(joining.clone(), e.0))?,
+                .map_err(|e| RosError::dds(joining.clone(), e))?,
             ),
             Carrier::Cyclone => Dds::Cyclone(
                 cyclone::Participant::new(u32::from(config.domain), None)
-                    .map_err(|e| RosError::dds(joining.clone(), e.0))?,
+                    .map_err(|e| RosError::dds(joining.clone(), e))?,
             ),
         };
         Ok(Ros {
@@ -681,9 +681,7 @@ impl Ros {
                         &M::type_name().dds_msg_type(),
                         cyclone_qos(t, lifespan_ns),
                     )
-                    .map_err(|e| {
-                        RosError::dds(format!("creating a publisher on {ros_name}"), e.0)
-                    })?;
+                    .map_err(|e| RosError::dds(format!("creating a publisher on {ros_name}"), e))?;
                 self.writers.push(w.guid());
                 Writer::Cyclone(w)
             }
@@ -787,7 +785,7 @@ fn make_reader<M: Message + RosType + 'static>(
                     cyclone_qos(t, None),
                     set,
                 )
-                .map_err(|e| RosError::dds(subscribing(), e.0))?;
+                .map_err(|e| RosError::dds(subscribing(), e))?;
             let guid = r.guid();
             Ok((Reader::Cyclone(r, registration), guid))
         }
