@@ -15,6 +15,12 @@ fn coplan() -> Command {
     c
 }
 
+/// The `results.json` a bench wrote into `out`.
+fn results(out: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
+        .expect("json")
+}
+
 #[test]
 fn reduced_mode1_bench_is_consistent() {
     let out = tmp("m1");
@@ -44,9 +50,7 @@ fn reduced_mode1_bench_is_consistent() {
     assert!(stdout.contains("| simple | proposed |"), "{stdout}");
     assert!(stdout.contains("random-scene sweep"));
     assert!(stdout.contains("seeds agree"));
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
-            .expect("json");
+    let v = results(&out);
     let runs = v["mode1"]["runs"].as_array().expect("runs");
     assert_eq!(runs.len(), 3 * 4 * 2);
     // Every proposed run that asked about obstacles carries its certificate; these are exact.
@@ -129,9 +133,7 @@ fn mode2_bench_tables_and_figure() {
     ] {
         assert!(stdout.contains(row), "{row} in {stdout}");
     }
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
-            .expect("json");
+    let v = results(&out);
     let groups = v["mode2"]["groups"].as_array().expect("groups");
     assert_eq!(groups.len(), 1);
     assert_eq!(groups[0]["policies"].as_array().expect("policies").len(), 3);
@@ -217,9 +219,7 @@ fn distance_sweep_trades_questions_for_path_length() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("price on distance"));
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
-            .expect("json");
+    let v = results(&out);
     let rows = v["mode1"]["distance_sweep"].as_array().expect("sweep");
     assert_eq!(rows.len(), 4);
     assert!(rows[0]["mu"].is_null(), "the paper's policy first");
@@ -291,9 +291,7 @@ fn ask_price_sweep_tables_plots_and_prices_out_questions() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("Price of a question"));
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).expect("results"))
-            .expect("json");
+    let v = results(&out);
     let points = v["mode2"]["ask_sweep"][0]["points"]
         .as_array()
         .expect("points");

@@ -35,9 +35,12 @@ fn in_netns(test: &str) -> bool {
 /// [`in_netns`] in a namespace with nothing but `lo`, and
 /// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` (`scripts/netns-run --lo-only`): the nodes must
 /// pick the loopback carrier (Cyclone DDS) by themselves.
-fn in_netns_lo_only(test: &str, module: &str) -> bool {
+/// `module`: a Python module the test also needs.
+fn in_netns_lo_only(test: &str, module: Option<&str>) -> bool {
     if std::env::var("COPLAN_NETNS").is_err() {
-        require_python_module(module);
+        if let Some(m) = module {
+            require_python_module(m);
+        }
         require_libddsc();
     }
     netns(test, true)
@@ -666,7 +669,7 @@ fn cyclone_dds_peer_in_python_receives_our_path_and_we_receive_its_pose() {
 fn on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose() {
     if !in_netns_lo_only(
         "on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose",
-        "cyclonedds",
+        Some("cyclonedds"),
     ) {
         return;
     }
@@ -862,7 +865,7 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
 fn on_loopback_only_an_rclpy_operator_flies_the_first_mission_and_sees_our_nodes() {
     if !in_netns_lo_only(
         "on_loopback_only_an_rclpy_operator_flies_the_first_mission_and_sees_our_nodes",
-        "rclpy",
+        Some("rclpy"),
     ) {
         return;
     }
@@ -958,7 +961,7 @@ fn rclpy_node_with_default_qos_watches_a_mode2_episode() {
 fn on_loopback_only_an_rclpy_node_watches_a_mode2_episode() {
     if !in_netns_lo_only(
         "on_loopback_only_an_rclpy_node_watches_a_mode2_episode",
-        "rclpy",
+        Some("rclpy"),
     ) {
         return;
     }
@@ -1173,12 +1176,9 @@ fn ros_parameters_files_and_ros_args_configure_the_nodes() {
 #[test]
 #[ignore = "needs ip, unshare, root or user namespaces and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
 fn on_a_host_with_only_lo_the_nodes_choose_cyclone_by_themselves() {
-    if std::env::var("COPLAN_NETNS").is_err() {
-        require_libddsc();
-    }
-    if !netns(
+    if !in_netns_lo_only(
         "on_a_host_with_only_lo_the_nodes_choose_cyclone_by_themselves",
-        true,
+        None,
     ) {
         return;
     }
@@ -1265,21 +1265,21 @@ fn the_launch_file_starts_both_nodes_with_the_packages_parameters() {
     assert_eq!(&planner[1..3], ["ros", "planner"]);
     assert_eq!(&sim[1..3], ["ros", "sim"]);
     // Run them as launch would: both must start (they refuse arguments they do not take) and
-    // the episode runs to completions.
-    let log = |n: &str| std::env::temp_dir().join(format!("coplan-launch-{n}.log"));
-    let start = |c: &[String], n: &str| {
-        Node(
-            Command::new(&c[0])
-                .args(&c[1..])
-                .stdout(Stdio::null())
-                .stderr(std::fs::File::create(log(n)).unwrap())
-                .spawn()
-                .expect("starts"),
-            log(n),
-        )
+    // the episode runs to completions. The program is the binary passed as `coplan:=`.
+    let args = |c: &[String]| -> Vec<String> {
+        assert_eq!(c[0], env!("CARGO_BIN_EXE_coplan"));
+        c[1..].to_vec()
     };
-    let _p = start(&planner, "planner");
-    let _s = start(&sim, "sim");
+    let (pa, sa) = (args(&planner), args(&sim));
+    let _p = spawn(
+        "launch-planner",
+        &pa.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    let _s = spawn(
+        "launch-sim",
+        &sa.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    let log = |n: &str| std::env::temp_dir().join(format!("coplan-ros-test-launch-{n}.log"));
     let t0 = std::time::Instant::now();
     let mut sim_log = String::new();
     while t0.elapsed() < Duration::from_secs(40) {

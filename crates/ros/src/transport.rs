@@ -591,15 +591,12 @@ impl Ros {
         };
         if self.rosout.is_none() {
             // rcl's `/rosout` QoS: reliable, transient-local, depth 1000, 10 s lifespan.
-            self.rosout = Some(self.raw_publisher(
-                "rt/rosout",
-                &latched("/rosout", 1000),
-                Some(10_000_000_000),
-            )?);
+            self.rosout =
+                Some(self.writer("rt/rosout", &latched("/rosout", 1000), Some(10_000_000_000))?);
         }
         if self.discovery.is_none() {
             // rmw_dds_common's QoS: reliable, transient-local, depth 1.
-            self.discovery = Some(self.raw_publisher(
+            self.discovery = Some(self.writer(
                 "ros_discovery_info",
                 &latched("ros_discovery_info", 1),
                 None,
@@ -642,7 +639,8 @@ impl Ros {
         }
     }
 
-    /// A writer on DDS topic `dds_name` with `t`'s QoS (and a lifespan).
+    /// A writer on DDS topic `dds_name` with `t`'s QoS (and a lifespan): the topic table's, or
+    /// one outside it (the ROS graph's own topics).
     fn writer<M: Message + RosType>(
         &mut self,
         dds_name: &str,
@@ -691,16 +689,6 @@ impl Ros {
             topic: ros_name,
             ours: describe(t),
         })
-    }
-
-    /// A writer outside the topic table (the ROS graph's own topics).
-    fn raw_publisher<M: Message + RosType>(
-        &mut self,
-        dds_name: &str,
-        t: &TopicQos,
-        lifespan_ns: Option<i64>,
-    ) -> Result<Pub<M>, RosError> {
-        self.writer(dds_name, t, lifespan_ns)
     }
 
     /// The DDS name of topic `key`.

@@ -27,7 +27,9 @@ use tokio::sync::broadcast;
 
 use crate::guard::{bad, json_object, ApiError};
 use crate::missions::stream;
-use crate::state::{Kind, SimFrame, SimMetrics, SimQuestion, SimState, SimStatus, StreamEvent};
+use crate::state::{
+    Kind, SimFrame, SimMetrics, SimQuestion, SimReading, SimState, SimStatus, StreamEvent,
+};
 use crate::AppState;
 
 type St = State<Arc<AppState>>;
@@ -60,7 +62,7 @@ enum HumanCommand {
     Answer {
         number: usize,
         said: Said,
-        done: tokio::sync::oneshot::Sender<Result<Value, String>>,
+        done: tokio::sync::oneshot::Sender<Result<SimReading, String>>,
     },
 }
 
@@ -255,9 +257,12 @@ async fn run(
                 HumanCommand::Point(p) => w.set_human_point(p),
                 HumanCommand::Answer { number, said, done } => {
                     let r = operator_answer(&mut w, &ids, number, said);
-                    if let Ok(v) = &r {
-                        talk.answered = talk.answered.max(number);
-                        let _ = sim.events.send(answer_event(number, v).text());
+                    if let Ok(reading) = &r {
+                        let ev = StreamEvent::SimAnswer {
+                            question_id: number,
+                            reading: reading.clone(),
+                        };
+                        let _ = sim.events.send(ev.text());
                     }
                     let _ = done.send(r);
                 }
@@ -334,8 +339,8 @@ fn question_view(number: usize, q: &Asked, ep: &Episode, ids: &[String]) -> SimQ
     }
 }
 
-/// A reply as the answer event and the HTTP response carry it.
-fn reading(answer: Option<&str>, reply: Option<Reply>, ids: &[String]) -> Value {
+/// How `reply` to `answer` reads (`None`: no answer came in time).
+fn reading(answer: Option<&str>, reply: Option<Reply>, ids: &[String]) -> SimReading {
     let (reading, task, text) = match reply {
         None => (
             "timeout",
@@ -351,43 +356,33 @@ fn reading(answer: Option<&str>, reply: Option<Reply>, ids: &[String]) -> Value 
             (kind, task, read_back(r, ids))
         }
     };
-    json!({"answer": answer, "reading": reading, "task": task, "text": text})
-}
-
-fn answer_event(number: usize, v: &Value) -> StreamEvent {
-    let reading = match v["reading"].as_str() {
-        Some("taking") => "taking",
-        Some("not_taking") => "not_taking",
-        Some("dont_know") => "dont_know",
-        _ => "timeout",
-    };
-    StreamEvent::SimAnswer {
-        question_id: number,
-        answer: v["answer"].as_str().map(String::from),
+    SimReading {
+        answer: answer.map(String::from),
         reading,
-        task: v["task"].as_str().map(String::from),
-        text: v["text"].as_str().unwrap_or_default().to_string(),
+        task,
+        text,
     }
 }
 
-/// Enters the operator's answer to question `number`, read against the question it answers.
+/// Enters the operator's answer to question `number`, read against the question it answers;
+/// anything but the open question is refused by the world.
 fn operator_answer(
     w: &mut World<'_>,
     ids: &[String],
     number: usize,
     said: Said,
-) -> Result<Value, String> {
-    let ask = match w.open_question() {
-        Some((n, q)) if n == number => q.ask,
-        Some((n, _)) => return Err(format!("question {number} is not open (question {n} is)")),
-        None => return Err(format!("question {number} is not open (no question is)")),
-    };
-    let (answer, reply) = match said {
-        Said::Text(t) => {
+) -> Result<SimReading, String> {
+    let ask = w
+        .open_question()
+        .filter(|(n, _)| *n == number)
+        .map(|(_, q)| q.ask);
+    let (answer, reply) = match (said, ask) {
+        (Said::Text(t), Some(ask)) => {
             let r = read_reply(ask, &t, ids);
             (t, r)
         }
-        Said::Task(i) => (ids[i].clone(), Reply::Taking(i)),
+        (Said::Text(t), None) => (t, Reply::DontKnow),
+        (Said::Task(i), _) => (ids[i].clone(), Reply::Taking(i)),
     };
     w.answer_question(number, reply)
         .map_err(|e| e.to_string())?;
@@ -400,8 +395,6 @@ fn operator_answer(
 struct Talk {
     /// Questions announced.
     announced: usize,
-    /// The highest question number answered by the operator.
-    answered: usize,
     /// Questions whose fate (answer or timeout) was announced.
     settled: usize,
 }
@@ -432,13 +425,17 @@ impl Talk {
                         Reply::NotTaking(i) => format!("not {}", ids[i]),
                         Reply::DontKnow => "I don't know yet".into(),
                     };
-                    Some(answer_event(n, &reading(Some(&said), Some(r), ids)))
+                    Some(StreamEvent::SimAnswer {
+                        question_id: n,
+                        reading: reading(Some(&said), Some(r), ids),
+                    })
                 }
                 // The operator's answer was announced when it came.
-                (Answers::Outside, Some(_)) if self.answered >= n => None,
-                (Answers::Outside, None) if !open => {
-                    Some(answer_event(n, &reading(None, None, ids)))
-                }
+                (Answers::Outside, Some(_)) => None,
+                (Answers::Outside, None) if !open => Some(StreamEvent::SimAnswer {
+                    question_id: n,
+                    reading: reading(None, None, ids),
+                }),
                 _ => break,
             };
             out.extend(ev);
@@ -584,7 +581,7 @@ pub async fn answer(
         .await
         .map_err(|_| ended())?;
     match got.await.map_err(|_| ended())? {
-        Ok(v) => Ok(Json(v)),
+        Ok(v) => Ok(Json(json!(v))),
         Err(why) => Err(ApiError(StatusCode::CONFLICT, why)),
     }
 }

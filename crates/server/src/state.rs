@@ -150,6 +150,20 @@ pub struct SimState {
     pub metrics: Option<SimMetrics>,
 }
 
+/// How an answer to a mode-2 question was read (the answer endpoint's response, and the
+/// `sim_answer` event with the question's id).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimReading {
+    /// What was said (`None`: no answer within the timeout).
+    pub answer: Option<String>,
+    /// `taking`, `not_taking`, `dont_know` or `timeout`.
+    pub reading: &'static str,
+    /// The task the reading names.
+    pub task: Option<String>,
+    /// The read-back, to show and say.
+    pub text: String,
+}
+
 /// One message of a mission's or an episode's WebSocket stream, tagged by `"type"`.
 #[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -200,14 +214,9 @@ pub enum StreamEvent {
     SimAnswer {
         /// The question's id.
         question_id: usize,
-        /// What the operator said (`None`: no answer within the timeout).
-        answer: Option<String>,
-        /// How it was read: `taking`, `not_taking`, `dont_know` or `timeout`.
-        reading: &'static str,
-        /// The task the reading names.
-        task: Option<String>,
-        /// The read-back, to show and say.
-        text: String,
+        /// How the answer was read.
+        #[serde(flatten)]
+        reading: SimReading,
     },
     /// The episode is over.
     Done(SimMetrics),
