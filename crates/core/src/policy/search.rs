@@ -10,9 +10,10 @@
 //!   least β (a "fail high"); both are memoised on the state, so a later call with a larger β
 //!   starts from the bound.
 //! - `pending(s, P, β)` is the same for G(s, P), the expected value after the answers to the
-//!   pending objects P: conditioning on P's highest object u,
+//!   pending objects P: conditioning on one object u of P,
 //!   G(s, P) = p_u·G(s|u=1, P∖u) + (1 − p_u)·G(s|u=0, P∖u), with P∖u restricted to the child's
-//!   relevant objects (as in the table DP). The first branch gets the budget that the second's
+//!   relevant objects (as in the table DP, which takes P's highest object; the search takes an
+//!   object of the cheapest candidate P bears on, see [`Solver::split_object`]). The first branch gets the budget that the second's
 //!   lower bound leaves; once it is exact, the second gets what remains.
 //! - The admissible bound on G(s, P) for the paper's objective: (λ1 + λ2) × the probability that
 //!   the state is still open after P's answers, bounded from above per leg by walking its
@@ -28,7 +29,7 @@
 //! The value is exact: a batch is skipped only when its lower bound is no better than a value
 //! already achieved. `tests/policy_oracle.rs` checks it against the table DP and a brute force.
 
-use super::{bits, greedy_batch, is_terminal, key_legs, OverBudget, Solver, SEP};
+use super::{bits, greedy_batch, is_residual, is_terminal, key_legs, OverBudget, Solver, SEP};
 
 /// Above this many relevant objects a state's batches no longer fit the memo key.
 pub(super) const MAX_SEARCH_OBJECTS: usize = 32;
@@ -466,7 +467,7 @@ impl Solver<'_> {
             return Ok(known);
         }
         self.step(1)?;
-        let u = 63 - p.leading_zeros() as usize;
+        let u = self.split_object(id, p);
         let pos = (rel & ((1u64 << u) - 1)).count_ones() as usize;
         let kids = self.children(id, pos, u)?;
         let prior = self.problem.priors[u];
@@ -508,6 +509,32 @@ impl Solver<'_> {
         }
         self.remember(mkey, Bound::exact(total))?;
         Ok(total)
+    }
+
+    /// The object of `p` that G(s, P) conditions on first: of the first residual in the state's
+    /// key that meets P (the cheapest candidate P still bears on), its most likely passable
+    /// object in P, the lowest on a tie. G(s, P) is the same whichever object goes first (the
+    /// memo is on s and P alone), but the order decides how soon the branches' bounds reach β:
+    /// an answer about the cheapest candidate changes the state the most (a "blocked" removes
+    /// the candidate), so its branches part early. At the default costs this takes a third of
+    /// the steps of conditioning on P's highest object (the table DP's order) on random sets
+    /// of 12 objects (`docs/benchmarks.md`).
+    fn split_object(&self, id: u32, p: u64) -> usize {
+        let key = &self.nodes[id as usize].key;
+        let first = key
+            .iter()
+            .copied()
+            .find(|&w| is_residual(w) && w & p != 0)
+            .unwrap_or(p)
+            & p;
+        let priors = &self.problem.priors;
+        let mut best = first.trailing_zeros() as usize;
+        for o in bits(first) {
+            if priors[o] > priors[best] {
+                best = o;
+            }
+        }
+        best
     }
 
     /// The best known lower bound on G(c, p) (on V(c) when `p` is empty), searching nothing; a
