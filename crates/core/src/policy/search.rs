@@ -692,7 +692,8 @@ mod tests {
                     want += w;
                 }
             }
-            let got = all_blocked(&priors, &mut sets.clone(), &mut u32::MAX).expect("budget");
+            let mut budget = u32::MAX;
+            let got = all_blocked(&priors, &mut sets.clone(), &mut budget).expect("budget");
             assert!((got - want).abs() < 1e-12, "{sets:?}: {got} vs {want}");
             let product: f64 = sets
                 .iter()
@@ -703,7 +704,8 @@ mod tests {
         // Out of budget: no answer, so the caller takes the product.
         let priors = [0.5; 6];
         let mut sets = [0b11, 0b110, 0b1100, 0b11000, 0b110000];
-        assert_eq!(all_blocked(&priors, &mut sets, &mut 0), None);
+        let mut none_left = 0;
+        assert_eq!(all_blocked(&priors, &mut sets, &mut none_left), None);
     }
 
     #[test]
