@@ -389,8 +389,11 @@ fn leg_pairs(leg: &[u64]) -> impl Iterator<Item = (usize, u64)> + '_ {
 
 /// The legs of a key (without their separators).
 fn key_legs(key: &[u64]) -> impl Iterator<Item = &[u64]> {
-    key.split(|&w| w == SEP)
-        .take(key.iter().filter(|&&w| w == SEP).count())
+    // Every leg ends with its separator, so the last one's is the key's last word; a key of no
+    // legs is empty and yields none.
+    let body = key.split_last().map_or(&[][..], |(_, body)| body);
+    let legs = if key.is_empty() { 0 } else { usize::MAX };
+    body.split(|&w| w == SEP).take(legs)
 }
 
 fn is_terminal(key: &[u64]) -> bool {
@@ -1552,6 +1555,15 @@ mod tests {
     fn problem(priors: &[f64], legs: Vec<Vec<Vec<usize>>>) -> Problem {
         let names = (0..priors.len()).map(|i| format!("o{i}")).collect();
         Problem::new(names, priors.to_vec(), legs).expect("valid problem")
+    }
+
+    #[test]
+    fn key_legs_splits_at_each_legs_separator() {
+        let legs = |k: &[u64]| key_legs(k).map(<[u64]>::to_vec).collect::<Vec<_>>();
+        assert!(legs(&[]).is_empty());
+        assert_eq!(legs(&[SEP]), vec![Vec::<u64>::new()]);
+        assert_eq!(legs(&[3, 0, SEP, SEP]), vec![vec![3, 0], vec![]]);
+        assert_eq!(legs(&[SEP, 5, SEP]), vec![vec![], vec![5]]);
     }
 
     #[test]

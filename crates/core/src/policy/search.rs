@@ -188,8 +188,13 @@ impl Solver<'_> {
         // Objects still to verify (at least one while open): per leg, the expected size of
         // T's residual outside P plus the witnesses still needed, the most of the legs.
         let mut objects = open;
-        for leg in terms.split(|t| t.1 == SEP) {
-            objects = objects.max(missing_p(leg, p));
+        if self.problem.legs.len() == 1 {
+            // One leg: its separator's term (weight 0) adds nothing to the sum.
+            objects = objects.max(missing_p(terms, p));
+        } else {
+            for leg in terms.split(|t| t.1 == SEP) {
+                objects = objects.max(missing_p(leg, p));
+            }
         }
         self.costs.query * open + self.costs.verify * objects
     }
