@@ -13,8 +13,9 @@
 //!   pending objects P: conditioning on one object u of P,
 //!   G(s, P) = p_u·G(s|u=1, P∖u) + (1 − p_u)·G(s|u=0, P∖u), with P∖u restricted to the child's
 //!   relevant objects (as in the table DP, which takes P's highest object; the search takes an
-//!   object of the cheapest candidate P bears on, see [`Solver::split_object`]). The first branch gets the budget that the second's
-//!   lower bound leaves; once it is exact, the second gets what remains.
+//!   object of the cheapest candidate P bears on, see [`Solver::split_object`]). The first
+//!   branch gets the budget that the second's lower bound leaves; once it is exact, the second
+//!   gets what remains.
 //! - The admissible bound on G(s, P) for the paper's objective: (λ1 + λ2) × the probability that
 //!   the state is still open after P's answers, bounded from above per leg by walking its
 //!   residual list (a leg settles only when each candidate before its first wholly passable one
@@ -102,7 +103,10 @@ fn compress(p: u64, rel: u64) -> u64 {
 }
 
 /// How many Shannon expansions [`all_blocked`] may make for one probability before the caller
-/// falls back to Harris's product (a lower bound): a few hundred microseconds at worst.
+/// falls back to Harris's product (a lower bound). A state's bound terms need one probability
+/// per candidate, so this caps their cost at a few hundred expansions per candidate; on the
+/// planned scenes of `examples/scenepolicy.rs` (up to 76 candidates) the exact weights made
+/// every solve faster.
 const EXPANSIONS: u32 = 256;
 
 /// The probability that every set of `sets` holds a blocked object (objects independent,
@@ -216,10 +220,11 @@ impl Solver<'_> {
     /// sets of 12 objects at λ1 = λ2 = 1 the exact weights take a fifth fewer steps.)
     /// Pairwise disjoint sets among the R_i ∖ R_j need one witness each (a greedy packing), and
     /// no path at all needs a witness in each of a packing of all residuals, with probability
-    /// Pr[every R_i holds a blocked object] (exact, or the product as above). Once P is answered, an object of P is no longer to
-    /// verify, and a packed set that meets P may already have its witness: the term for R_j
-    /// counts q_j per object of R_j outside P, and one for a packed set is q_j when the set
-    /// misses P. Terms below 10⁻⁴ are left out (fewer terms, a slightly lower bound).
+    /// Pr[every R_i holds a blocked object] (exact, or the product as above). Once P is
+    /// answered, an object of P is no longer to verify, and a packed set that meets P may
+    /// already have its witness: the term for R_j counts q_j per object of R_j outside P, and
+    /// one for a packed set is q_j when the set misses P. Terms below 10⁻³ are left out (fewer
+    /// terms, a slightly lower bound).
     pub(super) fn chosen_bounds(&self, key: &[u64]) -> Box<[(f64, u64)]> {
         const TINY: f64 = 1e-3;
         let priors = &self.problem.priors;
