@@ -391,9 +391,9 @@ fn leg_pairs(leg: &[u64]) -> impl Iterator<Item = (usize, u64)> + '_ {
 fn key_legs(key: &[u64]) -> impl Iterator<Item = &[u64]> {
     // Every leg ends with its separator, so the last one's is the key's last word; a key of no
     // legs is empty and yields none.
-    let body = key.split_last().map_or(&[][..], |(_, body)| body);
-    let legs = if key.is_empty() { 0 } else { usize::MAX };
-    body.split(|&w| w == SEP).take(legs)
+    key.split_last()
+        .into_iter()
+        .flat_map(|(_, body)| body.split(|&w| w == SEP))
 }
 
 fn is_terminal(key: &[u64]) -> bool {

@@ -102,6 +102,17 @@ fn compress(p: u64, rel: u64) -> u64 {
     out
 }
 
+/// The probability that every object of `m` is passable.
+fn passable(priors: &[f64], m: u64) -> f64 {
+    let mut v = 1.0;
+    let mut m = m;
+    while m != 0 {
+        v *= priors[m.trailing_zeros() as usize];
+        m &= m - 1;
+    }
+    v
+}
+
 /// How many Shannon expansions [`all_blocked`] may make for one probability before the caller
 /// falls back to Harris's product (a lower bound). A state's bound terms need one probability
 /// per candidate, so this caps their cost at a few hundred expansions per candidate; on the
@@ -129,35 +140,21 @@ fn all_blocked(priors: &[f64], sets: &mut [u64], budget: &mut u32) -> Option<f64
     if kept.is_empty() {
         return Some(1.0);
     }
-    // Pairwise disjoint: independent events.
     let mut union = 0u64;
     let mut disjoint = true;
     for &m in &kept {
-        if union & m != 0 {
-            disjoint = false;
-            break;
-        }
+        disjoint &= union & m == 0;
         union |= m;
     }
     if disjoint {
-        return Some(
-            kept.iter()
-                .map(|&m| {
-                    let mut v = 1.0;
-                    for o in bits(m) {
-                        v *= priors[o];
-                    }
-                    1.0 - v
-                })
-                .product(),
-        );
+        // Pairwise disjoint: independent events.
+        return Some(kept.iter().map(|&m| 1.0 - passable(priors, m)).product());
     }
     if *budget == 0 {
         return None;
     }
     *budget -= 1;
     // The object in most sets.
-    let union = kept.iter().fold(0u64, |a, &m| a | m);
     let mut best = (0u32, 0usize);
     for o in bits(union) {
         let c = kept.iter().filter(|&&m| m >> o & 1 == 1).count() as u32;
@@ -228,15 +225,7 @@ impl Solver<'_> {
     pub(super) fn chosen_bounds(&self, key: &[u64]) -> Box<[(f64, u64)]> {
         const TINY: f64 = 1e-3;
         let priors = &self.problem.priors;
-        let pass = |m: u64| -> f64 {
-            let mut v = 1.0;
-            let mut m = m;
-            while m != 0 {
-                v *= priors[m.trailing_zeros() as usize];
-                m &= m - 1;
-            }
-            v
-        };
+        let pass = |m: u64| passable(priors, m);
         // Per leg, the weights merged by object and by packed set (one term each).
         let mut out = Vec::new();
         for leg in key_legs(key) {
@@ -252,9 +241,7 @@ impl Solver<'_> {
                 }
             };
             let mut sets = Vec::new();
-            let mut none = 1.0;
             for (j, &rj) in leg.iter().enumerate() {
-                none *= 1.0 - pass(rj);
                 sets.clear();
                 sets.extend(leg[..j].iter().map(|&ri| ri & !rj));
                 let mut q = pass(rj);
@@ -275,9 +262,8 @@ impl Solver<'_> {
             sets.clear();
             sets.extend_from_slice(leg);
             let mut budget = EXPANSIONS;
-            if let Some(v) = all_blocked(priors, &mut sets, &mut budget) {
-                none = v;
-            }
+            let none = all_blocked(priors, &mut sets, &mut budget)
+                .unwrap_or_else(|| leg.iter().map(|&r| 1.0 - pass(r)).product());
             if none >= TINY {
                 pack(&mut leg.iter().copied(), none);
             }
@@ -314,12 +300,7 @@ impl Solver<'_> {
                 None => (leg.len(), 1.0),
             };
             for &r in leg[..upto].iter().rev() {
-                let mut pass_in = 1.0;
-                let mut m = r & p;
-                while m != 0 {
-                    pass_in *= priors[m.trailing_zeros() as usize];
-                    m &= m - 1;
-                }
+                let pass_in = passable(priors, r & p);
                 let whole = if r & !p == 0 { pass_in } else { 0.0 };
                 ub = (whole + (1.0 - pass_in).min(ub)).min(1.0);
             }
@@ -705,10 +686,7 @@ mod tests {
             let mut budget = u32::MAX;
             let got = all_blocked(&priors, &mut sets.clone(), &mut budget).expect("budget");
             assert!((got - want).abs() < 1e-12, "{sets:?}: {got} vs {want}");
-            let product: f64 = sets
-                .iter()
-                .map(|&m| 1.0 - bits(m).map(|o| priors[o]).product::<f64>())
-                .product();
+            let product: f64 = sets.iter().map(|&m| 1.0 - passable(&priors, m)).product();
             assert!(product <= got + 1e-12, "Harris: {product} > {got}");
         }
         // Out of budget: no answer, so the caller takes the product.
