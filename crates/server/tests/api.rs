@@ -502,6 +502,16 @@ fn synthesize(base: &str, text: &str) -> Vec<u8> {
     audio
 }
 
+/// What the server hears in `audio`; `query` is the transcribe endpoint's query string.
+fn transcribe(base: &str, query: &str, audio: &[u8]) -> Value {
+    ureq::post(&format!("{base}/api/speech/transcribe{query}"))
+        .set("Authorization", &format!("Bearer {TOKEN}"))
+        .send_bytes(audio)
+        .expect("stt")
+        .into_json()
+        .expect("json")
+}
+
 #[test]
 #[ignore = "needs espeak-ng, sox and pocketsphinx: scripts/test installs them"]
 fn offline_voice_answer_moves_the_dialogue_on() {
@@ -522,12 +532,7 @@ fn offline_voice_answer_moves_the_dialogue_on() {
     // The server speaks the answer "no" (espeak-ng), then transcribes the recording.
     let audio = synthesize(&base, "no");
     assert!(audio.starts_with(b"RIFF"));
-    let t: Value = ureq::post(&format!("{base}/api/speech/transcribe"))
-        .set("Authorization", &format!("Bearer {TOKEN}"))
-        .send_bytes(&audio)
-        .expect("stt")
-        .into_json()
-        .expect("json");
+    let t = transcribe(&base, "", &audio);
     let text = t["text"].as_str().expect("text").to_string();
     assert!(!text.is_empty(), "heard nothing");
     // The transcription is the answer, as if typed.
@@ -863,12 +868,7 @@ fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
     // A frame carries the question before the recogniser is asked for it.
     until(&mut sock, "state", 5);
     let audio = synthesize(&base, "the blue box");
-    let t: Value = ureq::post(&format!("{base}/api/speech/transcribe?sim={id}"))
-        .set("Authorization", &format!("Bearer {TOKEN}"))
-        .send_bytes(&audio)
-        .expect("stt")
-        .into_json()
-        .expect("json");
+    let t = transcribe(&base, &format!("?sim={id}"), &audio);
     assert_eq!(
         t["grammar"], "question",
         "the question's grammar was used: {t}"
