@@ -5,8 +5,9 @@ use coplan_perception::eval::evaluate;
 use coplan_perception::synthetic::{render_frames, room_objects, truth_scene, SynthConfig};
 use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
 
-fn main() {
-    let conditions: Vec<(&str, SynthConfig)> = vec![
+/// The corruptions the table lists, by name.
+fn conditions() -> Vec<(&'static str, SynthConfig)> {
+    vec![
         ("clean", SynthConfig::room()),
         (
             "depth noise 3 cm",
@@ -88,11 +89,14 @@ fn main() {
                 ..SynthConfig::room()
             },
         ),
-    ];
+    ]
+}
+
+fn main() {
     let only: Option<String> = std::env::args().nth(1);
     let objects = room_objects();
     let truth = truth_scene(&objects);
-    for (name, cfg) in conditions {
+    for (name, cfg) in conditions() {
         if only.as_deref().is_some_and(|o| !name.contains(o)) {
             continue;
         }

@@ -15,7 +15,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::io::{read_json, read_png};
-use crate::map::Detection;
+use crate::map::frame::Detection;
 use crate::PerceptionError;
 
 #[derive(Deserialize)]

@@ -43,7 +43,36 @@ const TINY: usize = 12;
 /// The robust bounds of `samples` (voxel edge `voxel`, central share `keep`); `None` when no
 /// sample is left.
 pub fn robust_bounds(samples: &[Sample], keep: f64, voxel: f64) -> Option<(V3, V3)> {
-    let kept: Vec<Sample> = if samples.len() > TINY {
+    let kept = without_outliers(samples);
+    if kept.is_empty() {
+        return None;
+    }
+    // Point counts say how often a voxel was seen, not how much surface it holds: a face seen
+    // head-on from near gathers hundreds of points per voxel, one seen from afar a few. Capping
+    // each voxel's weight at the object's median count keeps the surface's share while still
+    // discounting voxels only a few stray points reached.
+    let cap = median(kept.iter().map(|s| s.weight).collect()).max(1.0);
+    let kept: Vec<Sample> = kept
+        .into_iter()
+        .map(|s| Sample {
+            weight: s.weight.min(cap),
+            ..s
+        })
+        .collect();
+    let total: f64 = kept.iter().map(|s| s.weight).sum();
+    let cut = (1.0 - keep).max(0.0) / 2.0 * total;
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    for axis in 0..3 {
+        (lo[axis], hi[axis]) = axis_bounds(&kept, axis, cut, cap, voxel);
+    }
+    Some((lo, hi))
+}
+
+/// Statistical outlier removal: samples with fewer than two occupied neighbour voxels are
+/// dropped (objects of at most [`TINY`] samples, and removals of over half, keep them all).
+fn without_outliers(samples: &[Sample]) -> Vec<Sample> {
+    if samples.len() > TINY {
         let keys: FxHashSet<(i32, i32, i32)> = samples.iter().map(|s| s.key).collect();
         let kept: Vec<Sample> = samples
             .iter()
@@ -71,95 +100,77 @@ pub fn robust_bounds(samples: &[Sample], keep: f64, voxel: f64) -> Option<(V3, V
         }
     } else {
         samples.to_vec()
-    };
-    if kept.is_empty() {
-        return None;
     }
-    // Point counts say how often a voxel was seen, not how much surface it holds: a face seen
-    // head-on from near gathers hundreds of points per voxel, one seen from afar a few. Capping
-    // each voxel's weight at the object's median count keeps the surface's share while still
-    // discounting voxels only a few stray points reached.
-    let cap = median(kept.iter().map(|s| s.weight).collect()).max(1.0);
-    let kept: Vec<Sample> = kept
-        .into_iter()
-        .map(|s| Sample {
-            weight: s.weight.min(cap),
-            ..s
+}
+
+/// One axis's bounds: the trimmed ends (by point weight `cut` on each side), each extended over
+/// the slices whose weight stays above [`DENSITY_FRACTION`] of the typical slice.
+fn axis_bounds(kept: &[Sample], axis: usize, cut: f64, cap: f64, voxel: f64) -> (f64, f64) {
+    // Trimmed bounds on the samples' ends, by point weight.
+    let mut ends: Vec<(f64, f64)> = kept.iter().map(|s| (s.lo[axis], s.weight)).collect();
+    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let a0 = weighted_at(&ends, cut);
+    let mut ends: Vec<(f64, f64)> = kept.iter().map(|s| (-s.hi[axis], s.weight)).collect();
+    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let b0 = -weighted_at(&ends, cut);
+    let (a0, b0) = if a0 <= b0 { (a0, b0) } else { (b0, a0) };
+    // Slices one voxel thick, by the voxel index along the axis.
+    let mut slices: FxHashMap<i32, (f64, f64, f64)> = FxHashMap::default();
+    for s in kept {
+        let k = match axis {
+            0 => s.key.0,
+            1 => s.key.1,
+            _ => s.key.2,
+        };
+        let e = slices
+            .entry(k)
+            .or_insert((0.0, f64::INFINITY, f64::NEG_INFINITY));
+        e.0 += s.weight;
+        // A slice extends the bound to its well-supported samples' ends only.
+        if s.weight >= 0.5 * cap {
+            e.1 = e.1.min(s.lo[axis]);
+            e.2 = e.2.max(s.hi[axis]);
+        }
+    }
+    let inner: Vec<f64> = slices
+        .iter()
+        .filter(|(&k, _)| {
+            let (s0, s1) = (k as f64 * voxel, (k + 1) as f64 * voxel);
+            s1 > a0 && s0 < b0
         })
+        .map(|(_, v)| v.0)
         .collect();
-    let total: f64 = kept.iter().map(|s| s.weight).sum();
-    let cut = (1.0 - keep).max(0.0) / 2.0 * total;
-    let mut lo = [0.0; 3];
-    let mut hi = [0.0; 3];
-    for axis in 0..3 {
-        // Trimmed bounds on the samples' ends, by point weight.
-        let mut ends: Vec<(f64, f64)> = kept.iter().map(|s| (s.lo[axis], s.weight)).collect();
-        ends.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let a0 = weighted_at(&ends, cut);
-        let mut ends: Vec<(f64, f64)> = kept.iter().map(|s| (-s.hi[axis], s.weight)).collect();
-        ends.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let b0 = -weighted_at(&ends, cut);
-        let (a0, b0) = if a0 <= b0 { (a0, b0) } else { (b0, a0) };
-        // Slices one voxel thick, by the voxel index along the axis.
-        let mut slices: FxHashMap<i32, (f64, f64, f64)> = FxHashMap::default();
-        for s in &kept {
-            let k = match axis {
-                0 => s.key.0,
-                1 => s.key.1,
-                _ => s.key.2,
-            };
-            let e = slices
-                .entry(k)
-                .or_insert((0.0, f64::INFINITY, f64::NEG_INFINITY));
-            e.0 += s.weight;
-            // A slice extends the bound to its well-supported samples' ends only.
-            if s.weight >= 0.5 * cap {
-                e.1 = e.1.min(s.lo[axis]);
-                e.2 = e.2.max(s.hi[axis]);
+    let typical = median(inner);
+    let (mut a, mut b) = (a0, b0);
+    if typical > 0.0 {
+        let ka = (a0 / voxel).floor() as i32;
+        let kb = (b0 / voxel).floor() as i32;
+        let mut k = ka;
+        loop {
+            match slices.get(&k) {
+                Some(&(wt, s_lo, _)) if wt >= DENSITY_FRACTION * typical => {
+                    if s_lo.is_finite() {
+                        a = a.min(s_lo);
+                    }
+                    k -= 1;
+                }
+                _ => break,
             }
         }
-        let inner: Vec<f64> = slices
-            .iter()
-            .filter(|(&k, _)| {
-                let (s0, s1) = (k as f64 * voxel, (k + 1) as f64 * voxel);
-                s1 > a0 && s0 < b0
-            })
-            .map(|(_, v)| v.0)
-            .collect();
-        let typical = median(inner);
-        let (mut a, mut b) = (a0, b0);
-        if typical > 0.0 {
-            let ka = (a0 / voxel).floor() as i32;
-            let kb = (b0 / voxel).floor() as i32;
-            let mut k = ka;
-            loop {
-                match slices.get(&k) {
-                    Some(&(wt, s_lo, _)) if wt >= DENSITY_FRACTION * typical => {
-                        if s_lo.is_finite() {
-                            a = a.min(s_lo);
-                        }
-                        k -= 1;
+        let mut k = kb;
+        loop {
+            match slices.get(&k) {
+                Some(&(wt, _, s_hi)) if wt >= DENSITY_FRACTION * typical => {
+                    if s_hi.is_finite() {
+                        b = b.max(s_hi);
                     }
-                    _ => break,
+                    k += 1;
                 }
-            }
-            let mut k = kb;
-            loop {
-                match slices.get(&k) {
-                    Some(&(wt, _, s_hi)) if wt >= DENSITY_FRACTION * typical => {
-                        if s_hi.is_finite() {
-                            b = b.max(s_hi);
-                        }
-                        k += 1;
-                    }
-                    _ => break,
-                }
+                _ => break,
             }
         }
-        lo[axis] = a;
-        hi[axis] = b;
     }
-    Some((lo, hi))
+    (a, b)
 }
 
 /// The value at which the accumulated weight of the sorted `(value, weight)` pairs first exceeds
@@ -181,6 +192,40 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
     let mid = v.len() / 2;
     *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Per axis, the bounds of the central `keep` share of the values (the extreme (1 − keep)/2 on
+/// each side are discarded, the paper's outlier trimming).
+pub fn trimmed_bounds(points: &[V3], keep: f64) -> (V3, V3) {
+    trimmed_bounds_contiguous(points, keep, 0.0)
+}
+
+/// Like [`trimmed_bounds`], then each bound is extended again over trimmed values that continue
+/// the kept cluster without a gap wider than `gap`. Trimming alone shrinks a surface whose points
+/// are spread evenly (a 1.6 m long body loses 6 cm at each end at 92 %); outliers are what lies
+/// beyond a gap, so re-admitting the contiguous ones removes the bias and keeps the outlier
+/// rejection. `gap = 0` is plain trimming.
+pub fn trimmed_bounds_contiguous(points: &[V3], keep: f64, gap: f64) -> (V3, V3) {
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    let cut = ((1.0 - keep).max(0.0) / 2.0 * points.len() as f64).floor() as usize;
+    for axis in 0..3 {
+        let mut v: Vec<f64> = points.iter().map(|p| p[axis]).collect();
+        v.sort_by(f64::total_cmp);
+        let mut a = cut.min(v.len() - 1);
+        let mut b = (v.len() - 1 - cut).max(a);
+        if gap > 0.0 {
+            while a > 0 && v[a] - v[a - 1] <= gap {
+                a -= 1;
+            }
+            while b + 1 < v.len() && v[b + 1] - v[b] <= gap {
+                b += 1;
+            }
+        }
+        lo[axis] = v[a];
+        hi[axis] = v[b];
+    }
+    (lo, hi)
 }
 
 #[cfg(test)]
@@ -223,5 +268,19 @@ mod tests {
         assert!((lo[0] - 0.0).abs() < 1e-9, "{lo:?}");
         assert!((hi[0] - 1.2).abs() < 1e-9, "{hi:?}");
         assert!((hi[1] - 0.4).abs() < 1e-9);
+    }
+
+    #[test]
+    fn trimmed_bounds_drop_the_extremes() {
+        let mut pts: Vec<V3> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+        pts.push([1000.0, 0.0, 0.0]);
+        pts.push([-1000.0, 0.0, 0.0]);
+        let (lo, hi) = trimmed_bounds(&pts, 0.92);
+        // 102 points, 4 % each side = 4 dropped per side.
+        assert_eq!(lo[0], 3.0);
+        assert_eq!(hi[0], 96.0);
+        // Contiguous points come back, the outliers beyond a gap do not.
+        let (lo, hi) = trimmed_bounds_contiguous(&pts, 0.92, 1.5);
+        assert_eq!((lo[0], hi[0]), (0.0, 99.0));
     }
 }

@@ -11,7 +11,7 @@ use coplan_core::random::SplitMix64;
 use serde::Serialize;
 
 use crate::geometry::{cross, norm, V3};
-use crate::map::FrameData;
+use crate::map::frame::FrameData;
 
 /// A plane n·p + d = 0 with n the unit normal pointing up.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -13,7 +13,24 @@
 //! [`MAX_TRANSLATION`]); otherwise the reported pose stands.
 
 use crate::geometry::{cross, Camera, Pose, V3};
-use crate::map::{FrameData, Map};
+use crate::map::frame::FrameData;
+
+/// What registration needs of a map: its surface Gaussians near a point. The map implements it
+/// ([`crate::map::Map`]), so this module does not depend on the map's internals.
+pub trait Surfaces {
+    /// The voxel edge, metres.
+    fn voxel(&self) -> f64;
+    /// How many Gaussians the map holds.
+    fn len(&self) -> usize;
+    /// Whether the map holds none.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Whether `p`'s own voxel holds a surface Gaussian (one lookup).
+    fn surface_in_voxel(&self, p: V3) -> bool;
+    /// The mean and surface normal of the nearest surface Gaussian within `max_d` of `p`.
+    fn nearest_surface(&self, p: V3, max_d: f64) -> Option<(V3, V3)>;
+}
 
 /// Largest rotation correction accepted, degrees.
 pub const MAX_ROTATION_DEG: f64 = 4.0;
@@ -156,13 +173,11 @@ fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     m
 }
 
-/// The pose of `frame` corrected against `map` (see the module docs), and what was done.
-pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
+/// A sample of the frame's points in the camera frame: about 1 800 at 640 × 480, enough for
+/// six unknowns (each costs 27 hash lookups per round).
+fn sample_points(frame: &FrameData) -> Vec<V3> {
     let cam = frame.camera;
     let (w, h) = (cam.k.width as usize, cam.k.height as usize);
-    // A sample of the frame's points in the camera frame.
-    // About 1 800 points at 640 × 480: enough for six unknowns, and each costs 27 hash lookups
-    // per round.
     let step = (w.max(h) / 80).max(1);
     let mut local: Vec<V3> = Vec::new();
     for py in (step / 2..h).step_by(step) {
@@ -175,15 +190,57 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
             }
         }
     }
+    local
+}
+
+/// One round of point-to-plane ICP at pose (`rot`, `pos`): the 6 × 6 normal equations of the
+/// pairs within `max_d`, how many pairs, and their sum of squared distances.
+fn icp_round(
+    map: &impl Surfaces,
+    local: &[V3],
+    rot: &[[f64; 3]; 3],
+    pos: V3,
+    max_d: f64,
+) -> ([[f64; 6]; 6], [f64; 6], usize, f64) {
+    let mut ata = [[0.0f64; 6]; 6];
+    let mut atb = [0.0f64; 6];
+    let (mut pairs, mut sq) = (0usize, 0.0f64);
+    for l in local {
+        let c = mat_vec(rot, *l);
+        let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+        let Some((q, n)) = map.nearest_surface(p, max_d) else {
+            continue;
+        };
+        let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+        if r.abs() > max_d {
+            continue;
+        }
+        let pn = cross(p, n);
+        let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
+        for a in 0..6 {
+            for b in 0..6 {
+                ata[a][b] += j[a] * j[b];
+            }
+            atb[a] -= j[a] * r;
+        }
+        pairs += 1;
+        sq += r * r;
+    }
+    (ata, atb, pairs, sq)
+}
+
+/// The pose of `frame` corrected against `map` (see the module docs), and what was done.
+pub fn register(map: &impl Surfaces, frame: &FrameData) -> (Pose, Registration) {
+    let cam = frame.camera;
+    let local = sample_points(frame);
     let mut report = Registration::default();
-    if local.len() < MIN_PAIRS || map.gaussians.len() < 1000 {
+    if local.len() < MIN_PAIRS || map.len() < 1000 {
         return (cam.pose, report);
     }
     let mut rot = cam.pose.rotation();
     let mut pos = cam.pose.position;
     let r0 = rot;
     let p0 = pos;
-    let voxel = map.params.voxel;
     // A map with no surface near this view (the first frames, a new area) cannot register it:
     // an eighth of the points, one voxel lookup each, tells. A point near a surface finds one in
     // its own voxel about half the time, so under a quarter of the needed pairs means no.
@@ -198,32 +255,8 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
     if probe * 8 * 4 < MIN_PAIRS {
         return (cam.pose, report);
     }
-    for round in 0..5 {
-        let max_d = [0.12, 0.08, 0.05, 0.04, 0.03][round];
-        let mut ata = [[0.0f64; 6]; 6];
-        let mut atb = [0.0f64; 6];
-        let (mut pairs, mut sq) = (0usize, 0.0f64);
-        for l in &local {
-            let c = mat_vec(&rot, *l);
-            let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
-            let Some((q, n)) = map.nearest_surface(p, voxel, max_d) else {
-                continue;
-            };
-            let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
-            if r.abs() > max_d {
-                continue;
-            }
-            let pn = cross(p, n);
-            let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
-            for a in 0..6 {
-                for b in 0..6 {
-                    ata[a][b] += j[a] * j[b];
-                }
-                atb[a] -= j[a] * r;
-            }
-            pairs += 1;
-            sq += r * r;
-        }
+    for max_d in [0.12, 0.08, 0.05, 0.04, 0.03] {
+        let (ata, atb, pairs, sq) = icp_round(map, &local, &rot, pos, max_d);
         report.pairs = pairs;
         report.rms = if pairs > 0 {
             (sq / pairs as f64).sqrt()

@@ -26,7 +26,7 @@ use serde::Deserialize;
 use crate::detections::read_detections;
 use crate::geometry::{quaternion_of, Camera, Intrinsics, Pose};
 use crate::io::{read_depth, read_json, read_png};
-use crate::map::FrameData;
+use crate::map::frame::FrameData;
 use crate::PerceptionError;
 
 /// How a quaternion's four numbers are ordered in the input.

@@ -1,0 +1,160 @@
+//! One frame as fusion takes it (camera, depth, colour, the detector's output), and what each
+//! of its detections needs that does not depend on the map: its valid pixels, their median
+//! depth, the mask's distance transform, and the depth median-filtered inside masks for noisy
+//! frames. Everything here reads the frame only, so it runs before (and apart from) the map.
+
+use crate::geometry::Camera;
+
+/// One detection as fusion sees it.
+#[derive(Debug, Clone)]
+pub struct Detection {
+    /// Label text.
+    pub label: String,
+    /// Detector score in [0, 1].
+    pub score: f64,
+    /// Mask, row-major, same size as the depth image.
+    pub mask: Vec<bool>,
+    /// Optional embedding.
+    pub embedding: Option<Vec<f32>>,
+}
+
+/// One frame as fusion sees it.
+#[derive(Debug, Clone)]
+pub struct FrameData {
+    /// The camera.
+    pub camera: Camera,
+    /// Depth per pixel, metres (0 or non-finite: no reading).
+    pub depth: Vec<f32>,
+    /// Optional RGB per pixel.
+    pub rgb: Option<Vec<[u8; 3]>>,
+    /// Detections.
+    pub detections: Vec<Detection>,
+}
+
+/// A detection's map-independent data for one frame.
+pub struct Prepared {
+    /// Mask pixels with a valid depth.
+    pub pixels: Vec<usize>,
+    /// Their median depth.
+    pub median: f32,
+    /// The mask's distance transform.
+    pub dt: crate::geometry::CroppedDistance,
+    /// Its largest value over `pixels`, at least 1.
+    pub max_dt: f32,
+}
+
+/// The detection's map-independent data (`None` when no mask pixel has a valid depth).
+pub fn prepare(frame: &FrameData, d: &Detection) -> Option<Prepared> {
+    let (w, h) = (
+        frame.camera.k.width as usize,
+        frame.camera.k.height as usize,
+    );
+    let pixels: Vec<usize> = (0..w * h)
+        .filter(|&k| d.mask[k] && frame.depth[k] > 0.0 && frame.depth[k].is_finite())
+        .collect();
+    if pixels.is_empty() {
+        return None;
+    }
+    let mut ds: Vec<f32> = pixels.iter().map(|&k| frame.depth[k]).collect();
+    let mid = ds.len() / 2;
+    let median = *ds.select_nth_unstable_by(mid, f32::total_cmp).1;
+    let dt = crate::geometry::distance_transform_cropped(&d.mask, w, h);
+    let max_dt = pixels
+        .iter()
+        .map(|&k| dt.get(k))
+        .fold(0.0f32, f32::max)
+        .max(1.0);
+    Some(Prepared {
+        pixels,
+        median,
+        dt,
+        max_dt,
+    })
+}
+
+/// [`prepare`] for every detection of the frame, in order, split over two threads.
+pub fn prepare_detections(frame: &FrameData) -> Vec<Option<Prepared>> {
+    let n = frame.detections.len();
+    if n < 2 {
+        return frame.detections.iter().map(|d| prepare(frame, d)).collect();
+    }
+    // Alternate detections between the threads: masks differ in size, neighbours less so.
+    let (even, odd) = std::thread::scope(|sc| {
+        let odd = sc.spawn(|| {
+            frame
+                .detections
+                .iter()
+                .skip(1)
+                .step_by(2)
+                .map(|d| prepare(frame, d))
+                .collect::<Vec<_>>()
+        });
+        let even: Vec<_> = frame
+            .detections
+            .iter()
+            .step_by(2)
+            .map(|d| prepare(frame, d))
+            .collect();
+        (
+            even,
+            odd.join().expect("the preparing thread does not panic"),
+        )
+    });
+    let mut out = Vec::with_capacity(n);
+    let (mut e, mut o) = (even.into_iter(), odd.into_iter());
+    for i in 0..n {
+        out.push(if i % 2 == 0 { e.next() } else { o.next() }.flatten());
+    }
+    out
+}
+
+/// The frame's depth with every pixel of a detection's mask replaced by the median of the valid
+/// depths of the same mask within `radius` pixels (the first detection covering a pixel owns
+/// it). Pixels outside every mask are unchanged.
+pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
+    let (w, h) = (
+        frame.camera.k.width as usize,
+        frame.camera.k.height as usize,
+    );
+    let mut owner = vec![u16::MAX; w * h];
+    for (i, d) in frame.detections.iter().enumerate() {
+        for (k, &m) in d.mask.iter().enumerate() {
+            if m && owner[k] == u16::MAX {
+                owner[k] = i.min(u16::MAX as usize - 1) as u16;
+            }
+        }
+    }
+    let valid = |z: f32| z > 0.0 && z.is_finite();
+    let mut out = frame.depth.clone();
+    let r = radius as i64;
+    let mut buf: Vec<f32> = Vec::with_capacity((2 * radius + 1).pow(2));
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let k = y as usize * w + x as usize;
+            let o = owner[k];
+            if o == u16::MAX || !valid(frame.depth[k]) {
+                continue;
+            }
+            buf.clear();
+            for dy in -r..=r {
+                let ny = y + dy;
+                if ny < 0 || ny >= h as i64 {
+                    continue;
+                }
+                for dx in -r..=r {
+                    let nx = x + dx;
+                    if nx < 0 || nx >= w as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if owner[j] == o && valid(frame.depth[j]) {
+                        buf.push(frame.depth[j]);
+                    }
+                }
+            }
+            let mid = buf.len() / 2;
+            out[k] = *buf.select_nth_unstable_by(mid, f32::total_cmp).1;
+        }
+    }
+    out
+}
