@@ -1,0 +1,117 @@
+//! The MuJoCo loop (issue 34): coplan's paths flown by a quadrotor with dynamics in MuJoCo.
+//!
+//! The physics side is the Python package `python/coplan_mujoco` (MuJoCo's official bindings);
+//! these tests run it as a user would, on paths the `coplan` binary plans. They need the
+//! `mujoco` Python package: `scripts/test` installs it into its virtual environment and runs
+//! them with `--include-ignored`; a plain `cargo test` skips them.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::{example, ok_json, root, tmp};
+
+/// The Python with MuJoCo: `$COPLAN_PYTHON` (scripts/test's venv), else `python3`.
+fn python() -> String {
+    std::env::var("COPLAN_PYTHON").unwrap_or_else(|_| "python3".to_owned())
+}
+
+/// Runs `python -m <args>` with the repository's Python package on the path, offscreen GL.
+fn py(args: &[&str]) -> Output {
+    Command::new(python())
+        .args(args)
+        .env("PYTHONPATH", root().join("python"))
+        .env("MUJOCO_GL", "egl")
+        .current_dir(root().join("python"))
+        .output()
+        .expect("python starts")
+}
+
+/// Plans with `coplan navigate`, flies the result at `speed` and returns the report.
+fn plan_and_fly(
+    scene: &str,
+    truth: &str,
+    to: &[&str],
+    speed: &str,
+    dir: &Path,
+) -> serde_json::Value {
+    let mut args = vec!["navigate", "--scene", scene, "--truth", truth];
+    for t in to {
+        args.extend(["--to", t]);
+    }
+    let plan = ok_json(&args, "");
+    let path = dir.join("plan.json");
+    std::fs::write(&path, plan.to_string()).expect("write plan");
+    let report = dir.join("report.json");
+    let svg = dir.join("flight.svg");
+    let out = py(&[
+        "-m",
+        "coplan_mujoco",
+        "fly",
+        "--scene",
+        scene,
+        "--truth",
+        truth,
+        "--path",
+        &path.display().to_string(),
+        "--speed",
+        speed,
+        "--report",
+        &report.display().to_string(),
+        "--plot",
+        &svg.display().to_string(),
+    ]);
+    let text = std::fs::read_to_string(&report).unwrap_or_else(|_| {
+        panic!(
+            "no report; python said: {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert!(std::fs::read_to_string(&svg).is_ok_and(|s| s.starts_with("<svg")));
+    serde_json::from_str(&text).expect("report is JSON")
+}
+
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn python_package_tests() {
+    let out = py(&["-m", "unittest", "discover", "-s", "tests", "-t", "."]);
+    assert!(
+        out.status.success(),
+        "python/tests failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn paper_arena_mission_flown_at_one_metre_a_second_without_contact() {
+    let dir = tmp("mujoco-paper");
+    let r = plan_and_fly(
+        &example("scenes/paper-arena.json"),
+        &example("truth/paper-arena.json"),
+        &["black-box", "person", "start"],
+        "1.0",
+        &dir,
+    );
+    assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    let legs = r["legs"].as_array().expect("legs");
+    assert_eq!(legs.len(), 3);
+    assert!(legs.iter().all(|l| l["reached"] == true), "{legs:?}");
+    assert!(r["tracking_error"]["max"].as_f64().expect("max") < 0.3);
+}
+
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn doorways_mission_flown_at_one_metre_a_second_without_contact() {
+    let dir = tmp("mujoco-doorways");
+    let r = plan_and_fly(
+        &example("scenes/doorways.json"),
+        &example("truth/doorways.json"),
+        &["person", "start"],
+        "1.0",
+        &dir,
+    );
+    assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    assert_eq!(r["all_reached"], true);
+}

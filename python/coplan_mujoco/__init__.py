@@ -1,0 +1,17 @@
+"""coplan_mujoco: coplan's scenes as MuJoCo worlds, and a quadrotor that flies coplan's paths.
+
+The planner side stays coplan's Rust binary; this package is the physics side of the loop:
+
+- ``world``: a scene and its truth file as MJCF (floor, objects as geoms named by object id,
+  passable objects visible but not colliding);
+- ``quadrotor``: the vehicle (mass, inertia, four rotors with thrust limits, yaw torque and
+  lag, drag) and its cascaded controller (position -> attitude -> rotor thrusts);
+- ``flight``: flying a coplan path in the world and measuring it (targets reached, contacts,
+  clearance, tracking error);
+- ``report``: the flight report as JSON and as a top-down SVG plot.
+
+Run ``python -m coplan_mujoco --help``; docs/mujoco.md describes the numbers.
+"""
+
+class InputError(ValueError):
+    """Bad input: the message names the file, field or value at fault."""

@@ -1,0 +1,86 @@
+"""Command line: ``python -m coplan_mujoco export|fly ...`` (see --help)."""
+
+import argparse
+import json
+import sys
+
+from . import InputError
+from .path import read_path
+from .world import load_json, load_world, mjcf
+
+
+def _args(argv):
+    ap = argparse.ArgumentParser(prog="python -m coplan_mujoco",
+                                 description="coplan scenes in MuJoCo: export a world, fly a path")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    ex = sub.add_parser("export", help="write a scene and its truth file as MJCF")
+    ex.add_argument("--scene", required=True)
+    ex.add_argument("--truth", help="truth file: which uncertain objects are really passable")
+    ex.add_argument("--out", required=True, help="MJCF file to write ('-': standard output)")
+    fl = sub.add_parser("fly", help="fly a coplan path with the quadrotor and report")
+    fl.add_argument("--scene", required=True)
+    fl.add_argument("--truth")
+    fl.add_argument("--path", required=True,
+                    help="coplan navigate / plan --json output, or {\"waypoints\": [...]}")
+    fl.add_argument("--speed", type=float, default=1.0, help="cruise speed, m/s (1.0)")
+    fl.add_argument("--height", type=float, default=1.0, help="flight height, m (1.0)")
+    fl.add_argument("--accel", type=float, default=1.0,
+                    help="the reference's acceleration and braking, m/s^2 (1.0)")
+    fl.add_argument("--report", help="report JSON to write (default: standard output)")
+    fl.add_argument("--plot", help="top-down SVG to write")
+    fl.add_argument("--ignore-speed-limits", action="store_true",
+                    help="fly the cruise speed even where the path carries speed_limits")
+    return ap.parse_args(argv)
+
+
+def _check(a):
+    for name in ("speed", "height", "accel"):
+        v = getattr(a, name, None)
+        if v is not None and not (v > 0 and v < 100):
+            raise InputError(f"--{name}: must be a positive number below 100, got {v}")
+
+
+def main(argv=None):
+    a = _args(argv)
+    try:
+        _check(a)
+        world = load_world(a.scene, a.truth)
+        if a.cmd == "export":
+            from . import quadrotor
+            xml = mjcf(world, quadrotor.body_xml((*world.start, 1.0)), quadrotor.actuators_xml(),
+                       quadrotor.sensors_xml())
+            _write(a.out, xml)
+            return 0
+        legs = read_path(load_json(a.path, "path"), f"path {a.path}")
+        if a.ignore_speed_limits:
+            for leg in legs:
+                leg.speed_limits = None
+        from . import flight, report
+        flown = flight.fly(world, legs, a.speed, a.height, a.accel)
+        rep = report.build(world, legs, flown, a.speed, a.height, a.scene)
+        text = json.dumps(rep, indent=2) + "\n"
+        if a.report:
+            _write(a.report, text)
+        else:
+            sys.stdout.write(text)
+        if a.plot:
+            _write(a.plot, report.svg(world, legs, flown, rep))
+        return 0 if rep["all_reached"] and rep["contacts"]["count"] == 0 else 1
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+def _write(path, text):
+    if path == "-":
+        sys.stdout.write(text)
+        return
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as e:
+        raise InputError(f"cannot write {path}: {e.strerror}") from e
+
+
+if __name__ == "__main__":
+    sys.exit(main())
