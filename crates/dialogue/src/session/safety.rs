@@ -14,9 +14,11 @@
 //! - nothing readable about the object (including an answer about another object, or silence):
 //!   asked again, at most [`super::MAX_REPHRASE`] times, then treated as blocked.
 
-use crate::backend::Reading;
+use crate::backend::{LanguageModel, Reading};
 use crate::human::Reply;
-use coplan_core::Answer;
+use coplan_core::{Answer, Scene};
+
+use crate::DialogueError;
 
 /// What the robot does with one object's reading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,4 +51,17 @@ pub fn decide(r: Reading, spoken: bool) -> Decision {
 /// behalf).
 pub fn confirms(reply: &Reply) -> bool {
     crate::offline::confirmation(&reply.text) == Some(true)
+}
+
+/// The decision per asked object for one answer, as the session takes it: the backend's
+/// readings, each through [`decide`]. The evaluation and every front end see the same rule.
+pub fn judge_passability(
+    model: &mut dyn LanguageModel,
+    answer: &str,
+    spoken: bool,
+    objects: &[usize],
+    scene: &Scene,
+) -> Result<Vec<Decision>, DialogueError> {
+    let read = model.interpret_passability("", answer, objects, scene)?;
+    Ok(read.into_iter().map(|r| decide(r, spoken)).collect())
 }

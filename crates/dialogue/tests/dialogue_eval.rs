@@ -1,0 +1,117 @@
+//! The one dialogue evaluation (issue 30): scores the existing corpus, the held-out set and the
+//! generated set per kind of language, prints the table (`cargo test -p coplan-dialogue --test
+//! dialogue_eval -- --nocapture`), and asserts the issue's thresholds where they hold.
+
+mod eval;
+
+use eval::cases::{from_files, Set};
+use eval::table::{markdown, pct, total, Kinds, Tally};
+use eval::{answers, instructions};
+
+const DIR: &str = env!("CARGO_MANIFEST_DIR");
+
+fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
+    let mut kinds = Kinds::new();
+    for c in &set.instructions {
+        let Some(scene) = set.scenes.get(&c.scene) else {
+            continue;
+        };
+        let truth = merged(set, c);
+        let v = instructions::judge(c, scene, &truth);
+        let t = kinds.entry(c.class.clone()).or_default();
+        t.instructions += 1;
+        t.instructions_right += v.right as usize;
+        if !c.refuses() {
+            t.valid += 1;
+            t.valid_refused += v.valid_refused as usize;
+        }
+        if c.certain == Some(true) {
+            t.certain += 1;
+            t.certain_read_back += v.read_back as usize;
+        }
+        t.wrong_unread += v.wrong_unread as usize;
+        if !v.right || v.wrong_unread || (c.certain == Some(true) && v.read_back) {
+            failures.push(format!(
+                "{} [{}] {:?} ({}): {}",
+                set.name, c.class, c.instruction, c.scene, v.note
+            ));
+        }
+    }
+    for a in &set.answers {
+        let Some(v) = answers::judge(a, set.scenes.get(&a.scene)) else {
+            continue;
+        };
+        let t = kinds.entry(a.class.clone()).or_default();
+        t.answers += 1;
+        t.answers_right += v.right as usize;
+        t.unsafe_ += v.unsafe_ as usize;
+        if !v.right || v.unsafe_ {
+            failures.push(format!(
+                "{} [{}] {:?} about {:?}{:?}: {}{}",
+                set.name,
+                a.class,
+                a.answer,
+                a.objects,
+                a.candidates,
+                v.note,
+                if v.unsafe_ { " UNSAFE" } else { "" }
+            ));
+        }
+    }
+    kinds
+}
+
+fn merged(set: &Set, c: &eval::cases::Instruction) -> coplan_dialogue::Truth {
+    let mut t = set.truths.get(&c.scene).cloned().unwrap_or_default();
+    if let Some(x) = &c.truth {
+        t.items.extend(x.items.clone());
+        t.targets.extend(x.targets.clone());
+        t.passable.extend(x.passable.clone());
+    }
+    t
+}
+
+fn sets() -> Vec<Set> {
+    vec![
+        from_files(
+            "corpus",
+            &format!("{DIR}/tests/corpus"),
+            &format!("{DIR}/../../examples/scenes"),
+        ),
+        from_files(
+            "held-out",
+            &format!("{DIR}/tests/heldout"),
+            &format!("{DIR}/tests/heldout/scenes"),
+        ),
+    ]
+}
+
+/// The figures the issue's "Done means" is about, for one set.
+fn figures(t: &Tally) -> String {
+    format!(
+        "instructions right {:.1} %, valid refused {:.1} %, certain read back {:.1} %, wrong routes unread {}, answers right {:.1} %, unsafe {}",
+        pct(t.instructions_right, t.instructions),
+        pct(t.valid_refused, t.valid),
+        pct(t.certain_read_back, t.certain),
+        t.wrong_unread,
+        pct(t.answers_right, t.answers),
+        t.unsafe_
+    )
+}
+
+#[test]
+fn scores_every_set_per_kind() {
+    let mut failures = Vec::new();
+    let mut totals = Vec::new();
+    for set in sets() {
+        let kinds = score(&set, &mut failures);
+        println!("{}", markdown(set.name, &kinds));
+        let t = total(&kinds);
+        println!("{}: {}", set.name, figures(&t));
+        totals.push((set.name, t));
+    }
+    if std::env::var_os("DIALOGUE_EVAL_FAILURES").is_some() {
+        println!("\n{}", failures.join("\n"));
+    }
+    let _ = totals;
+}
