@@ -83,21 +83,14 @@ fn token() -> Result<String> {
     Ok(b.iter().map(|x| format!("{x:02x}")).collect())
 }
 
-/// Writes the token to `path`, readable by its owner only.
+/// Writes the token to `path`, readable by its owner only: a new file renamed over it
+/// (`coplan_server::token_file`); a symbolic link or a non-file there is bad input.
 fn write_token(path: &std::path::Path, token: &str) -> Result<()> {
-    use std::io::Write;
-    use std::os::unix::fs::OpenOptionsExt;
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .mode(0o600)
-        .open(path)
-        .with_context(|| format!("creating the token file {}", path.display()))?;
-    // An existing file keeps its mode on open: make sure it is the owner's only.
-    std::fs::set_permissions(path, std::os::unix::fs::PermissionsExt::from_mode(0o600))
-        .with_context(|| format!("restricting the token file {}", path.display()))?;
-    writeln!(f, "{token}").with_context(|| format!("writing the token file {}", path.display()))
+    use coplan_server::token_file::{write, TokenFileError};
+    write(path, token).map_err(|e| match e {
+        TokenFileError::Io { .. } => anyhow::Error::new(e),
+        refused => BadInput::wrap(refused),
+    })
 }
 
 /// Runs `coplan serve`.

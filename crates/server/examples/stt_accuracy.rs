@@ -41,6 +41,7 @@ fn main() {
     let scene = coplan_server::default_scene();
     let vocabulary = coplan_core::lexicon::recogniser_vocabulary(&scene);
     let stt = Stt::PocketSphinx { vocabulary };
+    let rt = tokio::runtime::Runtime::new().expect("runtime");
     let boxes = ["blue-box", "black-box", "yellow-box"];
     let target = question_grammar(&expected_answer(&scene, &boxes), false)
         .expect("a grammar (is PocketSphinx's dictionary installed?)");
@@ -67,8 +68,12 @@ fn main() {
             for (text, grammar) in answers {
                 let wav = speak(text, voice, rate, &dir);
                 let truth = coplan_core::lexicon::words(text);
-                let (q, _) = stt.transcribe_for(&wav, Some(grammar)).expect("decodes");
-                let (s, _) = stt.transcribe_for(&wav, None).expect("decodes");
+                let (q, _) = rt
+                    .block_on(stt.transcribe_for(&wav, Some(grammar), ()))
+                    .expect("decodes");
+                let (s, _) = rt
+                    .block_on(stt.transcribe_for(&wav, None, ()))
+                    .expect("decodes");
                 said += truth.len();
                 err_q += edit_distance(&truth, &coplan_core::lexicon::words(&q));
                 err_s += edit_distance(&truth, &coplan_core::lexicon::words(&s));

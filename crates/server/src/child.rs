@@ -1,13 +1,16 @@
-//! Running an external program (espeak-ng, sox, PocketSphinx) as the server safely: a fixed
-//! argument list (nothing a client sends is ever an argument), input on standard input or in
-//! files the server creates, a time limit and an output limit on the child, and its standard
-//! error kept out of every reply (it goes to the server's log, shortened).
+//! Running an external program (espeak-ng, PocketSphinx) as the server safely: a fixed argument
+//! list (nothing a client sends is ever an argument), input on standard input or in files the
+//! server creates, a time limit and an output limit on the child, and its standard error kept out
+//! of every reply (it goes to the server's log, shortened). The child is a future's: it is
+//! killed when the future is dropped, that is when its request times out or its client goes
+//! away, so no program outlives the request that started it. It costs no thread: its pipes are
+//! read on the async runtime.
 
-use std::io::{Read, Write};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use thiserror::Error;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
 /// Why a child process gave no usable output. The messages name the program, never its
 /// arguments, paths or standard error: they are what a client sees.
@@ -50,112 +53,100 @@ pub struct Limits {
     pub output: usize,
 }
 
+/// Reads `r` to its end, or stops after `max` bytes (`Err(())`).
+async fn read_bounded(mut r: impl tokio::io::AsyncRead + Unpin, max: usize) -> Result<Vec<u8>, ()> {
+    let mut buf = Vec::new();
+    let mut chunk = vec![0u8; 64 * 1024];
+    loop {
+        match r.read(&mut chunk).await {
+            Ok(0) | Err(_) => return Ok(buf),
+            Ok(n) if buf.len() + n > max => return Err(()),
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+        }
+    }
+}
+
+/// The first line of a child's standard error (for the server's log), reading the rest away.
+async fn first_line(mut r: impl tokio::io::AsyncRead + Unpin) -> String {
+    let mut kept = Vec::new();
+    let mut chunk = [0u8; 4096];
+    while let Ok(n) = r.read(&mut chunk).await {
+        if n == 0 {
+            break;
+        }
+        if kept.len() < 4096 {
+            kept.extend_from_slice(&chunk[..n.min(4096 - kept.len())]);
+        }
+    }
+    let text = String::from_utf8_lossy(&kept);
+    text.lines()
+        .next()
+        .unwrap_or("")
+        .chars()
+        .take(200)
+        .collect()
+}
+
 /// Runs `program` with the fixed `args`, writing `stdin` to its standard input; returns its
-/// standard output.
-pub fn run(
+/// standard output. Dropping the future kills the child.
+pub async fn run(
     program: &'static str,
     args: &[&std::ffi::OsStr],
     stdin: &[u8],
     limits: Limits,
 ) -> Result<Vec<u8>, ChildError> {
-    let mut child = Command::new(program)
+    let started = Instant::now();
+    let mut child = tokio::process::Command::new(program)
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
+        .kill_on_drop(true)
         .spawn()
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => ChildError::NotInstalled { program },
             _ => ChildError::Failed { program },
         })?;
     let mut input = child.stdin.take().expect("stdin is piped");
-    let data = stdin.to_vec();
-    let writer = std::thread::spawn(move || {
+    let out = child.stdout.take().expect("stdout is piped");
+    let err = child.stderr.take().expect("stderr is piped");
+    let write = async move {
         // A child that exits early closes its input: not an error here.
-        let _ = input.write_all(&data);
-    });
-    let mut out = child.stdout.take().expect("stdout is piped");
-    let max = limits.output;
-    let reader = std::thread::spawn(move || {
-        let mut buf = Vec::new();
-        let mut chunk = [0u8; 64 * 1024];
-        loop {
-            match out.read(&mut chunk) {
-                Ok(0) | Err(_) => return (buf, false),
-                Ok(n) => {
-                    if buf.len() + n > max {
-                        return (buf, true);
-                    }
-                    buf.extend_from_slice(&chunk[..n]);
-                }
-            }
-        }
-    });
-    let mut err = child.stderr.take().expect("stderr is piped");
-    let err_reader = std::thread::spawn(move || {
-        // Kept for the server's log only, and bounded.
-        let mut buf = Vec::new();
-        let _ = (&mut err).take(4096).read_to_end(&mut buf);
-        let mut sink = std::io::sink();
-        let _ = std::io::copy(&mut err, &mut sink);
-        buf
-    });
-    let started = Instant::now();
-    let mut reader = Some(reader);
-    let mut output: Option<(Vec<u8>, bool)> = None;
-    let status = loop {
-        if let Ok(Some(s)) = child.try_wait() {
-            break Some(s);
-        }
-        if reader.as_ref().is_some_and(|r| r.is_finished()) {
-            let r = reader.take().expect("checked").join().unwrap_or_default();
-            if r.1 {
-                // Over the output limit: stop it now rather than at the time limit.
-                let _ = child.kill();
-                let _ = child.wait();
-                let _ = writer.join();
-                return Err(ChildError::TooLarge { program });
-            }
-            output = Some(r);
-        }
-        if started.elapsed() > limits.time {
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(5));
+        let _ = input.write_all(stdin).await;
+        drop(input);
     };
-    if status.is_none() {
-        let _ = child.kill();
-        let _ = child.wait();
-        let _ = writer.join();
-        return Err(ChildError::TimedOut {
-            program,
-            seconds: limits.time.as_secs(),
-        });
-    }
-    let (buf, too_large) = match (output, reader) {
-        (Some(o), _) => o,
-        (None, Some(r)) => r.join().unwrap_or_default(),
-        (None, None) => (Vec::new(), false),
+    let work = async {
+        let ((), out, err) = tokio::join!(write, read_bounded(out, limits.output), first_line(err));
+        (out, err)
     };
-    let _ = writer.join();
-    let stderr = err_reader.join().unwrap_or_default();
-    if too_large {
+    let (out, err) = match tokio::time::timeout(limits.time, work).await {
+        Ok(r) => r,
+        Err(_) => {
+            let _ = child.kill().await;
+            return Err(ChildError::TimedOut {
+                program,
+                seconds: limits.time.as_secs(),
+            });
+        }
+    };
+    let Ok(out) = out else {
+        // Over the output limit: stopped now rather than at the time limit.
+        let _ = child.kill().await;
         return Err(ChildError::TooLarge { program });
-    }
-    if !status.is_some_and(|s| s.success()) {
-        eprintln!(
-            "coplan serve: {program} failed: {}",
-            String::from_utf8_lossy(&stderr)
-                .lines()
-                .next()
-                .unwrap_or("")
-                .chars()
-                .take(200)
-                .collect::<String>()
-        );
+    };
+    let left = limits.time.saturating_sub(started.elapsed());
+    let status = match tokio::time::timeout(left, child.wait()).await {
+        Ok(Ok(s)) => s,
+        _ => {
+            let _ = child.kill().await;
+            return Err(ChildError::Failed { program });
+        }
+    };
+    if !status.success() {
+        eprintln!("coplan serve: {program} failed: {err}");
         return Err(ChildError::Failed { program });
     }
-    Ok(buf)
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -167,15 +158,23 @@ mod tests {
         output: 1 << 20,
     };
 
+    fn block_on<F: std::future::Future>(f: F) -> F::Output {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("runtime")
+            .block_on(f)
+    }
+
     #[test]
     fn input_goes_through_standard_input_not_arguments() {
-        let out = run("cat", &[], b"-f /etc/passwd", L).expect("cat runs");
+        let out = block_on(run("cat", &[], b"-f /etc/passwd", L)).expect("cat runs");
         assert_eq!(out, b"-f /etc/passwd");
     }
 
     #[test]
     fn limits_stop_the_child() {
-        let e = run(
+        let e = block_on(run(
             "sleep",
             &[std::ffi::OsStr::new("10")],
             b"",
@@ -183,7 +182,7 @@ mod tests {
                 time: Duration::from_millis(200),
                 output: 10,
             },
-        );
+        ));
         assert_eq!(
             e,
             Err(ChildError::TimedOut {
@@ -191,7 +190,7 @@ mod tests {
                 seconds: 0
             })
         );
-        let e = run(
+        let e = block_on(run(
             "yes",
             &[],
             b"",
@@ -199,13 +198,32 @@ mod tests {
                 time: Duration::from_secs(5),
                 output: 1000,
             },
-        );
+        ));
         assert_eq!(e, Err(ChildError::TooLarge { program: "yes" }));
         assert_eq!(
-            run("coplan-no-such-program", &[], b"", L),
+            block_on(run("coplan-no-such-program", &[], b"", L)),
             Err(ChildError::NotInstalled {
                 program: "coplan-no-such-program"
             })
         );
+    }
+
+    #[test]
+    fn a_dropped_run_kills_its_child() {
+        let dir = std::env::temp_dir().join(format!("coplan-child-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let marker = dir.join("still-running");
+        let script = format!("sleep 1; touch {}", marker.display());
+        block_on(async {
+            let args = [std::ffi::OsStr::new("-c"), std::ffi::OsStr::new(&script)];
+            let run = run("sh", &args, b"", L);
+            // The request gives up after 100 ms.
+            assert!(tokio::time::timeout(Duration::from_millis(100), run)
+                .await
+                .is_err());
+        });
+        std::thread::sleep(Duration::from_millis(1500));
+        assert!(!marker.exists(), "the child outlived its future");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

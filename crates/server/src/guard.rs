@@ -2,11 +2,14 @@
 //! server's side of the threat model in `docs/api.md`.
 //!
 //! In order, outermost first: security headers on every response (a Content-Security-Policy
-//! allowing only this origin, `X-Frame-Options: DENY`, `X-Content-Type-Options: nosniff`); the
-//! `Host` check (DNS rebinding: a page on another name cannot reach the API), 421 otherwise; a
+//! allowing only this origin, `X-Frame-Options: DENY`, `X-Content-Type-Options: nosniff`; the
+//! answers hyper writes itself get them from `conn`); the `Host` check (exactly one `Host`
+//! header, else 400; the authority of an absolute-form target governs; DNS rebinding: a page on
+//! another name cannot reach the API), 421 otherwise; a
 //! time limit on reading and handling the request, 408 after it; errors normalised to JSON
 //! `{"error": …}`; the token on every `/api/` route (the `Authorization` header, or for a
-//! WebSocket upgrade a one-time ticket from `POST /api/tickets`), with the `Origin` of a
+//! WebSocket upgrade of a WebSocket route a one-time ticket from `POST /api/tickets`), with the
+//! `Origin` of a
 //! WebSocket upgrade checked; and the body limit checked on `Content-Length` before anything is
 //! read.
 
@@ -26,9 +29,17 @@ use crate::AppState;
 #[derive(Debug)]
 pub struct ApiError(pub StatusCode, pub String);
 
+/// Seconds a 429 tells the client to wait (`Retry-After`).
+pub const RETRY_AFTER_SECS: u64 = 2;
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        (self.0, Json(json!({"error": self.1}))).into_response()
+        let mut r = (self.0, Json(json!({"error": self.1}))).into_response();
+        if self.0 == StatusCode::TOO_MANY_REQUESTS {
+            r.headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECS));
+        }
+        r
     }
 }
 
@@ -68,16 +79,10 @@ fn same(a: &str, b: &str) -> bool {
             == 0
 }
 
-/// Security headers on every response.
-pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
-    let host = req
-        .headers()
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .filter(|h| s.allowed_host(h))
-        .map(str::to_string);
-    let mut resp = next.run(req).await;
-    let connect = match &host {
+/// The security headers, with WebSocket connections allowed to `host` (the request's own, when
+/// it is one this server answers to).
+pub fn security_headers(host: Option<&str>) -> Vec<(header::HeaderName, HeaderValue)> {
+    let connect = match host {
         Some(h) => format!("'self' ws://{h} wss://{h}"),
         None => "'self'".to_string(),
     };
@@ -86,30 +91,68 @@ pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -
          media-src 'self' blob: data:; connect-src {connect}; base-uri 'none'; \
          form-action 'self'; frame-ancestors 'none'"
     );
-    let h = resp.headers_mut();
+    let mut h = vec![
+        (header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY")),
+        (
+            header::X_CONTENT_TYPE_OPTIONS,
+            HeaderValue::from_static("nosniff"),
+        ),
+        (
+            header::REFERRER_POLICY,
+            HeaderValue::from_static("no-referrer"),
+        ),
+    ];
     if let Ok(v) = HeaderValue::from_str(&csp) {
-        h.insert(header::CONTENT_SECURITY_POLICY, v);
+        h.insert(0, (header::CONTENT_SECURITY_POLICY, v));
     }
-    h.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
-    h.insert(
-        header::X_CONTENT_TYPE_OPTIONS,
-        HeaderValue::from_static("nosniff"),
-    );
-    h.insert(
-        header::REFERRER_POLICY,
-        HeaderValue::from_static("no-referrer"),
-    );
+    h
+}
+
+/// The host a request is for: the authority of an absolute-form target (RFC 9112 §3.2.2: it
+/// governs, and `Host` is ignored), else the one `Host` header; `Err` with a 400 when there is
+/// not exactly one `Host` header (RFC 9112 §3.2).
+fn request_host(req: &Request) -> Result<String, ApiError> {
+    let hosts: Vec<&HeaderValue> = req.headers().get_all(header::HOST).iter().collect();
+    let [host] = hosts[..] else {
+        return Err(bad(format!(
+            "a request needs exactly one Host header; this one has {}",
+            hosts.len()
+        )));
+    };
+    if let Some(a) = req.uri().authority() {
+        let port = a.port_u16().or(match req.uri().scheme_str() {
+            Some("https") => Some(443),
+            _ => Some(80),
+        });
+        return Ok(match (a.port_u16(), port) {
+            (None, Some(p)) => format!("{}:{p}", a.host()),
+            _ => a.as_str().to_string(),
+        });
+    }
+    host.to_str()
+        .map(str::to_string)
+        .map_err(|_| bad("the Host header is not text"))
+}
+
+/// Security headers on every response.
+pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let host = request_host(&req).ok().filter(|h| s.allowed_host(h));
+    let mut resp = next.run(req).await;
+    let h = resp.headers_mut();
+    for (k, v) in security_headers(host.as_deref()) {
+        h.insert(k, v);
+    }
     resp
 }
 
-/// The `Host` header must name this server: 421 otherwise.
+/// Exactly one `Host` header (400 otherwise), and the request's host ([`request_host`]) must
+/// name this server: 421 otherwise.
 pub async fn host(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
-    let ok = req
-        .headers()
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .is_some_and(|h| s.allowed_host(h));
-    if !ok {
+    let host = match request_host(&req) {
+        Ok(h) => h,
+        Err(e) => return e.into_response(),
+    };
+    if !s.allowed_host(&host) {
         return ApiError(
             StatusCode::MISDIRECTED_REQUEST,
             format!("this server answers only to {}", s.allowed_hosts.join(", ")),
@@ -214,7 +257,9 @@ pub async fn auth(State(s): State<Arc<AppState>>, req: Request, next: Next) -> R
         .and_then(|v| v.to_str().ok());
     let want = format!("Bearer {}", s.config.token);
     let token_ok = bearer.is_some_and(|b| same(b, &want));
+    // A ticket opens a WebSocket route and nothing else.
     let ticket_ok = upgrade
+        && crate::ws::is_route(req.uri().path())
         && req
             .uri()
             .query()

@@ -12,6 +12,7 @@
 //! The shapes of every state and event are in [`state`].
 
 pub mod child;
+mod conn;
 pub mod guard;
 mod missions;
 pub mod pool;
@@ -19,6 +20,9 @@ mod routes;
 mod sims;
 pub mod speech;
 pub mod state;
+pub mod token_file;
+pub mod wav;
+pub mod ws;
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -85,6 +89,13 @@ pub struct ServerConfig {
     /// μ, the price of flying per metre of path cost, for missions whose request does not give
     /// `distance_cost` (`None`: the paper's policy; see [`coplan_core::Costs::distance`]).
     pub distance_cost: Option<f64>,
+    /// Speech jobs (syntheses and transcriptions) running at once; beyond it 429 with
+    /// `Retry-After`. Each holds at most one child process and one blocking thread.
+    pub max_speech_jobs: usize,
+    /// WebSockets open at once; beyond it 429 with `Retry-After`.
+    pub max_sockets: usize,
+    /// Where transcriptions keep their files (a fresh folder each, removed when it ends).
+    pub temp_dir: std::path::PathBuf,
 }
 
 impl ServerConfig {
@@ -93,7 +104,7 @@ impl ServerConfig {
     /// extra allowed hosts, 500 live missions, 16 live episodes, finished ones kept 10 minutes
     /// and at most 1000 of them, scenes of at most 2000 objects, 8 s per request and 5 s for
     /// its headers, the paper's raw-evidence belief, the paper's query policy (no price on
-    /// distance).
+    /// distance), 2 speech jobs at once, 32 WebSockets open at once, the system's temp folder.
     pub fn new(scene: Scene, token: impl Into<String>) -> ServerConfig {
         ServerConfig {
             scene,
@@ -113,6 +124,9 @@ impl ServerConfig {
             header_timeout: Duration::from_secs(5),
             evidence: coplan_core::intent::Evidence::Raw,
             distance_cost: None,
+            max_speech_jobs: 2,
+            max_sockets: 32,
+            temp_dir: std::env::temp_dir(),
         }
     }
 }
@@ -128,6 +142,10 @@ pub struct AppState {
     sims: Mutex<BTreeMap<u64, Arc<sims::Sim>>>,
     tickets: guard::Tickets,
     next: AtomicU64,
+    /// One permit per speech job that may run.
+    speech: Arc<tokio::sync::Semaphore>,
+    /// One permit per WebSocket that may be open.
+    sockets: Arc<tokio::sync::Semaphore>,
 }
 
 impl AppState {
@@ -221,6 +239,8 @@ pub fn router(config: ServerConfig, hosts: Vec<String>) -> Router {
 }
 
 fn app_state(config: ServerConfig, hosts: Vec<String>) -> Arc<AppState> {
+    let speech = Arc::new(tokio::sync::Semaphore::new(config.max_speech_jobs.max(1)));
+    let sockets = Arc::new(tokio::sync::Semaphore::new(config.max_sockets.max(1)));
     Arc::new(AppState {
         scene: Mutex::new(config.scene.clone()),
         pool: pool::SessionPool::new(config.session_threads),
@@ -230,6 +250,8 @@ fn app_state(config: ServerConfig, hosts: Vec<String>) -> Arc<AppState> {
         sims: Mutex::new(BTreeMap::new()),
         tickets: guard::Tickets::default(),
         next: AtomicU64::new(1),
+        speech,
+        sockets,
     })
 }
 
@@ -289,17 +311,13 @@ pub async fn serve(addr: SocketAddr, config: ServerConfig) -> std::io::Result<()
     serve_listener(listener, config).await
 }
 
-/// Serves on `listener` until the process ends: HTTP/1.1 with a time limit on every request's
-/// headers, upgrades for the WebSockets, and a sweep of finished missions every few seconds.
+/// Serves on `listener` until the process ends: HTTP/1.1, one request per connection ([`conn`]),
+/// with a time limit on every request's headers, upgrades for the WebSockets, and a sweep of
+/// finished missions every few seconds.
 pub async fn serve_listener(
     listener: tokio::net::TcpListener,
     config: ServerConfig,
 ) -> std::io::Result<()> {
-    use hyper_util::rt::{TokioExecutor, TokioIo, TokioTimer};
-    use hyper_util::server::conn::auto::Builder;
-    use hyper_util::service::TowerToHyperService;
-    use tower::ServiceExt;
-
     let addr = listener.local_addr()?;
     let header_timeout = config.header_timeout;
     let hosts = hosts_for(addr, &config.allowed_hosts);
@@ -325,22 +343,7 @@ pub async fn serve_listener(
                 continue;
             }
         };
-        let service = app
-            .clone()
-            .map_request(|req: axum::http::Request<hyper::body::Incoming>| {
-                req.map(axum::body::Body::new)
-            });
-        let service = TowerToHyperService::new(service);
-        tokio::spawn(async move {
-            let mut b = Builder::new(TokioExecutor::new());
-            b.http1()
-                .timer(TokioTimer::new())
-                .header_read_timeout(header_timeout);
-            let b = b.http1_only();
-            let _ = b
-                .serve_connection_with_upgrades(TokioIo::new(stream), service)
-                .await;
-        });
+        tokio::spawn(conn::serve(stream, app.clone(), header_timeout));
     }
 }
 

@@ -369,7 +369,7 @@ pub async fn ws(
     let state = m.state.lock().expect("mission lock").clone();
     let snapshot = StreamEvent::MissionSnapshot { state }.text();
     let rx = m.events.subscribe();
-    Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+    crate::ws::upgrade(&s, ws, move |socket| stream(socket, snapshot, rx))
 }
 
 impl Mission {

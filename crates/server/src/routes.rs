@@ -14,7 +14,8 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 
 use crate::guard::{bad, json_object, ApiError, TICKET_LIFETIME};
-use crate::{AppState, MAX_AUDIO_BODY, MAX_JSON_BODY, MAX_SCENE_BODY};
+use crate::speech::{SpeechError, MAX_TEMP_PER_UPLOAD};
+use crate::{wav, ws, AppState, MAX_AUDIO_BODY, MAX_JSON_BODY, MAX_SCENE_BODY};
 
 type St = State<Arc<AppState>>;
 
@@ -26,7 +27,10 @@ pub async fn get_config(State(s): St) -> Json<Value> {
         "stt": s.config.stt.name(),
         "tau": coplan_core::intent::CoordParams::default().tau,
         "limits": {"json_body": MAX_JSON_BODY, "audio_body": MAX_AUDIO_BODY,
-                   "scene_body": MAX_SCENE_BODY, "scene_objects": s.config.max_scene_objects},
+                   "scene_body": MAX_SCENE_BODY, "scene_objects": s.config.max_scene_objects,
+                   "audio_seconds": wav::MAX_SECONDS, "audio_rates": [wav::MIN_RATE, wav::MAX_RATE],
+                   "speech_jobs": s.config.max_speech_jobs, "speech_temp_bytes": MAX_TEMP_PER_UPLOAD,
+                   "websockets": s.config.max_sockets, "websocket_message": ws::MAX_MESSAGE},
     }))
 }
 
@@ -121,6 +125,30 @@ struct SpeakReq {
     text: String,
 }
 
+/// A permit for one speech job (synthesis or transcription), or a 429 saying how many run.
+fn speech_permit(s: &AppState) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
+    s.speech.clone().try_acquire_owned().map_err(|_| {
+        ApiError(
+            StatusCode::TOO_MANY_REQUESTS,
+            format!(
+                "{} speech jobs already run at once (the limit): try again shortly",
+                s.config.max_speech_jobs
+            ),
+        )
+    })
+}
+
+/// A speech error as an API error: 400 for an upload that is no WAV file, 422 for one outside
+/// the limits, 503 for an unavailable backend.
+fn speech_error(e: SpeechError) -> ApiError {
+    let status = match &e {
+        SpeechError::Upload(w) if w.is_malformed() => StatusCode::BAD_REQUEST,
+        SpeechError::Upload(_) => StatusCode::UNPROCESSABLE_ENTITY,
+        SpeechError::Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
+    };
+    ApiError(status, e.to_string())
+}
+
 /// `POST /api/speech/synthesize`: a WAV of the text (the text goes to espeak-ng on standard
 /// input: a text that starts with "-" is spoken, not obeyed).
 pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError> {
@@ -131,18 +159,26 @@ pub async fn synthesize(State(s): St, body: Bytes) -> Result<Response, ApiError>
             crate::MAX_TEXT
         )));
     }
-    let tts = s.config.tts.clone();
-    let wav = tokio::task::spawn_blocking(move || tts.synthesize(&req.text))
+    if s.config.tts == crate::Tts::Browser {
+        return Err(ApiError(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "server speech synthesis is off (--tts browser): the page speaks itself".into(),
+        ));
+    }
+    let permit = speech_permit(&s)?;
+    let wav = s
+        .config
+        .tts
+        .synthesize(&req.text, permit)
         .await
-        .map_err(|_| ApiError(StatusCode::INTERNAL_SERVER_ERROR, "speech stopped".into()))?
-        .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+        .map_err(speech_error)?;
     Ok(([(header::CONTENT_TYPE, "audio/wav")], wav).into_response())
 }
 
-/// `POST /api/speech/transcribe[?mission=ID | ?sim=ID]`: the words in a recording. With a mission
-/// or an episode whose question is open, the recogniser expects that question's words. With a mission whose
-/// question is open, the recogniser first expects that question's words only (its objects'
-/// names and colours, the answer words), then the whole scene's.
+/// `POST /api/speech/transcribe[?mission=ID | ?sim=ID]`: the words in a recording, checked
+/// before any work ([`crate::wav`]: 400 or 422 naming the problem). With a mission or an
+/// episode whose question is open, the recogniser first expects that question's words only
+/// (its objects' names and colours, the answer words), then the whole scene's.
 pub async fn transcribe(
     State(s): St,
     Query(q): Query<TranscribeQuery>,
@@ -154,6 +190,8 @@ pub async fn transcribe(
     if q.mission.is_some() && q.sim.is_some() {
         return Err(bad("give `mission` or `sim`, not both"));
     }
+    s.config.stt.check(&audio).map_err(speech_error)?;
+    let permit = speech_permit(&s)?;
     let sim_grammar = q.sim.and_then(|id| crate::sims::question_grammar(&s, id));
     let expected: Option<String> = sim_grammar.or_else(|| {
         q.mission.and_then(|id| {
@@ -167,17 +205,12 @@ pub async fn transcribe(
             )
         })
     });
-    let stt = s.config.stt.clone();
-    let (text, grammar) =
-        tokio::task::spawn_blocking(move || stt.transcribe_for(&audio, expected.as_deref()))
-            .await
-            .map_err(|_| {
-                ApiError(
-                    StatusCode::INTERNAL_SERVER_ERROR,
-                    "recognition stopped".into(),
-                )
-            })?
-            .map_err(|e| ApiError(StatusCode::SERVICE_UNAVAILABLE, e))?;
+    let (text, grammar) = s
+        .config
+        .stt
+        .transcribe_in(&s.config.temp_dir, &audio, expected.as_deref(), permit)
+        .await
+        .map_err(speech_error)?;
     Ok(Json(json!({"text": text, "grammar": grammar})))
 }
 

@@ -596,5 +596,5 @@ pub async fn ws(
     let state = sm.state.lock().expect("sim lock").clone();
     let snapshot = StreamEvent::SimSnapshot { state }.text();
     let rx = sm.events.subscribe();
-    Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+    crate::ws::upgrade(&s, ws, move |socket| stream(socket, snapshot, rx))
 }

@@ -1,26 +1,25 @@
-//! Voice backends: text to speech and speech to text, offline (espeak-ng, PocketSphinx) or the
-//! browser's own (then the server does nothing), chosen by flags or environment.
+//! Voice backends: text to speech and speech to text, offline (espeak-ng, PocketSphinx), an
+//! OpenAI-compatible service, or the browser's own (then the server does nothing), chosen by
+//! flags or environment. A recording is checked and converted in the process ([`crate::wav`])
+//! before any program sees it; every program runs as a future that its request owns
+//! ([`crate::child`]); the routes bound how many run at once.
 
 use std::ffi::OsStr;
 use std::io::Write;
 use std::time::Duration;
 
 use crate::child::{self, Limits};
+use crate::wav::{Recording, WavError};
 
 /// Limits on espeak-ng: 2000 characters of text speak for about two minutes (~3 MB of WAV).
 const TTS_LIMITS: Limits = Limits {
     time: Duration::from_secs(20),
     output: 16 << 20,
 };
-/// Limits on sox and PocketSphinx for one recording.
+/// Limits on PocketSphinx for one recording.
 const STT_LIMITS: Limits = Limits {
     time: Duration::from_secs(30),
     output: 64 << 10,
-};
-/// Limits on sox's converted copy.
-const SOX_LIMITS: Limits = Limits {
-    time: Duration::from_secs(20),
-    output: 1 << 10,
 };
 
 /// Text to speech.
@@ -108,8 +107,8 @@ impl AudioApi {
 pub enum Stt {
     /// The page uses the browser's speech recognition where it has one.
     Browser,
-    /// The server runs PocketSphinx (`pocketsphinx_continuous`) on the uploaded WAV, after `sox`
-    /// converts it to 16 kHz mono. Decoding is constrained to a bag-of-words grammar of
+    /// The server runs PocketSphinx (`pocketsphinx_continuous`) on the uploaded WAV, once the
+    /// server has converted it to 16 kHz mono ([`crate::wav`]). Decoding is constrained to a bag-of-words grammar of
     /// `vocabulary` (`coplan_core::lexicon::recogniser_vocabulary`: the answer words and the
     /// scene's labels, colours and id parts): the generic language model mishears synthetic and
     /// accented speech badly, the grammar much less.
@@ -257,6 +256,39 @@ pub fn question_grammar(
     ))
 }
 
+/// Why speech gave no result.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SpeechError {
+    /// The upload is not a recording the server takes (400 when it is no WAV file, 422 when it
+    /// is one outside the limits of [`crate::wav`]).
+    #[error(transparent)]
+    Upload(#[from] WavError),
+    /// The backend is off or failed (503).
+    #[error("{0}")]
+    Unavailable(String),
+}
+
+fn unavailable(e: impl ToString) -> SpeechError {
+    SpeechError::Unavailable(e.to_string())
+}
+
+/// Runs blocking work (an OpenAI-compatible call) on the blocking pool, keeping `hold` (the
+/// request's speech permit) until it ends, also when the request gives up first: so blocking
+/// threads busy with speech never outnumber the permits.
+async fn blocking<T: Send + 'static>(
+    hold: impl Send + 'static,
+    work: impl FnOnce() -> Result<T, String> + Send + 'static,
+) -> Result<T, SpeechError> {
+    tokio::task::spawn_blocking(move || {
+        let r = work();
+        drop(hold);
+        r
+    })
+    .await
+    .map_err(|_| unavailable("speech stopped"))?
+    .map_err(SpeechError::Unavailable)
+}
+
 impl Tts {
     /// Parses `browser` or `espeak-ng`.
     pub fn parse(s: &str) -> Option<Tts> {
@@ -276,13 +308,23 @@ impl Tts {
         }
     }
 
-    /// A WAV of `text`.
-    pub fn synthesize(&self, text: &str) -> Result<Vec<u8>, String> {
-        match self {
+    /// A WAV of `text`, with the RIFF and data sizes of the bytes it holds. `hold` is kept until
+    /// the work ends (see [`blocking`]); dropping the future stops espeak-ng.
+    pub async fn synthesize(
+        &self,
+        text: &str,
+        hold: impl Send + 'static,
+    ) -> Result<Vec<u8>, SpeechError> {
+        let wav = match self {
             Tts::Browser => {
-                Err("server speech synthesis is off (--tts browser): the page speaks itself".into())
+                return Err(unavailable(
+                    "server speech synthesis is off (--tts browser): the page speaks itself",
+                ))
             }
-            Tts::OpenAi(api) => api.speech(text),
+            Tts::OpenAi(api) => {
+                let (api, text) = (api.clone(), text.to_string());
+                blocking(hold, move || api.speech(&text)).await?
+            }
             Tts::EspeakNg => {
                 // The text goes on standard input, never as an argument: a text that starts with
                 // "-" is spoken, not obeyed.
@@ -292,13 +334,14 @@ impl Tts {
                     text.as_bytes(),
                     TTS_LIMITS,
                 )
-                .map_err(|e| e.to_string())?;
-                if wav.is_empty() {
-                    return Err("espeak-ng produced no audio".into());
-                }
-                Ok(wav)
+                .await
+                .map_err(unavailable)?;
+                drop(hold);
+                wav
             }
-        }
+        };
+        crate::wav::fix_sizes(wav)
+            .ok_or_else(|| unavailable(format!("{} produced no WAV audio", self.name())))
     }
 }
 
@@ -323,109 +366,143 @@ impl Stt {
         }
     }
 
+    /// Checks an upload before any work: the backend is on, and the bytes are a WAV recording
+    /// within [`crate::wav`]'s limits.
+    pub fn check(&self, wav: &[u8]) -> Result<(), SpeechError> {
+        if *self == Stt::Browser {
+            return Err(unavailable(
+                "server speech recognition is off (--stt browser)",
+            ));
+        }
+        crate::wav::parse(wav)?;
+        Ok(())
+    }
+
     /// The words in a WAV recording.
-    pub fn transcribe(&self, wav: &[u8]) -> Result<String, String> {
-        self.transcribe_for(wav, None).map(|(text, _)| text)
+    pub async fn transcribe(&self, wav: &[u8]) -> Result<String, SpeechError> {
+        self.transcribe_for(wav, None, ())
+            .await
+            .map(|(text, _)| text)
     }
 
     /// The words in a WAV recording, decoded first with `question` (one open question's
     /// grammar, [`question_grammar`]) when given, then, if that hears nothing, with the
     /// scene-wide word loop. Returns the text and which grammar gave it (`"question"` or
-    /// `"scene"`).
-    pub fn transcribe_for(
+    /// `"scene"`). The recording is checked ([`Stt::check`]) and, for PocketSphinx, converted
+    /// in the process ([`Recording::to_decoder_wav`]). `hold` is kept until the work ends;
+    /// dropping the future stops PocketSphinx and removes its files.
+    pub async fn transcribe_for(
         &self,
         wav: &[u8],
         question: Option<&str>,
-    ) -> Result<(String, &'static str), String> {
-        if let (Stt::PocketSphinx { .. }, Some(g)) = (self, question) {
-            let text = self.decode(wav, Some(g), &[])?;
+        hold: impl Send + 'static,
+    ) -> Result<(String, &'static str), SpeechError> {
+        self.transcribe_in(&std::env::temp_dir(), wav, question, hold)
+            .await
+    }
+
+    /// [`Stt::transcribe_for`] with PocketSphinx's files in a fresh folder under `temp`.
+    pub async fn transcribe_in(
+        &self,
+        temp: &std::path::Path,
+        wav: &[u8],
+        question: Option<&str>,
+        hold: impl Send + 'static,
+    ) -> Result<(String, &'static str), SpeechError> {
+        self.check(wav)?;
+        let vocabulary = match self {
+            Stt::Browser => return Err(unavailable("server speech recognition is off")),
+            Stt::OpenAi(api) => {
+                let (api, wav) = (api.clone(), wav.to_vec());
+                let text = blocking(hold, move || api.transcription(&wav)).await?;
+                return Ok((text, "scene"));
+            }
+            Stt::PocketSphinx { vocabulary } => vocabulary,
+        };
+        let bytes = wav.to_vec();
+        let converted = tokio::task::spawn_blocking(move || {
+            Recording::decode(&bytes).map(|r| r.to_decoder_wav())
+        })
+        .await
+        .map_err(|_| unavailable("recognition stopped"))??;
+        let dir = Workspace::new(temp)?;
+        let input = dir.write("16k.wav", &converted)?;
+        if let Some(g) = question {
+            let text = pocketsphinx(&dir, &input, Some(g)).await?;
             if !text.trim().is_empty() {
+                drop(hold);
                 return Ok((text, "question"));
             }
         }
-        let text = match self {
-            Stt::PocketSphinx { vocabulary } => self.decode(wav, None, vocabulary)?,
-            _ => self.decode(wav, None, &[])?,
-        };
+        let text = pocketsphinx(&dir, &input, grammar(vocabulary).as_deref()).await?;
+        drop(hold);
         Ok((text, "scene"))
     }
+}
 
-    fn decode(
-        &self,
-        wav: &[u8],
-        jsgf: Option<&str>,
-        vocabulary: &[String],
-    ) -> Result<String, String> {
-        match self {
-            Stt::Browser => Err("server speech recognition is off (--stt browser)".into()),
-            Stt::OpenAi(api) => api.transcription(wav),
-            Stt::PocketSphinx { .. } => {
-                // Every argument is fixed; the recording and the grammar are files this server
-                // creates in a fresh folder of its own.
-                let dir =
-                    std::env::temp_dir().join(format!("coplan-stt-{:016x}", crate::random_u64()));
-                std::fs::create_dir_all(&dir)
-                    .map_err(|_| "the server could not store the recording".to_string())?;
-                let input = dir.join("in.wav");
-                let conv = dir.join("16k.wav");
-                let result = (|| {
-                    std::fs::File::create(&input)
-                        .and_then(|mut f| f.write_all(wav))
-                        .map_err(|_| "the server could not store the recording".to_string())?;
-                    child::run(
-                        "sox",
-                        &[
-                            input.as_os_str(),
-                            OsStr::new("-r"),
-                            OsStr::new("16000"),
-                            OsStr::new("-c"),
-                            OsStr::new("1"),
-                            OsStr::new("-b"),
-                            OsStr::new("16"),
-                            conv.as_os_str(),
-                            // Level normalised (peak at −3 dB): microphones and browsers differ,
-                            // and the decoder's grammar search is sensitive to it.
-                            OsStr::new("gain"),
-                            OsStr::new("-n"),
-                            OsStr::new("-3"),
-                        ],
-                        b"",
-                        SOX_LIMITS,
-                    )
-                    .map_err(|e| match e {
-                        child::ChildError::Failed { .. } => {
-                            "the upload is not a recording sox can read (send WAV)".to_string()
-                        }
-                        other => other.to_string(),
-                    })?;
-                    let gp = dir.join("answers.jsgf");
-                    let mut args: Vec<&OsStr> = vec![
-                        OsStr::new("-infile"),
-                        conv.as_os_str(),
-                        OsStr::new("-logfn"),
-                        OsStr::new("/dev/null"),
-                    ];
-                    if let Some(g) = jsgf.map(str::to_string).or_else(|| grammar(vocabulary)) {
-                        if std::fs::write(&gp, g).is_ok() {
-                            args.push(OsStr::new("-jsgf"));
-                            args.push(gp.as_os_str());
-                        }
-                    }
-                    child::run("pocketsphinx_continuous", &args, b"", STT_LIMITS)
-                        .map_err(|e| e.to_string())
-                })();
-                let _ = std::fs::remove_dir_all(&dir);
-                let out = result?;
-                let text = String::from_utf8_lossy(&out)
-                    .lines()
-                    .map(str::trim)
-                    .filter(|l| !l.is_empty())
-                    .collect::<Vec<_>>()
-                    .join(" ");
-                Ok(text)
-            }
-        }
+/// Largest grammar file written for one decoding, bytes: with [`crate::wav::MAX_DECODER_WAV`],
+/// what one transcription may hold in the temp folder.
+pub const MAX_GRAMMAR: usize = 256 << 10;
+
+/// Bytes one transcription may hold in the temp folder at most.
+pub const MAX_TEMP_PER_UPLOAD: usize = crate::wav::MAX_DECODER_WAV + MAX_GRAMMAR;
+
+/// A fresh folder of the server's own in the temp folder, removed when dropped (also when the
+/// request gives up midway).
+struct Workspace(std::path::PathBuf);
+
+impl Workspace {
+    fn new(temp: &std::path::Path) -> Result<Workspace, SpeechError> {
+        let dir = temp.join(format!("coplan-stt-{:016x}", crate::random_u64()));
+        std::fs::create_dir(&dir)
+            .map_err(|_| unavailable("the server could not store the recording"))?;
+        Ok(Workspace(dir))
     }
+
+    fn write(&self, name: &str, bytes: &[u8]) -> Result<std::path::PathBuf, SpeechError> {
+        let p = self.0.join(name);
+        std::fs::File::create_new(&p)
+            .and_then(|mut f| f.write_all(bytes))
+            .map_err(|_| unavailable("the server could not store the recording"))?;
+        Ok(p)
+    }
+}
+
+impl Drop for Workspace {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// PocketSphinx on the 16 kHz file `input`, under the JSGF grammar `jsgf` when given. Every
+/// argument is fixed; the files are the server's own.
+async fn pocketsphinx(
+    dir: &Workspace,
+    input: &std::path::Path,
+    jsgf: Option<&str>,
+) -> Result<String, SpeechError> {
+    let gp = dir.0.join("answers.jsgf");
+    let _ = std::fs::remove_file(&gp);
+    let mut args: Vec<&OsStr> = vec![
+        OsStr::new("-infile"),
+        input.as_os_str(),
+        OsStr::new("-logfn"),
+        OsStr::new("/dev/null"),
+    ];
+    if let Some(g) = jsgf.filter(|g| g.len() <= MAX_GRAMMAR) {
+        dir.write("answers.jsgf", g.as_bytes())?;
+        args.push(OsStr::new("-jsgf"));
+        args.push(gp.as_os_str());
+    }
+    let out = child::run("pocketsphinx_continuous", &args, b"", STT_LIMITS)
+        .await
+        .map_err(unavailable)?;
+    Ok(String::from_utf8_lossy(&out)
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" "))
 }
 
 #[cfg(test)]

@@ -581,7 +581,10 @@ fn openai_compatible_audio_endpoints() {
             let mut body = vec![0; len];
             r.read_exact(&mut body).expect("body");
             let (ctype, reply): (&str, Vec<u8>) = if first.contains("/audio/speech") {
-                ("audio/wav", b"RIFF-fake-wav".to_vec())
+                // A streamed WAV: its header claims far more data than it holds.
+                let mut w = coplan_server::wav::pcm16_wav(16_000, 1, &[0u8; 3200]);
+                w[40..44].copy_from_slice(&0x7FFF_F000u32.to_le_bytes());
+                ("audio/wav", w)
             } else {
                 ("application/json", br#"{"text": "the black box"}"#.to_vec())
             };
@@ -597,12 +600,19 @@ fn openai_compatible_audio_endpoints() {
         api_key: Some("k".into()),
         voice: "alloy".into(),
     };
-    let wav = Tts::OpenAi(api("tts-1"))
-        .synthesize("Can I fly through the net?")
+    let rt = tokio::runtime::Runtime::new().expect("runtime");
+    let wav = rt
+        .block_on(Tts::OpenAi(api("tts-1")).synthesize("Can I fly through the net?", ()))
         .expect("speech");
-    assert_eq!(wav, b"RIFF-fake-wav");
-    let text = Stt::OpenAi(api("whisper-1"))
-        .transcribe(b"RIFFaudio")
+    // Passed on with the sizes of what it holds.
+    assert_eq!(wav, coplan_server::wav::pcm16_wav(16_000, 1, &[0u8; 3200]));
+    // Not a WAV: refused before the service is asked.
+    assert!(rt
+        .block_on(Stt::OpenAi(api("whisper-1")).transcribe(b"RIFFaudio"))
+        .is_err());
+    let recording = coplan_server::wav::pcm16_wav(16_000, 1, &[1u8; 1600]);
+    let text = rt
+        .block_on(Stt::OpenAi(api("whisper-1")).transcribe(&recording))
         .expect("transcription");
     assert_eq!(text, "the black box");
     let seen = seen.lock().expect("lock");
@@ -613,7 +623,7 @@ fn openai_compatible_audio_endpoints() {
     assert!(
         multipart.contains("name=\"model\"")
             && multipart.contains("whisper-1")
-            && multipart.contains("RIFFaudio"),
+            && seen[1].1.windows(recording.len()).any(|w| w == recording),
         "{multipart}"
     );
 }

@@ -534,13 +534,8 @@ fn speech_text_that_looks_like_an_option_is_spoken_not_obeyed() {
 }
 
 #[test]
-#[ignore = "needs sox and pocketsphinx: scripts/test installs them"]
 fn a_failed_transcription_leaks_no_path_pid_or_child_output() {
     let _shared = shared();
-    assert!(
-        have("sox"),
-        "sox is not installed (scripts/test installs it)"
-    );
     let addr = start(ServerConfig {
         stt: Stt::PocketSphinx {
             vocabulary: Vec::new(),
@@ -554,11 +549,700 @@ fn a_failed_transcription_leaks_no_path_pid_or_child_output() {
         Some(TOKEN),
         "this is not audio at all",
     );
-    assert_eq!(c, 503, "{b}");
+    // Refused before any program sees it (issue 35, row 11).
+    assert_eq!(c, 400, "{b}");
     let e = json_of(&b)["error"].as_str().expect("msg").to_string();
     assert!(
         !e.contains("/tmp") && !e.contains("coplan-stt") && !e.contains("FAIL"),
         "{e}"
     );
     assert!(!e.contains(&std::process::id().to_string()), "{e}");
+}
+
+// ---- Second pass (issue 35): bounded requests, the token, HTTP to the letter. One test per row
+// of the issue's table, named after it.
+
+/// A WAV file: a `fmt ` chunk saying `format`, `channels`, `rate` and `bits`, and a `data` chunk
+/// of `data` bytes (zeros) whose declared size is `declared` (`None`: the real size).
+fn wav_with(
+    format: u16,
+    channels: u16,
+    rate: u32,
+    bits: u16,
+    data: usize,
+    declared: Option<u32>,
+) -> Vec<u8> {
+    let block = channels * bits / 8;
+    let mut w = Vec::with_capacity(44 + data);
+    w.extend_from_slice(b"RIFF");
+    w.extend_from_slice(&((36 + data) as u32).to_le_bytes());
+    w.extend_from_slice(b"WAVEfmt ");
+    w.extend_from_slice(&16u32.to_le_bytes());
+    w.extend_from_slice(&format.to_le_bytes());
+    w.extend_from_slice(&channels.to_le_bytes());
+    w.extend_from_slice(&rate.to_le_bytes());
+    w.extend_from_slice(&(rate * u32::from(block)).to_le_bytes());
+    w.extend_from_slice(&block.to_le_bytes());
+    w.extend_from_slice(&bits.to_le_bytes());
+    w.extend_from_slice(b"data");
+    w.extend_from_slice(&declared.unwrap_or(data as u32).to_le_bytes());
+    w.resize(44 + data, 0);
+    w
+}
+
+fn post_bytes(addr: &str, path: &str, body: &[u8]) -> (u16, String, Value) {
+    let mut s = TcpStream::connect(addr).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(30)))
+        .expect("timeout");
+    s.write_all(
+        format!(
+            "POST {path} HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Type: audio/wav\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+            body.len()
+        )
+        .as_bytes(),
+    )
+    .expect("send");
+    s.write_all(body).expect("send body");
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out).to_string();
+    let (head, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let status = head
+        .split_whitespace()
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0);
+    (status, head.to_lowercase(), json_of(body))
+}
+
+/// The processes whose parent is this test process and whose name is `name`.
+fn children(name: &str) -> usize {
+    let me = std::process::id().to_string();
+    let Ok(dir) = std::fs::read_dir("/proc") else {
+        return 0;
+    };
+    dir.filter_map(|e| e.ok())
+        .filter_map(|e| std::fs::read_to_string(e.path().join("stat")).ok())
+        .filter(|stat| {
+            // pid (comm) state ppid …
+            let Some((comm, rest)) = stat.split_once(") ") else {
+                return false;
+            };
+            let comm = comm.split_once(" (").map_or("", |c| c.1);
+            let ppid = rest.split_whitespace().nth(1).unwrap_or("");
+            // A zombie is already dead: its time and memory are released.
+            !rest.starts_with('Z') && ppid == me && name.starts_with(comm)
+        })
+        .count()
+}
+
+/// Resident memory of this process (the server runs in it), bytes.
+fn rss() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmRSS:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// A temp folder of this test's own (the machine's is shared).
+fn own_temp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("coplan-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp folder");
+    d
+}
+
+/// Bytes under the server's speech folders in `temp`.
+fn speech_temp_bytes(temp: &std::path::Path) -> u64 {
+    fn size(p: &std::path::Path) -> u64 {
+        match std::fs::symlink_metadata(p) {
+            Ok(m) if m.is_dir() => std::fs::read_dir(p)
+                .map(|d| d.filter_map(|e| e.ok()).map(|e| size(&e.path())).sum())
+                .unwrap_or(0),
+            Ok(m) => m.len(),
+            Err(_) => 0,
+        }
+    }
+    std::fs::read_dir(temp)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.file_name().to_string_lossy().starts_with("coplan-stt-"))
+                .map(|e| size(&e.path()))
+                .sum()
+        })
+        .unwrap_or(0)
+}
+
+fn pocketsphinx() -> ServerConfig {
+    ServerConfig {
+        stt: Stt::PocketSphinx {
+            vocabulary: Vec::new(),
+        },
+        ..config()
+    }
+}
+
+#[test]
+fn row1_audio_whose_header_claims_hours_is_refused_before_any_work() {
+    let _shared = shared();
+    let addr = start(pocketsphinx());
+    // 1 MiB of samples at 8 Hz: 36 hours by its header.
+    let t0 = Instant::now();
+    let (c, head, r) = post_bytes(
+        &addr,
+        "/api/speech/transcribe",
+        &wav_with(1, 1, 8, 16, 1 << 20, None),
+    );
+    assert_eq!(c, 422, "{r}");
+    assert!(t0.elapsed() < Duration::from_secs(3), "{:?}", t0.elapsed());
+    let e = r["error"].as_str().expect("message");
+    assert!(e.contains("sample rate") && e.contains("8 Hz"), "{e}");
+    assert!(head.contains("x-content-type-options: nosniff"), "{head}");
+    // 16 s at 16 kHz: over the duration cap.
+    let (c, _, r) = post_bytes(
+        &addr,
+        "/api/speech/transcribe",
+        &wav_with(1, 1, 16_000, 16, 16 * 32_000, None),
+    );
+    assert_eq!(c, 422, "{r}");
+    assert!(
+        r["error"].as_str().expect("message").contains("15 s"),
+        "{r}"
+    );
+    // Nothing was started or stored for either.
+    assert_eq!(children("sox") + children("pocketsphinx_continuous"), 0);
+}
+
+/// A fake OpenAI-compatible speech endpoint that answers each request after `delay`.
+fn slow_speech_endpoint(delay: Duration) -> String {
+    let l = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let base = format!("http://{}/v1", l.local_addr().expect("addr"));
+    std::thread::spawn(move || {
+        for stream in l.incoming() {
+            let Ok(mut stream) = stream else { return };
+            std::thread::spawn(move || {
+                let mut buf = [0u8; 4096];
+                let _ = stream.read(&mut buf);
+                std::thread::sleep(delay);
+                let w = wav_with(1, 1, 16_000, 16, 3200, None);
+                let _ = write!(stream, "HTTP/1.1 200 OK\r\nContent-Type: audio/wav\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", w.len());
+                let _ = stream.write_all(&w);
+            });
+        }
+    });
+    base
+}
+
+#[test]
+fn row2_speech_beyond_the_concurrency_limit_gets_429_with_retry_after() {
+    let _shared = shared();
+    let base = slow_speech_endpoint(Duration::from_millis(1500));
+    let addr = start(ServerConfig {
+        tts: Tts::OpenAi(coplan_server::speech::AudioApi {
+            base_url: base,
+            model: "tts-1".into(),
+            api_key: None,
+            voice: "alloy".into(),
+        }),
+        ..config()
+    });
+    let (_, cfg) = get(&addr, "/api/config");
+    let limit = cfg["limits"]["speech_jobs"].as_u64().unwrap_or(2) as usize;
+    let handles: Vec<_> = (0..limit + 3)
+        .map(|_| {
+            let addr = addr.clone();
+            std::thread::spawn(move || {
+                request(
+                    &addr,
+                    "POST",
+                    "/api/speech/synthesize",
+                    Some(TOKEN),
+                    r#"{"text": "hello"}"#,
+                )
+            })
+        })
+        .collect();
+    let out: Vec<(u16, String, String)> = handles
+        .into_iter()
+        .map(|h| h.join().expect("client"))
+        .collect();
+    let ok = out.iter().filter(|o| o.0 == 200).count();
+    let busy: Vec<_> = out.iter().filter(|o| o.0 == 429).collect();
+    assert_eq!(ok, limit, "{out:?}");
+    assert_eq!(busy.len(), 3, "{out:?}");
+    for (_, head, b) in busy {
+        assert!(head.contains("retry-after: "), "{head}");
+        assert!(
+            json_of(b)["error"]
+                .as_str()
+                .expect("msg")
+                .contains("at once"),
+            "{b}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs espeak-ng: scripts/test installs it"]
+fn row2_forty_concurrent_syntheses_are_bounded_and_none_outlives_its_request() {
+    let _alone = EXCLUSIVE.write().unwrap_or_else(|e| e.into_inner());
+    assert!(
+        have("espeak-ng"),
+        "espeak-ng is not installed (scripts/test installs it)"
+    );
+    let addr = start(ServerConfig {
+        tts: Tts::EspeakNg,
+        request_timeout: Duration::from_secs(2),
+        ..config()
+    });
+    let (_, cfg) = get(&addr, "/api/config");
+    let limit = cfg["limits"]["speech_jobs"].as_u64().unwrap_or(2) as usize;
+    let text = "Can I fly through the net on the left of the blue box? ".repeat(40);
+    let body = json!({ "text": &text[..2000] }).to_string();
+    let before = threads();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (most_children, most_threads) = {
+        let done = stop.clone();
+        let watcher = std::thread::spawn(move || {
+            let (mut c, mut t) = (0, 0);
+            while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                c = c.max(children("espeak-ng"));
+                t = t.max(threads());
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            (c, t)
+        });
+        let clients: Vec<_> = (0..40)
+            .map(|_| {
+                let (addr, body) = (addr.clone(), body.clone());
+                std::thread::spawn(move || {
+                    request(&addr, "POST", "/api/speech/synthesize", Some(TOKEN), &body).0
+                })
+            })
+            .collect();
+        let codes: Vec<u16> = clients
+            .into_iter()
+            .map(|h| h.join().expect("client"))
+            .collect();
+        assert!(
+            codes.iter().all(|c| [200, 408, 429].contains(c)),
+            "{codes:?}"
+        );
+        assert!(codes.contains(&429), "{codes:?}");
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        watcher.join().expect("watcher")
+    };
+    assert!(
+        most_children <= limit,
+        "{most_children} espeak-ng at once, limit {limit}"
+    );
+    // The 40 client threads and the watcher are this test's own; the server adds at most one
+    // blocking thread per speech job and a few of its own.
+    assert!(
+        most_threads <= before + 41 + limit + 4,
+        "{before} threads before, {most_threads} at most"
+    );
+    // Every request is over (answered, timed out or refused): no espeak-ng is left running.
+    let t0 = Instant::now();
+    while children("espeak-ng") > 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(2),
+            "espeak-ng left running after its request ended"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// `seconds` of seeded white noise at 16 kHz, as a WAV: PocketSphinx takes a few seconds on it.
+fn noise_wav(seconds: usize) -> Vec<u8> {
+    let mut x: u32 = 12_345;
+    let mut w = wav_with(1, 1, 16_000, 16, seconds * 32_000, None);
+    for k in (44..w.len()).step_by(2) {
+        x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+        let v = ((x >> 16) as i16) / 4;
+        w[k..k + 2].copy_from_slice(&v.to_le_bytes());
+    }
+    w
+}
+
+/// Starts a transcription of `wav` and returns its connection once PocketSphinx runs.
+fn transcription_running(addr: &str, wav: &[u8]) -> TcpStream {
+    let mut s = TcpStream::connect(addr).expect("connect");
+    write!(s, "POST /api/speech/transcribe HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Length: {}\r\n\r\n", wav.len()).expect("send");
+    s.write_all(wav).expect("body");
+    let t0 = Instant::now();
+    while children("pocketsphinx_continuous") == 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "PocketSphinx never started"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    s
+}
+
+fn gone_within(name: &str, limit: Duration, what: &str) {
+    let t0 = Instant::now();
+    while children(name) > 0 {
+        assert!(t0.elapsed() < limit, "{name} kept running after {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+#[ignore = "needs pocketsphinx: scripts/test installs it"]
+fn row2_a_transcription_stops_when_its_client_leaves_or_its_time_is_up() {
+    let _alone = EXCLUSIVE.write().unwrap_or_else(|e| e.into_inner());
+    assert!(
+        have("pocketsphinx_continuous"),
+        "pocketsphinx is not installed (scripts/test installs it)"
+    );
+    let temp = own_temp("row2");
+    let addr = start(ServerConfig {
+        request_timeout: Duration::from_secs(1),
+        temp_dir: temp.clone(),
+        ..pocketsphinx()
+    });
+    let wav = noise_wav(14);
+    // The client goes away: its PocketSphinx is killed and its files removed.
+    let s = transcription_running(&addr, &wav);
+    drop(s);
+    gone_within(
+        "pocketsphinx_continuous",
+        Duration::from_secs(1),
+        "its client left",
+    );
+    // The request times out (408): the same.
+    let mut s = transcription_running(&addr, &wav);
+    s.set_read_timeout(Some(Duration::from_secs(5)))
+        .expect("timeout");
+    let mut head = [0u8; 12];
+    s.read_exact(&mut head).expect("an answer");
+    assert_eq!(&head, b"HTTP/1.1 408");
+    gone_within(
+        "pocketsphinx_continuous",
+        Duration::from_millis(500),
+        "its request timed out",
+    );
+    let t0 = Instant::now();
+    while speech_temp_bytes(&temp) > 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(1),
+            "the recording's folder is left"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn ticket(addr: &str) -> String {
+    post(addr, "/api/tickets", json!({})).1["ticket"]
+        .as_str()
+        .expect("ticket")
+        .to_string()
+}
+
+/// An open WebSocket (after the 101), as a raw stream.
+fn open_socket(addr: &str, path: &str) -> TcpStream {
+    let mut s = TcpStream::connect(addr).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(5)))
+        .expect("timeout");
+    write!(s, "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n").expect("send");
+    let mut head = Vec::new();
+    let mut b = [0u8; 1];
+    while !head.ends_with(b"\r\n\r\n") {
+        assert_eq!(
+            s.read(&mut b).expect("the handshake"),
+            1,
+            "closed during the handshake"
+        );
+        head.push(b[0]);
+    }
+    let head = String::from_utf8_lossy(&head);
+    assert!(head.starts_with("HTTP/1.1 101"), "{head}");
+    s
+}
+
+/// Sends a text message of `fragments` frames of `each` bytes (masked, as a client must);
+/// returns how many payload bytes went out before the server closed the connection.
+fn send_huge_message(mut s: TcpStream, fragments: usize, each: usize) -> usize {
+    s.set_write_timeout(Some(Duration::from_secs(5)))
+        .expect("timeout");
+    let chunk = vec![b'a'; 64 * 1024];
+    let mut sent = 0;
+    for k in 0..fragments {
+        let opcode: u8 = if k == 0 { 0x1 } else { 0x0 };
+        let fin: u8 = if k + 1 == fragments { 0x80 } else { 0 };
+        let mut h = vec![fin | opcode, 0x80 | 127];
+        h.extend_from_slice(&(each as u64).to_be_bytes());
+        h.extend_from_slice(&[0, 0, 0, 0]); // the mask key: payload sent as is
+        if s.write_all(&h).is_err() {
+            return sent;
+        }
+        let mut left = each;
+        while left > 0 {
+            let n = left.min(chunk.len());
+            if s.write_all(&chunk[..n]).is_err() {
+                return sent;
+            }
+            sent += n;
+            left -= n;
+        }
+    }
+    sent
+}
+
+#[test]
+fn row3_websocket_messages_are_capped_and_sockets_are_counted() {
+    let _alone = EXCLUSIVE.write().unwrap_or_else(|e| e.into_inner());
+    let addr = start(config());
+    let id = mission(&addr);
+    let path = |t: &str| format!("/api/missions/{id}/ws?ticket={t}");
+    let before = rss();
+    let watchers: Vec<_> = (0..4)
+        .map(|_| {
+            let s = open_socket(&addr, &path(&ticket(&addr)));
+            std::thread::spawn(move || send_huge_message(s, 4, 15 << 20))
+        })
+        .collect();
+    for w in watchers {
+        let sent = w.join().expect("watcher");
+        assert!(
+            sent < 15 << 20,
+            "the server read {sent} bytes of one message"
+        );
+    }
+    let grown = rss().saturating_sub(before);
+    assert!(
+        grown < 32 << 20,
+        "resident memory grew by {} MiB",
+        grown >> 20
+    );
+    // At most `limits.websockets` sockets at once: the next one is refused until one closes.
+    let (_, cfg) = get(&addr, "/api/config");
+    let cap = cfg["limits"]["websockets"].as_u64().expect("websockets") as usize;
+    let open: Vec<TcpStream> = (0..cap)
+        .map(|_| open_socket(&addr, &path(&ticket(&addr))))
+        .collect();
+    let t = ticket(&addr);
+    let (c, head, b) = raw(&addr, &format!("GET {} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n", path(&t)));
+    assert_eq!(c, 429, "{b}");
+    assert!(head.contains("retry-after: "), "{head}");
+    drop(open);
+    let t0 = Instant::now();
+    loop {
+        let t = ticket(&addr);
+        if upgrade_status(&addr, &path(&t), "") == 101 {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "closed sockets are not counted off"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn row4_a_token_file_that_is_a_symlink_or_not_a_file_is_refused() {
+    let dir = std::env::temp_dir().join(format!("coplan-token-row4-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "the victim's own data\n").expect("victim");
+    let link = dir.join("token");
+    std::os::unix::fs::symlink(&victim, &link).expect("symlink");
+    let e = coplan_server::token_file::write(&link, "new-token").expect_err("a symlink is refused");
+    assert!(e.to_string().contains(&link.display().to_string()), "{e}");
+    assert!(e.to_string().contains("symbolic link"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(&victim).expect("victim"),
+        "the victim's own data\n"
+    );
+    use std::os::unix::fs::PermissionsExt;
+    let mode = std::fs::metadata(&victim)
+        .expect("meta")
+        .permissions()
+        .mode()
+        & 0o777;
+    assert_ne!(mode, 0o600, "the victim's mode is untouched");
+    // A folder (or any other non-file) is refused too.
+    let e = coplan_server::token_file::write(&dir, "new-token").expect_err("a folder is refused");
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+    // A dangling link is refused as well: nothing is created where it points.
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("planted"), &dangling).expect("symlink");
+    assert!(coplan_server::token_file::write(&dangling, "new-token").is_err());
+    assert!(!dir.join("planted").exists());
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
+
+#[test]
+fn row5_a_descriptor_on_the_old_token_file_never_sees_the_new_token() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = std::env::temp_dir().join(format!("coplan-token-row5-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("token");
+    std::fs::write(&path, "old-token\n").expect("old");
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o644)).expect("mode");
+    let mut held = std::fs::File::open(&path).expect("a reader opens the old file");
+    coplan_server::token_file::write(&path, "new-token").expect("written");
+    let mut seen = String::new();
+    held.read_to_string(&mut seen).expect("read");
+    assert_eq!(seen, "old-token\n", "the old descriptor reads the old file");
+    assert_eq!(std::fs::read_to_string(&path).expect("new"), "new-token\n");
+    let mode = std::fs::metadata(&path).expect("meta").permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600);
+    // No temporary file is left beside it.
+    let left: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
+
+#[test]
+fn row6_a_ticket_opens_a_websocket_route_and_nothing_else() {
+    let _shared = shared();
+    let addr = start(config());
+    let id = mission(&addr);
+    for path in ["/api/scene", "/api/config", &format!("/api/missions/{id}")] {
+        let t = ticket(&addr);
+        let (c, _, b) = raw(&addr, &format!("GET {path}?ticket={t} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n"));
+        assert_eq!(c, 401, "{path}: {b}");
+        assert!(!b.contains("medicine") && !b.contains("arena"), "{b}");
+    }
+    // A ticket still opens the mission's stream.
+    let t = ticket(&addr);
+    assert_eq!(
+        upgrade_status(&addr, &format!("/api/missions/{id}/ws?ticket={t}"), ""),
+        101
+    );
+}
+
+#[test]
+fn row8_two_host_headers_get_400() {
+    let _shared = shared();
+    let addr = start(config());
+    let (c, head, b) = raw(&addr, &format!("GET /api/config HTTP/1.1\r\nHost: {addr}\r\nHost: other.example\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+    assert_eq!(c, 400, "{b}");
+    assert!(
+        json_of(&b)["error"].as_str().expect("msg").contains("Host"),
+        "{b}"
+    );
+    assert!(head.contains("x-frame-options: deny"), "{head}");
+    let (c, _, b) = raw(&addr, &format!("GET /api/config HTTP/1.1\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+    assert_eq!(c, 400, "no Host at all: {b}");
+}
+
+#[test]
+fn row9_an_absolute_form_target_for_another_host_gets_421() {
+    let _shared = shared();
+    let addr = start(config());
+    let port = addr.rsplit(':').next().expect("port");
+    let (c, head, b) = raw(&addr, &format!("GET http://other.example:{port}/api/config HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+    assert_eq!(c, 421, "{b}");
+    assert!(head.contains("content-security-policy: "), "{head}");
+    // The target's own authority governs, whatever the Host says.
+    let (c, _, b) = raw(&addr, &format!("GET http://{addr}/api/config HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+    assert_eq!(c, 200, "{b}");
+}
+
+#[test]
+#[ignore = "needs espeak-ng: scripts/test installs it"]
+fn row10_synthesised_wavs_have_true_riff_and_data_sizes() {
+    let _shared = shared();
+    assert!(
+        have("espeak-ng"),
+        "espeak-ng is not installed (scripts/test installs it)"
+    );
+    let addr = start(ServerConfig {
+        tts: Tts::EspeakNg,
+        ..config()
+    });
+    let (c, _, _) = request(
+        &addr,
+        "POST",
+        "/api/speech/synthesize",
+        Some(TOKEN),
+        r#"{"text": "Can I fly through the net?"}"#,
+    );
+    assert_eq!(c, 200);
+    // The body, as bytes.
+    let mut s = TcpStream::connect(&addr).expect("connect");
+    let body = r#"{"text": "Can I fly through the net?"}"#;
+    write!(s, "POST /api/speech/synthesize HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}", body.len()).expect("send");
+    let mut out = Vec::new();
+    s.read_to_end(&mut out).expect("read");
+    let at = out.windows(4).position(|w| w == b"\r\n\r\n").expect("head") + 4;
+    let head = String::from_utf8_lossy(&out[..at]).to_lowercase();
+    assert!(!head.contains("transfer-encoding: chunked"), "{head}");
+    let wav = &out[at..];
+    let u32_at =
+        |k: usize| u32::from_le_bytes([wav[k], wav[k + 1], wav[k + 2], wav[k + 3]]) as usize;
+    assert_eq!(&wav[..4], b"RIFF");
+    assert_eq!(u32_at(4), wav.len() - 8, "RIFF size");
+    let data = wav
+        .windows(4)
+        .position(|w| w == b"data")
+        .expect("a data chunk");
+    assert_eq!(u32_at(data + 4), wav.len() - data - 8, "data size");
+    let rate = u32_at(24);
+    let block = u16::from_le_bytes([wav[32], wav[33]]) as usize;
+    let seconds = u32_at(data + 4) as f64 / (rate * block) as f64;
+    assert!((0.5..10.0).contains(&seconds), "{seconds} s");
+}
+
+#[test]
+fn row11_a_malformed_upload_gets_a_4xx_naming_the_problem() {
+    let _shared = shared();
+    let addr = start(pocketsphinx());
+    let mut truncated = wav_with(1, 1, 16_000, 16, 100, None);
+    truncated.truncate(30);
+    let cases: [(Vec<u8>, u16, &str); 5] = [
+        (b"this is not audio at all".to_vec(), 400, "RIFF"),
+        (truncated, 400, "fmt"),
+        (wav_with(85, 1, 16_000, 16, 3200, None), 422, "format"),
+        (wav_with(1, 3, 16_000, 16, 3200, None), 422, "channels"),
+        (wav_with(1, 1, 16_000, 12, 3200, None), 422, "bits"),
+    ];
+    for (body, want, names) in cases {
+        let (c, head, r) = post_bytes(&addr, "/api/speech/transcribe", &body);
+        assert_eq!(c, want, "{names}: {r}");
+        assert!(head.contains("content-type: application/json"), "{head}");
+        let e = r["error"].as_str().expect("message");
+        assert!(e.contains(names), "{names}: {e}");
+        assert!(!e.contains("/tmp") && !e.contains("sox"), "{e}");
+    }
+}
+
+#[test]
+fn requests_the_server_cannot_parse_get_json_errors_with_the_security_headers() {
+    let _shared = shared();
+    let addr = start(config());
+    for bad in [
+        "GARBAGE\r\n\r\n".to_string(),
+        format!("GET /api/config HTTP/1.1\r\nHost: {addr}\r\nNo colon here\r\n\r\n"),
+        format!(
+            "GET /{} HTTP/1.1\r\nHost: {addr}\r\n\r\n",
+            "a".repeat(70_000)
+        ),
+        format!(
+            "GET / HTTP/1.1\r\nHost: {addr}\r\nX-Big: {}\r\n\r\n",
+            "b".repeat(500_000)
+        ),
+    ] {
+        let (c, head, b) = raw(&addr, &bad);
+        assert!((400..500).contains(&c), "{c}: {head}");
+        assert!(head.contains("x-frame-options: deny"), "{head}");
+        assert!(
+            head.contains("content-security-policy: default-src 'none'"),
+            "{head}"
+        );
+        assert!(head.contains("x-content-type-options: nosniff"), "{head}");
+        assert!(head.contains("referrer-policy: no-referrer"), "{head}");
+        assert!(json_of(&b)["error"].is_string(), "{head} {b}");
+    }
 }
