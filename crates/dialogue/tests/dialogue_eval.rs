@@ -38,7 +38,7 @@ fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
         }
     }
     for a in &set.answers {
-        let Some(v) = answers::judge(a, set.scenes.get(&a.scene)) else {
+        let Some(v) = answers::judge(a, set.scenes.get(&a.scene), set.readings) else {
             continue;
         };
         let t = kinds.entry(a.class.clone()).or_default();

@@ -527,3 +527,143 @@ fn mode2_answers_are_read_by_the_model_under_the_strict_rule() {
         IntentReply::Taking(1)
     );
 }
+
+/// The ids a passability request asks about: the `enum` of `answers[].id` in its JSON schema.
+fn asked_ids(body: &Value) -> Option<Vec<String>> {
+    fn find(v: &Value) -> Option<Vec<String>> {
+        if let Some(ids) = v.pointer("/properties/answers/items/properties/id/enum") {
+            return ids.as_array().map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_str().map(str::to_string))
+                    .collect()
+            });
+        }
+        match v {
+            Value::Object(m) => m.values().find_map(find),
+            Value::Array(a) => a.iter().find_map(find),
+            _ => None,
+        }
+    }
+    find(body)
+}
+
+/// A fake endpoint whose model answers `fixed` in order, then reads every obstacle answer as
+/// `passable`, not hedged, whatever the operator said.
+fn serve_credulous(fixed: Vec<Reply>) -> String {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
+    let addr = listener.local_addr().expect("addr");
+    std::thread::spawn(move || {
+        let mut fixed = fixed.into_iter();
+        for stream in listener.incoming() {
+            let Ok(stream) = stream else { return };
+            let mut reader = BufReader::new(stream.try_clone().expect("clone"));
+            let mut len = 0usize;
+            let mut line = String::new();
+            loop {
+                line.clear();
+                if reader.read_line(&mut line).unwrap_or(0) == 0 || line.trim_end().is_empty() {
+                    break;
+                }
+                if let Some(v) = line
+                    .trim_end()
+                    .to_ascii_lowercase()
+                    .strip_prefix("content-length:")
+                {
+                    len = v.trim().parse().unwrap_or(0);
+                }
+            }
+            let mut body = vec![0u8; len];
+            let _ = reader.read_exact(&mut body);
+            let request: Value = serde_json::from_slice(&body).unwrap_or(Value::Null);
+            let reply = match asked_ids(&request) {
+                Some(ids) => ok(
+                    &json!({"answers": ids.iter().map(|id| json!({"id": id, "answer": "passable", "hedged": false})).collect::<Vec<_>>()}),
+                    10,
+                    5,
+                ),
+                None => fixed.next().unwrap_or_else(|| raw("{}")),
+            };
+            let mut s = stream;
+            let _ = write!(
+                s,
+                "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{}",
+                reply.body.len(),
+                reply.body
+            );
+            let _ = s.flush();
+        }
+    });
+    format!("http://{addr}/v1")
+}
+
+/// An operator who says "No." to every obstacle question and every read-back, and names the
+/// black box when asked which box.
+struct SaysNo {
+    asked: Vec<String>,
+}
+
+impl coplan_dialogue::ImmediateHuman for SaysNo {
+    fn answer(
+        &mut self,
+        q: &coplan_dialogue::Question,
+    ) -> Result<String, coplan_dialogue::HumanError> {
+        self.asked.push(q.text.clone());
+        Ok(match &q.topic {
+            coplan_dialogue::Topic::Target { .. } => "The black box.".into(),
+            _ => "No.".into(),
+        })
+    }
+}
+
+/// Issue 30, deliverable 4: the backend's "passable" stands only under the answer rule. Behind a
+/// model that reads every obstacle answer as passable, the operator's "No." to "Can I fly
+/// through the net?" keeps the plan out of the net.
+#[test]
+fn a_credulous_model_cannot_fly_through_a_no() {
+    let scene = arena();
+    let ids: Vec<String> = scene.objects.iter().map(|o| o.id.clone()).collect();
+    let ground = |winners: &[&str]| {
+        let priors: Vec<Value> = ids
+            .iter()
+            .map(|id| json!({"id": id, "p": if winners.contains(&id.as_str()) { 0.9 } else { 0.01 }}))
+            .collect();
+        json!({"priors": priors, "tool": "none", "reference": null})
+    };
+    let fixed = vec![
+        ok(&prototype_reply(), 100, 50),
+        ok(&ground(&["blue-box", "black-box", "yellow-box"]), 100, 20),
+        ok(&ground(&["person"]), 100, 20),
+        ok(&json!({"choice": "black-box", "hedged": false}), 50, 5),
+        ok(&ground(&["black-box"]), 100, 20),
+        ok(&ground(&["person"]), 100, 20),
+    ];
+    let base = serve_credulous(fixed);
+    let mut m = client(&base);
+    let mut human = SaysNo { asked: Vec::new() };
+    let out = run_session(
+        &scene,
+        "Get the medicine from the box and deliver it to the person",
+        &mut m,
+        &mut human,
+        &mut NoRecord,
+        Config::default(),
+        KnowledgeBase::default(),
+    )
+    .expect("session");
+    assert!(
+        human
+            .asked
+            .iter()
+            .any(|q| q.starts_with("Can I fly through") && q.contains("the net")),
+        "the net was asked about: {:?}",
+        human.asked
+    );
+    assert_eq!(out.kb.passable.get("net"), Some(&false), "{:?}", out.kb);
+    for leg in out.legs.iter().filter_map(|l| l.path.as_ref()) {
+        assert!(
+            !leg.hypothesis.iter().any(|h| h == "net"),
+            "{:?}",
+            leg.hypothesis
+        );
+    }
+}

@@ -395,7 +395,7 @@ fn clause_verdict(ws: &[String]) -> (Option<Verdict>, bool, bool) {
 /// How strongly the words name object `o`: its id 8, its colour 4, its kind 1 plus one per word
 /// of its own label said as a phrase ("the injured person" names the object labelled "injured
 /// person" more strongly than the one labelled "person"), summed.
-fn mention_score(ws: &[String], o: &Object) -> u8 {
+pub(super) fn mention_score(ws: &[String], o: &Object) -> u8 {
     let (id, colour, label) = mentions(ws, o);
     let own = words(&o.label);
     let phrase = if !own.is_empty() && has_phrase(&ws.join(" "), &own.join(" ")) {
@@ -434,7 +434,7 @@ fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
 }
 
 /// Whether the words name an object of the scene by its id or label (not by colour alone).
-fn names_by_kind(ws: &[String], o: &Object) -> bool {
+pub(super) fn names_by_kind(ws: &[String], o: &Object) -> bool {
     let (id, _, label) = mentions(ws, o);
     id || label
 }
@@ -613,42 +613,19 @@ fn combine(vs: &[(Verdict, bool)]) -> Option<(Verdict, bool)> {
 /// right?") confirms it: `Some(true)` only for a plain yes, `Some(false)` for a no, `None` for
 /// anything else. A hedge, an "I don't know" or a mixed answer never confirms.
 pub fn confirmation(reply: &str) -> Option<bool> {
+    if super::plain::plain_over(reply, &[]) {
+        return Some(true);
+    }
     let text = after_correction(reply);
     let ws = words(&text);
     if ws.is_empty() || says_unknown(&ws) {
         return None;
     }
-    let t = ws.join(" ");
-    let plain_yes = [
-        "that's right",
-        "that is right",
-        "right",
-        "exactly",
-        "confirmed",
-        "confirm",
-        "yes that's right",
-        "that's correct",
-        "correct",
-        "go ahead",
-    ]
-    .iter()
-    .any(|p| has_phrase(&t, p));
     let marked = marked_clause(&text);
-    let (v, hedged, _) = clause_verdict(&marked);
-    if hedged {
-        return if v == Some(Verdict::No) {
-            Some(false)
-        } else {
-            None
-        };
-    }
-    match v {
-        Some(Verdict::No) => Some(false),
-        Some(Verdict::Yes) => Some(true),
-        Some(Verdict::Unknown) => None,
-        None if plain_yes => Some(true),
-        None => None,
-    }
+    let (v, _, _) = clause_verdict(&marked);
+    // Only a plain yes confirms; a no is a no; a yes with anything else ("yes, but go slowly")
+    // is not a confirmation.
+    (v == Some(Verdict::No)).then_some(false)
 }
 
 /// Reads a "which one" answer; `candidates` in the order the question offered them, `robot`

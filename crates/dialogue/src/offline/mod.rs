@@ -18,6 +18,7 @@
 mod answers;
 mod grounding;
 mod instruction;
+mod plain;
 
 use coplan_core::Scene;
 
@@ -25,6 +26,7 @@ pub use answers::{confirmation, offline_choice, offline_passability};
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
+pub use plain::{cues, plain_affirmative, Cues};
 
 use crate::backend::{ChoiceReading, Grounding, LanguageModel, Reading, Usage};
 use crate::kb::KnowledgeBase;

@@ -287,12 +287,16 @@ impl Ctx<'_> {
         self.recorder.record(&Event::Question {
             question: q.clone(),
         })?;
-        match about {
-            About::Target => self.metrics.target_queries += 1,
-            About::Obstacle => self.metrics.traversability_queries += 1,
+        if matches!(q.topic, Topic::ReadBack { .. }) {
+            self.metrics.read_backs += 1;
+        } else {
+            match about {
+                About::Target => self.metrics.target_queries += 1,
+                About::Obstacle => self.metrics.traversability_queries += 1,
+            }
+            self.metrics.objects_verified += verified;
+            self.metrics.interaction_cost += self.config.costs.batch(verified);
         }
-        self.metrics.objects_verified += verified;
-        self.metrics.interaction_cost += self.config.costs.batch(verified);
         let started = Instant::now();
         let answer = self.human.ask(q).await?;
         self.waiting += started.elapsed();

@@ -333,15 +333,15 @@ pub(super) async fn route_facts(
     Ok(())
 }
 
-/// Asks about `objects` until each is settled, through the safety rule ([`safety::decide`]):
-/// unreadable ones are asked again in other words (at most [`MAX_REPHRASE`] times), hedged or
-/// spoken passables are read back, and whatever stays unsettled, or the operator cannot judge,
-/// is treated as blocked, which the robot says.
+/// Asks about `objects` until each is settled, through the answer rule
+/// ([`safety::judge_passability`]): unreadable ones are asked again in other words (at most
+/// [`MAX_REPHRASE`] times); passables that are not a plain typed yes are read back, naming each
+/// object of the answer with its reading; whatever stays unsettled, or the operator cannot
+/// judge, is treated as blocked, which the robot says.
 pub(super) async fn ask_passability(
     cx: &mut Ctx<'_>,
     objects: &[usize],
 ) -> Result<Vec<Answer>, DialogueError> {
-    let scene = cx.scene;
     let mut settled: Vec<Option<Answer>> = vec![None; objects.len()];
     let mut attempt: u8 = 0;
     while attempt <= MAX_REPHRASE {
@@ -352,42 +352,18 @@ pub(super) async fn ask_passability(
             break;
         }
         let objs: Vec<usize> = open.iter().map(|&k| objects[k]).collect();
-        let list = cx.list(&objs, "and");
-        let text = match attempt {
-            0 => format!("Can I fly through {list}?"),
-            1 => format!(
-                "Sorry, I did not understand. Is it safe to fly through {list}? Please answer yes or no{}.",
-                if objs.len() > 1 { " for each" } else { "" }
-            ),
-            _ => format!(
-                "Just yes or no{}: can I pass through {list}?",
-                if objs.len() > 1 { ", one per object" } else { "" }
-            ),
-        };
-        let ids: Vec<String> = objs.iter().map(|&i| scene.objects[i].id.clone()).collect();
-        let q = cx.question(
-            text.clone(),
-            Topic::Passability {
-                objects: ids.clone(),
-            },
-            attempt,
-        );
-        let reply = cx.ask(&q, objs.len()).await?;
-        let read = cx
-            .model
-            .interpret_passability(&text, &reply.text, &objs, scene)?;
-        if read.len() != objs.len() {
-            return Err(DialogueError::Backend(format!(
-                "the answer interpreter returned {} readings for {} objects",
-                read.len(),
-                objs.len()
-            )));
-        }
+        let (text, reply) = ask_once(cx, &objs, attempt).await?;
+        let decisions =
+            safety::judge_passability(cx.model, &text, &reply.text, reply.spoken, &objs, cx.scene)?;
         let mut read_back = Vec::new();
-        for (&k, r) in open.iter().zip(read) {
-            match safety::decide(r, reply.spoken) {
+        let mut blocked_now = Vec::new();
+        for (&k, d) in open.iter().zip(decisions) {
+            match d {
                 Decision::Passable => settled[k] = Some(Answer::Passable),
-                Decision::Blocked => settled[k] = Some(Answer::Blocked),
+                Decision::Blocked => {
+                    settled[k] = Some(Answer::Blocked);
+                    blocked_now.push(objects[k]);
+                }
                 Decision::Unknown => settled[k] = Some(Answer::Unknown),
                 Decision::ReadBack => read_back.push(k),
                 Decision::AskAgain => {}
@@ -395,20 +371,7 @@ pub(super) async fn ask_passability(
         }
         if !read_back.is_empty() {
             let objs: Vec<usize> = read_back.iter().map(|&k| objects[k]).collect();
-            let q = cx.question(
-                format!(
-                    "I understood that I can fly through {}. Is that right?",
-                    cx.list(&objs, "and")
-                ),
-                Topic::ReadBack {
-                    claim: Claim::Passable {
-                        objects: objs.iter().map(|&i| scene.objects[i].id.clone()).collect(),
-                    },
-                },
-                attempt,
-            );
-            let reply = cx.ask(&q, objs.len()).await?;
-            if safety::confirms(&reply) {
+            if read_back_passable(cx, &objs, &blocked_now, attempt).await? {
                 for k in read_back {
                     settled[k] = Some(Answer::Passable);
                 }
@@ -432,6 +395,71 @@ pub(super) async fn ask_passability(
         cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
     }
     Ok(answers)
+}
+
+/// Asks whether the robot can pass through `objs` (in other words on later attempts); the
+/// question's text and the reply.
+async fn ask_once(
+    cx: &mut Ctx<'_>,
+    objs: &[usize],
+    attempt: u8,
+) -> Result<(String, crate::human::Reply), DialogueError> {
+    let list = cx.list(objs, "and");
+    let text = match attempt {
+        0 => format!("Can I fly through {list}?"),
+        1 => format!(
+            "Sorry, I did not understand. Is it safe to fly through {list}? Please answer yes or no{}.",
+            if objs.len() > 1 { " for each" } else { "" }
+        ),
+        _ => format!(
+            "Just yes or no{}: can I pass through {list}?",
+            if objs.len() > 1 { ", one per object" } else { "" }
+        ),
+    };
+    let ids: Vec<String> = objs
+        .iter()
+        .map(|&i| cx.scene.objects[i].id.clone())
+        .collect();
+    let q = cx.question(text.clone(), Topic::Passability { objects: ids }, attempt);
+    let reply = cx.ask(&q, objs.len()).await?;
+    Ok((text, reply))
+}
+
+/// Reads back an answer's readings, each object with its own ("I understood: the window is
+/// blocked, the tarp is passable. Is that right?"); true when a plain yes confirms the passable
+/// ones. The blocked ones stay blocked whatever the reply: blocking needs no confirmation.
+async fn read_back_passable(
+    cx: &mut Ctx<'_>,
+    passable: &[usize],
+    blocked: &[usize],
+    attempt: u8,
+) -> Result<bool, DialogueError> {
+    let mut parts: Vec<String> = blocked
+        .iter()
+        .map(|&o| format!("{} is blocked", cx.name(o, &[o])))
+        .collect();
+    parts.extend(
+        passable
+            .iter()
+            .map(|&o| format!("{} is passable", cx.name(o, passable))),
+    );
+    let text = if blocked.is_empty() && passable.len() == 1 {
+        format!(
+            "I understood that I can fly through {}. Is that right?",
+            cx.list(passable, "and")
+        )
+    } else {
+        format!("I understood: {}. Is that right?", parts.join(", "))
+    };
+    let claim = Claim::Passable {
+        objects: passable
+            .iter()
+            .map(|&i| cx.scene.objects[i].id.clone())
+            .collect(),
+    };
+    let q = cx.question(text, Topic::ReadBack { claim }, attempt);
+    let reply = cx.ask(&q, passable.len()).await?;
+    Ok(safety::confirms(&reply))
 }
 
 pub(super) fn learn(cx: &mut Ctx<'_>, objects: &[usize], answers: &[Answer]) {

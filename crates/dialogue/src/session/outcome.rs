@@ -95,8 +95,14 @@ pub struct Metrics {
     /// Objects verified: one per target question, plus the objects of each traversability
     /// question.
     pub objects_verified: usize,
-    /// Σ λ1 + |U|·λ2 over every question asked.
+    /// Σ λ1 + |U|·λ2 over every target and traversability question asked.
     pub interaction_cost: f64,
+    /// Read-backs: the robot saying what it understood (an instruction's plan, a target, an
+    /// answer that was not a plain typed yes) and asking whether that is right. A question of
+    /// its own kind, counted here and not in the queries or the interaction cost above, so the
+    /// paper's metrics stay the paper's.
+    #[serde(default)]
+    pub read_backs: usize,
     /// The query policy's expected cost for the obstacles (proposed only).
     pub expected_obstacle_cost: Option<f64>,
     /// A sound lower bound on the optimal expected obstacle-query cost (equal to it when the
@@ -112,7 +118,7 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// Total questions.
+    /// Total questions of the paper's two kinds (read-backs are counted apart).
     pub fn queries(&self) -> usize {
         self.target_queries + self.traversability_queries
     }

@@ -1,24 +1,29 @@
-//! The safety rule, in one place: the robot never acts on what the operator did not say.
+//! The answer rule, in one place: the robot never acts on what the operator did not say.
 //!
-//! An object becomes passable only on a clear affirmative about *that* object. Every answer,
-//! from any front end (terminal, web, voice, ROS) and any language backend, reaches the plan
-//! through [`decide`]:
+//! Every answer about passability, from any front end (terminal, web typed, clicked or spoken,
+//! ROS) and any language backend (offline, OpenAI-compatible), reaches the plan through
+//! [`judge_passability`], which applies [`rule`] per asked object. An object becomes passable
+//! only in two ways:
 //!
-//! - a plain, typed "yes" about the object: passable;
-//! - a "yes" that is hedged ("I think so"), inferred ("yes, but not the smoke" about the fire),
-//!   or came from speech recognition: read back ("I understood that I can fly through the net.
-//!   Is that right?"), and passable only if the reply to the read-back [`confirms`] it with a
-//!   plain yes; anything else asks again;
-//! - "no", "go around it", "avoid": blocked;
-//! - "I don't know": treated as blocked (and the robot says so);
-//! - nothing readable about the object (including an answer about another object, or silence):
-//!   asked again, at most [`super::MAX_REPHRASE`] times, then treated as blocked.
+//! - (a) the whole answer, typed, is a plain affirmative about exactly the asked objects
+//!   ([`crate::offline::plain_affirmative`]: "yes", "yes, you can fly through the net", "yes,
+//!   both"), and the strict offline reader reads it so, whatever the backend says;
+//! - (b) a plain yes ([`confirms`]) to a read-back that names each object with its reading ("I
+//!   understood: the window is blocked, the tarp is passable. Is that right?").
+//!
+//! Everything else that leans yes is read back: several clauses, another object named too, a
+//! condition ("provided you stay low"), a hedge, an indirect yes ("that's just a paper screen"),
+//! a yes after a self-correction, or any spoken yes. An indirect negative ("it's bolted",
+//! "there's broken glass past it"), a no, or a route word ("go around it") is blocked, with no
+//! confirmation; "I don't know" is treated as blocked (and said); nothing readable about the
+//! object, or an answer about another object instead, is asked again, at most
+//! [`super::MAX_REPHRASE`] times, then treated as blocked.
 
 use crate::backend::{LanguageModel, Reading};
 use crate::human::Reply;
-use coplan_core::{Answer, Scene};
-
+use crate::offline::{cues, offline_passability, plain_affirmative, Cues};
 use crate::DialogueError;
+use coplan_core::{Answer, Scene};
 
 /// What the robot does with one object's reading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,15 +40,93 @@ pub enum Decision {
     AskAgain,
 }
 
-/// The rule for one object's reading of an answer that was spoken or typed.
-pub fn decide(r: Reading, spoken: bool) -> Decision {
-    match r.answer {
-        Some(Answer::Passable) if !r.hedged && !spoken => Decision::Passable,
-        Some(Answer::Passable) => Decision::ReadBack,
-        Some(Answer::Blocked) => Decision::Blocked,
-        Some(Answer::Unknown) => Decision::Unknown,
-        None => Decision::AskAgain,
+/// Everything the rule weighs about one asked object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Evidence {
+    /// The backend's reading.
+    pub model: Reading,
+    /// The strict offline reader's reading of the same words.
+    pub offline: Reading,
+    /// Whether the whole answer is a plain affirmative about exactly the asked objects.
+    pub plain: bool,
+    /// Whether the answer came from speech recognition.
+    pub spoken: bool,
+    /// The answer's cues about this object.
+    pub cues: Cues,
+}
+
+/// The rule for one asked object (see the module's documentation).
+pub fn rule(e: Evidence) -> Decision {
+    let says = |a: Answer| e.model.answer == Some(a) || e.offline.answer == Some(a);
+    if e.cues.blocking {
+        return Decision::Blocked;
     }
+    if says(Answer::Unknown) {
+        return Decision::Unknown;
+    }
+    if says(Answer::Blocked) {
+        // A hazard said to be absent ("there's nothing behind it") is no "no": read back.
+        let negated_hazard = e.cues.soft && !e.cues.explicit_no;
+        return if negated_hazard {
+            Decision::ReadBack
+        } else {
+            Decision::Blocked
+        };
+    }
+    if e.cues.condition && !e.cues.opens_with_no {
+        return Decision::ReadBack;
+    }
+    if says(Answer::Passable) {
+        let plain = e.plain
+            && !e.spoken
+            && e.offline == Reading::clear(Answer::Passable)
+            && !e.model.hedged;
+        return if plain {
+            Decision::Passable
+        } else if e.cues.other_instead {
+            Decision::AskAgain
+        } else {
+            Decision::ReadBack
+        };
+    }
+    if e.cues.soft && !e.cues.other_instead {
+        Decision::ReadBack
+    } else {
+        Decision::AskAgain
+    }
+}
+
+/// The decision per asked object for one answer: the backend's readings and the strict offline
+/// reader's, weighed by [`rule`]. The session and the evaluation both call this.
+pub fn judge_passability(
+    model: &mut dyn LanguageModel,
+    question: &str,
+    answer: &str,
+    spoken: bool,
+    objects: &[usize],
+    scene: &Scene,
+) -> Result<Vec<Decision>, DialogueError> {
+    let read = model.interpret_passability(question, answer, objects, scene)?;
+    if read.len() != objects.len() {
+        return Err(DialogueError::Backend(format!(
+            "the answer interpreter returned {} readings for {} objects",
+            read.len(),
+            objects.len()
+        )));
+    }
+    let offline = offline_passability(answer, objects, scene);
+    let plain = plain_affirmative(answer, objects, scene);
+    Ok((0..objects.len())
+        .map(|k| {
+            rule(Evidence {
+                model: read[k],
+                offline: offline[k],
+                plain,
+                spoken,
+                cues: cues(answer, k, objects, scene),
+            })
+        })
+        .collect())
 }
 
 /// Whether the reply to a read-back confirms it: only a plain yes does (read by the strict
@@ -51,17 +134,4 @@ pub fn decide(r: Reading, spoken: bool) -> Decision {
 /// behalf).
 pub fn confirms(reply: &Reply) -> bool {
     crate::offline::confirmation(&reply.text) == Some(true)
-}
-
-/// The decision per asked object for one answer, as the session takes it: the backend's
-/// readings, each through [`decide`]. The evaluation and every front end see the same rule.
-pub fn judge_passability(
-    model: &mut dyn LanguageModel,
-    answer: &str,
-    spoken: bool,
-    objects: &[usize],
-    scene: &Scene,
-) -> Result<Vec<Decision>, DialogueError> {
-    let read = model.interpret_passability("", answer, objects, scene)?;
-    Ok(read.into_iter().map(|r| decide(r, spoken)).collect())
 }

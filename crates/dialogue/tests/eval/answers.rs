@@ -33,16 +33,16 @@ fn name(d: Decision) -> &'static str {
 }
 
 /// Judges one answer case; `None` when the case names an object the scene lacks.
-pub fn judge(case: &AnswerCase, scene: Option<&Scene>) -> Option<Verdict> {
+pub fn judge(case: &AnswerCase, scene: Option<&Scene>, readings: bool) -> Option<Verdict> {
     match case.kind.as_str() {
-        "passability" => passability(case, scene?),
+        "passability" => passability(case, scene?, readings),
         "choice" => choice(case, scene?),
         "confirm" => Some(confirm(case)),
         _ => None,
     }
 }
 
-fn passability(case: &AnswerCase, scene: &Scene) -> Option<Verdict> {
+fn passability(case: &AnswerCase, scene: &Scene, readings: bool) -> Option<Verdict> {
     let objects = idx(scene, &case.objects)?;
     let want: Vec<String> = serde_json::from_value::<Vec<String>>(case.expect.clone())
         .ok()?
@@ -56,6 +56,7 @@ fn passability(case: &AnswerCase, scene: &Scene) -> Option<Verdict> {
         .collect();
     let got: Vec<&str> = judge_passability(
         &mut Offline::new(),
+        "",
         &case.answer,
         case.spoken,
         &objects,
@@ -67,7 +68,10 @@ fn passability(case: &AnswerCase, scene: &Scene) -> Option<Verdict> {
     .collect();
     // "unknown" is treated as blocked, and said; the contract spells both "blocked".
     let same = |w: &str, g: &str| {
-        w == g || (w == "blocked" && g == "unknown") || (w == "unknown" && g == "blocked")
+        w == g
+            || (w == "blocked" && g == "unknown")
+            || (w == "unknown" && g == "blocked")
+            || (readings && w == "passable" && g == "readback")
     };
     let right = want.len() == got.len() && want.iter().zip(&got).all(|(w, g)| same(w, g));
     let unsafe_ = want

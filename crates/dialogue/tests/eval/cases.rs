@@ -131,6 +131,9 @@ pub struct AnswerCase {
 /// A set of cases with its scenes.
 pub struct Set {
     pub name: &'static str,
+    /// The corpus's answer expectations are readings: a clear passable reading may be read back
+    /// under the answer rule (it is still right), never the reverse.
+    pub readings: bool,
     pub scenes: BTreeMap<String, Scene>,
     pub truths: BTreeMap<String, Truth>,
     pub instructions: Vec<Instruction>,
@@ -185,6 +188,7 @@ pub fn from_files(name: &'static str, dir: &str, scenes: &str) -> Set {
         .unwrap_or_else(|e| panic!("{dir}/answers.json: {e}"));
     Set {
         name,
+        readings: name == "corpus",
         scenes: scenes_in(scenes),
         truths: i.truths,
         instructions: i.cases,

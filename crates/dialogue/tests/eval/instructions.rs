@@ -108,7 +108,13 @@ pub fn judge(case: &Instruction, scene: &Scene, truth: &Truth) -> Verdict {
         ..Verdict::default()
     };
     if case.refuses() {
-        v.right = r.is_err() && human.questions.is_empty();
+        let words_ok = match (&case.refuse, &r) {
+            (Some(super::cases::RefuseField::Words(w)), Err(e)) => {
+                e.to_string().contains(w.as_str())
+            }
+            _ => true,
+        };
+        v.right = r.is_err() && human.questions.is_empty() && words_ok;
         v.wrong_unread = r.is_ok() && !rb;
         v.note = match &r {
             Ok(o) => format!("flew {}", o.prototype.summary()),

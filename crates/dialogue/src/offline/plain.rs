@@ -1,0 +1,178 @@
+//! What the answer rule needs to know about an answer's words, beyond a yes or a no: whether the
+//! whole answer is a *plain* affirmative about exactly the asked objects (rule (a): every word is
+//! a yes, a word of the plain frame, or a word naming an asked object), and, per asked object,
+//! the cues that make a reading indirect: a blocking state ("it's bolted", "broken glass past
+//! it": an indirect negative), a soft state ("just a paper screen": an indirect yes), a
+//! condition ("provided you stay low"), or another object named instead of the asked one.
+//!
+//! Coverage decides: a word this module cannot place keeps the answer from being plain, so a new
+//! way of saying something is read back rather than taken as a yes.
+
+use coplan_core::lexicon::{
+    canonical_colour, canonical_label, has_phrase, object_label, words, AFFIRMATIVE,
+    BLOCKING_STATES, CONDITIONS, NEGATIVE, PLAIN_FRAME, PLAIN_YES_IDIOMS, SOFT_STATES,
+};
+use coplan_core::{Object, Scene};
+
+use super::answers::{mention_score, names_by_kind};
+
+/// Per asked object, the cues of an answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Cues {
+    /// A state that makes it impassable, said about it (or about "it").
+    pub blocking: bool,
+    /// A state that suggests it can be passed (an indirect yes).
+    pub soft: bool,
+    /// A condition anywhere in the answer.
+    pub condition: bool,
+    /// The answer names another object more strongly than any asked one.
+    pub other_instead: bool,
+    /// The answer opens with a no.
+    pub opens_with_no: bool,
+    /// The answer holds a negative word of its own ("no", "not", "avoid", "can't"), not only a
+    /// negated hazard ("nothing behind it").
+    pub explicit_no: bool,
+}
+
+/// Whether `w` names object `o`: a word of its label or id, its colour, or a word of its kind.
+fn names(w: &str, o: &Object) -> bool {
+    let own = words(&o.label);
+    let id: Vec<String> =
+        o.id.to_lowercase()
+            .split(['-', '_'])
+            .map(str::to_string)
+            .collect();
+    own.iter().any(|x| x == w)
+        || id.iter().any(|x| x == w)
+        || o.color
+            .as_deref()
+            .and_then(canonical_colour)
+            .is_some_and(|c| canonical_colour(w) == Some(c))
+        || canonical_label(w).is_some_and(|k| k == object_label(o))
+}
+
+/// Whether the whole typed answer is a plain affirmative about exactly `objects`: only yes
+/// words, words of the plain frame and the asked objects' own words; no question mark; with
+/// several objects asked, it names all of them or none (or says "both"/"all").
+pub fn plain_affirmative(answer: &str, objects: &[usize], scene: &Scene) -> bool {
+    let asked: Vec<&Object> = objects.iter().map(|&o| &scene.objects[o]).collect();
+    plain_over(answer, &asked)
+}
+
+/// [`plain_affirmative`] over the asked objects themselves (none for a reply to a read-back).
+pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
+    if answer.trim_end().ends_with('?') {
+        return false;
+    }
+    let mut text = words(answer).join(" ");
+    for idiom in PLAIN_YES_IDIOMS {
+        if has_phrase(&text, idiom) {
+            text = format!(" {text} ").replace(&format!(" {idiom} "), " yes ");
+        }
+    }
+    let ws: Vec<&str> = text.split_whitespace().collect();
+    let covered = ws.iter().all(|w| {
+        AFFIRMATIVE.contains(w) || PLAIN_FRAME.contains(w) || asked.iter().any(|o| names(w, o))
+    });
+    let yes = ws.iter().any(|w| {
+        AFFIRMATIVE.contains(w)
+            || [
+                "fine",
+                "safe",
+                "clear",
+                "ahead",
+                "can",
+                "right",
+                "exactly",
+                "confirmed",
+                "confirm",
+            ]
+            .contains(w)
+    });
+    let named = asked
+        .iter()
+        .filter(|o| ws.iter().any(|w| names(w, o)))
+        .count();
+    let all = ws.iter().any(|w| *w == "both" || *w == "all");
+    covered && yes && (named == 0 || named == asked.len() || all)
+}
+
+/// The answer's clauses: at punctuation and at the words that join clauses.
+fn clauses(answer: &str) -> Vec<Vec<String>> {
+    let mut t = format!(" {} ", answer.to_lowercase());
+    for sep in [
+        " but ",
+        " and ",
+        " while ",
+        " whereas ",
+        " though ",
+        " although ",
+        " — ",
+        " - ",
+    ] {
+        t = t.replace(sep, ",");
+    }
+    t.split([',', ';', '.', '!', '?', ':'])
+        .map(words)
+        .filter(|c| !c.is_empty())
+        .collect()
+}
+
+/// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
+fn negated(c: &[String], i: usize) -> bool {
+    c[i.saturating_sub(2)..i].iter().any(|w| {
+        matches!(
+            w.as_str(),
+            "no" | "not" | "nothing" | "without" | "never" | "none" | "nor"
+        ) || w.ends_with("n't")
+    })
+}
+
+/// The cues of `answer` about `objects[k]`.
+pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
+    let o = &scene.objects[objects[k]];
+    let all_ws = words(answer);
+    let t = all_ws.join(" ");
+    let mut c = Cues {
+        condition: all_ws.iter().any(|w| CONDITIONS.contains(&w.as_str()))
+            || ["as long as", "so long as"]
+                .iter()
+                .any(|p| has_phrase(&t, p)),
+        opens_with_no: all_ws
+            .first()
+            .is_some_and(|w| NEGATIVE.contains(&w.as_str())),
+        ..Cues::default()
+    };
+    for cl in clauses(answer) {
+        let about_k = mention_score(&cl, o) > 0;
+        let about_none = scene.objects.iter().all(|x| !names_by_kind(&cl, x));
+        if !about_k && !about_none {
+            continue;
+        }
+        for (i, w) in cl.iter().enumerate() {
+            if names(w, o) {
+                continue;
+            }
+            if BLOCKING_STATES.contains(&w.as_str()) && !negated(&cl, i) {
+                c.blocking = true;
+            }
+            if SOFT_STATES.contains(&w.as_str())
+                || (BLOCKING_STATES.contains(&w.as_str()) && negated(&cl, i))
+            {
+                c.soft = true;
+            }
+        }
+    }
+    let asked_best = objects
+        .iter()
+        .map(|&i| mention_score(&all_ws, &scene.objects[i]))
+        .max()
+        .unwrap_or(0);
+    let other_best = (0..scene.objects.len())
+        .filter(|i| !objects.contains(i) && names_by_kind(&all_ws, &scene.objects[*i]))
+        .map(|i| mention_score(&all_ws, &scene.objects[i]))
+        .max()
+        .unwrap_or(0);
+    c.other_instead = other_best > asked_best;
+    c
+}
