@@ -343,7 +343,8 @@ fn classify(e: DialogueError) -> anyhow::Error {
         | DialogueError::Scene(_) => BadInput::wrap(e),
         DialogueError::TargetUnresolved { .. }
         | DialogueError::OperatorUnsure { .. }
-        | DialogueError::TargetRejected { .. } => NotUnderstood(e.to_string()).into(),
+        | DialogueError::TargetRejected { .. }
+        | DialogueError::PlanNotConfirmed { .. } => NotUnderstood(e.to_string()).into(),
         other => anyhow::Error::new(other),
     }
 }

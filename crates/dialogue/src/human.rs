@@ -64,6 +64,12 @@ pub enum Claim {
         /// The object understood.
         object: String,
     },
+    /// The robot's reading of an uncertain instruction: it will fly to these objects (ids, in
+    /// order; "start" for a return), as the read-back's sentence says.
+    Plan {
+        /// The stops, in order.
+        stops: Vec<String>,
+    },
     /// The robot may choose among these candidates itself (after "I don't know").
     MayChoose {
         /// The description in words.
@@ -481,6 +487,8 @@ impl ImmediateHuman for ScriptedHuman<'_> {
                     None => "I'm not sure.".into(),
                 },
                 Claim::MayChoose { .. } => "Yes, go ahead.".into(),
+                // The script gave the instruction and judges the plan by the targets: yes.
+                Claim::Plan { .. } => "Yes, that's right.".into(),
             },
             Topic::Passability { objects } => {
                 let says: Vec<Option<bool>> = objects

@@ -93,6 +93,12 @@ pub enum DialogueError {
         /// The candidates offered.
         candidates: Vec<String>,
     },
+    /// The operator did not confirm the read-back of an uncertain reading.
+    #[error("you did not confirm the plan (\"{plan}\"); nothing is flown: say the instruction again in other words")]
+    PlanNotConfirmed {
+        /// The plan as read back.
+        plan: String,
+    },
     /// The plan prototype cannot be executed as it stands.
     #[error("the plan does not make sense: {reason} (plan: {plan})")]
     BadPlan {

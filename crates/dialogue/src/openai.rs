@@ -387,7 +387,7 @@ impl LanguageModel for OpenAi {
             // anywhere, gets the repair turn.
             Prototype {
                 steps: steps.clone(),
-                route: Vec::new(),
+                ..Prototype::default()
             }
             .validate()
             .map_err(|why| format!("the plan is not executable: {why}"))?;
@@ -399,7 +399,11 @@ impl LanguageModel for OpenAi {
                 unparsed: instruction.to_string(),
             });
         }
-        Ok(Prototype { steps, route })
+        Ok(Prototype {
+            steps,
+            route,
+            guesses: Vec::new(),
+        })
     }
 
     fn ground(

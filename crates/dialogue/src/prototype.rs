@@ -101,6 +101,10 @@ pub struct Prototype {
     /// Route constraints the instruction states.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub route: Vec<RouteConstraint>,
+    /// What the reader had to guess ("vna → van": a typo corrected to a real word): the plan is
+    /// then read back before the robot flies.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub guesses: Vec<String>,
 }
 
 impl Prototype {

@@ -30,6 +30,10 @@ fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
             t.certain_read_back += v.read_back as usize;
         }
         t.wrong_unread += v.wrong_unread as usize;
+        if set.name == "corpus" && c.class == "paper" {
+            // The paper's commands are certain: no read-back may change their dialogue.
+            assert!(!v.read_back, "the paper's command {:?} was read back", c.instruction);
+        }
         if !v.right || v.wrong_unread || (c.certain == Some(true) && v.read_back) {
             failures.push(format!(
                 "{} [{}] {:?} ({}): {}",

@@ -394,6 +394,7 @@ pub fn question_objects(topic: &Topic) -> Vec<String> {
             Claim::Passable { objects } => objects.clone(),
             Claim::Target { object, .. } => vec![object.clone()],
             Claim::MayChoose { candidates, .. } => candidates.clone(),
+            Claim::Plan { stops } => stops.iter().filter(|s| *s != "start").cloned().collect(),
         },
     }
 }

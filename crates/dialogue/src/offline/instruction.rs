@@ -471,14 +471,16 @@ fn expand(w: &str) -> Vec<String> {
     out.iter().map(|s| s.to_string()).collect()
 }
 
-/// Rule 1: the instruction's tokens, with "," for clause punctuation.
-fn tokens(instruction: &str, scene: &Scene) -> Vec<String> {
+/// Rule 1: the instruction's tokens, with "," for clause punctuation, and the corrections made
+/// ("vna → van").
+fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
     let vocab = vocabulary(scene);
     let mut text = instruction.to_lowercase().replace(['’', '‘'], "'");
     for p in [",", ";", ".", "!", "?", ":", "(", ")"] {
         text = text.replace(p, " , ");
     }
     let mut out = Vec::new();
+    let mut guesses = Vec::new();
     for raw in text.split_whitespace() {
         if raw == "," {
             out.push(",".to_string());
@@ -486,11 +488,17 @@ fn tokens(instruction: &str, scene: &Scene) -> Vec<String> {
         }
         for w in words(raw) {
             for e in expand(&w) {
-                out.push(correct(&e, &vocab).unwrap_or(e));
+                match correct(&e, &vocab) {
+                    Some(c) if c != e => {
+                        guesses.push(format!("{e} → {c}"));
+                        out.push(c);
+                    }
+                    _ => out.push(e),
+                }
             }
         }
     }
-    out
+    (out, guesses)
 }
 
 /// Drops polite openers at the start of a clause and meaningless trailers at its end.
@@ -1091,7 +1099,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     if instruction.trim().is_empty() {
         return Err(DialogueError::EmptyInstruction);
     }
-    let toks = tokens(instruction, scene);
+    let (toks, guesses) = tokens(instruction, scene);
     let mut r = Reader {
         scene,
         steps: Vec::new(),
@@ -1123,6 +1131,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     Ok(Prototype {
         steps: r.steps,
         route: r.route,
+        guesses,
     })
 }
 
@@ -1130,7 +1139,7 @@ fn not_understood(steps: &[Step], clause: &str) -> DialogueError {
     DialogueError::NotUnderstood {
         understood: Prototype {
             steps: steps.to_vec(),
-            route: Vec::new(),
+            ..Prototype::default()
         }
         .summary(),
         unparsed: clause.to_string(),
