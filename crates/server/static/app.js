@@ -14,9 +14,16 @@ const state = {
   simLayout: null,
 };
 
-// The token comes from the URL fragment (#token=…) that `coplan serve` prints, or the box.
+// The token comes from the URL fragment (#token=…) that `coplan serve` prints, or the box. Once
+// read it leaves the address bar (so it stays out of the history and of links copied from it)
+// and is kept for this tab's session only.
 const fromHash = new URLSearchParams(location.hash.slice(1)).get("token");
-if (fromHash) $("token").value = fromHash;
+if (fromHash) {
+  history.replaceState(null, "", location.pathname + location.search);
+  try { sessionStorage.setItem("coplan-token", fromHash); } catch (_) { /* storage off */ }
+}
+const kept = (() => { try { return sessionStorage.getItem("coplan-token"); } catch (_) { return null; } })();
+if (fromHash || kept) $("token").value = fromHash || kept;
 const auth = () => ({ "Authorization": "Bearer " + $("token").value.trim(), "Content-Type": "application/json" });
 
 async function api(method, path, body) {
@@ -886,5 +893,8 @@ async function start() {
   say("system", "Type or speak an instruction, e.g. \"Get the medicine from the box and deliver it to the person\".");
   draw();
 }
-$("token").addEventListener("change", () => { if (!state.config) start(); });
+$("token").addEventListener("change", () => {
+  try { sessionStorage.setItem("coplan-token", $("token").value.trim()); } catch (_) { /* storage off */ }
+  if (!state.config) start();
+});
 start();

@@ -610,7 +610,9 @@ fn the_pages_state_follows_what_the_operator_did() {
         json!([]),
         "script errors"
     );
-    // Without a token, the page says where the token comes from.
+    // Without a token (a new tab: the token this tab read is kept for its session), the page
+    // says where the token comes from.
+    d.js("sessionStorage.clear(); return true;");
     d.call("POST", "/url", Some(json!({"url": format!("{site}/")})));
     d.wait_js(
         "return document.querySelectorAll('.msg.system.hint').length >= 1",
@@ -914,4 +916,36 @@ fn a_spoken_answer_to_the_robots_mode2_question_is_shown_then_sent() {
         "script errors"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 35, row 7: the token read from `#token=…` leaves the address bar (and so the history
+/// and any link copied from it), and stays for this tab's session only.
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn row7_the_token_leaves_the_address_bar_once_read() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    let href = d.js("return location.href");
+    let href = href.as_str().expect("href");
+    assert!(!href.contains("browser-token"), "{href}");
+    assert!(!href.contains('#'), "{href}");
+    // The page still works with it: the mission starts, and after a reload of this tab too.
+    d.ask_for_the_medicine();
+    d.call("POST", "/refresh", Some(json!({})));
+    d.wait_js(
+        "return document.querySelectorAll('.msg.system').length",
+        "the page to load again",
+    );
+    assert_eq!(
+        d.js("return document.getElementById('token').value"),
+        json!("browser-token")
+    );
+    assert_eq!(
+        d.js("return (window.coplanErrors || []).length"),
+        json!(0),
+        "{}",
+        d.js("return window.coplanErrors")
+    );
 }
