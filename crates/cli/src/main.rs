@@ -15,7 +15,9 @@ mod mode2;
 mod perception;
 mod plan;
 mod progress;
+#[cfg(feature = "ros")]
 mod ros;
+#[cfg(feature = "ros")]
 mod rosargs;
 mod serve;
 mod terminal;
@@ -104,6 +106,7 @@ enum Command {
     /// The ROS 2 bridge: `ros planner` and `ros sim` nodes over DDS, `ros latency`, `ros
     /// topics` (see docs/ros2.md).
     #[command(subcommand)]
+    #[cfg(feature = "ros")]
     Ros(ros::RosCmd),
 }
 
@@ -224,16 +227,20 @@ struct NavigateArgs {
 }
 
 /// The whole command-line interface, for introspection (the ROS parameter names).
+#[cfg(feature = "ros")]
 pub(crate) fn command() -> clap::Command {
     <Cli as clap::CommandFactory>::command()
 }
 
 fn main() -> ExitCode {
     // `coplan ros …` also takes ROS 2's own arguments (--ros-args, parameter files).
+    #[cfg(feature = "ros")]
     let argv = match rosargs::expand(std::env::args().collect()) {
         Ok(a) => a,
         Err(e) => return exit::report(&e),
     };
+    #[cfg(not(feature = "ros"))]
+    let argv: Vec<String> = std::env::args().collect();
     let cli = Cli::parse_from(argv);
     let result = match &cli.command {
         Command::Candidates(a) => candidates(a),
@@ -245,6 +252,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => serve::serve(a),
         Command::Intent(a) => mode2::intent(a),
         Command::Sim(a) => mode2::sim(a),
+        #[cfg(feature = "ros")]
         Command::Ros(c) => ros::run(c),
     };
     match result {

@@ -195,12 +195,12 @@ impl AskArgs {
 /// One simulated step as the ROS 2 bridge's messages (see `SimCmd::record`); the task status
 /// only when it changes, as the ROS simulator publishes it.
 fn record_step(
-    r: &mut coplan_ros::record::Recording,
+    r: &mut coplan_record::Recording,
     s: &StepRecord,
     ids: &[String],
     last_completed: &mut Option<Vec<bool>>,
-) -> Result<(), coplan_ros::RosError> {
-    use coplan_ros::msg::{PoseStamped, StringMsg, Time};
+) -> Result<(), coplan_record::RecordError> {
+    use coplan_record::msg::{PoseStamped, StringMsg, Time};
     let ns = (s.t.max(0.0) * 1e9).round() as u64;
     let stamp = Time::default().plus(s.t);
     r.write(
@@ -358,12 +358,12 @@ pub fn sim(a: &SimCmd) -> Result<()> {
     let mut rec = a
         .record
         .as_deref()
-        .map(coplan_ros::record::Recording::create)
+        .map(coplan_record::Recording::create)
         .transpose()
         .map_err(BadInput::wrap)?;
     let writing = trace.is_some() || human.is_some() || rec.is_some();
     let mut err: Option<std::io::Error> = None;
-    let mut rec_err: Option<coplan_ros::RosError> = None;
+    let mut rec_err: Option<coplan_record::RecordError> = None;
     let mut last_completed: Option<Vec<bool>> = None;
     let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
     let mut write = |s: &StepRecord| {

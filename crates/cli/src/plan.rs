@@ -151,18 +151,18 @@ impl Recorder for FileRecorder {
 
 /// `--record FILE.mcap`: the session as ROS 2 messages (see `RunArgs::record`).
 struct McapRecorder {
-    rec: Option<coplan_ros::record::Recording>,
+    rec: Option<coplan_record::Recording>,
 }
 
 impl McapRecorder {
-    fn write<M: coplan_ros::msg::RosType + serde::Serialize>(
+    fn write<M: coplan_record::msg::RosType + serde::Serialize>(
         &mut self,
         topic: &str,
         msg: &M,
     ) -> Result<(), DialogueError> {
         match self.rec.as_mut() {
             Some(r) => r
-                .write(topic, coplan_ros::record::now_ns(), msg)
+                .write(topic, coplan_record::now_ns(), msg)
                 .map_err(|e| DialogueError::Record(e.to_string())),
             None => Ok(()),
         }
@@ -178,7 +178,7 @@ impl McapRecorder {
 
 impl Recorder for McapRecorder {
     fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
-        use coplan_ros::msg::{Path as RosPath, StringMsg, Time};
+        use coplan_record::msg::{Path as RosPath, StringMsg, Time};
         let text =
             serde_json::to_string(event).map_err(|e| DialogueError::Record(e.to_string()))?;
         match event {
@@ -394,7 +394,7 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
     let mut lines: Option<FileRecorder> = None;
     match &a.record {
         Some(p) if p.extension().is_some_and(|e| e == "mcap") => {
-            let rec = coplan_ros::record::Recording::create(p).map_err(BadInput::wrap)?;
+            let rec = coplan_record::Recording::create(p).map_err(BadInput::wrap)?;
             mcap = Some(McapRecorder { rec: Some(rec) });
         }
         Some(p) => {

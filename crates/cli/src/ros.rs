@@ -310,7 +310,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
     let record = a
         .record
         .as_deref()
-        .map(coplan_ros::record::Recording::create)
+        .map(coplan_record::Recording::create)
         .transpose()
         .map_err(BadInput::wrap)?;
     run_planner(&config, options, record, a.common.stopper()).map_err(dds_error)

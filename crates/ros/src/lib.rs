@@ -14,15 +14,15 @@ pub mod config;
 pub mod cyclone;
 pub mod events;
 pub mod latency;
-pub mod msg;
 pub mod planner;
-pub mod record;
 pub mod simnode;
 pub mod transport;
 
 use thiserror::Error;
 
 pub use config::{RosConfig, TopicKey};
+/// The messages, from `coplan-record` (which holds them so that recording needs no DDS).
+pub use coplan_record::msg;
 pub use transport::Ros;
 
 /// Errors of the bridge.
@@ -47,9 +47,9 @@ pub enum RosError {
     /// The scene given to the planner is invalid.
     #[error("scene: {0}")]
     Scene(String),
-    /// Writing the `--record` file failed.
-    #[error("recording: {0}")]
-    Record(String),
+    /// Writing the `--record` file, or encoding a message, failed.
+    #[error(transparent)]
+    Record(#[from] coplan_record::RecordError),
     /// The layout given to the planner or simulator is invalid.
     #[error("layout: {0}")]
     Layout(String),

@@ -963,20 +963,22 @@ fn intent_json(m: &Mode2, stamp: Time, holding: bool) -> String {
 pub fn run_planner(
     config: &RosConfig,
     options: PlannerOptions,
-    record: Option<crate::record::Recording>,
+    record: Option<coplan_record::Recording>,
     mut stop: impl FnMut() -> bool,
 ) -> Result<(), RosError> {
     let rec = std::cell::RefCell::new(record);
-    let note =
-        |topic: &str, write: &dyn Fn(&mut crate::record::Recording) -> Result<(), RosError>| {
-            let mut slot = rec.borrow_mut();
-            if let Some(r) = slot.as_mut() {
-                if let Err(e) = write(r) {
-                    eprintln!("coplan ros planner: {e}; recording stopped (on {topic})");
-                    *slot = None;
-                }
+    let note = |topic: &str,
+                write: &dyn Fn(
+        &mut coplan_record::Recording,
+    ) -> Result<(), coplan_record::RecordError>| {
+        let mut slot = rec.borrow_mut();
+        if let Some(r) = slot.as_mut() {
+            if let Err(e) = write(r) {
+                eprintln!("coplan ros planner: {e}; recording stopped (on {topic})");
+                *slot = None;
             }
-        };
+        }
+    };
     let mut core = PlannerCore::new(config.clone(), options)?;
     let mut ros = Ros::new(config, "planner")?;
     // Creation order is discovery order (see `transport`): what the control loop needs first.
@@ -1033,7 +1035,7 @@ pub fn run_planner(
     let mut next_tick: f64 = 0.0;
     let topic = |k: TopicKey| config.topic(k).name.clone();
     let record_msg = |k: TopicKey, o: &Output| {
-        let t = crate::record::now_ns();
+        let t = coplan_record::now_ns();
         let name = topic(k);
         note(&name, &|r| match o {
             Output::Question(q) | Output::Intent(q) | Output::Status(q) => {
@@ -1046,7 +1048,7 @@ pub fn run_planner(
         });
     };
     let record_in = |k: TopicKey, input: &Input| {
-        let t = crate::record::now_ns();
+        let t = coplan_record::now_ns();
         let name = topic(k);
         note(&name, &|r| match input {
             Input::Instruction(x) | Input::Answer(x) | Input::Scene(x) | Input::TaskStatus(x) => {

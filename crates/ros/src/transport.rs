@@ -34,13 +34,14 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
-use ros2_client::{Message, Name, NodeName};
+use coplan_record::cdr;
+use ros2_client::{Name, NodeName};
 use rustdds::no_key::{DataWriter, SimpleDataReader};
 use rustdds::qos::QosPolicyId;
 use rustdds::RTPSEntity;
 use rustdds::{
-    CDRDeserializerAdapter, CDRSerializerAdapter, DataReaderStatus, DataWriterStatus,
-    DomainParticipant, DomainParticipantBuilder, SequenceNumber, StatusEvented, Timestamp,
+    CDRDeserializerAdapter, DataReaderStatus, DataWriterStatus, DomainParticipant,
+    DomainParticipantBuilder, RepresentationIdentifier, SequenceNumber, StatusEvented, Timestamp,
     TopicKind, GUID,
 };
 use serde::de::DeserializeOwned;
@@ -168,7 +169,7 @@ impl Dds {
         let t = participant
             .create_topic(
                 dds_name.to_string(),
-                M::type_name().dds_msg_type(),
+                M::dds_type_name(),
                 qos,
                 TopicKind::NoKey,
             )
@@ -196,25 +197,21 @@ fn describe(t: &TopicQos) -> String {
     )
 }
 
-/// The CDR encoding of `m` with its little-endian encapsulation header.
-fn cdr<M: serde::Serialize>(m: &M) -> Result<Vec<u8>, String> {
-    let mut out = vec![0, 1, 0, 0];
-    out.extend(cdr_encoding::to_vec::<_, byteorder::LittleEndian>(m).map_err(|e| e.to_string())?);
-    Ok(out)
-}
+/// RustDDS's writers encode with the one encoder, [`cdr::body`]: RustDDS writes the
+/// encapsulation header itself and pads the DATA submessage to 4 bytes, so both carriers send
+/// the same message bytes (Cyclone's take [`cdr::encode`], padding included).
+struct CdrAdapter<M>(std::marker::PhantomData<M>);
 
-/// Decodes a CDR sample with its encapsulation header (either byte order).
-fn from_cdr<M: DeserializeOwned>(b: &[u8]) -> Result<M, String> {
-    if b.len() < 4 {
-        return Err(format!("{} bytes: no encapsulation header", b.len()));
+impl<M: RosType> rustdds::no_key::SerializerAdapter<M> for CdrAdapter<M> {
+    type Error = coplan_record::RecordError;
+
+    fn output_encoding() -> RepresentationIdentifier {
+        RepresentationIdentifier::CDR_LE
     }
-    let body = &b[4..];
-    let r = match b[1] {
-        1 => cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body),
-        0 => cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body),
-        k => return Err(format!("encapsulation kind {k} is not plain CDR")),
-    };
-    r.map(|(m, _)| m).map_err(|e| e.to_string())
+
+    fn to_bytes(value: &M) -> Result<bytes::Bytes, Self::Error> {
+        cdr::body(value).map(bytes::Bytes::from)
+    }
 }
 
 fn now_ns() -> i64 {
@@ -241,26 +238,29 @@ pub struct QosMismatch {
 }
 
 /// A typed publisher.
-pub struct Pub<M: serde::Serialize> {
+pub struct Pub<M: RosType> {
     writer: Writer<M>,
     topic: String,
     /// Our QoS, as status events describe it.
     ours: String,
 }
 
-enum Writer<M: serde::Serialize> {
-    RustDds(Box<DataWriter<M, CDRSerializerAdapter<M>>>),
+enum Writer<M: RosType> {
+    RustDds(Box<DataWriter<M, CdrAdapter<M>>>),
     Cyclone(cyclone::Writer),
 }
 
-impl<M: serde::Serialize> Pub<M> {
+impl<M: RosType> Pub<M> {
     /// Publishes one message, stamped with the wall clock as its source timestamp.
     pub fn publish(&self, m: M) -> Result<(), String> {
         match &self.writer {
             Writer::RustDds(w) => w
                 .write(m, Some(Timestamp::now()))
                 .map_err(|e| e.to_string()),
-            Writer::Cyclone(w) => w.write(&cdr(&m)?, now_ns()).map_err(|e| e.to_string()),
+            Writer::Cyclone(w) => {
+                let b = cdr::encode(&m).map_err(|e| e.to_string())?;
+                w.write(&b, now_ns()).map_err(|e| e.to_string())
+            }
         }
     }
 
@@ -304,7 +304,7 @@ pub trait QosCheck {
     fn mismatches(&self) -> Vec<QosMismatch>;
 }
 
-impl<M: serde::Serialize> QosCheck for Pub<M> {
+impl<M: RosType> QosCheck for Pub<M> {
     fn mismatches(&self) -> Vec<QosMismatch> {
         Pub::mismatches(self)
     }
@@ -398,7 +398,7 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                             }
                             *last = s.stamp_ns;
                         }
-                        match from_cdr::<M>(&s.cdr) {
+                        match cdr::decode::<M>(&s.cdr) {
                             Ok(m) => out.push(m),
                             Err(e) => eprintln!(
                                 "coplan ros: dropped a sample on {} that did not decode: {e}",
@@ -641,7 +641,7 @@ impl Ros {
 
     /// A writer on DDS topic `dds_name` with `t`'s QoS (and a lifespan): the topic table's, or
     /// one outside it (the ROS graph's own topics).
-    fn writer<M: Message + RosType>(
+    fn writer<M: RosType>(
         &mut self,
         dds_name: &str,
         t: &TopicQos,
@@ -667,18 +667,14 @@ impl Ros {
                 let topic =
                     Dds::rustdds_topic::<M>(participant, topics, dds_name, &ros_name, &qos)?;
                 let w = publisher
-                    .create_datawriter_no_key::<M, CDRSerializerAdapter<M>>(&topic, Some(qos))
+                    .create_datawriter_no_key::<M, CdrAdapter<M>>(&topic, Some(qos))
                     .map_err(|e| RosError::dds(format!("creating a publisher on {ros_name}"), e))?;
                 self.writers.push(w.guid().to_bytes());
                 Writer::RustDds(Box::new(w))
             }
             Dds::Cyclone(p) => {
                 let w = p
-                    .writer(
-                        dds_name,
-                        &M::type_name().dds_msg_type(),
-                        cyclone_qos(t, lifespan_ns),
-                    )
+                    .writer(dds_name, &M::dds_type_name(), cyclone_qos(t, lifespan_ns))
                     .map_err(|e| RosError::dds(format!("creating a publisher on {ros_name}"), e))?;
                 self.writers.push(w.guid());
                 Writer::Cyclone(w)
@@ -700,14 +696,14 @@ impl Ros {
     }
 
     /// A publisher on topic `key`.
-    pub fn publisher<M: Message + RosType>(&mut self, key: TopicKey) -> Result<Pub<M>, RosError> {
+    pub fn publisher<M: RosType>(&mut self, key: TopicKey) -> Result<Pub<M>, RosError> {
         let dds_name = self.dds_name(key)?;
         let t = self.config.topic(key).clone();
         self.writer(&dds_name, &t, None)
     }
 
     /// A subscription to topic `key`.
-    pub fn subscription<M: Message + RosType + 'static>(
+    pub fn subscription<M: RosType + 'static>(
         &mut self,
         key: TopicKey,
     ) -> Result<Sub<M>, RosError> {
@@ -741,7 +737,7 @@ impl Ros {
 }
 
 /// A reader on DDS topic `dds_name` with `t`'s QoS, and its GUID.
-fn make_reader<M: Message + RosType + 'static>(
+fn make_reader<M: RosType + 'static>(
     dds: &Dds,
     dds_name: &str,
     t: &TopicQos,
@@ -767,12 +763,7 @@ fn make_reader<M: Message + RosType + 'static>(
         Dds::Cyclone(p) => {
             let (registration, set) = mio::Registration::new2();
             let r = p
-                .reader(
-                    dds_name,
-                    &M::type_name().dds_msg_type(),
-                    cyclone_qos(t, None),
-                    set,
-                )
+                .reader(dds_name, &M::dds_type_name(), cyclone_qos(t, None), set)
                 .map_err(|e| RosError::dds(subscribing(), e))?;
             let guid = r.guid();
             Ok((Reader::Cyclone(r, registration), guid))
@@ -842,22 +833,6 @@ mod tests {
         // RustDDS cannot do loopback: asking for both is an error, not a silent failure.
         let e = pick(&[("COPLAN_DDS", "rustdds"), ("ROS_LOCALHOST_ONLY", "1")]).unwrap_err();
         assert!(e.to_string().contains("loopback"), "{e}");
-    }
-
-    #[test]
-    fn cdr_samples_carry_their_encapsulation_header() {
-        let m = crate::msg::StringMsg { data: "go".into() };
-        let b = cdr(&m).unwrap();
-        assert_eq!(&b[..4], &[0, 1, 0, 0]);
-        let back: crate::msg::StringMsg = from_cdr(&b).unwrap();
-        assert_eq!(back.data, "go");
-        // Big-endian from a peer that sends it.
-        let mut be = vec![0, 0, 0, 0];
-        be.extend(cdr_encoding::to_vec::<_, byteorder::BigEndian>(&m).unwrap());
-        let back: crate::msg::StringMsg = from_cdr(&be).unwrap();
-        assert_eq!(back.data, "go");
-        assert!(from_cdr::<crate::msg::StringMsg>(&[0, 1]).is_err());
-        assert!(from_cdr::<crate::msg::StringMsg>(&[0, 7, 0, 0, 1, 0, 0, 0, 0]).is_err());
     }
 
     #[test]

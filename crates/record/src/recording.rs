@@ -15,7 +15,7 @@ use std::path::{Path as FsPath, PathBuf};
 use serde::Serialize;
 
 use crate::msg::RosType;
-use crate::RosError;
+use crate::RecordError;
 
 /// The separator `ros2 bag` puts between a schema's message definitions.
 const SEPARATOR: &str =
@@ -91,10 +91,10 @@ struct Line<'a, M: Serialize> {
 
 impl Recording {
     /// Creates `path` (replacing a file there), in the format its extension names.
-    pub fn create(path: &FsPath) -> Result<Recording, RosError> {
+    pub fn create(path: &FsPath) -> Result<Recording, RecordError> {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        let bad = |reason: String| RosError::Config {
-            field: format!("--record {}", path.display()),
+        let bad = |reason: String| RecordError::Create {
+            path: path.display().to_string(),
             reason,
         };
         if ext != "jsonl" && ext != "mcap" {
@@ -126,16 +126,18 @@ impl Recording {
 
     /// Writes `msg`, sent or received on `topic` at `t_ns` (nanoseconds since the epoch of the
     /// node's clock).
-    pub fn write<M: RosType + Serialize>(
+    pub fn write<M: RosType>(
         &mut self,
         topic: &str,
         t_ns: u64,
         msg: &M,
-    ) -> Result<(), RosError> {
+    ) -> Result<(), RecordError> {
         let ros_name = M::ros2_name();
         let path = &self.path;
-        let failed =
-            |what: &dyn std::fmt::Display| RosError::Record(format!("{}: {what}", path.display()));
+        let failed = |what: &dyn std::fmt::Display| RecordError::Write {
+            path: path.display().to_string(),
+            message: what.to_string(),
+        };
         let seq = self.counts.get(topic).copied().unwrap_or(0);
         match &mut self.sink {
             Sink::Jsonl(w) => {
@@ -163,11 +165,8 @@ impl Recording {
                         id
                     }
                 };
-                // CDR, little endian, behind its encapsulation header (as on the wire).
-                let mut data = vec![0u8, 1, 0, 0];
-                let body = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(msg)
-                    .map_err(|e| failed(&format!("encoding a {ros_name}: {e}")))?;
-                data.extend_from_slice(&body);
+                // The sample exactly as a carrier sends it.
+                let data = crate::cdr::encode(msg)?;
                 let header = mcap::records::MessageHeader {
                     channel_id: id,
                     sequence: seq as u32,
@@ -188,9 +187,12 @@ impl Recording {
     }
 
     /// Finishes the file (MCAP's summary and footer) and flushes it.
-    pub fn finish(self) -> Result<(), RosError> {
+    pub fn finish(self) -> Result<(), RecordError> {
         let path = self.path.clone();
-        let fail = |e: String| RosError::Record(format!("{}: {e}", path.display()));
+        let fail = |message: String| RecordError::Write {
+            path: path.display().to_string(),
+            message,
+        };
         match self.sink {
             Sink::Jsonl(mut w) => w.flush().map_err(|e| fail(e.to_string())),
             Sink::Mcap(mut m) => {

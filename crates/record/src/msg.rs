@@ -4,7 +4,7 @@
 //! `Quaternion`, `Pose`, `PoseStamped` and `nav_msgs/Path`.
 //!
 //! The DDS type names follow the ROS 2 convention (`geometry_msgs::msg::dds_::PoseStamped_`);
-//! ros2-client derives them from the package and type given to [`MessageTypeName`].
+//! [`RosType`] derives them from the package and type.
 //!
 //! Strings are decoded strictly: a CDR string is a length that counts a NUL terminator, and a
 //! string whose last byte is not NUL (or that holds a NUL inside) is refused, not shortened by a
@@ -14,7 +14,7 @@
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use coplan_core::scene::Point as MapPoint;
-use ros2_client::{Message, MessageTypeName};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 /// Strict decoding of a CDR string field (`#[serde(deserialize_with = "strict_string")]`): the
@@ -535,114 +535,52 @@ impl Log {
     pub const ERROR: u8 = 40;
 }
 
-impl Message for StringMsg {}
-impl Message for DiagnosticStatus {}
-impl Message for PoseStamped {}
-impl Message for Path {}
-impl Message for ParticipantEntitiesInfo {}
-impl Message for TfMessage {}
-impl Message for Odometry {}
-impl Message for Clock {}
-impl Message for Float64MultiArray {}
-impl Message for Log {}
+/// The ROS 2 type of each message: its package and name, from which its ROS 2 name
+/// (`geometry_msgs/msg/PoseStamped`, recordings' schema names) and its DDS type name
+/// (`geometry_msgs::msg::dds_::PoseStamped_`) follow.
+pub trait RosType: Serialize + DeserializeOwned {
+    /// The package, e.g. `geometry_msgs`.
+    const PACKAGE: &'static str;
+    /// The type, e.g. `PoseStamped`.
+    const NAME: &'static str;
+    /// The ROS 2 name, e.g. `geometry_msgs/msg/PoseStamped`.
+    const ROS2_NAME: &'static str;
 
-/// The ROS 2 type of each message.
-pub trait RosType {
-    /// Package and type, e.g. `geometry_msgs`, `PoseStamped`.
-    fn type_name() -> MessageTypeName;
-    /// The ROS 2 name, e.g. `geometry_msgs/msg/PoseStamped` (recordings' schema names).
-    fn ros2_name() -> &'static str;
-}
-
-impl RosType for StringMsg {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("std_msgs", "String")
-    }
+    /// The ROS 2 name, e.g. `geometry_msgs/msg/PoseStamped`.
     fn ros2_name() -> &'static str {
-        "std_msgs/msg/String"
+        Self::ROS2_NAME
+    }
+
+    /// The DDS type name, e.g. `geometry_msgs::msg::dds_::PoseStamped_`.
+    fn dds_type_name() -> String {
+        format!("{}::msg::dds_::{}_", Self::PACKAGE, Self::NAME)
     }
 }
 
-impl RosType for PoseStamped {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("geometry_msgs", "PoseStamped")
-    }
-    fn ros2_name() -> &'static str {
-        "geometry_msgs/msg/PoseStamped"
-    }
+macro_rules! ros_type {
+    ($t:ty, $pkg:literal, $name:literal) => {
+        impl RosType for $t {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+            const ROS2_NAME: &'static str = concat!($pkg, "/msg/", $name);
+        }
+    };
 }
 
-impl RosType for ParticipantEntitiesInfo {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("rmw_dds_common", "ParticipantEntitiesInfo")
-    }
-    fn ros2_name() -> &'static str {
-        "rmw_dds_common/msg/ParticipantEntitiesInfo"
-    }
-}
-
-impl RosType for TfMessage {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("tf2_msgs", "TFMessage")
-    }
-    fn ros2_name() -> &'static str {
-        "tf2_msgs/msg/TFMessage"
-    }
-}
-
-impl RosType for Odometry {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("nav_msgs", "Odometry")
-    }
-    fn ros2_name() -> &'static str {
-        "nav_msgs/msg/Odometry"
-    }
-}
-
-impl RosType for Float64MultiArray {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("std_msgs", "Float64MultiArray")
-    }
-    fn ros2_name() -> &'static str {
-        "std_msgs/msg/Float64MultiArray"
-    }
-}
-
-impl RosType for DiagnosticStatus {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("diagnostic_msgs", "DiagnosticStatus")
-    }
-    fn ros2_name() -> &'static str {
-        "diagnostic_msgs/msg/DiagnosticStatus"
-    }
-}
-
-impl RosType for Clock {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("rosgraph_msgs", "Clock")
-    }
-    fn ros2_name() -> &'static str {
-        "rosgraph_msgs/msg/Clock"
-    }
-}
-
-impl RosType for Log {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("rcl_interfaces", "Log")
-    }
-    fn ros2_name() -> &'static str {
-        "rcl_interfaces/msg/Log"
-    }
-}
-
-impl RosType for Path {
-    fn type_name() -> MessageTypeName {
-        MessageTypeName::new("nav_msgs", "Path")
-    }
-    fn ros2_name() -> &'static str {
-        "nav_msgs/msg/Path"
-    }
-}
+ros_type!(StringMsg, "std_msgs", "String");
+ros_type!(PoseStamped, "geometry_msgs", "PoseStamped");
+ros_type!(
+    ParticipantEntitiesInfo,
+    "rmw_dds_common",
+    "ParticipantEntitiesInfo"
+);
+ros_type!(TfMessage, "tf2_msgs", "TFMessage");
+ros_type!(Odometry, "nav_msgs", "Odometry");
+ros_type!(Float64MultiArray, "std_msgs", "Float64MultiArray");
+ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
+ros_type!(Clock, "rosgraph_msgs", "Clock");
+ros_type!(Log, "rcl_interfaces", "Log");
+ros_type!(Path, "nav_msgs", "Path");
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
@@ -799,7 +737,7 @@ mod tests {
                 .unwrap();
         assert_eq!(back, info);
         assert_eq!(
-            ParticipantEntitiesInfo::type_name().dds_msg_type(),
+            ParticipantEntitiesInfo::dds_type_name(),
             "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"
         );
         let log = Log {
@@ -857,16 +795,10 @@ mod tests {
     #[test]
     fn type_names_are_the_ros_ones() {
         assert_eq!(
-            PoseStamped::type_name().dds_msg_type(),
+            PoseStamped::dds_type_name(),
             "geometry_msgs::msg::dds_::PoseStamped_"
         );
-        assert_eq!(
-            Path::type_name().dds_msg_type(),
-            "nav_msgs::msg::dds_::Path_"
-        );
-        assert_eq!(
-            StringMsg::type_name().dds_msg_type(),
-            "std_msgs::msg::dds_::String_"
-        );
+        assert_eq!(Path::dds_type_name(), "nav_msgs::msg::dds_::Path_");
+        assert_eq!(StringMsg::dds_type_name(), "std_msgs::msg::dds_::String_");
     }
 }
