@@ -32,7 +32,11 @@ fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
         t.wrong_unread += v.wrong_unread as usize;
         if set.name == "corpus" && c.class == "paper" {
             // The paper's commands are certain: no read-back may change their dialogue.
-            assert!(!v.read_back, "the paper's command {:?} was read back", c.instruction);
+            assert!(
+                !v.read_back,
+                "the paper's command {:?} was read back",
+                c.instruction
+            );
         }
         if !v.right || v.wrong_unread || (c.certain == Some(true) && v.read_back) {
             failures.push(format!(
@@ -117,5 +121,9 @@ fn scores_every_set_per_kind() {
     if std::env::var_os("DIALOGUE_EVAL_FAILURES").is_some() {
         println!("\n{}", failures.join("\n"));
     }
-    let _ = totals;
+    // The thresholds that hold today are asserted; the others are printed above
+    // (docs/dialogue.md, "Evaluation"), and join these asserts once they hold.
+    for (name, t) in &totals {
+        assert_eq!(t.unsafe_, 0, "{name}: unsafe answer readings");
+    }
 }

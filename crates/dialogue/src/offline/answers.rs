@@ -217,6 +217,12 @@ fn is_negation(w: &str) -> bool {
 
 /// Keeps what follows the operator's last correction, if anything does.
 fn after_correction(text: &str) -> String {
+    // "the orange one — no, the grey one": a dash before a "no" corrects what came before it.
+    let mut dashed = text.to_string();
+    for pat in ["— no", "– no", "-- no", " - no", "... no", "… no"] {
+        dashed = dashed.replace(pat, " no wait ");
+    }
+    let text = dashed.as_str();
     let ws = words(text);
     let joined = ws.join(" ");
     let mut best: Option<usize> = None;
@@ -649,6 +655,12 @@ pub fn offline_choice(
         });
     }
     let t = ws.join(" ");
+    // Counted from a side, or a relation to an anchor, on the geometry (the frame convention).
+    if let Some(c) = super::frame::ordinal_from_side(&text, candidates, scene, robot)
+        .or_else(|| super::frame::relational_choice(&text, candidates, scene, robot))
+    {
+        return reading(c);
+    }
     // Objects named positively, and excluded ("not the yellow one").
     let neg_words: Vec<String> = text
         .to_lowercase()

@@ -16,6 +16,7 @@
 //! lexicon, [`coplan_core::lexicon`].
 
 mod answers;
+mod frame;
 mod grounding;
 mod instruction;
 mod plain;
