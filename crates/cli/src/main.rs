@@ -332,7 +332,7 @@ fn report_fallback(method: &Method) {
     match method {
         Method::Exact => {}
         Method::Bounded(why) => eprintln!(
-            "coplan: using the bounded policy (exact on the cheapest candidates, with a lower bound): {why}"
+            "coplan: using the bounded policy (with a certified lower bound on the optimum): {why}"
         ),
         Method::Greedy(why) => eprintln!("coplan: using the greedy policy: {why}"),
     }
@@ -358,6 +358,8 @@ fn policy(a: &PolicyArgs) -> Result<()> {
         out["distance_cost"] = json!(mu);
     }
     json::add_bound(&mut out, expected, lower_bound);
+    let (policy_from, bound_from) = solver.certificate_sources();
+    out["certificate"] = json!({"policy": policy_from, "lower_bound": bound_from});
     report_fallback(solver.method());
     if let Some(why) = solver.method().fallback_reason() {
         out["fallback"] = json!(why);

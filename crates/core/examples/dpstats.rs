@@ -2,17 +2,36 @@
 //! the `policy` benchmark, to size the exact limit:
 //! `cargo run --release -p coplan-core --example dpstats -- 12 16`; a third number sets the exact
 //! limit (default: none), e.g. `-- 24 24 14` for the bounded fallback with its lower bound;
-//! `-- json N SEED` prints one set as `coplan policy` input.
+//! `-- json N SEED` prints one set as `coplan policy` input. `COPLAN_DP_FAMILY=long` takes the
+//! long-hypotheses family (`tests/common/families.rs`, seeds 300–307) instead of
+//! `random_problem` (seeds 100–107).
 #![allow(missing_docs)]
 use coplan_core::random::random_problem;
-use coplan_core::{Costs, Method, Solver};
+use coplan_core::{Costs, Method, Problem, Solver};
+
+#[path = "../tests/common/families.rs"]
+mod families;
+
+/// Whether `COPLAN_DP_FAMILY=long` asks for the long-hypotheses family.
+fn long_family() -> bool {
+    std::env::var("COPLAN_DP_FAMILY").is_ok_and(|f| f == "long")
+}
+
+/// The set of `n` objects for `seed` of the chosen family.
+fn problem(seed: u64, n: usize) -> Problem {
+    if long_family() {
+        families::long_hypotheses(seed, n)
+    } else {
+        random_problem(seed, n)
+    }
+}
 
 fn main() {
     // `dpstats json N SEED`: the random set as `coplan policy` input, to time the whole process.
     let words: Vec<String> = std::env::args().skip(1).collect();
     if let [cmd, n, seed] = words.as_slice() {
         if cmd == "json" {
-            let p = random_problem(seed.parse().expect("seed"), n.parse().expect("n"));
+            let p = problem(seed.parse().expect("seed"), n.parse().expect("n"));
             let candidates: Vec<serde_json::Value> = p.legs()[0]
                 .iter()
                 .enumerate()
@@ -63,8 +82,13 @@ fn main() {
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(4);
-        for seed in 100..100 + seeds {
-            let p = random_problem(seed, n);
+        let first = if long_family() {
+            families::LONG_SEEDS[0]
+        } else {
+            families::RANDOM_SEEDS[0]
+        };
+        for seed in first..first + seeds {
+            let p = problem(seed, n);
             let t = std::time::Instant::now();
             let solver = Solver::new(&p, costs).expect("the costs are valid");
             // COPLAN_DP_TABLES=1: the reference table DP instead of the search.

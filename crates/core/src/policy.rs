@@ -55,6 +55,11 @@ pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
 /// [`Solver::max_search_steps`]).
 pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 1 << 21;
 
+/// The factor on the search's lower bounds in the weighted search of the bounded fallback (see
+/// `docs/policy.md`): 2 found the optimum or came within 2 % of it on the long-hypotheses sets
+/// of 16 objects in a twentieth of the exact search's steps (`docs/benchmarks.md`).
+const HEURISTIC_WEIGHT: f64 = 2.0;
+
 const SEP: u64 = u64::MAX;
 
 mod search;
@@ -452,10 +457,13 @@ fn apply_into(key: &[u64], object: usize, passable: bool, out: &mut Vec<u64>) {
 pub enum Method {
     /// The exact dynamic program.
     Exact,
-    /// Above the exact range: the exact policy of the truncated problem (each leg's cheapest
-    /// candidates, as many as fit in the exact limit), then, should every kept candidate of a
-    /// leg turn out blocked, the exact (or greedy) policy of what remains. The truncated
-    /// problem's exact value is a sound lower bound on the optimum ([`Solver::lower_bound`]).
+    /// Above the exact range: the cheaper (by its exact expected cost) of two policies, the
+    /// weighted search's (the search with its lower bounds doubled, within half the step
+    /// budget) and the truncated problem's (the exact policy of each leg's cheapest candidates,
+    /// as many as fit in the exact limit, then, should every kept candidate of a leg turn out
+    /// blocked, the exact or greedy policy of what remains), with a sound lower bound on the
+    /// optimum: the larger of the truncated problem's exact value and the search's bound at the
+    /// root ([`Solver::lower_bound`]).
     Bounded(String),
     /// The greedy fallback, with the reason.
     Greedy(String),
@@ -476,12 +484,13 @@ struct Truncation {
     /// Per leg, the indices of the candidates kept (a prefix of the leg's residual list at the
     /// belief it was made for).
     kept: Vec<Vec<usize>>,
-    /// The exact value of the truncated problem at that belief.
+    /// The exact value of the truncated problem at the belief it was made for.
     lower_bound: f64,
-    /// The belief it was made for.
-    root: Belief,
     /// Values of the bounded policy by (truncated key, full key).
     memo: FxHashMap<Box<[u64]>, f64>,
+    /// The tail states (full keys within the exact limit) whose exact solve ran out of budget:
+    /// the policy asks them the greedy batch.
+    greedy_tails: rustc_hash::FxHashSet<Box<[u64]>>,
 }
 
 struct Node {
@@ -525,6 +534,14 @@ pub struct Solver<'p> {
     greedy_memo: FxHashMap<Box<[u64]>, f64>,
     method: Method,
     truncation: Option<Truncation>,
+    /// The factor on the search's lower bounds: 1 for the exact search, [`HEURISTIC_WEIGHT`] in
+    /// the weighted search of the bounded fallback (its values are then those of the policy it
+    /// finds, not optima).
+    inflate: f64,
+    /// The bounded fallback, when it follows the weighted search's policy.
+    weighted: Option<Box<Solver<'p>>>,
+    /// The bounded fallback's certified lower bound, and the belief it was computed for.
+    certified: Option<(Belief, f64)>,
 }
 
 /// Which budget the exact solver ran out of.
@@ -557,6 +574,9 @@ impl<'p> Solver<'p> {
             greedy_memo: FxHashMap::default(),
             method: Method::Exact,
             truncation: None,
+            inflate: 1.0,
+            weighted: None,
+            certified: None,
         })
     }
 
@@ -645,14 +665,20 @@ impl<'p> Solver<'p> {
                 }
             };
             // The paper's objective only: with a price on distance, dropping candidates can
-            // remove a leg's known-safe one, so the truncated value bounds nothing.
-            self.method = if !self.priced() && self.truncate(belief, &key, k) {
-                Method::Bounded(why)
-            } else {
-                Method::Greedy(why)
-            };
+            // remove a leg's known-safe one, so the truncated value bounds nothing. (The
+            // weighted search itself, and an exact limit of 0, go straight to the greedy policy.)
+            if !self.priced() && self.inflate == 1.0 && self.exact_limit > 0 {
+                if let Some(v) = self.fall_back(belief, &key, k) {
+                    self.method = Method::Bounded(why);
+                    return v;
+                }
+            }
+            self.method = Method::Greedy(why);
         }
         if matches!(self.method, Method::Bounded(_)) {
+            if let Some(w) = self.weighted.as_mut() {
+                return w.solve(belief);
+            }
             let t = self.truncated_key(belief);
             match self.bounded_value(key.clone(), t) {
                 Ok(v) => return v,
@@ -663,6 +689,49 @@ impl<'p> Solver<'p> {
             }
         }
         self.greedy_value(&key)
+    }
+
+    /// The bounded fallback from `belief` (untagged key `key`, `k` relevant objects): the
+    /// truncated problem's policy and the weighted search's, the cheaper one kept, with the
+    /// certified lower bound; its expected cost, or `None` when neither fits its budget.
+    fn fall_back(&mut self, belief: Belief, key: &[u64], k: usize) -> Option<f64> {
+        let mut bound = self.root_bound(key);
+        let weighted = self.weighted_policy(key);
+        let mut truncated = None;
+        if self.truncate(belief, key, k) {
+            if let Some(t) = self.truncation.as_ref() {
+                bound = bound.max(t.lower_bound);
+            }
+            truncated = self
+                .bounded_value(key.to_vec(), self.truncated_key(belief))
+                .ok();
+        }
+        self.certified = Some((belief, bound));
+        // The cheaper of the two (on a tie, the truncated problem's).
+        match (truncated, weighted) {
+            (Some(tv), Some((_, wv))) if tv <= wv => Some(tv),
+            (_, Some((w, wv))) => {
+                self.weighted = Some(w);
+                Some(wv)
+            }
+            (tv, None) => tv,
+        }
+    }
+
+    /// The weighted search from `key` within half the step budget and half the memory:
+    /// the solver that holds its policy, and that policy's expected cost (the weighted search
+    /// weighs each batch by its exact expected cost under the policy below it; it only prunes
+    /// more, so it may miss the optimum).
+    fn weighted_policy(&self, key: &[u64]) -> Option<(Box<Solver<'p>>, f64)> {
+        let mut w = Solver::new(self.problem, self.costs)
+            .ok()?
+            .exact_limit(MAX_OBJECTS)
+            .max_table_entries(self.max_entries / 2)
+            .max_search_steps(self.max_steps / 2);
+        w.inflate = HEURISTIC_WEIGHT;
+        let id = w.solve_key(key.to_vec()).ok()?;
+        let v = w.nodes[id as usize].value;
+        Some((Box::new(w), v))
     }
 
     /// A sound lower bound on the optimal expected cost from `belief` (solving first): the
@@ -676,17 +745,41 @@ impl<'p> Solver<'p> {
         let v = self.solve(belief);
         match self.method {
             Method::Exact => Some(v),
-            Method::Bounded(_) => self
-                .truncation
-                .as_ref()
-                .filter(|t| t.root == belief)
-                .map(|t| t.lower_bound),
+            Method::Bounded(_) => self.certified.filter(|c| c.0 == belief).map(|c| c.1),
             Method::Greedy(_) if self.priced() => None,
             Method::Greedy(_) => Some(if self.problem.outcomes(belief).is_some() {
                 0.0
             } else {
                 self.costs.batch(1)
             }),
+        }
+    }
+
+    /// Where the last solve's policy and its lower bound come from, as (policy, bound): the
+    /// policy "exact", "weighted search", "truncated problem" or "greedy"; the bound "exact",
+    /// "truncated problem" (the truncated problem's exact value), "search bound" (the search's
+    /// admissible bound at the root, where it beats the truncated value), "one question" or
+    /// "none" (with a price on distance).
+    pub fn certificate_sources(&self) -> (&'static str, &'static str) {
+        let truncated = self.truncation.as_ref().map(|t| t.lower_bound);
+        let from_truncation = |lb: f64| truncated.is_some_and(|t| t >= lb);
+        match (&self.method, self.certified) {
+            (Method::Exact, _) => ("exact", "exact"),
+            (Method::Bounded(_), Some((_, lb))) => (
+                if self.weighted.is_some() {
+                    "weighted search"
+                } else {
+                    "truncated problem"
+                },
+                if from_truncation(lb) {
+                    "truncated problem"
+                } else {
+                    "search bound"
+                },
+            ),
+            (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
+            (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
+            (Method::Greedy(_), _) => ("greedy", "one question"),
         }
     }
 
@@ -725,8 +818,8 @@ impl<'p> Solver<'p> {
                     self.truncation = Some(Truncation {
                         kept,
                         lower_bound: self.nodes[id as usize].value,
-                        root: belief,
                         memo: FxHashMap::default(),
+                        greedy_tails: Default::default(),
                     });
                     return true;
                 }
@@ -786,9 +879,17 @@ impl<'p> Solver<'p> {
         if is_terminal(&s) {
             return Ok(0.0);
         }
-        if relevant_of(&s).count_ones() as usize <= self.exact_limit {
-            let id = self.solve_key(s)?;
-            return Ok(self.nodes[id as usize].value);
+        if relevant_of(&s).count_ones() as usize <= self.exact_limit && !self.greedy_tail(&s) {
+            // Out of budget here, this state alone takes the greedy batch (the policy and its
+            // bound are kept).
+            match self.solve_key(s.clone()) {
+                Ok(id) => return Ok(self.nodes[id as usize].value),
+                Err(_) => {
+                    if let Some(tr) = self.truncation.as_mut() {
+                        tr.greedy_tails.insert(s.clone().into_boxed_slice());
+                    }
+                }
+            }
         }
         // Memoised beside the (truncated, full) pairs as a pair with no truncated legs.
         let mut pair = vec![SEP];
@@ -810,6 +911,14 @@ impl<'p> Solver<'p> {
             tr.memo.insert(pair.into_boxed_slice(), v);
         }
         Ok(v)
+    }
+
+    /// Whether the bounded policy asks tail state `s` the greedy batch (its exact solve ran out
+    /// of budget).
+    fn greedy_tail(&self, s: &[u64]) -> bool {
+        self.truncation
+            .as_ref()
+            .is_some_and(|tr| tr.greedy_tails.contains(s))
     }
 
     /// Σ over the answers to `batch` of probability × the bounded policy's value after them,
@@ -871,6 +980,12 @@ impl<'p> Solver<'p> {
                     _ => greedy_batch(&key),
                 }
             }
+            Method::Bounded(_) if self.weighted.is_some() => {
+                return self
+                    .weighted
+                    .as_mut()
+                    .map_or_else(Vec::new, |w| w.batch(belief));
+            }
             Method::Bounded(_) => {
                 let t = self.truncated_key(belief);
                 let k = relevant_of(&key).count_ones() as usize;
@@ -879,7 +994,7 @@ impl<'p> Solver<'p> {
                         Ok(id) => self.nodes[id as usize].best,
                         Err(_) => greedy_batch(&key),
                     }
-                } else if k <= self.exact_limit {
+                } else if k <= self.exact_limit && !self.greedy_tail(&key) {
                     match self.solve_key(key.clone()) {
                         Ok(id) => self.nodes[id as usize].best,
                         Err(_) => greedy_batch(&key),
@@ -959,6 +1074,9 @@ impl<'p> Solver<'p> {
     fn solve_slice(&mut self, key: &[u64]) -> Result<u32, OverBudget> {
         if !self.tables {
             let id = self.intern(key);
+            if self.nodes[id as usize].solved {
+                return Ok(id);
+            }
             if self.used_entries > self.max_entries {
                 return Err(OverBudget::Memory);
             }
@@ -1619,17 +1737,20 @@ mod tests {
 
     #[test]
     fn bounded_fallback_is_reported_with_its_bound() {
-        // Exact limit 1: the truncated problem keeps o0's route; its value, 11, bounds the
-        // optimum (16.5) from below, and the policy asks o0, then o1 if o0 is blocked.
+        // Exact limit 1: the truncated problem keeps o0's route (value 11; its policy asks o0,
+        // then o1 if o0 is blocked: 16.5); the weighted search finds asking both at once (12,
+        // the optimum), which is kept; the bound is the search's at the root, 10 + 1.5 objects
+        // (o0 alone half the time, o1 and a witness in o0, or a witness in each).
         let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
         let mut s = Solver::new(&p, Costs::default())
             .expect("solver")
             .exact_limit(1);
         let v = s.solve(p.initial_belief());
         assert!(matches!(s.method(), Method::Bounded(_)));
-        assert!((v - 16.5).abs() < 1e-12);
-        assert_eq!(s.lower_bound(p.initial_belief()), Some(11.0));
-        assert_eq!(s.batch(p.initial_belief()), vec![0]);
+        assert!((v - 12.0).abs() < 1e-12, "{v}");
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!((lb - 11.5).abs() < 1e-12, "{lb}");
+        assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
     }
 
     #[test]

@@ -79,13 +79,21 @@ fn tie(v: f64) -> f64 {
 /// Marks a bound term's mask as a packed set that needs a witness (bit 63 is never an object).
 const WITNESS: u64 = 1 << 63;
 
-/// What the batch walk at one state reads.
+/// What the batch walk at one state reads, and its count of visited partial batches.
 struct Walk<'a> {
     key: &'a [u64],
     chosen: &'a [(f64, u64)],
     objs: &'a [u64],
     best: f64,
+    /// Partial batches visited so far, and how many the step budget allows.
+    visits: std::cell::Cell<u64>,
+    allowance: u64,
 }
+
+/// Partial batches the walk visits per step of the budget (a visit is one bound, about a tenth
+/// of a step's time): without this count a walk over 24 objects could run for seconds between
+/// two steps.
+const VISITS_PER_STEP: u64 = 8;
 
 /// Compresses `p` over the set bits of `rel` (software `pext`): bit i of the result is `p`'s
 /// bit at `rel`'s i-th set bit.
@@ -197,7 +205,19 @@ impl Solver<'_> {
                 objects = objects.max(missing_p(leg, p));
             }
         }
-        self.costs.query * open + self.costs.verify * objects
+        (self.costs.query * open + self.costs.verify * objects) * self.inflate
+    }
+
+    /// The admissible lower bound on V at a state not yet searched (the paper's objective):
+    /// λ1 + λ2 × max(1, the objects still to verify), 0 at a terminal state.
+    pub(super) fn root_bound(&self, key: &[u64]) -> f64 {
+        if is_terminal(key) {
+            return 0.0;
+        }
+        let terms = self.chosen_bounds(key);
+        self.costs
+            .batch(1)
+            .max(self.pending_bound(key, &terms, 0) / self.inflate)
     }
 
     /// The terms of the lower bound on the expected number of objects a policy must still
@@ -421,13 +441,20 @@ impl Solver<'_> {
             chosen: node.chosen.as_deref().unwrap_or_default(),
             objs: &objs,
             best,
+            visits: std::cell::Cell::new(0),
+            allowance: (self.max_steps.saturating_sub(self.steps) + 1)
+                .saturating_mul(VISITS_PER_STEP),
         };
         let top = self.pending_bound(walk.key, walk.chosen, rel);
         let mut found = (Vec::new(), f64::INFINITY);
         self.batches_below(&walk, 0, (0, rel, top), &mut found);
+        let (visits, allowance) = (walk.visits.get(), walk.allowance);
         let (mut batches, cut) = found;
         fail = fail.min(cut);
-        self.step(1 + batches.len() as u64)?;
+        self.step(1 + batches.len() as u64 + visits / VISITS_PER_STEP)?;
+        if visits > allowance {
+            return Err(OverBudget::Steps); // the walk was cut short: out of steps
+        }
         batches.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for &(bound, u) in &batches {
             if bound > best + tie(best) {
@@ -498,6 +525,11 @@ impl Solver<'_> {
         (inc, rest, bound): (u64, u64, f64),
         found: &mut (Vec<(f64, u64)>, f64),
     ) {
+        let visits = walk.visits.get() + 1;
+        walk.visits.set(visits);
+        if visits > walk.allowance {
+            return; // out of steps (the caller fails)
+        }
         let (lq, lv) = (self.costs.query, self.costs.verify);
         // Every batch below here has at least inc's size and a bound no lower than the bound of
         // the largest one, `rest` (the bound falls as the batch grows).
