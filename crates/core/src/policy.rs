@@ -52,8 +52,9 @@ pub const DEFAULT_EXACT_LIMIT: usize = 16;
 pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
 
 /// Default step budget of the exact search (about 1–1.5 s on the benchmark machine; see
-/// [`Solver::max_search_steps`]).
-pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 1 << 21;
+/// [`Solver::max_search_steps`]). 3 × 2^20: 2^21 before the batch walk's visits counted too
+/// (they add about a third to the count for the same work).
+pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 3 << 20;
 
 /// The factor on the search's lower bounds in the weighted search of the bounded fallback (see
 /// `docs/policy.md`): 2 found the optimum or came within 2 % of it on the long-hypotheses sets
