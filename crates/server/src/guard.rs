@@ -145,7 +145,7 @@ pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -
     resp
 }
 
-/// Exactly one `Host` header (400 otherwise), and the request's host ([`request_host`]) must
+/// Exactly one `Host` header (400 otherwise), and the request's host (`request_host`) must
 /// name this server: 421 otherwise.
 pub async fn host(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
     let host = match request_host(&req) {

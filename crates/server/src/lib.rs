@@ -8,7 +8,11 @@
 //! real speed and stream its state at 25 Hz. Every `/api/` route needs the bearer token (a
 //! WebSocket a one-time ticket), the `Host` must name this server, bodies are limited before
 //! they are read, requests are timed out, live missions and episodes are capped, finished ones
-//! are forgotten after a retention time, and every error is JSON `{"error": "…"}` ([`guard`]).
+//! are forgotten after a retention time, and every error is JSON `{"error": "…"}` ([`guard`]),
+//! hyper's own answers to requests it cannot parse included (the `conn` module). Speech is
+//! bounded before any work: uploads are checked and converted in the process ([`wav`]), a few
+//! speech jobs run at once, and each child process dies with its request ([`child`]);
+//! WebSockets are capped in message size and number ([`ws`]).
 //! The shapes of every state and event are in [`state`].
 
 pub mod child;
@@ -311,7 +315,7 @@ pub async fn serve(addr: SocketAddr, config: ServerConfig) -> std::io::Result<()
     serve_listener(listener, config).await
 }
 
-/// Serves on `listener` until the process ends: HTTP/1.1, one request per connection ([`conn`]),
+/// Serves on `listener` until the process ends: HTTP/1.1, one request per connection (`conn`),
 /// with a time limit on every request's headers, upgrades for the WebSockets, and a sweep of
 /// finished missions every few seconds.
 pub async fn serve_listener(

@@ -309,7 +309,7 @@ impl Tts {
     }
 
     /// A WAV of `text`, with the RIFF and data sizes of the bytes it holds. `hold` is kept until
-    /// the work ends (see [`blocking`]); dropping the future stops espeak-ng.
+    /// the work ends (also when the request gives up first); dropping the future stops espeak-ng.
     pub async fn synthesize(
         &self,
         text: &str,

@@ -1246,3 +1246,288 @@ fn requests_the_server_cannot_parse_get_json_errors_with_the_security_headers() 
         assert!(json_of(&b)["error"].is_string(), "{head} {b}");
     }
 }
+
+/// What the soak test saw at most while it ran.
+#[derive(Debug, Default, Clone, Copy)]
+struct Peaks {
+    rss: u64,
+    temp: u64,
+    children: usize,
+    server_threads: usize,
+}
+
+/// Runs one legitimate mission to its plan (the paper's command, the black box, not through the
+/// net), counting its requests; returns its final status.
+fn legit_mission(addr: &str, requests: &std::sync::atomic::AtomicUsize) -> String {
+    use std::sync::atomic::Ordering::Relaxed;
+    let (c, r) = post(addr, "/api/missions", json!({"instruction": CMD}));
+    requests.fetch_add(1, Relaxed);
+    assert_eq!(c, 200, "a legitimate mission was refused: {r}");
+    let id = r["id"].as_u64().expect("id");
+    let t0 = Instant::now();
+    loop {
+        let (_, s) = get(addr, &format!("/api/missions/{id}"));
+        requests.fetch_add(1, Relaxed);
+        match s["status"].as_str().unwrap_or("") {
+            "asking" => {
+                let text = if s["question"]["topic"]["kind"] == "target" {
+                    "the black one"
+                } else {
+                    "no"
+                };
+                let qid = s["question"]["id"].clone();
+                let path = format!("/api/missions/{id}/answer");
+                post(addr, &path, json!({"text": text, "question_id": qid}));
+                requests.fetch_add(1, Relaxed);
+            }
+            "planning" => {}
+            other => return other.to_string(),
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "mission {id} stuck: {s}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// POSTs `body` and returns the status, reading the reply away without keeping it (so the
+/// soak's clients, which share the server's process, hold next to no memory).
+fn status_only(addr: &str, path: &str, body: &str) -> u16 {
+    let mut s = TcpStream::connect(addr).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(15)))
+        .expect("timeout");
+    write!(s, "POST {path} HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}", body.len()).expect("send");
+    let mut head = [0u8; 12];
+    if s.read_exact(&mut head).is_err() {
+        return 0;
+    }
+    let _ = std::io::copy(&mut s, &mut std::io::sink());
+    String::from_utf8_lossy(&head[9..12]).parse().unwrap_or(0)
+}
+
+/// One abusive request of the issue-35 table (by `k`), as an attacker with the token would send
+/// it; returns how many requests it took. Each checks the answer it must get.
+fn abuse(k: usize, addr: &str, noise: &[u8]) -> usize {
+    let port = addr.rsplit(':').next().expect("port");
+    let long = "Can I fly through the net on the left of the blue box? ".repeat(40);
+    match k % 9 {
+        // Row 1: 36 hours by its header.
+        0 => {
+            let (c, _, r) = post_bytes(
+                addr,
+                "/api/speech/transcribe",
+                &wav_with(1, 1, 8, 16, 1 << 20, None),
+            );
+            assert_eq!(c, 422, "{r}");
+            1
+        }
+        // Rows 2 and 10: 2000 characters of speech.
+        1 => {
+            let body = json!({ "text": &long[..2000] }).to_string();
+            let c = status_only(addr, "/api/speech/synthesize", &body);
+            assert!(c == 200 || c == 429, "{c}");
+            1
+        }
+        // Row 2: a 10 s transcription whose client leaves after 300 ms.
+        2 => {
+            let mut s = TcpStream::connect(addr).expect("connect");
+            let _ = write!(s, "POST /api/speech/transcribe HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nContent-Length: {}\r\n\r\n", noise.len());
+            let _ = s.write_all(noise);
+            std::thread::sleep(Duration::from_millis(300));
+            1
+        }
+        // Row 3: a 15 MiB frame on a watcher's socket.
+        3 => match post(addr, "/api/missions", json!({"instruction": CMD})) {
+            (200, r) => {
+                let id = r["id"].as_u64().expect("id");
+                let t = ticket(addr);
+                let (c, _, _) = raw(addr, &format!("GET /api/missions/{id}/ws?ticket=forged HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n"));
+                assert_eq!(c, 401);
+                let sent = send_huge_message(
+                    open_socket(addr, &format!("/api/missions/{id}/ws?ticket={t}")),
+                    1,
+                    15 << 20,
+                );
+                assert!(sent < 15 << 20, "{sent}");
+                5
+            }
+            (c, r) => panic!("{c}: {r}"),
+        },
+        // Row 6: a ticket on a route that is not a WebSocket's.
+        4 => {
+            let t = ticket(addr);
+            let (c, _, _) = raw(addr, &format!("GET /api/scene?ticket={t} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n"));
+            assert_eq!(c, 401);
+            2
+        }
+        // Row 8: two Host headers.
+        5 => {
+            let (c, _, _) = raw(addr, &format!("GET /api/config HTTP/1.1\r\nHost: {addr}\r\nHost: other.example\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+            assert_eq!(c, 400);
+            1
+        }
+        // Row 9: an absolute-form target for another host.
+        6 => {
+            let (c, _, _) = raw(addr, &format!("GET http://other.example:{port}/api/config HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {TOKEN}\r\nConnection: close\r\n\r\n"));
+            assert_eq!(c, 421);
+            1
+        }
+        // Row 11: a malformed upload.
+        7 => {
+            let (c, _, _) = post_bytes(
+                addr,
+                "/api/speech/transcribe",
+                b"RIFF\x10\x00\x00\x00WAVEjunkjunk",
+            );
+            assert_eq!(c, 400);
+            1
+        }
+        // A request the server cannot parse.
+        _ => {
+            let (c, head, _) = raw(addr, "GARBAGE\r\n\r\n");
+            assert_eq!(c, 400);
+            assert!(head.contains("x-frame-options: deny"), "{head}");
+            1
+        }
+    }
+}
+
+/// The issue's soak test: for at most 60 s and 2000 requests, legitimate missions mixed with
+/// every abusive request of the table (and a burst of 40 syntheses), while a sampler checks the
+/// ceilings: resident memory at most 64 MiB above the idle server's; the temp folder at most the
+/// per-transcription cap times the speech-job limit; child processes at most that limit; the
+/// server's threads at most the idle server's (the session pool, the runtime, the timer) plus
+/// one blocking thread per speech job plus [`SOAK_THREAD_SLACK`]. Every legitimate mission
+/// must complete with a plan.
+#[test]
+#[ignore = "needs espeak-ng and pocketsphinx: scripts/test installs them"]
+fn soak_abuse_mixed_with_missions() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
+    use std::sync::Arc;
+    let _alone = EXCLUSIVE.write().unwrap_or_else(|e| e.into_inner());
+    for tool in ["espeak-ng", "pocketsphinx_continuous"] {
+        assert!(
+            have(tool),
+            "{tool} is not installed (scripts/test installs espeak-ng and pocketsphinx)"
+        );
+    }
+    let temp = own_temp("soak");
+    let addr = start(ServerConfig {
+        tts: Tts::EspeakNg,
+        temp_dir: temp.clone(),
+        ..pocketsphinx()
+    });
+    let (_, cfg) = get(&addr, "/api/config");
+    let jobs = cfg["limits"]["speech_jobs"].as_u64().expect("speech_jobs") as usize;
+    let per_upload = cfg["limits"]["speech_temp_bytes"]
+        .as_u64()
+        .expect("temp cap");
+    let requests = Arc::new(AtomicUsize::new(1));
+    // The idle server, warmed up by one mission.
+    assert_eq!(legit_mission(&addr, &requests), "done");
+    std::thread::sleep(Duration::from_millis(300));
+    let (idle_rss, idle_threads) = (rss(), threads());
+    let clients = Arc::new(AtomicUsize::new(0));
+    let stop = Arc::new(AtomicBool::new(false));
+    let sampler = {
+        let (stop, clients, temp) = (stop.clone(), clients.clone(), temp.clone());
+        std::thread::spawn(move || {
+            let mut p = Peaks::default();
+            while !stop.load(Relaxed) {
+                p.rss = p.rss.max(rss());
+                p.temp = p.temp.max(speech_temp_bytes(&temp));
+                p.children = p
+                    .children
+                    .max(children("espeak-ng") + children("pocketsphinx_continuous"));
+                // This sampler and the clients alive are the test's own threads.
+                let server = threads().saturating_sub(clients.load(Relaxed) + 1);
+                p.server_threads = p.server_threads.max(server);
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            p
+        })
+    };
+    let noise = Arc::new(noise_wav(10));
+    let t0 = Instant::now();
+    let spawn = |f: Box<dyn FnOnce() + Send>| {
+        let clients = clients.clone();
+        clients.fetch_add(1, Relaxed);
+        std::thread::spawn(move || {
+            f();
+            clients.fetch_sub(1, Relaxed);
+        })
+    };
+    // The burst of row 2: 40 syntheses of 2000 characters at once.
+    let burst: Vec<_> = (0..40)
+        .map(|_| {
+            let (addr, requests) = (addr.clone(), requests.clone());
+            spawn(Box::new(move || {
+                requests.fetch_add(abuse(1, &addr, &[]), Relaxed);
+            }))
+        })
+        .collect();
+    // Six clients: each round a legitimate mission, then the next abusive request.
+    let done = Arc::new(AtomicUsize::new(0));
+    let workers: Vec<_> = (0..6)
+        .map(|w| {
+            let (addr, requests, noise, done) =
+                (addr.clone(), requests.clone(), noise.clone(), done.clone());
+            spawn(Box::new(move || {
+                let mut k = w;
+                while t0.elapsed() < Duration::from_secs(40) && requests.load(Relaxed) < 1800 {
+                    assert_eq!(legit_mission(&addr, &requests), "done");
+                    done.fetch_add(1, Relaxed);
+                    requests.fetch_add(abuse(k, &addr, &noise), Relaxed);
+                    k += 1;
+                }
+            }))
+        })
+        .collect();
+    for h in burst.into_iter().chain(workers) {
+        h.join().expect("a client failed");
+    }
+    stop.store(true, Relaxed);
+    let p = sampler.join().expect("sampler");
+    let took = t0.elapsed();
+    let n = requests.load(Relaxed);
+    eprintln!(
+        "soak: {n} requests in {:.1} s, {} legitimate missions done; idle {} MiB and {idle_threads} threads; peaks: +{} MiB resident, {} temp bytes (cap {}), {} children (cap {jobs}), {} server threads",
+        took.as_secs_f64(),
+        done.load(Relaxed),
+        idle_rss >> 20,
+        p.rss.saturating_sub(idle_rss) >> 20,
+        p.temp,
+        per_upload * jobs as u64,
+        p.children,
+        p.server_threads,
+    );
+    assert!(
+        took < Duration::from_secs(60) && n <= 2000,
+        "{n} requests in {took:?}"
+    );
+    assert!(done.load(Relaxed) >= 6, "every client completed missions");
+    assert!(
+        p.rss <= idle_rss + (64 << 20),
+        "resident memory {} MiB over idle",
+        (p.rss - idle_rss) >> 20
+    );
+    assert!(p.temp <= per_upload * jobs as u64, "{} temp bytes", p.temp);
+    assert!(p.children <= jobs, "{} children at once", p.children);
+    assert!(
+        p.server_threads <= idle_threads + jobs + SOAK_THREAD_SLACK,
+        "{} server threads; idle {idle_threads}",
+        p.server_threads
+    );
+    gone_within(
+        "pocketsphinx_continuous",
+        Duration::from_secs(2),
+        "the soak",
+    );
+    let _ = std::fs::remove_dir_all(&temp);
+}
+
+/// Threads the server may add beyond its idle count and one per speech job during the soak:
+/// tokio's blocking pool briefly keeps a finished job's thread while a new one starts (1), and
+/// a sample may count a client thread that is starting or ending (1).
+const SOAK_THREAD_SLACK: usize = 2;
