@@ -13,9 +13,17 @@
 /coplan/planner:
   ros__parameters:
     policy: proposed
+    # mode 2: the intent belief and τ_intent (the names of `coplan sim` and POST /api/sims)
+    alpha: 0.3
+    beta: 1.0
+    gamma: 0.02
+    epsilon: 0.05
     evidence: raw
+    tau_intent: 0.5
+    # mode 1: λ1, λ2 and the exact limit (the names of `coplan plan` and POST /api/missions)
     query_cost: 10.0
     verify_cost: 1.0
+    exact_limit: 16
     arrive_radius: 0.25
     human_timeout: 0.5
     robot_timeout: 0.5

@@ -123,19 +123,19 @@ fn fingerprint(o: &coplan_dialogue::Outcome) -> String {
     format!("{:x}", coplan_dialogue::fnv1a64(&(legs + &talk.join("|"))))
 }
 
-/// Runs one scenario with one method.
+/// Runs one scenario with one method, at the default costs.
 pub fn run_one(s: &Scenario, method: Strategy, seed: u64) -> Run {
-    run_with(s, method, seed, Costs::default())
+    run_with(s, method, seed, &Config::default())
 }
 
-/// Runs one scenario with one method and the given costs (λ1, λ2 and the price on distance).
-pub fn run_with(s: &Scenario, method: Strategy, seed: u64, costs: Costs) -> Run {
+/// Runs one scenario with one method from the session settings `base` (its costs λ1, λ2, μ and
+/// exact limit; strategy and seed are this run's).
+pub fn run_with(s: &Scenario, method: Strategy, seed: u64, base: &Config) -> Run {
     let mut human = ScriptedHuman::new(s.truth.clone(), &s.scene);
     let config = Config {
         strategy: method,
         seed,
-        costs,
-        ..Config::default()
+        ..*base
     };
     let result = run_session(
         &s.scene,
@@ -236,11 +236,13 @@ pub fn random_scenarios(count: usize, seed: u64) -> Vec<Scenario> {
         .collect()
 }
 
-/// Runs every scenario × method × seed on `jobs` threads; `tick` after each run.
+/// Runs every scenario × method × seed from the settings `base` (see [`run_with`]) on `jobs`
+/// threads; `tick` after each run.
 pub fn run_all(
     scenarios: &[Scenario],
     methods: &[Strategy],
     seeds: &[u64],
+    base: &Config,
     jobs: usize,
     tick: impl Fn() + Sync,
 ) -> Vec<Run> {
@@ -253,7 +255,12 @@ pub fn run_all(
                 .flat_map(move |&m| seeds.iter().map(move |&s| (i, m, s)))
         })
         .collect();
-    par_map(&work, jobs, |&(i, m, s)| run_one(&scenarios[i], m, s), tick)
+    par_map(
+        &work,
+        jobs,
+        |&(i, m, s)| run_with(&scenarios[i], m, s, base),
+        tick,
+    )
 }
 
 /// One row of the summary table.
@@ -442,10 +449,11 @@ pub struct SweepRow {
 }
 
 /// The sweep: the proposed method on every scenario (seed 0) for the paper's policy and for
-/// each μ in `mus`, on `jobs` threads; `tick` after each run.
+/// each μ in `mus` (the other settings from `base`), on `jobs` threads; `tick` after each run.
 pub fn distance_sweep(
     scenarios: &[Scenario],
     mus: &[f64],
+    base: &Config,
     jobs: usize,
     tick: impl Fn() + Sync,
 ) -> Vec<SweepRow> {
@@ -460,11 +468,14 @@ pub fn distance_sweep(
         &work,
         jobs,
         |&(i, mu)| {
-            let costs = Costs {
-                distance: mu,
-                ..Costs::default()
+            let config = Config {
+                costs: Costs {
+                    distance: mu,
+                    ..base.costs
+                },
+                ..*base
             };
-            run_with(&scenarios[i], Strategy::Proposed, 0, costs)
+            run_with(&scenarios[i], Strategy::Proposed, 0, &config)
         },
         tick,
     );

@@ -17,7 +17,7 @@
 
 use std::path::Path;
 
-use coplan_core::intent::{Evidence, Policy, TaskKind};
+use coplan_core::intent::{IntentParams, Policy, TaskKind};
 use coplan_sim::layout::{random_suite, Starts};
 use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde::{Deserialize, Serialize};
@@ -124,8 +124,8 @@ pub fn load_layouts(dir: &Path) -> Result<Vec<Layout>, BenchError> {
 pub struct Options {
     /// Seeds per configuration.
     pub repeat: usize,
-    /// How the belief mixes its evidence.
-    pub evidence: Evidence,
+    /// The belief's parameters and τ_intent.
+    pub intent: IntentParams,
     /// The human models, each a separate group of configurations.
     pub human_models: Vec<HumanModel>,
     /// The policies, the baseline first (shares are relative to it).
@@ -140,7 +140,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             repeat: 1,
-            evidence: Evidence::Raw,
+            intent: IntentParams::default(),
             human_models: vec![HumanModel::OMNISCIENT],
             policies: vec![Policy::NonCooperative, Policy::Proposed, Policy::Lookahead],
             ceiling: true,
@@ -259,13 +259,11 @@ fn episode(
     layout: &Layout,
     c: &Config,
     policy: Policy,
-    evidence: Evidence,
+    intent: IntentParams,
     asking: Option<coplan_sim::Asking>,
 ) -> Result<Episode, BenchError> {
     let bad = |e: coplan_sim::SimError| BenchError::Input(format!("layout {}: {e}", layout.name));
     let ep = Episode::new(layout, c.pattern, c.op, policy, c.seed).map_err(bad)?;
-    let mut intent = ep.intent;
-    intent.evidence = evidence;
     let ep = ep
         .with_intent(intent)
         .map_err(bad)?
@@ -295,7 +293,7 @@ pub fn run_one(
         seed,
         model: HumanModel::OMNISCIENT,
     };
-    run_config("", layout, &c, policy, Evidence::Raw, None)
+    run_config("", layout, &c, policy, IntentParams::default(), None)
 }
 
 fn run_config(
@@ -303,10 +301,10 @@ fn run_config(
     layout: &Layout,
     c: &Config,
     policy: Policy,
-    evidence: Evidence,
+    intent: IntentParams,
     asking: Option<coplan_sim::Asking>,
 ) -> Result<Run, BenchError> {
-    let ep = episode(layout, c, policy, evidence, asking)?;
+    let ep = episode(layout, c, policy, intent, asking)?;
     let tasks = layout.core_tasks();
     let every = (SAMPLE_DT / coplan_sim::DT).round() as usize;
     let mut progress = Vec::new();
@@ -394,9 +392,9 @@ fn run_order(
     layout: &Layout,
     c: &Config,
     order: &[usize],
-    evidence: Evidence,
+    intent: IntentParams,
 ) -> Result<Option<f64>, BenchError> {
-    let ep = episode(layout, c, Policy::NonCooperative, evidence, None)?
+    let ep = episode(layout, c, Policy::NonCooperative, intent, None)?
         .with_robot_order(order.to_vec())
         .map_err(|e| BenchError::Input(format!("layout {}: {e}", layout.name)))?;
     let r = run_episode(&ep, None);
@@ -487,12 +485,12 @@ pub fn run_suite(
             let l = &layouts[c.layout];
             match job {
                 Job::Policy(p) => {
-                    run_config(suite, l, c, *p, opts.evidence, None).map(|r| Out::Run(Box::new(r)))
+                    run_config(suite, l, c, *p, opts.intent, None).map(|r| Out::Run(Box::new(r)))
                 }
-                Job::Asking(p) => run_config(suite, l, c, *p, opts.evidence, opts.asking)
+                Job::Asking(p) => run_config(suite, l, c, *p, opts.intent, opts.asking)
                     .map(|r| Out::Run(Box::new(r))),
                 Job::Order(k) => {
-                    run_order(l, c, &orders[c.layout][*k], opts.evidence).map(Out::Order)
+                    run_order(l, c, &orders[c.layout][*k], opts.intent).map(Out::Order)
                 }
             }
         },
@@ -1034,7 +1032,7 @@ mod tests {
             };
             let best = permutations(3)
                 .iter()
-                .filter_map(|o| run_order(l, &cfg, o, Evidence::Raw).expect("runs"))
+                .filter_map(|o| run_order(l, &cfg, o, IntentParams::default()).expect("runs"))
                 .fold(f64::INFINITY, f64::min);
             assert_eq!(t, best);
         }

@@ -7,7 +7,6 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use coplan_bench::mode2::Suite;
 use coplan_bench::{mode1, mode2, plot};
-use coplan_core::intent::Evidence;
 use coplan_sim::HumanModel;
 use serde_json::{json, Value};
 
@@ -69,6 +68,9 @@ pub struct Mode1Args {
         allow_negative_numbers = true
     )]
     distance_sweep: Vec<f64>,
+    /// λ1, λ2, μ and the exact limit of every run (the sweep's μ replaces μ).
+    #[command(flatten)]
+    costs: crate::params::CostArgs,
     #[command(flatten)]
     out: OutArgs,
 }
@@ -88,9 +90,9 @@ pub struct Mode2Args {
     /// task the robot is clearly closer to).
     #[arg(long, default_value = "omniscient", value_parser = model_name)]
     human_model: Vec<String>,
-    /// How the belief mixes its evidence: raw (the paper's formula) or normalised.
-    #[arg(long, default_value = "raw", value_parser = crate::names::<Evidence>(Evidence::NAMES))]
-    evidence: Evidence,
+    /// The belief's parameters and τ_intent, for every episode.
+    #[command(flatten)]
+    intent: crate::params::IntentArgs,
     /// Seeds per configuration (1 gives the paper's 24 runs per method with 4 layouts).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
@@ -236,18 +238,23 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
         + sweep_points * scenarios.len();
     let pb = Progress::new("bench mode1", "runs", total, a.out.quiet);
     let j = jobs(a.out.jobs);
-    let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, j, || pb.inc());
+    let base = coplan_dialogue::Config {
+        costs: a.costs.costs()?,
+        exact_limit: a.costs.exact_limit,
+        ..coplan_dialogue::Config::default()
+    };
+    let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, &base, j, || pb.inc());
     let random_runs = match a.random {
         Some(n) => {
             let rs = mode1::random_scenarios(n, a.seed);
-            mode1::run_all(&rs, &mode1::METHODS, &[0], j, || pb.inc())
+            mode1::run_all(&rs, &mode1::METHODS, &[0], &base, j, || pb.inc())
         }
         None => Vec::new(),
     };
     let sweep = if a.distance_sweep.is_empty() {
         Vec::new()
     } else {
-        mode1::distance_sweep(&scenarios, &a.distance_sweep, j, || pb.inc())
+        mode1::distance_sweep(&scenarios, &a.distance_sweep, &base, j, || pb.inc())
     };
     pb.finish();
     let rows = mode1::summarise(&runs, &methods);
@@ -378,7 +385,7 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
         .collect();
     let opts = mode2::Options {
         repeat: a.repeat.max(1),
-        evidence: a.evidence,
+        intent: a.intent.params()?,
         human_models: models.clone(),
         ceiling: !a.no_ceiling,
         asking: a.ask.params()?.map(|rule| coplan_sim::Asking {
@@ -460,7 +467,7 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
                 suite.name(),
                 layouts.len(),
                 opts.repeat,
-                opts.evidence.name(),
+                opts.intent.evidence.name(),
                 mode2::table1(&rs, &cs, &policies),
                 mode2::table2(&rs, "proposed")
             ));
@@ -526,7 +533,7 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
             dir,
             "mode2",
             json!({
-                "evidence": opts.evidence.name(),
+                "evidence": opts.intent.evidence.name(),
                 "groups": summaries,
                 "runs": "mode2-runs.csv",
                 "ceilings": "mode2-ceilings.csv",

@@ -12,6 +12,7 @@ mod bench;
 mod exit;
 mod json;
 mod mode2;
+mod params;
 mod perception;
 mod plan;
 mod progress;
@@ -28,12 +29,11 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use coplan_core::policy::{
-    DEFAULT_EXACT_LIMIT, DEFAULT_MAX_SEARCH_STEPS, DEFAULT_MAX_TABLE_ENTRIES,
-    DEFAULT_MAX_TREE_NODES,
+    DEFAULT_MAX_SEARCH_STEPS, DEFAULT_MAX_TABLE_ENTRIES, DEFAULT_MAX_TREE_NODES,
 };
 use coplan_core::{
-    execute, plan_leg, Costs, Endpoint, Method, Mission, PlanLimits, Problem, Scene,
-    ScriptedSource, Solver,
+    execute, plan_leg, Endpoint, Method, Mission, PlanLimits, Problem, Scene, ScriptedSource,
+    Solver,
 };
 use serde_json::{json, Value};
 
@@ -126,20 +126,11 @@ impl PlanningArgs {
     }
 }
 
+/// The cost parameters and the exact solver's budgets (`policy` and `navigate`).
 #[derive(Args, Debug)]
 struct PolicyCostArgs {
-    /// λ1: the cost of one question (one batch of objects).
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
-    query_cost: f64,
-    /// λ2: the cost of verifying one object within a question.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    verify_cost: f64,
-    /// Largest number of relevant objects the exact dynamic program takes on; above it the
-    /// bounded policy is used (exact on each leg's cheapest candidates, as many as fit this
-    /// limit) and the output says so ("exact": false, "fallback") and certifies it
-    /// ("lower_bound": a sound bound on the optimum, "gap_percent"). 0: the greedy policy.
-    #[arg(long, default_value_t = DEFAULT_EXACT_LIMIT)]
-    exact_limit: usize,
+    #[command(flatten)]
+    costs: params::CostArgs,
     /// Memory budget of the exact solver, in words of 8 bytes (its memo of states and
     /// expectations); past it the bounded policy (or, if it does not fit either, the greedy
     /// one) is used and the output says so.
@@ -150,26 +141,13 @@ struct PolicyCostArgs {
     /// memory budget, and the output says so.
     #[arg(long, default_value_t = DEFAULT_MAX_SEARCH_STEPS)]
     max_search_steps: u64,
-    /// μ: price flying, per metre of the chosen candidate's path cost, in the units of λ1 and
-    /// λ2 (value of information): the robot stops asking and flies the cheapest candidate
-    /// already known to be safe once a question is not worth its cost, and "expected_cost" is
-    /// then questions + μ × path. Without the flag: the paper's policy (ask until the outcome
-    /// is certain). Note that 0 is not the paper's policy: flying is then free, so the robot
-    /// never asks once a known-safe candidate exists.
-    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
-    distance_cost: Option<f64>,
 }
 
 impl PolicyCostArgs {
     fn solver<'p>(&self, problem: &'p Problem) -> Result<Solver<'p>> {
-        let costs = Costs {
-            query: self.query_cost,
-            verify: self.verify_cost,
-            distance: self.distance_cost,
-        };
-        Ok(Solver::new(problem, costs)
+        Ok(Solver::new(problem, self.costs.costs()?)
             .map_err(BadInput::wrap)?
-            .exact_limit(self.exact_limit)
+            .exact_limit(self.costs.exact_limit)
             .max_table_entries(self.max_table_entries)
             .max_search_steps(self.max_search_steps))
     }

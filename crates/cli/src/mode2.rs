@@ -6,53 +6,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 use coplan_core::escalate::EscalationParams;
-use coplan_core::intent::{Evidence, IntentBelief, IntentParams, Policy};
+use coplan_core::intent::{IntentBelief, Policy};
 use coplan_core::wire::IntentReport;
 use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde_json::json;
 
 use crate::exit::BadInput;
+use crate::params::IntentArgs;
 use crate::read_input;
-
-/// The intent-belief parameters as flags.
-#[derive(Args, Debug, Clone)]
-pub struct IntentArgs {
-    /// α: distance sensitivity of the evidence exp(−α·d + β·c), 1/m.
-    #[arg(long, default_value_t = 0.3)]
-    alpha: f64,
-    /// β: weight of the heading-alignment cue.
-    #[arg(long, default_value_t = 1.0)]
-    beta: f64,
-    /// γ: smoothing rate per update, in (0, 1] (0.02 at 100 Hz is a 0.5 s time constant).
-    #[arg(long, default_value_t = 0.02)]
-    gamma: f64,
-    /// ε: speed (m/s) below which the heading cue is neutral.
-    #[arg(long, default_value_t = 0.05)]
-    epsilon: f64,
-    /// How the evidence enters the belief: raw (the paper's p_t ∝ (1−γ)p_{t−1} + γ·exp(−αd+βc),
-    /// mixed then normalised) or normalised (the evidence normalised over the remaining tasks
-    /// before mixing). See docs/intent.md.
-    #[arg(long, default_value = "raw", value_parser = crate::names::<Evidence>(Evidence::NAMES))]
-    evidence: Evidence,
-}
-
-impl IntentArgs {
-    fn params(&self) -> Result<IntentParams> {
-        let p = IntentParams {
-            alpha: self.alpha,
-            beta: self.beta,
-            gamma: self.gamma,
-            epsilon: self.epsilon,
-            evidence: self.evidence,
-        };
-        p.validate().map_err(|name| {
-            BadInput::msg(format!(
-                "--{name}: out of range (α > 0, β ≥ 0, 0 < γ ≤ 1, ε ≥ 0, all finite)"
-            ))
-        })?;
-        Ok(p)
-    }
-}
 
 /// `coplan intent` arguments.
 #[derive(Args, Debug)]

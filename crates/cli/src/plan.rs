@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use coplan_core::{Costs, PlanLimits, Scene};
+use coplan_core::{PlanLimits, Scene};
 use coplan_dialogue::{
     evaluate, run_session, scene_digest, Config, DialogueError, Event, Human, HumanError,
     ImmediateHuman, KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question,
@@ -16,6 +16,7 @@ use coplan_dialogue::{
 use serde_json::json;
 
 use crate::exit::{BadInput, NoSafePath, NotUnderstood};
+use crate::params::CostArgs;
 use crate::{load_scene, read_input};
 
 /// `coplan plan` arguments.
@@ -66,18 +67,8 @@ pub struct SessionArgs {
     /// Grounding threshold τ: objects with a prior at least this are target candidates.
     #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
     pub tau: f64,
-    /// λ1: the cost of one question.
-    #[arg(long, default_value_t = 10.0)]
-    pub query_cost: f64,
-    /// λ2: the cost of verifying one object.
-    #[arg(long, default_value_t = 1.0)]
-    pub verify_cost: f64,
-    /// μ: price flying, per metre of path cost, in the units of λ1 and λ2 (value of
-    /// information): stop asking and fly the cheapest known-safe candidate once a question is
-    /// not worth it. Without the flag: the paper's policy. 0 is not the paper's policy (flying is
-    /// then free: the robot never asks once a known-safe candidate exists).
-    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
-    pub distance_cost: Option<f64>,
+    #[command(flatten)]
+    pub costs: CostArgs,
     /// Seed of the random-choice tool ("any will do").
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -92,16 +83,11 @@ impl SessionArgs {
                 self.tau
             )));
         }
-        let costs = Costs {
-            query: self.query_cost,
-            verify: self.verify_cost,
-            distance: self.distance_cost,
-        };
-        costs.validate().map_err(BadInput::wrap)?;
         Ok(Config {
             strategy: self.strategy,
             tau: self.tau,
-            costs,
+            costs: self.costs.costs()?,
+            exact_limit: self.costs.exact_limit,
             seed: self.seed,
             limits: PlanLimits::default(),
             ..Config::default()

@@ -142,9 +142,9 @@ pub struct PlannerArgs {
     /// lookahead (least expected time to finish everything; docs/intent.md).
     #[arg(long, default_value = "proposed", value_parser = crate::names::<Policy>(Policy::NAMES))]
     policy: Policy,
-    /// How the mode-2 belief mixes its evidence: raw (the paper's formula) or normalised.
-    #[arg(long, default_value = "raw", value_parser = crate::names::<coplan_core::intent::Evidence>(coplan_core::intent::Evidence::NAMES))]
-    evidence: coplan_core::intent::Evidence,
+    /// The mode-2 belief's parameters and τ_intent.
+    #[command(flatten)]
+    intent: crate::params::IntentArgs,
     #[command(flatten)]
     session: SessionArgs,
     /// How long a question waits for an answer before the session gives up, seconds.
@@ -299,7 +299,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         scene,
         layout,
         policy: a.policy,
-        evidence: a.evidence,
+        intent: a.intent.params()?,
         session: a.session.config()?,
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,

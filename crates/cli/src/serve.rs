@@ -10,6 +10,7 @@ use coplan_server::{default_scene, ServerConfig, Stt, Tts};
 
 use crate::exit::BadInput;
 use crate::load_scene;
+use crate::params::{CostArgs, IntentArgs};
 
 /// `coplan serve` arguments.
 #[derive(Args, Debug)]
@@ -55,19 +56,19 @@ pub struct ServeCmd {
     /// Missions planning or waiting for answers at once (more get HTTP 429).
     #[arg(long, default_value_t = 500)]
     max_live_missions: usize,
-    /// μ for missions that do not give `distance_cost`: price flying per metre of path cost, in
-    /// the units of λ1 and λ2 (value of information: stop asking once a question is not worth
-    /// it and fly the cheapest known-safe path). Without it: the paper's policy. 0 is not the
-    /// paper's policy (flying is then free: never ask once a known-safe path exists).
-    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
-    distance_cost: Option<f64>,
+    /// λ1, λ2, μ and the exact limit for missions whose request does not give them (the
+    /// same names in the request's JSON: `query_cost`, `verify_cost`, `distance_cost`,
+    /// `exact_limit`).
+    #[command(flatten)]
+    costs: CostArgs,
     /// How long a finished mission stays readable, seconds.
     #[arg(long, default_value_t = 600.0)]
     retention: f64,
-    /// How cooperation episodes' intent beliefs mix their evidence when a request does not
-    /// say: raw (the paper's formula) or normalised (docs/intent.md).
-    #[arg(long, default_value = "raw", value_parser = crate::names::<coplan_core::intent::Evidence>(coplan_core::intent::Evidence::NAMES))]
-    evidence: coplan_core::intent::Evidence,
+    /// The intent parameters of cooperation episodes whose request does not give them (the
+    /// same names in the request's JSON: `alpha`, `beta`, `gamma`, `epsilon`, `evidence`,
+    /// `tau_intent`).
+    #[command(flatten)]
+    intent: IntentArgs,
 }
 
 fn token() -> Result<String> {
@@ -154,22 +155,16 @@ pub fn serve(a: &ServeCmd) -> Result<()> {
             )));
         }
     }
-    if let Some(mu) = a.distance_cost {
-        if !mu.is_finite() || mu < 0.0 {
-            return Err(BadInput::msg(format!(
-                "--distance-cost must be a finite non-negative number, got {mu}"
-            )));
-        }
-    }
     let config = ServerConfig {
-        distance_cost: a.distance_cost,
+        costs: a.costs.costs()?,
+        exact_limit: a.costs.exact_limit,
+        intent: a.intent.params()?,
         tts,
         stt,
         allowed_hosts: a.allowed_host.clone(),
         answer_timeout: Some(std::time::Duration::from_secs_f64(a.answer_timeout)),
         max_live_missions: a.max_live_missions,
         retention: std::time::Duration::from_secs_f64(a.retention),
-        evidence: a.evidence,
         ..ServerConfig::new(scene, token.clone())
     };
     if let Some(p) = &a.token_file {

@@ -176,6 +176,19 @@ pub enum PolicyError {
     },
 }
 
+/// A parameter outside its domain, named as every front end names it (the flag `--gamma`, the
+/// JSON field and ROS parameter `gamma`).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("`{name}` must be {expected}, got {value}")]
+pub struct ParamError {
+    /// The parameter's name (`alpha`, `tau_intent`, …).
+    pub name: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// Its domain, in words ("a finite number > 0").
+    pub expected: &'static str,
+}
+
 /// A failure while executing a policy against an answer source whose errors are `E`.
 #[derive(Debug, Error)]
 pub enum ExecError<E> {

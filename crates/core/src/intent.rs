@@ -24,26 +24,10 @@
 //!   (≥ 0.3 m/s) always does. The direction to a task uses max(‖x_i − x_t‖, 1 mm) as the paper
 //!   uses max(·, ε), so a human standing on a task gets a neutral cue for it.
 
+use crate::error::ParamError;
 use crate::scene::Point;
+pub use crate::task::{Task, TaskKind};
 use serde::{Deserialize, Serialize};
-
-/// Whether one agent can finish a task alone.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TaskKind {
-    /// Completable by either agent alone.
-    Independent,
-    /// Needs both agents at the task at once.
-    Cooperative,
-}
-
-/// A task: where it is and what kind.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Task {
-    /// Location, metres.
-    pub pos: Point,
-    /// Independent or cooperative.
-    pub kind: TaskKind,
-}
 
 /// How the evidence enters the belief.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -86,7 +70,9 @@ impl std::str::FromStr for Evidence {
     }
 }
 
-/// Parameters of the intent belief.
+/// The mode-2 parameters a user sets, as every front end names them (`coplan sim` and
+/// `coplan intent` flags, `POST /api/sims` fields, the ROS planner's parameters, `coplan bench
+/// mode2`): the belief's α, β, γ, ε and evidence mode, and the coordinator's τ_intent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntentParams {
     /// α > 0: distance sensitivity (1/m), default 0.3 (the paper's value).
@@ -99,6 +85,21 @@ pub struct IntentParams {
     pub epsilon: f64,
     /// How the evidence is mixed in, default [`Evidence::Raw`] (the paper's formula).
     pub evidence: Evidence,
+    /// τ_intent ∈ [0, 1]: the coordinator's confidence needed to switch targets, default 0.5
+    /// (the paper's value; it becomes [`CoordParams::tau`]). The belief itself does not use it.
+    pub tau_intent: f64,
+}
+
+impl IntentParams {
+    /// Every parameter's name, in the order of the fields.
+    pub const NAMES: [&'static str; 6] = [
+        "alpha",
+        "beta",
+        "gamma",
+        "epsilon",
+        "evidence",
+        "tau_intent",
+    ];
 }
 
 impl Default for IntentParams {
@@ -109,28 +110,56 @@ impl Default for IntentParams {
             gamma: 0.02,
             epsilon: 0.05,
             evidence: Evidence::Raw,
+            tau_intent: CoordParams::default().tau,
         }
     }
 }
 
 impl IntentParams {
-    /// Checks the domains: α > 0, β ≥ 0, 0 < γ ≤ 1, ε ≥ 0, all finite. Returns the name of the
-    /// first parameter out of range.
-    pub fn validate(&self) -> Result<(), &'static str> {
-        let ok = |v: f64| v.is_finite();
-        if !ok(self.alpha) || self.alpha <= 0.0 {
-            return Err("alpha");
+    /// Checks the domains: α > 0, β ≥ 0, 0 < γ ≤ 1, ε ≥ 0, 0 ≤ τ_intent ≤ 1, all finite; the
+    /// error names the first parameter out of range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let fin = |v: f64| v.is_finite();
+        let checks = [
+            (
+                "alpha",
+                self.alpha,
+                fin(self.alpha) && self.alpha > 0.0,
+                "a finite number > 0",
+            ),
+            (
+                "beta",
+                self.beta,
+                fin(self.beta) && self.beta >= 0.0,
+                "a finite number ≥ 0",
+            ),
+            (
+                "gamma",
+                self.gamma,
+                fin(self.gamma) && self.gamma > 0.0 && self.gamma <= 1.0,
+                "a number in (0, 1]",
+            ),
+            (
+                "epsilon",
+                self.epsilon,
+                fin(self.epsilon) && self.epsilon >= 0.0,
+                "a finite number ≥ 0",
+            ),
+            (
+                "tau_intent",
+                self.tau_intent,
+                (0.0..=1.0).contains(&self.tau_intent),
+                "a number in [0, 1]",
+            ),
+        ];
+        match checks.into_iter().find(|c| !c.2) {
+            Some((name, value, _, expected)) => Err(ParamError {
+                name,
+                value,
+                expected,
+            }),
+            None => Ok(()),
         }
-        if !ok(self.beta) || self.beta < 0.0 {
-            return Err("beta");
-        }
-        if !ok(self.gamma) || self.gamma <= 0.0 || self.gamma > 1.0 {
-            return Err("gamma");
-        }
-        if !ok(self.epsilon) || self.epsilon < 0.0 {
-            return Err("epsilon");
-        }
-        Ok(())
     }
 }
 
@@ -226,6 +255,7 @@ impl IntentBelief {
             gamma,
             epsilon,
             evidence,
+            tau_intent: _,
         } = self.params;
         // (1) Mask and renormalise the previous belief.
         let mut mass = 0.0;

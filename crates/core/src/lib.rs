@@ -41,9 +41,10 @@ pub mod policy;
 pub mod random;
 pub mod scene;
 pub mod search;
+pub mod task;
 pub mod wire;
 
-pub use error::{ExecError, PlanError, PolicyError, SceneError};
+pub use error::{ExecError, ParamError, PlanError, PolicyError, SceneError};
 pub use grid::Grid;
 pub use hyp::Hyp;
 pub use mission::{plan_leg, Endpoint, Leg, Mission, PlanLimits};

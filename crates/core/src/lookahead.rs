@@ -20,8 +20,8 @@
 //!
 //! The search uses only fixed-size stack state: it allocates nothing.
 
-use crate::intent::{Task, TaskKind};
 use crate::scene::Point;
+use crate::task::{Task, TaskKind};
 
 /// Travel distances the coordinator plans with: straight lines by default, path lengths around
 /// obstacles from the simulator's planner.

@@ -86,7 +86,13 @@ impl Default for Costs {
 }
 
 impl Costs {
-    /// Checks both are finite and non-negative.
+    /// The names every front end gives the mode-1 cost parameters (flags in kebab case, JSON
+    /// fields and ROS parameters as written): λ1, λ2, μ, and the solver's exact limit
+    /// ([`Solver::exact_limit`], default [`DEFAULT_EXACT_LIMIT`]), which travels with them.
+    pub const NAMES: [&'static str; 4] =
+        ["query_cost", "verify_cost", "distance_cost", "exact_limit"];
+
+    /// Checks λ1, λ2 and μ are finite and non-negative; the error names the first that is not.
     pub fn validate(&self) -> Result<(), PolicyError> {
         for (name, value) in [
             ("query_cost", self.query),

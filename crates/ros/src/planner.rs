@@ -16,8 +16,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coplan_core::intent::{
-    CoordParams, Coordinator, Evidence, IntentBelief, IntentParams, LookaheadParams, Policy,
-    Reason, Task,
+    CoordParams, Coordinator, IntentBelief, IntentParams, LookaheadParams, Policy, Reason, Task,
 };
 use coplan_core::scene::{distance, Point};
 use coplan_core::wire::{completed_ids, IntentReport};
@@ -86,8 +85,8 @@ pub struct PlannerOptions {
     pub layout: Option<Layout>,
     /// The mode-2 policy.
     pub policy: Policy,
-    /// How the mode-2 belief mixes its evidence (the paper's raw formula by default).
-    pub evidence: Evidence,
+    /// The mode-2 belief's parameters and τ_intent (the core's defaults: the paper's).
+    pub intent: IntentParams,
     /// Session settings (strategy, τ, λ1/λ2, limits).
     pub session: Config,
     /// The language model.
@@ -270,10 +269,11 @@ impl PlannerCore {
                 ),
             });
         }
-        let intent = IntentParams {
-            evidence: options.evidence,
-            ..IntentParams::default()
-        };
+        let intent = options.intent;
+        intent.validate().map_err(|e| RosError::Config {
+            field: e.name.into(),
+            reason: e.to_string(),
+        })?;
         let mode2 = match options.layout {
             None => None,
             Some(layout) => {
@@ -295,6 +295,7 @@ impl PlannerCore {
                 &tasks,
                 options.policy,
                 CoordParams {
+                    tau: intent.tau_intent,
                     r_commit: layout.r_commit,
                     wait_timeout: layout.wait_timeout,
                     arrive_radius: layout.completion_radius,

@@ -80,11 +80,13 @@ pub struct ServerConfig {
     pub request_timeout: Duration,
     /// Time to receive a request's headers.
     pub header_timeout: Duration,
-    /// How episodes' intent beliefs mix their evidence unless a request says otherwise.
-    pub evidence: coplan_core::intent::Evidence,
-    /// μ, the price of flying per metre of path cost, for missions whose request does not give
-    /// `distance_cost` (`None`: the paper's policy; see [`coplan_core::Costs::distance`]).
-    pub distance_cost: Option<f64>,
+    /// Episodes' intent parameters unless a request gives them (`alpha`, …, `tau_intent`).
+    pub intent: coplan_core::intent::IntentParams,
+    /// Missions' λ1, λ2 and μ unless a request gives them (`query_cost`, `verify_cost`,
+    /// `distance_cost`; μ `None` is the paper's policy, see [`coplan_core::Costs::distance`]).
+    pub costs: coplan_core::Costs,
+    /// Missions' exact limit unless a request gives `exact_limit`.
+    pub exact_limit: usize,
 }
 
 impl ServerConfig {
@@ -92,8 +94,8 @@ impl ServerConfig {
     /// layouts, speech in the browser, answers waited for 30 minutes, 2 session threads, no
     /// extra allowed hosts, 500 live missions, 16 live episodes, finished ones kept 10 minutes
     /// and at most 1000 of them, scenes of at most 2000 objects, 8 s per request and 5 s for
-    /// its headers, the paper's raw-evidence belief, the paper's query policy (no price on
-    /// distance).
+    /// its headers, the core's default intent parameters and costs (the paper's belief and
+    /// query policy, no price on distance).
     pub fn new(scene: Scene, token: impl Into<String>) -> ServerConfig {
         ServerConfig {
             scene,
@@ -111,8 +113,9 @@ impl ServerConfig {
             max_scene_objects: 2000,
             request_timeout: Duration::from_secs(8),
             header_timeout: Duration::from_secs(5),
-            evidence: coplan_core::intent::Evidence::Raw,
-            distance_cost: None,
+            intent: coplan_core::intent::IntentParams::default(),
+            costs: coplan_core::Costs::default(),
+            exact_limit: coplan_core::policy::DEFAULT_EXACT_LIMIT,
         }
     }
 }
@@ -124,7 +127,7 @@ pub struct AppState {
     allowed_hosts: Vec<String>,
     pool: pool::SessionPool,
     scene: Mutex<Scene>,
-    missions: Mutex<BTreeMap<u64, Arc<missions::Mission>>>,
+    missions: Mutex<BTreeMap<u64, Arc<missions::MissionRun>>>,
     sims: Mutex<BTreeMap<u64, Arc<sims::Sim>>>,
     tickets: guard::Tickets,
     next: AtomicU64,

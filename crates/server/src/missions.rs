@@ -10,6 +10,7 @@ use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Json;
+use coplan_core::Costs;
 use coplan_dialogue::{
     channel, session, AnswerRejected, Answerer, Claim, Config, DialogueError, Event, HumanError,
     KnowledgeBase, Offline, Recorder, Reply, Strategy, Topic,
@@ -24,8 +25,8 @@ use crate::AppState;
 
 type St = State<Arc<AppState>>;
 
-/// One mission.
-pub struct Mission {
+/// One mission run by the server: its state, its stream and the channel its answers come on.
+pub struct MissionRun {
     state: Mutex<MissionState>,
     events: broadcast::Sender<String>,
     answers: Answerer,
@@ -33,7 +34,7 @@ pub struct Mission {
     ended: Mutex<Option<Instant>>,
 }
 
-impl Mission {
+impl MissionRun {
     /// When it stopped needing anything (planned, failed, expired, flown), if it has.
     pub fn ended(&self) -> Option<Instant> {
         *self.ended.lock().expect("mission lock")
@@ -51,12 +52,12 @@ impl Mission {
     }
 }
 
-fn publish(m: &Mission, event: &StreamEvent) {
+fn publish(m: &MissionRun, event: &StreamEvent) {
     let _ = m.events.send(event.text());
 }
 
 /// Forwards the session's events to the page and keeps the transcript.
-struct Forward(Arc<Mission>);
+struct Forward(Arc<MissionRun>);
 
 impl Recorder for Forward {
     fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
@@ -87,10 +88,32 @@ struct MissionReq {
     /// The instruction came from speech recognition (a "through X" in it is read back).
     #[serde(default)]
     spoken: bool,
+    /// λ1, the cost of one question; absent: the server's (`coplan serve --query-cost`).
+    #[serde(default)]
+    query_cost: Option<f64>,
+    /// λ2, the cost of verifying one object; absent: the server's.
+    #[serde(default)]
+    verify_cost: Option<f64>,
     /// μ, the price of flying per metre of path cost (value of information); absent: the
     /// server's default (`coplan serve --distance-cost`).
     #[serde(default)]
     distance_cost: Option<f64>,
+    /// The exact solver's limit on relevant objects; absent: the server's.
+    #[serde(default)]
+    exact_limit: Option<usize>,
+}
+
+impl MissionReq {
+    /// The request's costs over the server's, checked by the core.
+    fn costs(&self, base: Costs) -> Result<Costs, ApiError> {
+        let costs = Costs {
+            query: self.query_cost.unwrap_or(base.query),
+            verify: self.verify_cost.unwrap_or(base.verify),
+            distance: self.distance_cost.or(base.distance),
+        };
+        costs.validate().map_err(|e| bad(e.to_string()))?;
+        Ok(costs)
+    }
 }
 
 /// `POST /api/missions`: starts the dialogue.
@@ -111,14 +134,8 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             .parse::<Strategy>()
             .map_err(|e| bad(format!("`strategy`: {e}")))?,
     };
-    let distance = req.distance_cost.or(s.config.distance_cost);
-    if let Some(mu) = distance {
-        if !mu.is_finite() || mu < 0.0 {
-            return Err(bad(format!(
-                "`distance_cost` must be a finite non-negative number, got {mu}"
-            )));
-        }
-    }
+    let costs = req.costs(s.config.costs)?;
+    let exact_limit = req.exact_limit.unwrap_or(s.config.exact_limit);
     s.sweep();
     let live = s
         .missions
@@ -138,7 +155,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     let id = s.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let (human, answers) = channel(s.config.answer_timeout);
     let (events, _) = broadcast::channel(256);
-    let mission = Arc::new(Mission {
+    let mission = Arc::new(MissionRun {
         state: Mutex::new(MissionState {
             id,
             kind: Kind::Mission,
@@ -182,10 +199,8 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             let config = Config {
                 strategy,
                 spoken_instruction,
-                costs: coplan_core::Costs {
-                    distance,
-                    ..coplan_core::Costs::default()
-                },
+                costs,
+                exact_limit,
                 ..Config::default()
             };
             let mut model = Offline::new();
@@ -231,7 +246,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     Ok(Json(json!({"id": id})))
 }
 
-fn mission(s: &AppState, id: u64) -> Result<Arc<Mission>, ApiError> {
+fn mission(s: &AppState, id: u64) -> Result<Arc<MissionRun>, ApiError> {
     s.missions
         .lock()
         .expect("missions lock")
@@ -372,7 +387,7 @@ pub async fn ws(
     Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
 }
 
-impl Mission {
+impl MissionRun {
     /// The objects the open question is about, and whether it takes a yes or no (not a
     /// "which one?"), if a question is open.
     pub(crate) fn open_question_objects(&self) -> Option<(Vec<String>, bool)> {

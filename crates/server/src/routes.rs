@@ -24,7 +24,7 @@ pub async fn get_config(State(s): St) -> Json<Value> {
         "backend": "offline",
         "tts": s.config.tts.name(),
         "stt": s.config.stt.name(),
-        "tau": coplan_core::intent::CoordParams::default().tau,
+        "tau": s.config.intent.tau_intent,
         "limits": {"json_body": MAX_JSON_BODY, "audio_body": MAX_AUDIO_BODY,
                    "scene_body": MAX_SCENE_BODY, "scene_objects": s.config.max_scene_objects},
     }))

@@ -137,9 +137,20 @@ struct SimReq {
     policy: String,
     #[serde(default)]
     seed: u64,
-    /// `raw` (the paper's formula) or `normalised`; the server's `--evidence` by default.
+    /// The intent parameters; each absent one is the server's (`coplan serve --alpha`, …).
+    #[serde(default)]
+    alpha: Option<f64>,
+    #[serde(default)]
+    beta: Option<f64>,
+    #[serde(default)]
+    gamma: Option<f64>,
+    #[serde(default)]
+    epsilon: Option<f64>,
+    /// `raw` (the paper's formula) or `normalised`.
     #[serde(default)]
     evidence: Option<String>,
+    #[serde(default)]
+    tau_intent: Option<f64>,
     /// Beyond the paper: let the robot ask about the human's target (`{}` for the defaults).
     #[serde(default)]
     ask: Option<AskReq>,
@@ -147,6 +158,26 @@ struct SimReq {
 
 fn one() -> u8 {
     1
+}
+
+impl SimReq {
+    /// The request's intent parameters over the server's (checked by the episode, in the core).
+    fn intent(&self, base: IntentParams) -> Result<IntentParams, ApiError> {
+        let evidence = match &self.evidence {
+            None => base.evidence,
+            Some(e) => e
+                .parse::<Evidence>()
+                .map_err(|e| bad(format!("`evidence`: {e}")))?,
+        };
+        Ok(IntentParams {
+            alpha: self.alpha.unwrap_or(base.alpha),
+            beta: self.beta.unwrap_or(base.beta),
+            gamma: self.gamma.unwrap_or(base.gamma),
+            epsilon: self.epsilon.unwrap_or(base.epsilon),
+            evidence,
+            tau_intent: self.tau_intent.unwrap_or(base.tau_intent),
+        })
+    }
 }
 
 /// `POST /api/sims`: starts an episode at real speed.
@@ -172,20 +203,9 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
         .policy
         .parse::<Policy>()
         .map_err(|e| bad(format!("`policy`: {e}")))?;
-    let evidence = match &req.evidence {
-        None => s.config.evidence,
-        Some(e) => e
-            .parse::<Evidence>()
-            .map_err(|e| bad(format!("`evidence`: {e}")))?,
-    };
+    let intent = req.intent(s.config.intent)?;
     let ep = Episode::new(&layout, pattern, req.operator, policy, req.seed)
-        .and_then(|ep| {
-            let intent = IntentParams {
-                evidence,
-                ..ep.intent
-            };
-            ep.with_intent(intent)
-        })
+        .and_then(|ep| ep.with_intent(intent))
         .map_err(|e| bad(e.to_string()))?;
     let ep =
         match &req.ask {

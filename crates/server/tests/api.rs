@@ -884,3 +884,58 @@ fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
     assert_eq!(code, 200, "{r}");
     assert_eq!(r["task"], "blue-box", "{r}");
 }
+
+/// The parameters reach missions and episodes by the core's names (the names of the CLI's
+/// flags and the ROS parameters): a bad value of each is refused naming it, a misspelt name is
+/// refused, and every name at its default starts a mission or an episode.
+#[test]
+fn missions_and_episodes_take_every_parameter_by_its_core_name() {
+    let base = start(Stt::Browser);
+    let instruction = "Get the medicine from the box and deliver it to the person";
+    let refused = |path: &str, body: Value, name: &str| {
+        let (code, r) = post(&base, path, body, Some(TOKEN));
+        assert!(code == 400 || code == 422, "{name}: {code} {r}");
+        assert!(
+            r["error"].as_str().unwrap_or("").contains(name),
+            "{name}: {r}"
+        );
+    };
+    for name in coplan_core::Costs::NAMES {
+        let mut body = json!({"instruction": instruction});
+        body[name] = json!(-1);
+        refused("/api/missions", body, name);
+    }
+    let sim = json!({"layout": "line", "human": "manual", "policy": "proposed"});
+    for name in coplan_core::intent::IntentParams::NAMES {
+        let mut body = sim.clone();
+        body[name] = if name == "evidence" {
+            json!("loud")
+        } else {
+            json!(-1)
+        };
+        refused("/api/sims", body, name);
+    }
+    let mut misspelt = sim.clone();
+    misspelt["alpah"] = json!(0.3);
+    refused("/api/sims", misspelt, "alpah");
+
+    let d = coplan_core::Costs::default();
+    let mission = json!({"instruction": instruction, "query_cost": d.query,
+        "verify_cost": d.verify, "distance_cost": 1.0,
+        "exact_limit": coplan_core::policy::DEFAULT_EXACT_LIMIT});
+    start_mission(&base, mission);
+    let p = coplan_core::intent::IntentParams::default();
+    let mut episode = sim;
+    for (name, v) in [
+        ("alpha", p.alpha),
+        ("beta", p.beta),
+        ("gamma", p.gamma),
+        ("epsilon", p.epsilon),
+        ("tau_intent", p.tau_intent),
+    ] {
+        episode[name] = json!(v);
+    }
+    episode["evidence"] = json!(p.evidence.name());
+    let (code, r) = post(&base, "/api/sims", episode, Some(TOKEN));
+    assert_eq!(code, 200, "{r}");
+}

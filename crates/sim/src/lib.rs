@@ -93,8 +93,8 @@ pub enum SimError {
     #[error("planning grid: {0}")]
     Grid(#[from] coplan_core::PlanError),
     /// Intent parameters out of range.
-    #[error("intent parameter `{0}` is out of range")]
-    Intent(&'static str),
+    #[error("intent parameter {0}")]
+    Intent(#[from] coplan_core::ParamError),
 }
 
 /// Everything that defines one episode.
@@ -227,7 +227,7 @@ impl Episode {
 
     /// Replaces the intent parameters (validated).
     pub fn with_intent(mut self, intent: IntentParams) -> Result<Episode, SimError> {
-        intent.validate().map_err(SimError::Intent)?;
+        intent.validate()?;
         self.intent = intent;
         Ok(self)
     }
@@ -429,6 +429,7 @@ impl<'e> World<'e> {
         let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
         let max_steps = (layout.time_limit / DT).ceil() as usize;
         let params = CoordParams {
+            tau: ep.intent.tau_intent,
             r_commit: layout.r_commit,
             wait_timeout: layout.wait_timeout,
             arrive_radius: layout.completion_radius,
