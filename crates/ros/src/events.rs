@@ -146,6 +146,21 @@ impl PlannerEvent {
     pub fn text(&self) -> String {
         serde_json::to_string(self).expect("status events serialise")
     }
+
+    /// Its `/rosout` level: errors at ERROR; holds, refusals, QoS mismatches and missing safe
+    /// paths at WARN; the rest at INFO.
+    pub fn level(&self) -> u8 {
+        use crate::msg::Log;
+        match self {
+            PlannerEvent::Error { .. } => Log::ERROR,
+            PlannerEvent::Hold { .. }
+            | PlannerEvent::Busy { .. }
+            | PlannerEvent::Ignored { .. }
+            | PlannerEvent::NoSafePath { .. }
+            | PlannerEvent::QosIncompatible(_) => Log::WARN,
+            _ => Log::INFO,
+        }
+    }
 }
 
 /// The planner's mode-2 `intent` message.
@@ -160,6 +175,13 @@ pub struct IntentMsg {
     pub holding: bool,
     /// Completed task ids.
     pub completed: Vec<String>,
+}
+
+impl IntentMsg {
+    /// The message as JSON text.
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("intent messages serialise")
+    }
 }
 
 /// The typed twin of an `intent` message: the belief `p` over the tasks named `ids` as a
@@ -185,8 +207,9 @@ pub fn belief_array(ids: &[String], p: &[f64]) -> crate::msg::Float64MultiArray 
     }
 }
 
-/// The `/rosout` level of a status event's JSON text: errors at ERROR; holds, refusals, QoS
-/// mismatches, unreachable goals and missing safe paths at WARN; the rest at INFO.
+/// The `/rosout` level of one of the simulator's status events (JSON text; the planner's are
+/// typed, [`PlannerEvent::level`]): errors at ERROR; refusals, QoS mismatches, unreachable goals
+/// and pose outages at WARN; the rest at INFO.
 pub fn log_level(event_json: &str) -> u8 {
     use crate::msg::Log;
     let event = serde_json::from_str::<serde_json::Value>(event_json)

@@ -21,9 +21,10 @@ use serde_json::{json, Value};
 use crate::config::{RosConfig, TopicKey};
 use crate::events::{PlannerEvent, Throttle};
 use crate::msg::{
-    Clock, Odometry, Path, PoseStamped, PoseWithCovariance, StringMsg, TfMessage, Time,
-    TransformStamped, Twist, TwistWithCovariance, Vector3,
+    Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
+    Twist, TwistWithCovariance, Vector3,
 };
+use crate::planner::node::{Outlets, Wire};
 use crate::transport::{QosCheck, Ros};
 use crate::RosError;
 
@@ -405,6 +406,23 @@ fn run_epoch() -> String {
     format!("{ns}-{}", std::process::id())
 }
 
+/// Where a simulator output goes, as what, and a status event's level.
+fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
+    match o {
+        SimOutput::RobotPose(p) => (TopicKey::RobotPose, Wire::Pose(p), None),
+        SimOutput::HumanPose(p) => (TopicKey::HumanPose, Wire::Pose(p), None),
+        SimOutput::TaskStatus(s) => (TopicKey::TaskStatus, Wire::text(s), None),
+        SimOutput::Tasks(m) => (TopicKey::Tasks, Wire::Diagnostic(m), None),
+        SimOutput::Tf(m) => (TopicKey::Tf, Wire::Tf(m), None),
+        SimOutput::Odom(m) => (TopicKey::Odom, Wire::Odom(m), None),
+        SimOutput::Clock(t) => (TopicKey::Clock, Wire::Clock(Clock { clock: t }), None),
+        SimOutput::Status(s) => {
+            let level = crate::events::log_level(&s);
+            (TopicKey::SimStatus, Wire::text(s), Some(level))
+        }
+    }
+}
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -425,35 +443,25 @@ pub fn run_sim(
     let mut ros = Ros::new(config, "sim")?;
     let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
     let path = ros.subscription::<Path>(TopicKey::Path)?;
-    let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
-    let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
-    let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
-    let tasks_typed_pub = ros.publisher::<crate::msg::DiagnosticStatus>(TopicKey::Tasks)?;
-    let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
-    let tf_pub = ros.publisher::<TfMessage>(TopicKey::Tf)?;
-    let odom_pub = ros.publisher::<Odometry>(TopicKey::Odom)?;
-    let clock_pub = ros.publisher::<Clock>(TopicKey::Clock)?;
+    let mut outlets = Outlets::new("sim");
+    for k in [
+        TopicKey::RobotPose,
+        TopicKey::HumanPose,
+        TopicKey::TaskStatus,
+        TopicKey::Tasks,
+        TopicKey::SimStatus,
+        TopicKey::Tf,
+        TopicKey::Odom,
+        TopicKey::Clock,
+    ] {
+        outlets.add(&mut ros, k)?;
+    }
     ros.join_graph()?;
     let ros = ros;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
-            let r = match o {
-                SimOutput::RobotPose(p) => robot_pub.publish(p),
-                SimOutput::HumanPose(p) => human_pub.publish(p),
-                SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
-                SimOutput::Tasks(m) => tasks_typed_pub.publish(m),
-                SimOutput::Tf(m) => tf_pub.publish(m),
-                SimOutput::Odom(m) => odom_pub.publish(*m),
-                SimOutput::Clock(t) => clock_pub.publish(Clock { clock: t }),
-                SimOutput::Status(s) => {
-                    eprintln!("coplan ros sim: {s}");
-                    ros.log(crate::events::log_level(&s), &s);
-                    status_pub.publish(StringMsg { data: s })
-                }
-            };
-            if let Err(e) = r {
-                eprintln!("coplan ros sim: publishing failed: {e}");
-            }
+            let (key, wire, level) = sim_wire(o);
+            outlets.send(&ros, key, wire, level);
         }
     };
     eprintln!(
@@ -463,18 +471,8 @@ pub fn run_sim(
         config.domain,
         ros.carrier_name()
     );
-    let endpoints: [&dyn QosCheck; 10] = [
-        &goal,
-        &path,
-        &robot_pub,
-        &human_pub,
-        &tasks_pub,
-        &tasks_typed_pub,
-        &status_pub,
-        &tf_pub,
-        &odom_pub,
-        &clock_pub,
-    ];
+    let mut endpoints: Vec<&dyn QosCheck> = vec![&goal, &path];
+    endpoints.extend(outlets.checks());
     let started = Instant::now();
     let mut k: u64 = 0;
     loop {

@@ -49,7 +49,7 @@ fn pose(p: Point, t: f64) -> PoseStamped {
 fn statuses(out: &[Output]) -> Vec<Value> {
     out.iter()
         .filter_map(|o| match o {
-            Output::Status(s) => Some(serde_json::from_str(s).unwrap()),
+            Output::Status(e) => Some(serde_json::to_value(e).unwrap()),
             _ => None,
         })
         .collect()
@@ -366,7 +366,7 @@ fn poses_in_another_frame_are_refused_like_the_simulator_does() {
 fn intent_of(out: &[Output]) -> Value {
     out.iter()
         .find_map(|o| match o {
-            Output::Intent(s) => Some(serde_json::from_str(s).unwrap()),
+            Output::Intent(m) => Some(serde_json::to_value(m).unwrap()),
             _ => None,
         })
         .unwrap()
