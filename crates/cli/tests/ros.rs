@@ -676,6 +676,64 @@ fn on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose()
     cyclone_peer("29", &coplan_ros::cyclone::localhost_config(true));
 }
 
+/// Issue 32 (1): Cyclone DDS drops a sample whose serialized data does not fill whole 4-byte
+/// words when another submessage follows it in the datagram (RTPS requires the padding; Fast
+/// DDS accepts it without). Our node on the Cyclone carrier sends bursts of strings of every
+/// length mod 4 to a Cyclone receiver (Cyclone's Python binding, configured as rmw_cyclonedds
+/// does LOCALHOST): every sample arrives.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the cyclonedds Python package and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_cyclone_receiver_gets_samples_of_every_length_in_bursts() {
+    if !in_netns_lo_only(
+        "on_loopback_only_a_cyclone_receiver_gets_samples_of_every_length_in_bursts",
+        Some("cyclonedds"),
+    ) {
+        return;
+    }
+    use std::io::BufRead;
+    const BURSTS: usize = 10;
+    const PER_BURST: usize = 12;
+    let n = BURSTS * PER_BURST;
+    let script = root().join("crates/ros/tests/cyclone_burst.py");
+    let mut rx = Command::new(python())
+        .arg(&script)
+        .args([
+            "--domain",
+            "37",
+            "--expect",
+            &n.to_string(),
+            "--timeout",
+            "40",
+        ])
+        .env(
+            "CYCLONEDDS_URI",
+            coplan_ros::cyclone::localhost_config(true),
+        )
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    let mut ros = Ros::new(&config(37), "burst").unwrap();
+    let status = ros.publisher::<StringMsg>(TopicKey::Status).unwrap();
+    ros.join_graph().unwrap();
+    let mut lines = std::io::BufReader::new(rx.stdout.take().unwrap()).lines();
+    assert_eq!(lines.next().unwrap().unwrap(), "matched");
+    // Past the receiver's discovery of our writer's reliability state.
+    std::thread::sleep(Duration::from_millis(500));
+    for b in 0..BURSTS {
+        for k in 0..PER_BURST {
+            let i = b * PER_BURST + k;
+            // "0007:" then 0..=11 fillers: payloads of every length mod 4, back to back.
+            let data = format!("{i:04}:{}", "x".repeat(k));
+            status.publish(StringMsg { data }).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let report: Value = serde_json::from_str(&lines.next().unwrap().unwrap()).unwrap();
+    let _ = rx.wait();
+    assert_eq!(report["missing"], serde_json::json!([]), "{report}");
+    assert_eq!(report["received"].as_u64(), Some(n as u64));
+}
+
 /// `crates/ros/tests/cyclone_peer.py` against a planner on domain `d`, the peer configured
 /// by `cyclone_uri`.
 fn cyclone_peer(d: &str, cyclone_uri: &str) {
