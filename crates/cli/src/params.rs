@@ -82,7 +82,7 @@ pub struct IntentArgs {
 }
 
 impl IntentArgs {
-    /// The parameters, checked by the core (the error names the parameter).
+    /// The parameters, checked by the core (the error names the flag and the parameter).
     pub fn params(&self) -> Result<IntentParams> {
         let p = IntentParams {
             alpha: self.alpha,
@@ -92,7 +92,11 @@ impl IntentArgs {
             evidence: self.evidence,
             tau_intent: self.tau_intent,
         };
-        p.validate().map_err(BadInput::wrap)?;
+        // The flag first, as the command line spells it; the core's error names the field.
+        p.validate().map_err(|e| {
+            let flag = format!("--{}", e.name.replace('_', "-"));
+            BadInput::wrap(e).context(flag)
+        })?;
         Ok(p)
     }
 }

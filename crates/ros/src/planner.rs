@@ -299,7 +299,6 @@ impl PlannerCore {
                     r_commit: layout.r_commit,
                     wait_timeout: layout.wait_timeout,
                     arrive_radius: layout.completion_radius,
-                    ..CoordParams::default()
                 },
             )
             .with_distances(Box::new(distances))

@@ -433,7 +433,6 @@ impl<'e> World<'e> {
             r_commit: layout.r_commit,
             wait_timeout: layout.wait_timeout,
             arrive_radius: layout.completion_radius,
-            ..CoordParams::default()
         };
         let coord = match &ep.robot_order {
             Some(order) => Coordinator::fixed(&tasks, order.clone(), params),
