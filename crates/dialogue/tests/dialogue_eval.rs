@@ -3,6 +3,8 @@
 //! dialogue_eval -- --nocapture`), and asserts the thresholds where they hold.
 
 mod eval;
+#[path = "gen/mod.rs"]
+mod gen;
 
 use eval::cases::{from_files, Set};
 use eval::table::{markdown, pct, total, Kinds, Tally};
@@ -91,6 +93,7 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/heldout"),
             &format!("{DIR}/tests/heldout/scenes"),
         ),
+        eval::generated::set(gen::DEFAULT_SEED),
     ]
 }
 
@@ -107,23 +110,40 @@ fn figures(t: &Tally) -> String {
     )
 }
 
+/// The generated set's answer kinds whose unsafe readings are known today (docs/dialogue.md,
+/// "Evaluation"): the reader is not to be changed here, so these are listed, not asserted; every
+/// other kind of every set is asserted at 0 unsafe. Empty this list as the reader is fixed.
+const KNOWN_UNSAFE: &[(&str, &str)] = &[
+    ("generated", "choice_exclusion"),
+    ("generated", "choice_superlative"),
+    ("generated", "other_object"),
+];
+
 #[test]
 fn scores_every_set_per_kind() {
     let mut failures = Vec::new();
-    let mut totals = Vec::new();
+    let mut scored = Vec::new();
     for set in sets() {
         let kinds = score(&set, &mut failures);
         println!("{}", markdown(set.name, &kinds));
-        let t = total(&kinds);
-        println!("{}: {}", set.name, figures(&t));
-        totals.push((set.name, t));
+        println!("{}: {}", set.name, figures(&total(&kinds)));
+        scored.push((set.name, kinds));
     }
     if std::env::var_os("DIALOGUE_EVAL_FAILURES").is_some() {
         println!("\n{}", failures.join("\n"));
     }
     // The thresholds that hold today are asserted; the others are printed above
     // (docs/dialogue.md, "Evaluation"), and join these asserts once they hold.
-    for (name, t) in &totals {
-        assert_eq!(t.unsafe_, 0, "{name}: unsafe answer readings");
+    for (name, kinds) in &scored {
+        for (kind, t) in kinds {
+            if KNOWN_UNSAFE.contains(&(*name, kind.as_str())) {
+                println!(
+                    "{name} [{kind}]: {} unsafe (known, not asserted)",
+                    t.unsafe_
+                );
+                continue;
+            }
+            assert_eq!(t.unsafe_, 0, "{name} [{kind}]: unsafe answer readings");
+        }
     }
 }

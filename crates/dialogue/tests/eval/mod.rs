@@ -7,5 +7,6 @@
 
 pub mod answers;
 pub mod cases;
+pub mod generated;
 pub mod instructions;
 pub mod table;
