@@ -22,7 +22,15 @@ fn main() {
             for seed in 1..=8u64 {
                 let (scene, person) = random_scene(seed, n, 0.1);
                 let route = [Endpoint::Point(scene.robot.start), Endpoint::Object(person)];
-                let m = Mission::plan(&scene, &route, PlanLimits::default()).expect("plannable");
+                // With 20 or more uncertain objects the A* may exceed its own budget: the scene is
+                // then reported and skipped (the solver never sees it).
+                let m = match Mission::plan(&scene, &route, PlanLimits::default()) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        println!("  seed={seed} not planned: {e}");
+                        continue;
+                    }
+                };
                 let t = std::time::Instant::now();
                 let mut s = Solver::new(&m.problem, costs).expect("valid costs");
                 let v = s.solve(m.problem.initial_belief());
