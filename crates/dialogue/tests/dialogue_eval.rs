@@ -113,11 +113,7 @@ fn figures(t: &Tally) -> String {
 /// The generated set's answer kinds whose unsafe readings are known today (docs/dialogue.md,
 /// "Evaluation"): the reader is not to be changed here, so these are listed, not asserted; every
 /// other kind of every set is asserted at 0 unsafe. Empty this list as the reader is fixed.
-const KNOWN_UNSAFE: &[(&str, &str)] = &[
-    ("generated", "choice_exclusion"),
-    ("generated", "choice_superlative"),
-    ("generated", "other_object"),
-];
+const KNOWN_UNSAFE: &[(&str, &str)] = &[("generated", "choice_superlative")];
 
 #[test]
 fn scores_every_set_per_kind() {

@@ -634,6 +634,37 @@ pub fn confirmation(reply: &str) -> Option<bool> {
     (v == Some(Verdict::No)).then_some(false)
 }
 
+/// Two positions (metres) closer than this are a close call between two candidates.
+pub const CLOSE_METRES: f64 = 0.3;
+/// Two sizes or distances within this fraction of the larger are a close call.
+pub const CLOSE_RATIO: f64 = 0.1;
+
+/// Ways of saying "all of them except X" ("anything but the black one", "any other than the
+/// van"), each turned into "anything except", so that the clause reads as an exclusion.
+const EXCLUDING: &[&str] = &[
+    "anything but",
+    "anything other than",
+    "anything apart from",
+    "anything besides",
+    "any but",
+    "any other than",
+    "any one but",
+    "anyone but",
+    "everything but",
+    "all but",
+    "whichever but",
+    "whatever but",
+];
+
+/// `text` with each [`EXCLUDING`] phrase replaced by "anything except".
+fn excluding_as_except(text: &str) -> String {
+    let mut t = format!(" {} ", text.to_lowercase());
+    for p in EXCLUDING {
+        t = t.replace(&format!(" {p} "), " anything except ");
+    }
+    t.trim().to_string()
+}
+
 /// Reads a "which one" answer; `candidates` in the order the question offered them, `robot`
 /// where the robot is (for "the nearest one").
 pub fn offline_choice(
@@ -642,7 +673,7 @@ pub fn offline_choice(
     scene: &Scene,
     robot: Point,
 ) -> ChoiceReading {
-    let text = after_correction(answer);
+    let text = excluding_as_except(&after_correction(answer));
     let ws = words(&text);
     let marked = marked_clause(&text);
     let hedged = marked.iter().any(|w| w == HEDGE) || text.trim_end().ends_with('?');
@@ -727,6 +758,16 @@ pub fn offline_choice(
     if unknown {
         return reading(Choice::Unknown);
     }
+    // An exclusion ("anything but the black one"): what is left, when exactly one is; never
+    // "any" of the candidates, which would include the excluded one.
+    if !excluded.is_empty() {
+        if open.len() == 1 {
+            return reading(Choice::Object(open[0]));
+        }
+        if ANY_PHRASES.iter().any(|p| has_phrase(&t, p)) {
+            return reading(Choice::Unreadable);
+        }
+    }
     if ANY_PHRASES.iter().any(|p| has_phrase(&t, p)) {
         return reading(Choice::Any);
     }
@@ -751,15 +792,19 @@ pub fn offline_choice(
             return reading(Choice::Object(candidates[k]));
         }
     }
-    let pick = |f: &dyn Fn(usize) -> f64| -> usize {
-        let mut best = open[0];
-        for &c in &open[1..] {
-            if f(c) < f(best) {
-                best = c;
-            }
+    // The open candidate with the least key, or none when the runner-up is a close call (then
+    // the robot asks again rather than pick one of two that fit equally well).
+    let pick = |f: &dyn Fn(usize) -> f64, close: &dyn Fn(f64, f64) -> bool| -> Option<usize> {
+        let mut order = open.clone();
+        order.sort_by(|&a, &b| f(a).total_cmp(&f(b)));
+        match order.as_slice() {
+            [best, second, ..] if close(f(*best), f(*second)) => None,
+            [best, ..] => Some(*best),
+            [] => None,
         }
-        best
     };
+    let metres = |a: f64, b: f64| (a - b).abs() < CLOSE_METRES;
+    let ratio = |a: f64, b: f64| (a - b).abs() <= CLOSE_RATIO * a.abs().max(b.abs());
     if !open.is_empty() {
         let centre = |i: usize| scene.objects[i].rect().centre();
         let area = |i: usize| scene.objects[i].rect().area();
@@ -767,28 +812,30 @@ pub fn offline_choice(
         if has(&["last"]) && open.len() == candidates.len() {
             return reading(Choice::Object(*candidates.last().expect("candidates")));
         }
-        let relative: Option<usize> = if has(&["left", "leftmost", "left-hand", "western", "west"])
-        {
-            Some(pick(&|i| centre(i)[0]))
-        } else if has(&["right", "rightmost", "right-hand", "eastern", "east"]) {
-            Some(pick(&|i| -centre(i)[0]))
-        } else if has(&["nearest", "closest", "nearer", "closer", "near"]) {
-            Some(pick(&|i| distance(centre(i), robot)))
-        } else if has(&["farthest", "furthest", "farther", "further", "far"]) {
-            Some(pick(&|i| -distance(centre(i), robot)))
-        } else if has(&["biggest", "largest", "bigger", "larger", "big", "large"]) {
-            Some(pick(&|i| -area(i)))
-        } else if has(&["smallest", "smaller", "small", "little", "tiny"]) {
-            Some(pick(&|i| area(i)))
-        } else if has(&["top", "upper", "north", "northern"]) {
-            Some(pick(&|i| -centre(i)[1]))
-        } else if has(&["bottom", "lower", "south", "southern"]) {
-            Some(pick(&|i| centre(i)[1]))
-        } else {
-            None
-        };
-        if let Some(o) = relative {
-            return reading(Choice::Object(o));
+        let relative: Option<Option<usize>> =
+            if has(&["left", "leftmost", "left-hand", "western", "west"]) {
+                Some(pick(&|i| centre(i)[0], &metres))
+            } else if has(&["right", "rightmost", "right-hand", "eastern", "east"]) {
+                Some(pick(&|i| -centre(i)[0], &metres))
+            } else if has(&["nearest", "closest", "nearer", "closer", "near"]) {
+                Some(pick(&|i| distance(centre(i), robot), &ratio))
+            } else if has(&["farthest", "furthest", "farther", "further", "far"]) {
+                Some(pick(&|i| -distance(centre(i), robot), &ratio))
+            } else if has(&["biggest", "largest", "bigger", "larger", "big", "large"]) {
+                Some(pick(&|i| -area(i), &ratio))
+            } else if has(&["smallest", "smaller", "small", "little", "tiny"]) {
+                Some(pick(&|i| area(i), &ratio))
+            } else if has(&["top", "upper", "north", "northern"]) {
+                Some(pick(&|i| -centre(i)[1], &metres))
+            } else if has(&["bottom", "lower", "south", "southern"]) {
+                Some(pick(&|i| centre(i)[1], &metres))
+            } else {
+                None
+            };
+        match relative {
+            Some(Some(o)) => return reading(Choice::Object(o)),
+            Some(None) => return reading(Choice::Unreadable),
+            None => {}
         }
     }
     // An exclusion that leaves one candidate ("not the yellow one" of two).

@@ -34,8 +34,13 @@ pub struct Cues {
     pub explicit_no: bool,
 }
 
-/// Whether `w` names object `o`: a word of its label or id, its colour, or a word of its kind.
+/// Whether `w` names object `o`: one of its own words, or a word of its kind.
 fn names(w: &str, o: &Object) -> bool {
+    own_name(w, o) || canonical_label(w).is_some_and(|k| k == object_label(o))
+}
+
+/// Whether `w` is one of `o`'s own words: a word of its label or id, or its colour.
+fn own_name(w: &str, o: &Object) -> bool {
     let own = words(&o.label);
     let id: Vec<String> =
         o.id.to_lowercase()
@@ -48,7 +53,6 @@ fn names(w: &str, o: &Object) -> bool {
             .as_deref()
             .and_then(canonical_colour)
             .is_some_and(|c| canonical_colour(w) == Some(c))
-        || canonical_label(w).is_some_and(|k| k == object_label(o))
 }
 
 /// Whether the whole typed answer is a plain affirmative about exactly `objects`: only yes
@@ -71,8 +75,10 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
         }
     }
     let ws: Vec<&str> = text.split_whitespace().collect();
+    // Rule (a) is about exactly the asked objects, so only their own words count here: a word
+    // of the same kind ("the curtain" for a tarp) may name another object, and is read back.
     let covered = ws.iter().all(|w| {
-        AFFIRMATIVE.contains(w) || PLAIN_FRAME.contains(w) || asked.iter().any(|o| names(w, o))
+        AFFIRMATIVE.contains(w) || PLAIN_FRAME.contains(w) || asked.iter().any(|o| own_name(w, o))
     });
     let yes = ws.iter().any(|w| {
         AFFIRMATIVE.contains(w)
@@ -91,7 +97,7 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
     });
     let named = asked
         .iter()
-        .filter(|o| ws.iter().any(|w| names(w, o)))
+        .filter(|o| ws.iter().any(|w| own_name(w, o)))
         .count();
     let all = ws.iter().any(|w| *w == "both" || *w == "all");
     covered && yes && (named == 0 || named == asked.len() || all)
