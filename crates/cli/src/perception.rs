@@ -84,6 +84,28 @@ pub struct BuildArgs {
     /// and ROS tf give it) or camera-from-world (a view matrix; inverted on reading).
     #[arg(long, default_value = "world-from-camera")]
     pose_direction: coplan_perception::sequence::PoseDirection,
+    /// The camera axes of the poses: opencv (x right, y down, z forward: ROS optical frames,
+    /// TUM, ScanNet) or opengl (y up, looking along −z: MuJoCo, OpenGL, Blender).
+    #[arg(long, default_value = "opencv")]
+    camera_axes: coplan_perception::sequence::CameraAxes,
+    /// How far the poses are trusted: `estimated` (a tracker's, SLAM's: each frame's pose is
+    /// corrected against the map of all frames when that fits clearly better) or `trusted`
+    /// (ground truth from motion capture, a simulator or a good SLAM: used as given).
+    #[arg(long, value_enum, default_value = "estimated")]
+    poses: Poses,
+    /// The estimated poses' uncertainty, one σ, as metres,degrees: corrections beyond 3 σ are
+    /// refused (at most 0.15 m and 4° whatever the σ).
+    #[arg(long, default_value = "0.05,1.333")]
+    pose_sigma: String,
+}
+
+/// How far `map build` trusts the poses.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Poses {
+    /// Corrected by registration when that fits clearly better.
+    Estimated,
+    /// Used as given.
+    Trusted,
 }
 
 /// `coplan map query` arguments.
@@ -213,8 +235,13 @@ fn build(a: &BuildArgs) -> Result<()> {
             })?;
         opt.passable.insert(l.trim().to_lowercase(), p);
     }
+    let sigma = numbers(&a.pose_sigma, 2, "pose-sigma")?;
+    let pose_sigma = coplan_perception::register::PoseSigma::new(sigma[0], sigma[1])
+        .map_err(|e| BadInput::msg(format!("--pose-sigma {}: {e}", a.pose_sigma)))?;
     let params = Params {
         voxel: a.voxel,
+        register: a.poses == Poses::Estimated,
+        pose_sigma,
         ..Params::default()
     };
     let arena = opt.arena;
@@ -222,6 +249,7 @@ fn build(a: &BuildArgs) -> Result<()> {
         depth_scale: a.depth_scale,
         quaternion_order: a.quaternion_order,
         pose_direction: a.pose_direction,
+        camera_axes: a.camera_axes,
         arena: Some(arena),
     };
     if let Some(s) = a.depth_scale {

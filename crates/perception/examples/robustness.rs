@@ -107,9 +107,22 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         render_frames(&dir, &objects, &cfg).expect("render");
         let t = std::time::Instant::now();
-        let map = build_map(&dir, Params::default(), &Default::default())
-            .expect("build")
-            .map;
+        let build = build_map(&dir, Params::default(), &Default::default()).expect("build");
+        if std::env::var("VERBOSE").is_ok() {
+            for r in &build.reports {
+                let g = &r.registration;
+                println!(
+                    "    registration applied {} {:.2}° {:.3} m rms {:.4} residual {:.6} → {:.6}",
+                    g.applied,
+                    g.rotation_deg,
+                    g.translation,
+                    g.rms,
+                    g.residual_given,
+                    g.residual_corrected
+                );
+            }
+        }
+        let map = build.map;
         let el = t.elapsed();
         let scene = map_to_scene(&map, &SceneOptions::default());
         let e = evaluate(&scene, &truth);

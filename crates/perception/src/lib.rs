@@ -112,18 +112,60 @@ pub fn build_map(
     opts: &sequence::LoadOptions,
 ) -> Result<Build, PerceptionError> {
     let seq = sequence::Sequence::open(dir, *opts)?;
+    // Frames are registered against the map fused so far ([`Map::fuse`]), a correction kept
+    // only when it fits clearly better than the pose as given.
     let mut m = Map::new(params);
     let mut reports = Vec::new();
-    let mut warnings = seq.warnings.clone();
-    let mut invalid = Vec::new();
-    let mut blind: Vec<String> = Vec::new();
-    let mut fixes: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    let mut medians = Vec::new();
+    let mut checks = Checks::default();
     for (i, f) in seq.frames.iter().enumerate() {
         let Some(frame) = seq.load(i)? else {
-            invalid.push(f.name.clone());
+            checks.invalid.push(f.name.clone());
             continue;
         };
+        checks.frame(&seq, &f.name, &frame);
+        reports.push(m.fuse(&frame));
+        m.merge_duplicates();
+    }
+    // A depth scale that is off shows as frames seeing outside too; its own warning names it.
+    if checks.hopeless.len() * 2 > checks.loaded && checks.depth_plausible() {
+        return Err(PerceptionError::file(
+            dir,
+            format!(
+                "{} of {} frames see mostly outside the arena under every reading of their \
+                 poses (quaternion order, direction, camera axes): the likely cause is a world \
+                 frame that is not z up with the floor at z = 0, an --arena that is not where \
+                 the frames were taken, or a wrong --depth-scale ({})",
+                checks.hopeless.len(),
+                checks.loaded,
+                list_frames(&checks.hopeless)
+            ),
+        ));
+    }
+    let mut warnings = seq.warnings.clone();
+    warnings.extend(checks.warnings(&seq));
+    Ok(Build {
+        map: m,
+        reports,
+        warnings,
+        layout: seq.layout,
+    })
+}
+
+/// What the input checks noticed across the frames.
+#[derive(Default)]
+struct Checks {
+    loaded: usize,
+    /// Frames that see mostly outside the arena under every reading of their pose.
+    hopeless: Vec<String>,
+    invalid: Vec<String>,
+    blind: Vec<String>,
+    fixes: BTreeMap<String, Vec<String>>,
+    medians: Vec<f64>,
+}
+
+impl Checks {
+    /// Checks one frame's depth and pose.
+    fn frame(&mut self, seq: &sequence::Sequence, name: &str, frame: &map::FrameData) {
         let mut valid: Vec<f32> = frame
             .depth
             .iter()
@@ -133,57 +175,67 @@ pub fn build_map(
             .collect();
         if !valid.is_empty() {
             let mid = valid.len() / 2;
-            medians.push(*valid.select_nth_unstable_by(mid, f32::total_cmp).1 as f64);
+            self.medians
+                .push(*valid.select_nth_unstable_by(mid, f32::total_cmp).1 as f64);
         }
-        if let Some(check) = seq.check_pose(&frame) {
+        self.loaded += 1;
+        if let Some(check) = seq.check_pose(frame) {
+            if check.best < 0.5 {
+                self.hopeless.push(name.to_string());
+            }
             match check.better {
-                Some((flag, _)) => fixes.entry(flag).or_default().push(f.name.clone()),
-                None if check.seen < 0.5 => blind.push(f.name.clone()),
+                Some((flag, _)) => self.fixes.entry(flag).or_default().push(name.to_string()),
+                None if check.seen < 0.5 => self.blind.push(name.to_string()),
                 None => {}
             }
         }
-        reports.push(m.fuse(&frame));
-        m.merge_duplicates();
     }
-    if !invalid.is_empty() {
-        warnings.push(format!(
-            "{} frame(s) skipped, their poses are not finite (lost tracking): {}",
-            invalid.len(),
-            list_frames(&invalid)
-        ));
+
+    /// Whether the median depth (of the frames' medians) is within 0.1–20 m.
+    fn depth_plausible(&self) -> bool {
+        let mut m = self.medians.clone();
+        m.sort_by(f64::total_cmp);
+        m.get(m.len() / 2).is_none_or(|d| (0.1..=20.0).contains(d))
     }
-    for (flag, frames) in &fixes {
-        warnings.push(format!(
-            "{} frame(s) see mostly outside the arena as their poses are read, but inside it \
-             with {flag}: {}",
-            frames.len(),
-            list_frames(frames)
-        ));
-    }
-    if !blind.is_empty() {
-        warnings.push(format!(
-            "{} frame(s) see mostly outside the arena (check the poses and --arena): {}",
-            blind.len(),
-            list_frames(&blind)
-        ));
-    }
-    if !medians.is_empty() {
-        medians.sort_by(f64::total_cmp);
-        let med = medians[medians.len() / 2];
-        if !(0.1..=20.0).contains(&med) {
+
+    /// The warnings, in a fixed order.
+    fn warnings(mut self, seq: &sequence::Sequence) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if !self.invalid.is_empty() {
             warnings.push(format!(
-                "the median depth is {med:.2} m at {} units per metre: is --depth-scale right? \
-                 (1000 for millimetres, 5000 for TUM RGB-D, 1 for metres)",
-                seq.depth_scale()
+                "{} frame(s) skipped, their poses are not finite (lost tracking): {}",
+                self.invalid.len(),
+                list_frames(&self.invalid)
             ));
         }
+        for (flag, frames) in &self.fixes {
+            warnings.push(format!(
+                "{} frame(s) see mostly outside the arena as their poses are read, but inside it \
+                 with {flag}: {}",
+                frames.len(),
+                list_frames(frames)
+            ));
+        }
+        if !self.blind.is_empty() {
+            warnings.push(format!(
+                "{} frame(s) see mostly outside the arena (check the poses and --arena): {}",
+                self.blind.len(),
+                list_frames(&self.blind)
+            ));
+        }
+        if !self.medians.is_empty() {
+            self.medians.sort_by(f64::total_cmp);
+            let med = self.medians[self.medians.len() / 2];
+            if !(0.1..=20.0).contains(&med) {
+                warnings.push(format!(
+                    "the median depth is {med:.2} m at {} units per metre: is --depth-scale right? \
+                     (1000 for millimetres, 5000 for TUM RGB-D, 1 for metres)",
+                    seq.depth_scale()
+                ));
+            }
+        }
+        warnings
     }
-    Ok(Build {
-        map: m,
-        reports,
-        warnings,
-        layout: seq.layout,
-    })
 }
 
 /// How a map becomes a scene.

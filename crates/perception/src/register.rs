@@ -9,8 +9,10 @@
 //! and the 26 around it, and the small rotation and translation minimising the point-to-plane
 //! distances is solved from the 6 × 6 normal equations; five rounds, the pairing distance
 //! shrinking. The correction is kept only when it is well conditioned (enough pairs, geometry
-//! that constrains all six directions) and plausible (at most [`MAX_ROTATION_DEG`] and
-//! [`MAX_TRANSLATION`]); otherwise the reported pose stands.
+//! that constrains all six directions), plausible (within three of the pose's stated σ,
+//! [`PoseSigma`], and at most [`MAX_ROTATION_DEG`] and [`MAX_TRANSLATION`]) and clearly better
+//! than the pose as given: its truncated point-to-plane residual must be at least [`MIN_GAIN`]
+//! lower. Otherwise the reported pose stands, so registration never makes a good pose worse.
 
 use crate::geometry::{cross, Camera, Pose, V3};
 use crate::map::frame::FrameData;
@@ -41,6 +43,60 @@ pub const MAX_TRANSLATION: f64 = 0.15;
 /// Least number of point pairs for a correction.
 const MIN_PAIRS: usize = 300;
 
+/// Least relative drop of the truncated residual for a correction to be kept (5 %): on exact
+/// poses ICP still moves a little (voxel means, sensor noise), and such moves must not stand.
+pub const MIN_GAIN: f64 = 0.05;
+
+/// Distance at which the acceptance test truncates each point's residual, metres.
+const TEST_DISTANCE: f64 = 0.05;
+
+/// The stated uncertainty of the input poses (one σ); a correction is accepted only within
+/// 3 σ (and within [`MAX_ROTATION_DEG`], [`MAX_TRANSLATION`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PoseSigma {
+    /// Position σ, metres (default 0.05: a 0.15 m cap).
+    pub translation: f64,
+    /// Orientation σ, degrees (default 4/3: a 4° cap).
+    pub rotation_deg: f64,
+}
+
+impl Default for PoseSigma {
+    fn default() -> Self {
+        PoseSigma {
+            translation: MAX_TRANSLATION / 3.0,
+            rotation_deg: MAX_ROTATION_DEG / 3.0,
+        }
+    }
+}
+
+impl PoseSigma {
+    /// A σ from its two values, which must be positive and finite.
+    pub fn new(translation: f64, rotation_deg: f64) -> Result<PoseSigma, String> {
+        if !(translation.is_finite() && translation > 0.0) {
+            return Err(format!(
+                "the position σ must be a positive number of metres, got {translation}"
+            ));
+        }
+        if !(rotation_deg.is_finite() && rotation_deg > 0.0) {
+            return Err(format!(
+                "the orientation σ must be a positive number of degrees, got {rotation_deg}"
+            ));
+        }
+        Ok(PoseSigma {
+            translation,
+            rotation_deg,
+        })
+    }
+
+    /// The largest correction accepted: (rotation in degrees, translation in metres).
+    pub fn caps(&self) -> (f64, f64) {
+        (
+            (3.0 * self.rotation_deg).min(MAX_ROTATION_DEG),
+            (3.0 * self.translation).min(MAX_TRANSLATION),
+        )
+    }
+}
+
 /// What a registration did.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Registration {
@@ -54,6 +110,12 @@ pub struct Registration {
     pub pairs: usize,
     /// RMS point-to-plane distance of the last round, metres.
     pub rms: f64,
+    /// Truncated residual (mean of min(r², d²) over the sampled points paired at either pose,
+    /// d = 5 cm) at the pose
+    /// as given, and at the corrected pose, m².
+    pub residual_given: f64,
+    /// See `residual_given`.
+    pub residual_corrected: f64,
 }
 
 /// The unit normal of a Gaussian's covariance `[xx, xy, xz, yy, yz, zz]` (its eigenvector of
@@ -229,8 +291,43 @@ fn icp_round(
     (ata, atb, pairs, sq)
 }
 
+/// A point's squared point-to-plane distance to its nearest surface within `d`, if any.
+fn residual2(map: &impl Surfaces, l: V3, rot: &[[f64; 3]; 3], pos: V3, d: f64) -> Option<f64> {
+    let c = mat_vec(rot, l);
+    let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+    let (q, n) = map.nearest_surface(p, d)?;
+    let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+    Some((r * r).min(d * d))
+}
+
+/// The mean truncated point-to-plane residuals of the points at two poses, the given `a` and
+/// the corrected `b`: over the points that find a surface within `d` at either pose, each
+/// one's squared distance capped at `d²` (no surface within `d` counts as `d²`). Points
+/// unpaired at both poses (no surface there, or depth too noisy for one) tell neither apart.
+fn truncated_residuals(
+    map: &impl Surfaces,
+    local: &[V3],
+    a: (&[[f64; 3]; 3], V3),
+    b: (&[[f64; 3]; 3], V3),
+    d: f64,
+) -> (f64, f64) {
+    let (mut sa, mut sb, mut n) = (0.0, 0.0, 0usize);
+    for l in local {
+        let ra = residual2(map, *l, a.0, a.1, d);
+        let rb = residual2(map, *l, b.0, b.1, d);
+        if ra.is_none() && rb.is_none() {
+            continue;
+        }
+        sa += ra.unwrap_or(d * d);
+        sb += rb.unwrap_or(d * d);
+        n += 1;
+    }
+    let n = n.max(1) as f64;
+    (sa / n, sb / n)
+}
+
 /// The pose of `frame` corrected against `map` (see the module docs), and what was done.
-pub fn register(map: &impl Surfaces, frame: &FrameData) -> (Pose, Registration) {
+pub fn register(map: &impl Surfaces, frame: &FrameData, sigma: PoseSigma) -> (Pose, Registration) {
     let cam = frame.camera;
     let local = sample_points(frame);
     let mut report = Registration::default();
@@ -284,7 +381,13 @@ pub fn register(map: &impl Surfaces, frame: &FrameData) -> (Pose, Registration) 
     let dt = crate::geometry::norm(crate::geometry::sub(pos, p0));
     report.rotation_deg = angle;
     report.translation = dt;
-    if angle > MAX_ROTATION_DEG || dt > MAX_TRANSLATION {
+    let (max_rotation, max_translation) = sigma.caps();
+    if angle > max_rotation || dt > max_translation {
+        return (cam.pose, report);
+    }
+    (report.residual_given, report.residual_corrected) =
+        truncated_residuals(map, &local, (&r0, p0), (&rot, pos), TEST_DISTANCE);
+    if report.residual_corrected > (1.0 - MIN_GAIN) * report.residual_given {
         return (cam.pose, report);
     }
     report.applied = true;

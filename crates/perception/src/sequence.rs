@@ -74,6 +74,43 @@ impl std::str::FromStr for PoseDirection {
     }
 }
 
+/// Which way the camera's axes point in the poses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CameraAxes {
+    /// OpenCV, ROS optical frames, TUM, ScanNet: x right, y down, z forward (the default).
+    #[default]
+    Opencv,
+    /// OpenGL, MuJoCo, Blender, many simulators: x right, y up, looking along −z; read as
+    /// R·diag(1, −1, −1).
+    Opengl,
+}
+
+impl std::str::FromStr for CameraAxes {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "opencv" => Ok(CameraAxes::Opencv),
+            "opengl" => Ok(CameraAxes::Opengl),
+            _ => Err(format!("unknown camera axes {s:?} (opencv or opengl)")),
+        }
+    }
+}
+
+/// A pose whose camera axes are flipped between OpenGL and OpenCV: R·diag(1, −1, −1) (its own
+/// inverse).
+pub fn flip_axes(p: Pose) -> Pose {
+    let r = p.rotation();
+    let f = [
+        [r[0][0], -r[0][1], -r[0][2]],
+        [r[1][0], -r[1][1], -r[1][2]],
+        [r[2][0], -r[2][1], -r[2][2]],
+    ];
+    Pose {
+        position: p.position,
+        orientation: crate::geometry::quaternion_of(f),
+    }
+}
+
 /// How to read a sequence.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LoadOptions {
@@ -84,6 +121,8 @@ pub struct LoadOptions {
     pub quaternion_order: QuaternionOrder,
     /// Direction of the poses.
     pub pose_direction: PoseDirection,
+    /// The camera axes of the poses.
+    pub camera_axes: CameraAxes,
     /// The arena the frames should see (the pose check); `None`: no check.
     pub arena: Option<Rect>,
 }
@@ -612,9 +651,13 @@ impl Sequence {
                 }
             }
         };
-        Ok(Some(match self.opts.pose_direction {
+        let pose = match self.opts.pose_direction {
             PoseDirection::WorldFromCamera => pose,
             PoseDirection::CameraFromWorld => invert(pose),
+        };
+        Ok(Some(match self.opts.camera_axes {
+            CameraAxes::Opencv => pose,
+            CameraAxes::Opengl => flip_axes(pose),
         }))
     }
 
@@ -693,12 +736,47 @@ impl Sequence {
         // one from inside the room still puts 55–75 % there, so alternatives are tried below
         // 0.9 and suggested only when they do clearly better.
         if seen >= 0.9 {
-            return Some(PoseCheck { seen, better: None });
+            return Some(PoseCheck {
+                seen,
+                better: None,
+                best: seen,
+            });
         }
-        let p = frame.camera.pose;
+        let quaternion_pose = matches!(
+            self.frames.first().map(|f| &f.pose),
+            Some(PoseSource::Json(_) | PoseSource::Given(_))
+        );
+        let better = self
+            .readings(frame.camera.pose, quaternion_pose)
+            .into_iter()
+            .filter_map(|(flag, q)| Some((flag, share_inside(frame, &q, arena)?)))
+            .filter(|(_, s)| *s >= 0.9 && *s >= seen + 0.2)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let best = self
+            .readings(frame.camera.pose, quaternion_pose)
+            .into_iter()
+            .filter_map(|(_, q)| share_inside(frame, &q, arena))
+            .fold(seen, f64::max);
+        Some(PoseCheck { seen, better, best })
+    }
+
+    /// Every other reading of pose `p` (as read with the options): each combination of the
+    /// other quaternion order (for quaternion files), the other direction and the other camera
+    /// axes, with the flags that give it.
+    fn readings(&self, p: Pose, quaternion_pose: bool) -> Vec<(String, Pose)> {
+        let o = self.opts;
+        // Undo the reading's axis flip and inversion: the file's pose in the current order.
+        let p = match o.camera_axes {
+            CameraAxes::Opencv => p,
+            CameraAxes::Opengl => flip_axes(p),
+        };
+        let raw = match o.pose_direction {
+            PoseDirection::WorldFromCamera => p,
+            PoseDirection::CameraFromWorld => invert(p),
+        };
         let reorder = |p: Pose| {
             let q = p.orientation;
-            let orientation = match self.opts.quaternion_order {
+            let orientation = match o.quaternion_order {
                 // Read as [x, y, z, w] from [a, b, c, d]; as [w, x, y, z] it is [b, c, d, a].
                 QuaternionOrder::Xyzw => [q[1], q[2], q[3], q[0]],
                 QuaternionOrder::Wxyz => [q[3], q[0], q[1], q[2]],
@@ -708,42 +786,40 @@ impl Sequence {
                 orientation,
             }
         };
-        let other_order = match self.opts.quaternion_order {
+        let other_order = match o.quaternion_order {
             QuaternionOrder::Xyzw => "--quaternion-order wxyz",
             QuaternionOrder::Wxyz => "--quaternion-order xyzw",
         };
-        let other_dir = match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => "--pose-direction camera-from-world",
-            PoseDirection::CameraFromWorld => "--pose-direction world-from-camera",
+        let (other_dir, inverted) = match o.pose_direction {
+            PoseDirection::WorldFromCamera => ("--pose-direction camera-from-world", true),
+            PoseDirection::CameraFromWorld => ("--pose-direction world-from-camera", false),
         };
-        // Undo the reading's inversion before re-reading the quaternion.
-        let raw = match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => p,
-            PoseDirection::CameraFromWorld => invert(p),
+        let (other_axes, flipped) = match o.camera_axes {
+            CameraAxes::Opencv => ("--camera-axes opengl", true),
+            CameraAxes::Opengl => ("--camera-axes opencv", false),
         };
-        let apply_dir = |q: Pose| match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => q,
-            PoseDirection::CameraFromWorld => invert(q),
-        };
-        let quaternion_pose = matches!(
-            self.frames.first().map(|f| &f.pose),
-            Some(PoseSource::Json(_) | PoseSource::Given(_))
-        );
-        let mut options: Vec<(String, Pose)> =
-            vec![(other_dir.to_string(), apply_dir(invert(raw)))];
-        if quaternion_pose {
-            options.push((other_order.to_string(), apply_dir(reorder(raw))));
-            options.push((
-                format!("{other_order} {other_dir}"),
-                apply_dir(invert(reorder(raw))),
-            ));
+        let mut out = Vec::new();
+        for change in 1..8u8 {
+            let (ord, dir, axes) = (change & 1 != 0, change & 2 != 0, change & 4 != 0);
+            if ord && !quaternion_pose {
+                continue;
+            }
+            let mut q = if ord { reorder(raw) } else { raw };
+            // The direction as it would be read: inverted for camera-from-world.
+            if dir == inverted {
+                q = invert(q);
+            }
+            if axes == flipped {
+                q = flip_axes(q);
+            }
+            let flags: Vec<&str> = [(ord, other_order), (dir, other_dir), (axes, other_axes)]
+                .iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, f)| *f)
+                .collect();
+            out.push((flags.join(" "), q));
         }
-        let better = options
-            .into_iter()
-            .filter_map(|(flag, q)| Some((flag, share_inside(frame, &q, arena)?)))
-            .filter(|(_, s)| *s >= 0.9 && *s >= seen + 0.2)
-            .max_by(|a, b| a.1.total_cmp(&b.1));
-        Some(PoseCheck { seen, better })
+        out
     }
 }
 
@@ -754,6 +830,8 @@ pub struct PoseCheck {
     pub seen: f64,
     /// A reading that would put most of them inside: the flags and their share.
     pub better: Option<(String, f64)>,
+    /// The largest share any reading (this one included) puts inside.
+    pub best: f64,
 }
 
 /// The share of a frame's depth points (every 8th pixel each way) that `pose` puts inside the

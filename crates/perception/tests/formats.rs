@@ -9,7 +9,9 @@ use coplan_core::Rect;
 use coplan_perception::detections::read_detections;
 use coplan_perception::eval::evaluate;
 use coplan_perception::io::{write_indexed_png, write_npy_f32};
-use coplan_perception::sequence::{invert, LoadOptions, PoseDirection, QuaternionOrder};
+use coplan_perception::sequence::{
+    flip_axes, invert, CameraAxes, LoadOptions, PoseDirection, QuaternionOrder,
+};
 use coplan_perception::synthetic::{
     render_frames, render_scannet, render_tum, room_objects, synthesise, truth_scene, write_gsam2,
     SynthConfig,
@@ -475,4 +477,51 @@ fn pycocotools_strings_decode_and_encode_identically() {
             "{h}×{w}"
         );
     }
+}
+
+#[test]
+fn opengl_axes_are_named_and_the_flag_leaves_no_further_suggestion() {
+    let dir = tmp("opengl");
+    render_frames(&dir, &room_objects(), &small()).expect("render");
+    rewrite_poses(&dir, |v| {
+        let p: coplan_perception::geometry::Pose = serde_json::from_value(v).expect("pose");
+        serde_json::to_value(flip_axes(p)).expect("json")
+    });
+    let b = build(&dir, opts()).expect("build");
+    assert!(
+        b.warnings
+            .iter()
+            .any(|w| w.contains("with --camera-axes opengl:")),
+        "{:?}",
+        b.warnings
+    );
+    let fixed = build(
+        &dir,
+        LoadOptions {
+            camera_axes: CameraAxes::Opengl,
+            ..opts()
+        },
+    )
+    .expect("build");
+    assert!(fixed.warnings.is_empty(), "{:?}", fixed.warnings);
+    assert_recovers_the_room(&fixed);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn poses_bad_under_every_reading_are_an_error_not_an_empty_scene() {
+    let dir = tmp("faraway");
+    render_frames(&dir, &room_objects(), &small()).expect("render");
+    rewrite_poses(&dir, |mut v| {
+        let p: Vec<f64> = serde_json::from_value(v["position"].clone()).expect("position");
+        v["position"] = serde_json::json!([p[0] + 100.0, p[1], p[2]]);
+        v
+    });
+    let e = build(&dir, opts()).expect_err("every reading is outside the arena");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("under every reading") && msg.contains("--arena"),
+        "{msg}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

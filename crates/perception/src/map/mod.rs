@@ -78,8 +78,10 @@ pub struct Params {
     /// sharp.
     pub smooth: usize,
     /// Whether each frame's pose is corrected against the map before fusion
-    /// ([`crate::register`], default on).
+    /// ([`crate::register`], default on; off: the poses are trusted as given).
     pub register: bool,
+    /// The input poses' stated uncertainty: registration accepts corrections within 3 σ.
+    pub pose_sigma: crate::register::PoseSigma,
     /// The depth sensor's noise model σ(z) = a + b·z² metres (default a = 0.0012, b = 0.0019:
     /// a structured-light or stereo sensor, Nguyen et al. 2012). The frame's own noise, measured
     /// by the floor fit, replaces it when larger.
@@ -117,6 +119,7 @@ impl Default for Params {
             min_visible: 150,
             smooth: 2,
             register: true,
+            pose_sigma: crate::register::PoseSigma::default(),
             sensor_noise: (0.0012, 0.0019),
             surface_gate: 0.15,
             extent_gate: 0.85,
@@ -469,32 +472,34 @@ impl Map {
     /// and weighted by the mask's distance transform; then the frame's points into the
     /// Gaussians.
     pub fn fuse(&mut self, frame: &FrameData) -> FuseReport {
+        if !self.params.register {
+            return self.fuse_as_given(frame);
+        }
+        let (pose, reg) = crate::register::register(&*self, frame, self.params.pose_sigma);
+        let mut report = if reg.applied {
+            self.fuse_as_given(&FrameData {
+                camera: crate::geometry::Camera::new(frame.camera.k, pose),
+                ..frame.clone()
+            })
+        } else {
+            self.fuse_as_given(frame)
+        };
+        report.registration = reg;
+        report
+    }
+
+    /// [`Map::fuse`] at the frame's pose as given, without registration (poses trusted, or
+    /// corrected beforehand against another map).
+    pub fn fuse_as_given(&mut self, frame: &FrameData) -> FuseReport {
         let (w, h) = (
             frame.camera.k.width as usize,
             frame.camera.k.height as usize,
         );
         let mut report = FuseReport::default();
-
         let mut scratch = Scratch {
             pixel_object: vec![NO_OBJECT; w * h],
             fuse_ops: Vec::new(),
             detections: Vec::new(),
-        };
-        let registered;
-        let frame = if self.params.register {
-            let (pose, reg) = crate::register::register(&*self, frame);
-            report.registration = reg;
-            if reg.applied {
-                registered = FrameData {
-                    camera: crate::geometry::Camera::new(frame.camera.k, pose),
-                    ..frame.clone()
-                };
-                &registered
-            } else {
-                frame
-            }
-        } else {
-            frame
         };
         let mut buffers = take_buffers();
         let (render, spare) = render::render_into(

@@ -1,0 +1,1 @@
+"""MuJoCo indoor sites for coplan: a seeded site generator and its offscreen renderer."""
