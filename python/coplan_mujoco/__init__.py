@@ -8,7 +8,9 @@ The planner side stays coplan's Rust binary; this package is the physics side of
   lag, drag) and its cascaded controller (position -> attitude -> rotor thrusts);
 - ``flight``: flying a coplan path in the world and measuring it (targets reached, contacts,
   clearance, tracking error);
-- ``report``: the flight report as JSON and as a top-down SVG plot.
+- ``report``: the flight report as JSON and as a top-down SVG plot;
+- ``sites``: a seeded indoor-site generator and its offscreen RGB-D and segmentation renderer
+  (the perception study's sites; see README.md).
 
 Run ``python -m coplan_mujoco --help``; docs/mujoco.md describes the numbers.
 """
