@@ -6,8 +6,8 @@
 //!
 //! [`PlannerCore`] is the node without DDS: inputs in, messages to publish out, time passed in
 //! as seconds so tests drive it deterministically. This module dispatches each [`Input`] to its
-//! concept and holds what both modes share (the robot's pose, refusals, the clock): [`mode1`]
-//! the dialogue session, legs and leg-following; [`mode2`] the belief, the coordinator, the
+//! concept and holds what both modes share (the robot's pose, refusals, the clock): `mode1`
+//! the dialogue session, legs and leg-following; `mode2` the belief, the coordinator, the
 //! questions and the pose watchdog; [`node`] the event loop over DDS ([`run_planner`]), whose
 //! endpoint table the simulator shares. Status events and intent messages stay typed
 //! ([`PlannerEvent`], [`IntentMsg`]) until the edge serialises them.
