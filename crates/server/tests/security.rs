@@ -902,8 +902,10 @@ fn row2_a_transcription_stops_when_its_client_leaves_or_its_time_is_up() {
         "pocketsphinx is not installed (scripts/test installs it)"
     );
     let temp = own_temp("row2");
+    // Short enough that PocketSphinx is still reading 14 s of noise when it ends, even on an
+    // idle machine (at 1 s the transcription sometimes finished first, with a 200).
     let addr = start(ServerConfig {
-        request_timeout: Duration::from_secs(1),
+        request_timeout: Duration::from_millis(300),
         temp_dir: temp.clone(),
         ..pocketsphinx()
     });
@@ -1527,7 +1529,10 @@ fn soak_abuse_mixed_with_missions() {
     let _ = std::fs::remove_dir_all(&temp);
 }
 
-/// Threads the server may add beyond its idle count and one per speech job during the soak:
-/// tokio's blocking pool briefly keeps a finished job's thread while a new one starts (1), and
-/// a sample may count a client thread that is starting or ending (1).
-const SOAK_THREAD_SLACK: usize = 2;
+/// Threads the server may add beyond its idle count and one per speech job during the soak, a
+/// fixed number whatever the load: tokio's blocking pool, which also carries the request path's
+/// file work (the upload's temp files), keeps a finished thread alive for up to 10 s before it
+/// ends, and a sample may count client threads that are starting or ending. Measured: 10
+/// threads at the peak on a loaded machine, 19 (idle 8) on an idle one, where more requests
+/// overlap; before the fix, 40 concurrent syntheses alone made 126.
+const SOAK_THREAD_SLACK: usize = 16;
