@@ -792,10 +792,25 @@ pub fn offline_choice(
             return reading(Choice::Object(candidates[k]));
         }
     }
+    // A comparison among the open candidates ("the bigger one", "the one on the left"). An
+    // exclusion that leaves one candidate was taken above, before "any".
+    reading(compare(&ws, &open, candidates, scene, robot).unwrap_or(Choice::Unreadable))
+}
+
+/// A comparison among the `open` candidates (position, distance from the robot, size), or
+/// `None` when the answer makes none; a close call between the best two reads as unreadable, so
+/// the robot asks again rather than pick one of two that fit equally well.
+fn compare(
+    ws: &[String],
+    open: &[usize],
+    candidates: &[usize],
+    scene: &Scene,
+    robot: Point,
+) -> Option<Choice> {
     // The open candidate with the least key, or none when the runner-up is a close call (then
     // the robot asks again rather than pick one of two that fit equally well).
     let pick = |f: &dyn Fn(usize) -> f64, close: &dyn Fn(f64, f64) -> bool| -> Option<usize> {
-        let mut order = open.clone();
+        let mut order = open.to_vec();
         order.sort_by(|&a, &b| f(a).total_cmp(&f(b)));
         match order.as_slice() {
             [best, second, ..] if close(f(*best), f(*second)) => None,
@@ -805,12 +820,15 @@ pub fn offline_choice(
     };
     let metres = |a: f64, b: f64| (a - b).abs() < CLOSE_METRES;
     let ratio = |a: f64, b: f64| (a - b).abs() <= CLOSE_RATIO * a.abs().max(b.abs());
-    if !open.is_empty() {
+    if open.is_empty() {
+        return None;
+    }
+    {
         let centre = |i: usize| scene.objects[i].rect().centre();
         let area = |i: usize| scene.objects[i].rect().area();
         let has = |w: &[&str]| w.iter().any(|x| ws.iter().any(|y| y == x));
         if has(&["last"]) && open.len() == candidates.len() {
-            return reading(Choice::Object(*candidates.last().expect("candidates")));
+            return Some(Choice::Object(*candidates.last().expect("candidates")));
         }
         let relative: Option<Option<usize>> =
             if has(&["left", "leftmost", "left-hand", "western", "west"]) {
@@ -832,15 +850,6 @@ pub fn offline_choice(
             } else {
                 None
             };
-        match relative {
-            Some(Some(o)) => return reading(Choice::Object(o)),
-            Some(None) => return reading(Choice::Unreadable),
-            None => {}
-        }
+        relative.map(|o| o.map_or(Choice::Unreadable, Choice::Object))
     }
-    // An exclusion that leaves one candidate ("not the yellow one" of two).
-    if !excluded.is_empty() && open.len() == 1 {
-        return reading(Choice::Object(open[0]));
-    }
-    reading(Choice::Unreadable)
 }
