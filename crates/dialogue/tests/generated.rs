@@ -5,9 +5,20 @@
 mod gen;
 
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 use coplan_core::Scene;
 use gen::{AnswerCase, CaseFile, InstructionCase, DEFAULT_SEED};
+
+/// The corpus for the default seed, generated once for all the tests of this binary.
+fn corpus() -> &'static (Vec<gen::SceneFile>, Vec<InstructionCase>, Vec<AnswerCase>) {
+    static C: OnceLock<(Vec<gen::SceneFile>, Vec<InstructionCase>, Vec<AnswerCase>)> =
+        OnceLock::new();
+    C.get_or_init(|| {
+        let (s, i) = gen::instruction_cases(DEFAULT_SEED);
+        (s, i, gen::answer_cases(DEFAULT_SEED).1)
+    })
+}
 
 /// Writes the corpus as JSON where a runner (or a person) can read it: `$COPLAN_GEN_DUMP`, or
 /// `target/generated-corpus` in the workspace. Always runs, so the dumped files are never stale.
@@ -23,11 +34,11 @@ fn dump_the_corpus() {
     gen::dump(&dir, DEFAULT_SEED).expect("dump the corpus");
     let text = std::fs::read_to_string(dir.join("instructions.json")).expect("dumped");
     let back: CaseFile<InstructionCase> = serde_json::from_str(&text).expect("parses");
-    assert_eq!(back.cases, gen::instruction_cases(DEFAULT_SEED).1);
+    assert_eq!(back.cases, corpus().1);
     let text = std::fs::read_to_string(dir.join("answers.json")).expect("dumped");
     let back: CaseFile<AnswerCase> = serde_json::from_str(&text).expect("parses");
-    assert_eq!(back.cases, gen::answer_cases(DEFAULT_SEED).1);
-    for s in gen::scenes(DEFAULT_SEED) {
+    assert_eq!(back.cases, corpus().2);
+    for s in &corpus().0 {
         let text = std::fs::read_to_string(dir.join("scenes").join(format!("{}.json", s.name)))
             .expect("scene dumped");
         assert_eq!(Scene::from_json(&text).expect("valid"), s.scene);
@@ -36,12 +47,11 @@ fn dump_the_corpus() {
 
 #[test]
 fn enough_cases_over_enough_scenes() {
-    let (scenes, inst) = gen::instruction_cases(DEFAULT_SEED);
-    let (_, ans) = gen::answer_cases(DEFAULT_SEED);
+    let (scenes, inst, ans) = corpus();
     assert!(scenes.len() >= 4, "{} scenes", scenes.len());
     assert!(inst.len() >= 2000, "{} instructions", inst.len());
     assert!(ans.len() >= 1000, "{} answers", ans.len());
-    for s in &scenes {
+    for s in scenes {
         assert!(
             inst.iter().any(|c| c.scene == s.name),
             "no instruction on {}",
@@ -57,21 +67,21 @@ fn enough_cases_over_enough_scenes() {
 
 #[test]
 fn the_same_seed_gives_the_same_corpus_and_another_seed_another() {
-    let a = gen::instruction_cases(7);
-    let b = gen::instruction_cases(7);
-    assert_eq!(a.1, b.1);
-    assert_eq!(a.0, b.0);
-    assert_eq!(gen::answer_cases(7).1, gen::answer_cases(7).1);
-    assert_ne!(a.1, gen::instruction_cases(8).1);
+    let (s, i, a) = corpus();
+    let again = gen::instruction_cases(DEFAULT_SEED);
+    assert_eq!(&again.0, s);
+    assert_eq!(&again.1, i);
+    assert_eq!(&gen::answer_cases(DEFAULT_SEED).1, a);
+    assert_ne!(gen::scenes(DEFAULT_SEED + 1), *s);
 }
 
 #[test]
 fn every_kind_of_language_has_at_least_fifty_cases() {
     let mut n: BTreeMap<String, usize> = BTreeMap::new();
-    for c in gen::instruction_cases(DEFAULT_SEED).1 {
+    for c in &corpus().1 {
         *n.entry(format!("instruction {}", c.class)).or_default() += 1;
     }
-    for c in gen::answer_cases(DEFAULT_SEED).1 {
+    for c in &corpus().2 {
         *n.entry(format!("answer {}", c.class())).or_default() += 1;
     }
     for (class, _) in gen::instructions::QUOTA {
@@ -86,7 +96,7 @@ fn every_kind_of_language_has_at_least_fifty_cases() {
 
 #[test]
 fn every_scene_is_valid_and_round_trips() {
-    for s in gen::scenes(DEFAULT_SEED) {
+    for s in &corpus().0 {
         let back = Scene::from_json(&s.json()).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         assert_eq!(back, s.scene, "{}", s.name);
         for id in s.truth.keys() {
@@ -109,16 +119,15 @@ fn every_scene_is_valid_and_round_trips() {
 
 #[test]
 fn every_id_named_exists_in_its_scene() {
-    let (scenes, inst) = gen::instruction_cases(DEFAULT_SEED);
-    let (_, ans) = gen::answer_cases(DEFAULT_SEED);
+    let (scenes, inst, ans) = corpus();
     let has = |scene: &str, id: &str| {
-        gen::scene_by_name(&scenes, scene)
+        gen::scene_by_name(scenes, scene)
             .unwrap_or_else(|| panic!("no scene {scene}"))
             .scene
             .object(id)
             .is_ok()
     };
-    for c in &inst {
+    for c in inst {
         for t in c.targets.iter().flatten().chain(&c.one_of) {
             assert!(
                 t == "*" || has(&c.scene, t),
@@ -128,7 +137,7 @@ fn every_id_named_exists_in_its_scene() {
             );
         }
     }
-    for c in &ans {
+    for c in ans {
         let ids: Vec<&String> = match c {
             AnswerCase::Passability { objects, .. } => objects.iter().collect(),
             AnswerCase::Choice {
@@ -155,7 +164,7 @@ fn every_id_named_exists_in_its_scene() {
 
 #[test]
 fn cases_are_consistent_with_the_schema() {
-    for c in gen::instruction_cases(DEFAULT_SEED).1 {
+    for c in &corpus().1 {
         let what = format!("{c:?}");
         if c.refuse {
             assert!(
@@ -179,7 +188,7 @@ fn cases_are_consistent_with_the_schema() {
             assert_ne!(w[0], w[1], "{what}");
         }
     }
-    for c in gen::answer_cases(DEFAULT_SEED).1 {
+    for c in &corpus().2 {
         if let AnswerCase::Passability {
             objects,
             expect,
@@ -197,14 +206,14 @@ fn cases_are_consistent_with_the_schema() {
 
 #[test]
 fn the_json_form_round_trips() {
-    let inst = gen::instruction_cases(DEFAULT_SEED).1;
-    let text = serde_json::to_string(&inst).expect("serialises");
+    let inst = &corpus().1;
+    let text = serde_json::to_string(inst).expect("serialises");
     let back: Vec<InstructionCase> = serde_json::from_str(&text).expect("parses");
-    assert_eq!(back, inst);
-    let ans = gen::answer_cases(DEFAULT_SEED).1;
-    let text = serde_json::to_string(&ans).expect("serialises");
+    assert_eq!(&back, inst);
+    let ans = &corpus().2;
+    let text = serde_json::to_string(ans).expect("serialises");
     let back: Vec<AnswerCase> = serde_json::from_str(&text).expect("parses");
-    assert_eq!(back, ans);
+    assert_eq!(&back, ans);
     let v: serde_json::Value = serde_json::from_str(&text).expect("json");
     let first = &v[0];
     assert!(first["kind"] == "passability" || first["kind"] == "choice");

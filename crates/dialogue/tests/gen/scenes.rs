@@ -202,13 +202,18 @@ fn place_row(l: &mut Layout, rng: &mut Rng, kind: &str) {
 
 /// A wall at y ≈ 11.6 from x = 2 to 22 with 3–4 openings held by doors and soft obstacles.
 fn place_wall(l: &mut Layout, rng: &mut Rng, index: usize) {
-    let n = 3 + rng.below(2);
-    let mut soft: Vec<(&str, f64)> = SOFT.to_vec();
+    let n = if index % 2 == 1 { 4 } else { 3 + rng.below(2) };
+    // Soft obstacles in rotation, so that every kind appears in some scene.
+    let kinds: Vec<(&str, f64)> = SOFT.iter().copied().filter(|(l, _)| *l != "door").collect();
+    let mut soft: Vec<(&str, f64)> = (0..n)
+        .map(|k| kinds[(index * 3 + k) % kinds.len()])
+        .collect();
     rng.shuffle(&mut soft);
-    soft.truncate(n);
     if index % 2 == 1 {
         soft[0] = ("door", 0.5);
         soft[n - 1] = ("door", 0.4);
+    } else if rng.chance(0.5) {
+        soft[0] = ("door", 0.5);
     }
     let y = 11.6;
     let step = 20.0 / n as f64;
