@@ -5,7 +5,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{root, tmp};
 
 /// The binary, run from the repository root (where the scenario and layout folders are).

@@ -6,7 +6,7 @@ use std::process::Output;
 use coplan_perception::synthetic::{default_objects, render_frames, SynthConfig};
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::tmp;
 
 fn coplan(args: &[&str]) -> Output {

@@ -2,7 +2,7 @@
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::run;
 
 fn layout(name: &str) -> String {

@@ -5,7 +5,7 @@
 //! `mujoco` Python package: `scripts/test` installs it into its virtual environment and runs
 //! them with `--include-ignored`; a plain `cargo test` skips them.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

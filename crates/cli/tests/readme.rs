@@ -3,7 +3,7 @@
 //! `scenarios/`), every subcommand `coplan --help` lists is in its command table, and the exit
 //! codes it documents are the ones the commands return.
 
-mod common;
+use crate::common;
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{example, run};
 
 /// Per topic: (schema name, schema encoding, message encoding, messages).

@@ -9,7 +9,7 @@
 // A failed unwrap here is the test's failure report, with its location.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};

@@ -1,10 +1,9 @@
 //! The one dialogue evaluation (issue 30): scores the existing corpus, the held-out set and the
-//! generated set per kind of language, prints the table (`cargo test -p coplan-dialogue --test
+//! generated set per kind of language, prints the table (`cargo test -p coplan-dialogue --test it
 //! dialogue_eval -- --nocapture`), and asserts the issue's thresholds where they hold.
 
-mod eval;
-#[path = "gen/mod.rs"]
-mod gen;
+use crate::eval;
+use crate::gen;
 
 use eval::cases::{from_files, Set};
 use eval::table::{markdown, pct, total, Kinds, Tally};

@@ -2,7 +2,7 @@
 //! scenes and JSON form. It does not score the reader: the scoring runner includes the same
 //! module (`mod gen;`) and applies its own thresholds.
 
-mod gen;
+use crate::gen;
 
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
