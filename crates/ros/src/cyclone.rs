@@ -262,7 +262,8 @@ unsafe fn fn_ptr<F: Copy>(p: *mut c_void) -> F {
     std::mem::transmute_copy(&p)
 }
 
-fn load() -> Result<Lib, CycloneError> {
+/// The library opened: the first of [`candidates`] that `dlopen` finds.
+fn open_library() -> Result<*mut c_void, CycloneError> {
     let mut handle = std::ptr::null_mut();
     let mut tried = Vec::new();
     for name in candidates() {
@@ -281,6 +282,11 @@ fn load() -> Result<Lib, CycloneError> {
             tried.join(", ")
         )));
     }
+    Ok(handle)
+}
+
+fn load() -> Result<Lib, CycloneError> {
+    let handle = open_library()?;
     let sym = |name: &str| -> Result<*mut c_void, CycloneError> {
         let c = CString::new(name).expect("symbol names have no NUL");
         // SAFETY: dlsym on a live handle.
@@ -332,42 +338,52 @@ fn load() -> Result<Lib, CycloneError> {
         sertype_fini: f!("ddsi_sertype_fini"),
         serdata_init: f!("ddsi_serdata_init"),
         serdata_unref: f!("ddsi_serdata_unref"),
-        sertype_ops: SertypeOps {
-            version: sym("ddsi_sertype_v0")?,
-            arg: std::ptr::null_mut(),
-            free: st_free,
-            zero_samples: st_zero_samples,
-            realloc_samples: st_realloc_samples,
-            free_samples: st_free_samples,
-            equal: st_equal,
-            hash: st_hash,
-            type_id: std::ptr::null(),
-            type_map: std::ptr::null(),
-            type_info: std::ptr::null(),
-            derive_sertype: std::ptr::null(),
-            get_serialized_size: st_get_serialized_size,
-            serialize_into: st_serialize_into,
-        },
-        serdata_ops: SerdataOps {
-            eqkey: sd_eqkey,
-            get_size: sd_get_size,
-            from_ser: sd_from_ser,
-            from_ser_iov: sd_from_ser_iov,
-            from_keyhash: sd_from_keyhash,
-            from_sample: sd_from_sample,
-            to_ser: sd_to_ser,
-            to_ser_ref: sd_to_ser_ref,
-            to_ser_unref: sd_to_ser_unref,
-            to_sample: sd_to_sample,
-            to_untyped: sd_to_untyped,
-            untyped_to_sample: sd_untyped_to_sample,
-            free: sd_free,
-            print: sd_print,
-            get_keyhash: sd_get_keyhash,
-            get_sample_size: std::ptr::null(),
-            from_iox_buffer: std::ptr::null(),
-        },
+        sertype_ops: sertype_ops(sym("ddsi_sertype_v0")?),
+        serdata_ops: serdata_ops(),
     })
+}
+
+/// The sertype operations table: our callbacks, under the library's `version` tag.
+fn sertype_ops(version: *mut c_void) -> SertypeOps {
+    SertypeOps {
+        version,
+        arg: std::ptr::null_mut(),
+        free: st_free,
+        zero_samples: st_zero_samples,
+        realloc_samples: st_realloc_samples,
+        free_samples: st_free_samples,
+        equal: st_equal,
+        hash: st_hash,
+        type_id: std::ptr::null(),
+        type_map: std::ptr::null(),
+        type_info: std::ptr::null(),
+        derive_sertype: std::ptr::null(),
+        get_serialized_size: st_get_serialized_size,
+        serialize_into: st_serialize_into,
+    }
+}
+
+/// The serdata operations table: our callbacks.
+fn serdata_ops() -> SerdataOps {
+    SerdataOps {
+        eqkey: sd_eqkey,
+        get_size: sd_get_size,
+        from_ser: sd_from_ser,
+        from_ser_iov: sd_from_ser_iov,
+        from_keyhash: sd_from_keyhash,
+        from_sample: sd_from_sample,
+        to_ser: sd_to_ser,
+        to_ser_ref: sd_to_ser_ref,
+        to_ser_unref: sd_to_ser_unref,
+        to_sample: sd_to_sample,
+        to_untyped: sd_to_untyped,
+        untyped_to_sample: sd_untyped_to_sample,
+        free: sd_free,
+        print: sd_print,
+        get_keyhash: sd_get_keyhash,
+        get_sample_size: std::ptr::null(),
+        from_iox_buffer: std::ptr::null(),
+    }
 }
 
 /// Whether every network interface that is up with an address is a loopback one (then only

@@ -207,20 +207,111 @@ pub fn belief_array(ids: &[String], p: &[f64]) -> crate::msg::Float64MultiArray 
     }
 }
 
-/// The `/rosout` level of one of the simulator's status events (JSON text; the planner's are
-/// typed, [`PlannerEvent::level`]): errors at ERROR; refusals, QoS mismatches, unreachable goals
-/// and pose outages at WARN; the rest at INFO.
-pub fn log_level(event_json: &str) -> u8 {
-    use crate::msg::Log;
-    let event = serde_json::from_str::<serde_json::Value>(event_json)
-        .ok()
-        .and_then(|v| v["event"].as_str().map(str::to_string))
-        .unwrap_or_default();
-    match event.as_str() {
-        "error" => Log::ERROR,
-        "hold" | "busy" | "ignored" | "no_safe_path" | "qos_incompatible" | "unreachable"
-        | "human_pose_outage" => Log::WARN,
-        _ => Log::INFO,
+/// One event on the simulator's `sim_status` topic.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum SimEvent {
+    /// A command was refused.
+    Error {
+        /// What was wrong with it.
+        message: String,
+        /// Errors not reported since the last one (at most one a second is, in simulated time).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        suppressed: Option<u64>,
+    },
+    /// A goal or path the robot cannot fly: it stops where it is.
+    Unreachable {
+        /// The goal, or the first point of the path outside the arena.
+        goal: Point,
+        /// Why.
+        message: String,
+    },
+    /// The human's pose is withheld from now (`--human-pose-outage`).
+    HumanPoseOutage {
+        /// Simulated time, seconds.
+        t: f64,
+    },
+    /// The human's pose is published again.
+    HumanPoseBack {
+        /// Simulated time, seconds.
+        t: f64,
+    },
+    /// A task was completed.
+    Completed(SimCompletion),
+    /// The episode ended: its result.
+    Finished {
+        /// Whether it hit the time limit.
+        timed_out: bool,
+        /// Simulated seconds until the last task was done (or the limit).
+        completion_time: f64,
+        /// Metres the robot flew.
+        robot_distance: f64,
+        /// Metres the human walked.
+        human_distance: f64,
+        /// Every completion, in time order.
+        completions: Vec<SimCompletion>,
+    },
+    /// A peer's QoS does not match one of the simulator's topics'.
+    QosIncompatible(crate::transport::QosMismatch),
+}
+
+/// A task's completion, by task id.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimCompletion {
+    /// The task id.
+    pub task: String,
+    /// Simulated time, seconds.
+    pub t: f64,
+    /// `robot`, `human` or `both`.
+    pub by: &'static str,
+}
+
+impl SimEvent {
+    /// An error event, with the number suppressed since the last one when that is not 0.
+    pub fn error(message: impl Into<String>, suppressed: u64) -> SimEvent {
+        SimEvent::Error {
+            message: message.into(),
+            suppressed: (suppressed > 0).then_some(suppressed),
+        }
+    }
+
+    /// The event as JSON text.
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("status events serialise")
+    }
+
+    /// Its `/rosout` level: errors at ERROR; QoS mismatches, unreachable goals and pose
+    /// outages at WARN; the rest at INFO.
+    pub fn level(&self) -> u8 {
+        use crate::msg::Log;
+        match self {
+            SimEvent::Error { .. } => Log::ERROR,
+            SimEvent::Unreachable { .. }
+            | SimEvent::HumanPoseOutage { .. }
+            | SimEvent::QosIncompatible(_) => Log::WARN,
+            _ => Log::INFO,
+        }
+    }
+}
+
+/// The simulator's task status: a full snapshot of the completed task ids at simulated time
+/// `t`, with the run's epoch and the snapshot's sequence number (what the planner reads).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TaskSnapshot {
+    /// Simulated time, seconds.
+    pub t: f64,
+    /// The completed task ids, in the layout's order.
+    pub completed: Vec<String>,
+    /// The run's epoch.
+    pub epoch: String,
+    /// The snapshot's number within the epoch, from 1.
+    pub seq: u64,
+}
+
+impl TaskSnapshot {
+    /// The snapshot as JSON text.
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("task snapshots serialise")
     }
 }
 

@@ -16,10 +16,10 @@ use std::time::{Duration, Instant};
 use coplan_core::intent::Policy;
 use coplan_core::scene::Point;
 use coplan_sim::{Episode, Layout, Pattern, World, DT};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{PlannerEvent, Throttle};
+use crate::events::{SimCompletion, SimEvent, TaskSnapshot, Throttle};
 use crate::msg::{
     Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
     Twist, TwistWithCovariance, Vector3,
@@ -63,12 +63,12 @@ pub enum SimOutput {
     RobotPose(PoseStamped),
     /// The human's pose.
     HumanPose(PoseStamped),
-    /// Task status JSON `{"t", "completed": [ids]}`.
-    TaskStatus(String),
+    /// Task status (JSON `{"t", "completed": [ids], "epoch", "seq"}` on the wire).
+    TaskStatus(TaskSnapshot),
     /// The same snapshot typed (`/coplan/tasks`).
     Tasks(crate::msg::DiagnosticStatus),
-    /// An event JSON.
-    Status(String),
+    /// An event (JSON on the wire, and on `/rosout` at its level).
+    Status(SimEvent),
     /// The robot's and the human's transforms.
     Tf(TfMessage),
     /// The robot's odometry (boxed: its two covariances make it ten times a pose).
@@ -145,11 +145,7 @@ impl<'e> SimCore<'e> {
         let Some(n) = self.refusals.admit(self.world.time()) else {
             return Vec::new();
         };
-        let mut e = json!({"event": "error", "message": message});
-        if n > 0 {
-            e["suppressed"] = json!(n);
-        }
-        vec![SimOutput::Status(e.to_string())]
+        vec![SimOutput::Status(SimEvent::error(message, n))]
     }
 
     /// Stops the robot where it is and says the command cannot be flown.
@@ -157,9 +153,10 @@ impl<'e> SimCore<'e> {
         let here = self.world.r_agent.pos;
         self.world.command_robot_goal(here);
         self.commanded_end = None;
-        vec![SimOutput::Status(
-            json!({"event": "unreachable", "goal": goal, "message": message}).to_string(),
-        )]
+        vec![SimOutput::Status(SimEvent::Unreachable {
+            goal,
+            message: message.into(),
+        })]
     }
 
     /// The world (for tests).
@@ -175,11 +172,13 @@ impl<'e> SimCore<'e> {
         if std::mem::replace(&mut self.warned_frame, true) {
             return Some(Vec::new());
         }
-        Some(vec![SimOutput::Status(
-            json!({"event": "error", "message": format!(
-                "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)", self.config.frame)})
-            .to_string(),
-        )])
+        Some(vec![SimOutput::Status(SimEvent::error(
+            format!(
+                "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)",
+                self.config.frame
+            ),
+            0,
+        ))])
     }
 
     /// Handles a command.
@@ -205,11 +204,12 @@ impl<'e> SimCore<'e> {
                 if self.world.command_robot_goal(p) {
                     Vec::new()
                 } else {
-                    vec![SimOutput::Status(
-                        json!({"event": "unreachable", "goal": p,
-                            "message": "no path to the goal around the layout's obstacles; the robot stops"})
-                        .to_string(),
-                    )]
+                    vec![SimOutput::Status(SimEvent::Unreachable {
+                        goal: p,
+                        message:
+                            "no path to the goal around the layout's obstacles; the robot stops"
+                                .into(),
+                    })]
                 }
             }
             SimInput::Path(path) => {
@@ -283,9 +283,10 @@ impl<'e> SimCore<'e> {
         let outage = self.outage.is_some_and(|(s, d)| t >= s && t < s + d);
         if outage != self.in_outage {
             self.in_outage = outage;
-            out.push(SimOutput::Status(
-                json!({"event": if outage { "human_pose_outage" } else { "human_pose_back" }, "t": t}).to_string(),
-            ));
+            out.push(SimOutput::Status(match outage {
+                true => SimEvent::HumanPoseOutage { t },
+                false => SimEvent::HumanPoseBack { t },
+            }));
         }
         let h = &self.world.h_agent;
         let human = PoseStamped::at(h.pos, 0.0, heading(h.vel), &frame, stamp);
@@ -298,30 +299,30 @@ impl<'e> SimCore<'e> {
         let completions = self.world.completions();
         let changed = completions.len() > self.reported;
         for c in &completions[self.reported..] {
-            out.push(SimOutput::Status(
-                json!({"event": "completed", "task": self.ids[c.task], "t": c.time, "by": c.by.name()}).to_string(),
-            ));
+            out.push(SimOutput::Status(SimEvent::Completed(self.completion(c))));
         }
         self.reported = completions.len();
         if changed || t - self.last_status_t >= 1.0 {
             self.last_status_t = t;
-            let done: Vec<&str> = self
+            let done: Vec<String> = self
                 .ids
                 .iter()
                 .zip(self.world.completed())
                 .filter(|(_, c)| **c)
-                .map(|(id, _)| id.as_str())
+                .map(|(id, _)| id.clone())
                 .collect();
             self.seq += 1;
-            out.push(SimOutput::TaskStatus(
-                json!({"t": t, "completed": done, "epoch": self.epoch, "seq": self.seq})
-                    .to_string(),
-            ));
+            out.push(SimOutput::TaskStatus(TaskSnapshot {
+                t,
+                completed: done,
+                epoch: self.epoch.clone(),
+                seq: self.seq,
+            }));
             out.push(SimOutput::Tasks(self.tasks_status(t)));
         }
         if self.world.finished() && !self.done_reported {
             self.done_reported = true;
-            out.push(SimOutput::Status(self.result_json().to_string()));
+            out.push(SimOutput::Status(self.result_event()));
         }
         out
     }
@@ -356,17 +357,30 @@ impl<'e> SimCore<'e> {
         }
     }
 
+    /// A completion by task id.
+    fn completion(&self, c: &coplan_sim::Completion) -> SimCompletion {
+        SimCompletion {
+            task: self.ids[c.task].clone(),
+            t: c.time,
+            by: c.by.name(),
+        }
+    }
+
     /// The episode's result as the final status event.
-    pub fn result_json(&self) -> Value {
+    pub fn result_event(&self) -> SimEvent {
         let r = self.world.result();
-        json!({
-            "event": "finished",
-            "timed_out": r.timed_out,
-            "completion_time": r.completion_time,
-            "robot_distance": r.robot_distance,
-            "human_distance": r.human_distance,
-            "completions": r.completions.iter().map(|c| json!({"task": self.ids[c.task], "t": c.time, "by": c.by.name()})).collect::<Vec<_>>(),
-        })
+        SimEvent::Finished {
+            timed_out: r.timed_out,
+            completion_time: r.completion_time,
+            robot_distance: r.robot_distance,
+            human_distance: r.human_distance,
+            completions: r.completions.iter().map(|c| self.completion(c)).collect(),
+        }
+    }
+
+    /// The episode's result as JSON (the final status event's).
+    pub fn result_json(&self) -> Value {
+        serde_json::to_value(self.result_event()).expect("status events serialise")
     }
 }
 
@@ -411,15 +425,12 @@ fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
     match o {
         SimOutput::RobotPose(p) => (TopicKey::RobotPose, Wire::Pose(p), None),
         SimOutput::HumanPose(p) => (TopicKey::HumanPose, Wire::Pose(p), None),
-        SimOutput::TaskStatus(s) => (TopicKey::TaskStatus, Wire::text(s), None),
+        SimOutput::TaskStatus(s) => (TopicKey::TaskStatus, Wire::text(s.text()), None),
         SimOutput::Tasks(m) => (TopicKey::Tasks, Wire::Diagnostic(m), None),
         SimOutput::Tf(m) => (TopicKey::Tf, Wire::Tf(m), None),
         SimOutput::Odom(m) => (TopicKey::Odom, Wire::Odom(m), None),
         SimOutput::Clock(t) => (TopicKey::Clock, Wire::Clock(Clock { clock: t }), None),
-        SimOutput::Status(s) => {
-            let level = crate::events::log_level(&s);
-            (TopicKey::SimStatus, Wire::text(s), Some(level))
-        }
+        SimOutput::Status(e) => (TopicKey::SimStatus, Wire::text(e.text()), Some(e.level())),
     }
 }
 
@@ -487,7 +498,7 @@ pub fn run_sim(
                 endpoints
                     .iter()
                     .flat_map(|e| e.mismatches())
-                    .map(|m| SimOutput::Status(PlannerEvent::QosIncompatible(m).text()))
+                    .map(|m| SimOutput::Status(SimEvent::QosIncompatible(m)))
                     .collect(),
             );
         }
@@ -628,7 +639,7 @@ mod tests {
             for o in sim.step(Time::default()) {
                 match o {
                     SimOutput::HumanPose(_) => human.push(k),
-                    SimOutput::Status(s) => events.push(s),
+                    SimOutput::Status(s) => events.push(s.text()),
                     _ => {}
                 }
             }
@@ -649,7 +660,7 @@ mod tests {
         let g = PoseStamped::at([9.0, 3.0], 1.0, 0.0, "odom", Time::default());
         let out = sim.handle(SimInput::Goal(g.clone()));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("odom")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("odom")),
             "{out:?}"
         );
         assert!(sim.handle(SimInput::Goal(g)).is_empty());
@@ -666,13 +677,13 @@ mod tests {
         let g = PoseStamped::at([100.0, 100.0], 1.0, 0.0, "map", Time::default());
         let out = sim.handle(SimInput::Goal(g));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable") && s.contains("arena")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("unreachable") && s.text().contains("arena")),
             "{out:?}"
         );
         let path = Path::through(&[[2.0, 1.0], [30.0, 1.0]], 1.0, "map", Time::default());
         let out = sim.handle(SimInput::Path(path));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("unreachable")),
             "{out:?}"
         );
         for _ in 0..300 {
@@ -694,7 +705,7 @@ mod tests {
         let nan = PoseStamped::at([f64::NAN, 1.0], 1.0, 0.0, "map", Time::default());
         let out = sim.handle(SimInput::Goal(nan.clone()));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("non-finite")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("non-finite")),
             "{out:?}"
         );
         let mut path = Path::through(&[[2.0, 1.0], [3.0, 1.0]], 1.0, "map", Time::default());
@@ -713,7 +724,7 @@ mod tests {
         let SimOutput::Status(s) = &out[0] else {
             panic!("{out:?}")
         };
-        let e: Value = serde_json::from_str(s).unwrap();
+        let e: Value = serde_json::from_str(&s.text()).unwrap();
         assert_eq!(e["suppressed"], 2, "{e}");
         assert!(e["message"].as_str().unwrap().contains("2 poses"), "{e}");
         assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
@@ -731,7 +742,7 @@ mod tests {
             for o in sim.step(Time::default()) {
                 match o {
                     SimOutput::TaskStatus(s) => {
-                        let v: Value = serde_json::from_str(&s).unwrap();
+                        let v: Value = serde_json::from_str(&s.text()).unwrap();
                         assert_eq!(v["epoch"], "e1");
                         seqs.push(v["seq"].as_u64().unwrap());
                     }

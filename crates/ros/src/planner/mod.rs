@@ -8,72 +8,35 @@
 //! as seconds so tests drive it deterministically. This module dispatches each [`Input`] to its
 //! concept and holds what both modes share (the robot's pose, refusals, the clock): `mode1`
 //! the dialogue session, legs and leg-following; `mode2` the belief, the coordinator, the
-//! questions and the pose watchdog; [`node`] the event loop over DDS ([`run_planner`]), whose
-//! endpoint table the simulator shares. Status events and intent messages stay typed
-//! ([`PlannerEvent`], [`IntentMsg`]) until the edge serialises them.
+//! questions and the pose watchdog; [`node`] the event loop over DDS
+//! ([`node::run_planner`]), whose endpoint table the simulator shares; [`io`] the inputs and
+//! outputs all of them share, so imports point one way (`node` → this module → `mode1`,
+//! `mode2` → `io`). Status events and intent messages stay typed ([`PlannerEvent`],
+//! [`crate::events::IntentMsg`]) until the edge serialises them.
 
+pub mod io;
 mod mode1;
 mod mode2;
 pub mod node;
 
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use coplan_core::escalate::EscalationParams;
 use coplan_core::intent::{IntentParams, Policy};
 use coplan_core::scene::Point;
 use coplan_core::Scene;
-use coplan_dialogue::{Config, KnowledgeBase, LanguageModel};
+use coplan_dialogue::Config;
 use coplan_sim::Layout;
 
 use crate::config::RosConfig;
-use crate::events::{IntentMsg, PlannerEvent, Throttle};
-use crate::msg::{Path, PoseStamped, Time};
+use crate::events::{PlannerEvent, Throttle};
+use crate::msg::PoseStamped;
 use crate::RosError;
-use mode1::{Mission, Session};
-use mode2::Mode2;
-pub use node::run_planner;
-
-/// A language model the session thread can own.
-pub type Model = Box<dyn LanguageModel + Send>;
-
-/// What the planner receives.
-#[derive(Debug, Clone)]
-pub enum Input {
-    /// An instruction in words.
-    Instruction(String),
-    /// An answer in words.
-    Answer(String),
-    /// A semantic-map update (scene JSON).
-    Scene(String),
-    /// The robot's pose.
-    RobotPose(PoseStamped),
-    /// The human's pose.
-    HumanPose(PoseStamped),
-    /// Task status JSON: `{"completed": [task ids]}`.
-    TaskStatus(String),
-    /// The simulated time on `/clock` (only with `use_sim_time`).
-    Clock(Time),
-}
-
-/// What the planner publishes.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Output {
-    /// A question in words.
-    Question(String),
-    /// One leg of a new plan (published in leg order).
-    PlanLeg(Path),
-    /// The leg to fly now.
-    Path(Path),
-    /// The current goal.
-    Goal(PoseStamped),
-    /// Mode-2 belief and chosen task (JSON on the wire).
-    Intent(IntentMsg),
-    /// The same belief as numbers (`std_msgs/Float64MultiArray`), right after each `Intent`.
-    Belief(crate::msg::Float64MultiArray),
-    /// An event (JSON on the wire, and on `/rosout` at its level).
-    Status(PlannerEvent),
-}
+use io::{status, Clock};
+pub use io::{Input, Model, Output, PERIOD};
+use mode1::Mode1;
+use mode2::{Feeds, Mode2};
 
 /// Settings of the planner node.
 pub struct PlannerOptions {
@@ -124,30 +87,15 @@ fn throttled(throttle: &mut Throttle, now: f64, message: String) -> Vec<Output> 
 /// The planner node's state.
 pub struct PlannerCore {
     config: RosConfig,
-    scene: Option<Scene>,
-    session_cfg: Config,
+    /// The language model: the dialogue thread's, and the reader of mode-2 answers.
     model: Arc<Mutex<Option<Model>>>,
-    kb: Arc<Mutex<KnowledgeBase>>,
-    answer_timeout: Duration,
-    arrive_radius: f64,
-    session: Option<Session>,
-    mission: Option<Mission>,
+    mode1: Mode1,
     mode2: Option<Mode2>,
     robot: Option<Point>,
     /// Receipt time (node seconds) of the last robot pose.
     robot_at: Option<f64>,
-    started_waiting: bool,
     refusals: [Throttle; 2],
-    use_sim_time: bool,
-    /// The latest `/clock` time.
-    clock: Option<Time>,
-}
-
-/// The period of the mode-2 goal stream and the watchdog check, seconds.
-pub const PERIOD: f64 = 0.01;
-
-fn status(e: PlannerEvent) -> Output {
-    Output::Status(e)
+    clock: Clock,
 }
 
 impl PlannerCore {
@@ -166,32 +114,32 @@ impl PlannerCore {
         };
         Ok(PlannerCore {
             config,
-            scene: options.scene,
-            session_cfg: options.session,
             model: Arc::new(Mutex::new(Some(options.model))),
-            kb: Arc::new(Mutex::new(KnowledgeBase::default())),
-            answer_timeout: Duration::from_secs_f64(options.answer_timeout),
-            arrive_radius: options.arrive_radius,
-            session: None,
-            mission: None,
+            mode1: Mode1::new(
+                options.scene,
+                options.session,
+                Duration::from_secs_f64(options.answer_timeout),
+                options.arrive_radius,
+            ),
             mode2,
             robot: None,
             robot_at: None,
-            started_waiting: false,
             refusals: [Throttle::default(); 2],
-            use_sim_time: options.use_sim_time,
-            clock: None,
+            clock: Clock {
+                use_sim_time: options.use_sim_time,
+                clock: None,
+            },
         })
     }
 
     /// Whether a dialogue is running.
     pub fn in_session(&self) -> bool {
-        self.session.is_some()
+        self.mode1.in_session()
     }
 
     /// Whether a mode-1 mission is being flown.
     pub fn flying_mission(&self) -> bool {
-        self.mission.is_some()
+        self.mode1.flying()
     }
 
     /// Whether the mode-2 watchdog holds the robot.
@@ -202,27 +150,52 @@ impl PlannerCore {
     /// Handles one input received at `now` (node seconds).
     pub fn handle(&mut self, input: Input, now: f64) -> Vec<Output> {
         match input {
-            Input::Instruction(text) => self.instruction(text),
+            Input::Instruction(text) => {
+                self.mode1
+                    .instruction(text, &self.model, &self.config, self.robot)
+            }
             Input::Answer(text) => self.answer(text),
-            Input::Scene(text) => self.scene_update(&text),
+            Input::Scene(text) => self.mode1.scene_update(&text),
             Input::RobotPose(p) => self.robot_pose(p, now),
             Input::HumanPose(p) => self.human_pose(p, now),
-            Input::TaskStatus(text) => self.task_status(&text),
+            Input::TaskStatus(text) => match &mut self.mode2 {
+                Some(m) => m.task_status(&text),
+                None => Vec::new(),
+            },
             Input::Clock(t) => {
-                self.clock = Some(t);
+                self.clock.clock = Some(t);
                 Vec::new()
             }
         }
     }
 
-    /// The stamp for what the planner publishes now: `/clock`'s time with `use_sim_time` (0
-    /// before the first), else the wall clock.
-    fn stamp_now(&self) -> Time {
-        if self.use_sim_time {
-            self.clock.unwrap_or_default()
-        } else {
-            Time::now()
+    /// An answer: to the dialogue's open question, else to mode 2's, else ignored.
+    fn answer(&mut self, text: String) -> Vec<Output> {
+        if self.mode1.answer(&text) {
+            return Vec::new();
         }
+        if let Some(out) = self
+            .mode2
+            .as_mut()
+            .and_then(|m| m.answer(&text, &self.model))
+        {
+            return out;
+        }
+        vec![status(PlannerEvent::Ignored {
+            answer: text,
+            message: "no question is waiting for an answer".into(),
+        })]
+    }
+
+    /// Mode 2 (if the node has one) and what it reads of the rest of the node.
+    fn mode2_and_feeds(&mut self) -> Option<(&mut Mode2, Feeds<'_>)> {
+        let feeds = Feeds {
+            config: &self.config,
+            robot: self.robot,
+            robot_at: self.robot_at,
+            flying: self.mode1.flying(),
+        };
+        self.mode2.as_mut().map(|m| (m, feeds))
     }
 
     /// `None` for a pose the planner can use; else what to say about refusing it (errors
@@ -263,13 +236,46 @@ impl PlannerCore {
         if let Some(m) = &mut self.mode2 {
             out.extend(m.robot_back(now, self.config.human_timeout));
         }
-        out.extend(self.follow_leg(xy));
+        out.extend(self.mode1.follow_leg(xy, &self.config, &self.clock));
         out
+    }
+
+    fn human_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
+        if self.mode2.is_none() {
+            return Vec::new();
+        }
+        if let Some(out) = self.refuse_pose(&p, "human", now) {
+            return out;
+        }
+        match self.mode2_and_feeds() {
+            Some((m, feeds)) => m.human_pose(p, now, feeds),
+            None => Vec::new(),
+        }
     }
 
     /// Periodic work at `now`: the watchdog, the hold goal stream.
     pub fn tick(&mut self, now: f64) -> Vec<Output> {
-        self.watchdog(now)
+        match self.mode2_and_feeds() {
+            Some((m, feeds)) => m.watchdog(now, feeds),
+            None => Vec::new(),
+        }
+    }
+
+    /// Drains the dialogue thread: questions to publish, and the outcome when it ends.
+    pub fn poll_session(&mut self) -> Vec<Output> {
+        self.mode1.poll_session(&self.config, &self.clock)
+    }
+
+    /// Waits (up to `timeout`) until the dialogue thread has something, for tests.
+    pub fn wait_session(&mut self, timeout: Duration) -> Vec<Output> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let out = self.poll_session();
+            if !out.is_empty() || !self.in_session() || Instant::now() >= deadline {
+                return out;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
     }
 }
 

@@ -4,17 +4,17 @@
 //! reaches the current leg's end.
 
 use std::sync::mpsc::{self, Receiver};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 use coplan_dialogue::{
-    channel, run_session, Answerer, DialogueError, KnowledgeBase, NoRecord, Outcome,
+    channel, run_session, Answerer, Config, DialogueError, KnowledgeBase, NoRecord, Outcome,
 };
 
-use super::{status, Output, PlannerCore};
-use crate::config::TopicKey;
+use super::io::{status, Clock, Model, Output};
+use crate::config::{RosConfig, TopicKey};
 use crate::events::{PlanFrom, PlannerEvent};
 use crate::msg::{Path, PoseStamped, Time};
 
@@ -23,18 +23,69 @@ enum SessionEvent {
     Done(Box<Result<Outcome, DialogueError>>),
 }
 
-pub(super) struct Session {
+/// The dialogue running on its thread: its questions and outcome, and where answers go.
+struct Session {
     events: Receiver<SessionEvent>,
     answers: Answerer,
 }
 
-pub(super) struct Mission {
+/// The mode-1 plan being flown: its legs' waypoints and the leg flown now.
+struct Flight {
     legs: Vec<Vec<Point>>,
     current: usize,
 }
 
-impl PlannerCore {
-    pub(super) fn instruction(&mut self, text: String) -> Vec<Output> {
+/// Mode 1's state: the map, the dialogue's settings and what the operator said so far, the
+/// dialogue running (if any) and the plan being flown (if any).
+pub(super) struct Mode1 {
+    scene: Option<Scene>,
+    session_cfg: Config,
+    kb: Arc<Mutex<KnowledgeBase>>,
+    answer_timeout: Duration,
+    arrive_radius: f64,
+    session: Option<Session>,
+    flight: Option<Flight>,
+}
+
+impl Mode1 {
+    /// Mode 1 on `scene` (none until one arrives) with the session settings `session_cfg`,
+    /// questions waiting `answer_timeout` and legs reached within `arrive_radius` metres.
+    pub(super) fn new(
+        scene: Option<Scene>,
+        session_cfg: Config,
+        answer_timeout: Duration,
+        arrive_radius: f64,
+    ) -> Mode1 {
+        Mode1 {
+            scene,
+            session_cfg,
+            kb: Arc::new(Mutex::new(KnowledgeBase::default())),
+            answer_timeout,
+            arrive_radius,
+            session: None,
+            flight: None,
+        }
+    }
+
+    /// Whether a dialogue is running.
+    pub(super) fn in_session(&self) -> bool {
+        self.session.is_some()
+    }
+
+    /// Whether a plan is being flown.
+    pub(super) fn flying(&self) -> bool {
+        self.flight.is_some()
+    }
+
+    /// An instruction: a dialogue on its own thread with `model`, planning from `robot` (else
+    /// the scene's start).
+    pub(super) fn instruction(
+        &mut self,
+        text: String,
+        model: &Arc<Mutex<Option<Model>>>,
+        config: &RosConfig,
+        robot: Option<Point>,
+    ) -> Vec<Output> {
         if self.session.is_some() {
             return vec![status(PlannerEvent::Busy {
                 instruction: text,
@@ -45,14 +96,14 @@ impl PlannerCore {
             return vec![status(PlannerEvent::Error {
                 message: format!(
                     "no scene yet: start the planner with --scene or publish the scene JSON on {}",
-                    self.config.topic(TopicKey::Scene).name
+                    config.topic(TopicKey::Scene).name
                 ),
                 instruction: Some(text),
                 suppressed: None,
             })];
         };
         let mut scene = scene.clone();
-        if let Some(p) = self.robot {
+        if let Some(p) = robot {
             // Plan from where the robot is, not from where the map file says it started.
             scene.robot.start = p;
         }
@@ -62,7 +113,7 @@ impl PlannerCore {
         let mut human = human.on_ask(move |q| {
             let _ = questions.send(SessionEvent::Question(q.text.clone()));
         });
-        let model = Arc::clone(&self.model);
+        let model = Arc::clone(model);
         let kb = Arc::clone(&self.kb);
         let cfg = self.session_cfg;
         let spawned = std::thread::Builder::new()
@@ -101,30 +152,22 @@ impl PlannerCore {
             answers,
         });
         // A new instruction replaces the mission being flown.
-        self.mission = None;
+        self.flight = None;
         vec![status(PlannerEvent::Session {
-            from: plan_from(&self.robot, &self.scene),
+            from: plan_from(&robot, &self.scene),
         })]
     }
 
-    pub(super) fn answer(&mut self, text: String) -> Vec<Output> {
+    /// An answer to the dialogue's open question: whether it took it.
+    pub(super) fn answer(&mut self, text: &str) -> bool {
         // The topic carries no question id: an answer answers the question open now.
-        let taken = self.session.as_ref().and_then(|s| {
-            let q = s.answers.question()?;
-            s.answers.answer(q.id, text.clone()).ok()
-        });
-        if taken.is_none() {
-            if let Some(out) = self.mode2_answer(&text) {
-                return out;
-            }
-        }
-        match taken {
-            Some(()) => Vec::new(),
-            None => vec![status(PlannerEvent::Ignored {
-                answer: text,
-                message: "no question is waiting for an answer".into(),
-            })],
-        }
+        self.session
+            .as_ref()
+            .and_then(|s| {
+                let q = s.answers.question()?;
+                s.answers.answer(q.id, text.to_string()).ok()
+            })
+            .is_some()
     }
 
     pub(super) fn scene_update(&mut self, text: &str) -> Vec<Output> {
@@ -150,9 +193,14 @@ impl PlannerCore {
     }
 
     /// Leg-following at a robot pose `xy`: the next leg when the robot reaches this one's end.
-    pub(super) fn follow_leg(&mut self, xy: Point) -> Vec<Output> {
+    pub(super) fn follow_leg(
+        &mut self,
+        xy: Point,
+        config: &RosConfig,
+        clock: &Clock,
+    ) -> Vec<Output> {
         let mut out = Vec::new();
-        if let Some(m) = &mut self.mission {
+        if let Some(m) = &mut self.flight {
             let end = *m.legs[m.current].last().expect("legs have points");
             if distance(xy, end) <= self.arrive_radius {
                 out.push(status(PlannerEvent::LegReached {
@@ -162,10 +210,9 @@ impl PlannerCore {
                 m.current += 1;
                 if m.current == m.legs.len() {
                     out.push(status(PlannerEvent::MissionComplete { legs: m.legs.len() }));
-                    self.mission = None;
+                    self.flight = None;
                 } else {
-                    let leg = m.legs[m.current].clone();
-                    out.extend(self.leg_outputs(&leg, self.stamp_now()));
+                    out.extend(leg_outputs(&m.legs[m.current], config, clock.now()));
                 }
             }
         }
@@ -173,7 +220,7 @@ impl PlannerCore {
     }
 
     /// Drains the dialogue thread: questions to publish, and the outcome when it ends.
-    pub fn poll_session(&mut self) -> Vec<Output> {
+    pub(super) fn poll_session(&mut self, config: &RosConfig, clock: &Clock) -> Vec<Output> {
         let mut out = Vec::new();
         let Some(s) = &mut self.session else {
             return out;
@@ -187,24 +234,18 @@ impl PlannerCore {
         }
         if let Some(r) = done {
             self.session = None;
-            out.extend(self.finish(r));
+            out.extend(self.finish(r, config, clock));
         }
         out
     }
 
-    /// Waits (up to `timeout`) until the dialogue thread has something, for tests.
-    pub fn wait_session(&mut self, timeout: Duration) -> Vec<Output> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            let out = self.poll_session();
-            if !out.is_empty() || self.session.is_none() || Instant::now() >= deadline {
-                return out;
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
-    }
-
-    fn finish(&mut self, r: Result<Outcome, DialogueError>) -> Vec<Output> {
+    /// The dialogue's outcome: the plan's legs, its summary, and the first leg to fly.
+    fn finish(
+        &mut self,
+        r: Result<Outcome, DialogueError>,
+        config: &RosConfig,
+        clock: &Clock,
+    ) -> Vec<Output> {
         let o = match r {
             Ok(o) => o,
             Err(e) => return vec![status(PlannerEvent::error(e.to_string()))],
@@ -223,17 +264,10 @@ impl PlannerCore {
             .map(|p| p.waypoints.clone())
             .filter(|w| !w.is_empty())
             .collect();
-        let stamp = self.stamp_now();
+        let stamp = clock.now();
         let mut out: Vec<Output> = legs
             .iter()
-            .map(|l| {
-                Output::PlanLeg(Path::through(
-                    l,
-                    self.config.height,
-                    &self.config.frame,
-                    stamp,
-                ))
-            })
+            .map(|l| Output::PlanLeg(Path::through(l, config.height, &config.frame, stamp)))
             .collect();
         out.push(status(PlannerEvent::Plan {
             summary: o.summary(),
@@ -241,33 +275,29 @@ impl PlannerCore {
         if legs.is_empty() {
             return out;
         }
-        out.extend(self.leg_outputs(&legs[0], stamp));
-        self.mission = Some(Mission { legs, current: 0 });
+        out.extend(leg_outputs(&legs[0], config, stamp));
+        self.flight = Some(Flight { legs, current: 0 });
         out
     }
+}
 
-    fn leg_outputs(&self, leg: &[Point], stamp: Time) -> Vec<Output> {
-        let end = *leg.last().expect("legs have points");
-        let yaw = match leg {
-            [.., a, b] => (b[1] - a[1]).atan2(b[0] - a[0]),
-            _ => 0.0,
-        };
-        vec![
-            Output::Path(Path::through(
-                leg,
-                self.config.height,
-                &self.config.frame,
-                stamp,
-            )),
-            Output::Goal(PoseStamped::at(
-                end,
-                self.config.height,
-                yaw,
-                &self.config.frame,
-                stamp,
-            )),
-        ]
-    }
+/// The path of a leg and its end as the goal, facing along its last segment.
+fn leg_outputs(leg: &[Point], config: &RosConfig, stamp: Time) -> Vec<Output> {
+    let end = *leg.last().expect("legs have points");
+    let yaw = match leg {
+        [.., a, b] => (b[1] - a[1]).atan2(b[0] - a[0]),
+        _ => 0.0,
+    };
+    vec![
+        Output::Path(Path::through(leg, config.height, &config.frame, stamp)),
+        Output::Goal(PoseStamped::at(
+            end,
+            config.height,
+            yaw,
+            &config.frame,
+            stamp,
+        )),
+    ]
 }
 
 fn plan_from(robot: &Option<Point>, scene: &Option<Scene>) -> Option<PlanFrom> {

@@ -12,7 +12,9 @@ use coplan_core::wire::{completed_ids, IntentReport};
 use coplan_sim::Layout;
 use serde::Deserialize;
 
-use super::{status, Output, PlannerCore, PERIOD};
+use std::sync::Mutex;
+
+use super::io::{status, Model, Output, PERIOD};
 use crate::config::{RosConfig, TopicKey};
 use crate::events::{IntentMsg, PlannerEvent};
 use crate::msg::{PoseStamped, Time};
@@ -39,6 +41,19 @@ pub(super) struct Mode2 {
     /// The asking rule and its open question (beyond the paper; `None` without `--ask`).
     escalation: Option<Escalation>,
     question: Option<Ask>,
+    /// Whether the wait for a first robot pose has been said.
+    started_waiting: bool,
+}
+
+/// What mode 2 reads of the rest of the node at a pose or a tick: the settings, the robot's
+/// last pose and its receipt time (node seconds), and whether mode 1 flies a plan (it then owns
+/// the goal).
+#[derive(Clone, Copy)]
+pub(super) struct Feeds<'a> {
+    pub(super) config: &'a RosConfig,
+    pub(super) robot: Option<Point>,
+    pub(super) robot_at: Option<f64>,
+    pub(super) flying: bool,
 }
 
 impl Mode2 {
@@ -88,6 +103,7 @@ impl Mode2 {
             seq: None,
             escalation: ask.map(Escalation::new),
             question: None,
+            started_waiting: false,
         })
     }
 
@@ -161,11 +177,15 @@ struct TaskStatusMsg {
     seq: Option<u64>,
 }
 
-impl PlannerCore {
+impl Mode2 {
     /// An answer to the open mode-2 question, if there is one: read by the dialogue layer's
-    /// reader and entered into the belief as evidence.
-    pub(super) fn mode2_answer(&mut self, text: &str) -> Option<Vec<Output>> {
-        let m = self.mode2.as_mut()?;
+    /// reader (`model`'s) and entered into the belief as evidence.
+    pub(super) fn answer(
+        &mut self,
+        text: &str,
+        model: &Mutex<Option<Model>>,
+    ) -> Option<Vec<Output>> {
+        let m = self;
         let ask = m.question?;
         let esc = m.escalation.as_mut()?;
         let t = m.last_human.map_or(0.0, |(at, _)| at);
@@ -178,12 +198,7 @@ impl PlannerCore {
         // "don't know": an answer is evidence, and none is used rather than a guess.
         let question = coplan_dialogue::intent_question::ask_text(ask, &m.ids);
         let mut failed = None;
-        let reply = match self
-            .model
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .as_mut()
-        {
+        let reply = match model.lock().unwrap_or_else(|e| e.into_inner()).as_mut() {
             Some(model) => match model.interpret_intent(ask, &question, text, &m.ids) {
                 Ok(r) => r,
                 Err(e) => {
@@ -213,24 +228,15 @@ impl PlannerCore {
         Some(out)
     }
 
-    pub(super) fn human_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
-        if self.mode2.is_none() {
-            return Vec::new();
-        }
-        if let Some(out) = self.refuse_pose(&p, "human", now) {
-            return out;
-        }
-        let PlannerCore {
-            mode2,
+    /// A human pose (checked) received at `now`: the belief, and the coordinator's goal.
+    pub(super) fn human_pose(&mut self, p: PoseStamped, now: f64, feeds: Feeds) -> Vec<Output> {
+        let Feeds {
             config,
             robot,
             robot_at,
-            mission,
-            ..
-        } = self;
-        let Some(m) = mode2 else {
-            return Vec::new();
-        };
+            flying,
+        } = feeds;
+        let m = self;
         let xy = p.xy();
         let stamp = p.header.stamp;
         // dt from the stamps (the sender's clock ticks evenly even when DDS delivers in bursts),
@@ -259,10 +265,10 @@ impl PlannerCore {
         m.last_human = Some((now, stamp));
         m.belief.update(xy, dt, &m.completed);
         // Mode 1 owns the goal while a mission is flown; the belief keeps tracking meanwhile.
-        let Some(r) = *robot else {
+        let Some(r) = robot else {
             return out;
         };
-        if mission.is_some() {
+        if flying {
             return out;
         }
         if robot_stale {
@@ -299,10 +305,9 @@ impl PlannerCore {
         out
     }
 
+    /// A task status message: completions, and a fresh start on a new epoch.
     pub(super) fn task_status(&mut self, text: &str) -> Vec<Output> {
-        let Some(m) = &mut self.mode2 else {
-            return Vec::new();
-        };
+        let m = self;
         let msg: TaskStatusMsg = match serde_json::from_str(text) {
             Ok(v) => v,
             Err(e) => {
@@ -353,26 +358,21 @@ impl PlannerCore {
     }
 
     /// The watchdog at `now`: holds when a pose feed goes quiet, and the hold goal stream.
-    pub(super) fn watchdog(&mut self, now: f64) -> Vec<Output> {
-        let PlannerCore {
-            mode2,
+    pub(super) fn watchdog(&mut self, now: f64, feeds: Feeds) -> Vec<Output> {
+        let Feeds {
             config,
             robot,
             robot_at,
-            mission,
-            started_waiting,
-            ..
-        } = self;
+            flying,
+        } = feeds;
+        let m = self;
         let mut out = Vec::new();
-        let Some(m) = mode2 else {
-            return out;
-        };
-        if mission.is_some() {
+        if flying {
             return out;
         }
-        let Some(r) = *robot else {
-            if !*started_waiting {
-                *started_waiting = true;
+        let Some(r) = robot else {
+            if !m.started_waiting {
+                m.started_waiting = true;
                 out.push(status(PlannerEvent::Waiting {
                     message: format!(
                         "no robot pose yet on {}",

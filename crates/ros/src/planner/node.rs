@@ -14,7 +14,8 @@ use std::time::{Duration, Instant};
 use coplan_record::{RecordError, Recording};
 use mio::{Events, Poll, Token};
 
-use super::{status, Input, Output, PlannerCore, PlannerOptions, PERIOD};
+use super::io::{status, Input, Output, PERIOD};
+use super::{PlannerCore, PlannerOptions};
 use crate::config::{message_type, RosConfig, TopicKey};
 use crate::events::PlannerEvent;
 use crate::msg::{
@@ -390,18 +391,23 @@ pub fn run_planner(
     record: Option<Recording>,
     mut stop: impl FnMut() -> bool,
 ) -> Result<(), RosError> {
+    let (use_sim_time, has_scene, has_layout) = (
+        options.use_sim_time,
+        options.scene.is_some(),
+        options.layout.is_some(),
+    );
     let mut core = PlannerCore::new(config.clone(), options)?;
-    let mut node = Node::open(config, core.use_sim_time, record)?;
+    let mut node = Node::open(config, use_sim_time, record)?;
     let poll = node.inlets.register()?;
     eprintln!(
         "coplan ros planner: domain {} on {}, mode 1 {}, mode 2 {}",
         config.domain,
         node.ros.carrier_name(),
-        match core.scene.is_some() {
+        match has_scene {
             true => "ready",
             false => "waiting for a scene",
         },
-        match core.mode2.is_some() {
+        match has_layout {
             true => "on",
             false => "off (no --layout)",
         }

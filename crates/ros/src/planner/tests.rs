@@ -1,6 +1,7 @@
 //! The planner node's state machine without DDS: the watchdog, task status, refusals.
 
 use super::*;
+use crate::msg::Time;
 use coplan_dialogue::Offline;
 use serde_json::Value;
 
