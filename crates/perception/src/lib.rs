@@ -19,6 +19,7 @@
 //! ```
 
 pub mod detections;
+mod error;
 pub mod eval;
 pub mod extent;
 pub mod floor;
@@ -33,52 +34,12 @@ pub mod synthetic;
 pub mod voxels;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use coplan_core::{Object, Rect, Robot, Scene};
-use thiserror::Error;
 
+pub use error::PerceptionError;
 pub use map::{cosine, Map, Params};
-
-/// Errors of the perception pipeline; each names the file at fault.
-#[derive(Debug, Error)]
-pub enum PerceptionError {
-    /// A file is malformed (bad input).
-    #[error("{}: {reason}", path.display())]
-    File {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A file or folder could not be read or written (missing, no permission, disk full).
-    #[error("{}: {what}: {error}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What was being done ("cannot open").
-        what: &'static str,
-        /// The error (in the message, not a source: a chain would print it twice).
-        error: std::io::Error,
-    },
-}
-
-impl PerceptionError {
-    pub(crate) fn file(path: &Path, reason: impl Into<String>) -> Self {
-        PerceptionError::File {
-            path: path.to_path_buf(),
-            reason: reason.into(),
-        }
-    }
-
-    pub(crate) fn io(path: &Path, what: &'static str, error: std::io::Error) -> Self {
-        PerceptionError::Io {
-            path: path.to_path_buf(),
-            what,
-            error,
-        }
-    }
-}
 
 /// A fused sequence: the map, each fused frame's report, and what the input looked wrong in.
 #[derive(Debug)]
