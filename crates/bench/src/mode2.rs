@@ -437,24 +437,7 @@ pub fn run_suite(
     jobs: usize,
     tick: impl Fn() + Sync,
 ) -> Result<(Vec<Run>, Vec<Ceiling>), BenchError> {
-    let mut configs = Vec::new();
-    for &model in &opts.human_models {
-        for (li, _) in layouts.iter().enumerate() {
-            for pattern in Pattern::ALL {
-                for op in [1u8, 2] {
-                    for r in 0..opts.repeat.max(1) {
-                        configs.push(Config {
-                            layout: li,
-                            pattern,
-                            op,
-                            seed: 1000 + op as u64 + 100 * r as u64,
-                            model,
-                        });
-                    }
-                }
-            }
-        }
-    }
+    let configs = suite_configs(layouts, opts);
     let orders: Vec<Vec<Vec<usize>>> = layouts
         .iter()
         .map(|l| {
@@ -508,34 +491,69 @@ pub fn run_suite(
         }
     }
     let ceilings = if opts.ceiling {
-        configs
-            .iter()
-            .zip(best)
-            .map(|(c, b)| {
-                let l = &layouts[c.layout];
-                Ceiling {
-                    suite: suite.into(),
-                    human_model: c.model.name().into(),
-                    layout: l.name.clone(),
-                    human: c.pattern.name().into(),
-                    operator: c.op,
-                    seed: c.seed,
-                    time: b.map(|(t, _)| t),
-                    order: b
-                        .map(|(_, k)| {
-                            orders[c.layout][k]
-                                .iter()
-                                .map(|&i| l.tasks[i].id.clone())
-                                .collect()
-                        })
-                        .unwrap_or_default(),
-                }
-            })
-            .collect()
+        ceilings(suite, layouts, &configs, &orders, best)
     } else {
         Vec::new()
     };
     Ok((runs, ceilings))
+}
+
+/// A suite's configurations: human model × layout × pattern × operator × `repeat` seeds.
+fn suite_configs(layouts: &[Layout], opts: &Options) -> Vec<Config> {
+    let mut configs = Vec::new();
+    for &model in &opts.human_models {
+        for (li, _) in layouts.iter().enumerate() {
+            for pattern in Pattern::ALL {
+                for op in [1u8, 2] {
+                    for r in 0..opts.repeat.max(1) {
+                        configs.push(Config {
+                            layout: li,
+                            pattern,
+                            op,
+                            seed: 1000 + op as u64 + 100 * r as u64,
+                            model,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    configs
+}
+
+/// The hindsight ceiling per configuration: its best fixed robot order (`best`: time and
+/// index into the layout's `orders`), if any finished.
+fn ceilings(
+    suite: &str,
+    layouts: &[Layout],
+    configs: &[Config],
+    orders: &[Vec<Vec<usize>>],
+    best: Vec<Option<(f64, usize)>>,
+) -> Vec<Ceiling> {
+    configs
+        .iter()
+        .zip(best)
+        .map(|(c, b)| {
+            let l = &layouts[c.layout];
+            Ceiling {
+                suite: suite.into(),
+                human_model: c.model.name().into(),
+                layout: l.name.clone(),
+                human: c.pattern.name().into(),
+                operator: c.op,
+                seed: c.seed,
+                time: b.map(|(t, _)| t),
+                order: b
+                    .map(|(_, k)| {
+                        orders[c.layout][k]
+                            .iter()
+                            .map(|&i| l.tasks[i].id.clone())
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+            }
+        })
+        .collect()
 }
 
 fn pm(xs: &[f64], scale: f64, unit: &str) -> String {

@@ -222,42 +222,7 @@ impl Model<'_> {
             };
             s.rem &= !(1 << a);
         } else if a == g {
-            // Both head for one independent task: the first there does it; the other learns it
-            // is done when it is, and turns away from where it has got to by then.
-            let (first, second, t_first, t_second) = if ra <= ha {
-                (r, h, ra, ha)
-            } else {
-                (h, r, ha, ra)
-            };
-            let done = t_first + self.dwell;
-            let turned = if done >= t_second {
-                Agent {
-                    at: At::Task(a),
-                    t: done,
-                    ..second
-                }
-            } else {
-                let At::Point(p) = second.at else {
-                    unreachable!("both start at points")
-                };
-                let q = self.tasks[a].pos;
-                let f = done / t_second.max(1e-9);
-                Agent {
-                    at: At::Point([p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f]),
-                    t: done,
-                    ..second
-                }
-            };
-            let first = Agent {
-                at: At::Task(a),
-                t: done,
-                ..first
-            };
-            (s.r, s.h) = if ra <= ha {
-                (first, turned)
-            } else {
-                (turned, first)
-            };
+            (s.r, s.h) = self.race(r, h, ra, ha, a);
             s.rem &= !(1 << a);
         } else if self.cooperative(a) && self.cooperative(g) {
             // The agents wait at two cooperative tasks: the robot gives up on its own after the
@@ -295,6 +260,46 @@ impl Model<'_> {
         }
         let exact = s.rem.count_ones() <= EXACT_REST;
         self.rest(s, exact)
+    }
+
+    /// Both head for one independent task `a`, the robot `r` there after `ra` seconds and the
+    /// human `h` after `ha`: the first there does it; the other learns it is done when it is,
+    /// and turns away from where it has got to by then. Returns the robot and the human after.
+    fn race(&self, r: Agent, h: Agent, ra: f64, ha: f64, a: usize) -> (Agent, Agent) {
+        let (first, second, t_first, t_second) = if ra <= ha {
+            (r, h, ra, ha)
+        } else {
+            (h, r, ha, ra)
+        };
+        let done = t_first + self.dwell;
+        let turned = if done >= t_second {
+            Agent {
+                at: At::Task(a),
+                t: done,
+                ..second
+            }
+        } else {
+            let At::Point(p) = second.at else {
+                unreachable!("both start at points")
+            };
+            let q = self.tasks[a].pos;
+            let f = done / t_second.max(1e-9);
+            Agent {
+                at: At::Point([p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f]),
+                t: done,
+                ..second
+            }
+        };
+        let first = Agent {
+            at: At::Task(a),
+            t: done,
+            ..first
+        };
+        if ra <= ha {
+            (first, turned)
+        } else {
+            (turned, first)
+        }
     }
 
     /// Whether the human's doing independent task `i` next outlasts the robot's wait (so the

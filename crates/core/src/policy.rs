@@ -1147,35 +1147,23 @@ impl<'p> Solver<'p> {
                 let m: u64 = (0..j)
                     .filter(|&q| crel >> objs[q] & 1 == 1)
                     .fold(0u64, |acc, q| acc | 1 << q);
-                let gone = lower & !m;
-                let ct = &child.table;
-                if gone == 0 {
-                    // Every object below u_j is still relevant in the child: entry for entry.
-                    for (t, &g) in run.iter_mut().zip(&ct[..1 << j]) {
-                        *t += w * g;
-                    }
-                    continue;
-                }
-                let mut a = 0u64;
-                let mut c = 0usize;
-                loop {
-                    let val = w * ct[c];
-                    let mut b = 0u64;
-                    loop {
-                        run[(a | b) as usize] += val;
-                        if b == gone {
-                            break;
-                        }
-                        b = (b | !gone).wrapping_add(1) & gone;
-                    }
-                    if a == m {
-                        break;
-                    }
-                    a = (a | !m).wrapping_add(1) & m;
-                    c += 1;
-                }
+                add_conditioned(run, w, &child.table, lower & !m, m);
             }
         }
+        let (best_i, best_v) = self.best_batch(&table, stop);
+        table[0] = best_v;
+        let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
+        let node = &mut self.nodes[id as usize];
+        node.table = table;
+        node.best = best;
+        node.value = best_v;
+        node.solved = true;
+        Ok(id)
+    }
+
+    /// The best entry of a filled table (`i` indexes a batch of the relevant objects) against
+    /// stopping at `stop`: (batch index, value), index 0 for the stop.
+    fn best_batch(&self, table: &[f64], stop: f64) -> (usize, f64) {
         let (lq, lv) = (self.costs.query, self.costs.verify);
         let mut best_i = 0usize;
         let mut best_v = f64::INFINITY;
@@ -1197,14 +1185,7 @@ impl<'p> Solver<'p> {
             best_v = stop;
             best_i = 0;
         }
-        table[0] = best_v;
-        let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
-        let node = &mut self.nodes[id as usize];
-        node.table = table;
-        node.best = best;
-        node.value = best_v;
-        node.solved = true;
-        Ok(id)
+        (best_i, best_v)
     }
 
     /// Every answer pattern to `batch` at `key` with a positive probability: the probability
@@ -1241,6 +1222,39 @@ impl<'p> Solver<'p> {
         let v = (self.costs.batch(batch.len()) + expect).min(stop);
         self.greedy_memo.insert(key.into(), v);
         v
+    }
+}
+
+/// Adds `w` times the child's table `ct` into `run` (the table entries U = t | 1 << j for the
+/// subsets t of the objects below u_j): `m` marks those objects still relevant in the child
+/// (t's part in `m` indexes the child's table, as a counter), `gone` the rest (their answers no
+/// longer matter there, so each child entry spreads over every subset of `gone`).
+fn add_conditioned(run: &mut [f64], w: f64, ct: &[f64], gone: u64, m: u64) {
+    if gone == 0 {
+        // Every object below u_j is still relevant in the child: entry for entry.
+        let n = run.len();
+        for (t, &g) in run.iter_mut().zip(&ct[..n]) {
+            *t += w * g;
+        }
+        return;
+    }
+    let mut a = 0u64;
+    let mut c = 0usize;
+    loop {
+        let val = w * ct[c];
+        let mut b = 0u64;
+        loop {
+            run[(a | b) as usize] += val;
+            if b == gone {
+                break;
+            }
+            b = (b | !gone).wrapping_add(1) & gone;
+        }
+        if a == m {
+            break;
+        }
+        a = (a | !m).wrapping_add(1) & m;
+        c += 1;
     }
 }
 

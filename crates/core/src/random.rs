@@ -74,7 +74,39 @@ fn obj(id: String, label: &str, min: [f64; 2], max: [f64; 2], passable: f64) -> 
 pub fn random_scene(seed: u64, uncertain: usize, resolution: f64) -> (Scene, usize) {
     let mut rng = SplitMix64::new(seed);
     let mut objects = Vec::new();
-    let labels = ["net", "smoke", "fire", "debris", "curtain"];
+    let placed = walls_with_doorways(&mut rng, &mut objects, uncertain);
+    room_objects(&mut rng, &mut objects, placed, uncertain);
+    let person = objects.len();
+    objects.push(obj(
+        "person".into(),
+        "person",
+        [10.9, 2.7],
+        [11.5, 3.3],
+        0.0,
+    ));
+    let scene = Scene {
+        arena: Rect {
+            min: [0.0, 0.0],
+            max: [12.0, 6.0],
+        },
+        resolution,
+        robot: Robot {
+            start: [0.8, 3.0],
+            radius: 0.2,
+        },
+        safety_margin: 0.1,
+        objects,
+    };
+    (scene, person)
+}
+
+/// The labels of the random scenes' uncertain objects.
+const UNCERTAIN_LABELS: [&str; 5] = ["net", "smoke", "fire", "debris", "curtain"];
+
+/// The two walls of [`random_scene`] with their doorways, uncertain objects in the doorways
+/// (up to `uncertain`; one doorway per wall kept free); returns the number placed.
+fn walls_with_doorways(rng: &mut SplitMix64, objects: &mut Vec<Object>, uncertain: usize) -> usize {
+    let labels = UNCERTAIN_LABELS;
     let mut placed = 0usize;
     let mut free_slots = Vec::new();
     for (w, x) in [(0usize, rng.range(3.5, 4.5)), (1, rng.range(7.5, 8.5))] {
@@ -119,6 +151,18 @@ pub fn random_scene(seed: u64, uncertain: usize, resolution: f64) -> (Scene, usi
             0.0,
         ));
     }
+    placed
+}
+
+/// The remaining uncertain objects (`placed` of `uncertain` are) and three certain boxes, in
+/// the rooms of [`random_scene`], clear of the walls and the endpoints.
+fn room_objects(
+    rng: &mut SplitMix64,
+    objects: &mut Vec<Object>,
+    mut placed: usize,
+    uncertain: usize,
+) {
+    let labels = UNCERTAIN_LABELS;
     // Remaining uncertain objects, and three certain boxes, in the rooms.
     let mut k = 0;
     while placed < uncertain || k < 3 {
@@ -153,28 +197,6 @@ pub fn random_scene(seed: u64, uncertain: usize, resolution: f64) -> (Scene, usi
             k += 1;
         }
     }
-    let person = objects.len();
-    objects.push(obj(
-        "person".into(),
-        "person",
-        [10.9, 2.7],
-        [11.5, 3.3],
-        0.0,
-    ));
-    let scene = Scene {
-        arena: Rect {
-            min: [0.0, 0.0],
-            max: [12.0, 6.0],
-        },
-        resolution,
-        robot: Robot {
-            start: [0.8, 3.0],
-            radius: 0.2,
-        },
-        safety_margin: 0.1,
-        objects,
-    };
-    (scene, person)
 }
 
 /// A random single-leg decision problem over `n` objects: `n` candidates in cost order, each

@@ -192,6 +192,27 @@ impl Scene {
 
     /// Checks every invariant the planner relies on; the error names the field.
     pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_frame()?;
+        for (i, o) in self.objects.iter().enumerate() {
+            validate_object(i, o)?;
+        }
+        self.check_unique_ids()?;
+        let uncertain = self
+            .objects
+            .iter()
+            .filter(|o| o.kind() == ObjectKind::Uncertain)
+            .count();
+        if uncertain > MAX_UNCERTAIN {
+            return Err(SceneError::TooManyUncertain {
+                count: uncertain,
+                max: MAX_UNCERTAIN,
+            });
+        }
+        Ok(())
+    }
+
+    /// The arena, the resolution, the robot and the safety margin.
+    fn validate_frame(&self) -> Result<(), SceneError> {
         check_rect("arena", &self.arena)?;
         if self.arena.area() <= 0.0 {
             return Err(SceneError::invalid("arena", "the arena has zero area"));
@@ -227,58 +248,17 @@ impl Scene {
                 ),
             ));
         }
-        let mut ids: Vec<(&str, usize)> = Vec::with_capacity(self.objects.len());
-        let mut uncertain = 0usize;
-        for (i, o) in self.objects.iter().enumerate() {
-            let field = |f: &str| format!("objects[{i}].{f}");
-            if o.id.trim().is_empty() {
-                return Err(SceneError::invalid(field("id"), "must not be empty"));
-            }
-            check_rect(
-                &format!("objects[{i}] ({})", o.id),
-                &Rect {
-                    min: o.min,
-                    max: o.max,
-                },
-            )?;
-            check_finite(&field("passable"), o.passable)?;
-            if !(0.0..=1.0).contains(&o.passable) {
-                return Err(SceneError::invalid(
-                    field("passable"),
-                    format!("must be a probability in [0, 1], got {}", o.passable),
-                ));
-            }
-            if let Some(h) = o.height {
-                check_finite(&field("height"), h)?;
-                if h < 0.0 {
-                    return Err(SceneError::invalid(
-                        field("height"),
-                        format!("must not be negative, got {h}"),
-                    ));
-                }
-            }
-            if let Some(c) = o.confidence {
-                check_finite(&field("confidence"), c)?;
-                if !(0.0..=1.0).contains(&c) {
-                    return Err(SceneError::invalid(
-                        field("confidence"),
-                        format!("must be in [0, 1], got {c}"),
-                    ));
-                }
-            }
-            if let Some(e) = &o.embedding {
-                if e.iter().any(|v| !v.is_finite()) {
-                    return Err(SceneError::invalid(
-                        field("embedding"),
-                        "every value must be a finite number",
-                    ));
-                }
-            }
-            if o.kind() == ObjectKind::Uncertain {
-                uncertain += 1;
-            }
-            ids.push((o.id.as_str(), i));
-        }
+        Ok(())
+    }
+
+    /// No two objects share an id.
+    fn check_unique_ids(&self) -> Result<(), SceneError> {
+        let mut ids: Vec<(&str, usize)> = self
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (o.id.as_str(), i))
+            .collect();
         ids.sort();
         for w in ids.windows(2) {
             if w[0].0 == w[1].0 {
@@ -288,12 +268,6 @@ impl Scene {
                     second: w[1].1,
                 });
             }
-        }
-        if uncertain > MAX_UNCERTAIN {
-            return Err(SceneError::TooManyUncertain {
-                count: uncertain,
-                max: MAX_UNCERTAIN,
-            });
         }
         Ok(())
     }
@@ -334,6 +308,55 @@ fn check_finite(field: &str, v: f64) -> Result<(), SceneError> {
 fn check_point(field: &str, p: Point) -> Result<(), SceneError> {
     check_finite(&format!("{field}[0]"), p[0])?;
     check_finite(&format!("{field}[1]"), p[1])
+}
+
+/// Object `i`: its id, box, probability, height, confidence and embedding.
+fn validate_object(i: usize, o: &Object) -> Result<(), SceneError> {
+    let field = |f: &str| format!("objects[{i}].{f}");
+    if o.id.trim().is_empty() {
+        return Err(SceneError::invalid(field("id"), "must not be empty"));
+    }
+    check_rect(
+        &format!("objects[{i}] ({})", o.id),
+        &Rect {
+            min: o.min,
+            max: o.max,
+        },
+    )?;
+    check_finite(&field("passable"), o.passable)?;
+    if !(0.0..=1.0).contains(&o.passable) {
+        return Err(SceneError::invalid(
+            field("passable"),
+            format!("must be a probability in [0, 1], got {}", o.passable),
+        ));
+    }
+    if let Some(h) = o.height {
+        check_finite(&field("height"), h)?;
+        if h < 0.0 {
+            return Err(SceneError::invalid(
+                field("height"),
+                format!("must not be negative, got {h}"),
+            ));
+        }
+    }
+    if let Some(c) = o.confidence {
+        check_finite(&field("confidence"), c)?;
+        if !(0.0..=1.0).contains(&c) {
+            return Err(SceneError::invalid(
+                field("confidence"),
+                format!("must be in [0, 1], got {c}"),
+            ));
+        }
+    }
+    if let Some(e) = &o.embedding {
+        if e.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::invalid(
+                field("embedding"),
+                "every value must be a finite number",
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_rect(field: &str, r: &Rect) -> Result<(), SceneError> {

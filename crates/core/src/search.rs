@@ -171,25 +171,7 @@ where
                      recorded: &[(u32, u32)],
                      hyp: Hyp|
      -> Result<u32, PlanError> {
-        if let Some(&l) = layer_of.get(&hyp) {
-            return Ok(l);
-        }
-        if (layers.len() as u64 + 1).saturating_mul(nodes as u64) > max_states {
-            return Err(PlanError::SearchBudget { max: max_states });
-        }
-        let dead = recorded
-            .iter()
-            .any(|&(rl, _)| layers[rl as usize].hyp.is_subset(hyp));
-        let id = layers.len() as u32;
-        layers.push(Layer {
-            hyp,
-            g: vec![u64::MAX; nodes],
-            parent: vec![NONE; nodes],
-            closed: vec![false; nodes],
-            dead,
-        });
-        layer_of.insert(hyp, id);
-        Ok(id)
+        layer_for(layers, layer_of, recorded, hyp, nodes, max_states)
     };
 
     let l0 = new_layer(&mut layers, &mut layer_of, &recorded, Hyp::EMPTY)?;
@@ -205,11 +187,7 @@ where
         if success(k) {
             recorded.push((l as u32, k as u32));
             let h = layers[l].hyp;
-            for layer in layers.iter_mut() {
-                if h.is_subset(layer.hyp) {
-                    layer.dead = true;
-                }
-            }
+            kill_supersets(&mut layers, h);
             if h.is_empty() {
                 break;
             }
@@ -246,21 +224,64 @@ where
 
     let paths = recorded
         .iter()
-        .map(|&(l, k)| {
-            let layer = &layers[l as usize];
-            let mut path = vec![k as usize];
-            let (mut pl, mut pk) = (l as usize, k as usize);
-            while layers[pl].parent[pk] != NONE {
-                let p = layers[pl].parent[pk];
-                pl = (p >> 32) as usize;
-                pk = (p & 0xffff_ffff) as usize;
-                path.push(pk);
-            }
-            path.reverse();
-            (path, layer.g[k as usize], layer.hyp)
-        })
+        .map(|&(l, k)| trace(&layers, l, k))
         .collect();
     Ok(HypPaths { paths, expanded })
+}
+
+/// The layer of hypothesis `hyp`, made (dead if a goal was reached with a subset of it) when
+/// there is none yet; more than `max_states` states in all is an error.
+fn layer_for(
+    layers: &mut Vec<Layer>,
+    layer_of: &mut FxHashMap<Hyp, u32>,
+    recorded: &[(u32, u32)],
+    hyp: Hyp,
+    nodes: usize,
+    max_states: u64,
+) -> Result<u32, PlanError> {
+    if let Some(&l) = layer_of.get(&hyp) {
+        return Ok(l);
+    }
+    if (layers.len() as u64 + 1).saturating_mul(nodes as u64) > max_states {
+        return Err(PlanError::SearchBudget { max: max_states });
+    }
+    let dead = recorded
+        .iter()
+        .any(|&(rl, _)| layers[rl as usize].hyp.is_subset(hyp));
+    let id = layers.len() as u32;
+    layers.push(Layer {
+        hyp,
+        g: vec![u64::MAX; nodes],
+        parent: vec![NONE; nodes],
+        closed: vec![false; nodes],
+        dead,
+    });
+    layer_of.insert(hyp, id);
+    Ok(id)
+}
+
+/// A goal reached with `h`: every layer of a superset of `h` is dead.
+fn kill_supersets(layers: &mut [Layer], h: Hyp) {
+    for layer in layers.iter_mut() {
+        if h.is_subset(layer.hyp) {
+            layer.dead = true;
+        }
+    }
+}
+
+/// The path to goal node `k` of layer `l` (start first), its cost and its hypothesis.
+fn trace(layers: &[Layer], l: u32, k: u32) -> (Vec<usize>, u64, Hyp) {
+    let layer = &layers[l as usize];
+    let mut path = vec![k as usize];
+    let (mut pl, mut pk) = (l as usize, k as usize);
+    while layers[pl].parent[pk] != NONE {
+        let p = layers[pl].parent[pk];
+        pl = (p >> 32) as usize;
+        pk = (p & 0xffff_ffff) as usize;
+        path.push(pk);
+    }
+    path.reverse();
+    (path, layer.g[k as usize], layer.hyp)
 }
 
 /// Runs the hypothesis-augmented A* from `start` to `goal` (points in metres) on the grid: the

@@ -13,7 +13,7 @@ use axum::Json;
 use coplan_core::Costs;
 use coplan_dialogue::{
     channel, session, AnswerRejected, Answerer, Claim, Config, DialogueError, Event, HumanError,
-    KnowledgeBase, Offline, Recorder, Reply, Strategy, Topic,
+    KnowledgeBase, Offline, Outcome, Recorder, Reply, Strategy, Topic,
 };
 use serde::Deserialize;
 use serde_json::{json, Value};
@@ -116,26 +116,29 @@ impl MissionReq {
     }
 }
 
-/// `POST /api/missions`: starts the dialogue.
-pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
-    let req: MissionReq = json_object(&body)?;
-    if req.instruction.trim().is_empty() {
-        return Err(bad("`instruction` must not be empty"));
+impl MissionReq {
+    /// The instruction checked and the strategy read (the proposed one when absent).
+    fn strategy(&self) -> Result<Strategy, ApiError> {
+        if self.instruction.trim().is_empty() {
+            return Err(bad("`instruction` must not be empty"));
+        }
+        if self.instruction.len() > crate::MAX_TEXT {
+            return Err(bad(format!(
+                "`instruction` is longer than {} characters",
+                crate::MAX_TEXT
+            )));
+        }
+        Ok(match self.strategy.as_deref() {
+            None => Strategy::Proposed,
+            Some(n) => n
+                .parse::<Strategy>()
+                .map_err(|e| bad(format!("`strategy`: {e}")))?,
+        })
     }
-    if req.instruction.len() > crate::MAX_TEXT {
-        return Err(bad(format!(
-            "`instruction` is longer than {} characters",
-            crate::MAX_TEXT
-        )));
-    }
-    let strategy = match req.strategy.as_deref() {
-        None => Strategy::Proposed,
-        Some(n) => n
-            .parse::<Strategy>()
-            .map_err(|e| bad(format!("`strategy`: {e}")))?,
-    };
-    let costs = req.costs(s.config.costs)?;
-    let exact_limit = req.exact_limit.unwrap_or(s.config.exact_limit);
+}
+
+/// Forgets expired missions, then refuses a new one (429) when the live ones are at the limit.
+fn check_capacity(s: &AppState) -> Result<(), ApiError> {
     s.sweep();
     let live = s
         .missions
@@ -152,26 +155,74 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             ),
         ));
     }
+    Ok(())
+}
+
+impl MissionRun {
+    /// Mission `id` planning `instruction` with `strategy`, its answers going to `answers`.
+    fn new(id: u64, instruction: String, strategy: Strategy, answers: Answerer) -> MissionRun {
+        let (events, _) = broadcast::channel(256);
+        MissionRun {
+            state: Mutex::new(MissionState {
+                id,
+                kind: Kind::Mission,
+                status: MissionStatus::Planning,
+                instruction,
+                strategy,
+                transcript: Vec::new(),
+                question: None,
+                outcome: None,
+                error: None,
+                uav: None,
+            }),
+            events,
+            answers,
+            ended: Mutex::new(None),
+        }
+    }
+
+    /// The session's result into the state (done, no safe path, expired or failed); returns
+    /// the state then.
+    fn settle(&self, r: Result<Outcome, DialogueError>) -> MissionState {
+        let mut st = self.state.lock().expect("mission lock");
+        st.question = None;
+        match r {
+            Ok(o) => {
+                st.status = if o.complete() {
+                    MissionStatus::Done
+                } else {
+                    MissionStatus::NoSafePath
+                };
+                st.outcome = Some(o);
+            }
+            Err(DialogueError::Human(HumanError::Timeout { seconds })) => {
+                st.status = MissionStatus::Expired;
+                st.error = Some(format!("no answer within {seconds} s: the mission expired"));
+            }
+            Err(e) => {
+                st.status = MissionStatus::Failed;
+                st.error = Some(e.to_string());
+            }
+        }
+        st.clone()
+    }
+}
+
+/// `POST /api/missions`: starts the dialogue.
+pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
+    let req: MissionReq = json_object(&body)?;
+    let strategy = req.strategy()?;
+    let costs = req.costs(s.config.costs)?;
+    let exact_limit = req.exact_limit.unwrap_or(s.config.exact_limit);
+    check_capacity(&s)?;
     let id = s.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let (human, answers) = channel(s.config.answer_timeout);
-    let (events, _) = broadcast::channel(256);
-    let mission = Arc::new(MissionRun {
-        state: Mutex::new(MissionState {
-            id,
-            kind: Kind::Mission,
-            status: MissionStatus::Planning,
-            instruction: req.instruction.clone(),
-            strategy,
-            transcript: Vec::new(),
-            question: None,
-            outcome: None,
-            error: None,
-            uav: None,
-        }),
-        events,
+    let mission = Arc::new(MissionRun::new(
+        id,
+        req.instruction.clone(),
+        strategy,
         answers,
-        ended: Mutex::new(None),
-    });
+    ));
     s.missions
         .lock()
         .expect("missions lock")
@@ -215,30 +266,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             )
             .await;
             drop(human);
-            let snapshot = {
-                let mut st = mission.state.lock().expect("mission lock");
-                st.question = None;
-                match r {
-                    Ok(o) => {
-                        st.status = if o.complete() {
-                            MissionStatus::Done
-                        } else {
-                            MissionStatus::NoSafePath
-                        };
-                        st.outcome = Some(o);
-                    }
-                    Err(DialogueError::Human(HumanError::Timeout { seconds })) => {
-                        st.status = MissionStatus::Expired;
-                        st.error =
-                            Some(format!("no answer within {seconds} s: the mission expired"));
-                    }
-                    Err(e) => {
-                        st.status = MissionStatus::Failed;
-                        st.error = Some(e.to_string());
-                    }
-                }
-                st.clone()
-            };
+            let snapshot = mission.settle(r);
             mission.end();
             publish(&mission, &StreamEvent::Finished { state: snapshot });
         })
