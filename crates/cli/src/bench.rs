@@ -198,7 +198,8 @@ pub fn bench(cmd: &BenchCmd) -> Result<()> {
     }
 }
 
-fn run_mode1(a: &Mode1Args) -> Result<()> {
+/// `bench mode1`'s arguments checked and its scenarios loaded (those `--only` names).
+fn mode1_scenarios(a: &Mode1Args) -> Result<Vec<mode1::Scenario>> {
     if a.seeds == 0 {
         return Err(BadInput::msg("--seeds must be at least 1".into()));
     }
@@ -223,6 +224,11 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
             "--distance-sweep: each μ must be a finite non-negative number, got {mu}"
         )));
     }
+    Ok(scenarios)
+}
+
+fn run_mode1(a: &Mode1Args) -> Result<()> {
+    let scenarios = mode1_scenarios(a)?;
     let seeds: Vec<u64> = (0..a.seeds).collect();
     let methods: Vec<String> = mode1::METHODS
         .iter()
@@ -264,61 +270,16 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
         .chain(&random_runs)
         .filter(|r| r.error.is_some())
         .collect();
-    let mut md = format!(
-        "## Mode 1: scenario suite\n\n{} scenarios × {} methods × {} seeds, offline backend, λ1 = 10, λ2 = 1.\n\n{}\n",
+    let mut md = suite_markdown(
         scenarios.len(),
-        methods.len(),
+        &methods,
         seeds.len(),
-        mode1::table(&rows)
+        &rows,
+        &disagree,
+        &runs,
+        &errors,
     );
-    md.push_str(&if disagree.is_empty() {
-        format!(
-            "All {} seeds agree on every scenario and method.\n",
-            seeds.len()
-        )
-    } else {
-        format!(
-            "**Seeds disagree** on: {}\n",
-            disagree
-                .iter()
-                .map(|(s, m)| format!("{s} ({m})"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
-    });
-    let failed: Vec<String> = runs
-        .iter()
-        .filter(|r| r.method == "proposed" && !r.success && r.seed == 0)
-        .map(|r| r.scenario.clone())
-        .collect();
-    if !failed.is_empty() {
-        md.push_str(&format!("\nProposed failed on: {}\n", failed.join(", ")));
-    }
-    for e in &errors {
-        md.push_str(&format!(
-            "\nError in {} ({}): {}\n",
-            e.scenario,
-            e.method,
-            e.error.as_deref().unwrap_or("")
-        ));
-    }
-    let mut random_summary = Value::Null;
-    if !random_runs.is_empty() {
-        let rrows = mode1::summarise(&random_runs, &methods);
-        let evr = mode1::expected_vs_realised(&random_runs);
-        md.push_str(&format!(
-            "\n## Mode 1: random-scene sweep\n\n{} random scenes (seed {}), one run per method.\n\n{}\n",
-            a.random.unwrap_or(0),
-            a.seed,
-            mode1::table(&rrows)
-        ));
-        md.push_str("| proposed | runs | expected obstacle-query cost V(s₀) | realised |\n| --- | --- | --- | --- |\n");
-        for (c, n, e, o) in &evr {
-            md.push_str(&format!("| {c} | {n} | {e:.2} | {o:.2} |\n"));
-        }
-        random_summary = json!({"runs": random_runs, "summary": rrows,
-            "expected_vs_realised": evr.iter().map(|(c, n, e, o)| json!({"category": c, "runs": n, "expected": e, "realised": o})).collect::<Vec<_>>()});
-    }
+    let random_summary = random_section(a, &random_runs, &methods, &mut md);
     if !sweep.is_empty() {
         md.push_str(&format!(
             "\n## Mode 1: price on distance\n\nThe proposed method on the {} scenarios (seed 0) with `--distance-cost μ` (questions + μ × path, stop asking once a question is not worth it) and with the paper's policy.\n\n{}",
@@ -339,32 +300,116 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
                 .map_err(anyhow::Error::new)?;
         }
         write(dir, "mode1.md", &md)?;
-        plot::mode1_bars(
-            &dir.join("mode1-queries.svg"),
-            &rows,
-            "queries per run",
-            |r| r.queries,
-        )
-        .map_err(anyhow::Error::new)?;
-        plot::mode1_bars(
-            &dir.join("mode1-interaction-cost.svg"),
-            &rows,
-            "interaction cost per run",
-            |r| r.interaction_cost,
-        )
-        .map_err(anyhow::Error::new)?;
-        plot::mode1_bars(
-            &dir.join("mode1-path-length.svg"),
-            &rows,
-            "path length (m), scenarios all methods solved",
-            |r| r.path_length,
-        )
-        .map_err(anyhow::Error::new)?;
+        mode1_plots(dir, &rows)?;
     }
     Ok(())
 }
 
-fn run_mode2(a: &Mode2Args) -> Result<()> {
+/// The suite's table in markdown, with whether the seeds agree, where the proposed method
+/// failed, and the runs that ended in an error.
+fn suite_markdown(
+    n_scenarios: usize,
+    methods: &[String],
+    n_seeds: usize,
+    rows: &[mode1::Row],
+    disagree: &[(String, String)],
+    runs: &[mode1::Run],
+    errors: &[&mode1::Run],
+) -> String {
+    let mut md = format!(
+        "## Mode 1: scenario suite\n\n{} scenarios × {} methods × {} seeds, offline backend, λ1 = 10, λ2 = 1.\n\n{}\n",
+        n_scenarios,
+        methods.len(),
+        n_seeds,
+        mode1::table(rows)
+    );
+    md.push_str(&if disagree.is_empty() {
+        format!("All {n_seeds} seeds agree on every scenario and method.\n")
+    } else {
+        format!(
+            "**Seeds disagree** on: {}\n",
+            disagree
+                .iter()
+                .map(|(s, m)| format!("{s} ({m})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    });
+    let failed: Vec<String> = runs
+        .iter()
+        .filter(|r| r.method == "proposed" && !r.success && r.seed == 0)
+        .map(|r| r.scenario.clone())
+        .collect();
+    if !failed.is_empty() {
+        md.push_str(&format!("\nProposed failed on: {}\n", failed.join(", ")));
+    }
+    for e in errors {
+        md.push_str(&format!(
+            "\nError in {} ({}): {}\n",
+            e.scenario,
+            e.method,
+            e.error.as_deref().unwrap_or("")
+        ));
+    }
+    md
+}
+
+/// The random-scene sweep's section of the markdown (appended to `md`) and its results JSON
+/// (`null` without `--random`).
+fn random_section(
+    a: &Mode1Args,
+    random_runs: &[mode1::Run],
+    methods: &[String],
+    md: &mut String,
+) -> Value {
+    let mut random_summary = Value::Null;
+    if !random_runs.is_empty() {
+        let rrows = mode1::summarise(random_runs, methods);
+        let evr = mode1::expected_vs_realised(random_runs);
+        md.push_str(&format!(
+            "\n## Mode 1: random-scene sweep\n\n{} random scenes (seed {}), one run per method.\n\n{}\n",
+            a.random.unwrap_or(0),
+            a.seed,
+            mode1::table(&rrows)
+        ));
+        md.push_str("| proposed | runs | expected obstacle-query cost V(s₀) | realised |\n| --- | --- | --- | --- |\n");
+        for (c, n, e, o) in &evr {
+            md.push_str(&format!("| {c} | {n} | {e:.2} | {o:.2} |\n"));
+        }
+        random_summary = json!({"runs": random_runs, "summary": rrows,
+            "expected_vs_realised": evr.iter().map(|(c, n, e, o)| json!({"category": c, "runs": n, "expected": e, "realised": o})).collect::<Vec<_>>()});
+    }
+    random_summary
+}
+
+/// The suite's bar plots: queries, interaction cost and path length per method.
+fn mode1_plots(dir: &Path, rows: &[mode1::Row]) -> Result<()> {
+    plot::mode1_bars(
+        &dir.join("mode1-queries.svg"),
+        rows,
+        "queries per run",
+        |r| r.queries,
+    )
+    .map_err(anyhow::Error::new)?;
+    plot::mode1_bars(
+        &dir.join("mode1-interaction-cost.svg"),
+        rows,
+        "interaction cost per run",
+        |r| r.interaction_cost,
+    )
+    .map_err(anyhow::Error::new)?;
+    plot::mode1_bars(
+        &dir.join("mode1-path-length.svg"),
+        rows,
+        "path length (m), scenarios all methods solved",
+        |r| r.path_length,
+    )
+    .map_err(anyhow::Error::new)?;
+    Ok(())
+}
+
+/// `bench mode2`'s suites, human models and options, from its arguments.
+fn mode2_options(a: &Mode2Args) -> Result<(Vec<Suite>, Vec<HumanModel>, mode2::Options)> {
     let pick = |given: &[String], names: &[&'static str]| -> Vec<&'static str> {
         if given.iter().any(|g| g == "all") {
             return names.to_vec();
@@ -399,14 +444,12 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
             "--ask-prices: {bad} is not a price (seconds, 0 or more)"
         )));
     }
-    let mut loaded = Vec::new();
-    for &suite in &suites {
-        loaded.push((
-            suite,
-            mode2::suite_layouts(suite, &a.layouts, a.random_seed).map_err(bench_error)?,
-        ));
-    }
-    let sweep_opts = |price: f64| mode2::Options {
+    Ok((suites, models, opts))
+}
+
+/// The options of one point of the question-price sweep: `opts` asking at `price`, no ceiling.
+fn sweep_options(opts: &mode2::Options, price: f64) -> mode2::Options {
+    mode2::Options {
         ceiling: false,
         asking: opts.asking.map(|k| coplan_sim::Asking {
             rule: coplan_core::escalate::EscalationParams {
@@ -416,10 +459,174 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
             ..k
         }),
         ..opts.clone()
-    };
+    }
+}
+
+/// What `bench mode2` prints and writes, gathered suite by suite and human model by model.
+#[derive(Default)]
+struct Mode2Report {
+    md: String,
+    runs: Vec<mode2::Run>,
+    ceilings: Vec<mode2::Ceiling>,
+    /// Per group: the progress figure's file name and each policy's mean series.
+    figures: Vec<(String, Vec<(String, mode2::Series)>)>,
+    summaries: Vec<mode2::GroupSummary>,
+    /// Per group with `--ask-prices`: the figure's file name, its title and its points.
+    sweeps: Vec<(String, String, Vec<mode2::SweepPoint>)>,
+}
+
+/// One `bench mode2` run: its arguments, options, method names and progress bar.
+struct Mode2Bench<'a> {
+    a: &'a Mode2Args,
+    opts: &'a mode2::Options,
+    policies: &'a [&'a str],
+    pb: &'a Progress,
+}
+
+impl Mode2Bench<'_> {
+    /// One suite for one human model `m`: its tables (and the price sweep) into `out`.
+    fn group(
+        &self,
+        suite: Suite,
+        layouts: &[coplan_sim::Layout],
+        runs: &[mode2::Run],
+        ceilings: &[mode2::Ceiling],
+        m: &str,
+        out: &mut Mode2Report,
+    ) -> Result<()> {
+        let (opts, policies) = (self.opts, self.policies);
+        let rs: Vec<mode2::Run> = runs
+            .iter()
+            .filter(|r| r.human_model == m)
+            .cloned()
+            .collect();
+        let cs: Vec<mode2::Ceiling> = ceilings
+            .iter()
+            .filter(|c| c.human_model == m)
+            .cloned()
+            .collect();
+        let per = rs.iter().filter(|r| r.policy == policies[0]).count();
+        let rows = mode2::per_layout(&rs, &cs, policies);
+        // Long per-layout tables fold away (GitHub renders <details>).
+        let rows = if layouts.len() > 8 {
+            format!(
+                "<details><summary>{} layouts</summary>\n\n{rows}\n</details>\n",
+                layouts.len()
+            )
+        } else {
+            rows
+        };
+        out.md.push_str(&format!(
+            "## Mode 2: {} suite, {m} human\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method; evidence {}.\n\n### Table 1\n\n{}\n### Per layout (mean time over its configurations)\n\n{rows}\n### Table 2 (proposed runs)\n\n{}\n",
+            suite.name(),
+            layouts.len(),
+            opts.repeat,
+            opts.intent.evidence.name(),
+            mode2::table1(&rs, &cs, policies),
+            mode2::table2(&rs, "proposed")
+        ));
+        if opts.asking.is_some() {
+            out.md.push_str(&format!(
+                "### Asking (beyond the paper; question price {} s, response delay {} s)\n\n{}\n",
+                opts.asking.map_or(0.0, |k| k.rule.question_cost),
+                opts.asking.map_or(0.0, |k| k.rule.response_delay),
+                mode2::asking_table(&rs, policies)
+            ));
+        }
+        if !self.a.ask_prices.is_empty() {
+            let points = self.price_sweep(suite, layouts, m)?;
+            out.md.push_str(&format!(
+                "### Price of a question (beyond the paper; response delay {} s, min dwell {} s)\n\n{}\n",
+                opts.asking.map_or(0.0, |k| k.rule.response_delay),
+                opts.asking.map_or(0.0, |k| k.rule.min_dwell),
+                mode2::sweep_table(&points)
+            ));
+            out.sweeps.push((
+                format!("mode2-ask-sweep-{}-{m}.svg", suite.name()),
+                format!("price of a question: {} suite, {m} human", suite.name()),
+                points,
+            ));
+        }
+        out.summaries
+            .push(mode2::summary(suite.name(), m, &rs, &cs, policies));
+        out.figures.push((
+            format!("mode2-progress-{}-{m}.svg", suite.name()),
+            policies
+                .iter()
+                .map(|p| (p.to_string(), mode2::mean_series(&rs, p)))
+                .collect::<Vec<_>>(),
+        ));
+        Ok(())
+    }
+
+    /// The suite run again at every `--ask-prices` price: the sweep's points for model `m`.
+    fn price_sweep(
+        &self,
+        suite: Suite,
+        layouts: &[coplan_sim::Layout],
+        m: &str,
+    ) -> Result<Vec<mode2::SweepPoint>> {
+        let mut points = Vec::new();
+        for &price in &self.a.ask_prices {
+            let (runs, _) = mode2::run_suite(
+                suite.name(),
+                layouts,
+                &sweep_options(self.opts, price),
+                jobs(self.a.out.jobs),
+                || self.pb.inc(),
+            )
+            .map_err(BadInput::wrap)?;
+            let rs: Vec<mode2::Run> = runs.into_iter().filter(|r| r.human_model == m).collect();
+            points.extend(mode2::sweep_points(price, &rs, self.policies));
+        }
+        Ok(points)
+    }
+}
+
+/// `bench mode2 --out DIR`: the runs and ceilings as CSV, results.json, the markdown and the
+/// figures.
+fn write_mode2(dir: &Path, opts: &mode2::Options, r: &Mode2Report) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    // Every episode goes to CSV (thousands of rows); results.json keeps the summaries.
+    write(dir, "mode2-runs.csv", &mode2::runs_csv(&r.runs))?;
+    write(dir, "mode2-ceilings.csv", &mode2::ceilings_csv(&r.ceilings))?;
+    write_results(
+        dir,
+        "mode2",
+        json!({
+            "evidence": opts.intent.evidence.name(),
+            "groups": r.summaries,
+            "runs": "mode2-runs.csv",
+            "ceilings": "mode2-ceilings.csv",
+            "ask_sweep": r.sweeps.iter().map(|(_, title, points)| json!({"figure": title, "points": points})).collect::<Vec<_>>(),
+        }),
+    )?;
+    write(dir, "mode2.md", &r.md)?;
+    for (name, series) in &r.figures {
+        let series: Vec<(&str, mode2::Series)> = series
+            .iter()
+            .map(|(p, s)| (p.as_str(), s.clone()))
+            .collect();
+        plot::mode2_progress(&dir.join(name), &series).map_err(anyhow::Error::new)?;
+    }
+    for (name, title, points) in &r.sweeps {
+        plot::ask_sweep(&dir.join(name), title, points).map_err(anyhow::Error::new)?;
+    }
+    Ok(())
+}
+
+fn run_mode2(a: &Mode2Args) -> Result<()> {
+    let (suites, models, opts) = mode2_options(a)?;
+    let mut loaded = Vec::new();
+    for &suite in &suites {
+        loaded.push((
+            suite,
+            mode2::suite_layouts(suite, &a.layouts, a.random_seed).map_err(bench_error)?,
+        ));
+    }
     let per_price: usize = loaded
         .iter()
-        .map(|(_, l)| mode2::episodes(l, &sweep_opts(0.0)))
+        .map(|(_, l)| mode2::episodes(l, &sweep_options(&opts, 0.0)))
         .sum();
     let total: usize = loaded
         .iter()
@@ -429,124 +636,27 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
     let pb = Progress::new("bench mode2", "episodes", total, a.out.quiet);
     let names = opts.method_names();
     let policies: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut md = String::new();
-    let mut all_runs = Vec::new();
-    let mut all_ceilings = Vec::new();
-    let mut figures = Vec::new();
-    let mut summaries = Vec::new();
-    let mut sweeps = Vec::new();
+    let bench = Mode2Bench {
+        a,
+        opts: &opts,
+        policies: &policies,
+        pb: &pb,
+    };
+    let mut report = Mode2Report::default();
     for (suite, layouts) in &loaded {
         let (runs, ceilings) =
             mode2::run_suite(suite.name(), layouts, &opts, jobs(a.out.jobs), || pb.inc())
                 .map_err(BadInput::wrap)?;
         for model in &models {
-            let m = model.name();
-            let rs: Vec<mode2::Run> = runs
-                .iter()
-                .filter(|r| r.human_model == m)
-                .cloned()
-                .collect();
-            let cs: Vec<mode2::Ceiling> = ceilings
-                .iter()
-                .filter(|c| c.human_model == m)
-                .cloned()
-                .collect();
-            let per = rs.iter().filter(|r| r.policy == policies[0]).count();
-            let rows = mode2::per_layout(&rs, &cs, &policies);
-            // Long per-layout tables fold away (GitHub renders <details>).
-            let rows = if layouts.len() > 8 {
-                format!(
-                    "<details><summary>{} layouts</summary>\n\n{rows}\n</details>\n",
-                    layouts.len()
-                )
-            } else {
-                rows
-            };
-            md.push_str(&format!(
-                "## Mode 2: {} suite, {m} human\n\n{} layouts × 3 behaviours × 2 operators × {} seed(s) = {per} runs per method; evidence {}.\n\n### Table 1\n\n{}\n### Per layout (mean time over its configurations)\n\n{rows}\n### Table 2 (proposed runs)\n\n{}\n",
-                suite.name(),
-                layouts.len(),
-                opts.repeat,
-                opts.intent.evidence.name(),
-                mode2::table1(&rs, &cs, &policies),
-                mode2::table2(&rs, "proposed")
-            ));
-            if opts.asking.is_some() {
-                md.push_str(&format!(
-                    "### Asking (beyond the paper; question price {} s, response delay {} s)\n\n{}\n",
-                    opts.asking.map_or(0.0, |k| k.rule.question_cost),
-                    opts.asking.map_or(0.0, |k| k.rule.response_delay),
-                    mode2::asking_table(&rs, &policies)
-                ));
-            }
-            if !a.ask_prices.is_empty() {
-                let mut points = Vec::new();
-                for &price in &a.ask_prices {
-                    let (runs, _) = mode2::run_suite(
-                        suite.name(),
-                        layouts,
-                        &sweep_opts(price),
-                        jobs(a.out.jobs),
-                        || pb.inc(),
-                    )
-                    .map_err(BadInput::wrap)?;
-                    let rs: Vec<mode2::Run> =
-                        runs.into_iter().filter(|r| r.human_model == m).collect();
-                    points.extend(mode2::sweep_points(price, &rs, &policies));
-                }
-                md.push_str(&format!(
-                    "### Price of a question (beyond the paper; response delay {} s, min dwell {} s)\n\n{}\n",
-                    opts.asking.map_or(0.0, |k| k.rule.response_delay),
-                    opts.asking.map_or(0.0, |k| k.rule.min_dwell),
-                    mode2::sweep_table(&points)
-                ));
-                sweeps.push((
-                    format!("mode2-ask-sweep-{}-{m}.svg", suite.name()),
-                    format!("price of a question: {} suite, {m} human", suite.name()),
-                    points,
-                ));
-            }
-            summaries.push(mode2::summary(suite.name(), m, &rs, &cs, &policies));
-            figures.push((
-                format!("mode2-progress-{}-{m}.svg", suite.name()),
-                policies
-                    .iter()
-                    .map(|p| (*p, mode2::mean_series(&rs, p)))
-                    .collect::<Vec<_>>(),
-            ));
+            bench.group(*suite, layouts, &runs, &ceilings, model.name(), &mut report)?;
         }
-        all_runs.extend(runs);
-        all_ceilings.extend(ceilings);
+        report.runs.extend(runs);
+        report.ceilings.extend(ceilings);
     }
     pb.finish();
-    print_out(&md)?;
+    print_out(&report.md)?;
     if let Some(dir) = &a.out.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        // Every episode goes to CSV (thousands of rows); results.json keeps the summaries.
-        write(dir, "mode2-runs.csv", &mode2::runs_csv(&all_runs))?;
-        write(
-            dir,
-            "mode2-ceilings.csv",
-            &mode2::ceilings_csv(&all_ceilings),
-        )?;
-        write_results(
-            dir,
-            "mode2",
-            json!({
-                "evidence": opts.intent.evidence.name(),
-                "groups": summaries,
-                "runs": "mode2-runs.csv",
-                "ceilings": "mode2-ceilings.csv",
-                "ask_sweep": sweeps.iter().map(|(_, title, points)| json!({"figure": title, "points": points})).collect::<Vec<_>>(),
-            }),
-        )?;
-        write(dir, "mode2.md", &md)?;
-        for (name, series) in &figures {
-            plot::mode2_progress(&dir.join(name), series).map_err(anyhow::Error::new)?;
-        }
-        for (name, title, points) in &sweeps {
-            plot::ask_sweep(&dir.join(name), title, points).map_err(anyhow::Error::new)?;
-        }
+        write_mode2(dir, &opts, &report)?;
     }
     Ok(())
 }

@@ -12,8 +12,8 @@ use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde_json::json;
 
 use crate::exit::BadInput;
+use crate::files::read_input;
 use crate::params::IntentArgs;
-use crate::read_input;
 
 /// `coplan intent` arguments.
 #[derive(Args, Debug)]
@@ -38,7 +38,7 @@ pub struct SimCmd {
     layout: PathBuf,
     /// The human's behaviour: rational-a (independent tasks first), rational-b (cooperative
     /// first) or ambiguous (a decoy, a hesitation, then a plan).
-    #[arg(long, value_parser = crate::names::<Pattern>(Pattern::NAMES))]
+    #[arg(long, value_parser = crate::params::names::<Pattern>(Pattern::NAMES))]
     human: Pattern,
     /// The operator profile: 1 (0.8 m/s, 0.4 s reaction, low heading noise) or 2 (0.6 m/s,
     /// 0.8 s reaction, more noise).
@@ -47,12 +47,12 @@ pub struct SimCmd {
     /// The robot's policy: proposed (the paper's intent-aware rules), noncoop (the nearest
     /// task, no intent model) or lookahead (the task that finishes everything soonest in
     /// expectation under the belief; beyond the paper, see docs/intent.md).
-    #[arg(long, value_parser = crate::names::<Policy>(Policy::NAMES))]
+    #[arg(long, value_parser = crate::params::names::<Policy>(Policy::NAMES))]
     policy: Policy,
     /// What the simulated human knows: omniscient (every completion at once), sight (learns a
     /// task is done only within 2.5 m of it) or give-way (defers an independent task the robot
     /// heads for and is clearly closer to).
-    #[arg(long, default_value = "omniscient", value_parser = crate::names::<HumanModel>(HumanModel::NAMES))]
+    #[arg(long, default_value = "omniscient", value_parser = crate::params::names::<HumanModel>(HumanModel::NAMES))]
     human_model: HumanModel,
     /// Seed of the human model.
     #[arg(long, default_value_t = 0)]
@@ -276,6 +276,133 @@ fn trace_row(s: &StepRecord, ids: &[&str]) -> String {
     line
 }
 
+/// A file `coplan sim` writes, buffered.
+type Out = std::io::BufWriter<std::fs::File>;
+
+/// The files `coplan sim` writes as the episode runs: the trace, the human's trajectory and
+/// the recording, each when asked for.
+struct SimWriters {
+    trace: Option<Out>,
+    human: Option<Out>,
+    rec: Option<coplan_record::Recording>,
+}
+
+impl SimWriters {
+    /// Creates the files asked for, with the CSV headers.
+    fn open(a: &SimCmd, layout: &Layout) -> Result<SimWriters> {
+        let create = |path: &Path, what: &str| -> Result<Out> {
+            std::fs::File::create(path)
+                .map(std::io::BufWriter::new)
+                .with_context(|| format!("creating {what} {}", path.display()))
+        };
+        let mut trace = a.trace.as_deref().map(|p| create(p, "trace")).transpose()?;
+        let mut human = a
+            .human_trajectory
+            .as_deref()
+            .map(|p| create(p, "human trajectory"))
+            .transpose()?;
+        if let Some(w) = trace.as_mut() {
+            let mut header =
+                String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
+            for t in &layout.tasks {
+                header.push_str(&format!(",p_{}", t.id));
+            }
+            header.push_str(",completed");
+            writeln!(w, "{header}").context("writing the trace")?;
+        }
+        if let Some(w) = human.as_mut() {
+            writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
+        }
+        let rec = a
+            .record
+            .as_deref()
+            .map(coplan_record::Recording::create)
+            .transpose()
+            .map_err(BadInput::wrap)?;
+        Ok(SimWriters { trace, human, rec })
+    }
+
+    /// Whether any file is written.
+    fn any(&self) -> bool {
+        self.trace.is_some() || self.human.is_some() || self.rec.is_some()
+    }
+
+    /// Runs the episode, writing every step to the files: the result, or the first write error.
+    fn run(&mut self, ep: &Episode, layout: &Layout) -> Result<coplan_sim::EpisodeResult> {
+        let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
+        let writing = self.any();
+        let SimWriters { trace, human, rec } = self;
+        let mut err: Option<std::io::Error> = None;
+        let mut rec_err: Option<coplan_record::RecordError> = None;
+        let mut last_completed: Option<Vec<bool>> = None;
+        let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
+        let mut write = |s: &StepRecord| {
+            if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
+                if let Err(e) = record_step(r, s, &task_ids, &mut last_completed) {
+                    rec_err = Some(e);
+                }
+            }
+            if err.is_some() {
+                return;
+            }
+            if let Some(w) = trace.as_mut() {
+                if let Err(e) = writeln!(w, "{}", trace_row(s, &ids)) {
+                    err = Some(e);
+                }
+            }
+            if let Some(w) = human.as_mut() {
+                let sample = coplan_sim::trajectory::Sample {
+                    t: s.t,
+                    pos: s.human,
+                    completed: s.completed.clone(),
+                };
+                if let Err(e) = writeln!(w, "{}", coplan_sim::trajectory::row(&sample, layout)) {
+                    err = Some(e);
+                }
+            }
+        };
+        let result = if writing {
+            run_episode(ep, Some(&mut write))
+        } else {
+            run_episode(ep, None)
+        };
+        let flushed = [trace.as_mut(), human.as_mut()]
+            .into_iter()
+            .flatten()
+            .try_for_each(|w| w.flush());
+        if let Some(e) = err.or(flushed.err()) {
+            return Err(e).context("writing the trace or trajectory");
+        }
+        if let Some(e) = rec_err {
+            return Err(e).context("writing the record file");
+        }
+        if let Some(r) = rec.take() {
+            r.finish().context("finishing the record file")?;
+        }
+        Ok(result)
+    }
+}
+
+/// The questions an episode asked, by task id, with their answers.
+fn asked_json(result: &coplan_sim::EpisodeResult, layout: &Layout) -> Vec<serde_json::Value> {
+    let name = |i: Option<usize>| i.map(|i| layout.tasks[i].id.clone());
+    result
+        .questions
+        .iter()
+        .map(|q| {
+            let [a, b] = q.ask.tasks();
+            let about: Vec<String> = [name(a), name(b)].into_iter().flatten().collect();
+            let answer = match q.reply {
+                Some(coplan_core::escalate::Reply::Taking(i)) => json!({ "taking": name(Some(i)) }),
+                Some(coplan_core::escalate::Reply::NotTaking(i)) => json!({ "not": name(Some(i)) }),
+                Some(coplan_core::escalate::Reply::DontKnow) => json!("don't know"),
+                None => json!(null),
+            };
+            json!({"t": q.t, "about": about, "saving": q.saving, "answer": answer})
+        })
+        .collect()
+}
+
 /// Runs `coplan sim`.
 pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
@@ -292,105 +419,12 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         .map_err(BadInput::wrap)
         .with_context(|| format!("layout {}", a.layout.display()))?;
     let started = std::time::Instant::now();
-    let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
-    let create = |path: &Path, what: &str| -> Result<std::io::BufWriter<std::fs::File>> {
-        std::fs::File::create(path)
-            .map(std::io::BufWriter::new)
-            .with_context(|| format!("creating {what} {}", path.display()))
-    };
-    let mut trace = a.trace.as_deref().map(|p| create(p, "trace")).transpose()?;
-    let mut human = a
-        .human_trajectory
-        .as_deref()
-        .map(|p| create(p, "human trajectory"))
-        .transpose()?;
-    if let Some(w) = trace.as_mut() {
-        let mut header =
-            String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
-        for t in &layout.tasks {
-            header.push_str(&format!(",p_{}", t.id));
-        }
-        header.push_str(",completed");
-        writeln!(w, "{header}").context("writing the trace")?;
-    }
-    if let Some(w) = human.as_mut() {
-        writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
-    }
-    let mut rec = a
-        .record
-        .as_deref()
-        .map(coplan_record::Recording::create)
-        .transpose()
-        .map_err(BadInput::wrap)?;
-    let writing = trace.is_some() || human.is_some() || rec.is_some();
-    let mut err: Option<std::io::Error> = None;
-    let mut rec_err: Option<coplan_record::RecordError> = None;
-    let mut last_completed: Option<Vec<bool>> = None;
-    let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
-    let mut write = |s: &StepRecord| {
-        if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
-            if let Err(e) = record_step(r, s, &task_ids, &mut last_completed) {
-                rec_err = Some(e);
-            }
-        }
-        if err.is_some() {
-            return;
-        }
-        if let Some(w) = trace.as_mut() {
-            if let Err(e) = writeln!(w, "{}", trace_row(s, &ids)) {
-                err = Some(e);
-            }
-        }
-        if let Some(w) = human.as_mut() {
-            let sample = coplan_sim::trajectory::Sample {
-                t: s.t,
-                pos: s.human,
-                completed: s.completed.clone(),
-            };
-            if let Err(e) = writeln!(w, "{}", coplan_sim::trajectory::row(&sample, &layout)) {
-                err = Some(e);
-            }
-        }
-    };
-    let result = if writing {
-        run_episode(&ep, Some(&mut write))
-    } else {
-        run_episode(&ep, None)
-    };
-    let flushed = [trace.as_mut(), human.as_mut()]
-        .into_iter()
-        .flatten()
-        .try_for_each(|w| w.flush());
-    if let Some(e) = err.or(flushed.err()) {
-        return Err(e).context("writing the trace or trajectory");
-    }
-    if let Some(e) = rec_err {
-        return Err(e).context("writing the record file");
-    }
-    if let Some(r) = rec {
-        r.finish().context("finishing the record file")?;
-    }
+    let result = SimWriters::open(a, &layout)?.run(&ep, &layout)?;
     let wall = started.elapsed().as_secs_f64();
     let tasks: Vec<_> = result
         .completions
         .iter()
         .map(|c| json!({"id": layout.tasks[c.task].id, "time": c.time, "by": c.by.name()}))
-        .collect();
-    let name = |i: Option<usize>| i.map(|i| layout.tasks[i].id.clone());
-    let asked: Vec<serde_json::Value> = result
-        .questions
-        .iter()
-        .map(|q| {
-            let [a, b] = q.ask.tasks();
-            let about: Vec<String> = [name(a), name(b)].into_iter().flatten().collect();
-            let answer = match q.reply {
-                Some(coplan_core::escalate::Reply::Taking(i)) => json!({ "taking": name(Some(i)) }),
-                Some(coplan_core::escalate::Reply::NotTaking(i)) => json!({ "not": name(Some(i)) }),
-                Some(coplan_core::escalate::Reply::DontKnow) => json!("don't know"),
-                None => json!(null),
-            };
-            json!({"t": q.t, "about": about, "saving": q.saving, "answer": answer})
-        })
         .collect();
     let v = json!({
         "layout": layout.name,
@@ -412,11 +446,11 @@ pub fn sim(a: &SimCmd) -> Result<()> {
             "steps": result.intent.steps,
         },
         "questions": result.questions.len(),
-        "asked": asked,
+        "asked": asked_json(&result, &layout),
         "steps": result.steps,
         "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
     });
-    crate::print(&v)?;
+    crate::files::print(&v)?;
     if result.timed_out {
         eprintln!(
             "coplan: the episode reached its time limit of {} s with {} of {} tasks done",

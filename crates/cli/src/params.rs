@@ -72,7 +72,7 @@ pub struct IntentArgs {
     /// How the evidence enters the belief: raw (the paper's p_t ∝ (1−γ)p_{t−1} + γ·exp(−αd+βc),
     /// mixed then normalised) or normalised (the evidence normalised over the remaining tasks
     /// before mixing). See docs/intent.md.
-    #[arg(long, default_value = IntentParams::default().evidence.name(), value_parser = crate::names::<Evidence>(Evidence::NAMES))]
+    #[arg(long, default_value = IntentParams::default().evidence.name(), value_parser = names::<Evidence>(Evidence::NAMES))]
     pub evidence: Evidence,
     /// τ_intent: the belief's top probability the robot needs to switch its target to the
     /// human's likely one, in [0, 1] (the coordinator's rule; `coplan intent` prints the belief
@@ -99,6 +99,20 @@ impl IntentArgs {
         })?;
         Ok(p)
     }
+}
+
+/// A clap value parser for a list of names, each read by the type's `FromStr` (so the library
+/// owns the names and `--help` lists them).
+pub(crate) fn names<T>(
+    names: &'static [&'static str],
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Debug,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .map(|s| s.parse::<T>().expect("every listed name parses"))
 }
 
 #[cfg(test)]
@@ -152,7 +166,7 @@ mod tests {
 
     /// The flags of the command at `path` among `names`, with their defaults.
     fn flags(path: &[&str], names: &[&'static str]) -> BTreeMap<&'static str, Option<String>> {
-        let mut cmd = crate::command();
+        let mut cmd = crate::cli::command();
         for name in path {
             cmd = cmd
                 .find_subcommand(name)
@@ -223,7 +237,7 @@ mod tests {
             let flag = format!("--{}", name.replace('_', "-"));
             let at = args.iter().position(|a| *a == flag);
             assert!(at.is_some(), "{name} becomes {flag}: {args:?}");
-            crate::command()
+            crate::cli::command()
                 .try_get_matches_from(&args)
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
         }

@@ -9,7 +9,7 @@ use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
 use serde_json::json;
 
 use crate::exit::BadInput;
-use crate::{load_scene, read_input};
+use crate::files::{load_scene, read_input};
 
 /// `coplan map` subcommands.
 #[derive(Subcommand, Debug)]
@@ -323,5 +323,5 @@ fn query(a: &QueryArgs) -> Result<()> {
     let (ranking, by) =
         coplan_perception::retrieval::rank(&scene, &a.prompt, prompt_embedding.as_deref());
     let out = json!({"prompt": a.prompt, "ranking": ranking, "by": by});
-    crate::print(&out)
+    crate::files::print(&out)
 }

@@ -16,8 +16,8 @@ use coplan_dialogue::{
 use serde_json::json;
 
 use crate::exit::{BadInput, NoSafePath, NotUnderstood};
+use crate::files::{load_scene, read_input};
 use crate::params::CostArgs;
-use crate::{load_scene, read_input};
 
 /// `coplan plan` arguments.
 #[derive(Args, Debug)]
@@ -62,7 +62,7 @@ pub struct SessionArgs {
     /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
     /// every ambiguity and every uncertain object, one question each), or optimistic (assume
     /// uncertain objects passable, ask about the first one on the route, replan).
-    #[arg(long, default_value = "proposed", value_parser = crate::names::<Strategy>(Strategy::NAMES))]
+    #[arg(long, default_value = "proposed", value_parser = crate::params::names::<Strategy>(Strategy::NAMES))]
     pub strategy: Strategy,
     /// Grounding threshold τ: objects with a prior at least this are target candidates.
     #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
@@ -335,31 +335,21 @@ fn classify(e: DialogueError) -> anyhow::Error {
     }
 }
 
-/// Runs `coplan plan`.
-pub fn plan(a: &PlanCmd) -> Result<()> {
-    let scene: Scene = load_scene(&a.scene)?;
-    let config = a.session.config()?;
-    let truth: Option<Truth> = match &a.answers {
-        Some(p) => {
-            let t: Truth = load_json(p, "answers file")?;
-            t.validate(&scene)
-                .map_err(|e| BadInput::msg(format!("answers file {}: {e}", p.display())))?;
-            Some(t)
-        }
-        None => None,
-    };
-    let kb: KnowledgeBase = match &a.kb {
-        Some(p) => load_json(p, "knowledge base")?,
-        None => KnowledgeBase::default(),
-    };
-    let (instruction, mut human): (String, Box<dyn Human + '_>) = match &a.replay {
+/// The instruction (given, or the recording's) and who answers: the recording replayed, the
+/// answers file, or the terminal.
+fn dialogue_human<'s>(
+    a: &PlanCmd,
+    scene: &'s Scene,
+    truth: &Option<Truth>,
+) -> Result<(String, Box<dyn Human + 's>)> {
+    let chosen: (String, Box<dyn Human + 's>) = match &a.replay {
         Some(p) => {
             let (instr, digest, answers) = read_recording(p)?;
-            if digest != scene_digest(&scene) {
+            if digest != scene_digest(scene) {
                 return Err(BadInput::msg(format!(
                     "recording {} was made on another scene ({digest}, this one is {})",
                     p.display(),
-                    scene_digest(&scene)
+                    scene_digest(scene)
                 )));
             }
             (
@@ -372,11 +362,16 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
                 BadInput::msg("give the instruction, e.g. coplan plan --scene S.json \"get the medicine from the box and deliver it to the person\"".into())
             })?;
             match &truth {
-                Some(t) => (instr, Box::new(ScriptedHuman::new(t.clone(), &scene))),
+                Some(t) => (instr, Box::new(ScriptedHuman::new(t.clone(), scene))),
                 None => (instr, Box::new(TerminalHuman)),
             }
         }
     };
+    Ok(chosen)
+}
+
+/// The `--record` file: MCAP for a `.mcap` name, else JSON lines appended to.
+fn open_record(a: &PlanCmd) -> Result<(Option<McapRecorder>, Option<FileRecorder>)> {
     let mut mcap: Option<McapRecorder> = None;
     let mut lines: Option<FileRecorder> = None;
     match &a.record {
@@ -396,6 +391,28 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         }
         None => {}
     }
+    Ok((mcap, lines))
+}
+
+/// Runs `coplan plan`.
+pub fn plan(a: &PlanCmd) -> Result<()> {
+    let scene: Scene = load_scene(&a.scene)?;
+    let config = a.session.config()?;
+    let truth: Option<Truth> = match &a.answers {
+        Some(p) => {
+            let t: Truth = load_json(p, "answers file")?;
+            t.validate(&scene)
+                .map_err(|e| BadInput::msg(format!("answers file {}: {e}", p.display())))?;
+            Some(t)
+        }
+        None => None,
+    };
+    let kb: KnowledgeBase = match &a.kb {
+        Some(p) => load_json(p, "knowledge base")?,
+        None => KnowledgeBase::default(),
+    };
+    let (instruction, mut human) = dialogue_human(a, &scene, &truth)?;
+    let (mut mcap, mut lines) = open_record(a)?;
     let mut none = coplan_dialogue::NoRecord;
     let recorder: &mut dyn Recorder = match (mcap.as_mut(), lines.as_mut()) {
         (Some(m), _) => m,
@@ -424,7 +441,7 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         if let Some(e) = evaluation {
             v["evaluation"] = serde_json::to_value(e).context("encoding the evaluation")?;
         }
-        crate::print(&v)?;
+        crate::files::print(&v)?;
     } else {
         // A scripted or replayed dialogue did not appear on the terminal: print it.
         print_text(

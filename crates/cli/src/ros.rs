@@ -16,8 +16,8 @@ use coplan_ros::{RosConfig, RosError};
 use coplan_sim::Pattern;
 
 use crate::exit::BadInput;
+use crate::files::{load_scene, read_input};
 use crate::plan::{model, LlmArgs, SessionArgs};
-use crate::{load_scene, read_input};
 
 /// `coplan ros` subcommands.
 #[derive(Subcommand, Debug)]
@@ -141,7 +141,7 @@ pub struct PlannerArgs {
     layout: Option<PathBuf>,
     /// Mode-2 policy: proposed (the paper's intent-aware rules), noncoop (nearest task) or
     /// lookahead (least expected time to finish everything; docs/intent.md).
-    #[arg(long, default_value = "proposed", value_parser = crate::names::<Policy>(Policy::NAMES))]
+    #[arg(long, default_value = "proposed", value_parser = crate::params::names::<Policy>(Policy::NAMES))]
     policy: Policy,
     /// The mode-2 belief's parameters and τ_intent.
     #[command(flatten)]
@@ -352,7 +352,7 @@ fn sim(a: &SimArgs) -> Result<()> {
         use_sim_time: a.use_sim_time,
     };
     let result = run_sim(&config, &options, a.common.stopper()).map_err(dds_error)?;
-    crate::print(&result)
+    crate::files::print(&result)
 }
 
 fn latency(a: &LatencyArgs) -> Result<()> {
@@ -379,7 +379,7 @@ fn latency(a: &LatencyArgs) -> Result<()> {
         },
     )
     .map_err(dds_error)?;
-    crate::print(&serde_json::to_value(&report).context("encoding the report")?)
+    crate::files::print(&serde_json::to_value(&report).context("encoding the report")?)
 }
 
 fn topics(a: &CommonArgs) -> Result<()> {

@@ -41,7 +41,7 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
     let Some(node) = argv.get(2).cloned() else {
         return Ok(argv);
     };
-    let cmd = crate::command();
+    let cmd = crate::cli::command();
     let Some(sub) = cmd
         .find_subcommand("ros")
         .and_then(|r| r.find_subcommand(&node))
@@ -54,6 +54,66 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
         .filter_map(|a| a.get_long().map(str::to_string))
         .collect();
 
+    let RosArgs {
+        mut out,
+        files,
+        params,
+        remaps,
+    } = split_ros_args(&argv)?;
+    if files.is_empty() && params.is_empty() && remaps.is_empty() {
+        return Ok(out);
+    }
+
+    // Node name and namespace first: they choose which entries of a parameter file apply.
+    let mut ns: Option<String> = None;
+    let mut name: Option<String> = None;
+    let mut topic_remaps = Vec::new();
+    for (from, to) in remaps {
+        match from.as_str() {
+            "__ns" => ns = Some(to),
+            "__node" | "__name" => name = Some(to),
+            _ => topic_remaps.push((from, to)),
+        }
+    }
+    let node_name = name.clone().unwrap_or_else(|| node.clone());
+    let mut from_files = Vec::new();
+    for f in &files {
+        from_files.extend(params_file(Path::new(f), ns.as_deref(), &node_name)?);
+    }
+    // A parameter on the command line overrides the file's.
+    from_files.retain(|p: &Param| !params.iter().any(|q| q.name == p.name));
+    from_files.extend(params);
+
+    if let Some(ns) = ns {
+        out.extend(["--node-namespace".to_string(), ns]);
+    }
+    if let Some(n) = name {
+        out.extend(["--node-name".to_string(), n]);
+    }
+    for (from, to) in topic_remaps {
+        out.extend([
+            "--remap".to_string(),
+            format!("{}:={to}", topic_key(&from)?),
+        ]);
+    }
+    for p in from_files {
+        out.extend(param_flags(&p, &known, &node)?);
+    }
+    Ok(out)
+}
+
+/// A `coplan ros <node>` command line taken apart: the node's own arguments (`out`, from
+/// `coplan ros <node>` on), the parameter files, the `-p` parameters and the `-r` remappings.
+struct RosArgs {
+    out: Vec<String>,
+    files: Vec<String>,
+    params: Vec<Param>,
+    remaps: Vec<(String, String)>,
+}
+
+/// Splits `argv` (`coplan ros <node> …`) into the node's arguments and the ROS ones (after
+/// `--ros-args`, until `--`; and `--ros-config` with a YAML file).
+fn split_ros_args(argv: &[String]) -> Result<RosArgs> {
     let mut out: Vec<String> = argv[..3].to_vec();
     let mut files: Vec<String> = Vec::new();
     let mut params: Vec<Param> = Vec::new();
@@ -118,46 +178,12 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
         }
         i += 1;
     }
-    if files.is_empty() && params.is_empty() && remaps.is_empty() {
-        return Ok(out);
-    }
-
-    // Node name and namespace first: they choose which entries of a parameter file apply.
-    let mut ns: Option<String> = None;
-    let mut name: Option<String> = None;
-    let mut topic_remaps = Vec::new();
-    for (from, to) in remaps {
-        match from.as_str() {
-            "__ns" => ns = Some(to),
-            "__node" | "__name" => name = Some(to),
-            _ => topic_remaps.push((from, to)),
-        }
-    }
-    let node_name = name.clone().unwrap_or_else(|| node.clone());
-    let mut from_files = Vec::new();
-    for f in &files {
-        from_files.extend(params_file(Path::new(f), ns.as_deref(), &node_name)?);
-    }
-    // A parameter on the command line overrides the file's.
-    from_files.retain(|p: &Param| !params.iter().any(|q| q.name == p.name));
-    from_files.extend(params);
-
-    if let Some(ns) = ns {
-        out.extend(["--node-namespace".to_string(), ns]);
-    }
-    if let Some(n) = name {
-        out.extend(["--node-name".to_string(), n]);
-    }
-    for (from, to) in topic_remaps {
-        out.extend([
-            "--remap".to_string(),
-            format!("{}:={to}", topic_key(&from)?),
-        ]);
-    }
-    for p in from_files {
-        out.extend(param_flags(&p, &known, &node)?);
-    }
-    Ok(out)
+    Ok(RosArgs {
+        out,
+        files,
+        params,
+        remaps,
+    })
 }
 
 fn is_yaml(f: &str) -> bool {
@@ -191,7 +217,7 @@ fn topic_key(from: &str) -> Result<String> {
 /// The parameters a YAML file gives this node: the `ros__parameters` of the entries `/**`,
 /// `**`, the node's name and its full name, in file order.
 fn params_file(path: &Path, ns: Option<&str>, node: &str) -> Result<Vec<Param>> {
-    let text = crate::read_input(path)?;
+    let text = crate::files::read_input(path)?;
     let origin = path.display().to_string();
     let doc: serde_yaml::Value = serde_yaml::from_str(&text)
         .map_err(|e| BadInput::msg(format!("{origin}: not YAML: {e}")))?;

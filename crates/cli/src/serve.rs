@@ -9,7 +9,7 @@ use clap::Args;
 use coplan_server::{default_scene, ServerConfig, Stt, Tts};
 
 use crate::exit::BadInput;
-use crate::load_scene;
+use crate::files::load_scene;
 use crate::params::{CostArgs, IntentArgs};
 
 /// `coplan serve` arguments.
