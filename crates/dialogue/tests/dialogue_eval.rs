@@ -6,7 +6,7 @@ mod eval;
 #[path = "gen/mod.rs"]
 mod gen;
 
-use eval::cases::{from_files, Set};
+use eval::cases::{answers_only, from_files, Set};
 use eval::table::{markdown, pct, total, Kinds, Tally};
 use eval::{answers, instructions};
 
@@ -94,6 +94,12 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/heldout/scenes"),
         ),
         eval::generated::set(gen::DEFAULT_SEED),
+        // The answers helper's own dev cases (issue 30), on its own scenes.
+        answers_only(
+            "dev-answers",
+            &format!("{DIR}/tests/dev/answers.json"),
+            &format!("{DIR}/tests/dev/scenes"),
+        ),
     ]
 }
 

@@ -195,3 +195,18 @@ pub fn from_files(name: &'static str, dir: &str, scenes: &str) -> Set {
         answers: a.cases,
     }
 }
+
+/// A set of answers only (`file`, the answers.json schema), scenes from `scenes`: a helper's own
+/// dev cases, written before the reader was changed.
+pub fn answers_only(name: &'static str, file: &str, scenes: &str) -> Set {
+    let a: AnswerFile =
+        serde_json::from_str(&read(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    Set {
+        name,
+        readings: false,
+        scenes: scenes_in(scenes),
+        truths: BTreeMap::new(),
+        instructions: Vec::new(),
+        answers: a.cases,
+    }
+}
