@@ -11,7 +11,7 @@
 use coplan_core::lexicon::{canonical_colour, canonical_label, object_label, words};
 use coplan_core::{Object, Scene};
 
-use super::ResolvedTarget;
+use crate::session::outcome::ResolvedTarget;
 
 /// Words that carry no content for grounding.
 const STOP: &[&str] = &[

@@ -5,7 +5,7 @@ use coplan_core::{Endpoint, ObjectKind, PlanLimits, Scene};
 use serde::{Deserialize, Serialize};
 
 use crate::human::Truth;
-use crate::session::{LegOut, Outcome};
+use crate::session::outcome::{LegOut, Outcome};
 
 /// How a plan fares against the truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

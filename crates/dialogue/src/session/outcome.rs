@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Usage;
 use crate::kb::KnowledgeBase;
 use crate::prototype::Prototype;
-use crate::session::Strategy;
+use crate::session::config::Strategy;
 
 /// Who spoke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

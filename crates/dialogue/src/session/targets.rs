@@ -11,57 +11,16 @@ use crate::backend::{Choice, Grounding, Tool};
 use crate::human::{Claim, Topic};
 use crate::kb::KnowledgeBase;
 use crate::prototype::TargetDescription;
-use crate::session::obstacles::settle;
-use crate::session::{safety, Ctx, ResolvedTarget, MAX_REPHRASE};
+use crate::session::config::MAX_REPHRASE;
+use crate::session::context::Ctx;
+use crate::session::outcome::ResolvedTarget;
+use crate::session::safety;
+use crate::session::strategy::settle;
+use crate::session::tools::apply_tool;
 use crate::DialogueError;
 
-pub(super) fn apply_tool(
-    tool: Tool,
-    cands: &[usize],
-    scene: &Scene,
-    robot: [f64; 2],
-    rng: &mut SplitMix64,
-) -> Option<(usize, String)> {
-    let centre = |i: usize| scene.objects[i].rect().centre();
-    let key = |f: &dyn Fn(usize) -> f64| -> usize {
-        // Minimum of f, ties to the earlier candidate.
-        let mut best = cands[0];
-        for &c in &cands[1..] {
-            if f(c) < f(best) {
-                best = c;
-            }
-        }
-        best
-    };
-    let reference = |from: Option<usize>| from.map_or(robot, centre);
-    Some(match tool {
-        Tool::None => return None,
-        Tool::Nearest { from } => {
-            let r = reference(from);
-            (key(&|i| dist(centre(i), r)), "tool:nearest".into())
-        }
-        Tool::Farthest { from } => {
-            let r = reference(from);
-            (key(&|i| -dist(centre(i), r)), "tool:farthest".into())
-        }
-        Tool::Largest => (
-            key(&|i| -scene.objects[i].rect().area()),
-            "tool:largest".into(),
-        ),
-        Tool::Smallest => (
-            key(&|i| scene.objects[i].rect().area()),
-            "tool:smallest".into(),
-        ),
-        Tool::Leftmost => (key(&|i| centre(i)[0]), "tool:leftmost".into()),
-        Tool::Rightmost => (key(&|i| -centre(i)[0]), "tool:rightmost".into()),
-        Tool::Topmost => (key(&|i| -centre(i)[1]), "tool:topmost".into()),
-        Tool::Bottommost => (key(&|i| centre(i)[1]), "tool:bottommost".into()),
-        Tool::Random => (cands[rng.below(cands.len())], "random".into()),
-    })
-}
-
 /// Grounds `target` and keeps its candidates (prior ≥ τ), checking the backend's priors.
-pub(super) fn candidates(
+pub(crate) fn candidates(
     cx: &mut Ctx<'_>,
     target: &TargetDescription,
 ) -> Result<(Grounding, Vec<usize>), DialogueError> {
