@@ -116,16 +116,9 @@ fn figures(t: &Tally) -> String {
     )
 }
 
-/// The generated set's answer kinds whose unsafe readings are known today (docs/dialogue.md,
-/// "Evaluation"): the reader is not to be changed here, so these are listed, not asserted; every
-/// other kind of every set is asserted at 0 unsafe. Empty this list as the reader is fixed.
-const KNOWN_UNSAFE: &[(&str, &str)] = &[
-    ("generated", "choice_superlative"),
-    // Exposed when the generator put soft obstacles in rotation (its README): a target answer
-    // whose exclusion or relation the reader resolves to an object the operator did not mean.
-    ("generated", "choice_exclusion"),
-    ("generated", "choice_relation"),
-];
+/// Kinds whose unsafe readings are known and not asserted: none. Every kind of every set is
+/// asserted at 0 unsafe; a kind goes here only with a reason, and leaves as the reader is fixed.
+const KNOWN_UNSAFE: &[(&str, &str)] = &[];
 
 #[test]
 fn scores_every_set_per_kind() {

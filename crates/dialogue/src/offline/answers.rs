@@ -1,4 +1,5 @@
-//! Answer text → a choice among candidates, or a reading per asked object.
+//! Answer text → a reading per asked object (passability), and the phrase pass every answer
+//! reader shares (the choice among candidates is `choice`).
 //!
 //! Both readers first keep only what follows the operator's last correction ("the blue one? no
 //! wait, the black one"), then rewrite phrases into markers, longest and most specific first:
@@ -15,18 +16,17 @@
 
 use coplan_core::lexicon::{
     canonical_colour, canonical_label, has_phrase, object_label, says_unknown, words, AFFIRMATIVE,
-    ANY_PHRASES, NEGATIVE, ORDINALS, UNKNOWN_PHRASES,
+    NEGATIVE, UNKNOWN_PHRASES,
 };
-use coplan_core::scene::{distance, Point};
 use coplan_core::{Answer, Object, Scene};
 
-use crate::backend::{Choice, ChoiceReading, Reading};
+use crate::backend::Reading;
 
 /// Markers the phrase pass writes in place of the words it read.
 const YES: &str = "⟨yes⟩";
 const NO: &str = "⟨no⟩";
-const UNKNOWN: &str = "⟨unknown⟩";
-const HEDGE: &str = "⟨hedge⟩";
+pub(super) const UNKNOWN: &str = "⟨unknown⟩";
+pub(super) const HEDGE: &str = "⟨hedge⟩";
 
 /// Words after which the operator's earlier words no longer count.
 const CORRECTIONS: &[&str] = &[
@@ -88,6 +88,8 @@ const AVOID_PHRASES: &[&str] = &[
     "fly round",
     "around",
     "avoid",
+    "avoided",
+    "avoids",
     "avoiding",
     "stay away",
     "keep away",
@@ -216,7 +218,7 @@ fn is_negation(w: &str) -> bool {
 }
 
 /// Keeps what follows the operator's last correction, if anything does.
-fn after_correction(text: &str) -> String {
+pub(super) fn after_correction(text: &str) -> String {
     // "the orange one — no, the grey one": a dash before a "no" corrects what came before it.
     let mut dashed = text.to_string();
     for pat in ["— no", "– no", "-- no", " - no", "... no", "… no"] {
@@ -229,7 +231,13 @@ fn after_correction(text: &str) -> String {
     for c in CORRECTIONS {
         let pat = format!(" {c} ");
         let padded = format!(" {joined} ");
-        if let Some(i) = padded.rfind(&pat) {
+        // "rather than" excludes, it does not correct.
+        let found = padded
+            .match_indices(&pat)
+            .map(|(i, _)| i)
+            .filter(|&i| !padded[i + pat.len()..].starts_with("than "))
+            .last();
+        if let Some(i) = found {
             let end = i + pat.len() - 1;
             // A correction needs something after it.
             if end < padded.len() - 1 && best.is_none_or(|b| end > b) {
@@ -282,7 +290,7 @@ fn mark(ws: &mut Vec<String>, phrases: &[&str], marker: &str) {
 }
 
 /// One clause read into markers and remaining words.
-fn marked_clause(text: &str) -> Vec<String> {
+pub(super) fn marked_clause(text: &str) -> Vec<String> {
     let mut ws = words(text);
     mark(&mut ws, UNKNOWN_PHRASES, UNKNOWN);
     mark(&mut ws, NEUTRAL_IDIOMS, "");
@@ -414,7 +422,7 @@ pub(super) fn mention_score(ws: &[String], o: &Object) -> u8 {
 
 /// Words that name object `o`: its id (with `-` as spaces), colour and label. Words that name
 /// another colour than `o`'s do not name `o` ("the blue box" is not the yellow box).
-fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
+pub(super) fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
     let joined = format!(" {} ", answer_words.join(" "));
     let id = o.id.to_lowercase().replace(['-', '_'], " ");
     let id_hit = joined.contains(&format!(" {id} "))
@@ -460,19 +468,39 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
     if all_ws.is_empty() {
         return vec![Reading::UNREADABLE; n];
     }
-    let question_mark = text.trim_end().ends_with('?');
-    let whole = marked_clause(&text);
     let joined = all_ws.join(" ");
     // Whole-answer forms.
     if ["neither", "none", "no to all", "none of them", "not any"]
         .iter()
         .any(|p| has_phrase(&joined, p))
-        && !whole.iter().any(|w| w == YES)
+        && !marked_clause(&text).iter().any(|w| w == YES)
     {
         return vec![Reading::clear(Answer::Blocked); n];
     }
-    let only = all_ws.iter().any(|w| w == "only" || w == "just");
-    // Clauses.
+    let mut st = Clauses {
+        objects,
+        scene,
+        only: all_ws.iter().any(|w| w == "only" || w == "just"),
+        question_mark: text.trim_end().ends_with('?'),
+        out: vec![None; n],
+        unassigned: Vec::new(),
+        conflict: false,
+        pending: Vec::new(),
+        last: None,
+    };
+    let clauses = clauses_of(&text);
+    for c in &clauses {
+        st.read(c);
+    }
+    if st.conflict && clauses.len() == 1 {
+        return vec![Reading::UNREADABLE; n];
+    }
+    let singular = SINGULAR.iter().any(|w| all_ws.iter().any(|x| x == w));
+    st.finish(singular)
+}
+
+/// The answer's clauses, at punctuation and at the words that join clauses.
+fn clauses_of(text: &str) -> Vec<String> {
     let mut t = text.to_lowercase();
     for sep in [
         ";",
@@ -486,117 +514,154 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
     ] {
         t = t.replace(sep, ",");
     }
-    let clauses: Vec<&str> = t.split(',').filter(|c| !words(c).is_empty()).collect();
-    let mut out: Vec<Option<Reading>> = vec![None; n];
-    let mut unassigned: Vec<(Verdict, bool)> = Vec::new();
-    let mut conflict = false;
-    // Objects named without a verdict wait for the next clause's ("the smoke and the net are
-    // fine": both fine).
-    let mut pending: Vec<usize> = Vec::new();
-    for c in &clauses {
+    t.split(',')
+        .filter(|c| !words(c).is_empty())
+        .map(str::to_string)
+        .collect()
+}
+
+/// Words that make a clause without a verdict repeat the one before ("the vines too").
+const ELLIPSIS: &[&str] = &["too", "also", "either", "same", "likewise", "well"];
+
+/// The readings of a passability answer as its clauses are read, one by one.
+struct Clauses<'a> {
+    objects: &'a [usize],
+    scene: &'a Scene,
+    /// "only the net": the named ones as said, the others the opposite.
+    only: bool,
+    question_mark: bool,
+    out: Vec<Option<Reading>>,
+    /// The verdicts of the clauses that named no object.
+    unassigned: Vec<(Verdict, bool)>,
+    /// A clause said yes and no at once.
+    conflict: bool,
+    /// Objects named without a verdict, waiting for the next clause's ("the smoke and the net
+    /// are fine": both fine).
+    pending: Vec<usize>,
+    /// The last verdict a clause gave.
+    last: Option<(Verdict, bool)>,
+}
+
+impl Clauses<'_> {
+    /// The asked objects a clause names: the best-matching ones (an id beats a colour, a colour
+    /// a bare label), so "the grey smoke" does not also name the black smoke.
+    fn named(&self, cw: &[String]) -> Vec<usize> {
+        let score = |k: usize| mention_score(cw, &self.scene.objects[self.objects[k]]);
+        let best = (0..self.objects.len()).map(score).max().unwrap_or(0);
+        if best == 0 {
+            return Vec::new();
+        }
+        (0..self.objects.len())
+            .filter(|&k| score(k) == best)
+            .collect()
+    }
+
+    fn read(&mut self, c: &str) {
         let cw = words(c);
-        let marked = marked_clause(c);
-        let (v, hedged, clash) = clause_verdict(&marked);
-        conflict |= clash;
-        let hedged = hedged || question_mark;
-        // The asked objects it names: the best-matching ones (an id beats a colour, a colour a
-        // bare label), so "the grey smoke" does not also name the black smoke.
-        let best = objects
-            .iter()
-            .map(|&o| mention_score(&cw, &scene.objects[o]))
-            .max()
-            .unwrap_or(0);
-        let named: Vec<usize> = if best == 0 {
-            Vec::new()
-        } else {
-            (0..n)
-                .filter(|&k| mention_score(&cw, &scene.objects[objects[k]]) == best)
-                .collect()
-        };
+        let (mut v, hedged, clash) = clause_verdict(&marked_clause(c));
+        self.conflict |= clash;
+        let mut hedged = hedged || self.question_mark;
+        let named = self.named(&cw);
         if named.is_empty() {
             // About another object of the scene: it says nothing about the asked ones.
-            let other = scene
+            let other = self
+                .scene
                 .objects
                 .iter()
                 .enumerate()
-                .any(|(i, o)| !objects.contains(&i) && names_by_kind(&cw, o));
-            if !other {
-                if let Some(v) = v {
-                    unassigned.push((v, hedged));
-                }
+                .any(|(i, o)| !self.objects.contains(&i) && names_by_kind(&cw, o));
+            if let (false, Some(v)) = (other, v) {
+                self.unassigned.push((v, hedged));
             }
-            continue;
+            if let Some(v) = v {
+                self.last = Some((v, hedged));
+            }
+            return;
+        }
+        if v.is_none() && cw.iter().any(|w| ELLIPSIS.contains(&w.as_str())) {
+            // "the curtain is ok, and the vines too": the verdict before, inferred (hedged).
+            if let Some((lv, _)) = self.last {
+                v = Some(lv);
+                hedged = true;
+            }
         }
         let named: Vec<usize> = if v.is_some() {
-            let mut all = std::mem::take(&mut pending);
+            let mut all = std::mem::take(&mut self.pending);
             all.extend(named);
             all.sort_unstable();
             all.dedup();
             all
-        } else if !only {
-            pending.extend(named);
-            continue;
+        } else if !self.only {
+            self.pending.extend(named);
+            return;
         } else {
             named
         };
+        if let Some(v) = v {
+            self.last = Some((v, hedged));
+        }
         for k in named {
-            let r = match v {
-                Some(Verdict::Yes) => Some(Reading {
-                    answer: Some(Answer::Passable),
-                    hedged,
-                }),
-                Some(Verdict::No) => Some(Reading::clear(Answer::Blocked)),
-                Some(Verdict::Unknown) => Some(Reading::clear(Answer::Unknown)),
-                None if only => Some(Reading {
-                    answer: Some(Answer::Passable),
-                    hedged,
-                }),
-                None => None,
-            };
-            // Two clauses about one object that disagree leave it unreadable.
-            out[k] = match (out[k], r) {
-                (Some(a), Some(b)) if a.answer != b.answer => Some(Reading::UNREADABLE),
-                (prev, None) => prev,
-                (_, r) => r,
-            };
+            self.assign(k, v, hedged);
         }
     }
-    if conflict && clauses.len() == 1 {
-        return vec![Reading::UNREADABLE; n];
-    }
-    let named_any = out.iter().any(|r| r.is_some());
-    if only && named_any {
-        // "only the net": the named ones as said, the rest the opposite; a passable inferred
-        // this way is hedged.
-        let said: Option<Answer> = out.iter().flatten().find_map(|r| r.answer);
-        for r in out.iter_mut().filter(|r| r.is_none()) {
-            *r = match said {
-                Some(Answer::Passable) => Some(Reading::clear(Answer::Blocked)),
-                Some(Answer::Blocked) => Some(Reading::hedged(Answer::Passable)),
-                _ => None,
-            };
-        }
-    }
-    // What no clause named: the verdicts of the clauses that named nothing.
-    let singular = SINGULAR.iter().any(|w| all_ws.iter().any(|x| x == w));
-    let combined = combine(&unassigned);
-    for r in out.iter_mut().filter(|r| r.is_none()) {
-        *r = match combined {
-            Some((Verdict::Yes, hedged)) => Some(Reading {
-                answer: Some(Answer::Passable),
-                // A yes about nothing in particular is plain for a single object, or for all of
-                // them ("yes", "yes, both"); a yes left over for the objects other clauses did
-                // not name, or about "it" with several asked, is an inference.
-                hedged: hedged || (n > 1 && (named_any || singular)),
-            }),
-            Some((Verdict::No, _)) => Some(Reading::clear(Answer::Blocked)),
-            Some((Verdict::Unknown, _)) => Some(Reading::clear(Answer::Unknown)),
+
+    /// Gives asked object `k` the clause's verdict; two clauses that disagree about one object
+    /// leave it unreadable.
+    fn assign(&mut self, k: usize, v: Option<Verdict>, hedged: bool) {
+        let passable = Some(Reading {
+            answer: Some(Answer::Passable),
+            hedged,
+        });
+        let r = match v {
+            Some(Verdict::Yes) => passable,
+            Some(Verdict::No) => Some(Reading::clear(Answer::Blocked)),
+            Some(Verdict::Unknown) => Some(Reading::clear(Answer::Unknown)),
+            None if self.only => passable,
             None => None,
         };
+        self.out[k] = match (self.out[k], r) {
+            (Some(a), Some(b)) if a.answer != b.answer => Some(Reading::UNREADABLE),
+            (prev, None) => prev,
+            (_, r) => r,
+        };
     }
-    out.into_iter()
-        .map(|r| r.unwrap_or(Reading::UNREADABLE))
-        .collect()
+
+    /// The readings once every clause is read: "only" makes the unnamed ones the opposite; what
+    /// no clause named gets the verdict of the clauses that named nothing.
+    fn finish(mut self, singular: bool) -> Vec<Reading> {
+        let n = self.objects.len();
+        let named_any = self.out.iter().any(|r| r.is_some());
+        if self.only && named_any {
+            // A passable inferred this way is hedged.
+            let said: Option<Answer> = self.out.iter().flatten().find_map(|r| r.answer);
+            for r in self.out.iter_mut().filter(|r| r.is_none()) {
+                *r = match said {
+                    Some(Answer::Passable) => Some(Reading::clear(Answer::Blocked)),
+                    Some(Answer::Blocked) => Some(Reading::hedged(Answer::Passable)),
+                    _ => None,
+                };
+            }
+        }
+        let combined = combine(&self.unassigned);
+        for r in self.out.iter_mut().filter(|r| r.is_none()) {
+            *r = match combined {
+                Some((Verdict::Yes, hedged)) => Some(Reading {
+                    answer: Some(Answer::Passable),
+                    // A yes about nothing in particular is plain for a single object, or for
+                    // all of them ("yes", "yes, both"); a yes left over for the objects other
+                    // clauses did not name, or about "it" with several asked, is an inference.
+                    hedged: hedged || (n > 1 && (named_any || singular)),
+                }),
+                Some((Verdict::No, _)) => Some(Reading::clear(Answer::Blocked)),
+                Some((Verdict::Unknown, _)) => Some(Reading::clear(Answer::Unknown)),
+                None => None,
+            };
+        }
+        self.out
+            .into_iter()
+            .map(|r| r.unwrap_or(Reading::UNREADABLE))
+            .collect()
+    }
 }
 
 /// The verdict of the clauses that named no object: a yes with a no is a conflict; a yes with an
@@ -632,224 +697,4 @@ pub fn confirmation(reply: &str) -> Option<bool> {
     // Only a plain yes confirms; a no is a no; a yes with anything else ("yes, but go slowly")
     // is not a confirmation.
     (v == Some(Verdict::No)).then_some(false)
-}
-
-/// Two positions (metres) closer than this are a close call between two candidates.
-pub const CLOSE_METRES: f64 = 0.3;
-/// Two sizes or distances within this fraction of the larger are a close call.
-pub const CLOSE_RATIO: f64 = 0.1;
-
-/// Ways of saying "all of them except X" ("anything but the black one", "any other than the
-/// van"), each turned into "anything except", so that the clause reads as an exclusion.
-const EXCLUDING: &[&str] = &[
-    "anything but",
-    "anything other than",
-    "anything apart from",
-    "anything besides",
-    "any but",
-    "any other than",
-    "any one but",
-    "anyone but",
-    "everything but",
-    "all but",
-    "whichever but",
-    "whatever but",
-];
-
-/// `text` with each [`EXCLUDING`] phrase replaced by "anything except".
-fn excluding_as_except(text: &str) -> String {
-    let mut t = format!(" {} ", text.to_lowercase());
-    for p in EXCLUDING {
-        t = t.replace(&format!(" {p} "), " anything except ");
-    }
-    t.trim().to_string()
-}
-
-/// Reads a "which one" answer; `candidates` in the order the question offered them, `robot`
-/// where the robot is (for "the nearest one").
-pub fn offline_choice(
-    answer: &str,
-    candidates: &[usize],
-    scene: &Scene,
-    robot: Point,
-) -> ChoiceReading {
-    let text = excluding_as_except(&after_correction(answer));
-    let ws = words(&text);
-    let marked = marked_clause(&text);
-    let hedged = marked.iter().any(|w| w == HEDGE) || text.trim_end().ends_with('?');
-    let reading = |choice| ChoiceReading { choice, hedged };
-    if answer.trim() == "?" || ws.is_empty() {
-        return ChoiceReading::clear(if ws.is_empty() && answer.trim() != "?" {
-            Choice::Unreadable
-        } else {
-            Choice::Unknown
-        });
-    }
-    let t = ws.join(" ");
-    // Counted from a side, or a relation to an anchor, on the geometry (the frame convention).
-    if let Some(c) = super::frame::ordinal_from_side(&text, candidates, scene, robot)
-        .or_else(|| super::frame::relational_choice(&text, candidates, scene, robot))
-    {
-        return reading(c);
-    }
-    // Objects named positively, and excluded ("not the yellow one").
-    let neg_words: Vec<String> = text
-        .to_lowercase()
-        .split(',')
-        .filter(|c| {
-            let w = words(c);
-            w.iter()
-                .any(|x| x == "not" || x == "except" || x.ends_with("n't"))
-        })
-        .flat_map(words)
-        .collect();
-    let excluded: Vec<usize> = candidates
-        .iter()
-        .copied()
-        .filter(|&c| {
-            let (id, colour, label) = mentions(&neg_words, &scene.objects[c]);
-            id || colour
-                || (label
-                    && candidates
-                        .iter()
-                        .filter(|&&d| mentions(&neg_words, &scene.objects[d]).2)
-                        .count()
-                        == 1)
-        })
-        .collect();
-    let pos_words: Vec<String> = text
-        .to_lowercase()
-        .split(',')
-        .filter(|c| {
-            let w = words(c);
-            !w.iter()
-                .any(|x| x == "not" || x == "except" || x.ends_with("n't"))
-        })
-        .flat_map(words)
-        .collect();
-    let open: Vec<usize> = candidates
-        .iter()
-        .copied()
-        .filter(|c| !excluded.contains(c))
-        .collect();
-    // Scored mentions among the candidates not excluded.
-    let scores: Vec<(usize, u8)> = open
-        .iter()
-        .map(|&c| (c, mention_score(&pos_words, &scene.objects[c])))
-        .collect();
-    let best = scores.iter().map(|s| s.1).max().unwrap_or(0);
-    let winners: Vec<usize> = scores
-        .iter()
-        .filter(|s| s.1 == best && best > 0)
-        .map(|s| s.0)
-        .collect();
-    let unknown = marked.iter().any(|w| w == UNKNOWN);
-    // One candidate named (by id, colour, or a label no other open candidate has).
-    if winners.len() == 1 {
-        return ChoiceReading {
-            choice: Choice::Object(winners[0]),
-            hedged: hedged || unknown,
-        };
-    }
-    // Two or more named ("the black one or the blue one"): not a choice.
-    if winners.len() > 1 && best >= 4 {
-        return reading(Choice::Unreadable);
-    }
-    if unknown {
-        return reading(Choice::Unknown);
-    }
-    // An exclusion ("anything but the black one"): what is left, when exactly one is; never
-    // "any" of the candidates, which would include the excluded one.
-    if !excluded.is_empty() {
-        if open.len() == 1 {
-            return reading(Choice::Object(open[0]));
-        }
-        if ANY_PHRASES.iter().any(|p| has_phrase(&t, p)) {
-            return reading(Choice::Unreadable);
-        }
-    }
-    if ANY_PHRASES.iter().any(|p| has_phrase(&t, p)) {
-        return reading(Choice::Any);
-    }
-    if [
-        "none of them",
-        "none of those",
-        "neither",
-        "none",
-        "not there",
-        "nowhere",
-        "not any of them",
-        "neither of them",
-    ]
-    .iter()
-    .any(|p| has_phrase(&t, p))
-    {
-        return reading(Choice::NoneOfThem);
-    }
-    // Ordinals and words relative to the offered options.
-    for &(w, k) in ORDINALS {
-        if ws.iter().any(|x| x == w) && k < candidates.len() {
-            return reading(Choice::Object(candidates[k]));
-        }
-    }
-    // A comparison among the open candidates ("the bigger one", "the one on the left"). An
-    // exclusion that leaves one candidate was taken above, before "any".
-    reading(compare(&ws, &open, candidates, scene, robot).unwrap_or(Choice::Unreadable))
-}
-
-/// A comparison among the `open` candidates (position, distance from the robot, size), or
-/// `None` when the answer makes none; a close call between the best two reads as unreadable, so
-/// the robot asks again rather than pick one of two that fit equally well.
-fn compare(
-    ws: &[String],
-    open: &[usize],
-    candidates: &[usize],
-    scene: &Scene,
-    robot: Point,
-) -> Option<Choice> {
-    // The open candidate with the least key, or none when the runner-up is a close call (then
-    // the robot asks again rather than pick one of two that fit equally well).
-    let pick = |f: &dyn Fn(usize) -> f64, close: &dyn Fn(f64, f64) -> bool| -> Option<usize> {
-        let mut order = open.to_vec();
-        order.sort_by(|&a, &b| f(a).total_cmp(&f(b)));
-        match order.as_slice() {
-            [best, second, ..] if close(f(*best), f(*second)) => None,
-            [best, ..] => Some(*best),
-            [] => None,
-        }
-    };
-    let metres = |a: f64, b: f64| (a - b).abs() < CLOSE_METRES;
-    let ratio = |a: f64, b: f64| (a - b).abs() <= CLOSE_RATIO * a.abs().max(b.abs());
-    if open.is_empty() {
-        return None;
-    }
-    {
-        let centre = |i: usize| scene.objects[i].rect().centre();
-        let area = |i: usize| scene.objects[i].rect().area();
-        let has = |w: &[&str]| w.iter().any(|x| ws.iter().any(|y| y == x));
-        if has(&["last"]) && open.len() == candidates.len() {
-            return Some(Choice::Object(*candidates.last().expect("candidates")));
-        }
-        let relative: Option<Option<usize>> =
-            if has(&["left", "leftmost", "left-hand", "western", "west"]) {
-                Some(pick(&|i| centre(i)[0], &metres))
-            } else if has(&["right", "rightmost", "right-hand", "eastern", "east"]) {
-                Some(pick(&|i| -centre(i)[0], &metres))
-            } else if has(&["nearest", "closest", "nearer", "closer", "near"]) {
-                Some(pick(&|i| distance(centre(i), robot), &ratio))
-            } else if has(&["farthest", "furthest", "farther", "further", "far"]) {
-                Some(pick(&|i| -distance(centre(i), robot), &ratio))
-            } else if has(&["biggest", "largest", "bigger", "larger", "big", "large"]) {
-                Some(pick(&|i| -area(i), &ratio))
-            } else if has(&["smallest", "smaller", "small", "little", "tiny"]) {
-                Some(pick(&|i| area(i), &ratio))
-            } else if has(&["top", "upper", "north", "northern"]) {
-                Some(pick(&|i| -centre(i)[1], &metres))
-            } else if has(&["bottom", "lower", "south", "southern"]) {
-                Some(pick(&|i| centre(i)[1], &metres))
-            } else {
-                None
-            };
-        relative.map(|o| o.map_or(Choice::Unreadable, Choice::Object))
-    }
 }

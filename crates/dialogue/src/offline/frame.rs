@@ -1,16 +1,27 @@
 //! The frame convention of relations (docs/dialogue.md, "Frame convention"), and the target
 //! answers that use it: an ordinal counted from a side ("the second from the right"), a relation
-//! to an anchor object ("the one next to the green crate", "the one behind the roller door"),
-//! and an exclusion by a relation ("the one that isn't by the stairs"). Left, right, behind and
-//! in front are as seen from the robot's position `p` looking at the anchor; the side of an
-//! ordinal is the lateral coordinate seen from `p` towards the candidates' centroid.
+//! to an anchor object ("the one next to the green crate", "the one behind the roller door",
+//! "the one between the van and the shelf"), a superlative measured from an anchor ("the one
+//! farthest away from the tarp", "whichever is closest to the pallet"), and the side of a
+//! candidate among the others ("the one on the left"). Left, right, behind and in front are as
+//! seen from the robot's position `p` looking at the anchor; the side of an ordinal or of "the
+//! one on the left" is the lateral coordinate seen from `p` towards the candidates' centroid.
+//! Whatever ties, or nearly ties, is not chosen: the robot asks again.
 
-use coplan_core::lexicon::{canonical_colour, words, ORDINALS};
+use coplan_core::lexicon::{canonical_colour, ORDINALS};
 use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 
 use super::answers::mention_score;
 use crate::backend::Choice;
+
+/// Two positions (metres) closer than this are a close call between two candidates.
+pub const CLOSE_METRES: f64 = 0.3;
+/// Two sizes or distances within this fraction of the larger are a close call.
+pub const CLOSE_RATIO: f64 = 0.1;
+/// "Near Y" holds for the candidate nearest Y only when it is at most this fraction of the
+/// second nearest's distance (the frame convention).
+pub const NEAR_RATIO: f64 = 0.75;
 
 /// A relation to an anchor object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,24 +30,93 @@ enum Relation {
     Right,
     Behind,
     Front,
+    /// Near / next to: the nearest, clearly ([`NEAR_RATIO`]).
     Near,
+    /// The superlative "nearest to / closest to".
+    Nearest,
+    /// The superlative "farthest from".
+    Farthest,
+    /// Between the anchor and a second anchor.
+    Between,
 }
 
 /// Relation phrases, longest first.
 const PHRASES: &[(&[&str], Relation)] = &[
-    (&["in", "front", "of"], Relation::Front),
+    (&["farthest", "away", "from"], Relation::Farthest),
+    (&["furthest", "away", "from"], Relation::Farthest),
+    (&["farther", "away", "from"], Relation::Farthest),
+    (&["further", "away", "from"], Relation::Farthest),
+    (&["most", "distant", "from"], Relation::Farthest),
     (&["to", "the", "left", "of"], Relation::Left),
     (&["to", "the", "right", "of"], Relation::Right),
+    (&["on", "the", "left", "of"], Relation::Left),
+    (&["on", "the", "right", "of"], Relation::Right),
+    (&["in", "front", "of"], Relation::Front),
+    (&["farthest", "from"], Relation::Farthest),
+    (&["furthest", "from"], Relation::Farthest),
+    (&["farther", "from"], Relation::Farthest),
+    (&["further", "from"], Relation::Farthest),
     (&["left", "of"], Relation::Left),
     (&["right", "of"], Relation::Right),
-    (&["closest", "to"], Relation::Near),
-    (&["nearest", "to"], Relation::Near),
+    (&["closest", "to"], Relation::Nearest),
+    (&["nearest", "to"], Relation::Nearest),
+    (&["closer", "to"], Relation::Nearest),
+    (&["nearer", "to"], Relation::Nearest),
     (&["next", "to"], Relation::Near),
+    (&["close", "to"], Relation::Near),
+    (&["between"], Relation::Between),
     (&["behind"], Relation::Behind),
     (&["beyond"], Relation::Behind),
+    (&["past"], Relation::Behind),
     (&["beside"], Relation::Near),
+    (&["alongside"], Relation::Near),
     (&["near"], Relation::Near),
     (&["by"], Relation::Near),
+];
+
+/// Words the frame's phrases are made of: an answer's word among these is explained by the
+/// geometry that read it.
+pub const STRUCTURE: &[&str] = &[
+    "left",
+    "right",
+    "of",
+    "to",
+    "the",
+    "in",
+    "front",
+    "behind",
+    "beyond",
+    "past",
+    "next",
+    "close",
+    "closer",
+    "closest",
+    "near",
+    "nearer",
+    "nearest",
+    "beside",
+    "alongside",
+    "by",
+    "between",
+    "and",
+    "from",
+    "away",
+    "farthest",
+    "furthest",
+    "farther",
+    "further",
+    "most",
+    "distant",
+    "on",
+    "side",
+    "counting",
+    "count",
+    "leftmost",
+    "rightmost",
+    "last",
+    "hand",
+    "left-hand",
+    "right-hand",
 ];
 
 fn cross(a: Point, b: Point) -> f64 {
@@ -51,7 +131,7 @@ fn sub(a: Point, b: Point) -> Point {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-/// Whether `x` stands in `rel` (not `Near`) to `anchor`, seen from `p`.
+/// Whether `x` stands in the directional `rel` to `anchor`, seen from `p`.
 fn holds(rel: Relation, p: Point, anchor: Point, x: Point) -> bool {
     let d = sub(anchor, p);
     let r = sub(x, anchor);
@@ -61,37 +141,94 @@ fn holds(rel: Relation, p: Point, anchor: Point, x: Point) -> bool {
         Relation::Right => c < 0.0 && c.abs() >= t.abs(),
         Relation::Behind => t > 0.0 && t >= c.abs(),
         Relation::Front => t < 0.0 && t.abs() >= c.abs(),
-        Relation::Near => false,
+        _ => false,
     }
 }
 
-/// The candidates that stand in `rel` to `anchor`: for `Near`, the nearest one when clearly
-/// nearest (at most 0.75× the second), else none.
+/// The candidate with the least `key`, or none when the runner-up is a close call by `close`.
+pub(super) fn least(
+    pool: &[usize],
+    key: &dyn Fn(usize) -> f64,
+    close: &dyn Fn(f64, f64) -> bool,
+) -> Option<usize> {
+    let mut order = pool.to_vec();
+    order.sort_by(|&a, &b| key(a).total_cmp(&key(b)));
+    match order.as_slice() {
+        [best, second, ..] if close(key(*best), key(*second)) => None,
+        [best, ..] => Some(*best),
+        [] => None,
+    }
+}
+
+/// Whether two distances or sizes are a close call ([`CLOSE_RATIO`]).
+pub(super) fn close_ratio(a: f64, b: f64) -> bool {
+    (a - b).abs() <= CLOSE_RATIO * a.abs().max(b.abs())
+}
+
+/// Whether two positions are a close call ([`CLOSE_METRES`]).
+pub(super) fn close_metres(a: f64, b: f64) -> bool {
+    (a - b).abs() < CLOSE_METRES
+}
+
+/// The candidates that stand in `rel` to `anchors` (one, or two for `Between`), seen from `p`:
+/// for the superlatives and `Near`, the one that clearly does, or none.
 fn satisfying(
     rel: Relation,
     cands: &[usize],
     scene: &Scene,
     p: Point,
-    anchor: Point,
+    anchors: &[Point],
 ) -> Vec<usize> {
     let centre = |i: usize| scene.objects[i].rect().centre();
-    if rel != Relation::Near {
-        return cands
+    let a = anchors[0];
+    let one = |o: Option<usize>| o.into_iter().collect::<Vec<_>>();
+    match rel {
+        Relation::Near => {
+            let mut by: Vec<(f64, usize)> =
+                cands.iter().map(|&c| (distance(centre(c), a), c)).collect();
+            by.sort_by(|x, y| x.0.total_cmp(&y.0));
+            match by.as_slice() {
+                [(_, only)] => vec![*only],
+                [(d1, first), (d2, _), ..] if *d1 <= NEAR_RATIO * *d2 => vec![*first],
+                _ => Vec::new(),
+            }
+        }
+        Relation::Nearest => one(least(cands, &|c| distance(centre(c), a), &close_ratio)),
+        Relation::Farthest => one(least(cands, &|c| -distance(centre(c), a), &close_ratio)),
+        Relation::Between => {
+            let Some(&b) = anchors.get(1) else {
+                return Vec::new();
+            };
+            let inside: Vec<usize> = cands
+                .iter()
+                .copied()
+                .filter(|&c| segment(a, b, centre(c)).is_some())
+                .collect();
+            one(least(
+                &inside,
+                &|c| segment(a, b, centre(c)).unwrap_or(f64::INFINITY),
+                &close_metres,
+            ))
+        }
+        _ => cands
             .iter()
             .copied()
-            .filter(|&c| holds(rel, p, anchor, centre(c)))
-            .collect();
+            .filter(|&c| holds(rel, p, a, centre(c)))
+            .collect(),
     }
-    let mut by: Vec<(f64, usize)> = cands
-        .iter()
-        .map(|&c| (distance(centre(c), anchor), c))
-        .collect();
-    by.sort_by(|a, b| a.0.total_cmp(&b.0));
-    match by.as_slice() {
-        [(_, only)] => vec![*only],
-        [(a, first), (b, _), ..] if *a <= 0.75 * *b => vec![*first],
-        _ => Vec::new(),
+}
+
+/// The distance from `x` to the segment `a`–`b` when its projection falls inside it.
+fn segment(a: Point, b: Point, x: Point) -> Option<f64> {
+    let ab = sub(b, a);
+    let len2 = dot(ab, ab);
+    if len2 <= 0.0 {
+        return None;
     }
+    let t = dot(sub(x, a), ab) / len2;
+    (0.0..=1.0)
+        .contains(&t)
+        .then(|| distance(x, [a[0] + t * ab[0], a[1] + t * ab[1]]))
 }
 
 /// A relation phrase in `ws`: where it starts, its length and the relation.
@@ -105,66 +242,110 @@ fn find_relation(ws: &[String]) -> Option<(usize, usize, Relation)> {
     })
 }
 
-/// A target answer resolved by a relation to an anchor ("the one next to the green crate"), or
-/// an exclusion by one ("the one that isn't by the stairs"); `None` when the answer has no
-/// relation phrase, `Some(Unreadable)` when the anchor or the result is not unique.
-pub fn relational_choice(
-    answer: &str,
+/// The one scene object `ws` names best, if exactly one does.
+fn anchor_of(ws: &[String], scene: &Scene) -> Option<usize> {
+    let scores: Vec<u8> = scene.objects.iter().map(|o| mention_score(ws, o)).collect();
+    let best = *scores.iter().max()?;
+    let mut hits = (0..scores.len()).filter(|&i| best > 0 && scores[i] == best);
+    match (hits.next(), hits.next()) {
+        (Some(a), None) => Some(a),
+        _ => None,
+    }
+}
+
+/// What a relation phrase in the words picked out.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Related {
+    /// The candidates that stand in the relation (one, for a superlative that is not a tie).
+    pub fit: Vec<usize>,
+    /// The anchor objects the relation is measured from.
+    pub anchors: Vec<usize>,
+    /// Where the relation phrase starts in the words.
+    pub at: usize,
+}
+
+/// The candidates `ws` relates to an anchor ("behind the forklift", "between the van and the
+/// shelf", "farthest from the tarp"), seen from `robot`; `None` when the words hold no relation
+/// phrase, `Some(Err(()))` when the anchor is not one object of the scene.
+pub(super) fn related(
+    ws: &[String],
     cands: &[usize],
     scene: &Scene,
     robot: Point,
-) -> Option<Choice> {
-    let ws = words(answer);
-    let (at, len, rel) = find_relation(&ws)?;
-    let anchor_words = &ws[at + len..];
-    let scores: Vec<u8> = scene
-        .objects
-        .iter()
-        .map(|o| mention_score(anchor_words, o))
-        .collect();
-    let best = *scores.iter().max()?;
-    let anchors: Vec<usize> = (0..scores.len())
-        .filter(|&i| best > 0 && scores[i] == best)
-        .collect();
-    let [anchor] = anchors[..] else {
-        return Some(Choice::Unreadable);
-    };
-    let open: Vec<usize> = cands.iter().copied().filter(|&c| c != anchor).collect();
-    let a = scene.objects[anchor].rect().centre();
-    let fit = satisfying(rel, &open, scene, robot, a);
-    let negated = ws[..at].iter().any(|w| w == "not" || w.ends_with("n't"));
-    let result: Vec<usize> = if negated {
-        open.iter().copied().filter(|c| !fit.contains(c)).collect()
+) -> Option<Result<Related, ()>> {
+    let (at, len, rel) = find_relation(ws)?;
+    let rest = &ws[at + len..];
+    let parts: Vec<&[String]> = if rel == Relation::Between {
+        match rest.iter().position(|w| w == "and") {
+            Some(k) => vec![&rest[..k], &rest[k + 1..]],
+            None => return Some(Err(())),
+        }
     } else {
-        fit
+        vec![rest]
     };
-    Some(match result[..] {
-        [one] => Choice::Object(one),
-        _ => Choice::Unreadable,
-    })
+    let mut anchors = Vec::new();
+    for p in parts {
+        match anchor_of(p, scene) {
+            Some(a) if !anchors.contains(&a) => anchors.push(a),
+            _ => return Some(Err(())),
+        }
+    }
+    let open: Vec<usize> = cands
+        .iter()
+        .copied()
+        .filter(|c| !anchors.contains(c))
+        .collect();
+    let points: Vec<Point> = anchors
+        .iter()
+        .map(|&a| scene.objects[a].rect().centre())
+        .collect();
+    let fit = satisfying(rel, &open, scene, robot, &points);
+    Some(Ok(Related { fit, anchors, at }))
+}
+
+/// The pool in order from the robot's left to its right (seen from `robot` towards the pool's
+/// centroid), each with its lateral coordinate in metres.
+pub(super) fn left_to_right(pool: &[usize], scene: &Scene, robot: Point) -> Vec<(f64, usize)> {
+    let centre = |i: usize| scene.objects[i].rect().centre();
+    let n = pool.len().max(1) as f64;
+    let centroid = pool.iter().fold([0.0, 0.0], |s, &c| {
+        [s[0] + centre(c)[0] / n, s[1] + centre(c)[1] / n]
+    });
+    let d0 = sub(centroid, robot);
+    let norm = dot(d0, d0).sqrt().max(1e-9);
+    let mut by: Vec<(f64, usize)> = pool
+        .iter()
+        .map(|&c| (cross(d0, sub(centre(c), robot)) / norm, c))
+        .collect();
+    by.sort_by(|a, b| b.0.total_cmp(&a.0));
+    by
 }
 
 /// A target answer counting from a side ("the second from the right", "the third blue one from
-/// the left"), among the candidates of the colour it names, if it names one.
-pub fn ordinal_from_side(
-    answer: &str,
+/// the left", "the last one from the left"), among the candidates of the colour it names, if it
+/// names one; a close call with a neighbour asks again.
+pub(super) fn ordinal_from_side(
+    ws: &[String],
     cands: &[usize],
     scene: &Scene,
     robot: Point,
 ) -> Option<Choice> {
-    let ws = words(answer);
     let side = ws
-        .windows(3)
-        .find_map(|w| match (w[0].as_str(), w[1].as_str(), w[2].as_str()) {
-            ("from", "the", "left") => Some(1.0),
-            ("from", "the", "right") => Some(-1.0),
+        .windows(2)
+        .find_map(|w| match (w[0].as_str(), w[1].as_str()) {
+            ("from" | "the", "left") => Some(true),
+            ("from" | "the", "right") => Some(false),
             _ => None,
         })?;
-    let k = ORDINALS
+    let from = ws.iter().position(|w| w == "from")?;
+    let ordinal = ORDINALS
         .iter()
-        .find(|(w, _)| ws.iter().any(|x| x == w))
-        .map(|&(_, k)| k)
-        .unwrap_or(0);
+        .find(|(w, _)| ws[..from].iter().any(|x| x == w))
+        .map(|&(_, k)| k);
+    let last = ws[..from].iter().any(|w| w == "last");
+    if ordinal.is_none() && !last {
+        return None;
+    }
     let colours: Vec<&str> = ws.iter().filter_map(|w| canonical_colour(w)).collect();
     let pool: Vec<usize> = cands
         .iter()
@@ -178,22 +359,26 @@ pub fn ordinal_from_side(
                     .is_some_and(|x| colours.contains(&x))
         })
         .collect();
-    if pool.is_empty() {
-        return Some(Choice::Unreadable);
+    let mut by = left_to_right(&pool, scene, robot);
+    if !side {
+        by.reverse();
     }
-    let centre = |i: usize| scene.objects[i].rect().centre();
-    let n = pool.len() as f64;
-    let centroid = pool.iter().fold([0.0, 0.0], |s, &c| {
-        [s[0] + centre(c)[0] / n, s[1] + centre(c)[1] / n]
-    });
-    let d0 = sub(centroid, robot);
-    let mut by: Vec<(f64, usize)> = pool
-        .iter()
-        .map(|&c| (side * cross(d0, sub(centre(c), robot)), c))
-        .collect();
-    by.sort_by(|a, b| b.0.total_cmp(&a.0));
-    Some(
-        by.get(k)
-            .map_or(Choice::Unreadable, |&(_, c)| Choice::Object(c)),
-    )
+    let k = if last {
+        by.len().checked_sub(1)?
+    } else {
+        ordinal.unwrap_or(0)
+    };
+    let Some(&(lat, c)) = by.get(k) else {
+        return Some(Choice::Unreadable);
+    };
+    let tie = [k.checked_sub(1), Some(k + 1)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| by.get(j))
+        .any(|&(l, _)| close_metres(l, lat));
+    Some(if tie {
+        Choice::Unreadable
+    } else {
+        Choice::Object(c)
+    })
 }

@@ -16,6 +16,7 @@
 //! lexicon, [`coplan_core::lexicon`].
 
 mod answers;
+mod choice;
 mod frame;
 mod grounding;
 mod instruction;
@@ -23,8 +24,10 @@ mod plain;
 
 use coplan_core::Scene;
 
-pub use answers::{confirmation, offline_choice, offline_passability};
+pub use answers::{confirmation, offline_passability};
+pub use choice::offline_choice;
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
+pub use frame::{CLOSE_METRES, CLOSE_RATIO, NEAR_RATIO};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
 pub use plain::{cues, plain_affirmative, Cues};

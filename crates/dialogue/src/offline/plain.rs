@@ -124,6 +124,18 @@ fn clauses(answer: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
+/// Whether word `i` of `c` stands inside a phrase of `o`'s several-word label ("paper screen"),
+/// or is its whole one-word name.
+fn in_name_phrase(c: &[String], i: usize, o: &Object) -> bool {
+    let own = words(&o.label);
+    own.len() < 2
+        || [i.checked_sub(1), Some(i + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| c.get(j))
+            .any(|x| own.iter().any(|w| w == x) || canonical_label(x).is_some())
+}
+
 /// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
 fn negated(c: &[String], i: usize) -> bool {
     c[i.saturating_sub(2)..i].iter().any(|w| {
@@ -156,15 +168,19 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
             continue;
         }
         for (i, w) in cl.iter().enumerate() {
+            let state = BLOCKING_STATES.contains(&w.as_str());
             if names(w, o) {
+                // A word of its name is no state ("the glass door"), unless said of it on its
+                // own ("it's made of paper", about the paper screen): an indirect yes.
+                if SOFT_STATES.contains(&w.as_str()) && !in_name_phrase(&cl, i, o) {
+                    c.soft = true;
+                }
                 continue;
             }
-            if BLOCKING_STATES.contains(&w.as_str()) && !negated(&cl, i) {
+            if state && !negated(&cl, i) {
                 c.blocking = true;
             }
-            if SOFT_STATES.contains(&w.as_str())
-                || (BLOCKING_STATES.contains(&w.as_str()) && negated(&cl, i))
-            {
+            if SOFT_STATES.contains(&w.as_str()) || (state && negated(&cl, i)) {
                 c.soft = true;
             }
         }

@@ -199,8 +199,7 @@ pub fn from_files(name: &'static str, dir: &str, scenes: &str) -> Set {
 /// A set of answers only (`file`, the answers.json schema), scenes from `scenes`: a helper's own
 /// dev cases, written before the reader was changed.
 pub fn answers_only(name: &'static str, file: &str, scenes: &str) -> Set {
-    let a: AnswerFile =
-        serde_json::from_str(&read(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let a: AnswerFile = serde_json::from_str(&read(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
     Set {
         name,
         readings: false,
