@@ -154,11 +154,11 @@ const YES_PHRASES: &[&str] = &[
 
 /// Words that, alone, lean yes inside a longer answer.
 const YES_CUES: &[&str] = &[
-    "fine", "safe", "clear", "through", "can", "go", "free", "open",
+    "fine", "safe", "clear", "through", "can", "go", "free", "open", "good", "passable",
 ];
 
 /// Hedges: the operator is not sure of what they say.
-const HEDGES: &[&str] = &[
+pub(super) const HEDGES: &[&str] = &[
     "i think",
     "i guess",
     "i believe",
@@ -166,6 +166,14 @@ const HEDGES: &[&str] = &[
     "i reckon",
     "i hope",
     "probably",
+    "presumably",
+    "supposedly",
+    "i assume",
+    "assume so",
+    "i expect",
+    "expect so",
+    "in theory",
+    "ought to",
     "maybe",
     "perhaps",
     "possibly",
@@ -198,12 +206,36 @@ const HEDGES: &[&str] = &[
     "hope so",
 ];
 
+/// Hedges that lean yes when said alone ("probably", "I assume so"): a yes, hedged.
+const LEANING: &[&str] = &[
+    "think so",
+    "guess so",
+    "suppose so",
+    "believe so",
+    "hope so",
+    "assume so",
+    "expect so",
+    "probably",
+    "likely",
+    "presumably",
+    "supposedly",
+    "i assume",
+    "i expect",
+    "in theory",
+    "i'd say",
+    "i reckon",
+    "pretty sure",
+    "fairly sure",
+    "quite sure",
+];
+
 /// Negation words: each governs the yes-cue words after it in its clause ("can't go through").
 fn is_negation(w: &str) -> bool {
     NEGATIVE.contains(&w)
         || matches!(
             w,
             "not"
+                | "bad"
                 | "cannot"
                 | "cant"
                 | "dont"
@@ -297,18 +329,10 @@ pub(super) fn marked_clause(text: &str) -> Vec<String> {
     mark(&mut ws, YES_IDIOMS, YES);
     mark(&mut ws, AVOID_PHRASES, NO);
     mark(&mut ws, HEDGES, HEDGE);
-    // "think so" and friends are a hedge *and* a yes: the hedge pass consumed them; a plain
-    // "I think so" must still say yes.
+    // "think so", "probably" and friends are a hedge *and* a yes (they lean yes, unsure); the
+    // hedge pass consumed them, so the yes is added back. "Maybe" and "perhaps" lean nowhere.
     let t = words(text).join(" ");
-    let hedged_yes = [
-        "think so",
-        "guess so",
-        "suppose so",
-        "believe so",
-        "hope so",
-    ]
-    .iter()
-    .any(|p| has_phrase(&t, p));
+    let hedged_yes = LEANING.iter().any(|p| has_phrase(&t, p));
     // Negations govern the yes cues after them.
     let mut out = Vec::with_capacity(ws.len());
     let mut negating = false;

@@ -15,13 +15,15 @@
 //! or anchor objects): a new way of saying something is read back, never taken as certain.
 
 use coplan_core::lexicon::{
-    canonical_colour, canonical_label, has_phrase, object_label, words, ANY_PHRASES, ORDINALS,
-    UNKNOWN_PHRASES,
+    canonical_colour, canonical_label, has_phrase, object_label, words, AFFIRMATIVE, ANY_PHRASES,
+    NEGATIVE, ORDINALS, UNKNOWN_PHRASES,
 };
 use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 
-use super::answers::{after_correction, marked_clause, mention_score, mentions, HEDGE, UNKNOWN};
+use super::answers::{
+    after_correction, marked_clause, mention_score, mentions, HEDGE, HEDGES, UNKNOWN,
+};
 use super::frame::{self, close_metres, close_ratio, least, left_to_right};
 use crate::backend::{Choice, ChoiceReading};
 
@@ -315,7 +317,7 @@ pub fn offline_choice(
     scene: &Scene,
     robot: Point,
 ) -> ChoiceReading {
-    let text = after_correction(answer);
+    let (text, guessed) = spelt(&after_correction(answer), scene, candidates);
     let all = words(&text);
     if answer.trim() == "?" || all.is_empty() {
         return ChoiceReading::clear(if all.is_empty() && answer.trim() != "?" {
@@ -357,7 +359,9 @@ pub fn offline_choice(
     };
     ChoiceReading {
         choice,
-        hedged: hedged || (unknown && matches!(choice, Choice::Object(_))) || unexplained,
+        hedged: hedged
+            || ((unknown || guessed) && matches!(choice, Choice::Object(_)))
+            || unexplained,
     }
 }
 
@@ -536,4 +540,125 @@ fn own_word(w: &str, scene: &Scene, o: usize) -> bool {
             .and_then(canonical_colour)
             .is_some_and(|c| canonical_colour(w) == Some(c))
         || canonical_label(w).is_some_and(|k| k == object_label(ob))
+}
+
+/// `text` with each word the choice reader does not know replaced by the one word of the scene or
+/// of the reader's vocabulary it is a typo of (one edit away, two for words of seven letters or
+/// more; transpositions count one), when exactly one is, the candidates' own words first; and
+/// whether any word was (a guess: the choice is then read back).
+fn spelt(text: &str, scene: &Scene, candidates: &[usize]) -> (String, bool) {
+    let all: Vec<usize> = (0..scene.objects.len()).collect();
+    let vocab = vocabulary(scene, &all);
+    let own = vocabulary(scene, candidates);
+    let mut out = String::with_capacity(text.len());
+    let mut word = String::new();
+    let mut guessed = false;
+    let mut flush = |word: &mut String, out: &mut String| {
+        let w = word.to_lowercase();
+        let typo = (!known(&w, &vocab))
+            .then(|| typo_of(&w, &own).or_else(|| typo_of(&w, &vocab)))
+            .flatten();
+        match typo {
+            Some(v) => {
+                out.push_str(v);
+                guessed = true;
+            }
+            None => out.push_str(word),
+        }
+        word.clear();
+    };
+    for ch in text.chars() {
+        if ch.is_alphanumeric() || ch == '\'' || ch == '-' {
+            word.push(ch);
+        } else {
+            flush(&mut word, &mut out);
+            out.push(ch);
+        }
+    }
+    flush(&mut word, &mut out);
+    (out, guessed)
+}
+
+/// The words a target answer is spelt against: those of `objects` (labels, ids and their parts,
+/// colours) and the reader's own (ordinals, comparisons, the frame's phrases).
+fn vocabulary(scene: &Scene, objects: &[usize]) -> Vec<String> {
+    let mut v: Vec<String> = Vec::new();
+    for o in objects.iter().map(|&i| &scene.objects[i]) {
+        v.extend(words(&o.label));
+        v.push(o.id.to_lowercase());
+        v.extend(o.id.to_lowercase().split(['-', '_']).map(str::to_string));
+        v.extend(o.color.iter().map(|c| c.to_lowercase()));
+    }
+    v.extend(ORDINALS.iter().map(|(w, _)| w.to_string()));
+    v.extend(
+        COMPARISONS
+            .iter()
+            .flat_map(|(ws, _)| ws.iter().map(|w| w.to_string())),
+    );
+    v.extend(frame::STRUCTURE.iter().map(|w| w.to_string()));
+    v.retain(|w| w.chars().count() >= 4);
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// Whether `w` is a word the answer readers know as it is.
+fn known(w: &str, vocab: &[String]) -> bool {
+    let phrase_word = |ps: &[&str]| ps.iter().any(|p| p.split(' ').any(|x| x == w));
+    w.chars().count() < 4
+        || w.chars().any(|c| c.is_ascii_digit())
+        || vocab.iter().any(|v| v == w)
+        || STOP.contains(&w)
+        || opens_exclusion(w)
+        || AFFIRMATIVE.contains(&w)
+        || NEGATIVE.contains(&w)
+        || phrase_word(EXCLUDING)
+        || phrase_word(ANY_PHRASES)
+        || phrase_word(UNKNOWN_PHRASES)
+        || phrase_word(HEDGES)
+        || canonical_colour(w).is_some()
+        || canonical_label(w).is_some()
+}
+
+/// The one vocabulary word `w` is a typo of, if exactly one is nearest and near enough.
+fn typo_of<'v>(w: &str, vocab: &'v [String]) -> Option<&'v str> {
+    let limit = if w.chars().count() >= 7 { 2 } else { 1 };
+    let near: Vec<(usize, &String)> = vocab
+        .iter()
+        .map(|v| (edits(w, v), v))
+        .filter(|(d, _)| *d <= limit)
+        .collect();
+    let best = near.iter().map(|n| n.0).min()?;
+    let mut at_best = near.iter().filter(|n| n.0 == best);
+    match (at_best.next(), at_best.next()) {
+        (Some((_, v)), None) => Some(v.as_str()),
+        _ => None,
+    }
+}
+
+/// Optimal string alignment distance: insertions, deletions, substitutions and transpositions
+/// of neighbours, each one edit.
+fn edits(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
