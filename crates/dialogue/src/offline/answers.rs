@@ -447,6 +447,12 @@ pub(super) fn mention_score(ws: &[String], o: &Object) -> u8 {
 /// Words that name object `o`: its id (with `-` as spaces), colour and label. Words that name
 /// another colour than `o`'s do not name `o` ("the blue box" is not the yellow box).
 pub(super) fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {
+    // "the tarp's fine": a possessive or a contracted "is" after a name is the name.
+    let stems: Vec<String> = answer_words
+        .iter()
+        .map(|w| w.strip_suffix("'s").unwrap_or(w).to_string())
+        .collect();
+    let answer_words = stems.as_slice();
     let joined = format!(" {} ", answer_words.join(" "));
     let id = o.id.to_lowercase().replace(['-', '_'], " ");
     let id_hit = joined.contains(&format!(" {id} "))
@@ -539,13 +545,55 @@ fn clauses_of(text: &str) -> Vec<String> {
         t = t.replace(sep, ",");
     }
     t.split(',')
+        .flat_map(at_verdicts)
         .filter(|c| !words(c).is_empty())
-        .map(str::to_string)
         .collect()
 }
 
+/// A clause cut after each bare yes or no word that more words follow, when it holds two or more
+/// ("tarp yes steam no": two clauses).
+fn at_verdicts(clause: &str) -> Vec<String> {
+    let ws = words(clause);
+    let verdict = |w: &String| {
+        matches!(
+            w.as_str(),
+            "yes" | "yeah" | "yep" | "no" | "nope" | "fine" | "not" | "ok" | "okay"
+        )
+    };
+    if says_unknown(&ws) || ws.iter().filter(|w| verdict(w)).count() < 2 {
+        return vec![clause.to_string()];
+    }
+    let mut out = vec![String::new()];
+    for (i, w) in ws.iter().enumerate() {
+        let last = out.len() - 1;
+        out[last].push_str(w);
+        out[last].push(' ');
+        if verdict(w) && i + 1 < ws.len() && !verdict(&ws[i + 1]) {
+            out.push(String::new());
+        }
+    }
+    out
+}
+
+/// Whether some clause of the answer gives a yes of its own about no object of the scene ("yes,
+/// and the fence too" about the tarp: the yes is about the asked one), and every clause that
+/// names another object carries a verdict of its own (in "the sheet, yes" the yes is the
+/// sheet's).
+pub fn free_yes(answer: &str, scene: &Scene) -> bool {
+    let clauses: Vec<(bool, Option<Verdict>)> = clauses_of(&after_correction(answer))
+        .iter()
+        .map(|c| {
+            let cw = words(c);
+            let names = scene.objects.iter().any(|o| names_by_kind(&cw, o));
+            (names, clause_verdict(&marked_clause(c)).0)
+        })
+        .collect();
+    clauses.iter().any(|(n, v)| !n && *v == Some(Verdict::Yes))
+        && clauses.iter().all(|(n, v)| !n || v.is_some())
+}
+
 /// Words that make a clause without a verdict repeat the one before ("the vines too").
-const ELLIPSIS: &[&str] = &["too", "also", "either", "same", "likewise", "well"];
+const ELLIPSIS: &[&str] = &["too", "also", "either", "same", "likewise", "well", "so"];
 
 /// The readings of a passability answer as its clauses are read, one by one.
 struct Clauses<'a> {

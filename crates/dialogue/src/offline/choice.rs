@@ -360,6 +360,10 @@ pub fn offline_choice(
     ChoiceReading {
         choice,
         hedged: hedged
+            || (std::env::var_os("EXP_REL").is_some()
+                && frame::related(&s.positive, candidates, scene, robot).is_some())
+            || (std::env::var_os("EXP_ORD").is_some()
+                && frame::ordinal_from_side(&s.positive, candidates, scene, robot).is_some())
             || ((unknown || guessed) && matches!(choice, Choice::Object(_)))
             || unexplained,
     }
@@ -517,7 +521,7 @@ fn covered(all: &[String], involved: &[usize], candidates: &[usize], scene: &Sce
         .map(|&c| object_label(&scene.objects[c]))
         .collect();
     all.iter().all(|w| {
-        let w = w.as_str();
+        let w = w.strip_suffix("'s").unwrap_or(w);
         STOP.contains(&w)
             || frame::STRUCTURE.contains(&w)
             || COMPARISONS.iter().any(|(ws, _)| ws.contains(&w))
@@ -604,6 +608,7 @@ fn vocabulary(scene: &Scene, objects: &[usize]) -> Vec<String> {
 
 /// Whether `w` is a word the answer readers know as it is.
 fn known(w: &str, vocab: &[String]) -> bool {
+    let w = w.strip_suffix("'s").unwrap_or(w);
     let phrase_word = |ps: &[&str]| ps.iter().any(|p| p.split(' ').any(|x| x == w));
     w.chars().count() < 4
         || w.chars().any(|c| c.is_ascii_digit())

@@ -47,6 +47,14 @@ const PHRASES: &[(&[&str], Relation)] = &[
     (&["farther", "away", "from"], Relation::Farthest),
     (&["further", "away", "from"], Relation::Farthest),
     (&["most", "distant", "from"], Relation::Farthest),
+    (&["on", "the", "far", "side", "of"], Relation::Behind),
+    (&["on", "the", "other", "side", "of"], Relation::Behind),
+    (&["on", "this", "side", "of"], Relation::Front),
+    (&["on", "the", "near", "side", "of"], Relation::Front),
+    (&["the", "far", "side", "of"], Relation::Behind),
+    (&["the", "other", "side", "of"], Relation::Behind),
+    (&["the", "near", "side", "of"], Relation::Front),
+    (&["this", "side", "of"], Relation::Front),
     (&["to", "the", "left", "of"], Relation::Left),
     (&["to", "the", "right", "of"], Relation::Right),
     (&["on", "the", "left", "of"], Relation::Left),
@@ -72,6 +80,18 @@ const PHRASES: &[(&[&str], Relation)] = &[
     (&["alongside"], Relation::Near),
     (&["near"], Relation::Near),
     (&["by"], Relation::Near),
+];
+
+/// Superlatives that may take their anchor with no preposition ("the one nearest the door", "the
+/// nearest one to the pallet"): a relation only when the words after them name one object that
+/// is not a candidate ("the nearest red barrel" names a candidate: no anchor).
+const BARE: &[(&[&str], Relation)] = &[
+    (&["nearest"], Relation::Nearest),
+    (&["closest"], Relation::Nearest),
+    (&["nearer"], Relation::Nearest),
+    (&["closer"], Relation::Nearest),
+    (&["farthest"], Relation::Farthest),
+    (&["furthest"], Relation::Farthest),
 ];
 
 /// Words the frame's phrases are made of: an answer's word among these is explained by the
@@ -231,15 +251,36 @@ fn segment(a: Point, b: Point, x: Point) -> Option<f64> {
         .then(|| distance(x, [a[0] + t * ab[0], a[1] + t * ab[1]]))
 }
 
-/// A relation phrase in `ws`: where it starts, its length and the relation.
-fn find_relation(ws: &[String]) -> Option<(usize, usize, Relation)> {
+/// A relation phrase of `phrases` in `ws`: where it starts, its length and the relation.
+fn find_in(ws: &[String], phrases: &[(&[&str], Relation)]) -> Option<(usize, usize, Relation)> {
     (0..ws.len()).find_map(|i| {
-        PHRASES.iter().find_map(|(p, rel)| {
+        phrases.iter().find_map(|(p, rel)| {
             (i + p.len() <= ws.len()
                 && ws[i..i + p.len()].iter().zip(p.iter()).all(|(a, b)| a == b))
             .then_some((i, p.len(), *rel))
         })
     })
+}
+
+/// "on the van's left" → "left of the van": a possessive side read as the relation phrase.
+fn possessive_side(ws: &[String]) -> Vec<String> {
+    let Some(i) = (0..ws.len().saturating_sub(1))
+        .find(|&i| ws[i].ends_with("'s") && matches!(ws[i + 1].as_str(), "left" | "right"))
+    else {
+        return ws.to_vec();
+    };
+    let mut start = i;
+    if start > 0 && ws[start - 1] == "the" {
+        start -= 1;
+    }
+    if start > 0 && matches!(ws[start - 1].as_str(), "on" | "to" | "at") {
+        start -= 1;
+    }
+    let stem = ws[i].trim_end_matches("'s").to_string();
+    let mut out = ws[..start].to_vec();
+    out.extend([ws[i + 1].clone(), "of".into(), "the".into(), stem]);
+    out.extend(ws[i + 2..].iter().cloned());
+    out
 }
 
 /// The one scene object `ws` names best, if exactly one does.
@@ -273,7 +314,19 @@ pub(super) fn related(
     scene: &Scene,
     robot: Point,
 ) -> Option<Result<Related, ()>> {
-    let (at, len, rel) = find_relation(ws)?;
+    let ws = &possessive_side(ws);
+    let (at, len, rel) = match find_in(ws, PHRASES) {
+        Some(found) => found,
+        None => {
+            let (at, len, rel) = find_in(ws, BARE)?;
+            // A bare superlative is a relation only with an anchor that is no candidate.
+            let anchor = anchor_of(&ws[at + len..], scene)?;
+            if cands.contains(&anchor) {
+                return None;
+            }
+            (at, len, rel)
+        }
+    };
     let rest = &ws[at + len..];
     let parts: Vec<&[String]> = if rel == Relation::Between {
         match rest.iter().position(|w| w == "and") {

@@ -195,6 +195,6 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         .map(|i| mention_score(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
-    c.other_instead = other_best > asked_best;
+    c.other_instead = other_best > asked_best && !super::answers::free_yes(answer, scene);
     c
 }
