@@ -770,3 +770,57 @@ pub fn confirmation(reply: &str) -> Option<bool> {
     // is not a confirmation.
     (v == Some(Verdict::No)).then_some(false)
 }
+
+/// Words that open a refusal of a read-back, before the correction ("no, the white one", "that's
+/// wrong, go to the shelf"), and words around a correction that carry nothing.
+const REFUSALS: &[&str] = &[
+    "that's not right",
+    "that is not right",
+    "that's not it",
+    "that's wrong",
+    "that is wrong",
+    "not quite",
+    "not right",
+    "not that",
+    "no",
+    "nope",
+    "nah",
+    "wrong",
+    "incorrect",
+    "i meant",
+    "i mean",
+    "actually",
+    "rather",
+    "sorry",
+    "instead",
+    "please",
+];
+
+/// The correction a reply to a read-back carries: what is left once its refusal and filler words
+/// are taken away ("no, the white one" → "the white one"; "no wait, go to the shelf" → "go to
+/// the shelf"); `None` for a plain no, or when what is left says the operator does not know.
+pub fn correction(reply: &str) -> Option<String> {
+    let mut ws = words(&after_correction(reply));
+    let mut refusals: Vec<Vec<&str>> = REFUSALS.iter().map(|p| p.split(' ').collect()).collect();
+    refusals.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    let at = |ws: &[String], p: &[&str], start: bool| {
+        p.len() <= ws.len() && {
+            let part = if start {
+                &ws[..p.len()]
+            } else {
+                &ws[ws.len() - p.len()..]
+            };
+            part.iter().zip(p).all(|(a, b)| a == b)
+        }
+    };
+    loop {
+        if let Some(p) = refusals.iter().find(|p| at(&ws, p, true)) {
+            ws.drain(..p.len());
+        } else if let Some(p) = refusals.iter().find(|p| at(&ws, p, false)) {
+            ws.truncate(ws.len() - p.len());
+        } else {
+            break;
+        }
+    }
+    (!ws.is_empty() && !says_unknown(&ws)).then(|| ws.join(" "))
+}

@@ -37,9 +37,10 @@ use coplan_core::{Endpoint, Scene};
 use crate::backend::LanguageModel;
 use crate::human::Human;
 use crate::kb::KnowledgeBase;
-use crate::prototype::Step;
+use crate::prototype::{Prototype, Step};
 use crate::DialogueError;
 use context::Ctx;
+use readback::Checked;
 
 pub use config::{Config, Strategy, DEFAULT_TAU, MAX_REPHRASE};
 pub use evaluate::{evaluate, fnv1a64, scene_digest, Evaluation};
@@ -70,8 +71,9 @@ pub fn run_session(
     ))
 }
 
-/// One session: the instruction read into a prototype, every target settled, the obstacles
-/// settled by the strategy, the legs planned. The future waits only inside [`Human::ask`].
+/// One session: the instruction read into a prototype, every target settled, the plan read back
+/// when uncertain (a correction read again), the obstacles settled by the strategy, the legs
+/// planned. The future waits only inside [`Human::ask`].
 pub async fn session(
     scene: &Scene,
     instruction: &str,
@@ -99,69 +101,25 @@ pub async fn session(
         note: None,
         route: BTreeMap::new(),
     };
-    let info = SessionInfo {
-        scene_digest: scene_digest(scene),
-        instruction: instruction.to_string(),
-        strategy: config.strategy,
-        backend: cx.model.name(),
-        tau: config.tau,
-        query_cost: config.costs.query,
-        verify_cost: config.costs.verify,
-        distance_cost: config.costs.distance,
-        seed: config.seed,
-    };
-    cx.recorder.record(&Event::Session(info))?;
-    cx.say(Speaker::Human, instruction, None)?;
-    let prototype = cx.model.prototype(instruction, scene, &cx.kb)?;
-    cx.recorder.record(&Event::Prototype {
-        prototype: prototype.clone(),
-    })?;
-    // Whatever the backend, a plan that cannot be carried out is refused before anything else.
-    prototype
-        .validate()
-        .map_err(|reason| DialogueError::BadPlan {
-            reason,
-            plan: prototype.summary(),
-        })?;
-    // Every target must name something in the map before the first question is asked: an
-    // operator should not answer "which box?" only to learn that "the doctor" is not there.
-    let mut grounded = Vec::new();
-    for step in &prototype.steps {
-        if let Step::Navigate { target } = step {
-            grounded.push(Some((targets::candidates(&mut cx, target)?, cx.kb.clone())));
-        }
-    }
-
-    // Targets.
+    header(&mut cx, instruction)?;
+    let mut prototype = readback::read_instruction(&mut cx, instruction)?;
     let mut rng = SplitMix64::new(config.seed);
-    let mut targets = Vec::new();
-    let mut route = vec![Endpoint::Point(scene.robot.start)];
-    let mut here = scene.robot.start;
-    route_facts::route_facts(&mut cx, &prototype).await?;
-    let mut pre = grounded.into_iter();
-    for (k, step) in prototype.steps.iter().enumerate() {
-        match step {
-            Step::Navigate { target } => {
-                let first = pre.next().flatten();
-                let t = targets::resolve_target(&mut cx, k, target, here, &mut rng, first).await?;
-                let idx = scene
-                    .object_index(&t.object)
-                    .expect("resolved to a scene object");
-                here = scene.objects[idx].rect().centre();
-                route.push(Endpoint::Object(idx));
-                targets.push(t);
+    let mut refusals: u8 = 0;
+    let (targets, route) = loop {
+        let learnt_before = cx.kb.clone();
+        cx.route.clear();
+        let (targets, route) = settle_targets(&mut cx, &prototype, &mut rng).await?;
+        cx.record_kb()?;
+        match readback::read_back_plan(&mut cx, &prototype, &targets, refusals).await? {
+            Checked::Confirmed => break (targets, route),
+            Checked::Refused { plan, reply } => {
+                // What this reading learnt goes with it; the correction is read afresh.
+                refusals += 1;
+                cx.kb = learnt_before;
+                prototype = readback::corrected(&mut cx, &prototype, plan, &reply, refusals)?;
             }
-            Step::ReturnToStart => {
-                here = scene.robot.start;
-                route.push(Endpoint::Point(scene.robot.start));
-            }
-            _ => {}
         }
-    }
-    cx.record_kb()?;
-    readback::read_back_plan(&mut cx, &prototype, &targets).await?;
-
-    // Obstacles.
+    };
     let legs = strategy::obstacles(config.strategy, &mut cx, &route).await?;
     cx.record_kb()?;
     cx.metrics.usage = cx.model.usage();
@@ -186,4 +144,65 @@ pub async fn session(
         metrics: outcome.metrics,
     })?;
     Ok(outcome)
+}
+
+/// Records the session's header and the instruction.
+fn header(cx: &mut Ctx<'_>, instruction: &str) -> Result<(), DialogueError> {
+    let config = cx.config;
+    let info = SessionInfo {
+        scene_digest: scene_digest(cx.scene),
+        instruction: instruction.to_string(),
+        strategy: config.strategy,
+        backend: cx.model.name(),
+        tau: config.tau,
+        query_cost: config.costs.query,
+        verify_cost: config.costs.verify,
+        distance_cost: config.costs.distance,
+        seed: config.seed,
+    };
+    cx.recorder.record(&Event::Session(info))?;
+    cx.say(Speaker::Human, instruction, None)
+}
+
+/// Settles every target of `prototype` (after checking that each names something in the map,
+/// and applying its route facts); the targets and the route through them.
+async fn settle_targets(
+    cx: &mut Ctx<'_>,
+    prototype: &Prototype,
+    rng: &mut SplitMix64,
+) -> Result<(Vec<ResolvedTarget>, Vec<Endpoint>), DialogueError> {
+    let scene = cx.scene;
+    // Every target must name something in the map before the first question is asked: an
+    // operator should not answer "which box?" only to learn that "the doctor" is not there.
+    let mut grounded = Vec::new();
+    for step in &prototype.steps {
+        if let Step::Navigate { target } = step {
+            grounded.push(Some((targets::candidates(cx, target)?, cx.kb.clone())));
+        }
+    }
+    let mut targets = Vec::new();
+    let mut route = vec![Endpoint::Point(scene.robot.start)];
+    let mut here = scene.robot.start;
+    route_facts::route_facts(cx, prototype).await?;
+    let mut pre = grounded.into_iter();
+    for (k, step) in prototype.steps.iter().enumerate() {
+        match step {
+            Step::Navigate { target } => {
+                let first = pre.next().flatten();
+                let t = targets::resolve_target(cx, k, target, here, rng, first).await?;
+                let idx = scene
+                    .object_index(&t.object)
+                    .expect("resolved to a scene object");
+                here = scene.objects[idx].rect().centre();
+                route.push(Endpoint::Object(idx));
+                targets.push(t);
+            }
+            Step::ReturnToStart => {
+                here = scene.robot.start;
+                route.push(Endpoint::Point(scene.robot.start));
+            }
+            _ => {}
+        }
+    }
+    Ok((targets, route))
 }

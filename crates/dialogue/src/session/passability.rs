@@ -22,6 +22,8 @@ pub(crate) async fn ask_passability(
 ) -> Result<Vec<Answer>, DialogueError> {
     let mut settled: Vec<Option<Answer>> = vec![None; objects.len()];
     let mut attempt: u8 = 0;
+    // A correction given in reply to a read-back, read as the next answer.
+    let mut correction: Option<(String, Reply)> = None;
     while attempt <= MAX_REPHRASE {
         let open: Vec<usize> = (0..objects.len())
             .filter(|&k| settled[k].is_none())
@@ -30,13 +32,19 @@ pub(crate) async fn ask_passability(
             break;
         }
         let objs: Vec<usize> = open.iter().map(|&k| objects[k]).collect();
-        let (text, reply) = ask_once(cx, &objs, attempt).await?;
+        let corrected = correction.is_some();
+        let (text, reply) = match correction.take() {
+            Some(c) => c,
+            None => ask_once(cx, &objs, attempt).await?,
+        };
         let decisions =
             safety::judge_passability(cx.model, &text, &reply.text, reply.spoken, &objs, cx.scene)?;
         let mut read_back = Vec::new();
         let mut blocked_now = Vec::new();
         for (&k, d) in open.iter().zip(decisions) {
             match d {
+                // A correction's yes is read back like any other that is not a first plain yes.
+                Decision::Passable if corrected => read_back.push(k),
                 Decision::Passable => settled[k] = Some(Answer::Passable),
                 Decision::Blocked => {
                     settled[k] = Some(Answer::Blocked);
@@ -49,15 +57,39 @@ pub(crate) async fn ask_passability(
         }
         if !read_back.is_empty() {
             let objs: Vec<usize> = read_back.iter().map(|&k| objects[k]).collect();
-            if read_back_passable(cx, &objs, &blocked_now, attempt).await? {
-                for k in read_back {
-                    settled[k] = Some(Answer::Passable);
+            match read_back_passable(cx, &objs, &blocked_now, attempt).await? {
+                None => {
+                    for k in read_back {
+                        settled[k] = Some(Answer::Passable);
+                    }
+                }
+                // Not confirmed: a correction in the reply is read next ("no, the tarp is
+                // blocked"); otherwise the objects stay open and are asked again.
+                Some(reply) => {
+                    correction = crate::offline::correction(&reply.text).map(|said| {
+                        (
+                            text.clone(),
+                            Reply {
+                                text: said,
+                                ..reply
+                            },
+                        )
+                    });
                 }
             }
-            // Not confirmed: still open, asked again.
         }
         attempt += 1;
     }
+    treat_unsettled(cx, objects, settled)
+}
+
+/// The answers once asking is over: whatever is still unsettled is treated as blocked, which
+/// the robot says.
+fn treat_unsettled(
+    cx: &mut Ctx<'_>,
+    objects: &[usize],
+    settled: Vec<Option<Answer>>,
+) -> Result<Vec<Answer>, DialogueError> {
     let answers: Vec<Answer> = settled
         .into_iter()
         .map(|a| a.unwrap_or(Answer::Unknown))
@@ -104,14 +136,15 @@ async fn ask_once(
 }
 
 /// Reads back an answer's readings, each object with its own ("I understood: the window is
-/// blocked, the tarp is passable. Is that right?"); true when a plain yes confirms the passable
-/// ones. The blocked ones stay blocked whatever the reply: blocking needs no confirmation.
+/// blocked, the tarp is passable. Is that right?"); `None` when a plain yes confirms the
+/// passable ones, else the reply. The blocked ones stay blocked whatever the reply: blocking
+/// needs no confirmation.
 async fn read_back_passable(
     cx: &mut Ctx<'_>,
     passable: &[usize],
     blocked: &[usize],
     attempt: u8,
-) -> Result<bool, DialogueError> {
+) -> Result<Option<Reply>, DialogueError> {
     let mut parts: Vec<String> = blocked
         .iter()
         .map(|&o| format!("{} is blocked", cx.name(o, &[o])))
@@ -137,7 +170,7 @@ async fn read_back_passable(
     };
     let q = cx.question(text, Topic::ReadBack { claim }, attempt);
     let reply = cx.ask(&q, passable.len()).await?;
-    Ok(safety::confirms(&reply))
+    Ok((!safety::confirms(&reply)).then_some(reply))
 }
 
 pub(crate) fn learn(cx: &mut Ctx<'_>, objects: &[usize], answers: &[Answer]) {
