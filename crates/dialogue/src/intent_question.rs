@@ -2,13 +2,18 @@
 //! the blue box?" or "Which one are you taking: the blue box or the black box?", and the reading
 //! of the answer, on the one lexicon every front end shares (its yes, no and "don't know" words).
 //!
-//! The reading is strict in the same spirit as mode 1's: an answer counts only when it clearly
-//! names one task (or, to a confirmation, is a plain yes or no); anything else — two tasks, a
-//! hedge, a task that is not one of ours — is "don't know", which changes nothing. The answer is
-//! evidence for the belief, never an order, so an unclear one is simply not used.
+//! The reading goes through mode 1's answer reader (`crate::offline`): only what follows the
+//! operator's last correction counts, a hedge is found by the same phrase pass, and a yes or no
+//! to a confirmation is the same strict reading as a reply to a read-back (`confirmation`: only a
+//! plain yes is a yes). An answer counts only when it clearly names one task (or, to a
+//! confirmation, is a plain yes or no); anything else — two tasks, a hedge, a task that is not
+//! one of ours — is "don't know", which changes nothing. The answer is evidence for the belief,
+//! never an order, so an unclear one is simply not used.
 
 use coplan_core::escalate::{Ask, Reply};
-use coplan_core::lexicon::{has_phrase, says_unknown, strict_answer, words};
+use coplan_core::lexicon::{has_phrase, says_unknown, words};
+
+use crate::offline::{confirmation, hedged, last_correction};
 
 /// How a task is said: its id with `-` and `_` as spaces, after "the" (`blue-box` → "the blue
 /// box").
@@ -50,8 +55,10 @@ pub fn read_back(reply: Reply, ids: &[String]) -> String {
 
 /// Reads the answer to `ask` about tasks named by `ids`.
 pub fn read_reply(ask: Ask, text: &str, ids: &[String]) -> Reply {
+    let text = last_correction(text);
+    let text = text.as_str();
     let ws = words(&text.to_lowercase());
-    if ws.is_empty() || says_unknown(&ws) {
+    if ws.is_empty() || says_unknown(&ws) || hedged(text) {
         return Reply::DontKnow;
     }
     let said = ws.join(" ");
@@ -85,10 +92,10 @@ pub fn read_reply(ask: Ask, text: &str, ids: &[String]) -> Reply {
         ([i], _) if negated && not_before(&ws, &spoken(&ids[*i])) => Reply::DontKnow,
         // "The black box", or "no, the black box" to a confirmation about another task.
         ([i], _) => Reply::Taking(*i),
-        ([], Ask::Confirm(a)) => match strict_answer(text) {
-            Some(Some(true)) => Reply::Taking(a),
-            Some(Some(false)) => Reply::NotTaking(a),
-            _ => Reply::DontKnow,
+        ([], Ask::Confirm(a)) => match confirmation(text) {
+            Some(true) => Reply::Taking(a),
+            Some(false) => Reply::NotTaking(a),
+            None => Reply::DontKnow,
         },
         _ => Reply::DontKnow,
     }

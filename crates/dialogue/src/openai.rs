@@ -118,6 +118,31 @@ impl OpenAi {
         }
     }
 
+    /// The reply's message content, its token usage counted; a reply cut at the length limit is
+    /// [`CallError::Truncated`].
+    fn content(&mut self, url: &str, resp: ureq::Response) -> Result<String, CallError> {
+        let fail = |e: String| CallError::Failed(DialogueError::Backend(e));
+        let v: Value = resp
+            .into_json()
+            .map_err(|e| fail(format!("{url}: the response is not JSON: {e}")))?;
+        if let Some(u) = v.get("usage") {
+            self.usage.prompt_tokens += u["prompt_tokens"].as_u64().unwrap_or(0);
+            self.usage.completion_tokens += u["completion_tokens"].as_u64().unwrap_or(0);
+        }
+        let content = v["choices"][0]["message"]["content"]
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| {
+                fail(format!(
+                    "{url}: the response has no choices[0].message.content"
+                ))
+            })?;
+        if v["choices"][0]["finish_reason"] == "length" {
+            return Err(CallError::Truncated(content));
+        }
+        Ok(content)
+    }
+
     /// One HTTP call with retries; returns the reply's message content.
     fn call(
         &mut self,
@@ -161,28 +186,7 @@ impl OpenAi {
                 req = req.set("Authorization", &format!("Bearer {k}"));
             }
             let retryable = match req.send_json(body.clone()) {
-                Ok(resp) => {
-                    let v: Value = resp
-                        .into_json()
-                        .map_err(|e| fail(format!("{url}: the response is not JSON: {e}")))?;
-                    if let Some(u) = v.get("usage") {
-                        self.usage.prompt_tokens += u["prompt_tokens"].as_u64().unwrap_or(0);
-                        self.usage.completion_tokens +=
-                            u["completion_tokens"].as_u64().unwrap_or(0);
-                    }
-                    let content = v["choices"][0]["message"]["content"]
-                        .as_str()
-                        .map(str::to_string)
-                        .ok_or_else(|| {
-                            fail(format!(
-                                "{url}: the response has no choices[0].message.content"
-                            ))
-                        })?;
-                    if v["choices"][0]["finish_reason"] == "length" {
-                        return Err(CallError::Truncated(content));
-                    }
-                    return Ok(content);
-                }
+                Ok(resp) => return self.content(&url, resp),
                 Err(ureq::Error::Status(code, resp)) => {
                     let text = resp.into_string().unwrap_or_default();
                     last_err = format!(
@@ -282,6 +286,69 @@ impl OpenAi {
     }
 }
 
+/// The route constraints of a prototype reply (`route`: object and rule).
+fn parse_route(v: &Value) -> Result<Vec<RouteConstraint>, String> {
+    let mut route = Vec::new();
+    for (i, r) in v["route"].as_array().into_iter().flatten().enumerate() {
+        let object = r["object"]
+            .as_str()
+            .map(str::trim)
+            .filter(|t| !t.is_empty())
+            .ok_or(format!("route[{i}]: no object"))?;
+        let passable = match r["rule"].as_str() {
+            Some("through") => true,
+            Some("avoid") => false,
+            other => return Err(format!("route[{i}]: unknown rule {other:?}")),
+        };
+        route.push(RouteConstraint {
+            description: object.to_string(),
+            passable,
+        });
+    }
+    Ok(route)
+}
+
+/// The steps of a prototype reply, each action with the fields it needs.
+fn parse_steps(v: &Value) -> Result<Vec<Step>, String> {
+    let arr = v["steps"].as_array().ok_or("`steps` is not an array")?;
+    let mut steps = Vec::new();
+    for (i, s) in arr.iter().enumerate() {
+        let text = |k: &str| {
+            s[k].as_str()
+                .map(str::trim)
+                .filter(|t| !t.is_empty())
+                .map(str::to_string)
+        };
+        let step = match s["action"].as_str().unwrap_or("") {
+            "navigate" => Step::Navigate {
+                target: TargetDescription {
+                    text: text("target").ok_or(format!("steps[{i}]: navigate needs a target"))?,
+                    item: text("item"),
+                },
+            },
+            "pick_up" => Step::PickUp {
+                item: text("item").ok_or(format!("steps[{i}]: pick_up needs an item"))?,
+            },
+            "drop_off" => Step::DropOff {
+                items: s["items"]
+                    .as_array()
+                    .map(|a| {
+                        a.iter()
+                            .filter_map(|x| x.as_str().map(str::to_string))
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+            },
+            "return_to_start" => Step::ReturnToStart,
+            "hover" => Step::Hover,
+            "land" => Step::Land,
+            other => return Err(format!("steps[{i}]: unknown action `{other}`")),
+        };
+        steps.push(step);
+    }
+    Ok(steps)
+}
+
 fn str_or_null() -> Value {
     json!({"type": ["string", "null"]})
 }
@@ -326,60 +393,8 @@ impl LanguageModel for OpenAi {
             kb.facts()
         );
         let (steps, route) = self.structured(user, "plan_prototype", schema, |v| {
-            let mut route = Vec::new();
-            for (i, r) in v["route"].as_array().into_iter().flatten().enumerate() {
-                let object = r["object"]
-                    .as_str()
-                    .map(str::trim)
-                    .filter(|t| !t.is_empty())
-                    .ok_or(format!("route[{i}]: no object"))?;
-                let passable = match r["rule"].as_str() {
-                    Some("through") => true,
-                    Some("avoid") => false,
-                    other => return Err(format!("route[{i}]: unknown rule {other:?}")),
-                };
-                route.push(RouteConstraint {
-                    description: object.to_string(),
-                    passable,
-                });
-            }
-            let arr = v["steps"].as_array().ok_or("`steps` is not an array")?;
-            let mut steps = Vec::new();
-            for (i, s) in arr.iter().enumerate() {
-                let text = |k: &str| {
-                    s[k].as_str()
-                        .map(str::trim)
-                        .filter(|t| !t.is_empty())
-                        .map(str::to_string)
-                };
-                let step = match s["action"].as_str().unwrap_or("") {
-                    "navigate" => Step::Navigate {
-                        target: TargetDescription {
-                            text: text("target")
-                                .ok_or(format!("steps[{i}]: navigate needs a target"))?,
-                            item: text("item"),
-                        },
-                    },
-                    "pick_up" => Step::PickUp {
-                        item: text("item").ok_or(format!("steps[{i}]: pick_up needs an item"))?,
-                    },
-                    "drop_off" => Step::DropOff {
-                        items: s["items"]
-                            .as_array()
-                            .map(|a| {
-                                a.iter()
-                                    .filter_map(|x| x.as_str().map(str::to_string))
-                                    .collect()
-                            })
-                            .unwrap_or_default(),
-                    },
-                    "return_to_start" => Step::ReturnToStart,
-                    "hover" => Step::Hover,
-                    "land" => Step::Land,
-                    other => return Err(format!("steps[{i}]: unknown action `{other}`")),
-                };
-                steps.push(step);
-            }
+            let route = parse_route(v)?;
+            let steps = parse_steps(v)?;
             if steps.is_empty() {
                 return Ok((steps, route));
             }

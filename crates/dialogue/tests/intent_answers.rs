@@ -1,12 +1,13 @@
 //! The mode-2 answer reader as a property (beyond the paper: "which task are you taking?"):
 //! whatever the operator says, the robot goes by a task only when the answer names it, or is a
 //! plain yes to the task a confirmation names; "not taking" only about the task a confirmation
-//! names; and any "don't know" changes nothing. Every front end (web, ROS, simulator) reads
+//! names; and any "don't know" changes nothing. A plain yes is mode 1's (`offline::confirmation`). Every front end (web, ROS, simulator) reads
 //! answers with this reader, so the property holds for all of them.
 
 use coplan_core::escalate::{Ask, Reply};
-use coplan_core::lexicon::{has_phrase, says_unknown, strict_answer, words};
+use coplan_core::lexicon::{has_phrase, says_unknown, words};
 use coplan_dialogue::intent_question::read_reply;
+use coplan_dialogue::offline::confirmation;
 use proptest::prelude::*;
 
 const IDS: [&str; 4] = ["black-box", "blue-box", "person", "net"];
@@ -51,7 +52,8 @@ proptest! {
         match reply {
             Reply::Taking(i) => {
                 let named = has_phrase(&said, &spoken(&ids[i]));
-                let confirmed = ask == Ask::Confirm(i) && strict_answer(&text) == Some(Some(true));
+                // A plain yes by mode 1's read-back rule, the one rule every reader shares.
+                let confirmed = ask == Ask::Confirm(i) && confirmation(&text) == Some(true);
                 prop_assert!(named || confirmed, "{ask:?} {text:?} read as {reply:?}");
             }
             Reply::NotTaking(i) => {

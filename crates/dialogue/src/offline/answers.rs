@@ -824,3 +824,15 @@ pub fn correction(reply: &str) -> Option<String> {
     }
     (!ws.is_empty() && !says_unknown(&ws)).then(|| ws.join(" "))
 }
+
+/// What counts of an answer: what follows the operator's last correction ("the blue one? no
+/// wait, the black one" → "the black one"), for every reader that shares this one.
+pub fn last_correction(answer: &str) -> String {
+    after_correction(answer)
+}
+
+/// Whether the answer hedges ("I think", "probably", "maybe", a trailing "?"), by the same phrase
+/// pass the passability and choice readers use.
+pub fn hedged(answer: &str) -> bool {
+    answer.trim_end().ends_with('?') || marked_clause(answer).iter().any(|w| w == HEDGE)
+}

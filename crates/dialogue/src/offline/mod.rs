@@ -24,7 +24,7 @@ mod plain;
 
 use coplan_core::Scene;
 
-pub use answers::{confirmation, correction, offline_passability};
+pub use answers::{confirmation, correction, hedged, last_correction, offline_passability};
 pub use choice::offline_choice;
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
 pub use frame::{CLOSE_METRES, CLOSE_RATIO, NEAR_RATIO};

@@ -19,7 +19,7 @@
 //! object, or an answer about another object instead, is asked again, at most
 //! [`super::MAX_REPHRASE`] times, then treated as blocked.
 
-use crate::backend::{LanguageModel, Reading};
+use crate::backend::{ChoiceReading, LanguageModel, Reading};
 use crate::human::Reply;
 use crate::offline::{cues, offline_passability, plain_affirmative, Cues};
 use crate::DialogueError;
@@ -134,4 +134,20 @@ pub fn judge_passability(
 /// behalf).
 pub fn confirms(reply: &Reply) -> bool {
     crate::offline::confirmation(&reply.text) == Some(true)
+}
+
+/// Whether a backend's reading of a "which one?" answer may be relied on without a read-back:
+/// the answer was typed, and the strict offline reader reads the same choice, unhedged (a
+/// model's choice by a relation, an exclusion or a guess stands only as a read-back). The
+/// session calls this for every backend.
+pub fn choice_is_certain(
+    read: ChoiceReading,
+    answer: &str,
+    spoken: bool,
+    cands: &[usize],
+    scene: &Scene,
+    robot: [f64; 2],
+) -> bool {
+    let offline = crate::offline::offline_choice(answer, cands, scene, robot);
+    !spoken && !read.hedged && !offline.hedged && offline.choice == read.choice
 }

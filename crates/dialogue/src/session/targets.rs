@@ -161,7 +161,9 @@ async fn ask_which(
         .interpret_choice(&text, &reply.text, cands, scene, robot)?;
     match read.choice {
         Choice::Object(o) if cands.contains(&o) => {
-            if (read.hedged || reply.spoken) && !confirm_target(cx, target, o, attempt).await? {
+            let certain =
+                safety::choice_is_certain(read, &reply.text, reply.spoken, cands, scene, robot);
+            if !certain && !confirm_target(cx, target, o, attempt).await? {
                 return Ok(Step::Again);
             }
             learn_target(cx, target, o)?;
@@ -277,7 +279,9 @@ async fn operator_unsure(
         .model
         .interpret_choice(&text, &reply.text, cands, scene, robot)?;
     match read.choice {
-        Choice::Object(o) if !read.hedged && !reply.spoken => {
+        Choice::Object(o)
+            if safety::choice_is_certain(read, &reply.text, reply.spoken, cands, scene, robot) =>
+        {
             learn_target(cx, target, o)?;
             Ok(Step::Learnt)
         }
