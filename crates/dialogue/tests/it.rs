@@ -13,6 +13,7 @@ mod generated;
 mod intent_answers;
 mod openai;
 mod safety;
+mod corrections;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.
