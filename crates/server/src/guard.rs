@@ -14,61 +14,14 @@
 //! read.
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use axum::extract::{Request, State};
 use axum::http::{header, HeaderValue, Method, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
-use axum::Json;
-use serde_json::json;
 
-use crate::AppState;
-
-/// An API error: a status and a message, sent as JSON.
-#[derive(Debug)]
-pub struct ApiError(pub StatusCode, pub String);
-
-/// Seconds a 429 tells the client to wait (`Retry-After`).
-pub const RETRY_AFTER_SECS: u64 = 2;
-
-impl IntoResponse for ApiError {
-    fn into_response(self) -> Response {
-        let mut r = (self.0, Json(json!({"error": self.1}))).into_response();
-        if self.0 == StatusCode::TOO_MANY_REQUESTS {
-            r.headers_mut()
-                .insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECS));
-        }
-        r
-    }
-}
-
-/// A 400 with `msg`.
-pub fn bad(msg: impl Into<String>) -> ApiError {
-    ApiError(StatusCode::BAD_REQUEST, msg.into())
-}
-
-/// Parses a JSON body that must be an object, naming the field at fault (a JSON array or a
-/// bare string is never a request, even when its values would fit the fields in order).
-pub fn json_object<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
-    let v: serde_json::Value = serde_json::from_slice(bytes)
-        .map_err(|e| bad(format!("the body is not valid JSON: {e}")))?;
-    if !v.is_object() {
-        return Err(ApiError(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            "the body must be a JSON object".into(),
-        ));
-    }
-    serde_path_to_error::deserialize(v).map_err(|e| {
-        let path = e.path().to_string();
-        let msg = if path.is_empty() || path == "." {
-            e.inner().to_string()
-        } else {
-            format!("`{path}`: {}", e.inner())
-        };
-        ApiError(StatusCode::UNPROCESSABLE_ENTITY, msg)
-    })
-}
+use crate::app::AppState;
+pub use crate::error::{bad, json_object, ApiError, RETRY_AFTER_SECS};
 
 /// Equal in constant time (for the token).
 fn same(a: &str, b: &str) -> bool {
@@ -299,34 +252,4 @@ pub async fn length(req: Request, next: Next) -> Response {
         return r;
     }
     next.run(req).await
-}
-
-/// One-time WebSocket tickets.
-#[derive(Default)]
-pub struct Tickets {
-    live: std::sync::Mutex<std::collections::BTreeMap<String, Instant>>,
-}
-
-/// How long a ticket stays valid.
-pub const TICKET_LIFETIME: Duration = Duration::from_secs(30);
-
-impl Tickets {
-    /// A new ticket.
-    pub fn issue(&self) -> String {
-        let t = format!("{:016x}{:016x}", crate::random_u64(), crate::random_u64());
-        let mut live = self.live.lock().expect("tickets lock");
-        let now = Instant::now();
-        live.retain(|_, at| now.duration_since(*at) < TICKET_LIFETIME);
-        live.insert(t.clone(), now);
-        t
-    }
-
-    /// Takes `t` if it is live: a ticket is good once.
-    pub fn take(&self, t: &str) -> bool {
-        let mut live = self.live.lock().expect("tickets lock");
-        match live.remove(t) {
-            Some(at) => at.elapsed() < TICKET_LIFETIME,
-            None => false,
-        }
-    }
 }

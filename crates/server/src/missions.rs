@@ -19,20 +19,12 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::broadcast;
 
+use crate::app::AppState;
 use crate::guard::{bad, json_object, ApiError};
+use crate::live::MissionRun;
 use crate::state::{Kind, MissionState, MissionStatus, StreamEvent};
-use crate::AppState;
 
 type St = State<Arc<AppState>>;
-
-/// One mission run by the server: its state, its stream and the channel its answers come on.
-pub struct MissionRun {
-    state: Mutex<MissionState>,
-    events: broadcast::Sender<String>,
-    answers: Answerer,
-    /// When it finished (for the retention sweep).
-    ended: Mutex<Option<Instant>>,
-}
 
 impl MissionRun {
     /// When it stopped needing anything (planned, failed, expired, flown), if it has.

@@ -13,9 +13,10 @@ use coplan_core::{Endpoint, PlanLimits, Scene};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use crate::guard::{bad, json_object, ApiError, TICKET_LIFETIME};
+use crate::app::{AppState, MAX_AUDIO_BODY, MAX_JSON_BODY, MAX_SCENE_BODY, TICKET_LIFETIME};
+use crate::guard::{bad, json_object, ApiError};
 use crate::speech::{SpeechError, MAX_TEMP_PER_UPLOAD};
-use crate::{wav, ws, AppState, MAX_AUDIO_BODY, MAX_JSON_BODY, MAX_SCENE_BODY};
+use crate::{wav, ws};
 
 type St = State<Arc<AppState>>;
 

@@ -25,54 +25,21 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::broadcast;
 
+use crate::app::AppState;
 use crate::guard::{bad, json_object, ApiError};
+use crate::live::{HumanCommand, Said, Sim};
 use crate::missions::stream;
 use crate::state::{
     Kind, SimFrame, SimMetrics, SimQuestion, SimReading, SimState, SimStatus, StreamEvent,
 };
-use crate::AppState;
 
 type St = State<Arc<AppState>>;
-
-/// One episode.
-pub struct Sim {
-    layout: String,
-    state: Mutex<SimState>,
-    events: broadcast::Sender<String>,
-    commands: tokio::sync::mpsc::Sender<HumanCommand>,
-    ended: Mutex<Option<Instant>>,
-}
 
 impl Sim {
     /// When it finished, if it has.
     pub fn ended(&self) -> Option<Instant> {
         *self.ended.lock().expect("sim lock")
     }
-}
-
-/// A command for the running episode.
-#[derive(Debug)]
-enum HumanCommand {
-    /// Head for this task (or stop).
-    Goal(Option<usize>),
-    /// Head for this point.
-    Point([f64; 2]),
-    /// The operator's answer to question `number`; the reading (or why it was refused) goes
-    /// back on `done`.
-    Answer {
-        number: usize,
-        said: Said,
-        done: tokio::sync::oneshot::Sender<Result<SimReading, String>>,
-    },
-}
-
-/// What the operator answered.
-#[derive(Debug)]
-enum Said {
-    /// Words, read by the dialogue layer.
-    Text(String),
-    /// A task, by index (an answer button).
-    Task(usize),
 }
 
 /// `ask` of a request: the asking rule's settings (the core's defaults where absent).

@@ -10,8 +10,8 @@ use axum::extract::ws::{WebSocket, WebSocketUpgrade};
 use axum::http::StatusCode;
 use axum::response::Response;
 
+use crate::app::AppState;
 use crate::guard::ApiError;
-use crate::AppState;
 
 /// Largest message, and frame, read from a client, bytes.
 pub const MAX_MESSAGE: usize = 4096;
