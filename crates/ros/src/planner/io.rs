@@ -1,6 +1,6 @@
 //! What goes into and out of the planner: the [`Input`]s it receives, the [`Output`]s it
 //! publishes (status and intent still typed: the edge, `node`, serialises them once), and the
-//! [`Clock`] that stamps what it publishes. Both modes and the event loop share these, so they
+//! `Clock` that stamps what it publishes. Both modes and the event loop share these, so they
 //! live here and every import in `planner/` points one way: `mod.rs`, `mode1`, `mode2` and
 //! `node` use this module, and it uses none of them.
 
