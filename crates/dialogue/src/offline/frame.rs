@@ -137,6 +137,12 @@ pub const STRUCTURE: &[&str] = &[
     "hand",
     "left-hand",
     "right-hand",
+    "you",
+    "yourself",
+    "here",
+    "drone",
+    "robot",
+    "where",
 ];
 
 fn cross(a: Point, b: Point) -> f64 {
@@ -294,6 +300,19 @@ fn anchor_of(ws: &[String], scene: &Scene) -> Option<usize> {
     }
 }
 
+/// Whether the words after a superlative name the robot itself ("you", "here", "the drone").
+fn means_the_robot(ws: &[String]) -> bool {
+    let rest: Vec<&str> = ws
+        .iter()
+        .map(String::as_str)
+        .filter(|w| !matches!(*w, "the" | "now" | "right"))
+        .collect();
+    matches!(
+        rest.as_slice(),
+        ["you"] | ["yourself"] | ["here"] | ["drone"] | ["robot"] | ["where", "you", "are"]
+    )
+}
+
 /// What a relation phrase in the words picked out.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Related {
@@ -336,6 +355,15 @@ pub(super) fn related(
     } else {
         vec![rest]
     };
+    // "the one closest to you", "the one farthest from here": measured from the robot.
+    if matches!(rel, Relation::Nearest | Relation::Farthest) && means_the_robot(rest) {
+        let fit = satisfying(rel, cands, scene, robot, &[robot]);
+        return Some(Ok(Related {
+            fit,
+            anchors: Vec::new(),
+            at,
+        }));
+    }
     let mut anchors = Vec::new();
     for p in parts {
         match anchor_of(p, scene) {
