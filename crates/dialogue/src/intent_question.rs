@@ -13,7 +13,8 @@
 use coplan_core::escalate::{Ask, Reply};
 use coplan_core::lexicon::{has_phrase, says_unknown, words};
 
-use crate::offline::{confirmation, hedged, last_correction};
+use crate::offline::phrases::{hedged, last_correction};
+use crate::offline::plain::confirmation;
 
 /// How a task is said: its id with `-` and `_` as spaces, after "the" (`blue-box` → "the blue
 /// box").

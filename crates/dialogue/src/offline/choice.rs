@@ -21,10 +21,9 @@ use coplan_core::lexicon::{
 use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 
-use super::answers::{
-    after_correction, marked_clause, mention_score, mentions, HEDGE, HEDGES, UNKNOWN,
-};
 use super::frame::{self, close_metres, close_ratio, least, left_to_right};
+use super::names::{mention_score, mentions};
+use super::phrases::{after_correction, marked_clause, HEDGE, HEDGES, UNKNOWN};
 use crate::backend::{Choice, ChoiceReading};
 
 /// Ways of saying "all of them except X", each turned into "except".

@@ -12,7 +12,7 @@ use coplan_core::lexicon::{canonical_colour, ORDINALS};
 use coplan_core::scene::{distance, Point};
 use coplan_core::Scene;
 
-use super::answers::mention_score;
+use super::names::mention_score;
 use crate::backend::Choice;
 
 /// Two positions (metres) closer than this are a close call between two candidates.

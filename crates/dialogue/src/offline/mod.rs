@@ -20,17 +20,20 @@ mod choice;
 mod frame;
 mod grounding;
 mod instruction;
-mod plain;
+mod names;
+pub mod phrases;
+pub mod plain;
 
 use coplan_core::Scene;
 
-pub use answers::{confirmation, correction, hedged, last_correction, offline_passability};
+pub use answers::offline_passability;
 pub use choice::offline_choice;
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
 pub use frame::{CLOSE_METRES, CLOSE_RATIO, NEAR_RATIO};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
-pub use plain::{cues, plain_affirmative, Cues};
+pub use phrases::{correction, hedged, last_correction};
+pub use plain::{confirmation, cues, plain_affirmative, Cues};
 
 use crate::backend::{ChoiceReading, Grounding, LanguageModel, Reading, Usage};
 use crate::kb::KnowledgeBase;

@@ -9,12 +9,13 @@
 //! way of saying something is read back rather than taken as a yes.
 
 use coplan_core::lexicon::{
-    canonical_colour, canonical_label, has_phrase, object_label, words, AFFIRMATIVE,
+    canonical_colour, canonical_label, has_phrase, object_label, says_unknown, words, AFFIRMATIVE,
     BLOCKING_STATES, CONDITIONS, NEGATIVE, PLAIN_FRAME, PLAIN_YES_IDIOMS, SOFT_STATES,
 };
 use coplan_core::{Object, Scene};
 
-use super::answers::{mention_score, names_by_kind};
+use super::names::{mention_score, names_by_kind};
+use super::phrases::{after_correction, clause_verdict, free_yes, marked_clause, Verdict};
 
 /// Per asked object, the cues of an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -195,6 +196,25 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         .map(|i| mention_score(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
-    c.other_instead = other_best > asked_best && !super::answers::free_yes(answer, scene);
+    c.other_instead = other_best > asked_best && !free_yes(answer, scene);
     c
+}
+
+/// Whether a reply to a read-back ("I understood that I can fly through the net. Is that
+/// right?") confirms it: `Some(true)` only for a plain yes, `Some(false)` for a no, `None` for
+/// anything else. A hedge, an "I don't know" or a mixed answer never confirms.
+pub fn confirmation(reply: &str) -> Option<bool> {
+    if plain_over(reply, &[]) {
+        return Some(true);
+    }
+    let text = after_correction(reply);
+    let ws = words(&text);
+    if ws.is_empty() || says_unknown(&ws) {
+        return None;
+    }
+    let marked = marked_clause(&text);
+    let (v, _, _) = clause_verdict(&marked);
+    // Only a plain yes confirms; a no is a no; a yes with anything else ("yes, but go slowly")
+    // is not a confirmation.
+    (v == Some(Verdict::No)).then_some(false)
 }
