@@ -94,6 +94,13 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/heldout/scenes"),
         ),
         eval::generated::set(gen::DEFAULT_SEED),
+        // The reader helper's own dev cases (issue 30), written before the compositional
+        // reader: the set to look at case by case; held-out and generated are judged by kind.
+        from_files(
+            "dev",
+            &format!("{DIR}/tests/dev"),
+            &format!("{DIR}/tests/dev/scenes"),
+        ),
     ]
 }
 
