@@ -471,7 +471,8 @@ fn step_in_words(s: &Step) -> String {
         Step::PickUp { item } => format!("pick up the {item}"),
         Step::DropOff { items } => format!("drop off the {}", items.join(" and the ")),
         Step::ReturnToStart => "fly back to the start".into(),
-        Step::Hover => "hover".into(),
+        Step::Hover { seconds: None } => "hover".into(),
+        Step::Hover { seconds: Some(t) } => format!("hover for {t} s"),
         Step::Land => "land".into(),
     }
 }

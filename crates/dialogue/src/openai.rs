@@ -358,6 +358,7 @@ impl LanguageModel for OpenAi {
                             text: text("target")
                                 .ok_or(format!("steps[{i}]: navigate needs a target"))?,
                             item: text("item"),
+                            ..TargetDescription::default()
                         },
                     },
                     "pick_up" => Step::PickUp {
@@ -374,7 +375,9 @@ impl LanguageModel for OpenAi {
                             .unwrap_or_default(),
                     },
                     "return_to_start" => Step::ReturnToStart,
-                    "hover" => Step::Hover,
+                    "hover" => Step::Hover {
+                        seconds: s["seconds"].as_u64().and_then(|t| u32::try_from(t).ok()),
+                    },
                     "land" => Step::Land,
                     other => return Err(format!("steps[{i}]: unknown action `{other}`")),
                 };

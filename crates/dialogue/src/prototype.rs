@@ -24,6 +24,13 @@ pub struct TargetDescription {
     /// are about.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub item: Option<String>,
+    /// What the offline reader resolved the whole description to on the scene's geometry
+    /// (`offline::denote`), every content word accounted for: one object id, or the objects
+    /// that fit equally (the robot asks which). Empty when the reader left the description to
+    /// grounding. Never read from a model's reply (not deserialised), so only the offline
+    /// reader's own reading can spare a read-back.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Vec::is_empty")]
+    pub denotes: Vec<String>,
 }
 
 /// One step of a plan prototype.
@@ -47,8 +54,12 @@ pub enum Step {
     },
     /// Fly back to the start.
     ReturnToStart,
-    /// Hover in place.
-    Hover,
+    /// Hover in place, for a duration when the instruction gives one ("for ten seconds").
+    Hover {
+        /// The duration in seconds, if said.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seconds: Option<u32>,
+    },
     /// Land.
     Land,
 }
@@ -61,7 +72,7 @@ impl Step {
             Step::PickUp { .. } => "pick_up",
             Step::DropOff { .. } => "drop_off",
             Step::ReturnToStart => "return_to_start",
-            Step::Hover => "hover",
+            Step::Hover { .. } => "hover",
             Step::Land => "land",
         }
     }
@@ -146,7 +157,7 @@ impl Prototype {
                         }
                     }
                 }
-                Step::Hover | Step::Land => {}
+                Step::Hover { .. } | Step::Land => {}
             }
         }
         Ok(())
@@ -160,6 +171,7 @@ impl Prototype {
                 Step::Navigate { target } => format!("navigate({})", target.text),
                 Step::PickUp { item } => format!("pick_up({item})"),
                 Step::DropOff { items } => format!("drop_off({})", items.join(", ")),
+                Step::Hover { seconds: Some(t) } => format!("hover({t} s)"),
                 other => other.action().to_string(),
             })
             .collect::<Vec<_>>()

@@ -192,6 +192,7 @@ fn grounding_reply_is_validated() {
             &TargetDescription {
                 text: "the nearest box".into(),
                 item: None,
+                ..Default::default()
             },
             &scene,
             &KnowledgeBase::default(),
@@ -413,6 +414,7 @@ fn empty_and_out_of_range_replies_get_one_repair_turn() {
             &TargetDescription {
                 text: "the box".into(),
                 item: None,
+                ..Default::default()
             },
             &scene,
             &KnowledgeBase::default(),

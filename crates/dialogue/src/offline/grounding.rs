@@ -295,6 +295,14 @@ pub fn offline_priors(target: &TargetDescription, scene: &Scene, kb: &KnowledgeB
             if not_in.contains(&o.id) {
                 return 0.0;
             }
+            if !target.denotes.is_empty() {
+                // The reader resolved the description on the geometry (`super::locate`).
+                return if target.denotes.contains(&o.id) {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
             let label = object_label(o);
             let colour = o.color.as_deref().and_then(canonical_colour);
             let excluded = a.not_ids.contains(&o.id)
@@ -343,6 +351,7 @@ fn reference_object(phrase: &str, scene: &Scene) -> Option<usize> {
     let t = TargetDescription {
         text: phrase.to_string(),
         item: None,
+        ..Default::default()
     };
     let p = offline_priors(&t, scene, &KnowledgeBase::default());
     let best = p.iter().cloned().fold(0.0f64, f64::max);
@@ -359,6 +368,10 @@ pub fn offline_tool(target: &TargetDescription, scene: &Scene, kb: &KnowledgeBas
     let a = attributes(&target.text, scene);
     if a.any || (a.indefinite && target.item.is_none()) || kb.any_will_do.contains(&target.text) {
         return Tool::Random;
+    }
+    if !target.denotes.is_empty() {
+        // Resolved by the reader: one object, or a tie the operator settles.
+        return Tool::None;
     }
     let from = match &a.reference {
         None | Some(Reference::Robot) => None,

@@ -787,7 +787,11 @@ struct Reader<'s> {
 impl Reader<'_> {
     fn navigate(&mut self, text: String, item: Option<String>) {
         self.steps.push(Step::Navigate {
-            target: TargetDescription { text, item },
+            target: TargetDescription {
+                text,
+                item,
+                ..TargetDescription::default()
+            },
         });
     }
 
@@ -942,7 +946,7 @@ impl Reader<'_> {
         self.steps.push(if LAND.contains(&verb) {
             Step::Land
         } else {
-            Step::Hover
+            Step::Hover { seconds: None }
         });
         true
     }
@@ -1128,8 +1132,11 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     if r.steps.is_empty() && r.route.is_empty() {
         return Err(not_understood(&r.steps, instruction));
     }
+    let mut steps = r.steps;
+    let mut guesses = guesses;
+    guesses.extend(super::locate::locate(&mut steps, scene));
     Ok(Prototype {
-        steps: r.steps,
+        steps,
         route: r.route,
         guesses,
     })

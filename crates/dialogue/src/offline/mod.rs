@@ -16,15 +16,21 @@
 //! lexicon, [`coplan_core::lexicon`].
 
 mod answers;
+mod denote;
 mod frame;
 mod grounding;
 mod instruction;
+mod locate;
 mod plain;
+pub mod refexp;
 
 use coplan_core::Scene;
 
 pub use answers::{confirmation, offline_choice, offline_passability};
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
+pub use denote::{
+    denote, Context as DenoteContext, Denotation, CLEAR_NEAR, CLOSE_METRES, CLOSE_RATIO,
+};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
 pub use plain::{cues, plain_affirmative, Cues};
@@ -216,6 +222,7 @@ mod tests {
         let box_ = TargetDescription {
             text: "the box".into(),
             item: Some("medicine".into()),
+            ..Default::default()
         };
         let p = offline_priors(&box_, &s, &kb);
         let ids: Vec<&str> = (0..p.len())
@@ -226,17 +233,20 @@ mod tests {
         let black = TargetDescription {
             text: "the black box".into(),
             item: None,
+            ..Default::default()
         };
         let p = offline_priors(&black, &s, &kb);
         assert_eq!((0..p.len()).filter(|&i| p[i] >= 0.5).count(), 1);
         let near = TargetDescription {
             text: "the nearest box".into(),
             item: None,
+            ..Default::default()
         };
         assert_eq!(offline_tool(&near, &s, &kb), Tool::Nearest { from: None });
         let near_net = TargetDescription {
             text: "the box nearest the net".into(),
             item: None,
+            ..Default::default()
         };
         let net = s.object_index("net");
         assert_eq!(
@@ -246,6 +256,7 @@ mod tests {
         let big = TargetDescription {
             text: "the big box".into(),
             item: None,
+            ..Default::default()
         };
         assert_eq!(offline_tool(&big, &s, &kb), Tool::Largest);
         let mut kb2 = KnowledgeBase::default();

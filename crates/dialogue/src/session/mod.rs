@@ -343,9 +343,21 @@ async fn read_back_plan(
     prototype: &Prototype,
     targets: &[ResolvedTarget],
 ) -> Result<(), DialogueError> {
+    // A target the offline reader resolved on the geometry, every word placed, is explained
+    // by that reading (`TargetDescription::denotes`, never taken from a model's reply).
+    let read: Vec<&[String]> = prototype
+        .steps
+        .iter()
+        .filter_map(|s| match s {
+            Step::Navigate { target } => Some(target.denotes.as_slice()),
+            _ => None,
+        })
+        .collect();
     let unexplained: Vec<String> = targets
         .iter()
-        .flat_map(|t| coverage::unexplained(t, cx.scene))
+        .enumerate()
+        .filter(|(k, t)| !matches!(read.get(*k), Some([only]) if *only == t.object))
+        .flat_map(|(_, t)| coverage::unexplained(t, cx.scene))
         .collect();
     if !cx.config.spoken_instruction && prototype.guesses.is_empty() && unexplained.is_empty() {
         return Ok(());

@@ -283,6 +283,7 @@ pub(super) async fn route_facts(
         let target = crate::prototype::TargetDescription {
             text: c.description.clone(),
             item: None,
+            ..Default::default()
         };
         let (_, cands) = super::targets::candidates(cx, &target)?;
         let ids: Vec<String> = cands.iter().map(|&i| scene.objects[i].id.clone()).collect();

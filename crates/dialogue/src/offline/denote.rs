@@ -1,0 +1,358 @@
+//! Evaluating a referring expression ([`super::refexp::RefExp`]) on the scene's geometry, with
+//! the contract's frame (docs/dialogue.md, "Frame convention"): left, right, behind and in front
+//! as seen from the robot's position at that step, looking at the anchor; ordinals counted by
+//! the robot-view lateral coordinate; superlatives by centre distance or footprint area.
+//!
+//! The result says how sure the reading is. One object fits, clearly: [`Denotation::One`]
+//! with `close: false`, and the robot may fly without a read-back. One object fits, but the
+//! runner-up is close (a ratio of at least [`CLOSE_RATIO`] between the two scores, a lateral
+//! gap under [`CLOSE_METRES`], a relation within a few degrees of the diagonal, a "near" that
+//! is not clearly nearer than [`CLEAR_NEAR`]): `close: true`, and the plan is read back.
+//! Several fit equally (a tie, an ambiguous anchor): [`Denotation::Several`], and the robot
+//! asks which.
+
+use coplan_core::lexicon::{canonical_colour, canonical_label, object_label, words};
+use coplan_core::scene::{distance, Point};
+use coplan_core::{Object, Scene};
+
+use super::refexp::{Measure, Ordinal, RefExp, Relation, Side};
+
+/// Two scores whose ratio (smaller / larger) is at least this are close: a superlative, a
+/// "near" or a relation's side is then not settled by the geometry alone.
+pub const CLOSE_RATIO: f64 = 0.9;
+
+/// Two candidates whose robot-view lateral coordinates differ by less than this (metres) are
+/// close for an ordinal counted from a side.
+pub const CLOSE_METRES: f64 = 0.3;
+
+/// "Near Y" is clear when the nearest candidate is at most this times as far from Y as the
+/// second (the contract's rule); between this and [`CLOSE_RATIO`] the nearest is read back,
+/// above it the robot asks.
+pub const CLEAR_NEAR: f64 = 0.75;
+
+/// What an expression denotes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Denotation {
+    /// One object (scene index); `close` when a runner-up came close.
+    One {
+        /// The object.
+        object: usize,
+        /// Whether the reading was close.
+        close: bool,
+    },
+    /// Several objects fit equally well: ask which.
+    Several(Vec<usize>),
+    /// No object fits.
+    Nothing,
+    /// The expression cannot be evaluated here (the robot's position is unknown, or it is
+    /// measured from the operator).
+    Unplaceable,
+}
+
+/// Where the robot is and what was named before, for one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    /// The robot's position at this step, if known.
+    pub robot: Option<Point>,
+    /// Objects named before (for "the other").
+    pub named: &'a [usize],
+}
+
+fn centre(scene: &Scene, i: usize) -> Point {
+    scene.objects[i].rect().centre()
+}
+
+fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn cross(a: Point, b: Point) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Whether `o` has the kind, label words, colours and id the expression names.
+fn matches(e: &RefExp, o: &Object) -> bool {
+    let label = object_label(o);
+    let label_words = words(&o.label);
+    let head_ok = e.head.iter().all(|h| {
+        canonical_label(h).is_some_and(|k| k == label) || label_words.iter().any(|l| l == h)
+    });
+    let colour = o.color.as_deref().and_then(canonical_colour);
+    let colours_ok = e.colours.iter().all(|c| colour == Some(c.as_str()));
+    let words_ok = e.label_words.iter().all(|w| label_words.contains(w));
+    let id_ok = e.id.as_ref().is_none_or(|id| *id == o.id);
+    head_ok && colours_ok && words_ok && id_ok
+}
+
+/// The objects the expression's head, colours and id admit, among `pool`.
+fn admitted(e: &RefExp, scene: &Scene, pool: &[usize]) -> Vec<usize> {
+    pool.iter()
+        .copied()
+        .filter(|&i| matches(e, &scene.objects[i]))
+        .collect()
+}
+
+/// Evaluates `e` among every object of the scene.
+pub fn denote(e: &RefExp, scene: &Scene, cx: Context<'_>) -> Denotation {
+    let all: Vec<usize> = (0..scene.objects.len()).collect();
+    let (set, close) = match select(e, scene, cx, &all) {
+        Ok(x) => x,
+        Err(d) => return d,
+    };
+    match set[..] {
+        [] => Denotation::Nothing,
+        [one] => Denotation::One { object: one, close },
+        _ => Denotation::Several(set),
+    }
+}
+
+/// The objects of `pool` that `e` selects, and whether a close call was made; `Err` for a
+/// denotation decided on the way (an ambiguous anchor, an unplaceable measure).
+fn select(
+    e: &RefExp,
+    scene: &Scene,
+    cx: Context<'_>,
+    pool: &[usize],
+) -> Result<(Vec<usize>, bool), Denotation> {
+    if e.operator {
+        return Err(Denotation::Unplaceable);
+    }
+    let mut set = admitted(e, scene, pool);
+    let mut close = false;
+    if e.other {
+        let rest: Vec<usize> = set
+            .iter()
+            .copied()
+            .filter(|i| !cx.named.contains(i))
+            .collect();
+        if rest.len() < set.len() {
+            set = rest;
+        }
+    }
+    for x in &e.exclusions {
+        let (gone, c) = select(x, scene, cx, &set)?;
+        close |= c;
+        set.retain(|i| !gone.contains(i));
+    }
+    for (rel, anchor) in &e.relations {
+        let a = unique(anchor, scene, cx)?;
+        let (kept, c) = related(*rel, &set, scene, cx, a)?;
+        set = kept;
+        close |= c;
+    }
+    if let Some(pair) = &e.between {
+        let (a, b) = (unique(&pair.0, scene, cx)?, unique(&pair.1, scene, cx)?);
+        let (kept, c) = between(&set, scene, a, b);
+        set = kept;
+        close |= c;
+    }
+    if let Some((m, from)) = &e.superlative {
+        let origin = match from {
+            Some(a) if !a.robot => Some(centre(scene, unique(a, scene, cx)?)),
+            _ => cx.robot,
+        };
+        let (kept, c) = superlative(*m, &set, scene, origin)?;
+        set = kept;
+        close |= c;
+    }
+    if let Some((k, side)) = e.ordinal {
+        let (kept, c) = ordinal(k, side, &set, scene, cx.robot)?;
+        set = kept;
+        close |= c;
+    }
+    Ok((set, close))
+}
+
+/// The one object an anchor names; an ambiguous or missing anchor cannot be measured from.
+fn unique(anchor: &RefExp, scene: &Scene, cx: Context<'_>) -> Result<usize, Denotation> {
+    match denote(anchor, scene, cx) {
+        Denotation::One { object, .. } => Ok(object),
+        Denotation::Several(v) => Err(Denotation::Several(v)),
+        other => Err(other),
+    }
+}
+
+/// The candidates standing in `rel` to the anchor `a`, seen from the robot.
+fn related(
+    rel: Relation,
+    set: &[usize],
+    scene: &Scene,
+    cx: Context<'_>,
+    a: usize,
+) -> Result<(Vec<usize>, bool), Denotation> {
+    let open: Vec<usize> = set.iter().copied().filter(|&i| i != a).collect();
+    let y = centre(scene, a);
+    if rel == Relation::Near {
+        return Ok(near(&open, scene, y));
+    }
+    let p = cx.robot.ok_or(Denotation::Unplaceable)?;
+    let d = sub(y, p);
+    let mut close = false;
+    let kept = open
+        .into_iter()
+        .filter(|&i| {
+            let r = sub(centre(scene, i), y);
+            let (c, t) = (cross(d, r), dot(d, r));
+            let ok = match rel {
+                Relation::Left => c > 0.0 && c.abs() >= t.abs(),
+                Relation::Right => c < 0.0 && c.abs() >= t.abs(),
+                Relation::Behind => t > 0.0 && t >= c.abs(),
+                Relation::Front => t < 0.0 && t.abs() >= c.abs(),
+                Relation::Near => false,
+            };
+            let (lo, hi) = (c.abs().min(t.abs()), c.abs().max(t.abs()));
+            if ok && hi > 0.0 && lo / hi >= CLOSE_RATIO {
+                close = true;
+            }
+            ok
+        })
+        .collect();
+    Ok((kept, close))
+}
+
+/// "Near Y": the nearest candidate when clearly nearest; read back when only somewhat nearer;
+/// the close ones when it is a near tie.
+fn near(open: &[usize], scene: &Scene, y: Point) -> (Vec<usize>, bool) {
+    let mut by: Vec<(f64, usize)> = open
+        .iter()
+        .map(|&i| (distance(centre(scene, i), y), i))
+        .collect();
+    by.sort_by(|a, b| a.0.total_cmp(&b.0));
+    match by.as_slice() {
+        [] => (Vec::new(), false),
+        [(_, only)] => (vec![*only], false),
+        [(d1, first), (d2, _), ..] => {
+            let r = if *d2 > 0.0 { d1 / d2 } else { 1.0 };
+            if r <= CLEAR_NEAR {
+                (vec![*first], false)
+            } else if r < CLOSE_RATIO {
+                (vec![*first], true)
+            } else {
+                let tied = by
+                    .iter()
+                    .filter(|(d, _)| *d * CLOSE_RATIO <= *d1)
+                    .map(|x| x.1);
+                (tied.collect(), false)
+            }
+        }
+    }
+}
+
+/// "Between Y and Z": the candidate closest to the segment whose projection falls inside it.
+fn between(set: &[usize], scene: &Scene, a: usize, b: usize) -> (Vec<usize>, bool) {
+    let (ya, yb) = (centre(scene, a), centre(scene, b));
+    let seg = sub(yb, ya);
+    let len2 = dot(seg, seg).max(1e-12);
+    let mut by: Vec<(f64, usize)> = set
+        .iter()
+        .copied()
+        .filter(|&i| i != a && i != b)
+        .filter_map(|i| {
+            let r = sub(centre(scene, i), ya);
+            let t = dot(r, seg) / len2;
+            (t > 0.0 && t < 1.0).then(|| (cross(seg, r).abs() / len2.sqrt(), i))
+        })
+        .collect();
+    by.sort_by(|x, y| x.0.total_cmp(&y.0));
+    best_of(&by)
+}
+
+/// The best of candidates sorted by a score (smaller is better): ties within [`CLOSE_RATIO`]
+/// of each other are all kept (the robot asks).
+fn best_of(by: &[(f64, usize)]) -> (Vec<usize>, bool) {
+    match by {
+        [] => (Vec::new(), false),
+        [(_, only)] => (vec![*only], false),
+        [(s1, first), (s2, _), ..] => {
+            let r = if *s2 > 0.0 { s1 / s2 } else { 1.0 };
+            if r < CLOSE_RATIO {
+                (vec![*first], false)
+            } else {
+                let tied = by
+                    .iter()
+                    .filter(|(s, _)| *s * CLOSE_RATIO <= *s1)
+                    .map(|x| x.1);
+                (tied.collect(), false)
+            }
+        }
+    }
+}
+
+/// A superlative by distance from `origin` or by footprint area.
+fn superlative(
+    m: Measure,
+    set: &[usize],
+    scene: &Scene,
+    origin: Option<Point>,
+) -> Result<(Vec<usize>, bool), Denotation> {
+    let area = |i: usize| scene.objects[i].rect().area().max(1e-12);
+    let mut by: Vec<(f64, usize)> = match m {
+        Measure::Largest => set.iter().map(|&i| (1.0 / area(i), i)).collect(),
+        Measure::Smallest => set.iter().map(|&i| (area(i), i)).collect(),
+        Measure::Nearest | Measure::Farthest => {
+            let o = origin.ok_or(Denotation::Unplaceable)?;
+            set.iter()
+                .map(|&i| {
+                    let d = distance(centre(scene, i), o).max(1e-9);
+                    (if m == Measure::Nearest { d } else { 1.0 / d }, i)
+                })
+                .collect()
+        }
+    };
+    by.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(best_of(&by))
+}
+
+/// The k-th candidate counted from a side (robot-view lateral coordinate towards the
+/// candidates' centroid), or by distance from the robot when no side is said.
+fn ordinal(
+    k: Ordinal,
+    side: Option<Side>,
+    set: &[usize],
+    scene: &Scene,
+    robot: Option<Point>,
+) -> Result<(Vec<usize>, bool), Denotation> {
+    let p = robot.ok_or(Denotation::Unplaceable)?;
+    if set.is_empty() {
+        return Ok((Vec::new(), false));
+    }
+    let n = set.len() as f64;
+    let sum = set.iter().fold([0.0, 0.0], |s, &i| {
+        let c = centre(scene, i);
+        [s[0] + c[0], s[1] + c[1]]
+    });
+    let d0 = sub([sum[0] / n, sum[1] / n], p);
+    let norm = dot(d0, d0).sqrt().max(1e-9);
+    let mut by: Vec<(f64, usize)> = set
+        .iter()
+        .map(|&i| {
+            let x = sub(centre(scene, i), p);
+            let key = match side {
+                Some(Side::Left) => -cross(d0, x) / norm,
+                Some(Side::Right) => cross(d0, x) / norm,
+                None => distance(centre(scene, i), p),
+            };
+            (key, i)
+        })
+        .collect();
+    by.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let at = match k {
+        Ordinal::Nth(j) => j,
+        Ordinal::Last => by.len() - 1,
+    };
+    let Some(&(key, chosen)) = by.get(at) else {
+        return Ok((Vec::new(), false));
+    };
+    let close = by.iter().enumerate().any(|(j, (other, _))| {
+        j != at
+            && match side {
+                Some(_) => (other - key).abs() < CLOSE_METRES,
+                None => other.min(key) / other.max(key).max(1e-9) >= CLOSE_RATIO,
+            }
+    });
+    Ok((vec![chosen], close))
+}

@@ -1,0 +1,476 @@
+//! Referring expressions: the typed structure a target description is parsed into, and its
+//! parser (a hand-written recursive descent over the description's words).
+//!
+//! The grammar (docs/dialogue.md, "The compositional reader"):
+//!
+//! ```text
+//! refexp   := det? pre* head? post*
+//! pre      := ordinal | superlative | size | colour | label-word | "other" | "non-"COLOUR
+//! head     := a scene label or id, a lexicon kind word (singular or plural), "one", "ones"
+//! post     := "from the" (left | right)                      -- the side an ordinal counts from
+//!           | relation anchor | "between" anchor "and" anchor
+//!           | ("nearest" | "closest" | "farthest" | …) ("to" | "from")? anchor
+//!           | ("that" | "which") "is"? body                   -- a relative clause
+//!           | ("not" | "but not" | "except" | "other than" | …) body   -- an exclusion
+//!           | "neither" body "nor" body
+//! body     := "not" body | colour | relation anchor | refexp
+//! anchor   := det? pre* head                                  -- no post: no attachment guess
+//! relation := "left of" | "to the left of" | "right of" | "behind" | "in front of" | "near"
+//!           | "next to" | "beside" | "by" | "close to"
+//! ```
+//!
+//! Every word must be placed: a description with a word the grammar cannot place does not
+//! parse ([`parse`] returns `None`), and the reader leaves it to the older word-by-word
+//! grounding, whose coverage check then reads the plan back.
+
+use coplan_core::lexicon::{canonical_colour, canonical_label, words, ORDINALS};
+use coplan_core::Scene;
+
+/// A relation between a candidate and an anchor object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relation {
+    /// Left of the anchor, seen from the robot.
+    Left,
+    /// Right of the anchor, seen from the robot.
+    Right,
+    /// Past the anchor, seen from the robot.
+    Behind,
+    /// Between the robot and the anchor.
+    Front,
+    /// Clearly nearest the anchor.
+    Near,
+}
+
+/// A superlative by a measure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Smallest distance (from the anchor, or from the robot).
+    Nearest,
+    /// Largest distance.
+    Farthest,
+    /// Largest footprint.
+    Largest,
+    /// Smallest footprint.
+    Smallest,
+}
+
+/// Which side an ordinal counts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// From the left, as seen from the robot.
+    Left,
+    /// From the right.
+    Right,
+}
+
+/// An ordinal: the k-th (0-based) or the last.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ordinal {
+    /// The k-th, counted from 0.
+    Nth(usize),
+    /// The last one.
+    Last,
+}
+
+/// A referring expression: a head noun with attributes, relations, an ordinal, a superlative
+/// and exclusions. An exclusion is itself a referring expression, evaluated among the same
+/// candidates ("not the big one", "not the one right of the van", "that isn't red").
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RefExp {
+    /// Words naming the kind or label ("ladder"); empty for "the one".
+    pub head: Vec<String>,
+    /// An object id said as such.
+    pub id: Option<String>,
+    /// Colours the object must have.
+    pub colours: Vec<String>,
+    /// Label words (not the head) the object's label must contain ("plastic").
+    pub label_words: Vec<String>,
+    /// A superlative, measured from an anchor (`None`: the robot).
+    pub superlative: Option<(Measure, Option<Box<RefExp>>)>,
+    /// An ordinal, with the side it counts from (`None`: by distance from the robot).
+    pub ordinal: Option<(Ordinal, Option<Side>)>,
+    /// Relations to anchors, every one must hold.
+    pub relations: Vec<(Relation, RefExp)>,
+    /// "between Y and Z".
+    pub between: Option<Box<(RefExp, RefExp)>>,
+    /// What is excluded.
+    pub exclusions: Vec<RefExp>,
+    /// "the other …": not an object already named.
+    pub other: bool,
+    /// "a", "an", "any": any one will do.
+    pub indefinite: bool,
+    /// The anchor is the robot itself ("you").
+    pub robot: bool,
+    /// The anchor is the operator ("me"), whom the robot cannot place.
+    pub operator: bool,
+}
+
+impl RefExp {
+    /// Whether the expression needs the geometry (or an exclusion) to be evaluated, beyond a
+    /// head noun and colours.
+    pub fn is_compositional(&self) -> bool {
+        !self.relations.is_empty()
+            || self.between.is_some()
+            || self.ordinal.is_some()
+            || self.superlative.is_some()
+            || !self.exclusions.is_empty()
+            || self.other
+    }
+}
+
+/// The relation phrases, longest first.
+const RELATIONS: &[(&[&str], Relation)] = &[
+    (&["to", "the", "left", "of"], Relation::Left),
+    (&["on", "the", "left", "of"], Relation::Left),
+    (&["to", "the", "right", "of"], Relation::Right),
+    (&["on", "the", "right", "of"], Relation::Right),
+    (&["in", "front", "of"], Relation::Front),
+    (&["left", "of"], Relation::Left),
+    (&["right", "of"], Relation::Right),
+    (&["next", "to"], Relation::Near),
+    (&["close", "to"], Relation::Near),
+    (&["right", "next", "to"], Relation::Near),
+    (&["behind"], Relation::Behind),
+    (&["beyond"], Relation::Behind),
+    (&["past"], Relation::Behind),
+    (&["beside"], Relation::Near),
+    (&["near"], Relation::Near),
+    (&["by"], Relation::Near),
+];
+
+/// Superlative phrases that take an anchor after them ("closest to the van").
+const SUPERLATIVE_PHRASES: &[(&[&str], Measure)] = &[
+    (&["farthest", "away", "from"], Measure::Farthest),
+    (&["furthest", "away", "from"], Measure::Farthest),
+    (&["nearest", "to"], Measure::Nearest),
+    (&["closest", "to"], Measure::Nearest),
+    (&["farthest", "from"], Measure::Farthest),
+    (&["furthest", "from"], Measure::Farthest),
+    (&["nearest"], Measure::Nearest),
+    (&["closest"], Measure::Nearest),
+];
+
+/// Superlative and size adjectives before the head.
+fn measure_word(w: &str) -> Option<Measure> {
+    Some(match w {
+        "nearest" | "closest" => Measure::Nearest,
+        "farthest" | "furthest" => Measure::Farthest,
+        "biggest" | "largest" | "big" | "large" | "bigger" | "larger" | "huge" => Measure::Largest,
+        "smallest" | "small" | "smaller" | "little" | "tiny" => Measure::Smallest,
+        _ => return None,
+    })
+}
+
+/// Words that open an exclusion.
+const EXCLUDERS: &[&[&str]] = &[
+    &["but", "not"],
+    &["and", "not"],
+    &["other", "than"],
+    &["apart", "from"],
+    &["except", "for"],
+    &["except"],
+    &["excluding"],
+    &["besides"],
+    &["not"],
+    &["isn't"],
+];
+
+/// Determiners.
+const DETERMINERS: &[&str] = &["the", "this", "that"];
+const INDEFINITES: &[&str] = &["a", "an", "any", "some"];
+
+/// The parser's state: the words and a position.
+struct Parser<'a> {
+    ws: &'a [String],
+    at: usize,
+    scene: &'a Scene,
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> Option<&str> {
+        self.ws.get(self.at).map(String::as_str)
+    }
+
+    /// Consumes `p` if the words continue with it.
+    fn eat(&mut self, p: &[&str]) -> bool {
+        let end = self.at + p.len();
+        let ok = end <= self.ws.len() && self.ws[self.at..end].iter().zip(p).all(|(a, b)| a == b);
+        if ok {
+            self.at = end;
+        }
+        ok
+    }
+
+    fn eat_any<T: Copy>(&mut self, table: &[(&[&str], T)]) -> Option<T> {
+        table.iter().find(|(p, _)| self.eat(p)).map(|(_, t)| *t)
+    }
+
+    /// `det? pre* head?`: the noun phrase's core.
+    fn core(&mut self, e: &mut RefExp) -> bool {
+        let start = self.at;
+        if self.peek().is_some_and(|w| INDEFINITES.contains(&w)) {
+            e.indefinite = true;
+            self.at += 1;
+        }
+        while self.peek().is_some_and(|w| DETERMINERS.contains(&w)) {
+            self.at += 1;
+        }
+        while let Some(w) = self.peek().map(str::to_string) {
+            if !self.pre(&w, e) {
+                break;
+            }
+            self.at += 1;
+        }
+        self.head(e);
+        self.at > start
+    }
+
+    /// One pre-modifier; `false` when `w` is not one.
+    fn pre(&self, w: &str, e: &mut RefExp) -> bool {
+        if let Some(k) = ORDINALS.iter().find(|(o, _)| *o == w).map(|&(_, k)| k) {
+            e.ordinal = Some((Ordinal::Nth(k), None));
+        } else if w == "last" {
+            e.ordinal = Some((Ordinal::Last, None));
+        } else if let Some(m) = measure_word(w) {
+            e.superlative = Some((m, None));
+        } else if let Some(c) = canonical_colour(w) {
+            e.colours.push(c.to_string());
+        } else if let Some(c) = w.strip_prefix("non-").and_then(canonical_colour) {
+            e.exclusions.push(RefExp {
+                colours: vec![c.to_string()],
+                ..RefExp::default()
+            });
+        } else if w == "other" {
+            e.other = true;
+        } else if self.is_label_word(w) && !self.is_head(w) {
+            e.label_words.push(w.to_string());
+        } else {
+            return false;
+        }
+        true
+    }
+
+    /// A head noun, an id, or "one"/"ones".
+    fn head(&mut self, e: &mut RefExp) {
+        while let Some(w) = self.peek() {
+            if w == "one" || w == "ones" {
+                self.at += 1;
+                return;
+            }
+            if let Some(o) = self
+                .scene
+                .objects
+                .iter()
+                .find(|o| o.id.eq_ignore_ascii_case(w))
+            {
+                e.id = Some(o.id.clone());
+                self.at += 1;
+                return;
+            }
+            if !self.is_head(w) {
+                return;
+            }
+            e.head.push(singular(w, self.scene));
+            self.at += 1;
+        }
+    }
+
+    /// Whether `w` names a kind: the lexicon's or a scene label's head word (or a plural).
+    fn is_head(&self, w: &str) -> bool {
+        let s = singular(w, self.scene);
+        canonical_label(&s).is_some()
+            || self
+                .scene
+                .objects
+                .iter()
+                .any(|o| words(&o.label).last().is_some_and(|l| *l == s))
+    }
+
+    /// Whether `w` is a word of some object's label.
+    fn is_label_word(&self, w: &str) -> bool {
+        self.scene
+            .objects
+            .iter()
+            .any(|o| words(&o.label).iter().any(|l| l == w))
+    }
+
+    /// An anchor: `det? pre* head`, or the robot ("you") or the operator ("me").
+    fn anchor(&mut self) -> Option<RefExp> {
+        let mut e = RefExp::default();
+        match self.peek() {
+            Some("you" | "yourself" | "robot" | "drone") => {
+                self.at += 1;
+                e.robot = true;
+                return Some(e);
+            }
+            Some("me" | "us") => {
+                self.at += 1;
+                e.operator = true;
+                return Some(e);
+            }
+            _ => {}
+        }
+        self.core(&mut e);
+        (!e.head.is_empty() || e.id.is_some()).then_some(e)
+    }
+
+    /// Post-modifiers until none applies.
+    fn posts(&mut self, e: &mut RefExp) -> bool {
+        loop {
+            if self.at >= self.ws.len() {
+                return true;
+            }
+            let before = self.at;
+            if !self.post(e) {
+                self.at = before;
+                return false;
+            }
+            if self.at == before {
+                return false;
+            }
+        }
+    }
+
+    /// One post-modifier.
+    fn post(&mut self, e: &mut RefExp) -> bool {
+        if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
+            return self.side(e, Side::Left);
+        }
+        if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
+            return self.side(e, Side::Right);
+        }
+        if let Some(m) = self.eat_any(SUPERLATIVE_PHRASES) {
+            let Some(a) = self.anchor() else { return false };
+            e.superlative = Some((m, Some(Box::new(a))));
+            return true;
+        }
+        if self.eat(&["between"]) {
+            let Some(a) = self.anchor() else { return false };
+            if !self.eat(&["and"]) {
+                return false;
+            }
+            let Some(b) = self.anchor() else { return false };
+            e.between = Some(Box::new((a, b)));
+            return true;
+        }
+        if let Some(r) = self.eat_any(RELATIONS) {
+            let Some(a) = self.anchor() else { return false };
+            e.relations.push((r, a));
+            return true;
+        }
+        if self.eat(&["that", "is"]) || self.eat(&["which", "is"]) || self.eat(&["that"]) {
+            return self.body(e, false);
+        }
+        if self.eat(&["neither"]) {
+            return self.body(e, true) && self.eat(&["nor"]) && self.body(e, true);
+        }
+        if EXCLUDERS.iter().any(|p| self.eat(p)) {
+            return self.body(e, true);
+        }
+        false
+    }
+
+    fn side(&mut self, e: &mut RefExp, side: Side) -> bool {
+        let k = e.ordinal.map_or(Ordinal::Nth(0), |(k, _)| k);
+        e.ordinal = Some((k, Some(side)));
+        true
+    }
+
+    /// What a relative clause or an exclusion says: a colour, a relation, "not …", a
+    /// "neither … nor …", or a referring expression ("the big one").
+    fn body(&mut self, e: &mut RefExp, negated: bool) -> bool {
+        if self.eat(&["not"]) || self.eat(&["isn't"]) {
+            return self.body(e, !negated);
+        }
+        if self.eat(&["neither"]) {
+            return self.body(e, !negated) && self.eat(&["nor"]) && self.body(e, !negated);
+        }
+        let mut part = RefExp::default();
+        if let Some(c) = self.peek().and_then(canonical_colour) {
+            part.colours.push(c.to_string());
+            self.at += 1;
+        } else if let Some(r) = self.eat_any(RELATIONS) {
+            let Some(a) = self.anchor() else { return false };
+            part.relations.push((r, a));
+        } else if !self.core(&mut part) || !self.simple_posts(&mut part) {
+            return false;
+        }
+        if negated {
+            e.exclusions.push(part);
+        } else {
+            merge(e, part);
+        }
+        true
+    }
+
+    /// The post-modifiers an exclusion may carry ("the one right of the van").
+    fn simple_posts(&mut self, e: &mut RefExp) -> bool {
+        while let Some(r) = self.eat_any(RELATIONS) {
+            let Some(a) = self.anchor() else { return false };
+            e.relations.push((r, a));
+        }
+        true
+    }
+}
+
+/// Adds what a relative clause said to the expression it modifies.
+fn merge(e: &mut RefExp, part: RefExp) {
+    e.colours.extend(part.colours);
+    e.relations.extend(part.relations);
+    e.exclusions.extend(part.exclusions);
+    e.label_words.extend(part.label_words);
+    if part.superlative.is_some() {
+        e.superlative = part.superlative;
+    }
+    if part.ordinal.is_some() {
+        e.ordinal = part.ordinal;
+    }
+}
+
+/// The singular of a plural label word the scene or the lexicon knows ("ladders" → "ladder").
+fn singular(w: &str, scene: &Scene) -> String {
+    let known = |s: &str| {
+        canonical_label(s).is_some()
+            || scene
+                .objects
+                .iter()
+                .any(|o| words(&o.label).iter().any(|l| l == s))
+    };
+    if known(w) {
+        return w.to_string();
+    }
+    for suffix in ["es", "s"] {
+        if let Some(s) = w.strip_suffix(suffix) {
+            if known(s) {
+                return s.to_string();
+            }
+        }
+    }
+    w.to_string()
+}
+
+/// Parses a description's words into a referring expression; `None` when a word cannot be
+/// placed (the whole description must parse) or nothing names a kind, an id or "one".
+pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
+    let ws: Vec<String> = ws
+        .iter()
+        .filter(|w| !matches!(w.as_str(), "located" | "standing" | "sitting" | "parked"))
+        .cloned()
+        .collect();
+    let mut p = Parser {
+        ws: &ws,
+        at: 0,
+        scene,
+    };
+    let mut e = RefExp::default();
+    p.core(&mut e);
+    if !p.posts(&mut e) || p.at != ws.len() {
+        return None;
+    }
+    Some(e)
+}
+
+/// Parses a description's text ([`parse`] on its words).
+pub fn parse_text(text: &str, scene: &Scene) -> Option<RefExp> {
+    parse(&words(text), scene)
+}
