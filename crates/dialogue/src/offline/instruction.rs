@@ -23,8 +23,10 @@
 //!
 //! What it cannot read it refuses, saying what it did understand; it never guesses a plan.
 
-use coplan_core::lexicon::{canonical_label, object_label, words, COLOURS, KINDS};
+use coplan_core::lexicon::{canonical_label, object_label, words};
 use coplan_core::Scene;
+
+use super::{discourse, duration, typo};
 
 use crate::prototype::{Prototype, RouteConstraint, Step, TargetDescription};
 use crate::DialogueError;
@@ -50,7 +52,7 @@ const GO: &[&str] = &[
     "go", "fly", "move", "navigate", "head", "travel", "proceed", "visit", "check", "inspect",
     "approach", "reach", "find", "locate", "look",
 ];
-const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter"];
+const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter", "circle", "orbit"];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
 const PARTICLES: &[&str] = &["up", "off", "over", "down", "out", "at"];
@@ -359,96 +361,6 @@ const KNOWN: &[&str] = &[
     "point",
 ];
 
-/// Corrects a misspelt word to the unique nearest word of `vocab`.
-fn correct(word: &str, vocab: &[String]) -> Option<String> {
-    let n = word.chars().count();
-    if n < 4 || KNOWN.contains(&word) || vocab.iter().any(|v| v == word) {
-        return None;
-    }
-    if word.chars().any(|c| !c.is_alphabetic()) {
-        return None;
-    }
-    let limit = if n >= 8 { 2 } else { 1 };
-    // Nearest first; among equally near words, the one of the same length ("balck" is
-    // "black", not "back").
-    let mut best: Option<((usize, usize), &String)> = None;
-    let mut tie = false;
-    for v in vocab {
-        let d = osa_distance(word, v);
-        if d > limit {
-            continue;
-        }
-        let key = (d, v.chars().count().abs_diff(n));
-        match best {
-            Some((bk, bv)) if key == bk && bv != v => tie = true,
-            Some((bk, _)) if key >= bk => {}
-            _ => {
-                best = Some((key, v));
-                tie = false;
-            }
-        }
-    }
-    match best {
-        Some((_, v)) if !tie => Some(v.clone()),
-        _ => None,
-    }
-}
-
-/// The optimal-string-alignment distance (Levenshtein with adjacent transpositions).
-fn osa_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let (n, m) = (a.len(), b.len());
-    if n.abs_diff(m) > 2 {
-        return usize::MAX;
-    }
-    let mut d = vec![vec![0usize; m + 1]; n + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=n {
-        for j in 1..=m {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            d[i][j] = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
-            }
-        }
-    }
-    d[n][m]
-}
-
-/// The words a misspelling may be corrected to: the verbs, the lexicon's kinds and colours, and
-/// the scene's labels and id parts.
-fn vocabulary(scene: &Scene) -> Vec<String> {
-    let mut v: Vec<String> = FETCH
-        .iter()
-        .chain(DELIVER)
-        .chain(GO)
-        .chain(HOVER)
-        .chain(LAND)
-        .chain(RETURN)
-        .map(|w| w.to_string())
-        .collect();
-    v.extend(["deliver", "return", "person", "back", "avoid"].map(String::from));
-    for k in KINDS {
-        v.extend(k.words.iter().map(|w| w.to_string()));
-    }
-    v.extend(COLOURS.iter().map(|(c, _)| c.to_string()));
-    for o in &scene.objects {
-        v.extend(words(&o.label));
-        v.extend(o.id.split(['-', '_']).map(str::to_lowercase));
-    }
-    v.sort();
-    v.dedup();
-    v
-}
-
 /// Expands the contractions the reader cares about.
 fn expand(w: &str) -> Vec<String> {
     let out: &[&str] = match w {
@@ -471,31 +383,61 @@ fn expand(w: &str) -> Vec<String> {
     out.iter().map(|s| s.to_string()).collect()
 }
 
-/// Rule 1: the instruction's tokens, with "," for clause punctuation, and the corrections made
-/// ("vna → van").
+/// Rule 1: the instruction's tokens, with "," for clause punctuation (a dash included), the
+/// fillers dropped and the corrections applied ([`discourse`]), then the typos corrected
+/// ([`typo`]), with the corrections made ("vna → van").
 fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
-    let vocab = vocabulary(scene);
     let mut text = instruction.to_lowercase().replace(['’', '‘'], "'");
-    for p in [",", ";", ".", "!", "?", ":", "(", ")"] {
+    for p in [",", ";", ".", "!", "?", ":", "(", ")", "—", "–", " - "] {
         text = text.replace(p, " , ");
     }
-    let mut out = Vec::new();
-    let mut guesses = Vec::new();
-    for raw in text.split_whitespace() {
-        if raw == "," {
-            out.push(",".to_string());
+    let mut raw = Vec::new();
+    for w in text.split_whitespace() {
+        if w == "," {
+            raw.push(",".to_string());
             continue;
         }
-        for w in words(raw) {
-            for e in expand(&w) {
-                match correct(&e, &vocab) {
-                    Some(c) if c != e => {
-                        guesses.push(format!("{e} → {c}"));
-                        out.push(c);
-                    }
-                    _ => out.push(e),
-                }
+        for x in words(w) {
+            raw.extend(expand(&x));
+        }
+    }
+    correct_all(discourse::clean(raw, &is_verb), scene)
+}
+
+/// Corrects each word the reader does not know, against the scene's and the lexicon's words.
+fn correct_all(raw: Vec<String>, scene: &Scene) -> (Vec<String>, Vec<String>) {
+    let verbs: Vec<&str> = FETCH
+        .iter()
+        .chain(DELIVER)
+        .chain(GO)
+        .chain(HOVER)
+        .chain(LAND)
+        .chain(RETURN)
+        .copied()
+        .collect();
+    let vocab = typo::vocabulary(&verbs, scene);
+    let mut out = Vec::new();
+    let mut guesses = Vec::new();
+    for (i, w) in raw.iter().enumerate() {
+        let known = w == ","
+            || KNOWN.contains(&w.as_str())
+            || discourse::is_discourse_word(w)
+            || duration::is_duration_word(w);
+        let neighbours: Vec<&str> = [i.checked_sub(1), Some(i + 1)]
+            .iter()
+            .flatten()
+            .filter_map(|&j| raw.get(j))
+            .map(String::as_str)
+            .collect();
+        match (!known)
+            .then(|| typo::correct(w, &neighbours, &vocab, scene))
+            .flatten()
+        {
+            Some(c) if c != *w => {
+                guesses.push(format!("{w} → {c}"));
+                out.push(c);
             }
+            _ => out.push(w.clone()),
         }
     }
     (out, guesses)
@@ -904,37 +846,24 @@ impl Reader<'_> {
         })
     }
 
-    /// "hover (over X)", "land (next to X)": fly there first when a place is named.
+    /// "hover (over X) (for N seconds)", "land (next to X)": fly there first when a place is
+    /// named; "it", "there" and "here" are where the robot already is.
     fn hover_or_land(&mut self, verb: &str, rest: &[String]) -> bool {
-        let mut place: &[String] = rest;
-        for p in [
-            &["on", "top", "of"][..],
-            &["next", "to"],
-            &["close", "to"],
-            &["down", "at"],
-            &["down", "next", "to"],
-            &["down", "near"],
-            &["down", "by"],
-            &["down"],
-            &["over"],
-            &["above"],
-            &["at"],
-            &["by"],
-            &["near"],
-            &["beside"],
-            &["on"],
-            &["in", "place"],
-            &["here"],
-            &["there"],
-            &["for"],
-        ] {
+        let mut rest: Vec<String> = rest.to_vec();
+        let seconds = duration::find(&rest).map(|(a, b, t)| {
+            rest.drain(a..b);
+            t
+        });
+        let mut place: &[String] = &rest;
+        for p in HOVER_PLACES {
             if starts(place, 0, p) {
                 place = &place[p.len()..];
                 break;
             }
         }
         let waiting = [
-            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now",
+            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now", "it", "them",
+            "there", "here", "position", "place", "in", "that", "spot", "the", "same",
         ];
         if !place.is_empty()
             && !place
@@ -946,7 +875,7 @@ impl Reader<'_> {
         self.steps.push(if LAND.contains(&verb) {
             Step::Land
         } else {
-            Step::Hover { seconds: None }
+            Step::Hover { seconds }
         });
         true
     }
@@ -957,38 +886,15 @@ impl Reader<'_> {
         if COURTESY.contains(&joined.as_str()) {
             return true;
         }
-        // Returning.
-        let returning = [
-            "initial position",
-            "starting position",
-            "start position",
-            "starting point",
-            "back to start",
-            "back to the start",
-            "back to base",
-            "return home",
-            "go home",
-            "come back",
-            "fly back",
-            "go back",
-            "head back",
-            "get back",
-            "return to base",
-            "return to the start",
-            "return to start",
-            "where you started",
-            "launch point",
-            "home base",
-        ]
-        .iter()
-        .any(|p| coplan_core::lexicon::has_phrase(&joined, p));
-        if returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"))
-        {
-            // "return the medicine to the person" is a delivery, not a return.
-            if !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3) {
-                self.steps.push(Step::ReturnToStart);
-                return true;
-            }
+        if let Some(dest) = back_to_object(c, self.scene) {
+            // "then back to the barrel": a place named before, not the start.
+            let mut go = vec!["go".to_string(), "to".to_string()];
+            go.extend(dest);
+            return self.clause(&go);
+        }
+        if returns(c, &joined) {
+            self.steps.push(Step::ReturnToStart);
+            return true;
         }
         let mut c = route_phrases(c, &mut self.route);
         if c.is_empty() {
@@ -1018,48 +924,56 @@ impl Reader<'_> {
             rest = &rest[1..];
         }
         if GO.contains(&verb) || verb == "return" {
-            let mut dest: &[String] = rest;
-            for p in [
-                &["over", "to"][..],
-                &["up", "to"],
-                &["to"],
-                &["towards"],
-                &["toward"],
-                &["at"],
-                &["for"],
-            ] {
-                if starts(dest, 0, p) {
-                    dest = &dest[p.len()..];
-                    break;
-                }
-            }
-            // "go to the box with the medicine": a target that holds an item.
-            if dest.is_empty() {
-                // Only a route phrase ("go around the net"): a constraint, not a step.
-                return !self.route.is_empty();
-            }
-            for t in list(dest) {
-                match split_at(
-                    &t,
-                    &[
-                        &["with"],
-                        &["containing"],
-                        &["that", "has"],
-                        &["that", "holds"],
-                    ],
-                ) {
-                    Some((place, item))
-                        if !place.is_empty()
-                            && !item.is_empty()
-                            && !names_map_object(&item, self.scene) =>
-                    {
-                        self.navigate(description(&place), Some(item_name(&item)))
-                    }
-                    _ => self.navigate(description(&t), None),
-                }
-            }
-            return true;
+            return self.go(rest);
         }
+        self.carry(verb, rest)
+    }
+
+    /// A go: every destination of the list, a target that holds an item ("the box with the
+    /// medicine"); only a route phrase ("go around the net") is a constraint, not a step.
+    fn go(&mut self, rest: &[String]) -> bool {
+        let mut dest: &[String] = rest;
+        for p in [
+            &["over", "to"][..],
+            &["up", "to"],
+            &["to"],
+            &["towards"],
+            &["toward"],
+            &["at"],
+            &["for"],
+        ] {
+            if starts(dest, 0, p) {
+                dest = &dest[p.len()..];
+                break;
+            }
+        }
+        if dest.is_empty() {
+            return !self.route.is_empty();
+        }
+        let holds: &[&[&str]] = &[
+            &["with"],
+            &["containing"],
+            &["that", "has"],
+            &["that", "holds"],
+        ];
+        for t in list(dest) {
+            match split_at(&t, holds) {
+                Some((place, item))
+                    if !place.is_empty()
+                        && !item.is_empty()
+                        && !names_map_object(&item, self.scene) =>
+                {
+                    self.navigate(description(&place), Some(item_name(&item)))
+                }
+                _ => self.navigate(description(&t), None),
+            }
+        }
+        true
+    }
+
+    /// A fetch or a delivery: "ITEMS (from SOURCE) (to DESTINATION)", a double object ("give
+    /// the person the medicine"), a list of items.
+    fn carry(&mut self, verb: &str, rest: &[String]) -> bool {
         let fetch = FETCH.contains(&verb);
         let deliver = DELIVER.contains(&verb);
         if !fetch && !deliver {
@@ -1074,10 +988,8 @@ impl Reader<'_> {
             return false;
         }
         match split_to(&obj) {
-            Some((items, dest)) if !dest.is_empty() => {
-                // Per-item sources go with the items ("the water from the box to the person").
-                self.deliver(&items, &dest);
-            }
+            // Per-item sources go with the items ("the water from the box to the person").
+            Some((items, dest)) if !dest.is_empty() => self.deliver(&items, &dest),
             // "give the person the medicine": a double object with a map object first.
             _ if ["give", "hand", "bring", "take"].contains(&verb)
                 && self.double_object(&obj).is_some() =>
@@ -1086,16 +998,91 @@ impl Reader<'_> {
                 let (dest, items) = obj.split_at(k);
                 self.deliver(items, dest);
             }
-            _ if deliver => return false,
-            _ => {
-                if is_pronoun(&obj) {
-                    return false;
-                }
-                self.fetch_list(&obj);
-            }
+            _ if deliver || is_pronoun(&obj) => return false,
+            _ => self.fetch_list(&obj),
         }
         true
     }
+}
+
+/// Where a hover or a landing is: the words before the place.
+const HOVER_PLACES: &[&[&str]] = &[
+    &["on", "top", "of"],
+    &["next", "to"],
+    &["close", "to"],
+    &["down", "at"],
+    &["down", "next", "to"],
+    &["down", "near"],
+    &["down", "by"],
+    &["down"],
+    &["over"],
+    &["above"],
+    &["at"],
+    &["by"],
+    &["near"],
+    &["beside"],
+    &["on"],
+    &["in", "place"],
+    &["here"],
+    &["there"],
+    &["for"],
+];
+
+/// Phrases that return to the start.
+const RETURNING: &[&str] = &[
+    "initial position",
+    "starting position",
+    "start position",
+    "starting point",
+    "back to start",
+    "back to the start",
+    "back to base",
+    "return home",
+    "go home",
+    "come back",
+    "fly back",
+    "go back",
+    "head back",
+    "get back",
+    "return to base",
+    "return to the start",
+    "return to start",
+    "where you started",
+    "launch point",
+    "home base",
+];
+
+/// Whether a clause returns to the start ("return the medicine to the person" is a delivery).
+fn returns(c: &[String], joined: &str) -> bool {
+    let returning = RETURNING
+        .iter()
+        .any(|p| coplan_core::lexicon::has_phrase(joined, p));
+    let starts_so =
+        returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"));
+    starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
+}
+
+/// "(go | fly | head | come) back to X", "return to X", "then back to X" where X is an object
+/// of the map (not the start): the words of X.
+fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
+    let i = c
+        .windows(2)
+        .position(|w| (w[0] == "back" || w[0] == "return") && w[1] == "to")?;
+    let lead = [
+        "go", "fly", "head", "come", "get", "then", "and", "return", "move", "now",
+    ];
+    if !c[..i].iter().all(|w| lead.contains(&w.as_str())) {
+        return None;
+    }
+    let tail = &c[i + 2..];
+    let home = [
+        "start", "base", "home", "position", "point", "where", "launch", "initial", "starting",
+        "me", "here", "us",
+    ];
+    (!tail.is_empty()
+        && names_map_object(tail, scene)
+        && !tail.iter().any(|w| home.contains(&w.as_str())))
+    .then(|| tail.to_vec())
 }
 
 /// Parses an instruction into a prototype, or says what it understood.
@@ -1158,9 +1145,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn osa_distance_counts_transpositions() {
-        assert_eq!(osa_distance("delievr", "deliver"), 1);
-        assert_eq!(osa_distance("persn", "person"), 1);
-        assert_eq!(osa_distance("box", "box"), 0);
+    fn back_to_an_object_is_a_go() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/paper-arena.json"
+        ))
+        .expect("scene");
+        let p = parse_instruction("fly to the net, then back to the black box", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the net) → navigate(the black box)");
+        let p = parse_instruction("fly to the net and hover above it for ten seconds", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the net) → hover(10 s)");
     }
 }

@@ -17,12 +17,15 @@
 
 mod answers;
 mod denote;
+mod discourse;
+mod duration;
 mod frame;
 mod grounding;
 mod instruction;
 mod locate;
 mod plain;
 pub mod refexp;
+mod typo;
 
 use coplan_core::Scene;
 

@@ -1,0 +1,243 @@
+//! Discourse: what an operator says around the instruction, taken out before it is parsed.
+//!
+//! Fillers carry no step: greetings ("hi there", "good morning"), hesitations ("um", "uh"),
+//! urgency ("right away", "as fast as you can", "it's urgent") and courtesy ("thanks", "if you
+//! can"). Corrections replace what they correct: "X — no, Y", "X, scratch that, Y", "X, actually
+//! Y", "X, I mean Y", "X, or rather Y". When Y opens with a verb it replaces X's whole clause
+//! ("go to the van. Scratch that, go to the tower"); otherwise it replaces X's last noun phrase
+//! ("fly to the red — no, the green crate"). The words of this module are never typo-corrected.
+
+/// Phrases that carry no step, removed wherever they stand.
+const FILLERS: &[&[&str]] = &[
+    &["hi", "there"],
+    &["hello", "there"],
+    &["hey", "there"],
+    &["good", "morning"],
+    &["good", "afternoon"],
+    &["good", "evening"],
+    &["hi"],
+    &["hello"],
+    &["hey"],
+    &["greetings"],
+    &["howdy"],
+    &["um"],
+    &["umm"],
+    &["uh"],
+    &["uhh"],
+    &["er"],
+    &["erm"],
+    &["hmm"],
+    &["ah"],
+    &["oh"],
+    &["right", "away"],
+    &["right", "now"],
+    &["as", "fast", "as", "you", "can"],
+    &["as", "quickly", "as", "you", "can"],
+    &["as", "quickly", "as", "possible"],
+    &["as", "fast", "as", "possible"],
+    &["as", "soon", "as", "possible"],
+    &["as", "soon", "as", "you", "can"],
+    &["on", "the", "double"],
+    &["without", "delay"],
+    &["it", "is", "urgent"],
+    &["this", "is", "urgent"],
+    &["it", "is", "an", "emergency"],
+    &["this", "is", "an", "emergency"],
+    &["hurry", "up"],
+    &["hurry"],
+    &["quick"],
+    &["quickly"],
+    &["immediately"],
+    &["urgently"],
+    &["asap"],
+    &["thank", "you"],
+    &["thanks"],
+    &["cheers"],
+    &["if", "you", "can"],
+    &["if", "you", "could"],
+    &["if", "possible"],
+    &["kindly"],
+];
+
+/// Phrases that correct what was said before them.
+const MARKERS: &[&[&str]] = &[
+    &["scratch", "that"],
+    &["forget", "that"],
+    &["cancel", "that"],
+    &["strike", "that"],
+    &["no", "wait"],
+    &["wait", "no"],
+    &["no", "sorry"],
+    &["sorry", "no"],
+    &["i", "mean"],
+    &["i", "meant"],
+    &["or", "rather"],
+    &["make", "that"],
+    &["actually"],
+    &["correction"],
+    &["oops"],
+    &["sorry"],
+    &["rather"],
+];
+
+/// Words that open a noun phrase.
+const DETERMINERS: &[&str] = &[
+    "the", "a", "an", "this", "that", "some", "any", "my", "your", "one",
+];
+
+/// Prepositions a destination follows.
+const PREPOSITIONS: &[&str] = &[
+    "to", "at", "from", "over", "above", "near", "towards", "toward", "into", "onto", "by",
+];
+
+/// Whether `w` is a word of this module (never corrected as a typo).
+pub fn is_discourse_word(w: &str) -> bool {
+    FILLERS.iter().chain(MARKERS).any(|p| p.contains(&w))
+}
+
+fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
+    at + p.len() <= ws.len() && ws[at..at + p.len()].iter().zip(p).all(|(a, b)| a == b)
+}
+
+/// Removes the fillers and applies the corrections; `is_verb` says which words open a clause.
+pub fn clean(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
+    let mut ws = drop_fillers(tokens);
+    while let Some((at, len)) = marker(&ws, is_verb) {
+        ws = correct(&ws, at, len, is_verb);
+    }
+    tidy(ws)
+}
+
+fn drop_fillers(tokens: Vec<String>) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < tokens.len() {
+        match FILLERS.iter().find(|p| starts(&tokens, i, p)) {
+            Some(p) => i += p.len(),
+            None => {
+                out.push(tokens[i].clone());
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// The first correction marker: where, and how many words. A bare "no" or "wait" counts only
+/// after a pause (a comma or dash) and before a pause or a new noun phrase.
+fn marker(ws: &[String], is_verb: &dyn Fn(&str) -> bool) -> Option<(usize, usize)> {
+    (0..ws.len()).find_map(|i| {
+        let after_pause = i == 0 || ws[i - 1] == ",";
+        if let Some(p) = MARKERS.iter().find(|p| starts(ws, i, p)) {
+            let bare = matches!(p, [w] if *w == "sorry" || *w == "rather");
+            return (!bare || after_pause).then_some((i, p.len()));
+        }
+        let w = ws[i].as_str();
+        if (w == "no" || w == "wait") && after_pause && i > 0 {
+            let next = ws.get(i + 1).map(String::as_str);
+            let opens = next.is_some_and(|n| n == "," || DETERMINERS.contains(&n) || is_verb(n));
+            return opens.then_some((i, 1));
+        }
+        None
+    })
+}
+
+/// Applies the correction at `at`: what follows replaces the clause or the noun phrase before.
+fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
+    let mut left: Vec<String> = ws[..at].to_vec();
+    while left.last().is_some_and(|w| w == ",") {
+        left.pop();
+    }
+    let mut k = at + len;
+    while k < ws.len() && (ws[k] == "," || ws[k] == "no" || ws[k] == "wait") {
+        k += 1;
+    }
+    let right = &ws[k..];
+    if left.is_empty() || right.is_empty() {
+        left.extend_from_slice(right);
+        return left;
+    }
+    let cut = if is_verb(&right[0]) {
+        clause_start(&left)
+    } else {
+        phrase_start(&left)
+    };
+    let mut out = left[..cut].to_vec();
+    out.extend_from_slice(right);
+    out
+}
+
+/// Where the last clause of `left` starts (after its last comma or "then").
+fn clause_start(left: &[String]) -> usize {
+    left.iter()
+        .rposition(|w| w == "," || w == "then")
+        .map_or(0, |i| i + 1)
+}
+
+/// Where the last noun phrase of `left` starts: its determiner, else after its preposition,
+/// else the clause.
+fn phrase_start(left: &[String]) -> usize {
+    let clause = clause_start(left);
+    let tail = &left[clause..];
+    if let Some(i) = tail.iter().rposition(|w| DETERMINERS.contains(&w.as_str())) {
+        return clause + i;
+    }
+    tail.iter()
+        .rposition(|w| PREPOSITIONS.contains(&w.as_str()))
+        .map_or(clause, |i| clause + i + 1)
+}
+
+/// Collapses repeated commas and trims them at the ends.
+fn tidy(ws: Vec<String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for w in ws {
+        if w == "," && out.last().is_none_or(|l| l == ",") {
+            continue;
+        }
+        out.push(w);
+    }
+    while out.last().is_some_and(|w| w == ",") {
+        out.pop();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(s: &str) -> String {
+        let ws: Vec<String> = s.split_whitespace().map(str::to_string).collect();
+        let verbs = ["go", "fly", "head"];
+        clean(ws, &|w| verbs.contains(&w)).join(" ")
+    }
+
+    #[test]
+    fn corrections_replace_the_phrase_or_the_clause() {
+        assert_eq!(
+            run("fly to the red , no , the green crate"),
+            "fly to the green crate"
+        );
+        assert_eq!(
+            run("go to the van , scratch that , go to the tower"),
+            "go to the tower"
+        );
+        assert_eq!(
+            run("fly to the van , actually the tower"),
+            "fly to the tower"
+        );
+        assert_eq!(
+            run("fly to the van , i mean the tower , then land"),
+            "fly to the tower , then land"
+        );
+        assert_eq!(run("go to the van and wait"), "go to the van and wait");
+    }
+
+    #[test]
+    fn fillers_go() {
+        assert_eq!(
+            run("hi there , um , fly to the van right away"),
+            "fly to the van"
+        );
+    }
+}
