@@ -343,6 +343,9 @@ fn ordinal(
     let at = match k {
         Ordinal::Nth(j) => j,
         Ordinal::Last => by.len() - 1,
+        // The middle of an even number is a tie: ask.
+        Ordinal::Middle if by.len() % 2 == 0 => return Err(Denotation::Several(set.to_vec())),
+        Ordinal::Middle => by.len() / 2,
     };
     let Some(&(key, chosen)) = by.get(at) else {
         return Ok((Vec::new(), false));

@@ -20,13 +20,6 @@ const FILLERS: &[&[&str]] = &[
     &["hey"],
     &["greetings"],
     &["howdy"],
-    &["um"],
-    &["umm"],
-    &["uh"],
-    &["uhh"],
-    &["er"],
-    &["erm"],
-    &["hmm"],
     &["ah"],
     &["oh"],
     &["right", "away"],
@@ -57,6 +50,52 @@ const FILLERS: &[&[&str]] = &[
     &["if", "you", "could"],
     &["if", "possible"],
     &["kindly"],
+    &["excuse", "me"],
+    &["would", "you", "mind"],
+    &["do", "you", "mind"],
+    &["for", "me"],
+    &["will", "you"],
+    &["would", "you"],
+    &["can", "you"],
+    &["straight", "away"],
+    &["instead"],
+    &["okay", "so"],
+    &["ok", "so"],
+    &["alright", "so"],
+    &["right", "so"],
+    &["no", "rush"],
+    &["at", "once"],
+    &["pronto"],
+    &["this", "instant"],
+    &["with", "haste"],
+    &["as", "quick", "as", "you", "can"],
+    &["quick", "as", "you", "can"],
+    &["time", "is", "critical"],
+    &["no", "time", "to", "lose"],
+    &["your", "task", "is", "to"],
+    &["your", "job", "is", "to"],
+    &["your", "mission", "is", "to"],
+    &["the", "task", "is", "to"],
+    &["we", "need", "you", "to"],
+    &["let's"],
+    &["let", "us"],
+    &["listen"],
+    &["hiya"],
+    &["good", "day"],
+    &["yo"],
+];
+
+/// Hesitations: a filler, or a self-repair when a new noun phrase follows one already begun
+/// ("the smallest, er, the biggest crate").
+const HESITATIONS: &[&str] = &["um", "umm", "uh", "uhh", "er", "erm", "hmm"];
+
+/// Verb phrases that stand for a plain verb ("make your way to" is "go to").
+const VERB_PHRASES: &[(&[&str], &str)] = &[
+    (&["make", "your", "way"], "go"),
+    (&["make", "a", "trip"], "go"),
+    (&["take", "off", "and"], ""),
+    (&["keep"], ""),
+    (&["continue"], ""),
 ];
 
 /// Phrases that correct what was said before them.
@@ -93,6 +132,8 @@ const PREPOSITIONS: &[&str] = &[
 /// Whether `w` is a word of this module (never corrected as a typo).
 pub fn is_discourse_word(w: &str) -> bool {
     FILLERS.iter().chain(MARKERS).any(|p| p.contains(&w))
+        || HESITATIONS.contains(&w)
+        || VERB_PHRASES.iter().any(|(p, _)| p.contains(&w))
 }
 
 fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
@@ -101,22 +142,104 @@ fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
 
 /// Removes the fillers and applies the corrections; `is_verb` says which words open a clause.
 pub fn clean(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
-    let mut ws = drop_fillers(tokens);
+    let tokens = verb_phrases(tokens, is_verb);
+    let mut ws = hesitations(drop_fillers(tokens));
     while let Some((at, len)) = marker(&ws, is_verb) {
         ws = correct(&ws, at, len, is_verb);
     }
     tidy(ws)
 }
 
+/// Drops the fillers; one between two pauses takes a pause with it, so the words around
+/// it join ("go to the, uh, tower").
 fn drop_fillers(tokens: Vec<String>) -> Vec<String> {
-    let mut out = Vec::new();
+    let mut out: Vec<String> = Vec::new();
     let mut i = 0;
     while i < tokens.len() {
         match FILLERS.iter().find(|p| starts(&tokens, i, p)) {
-            Some(p) => i += p.len(),
+            Some(p) => {
+                i += p.len();
+                join_pause(&tokens, &mut i, &mut out);
+            }
             None => {
                 out.push(tokens[i].clone());
                 i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Rewrites verb phrases; "keep" and "continue" go only before a verb ("keep hovering").
+fn verb_phrases(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < tokens.len() {
+        let hit = VERB_PHRASES.iter().find(|(p, _)| {
+            starts(&tokens, i, p) && (p.len() > 1 || tokens.get(i + 1).is_some_and(|n| is_verb(n)))
+        });
+        match hit {
+            Some((p, to)) => {
+                if !to.is_empty() {
+                    out.push(to.to_string());
+                }
+                i += p.len();
+            }
+            None => {
+                out.push(tokens[i].clone());
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// After a dropped filler: the pause after it goes, and the one before it when the words
+/// before were left open (a determiner or a preposition: "to the, uh, tower").
+fn join_pause(tokens: &[String], i: &mut usize, out: &mut Vec<String>) {
+    let before_pause = out.last().is_some_and(|w| w == ",");
+    let after_pause = tokens.get(*i).is_some_and(|w| w == ",");
+    if before_pause && after_pause {
+        *i += 1;
+    }
+    let open = out.len() >= 2
+        && before_pause
+        && (DETERMINERS.contains(&out[out.len() - 2].as_str())
+            || PREPOSITIONS.contains(&out[out.len() - 2].as_str()));
+    if open {
+        out.pop();
+        while tokens.get(*i).is_some_and(|w| w == ",") {
+            *i += 1;
+        }
+    }
+}
+
+/// A hesitation before a new noun phrase, once one is begun in the same clause, is a
+/// self-repair ("the smallest, er, the biggest crate"): it becomes a correction marker;
+/// any other hesitation is dropped.
+fn hesitations(ws: Vec<String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (i, w) in ws.iter().enumerate() {
+        if !HESITATIONS.contains(&w.as_str()) {
+            out.push(w.clone());
+            continue;
+        }
+        let mut j = i + 1;
+        while ws.get(j).is_some_and(|x| x == ",") {
+            j += 1;
+        }
+        let opens = ws.get(j).is_some_and(|n| DETERMINERS.contains(&n.as_str()));
+        let said = out.len() - out.iter().rev().take_while(|x| *x == ",").count();
+        let begun = out[clause_start(&out[..said])..said]
+            .iter()
+            .any(|x| DETERMINERS.contains(&x.as_str()));
+        if opens && begun {
+            out.push("actually".to_string());
+        } else if out.last().is_some_and(|x| x == ",") && out.len() >= 2 {
+            let prev = out[out.len() - 2].as_str();
+            if DETERMINERS.contains(&prev) || PREPOSITIONS.contains(&prev) {
+                // "to the, uh, tower": the phrase goes on.
+                out.pop();
             }
         }
     }
@@ -135,7 +258,8 @@ fn marker(ws: &[String], is_verb: &dyn Fn(&str) -> bool) -> Option<(usize, usize
         let w = ws[i].as_str();
         if (w == "no" || w == "wait") && after_pause && i > 0 {
             let next = ws.get(i + 1).map(String::as_str);
-            let opens = next.is_some_and(|n| n == "," || DETERMINERS.contains(&n) || is_verb(n));
+            let opens = next
+                .is_some_and(|n| n == "," || n == "just" || DETERMINERS.contains(&n) || is_verb(n));
             return opens.then_some((i, 1));
         }
         None
@@ -149,7 +273,7 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
         left.pop();
     }
     let mut k = at + len;
-    while k < ws.len() && (ws[k] == "," || ws[k] == "no" || ws[k] == "wait") {
+    while k < ws.len() && matches!(ws[k].as_str(), "," | "no" | "wait" | "just") {
         k += 1;
     }
     let right = &ws[k..];

@@ -52,11 +52,22 @@ pub fn is_duration_word(w: &str) -> bool {
     unit(w).is_some()
         || UNITS.iter().chain(TENS).any(|(n, _)| *n == w)
         || matches!(w, "half" | "couple" | "for")
+        || w.split_once('-')
+            .is_some_and(|(t, _)| TENS.iter().any(|(n, _)| *n == t))
 }
 
 /// A number at `at`: its value and how many words it took.
 fn number(ws: &[String], at: usize) -> Option<(u32, usize)> {
     let w = ws.get(at)?.as_str();
+    if let Some((t, u)) = w.split_once('-') {
+        // "twenty-five".
+        let tens = TENS.iter().find(|(n, _)| *n == t).map(|&(_, v)| v)?;
+        let units = UNITS
+            .iter()
+            .find(|(n, v)| *n == u && *v < 10)
+            .map(|&(_, v)| v)?;
+        return Some((tens + units, 1));
+    }
     if let Ok(n) = w.parse::<u32>() {
         return Some((n, 1));
     }

@@ -148,6 +148,10 @@ const SOURCES: &[&[&str]] = &[
 /// Route prepositions: (words, passable: Some(true) vouch, Some(false) block, None no statement).
 const ROUTE: &[(&[&str], Option<bool>)] = &[
     (&["without", "going", "through"], Some(false)),
+    // The -ing forms read as plain verbs ("without going" is "without go").
+    (&["without", "go", "through"], Some(false)),
+    (&["without", "fly", "through"], Some(false)),
+    (&["without", "fly", "into"], Some(false)),
     (&["do", "not", "go", "through"], Some(false)),
     (&["do", "not", "fly", "through"], Some(false)),
     (&["not", "through"], Some(false)),
@@ -398,10 +402,32 @@ fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
             continue;
         }
         for x in words(w) {
-            raw.extend(expand(&x));
+            raw.extend(expand(&x).into_iter().map(|e| infinitive(&e)));
         }
     }
     correct_all(discourse::clean(raw, &is_verb), scene)
+}
+
+/// The plain verb of an -ing form of a known verb ("flying" → "fly", "hovering" → "hover").
+fn infinitive(w: &str) -> String {
+    let Some(stem) = w.strip_suffix("ing") else {
+        return w.to_string();
+    };
+    let doubled =
+        stem.len() > 2 && stem.as_bytes()[stem.len() - 1] == stem.as_bytes()[stem.len() - 2];
+    let forms = [
+        stem.to_string(),
+        format!("{stem}e"),
+        if doubled {
+            stem[..stem.len() - 1].to_string()
+        } else {
+            String::new()
+        },
+    ];
+    forms
+        .into_iter()
+        .find(|f| !f.is_empty() && is_verb(f))
+        .unwrap_or_else(|| w.to_string())
 }
 
 /// Corrects each word the reader does not know, against the scene's and the lexicon's words.
@@ -422,6 +448,7 @@ fn correct_all(raw: Vec<String>, scene: &Scene) -> (Vec<String>, Vec<String>) {
         let known = w == ","
             || KNOWN.contains(&w.as_str())
             || discourse::is_discourse_word(w)
+            || typo::is_common(w)
             || duration::is_duration_word(w);
         let neighbours: Vec<&str> = [i.checked_sub(1), Some(i + 1)]
             .iter()
@@ -684,10 +711,21 @@ fn split_at(np: &[String], preps: &[&[&str]]) -> Option<(Vec<String>, Vec<String
 fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
     // "closest to you", "next to the door": a reference, not a destination.
     let reference = |k: usize| {
-        k > 0
+        let side = starts(np, k + 1, &["the", "left"])
+            || starts(np, k + 1, &["the", "right"])
+            || starts(np, k + 1, &["its"]);
+        side || k > 0
             && matches!(
                 np[k - 1].as_str(),
-                "closest" | "nearest" | "next" | "close" | "closer" | "nearer" | "due" | "similar"
+                "closest"
+                    | "nearest"
+                    | "next"
+                    | "close"
+                    | "closer"
+                    | "nearer"
+                    | "due"
+                    | "similar"
+                    | "adjacent"
             )
     };
     let i = (0..np.len())
@@ -712,8 +750,12 @@ fn names_map_object(np: &[String], scene: &Scene) -> bool {
 /// Whether a noun phrase is only a colour or a direction ("the yellow one"), i.e. narrows the
 /// previous description.
 fn is_narrowing(np: &[String]) -> bool {
+    let appositive = |p: &[&str]| np.len() > p.len() && starts(np, 0, p);
     np.first()
         .is_some_and(|w| w == "not" || w == "except" || w == "but")
+        || appositive(&["the", "one"])
+        || appositive(&["the", "other", "one"])
+        || appositive(&["the", "ones"])
 }
 
 /// The reader's state while it walks the clauses.
@@ -941,6 +983,8 @@ impl Reader<'_> {
             &["toward"],
             &["at"],
             &["for"],
+            &["above"],
+            &["over"],
         ] {
             if starts(dest, 0, p) {
                 dest = &dest[p.len()..];
@@ -1050,6 +1094,23 @@ const RETURNING: &[&str] = &[
     "where you started",
     "launch point",
     "home base",
+    "head home",
+    "fly home",
+    "come home",
+    "back home",
+    "get home",
+    "go back home",
+    "where you took off",
+    "where you started from",
+    "where you came from",
+    "take off point",
+    "takeoff point",
+    "take-off point",
+    "launch pad",
+    "launch site",
+    "back to me",
+    "back here",
+    "return to me",
 ];
 
 /// Whether a clause returns to the start ("return the medicine to the person" is a delivery).

@@ -86,6 +86,12 @@ fn place(
             Some(scene.objects[object].rect().centre())
         }
         Denotation::Several(v) => {
+            let before: Vec<usize> = v.iter().copied().filter(|i| named.contains(i)).collect();
+            if let ([one], false) = (&before[..], e.indefinite) {
+                // "then back to the barrel": the one of them named before.
+                target.denotes = ids(&[*one]);
+                return Some(scene.objects[*one].rect().centre());
+            }
             if e.is_compositional() {
                 target.denotes = ids(&v);
             }

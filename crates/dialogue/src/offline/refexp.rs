@@ -70,6 +70,8 @@ pub enum Ordinal {
     Nth(usize),
     /// The last one.
     Last,
+    /// The middle one (of an odd number).
+    Middle,
 }
 
 /// A referring expression: a head noun with attributes, relations, an ordinal, a superlative
@@ -127,6 +129,22 @@ const RELATIONS: &[(&[&str], Relation)] = &[
     (&["in", "front", "of"], Relation::Front),
     (&["left", "of"], Relation::Left),
     (&["right", "of"], Relation::Right),
+    (&["to", "the", "left", "side", "of"], Relation::Left),
+    (&["on", "the", "left", "side", "of"], Relation::Left),
+    (&["to", "the", "right", "side", "of"], Relation::Right),
+    (&["on", "the", "right", "side", "of"], Relation::Right),
+    (&["on", "the", "left-hand", "side", "of"], Relation::Left),
+    (&["on", "the", "right-hand", "side", "of"], Relation::Right),
+    (&["on", "the", "far", "side", "of"], Relation::Behind),
+    (&["on", "the", "other", "side", "of"], Relation::Behind),
+    (&["at", "the", "back", "of"], Relation::Behind),
+    (&["in", "back", "of"], Relation::Behind),
+    (&["on", "the", "near", "side", "of"], Relation::Front),
+    (&["on", "this", "side", "of"], Relation::Front),
+    (&["adjacent", "to"], Relation::Near),
+    (&["near", "to"], Relation::Near),
+    (&["close", "by"], Relation::Near),
+    (&["alongside"], Relation::Near),
     (&["next", "to"], Relation::Near),
     (&["close", "to"], Relation::Near),
     (&["right", "next", "to"], Relation::Near),
@@ -156,7 +174,9 @@ fn measure_word(w: &str) -> Option<Measure> {
         "nearest" | "closest" => Measure::Nearest,
         "farthest" | "furthest" => Measure::Farthest,
         "biggest" | "largest" | "big" | "large" | "bigger" | "larger" | "huge" => Measure::Largest,
-        "smallest" | "small" | "smaller" | "little" | "tiny" => Measure::Smallest,
+        "smallest" | "small" | "smaller" | "little" | "tiny" | "tiniest" | "littlest" => {
+            Measure::Smallest
+        }
         _ => return None,
     })
 }
@@ -164,6 +184,8 @@ fn measure_word(w: &str) -> Option<Measure> {
 /// Words that open an exclusion.
 const EXCLUDERS: &[&[&str]] = &[
     &["but", "not"],
+    &["anything", "but"],
+    &["but"],
     &["and", "not"],
     &["other", "than"],
     &["apart", "from"],
@@ -176,7 +198,7 @@ const EXCLUDERS: &[&[&str]] = &[
 ];
 
 /// Determiners.
-const DETERMINERS: &[&str] = &["the", "this", "that"];
+const DETERMINERS: &[&str] = &["the", "this", "that", "whichever"];
 const INDEFINITES: &[&str] = &["a", "an", "any", "some"];
 
 /// The parser's state: the words and a position.
@@ -231,6 +253,8 @@ impl Parser<'_> {
             e.ordinal = Some((Ordinal::Nth(k), None));
         } else if w == "last" {
             e.ordinal = Some((Ordinal::Last, None));
+        } else if w == "middle" || w == "centre" || w == "center" {
+            e.ordinal = Some((Ordinal::Middle, Some(Side::Left)));
         } else if let Some(m) = measure_word(w) {
             e.superlative = Some((m, None));
         } else if let Some(c) = canonical_colour(w) {
@@ -333,6 +357,29 @@ impl Parser<'_> {
 
     /// One post-modifier.
     fn post(&mut self, e: &mut RefExp) -> bool {
+        if let Some(w) = self.peek().map(str::to_string) {
+            // "the crate second from the left": an ordinal after the head.
+            if ORDINALS.iter().any(|(o, _)| *o == w) || w == "last" || w == "middle" {
+                self.at += 1;
+                return self.pre(&w, e);
+            }
+        }
+        if self.eat(&["the", "one"]) || self.eat(&["the", "ones"]) {
+            // An appositive: "the barrel, the one that isn't blue".
+            return true;
+        }
+        if self.eat(&["the", "other", "one"]) {
+            e.other = true;
+            return true;
+        }
+        if e.head.is_empty() && e.id.is_none() && self.eat(&["of"]) {
+            // "the second of the crates": the head after "of".
+            let mut part = RefExp::default();
+            self.core(&mut part);
+            e.head = part.head;
+            e.colours.extend(part.colours);
+            return !e.head.is_empty();
+        }
         if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
             return self.side(e, Side::Left);
         }
@@ -358,7 +405,12 @@ impl Parser<'_> {
             e.relations.push((r, a));
             return true;
         }
-        if self.eat(&["that", "is"]) || self.eat(&["which", "is"]) || self.eat(&["that"]) {
+        if self.eat(&["that", "is"])
+            || self.eat(&["which", "is"])
+            || self.eat(&["that"])
+            || self.eat(&["which"])
+            || self.eat(&["is"])
+        {
             return self.body(e, false);
         }
         if self.eat(&["neither"]) {
@@ -389,11 +441,29 @@ impl Parser<'_> {
         if let Some(c) = self.peek().and_then(canonical_colour) {
             part.colours.push(c.to_string());
             self.at += 1;
+        } else if let Some(m) = self.peek().and_then(measure_word) {
+            // "that is farthest away", "which is closest to the van".
+            self.at += 1;
+            let _ = self.eat(&["away"]);
+            let anchor = if self.eat(&["to"]) || self.eat(&["from"]) {
+                match self.anchor() {
+                    Some(a) => Some(Box::new(a)),
+                    None => return false,
+                }
+            } else {
+                None
+            };
+            part.superlative = Some((m, anchor));
+        } else if let Some(m) = self.eat_any(SUPERLATIVE_PHRASES) {
+            let Some(a) = self.anchor() else { return false };
+            part.superlative = Some((m, Some(Box::new(a))));
         } else if let Some(r) = self.eat_any(RELATIONS) {
             let Some(a) = self.anchor() else { return false };
             part.relations.push((r, a));
-        } else if !self.core(&mut part) || !self.simple_posts(&mut part) {
+        } else if !self.core(&mut part) {
             return false;
+        } else {
+            self.some_posts(&mut part);
         }
         if negated {
             e.exclusions.push(part);
@@ -403,13 +473,16 @@ impl Parser<'_> {
         true
     }
 
-    /// The post-modifiers an exclusion may carry ("the one right of the van").
-    fn simple_posts(&mut self, e: &mut RefExp) -> bool {
-        while let Some(r) = self.eat_any(RELATIONS) {
-            let Some(a) = self.anchor() else { return false };
-            e.relations.push((r, a));
+    /// The post-modifiers a clause's or an exclusion's expression carries, as far as they go
+    /// ("the one right of the van", "second from the right").
+    fn some_posts(&mut self, e: &mut RefExp) {
+        loop {
+            let before = self.at;
+            if self.at >= self.ws.len() || !self.post(e) || self.at == before {
+                self.at = before;
+                return;
+            }
         }
-        true
     }
 }
 
@@ -449,14 +522,72 @@ fn singular(w: &str, scene: &Scene) -> String {
     w.to_string()
 }
 
+/// Drops words that only stress or place ("located", "directly", "just", "right behind"), and
+/// turns a possessive side into a relation ("on the van's right" → "right of the van").
+fn normalise(ws: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < ws.len() {
+        let w = ws[i].as_str();
+        let next = ws.get(i + 1).map(String::as_str);
+        let stress = matches!(
+            w,
+            "located"
+                | "standing"
+                | "sitting"
+                | "parked"
+                | "directly"
+                | "just"
+                | "immediately"
+                | "exactly"
+                | "away"
+                | "counting"
+                | "counted"
+                | "starting"
+                | "positioned"
+        ) || (w == "right"
+            && matches!(
+                next,
+                Some("behind" | "in" | "next" | "by" | "beside" | "near" | "past")
+            ));
+        if stress {
+            i += 1;
+            continue;
+        }
+        if let (Some(owner), Some(side @ ("left" | "right"))) = (w.strip_suffix("'s"), next) {
+            // "(on | to) (the) van's right (side)".
+            if out.last().is_some_and(|x| x == "the") {
+                out.pop();
+            }
+            while out
+                .last()
+                .is_some_and(|x| matches!(x.as_str(), "on" | "to" | "at"))
+            {
+                out.pop();
+            }
+            out.extend([side, "of", "the", owner].map(str::to_string));
+            i += 2;
+            if ws.get(i).is_some_and(|x| x == "side" || x == "hand") {
+                i += 1;
+            }
+            continue;
+        }
+        if w == "your" && matches!(next, Some("left" | "right")) {
+            // "from your left": the robot's view is the frame.
+            out.push("the".to_string());
+            i += 1;
+            continue;
+        }
+        out.push(ws[i].clone());
+        i += 1;
+    }
+    out
+}
+
 /// Parses a description's words into a referring expression; `None` when a word cannot be
 /// placed (the whole description must parse) or nothing names a kind, an id or "one".
 pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
-    let ws: Vec<String> = ws
-        .iter()
-        .filter(|w| !matches!(w.as_str(), "located" | "standing" | "sitting" | "parked"))
-        .cloned()
-        .collect();
+    let ws = normalise(ws);
     let mut p = Parser {
         ws: &ws,
         at: 0,
