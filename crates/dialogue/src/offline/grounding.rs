@@ -114,7 +114,48 @@ fn is_id(w: &str, scene: &Scene) -> Option<String> {
 fn attributes(text: &str, scene: &Scene) -> Attributes {
     let ws = words(text);
     let mut a = Attributes::default();
-    // The reference part: after a reference word that follows a label or id.
+    let main_end = reference_part(&ws, scene, &mut a);
+    let main = &ws[..main_end];
+    let excluded_at = exclusions(main, scene, &mut a);
+    word_attributes(main, &excluded_at, scene, &mut a);
+    a.indefinite = main.first().is_some_and(|w| w == "a" || w == "an") && a.colours.is_empty();
+    // Objects whose whole label of several words the description uses ("the injured person"
+    // for the label "injured person").
+    let joined = main.join(" ");
+    a.full_label = scene
+        .objects
+        .iter()
+        .filter(|o| {
+            let l = words(&o.label);
+            l.len() > 1 && coplan_core::lexicon::has_phrase(&joined, &l.join(" "))
+        })
+        .map(|o| o.id.clone())
+        .collect();
+    if a.label.is_none() && a.id.is_none() {
+        // An unknown noun: the last word that is not a stop, attribute or grammar word.
+        a.label = main
+            .iter()
+            .enumerate()
+            .rev()
+            .find(|(i, w)| {
+                !excluded_at.contains(i)
+                    && !STOP.contains(&w.as_str())
+                    && canonical_colour(w).is_none()
+                    && ![
+                        "where", "is", "are", "nearest", "closest", "big", "small", "left",
+                        "right", "any", "not", "far", "on", "in", "of", "that", "which",
+                        "farthest", "furthest", "top", "bottom", "side", "corner", "end",
+                    ]
+                    .contains(&w.as_str())
+            })
+            .map(|(_, w)| w.clone());
+    }
+    a
+}
+
+/// The reference part: after a reference word that follows a label or id ("the box near the
+/// net"); returns where the main part ends.
+fn reference_part(ws: &[String], scene: &Scene, a: &mut Attributes) -> usize {
     let mut main_end = ws.len();
     'find: for i in 1..ws.len() {
         let noun_before = ws[..i]
@@ -124,7 +165,7 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             continue;
         }
         for (p, tool) in REFERENCES {
-            if !starts(&ws, i, p) {
+            if !starts(ws, i, p) {
                 continue;
             }
             let mut j = i + p.len();
@@ -152,8 +193,12 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             break 'find;
         }
     }
-    let main = &ws[..main_end];
-    // Exclusions: the colour, label or id after a negation, within three words.
+    main_end
+}
+
+/// Exclusions: the colour, label or id after a negation, within three words; returns the
+/// positions excluded.
+fn exclusions(main: &[String], scene: &Scene, a: &mut Attributes) -> Vec<usize> {
     let mut excluded_at: Vec<usize> = Vec::new();
     for i in 0..main.len() {
         if let Some(c) = main[i].strip_prefix("non-").and_then(canonical_colour) {
@@ -190,6 +235,11 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             j += 1;
         }
     }
+    excluded_at
+}
+
+/// Colours, id, label, "any" and the tool words of the main part.
+fn word_attributes(main: &[String], excluded_at: &[usize], scene: &Scene, a: &mut Attributes) {
     for (i, w) in main.iter().enumerate() {
         let w = w.as_str();
         if excluded_at.contains(&i) {
@@ -237,39 +287,6 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             a.tool = tool;
         }
     }
-    a.indefinite = main.first().is_some_and(|w| w == "a" || w == "an") && a.colours.is_empty();
-    // Objects whose whole label of several words the description uses ("the injured person"
-    // for the label "injured person").
-    let joined = main.join(" ");
-    a.full_label = scene
-        .objects
-        .iter()
-        .filter(|o| {
-            let l = words(&o.label);
-            l.len() > 1 && coplan_core::lexicon::has_phrase(&joined, &l.join(" "))
-        })
-        .map(|o| o.id.clone())
-        .collect();
-    if a.label.is_none() && a.id.is_none() {
-        // An unknown noun: the last word that is not a stop, attribute or grammar word.
-        a.label = main
-            .iter()
-            .enumerate()
-            .rev()
-            .find(|(i, w)| {
-                !excluded_at.contains(i)
-                    && !STOP.contains(&w.as_str())
-                    && canonical_colour(w).is_none()
-                    && ![
-                        "where", "is", "are", "nearest", "closest", "big", "small", "left",
-                        "right", "any", "not", "far", "on", "in", "of", "that", "which",
-                        "farthest", "furthest", "top", "bottom", "side", "corner", "end",
-                    ]
-                    .contains(&w.as_str())
-            })
-            .map(|(_, w)| w.clone());
-    }
-    a
 }
 
 /// Offline priors: a label match scores 1, a colour mismatch multiplies by 0.02 (an object of
