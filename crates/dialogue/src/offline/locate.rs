@@ -11,7 +11,7 @@
 use coplan_core::scene::Point;
 use coplan_core::Scene;
 
-use super::denote::{denote, Context, Denotation};
+use super::denote::{denote, Context, Denotation, CLOSE_RATIO, TIE_RATIO};
 use super::refexp::parse_text;
 use crate::prototype::{Step, TargetDescription};
 
@@ -68,7 +68,12 @@ fn place(
         return (target.denotes.len() == 1).then(|| scene.objects[i].rect().centre());
     }
     let e = parse_text(&target.text, scene)?;
-    let d = denote(&e, scene, Context { robot, named });
+    let tie = if e.is_compositional() {
+        CLOSE_RATIO
+    } else {
+        TIE_RATIO
+    };
+    let d = denote(&e, scene, Context { robot, named, tie });
     let ids =
         |v: &[usize]| -> Vec<String> { v.iter().map(|&i| scene.objects[i].id.clone()).collect() };
     match d {
@@ -92,7 +97,8 @@ fn place(
                 target.denotes = ids(&[*one]);
                 return Some(scene.objects[*one].rect().centre());
             }
-            if e.is_compositional() {
+            if e.is_compositional() || e.superlative.is_some() {
+                // A superlative tie ("the nearest box" of two equally near) asks.
                 target.denotes = ids(&v);
             }
             None

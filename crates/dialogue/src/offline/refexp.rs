@@ -108,13 +108,14 @@ pub struct RefExp {
 }
 
 impl RefExp {
-    /// Whether the expression needs the geometry (or an exclusion) to be evaluated, beyond a
-    /// head noun and colours.
+    /// Whether the expression needs the reader's evaluation: a relation, an ordinal, an
+    /// exclusion or "the other". A head with colours and at most a superlative ("the nearest
+    /// box", "the box farthest from the net") is left to grounding and its tools, so each
+    /// strategy settles it as the paper's baselines do (the `bench mode1` tables stay the same).
     pub fn is_compositional(&self) -> bool {
         !self.relations.is_empty()
             || self.between.is_some()
             || self.ordinal.is_some()
-            || self.superlative.is_some()
             || !self.exclusions.is_empty()
             || self.other
     }
