@@ -11,9 +11,14 @@
 //!
 //! What it cannot parse it says so, with what it did understand, and never guesses a plan.
 //!
-//! One file per stage: `instruction` (instruction → prototype), `grounding` (description →
-//! priors and tool), `answers` (answer text → choice or passability). Words come from the one
-//! lexicon, [`coplan_core::lexicon`].
+//! One file per stage: `instruction` (instruction → prototype: words, clauses, steps),
+//! `discourse` (fillers and corrections), `typo` (corrections against the scene's and the
+//! lexicon's words), `duration` (hover durations), `refexp` (referring expressions: the typed
+//! structure and its recursive-descent parser), `denote` (their evaluation on the geometry, with
+//! the contract's robot-view frame and the "close" thresholds), `locate` (the pass over a
+//! prototype's steps that resolves its targets), `grounding` (description → priors and tool),
+//! `answers` (answer text → choice or passability). Words come from the one lexicon,
+//! [`coplan_core::lexicon`].
 
 mod answers;
 mod denote;
