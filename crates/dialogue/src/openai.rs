@@ -324,6 +324,7 @@ fn parse_steps(v: &Value) -> Result<Vec<Step>, String> {
                 target: TargetDescription {
                     text: text("target").ok_or(format!("steps[{i}]: navigate needs a target"))?,
                     item: text("item"),
+                    ..TargetDescription::default()
                 },
             },
             "pick_up" => Step::PickUp {
@@ -340,7 +341,9 @@ fn parse_steps(v: &Value) -> Result<Vec<Step>, String> {
                     .unwrap_or_default(),
             },
             "return_to_start" => Step::ReturnToStart,
-            "hover" => Step::Hover,
+            "hover" => Step::Hover {
+                seconds: s["seconds"].as_u64().and_then(|t| u32::try_from(t).ok()),
+            },
             "land" => Step::Land,
             other => return Err(format!("steps[{i}]: unknown action `{other}`")),
         };

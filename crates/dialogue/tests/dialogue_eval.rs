@@ -99,6 +99,13 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/dev/answers.json"),
             &format!("{DIR}/tests/dev/scenes"),
         ),
+        // The reader helper's own dev cases (issue 30), written before the compositional
+        // reader: the set to look at case by case; held-out and generated are judged by kind.
+        from_files(
+            "dev",
+            &format!("{DIR}/tests/dev/reader"),
+            &format!("{DIR}/tests/dev/scenes"),
+        ),
     ]
 }
 

@@ -11,25 +11,43 @@
 //!
 //! What it cannot parse it says so, with what it did understand, and never guesses a plan.
 //!
-//! One file per stage: `instruction` (instruction → prototype), `grounding` (description →
-//! priors and tool), `answers` (answer text → choice or passability). Words come from the one
-//! lexicon, [`coplan_core::lexicon`].
+//! One file per stage: `instruction` (instruction → prototype: words, clauses, steps),
+//! `discourse` (fillers and corrections), `typo` (corrections against the scene's and the
+//! lexicon's words), `duration` (hover durations), `refexp` (referring expressions: the typed
+//! structure and its recursive-descent parser), `denote` (their evaluation on the geometry, with
+//! the contract's robot-view frame and the "close" thresholds), `locate` (the pass over a
+//! prototype's steps that resolves its targets), `grounding` (description → priors and tool),
+//! `answers` (answer text → choice or passability). Words come from the one lexicon,
+//! [`coplan_core::lexicon`].
 
 mod answers;
 mod choice;
+mod denote;
+mod discourse;
+mod duration;
 mod frame;
 mod grounding;
 mod instruction;
+mod locate;
 mod names;
 pub mod phrases;
 pub mod plain;
+pub mod refexp;
+mod typo;
 
 use coplan_core::Scene;
 
 pub use answers::offline_passability;
 pub use choice::offline_choice;
 pub use coplan_core::lexicon::{canonical_label, object_label, words};
-pub use frame::{CLOSE_METRES, CLOSE_RATIO, NEAR_RATIO};
+pub use denote::{
+    denote, Context as DenoteContext, Denotation, CLEAR_NEAR, CLOSE_METRES, CLOSE_RATIO,
+};
+// The target answers' own close-call margins (`offline/choice` on `offline/frame`), beside the
+// instructions' (`denote`); both are documented in docs/dialogue.md.
+pub use frame::{
+    CLOSE_METRES as CHOICE_CLOSE_METRES, CLOSE_RATIO as CHOICE_CLOSE_RATIO, NEAR_RATIO,
+};
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
 pub use phrases::{correction, hedged, last_correction};
@@ -222,6 +240,7 @@ mod tests {
         let box_ = TargetDescription {
             text: "the box".into(),
             item: Some("medicine".into()),
+            ..Default::default()
         };
         let p = offline_priors(&box_, &s, &kb);
         let ids: Vec<&str> = (0..p.len())
@@ -232,17 +251,20 @@ mod tests {
         let black = TargetDescription {
             text: "the black box".into(),
             item: None,
+            ..Default::default()
         };
         let p = offline_priors(&black, &s, &kb);
         assert_eq!((0..p.len()).filter(|&i| p[i] >= 0.5).count(), 1);
         let near = TargetDescription {
             text: "the nearest box".into(),
             item: None,
+            ..Default::default()
         };
         assert_eq!(offline_tool(&near, &s, &kb), Tool::Nearest { from: None });
         let near_net = TargetDescription {
             text: "the box nearest the net".into(),
             item: None,
+            ..Default::default()
         };
         let net = s.object_index("net");
         assert_eq!(
@@ -252,6 +274,7 @@ mod tests {
         let big = TargetDescription {
             text: "the big box".into(),
             item: None,
+            ..Default::default()
         };
         assert_eq!(offline_tool(&big, &s, &kb), Tool::Largest);
         let mut kb2 = KnowledgeBase::default();

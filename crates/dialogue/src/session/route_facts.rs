@@ -23,6 +23,7 @@ pub(super) async fn route_facts(
         let target = TargetDescription {
             text: c.description.clone(),
             item: None,
+            ..Default::default()
         };
         let (_, cands) = candidates(cx, &target)?;
         let ids: Vec<String> = cands.iter().map(|&i| scene.objects[i].id.clone()).collect();
