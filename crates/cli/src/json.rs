@@ -16,6 +16,27 @@ fn endpoint_json(scene: &Scene, e: &coplan_core::Endpoint) -> Value {
     json!(coplan_core::wire::EndpointOut::new(scene, e))
 }
 
+/// Why a truth file (`--answers`) was refused.
+#[derive(Debug)]
+pub enum TruthError {
+    /// Not a JSON object of booleans (serde's message, with the expected shape).
+    Parse(String),
+    /// An id that is not an object of the scene.
+    Unknown(coplan_core::SceneError),
+}
+
+/// A truth file's text, `{"object id": true|false, …}`, every id an object of `scene`; the
+/// file reader (`load_truth`) calls this.
+pub fn parse_truth(scene: &Scene, text: &str) -> Result<BTreeMap<String, bool>, TruthError> {
+    let truth: BTreeMap<String, bool> = serde_json::from_str(text).map_err(|e| {
+        TruthError::Parse(format!("{e}: expected {{\"object id\": true|false, …}}"))
+    })?;
+    for id in truth.keys() {
+        scene.object(id).map_err(TruthError::Unknown)?;
+    }
+    Ok(truth)
+}
+
 /// One candidate of `coplan policy`'s input.
 #[derive(Debug, Deserialize)]
 pub struct CandidateIn {

@@ -426,14 +426,10 @@ fn navigate(a: &NavigateArgs) -> Result<()> {
 
 fn load_truth(scene: &Scene, path: &Path) -> Result<BTreeMap<String, bool>> {
     let text = read_input(path)?;
-    let truth: BTreeMap<String, bool> = serde_json::from_str(&text)
-        .map_err(|e| BadInput::msg(format!("{e}: expected {{\"object id\": true|false, …}}")))
-        .with_context(|| format!("truth file {}", path.display()))?;
-    for id in truth.keys() {
-        scene
-            .object(id)
-            .map_err(BadInput::wrap)
-            .with_context(|| format!("truth file {}", path.display()))?;
-    }
-    Ok(truth)
+    json::parse_truth(scene, &text)
+        .map_err(|e| match e {
+            json::TruthError::Parse(m) => BadInput::msg(m),
+            json::TruthError::Unknown(e) => BadInput::wrap(e),
+        })
+        .with_context(|| format!("truth file {}", path.display()))
 }

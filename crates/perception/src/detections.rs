@@ -14,7 +14,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::io::{read_json, read_png};
+use crate::io::{decode_png, read_json, MAX_IMAGE_PIXELS};
 use crate::map::frame::Detection;
 use crate::PerceptionError;
 
@@ -59,6 +59,21 @@ struct Gsam2Annotation {
     embedding: Option<Vec<f32>>,
 }
 
+/// Most detections one frame may have, in any format: each holds a mask of the image's size, so
+/// a small file of many entries (a Grounded-SAM-2 RLE of one run is a few bytes) would otherwise
+/// make gigabytes of masks. More are refused, naming the file.
+pub const MAX_DETECTIONS: usize = 256;
+
+fn check_count(path: &Path, n: usize) -> Result<(), PerceptionError> {
+    if n > MAX_DETECTIONS {
+        return Err(PerceptionError::file(
+            path,
+            format!("{n} detections: at most {MAX_DETECTIONS} per frame"),
+        ));
+    }
+    Ok(())
+}
+
 /// The demos write a score as a number or, from SAM 2's per-mask scores, a one-element list.
 #[derive(Deserialize)]
 #[serde(untagged)]
@@ -100,7 +115,8 @@ pub fn decode_counts(s: &str) -> Option<Vec<u64>> {
         let mut k = 0;
         loop {
             let c = (*bytes.get(p)? as i64) - 48;
-            if !(0..64).contains(&c) || k > 12 {
+            // At most 12 groups (60 bits), so the sign extension below shifts by less than 64.
+            if !(0..64).contains(&c) || k >= 12 {
                 return None;
             }
             x |= (c & 0x1f) << (5 * k);
@@ -114,7 +130,7 @@ pub fn decode_counts(s: &str) -> Option<Vec<u64>> {
             }
         }
         if counts.len() > 2 {
-            x += counts[counts.len() - 2];
+            x = x.checked_add(counts[counts.len() - 2])?;
         }
         counts.push(x);
     }
@@ -160,14 +176,21 @@ impl Rle {
                 decode_counts(s).ok_or("segmentation counts are not a valid COCO RLE string")?
             }
         };
-        let total: u64 = counts.iter().sum();
-        if total != (w * h) as u64 {
-            return Err(format!(
-                "segmentation runs cover {total} pixels, the image has {}",
-                w * h
-            ));
-        }
-        let mut mask = vec![false; w * h];
+        let pixels = (w as u64)
+            .checked_mul(h as u64)
+            .filter(|&n| n <= MAX_IMAGE_PIXELS)
+            .ok_or_else(|| {
+                format!("segmentation size [{h}, {w}] is more than {MAX_IMAGE_PIXELS} pixels")
+            })?;
+        let total = counts
+            .iter()
+            .try_fold(0u64, |a, &c| a.checked_add(c))
+            .filter(|&t| t == pixels)
+            .ok_or_else(|| {
+                let sum: u128 = counts.iter().map(|&c| u128::from(c)).sum();
+                format!("segmentation runs cover {sum} pixels, the image has {pixels}")
+            })?;
+        let mut mask = vec![false; total as usize];
         let mut i = 0usize;
         for (k, &c) in counts.iter().enumerate() {
             if k % 2 == 1 {
@@ -235,7 +258,19 @@ fn mask_png(path: &Path, width: usize, height: usize) -> Result<Vec<bool>, Perce
 
 /// A label image's values per pixel: grey level or palette index (first channel of colour).
 fn label_image(path: &Path, width: usize, height: usize) -> Result<Vec<u16>, PerceptionError> {
-    let im = read_png(path)?;
+    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
+    label_image_from_bytes(&bytes, path, width, height)
+}
+
+/// A label image held in memory (`path` names it in errors), which must be `width × height`:
+/// its values per pixel, row-major; the file reader calls this.
+pub fn label_image_from_bytes(
+    bytes: &[u8],
+    path: &Path,
+    width: usize,
+    height: usize,
+) -> Result<Vec<u16>, PerceptionError> {
+    let im = decode_png(bytes, path)?;
     if (im.width as usize, im.height as usize) != (width, height) {
         return Err(PerceptionError::file(
             path,
@@ -267,6 +302,7 @@ pub fn read_detections(
         }
         let list: Vec<DetectionFile> = serde_json::from_value(value)
             .map_err(|e| PerceptionError::file(&det_path, e.to_string()))?;
+        check_count(&det_path, list.len())?;
         let mut out = Vec::new();
         for (i, d) in list.into_iter().enumerate() {
             let score = check_score(&det_path, &format!("[{i}].score"), d.score)?;
@@ -281,6 +317,7 @@ pub fn read_detections(
         Ok(out)
     } else if gsam.exists() {
         let entries: Vec<GroundedSamEntry> = read_json(&gsam)?;
+        check_count(&gsam, entries.len())?;
         let labels_path = dir.join("labels.png");
         if !labels_path.exists() {
             return Err(PerceptionError::file(
@@ -326,7 +363,9 @@ pub fn read_detections(
     }
 }
 
-fn gsam2(
+/// The detections of a Grounded-SAM-2 results object (`detections.json` with `annotations`)
+/// already parsed as JSON; `path` names the file in errors. Masks must be `width × height`.
+pub fn gsam2(
     path: &Path,
     value: serde_json::Value,
     width: usize,
@@ -345,6 +384,7 @@ fn gsam2(
             ));
         }
     }
+    check_count(path, r.annotations.len())?;
     let mut out = Vec::new();
     for (i, a) in r.annotations.into_iter().enumerate() {
         let what = format!("annotations[{i}]");

@@ -8,26 +8,50 @@ use std::path::Path;
 
 use crate::PerceptionError;
 
+/// Largest image any reader decodes, in pixels (width × height): 2²⁴, e.g. 4096 × 4096. A PNG
+/// or `.npy` header declaring more is refused before any buffer is allocated, so one
+/// allocation is at most 2²⁴ × 4 channels × 2 bytes = 128 MiB, whatever the header claims.
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 24;
+
 /// A decoded image: width, height, channels, and samples widened to u16 (8- or 16-bit, or
 /// 1/2/4-bit unpacked). A palette image keeps its indices (one channel), not the colours they
 /// map to: label images are written as palette PNGs by PIL and many annotation tools, and their
 /// indices are the labels.
-pub(crate) struct Image {
-    pub(crate) width: u32,
-    pub(crate) height: u32,
-    pub(crate) channels: usize,
-    pub(crate) data: Vec<u16>,
-    pub(crate) bits16: bool,
-    pub(crate) indexed: bool,
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples per pixel.
+    pub channels: usize,
+    /// `width × height × channels` samples, row-major.
+    pub data: Vec<u16>,
+    /// 16-bit samples.
+    pub bits16: bool,
+    /// Palette indices, not colours.
+    pub indexed: bool,
 }
 
 pub(crate) fn read_png(path: &Path) -> Result<Image, PerceptionError> {
-    let file = File::open(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
+    decode_png(&bytes, path)
+}
+
+/// Decodes a PNG held in memory (`path` names it in errors); the file readers call this. At
+/// most [`MAX_IMAGE_PIXELS`] pixels.
+pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image, PerceptionError> {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::IDENTITY);
     let mut reader = decoder
         .read_info()
         .map_err(|e| PerceptionError::file(path, format!("not a readable PNG: {e}")))?;
+    let (iw, ih) = (reader.info().width, reader.info().height);
+    if u64::from(iw) * u64::from(ih) > MAX_IMAGE_PIXELS {
+        return Err(PerceptionError::file(
+            path,
+            format!("is {iw} × {ih}: more than {MAX_IMAGE_PIXELS} pixels"),
+        ));
+    }
     let mut buf = vec![0u8; reader.output_buffer_size()];
     let info = reader
         .next_frame(&mut buf)
@@ -69,15 +93,27 @@ pub(crate) fn read_png(path: &Path) -> Result<Image, PerceptionError> {
 
 /// A depth image in metres (0: no reading) and its size, from a 16-bit PNG (`scale` units per
 /// metre) or a NumPy `.npy` array of shape (height, width): float32/float64 in metres (divided
-/// by `scale` if one is given), or uint16 in `scale` units.
+/// by `float_scale` if one is given), or uint16 in `scale` units.
 pub(crate) fn read_depth(
+    path: &Path,
+    scale: f64,
+    float_scale: Option<f64>,
+) -> Result<(u32, u32, Vec<f32>), PerceptionError> {
+    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
+    decode_depth(&bytes, path, scale, float_scale)
+}
+
+/// [`read_depth`] on bytes held in memory: a `.npy` if `path` ends so, else a PNG (`path` also
+/// names the file in errors). At most [`MAX_IMAGE_PIXELS`] pixels.
+pub fn decode_depth(
+    bytes: &[u8],
     path: &Path,
     scale: f64,
     float_scale: Option<f64>,
 ) -> Result<(u32, u32, Vec<f32>), PerceptionError> {
     let clean = |v: f32| if v.is_finite() && v > 0.0 { v } else { 0.0 };
     if path.extension().is_some_and(|e| e == "npy") {
-        let (h, w, values) = read_npy(path)?;
+        let (h, w, values) = decode_npy(bytes, path)?;
         let div = match values {
             NpyData::Float(_) => float_scale.unwrap_or(1.0),
             NpyData::U16(_) => scale,
@@ -91,7 +127,7 @@ pub(crate) fn read_depth(
         };
         return Ok((w as u32, h as u32, depth));
     }
-    let d = read_png(path)?;
+    let d = decode_png(bytes, path)?;
     if !d.bits16 || d.channels != 1 {
         return Err(PerceptionError::file(
             path,
@@ -112,8 +148,7 @@ enum NpyData {
 }
 
 /// A 2-D NumPy array (format versions 1–3, C order, little-endian float32, float64 or uint16).
-fn read_npy(path: &Path) -> Result<(usize, usize, NpyData), PerceptionError> {
-    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot read", e))?;
+fn decode_npy(bytes: &[u8], path: &Path) -> Result<(usize, usize, NpyData), PerceptionError> {
     let bad = |why: &str| PerceptionError::file(path, format!("not a depth .npy: {why}"));
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(bad("no NumPy magic"));
@@ -153,8 +188,15 @@ fn read_npy(path: &Path) -> Result<(usize, usize, NpyData), PerceptionError> {
     let [h, w] = shape[..] else {
         return Err(bad(&format!("shape {shape:?}, expected (height, width)")));
     };
+    let n = h
+        .checked_mul(w)
+        .filter(|&n| n as u64 <= MAX_IMAGE_PIXELS)
+        .ok_or_else(|| {
+            bad(&format!(
+                "shape ({h}, {w}): more than {MAX_IMAGE_PIXELS} pixels"
+            ))
+        })?;
     let body = &bytes[start + hlen..];
-    let n = h * w;
     let take = |size: usize| -> Result<&[u8], PerceptionError> {
         body.get(..n * size)
             .ok_or_else(|| bad(&format!("{} bytes of data for {h} × {w}", body.len())))

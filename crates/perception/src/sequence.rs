@@ -274,9 +274,13 @@ pub fn pose_from_matrix(m: &[f64]) -> Result<Option<Pose>, String> {
     if det < 0.0 {
         return Err("the rotation part is a reflection (determinant −1)".into());
     }
+    // The rotation is orthonormal only to 1e-3: normalise its quaternion, so the pose is a rigid
+    // motion and written back (`pose_matrix_text`) reads as the same pose.
+    let q = quaternion_of(r);
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     Ok(Some(Pose {
         position: [m[3], m[7], m[11]],
-        orientation: quaternion_of(r),
+        orientation: q.map(|v| v / n),
     }))
 }
 
@@ -312,6 +316,76 @@ fn numbers(text: &str) -> Result<Vec<f64>, String> {
                 .map_err(|_| format!("{t:?} is not a number"))
         })
         .collect()
+}
+
+/// Largest index file (TUM `depth.txt`, `rgb.txt`, `groundtruth.txt`) read, in lines: 10⁷,
+/// some 30 times the longest TUM RGB-D sequence; a longer file is refused before its entries
+/// are kept, so memory stays within some hundreds of bytes a line of the file's own size.
+pub const MAX_INDEX_LINES: usize = 10_000_000;
+
+/// The entries of a TUM list (`depth.txt`, `rgb.txt`: `timestamp filename` lines, `#`
+/// comments), sorted by time; the error names the line. The file reader calls this.
+pub fn parse_tum_list(text: &str) -> Result<Vec<(f64, String)>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if i >= MAX_INDEX_LINES {
+            return Err(format!("more than {MAX_INDEX_LINES} lines"));
+        }
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut parts = line.split_whitespace();
+        let t = parts.next().and_then(|t| t.parse::<f64>().ok());
+        match (t, parts.next()) {
+            (Some(t), Some(f)) if t.is_finite() => out.push((t, f.to_string())),
+            _ => return Err(format!("line {}: expected \"timestamp filename\"", i + 1)),
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// The poses of a TUM `groundtruth.txt` (`timestamp tx ty tz qx qy qz qw` lines, quaternion in
+/// `order`), sorted by time; the error names the line. The file reader calls this.
+pub fn parse_tum_groundtruth(
+    text: &str,
+    order: QuaternionOrder,
+) -> Result<Vec<(f64, Pose)>, String> {
+    let mut gt: Vec<(f64, Pose)> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if i >= MAX_INDEX_LINES {
+            return Err(format!("more than {MAX_INDEX_LINES} lines"));
+        }
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |why: String| format!("line {}: {why}", i + 1);
+        let v = numbers(line).map_err(bad)?;
+        if v.len() != 8 {
+            return Err(bad(format!(
+                "expected \"timestamp tx ty tz qx qy qz qw\" (8 numbers), got {}",
+                v.len()
+            )));
+        }
+        let q = unit_quaternion([v[4], v[5], v[6], v[7]], order).map_err(bad)?;
+        gt.push((
+            v[0],
+            Pose {
+                position: [v[1], v[2], v[3]],
+                orientation: q,
+            },
+        ));
+    }
+    gt.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(gt)
+}
+
+/// A ScanNet pose file (`pose/<i>.txt`: a 4 × 4 matrix as text), as [`pose_from_matrix`]
+/// reads it. The file reader calls this.
+pub fn parse_pose_matrix(text: &str) -> Result<Option<Pose>, String> {
+    pose_from_matrix(&numbers(text)?)
 }
 
 #[derive(Deserialize)]
@@ -408,26 +482,7 @@ impl Sequence {
 
     /// `timestamp file` lines of a TUM list, sorted by time.
     fn tum_list(path: &Path) -> Result<Vec<(f64, String)>, PerceptionError> {
-        let mut out = Vec::new();
-        for (i, line) in read_text(path)?.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let mut parts = line.split_whitespace();
-            let t = parts.next().and_then(|t| t.parse::<f64>().ok());
-            match (t, parts.next()) {
-                (Some(t), Some(f)) if t.is_finite() => out.push((t, f.to_string())),
-                _ => {
-                    return Err(PerceptionError::file(
-                        path,
-                        format!("line {}: expected \"timestamp filename\"", i + 1),
-                    ))
-                }
-            }
-        }
-        out.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Ok(out)
+        parse_tum_list(&read_text(path)?).map_err(|e| PerceptionError::file(path, e))
     }
 
     fn tum(dir: &Path, opts: LoadOptions) -> Result<Sequence, PerceptionError> {
@@ -452,32 +507,8 @@ impl Sequence {
             Vec::new()
         };
         let gt_path = need("groundtruth.txt")?;
-        let mut gt: Vec<(f64, Pose)> = Vec::new();
-        for (i, line) in read_text(&gt_path)?.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let bad =
-                |why: String| PerceptionError::file(&gt_path, format!("line {}: {why}", i + 1));
-            let v = numbers(line).map_err(bad)?;
-            if v.len() != 8 {
-                return Err(bad(format!(
-                    "expected \"timestamp tx ty tz qx qy qz qw\" (8 numbers), got {}",
-                    v.len()
-                )));
-            }
-            let q =
-                unit_quaternion([v[4], v[5], v[6], v[7]], opts.quaternion_order).map_err(bad)?;
-            gt.push((
-                v[0],
-                Pose {
-                    position: [v[1], v[2], v[3]],
-                    orientation: q,
-                },
-            ));
-        }
-        gt.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let gt = parse_tum_groundtruth(&read_text(&gt_path)?, opts.quaternion_order)
+            .map_err(|e| PerceptionError::file(&gt_path, e))?;
         let mut warnings = Vec::new();
         let mut frames = Vec::new();
         let mut no_pose = Vec::new();
@@ -644,8 +675,9 @@ impl Sequence {
                         "missing (each frame needs a pose)",
                     ));
                 }
-                let m = numbers(&read_text(path)?).map_err(|e| PerceptionError::file(path, e))?;
-                match pose_from_matrix(&m).map_err(|e| PerceptionError::file(path, e))? {
+                match parse_pose_matrix(&read_text(path)?)
+                    .map_err(|e| PerceptionError::file(path, e))?
+                {
                     Some(p) => p,
                     None => return Ok(None),
                 }

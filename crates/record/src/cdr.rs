@@ -14,6 +14,15 @@ use serde::de::DeserializeOwned;
 use crate::msg::RosType;
 use crate::RecordError;
 
+/// Largest serialized sample [`decode`] reads, bytes: the server's largest scene (4 MiB, the
+/// largest message a coplan node subscribes to is a scene in a `std_msgs/String`) with room for
+/// the header and the string's length. Nothing is allocated for a longer one; below it, every
+/// allocation is bounded by the bytes that arrived, never by a length field (a string's capacity
+/// is capped at 64 KiB until its bytes are there; a sequence grows as its elements arrive, the
+/// CDR library giving serde no size hint), so a length of 2³² fails at the end of the buffer
+/// instead of allocating 4 GiB.
+pub const MAX_SAMPLE: usize = 4 * 1024 * 1024 + 64;
+
 /// The encapsulation header of little-endian plain CDR, with no padding.
 pub const HEADER_LE: [u8; 4] = [0, 1, 0, 0];
 
@@ -38,7 +47,8 @@ pub fn encode<M: RosType>(m: &M) -> Result<Vec<u8>, RecordError> {
     Ok(out)
 }
 
-/// Decodes a serialized sample (either byte order; padding after the message is ignored).
+/// Decodes a serialized sample (either byte order; padding after the message is ignored) of at
+/// most [`MAX_SAMPLE`] bytes.
 pub fn decode<M: DeserializeOwned>(b: &[u8]) -> Result<M, RecordError> {
     let fail = |message: String| RecordError::Cdr {
         ros_type: "sample".to_string(),
@@ -46,6 +56,12 @@ pub fn decode<M: DeserializeOwned>(b: &[u8]) -> Result<M, RecordError> {
     };
     if b.len() < 4 {
         return Err(fail(format!("{} bytes: no encapsulation header", b.len())));
+    }
+    if b.len() > MAX_SAMPLE {
+        return Err(fail(format!(
+            "{} bytes: more than the {MAX_SAMPLE} a sample may have",
+            b.len()
+        )));
     }
     let body = &b[4..];
     let r = match (b[0], b[1]) {

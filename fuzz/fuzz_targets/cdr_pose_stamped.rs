@@ -1,0 +1,8 @@
+#![no_main]
+//! Fuzz target `cdr_pose_stamped`: the CDR decoder of `PoseStamped` (see `checks/cdr.rs`).
+
+#[path = "../checks/cdr.rs"]
+#[allow(dead_code)]
+mod check;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| check::run::<coplan_record::msg::PoseStamped>(data));
