@@ -30,4 +30,7 @@ fn answer_corpus_and_regressions() {
 #[test]
 fn safety_corpus_and_regressions() {
     replay::replay("safety", safety::run);
+    // The share docs/fuzzing.md reports (`--nocapture` shows it).
+    let (n, open) = safety::counts();
+    eprintln!("safety: {n} inputs, {open} not refused outright");
 }
