@@ -1,7 +1,7 @@
 //! Grounded-SAM-2 results files (`detections.json` with `annotations`:
-//! `coplan_perception::detections::gsam2`), at the size they declare (`img_width` ×
-//! `img_height`, each at most 256 here, else 64 × 48): every detection has a mask of exactly that many pixels, a score
-//! in [0, 1] and a non-empty label. Shared by the `gsam2` fuzz target and perception's stable
+//! `coplan_perception::detections::gsam2`), at the size they declare (`img_width` × `img_height`,
+//! each at most 256 here, else 64 × 48): every detection has a mask of exactly that many pixels, a
+//! score in [0, 1] and a non-empty label. Shared by the `gsam2` fuzz target and perception's stable
 //! replay.
 
 use coplan_perception::detections::gsam2;

@@ -1,7 +1,7 @@
 //! ScanNet pose files (`pose/<i>.txt`, a 4 × 4 matrix as text:
-//! `coplan_perception::sequence::parse_pose_matrix`): an accepted pose is finite with a unit quaternion, and written
-//! back (`pose_matrix_text`) it reads as the same pose to rounding. Shared by the `scannet`
-//! fuzz target and perception's stable replay.
+//! `coplan_perception::sequence::parse_pose_matrix`): an accepted pose is finite with a unit
+//! quaternion, and written back (`pose_matrix_text`) it reads as the same pose to rounding. Shared
+//! by the `scannet` fuzz target and perception's stable replay.
 
 use coplan_perception::sequence::{parse_pose_matrix, pose_matrix_text};
 

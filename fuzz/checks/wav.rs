@@ -1,7 +1,7 @@
-//! The WAV upload parser (`coplan_server::wav`): `parse` never reads outside the bytes, a
-//! header it accepts is within the documented limits, and `Recording::decode` gives exactly
-//! the samples the header's duration counts, each in [−1, 1]. Shared by the `wav` fuzz target and the
-//! server's stable replay.
+//! The WAV upload parser (`coplan_server::wav`): `parse` never reads outside the bytes, a header it
+//! accepts is within the documented limits, and `Recording::decode` gives exactly the samples the
+//! header's duration counts, each in [−1, 1]. Shared by the `wav` fuzz target and the server's
+//! stable replay.
 
 use coplan_server::wav::{self, Recording};
 
