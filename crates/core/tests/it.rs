@@ -7,6 +7,7 @@ mod formats;
 mod intent_props;
 mod policy_oracle;
 mod search_oracle;
+mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

@@ -14,6 +14,8 @@ mod intent_answers;
 mod openai;
 mod safety;
 mod corrections;
+mod bench_instructions;
+mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

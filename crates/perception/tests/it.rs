@@ -6,6 +6,7 @@
 mod formats;
 mod robustness;
 mod synthetic;
+mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

@@ -6,6 +6,7 @@
 mod api;
 mod browser;
 mod security;
+mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

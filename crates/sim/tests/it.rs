@@ -7,6 +7,7 @@ mod asking;
 mod formats;
 mod props;
 mod suite;
+mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.
