@@ -6,6 +6,7 @@
 mod bench;
 mod cli;
 mod common;
+mod fuzz_replay;
 mod map;
 mod mode2;
 mod mujoco;
@@ -13,7 +14,6 @@ mod plan;
 mod readme;
 mod record;
 mod ros;
-mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

@@ -4,10 +4,10 @@
 //! `cargo test -p coplan-core --test it <file>::`.
 
 mod formats;
+mod fuzz_replay;
 mod intent_props;
 mod policy_oracle;
 mod search_oracle;
-mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

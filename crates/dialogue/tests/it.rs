@@ -4,18 +4,18 @@
 //! `cargo test -p coplan-dialogue --test it <file>::`.
 
 mod answer_rule;
+mod bench_instructions;
 mod corpus;
+mod corrections;
 mod dialogue_eval;
 mod eval;
 mod formats;
+mod fuzz_replay;
 mod gen;
 mod generated;
 mod intent_answers;
 mod openai;
 mod safety;
-mod corrections;
-mod bench_instructions;
-mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

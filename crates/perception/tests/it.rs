@@ -4,9 +4,9 @@
 //! `cargo test -p coplan-perception --test it <file>::`.
 
 mod formats;
+mod fuzz_replay;
 mod robustness;
 mod synthetic;
-mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

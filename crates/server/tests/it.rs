@@ -5,8 +5,8 @@
 
 mod api;
 mod browser;
-mod security;
 mod fuzz_replay;
+mod security;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

@@ -5,9 +5,9 @@
 
 mod asking;
 mod formats;
+mod fuzz_replay;
 mod props;
 mod suite;
-mod fuzz_replay;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.
