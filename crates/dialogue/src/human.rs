@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::wait::{BoxFuture, Deadline};
-use crate::DialogueError;
+use crate::{DialogueError, HumanError};
 
 /// What a question is about, for sources that answer from structure (the scripted human) or
 /// render it (a web page can highlight the objects).
@@ -134,32 +134,6 @@ pub struct Question {
     pub topic: Topic,
     /// 0 the first time, 1 and 2 for re-phrasings after an unreadable answer.
     pub attempt: u8,
-}
-
-/// Why a human could not be asked.
-#[derive(Debug, Error)]
-pub enum HumanError {
-    /// No answer came within the time-out.
-    #[error("no answer within {seconds} s")]
-    Timeout {
-        /// The time-out, seconds.
-        seconds: f64,
-    },
-    /// Nobody can answer any more (input closed, page gone, node stopped).
-    #[error("{0}")]
-    Closed(String),
-    /// Reading the answer failed.
-    #[error("{what}: {source}")]
-    Io {
-        /// What was being read.
-        what: String,
-        /// The error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// Scripted or recorded answers cannot answer this question.
-    #[error("{0}")]
-    Script(String),
 }
 
 /// Someone who answers in words.

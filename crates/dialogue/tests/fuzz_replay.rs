@@ -45,7 +45,7 @@ fn the_open_safety_findings_still_break_the_targets_lists() {
         .expect("the findings folder")
         .map(|e| e.expect("an entry").path())
         .collect();
-    assert_eq!(files.len(), 4, "the four open findings");
+    assert_eq!(files.len(), 2, "the two open findings");
     for f in files {
         let data = std::fs::read(&f).expect("a finding reads");
         let r = std::panic::catch_unwind(|| safety::run(&data));

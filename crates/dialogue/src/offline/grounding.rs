@@ -13,10 +13,14 @@
 use coplan_core::lexicon::{canonical_colour, canonical_label, kind_of_word, object_label, words};
 use coplan_core::Scene;
 
-use super::STOP;
 use crate::backend::Tool;
 use crate::kb::KnowledgeBase;
 use crate::prototype::TargetDescription;
+
+/// Articles and determiners that carry no meaning for grounding.
+const STOP: &[&str] = &[
+    "the", "a", "an", "some", "your", "my", "our", "this", "that", "one",
+];
 
 /// What a reference phrase measures from.
 #[derive(Debug, Clone, PartialEq)]

@@ -58,11 +58,6 @@ use crate::kb::KnowledgeBase;
 use crate::prototype::{Prototype, TargetDescription};
 use crate::DialogueError;
 
-/// Articles and determiners that carry no meaning for grounding.
-const STOP: &[&str] = &[
-    "the", "a", "an", "some", "your", "my", "our", "this", "that", "one",
-];
-
 /// The offline backend.
 #[derive(Debug, Clone, Default)]
 pub struct Offline {

@@ -101,7 +101,71 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
         .filter(|o| ws.iter().any(|w| own_name(w, o)))
         .count();
     let all = ws.iter().any(|w| *w == "both" || *w == "all");
-    covered && yes && (named == 0 || named == asked.len() || all)
+    covered && yes && (named == 0 || named == asked.len() || all) && well_formed(&ws, asked)
+}
+
+/// Rule (a) covers the words; this checks their order, so that a salad of yes-words is not a
+/// yes (issue 36's safety fuzzing found "y it" and "yes, all of the" read as plain yeses).
+/// After the leading yes-words (and "please"), the rest is empty, or a sentence that is not a question ("can
+/// you fly through it" typed without "?"), does not stop on a word that needs another ("the",
+/// "of"), and says something: a predicate ("fine", "go ahead", "you can"), an asked object's
+/// name, or "both" / "all" / "them".
+fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
+    const PREDICATE: &[&str] = &[
+        "can",
+        "may",
+        "fly",
+        "go",
+        "pass",
+        "fine",
+        "safe",
+        "clear",
+        "ahead",
+        "right",
+        "alright",
+        "correct",
+        "exactly",
+        "confirmed",
+        "confirm",
+        "sure",
+        "course",
+        "free",
+        "passable",
+        "absolutely",
+        "definitely",
+        "certainly",
+        "indeed",
+        "ok",
+        "okay",
+        "both",
+        "all",
+        "them",
+        "do",
+        "way",
+    ];
+    const DANGLING: &[&str] = &["the", "a", "an", "of", "to", "and", "its"];
+    let rest: Vec<&str> = ws
+        .iter()
+        .copied()
+        .skip_while(|w| AFFIRMATIVE.contains(w) || *w == "please")
+        .collect();
+    let Some(last) = ws.last() else {
+        return false;
+    };
+    if rest.is_empty() {
+        return true;
+    }
+    let question = match (rest[0], rest.get(1)) {
+        ("can" | "may" | "could" | "should" | "shall" | "will" | "would", Some(s)) => {
+            ["you", "i", "we"].contains(s)
+        }
+        ("is" | "are", Some(s)) => ["it", "that", "they", "this", "these", "those"].contains(s),
+        _ => false,
+    };
+    let says = rest
+        .iter()
+        .any(|w| PREDICATE.contains(w) || asked.iter().any(|o| own_name(w, o)));
+    !question && !DANGLING.contains(last) && says
 }
 
 /// The answer's clauses: at punctuation and at the words that join clauses.
@@ -217,4 +281,37 @@ pub fn confirmation(reply: &str) -> Option<bool> {
     // Only a plain yes confirms; a no is a no; a yes with anything else ("yes, but go slowly")
     // is not a confirmation.
     (v == Some(Verdict::No)).then_some(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plain_over;
+
+    /// Word order matters to rule (a): yes-words in a salad, a sentence cut off, or a question
+    /// typed without its "?" are not a plain yes; the plain forms still are.
+    #[test]
+    fn a_plain_yes_is_a_sentence_not_a_bag_of_words() {
+        for not_plain in [
+            "y it",
+            "yes, all of the",
+            "can you fly through it",
+            "may I go through",
+            "is it fine",
+            "yes, it",
+        ] {
+            assert!(!plain_over(not_plain, &[]), "{not_plain:?} read as a plain yes");
+        }
+        for plain in [
+            "yes",
+            "yes please",
+            "yes, please do",
+            "you can fly through it",
+            "yes, it's fine",
+            "sure, go ahead",
+            "yes to both",
+            "of course",
+        ] {
+            assert!(plain_over(plain, &[]), "{plain:?} not read as a plain yes");
+        }
+    }
 }
