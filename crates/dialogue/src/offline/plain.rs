@@ -299,7 +299,10 @@ mod tests {
             "is it fine",
             "yes, it",
         ] {
-            assert!(!plain_over(not_plain, &[]), "{not_plain:?} read as a plain yes");
+            assert!(
+                !plain_over(not_plain, &[]),
+                "{not_plain:?} read as a plain yes"
+            );
         }
         for plain in [
             "yes",
