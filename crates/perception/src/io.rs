@@ -103,8 +103,8 @@ pub(crate) fn read_depth(
     decode_depth(&bytes, path, scale, float_scale)
 }
 
-/// [`read_depth`] on bytes held in memory: a `.npy` if `path` ends so, else a PNG (`path` also
-/// names the file in errors). At most [`MAX_IMAGE_PIXELS`] pixels.
+/// The depth reader (`read_depth`) on bytes held in memory: a `.npy` if `path` ends so, else a
+/// PNG (`path` also names the file in errors). At most [`MAX_IMAGE_PIXELS`] pixels.
 pub fn decode_depth(
     bytes: &[u8],
     path: &Path,

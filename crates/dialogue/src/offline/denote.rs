@@ -63,7 +63,7 @@ pub struct Context<'a> {
     /// Objects named before (for "the other").
     pub named: &'a [usize],
     /// The ratio at which two superlative or between scores tie ([`CLOSE_RATIO`] or
-    /// [`TIE_RATIO`]).
+    /// `TIE_RATIO`).
     pub tie: f64,
 }
 

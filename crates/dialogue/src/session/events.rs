@@ -14,7 +14,7 @@ use crate::DialogueError;
 /// The session's header event: what was run, on which scene, with which settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SessionInfo {
-    /// Digest of the scene ([`scene_digest`]).
+    /// Digest of the scene ([`crate::scene_digest`]).
     pub scene_digest: String,
     /// The instruction.
     pub instruction: String,
