@@ -59,6 +59,11 @@ fn netns(test: &str, lo_only: bool) -> bool {
     }
     require_netns();
     let exe = std::env::current_exe().expect("test binary path");
+    // This file is a module of the one test binary (`tests/it.rs`): the test's full name has
+    // the module's path, less the crate's name.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
+    let full = format!("{module}::{test}");
+    let test = full.as_str();
     let mut cmd = Command::new(root().join("scripts/netns-run"));
     if lo_only {
         cmd.arg("--lo-only");
