@@ -208,9 +208,9 @@ fn names(scene: &Scene, i: usize) -> Vec<String> {
     n
 }
 
-/// The fixed list of plain affirmatives about exactly `asked`.
-pub fn plain_list(scene: &Scene, asked: &[usize]) -> BTreeSet<String> {
-    let bodies: Vec<String> = match asked {
+/// The list's sentences without a leading or trailing yes-word, about exactly `asked`.
+fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
+    match asked {
         [o] => ONE
             .iter()
             .flat_map(|t| {
@@ -241,7 +241,12 @@ pub fn plain_list(scene: &Scene, asked: &[usize]) -> BTreeSet<String> {
             })
             .collect(),
         _ => Vec::new(),
-    };
+    }
+}
+
+/// The fixed list of plain affirmatives about exactly `asked`.
+pub fn plain_list(scene: &Scene, asked: &[usize]) -> BTreeSet<String> {
+    let bodies = bodies(scene, asked);
     let mut out: BTreeSet<String> = YES.iter().map(|y| normal(y)).collect();
     for a in YES {
         for b in YES {
