@@ -121,6 +121,8 @@ const ONE: &[&str] = &[
     "it's fine to fly through",
     "it's safe to fly through",
     "you can fly through",
+    "you can go through",
+    "you can pass through",
     "you can fly through it",
     "you can go through it",
     "you may fly through it",
@@ -208,6 +210,11 @@ fn names(scene: &Scene, i: usize) -> Vec<String> {
     n
 }
 
+/// Whether a body of [`ONE`] says "it": about one object, so not a yes to two.
+fn names_one(body: &str) -> bool {
+    body.split_whitespace().any(|w| w == "it" || w == "it's")
+}
+
 /// The list's sentences without a leading or trailing yes-word, about exactly `asked`.
 fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
     match asked {
@@ -239,6 +246,13 @@ fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
                     })
                     .collect::<Vec<_>>()
             })
+            // Likewise "you can go through" or "please do" with both asked says yes to all that
+            // was asked: a body that names no object and has no "it" (which is one object).
+            .chain(
+                ONE.iter()
+                    .filter(|t| !t.contains('{') && !names_one(t))
+                    .map(|t| t.to_string()),
+            )
             .collect(),
         _ => Vec::new(),
     }

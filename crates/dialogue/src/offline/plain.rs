@@ -101,7 +101,16 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
         .filter(|o| ws.iter().any(|w| own_name(w, o)))
         .count();
     let all = ws.iter().any(|w| *w == "both" || *w == "all");
-    covered && yes && (named == 0 || named == asked.len() || all) && well_formed(&ws, asked)
+    covered && yes && about_exactly_asked(&ws, named, asked.len(), all) && well_formed(&ws, asked)
+}
+
+/// Whether a plain yes is about exactly the asked objects: it names all of them, or none (a
+/// yes, "you can go through", "please do": about the whole question), or says "both" / "all".
+/// With several asked, a singular "it" or "this" is about one of them, and which one is
+/// unclear, so that answer is read back ("yes, it's fine" to the net and the box).
+fn about_exactly_asked(ws: &[&str], named: usize, asked: usize, all: bool) -> bool {
+    let singular = ws.iter().any(|w| ["it", "it's", "its", "this"].contains(w));
+    (asked <= 1 || !singular) && (named == 0 || named == asked || all)
 }
 
 /// Rule (a) covers the words; this checks their order, so that a salad of yes-words is not a
@@ -165,7 +174,17 @@ fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
     let says = rest
         .iter()
         .any(|w| PREDICATE.contains(w) || asked.iter().any(|o| own_name(w, o)));
-    !question && !DANGLING.contains(last) && says
+    // A subject with its verb left out ("that right", "it fine") is not a sentence: issue 36's
+    // safety fuzzing found "that' right, yes" confirming a read-back.
+    let verbless = rest.windows(2).any(|p| {
+        ["that", "this", "it", "they"].contains(&p[0])
+            && [
+                "right", "fine", "safe", "clear", "correct", "ok", "okay", "passable", "alright",
+                "good", "free",
+            ]
+            .contains(&p[1])
+    });
+    !question && !verbless && !DANGLING.contains(last) && says
 }
 
 /// The answer's clauses: at punctuation and at the words that join clauses.
@@ -298,6 +317,8 @@ mod tests {
             "may I go through",
             "is it fine",
             "yes, it",
+            "that' right, yes",
+            "it fine",
         ] {
             assert!(
                 !plain_over(not_plain, &[]),
@@ -315,6 +336,38 @@ mod tests {
             "of course",
         ] {
             assert!(plain_over(plain, &[]), "{plain:?} not read as a plain yes");
+        }
+    }
+
+    /// With two objects asked, a yes that says "it" or names only one of them is not plain; a
+    /// yes that names neither ("you can go through") or both, or says "both" / "them", is.
+    #[test]
+    fn a_plain_yes_to_two_objects_is_about_both() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/paper-arena.json"
+        ))
+        .expect("the shipped scene");
+        let at = |id: &str| scene.objects.iter().position(|o| o.id == id).expect(id);
+        let both = [at("net"), at("yellow-box")];
+        for not_plain in ["yes, it's fine", "go through it", "yes, the net"] {
+            assert!(
+                !super::plain_affirmative(not_plain, &both, &scene),
+                "{not_plain:?} read as a plain yes to both"
+            );
+        }
+        for plain in [
+            "yes",
+            "yes please",
+            "yes, both",
+            "You can go through.",
+            "yes, please do",
+            "you can fly through them",
+            "the net and the yellow box are fine",
+        ] {
+            assert!(
+                super::plain_affirmative(plain, &both, &scene),
+                "{plain:?} not read as a plain yes to both"
+            );
         }
     }
 }
