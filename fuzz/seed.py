@@ -179,6 +179,20 @@ bodies = [
 for r, b in bodies:
     put("http", bytes([r]) + b.encode())
 
+# ROS 2 parameter files and `plan --record` recordings.
+params = read("examples/ros/params.yaml")
+put("params_yaml", params)
+put("params_yaml", read("ros/coplan/config/params.yaml"))
+put("params_yaml", "/coplan/planner:\n  ros__parameters:\n    topics: {goal: {name: /g, depth: 1}}\n    "
+    "query_cost: 10.0\n    flags: [1, 2]\nother:\n  ros__parameters: {x: y}\n")
+put("params_yaml", "planner:\n  ros__parameters:\n    a: &v 1\n    b: *v\n    c: !tag 3\n    d: ~\n")
+rec = read("crates/server/tests/fixtures/paper-mission.jsonl")
+lines = rec.splitlines()
+put("replay", rec)
+put("replay", "\n".join(lines[:4]) + "\n")
+put("replay", rec + rec)
+put("replay", "\n".join(l for l in lines if '"turn"' in l) + "\n")
+
 # Dictionaries.
 D = os.path.join(ROOT, "fuzz", "dict")
 os.makedirs(D, exist_ok=True)
@@ -230,6 +244,12 @@ with open(os.path.join(D, "png.dict"), "w") as f:
     for t in [b"\x89PNG\r\n\x1a\n", b"IHDR", b"IDAT", b"PLTE", b"tRNS", b"IEND", b"\x93NUMPY",
               b"'descr'", b"'<f4'", b"'<f8'", b"'<u2'", b"'shape'", b"'fortran_order'", b"True"]:
         f.write('"%s"\n' % esc(t))
+with open(os.path.join(D, "yaml.dict"), "w") as f:
+    for t in ["ros__parameters", "/**", "**", "/coplan/planner", "planner", "topics", "name",
+              "depth", "reliability", "durability", ":", ": ", "- ", "{", "}", "[", "]", "&a",
+              "*a", "!tag", "~", "null", "true", "false", ".nan", ".inf", "'", "\\x22", "\\x0a  ",
+              "query_cost", "frame", "domain", "---", "<<"]:
+        f.write('"%s"\n' % t)
 with open(os.path.join(D, "text.dict"), "w") as f:
     for t in ["#", " ", "\\x0a", "nan", "inf", "-inf", "1e308", "0", "1", "-1", ",", "t,x,y,completed",
               "human_x", "human_y", "completed"]:

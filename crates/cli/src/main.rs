@@ -16,6 +16,8 @@ mod json;
 mod mode2;
 mod navigate;
 mod params;
+#[cfg(feature = "ros")]
+mod paramsfile;
 mod perception;
 mod plan;
 mod progress;

@@ -284,36 +284,9 @@ fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<
 /// Reads a recording: (instruction, scene digest, human answers in order).
 fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
     let text = read_input(path)?;
-    let (mut instruction, mut digest) = (None, None);
-    let mut answers = VecDeque::new();
-    for (i, line) in text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-    {
-        let event: Event = serde_json::from_str(line).map_err(|e| {
-            BadInput::msg(format!("recording {} line {}: {e}", path.display(), i + 1))
-        })?;
-        match event {
-            // The last session in the file is the one replayed.
-            Event::Session(info) => {
-                instruction = Some(info.instruction);
-                digest = Some(info.scene_digest);
-                answers.clear();
-            }
-            Event::Turn(t) if t.speaker == Speaker::Human && t.about.is_some() => {
-                answers.push_back(t.text);
-            }
-            _ => {}
-        }
-    }
-    match (instruction, digest) {
-        (Some(i), Some(d)) => Ok((i, d, answers)),
-        _ => Err(BadInput::msg(format!(
-            "recording {}: no session event found",
-            path.display()
-        ))),
-    }
+    let r = coplan_dialogue::session::replay::replayed(&text)
+        .map_err(|e| BadInput::msg(format!("recording {}: {e}", path.display())))?;
+    Ok((r.instruction, r.scene_digest, r.answers.into()))
 }
 
 /// The exit code of a dialogue failure: the operator's words the robot could not settle on

@@ -15,6 +15,7 @@ use anyhow::{Context, Result};
 use serde_json::{json, Value};
 
 use crate::exit::BadInput;
+use crate::paramsfile::{self, Param};
 
 /// Parameters that configure the bridge itself (the JSON config file's fields).
 const CONFIG_PARAMS: [&str; 5] = [
@@ -24,13 +25,6 @@ const CONFIG_PARAMS: [&str; 5] = [
     "human_timeout",
     "robot_timeout",
 ];
-
-/// One parameter as given, and where it came from (for errors).
-struct Param {
-    name: String,
-    value: serde_yaml::Value,
-    origin: String,
-}
 
 /// Rewrites `argv` when it is a `coplan ros <node> …` command with ROS arguments or a YAML
 /// parameter file; any other command line is returned as it is.
@@ -214,69 +208,12 @@ fn topic_key(from: &str) -> Result<String> {
     })
 }
 
-/// The parameters a YAML file gives this node: the `ros__parameters` of the entries `/**`,
-/// `**`, the node's name and its full name, in file order.
+/// The parameters a YAML file gives this node (`paramsfile::parse`, on the file's text).
 fn params_file(path: &Path, ns: Option<&str>, node: &str) -> Result<Vec<Param>> {
     let text = crate::files::read_input(path)?;
-    let origin = path.display().to_string();
-    let doc: serde_yaml::Value = serde_yaml::from_str(&text)
-        .map_err(|e| BadInput::msg(format!("{origin}: not YAML: {e}")))?;
-    let top = doc.as_mapping().ok_or_else(|| {
-        BadInput::msg(format!(
-            "{origin}: expected a map of node names to {{ros__parameters: …}}"
-        ))
-    })?;
-    let ns = ns.unwrap_or("/coplan").trim_end_matches('/');
-    let full = format!("{ns}/{node}");
-    let names = [
-        "/**".to_string(),
-        "**".to_string(),
-        node.to_string(),
-        full.clone(),
-        full.trim_start_matches('/').to_string(),
-    ];
-    let mut out = Vec::new();
-    for (k, v) in top {
-        let k = k.as_str().unwrap_or_default();
-        let entry = v.as_mapping().and_then(|m| m.get("ros__parameters"));
-        let Some(entry) = entry else {
-            return Err(BadInput::msg(format!(
-                "{origin}: entry `{k}` has no `ros__parameters` map"
-            )));
-        };
-        if !names.iter().any(|n| n == k) {
-            continue;
-        }
-        flatten(entry, "", &format!("{origin} ({k})"), &mut out)?;
-    }
-    Ok(out)
-}
-
-/// Nested maps become dotted names (`topics: {goal: {name: …}}` is `topics.goal.name`).
-fn flatten(v: &serde_yaml::Value, prefix: &str, origin: &str, out: &mut Vec<Param>) -> Result<()> {
-    let m = v
-        .as_mapping()
-        .ok_or_else(|| BadInput::msg(format!("{origin}: `ros__parameters` must be a map")))?;
-    for (k, v) in m {
-        let k = k
-            .as_str()
-            .ok_or_else(|| BadInput::msg(format!("{origin}: a parameter name is not text")))?;
-        let name = if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        if v.is_mapping() {
-            flatten(v, &name, origin, out)?;
-        } else {
-            out.push(Param {
-                name,
-                value: v.clone(),
-                origin: origin.to_string(),
-            });
-        }
-    }
-    Ok(())
+    let names = paramsfile::entry_names(ns, node);
+    paramsfile::parse(&text, &path.display().to_string(), &names)
+        .map_err(|e| BadInput::msg(e.to_string()))
 }
 
 /// The flags one parameter stands for.

@@ -1,6 +1,6 @@
-//! Replays the fuzz corpora and the campaign's regression inputs of the candidate-set and
-//! truth files through the checks the fuzz targets run (`fuzz/checks/`), on stable: see
-//! docs/fuzzing.md.
+//! Replays the fuzz corpora and the campaign's regression inputs of the candidate-set, truth
+//! and ROS 2 parameter files through the checks the fuzz targets run (`fuzz/checks/`), on
+//! stable: see docs/fuzzing.md.
 
 // Both checks include the CLI's `json.rs` (as their fuzz targets do, one each).
 #![allow(clippy::duplicate_mod)]
@@ -14,6 +14,9 @@ mod candidates;
 #[path = "../../../fuzz/checks/truth.rs"]
 mod truth;
 
+#[path = "../../../fuzz/checks/params_yaml.rs"]
+mod params_yaml;
+
 #[test]
 fn candidates_corpus_and_regressions() {
     replay::replay("candidates", candidates::run);
@@ -22,4 +25,9 @@ fn candidates_corpus_and_regressions() {
 #[test]
 fn truth_corpus_and_regressions() {
     replay::replay("truth", truth::run);
+}
+
+#[test]
+fn params_yaml_corpus_and_regressions() {
+    replay::replay("params_yaml", params_yaml::run);
 }

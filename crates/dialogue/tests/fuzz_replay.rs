@@ -13,6 +13,9 @@ mod instruction;
 #[allow(dead_code)]
 mod answer;
 
+#[path = "../../../fuzz/checks/replay.rs"]
+mod recording;
+
 #[path = "../../../fuzz/checks/safety.rs"]
 #[allow(dead_code)]
 mod safety;
@@ -33,4 +36,9 @@ fn safety_corpus_and_regressions() {
     // The share docs/fuzzing.md reports (`--nocapture` shows it).
     let (n, open) = safety::counts();
     eprintln!("safety: {n} inputs, {open} not refused outright");
+}
+
+#[test]
+fn replay_corpus_and_regressions() {
+    replay::replay("replay", recording::run);
 }

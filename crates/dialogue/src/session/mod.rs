@@ -11,7 +11,7 @@
 //! target; `tools` the grounding tools), `readback` (the plan read back when uncertain, by
 //! `coverage`), `strategy/` (the obstacle phase of each strategy, asking through
 //! `passability`, planning through `legs`), `safety` (the answer rule), `outcome` and
-//! `evaluate` (scoring an outcome against the truth).
+//! `evaluate` (scoring an outcome against the truth), `replay` (a recording read back).
 
 mod config;
 mod context;
@@ -22,6 +22,7 @@ mod legs;
 mod outcome;
 mod passability;
 mod readback;
+pub mod replay;
 mod route_facts;
 pub mod safety;
 mod strategy;
