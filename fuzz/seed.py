@@ -179,6 +179,12 @@ bodies = [
 for r, b in bodies:
     put("http", bytes([r]) + b.encode())
 
+# RustDDS's decoder: the cdr_* corpora, each sample after the byte that picks its type
+# (checks/cdr_rustdds.rs).
+for k, t in enumerate(["cdr_pose_stamped", "cdr_string", "cdr_clock", "cdr_path"]):
+    for p in sorted(glob.glob(os.path.join(C, t, "*"))):
+        put("cdr_rustdds", bytes([k]) + read(p, "rb"))
+
 # ROS 2 parameter files and `plan --record` recordings.
 params = read("examples/ros/params.yaml")
 put("params_yaml", params)

@@ -21,7 +21,11 @@ pub fn run(data: &[u8]) {
     assert!(params.len() <= paramsfile::MAX_PARAMS);
     for p in &params {
         assert!(!p.value.is_mapping(), "{} is a map", p.name);
-        assert!(p.name.split('.').all(|s| !s.is_empty()), "name {:?}", p.name);
+        assert!(
+            p.name.split('.').all(|s| !s.is_empty()),
+            "name {:?}",
+            p.name
+        );
     }
     // Written back flat. A name given twice (two entries, or `a.b` beside `a: {b}`) keeps its
     // first place and its last value, as a YAML map does.
@@ -44,5 +48,8 @@ pub fn run(data: &[u8]) {
         .iter()
         .map(|p| (p.name.clone(), format!("{:?}", p.value)))
         .collect();
-    assert_eq!(got, expected, "the parameters changed through YAML:\n{written}");
+    assert_eq!(
+        got, expected,
+        "the parameters changed through YAML:\n{written}"
+    );
 }

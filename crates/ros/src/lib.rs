@@ -14,6 +14,8 @@ pub mod config;
 pub mod cyclone;
 mod error;
 pub mod events;
+#[cfg(test)]
+mod fuzz_replay;
 pub mod latency;
 pub mod planner;
 pub mod simnode;
