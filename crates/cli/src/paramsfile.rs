@@ -63,8 +63,8 @@ pub fn parse(text: &str, origin: &str, names: &[String]) -> Result<Vec<Param>, P
             text.len()
         )));
     }
-    let doc: serde_yaml::Value = serde_yaml::from_str(text)
-        .map_err(|e| ParamsError(format!("{origin}: not YAML: {e}")))?;
+    let doc: serde_yaml::Value =
+        serde_yaml::from_str(text).map_err(|e| ParamsError(format!("{origin}: not YAML: {e}")))?;
     let top = doc.as_mapping().ok_or_else(|| {
         ParamsError(format!(
             "{origin}: expected a map of node names to {{ros__parameters: …}}"
@@ -72,9 +72,9 @@ pub fn parse(text: &str, origin: &str, names: &[String]) -> Result<Vec<Param>, P
     })?;
     let mut out = Vec::new();
     for (k, v) in top {
-        let k = k.as_str().ok_or_else(|| {
-            ParamsError(format!("{origin}: a node name is not text ({k:?})"))
-        })?;
+        let k = k
+            .as_str()
+            .ok_or_else(|| ParamsError(format!("{origin}: a node name is not text ({k:?})")))?;
         let entry = v.as_mapping().and_then(|m| m.get("ros__parameters"));
         let Some(entry) = entry else {
             return Err(ParamsError(format!(
@@ -100,11 +100,17 @@ fn flatten(
         .as_mapping()
         .ok_or_else(|| ParamsError(format!("{origin}: `ros__parameters` must be a map")))?;
     for (k, v) in m {
-        let k = k.as_str().filter(|k| !k.is_empty()).ok_or_else(|| {
+        let k = k.as_str().ok_or_else(|| {
             ParamsError(format!(
                 "{origin}: a parameter name under `{prefix}` is not text ({k:?})"
             ))
         })?;
+        // A dotted key is a nested name (`a.b: 1` is `a: {b: 1}`); no part may be empty.
+        if k.split('.').any(str::is_empty) {
+            return Err(ParamsError(format!(
+                "{origin}: parameter name `{k}` under `{prefix}` has an empty part"
+            )));
+        }
         let name = if prefix.is_empty() {
             k.to_string()
         } else {
