@@ -260,7 +260,14 @@ fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
 
 /// The fixed list of plain affirmatives about exactly `asked`.
 pub fn plain_list(scene: &Scene, asked: &[usize]) -> BTreeSet<String> {
-    let bodies = bodies(scene, asked);
+    let mut bodies = bodies(scene, asked);
+    // Each also with its articles left out, as people type ("net is fine", "the net and box").
+    let bare: Vec<String> = bodies
+        .iter()
+        .filter(|b| b.contains("the "))
+        .map(|b| b.replace("the ", ""))
+        .collect();
+    bodies.extend(bare);
     let mut out: BTreeSet<String> = YES.iter().map(|y| normal(y)).collect();
     for a in YES {
         for b in YES {

@@ -66,7 +66,11 @@ pub fn plain_affirmative(answer: &str, objects: &[usize], scene: &Scene) -> bool
 
 /// [`plain_affirmative`] over the asked objects themselves (none for a reply to a read-back).
 pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
-    if answer.trim_end().ends_with('?') {
+    // A control character (a NUL, a backspace, a DEL) means the text was garbled on its way:
+    // issue 36's safety fuzzing found "that's right, yes\0\0safe\u{8}yes" confirming.
+    if answer.trim_end().ends_with('?')
+        || answer.chars().any(|c| c.is_control() && !c.is_whitespace())
+    {
         return false;
     }
     let mut text = words(answer).join(" ");
@@ -174,15 +178,20 @@ fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
     let says = rest
         .iter()
         .any(|w| PREDICATE.contains(w) || asked.iter().any(|o| own_name(w, o)));
-    // A subject with its verb left out ("that right", "it fine") is not a sentence: issue 36's
-    // safety fuzzing found "that' right, yes" confirming a read-back.
-    let verbless = rest.windows(2).any(|p| {
-        ["that", "this", "it", "they"].contains(&p[0])
-            && [
-                "right", "fine", "safe", "clear", "correct", "ok", "okay", "passable", "alright",
-                "good", "free",
-            ]
-            .contains(&p[1])
+    // A pronoun is a subject before its verb ("it is", "they are") or an object after a verb
+    // or a preposition ("through it", "both of them"); anywhere else the sentence is broken
+    // (issue 36's safety fuzzing: "that' right, yes" confirming a read-back, "it, yes, it's
+    // fine" taken as a yes).
+    let verbless = (0..rest.len()).any(|i| {
+        ["that", "this", "it", "they", "them"].contains(&rest[i])
+            && !rest
+                .get(i + 1)
+                .is_some_and(|n| ["is", "are", "can", "may", "will", "looks", "seems"].contains(n))
+            && !(i > 0
+                && [
+                    "through", "past", "of", "do", "pass", "cross", "fly", "go", "to",
+                ]
+                .contains(&rest[i - 1]))
     });
     !question && !verbless && !DANGLING.contains(last) && says
 }
@@ -319,6 +328,9 @@ mod tests {
             "yes, it",
             "that' right, yes",
             "it fine",
+            "it, yes, it's fine",
+            "yes, that",
+            "that's right, yes\0\0safe\u{8}yes",
         ] {
             assert!(
                 !plain_over(not_plain, &[]),
