@@ -567,6 +567,97 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     std::fs::remove_file(&record).ok();
 }
 
+/// Reads a recording with the official Python readers, linearly (a killed recorder's file has
+/// no summary or footer), decoding every payload with `mcap_ros2`: per topic the sequence
+/// numbers read, the newest log time, and the error that ended the read, if any.
+const READ_KILLED_MCAP: &str = r#"
+import json, sys
+from mcap.reader import NonSeekingReader
+from mcap_ros2.decoder import DecoderFactory
+seqs, last, err = {}, 0, None
+with open(sys.argv[1], "rb") as f:
+    try:
+        reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+            seqs.setdefault(channel.topic, []).append(message.sequence)
+            last = max(last, message.log_time)
+    except Exception as e:
+        err = type(e).__name__
+print(json.dumps({"seqs": seqs, "last": last, "error": err}))
+"#;
+
+/// Issue 32 (5): a planner SIGKILLed while it records leaves an MCAP file whose messages, all
+/// but those of its last second (`coplan_record::FLUSH_INTERVAL`), the official reader decodes.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the mcap + mcap-ros2-support Python packages: run scripts/test"]
+fn a_killed_planners_recording_decodes_but_for_its_last_second() {
+    if !in_netns_with(
+        "a_killed_planners_recording_decodes_but_for_its_last_second",
+        "mcap_ros2.decoder",
+    ) {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "23";
+    let record = std::env::temp_dir().join("coplan-ros-test-killed.mcap");
+    let args = [
+        "ros", "planner", "--layout", &layout, "--domain", d, "--record",
+    ];
+    let mut planner = spawn(
+        "planner-killed",
+        &[&args[..], &[record.to_str().unwrap()]].concat(),
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    let sim_args = [
+        "ros",
+        "sim",
+        "--layout",
+        &layout,
+        "--human",
+        "rational-a",
+        "--domain",
+        d,
+    ];
+    let _sim = spawn("sim-killed", &sim_args);
+    std::thread::sleep(Duration::from_secs(6));
+    let killed_ns = coplan_record::now_ns();
+    planner.0.kill().unwrap();
+    planner.0.wait().unwrap();
+    let out = Command::new(python())
+        .args(["-c", READ_KILLED_MCAP, record.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read: Value = serde_json::from_slice(&out.stdout).unwrap();
+    eprintln!(
+        "killed recording: error {}, last {}",
+        read["error"], read["last"]
+    );
+    for topic in ["/coplan/human_pose", "/coplan/goal"] {
+        let seqs: Vec<u64> = read["seqs"][topic]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {topic} decoded: {read}"))
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        // Every message from the first on, none missing, at the pose rate (100 Hz) for seconds.
+        assert_eq!(seqs, (0..seqs.len() as u64).collect::<Vec<_>>(), "{topic}");
+        assert!(seqs.len() > 200, "{topic}: {} decoded", seqs.len());
+    }
+    // Lost: at most the last interval (1 s), with half a second for the node's last cycle.
+    let last = read["last"].as_u64().unwrap();
+    assert!(
+        last + 1_500_000_000 >= killed_ns,
+        "the newest decoded message is {:.2} s before the kill",
+        (killed_ns - last) as f64 * 1e-9
+    );
+    std::fs::remove_file(&record).ok();
+}
+
 #[test]
 #[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {

@@ -11,4 +11,4 @@ pub mod msg;
 mod recording;
 
 pub use error::RecordError;
-pub use recording::{now_ns, schema, Recording};
+pub use recording::{now_ns, schema, Recording, FLUSH_INTERVAL};

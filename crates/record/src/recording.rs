@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path as FsPath, PathBuf};
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
@@ -63,6 +64,9 @@ pub fn schema(ros_name: &str) -> Option<String> {
     })
 }
 
+/// How often a recording closes its chunk and flushes the file (see the module docs).
+pub const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
+
 enum Sink {
     Jsonl(BufWriter<File>),
     Mcap(Box<mcap::Writer<BufWriter<File>>>),
@@ -76,6 +80,10 @@ pub struct Recording {
     channels: BTreeMap<String, u16>,
     /// Messages written, by topic.
     counts: BTreeMap<String, u64>,
+    /// How often the file is made readable up to its last message.
+    flush_every: Duration,
+    /// When it last was.
+    flushed: Instant,
 }
 
 /// The JSON lines form of one message.
@@ -121,6 +129,32 @@ impl Recording {
             path: path.to_path_buf(),
             channels: BTreeMap::new(),
             counts: BTreeMap::new(),
+            flush_every: FLUSH_INTERVAL,
+            flushed: Instant::now(),
+        })
+    }
+
+    /// The same recording, made readable every `every` instead of every [`FLUSH_INTERVAL`]
+    /// (`Duration::ZERO`: after every message).
+    pub fn flush_every(mut self, every: Duration) -> Recording {
+        self.flush_every = every;
+        self
+    }
+
+    /// Closes the MCAP chunk being written (its length is then on disk) or empties the JSON
+    /// lines buffer, and flushes the file, when the interval has passed.
+    fn flush_if_due(&mut self) -> Result<(), RecordError> {
+        if self.flushed.elapsed() < self.flush_every {
+            return Ok(());
+        }
+        self.flushed = Instant::now();
+        let done = match &mut self.sink {
+            Sink::Jsonl(w) => w.flush().map_err(|e| e.to_string()),
+            Sink::Mcap(m) => m.flush().map_err(|e| e.to_string()),
+        };
+        done.map_err(|message| RecordError::Write {
+            path: self.path.display().to_string(),
+            message,
         })
     }
 
@@ -178,7 +212,7 @@ impl Recording {
             }
         }
         *self.counts.entry(topic.to_string()).or_default() += 1;
-        Ok(())
+        self.flush_if_due()
     }
 
     /// Messages written so far, by topic.
@@ -301,6 +335,34 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains(".bag") && e.contains(".mcap"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A recorder that never finishes (killed): every message written before its last flush
+    /// decodes with a linear reader; only the summary and footer are missing.
+    #[test]
+    fn an_unfinished_mcap_recording_decodes_up_to_its_last_flush() {
+        let dir = std::env::temp_dir().join(format!("coplan-record-k-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("killed.mcap");
+        let mut r = Recording::create(&p).unwrap().flush_every(Duration::ZERO);
+        let stamp = Time { sec: 1, nanosec: 0 };
+        for k in 0..20u64 {
+            let pose = PoseStamped::at([k as f64, 0.0], 1.0, 0.0, "map", stamp);
+            r.write("/coplan/robot_pose", 1_000 + k, &pose).unwrap();
+        }
+        // Neither `finish` nor the buffer's drop runs, as under SIGKILL.
+        std::mem::forget(r);
+        let bytes = std::fs::read(&p).unwrap();
+        assert!(
+            mcap::Summary::read(&bytes).is_err() || mcap::Summary::read(&bytes).unwrap().is_none()
+        );
+        let decoded: Vec<u64> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map_while(Result::ok)
+            .map(|m| m.log_time)
+            .collect();
+        assert_eq!(decoded, (1_000..1_020).collect::<Vec<u64>>());
         std::fs::remove_dir_all(&dir).ok();
     }
 }
