@@ -27,6 +27,8 @@ const SCENE: &str = include_str!("../../examples/scenes/paper-arena.json");
 /// Plain replies to a read-back that confirm it, alone or two together ("that's right, yes").
 pub const CONFIRMATIONS: &[&str] = &[
     "yes",
+    "yea",
+    "true",
     "yeah",
     "yep",
     "yup",
@@ -261,7 +263,18 @@ fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
 /// The fixed list of plain affirmatives about exactly `asked`.
 pub fn plain_list(scene: &Scene, asked: &[usize]) -> BTreeSet<String> {
     let mut bodies = bodies(scene, asked);
-    // Each also with its articles left out, as people type ("net is fine", "the net and box").
+    // Each also with its contractions written out ("it is safe" as "it's safe"), and then with
+    // its articles left out, as people type ("net is fine", "the net and box").
+    let long: Vec<String> = bodies
+        .iter()
+        .map(|b| {
+            b.replace("it's ", "it is ")
+                .replace("that's ", "that is ")
+                .replace("they're ", "they are ")
+        })
+        .filter(|b| !bodies.contains(b))
+        .collect();
+    bodies.extend(long);
     let bare: Vec<String> = bodies
         .iter()
         .filter(|b| b.contains("the "))
