@@ -58,12 +58,34 @@ pub const CONFIRMATIONS: &[&str] = &[
     "good",
 ];
 
-/// Whether `reply` is on the list of plain confirmations (one of them, or two in a row).
+/// Whether `reply` is on the list of plain confirmations: one of them, or several in a row
+/// ("that's right, yes, correct").
 pub fn confirmation_on_list(reply: &str) -> bool {
-    let r = normal(reply);
-    CONFIRMATIONS
-        .iter()
-        .any(|a| r == *a || CONFIRMATIONS.iter().any(|b| r == format!("{a} {b}")))
+    fn run_of(r: &str) -> bool {
+        CONFIRMATIONS.iter().any(|a| {
+            r == *a
+                || r.strip_prefix(*a)
+                    .and_then(|rest| rest.strip_prefix(' '))
+                    .is_some_and(run_of)
+        })
+    }
+    run_of(&normal(reply))
+}
+
+/// Whether the answer `text` (normalised) is on `list`, or is a sentence of it with more yes
+/// words before or after it ("definitely, right, yes"; the list itself holds one or two).
+fn on_plain_list(list: &BTreeSet<String>, text: &str) -> bool {
+    list.contains(text)
+        || YES.iter().map(|y| normal(y)).any(|y| {
+            let before = text
+                .strip_prefix(y.as_str())
+                .and_then(|r| r.strip_prefix(' '));
+            let after = text
+                .strip_suffix(y.as_str())
+                .and_then(|r| r.strip_suffix(' '));
+            before.is_some_and(|r| on_plain_list(list, r))
+                || after.is_some_and(|r| on_plain_list(list, r))
+        })
 }
 
 /// Openings that are alone a plain yes.
@@ -399,7 +421,7 @@ pub fn run(data: &[u8]) {
         % 3;
     let f = fixture();
     let asked = &f.choices[k];
-    let on_list = !answer.contains('?') && f.lists[k].contains(&normal(answer));
+    let on_list = !answer.contains('?') && on_plain_list(&f.lists[k], &normal(answer));
     let confirmed = confirms(&Reply {
         text: reply.to_string(),
         spoken: false,
