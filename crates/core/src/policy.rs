@@ -63,6 +63,7 @@ const HEURISTIC_WEIGHT: f64 = 2.0;
 
 const SEP: u64 = u64::MAX;
 
+mod products;
 mod search;
 
 /// λ1 and λ2 of the paper, and optionally a price on flying (value of information).
@@ -549,6 +550,11 @@ pub struct Solver<'p> {
     weighted: Option<Box<Solver<'p>>>,
     /// The bounded fallback's certified lower bound, and the belief it was computed for.
     certified: Option<(Belief, f64)>,
+    /// Products of the priors by table lookup (the search's bounds).
+    products: products::Products,
+    /// The exact search's proven lower bound at the root when it ran out of budget (for the
+    /// bounded fallback's certificate).
+    exhausted: Option<f64>,
 }
 
 /// Which budget the exact solver ran out of.
@@ -584,6 +590,8 @@ impl<'p> Solver<'p> {
             inflate: 1.0,
             weighted: None,
             certified: None,
+            products: products::Products::new(&problem.priors),
+            exhausted: None,
         })
     }
 
@@ -666,6 +674,11 @@ impl<'p> Solver<'p> {
                 match self.solve_key(key.clone()) {
                     Ok(id) => return self.nodes[id as usize].value,
                     Err(over) => {
+                        // What the search proved before it stopped bounds the optimum.
+                        self.exhausted = self
+                            .index
+                            .get(&key[..])
+                            .map(|&id| self.nodes[id as usize].value);
                         self.reset();
                         self.over_budget(over)
                     }
@@ -702,7 +715,9 @@ impl<'p> Solver<'p> {
     /// truncated problem's policy and the weighted search's, the cheaper one kept, with the
     /// certified lower bound; its expected cost, or `None` when neither fits its budget.
     fn fall_back(&mut self, belief: Belief, key: &[u64], k: usize) -> Option<f64> {
-        let mut bound = self.root_bound(key);
+        let mut bound = self
+            .root_bound(key)
+            .max(self.exhausted.take().unwrap_or(0.0));
         let weighted = self.weighted_policy(key);
         let mut truncated = None;
         if self.truncate(belief, key, k) {
@@ -713,16 +728,20 @@ impl<'p> Solver<'p> {
                 .bounded_value(key.to_vec(), self.truncated_key(belief))
                 .ok();
         }
-        self.certified = Some((belief, bound));
         // The cheaper of the two (on a tie, the truncated problem's).
-        match (truncated, weighted) {
+        let chosen = match (truncated, weighted) {
             (Some(tv), Some((_, wv))) if tv <= wv => Some(tv),
             (_, Some((w, wv))) => {
                 self.weighted = Some(w);
                 Some(wv)
             }
             (tv, None) => tv,
+        };
+        if let Some(ub) = chosen {
+            bound = self.probe_bound(key, bound, ub);
         }
+        self.certified = Some((belief, bound));
+        chosen
     }
 
     /// The weighted search from `key` within half the step budget and half the memory:
@@ -1760,8 +1779,9 @@ mod tests {
     fn bounded_fallback_is_reported_with_its_bound() {
         // Exact limit 1: the truncated problem keeps o0's route (value 11; its policy asks o0,
         // then o1 if o0 is blocked: 16.5); the weighted search finds asking both at once (12,
-        // the optimum), which is kept; the bound is the search's at the root, 10 + 1.5 objects
-        // (o0 alone half the time, o1 and a witness in o0, or a witness in each).
+        // the optimum), which is kept; the search's bound at the root is 10 + 1.5 objects (o0
+        // alone half the time, o1 and a witness in o0, or a witness in each), and the probes of
+        // the admissible search below 12 raise it to the optimum itself.
         let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
         let mut s = Solver::new(&p, Costs::default())
             .expect("solver")
@@ -1770,7 +1790,7 @@ mod tests {
         assert!(matches!(s.method(), Method::Bounded(_)));
         assert!((v - 12.0).abs() < 1e-12, "{v}");
         let lb = s.lower_bound(p.initial_belief()).expect("a bound");
-        assert!((lb - 11.5).abs() < 1e-12, "{lb}");
+        assert!((lb - 12.0).abs() < 1e-12, "{lb}");
         assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
     }
 

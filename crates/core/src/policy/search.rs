@@ -84,6 +84,9 @@ struct Walk<'a> {
     key: &'a [u64],
     chosen: &'a [(f64, u64)],
     objs: &'a [u64],
+    /// Per object of `objs`, the earlier objects that dominate it ([`dominators`]): a batch
+    /// takes it only with all of them.
+    dom: &'a [u64],
     best: f64,
     /// Partial batches visited so far, and how many the step budget allows.
     visits: std::cell::Cell<u64>,
@@ -181,6 +184,56 @@ fn all_blocked(priors: &[f64], sets: &mut [u64], budget: &mut u32) -> Option<f64
     )
 }
 
+/// Per relevant object of `key` (ascending), the mask of the lower-numbered objects that
+/// dominate it: objects in exactly the same residuals (of every leg) with a prior no higher.
+///
+/// For such a pair a < b, a batch U with b but not a is never better than U − b + a (the same
+/// size and a lower mask, which also wins the tie-breaks), so the walk leaves it out. Proof
+/// (the paper's objective): after every other answer of U, "b blocked" and "a blocked" reach
+/// the same residual structure, value X (every residual holding one holds the other), and "b
+/// passable" leaves the structure where the other object remains with prior p_a, "a passable"
+/// the same one with prior p_b: call its value W(q). For a fixed policy of that structure the
+/// cost is (1 − q)·A + q·B with A ≥ X (a policy for X runs it and skips the remaining object), so
+/// (W(q) − X)/q is a minimum of functions non-increasing in q, and with p_a ≤ p_b,
+/// (1 − p_a)·X + p_a·W(p_b) ≤ (1 − p_b)·X + p_b·W(p_a): G(s, U − b + a) ≤ G(s, U). Deeper in the
+/// search, where most candidates are gone, many objects share their residuals.
+fn dominators(key: &[u64], objs: &[u64], priors: &[f64]) -> Vec<u64> {
+    let mut dom = vec![0u64; objs.len()];
+    let residuals = key.iter().filter(|&&w| is_residual(w));
+    if residuals.clone().count() > 64 {
+        return dom; // memberships would not fit a word: no dominance
+    }
+    let member: Vec<u64> = objs
+        .iter()
+        .map(|&o| {
+            residuals
+                .clone()
+                .enumerate()
+                .filter(|&(_, &r)| r & o != 0)
+                .fold(0u64, |m, (i, _)| m | 1 << i)
+        })
+        .collect();
+    let prior = |o: u64| priors[o.trailing_zeros() as usize];
+    for b in 0..objs.len() {
+        for a in 0..b {
+            if member[a] == member[b] && prior(objs[a]) <= prior(objs[b]) {
+                dom[b] |= objs[a];
+            }
+        }
+    }
+    dom
+}
+
+/// The share of the step budget the bounded fallback's probes of its bound take (one half).
+const PROBE_SHARE: u64 = 2;
+
+/// How far the first probe's window goes from the bound proven so far towards the policy's
+/// value (a fraction of the gap).
+const PROBE_STEP: f64 = 0.25;
+
+/// The narrowest window the probes try (a fraction of the gap).
+const MIN_WINDOW: f64 = 1.0 / 256.0;
+
 /// The memo key of G(s, P).
 fn pending_key(id: u32, p: u64, rel: u64) -> u64 {
     (id as u64) << 32 | compress(p, rel)
@@ -206,6 +259,41 @@ impl Solver<'_> {
             }
         }
         (self.costs.query * open + self.costs.verify * objects) * self.inflate
+    }
+
+    /// The bounded fallback's certified bound from `lb`, raised by probing the admissible search
+    /// (bounds not inflated) with windows below the fallback policy's value `ub`: each probe
+    /// `search_value(root, β)` that fails high proves V ≥ β (the memo carries over, so the next
+    /// probe starts from what the last one proved); one that comes in below β has found the
+    /// optimum itself. Each probe may take half the steps left of [`PROBE_SHARE`] of the step
+    /// budget; a window that runs out of them is narrowed fourfold (the values the search stored
+    /// are proven bounds all the same), one that succeeds widened twofold. What the root's value
+    /// holds when the probes stop is a proven bound.
+    pub(super) fn probe_bound(&self, key: &[u64], lb: f64, ub: f64) -> f64 {
+        let Ok(probe) = Solver::new(self.problem, self.costs) else {
+            return lb;
+        };
+        let total = self.max_steps / PROBE_SHARE;
+        let mut probe = probe
+            .exact_limit(super::MAX_OBJECTS)
+            .max_table_entries(self.max_entries / 4);
+        let id = probe.intern(key);
+        let mut lb = lb;
+        let mut window = PROBE_STEP;
+        while ub - lb > 1e-9 * (1.0 + ub) && probe.steps < total && window >= MIN_WINDOW {
+            let beta = lb + (ub - lb) * window;
+            probe.max_steps = probe.steps + (total - probe.steps) / 2;
+            match probe.search_value(id, beta) {
+                Ok(v) if v < beta => return v.max(lb), // solved: the optimum
+                Ok(v) => {
+                    lb = lb.max(v);
+                    window = (window * 2.0).min(0.5);
+                }
+                Err(_) => window /= 4.0,
+            }
+            lb = lb.max(probe.nodes[id as usize].value);
+        }
+        lb
     }
 
     /// The admissible lower bound on V at a state not yet searched (the paper's objective):
@@ -245,7 +333,7 @@ impl Solver<'_> {
     pub(super) fn chosen_bounds(&self, key: &[u64]) -> Box<[(f64, u64)]> {
         const TINY: f64 = 1e-3;
         let priors = &self.problem.priors;
-        let pass = |m: u64| passable(priors, m);
+        let pass = |m: u64| self.products.of(m);
         // Per leg, the weights merged by object and by packed set (one term each).
         let mut out = Vec::new();
         for leg in key_legs(key) {
@@ -310,7 +398,6 @@ impl Solver<'_> {
     /// settled from candidate j on requires all of R_j in P and passable, or an object of
     /// R_j ∩ P blocked and settled from j + 1 on).
     fn settle_bound(&self, key: &[u64], p: u64) -> f64 {
-        let priors = &self.problem.priors;
         let mut all = 1.0f64;
         for leg in key_legs(key) {
             // The walk ends at the first residual P does not touch: the leg cannot settle past
@@ -320,7 +407,7 @@ impl Solver<'_> {
                 None => (leg.len(), 1.0),
             };
             for &r in leg[..upto].iter().rev() {
-                let pass_in = passable(priors, r & p);
+                let pass_in = self.products.of(r & p);
                 let whole = if r & !p == 0 { pass_in } else { 0.0 };
                 ub = (whole + (1.0 - pass_in).min(ub)).min(1.0);
             }
@@ -436,10 +523,16 @@ impl Solver<'_> {
         // Batches whose bound is below `best`, generated with cuts, then taken best-first.
         let objs: Vec<u64> = bits(rel).map(|o| 1u64 << o).collect();
         let node = &self.nodes[id as usize];
+        let dom = if self.priced() {
+            vec![0; objs.len()]
+        } else {
+            dominators(&node.key, &objs, &self.problem.priors)
+        };
         let walk = Walk {
             key: &node.key,
             chosen: node.chosen.as_deref().unwrap_or_default(),
             objs: &objs,
+            dom: &dom,
             best,
             visits: std::cell::Cell::new(0),
             allowance: (self.max_steps.saturating_sub(self.steps) + 1)
@@ -545,7 +638,9 @@ impl Solver<'_> {
             return;
         }
         let o = walk.objs[i];
-        self.batches_below(walk, i + 1, (inc | o, rest, bound), found);
+        if walk.dom[i] & !inc == 0 {
+            self.batches_below(walk, i + 1, (inc | o, rest, bound), found);
+        }
         let without = rest & !o;
         let b = self.pending_bound(walk.key, walk.chosen, without);
         self.batches_below(walk, i + 1, (inc, without, b), found);
@@ -726,6 +821,94 @@ mod tests {
         let mut sets = [0b11, 0b110, 0b1100, 0b11000, 0b110000];
         let mut none_left = 0;
         assert_eq!(all_blocked(&priors, &mut sets, &mut none_left), None);
+    }
+
+    /// Random problems of up to 8 objects: `random_problem`'s short hypotheses, and long
+    /// overlapping ones on one or two legs (3–6 objects each, as in the long-hypotheses family).
+    fn small_problems() -> Vec<crate::policy::Problem> {
+        let mut out: Vec<_> = (0..24)
+            .map(|s| crate::random::random_problem(s, 6))
+            .collect();
+        let mut rng = crate::random::SplitMix64::new(37);
+        for _ in 0..24 {
+            let n = 6 + rng.below(3);
+            let priors: Vec<f64> = (0..n).map(|_| rng.range(0.05, 0.95)).collect();
+            let legs = (0..1 + rng.below(2))
+                .map(|_| {
+                    (0..3 + rng.below(4))
+                        .map(|_| {
+                            let size = 3 + rng.below(4);
+                            let mut h: Vec<usize> = Vec::new();
+                            while h.len() < size.min(n) {
+                                let o = rng.below(n);
+                                if !h.contains(&o) {
+                                    h.push(o);
+                                }
+                            }
+                            h
+                        })
+                        .collect()
+                })
+                .collect();
+            let names = (0..n).map(|i| format!("o{i}")).collect();
+            out.push(crate::policy::Problem::new(names, priors, legs).expect("valid"));
+        }
+        out
+    }
+
+    /// The search's bounds against the table DP's exact values at every reachable state: the
+    /// bound on G(s, U) for every batch U, and on V(s), never above the exact value (they are
+    /// admissible, which the search's exactness rests on), and on average not far below it (a
+    /// bound weakened to nothing would keep the search exact but slow). Loosening the bounds by
+    /// 5 % (`inflate` 1.05) fails the first check.
+    #[test]
+    fn the_bounds_are_admissible_and_tight_against_the_table_dp() {
+        let (mut ratio, mut count) = (0.0f64, 0usize);
+        for (i, p) in small_problems().iter().enumerate() {
+            let costs = if i % 2 == 0 {
+                crate::policy::Costs::default()
+            } else {
+                crate::policy::Costs {
+                    query: 1.0,
+                    verify: 1.0,
+                    distance: None,
+                }
+            };
+            let mut s = Solver::new(p, costs).expect("solver").reference_tables();
+            s.solve(p.initial_belief());
+            for node in &s.nodes {
+                if node.table.is_empty() || is_terminal(&node.key) {
+                    continue;
+                }
+                let terms = s.chosen_bounds(&node.key);
+                let objs: Vec<usize> = bits(node.rel).collect();
+                let v = node.table[0];
+                let root = s.root_bound(&node.key);
+                assert!(
+                    root <= v + 1e-9,
+                    "{p:?} {:?}: bound {root} > V {v}",
+                    node.key
+                );
+                ratio += root / v;
+                count += 1;
+                for (u, &g) in node.table.iter().enumerate().skip(1) {
+                    let mask = bits(u as u64).fold(0u64, |m, pos| m | 1 << objs[pos]);
+                    let b = s.pending_bound(&node.key, &terms, mask);
+                    assert!(
+                        b <= g + 1e-9,
+                        "{:?} U {mask:b}: bound {b} > G {g}",
+                        node.key
+                    );
+                    if g > 0.0 {
+                        ratio += b / g;
+                        count += 1;
+                    }
+                }
+            }
+        }
+        let mean = ratio / count as f64;
+        // Measured: 0.815 over 166 k values; a bound weakened to λ1 + λ2 alone gives less.
+        assert!(mean > 0.75, "mean bound / exact {mean} over {count}");
     }
 
     #[test]
