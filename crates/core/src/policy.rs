@@ -61,6 +61,11 @@ pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 3 << 20;
 /// of 16 objects in a twentieth of the exact search's steps (`docs/benchmarks.md`).
 const HEURISTIC_WEIGHT: f64 = 2.0;
 
+/// The weighted search's second try, where the first did not fit its budget: at n = 24 on the
+/// long-hypotheses sets, 16 fits in a quarter of the steps more often than 4 or 8 fit in half
+/// (`docs/benchmarks.md`).
+const FALLBACK_WEIGHT: f64 = 16.0;
+
 const SEP: u64 = u64::MAX;
 
 mod products;
@@ -744,20 +749,27 @@ impl<'p> Solver<'p> {
         chosen
     }
 
-    /// The weighted search from `key` within half the step budget and half the memory:
-    /// the solver that holds its policy, and that policy's expected cost (the weighted search
-    /// weighs each batch by its exact expected cost under the policy below it; it only prunes
-    /// more, so it may miss the optimum).
+    /// The weighted search from `key`: with weight [`HEURISTIC_WEIGHT`] within half the step
+    /// budget and half the memory, and should that not finish, with [`FALLBACK_WEIGHT`] within a
+    /// quarter of the steps. The solver that holds its policy, and that policy's expected cost
+    /// (the weighted search weighs each batch by its exact expected cost under the policy below
+    /// it; it only prunes more, so it may miss the optimum).
     fn weighted_policy(&self, key: &[u64]) -> Option<(Box<Solver<'p>>, f64)> {
-        let mut w = Solver::new(self.problem, self.costs)
-            .ok()?
-            .exact_limit(MAX_OBJECTS)
-            .max_table_entries(self.max_entries / 2)
-            .max_search_steps(self.max_steps / 2);
-        w.inflate = HEURISTIC_WEIGHT;
-        let id = w.solve_key(key.to_vec()).ok()?;
-        let v = w.nodes[id as usize].value;
-        Some((Box::new(w), v))
+        for (weight, share) in [(HEURISTIC_WEIGHT, 2), (FALLBACK_WEIGHT, 4)] {
+            let Ok(w) = Solver::new(self.problem, self.costs) else {
+                return None;
+            };
+            let mut w = w
+                .exact_limit(MAX_OBJECTS)
+                .max_table_entries(self.max_entries / 2)
+                .max_search_steps(self.max_steps / share);
+            w.inflate = weight;
+            if let Ok(id) = w.solve_key(key.to_vec()) {
+                let v = w.nodes[id as usize].value;
+                return Some((Box::new(w), v));
+            }
+        }
+        None
     }
 
     /// A sound lower bound on the optimal expected cost from `belief` (solving first): the
