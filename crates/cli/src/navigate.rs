@@ -165,7 +165,8 @@ pub(crate) fn policy(a: &PolicyArgs) -> Result<()> {
     }
     json::add_bound(&mut out, expected, lower_bound);
     let (policy_from, bound_from) = solver.certificate_sources();
-    out["certificate"] = json!({"policy": policy_from, "lower_bound": bound_from});
+    out["certificate"] = json!({"policy": policy_from, "lower_bound": bound_from,
+        "gap_from": solver.gap_side()});
     report_fallback(solver.method());
     if let Some(why) = solver.method().fallback_reason() {
         out["fallback"] = json!(why);

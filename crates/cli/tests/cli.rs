@@ -231,10 +231,14 @@ fn policy_fallback_is_reported() {
     assert!(lb <= e && lb > 0.0, "{v}");
     let gap = v["gap_percent"].as_f64().expect("gap");
     assert!((gap - 100.0 * (e - lb) / lb).abs() < 1e-4, "{v}");
+    // A probe of the admissible search solves this small set: its bound is the optimum, so the
+    // gap (none here) is the policy's.
+    assert_eq!(v["certificate"]["gap_from"], "policy", "{v}");
     // The exact policy's bound is its own cost; the greedy one's is one question.
     let exact = ok_json(&["policy", "--candidates", "-"], Some(input));
     assert_eq!(exact["lower_bound"], exact["expected_cost"]);
     assert_eq!(exact["gap_percent"], 0.0);
+    assert_eq!(exact["certificate"]["gap_from"], "none");
     let out = run(
         &["policy", "--candidates", "-", "--exact-limit", "0"],
         Some(input),
@@ -242,6 +246,7 @@ fn policy_fallback_is_reported() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("greedy"));
     let v: Value = serde_json::from_slice(&out.stdout).expect("json");
     assert_eq!(v["lower_bound"], 11.0);
+    assert_eq!(v["certificate"]["gap_from"], "unknown");
 }
 
 #[test]

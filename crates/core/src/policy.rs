@@ -560,6 +560,8 @@ pub struct Solver<'p> {
     /// The exact search's proven lower bound at the root when it ran out of budget (for the
     /// bounded fallback's certificate).
     exhausted: Option<f64>,
+    /// Whether the bounded fallback's certified bound is the optimum itself (a probe solved it).
+    optimum_proven: bool,
 }
 
 /// Which budget the exact solver ran out of.
@@ -597,6 +599,7 @@ impl<'p> Solver<'p> {
             certified: None,
             products: products::Products::new(&problem.priors),
             exhausted: None,
+            optimum_proven: false,
         })
     }
 
@@ -743,7 +746,7 @@ impl<'p> Solver<'p> {
             (tv, None) => tv,
         };
         if let Some(ub) = chosen {
-            bound = self.probe_bound(key, bound, ub);
+            (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
         }
         self.certified = Some((belief, bound));
         chosen
@@ -818,6 +821,19 @@ impl<'p> Solver<'p> {
             (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
             (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
             (Method::Greedy(_), _) => ("greedy", "one question"),
+        }
+    }
+
+    /// Which side of the certificate's gap is known to make it up: "none" when the policy is
+    /// exact (no gap); "policy" when the bounded fallback's lower bound is the optimum itself
+    /// (a probe of the admissible search solved the problem, so the whole gap is the policy's
+    /// distance from the optimum); "unknown" otherwise (the bound, the policy or both may be
+    /// loose).
+    pub fn gap_side(&self) -> &'static str {
+        match (&self.method, self.certified) {
+            (Method::Exact, _) => "none",
+            (Method::Bounded(_), Some(_)) if self.optimum_proven => "policy",
+            _ => "unknown",
         }
     }
 
@@ -1804,6 +1820,7 @@ mod tests {
         let lb = s.lower_bound(p.initial_belief()).expect("a bound");
         assert!((lb - 12.0).abs() < 1e-12, "{lb}");
         assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
+        assert_eq!(s.gap_side(), "policy");
     }
 
     #[test]
@@ -1816,5 +1833,6 @@ mod tests {
         assert!(matches!(s.method(), Method::Greedy(_)));
         // Greedy asks o0 (11), then o1 if o0 is blocked (prob 0.5 → 5.5).
         assert!((v - 16.5).abs() < 1e-12);
+        assert_eq!(s.gap_side(), "unknown");
     }
 }

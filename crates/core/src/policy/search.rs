@@ -268,10 +268,11 @@ impl Solver<'_> {
     /// optimum itself. Each probe may take half the steps left of [`PROBE_SHARE`] of the step
     /// budget; a window that runs out of them is narrowed fourfold (the values the search stored
     /// are proven bounds all the same), one that succeeds widened twofold. What the root's value
-    /// holds when the probes stop is a proven bound.
-    pub(super) fn probe_bound(&self, key: &[u64], lb: f64, ub: f64) -> f64 {
+    /// holds when the probes stop is a proven bound. Returns the bound and whether it is the
+    /// optimum itself (a probe solved the problem, or the bound met `ub`).
+    pub(super) fn probe_bound(&self, key: &[u64], lb: f64, ub: f64) -> (f64, bool) {
         let Ok(probe) = Solver::new(self.problem, self.costs) else {
-            return lb;
+            return (lb, false);
         };
         let total = self.max_steps / PROBE_SHARE;
         let mut probe = probe
@@ -284,7 +285,7 @@ impl Solver<'_> {
             let beta = lb + (ub - lb) * window;
             probe.max_steps = probe.steps + (total - probe.steps) / 2;
             match probe.search_value(id, beta) {
-                Ok(v) if v < beta => return v.max(lb), // solved: the optimum
+                Ok(v) if v < beta => return (v.max(lb), true), // solved: the optimum
                 Ok(v) => {
                     lb = lb.max(v);
                     window = (window * 2.0).min(0.5);
@@ -293,7 +294,8 @@ impl Solver<'_> {
             }
             lb = lb.max(probe.nodes[id as usize].value);
         }
-        lb
+        // Bounds that met the policy's value prove it optimal too.
+        (lb, ub - lb <= 1e-9 * (1.0 + ub))
     }
 
     /// The admissible lower bound on V at a state not yet searched (the paper's objective):
