@@ -66,6 +66,9 @@ const HEURISTIC_WEIGHT: f64 = 2.0;
 /// (`docs/benchmarks.md`).
 const FALLBACK_WEIGHT: f64 = 16.0;
 
+/// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
+const LAST_WEIGHT: f64 = 64.0;
+
 const SEP: u64 = u64::MAX;
 
 mod products;
@@ -754,11 +757,15 @@ impl<'p> Solver<'p> {
 
     /// The weighted search from `key`: with weight [`HEURISTIC_WEIGHT`] within half the step
     /// budget and half the memory, and should that not finish, with [`FALLBACK_WEIGHT`] within a
-    /// quarter of the steps. The solver that holds its policy, and that policy's expected cost
+    /// quarter of the steps, then [`LAST_WEIGHT`] within an eighth. The solver that holds its policy, and that policy's expected cost
     /// (the weighted search weighs each batch by its exact expected cost under the policy below
     /// it; it only prunes more, so it may miss the optimum).
     fn weighted_policy(&self, key: &[u64]) -> Option<(Box<Solver<'p>>, f64)> {
-        for (weight, share) in [(HEURISTIC_WEIGHT, 2), (FALLBACK_WEIGHT, 4)] {
+        for (weight, share) in [
+            (HEURISTIC_WEIGHT, 2),
+            (FALLBACK_WEIGHT, 4),
+            (LAST_WEIGHT, 8),
+        ] {
             let Ok(w) = Solver::new(self.problem, self.costs) else {
                 return None;
             };
