@@ -61,8 +61,17 @@ pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 3 << 20;
 /// of 16 objects in a twentieth of the exact search's steps (`docs/benchmarks.md`).
 const HEURISTIC_WEIGHT: f64 = 2.0;
 
+/// The weighted search's second try, where the first did not fit its budget: at n = 24 on the
+/// long-hypotheses sets, 16 fits in a quarter of the steps more often than 4 or 8 fit in half
+/// (`docs/benchmarks.md`).
+const FALLBACK_WEIGHT: f64 = 16.0;
+
+/// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
+const LAST_WEIGHT: f64 = 64.0;
+
 const SEP: u64 = u64::MAX;
 
+mod products;
 mod search;
 
 /// λ1 and λ2 of the paper, and optionally a price on flying (value of information).
@@ -549,6 +558,13 @@ pub struct Solver<'p> {
     weighted: Option<Box<Solver<'p>>>,
     /// The bounded fallback's certified lower bound, and the belief it was computed for.
     certified: Option<(Belief, f64)>,
+    /// Products of the priors by table lookup (the search's bounds).
+    products: products::Products,
+    /// The exact search's proven lower bound at the root when it ran out of budget (for the
+    /// bounded fallback's certificate).
+    exhausted: Option<f64>,
+    /// Whether the bounded fallback's certified bound is the optimum itself (a probe solved it).
+    optimum_proven: bool,
 }
 
 /// Which budget the exact solver ran out of.
@@ -584,6 +600,9 @@ impl<'p> Solver<'p> {
             inflate: 1.0,
             weighted: None,
             certified: None,
+            products: products::Products::new(&problem.priors),
+            exhausted: None,
+            optimum_proven: false,
         })
     }
 
@@ -666,6 +685,11 @@ impl<'p> Solver<'p> {
                 match self.solve_key(key.clone()) {
                     Ok(id) => return self.nodes[id as usize].value,
                     Err(over) => {
+                        // What the search proved before it stopped bounds the optimum.
+                        self.exhausted = self
+                            .index
+                            .get(&key[..])
+                            .map(|&id| self.nodes[id as usize].value);
                         self.reset();
                         self.over_budget(over)
                     }
@@ -702,7 +726,9 @@ impl<'p> Solver<'p> {
     /// truncated problem's policy and the weighted search's, the cheaper one kept, with the
     /// certified lower bound; its expected cost, or `None` when neither fits its budget.
     fn fall_back(&mut self, belief: Belief, key: &[u64], k: usize) -> Option<f64> {
-        let mut bound = self.root_bound(key);
+        let mut bound = self
+            .root_bound(key)
+            .max(self.exhausted.take().unwrap_or(0.0));
         let weighted = self.weighted_policy(key);
         let mut truncated = None;
         if self.truncate(belief, key, k) {
@@ -713,32 +739,47 @@ impl<'p> Solver<'p> {
                 .bounded_value(key.to_vec(), self.truncated_key(belief))
                 .ok();
         }
-        self.certified = Some((belief, bound));
         // The cheaper of the two (on a tie, the truncated problem's).
-        match (truncated, weighted) {
+        let chosen = match (truncated, weighted) {
             (Some(tv), Some((_, wv))) if tv <= wv => Some(tv),
             (_, Some((w, wv))) => {
                 self.weighted = Some(w);
                 Some(wv)
             }
             (tv, None) => tv,
+        };
+        if let Some(ub) = chosen {
+            (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
         }
+        self.certified = Some((belief, bound));
+        chosen
     }
 
-    /// The weighted search from `key` within half the step budget and half the memory:
-    /// the solver that holds its policy, and that policy's expected cost (the weighted search
-    /// weighs each batch by its exact expected cost under the policy below it; it only prunes
-    /// more, so it may miss the optimum).
+    /// The weighted search from `key`: with weight [`HEURISTIC_WEIGHT`] within half the step
+    /// budget and half the memory, and should that not finish, with [`FALLBACK_WEIGHT`] within a
+    /// quarter of the steps, then [`LAST_WEIGHT`] within an eighth. The solver that holds its policy, and that policy's expected cost
+    /// (the weighted search weighs each batch by its exact expected cost under the policy below
+    /// it; it only prunes more, so it may miss the optimum).
     fn weighted_policy(&self, key: &[u64]) -> Option<(Box<Solver<'p>>, f64)> {
-        let mut w = Solver::new(self.problem, self.costs)
-            .ok()?
-            .exact_limit(MAX_OBJECTS)
-            .max_table_entries(self.max_entries / 2)
-            .max_search_steps(self.max_steps / 2);
-        w.inflate = HEURISTIC_WEIGHT;
-        let id = w.solve_key(key.to_vec()).ok()?;
-        let v = w.nodes[id as usize].value;
-        Some((Box::new(w), v))
+        for (weight, share) in [
+            (HEURISTIC_WEIGHT, 2),
+            (FALLBACK_WEIGHT, 4),
+            (LAST_WEIGHT, 8),
+        ] {
+            let Ok(w) = Solver::new(self.problem, self.costs) else {
+                return None;
+            };
+            let mut w = w
+                .exact_limit(MAX_OBJECTS)
+                .max_table_entries(self.max_entries / 2)
+                .max_search_steps(self.max_steps / share);
+            w.inflate = weight;
+            if let Ok(id) = w.solve_key(key.to_vec()) {
+                let v = w.nodes[id as usize].value;
+                return Some((Box::new(w), v));
+            }
+        }
+        None
     }
 
     /// A sound lower bound on the optimal expected cost from `belief` (solving first): the
@@ -787,6 +828,19 @@ impl<'p> Solver<'p> {
             (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
             (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
             (Method::Greedy(_), _) => ("greedy", "one question"),
+        }
+    }
+
+    /// Which side of the certificate's gap is known to make it up: "none" when the policy is
+    /// exact (no gap); "policy" when the bounded fallback's lower bound is the optimum itself
+    /// (a probe of the admissible search solved the problem, so the whole gap is the policy's
+    /// distance from the optimum); "unknown" otherwise (the bound, the policy or both may be
+    /// loose).
+    pub fn gap_side(&self) -> &'static str {
+        match (&self.method, self.certified) {
+            (Method::Exact, _) => "none",
+            (Method::Bounded(_), Some(_)) if self.optimum_proven => "policy",
+            _ => "unknown",
         }
     }
 
@@ -1760,8 +1814,9 @@ mod tests {
     fn bounded_fallback_is_reported_with_its_bound() {
         // Exact limit 1: the truncated problem keeps o0's route (value 11; its policy asks o0,
         // then o1 if o0 is blocked: 16.5); the weighted search finds asking both at once (12,
-        // the optimum), which is kept; the bound is the search's at the root, 10 + 1.5 objects
-        // (o0 alone half the time, o1 and a witness in o0, or a witness in each).
+        // the optimum), which is kept; the search's bound at the root is 10 + 1.5 objects (o0
+        // alone half the time, o1 and a witness in o0, or a witness in each), and the probes of
+        // the admissible search below 12 raise it to the optimum itself.
         let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
         let mut s = Solver::new(&p, Costs::default())
             .expect("solver")
@@ -1770,8 +1825,9 @@ mod tests {
         assert!(matches!(s.method(), Method::Bounded(_)));
         assert!((v - 12.0).abs() < 1e-12, "{v}");
         let lb = s.lower_bound(p.initial_belief()).expect("a bound");
-        assert!((lb - 11.5).abs() < 1e-12, "{lb}");
+        assert!((lb - 12.0).abs() < 1e-12, "{lb}");
         assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
+        assert_eq!(s.gap_side(), "policy");
     }
 
     #[test]
@@ -1784,5 +1840,6 @@ mod tests {
         assert!(matches!(s.method(), Method::Greedy(_)));
         // Greedy asks o0 (11), then o1 if o0 is blocked (prob 0.5 → 5.5).
         assert!((v - 16.5).abs() < 1e-12);
+        assert_eq!(s.gap_side(), "unknown");
     }
 }
