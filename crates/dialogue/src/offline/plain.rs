@@ -193,7 +193,20 @@ fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
                 ]
                 .contains(&rest[i - 1]))
     });
-    !question && !verbless && !DANGLING.contains(last) && says
+    // A modal has its subject ("you can", not "can" alone), and an article its noun, which in a
+    // plain yes is an asked object ("the net"; not "the right, yes"): issue 36's safety fuzzing
+    // found the reply "can" confirming a read-back.
+    let subjectless = (0..rest.len()).any(|i| {
+        ["can", "may"].contains(&rest[i])
+            && !(i > 0 && ["you", "i", "we", "it", "they"].contains(&rest[i - 1]))
+    });
+    let bare_article = (0..rest.len()).any(|i| {
+        ["the", "a", "an"].contains(&rest[i])
+            && !rest
+                .get(i + 1)
+                .is_some_and(|n| asked.iter().any(|o| own_name(n, o)))
+    });
+    !question && !verbless && !subjectless && !bare_article && !DANGLING.contains(last) && says
 }
 
 /// The answer's clauses: at punctuation and at the words that join clauses.
@@ -331,6 +344,8 @@ mod tests {
             "it, yes, it's fine",
             "yes, that",
             "that's right, yes\0\0safe\u{8}yes",
+            "can",
+            "the right, yes",
         ] {
             assert!(
                 !plain_over(not_plain, &[]),
