@@ -87,7 +87,7 @@ pub struct Mode2Args {
     suite: Vec<String>,
     /// Human models to run (repeatable, or `all`): omniscient (knows every completion at once),
     /// sight (learns a task is done only within 2.5 m of it), give-way (defers an independent
-    /// task the robot is clearly closer to).
+    /// task the robot is clearly closer to), unreactive (learns a task is done only on it).
     #[arg(long, default_value = "omniscient", value_parser = model_name)]
     human_model: Vec<String>,
     /// The belief's parameters and τ_intent, for every episode.

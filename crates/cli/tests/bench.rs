@@ -182,7 +182,7 @@ fn mode2_bench_runs_every_human_model_and_names_bad_choices() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    for m in ["omniscient", "sight", "give-way"] {
+    for m in ["omniscient", "sight", "give-way", "unreactive"] {
         assert!(
             stdout.contains(&format!("## Mode 2: shipped suite, {m} human")),
             "{stdout}"

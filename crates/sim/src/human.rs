@@ -15,7 +15,8 @@
 //! How much the human knows is a [`HumanModel`]: by default it learns of every completion at
 //! once wherever it is ([`HumanModel::OMNISCIENT`]); with a sight radius it learns a task is
 //! done only when within that distance of it (or when it did it); a human that gives way defers
-//! an independent task the robot is heading for and is clearly closer to.
+//! an independent task the robot is heading for and is clearly closer to; a human that does not
+//! react ([`HumanModel::UNREACTIVE`]) learns a task is done only when it stands on it.
 
 use coplan_core::intent::{Task, TaskKind};
 use coplan_core::random::SplitMix64;
@@ -141,11 +142,23 @@ impl HumanModel {
         give_way: true,
     };
 
+    /// Does not react: learns a task is done only on it (a sight radius of 0: the completion
+    /// radius), ignores the robot.
+    pub const UNREACTIVE: HumanModel = HumanModel {
+        sight_radius: Some(0.0),
+        give_way: false,
+    };
+
     /// Every named model's name.
-    pub const NAMES: &'static [&'static str] = &["omniscient", "sight", "give-way"];
+    pub const NAMES: &'static [&'static str] = &["omniscient", "sight", "give-way", "unreactive"];
 
     /// The named models, in the order of [`HumanModel::NAMES`].
-    pub const ALL: [HumanModel; 3] = [Self::OMNISCIENT, Self::SIGHT, Self::GIVE_WAY];
+    pub const ALL: [HumanModel; 4] = [
+        Self::OMNISCIENT,
+        Self::SIGHT,
+        Self::GIVE_WAY,
+        Self::UNREACTIVE,
+    ];
 
     /// Its name, or `custom` for a combination without one.
     pub fn name(self) -> &'static str {
