@@ -403,6 +403,22 @@ fn asked_json(result: &coplan_sim::EpisodeResult, layout: &Layout) -> Vec<serde_
         .collect()
 }
 
+/// The posterior over the human's behaviour at the end of the episode, by hypothesis name
+/// (`null` when the coordinator keeps none).
+fn knowledge_json(post: &[f64]) -> serde_json::Value {
+    if post.is_empty() {
+        return serde_json::Value::Null;
+    }
+    let names = coplan_core::knowledge::NAMES;
+    serde_json::Value::Object(
+        names
+            .iter()
+            .zip(post)
+            .map(|(n, p)| (n.to_string(), json!(p)))
+            .collect(),
+    )
+}
+
 /// Runs `coplan sim`.
 pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
@@ -447,6 +463,7 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         },
         "questions": result.questions.len(),
         "asked": asked_json(&result, &layout),
+        "knowledge": knowledge_json(&result.knowledge),
         "steps": result.steps,
         "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
     });

@@ -24,9 +24,19 @@
 //! followed by the motion cues. "I don't know" and no answer within `answer_timeout` change
 //! nothing and cost nothing further (the cool-down still applies).
 //!
+//! Under the posterior over the human's behaviour ([`crate::knowledge`], issue 38) the same
+//! rule runs on the joint distribution over (behaviour h, target g), w(h, g) = P(h)·q_h(g)
+//! ([`Escalation::step_joint`]): the ambiguity is the open-task marginal's top, Σ_h w(h, g),
+//! so a human whose motion fits "hesitating" better than "heading for X" is ambiguous even
+//! while the paper's belief points at X; the makespans are each behaviour's own, M_h(a, g);
+//! V_guess = min_a Σ_{h,g} w(h, g)·M_h(a, g) and V_know = Σ_g w(g)·min_a Σ_h w(h | g)·M_h(a, g)
+//! (a question tells the target, not the behaviour). With one hypothesis this is the rule
+//! above, exactly. The price, the cool-down and the single open question are unchanged.
+//!
 //! Everything is allocation-free per step: the plausible targets are at most three.
 
 use crate::intent::{Coordinator, IntentBelief};
+use crate::knowledge::{KnowledgePosterior, HYPOTHESES, MODELS};
 use crate::scene::Point;
 
 /// Bit i set for each of the first 64 tasks not yet `completed` (the rule's and the look-ahead
@@ -222,8 +232,31 @@ impl Escalation {
         committed: bool,
         mut makespan: impl FnMut(usize, usize) -> f64,
     ) -> Verdict {
+        let n = belief.len();
+        self.step_joint(t, belief, n, remaining, committed, |_, a, g| makespan(a, g))
+    }
+
+    /// [`Escalation::step`] over behaviours as well as targets: `joint[h * n + g]` is
+    /// w(h, g) = P(h)·q_h(g) (summing to 1 over every h and g, ghost targets included), and
+    /// `makespan(h, a, g)` the completion time under behaviour h if the robot heads for a and
+    /// the human for g. With one hypothesis (`joint` of length n) it is [`Escalation::step`].
+    pub fn step_joint(
+        &mut self,
+        t: f64,
+        joint: &[f64],
+        n: usize,
+        remaining: u64,
+        committed: bool,
+        mut makespan: impl FnMut(usize, usize, usize) -> f64,
+    ) -> Verdict {
         let p = self.params;
-        let top = belief.iter().copied().fold(0.0, f64::max);
+        let hyps = joint.len().checked_div(n).unwrap_or(0);
+        let n = n.min(64);
+        let marginal = |i: usize| (0..hyps).map(|h| joint[h * n + i]).sum::<f64>();
+        let top = (0..n)
+            .filter(|&i| remaining & (1 << i) != 0)
+            .map(marginal)
+            .fold(0.0, f64::max);
         if top < p.tau {
             self.ambiguous_since.get_or_insert(t);
         } else {
@@ -245,7 +278,8 @@ impl Escalation {
         }
         // The plausible targets: the top three at or above `plausible`, renormalised.
         let mut g = [(usize::MAX, 0.0f64); 3];
-        for (i, &q) in belief.iter().enumerate().take(64) {
+        for i in 0..n {
+            let q = marginal(i);
             if remaining & (1 << i) == 0 || q < p.plausible {
                 continue;
             }
@@ -259,15 +293,22 @@ impl Escalation {
             return Verdict::OneTarget;
         }
         let z: f64 = g[..k].iter().map(|x| x.1).sum();
-        // M(a, g) for every remaining a and plausible g, folded into both values at once.
+        // M_h(a, g) for every remaining a, behaviour h and plausible g, folded into both
+        // values at once.
         let mut best_known = [f64::INFINITY; 3];
         let mut guess = f64::INFINITY;
-        for a in (0..belief.len().min(64)).filter(|&a| remaining & (1 << a) != 0) {
+        for a in (0..n).filter(|&a| remaining & (1 << a) != 0) {
             let mut expected = 0.0;
             for (j, &(gi, q)) in g[..k].iter().enumerate() {
-                let m = makespan(a, gi);
-                expected += q / z * m;
-                best_known[j] = best_known[j].min(m);
+                let mut given = 0.0;
+                for h in 0..hyps {
+                    let w = joint[h * n + gi];
+                    if w > 0.0 {
+                        given += w / q * makespan(h, a, gi);
+                    }
+                }
+                expected += q / z * given;
+                best_known[j] = best_known[j].min(given);
             }
             guess = guess.min(expected);
         }
@@ -310,9 +351,32 @@ impl Escalation {
             !completed.get(g).copied().unwrap_or(true)
                 && crate::scene::distance(robot, model.tasks[g].pos) <= coord.params().r_commit
         });
+        let n = completed.len();
+        let mut joint = [0.0; HYPOTHESES * 64];
+        if n <= 64 && coord.joint_targets(belief.probabilities(), completed, &mut joint) {
+            let models = MODELS.map(|k| coord.model_for(k));
+            return self.step_joint(t, &joint[..HYPOTHESES * n], n, rem, committed, |h, a, g| {
+                models[h].makespan(robot, human, rem, a, g)
+            });
+        }
         self.step(t, belief.probabilities(), rem, committed, |a, g| {
             model.makespan(robot, human, rem, a, g)
         })
+    }
+
+    /// The answer enters the behaviour posterior too: a human who names the task it is taking
+    /// has decided (the *undecided* hypothesis loses the answer's likelihood ratio), and each
+    /// hypothesis's target filter weighs the task named as the belief does.
+    pub fn answer_knowledge(&self, reply: Reply, knowledge: &mut KnowledgePosterior) {
+        let w = self.params.answer_weight.ln();
+        match reply {
+            Reply::Taking(i) => {
+                knowledge.observe_decided(self.params.answer_weight);
+                knowledge.observe_target(i, w);
+            }
+            Reply::NotTaking(i) => knowledge.observe_target(i, -w),
+            Reply::DontKnow => {}
+        }
     }
 
     /// The answer to the open question arrived: closes it and enters it into `belief`.

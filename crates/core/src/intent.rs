@@ -25,6 +25,7 @@
 //!   uses max(·, ε), so a human standing on a task gets a neutral cue for it.
 
 use crate::error::ParamError;
+use crate::knowledge::{Knowledge, KnowledgeParams, KnowledgePosterior, HYPOTHESES, MODELS};
 use crate::scene::Point;
 pub use crate::task::{Task, TaskKind};
 use serde::{Deserialize, Serialize};
@@ -166,6 +167,10 @@ impl IntentParams {
 /// How much closer (metres of path) the human must have come to a cooperative task during a
 /// wait window for the look-ahead to keep waiting there.
 const LOOKAHEAD_APPROACH: f64 = 0.5;
+
+/// Hypotheses of the behaviour posterior below this probability are left out of the
+/// look-ahead's expectation (they change it by less than 1 %).
+const HYPOTHESIS_MIN: f64 = 0.01;
 
 /// Distance under which the direction to a task is taken as undefined (metres).
 const DIR_EPS: f64 = 1e-3;
@@ -438,6 +443,10 @@ pub struct LookaheadParams {
     /// A better task must save at least this much expected time to switch to it, seconds
     /// (default 0.5): stability against a flickering belief.
     pub switch_margin: f64,
+    /// The posterior over what the human knows and how it behaves ([`crate::knowledge`]) that
+    /// the look-ahead plans against, with its parameters; `None`: the look-ahead assumes the
+    /// omniscient human (before issue 38). Default: on, with the default parameters.
+    pub knowledge: Option<KnowledgeParams>,
 }
 
 impl Default for LookaheadParams {
@@ -449,6 +458,7 @@ impl Default for LookaheadParams {
             speed_gamma: 0.01,
             dwell: 1.0,
             switch_margin: 0.5,
+            knowledge: Some(KnowledgeParams::default()),
         }
     }
 }
@@ -479,6 +489,13 @@ pub struct Coordinator {
     wait_start_human: f64,
     /// Scratch belief for the look-ahead (sized once).
     scratch: Vec<f64>,
+    /// The posterior over the human's behaviour (`None` for a fixed order, or when the
+    /// look-ahead's parameters turn it off).
+    knowledge: Option<KnowledgePosterior>,
+    /// Each hypothesis's planning targets (`h * n + i`) and their bit sets, refreshed before
+    /// each look-ahead decision.
+    hyp_targets: Vec<f64>,
+    hyp_masks: [u64; HYPOTHESES],
 }
 
 impl std::fmt::Debug for Coordinator {
@@ -555,6 +572,11 @@ impl Coordinator {
             last_human: None,
             wait_start_human: f64::INFINITY,
             scratch: vec![0.0; tasks.len()],
+            knowledge: look
+                .knowledge
+                .map(|k| KnowledgePosterior::new(tasks, params.arrive_radius, k)),
+            hyp_targets: vec![0.0; HYPOTHESES * tasks.len()],
+            hyp_masks: [0; HYPOTHESES],
         }
     }
 
@@ -563,6 +585,7 @@ impl Coordinator {
     pub fn fixed(tasks: &[Task], order: Vec<usize>, params: CoordParams) -> Self {
         Coordinator {
             order: Some(order),
+            knowledge: None,
             ..Coordinator::new(tasks, Policy::NonCooperative, params)
         }
     }
@@ -577,7 +600,22 @@ impl Coordinator {
     pub fn with_lookahead(mut self, look: LookaheadParams) -> Self {
         self.human_speed = look.human_speed;
         self.look = look;
+        if self.order.is_none() {
+            self.knowledge = look
+                .knowledge
+                .map(|k| KnowledgePosterior::new(&self.tasks, self.params.arrive_radius, k));
+        }
         self
+    }
+
+    /// The posterior over the human's behaviour, when kept.
+    pub fn knowledge(&self) -> Option<&KnowledgePosterior> {
+        self.knowledge.as_ref()
+    }
+
+    /// The posterior, to enter an answer into it.
+    pub fn knowledge_mut(&mut self) -> Option<&mut KnowledgePosterior> {
+        self.knowledge.as_mut()
     }
 
     /// The current target.
@@ -594,6 +632,9 @@ impl Coordinator {
         self.human_speed = self.look.human_speed;
         self.last_human = None;
         self.wait_start_human = f64::INFINITY;
+        if let Some(k) = self.knowledge.as_mut() {
+            k.reset();
+        }
     }
 
     /// The parameters.
@@ -637,6 +678,7 @@ impl Coordinator {
         dt: f64,
     ) -> (Option<usize>, Reason) {
         self.observe_human(human, dt);
+        self.observe_knowledge(robot, human, completed, dt);
         if let Some(t) = self.target {
             if completed[t] {
                 // The other task it turned to is done (by either agent): the task given up on
@@ -746,6 +788,18 @@ impl Coordinator {
         }
     }
 
+    /// Updates the posterior over the human's behaviour: the human at `human`, seeing the robot
+    /// at `robot` head for its current (open) target.
+    fn observe_knowledge(&mut self, robot: Point, human: Point, completed: &[bool], dt: f64) {
+        let seen = self
+            .target
+            .filter(|&t| !completed.get(t).copied().unwrap_or(true))
+            .map(|t| (t, self.dist.to_task(robot, t)));
+        if let Some(k) = self.knowledge.as_mut() {
+            k.update(human, dt, completed, seen, self.dist.as_ref());
+        }
+    }
+
     /// Updates the human-speed estimate from the human's displacement.
     fn observe_human(&mut self, human: Point, dt: f64) {
         if let Some(prev) = self.last_human {
@@ -779,6 +833,7 @@ impl Coordinator {
             return (self.target, Reason::Keep);
         }
         self.scratch.copy_from_slice(belief.probabilities());
+        self.prepare_targets(completed);
         let Some((pick, e)) = self.lookahead_best(robot, human, completed, self.given_up) else {
             return (self.target, Reason::Keep);
         };
@@ -811,14 +866,66 @@ impl Coordinator {
                 remaining |= 1 << i;
             }
         }
-        self.model()
-            .expected_time(robot, human, remaining, &self.scratch, t)
+        self.expected(robot, human, remaining, t)
+    }
+
+    /// Each hypothesis's planning targets from the belief in `self.scratch`.
+    fn prepare_targets(&mut self, completed: &[bool]) {
+        let n = self.tasks.len();
+        let Some(k) = self.knowledge.as_ref() else {
+            return;
+        };
+        for h in 0..HYPOTHESES {
+            let out = &mut self.hyp_targets[h * n..(h + 1) * n];
+            self.hyp_masks[h] = k.planning_targets(h, &self.scratch, completed, out);
+        }
+    }
+
+    /// The expected completion time if the robot heads for `a`: under the posterior over the
+    /// human's behaviour when kept (each hypothesis's model on its own targets, weighed by its
+    /// probability; hypotheses below [`HYPOTHESIS_MIN`] skipped), else under the belief in
+    /// `self.scratch` for the omniscient human.
+    fn expected(&self, robot: Point, human: Point, remaining: u64, a: usize) -> f64 {
+        let Some(k) = self.knowledge.as_ref() else {
+            return self
+                .model()
+                .expected_time(robot, human, remaining, &self.scratch, a);
+        };
+        let n = self.tasks.len();
+        let (mut total, mut z) = (0.0, 0.0);
+        for (h, &p) in k.probabilities().iter().enumerate() {
+            if p < HYPOTHESIS_MIN || self.hyp_masks[h] == 0 {
+                continue;
+            }
+            let q = &self.hyp_targets[h * n..(h + 1) * n];
+            let e = self.model_for(MODELS[h]).expected_time_over(
+                robot,
+                human,
+                remaining,
+                self.hyp_masks[h],
+                q,
+                a,
+            );
+            total += p * e;
+            z += p;
+        }
+        if z > 0.0 {
+            total / z
+        } else {
+            self.model()
+                .expected_time(robot, human, remaining, &self.scratch, a)
+        }
     }
 
     /// The look-ahead's completion-time model as the coordinator sees the episode now: its
     /// tasks, distances, speeds (the human's as estimated from the poses), dwell and wait
     /// time-out.
     pub fn model(&self) -> crate::lookahead::Model<'_> {
+        self.model_for(Knowledge::OMNISCIENT)
+    }
+
+    /// [`Coordinator::model`] for a human with `knowledge`.
+    pub fn model_for(&self, knowledge: Knowledge) -> crate::lookahead::Model<'_> {
         crate::lookahead::Model {
             tasks: &self.tasks,
             dist: self.dist.as_ref(),
@@ -826,7 +933,27 @@ impl Coordinator {
             human_speed: self.human_speed.max(self.look.min_human_speed),
             dwell: self.look.dwell,
             wait_timeout: self.params.wait_timeout,
+            knowledge,
+            give_way_margin: self.look.knowledge.map_or(1.0, |k| k.give_way_margin),
         }
+    }
+
+    /// Each hypothesis's weight and planning targets for the escalation rule: `joint(h, g)` =
+    /// P(h) · q_h(g) over the belief `belief`, into `out` (`h * n + g`); returns whether the
+    /// posterior is kept (else `out` is untouched).
+    pub fn joint_targets(&self, belief: &[f64], completed: &[bool], out: &mut [f64]) -> bool {
+        let n = self.tasks.len();
+        let Some(k) = self.knowledge.as_ref() else {
+            return false;
+        };
+        for (h, &p) in k.probabilities().iter().enumerate() {
+            let Some(slot) = out.get_mut(h * n..(h + 1) * n) else {
+                return false;
+            };
+            k.planning_targets(h, belief, completed, slot);
+            slot.iter_mut().for_each(|q| *q *= p);
+        }
+        true
     }
 
     /// The look-ahead at the end of a wait window: keep waiting while the belief says the human
@@ -863,6 +990,7 @@ impl Coordinator {
                 *q /= z;
             }
         }
+        self.prepare_targets(completed);
         let pick = self.lookahead_best(robot, human, completed, None);
         match pick {
             Some((p, _)) if p != current => {
@@ -893,14 +1021,13 @@ impl Coordinator {
                 remaining |= 1 << i;
             }
         }
-        let model = self.model();
         let mut best: Option<(usize, f64)> = None;
         let n = self.tasks.len().min(crate::lookahead::MAX_TASKS);
         for (i, &done) in completed.iter().enumerate().take(n) {
             if done || skip == Some(i) {
                 continue;
             }
-            let e = model.expected_time(robot, human, remaining, &self.scratch, i);
+            let e = self.expected(robot, human, remaining, i);
             if best.is_none_or(|(_, b)| e < b) {
                 best = Some((i, e));
             }
@@ -1289,10 +1416,12 @@ mod tests {
 
     #[test]
     fn the_lookahead_takes_complementary_work_and_joins_when_that_is_quicker() {
+        // On the given belief (no posterior: its filters would need the human's motion).
         let t = spread();
         let none = [false; 3];
         // The human near task 1 and heading there: the robot takes task 0.
-        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default());
+        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default())
+            .with_lookahead(on_the_belief());
         let (g, r) = c.step(
             [3.0, 1.0],
             [9.0, 0.5],
@@ -1303,7 +1432,8 @@ mod tests {
         assert_eq!((g, r), (Some(0), Reason::Lookahead));
         // Only the cooperative task and task 1 are left, the human heads for the cooperative
         // one and the robot is next to it: join.
-        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default());
+        let mut c = Coordinator::new(&t, Policy::Lookahead, CoordParams::default())
+            .with_lookahead(on_the_belief());
         let (g, _) = c.step(
             [6.0, 3.0],
             [8.0, 4.0],
@@ -1312,6 +1442,14 @@ mod tests {
             0.01,
         );
         assert_eq!(g, Some(2));
+    }
+
+    /// The look-ahead on the paper's belief alone (no behaviour posterior).
+    fn on_the_belief() -> LookaheadParams {
+        LookaheadParams {
+            knowledge: None,
+            ..LookaheadParams::default()
+        }
     }
 
     #[test]

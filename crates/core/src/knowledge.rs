@@ -22,7 +22,8 @@
 //! predictive Σ_i p̄_h(i)·exp(κ·c_i)/(2π·I₀(κ)) (p̄_h: the filter after a target switch with
 //! probability `retarget`), times the chance of moving; under *undecided* it is the uniform
 //! heading density 1/(2π) times its own chance of moving. Standing still away from every task
-//! is likelier when undecided; near a task (dwelling, waiting) it says nothing. The posterior
+//! is likelier when undecided; near a task (within `near_task`: dwelling, waiting, arriving) an
+//! observation says nothing and is skipped. The posterior
 //! is P(h) ∝ ((1 − forget)·P(h) + forget·prior(h))·L_h: Bayes' rule on a human who may change
 //! behaviour with probability `forget` per observation (so no hypothesis is ever ruled out for
 //! good). A human walking on to a task the robot finished is what only *sight* and
@@ -34,74 +35,17 @@
 use crate::error::ParamError;
 use crate::lookahead::Distances;
 use crate::scene::{distance, Point};
+pub use crate::task::Knowledge;
 use crate::task::{Task, TaskKind};
 
-/// The sight radius of the *sight* hypothesis, metres.
-pub const SIGHT_RADIUS: f64 = 2.5;
-
-/// How a human learns of completions and reacts to the robot: one hypothesis of the posterior.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Knowledge {
-    /// Within this distance of a finished task the human learns that it is done, metres;
-    /// `None`: at once, wherever it is.
-    pub sight_radius: Option<f64>,
-    /// Whether the human defers an independent task the robot heads for and is clearly closer
-    /// to.
-    pub give_way: bool,
-    /// Whether the human's heading says nothing of its next task.
-    pub undecided: bool,
-}
-
-impl Knowledge {
-    /// Learns of every completion at once; ignores the robot.
-    pub const OMNISCIENT: Knowledge = Knowledge {
-        sight_radius: None,
-        give_way: false,
-        undecided: false,
-    };
-    /// Learns that a task is done only within [`SIGHT_RADIUS`] of it.
-    pub const SIGHT: Knowledge = Knowledge {
-        sight_radius: Some(SIGHT_RADIUS),
-        give_way: false,
-        undecided: false,
-    };
-    /// Knows every completion; defers a task the robot is clearly closer to.
-    pub const GIVE_WAY: Knowledge = Knowledge {
-        sight_radius: None,
-        give_way: true,
-        undecided: false,
-    };
-    /// Does not react: learns that a task is done only on it.
-    pub const UNREACTIVE: Knowledge = Knowledge {
-        sight_radius: Some(0.0),
-        give_way: false,
-        undecided: false,
-    };
-    /// Hesitates: its motion says nothing of its next task.
-    pub const UNDECIDED: Knowledge = Knowledge {
-        sight_radius: None,
-        give_way: false,
-        undecided: true,
-    };
-
-    /// The distance from a finished task within which the human learns of it (infinite: at
-    /// once).
-    pub fn learns_within(self) -> f64 {
-        self.sight_radius.unwrap_or(f64::INFINITY)
-    }
-}
+pub use crate::task::SIGHT_RADIUS;
 
 /// Number of hypotheses.
 pub const HYPOTHESES: usize = 5;
 
 /// The hypotheses' names, in the order of [`MODELS`] and of the posterior.
-pub const NAMES: [&str; HYPOTHESES] = [
-    "omniscient",
-    "sight",
-    "give-way",
-    "unreactive",
-    "undecided",
-];
+pub const NAMES: [&str; HYPOTHESES] =
+    ["omniscient", "sight", "give-way", "unreactive", "undecided"];
 
 /// The hypotheses.
 pub const MODELS: [Knowledge; HYPOTHESES] = [
@@ -128,24 +72,29 @@ pub struct KnowledgeParams {
     /// Probability per observation that a decided human changes its target (default 0.05).
     pub retarget: f64,
     /// Probability per observation that the human's behaviour is drawn afresh from the prior
-    /// (default 0.02).
+    /// (default 0.005: a time constant of 50 s at four observations a second).
     pub forget: f64,
     /// Seconds between a human learning of a completion (or deciding to give way) and its
-    /// heading turning away (default 1.0: a reaction and a turn at walking pace).
+    /// heading turning away (default 2.0: a reaction of up to a second and a turn at walking
+    /// pace, about a second more).
     pub grace: f64,
     /// How much closer (metres of path) the robot must be to a give-way human's task for it to
     /// defer it (default 1.0).
     pub give_way_margin: f64,
     /// Below this speed an observation is standing still, m/s (default 0.1).
     pub still_speed: f64,
-    /// Within this distance of a task standing still says nothing (dwelling, waiting), metres
-    /// (default 1.0).
+    /// Within this distance of a task an observation says nothing (dwelling, waiting, arriving:
+    /// the heading there is jitter), metres (default 1.0).
     pub near_task: f64,
     /// The chance that a decided human away from every task stands still in an observation
     /// (default 0.05).
     pub still_decided: f64,
     /// The chance that an undecided human stands still in an observation (default 0.5).
     pub still_undecided: f64,
+    /// Where the look-ahead's targets come from ([`KnowledgePosterior::planning_targets`]):
+    /// each hypothesis's own filter over the tasks (`true`, the default), or the paper's
+    /// belief for the open tasks and the filter only for the finished ones (`false`).
+    pub filter_targets: bool,
 }
 
 impl Default for KnowledgeParams {
@@ -155,13 +104,14 @@ impl Default for KnowledgeParams {
             kappa: 4.0,
             interval: 0.25,
             retarget: 0.05,
-            forget: 0.02,
-            grace: 1.0,
+            forget: 0.005,
+            grace: 2.0,
             give_way_margin: 1.0,
             still_speed: 0.1,
             near_task: 1.0,
             still_decided: 0.05,
             still_undecided: 0.5,
+            filter_targets: true,
         }
     }
 }
@@ -175,17 +125,42 @@ impl KnowledgeParams {
         let prior_sum: f64 = self.prior.iter().sum();
         let prior_ok = self.prior.iter().all(|&p| nonneg(p)) && prior_sum > 0.0;
         let checks = [
-            ("prior", prior_sum, prior_ok, "finite weights ≥ 0, not all 0"),
-            ("kappa", self.kappa, nonneg(self.kappa), "a finite number ≥ 0"),
+            (
+                "prior",
+                prior_sum,
+                prior_ok,
+                "finite weights ≥ 0, not all 0",
+            ),
+            (
+                "kappa",
+                self.kappa,
+                nonneg(self.kappa),
+                "a finite number ≥ 0",
+            ),
             (
                 "interval",
                 self.interval,
                 self.interval.is_finite() && self.interval > 0.0,
                 "a finite number > 0",
             ),
-            ("retarget", self.retarget, prob(self.retarget), "a number in [0, 1]"),
-            ("forget", self.forget, prob(self.forget), "a number in [0, 1]"),
-            ("grace", self.grace, nonneg(self.grace), "a finite number ≥ 0"),
+            (
+                "retarget",
+                self.retarget,
+                prob(self.retarget),
+                "a number in [0, 1]",
+            ),
+            (
+                "forget",
+                self.forget,
+                prob(self.forget),
+                "a number in [0, 1]",
+            ),
+            (
+                "grace",
+                self.grace,
+                nonneg(self.grace),
+                "a finite number ≥ 0",
+            ),
             (
                 "give_way_margin",
                 self.give_way_margin,
@@ -265,6 +240,8 @@ pub struct KnowledgePosterior {
     done_at: Vec<f64>,
     /// Scratch: the cue per task of the current observation.
     cue: Vec<f64>,
+    /// Scratch: a filter's prediction.
+    pred: Vec<f64>,
     /// The von Mises density's normaliser 2π·I₀(κ).
     vm_norm: f64,
     t: f64,
@@ -289,6 +266,7 @@ impl KnowledgePosterior {
             learned: vec![f64::NAN; HYPOTHESES * n],
             done_at: vec![f64::NAN; n],
             cue: vec![0.0; n],
+            pred: vec![0.0; n],
             vm_norm: 2.0 * std::f64::consts::PI * bessel_i0(params.kappa),
             t: 0.0,
             last: None,
@@ -323,6 +301,24 @@ impl KnowledgePosterior {
             .copied()
             .enumerate()
             .fold((0, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b })
+    }
+
+    /// An answer naming task `i` (ln of its likelihood ratio `log_weight`; negative for "not
+    /// that one"): every decided hypothesis's filter weighs it in, and the filters' later
+    /// observations can overturn it.
+    pub fn observe_target(&mut self, i: usize, log_weight: f64) {
+        let n = self.tasks.len();
+        if i >= n || !log_weight.is_finite() {
+            return;
+        }
+        for h in 0..HYPOTHESES {
+            let filt = &mut self.target[h * n..(h + 1) * n];
+            filt[i] *= log_weight.exp();
+            let z: f64 = filt.iter().sum();
+            if z > 0.0 {
+                filt.iter_mut().for_each(|q| *q /= z);
+            }
+        }
     }
 
     /// An explicit sign that the human has decided (it named the task it is taking): the
@@ -360,7 +356,9 @@ impl KnowledgePosterior {
         }
         // Deferred by a give-way human: still its target when nothing else is open to it.
         !(0..n).any(|j| {
-            j != i && !completed.get(j).copied().unwrap_or(false) && self.learned[h * n + j].is_nan()
+            j != i
+                && !completed.get(j).copied().unwrap_or(false)
+                && self.learned[h * n + j].is_nan()
         })
     }
 
@@ -403,7 +401,7 @@ impl KnowledgePosterior {
             .sum();
         let mut mask = 0;
         for i in (0..n).filter(|&i| self.active(h, i, completed)) {
-            out[i] = if open(i) {
+            out[i] = if open(i) && !self.params.filter_targets {
                 if bz > 0.0 {
                     (1.0 - ghost) * belief.get(i).copied().unwrap_or(0.0) / bz
                 } else {
@@ -447,7 +445,13 @@ impl KnowledgePosterior {
     }
 
     /// Who learns what this step: completions by sight radius, deferrals by the give-way rule.
-    fn learn(&mut self, human: Point, completed: &[bool], robot: RobotHeading, dist: &dyn Distances) {
+    fn learn(
+        &mut self,
+        human: Point,
+        completed: &[bool],
+        robot: RobotHeading,
+        dist: &dyn Distances,
+    ) {
         let n = self.tasks.len();
         for i in 0..n {
             if !completed.get(i).copied().unwrap_or(false) {
@@ -489,7 +493,15 @@ impl KnowledgePosterior {
     }
 
     /// One observation: the displacement from `x0` to `x1` over `span` seconds.
-    fn observe(&mut self, x0: Point, x1: Point, span: f64, completed: &[bool], dist: &dyn Distances) {
+    #[allow(clippy::needless_range_loop)] // parallel arrays, indexed by hypothesis and task
+    fn observe(
+        &mut self,
+        x0: Point,
+        x1: Point,
+        span: f64,
+        completed: &[bool],
+        dist: &dyn Distances,
+    ) {
         let p = self.params;
         let n = self.tasks.len();
         let moved = distance(x0, x1);
@@ -498,13 +510,19 @@ impl KnowledgePosterior {
             .tasks
             .iter()
             .any(|t| distance(x1, t.pos) <= p.near_task.max(self.arrive));
-        if !moving && near {
-            return; // dwelling or waiting: nothing to learn
+        if near {
+            // Dwelling, waiting, arriving or leaving: the heading of a human on a task is
+            // jitter, and standing there is what every hypothesis predicts.
+            return;
         }
         if moving {
             for i in 0..n {
                 let c = (dist.to_task(x0, i) - dist.to_task(x1, i)) / moved;
-                self.cue[i] = if c.is_finite() { c.clamp(-1.0, 1.0) } else { 0.0 };
+                self.cue[i] = if c.is_finite() {
+                    c.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
             }
         }
         self.observations += 1;
@@ -516,8 +534,6 @@ impl KnowledgePosterior {
             } else {
                 (1.0 - p.still_decided, p.still_decided)
             };
-            // Near a task, moving or not says nothing by itself: only the heading counts.
-            let (p_move, p_still) = if near { (1.0, 1.0) } else { (p_move, p_still) };
             lik[h] = if !moving {
                 p_still
             } else if m.undecided {
@@ -541,6 +557,7 @@ impl KnowledgePosterior {
 
     /// Hypothesis `h`'s filter on the current cues: the predictive likelihood of the heading
     /// (`None` when no task is open to the human under h), and the filter updated.
+    #[allow(clippy::needless_range_loop)] // parallel arrays, indexed by hypothesis and task
     fn filter_step(&mut self, h: usize, completed: &[bool]) -> Option<f64> {
         let p = self.params;
         let n = self.tasks.len();
@@ -551,15 +568,19 @@ impl KnowledgePosterior {
         if k == 0 {
             return None;
         }
-        let filt = &mut self.target[h * n..(h + 1) * n];
+        let grace = p.grace.max(1e-9);
+        let filt = &self.target[h * n..(h + 1) * n];
         let mass: f64 = (0..n)
             .filter(|&i| active & (1 << i) != 0)
             .map(|i| filt[i])
             .sum();
-        let mut lik = 0.0;
+        // The prediction: a target switch with probability `retarget`; and a task the human
+        // has learned is done (or decided to leave) loses its mass over the grace, to the
+        // tasks it still takes for open.
+        let (mut lost, mut open) = (0.0, 0usize);
         for i in 0..n {
+            self.pred[i] = 0.0;
             if active & (1 << i) == 0 {
-                filt[i] = 0.0;
                 continue;
             }
             let prev = if mass > 0.0 {
@@ -567,9 +588,25 @@ impl KnowledgePosterior {
             } else {
                 1.0 / k as f64
             };
-            let predicted = (1.0 - p.retarget) * prev + p.retarget / k as f64;
-            let f = (p.kappa * self.cue[i]).exp() / self.vm_norm;
-            filt[i] = predicted * f;
+            self.pred[i] = (1.0 - p.retarget) * prev + p.retarget / k as f64;
+            let since = self.learned[h * n + i];
+            if since.is_nan() {
+                open += 1;
+            } else {
+                let keep = 1.0 - ((self.t - since) / grace).clamp(0.0, 1.0);
+                lost += self.pred[i] * (1.0 - keep);
+                self.pred[i] *= keep;
+            }
+        }
+        for i in 0..n {
+            if active & (1 << i) != 0 && self.learned[h * n + i].is_nan() && open > 0 {
+                self.pred[i] += lost / open as f64;
+            }
+        }
+        let filt = &mut self.target[h * n..(h + 1) * n];
+        let mut lik = 0.0;
+        for i in 0..n {
+            filt[i] = self.pred[i] * (p.kappa * self.cue[i]).exp() / self.vm_norm;
             lik += filt[i];
         }
         if lik > 0.0 {
@@ -615,7 +652,10 @@ mod tests {
         let len = distance(from, to).max(1e-9);
         for s in 1..=steps {
             let f = (s as f64 * 0.01 * 0.8 / len).min(1.0);
-            x = [from[0] + (to[0] - from[0]) * f, from[1] + (to[1] - from[1]) * f];
+            x = [
+                from[0] + (to[0] - from[0]) * f,
+                from[1] + (to[1] - from[1]) * f,
+            ];
             k.update(x, 0.01, done, None, d);
         }
         x
@@ -624,7 +664,10 @@ mod tests {
     fn setup() -> (KnowledgePosterior, Euclidean) {
         let t = tasks();
         let d = Euclidean(t.iter().map(|x| x.pos).collect());
-        (KnowledgePosterior::new(&t, 0.5, KnowledgeParams::default()), d)
+        (
+            KnowledgePosterior::new(&t, 0.5, KnowledgeParams::default()),
+            d,
+        )
     }
 
     #[test]
@@ -654,7 +697,10 @@ mod tests {
         let sum: f64 = p.iter().sum();
         assert!((sum - 1.0).abs() < 1e-9);
         let (omni, sight, give, unreact) = (p[0], p[1], p[2], p[3]);
-        assert!(sight > 3.0 * omni && unreact > 3.0 * give, "{p:?} (before {before:?})");
+        assert!(
+            sight > 3.0 * omni && unreact > 3.0 * give,
+            "{p:?} (before {before:?})"
+        );
         assert!(sight + unreact > 0.8, "{p:?}");
     }
 
@@ -678,7 +724,7 @@ mod tests {
         let open = [false; 3];
         let x = walk(&mut k, &d, [0.0, 0.0], [10.0, 0.0], 2.0, &open);
         assert!(k.probabilities()[4] < 0.1, "{:?}", k.probabilities());
-        for _ in 0..100 {
+        for _ in 0..150 {
             k.update(x, 0.01, &open, None, &d);
         }
         assert!(k.probabilities()[4] > 0.8, "{:?}", k.probabilities());
@@ -717,17 +763,24 @@ mod tests {
         let open = [false; 3];
         let x = walk(&mut k, &d, [0.0, 0.0], [10.0, 0.0], 3.0, &open);
         let done = [true, false, false];
-        walk(&mut k, &d, x, [10.0, 0.0], 1.5, &done);
+        // 2.5 s on (past the grace), still 2.8 m from the task (beyond the sight radius).
+        walk(&mut k, &d, x, [10.0, 0.0], 2.5, &done);
         let belief = [0.0, 0.5, 0.5];
         let mut out = [0.0; 3];
-        // Omniscient: only the open tasks, as the belief says.
+        // Omniscient: only the open tasks, by its own filter (the default) or as the belief says.
         let m = k.planning_targets(0, &belief, &done, &mut out);
         assert_eq!(m, 0b110);
+        assert!((out[1] + out[2] - 1.0).abs() < 1e-9, "{out:?}");
+        k.params.filter_targets = false;
+        k.planning_targets(0, &belief, &done, &mut out);
         assert!((out[1] - 0.5).abs() < 1e-9);
         // Sight: the finished task is still the human's likeliest target.
         let m = k.planning_targets(1, &belief, &done, &mut out);
         assert_eq!(m & 1, 1);
-        assert!(out[0] > 0.8 && (out.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{out:?}");
+        assert!(
+            out[0] > 0.8 && (out.iter().sum::<f64>() - 1.0).abs() < 1e-9,
+            "{out:?}"
+        );
         // Undecided: uniform over the open tasks.
         k.planning_targets(4, &belief, &done, &mut out);
         assert_eq!(out, [0.0, 0.5, 0.5]);

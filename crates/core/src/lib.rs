@@ -34,6 +34,7 @@ pub mod escalate;
 pub mod grid;
 pub mod hyp;
 pub mod intent;
+pub mod knowledge;
 pub mod lexicon;
 pub mod lookahead;
 pub mod mission;

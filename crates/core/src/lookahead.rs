@@ -15,13 +15,17 @@
 //!   back (the simulator's human, and the paper's "the human moves on"); the robot's own waits
 //!   end only when leaving is better (its coordinator re-evaluates at each time-out);
 //! - when both head for one independent task, the first there does it and the other turns
-//!   away from where it has got to by then (a human who sees the robot finish);
+//!   away when it learns of it: the robot at once; the human by its [`Knowledge`] (at once,
+//!   within its sight radius, or on the task); a human who gives way leaves the task to a
+//!   robot clearly closer to it at once;
+//! - a human heading for a task already finished that it has not learned of (a *ghost*
+//!   target, [`crate::knowledge`]) walks until it learns of it, then joins the rest;
 //! - the rest is done as well as both agents can (the joint optimum, not the human's own plan).
 //!
 //! The search uses only fixed-size stack state: it allocates nothing.
 
 use crate::scene::Point;
-use crate::task::{Task, TaskKind};
+use crate::task::{Knowledge, Task, TaskKind};
 
 /// Travel distances the coordinator plans with: straight lines by default, path lengths around
 /// obstacles from the simulator's planner.
@@ -77,6 +81,18 @@ pub struct Model<'a> {
     /// seconds (the paper's 5 s); the model lets this happen once per schedule. The robot's
     /// own waits do not time out in the model: it leaves only by choice, when that is better.
     pub wait_timeout: f64,
+    /// How the human learns of completions and reacts to the robot
+    /// ([`Knowledge::OMNISCIENT`]: the model's original human).
+    pub knowledge: Knowledge,
+    /// How much closer (metres of path) the robot must be for a human who gives way to leave
+    /// it the task.
+    pub give_way_margin: f64,
+}
+
+/// The point a fraction `f` (clamped to [0, 1]) of the way from `p` to `q`.
+fn toward(p: Point, q: Point, f: f64) -> Point {
+    let f = f.clamp(0.0, 1.0);
+    [p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f]
 }
 
 /// Where an agent is: a point, or a task it has just worked on.
@@ -114,6 +130,13 @@ struct State {
     /// The cooperative task the human gave up on: it comes back to it only when everything
     /// else is done (bit set).
     deferred: u64,
+    /// Tasks the robot finished in this schedule that a human who learns of completions only
+    /// nearby has not learned of: it may walk to them (bit set).
+    unseen: u64,
+    /// Whether the human's last move was such a walk (its `t` is then no completion), and the
+    /// time of its last completion before it.
+    h_walked: bool,
+    h_done: f64,
 }
 
 impl State {
@@ -154,10 +177,24 @@ impl Model<'_> {
         belief: &[f64],
         a: usize,
     ) -> f64 {
+        self.expected_time_over(robot, human, remaining, remaining, belief, a)
+    }
+
+    /// [`Model::expected_time`] with the human's possible targets `targets` (bit set): the
+    /// uncompleted tasks and any finished one the human has not learned of (a ghost target).
+    pub fn expected_time_over(
+        &self,
+        robot: Point,
+        human: Point,
+        remaining: u64,
+        targets: u64,
+        belief: &[f64],
+        a: usize,
+    ) -> f64 {
         // The human's likely targets: the top three of the belief.
         let mut top = [(usize::MAX, 0.0f64); 3];
         for i in 0..self.n() {
-            if remaining & (1 << i) == 0 {
+            if targets & (1 << i) == 0 {
                 continue;
             }
             let p = belief.get(i).copied().unwrap_or(0.0);
@@ -185,8 +222,12 @@ impl Model<'_> {
             .sum()
     }
 
-    /// The makespan when the robot starts with `a` and the human with `g`.
+    /// The makespan when the robot starts with `a` and the human with `g` (a finished task
+    /// `g`: a ghost target, walked to until the human learns of it).
     pub fn makespan(&self, robot: Point, human: Point, remaining: u64, a: usize, g: usize) -> f64 {
+        if remaining & (1 << g) == 0 && g < self.n() {
+            return self.makespan_ghost(robot, human, remaining, a, g);
+        }
         let r = Agent {
             at: At::Point(robot),
             t: 0.0,
@@ -204,6 +245,9 @@ impl Model<'_> {
             wait: None,
             timed_out: false,
             deferred: 0,
+            unseen: 0,
+            h_walked: false,
+            h_done: 0.0,
         };
         let (ra, ha) = (self.travel(&r, a), self.travel(&h, g));
         if a == g && self.cooperative(a) {
@@ -221,6 +265,9 @@ impl Model<'_> {
                 ..h
             };
             s.rem &= !(1 << a);
+        } else if a == g && self.gives_way(robot, human, a) {
+            // The human leaves the task to the robot at once and turns to other work.
+            s = self.go(s, true, a);
         } else if a == g {
             (s.r, s.h) = self.race(r, h, ra, ha, a);
             s.rem &= !(1 << a);
@@ -272,21 +319,25 @@ impl Model<'_> {
             (h, r, ha, ra)
         };
         let done = t_first + self.dwell;
-        let turned = if done >= t_second {
+        // The robot learns at once; the human when within its sight radius of the task.
+        let learns = if ra <= ha {
+            (t_second - self.knowledge.learns_within() / h.speed.max(1e-6)).max(done)
+        } else {
+            done
+        };
+        let turned = if learns >= t_second {
             Agent {
                 at: At::Task(a),
-                t: done,
+                t: learns,
                 ..second
             }
         } else {
             let At::Point(p) = second.at else {
                 unreachable!("both start at points")
             };
-            let q = self.tasks[a].pos;
-            let f = done / t_second.max(1e-9);
             Agent {
-                at: At::Point([p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f]),
-                t: done,
+                at: At::Point(toward(p, self.tasks[a].pos, learns / t_second.max(1e-9))),
+                t: learns,
                 ..second
             }
         };
@@ -300,6 +351,113 @@ impl Model<'_> {
         } else {
             (turned, first)
         }
+    }
+
+    /// Whether the human learns of completions only nearby (so it follows its own plan over
+    /// what it believes open rather than the joint optimum).
+    fn unaware(&self) -> bool {
+        self.knowledge.learns_within().is_finite()
+    }
+
+    /// The next move of a human who learns of completions only nearby: its own greedy choice
+    /// (the nearest independent task it believes open, finished ones it has not seen included;
+    /// a cooperative one to join the robot or when nothing else is left), not the joint
+    /// optimum. Walking to a finished task takes it to within its sight radius, then on.
+    /// `None` when it has no such move (the joint search decides).
+    fn rest_unaware_human(&self, s: State, exact: bool) -> Option<f64> {
+        let me = s.h;
+        let only_coop = (0..self.n())
+            .filter(|&j| s.rem & (1 << j) != 0)
+            .all(|j| self.cooperative(j));
+        let mut pick: Option<(usize, f64)> = None;
+        for i in 0..self.n() {
+            let ghost = s.unseen & (1 << i) != 0 && s.rem & (1 << i) == 0;
+            if s.rem & (1 << i) == 0 && !ghost {
+                continue;
+            }
+            let joining = s.wait.is_some_and(|w| w.task == i);
+            let coop = self.cooperative(i) && !ghost;
+            if coop && !joining && (s.wait.is_some() || !only_coop) {
+                continue;
+            }
+            if !ghost && s.deferred & (1 << i) != 0 && s.rem & !(1 << i) != 0 {
+                continue;
+            }
+            let d = self.travel(&me, i);
+            if pick.is_none_or(|(_, b)| d < b) {
+                pick = Some((i, d));
+            }
+        }
+        let (i, d) = pick?;
+        if s.rem & (1 << i) == 0 {
+            let mut next = s;
+            next.unseen &= !(1 << i);
+            if !next.h_walked {
+                next.h_done = s.h.t;
+                next.h_walked = true;
+            }
+            let r = self.knowledge.learns_within() / me.speed.max(1e-6);
+            next.h = Agent {
+                at: At::Task(i),
+                t: me.t + (d - r).max(0.0),
+                ..me
+            };
+            return Some(self.rest(next, exact));
+        }
+        let next = self.go(s, false, i);
+        let mut v = self.rest(next, exact);
+        if self.robot_may_leave(&s, i) {
+            v = v.min(self.rest(self.leave(next), exact));
+        }
+        Some(v)
+    }
+
+    /// Whether a human who gives way leaves independent task `a` to the robot: the robot,
+    /// heading for it, is clearly closer.
+    fn gives_way(&self, robot: Point, human: Point, a: usize) -> bool {
+        self.knowledge.give_way
+            && !self.cooperative(a)
+            && self.dist.to_task(robot, a) + self.give_way_margin < self.dist.to_task(human, a)
+    }
+
+    /// The robot heads for `a`; the human walks towards finished task `g` until it learns it
+    /// is done (within its sight radius), then joins the rest from there.
+    fn makespan_ghost(
+        &self,
+        robot: Point,
+        human: Point,
+        remaining: u64,
+        a: usize,
+        g: usize,
+    ) -> f64 {
+        let d = self.dist.to_task(human, g);
+        let r = self.knowledge.learns_within();
+        let walk = if r.is_finite() { (d - r).max(0.0) } else { 0.0 };
+        let speed = self.human_speed.max(1e-6);
+        let h = Agent {
+            at: At::Point(toward(human, self.tasks[g].pos, walk / d.max(1e-9))),
+            t: walk / speed,
+            speed,
+        };
+        let r = Agent {
+            at: At::Point(robot),
+            t: 0.0,
+            speed: self.robot_speed,
+        };
+        let s = State {
+            r,
+            h,
+            rem: remaining,
+            wait: None,
+            timed_out: false,
+            deferred: 0,
+            unseen: 0,
+            h_walked: true,
+            h_done: 0.0,
+        };
+        let s = self.go(s, true, a);
+        let exact = s.rem.count_ones() <= EXACT_REST;
+        self.rest(s, exact)
     }
 
     /// Whether the human's doing independent task `i` next outlasts the robot's wait (so the
@@ -329,6 +487,9 @@ impl Model<'_> {
 
     /// The agent (`robot` or the human) goes to task `i` from where it is.
     fn go(&self, mut s: State, robot: bool, i: usize) -> State {
+        if !robot {
+            s.h_walked = false;
+        }
         let me = *s.agent(robot);
         let arrive = me.t + self.travel(&me, i);
         match s.wait {
@@ -388,6 +549,9 @@ impl Model<'_> {
                     ..me
                 };
                 s.rem &= !(1 << i);
+                if robot && self.unaware() {
+                    s.unseen |= 1 << i;
+                }
                 if let Some(w) = s.wait {
                     if !w.robot && !s.timed_out && done > w.since + self.wait_timeout {
                         // The human gave up waiting meanwhile and is free again.
@@ -410,13 +574,18 @@ impl Model<'_> {
     /// The best (exact) or a greedy completion of the schedule.
     fn rest(&self, s: State, exact: bool) -> f64 {
         if s.rem == 0 {
-            return s.r.t.max(s.h.t);
+            return s.r.t.max(if s.h_walked { s.h_done } else { s.h.t });
         }
         // The agent who moves next: the one not waiting, else the one free first.
         let robot = match s.wait {
             Some(w) => !w.robot,
             None => s.r.t <= s.h.t,
         };
+        if !robot && self.unaware() {
+            if let Some(v) = self.rest_unaware_human(s, exact) {
+                return v;
+            }
+        }
         let me = if robot { s.r } else { s.h };
         let only_coop = (0..self.n())
             .filter(|&j| s.rem & (1 << j) != 0)
@@ -499,6 +668,8 @@ mod tests {
             human_speed: 1.0,
             dwell: 1.0,
             wait_timeout: 5.0,
+            knowledge: Knowledge::OMNISCIENT,
+            give_way_margin: 1.0,
         }
     }
 
@@ -561,6 +732,67 @@ mod tests {
     }
 
     #[test]
+    fn the_human_turns_away_as_its_knowledge_lets_it() {
+        use TaskKind::Independent as I;
+        let t = line(&[([0.0, 0.0], I), ([3.0, 0.0], I), ([-2.0, 3.0], I)]);
+        let d = Euclidean(t.iter().map(|x| x.pos).collect());
+        let omni = model(&t, &d);
+        // The race of the test above: the robot does task 0 by 2 s, the omniscient human turns
+        // at (−2, 0): 6 s.
+        let v = omni.makespan([1.0, 0.0], [-4.0, 0.0], 0b111, 0, 0);
+        assert!((v - 6.0).abs() < 1e-9, "{v}");
+        // A human who does not react walks on to task 0 (there at 4 s); the best is then the
+        // robot to task 2 (√13 m: done at 6.6 s), the human to task 1 (3 m: done at 8 s).
+        let unreactive = Model {
+            knowledge: Knowledge::UNREACTIVE,
+            ..model(&t, &d)
+        };
+        let v = unreactive.makespan([1.0, 0.0], [-4.0, 0.0], 0b111, 0, 0);
+        assert!((v - 8.0).abs() < 1e-9, "{v}");
+        // A human with a 1 m sight learns of it 1 m from the task (3 s), at (−1, 0): task 2
+        // is √10 m away, the robot does task 1 (done at 6 s).
+        let sight = Model {
+            knowledge: Knowledge {
+                sight_radius: Some(1.0),
+                ..Knowledge::SIGHT
+            },
+            ..model(&t, &d)
+        };
+        let v = sight.makespan([1.0, 0.0], [-4.0, 0.0], 0b111, 0, 0);
+        assert!((v - (3.0 + 10f64.sqrt() + 1.0)).abs() < 1e-9, "{v}");
+        // A human who gives way leaves task 0 to the robot (1 m against 4 m) at once: it does
+        // task 2 from (−4, 0) (√13 m), the robot tasks 0 and 1 (6 s).
+        let give_way = Model {
+            knowledge: Knowledge::GIVE_WAY,
+            ..model(&t, &d)
+        };
+        let v = give_way.makespan([1.0, 0.0], [-4.0, 0.0], 0b111, 0, 0);
+        assert!((v - 6.0).abs() < 1e-9, "{v}");
+    }
+
+    #[test]
+    fn a_ghost_target_costs_the_walk_until_the_human_learns_of_it() {
+        use TaskKind::Independent as I;
+        let t = line(&[([0.0, 0.0], I), ([3.0, 0.0], I), ([-4.0, 6.0], I)]);
+        let d = Euclidean(t.iter().map(|x| x.pos).collect());
+        // Task 0 is done; the human at (−4, 0) heads for it anyway; the robot at (3, 1) does
+        // task 1 (1 m: done at 2 s) and then task 2 if that is best.
+        let unreactive = Model {
+            knowledge: Knowledge::UNREACTIVE,
+            ..model(&t, &d)
+        };
+        let v = unreactive.makespan([3.0, 1.0], [-4.0, 0.0], 0b110, 1, 0);
+        // The human reaches task 0 at 4 s; the robot, free first (at 2 s), takes task 2 from
+        // task 1 (√85 ≈ 9.2 m).
+        let robot_way = 2.0 + 85f64.sqrt() + 1.0;
+        assert!((v - robot_way).abs() < 1e-9, "{v}");
+        // An omniscient human (it learns at once) starts for task 2 from where it is.
+        let omni = model(&t, &d);
+        let v0 = omni.makespan([3.0, 1.0], [-4.0, 0.0], 0b110, 1, 0);
+        assert!((v0 - 7.0).abs() < 1e-9, "{v0}");
+    }
+
+    #[test]
     fn the_exact_search_is_no_worse_than_greedy() {
         let t: Vec<Task> = (0..7)
             .map(|k| Task {
@@ -589,6 +821,9 @@ mod tests {
             wait: None,
             timed_out: false,
             deferred: 0,
+            unseen: 0,
+            h_walked: false,
+            h_done: 0.0,
         };
         let exact = m.rest(s, true);
         let greedy = m.rest(s, false);

@@ -316,6 +316,9 @@ pub struct StepRecord {
     pub belief: Vec<f64>,
     /// Which tasks are done.
     pub completed: Vec<bool>,
+    /// The posterior over the human's behaviour ([`coplan_core::knowledge::NAMES`]; empty when
+    /// the coordinator keeps none).
+    pub knowledge: Vec<f64>,
 }
 
 /// The outcome of an episode.
@@ -339,6 +342,9 @@ pub struct EpisodeResult {
     pub steps: usize,
     /// The questions the robot asked (none unless the episode allows asking).
     pub questions: Vec<Asked>,
+    /// The posterior over the human's behaviour at the end, in the order of
+    /// [`coplan_core::knowledge::NAMES`] (empty when the coordinator keeps none).
+    pub knowledge: Vec<f64>,
 }
 
 /// A running episode, stepped one 10 ms tick at a time (the web interface drives it at real
@@ -439,6 +445,9 @@ impl<'e> World<'e> {
         if let Some((at, reply)) = self.pending_reply {
             if self.t >= at {
                 esc.answer(reply, &mut self.belief);
+                if let Some(k) = self.coord.knowledge_mut() {
+                    esc.answer_knowledge(reply, k);
+                }
                 self.pending_reply = None;
                 self.h_agent.limits.speed = self.ep.operator.limits.speed;
             }
@@ -512,6 +521,9 @@ impl<'e> World<'e> {
         }
         if let Some(esc) = self.escalation.as_mut() {
             esc.answer(reply, &mut self.belief);
+            if let Some(k) = self.coord.knowledge_mut() {
+                esc.answer_knowledge(reply, k);
+            }
         }
         if let Some(q) = self.asked.last_mut() {
             q.reply = Some(reply);
@@ -628,6 +640,14 @@ impl<'e> World<'e> {
             Some(g) => g,
             None => self.human.goal(),
         }
+    }
+
+    /// The posterior over the human's behaviour, in the order of
+    /// [`coplan_core::knowledge::NAMES`] (empty when the coordinator keeps none: a fixed order).
+    pub fn knowledge(&self) -> &[f64] {
+        self.coord
+            .knowledge()
+            .map_or(&[], |k| k.probabilities().as_slice())
     }
 
     /// The questions asked so far, in order (empty unless the episode asks).
@@ -748,6 +768,7 @@ impl<'e> World<'e> {
             human_goal: self.human_goal(),
             belief: self.belief.probabilities().to_vec(),
             completed: self.completed.clone(),
+            knowledge: self.knowledge().to_vec(),
         }
     }
 
@@ -799,6 +820,7 @@ impl<'e> World<'e> {
             intent,
             steps: self.step,
             questions: self.asked.clone(),
+            knowledge: self.knowledge().to_vec(),
         }
     }
 }

@@ -6,6 +6,7 @@
 mod asking;
 mod formats;
 mod fuzz_replay;
+mod knowledge;
 mod props;
 mod suite;
 
