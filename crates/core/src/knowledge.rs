@@ -21,8 +21,9 @@
 //! density exp(κ·c_i) / (2π·I₀(κ)). The likelihood of the observation under h is the filter's
 //! predictive Σ_i p̄_h(i)·exp(κ·c_i)/(2π·I₀(κ)) (p̄_h: the filter after a target switch with
 //! probability `retarget`), times the chance of moving; under *undecided* it is the uniform
-//! heading density 1/(2π) times its own chance of moving. Standing still away from every task
-//! is likelier when undecided; near a task (within `near_task`: dwelling, waiting, arriving) an
+//! heading density 1/(2π) times its own chance of moving. Standing still or slowing down
+//! (below `slow_fraction` of its cruising speed) away from every task is likelier when
+//! undecided; near a task (within `near_task`: dwelling, waiting, arriving) an
 //! observation says nothing and is skipped. The posterior
 //! is P(h) ∝ ((1 − forget)·P(h) + forget·prior(h))·L_h: Bayes' rule on a human who may change
 //! behaviour with probability `forget` per observation (so no hypothesis is ever ruled out for
@@ -74,6 +75,9 @@ pub struct KnowledgeParams {
     /// Probability per observation that the human's behaviour is drawn afresh from the prior
     /// (default 0.005: a time constant of 50 s at four observations a second).
     pub forget: f64,
+    /// The same for the *undecided* hypothesis, whose state is brief (a hesitation lasts a
+    /// second or two), default 0.05.
+    pub forget_undecided: f64,
     /// Seconds between a human learning of a completion (or deciding to give way) and its
     /// heading turning away (default 2.0: a reaction of up to a second and a turn at walking
     /// pace, about a second more).
@@ -91,6 +95,15 @@ pub struct KnowledgeParams {
     pub still_decided: f64,
     /// The chance that an undecided human stands still in an observation (default 0.5).
     pub still_undecided: f64,
+    /// An observation is *slow* below this fraction of the human's cruising speed (a slowly
+    /// fading peak of its observed speeds), default 0.6.
+    pub slow_fraction: f64,
+    /// The chance that a decided human away from every task is slow in an observation
+    /// (default 0.15: turning after a reaction).
+    pub slow_decided: f64,
+    /// The chance that an undecided human is slow in an observation (default 0.35: slowing
+    /// down to think).
+    pub slow_undecided: f64,
     /// Where the look-ahead's targets come from ([`KnowledgePosterior::planning_targets`]):
     /// each hypothesis's own filter over the tasks (`true`, the default), or the paper's
     /// belief for the open tasks and the filter only for the finished ones (`false`).
@@ -105,12 +118,16 @@ impl Default for KnowledgeParams {
             interval: 0.25,
             retarget: 0.05,
             forget: 0.005,
+            forget_undecided: 0.05,
             grace: 2.0,
             give_way_margin: 1.0,
             still_speed: 0.1,
             near_task: 1.0,
             still_decided: 0.05,
             still_undecided: 0.5,
+            slow_fraction: 0.6,
+            slow_decided: 0.15,
+            slow_undecided: 0.35,
             filter_targets: true,
         }
     }
@@ -156,6 +173,12 @@ impl KnowledgeParams {
                 "a number in [0, 1]",
             ),
             (
+                "forget_undecided",
+                self.forget_undecided,
+                prob(self.forget_undecided),
+                "a number in [0, 1]",
+            ),
+            (
                 "grace",
                 self.grace,
                 nonneg(self.grace),
@@ -190,6 +213,24 @@ impl KnowledgeParams {
                 self.still_undecided,
                 open(self.still_undecided),
                 "a number in (0, 1)",
+            ),
+            (
+                "slow_fraction",
+                self.slow_fraction,
+                prob(self.slow_fraction),
+                "a number in [0, 1]",
+            ),
+            (
+                "slow_decided",
+                self.slow_decided,
+                open(self.slow_decided) && self.slow_decided + self.still_decided < 1.0,
+                "a number in (0, 1), with still_decided below 1",
+            ),
+            (
+                "slow_undecided",
+                self.slow_undecided,
+                open(self.slow_undecided) && self.slow_undecided + self.still_undecided < 1.0,
+                "a number in (0, 1), with still_undecided below 1",
             ),
         ];
         match checks.into_iter().find(|c| !c.2) {
@@ -247,6 +288,8 @@ pub struct KnowledgePosterior {
     t: f64,
     last: Option<(f64, Point)>,
     observations: usize,
+    /// The human's cruising speed: a slowly fading peak of its observed speeds, m/s.
+    cruise: f64,
 }
 
 impl KnowledgePosterior {
@@ -271,6 +314,7 @@ impl KnowledgePosterior {
             t: 0.0,
             last: None,
             observations: 0,
+            cruise: 0.0,
         }
     }
 
@@ -527,24 +571,39 @@ impl KnowledgePosterior {
         }
         self.observations += 1;
         let uniform = 1.0 / (2.0 * std::f64::consts::PI);
+        // The speed class: standing, slow (below `slow_fraction` of the cruising speed) or
+        // cruising; its chance under each hypothesis, times the heading's.
+        let speed = if span > 0.0 { moved / span } else { 0.0 };
+        let slow = moving && speed < p.slow_fraction * self.cruise;
+        self.cruise = (0.98 * self.cruise).max(speed);
         let mut lik = [0.0; HYPOTHESES];
         for (h, m) in MODELS.iter().enumerate() {
-            let (p_move, p_still) = if m.undecided {
-                (1.0 - p.still_undecided, p.still_undecided)
+            let (p_still, p_slow) = if m.undecided {
+                (p.still_undecided, p.slow_undecided)
             } else {
-                (1.0 - p.still_decided, p.still_decided)
+                (p.still_decided, p.slow_decided)
+            };
+            let p_speed = match (moving, slow) {
+                (false, _) => p_still,
+                (true, true) => p_slow,
+                (true, false) => 1.0 - p_still - p_slow,
             };
             lik[h] = if !moving {
-                p_still
+                p_speed
             } else if m.undecided {
-                p_move * uniform
+                p_speed * uniform
             } else {
-                p_move * self.filter_step(h, completed).unwrap_or(uniform)
+                p_speed * self.filter_step(h, completed).unwrap_or(uniform)
             };
         }
         let mut z = 0.0;
         for h in 0..HYPOTHESES {
-            let mixed = (1.0 - p.forget) * self.post[h] + p.forget * self.prior[h];
+            let f = if MODELS[h].undecided {
+                p.forget_undecided
+            } else {
+                p.forget
+            };
+            let mixed = (1.0 - f) * self.post[h] + f * self.prior[h];
             self.post[h] = mixed * lik[h];
             z += self.post[h];
         }
