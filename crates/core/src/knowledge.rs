@@ -136,89 +136,58 @@ impl Default for KnowledgeParams {
 impl KnowledgeParams {
     /// Checks the domains; the error names the first parameter out of range.
     pub fn validate(&self) -> Result<(), ParamError> {
+        let prior_sum: f64 = self.prior.iter().sum();
+        let prior_ok = self.prior.iter().all(|&p| p.is_finite() && p >= 0.0) && prior_sum > 0.0;
+        let mut checks = vec![(
+            "prior",
+            prior_sum,
+            prior_ok,
+            "finite weights ≥ 0, not all 0",
+        )];
+        checks.extend(self.rate_checks());
+        checks.extend(self.motion_checks());
+        match checks.into_iter().find(|c| !c.2) {
+            Some((name, value, _, expected)) => Err(ParamError {
+                name,
+                value,
+                expected,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The probabilities' checks: (name, value, in range, domain).
+    fn rate_checks(&self) -> Vec<(&'static str, f64, bool, &'static str)> {
         let prob = |v: f64| (0.0..=1.0).contains(&v);
         let open = |v: f64| v > 0.0 && v < 1.0;
-        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        let prior_sum: f64 = self.prior.iter().sum();
-        let prior_ok = self.prior.iter().all(|&p| nonneg(p)) && prior_sum > 0.0;
-        let checks = [
-            (
-                "prior",
-                prior_sum,
-                prior_ok,
-                "finite weights ≥ 0, not all 0",
-            ),
-            (
-                "kappa",
-                self.kappa,
-                nonneg(self.kappa),
-                "a finite number ≥ 0",
-            ),
-            (
-                "interval",
-                self.interval,
-                self.interval.is_finite() && self.interval > 0.0,
-                "a finite number > 0",
-            ),
-            (
-                "retarget",
-                self.retarget,
-                prob(self.retarget),
-                "a number in [0, 1]",
-            ),
-            (
-                "forget",
-                self.forget,
-                prob(self.forget),
-                "a number in [0, 1]",
-            ),
+        let unit = "a number in [0, 1]";
+        let inside = "a number in (0, 1)";
+        vec![
+            ("retarget", self.retarget, prob(self.retarget), unit),
+            ("forget", self.forget, prob(self.forget), unit),
             (
                 "forget_undecided",
                 self.forget_undecided,
                 prob(self.forget_undecided),
-                "a number in [0, 1]",
-            ),
-            (
-                "grace",
-                self.grace,
-                nonneg(self.grace),
-                "a finite number ≥ 0",
-            ),
-            (
-                "give_way_margin",
-                self.give_way_margin,
-                nonneg(self.give_way_margin),
-                "a finite number ≥ 0",
-            ),
-            (
-                "still_speed",
-                self.still_speed,
-                nonneg(self.still_speed),
-                "a finite number ≥ 0",
-            ),
-            (
-                "near_task",
-                self.near_task,
-                nonneg(self.near_task),
-                "a finite number ≥ 0",
-            ),
-            (
-                "still_decided",
-                self.still_decided,
-                open(self.still_decided),
-                "a number in (0, 1)",
-            ),
-            (
-                "still_undecided",
-                self.still_undecided,
-                open(self.still_undecided),
-                "a number in (0, 1)",
+                unit,
             ),
             (
                 "slow_fraction",
                 self.slow_fraction,
                 prob(self.slow_fraction),
-                "a number in [0, 1]",
+                unit,
+            ),
+            (
+                "still_decided",
+                self.still_decided,
+                open(self.still_decided),
+                inside,
+            ),
+            (
+                "still_undecided",
+                self.still_undecided,
+                open(self.still_undecided),
+                inside,
             ),
             (
                 "slow_decided",
@@ -232,15 +201,36 @@ impl KnowledgeParams {
                 open(self.slow_undecided) && self.slow_undecided + self.still_undecided < 1.0,
                 "a number in (0, 1), with still_undecided below 1",
             ),
-        ];
-        match checks.into_iter().find(|c| !c.2) {
-            Some((name, value, _, expected)) => Err(ParamError {
-                name,
-                value,
-                expected,
-            }),
-            None => Ok(()),
-        }
+        ]
+    }
+
+    /// The distances', speeds' and times' checks: (name, value, in range, domain).
+    fn motion_checks(&self) -> Vec<(&'static str, f64, bool, &'static str)> {
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        let dom = "a finite number ≥ 0";
+        vec![
+            ("kappa", self.kappa, nonneg(self.kappa), dom),
+            (
+                "interval",
+                self.interval,
+                self.interval.is_finite() && self.interval > 0.0,
+                "a finite number > 0",
+            ),
+            ("grace", self.grace, nonneg(self.grace), dom),
+            (
+                "give_way_margin",
+                self.give_way_margin,
+                nonneg(self.give_way_margin),
+                dom,
+            ),
+            (
+                "still_speed",
+                self.still_speed,
+                nonneg(self.still_speed),
+                dom,
+            ),
+            ("near_task", self.near_task, nonneg(self.near_task), dom),
+        ]
     }
 }
 

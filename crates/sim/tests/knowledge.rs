@@ -80,4 +80,3 @@ fn every_step_records_the_posterior_and_a_fixed_order_keeps_none() {
     let fixed = ep.with_robot_order(vec![0, 1, 2]).unwrap();
     assert!(run_episode(&fixed, None).knowledge.is_empty());
 }
-
