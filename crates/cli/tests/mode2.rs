@@ -300,12 +300,20 @@ fn intent_follows_the_papers_formula_by_default_and_the_old_reading_on_request()
 #[test]
 fn sim_takes_every_policy_and_human_model() {
     for policy in ["proposed", "noncoop", "lookahead"] {
-        for model in ["omniscient", "sight", "give-way"] {
+        for model in ["omniscient", "sight", "give-way", "unreactive"] {
             let v = sim("wall", "rational-b", "1", policy, &["--human-model", model]);
             assert_eq!(v["timed_out"], false, "{policy} {model}");
             assert_eq!(v["human_model"], model);
             assert_eq!(v["policy"], policy);
             assert_eq!(v["evidence"], "raw");
+            // The posterior over the human's behaviour, by hypothesis (issue 38).
+            let k = v["knowledge"].as_object().expect("a knowledge object");
+            let names: Vec<&str> = k.keys().map(String::as_str).collect();
+            for n in ["omniscient", "sight", "give-way", "unreactive", "undecided"] {
+                assert!(names.contains(&n), "{names:?}");
+            }
+            let sum: f64 = k.values().filter_map(serde_json::Value::as_f64).sum();
+            assert!((sum - 1.0).abs() < 1e-9, "{k:?}");
         }
     }
 }

@@ -209,6 +209,10 @@ impl Mode2 {
             None => coplan_dialogue::intent_question::read_reply(ask, text, &m.ids),
         };
         esc.answer(reply, &mut m.belief);
+        // And into the behaviour posterior the look-ahead plans against (issue 38).
+        if let Some(k) = m.coord.knowledge_mut() {
+            esc.answer_knowledge(reply, k);
+        }
         m.question = None;
         let reading = match reply {
             Reply::Taking(i) => format!("taking {}", m.ids[i]),
