@@ -430,6 +430,10 @@ impl std::str::FromStr for Policy {
 pub struct LookaheadParams {
     /// The robot's cruise speed, m/s (default 1.0, the simulator's UAV).
     pub robot_speed: f64,
+    /// The robot's acceleration, m/s² (default 1.0, the simulator's UAV): each leg of the
+    /// look-ahead's schedule costs speed / acceleration more than at cruise speed (starting and
+    /// stopping at rest); infinite: legs at cruise speed throughout (before issue 38).
+    pub robot_accel: f64,
     /// The human's speed before any is observed, m/s (default 0.7).
     pub human_speed: f64,
     /// Smallest human speed the estimate may fall to, m/s (default 0.2: a human standing still
@@ -453,6 +457,7 @@ impl Default for LookaheadParams {
     fn default() -> Self {
         LookaheadParams {
             robot_speed: 1.0,
+            robot_accel: 1.0,
             human_speed: 0.7,
             min_human_speed: 0.2,
             speed_gamma: 0.01,
@@ -930,6 +935,11 @@ impl Coordinator {
             tasks: &self.tasks,
             dist: self.dist.as_ref(),
             robot_speed: self.look.robot_speed,
+            robot_leg: if self.look.robot_accel > 0.0 && self.look.robot_accel.is_finite() {
+                self.look.robot_speed / self.look.robot_accel
+            } else {
+                0.0
+            },
             human_speed: self.human_speed.max(self.look.min_human_speed),
             dwell: self.look.dwell,
             wait_timeout: self.params.wait_timeout,
@@ -1454,11 +1464,12 @@ mod tests {
 
     #[test]
     fn the_lookahead_keeps_waiting_for_an_approaching_human_and_leaves_one_who_passes_by() {
+        // On the given belief (no posterior: its filters would need the human's motion).
         let t = spread();
         let none = [false; 3];
         let params = CoordParams::default();
         // Approaching: the human walks straight at the cooperative task during the wait.
-        let mut c = Coordinator::new(&t, Policy::Lookahead, params);
+        let mut c = Coordinator::new(&t, Policy::Lookahead, params).with_lookahead(on_the_belief());
         c.target = Some(2);
         let mut h = [6.0, -3.0];
         for _ in 0..700 {
@@ -1469,7 +1480,7 @@ mod tests {
         }
         // Standing 4 m away, the belief still on the task: after the window the robot turns to
         // other work.
-        let mut c = Coordinator::new(&t, Policy::Lookahead, params);
+        let mut c = Coordinator::new(&t, Policy::Lookahead, params).with_lookahead(on_the_belief());
         c.target = Some(2);
         let mut left = None;
         for k in 0..700 {

@@ -73,6 +73,9 @@ pub struct Model<'a> {
     pub dist: &'a dyn Distances,
     /// The robot's cruise speed, m/s.
     pub robot_speed: f64,
+    /// Seconds the robot loses per leg to speeding up and slowing down (speed / acceleration
+    /// for a point mass starting and stopping at rest; 0: instant).
+    pub robot_leg: f64,
     /// The human's estimated speed, m/s.
     pub human_speed: f64,
     /// Time an agent (both, for a cooperative task) must stay at a task, seconds.
@@ -108,6 +111,8 @@ struct Agent {
     /// When it is free.
     t: f64,
     speed: f64,
+    /// Seconds lost per leg (speeding up and slowing down).
+    leg: f64,
 }
 
 /// An agent waiting alone at a cooperative task.
@@ -156,7 +161,11 @@ impl Model<'_> {
             At::Task(i) if i == to => 0.0,
             At::Task(i) => self.dist.between(i, to),
         };
-        d / a.speed.max(1e-6)
+        if d > 0.0 {
+            d / a.speed.max(1e-6) + a.leg
+        } else {
+            0.0
+        }
     }
 
     fn cooperative(&self, i: usize) -> bool {
@@ -232,11 +241,13 @@ impl Model<'_> {
             at: At::Point(robot),
             t: 0.0,
             speed: self.robot_speed,
+            leg: self.robot_leg,
         };
         let h = Agent {
             at: At::Point(human),
             t: 0.0,
             speed: self.human_speed,
+            leg: 0.0,
         };
         let mut s = State {
             r,
@@ -438,11 +449,13 @@ impl Model<'_> {
             at: At::Point(toward(human, self.tasks[g].pos, walk / d.max(1e-9))),
             t: walk / speed,
             speed,
+            leg: 0.0,
         };
         let r = Agent {
             at: At::Point(robot),
             t: 0.0,
             speed: self.robot_speed,
+            leg: self.robot_leg,
         };
         let s = State {
             r,
@@ -665,6 +678,7 @@ mod tests {
             tasks: t,
             dist: d,
             robot_speed: 1.0,
+            robot_leg: 0.0,
             human_speed: 1.0,
             dwell: 1.0,
             wait_timeout: 5.0,
@@ -811,11 +825,13 @@ mod tests {
                 at: At::Point([0.0, 0.0]),
                 t: 0.0,
                 speed: 1.0,
+                leg: 0.0,
             },
             h: Agent {
                 at: At::Point([10.0, 6.0]),
                 t: 0.0,
                 speed: 1.0,
+                leg: 0.0,
             },
             rem: 0b111_1111,
             wait: None,

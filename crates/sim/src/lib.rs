@@ -121,6 +121,7 @@ impl Episode {
             robot_order: None,
             lookahead: LookaheadParams {
                 robot_speed: ROBOT_LIMITS.speed,
+                robot_accel: ROBOT_LIMITS.accel,
                 dwell: layout.dwell,
                 ..LookaheadParams::default()
             },
@@ -401,6 +402,7 @@ impl<'e> World<'e> {
                 .with_distances(Box::new(ep.distances.clone()))
                 .with_lookahead(LookaheadParams {
                     robot_speed: ep.robot.speed,
+                    robot_accel: ep.robot.accel,
                     ..ep.lookahead
                 }),
         };
