@@ -252,7 +252,7 @@ fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
             // "Yes, both" with one object asked says yes to all that was asked.
             .chain(
                 TWO.iter()
-                    .filter(|t| !t.contains('{'))
+                    .filter(|t| !t.contains("{a}"))
                     .map(|t| t.to_string()),
             )
             .collect(),
@@ -274,7 +274,7 @@ fn bodies(scene: &Scene, asked: &[usize]) -> Vec<String> {
             // was asked: a body that names no object and has no "it" (which is one object).
             .chain(
                 ONE.iter()
-                    .filter(|t| !t.contains('{') && !names_one(t))
+                    .filter(|t| !t.contains("{o}") && !names_one(t))
                     .map(|t| t.to_string()),
             )
             .collect(),

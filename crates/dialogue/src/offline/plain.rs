@@ -178,6 +178,12 @@ fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
     let says = rest
         .iter()
         .any(|w| PREDICATE.contains(w) || asked.iter().any(|o| own_name(w, o)));
+    !question && !broken_order(&rest, asked) && !DANGLING.contains(last) && says
+}
+
+/// Whether the words after the leading yes-words break a sentence's order: a pronoun neither
+/// subject nor object, a modal without its subject, an article without an asked object.
+fn broken_order(rest: &[&str], asked: &[&Object]) -> bool {
     // A pronoun is a subject before its verb ("it is", "they are") or an object after a verb
     // or a preposition ("through it", "both of them"); anywhere else the sentence is broken
     // (issue 36's safety fuzzing: "that' right, yes" confirming a read-back, "it, yes, it's
@@ -206,7 +212,7 @@ fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
                 .get(i + 1)
                 .is_some_and(|n| asked.iter().any(|o| own_name(n, o)))
     });
-    !question && !verbless && !subjectless && !bare_article && !DANGLING.contains(last) && says
+    verbless || subjectless || bare_article
 }
 
 /// The answer's clauses: at punctuation and at the words that join clauses.
