@@ -1451,3 +1451,319 @@ fn the_launch_file_starts_both_nodes_with_the_packages_parameters() {
         "no task completed: {sim_log}\n{planner_log}"
     );
 }
+
+/// The floods of issue 32 (6), each sent at a planner while the simulator's poses come at
+/// 100 Hz: a task status naming 1000 unknown ids, 100 times a second; a task status of 10⁶ ids
+/// (11 MB), an instruction of 10 MB and an answer of 10 MB, four times a second.
+#[derive(Debug, Clone, Copy)]
+enum Flood {
+    UnknownIds,
+    HugeTaskStatus,
+    HugeInstruction,
+    HugeAnswer,
+}
+
+impl Flood {
+    /// The names of the planner's and the simulator's logs.
+    fn logs(self) -> (&'static str, &'static str) {
+        match self {
+            Flood::UnknownIds => ("planner-flood-ids", "sim-flood-ids"),
+            Flood::HugeTaskStatus => ("planner-flood-tasks", "sim-flood-tasks"),
+            Flood::HugeInstruction => ("planner-flood-instr", "sim-flood-instr"),
+            Flood::HugeAnswer => ("planner-flood-answer", "sim-flood-answer"),
+        }
+    }
+
+    /// The topic, the message, the pause between two, and the refusal kinds it may raise.
+    fn message(self) -> (TopicKey, String, Duration, &'static [&'static str]) {
+        let ids = |n: usize, w: usize| -> String {
+            let v: Vec<String> = (0..n).map(|i| format!("\"t-{i:0w$}\"")).collect();
+            format!("{{\"completed\": [{}]}}", v.join(","))
+        };
+        let huge = "go ".repeat(10 * 1024 * 1024 / 3);
+        let quarter = Duration::from_millis(250);
+        match self {
+            Flood::UnknownIds => (
+                TopicKey::TaskStatus,
+                ids(1000, 4),
+                Duration::from_millis(10),
+                &["unknown_task"],
+            ),
+            Flood::HugeTaskStatus => (
+                TopicKey::TaskStatus,
+                ids(1_000_000, 6),
+                quarter,
+                &["task_status_too_large", "undecodable"],
+            ),
+            Flood::HugeInstruction => (
+                TopicKey::Instruction,
+                huge,
+                quarter,
+                &["instruction_too_long", "undecodable"],
+            ),
+            Flood::HugeAnswer => (
+                TopicKey::Answer,
+                huge,
+                quarter,
+                &["answer_too_long", "undecodable"],
+            ),
+        }
+    }
+}
+
+/// Goals and the poses they answer.
+type Watched = (Vec<(u64, u64)>, Vec<u64>);
+
+/// A goal subscriber on its own participant and thread (so the flooder's long writes do not
+/// delay it): (receipt, stamp) of every goal, in wall-clock nanoseconds, and the stamps of the
+/// human poses it heard, until `stop`; `count` counts the goals as they come.
+fn watch_goals(
+    domain: u16,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    count: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+) -> std::thread::JoinHandle<Watched> {
+    use std::sync::atomic::Ordering;
+    let ns = |s: coplan_ros::msg::Time| s.sec as u64 * 1_000_000_000 + u64::from(s.nanosec);
+    std::thread::spawn(move || {
+        let mut c = config(domain);
+        c.apply_file(
+            r#"{"topics": {"goal": {"depth": 10000}, "human_pose": {"depth": 10000}}}"#,
+            "watcher",
+        )
+        .unwrap();
+        let mut ros = Ros::new(&c, "goal_watcher").unwrap();
+        let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
+        let poses = ros
+            .subscription::<PoseStamped>(TopicKey::HumanPose)
+            .unwrap();
+        let (mut seen, mut heard) = (Vec::new(), Vec::new());
+        while !stop.load(Ordering::Relaxed) {
+            let now = coplan_record::now_ns();
+            for g in goals.drain() {
+                seen.push((now, ns(g.header.stamp)));
+            }
+            heard.extend(poses.drain().into_iter().map(|p| ns(p.header.stamp)));
+            count.store(seen.len(), Ordering::Relaxed);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        (seen, heard)
+    })
+}
+
+/// Issue 32 (6), Done means: during `flood`, sent by an rclpy node (Fast DDS) on a host with
+/// only `lo` (the nodes on Cyclone DDS, as the issue found it), the planner keeps publishing
+/// goals at ≥ 95 Hz (the goals answering the simulator's poses of 3 s, received within 0.2 s of
+/// their pose by a subscriber of their own), says so in at most one event of the flood's kind a
+/// second, each short, still takes a valid scene, and stops within 1 s of a SIGTERM sent while
+/// the flood goes on.
+fn flood_the_planner(flood: Flood, domain: u16) {
+    use std::io::BufRead;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let (d, layout, scene) = (
+        domain.to_string(),
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    let count = Arc::new(AtomicUsize::new(0));
+    let watcher = watch_goals(domain, Arc::clone(&stop), Arc::clone(&count));
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 1000}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let (key, text, pause, kinds) = flood.message();
+    let (planner_log, sim_log) = flood.logs();
+    let message = std::env::temp_dir().join(format!("coplan-{planner_log}.txt"));
+    std::fs::write(&message, &text).unwrap();
+    let args = [
+        "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", &d,
+    ];
+    let mut planner = spawn(planner_log, &args);
+    let sim_args = [
+        "ros",
+        "sim",
+        "--layout",
+        &layout,
+        "--human",
+        "rational-a",
+        "--domain",
+        &d,
+    ];
+    let _sim = spawn(sim_log, &sim_args);
+    let start = Instant::now();
+    while count.load(Ordering::Relaxed) < 200 {
+        assert!(start.elapsed() < Duration::from_secs(40), "no goals");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut flooder = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_flood.py"))
+        .args(["--topic", &config(domain).topic(key).name])
+        .arg("--message-file")
+        .arg(&message)
+        .args(["--period", &pause.as_secs_f64().to_string()])
+        .env("ROS_DOMAIN_ID", &d)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(flooder.stdout.take().unwrap()).lines();
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "flooding",
+        "the flooder did not match"
+    );
+    let t0 = coplan_record::now_ns();
+    let flood_start = Instant::now();
+    let mut log: Vec<Value> = Vec::new();
+    let mut texts: Vec<usize> = Vec::new();
+    let mut read = |log: &mut Vec<Value>| {
+        for m in status.drain() {
+            texts.push(m.data.len());
+            log.push(serde_json::from_str(&m.data).expect("status is JSON"));
+        }
+    };
+    while flood_start.elapsed() < Duration::from_secs(4) {
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A valid scene in the flood is still read.
+    let scene_text = std::fs::read_to_string(&scene).unwrap();
+    scenes.publish(StringMsg { data: scene_text }).unwrap();
+    while !log.iter().any(|e| e["event"] == "scene") {
+        assert!(
+            flood_start.elapsed() < Duration::from_secs(12),
+            "no scene event during the flood: {log:?}"
+        );
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGTERM while the flood goes on.
+    let pid = planner.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let term = Instant::now();
+    let exited = loop {
+        if let Some(s) = planner.0.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            term.elapsed() < Duration::from_secs(5),
+            "the planner ignored SIGTERM under the flood for 5 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let stopped = term.elapsed().as_secs_f64();
+    let _ = flooder.kill();
+    let _ = flooder.wait();
+    stop.store(true, Ordering::Relaxed);
+    let (seen, heard) = watcher.join().unwrap();
+    read(&mut log);
+    // Goals answering the poses of 3 s of the flood, each received within 0.2 s.
+    let (from, to) = (t0 + 500_000_000, t0 + 3_500_000_000);
+    let on_time = seen
+        .iter()
+        .filter(|(r, s)| (from..to).contains(s) && *r < s + 200_000_000)
+        .count();
+    let rate = on_time as f64 / 3.0;
+    // For the record: the rate before the flood, in the flood however late, and the poses.
+    let before = seen
+        .iter()
+        .filter(|(_, s)| (t0 - 1_000_000_000..t0).contains(s))
+        .count();
+    let late = seen.iter().filter(|(_, s)| (from..to).contains(s)).count();
+    let poses = heard.iter().filter(|s| (from..to).contains(*s)).count();
+    let ours: Vec<&Value> = log
+        .iter()
+        .filter(|e| e["event"] == "error" && kinds.contains(&e["kind"].as_str().unwrap_or("")))
+        .collect();
+    let log_bytes = std::fs::metadata(&planner.1).map_or(0, |m| m.len());
+    let longest = texts.iter().max().copied().unwrap_or(0);
+    let span = flood_start.elapsed().as_secs_f64();
+    eprintln!(
+        "{flood:?}: goals {rate:.1} Hz over 3 s ({:.1} Hz however late, {before} Hz before; the \
+         simulator's poses {:.1} Hz); {} refusal events in {span:.1} s of {} status events \
+         (longest {longest} bytes); stopped {stopped:.3} s after SIGTERM ({exited}); stderr \
+         {log_bytes} bytes",
+        late as f64 / 3.0,
+        poses as f64 / 3.0,
+        ours.len(),
+        log.len()
+    );
+    assert!(
+        rate >= 95.0,
+        "{flood:?}: goals at {rate:.1} Hz during the flood"
+    );
+    assert!(
+        stopped <= 1.0,
+        "{flood:?}: stopped {stopped:.2} s after SIGTERM"
+    );
+    assert!(
+        !ours.is_empty(),
+        "{flood:?}: the flood was not reported: {log:?}"
+    );
+    assert!(
+        ours.len() as f64 <= span + 1.0,
+        "{flood:?}: {} refusal events in {span:.1} s",
+        ours.len()
+    );
+    assert!(
+        longest < 1000,
+        "{flood:?}: a status event of {longest} bytes"
+    );
+    assert!(
+        log_bytes < 256 * 1024,
+        "{flood:?}: stderr grew to {log_bytes} bytes"
+    );
+    std::fs::remove_file(&message).ok();
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::UnknownIds, 40);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeTaskStatus, 41);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeInstruction, 42);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeAnswer, 43);
+    }
+}

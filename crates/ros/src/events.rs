@@ -1,7 +1,7 @@
 //! The JSON the nodes publish on `std_msgs/String` topics: one typed event per thing that can
 //! happen (the planner's and the sim's `status`) and the mode-2 intent message. Documented in
 //! `docs/ros2.md`; the JSON is the `"event"`-tagged form of these types. Both nodes rate-limit
-//! their error events with one [`Throttle`].
+//! their error events with [`Throttle`]s, the planner one per [`Refusal`] kind ([`Refusals`]).
 
 use coplan_core::scene::Point;
 use coplan_core::wire::IntentReport;
@@ -24,14 +24,20 @@ pub enum PlanFrom {
 pub enum PlannerEvent {
     /// An instruction arrived while a dialogue runs.
     Busy {
-        /// The instruction.
+        /// The instruction (its echo: [`crate::limits::echo`]).
         instruction: String,
         /// Why it was refused.
         message: String,
+        /// `busy` events not said since the last one (at most one a second is).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        suppressed: Option<u64>,
     },
     /// Something was refused or failed.
     Error {
-        /// The instruction concerned, if any.
+        /// What kind of refusal, for those that are rate-limited (one a second per kind).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        kind: Option<Refusal>,
+        /// The instruction concerned, if any (its echo: [`crate::limits::echo`]).
         #[serde(skip_serializing_if = "Option::is_none")]
         instruction: Option<String>,
         /// What went wrong.
@@ -47,10 +53,13 @@ pub enum PlannerEvent {
     },
     /// An answer arrived with no question open.
     Ignored {
-        /// The answer.
+        /// The answer (its echo: [`crate::limits::echo`]).
         answer: String,
         /// Why it was ignored.
         message: String,
+        /// `ignored` events not said since the last one (at most one a second is).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        suppressed: Option<u64>,
     },
     /// A new scene was accepted.
     Scene {
@@ -116,7 +125,7 @@ pub enum PlannerEvent {
     },
     /// The answer to a mode-2 question, as read (evidence for the belief, never an order).
     IntentAnswer {
-        /// The answer as given.
+        /// The answer as given (its echo: [`crate::limits::echo`]).
         answer: String,
         /// How it was read.
         reading: String,
@@ -136,9 +145,40 @@ impl PlannerEvent {
     /// An error event without an instruction.
     pub fn error(message: impl Into<String>) -> PlannerEvent {
         PlannerEvent::Error {
+            kind: None,
             instruction: None,
             message: message.into(),
             suppressed: None,
+        }
+    }
+
+    /// An error event of a rate-limited `kind`.
+    pub fn refused(kind: Refusal, message: impl Into<String>) -> PlannerEvent {
+        PlannerEvent::Error {
+            kind: Some(kind),
+            instruction: None,
+            message: message.into(),
+            suppressed: None,
+        }
+    }
+
+    /// The kind it is rate-limited by, if it is: refusals, `busy` and `ignored`.
+    pub fn refusal(&self) -> Option<Refusal> {
+        match self {
+            PlannerEvent::Error { kind, .. } => *kind,
+            PlannerEvent::Busy { .. } => Some(Refusal::Busy),
+            PlannerEvent::Ignored { .. } => Some(Refusal::Ignored),
+            _ => None,
+        }
+    }
+
+    /// Sets the count of events of its kind not said since the last one (none for 0).
+    fn set_suppressed(&mut self, n: u64) {
+        if let PlannerEvent::Error { suppressed, .. }
+        | PlannerEvent::Busy { suppressed, .. }
+        | PlannerEvent::Ignored { suppressed, .. } = self
+        {
+            *suppressed = (n > 0).then_some(n);
         }
     }
 
@@ -326,6 +366,63 @@ mod tests {
         assert_eq!(a.data, vec![0.75, 0.25]);
         assert_eq!(a.layout.dim[0].label, "tasks:a,b");
         assert_eq!(a.layout.dim[0].size, 2);
+    }
+}
+
+/// The kinds of refusal whose events are rate-limited, one event per kind a second (in an
+/// error event's `kind`; `busy` and `ignored` are events of their own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Refusal {
+    /// A pose with a non-finite position.
+    NonFinitePose,
+    /// A pose in another frame.
+    Frame,
+    /// An instruction longer than [`crate::limits::MAX_INSTRUCTION`].
+    InstructionTooLong,
+    /// An answer longer than [`crate::limits::MAX_ANSWER`].
+    AnswerTooLong,
+    /// A scene larger than [`crate::limits::MAX_SCENE`].
+    SceneTooLarge,
+    /// A task status larger than [`crate::limits::MAX_TASK_STATUS`].
+    TaskStatusTooLarge,
+    /// A path longer than [`crate::limits::MAX_PATH_POSES`] (the simulator).
+    PathTooLong,
+    /// A task status naming ids that are not tasks of the layout.
+    UnknownTask,
+    /// A task status that is not the expected JSON.
+    BadTaskStatus,
+    /// A scene that does not parse or validate.
+    BadScene,
+    /// An instruction with no scene to plan on.
+    NoScene,
+    /// Samples that did not decode (malformed CDR, too large a sample).
+    Undecodable,
+    /// An instruction while a dialogue runs (`busy`).
+    Busy,
+    /// An answer with no question open (`ignored`).
+    Ignored,
+}
+
+/// One [`Throttle`] per [`Refusal`]: the planner's events go through [`Refusals::pass`].
+#[derive(Debug, Clone, Default)]
+pub struct Refusals(std::collections::BTreeMap<Refusal, Throttle>);
+
+impl Refusals {
+    /// Whether an event of `kind` may go out at `now` ([`Throttle::admit`]).
+    pub fn admit(&mut self, kind: Refusal, now: f64) -> Option<u64> {
+        self.0.entry(kind).or_default().admit(now)
+    }
+
+    /// `event` at `now`, if it goes out: a rate-limited one is either said (with the count
+    /// suppressed since its kind was last said) or counted and left out.
+    pub fn pass(&mut self, mut event: PlannerEvent, now: f64) -> Option<PlannerEvent> {
+        let Some(kind) = event.refusal() else {
+            return Some(event);
+        };
+        let n = self.admit(kind, now)?;
+        event.set_suppressed(n);
+        Some(event)
     }
 }
 

@@ -17,6 +17,7 @@ pub mod events;
 #[cfg(test)]
 mod fuzz_replay;
 pub mod latency;
+pub mod limits;
 pub mod planner;
 pub mod simnode;
 pub mod transport;

@@ -19,7 +19,8 @@ use coplan_sim::{Episode, Layout, Pattern, World, DT};
 use serde_json::Value;
 
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{SimCompletion, SimEvent, TaskSnapshot, Throttle};
+use crate::events::{Refusal, Refusals, SimCompletion, SimEvent, TaskSnapshot};
+use crate::limits;
 use crate::msg::{
     Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
     Twist, TwistWithCovariance, Vector3,
@@ -95,8 +96,8 @@ pub struct SimCore<'e> {
     /// snapshots' sequence number.
     epoch: String,
     seq: u64,
-    /// Rate-limits the bad-command error events (in simulated time).
-    refusals: Throttle,
+    /// Rate-limits the bad-command error events, per kind (in simulated time).
+    refusals: Refusals,
 }
 
 fn heading(v: Point) -> f64 {
@@ -129,7 +130,7 @@ impl<'e> SimCore<'e> {
             arena: ep.layout.arena,
             epoch: run_epoch(),
             seq: 0,
-            refusals: Throttle::default(),
+            refusals: Refusals::default(),
         }
     }
 
@@ -139,13 +140,23 @@ impl<'e> SimCore<'e> {
         self
     }
 
-    /// An error event about a refused command, at most one a second (simulated time), with the
-    /// number not said since.
-    fn refuse(&mut self, message: String) -> Vec<SimOutput> {
-        let Some(n) = self.refusals.admit(self.world.time()) else {
+    /// An error event about a refused command, at most one of its `kind` a second (simulated
+    /// time), with the number not said since.
+    fn refuse(&mut self, kind: Refusal, message: String) -> Vec<SimOutput> {
+        let Some(n) = self.refusals.admit(kind, self.world.time()) else {
             return Vec::new();
         };
         vec![SimOutput::Status(SimEvent::error(message, n))]
+    }
+
+    /// `n` commands on `topic` that did not decode since the last report (`why`: the last
+    /// reason), as a rate-limited error event.
+    pub fn undecodable(&mut self, topic: &str, n: u64, why: &str) -> Vec<SimOutput> {
+        let message = format!(
+            "{n} sample(s) on {topic} dropped: they did not decode ({})",
+            limits::echo(why)
+        );
+        self.refuse(Refusal::Undecodable, message)
     }
 
     /// Stops the robot where it is and says the command cannot be flown.
@@ -189,7 +200,10 @@ impl<'e> SimCore<'e> {
                     return out;
                 }
                 if !g.finite() {
-                    return self.refuse("goal with a non-finite position ignored".into());
+                    return self.refuse(
+                        Refusal::NonFinitePose,
+                        "goal with a non-finite position ignored".into(),
+                    );
                 }
                 let p = g.xy();
                 // Goals repeat at 100 Hz in mode 2 and end the path just sent in mode 1: only a
@@ -216,6 +230,15 @@ impl<'e> SimCore<'e> {
                 if let Some(out) = self.refuse_frame(&path.header.frame_id, "path") {
                     return out;
                 }
+                if path.poses.len() > limits::MAX_PATH_POSES {
+                    let message = format!(
+                        "path of {} poses refused, not flown: the limit is {} poses \
+                         (coplan_ros::limits::MAX_PATH_POSES)",
+                        path.poses.len(),
+                        limits::MAX_PATH_POSES
+                    );
+                    return self.refuse(Refusal::PathTooLong, message);
+                }
                 let pts: Vec<Point> = path
                     .poses
                     .iter()
@@ -223,10 +246,13 @@ impl<'e> SimCore<'e> {
                     .map(PoseStamped::xy)
                     .collect();
                 if pts.is_empty() {
-                    return self.refuse(format!(
-                        "path of {} poses without one finite position ignored",
-                        path.poses.len()
-                    ));
+                    return self.refuse(
+                        Refusal::NonFinitePose,
+                        format!(
+                            "path of {} poses without one finite position ignored",
+                            path.poses.len()
+                        ),
+                    );
                 }
                 if let Some(&out) = pts.iter().find(|&&q| !self.arena.contains(q)) {
                     return self.unreachable(out, "the path leaves the arena; the robot stops");
@@ -493,6 +519,15 @@ pub fn run_sim(
         for g in goal.drain() {
             publish(core.handle(SimInput::Goal(g)));
         }
+        let dropped = [
+            (goal.topic(), goal.take_dropped()),
+            (path.topic(), path.take_dropped()),
+        ];
+        for (topic, d) in dropped {
+            if let Some((n, why)) = d {
+                publish(core.undecodable(topic, n, &why));
+            }
+        }
         if k % 100 == 0 {
             publish(
                 endpoints
@@ -728,6 +763,45 @@ mod tests {
         assert_eq!(e["suppressed"], 2, "{e}");
         assert!(e["message"].as_str().unwrap().contains("2 poses"), "{e}");
         assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
+    }
+
+    /// Issue 32 (7): a path of 10⁵ poses was taken and crawled; beyond
+    /// `limits::MAX_PATH_POSES` one is refused with an event naming the limit, and one at the
+    /// limit is flown.
+    #[test]
+    fn a_path_beyond_the_limit_is_refused_and_one_at_it_is_flown() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let line = |n: usize| -> Vec<Point> {
+            (0..n)
+                .map(|i| [1.0 + 3.0 * i as f64 / (n - 1) as f64, 1.0])
+                .collect()
+        };
+        let long = Path::through(
+            &line(limits::MAX_PATH_POSES + 1),
+            1.0,
+            "map",
+            Time::default(),
+        );
+        let out = sim.handle(SimInput::Path(long.clone()));
+        let [SimOutput::Status(s)] = &out[..] else {
+            panic!("{out:?}")
+        };
+        assert!(s.text().contains("MAX_PATH_POSES"), "{}", s.text());
+        assert!(sim.handle(SimInput::Path(long)).is_empty(), "rate-limited");
+        for _ in 0..100 {
+            sim.step(Time::default());
+        }
+        assert_eq!(sim.world().r_agent.pos, [1.0, 1.0], "not flown");
+        let at = Path::through(&line(limits::MAX_PATH_POSES), 1.0, "map", Time::default());
+        assert!(sim.handle(SimInput::Path(at)).is_empty());
+        for _ in 0..600 {
+            sim.step(Time::default());
+        }
+        let p = sim.world().r_agent.pos;
+        assert!(dist(p, [4.0, 1.0]) < 0.1, "flown to its end: {p:?}");
     }
 
     #[test]

@@ -372,14 +372,37 @@ pub struct Sub<M: DeserializeOwned + 'static> {
     newest: RefCell<BTreeMap<GUID, SequenceNumber>>,
     /// The same on Cyclone, which numbers neither: the newest source timestamp per writer.
     newest_stamp: RefCell<BTreeMap<u64, i64>>,
+    /// Samples that did not decode since [`Sub::take_dropped`], and the last one's reason.
+    dropped: RefCell<(u64, String)>,
     topic: String,
     /// Our QoS, as status events describe it.
     ours: String,
 }
 
 impl<M: DeserializeOwned + 'static> Sub<M> {
-    /// Takes every waiting sample, logging samples that failed to decode rather than stopping
-    /// the node: a malformed message from one peer must not take the planner down.
+    /// Counts a sample that did not decode.
+    fn drop_sample(&self, why: String) {
+        let mut d = self.dropped.borrow_mut();
+        d.0 += 1;
+        d.1 = why;
+    }
+
+    /// The number of samples dropped undecoded since the last call, with the last reason, if
+    /// any were: for the node to report at its rate limit (a flood of malformed samples must
+    /// not flood its stderr or status topic).
+    pub fn take_dropped(&self) -> Option<(u64, String)> {
+        let (n, why) = std::mem::take(&mut *self.dropped.borrow_mut());
+        (n > 0).then_some((n, why))
+    }
+
+    /// The ROS topic name.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// Takes every waiting sample, counting samples that failed to decode
+    /// ([`Sub::take_dropped`]) rather than stopping the node: a malformed message from one
+    /// peer must not take the planner down.
     pub fn drain(&self) -> Vec<M> {
         let mut out = Vec::new();
         let mut newest = self.newest.borrow_mut();
@@ -400,10 +423,7 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                         }
                         match cdr::decode::<M>(&s.cdr) {
                             Ok(m) => out.push(m),
-                            Err(e) => eprintln!(
-                                "coplan ros: dropped a sample on {} that did not decode: {e}",
-                                self.topic
-                            ),
+                            Err(e) => self.drop_sample(e.to_string()),
                         }
                     }
                     continue;
@@ -426,10 +446,7 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                         out.push(s.into_value());
                     }
                     Ok(None) => break,
-                    Err(e) => eprintln!(
-                        "coplan ros: dropped a sample on {} that did not decode: {e:?}",
-                        self.topic
-                    ),
+                    Err(e) => self.drop_sample(format!("{e:?}")),
                 }
             }
         }
@@ -707,8 +724,20 @@ impl Ros {
         &mut self,
         key: TopicKey,
     ) -> Result<Sub<M>, RosError> {
+        self.subscription_keeping::<M>(key, 1)
+    }
+
+    /// A subscription to topic `key` whose readers keep at least `depth` samples (a reader's
+    /// history is its own: a deeper one matches the same writers), so samples a busy host
+    /// delivers in a burst between two takes are not overwritten.
+    pub fn subscription_keeping<M: RosType + 'static>(
+        &mut self,
+        key: TopicKey,
+        depth: i32,
+    ) -> Result<Sub<M>, RosError> {
         let dds_name = self.dds_name(key)?;
-        let t = self.config.topic(key).clone();
+        let mut t = self.config.topic(key).clone();
+        t.depth = t.depth.max(depth);
         let name = t.name.clone();
         let (reader, guid) = make_reader::<M>(&self.carrier, &dds_name, &t)?;
         self.readers.push(guid);
@@ -730,6 +759,7 @@ impl Ros {
             readers,
             newest: RefCell::new(BTreeMap::new()),
             newest_stamp: RefCell::new(BTreeMap::new()),
+            dropped: RefCell::new((0, String::new())),
             topic: name,
             ours: describe(&t),
         })

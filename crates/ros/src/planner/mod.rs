@@ -30,7 +30,8 @@ use coplan_dialogue::Config;
 use coplan_sim::Layout;
 
 use crate::config::RosConfig;
-use crate::events::{PlannerEvent, Throttle};
+use crate::events::{PlannerEvent, Refusal, Refusals};
+use crate::limits;
 use crate::msg::PoseStamped;
 use crate::RosError;
 use io::{status, Clock};
@@ -65,23 +66,48 @@ pub struct PlannerOptions {
     pub use_sim_time: bool,
 }
 
-/// The kinds of refusal whose error events are rate-limited.
-#[derive(Debug, Clone, Copy)]
-enum Refusal {
-    NonFinite = 0,
-    Frame = 1,
-}
-
-/// An error event through `throttle`: said, with the count suppressed since, or counted.
-fn throttled(throttle: &mut Throttle, now: f64, message: String) -> Vec<Output> {
-    match throttle.admit(now) {
-        Some(suppressed) => vec![status(PlannerEvent::Error {
-            instruction: None,
-            message,
-            suppressed: (suppressed > 0).then_some(suppressed),
-        })],
-        None => Vec::new(),
+/// `Some(event)` refusing `input` when it is beyond its limit ([`crate::limits`]), before it is
+/// read.
+fn oversized(input: &Input) -> Option<PlannerEvent> {
+    let (kind, what, len, limit, name) = match input {
+        Input::Instruction(t) => (
+            Refusal::InstructionTooLong,
+            "instruction",
+            t.len(),
+            limits::MAX_INSTRUCTION,
+            "MAX_INSTRUCTION",
+        ),
+        Input::Answer(t) => (
+            Refusal::AnswerTooLong,
+            "answer",
+            t.len(),
+            limits::MAX_ANSWER,
+            "MAX_ANSWER",
+        ),
+        Input::Scene(t) => (
+            Refusal::SceneTooLarge,
+            "scene",
+            t.len(),
+            limits::MAX_SCENE,
+            "MAX_SCENE",
+        ),
+        Input::TaskStatus(t) => (
+            Refusal::TaskStatusTooLarge,
+            "task status",
+            t.len(),
+            limits::MAX_TASK_STATUS,
+            "MAX_TASK_STATUS",
+        ),
+        _ => return None,
+    };
+    if len <= limit {
+        return None;
     }
+    let mut e = PlannerEvent::refused(kind, limits::refused(what, len, limit, name));
+    if let (Input::Instruction(t), PlannerEvent::Error { instruction, .. }) = (input, &mut e) {
+        *instruction = Some(limits::echo(t));
+    }
+    Some(e)
 }
 
 /// The planner node's state.
@@ -94,7 +120,8 @@ pub struct PlannerCore {
     robot: Option<Point>,
     /// Receipt time (node seconds) of the last robot pose.
     robot_at: Option<f64>,
-    refusals: [Throttle; 2],
+    /// Rate-limits the refusals, one event per kind a second.
+    refusals: Refusals,
     clock: Clock,
 }
 
@@ -124,7 +151,7 @@ impl PlannerCore {
             mode2,
             robot: None,
             robot_at: None,
-            refusals: [Throttle::default(); 2],
+            refusals: Refusals::default(),
             clock: Clock {
                 use_sim_time: options.use_sim_time,
                 clock: None,
@@ -147,8 +174,41 @@ impl PlannerCore {
         self.mode2.as_ref().is_some_and(Mode2::holding)
     }
 
-    /// Handles one input received at `now` (node seconds).
+    /// Handles one input received at `now` (node seconds): refused unread beyond its limit,
+    /// and its refusals rate-limited.
     pub fn handle(&mut self, input: Input, now: f64) -> Vec<Output> {
+        let out = match oversized(&input) {
+            Some(e) => vec![status(e)],
+            None => self.dispatch(input, now),
+        };
+        self.pass(out, now)
+    }
+
+    /// `out` with its rate-limited events through [`Refusals::pass`].
+    fn pass(&mut self, out: Vec<Output>, now: f64) -> Vec<Output> {
+        out.into_iter()
+            .filter_map(|o| match o {
+                Output::Status(e) => self.refusals.pass(e, now).map(Output::Status),
+                o => Some(o),
+            })
+            .collect()
+    }
+
+    /// `n` samples on `topic` that did not decode since the last report (`why`: the last
+    /// reason), as a rate-limited error event.
+    pub fn undecodable(&mut self, topic: &str, n: u64, why: &str, now: f64) -> Vec<Output> {
+        let e = PlannerEvent::refused(
+            Refusal::Undecodable,
+            format!(
+                "{n} sample(s) on {topic} dropped: they did not decode ({})",
+                limits::echo(why)
+            ),
+        );
+        self.pass(vec![status(e)], now)
+    }
+
+    /// One input, to its concept.
+    fn dispatch(&mut self, input: Input, now: f64) -> Vec<Output> {
         match input {
             Input::Instruction(text) => {
                 self.mode1
@@ -182,8 +242,9 @@ impl PlannerCore {
             return out;
         }
         vec![status(PlannerEvent::Ignored {
-            answer: text,
+            answer: limits::echo(&text),
             message: "no question is waiting for an answer".into(),
+            suppressed: None,
         })]
     }
 
@@ -198,35 +259,33 @@ impl PlannerCore {
         self.mode2.as_mut().map(|m| (m, feeds))
     }
 
-    /// `None` for a pose the planner can use; else what to say about refusing it (errors
-    /// rate-limited): a pose in another frame (the planner has no tf, as the simulator) or with
-    /// a non-finite position.
-    fn refuse_pose(&mut self, p: &PoseStamped, what: &str, now: f64) -> Option<Vec<Output>> {
+    /// `None` for a pose the planner can use; else what to say about refusing it (rate-limited
+    /// by [`PlannerCore::handle`]): a pose in another frame (the planner has no tf, as the
+    /// simulator) or with a non-finite position.
+    fn refuse_pose(&self, p: &PoseStamped, what: &str) -> Option<Vec<Output>> {
         let frame = &p.header.frame_id;
-        if *frame != self.config.frame {
-            let message = format!(
-                "{what} pose in frame `{frame}` dropped: the planner works in `{}` (no tf)",
-                self.config.frame
-            );
-            return Some(throttled(
-                &mut self.refusals[Refusal::Frame as usize],
-                now,
-                message,
-            ));
-        }
-        if !p.finite() {
-            let message = format!("{what} pose with a non-finite position dropped");
-            return Some(throttled(
-                &mut self.refusals[Refusal::NonFinite as usize],
-                now,
-                message,
-            ));
-        }
-        None
+        let e = if *frame != self.config.frame {
+            PlannerEvent::refused(
+                Refusal::Frame,
+                format!(
+                    "{what} pose in frame `{}` dropped: the planner works in `{}` (no tf)",
+                    limits::echo(frame),
+                    self.config.frame
+                ),
+            )
+        } else if !p.finite() {
+            PlannerEvent::refused(
+                Refusal::NonFinitePose,
+                format!("{what} pose with a non-finite position dropped"),
+            )
+        } else {
+            return None;
+        };
+        Some(vec![status(e)])
     }
 
     fn robot_pose(&mut self, p: PoseStamped, now: f64) -> Vec<Output> {
-        if let Some(out) = self.refuse_pose(&p, "robot", now) {
+        if let Some(out) = self.refuse_pose(&p, "robot") {
             return out;
         }
         let xy = p.xy();
@@ -244,7 +303,7 @@ impl PlannerCore {
         if self.mode2.is_none() {
             return Vec::new();
         }
-        if let Some(out) = self.refuse_pose(&p, "human", now) {
+        if let Some(out) = self.refuse_pose(&p, "human") {
             return out;
         }
         match self.mode2_and_feeds() {

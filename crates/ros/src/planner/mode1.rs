@@ -15,7 +15,8 @@ use coplan_dialogue::{
 
 use super::io::{status, Clock, Model, Output};
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{PlanFrom, PlannerEvent};
+use crate::events::{PlanFrom, PlannerEvent, Refusal};
+use crate::limits;
 use crate::msg::{Path, PoseStamped, Time};
 
 enum SessionEvent {
@@ -88,17 +89,19 @@ impl Mode1 {
     ) -> Vec<Output> {
         if self.session.is_some() {
             return vec![status(PlannerEvent::Busy {
-                instruction: text,
+                instruction: limits::echo(&text),
                 message: "a dialogue is running; answer its question first".into(),
+                suppressed: None,
             })];
         }
         let Some(scene) = &self.scene else {
             return vec![status(PlannerEvent::Error {
+                kind: Some(Refusal::NoScene),
                 message: format!(
                     "no scene yet: start the planner with --scene or publish the scene JSON on {}",
                     config.topic(TopicKey::Scene).name
                 ),
-                instruction: Some(text),
+                instruction: Some(limits::echo(&text)),
                 suppressed: None,
             })];
         };
@@ -186,9 +189,13 @@ impl Mode1 {
                     },
                 })]
             }
-            Err(e) => vec![status(PlannerEvent::error(format!(
-                "scene update rejected, the previous map stays: {e}"
-            )))],
+            Err(e) => vec![status(PlannerEvent::refused(
+                Refusal::BadScene,
+                format!(
+                    "scene update rejected, the previous map stays: {}",
+                    limits::echo(&e.to_string())
+                ),
+            ))],
         }
     }
 

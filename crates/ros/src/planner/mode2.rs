@@ -16,7 +16,8 @@ use std::sync::Mutex;
 
 use super::io::{status, Model, Output, PERIOD};
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{IntentMsg, PlannerEvent};
+use crate::events::{IntentMsg, PlannerEvent, Refusal};
+use crate::limits;
 use crate::msg::{PoseStamped, Time};
 use crate::RosError;
 
@@ -226,7 +227,7 @@ impl Mode2 {
             ))));
         }
         out.push(status(PlannerEvent::IntentAnswer {
-            answer: text.to_string(),
+            answer: limits::echo(text),
             reading,
         }));
         Some(out)
@@ -315,9 +316,13 @@ impl Mode2 {
         let msg: TaskStatusMsg = match serde_json::from_str(text) {
             Ok(v) => v,
             Err(e) => {
-                return vec![status(PlannerEvent::error(format!(
-                    "task status rejected (expected {{\"completed\": [task ids], \"epoch\": \"…\", \"seq\": n}}): {e}"
-                )))]
+                return vec![status(PlannerEvent::refused(
+                    Refusal::BadTaskStatus,
+                    format!(
+                        "task status rejected (expected {{\"completed\": [task ids], \"epoch\": \"…\", \"seq\": n}}): {}",
+                        limits::echo(&e.to_string())
+                    ),
+                ))]
             }
         };
         let mut out = Vec::new();
@@ -347,14 +352,25 @@ impl Mode2 {
             m.seq = msg.seq;
         }
         let mut completed = vec![false; m.completed.len()];
+        let mut unknown: Vec<&str> = Vec::new();
         for id in &msg.completed {
             match m.ids.iter().position(|x| x == id) {
                 Some(i) => completed[i] = true,
-                None => out.push(status(PlannerEvent::error(format!(
-                    "task status names `{id}`, which is not a task of the layout ({})",
-                    m.ids.join(", ")
-                )))),
+                None => unknown.push(id),
             }
+        }
+        if !unknown.is_empty() {
+            // One event for the snapshot, however many ids it gets wrong.
+            let named: Vec<String> = unknown.iter().map(|id| format!("`{id}`")).collect();
+            out.push(status(PlannerEvent::refused(
+                Refusal::UnknownTask,
+                format!(
+                    "task status names {} id(s) that are not tasks of the layout ({}): {}",
+                    unknown.len(),
+                    m.ids.join(", "),
+                    limits::echo(&named.join(", "))
+                ),
+            )));
         }
         // A snapshot: what it does not list is not done.
         m.completed = completed;

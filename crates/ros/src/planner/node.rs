@@ -213,6 +213,28 @@ impl Inlets {
         Ok(poll)
     }
 
+    /// The samples each subscription dropped undecoded since the last call: topic, count, the
+    /// last reason.
+    fn dropped(&self) -> Vec<(String, u64, String)> {
+        let text = [&self.instruction, &self.answer, &self.scene, &self.tasks];
+        let mut out: Vec<(String, u64, String)> = Vec::new();
+        let mut note = |topic: &str, d: Option<(u64, String)>| {
+            if let Some((n, why)) = d {
+                out.push((topic.to_string(), n, why));
+            }
+        };
+        for sub in text {
+            note(sub.topic(), sub.take_dropped());
+        }
+        for sub in [&self.robot, &self.human] {
+            note(sub.topic(), sub.take_dropped());
+        }
+        if let Some(c) = &self.clock {
+            note(c.topic(), c.take_dropped());
+        }
+        out
+    }
+
     fn checks(&self) -> Vec<&dyn QosCheck> {
         let mut v: Vec<&dyn QosCheck> = vec![
             &self.instruction,
@@ -229,6 +251,47 @@ impl Inlets {
     }
 }
 
+/// The most human poses answered at once, and kept waiting for the budget.
+const BURST: usize = 10;
+
+/// A token bucket: answers at up to twice the control rate on average, [`BURST`] at once.
+#[derive(Debug, Clone, Copy)]
+struct Budget {
+    tokens: f64,
+    at: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Budget {
+        Budget {
+            tokens: BURST as f64,
+            at: 0.0,
+        }
+    }
+}
+
+impl Budget {
+    /// Answers per second.
+    const RATE: f64 = 2.0 / PERIOD;
+
+    /// Whether one answer may go out at `now` (then it is spent).
+    fn take(&mut self, now: f64) -> bool {
+        self.tokens = (self.tokens + (now - self.at).max(0.0) * Self::RATE).min(BURST as f64);
+        self.at = now;
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            return true;
+        }
+        false
+    }
+
+    /// When the next answer may go out, from `now`.
+    fn next(&self, now: f64) -> f64 {
+        let tokens = self.tokens + (now - self.at).max(0.0) * Self::RATE;
+        now + ((1.0 - tokens) / Self::RATE).max(0.0)
+    }
+}
+
 /// The planner on DDS: its participant, endpoints and recording.
 struct Node<'c> {
     config: &'c RosConfig,
@@ -236,9 +299,10 @@ struct Node<'c> {
     inlets: Inlets,
     outlets: Outlets,
     rec: Option<Recording>,
-    /// The newest human pose not answered yet, and when the last one was (the flood rule).
-    pending_human: Option<PoseStamped>,
-    last_answer: f64,
+    /// The newest human poses not answered yet (at most [`BURST`], oldest first), and the
+    /// budget they are answered from (the flood rule).
+    pending_human: std::collections::VecDeque<PoseStamped>,
+    answers: Budget,
 }
 
 impl<'c> Node<'c> {
@@ -251,7 +315,7 @@ impl<'c> Node<'c> {
     ) -> Result<Node<'c>, RosError> {
         let mut ros = Ros::new(config, "planner")?;
         let mut outlets = Outlets::new("planner");
-        let human = ros.subscription(TopicKey::HumanPose)?;
+        let human = ros.subscription_keeping(TopicKey::HumanPose, BURST as i32)?;
         let robot = ros.subscription(TopicKey::RobotPose)?;
         outlets.add(&mut ros, TopicKey::Goal)?;
         outlets.add(&mut ros, TopicKey::Path)?;
@@ -288,8 +352,8 @@ impl<'c> Node<'c> {
             inlets,
             outlets,
             rec,
-            pending_human: None,
-            last_answer: f64::NEG_INFINITY,
+            pending_human: std::collections::VecDeque::new(),
+            answers: Budget::default(),
         })
     }
 
@@ -323,10 +387,12 @@ impl<'c> Node<'c> {
     }
 
     /// Drains every subscription (edge-triggered, so all of them, cheaply). Bounded work under
-    /// floods: of the poses that arrived since the last wake only the newest of each feed
-    /// counts, and a human pose is answered at once only if the last answer is at least half a
-    /// period old (else at the next wake after that): goals go out at most at twice the control
-    /// rate however fast poses come, and at once at the simulator's 100 Hz.
+    /// floods: of the robot poses that arrived since the last wake only the newest counts; the
+    /// human poses are answered in order, each with its goal, from a budget of twice the control
+    /// rate with bursts of [`BURST`] (of a longer burst only the newest [`BURST`] count, the
+    /// rest waiting for the budget): goals go out at most at twice the control rate however fast
+    /// poses come, and one per pose at the simulator's 100 Hz even when a busy host delivers
+    /// them to us in bursts.
     fn drain(&mut self, core: &mut PlannerCore, now: f64) {
         if let Some(m) = self.inlets.clock.as_ref().and_then(|c| c.drain().pop()) {
             self.feed(core, TopicKey::Clock, Input::Clock(m.clock), now);
@@ -338,13 +404,13 @@ impl<'c> Node<'c> {
         for m in tasks {
             self.feed(core, TopicKey::TaskStatus, Input::TaskStatus(m.data), now);
         }
-        if let Some(m) = self.inlets.human.drain().pop() {
-            self.pending_human = Some(m);
+        self.pending_human.extend(self.inlets.human.drain());
+        while self.pending_human.len() > BURST {
+            self.pending_human.pop_front();
         }
-        if now - self.last_answer >= PERIOD / 2.0 {
-            if let Some(m) = self.pending_human.take() {
+        while !self.pending_human.is_empty() && self.answers.take(now) {
+            if let Some(m) = self.pending_human.pop_front() {
                 self.feed(core, TopicKey::HumanPose, Input::HumanPose(m), now);
-                self.last_answer = now;
             }
         }
         let scenes = self.inlets.scene.drain();
@@ -375,8 +441,8 @@ impl<'c> Node<'c> {
     /// How long to wait for the next wake, from `now`, with the next tick at `next_tick`.
     fn wait(&self, now: f64, next_tick: f64) -> Duration {
         let mut due = next_tick;
-        if self.pending_human.is_some() {
-            due = due.min(self.last_answer + PERIOD / 2.0);
+        if !self.pending_human.is_empty() {
+            due = due.min(self.answers.next(now));
         }
         Duration::from_secs_f64((due - now).max(0.0))
     }
@@ -424,6 +490,9 @@ pub fn run_planner(
         if now >= next_tick {
             let mismatches = node.mismatches();
             node.publish(mismatches);
+            for (topic, n, why) in node.inlets.dropped() {
+                node.publish(core.undecodable(&topic, n, &why, now));
+            }
             node.publish(core.poll_session());
             node.publish(core.tick(now));
             next_tick = now + PERIOD;

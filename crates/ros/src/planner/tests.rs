@@ -517,3 +517,134 @@ fn mode2_asks_when_it_pays_and_the_answer_moves_the_belief() {
     let (_, questions, _) = ask(1000.0);
     assert!(questions.is_empty(), "{questions:?}");
 }
+
+/// Issue 32 (6): a task status naming a thousand ids that are not tasks gave a thousand error
+/// events, flushing the latched status; now one event per snapshot, and one a second.
+#[test]
+fn unknown_task_ids_give_one_event_a_second_with_their_count() {
+    let mut c = core(Some(layout()));
+    let ids: Vec<String> = (0..1000).map(|i| format!("\"ghost-{i}\"")).collect();
+    let text = format!("{{\"completed\": [{}, \"a\"]}}", ids.join(", "));
+    let mut events = Vec::new();
+    for k in 0..50 {
+        events.extend(statuses(
+            &c.handle(Input::TaskStatus(text.clone()), k as f64 * 0.01),
+        ));
+    }
+    assert_eq!(events.len(), 1, "{} events", events.len());
+    let e = &events[0];
+    assert_eq!(e["kind"], "unknown_task", "{e}");
+    let m = e["message"].as_str().unwrap();
+    assert!(m.contains("1000 id(s)") && m.contains("`ghost-0`"), "{m}");
+    assert!(e.to_string().len() < 600, "the event is cut: {e}");
+    // The known id still counts.
+    c.handle(Input::RobotPose(pose([1.0, 1.0], 0.0)), 0.5);
+    let out = c.handle(Input::HumanPose(pose([3.0, 3.0], 0.0)), 0.5);
+    assert_eq!(intent_of(&out)["completed"], serde_json::json!(["a"]));
+    let out = c.handle(Input::TaskStatus(text), 1.2);
+    assert_eq!(statuses(&out)[0]["suppressed"], 49, "{out:?}");
+}
+
+/// Issue 32 (6): inputs beyond their limits (`crate::limits`) are refused unread, with one
+/// event a second per kind naming the limit, and an instruction's echo cut.
+#[test]
+fn inputs_beyond_their_limits_are_refused_with_one_event_naming_the_limit() {
+    let scene = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/paper-arena.json"
+    ))
+    .unwrap();
+    let mut c = core(Some(layout()));
+    c.handle(Input::Scene(scene), 0.0);
+    let big = "go ".repeat(10 * 1024 * 1024 / 3);
+    let ids = vec!["\"x\""; 1_000_000].join(",");
+    let cases = [
+        (
+            Input::Instruction(big.clone()),
+            "instruction_too_long",
+            "MAX_INSTRUCTION",
+        ),
+        (Input::Answer(big.clone()), "answer_too_long", "MAX_ANSWER"),
+        (
+            Input::Scene("x".repeat(limits::MAX_SCENE + 1)),
+            "scene_too_large",
+            "MAX_SCENE",
+        ),
+        (
+            Input::TaskStatus(format!("{{\"completed\": [{ids}]}}")),
+            "task_status_too_large",
+            "MAX_TASK_STATUS",
+        ),
+    ];
+    for (k, (input, kind, limit)) in cases.into_iter().enumerate() {
+        let t = k as f64 * 2.0;
+        let mut events = Vec::new();
+        for j in 0..10 {
+            events.extend(statuses(&c.handle(input.clone(), t + j as f64 * 0.05)));
+        }
+        assert_eq!(events.len(), 1, "{kind}: {events:?}");
+        let e = &events[0];
+        assert_eq!(e["kind"], kind, "{e}");
+        assert!(e["message"].as_str().unwrap().contains(limit), "{e}");
+        assert!(
+            e.to_string().len() < 600,
+            "{kind}: {} bytes",
+            e.to_string().len()
+        );
+        assert!(!c.in_session(), "{kind}: nothing was read");
+    }
+    let e = statuses(&c.handle(Input::Instruction(big.clone()), 20.0)).remove(0);
+    let echo = e["instruction"].as_str().unwrap();
+    assert!(
+        echo.ends_with(&format!("… [{} bytes]", big.len())),
+        "{echo}"
+    );
+    // At the limit, an instruction is read.
+    let at_limit = format!(
+        "Get the medicine from the box{}",
+        " ".repeat(limits::MAX_INSTRUCTION - 29)
+    );
+    assert_eq!(at_limit.len(), limits::MAX_INSTRUCTION);
+    let out = c.handle(Input::Instruction(at_limit), 21.0);
+    assert_eq!(statuses(&out)[0]["event"], "session", "{out:?}");
+}
+
+/// Issue 32 (6): `ignored` and `busy` echo their input cut to `limits::ECHO` characters with
+/// its length, and a flood of them gives one event a second with the count.
+#[test]
+fn ignored_answers_and_busy_instructions_are_cut_and_rate_limited() {
+    let mut c = core(None);
+    let answer = "no ".repeat(500);
+    let mut events = Vec::new();
+    for k in 0..20 {
+        events.extend(statuses(
+            &c.handle(Input::Answer(answer.clone()), k as f64 * 0.04),
+        ));
+    }
+    assert_eq!(events.len(), 1, "{events:?}");
+    let echoed = events[0]["answer"].as_str().unwrap();
+    assert!(echoed.ends_with("… [1500 bytes]"), "{echoed}");
+    assert_eq!(
+        echoed.chars().count(),
+        limits::ECHO + "… [1500 bytes]".chars().count()
+    );
+    let e = statuses(&c.handle(Input::Answer(answer), 1.5)).remove(0);
+    assert_eq!(
+        (&e["event"], &e["suppressed"]),
+        (&"ignored".into(), &19.into())
+    );
+    // Instructions without a scene: one refusal a second, echo cut.
+    let instr = "fly ".repeat(300);
+    let mut events = Vec::new();
+    for k in 0..20 {
+        events.extend(statuses(
+            &c.handle(Input::Instruction(instr.clone()), 2.0 + k as f64 * 0.01),
+        ));
+    }
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "no_scene");
+    assert!(events[0]["instruction"]
+        .as_str()
+        .unwrap()
+        .ends_with("… [1200 bytes]"));
+}
