@@ -1767,3 +1767,207 @@ fn on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sig
         flood_the_planner(Flood::HugeAnswer, 43);
     }
 }
+
+/// Runs `crates/ros/tests/rclpy_qos.py ARGS` on `domain`; once it says `ready`, starts `then`;
+/// returns its JSON report.
+fn rclpy_qos(args: &[String], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+    use std::io::BufRead;
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_qos.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert_eq!(
+        lines.next().unwrap().unwrap(),
+        "ready",
+        "the rclpy probe did not start"
+    );
+    let _nodes = then();
+    let report = lines.map_while(Result::ok).last().unwrap_or_default();
+    assert!(child.wait().unwrap().success(), "the rclpy probe failed");
+    serde_json::from_str(&report).unwrap_or_else(|e| panic!("no report ({e}): {report}"))
+}
+
+/// Issue 32 (3): every output of both nodes, subscribed from rclpy with its default QoS, the
+/// sensor-data profile and a latched (transient-local) profile, matches or not as the topic
+/// table says: every publisher is reliable (REP 2003), so the first two always match, and the
+/// latched one matches the transient-local topics only.
+fn outputs_match_rclpy_as_the_table_says(domain: &str, wait: f64) {
+    let table = RosConfig::default();
+    let outputs = [
+        TopicKey::Question,
+        TopicKey::Plan,
+        TopicKey::Path,
+        TopicKey::Goal,
+        TopicKey::Intent,
+        TopicKey::Status,
+        TopicKey::Belief,
+        TopicKey::RobotPose,
+        TopicKey::HumanPose,
+        TopicKey::TaskStatus,
+        TopicKey::Tasks,
+        TopicKey::SimStatus,
+        TopicKey::Odom,
+        TopicKey::Clock,
+    ];
+    let mut args = vec!["match".to_string(), "--duration".into(), wait.to_string()];
+    for k in outputs {
+        let t = table.topic(k);
+        args.push(format!(
+            "{}={}",
+            t.name,
+            coplan_ros::config::message_type(k)
+        ));
+    }
+    let (layout, scene) = (
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let v = rclpy_qos(&args, domain, || {
+        vec![
+            spawn(
+                "planner-qos",
+                &[
+                    "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", domain,
+                ],
+            ),
+            spawn(
+                "sim-qos",
+                &[
+                    "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+                ],
+            ),
+        ]
+    });
+    let mut wrong = Vec::new();
+    for k in outputs {
+        let t = table.topic(k);
+        let reliable = t.reliability == coplan_ros::config::Reliability::Reliable;
+        let latched = t.durability == coplan_ros::config::Durability::TransientLocal;
+        for (profile, expect) in [
+            ("default", reliable),
+            ("sensor_data", true),
+            ("transient_local", reliable && latched),
+        ] {
+            let got = v[&t.name][profile]["matched"].as_u64().unwrap_or(0) >= 1;
+            if got != expect {
+                wrong.push(format!(
+                    "{} {profile}: matched {got}, the table says {expect}",
+                    t.name
+                ));
+            }
+        }
+    }
+    eprintln!("rclpy QoS probe: {v}");
+    assert!(wrong.is_empty(), "{wrong:#?}\n{v}");
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_with(
+        "every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        "rclpy",
+    ) {
+        // RustDDS announces endpoints to a peer about one a second.
+        outputs_match_rclpy_as_the_table_says("44", 25.0);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_lo_only(
+        "on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        Some("rclpy"),
+    ) {
+        outputs_match_rclpy_as_the_table_says("45", 8.0);
+    }
+}
+
+/// Issue 32 (3, failure 4): a transient-local subscriber that joins late gets the documented
+/// history of `status` (16 events), on either carrier (Cyclone gave 1: its durability service
+/// kept one sample unless told). On Cyclone exactly the depth (`exact`); RustDDS sends all its
+/// writer still holds, at least the depth.
+fn a_late_subscriber_gets_the_latched_status_history(domain: u16, wait: f64, exact: bool) {
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let _planner = spawn(
+        "planner-late",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let depth = RosConfig::default().topic(TopicKey::Status).depth as usize;
+    let (mut log, start) = (Vec::new(), Instant::now());
+    // Scenes until the planner has said more events than the history holds.
+    while log
+        .iter()
+        .filter(|e: &&Value| e["event"] == "scene")
+        .count()
+        < depth + 4
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "scene events: {log:?}"
+        );
+        scenes.publish(StringMsg { data: text.clone() }).unwrap();
+        std::thread::sleep(Duration::from_millis(150));
+        events(&status, &mut log);
+    }
+    let args: Vec<String> = [
+        "late",
+        &format!(
+            "{}=std_msgs/msg/String",
+            observer.topic(TopicKey::Status).name
+        ),
+        "--depth",
+        &depth.to_string(),
+        "--duration",
+        &wait.to_string(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let v = rclpy_qos(&args, &d, Vec::new);
+    eprintln!("late joiner: {v}, {} events said", log.len());
+    let got = v["received"].as_u64().unwrap_or(0) as usize;
+    if exact {
+        assert_eq!(got, depth, "{v}");
+    } else {
+        // RustDDS sends a late joiner every sample its writer still holds, more than `depth`.
+        assert!(got >= depth, "{v}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_with(
+        "a_late_rclpy_subscriber_gets_the_latched_status_history",
+        "rclpy",
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(46, 20.0, false);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history",
+        Some("rclpy"),
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(47, 5.0, true);
+    }
+}

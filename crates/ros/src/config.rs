@@ -1,6 +1,7 @@
 //! What the bridge's topics are called, which QoS each has, which ROS domain and frame it uses:
-//! defaults that match ROS 2 conventions (reliable + transient-local for plans and questions,
-//! best-effort for poses, frame `map`), overridable from a JSON file (`--ros-config`) and from
+//! defaults that match ROS 2 conventions (every publisher reliable, as REP 2003 asks, so
+//! subscribers of either reliability match; transient-local for plans, questions and status;
+//! our own readers of streams best-effort, so publishers of either kind match; frame `map`), overridable from a JSON file (`--ros-config`) and from
 //! the command line (`--domain`, `--remap key:=/name`), in that order.
 //!
 //! Every topic has a fixed key (`goal`, `human_pose`, …) so a remap names what it changes and a
@@ -112,6 +113,21 @@ impl TopicKey {
         TopicKey::ALL.into_iter().find(|k| k.name() == s)
     }
 
+    /// Whether the topic is a stream (poses, the intent and belief streams, `/clock`) whose
+    /// readers are best-effort whatever its publishers are: a best-effort reader matches
+    /// publishers of either reliability (a tracker's sensor-data pose publisher as well as a
+    /// reliable one), and a stale sample is worth less than the next.
+    pub fn is_stream(self) -> bool {
+        matches!(
+            self,
+            TopicKey::RobotPose
+                | TopicKey::HumanPose
+                | TopicKey::Intent
+                | TopicKey::Belief
+                | TopicKey::Clock
+        )
+    }
+
     /// The default settings.
     pub fn default_topic(self) -> TopicQos {
         use Durability::*;
@@ -126,8 +142,11 @@ impl TopicKey {
             TopicKey::Plan => (Reliable, TransientLocal, 32),
             TopicKey::Status | TopicKey::SimStatus => (Reliable, TransientLocal, 16),
             TopicKey::Goal => (Reliable, TransientLocal, 1),
+            // REP 2003: sensor-like streams are published reliable, so that a default (reliable)
+            // subscriber matches as well as a sensor-data (best-effort) one; our readers of them
+            // are best-effort ([`TopicKey::is_stream`]).
             TopicKey::RobotPose | TopicKey::HumanPose | TopicKey::Intent | TopicKey::Belief => {
-                (BestEffort, Volatile, 1)
+                (Reliable, Volatile, 1)
             }
             // tf2's and the ROS clock's conventions; a reliable writer also serves the
             // best-effort readers `/clock` usually has.
@@ -506,10 +525,11 @@ mod tests {
         let c = RosConfig::default();
         c.validate().unwrap();
         assert_eq!(c.topic(TopicKey::Goal).name, "/coplan/goal");
-        assert_eq!(
-            c.topic(TopicKey::HumanPose).reliability,
-            Reliability::BestEffort
-        );
+        // REP 2003: every publisher reliable.
+        for (k, t) in c.topics() {
+            assert_eq!(t.reliability, Reliability::Reliable, "{}", k.name());
+        }
+        assert!(TopicKey::HumanPose.is_stream() && !TopicKey::Goal.is_stream());
         assert_eq!(
             c.topic(TopicKey::Plan).durability,
             Durability::TransientLocal

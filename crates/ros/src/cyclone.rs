@@ -92,6 +92,7 @@ struct Lib {
     qset_reliability: unsafe extern "C" fn(*mut c_void, c_int, i64),
     qset_durability: unsafe extern "C" fn(*mut c_void, c_int),
     qset_history: unsafe extern "C" fn(*mut c_void, c_int, i32),
+    qset_durability_service: unsafe extern "C" fn(*mut c_void, i64, c_int, i32, i32, i32, i32),
     qset_lifespan: unsafe extern "C" fn(*mut c_void, i64),
     create_listener: unsafe extern "C" fn(*mut c_void) -> *mut c_void,
     delete_listener: unsafe extern "C" fn(*mut c_void),
@@ -330,6 +331,7 @@ fn load() -> Result<Lib, CycloneError> {
         qset_reliability: f!("dds_qset_reliability"),
         qset_durability: f!("dds_qset_durability"),
         qset_history: f!("dds_qset_history"),
+        qset_durability_service: f!("dds_qset_durability_service"),
         qset_lifespan: f!("dds_qset_lifespan"),
         create_listener: f!("dds_create_listener"),
         delete_listener: f!("dds_delete_listener"),
@@ -853,6 +855,11 @@ unsafe fn make_qos(l: &Lib, q: Qos) -> *mut c_void {
     (l.qset_reliability)(qos, c_int::from(q.reliable), 100_000_000);
     (l.qset_durability)(qos, c_int::from(q.transient_local));
     (l.qset_history)(qos, 0, q.depth.max(1));
+    if q.transient_local {
+        // What a late joiner gets is the durability service's history, whose depth is 1 unless
+        // set (rmw_cyclonedds sets it the same way): keep-last `depth`, no other limit.
+        (l.qset_durability_service)(qos, 0, 0, q.depth.max(1), -1, -1, -1);
+    }
     if let Some(ns) = q.lifespan_ns {
         (l.qset_lifespan)(qos, ns);
     }

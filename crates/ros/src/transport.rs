@@ -738,6 +738,10 @@ impl Ros {
         let dds_name = self.dds_name(key)?;
         let mut t = self.config.topic(key).clone();
         t.depth = t.depth.max(depth);
+        if key.is_stream() {
+            // Publishers of either reliability match a best-effort reader (REP 2003).
+            t.reliability = Reliability::BestEffort;
+        }
         let name = t.name.clone();
         let (reader, guid) = make_reader::<M>(&self.carrier, &dds_name, &t)?;
         self.readers.push(guid);

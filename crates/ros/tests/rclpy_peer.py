@@ -114,7 +114,8 @@ def main():
         node.create_subscription(Clock, "/clock", on_clock, 10)
         # The typed task status, with rclpy's default QoS (volatile reader of a latched topic).
         node.create_subscription(DiagnosticStatus, "/coplan/tasks", on_tasks, 10)
-        # Our belief stream is best-effort: the sensor-data profile, as for any such topic.
+        # The belief stream with the sensor-data profile, as for any stream (it matches our
+        # reliable publisher as well as rclpy's default would).
         node.create_subscription(Float64MultiArray, "/coplan/belief", on_belief,
                                  qos_profile_sensor_data)
         print("ready", flush=True)
