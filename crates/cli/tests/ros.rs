@@ -1971,3 +1971,75 @@ fn on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history() {
         a_late_subscriber_gets_the_latched_status_history(47, 5.0, true);
     }
 }
+
+/// Issue 32 (6, failure 8): after a clean stop (SIGTERM, and SIGINT), both nodes leave rclpy's
+/// node list within 2 s (before: 10 s on Cyclone, 50 s on RustDDS, the participants' lease).
+fn stopped_nodes_leave_rclpys_node_list(domain: &str) {
+    use std::io::BufRead;
+    let layout = path("examples/layouts/paper-arena.json");
+    let mut watcher = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_graph.py"))
+        .args(["/coplan/planner", "/coplan/sim", "--timeout", "60"])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(watcher.stdout.take().unwrap()).lines();
+    assert_eq!(said.next().unwrap().unwrap(), "ready");
+    let mut planner = spawn(
+        "planner-leave",
+        &["ros", "planner", "--layout", &layout, "--domain", domain],
+    );
+    let mut sim = spawn(
+        "sim-leave",
+        &[
+            "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+        ],
+    );
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "seen",
+        "the nodes never appeared"
+    );
+    let stop = Instant::now();
+    for (node, sig) in [(&planner, "-TERM"), (&sim, "-INT")] {
+        let pid = node.0.id().to_string();
+        assert!(Command::new("kill")
+            .args([sig, &pid])
+            .status()
+            .unwrap()
+            .success());
+    }
+    let gone = said.next().unwrap().unwrap();
+    let took = stop.elapsed().as_secs_f64();
+    for node in [&mut planner, &mut sim] {
+        let status = node.0.wait().unwrap();
+        assert!(status.success(), "a node did not stop cleanly: {status}");
+    }
+    let _ = watcher.wait();
+    eprintln!("departure: {gone} {took:.3} s after the signals");
+    assert_eq!(gone, "gone");
+    assert!(
+        took <= 2.0,
+        "the nodes left rclpy's node list {took:.2} s after stopping"
+    );
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_with("stopped_nodes_leave_rclpys_node_list_within_2_s", "rclpy") {
+        stopped_nodes_leave_rclpys_node_list("48");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_lo_only(
+        "on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s",
+        Some("rclpy"),
+    ) {
+        stopped_nodes_leave_rclpys_node_list("49");
+    }
+}

@@ -82,6 +82,7 @@ struct Lib {
     create_writer: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     create_reader: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     write_ts: unsafe extern "C" fn(Entity, *const c_void, i64) -> i32,
+    wait_for_acks: unsafe extern "C" fn(Entity, i64) -> i32,
     takecdr: unsafe extern "C" fn(Entity, *mut *mut c_void, u32, *mut SampleInfo, u32) -> i32,
     delete: unsafe extern "C" fn(Entity) -> i32,
     get_guid: unsafe extern "C" fn(Entity, *mut [u8; 16]) -> i32,
@@ -321,6 +322,7 @@ fn load() -> Result<Lib, CycloneError> {
         create_writer: f!("dds_create_writer"),
         create_reader: f!("dds_create_reader"),
         write_ts: f!("dds_write_ts"),
+        wait_for_acks: f!("dds_wait_for_acks"),
         takecdr: f!("dds_takecdr"),
         delete: f!("dds_delete"),
         get_guid: f!("dds_get_guid"),
@@ -888,6 +890,16 @@ pub struct Writer {
 }
 
 impl Writer {
+    /// Waits up to `timeout_ns` until every matched reliable reader has acknowledged what was
+    /// written: whether they all did.
+    pub fn wait_for_acks(&self, timeout_ns: i64) -> bool {
+        let Ok(l) = lib() else {
+            return false;
+        };
+        // SAFETY: our own writer.
+        unsafe { (l.wait_for_acks)(self.handle, timeout_ns) == 0 }
+    }
+
     /// Writes one sample: `cdr` is the encoding with its encapsulation header; `stamp_ns` the
     /// source timestamp (nanoseconds since the epoch).
     pub fn write(&self, cdr: &[u8], stamp_ns: i64) -> Result<(), CycloneError> {

@@ -68,6 +68,15 @@ pub struct Ros {
     companions: Vec<Companion>,
 }
 
+impl Drop for Ros {
+    fn drop(&mut self) {
+        self.leave();
+    }
+}
+
+/// How long [`Ros::leave`] waits for the peers to acknowledge that the node is gone.
+pub const LEAVE_WAIT: std::time::Duration = std::time::Duration::from_millis(300);
+
 /// Creates one companion reader and hands it to its subscription; returns its GUID.
 type Companion = Box<dyn FnOnce(&Dds) -> Result<[u8; 16], RosError>>;
 
@@ -260,6 +269,17 @@ impl<M: RosType> Pub<M> {
             Writer::Cyclone(w) => {
                 let b = cdr::encode(&m).map_err(|e| e.to_string())?;
                 w.write(&b, now_ns()).map_err(|e| e.to_string())
+            }
+        }
+    }
+
+    /// Waits up to `timeout` until every matched reliable subscriber has acknowledged what was
+    /// published: whether they all did.
+    pub fn wait_for_acks(&self, timeout: std::time::Duration) -> bool {
+        match &self.writer {
+            Writer::RustDds(w) => w.wait_for_acknowledgments(timeout).unwrap_or(false),
+            Writer::Cyclone(w) => {
+                w.wait_for_acks(i64::try_from(timeout.as_nanos()).unwrap_or(i64::MAX))
             }
         }
     }
@@ -620,10 +640,7 @@ impl Ros {
             )?);
         }
         let gid = |g: &[u8; 16]| Gid { data: *g };
-        let participant = match &self.carrier {
-            Dds::RustDds { participant, .. } => participant.guid().to_bytes(),
-            Dds::Cyclone(p) => p.guid(),
-        };
+        let participant = self.participant_guid();
         let info = ParticipantEntitiesInfo {
             gid: gid(&participant),
             node_entities_info_seq: vec![NodeEntitiesInfo {
@@ -638,6 +655,34 @@ impl Ros {
                 .map_err(|e| RosError::dds("announcing the node on ros_discovery_info", e))?;
         }
         Ok(())
+    }
+
+    /// Leaves the ROS graph as rmw does when a node is destroyed: announces on
+    /// `ros_discovery_info` that this participant holds no node any more, and waits (up to
+    /// [`LEAVE_WAIT`]) until the peers have it, so their node lists drop this node at once
+    /// rather than when the participant's lease runs out. Then the participant is deleted with
+    /// its endpoints (when `Ros` is dropped, which calls this).
+    pub fn leave(&mut self) {
+        let Some(d) = self.discovery.take() else {
+            return;
+        };
+        let info = ParticipantEntitiesInfo {
+            gid: Gid {
+                data: self.participant_guid(),
+            },
+            node_entities_info_seq: Vec::new(),
+        };
+        if d.publish(info).is_ok() {
+            d.wait_for_acks(LEAVE_WAIT);
+        }
+    }
+
+    /// The participant's GUID.
+    fn participant_guid(&self) -> [u8; 16] {
+        match &self.carrier {
+            Dds::RustDds { participant, .. } => participant.guid().to_bytes(),
+            Dds::Cyclone(p) => p.guid(),
+        }
     }
 
     /// Says `msg` on `/rosout` at `level` ([`Log::INFO`] …), once [`Ros::join_graph`] ran.
