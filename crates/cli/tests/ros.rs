@@ -2043,3 +2043,74 @@ fn on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s() {
         stopped_nodes_leave_rclpys_node_list("49");
     }
 }
+
+/// Issue 32 (1): a planner restarted while the simulator is done (on a host with only `lo`, the
+/// nodes on Cyclone, where unpadded samples were dropped) learns every completed task from the
+/// latched task status: its intent lists them all.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed() {
+    if !in_netns_lo_only(
+        "on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed",
+        None,
+    ) {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "51";
+    let mut ros = Ros::new(&config(51), "observer").unwrap();
+    let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let planner_args = ["ros", "planner", "--layout", &layout, "--domain", d];
+    let first = spawn("planner-restart1", &planner_args);
+    let _sim = spawn(
+        "sim-restart",
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--domain",
+            d,
+        ],
+    );
+    let (mut log, start) = (Vec::new(), Instant::now());
+    while !log.iter().any(|e: &Value| e["event"] == "finished") {
+        assert!(
+            start.elapsed() < Duration::from_secs(90),
+            "no finish: {log:?}"
+        );
+        events(&sim_status, &mut log);
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let fin = log.iter().find(|e| e["event"] == "finished").unwrap();
+    let mut done: Vec<String> = fin["completions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["task"].as_str().unwrap().to_string())
+        .collect();
+    done.sort();
+    assert_eq!(done.len(), 3, "{fin}");
+    drop(first);
+    let _second = spawn("planner-restart2", &planner_args);
+    let restarted = Instant::now();
+    let mut last: Option<Value> = None;
+    while restarted.elapsed() < Duration::from_secs(20) {
+        if let Some(m) = intent.drain().pop() {
+            let v: Value = serde_json::from_str(&m.data).unwrap();
+            if restarted.elapsed() > Duration::from_secs(6) {
+                last = Some(v);
+                break;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let last = last.expect("no intent from the restarted planner");
+    let mut known: Vec<String> = serde_json::from_value(last["completed"].clone()).unwrap();
+    known.sort();
+    eprintln!("restarted planner knows {known:?} of {done:?}");
+    assert_eq!(known, done, "{last}");
+}
