@@ -2114,3 +2114,105 @@ fn on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_comple
     eprintln!("restarted planner knows {known:?} of {done:?}");
     assert_eq!(known, done, "{last}");
 }
+
+/// Issue 32 (failure 7): scenes from rclpy of every size up to `limits::MAX_SCENE` reach the
+/// planner (250 kB and 500 kB were lost without a word), sizes around those of the report and
+/// of every residue mod 4; one byte beyond the limit is refused with an event naming it.
+fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
+    use coplan_ros::limits::MAX_SCENE;
+    use std::io::BufRead;
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let _planner = spawn(
+        "planner-scenes",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let sizes = [
+        100_000,
+        250_000,
+        250_001,
+        250_002,
+        250_003,
+        400_000,
+        500_000,
+        500_001,
+        500_002,
+        500_003,
+        1_000_000,
+        MAX_SCENE,
+        MAX_SCENE + 1,
+    ];
+    let list: Vec<String> = sizes.iter().map(usize::to_string).collect();
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_scenes.py"))
+        .arg(&scene)
+        .arg(list.join(","))
+        .env("ROS_DOMAIN_ID", &d)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut got: Vec<(usize, String)> = Vec::new();
+    for (line, &size) in lines.map_while(Result::ok).zip(&sizes) {
+        assert_eq!(line, format!("sent {size}"));
+        let (mut log, t) = (Vec::new(), Instant::now());
+        while log.is_empty() && t.elapsed() < Duration::from_millis(2400) {
+            events(&status, &mut log);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let what = log
+            .iter()
+            .map(|e| {
+                format!(
+                    "{}{}",
+                    e["event"],
+                    e["kind"]
+                        .as_str()
+                        .map(|k| format!(" {k}"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        got.push((size, what));
+    }
+    let _ = child.wait();
+    eprintln!("scenes: {got:?}");
+    assert_eq!(got.len(), sizes.len(), "{got:?}");
+    for (size, what) in &got {
+        let want = if *size <= MAX_SCENE {
+            "\"scene\""
+        } else {
+            "\"error\" scene_too_large"
+        };
+        assert_eq!(what, want, "a scene of {size} bytes: {got:?}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_with(
+        "scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        "rclpy",
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(53);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_lo_only(
+        "on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        Some("rclpy"),
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(54);
+    }
+}
