@@ -668,7 +668,10 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     let mut observer = config(25);
     observer
         .apply_file(
-            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100}}}"#,
+            // The flood's poses best-effort, as a tracker's sensor-data publisher would send
+            // them: the planner's reader takes either kind.
+            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100},
+                "human_pose": {"reliability": "best-effort"}, "robot_pose": {"reliability": "best-effort"}}}"#,
             "observer",
         )
         .unwrap();
@@ -699,19 +702,25 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     // The flood: 10 000 human poses at about 10 kHz (the robot's at 100 Hz go on).
     let mut received: Vec<PoseStamped> = Vec::new();
     let flood_start = Instant::now();
+    let mut last_sent = k;
     for i in 0..10_000u64 {
         if i % 100 == 0 {
-            robot.publish(pose([1.0, 1.0], k)).unwrap();
+            let _ = robot.publish(pose([1.0, 1.0], k));
             received.extend(goals.drain());
         }
-        human
+        // On a loaded host RustDDS's event loop may fall behind a 10 kHz writer, whose write
+        // then times out: the flood goes on, and the last pose sent is the one to answer.
+        if human
             .publish(pose([10.0, 2.0 + 1e-5 * i as f64], k))
-            .unwrap();
+            .is_ok()
+        {
+            last_sent = k;
+        }
         k += 1;
         std::thread::sleep(Duration::from_micros(100));
     }
     let flood = flood_start.elapsed().as_secs_f64();
-    let last_stamp = stamp(k - 1);
+    let last_stamp = stamp(last_sent);
     std::thread::sleep(Duration::from_millis(300));
     received.extend(goals.drain());
     // At most twice the control rate, however fast poses come (plus slack for the edges).

@@ -7,7 +7,7 @@ Its task-status publisher uses rclpy's default (volatile) QoS and must be matche
 
 `episode`: watches a mode-2 episode (goals and the simulator's status) until it finishes.
 
-Both print one JSON line with what they saw, including the ROS graph's node names, the
+Both print one JSON line with what they saw, including the node names seen in the ROS graph, the
 source timestamps of the samples and the loggers heard on /rosout. ROS_DOMAIN_ID comes from the
 environment.
 """
@@ -122,8 +122,19 @@ def main():
         done = lambda: any(e.get("event") == "finished" for e in seen["sim_events"])
 
     first_match = None
+    # The nodes seen in the graph while the run lasts (a node that stops cleanly leaves it,
+    # as the simulator does with --exit-when-done).
+    nodes = set()
+    next_look = 0.0
+
+    def look():
+        nodes.update(f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces())
+
     while not done() and time.time() - start < args.timeout:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if time.time() >= next_look:
+            look()
+            next_look = time.time() + 0.5
         if args.mode == "mission" and pending:
             # The answer topic is volatile: what is published before the planner has matched
             # this publisher is lost. The question is latched, so an operator can wait: until
@@ -136,6 +147,7 @@ def main():
     end = time.time() + 1.0
     while time.time() < end:
         rclpy.spin_once(node, timeout_sec=0.05)
+    look()
     if args.mode == "mission":
         matched = {"instruction": instr.get_subscription_count(),
                    "answer": answer.get_subscription_count(),
@@ -143,7 +155,7 @@ def main():
     now_ns = time.time_ns()
     out = {
         "done": done(),
-        "nodes": sorted(f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces()),
+        "nodes": sorted(nodes),
         "matched": matched,
         "questions": seen["questions"],
         "unexpected": seen["unexpected"],
