@@ -933,8 +933,11 @@ impl Writer {
 
 /// One sample taken: the CDR bytes (header included), the writer and its source timestamp.
 pub struct Sample {
-    /// The CDR encoding with its encapsulation header.
+    /// The CDR encoding with its encapsulation header; empty for a sample longer than
+    /// `coplan_record::cdr::MAX_SAMPLE`, which is not copied (see `len`).
     pub cdr: Vec<u8>,
+    /// The sample's length in bytes.
+    pub len: usize,
     /// The writer's instance handle (unique per matched writer).
     pub writer: u64,
     /// Source timestamp, nanoseconds.
@@ -982,8 +985,15 @@ impl Reader {
                 // holds one reference we drop here.
                 unsafe {
                     if infos[i].valid_data {
+                        let b = bytes(bufs[i]);
+                        // Nothing reads a sample beyond the largest one may be: not copied.
+                        let cdr = match b.len() <= coplan_record::cdr::MAX_SAMPLE {
+                            true => b.to_vec(),
+                            false => Vec::new(),
+                        };
                         out.push(Sample {
-                            cdr: bytes(bufs[i]).to_vec(),
+                            cdr,
+                            len: b.len(),
                             writer: infos[i].publication_handle,
                             stamp_ns: infos[i].source_timestamp,
                         });

@@ -441,6 +441,15 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                             }
                             *last = s.stamp_ns;
                         }
+                        if s.len > cdr::MAX_SAMPLE {
+                            self.drop_sample(format!(
+                                "{} bytes: more than the {} a sample may have \
+                                 (coplan_record::cdr::MAX_SAMPLE)",
+                                s.len,
+                                cdr::MAX_SAMPLE
+                            ));
+                            continue;
+                        }
                         match cdr::decode::<M>(&s.cdr) {
                             Ok(m) => out.push(m),
                             Err(e) => self.drop_sample(e.to_string()),
