@@ -668,7 +668,10 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     let mut observer = config(25);
     observer
         .apply_file(
-            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100}}}"#,
+            // The flood's poses best-effort, as a tracker's sensor-data publisher would send
+            // them: the planner's reader takes either kind.
+            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100},
+                "human_pose": {"reliability": "best-effort"}, "robot_pose": {"reliability": "best-effort"}}}"#,
             "observer",
         )
         .unwrap();
@@ -699,19 +702,25 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     // The flood: 10 000 human poses at about 10 kHz (the robot's at 100 Hz go on).
     let mut received: Vec<PoseStamped> = Vec::new();
     let flood_start = Instant::now();
+    let mut last_sent = k;
     for i in 0..10_000u64 {
         if i % 100 == 0 {
-            robot.publish(pose([1.0, 1.0], k)).unwrap();
+            let _ = robot.publish(pose([1.0, 1.0], k));
             received.extend(goals.drain());
         }
-        human
+        // On a loaded host RustDDS's event loop may fall behind a 10 kHz writer, whose write
+        // then times out: the flood goes on, and the last pose sent is the one to answer.
+        if human
             .publish(pose([10.0, 2.0 + 1e-5 * i as f64], k))
-            .unwrap();
+            .is_ok()
+        {
+            last_sent = k;
+        }
         k += 1;
         std::thread::sleep(Duration::from_micros(100));
     }
     let flood = flood_start.elapsed().as_secs_f64();
-    let last_stamp = stamp(k - 1);
+    let last_stamp = stamp(last_sent);
     std::thread::sleep(Duration::from_millis(300));
     received.extend(goals.drain());
     // At most twice the control rate, however fast poses come (plus slack for the edges).
@@ -1450,4 +1459,769 @@ fn the_launch_file_starts_both_nodes_with_the_packages_parameters() {
         sim_log.contains("\"event\":\"completed\""),
         "no task completed: {sim_log}\n{planner_log}"
     );
+}
+
+/// The floods of issue 32 (6), each sent at a planner while the simulator's poses come at
+/// 100 Hz: a task status naming 1000 unknown ids, 100 times a second; a task status of 10⁶ ids
+/// (11 MB), an instruction of 10 MB and an answer of 10 MB, four times a second.
+#[derive(Debug, Clone, Copy)]
+enum Flood {
+    UnknownIds,
+    HugeTaskStatus,
+    HugeInstruction,
+    HugeAnswer,
+}
+
+impl Flood {
+    /// The names of the planner's and the simulator's logs.
+    fn logs(self) -> (&'static str, &'static str) {
+        match self {
+            Flood::UnknownIds => ("planner-flood-ids", "sim-flood-ids"),
+            Flood::HugeTaskStatus => ("planner-flood-tasks", "sim-flood-tasks"),
+            Flood::HugeInstruction => ("planner-flood-instr", "sim-flood-instr"),
+            Flood::HugeAnswer => ("planner-flood-answer", "sim-flood-answer"),
+        }
+    }
+
+    /// The topic, the message, the pause between two, and the refusal kinds it may raise.
+    fn message(self) -> (TopicKey, String, Duration, &'static [&'static str]) {
+        let ids = |n: usize, w: usize| -> String {
+            let v: Vec<String> = (0..n).map(|i| format!("\"t-{i:0w$}\"")).collect();
+            format!("{{\"completed\": [{}]}}", v.join(","))
+        };
+        let huge = "go ".repeat(10 * 1024 * 1024 / 3);
+        let quarter = Duration::from_millis(250);
+        match self {
+            Flood::UnknownIds => (
+                TopicKey::TaskStatus,
+                ids(1000, 4),
+                Duration::from_millis(10),
+                &["unknown_task"],
+            ),
+            Flood::HugeTaskStatus => (
+                TopicKey::TaskStatus,
+                ids(1_000_000, 6),
+                quarter,
+                &["task_status_too_large", "undecodable"],
+            ),
+            Flood::HugeInstruction => (
+                TopicKey::Instruction,
+                huge,
+                quarter,
+                &["instruction_too_long", "undecodable"],
+            ),
+            Flood::HugeAnswer => (
+                TopicKey::Answer,
+                huge,
+                quarter,
+                &["answer_too_long", "undecodable"],
+            ),
+        }
+    }
+}
+
+/// Goals and the poses they answer.
+type Watched = (Vec<(u64, u64)>, Vec<u64>);
+
+/// A goal subscriber on its own participant and thread (so the flooder's long writes do not
+/// delay it): (receipt, stamp) of every goal, in wall-clock nanoseconds, and the stamps of the
+/// human poses it heard, until `stop`; `count` counts the goals as they come.
+fn watch_goals(
+    domain: u16,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    count: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+) -> std::thread::JoinHandle<Watched> {
+    use std::sync::atomic::Ordering;
+    let ns = |s: coplan_ros::msg::Time| s.sec as u64 * 1_000_000_000 + u64::from(s.nanosec);
+    std::thread::spawn(move || {
+        let mut c = config(domain);
+        c.apply_file(
+            r#"{"topics": {"goal": {"depth": 10000}, "human_pose": {"depth": 10000}}}"#,
+            "watcher",
+        )
+        .unwrap();
+        let mut ros = Ros::new(&c, "goal_watcher").unwrap();
+        let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
+        let poses = ros
+            .subscription::<PoseStamped>(TopicKey::HumanPose)
+            .unwrap();
+        let (mut seen, mut heard) = (Vec::new(), Vec::new());
+        while !stop.load(Ordering::Relaxed) {
+            let now = coplan_record::now_ns();
+            for g in goals.drain() {
+                seen.push((now, ns(g.header.stamp)));
+            }
+            heard.extend(poses.drain().into_iter().map(|p| ns(p.header.stamp)));
+            count.store(seen.len(), Ordering::Relaxed);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        (seen, heard)
+    })
+}
+
+/// Issue 32 (6), Done means: during `flood`, sent by an rclpy node (Fast DDS) on a host with
+/// only `lo` (the nodes on Cyclone DDS, as the issue found it), the planner keeps publishing
+/// goals at ≥ 95 Hz (the goals answering the simulator's poses of 3 s, received within 0.2 s of
+/// their pose by a subscriber of their own), says so in at most one event of the flood's kind a
+/// second, each short, still takes a valid scene, and stops within 1 s of a SIGTERM sent while
+/// the flood goes on.
+fn flood_the_planner(flood: Flood, domain: u16) {
+    use std::io::BufRead;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let (d, layout, scene) = (
+        domain.to_string(),
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    let count = Arc::new(AtomicUsize::new(0));
+    let watcher = watch_goals(domain, Arc::clone(&stop), Arc::clone(&count));
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 1000}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let (key, text, pause, kinds) = flood.message();
+    let (planner_log, sim_log) = flood.logs();
+    let message = std::env::temp_dir().join(format!("coplan-{planner_log}.txt"));
+    std::fs::write(&message, &text).unwrap();
+    let args = [
+        "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", &d,
+    ];
+    let mut planner = spawn(planner_log, &args);
+    let sim_args = [
+        "ros",
+        "sim",
+        "--layout",
+        &layout,
+        "--human",
+        "rational-a",
+        "--domain",
+        &d,
+    ];
+    let _sim = spawn(sim_log, &sim_args);
+    let start = Instant::now();
+    while count.load(Ordering::Relaxed) < 200 {
+        assert!(start.elapsed() < Duration::from_secs(40), "no goals");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut flooder = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_flood.py"))
+        .args(["--topic", &config(domain).topic(key).name])
+        .arg("--message-file")
+        .arg(&message)
+        .args(["--period", &pause.as_secs_f64().to_string()])
+        .env("ROS_DOMAIN_ID", &d)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(flooder.stdout.take().unwrap()).lines();
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "flooding",
+        "the flooder did not match"
+    );
+    let t0 = coplan_record::now_ns();
+    let flood_start = Instant::now();
+    let mut log: Vec<Value> = Vec::new();
+    let mut texts: Vec<usize> = Vec::new();
+    let mut read = |log: &mut Vec<Value>| {
+        for m in status.drain() {
+            texts.push(m.data.len());
+            log.push(serde_json::from_str(&m.data).expect("status is JSON"));
+        }
+    };
+    while flood_start.elapsed() < Duration::from_secs(4) {
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A valid scene in the flood is still read.
+    let scene_text = std::fs::read_to_string(&scene).unwrap();
+    scenes.publish(StringMsg { data: scene_text }).unwrap();
+    while !log.iter().any(|e| e["event"] == "scene") {
+        assert!(
+            flood_start.elapsed() < Duration::from_secs(12),
+            "no scene event during the flood: {log:?}"
+        );
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGTERM while the flood goes on.
+    let pid = planner.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let term = Instant::now();
+    let exited = loop {
+        if let Some(s) = planner.0.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            term.elapsed() < Duration::from_secs(5),
+            "the planner ignored SIGTERM under the flood for 5 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let stopped = term.elapsed().as_secs_f64();
+    let _ = flooder.kill();
+    let _ = flooder.wait();
+    stop.store(true, Ordering::Relaxed);
+    let (seen, heard) = watcher.join().unwrap();
+    read(&mut log);
+    // Goals answering the poses of 3 s of the flood, each received within 0.2 s.
+    let (from, to) = (t0 + 500_000_000, t0 + 3_500_000_000);
+    let on_time = seen
+        .iter()
+        .filter(|(r, s)| (from..to).contains(s) && *r < s + 200_000_000)
+        .count();
+    let rate = on_time as f64 / 3.0;
+    // For the record: the rate before the flood, in the flood however late, and the poses.
+    let before = seen
+        .iter()
+        .filter(|(_, s)| (t0 - 1_000_000_000..t0).contains(s))
+        .count();
+    let late = seen.iter().filter(|(_, s)| (from..to).contains(s)).count();
+    let poses = heard.iter().filter(|s| (from..to).contains(*s)).count();
+    let ours: Vec<&Value> = log
+        .iter()
+        .filter(|e| e["event"] == "error" && kinds.contains(&e["kind"].as_str().unwrap_or("")))
+        .collect();
+    let log_bytes = std::fs::metadata(&planner.1).map_or(0, |m| m.len());
+    let longest = texts.iter().max().copied().unwrap_or(0);
+    let span = flood_start.elapsed().as_secs_f64();
+    eprintln!(
+        "{flood:?}: goals {rate:.1} Hz over 3 s ({:.1} Hz however late, {before} Hz before; the \
+         simulator's poses {:.1} Hz); {} refusal events in {span:.1} s of {} status events \
+         (longest {longest} bytes); stopped {stopped:.3} s after SIGTERM ({exited}); stderr \
+         {log_bytes} bytes",
+        late as f64 / 3.0,
+        poses as f64 / 3.0,
+        ours.len(),
+        log.len()
+    );
+    assert!(
+        rate >= 95.0,
+        "{flood:?}: goals at {rate:.1} Hz during the flood"
+    );
+    assert!(
+        stopped <= 1.0,
+        "{flood:?}: stopped {stopped:.2} s after SIGTERM"
+    );
+    assert!(
+        !ours.is_empty(),
+        "{flood:?}: the flood was not reported: {log:?}"
+    );
+    assert!(
+        ours.len() as f64 <= span + 1.0,
+        "{flood:?}: {} refusal events in {span:.1} s",
+        ours.len()
+    );
+    assert!(
+        longest < 1000,
+        "{flood:?}: a status event of {longest} bytes"
+    );
+    assert!(
+        log_bytes < 256 * 1024,
+        "{flood:?}: stderr grew to {log_bytes} bytes"
+    );
+    std::fs::remove_file(&message).ok();
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::UnknownIds, 40);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeTaskStatus, 41);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeInstruction, 42);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeAnswer, 43);
+    }
+}
+
+/// Runs `crates/ros/tests/rclpy_qos.py ARGS` on `domain`; once it says `ready`, starts `then`;
+/// returns its JSON report.
+fn rclpy_qos(args: &[String], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+    use std::io::BufRead;
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_qos.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert_eq!(
+        lines.next().unwrap().unwrap(),
+        "ready",
+        "the rclpy probe did not start"
+    );
+    let _nodes = then();
+    let report = lines.map_while(Result::ok).last().unwrap_or_default();
+    assert!(child.wait().unwrap().success(), "the rclpy probe failed");
+    serde_json::from_str(&report).unwrap_or_else(|e| panic!("no report ({e}): {report}"))
+}
+
+/// Issue 32 (3): every output of both nodes, subscribed from rclpy with its default QoS, the
+/// sensor-data profile and a latched (transient-local) profile, matches or not as the topic
+/// table says: every publisher is reliable (REP 2003), so the first two always match, and the
+/// latched one matches the transient-local topics only.
+fn outputs_match_rclpy_as_the_table_says(domain: &str, wait: f64) {
+    let table = RosConfig::default();
+    let outputs = [
+        TopicKey::Question,
+        TopicKey::Plan,
+        TopicKey::Path,
+        TopicKey::Goal,
+        TopicKey::Intent,
+        TopicKey::Status,
+        TopicKey::Belief,
+        TopicKey::RobotPose,
+        TopicKey::HumanPose,
+        TopicKey::TaskStatus,
+        TopicKey::Tasks,
+        TopicKey::SimStatus,
+        TopicKey::Odom,
+        TopicKey::Clock,
+    ];
+    let mut args = vec!["match".to_string(), "--duration".into(), wait.to_string()];
+    for k in outputs {
+        let t = table.topic(k);
+        args.push(format!(
+            "{}={}",
+            t.name,
+            coplan_ros::config::message_type(k)
+        ));
+    }
+    let (layout, scene) = (
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let v = rclpy_qos(&args, domain, || {
+        vec![
+            spawn(
+                "planner-qos",
+                &[
+                    "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", domain,
+                ],
+            ),
+            spawn(
+                "sim-qos",
+                &[
+                    "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+                ],
+            ),
+        ]
+    });
+    let mut wrong = Vec::new();
+    for k in outputs {
+        let t = table.topic(k);
+        let reliable = t.reliability == coplan_ros::config::Reliability::Reliable;
+        let latched = t.durability == coplan_ros::config::Durability::TransientLocal;
+        for (profile, expect) in [
+            ("default", reliable),
+            ("sensor_data", true),
+            ("transient_local", reliable && latched),
+        ] {
+            let got = v[&t.name][profile]["matched"].as_u64().unwrap_or(0) >= 1;
+            if got != expect {
+                wrong.push(format!(
+                    "{} {profile}: matched {got}, the table says {expect}",
+                    t.name
+                ));
+            }
+        }
+    }
+    eprintln!("rclpy QoS probe: {v}");
+    assert!(wrong.is_empty(), "{wrong:#?}\n{v}");
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_with(
+        "every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        "rclpy",
+    ) {
+        // RustDDS announces endpoints to a peer about one a second.
+        outputs_match_rclpy_as_the_table_says("44", 25.0);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_lo_only(
+        "on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        Some("rclpy"),
+    ) {
+        outputs_match_rclpy_as_the_table_says("45", 8.0);
+    }
+}
+
+/// Issue 32 (3, failure 4): a transient-local subscriber that joins late gets the documented
+/// history of `status` (16 events), on either carrier (Cyclone gave 1: its durability service
+/// kept one sample unless told). On Cyclone exactly the depth (`exact`); RustDDS sends all its
+/// writer still holds, at least the depth.
+fn a_late_subscriber_gets_the_latched_status_history(domain: u16, wait: f64, exact: bool) {
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let _planner = spawn(
+        "planner-late",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let depth = RosConfig::default().topic(TopicKey::Status).depth as usize;
+    let (mut log, start) = (Vec::new(), Instant::now());
+    // Scenes until the planner has said more events than the history holds.
+    while log
+        .iter()
+        .filter(|e: &&Value| e["event"] == "scene")
+        .count()
+        < depth + 4
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "scene events: {log:?}"
+        );
+        scenes.publish(StringMsg { data: text.clone() }).unwrap();
+        std::thread::sleep(Duration::from_millis(150));
+        events(&status, &mut log);
+    }
+    let args: Vec<String> = [
+        "late",
+        &format!(
+            "{}=std_msgs/msg/String",
+            observer.topic(TopicKey::Status).name
+        ),
+        "--depth",
+        &depth.to_string(),
+        "--duration",
+        &wait.to_string(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let v = rclpy_qos(&args, &d, Vec::new);
+    eprintln!("late joiner: {v}, {} events said", log.len());
+    let got = v["received"].as_u64().unwrap_or(0) as usize;
+    if exact {
+        assert_eq!(got, depth, "{v}");
+    } else {
+        // RustDDS sends a late joiner every sample its writer still holds, more than `depth`.
+        assert!(got >= depth, "{v}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_with(
+        "a_late_rclpy_subscriber_gets_the_latched_status_history",
+        "rclpy",
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(46, 20.0, false);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history",
+        Some("rclpy"),
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(47, 5.0, true);
+    }
+}
+
+/// Issue 32 (6, failure 8): after a clean stop (SIGTERM, and SIGINT), both nodes leave rclpy's
+/// node list within 2 s (before: 10 s on Cyclone, 50 s on RustDDS, the participants' lease).
+fn stopped_nodes_leave_rclpys_node_list(domain: &str) {
+    use std::io::BufRead;
+    let layout = path("examples/layouts/paper-arena.json");
+    let mut watcher = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_graph.py"))
+        .args(["/coplan/planner", "/coplan/sim", "--timeout", "60"])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(watcher.stdout.take().unwrap()).lines();
+    assert_eq!(said.next().unwrap().unwrap(), "ready");
+    let mut planner = spawn(
+        "planner-leave",
+        &["ros", "planner", "--layout", &layout, "--domain", domain],
+    );
+    let mut sim = spawn(
+        "sim-leave",
+        &[
+            "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+        ],
+    );
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "seen",
+        "the nodes never appeared"
+    );
+    let stop = Instant::now();
+    for (node, sig) in [(&planner, "-TERM"), (&sim, "-INT")] {
+        let pid = node.0.id().to_string();
+        assert!(Command::new("kill")
+            .args([sig, &pid])
+            .status()
+            .unwrap()
+            .success());
+    }
+    let gone = said.next().unwrap().unwrap();
+    let took = stop.elapsed().as_secs_f64();
+    for node in [&mut planner, &mut sim] {
+        let status = node.0.wait().unwrap();
+        assert!(status.success(), "a node did not stop cleanly: {status}");
+    }
+    let _ = watcher.wait();
+    eprintln!("departure: {gone} {took:.3} s after the signals");
+    assert_eq!(gone, "gone");
+    assert!(
+        took <= 2.0,
+        "the nodes left rclpy's node list {took:.2} s after stopping"
+    );
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_with("stopped_nodes_leave_rclpys_node_list_within_2_s", "rclpy") {
+        stopped_nodes_leave_rclpys_node_list("48");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_lo_only(
+        "on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s",
+        Some("rclpy"),
+    ) {
+        stopped_nodes_leave_rclpys_node_list("49");
+    }
+}
+
+/// Issue 32 (1): a planner restarted while the simulator is done (on a host with only `lo`, the
+/// nodes on Cyclone, where unpadded samples were dropped) learns every completed task from the
+/// latched task status: its intent lists them all.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed() {
+    if !in_netns_lo_only(
+        "on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed",
+        None,
+    ) {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "51";
+    let mut ros = Ros::new(&config(51), "observer").unwrap();
+    let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let planner_args = ["ros", "planner", "--layout", &layout, "--domain", d];
+    let first = spawn("planner-restart1", &planner_args);
+    let _sim = spawn(
+        "sim-restart",
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--domain",
+            d,
+        ],
+    );
+    let (mut log, start) = (Vec::new(), Instant::now());
+    while !log.iter().any(|e: &Value| e["event"] == "finished") {
+        assert!(
+            start.elapsed() < Duration::from_secs(90),
+            "no finish: {log:?}"
+        );
+        events(&sim_status, &mut log);
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let fin = log.iter().find(|e| e["event"] == "finished").unwrap();
+    let mut done: Vec<String> = fin["completions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["task"].as_str().unwrap().to_string())
+        .collect();
+    done.sort();
+    assert_eq!(done.len(), 3, "{fin}");
+    drop(first);
+    let _second = spawn("planner-restart2", &planner_args);
+    let restarted = Instant::now();
+    let mut last: Option<Value> = None;
+    while restarted.elapsed() < Duration::from_secs(20) {
+        if let Some(m) = intent.drain().pop() {
+            let v: Value = serde_json::from_str(&m.data).unwrap();
+            if restarted.elapsed() > Duration::from_secs(6) {
+                last = Some(v);
+                break;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let last = last.expect("no intent from the restarted planner");
+    let mut known: Vec<String> = serde_json::from_value(last["completed"].clone()).unwrap();
+    known.sort();
+    eprintln!("restarted planner knows {known:?} of {done:?}");
+    assert_eq!(known, done, "{last}");
+}
+
+/// Issue 32 (failure 7): scenes from rclpy of every size up to `limits::MAX_SCENE` reach the
+/// planner (250 kB and 500 kB were lost without a word), sizes around those of the report and
+/// of every residue mod 4; one byte beyond the limit is refused with an event naming it.
+fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
+    use coplan_ros::limits::MAX_SCENE;
+    use std::io::BufRead;
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let _planner = spawn(
+        "planner-scenes",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let sizes = [
+        100_000,
+        250_000,
+        250_001,
+        250_002,
+        250_003,
+        400_000,
+        500_000,
+        500_001,
+        500_002,
+        500_003,
+        1_000_000,
+        MAX_SCENE,
+        MAX_SCENE + 1,
+    ];
+    let list: Vec<String> = sizes.iter().map(usize::to_string).collect();
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_scenes.py"))
+        .arg(&scene)
+        .arg(list.join(","))
+        .env("ROS_DOMAIN_ID", &d)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut got: Vec<(usize, String)> = Vec::new();
+    for (line, &size) in lines.map_while(Result::ok).zip(&sizes) {
+        assert_eq!(line, format!("sent {size}"));
+        let (mut log, t) = (Vec::new(), Instant::now());
+        while log.is_empty() && t.elapsed() < Duration::from_millis(2400) {
+            events(&status, &mut log);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let what = log
+            .iter()
+            .map(|e| {
+                format!(
+                    "{}{}",
+                    e["event"],
+                    e["kind"]
+                        .as_str()
+                        .map(|k| format!(" {k}"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        got.push((size, what));
+    }
+    let _ = child.wait();
+    eprintln!("scenes: {got:?}");
+    assert_eq!(got.len(), sizes.len(), "{got:?}");
+    for (size, what) in &got {
+        let want = if *size <= MAX_SCENE {
+            "\"scene\""
+        } else {
+            "\"error\" scene_too_large"
+        };
+        assert_eq!(what, want, "a scene of {size} bytes: {got:?}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_with(
+        "scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        "rclpy",
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(53);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_lo_only(
+        "on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        Some("rclpy"),
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(54);
+    }
 }

@@ -82,6 +82,7 @@ struct Lib {
     create_writer: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     create_reader: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     write_ts: unsafe extern "C" fn(Entity, *const c_void, i64) -> i32,
+    wait_for_acks: unsafe extern "C" fn(Entity, i64) -> i32,
     takecdr: unsafe extern "C" fn(Entity, *mut *mut c_void, u32, *mut SampleInfo, u32) -> i32,
     delete: unsafe extern "C" fn(Entity) -> i32,
     get_guid: unsafe extern "C" fn(Entity, *mut [u8; 16]) -> i32,
@@ -92,6 +93,7 @@ struct Lib {
     qset_reliability: unsafe extern "C" fn(*mut c_void, c_int, i64),
     qset_durability: unsafe extern "C" fn(*mut c_void, c_int),
     qset_history: unsafe extern "C" fn(*mut c_void, c_int, i32),
+    qset_durability_service: unsafe extern "C" fn(*mut c_void, i64, c_int, i32, i32, i32, i32),
     qset_lifespan: unsafe extern "C" fn(*mut c_void, i64),
     create_listener: unsafe extern "C" fn(*mut c_void) -> *mut c_void,
     delete_listener: unsafe extern "C" fn(*mut c_void),
@@ -320,6 +322,7 @@ fn load() -> Result<Lib, CycloneError> {
         create_writer: f!("dds_create_writer"),
         create_reader: f!("dds_create_reader"),
         write_ts: f!("dds_write_ts"),
+        wait_for_acks: f!("dds_wait_for_acks"),
         takecdr: f!("dds_takecdr"),
         delete: f!("dds_delete"),
         get_guid: f!("dds_get_guid"),
@@ -330,6 +333,7 @@ fn load() -> Result<Lib, CycloneError> {
         qset_reliability: f!("dds_qset_reliability"),
         qset_durability: f!("dds_qset_durability"),
         qset_history: f!("dds_qset_history"),
+        qset_durability_service: f!("dds_qset_durability_service"),
         qset_lifespan: f!("dds_qset_lifespan"),
         create_listener: f!("dds_create_listener"),
         delete_listener: f!("dds_delete_listener"),
@@ -853,6 +857,11 @@ unsafe fn make_qos(l: &Lib, q: Qos) -> *mut c_void {
     (l.qset_reliability)(qos, c_int::from(q.reliable), 100_000_000);
     (l.qset_durability)(qos, c_int::from(q.transient_local));
     (l.qset_history)(qos, 0, q.depth.max(1));
+    if q.transient_local {
+        // What a late joiner gets is the durability service's history, whose depth is 1 unless
+        // set (rmw_cyclonedds sets it the same way): keep-last `depth`, no other limit.
+        (l.qset_durability_service)(qos, 0, 0, q.depth.max(1), -1, -1, -1);
+    }
     if let Some(ns) = q.lifespan_ns {
         (l.qset_lifespan)(qos, ns);
     }
@@ -881,6 +890,16 @@ pub struct Writer {
 }
 
 impl Writer {
+    /// Waits up to `timeout_ns` until every matched reliable reader has acknowledged what was
+    /// written: whether they all did.
+    pub fn wait_for_acks(&self, timeout_ns: i64) -> bool {
+        let Ok(l) = lib() else {
+            return false;
+        };
+        // SAFETY: our own writer.
+        unsafe { (l.wait_for_acks)(self.handle, timeout_ns) == 0 }
+    }
+
     /// Writes one sample: `cdr` is the encoding with its encapsulation header; `stamp_ns` the
     /// source timestamp (nanoseconds since the epoch).
     pub fn write(&self, cdr: &[u8], stamp_ns: i64) -> Result<(), CycloneError> {
@@ -914,8 +933,11 @@ impl Writer {
 
 /// One sample taken: the CDR bytes (header included), the writer and its source timestamp.
 pub struct Sample {
-    /// The CDR encoding with its encapsulation header.
+    /// The CDR encoding with its encapsulation header; empty for a sample longer than
+    /// `coplan_record::cdr::MAX_SAMPLE`, which is not copied (see `len`).
     pub cdr: Vec<u8>,
+    /// The sample's length in bytes.
+    pub len: usize,
     /// The writer's instance handle (unique per matched writer).
     pub writer: u64,
     /// Source timestamp, nanoseconds.
@@ -963,8 +985,15 @@ impl Reader {
                 // holds one reference we drop here.
                 unsafe {
                     if infos[i].valid_data {
+                        let b = bytes(bufs[i]);
+                        // Nothing reads a sample beyond the largest one may be: not copied.
+                        let cdr = match b.len() <= coplan_record::cdr::MAX_SAMPLE {
+                            true => b.to_vec(),
+                            false => Vec::new(),
+                        };
                         out.push(Sample {
-                            cdr: bytes(bufs[i]).to_vec(),
+                            cdr,
+                            len: b.len(),
                             writer: infos[i].publication_handle,
                             stamp_ns: infos[i].source_timestamp,
                         });

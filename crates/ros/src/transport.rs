@@ -68,6 +68,15 @@ pub struct Ros {
     companions: Vec<Companion>,
 }
 
+impl Drop for Ros {
+    fn drop(&mut self) {
+        self.leave();
+    }
+}
+
+/// How long [`Ros::leave`] waits for the peers to acknowledge that the node is gone.
+pub const LEAVE_WAIT: std::time::Duration = std::time::Duration::from_millis(300);
+
 /// Creates one companion reader and hands it to its subscription; returns its GUID.
 type Companion = Box<dyn FnOnce(&Dds) -> Result<[u8; 16], RosError>>;
 
@@ -264,6 +273,17 @@ impl<M: RosType> Pub<M> {
         }
     }
 
+    /// Waits up to `timeout` until every matched reliable subscriber has acknowledged what was
+    /// published: whether they all did.
+    pub fn wait_for_acks(&self, timeout: std::time::Duration) -> bool {
+        match &self.writer {
+            Writer::RustDds(w) => w.wait_for_acknowledgments(timeout).unwrap_or(false),
+            Writer::Cyclone(w) => {
+                w.wait_for_acks(i64::try_from(timeout.as_nanos()).unwrap_or(i64::MAX))
+            }
+        }
+    }
+
     /// Subscribers that asked for more than this publisher offers, since the last call.
     pub fn mismatches(&self) -> Vec<QosMismatch> {
         let mut out = Vec::new();
@@ -372,14 +392,37 @@ pub struct Sub<M: DeserializeOwned + 'static> {
     newest: RefCell<BTreeMap<GUID, SequenceNumber>>,
     /// The same on Cyclone, which numbers neither: the newest source timestamp per writer.
     newest_stamp: RefCell<BTreeMap<u64, i64>>,
+    /// Samples that did not decode since [`Sub::take_dropped`], and the last one's reason.
+    dropped: RefCell<(u64, String)>,
     topic: String,
     /// Our QoS, as status events describe it.
     ours: String,
 }
 
 impl<M: DeserializeOwned + 'static> Sub<M> {
-    /// Takes every waiting sample, logging samples that failed to decode rather than stopping
-    /// the node: a malformed message from one peer must not take the planner down.
+    /// Counts a sample that did not decode.
+    fn drop_sample(&self, why: String) {
+        let mut d = self.dropped.borrow_mut();
+        d.0 += 1;
+        d.1 = why;
+    }
+
+    /// The number of samples dropped undecoded since the last call, with the last reason, if
+    /// any were: for the node to report at its rate limit (a flood of malformed samples must
+    /// not flood its stderr or status topic).
+    pub fn take_dropped(&self) -> Option<(u64, String)> {
+        let (n, why) = std::mem::take(&mut *self.dropped.borrow_mut());
+        (n > 0).then_some((n, why))
+    }
+
+    /// The ROS topic name.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// Takes every waiting sample, counting samples that failed to decode
+    /// ([`Sub::take_dropped`]) rather than stopping the node: a malformed message from one
+    /// peer must not take the planner down.
     pub fn drain(&self) -> Vec<M> {
         let mut out = Vec::new();
         let mut newest = self.newest.borrow_mut();
@@ -398,12 +441,18 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                             }
                             *last = s.stamp_ns;
                         }
+                        if s.len > cdr::MAX_SAMPLE {
+                            self.drop_sample(format!(
+                                "{} bytes: more than the {} a sample may have \
+                                 (coplan_record::cdr::MAX_SAMPLE)",
+                                s.len,
+                                cdr::MAX_SAMPLE
+                            ));
+                            continue;
+                        }
                         match cdr::decode::<M>(&s.cdr) {
                             Ok(m) => out.push(m),
-                            Err(e) => eprintln!(
-                                "coplan ros: dropped a sample on {} that did not decode: {e}",
-                                self.topic
-                            ),
+                            Err(e) => self.drop_sample(e.to_string()),
                         }
                     }
                     continue;
@@ -426,10 +475,7 @@ impl<M: DeserializeOwned + 'static> Sub<M> {
                         out.push(s.into_value());
                     }
                     Ok(None) => break,
-                    Err(e) => eprintln!(
-                        "coplan ros: dropped a sample on {} that did not decode: {e:?}",
-                        self.topic
-                    ),
+                    Err(e) => self.drop_sample(format!("{e:?}")),
                 }
             }
         }
@@ -603,10 +649,7 @@ impl Ros {
             )?);
         }
         let gid = |g: &[u8; 16]| Gid { data: *g };
-        let participant = match &self.carrier {
-            Dds::RustDds { participant, .. } => participant.guid().to_bytes(),
-            Dds::Cyclone(p) => p.guid(),
-        };
+        let participant = self.participant_guid();
         let info = ParticipantEntitiesInfo {
             gid: gid(&participant),
             node_entities_info_seq: vec![NodeEntitiesInfo {
@@ -621,6 +664,34 @@ impl Ros {
                 .map_err(|e| RosError::dds("announcing the node on ros_discovery_info", e))?;
         }
         Ok(())
+    }
+
+    /// Leaves the ROS graph as rmw does when a node is destroyed: announces on
+    /// `ros_discovery_info` that this participant holds no node any more, and waits (up to
+    /// [`LEAVE_WAIT`]) until the peers have it, so their node lists drop this node at once
+    /// rather than when the participant's lease runs out. Then the participant is deleted with
+    /// its endpoints (when `Ros` is dropped, which calls this).
+    pub fn leave(&mut self) {
+        let Some(d) = self.discovery.take() else {
+            return;
+        };
+        let info = ParticipantEntitiesInfo {
+            gid: Gid {
+                data: self.participant_guid(),
+            },
+            node_entities_info_seq: Vec::new(),
+        };
+        if d.publish(info).is_ok() {
+            d.wait_for_acks(LEAVE_WAIT);
+        }
+    }
+
+    /// The participant's GUID.
+    fn participant_guid(&self) -> [u8; 16] {
+        match &self.carrier {
+            Dds::RustDds { participant, .. } => participant.guid().to_bytes(),
+            Dds::Cyclone(p) => p.guid(),
+        }
     }
 
     /// Says `msg` on `/rosout` at `level` ([`Log::INFO`] …), once [`Ros::join_graph`] ran.
@@ -707,8 +778,24 @@ impl Ros {
         &mut self,
         key: TopicKey,
     ) -> Result<Sub<M>, RosError> {
+        self.subscription_keeping::<M>(key, 1)
+    }
+
+    /// A subscription to topic `key` whose readers keep at least `depth` samples (a reader's
+    /// history is its own: a deeper one matches the same writers), so samples a busy host
+    /// delivers in a burst between two takes are not overwritten.
+    pub fn subscription_keeping<M: RosType + 'static>(
+        &mut self,
+        key: TopicKey,
+        depth: i32,
+    ) -> Result<Sub<M>, RosError> {
         let dds_name = self.dds_name(key)?;
-        let t = self.config.topic(key).clone();
+        let mut t = self.config.topic(key).clone();
+        t.depth = t.depth.max(depth);
+        if key.is_stream() {
+            // Publishers of either reliability match a best-effort reader (REP 2003).
+            t.reliability = Reliability::BestEffort;
+        }
         let name = t.name.clone();
         let (reader, guid) = make_reader::<M>(&self.carrier, &dds_name, &t)?;
         self.readers.push(guid);
@@ -730,6 +817,7 @@ impl Ros {
             readers,
             newest: RefCell::new(BTreeMap::new()),
             newest_stamp: RefCell::new(BTreeMap::new()),
+            dropped: RefCell::new((0, String::new())),
             topic: name,
             ours: describe(&t),
         })
