@@ -31,6 +31,16 @@ pub struct TargetDescription {
     /// reader's own reading can spare a read-back.
     #[serde(default, skip_deserializing, skip_serializing_if = "Vec::is_empty")]
     pub denotes: Vec<String>,
+    /// The offline reader parsed the whole description but could not place it yet: it is
+    /// measured from a target still to be settled ("left of the van" after "the box", which
+    /// the robot must ask about). The session evaluates it again once that target is settled
+    /// (`offline::relocate`). Never read from a model's reply.
+    #[serde(
+        default,
+        skip_deserializing,
+        skip_serializing_if = "std::ops::Not::not"
+    )]
+    pub deferred: bool,
 }
 
 /// One step of a plan prototype.

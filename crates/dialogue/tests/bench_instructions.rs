@@ -1,7 +1,10 @@
 //! The `coplan bench mode1` scenarios' instructions read as they did before the compositional
-//! reader (issue 30): the reader resolves none of their targets itself and guesses nothing, so
-//! each strategy settles them with its own tools and questions and the bench tables stay the
-//! same (docs/dialogue.md, "The compositional reader").
+//! reader (issue 30): the reader resolves none of their targets itself, so each strategy
+//! settles them with its own tools and questions and the bench tables stay the same
+//! (docs/dialogue.md, "The compositional reader"). Its only guesses are close calls of a
+//! superlative the tools settle ("the nearest box" 0.993 as far as the second, in
+//! `simple-distance-0`): the plan is read back, a question of its own kind that the paper's
+//! metrics (queries, objects verified, interaction cost) do not count.
 
 use coplan_core::Scene;
 use coplan_dialogue::offline::parse_instruction;
@@ -24,7 +27,11 @@ fn bench_instructions_are_left_to_the_strategies() {
         let scene = Scene::from_json(&v["scene"].to_string()).expect("scene");
         let instruction = v["instruction"].as_str().expect("instruction");
         let p = parse_instruction(instruction, &scene).expect("parses");
-        assert!(p.guesses.is_empty(), "{path:?}: {:?}", p.guesses);
+        assert!(
+            p.guesses.iter().all(|g| g.ends_with("(a close call)")),
+            "{path:?}: {:?}",
+            p.guesses
+        );
         for s in &p.steps {
             if let Step::Navigate { target } = s {
                 assert!(target.denotes.is_empty(), "{path:?}: {:?}", target);

@@ -65,6 +65,8 @@ pub struct Context<'a> {
     /// The ratio at which two superlative or between scores tie ([`CLOSE_RATIO`] or
     /// `TIE_RATIO`).
     pub tie: f64,
+    /// The target of the step before, if the reader placed it ("left of it").
+    pub previous: Option<usize>,
 }
 
 fn centre(scene: &Scene, i: usize) -> Point {
@@ -130,6 +132,10 @@ fn select(
     if e.operator {
         return Err(Denotation::Unplaceable);
     }
+    if e.previous {
+        let i = cx.previous.ok_or(Denotation::Unplaceable)?;
+        return Ok((vec![i], false));
+    }
     let mut set = admitted(e, scene, pool);
     let mut close = false;
     if e.other {
@@ -142,8 +148,11 @@ fn select(
             set = rest;
         }
     }
+    // Every exclusion is measured among the same candidates ("neither red nor small": not
+    // red, and not the smallest of them), and what any of them names goes.
+    let among = set.clone();
     for x in &e.exclusions {
-        let (gone, c) = select(x, scene, cx, &set)?;
+        let (gone, c) = select(x, scene, cx, &among)?;
         close |= c;
         set.retain(|i| !gone.contains(i));
     }
@@ -200,6 +209,10 @@ fn related(
     }
     let p = cx.robot.ok_or(Denotation::Unplaceable)?;
     let d = sub(y, p);
+    if dot(d, d) < 1e-6 {
+        // The robot is at the anchor: no side is defined from there.
+        return Err(Denotation::Unplaceable);
+    }
     let mut close = false;
     let kept = open
         .into_iter()

@@ -9,6 +9,112 @@
 
 /// Phrases that carry no step, removed wherever they stand.
 const FILLERS: &[&[&str]] = &[
+    // Longer courtesy and urgency formulas first: the first phrase that matches is dropped.
+    &["i", "would", "appreciate", "it", "if", "you", "could"],
+    &["i", "would", "appreciate", "it", "if", "you", "would"],
+    &["i", "would", "be", "grateful", "if", "you", "could"],
+    &["i", "would", "be", "grateful", "if", "you", "would"],
+    &["it", "would", "be", "great", "if", "you", "could"],
+    &["it", "would", "be", "nice", "if", "you", "could"],
+    &["could", "you", "be", "so", "kind", "as", "to"],
+    &["would", "you", "be", "so", "kind", "as", "to"],
+    &["would", "you", "be", "kind", "enough", "to"],
+    &["be", "so", "kind", "as", "to"],
+    &["be", "kind", "enough", "to"],
+    &["do", "me", "a", "favour", "and"],
+    &["do", "me", "a", "favor", "and"],
+    &["be", "a", "dear", "and"],
+    &["be", "a", "pal", "and"],
+    &["please", "and", "thank", "you"],
+    &["thank", "you", "very", "much"],
+    &["thank", "you", "so", "much"],
+    &["thank", "you", "kindly"],
+    &["thanks", "very", "much"],
+    &["thanks", "so", "much"],
+    &["thanks", "a", "lot"],
+    &["thanks", "a", "bunch"],
+    &["thanks", "in", "advance"],
+    &["many", "thanks"],
+    &["much", "appreciated"],
+    &["i", "appreciate", "it"],
+    &["appreciate", "it"],
+    &["that", "would", "be", "great"],
+    &["that", "would", "be", "lovely"],
+    &["that", "would", "be", "perfect"],
+    &["that", "would", "be", "helpful"],
+    &["that", "would", "help"],
+    &["if", "you", "do", "not", "mind"],
+    &["if", "you", "would", "not", "mind"],
+    &["if", "you", "would"],
+    &["if", "you", "please"],
+    &["if", "that", "is", "ok"],
+    &["if", "that", "is", "okay"],
+    &["if", "that", "is", "alright"],
+    &["if", "that", "is", "all", "right"],
+    &["if", "it", "is", "not", "too", "much", "trouble"],
+    &["when", "you", "get", "a", "chance"],
+    &["when", "you", "get", "the", "chance"],
+    &["when", "you", "have", "a", "moment"],
+    &["when", "you", "have", "a", "second"],
+    &["when", "you", "are", "ready"],
+    &["whenever", "you", "are", "ready"],
+    &["when", "you", "can"],
+    &["in", "your", "own", "time"],
+    &["at", "your", "convenience"],
+    &["no", "need", "to", "rush"],
+    &["no", "need", "to", "hurry"],
+    &["there", "is", "no", "rush"],
+    &["there", "is", "no", "hurry"],
+    &["no", "hurry"],
+    &["take", "your", "time"],
+    &["we", "are", "in", "a", "hurry"],
+    &["i", "am", "in", "a", "hurry"],
+    &["we", "are", "in", "a", "rush"],
+    &["we", "are", "short", "on", "time"],
+    &["we", "do", "not", "have", "much", "time"],
+    &["we", "have", "no", "time"],
+    &["time", "is", "short"],
+    &["time", "is", "running", "out"],
+    &["every", "second", "counts"],
+    &["it", "is", "important"],
+    &["this", "is", "important"],
+    &["top", "priority"],
+    &["high", "priority"],
+    &["real", "quick"],
+    &["really", "quick"],
+    &["real", "fast"],
+    &["really", "fast"],
+    &["right", "this", "minute"],
+    &["right", "this", "second"],
+    &["your", "next", "task", "is", "to"],
+    &["your", "first", "task", "is", "to"],
+    &["the", "next", "task", "is", "to"],
+    &["next", "task"],
+    &["new", "task"],
+    &["next", "up"],
+    &["here", "is", "what", "i", "need"],
+    &["here", "is", "the", "plan"],
+    &["first", "things", "first"],
+    &["listen", "up"],
+    &["go", "ahead", "and"],
+    &["go", "on", "and"],
+    &["come", "on"],
+    &["hello", "again"],
+    &["hi", "again"],
+    &["hey", "again"],
+    &["okay", "then"],
+    &["ok", "then"],
+    &["alright", "then"],
+    &["all", "right", "then"],
+    &["right", "then"],
+    &["now", "then"],
+    &["my", "friend"],
+    &["buddy"],
+    &["mate"],
+    &["pal"],
+    &["folks"],
+    &["guys"],
+    &["urgently"],
     &["hi", "there"],
     &["hello", "there"],
     &["hey", "there"],
@@ -41,7 +147,6 @@ const FILLERS: &[&[&str]] = &[
     &["quick"],
     &["quickly"],
     &["immediately"],
-    &["urgently"],
     &["asap"],
     &["thank", "you"],
     &["thanks"],
@@ -87,19 +192,59 @@ const FILLERS: &[&[&str]] = &[
 
 /// Hesitations: a filler, or a self-repair when a new noun phrase follows one already begun
 /// ("the smallest, er, the biggest crate").
-const HESITATIONS: &[&str] = &["um", "umm", "uh", "uhh", "er", "erm", "hmm"];
+const HESITATIONS: &[&str] = &[
+    "um", "umm", "uh", "uhh", "er", "err", "erm", "ehm", "hmm", "hm", "mm", "uhm",
+];
 
-/// Verb phrases that stand for a plain verb ("make your way to" is "go to").
-const VERB_PHRASES: &[(&[&str], &str)] = &[
-    (&["make", "your", "way"], "go"),
-    (&["make", "a", "trip"], "go"),
-    (&["take", "off", "and"], ""),
-    (&["keep"], ""),
-    (&["continue"], ""),
+/// Verb phrases that stand for a plain verb ("make your way to" is "go to", "take a look at"
+/// is "look at", "circle around X" is a hover over X, not a route around it).
+const VERB_PHRASES: &[(&[&str], &[&str])] = &[
+    (&["make", "your", "way"], &["go"]),
+    (&["make", "a", "beeline", "for"], &["go", "to"]),
+    (&["make", "a", "beeline", "to"], &["go", "to"]),
+    (&["make", "a", "trip"], &["go"]),
+    (&["take", "a", "look", "at"], &["look", "at"]),
+    (&["take", "a", "quick", "look", "at"], &["look", "at"]),
+    (&["have", "a", "look", "at"], &["look", "at"]),
+    (&["have", "a", "quick", "look", "at"], &["look", "at"]),
+    (&["pay", "a", "visit", "to"], &["visit"]),
+    (&["get", "yourself", "over"], &["go"]),
+    (&["get", "yourself"], &["go"]),
+    (&["get", "over"], &["go"]),
+    (&["swing", "by"], &["visit"]),
+    (&["stop", "by"], &["visit"]),
+    (&["drop", "by"], &["visit"]),
+    (&["come", "by"], &["visit"]),
+    (&["go", "and", "see"], &["visit"]),
+    (&["go", "and", "check", "on"], &["check"]),
+    (&["go", "and", "check"], &["check"]),
+    (&["go", "and", "visit"], &["visit"]),
+    (&["check", "on"], &["check"]),
+    (&["stay", "put"], &["stay"]),
+    (&["hang", "around"], &["hover"]),
+    (&["hang", "about"], &["hover"]),
+    (&["circle", "around"], &["circle", "over"]),
+    (&["circle", "round"], &["circle", "over"]),
+    (&["orbit", "around"], &["circle", "over"]),
+    (&["fly", "circles", "around"], &["circle", "over"]),
+    (&["take", "off", "and"], &[]),
+    (&["keep"], &[]),
+    (&["continue"], &[]),
 ];
 
 /// Phrases that correct what was said before them.
 const MARKERS: &[&[&str]] = &[
+    &["on", "second", "thought"],
+    &["on", "second", "thoughts"],
+    &["change", "of", "plan"],
+    &["change", "of", "plans"],
+    &["let", "me", "rephrase"],
+    &["i", "take", "that", "back"],
+    &["never", "mind"],
+    &["nevermind"],
+    &["my", "mistake"],
+    &["my", "bad"],
+    &["wait", "actually"],
     &["scratch", "that"],
     &["forget", "that"],
     &["cancel", "that"],
@@ -180,9 +325,7 @@ fn verb_phrases(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<Stri
         });
         match hit {
             Some((p, to)) => {
-                if !to.is_empty() {
-                    out.push(to.to_string());
-                }
+                out.extend(to.iter().map(|w| w.to_string()));
                 i += p.len();
             }
             None => {
@@ -276,6 +419,12 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
     while k < ws.len() && matches!(ws[k].as_str(), "," | "no" | "wait" | "just") {
         k += 1;
     }
+    // "X — no, not X, Y": the negated repeat of what is corrected goes with the marker.
+    if ws.get(k).is_some_and(|w| w == "not") {
+        if let Some(pause) = ws[k..].iter().position(|w| w == ",") {
+            k += pause + 1;
+        }
+    }
     let right = &ws[k..];
     if left.is_empty() || right.is_empty() {
         left.extend_from_slice(right);
@@ -284,7 +433,7 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
     let cut = if is_verb(&right[0]) {
         clause_start(&left)
     } else {
-        phrase_start(&left)
+        phrase_start(&left, right)
     };
     let mut out = left[..cut].to_vec();
     out.extend_from_slice(right);
@@ -300,9 +449,33 @@ fn clause_start(left: &[String]) -> usize {
 
 /// Where the last noun phrase of `left` starts: its determiner, else after its preposition,
 /// else the clause.
-fn phrase_start(left: &[String]) -> usize {
+fn phrase_start(left: &[String], right: &[String]) -> usize {
     let clause = clause_start(left);
     let tail = &left[clause..];
+    if right
+        .first()
+        .is_some_and(|w| matches!(w.as_str(), "the" | "a" | "an"))
+    {
+        // "the ladder that isn't next to… no, the ladder that isn't left of the van": a new
+        // noun phrase with a word of one begun before replaces that one, from its determiner.
+        let begun = right[1..].iter().find_map(|w| {
+            let j = tail.iter().position(|x| {
+                x == w
+                    && !DETERMINERS.contains(&x.as_str())
+                    && !PREPOSITIONS.contains(&x.as_str())
+                    && !matches!(
+                        x.as_str(),
+                        "is" | "are" | "not" | "of" | "and" | "or" | "which"
+                    )
+            })?;
+            tail[..j]
+                .iter()
+                .rposition(|x| matches!(x.as_str(), "the" | "a" | "an"))
+        });
+        if let Some(d) = begun {
+            return clause + d;
+        }
+    }
     if let Some(i) = tail.iter().rposition(|w| DETERMINERS.contains(&w.as_str())) {
         return clause + i;
     }

@@ -51,7 +51,7 @@ fn unit(w: &str) -> Option<u32> {
 pub fn is_duration_word(w: &str) -> bool {
     unit(w).is_some()
         || UNITS.iter().chain(TENS).any(|(n, _)| *n == w)
-        || matches!(w, "half" | "couple" | "for")
+        || matches!(w, "half" | "couple" | "for" | "quarter")
         || w.split_once('-')
             .is_some_and(|(t, _)| TENS.iter().any(|(n, _)| *n == t))
 }
@@ -86,16 +86,44 @@ fn number(ws: &[String], at: usize) -> Option<(u32, usize)> {
     UNITS.iter().find(|(n, _)| *n == w).map(|&(_, u)| (u, 1))
 }
 
+/// Words between "for" and the number that do not change it ("for about ten seconds").
+const APPROX: &[&str] = &[
+    "about",
+    "around",
+    "roughly",
+    "approximately",
+    "some",
+    "like",
+    "just",
+];
+
 /// A duration somewhere in `ws`: the span of its words (with "for") and its length in seconds.
+/// A half after the number or the unit ("one and a half minutes", "a minute and a half") and
+/// a smaller amount after "and" ("a minute and ten seconds") add to it.
 pub fn find(ws: &[String]) -> Option<(usize, usize, u32)> {
     (0..ws.len()).find_map(|i| {
-        let from = i + usize::from(ws[i] == "for");
-        if starts_half(ws, from) {
-            return Some((i, from + 3, 30));
+        let mut from = i + usize::from(ws[i] == "for");
+        if from > i {
+            while ws.get(from).is_some_and(|w| APPROX.contains(&w.as_str())) {
+                from += 1;
+            }
+        }
+        if let Some((end, secs)) = part_of(ws, from) {
+            return Some((i, end, secs));
         }
         if let Some((n, used)) = number(ws, from) {
-            let u = unit(ws.get(from + used)?)?;
-            return Some((i, from + used + 1, n * u));
+            let at = from + used;
+            // "one and a half minutes": the half before the unit.
+            let half_first = and_a_half(ws, at);
+            let at = if half_first { at + 3 } else { at };
+            let u = unit(ws.get(at)?)?;
+            let secs = n * u + if half_first { u / 2 } else { 0 };
+            let (end, more) = if half_first {
+                (at + 1, 0)
+            } else {
+                tail(ws, at + 1, u)
+            };
+            return Some((i, end, secs + more));
         }
         // "10s", "5sec": digits and a unit in one word.
         let w = ws.get(from)?;
@@ -105,11 +133,46 @@ pub fn find(ws: &[String]) -> Option<(usize, usize, u32)> {
     })
 }
 
-/// "half a minute", "half an hour".
-fn starts_half(ws: &[String], at: usize) -> bool {
-    ws.get(at).is_some_and(|w| w == "half")
-        && ws.get(at + 1).is_some_and(|w| w == "a" || w == "an")
-        && ws.get(at + 2).is_some_and(|w| w == "minute")
+/// What follows a number and its unit `u` at `at`: "and a half", or "and" a smaller amount.
+fn tail(ws: &[String], at: usize, u: u32) -> (usize, u32) {
+    if and_a_half(ws, at) {
+        return (at + 3, u / 2);
+    }
+    if ws.get(at).is_some_and(|w| w == "and") {
+        if let Some((m, used)) = number(ws, at + 1) {
+            if let Some(u2) = ws.get(at + 1 + used).and_then(|w| unit(w)) {
+                if u2 < u {
+                    return (at + 2 + used, m * u2);
+                }
+            }
+        }
+    }
+    (at, 0)
+}
+
+/// "and a half" at `at`.
+fn and_a_half(ws: &[String], at: usize) -> bool {
+    ws.get(at).is_some_and(|w| w == "and")
+        && ws.get(at + 1).is_some_and(|w| w == "a")
+        && ws.get(at + 2).is_some_and(|w| w == "half")
+}
+
+/// "half a minute", "half an hour", "a quarter of an hour": the end and the seconds.
+fn part_of(ws: &[String], at: usize) -> Option<(usize, u32)> {
+    let (part, skip) = match ws.get(at).map(String::as_str) {
+        Some("half") => (2, 1),
+        Some("a") if ws.get(at + 1).is_some_and(|w| w == "quarter") => (4, 2),
+        _ => return None,
+    };
+    let mut k = at + skip;
+    if ws.get(k).is_some_and(|w| w == "of") {
+        k += 1;
+    }
+    if !ws.get(k).is_some_and(|w| w == "a" || w == "an") {
+        return None;
+    }
+    let u = unit(ws.get(k + 1)?)?;
+    (u >= 60).then_some((k + 2, u / part))
 }
 
 #[cfg(test)]
@@ -130,5 +193,11 @@ mod tests {
         assert_eq!(secs("30s"), Some(30));
         assert_eq!(secs("for a minute"), Some(60));
         assert_eq!(secs("above the crate"), None);
+        assert_eq!(secs("for a minute and a half"), Some(90));
+        assert_eq!(secs("for one and a half minutes"), Some(90));
+        assert_eq!(secs("for about 20 seconds"), Some(20));
+        assert_eq!(secs("for a minute and ten seconds"), Some(70));
+        assert_eq!(secs("for half an hour"), Some(1800));
+        assert_eq!(secs("a quarter of a minute"), Some(15));
     }
 }

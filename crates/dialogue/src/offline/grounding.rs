@@ -276,7 +276,9 @@ fn word_attributes(main: &[String], excluded_at: &[usize], scene: &Scene, a: &mu
             "big" | "bigger" | "biggest" | "large" | "larger" | "largest" | "huge" => {
                 Some(ToolWord::Largest)
             }
-            "small" | "smaller" | "smallest" | "little" | "tiny" => Some(ToolWord::Smallest),
+            "small" | "smaller" | "smallest" | "little" | "tiny" | "tiniest" | "littlest" => {
+                Some(ToolWord::Smallest)
+            }
             "left" | "leftmost" | "left-hand" | "westernmost" | "west" => Some(ToolWord::Leftmost),
             "right" | "rightmost" | "right-hand" | "easternmost" | "east" => {
                 Some(ToolWord::Rightmost)

@@ -50,7 +50,9 @@ const DELIVER: &[&str] = &[
 ];
 const GO: &[&str] = &[
     "go", "fly", "move", "navigate", "head", "travel", "proceed", "visit", "check", "inspect",
-    "approach", "reach", "find", "locate", "look",
+    "approach", "reach", "find", "locate", "look", "pop", "zip", "nip", "scoot", "dash", "rush",
+    "hop", "buzz", "zoom", "jet", "whizz", "cruise", "race", "speed", "scout", "survey", "examine",
+    "drift", "glide",
 ];
 const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter", "circle", "orbit"];
 const LAND: &[&str] = &["land", "touch"];
@@ -102,6 +104,40 @@ const COURTESY: &[&str] = &[
     "stay safe",
     "good luck",
     "over",
+    "right",
+    "well",
+    "so",
+    "again",
+    "ready",
+    "are you ready",
+    "great",
+    "perfect",
+    "cool",
+    "nice",
+    "good",
+    "excellent",
+    "good job",
+    "well done",
+    "urgent",
+    "emergency",
+    "priority",
+    "attention",
+    "task",
+    "mission",
+    "new mission",
+    "next",
+    "here we go",
+    "let us go",
+    "let us do this",
+    "off you go",
+    "go on",
+    "roger",
+    "over and out",
+    "copy",
+    "fast",
+    "now",
+    "please",
+    "pretty please",
 ];
 
 /// Words a clause may end with that carry no meaning.
@@ -684,7 +720,16 @@ fn list(np: &[String]) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = vec![Vec::new()];
     for (i, w) in np.iter().enumerate() {
         let next = np.get(i + 1).map(String::as_str);
-        if (w == "and" || w == "," || w == "plus") && next != Some("not") {
+        // "between the van and the tower": one description, not two.
+        let part = out.last().map(Vec::as_slice).unwrap_or_default();
+        let between = part
+            .iter()
+            .rposition(|x| x == "between")
+            .is_some_and(|b| !part[b..].iter().any(|x| x == "and"));
+        if (w == "and" || w == "," || w == "plus")
+            && next != Some("not")
+            && !(w == "and" && between)
+        {
             out.push(Vec::new());
         } else {
             out.last_mut().expect("never empty").push(w.clone());
@@ -751,8 +796,25 @@ fn names_map_object(np: &[String], scene: &Scene) -> bool {
 /// previous description.
 fn is_narrowing(np: &[String]) -> bool {
     let appositive = |p: &[&str]| np.len() > p.len() && starts(np, 0, p);
-    np.first()
-        .is_some_and(|w| w == "not" || w == "except" || w == "but")
+    // "just not the blue one", "but not …", "only not …": the stress goes, the exclusion stays.
+    let lead = np
+        .iter()
+        .take_while(|w| matches!(w.as_str(), "just" | "only" | "but" | "and" | "though"))
+        .count();
+    let rest = &np[lead..];
+    let excluding = [
+        &["not"][..],
+        &["except"],
+        &["excluding"],
+        &["other", "than"],
+        &["apart", "from"],
+        &["anything", "but"],
+        &["neither"],
+    ];
+    excluding
+        .iter()
+        .any(|p| rest.len() > p.len() && starts(rest, 0, p))
+        || np.first().is_some_and(|w| w == "but")
         || appositive(&["the", "one"])
         || appositive(&["the", "other", "one"])
         || appositive(&["the", "ones"])
@@ -905,7 +967,8 @@ impl Reader<'_> {
         }
         let waiting = [
             "a", "moment", "minute", "second", "bit", "while", "me", "us", "now", "it", "them",
-            "there", "here", "position", "place", "in", "that", "spot", "the", "same",
+            "there", "here", "position", "place", "in", "that", "spot", "the", "same", "him",
+            "her", "still", "steady", "put", "around",
         ];
         if !place.is_empty()
             && !place
@@ -975,6 +1038,20 @@ impl Reader<'_> {
     /// medicine"); only a route phrase ("go around the net") is a constraint, not a step.
     fn go(&mut self, rest: &[String]) -> bool {
         let mut dest: &[String] = rest;
+        // "fly straight to the tower", "head directly over to the van".
+        while dest
+            .first()
+            .is_some_and(|w| matches!(w.as_str(), "straight" | "directly" | "right" | "on"))
+        {
+            dest = &dest[1..];
+        }
+        if dest
+            .first()
+            .is_some_and(|w| matches!(w.as_str(), "into" | "onto"))
+        {
+            // "fly into the guard": a collision, not a destination.
+            return false;
+        }
         for p in [
             &["over", "to"][..],
             &["up", "to"],
@@ -1042,12 +1119,38 @@ impl Reader<'_> {
                 let (dest, items) = obj.split_at(k);
                 self.deliver(items, dest);
             }
+            // "drop it off at the tower", "leave the kit with the guard", "put it next to
+            // the van": a delivery to the place after the preposition.
+            _ if deliver
+                && split_at(&obj, DROP_PLACES)
+                    .is_some_and(|(i, d)| !i.is_empty() && !d.is_empty()) =>
+            {
+                let (items, dest) = split_at(&obj, DROP_PLACES).expect("checked");
+                self.deliver(&items, &dest);
+            }
             _ if deliver || is_pronoun(&obj) => return false,
             _ => self.fetch_list(&obj),
         }
         true
     }
 }
+
+/// Where a delivery is dropped: the words before the place ("leave it at the tower").
+const DROP_PLACES: &[&[&str]] = &[
+    &["next", "to"],
+    &["close", "to"],
+    &["on", "top", "of"],
+    &["beside"],
+    &["near"],
+    &["by"],
+    &["at"],
+    &["onto"],
+    &["on"],
+    &["inside"],
+    &["into"],
+    &["in"],
+    &["with"],
+];
 
 /// Where a hover or a landing is: the words before the place.
 const HOVER_PLACES: &[&[&str]] = &[
@@ -1151,7 +1254,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     if instruction.trim().is_empty() {
         return Err(DialogueError::EmptyInstruction);
     }
-    let (toks, guesses) = tokens(instruction, scene);
+    let (toks, mut guesses) = tokens(instruction, scene);
     let mut r = Reader {
         scene,
         steps: Vec::new(),
@@ -1174,6 +1277,12 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             return Err(not_understood(&r.steps, &join(&c)));
         }
         if !r.clause(&c) {
+            if is_remark(&c, scene) {
+                // A remark the reader has no words for ("we're short-handed today"): it names
+                // nothing and asks for nothing, so it is left out, and the plan read back.
+                guesses.push(format!("left out \"{}\"", join(&c)));
+                continue;
+            }
             return Err(not_understood(&r.steps, &join(&c)));
         }
     }
@@ -1181,13 +1290,114 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         return Err(not_understood(&r.steps, instruction));
     }
     let mut steps = r.steps;
-    let mut guesses = guesses;
     guesses.extend(super::locate::locate(&mut steps, scene));
     Ok(Prototype {
         steps,
         route: r.route,
         guesses,
     })
+}
+
+/// Words that keep a clause from being left out as a remark: a negation, a stop, a harm, a
+/// place or a number may change what the robot must do.
+const NOT_REMARK: &[&str] = &[
+    "not", "no", "never", "stop", "halt", "abort", "cancel", "do", "crash", "hit", "ram", "smash",
+    "collide", "attack", "strike", "bump", "hurt", "kill", "destroy", "break", "explode", "shoot",
+    "chase", "follow", "throw", "drop", "push", "knock", "left", "right", "behind", "front",
+    "near", "between", "above", "below", "under", "over", "through", "around", "via", "past",
+    "back", "home", "here", "there", "start", "base", "before", "after", "until", "unless", "if",
+    "only", "first", "wait", "then", "and", "or", "but", "into", "onto",
+];
+
+/// Whether a clause the reader could not read is only a remark: a few words with no verb, no
+/// word naming a map object, a kind or a colour, no number and none of [`NOT_REMARK`].
+fn is_remark(c: &[String], scene: &Scene) -> bool {
+    // A remark opens with a pronoun, a determiner or an adverb ("we're short-handed", "what a
+    // day"), never with an unknown word that may be a verb ("sing a song").
+    const OPENS: &[&str] = &[
+        "i",
+        "we",
+        "you",
+        "it",
+        "that",
+        "this",
+        "there",
+        "they",
+        "he",
+        "she",
+        "everyone",
+        "everybody",
+        "what",
+        "how",
+        "such",
+        "so",
+        "as",
+        "when",
+        "whenever",
+        "while",
+        "since",
+        "because",
+        "just",
+        "really",
+        "very",
+        "quite",
+        "pretty",
+        "honestly",
+        "basically",
+        "anyway",
+        "anyways",
+        "also",
+        "hopefully",
+        "ideally",
+        "obviously",
+        "oh",
+        "ah",
+        "well",
+        "ok",
+        "okay",
+        "alright",
+        "sure",
+        "yeah",
+        "yes",
+        "great",
+        "good",
+        "nice",
+        "thanks",
+        "thank",
+        "cheers",
+        "a",
+        "an",
+        "the",
+        "my",
+        "our",
+        "your",
+        "today",
+        "tonight",
+        "now",
+        "again",
+        "still",
+        "all",
+        "lovely",
+        "cool",
+        "awesome",
+        "perfect",
+        "sorry",
+        "dear",
+    ];
+    c.first().is_some_and(|w| OPENS.contains(&w.as_str()))
+        && c.len() <= 8
+        && !names_map_object(c, scene)
+        && !c.iter().any(|w| {
+            is_verb(w)
+                || NOT_REMARK.contains(&w.as_str())
+                || w.chars().any(|ch| ch.is_ascii_digit())
+                || canonical_label(w).is_some()
+                || coplan_core::lexicon::canonical_colour(w).is_some()
+                || scene
+                    .objects
+                    .iter()
+                    .any(|o| words(&o.label).iter().any(|l| l == w))
+        })
 }
 
 fn not_understood(steps: &[Step], clause: &str) -> DialogueError {

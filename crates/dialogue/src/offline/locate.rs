@@ -29,11 +29,25 @@ const PLACE_PRONOUNS: &[&str] = &[
     "there again",
 ];
 
+/// Where the robot is at a step, and what was named before it.
+#[derive(Debug, Clone)]
+struct At {
+    /// The robot's position, if known.
+    robot: Option<Point>,
+    /// The target of the step before, if placed.
+    previous: Option<usize>,
+    /// Every object placed so far (for "the other").
+    named: Vec<usize>,
+}
+
 /// The pass: marks what the reader resolved, and returns the guesses it had to make.
 pub fn locate(steps: &mut [Step], scene: &Scene) -> Vec<String> {
     let mut guesses = Vec::new();
-    let mut robot: Option<Point> = Some(scene.robot.start);
-    let mut named: Vec<usize> = Vec::new();
+    let mut at = At {
+        robot: Some(scene.robot.start),
+        previous: None,
+        named: Vec::new(),
+    };
     let mut previous: Option<TargetDescription> = None;
     for step in steps.iter_mut() {
         match step {
@@ -42,30 +56,63 @@ pub fn locate(steps: &mut [Step], scene: &Scene) -> Vec<String> {
                     if let Some(p) = &previous {
                         target.text = p.text.clone();
                         target.denotes = p.denotes.clone();
+                        target.deferred = p.deferred;
                     }
                 }
-                robot = place(target, scene, robot, &mut named, &mut guesses);
+                let placed = place(target, scene, &at, &mut guesses);
+                if let Some(o) = placed {
+                    at.named.push(o);
+                }
+                at.robot = placed.map(|o| scene.objects[o].rect().centre());
+                at.previous = placed;
                 previous = Some(target.clone());
             }
-            Step::ReturnToStart => robot = Some(scene.robot.start),
+            Step::ReturnToStart => at.robot = Some(scene.robot.start),
             _ => {}
         }
     }
     guesses
 }
 
-/// Evaluates one target; returns where the robot will be after it, if known.
+/// Evaluates a deferred target ([`TargetDescription::deferred`]) again once the targets before
+/// it are settled: the robot at `robot`, the target before it `previous`, `named` the objects
+/// settled so far. Returns the target as the reader now reads it, and the guesses it made.
+pub fn relocate(
+    target: &TargetDescription,
+    scene: &Scene,
+    robot: Point,
+    previous: Option<usize>,
+    named: &[usize],
+) -> (TargetDescription, Vec<String>) {
+    let mut t = TargetDescription {
+        denotes: Vec::new(),
+        deferred: false,
+        ..target.clone()
+    };
+    let at = At {
+        robot: Some(robot),
+        previous,
+        named: named.to_vec(),
+    };
+    let mut guesses = Vec::new();
+    place(&mut t, scene, &at, &mut guesses);
+    (t, guesses)
+}
+
+/// Evaluates one target; returns the object it placed, if one.
 fn place(
     target: &mut TargetDescription,
     scene: &Scene,
-    robot: Option<Point>,
-    named: &mut Vec<usize>,
+    at: &At,
     guesses: &mut Vec<String>,
-) -> Option<Point> {
+) -> Option<usize> {
     if !target.denotes.is_empty() {
         // Copied from the target named before.
         let i = scene.object_index(target.denotes.first()?)?;
-        return (target.denotes.len() == 1).then(|| scene.objects[i].rect().centre());
+        return (target.denotes.len() == 1).then_some(i);
+    }
+    if target.deferred {
+        return None;
     }
     let e = parse_text(&target.text, scene)?;
     let tie = if e.is_compositional() {
@@ -73,29 +120,46 @@ fn place(
     } else {
         TIE_RATIO
     };
-    let d = denote(&e, scene, Context { robot, named, tie });
+    let cx = Context {
+        robot: at.robot,
+        named: &at.named,
+        tie,
+        previous: at.previous,
+    };
     let ids =
         |v: &[usize]| -> Vec<String> { v.iter().map(|&i| scene.objects[i].id.clone()).collect() };
-    match d {
+    match denote(&e, scene, cx) {
         Denotation::One { object, close } => {
+            let near_tie = !e.is_compositional()
+                && e.superlative.is_some()
+                && matches!(
+                    denote(
+                        &e,
+                        scene,
+                        Context {
+                            tie: CLOSE_RATIO,
+                            ..cx
+                        }
+                    ),
+                    Denotation::Several(_)
+                );
             if e.is_compositional() {
                 target.denotes = ids(&[object]);
-                if close {
-                    guesses.push(format!(
-                        "\"{}\" → {} (a close call)",
-                        target.text, scene.objects[object].id
-                    ));
-                }
             }
-            named.push(object);
-            Some(scene.objects[object].rect().centre())
+            if close || near_tie {
+                guesses.push(format!(
+                    "\"{}\" → {} (a close call)",
+                    target.text, scene.objects[object].id
+                ));
+            }
+            Some(object)
         }
         Denotation::Several(v) => {
-            let before: Vec<usize> = v.iter().copied().filter(|i| named.contains(i)).collect();
+            let before: Vec<usize> = v.iter().copied().filter(|i| at.named.contains(i)).collect();
             if let ([one], false) = (&before[..], e.indefinite) {
                 // "then back to the barrel": the one of them named before.
                 target.denotes = ids(&[*one]);
-                return Some(scene.objects[*one].rect().centre());
+                return Some(*one);
             }
             if e.is_compositional() || e.superlative.is_some() {
                 // A superlative tie ("the nearest box" of two equally near) asks.
@@ -103,6 +167,11 @@ fn place(
             }
             None
         }
-        Denotation::Nothing | Denotation::Unplaceable => None,
+        Denotation::Unplaceable => {
+            // Measured from a target still to be settled: evaluated again once it is.
+            target.deferred = at.robot.is_none() || at.previous.is_none();
+            None
+        }
+        Denotation::Nothing => None,
     }
 }

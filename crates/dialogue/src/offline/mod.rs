@@ -50,6 +50,7 @@ pub use frame::{
 };
 pub use grounding::{offline_priors, offline_tool};
 pub use instruction::parse_instruction;
+pub use locate::relocate;
 pub use phrases::{correction, hedged, last_correction};
 pub use plain::{confirmation, cues, plain_affirmative, Cues};
 

@@ -105,15 +105,22 @@ pub struct RefExp {
     pub robot: bool,
     /// The anchor is the operator ("me"), whom the robot cannot place.
     pub operator: bool,
+    /// The anchor is the target named before ("left of it", "behind that one").
+    pub previous: bool,
+    /// "one" or "ones" stood for the head ("the one behind the van").
+    pub one: bool,
 }
 
 impl RefExp {
     /// Whether the expression needs the reader's evaluation: a relation, an ordinal, an
-    /// exclusion or "the other". A head with colours and at most a superlative ("the nearest
-    /// box", "the box farthest from the net") is left to grounding and its tools, so each
+    /// exclusion, "the other", or a superlative measured from an object ("the box farthest
+    /// from the net"). A head with colours and at most a superlative measured from the robot
+    /// ("the nearest box", "the biggest crate") is left to grounding and its tools, so each
     /// strategy settles it as the paper's baselines do (the `bench mode1` tables stay the same).
     pub fn is_compositional(&self) -> bool {
-        !self.relations.is_empty()
+        let anchored = matches!(&self.superlative, Some((_, Some(a))) if !a.robot);
+        anchored
+            || !self.relations.is_empty()
             || self.between.is_some()
             || self.ordinal.is_some()
             || !self.exclusions.is_empty()
@@ -128,6 +135,9 @@ const RELATIONS: &[(&[&str], Relation)] = &[
     (&["to", "the", "right", "of"], Relation::Right),
     (&["on", "the", "right", "of"], Relation::Right),
     (&["in", "front", "of"], Relation::Front),
+    (&["ahead", "of"], Relation::Front),
+    (&["at", "the", "rear", "of"], Relation::Behind),
+    (&["to", "the", "rear", "of"], Relation::Behind),
     (&["left", "of"], Relation::Left),
     (&["right", "of"], Relation::Right),
     (&["to", "the", "left", "side", "of"], Relation::Left),
@@ -159,6 +169,8 @@ const RELATIONS: &[(&[&str], Relation)] = &[
 
 /// Superlative phrases that take an anchor after them ("closest to the van").
 const SUPERLATIVE_PHRASES: &[(&[&str], Measure)] = &[
+    (&["most", "distant", "from"], Measure::Farthest),
+    (&["least", "distant", "from"], Measure::Nearest),
     (&["farthest", "away", "from"], Measure::Farthest),
     (&["furthest", "away", "from"], Measure::Farthest),
     (&["nearest", "to"], Measure::Nearest),
@@ -280,6 +292,7 @@ impl Parser<'_> {
         while let Some(w) = self.peek() {
             if w == "one" || w == "ones" {
                 self.at += 1;
+                e.one = true;
                 return;
             }
             if let Some(o) = self
@@ -333,6 +346,11 @@ impl Parser<'_> {
                 e.operator = true;
                 return Some(e);
             }
+            Some("it" | "him" | "her" | "them" | "there") => {
+                self.at += 1;
+                e.previous = true;
+                return Some(e);
+            }
             _ => {}
         }
         self.core(&mut e);
@@ -376,10 +394,34 @@ impl Parser<'_> {
         if e.head.is_empty() && e.id.is_none() && self.eat(&["of"]) {
             // "the second of the crates": the head after "of".
             let mut part = RefExp::default();
+            let from = self.at;
             self.core(&mut part);
+            let named = !part.head.is_empty() || !part.colours.is_empty() || part.id.is_some();
             e.head = part.head;
+            e.id = e.id.take().or(part.id);
             e.colours.extend(part.colours);
-            return !e.head.is_empty();
+            e.label_words.extend(part.label_words);
+            if part.superlative.is_some() {
+                e.superlative = part.superlative;
+            }
+            return named && self.at > from;
+        }
+        if self.eat(&["in", "the", "middle"])
+            || self.eat(&["in", "the", "centre"])
+            || self.eat(&["in", "the", "center"])
+        {
+            e.ordinal = Some((Ordinal::Middle, Some(Side::Left)));
+            return true;
+        }
+        if e.ordinal.is_some()
+            && (self.eat(&["on", "the", "left"]) || self.eat(&["on", "your", "left"]))
+        {
+            return self.side(e, Side::Left);
+        }
+        if e.ordinal.is_some()
+            && (self.eat(&["on", "the", "right"]) || self.eat(&["on", "your", "right"]))
+        {
+            return self.side(e, Side::Right);
         }
         if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
             return self.side(e, Side::Left);
@@ -392,7 +434,11 @@ impl Parser<'_> {
             e.superlative = Some((m, Some(Box::new(a))));
             return true;
         }
-        if self.eat(&["between"]) {
+        if self.eat(&["between"])
+            || self.eat(&["in", "between"])
+            || self.eat(&["halfway", "between"])
+            || self.eat(&["midway", "between"])
+        {
             let Some(a) = self.anchor() else { return false };
             if !self.eat(&["and"]) {
                 return false;
@@ -418,9 +464,20 @@ impl Parser<'_> {
             return self.body(e, true) && self.eat(&["nor"]) && self.body(e, true);
         }
         if EXCLUDERS.iter().any(|p| self.eat(p)) {
-            return self.body(e, true);
+            return self.body(e, true) && self.more_excluded(e);
         }
         false
+    }
+
+    /// "not blue or small", "not blue nor the big one": each alternative after a negation is
+    /// excluded too.
+    fn more_excluded(&mut self, e: &mut RefExp) -> bool {
+        while self.eat(&["or"]) || self.eat(&["nor"]) {
+            if !self.body(e, true) {
+                return false;
+            }
+        }
+        true
     }
 
     fn side(&mut self, e: &mut RefExp, side: Side) -> bool {
@@ -433,7 +490,7 @@ impl Parser<'_> {
     /// "neither … nor …", or a referring expression ("the big one").
     fn body(&mut self, e: &mut RefExp, negated: bool) -> bool {
         if self.eat(&["not"]) || self.eat(&["isn't"]) {
-            return self.body(e, !negated);
+            return self.body(e, !negated) && (negated || self.more_excluded(e));
         }
         if self.eat(&["neither"]) {
             return self.body(e, !negated) && self.eat(&["nor"]) && self.body(e, !negated);
@@ -546,6 +603,19 @@ fn normalise(ws: &[String]) -> Vec<String> {
                 | "counted"
                 | "starting"
                 | "positioned"
+                | "situated"
+                | "placed"
+                | "lying"
+                | "coloured"
+                | "colored"
+                | "painted"
+                | "stands"
+                | "stand"
+                | "sits"
+                | "sit"
+                | "lies"
+                | "lie"
+                | "waiting"
         ) || (w == "right"
             && matches!(
                 next,
@@ -599,7 +669,9 @@ pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
     if !p.posts(&mut e) || p.at != ws.len() {
         return None;
     }
-    Some(e)
+    // "the behind the truck" names a place, not an object: a kind, an id or "one" is needed.
+    let named = !e.head.is_empty() || e.id.is_some() || e.one || !e.colours.is_empty();
+    named.then_some(e)
 }
 
 /// Parses a description's text ([`parse`] on its words).

@@ -109,7 +109,7 @@ pub async fn session(
     let (targets, route) = loop {
         let learnt_before = cx.kb.clone();
         cx.route.clear();
-        let (targets, route) = settle_targets(&mut cx, &prototype, &mut rng).await?;
+        let (targets, route) = settle_targets(&mut cx, &mut prototype, &mut rng).await?;
         cx.record_kb()?;
         match readback::read_back_plan(&mut cx, &prototype, &targets, refusals).await? {
             Checked::Confirmed => break (targets, route),
@@ -166,10 +166,13 @@ fn header(cx: &mut Ctx<'_>, instruction: &str) -> Result<(), DialogueError> {
 }
 
 /// Settles every target of `prototype` (after checking that each names something in the map,
-/// and applying its route facts); the targets and the route through them.
+/// and applying its route facts); the targets and the route through them. A target the offline
+/// reader could not place yet, because it is measured from one settled here (a relation after
+/// a target the robot had to ask about), is read again from where the robot then is
+/// ([`crate::offline::relocate`]), and the prototype keeps that reading and its guesses.
 async fn settle_targets(
     cx: &mut Ctx<'_>,
-    prototype: &Prototype,
+    prototype: &mut Prototype,
     rng: &mut SplitMix64,
 ) -> Result<(Vec<ResolvedTarget>, Vec<Endpoint>), DialogueError> {
     let scene = cx.scene;
@@ -186,15 +189,30 @@ async fn settle_targets(
     let mut here = scene.robot.start;
     route_facts::route_facts(cx, prototype).await?;
     let mut pre = grounded.into_iter();
-    for (k, step) in prototype.steps.iter().enumerate() {
-        match step {
+    let mut previous: Option<usize> = None;
+    let mut named: Vec<usize> = Vec::new();
+    for k in 0..prototype.steps.len() {
+        match &prototype.steps[k] {
             Step::Navigate { target } => {
-                let first = pre.next().flatten();
-                let t = targets::resolve_target(cx, k, target, here, rng, first).await?;
+                let mut target = target.clone();
+                let mut first = pre.next().flatten();
+                if target.deferred {
+                    let (read, guesses) =
+                        crate::offline::relocate(&target, scene, here, previous, &named);
+                    prototype.guesses.extend(guesses);
+                    prototype.steps[k] = Step::Navigate {
+                        target: read.clone(),
+                    };
+                    target = read;
+                    first = None;
+                }
+                let t = targets::resolve_target(cx, k, &target, here, rng, first).await?;
                 let idx = scene
                     .object_index(&t.object)
                     .expect("resolved to a scene object");
                 here = scene.objects[idx].rect().centre();
+                previous = Some(idx);
+                named.push(idx);
                 route.push(Endpoint::Object(idx));
                 targets.push(t);
             }
