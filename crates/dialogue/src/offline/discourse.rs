@@ -412,7 +412,10 @@ fn marker(ws: &[String], is_verb: &dyn Fn(&str) -> bool) -> Option<(usize, usize
 /// Applies the correction at `at`: what follows replaces the clause or the noun phrase before.
 fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
     let mut left: Vec<String> = ws[..at].to_vec();
-    while left.last().is_some_and(|w| w == ",") {
+    while left
+        .last()
+        .is_some_and(|w| matches!(w.as_str(), "," | "or" | "and" | "but"))
+    {
         left.pop();
     }
     let mut k = at + len;
@@ -425,7 +428,18 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
             k += pause + 1;
         }
     }
+    // "actually, make it the tower": the verb of the correction goes with it.
+    if (starts(ws, k, &["make", "it"]) || starts(ws, k, &["make", "that"]))
+        && ws
+            .get(k + 2)
+            .is_some_and(|w| matches!(w.as_str(), "the" | "a" | "an"))
+    {
+        k += 2;
+    }
     let right = &ws[k..];
+    if let Some(out) = one_word(&left, right) {
+        return out;
+    }
     if left.is_empty() || right.is_empty() {
         left.extend_from_slice(right);
         return left;
@@ -439,6 +453,48 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
     out.extend_from_slice(right);
     out
 }
+
+/// "the second barrel from the left, no, the third": a determiner and one word of a kind the
+/// phrase before has (an ordinal, a colour, a size) replace that word alone.
+fn one_word(left: &[String], right: &[String]) -> Option<Vec<String>> {
+    let n = right.iter().position(|w| w == ",").unwrap_or(right.len());
+    let [det, w] = &right[..n] else {
+        return None;
+    };
+    if !matches!(det.as_str(), "the" | "a" | "an") {
+        return None;
+    }
+    let kind = |x: &str| -> Option<u8> {
+        if ORDINAL_WORDS.contains(&x) {
+            Some(0)
+        } else if coplan_core::lexicon::canonical_colour(x).is_some() {
+            Some(1)
+        } else if SIZE_WORDS.contains(&x) {
+            Some(2)
+        } else {
+            None
+        }
+    };
+    let k = kind(w)?;
+    let clause = clause_start(left);
+    let j = left[clause..].iter().rposition(|x| kind(x) == Some(k))? + clause;
+    let mut out = left.to_vec();
+    out[j] = w.clone();
+    out.extend_from_slice(&right[n..]);
+    Some(out)
+}
+
+/// Ordinal words a one-word correction may replace.
+const ORDINAL_WORDS: &[&str] = &[
+    "first", "second", "third", "fourth", "fifth", "sixth", "last", "middle", "1st", "2nd", "3rd",
+    "4th", "5th",
+];
+
+/// Size and distance words a one-word correction may replace.
+const SIZE_WORDS: &[&str] = &[
+    "big", "bigger", "biggest", "large", "larger", "largest", "small", "smaller", "smallest",
+    "nearest", "closest", "farthest", "furthest", "tiny", "tiniest", "little", "huge",
+];
 
 /// Where the last clause of `left` starts (after its last comma or "then").
 fn clause_start(left: &[String]) -> usize {

@@ -138,6 +138,14 @@ const COURTESY: &[&str] = &[
     "now",
     "please",
     "pretty please",
+    "once there",
+    "once you are there",
+    "when there",
+    "when you get there",
+    "when you arrive",
+    "when you are there",
+    "on arrival",
+    "upon arrival",
 ];
 
 /// Words a clause may end with that carry no meaning.
@@ -481,6 +489,23 @@ fn correct_all(raw: Vec<String>, scene: &Scene) -> (Vec<String>, Vec<String>) {
     let mut out = Vec::new();
     let mut guesses = Vec::new();
     for (i, w) in raw.iter().enumerate() {
+        // "barrels", "boxes": the plural of a kind or label the reader knows is read as that
+        // word (not a typo, not a guess).
+        let singular = ["s", "es"].iter().find_map(|suffix| {
+            w.strip_suffix(suffix).filter(|stem| {
+                stem.len() > 2
+                    && !KNOWN.contains(&w.as_str())
+                    && (canonical_label(stem).is_some()
+                        || scene
+                            .objects
+                            .iter()
+                            .any(|o| words(&o.label).iter().any(|l| l == stem)))
+            })
+        });
+        if let Some(stem) = singular {
+            out.push(stem.to_string());
+            continue;
+        }
         let known = w == ","
             || KNOWN.contains(&w.as_str())
             || discourse::is_discourse_word(w)
@@ -599,6 +624,8 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
                 flush(&mut cur, &mut out)
             }
             "first" | "firstly" if cur.is_empty() => {}
+            // "hover there for ten seconds before coming back": X, then Y.
+            "before" if is_verb(next) && !cur.is_empty() => flush(&mut cur, &mut out),
             "after" if next == "that" || next == "this" => {
                 flush(&mut cur, &mut out);
                 i += 1;
@@ -997,7 +1024,7 @@ impl Reader<'_> {
             go.extend(dest);
             return self.clause(&go);
         }
-        if returns(c, &joined) {
+        if returns(c) {
             self.steps.push(Step::ReturnToStart);
             return true;
         }
@@ -1217,7 +1244,26 @@ const RETURNING: &[&str] = &[
 ];
 
 /// Whether a clause returns to the start ("return the medicine to the person" is a delivery).
-fn returns(c: &[String], joined: &str) -> bool {
+fn returns(c: &[String]) -> bool {
+    // "come straight back", "fly right back home": the stress goes.
+    let plain: Vec<&str> = c
+        .iter()
+        .map(String::as_str)
+        .filter(|w| {
+            !matches!(
+                *w,
+                "straight" | "right" | "directly" | "immediately" | "again"
+            )
+        })
+        .collect();
+    if matches!(
+        plain[..],
+        ["back"] | ["and", "back"] | ["then", "back"] | ["back", "home"]
+    ) {
+        return true;
+    }
+    let joined = plain.join(" ");
+    let joined = joined.as_str();
     let returning = RETURNING
         .iter()
         .any(|p| coplan_core::lexicon::has_phrase(joined, p));

@@ -434,6 +434,14 @@ impl Parser<'_> {
             e.superlative = Some((m, Some(Box::new(a))));
             return true;
         }
+        if let Some((m @ (Measure::Nearest | Measure::Farthest), None)) = e.superlative {
+            // "the nearest crate to the van", "the farthest barrel from the tower".
+            if self.eat(&["to"]) || self.eat(&["from"]) {
+                let Some(a) = self.anchor() else { return false };
+                e.superlative = Some((m, Some(Box::new(a))));
+                return true;
+            }
+        }
         if self.eat(&["between"])
             || self.eat(&["in", "between"])
             || self.eat(&["halfway", "between"])
@@ -616,6 +624,7 @@ fn normalise(ws: &[String]) -> Vec<String> {
                 | "lies"
                 | "lie"
                 | "waiting"
+                | "again"
         ) || (w == "right"
             && matches!(
                 next,
