@@ -406,28 +406,8 @@ impl Parser<'_> {
             }
             return named && self.at > from;
         }
-        if self.eat(&["in", "the", "middle"])
-            || self.eat(&["in", "the", "centre"])
-            || self.eat(&["in", "the", "center"])
-        {
-            e.ordinal = Some((Ordinal::Middle, Some(Side::Left)));
-            return true;
-        }
-        if e.ordinal.is_some()
-            && (self.eat(&["on", "the", "left"]) || self.eat(&["on", "your", "left"]))
-        {
-            return self.side(e, Side::Left);
-        }
-        if e.ordinal.is_some()
-            && (self.eat(&["on", "the", "right"]) || self.eat(&["on", "your", "right"]))
-        {
-            return self.side(e, Side::Right);
-        }
-        if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
-            return self.side(e, Side::Left);
-        }
-        if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
-            return self.side(e, Side::Right);
+        if let Some(ok) = self.side_post(e) {
+            return ok;
         }
         if let Some(m) = self.eat_any(SUPERLATIVE_PHRASES) {
             let Some(a) = self.anchor() else { return false };
@@ -486,6 +466,35 @@ impl Parser<'_> {
             }
         }
         true
+    }
+
+    /// A side or a middle after the head: "in the middle", "on the left" (with an ordinal),
+    /// "from the right"; `None` when the words go on otherwise.
+    fn side_post(&mut self, e: &mut RefExp) -> Option<bool> {
+        if self.eat(&["in", "the", "middle"])
+            || self.eat(&["in", "the", "centre"])
+            || self.eat(&["in", "the", "center"])
+        {
+            e.ordinal = Some((Ordinal::Middle, Some(Side::Left)));
+            return Some(true);
+        }
+        if e.ordinal.is_some()
+            && (self.eat(&["on", "the", "left"]) || self.eat(&["on", "your", "left"]))
+        {
+            return Some(self.side(e, Side::Left));
+        }
+        if e.ordinal.is_some()
+            && (self.eat(&["on", "the", "right"]) || self.eat(&["on", "your", "right"]))
+        {
+            return Some(self.side(e, Side::Right));
+        }
+        if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
+            return Some(self.side(e, Side::Left));
+        }
+        if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
+            return Some(self.side(e, Side::Right));
+        }
+        None
     }
 
     fn side(&mut self, e: &mut RefExp, side: Side) -> bool {
