@@ -179,8 +179,12 @@ impl Drop for Node {
 
 fn spawn(name: &'static str, args: &[&str]) -> Node {
     let log = std::env::temp_dir().join(format!("coplan-ros-test-{name}.log"));
+    // RustDDS's warnings (a reader that never acknowledges, an ACKNACK for samples no longer
+    // held) go to the log, whose last lines a failed test prints.
+    let rust_log = std::env::var("RUST_LOG").unwrap_or_else(|_| "rustdds=warn".to_string());
     let child = Command::new(env!("CARGO_BIN_EXE_coplan"))
         .args(args)
+        .env("RUST_LOG", rust_log)
         .stdout(Stdio::null())
         .stderr(std::fs::File::create(&log).expect("log file"))
         .spawn()
@@ -981,7 +985,14 @@ fn mode2_question_over_ros_is_answered_and_moves_the_belief() {
 
 /// Runs `crates/ros/tests/rclpy_peer.py MODE`; once it says `ready`, starts `then` (the nodes
 /// that must discover it late); returns its JSON report.
-fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+/// The nodes are returned alive with the report, so that a failed assertion on it prints their
+/// logs' last lines (as [`Node`]'s drop does while panicking).
+fn rclpy_peer(
+    mode: &str,
+    extra: &[&str],
+    domain: &str,
+    then: impl FnOnce() -> Vec<Node>,
+) -> (Value, Vec<Node>) {
     use std::io::{BufRead, BufReader};
     let script = root().join("crates/ros/tests/rclpy_peer.py");
     let mut child = Command::new(python())
@@ -996,7 +1007,7 @@ fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> V
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let first = lines.next().and_then(Result::ok).unwrap_or_default();
     assert_eq!(first, "ready", "the rclpy peer did not start");
-    let _nodes = then();
+    let nodes = then();
     let report = lines.map_while(Result::ok).last().unwrap_or_default();
     let status = child.wait().unwrap();
     let mut err = String::new();
@@ -1004,7 +1015,7 @@ fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> V
     let v: Value = serde_json::from_str(&report)
         .unwrap_or_else(|e| panic!("no report from the rclpy peer ({e}): {report}\n{err}"));
     assert!(status.success(), "the rclpy peer failed: {v}\n{err}");
-    v
+    (v, nodes)
 }
 
 #[test]
@@ -1053,7 +1064,7 @@ fn rclpy_first_mission(d: &str) {
     let layout = path("examples/layouts/paper-arena.json");
     let answers = answers.display().to_string();
     // The planner starts only after the peer latched its instruction: it must still get it.
-    let v = rclpy_peer(
+    let (v, _nodes) = rclpy_peer(
         "mission",
         &["--answers", &answers, "--instruction", INSTRUCTION],
         d,
@@ -1134,7 +1145,7 @@ fn on_loopback_only_an_rclpy_node_watches_a_mode2_episode() {
 /// A mode-2 episode watched by `rclpy_peer.py episode` on domain `d`.
 fn rclpy_mode2_episode(d: &str) {
     let layout = path("examples/layouts/paper-arena.json");
-    let v = rclpy_peer("episode", &[], d, || {
+    let (v, _nodes) = rclpy_peer("episode", &[], d, || {
         vec![
             spawn(
                 "sim6",
@@ -2163,9 +2174,11 @@ fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
         .arg(&scene)
         .arg(list.join(","))
         .env("ROS_DOMAIN_ID", &d)
+        .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
         .expect("python runs");
+    let mut next = child.stdin.take().unwrap();
     let lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
     let mut got: Vec<(usize, String)> = Vec::new();
     for (line, &size) in lines.map_while(Result::ok).zip(&sizes) {
@@ -2175,6 +2188,8 @@ fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
             events(&status, &mut log);
             std::thread::sleep(Duration::from_millis(20));
         }
+        // The planner's answer to this size is in (or 2.4 s went by): the peer sends the next.
+        std::io::Write::write_all(&mut next, b"next\n").expect("the scene peer reads");
         let what = log
             .iter()
             .map(|e| {

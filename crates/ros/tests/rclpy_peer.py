@@ -152,8 +152,18 @@ def main():
         matched = {"instruction": instr.get_subscription_count(),
                    "answer": answer.get_subscription_count(),
                    "task_status": tasks.get_subscription_count()}
+    # What this node's graph knows of each watched topic's publishers (a missing sample is then
+    # either a writer never discovered, or one discovered that delivered nothing), by topic.
+    publishers = {}
+    for name, _ in node.get_topic_names_and_types():
+        if name.startswith("/coplan/") or name == "/clock":
+            publishers[name] = sorted(
+                f"{i.node_namespace.rstrip('/')}/{i.node_name}:{i.qos_profile.reliability.name}"
+                f",{i.qos_profile.durability.name},{i.qos_profile.depth}"
+                for i in node.get_publishers_info_by_topic(name))
     now_ns = time.time_ns()
     out = {
+        "publishers": publishers,
         "done": done(),
         "nodes": sorted(nodes),
         "matched": matched,

@@ -6,11 +6,13 @@ volatile, depth 10), `qos_profile_sensor_data` (best effort, volatile, depth 5) 
 (reliable, transient-local, depth 10). It prints `ready` once they exist, and after
 `--duration` seconds more one JSON line:
 {topic: {profile: {"matched": publishers matched, "incompatible": QoS incompatibilities,
-"received": samples}}}.
+"received": samples}}}. It prints it sooner once every subscription has matched a publisher
+or been told its QoS is incompatible (each then has its answer: neither changes after).
 
 `late TOPIC=PKG/msg/TYPE --depth N`: one latched subscription (reliable, transient-local,
 depth N), made when the script starts (the test starts it late); prints {"received": n} after
-`--duration` seconds.
+`--duration` seconds, or 1.5 s after the N-th sample (time enough for any sample over the
+depth to arrive too).
 
 ROS_DOMAIN_ID comes from the environment.
 """
@@ -70,9 +72,14 @@ def main():
             subs.append(node.create_subscription(msg_type(typ), topic, on_msg, qos,
                                                  event_callbacks=cbs))
     print("ready", flush=True)
+    recs = [rec for per_topic in seen.values() for rec in per_topic.values()]
     end = time.time() + args.duration
     while time.time() < end:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if args.mode == "match" and all(r["matched"] or r["incompatible"] for r in recs):
+            break
+        if args.mode == "late" and recs[0]["received"] >= args.depth:
+            end = min(end, time.time() + 1.5)
     if args.mode == "late":
         print(json.dumps({"received": next(iter(seen.values()))["transient_local"]["received"]}))
     else:

@@ -3,8 +3,9 @@ size test of issue 32 (failure 7).
 
 `rclpy_scenes.py SCENE.json SIZE,SIZE,...`: waits until the planner has matched its publisher
 (rclpy's default QoS), then for each size publishes the scene JSON padded with spaces to that
-many bytes (still valid JSON), prints `sent SIZE`, and waits 2.5 s. ROS_DOMAIN_ID comes from the
-environment.
+many bytes (still valid JSON), prints `sent SIZE`, and waits for a line on standard input (the
+test's word that it has seen the planner's answer, or given up on it) before the next size.
+ROS_DOMAIN_ID comes from the environment.
 """
 
 import sys
@@ -29,9 +30,9 @@ def main():
     for size in sizes:
         pub.publish(String(data=base + " " * max(0, size - len(base))))
         print("sent", size, flush=True)
-        t = time.time() + 2.5
-        while time.time() < t:
-            rclpy.spin_once(node, timeout_sec=0.05)
+        # Fast DDS repairs fragments from its own threads; nothing here needs spinning.
+        if not sys.stdin.readline():
+            break
     node.destroy_node()
     rclpy.shutdown()
     return 0
