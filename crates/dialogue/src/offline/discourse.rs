@@ -118,7 +118,26 @@ const FILLERS: &[&[&str]] = &[
     &["hi", "there"],
     &["hello", "there"],
     &["hey", "there"],
+    &["quick", "one"],
+    &["sorry", "to", "bother", "you"],
+    &["sorry", "to", "trouble", "you"],
+    &["sorry", "to", "interrupt"],
+    &["i", "was", "wondering", "if", "you", "could"],
+    &["i", "wonder", "if", "you", "could"],
+    &["do", "you", "think", "you", "could"],
+    &["would", "it", "be", "possible", "to"],
+    &["is", "it", "possible", "to"],
+    &["could", "i", "ask", "you", "to"],
+    &["can", "i", "ask", "you", "to"],
+    &["if", "you", "would", "be", "so", "kind"],
+    &["when", "you", "have", "time"],
+    &["thank", "you", "in", "advance"],
+    &["as", "quick", "as", "possible"],
+    &["i", "am", "in", "a", "hurry"],
     &["good", "morning"],
+    &["morning"],
+    &["afternoon"],
+    &["evening"],
     &["good", "afternoon"],
     &["good", "evening"],
     &["hi"],
@@ -234,6 +253,22 @@ const VERB_PHRASES: &[(&[&str], &[&str])] = &[
 
 /// Phrases that correct what was said before them.
 const MARKERS: &[&[&str]] = &[
+    &["i", "meant", "to", "say"],
+    &["i", "mean", "to", "say"],
+    &["what", "i", "meant", "was"],
+    &["what", "i", "mean", "is"],
+    &["i", "should", "have", "said"],
+    &["let", "me", "correct", "that"],
+    &["i", "misspoke"],
+    &["ignore", "that"],
+    &["disregard", "that"],
+    &["forget", "it"],
+    &["hold", "on"],
+    &["hang", "on"],
+    &["oh", "wait"],
+    &["wait", "wait"],
+    &["no", "no"],
+    &["nope"],
     &["on", "second", "thought"],
     &["on", "second", "thoughts"],
     &["change", "of", "plan"],
@@ -287,12 +322,43 @@ fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
 
 /// Removes the fillers and applies the corrections; `is_verb` says which words open a clause.
 pub fn clean(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
-    let tokens = verb_phrases(tokens, is_verb);
+    let tokens = not_but(verb_phrases(tokens, is_verb));
     let mut ws = hesitations(drop_fillers(tokens));
     while let Some((at, len)) = marker(&ws, is_verb) {
         ws = correct(&ws, at, len, is_verb);
     }
     tidy(ws)
+}
+
+/// "not X but Y" in one clause says Y: "go not to the van but to the tower", "the crate
+/// that is not red but green". The words from "not" to "but" go.
+fn not_but(ws: Vec<String>) -> Vec<String> {
+    let Some(n) = ws.iter().position(|w| w == "not") else {
+        return ws;
+    };
+    let Some(b) = ws[n..]
+        .iter()
+        .take_while(|w| *w != ",")
+        .position(|w| w == "but")
+    else {
+        return ws;
+    };
+    let b = n + b;
+    let same_kind = |w: &str| {
+        DETERMINERS.contains(&w)
+            || PREPOSITIONS.contains(&w)
+            || coplan_core::lexicon::canonical_colour(w).is_some()
+    };
+    let (x, y) = (ws.get(n + 1), ws.get(b + 1));
+    let parallel = b > n + 1
+        && x.zip(y).is_some_and(|(x, y)| same_kind(x) && same_kind(y))
+        && !matches!(y.map(String::as_str), Some("not"));
+    if !parallel {
+        return ws;
+    }
+    let mut out = ws[..n].to_vec();
+    out.extend_from_slice(&ws[b + 1..]);
+    not_but(out)
 }
 
 /// Drops the fillers; one between two pauses takes a pause with it, so the words around
@@ -395,14 +461,30 @@ fn marker(ws: &[String], is_verb: &dyn Fn(&str) -> bool) -> Option<(usize, usize
     (0..ws.len()).find_map(|i| {
         let after_pause = i == 0 || ws[i - 1] == ",";
         if let Some(p) = MARKERS.iter().find(|p| starts(ws, i, p)) {
-            let bare = matches!(p, [w] if *w == "sorry" || *w == "rather");
-            return (!bare || after_pause).then_some((i, p.len()));
+            let bare = matches!(p, [w] if *w == "sorry" || *w == "rather" || *w == "nope");
+            // Markers only between two pauses ("hold on" is also a hover).
+            let paused = matches!(p, ["hold" | "hang", "on"] | ["no", "no"] | ["wait", "wait"]);
+            let pause_after = ws.get(i + p.len()).is_some_and(|n| n == ",");
+            let ok = if paused {
+                after_pause && pause_after
+            } else {
+                !bare || after_pause
+            };
+            return ok.then_some((i, p.len()));
         }
         let w = ws[i].as_str();
+        let next = ws.get(i + 1).map(String::as_str);
+        // "…, make it the blue person": a new noun phrase for the one said.
+        if w == "make" && next == Some("it") && after_pause && i > 0 {
+            let np = ws
+                .get(i + 2)
+                .is_some_and(|n| DETERMINERS.contains(&n.as_str()));
+            return np.then_some((i, 2));
+        }
         if (w == "no" || w == "wait") && after_pause && i > 0 {
-            let next = ws.get(i + 1).map(String::as_str);
-            let opens = next
-                .is_some_and(|n| n == "," || n == "just" || DETERMINERS.contains(&n) || is_verb(n));
+            let opens = next.is_some_and(|n| {
+                n == "," || n == "just" || n == "make" || DETERMINERS.contains(&n) || is_verb(n)
+            });
             return opens.then_some((i, 1));
         }
         None
@@ -412,15 +494,25 @@ fn marker(ws: &[String], is_verb: &dyn Fn(&str) -> bool) -> Option<(usize, usize
 /// Applies the correction at `at`: what follows replaces the clause or the noun phrase before.
 fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
     let mut left: Vec<String> = ws[..at].to_vec();
-    while left
-        .last()
-        .is_some_and(|w| matches!(w.as_str(), "," | "or" | "and" | "but"))
-    {
+    // "the tower, no scratch that, …", "oh no, sorry, …": what is left of the marker goes.
+    while left.last().is_some_and(|w| {
+        matches!(
+            w.as_str(),
+            "," | "or" | "and" | "but" | "no" | "wait" | "oh" | "oops" | "sorry"
+        )
+    }) {
         left.pop();
     }
     let mut k = at + len;
-    while k < ws.len() && matches!(ws[k].as_str(), "," | "no" | "wait" | "just") {
-        k += 1;
+    // "no, sorry, the van", "no wait, I mean the tower": markers in a row are one.
+    loop {
+        if k < ws.len() && matches!(ws[k].as_str(), "," | "no" | "wait" | "just" | "oh") {
+            k += 1;
+        } else if let Some(p) = MARKERS.iter().find(|p| starts(ws, k, p)) {
+            k += p.len();
+        } else {
+            break;
+        }
     }
     // "X — no, not X, Y": the negated repeat of what is corrected goes with the marker.
     if ws.get(k).is_some_and(|w| w == "not") {
@@ -445,12 +537,30 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
         return left;
     }
     let cut = if is_verb(&right[0]) {
-        clause_start(&left)
+        verb_start(&left, right, is_verb)
     } else {
         phrase_start(&left, right)
     };
     let mut out = left[..cut].to_vec();
-    out.extend_from_slice(right);
+    out.extend(with_head(&left[cut..], right));
+    out
+}
+
+/// The correction's words, its "one" standing for the head noun of the phrase it replaces
+/// ("the red person — no, the blue one": the blue person).
+fn with_head(replaced: &[String], right: &[String]) -> Vec<String> {
+    let mut out = right.to_vec();
+    let n = right.iter().position(|w| w == ",").unwrap_or(right.len());
+    let head = replaced
+        .last()
+        .filter(|h| replaced.len() >= 2 && !matches!(h.as_str(), "one" | "ones" | ","));
+    let one = right[..n]
+        .iter()
+        .position(|w| w == "one")
+        .filter(|&j| j > 0 && DETERMINERS.contains(&right[0].as_str()));
+    if let (Some(h), Some(j)) = (head, one) {
+        out[j] = h.clone();
+    }
     out
 }
 
@@ -495,6 +605,23 @@ const SIZE_WORDS: &[&str] = &[
     "big", "bigger", "biggest", "large", "larger", "largest", "small", "smaller", "smallest",
     "nearest", "closest", "farthest", "furthest", "tiny", "tiniest", "little", "huge",
 ];
+
+/// What a correction opening with a verb replaces: the last clause of `left`, or only its
+/// last "and VERB …" when the correction names no new place ("go to the tower and land, no,
+/// hover there": the landing is corrected, not the flight).
+fn verb_start(left: &[String], right: &[String], is_verb: &dyn Fn(&str) -> bool) -> usize {
+    let clause = clause_start(left);
+    let new_place = right
+        .iter()
+        .any(|w| matches!(w.as_str(), "to" | "towards" | "toward" | "the" | "a" | "an"));
+    if new_place {
+        return clause;
+    }
+    (clause + 1..left.len())
+        .rev()
+        .find(|&j| left[j - 1] == "and" && is_verb(&left[j]))
+        .unwrap_or(clause)
+}
 
 /// Where the last clause of `left` starts (after its last comma or "then").
 fn clause_start(left: &[String]) -> usize {

@@ -52,12 +52,29 @@ pub fn is_duration_word(w: &str) -> bool {
     unit(w).is_some()
         || UNITS.iter().chain(TENS).any(|(n, _)| *n == w)
         || matches!(w, "half" | "couple" | "for" | "quarter")
+        || decimal(w).is_some()
         || w.split_once('-')
             .is_some_and(|(t, _)| TENS.iter().any(|(n, _)| *n == t))
 }
 
 /// A number at `at`: its value and how many words it took.
-fn number(ws: &[String], at: usize) -> Option<(u32, usize)> {
+fn number(ws: &[String], at: usize) -> Option<(f64, usize)> {
+    let (n, used) = whole_number(ws, at)
+        .map(|(n, k)| (f64::from(n), k))
+        .or_else(|| {
+            let w = ws.get(at)?;
+            decimal(w).map(|x| (x, 1))
+        })?;
+    // "a full minute", "ten more seconds": the word before the unit goes with the number.
+    let extra = usize::from(
+        ws.get(at + used)
+            .is_some_and(|w| BEFORE_UNIT.contains(&w.as_str())),
+    );
+    Some((n, used + extra))
+}
+
+/// A whole number at `at`: its value and how many words it took.
+fn whole_number(ws: &[String], at: usize) -> Option<(u32, usize)> {
     let w = ws.get(at)?.as_str();
     if let Some((t, u)) = w.split_once('-') {
         // "twenty-five".
@@ -95,7 +112,41 @@ const APPROX: &[&str] = &[
     "some",
     "like",
     "just",
+    "another",
+    "exactly",
+    "precisely",
+    "only",
+    "at",
+    "least",
+    "most",
 ];
+
+/// Words between the number and its unit that do not change it ("a full minute", "ten more
+/// seconds").
+const BEFORE_UNIT: &[&str] = &[
+    "full",
+    "whole",
+    "entire",
+    "more",
+    "extra",
+    "additional",
+    "further",
+    "solid",
+    "good",
+];
+
+/// A decimal number the tokens kept whole ("1.5" arrives as "1point5", [`DECIMAL_POINT`]).
+fn decimal(w: &str) -> Option<f64> {
+    let (int, frac) = w.split_once(DECIMAL_POINT)?;
+    let digits = |x: &str| !x.is_empty() && x.chars().all(|c| c.is_ascii_digit());
+    (digits(int) && digits(frac))
+        .then(|| format!("{int}.{frac}").parse().ok())
+        .flatten()
+}
+
+/// How the instruction's tokens spell a decimal point between digits ("1.5" → "1point5"), so
+/// that a full stop between digits is not read as the end of a sentence.
+pub const DECIMAL_POINT: &str = "point";
 
 /// A duration somewhere in `ws`: the span of its words (with "for") and its length in seconds.
 /// A half after the number or the unit ("one and a half minutes", "a minute and a half") and
@@ -117,13 +168,13 @@ pub fn find(ws: &[String]) -> Option<(usize, usize, u32)> {
             let half_first = and_a_half(ws, at);
             let at = if half_first { at + 3 } else { at };
             let u = unit(ws.get(at)?)?;
-            let secs = n * u + if half_first { u / 2 } else { 0 };
+            let secs = n * f64::from(u) + if half_first { f64::from(u / 2) } else { 0.0 };
             let (end, more) = if half_first {
                 (at + 1, 0)
             } else {
                 tail(ws, at + 1, u)
             };
-            return Some((i, end, secs + more));
+            return Some((i, end + approx_tail(ws, end), secs.round() as u32 + more));
         }
         // "10s", "5sec": digits and a unit in one word.
         let w = ws.get(from)?;
@@ -133,17 +184,38 @@ pub fn find(ws: &[String]) -> Option<(usize, usize, u32)> {
     })
 }
 
-/// What follows a number and its unit `u` at `at`: "and a half", or "and" a smaller amount.
+/// "ten seconds or so", "a minute or thereabouts": how many words after a duration only say
+/// it is approximate.
+fn approx_tail(ws: &[String], at: usize) -> usize {
+    let tails: [&[&str]; 4] = [
+        &["or", "so"],
+        &["or", "thereabouts"],
+        &["give", "or", "take"],
+        &["more", "or", "less"],
+    ];
+    tails
+        .iter()
+        .find(|t| {
+            ws.len() >= at + t.len()
+                && ws[at..at + t.len()]
+                    .iter()
+                    .zip(t.iter())
+                    .all(|(a, b)| a == b)
+        })
+        .map_or(0, |t| t.len())
+}
+
+/// What follows a number and its unit `u` at `at`: "and a half", or ("and") a smaller amount
+/// ("a minute and ten seconds", "1 min 30 s").
 fn tail(ws: &[String], at: usize, u: u32) -> (usize, u32) {
     if and_a_half(ws, at) {
         return (at + 3, u / 2);
     }
-    if ws.get(at).is_some_and(|w| w == "and") {
-        if let Some((m, used)) = number(ws, at + 1) {
-            if let Some(u2) = ws.get(at + 1 + used).and_then(|w| unit(w)) {
-                if u2 < u {
-                    return (at + 2 + used, m * u2);
-                }
+    let from = at + usize::from(ws.get(at).is_some_and(|w| w == "and"));
+    if let Some((m, used)) = whole_number(ws, from) {
+        if let Some(u2) = ws.get(from + used).and_then(|w| unit(w)) {
+            if u2 < u {
+                return (from + used + 1, m * u2);
             }
         }
     }
@@ -199,5 +271,15 @@ mod tests {
         assert_eq!(secs("for a minute and ten seconds"), Some(70));
         assert_eq!(secs("for half an hour"), Some(1800));
         assert_eq!(secs("a quarter of a minute"), Some(15));
+        assert_eq!(secs("for 1point5 minutes"), Some(90));
+        assert_eq!(secs("for 2point5 seconds"), Some(3));
+        assert_eq!(secs("for a full minute"), Some(60));
+        assert_eq!(secs("for ten more seconds"), Some(10));
+        assert_eq!(secs("for 1 min 30 s"), Some(90));
+        let ws: Vec<String> = "for 15 seconds or so"
+            .split(' ')
+            .map(str::to_string)
+            .collect();
+        assert_eq!(find(&ws), Some((0, 5, 15)));
     }
 }

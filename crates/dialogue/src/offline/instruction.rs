@@ -54,7 +54,10 @@ const GO: &[&str] = &[
     "hop", "buzz", "zoom", "jet", "whizz", "cruise", "race", "speed", "scout", "survey", "examine",
     "drift", "glide",
 ];
-const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter", "circle", "orbit"];
+const HOVER: &[&str] = &[
+    "hover", "wait", "hold", "stay", "loiter", "circle", "orbit", "pause", "remain", "linger",
+    "idle",
+];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
 const PARTICLES: &[&str] = &["up", "off", "over", "down", "out", "at"];
@@ -146,6 +149,18 @@ const COURTESY: &[&str] = &[
     "when you are there",
     "on arrival",
     "upon arrival",
+    "okay",
+    "ok",
+    "alright",
+    "got it",
+    "understood",
+    "is that understood",
+    "is that clear",
+    "clear",
+    "do you copy",
+    "copy that",
+    "roger that",
+    "out",
 ];
 
 /// Words a clause may end with that carry no meaning.
@@ -426,6 +441,23 @@ fn expand(w: &str) -> Vec<String> {
         "we're" => &["we", "are"],
         "you're" => &["you", "are"],
         "shouldn't" => &["should", "not"],
+        "wouldn't" => &["would", "not"],
+        "couldn't" => &["could", "not"],
+        "didn't" => &["did", "not"],
+        "wasn't" => &["was", "not"],
+        "i'm" => &["i", "am"],
+        "i've" => &["i", "have"],
+        "i'll" => &["i", "will"],
+        "we'd" => &["we", "would"],
+        "we've" => &["we", "have"],
+        "we'll" => &["we", "will"],
+        "you'd" => &["you", "would"],
+        "you'll" => &["you", "will"],
+        "it'll" => &["it", "will"],
+        "let's" => &["let", "us"],
+        "here's" => &["here", "is"],
+        "where's" => &["where", "is"],
+        "who's" => &["who", "is"],
         _ => return vec![w.to_string()],
     };
     out.iter().map(|s| s.to_string()).collect()
@@ -435,7 +467,7 @@ fn expand(w: &str) -> Vec<String> {
 /// fillers dropped and the corrections applied ([`discourse`]), then the typos corrected
 /// ([`typo`]), with the corrections made ("vna → van").
 fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
-    let mut text = instruction.to_lowercase().replace(['’', '‘'], "'");
+    let mut text = decimal_points(&instruction.to_lowercase().replace(['’', '‘'], "'"));
     for p in [",", ";", ".", "!", "?", ":", "(", ")", "—", "–", " - "] {
         text = text.replace(p, " , ");
     }
@@ -449,7 +481,55 @@ fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
             raw.extend(expand(&x).into_iter().map(|e| infinitive(&e)));
         }
     }
-    correct_all(discourse::clean(raw, &is_verb), scene)
+    correct_all(discourse::clean(spoken_ids(raw, scene), &is_verb), scene)
+}
+
+/// An object id said in words ("ladder 1", "box two", "door number one" for `door-1`): the id.
+fn spoken_ids(raw: Vec<String>, scene: &Scene) -> Vec<String> {
+    const NUMBERS: &[&str] = &[
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+    ];
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < raw.len() {
+        let skip = usize::from(raw.get(i + 1).is_some_and(|w| w == "number"));
+        let n = raw.get(i + 1 + skip).and_then(|w| {
+            let digits = !w.is_empty() && w.chars().all(|c| c.is_ascii_digit());
+            NUMBERS
+                .iter()
+                .position(|x| x == w)
+                .map(|k| k.to_string())
+                .or_else(|| digits.then(|| w.clone()))
+        });
+        let id = n.map(|n| format!("{}-{n}", raw[i]));
+        match id.filter(|id| scene.objects.iter().any(|o| o.id.eq_ignore_ascii_case(id))) {
+            Some(id) => {
+                out.push(id);
+                i += 2 + skip;
+            }
+            None => {
+                out.push(raw[i].clone());
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// A full stop between two digits is a decimal point ("1.5 minutes"), not a pause: it is
+/// spelt [`duration::DECIMAL_POINT`] so that the word stays whole.
+fn decimal_points(text: &str) -> String {
+    let cs: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    for (i, &c) in cs.iter().enumerate() {
+        let digit = |j: Option<usize>| j.and_then(|j| cs.get(j)).is_some_and(char::is_ascii_digit);
+        if c == '.' && digit(i.checked_sub(1)) && digit(Some(i + 1)) {
+            out.push_str(duration::DECIMAL_POINT);
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The plain verb of an -ing form of a known verb ("flying" → "fly", "hovering" → "hover").
@@ -510,7 +590,9 @@ fn correct_all(raw: Vec<String>, scene: &Scene) -> (Vec<String>, Vec<String>) {
             || KNOWN.contains(&w.as_str())
             || discourse::is_discourse_word(w)
             || typo::is_common(w)
-            || duration::is_duration_word(w);
+            || duration::is_duration_word(w)
+            || super::refexp::GARMENTS.contains(&w.as_str())
+            || matches!(w.as_str(), "wearing" | "dressed" | "who" | "whose");
         let neighbours: Vec<&str> = [i.checked_sub(1), Some(i + 1)]
             .iter()
             .flatten()
@@ -723,6 +805,8 @@ fn description(np: &[String]) -> String {
         Some(&("the" | "a" | "an" | "any" | "some" | "your" | "my" | "our" | "that" | "this")) => {
             ws.join(" ")
         }
+        // "fly over it": the place named before, read by `locate`.
+        Some(&("it" | "them" | "him" | "her" | "there")) if ws.len() == 1 => ws.join(" "),
         _ => format!("the {}", ws.join(" ")),
     }
 }
@@ -815,7 +899,10 @@ fn names_map_object(np: &[String], scene: &Scene) -> bool {
     np.iter().any(|w| {
         canonical_label(w).is_some_and(|c| labels.iter().any(|l| l == c))
             || labels.iter().any(|l| l == w)
-            || scene.objects.iter().any(|o| o.id.eq_ignore_ascii_case(w))
+            || scene.objects.iter().any(|o| {
+                // "the extinguisher" for a "fire extinguisher": the label's head noun.
+                o.id.eq_ignore_ascii_case(w) || words(&o.label).last().is_some_and(|h| h == w)
+            })
     })
 }
 
@@ -866,6 +953,17 @@ impl Reader<'_> {
                 ..TargetDescription::default()
             },
         });
+    }
+
+    /// Whether a bare noun phrase after an exclusion only names again the target it narrowed
+    /// ("the rack — not the desk, the rack").
+    fn restated(&self, c: &[String]) -> bool {
+        let said = description(c);
+        !c.iter().any(|w| is_verb(w))
+            && self.steps.iter().rev().find_map(|s| match s {
+                Step::Navigate { target } => Some(target.text.starts_with(&format!("{said} "))),
+                _ => None,
+            }) == Some(true)
     }
 
     /// Fetches `item`: from `source`, or at the place just flown to, or where it is.
@@ -962,6 +1060,25 @@ impl Reader<'_> {
             self.navigate(description(&target), None);
         }
         self.steps.push(Step::DropOff { items });
+    }
+
+    /// A delivery with no place ("drop it off", "leave them there", "hand it over"): what is
+    /// carried is dropped off at the target just flown to; `false` when nothing is carried or
+    /// the robot has flown nowhere yet.
+    fn drop_here(&mut self, obj: &[String]) -> bool {
+        let mut np = obj;
+        while np.last().is_some_and(|w| {
+            PARTICLES.contains(&w.as_str()) || matches!(w.as_str(), "there" | "back" | "again")
+        }) {
+            np = &np[..np.len() - 1];
+        }
+        let at_target = matches!(self.steps.last(), Some(Step::Navigate { .. }));
+        if !is_pronoun(np) || np.is_empty() || self.carried.is_empty() || !at_target {
+            return false;
+        }
+        let items = std::mem::take(&mut self.carried);
+        self.steps.push(Step::DropOff { items });
+        true
     }
 
     /// Where a double object splits ("the person | the medicine"): the first noun phrase names
@@ -1155,6 +1272,8 @@ impl Reader<'_> {
                 let (items, dest) = split_at(&obj, DROP_PLACES).expect("checked");
                 self.deliver(&items, &dest);
             }
+            // "fly to the guard and drop it off": delivered where the robot is.
+            _ if deliver && self.drop_here(&obj) => {}
             _ if deliver || is_pronoun(&obj) => return false,
             _ => self.fetch_list(&obj),
         }
@@ -1241,6 +1360,20 @@ const RETURNING: &[&str] = &[
     "back to me",
     "back here",
     "return to me",
+    "home position",
+    "origin",
+    "where you began",
+    "landing pad",
+    "start location",
+    "starting location",
+    "original position",
+    "original location",
+    "initial location",
+    "home point",
+    "takeoff position",
+    "take-off position",
+    "launch position",
+    "launch location",
 ];
 
 /// Whether a clause returns to the start ("return the medicine to the person" is a delivery).
@@ -1258,7 +1391,14 @@ fn returns(c: &[String]) -> bool {
         .collect();
     if matches!(
         plain[..],
-        ["back"] | ["and", "back"] | ["then", "back"] | ["back", "home"]
+        ["back"]
+            | ["and", "back"]
+            | ["then", "back"]
+            | ["back", "home"]
+            | ["home"]
+            | ["to", "base"]
+            | ["base"]
+            | ["to", "the", "start"]
     ) {
         return true;
     }
@@ -1308,7 +1448,17 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         route: Vec::new(),
         last_go: false,
     };
+    let mut narrowed = false;
     for c in clauses(&toks, scene) {
+        // "the barrel, not the blue one, the other one": the appositive after an exclusion
+        // says again what the exclusion left.
+        let restates = matches!(
+            join(&c).as_str(),
+            "the other one" | "the other" | "the other ones" | "that other one"
+        );
+        if std::mem::replace(&mut narrowed, is_narrowing(&c)) && (restates || r.restated(&c)) {
+            continue;
+        }
         if is_narrowing(&c) {
             // "…, not the yellow one, …": narrows the target just named.
             if let Some(Step::Navigate { target }) = r

@@ -212,6 +212,12 @@ const EXCLUDERS: &[&[&str]] = &[
 
 /// Determiners.
 const DETERMINERS: &[&str] = &["the", "this", "that", "whichever"];
+
+/// Garments a colour after the noun may name ("the man in the red jacket").
+pub const GARMENTS: &[&str] = &[
+    "jacket", "vest", "shirt", "coat", "top", "helmet", "hat", "jumper", "sweater", "hoodie",
+    "uniform", "overalls", "clothes", "hi-vis", "gear",
+];
 const INDEFINITES: &[&str] = &["a", "an", "any", "some"];
 
 /// The parser's state: the words and a position.
@@ -219,6 +225,9 @@ struct Parser<'a> {
     ws: &'a [String],
     at: usize,
     scene: &'a Scene,
+    /// The head noun of the expression being read, for an anchor "one" ("the crate beside
+    /// the green one": the green crate).
+    head: Vec<String>,
 }
 
 impl Parser<'_> {
@@ -354,6 +363,11 @@ impl Parser<'_> {
             _ => {}
         }
         self.core(&mut e);
+        if e.one && e.head.is_empty() && !self.head.is_empty() && !e.colours.is_empty() {
+            // "beside the green one": one of the kind the expression names.
+            e.head = self.head.clone();
+            e.one = false;
+        }
         (!e.head.is_empty() || e.id.is_some()).then_some(e)
     }
 
@@ -440,12 +454,25 @@ impl Parser<'_> {
             e.relations.push((r, a));
             return true;
         }
-        if self.eat(&["that", "is"])
-            || self.eat(&["which", "is"])
-            || self.eat(&["that"])
-            || self.eat(&["which"])
-            || self.eat(&["is"])
-        {
+        if let Some(c) = self.colour_phrase() {
+            // "the person in red", "the man wearing a blue jacket".
+            e.colours.push(c);
+            return true;
+        }
+        let relative = [
+            &["that", "is"][..],
+            &["which", "is"],
+            &["who", "is"],
+            &["that", "are"],
+            &["which", "are"],
+            &["who", "are"],
+            &["that"],
+            &["which"],
+            &["who"],
+            &["is"],
+            &["are"],
+        ];
+        if relative.iter().any(|p| self.eat(p)) {
             return self.body(e, false);
         }
         if self.eat(&["neither"]) {
@@ -455,6 +482,30 @@ impl Parser<'_> {
             return self.body(e, true) && self.more_excluded(e);
         }
         false
+    }
+
+    /// A colour said after the noun: "in red", "wearing blue", "dressed in a red jacket",
+    /// "with the yellow vest" (the garment adds nothing the map knows).
+    fn colour_phrase(&mut self) -> Option<String> {
+        let from = self.at;
+        let lead = [&["dressed", "in"][..], &["wearing"], &["in"], &["with"]];
+        if !lead.iter().any(|p| self.eat(p)) {
+            return None;
+        }
+        let _ = self.eat(&["a"]) || self.eat(&["an"]) || self.eat(&["the"]);
+        let Some(c) = self.peek().and_then(canonical_colour) else {
+            self.at = from;
+            return None;
+        };
+        self.at += 1;
+        if self.peek().is_some_and(|w| GARMENTS.contains(&w)) {
+            self.at += 1;
+        } else if self.peek().is_some_and(|w| self.is_head(w)) {
+            // "in the blue crate" names another object: a place, not a colour.
+            self.at = from;
+            return None;
+        }
+        Some(c.to_string())
     }
 
     /// "not blue or small", "not blue nor the big one": each alternative after a negation is
@@ -508,6 +559,17 @@ impl Parser<'_> {
     fn body(&mut self, e: &mut RefExp, negated: bool) -> bool {
         if self.eat(&["not"]) || self.eat(&["isn't"]) {
             return self.body(e, !negated) && (negated || self.more_excluded(e));
+        }
+        if let Some(c) = self.colour_phrase() {
+            // "who is not wearing red", "not the one in blue".
+            let mut part = RefExp::default();
+            part.colours.push(c);
+            if negated {
+                e.exclusions.push(part);
+            } else {
+                merge(e, part);
+            }
+            return true;
         }
         if self.eat(&["neither"]) {
             return self.body(e, !negated) && self.eat(&["nor"]) && self.body(e, !negated);
@@ -681,9 +743,11 @@ pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
         ws: &ws,
         at: 0,
         scene,
+        head: Vec::new(),
     };
     let mut e = RefExp::default();
     p.core(&mut e);
+    p.head = e.head.clone();
     if !p.posts(&mut e) || p.at != ws.len() {
         return None;
     }

@@ -15,8 +15,38 @@ use crate::session::outcome::ResolvedTarget;
 
 /// Words that carry no content for grounding.
 const STOP: &[&str] = &[
-    "the", "a", "an", "to", "of", "on", "at", "in", "one", "that", "this", "is", "are", "where",
-    "it", "its", "some", "any", "please", "me", "my", "our", "your", "there", "over", "up",
+    "the",
+    "a",
+    "an",
+    "to",
+    "of",
+    "on",
+    "at",
+    "in",
+    "one",
+    "that",
+    "this",
+    "is",
+    "are",
+    "where",
+    "it",
+    "its",
+    "some",
+    "any",
+    "please",
+    "me",
+    "my",
+    "our",
+    "your",
+    "there",
+    "over",
+    "up",
+    "which",
+    "whichever",
+    "who",
+    "among",
+    "wearing",
+    "dressed",
 ];
 
 /// Comparison words a grounding tool applies.
@@ -38,6 +68,9 @@ const COMPARISONS: &[&str] = &[
     "bigger",
     "larger",
     "smallest",
+    "tiniest",
+    "littlest",
+    "away",
     "small",
     "smaller",
     "little",
@@ -69,6 +102,7 @@ const MEASURES: &[&str] = &[
 /// Whether `w` names object `o`: a word of its label or id, its colour, or its kind.
 fn names(w: &str, o: &Object) -> bool {
     words(&o.label).iter().any(|x| x == w)
+        || o.id.eq_ignore_ascii_case(w)
         || o.id.to_lowercase().split(['-', '_']).any(|x| x == w)
         || o.color
             .as_deref()
