@@ -135,6 +135,16 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
         })
         .map(|o| o.id.clone())
         .collect();
+    // "the fire extinguisher": a whole label of several words is the label, whatever kind a
+    // word of it names alone.
+    let full: Vec<String> = a
+        .full_label
+        .iter()
+        .filter_map(|id| scene.object(id).ok().map(object_label))
+        .collect();
+    if full.first().is_some_and(|l| full.iter().all(|x| x == l)) && a.id.is_none() {
+        a.label = full.first().cloned();
+    }
     if a.label.is_none() && a.id.is_none() {
         // An unknown noun: the last word that is not a stop, attribute or grammar word.
         a.label = main
@@ -260,7 +270,11 @@ fn word_attributes(main: &[String], excluded_at: &[usize], scene: &Scene, a: &mu
                 scene
                     .objects
                     .iter()
-                    .find(|o| o.label.eq_ignore_ascii_case(w))
+                    .find(|o| {
+                        // "the drum" for an "oil drum": a label's head noun names it.
+                        o.label.eq_ignore_ascii_case(w)
+                            || words(&o.label).last().is_some_and(|h| h == w)
+                    })
                     .map(object_label)
             });
         }
