@@ -149,6 +149,13 @@ const COURTESY: &[&str] = &[
     "when you are there",
     "on arrival",
     "upon arrival",
+    "once done",
+    "when done",
+    "once finished",
+    "when finished",
+    "once you are done",
+    "when you are done",
+    "once that is done",
     "okay",
     "ok",
     "alright",
@@ -164,7 +171,18 @@ const COURTESY: &[&str] = &[
 ];
 
 /// Words a clause may end with that carry no meaning.
-const TRAILERS: &[&str] = &["please", "now", "quickly", "asap", "thanks", "immediately"];
+const TRAILERS: &[&str] = &[
+    "please",
+    "now",
+    "quickly",
+    "asap",
+    "thanks",
+    "immediately",
+    "carefully",
+    "safely",
+    "slowly",
+    "gently",
+];
 
 /// Phrases that stand for the items already carried.
 const PRONOUNS: &[&str] = &[
@@ -706,6 +724,11 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
                 flush(&mut cur, &mut out)
             }
             "first" | "firstly" if cur.is_empty() => {}
+            // "fly to the van, followed by the tower": a sequence.
+            "followed" if next == "by" => {
+                flush(&mut cur, &mut out);
+                i += 1;
+            }
             // "hover there for ten seconds before coming back": X, then Y.
             "before" if is_verb(next) && !cur.is_empty() => flush(&mut cur, &mut out),
             "after" if next == "that" || next == "this" => {
@@ -1182,10 +1205,20 @@ impl Reader<'_> {
     /// medicine"); only a route phrase ("go around the net") is a constraint, not a step.
     fn go(&mut self, rest: &[String]) -> bool {
         let mut dest: &[String] = rest;
-        // "fly straight to the tower", "head directly over to the van".
+        // "fly straight to the tower", "head directly over to the van", "fly carefully to
+        // the tower": the manner goes, the place stays.
+        while dest.first().is_some_and(|w| {
+            matches!(
+                w.as_str(),
+                "straight" | "directly" | "right" | "on" | "fast"
+            ) || (w.len() > 4 && w.ends_with("ly") && !names_map_object(&dest[..1], self.scene))
+        }) {
+            dest = &dest[1..];
+        }
         while dest
             .first()
-            .is_some_and(|w| matches!(w.as_str(), "straight" | "directly" | "right" | "on"))
+            .is_some_and(|w| PARTICLES.contains(&w.as_str()))
+            && dest.get(1).is_some_and(|w| w == "to")
         {
             dest = &dest[1..];
         }
