@@ -454,10 +454,24 @@ impl Parser<'_> {
             e.relations.push((r, a));
             return true;
         }
+        if let Some(ok) = self.relative(e) {
+            return ok;
+        }
+        if self.eat(&["neither"]) {
+            return self.body(e, true) && self.eat(&["nor"]) && self.body(e, true);
+        }
+        if EXCLUDERS.iter().any(|p| self.eat(p)) {
+            return self.body(e, true) && self.more_excluded(e);
+        }
+        false
+    }
+
+    /// A colour after the noun ("the person in red", "the man wearing a blue jacket") or a
+    /// relative clause ("that is …", "who isn't …"); `None` when neither starts here.
+    fn relative(&mut self, e: &mut RefExp) -> Option<bool> {
         if let Some(c) = self.colour_phrase() {
-            // "the person in red", "the man wearing a blue jacket".
             e.colours.push(c);
-            return true;
+            return Some(true);
         }
         let relative = [
             &["that", "is"][..],
@@ -472,16 +486,10 @@ impl Parser<'_> {
             &["is"],
             &["are"],
         ];
-        if relative.iter().any(|p| self.eat(p)) {
-            return self.body(e, false);
-        }
-        if self.eat(&["neither"]) {
-            return self.body(e, true) && self.eat(&["nor"]) && self.body(e, true);
-        }
-        if EXCLUDERS.iter().any(|p| self.eat(p)) {
-            return self.body(e, true) && self.more_excluded(e);
-        }
-        false
+        relative
+            .iter()
+            .any(|p| self.eat(p))
+            .then(|| self.body(e, false))
     }
 
     /// A colour said after the noun: "in red", "wearing blue", "dressed in a red jacket",
