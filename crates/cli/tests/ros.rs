@@ -2184,11 +2184,14 @@ fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
     for (line, &size) in lines.map_while(Result::ok).zip(&sizes) {
         assert_eq!(line, format!("sent {size}"));
         let (mut log, t) = (Vec::new(), Instant::now());
-        while log.is_empty() && t.elapsed() < Duration::from_millis(2400) {
+        // Every size is answered (a scene, or the refusal of one over the limit); the wait ends
+        // with the answer, so its bound only matters on a loaded host, where a 4 MB sample's
+        // reassembly and parse took over 2.4 s.
+        while log.is_empty() && t.elapsed() < Duration::from_secs(8) {
             events(&status, &mut log);
             std::thread::sleep(Duration::from_millis(20));
         }
-        // The planner's answer to this size is in (or 2.4 s went by): the peer sends the next.
+        // The planner's answer to this size is in (or 8 s went by): the peer sends the next.
         std::io::Write::write_all(&mut next, b"next\n").expect("the scene peer reads");
         let what = log
             .iter()

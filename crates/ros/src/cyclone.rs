@@ -213,6 +213,69 @@ const RMSG_SIZE: usize = 48;
 const SERTYPE_SIZE: usize = 80;
 /// `sizeof (struct ddsi_serdata)`.
 const SERDATA_SIZE: usize = 72;
+/// `offsetof (struct ddsi_sertype, serdata_basehash)`.
+const SERTYPE_BASEHASH: usize = 16;
+/// `offsetof (struct ddsi_sertype, type_name)`.
+const SERTYPE_TYPE_NAME: usize = 32;
+/// `offsetof (struct ddsi_serdata, hash)`.
+const SERDATA_HASH: usize = 8;
+/// `offsetof (struct ddsi_serdata, refc)`.
+const SERDATA_REFC: usize = 12;
+/// `offsetof (struct ddsi_serdata, type)`.
+const SERDATA_TYPE: usize = 24;
+
+/// Every size and offset of Cyclone 0.10's structs that this module assumes, named by the C
+/// expression that gives it (`sizeof (…)`, `offsetof (…, …)`), for a check against the
+/// installed headers (`scripts/test` compiles a probe with them: the test
+/// `layouts_match_the_installed_cyclone_headers`).
+pub fn assumed_layout() -> Vec<(&'static str, usize)> {
+    use std::mem::{offset_of, size_of};
+    vec![
+        ("sizeof (struct ddsi_sertype)", SERTYPE_SIZE),
+        ("sizeof (struct ddsi_serdata)", SERDATA_SIZE),
+        ("sizeof (struct nn_rmsg)", RMSG_SIZE),
+        ("sizeof (dds_sample_info_t)", size_of::<SampleInfo>()),
+        (
+            "sizeof (dds_requested_incompatible_qos_status_t)",
+            size_of::<IncompatibleStatus>(),
+        ),
+        ("sizeof (struct ddsi_sertype_ops)", size_of::<SertypeOps>()),
+        ("sizeof (struct ddsi_serdata_ops)", size_of::<SerdataOps>()),
+        ("sizeof (ddsrt_iovec_t)", size_of::<IoVec>()),
+        (
+            "offsetof (struct ddsi_sertype, serdata_basehash)",
+            SERTYPE_BASEHASH,
+        ),
+        (
+            "offsetof (struct ddsi_sertype, type_name)",
+            SERTYPE_TYPE_NAME,
+        ),
+        ("offsetof (struct ddsi_serdata, hash)", SERDATA_HASH),
+        ("offsetof (struct ddsi_serdata, refc)", SERDATA_REFC),
+        ("offsetof (struct ddsi_serdata, type)", SERDATA_TYPE),
+        (
+            "offsetof (dds_sample_info_t, source_timestamp)",
+            offset_of!(SampleInfo, source_timestamp),
+        ),
+        (
+            "offsetof (dds_sample_info_t, publication_handle)",
+            offset_of!(SampleInfo, publication_handle),
+        ),
+        (
+            "offsetof (struct ddsi_serdata_ops, get_keyhash)",
+            offset_of!(SerdataOps, get_keyhash),
+        ),
+        (
+            "offsetof (struct ddsi_sertype_ops, serialize_into)",
+            offset_of!(SertypeOps, serialize_into),
+        ),
+        ("offsetof (struct nn_rdata, min)", offset_of!(RData, min)),
+        (
+            "offsetof (struct nn_rdata, payload_zoff)",
+            offset_of!(RData, payload_zoff),
+        ),
+    ]
+}
 /// `enum ddsi_serdata_kind`: `SDK_KEY`.
 const SDK_KEY: c_int = 1;
 /// The CDR little-endian encapsulation header (and what a key-only sample carries).
@@ -433,7 +496,7 @@ pub fn available() -> Result<(), CycloneError> {
 /// # Safety
 /// `tp` is one of our [`RawType`]s, initialised.
 unsafe fn type_name<'a>(tp: *const c_void) -> &'a [u8] {
-    let p = *(tp.cast::<u8>().add(32) as *const *const c_char);
+    let p = *(tp.cast::<u8>().add(SERTYPE_TYPE_NAME) as *const *const c_char);
     if p.is_null() {
         &[]
     } else {
@@ -524,8 +587,8 @@ unsafe fn new_data(tp: *const c_void, kind: c_int, bytes: Vec<u8>) -> *mut c_voi
     (l.serdata_init)(d.cast(), tp, kind);
     // Keyless: every sample is the one instance, so every hash is the type's base hash.
     if !tp.is_null() {
-        let base = *(tp.cast::<u8>().add(16) as *const u32);
-        *(d.cast::<u8>().add(8) as *mut u32) = base;
+        let base = *(tp.cast::<u8>().add(SERTYPE_BASEHASH) as *const u32);
+        *(d.cast::<u8>().add(SERDATA_HASH) as *mut u32) = base;
     }
     d.cast()
 }
@@ -617,8 +680,8 @@ unsafe extern "C" fn sd_to_ser_ref(
     let off = off.min(b.len());
     (*r).base = b.as_ptr().add(off) as *mut c_void;
     (*r).len = sz.min(b.len() - off);
-    // A counted reference: the refcount is the atomic at offset 12.
-    (*(d.cast::<u8>().add(12) as *const AtomicU32)).fetch_add(1, Ordering::AcqRel);
+    // A counted reference: the refcount is an atomic.
+    (*(d.cast::<u8>().add(SERDATA_REFC) as *const AtomicU32)).fetch_add(1, Ordering::AcqRel);
     d as *mut c_void
 }
 
@@ -639,11 +702,11 @@ unsafe extern "C" fn sd_to_sample(
 }
 
 unsafe extern "C" fn sd_to_untyped(d: *const c_void) -> *mut c_void {
-    let tp = *(d.cast::<u8>().add(24) as *const *const c_void);
+    let tp = *(d.cast::<u8>().add(SERDATA_TYPE) as *const *const c_void);
     let u = new_data(tp, SDK_KEY, CDR_LE.to_vec());
     if !u.is_null() {
         // An untyped serdata has no type.
-        *(u.cast::<u8>().add(24) as *mut *const c_void) = std::ptr::null();
+        *(u.cast::<u8>().add(SERDATA_TYPE) as *mut *const c_void) = std::ptr::null();
     }
     u
 }
@@ -1051,4 +1114,65 @@ pub fn localhost_config(peers: bool) -> String {
             ""
         }
     )
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::process::Command;
+
+    /// The C program that prints each of [`super::assumed_layout`]'s expressions, one a line,
+    /// as the installed headers compute them, after the headers' version.
+    fn probe_source() -> String {
+        let mut c = String::from(
+            "#include <stdio.h>\n#include <stddef.h>\n#include \"dds/dds.h\"\n\
+             #include \"dds/version.h\"\n#include \"dds/ddsrt/iovec.h\"\n\
+             #include \"dds/ddsi/ddsi_sertype.h\"\n#include \"dds/ddsi/ddsi_serdata.h\"\n\
+             #include \"dds/ddsi/q_radmin.h\"\nint main(void) {\n  puts(DDS_VERSION);\n",
+        );
+        for (expr, _) in super::assumed_layout() {
+            c += &format!("  printf(\"%zu\\n\", (size_t) ({expr}));\n");
+        }
+        c + "  return 0;\n}\n"
+    }
+
+    /// The hand-measured layouts are Cyclone 0.10's: compiled against the installed headers
+    /// (Debian's `cyclonedds-dev`, the same version as `libddsc0debian`), every size and offset
+    /// this module uses comes out the same.
+    #[test]
+    #[ignore = "needs a C compiler and Cyclone DDS 0.10's headers (Debian's cyclonedds-dev): run scripts/test"]
+    fn layouts_match_the_installed_cyclone_headers() {
+        let dir =
+            std::env::temp_dir().join(format!("coplan-cyclone-layout-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (src, exe) = (dir.join("probe.c"), dir.join("probe"));
+        std::fs::write(&src, probe_source()).unwrap();
+        let cc = Command::new("cc").arg(&src).arg("-o").arg(&exe).output();
+        let cc = cc.expect("no C compiler (`cc`): scripts/test installs gcc");
+        assert!(
+            cc.status.success(),
+            "the probe does not compile against the installed headers (scripts/test installs \
+             cyclonedds-dev):\n{}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+        let out = Command::new(&exe).output().unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let text = String::from_utf8(out.stdout).unwrap();
+        let mut lines = text.lines();
+        let version = lines.next().unwrap_or_default();
+        assert!(
+            version.starts_with("0.10."),
+            "the headers are Cyclone {version}, not 0.10"
+        );
+        let mismatches: Vec<String> = super::assumed_layout()
+            .into_iter()
+            .zip(lines)
+            .filter(|((_, ours), theirs)| theirs.parse::<usize>().ok() != Some(*ours))
+            .map(|((expr, ours), theirs)| {
+                format!("{expr}: we assume {ours}, the headers say {theirs}")
+            })
+            .collect();
+        assert!(mismatches.is_empty(), "Cyclone {version}: {mismatches:#?}");
+        assert_eq!(text.lines().count(), super::assumed_layout().len() + 1);
+    }
 }
