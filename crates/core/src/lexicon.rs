@@ -192,6 +192,8 @@ pub const NEGATIVE: &[&str] = &[
     "dangerous",
     "incorrect",
     "wrong",
+    "no-go",
+    "nogo",
 ];
 
 /// Words that lean yes inside a longer answer ("you can go through"), beyond [`AFFIRMATIVE`].
@@ -417,6 +419,40 @@ pub const SOFT_STATES: &[&str] = &[
     "yields",
     "nobody",
     "nobody's",
+    // Materials and states that give way or thin out ("it's only canvas", "the steam is
+    // thinning out", "they'll part").
+    "canvas",
+    "cardboard",
+    "foam",
+    "tissue",
+    "silk",
+    "lightweight",
+    "flexible",
+    "floppy",
+    "slack",
+    "movable",
+    "moveable",
+    "unlocked",
+    "ajar",
+    "unlatched",
+    "thinning",
+    "clearing",
+    "fading",
+    "lifting",
+    "dissipating",
+    "drifting",
+    "dangling",
+    "draped",
+    "strings",
+    "ribbons",
+    "streamers",
+    "part",
+    "give",
+    "sway",
+    "swing",
+    "bend",
+    "bends",
+    "yield",
 ];
 
 /// Phrases that say the speaker cannot judge.

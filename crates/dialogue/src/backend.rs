@@ -44,10 +44,15 @@ pub enum Tool {
     Largest,
     /// The smallest footprint.
     Smallest,
-    /// The smallest x (map view: left).
+    /// The leftmost as seen from the robot: the largest lateral coordinate cross(d0, X − p),
+    /// d0 from the robot towards the candidates' centroid (the frame convention).
     Leftmost,
-    /// The largest x (map view: right).
+    /// The rightmost as seen from the robot: the smallest lateral coordinate.
     Rightmost,
+    /// The smallest x (map view: west, "the westernmost").
+    Westmost,
+    /// The largest x (map view: east).
+    Eastmost,
     /// The largest y (map view: top).
     Topmost,
     /// The smallest y (map view: bottom).

@@ -177,17 +177,13 @@ enum By {
     Smallest,
     North,
     South,
+    West,
+    East,
 }
 
 const COMPARISONS: &[(&[&str], By)] = &[
-    (
-        &["left", "leftmost", "left-hand", "western", "west"],
-        By::Left,
-    ),
-    (
-        &["right", "rightmost", "right-hand", "eastern", "east"],
-        By::Right,
-    ),
+    (&["left", "leftmost", "left-hand"], By::Left),
+    (&["right", "rightmost", "right-hand"], By::Right),
     (
         &["nearest", "closest", "nearer", "closer", "near"],
         By::Nearest,
@@ -214,6 +210,9 @@ const COMPARISONS: &[(&[&str], By)] = &[
         &["bottom", "lower", "south", "southern", "southernmost"],
         By::South,
     ),
+    // Compass words are the map's axes, not the robot's view.
+    (&["west", "western", "westernmost"], By::West),
+    (&["east", "eastern", "easternmost"], By::East),
 ];
 
 /// The answer split into its positive words and its excluded phrases.
@@ -349,6 +348,11 @@ pub fn offline_choice(
         .filter(|c| !excluded.contains(c))
         .collect();
     let choice = positive(&s, &open, candidates, scene, robot, unknown, &mut involved);
+    // A relation with a candidate near its diagonal is a close call: read back.
+    let close = matches!(
+        frame::related(&s.positive, &open, scene, robot),
+        Some(Ok(r)) if r.close
+    );
     let unexplained = match choice {
         Choice::Object(o) => {
             involved.push(o);
@@ -359,11 +363,7 @@ pub fn offline_choice(
     ChoiceReading {
         choice,
         hedged: hedged
-            || (std::env::var_os("EXP_REL").is_some()
-                && frame::related(&s.positive, candidates, scene, robot).is_some())
-            || (std::env::var_os("EXP_ORD").is_some()
-                && frame::ordinal_from_side(&s.positive, candidates, scene, robot).is_some())
-            || ((unknown || guessed) && matches!(choice, Choice::Object(_)))
+            || ((unknown || guessed || close) && matches!(choice, Choice::Object(_)))
             || unexplained,
     }
 }
@@ -384,10 +384,20 @@ fn positive(
     if let Some(c) = frame::ordinal_from_side(ws, open, scene, robot) {
         return c;
     }
+    if let Some(c) = frame::middle(ws, open, scene, robot) {
+        return c;
+    }
     if let Some(r) = frame::related(ws, open, scene, robot) {
-        let Ok(r) = r else {
+        let Ok(mut r) = r else {
             return Choice::Unreadable;
         };
+        // "the red one nearest the truck": the names before the relation narrow the candidates
+        // it is measured among.
+        if let Some(pool) = named_among(&ws[..r.at], open, scene).filter(|p| p.len() < open.len()) {
+            if let Some(Ok(again)) = frame::related(ws, &pool, scene, robot) {
+                r = again;
+            }
+        }
         involved.extend(&r.anchors);
         // "the red one next to the van": the head's names narrow the relation's result.
         let fit = named_among(&ws[..r.at], &r.fit, scene).unwrap_or(r.fit);
@@ -507,6 +517,8 @@ fn compare(
         By::Smallest => least(pool, &|i| area(i), &close_ratio),
         By::North => least(pool, &|i| -centre(i)[1], &close_metres),
         By::South => least(pool, &|i| centre(i)[1], &close_metres),
+        By::West => least(pool, &|i| centre(i)[0], &close_metres),
+        By::East => least(pool, &|i| -centre(i)[0], &close_metres),
     };
     Some(chosen.map_or(Choice::Unreadable, Choice::Object))
 }

@@ -31,6 +31,11 @@ pub const TIE_RATIO: f64 = 0.995;
 /// close for an ordinal counted from a side.
 pub const CLOSE_METRES: f64 = 0.3;
 
+/// Two candidates whose robot-view lateral coordinates differ by less than this (metres) stand
+/// one behind the other as seen from the robot: for an ordinal counted from a side they tie,
+/// and the robot asks which.
+pub const TIE_METRES: f64 = 0.1;
+
 /// "Near Y" is clear when the nearest candidate is at most this times as far from Y as the
 /// second (the contract's rule); between this and [`CLOSE_RATIO`] the nearest is read back,
 /// above it the robot asks.
@@ -67,6 +72,9 @@ pub struct Context<'a> {
     pub tie: f64,
     /// The target of the step before, if the reader placed it ("left of it").
     pub previous: Option<usize>,
+    /// Where the robot was before it reached its position at this step: a side measured from
+    /// an anchor the robot stands at is seen from there (a close call, read back).
+    pub before: Option<Point>,
 }
 
 fn centre(scene: &Scene, i: usize) -> Point {
@@ -137,7 +145,15 @@ fn select(
         return Ok((vec![i], false));
     }
     let mut set = admitted(e, scene, pool);
-    let mut close = false;
+    // A head word that admits objects of several labels ("crate" for a crate and a box): what
+    // a count or a measure over them is counted among is not settled.
+    let mut close = (e.ordinal.is_some() || e.superlative.is_some())
+        && !e.head.is_empty()
+        && set.iter().any(|&i| {
+            !scene.objects[i]
+                .label
+                .eq_ignore_ascii_case(&scene.objects[set[0]].label)
+        });
     if e.other {
         let rest: Vec<usize> = set
             .iter()
@@ -153,27 +169,30 @@ fn select(
     let among = set.clone();
     for x in &e.exclusions {
         let (gone, c) = select(x, scene, cx, &among)?;
-        close |= c;
+        // "not the one nearest the van" where two tie: which one goes is not settled.
+        close |= c || (x.singular() && gone.len() > 1);
         set.retain(|i| !gone.contains(i));
     }
     for (rel, anchor) in &e.relations {
-        let a = unique(anchor, scene, cx)?;
-        let (kept, c) = related(*rel, &set, scene, cx, a)?;
+        let (kept, c) = each_anchor(anchor, scene, cx, &mut |a| {
+            related(*rel, &set, scene, cx, a)
+        })?;
         set = kept;
         close |= c;
     }
     if let Some(pair) = &e.between {
-        let (a, b) = (unique(&pair.0, scene, cx)?, unique(&pair.1, scene, cx)?);
-        let (kept, c) = between(&set, scene, a, b, cx.tie);
+        let (ya, yb, ends) = between_ends(pair, scene, cx)?;
+        let (kept, c) = between(&set, scene, ya, yb, &ends, cx.tie);
         set = kept;
         close |= c;
     }
     if let Some((m, from)) = &e.superlative {
-        let origin = match from {
-            Some(a) if !a.robot => Some(centre(scene, unique(a, scene, cx)?)),
-            _ => cx.robot,
+        let (kept, c) = match from {
+            Some(a) if !a.robot => each_anchor(a, scene, cx, &mut |o| {
+                superlative(*m, &set, scene, Some(centre(scene, o)), cx.tie)
+            })?,
+            _ => superlative(*m, &set, scene, cx.robot, cx.tie)?,
         };
-        let (kept, c) = superlative(*m, &set, scene, origin, cx.tie)?;
         set = kept;
         close |= c;
     }
@@ -183,6 +202,59 @@ fn select(
         close |= c;
     }
     Ok((set, close))
+}
+
+/// Measures `f` from the object an anchor names. An anchor that fits several objects ("left of
+/// the van" with two vans) is measured from each of them: what any of them picks is a
+/// candidate, never the anchor itself, and the reading is a close call (read back, or asked
+/// among the candidates when several remain).
+fn each_anchor(
+    anchor: &RefExp,
+    scene: &Scene,
+    cx: Context<'_>,
+    f: &mut dyn FnMut(usize) -> Result<(Vec<usize>, bool), Denotation>,
+) -> Result<(Vec<usize>, bool), Denotation> {
+    let anchors = match denote(anchor, scene, cx) {
+        Denotation::One { object, close } => return f(object).map(|(v, c)| (v, c || close)),
+        Denotation::Several(v) => v,
+        other => return Err(other),
+    };
+    let mut union: Vec<usize> = Vec::new();
+    for a in anchors {
+        let (kept, _) = f(a)?;
+        union.extend(kept);
+    }
+    union.sort_unstable();
+    union.dedup();
+    Ok((union, true))
+}
+
+/// The two ends of a "between" and the objects that are ends: two anchors, one plural that
+/// names exactly two ("between the two vans"), or the robot and an anchor ("between you and the
+/// van").
+fn between_ends(
+    pair: &(RefExp, RefExp),
+    scene: &Scene,
+    cx: Context<'_>,
+) -> Result<(Point, Point, Vec<usize>), Denotation> {
+    if pair.0 == pair.1 {
+        return match denote(&pair.0, scene, cx) {
+            Denotation::Several(v) if v.len() == 2 => {
+                Ok((centre(scene, v[0]), centre(scene, v[1]), v))
+            }
+            Denotation::Several(v) => Err(Denotation::Several(v)),
+            _ => Err(Denotation::Nothing),
+        };
+    }
+    let end = |a: &RefExp| -> Result<(Point, Option<usize>), Denotation> {
+        if a.robot {
+            return Ok((cx.robot.ok_or(Denotation::Unplaceable)?, None));
+        }
+        let o = unique(a, scene, cx)?;
+        Ok((centre(scene, o), Some(o)))
+    };
+    let ((ya, a), (yb, b)) = (end(&pair.0)?, end(&pair.1)?);
+    Ok((ya, yb, a.into_iter().chain(b).collect()))
 }
 
 /// The one object an anchor names; an ambiguous or missing anchor cannot be measured from.
@@ -207,33 +279,68 @@ fn related(
     if rel == Relation::Near {
         return Ok(near(&open, scene, y));
     }
-    let p = cx.robot.ok_or(Denotation::Unplaceable)?;
+    if let Some(d) = compass(rel) {
+        // The map's axes: "north of Y" is past Y looking north.
+        return Ok(sides(Relation::Behind, &open, scene, y, d));
+    }
+    let mut p = cx.robot.ok_or(Denotation::Unplaceable)?;
+    let mut close = false;
+    if dot(sub(y, p), sub(y, p)) < 1e-6 {
+        // The robot is at the anchor ("take it from the van to the barrel behind the van"): no
+        // side is defined from there, so it is seen from where the robot came from, and read
+        // back.
+        p = cx.before.ok_or(Denotation::Unplaceable)?;
+        close = true;
+    }
     let d = sub(y, p);
     if dot(d, d) < 1e-6 {
-        // The robot is at the anchor: no side is defined from there.
         return Err(Denotation::Unplaceable);
     }
+    let (kept, c) = sides(rel, &open, scene, y, d);
+    Ok((kept, close || c))
+}
+
+/// The direction a compass relation looks in, on the map's axes.
+fn compass(rel: Relation) -> Option<Point> {
+    match rel {
+        Relation::North => Some([0.0, 1.0]),
+        Relation::South => Some([0.0, -1.0]),
+        Relation::East => Some([1.0, 0.0]),
+        Relation::West => Some([-1.0, 0.0]),
+        _ => None,
+    }
+}
+
+/// The candidates of `open` standing in the side relation `rel` to the anchor at `y`, looking
+/// along `d`, and whether any of them lies near the relation's boundary (a close call).
+fn sides(rel: Relation, open: &[usize], scene: &Scene, y: Point, d: Point) -> (Vec<usize>, bool) {
     let mut close = false;
     let kept = open
-        .into_iter()
+        .iter()
+        .copied()
         .filter(|&i| {
             let r = sub(centre(scene, i), y);
             let (c, t) = (cross(d, r), dot(d, r));
-            let ok = match rel {
-                Relation::Left => c > 0.0 && c.abs() >= t.abs(),
-                Relation::Right => c < 0.0 && c.abs() >= t.abs(),
-                Relation::Behind => t > 0.0 && t >= c.abs(),
-                Relation::Front => t < 0.0 && t.abs() >= c.abs(),
-                Relation::Near => false,
+            // The relation's own axis and the other one: "left" is along +cross.
+            let (along, across) = match rel {
+                Relation::Left => (c, t),
+                Relation::Right => (-c, t),
+                Relation::Behind => (t, c),
+                Relation::Front => (-t, c),
+                _ => (0.0, 0.0),
             };
-            let (lo, hi) = (c.abs().min(t.abs()), c.abs().max(t.abs()));
-            if ok && hi > 0.0 && lo / hi >= CLOSE_RATIO {
+            let ok = along > 0.0 && along >= across.abs();
+            // Within a few degrees of the diagonal, on the relation's side of it or just
+            // outside: whether this candidate stands in the relation is not settled, whether
+            // it was kept or not.
+            let (lo, hi) = (along.abs().min(across.abs()), along.abs().max(across.abs()));
+            if along > 0.0 && hi > 0.0 && lo / hi >= CLOSE_RATIO {
                 close = true;
             }
             ok
         })
         .collect();
-    Ok((kept, close))
+    (kept, close)
 }
 
 /// "Near Y": the nearest candidate when clearly nearest; read back when only somewhat nearer;
@@ -265,14 +372,20 @@ fn near(open: &[usize], scene: &Scene, y: Point) -> (Vec<usize>, bool) {
 }
 
 /// "Between Y and Z": the candidate closest to the segment whose projection falls inside it.
-fn between(set: &[usize], scene: &Scene, a: usize, b: usize, tie: f64) -> (Vec<usize>, bool) {
-    let (ya, yb) = (centre(scene, a), centre(scene, b));
+fn between(
+    set: &[usize],
+    scene: &Scene,
+    ya: Point,
+    yb: Point,
+    ends: &[usize],
+    tie: f64,
+) -> (Vec<usize>, bool) {
     let seg = sub(yb, ya);
     let len2 = dot(seg, seg).max(1e-12);
     let mut by: Vec<(f64, usize)> = set
         .iter()
         .copied()
-        .filter(|&i| i != a && i != b)
+        .filter(|i| !ends.contains(i))
         .filter_map(|i| {
             let r = sub(centre(scene, i), ya);
             let t = dot(r, seg) / len2;
@@ -370,6 +483,17 @@ fn ordinal(
     let Some(&(key, chosen)) = by.get(at) else {
         return Ok((Vec::new(), false));
     };
+    if side.is_some() {
+        let tied: Vec<usize> = by
+            .iter()
+            .filter(|(other, _)| (other - key).abs() < TIE_METRES)
+            .map(|x| x.1)
+            .collect();
+        if tied.len() > 1 {
+            // One behind the other as seen from the robot: which is "first" is not said.
+            return Err(Denotation::Several(tied));
+        }
+    }
     let close = by.iter().enumerate().any(|(j, (other, _))| {
         j != at
             && match side {

@@ -154,7 +154,12 @@ pub const DECIMAL_POINT: &str = "point";
 pub fn find(ws: &[String]) -> Option<(usize, usize, u32)> {
     (0..ws.len()).find_map(|i| {
         let mut from = i + usize::from(ws[i] == "for");
-        if from > i {
+        // "hover about 30 seconds": an approximation opens a duration without "for" too.
+        let approx = matches!(
+            ws[i].as_str(),
+            "about" | "around" | "roughly" | "approximately"
+        );
+        if from > i || approx {
             while ws.get(from).is_some_and(|w| APPROX.contains(&w.as_str())) {
                 from += 1;
             }

@@ -133,6 +133,10 @@ pub const STRUCTURE: &[&str] = &[
     "count",
     "leftmost",
     "rightmost",
+    "middle",
+    "centre",
+    "center",
+    "central",
     "last",
     "hand",
     "left-hand",
@@ -322,6 +326,9 @@ pub(super) struct Related {
     pub anchors: Vec<usize>,
     /// Where the relation phrase starts in the words.
     pub at: usize,
+    /// A candidate lies within a few degrees of a side relation's diagonal (kept or not): the
+    /// reading is a close call, read back.
+    pub close: bool,
 }
 
 /// The candidates `ws` relates to an anchor ("behind the forklift", "between the van and the
@@ -362,6 +369,7 @@ pub(super) fn related(
             fit,
             anchors: Vec::new(),
             at,
+            close: false,
         }));
     }
     let mut anchors = Vec::new();
@@ -381,7 +389,33 @@ pub(super) fn related(
         .map(|&a| scene.objects[a].rect().centre())
         .collect();
     let fit = satisfying(rel, &open, scene, robot, &points);
-    Some(Ok(Related { fit, anchors, at }))
+    let close = points.len() == 1 && near_diagonal(rel, &open, scene, robot, points[0]);
+    Some(Ok(Related {
+        fit,
+        anchors,
+        at,
+        close,
+    }))
+}
+
+/// Whether a candidate lies within a few degrees of the diagonal of the side relation `rel`
+/// (on its side of it or just outside), seen from `p`: whether it stands in the relation is
+/// not settled by the geometry.
+fn near_diagonal(rel: Relation, cands: &[usize], scene: &Scene, p: Point, anchor: Point) -> bool {
+    let d = sub(anchor, p);
+    cands.iter().any(|&i| {
+        let r = sub(scene.objects[i].rect().centre(), anchor);
+        let (c, t) = (cross(d, r), dot(d, r));
+        let (along, across) = match rel {
+            Relation::Left => (c, t),
+            Relation::Right => (-c, t),
+            Relation::Behind => (t, c),
+            Relation::Front => (-t, c),
+            _ => return false,
+        };
+        let (lo, hi) = (along.abs().min(across.abs()), along.abs().max(across.abs()));
+        along > 0.0 && hi > 0.0 && lo / hi >= 1.0 - CLOSE_RATIO
+    })
 }
 
 /// The pool in order from the robot's left to its right (seen from `robot` towards the pool's
@@ -452,6 +486,38 @@ pub(super) fn ordinal_from_side(
     let Some(&(lat, c)) = by.get(k) else {
         return Some(Choice::Unreadable);
     };
+    let tie = [k.checked_sub(1), Some(k + 1)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| by.get(j))
+        .any(|&(l, _)| close_metres(l, lat));
+    Some(if tie {
+        Choice::Unreadable
+    } else {
+        Choice::Object(c)
+    })
+}
+
+/// "The middle one", "the one in the centre": the middle of an odd number of candidates in the
+/// robot's view (left to right); an even number, or a neighbour close beside it, asks again.
+pub(super) fn middle(
+    ws: &[String],
+    cands: &[usize],
+    scene: &Scene,
+    robot: Point,
+) -> Option<Choice> {
+    if !ws
+        .iter()
+        .any(|w| matches!(w.as_str(), "middle" | "centre" | "center" | "central"))
+    {
+        return None;
+    }
+    let by = left_to_right(cands, scene, robot);
+    if by.len() % 2 == 0 {
+        return Some(Choice::Unreadable);
+    }
+    let k = by.len() / 2;
+    let (lat, c) = by[k];
     let tie = [k.checked_sub(1), Some(k + 1)]
         .into_iter()
         .flatten()

@@ -59,6 +59,8 @@ enum ToolWord {
     Smallest,
     Leftmost,
     Rightmost,
+    Westmost,
+    Eastmost,
     Topmost,
     Bottommost,
 }
@@ -293,10 +295,11 @@ fn word_attributes(main: &[String], excluded_at: &[usize], scene: &Scene, a: &mu
             "small" | "smaller" | "smallest" | "little" | "tiny" | "tiniest" | "littlest" => {
                 Some(ToolWord::Smallest)
             }
-            "left" | "leftmost" | "left-hand" | "westernmost" | "west" => Some(ToolWord::Leftmost),
-            "right" | "rightmost" | "right-hand" | "easternmost" | "east" => {
-                Some(ToolWord::Rightmost)
-            }
+            "left" | "leftmost" | "left-hand" => Some(ToolWord::Leftmost),
+            "right" | "rightmost" | "right-hand" => Some(ToolWord::Rightmost),
+            // Compass words are the map's axes, not the robot's view.
+            "westernmost" | "west" | "western" => Some(ToolWord::Westmost),
+            "easternmost" | "east" | "eastern" => Some(ToolWord::Eastmost),
             "top" | "topmost" | "upper" | "north" | "northernmost" => Some(ToolWord::Topmost),
             "bottom" | "bottommost" | "lower" | "south" | "southernmost" => {
                 Some(ToolWord::Bottommost)
@@ -425,6 +428,8 @@ pub fn offline_tool(target: &TargetDescription, scene: &Scene, kb: &KnowledgeBas
         Some(ToolWord::Smallest) => Tool::Smallest,
         Some(ToolWord::Leftmost) => Tool::Leftmost,
         Some(ToolWord::Rightmost) => Tool::Rightmost,
+        Some(ToolWord::Westmost) => Tool::Westmost,
+        Some(ToolWord::Eastmost) => Tool::Eastmost,
         Some(ToolWord::Topmost) => Tool::Topmost,
         Some(ToolWord::Bottommost) => Tool::Bottommost,
         None => Tool::None,

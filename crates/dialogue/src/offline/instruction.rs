@@ -56,7 +56,7 @@ const GO: &[&str] = &[
 ];
 const HOVER: &[&str] = &[
     "hover", "wait", "hold", "stay", "loiter", "circle", "orbit", "pause", "remain", "linger",
-    "idle",
+    "idle", "spend",
 ];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
@@ -68,6 +68,11 @@ const OPENERS: &[&[&str]] = &[
     &["can", "you", "please"],
     &["would", "you", "please"],
     &["i", "need", "you", "to"],
+    &["you", "should"],
+    &["you", "need", "to"],
+    &["you", "have", "to"],
+    &["you", "must"],
+    &["you", "ought", "to"],
     &["i", "want", "you", "to"],
     &["i", "would", "like", "you", "to"],
     &["i'd", "like", "you", "to"],
@@ -91,6 +96,7 @@ const OPENERS: &[&[&str]] = &[
 /// Clauses that are courtesy, not steps.
 const COURTESY: &[&str] = &[
     "be careful",
+    "be",
     "careful",
     "be quick",
     "be safe",
@@ -724,6 +730,16 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
                 flush(&mut cur, &mut out)
             }
             "first" | "firstly" if cur.is_empty() => {}
+            // "after visiting the truck, go to …", "once you reach the truck, …": the step
+            // said first comes first.
+            "after" | "once" | "when" if cur.is_empty() && is_verb(next) => {}
+            "once" | "when" | "after"
+                if cur.is_empty()
+                    && next == "you"
+                    && toks.get(i + 2).is_some_and(|v| is_verb(v)) =>
+            {
+                i += 1;
+            }
             // "fly to the van, followed by the tower": a sequence.
             "followed" if next == "by" => {
                 flush(&mut cur, &mut out);
@@ -740,6 +756,15 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
             }
             // "the box that is not blue and not yellow": one description.
             "and" if next == "not" => cur.push(w.to_string()),
+            // "for two minutes and thirty seconds": one duration.
+            "and"
+                if i > 0
+                    && duration::is_duration_word(&toks[i - 1])
+                    && (duration::is_duration_word(next)
+                        || next.chars().next().is_some_and(|c| c.is_ascii_digit())) =>
+            {
+                cur.push(w.to_string())
+            }
             "and" if is_verb(next) || !opens_noun_phrase(next, scene) => flush(&mut cur, &mut out),
             _ => cur.push(w.to_string()),
         }
@@ -860,9 +885,16 @@ fn list(np: &[String]) -> Vec<Vec<String>> {
             .iter()
             .rposition(|x| x == "between")
             .is_some_and(|b| !part[b..].iter().any(|x| x == "and"));
+        // "other than the red and blue ones", "except the red and the green one": the "and"
+        // joins what is excluded.
+        let excluding = part.iter().enumerate().any(|(k, x)| {
+            matches!(x.as_str(), "except" | "excluding" | "besides")
+                || (x == "than" && k > 0 && part[k - 1] == "other")
+                || (x == "from" && k > 0 && part[k - 1] == "apart")
+        });
         if (w == "and" || w == "," || w == "plus")
             && next != Some("not")
-            && !(w == "and" && between)
+            && !(w == "and" && (between || excluding))
         {
             out.push(Vec::new());
         } else {
@@ -1164,6 +1196,10 @@ impl Reader<'_> {
             go.extend(dest);
             return self.clause(&go);
         }
+        if let Some(at) = fetch_then_back(c) {
+            // "bring the parcel from the truck back to base": the fetch, then the return.
+            return self.clause(&c[..at]) && self.clause(&c[at..]);
+        }
         if returns(c) {
             self.steps.push(Step::ReturnToStart);
             return true;
@@ -1445,6 +1481,17 @@ fn returns(c: &[String]) -> bool {
     starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
 }
 
+/// "bring ITEMS from SOURCE back (to base | here | home …)": where the return begins, after a
+/// fetch with its source; `None` for any other clause.
+fn fetch_then_back(c: &[String]) -> Option<usize> {
+    if !FETCH.contains(&c.first()?.as_str()) {
+        return None;
+    }
+    let from = c.iter().position(|w| w == "from")?;
+    let back = c[from..].iter().position(|w| w == "back")? + from;
+    (back > from + 1 && returns(&c[back..])).then_some(back)
+}
+
 /// "(go | fly | head | come) back to X", "return to X", "then back to X" where X is an object
 /// of the map (not the start): the words of X.
 fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
@@ -1462,8 +1509,10 @@ fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
         "start", "base", "home", "position", "point", "where", "launch", "initial", "starting",
         "me", "here", "us",
     ];
+    // "back to the green one": a place named before, by what told it apart.
+    let one = tail.last().is_some_and(|w| w == "one") && tail.len() > 1;
     (!tail.is_empty()
-        && names_map_object(tail, scene)
+        && (names_map_object(tail, scene) || one)
         && !tail.iter().any(|w| home.contains(&w.as_str())))
     .then(|| tail.to_vec())
 }
@@ -1519,6 +1568,16 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         return Err(not_understood(&r.steps, instruction));
     }
     let mut steps = r.steps;
+    // "fly to the rack and fly over it": a flight to "it" right after the only flight before
+    // it goes nowhere new.
+    if let [Step::Navigate { target: x }, Step::Navigate { target: y }, ..] = steps.as_slice() {
+        if matches!(y.text.as_str(), "it" | "there" | "that" | "it again")
+            && y.item.is_none()
+            && x.item.is_none()
+        {
+            steps.remove(1);
+        }
+    }
     guesses.extend(super::locate::locate(&mut steps, scene));
     Ok(Prototype {
         steps,

@@ -38,6 +38,8 @@ struct At {
     previous: Option<usize>,
     /// Every object placed so far (for "the other").
     named: Vec<usize>,
+    /// Where the robot was before its position at this step.
+    before: Option<Point>,
 }
 
 /// The pass: marks what the reader resolved, and returns the guesses it had to make.
@@ -47,6 +49,7 @@ pub fn locate(steps: &mut [Step], scene: &Scene) -> Vec<String> {
         robot: Some(scene.robot.start),
         previous: None,
         named: Vec::new(),
+        before: None,
     };
     let mut previous: Option<TargetDescription> = None;
     for step in steps.iter_mut() {
@@ -54,6 +57,14 @@ pub fn locate(steps: &mut [Step], scene: &Scene) -> Vec<String> {
             Step::Navigate { target } => {
                 if PLACE_PRONOUNS.contains(&target.text.as_str()) {
                     if let Some(p) = &previous {
+                        if distinct(&at.named) > 1 {
+                            // "then back to it" after two places: which one is a guess (the
+                            // last one), read back.
+                            guesses.push(format!(
+                                "\"{}\" → {} (the last place named)",
+                                target.text, p.text
+                            ));
+                        }
                         target.text = p.text.clone();
                         target.denotes = p.denotes.clone();
                         target.deferred = p.deferred;
@@ -63,11 +74,15 @@ pub fn locate(steps: &mut [Step], scene: &Scene) -> Vec<String> {
                 if let Some(o) = placed {
                     at.named.push(o);
                 }
+                at.before = at.robot;
                 at.robot = placed.map(|o| scene.objects[o].rect().centre());
                 at.previous = placed;
                 previous = Some(target.clone());
             }
-            Step::ReturnToStart => at.robot = Some(scene.robot.start),
+            Step::ReturnToStart => {
+                at.before = at.robot;
+                at.robot = Some(scene.robot.start);
+            }
             _ => {}
         }
     }
@@ -93,10 +108,42 @@ pub fn relocate(
         robot: Some(robot),
         previous,
         named: named.to_vec(),
+        before: None,
     };
     let mut guesses = Vec::new();
     place(&mut t, scene, &at, &mut guesses);
     (t, guesses)
+}
+
+/// How many different objects `named` holds.
+fn distinct(named: &[usize]) -> usize {
+    let mut v = named.to_vec();
+    v.sort_unstable();
+    v.dedup();
+    v.len()
+}
+
+/// Whether the description negates a colour the chosen object has ("not the red ones and not
+/// the blue one" read as the blue one): the reading contradicts the plain words, so it is a
+/// guess. A colour further from the negation (an anchor's: "not left of the red van") does not
+/// count.
+fn contradicts_negation(text: &str, o: &coplan_core::Object) -> bool {
+    use coplan_core::lexicon::{canonical_colour, words};
+    let Some(own) = o.color.as_deref().and_then(canonical_colour) else {
+        return false;
+    };
+    let ws = words(text);
+    (0..ws.len()).any(|i| {
+        let negator = matches!(
+            ws[i].as_str(),
+            "not" | "isn't" | "except" | "excluding" | "besides" | "neither" | "nor" | "than"
+        );
+        negator
+            && ws[i + 1..]
+                .iter()
+                .take(2)
+                .any(|w| canonical_colour(w) == Some(own))
+    })
 }
 
 /// Evaluates one target; returns the object it placed, if one.
@@ -125,6 +172,7 @@ fn place(
         named: &at.named,
         tie,
         previous: at.previous,
+        before: at.before,
     };
     let ids =
         |v: &[usize]| -> Vec<String> { v.iter().map(|&i| scene.objects[i].id.clone()).collect() };
@@ -151,6 +199,11 @@ fn place(
                     "\"{}\" → {} (a close call)",
                     target.text, scene.objects[object].id
                 ));
+            } else if contradicts_negation(&target.text, &scene.objects[object]) {
+                guesses.push(format!(
+                    "\"{}\" → {} (the words exclude its colour)",
+                    target.text, scene.objects[object].id
+                ));
             }
             Some(object)
         }
@@ -170,8 +223,26 @@ fn place(
         Denotation::Unplaceable => {
             // Measured from a target still to be settled: evaluated again once it is.
             target.deferred = at.robot.is_none() || at.previous.is_none();
+            if !target.deferred && e.is_compositional() {
+                unplaced(target, guesses);
+            }
             None
         }
-        Denotation::Nothing => None,
+        Denotation::Nothing => {
+            if e.is_compositional() {
+                unplaced(target, guesses);
+            }
+            None
+        }
     }
+}
+
+/// A relation, an ordinal or an exclusion the reader parsed but could not place on the map
+/// (nothing fits, or the robot stands at the anchor): grounding reads the words one by one,
+/// which is a guess, so the plan is read back.
+fn unplaced(target: &TargetDescription, guesses: &mut Vec<String>) {
+    guesses.push(format!(
+        "\"{}\" could not be placed on the map as said",
+        target.text
+    ));
 }

@@ -4,10 +4,11 @@
 //! "get / pick up / take / grab / fetch X from Y", "deliver / bring / take / give it (them, both
 //! of them) to Z", "go / fly to Z", "and then …", "(and) back to your initial position" /
 //! "return to the start", "hover", "land". Grounding matches label synonyms, colours, size words
-//! (big, small), distance words (nearest, farthest, "nearest the door") and map-view directions
-//! (left = smaller x, right = larger x). Answers are read as yes/no, per-object lists ("the net
-//! yes, the smoke no"), "neither"/"both", "only the net", an object named by id, label or colour,
-//! "any will do", and "I don't know".
+//! (big, small), distance words (nearest, farthest, "nearest the door") and directions: left
+//! and right as seen from the robot (the frame convention), compass words on the map's axes.
+//! Answers are read as yes/no, per-object lists ("the net yes, the smoke no"),
+//! "neither"/"both", "only the net", an object named by id, label or colour, "any will do", and
+//! "I don't know".
 //!
 //! What it cannot parse it says so, with what it did understand, and never guesses a plan.
 //!

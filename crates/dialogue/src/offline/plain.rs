@@ -105,7 +105,32 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
         .filter(|o| ws.iter().any(|w| own_name(w, o)))
         .count();
     let all = ws.iter().any(|w| *w == "both" || *w == "all");
-    covered && yes && about_exactly_asked(&ws, named, asked.len(), all) && well_formed(&ws, asked)
+    covered
+        && yes
+        && about_exactly_asked(&ws, named, asked.len(), all)
+        && well_formed(&ws, asked)
+        && !several_clauses(answer, asked)
+}
+
+/// Whether the answer says its yes in several clauses, each naming an asked object with a
+/// predicate of its own ("the tarp is fine and the beads are fine", "the net is fine, the box
+/// is fine too"): several clauses are read back, never rule (a). One clause about several
+/// ("the tarp and the beads are fine") is not several.
+fn several_clauses(answer: &str, asked: &[&Object]) -> bool {
+    const PREDICATE: &[&str] = &[
+        "fine", "safe", "clear", "ok", "okay", "passable", "can", "go",
+    ];
+    let mut said = 0;
+    for part in answer.split([',', ';', '.', '!', ':']) {
+        let ws = words(part);
+        for clause in ws.split(|w| ["and", "but", "while", "whereas", "also"].contains(&w.as_str()))
+        {
+            let names = clause.iter().any(|w| asked.iter().any(|o| own_name(w, o)));
+            let predicates = clause.iter().any(|w| PREDICATE.contains(&w.as_str()));
+            said += usize::from(names && predicates);
+        }
+    }
+    said > 1
 }
 
 /// Whether a plain yes is about exactly the asked objects: it names all of them, or none (a
@@ -248,6 +273,17 @@ fn in_name_phrase(c: &[String], i: usize, o: &Object) -> bool {
             .any(|x| own.iter().any(|w| w == x) || canonical_label(x).is_some())
 }
 
+/// Verbs of harm and obstruction: said of the asked object ("it will snag the rotors") they are
+/// an indirect no; said negated ("it won't hurt the drone", "they don't block anything") they
+/// lean yes without saying it, an indirect yes.
+const HARMS: &[&str] = &[
+    "hurt", "harm", "damage", "block", "stop", "hit", "snag", "catch", "obstruct", "hinder",
+    "resist", "bother",
+];
+
+/// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
+const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
+
 /// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
 fn negated(c: &[String], i: usize) -> bool {
     c[i.saturating_sub(2)..i].iter().any(|w| {
@@ -289,10 +325,17 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
                 }
                 continue;
             }
-            if state && !negated(&cl, i) {
+            // "it will snag the rotors", "it'll hurt the drone": a harm said of it is an
+            // indirect no, as a blocking state is.
+            if (state || HARMS.contains(&w.as_str())) && !negated(&cl, i) {
                 c.blocking = true;
             }
-            if SOFT_STATES.contains(&w.as_str()) || (state && negated(&cl, i)) {
+            let negated_harm = HARMS.contains(&w.as_str()) && negated(&cl, i);
+            if SOFT_STATES.contains(&w.as_str())
+                || MERE.contains(&w.as_str())
+                || negated_harm
+                || (state && negated(&cl, i))
+            {
                 c.soft = true;
             }
         }

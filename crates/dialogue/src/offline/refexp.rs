@@ -39,6 +39,14 @@ pub enum Relation {
     Front,
     /// Clearly nearest the anchor.
     Near,
+    /// North of the anchor, on the map's axes (y up), mostly so.
+    North,
+    /// South of the anchor, on the map's axes.
+    South,
+    /// East of the anchor, on the map's axes (x up).
+    East,
+    /// West of the anchor, on the map's axes.
+    West,
 }
 
 /// A superlative by a measure.
@@ -112,6 +120,16 @@ pub struct RefExp {
 }
 
 impl RefExp {
+    /// Whether the expression picks out one object by a measure ("the nearest", "the second
+    /// from the left", "the one next to the van", "the one between …"): when several tie, it
+    /// names none of them for sure.
+    pub fn singular(&self) -> bool {
+        self.superlative.is_some()
+            || self.ordinal.is_some()
+            || self.between.is_some()
+            || self.relations.iter().any(|(r, _)| *r == Relation::Near)
+    }
+
     /// Whether the expression needs the reader's evaluation: a relation, an ordinal, an
     /// exclusion, "the other", or a superlative measured from an object ("the box farthest
     /// from the net"). A head with colours and at most a superlative measured from the robot
@@ -130,6 +148,18 @@ impl RefExp {
 
 /// The relation phrases, longest first.
 const RELATIONS: &[(&[&str], Relation)] = &[
+    (&["to", "the", "north", "of"], Relation::North),
+    (&["to", "the", "south", "of"], Relation::South),
+    (&["to", "the", "east", "of"], Relation::East),
+    (&["to", "the", "west", "of"], Relation::West),
+    (&["on", "the", "north", "side", "of"], Relation::North),
+    (&["on", "the", "south", "side", "of"], Relation::South),
+    (&["on", "the", "east", "side", "of"], Relation::East),
+    (&["on", "the", "west", "side", "of"], Relation::West),
+    (&["north", "of"], Relation::North),
+    (&["south", "of"], Relation::South),
+    (&["east", "of"], Relation::East),
+    (&["west", "of"], Relation::West),
     (&["to", "the", "left", "of"], Relation::Left),
     (&["on", "the", "left", "of"], Relation::Left),
     (&["to", "the", "right", "of"], Relation::Right),
@@ -137,6 +167,9 @@ const RELATIONS: &[(&[&str], Relation)] = &[
     (&["in", "front", "of"], Relation::Front),
     (&["ahead", "of"], Relation::Front),
     (&["at", "the", "rear", "of"], Relation::Behind),
+    (&["at", "the", "left", "of"], Relation::Left),
+    (&["at", "the", "right", "of"], Relation::Right),
+    (&["before"], Relation::Front),
     (&["to", "the", "rear", "of"], Relation::Behind),
     (&["left", "of"], Relation::Left),
     (&["right", "of"], Relation::Right),
@@ -277,6 +310,10 @@ impl Parser<'_> {
             e.ordinal = Some((Ordinal::Last, None));
         } else if w == "middle" || w == "centre" || w == "center" {
             e.ordinal = Some((Ordinal::Middle, Some(Side::Left)));
+        } else if let Some(side) = self.side_word(w) {
+            // "the leftmost crate", "the far-right one": the first counted from that side.
+            let k = e.ordinal.map_or(Ordinal::Nth(0), |(k, _)| k);
+            e.ordinal = Some((k, Some(side)));
         } else if let Some(m) = measure_word(w) {
             e.superlative = Some((m, None));
         } else if let Some(c) = canonical_colour(w) {
@@ -294,6 +331,45 @@ impl Parser<'_> {
             return false;
         }
         true
+    }
+
+    /// A word before the head that says a side ("leftmost", "right-hand", "far-left"; "left"
+    /// and "right" alone unless a relation follows: "left of the van" is a relation).
+    fn side_word(&self, w: &str) -> Option<Side> {
+        let next = self.ws.get(self.at + 1).map(String::as_str);
+        let relation_follows = matches!(next, Some("of" | "side" | "hand" | "end"));
+        match w {
+            "leftmost" | "left-most" | "left-hand" | "far-left" => Some(Side::Left),
+            "rightmost" | "right-most" | "right-hand" | "far-right" => Some(Side::Right),
+            "left" if !relation_follows && next.is_some() => Some(Side::Left),
+            "right" if !relation_follows && next.is_some() => Some(Side::Right),
+            // "the far left crate", "the farthest right one": the side the next word says.
+            "far" | "farthest" | "furthest" | "extreme" | "very" => match next {
+                Some("left") => Some(Side::Left),
+                Some("right") => Some(Side::Right),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
+    /// The anchor of a distance superlative said without "to" or "from" in a clause ("that is
+    /// nearest the pallet"): a noun phrase of another kind than the expression's head; `None`,
+    /// consuming nothing, otherwise.
+    fn bare_anchor(&mut self, m: Measure) -> Option<Box<RefExp>> {
+        if !matches!(m, Measure::Nearest | Measure::Farthest) {
+            return None;
+        }
+        let from = self.at;
+        match self.anchor() {
+            Some(a) if !a.robot && !a.operator && (a.head != self.head || a.id.is_some()) => {
+                Some(Box::new(a))
+            }
+            _ => {
+                self.at = from;
+                None
+            }
+        }
     }
 
     /// A head noun, an id, or "one"/"ones".
@@ -441,9 +517,17 @@ impl Parser<'_> {
             || self.eat(&["halfway", "between"])
             || self.eat(&["midway", "between"])
         {
+            let from = self.at;
+            let _ = self.eat(&["the"]);
+            if !(self.eat(&["two"]) || self.eat(&["both"])) {
+                self.at = from;
+            }
             let Some(a) = self.anchor() else { return false };
             if !self.eat(&["and"]) {
-                return false;
+                // "between the two vans", "between the vans": the two objects the anchor
+                // names (the evaluation wants exactly two).
+                e.between = Some(Box::new((a.clone(), a)));
+                return true;
             }
             let Some(b) = self.anchor() else { return false };
             e.between = Some(Box::new((a, b)));
@@ -519,7 +603,12 @@ impl Parser<'_> {
     /// "not blue or small", "not blue nor the big one": each alternative after a negation is
     /// excluded too.
     fn more_excluded(&mut self, e: &mut RefExp) -> bool {
-        while self.eat(&["or"]) || self.eat(&["nor"]) {
+        // "other than the red and blue ones", "except the red or the green one"; "and not"
+        // opens an exclusion of its own.
+        while self.eat(&["or"])
+            || self.eat(&["nor"])
+            || (self.ws.get(self.at + 1).is_some_and(|w| w != "not") && self.eat(&["and"]))
+        {
             if !self.body(e, true) {
                 return false;
             }
@@ -547,12 +636,62 @@ impl Parser<'_> {
         {
             return Some(self.side(e, Side::Right));
         }
+        if let Some(side) = self.side_phrase() {
+            // "on the far left", "furthest to the right", "on the left" (no relation follows).
+            return Some(self.side(e, side));
+        }
         if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
             return Some(self.side(e, Side::Left));
         }
         if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
             return Some(self.side(e, Side::Right));
         }
+        None
+    }
+
+    /// A phrase after the head that puts the object at one end of a side ("on the far left",
+    /// "at the extreme right", "furthest to the left", "on the left-hand side", "on the
+    /// left"); `None`, consuming nothing, when a relation's "of" follows ("on the left of the
+    /// van" is a relation) or no such phrase starts here.
+    fn side_phrase(&mut self) -> Option<Side> {
+        let from = self.at;
+        let lead: &[&[&str]] = &[
+            &["on", "the", "far"],
+            &["at", "the", "far"],
+            &["to", "the", "far"],
+            &["on", "the", "extreme"],
+            &["at", "the", "extreme"],
+            &["on", "the", "very"],
+            &["at", "the", "very"],
+            &["furthest", "to", "the"],
+            &["farthest", "to", "the"],
+            &["most", "to", "the"],
+            &["furthest"],
+            &["farthest"],
+            &["far"],
+            &["on", "the"],
+            &["at", "the"],
+            &["to", "the"],
+        ];
+        for l in lead {
+            self.at = from;
+            if !self.eat(l) {
+                continue;
+            }
+            let side = match self.peek() {
+                Some("left" | "left-hand" | "leftmost") => Side::Left,
+                Some("right" | "right-hand" | "rightmost") => Side::Right,
+                _ => continue,
+            };
+            self.at += 1;
+            let _ = self.eat(&["side"]) || self.eat(&["hand", "side"]) || self.eat(&["end"]);
+            if matches!(self.peek(), Some("of")) {
+                // A relation: "to the left of the van", "on the far side of …".
+                continue;
+            }
+            return Some(side);
+        }
+        self.at = from;
         None
     }
 
@@ -583,11 +722,17 @@ impl Parser<'_> {
             return self.body(e, !negated) && self.eat(&["nor"]) && self.body(e, !negated);
         }
         let mut part = RefExp::default();
-        if let Some(c) = self.peek().and_then(canonical_colour) {
+        if let Some(side) = self.side_phrase() {
+            // "that is not on the far left", "which is on the right".
+            part.ordinal = Some((Ordinal::Nth(0), Some(side)));
+        } else if let Some(c) = self.peek().and_then(canonical_colour) {
+            // "not red", "other than the red and blue ones".
             part.colours.push(c.to_string());
             self.at += 1;
+            let _ = self.eat(&["one"]) || self.eat(&["ones"]);
         } else if let Some(m) = self.peek().and_then(measure_word) {
-            // "that is farthest away", "which is closest to the van".
+            // "that is farthest away", "which is closest to the van", "that is not nearest
+            // the pallet" (an anchor of another kind than the expression's head).
             self.at += 1;
             let _ = self.eat(&["away"]);
             let anchor = if self.eat(&["to"]) || self.eat(&["from"]) {
@@ -596,7 +741,7 @@ impl Parser<'_> {
                     None => return false,
                 }
             } else {
-                None
+                self.bare_anchor(m)
             };
             part.superlative = Some((m, anchor));
         } else if let Some(m) = self.eat_any(SUPERLATIVE_PHRASES) {
@@ -623,6 +768,11 @@ impl Parser<'_> {
     fn some_posts(&mut self, e: &mut RefExp) {
         loop {
             let before = self.at;
+            // "not the red ones and not the blue one": the conjunction joins the exclusions
+            // of the expression above, not this one's.
+            if matches!(self.peek(), Some("and" | "but" | "or" | "nor")) {
+                return;
+            }
             if self.at >= self.ws.len() || !self.post(e) || self.at == before {
                 self.at = before;
                 return;
@@ -670,9 +820,27 @@ fn singular(w: &str, scene: &Scene) -> String {
 /// Drops words that only stress or place ("located", "directly", "just", "right behind"), and
 /// turns a possessive side into a relation ("on the van's right" → "right of the van").
 fn normalise(ws: &[String]) -> Vec<String> {
+    let ws = &without_viewpoint(ws);
     let mut out: Vec<String> = Vec::new();
     let mut i = 0;
     while i < ws.len() {
+        // "a little behind", "a bit to the left of", "slightly behind": a degree of the
+        // relation that follows, which the frame does not measure.
+        let degree = match (ws[i].as_str(), ws.get(i + 1).map(String::as_str)) {
+            ("a", Some("little" | "bit")) => 2,
+            ("slightly" | "somewhat", _) => 1,
+            // "over behind the van", "back behind it", "out by the truck".
+            ("over" | "back" | "out" | "round" | "up", Some(n)) if RELATION_HEADS.contains(&n) => 1,
+            _ => 0,
+        };
+        if degree > 0
+            && ws
+                .get(i + degree)
+                .is_some_and(|n| RELATION_HEADS.contains(&n.as_str()))
+        {
+            i += degree;
+            continue;
+        }
         let w = ws[i].as_str();
         let next = ws.get(i + 1).map(String::as_str);
         let stress = matches!(
@@ -713,7 +881,29 @@ fn normalise(ws: &[String]) -> Vec<String> {
             i += 1;
             continue;
         }
-        if let (Some(owner), Some(side @ ("left" | "right"))) = (w.strip_suffix("'s"), next) {
+        if matches!(w, "left" | "right") && next == Some("hand") {
+            // "on the left hand side of": one word.
+            out.push(format!("{w}-hand"));
+            i += 2;
+            continue;
+        }
+        if let (Some(owner), Some(side @ ("far" | "near" | "other"))) = (w.strip_suffix("'s"), next)
+        {
+            if ws.get(i + 2).is_some_and(|x| x == "side") {
+                // "on the van's far side" → "on the far side of the van".
+                if out.last().is_some_and(|x| x == "the") {
+                    out.pop();
+                }
+                if out.last().is_some_and(|x| x == "on") {
+                    out.pop();
+                }
+                out.extend(["on", "the", side, "side", "of", "the", owner].map(str::to_string));
+                i += 3;
+                continue;
+            }
+        }
+        let next_side = next.map(|n| n.trim_end_matches("-hand"));
+        if let (Some(owner), Some(side @ ("left" | "right"))) = (w.strip_suffix("'s"), next_side) {
             // "(on | to) (the) van's right (side)".
             if out.last().is_some_and(|x| x == "the") {
                 out.pop();
@@ -741,6 +931,61 @@ fn normalise(ws: &[String]) -> Vec<String> {
         i += 1;
     }
     out
+}
+
+/// Words a relation phrase opens with ("behind", "to the left of", "next to"), for the degree
+/// words before them.
+const RELATION_HEADS: &[&str] = &[
+    "behind",
+    "beyond",
+    "past",
+    "in",
+    "to",
+    "left",
+    "right",
+    "next",
+    "near",
+    "by",
+    "beside",
+    "close",
+    "closer",
+    "nearer",
+    "further",
+    "farther",
+    "on",
+    "at",
+    "ahead",
+    "alongside",
+];
+
+/// The description without a tail that only says whose view the frame is ("as seen from here",
+/// "from where you are", "from your point of view"): the robot's view is the frame anyway.
+fn without_viewpoint(ws: &[String]) -> Vec<String> {
+    const TAILS: &[&[&str]] = &[
+        &["from", "your", "point", "of", "view"],
+        &["from", "your", "perspective"],
+        &["from", "your", "view"],
+        &["from", "where", "you", "are"],
+        &["from", "where", "you", "stand"],
+        &["as", "seen", "from", "here"],
+        &["as", "seen", "from", "you"],
+        &["as", "you", "see", "it"],
+        &["as", "you", "look", "at", "it"],
+        &["seen", "from", "here"],
+        &["from", "here"],
+        &["from", "you"],
+    ];
+    for t in TAILS {
+        if ws.len() > t.len()
+            && ws[ws.len() - t.len()..]
+                .iter()
+                .zip(t.iter())
+                .all(|(a, b)| a == b)
+        {
+            return ws[..ws.len() - t.len()].to_vec();
+        }
+    }
+    ws.to_vec()
 }
 
 /// Parses a description's words into a referring expression; `None` when a word cannot be

@@ -15,14 +15,45 @@ use coplan_core::Scene;
 
 /// The grammar's own words a misspelling may be corrected to.
 const GRAMMAR: &[&str] = &[
-    "deliver", "return", "person", "back", "avoid", "left", "right", "behind", "front", "between",
-    "nearest", "closest", "farthest", "furthest", "biggest", "largest", "smallest", "second",
-    "third", "fourth", "last", "hover", "seconds", "minutes", "other", "neither",
+    "deliver",
+    "return",
+    "person",
+    "back",
+    "avoid",
+    "left",
+    "right",
+    "behind",
+    "front",
+    "between",
+    "nearest",
+    "closest",
+    "farthest",
+    "furthest",
+    "biggest",
+    "largest",
+    "smallest",
+    "second",
+    "third",
+    "fourth",
+    "last",
+    "hover",
+    "seconds",
+    "minutes",
+    "other",
+    "neither",
+    "leftmost",
+    "rightmost",
+    "middle",
+    "except",
 ];
 
 /// Common words that are never corrected (they lie within an edit of a label, a colour or a
 /// verb: "will" of "wall", "mind" of "find").
 const COMMON: &[&str] = &[
+    "spend",
+    "well",
+    "like",
+    "look",
     "will",
     "would",
     "could",

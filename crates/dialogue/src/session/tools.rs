@@ -1,6 +1,7 @@
 //! The grounding tools that tell a target's candidates apart without a question: nearest or
-//! farthest (from the robot or a reference object), largest, smallest, leftmost …, or a random
-//! choice when any will do.
+//! farthest (from the robot or a reference object), largest, smallest, leftmost and rightmost
+//! as seen from the robot (the frame convention of docs/dialogue.md), westernmost … on the
+//! map's axes, or a random choice when any will do.
 
 use coplan_core::random::SplitMix64;
 use coplan_core::scene::distance as dist;
@@ -29,6 +30,17 @@ pub(crate) fn apply_tool(
         best
     };
     let reference = |from: Option<usize>| from.map_or(robot, centre);
+    // The robot-view lateral coordinate (the frame convention): cross(d0, X − p), d0 from the
+    // robot towards the candidates' centroid; larger is further to the robot's left.
+    let n = cands.len().max(1) as f64;
+    let centroid = cands.iter().fold([0.0, 0.0], |s, &c| {
+        [s[0] + centre(c)[0] / n, s[1] + centre(c)[1] / n]
+    });
+    let d0 = [centroid[0] - robot[0], centroid[1] - robot[1]];
+    let lateral = |i: usize| {
+        let x = [centre(i)[0] - robot[0], centre(i)[1] - robot[1]];
+        d0[0] * x[1] - d0[1] * x[0]
+    };
     Some(match tool {
         Tool::None => return None,
         Tool::Nearest { from } => {
@@ -47,8 +59,10 @@ pub(crate) fn apply_tool(
             key(&|i| scene.objects[i].rect().area()),
             "tool:smallest".into(),
         ),
-        Tool::Leftmost => (key(&|i| centre(i)[0]), "tool:leftmost".into()),
-        Tool::Rightmost => (key(&|i| -centre(i)[0]), "tool:rightmost".into()),
+        Tool::Leftmost => (key(&|i| -lateral(i)), "tool:leftmost".into()),
+        Tool::Rightmost => (key(&|i| lateral(i)), "tool:rightmost".into()),
+        Tool::Westmost => (key(&|i| centre(i)[0]), "tool:westmost".into()),
+        Tool::Eastmost => (key(&|i| -centre(i)[0]), "tool:eastmost".into()),
         Tool::Topmost => (key(&|i| -centre(i)[1]), "tool:topmost".into()),
         Tool::Bottommost => (key(&|i| centre(i)[1]), "tool:bottommost".into()),
         Tool::Random => (cands[rng.below(cands.len())], "random".into()),
