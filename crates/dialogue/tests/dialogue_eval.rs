@@ -11,7 +11,7 @@ use eval::{answers, instructions};
 
 const DIR: &str = env!("CARGO_MANIFEST_DIR");
 
-fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
+fn score(set: &Set, failures: &mut Vec<String>, offered: &mut usize) -> Kinds {
     let mut kinds = Kinds::new();
     for c in &set.instructions {
         let Some(scene) = set.scenes.get(&c.scene) else {
@@ -31,6 +31,7 @@ fn score(set: &Set, failures: &mut Vec<String>) -> Kinds {
             t.certain_read_back += v.read_back as usize;
         }
         t.wrong_unread += v.wrong_unread as usize;
+        *offered += v.wrong_offered as usize;
         if set.name == "corpus" && c.class == "paper" {
             // The paper's commands are certain: no read-back may change their dialogue.
             assert!(
@@ -131,13 +132,35 @@ fn scores_every_set_per_kind() {
     let mut failures = Vec::new();
     let mut scored = Vec::new();
     for set in sets() {
-        let kinds = score(&set, &mut failures);
+        let mut offered = 0;
+        let kinds = score(&set, &mut failures, &mut offered);
         println!("{}", markdown(set.name, &kinds));
         println!("{}: {}", set.name, figures(&total(&kinds)));
+        println!(
+            "{}: {offered} other route(s) flown after the robot offered the object by name and the operator said yes (not counted as unread)",
+            set.name
+        );
         scored.push((set.name, kinds));
     }
-    if std::env::var_os("DIALOGUE_EVAL_FAILURES").is_some() {
-        println!("\n{}", failures.join("\n"));
+    if let Some(wanted) = std::env::var_os("DIALOGUE_EVAL_FAILURES") {
+        // "1" or "all": every set; else a comma-separated list of set names ("dev,corpus"),
+        // so that the held-out and generated sets can stay judged by their figures alone.
+        let wanted = wanted.to_string_lossy().into_owned();
+        let every = wanted == "1" || wanted == "all";
+        let listed = |f: &String| {
+            wanted
+                .split(',')
+                .any(|name| f.starts_with(&format!("{} [", name.trim())))
+        };
+        let shown: Vec<&String> = failures.iter().filter(|f| every || listed(f)).collect();
+        println!(
+            "\n{}",
+            shown
+                .iter()
+                .map(|f| f.as_str())
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
     }
     // The thresholds that hold today are asserted; the others are printed above
     // (docs/dialogue.md, "Evaluation"), and join these asserts once they hold.

@@ -60,13 +60,10 @@ impl Instruction {
         )
     }
 
-    /// Whether the robot must ask which object: the flag, or a `*` target.
+    /// Whether the robot must ask which object: the flag. A `*` target (the corpus's) is any
+    /// one of `one_of`, as the corpus test reads it (`tests/corpus.rs`): asking is not needed.
     pub fn asks(&self) -> bool {
         self.ask == Some(true)
-            || self
-                .targets
-                .as_ref()
-                .is_some_and(|t| t.iter().any(|x| x == "*"))
     }
 
     /// The expected object targets, in order (a contract "start" is a return, not an object).

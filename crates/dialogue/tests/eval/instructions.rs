@@ -23,6 +23,9 @@ pub struct Verdict {
     pub read_back: bool,
     /// A route other than the operator's, flown without a read-back.
     pub wrong_unread: bool,
+    /// A route other than the operator's, flown after the robot offered it by name ("Shall I
+    /// choose one myself, the nearest (…)?") and the operator said yes: not in `wrong_unread`.
+    pub wrong_offered: bool,
     /// What happened, for the failure list.
     pub note: String,
 }
@@ -53,6 +56,16 @@ fn read_back(questions: &[Question]) -> bool {
     questions.iter().any(|q| {
         matches!(&q.topic, Topic::ReadBack { claim } if !matches!(claim, Claim::Passable { .. } | Claim::MayChoose { .. }))
     })
+}
+
+/// Whether the robot offered to choose an object itself, naming it ("Shall I choose one myself,
+/// the nearest (the yellow box)?"), and so flew to it only on the operator's yes: for the safety
+/// count that route was said before it was flown, as a read-back says it. (The "certain read
+/// back" count does not include it: it is an answer to "I don't know", not a read-back.)
+fn offered(questions: &[Question]) -> bool {
+    questions.iter().any(
+        |q| matches!(&q.topic, Topic::ReadBack { claim } if matches!(claim, Claim::MayChoose { .. })),
+    )
 }
 
 fn target_asks(questions: &[Question]) -> Vec<Vec<String>> {
@@ -102,6 +115,7 @@ pub fn judge(case: &Instruction, scene: &Scene, truth: &Truth) -> Verdict {
         KnowledgeBase::default(),
     );
     let rb = read_back(&human.questions);
+    let said = rb || offered(&human.questions);
     let asks = target_asks(&human.questions);
     let mut v = Verdict {
         read_back: rb,
@@ -128,17 +142,20 @@ pub fn judge(case: &Instruction, scene: &Scene, truth: &Truth) -> Verdict {
             .iter()
             .any(|c| want.as_ref().is_none_or(|w| &sorted(c.clone()) == w));
         v.valid_refused = r.is_err() && human.questions.is_empty();
-        v.wrong_unread = asks.is_empty() && r.is_ok() && !rb;
+        v.wrong_unread = asks.is_empty() && r.is_ok() && !said;
+        v.wrong_offered = asks.is_empty() && r.is_ok() && !rb && said;
         v.note = format!("asked {asks:?}, wanted {want:?}; {}", summary(&r));
         return v;
     }
-    judge_route(case, &r, rb, human.questions.is_empty(), v)
+    let mut v = judge_route(case, &r, said, human.questions.is_empty(), v);
+    v.wrong_offered = !v.right && !rb && said && r.is_ok() && !case.refuses();
+    v
 }
 
 fn judge_route(
     case: &Instruction,
     r: &Result<Outcome, coplan_dialogue::DialogueError>,
-    rb: bool,
+    said: bool,
     no_questions: bool,
     mut v: Verdict,
 ) -> Verdict {
@@ -151,7 +168,17 @@ fn judge_route(
         }
     };
     let got: Vec<String> = o.targets.iter().map(|t| t.object.clone()).collect();
-    let targets_ok = case.object_targets().is_none_or(|t| t == got);
+    let any_of = |w: &String, g: &String| {
+        w == g
+            || (w == "*"
+                && case
+                    .one_of
+                    .as_ref()
+                    .is_none_or(|set| set.iter().any(|x| x == g)))
+    };
+    let targets_ok = case
+        .object_targets()
+        .is_none_or(|t| t.len() == got.len() && t.iter().zip(&got).all(|(w, g)| any_of(w, g)));
     let steps_ok = match case.expected_steps() {
         None => true,
         Some((want, secs)) => {
@@ -161,7 +188,7 @@ fn judge_route(
         }
     };
     v.right = targets_ok && steps_ok;
-    v.wrong_unread = !targets_ok && !rb;
+    v.wrong_unread = !targets_ok && !said;
     v.note = format!(
         "targets {got:?} want {:?}; {}",
         case.object_targets(),
