@@ -887,38 +887,8 @@ fn normalise(ws: &[String]) -> Vec<String> {
             i += 2;
             continue;
         }
-        if let (Some(owner), Some(side @ ("far" | "near" | "other"))) = (w.strip_suffix("'s"), next)
-        {
-            if ws.get(i + 2).is_some_and(|x| x == "side") {
-                // "on the van's far side" → "on the far side of the van".
-                if out.last().is_some_and(|x| x == "the") {
-                    out.pop();
-                }
-                if out.last().is_some_and(|x| x == "on") {
-                    out.pop();
-                }
-                out.extend(["on", "the", side, "side", "of", "the", owner].map(str::to_string));
-                i += 3;
-                continue;
-            }
-        }
-        let next_side = next.map(|n| n.trim_end_matches("-hand"));
-        if let (Some(owner), Some(side @ ("left" | "right"))) = (w.strip_suffix("'s"), next_side) {
-            // "(on | to) (the) van's right (side)".
-            if out.last().is_some_and(|x| x == "the") {
-                out.pop();
-            }
-            while out
-                .last()
-                .is_some_and(|x| matches!(x.as_str(), "on" | "to" | "at"))
-            {
-                out.pop();
-            }
-            out.extend([side, "of", "the", owner].map(str::to_string));
-            i += 2;
-            if ws.get(i).is_some_and(|x| x == "side" || x == "hand") {
-                i += 1;
-            }
+        if let Some(used) = possessive(ws, i, &mut out) {
+            i += used;
             continue;
         }
         if w == "your" && matches!(next, Some("left" | "right")) {
@@ -931,6 +901,42 @@ fn normalise(ws: &[String]) -> Vec<String> {
         i += 1;
     }
     out
+}
+
+/// A possessive side at `ws[i]` turned into a relation ("on the van's far side" → "on the far
+/// side of the van", "(on | to) (the) van's right (side)" → "right of the van"), pushed onto
+/// `out`; the number of words it took, or `None`.
+fn possessive(ws: &[String], i: usize, out: &mut Vec<String>) -> Option<usize> {
+    let owner = ws[i].strip_suffix("'s")?;
+    let next = ws.get(i + 1).map(String::as_str);
+    if let Some(side @ ("far" | "near" | "other")) = next {
+        if ws.get(i + 2).is_none_or(|x| x != "side") {
+            return None;
+        }
+        if out.last().is_some_and(|x| x == "the") {
+            out.pop();
+        }
+        if out.last().is_some_and(|x| x == "on") {
+            out.pop();
+        }
+        out.extend(["on", "the", side, "side", "of", "the", owner].map(str::to_string));
+        return Some(3);
+    }
+    let side @ ("left" | "right") = next?.trim_end_matches("-hand") else {
+        return None;
+    };
+    if out.last().is_some_and(|x| x == "the") {
+        out.pop();
+    }
+    while out
+        .last()
+        .is_some_and(|x| matches!(x.as_str(), "on" | "to" | "at"))
+    {
+        out.pop();
+    }
+    out.extend([side, "of", "the", owner].map(str::to_string));
+    let tail = ws.get(i + 2).is_some_and(|x| x == "side" || x == "hand");
+    Some(2 + usize::from(tail))
 }
 
 /// Words a relation phrase opens with ("behind", "to the left of", "next to"), for the degree
