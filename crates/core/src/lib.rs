@@ -43,6 +43,7 @@ pub mod random;
 pub mod scene;
 pub mod search;
 pub mod task;
+pub mod team;
 pub mod wire;
 
 pub use error::{ExecError, ParamError, PlanError, PolicyError, SceneError};

@@ -17,6 +17,28 @@ pub enum TaskKind {
     Cooperative,
 }
 
+/// Which agents a cooperative task needs at once (a team, issue 38; beyond the paper, whose
+/// cooperative task needs its one human and its one robot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Needs {
+    /// One human and one robot (the paper's cooperative task; the default).
+    #[default]
+    HumanRobot,
+    /// Any two agents: two humans, two robots, or one of each.
+    AnyTwo,
+}
+
+impl Needs {
+    /// Its name, as layout files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Needs::HumanRobot => "human_robot",
+            Needs::AnyTwo => "any_two",
+        }
+    }
+}
+
 /// A task: where it is and what kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Task {

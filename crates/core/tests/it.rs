@@ -8,6 +8,7 @@ mod fuzz_replay;
 mod intent_props;
 mod policy_oracle;
 mod search_oracle;
+mod team_oracle;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

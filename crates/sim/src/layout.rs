@@ -2,9 +2,16 @@
 //!
 //! The JSON form is documented in `docs/layout-format.md`. Only `tasks` is required; every other
 //! field has a default (a 12 m × 6 m arena, starts in two corners, no obstacles, r_commit 1.5 m).
+//!
+//! A team (issue 38, beyond the paper's one human and one robot) lists its agents' starts in
+//! `humans: [{"start": [x, y]}, …]` and `robots: […]` instead of `human_start` and
+//! `robot_start` (both for one side only when they agree); a cooperative task may then say which
+//! agents it needs (`needs`: `human_robot`, the default and the paper's, or `any_two`). A file
+//! without these fields is read exactly as before.
 
 use coplan_core::intent::{Task, TaskKind};
 use coplan_core::scene::{Point, Rect};
+pub use coplan_core::task::Needs;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -29,6 +36,18 @@ pub struct TaskSpec {
     pub kind: KindName,
     /// Location `[x, y]`, metres.
     pub pos: Point,
+    /// For a cooperative task: which agents it needs (default `human_robot`); an independent
+    /// task takes none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub needs: Option<Needs>,
+}
+
+/// One agent of a team layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    /// Where it starts, `[x, y]`, metres.
+    pub start: Point,
 }
 
 /// An obstacle: an axis-aligned box both agents go around.
@@ -120,7 +139,18 @@ pub struct Layout {
     /// Grid resolution for planning around obstacles, metres (default 0.1).
     #[serde(default = "default_resolution")]
     pub resolution: f64,
+    /// A team's humans (instead of `human_start`; the first one's start is also
+    /// `human_start`). `None`: the one human at `human_start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub humans: Option<Vec<AgentSpec>>,
+    /// A team's robots (instead of `robot_start`; the first one's start is also
+    /// `robot_start`). `None`: the one robot at `robot_start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robots: Option<Vec<AgentSpec>>,
 }
+
+/// Most agents of either kind a team layout may list.
+pub const MAX_AGENTS: usize = 8;
 
 impl Layout {
     /// Parses and validates a layout; errors name the field.
@@ -130,8 +160,122 @@ impl Layout {
             path: e.path().to_string(),
             message: coplan_core::error::json_message(text, e.inner().to_string()),
         })?;
+        let mut layout = layout;
+        layout.check_team_fields(text)?;
         layout.validate()?;
         Ok(layout)
+    }
+
+    /// A team's lists instead of the single starts: not both for one side, at least one agent
+    /// each, at most [`MAX_AGENTS`]; the first start of each list becomes the single start.
+    fn check_team_fields(&mut self, text: &str) -> Result<(), SimError> {
+        let keys: Vec<String> = match serde_json::from_str::<serde_json::Value>(text) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        };
+        let given = |k: &str| keys.iter().any(|x| x == k);
+        for (list, single, first, start) in [
+            ("humans", "human_start", &self.humans, self.human_start),
+            ("robots", "robot_start", &self.robots, self.robot_start),
+        ] {
+            let first = first.as_ref().and_then(|l| l.first()).map(|a| a.start);
+            // Both may be given when they agree (a team layout written back out has both).
+            if given(list) && given(single) && first != Some(start) {
+                return Err(SimError::Invalid {
+                    field: single.into(),
+                    reason: format!(
+                        "{start:?} is not `{list}[0].start`; give either `{single}` or `{list}`"
+                    ),
+                });
+            }
+        }
+        if let Some(first) = self.humans.as_ref().and_then(|h| h.first()) {
+            self.human_start = first.start;
+        }
+        if let Some(first) = self.robots.as_ref().and_then(|r| r.first()) {
+            self.robot_start = first.start;
+        }
+        Ok(())
+    }
+
+    /// Every human's start, in order (one for a single-agent layout).
+    pub fn human_starts(&self) -> Vec<Point> {
+        match &self.humans {
+            Some(h) => h.iter().map(|a| a.start).collect(),
+            None => vec![self.human_start],
+        }
+    }
+
+    /// Every robot's start, in order (one for a single-agent layout).
+    pub fn robot_starts(&self) -> Vec<Point> {
+        match &self.robots {
+            Some(r) => r.iter().map(|a| a.start).collect(),
+            None => vec![self.robot_start],
+        }
+    }
+
+    /// Whether the layout has more than one human or more than one robot.
+    pub fn is_team(&self) -> bool {
+        self.human_starts().len() > 1 || self.robot_starts().len() > 1
+    }
+
+    /// What each task needs: `None` for an independent task, the stated (or default) agents
+    /// for a cooperative one.
+    pub fn needs(&self) -> Vec<Option<Needs>> {
+        self.tasks
+            .iter()
+            .map(|t| match t.kind {
+                KindName::Independent => None,
+                KindName::Cooperative => Some(t.needs.unwrap_or_default()),
+            })
+            .collect()
+    }
+
+    /// Every start with the field that names it: `humans[i].start` and `robots[i].start` for a
+    /// team's lists, else `human_start` and `robot_start`.
+    fn named_starts(&self) -> Vec<(String, Point)> {
+        let mut out = Vec::new();
+        match &self.robots {
+            Some(r) => out.extend(
+                r.iter()
+                    .enumerate()
+                    .map(|(i, a)| (format!("robots[{i}].start"), a.start)),
+            ),
+            None => out.push(("robot_start".to_string(), self.robot_start)),
+        }
+        match &self.humans {
+            Some(h) => out.extend(
+                h.iter()
+                    .enumerate()
+                    .map(|(i, a)| (format!("humans[{i}].start"), a.start)),
+            ),
+            None => out.push(("human_start".to_string(), self.human_start)),
+        }
+        out
+    }
+
+    /// The team fields: list sizes, and `needs` only on cooperative tasks.
+    fn validate_team(&self) -> Result<(), SimError> {
+        let bad = |field: String, reason: String| Err(SimError::Invalid { field, reason });
+        for (name, list) in [("humans", &self.humans), ("robots", &self.robots)] {
+            if let Some(l) = list {
+                if l.is_empty() || l.len() > MAX_AGENTS {
+                    return bad(
+                        name.into(),
+                        format!("must list 1 to {MAX_AGENTS} agents, got {}", l.len()),
+                    );
+                }
+            }
+        }
+        for (i, t) in self.tasks.iter().enumerate() {
+            if t.kind == KindName::Independent && t.needs.is_some() {
+                return bad(
+                    format!("tasks[{i}].needs"),
+                    "only a cooperative task needs agents".into(),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// Checks every field the simulator relies on.
@@ -186,14 +330,20 @@ impl Layout {
                 );
             }
         }
-        for (name, p) in [
-            ("robot_start", self.robot_start),
-            ("human_start", self.human_start),
-        ] {
-            if !finite(p) || !self.arena.contains(p) {
-                return bad(name.into(), format!("{p:?} lies outside the arena"));
+        self.validate_team()?;
+        let starts = self.named_starts();
+        for (name, p) in &starts {
+            if !finite(*p) || !self.arena.contains(*p) {
+                return bad(name.clone(), format!("{p:?} lies outside the arena"));
             }
         }
+        self.validate_obstacles(&starts)
+    }
+
+    /// Obstacles well formed, and no task or start inside one (grown by `agent_radius`).
+    fn validate_obstacles(&self, starts: &[(String, Point)]) -> Result<(), SimError> {
+        let bad = |field: String, reason: String| Err(SimError::Invalid { field, reason });
+        let finite = |p: Point| p[0].is_finite() && p[1].is_finite();
         for (i, o) in self.obstacles.iter().enumerate() {
             if !finite(o.min) || !finite(o.max) || o.min[0] > o.max[0] || o.min[1] > o.max[1] {
                 return bad(
@@ -217,13 +367,10 @@ impl Layout {
                     );
                 }
             }
-            for (name, p) in [
-                ("robot_start", self.robot_start),
-                ("human_start", self.human_start),
-            ] {
-                if grown.contains(p) {
+            for (name, p) in starts {
+                if grown.contains(*p) {
                     return bad(
-                        name.into(),
+                        name.clone(),
                         format!("{p:?} lies inside obstacles[{i}] (grown by agent_radius)"),
                     );
                 }
@@ -333,6 +480,7 @@ pub fn random_layout(
                 id: id.into(),
                 kind,
                 pos: round(pos),
+                needs: None,
             })
             .collect(),
         robot_start: round(robot),
@@ -345,6 +493,8 @@ pub fn random_layout(
         time_limit: default_time_limit(),
         agent_radius: default_agent_radius(),
         resolution: default_resolution(),
+        humans: None,
+        robots: None,
     }
 }
 

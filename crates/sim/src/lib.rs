@@ -95,6 +95,19 @@ impl Episode {
         seed: u64,
     ) -> Result<Episode, SimError> {
         let op = operator(operator_id).ok_or(SimError::UnknownOperator(operator_id))?;
+        if layout.is_team() {
+            let field = if layout.human_starts().len() > 1 {
+                "humans"
+            } else {
+                "robots"
+            };
+            return Err(SimError::Invalid {
+                field: field.into(),
+                reason: "a team layout (several humans or robots) runs in the team \
+                         simulator (`coplan_sim::team`), not the single-agent episode"
+                    .into(),
+            });
+        }
         let planner = Planner::new(layout)?;
         for t in &layout.tasks {
             for (agent, from) in [("robot", layout.robot_start), ("human", layout.human_start)] {

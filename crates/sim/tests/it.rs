@@ -9,6 +9,7 @@ mod fuzz_replay;
 mod knowledge;
 mod props;
 mod suite;
+mod team;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.
