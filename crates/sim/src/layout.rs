@@ -509,3 +509,113 @@ pub fn random_suite(seed: u64, count: usize, starts: Starts) -> Vec<Layout> {
         .map(|k| random_layout(&mut rng, starts, format!("{prefix}-{k:02}")))
         .collect()
 }
+
+/// Tasks of a random team layout: three independent, one cooperative needing a human and a
+/// robot, one needing any two agents.
+pub const TEAM_TASKS: usize = 5;
+
+/// A random team layout with `humans` humans and `robots` robots, drawn from `rng`: the
+/// arena, task area and spacing of [`random_layout`] with [`TEAM_TASKS`] tasks (three
+/// independent, one `human_robot` and one `any_two` cooperative task, the kinds shuffled), and
+/// every agent anywhere in [0.5, 11.5] × [0.5, 5.5], at least 1.6 m from every task and 1 m
+/// from every other agent. Rejection sampling, as there.
+pub fn random_team_layout(
+    rng: &mut coplan_core::random::SplitMix64,
+    humans: usize,
+    robots: usize,
+    name: String,
+) -> Layout {
+    let ps: Vec<Point> = loop {
+        let ps: Vec<Point> = (0..TEAM_TASKS)
+            .map(|_| [rng.range(0.8, 11.2), rng.range(0.8, 5.2)])
+            .collect();
+        let apart = (0..ps.len())
+            .all(|i| (0..i).all(|j| coplan_core::scene::distance(ps[i], ps[j]) >= 2.0));
+        if apart {
+            break ps;
+        }
+    };
+    let mut kinds = [
+        (KindName::Independent, None),
+        (KindName::Independent, None),
+        (KindName::Independent, None),
+        (KindName::Cooperative, Some(Needs::HumanRobot)),
+        (KindName::Cooperative, Some(Needs::AnyTwo)),
+    ];
+    for i in (1..kinds.len()).rev() {
+        kinds.swap(i, rng.below(i + 1));
+    }
+    let mut starts: Vec<Point> = Vec::new();
+    while starts.len() < humans + robots {
+        let p = [rng.range(0.5, 11.5), rng.range(0.5, 5.5)];
+        let clear = ps
+            .iter()
+            .all(|&t| coplan_core::scene::distance(p, t) >= 1.6)
+            && starts
+                .iter()
+                .all(|&s| coplan_core::scene::distance(p, s) >= 1.0);
+        if clear {
+            starts.push(p);
+        }
+    }
+    let round = |p: Point| {
+        [
+            (p[0] * 1000.0).round() / 1000.0,
+            (p[1] * 1000.0).round() / 1000.0,
+        ]
+    };
+    let agents = |r: &[Point]| -> Vec<AgentSpec> {
+        r.iter().map(|&p| AgentSpec { start: round(p) }).collect()
+    };
+    let (hs, rs) = starts.split_at(humans);
+    let mut layout = random_layout_base(name);
+    layout.tasks = ps
+        .iter()
+        .zip(kinds)
+        .zip(["a", "b", "c", "d", "e"])
+        .map(|((&pos, (kind, needs)), id)| TaskSpec {
+            id: id.into(),
+            kind,
+            pos: round(pos),
+            needs,
+        })
+        .collect();
+    layout.human_start = round(hs[0]);
+    layout.robot_start = round(rs[0]);
+    layout.humans = Some(agents(hs));
+    layout.robots = Some(agents(rs));
+    layout
+}
+
+/// A layout with every field at its default and no tasks.
+fn random_layout_base(name: String) -> Layout {
+    Layout {
+        name,
+        arena: default_arena(),
+        tasks: Vec::new(),
+        robot_start: default_robot_start(),
+        human_start: default_human_start(),
+        obstacles: Vec::new(),
+        r_commit: default_r_commit(),
+        completion_radius: default_completion_radius(),
+        dwell: default_dwell(),
+        wait_timeout: default_wait(),
+        time_limit: default_time_limit(),
+        agent_radius: default_agent_radius(),
+        resolution: default_resolution(),
+        humans: None,
+        robots: None,
+    }
+}
+
+/// A random team suite: `count` layouts with `humans` humans and `robots` robots from `seed`,
+/// named `team-{humans}h{robots}r-00`, ….
+pub fn random_team_suite(seed: u64, count: usize, humans: usize, robots: usize) -> Vec<Layout> {
+    let mut rng = coplan_core::random::SplitMix64::new(seed);
+    (0..count)
+        .map(|k| {
+            let name = format!("team-{humans}h{robots}r-{k:02}");
+            random_team_layout(&mut rng, humans.max(1), robots.max(1), name)
+        })
+        .collect()
+}

@@ -25,6 +25,7 @@ mod error;
 pub mod human;
 pub mod layout;
 pub mod motion;
+pub mod team;
 pub mod trajectory;
 
 use std::sync::Arc;
@@ -42,6 +43,7 @@ pub use error::SimError;
 pub use human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
 pub use layout::Layout;
 pub use motion::{Agent, Limits, PathDistances, Planner};
+pub use team::{run_team, TeamEpisode, TeamResult, TeamWorld};
 
 /// The fixed step, seconds (100 Hz).
 pub const DT: f64 = 0.01;
@@ -798,29 +800,7 @@ impl<'e> World<'e> {
             .filter(|c| c.by.human())
             .map(|c| (c.task, c.time))
             .collect();
-        let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
-        let mut next = 0usize;
-        for (k, am) in self.argmax.iter().enumerate() {
-            let tk = (k + 1) as f64 * DT;
-            while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
-                next += 1;
-            }
-            let Some(&(truth, _)) = human_done.get(next) else {
-                break;
-            };
-            sum_p += self.beliefs[k * n + truth];
-            hits += usize::from(*am == Some(truth));
-            counted += 1;
-        }
-        let intent = if counted > 0 {
-            IntentMetrics {
-                avg_true_prob: sum_p / counted as f64,
-                top1: hits as f64 / counted as f64,
-                steps: counted,
-            }
-        } else {
-            IntentMetrics::default()
-        };
+        let intent = intent_metrics(&self.argmax, &self.beliefs, n, &human_done);
         EpisodeResult {
             completion_time: if timed_out {
                 self.t
@@ -837,6 +817,41 @@ impl<'e> World<'e> {
             questions: self.asked.clone(),
             knowledge: self.knowledge().to_vec(),
         }
+    }
+}
+
+/// The paper's intent metrics of one human over an episode: `argmax[k]` and
+/// `beliefs[k * n..(k + 1) * n]` are the belief's most likely task and the belief after step k;
+/// `human_done` the tasks the human took part in, in order of completion time. The true target
+/// at a step is the next task the human completes; steps after its last one are not counted.
+pub fn intent_metrics(
+    argmax: &[Option<usize>],
+    beliefs: &[f64],
+    n: usize,
+    human_done: &[(usize, f64)],
+) -> IntentMetrics {
+    let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
+    let mut next = 0usize;
+    for (k, am) in argmax.iter().enumerate() {
+        let tk = (k + 1) as f64 * DT;
+        while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
+            next += 1;
+        }
+        let Some(&(truth, _)) = human_done.get(next) else {
+            break;
+        };
+        sum_p += beliefs[k * n + truth];
+        hits += usize::from(*am == Some(truth));
+        counted += 1;
+    }
+    if counted > 0 {
+        IntentMetrics {
+            avg_true_prob: sum_p / counted as f64,
+            top1: hits as f64 / counted as f64,
+            steps: counted,
+        }
+    } else {
+        IntentMetrics::default()
     }
 }
 

@@ -119,3 +119,99 @@ fn a_single_agent_episode_refuses_a_team_layout() {
         "{e:?}"
     );
 }
+
+mod episodes {
+    use coplan_core::intent::Policy;
+    use coplan_sim::layout::random_team_suite;
+    use coplan_sim::team::AgentId;
+    use coplan_sim::{run_team, HumanModel, Layout, Pattern, TeamEpisode};
+    use proptest::prelude::*;
+
+    fn suite() -> Vec<Layout> {
+        let mut all = random_team_suite(11, 4, 2, 1);
+        all.extend(random_team_suite(12, 4, 1, 2));
+        all.extend(random_team_suite(13, 4, 2, 2));
+        all
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Every task is finished exactly once, by agents that can finish it, at most once per
+        /// agent at a time (an agent is in one place: no two completions credit one agent at
+        /// one instant on tasks farther apart than twice the completion radius), in time
+        /// order; the same seed gives the same episode.
+        #[test]
+        fn team_episodes_finish_every_task_once(
+            k in 0usize..12, pattern in 0usize..3, op in 1u8..3, seed in 0u64..1000,
+            policy in 0usize..3, model in 0usize..4,
+        ) {
+            let layouts = suite();
+            let layout = &layouts[k];
+            let policy = [Policy::Proposed, Policy::NonCooperative, Policy::Lookahead][policy];
+            let ep = TeamEpisode::new(layout, Pattern::ALL[pattern], op, policy, seed)
+                .expect("a random team layout is valid")
+                .with_human_model(HumanModel::ALL[model]);
+            let r = run_team(&ep, None);
+            prop_assert_eq!(&r, &run_team(&ep, None));
+            let n = layout.tasks.len();
+            let mut seen = vec![0usize; n];
+            for c in &r.completions {
+                seen[c.task] += 1;
+                prop_assert!(!c.by.is_empty());
+            }
+            prop_assert!(seen.iter().all(|&s| s <= 1), "{:?}", seen);
+            prop_assert!(r.completions.windows(2).all(|w| w[0].time <= w[1].time));
+            if !r.timed_out {
+                prop_assert!(seen.iter().all(|&s| s == 1));
+            }
+            let needs = layout.needs();
+            for c in &r.completions {
+                let robots = c.by.iter().filter(|a| matches!(a, AgentId::Robot(_))).count();
+                match needs[c.task] {
+                    None => {}
+                    Some(coplan_sim::layout::Needs::HumanRobot) => {
+                        prop_assert!(robots >= 1 && c.by.len() > robots, "{:?}", c)
+                    }
+                    Some(coplan_sim::layout::Needs::AnyTwo) => prop_assert!(c.by.len() >= 2),
+                }
+            }
+            for (a, b) in r.completions.iter().zip(r.completions.iter().skip(1)) {
+                if a.time == b.time {
+                    let far = coplan_core::scene::distance(layout.tasks[a.task].pos, layout.tasks[b.task].pos)
+                        > 2.0 * layout.completion_radius;
+                    prop_assert!(!far || a.by.iter().all(|x| !b.by.contains(x)));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_team_policy_finishes_the_random_team_layouts() {
+        for layout in suite() {
+            for policy in [Policy::Proposed, Policy::NonCooperative, Policy::Lookahead] {
+                let ep =
+                    TeamEpisode::new(&layout, Pattern::RationalA, 1, policy, 3).expect("valid");
+                let r = run_team(&ep, None);
+                assert!(!r.timed_out, "{} {policy:?} timed out", layout.name);
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_orders_are_checked_and_followed() {
+        let layout = &random_team_suite(12, 1, 1, 2)[0];
+        let ep = TeamEpisode::new(layout, Pattern::RationalA, 1, Policy::NonCooperative, 1)
+            .expect("valid");
+        assert!(ep.clone().with_robot_orders(vec![vec![0, 1]]).is_err());
+        assert!(ep
+            .clone()
+            .with_robot_orders(vec![vec![0, 1], vec![1]])
+            .is_err());
+        let fixed = ep
+            .with_robot_orders(vec![vec![0, 1, 2], vec![3, 4]])
+            .expect("a partition");
+        let r = run_team(&fixed, None);
+        assert!(!r.timed_out);
+    }
+}
