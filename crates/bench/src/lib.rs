@@ -13,6 +13,7 @@ pub mod mode1;
 pub mod mode2;
 pub mod plot;
 pub mod stats;
+pub mod team;
 
 use std::path::{Path, PathBuf};
 

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use coplan_bench::mode2::Suite;
+use coplan_bench::team::TeamSuite;
 use coplan_bench::{mode1, mode2, plot};
 use coplan_sim::HumanModel;
 use serde_json::{json, Value};
@@ -82,7 +83,9 @@ pub struct Mode2Args {
     #[arg(long, default_value = "examples/layouts")]
     layouts: PathBuf,
     /// Suites to run (repeatable, or `all`): shipped (the layouts folder), random (50 random
-    /// layouts, agents > 4 m apart), shared-start (50, the human 1 m from the robot).
+    /// layouts, agents > 4 m apart), shared-start (50, the human 1 m from the robot); the team
+    /// suites (beyond the paper; `team` for all three, not part of `all`): team-2h1r (2 humans,
+    /// 1 robot), team-1h2r, team-2h2r (20 random layouts each, docs/mode2-seeds.md).
     #[arg(long, default_value = "shipped", value_parser = suite_name)]
     suite: Vec<String>,
     /// Human models to run (repeatable, or `all`): omniscient (knows every completion at once),
@@ -123,14 +126,23 @@ pub struct Mode2Args {
 }
 
 fn suite_name(s: &str) -> std::result::Result<String, String> {
-    if s == "all" || Suite::NAMES.contains(&s) {
+    if s == "all" || s == "team" || Suite::NAMES.contains(&s) || TeamSuite::NAMES.contains(&s) {
         Ok(s.to_string())
     } else {
         Err(format!(
-            "expected all or one of {}",
-            Suite::NAMES.join(", ")
+            "expected all, team or one of {}, {}",
+            Suite::NAMES.join(", "),
+            TeamSuite::NAMES.join(", ")
         ))
     }
+}
+
+/// The team suites `--suite` names (`team`: all three), in the order of [`TeamSuite::ALL`].
+fn team_suites(given: &[String]) -> Vec<TeamSuite> {
+    TeamSuite::ALL
+        .into_iter()
+        .filter(|t| given.iter().any(|g| g == "team" || g == t.name()))
+        .collect()
 }
 
 fn model_name(s: &str) -> std::result::Result<String, String> {
@@ -583,6 +595,47 @@ impl Mode2Bench<'_> {
     }
 }
 
+/// One team suite for one human model `m`: its tables into `out`.
+fn team_group(
+    suite: &str,
+    layouts: &[coplan_sim::Layout],
+    runs: &[mode2::Run],
+    ceilings: &[mode2::Ceiling],
+    m: &str,
+    policies: &[&str],
+    out: &mut Mode2Report,
+) {
+    // The team suites run the policies without asking.
+    let policies: Vec<&str> = policies
+        .iter()
+        .copied()
+        .filter(|p| !p.ends_with("+ask"))
+        .collect();
+    let rs: Vec<mode2::Run> = runs
+        .iter()
+        .filter(|r| r.human_model == m)
+        .cloned()
+        .collect();
+    let cs: Vec<mode2::Ceiling> = ceilings
+        .iter()
+        .filter(|c| c.human_model == m)
+        .cloned()
+        .collect();
+    let per = rs.iter().filter(|r| r.policy == policies[0]).count();
+    let rows = mode2::per_layout(&rs, &cs, &policies);
+    out.md.push_str(&format!(
+        "## Mode 2: {suite} suite, {m} humans\n\n{} layouts × 3 behaviours × 2 operators = {per} runs per method; the baseline is the per-robot non-cooperative policy; the ceiling is the best fixed assignment and order of the tasks to the robots ({} of {} configurations).\n\n### Table 1\n\n{}\n### Losses against the per-robot baseline, per configuration\n\n{}\n### Per layout (mean time over its configurations)\n\n<details><summary>{} layouts</summary>\n\n{rows}\n</details>\n\n",
+        layouts.len(),
+        cs.iter().filter(|c| c.time.is_some()).count(),
+        cs.len(),
+        mode2::table1(&rs, &cs, &policies),
+        coplan_bench::team::losses(&rs, &policies),
+        layouts.len(),
+    ));
+    out.summaries
+        .push(mode2::summary(suite, m, &rs, &cs, &policies));
+}
+
 /// `bench mode2 --out DIR`: the runs and ceilings as CSV, results.json, the markdown and the
 /// figures.
 fn write_mode2(dir: &Path, opts: &mode2::Options, r: &Mode2Report) -> Result<()> {
@@ -628,11 +681,19 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
         .iter()
         .map(|(_, l)| mode2::episodes(l, &sweep_options(&opts, 0.0)))
         .sum();
+    let teams: Vec<(TeamSuite, Vec<coplan_sim::Layout>)> = team_suites(&a.suite)
+        .into_iter()
+        .map(|t| (t, t.layouts(a.random_seed)))
+        .collect();
     let total: usize = loaded
         .iter()
         .map(|(_, l)| mode2::episodes(l, &opts))
         .sum::<usize>()
-        + per_price * a.ask_prices.len();
+        + per_price * a.ask_prices.len()
+        + teams
+            .iter()
+            .map(|(_, l)| coplan_bench::team::episodes(l, &opts))
+            .sum::<usize>();
     let pb = Progress::new("bench mode2", "episodes", total, a.out.quiet);
     let names = opts.method_names();
     let policies: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -649,6 +710,29 @@ fn run_mode2(a: &Mode2Args) -> Result<()> {
                 .map_err(BadInput::wrap)?;
         for model in &models {
             bench.group(*suite, layouts, &runs, &ceilings, model.name(), &mut report)?;
+        }
+        report.runs.extend(runs);
+        report.ceilings.extend(ceilings);
+    }
+    for (suite, layouts) in &teams {
+        let (runs, ceilings) = coplan_bench::team::run_team_suite(
+            suite.name(),
+            layouts,
+            &opts,
+            jobs(a.out.jobs),
+            || pb.inc(),
+        )
+        .map_err(BadInput::wrap)?;
+        for model in &models {
+            team_group(
+                suite.name(),
+                layouts,
+                &runs,
+                &ceilings,
+                model.name(),
+                &policies,
+                &mut report,
+            );
         }
         report.runs.extend(runs);
         report.ceilings.extend(ceilings);

@@ -423,6 +423,9 @@ fn knowledge_json(post: &[f64]) -> serde_json::Value {
 pub fn sim(a: &SimCmd) -> Result<()> {
     let params = a.intent.params()?;
     let layout = load_layout(&a.layout)?;
+    if layout.is_team() {
+        return sim_team(a, &layout, params);
+    }
     let pattern = a.human;
     let asking = a.ask.asking()?;
     let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
@@ -464,6 +467,73 @@ pub fn sim(a: &SimCmd) -> Result<()> {
         "questions": result.questions.len(),
         "asked": asked_json(&result, &layout),
         "knowledge": knowledge_json(&result.knowledge),
+        "steps": result.steps,
+        "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
+    });
+    crate::files::print(&v)?;
+    if result.timed_out {
+        eprintln!(
+            "coplan: the episode reached its time limit of {} s with {} of {} tasks done",
+            layout.time_limit,
+            result.completions.len(),
+            layout.tasks.len()
+        );
+    }
+    Ok(())
+}
+
+/// `coplan sim` on a team layout (several humans or robots, beyond the paper): the team
+/// simulator's result as JSON. The per-step files and asking are one-human features.
+fn sim_team(a: &SimCmd, layout: &Layout, params: coplan_core::intent::IntentParams) -> Result<()> {
+    let unsupported = [
+        ("--trace", a.trace.is_some()),
+        ("--human-trajectory", a.human_trajectory.is_some()),
+        ("--record", a.record.is_some()),
+        ("--ask", a.ask.asking()?.is_some()),
+    ];
+    if let Some((flag, _)) = unsupported.iter().find(|(_, on)| *on) {
+        return Err(BadInput::msg(format!(
+            "{flag}: not available for a team layout (several humans or robots) yet"
+        )));
+    }
+    let ep = coplan_sim::TeamEpisode::new(layout, a.human, a.operator, a.policy, a.seed)
+        .and_then(|e| e.with_intent(params))
+        .map(|e| e.with_human_model(a.human_model))
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("layout {}", a.layout.display()))?;
+    let started = std::time::Instant::now();
+    let result = coplan_sim::run_team(&ep, None);
+    let wall = started.elapsed().as_secs_f64();
+    let tasks: Vec<_> = result
+        .completions
+        .iter()
+        .map(|c| {
+            let by: Vec<String> = c.by.iter().map(|x| x.name()).collect();
+            json!({"id": layout.tasks[c.task].id, "time": c.time, "by": by})
+        })
+        .collect();
+    let intent: Vec<_> = result
+        .intent
+        .iter()
+        .map(|m| json!({"avg_true_prob": m.avg_true_prob, "top1": m.top1, "steps": m.steps}))
+        .collect();
+    let v = json!({
+        "layout": layout.name,
+        "humans": layout.human_starts().len(),
+        "robots": layout.robot_starts().len(),
+        "human": a.human.name(),
+        "operators": ep.operator_ids,
+        "policy": a.policy.name(),
+        "human_model": a.human_model.name(),
+        "evidence": params.evidence.name(),
+        "seed": a.seed,
+        "completion_time": result.completion_time,
+        "timed_out": result.timed_out,
+        "total_distance": result.total_distance,
+        "robot_distances": result.robot_distances,
+        "human_distances": result.human_distances,
+        "tasks": tasks,
+        "intent": intent,
         "steps": result.steps,
         "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
     });
