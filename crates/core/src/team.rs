@@ -18,8 +18,8 @@
 //!   the makespan of one assignment and one set of human targets is a greedy list schedule of
 //!   every agent ([`TeamCoordinator::makespan`]): each agent, when free, takes the remaining
 //!   task it finishes soonest, a cooperative task finishing when the agents it needs are both
-//!   there. Each robot's candidates are its current target and its [`CANDIDATES`] nearest
-//!   remaining tasks (every task when fewer); a robot within r_commit keeps its target; the
+//!   there. Each robot's candidates are its current target and its K nearest remaining tasks
+//!   ([`JOINT_BUDGET`] sets K; every task when fewer); a robot within r_commit keeps its target; the
 //!   current assignment is kept unless another saves the switching margin. It reuses the
 //!   look-ahead's [`Distances`] and [`LookaheadParams`]; the one-robot [`crate::lookahead`]
 //!   model and the knowledge posterior do not fit several agents of each kind, so the team
@@ -30,14 +30,20 @@ use crate::lookahead::Distances;
 use crate::scene::Point;
 use crate::task::{Needs, Task, TaskKind};
 
+/// How much closer (metres of path) the nearest human must have come to a cooperative task
+/// during a wait window for the look-ahead robot waiting there to keep waiting.
+pub const APPROACH: f64 = 0.5;
+
 /// Most tasks a team coordinator handles (bit sets).
 pub const MAX_TASKS: usize = 64;
 
 /// Most robots, and most humans, a team coordinator handles.
 pub const MAX_AGENTS: usize = 8;
 
-/// Nearest remaining tasks per robot that the joint look-ahead considers (besides its target).
-pub const CANDIDATES: usize = 3;
+/// Joint assignments the look-ahead may weigh per step: each robot considers its current
+/// target and its K nearest remaining tasks, K the largest with (K + 1)^robots within this
+/// budget (every task for one or two robots on up to 7 tasks; 3 for three robots).
+pub const JOINT_BUDGET: usize = 64;
 
 /// A human's second most likely target enters the look-ahead's expectation from this belief.
 pub const SCENARIO_MIN: f64 = 0.15;
@@ -65,6 +71,9 @@ struct RobotState {
     waited: f64,
     /// The cooperative task whose wait timed out, until released.
     given_up: Option<usize>,
+    /// The nearest human's path distance to the waited-at task when the wait window began
+    /// (the look-ahead's time-out rule).
+    wait_start: f64,
 }
 
 /// Where an agent of the makespan model is.
@@ -118,6 +127,18 @@ impl std::fmt::Debug for TeamCoordinator {
     }
 }
 
+/// The largest K with (K + 1)^robots ≤ [`JOINT_BUDGET`] (at least 1).
+fn candidates_for(robots: usize) -> usize {
+    let mut k = 1;
+    while (k + 2usize)
+        .checked_pow(robots as u32)
+        .is_some_and(|c| c <= JOINT_BUDGET)
+    {
+        k += 1;
+    }
+    k
+}
+
 fn bit(i: usize) -> u64 {
     1u64 << i
 }
@@ -149,6 +170,7 @@ impl TeamCoordinator {
                     target: None,
                     waited: 0.0,
                     given_up: None,
+                    wait_start: f64::INFINITY,
                 };
                 robots.min(MAX_AGENTS)
             ],
@@ -159,7 +181,7 @@ impl TeamCoordinator {
             between: Vec::new(),
             human_speed: vec![look.human_speed; humans.min(MAX_AGENTS)],
             last_human: vec![None; humans.min(MAX_AGENTS)],
-            candidates: CANDIDATES,
+            candidates: candidates_for(robots.max(1)),
             out: Vec::with_capacity(robots),
             a2t: Vec::new(),
         };
@@ -199,8 +221,8 @@ impl TeamCoordinator {
         self
     }
 
-    /// Considers this many nearest tasks per robot in the joint look-ahead (default
-    /// [`CANDIDATES`]; at least 1).
+    /// Considers this many nearest tasks per robot in the joint look-ahead (default from
+    /// [`JOINT_BUDGET`]; at least 1).
     pub fn with_candidates(mut self, k: usize) -> Self {
         self.candidates = k.max(1);
         self
@@ -360,7 +382,7 @@ impl TeamCoordinator {
             let st = self.robots[r];
             let Some(g) = st.given_up else { continue };
             let reached_other = st.target.is_some_and(|t| t != g && self.arrived(r, t));
-            let belief_says = self.policy == Policy::Proposed && goals.0 & bit(g) != 0;
+            let belief_says = self.policy != Policy::NonCooperative && goals.0 & bit(g) != 0;
             if view.completed[g] || remaining == 1 || reached_other || belief_says {
                 self.robots[r].given_up = None;
             }
@@ -368,7 +390,10 @@ impl TeamCoordinator {
     }
 
     /// Counts the waits at cooperative targets; a wait that times out with no confident human
-    /// heading there gives the task up (bit set of the robots that did).
+    /// heading there gives the task up (bit set of the robots that did). For the joint
+    /// look-ahead, as for the one-robot look-ahead, a human who has come closer (by
+    /// [`APPROACH`] of path) during the window also keeps the robot waiting: a robot that gave up
+    /// on a task a human was walking to would cross the arena for nothing.
     fn count_waits(&mut self, view: &TeamView, goals: (u64, u64)) -> u64 {
         let mut timed_out = 0u64;
         for r in 0..self.robots.len() {
@@ -379,18 +404,27 @@ impl TeamCoordinator {
                 self.robots[r].waited = 0.0;
                 continue;
             }
+            let m = self.robots.len();
+            let nearest_human = (0..view.humans.len())
+                .map(|k| self.a2t[(m + k) * self.tasks.len() + t])
+                .fold(f64::INFINITY, f64::min);
             let st = &mut self.robots[r];
+            if st.waited == 0.0 {
+                st.wait_start = nearest_human;
+            }
             st.waited += view.dt;
             if st.waited < self.params.wait_timeout {
                 continue;
             }
             st.waited = 0.0;
+            let approached = nearest_human < st.wait_start - APPROACH;
             let others = view
                 .completed
                 .iter()
                 .enumerate()
                 .any(|(i, &c)| !c && i != t);
-            if goals.0 & bit(t) == 0 && others {
+            let look = self.policy == Policy::Lookahead;
+            if goals.0 & bit(t) == 0 && others && !(look && approached) {
                 st.given_up = Some(t);
                 st.target = None;
                 timed_out |= bit(r);
@@ -686,11 +720,22 @@ impl TeamCoordinator {
             }
         }
         let mut waiting_at: [Option<(usize, f64)>; MAX_TASKS] = [None; MAX_TASKS];
-        let mut makespan = 0.0f64;
+        let mut makespan = self.first_moves(&mut ags, &mut rem);
         let guard = 4 * (self.tasks.len() + ags.len()) + 8;
         for _ in 0..guard {
             if rem == 0 {
                 return makespan;
+            }
+            let timeout = self.params.wait_timeout;
+            if let Some(a) = Self::next_human_timeout(&ags, timeout) {
+                // A human waiting alone gives up first: it leaves for other work, as the
+                // simulated human does, and comes back only when nothing else is left.
+                let i = ags[a].waiting.expect("a waiting human");
+                waiting_at[i] = None;
+                ags[a].waiting = None;
+                ags[a].t += timeout;
+                ags[a].banned |= bit(i);
+                continue;
             }
             let Some(a) = Self::next_free(&ags) else {
                 if !Self::release_longest_wait(&mut ags, &mut waiting_at, self.params.wait_timeout)
@@ -714,6 +759,38 @@ impl TeamCoordinator {
         }
         // Tasks no agents can finish: a large, finite penalty keeps the comparison ordered.
         makespan + 1e3 * f64::from(rem.count_ones())
+    }
+
+    /// The agents' first moves to independent tasks: where several head for one, the first to
+    /// arrive does it and the others learn of it when it is done, there (they walked for
+    /// nothing); returns the latest of these completions. Cooperative first tasks are left to
+    /// the schedule.
+    fn first_moves(&self, ags: &mut [Sched], rem: &mut u64) -> f64 {
+        let mut makespan = 0.0f64;
+        for f in 0..self.tasks.len() {
+            if *rem & bit(f) == 0 || self.tasks[f].kind != TaskKind::Independent {
+                continue;
+            }
+            let mut winner: Option<(usize, f64)> = None;
+            for (k, a) in ags.iter().enumerate() {
+                if a.first == Some(f) {
+                    let arrive = a.t + self.travel(a, f);
+                    if winner.is_none_or(|(_, b)| arrive < b) {
+                        winner = Some((k, arrive));
+                    }
+                }
+            }
+            let Some((_, arrive)) = winner else { continue };
+            let done = arrive + self.look.dwell;
+            for a in ags.iter_mut().filter(|a| a.first == Some(f)) {
+                a.first = None;
+                a.at = At::Task(f);
+                a.t = done;
+            }
+            *rem &= !bit(f);
+            makespan = makespan.max(done);
+        }
+        makespan
     }
 
     fn schedule_agents(
@@ -760,6 +837,24 @@ impl TeamCoordinator {
             });
         }
         ags
+    }
+
+    /// A waiting human whose wait times out before any free agent's next move.
+    fn next_human_timeout(ags: &[Sched], timeout: f64) -> Option<usize> {
+        let free = ags
+            .iter()
+            .filter(|a| !a.idle && a.waiting.is_none())
+            .map(|a| a.t)
+            .fold(f64::INFINITY, f64::min);
+        let mut best: Option<(usize, f64)> = None;
+        for (k, a) in ags.iter().enumerate() {
+            if a.human && a.waiting.is_some() && a.t + timeout < free {
+                if best.is_none_or(|(_, b)| a.t + timeout < b) {
+                    best = Some((k, a.t + timeout));
+                }
+            }
+        }
+        best.map(|(k, _)| k)
     }
 
     fn next_free(ags: &[Sched]) -> Option<usize> {
@@ -896,6 +991,12 @@ impl TeamCoordinator {
                     ags[k].banned = 0;
                 }
                 *makespan = makespan.max(done);
+            }
+            // Someone who cannot be its partner waits there already: a human waits too, then
+            // gives up; a robot turns away at once.
+            Some(_) if ags[a].human => {
+                ags[a].t = arrive + self.params.wait_timeout;
+                ags[a].banned |= bit(i);
             }
             Some(_) => ags[a].t = arrive,
             None => {
