@@ -14,6 +14,7 @@ mod plan;
 mod readme;
 mod record;
 mod ros;
+mod team;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.

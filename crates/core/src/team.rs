@@ -848,10 +848,9 @@ impl TeamCoordinator {
             .fold(f64::INFINITY, f64::min);
         let mut best: Option<(usize, f64)> = None;
         for (k, a) in ags.iter().enumerate() {
-            if a.human && a.waiting.is_some() && a.t + timeout < free {
-                if best.is_none_or(|(_, b)| a.t + timeout < b) {
-                    best = Some((k, a.t + timeout));
-                }
+            let due = a.t + timeout;
+            if a.human && a.waiting.is_some() && due < free && best.is_none_or(|(_, b)| due < b) {
+                best = Some((k, due));
             }
         }
         best.map(|(k, _)| k)
@@ -926,14 +925,14 @@ impl TeamCoordinator {
             return Some((f, me.t + self.travel(me, f)));
         }
         let mut best: Option<(usize, f64, f64)> = None;
-        for i in 0..self.tasks.len() {
+        for (i, waiter) in waiting_at.iter().enumerate().take(self.tasks.len()) {
             if rem & bit(i) == 0 || me.banned & bit(i) != 0 {
                 continue;
             }
             let arrive = me.t + self.travel(me, i);
             let finish = if self.tasks[i].kind == TaskKind::Independent {
                 arrive
-            } else if let Some((w, since)) = waiting_at[i] {
+            } else if let Some((w, since)) = *waiter {
                 if !self.compatible(i, me, &ags[w]) {
                     continue;
                 }
