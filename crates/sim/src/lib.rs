@@ -21,6 +21,7 @@
 //! assert_eq!(result.completions.len(), 3);
 //! ```
 
+mod common;
 mod error;
 pub mod human;
 pub mod layout;
@@ -39,20 +40,12 @@ use coplan_core::random::SplitMix64;
 use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 
+pub use common::{intent_metrics, IntentMetrics, DT, ROBOT_LIMITS};
 pub use error::SimError;
 pub use human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
 pub use layout::Layout;
 pub use motion::{Agent, Limits, PathDistances, Planner};
 pub use team::{run_team, TeamEpisode, TeamResult, TeamWorld};
-
-/// The fixed step, seconds (100 Hz).
-pub const DT: f64 = 0.01;
-
-/// The robot's (UAV's) default limits: 1.0 m/s, 1.0 m/s².
-pub const ROBOT_LIMITS: Limits = Limits {
-    speed: 1.0,
-    accel: 1.0,
-};
 
 /// Everything that defines one episode.
 #[derive(Debug, Clone)]
@@ -299,18 +292,6 @@ pub struct Completion {
     pub time: f64,
     /// Who did it.
     pub by: Doer,
-}
-
-/// The intent-recognition metrics of the paper: over the steps that have a true target (the
-/// next task the human completes), the average belief in it and how often it was the argmax.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct IntentMetrics {
-    /// Average probability of the true target.
-    pub avg_true_prob: f64,
-    /// Share of steps whose most likely task is the true target.
-    pub top1: f64,
-    /// Steps counted.
-    pub steps: usize,
 }
 
 /// One simulated step, as recorded in a trace.
@@ -817,41 +798,6 @@ impl<'e> World<'e> {
             questions: self.asked.clone(),
             knowledge: self.knowledge().to_vec(),
         }
-    }
-}
-
-/// The paper's intent metrics of one human over an episode: `argmax[k]` and
-/// `beliefs[k * n..(k + 1) * n]` are the belief's most likely task and the belief after step k;
-/// `human_done` the tasks the human took part in, in order of completion time. The true target
-/// at a step is the next task the human completes; steps after its last one are not counted.
-pub fn intent_metrics(
-    argmax: &[Option<usize>],
-    beliefs: &[f64],
-    n: usize,
-    human_done: &[(usize, f64)],
-) -> IntentMetrics {
-    let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
-    let mut next = 0usize;
-    for (k, am) in argmax.iter().enumerate() {
-        let tk = (k + 1) as f64 * DT;
-        while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
-            next += 1;
-        }
-        let Some(&(truth, _)) = human_done.get(next) else {
-            break;
-        };
-        sum_p += beliefs[k * n + truth];
-        hits += usize::from(*am == Some(truth));
-        counted += 1;
-    }
-    if counted > 0 {
-        IntentMetrics {
-            avg_true_prob: sum_p / counted as f64,
-            top1: hits as f64 / counted as f64,
-            steps: counted,
-        }
-    } else {
-        IntentMetrics::default()
     }
 }
 

@@ -21,10 +21,11 @@ use coplan_core::scene::Point;
 use coplan_core::task::Needs;
 use coplan_core::team::{TeamCoordinator, TeamView};
 
-use crate::{
-    intent_metrics, operator, Agent, Human, HumanModel, IntentMetrics, Layout, Limits, Operator,
-    PathDistances, Pattern, Planner, RobotView, SimError, DT, ROBOT_LIMITS,
-};
+use crate::common::{intent_metrics, IntentMetrics, DT, ROBOT_LIMITS};
+use crate::human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
+use crate::layout::Layout;
+use crate::motion::{Agent, Limits, PathDistances, Planner};
+use crate::SimError;
 
 /// One agent of a team.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
