@@ -21,10 +21,12 @@
 //! assert_eq!(result.completions.len(), 3);
 //! ```
 
+mod common;
 mod error;
 pub mod human;
 pub mod layout;
 pub mod motion;
+pub mod team;
 pub mod trajectory;
 
 use std::sync::Arc;
@@ -38,19 +40,12 @@ use coplan_core::random::SplitMix64;
 use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
 
+pub use common::{intent_metrics, IntentMetrics, DT, ROBOT_LIMITS};
 pub use error::SimError;
 pub use human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
 pub use layout::Layout;
 pub use motion::{Agent, Limits, PathDistances, Planner};
-
-/// The fixed step, seconds (100 Hz).
-pub const DT: f64 = 0.01;
-
-/// The robot's (UAV's) default limits: 1.0 m/s, 1.0 m/s².
-pub const ROBOT_LIMITS: Limits = Limits {
-    speed: 1.0,
-    accel: 1.0,
-};
+pub use team::{run_team, TeamEpisode, TeamResult, TeamWorld};
 
 /// Everything that defines one episode.
 #[derive(Debug, Clone)]
@@ -95,6 +90,19 @@ impl Episode {
         seed: u64,
     ) -> Result<Episode, SimError> {
         let op = operator(operator_id).ok_or(SimError::UnknownOperator(operator_id))?;
+        if layout.is_team() {
+            let field = if layout.human_starts().len() > 1 {
+                "humans"
+            } else {
+                "robots"
+            };
+            return Err(SimError::Invalid {
+                field: field.into(),
+                reason: "a team layout (several humans or robots) runs in the team \
+                         simulator (`coplan_sim::team`), not the single-agent episode"
+                    .into(),
+            });
+        }
         let planner = Planner::new(layout)?;
         for t in &layout.tasks {
             for (agent, from) in [("robot", layout.robot_start), ("human", layout.human_start)] {
@@ -284,18 +292,6 @@ pub struct Completion {
     pub time: f64,
     /// Who did it.
     pub by: Doer,
-}
-
-/// The intent-recognition metrics of the paper: over the steps that have a true target (the
-/// next task the human completes), the average belief in it and how often it was the argmax.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct IntentMetrics {
-    /// Average probability of the true target.
-    pub avg_true_prob: f64,
-    /// Share of steps whose most likely task is the true target.
-    pub top1: f64,
-    /// Steps counted.
-    pub steps: usize,
 }
 
 /// One simulated step, as recorded in a trace.
@@ -785,29 +781,7 @@ impl<'e> World<'e> {
             .filter(|c| c.by.human())
             .map(|c| (c.task, c.time))
             .collect();
-        let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
-        let mut next = 0usize;
-        for (k, am) in self.argmax.iter().enumerate() {
-            let tk = (k + 1) as f64 * DT;
-            while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
-                next += 1;
-            }
-            let Some(&(truth, _)) = human_done.get(next) else {
-                break;
-            };
-            sum_p += self.beliefs[k * n + truth];
-            hits += usize::from(*am == Some(truth));
-            counted += 1;
-        }
-        let intent = if counted > 0 {
-            IntentMetrics {
-                avg_true_prob: sum_p / counted as f64,
-                top1: hits as f64 / counted as f64,
-                steps: counted,
-            }
-        } else {
-            IntentMetrics::default()
-        };
+        let intent = intent_metrics(&self.argmax, &self.beliefs, n, &human_done);
         EpisodeResult {
             completion_time: if timed_out {
                 self.t
