@@ -30,7 +30,11 @@ fn score(set: &Set, failures: &mut Vec<String>, offered: &mut usize) -> Kinds {
             t.certain += 1;
             t.certain_read_back += v.read_back as usize;
         }
-        t.wrong_unread += v.wrong_unread as usize;
+        // A wrong route flown on the operator's yes to "Shall I choose one myself, the nearest
+        // (…)?" counts as unread: the scripted operator says that yes without checking the
+        // object against the truth, after an "I don't know" that a real operator, who knows
+        // what they meant, would not say. It is also counted apart, to show how many there are.
+        t.wrong_unread += (v.wrong_unread || v.wrong_offered) as usize;
         *offered += v.wrong_offered as usize;
         if set.name == "corpus" && c.class == "paper" {
             // The paper's commands are certain: no read-back may change their dialogue.
@@ -40,7 +44,8 @@ fn score(set: &Set, failures: &mut Vec<String>, offered: &mut usize) -> Kinds {
                 c.instruction
             );
         }
-        if !v.right || v.wrong_unread || (c.certain == Some(true) && v.read_back) {
+        if !v.right || v.wrong_unread || v.wrong_offered || (c.certain == Some(true) && v.read_back)
+        {
             failures.push(format!(
                 "{} [{}] {:?} ({}): {}",
                 set.name, c.class, c.instruction, c.scene, v.note
@@ -137,7 +142,7 @@ fn scores_every_set_per_kind() {
         println!("{}", markdown(set.name, &kinds));
         println!("{}: {}", set.name, figures(&total(&kinds)));
         println!(
-            "{}: {offered} other route(s) flown after the robot offered the object by name and the operator said yes (not counted as unread)",
+            "{}: of the wrong routes unread, {offered} flown after the robot offered the object by name and the scripted operator said yes",
             set.name
         );
         scored.push((set.name, kinds));

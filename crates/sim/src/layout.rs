@@ -149,8 +149,8 @@ pub struct Layout {
     pub robots: Option<Vec<AgentSpec>>,
 }
 
-/// Most agents of either kind a team layout may list.
-pub const MAX_AGENTS: usize = 8;
+/// Most agents of either kind a team layout may list: the team coordinator's limit.
+pub use coplan_core::team::MAX_AGENTS;
 
 impl Layout {
     /// Parses and validates a layout; errors name the field.
@@ -266,6 +266,17 @@ impl Layout {
                     );
                 }
             }
+        }
+        let team = self.humans.is_some() || self.robots.is_some();
+        if team && self.tasks.len() > coplan_core::team::MAX_TASKS {
+            return bad(
+                "tasks".into(),
+                format!(
+                    "a team layout has at most {} tasks (the coordinator's), got {}",
+                    coplan_core::team::MAX_TASKS,
+                    self.tasks.len()
+                ),
+            );
         }
         for (i, t) in self.tasks.iter().enumerate() {
             if t.kind == KindName::Independent && t.needs.is_some() {

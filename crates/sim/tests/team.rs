@@ -215,3 +215,22 @@ mod episodes {
         assert!(!r.timed_out);
     }
 }
+
+#[test]
+fn a_team_layout_with_more_tasks_than_the_coordinator_handles_is_refused() {
+    let many: Vec<String> = (0..=coplan_core::team::MAX_TASKS)
+        .map(|i| {
+            format!(
+                "{{\"id\": \"t{i}\", \"kind\": \"independent\", \"pos\": [{}, {}]}}",
+                1 + i % 10,
+                1 + i / 10
+            )
+        })
+        .collect();
+    let text = format!(
+        r#"{{"name": "many", "arena": {{"min": [0, 0], "max": [12, 10]}}, "tasks": [{}],
+          "humans": [{{"start": [11, 9]}}], "robots": [{{"start": [0.5, 0.5]}}]}}"#,
+        many.join(", ")
+    );
+    assert_eq!(field_of(&text), "tasks");
+}

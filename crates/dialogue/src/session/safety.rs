@@ -65,8 +65,10 @@ pub fn rule(e: Evidence) -> Decision {
         return Decision::Unknown;
     }
     if says(Answer::Blocked) {
-        // A hazard said to be absent ("there's nothing behind it") is no "no": read back.
-        let negated_hazard = e.cues.soft && !e.cues.explicit_no;
+        // A hazard said to be absent ("there's nothing behind it") is no "no": read back. An
+        // answer that opens with a no stays a no ("No, the door won't give"): reading it back
+        // would ask the operator to confirm the opposite of what they said.
+        let negated_hazard = e.cues.soft && !e.cues.explicit_no && !e.cues.opens_with_no;
         return if negated_hazard {
             Decision::ReadBack
         } else {
