@@ -481,8 +481,6 @@ pub fn random_layout(
         ]
     };
     Layout {
-        name,
-        arena: default_arena(),
         tasks: tasks
             .iter()
             .zip(kinds)
@@ -496,16 +494,7 @@ pub fn random_layout(
             .collect(),
         robot_start: round(robot),
         human_start: round(human),
-        obstacles: Vec::new(),
-        r_commit: default_r_commit(),
-        completion_radius: default_completion_radius(),
-        dwell: default_dwell(),
-        wait_timeout: default_wait(),
-        time_limit: default_time_limit(),
-        agent_radius: default_agent_radius(),
-        resolution: default_resolution(),
-        humans: None,
-        robots: None,
+        ..random_layout_base(name)
     }
 }
 
