@@ -460,6 +460,9 @@ fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
     }
 }
 
+/// How long an exiting simulator waits for its subscribers to acknowledge the last samples.
+const EXIT_WAIT: Duration = Duration::from_secs(2);
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -544,8 +547,15 @@ pub fn run_sim(
         };
         publish(core.step(stamp));
         if (options.exit_when_done && core.finished()) || stop() {
-            // Give reliable readers a moment to take the last status before the writer goes.
-            std::thread::sleep(Duration::from_millis(300));
+            // Reliable readers get the last samples before the writers go, a lost one repaired:
+            // up to EXIT_WAIT for them all.
+            if !outlets.wait_for_acks(EXIT_WAIT) {
+                eprintln!(
+                    "coplan ros sim: some subscribers had not acknowledged the last samples \
+                     after {} s; exiting anyway",
+                    EXIT_WAIT.as_secs_f64()
+                );
+            }
             return Ok(core.result_json());
         }
         k += 1;

@@ -92,6 +92,19 @@ impl Outlet {
         }
     }
 
+    fn wait_for_acks(&self, timeout: Duration) -> bool {
+        match self {
+            Outlet::Text(p) => p.wait_for_acks(timeout),
+            Outlet::Pose(p) => p.wait_for_acks(timeout),
+            Outlet::Path(p) => p.wait_for_acks(timeout),
+            Outlet::Floats(p) => p.wait_for_acks(timeout),
+            Outlet::Diagnostic(p) => p.wait_for_acks(timeout),
+            Outlet::Tf(p) => p.wait_for_acks(timeout),
+            Outlet::Odom(p) => p.wait_for_acks(timeout),
+            Outlet::Clock(p) => p.wait_for_acks(timeout),
+        }
+    }
+
     fn publish(&self, wire: Wire) -> Result<(), String> {
         match (self, wire) {
             (Outlet::Text(p), Wire::Text(m)) => p.publish(m),
@@ -154,6 +167,19 @@ impl Outlets {
         if let Err(e) = r {
             eprintln!("coplan ros {}: publishing failed: {e}", self.who);
         }
+    }
+
+    /// Waits until every matched reliable subscriber of every publisher has acknowledged what
+    /// was published, or `timeout` (for them all) has passed: whether they all did. A node
+    /// about to exit calls this, so a sample lost on the wire is still repaired before the
+    /// writer goes.
+    pub fn wait_for_acks(&self, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        let mut all = true;
+        for (_, o) in &self.by_topic {
+            all &= o.wait_for_acks(deadline.saturating_duration_since(Instant::now()));
+        }
+        all
     }
 
     /// Every publisher, for the QoS checks.
