@@ -165,8 +165,9 @@ impl IntentParams {
 }
 
 /// How much closer (metres of path) the human must have come to a cooperative task during a
-/// wait window for the look-ahead to keep waiting there.
-const LOOKAHEAD_APPROACH: f64 = 0.5;
+/// wait window for the look-ahead to keep waiting there (the team coordinator's too, with the
+/// nearest human).
+pub const LOOKAHEAD_APPROACH: f64 = 0.5;
 
 /// Hypotheses of the behaviour posterior below this probability are left out of the
 /// look-ahead's expectation (they change it by less than 1 %).

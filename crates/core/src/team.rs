@@ -25,17 +25,15 @@
 //!   model and the knowledge posterior do not fit several agents of each kind, so the team
 //!   model plans against omniscient humans.
 
-use crate::intent::{CoordParams, IntentBelief, LookaheadParams, Policy, Reason};
+use crate::intent::{
+    CoordParams, IntentBelief, LookaheadParams, Policy, Reason, LOOKAHEAD_APPROACH,
+};
 use crate::lookahead::Distances;
 use crate::scene::Point;
 use crate::task::{Needs, Task, TaskKind};
 
-/// How much closer (metres of path) the nearest human must have come to a cooperative task
-/// during a wait window for the look-ahead robot waiting there to keep waiting.
-pub const APPROACH: f64 = 0.5;
-
-/// Most tasks a team coordinator handles (bit sets).
-pub const MAX_TASKS: usize = 64;
+/// Most tasks a team coordinator handles: the look-ahead's bit-set limit, declared there.
+pub use crate::lookahead::MAX_TASKS;
 
 /// Most robots, and most humans, a team coordinator handles.
 pub const MAX_AGENTS: usize = 8;
@@ -392,8 +390,8 @@ impl TeamCoordinator {
     /// Counts the waits at cooperative targets; a wait that times out with no confident human
     /// heading there gives the task up (bit set of the robots that did). For the joint
     /// look-ahead, as for the one-robot look-ahead, a human who has come closer (by
-    /// [`APPROACH`] of path) during the window also keeps the robot waiting: a robot that gave up
-    /// on a task a human was walking to would cross the arena for nothing.
+    /// [`LOOKAHEAD_APPROACH`] of path) during the window also keeps the robot waiting: a robot
+    /// that gave up on a task a human was walking to would cross the arena for nothing.
     fn count_waits(&mut self, view: &TeamView, goals: (u64, u64)) -> u64 {
         let mut timed_out = 0u64;
         for r in 0..self.robots.len() {
@@ -417,7 +415,7 @@ impl TeamCoordinator {
                 continue;
             }
             st.waited = 0.0;
-            let approached = nearest_human < st.wait_start - APPROACH;
+            let approached = nearest_human < st.wait_start - LOOKAHEAD_APPROACH;
             let others = view
                 .completed
                 .iter()
