@@ -2313,3 +2313,190 @@ fn on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
         scenes_of_every_size_up_to_the_limit_arrive(54);
     }
 }
+
+/// Issue 32 (2): `ros2 param` against both nodes, from rclpy's `AsyncParameterClient` (what
+/// `ros2 param` uses) on Fast DDS: the node lists its parameters by its flags' names, `get
+/// frame` answers a string, `describe` marks `frame` read-only and the live one not, a `set`
+/// of a live parameter takes effect (read back, and on the planner said on `/coplan/status`),
+/// a `set` of `frame` or of a live parameter out of its domain fails with a reason naming it
+/// and leaves the value, and `/parameter_events` carries the change.
+fn rclpy_sets_parameters(domain: &str, ready_timeout: f64) {
+    use std::io::BufRead;
+    let layout = path("examples/layouts/paper-arena.json");
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_params.py"))
+        .arg(ready_timeout.to_string())
+        .args(["/coplan/planner=query_cost=2.5", "/coplan/sim=seed=3"])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert_eq!(
+        lines.next().unwrap().unwrap(),
+        "ready",
+        "the rclpy probe did not start"
+    );
+    let _nodes = [
+        spawn(
+            "params-planner",
+            &["ros", "planner", "--layout", &layout, "--domain", domain],
+        ),
+        spawn(
+            "params-sim",
+            &[
+                "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+            ],
+        ),
+    ];
+    let report = lines.map_while(Result::ok).last().unwrap_or_default();
+    assert!(child.wait().unwrap().success(), "the rclpy probe failed");
+    let r: Value = serde_json::from_str(&report).unwrap_or_else(|e| panic!("{e}: {report}"));
+    eprintln!("{r}");
+    let planner = &r["/coplan/planner"];
+    let list: Vec<&str> = planner["list"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for name in [
+        "frame",
+        "query_cost",
+        "verify_cost",
+        "distance_cost",
+        "tau",
+        "alpha",
+        "tau_intent",
+        "policy",
+        "use_sim_time",
+    ] {
+        assert!(list.contains(&name), "{name} not listed: {list:?}");
+    }
+    // `ros2 param dump` (every value in one reply, 1128 bytes) and a describe of all of them
+    // are over the 1024 bytes RustDDS 0.11.8 sends unfragmented, and its fragments of a reply
+    // cannot be read as one: the node does not send them, and says so (docs/ros2.md).
+    eprintln!(
+        "dump: {}, describe of all {} parameters: {}",
+        planner["dump"],
+        list.len(),
+        planner["describe_all"]
+    );
+    let planner_log =
+        std::fs::read_to_string(std::env::temp_dir().join("coplan-ros-test-params-planner.log"))
+            .unwrap_or_default();
+    if planner["dump"] != list.len() {
+        assert!(
+            planner_log.contains("reply(ies) not sent"),
+            "a dump went unanswered and the planner did not say why: {planner_log}"
+        );
+    }
+    // get: [type, value] — string 4, double 3, not set 0.
+    assert_eq!(
+        planner["get"],
+        serde_json::json!([[4, "map"], [3, 10.0], [0, null]])
+    );
+    assert_eq!(planner["types"], serde_json::json!([4, 3]));
+    assert_eq!(planner["describe"][0]["read_only"], true);
+    assert_eq!(planner["describe"][1]["read_only"], false);
+    let set = planner["set"].as_array().unwrap();
+    assert_eq!(set[0]["successful"], true, "{set:?}");
+    assert_eq!(set[1]["successful"], false);
+    assert!(
+        set[1]["reason"].as_str().unwrap().contains("read-only"),
+        "{set:?}"
+    );
+    assert_eq!(set[2]["successful"], false);
+    assert!(
+        set[2]["reason"].as_str().unwrap().contains("query_cost"),
+        "{set:?}"
+    );
+    // The good set held, the refused ones changed nothing.
+    assert_eq!(planner["after"], serde_json::json!([[3, 2.5], [4, "map"]]));
+    assert_eq!(
+        planner["atomic"]["successful"], false,
+        "atomic: all or none"
+    );
+    // The planner says so on its status topic.
+    let said = r["status"].as_array().unwrap();
+    assert!(
+        said.iter().any(|e| e["changed"]["query_cost"] == 2.5),
+        "no parameters event: {said:?}"
+    );
+    // The simulator's are all read-only.
+    let sim = &r["/coplan/sim"];
+    assert_eq!(sim["get"][0], serde_json::json!([4, "map"]));
+    assert_eq!(sim["describe"][1]["read_only"], true);
+    assert!(sim["set"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|s| s["successful"] == false));
+    // /parameter_events: the planner's one change (the declarations at start went out before
+    // this probe had discovered the nodes: the topic is volatile, as rcl's).
+    let events = r["events"].as_array().unwrap();
+    let changes: Vec<&Value> = events
+        .iter()
+        .filter(|e| e["node"] == "/coplan/planner")
+        .map(|e| &e["changed"])
+        .filter(|c| c.as_object().is_some_and(|o| !o.is_empty()))
+        .collect();
+    assert_eq!(changes, vec![&serde_json::json!({"query_cost": [3, 2.5]})]);
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn rclpy_lists_gets_and_sets_our_nodes_parameters() {
+    if !in_netns_with("rclpy_lists_gets_and_sets_our_nodes_parameters", "rclpy") {
+        return;
+    }
+    rclpy_sets_parameters("61", 60.0);
+}
+
+/// Issue 32 (2) on the Cyclone carrier: a parameter client laid out as rmw_cyclonedds_cpp's
+/// (the request header of client id and sequence number in front of the payload; Cyclone's
+/// Python binding, `crates/ros/tests/cyclone_params.py`) gets `frame`, sets the live
+/// `query_cost` and the read-only `frame`, and reads them back: each reply carries its
+/// request's header back. (rclpy on Fast DDS cannot call a Cyclone node's service: see
+/// docs/ros2.md.)
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the cyclonedds Python package and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_an_rmw_cyclonedds_client_gets_and_sets_our_parameters() {
+    if !in_netns_lo_only(
+        "on_loopback_only_an_rmw_cyclonedds_client_gets_and_sets_our_parameters",
+        Some("cyclonedds"),
+    ) {
+        return;
+    }
+    let d = "63";
+    let layout = path("examples/layouts/paper-arena.json");
+    let _planner = spawn(
+        "params-cyclone-planner",
+        &["ros", "planner", "--layout", &layout, "--domain", d],
+    );
+    let out = Command::new(python())
+        .arg(root().join("crates/ros/tests/cyclone_params.py"))
+        .args([d, "/coplan/planner", "30"])
+        .env(
+            "CYCLONEDDS_URI",
+            coplan_ros::cyclone::localhost_config(true),
+        )
+        .output()
+        .expect("python runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the Cyclone parameter client failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    eprintln!("{r}");
+    assert_eq!(r["get"], serde_json::json!([[4, "map"], [3, 10.0]]));
+    assert_eq!(r["set"][0]["successful"], true, "{r}");
+    assert_eq!(r["set"][1]["successful"], false, "{r}");
+    assert!(r["set"][1]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("read-only"));
+    assert_eq!(r["after"], serde_json::json!([[4, "map"], [3, 2.5]]));
+}

@@ -230,6 +230,15 @@ impl IntentBelief {
         self.params
     }
 
+    /// Changes the parameters (checked by [`IntentParams::validate`]; a refused set leaves
+    /// them as they were), keeping the belief: later updates use the new ones. For a node
+    /// whose parameters are set while it runs.
+    pub fn set_params(&mut self, params: IntentParams) -> Result<(), ParamError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+
     /// The current belief, one entry per task (0 for completed tasks).
     pub fn probabilities(&self) -> &[f64] {
         &self.p
@@ -646,6 +655,13 @@ impl Coordinator {
     /// The parameters.
     pub fn params(&self) -> CoordParams {
         self.params
+    }
+
+    /// Changes τ_intent, the confidence needed to switch targets (a node's parameter set while
+    /// it runs); the commitment and everything else stay. `tau` must be in [0, 1]: checked by
+    /// [`IntentParams::validate`] before it comes here.
+    pub fn set_tau(&mut self, tau: f64) {
+        self.params.tau = tau;
     }
 
     /// The nearest remaining task to `from` satisfying `keep`, ties to the lower index.

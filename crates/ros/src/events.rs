@@ -46,6 +46,13 @@ pub enum PlannerEvent {
         #[serde(skip_serializing_if = "Option::is_none")]
         suppressed: Option<u64>,
     },
+    /// Live parameters were set (`ros2 param set`): each one's new value, `null` for one
+    /// unset; they take effect from the next dialogue (costs, `tau`) or human pose (the
+    /// intent parameters).
+    Parameters {
+        /// Name → new value.
+        changed: std::collections::BTreeMap<String, serde_json::Value>,
+    },
     /// A dialogue started.
     Session {
         /// Where it plans from.

@@ -18,7 +18,10 @@ pub mod events;
 mod fuzz_replay;
 pub mod latency;
 pub mod limits;
+pub mod param_server;
+pub mod params;
 pub mod planner;
+pub mod service;
 pub mod simnode;
 pub mod transport;
 

@@ -25,6 +25,8 @@ use crate::msg::{
     Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
     Twist, TwistWithCovariance, Vector3,
 };
+use crate::param_server::ParamServer;
+use crate::params::{Changes, Params, Value as ParamValue};
 use crate::planner::node::{Outlets, Wire};
 use crate::transport::{QosCheck, Ros};
 use crate::RosError;
@@ -463,6 +465,45 @@ fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
 /// How long an exiting simulator waits for its subscribers to acknowledge the last samples.
 const EXIT_WAIT: Duration = Duration::from_secs(2);
 
+/// The simulator's parameters, all read-only: the bridge's settings and those it was started
+/// with, by the names of its flags.
+pub fn sim_parameters(config: &RosConfig, options: &SimOptions) -> Params {
+    let mut p = Params::new("sim");
+    p.declare_config(config);
+    let human = options.pattern.map_or("still", Pattern::name);
+    let fixed = [
+        (
+            "human",
+            ParamValue::String(human.into()),
+            "the human's behaviour",
+        ),
+        (
+            "operator",
+            ParamValue::Integer(i64::from(options.operator)),
+            "operator profile",
+        ),
+        (
+            "seed",
+            ParamValue::Integer(i64::try_from(options.seed).unwrap_or(i64::MAX)),
+            "seed of the human model",
+        ),
+        (
+            "exit_when_done",
+            ParamValue::Bool(options.exit_when_done),
+            "exit when every task is done",
+        ),
+        (
+            "use_sim_time",
+            ParamValue::Bool(options.use_sim_time),
+            "stamp with the simulated time",
+        ),
+    ];
+    for (name, v, d) in fixed {
+        p.fixed(name, v, d);
+    }
+    p
+}
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -496,7 +537,8 @@ pub fn run_sim(
     ] {
         outlets.add(&mut ros, k)?;
     }
-    ros.join_graph()?;
+    ros.join_graph_unannounced()?;
+    let mut params = ParamServer::open(&mut ros, sim_parameters(config, options))?;
     let ros = ros;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
@@ -531,6 +573,8 @@ pub fn run_sim(
                 publish(core.undecodable(topic, n, &why));
             }
         }
+        // Every parameter of the simulator is read-only: a set is refused before it gets here.
+        params.serve(&mut |_: &Changes| Err("the simulator has no live parameters".into()));
         if k % 100 == 0 {
             publish(
                 endpoints

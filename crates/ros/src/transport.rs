@@ -5,13 +5,17 @@
 //!
 //! Names and type names come from ros2-client ([`Name`], `MessageTypeName`); the endpoints are
 //! made on the RustDDS participant directly rather than through a `ros2_client::Node`. The
-//! reason is discovery time: RustDDS 0.11.8 delivers the endpoint announcements (SEDP) of a
+//! reason was discovery time: RustDDS 0.11.8 delivered the endpoint announcements (SEDP) of a
 //! participant that started before its peer at about one per second, in creation order, and a
 //! `Node` creates fourteen endpoints of its own (parameter services, `ros_discovery_info`)
 //! before ours, so a late peer waited about 13 s for the first pose. Without them, and with
 //! each node creating the endpoints its peers need most first, the loop is connected in one
-//! to three seconds. The cost: `ros2 node list` does not show our processes (`ros2 topic list`,
-//! `echo` and `info` do, since they read DDS discovery).
+//! to three seconds. The node joins the ROS graph itself ([`Ros::join_graph`]), so `ros2 node
+//! list` shows it. The node's own parameter services ([`crate::param_server`]) are made last,
+//! after the graph topics: a `ros2 param` client can wait for them, the control loop cannot.
+//! On RustDDS 0.11.8 the parameter services are on a participant of their own: 0.11.8 can hang
+//! for good in `create_datawriter` once a participant has more than 10 writers waiting for its
+//! event loop while a peer appears (docs/ros2.md, "Which RustDDS, and why").
 //!
 //! QoS a ROS user expects: a DDS reader matches only writers whose durability is at least the
 //! one it asks for, so a transient-local reader refuses rclpy's default (volatile) publishers,
@@ -152,7 +156,7 @@ impl Carrier {
 }
 
 /// The participant of one carrier, with what it needs to make endpoints.
-enum Dds {
+pub(crate) enum Dds {
     RustDds {
         participant: DomainParticipant,
         publisher: rustdds::Publisher,
@@ -165,7 +169,7 @@ enum Dds {
 
 impl Dds {
     /// The RustDDS topic `dds_name` of `M`, created on first use with `qos`.
-    fn rustdds_topic<M: RosType>(
+    pub(crate) fn rustdds_topic<M: RosType>(
         participant: &DomainParticipant,
         topics: &RefCell<BTreeMap<String, rustdds::Topic>>,
         dds_name: &str,
@@ -189,7 +193,7 @@ impl Dds {
 }
 
 /// A topic's QoS for Cyclone.
-fn cyclone_qos(t: &TopicQos, lifespan_ns: Option<i64>) -> cyclone::Qos {
+pub(crate) fn cyclone_qos(t: &TopicQos, lifespan_ns: Option<i64>) -> cyclone::Qos {
     cyclone::Qos {
         reliable: t.reliability == Reliability::Reliable,
         transient_local: t.durability == Durability::TransientLocal,
@@ -209,7 +213,7 @@ fn describe(t: &TopicQos) -> String {
 /// RustDDS's writers encode with the one encoder, [`cdr::body`]: RustDDS writes the
 /// encapsulation header itself and pads the DATA submessage to 4 bytes, so both carriers send
 /// the same message bytes (Cyclone's take [`cdr::encode`], padding included).
-struct CdrAdapter<M>(std::marker::PhantomData<M>);
+pub(crate) struct CdrAdapter<M>(std::marker::PhantomData<M>);
 
 impl<M: RosType> rustdds::no_key::SerializerAdapter<M> for CdrAdapter<M> {
     type Error = coplan_record::RecordError;
@@ -223,7 +227,27 @@ impl<M: RosType> rustdds::no_key::SerializerAdapter<M> for CdrAdapter<M> {
     }
 }
 
-fn now_ns() -> i64 {
+/// A RustDDS participant on `config`'s domain, with its publisher and subscriber.
+fn rustdds_participant(config: &RosConfig, joining: &str) -> Result<Dds, RosError> {
+    let participant = DomainParticipantBuilder::new(config.domain)
+        .build()
+        .map_err(|e| RosError::dds(joining.to_string(), e))?;
+    let qos = rustdds::QosPolicyBuilder::new().build();
+    let publisher = participant
+        .create_publisher(&qos)
+        .map_err(|e| RosError::dds("creating the DDS publisher", e))?;
+    let subscriber = participant
+        .create_subscriber(&qos)
+        .map_err(|e| RosError::dds("creating the DDS subscriber", e))?;
+    Ok(Dds::RustDds {
+        participant,
+        publisher,
+        subscriber,
+        topics: RefCell::new(BTreeMap::new()),
+    })
+}
+
+pub(crate) fn now_ns() -> i64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
@@ -566,24 +590,7 @@ impl Ros {
         })?;
         let joining = format!("joining domain {} on {}", config.domain, carrier.name());
         let dds = match carrier {
-            Carrier::RustDds => {
-                let participant = DomainParticipantBuilder::new(config.domain)
-                    .build()
-                    .map_err(|e| RosError::dds(joining.clone(), e))?;
-                let qos = rustdds::QosPolicyBuilder::new().build();
-                let publisher = participant
-                    .create_publisher(&qos)
-                    .map_err(|e| RosError::dds("creating the DDS publisher", e))?;
-                let subscriber = participant
-                    .create_subscriber(&qos)
-                    .map_err(|e| RosError::dds("creating the DDS subscriber", e))?;
-                Dds::RustDds {
-                    participant,
-                    publisher,
-                    subscriber,
-                    topics: RefCell::new(BTreeMap::new()),
-                }
-            }
+            Carrier::RustDds => rustdds_participant(config, &joining)?,
             Carrier::CycloneLocalhost { peers } => Dds::Cyclone(
                 cyclone::Participant::new(
                     u32::from(config.domain),
@@ -611,6 +618,39 @@ impl Ros {
         })
     }
 
+    /// On RustDDS, a second participant for more endpoints of this node, with the node's names
+    /// but outside the graph (it announces nothing; the node lists its endpoints, see
+    /// [`Ros::adopt_endpoints`]). RustDDS 0.11.8 can hang for good in `create_datawriter` when
+    /// more than 10 writers of one participant wait for its event loop while a peer appears, and
+    /// a node with its parameter services has 16: the services go here. None on Cyclone.
+    pub(crate) fn side_participant(&self) -> Result<Option<Ros>, RosError> {
+        if !matches!(self.carrier, Dds::RustDds { .. }) {
+            return Ok(None);
+        }
+        let joining = format!(
+            "joining domain {} on rustdds (services)",
+            self.config.domain
+        );
+        Ok(Some(Ros {
+            carrier: rustdds_participant(&self.config, &joining)?,
+            config: self.config.clone(),
+            node: self.node.clone(),
+            logger: self.logger.clone(),
+            readers: Vec::new(),
+            writers: Vec::new(),
+            rosout: None,
+            discovery: None,
+            companions: Vec::new(),
+        }))
+    }
+
+    /// Lists `side`'s readers and writers as this node's, for its graph announcement: ROS's
+    /// graph finds a node's endpoints by their GUIDs, whichever participant holds them.
+    pub(crate) fn adopt_endpoints(&mut self, side: &Ros) {
+        self.readers.extend_from_slice(&side.readers);
+        self.writers.extend_from_slice(&side.writers);
+    }
+
     /// Which carrier this node is on.
     pub fn carrier_name(&self) -> &'static str {
         match self.carrier {
@@ -624,6 +664,16 @@ impl Ros {
     /// `get_node_names()` show it and `ros2 topic info -v` names it. Call it once the node's own
     /// endpoints exist: they are then announced to peers (SEDP) before these two.
     pub fn join_graph(&mut self) -> Result<(), RosError> {
+        self.join_graph_unannounced()?;
+        self.announce()
+    }
+
+    /// [`Ros::join_graph`] but for the announcement, which the caller makes once the node's
+    /// last endpoints exist ([`Ros::announce`]; the nodes' parameter services come after the
+    /// graph topics). So `ros_discovery_info`, transient-local with depth 1, carries one sample
+    /// from the start rather than one that the next replaces within milliseconds, while a peer
+    /// may be asking for it.
+    pub fn join_graph_unannounced(&mut self) -> Result<(), RosError> {
         for make in std::mem::take(&mut self.companions) {
             let guid = make(&self.carrier)?;
             self.readers.push(guid);
@@ -648,6 +698,11 @@ impl Ros {
                 None,
             )?);
         }
+        Ok(())
+    }
+
+    /// Announces this node on `ros_discovery_info` with every reader and writer made so far.
+    pub fn announce(&self) -> Result<(), RosError> {
         let gid = |g: &[u8; 16]| Gid { data: *g };
         let participant = self.participant_guid();
         let info = ParticipantEntitiesInfo {
@@ -684,6 +739,32 @@ impl Ros {
         if d.publish(info).is_ok() {
             d.wait_for_acks(LEAVE_WAIT);
         }
+    }
+
+    /// The carrier's participant, for the endpoints other modules make ([`crate::service`]).
+    pub(crate) fn dds(&self) -> &Dds {
+        &self.carrier
+    }
+
+    /// Counts a reader and a writer made outside this module in the node graph.
+    pub(crate) fn add_endpoints(&mut self, reader: [u8; 16], writer: [u8; 16]) {
+        self.readers.push(reader);
+        self.writers.push(writer);
+    }
+
+    /// The node's full name (`/coplan/planner`).
+    pub fn full_name(&self) -> String {
+        format!("{}/{}", self.node.0.trim_end_matches('/'), self.node.1)
+    }
+
+    /// A publisher on DDS topic `dds_name` outside the topic table (a ROS graph topic such as
+    /// `/parameter_events`), with `t`'s QoS.
+    pub fn graph_publisher<M: RosType>(
+        &mut self,
+        dds_name: &str,
+        t: &TopicQos,
+    ) -> Result<Pub<M>, RosError> {
+        self.writer(dds_name, t, None)
     }
 
     /// The participant's GUID.

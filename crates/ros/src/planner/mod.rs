@@ -33,6 +33,8 @@ use crate::config::RosConfig;
 use crate::events::{PlannerEvent, Refusal, Refusals};
 use crate::limits;
 use crate::msg::PoseStamped;
+use crate::params::live::Live;
+use crate::params::{Changes, Params, Value};
 use crate::RosError;
 use io::{status, Clock};
 pub use io::{Input, Model, Output, PERIOD};
@@ -123,6 +125,8 @@ pub struct PlannerCore {
     /// Rate-limits the refusals, one event per kind a second.
     refusals: Refusals,
     clock: Clock,
+    /// The live parameters as they stand.
+    live: Live,
 }
 
 impl PlannerCore {
@@ -135,6 +139,11 @@ impl PlannerCore {
             field: e.name.into(),
             reason: e.to_string(),
         })?;
+        let live = Live {
+            costs: options.session.costs,
+            tau: options.session.tau,
+            intent,
+        };
         let mode2 = match &options.layout {
             None => None,
             Some(layout) => Some(Mode2::new(layout, options.policy, intent, options.ask)?),
@@ -156,7 +165,34 @@ impl PlannerCore {
                 use_sim_time: options.use_sim_time,
                 clock: None,
             },
+            live,
         })
+    }
+
+    /// Sets live parameters (`ros2 param set`): checked by the core as at start, then taken
+    /// for the next dialogue and the next human pose; the `parameters` status event says so.
+    /// A refusal names the value and changes nothing.
+    pub fn set_live(&mut self, changes: &Changes) -> Result<Vec<Output>, String> {
+        let next = self.live.with(changes)?;
+        if let Some(m) = self.mode2.as_mut() {
+            m.set_intent(next.intent)?;
+        }
+        self.mode1.set_costs(next.costs, next.tau);
+        self.live = next;
+        let changed = changes
+            .iter()
+            .map(|(n, v)| {
+                let j = match v {
+                    Value::NotSet => serde_json::Value::Null,
+                    Value::Bool(b) => serde_json::json!(b),
+                    Value::Integer(i) => serde_json::json!(i),
+                    Value::Double(d) => serde_json::json!(d),
+                    Value::String(s) => serde_json::json!(s),
+                };
+                (n.clone(), j)
+            })
+            .collect();
+        Ok(vec![status(PlannerEvent::Parameters { changed })])
     }
 
     /// Whether a dialogue is running.
@@ -339,6 +375,63 @@ impl PlannerCore {
 }
 
 /// The options' own checks (the layout's are made when mode 2 is built from it).
+/// The planner's parameters: the live ones ([`Live`]), the bridge's settings and the
+/// read-only ones it was started with, by the names of its flags.
+pub fn parameters(config: &RosConfig, options: &PlannerOptions) -> Params {
+    let mut p = Params::new("planner");
+    Live {
+        costs: options.session.costs,
+        tau: options.session.tau,
+        intent: options.intent,
+    }
+    .declare(&mut p);
+    p.declare_config(config);
+    let s = &options.session;
+    let int = |v: u64| Value::Integer(i64::try_from(v).unwrap_or(i64::MAX));
+    let fixed = [
+        (
+            "policy",
+            Value::String(options.policy.name().into()),
+            "mode-2 policy",
+        ),
+        (
+            "strategy",
+            Value::String(s.strategy.name().into()),
+            "mode-1 strategy",
+        ),
+        (
+            "exact_limit",
+            int(s.exact_limit as u64),
+            "largest exact dynamic program",
+        ),
+        ("seed", int(s.seed), "seed of the random-choice tool"),
+        (
+            "answer_timeout",
+            Value::Double(options.answer_timeout),
+            "question time-out, s",
+        ),
+        (
+            "arrive_radius",
+            Value::Double(options.arrive_radius),
+            "leg end radius, m",
+        ),
+        (
+            "use_sim_time",
+            Value::Bool(options.use_sim_time),
+            "stamp with /clock's time",
+        ),
+        (
+            "ask",
+            Value::Bool(options.ask.is_some()),
+            "mode 2: ask the human (beyond the paper)",
+        ),
+    ];
+    for (name, v, d) in fixed {
+        p.fixed(name, v, d);
+    }
+    p
+}
+
 fn validate(options: &PlannerOptions) -> Result<(), RosError> {
     if !(options.answer_timeout.is_finite() && options.answer_timeout > 0.0) {
         return Err(RosError::Config {
@@ -367,6 +460,9 @@ fn validate(options: &PlannerOptions) -> Result<(), RosError> {
     Ok(())
 }
 
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod live_tests;
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests;

@@ -68,7 +68,13 @@ impl Mode1 {
         }
     }
 
-    /// Whether a dialogue is running.
+    /// The costs and τ of the next dialogue (a running one keeps its own).
+    pub(super) fn set_costs(&mut self, costs: coplan_core::Costs, tau: f64) {
+        self.session_cfg.costs = costs;
+        self.session_cfg.tau = tau;
+    }
+
+    /// Whether a dialogue runs.
     pub(super) fn in_session(&self) -> bool {
         self.session.is_some()
     }

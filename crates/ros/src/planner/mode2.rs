@@ -58,6 +58,15 @@ pub(super) struct Feeds<'a> {
 }
 
 impl Mode2 {
+    /// New belief parameters and τ_intent from the next human pose on (checked by the core;
+    /// the belief and the coordinator's commitment stay).
+    pub(super) fn set_intent(&mut self, intent: IntentParams) -> Result<(), String> {
+        self.belief.set_params(intent).map_err(|e| e.to_string())?;
+        self.coord.set_tau(intent.tau_intent);
+        self.intent = intent;
+        Ok(())
+    }
+
     /// Mode 2 over `layout`'s tasks with the node's `policy`, belief settings `intent` and
     /// asking rule `ask`.
     pub(super) fn new(

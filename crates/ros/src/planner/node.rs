@@ -15,12 +15,14 @@ use coplan_record::{RecordError, Recording};
 use mio::{Events, Poll, Token};
 
 use super::io::{status, Input, Output, PERIOD};
-use super::{PlannerCore, PlannerOptions};
+use super::{parameters, PlannerCore, PlannerOptions};
 use crate::config::{message_type, RosConfig, TopicKey};
 use crate::events::PlannerEvent;
 use crate::msg::{
     Clock, DiagnosticStatus, Float64MultiArray, Odometry, Path, PoseStamped, StringMsg, TfMessage,
 };
+use crate::param_server::ParamServer;
+use crate::params::{Changes, Params};
 use crate::transport::{Pub, QosCheck, Ros, Sub};
 use crate::RosError;
 
@@ -329,6 +331,8 @@ struct Node<'c> {
     /// budget they are answered from (the flood rule).
     pending_human: std::collections::VecDeque<PoseStamped>,
     answers: Budget,
+    /// The parameter services.
+    params: ParamServer,
 }
 
 impl<'c> Node<'c> {
@@ -338,6 +342,7 @@ impl<'c> Node<'c> {
         config: &'c RosConfig,
         use_sim_time: bool,
         rec: Option<Recording>,
+        params: Params,
     ) -> Result<Node<'c>, RosError> {
         let mut ros = Ros::new(config, "planner")?;
         let mut outlets = Outlets::new("planner");
@@ -362,7 +367,8 @@ impl<'c> Node<'c> {
             true => Some(ros.subscription(TopicKey::Clock)?),
             false => None,
         };
-        ros.join_graph()?;
+        ros.join_graph_unannounced()?;
+        let params = ParamServer::open(&mut ros, params)?;
         let inlets = Inlets {
             human,
             robot,
@@ -380,6 +386,7 @@ impl<'c> Node<'c> {
             rec,
             pending_human: std::collections::VecDeque::new(),
             answers: Budget::default(),
+            params,
         })
     }
 
@@ -488,8 +495,9 @@ pub fn run_planner(
         options.scene.is_some(),
         options.layout.is_some(),
     );
+    let params = parameters(config, &options);
     let mut core = PlannerCore::new(config.clone(), options)?;
-    let mut node = Node::open(config, use_sim_time, record)?;
+    let mut node = Node::open(config, use_sim_time, record, params)?;
     let poll = node.inlets.register()?;
     eprintln!(
         "coplan ros planner: domain {} on {}, mode 1 {}, mode 2 {}",
@@ -519,6 +527,12 @@ pub fn run_planner(
             for (topic, n, why) in node.inlets.dropped() {
                 node.publish(core.undecodable(&topic, n, &why, now));
             }
+            let mut set = Vec::new();
+            node.params.serve(&mut |c: &Changes| {
+                set.extend(core.set_live(c)?);
+                Ok(())
+            });
+            node.publish(set);
             node.publish(core.poll_session());
             node.publish(core.tick(now));
             next_tick = now + PERIOD;

@@ -16,7 +16,7 @@ fn layout() -> Layout {
     .unwrap()
 }
 
-fn core(layout: Option<Layout>) -> PlannerCore {
+pub(super) fn core(layout: Option<Layout>) -> PlannerCore {
     core_with(layout, false)
 }
 
@@ -39,7 +39,7 @@ fn core_with(layout: Option<Layout>, use_sim_time: bool) -> PlannerCore {
     .unwrap()
 }
 
-fn pose(p: Point, t: f64) -> PoseStamped {
+pub(super) fn pose(p: Point, t: f64) -> PoseStamped {
     let stamp = Time {
         sec: t.floor() as i32,
         nanosec: ((t - t.floor()) * 1e9).round() as u32,
@@ -47,7 +47,7 @@ fn pose(p: Point, t: f64) -> PoseStamped {
     PoseStamped::at(p, 0.0, 0.0, "map", stamp)
 }
 
-fn statuses(out: &[Output]) -> Vec<Value> {
+pub(super) fn statuses(out: &[Output]) -> Vec<Value> {
     out.iter()
         .filter_map(|o| match o {
             Output::Status(e) => Some(serde_json::to_value(e).unwrap()),
