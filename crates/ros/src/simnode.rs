@@ -28,7 +28,7 @@ use crate::msg::{
 use crate::param_server::ParamServer;
 use crate::params::{Changes, Params, Value as ParamValue};
 use crate::planner::node::{Outlets, Wire};
-use crate::transport::{QosCheck, Ros};
+use crate::transport::{QosCheck, Ros, Sub};
 use crate::RosError;
 
 /// Settings of the simulated world.
@@ -504,6 +504,59 @@ pub fn sim_parameters(config: &RosConfig, options: &SimOptions) -> Params {
     p
 }
 
+/// The simulator's endpoints: its node, the inputs, the publishers and the parameter services.
+struct SimEndpoints {
+    ros: Ros,
+    goal: Sub<PoseStamped>,
+    path: Sub<Path>,
+    outlets: Outlets,
+    params: ParamServer,
+}
+
+impl SimEndpoints {
+    /// Joins the domain with the simulator's endpoints, the inputs first, then the graph and
+    /// the parameter services.
+    fn open(config: &RosConfig, options: &SimOptions) -> Result<SimEndpoints, RosError> {
+        let mut ros = Ros::new(config, "sim")?;
+        let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
+        let path = ros.subscription::<Path>(TopicKey::Path)?;
+        let mut outlets = Outlets::new("sim");
+        for k in [
+            TopicKey::RobotPose,
+            TopicKey::HumanPose,
+            TopicKey::TaskStatus,
+            TopicKey::Tasks,
+            TopicKey::SimStatus,
+            TopicKey::Tf,
+            TopicKey::Odom,
+            TopicKey::Clock,
+        ] {
+            outlets.add(&mut ros, k)?;
+        }
+        ros.join_graph_unannounced()?;
+        let params = ParamServer::open(&mut ros, sim_parameters(config, options))?;
+        Ok(SimEndpoints {
+            ros,
+            goal,
+            path,
+            outlets,
+            params,
+        })
+    }
+}
+
+/// Reliable readers get the last samples before the writers go, a lost one repaired: waits up
+/// to [`EXIT_WAIT`] for them all, and says so if they did not all acknowledge.
+fn wait_for_last_acks(outlets: &Outlets) {
+    if !outlets.wait_for_acks(EXIT_WAIT) {
+        eprintln!(
+            "coplan ros sim: some subscribers had not acknowledged the last samples after {} s; \
+             exiting anyway",
+            EXIT_WAIT.as_secs_f64()
+        );
+    }
+}
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -521,25 +574,13 @@ pub fn run_sim(
     )
     .map_err(|e| RosError::Layout(e.to_string()))?;
     let mut core = SimCore::new(&ep, config.clone(), options);
-    let mut ros = Ros::new(config, "sim")?;
-    let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
-    let path = ros.subscription::<Path>(TopicKey::Path)?;
-    let mut outlets = Outlets::new("sim");
-    for k in [
-        TopicKey::RobotPose,
-        TopicKey::HumanPose,
-        TopicKey::TaskStatus,
-        TopicKey::Tasks,
-        TopicKey::SimStatus,
-        TopicKey::Tf,
-        TopicKey::Odom,
-        TopicKey::Clock,
-    ] {
-        outlets.add(&mut ros, k)?;
-    }
-    ros.join_graph_unannounced()?;
-    let mut params = ParamServer::open(&mut ros, sim_parameters(config, options))?;
-    let ros = ros;
+    let SimEndpoints {
+        ros,
+        goal,
+        path,
+        outlets,
+        mut params,
+    } = SimEndpoints::open(config, options)?;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
             let (key, wire, level) = sim_wire(o);
@@ -591,15 +632,7 @@ pub fn run_sim(
         };
         publish(core.step(stamp));
         if (options.exit_when_done && core.finished()) || stop() {
-            // Reliable readers get the last samples before the writers go, a lost one repaired:
-            // up to EXIT_WAIT for them all.
-            if !outlets.wait_for_acks(EXIT_WAIT) {
-                eprintln!(
-                    "coplan ros sim: some subscribers had not acknowledged the last samples \
-                     after {} s; exiting anyway",
-                    EXIT_WAIT.as_secs_f64()
-                );
-            }
+            wait_for_last_acks(&outlets);
             return Ok(core.result_json());
         }
         k += 1;
