@@ -32,8 +32,14 @@ use crate::msg::RosType;
 use crate::transport::{cyclone_qos, now_ns, CdrAdapter, Dds, Ros};
 use crate::RosError;
 
-/// How long a reply waits for its requester's reply reader to be matched.
-pub const REPLY_WAIT: Duration = Duration::from_secs(3);
+/// How long a reply waits for its requester's reply reader to be matched. Under lost datagrams
+/// that match can take several seconds (discovery is repaired by 1–3 s heartbeats), and a
+/// `ros2 param` call waits for its reply.
+pub const REPLY_WAIT: Duration = Duration::from_secs(10);
+
+/// Most replies held for unmatched requesters: beyond it the oldest is dropped and counted, so
+/// a flood of requests from a peer that never matches cannot grow the node's memory.
+pub const MAX_PENDING: usize = 256;
 
 /// The largest reply (CDR, encapsulation header included) sent on RustDDS. RustDDS 0.11.8 sends
 /// a sample unfragmented up to 1024 bytes (its writers' fixed `data_max_size_serialized`); a
@@ -85,6 +91,8 @@ pub struct Service<Q: RosType + 'static, R: RosType + 'static> {
     /// Replies too large to send ([`RUSTDDS_MAX_REPLY`]) since the node last said so, the
     /// largest one's size, and when it last said so.
     unsent: (u64, usize, Option<Instant>),
+    /// Replies dropped since the node last said so, because [`MAX_PENDING`] were held.
+    overflow: u64,
 }
 
 /// rmw's service QoS on topic `name`.
@@ -158,6 +166,7 @@ impl Ros {
             dropped: (0, String::new()),
             matched: Vec::new(),
             unsent: (0, 0, None),
+            overflow: 0,
         })
     }
 }
@@ -176,7 +185,13 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
             n += 1;
             let r = handle(q);
             match id {
-                RequestId::Identity(id) => self.pending.push((id, r, Instant::now())),
+                RequestId::Identity(id) => {
+                    if self.pending.len() >= MAX_PENDING {
+                        self.pending.remove(0);
+                        self.overflow += 1;
+                    }
+                    self.pending.push((id, r, Instant::now()));
+                }
                 RequestId::Header(h) => self.reply_cyclone(h, &r),
             }
         }
@@ -275,16 +290,26 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
     /// Says, at most once a second, how many replies were too large to send.
     fn say_unsent(&mut self) {
         let (n, largest, said) = self.unsent;
-        if n == 0 || said.is_some_and(|t| t.elapsed() < UNSENT_EVERY) {
+        if (n == 0 && self.overflow == 0) || said.is_some_and(|t| t.elapsed() < UNSENT_EVERY) {
             return;
         }
-        eprintln!(
-            "coplan ros: {}: {n} reply(ies) not sent, the largest {largest} bytes: RustDDS cannot \
-             send a reply over {RUSTDDS_MAX_REPLY} bytes that its requester can read (ask for \
-             fewer parameters at a time)",
-            self.name
-        );
+        if n > 0 {
+            eprintln!(
+                "coplan ros: {}: {n} reply(ies) not sent, the largest {largest} bytes: RustDDS \
+                 cannot send a reply over {RUSTDDS_MAX_REPLY} bytes that its requester can read \
+                 (ask for fewer parameters at a time)",
+                self.name
+            );
+        }
+        if self.overflow > 0 {
+            eprintln!(
+                "coplan ros: {}: {} reply(ies) dropped: {MAX_PENDING} were already waiting for \
+                 requesters not matched yet",
+                self.name, self.overflow
+            );
+        }
         self.unsent = (0, 0, Some(Instant::now()));
+        self.overflow = 0;
     }
 
     /// Writes `r` on Cyclone with the request's header in front of its payload.

@@ -87,15 +87,41 @@ async fn first_line(mut r: impl tokio::io::AsyncRead + Unpin) -> String {
         .collect()
 }
 
+/// What a run keeps until its child is gone (the request's speech permit): a clone goes with the
+/// child, so the permit is free only once the child has been reaped, also when the request gave
+/// up first. Else a dropped request's child, killed but not yet reaped, and the next request's
+/// would be two children under one permit (seen in the soak test: 3 children under a cap of 2).
+pub type Hold = std::sync::Arc<dyn Send + Sync>;
+
 /// Runs `program` with the fixed `args`, writing `stdin` to its standard input; returns its
-/// standard output. Dropping the future kills the child.
+/// standard output. Dropping the future kills the child and reaps it before `hold` is let go.
 pub async fn run(
     program: &'static str,
     args: &[&std::ffi::OsStr],
     stdin: &[u8],
     limits: Limits,
+    hold: Hold,
 ) -> Result<Vec<u8>, ChildError> {
-    let started = Instant::now();
+    let args: Vec<std::ffi::OsString> = args.iter().map(|a| a.to_os_string()).collect();
+    let stdin = stdin.to_vec();
+    // Dropping this future drops `cancel`: the task then kills and reaps the child.
+    let (_cancel, cancelled) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(async move {
+        let r = run_until(program, &args, &stdin, limits, cancelled).await;
+        drop(hold);
+        r
+    });
+    task.await.unwrap_or(Err(ChildError::Failed { program }))
+}
+
+/// [`run`]'s child, until it ends or `cancelled` resolves (then it is killed and reaped).
+async fn run_until(
+    program: &'static str,
+    args: &[std::ffi::OsString],
+    stdin: &[u8],
+    limits: Limits,
+    cancelled: tokio::sync::oneshot::Receiver<()>,
+) -> Result<Vec<u8>, ChildError> {
     let mut child = tokio::process::Command::new(program)
         .args(args)
         .stdin(Stdio::piped())
@@ -107,6 +133,28 @@ pub async fn run(
             std::io::ErrorKind::NotFound => ChildError::NotInstalled { program },
             _ => ChildError::Failed { program },
         })?;
+    let outcome = tokio::select! {
+        r = drive(&mut child, program, stdin, limits) => Some(r),
+        _ = cancelled => None,
+    };
+    match outcome {
+        Some(r) => r,
+        None => {
+            // `kill` waits for the child: it is reaped before the hold goes.
+            let _ = child.kill().await;
+            Err(ChildError::Failed { program })
+        }
+    }
+}
+
+/// Feeds and reads `child` within `limits`; its output, or why there is none.
+async fn drive(
+    child: &mut tokio::process::Child,
+    program: &'static str,
+    stdin: &[u8],
+    limits: Limits,
+) -> Result<Vec<u8>, ChildError> {
+    let started = Instant::now();
     let mut input = child.stdin.take().expect("stdin is piped");
     let out = child.stdout.take().expect("stdout is piped");
     let err = child.stderr.take().expect("stderr is piped");
@@ -158,6 +206,10 @@ mod tests {
         output: 1 << 20,
     };
 
+    fn hold() -> Hold {
+        std::sync::Arc::new(())
+    }
+
     fn block_on<F: std::future::Future>(f: F) -> F::Output {
         tokio::runtime::Builder::new_current_thread()
             .enable_all()
@@ -168,7 +220,7 @@ mod tests {
 
     #[test]
     fn input_goes_through_standard_input_not_arguments() {
-        let out = block_on(run("cat", &[], b"-f /etc/passwd", L)).expect("cat runs");
+        let out = block_on(run("cat", &[], b"-f /etc/passwd", L, hold())).expect("cat runs");
         assert_eq!(out, b"-f /etc/passwd");
     }
 
@@ -182,6 +234,7 @@ mod tests {
                 time: Duration::from_millis(200),
                 output: 10,
             },
+            hold(),
         ));
         assert_eq!(
             e,
@@ -198,10 +251,11 @@ mod tests {
                 time: Duration::from_secs(5),
                 output: 1000,
             },
+            hold(),
         ));
         assert_eq!(e, Err(ChildError::TooLarge { program: "yes" }));
         assert_eq!(
-            block_on(run("coplan-no-such-program", &[], b"", L)),
+            block_on(run("coplan-no-such-program", &[], b"", L, hold())),
             Err(ChildError::NotInstalled {
                 program: "coplan-no-such-program"
             })
@@ -216,7 +270,7 @@ mod tests {
         let script = format!("sleep 1; touch {}", marker.display());
         block_on(async {
             let args = [std::ffi::OsStr::new("-c"), std::ffi::OsStr::new(&script)];
-            let run = run("sh", &args, b"", L);
+            let run = run("sh", &args, b"", L, hold());
             // The request gives up after 100 ms.
             assert!(tokio::time::timeout(Duration::from_millis(100), run)
                 .await
@@ -224,6 +278,46 @@ mod tests {
         });
         std::thread::sleep(Duration::from_millis(1500));
         assert!(!marker.exists(), "the child outlived its future");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The hold is let go only once the dropped run's child is gone, reaped too (a zombie still
+    /// counts as a child under the speech cap): the soak test's cap.
+    #[test]
+    fn a_dropped_runs_hold_outlasts_its_child() {
+        // A copy of `sleep` under a name of its own, so `/proc/*/comm` finds it (zombie or not).
+        let dir = std::env::temp_dir().join(format!("coplan-hold-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let name = format!("cph{}", std::process::id() % 1_000_000);
+        let exe = dir.join(&name);
+        std::fs::copy("/bin/sleep", &exe).expect("a copy of sleep");
+        let program: &'static str = Box::leak(exe.display().to_string().into_boxed_str());
+        let there = |name: &str| {
+            std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| {
+                std::fs::read_to_string(e.path().join("comm")).is_ok_and(|c| c.trim() == name)
+            })
+        };
+        let held = hold();
+        let probe = std::sync::Arc::downgrade(&held);
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_all()
+            .build()
+            .expect("runtime");
+        rt.block_on(async {
+            let args = [std::ffi::OsStr::new("30")];
+            let run = run(program, &args, b"", L, held);
+            assert!(tokio::time::timeout(Duration::from_millis(300), run)
+                .await
+                .is_err());
+            // Until the hold is free, the child may still be there; once it is, never.
+            let t0 = Instant::now();
+            while probe.strong_count() > 0 {
+                assert!(t0.elapsed() < Duration::from_secs(5), "the hold was never let go");
+                tokio::time::sleep(Duration::from_millis(1)).await;
+            }
+            assert!(!there(&name), "the hold went while the child was still there");
+        });
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

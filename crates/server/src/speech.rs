@@ -313,7 +313,7 @@ impl Tts {
     pub async fn synthesize(
         &self,
         text: &str,
-        hold: impl Send + 'static,
+        hold: impl Send + Sync + 'static,
     ) -> Result<Vec<u8>, SpeechError> {
         let wav = match self {
             Tts::Browser => {
@@ -328,16 +328,15 @@ impl Tts {
             Tts::EspeakNg => {
                 // The text goes on standard input, never as an argument: a text that starts with
                 // "-" is spoken, not obeyed.
-                let wav = child::run(
+                child::run(
                     "espeak-ng",
                     &[OsStr::new("--stdout"), OsStr::new("--stdin")],
                     text.as_bytes(),
                     TTS_LIMITS,
+                    std::sync::Arc::new(hold),
                 )
                 .await
-                .map_err(unavailable)?;
-                drop(hold);
-                wav
+                .map_err(unavailable)?
             }
         };
         crate::wav::fix_sizes(wav)
@@ -395,7 +394,7 @@ impl Stt {
         &self,
         wav: &[u8],
         question: Option<&str>,
-        hold: impl Send + 'static,
+        hold: impl Send + Sync + 'static,
     ) -> Result<(String, &'static str), SpeechError> {
         self.transcribe_in(&std::env::temp_dir(), wav, question, hold)
             .await
@@ -407,7 +406,7 @@ impl Stt {
         temp: &std::path::Path,
         wav: &[u8],
         question: Option<&str>,
-        hold: impl Send + 'static,
+        hold: impl Send + Sync + 'static,
     ) -> Result<(String, &'static str), SpeechError> {
         self.check(wav)?;
         let vocabulary = match self {
@@ -419,6 +418,7 @@ impl Stt {
             }
             Stt::PocketSphinx { vocabulary } => vocabulary,
         };
+        let hold: child::Hold = std::sync::Arc::new(hold);
         let bytes = wav.to_vec();
         let converted = tokio::task::spawn_blocking(move || {
             Recording::decode(&bytes).map(|r| r.to_decoder_wav())
@@ -428,13 +428,13 @@ impl Stt {
         let dir = Workspace::new(temp)?;
         let input = dir.write("16k.wav", &converted)?;
         if let Some(g) = question {
-            let text = pocketsphinx(&dir, &input, Some(g)).await?;
+            let text = pocketsphinx(&dir, &input, Some(g), hold.clone()).await?;
             if !text.trim().is_empty() {
                 drop(hold);
                 return Ok((text, "question"));
             }
         }
-        let text = pocketsphinx(&dir, &input, grammar(vocabulary).as_deref()).await?;
+        let text = pocketsphinx(&dir, &input, grammar(vocabulary).as_deref(), hold.clone()).await?;
         drop(hold);
         Ok((text, "scene"))
     }
@@ -480,6 +480,7 @@ async fn pocketsphinx(
     dir: &Workspace,
     input: &std::path::Path,
     jsgf: Option<&str>,
+    hold: child::Hold,
 ) -> Result<String, SpeechError> {
     let gp = dir.0.join("answers.jsgf");
     let _ = std::fs::remove_file(&gp);
@@ -494,7 +495,7 @@ async fn pocketsphinx(
         args.push(OsStr::new("-jsgf"));
         args.push(gp.as_os_str());
     }
-    let out = child::run("pocketsphinx_continuous", &args, b"", STT_LIMITS)
+    let out = child::run("pocketsphinx_continuous", &args, b"", STT_LIMITS, hold)
         .await
         .map_err(unavailable)?;
     Ok(String::from_utf8_lossy(&out)
