@@ -1,7 +1,8 @@
 //! Builds rendered sites (folders written by `python/coplan_mujoco/sites.py`) and prints, per
 //! object kind, footprint IoU, found and spurious (as `eval.rs` defines them), and each
 //! doorway's width as built: `cargo run --release -p coplan-perception --example sites --
-//! [--poses trusted|estimated] [--name NAME] DIR...`. `scripts/site-study` runs the 8 + 4-site
+//! [--poses trusted|estimated] [--name NAME] [--objects] DIR...` (`--objects`: also
+//! print each built object's footprint). `scripts/site-study` runs the 8 + 4-site
 //! study with it.
 #![allow(missing_docs)]
 use std::collections::BTreeMap;
@@ -62,7 +63,12 @@ fn read<T: for<'a> Deserialize<'a>>(path: &Path) -> T {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-fn run_site(dir: &Path, params: Params, kinds: &mut Kinds) -> (usize, Vec<(f64, f64)>, String) {
+fn run_site(
+    dir: &Path,
+    params: Params,
+    show: bool,
+    kinds: &mut Kinds,
+) -> (usize, Vec<(f64, f64)>, String) {
     let site: Site = read(&dir.join("site.json"));
     let truth = Scene::from_json(
         &std::fs::read_to_string(dir.join("truth-scene.json")).expect("truth-scene.json"),
@@ -94,6 +100,14 @@ fn run_site(dir: &Path, params: Params, kinds: &mut Kinds) -> (usize, Vec<(f64, 
     for (t, b) in &doors {
         line += &format!(", doorway {t:.3} → {b:.3} m");
     }
+    if show {
+        for o in &scene.objects {
+            line += &format!(
+                "\n    built {} {:?}..{:?} h {:?}",
+                o.id, o.min, o.max, o.height
+            );
+        }
+    }
     for w in &build.warnings {
         line += &format!("\n    warning: {w}");
     }
@@ -104,8 +118,13 @@ fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut params = Params::default();
     let mut name = String::from("sites");
+    let mut show = false;
     while args.first().is_some_and(|a| a.starts_with("--")) {
         let flag = args.remove(0);
+        if flag == "--objects" {
+            show = true;
+            continue;
+        }
         let value = args.remove(0);
         match flag.as_str() {
             "--poses" => params.register = value != "trusted",
@@ -116,7 +135,7 @@ fn main() {
     let mut kinds = Kinds::new();
     let (mut spurious, mut worst_door, mut max_spurious) = (0, 0.0f64, 0);
     for dir in &args {
-        let (s, doors, line) = run_site(Path::new(dir), params, &mut kinds);
+        let (s, doors, line) = run_site(Path::new(dir), params, show, &mut kinds);
         println!("{line}");
         spurious += s;
         max_spurious = max_spurious.max(s);

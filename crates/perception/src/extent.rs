@@ -14,6 +14,8 @@
 //!    (the median over its trimmed range); a noise tail thins out within a slice or two and
 //!    stops it, an evenly sampled surface does not. (Re-admitting every value up to a fixed gap,
 //!    our earlier rule, also re-admitted every continuous noise tail.)
+//! 4. a thin object's thin horizontal axis keeps the spread of its well-supported samples
+//!    (both faces of a net, though the far one holds fewer points).
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
@@ -36,6 +38,10 @@ pub struct Sample {
 
 /// Share of the typical slice weight a slice needs for a bound to extend over it.
 pub const DENSITY_FRACTION: f64 = 0.5;
+
+/// Boxes thinner than this many voxels on their thin horizontal axis keep their samples'
+/// spread on it.
+pub const THIN_VOXELS: f64 = 3.0;
 
 /// Objects with at most this many Gaussians skip the outlier removal.
 const TINY: usize = 12;
@@ -66,7 +72,23 @@ pub fn robust_bounds(samples: &[Sample], keep: f64, voxel: f64) -> Option<(V3, V
     for axis in 0..3 {
         (lo[axis], hi[axis]) = axis_bounds(&kept, axis, cut, cap, voxel);
     }
-    Some((lo, hi))
+    Some(keep_spread(&kept, (lo, hi), cap, voxel))
+}
+
+/// A thin object's thin horizontal axis (under [`THIN_VOXELS`] voxels deep after trimming)
+/// covers at least the spread of its well-supported samples (half the median point count or
+/// more): a face seen from afar holds fewer points than the near one, and trimming would cut it
+/// (issue 33, item 3; [`crate::thickness`]).
+fn keep_spread(kept: &[Sample], (mut lo, mut hi): (V3, V3), cap: f64, voxel: f64) -> (V3, V3) {
+    let a = crate::thickness::thin_axis(lo, hi);
+    if hi[a] - lo[a] >= THIN_VOXELS * voxel {
+        return (lo, hi);
+    }
+    for s in kept.iter().filter(|s| s.weight >= 0.5 * cap) {
+        lo[a] = lo[a].min(s.lo[a]);
+        hi[a] = hi[a].max(s.hi[a]);
+    }
+    (lo, hi)
 }
 
 /// Statistical outlier removal: samples with fewer than two occupied neighbour voxels are

@@ -31,6 +31,7 @@ pub mod register;
 pub mod retrieval;
 pub mod sequence;
 pub mod synthetic;
+pub mod thickness;
 pub mod voxels;
 
 use std::collections::BTreeMap;

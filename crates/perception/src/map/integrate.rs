@@ -8,7 +8,9 @@ use rustc_hash::FxHashMap;
 use super::buffers::{floor_fast, Run, VoxelRun};
 use super::frame::{Detection, FrameData, Prepared};
 use super::render::Render;
-use super::{cosine, label_similarity, FuseReport, Map, MapObject, Scratch, MAX_WEIGHT, NO_OBJECT};
+use super::{
+    cosine, label_similarity, FuseReport, Map, MapObject, Scratch, FLOOR, MAX_WEIGHT, NO_OBJECT,
+};
 use crate::geometry::V3;
 
 impl Map {
@@ -35,12 +37,19 @@ impl Map {
         &mut self,
         d: &Detection,
         pixels: &[usize],
+        depth: &[f32],
         render: &Render,
+        measured_sigma: f64,
     ) -> (u32, bool) {
         let mut overlap = vec![0usize; self.objects.len()];
         for &k in pixels {
             let o = self.object_at(render, k);
-            if (o as usize) < overlap.len() {
+            // Overlap in 3D, not only in the image: a surface measured well in front of (or
+            // behind) the rendered one is another thing (a wall rendered behind the one the
+            // mask sees), not this object.
+            let (z, r) = (depth[k], render.depth(k));
+            let gate = self.params.surface_gate + 3.0 * self.params.sigma(z as f64, measured_sigma);
+            if (o as usize) < overlap.len() && ((z - r).abs() as f64) < gate {
                 overlap[o as usize] += 1;
             }
         }
@@ -182,7 +191,8 @@ impl Map {
     }
 
     /// Geometry: every valid pixel becomes a point of the Gaussian of its voxel, carrying the
-    /// object its pixel was assigned (none below the floor cut).
+    /// object its pixel was assigned (none below the floor cut, where it counts as floor seen
+    /// free).
     pub(super) fn add_points(
         &mut self,
         frame: &FrameData,
@@ -254,8 +264,14 @@ impl Map {
                 // New voxels were looked up before this frame added any Gaussian: resolved
                 // here, in order, for the runs that link to this one.
                 runs[i].gaussian = gi;
-                let conf = score_of.get(&r.object).copied().unwrap_or(0.0);
-                self.merge_into(gi, &r.run, r.object, conf);
+                let object = if r.object == FLOOR {
+                    self.free.record((r.key.0, r.key.1), r.run.n);
+                    NO_OBJECT
+                } else {
+                    r.object
+                };
+                let conf = score_of.get(&object).copied().unwrap_or(0.0);
+                self.merge_into(gi, &r.run, object, conf);
                 self.update_splat(gi);
             }
             if half == 0 && seam == 1 {
@@ -320,7 +336,7 @@ fn runs_of_rows(
             }
             let p = cam.back_project(px as f64 + 0.5, py as f64 + 0.5, z as f64);
             let obj = if floor.is_floor(p) {
-                NO_OBJECT
+                FLOOR
             } else {
                 pixel_object[k]
             };

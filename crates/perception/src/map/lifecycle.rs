@@ -3,6 +3,7 @@
 //! the merging of duplicates (the same physical object started twice).
 
 use super::frame::FrameData;
+use super::freespace::Refusal;
 use super::render::Render;
 use super::{cosine, label_similarity, FuseReport, Map, MapObject, Scratch};
 use crate::geometry::V3;
@@ -48,9 +49,18 @@ impl Map {
         }
     }
 
+    /// Whether two objects' bounds may become one object ([`super::freespace`]: never across a
+    /// gap the robot passes through, never over floor seen free outside both).
+    pub fn may_merge(&self, a: (V3, V3), b: (V3, V3)) -> Result<(), Refusal> {
+        let fp = |(lo, hi): (V3, V3)| ([lo[0], lo[1]], [hi[0], hi[1]]);
+        let v = self.params.voxel;
+        self.free
+            .may_merge(fp(a), fp(b), v, 1.5 * v, self.params.max_merge_gap)
+    }
+
     /// Merges objects that are the same physical thing seen twice: when most (≥ 50 %) of one
-    /// object's Gaussians fall inside the other's bounds (grown by a voxel) and their labels (or
-    /// embeddings) are similar, the smaller joins the larger — whichever was seen first, so an
+    /// object's Gaussians fall inside the other's bounds (grown by a voxel), their labels (or
+    /// embeddings) are similar and [`Map::may_merge`] allows it, the smaller joins the larger — whichever was seen first, so an
     /// early partial view (an object at the image edge) folds into the fuller object a later
     /// frame starts, as a later sliver folds into an earlier object. Returns how many objects
     /// were merged away.
@@ -94,7 +104,9 @@ impl Map {
                 if sim < self.params.min_similarity {
                     continue;
                 }
-                if inside(&means[small], bb) || inside(&means[big], bs) {
+                if (inside(&means[small], bb) || inside(&means[big], bs))
+                    && self.may_merge(bb, bs).is_ok()
+                {
                     into[small] = big as u32;
                     break;
                 }

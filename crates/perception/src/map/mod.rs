@@ -14,11 +14,13 @@
 //! One concept per file: [`frame`] is a frame as fusion takes it, [`render`] the splatting,
 //! `integrate` the phases that add a frame's evidence (association, geometry, label fusion,
 //! points), `lifecycle` what the map does to objects beyond that (negative evidence, duplicate
-//! merging), `buffers` the per-thread scratch. This file holds the map's data and
+//! merging), [`freespace`] the floor seen free that no merge may cover, `buffers` the per-thread
+//! scratch. This file holds the map's data and
 //! [`Map::fuse`], the list of phases in order.
 
 mod buffers;
 pub mod frame;
+pub mod freespace;
 mod integrate;
 mod lifecycle;
 pub mod render;
@@ -33,6 +35,10 @@ use render::Splat;
 
 /// No object.
 pub const NO_OBJECT: u32 = u32::MAX;
+
+/// A point of no object that the floor cut classified as floor (in a frame's voxel runs only;
+/// it enters its Gaussian as [`NO_OBJECT`] and counts as floor seen free).
+pub(crate) const FLOOR: u32 = u32::MAX - 1;
 
 /// Depth noise (σ of the floor fit's residuals, metres) above which masks are median-filtered.
 pub const SMOOTH_ABOVE_SIGMA: f64 = 0.008;
@@ -93,6 +99,10 @@ pub struct Params {
     pub surface_gate: f64,
     /// See [`Params::surface_gate`].
     pub extent_gate: f64,
+    /// Same-label pieces separated by more than this (metres) never merge: 2 × (robot radius +
+    /// safety margin), the gap the robot passes through (default 0.7 = 2 × (0.25 + 0.1),
+    /// [`crate::SceneOptions`]' defaults).
+    pub max_merge_gap: f64,
 }
 
 impl Params {
@@ -123,6 +133,7 @@ impl Default for Params {
             sensor_noise: (0.0012, 0.0019),
             surface_gate: 0.15,
             extent_gate: 0.85,
+            max_merge_gap: 0.7,
         }
     }
 }
@@ -260,6 +271,8 @@ pub struct Map {
     index: crate::voxels::VoxelIndex,
     /// The objects.
     pub objects: Vec<MapObject>,
+    /// The floor seen free.
+    pub free: freespace::FreeFloor,
 }
 
 /// Cosine similarity of two vectors (0 for mismatched or zero vectors).
@@ -325,6 +338,7 @@ impl Map {
             splats: crate::paged::Paged::new(),
             index: crate::voxels::VoxelIndex::new(),
             objects: Vec::new(),
+            free: freespace::FreeFloor::default(),
         }
     }
 
@@ -530,11 +544,11 @@ impl Map {
             let Some(prep) = prep else {
                 continue;
             };
-            let (obj, new) = self.associate(d, &prep.pixels, &render);
+            let measured = floor.map_or(0.0, |f| f.sigma);
+            let (obj, new) = self.associate(d, &prep.pixels, &frame.depth, &render, measured);
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
             self.observe(obj, d, &prep.pixels, frame);
-            let measured = floor.map_or(0.0, |f| f.sigma);
             self.assign_pixels(obj, new, prep, frame, &render, measured, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
@@ -612,7 +626,30 @@ impl Map {
         if samples.len() < 3 {
             return None;
         }
-        crate::extent::robust_bounds(&samples, self.params.keep, v)
+        let bounds = crate::extent::robust_bounds(&samples, self.params.keep, v)?;
+        Some(self.thicken(o, bounds))
+    }
+
+    /// An object's bounds grown on their thin horizontal axis to its label's prior thickness
+    /// ([`crate::thickness`]), away from the floor seen free beside it (a strip as deep as the
+    /// prior plus a voxel, the first voxel beside the face left out: its floor is seen up to
+    /// the face).
+    fn thicken(&self, o: u32, bounds: (V3, V3)) -> (V3, V3) {
+        let least = self
+            .objects
+            .get(o as usize)
+            .map_or(0.0, |obj| crate::thickness::prior(obj.label()));
+        if least <= 0.0 {
+            return bounds;
+        }
+        let v = self.params.voxel;
+        let (lo, hi) = bounds;
+        crate::thickness::thicken(bounds, least, |axis, side| {
+            let mut f = ([lo[0], lo[1]], [hi[0], hi[1]]);
+            f.0[axis] -= v;
+            f.1[axis] += v;
+            self.free.beside(f, axis, side, least + v, v)
+        })
     }
 }
 
