@@ -101,6 +101,24 @@ fn run_site(
         line += &format!(", doorway {t:.3} → {b:.3} m");
     }
     if show {
+        for (i, o) in build.map.objects.iter().enumerate() {
+            let n = build
+                .map
+                .gaussians
+                .iter()
+                .filter(|g| g.object == i as u32)
+                .count();
+            if n > 0 {
+                line += &format!(
+                    "\n    map object {i} {} obs {} misses {} existence {:.1} gaussians {n} bounds {:?}",
+                    o.label(),
+                    o.observations,
+                    o.misses,
+                    o.existence,
+                    build.map.object_bounds(i as u32)
+                );
+            }
+        }
         for o in &scene.objects {
             line += &format!(
                 "\n    built {} {:?}..{:?} h {:?}",

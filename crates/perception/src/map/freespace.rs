@@ -4,10 +4,11 @@
 //! object standing on it covers that spot: such points are counted per floor cell (the voxel's
 //! footprint). Two same-label pieces of the map (a wall each side of a doorway, the two walls of
 //! a T-junction) must not become one object when the box of their union would cover cells seen
-//! free outside both pieces, nor when an observed gap the robot could pass through (wider than
+//! free that neither piece's points stand on (the floor under a table is seen, and the table
+//! stands there), nor when an observed gap the robot could pass through (wider than
 //! 2 × (robot radius + safety margin)) separates them: the planner would lose the way through.
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// Floor points per floor cell (voxel column), as observed by every fused frame.
 #[derive(Debug, Clone, Default)]
@@ -30,8 +31,14 @@ pub enum Refusal {
 /// A floor cell needs this many floor points to count as seen free (one stray point is noise).
 pub const MIN_FLOOR_POINTS: u32 = 3;
 
-/// Cells seen free under the union (outside both pieces) that forbid a merge.
-pub const MIN_FREE_CELLS: usize = 4;
+/// Cells seen free under the union (occupied by neither piece) that forbid a merge: 8 cells of
+/// 4 cm are 0.013 m², far below the floor a junction's box covers, above what stray floor
+/// points leave.
+pub const MIN_FREE_CELLS: usize = 8;
+
+/// Cells an object's points occupy around their own (each way): depth noise puts floor points
+/// a few centimetres behind a surface's foot (σ(z) is 5 cm at 5 m on a stereo sensor).
+pub const OCCUPIED_GROW: i32 = 2;
 
 impl FreeFloor {
     /// Counts `n` floor points in the cell `(ix, iy)`.
@@ -46,14 +53,17 @@ impl FreeFloor {
             .is_some_and(|&n| n >= MIN_FLOOR_POINTS)
     }
 
-    /// The cells (edge `cell`) seen free whose centres lie inside the union of `a` and `b` but
-    /// farther than `margin` from both.
-    pub fn swallowed(&self, a: Footprint, b: Footprint, cell: f64, margin: f64) -> usize {
+    /// The cells (edge `cell`) seen free inside the union of the boxes `a` and `b` that neither
+    /// piece occupies (`occupied`: the cells under either piece's Gaussians, grown by a cell).
+    pub fn swallowed(
+        &self,
+        a: Footprint,
+        b: Footprint,
+        occupied: &FxHashSet<(i32, i32)>,
+        cell: f64,
+    ) -> usize {
         let lo = [a.0[0].min(b.0[0]), a.0[1].min(b.0[1])];
         let hi = [a.1[0].max(b.1[0]), a.1[1].max(b.1[1])];
-        let near = |f: Footprint, p: [f64; 2]| {
-            (0..2).all(|i| p[i] >= f.0[i] - margin && p[i] <= f.1[i] + margin)
-        };
         let (i0, i1) = ((lo[0] / cell).floor() as i32, (hi[0] / cell).ceil() as i32);
         let (j0, j1) = ((lo[1] / cell).floor() as i32, (hi[1] / cell).ceil() as i32);
         let mut n = 0;
@@ -61,7 +71,7 @@ impl FreeFloor {
             for j in j0..j1 {
                 let p = [(i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell];
                 let inside = (0..2).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
-                if inside && !near(a, p) && !near(b, p) && self.is_free((i, j)) {
+                if inside && !occupied.contains(&(i, j)) && self.is_free((i, j)) {
                     n += 1;
                 }
             }
@@ -89,25 +99,41 @@ impl FreeFloor {
         n
     }
 
-    /// Whether `a` and `b` may become one object: not across a gap wider than `max_gap`, and
-    /// not over floor seen free (cells of edge `cell`, `margin` of slack around each piece).
+    /// Whether pieces with the boxes `a` and `b` may become one object: not across a gap wider
+    /// than `max_gap`, and not over floor seen free that neither occupies (`occupied`, cells of
+    /// edge `cell`; see [`FreeFloor::swallowed`]).
     pub fn may_merge(
         &self,
-        a: Footprint,
-        b: Footprint,
+        (a, b): (Footprint, Footprint),
+        occupied: &FxHashSet<(i32, i32)>,
         cell: f64,
-        margin: f64,
         max_gap: f64,
     ) -> Result<(), Refusal> {
         let g = gap(a, b);
         if g > max_gap {
             return Err(Refusal::Gap(g));
         }
-        match self.swallowed(a, b, cell, margin) {
+        match self.swallowed(a, b, occupied, cell) {
             n if n >= MIN_FREE_CELLS => Err(Refusal::Free(n)),
             _ => Ok(()),
         }
     }
+}
+
+/// The floor cells under `points` (cells of edge `cell`), grown by [`OCCUPIED_GROW`] cells each
+/// way.
+pub fn occupied(points: impl IntoIterator<Item = [f64; 3]>, cell: f64) -> FxHashSet<(i32, i32)> {
+    let mut out = FxHashSet::default();
+    let g = OCCUPIED_GROW;
+    for p in points {
+        let (i, j) = ((p[0] / cell).floor() as i32, (p[1] / cell).floor() as i32);
+        for di in -g..=g {
+            for dj in -g..=g {
+                out.insert((i + di, j + dj));
+            }
+        }
+    }
+    out
 }
 
 /// The distance between two footprints (0 when they touch or overlap).
@@ -137,21 +163,40 @@ mod tests {
         f
     }
 
+    /// The cells a straight piece's points occupy (points every 2 cm over its box).
+    fn occupied_by(pieces: &[Footprint]) -> FxHashSet<(i32, i32)> {
+        let mut pts = Vec::new();
+        for f in pieces {
+            let (nx, ny) = (
+                ((f.1[0] - f.0[0]) / 0.02) as i32,
+                ((f.1[1] - f.0[1]) / 0.02) as i32,
+            );
+            for i in 0..=nx {
+                for j in 0..=ny {
+                    pts.push([f.0[0] + i as f64 * 0.02, f.0[1] + j as f64 * 0.02, 1.0]);
+                }
+            }
+        }
+        occupied(pts, 0.04)
+    }
+
     #[test]
     fn a_doorway_between_two_walls_is_never_merged_over() {
         // Two wall pieces on one line with a 0.9 m doorway between them.
         let left = ([0.0, 0.94], [1.5, 1.06]);
         let right = ([2.4, 0.94], [4.0, 1.06]);
         let f = floor_seen_around(&[left, right]);
-        assert_eq!(
-            f.may_merge(left, right, 0.04, 0.06, 0.7),
-            Err(Refusal::Gap(0.8999999999999999))
-        );
+        let occ = occupied_by(&[left, right]);
+        assert!(matches!(
+            f.may_merge((left, right), &occ, 0.04, 0.7),
+            Err(Refusal::Gap(g)) if (g - 0.9).abs() < 1e-9
+        ));
         // A narrower doorway (0.5 m): the gap rule lets it by, the floor seen in it does not.
         let right = ([2.0, 0.94], [4.0, 1.06]);
         let f = floor_seen_around(&[left, right]);
+        let occ = occupied_by(&[left, right]);
         assert!(matches!(
-            f.may_merge(left, right, 0.04, 0.06, 0.7),
+            f.may_merge((left, right), &occ, 0.04, 0.7),
             Err(Refusal::Free(_))
         ));
     }
@@ -161,8 +206,9 @@ mod tests {
         let partition = ([0.0, 0.94], [4.0, 1.06]);
         let stem = ([2.0, 1.06], [2.12, 2.0]);
         let f = floor_seen_around(&[partition, stem]);
+        let occ = occupied_by(&[partition, stem]);
         assert!(matches!(
-            f.may_merge(partition, stem, 0.04, 0.06, 0.7),
+            f.may_merge((partition, stem), &occ, 0.04, 0.7),
             Err(Refusal::Free(_))
         ));
     }
@@ -173,6 +219,7 @@ mod tests {
         let near = ([0.0, 0.94], [4.0, 0.96]);
         let far = ([0.0, 1.04], [4.0, 1.06]);
         let f = floor_seen_around(&[([0.0, 0.94], [4.0, 1.06])]);
-        assert_eq!(f.may_merge(near, far, 0.04, 0.06, 0.7), Ok(()));
+        let occ = occupied_by(&[near, far]);
+        assert_eq!(f.may_merge((near, far), &occ, 0.04, 0.7), Ok(()));
     }
 }

@@ -11,7 +11,10 @@ use super::render::Render;
 use super::{
     cosine, label_similarity, FuseReport, Map, MapObject, Scratch, FLOOR, MAX_WEIGHT, NO_OBJECT,
 };
-use crate::geometry::V3;
+use crate::geometry::{Camera, V3};
+
+/// An object's surface as a frame's rendering shows it: its box and its pixels.
+pub(super) type Shown = (V3, V3, usize);
 
 impl Map {
     fn similarity(&self, o: usize, d: &Detection) -> f64 {
@@ -30,26 +33,61 @@ impl Map {
         }
     }
 
+    /// Per object, the box of its surface as `render` shows it (each shown pixel back-projected
+    /// at its rendered depth: the part of the object this frame sees), and its shown pixels.
+    pub(super) fn shown_boxes(&self, render: &Render, camera: &Camera) -> Vec<Option<Shown>> {
+        let mut boxes: Vec<Option<Shown>> = vec![None; self.objects.len()];
+        let w = camera.k.width as usize;
+        for k in 0..render.pixels.len() {
+            let o = self.object_at(render, k) as usize;
+            if o >= boxes.len() {
+                continue;
+            }
+            let (u, v) = ((k % w) as f64 + 0.5, (k / w) as f64 + 0.5);
+            let p = camera.back_project(u, v, render.depth(k) as f64);
+            let b = boxes[o].get_or_insert((p, p, 0));
+            for (a, &x) in p.iter().enumerate() {
+                b.0[a] = b.0[a].min(x);
+                b.1[a] = b.1[a].max(x);
+            }
+            b.2 += 1;
+        }
+        boxes
+    }
+
     /// Association: the object a detection belongs to, and whether it is new. Stage 1 ranks the
-    /// objects the mask overlaps in the rendering; stage 2 takes the most-overlapped one that is
-    /// semantically similar enough, or any object overlapped strongly enough; else a new object.
+    /// objects the mask overlaps in the rendering, in 3D: a mask pixel counts for the object
+    /// shown there only when its measured point lies on that object's shown surface (depth
+    /// within the surface gate) or inside the box of it (grown by the gate: the far face of a
+    /// wall seen before from the other side); a wall rendered behind the wall the mask sees is
+    /// not that wall. Stage 2 takes the most-overlapped one that is semantically similar
+    /// enough, or any object overlapped strongly enough; else a new object.
     pub(super) fn associate(
         &mut self,
         d: &Detection,
         pixels: &[usize],
-        depth: &[f32],
+        frame: &FrameData,
         render: &Render,
+        shown: &[Option<Shown>],
         measured_sigma: f64,
     ) -> (u32, bool) {
         let mut overlap = vec![0usize; self.objects.len()];
+        let w = frame.camera.k.width as usize;
         for &k in pixels {
             let o = self.object_at(render, k);
-            // Overlap in 3D, not only in the image: a surface measured well in front of (or
-            // behind) the rendered one is another thing (a wall rendered behind the one the
-            // mask sees), not this object.
-            let (z, r) = (depth[k], render.depth(k));
-            let gate = self.params.surface_gate + 3.0 * self.params.sigma(z as f64, measured_sigma);
-            if (o as usize) < overlap.len() && ((z - r).abs() as f64) < gate {
+            let Some(Some(b)) = shown.get(o as usize).copied() else {
+                continue;
+            };
+            let (z, r) = (frame.depth[k] as f64, render.depth(k) as f64);
+            let gate = self.params.surface_gate + 3.0 * self.params.sigma(z, measured_sigma);
+            let on_surface = (z - r).abs() < gate;
+            let in_box = || {
+                let p = frame
+                    .camera
+                    .back_project((k % w) as f64 + 0.5, (k / w) as f64 + 0.5, z);
+                (0..3).all(|a| p[a] >= b.0[a] - gate && p[a] <= b.1[a] + gate)
+            };
+            if on_surface || in_box() {
                 overlap[o as usize] += 1;
             }
         }
@@ -72,8 +110,20 @@ impl Map {
         let geometric = ranked
             .first()
             .filter(|(_, _, ov)| *ov >= self.params.strong_overlap);
-        match semantic.or(geometric) {
-            Some(&(o, _, _)) => (o, false),
+        let chosen = semantic.or(geometric).map(|c| c.0);
+        // Another similar object whose shown surface the mask covers mostly is the same thing
+        // started twice (a wall's two ends seen first apart): queued to join, if the free
+        // floor allows ([`Map::merge_duplicates`]).
+        for &(o2, s, _) in &ranked {
+            let covered = shown[o2 as usize].is_some_and(|b| overlap[o2 as usize] * 2 >= b.2);
+            if Some(o2) != chosen && s >= self.params.min_similarity && covered {
+                if let Some(o) = chosen {
+                    self.joins.push((o, o2));
+                }
+            }
+        }
+        match chosen {
+            Some(o) => (o, false),
             None => {
                 self.objects.push(MapObject::empty());
                 ((self.objects.len() - 1) as u32, true)

@@ -49,13 +49,54 @@ impl Map {
         }
     }
 
-    /// Whether two objects' bounds may become one object ([`super::freespace`]: never across a
-    /// gap the robot passes through, never over floor seen free outside both).
-    pub fn may_merge(&self, a: (V3, V3), b: (V3, V3)) -> Result<(), Refusal> {
+    /// Whether two objects (their bounds, their Gaussians' means) may become one object
+    /// ([`super::freespace`]: never across a gap the robot passes through, never over floor
+    /// seen free that neither stands on).
+    pub fn may_merge(
+        &self,
+        (a, b): ((V3, V3), (V3, V3)),
+        means: [&[V3]; 2],
+    ) -> Result<(), Refusal> {
         let fp = |(lo, hi): (V3, V3)| ([lo[0], lo[1]], [hi[0], hi[1]]);
         let v = self.params.voxel;
+        let occupied = super::freespace::occupied(means[0].iter().chain(means[1]).copied(), v);
         self.free
-            .may_merge(fp(a), fp(b), v, 1.5 * v, self.params.max_merge_gap)
+            .may_merge((fp(a), fp(b)), &occupied, v, self.params.max_merge_gap)
+    }
+
+    /// The pairs one detection saw as one object ([`Map::associate`]'s queue) join, the larger
+    /// keeping its id, when [`Map::may_merge`] allows it; an object something already joins
+    /// stays (merges are one step deep).
+    fn join_pairs(&mut self, into: &mut [u32], bounds: &[Option<(V3, V3)>], means: &[Vec<V3>]) {
+        let n = into.len();
+        for (a, b) in std::mem::take(&mut self.joins) {
+            let (a, b) = (a as usize, b as usize);
+            if a >= n || b >= n || a == b || into[a] != a as u32 || into[b] != b as u32 {
+                continue;
+            }
+            let (big, small) = if means[a].len() >= means[b].len() {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let (Some(bb), Some(bs)) = (bounds[big], bounds[small]) else {
+                continue;
+            };
+            let joined = |t: &u32| *t == small as u32;
+            if into
+                .iter()
+                .enumerate()
+                .any(|(i, t)| joined(t) && i != small)
+            {
+                continue;
+            }
+            if self
+                .may_merge((bb, bs), [&means[big], &means[small]])
+                .is_ok()
+            {
+                into[small] = big as u32;
+            }
+        }
     }
 
     /// Merges objects that are the same physical thing seen twice: when most (≥ 50 %) of one
@@ -83,6 +124,7 @@ impl Map {
                 .count();
             !pts.is_empty() && k * 2 >= pts.len()
         };
+        self.join_pairs(&mut into, &bounds, &means);
         // Larger objects first: each smaller one looks for a larger one to join.
         let mut order: Vec<usize> = (0..n).filter(|&o| !means[o].is_empty()).collect();
         order.sort_by(|&a, &b| means[b].len().cmp(&means[a].len()).then(a.cmp(&b)));
@@ -105,7 +147,9 @@ impl Map {
                     continue;
                 }
                 if (inside(&means[small], bb) || inside(&means[big], bs))
-                    && self.may_merge(bb, bs).is_ok()
+                    && self
+                        .may_merge((bb, bs), [&means[big], &means[small]])
+                        .is_ok()
                 {
                     into[small] = big as u32;
                     break;

@@ -273,6 +273,9 @@ pub struct Map {
     pub objects: Vec<MapObject>,
     /// The floor seen free.
     pub free: freespace::FreeFloor,
+    /// Pairs of objects one detection saw as one (its object, another mostly covered), for
+    /// [`Map::merge_duplicates`] to join.
+    joins: Vec<(u32, u32)>,
 }
 
 /// Cosine similarity of two vectors (0 for mismatched or zero vectors).
@@ -339,6 +342,7 @@ impl Map {
             index: crate::voxels::VoxelIndex::new(),
             objects: Vec::new(),
             free: freespace::FreeFloor::default(),
+            joins: Vec::new(),
         }
     }
 
@@ -540,12 +544,17 @@ impl Map {
         // median depth, the mask's distance transform) is computed on both cores first; the
         // association and updates then run in order, as the paper's loop does.
         let prepared = frame::prepare_detections(frame);
+        let shown = if frame.detections.is_empty() {
+            Vec::new()
+        } else {
+            self.shown_boxes(&render, &frame.camera)
+        };
         for (d, prep) in frame.detections.iter().zip(&prepared) {
             let Some(prep) = prep else {
                 continue;
             };
             let measured = floor.map_or(0.0, |f| f.sigma);
-            let (obj, new) = self.associate(d, &prep.pixels, &frame.depth, &render, measured);
+            let (obj, new) = self.associate(d, &prep.pixels, frame, &render, &shown, measured);
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
             self.observe(obj, d, &prep.pixels, frame);

@@ -189,3 +189,120 @@ fn points_merge_per_voxel_with_mean_and_covariance() {
     m.insert_point([2.0, 1.0, 1.0], NO_OBJECT, 0.0);
     assert_eq!(m.gaussians.len(), 2);
 }
+
+/// A map object of `label`, detected in two frames.
+fn seen_object(label: &str) -> MapObject {
+    let mut o = MapObject::empty();
+    o.votes.push((label.to_string(), 1.8));
+    o.observations = 2;
+    o.existence = 2.0;
+    o
+}
+
+/// Points every `step` metres over the box `lo..hi` (inclusive), as object `o`.
+fn fill(m: &mut Map, lo: V3, hi: V3, step: f64, o: u32) {
+    let n = |a: usize| ((hi[a] - lo[a]) / step).round() as i32;
+    for i in 0..=n(0) {
+        for j in 0..=n(1) {
+            for k in 0..=n(2) {
+                let s = |a: usize, c: i32| lo[a] + c as f64 * step;
+                m.insert_point([s(0, i), s(1, j), s(2, k)], o, 0.9);
+            }
+        }
+    }
+}
+
+/// Marks the floor seen free over `lo..hi` (x, y), except under `blocked` boxes.
+fn see_floor(m: &mut Map, lo: [f64; 2], hi: [f64; 2], blocked: &[([f64; 2], [f64; 2])]) {
+    let v = m.params.voxel;
+    for i in (lo[0] / v) as i32..(hi[0] / v) as i32 {
+        for j in (lo[1] / v) as i32..(hi[1] / v) as i32 {
+            let c = [(i as f64 + 0.5) * v, (j as f64 + 0.5) * v];
+            let under = blocked
+                .iter()
+                .any(|b| (0..2).all(|a| c[a] >= b.0[a] - v && c[a] <= b.1[a] + v));
+            if !under {
+                m.free.record((i, j), 10);
+            }
+        }
+    }
+}
+
+/// A frame of `cam()` whose depth is the plane `depth` metres ahead, with one "wall" mask over
+/// the central 60 × 60 pixels.
+fn wall_frame(depth: f32) -> FrameData {
+    let (w, h) = (160, 120);
+    let mask = (0..w * h)
+        .map(|k| (50..110).contains(&(k % w)) && (30..90).contains(&(k / w)))
+        .collect();
+    FrameData {
+        camera: cam(),
+        depth: vec![depth; w * h],
+        rgb: None,
+        detections: vec![Detection {
+            label: "wall".into(),
+            score: 0.9,
+            mask,
+            embedding: None,
+        }],
+    }
+}
+
+#[test]
+fn a_wall_rendered_behind_the_wall_a_mask_sees_is_not_that_wall() {
+    // The map holds a wall 5 m ahead; the frame's wall mask sees a surface 3 m ahead, in front
+    // of it (the T-junction's stem in front of the partition).
+    let mut m = Map::new(Params::default());
+    m.objects.push(seen_object("wall"));
+    fill(&mut m, [5.0, -2.0, 0.0], [5.0, 2.0, 2.0], 0.01, 0);
+    let mut near = m.clone();
+    let report = near.fuse_as_given(&wall_frame(3.0));
+    assert_eq!(report.associations, vec![(1, true)], "a new object");
+    // The same wall seen where it is joins it.
+    let report = m.fuse_as_given(&wall_frame(5.0));
+    assert_eq!(report.associations, vec![(0, false)]);
+}
+
+#[test]
+fn a_piece_inside_an_l_shaped_box_is_not_merged_over_the_free_floor() {
+    // A wall object shaped like an L (a partition and its stem, already one object) and a
+    // short wall piece standing free inside the L's box, the floor between them seen free.
+    let mut m = Map::new(Params::default());
+    m.objects.push(seen_object("wall"));
+    m.objects.push(seen_object("wall"));
+    fill(&mut m, [0.0, 1.0, 0.0], [4.0, 1.08, 2.0], 0.02, 0);
+    fill(&mut m, [0.5, 1.08, 0.0], [0.58, 3.0, 2.0], 0.02, 0);
+    fill(&mut m, [2.5, 2.0, 0.0], [3.5, 2.08, 2.0], 0.02, 1);
+    let walls = [
+        ([0.0, 1.0], [4.0, 1.08]),
+        ([0.5, 1.08], [0.58, 3.0]),
+        ([2.5, 2.0], [3.5, 2.08]),
+    ];
+    see_floor(&mut m, [0.0, 0.0], [4.0, 3.2], &walls);
+    assert_eq!(m.merge_duplicates(), 0);
+    // Without any floor seen (nothing says the space between is free) they merge.
+    let mut unseen = m.clone();
+    unseen.free = super::freespace::FreeFloor::default();
+    assert_eq!(unseen.merge_duplicates(), 1);
+}
+
+#[test]
+fn a_net_seen_as_one_face_keeps_its_prior_thickness_behind_the_face() {
+    // A net's near face, 5 mm deep at y = 2.0, seen from y < 2 (the floor there seen free).
+    let mut m = Map::new(Params::default());
+    m.objects.push(seen_object("net"));
+    fill(&mut m, [1.0, 2.0, 0.1], [2.5, 2.005, 1.8], 0.005, 0);
+    see_floor(&mut m, [0.0, 0.0], [4.0, 2.0], &[]);
+    let (lo, hi) = m.object_bounds(0).expect("bounds");
+    let prior = crate::thickness::prior("net");
+    assert!(hi[1] - lo[1] >= prior - 1e-9, "{lo:?} {hi:?}");
+    // It grew behind the face, away from the free side.
+    assert!(lo[1] >= 1.99 && hi[1] >= 2.03, "{lo:?} {hi:?}");
+}
+
+#[test]
+fn the_merge_gap_is_what_the_default_robot_passes_through() {
+    let s = crate::SceneOptions::default();
+    let gap = 2.0 * (s.robot.radius + s.safety_margin);
+    assert!((Params::default().max_merge_gap - gap).abs() < 1e-12);
+}
