@@ -2,7 +2,8 @@
 //!
 //! Each Gaussian stands for the points of one voxel: its extent on an axis is mean ± √3 σ (the
 //! exact range of points spread evenly), clamped to its voxel, so a face that fills part of a
-//! voxel is not pulled half a voxel inwards. Then, per axis:
+//! voxel is not pulled half a voxel inwards, and to its points' own range (a voxel holding a face
+//! and a few points of a side is not spread evenly; `Map::object_bounds`). Then, per axis:
 //!
 //! 1. *statistical outlier removal*: Gaussians with fewer than two of the object's Gaussians
 //!    among their 26 voxel neighbours are specks (noise, stray mask pixels) and dropped, unless

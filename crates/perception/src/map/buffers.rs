@@ -11,11 +11,29 @@ pub struct Run {
     pub sum: V3,
     pub sq: [f64; 6],
     pub n: u32,
+    /// The points' least and greatest coordinates per axis (meaningless while `n` is 0).
+    pub lo: V3,
+    /// See `lo`.
+    pub hi: V3,
+}
+
+/// Widens the range `lo..hi` (empty when `n` is 0) to cover `a..b`.
+#[inline]
+pub fn widen(lo: &mut V3, hi: &mut V3, n: u32, a: V3, b: V3) {
+    if n == 0 {
+        (*lo, *hi) = (a, b);
+        return;
+    }
+    for i in 0..3 {
+        lo[i] = lo[i].min(a[i]);
+        hi[i] = hi[i].max(b[i]);
+    }
 }
 
 impl Run {
     /// Adds one point.
     pub fn add(&mut self, p: V3) {
+        widen(&mut self.lo, &mut self.hi, self.n, p, p);
         for (s, v) in self.sum.iter_mut().zip(p) {
             *s += v;
         }
@@ -35,6 +53,9 @@ impl Run {
 
     /// Adds another run's points.
     pub fn join(&mut self, other: &Run) {
+        if other.n > 0 {
+            widen(&mut self.lo, &mut self.hi, self.n, other.lo, other.hi);
+        }
         for (s, v) in self.sum.iter_mut().zip(other.sum) {
             *s += v;
         }

@@ -162,9 +162,18 @@ pub struct ObjectMoments {
     /// Per-axis sums of squares (the extents need only the variances).
     sq: V3,
     n: u32,
+    /// The points' least and greatest coordinates per axis.
+    lo: V3,
+    /// See `lo`.
+    hi: V3,
 }
 
 impl ObjectMoments {
+    /// The points' least and greatest coordinates per axis (`None` without any).
+    pub fn range(&self) -> Option<(V3, V3)> {
+        (self.n > 0).then_some((self.lo, self.hi))
+    }
+
     /// The mean and per-axis variance of the points (`None` without any).
     pub fn get(&self) -> Option<(V3, V3)> {
         if self.n == 0 {
@@ -452,6 +461,7 @@ impl Map {
             if g.object == object {
                 g.votes += c;
                 let om = self.moments.entry(gi).or_default();
+                buffers::widen(&mut om.lo, &mut om.hi, om.n, run.lo, run.hi);
                 om.n += run.n;
                 for (s, v) in om.sum.iter_mut().zip(run.sum) {
                     *s += v;
@@ -472,6 +482,8 @@ impl Map {
                         sum: run.sum,
                         sq: [run.sq[0], run.sq[3], run.sq[5]],
                         n: run.n,
+                        lo: run.lo,
+                        hi: run.hi,
                     },
                 );
             }
@@ -613,6 +625,7 @@ impl Map {
             .filter_map(|(i, _)| {
                 let om = self.moments.get(&(i as u32))?;
                 let (m, var) = om.get()?;
+                let (p_lo, p_hi) = om.range()?;
                 let key = self.key(m);
                 let cell = [key.0, key.1, key.2];
                 let mut lo = [0.0; 3];
@@ -620,8 +633,10 @@ impl Map {
                 for a in 0..3 {
                     let half = 3f64.sqrt() * var[a].max(0.0).sqrt();
                     let (c0, c1) = (cell[a] as f64 * v, (cell[a] + 1) as f64 * v);
-                    lo[a] = (m[a] - half).max(c0);
-                    hi[a] = (m[a] + half).min(c1);
+                    // The tighter of the even-spread range and the points' own: a voxel
+                    // holding a face and a few points of a side is not spread evenly.
+                    lo[a] = (m[a] - half).max(c0).max(p_lo[a]);
+                    hi[a] = (m[a] + half).min(c1).min(p_hi[a]);
                 }
                 Some(crate::extent::Sample {
                     key,

@@ -306,3 +306,15 @@ fn the_merge_gap_is_what_the_default_robot_passes_through() {
     let gap = 2.0 * (s.robot.radius + s.safety_margin);
     assert!((Params::default().max_merge_gap - gap).abs() < 1e-12);
 }
+
+#[test]
+fn a_voxel_holding_a_face_and_a_few_side_points_does_not_reach_past_the_face() {
+    // A box's face at y = 2.01 (inside the voxel row 2.00..2.04) and its side, 2.01..2.03: the
+    // even-spread range (mean − √3 σ) would reach y = 2.00; the points' own range stops at 2.01.
+    let mut m = Map::new(Params::default());
+    m.objects.push(seen_object("box"));
+    fill(&mut m, [1.0, 2.01, 0.1], [1.5, 2.01, 0.5], 0.005, 0);
+    fill(&mut m, [1.5, 2.01, 0.1], [1.5, 2.03, 0.5], 0.005, 0);
+    let (lo, hi) = m.object_bounds(0).expect("bounds");
+    assert!((lo[1] - 2.01).abs() < 1e-6, "{lo:?} {hi:?}");
+}
