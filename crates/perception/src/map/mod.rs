@@ -14,11 +14,13 @@
 //! One concept per file: [`frame`] is a frame as fusion takes it, [`render`] the splatting,
 //! `integrate` the phases that add a frame's evidence (association, geometry, label fusion,
 //! points), `lifecycle` what the map does to objects beyond that (negative evidence, duplicate
-//! merging), `buffers` the per-thread scratch. This file holds the map's data and
+//! merging), [`freespace`] the floor seen free that no merge may cover, `buffers` the per-thread
+//! scratch. This file holds the map's data and
 //! [`Map::fuse`], the list of phases in order.
 
 mod buffers;
 pub mod frame;
+pub mod freespace;
 mod integrate;
 mod lifecycle;
 pub mod render;
@@ -33,6 +35,10 @@ use render::Splat;
 
 /// No object.
 pub const NO_OBJECT: u32 = u32::MAX;
+
+/// A point of no object that the floor cut classified as floor (in a frame's voxel runs only;
+/// it enters its Gaussian as [`NO_OBJECT`] and counts as floor seen free).
+pub(crate) const FLOOR: u32 = u32::MAX - 1;
 
 /// Depth noise (σ of the floor fit's residuals, metres) above which masks are median-filtered.
 pub const SMOOTH_ABOVE_SIGMA: f64 = 0.008;
@@ -93,6 +99,10 @@ pub struct Params {
     pub surface_gate: f64,
     /// See [`Params::surface_gate`].
     pub extent_gate: f64,
+    /// Same-label pieces separated by more than this (metres) never merge: 2 × (robot radius +
+    /// safety margin), the gap the robot passes through (default 0.7 = 2 × (0.25 + 0.1),
+    /// [`crate::SceneOptions`]' defaults).
+    pub max_merge_gap: f64,
 }
 
 impl Params {
@@ -123,6 +133,7 @@ impl Default for Params {
             sensor_noise: (0.0012, 0.0019),
             surface_gate: 0.15,
             extent_gate: 0.85,
+            max_merge_gap: 0.7,
         }
     }
 }
@@ -151,9 +162,18 @@ pub struct ObjectMoments {
     /// Per-axis sums of squares (the extents need only the variances).
     sq: V3,
     n: u32,
+    /// The points' least and greatest coordinates per axis.
+    lo: V3,
+    /// See `lo`.
+    hi: V3,
 }
 
 impl ObjectMoments {
+    /// The points' least and greatest coordinates per axis (`None` without any).
+    pub fn range(&self) -> Option<(V3, V3)> {
+        (self.n > 0).then_some((self.lo, self.hi))
+    }
+
     /// The mean and per-axis variance of the points (`None` without any).
     pub fn get(&self) -> Option<(V3, V3)> {
         if self.n == 0 {
@@ -260,6 +280,11 @@ pub struct Map {
     index: crate::voxels::VoxelIndex,
     /// The objects.
     pub objects: Vec<MapObject>,
+    /// The floor seen free.
+    pub free: freespace::FreeFloor,
+    /// Pairs of objects one detection saw as one (its object, another mostly covered), for
+    /// [`Map::merge_duplicates`] to join.
+    joins: Vec<(u32, u32)>,
 }
 
 /// Cosine similarity of two vectors (0 for mismatched or zero vectors).
@@ -325,6 +350,8 @@ impl Map {
             splats: crate::paged::Paged::new(),
             index: crate::voxels::VoxelIndex::new(),
             objects: Vec::new(),
+            free: freespace::FreeFloor::default(),
+            joins: Vec::new(),
         }
     }
 
@@ -434,6 +461,7 @@ impl Map {
             if g.object == object {
                 g.votes += c;
                 let om = self.moments.entry(gi).or_default();
+                buffers::widen(&mut om.lo, &mut om.hi, om.n, run.lo, run.hi);
                 om.n += run.n;
                 for (s, v) in om.sum.iter_mut().zip(run.sum) {
                     *s += v;
@@ -454,6 +482,8 @@ impl Map {
                         sum: run.sum,
                         sq: [run.sq[0], run.sq[3], run.sq[5]],
                         n: run.n,
+                        lo: run.lo,
+                        hi: run.hi,
                     },
                 );
             }
@@ -526,15 +556,20 @@ impl Map {
         // median depth, the mask's distance transform) is computed on both cores first; the
         // association and updates then run in order, as the paper's loop does.
         let prepared = frame::prepare_detections(frame);
+        let shown = if frame.detections.is_empty() {
+            Vec::new()
+        } else {
+            self.shown_boxes(&render, &frame.camera)
+        };
         for (d, prep) in frame.detections.iter().zip(&prepared) {
             let Some(prep) = prep else {
                 continue;
             };
-            let (obj, new) = self.associate(d, &prep.pixels, &render);
+            let measured = floor.map_or(0.0, |f| f.sigma);
+            let (obj, new) = self.associate(d, &prep.pixels, frame, &render, &shown, measured);
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
             self.observe(obj, d, &prep.pixels, frame);
-            let measured = floor.map_or(0.0, |f| f.sigma);
             self.assign_pixels(obj, new, prep, frame, &render, measured, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
@@ -590,6 +625,7 @@ impl Map {
             .filter_map(|(i, _)| {
                 let om = self.moments.get(&(i as u32))?;
                 let (m, var) = om.get()?;
+                let (p_lo, p_hi) = om.range()?;
                 let key = self.key(m);
                 let cell = [key.0, key.1, key.2];
                 let mut lo = [0.0; 3];
@@ -597,8 +633,10 @@ impl Map {
                 for a in 0..3 {
                     let half = 3f64.sqrt() * var[a].max(0.0).sqrt();
                     let (c0, c1) = (cell[a] as f64 * v, (cell[a] + 1) as f64 * v);
-                    lo[a] = (m[a] - half).max(c0);
-                    hi[a] = (m[a] + half).min(c1);
+                    // The tighter of the even-spread range and the points' own: a voxel
+                    // holding a face and a few points of a side is not spread evenly.
+                    lo[a] = (m[a] - half).max(c0).max(p_lo[a]);
+                    hi[a] = (m[a] + half).min(c1).min(p_hi[a]);
                 }
                 Some(crate::extent::Sample {
                     key,
@@ -612,7 +650,30 @@ impl Map {
         if samples.len() < 3 {
             return None;
         }
-        crate::extent::robust_bounds(&samples, self.params.keep, v)
+        let bounds = crate::extent::robust_bounds(&samples, self.params.keep, v)?;
+        Some(self.thicken(o, bounds))
+    }
+
+    /// An object's bounds grown on their thin horizontal axis to its label's prior thickness
+    /// ([`crate::thickness`]), away from the floor seen free beside it (a strip as deep as the
+    /// prior plus a voxel, the first voxel beside the face left out: its floor is seen up to
+    /// the face).
+    fn thicken(&self, o: u32, bounds: (V3, V3)) -> (V3, V3) {
+        let least = self
+            .objects
+            .get(o as usize)
+            .map_or(0.0, |obj| crate::thickness::prior(obj.label()));
+        if least <= 0.0 {
+            return bounds;
+        }
+        let v = self.params.voxel;
+        let (lo, hi) = bounds;
+        crate::thickness::thicken(bounds, least, |axis, side| {
+            let mut f = ([lo[0], lo[1]], [hi[0], hi[1]]);
+            f.0[axis] -= v;
+            f.1[axis] += v;
+            self.free.beside(f, axis, side, least + v, v)
+        })
     }
 }
 
