@@ -293,9 +293,13 @@ mod tests {
         std::fs::copy("/bin/sleep", &exe).expect("a copy of sleep");
         let program: &'static str = Box::leak(exe.display().to_string().into_boxed_str());
         let there = |name: &str| {
-            std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| {
-                std::fs::read_to_string(e.path().join("comm")).is_ok_and(|c| c.trim() == name)
-            })
+            std::fs::read_dir("/proc")
+                .into_iter()
+                .flatten()
+                .flatten()
+                .any(|e| {
+                    std::fs::read_to_string(e.path().join("comm")).is_ok_and(|c| c.trim() == name)
+                })
         };
         let held = hold();
         let probe = std::sync::Arc::downgrade(&held);
@@ -313,10 +317,16 @@ mod tests {
             // Until the hold is free, the child may still be there; once it is, never.
             let t0 = Instant::now();
             while probe.strong_count() > 0 {
-                assert!(t0.elapsed() < Duration::from_secs(5), "the hold was never let go");
+                assert!(
+                    t0.elapsed() < Duration::from_secs(5),
+                    "the hold was never let go"
+                );
                 tokio::time::sleep(Duration::from_millis(1)).await;
             }
-            assert!(!there(&name), "the hold went while the child was still there");
+            assert!(
+                !there(&name),
+                "the hold went while the child was still there"
+            );
         });
         let _ = std::fs::remove_dir_all(&dir);
     }
