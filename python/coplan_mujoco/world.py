@@ -17,9 +17,11 @@ from xml.sax.saxutils import quoteattr
 
 from . import InputError
 
-# Height in metres of an object whose scene entry has no `height`, by label (the lexicon's
-# canonical labels). Anything else: UNKNOWN_HEIGHT, taller than the flight height, so an
-# unknown object is never assumed to be something the drone flies over.
+# Height in metres of an object whose scene entry has no `height`, by label: the planner's table
+# (crates/core/src/approach.rs, checked equal by tests/test_world.py) under the lexicon's
+# canonical labels, matched by the label's last word (the lexicon's synonyms, such as "crate",
+# are not known here: give such objects a `height`). Anything else: UNKNOWN_HEIGHT, taller than
+# the flight height, so an unknown object is never assumed to be something the drone flies over.
 KIND_HEIGHTS = {
     "box": 0.5,
     "person": 1.75,

@@ -119,3 +119,19 @@ class ExportTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class KindHeightsTest(unittest.TestCase):
+    def test_the_world_uses_the_planners_heights(self):
+        # The planner decides "over or beside" from crates/core/src/approach.rs's table; the
+        # world must build its geoms from the same numbers.
+        import re
+        from coplan_mujoco import world
+        with open(os.path.join(ROOT, "crates/core/src/approach.rs"), encoding="utf-8") as f:
+            src = f.read()
+        table = src[src.index("pub const KIND_HEIGHTS"):]
+        table = table[: table.index("];")]
+        rust = {k: float(v) for k, v in re.findall(r'\("([a-z]+)", ([0-9.]+)\)', table)}
+        self.assertEqual(rust, world.KIND_HEIGHTS)
+        unknown = re.search(r"pub const UNKNOWN_HEIGHT: f64 = ([0-9.]+);", src).group(1)
+        self.assertEqual(float(unknown), world.UNKNOWN_HEIGHT)

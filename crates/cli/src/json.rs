@@ -211,6 +211,7 @@ pub fn navigation(
                     v["length"] = json!(c.length);
                     v["hypothesis"] = json!(c.hypothesis);
                     v["waypoints"] = json!(c.waypoints);
+                    v["speed_limits"] = json!(c.speed_limits);
                 }
                 None => v["path"] = Value::Null,
             }

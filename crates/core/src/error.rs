@@ -100,6 +100,25 @@ pub enum PlanError {
         /// The obstacle's id.
         object: String,
     },
+    /// Every stand-off point beside a tall target lies in another certain obstacle or outside
+    /// the arena (see `approach`).
+    #[error("no stand-off point beside `{object}`: every point at robot radius + safety margin from it lies inside {by}")]
+    StandOffBlocked {
+        /// The target's id.
+        object: String,
+        /// The obstacle covering the nearest stand-off point (its id in backquotes), or the
+        /// arena's edge.
+        by: String,
+    },
+    /// The stand-off points beside a tall target are free but none is reachable from the
+    /// robot's start.
+    #[error("no stand-off point beside `{object}` is reachable from the robot's start: it is enclosed by {enclosed_by}")]
+    StandOffUnreachable {
+        /// The target's id.
+        object: String,
+        /// The certain obstacles around it (ids in backquotes).
+        enclosed_by: String,
+    },
     /// More objects matter to the mission's routes than the query policy handles.
     #[error(
         "{count} uncertain objects lie on candidate routes; the query policy handles at most {max}"

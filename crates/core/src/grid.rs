@@ -224,6 +224,47 @@ impl Grid {
         !self.blocked_at(k) && self.unc[k].is_subset(passable)
     }
 
+    /// The cells reachable from `p` through cells no certain obstacle covers (8-connected,
+    /// no corner cutting, uncertain objects assumed passable), by flat index; `None` when `p`
+    /// lies outside the arena or in a certain obstacle.
+    pub fn reachable_from(&self, p: Point) -> Option<Vec<bool>> {
+        let c = self.cell_of(p)?;
+        if self.blocked(c) {
+            return None;
+        }
+        let mut seen = vec![false; self.len()];
+        let mut stack = vec![c];
+        seen[self.index(c)] = true;
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        while let Some((x, y)) = stack.pop() {
+            for (dx, dy) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (u, v) = (x as i64 + dx, y as i64 + dy);
+                if u < 0 || v < 0 || u >= nx || v >= ny {
+                    continue;
+                }
+                let n = (u as u32, v as u32);
+                let side_blocked = dx != 0
+                    && dy != 0
+                    && (self.blocked((u as u32, y)) || self.blocked((x, v as u32)));
+                let k = self.index(n);
+                if !seen[k] && !self.blocked_at(k) && !side_blocked {
+                    seen[k] = true;
+                    stack.push(n);
+                }
+            }
+        }
+        Some(seen)
+    }
+
     /// Every cell the segment `a`–`b` touches, in order (a supercover: where the segment passes
     /// exactly through a cell corner, both cells beside the corner are included).
     pub fn segment_cells(&self, a: Point, b: Point) -> Vec<Cell> {

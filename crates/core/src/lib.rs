@@ -29,6 +29,7 @@
 //! assert_eq!(run.outcomes, vec![Some(1)]); // the net is blocked: the way around
 //! ```
 
+pub mod approach;
 pub mod error;
 pub mod escalate;
 pub mod grid;
@@ -41,6 +42,7 @@ pub mod policy;
 pub mod random;
 pub mod scene;
 pub mod search;
+pub mod speed;
 pub mod wire;
 
 pub use error::{ExecError, PlanError, PolicyError, SceneError};

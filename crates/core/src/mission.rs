@@ -1,8 +1,9 @@
 //! Missions: one or more legs (start → box → person → home) planned on a scene and turned into
 //! one joint decision problem.
 //!
-//! Each leg runs its own hypothesis search on a grid where the leg's own endpoints do not block
-//! (the robot flies to an object, and leaves from it). The objects that matter to any leg form
+//! Each leg runs its own hypothesis search between points the vehicle can reach: over an object
+//! lower than the flight height (which then does not block its own leg), or beside a taller one
+//! (`approach`). The objects that matter to any leg form
 //! the joint [`Problem`]: an object on two legs' routes is one variable, so it is asked about at
 //! most once, and the policy ends when every leg is settled (the paper's multi-step missions).
 
@@ -11,23 +12,45 @@ use crate::grid::{Grid, DEFAULT_MAX_CELLS};
 use crate::hyp::Hyp;
 use crate::policy::{Problem, MAX_OBJECTS};
 use crate::scene::{Point, Scene};
-use crate::search::{hypothesis_astar, CandidateSet, DEFAULT_MAX_STATES};
+use crate::search::{hypothesis_astar, Candidate, CandidateSet, DEFAULT_MAX_STATES};
+use crate::speed::SpeedModel;
 
 /// Where a leg starts or ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Endpoint {
-    /// The centre of a scene object (by index); that object does not block this leg.
+    /// A scene object (by index): the leg ends over it or beside it ([`crate::approach`]).
     Object(usize),
     /// A point in metres.
     Point(Point),
 }
 
 impl Endpoint {
-    /// The point the robot flies to or from.
+    /// The object's centre, or the point. Where a leg to or from an object really ends is
+    /// [`Endpoint::resolve`].
     pub fn point(&self, scene: &Scene) -> Point {
         match *self {
             Endpoint::Object(i) => scene.objects[i].rect().centre(),
             Endpoint::Point(p) => p,
+        }
+    }
+
+    /// The point a leg to or from this endpoint ends at: over a low object's centre, beside a
+    /// tall one (see [`crate::approach`]).
+    pub fn resolve(&self, scene: &Scene, max_cells: u64) -> Result<Point, PlanError> {
+        match *self {
+            Endpoint::Object(i) => crate::approach::goal_point(scene, i, max_cells),
+            Endpoint::Point(p) => Ok(p),
+        }
+    }
+
+    /// Whether this endpoint's object does not block its own leg: an object approached from
+    /// above (a tall one is approached beside, and blocks as any other).
+    pub(crate) fn exempt(&self, scene: &Scene) -> Option<usize> {
+        match *self {
+            Endpoint::Object(i) => (crate::approach::approach(scene, &scene.objects[i])
+                == crate::approach::Approach::Above)
+                .then_some(i),
+            Endpoint::Point(_) => None,
         }
     }
 
@@ -90,6 +113,14 @@ pub struct Leg {
 }
 
 impl Leg {
+    /// The speed limit at each waypoint of candidate `c` ([`crate::speed`]): the objects its
+    /// hypothesis assumes passable and the leg's exempt endpoint objects do not limit it.
+    pub fn speed_limits(&self, scene: &Scene, c: &Candidate, model: SpeedModel) -> Vec<f64> {
+        let mut ignore = self.hyp_objects(c.hyp);
+        ignore.extend([self.from, self.to].iter().filter_map(|e| e.exempt(scene)));
+        crate::speed::speed_limits(scene, &c.waypoints, &ignore, model)
+    }
+
     /// Scene object indices of a hypothesis of this leg.
     pub fn hyp_objects(&self, h: Hyp) -> Vec<usize> {
         h.iter().map(|b| self.grid.uncertain_objects()[b]).collect()
@@ -107,21 +138,20 @@ pub struct Mission {
     pub objects: Vec<usize>,
 }
 
-/// Builds a grid exempting the endpoints' objects and runs the hypothesis search for one leg.
+/// Runs the hypothesis search for one leg between its endpoints' reachable points
+/// ([`Endpoint::resolve`]), on a grid where an endpoint object approached from above does not
+/// block.
 pub fn plan_leg(
     scene: &Scene,
     from: Endpoint,
     to: Endpoint,
     limits: PlanLimits,
 ) -> Result<Leg, PlanError> {
-    let mut exempt = Vec::new();
-    for e in [from, to] {
-        if let Endpoint::Object(i) = e {
-            exempt.push(i);
-        }
-    }
+    let exempt: Vec<usize> = [from, to].iter().filter_map(|e| e.exempt(scene)).collect();
     let grid = Grid::new(scene, &exempt, limits.max_cells)?;
-    let set = hypothesis_astar(&grid, from.point(scene), to.point(scene), limits.max_states)?;
+    let a = from.resolve(scene, limits.max_cells)?;
+    let b = to.resolve(scene, limits.max_cells)?;
+    let set = hypothesis_astar(&grid, a, b, limits.max_states)?;
     Ok(Leg {
         from,
         to,

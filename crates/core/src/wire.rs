@@ -14,6 +14,7 @@ use crate::intent::Reason;
 use crate::mission::{Endpoint, Leg};
 use crate::scene::{Point, Scene};
 use crate::search::Candidate;
+use crate::speed::SpeedModel;
 
 /// Rounds to micrometres: printed coordinates stay short and compare equal across runs.
 pub fn round6(x: f64) -> f64 {
@@ -56,6 +57,10 @@ pub struct CandidateOut {
     pub hypothesis: Vec<String>,
     /// Smoothed waypoints, metres.
     pub waypoints: Vec<Point>,
+    /// The speed limit at each waypoint, m/s ([`crate::speed`]; 0 at both ends). Followers that
+    /// ignore it fly the waypoints alone.
+    #[serde(default)]
+    pub speed_limits: Vec<f64>,
 }
 
 impl CandidateOut {
@@ -74,6 +79,7 @@ impl CandidateOut {
                 .iter()
                 .map(|p| [round6(p[0]), round6(p[1])])
                 .collect(),
+            speed_limits: leg.speed_limits(scene, c, SpeedModel::default()),
         }
     }
 }

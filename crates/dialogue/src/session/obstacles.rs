@@ -5,6 +5,7 @@
 
 use coplan_core::random::SplitMix64;
 use coplan_core::scene::{distance, Point};
+use coplan_core::speed::SpeedModel;
 use coplan_core::{Answer, Endpoint, Method, Mission, ObjectKind, PlanLimits, Run, Scene, Solver};
 
 use crate::backend::{Grounding, Tool};
@@ -521,6 +522,7 @@ fn legs_out(
                         .into_iter()
                         .map(|i| scene.objects[i].id.clone())
                         .collect(),
+                    speed_limits: leg.speed_limits(scene, c, SpeedModel::default()),
                 }
             }),
         })

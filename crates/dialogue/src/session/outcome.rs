@@ -72,6 +72,9 @@ pub struct PathOut {
     pub cost: f64,
     /// Uncertain objects the path passes through (answered passable).
     pub hypothesis: Vec<String>,
+    /// The speed limit at each waypoint, m/s (`coplan_core::speed`; 0 at both ends).
+    #[serde(default)]
+    pub speed_limits: Vec<f64>,
 }
 
 /// One leg of the plan.

@@ -1,0 +1,256 @@
+//! Where a leg to an object ends: a point the vehicle can reach, by kind and height.
+//!
+//! The paper's legs fly "to" an object without saying where a vehicle stops. Its centre is no
+//! answer for a flying robot: inside a standing person, or in a tall shelf. Here every object
+//! has a height (the scene's `height`, else its kind's [`default_height`]) and the vehicle
+//! flies at [`FLIGHT_HEIGHT`]:
+//!
+//! - an object at most `FLIGHT_HEIGHT − safety_margin` high is approached [`Approach::Above`]:
+//!   the leg ends over its centre (hover over a box to pick up), and the object does not block
+//!   its own leg (the vehicle passes over it);
+//! - a taller one is approached [`Approach::Beside`]: the leg ends at a stand-off point outside
+//!   the object's footprint grown by robot radius + safety margin (half a cell more, so that the
+//!   point's grid cell is free by the grid's own rule), and the object blocks like any other.
+//!   The stand-off point is the first free, reachable point of that ring (corners and points
+//!   every half metre along its sides) nearest the robot's start, so every leg to or from the
+//!   object uses the same point. If every ring point lies in another certain obstacle or outside
+//!   the arena, or none is reachable from the start, planning fails naming both objects.
+//!
+//! `docs/scene-format.md` documents the rule and the heights.
+
+use crate::error::PlanError;
+use crate::grid::Grid;
+use crate::lexicon;
+use crate::scene::{Object, Point, Rect, Scene};
+
+/// The height the vehicle flies at, metres (the ROS bridge's goals carry the same 1.0 m).
+pub const FLIGHT_HEIGHT: f64 = 1.0;
+
+/// Height of an object whose scene entry gives none and whose kind is unknown, metres: taller
+/// than the flight height, so an unknown object is never assumed low enough to fly over.
+pub const UNKNOWN_HEIGHT: f64 = 2.0;
+
+/// Default height by canonical kind, metres (`python/coplan_mujoco/world.py` builds its MuJoCo
+/// geoms from the same table; a test there checks that the two agree).
+pub const KIND_HEIGHTS: &[(&str, f64)] = &[
+    ("box", 0.5),
+    ("person", 1.75),
+    ("net", 2.5),
+    ("smoke", 2.5),
+    ("fire", 1.5),
+    ("door", 2.1),
+    ("wall", 3.0),
+    ("rubble", 0.8),
+    ("table", 0.75),
+    ("shelf", 1.8),
+    ("bag", 0.4),
+    ("curtain", 2.5),
+];
+
+/// How a leg to an object ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Approach {
+    /// Over the object's centre; the object does not block its own leg.
+    Above,
+    /// At a stand-off point beside the object; the object blocks as any other.
+    Beside,
+}
+
+/// The default height of a kind (by the label's head noun), else [`UNKNOWN_HEIGHT`].
+pub fn default_height(label: &str) -> f64 {
+    lexicon::head_kind(label)
+        .and_then(|k| KIND_HEIGHTS.iter().find(|(l, _)| *l == k.label))
+        .map_or(UNKNOWN_HEIGHT, |&(_, h)| h)
+}
+
+/// The object's height: the scene's, else its kind's default.
+pub fn height(o: &Object) -> f64 {
+    o.height.unwrap_or_else(|| default_height(&o.label))
+}
+
+/// How the vehicle approaches object `o` of `scene`.
+pub fn approach(scene: &Scene, o: &Object) -> Approach {
+    if height(o) + scene.safety_margin <= FLIGHT_HEIGHT {
+        Approach::Above
+    } else {
+        Approach::Beside
+    }
+}
+
+/// The points of the stand-off ring around `r` at distance `d`: corners, then points about
+/// every `step` metres along each side, in a fixed order.
+fn ring(r: Rect, d: f64, step: f64) -> Vec<Point> {
+    let g = r.inflate(d);
+    let corners = [
+        [g.min[0], g.min[1]],
+        [g.max[0], g.min[1]],
+        [g.max[0], g.max[1]],
+        [g.min[0], g.max[1]],
+    ];
+    let mut out = Vec::new();
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        let n = ((crate::scene::distance(a, b) / step).ceil() as usize).max(1);
+        for j in 0..n {
+            let t = j as f64 / n as f64;
+            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    }
+    out
+}
+
+/// The point a leg to or from object `i` ends at (see the module doc).
+pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, PlanError> {
+    let o = &scene.objects[i];
+    if approach(scene, o) == Approach::Above {
+        return Ok(o.rect().centre());
+    }
+    let d = scene.inflation() + 0.5 * scene.resolution * (1.0 + 1e-3);
+    let grid = Grid::new(scene, &[], max_cells)?;
+    let start = scene.robot.start;
+    let mut ring = ring(o.rect(), d, 0.5);
+    ring.sort_by(|a, b| {
+        crate::scene::distance(*a, start).total_cmp(&crate::scene::distance(*b, start))
+    });
+    let mut first_blocker = None;
+    let mut free = Vec::new();
+    for p in ring {
+        match grid.cell_of(p) {
+            None => {}
+            Some(c) => match grid.blocker(c) {
+                Some(b) => {
+                    first_blocker.get_or_insert(b);
+                }
+                None => free.push((p, c)),
+            },
+        }
+    }
+    if free.is_empty() {
+        return Err(PlanError::StandOffBlocked {
+            object: o.id.clone(),
+            by: first_blocker.map_or_else(
+                || "the arena's edge".to_string(),
+                |b| format!("`{}`", scene.objects[b].id),
+            ),
+        });
+    }
+    let reach = grid.reachable_from(start);
+    free.into_iter()
+        .find(|(_, c)| reach.as_ref().is_some_and(|r| r[grid.index(*c)]))
+        .map(|(p, _)| p)
+        .ok_or_else(|| PlanError::StandOffUnreachable {
+            object: o.id.clone(),
+            enclosed_by: grid
+                .cell_of(start)
+                .and_then(|c| grid.blocker(c))
+                .map_or_else(
+                    || enclosing(scene, o).unwrap_or_else(|| "certain obstacles".to_string()),
+                    |b| format!("`{}`", scene.objects[b].id),
+                ),
+        })
+}
+
+/// The certain obstacles nearest `o`'s stand-off ring, named for an error message.
+fn enclosing(scene: &Scene, o: &Object) -> Option<String> {
+    let r = o.rect().inflate(scene.inflation() * 2.0 + 0.5);
+    let mut ids: Vec<String> = scene
+        .objects
+        .iter()
+        .filter(|x| x.id != o.id && x.passable <= 0.0)
+        .filter(|x| {
+            let q = x.rect();
+            q.min[0] <= r.max[0]
+                && q.max[0] >= r.min[0]
+                && q.min[1] <= r.max[1]
+                && q.max[1] >= r.min[1]
+        })
+        .map(|x| format!("`{}`", x.id))
+        .collect();
+    ids.sort();
+    (!ids.is_empty()).then(|| ids.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(objects: &str) -> Scene {
+        Scene::from_json(&format!(
+            r#"{{"arena": {{"min": [0, 0], "max": [6, 4]}}, "resolution": 0.1,
+                "robot": {{"start": [0.5, 2.0], "radius": 0.25}}, "safety_margin": 0.15,
+                "objects": [{objects}]}}"#
+        ))
+        .expect("valid test scene")
+    }
+
+    #[test]
+    fn heights_by_kind_and_scene() {
+        assert_eq!(default_height("injured person"), 1.75);
+        assert_eq!(default_height("cardboard box"), 0.5);
+        assert_eq!(default_height("sofa"), UNKNOWN_HEIGHT);
+        let s = scene(
+            r#"{"id":"b","label":"box","min":[2,1],"max":[2.5,1.5],"passable":0},
+               {"id":"p","label":"person","min":[4,1.8],"max":[4.4,2.2],"passable":0},
+               {"id":"lying","label":"person","min":[4,0.2],"max":[5.6,0.8],"height":0.3,"passable":0},
+               {"id":"tall","label":"box","min":[2,3],"max":[2.5,3.5],"height":0.9,"passable":0}"#,
+        );
+        let a: Vec<Approach> = s.objects.iter().map(|o| approach(&s, o)).collect();
+        use Approach::*;
+        assert_eq!(a, vec![Above, Beside, Above, Beside]); // 0.9 + 0.15 > 1.0
+    }
+
+    #[test]
+    fn stand_off_is_outside_the_grown_footprint_on_the_start_side() {
+        let s = scene(r#"{"id":"p","label":"person","min":[4,1.8],"max":[4.4,2.2],"passable":0}"#);
+        let p = goal_point(&s, 0, u64::MAX).expect("a stand-off point");
+        let grown = s.objects[0].rect().inflate(s.inflation());
+        assert!(!grown.contains(p), "{p:?} inside {grown:?}");
+        assert!(p[0] < 4.0, "on the start's side: {p:?}");
+        let g = Grid::new(&s, &[], u64::MAX).expect("grid");
+        assert!(!g.blocked(g.cell_of(p).expect("inside the arena")));
+        // the above rule keeps the centre
+        let s = scene(r#"{"id":"b","label":"box","min":[2,1],"max":[2.5,1.5],"passable":0}"#);
+        assert_eq!(goal_point(&s, 0, u64::MAX), Ok([2.25, 1.25]));
+    }
+
+    #[test]
+    fn stand_off_inside_other_objects_is_an_error_naming_both() {
+        // A person in a tight crate of walls: every ring point is in a wall.
+        let s = scene(
+            r#"{"id":"p","label":"person","min":[3,1.8],"max":[3.4,2.2],"passable":0},
+               {"id":"crate","label":"wall","min":[2.5,1.3],"max":[3.9,2.7],"height":3,"passable":0}"#,
+        );
+        let e = goal_point(&s, 0, u64::MAX).expect_err("no stand-off");
+        assert_eq!(
+            e,
+            PlanError::StandOffBlocked {
+                object: "p".into(),
+                by: "`crate`".into()
+            }
+        );
+        assert!(e.to_string().contains("`p`") && e.to_string().contains("`crate`"));
+    }
+
+    #[test]
+    fn unreachable_stand_off_is_an_error_naming_both() {
+        // A person inside a closed room of four walls, the start outside.
+        let s = scene(
+            r#"{"id":"p","label":"person","min":[3.8,1.8],"max":[4.2,2.2],"passable":0},
+               {"id":"w1","label":"wall","min":[2.5,0.5],"max":[5.5,0.7],"passable":0},
+               {"id":"w2","label":"wall","min":[2.5,3.3],"max":[5.5,3.5],"passable":0},
+               {"id":"w3","label":"wall","min":[2.5,0.5],"max":[2.7,3.5],"passable":0},
+               {"id":"w4","label":"wall","min":[5.3,0.5],"max":[5.5,3.5],"passable":0}"#,
+        );
+        let e = goal_point(&s, 0, u64::MAX).expect_err("unreachable");
+        match &e {
+            PlanError::StandOffUnreachable {
+                object,
+                enclosed_by,
+            } => {
+                assert_eq!(object, "p");
+                assert!(enclosed_by.contains("`w3`"), "{enclosed_by}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
