@@ -6,53 +6,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 use coplan_core::escalate::EscalationParams;
-use coplan_core::intent::{Evidence, IntentBelief, IntentParams, Policy};
+use coplan_core::intent::{IntentBelief, Policy};
 use coplan_core::wire::IntentReport;
 use coplan_sim::{run_episode, Episode, HumanModel, Layout, Pattern, StepRecord};
 use serde_json::json;
 
 use crate::exit::BadInput;
-use crate::read_input;
-
-/// The intent-belief parameters as flags.
-#[derive(Args, Debug, Clone)]
-pub struct IntentArgs {
-    /// α: distance sensitivity of the evidence exp(−α·d + β·c), 1/m.
-    #[arg(long, default_value_t = 0.3)]
-    alpha: f64,
-    /// β: weight of the heading-alignment cue.
-    #[arg(long, default_value_t = 1.0)]
-    beta: f64,
-    /// γ: smoothing rate per update, in (0, 1] (0.02 at 100 Hz is a 0.5 s time constant).
-    #[arg(long, default_value_t = 0.02)]
-    gamma: f64,
-    /// ε: speed (m/s) below which the heading cue is neutral.
-    #[arg(long, default_value_t = 0.05)]
-    epsilon: f64,
-    /// How the evidence enters the belief: raw (the paper's p_t ∝ (1−γ)p_{t−1} + γ·exp(−αd+βc),
-    /// mixed then normalised) or normalised (the evidence normalised over the remaining tasks
-    /// before mixing). See docs/intent.md.
-    #[arg(long, default_value = "raw", value_parser = crate::names::<Evidence>(Evidence::NAMES))]
-    evidence: Evidence,
-}
-
-impl IntentArgs {
-    fn params(&self) -> Result<IntentParams> {
-        let p = IntentParams {
-            alpha: self.alpha,
-            beta: self.beta,
-            gamma: self.gamma,
-            epsilon: self.epsilon,
-            evidence: self.evidence,
-        };
-        p.validate().map_err(|name| {
-            BadInput::msg(format!(
-                "--{name}: out of range (α > 0, β ≥ 0, 0 < γ ≤ 1, ε ≥ 0, all finite)"
-            ))
-        })?;
-        Ok(p)
-    }
-}
+use crate::files::read_input;
+use crate::params::IntentArgs;
 
 /// `coplan intent` arguments.
 #[derive(Args, Debug)]
@@ -77,7 +38,7 @@ pub struct SimCmd {
     layout: PathBuf,
     /// The human's behaviour: rational-a (independent tasks first), rational-b (cooperative
     /// first) or ambiguous (a decoy, a hesitation, then a plan).
-    #[arg(long, value_parser = crate::names::<Pattern>(Pattern::NAMES))]
+    #[arg(long, value_parser = crate::params::names::<Pattern>(Pattern::NAMES))]
     human: Pattern,
     /// The operator profile: 1 (0.8 m/s, 0.4 s reaction, low heading noise) or 2 (0.6 m/s,
     /// 0.8 s reaction, more noise).
@@ -86,12 +47,12 @@ pub struct SimCmd {
     /// The robot's policy: proposed (the paper's intent-aware rules), noncoop (the nearest
     /// task, no intent model) or lookahead (the task that finishes everything soonest in
     /// expectation under the belief; beyond the paper, see docs/intent.md).
-    #[arg(long, value_parser = crate::names::<Policy>(Policy::NAMES))]
+    #[arg(long, value_parser = crate::params::names::<Policy>(Policy::NAMES))]
     policy: Policy,
     /// What the simulated human knows: omniscient (every completion at once), sight (learns a
     /// task is done only within 2.5 m of it) or give-way (defers an independent task the robot
     /// heads for and is clearly closer to).
-    #[arg(long, default_value = "omniscient", value_parser = crate::names::<HumanModel>(HumanModel::NAMES))]
+    #[arg(long, default_value = "omniscient", value_parser = crate::params::names::<HumanModel>(HumanModel::NAMES))]
     human_model: HumanModel,
     /// Seed of the human model.
     #[arg(long, default_value_t = 0)]
@@ -195,12 +156,12 @@ impl AskArgs {
 /// One simulated step as the ROS 2 bridge's messages (see `SimCmd::record`); the task status
 /// only when it changes, as the ROS simulator publishes it.
 fn record_step(
-    r: &mut coplan_ros::record::Recording,
+    r: &mut coplan_record::Recording,
     s: &StepRecord,
     ids: &[String],
     last_completed: &mut Option<Vec<bool>>,
-) -> Result<(), coplan_ros::RosError> {
-    use coplan_ros::msg::{PoseStamped, StringMsg, Time};
+) -> Result<(), coplan_record::RecordError> {
+    use coplan_record::msg::{PoseStamped, StringMsg, Time};
     let ns = (s.t.max(0.0) * 1e9).round() as u64;
     let stamp = Time::default().plus(s.t);
     r.write(
@@ -315,108 +276,117 @@ fn trace_row(s: &StepRecord, ids: &[&str]) -> String {
     line
 }
 
-/// Runs `coplan sim`.
-pub fn sim(a: &SimCmd) -> Result<()> {
-    let params = a.intent.params()?;
-    let layout = load_layout(&a.layout)?;
-    let pattern = a.human;
-    let asking = a.ask.asking()?;
-    let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
-        .and_then(|e| e.with_intent(params))
-        .map(|e| e.with_human_model(a.human_model))
-        .and_then(|e| match asking {
-            Some(k) => e.with_asking(k),
-            None => Ok(e),
-        })
-        .map_err(BadInput::wrap)
-        .with_context(|| format!("layout {}", a.layout.display()))?;
-    let started = std::time::Instant::now();
-    let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
-    let create = |path: &Path, what: &str| -> Result<std::io::BufWriter<std::fs::File>> {
-        std::fs::File::create(path)
-            .map(std::io::BufWriter::new)
-            .with_context(|| format!("creating {what} {}", path.display()))
-    };
-    let mut trace = a.trace.as_deref().map(|p| create(p, "trace")).transpose()?;
-    let mut human = a
-        .human_trajectory
-        .as_deref()
-        .map(|p| create(p, "human trajectory"))
-        .transpose()?;
-    if let Some(w) = trace.as_mut() {
-        let mut header =
-            String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
-        for t in &layout.tasks {
-            header.push_str(&format!(",p_{}", t.id));
-        }
-        header.push_str(",completed");
-        writeln!(w, "{header}").context("writing the trace")?;
-    }
-    if let Some(w) = human.as_mut() {
-        writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
-    }
-    let mut rec = a
-        .record
-        .as_deref()
-        .map(coplan_ros::record::Recording::create)
-        .transpose()
-        .map_err(BadInput::wrap)?;
-    let writing = trace.is_some() || human.is_some() || rec.is_some();
-    let mut err: Option<std::io::Error> = None;
-    let mut rec_err: Option<coplan_ros::RosError> = None;
-    let mut last_completed: Option<Vec<bool>> = None;
-    let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
-    let mut write = |s: &StepRecord| {
-        if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
-            if let Err(e) = record_step(r, s, &task_ids, &mut last_completed) {
-                rec_err = Some(e);
-            }
-        }
-        if err.is_some() {
-            return;
-        }
+/// A file `coplan sim` writes, buffered.
+type Out = std::io::BufWriter<std::fs::File>;
+
+/// The files `coplan sim` writes as the episode runs: the trace, the human's trajectory and
+/// the recording, each when asked for.
+struct SimWriters {
+    trace: Option<Out>,
+    human: Option<Out>,
+    rec: Option<coplan_record::Recording>,
+}
+
+impl SimWriters {
+    /// Creates the files asked for, with the CSV headers.
+    fn open(a: &SimCmd, layout: &Layout) -> Result<SimWriters> {
+        let create = |path: &Path, what: &str| -> Result<Out> {
+            std::fs::File::create(path)
+                .map(std::io::BufWriter::new)
+                .with_context(|| format!("creating {what} {}", path.display()))
+        };
+        let mut trace = a.trace.as_deref().map(|p| create(p, "trace")).transpose()?;
+        let mut human = a
+            .human_trajectory
+            .as_deref()
+            .map(|p| create(p, "human trajectory"))
+            .transpose()?;
         if let Some(w) = trace.as_mut() {
-            if let Err(e) = writeln!(w, "{}", trace_row(s, &ids)) {
-                err = Some(e);
+            let mut header =
+                String::from("t,robot_x,robot_y,human_x,human_y,robot_target,reason,human_goal");
+            for t in &layout.tasks {
+                header.push_str(&format!(",p_{}", t.id));
             }
+            header.push_str(",completed");
+            writeln!(w, "{header}").context("writing the trace")?;
         }
         if let Some(w) = human.as_mut() {
-            let sample = coplan_sim::trajectory::Sample {
-                t: s.t,
-                pos: s.human,
-                completed: s.completed.clone(),
-            };
-            if let Err(e) = writeln!(w, "{}", coplan_sim::trajectory::row(&sample, &layout)) {
-                err = Some(e);
-            }
+            writeln!(w, "{}", coplan_sim::trajectory::HEADER).context("writing the trajectory")?;
         }
-    };
-    let result = if writing {
-        run_episode(&ep, Some(&mut write))
-    } else {
-        run_episode(&ep, None)
-    };
-    let flushed = [trace.as_mut(), human.as_mut()]
-        .into_iter()
-        .flatten()
-        .try_for_each(|w| w.flush());
-    if let Some(e) = err.or(flushed.err()) {
-        return Err(e).context("writing the trace or trajectory");
+        let rec = a
+            .record
+            .as_deref()
+            .map(coplan_record::Recording::create)
+            .transpose()
+            .map_err(BadInput::wrap)?;
+        Ok(SimWriters { trace, human, rec })
     }
-    if let Some(e) = rec_err {
-        return Err(e).context("writing the record file");
+
+    /// Whether any file is written.
+    fn any(&self) -> bool {
+        self.trace.is_some() || self.human.is_some() || self.rec.is_some()
     }
-    if let Some(r) = rec {
-        r.finish().context("finishing the record file")?;
+
+    /// Runs the episode, writing every step to the files: the result, or the first write error.
+    fn run(&mut self, ep: &Episode, layout: &Layout) -> Result<coplan_sim::EpisodeResult> {
+        let ids: Vec<&str> = layout.tasks.iter().map(|t| t.id.as_str()).collect();
+        let writing = self.any();
+        let SimWriters { trace, human, rec } = self;
+        let mut err: Option<std::io::Error> = None;
+        let mut rec_err: Option<coplan_record::RecordError> = None;
+        let mut last_completed: Option<Vec<bool>> = None;
+        let task_ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
+        let mut write = |s: &StepRecord| {
+            if let (Some(r), None) = (rec.as_mut(), rec_err.as_ref()) {
+                if let Err(e) = record_step(r, s, &task_ids, &mut last_completed) {
+                    rec_err = Some(e);
+                }
+            }
+            if err.is_some() {
+                return;
+            }
+            if let Some(w) = trace.as_mut() {
+                if let Err(e) = writeln!(w, "{}", trace_row(s, &ids)) {
+                    err = Some(e);
+                }
+            }
+            if let Some(w) = human.as_mut() {
+                let sample = coplan_sim::trajectory::Sample {
+                    t: s.t,
+                    pos: s.human,
+                    completed: s.completed.clone(),
+                };
+                if let Err(e) = writeln!(w, "{}", coplan_sim::trajectory::row(&sample, layout)) {
+                    err = Some(e);
+                }
+            }
+        };
+        let result = if writing {
+            run_episode(ep, Some(&mut write))
+        } else {
+            run_episode(ep, None)
+        };
+        let flushed = [trace.as_mut(), human.as_mut()]
+            .into_iter()
+            .flatten()
+            .try_for_each(|w| w.flush());
+        if let Some(e) = err.or(flushed.err()) {
+            return Err(e).context("writing the trace or trajectory");
+        }
+        if let Some(e) = rec_err {
+            return Err(e).context("writing the record file");
+        }
+        if let Some(r) = rec.take() {
+            r.finish().context("finishing the record file")?;
+        }
+        Ok(result)
     }
-    let wall = started.elapsed().as_secs_f64();
-    let tasks: Vec<_> = result
-        .completions
-        .iter()
-        .map(|c| json!({"id": layout.tasks[c.task].id, "time": c.time, "by": c.by.name()}))
-        .collect();
+}
+
+/// The questions an episode asked, by task id, with their answers.
+fn asked_json(result: &coplan_sim::EpisodeResult, layout: &Layout) -> Vec<serde_json::Value> {
     let name = |i: Option<usize>| i.map(|i| layout.tasks[i].id.clone());
-    let asked: Vec<serde_json::Value> = result
+    result
         .questions
         .iter()
         .map(|q| {
@@ -430,6 +400,50 @@ pub fn sim(a: &SimCmd) -> Result<()> {
             };
             json!({"t": q.t, "about": about, "saving": q.saving, "answer": answer})
         })
+        .collect()
+}
+
+/// The posterior over the human's behaviour at the end of the episode, by hypothesis name
+/// (`null` when the coordinator keeps none).
+fn knowledge_json(post: &[f64]) -> serde_json::Value {
+    if post.is_empty() {
+        return serde_json::Value::Null;
+    }
+    let names = coplan_core::knowledge::NAMES;
+    serde_json::Value::Object(
+        names
+            .iter()
+            .zip(post)
+            .map(|(n, p)| (n.to_string(), json!(p)))
+            .collect(),
+    )
+}
+
+/// Runs `coplan sim`.
+pub fn sim(a: &SimCmd) -> Result<()> {
+    let params = a.intent.params()?;
+    let layout = load_layout(&a.layout)?;
+    if layout.is_team() {
+        return sim_team(a, &layout, params);
+    }
+    let pattern = a.human;
+    let asking = a.ask.asking()?;
+    let ep = Episode::new(&layout, pattern, a.operator, a.policy, a.seed)
+        .and_then(|e| e.with_intent(params))
+        .map(|e| e.with_human_model(a.human_model))
+        .and_then(|e| match asking {
+            Some(k) => e.with_asking(k),
+            None => Ok(e),
+        })
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("layout {}", a.layout.display()))?;
+    let started = std::time::Instant::now();
+    let result = SimWriters::open(a, &layout)?.run(&ep, &layout)?;
+    let wall = started.elapsed().as_secs_f64();
+    let tasks: Vec<_> = result
+        .completions
+        .iter()
+        .map(|c| json!({"id": layout.tasks[c.task].id, "time": c.time, "by": c.by.name()}))
         .collect();
     let v = json!({
         "layout": layout.name,
@@ -451,11 +465,79 @@ pub fn sim(a: &SimCmd) -> Result<()> {
             "steps": result.intent.steps,
         },
         "questions": result.questions.len(),
-        "asked": asked,
+        "asked": asked_json(&result, &layout),
+        "knowledge": knowledge_json(&result.knowledge),
         "steps": result.steps,
         "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
     });
-    crate::print(&v)?;
+    crate::files::print(&v)?;
+    if result.timed_out {
+        eprintln!(
+            "coplan: the episode reached its time limit of {} s with {} of {} tasks done",
+            layout.time_limit,
+            result.completions.len(),
+            layout.tasks.len()
+        );
+    }
+    Ok(())
+}
+
+/// `coplan sim` on a team layout (several humans or robots, beyond the paper): the team
+/// simulator's result as JSON. The per-step files and asking are one-human features.
+fn sim_team(a: &SimCmd, layout: &Layout, params: coplan_core::intent::IntentParams) -> Result<()> {
+    let unsupported = [
+        ("--trace", a.trace.is_some()),
+        ("--human-trajectory", a.human_trajectory.is_some()),
+        ("--record", a.record.is_some()),
+        ("--ask", a.ask.asking()?.is_some()),
+    ];
+    if let Some((flag, _)) = unsupported.iter().find(|(_, on)| *on) {
+        return Err(BadInput::msg(format!(
+            "{flag}: not available for a team layout (several humans or robots) yet"
+        )));
+    }
+    let ep = coplan_sim::TeamEpisode::new(layout, a.human, a.operator, a.policy, a.seed)
+        .and_then(|e| e.with_intent(params))
+        .map(|e| e.with_human_model(a.human_model))
+        .map_err(BadInput::wrap)
+        .with_context(|| format!("layout {}", a.layout.display()))?;
+    let started = std::time::Instant::now();
+    let result = coplan_sim::run_team(&ep, None);
+    let wall = started.elapsed().as_secs_f64();
+    let tasks: Vec<_> = result
+        .completions
+        .iter()
+        .map(|c| {
+            let by: Vec<String> = c.by.iter().map(|x| x.name()).collect();
+            json!({"id": layout.tasks[c.task].id, "time": c.time, "by": by})
+        })
+        .collect();
+    let intent: Vec<_> = result
+        .intent
+        .iter()
+        .map(|m| json!({"avg_true_prob": m.avg_true_prob, "top1": m.top1, "steps": m.steps}))
+        .collect();
+    let v = json!({
+        "layout": layout.name,
+        "humans": layout.human_starts().len(),
+        "robots": layout.robot_starts().len(),
+        "human": a.human.name(),
+        "operators": ep.operator_ids,
+        "policy": a.policy.name(),
+        "human_model": a.human_model.name(),
+        "evidence": params.evidence.name(),
+        "seed": a.seed,
+        "completion_time": result.completion_time,
+        "timed_out": result.timed_out,
+        "total_distance": result.total_distance,
+        "robot_distances": result.robot_distances,
+        "human_distances": result.human_distances,
+        "tasks": tasks,
+        "intent": intent,
+        "steps": result.steps,
+        "realtime_factor": if wall > 0.0 { result.completion_time / wall } else { f64::INFINITY },
+    });
+    crate::files::print(&v)?;
     if result.timed_out {
         eprintln!(
             "coplan: the episode reached its time limit of {} s with {} of {} tasks done",

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use coplan_core::{Costs, PlanLimits, Scene};
+use coplan_core::{PlanLimits, Scene};
 use coplan_dialogue::{
     evaluate, run_session, scene_digest, Config, DialogueError, Event, Human, HumanError,
     ImmediateHuman, KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question,
@@ -16,7 +16,8 @@ use coplan_dialogue::{
 use serde_json::json;
 
 use crate::exit::{BadInput, NoSafePath, NotUnderstood};
-use crate::{load_scene, read_input};
+use crate::files::{load_scene, read_input};
+use crate::params::CostArgs;
 
 /// `coplan plan` arguments.
 #[derive(Args, Debug)]
@@ -61,23 +62,13 @@ pub struct SessionArgs {
     /// proposed (ask only what changes the plan), passive (never ask), exhaustive (ask about
     /// every ambiguity and every uncertain object, one question each), or optimistic (assume
     /// uncertain objects passable, ask about the first one on the route, replan).
-    #[arg(long, default_value = "proposed", value_parser = crate::names::<Strategy>(Strategy::NAMES))]
+    #[arg(long, default_value = "proposed", value_parser = crate::params::names::<Strategy>(Strategy::NAMES))]
     pub strategy: Strategy,
     /// Grounding threshold τ: objects with a prior at least this are target candidates.
     #[arg(long, default_value_t = coplan_dialogue::session::DEFAULT_TAU)]
     pub tau: f64,
-    /// λ1: the cost of one question.
-    #[arg(long, default_value_t = 10.0)]
-    pub query_cost: f64,
-    /// λ2: the cost of verifying one object.
-    #[arg(long, default_value_t = 1.0)]
-    pub verify_cost: f64,
-    /// μ: price flying, per metre of path cost, in the units of λ1 and λ2 (value of
-    /// information): stop asking and fly the cheapest known-safe candidate once a question is
-    /// not worth it. Without the flag: the paper's policy. 0 is not the paper's policy (flying is
-    /// then free: the robot never asks once a known-safe candidate exists).
-    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
-    pub distance_cost: Option<f64>,
+    #[command(flatten)]
+    pub costs: CostArgs,
     /// Seed of the random-choice tool ("any will do").
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -92,16 +83,11 @@ impl SessionArgs {
                 self.tau
             )));
         }
-        let costs = Costs {
-            query: self.query_cost,
-            verify: self.verify_cost,
-            distance: self.distance_cost,
-        };
-        costs.validate().map_err(BadInput::wrap)?;
         Ok(Config {
             strategy: self.strategy,
             tau: self.tau,
-            costs,
+            costs: self.costs.costs()?,
+            exact_limit: self.costs.exact_limit,
             seed: self.seed,
             limits: PlanLimits::default(),
             ..Config::default()
@@ -151,18 +137,18 @@ impl Recorder for FileRecorder {
 
 /// `--record FILE.mcap`: the session as ROS 2 messages (see `RunArgs::record`).
 struct McapRecorder {
-    rec: Option<coplan_ros::record::Recording>,
+    rec: Option<coplan_record::Recording>,
 }
 
 impl McapRecorder {
-    fn write<M: coplan_ros::msg::RosType + serde::Serialize>(
+    fn write<M: coplan_record::msg::RosType + serde::Serialize>(
         &mut self,
         topic: &str,
         msg: &M,
     ) -> Result<(), DialogueError> {
         match self.rec.as_mut() {
             Some(r) => r
-                .write(topic, coplan_ros::record::now_ns(), msg)
+                .write(topic, coplan_record::now_ns(), msg)
                 .map_err(|e| DialogueError::Record(e.to_string())),
             None => Ok(()),
         }
@@ -178,7 +164,7 @@ impl McapRecorder {
 
 impl Recorder for McapRecorder {
     fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
-        use coplan_ros::msg::{Path as RosPath, StringMsg, Time};
+        use coplan_record::msg::{Path as RosPath, StringMsg, Time};
         let text =
             serde_json::to_string(event).map_err(|e| DialogueError::Record(e.to_string()))?;
         match event {
@@ -298,36 +284,9 @@ fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<
 /// Reads a recording: (instruction, scene digest, human answers in order).
 fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
     let text = read_input(path)?;
-    let (mut instruction, mut digest) = (None, None);
-    let mut answers = VecDeque::new();
-    for (i, line) in text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-    {
-        let event: Event = serde_json::from_str(line).map_err(|e| {
-            BadInput::msg(format!("recording {} line {}: {e}", path.display(), i + 1))
-        })?;
-        match event {
-            // The last session in the file is the one replayed.
-            Event::Session(info) => {
-                instruction = Some(info.instruction);
-                digest = Some(info.scene_digest);
-                answers.clear();
-            }
-            Event::Turn(t) if t.speaker == Speaker::Human && t.about.is_some() => {
-                answers.push_back(t.text);
-            }
-            _ => {}
-        }
-    }
-    match (instruction, digest) {
-        (Some(i), Some(d)) => Ok((i, d, answers)),
-        _ => Err(BadInput::msg(format!(
-            "recording {}: no session event found",
-            path.display()
-        ))),
-    }
+    let r = coplan_dialogue::session::replay::replayed(&text)
+        .map_err(|e| BadInput::msg(format!("recording {}: {e}", path.display())))?;
+    Ok((r.instruction, r.scene_digest, r.answers.into()))
 }
 
 /// The exit code of a dialogue failure: the operator's words the robot could not settle on
@@ -343,9 +302,69 @@ fn classify(e: DialogueError) -> anyhow::Error {
         | DialogueError::Scene(_) => BadInput::wrap(e),
         DialogueError::TargetUnresolved { .. }
         | DialogueError::OperatorUnsure { .. }
-        | DialogueError::TargetRejected { .. } => NotUnderstood(e.to_string()).into(),
+        | DialogueError::TargetRejected { .. }
+        | DialogueError::PlanNotConfirmed { .. } => NotUnderstood(e.to_string()).into(),
         other => anyhow::Error::new(other),
     }
+}
+
+/// The instruction (given, or the recording's) and who answers: the recording replayed, the
+/// answers file, or the terminal.
+fn dialogue_human<'s>(
+    a: &PlanCmd,
+    scene: &'s Scene,
+    truth: &Option<Truth>,
+) -> Result<(String, Box<dyn Human + 's>)> {
+    let chosen: (String, Box<dyn Human + 's>) = match &a.replay {
+        Some(p) => {
+            let (instr, digest, answers) = read_recording(p)?;
+            if digest != scene_digest(scene) {
+                return Err(BadInput::msg(format!(
+                    "recording {} was made on another scene ({digest}, this one is {})",
+                    p.display(),
+                    scene_digest(scene)
+                )));
+            }
+            (
+                a.instruction.clone().unwrap_or(instr),
+                Box::new(ReplayHuman { answers }),
+            )
+        }
+        None => {
+            let instr = a.instruction.clone().ok_or_else(|| {
+                BadInput::msg("give the instruction, e.g. coplan plan --scene S.json \"get the medicine from the box and deliver it to the person\"".into())
+            })?;
+            match &truth {
+                Some(t) => (instr, Box::new(ScriptedHuman::new(t.clone(), scene))),
+                None => (instr, Box::new(TerminalHuman)),
+            }
+        }
+    };
+    Ok(chosen)
+}
+
+/// The `--record` file: MCAP for a `.mcap` name, else JSON lines appended to.
+fn open_record(a: &PlanCmd) -> Result<(Option<McapRecorder>, Option<FileRecorder>)> {
+    let mut mcap: Option<McapRecorder> = None;
+    let mut lines: Option<FileRecorder> = None;
+    match &a.record {
+        Some(p) if p.extension().is_some_and(|e| e == "mcap") => {
+            let rec = coplan_record::Recording::create(p).map_err(BadInput::wrap)?;
+            mcap = Some(McapRecorder { rec: Some(rec) });
+        }
+        Some(p) => {
+            lines = Some(FileRecorder {
+                file: OpenOptions::new()
+                    .create(true)
+                    .append(true)
+                    .open(p)
+                    .with_context(|| format!("opening the record file {}", p.display()))?,
+                path: p.clone(),
+            })
+        }
+        None => {}
+    }
+    Ok((mcap, lines))
 }
 
 /// Runs `coplan plan`.
@@ -365,50 +384,8 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         Some(p) => load_json(p, "knowledge base")?,
         None => KnowledgeBase::default(),
     };
-    let (instruction, mut human): (String, Box<dyn Human + '_>) = match &a.replay {
-        Some(p) => {
-            let (instr, digest, answers) = read_recording(p)?;
-            if digest != scene_digest(&scene) {
-                return Err(BadInput::msg(format!(
-                    "recording {} was made on another scene ({digest}, this one is {})",
-                    p.display(),
-                    scene_digest(&scene)
-                )));
-            }
-            (
-                a.instruction.clone().unwrap_or(instr),
-                Box::new(ReplayHuman { answers }),
-            )
-        }
-        None => {
-            let instr = a.instruction.clone().ok_or_else(|| {
-                BadInput::msg("give the instruction, e.g. coplan plan --scene S.json \"get the medicine from the box and deliver it to the person\"".into())
-            })?;
-            match &truth {
-                Some(t) => (instr, Box::new(ScriptedHuman::new(t.clone(), &scene))),
-                None => (instr, Box::new(TerminalHuman)),
-            }
-        }
-    };
-    let mut mcap: Option<McapRecorder> = None;
-    let mut lines: Option<FileRecorder> = None;
-    match &a.record {
-        Some(p) if p.extension().is_some_and(|e| e == "mcap") => {
-            let rec = coplan_ros::record::Recording::create(p).map_err(BadInput::wrap)?;
-            mcap = Some(McapRecorder { rec: Some(rec) });
-        }
-        Some(p) => {
-            lines = Some(FileRecorder {
-                file: OpenOptions::new()
-                    .create(true)
-                    .append(true)
-                    .open(p)
-                    .with_context(|| format!("opening the record file {}", p.display()))?,
-                path: p.clone(),
-            })
-        }
-        None => {}
-    }
+    let (instruction, mut human) = dialogue_human(a, &scene, &truth)?;
+    let (mut mcap, mut lines) = open_record(a)?;
     let mut none = coplan_dialogue::NoRecord;
     let recorder: &mut dyn Recorder = match (mcap.as_mut(), lines.as_mut()) {
         (Some(m), _) => m,
@@ -437,7 +414,7 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         if let Some(e) = evaluation {
             v["evaluation"] = serde_json::to_value(e).context("encoding the evaluation")?;
         }
-        crate::print(&v)?;
+        crate::files::print(&v)?;
     } else {
         // A scripted or replayed dialogue did not appear on the terminal: print it.
         print_text(
@@ -484,7 +461,8 @@ fn step_in_words(s: &Step) -> String {
         Step::PickUp { item } => format!("pick up the {item}"),
         Step::DropOff { items } => format!("drop off the {}", items.join(" and the ")),
         Step::ReturnToStart => "fly back to the start".into(),
-        Step::Hover => "hover".into(),
+        Step::Hover { seconds: None } => "hover".into(),
+        Step::Hover { seconds: Some(t) } => format!("hover for {t} s"),
         Step::Land => "land".into(),
     }
 }

@@ -9,14 +9,15 @@ use clap::{Args, Subcommand};
 use coplan_core::intent::Policy;
 use coplan_ros::config::{parse_domain, Durability, Reliability};
 use coplan_ros::latency::{probe, ProbeOptions};
-use coplan_ros::planner::{run_planner, PlannerOptions};
+use coplan_ros::planner::node::run_planner;
+use coplan_ros::planner::PlannerOptions;
 use coplan_ros::simnode::{run_sim, SimOptions};
 use coplan_ros::{RosConfig, RosError};
 use coplan_sim::Pattern;
 
 use crate::exit::BadInput;
+use crate::files::{load_scene, read_input};
 use crate::plan::{model, LlmArgs, SessionArgs};
-use crate::{load_scene, read_input};
 
 /// `coplan ros` subcommands.
 #[derive(Subcommand, Debug)]
@@ -140,11 +141,11 @@ pub struct PlannerArgs {
     layout: Option<PathBuf>,
     /// Mode-2 policy: proposed (the paper's intent-aware rules), noncoop (nearest task) or
     /// lookahead (least expected time to finish everything; docs/intent.md).
-    #[arg(long, default_value = "proposed", value_parser = crate::names::<Policy>(Policy::NAMES))]
+    #[arg(long, default_value = "proposed", value_parser = crate::params::names::<Policy>(Policy::NAMES))]
     policy: Policy,
-    /// How the mode-2 belief mixes its evidence: raw (the paper's formula) or normalised.
-    #[arg(long, default_value = "raw", value_parser = crate::names::<coplan_core::intent::Evidence>(coplan_core::intent::Evidence::NAMES))]
-    evidence: coplan_core::intent::Evidence,
+    /// The mode-2 belief's parameters and τ_intent.
+    #[command(flatten)]
+    intent: crate::params::IntentArgs,
     #[command(flatten)]
     session: SessionArgs,
     /// How long a question waits for an answer before the session gives up, seconds.
@@ -299,7 +300,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         scene,
         layout,
         policy: a.policy,
-        evidence: a.evidence,
+        intent: a.intent.params()?,
         session: a.session.config()?,
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,
@@ -310,7 +311,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
     let record = a
         .record
         .as_deref()
-        .map(coplan_ros::record::Recording::create)
+        .map(coplan_record::Recording::create)
         .transpose()
         .map_err(BadInput::wrap)?;
     run_planner(&config, options, record, a.common.stopper()).map_err(dds_error)
@@ -351,7 +352,7 @@ fn sim(a: &SimArgs) -> Result<()> {
         use_sim_time: a.use_sim_time,
     };
     let result = run_sim(&config, &options, a.common.stopper()).map_err(dds_error)?;
-    crate::print(&result)
+    crate::files::print(&result)
 }
 
 fn latency(a: &LatencyArgs) -> Result<()> {
@@ -378,7 +379,7 @@ fn latency(a: &LatencyArgs) -> Result<()> {
         },
     )
     .map_err(dds_error)?;
-    crate::print(&serde_json::to_value(&report).context("encoding the report")?)
+    crate::files::print(&serde_json::to_value(&report).context("encoding the report")?)
 }
 
 fn topics(a: &CommonArgs) -> Result<()> {

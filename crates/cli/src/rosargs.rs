@@ -15,6 +15,7 @@ use anyhow::{Context, Result};
 use serde_json::{json, Value};
 
 use crate::exit::BadInput;
+use crate::paramsfile::{self, Param};
 
 /// Parameters that configure the bridge itself (the JSON config file's fields).
 const CONFIG_PARAMS: [&str; 5] = [
@@ -25,13 +26,6 @@ const CONFIG_PARAMS: [&str; 5] = [
     "robot_timeout",
 ];
 
-/// One parameter as given, and where it came from (for errors).
-struct Param {
-    name: String,
-    value: serde_yaml::Value,
-    origin: String,
-}
-
 /// Rewrites `argv` when it is a `coplan ros <node> …` command with ROS arguments or a YAML
 /// parameter file; any other command line is returned as it is.
 pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
@@ -41,7 +35,7 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
     let Some(node) = argv.get(2).cloned() else {
         return Ok(argv);
     };
-    let cmd = crate::command();
+    let cmd = crate::cli::command();
     let Some(sub) = cmd
         .find_subcommand("ros")
         .and_then(|r| r.find_subcommand(&node))
@@ -54,6 +48,66 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
         .filter_map(|a| a.get_long().map(str::to_string))
         .collect();
 
+    let RosArgs {
+        mut out,
+        files,
+        params,
+        remaps,
+    } = split_ros_args(&argv)?;
+    if files.is_empty() && params.is_empty() && remaps.is_empty() {
+        return Ok(out);
+    }
+
+    // Node name and namespace first: they choose which entries of a parameter file apply.
+    let mut ns: Option<String> = None;
+    let mut name: Option<String> = None;
+    let mut topic_remaps = Vec::new();
+    for (from, to) in remaps {
+        match from.as_str() {
+            "__ns" => ns = Some(to),
+            "__node" | "__name" => name = Some(to),
+            _ => topic_remaps.push((from, to)),
+        }
+    }
+    let node_name = name.clone().unwrap_or_else(|| node.clone());
+    let mut from_files = Vec::new();
+    for f in &files {
+        from_files.extend(params_file(Path::new(f), ns.as_deref(), &node_name)?);
+    }
+    // A parameter on the command line overrides the file's.
+    from_files.retain(|p: &Param| !params.iter().any(|q| q.name == p.name));
+    from_files.extend(params);
+
+    if let Some(ns) = ns {
+        out.extend(["--node-namespace".to_string(), ns]);
+    }
+    if let Some(n) = name {
+        out.extend(["--node-name".to_string(), n]);
+    }
+    for (from, to) in topic_remaps {
+        out.extend([
+            "--remap".to_string(),
+            format!("{}:={to}", topic_key(&from)?),
+        ]);
+    }
+    for p in from_files {
+        out.extend(param_flags(&p, &known, &node)?);
+    }
+    Ok(out)
+}
+
+/// A `coplan ros <node>` command line taken apart: the node's own arguments (`out`, from
+/// `coplan ros <node>` on), the parameter files, the `-p` parameters and the `-r` remappings.
+struct RosArgs {
+    out: Vec<String>,
+    files: Vec<String>,
+    params: Vec<Param>,
+    remaps: Vec<(String, String)>,
+}
+
+/// Splits `argv` (`coplan ros <node> …`) into the node's arguments and the ROS ones (after
+/// `--ros-args`, until `--`; and `--ros-config` with a YAML file).
+fn split_ros_args(argv: &[String]) -> Result<RosArgs> {
     let mut out: Vec<String> = argv[..3].to_vec();
     let mut files: Vec<String> = Vec::new();
     let mut params: Vec<Param> = Vec::new();
@@ -118,46 +172,12 @@ pub fn expand(argv: Vec<String>) -> Result<Vec<String>> {
         }
         i += 1;
     }
-    if files.is_empty() && params.is_empty() && remaps.is_empty() {
-        return Ok(out);
-    }
-
-    // Node name and namespace first: they choose which entries of a parameter file apply.
-    let mut ns: Option<String> = None;
-    let mut name: Option<String> = None;
-    let mut topic_remaps = Vec::new();
-    for (from, to) in remaps {
-        match from.as_str() {
-            "__ns" => ns = Some(to),
-            "__node" | "__name" => name = Some(to),
-            _ => topic_remaps.push((from, to)),
-        }
-    }
-    let node_name = name.clone().unwrap_or_else(|| node.clone());
-    let mut from_files = Vec::new();
-    for f in &files {
-        from_files.extend(params_file(Path::new(f), ns.as_deref(), &node_name)?);
-    }
-    // A parameter on the command line overrides the file's.
-    from_files.retain(|p: &Param| !params.iter().any(|q| q.name == p.name));
-    from_files.extend(params);
-
-    if let Some(ns) = ns {
-        out.extend(["--node-namespace".to_string(), ns]);
-    }
-    if let Some(n) = name {
-        out.extend(["--node-name".to_string(), n]);
-    }
-    for (from, to) in topic_remaps {
-        out.extend([
-            "--remap".to_string(),
-            format!("{}:={to}", topic_key(&from)?),
-        ]);
-    }
-    for p in from_files {
-        out.extend(param_flags(&p, &known, &node)?);
-    }
-    Ok(out)
+    Ok(RosArgs {
+        out,
+        files,
+        params,
+        remaps,
+    })
 }
 
 fn is_yaml(f: &str) -> bool {
@@ -188,69 +208,12 @@ fn topic_key(from: &str) -> Result<String> {
     })
 }
 
-/// The parameters a YAML file gives this node: the `ros__parameters` of the entries `/**`,
-/// `**`, the node's name and its full name, in file order.
+/// The parameters a YAML file gives this node (`paramsfile::parse`, on the file's text).
 fn params_file(path: &Path, ns: Option<&str>, node: &str) -> Result<Vec<Param>> {
-    let text = crate::read_input(path)?;
-    let origin = path.display().to_string();
-    let doc: serde_yaml::Value = serde_yaml::from_str(&text)
-        .map_err(|e| BadInput::msg(format!("{origin}: not YAML: {e}")))?;
-    let top = doc.as_mapping().ok_or_else(|| {
-        BadInput::msg(format!(
-            "{origin}: expected a map of node names to {{ros__parameters: …}}"
-        ))
-    })?;
-    let ns = ns.unwrap_or("/coplan").trim_end_matches('/');
-    let full = format!("{ns}/{node}");
-    let names = [
-        "/**".to_string(),
-        "**".to_string(),
-        node.to_string(),
-        full.clone(),
-        full.trim_start_matches('/').to_string(),
-    ];
-    let mut out = Vec::new();
-    for (k, v) in top {
-        let k = k.as_str().unwrap_or_default();
-        let entry = v.as_mapping().and_then(|m| m.get("ros__parameters"));
-        let Some(entry) = entry else {
-            return Err(BadInput::msg(format!(
-                "{origin}: entry `{k}` has no `ros__parameters` map"
-            )));
-        };
-        if !names.iter().any(|n| n == k) {
-            continue;
-        }
-        flatten(entry, "", &format!("{origin} ({k})"), &mut out)?;
-    }
-    Ok(out)
-}
-
-/// Nested maps become dotted names (`topics: {goal: {name: …}}` is `topics.goal.name`).
-fn flatten(v: &serde_yaml::Value, prefix: &str, origin: &str, out: &mut Vec<Param>) -> Result<()> {
-    let m = v
-        .as_mapping()
-        .ok_or_else(|| BadInput::msg(format!("{origin}: `ros__parameters` must be a map")))?;
-    for (k, v) in m {
-        let k = k
-            .as_str()
-            .ok_or_else(|| BadInput::msg(format!("{origin}: a parameter name is not text")))?;
-        let name = if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        if v.is_mapping() {
-            flatten(v, &name, origin, out)?;
-        } else {
-            out.push(Param {
-                name,
-                value: v.clone(),
-                origin: origin.to_string(),
-            });
-        }
-    }
-    Ok(())
+    let text = crate::files::read_input(path)?;
+    let names = paramsfile::entry_names(ns, node);
+    paramsfile::parse(&text, &path.display().to_string(), &names)
+        .map_err(|e| BadInput::msg(e.to_string()))
 }
 
 /// The flags one parameter stands for.

@@ -9,7 +9,7 @@
 // A failed unwrap here is the test's failure report, with its location.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -29,7 +29,24 @@ use common::root;
 /// Inside the namespace: true (run the body). Outside: re-runs this one test inside a fresh
 /// namespace, asserts it passed, and returns false.
 fn in_netns(test: &str) -> bool {
-    netns(test, false)
+    netns(test, false, None)
+}
+
+/// [`in_netns`] in a namespace that drops `percent` % of the UDP datagrams delivered in it
+/// (`COPLAN_NETNS_DROP`, nftables), as a lossy radio link or a starved receiver would.
+fn in_lossy_netns(test: &str, module: &str, percent: u8) -> bool {
+    if std::env::var("COPLAN_NETNS").is_err() {
+        require_python_module(module);
+        let found = Command::new("sh")
+            .args(["-c", "command -v nft"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        assert!(
+            found,
+            "`nft` is not installed (scripts/test installs nftables)"
+        );
+    }
+    netns(test, false, Some(percent))
 }
 
 /// [`in_netns`] in a namespace with nothing but `lo`, and
@@ -43,7 +60,7 @@ fn in_netns_lo_only(test: &str, module: Option<&str>) -> bool {
         }
         require_libddsc();
     }
-    netns(test, true)
+    netns(test, true, None)
 }
 
 /// Cyclone DDS 0.10's library, which the loopback carrier loads at run time.
@@ -53,15 +70,60 @@ fn require_libddsc() {
     }
 }
 
-fn netns(test: &str, lo_only: bool) -> bool {
+fn netns(test: &str, lo_only: bool, drop: Option<u8>) -> bool {
     if std::env::var("COPLAN_NETNS").as_deref() == Ok("1") {
         return true;
     }
     require_netns();
     let exe = std::env::current_exe().expect("test binary path");
+    // This file is a module of the one test binary (`tests/it.rs`): the test's full name has
+    // the module's path, less the crate's name.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
+    let full = format!("{module}::{test}");
+    let test = full.as_str();
+    let first = run_in_netns(exe.as_path(), test, lo_only, drop);
+    let Err(text) = first else { return false };
+    // COPLAN_NETNS_RERUN=0: no rerun, for measuring how often a test fails.
+    if std::env::var("COPLAN_NETNS_RERUN").as_deref() == Ok("0") {
+        panic!("{test} inside a private network namespace failed {text}");
+    }
+    // One rerun, said loudly: under CPU starvation RustDDS 0.11 sometimes never repairs a lost
+    // discovery sample, and a whole topic stays unmatched for the run (docs/ros2.md, "Known
+    // faults"). A test that fails twice fails; `scripts/test` counts the reruns.
+    let said = format!(
+        "coplan-netns-rerun: {test} failed once; ran it again. Its first output:\n{text}\n"
+    );
+    eprint!("{said}");
+    // libtest drops a passing test's stderr: the rerun is written where scripts/test reads it.
+    if let Some(log) = std::env::var_os("COPLAN_RERUN_LOG") {
+        use std::io::Write;
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
+            .expect("the rerun log opens");
+        f.write_all(said.as_bytes())
+            .expect("the rerun log is written");
+    }
+    if let Err(again) = run_in_netns(exe.as_path(), test, lo_only, drop) {
+        panic!("{test} inside a private network namespace failed twice:\n{again}");
+    }
+    false
+}
+
+/// Runs `exe`'s `test` inside a fresh namespace: its output when it failed or did not run.
+fn run_in_netns(
+    exe: &std::path::Path,
+    test: &str,
+    lo_only: bool,
+    drop: Option<u8>,
+) -> Result<(), String> {
     let mut cmd = Command::new(root().join("scripts/netns-run"));
     if lo_only {
         cmd.arg("--lo-only");
+    }
+    if let Some(p) = drop {
+        cmd.env("COPLAN_NETNS_DROP", p.to_string());
     }
     let out = cmd
         .arg(exe)
@@ -80,16 +142,13 @@ fn netns(test: &str, lo_only: bool) -> bool {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(
-        out.status.success(),
-        "{test} inside a private network namespace failed ({}):\n{text}",
-        out.status
-    );
-    assert!(
-        text.contains("1 passed"),
-        "{test} did not run inside the namespace:\n{text}"
-    );
-    false
+    if !out.status.success() {
+        return Err(format!("({}):\n{text}", out.status));
+    }
+    if !text.contains("1 passed") {
+        return Err(format!("(it did not run inside the namespace):\n{text}"));
+    }
+    Ok(())
 }
 
 /// [`in_netns`] for a test that also needs a Python module (checked outside the namespace, so
@@ -174,8 +233,12 @@ impl Drop for Node {
 
 fn spawn(name: &'static str, args: &[&str]) -> Node {
     let log = std::env::temp_dir().join(format!("coplan-ros-test-{name}.log"));
+    // RustDDS's warnings (a reader that never acknowledges, an ACKNACK for samples no longer
+    // held) go to the log, whose last lines a failed test prints.
+    let rust_log = std::env::var("RUST_LOG").unwrap_or_else(|_| "rustdds=warn".to_string());
     let child = Command::new(env!("CARGO_BIN_EXE_coplan"))
         .args(args)
+        .env("RUST_LOG", rust_log)
         .stdout(Stdio::null())
         .stderr(std::fs::File::create(&log).expect("log file"))
         .spawn()
@@ -562,6 +625,97 @@ fn mode2_episode_over_ros_completes_with_watchdog_hold_and_resume() {
     std::fs::remove_file(&record).ok();
 }
 
+/// Reads a recording with the official Python readers, linearly (a killed recorder's file has
+/// no summary or footer), decoding every payload with `mcap_ros2`: per topic the sequence
+/// numbers read, the newest log time, and the error that ended the read, if any.
+const READ_KILLED_MCAP: &str = r#"
+import json, sys
+from mcap.reader import NonSeekingReader
+from mcap_ros2.decoder import DecoderFactory
+seqs, last, err = {}, 0, None
+with open(sys.argv[1], "rb") as f:
+    try:
+        reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+            seqs.setdefault(channel.topic, []).append(message.sequence)
+            last = max(last, message.log_time)
+    except Exception as e:
+        err = type(e).__name__
+print(json.dumps({"seqs": seqs, "last": last, "error": err}))
+"#;
+
+/// Issue 32 (5): a planner SIGKILLed while it records leaves an MCAP file whose messages, all
+/// but those of its last second (`coplan_record::FLUSH_INTERVAL`), the official reader decodes.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the mcap + mcap-ros2-support Python packages: run scripts/test"]
+fn a_killed_planners_recording_decodes_but_for_its_last_second() {
+    if !in_netns_with(
+        "a_killed_planners_recording_decodes_but_for_its_last_second",
+        "mcap_ros2.decoder",
+    ) {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "23";
+    let record = std::env::temp_dir().join("coplan-ros-test-killed.mcap");
+    let args = [
+        "ros", "planner", "--layout", &layout, "--domain", d, "--record",
+    ];
+    let mut planner = spawn(
+        "planner-killed",
+        &[&args[..], &[record.to_str().unwrap()]].concat(),
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    let sim_args = [
+        "ros",
+        "sim",
+        "--layout",
+        &layout,
+        "--human",
+        "rational-a",
+        "--domain",
+        d,
+    ];
+    let _sim = spawn("sim-killed", &sim_args);
+    std::thread::sleep(Duration::from_secs(6));
+    let killed_ns = coplan_record::now_ns();
+    planner.0.kill().unwrap();
+    planner.0.wait().unwrap();
+    let out = Command::new(python())
+        .args(["-c", READ_KILLED_MCAP, record.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read: Value = serde_json::from_slice(&out.stdout).unwrap();
+    eprintln!(
+        "killed recording: error {}, last {}",
+        read["error"], read["last"]
+    );
+    for topic in ["/coplan/human_pose", "/coplan/goal"] {
+        let seqs: Vec<u64> = read["seqs"][topic]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {topic} decoded: {read}"))
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        // Every message from the first on, none missing, at the pose rate (100 Hz) for seconds.
+        assert_eq!(seqs, (0..seqs.len() as u64).collect::<Vec<_>>(), "{topic}");
+        assert!(seqs.len() > 200, "{topic}: {} decoded", seqs.len());
+    }
+    // Lost: at most the last interval (1 s), with half a second for the node's last cycle.
+    let last = read["last"].as_u64().unwrap();
+    assert!(
+        last + 1_500_000_000 >= killed_ns,
+        "the newest decoded message is {:.2} s before the kill",
+        (killed_ns - last) as f64 * 1e-9
+    );
+    std::fs::remove_file(&record).ok();
+}
+
 #[test]
 #[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
 fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
@@ -572,7 +726,10 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     let mut observer = config(25);
     observer
         .apply_file(
-            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100}}}"#,
+            // The flood's poses best-effort, as a tracker's sensor-data publisher would send
+            // them: the planner's reader takes either kind.
+            r#"{"topics": {"goal": {"depth": 10000}, "status": {"depth": 100},
+                "human_pose": {"reliability": "best-effort"}, "robot_pose": {"reliability": "best-effort"}}}"#,
             "observer",
         )
         .unwrap();
@@ -603,19 +760,25 @@ fn floods_of_poses_and_of_bad_poses_keep_the_planner_bounded() {
     // The flood: 10 000 human poses at about 10 kHz (the robot's at 100 Hz go on).
     let mut received: Vec<PoseStamped> = Vec::new();
     let flood_start = Instant::now();
+    let mut last_sent = k;
     for i in 0..10_000u64 {
         if i % 100 == 0 {
-            robot.publish(pose([1.0, 1.0], k)).unwrap();
+            let _ = robot.publish(pose([1.0, 1.0], k));
             received.extend(goals.drain());
         }
-        human
+        // On a loaded host RustDDS's event loop may fall behind a 10 kHz writer, whose write
+        // then times out: the flood goes on, and the last pose sent is the one to answer.
+        if human
             .publish(pose([10.0, 2.0 + 1e-5 * i as f64], k))
-            .unwrap();
+            .is_ok()
+        {
+            last_sent = k;
+        }
         k += 1;
         std::thread::sleep(Duration::from_micros(100));
     }
     let flood = flood_start.elapsed().as_secs_f64();
-    let last_stamp = stamp(k - 1);
+    let last_stamp = stamp(last_sent);
     std::thread::sleep(Duration::from_millis(300));
     received.extend(goals.drain());
     // At most twice the control rate, however fast poses come (plus slack for the edges).
@@ -674,6 +837,64 @@ fn on_loopback_only_the_cyclone_peer_receives_our_path_and_we_receive_its_pose()
         return;
     }
     cyclone_peer("29", &coplan_ros::cyclone::localhost_config(true));
+}
+
+/// Issue 32 (1): Cyclone DDS drops a sample whose serialized data does not fill whole 4-byte
+/// words when another submessage follows it in the datagram (RTPS requires the padding; Fast
+/// DDS accepts it without). Our node on the Cyclone carrier sends bursts of strings of every
+/// length mod 4 to a Cyclone receiver (Cyclone's Python binding, configured as rmw_cyclonedds
+/// does LOCALHOST): every sample arrives.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the cyclonedds Python package and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_cyclone_receiver_gets_samples_of_every_length_in_bursts() {
+    if !in_netns_lo_only(
+        "on_loopback_only_a_cyclone_receiver_gets_samples_of_every_length_in_bursts",
+        Some("cyclonedds"),
+    ) {
+        return;
+    }
+    use std::io::BufRead;
+    const BURSTS: usize = 10;
+    const PER_BURST: usize = 12;
+    let n = BURSTS * PER_BURST;
+    let script = root().join("crates/ros/tests/cyclone_burst.py");
+    let mut rx = Command::new(python())
+        .arg(&script)
+        .args([
+            "--domain",
+            "37",
+            "--expect",
+            &n.to_string(),
+            "--timeout",
+            "40",
+        ])
+        .env(
+            "CYCLONEDDS_URI",
+            coplan_ros::cyclone::localhost_config(true),
+        )
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    let mut ros = Ros::new(&config(37), "burst").unwrap();
+    let status = ros.publisher::<StringMsg>(TopicKey::Status).unwrap();
+    ros.join_graph().unwrap();
+    let mut lines = std::io::BufReader::new(rx.stdout.take().unwrap()).lines();
+    assert_eq!(lines.next().unwrap().unwrap(), "matched");
+    // Past the receiver's discovery of our writer's reliability state.
+    std::thread::sleep(Duration::from_millis(500));
+    for b in 0..BURSTS {
+        for k in 0..PER_BURST {
+            let i = b * PER_BURST + k;
+            // "0007:" then 0..=11 fillers: payloads of every length mod 4, back to back.
+            let data = format!("{i:04}:{}", "x".repeat(k));
+            status.publish(StringMsg { data }).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let report: Value = serde_json::from_str(&lines.next().unwrap().unwrap()).unwrap();
+    let _ = rx.wait();
+    assert_eq!(report["missing"], serde_json::json!([]), "{report}");
+    assert_eq!(report["received"].as_u64(), Some(n as u64));
 }
 
 /// `crates/ros/tests/cyclone_peer.py` against a planner on domain `d`, the peer configured
@@ -818,7 +1039,14 @@ fn mode2_question_over_ros_is_answered_and_moves_the_belief() {
 
 /// Runs `crates/ros/tests/rclpy_peer.py MODE`; once it says `ready`, starts `then` (the nodes
 /// that must discover it late); returns its JSON report.
-fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+/// The nodes are returned alive with the report, so that a failed assertion on it prints their
+/// logs' last lines (as [`Node`]'s drop does while panicking).
+fn rclpy_peer(
+    mode: &str,
+    extra: &[&str],
+    domain: &str,
+    then: impl FnOnce() -> Vec<Node>,
+) -> (Value, Vec<Node>) {
     use std::io::{BufRead, BufReader};
     let script = root().join("crates/ros/tests/rclpy_peer.py");
     let mut child = Command::new(python())
@@ -833,7 +1061,7 @@ fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> V
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let first = lines.next().and_then(Result::ok).unwrap_or_default();
     assert_eq!(first, "ready", "the rclpy peer did not start");
-    let _nodes = then();
+    let nodes = then();
     let report = lines.map_while(Result::ok).last().unwrap_or_default();
     let status = child.wait().unwrap();
     let mut err = String::new();
@@ -841,7 +1069,7 @@ fn rclpy_peer(mode: &str, extra: &[&str], domain: &str, then: impl FnOnce() -> V
     let v: Value = serde_json::from_str(&report)
         .unwrap_or_else(|e| panic!("no report from the rclpy peer ({e}): {report}\n{err}"));
     assert!(status.success(), "the rclpy peer failed: {v}\n{err}");
-    v
+    (v, nodes)
 }
 
 #[test]
@@ -854,6 +1082,22 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
         return;
     }
     rclpy_first_mission("25");
+}
+
+/// The first mission over a link that loses one UDP datagram in ten, both ways: RTPS's
+/// reliability must repair discovery and every latched and reliable sample. (RustDDS 0.15.1
+/// failed this 4 times in 8; 0.11.8 0 in 8: docs/ros2.md.)
+#[test]
+#[ignore = "needs ip, unshare, nftables, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn with_a_tenth_of_the_datagrams_lost_an_rclpy_operator_flies_the_first_mission() {
+    if !in_lossy_netns(
+        "with_a_tenth_of_the_datagrams_lost_an_rclpy_operator_flies_the_first_mission",
+        "rclpy",
+        10,
+    ) {
+        return;
+    }
+    rclpy_first_mission("33");
 }
 
 /// The issue's "done means": on a host with only `lo` and
@@ -890,7 +1134,7 @@ fn rclpy_first_mission(d: &str) {
     let layout = path("examples/layouts/paper-arena.json");
     let answers = answers.display().to_string();
     // The planner starts only after the peer latched its instruction: it must still get it.
-    let v = rclpy_peer(
+    let (v, _nodes) = rclpy_peer(
         "mission",
         &["--answers", &answers, "--instruction", INSTRUCTION],
         d,
@@ -971,7 +1215,7 @@ fn on_loopback_only_an_rclpy_node_watches_a_mode2_episode() {
 /// A mode-2 episode watched by `rclpy_peer.py episode` on domain `d`.
 fn rclpy_mode2_episode(d: &str) {
     let layout = path("examples/layouts/paper-arena.json");
-    let v = rclpy_peer("episode", &[], d, || {
+    let (v, _nodes) = rclpy_peer("episode", &[], d, || {
         vec![
             spawn(
                 "sim6",
@@ -1296,4 +1540,776 @@ fn the_launch_file_starts_both_nodes_with_the_packages_parameters() {
         sim_log.contains("\"event\":\"completed\""),
         "no task completed: {sim_log}\n{planner_log}"
     );
+}
+
+/// The floods of issue 32 (6), each sent at a planner while the simulator's poses come at
+/// 100 Hz: a task status naming 1000 unknown ids, 100 times a second; a task status of 10⁶ ids
+/// (11 MB), an instruction of 10 MB and an answer of 10 MB, four times a second.
+#[derive(Debug, Clone, Copy)]
+enum Flood {
+    UnknownIds,
+    HugeTaskStatus,
+    HugeInstruction,
+    HugeAnswer,
+}
+
+impl Flood {
+    /// The names of the planner's and the simulator's logs.
+    fn logs(self) -> (&'static str, &'static str) {
+        match self {
+            Flood::UnknownIds => ("planner-flood-ids", "sim-flood-ids"),
+            Flood::HugeTaskStatus => ("planner-flood-tasks", "sim-flood-tasks"),
+            Flood::HugeInstruction => ("planner-flood-instr", "sim-flood-instr"),
+            Flood::HugeAnswer => ("planner-flood-answer", "sim-flood-answer"),
+        }
+    }
+
+    /// The topic, the message, the pause between two, and the refusal kinds it may raise.
+    fn message(self) -> (TopicKey, String, Duration, &'static [&'static str]) {
+        let ids = |n: usize, w: usize| -> String {
+            let v: Vec<String> = (0..n).map(|i| format!("\"t-{i:0w$}\"")).collect();
+            format!("{{\"completed\": [{}]}}", v.join(","))
+        };
+        let huge = "go ".repeat(10 * 1024 * 1024 / 3);
+        let quarter = Duration::from_millis(250);
+        match self {
+            Flood::UnknownIds => (
+                TopicKey::TaskStatus,
+                ids(1000, 4),
+                Duration::from_millis(10),
+                &["unknown_task"],
+            ),
+            Flood::HugeTaskStatus => (
+                TopicKey::TaskStatus,
+                ids(1_000_000, 6),
+                quarter,
+                &["task_status_too_large", "undecodable"],
+            ),
+            Flood::HugeInstruction => (
+                TopicKey::Instruction,
+                huge,
+                quarter,
+                &["instruction_too_long", "undecodable"],
+            ),
+            Flood::HugeAnswer => (
+                TopicKey::Answer,
+                huge,
+                quarter,
+                &["answer_too_long", "undecodable"],
+            ),
+        }
+    }
+}
+
+/// Goals and the poses they answer.
+type Watched = (Vec<(u64, u64)>, Vec<u64>);
+
+/// A goal subscriber on its own participant and thread (so the flooder's long writes do not
+/// delay it): (receipt, stamp) of every goal, in wall-clock nanoseconds, and the stamps of the
+/// human poses it heard, until `stop`; `count` counts the goals as they come.
+fn watch_goals(
+    domain: u16,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    count: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+) -> std::thread::JoinHandle<Watched> {
+    use std::sync::atomic::Ordering;
+    let ns = |s: coplan_ros::msg::Time| s.sec as u64 * 1_000_000_000 + u64::from(s.nanosec);
+    std::thread::spawn(move || {
+        let mut c = config(domain);
+        c.apply_file(
+            r#"{"topics": {"goal": {"depth": 10000}, "human_pose": {"depth": 10000}}}"#,
+            "watcher",
+        )
+        .unwrap();
+        let mut ros = Ros::new(&c, "goal_watcher").unwrap();
+        let goals = ros.subscription::<PoseStamped>(TopicKey::Goal).unwrap();
+        let poses = ros
+            .subscription::<PoseStamped>(TopicKey::HumanPose)
+            .unwrap();
+        let (mut seen, mut heard) = (Vec::new(), Vec::new());
+        while !stop.load(Ordering::Relaxed) {
+            let now = coplan_record::now_ns();
+            for g in goals.drain() {
+                seen.push((now, ns(g.header.stamp)));
+            }
+            heard.extend(poses.drain().into_iter().map(|p| ns(p.header.stamp)));
+            count.store(seen.len(), Ordering::Relaxed);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        (seen, heard)
+    })
+}
+
+/// Issue 32 (6), Done means: during `flood`, sent by an rclpy node (Fast DDS) on a host with
+/// only `lo` (the nodes on Cyclone DDS, as the issue found it), the planner keeps publishing
+/// goals at ≥ 95 Hz (the goals answering the simulator's poses of 3 s, received within 0.2 s of
+/// their pose by a subscriber of their own), says so in at most one event of the flood's kind a
+/// second, each short, still takes a valid scene, and stops within 1 s of a SIGTERM sent while
+/// the flood goes on.
+fn flood_the_planner(flood: Flood, domain: u16) {
+    use std::io::BufRead;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let (d, layout, scene) = (
+        domain.to_string(),
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    let count = Arc::new(AtomicUsize::new(0));
+    let watcher = watch_goals(domain, Arc::clone(&stop), Arc::clone(&count));
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 1000}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let (key, text, pause, kinds) = flood.message();
+    let (planner_log, sim_log) = flood.logs();
+    let message = std::env::temp_dir().join(format!("coplan-{planner_log}.txt"));
+    std::fs::write(&message, &text).unwrap();
+    let args = [
+        "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", &d,
+    ];
+    let mut planner = spawn(planner_log, &args);
+    let sim_args = [
+        "ros",
+        "sim",
+        "--layout",
+        &layout,
+        "--human",
+        "rational-a",
+        "--domain",
+        &d,
+    ];
+    let _sim = spawn(sim_log, &sim_args);
+    let start = Instant::now();
+    while count.load(Ordering::Relaxed) < 200 {
+        assert!(start.elapsed() < Duration::from_secs(40), "no goals");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut flooder = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_flood.py"))
+        .args(["--topic", &config(domain).topic(key).name])
+        .arg("--message-file")
+        .arg(&message)
+        .args(["--period", &pause.as_secs_f64().to_string()])
+        .env("ROS_DOMAIN_ID", &d)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(flooder.stdout.take().unwrap()).lines();
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "flooding",
+        "the flooder did not match"
+    );
+    let t0 = coplan_record::now_ns();
+    let flood_start = Instant::now();
+    let mut log: Vec<Value> = Vec::new();
+    let mut texts: Vec<usize> = Vec::new();
+    let mut read = |log: &mut Vec<Value>| {
+        for m in status.drain() {
+            texts.push(m.data.len());
+            log.push(serde_json::from_str(&m.data).expect("status is JSON"));
+        }
+    };
+    while flood_start.elapsed() < Duration::from_secs(4) {
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A valid scene in the flood is still read.
+    let scene_text = std::fs::read_to_string(&scene).unwrap();
+    scenes.publish(StringMsg { data: scene_text }).unwrap();
+    while !log.iter().any(|e| e["event"] == "scene") {
+        assert!(
+            flood_start.elapsed() < Duration::from_secs(12),
+            "no scene event during the flood: {log:?}"
+        );
+        read(&mut log);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGTERM while the flood goes on.
+    let pid = planner.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let term = Instant::now();
+    let exited = loop {
+        if let Some(s) = planner.0.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            term.elapsed() < Duration::from_secs(5),
+            "the planner ignored SIGTERM under the flood for 5 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let stopped = term.elapsed().as_secs_f64();
+    let _ = flooder.kill();
+    let _ = flooder.wait();
+    stop.store(true, Ordering::Relaxed);
+    let (seen, heard) = watcher.join().unwrap();
+    read(&mut log);
+    // Goals answering the poses of 3 s of the flood, each received within 0.2 s.
+    let (from, to) = (t0 + 500_000_000, t0 + 3_500_000_000);
+    let on_time = seen
+        .iter()
+        .filter(|(r, s)| (from..to).contains(s) && *r < s + 200_000_000)
+        .count();
+    let rate = on_time as f64 / 3.0;
+    // For the record: the rate before the flood, in the flood however late, and the poses.
+    let before = seen
+        .iter()
+        .filter(|(_, s)| (t0 - 1_000_000_000..t0).contains(s))
+        .count();
+    let late = seen.iter().filter(|(_, s)| (from..to).contains(s)).count();
+    let poses = heard.iter().filter(|s| (from..to).contains(*s)).count();
+    let ours: Vec<&Value> = log
+        .iter()
+        .filter(|e| e["event"] == "error" && kinds.contains(&e["kind"].as_str().unwrap_or("")))
+        .collect();
+    let log_bytes = std::fs::metadata(&planner.1).map_or(0, |m| m.len());
+    let longest = texts.iter().max().copied().unwrap_or(0);
+    let span = flood_start.elapsed().as_secs_f64();
+    eprintln!(
+        "{flood:?}: goals {rate:.1} Hz over 3 s ({:.1} Hz however late, {before} Hz before; the \
+         simulator's poses {:.1} Hz); {} refusal events in {span:.1} s of {} status events \
+         (longest {longest} bytes); stopped {stopped:.3} s after SIGTERM ({exited}); stderr \
+         {log_bytes} bytes",
+        late as f64 / 3.0,
+        poses as f64 / 3.0,
+        ours.len(),
+        log.len()
+    );
+    assert!(
+        rate >= 95.0,
+        "{flood:?}: goals at {rate:.1} Hz during the flood"
+    );
+    assert!(
+        stopped <= 1.0,
+        "{flood:?}: stopped {stopped:.2} s after SIGTERM"
+    );
+    assert!(
+        !ours.is_empty(),
+        "{flood:?}: the flood was not reported: {log:?}"
+    );
+    assert!(
+        ours.len() as f64 <= span + 1.0,
+        "{flood:?}: {} refusal events in {span:.1} s",
+        ours.len()
+    );
+    assert!(
+        longest < 1000,
+        "{flood:?}: a status event of {longest} bytes"
+    );
+    assert!(
+        log_bytes < 256 * 1024,
+        "{flood:?}: stderr grew to {log_bytes} bytes"
+    );
+    std::fs::remove_file(&message).ok();
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_unknown_task_ids_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::UnknownIds, 40);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_task_statuses_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeTaskStatus, 41);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_instructions_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeInstruction, 42);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_flood_of_huge_answers_keeps_goals_flowing_and_stops_on_sigterm",
+        Some("rclpy"),
+    ) {
+        flood_the_planner(Flood::HugeAnswer, 43);
+    }
+}
+
+/// Runs `crates/ros/tests/rclpy_qos.py ARGS` on `domain`; once it says `ready`, starts `then`;
+/// returns its JSON report.
+fn rclpy_qos(args: &[String], domain: &str, then: impl FnOnce() -> Vec<Node>) -> Value {
+    use std::io::BufRead;
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_qos.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert_eq!(
+        lines.next().unwrap().unwrap(),
+        "ready",
+        "the rclpy probe did not start"
+    );
+    let _nodes = then();
+    let report = lines.map_while(Result::ok).last().unwrap_or_default();
+    assert!(child.wait().unwrap().success(), "the rclpy probe failed");
+    serde_json::from_str(&report).unwrap_or_else(|e| panic!("no report ({e}): {report}"))
+}
+
+/// Issue 32 (3): every output of both nodes, subscribed from rclpy with its default QoS, the
+/// sensor-data profile and a latched (transient-local) profile, matches or not as the topic
+/// table says: every publisher is reliable (REP 2003), so the first two always match, and the
+/// latched one matches the transient-local topics only.
+fn outputs_match_rclpy_as_the_table_says(domain: &str, wait: f64) {
+    let table = RosConfig::default();
+    let outputs = [
+        TopicKey::Question,
+        TopicKey::Plan,
+        TopicKey::Path,
+        TopicKey::Goal,
+        TopicKey::Intent,
+        TopicKey::Status,
+        TopicKey::Belief,
+        TopicKey::RobotPose,
+        TopicKey::HumanPose,
+        TopicKey::TaskStatus,
+        TopicKey::Tasks,
+        TopicKey::SimStatus,
+        TopicKey::Odom,
+        TopicKey::Clock,
+    ];
+    let mut args = vec!["match".to_string(), "--duration".into(), wait.to_string()];
+    for k in outputs {
+        let t = table.topic(k);
+        args.push(format!(
+            "{}={}",
+            t.name,
+            coplan_ros::config::message_type(k)
+        ));
+    }
+    let (layout, scene) = (
+        path("examples/layouts/paper-arena.json"),
+        path("examples/scenes/paper-arena.json"),
+    );
+    let v = rclpy_qos(&args, domain, || {
+        vec![
+            spawn(
+                "planner-qos",
+                &[
+                    "ros", "planner", "--layout", &layout, "--scene", &scene, "--domain", domain,
+                ],
+            ),
+            spawn(
+                "sim-qos",
+                &[
+                    "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+                ],
+            ),
+        ]
+    });
+    let mut wrong = Vec::new();
+    for k in outputs {
+        let t = table.topic(k);
+        let reliable = t.reliability == coplan_ros::config::Reliability::Reliable;
+        let latched = t.durability == coplan_ros::config::Durability::TransientLocal;
+        for (profile, expect) in [
+            ("default", reliable),
+            ("sensor_data", true),
+            ("transient_local", reliable && latched),
+        ] {
+            let got = v[&t.name][profile]["matched"].as_u64().unwrap_or(0) >= 1;
+            if got != expect {
+                wrong.push(format!(
+                    "{} {profile}: matched {got}, the table says {expect}",
+                    t.name
+                ));
+            }
+        }
+    }
+    eprintln!("rclpy QoS probe: {v}");
+    assert!(wrong.is_empty(), "{wrong:#?}\n{v}");
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_with(
+        "every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        "rclpy",
+    ) {
+        // RustDDS announces endpoints to a peer about one a second.
+        outputs_match_rclpy_as_the_table_says("44", 25.0);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says() {
+    if in_netns_lo_only(
+        "on_loopback_only_every_output_matches_rclpy_subscribers_as_the_qos_table_says",
+        Some("rclpy"),
+    ) {
+        outputs_match_rclpy_as_the_table_says("45", 8.0);
+    }
+}
+
+/// Issue 32 (3, failure 4): a transient-local subscriber that joins late gets the documented
+/// history of `status` (16 events), on either carrier (Cyclone gave 1: its durability service
+/// kept one sample unless told). On Cyclone exactly the depth (`exact`); RustDDS sends all its
+/// writer still holds, at least the depth.
+fn a_late_subscriber_gets_the_latched_status_history(domain: u16, wait: f64, exact: bool) {
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let scenes = ros.publisher::<StringMsg>(TopicKey::Scene).unwrap();
+    ros.join_graph().unwrap();
+    let _planner = spawn(
+        "planner-late",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let depth = RosConfig::default().topic(TopicKey::Status).depth as usize;
+    let (mut log, start) = (Vec::new(), Instant::now());
+    // Scenes until the planner has said more events than the history holds.
+    while log
+        .iter()
+        .filter(|e: &&Value| e["event"] == "scene")
+        .count()
+        < depth + 4
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "scene events: {log:?}"
+        );
+        scenes.publish(StringMsg { data: text.clone() }).unwrap();
+        std::thread::sleep(Duration::from_millis(150));
+        events(&status, &mut log);
+    }
+    let args: Vec<String> = [
+        "late",
+        &format!(
+            "{}=std_msgs/msg/String",
+            observer.topic(TopicKey::Status).name
+        ),
+        "--depth",
+        &depth.to_string(),
+        "--duration",
+        &wait.to_string(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let v = rclpy_qos(&args, &d, Vec::new);
+    eprintln!("late joiner: {v}, {} events said", log.len());
+    let got = v["received"].as_u64().unwrap_or(0) as usize;
+    if exact {
+        assert_eq!(got, depth, "{v}");
+    } else {
+        // RustDDS sends a late joiner every sample its writer still holds, more than `depth`.
+        assert!(got >= depth, "{v}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_with(
+        "a_late_rclpy_subscriber_gets_the_latched_status_history",
+        "rclpy",
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(46, 20.0, false);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history() {
+    if in_netns_lo_only(
+        "on_loopback_only_a_late_rclpy_subscriber_gets_the_latched_status_history",
+        Some("rclpy"),
+    ) {
+        a_late_subscriber_gets_the_latched_status_history(47, 5.0, true);
+    }
+}
+
+/// Issue 32 (6, failure 8): after a clean stop (SIGTERM, and SIGINT), both nodes leave rclpy's
+/// node list within 2 s (before: 10 s on Cyclone, 50 s on RustDDS, the participants' lease).
+fn stopped_nodes_leave_rclpys_node_list(domain: &str) {
+    use std::io::BufRead;
+    let layout = path("examples/layouts/paper-arena.json");
+    let mut watcher = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_graph.py"))
+        .args(["/coplan/planner", "/coplan/sim", "--timeout", "60"])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut said = std::io::BufReader::new(watcher.stdout.take().unwrap()).lines();
+    assert_eq!(said.next().unwrap().unwrap(), "ready");
+    let mut planner = spawn(
+        "planner-leave",
+        &["ros", "planner", "--layout", &layout, "--domain", domain],
+    );
+    let mut sim = spawn(
+        "sim-leave",
+        &[
+            "ros", "sim", "--layout", &layout, "--human", "still", "--domain", domain,
+        ],
+    );
+    assert_eq!(
+        said.next().unwrap().unwrap(),
+        "seen",
+        "the nodes never appeared"
+    );
+    let stop = Instant::now();
+    for (node, sig) in [(&planner, "-TERM"), (&sim, "-INT")] {
+        let pid = node.0.id().to_string();
+        assert!(Command::new("kill")
+            .args([sig, &pid])
+            .status()
+            .unwrap()
+            .success());
+    }
+    let gone = said.next().unwrap().unwrap();
+    let took = stop.elapsed().as_secs_f64();
+    for node in [&mut planner, &mut sim] {
+        let status = node.0.wait().unwrap();
+        assert!(status.success(), "a node did not stop cleanly: {status}");
+    }
+    let _ = watcher.wait();
+    eprintln!("departure: {gone} {took:.3} s after the signals");
+    assert_eq!(gone, "gone");
+    assert!(
+        took <= 2.0,
+        "the nodes left rclpy's node list {took:.2} s after stopping"
+    );
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_with("stopped_nodes_leave_rclpys_node_list_within_2_s", "rclpy") {
+        stopped_nodes_leave_rclpys_node_list("48");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s() {
+    if in_netns_lo_only(
+        "on_loopback_only_stopped_nodes_leave_rclpys_node_list_within_2_s",
+        Some("rclpy"),
+    ) {
+        stopped_nodes_leave_rclpys_node_list("49");
+    }
+}
+
+/// Issue 32 (1): a planner restarted while the simulator is done (on a host with only `lo`, the
+/// nodes on Cyclone, where unpadded samples were dropped) learns every completed task from the
+/// latched task status: its intent lists them all.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed() {
+    if !in_netns_lo_only(
+        "on_loopback_only_a_restarted_planner_knows_every_task_the_finished_sim_completed",
+        None,
+    ) {
+        return;
+    }
+    let layout = path("examples/layouts/paper-arena.json");
+    let d = "51";
+    let mut ros = Ros::new(&config(51), "observer").unwrap();
+    let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let planner_args = ["ros", "planner", "--layout", &layout, "--domain", d];
+    let first = spawn("planner-restart1", &planner_args);
+    let _sim = spawn(
+        "sim-restart",
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--domain",
+            d,
+        ],
+    );
+    let (mut log, start) = (Vec::new(), Instant::now());
+    while !log.iter().any(|e: &Value| e["event"] == "finished") {
+        assert!(
+            start.elapsed() < Duration::from_secs(90),
+            "no finish: {log:?}"
+        );
+        events(&sim_status, &mut log);
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let fin = log.iter().find(|e| e["event"] == "finished").unwrap();
+    let mut done: Vec<String> = fin["completions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["task"].as_str().unwrap().to_string())
+        .collect();
+    done.sort();
+    assert_eq!(done.len(), 3, "{fin}");
+    drop(first);
+    let _second = spawn("planner-restart2", &planner_args);
+    let restarted = Instant::now();
+    let mut last: Option<Value> = None;
+    while restarted.elapsed() < Duration::from_secs(20) {
+        if let Some(m) = intent.drain().pop() {
+            let v: Value = serde_json::from_str(&m.data).unwrap();
+            if restarted.elapsed() > Duration::from_secs(6) {
+                last = Some(v);
+                break;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let last = last.expect("no intent from the restarted planner");
+    let mut known: Vec<String> = serde_json::from_value(last["completed"].clone()).unwrap();
+    known.sort();
+    eprintln!("restarted planner knows {known:?} of {done:?}");
+    assert_eq!(known, done, "{last}");
+}
+
+/// Issue 32 (failure 7): scenes from rclpy of every size up to `limits::MAX_SCENE` reach the
+/// planner (250 kB and 500 kB were lost without a word), sizes around those of the report and
+/// of every residue mod 4; one byte beyond the limit is refused with an event naming it.
+fn scenes_of_every_size_up_to_the_limit_arrive(domain: u16) {
+    use coplan_ros::limits::MAX_SCENE;
+    use std::io::BufRead;
+    let d = domain.to_string();
+    let scene = path("examples/scenes/paper-arena.json");
+    let mut observer = config(domain);
+    observer
+        .apply_file(r#"{"topics": {"status": {"depth": 100}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let status = ros.subscription::<StringMsg>(TopicKey::Status).unwrap();
+    let _planner = spawn(
+        "planner-scenes",
+        &["ros", "planner", "--scene", &scene, "--domain", &d],
+    );
+    let sizes = [
+        100_000,
+        250_000,
+        250_001,
+        250_002,
+        250_003,
+        400_000,
+        500_000,
+        500_001,
+        500_002,
+        500_003,
+        1_000_000,
+        MAX_SCENE,
+        MAX_SCENE + 1,
+    ];
+    let list: Vec<String> = sizes.iter().map(usize::to_string).collect();
+    let mut child = Command::new(python())
+        .arg(root().join("crates/ros/tests/rclpy_scenes.py"))
+        .arg(&scene)
+        .arg(list.join(","))
+        .env("ROS_DOMAIN_ID", &d)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python runs");
+    let mut next = child.stdin.take().unwrap();
+    let lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut got: Vec<(usize, String)> = Vec::new();
+    for (line, &size) in lines.map_while(Result::ok).zip(&sizes) {
+        assert_eq!(line, format!("sent {size}"));
+        let (mut log, t) = (Vec::new(), Instant::now());
+        // Every size is answered (a scene, or the refusal of one over the limit); the wait ends
+        // with the answer, so its bound only matters on a loaded host, where a 4 MB sample's
+        // reassembly and parse took over 2.4 s.
+        while log.is_empty() && t.elapsed() < Duration::from_secs(8) {
+            events(&status, &mut log);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        // The planner's answer to this size is in (or 8 s went by): the peer sends the next.
+        std::io::Write::write_all(&mut next, b"next\n").expect("the scene peer reads");
+        let what = log
+            .iter()
+            .map(|e| {
+                format!(
+                    "{}{}",
+                    e["event"],
+                    e["kind"]
+                        .as_str()
+                        .map(|k| format!(" {k}"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        got.push((size, what));
+    }
+    let _ = child.wait();
+    eprintln!("scenes: {got:?}");
+    assert_eq!(got.len(), sizes.len(), "{got:?}");
+    for (size, what) in &got {
+        let want = if *size <= MAX_SCENE {
+            "\"scene\""
+        } else {
+            "\"error\" scene_too_large"
+        };
+        assert_eq!(what, want, "a scene of {size} bytes: {got:?}");
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces and the Jazzy rclpy wheels: run scripts/test"]
+fn scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_with(
+        "scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        "rclpy",
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(53);
+    }
+}
+
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and Cyclone DDS 0.10 (libddsc0debian): run scripts/test"]
+fn on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy() {
+    if in_netns_lo_only(
+        "on_loopback_only_scenes_of_every_size_up_to_the_limit_arrive_from_rclpy",
+        Some("rclpy"),
+    ) {
+        scenes_of_every_size_up_to_the_limit_arrive(54);
+    }
 }

@@ -52,11 +52,26 @@ pub const DEFAULT_EXACT_LIMIT: usize = 16;
 pub const DEFAULT_MAX_TABLE_ENTRIES: u64 = 1 << 26;
 
 /// Default step budget of the exact search (about 1–1.5 s on the benchmark machine; see
-/// [`Solver::max_search_steps`]).
-pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 1 << 21;
+/// [`Solver::max_search_steps`]). 3 × 2^20: 2^21 before the batch walk's visits counted too
+/// (they add about a third to the count for the same work).
+pub const DEFAULT_MAX_SEARCH_STEPS: u64 = 3 << 20;
+
+/// The factor on the search's lower bounds in the weighted search of the bounded fallback (see
+/// `docs/policy.md`): 2 found the optimum or came within 2 % of it on the long-hypotheses sets
+/// of 16 objects in a twentieth of the exact search's steps (`docs/benchmarks.md`).
+const HEURISTIC_WEIGHT: f64 = 2.0;
+
+/// The weighted search's second try, where the first did not fit its budget: at n = 24 on the
+/// long-hypotheses sets, 16 fits in a quarter of the steps more often than 4 or 8 fit in half
+/// (`docs/benchmarks.md`).
+const FALLBACK_WEIGHT: f64 = 16.0;
+
+/// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
+const LAST_WEIGHT: f64 = 64.0;
 
 const SEP: u64 = u64::MAX;
 
+mod products;
 mod search;
 
 /// λ1 and λ2 of the paper, and optionally a price on flying (value of information).
@@ -86,7 +101,13 @@ impl Default for Costs {
 }
 
 impl Costs {
-    /// Checks both are finite and non-negative.
+    /// The names every front end gives the mode-1 cost parameters (flags in kebab case, JSON
+    /// fields and ROS parameters as written): λ1, λ2, μ, and the solver's exact limit
+    /// ([`Solver::exact_limit`], default [`DEFAULT_EXACT_LIMIT`]), which travels with them.
+    pub const NAMES: [&'static str; 4] =
+        ["query_cost", "verify_cost", "distance_cost", "exact_limit"];
+
+    /// Checks λ1, λ2 and μ are finite and non-negative; the error names the first that is not.
     pub fn validate(&self) -> Result<(), PolicyError> {
         for (name, value) in [
             ("query_cost", self.query),
@@ -452,10 +473,13 @@ fn apply_into(key: &[u64], object: usize, passable: bool, out: &mut Vec<u64>) {
 pub enum Method {
     /// The exact dynamic program.
     Exact,
-    /// Above the exact range: the exact policy of the truncated problem (each leg's cheapest
-    /// candidates, as many as fit in the exact limit), then, should every kept candidate of a
-    /// leg turn out blocked, the exact (or greedy) policy of what remains. The truncated
-    /// problem's exact value is a sound lower bound on the optimum ([`Solver::lower_bound`]).
+    /// Above the exact range: the cheaper (by its exact expected cost) of two policies, the
+    /// weighted search's (the search with its lower bounds doubled, within half the step
+    /// budget) and the truncated problem's (the exact policy of each leg's cheapest candidates,
+    /// as many as fit in the exact limit, then, should every kept candidate of a leg turn out
+    /// blocked, the exact or greedy policy of what remains), with a sound lower bound on the
+    /// optimum: the larger of the truncated problem's exact value and the search's bound at the
+    /// root ([`Solver::lower_bound`]).
     Bounded(String),
     /// The greedy fallback, with the reason.
     Greedy(String),
@@ -476,12 +500,13 @@ struct Truncation {
     /// Per leg, the indices of the candidates kept (a prefix of the leg's residual list at the
     /// belief it was made for).
     kept: Vec<Vec<usize>>,
-    /// The exact value of the truncated problem at that belief.
+    /// The exact value of the truncated problem at the belief it was made for.
     lower_bound: f64,
-    /// The belief it was made for.
-    root: Belief,
     /// Values of the bounded policy by (truncated key, full key).
     memo: FxHashMap<Box<[u64]>, f64>,
+    /// The tail states (full keys within the exact limit) whose exact solve ran out of budget:
+    /// the policy asks them the greedy batch.
+    greedy_tails: rustc_hash::FxHashSet<Box<[u64]>>,
 }
 
 struct Node {
@@ -525,6 +550,21 @@ pub struct Solver<'p> {
     greedy_memo: FxHashMap<Box<[u64]>, f64>,
     method: Method,
     truncation: Option<Truncation>,
+    /// The factor on the search's lower bounds: 1 for the exact search, [`HEURISTIC_WEIGHT`] in
+    /// the weighted search of the bounded fallback (its values are then those of the policy it
+    /// finds, not optima).
+    inflate: f64,
+    /// The bounded fallback, when it follows the weighted search's policy.
+    weighted: Option<Box<Solver<'p>>>,
+    /// The bounded fallback's certified lower bound, and the belief it was computed for.
+    certified: Option<(Belief, f64)>,
+    /// Products of the priors by table lookup (the search's bounds).
+    products: products::Products,
+    /// The exact search's proven lower bound at the root when it ran out of budget (for the
+    /// bounded fallback's certificate).
+    exhausted: Option<f64>,
+    /// Whether the bounded fallback's certified bound is the optimum itself (a probe solved it).
+    optimum_proven: bool,
 }
 
 /// Which budget the exact solver ran out of.
@@ -557,6 +597,12 @@ impl<'p> Solver<'p> {
             greedy_memo: FxHashMap::default(),
             method: Method::Exact,
             truncation: None,
+            inflate: 1.0,
+            weighted: None,
+            certified: None,
+            products: products::Products::new(&problem.priors),
+            exhausted: None,
+            optimum_proven: false,
         })
     }
 
@@ -639,20 +685,31 @@ impl<'p> Solver<'p> {
                 match self.solve_key(key.clone()) {
                     Ok(id) => return self.nodes[id as usize].value,
                     Err(over) => {
+                        // What the search proved before it stopped bounds the optimum.
+                        self.exhausted = self
+                            .index
+                            .get(&key[..])
+                            .map(|&id| self.nodes[id as usize].value);
                         self.reset();
                         self.over_budget(over)
                     }
                 }
             };
             // The paper's objective only: with a price on distance, dropping candidates can
-            // remove a leg's known-safe one, so the truncated value bounds nothing.
-            self.method = if !self.priced() && self.truncate(belief, &key, k) {
-                Method::Bounded(why)
-            } else {
-                Method::Greedy(why)
-            };
+            // remove a leg's known-safe one, so the truncated value bounds nothing. (The
+            // weighted search itself, and an exact limit of 0, go straight to the greedy policy.)
+            if !self.priced() && self.inflate == 1.0 && self.exact_limit > 0 {
+                if let Some(v) = self.fall_back(belief, &key, k) {
+                    self.method = Method::Bounded(why);
+                    return v;
+                }
+            }
+            self.method = Method::Greedy(why);
         }
         if matches!(self.method, Method::Bounded(_)) {
+            if let Some(w) = self.weighted.as_mut() {
+                return w.solve(belief);
+            }
             let t = self.truncated_key(belief);
             match self.bounded_value(key.clone(), t) {
                 Ok(v) => return v,
@@ -663,6 +720,66 @@ impl<'p> Solver<'p> {
             }
         }
         self.greedy_value(&key)
+    }
+
+    /// The bounded fallback from `belief` (untagged key `key`, `k` relevant objects): the
+    /// truncated problem's policy and the weighted search's, the cheaper one kept, with the
+    /// certified lower bound; its expected cost, or `None` when neither fits its budget.
+    fn fall_back(&mut self, belief: Belief, key: &[u64], k: usize) -> Option<f64> {
+        let mut bound = self
+            .root_bound(key)
+            .max(self.exhausted.take().unwrap_or(0.0));
+        let weighted = self.weighted_policy(key);
+        let mut truncated = None;
+        if self.truncate(belief, key, k) {
+            if let Some(t) = self.truncation.as_ref() {
+                bound = bound.max(t.lower_bound);
+            }
+            truncated = self
+                .bounded_value(key.to_vec(), self.truncated_key(belief))
+                .ok();
+        }
+        // The cheaper of the two (on a tie, the truncated problem's).
+        let chosen = match (truncated, weighted) {
+            (Some(tv), Some((_, wv))) if tv <= wv => Some(tv),
+            (_, Some((w, wv))) => {
+                self.weighted = Some(w);
+                Some(wv)
+            }
+            (tv, None) => tv,
+        };
+        if let Some(ub) = chosen {
+            (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
+        }
+        self.certified = Some((belief, bound));
+        chosen
+    }
+
+    /// The weighted search from `key`: with weight [`HEURISTIC_WEIGHT`] within half the step
+    /// budget and half the memory, and should that not finish, with [`FALLBACK_WEIGHT`] within a
+    /// quarter of the steps, then [`LAST_WEIGHT`] within an eighth. The solver that holds its policy, and that policy's expected cost
+    /// (the weighted search weighs each batch by its exact expected cost under the policy below
+    /// it; it only prunes more, so it may miss the optimum).
+    fn weighted_policy(&self, key: &[u64]) -> Option<(Box<Solver<'p>>, f64)> {
+        for (weight, share) in [
+            (HEURISTIC_WEIGHT, 2),
+            (FALLBACK_WEIGHT, 4),
+            (LAST_WEIGHT, 8),
+        ] {
+            let Ok(w) = Solver::new(self.problem, self.costs) else {
+                return None;
+            };
+            let mut w = w
+                .exact_limit(MAX_OBJECTS)
+                .max_table_entries(self.max_entries / 2)
+                .max_search_steps(self.max_steps / share);
+            w.inflate = weight;
+            if let Ok(id) = w.solve_key(key.to_vec()) {
+                let v = w.nodes[id as usize].value;
+                return Some((Box::new(w), v));
+            }
+        }
+        None
     }
 
     /// A sound lower bound on the optimal expected cost from `belief` (solving first): the
@@ -676,17 +793,54 @@ impl<'p> Solver<'p> {
         let v = self.solve(belief);
         match self.method {
             Method::Exact => Some(v),
-            Method::Bounded(_) => self
-                .truncation
-                .as_ref()
-                .filter(|t| t.root == belief)
-                .map(|t| t.lower_bound),
+            Method::Bounded(_) => self.certified.filter(|c| c.0 == belief).map(|c| c.1),
             Method::Greedy(_) if self.priced() => None,
             Method::Greedy(_) => Some(if self.problem.outcomes(belief).is_some() {
                 0.0
             } else {
                 self.costs.batch(1)
             }),
+        }
+    }
+
+    /// Where the last solve's policy and its lower bound come from, as (policy, bound): the
+    /// policy "exact", "weighted search", "truncated problem" or "greedy"; the bound "exact",
+    /// "truncated problem" (the truncated problem's exact value), "search bound" (the search's
+    /// admissible bound at the root, where it beats the truncated value), "one question" or
+    /// "none" (with a price on distance).
+    pub fn certificate_sources(&self) -> (&'static str, &'static str) {
+        let truncated = self.truncation.as_ref().map(|t| t.lower_bound);
+        let from_truncation = |lb: f64| truncated.is_some_and(|t| t >= lb);
+        match (&self.method, self.certified) {
+            (Method::Exact, _) => ("exact", "exact"),
+            (Method::Bounded(_), Some((_, lb))) => (
+                if self.weighted.is_some() {
+                    "weighted search"
+                } else {
+                    "truncated problem"
+                },
+                if from_truncation(lb) {
+                    "truncated problem"
+                } else {
+                    "search bound"
+                },
+            ),
+            (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
+            (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
+            (Method::Greedy(_), _) => ("greedy", "one question"),
+        }
+    }
+
+    /// Which side of the certificate's gap is known to make it up: "none" when the policy is
+    /// exact (no gap); "policy" when the bounded fallback's lower bound is the optimum itself
+    /// (a probe of the admissible search solved the problem, so the whole gap is the policy's
+    /// distance from the optimum); "unknown" otherwise (the bound, the policy or both may be
+    /// loose).
+    pub fn gap_side(&self) -> &'static str {
+        match (&self.method, self.certified) {
+            (Method::Exact, _) => "none",
+            (Method::Bounded(_), Some(_)) if self.optimum_proven => "policy",
+            _ => "unknown",
         }
     }
 
@@ -725,8 +879,8 @@ impl<'p> Solver<'p> {
                     self.truncation = Some(Truncation {
                         kept,
                         lower_bound: self.nodes[id as usize].value,
-                        root: belief,
                         memo: FxHashMap::default(),
+                        greedy_tails: Default::default(),
                     });
                     return true;
                 }
@@ -786,9 +940,17 @@ impl<'p> Solver<'p> {
         if is_terminal(&s) {
             return Ok(0.0);
         }
-        if relevant_of(&s).count_ones() as usize <= self.exact_limit {
-            let id = self.solve_key(s)?;
-            return Ok(self.nodes[id as usize].value);
+        if relevant_of(&s).count_ones() as usize <= self.exact_limit && !self.greedy_tail(&s) {
+            // Out of budget here, this state alone takes the greedy batch (the policy and its
+            // bound are kept).
+            match self.solve_key(s.clone()) {
+                Ok(id) => return Ok(self.nodes[id as usize].value),
+                Err(_) => {
+                    if let Some(tr) = self.truncation.as_mut() {
+                        tr.greedy_tails.insert(s.clone().into_boxed_slice());
+                    }
+                }
+            }
         }
         // Memoised beside the (truncated, full) pairs as a pair with no truncated legs.
         let mut pair = vec![SEP];
@@ -810,6 +972,14 @@ impl<'p> Solver<'p> {
             tr.memo.insert(pair.into_boxed_slice(), v);
         }
         Ok(v)
+    }
+
+    /// Whether the bounded policy asks tail state `s` the greedy batch (its exact solve ran out
+    /// of budget).
+    fn greedy_tail(&self, s: &[u64]) -> bool {
+        self.truncation
+            .as_ref()
+            .is_some_and(|tr| tr.greedy_tails.contains(s))
     }
 
     /// Σ over the answers to `batch` of probability × the bounded policy's value after them,
@@ -871,6 +1041,12 @@ impl<'p> Solver<'p> {
                     _ => greedy_batch(&key),
                 }
             }
+            Method::Bounded(_) if self.weighted.is_some() => {
+                return self
+                    .weighted
+                    .as_mut()
+                    .map_or_else(Vec::new, |w| w.batch(belief));
+            }
             Method::Bounded(_) => {
                 let t = self.truncated_key(belief);
                 let k = relevant_of(&key).count_ones() as usize;
@@ -879,7 +1055,7 @@ impl<'p> Solver<'p> {
                         Ok(id) => self.nodes[id as usize].best,
                         Err(_) => greedy_batch(&key),
                     }
-                } else if k <= self.exact_limit {
+                } else if k <= self.exact_limit && !self.greedy_tail(&key) {
                     match self.solve_key(key.clone()) {
                         Ok(id) => self.nodes[id as usize].best,
                         Err(_) => greedy_batch(&key),
@@ -959,6 +1135,9 @@ impl<'p> Solver<'p> {
     fn solve_slice(&mut self, key: &[u64]) -> Result<u32, OverBudget> {
         if !self.tables {
             let id = self.intern(key);
+            if self.nodes[id as usize].solved {
+                return Ok(id);
+            }
             if self.used_entries > self.max_entries {
                 return Err(OverBudget::Memory);
             }
@@ -1022,35 +1201,23 @@ impl<'p> Solver<'p> {
                 let m: u64 = (0..j)
                     .filter(|&q| crel >> objs[q] & 1 == 1)
                     .fold(0u64, |acc, q| acc | 1 << q);
-                let gone = lower & !m;
-                let ct = &child.table;
-                if gone == 0 {
-                    // Every object below u_j is still relevant in the child: entry for entry.
-                    for (t, &g) in run.iter_mut().zip(&ct[..1 << j]) {
-                        *t += w * g;
-                    }
-                    continue;
-                }
-                let mut a = 0u64;
-                let mut c = 0usize;
-                loop {
-                    let val = w * ct[c];
-                    let mut b = 0u64;
-                    loop {
-                        run[(a | b) as usize] += val;
-                        if b == gone {
-                            break;
-                        }
-                        b = (b | !gone).wrapping_add(1) & gone;
-                    }
-                    if a == m {
-                        break;
-                    }
-                    a = (a | !m).wrapping_add(1) & m;
-                    c += 1;
-                }
+                add_conditioned(run, w, &child.table, lower & !m, m);
             }
         }
+        let (best_i, best_v) = self.best_batch(&table, stop);
+        table[0] = best_v;
+        let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
+        let node = &mut self.nodes[id as usize];
+        node.table = table;
+        node.best = best;
+        node.value = best_v;
+        node.solved = true;
+        Ok(id)
+    }
+
+    /// The best entry of a filled table (`i` indexes a batch of the relevant objects) against
+    /// stopping at `stop`: (batch index, value), index 0 for the stop.
+    fn best_batch(&self, table: &[f64], stop: f64) -> (usize, f64) {
         let (lq, lv) = (self.costs.query, self.costs.verify);
         let mut best_i = 0usize;
         let mut best_v = f64::INFINITY;
@@ -1072,14 +1239,7 @@ impl<'p> Solver<'p> {
             best_v = stop;
             best_i = 0;
         }
-        table[0] = best_v;
-        let best = bits(best_i as u64).fold(0u64, |a, pos| a | 1u64 << objs[pos]);
-        let node = &mut self.nodes[id as usize];
-        node.table = table;
-        node.best = best;
-        node.value = best_v;
-        node.solved = true;
-        Ok(id)
+        (best_i, best_v)
     }
 
     /// Every answer pattern to `batch` at `key` with a positive probability: the probability
@@ -1116,6 +1276,39 @@ impl<'p> Solver<'p> {
         let v = (self.costs.batch(batch.len()) + expect).min(stop);
         self.greedy_memo.insert(key.into(), v);
         v
+    }
+}
+
+/// Adds `w` times the child's table `ct` into `run` (the table entries U = t | 1 << j for the
+/// subsets t of the objects below u_j): `m` marks those objects still relevant in the child
+/// (t's part in `m` indexes the child's table, as a counter), `gone` the rest (their answers no
+/// longer matter there, so each child entry spreads over every subset of `gone`).
+fn add_conditioned(run: &mut [f64], w: f64, ct: &[f64], gone: u64, m: u64) {
+    if gone == 0 {
+        // Every object below u_j is still relevant in the child: entry for entry.
+        let n = run.len();
+        for (t, &g) in run.iter_mut().zip(&ct[..n]) {
+            *t += w * g;
+        }
+        return;
+    }
+    let mut a = 0u64;
+    let mut c = 0usize;
+    loop {
+        let val = w * ct[c];
+        let mut b = 0u64;
+        loop {
+            run[(a | b) as usize] += val;
+            if b == gone {
+                break;
+            }
+            b = (b | !gone).wrapping_add(1) & gone;
+        }
+        if a == m {
+            break;
+        }
+        a = (a | !m).wrapping_add(1) & m;
+        c += 1;
     }
 }
 
@@ -1619,17 +1812,22 @@ mod tests {
 
     #[test]
     fn bounded_fallback_is_reported_with_its_bound() {
-        // Exact limit 1: the truncated problem keeps o0's route; its value, 11, bounds the
-        // optimum (16.5) from below, and the policy asks o0, then o1 if o0 is blocked.
+        // Exact limit 1: the truncated problem keeps o0's route (value 11; its policy asks o0,
+        // then o1 if o0 is blocked: 16.5); the weighted search finds asking both at once (12,
+        // the optimum), which is kept; the search's bound at the root is 10 + 1.5 objects (o0
+        // alone half the time, o1 and a witness in o0, or a witness in each), and the probes of
+        // the admissible search below 12 raise it to the optimum itself.
         let p = problem(&[0.5, 0.5], vec![vec![vec![0], vec![1], vec![]]]);
         let mut s = Solver::new(&p, Costs::default())
             .expect("solver")
             .exact_limit(1);
         let v = s.solve(p.initial_belief());
         assert!(matches!(s.method(), Method::Bounded(_)));
-        assert!((v - 16.5).abs() < 1e-12);
-        assert_eq!(s.lower_bound(p.initial_belief()), Some(11.0));
-        assert_eq!(s.batch(p.initial_belief()), vec![0]);
+        assert!((v - 12.0).abs() < 1e-12, "{v}");
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!((lb - 12.0).abs() < 1e-12, "{lb}");
+        assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
+        assert_eq!(s.gap_side(), "policy");
     }
 
     #[test]
@@ -1642,5 +1840,6 @@ mod tests {
         assert!(matches!(s.method(), Method::Greedy(_)));
         // Greedy asks o0 (11), then o1 if o0 is blocked (prob 0.5 → 5.5).
         assert!((v - 16.5).abs() < 1e-12);
+        assert_eq!(s.gap_side(), "unknown");
     }
 }

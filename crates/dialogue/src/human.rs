@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::wait::{BoxFuture, Deadline};
-use crate::DialogueError;
+use crate::{DialogueError, HumanError};
 
 /// What a question is about, for sources that answer from structure (the scripted human) or
 /// render it (a web page can highlight the objects).
@@ -63,6 +63,12 @@ pub enum Claim {
         item: Option<String>,
         /// The object understood.
         object: String,
+    },
+    /// The robot's reading of an uncertain instruction: it will fly to these objects (ids, in
+    /// order; "start" for a return), as the read-back's sentence says.
+    Plan {
+        /// The stops, in order.
+        stops: Vec<String>,
     },
     /// The robot may choose among these candidates itself (after "I don't know").
     MayChoose {
@@ -128,32 +134,6 @@ pub struct Question {
     pub topic: Topic,
     /// 0 the first time, 1 and 2 for re-phrasings after an unreadable answer.
     pub attempt: u8,
-}
-
-/// Why a human could not be asked.
-#[derive(Debug, Error)]
-pub enum HumanError {
-    /// No answer came within the time-out.
-    #[error("no answer within {seconds} s")]
-    Timeout {
-        /// The time-out, seconds.
-        seconds: f64,
-    },
-    /// Nobody can answer any more (input closed, page gone, node stopped).
-    #[error("{0}")]
-    Closed(String),
-    /// Reading the answer failed.
-    #[error("{what}: {source}")]
-    Io {
-        /// What was being read.
-        what: String,
-        /// The error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// Scripted or recorded answers cannot answer this question.
-    #[error("{0}")]
-    Script(String),
 }
 
 /// Someone who answers in words.
@@ -481,6 +461,8 @@ impl ImmediateHuman for ScriptedHuman<'_> {
                     None => "I'm not sure.".into(),
                 },
                 Claim::MayChoose { .. } => "Yes, go ahead.".into(),
+                // The script gave the instruction and judges the plan by the targets: yes.
+                Claim::Plan { .. } => "Yes, that's right.".into(),
             },
             Topic::Passability { objects } => {
                 let says: Vec<Option<bool>> = objects

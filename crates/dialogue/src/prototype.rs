@@ -24,6 +24,23 @@ pub struct TargetDescription {
     /// are about.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub item: Option<String>,
+    /// What the offline reader resolved the whole description to on the scene's geometry
+    /// (`offline::denote`), every content word accounted for: one object id, or the objects
+    /// that fit equally (the robot asks which). Empty when the reader left the description to
+    /// grounding. Never read from a model's reply (not deserialised), so only the offline
+    /// reader's own reading can spare a read-back.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Vec::is_empty")]
+    pub denotes: Vec<String>,
+    /// The offline reader parsed the whole description but could not place it yet: it is
+    /// measured from a target still to be settled ("left of the van" after "the box", which
+    /// the robot must ask about). The session evaluates it again once that target is settled
+    /// (`offline::relocate`). Never read from a model's reply.
+    #[serde(
+        default,
+        skip_deserializing,
+        skip_serializing_if = "std::ops::Not::not"
+    )]
+    pub deferred: bool,
 }
 
 /// One step of a plan prototype.
@@ -47,8 +64,12 @@ pub enum Step {
     },
     /// Fly back to the start.
     ReturnToStart,
-    /// Hover in place.
-    Hover,
+    /// Hover in place, for a duration when the instruction gives one ("for ten seconds").
+    Hover {
+        /// The duration in seconds, if said.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seconds: Option<u32>,
+    },
     /// Land.
     Land,
 }
@@ -61,7 +82,7 @@ impl Step {
             Step::PickUp { .. } => "pick_up",
             Step::DropOff { .. } => "drop_off",
             Step::ReturnToStart => "return_to_start",
-            Step::Hover => "hover",
+            Step::Hover { .. } => "hover",
             Step::Land => "land",
         }
     }
@@ -101,6 +122,10 @@ pub struct Prototype {
     /// Route constraints the instruction states.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub route: Vec<RouteConstraint>,
+    /// What the reader had to guess ("vna → van": a typo corrected to a real word): the plan is
+    /// then read back before the robot flies.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub guesses: Vec<String>,
 }
 
 impl Prototype {
@@ -142,7 +167,7 @@ impl Prototype {
                         }
                     }
                 }
-                Step::Hover | Step::Land => {}
+                Step::Hover { .. } | Step::Land => {}
             }
         }
         Ok(())
@@ -156,6 +181,7 @@ impl Prototype {
                 Step::Navigate { target } => format!("navigate({})", target.text),
                 Step::PickUp { item } => format!("pick_up({item})"),
                 Step::DropOff { items } => format!("drop_off({})", items.join(", ")),
+                Step::Hover { seconds: Some(t) } => format!("hover({t} s)"),
                 other => other.action().to_string(),
             })
             .collect::<Vec<_>>()

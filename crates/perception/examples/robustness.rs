@@ -5,8 +5,9 @@ use coplan_perception::eval::evaluate;
 use coplan_perception::synthetic::{render_frames, room_objects, truth_scene, SynthConfig};
 use coplan_perception::{build_map, map_to_scene, Params, SceneOptions};
 
-fn main() {
-    let conditions: Vec<(&str, SynthConfig)> = vec![
+/// The corruptions the table lists, by name.
+fn conditions() -> Vec<(&'static str, SynthConfig)> {
+    vec![
         ("clean", SynthConfig::room()),
         (
             "depth noise 3 cm",
@@ -88,11 +89,14 @@ fn main() {
                 ..SynthConfig::room()
             },
         ),
-    ];
+    ]
+}
+
+fn main() {
     let only: Option<String> = std::env::args().nth(1);
     let objects = room_objects();
     let truth = truth_scene(&objects);
-    for (name, cfg) in conditions {
+    for (name, cfg) in conditions() {
         if only.as_deref().is_some_and(|o| !name.contains(o)) {
             continue;
         }
@@ -103,9 +107,22 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         render_frames(&dir, &objects, &cfg).expect("render");
         let t = std::time::Instant::now();
-        let map = build_map(&dir, Params::default(), &Default::default())
-            .expect("build")
-            .map;
+        let build = build_map(&dir, Params::default(), &Default::default()).expect("build");
+        if std::env::var("VERBOSE").is_ok() {
+            for r in &build.reports {
+                let g = &r.registration;
+                println!(
+                    "    registration applied {} {:.2}° {:.3} m rms {:.4} residual {:.6} → {:.6}",
+                    g.applied,
+                    g.rotation_deg,
+                    g.translation,
+                    g.rms,
+                    g.residual_given,
+                    g.residual_corrected
+                );
+            }
+        }
+        let map = build.map;
         let el = t.elapsed();
         let scene = map_to_scene(&map, &SceneOptions::default());
         let e = evaluate(&scene, &truth);

@@ -9,11 +9,30 @@
 //! and the 26 around it, and the small rotation and translation minimising the point-to-plane
 //! distances is solved from the 6 × 6 normal equations; five rounds, the pairing distance
 //! shrinking. The correction is kept only when it is well conditioned (enough pairs, geometry
-//! that constrains all six directions) and plausible (at most [`MAX_ROTATION_DEG`] and
-//! [`MAX_TRANSLATION`]); otherwise the reported pose stands.
+//! that constrains all six directions), plausible (within three of the pose's stated σ,
+//! [`PoseSigma`], and at most [`MAX_ROTATION_DEG`] and [`MAX_TRANSLATION`]) and clearly better
+//! than the pose as given: its truncated point-to-plane residual must be at least [`MIN_GAIN`]
+//! lower. Otherwise the reported pose stands, so registration never makes a good pose worse.
 
 use crate::geometry::{cross, Camera, Pose, V3};
-use crate::map::{FrameData, Map};
+use crate::map::frame::FrameData;
+
+/// What registration needs of a map: its surface Gaussians near a point. The map implements it
+/// ([`crate::map::Map`]), so this module does not depend on the map's internals.
+pub trait Surfaces {
+    /// The voxel edge, metres.
+    fn voxel(&self) -> f64;
+    /// How many Gaussians the map holds.
+    fn len(&self) -> usize;
+    /// Whether the map holds none.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Whether `p`'s own voxel holds a surface Gaussian (one lookup).
+    fn surface_in_voxel(&self, p: V3) -> bool;
+    /// The mean and surface normal of the nearest surface Gaussian within `max_d` of `p`.
+    fn nearest_surface(&self, p: V3, max_d: f64) -> Option<(V3, V3)>;
+}
 
 /// Largest rotation correction accepted, degrees.
 pub const MAX_ROTATION_DEG: f64 = 4.0;
@@ -23,6 +42,60 @@ pub const MAX_TRANSLATION: f64 = 0.15;
 
 /// Least number of point pairs for a correction.
 const MIN_PAIRS: usize = 300;
+
+/// Least relative drop of the truncated residual for a correction to be kept (5 %): on exact
+/// poses ICP still moves a little (voxel means, sensor noise), and such moves must not stand.
+pub const MIN_GAIN: f64 = 0.05;
+
+/// Distance at which the acceptance test truncates each point's residual, metres.
+const TEST_DISTANCE: f64 = 0.05;
+
+/// The stated uncertainty of the input poses (one σ); a correction is accepted only within
+/// 3 σ (and within [`MAX_ROTATION_DEG`], [`MAX_TRANSLATION`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PoseSigma {
+    /// Position σ, metres (default 0.05: a 0.15 m cap).
+    pub translation: f64,
+    /// Orientation σ, degrees (default 4/3: a 4° cap).
+    pub rotation_deg: f64,
+}
+
+impl Default for PoseSigma {
+    fn default() -> Self {
+        PoseSigma {
+            translation: MAX_TRANSLATION / 3.0,
+            rotation_deg: MAX_ROTATION_DEG / 3.0,
+        }
+    }
+}
+
+impl PoseSigma {
+    /// A σ from its two values, which must be positive and finite.
+    pub fn new(translation: f64, rotation_deg: f64) -> Result<PoseSigma, String> {
+        if !(translation.is_finite() && translation > 0.0) {
+            return Err(format!(
+                "the position σ must be a positive number of metres, got {translation}"
+            ));
+        }
+        if !(rotation_deg.is_finite() && rotation_deg > 0.0) {
+            return Err(format!(
+                "the orientation σ must be a positive number of degrees, got {rotation_deg}"
+            ));
+        }
+        Ok(PoseSigma {
+            translation,
+            rotation_deg,
+        })
+    }
+
+    /// The largest correction accepted: (rotation in degrees, translation in metres).
+    pub fn caps(&self) -> (f64, f64) {
+        (
+            (3.0 * self.rotation_deg).min(MAX_ROTATION_DEG),
+            (3.0 * self.translation).min(MAX_TRANSLATION),
+        )
+    }
+}
 
 /// What a registration did.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -37,6 +110,12 @@ pub struct Registration {
     pub pairs: usize,
     /// RMS point-to-plane distance of the last round, metres.
     pub rms: f64,
+    /// Truncated residual (mean of min(r², d²) over the sampled points paired at either pose,
+    /// d = 5 cm) at the pose
+    /// as given, and at the corrected pose, m².
+    pub residual_given: f64,
+    /// See `residual_given`.
+    pub residual_corrected: f64,
 }
 
 /// The unit normal of a Gaussian's covariance `[xx, xy, xz, yy, yz, zz]` (its eigenvector of
@@ -156,13 +235,11 @@ fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     m
 }
 
-/// The pose of `frame` corrected against `map` (see the module docs), and what was done.
-pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
+/// A sample of the frame's points in the camera frame: about 1 800 at 640 × 480, enough for
+/// six unknowns (each costs 27 hash lookups per round).
+fn sample_points(frame: &FrameData) -> Vec<V3> {
     let cam = frame.camera;
     let (w, h) = (cam.k.width as usize, cam.k.height as usize);
-    // A sample of the frame's points in the camera frame.
-    // About 1 800 points at 640 × 480: enough for six unknowns, and each costs 27 hash lookups
-    // per round.
     let step = (w.max(h) / 80).max(1);
     let mut local: Vec<V3> = Vec::new();
     for py in (step / 2..h).step_by(step) {
@@ -175,15 +252,92 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
             }
         }
     }
+    local
+}
+
+/// One round of point-to-plane ICP at pose (`rot`, `pos`): the 6 × 6 normal equations of the
+/// pairs within `max_d`, how many pairs, and their sum of squared distances.
+fn icp_round(
+    map: &impl Surfaces,
+    local: &[V3],
+    rot: &[[f64; 3]; 3],
+    pos: V3,
+    max_d: f64,
+) -> ([[f64; 6]; 6], [f64; 6], usize, f64) {
+    let mut ata = [[0.0f64; 6]; 6];
+    let mut atb = [0.0f64; 6];
+    let (mut pairs, mut sq) = (0usize, 0.0f64);
+    for l in local {
+        let c = mat_vec(rot, *l);
+        let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+        let Some((q, n)) = map.nearest_surface(p, max_d) else {
+            continue;
+        };
+        let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+        if r.abs() > max_d {
+            continue;
+        }
+        let pn = cross(p, n);
+        let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
+        for a in 0..6 {
+            for b in 0..6 {
+                ata[a][b] += j[a] * j[b];
+            }
+            atb[a] -= j[a] * r;
+        }
+        pairs += 1;
+        sq += r * r;
+    }
+    (ata, atb, pairs, sq)
+}
+
+/// A point's squared point-to-plane distance to its nearest surface within `d`, if any.
+fn residual2(map: &impl Surfaces, l: V3, rot: &[[f64; 3]; 3], pos: V3, d: f64) -> Option<f64> {
+    let c = mat_vec(rot, l);
+    let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+    let (q, n) = map.nearest_surface(p, d)?;
+    let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+    Some((r * r).min(d * d))
+}
+
+/// The mean truncated point-to-plane residuals of the points at two poses, the given `a` and
+/// the corrected `b`: over the points that find a surface within `d` at either pose, each
+/// one's squared distance capped at `d²` (no surface within `d` counts as `d²`). Points
+/// unpaired at both poses (no surface there, or depth too noisy for one) tell neither apart.
+fn truncated_residuals(
+    map: &impl Surfaces,
+    local: &[V3],
+    a: (&[[f64; 3]; 3], V3),
+    b: (&[[f64; 3]; 3], V3),
+    d: f64,
+) -> (f64, f64) {
+    let (mut sa, mut sb, mut n) = (0.0, 0.0, 0usize);
+    for l in local {
+        let ra = residual2(map, *l, a.0, a.1, d);
+        let rb = residual2(map, *l, b.0, b.1, d);
+        if ra.is_none() && rb.is_none() {
+            continue;
+        }
+        sa += ra.unwrap_or(d * d);
+        sb += rb.unwrap_or(d * d);
+        n += 1;
+    }
+    let n = n.max(1) as f64;
+    (sa / n, sb / n)
+}
+
+/// The pose of `frame` corrected against `map` (see the module docs), and what was done.
+pub fn register(map: &impl Surfaces, frame: &FrameData, sigma: PoseSigma) -> (Pose, Registration) {
+    let cam = frame.camera;
+    let local = sample_points(frame);
     let mut report = Registration::default();
-    if local.len() < MIN_PAIRS || map.gaussians.len() < 1000 {
+    if local.len() < MIN_PAIRS || map.len() < 1000 {
         return (cam.pose, report);
     }
     let mut rot = cam.pose.rotation();
     let mut pos = cam.pose.position;
     let r0 = rot;
     let p0 = pos;
-    let voxel = map.params.voxel;
     // A map with no surface near this view (the first frames, a new area) cannot register it:
     // an eighth of the points, one voxel lookup each, tells. A point near a surface finds one in
     // its own voxel about half the time, so under a quarter of the needed pairs means no.
@@ -198,32 +352,8 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
     if probe * 8 * 4 < MIN_PAIRS {
         return (cam.pose, report);
     }
-    for round in 0..5 {
-        let max_d = [0.12, 0.08, 0.05, 0.04, 0.03][round];
-        let mut ata = [[0.0f64; 6]; 6];
-        let mut atb = [0.0f64; 6];
-        let (mut pairs, mut sq) = (0usize, 0.0f64);
-        for l in &local {
-            let c = mat_vec(&rot, *l);
-            let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
-            let Some((q, n)) = map.nearest_surface(p, voxel, max_d) else {
-                continue;
-            };
-            let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
-            if r.abs() > max_d {
-                continue;
-            }
-            let pn = cross(p, n);
-            let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
-            for a in 0..6 {
-                for b in 0..6 {
-                    ata[a][b] += j[a] * j[b];
-                }
-                atb[a] -= j[a] * r;
-            }
-            pairs += 1;
-            sq += r * r;
-        }
+    for max_d in [0.12, 0.08, 0.05, 0.04, 0.03] {
+        let (ata, atb, pairs, sq) = icp_round(map, &local, &rot, pos, max_d);
         report.pairs = pairs;
         report.rms = if pairs > 0 {
             (sq / pairs as f64).sqrt()
@@ -251,7 +381,13 @@ pub fn register(map: &Map, frame: &FrameData) -> (Pose, Registration) {
     let dt = crate::geometry::norm(crate::geometry::sub(pos, p0));
     report.rotation_deg = angle;
     report.translation = dt;
-    if angle > MAX_ROTATION_DEG || dt > MAX_TRANSLATION {
+    let (max_rotation, max_translation) = sigma.caps();
+    if angle > max_rotation || dt > max_translation {
+        return (cam.pose, report);
+    }
+    (report.residual_given, report.residual_corrected) =
+        truncated_residuals(map, &local, (&r0, p0), (&rot, pos), TEST_DISTANCE);
+    if report.residual_corrected > (1.0 - MIN_GAIN) * report.residual_given {
         return (cam.pose, report);
     }
     report.applied = true;

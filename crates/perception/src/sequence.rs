@@ -26,7 +26,7 @@ use serde::Deserialize;
 use crate::detections::read_detections;
 use crate::geometry::{quaternion_of, Camera, Intrinsics, Pose};
 use crate::io::{read_depth, read_json, read_png};
-use crate::map::FrameData;
+use crate::map::frame::FrameData;
 use crate::PerceptionError;
 
 /// How a quaternion's four numbers are ordered in the input.
@@ -74,6 +74,43 @@ impl std::str::FromStr for PoseDirection {
     }
 }
 
+/// Which way the camera's axes point in the poses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CameraAxes {
+    /// OpenCV, ROS optical frames, TUM, ScanNet: x right, y down, z forward (the default).
+    #[default]
+    Opencv,
+    /// OpenGL, MuJoCo, Blender, many simulators: x right, y up, looking along −z; read as
+    /// R·diag(1, −1, −1).
+    Opengl,
+}
+
+impl std::str::FromStr for CameraAxes {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "opencv" => Ok(CameraAxes::Opencv),
+            "opengl" => Ok(CameraAxes::Opengl),
+            _ => Err(format!("unknown camera axes {s:?} (opencv or opengl)")),
+        }
+    }
+}
+
+/// A pose whose camera axes are flipped between OpenGL and OpenCV: R·diag(1, −1, −1) (its own
+/// inverse).
+pub fn flip_axes(p: Pose) -> Pose {
+    let r = p.rotation();
+    let f = [
+        [r[0][0], -r[0][1], -r[0][2]],
+        [r[1][0], -r[1][1], -r[1][2]],
+        [r[2][0], -r[2][1], -r[2][2]],
+    ];
+    Pose {
+        position: p.position,
+        orientation: crate::geometry::quaternion_of(f),
+    }
+}
+
 /// How to read a sequence.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LoadOptions {
@@ -84,6 +121,8 @@ pub struct LoadOptions {
     pub quaternion_order: QuaternionOrder,
     /// Direction of the poses.
     pub pose_direction: PoseDirection,
+    /// The camera axes of the poses.
+    pub camera_axes: CameraAxes,
     /// The arena the frames should see (the pose check); `None`: no check.
     pub arena: Option<Rect>,
 }
@@ -235,9 +274,13 @@ pub fn pose_from_matrix(m: &[f64]) -> Result<Option<Pose>, String> {
     if det < 0.0 {
         return Err("the rotation part is a reflection (determinant −1)".into());
     }
+    // The rotation is orthonormal only to 1e-3: normalise its quaternion, so the pose is a rigid
+    // motion and written back (`pose_matrix_text`) reads as the same pose.
+    let q = quaternion_of(r);
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     Ok(Some(Pose {
         position: [m[3], m[7], m[11]],
-        orientation: quaternion_of(r),
+        orientation: q.map(|v| v / n),
     }))
 }
 
@@ -273,6 +316,76 @@ fn numbers(text: &str) -> Result<Vec<f64>, String> {
                 .map_err(|_| format!("{t:?} is not a number"))
         })
         .collect()
+}
+
+/// Largest index file (TUM `depth.txt`, `rgb.txt`, `groundtruth.txt`) read, in lines: 10⁷,
+/// some 30 times the longest TUM RGB-D sequence; a longer file is refused before its entries
+/// are kept, so memory stays within some hundreds of bytes a line of the file's own size.
+pub const MAX_INDEX_LINES: usize = 10_000_000;
+
+/// The entries of a TUM list (`depth.txt`, `rgb.txt`: `timestamp filename` lines, `#`
+/// comments), sorted by time; the error names the line. The file reader calls this.
+pub fn parse_tum_list(text: &str) -> Result<Vec<(f64, String)>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if i >= MAX_INDEX_LINES {
+            return Err(format!("more than {MAX_INDEX_LINES} lines"));
+        }
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut parts = line.split_whitespace();
+        let t = parts.next().and_then(|t| t.parse::<f64>().ok());
+        match (t, parts.next()) {
+            (Some(t), Some(f)) if t.is_finite() => out.push((t, f.to_string())),
+            _ => return Err(format!("line {}: expected \"timestamp filename\"", i + 1)),
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// The poses of a TUM `groundtruth.txt` (`timestamp tx ty tz qx qy qz qw` lines, quaternion in
+/// `order`), sorted by time; the error names the line. The file reader calls this.
+pub fn parse_tum_groundtruth(
+    text: &str,
+    order: QuaternionOrder,
+) -> Result<Vec<(f64, Pose)>, String> {
+    let mut gt: Vec<(f64, Pose)> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if i >= MAX_INDEX_LINES {
+            return Err(format!("more than {MAX_INDEX_LINES} lines"));
+        }
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |why: String| format!("line {}: {why}", i + 1);
+        let v = numbers(line).map_err(bad)?;
+        if v.len() != 8 {
+            return Err(bad(format!(
+                "expected \"timestamp tx ty tz qx qy qz qw\" (8 numbers), got {}",
+                v.len()
+            )));
+        }
+        let q = unit_quaternion([v[4], v[5], v[6], v[7]], order).map_err(bad)?;
+        gt.push((
+            v[0],
+            Pose {
+                position: [v[1], v[2], v[3]],
+                orientation: q,
+            },
+        ));
+    }
+    gt.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(gt)
+}
+
+/// A ScanNet pose file (`pose/<i>.txt`: a 4 × 4 matrix as text), as [`pose_from_matrix`]
+/// reads it. The file reader calls this.
+pub fn parse_pose_matrix(text: &str) -> Result<Option<Pose>, String> {
+    pose_from_matrix(&numbers(text)?)
 }
 
 #[derive(Deserialize)]
@@ -369,26 +482,7 @@ impl Sequence {
 
     /// `timestamp file` lines of a TUM list, sorted by time.
     fn tum_list(path: &Path) -> Result<Vec<(f64, String)>, PerceptionError> {
-        let mut out = Vec::new();
-        for (i, line) in read_text(path)?.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let mut parts = line.split_whitespace();
-            let t = parts.next().and_then(|t| t.parse::<f64>().ok());
-            match (t, parts.next()) {
-                (Some(t), Some(f)) if t.is_finite() => out.push((t, f.to_string())),
-                _ => {
-                    return Err(PerceptionError::file(
-                        path,
-                        format!("line {}: expected \"timestamp filename\"", i + 1),
-                    ))
-                }
-            }
-        }
-        out.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Ok(out)
+        parse_tum_list(&read_text(path)?).map_err(|e| PerceptionError::file(path, e))
     }
 
     fn tum(dir: &Path, opts: LoadOptions) -> Result<Sequence, PerceptionError> {
@@ -413,32 +507,8 @@ impl Sequence {
             Vec::new()
         };
         let gt_path = need("groundtruth.txt")?;
-        let mut gt: Vec<(f64, Pose)> = Vec::new();
-        for (i, line) in read_text(&gt_path)?.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let bad =
-                |why: String| PerceptionError::file(&gt_path, format!("line {}: {why}", i + 1));
-            let v = numbers(line).map_err(bad)?;
-            if v.len() != 8 {
-                return Err(bad(format!(
-                    "expected \"timestamp tx ty tz qx qy qz qw\" (8 numbers), got {}",
-                    v.len()
-                )));
-            }
-            let q =
-                unit_quaternion([v[4], v[5], v[6], v[7]], opts.quaternion_order).map_err(bad)?;
-            gt.push((
-                v[0],
-                Pose {
-                    position: [v[1], v[2], v[3]],
-                    orientation: q,
-                },
-            ));
-        }
-        gt.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let gt = parse_tum_groundtruth(&read_text(&gt_path)?, opts.quaternion_order)
+            .map_err(|e| PerceptionError::file(&gt_path, e))?;
         let mut warnings = Vec::new();
         let mut frames = Vec::new();
         let mut no_pose = Vec::new();
@@ -605,16 +675,21 @@ impl Sequence {
                         "missing (each frame needs a pose)",
                     ));
                 }
-                let m = numbers(&read_text(path)?).map_err(|e| PerceptionError::file(path, e))?;
-                match pose_from_matrix(&m).map_err(|e| PerceptionError::file(path, e))? {
+                match parse_pose_matrix(&read_text(path)?)
+                    .map_err(|e| PerceptionError::file(path, e))?
+                {
                     Some(p) => p,
                     None => return Ok(None),
                 }
             }
         };
-        Ok(Some(match self.opts.pose_direction {
+        let pose = match self.opts.pose_direction {
             PoseDirection::WorldFromCamera => pose,
             PoseDirection::CameraFromWorld => invert(pose),
+        };
+        Ok(Some(match self.opts.camera_axes {
+            CameraAxes::Opencv => pose,
+            CameraAxes::Opengl => flip_axes(pose),
         }))
     }
 
@@ -693,12 +768,47 @@ impl Sequence {
         // one from inside the room still puts 55–75 % there, so alternatives are tried below
         // 0.9 and suggested only when they do clearly better.
         if seen >= 0.9 {
-            return Some(PoseCheck { seen, better: None });
+            return Some(PoseCheck {
+                seen,
+                better: None,
+                best: seen,
+            });
         }
-        let p = frame.camera.pose;
+        let quaternion_pose = matches!(
+            self.frames.first().map(|f| &f.pose),
+            Some(PoseSource::Json(_) | PoseSource::Given(_))
+        );
+        let better = self
+            .readings(frame.camera.pose, quaternion_pose)
+            .into_iter()
+            .filter_map(|(flag, q)| Some((flag, share_inside(frame, &q, arena)?)))
+            .filter(|(_, s)| *s >= 0.9 && *s >= seen + 0.2)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let best = self
+            .readings(frame.camera.pose, quaternion_pose)
+            .into_iter()
+            .filter_map(|(_, q)| share_inside(frame, &q, arena))
+            .fold(seen, f64::max);
+        Some(PoseCheck { seen, better, best })
+    }
+
+    /// Every other reading of pose `p` (as read with the options): each combination of the
+    /// other quaternion order (for quaternion files), the other direction and the other camera
+    /// axes, with the flags that give it.
+    fn readings(&self, p: Pose, quaternion_pose: bool) -> Vec<(String, Pose)> {
+        let o = self.opts;
+        // Undo the reading's axis flip and inversion: the file's pose in the current order.
+        let p = match o.camera_axes {
+            CameraAxes::Opencv => p,
+            CameraAxes::Opengl => flip_axes(p),
+        };
+        let raw = match o.pose_direction {
+            PoseDirection::WorldFromCamera => p,
+            PoseDirection::CameraFromWorld => invert(p),
+        };
         let reorder = |p: Pose| {
             let q = p.orientation;
-            let orientation = match self.opts.quaternion_order {
+            let orientation = match o.quaternion_order {
                 // Read as [x, y, z, w] from [a, b, c, d]; as [w, x, y, z] it is [b, c, d, a].
                 QuaternionOrder::Xyzw => [q[1], q[2], q[3], q[0]],
                 QuaternionOrder::Wxyz => [q[3], q[0], q[1], q[2]],
@@ -708,42 +818,40 @@ impl Sequence {
                 orientation,
             }
         };
-        let other_order = match self.opts.quaternion_order {
+        let other_order = match o.quaternion_order {
             QuaternionOrder::Xyzw => "--quaternion-order wxyz",
             QuaternionOrder::Wxyz => "--quaternion-order xyzw",
         };
-        let other_dir = match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => "--pose-direction camera-from-world",
-            PoseDirection::CameraFromWorld => "--pose-direction world-from-camera",
+        let (other_dir, inverted) = match o.pose_direction {
+            PoseDirection::WorldFromCamera => ("--pose-direction camera-from-world", true),
+            PoseDirection::CameraFromWorld => ("--pose-direction world-from-camera", false),
         };
-        // Undo the reading's inversion before re-reading the quaternion.
-        let raw = match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => p,
-            PoseDirection::CameraFromWorld => invert(p),
+        let (other_axes, flipped) = match o.camera_axes {
+            CameraAxes::Opencv => ("--camera-axes opengl", true),
+            CameraAxes::Opengl => ("--camera-axes opencv", false),
         };
-        let apply_dir = |q: Pose| match self.opts.pose_direction {
-            PoseDirection::WorldFromCamera => q,
-            PoseDirection::CameraFromWorld => invert(q),
-        };
-        let quaternion_pose = matches!(
-            self.frames.first().map(|f| &f.pose),
-            Some(PoseSource::Json(_) | PoseSource::Given(_))
-        );
-        let mut options: Vec<(String, Pose)> =
-            vec![(other_dir.to_string(), apply_dir(invert(raw)))];
-        if quaternion_pose {
-            options.push((other_order.to_string(), apply_dir(reorder(raw))));
-            options.push((
-                format!("{other_order} {other_dir}"),
-                apply_dir(invert(reorder(raw))),
-            ));
+        let mut out = Vec::new();
+        for change in 1..8u8 {
+            let (ord, dir, axes) = (change & 1 != 0, change & 2 != 0, change & 4 != 0);
+            if ord && !quaternion_pose {
+                continue;
+            }
+            let mut q = if ord { reorder(raw) } else { raw };
+            // The direction as it would be read: inverted for camera-from-world.
+            if dir == inverted {
+                q = invert(q);
+            }
+            if axes == flipped {
+                q = flip_axes(q);
+            }
+            let flags: Vec<&str> = [(ord, other_order), (dir, other_dir), (axes, other_axes)]
+                .iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, f)| *f)
+                .collect();
+            out.push((flags.join(" "), q));
         }
-        let better = options
-            .into_iter()
-            .filter_map(|(flag, q)| Some((flag, share_inside(frame, &q, arena)?)))
-            .filter(|(_, s)| *s >= 0.9 && *s >= seen + 0.2)
-            .max_by(|a, b| a.1.total_cmp(&b.1));
-        Some(PoseCheck { seen, better })
+        out
     }
 }
 
@@ -754,6 +862,8 @@ pub struct PoseCheck {
     pub seen: f64,
     /// A reading that would put most of them inside: the flags and their share.
     pub better: Option<(String, f64)>,
+    /// The largest share any reading (this one included) puts inside.
+    pub best: f64,
 }
 
 /// The share of a frame's depth points (every 8th pixel each way) that `pose` puts inside the

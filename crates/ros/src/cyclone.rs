@@ -82,6 +82,7 @@ struct Lib {
     create_writer: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     create_reader: unsafe extern "C" fn(Entity, Entity, *const c_void, *const c_void) -> Entity,
     write_ts: unsafe extern "C" fn(Entity, *const c_void, i64) -> i32,
+    wait_for_acks: unsafe extern "C" fn(Entity, i64) -> i32,
     takecdr: unsafe extern "C" fn(Entity, *mut *mut c_void, u32, *mut SampleInfo, u32) -> i32,
     delete: unsafe extern "C" fn(Entity) -> i32,
     get_guid: unsafe extern "C" fn(Entity, *mut [u8; 16]) -> i32,
@@ -92,6 +93,7 @@ struct Lib {
     qset_reliability: unsafe extern "C" fn(*mut c_void, c_int, i64),
     qset_durability: unsafe extern "C" fn(*mut c_void, c_int),
     qset_history: unsafe extern "C" fn(*mut c_void, c_int, i32),
+    qset_durability_service: unsafe extern "C" fn(*mut c_void, i64, c_int, i32, i32, i32, i32),
     qset_lifespan: unsafe extern "C" fn(*mut c_void, i64),
     create_listener: unsafe extern "C" fn(*mut c_void) -> *mut c_void,
     delete_listener: unsafe extern "C" fn(*mut c_void),
@@ -211,6 +213,69 @@ const RMSG_SIZE: usize = 48;
 const SERTYPE_SIZE: usize = 80;
 /// `sizeof (struct ddsi_serdata)`.
 const SERDATA_SIZE: usize = 72;
+/// `offsetof (struct ddsi_sertype, serdata_basehash)`.
+const SERTYPE_BASEHASH: usize = 16;
+/// `offsetof (struct ddsi_sertype, type_name)`.
+const SERTYPE_TYPE_NAME: usize = 32;
+/// `offsetof (struct ddsi_serdata, hash)`.
+const SERDATA_HASH: usize = 8;
+/// `offsetof (struct ddsi_serdata, refc)`.
+const SERDATA_REFC: usize = 12;
+/// `offsetof (struct ddsi_serdata, type)`.
+const SERDATA_TYPE: usize = 24;
+
+/// Every size and offset of Cyclone 0.10's structs that this module assumes, named by the C
+/// expression that gives it (`sizeof (…)`, `offsetof (…, …)`), for a check against the
+/// installed headers (`scripts/test` compiles a probe with them: the test
+/// `layouts_match_the_installed_cyclone_headers`).
+pub fn assumed_layout() -> Vec<(&'static str, usize)> {
+    use std::mem::{offset_of, size_of};
+    vec![
+        ("sizeof (struct ddsi_sertype)", SERTYPE_SIZE),
+        ("sizeof (struct ddsi_serdata)", SERDATA_SIZE),
+        ("sizeof (struct nn_rmsg)", RMSG_SIZE),
+        ("sizeof (dds_sample_info_t)", size_of::<SampleInfo>()),
+        (
+            "sizeof (dds_requested_incompatible_qos_status_t)",
+            size_of::<IncompatibleStatus>(),
+        ),
+        ("sizeof (struct ddsi_sertype_ops)", size_of::<SertypeOps>()),
+        ("sizeof (struct ddsi_serdata_ops)", size_of::<SerdataOps>()),
+        ("sizeof (ddsrt_iovec_t)", size_of::<IoVec>()),
+        (
+            "offsetof (struct ddsi_sertype, serdata_basehash)",
+            SERTYPE_BASEHASH,
+        ),
+        (
+            "offsetof (struct ddsi_sertype, type_name)",
+            SERTYPE_TYPE_NAME,
+        ),
+        ("offsetof (struct ddsi_serdata, hash)", SERDATA_HASH),
+        ("offsetof (struct ddsi_serdata, refc)", SERDATA_REFC),
+        ("offsetof (struct ddsi_serdata, type)", SERDATA_TYPE),
+        (
+            "offsetof (dds_sample_info_t, source_timestamp)",
+            offset_of!(SampleInfo, source_timestamp),
+        ),
+        (
+            "offsetof (dds_sample_info_t, publication_handle)",
+            offset_of!(SampleInfo, publication_handle),
+        ),
+        (
+            "offsetof (struct ddsi_serdata_ops, get_keyhash)",
+            offset_of!(SerdataOps, get_keyhash),
+        ),
+        (
+            "offsetof (struct ddsi_sertype_ops, serialize_into)",
+            offset_of!(SertypeOps, serialize_into),
+        ),
+        ("offsetof (struct nn_rdata, min)", offset_of!(RData, min)),
+        (
+            "offsetof (struct nn_rdata, payload_zoff)",
+            offset_of!(RData, payload_zoff),
+        ),
+    ]
+}
 /// `enum ddsi_serdata_kind`: `SDK_KEY`.
 const SDK_KEY: c_int = 1;
 /// The CDR little-endian encapsulation header (and what a key-only sample carries).
@@ -262,7 +327,8 @@ unsafe fn fn_ptr<F: Copy>(p: *mut c_void) -> F {
     std::mem::transmute_copy(&p)
 }
 
-fn load() -> Result<Lib, CycloneError> {
+/// The library opened: the first of [`candidates`] that `dlopen` finds.
+fn open_library() -> Result<*mut c_void, CycloneError> {
     let mut handle = std::ptr::null_mut();
     let mut tried = Vec::new();
     for name in candidates() {
@@ -281,6 +347,11 @@ fn load() -> Result<Lib, CycloneError> {
             tried.join(", ")
         )));
     }
+    Ok(handle)
+}
+
+fn load() -> Result<Lib, CycloneError> {
+    let handle = open_library()?;
     let sym = |name: &str| -> Result<*mut c_void, CycloneError> {
         let c = CString::new(name).expect("symbol names have no NUL");
         // SAFETY: dlsym on a live handle.
@@ -314,6 +385,7 @@ fn load() -> Result<Lib, CycloneError> {
         create_writer: f!("dds_create_writer"),
         create_reader: f!("dds_create_reader"),
         write_ts: f!("dds_write_ts"),
+        wait_for_acks: f!("dds_wait_for_acks"),
         takecdr: f!("dds_takecdr"),
         delete: f!("dds_delete"),
         get_guid: f!("dds_get_guid"),
@@ -324,6 +396,7 @@ fn load() -> Result<Lib, CycloneError> {
         qset_reliability: f!("dds_qset_reliability"),
         qset_durability: f!("dds_qset_durability"),
         qset_history: f!("dds_qset_history"),
+        qset_durability_service: f!("dds_qset_durability_service"),
         qset_lifespan: f!("dds_qset_lifespan"),
         create_listener: f!("dds_create_listener"),
         delete_listener: f!("dds_delete_listener"),
@@ -332,42 +405,52 @@ fn load() -> Result<Lib, CycloneError> {
         sertype_fini: f!("ddsi_sertype_fini"),
         serdata_init: f!("ddsi_serdata_init"),
         serdata_unref: f!("ddsi_serdata_unref"),
-        sertype_ops: SertypeOps {
-            version: sym("ddsi_sertype_v0")?,
-            arg: std::ptr::null_mut(),
-            free: st_free,
-            zero_samples: st_zero_samples,
-            realloc_samples: st_realloc_samples,
-            free_samples: st_free_samples,
-            equal: st_equal,
-            hash: st_hash,
-            type_id: std::ptr::null(),
-            type_map: std::ptr::null(),
-            type_info: std::ptr::null(),
-            derive_sertype: std::ptr::null(),
-            get_serialized_size: st_get_serialized_size,
-            serialize_into: st_serialize_into,
-        },
-        serdata_ops: SerdataOps {
-            eqkey: sd_eqkey,
-            get_size: sd_get_size,
-            from_ser: sd_from_ser,
-            from_ser_iov: sd_from_ser_iov,
-            from_keyhash: sd_from_keyhash,
-            from_sample: sd_from_sample,
-            to_ser: sd_to_ser,
-            to_ser_ref: sd_to_ser_ref,
-            to_ser_unref: sd_to_ser_unref,
-            to_sample: sd_to_sample,
-            to_untyped: sd_to_untyped,
-            untyped_to_sample: sd_untyped_to_sample,
-            free: sd_free,
-            print: sd_print,
-            get_keyhash: sd_get_keyhash,
-            get_sample_size: std::ptr::null(),
-            from_iox_buffer: std::ptr::null(),
-        },
+        sertype_ops: sertype_ops(sym("ddsi_sertype_v0")?),
+        serdata_ops: serdata_ops(),
     })
+}
+
+/// The sertype operations table: our callbacks, under the library's `version` tag.
+fn sertype_ops(version: *mut c_void) -> SertypeOps {
+    SertypeOps {
+        version,
+        arg: std::ptr::null_mut(),
+        free: st_free,
+        zero_samples: st_zero_samples,
+        realloc_samples: st_realloc_samples,
+        free_samples: st_free_samples,
+        equal: st_equal,
+        hash: st_hash,
+        type_id: std::ptr::null(),
+        type_map: std::ptr::null(),
+        type_info: std::ptr::null(),
+        derive_sertype: std::ptr::null(),
+        get_serialized_size: st_get_serialized_size,
+        serialize_into: st_serialize_into,
+    }
+}
+
+/// The serdata operations table: our callbacks.
+fn serdata_ops() -> SerdataOps {
+    SerdataOps {
+        eqkey: sd_eqkey,
+        get_size: sd_get_size,
+        from_ser: sd_from_ser,
+        from_ser_iov: sd_from_ser_iov,
+        from_keyhash: sd_from_keyhash,
+        from_sample: sd_from_sample,
+        to_ser: sd_to_ser,
+        to_ser_ref: sd_to_ser_ref,
+        to_ser_unref: sd_to_ser_unref,
+        to_sample: sd_to_sample,
+        to_untyped: sd_to_untyped,
+        untyped_to_sample: sd_untyped_to_sample,
+        free: sd_free,
+        print: sd_print,
+        get_keyhash: sd_get_keyhash,
+        get_sample_size: std::ptr::null(),
+        from_iox_buffer: std::ptr::null(),
+    }
 }
 
 /// Whether every network interface that is up with an address is a loopback one (then only
@@ -413,7 +496,7 @@ pub fn available() -> Result<(), CycloneError> {
 /// # Safety
 /// `tp` is one of our [`RawType`]s, initialised.
 unsafe fn type_name<'a>(tp: *const c_void) -> &'a [u8] {
-    let p = *(tp.cast::<u8>().add(32) as *const *const c_char);
+    let p = *(tp.cast::<u8>().add(SERTYPE_TYPE_NAME) as *const *const c_char);
     if p.is_null() {
         &[]
     } else {
@@ -504,8 +587,8 @@ unsafe fn new_data(tp: *const c_void, kind: c_int, bytes: Vec<u8>) -> *mut c_voi
     (l.serdata_init)(d.cast(), tp, kind);
     // Keyless: every sample is the one instance, so every hash is the type's base hash.
     if !tp.is_null() {
-        let base = *(tp.cast::<u8>().add(16) as *const u32);
-        *(d.cast::<u8>().add(8) as *mut u32) = base;
+        let base = *(tp.cast::<u8>().add(SERTYPE_BASEHASH) as *const u32);
+        *(d.cast::<u8>().add(SERDATA_HASH) as *mut u32) = base;
     }
     d.cast()
 }
@@ -597,8 +680,8 @@ unsafe extern "C" fn sd_to_ser_ref(
     let off = off.min(b.len());
     (*r).base = b.as_ptr().add(off) as *mut c_void;
     (*r).len = sz.min(b.len() - off);
-    // A counted reference: the refcount is the atomic at offset 12.
-    (*(d.cast::<u8>().add(12) as *const AtomicU32)).fetch_add(1, Ordering::AcqRel);
+    // A counted reference: the refcount is an atomic.
+    (*(d.cast::<u8>().add(SERDATA_REFC) as *const AtomicU32)).fetch_add(1, Ordering::AcqRel);
     d as *mut c_void
 }
 
@@ -619,11 +702,11 @@ unsafe extern "C" fn sd_to_sample(
 }
 
 unsafe extern "C" fn sd_to_untyped(d: *const c_void) -> *mut c_void {
-    let tp = *(d.cast::<u8>().add(24) as *const *const c_void);
+    let tp = *(d.cast::<u8>().add(SERDATA_TYPE) as *const *const c_void);
     let u = new_data(tp, SDK_KEY, CDR_LE.to_vec());
     if !u.is_null() {
         // An untyped serdata has no type.
-        *(u.cast::<u8>().add(24) as *mut *const c_void) = std::ptr::null();
+        *(u.cast::<u8>().add(SERDATA_TYPE) as *mut *const c_void) = std::ptr::null();
     }
     u
 }
@@ -837,6 +920,11 @@ unsafe fn make_qos(l: &Lib, q: Qos) -> *mut c_void {
     (l.qset_reliability)(qos, c_int::from(q.reliable), 100_000_000);
     (l.qset_durability)(qos, c_int::from(q.transient_local));
     (l.qset_history)(qos, 0, q.depth.max(1));
+    if q.transient_local {
+        // What a late joiner gets is the durability service's history, whose depth is 1 unless
+        // set (rmw_cyclonedds sets it the same way): keep-last `depth`, no other limit.
+        (l.qset_durability_service)(qos, 0, 0, q.depth.max(1), -1, -1, -1);
+    }
     if let Some(ns) = q.lifespan_ns {
         (l.qset_lifespan)(qos, ns);
     }
@@ -865,6 +953,16 @@ pub struct Writer {
 }
 
 impl Writer {
+    /// Waits up to `timeout_ns` until every matched reliable reader has acknowledged what was
+    /// written: whether they all did.
+    pub fn wait_for_acks(&self, timeout_ns: i64) -> bool {
+        let Ok(l) = lib() else {
+            return false;
+        };
+        // SAFETY: our own writer.
+        unsafe { (l.wait_for_acks)(self.handle, timeout_ns) == 0 }
+    }
+
     /// Writes one sample: `cdr` is the encoding with its encapsulation header; `stamp_ns` the
     /// source timestamp (nanoseconds since the epoch).
     pub fn write(&self, cdr: &[u8], stamp_ns: i64) -> Result<(), CycloneError> {
@@ -898,8 +996,11 @@ impl Writer {
 
 /// One sample taken: the CDR bytes (header included), the writer and its source timestamp.
 pub struct Sample {
-    /// The CDR encoding with its encapsulation header.
+    /// The CDR encoding with its encapsulation header; empty for a sample longer than
+    /// `coplan_record::cdr::MAX_SAMPLE`, which is not copied (see `len`).
     pub cdr: Vec<u8>,
+    /// The sample's length in bytes.
+    pub len: usize,
     /// The writer's instance handle (unique per matched writer).
     pub writer: u64,
     /// Source timestamp, nanoseconds.
@@ -947,8 +1048,15 @@ impl Reader {
                 // holds one reference we drop here.
                 unsafe {
                     if infos[i].valid_data {
+                        let b = bytes(bufs[i]);
+                        // Nothing reads a sample beyond the largest one may be: not copied.
+                        let cdr = match b.len() <= coplan_record::cdr::MAX_SAMPLE {
+                            true => b.to_vec(),
+                            false => Vec::new(),
+                        };
                         out.push(Sample {
-                            cdr: bytes(bufs[i]).to_vec(),
+                            cdr,
+                            len: b.len(),
                             writer: infos[i].publication_handle,
                             stamp_ns: infos[i].source_timestamp,
                         });
@@ -1006,4 +1114,65 @@ pub fn localhost_config(peers: bool) -> String {
             ""
         }
     )
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::process::Command;
+
+    /// The C program that prints each of [`super::assumed_layout`]'s expressions, one a line,
+    /// as the installed headers compute them, after the headers' version.
+    fn probe_source() -> String {
+        let mut c = String::from(
+            "#include <stdio.h>\n#include <stddef.h>\n#include \"dds/dds.h\"\n\
+             #include \"dds/version.h\"\n#include \"dds/ddsrt/iovec.h\"\n\
+             #include \"dds/ddsi/ddsi_sertype.h\"\n#include \"dds/ddsi/ddsi_serdata.h\"\n\
+             #include \"dds/ddsi/q_radmin.h\"\nint main(void) {\n  puts(DDS_VERSION);\n",
+        );
+        for (expr, _) in super::assumed_layout() {
+            c += &format!("  printf(\"%zu\\n\", (size_t) ({expr}));\n");
+        }
+        c + "  return 0;\n}\n"
+    }
+
+    /// The hand-measured layouts are Cyclone 0.10's: compiled against the installed headers
+    /// (Debian's `cyclonedds-dev`, the same version as `libddsc0debian`), every size and offset
+    /// this module uses comes out the same.
+    #[test]
+    #[ignore = "needs a C compiler and Cyclone DDS 0.10's headers (Debian's cyclonedds-dev): run scripts/test"]
+    fn layouts_match_the_installed_cyclone_headers() {
+        let dir =
+            std::env::temp_dir().join(format!("coplan-cyclone-layout-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (src, exe) = (dir.join("probe.c"), dir.join("probe"));
+        std::fs::write(&src, probe_source()).unwrap();
+        let cc = Command::new("cc").arg(&src).arg("-o").arg(&exe).output();
+        let cc = cc.expect("no C compiler (`cc`): scripts/test installs gcc");
+        assert!(
+            cc.status.success(),
+            "the probe does not compile against the installed headers (scripts/test installs \
+             cyclonedds-dev):\n{}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+        let out = Command::new(&exe).output().unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        let text = String::from_utf8(out.stdout).unwrap();
+        let mut lines = text.lines();
+        let version = lines.next().unwrap_or_default();
+        assert!(
+            version.starts_with("0.10."),
+            "the headers are Cyclone {version}, not 0.10"
+        );
+        let mismatches: Vec<String> = super::assumed_layout()
+            .into_iter()
+            .zip(lines)
+            .filter(|((_, ours), theirs)| theirs.parse::<usize>().ok() != Some(*ours))
+            .map(|((expr, ours), theirs)| {
+                format!("{expr}: we assume {ours}, the headers say {theirs}")
+            })
+            .collect();
+        assert!(mismatches.is_empty(), "Cyclone {version}: {mismatches:#?}");
+        assert_eq!(text.lines().count(), super::assumed_layout().len() + 1);
+    }
 }

@@ -16,14 +16,16 @@ use std::time::{Duration, Instant};
 use coplan_core::intent::Policy;
 use coplan_core::scene::Point;
 use coplan_sim::{Episode, Layout, Pattern, World, DT};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use crate::config::{RosConfig, TopicKey};
-use crate::events::{PlannerEvent, Throttle};
+use crate::events::{Refusal, Refusals, SimCompletion, SimEvent, TaskSnapshot};
+use crate::limits;
 use crate::msg::{
-    Clock, Odometry, Path, PoseStamped, PoseWithCovariance, StringMsg, TfMessage, Time,
-    TransformStamped, Twist, TwistWithCovariance, Vector3,
+    Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
+    Twist, TwistWithCovariance, Vector3,
 };
+use crate::planner::node::{Outlets, Wire};
 use crate::transport::{QosCheck, Ros};
 use crate::RosError;
 
@@ -62,12 +64,12 @@ pub enum SimOutput {
     RobotPose(PoseStamped),
     /// The human's pose.
     HumanPose(PoseStamped),
-    /// Task status JSON `{"t", "completed": [ids]}`.
-    TaskStatus(String),
+    /// Task status (JSON `{"t", "completed": [ids], "epoch", "seq"}` on the wire).
+    TaskStatus(TaskSnapshot),
     /// The same snapshot typed (`/coplan/tasks`).
     Tasks(crate::msg::DiagnosticStatus),
-    /// An event JSON.
-    Status(String),
+    /// An event (JSON on the wire, and on `/rosout` at its level).
+    Status(SimEvent),
     /// The robot's and the human's transforms.
     Tf(TfMessage),
     /// The robot's odometry (boxed: its two covariances make it ten times a pose).
@@ -94,8 +96,8 @@ pub struct SimCore<'e> {
     /// snapshots' sequence number.
     epoch: String,
     seq: u64,
-    /// Rate-limits the bad-command error events (in simulated time).
-    refusals: Throttle,
+    /// Rate-limits the bad-command error events, per kind (in simulated time).
+    refusals: Refusals,
 }
 
 fn heading(v: Point) -> f64 {
@@ -128,7 +130,7 @@ impl<'e> SimCore<'e> {
             arena: ep.layout.arena,
             epoch: run_epoch(),
             seq: 0,
-            refusals: Throttle::default(),
+            refusals: Refusals::default(),
         }
     }
 
@@ -138,17 +140,23 @@ impl<'e> SimCore<'e> {
         self
     }
 
-    /// An error event about a refused command, at most one a second (simulated time), with the
-    /// number not said since.
-    fn refuse(&mut self, message: String) -> Vec<SimOutput> {
-        let Some(n) = self.refusals.admit(self.world.time()) else {
+    /// An error event about a refused command, at most one of its `kind` a second (simulated
+    /// time), with the number not said since.
+    fn refuse(&mut self, kind: Refusal, message: String) -> Vec<SimOutput> {
+        let Some(n) = self.refusals.admit(kind, self.world.time()) else {
             return Vec::new();
         };
-        let mut e = json!({"event": "error", "message": message});
-        if n > 0 {
-            e["suppressed"] = json!(n);
-        }
-        vec![SimOutput::Status(e.to_string())]
+        vec![SimOutput::Status(SimEvent::error(message, n))]
+    }
+
+    /// `n` commands on `topic` that did not decode since the last report (`why`: the last
+    /// reason), as a rate-limited error event.
+    pub fn undecodable(&mut self, topic: &str, n: u64, why: &str) -> Vec<SimOutput> {
+        let message = format!(
+            "{n} sample(s) on {topic} dropped: they did not decode ({})",
+            limits::echo(why)
+        );
+        self.refuse(Refusal::Undecodable, message)
     }
 
     /// Stops the robot where it is and says the command cannot be flown.
@@ -156,9 +164,10 @@ impl<'e> SimCore<'e> {
         let here = self.world.r_agent.pos;
         self.world.command_robot_goal(here);
         self.commanded_end = None;
-        vec![SimOutput::Status(
-            json!({"event": "unreachable", "goal": goal, "message": message}).to_string(),
-        )]
+        vec![SimOutput::Status(SimEvent::Unreachable {
+            goal,
+            message: message.into(),
+        })]
     }
 
     /// The world (for tests).
@@ -174,11 +183,13 @@ impl<'e> SimCore<'e> {
         if std::mem::replace(&mut self.warned_frame, true) {
             return Some(Vec::new());
         }
-        Some(vec![SimOutput::Status(
-            json!({"event": "error", "message": format!(
-                "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)", self.config.frame)})
-            .to_string(),
-        )])
+        Some(vec![SimOutput::Status(SimEvent::error(
+            format!(
+                "{what} in frame `{frame}` ignored: the simulator works in `{}` (no tf)",
+                self.config.frame
+            ),
+            0,
+        ))])
     }
 
     /// Handles a command.
@@ -189,7 +200,10 @@ impl<'e> SimCore<'e> {
                     return out;
                 }
                 if !g.finite() {
-                    return self.refuse("goal with a non-finite position ignored".into());
+                    return self.refuse(
+                        Refusal::NonFinitePose,
+                        "goal with a non-finite position ignored".into(),
+                    );
                 }
                 let p = g.xy();
                 // Goals repeat at 100 Hz in mode 2 and end the path just sent in mode 1: only a
@@ -204,16 +218,26 @@ impl<'e> SimCore<'e> {
                 if self.world.command_robot_goal(p) {
                     Vec::new()
                 } else {
-                    vec![SimOutput::Status(
-                        json!({"event": "unreachable", "goal": p,
-                            "message": "no path to the goal around the layout's obstacles; the robot stops"})
-                        .to_string(),
-                    )]
+                    vec![SimOutput::Status(SimEvent::Unreachable {
+                        goal: p,
+                        message:
+                            "no path to the goal around the layout's obstacles; the robot stops"
+                                .into(),
+                    })]
                 }
             }
             SimInput::Path(path) => {
                 if let Some(out) = self.refuse_frame(&path.header.frame_id, "path") {
                     return out;
+                }
+                if path.poses.len() > limits::MAX_PATH_POSES {
+                    let message = format!(
+                        "path of {} poses refused, not flown: the limit is {} poses \
+                         (coplan_ros::limits::MAX_PATH_POSES)",
+                        path.poses.len(),
+                        limits::MAX_PATH_POSES
+                    );
+                    return self.refuse(Refusal::PathTooLong, message);
                 }
                 let pts: Vec<Point> = path
                     .poses
@@ -222,10 +246,13 @@ impl<'e> SimCore<'e> {
                     .map(PoseStamped::xy)
                     .collect();
                 if pts.is_empty() {
-                    return self.refuse(format!(
-                        "path of {} poses without one finite position ignored",
-                        path.poses.len()
-                    ));
+                    return self.refuse(
+                        Refusal::NonFinitePose,
+                        format!(
+                            "path of {} poses without one finite position ignored",
+                            path.poses.len()
+                        ),
+                    );
                 }
                 if let Some(&out) = pts.iter().find(|&&q| !self.arena.contains(q)) {
                     return self.unreachable(out, "the path leaves the arena; the robot stops");
@@ -282,9 +309,10 @@ impl<'e> SimCore<'e> {
         let outage = self.outage.is_some_and(|(s, d)| t >= s && t < s + d);
         if outage != self.in_outage {
             self.in_outage = outage;
-            out.push(SimOutput::Status(
-                json!({"event": if outage { "human_pose_outage" } else { "human_pose_back" }, "t": t}).to_string(),
-            ));
+            out.push(SimOutput::Status(match outage {
+                true => SimEvent::HumanPoseOutage { t },
+                false => SimEvent::HumanPoseBack { t },
+            }));
         }
         let h = &self.world.h_agent;
         let human = PoseStamped::at(h.pos, 0.0, heading(h.vel), &frame, stamp);
@@ -297,30 +325,30 @@ impl<'e> SimCore<'e> {
         let completions = self.world.completions();
         let changed = completions.len() > self.reported;
         for c in &completions[self.reported..] {
-            out.push(SimOutput::Status(
-                json!({"event": "completed", "task": self.ids[c.task], "t": c.time, "by": c.by.name()}).to_string(),
-            ));
+            out.push(SimOutput::Status(SimEvent::Completed(self.completion(c))));
         }
         self.reported = completions.len();
         if changed || t - self.last_status_t >= 1.0 {
             self.last_status_t = t;
-            let done: Vec<&str> = self
+            let done: Vec<String> = self
                 .ids
                 .iter()
                 .zip(self.world.completed())
                 .filter(|(_, c)| **c)
-                .map(|(id, _)| id.as_str())
+                .map(|(id, _)| id.clone())
                 .collect();
             self.seq += 1;
-            out.push(SimOutput::TaskStatus(
-                json!({"t": t, "completed": done, "epoch": self.epoch, "seq": self.seq})
-                    .to_string(),
-            ));
+            out.push(SimOutput::TaskStatus(TaskSnapshot {
+                t,
+                completed: done,
+                epoch: self.epoch.clone(),
+                seq: self.seq,
+            }));
             out.push(SimOutput::Tasks(self.tasks_status(t)));
         }
         if self.world.finished() && !self.done_reported {
             self.done_reported = true;
-            out.push(SimOutput::Status(self.result_json().to_string()));
+            out.push(SimOutput::Status(self.result_event()));
         }
         out
     }
@@ -355,17 +383,30 @@ impl<'e> SimCore<'e> {
         }
     }
 
+    /// A completion by task id.
+    fn completion(&self, c: &coplan_sim::Completion) -> SimCompletion {
+        SimCompletion {
+            task: self.ids[c.task].clone(),
+            t: c.time,
+            by: c.by.name(),
+        }
+    }
+
     /// The episode's result as the final status event.
-    pub fn result_json(&self) -> Value {
+    pub fn result_event(&self) -> SimEvent {
         let r = self.world.result();
-        json!({
-            "event": "finished",
-            "timed_out": r.timed_out,
-            "completion_time": r.completion_time,
-            "robot_distance": r.robot_distance,
-            "human_distance": r.human_distance,
-            "completions": r.completions.iter().map(|c| json!({"task": self.ids[c.task], "t": c.time, "by": c.by.name()})).collect::<Vec<_>>(),
-        })
+        SimEvent::Finished {
+            timed_out: r.timed_out,
+            completion_time: r.completion_time,
+            robot_distance: r.robot_distance,
+            human_distance: r.human_distance,
+            completions: r.completions.iter().map(|c| self.completion(c)).collect(),
+        }
+    }
+
+    /// The episode's result as JSON (the final status event's).
+    pub fn result_json(&self) -> Value {
+        serde_json::to_value(self.result_event()).expect("status events serialise")
     }
 }
 
@@ -405,6 +446,23 @@ fn run_epoch() -> String {
     format!("{ns}-{}", std::process::id())
 }
 
+/// Where a simulator output goes, as what, and a status event's level.
+fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
+    match o {
+        SimOutput::RobotPose(p) => (TopicKey::RobotPose, Wire::Pose(p), None),
+        SimOutput::HumanPose(p) => (TopicKey::HumanPose, Wire::Pose(p), None),
+        SimOutput::TaskStatus(s) => (TopicKey::TaskStatus, Wire::text(s.text()), None),
+        SimOutput::Tasks(m) => (TopicKey::Tasks, Wire::Diagnostic(m), None),
+        SimOutput::Tf(m) => (TopicKey::Tf, Wire::Tf(m), None),
+        SimOutput::Odom(m) => (TopicKey::Odom, Wire::Odom(m), None),
+        SimOutput::Clock(t) => (TopicKey::Clock, Wire::Clock(Clock { clock: t }), None),
+        SimOutput::Status(e) => (TopicKey::SimStatus, Wire::text(e.text()), Some(e.level())),
+    }
+}
+
+/// How long an exiting simulator waits for its subscribers to acknowledge the last samples.
+const EXIT_WAIT: Duration = Duration::from_secs(2);
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -425,35 +483,25 @@ pub fn run_sim(
     let mut ros = Ros::new(config, "sim")?;
     let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
     let path = ros.subscription::<Path>(TopicKey::Path)?;
-    let robot_pub = ros.publisher::<PoseStamped>(TopicKey::RobotPose)?;
-    let human_pub = ros.publisher::<PoseStamped>(TopicKey::HumanPose)?;
-    let tasks_pub = ros.publisher::<StringMsg>(TopicKey::TaskStatus)?;
-    let tasks_typed_pub = ros.publisher::<crate::msg::DiagnosticStatus>(TopicKey::Tasks)?;
-    let status_pub = ros.publisher::<StringMsg>(TopicKey::SimStatus)?;
-    let tf_pub = ros.publisher::<TfMessage>(TopicKey::Tf)?;
-    let odom_pub = ros.publisher::<Odometry>(TopicKey::Odom)?;
-    let clock_pub = ros.publisher::<Clock>(TopicKey::Clock)?;
+    let mut outlets = Outlets::new("sim");
+    for k in [
+        TopicKey::RobotPose,
+        TopicKey::HumanPose,
+        TopicKey::TaskStatus,
+        TopicKey::Tasks,
+        TopicKey::SimStatus,
+        TopicKey::Tf,
+        TopicKey::Odom,
+        TopicKey::Clock,
+    ] {
+        outlets.add(&mut ros, k)?;
+    }
     ros.join_graph()?;
     let ros = ros;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
-            let r = match o {
-                SimOutput::RobotPose(p) => robot_pub.publish(p),
-                SimOutput::HumanPose(p) => human_pub.publish(p),
-                SimOutput::TaskStatus(s) => tasks_pub.publish(StringMsg { data: s }),
-                SimOutput::Tasks(m) => tasks_typed_pub.publish(m),
-                SimOutput::Tf(m) => tf_pub.publish(m),
-                SimOutput::Odom(m) => odom_pub.publish(*m),
-                SimOutput::Clock(t) => clock_pub.publish(Clock { clock: t }),
-                SimOutput::Status(s) => {
-                    eprintln!("coplan ros sim: {s}");
-                    ros.log(crate::events::log_level(&s), &s);
-                    status_pub.publish(StringMsg { data: s })
-                }
-            };
-            if let Err(e) = r {
-                eprintln!("coplan ros sim: publishing failed: {e}");
-            }
+            let (key, wire, level) = sim_wire(o);
+            outlets.send(&ros, key, wire, level);
         }
     };
     eprintln!(
@@ -463,18 +511,8 @@ pub fn run_sim(
         config.domain,
         ros.carrier_name()
     );
-    let endpoints: [&dyn QosCheck; 10] = [
-        &goal,
-        &path,
-        &robot_pub,
-        &human_pub,
-        &tasks_pub,
-        &tasks_typed_pub,
-        &status_pub,
-        &tf_pub,
-        &odom_pub,
-        &clock_pub,
-    ];
+    let mut endpoints: Vec<&dyn QosCheck> = vec![&goal, &path];
+    endpoints.extend(outlets.checks());
     let started = Instant::now();
     let mut k: u64 = 0;
     loop {
@@ -484,12 +522,21 @@ pub fn run_sim(
         for g in goal.drain() {
             publish(core.handle(SimInput::Goal(g)));
         }
+        let dropped = [
+            (goal.topic(), goal.take_dropped()),
+            (path.topic(), path.take_dropped()),
+        ];
+        for (topic, d) in dropped {
+            if let Some((n, why)) = d {
+                publish(core.undecodable(topic, n, &why));
+            }
+        }
         if k % 100 == 0 {
             publish(
                 endpoints
                     .iter()
                     .flat_map(|e| e.mismatches())
-                    .map(|m| SimOutput::Status(PlannerEvent::QosIncompatible(m).text()))
+                    .map(|m| SimOutput::Status(SimEvent::QosIncompatible(m)))
                     .collect(),
             );
         }
@@ -500,8 +547,15 @@ pub fn run_sim(
         };
         publish(core.step(stamp));
         if (options.exit_when_done && core.finished()) || stop() {
-            // Give reliable readers a moment to take the last status before the writer goes.
-            std::thread::sleep(Duration::from_millis(300));
+            // Reliable readers get the last samples before the writers go, a lost one repaired:
+            // up to EXIT_WAIT for them all.
+            if !outlets.wait_for_acks(EXIT_WAIT) {
+                eprintln!(
+                    "coplan ros sim: some subscribers had not acknowledged the last samples \
+                     after {} s; exiting anyway",
+                    EXIT_WAIT.as_secs_f64()
+                );
+            }
             return Ok(core.result_json());
         }
         k += 1;
@@ -630,7 +684,7 @@ mod tests {
             for o in sim.step(Time::default()) {
                 match o {
                     SimOutput::HumanPose(_) => human.push(k),
-                    SimOutput::Status(s) => events.push(s),
+                    SimOutput::Status(s) => events.push(s.text()),
                     _ => {}
                 }
             }
@@ -651,7 +705,7 @@ mod tests {
         let g = PoseStamped::at([9.0, 3.0], 1.0, 0.0, "odom", Time::default());
         let out = sim.handle(SimInput::Goal(g.clone()));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("odom")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("odom")),
             "{out:?}"
         );
         assert!(sim.handle(SimInput::Goal(g)).is_empty());
@@ -668,13 +722,13 @@ mod tests {
         let g = PoseStamped::at([100.0, 100.0], 1.0, 0.0, "map", Time::default());
         let out = sim.handle(SimInput::Goal(g));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable") && s.contains("arena")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("unreachable") && s.text().contains("arena")),
             "{out:?}"
         );
         let path = Path::through(&[[2.0, 1.0], [30.0, 1.0]], 1.0, "map", Time::default());
         let out = sim.handle(SimInput::Path(path));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("unreachable")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("unreachable")),
             "{out:?}"
         );
         for _ in 0..300 {
@@ -696,7 +750,7 @@ mod tests {
         let nan = PoseStamped::at([f64::NAN, 1.0], 1.0, 0.0, "map", Time::default());
         let out = sim.handle(SimInput::Goal(nan.clone()));
         assert!(
-            matches!(&out[..], [SimOutput::Status(s)] if s.contains("non-finite")),
+            matches!(&out[..], [SimOutput::Status(s)] if s.text().contains("non-finite")),
             "{out:?}"
         );
         let mut path = Path::through(&[[2.0, 1.0], [3.0, 1.0]], 1.0, "map", Time::default());
@@ -715,10 +769,49 @@ mod tests {
         let SimOutput::Status(s) = &out[0] else {
             panic!("{out:?}")
         };
-        let e: Value = serde_json::from_str(s).unwrap();
+        let e: Value = serde_json::from_str(&s.text()).unwrap();
         assert_eq!(e["suppressed"], 2, "{e}");
         assert!(e["message"].as_str().unwrap().contains("2 poses"), "{e}");
         assert_eq!(sim.world().r_agent.pos, [1.0, 1.0]);
+    }
+
+    /// Issue 32 (7): a path of 10⁵ poses was taken and crawled; beyond
+    /// `limits::MAX_PATH_POSES` one is refused with an event naming the limit, and one at the
+    /// limit is flown.
+    #[test]
+    fn a_path_beyond_the_limit_is_refused_and_one_at_it_is_flown() {
+        let l = layout();
+        let ep = Episode::new(&l, Pattern::RationalA, 1, Policy::Proposed, 1).unwrap();
+        let opts = options(None, None);
+        let mut sim = SimCore::new(&ep, RosConfig::default(), &opts);
+        let line = |n: usize| -> Vec<Point> {
+            (0..n)
+                .map(|i| [1.0 + 3.0 * i as f64 / (n - 1) as f64, 1.0])
+                .collect()
+        };
+        let long = Path::through(
+            &line(limits::MAX_PATH_POSES + 1),
+            1.0,
+            "map",
+            Time::default(),
+        );
+        let out = sim.handle(SimInput::Path(long.clone()));
+        let [SimOutput::Status(s)] = &out[..] else {
+            panic!("{out:?}")
+        };
+        assert!(s.text().contains("MAX_PATH_POSES"), "{}", s.text());
+        assert!(sim.handle(SimInput::Path(long)).is_empty(), "rate-limited");
+        for _ in 0..100 {
+            sim.step(Time::default());
+        }
+        assert_eq!(sim.world().r_agent.pos, [1.0, 1.0], "not flown");
+        let at = Path::through(&line(limits::MAX_PATH_POSES), 1.0, "map", Time::default());
+        assert!(sim.handle(SimInput::Path(at)).is_empty());
+        for _ in 0..600 {
+            sim.step(Time::default());
+        }
+        let p = sim.world().r_agent.pos;
+        assert!(dist(p, [4.0, 1.0]) < 0.1, "flown to its end: {p:?}");
     }
 
     #[test]
@@ -733,7 +826,7 @@ mod tests {
             for o in sim.step(Time::default()) {
                 match o {
                     SimOutput::TaskStatus(s) => {
-                        let v: Value = serde_json::from_str(&s).unwrap();
+                        let v: Value = serde_json::from_str(&s.text()).unwrap();
                         assert_eq!(v["epoch"], "e1");
                         seqs.push(v["seq"].as_u64().unwrap());
                     }

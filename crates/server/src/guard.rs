@@ -2,62 +2,26 @@
 //! server's side of the threat model in `docs/api.md`.
 //!
 //! In order, outermost first: security headers on every response (a Content-Security-Policy
-//! allowing only this origin, `X-Frame-Options: DENY`, `X-Content-Type-Options: nosniff`); the
-//! `Host` check (DNS rebinding: a page on another name cannot reach the API), 421 otherwise; a
+//! allowing only this origin, `X-Frame-Options: DENY`, `X-Content-Type-Options: nosniff`; the
+//! answers hyper writes itself get them from `conn`); the `Host` check (exactly one `Host`
+//! header, else 400; the authority of an absolute-form target governs; DNS rebinding: a page on
+//! another name cannot reach the API), 421 otherwise; a
 //! time limit on reading and handling the request, 408 after it; errors normalised to JSON
 //! `{"error": …}`; the token on every `/api/` route (the `Authorization` header, or for a
-//! WebSocket upgrade a one-time ticket from `POST /api/tickets`), with the `Origin` of a
+//! WebSocket upgrade of a WebSocket route a one-time ticket from `POST /api/tickets`), with the
+//! `Origin` of a
 //! WebSocket upgrade checked; and the body limit checked on `Content-Length` before anything is
 //! read.
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use axum::extract::{Request, State};
 use axum::http::{header, HeaderValue, Method, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
-use axum::Json;
-use serde_json::json;
 
-use crate::AppState;
-
-/// An API error: a status and a message, sent as JSON.
-#[derive(Debug)]
-pub struct ApiError(pub StatusCode, pub String);
-
-impl IntoResponse for ApiError {
-    fn into_response(self) -> Response {
-        (self.0, Json(json!({"error": self.1}))).into_response()
-    }
-}
-
-/// A 400 with `msg`.
-pub fn bad(msg: impl Into<String>) -> ApiError {
-    ApiError(StatusCode::BAD_REQUEST, msg.into())
-}
-
-/// Parses a JSON body that must be an object, naming the field at fault (a JSON array or a
-/// bare string is never a request, even when its values would fit the fields in order).
-pub fn json_object<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
-    let v: serde_json::Value = serde_json::from_slice(bytes)
-        .map_err(|e| bad(format!("the body is not valid JSON: {e}")))?;
-    if !v.is_object() {
-        return Err(ApiError(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            "the body must be a JSON object".into(),
-        ));
-    }
-    serde_path_to_error::deserialize(v).map_err(|e| {
-        let path = e.path().to_string();
-        let msg = if path.is_empty() || path == "." {
-            e.inner().to_string()
-        } else {
-            format!("`{path}`: {}", e.inner())
-        };
-        ApiError(StatusCode::UNPROCESSABLE_ENTITY, msg)
-    })
-}
+use crate::app::AppState;
+pub use crate::error::{bad, json_object, ApiError, RETRY_AFTER_SECS};
 
 /// Equal in constant time (for the token).
 fn same(a: &str, b: &str) -> bool {
@@ -68,16 +32,10 @@ fn same(a: &str, b: &str) -> bool {
             == 0
 }
 
-/// Security headers on every response.
-pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
-    let host = req
-        .headers()
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .filter(|h| s.allowed_host(h))
-        .map(str::to_string);
-    let mut resp = next.run(req).await;
-    let connect = match &host {
+/// The security headers, with WebSocket connections allowed to `host` (the request's own, when
+/// it is one this server answers to).
+pub fn security_headers(host: Option<&str>) -> Vec<(header::HeaderName, HeaderValue)> {
+    let connect = match host {
         Some(h) => format!("'self' ws://{h} wss://{h}"),
         None => "'self'".to_string(),
     };
@@ -86,30 +44,68 @@ pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -
          media-src 'self' blob: data:; connect-src {connect}; base-uri 'none'; \
          form-action 'self'; frame-ancestors 'none'"
     );
-    let h = resp.headers_mut();
+    let mut h = vec![
+        (header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY")),
+        (
+            header::X_CONTENT_TYPE_OPTIONS,
+            HeaderValue::from_static("nosniff"),
+        ),
+        (
+            header::REFERRER_POLICY,
+            HeaderValue::from_static("no-referrer"),
+        ),
+    ];
     if let Ok(v) = HeaderValue::from_str(&csp) {
-        h.insert(header::CONTENT_SECURITY_POLICY, v);
+        h.insert(0, (header::CONTENT_SECURITY_POLICY, v));
     }
-    h.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
-    h.insert(
-        header::X_CONTENT_TYPE_OPTIONS,
-        HeaderValue::from_static("nosniff"),
-    );
-    h.insert(
-        header::REFERRER_POLICY,
-        HeaderValue::from_static("no-referrer"),
-    );
+    h
+}
+
+/// The host a request is for: the authority of an absolute-form target (RFC 9112 §3.2.2: it
+/// governs, and `Host` is ignored), else the one `Host` header; `Err` with a 400 when there is
+/// not exactly one `Host` header (RFC 9112 §3.2).
+fn request_host(req: &Request) -> Result<String, ApiError> {
+    let hosts: Vec<&HeaderValue> = req.headers().get_all(header::HOST).iter().collect();
+    let [host] = hosts[..] else {
+        return Err(bad(format!(
+            "a request needs exactly one Host header; this one has {}",
+            hosts.len()
+        )));
+    };
+    if let Some(a) = req.uri().authority() {
+        let port = a.port_u16().or(match req.uri().scheme_str() {
+            Some("https") => Some(443),
+            _ => Some(80),
+        });
+        return Ok(match (a.port_u16(), port) {
+            (None, Some(p)) => format!("{}:{p}", a.host()),
+            _ => a.as_str().to_string(),
+        });
+    }
+    host.to_str()
+        .map(str::to_string)
+        .map_err(|_| bad("the Host header is not text"))
+}
+
+/// Security headers on every response.
+pub async fn headers(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let host = request_host(&req).ok().filter(|h| s.allowed_host(h));
+    let mut resp = next.run(req).await;
+    let h = resp.headers_mut();
+    for (k, v) in security_headers(host.as_deref()) {
+        h.insert(k, v);
+    }
     resp
 }
 
-/// The `Host` header must name this server: 421 otherwise.
+/// Exactly one `Host` header (400 otherwise), and the request's host (`request_host`) must
+/// name this server: 421 otherwise.
 pub async fn host(State(s): State<Arc<AppState>>, req: Request, next: Next) -> Response {
-    let ok = req
-        .headers()
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .is_some_and(|h| s.allowed_host(h));
-    if !ok {
+    let host = match request_host(&req) {
+        Ok(h) => h,
+        Err(e) => return e.into_response(),
+    };
+    if !s.allowed_host(&host) {
         return ApiError(
             StatusCode::MISDIRECTED_REQUEST,
             format!("this server answers only to {}", s.allowed_hosts.join(", ")),
@@ -214,7 +210,9 @@ pub async fn auth(State(s): State<Arc<AppState>>, req: Request, next: Next) -> R
         .and_then(|v| v.to_str().ok());
     let want = format!("Bearer {}", s.config.token);
     let token_ok = bearer.is_some_and(|b| same(b, &want));
+    // A ticket opens a WebSocket route and nothing else.
     let ticket_ok = upgrade
+        && crate::ws::is_route(req.uri().path())
         && req
             .uri()
             .query()
@@ -254,34 +252,4 @@ pub async fn length(req: Request, next: Next) -> Response {
         return r;
     }
     next.run(req).await
-}
-
-/// One-time WebSocket tickets.
-#[derive(Default)]
-pub struct Tickets {
-    live: std::sync::Mutex<std::collections::BTreeMap<String, Instant>>,
-}
-
-/// How long a ticket stays valid.
-pub const TICKET_LIFETIME: Duration = Duration::from_secs(30);
-
-impl Tickets {
-    /// A new ticket.
-    pub fn issue(&self) -> String {
-        let t = format!("{:016x}{:016x}", crate::random_u64(), crate::random_u64());
-        let mut live = self.live.lock().expect("tickets lock");
-        let now = Instant::now();
-        live.retain(|_, at| now.duration_since(*at) < TICKET_LIFETIME);
-        live.insert(t.clone(), now);
-        t
-    }
-
-    /// Takes `t` if it is live: a ticket is good once.
-    pub fn take(&self, t: &str) -> bool {
-        let mut live = self.live.lock().expect("tickets lock");
-        match live.remove(t) {
-            Some(at) => at.elapsed() < TICKET_LIFETIME,
-            None => false,
-        }
-    }
 }

@@ -10,30 +10,23 @@ use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Json;
+use coplan_core::Costs;
 use coplan_dialogue::{
     channel, session, AnswerRejected, Answerer, Claim, Config, DialogueError, Event, HumanError,
-    KnowledgeBase, Offline, Recorder, Reply, Strategy, Topic,
+    KnowledgeBase, Offline, Outcome, Recorder, Reply, Strategy, Topic,
 };
 use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::broadcast;
 
+use crate::app::AppState;
 use crate::guard::{bad, json_object, ApiError};
+use crate::live::MissionRun;
 use crate::state::{Kind, MissionState, MissionStatus, StreamEvent};
-use crate::AppState;
 
 type St = State<Arc<AppState>>;
 
-/// One mission.
-pub struct Mission {
-    state: Mutex<MissionState>,
-    events: broadcast::Sender<String>,
-    answers: Answerer,
-    /// When it finished (for the retention sweep).
-    ended: Mutex<Option<Instant>>,
-}
-
-impl Mission {
+impl MissionRun {
     /// When it stopped needing anything (planned, failed, expired, flown), if it has.
     pub fn ended(&self) -> Option<Instant> {
         *self.ended.lock().expect("mission lock")
@@ -51,12 +44,12 @@ impl Mission {
     }
 }
 
-fn publish(m: &Mission, event: &StreamEvent) {
+fn publish(m: &MissionRun, event: &StreamEvent) {
     let _ = m.events.send(event.text());
 }
 
 /// Forwards the session's events to the page and keeps the transcript.
-struct Forward(Arc<Mission>);
+struct Forward(Arc<MissionRun>);
 
 impl Recorder for Forward {
     fn record(&mut self, event: &Event) -> Result<(), DialogueError> {
@@ -87,38 +80,57 @@ struct MissionReq {
     /// The instruction came from speech recognition (a "through X" in it is read back).
     #[serde(default)]
     spoken: bool,
+    /// λ1, the cost of one question; absent: the server's (`coplan serve --query-cost`).
+    #[serde(default)]
+    query_cost: Option<f64>,
+    /// λ2, the cost of verifying one object; absent: the server's.
+    #[serde(default)]
+    verify_cost: Option<f64>,
     /// μ, the price of flying per metre of path cost (value of information); absent: the
     /// server's default (`coplan serve --distance-cost`).
     #[serde(default)]
     distance_cost: Option<f64>,
+    /// The exact solver's limit on relevant objects; absent: the server's.
+    #[serde(default)]
+    exact_limit: Option<usize>,
 }
 
-/// `POST /api/missions`: starts the dialogue.
-pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
-    let req: MissionReq = json_object(&body)?;
-    if req.instruction.trim().is_empty() {
-        return Err(bad("`instruction` must not be empty"));
+impl MissionReq {
+    /// The request's costs over the server's, checked by the core.
+    fn costs(&self, base: Costs) -> Result<Costs, ApiError> {
+        let costs = Costs {
+            query: self.query_cost.unwrap_or(base.query),
+            verify: self.verify_cost.unwrap_or(base.verify),
+            distance: self.distance_cost.or(base.distance),
+        };
+        costs.validate().map_err(|e| bad(e.to_string()))?;
+        Ok(costs)
     }
-    if req.instruction.len() > crate::MAX_TEXT {
-        return Err(bad(format!(
-            "`instruction` is longer than {} characters",
-            crate::MAX_TEXT
-        )));
-    }
-    let strategy = match req.strategy.as_deref() {
-        None => Strategy::Proposed,
-        Some(n) => n
-            .parse::<Strategy>()
-            .map_err(|e| bad(format!("`strategy`: {e}")))?,
-    };
-    let distance = req.distance_cost.or(s.config.distance_cost);
-    if let Some(mu) = distance {
-        if !mu.is_finite() || mu < 0.0 {
+}
+
+impl MissionReq {
+    /// The instruction checked and the strategy read (the proposed one when absent).
+    fn strategy(&self) -> Result<Strategy, ApiError> {
+        if self.instruction.trim().is_empty() {
+            return Err(bad("`instruction` must not be empty"));
+        }
+        if self.instruction.len() > crate::MAX_TEXT {
             return Err(bad(format!(
-                "`distance_cost` must be a finite non-negative number, got {mu}"
+                "`instruction` is longer than {} characters",
+                crate::MAX_TEXT
             )));
         }
+        Ok(match self.strategy.as_deref() {
+            None => Strategy::Proposed,
+            Some(n) => n
+                .parse::<Strategy>()
+                .map_err(|e| bad(format!("`strategy`: {e}")))?,
+        })
     }
+}
+
+/// Forgets expired missions, then refuses a new one (429) when the live ones are at the limit.
+fn check_capacity(s: &AppState) -> Result<(), ApiError> {
     s.sweep();
     let live = s
         .missions
@@ -135,26 +147,74 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             ),
         ));
     }
+    Ok(())
+}
+
+impl MissionRun {
+    /// Mission `id` planning `instruction` with `strategy`, its answers going to `answers`.
+    fn new(id: u64, instruction: String, strategy: Strategy, answers: Answerer) -> MissionRun {
+        let (events, _) = broadcast::channel(256);
+        MissionRun {
+            state: Mutex::new(MissionState {
+                id,
+                kind: Kind::Mission,
+                status: MissionStatus::Planning,
+                instruction,
+                strategy,
+                transcript: Vec::new(),
+                question: None,
+                outcome: None,
+                error: None,
+                uav: None,
+            }),
+            events,
+            answers,
+            ended: Mutex::new(None),
+        }
+    }
+
+    /// The session's result into the state (done, no safe path, expired or failed); returns
+    /// the state then.
+    fn settle(&self, r: Result<Outcome, DialogueError>) -> MissionState {
+        let mut st = self.state.lock().expect("mission lock");
+        st.question = None;
+        match r {
+            Ok(o) => {
+                st.status = if o.complete() {
+                    MissionStatus::Done
+                } else {
+                    MissionStatus::NoSafePath
+                };
+                st.outcome = Some(o);
+            }
+            Err(DialogueError::Human(HumanError::Timeout { seconds })) => {
+                st.status = MissionStatus::Expired;
+                st.error = Some(format!("no answer within {seconds} s: the mission expired"));
+            }
+            Err(e) => {
+                st.status = MissionStatus::Failed;
+                st.error = Some(e.to_string());
+            }
+        }
+        st.clone()
+    }
+}
+
+/// `POST /api/missions`: starts the dialogue.
+pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
+    let req: MissionReq = json_object(&body)?;
+    let strategy = req.strategy()?;
+    let costs = req.costs(s.config.costs)?;
+    let exact_limit = req.exact_limit.unwrap_or(s.config.exact_limit);
+    check_capacity(&s)?;
     let id = s.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let (human, answers) = channel(s.config.answer_timeout);
-    let (events, _) = broadcast::channel(256);
-    let mission = Arc::new(Mission {
-        state: Mutex::new(MissionState {
-            id,
-            kind: Kind::Mission,
-            status: MissionStatus::Planning,
-            instruction: req.instruction.clone(),
-            strategy,
-            transcript: Vec::new(),
-            question: None,
-            outcome: None,
-            error: None,
-            uav: None,
-        }),
-        events,
+    let mission = Arc::new(MissionRun::new(
+        id,
+        req.instruction.clone(),
+        strategy,
         answers,
-        ended: Mutex::new(None),
-    });
+    ));
     s.missions
         .lock()
         .expect("missions lock")
@@ -182,10 +242,8 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             let config = Config {
                 strategy,
                 spoken_instruction,
-                costs: coplan_core::Costs {
-                    distance,
-                    ..coplan_core::Costs::default()
-                },
+                costs,
+                exact_limit,
                 ..Config::default()
             };
             let mut model = Offline::new();
@@ -200,30 +258,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
             )
             .await;
             drop(human);
-            let snapshot = {
-                let mut st = mission.state.lock().expect("mission lock");
-                st.question = None;
-                match r {
-                    Ok(o) => {
-                        st.status = if o.complete() {
-                            MissionStatus::Done
-                        } else {
-                            MissionStatus::NoSafePath
-                        };
-                        st.outcome = Some(o);
-                    }
-                    Err(DialogueError::Human(HumanError::Timeout { seconds })) => {
-                        st.status = MissionStatus::Expired;
-                        st.error =
-                            Some(format!("no answer within {seconds} s: the mission expired"));
-                    }
-                    Err(e) => {
-                        st.status = MissionStatus::Failed;
-                        st.error = Some(e.to_string());
-                    }
-                }
-                st.clone()
-            };
+            let snapshot = mission.settle(r);
             mission.end();
             publish(&mission, &StreamEvent::Finished { state: snapshot });
         })
@@ -231,7 +266,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     Ok(Json(json!({"id": id})))
 }
 
-fn mission(s: &AppState, id: u64) -> Result<Arc<Mission>, ApiError> {
+fn mission(s: &AppState, id: u64) -> Result<Arc<MissionRun>, ApiError> {
     s.missions
         .lock()
         .expect("missions lock")
@@ -369,10 +404,10 @@ pub async fn ws(
     let state = m.state.lock().expect("mission lock").clone();
     let snapshot = StreamEvent::MissionSnapshot { state }.text();
     let rx = m.events.subscribe();
-    Ok(ws.on_upgrade(move |socket| stream(socket, snapshot, rx)))
+    crate::ws::upgrade(&s, ws, move |socket| stream(socket, snapshot, rx))
 }
 
-impl Mission {
+impl MissionRun {
     /// The objects the open question is about, and whether it takes a yes or no (not a
     /// "which one?"), if a question is open.
     pub(crate) fn open_question_objects(&self) -> Option<(Vec<String>, bool)> {
@@ -394,6 +429,7 @@ pub fn question_objects(topic: &Topic) -> Vec<String> {
             Claim::Passable { objects } => objects.clone(),
             Claim::Target { object, .. } => vec![object.clone()],
             Claim::MayChoose { candidates, .. } => candidates.clone(),
+            Claim::Plan { stops } => stops.iter().filter(|s| *s != "start").cloned().collect(),
         },
     }
 }

@@ -581,7 +581,10 @@ fn openai_compatible_audio_endpoints() {
             let mut body = vec![0; len];
             r.read_exact(&mut body).expect("body");
             let (ctype, reply): (&str, Vec<u8>) = if first.contains("/audio/speech") {
-                ("audio/wav", b"RIFF-fake-wav".to_vec())
+                // A streamed WAV: its header claims far more data than it holds.
+                let mut w = coplan_server::wav::pcm16_wav(16_000, 1, &[0u8; 3200]);
+                w[40..44].copy_from_slice(&0x7FFF_F000u32.to_le_bytes());
+                ("audio/wav", w)
             } else {
                 ("application/json", br#"{"text": "the black box"}"#.to_vec())
             };
@@ -597,12 +600,19 @@ fn openai_compatible_audio_endpoints() {
         api_key: Some("k".into()),
         voice: "alloy".into(),
     };
-    let wav = Tts::OpenAi(api("tts-1"))
-        .synthesize("Can I fly through the net?")
+    let rt = tokio::runtime::Runtime::new().expect("runtime");
+    let wav = rt
+        .block_on(Tts::OpenAi(api("tts-1")).synthesize("Can I fly through the net?", ()))
         .expect("speech");
-    assert_eq!(wav, b"RIFF-fake-wav");
-    let text = Stt::OpenAi(api("whisper-1"))
-        .transcribe(b"RIFFaudio")
+    // Passed on with the sizes of what it holds.
+    assert_eq!(wav, coplan_server::wav::pcm16_wav(16_000, 1, &[0u8; 3200]));
+    // Not a WAV: refused before the service is asked.
+    assert!(rt
+        .block_on(Stt::OpenAi(api("whisper-1")).transcribe(b"RIFFaudio"))
+        .is_err());
+    let recording = coplan_server::wav::pcm16_wav(16_000, 1, &[1u8; 1600]);
+    let text = rt
+        .block_on(Stt::OpenAi(api("whisper-1")).transcribe(&recording))
         .expect("transcription");
     assert_eq!(text, "the black box");
     let seen = seen.lock().expect("lock");
@@ -613,7 +623,7 @@ fn openai_compatible_audio_endpoints() {
     assert!(
         multipart.contains("name=\"model\"")
             && multipart.contains("whisper-1")
-            && multipart.contains("RIFFaudio"),
+            && seen[1].1.windows(recording.len()).any(|w| w == recording),
         "{multipart}"
     );
 }
@@ -883,4 +893,59 @@ fn a_spoken_mode2_answer_is_recognised_against_the_questions_words() {
     );
     assert_eq!(code, 200, "{r}");
     assert_eq!(r["task"], "blue-box", "{r}");
+}
+
+/// The parameters reach missions and episodes by the core's names (the names of the CLI's
+/// flags and the ROS parameters): a bad value of each is refused naming it, a misspelt name is
+/// refused, and every name at its default starts a mission or an episode.
+#[test]
+fn missions_and_episodes_take_every_parameter_by_its_core_name() {
+    let base = start(Stt::Browser);
+    let instruction = "Get the medicine from the box and deliver it to the person";
+    let refused = |path: &str, body: Value, name: &str| {
+        let (code, r) = post(&base, path, body, Some(TOKEN));
+        assert!(code == 400 || code == 422, "{name}: {code} {r}");
+        assert!(
+            r["error"].as_str().unwrap_or("").contains(name),
+            "{name}: {r}"
+        );
+    };
+    for name in coplan_core::Costs::NAMES {
+        let mut body = json!({"instruction": instruction});
+        body[name] = json!(-1);
+        refused("/api/missions", body, name);
+    }
+    let sim = json!({"layout": "line", "human": "manual", "policy": "proposed"});
+    for name in coplan_core::intent::IntentParams::NAMES {
+        let mut body = sim.clone();
+        body[name] = if name == "evidence" {
+            json!("loud")
+        } else {
+            json!(-1)
+        };
+        refused("/api/sims", body, name);
+    }
+    let mut misspelt = sim.clone();
+    misspelt["alpah"] = json!(0.3);
+    refused("/api/sims", misspelt, "alpah");
+
+    let d = coplan_core::Costs::default();
+    let mission = json!({"instruction": instruction, "query_cost": d.query,
+        "verify_cost": d.verify, "distance_cost": 1.0,
+        "exact_limit": coplan_core::policy::DEFAULT_EXACT_LIMIT});
+    start_mission(&base, mission);
+    let p = coplan_core::intent::IntentParams::default();
+    let mut episode = sim;
+    for (name, v) in [
+        ("alpha", p.alpha),
+        ("beta", p.beta),
+        ("gamma", p.gamma),
+        ("epsilon", p.epsilon),
+        ("tau_intent", p.tau_intent),
+    ] {
+        episode[name] = json!(v);
+    }
+    episode["evidence"] = json!(p.evidence.name());
+    let (code, r) = post(&base, "/api/sims", episode, Some(TOKEN));
+    assert_eq!(code, 200, "{r}");
 }

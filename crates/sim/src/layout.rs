@@ -2,9 +2,16 @@
 //!
 //! The JSON form is documented in `docs/layout-format.md`. Only `tasks` is required; every other
 //! field has a default (a 12 m × 6 m arena, starts in two corners, no obstacles, r_commit 1.5 m).
+//!
+//! A team (issue 38, beyond the paper's one human and one robot) lists its agents' starts in
+//! `humans: [{"start": [x, y]}, …]` and `robots: […]` instead of `human_start` and
+//! `robot_start` (both for one side only when they agree); a cooperative task may then say which
+//! agents it needs (`needs`: `human_robot`, the default and the paper's, or `any_two`). A file
+//! without these fields is read exactly as before.
 
 use coplan_core::intent::{Task, TaskKind};
 use coplan_core::scene::{Point, Rect};
+pub use coplan_core::task::Needs;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -29,6 +36,18 @@ pub struct TaskSpec {
     pub kind: KindName,
     /// Location `[x, y]`, metres.
     pub pos: Point,
+    /// For a cooperative task: which agents it needs (default `human_robot`); an independent
+    /// task takes none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub needs: Option<Needs>,
+}
+
+/// One agent of a team layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    /// Where it starts, `[x, y]`, metres.
+    pub start: Point,
 }
 
 /// An obstacle: an axis-aligned box both agents go around.
@@ -120,7 +139,18 @@ pub struct Layout {
     /// Grid resolution for planning around obstacles, metres (default 0.1).
     #[serde(default = "default_resolution")]
     pub resolution: f64,
+    /// A team's humans (instead of `human_start`; the first one's start is also
+    /// `human_start`). `None`: the one human at `human_start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub humans: Option<Vec<AgentSpec>>,
+    /// A team's robots (instead of `robot_start`; the first one's start is also
+    /// `robot_start`). `None`: the one robot at `robot_start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robots: Option<Vec<AgentSpec>>,
 }
+
+/// Most agents of either kind a team layout may list: the team coordinator's limit.
+pub use coplan_core::team::MAX_AGENTS;
 
 impl Layout {
     /// Parses and validates a layout; errors name the field.
@@ -130,8 +160,133 @@ impl Layout {
             path: e.path().to_string(),
             message: coplan_core::error::json_message(text, e.inner().to_string()),
         })?;
+        let mut layout = layout;
+        layout.check_team_fields(text)?;
         layout.validate()?;
         Ok(layout)
+    }
+
+    /// A team's lists instead of the single starts: not both for one side, at least one agent
+    /// each, at most [`MAX_AGENTS`]; the first start of each list becomes the single start.
+    fn check_team_fields(&mut self, text: &str) -> Result<(), SimError> {
+        let keys: Vec<String> = match serde_json::from_str::<serde_json::Value>(text) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        };
+        let given = |k: &str| keys.iter().any(|x| x == k);
+        for (list, single, first, start) in [
+            ("humans", "human_start", &self.humans, self.human_start),
+            ("robots", "robot_start", &self.robots, self.robot_start),
+        ] {
+            let first = first.as_ref().and_then(|l| l.first()).map(|a| a.start);
+            // Both may be given when they agree (a team layout written back out has both).
+            if given(list) && given(single) && first != Some(start) {
+                return Err(SimError::Invalid {
+                    field: single.into(),
+                    reason: format!(
+                        "{start:?} is not `{list}[0].start`; give either `{single}` or `{list}`"
+                    ),
+                });
+            }
+        }
+        if let Some(first) = self.humans.as_ref().and_then(|h| h.first()) {
+            self.human_start = first.start;
+        }
+        if let Some(first) = self.robots.as_ref().and_then(|r| r.first()) {
+            self.robot_start = first.start;
+        }
+        Ok(())
+    }
+
+    /// Every human's start, in order (one for a single-agent layout).
+    pub fn human_starts(&self) -> Vec<Point> {
+        match &self.humans {
+            Some(h) => h.iter().map(|a| a.start).collect(),
+            None => vec![self.human_start],
+        }
+    }
+
+    /// Every robot's start, in order (one for a single-agent layout).
+    pub fn robot_starts(&self) -> Vec<Point> {
+        match &self.robots {
+            Some(r) => r.iter().map(|a| a.start).collect(),
+            None => vec![self.robot_start],
+        }
+    }
+
+    /// Whether the layout has more than one human or more than one robot.
+    pub fn is_team(&self) -> bool {
+        self.human_starts().len() > 1 || self.robot_starts().len() > 1
+    }
+
+    /// What each task needs: `None` for an independent task, the stated (or default) agents
+    /// for a cooperative one.
+    pub fn needs(&self) -> Vec<Option<Needs>> {
+        self.tasks
+            .iter()
+            .map(|t| match t.kind {
+                KindName::Independent => None,
+                KindName::Cooperative => Some(t.needs.unwrap_or_default()),
+            })
+            .collect()
+    }
+
+    /// Every start with the field that names it: `humans[i].start` and `robots[i].start` for a
+    /// team's lists, else `human_start` and `robot_start`.
+    fn named_starts(&self) -> Vec<(String, Point)> {
+        let mut out = Vec::new();
+        match &self.robots {
+            Some(r) => out.extend(
+                r.iter()
+                    .enumerate()
+                    .map(|(i, a)| (format!("robots[{i}].start"), a.start)),
+            ),
+            None => out.push(("robot_start".to_string(), self.robot_start)),
+        }
+        match &self.humans {
+            Some(h) => out.extend(
+                h.iter()
+                    .enumerate()
+                    .map(|(i, a)| (format!("humans[{i}].start"), a.start)),
+            ),
+            None => out.push(("human_start".to_string(), self.human_start)),
+        }
+        out
+    }
+
+    /// The team fields: list sizes, and `needs` only on cooperative tasks.
+    fn validate_team(&self) -> Result<(), SimError> {
+        let bad = |field: String, reason: String| Err(SimError::Invalid { field, reason });
+        for (name, list) in [("humans", &self.humans), ("robots", &self.robots)] {
+            if let Some(l) = list {
+                if l.is_empty() || l.len() > MAX_AGENTS {
+                    return bad(
+                        name.into(),
+                        format!("must list 1 to {MAX_AGENTS} agents, got {}", l.len()),
+                    );
+                }
+            }
+        }
+        let team = self.humans.is_some() || self.robots.is_some();
+        if team && self.tasks.len() > coplan_core::team::MAX_TASKS {
+            return bad(
+                "tasks".into(),
+                format!(
+                    "a team layout has at most {} tasks (the coordinator's), got {}",
+                    coplan_core::team::MAX_TASKS,
+                    self.tasks.len()
+                ),
+            );
+        }
+        for (i, t) in self.tasks.iter().enumerate() {
+            if t.kind == KindName::Independent && t.needs.is_some() {
+                return bad(
+                    format!("tasks[{i}].needs"),
+                    "only a cooperative task needs agents".into(),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// Checks every field the simulator relies on.
@@ -186,14 +341,20 @@ impl Layout {
                 );
             }
         }
-        for (name, p) in [
-            ("robot_start", self.robot_start),
-            ("human_start", self.human_start),
-        ] {
-            if !finite(p) || !self.arena.contains(p) {
-                return bad(name.into(), format!("{p:?} lies outside the arena"));
+        self.validate_team()?;
+        let starts = self.named_starts();
+        for (name, p) in &starts {
+            if !finite(*p) || !self.arena.contains(*p) {
+                return bad(name.clone(), format!("{p:?} lies outside the arena"));
             }
         }
+        self.validate_obstacles(&starts)
+    }
+
+    /// Obstacles well formed, and no task or start inside one (grown by `agent_radius`).
+    fn validate_obstacles(&self, starts: &[(String, Point)]) -> Result<(), SimError> {
+        let bad = |field: String, reason: String| Err(SimError::Invalid { field, reason });
+        let finite = |p: Point| p[0].is_finite() && p[1].is_finite();
         for (i, o) in self.obstacles.iter().enumerate() {
             if !finite(o.min) || !finite(o.max) || o.min[0] > o.max[0] || o.min[1] > o.max[1] {
                 return bad(
@@ -217,13 +378,10 @@ impl Layout {
                     );
                 }
             }
-            for (name, p) in [
-                ("robot_start", self.robot_start),
-                ("human_start", self.human_start),
-            ] {
-                if grown.contains(p) {
+            for (name, p) in starts {
+                if grown.contains(*p) {
                     return bad(
-                        name.into(),
+                        name.clone(),
                         format!("{p:?} lies inside obstacles[{i}] (grown by agent_radius)"),
                     );
                 }
@@ -323,8 +481,6 @@ pub fn random_layout(
         ]
     };
     Layout {
-        name,
-        arena: default_arena(),
         tasks: tasks
             .iter()
             .zip(kinds)
@@ -333,18 +489,12 @@ pub fn random_layout(
                 id: id.into(),
                 kind,
                 pos: round(pos),
+                needs: None,
             })
             .collect(),
         robot_start: round(robot),
         human_start: round(human),
-        obstacles: Vec::new(),
-        r_commit: default_r_commit(),
-        completion_radius: default_completion_radius(),
-        dwell: default_dwell(),
-        wait_timeout: default_wait(),
-        time_limit: default_time_limit(),
-        agent_radius: default_agent_radius(),
-        resolution: default_resolution(),
+        ..random_layout_base(name)
     }
 }
 
@@ -357,5 +507,115 @@ pub fn random_suite(seed: u64, count: usize, starts: Starts) -> Vec<Layout> {
     };
     (0..count)
         .map(|k| random_layout(&mut rng, starts, format!("{prefix}-{k:02}")))
+        .collect()
+}
+
+/// Tasks of a random team layout: three independent, one cooperative needing a human and a
+/// robot, one needing any two agents.
+pub const TEAM_TASKS: usize = 5;
+
+/// A random team layout with `humans` humans and `robots` robots, drawn from `rng`: the
+/// arena, task area and spacing of [`random_layout`] with [`TEAM_TASKS`] tasks (three
+/// independent, one `human_robot` and one `any_two` cooperative task, the kinds shuffled), and
+/// every agent anywhere in [0.5, 11.5] × [0.5, 5.5], at least 1.6 m from every task and 1 m
+/// from every other agent. Rejection sampling, as there.
+pub fn random_team_layout(
+    rng: &mut coplan_core::random::SplitMix64,
+    humans: usize,
+    robots: usize,
+    name: String,
+) -> Layout {
+    let ps: Vec<Point> = loop {
+        let ps: Vec<Point> = (0..TEAM_TASKS)
+            .map(|_| [rng.range(0.8, 11.2), rng.range(0.8, 5.2)])
+            .collect();
+        let apart = (0..ps.len())
+            .all(|i| (0..i).all(|j| coplan_core::scene::distance(ps[i], ps[j]) >= 2.0));
+        if apart {
+            break ps;
+        }
+    };
+    let mut kinds = [
+        (KindName::Independent, None),
+        (KindName::Independent, None),
+        (KindName::Independent, None),
+        (KindName::Cooperative, Some(Needs::HumanRobot)),
+        (KindName::Cooperative, Some(Needs::AnyTwo)),
+    ];
+    for i in (1..kinds.len()).rev() {
+        kinds.swap(i, rng.below(i + 1));
+    }
+    let mut starts: Vec<Point> = Vec::new();
+    while starts.len() < humans + robots {
+        let p = [rng.range(0.5, 11.5), rng.range(0.5, 5.5)];
+        let clear = ps
+            .iter()
+            .all(|&t| coplan_core::scene::distance(p, t) >= 1.6)
+            && starts
+                .iter()
+                .all(|&s| coplan_core::scene::distance(p, s) >= 1.0);
+        if clear {
+            starts.push(p);
+        }
+    }
+    let round = |p: Point| {
+        [
+            (p[0] * 1000.0).round() / 1000.0,
+            (p[1] * 1000.0).round() / 1000.0,
+        ]
+    };
+    let agents = |r: &[Point]| -> Vec<AgentSpec> {
+        r.iter().map(|&p| AgentSpec { start: round(p) }).collect()
+    };
+    let (hs, rs) = starts.split_at(humans);
+    let mut layout = random_layout_base(name);
+    layout.tasks = ps
+        .iter()
+        .zip(kinds)
+        .zip(["a", "b", "c", "d", "e"])
+        .map(|((&pos, (kind, needs)), id)| TaskSpec {
+            id: id.into(),
+            kind,
+            pos: round(pos),
+            needs,
+        })
+        .collect();
+    layout.human_start = round(hs[0]);
+    layout.robot_start = round(rs[0]);
+    layout.humans = Some(agents(hs));
+    layout.robots = Some(agents(rs));
+    layout
+}
+
+/// A layout with every field at its default and no tasks.
+fn random_layout_base(name: String) -> Layout {
+    Layout {
+        name,
+        arena: default_arena(),
+        tasks: Vec::new(),
+        robot_start: default_robot_start(),
+        human_start: default_human_start(),
+        obstacles: Vec::new(),
+        r_commit: default_r_commit(),
+        completion_radius: default_completion_radius(),
+        dwell: default_dwell(),
+        wait_timeout: default_wait(),
+        time_limit: default_time_limit(),
+        agent_radius: default_agent_radius(),
+        resolution: default_resolution(),
+        humans: None,
+        robots: None,
+    }
+}
+
+/// A random team suite: `count` layouts with `humans` humans and `robots` robots from `seed`,
+/// named `team-{humans}h{robots}r-00`, ….
+pub fn random_team_suite(seed: u64, count: usize, humans: usize, robots: usize) -> Vec<Layout> {
+    let mut rng = coplan_core::random::SplitMix64::new(seed);
+    (0..count)
+        .map(|k| {
+            let name = format!("team-{humans}h{robots}r-{k:02}");
+            random_team_layout(&mut rng, humans.max(1), robots.max(1), name)
+        })
         .collect()
 }

@@ -21,9 +21,12 @@
 //! assert_eq!(result.completions.len(), 3);
 //! ```
 
+mod common;
+mod error;
 pub mod human;
 pub mod layout;
 pub mod motion;
+pub mod team;
 pub mod trajectory;
 
 use std::sync::Arc;
@@ -36,66 +39,13 @@ use coplan_core::lookahead::Distances;
 use coplan_core::random::SplitMix64;
 use coplan_core::scene::distance as dist;
 use coplan_core::scene::Point;
-use thiserror::Error;
 
+pub use common::{intent_metrics, IntentMetrics, DT, ROBOT_LIMITS};
+pub use error::SimError;
 pub use human::{operator, Human, HumanModel, Operator, Pattern, RobotView};
 pub use layout::Layout;
 pub use motion::{Agent, Limits, PathDistances, Planner};
-
-/// The fixed step, seconds (100 Hz).
-pub const DT: f64 = 0.01;
-
-/// The robot's (UAV's) default limits: 1.0 m/s, 1.0 m/s².
-pub const ROBOT_LIMITS: Limits = Limits {
-    speed: 1.0,
-    accel: 1.0,
-};
-
-/// Errors of the simulator.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum SimError {
-    /// The layout JSON is malformed or a field has the wrong type.
-    #[error("{}{message}", if path.is_empty() || path == "." || path == "?" { String::new() } else { format!("at `{path}`: ") })]
-    Parse {
-        /// Field path.
-        path: String,
-        /// Parser message.
-        message: String,
-    },
-    /// A field has a value outside its domain.
-    #[error("`{field}`: {reason}")]
-    Invalid {
-        /// The field.
-        field: String,
-        /// Why.
-        reason: String,
-    },
-    /// A trajectory file's line is malformed.
-    #[error("line {line}: {reason}")]
-    Trajectory {
-        /// The line, from 1.
-        line: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// An operator profile that does not exist.
-    #[error("operator {0} does not exist; use 1 or 2")]
-    UnknownOperator(u8),
-    /// A task that an agent cannot reach around the obstacles.
-    #[error("task `{task}` cannot be reached from the {agent}'s start around the obstacles")]
-    Unreachable {
-        /// The task id.
-        task: String,
-        /// `robot` or `human`.
-        agent: &'static str,
-    },
-    /// The obstacle grid could not be built.
-    #[error("planning grid: {0}")]
-    Grid(#[from] coplan_core::PlanError),
-    /// Intent parameters out of range.
-    #[error("intent parameter `{0}` is out of range")]
-    Intent(&'static str),
-}
+pub use team::{run_team, TeamEpisode, TeamResult, TeamWorld};
 
 /// Everything that defines one episode.
 #[derive(Debug, Clone)]
@@ -140,6 +90,19 @@ impl Episode {
         seed: u64,
     ) -> Result<Episode, SimError> {
         let op = operator(operator_id).ok_or(SimError::UnknownOperator(operator_id))?;
+        if layout.is_team() {
+            let field = if layout.human_starts().len() > 1 {
+                "humans"
+            } else {
+                "robots"
+            };
+            return Err(SimError::Invalid {
+                field: field.into(),
+                reason: "a team layout (several humans or robots) runs in the team \
+                         simulator (`coplan_sim::team`), not the single-agent episode"
+                    .into(),
+            });
+        }
         let planner = Planner::new(layout)?;
         for t in &layout.tasks {
             for (agent, from) in [("robot", layout.robot_start), ("human", layout.human_start)] {
@@ -166,6 +129,7 @@ impl Episode {
             robot_order: None,
             lookahead: LookaheadParams {
                 robot_speed: ROBOT_LIMITS.speed,
+                robot_accel: ROBOT_LIMITS.accel,
                 dwell: layout.dwell,
                 ..LookaheadParams::default()
             },
@@ -227,7 +191,7 @@ impl Episode {
 
     /// Replaces the intent parameters (validated).
     pub fn with_intent(mut self, intent: IntentParams) -> Result<Episode, SimError> {
-        intent.validate().map_err(SimError::Intent)?;
+        intent.validate()?;
         self.intent = intent;
         Ok(self)
     }
@@ -330,18 +294,6 @@ pub struct Completion {
     pub by: Doer,
 }
 
-/// The intent-recognition metrics of the paper: over the steps that have a true target (the
-/// next task the human completes), the average belief in it and how often it was the argmax.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct IntentMetrics {
-    /// Average probability of the true target.
-    pub avg_true_prob: f64,
-    /// Share of steps whose most likely task is the true target.
-    pub top1: f64,
-    /// Steps counted.
-    pub steps: usize,
-}
-
 /// One simulated step, as recorded in a trace.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepRecord {
@@ -361,6 +313,9 @@ pub struct StepRecord {
     pub belief: Vec<f64>,
     /// Which tasks are done.
     pub completed: Vec<bool>,
+    /// The posterior over the human's behaviour ([`coplan_core::knowledge::NAMES`]; empty when
+    /// the coordinator keeps none).
+    pub knowledge: Vec<f64>,
 }
 
 /// The outcome of an episode.
@@ -384,6 +339,9 @@ pub struct EpisodeResult {
     pub steps: usize,
     /// The questions the robot asked (none unless the episode allows asking).
     pub questions: Vec<Asked>,
+    /// The posterior over the human's behaviour at the end, in the order of
+    /// [`coplan_core::knowledge::NAMES`] (empty when the coordinator keeps none).
+    pub knowledge: Vec<f64>,
 }
 
 /// A running episode, stepped one 10 ms tick at a time (the web interface drives it at real
@@ -429,10 +387,10 @@ impl<'e> World<'e> {
         let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
         let max_steps = (layout.time_limit / DT).ceil() as usize;
         let params = CoordParams {
+            tau: ep.intent.tau_intent,
             r_commit: layout.r_commit,
             wait_timeout: layout.wait_timeout,
             arrive_radius: layout.completion_radius,
-            ..CoordParams::default()
         };
         let coord = match &ep.robot_order {
             Some(order) => Coordinator::fixed(&tasks, order.clone(), params),
@@ -440,6 +398,7 @@ impl<'e> World<'e> {
                 .with_distances(Box::new(ep.distances.clone()))
                 .with_lookahead(LookaheadParams {
                     robot_speed: ep.robot.speed,
+                    robot_accel: ep.robot.accel,
                     ..ep.lookahead
                 }),
         };
@@ -484,6 +443,9 @@ impl<'e> World<'e> {
         if let Some((at, reply)) = self.pending_reply {
             if self.t >= at {
                 esc.answer(reply, &mut self.belief);
+                if let Some(k) = self.coord.knowledge_mut() {
+                    esc.answer_knowledge(reply, k);
+                }
                 self.pending_reply = None;
                 self.h_agent.limits.speed = self.ep.operator.limits.speed;
             }
@@ -557,6 +519,9 @@ impl<'e> World<'e> {
         }
         if let Some(esc) = self.escalation.as_mut() {
             esc.answer(reply, &mut self.belief);
+            if let Some(k) = self.coord.knowledge_mut() {
+                esc.answer_knowledge(reply, k);
+            }
         }
         if let Some(q) = self.asked.last_mut() {
             q.reply = Some(reply);
@@ -673,6 +638,14 @@ impl<'e> World<'e> {
             Some(g) => g,
             None => self.human.goal(),
         }
+    }
+
+    /// The posterior over the human's behaviour, in the order of
+    /// [`coplan_core::knowledge::NAMES`] (empty when the coordinator keeps none: a fixed order).
+    pub fn knowledge(&self) -> &[f64] {
+        self.coord
+            .knowledge()
+            .map_or(&[], |k| k.probabilities().as_slice())
     }
 
     /// The questions asked so far, in order (empty unless the episode asks).
@@ -793,6 +766,7 @@ impl<'e> World<'e> {
             human_goal: self.human_goal(),
             belief: self.belief.probabilities().to_vec(),
             completed: self.completed.clone(),
+            knowledge: self.knowledge().to_vec(),
         }
     }
 
@@ -807,29 +781,7 @@ impl<'e> World<'e> {
             .filter(|c| c.by.human())
             .map(|c| (c.task, c.time))
             .collect();
-        let (mut sum_p, mut hits, mut counted) = (0.0, 0usize, 0usize);
-        let mut next = 0usize;
-        for (k, am) in self.argmax.iter().enumerate() {
-            let tk = (k + 1) as f64 * DT;
-            while next < human_done.len() && human_done[next].1 < tk - 1e-9 {
-                next += 1;
-            }
-            let Some(&(truth, _)) = human_done.get(next) else {
-                break;
-            };
-            sum_p += self.beliefs[k * n + truth];
-            hits += usize::from(*am == Some(truth));
-            counted += 1;
-        }
-        let intent = if counted > 0 {
-            IntentMetrics {
-                avg_true_prob: sum_p / counted as f64,
-                top1: hits as f64 / counted as f64,
-                steps: counted,
-            }
-        } else {
-            IntentMetrics::default()
-        };
+        let intent = intent_metrics(&self.argmax, &self.beliefs, n, &human_done);
         EpisodeResult {
             completion_time: if timed_out {
                 self.t
@@ -844,6 +796,7 @@ impl<'e> World<'e> {
             intent,
             steps: self.step,
             questions: self.asked.clone(),
+            knowledge: self.knowledge().to_vec(),
         }
     }
 }

@@ -13,10 +13,14 @@
 use coplan_core::lexicon::{canonical_colour, canonical_label, kind_of_word, object_label, words};
 use coplan_core::Scene;
 
-use super::STOP;
 use crate::backend::Tool;
 use crate::kb::KnowledgeBase;
 use crate::prototype::TargetDescription;
+
+/// Articles and determiners that carry no meaning for grounding.
+const STOP: &[&str] = &[
+    "the", "a", "an", "some", "your", "my", "our", "this", "that", "one",
+];
 
 /// What a reference phrase measures from.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,6 +59,8 @@ enum ToolWord {
     Smallest,
     Leftmost,
     Rightmost,
+    Westmost,
+    Eastmost,
     Topmost,
     Bottommost,
 }
@@ -114,7 +120,58 @@ fn is_id(w: &str, scene: &Scene) -> Option<String> {
 fn attributes(text: &str, scene: &Scene) -> Attributes {
     let ws = words(text);
     let mut a = Attributes::default();
-    // The reference part: after a reference word that follows a label or id.
+    let main_end = reference_part(&ws, scene, &mut a);
+    let main = &ws[..main_end];
+    let excluded_at = exclusions(main, scene, &mut a);
+    word_attributes(main, &excluded_at, scene, &mut a);
+    a.indefinite = main.first().is_some_and(|w| w == "a" || w == "an") && a.colours.is_empty();
+    // Objects whose whole label of several words the description uses ("the injured person"
+    // for the label "injured person").
+    let joined = main.join(" ");
+    a.full_label = scene
+        .objects
+        .iter()
+        .filter(|o| {
+            let l = words(&o.label);
+            l.len() > 1 && coplan_core::lexicon::has_phrase(&joined, &l.join(" "))
+        })
+        .map(|o| o.id.clone())
+        .collect();
+    // "the fire extinguisher": a whole label of several words is the label, whatever kind a
+    // word of it names alone.
+    let full: Vec<String> = a
+        .full_label
+        .iter()
+        .filter_map(|id| scene.object(id).ok().map(object_label))
+        .collect();
+    if full.first().is_some_and(|l| full.iter().all(|x| x == l)) && a.id.is_none() {
+        a.label = full.first().cloned();
+    }
+    if a.label.is_none() && a.id.is_none() {
+        // An unknown noun: the last word that is not a stop, attribute or grammar word.
+        a.label = main
+            .iter()
+            .enumerate()
+            .rev()
+            .find(|(i, w)| {
+                !excluded_at.contains(i)
+                    && !STOP.contains(&w.as_str())
+                    && canonical_colour(w).is_none()
+                    && ![
+                        "where", "is", "are", "nearest", "closest", "big", "small", "left",
+                        "right", "any", "not", "far", "on", "in", "of", "that", "which",
+                        "farthest", "furthest", "top", "bottom", "side", "corner", "end",
+                    ]
+                    .contains(&w.as_str())
+            })
+            .map(|(_, w)| w.clone());
+    }
+    a
+}
+
+/// The reference part: after a reference word that follows a label or id ("the box near the
+/// net"); returns where the main part ends.
+fn reference_part(ws: &[String], scene: &Scene, a: &mut Attributes) -> usize {
     let mut main_end = ws.len();
     'find: for i in 1..ws.len() {
         let noun_before = ws[..i]
@@ -124,7 +181,7 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             continue;
         }
         for (p, tool) in REFERENCES {
-            if !starts(&ws, i, p) {
+            if !starts(ws, i, p) {
                 continue;
             }
             let mut j = i + p.len();
@@ -152,8 +209,12 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             break 'find;
         }
     }
-    let main = &ws[..main_end];
-    // Exclusions: the colour, label or id after a negation, within three words.
+    main_end
+}
+
+/// Exclusions: the colour, label or id after a negation, within three words; returns the
+/// positions excluded.
+fn exclusions(main: &[String], scene: &Scene, a: &mut Attributes) -> Vec<usize> {
     let mut excluded_at: Vec<usize> = Vec::new();
     for i in 0..main.len() {
         if let Some(c) = main[i].strip_prefix("non-").and_then(canonical_colour) {
@@ -190,6 +251,11 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             j += 1;
         }
     }
+    excluded_at
+}
+
+/// Colours, id, label, "any" and the tool words of the main part.
+fn word_attributes(main: &[String], excluded_at: &[usize], scene: &Scene, a: &mut Attributes) {
     for (i, w) in main.iter().enumerate() {
         let w = w.as_str();
         if excluded_at.contains(&i) {
@@ -206,7 +272,11 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
                 scene
                     .objects
                     .iter()
-                    .find(|o| o.label.eq_ignore_ascii_case(w))
+                    .find(|o| {
+                        // "the drum" for an "oil drum": a label's head noun names it.
+                        o.label.eq_ignore_ascii_case(w)
+                            || words(&o.label).last().is_some_and(|h| h == w)
+                    })
                     .map(object_label)
             });
         }
@@ -222,11 +292,14 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             "big" | "bigger" | "biggest" | "large" | "larger" | "largest" | "huge" => {
                 Some(ToolWord::Largest)
             }
-            "small" | "smaller" | "smallest" | "little" | "tiny" => Some(ToolWord::Smallest),
-            "left" | "leftmost" | "left-hand" | "westernmost" | "west" => Some(ToolWord::Leftmost),
-            "right" | "rightmost" | "right-hand" | "easternmost" | "east" => {
-                Some(ToolWord::Rightmost)
+            "small" | "smaller" | "smallest" | "little" | "tiny" | "tiniest" | "littlest" => {
+                Some(ToolWord::Smallest)
             }
+            "left" | "leftmost" | "left-hand" => Some(ToolWord::Leftmost),
+            "right" | "rightmost" | "right-hand" => Some(ToolWord::Rightmost),
+            // Compass words are the map's axes, not the robot's view.
+            "westernmost" | "west" | "western" => Some(ToolWord::Westmost),
+            "easternmost" | "east" | "eastern" => Some(ToolWord::Eastmost),
             "top" | "topmost" | "upper" | "north" | "northernmost" => Some(ToolWord::Topmost),
             "bottom" | "bottommost" | "lower" | "south" | "southernmost" => {
                 Some(ToolWord::Bottommost)
@@ -237,39 +310,6 @@ fn attributes(text: &str, scene: &Scene) -> Attributes {
             a.tool = tool;
         }
     }
-    a.indefinite = main.first().is_some_and(|w| w == "a" || w == "an") && a.colours.is_empty();
-    // Objects whose whole label of several words the description uses ("the injured person"
-    // for the label "injured person").
-    let joined = main.join(" ");
-    a.full_label = scene
-        .objects
-        .iter()
-        .filter(|o| {
-            let l = words(&o.label);
-            l.len() > 1 && coplan_core::lexicon::has_phrase(&joined, &l.join(" "))
-        })
-        .map(|o| o.id.clone())
-        .collect();
-    if a.label.is_none() && a.id.is_none() {
-        // An unknown noun: the last word that is not a stop, attribute or grammar word.
-        a.label = main
-            .iter()
-            .enumerate()
-            .rev()
-            .find(|(i, w)| {
-                !excluded_at.contains(i)
-                    && !STOP.contains(&w.as_str())
-                    && canonical_colour(w).is_none()
-                    && ![
-                        "where", "is", "are", "nearest", "closest", "big", "small", "left",
-                        "right", "any", "not", "far", "on", "in", "of", "that", "which",
-                        "farthest", "furthest", "top", "bottom", "side", "corner", "end",
-                    ]
-                    .contains(&w.as_str())
-            })
-            .map(|(_, w)| w.clone());
-    }
-    a
 }
 
 /// Offline priors: a label match scores 1, a colour mismatch multiplies by 0.02 (an object of
@@ -294,6 +334,14 @@ pub fn offline_priors(target: &TargetDescription, scene: &Scene, kb: &KnowledgeB
             }
             if not_in.contains(&o.id) {
                 return 0.0;
+            }
+            if !target.denotes.is_empty() {
+                // The reader resolved the description on the geometry (`super::locate`).
+                return if target.denotes.contains(&o.id) {
+                    1.0
+                } else {
+                    0.0
+                };
             }
             let label = object_label(o);
             let colour = o.color.as_deref().and_then(canonical_colour);
@@ -343,6 +391,7 @@ fn reference_object(phrase: &str, scene: &Scene) -> Option<usize> {
     let t = TargetDescription {
         text: phrase.to_string(),
         item: None,
+        ..Default::default()
     };
     let p = offline_priors(&t, scene, &KnowledgeBase::default());
     let best = p.iter().cloned().fold(0.0f64, f64::max);
@@ -360,6 +409,10 @@ pub fn offline_tool(target: &TargetDescription, scene: &Scene, kb: &KnowledgeBas
     if a.any || (a.indefinite && target.item.is_none()) || kb.any_will_do.contains(&target.text) {
         return Tool::Random;
     }
+    if !target.denotes.is_empty() {
+        // Resolved by the reader: one object, or a tie the operator settles.
+        return Tool::None;
+    }
     let from = match &a.reference {
         None | Some(Reference::Robot) => None,
         Some(Reference::Operator) => return Tool::None,
@@ -375,6 +428,8 @@ pub fn offline_tool(target: &TargetDescription, scene: &Scene, kb: &KnowledgeBas
         Some(ToolWord::Smallest) => Tool::Smallest,
         Some(ToolWord::Leftmost) => Tool::Leftmost,
         Some(ToolWord::Rightmost) => Tool::Rightmost,
+        Some(ToolWord::Westmost) => Tool::Westmost,
+        Some(ToolWord::Eastmost) => Tool::Eastmost,
         Some(ToolWord::Topmost) => Tool::Topmost,
         Some(ToolWord::Bottommost) => Tool::Bottommost,
         None => Tool::None,

@@ -23,8 +23,10 @@
 //!
 //! What it cannot read it refuses, saying what it did understand; it never guesses a plan.
 
-use coplan_core::lexicon::{canonical_label, object_label, words, COLOURS, KINDS};
+use coplan_core::lexicon::{canonical_label, object_label, words};
 use coplan_core::Scene;
+
+use super::{discourse, duration, typo};
 
 use crate::prototype::{Prototype, RouteConstraint, Step, TargetDescription};
 use crate::DialogueError;
@@ -48,9 +50,14 @@ const DELIVER: &[&str] = &[
 ];
 const GO: &[&str] = &[
     "go", "fly", "move", "navigate", "head", "travel", "proceed", "visit", "check", "inspect",
-    "approach", "reach", "find", "locate", "look",
+    "approach", "reach", "find", "locate", "look", "pop", "zip", "nip", "scoot", "dash", "rush",
+    "hop", "buzz", "zoom", "jet", "whizz", "cruise", "race", "speed", "scout", "survey", "examine",
+    "drift", "glide",
 ];
-const HOVER: &[&str] = &["hover", "wait", "hold", "stay", "loiter"];
+const HOVER: &[&str] = &[
+    "hover", "wait", "hold", "stay", "loiter", "circle", "orbit", "pause", "remain", "linger",
+    "idle", "spend",
+];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
 const PARTICLES: &[&str] = &["up", "off", "over", "down", "out", "at"];
@@ -61,6 +68,11 @@ const OPENERS: &[&[&str]] = &[
     &["can", "you", "please"],
     &["would", "you", "please"],
     &["i", "need", "you", "to"],
+    &["you", "should"],
+    &["you", "need", "to"],
+    &["you", "have", "to"],
+    &["you", "must"],
+    &["you", "ought", "to"],
     &["i", "want", "you", "to"],
     &["i", "would", "like", "you", "to"],
     &["i'd", "like", "you", "to"],
@@ -84,6 +96,7 @@ const OPENERS: &[&[&str]] = &[
 /// Clauses that are courtesy, not steps.
 const COURTESY: &[&str] = &[
     "be careful",
+    "be",
     "careful",
     "be quick",
     "be safe",
@@ -100,10 +113,82 @@ const COURTESY: &[&str] = &[
     "stay safe",
     "good luck",
     "over",
+    "right",
+    "well",
+    "so",
+    "again",
+    "ready",
+    "are you ready",
+    "great",
+    "perfect",
+    "cool",
+    "nice",
+    "good",
+    "excellent",
+    "good job",
+    "well done",
+    "urgent",
+    "emergency",
+    "priority",
+    "attention",
+    "task",
+    "mission",
+    "new mission",
+    "next",
+    "here we go",
+    "let us go",
+    "let us do this",
+    "off you go",
+    "go on",
+    "roger",
+    "over and out",
+    "copy",
+    "fast",
+    "now",
+    "please",
+    "pretty please",
+    "once there",
+    "once you are there",
+    "when there",
+    "when you get there",
+    "when you arrive",
+    "when you are there",
+    "on arrival",
+    "upon arrival",
+    "once done",
+    "when done",
+    "once finished",
+    "when finished",
+    "once you are done",
+    "when you are done",
+    "once that is done",
+    "okay",
+    "ok",
+    "alright",
+    "got it",
+    "understood",
+    "is that understood",
+    "is that clear",
+    "clear",
+    "do you copy",
+    "copy that",
+    "roger that",
+    "out",
 ];
 
 /// Words a clause may end with that carry no meaning.
-const TRAILERS: &[&str] = &["please", "now", "quickly", "asap", "thanks", "immediately"];
+const TRAILERS: &[&str] = &[
+    "please",
+    "now",
+    "quickly",
+    "asap",
+    "thanks",
+    "immediately",
+    "carefully",
+    "safely",
+    "slowly",
+    "gently",
+];
 
 /// Phrases that stand for the items already carried.
 const PRONOUNS: &[&str] = &[
@@ -146,6 +231,10 @@ const SOURCES: &[&[&str]] = &[
 /// Route prepositions: (words, passable: Some(true) vouch, Some(false) block, None no statement).
 const ROUTE: &[(&[&str], Option<bool>)] = &[
     (&["without", "going", "through"], Some(false)),
+    // The -ing forms read as plain verbs ("without going" is "without go").
+    (&["without", "go", "through"], Some(false)),
+    (&["without", "fly", "through"], Some(false)),
+    (&["without", "fly", "into"], Some(false)),
     (&["do", "not", "go", "through"], Some(false)),
     (&["do", "not", "fly", "through"], Some(false)),
     (&["not", "through"], Some(false)),
@@ -359,96 +448,6 @@ const KNOWN: &[&str] = &[
     "point",
 ];
 
-/// Corrects a misspelt word to the unique nearest word of `vocab`.
-fn correct(word: &str, vocab: &[String]) -> Option<String> {
-    let n = word.chars().count();
-    if n < 4 || KNOWN.contains(&word) || vocab.iter().any(|v| v == word) {
-        return None;
-    }
-    if word.chars().any(|c| !c.is_alphabetic()) {
-        return None;
-    }
-    let limit = if n >= 8 { 2 } else { 1 };
-    // Nearest first; among equally near words, the one of the same length ("balck" is
-    // "black", not "back").
-    let mut best: Option<((usize, usize), &String)> = None;
-    let mut tie = false;
-    for v in vocab {
-        let d = osa_distance(word, v);
-        if d > limit {
-            continue;
-        }
-        let key = (d, v.chars().count().abs_diff(n));
-        match best {
-            Some((bk, bv)) if key == bk && bv != v => tie = true,
-            Some((bk, _)) if key >= bk => {}
-            _ => {
-                best = Some((key, v));
-                tie = false;
-            }
-        }
-    }
-    match best {
-        Some((_, v)) if !tie => Some(v.clone()),
-        _ => None,
-    }
-}
-
-/// The optimal-string-alignment distance (Levenshtein with adjacent transpositions).
-fn osa_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let (n, m) = (a.len(), b.len());
-    if n.abs_diff(m) > 2 {
-        return usize::MAX;
-    }
-    let mut d = vec![vec![0usize; m + 1]; n + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=n {
-        for j in 1..=m {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            d[i][j] = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
-            }
-        }
-    }
-    d[n][m]
-}
-
-/// The words a misspelling may be corrected to: the verbs, the lexicon's kinds and colours, and
-/// the scene's labels and id parts.
-fn vocabulary(scene: &Scene) -> Vec<String> {
-    let mut v: Vec<String> = FETCH
-        .iter()
-        .chain(DELIVER)
-        .chain(GO)
-        .chain(HOVER)
-        .chain(LAND)
-        .chain(RETURN)
-        .map(|w| w.to_string())
-        .collect();
-    v.extend(["deliver", "return", "person", "back", "avoid"].map(String::from));
-    for k in KINDS {
-        v.extend(k.words.iter().map(|w| w.to_string()));
-    }
-    v.extend(COLOURS.iter().map(|(c, _)| c.to_string()));
-    for o in &scene.objects {
-        v.extend(words(&o.label));
-        v.extend(o.id.split(['-', '_']).map(str::to_lowercase));
-    }
-    v.sort();
-    v.dedup();
-    v
-}
-
 /// Expands the contractions the reader cares about.
 fn expand(w: &str) -> Vec<String> {
     let out: &[&str] = match w {
@@ -466,31 +465,176 @@ fn expand(w: &str) -> Vec<String> {
         "we're" => &["we", "are"],
         "you're" => &["you", "are"],
         "shouldn't" => &["should", "not"],
+        "wouldn't" => &["would", "not"],
+        "couldn't" => &["could", "not"],
+        "didn't" => &["did", "not"],
+        "wasn't" => &["was", "not"],
+        "i'm" => &["i", "am"],
+        "i've" => &["i", "have"],
+        "i'll" => &["i", "will"],
+        "we'd" => &["we", "would"],
+        "we've" => &["we", "have"],
+        "we'll" => &["we", "will"],
+        "you'd" => &["you", "would"],
+        "you'll" => &["you", "will"],
+        "it'll" => &["it", "will"],
+        "let's" => &["let", "us"],
+        "here's" => &["here", "is"],
+        "where's" => &["where", "is"],
+        "who's" => &["who", "is"],
         _ => return vec![w.to_string()],
     };
     out.iter().map(|s| s.to_string()).collect()
 }
 
-/// Rule 1: the instruction's tokens, with "," for clause punctuation.
-fn tokens(instruction: &str, scene: &Scene) -> Vec<String> {
-    let vocab = vocabulary(scene);
-    let mut text = instruction.to_lowercase().replace(['’', '‘'], "'");
-    for p in [",", ";", ".", "!", "?", ":", "(", ")"] {
+/// Rule 1: the instruction's tokens, with "," for clause punctuation (a dash included), the
+/// fillers dropped and the corrections applied ([`discourse`]), then the typos corrected
+/// ([`typo`]), with the corrections made ("vna → van").
+fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
+    let mut text = decimal_points(&instruction.to_lowercase().replace(['’', '‘'], "'"));
+    for p in [",", ";", ".", "!", "?", ":", "(", ")", "—", "–", " - "] {
         text = text.replace(p, " , ");
     }
-    let mut out = Vec::new();
-    for raw in text.split_whitespace() {
-        if raw == "," {
-            out.push(",".to_string());
+    let mut raw = Vec::new();
+    for w in text.split_whitespace() {
+        if w == "," {
+            raw.push(",".to_string());
             continue;
         }
-        for w in words(raw) {
-            for e in expand(&w) {
-                out.push(correct(&e, &vocab).unwrap_or(e));
+        for x in words(w) {
+            raw.extend(expand(&x).into_iter().map(|e| infinitive(&e)));
+        }
+    }
+    correct_all(discourse::clean(spoken_ids(raw, scene), &is_verb), scene)
+}
+
+/// An object id said in words ("ladder 1", "box two", "door number one" for `door-1`): the id.
+fn spoken_ids(raw: Vec<String>, scene: &Scene) -> Vec<String> {
+    const NUMBERS: &[&str] = &[
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+    ];
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < raw.len() {
+        let skip = usize::from(raw.get(i + 1).is_some_and(|w| w == "number"));
+        let n = raw.get(i + 1 + skip).and_then(|w| {
+            let digits = !w.is_empty() && w.chars().all(|c| c.is_ascii_digit());
+            NUMBERS
+                .iter()
+                .position(|x| x == w)
+                .map(|k| k.to_string())
+                .or_else(|| digits.then(|| w.clone()))
+        });
+        let id = n.map(|n| format!("{}-{n}", raw[i]));
+        match id.filter(|id| scene.objects.iter().any(|o| o.id.eq_ignore_ascii_case(id))) {
+            Some(id) => {
+                out.push(id);
+                i += 2 + skip;
+            }
+            None => {
+                out.push(raw[i].clone());
+                i += 1;
             }
         }
     }
     out
+}
+
+/// A full stop between two digits is a decimal point ("1.5 minutes"), not a pause: it is
+/// spelt [`duration::DECIMAL_POINT`] so that the word stays whole.
+fn decimal_points(text: &str) -> String {
+    let cs: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    for (i, &c) in cs.iter().enumerate() {
+        let digit = |j: Option<usize>| j.and_then(|j| cs.get(j)).is_some_and(char::is_ascii_digit);
+        if c == '.' && digit(i.checked_sub(1)) && digit(Some(i + 1)) {
+            out.push_str(duration::DECIMAL_POINT);
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The plain verb of an -ing form of a known verb ("flying" → "fly", "hovering" → "hover").
+fn infinitive(w: &str) -> String {
+    let Some(stem) = w.strip_suffix("ing") else {
+        return w.to_string();
+    };
+    let doubled =
+        stem.len() > 2 && stem.as_bytes()[stem.len() - 1] == stem.as_bytes()[stem.len() - 2];
+    let forms = [
+        stem.to_string(),
+        format!("{stem}e"),
+        if doubled {
+            stem[..stem.len() - 1].to_string()
+        } else {
+            String::new()
+        },
+    ];
+    forms
+        .into_iter()
+        .find(|f| !f.is_empty() && is_verb(f))
+        .unwrap_or_else(|| w.to_string())
+}
+
+/// Corrects each word the reader does not know, against the scene's and the lexicon's words.
+fn correct_all(raw: Vec<String>, scene: &Scene) -> (Vec<String>, Vec<String>) {
+    let verbs: Vec<&str> = FETCH
+        .iter()
+        .chain(DELIVER)
+        .chain(GO)
+        .chain(HOVER)
+        .chain(LAND)
+        .chain(RETURN)
+        .copied()
+        .collect();
+    let vocab = typo::vocabulary(&verbs, scene);
+    let mut out = Vec::new();
+    let mut guesses = Vec::new();
+    for (i, w) in raw.iter().enumerate() {
+        // "barrels", "boxes": the plural of a kind or label the reader knows is read as that
+        // word (not a typo, not a guess).
+        let singular = ["s", "es"].iter().find_map(|suffix| {
+            w.strip_suffix(suffix).filter(|stem| {
+                stem.len() > 2
+                    && !KNOWN.contains(&w.as_str())
+                    && (canonical_label(stem).is_some()
+                        || scene
+                            .objects
+                            .iter()
+                            .any(|o| words(&o.label).iter().any(|l| l == stem)))
+            })
+        });
+        if let Some(stem) = singular {
+            out.push(stem.to_string());
+            continue;
+        }
+        let known = w == ","
+            || KNOWN.contains(&w.as_str())
+            || discourse::is_discourse_word(w)
+            || typo::is_common(w)
+            || duration::is_duration_word(w)
+            || super::refexp::GARMENTS.contains(&w.as_str())
+            || matches!(w.as_str(), "wearing" | "dressed" | "who" | "whose");
+        let neighbours: Vec<&str> = [i.checked_sub(1), Some(i + 1)]
+            .iter()
+            .flatten()
+            .filter_map(|&j| raw.get(j))
+            .map(String::as_str)
+            .collect();
+        match (!known)
+            .then(|| typo::correct(w, &neighbours, &vocab, scene))
+            .flatten()
+        {
+            Some(c) if c != *w => {
+                guesses.push(format!("{w} → {c}"));
+                out.push(c);
+            }
+            _ => out.push(w.clone()),
+        }
+    }
+    (out, guesses)
 }
 
 /// Drops polite openers at the start of a clause and meaningless trailers at its end.
@@ -586,6 +730,23 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
                 flush(&mut cur, &mut out)
             }
             "first" | "firstly" if cur.is_empty() => {}
+            // "after visiting the truck, go to …", "once you reach the truck, …": the step
+            // said first comes first.
+            "after" | "once" | "when" if cur.is_empty() && is_verb(next) => {}
+            "once" | "when" | "after"
+                if cur.is_empty()
+                    && next == "you"
+                    && toks.get(i + 2).is_some_and(|v| is_verb(v)) =>
+            {
+                i += 1;
+            }
+            // "fly to the van, followed by the tower": a sequence.
+            "followed" if next == "by" => {
+                flush(&mut cur, &mut out);
+                i += 1;
+            }
+            // "hover there for ten seconds before coming back": X, then Y.
+            "before" if is_verb(next) && !cur.is_empty() => flush(&mut cur, &mut out),
             "after" if next == "that" || next == "this" => {
                 flush(&mut cur, &mut out);
                 i += 1;
@@ -595,6 +756,15 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
             }
             // "the box that is not blue and not yellow": one description.
             "and" if next == "not" => cur.push(w.to_string()),
+            // "for two minutes and thirty seconds": one duration.
+            "and"
+                if i > 0
+                    && duration::is_duration_word(&toks[i - 1])
+                    && (duration::is_duration_word(next)
+                        || next.chars().next().is_some_and(|c| c.is_ascii_digit())) =>
+            {
+                cur.push(w.to_string())
+            }
             "and" if is_verb(next) || !opens_noun_phrase(next, scene) => flush(&mut cur, &mut out),
             _ => cur.push(w.to_string()),
         }
@@ -683,6 +853,8 @@ fn description(np: &[String]) -> String {
         Some(&("the" | "a" | "an" | "any" | "some" | "your" | "my" | "our" | "that" | "this")) => {
             ws.join(" ")
         }
+        // "fly over it": the place named before, read by `locate`.
+        Some(&("it" | "them" | "him" | "her" | "there")) if ws.len() == 1 => ws.join(" "),
         _ => format!("the {}", ws.join(" ")),
     }
 }
@@ -707,7 +879,23 @@ fn list(np: &[String]) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = vec![Vec::new()];
     for (i, w) in np.iter().enumerate() {
         let next = np.get(i + 1).map(String::as_str);
-        if (w == "and" || w == "," || w == "plus") && next != Some("not") {
+        // "between the van and the tower": one description, not two.
+        let part = out.last().map(Vec::as_slice).unwrap_or_default();
+        let between = part
+            .iter()
+            .rposition(|x| x == "between")
+            .is_some_and(|b| !part[b..].iter().any(|x| x == "and"));
+        // "other than the red and blue ones", "except the red and the green one": the "and"
+        // joins what is excluded.
+        let excluding = part.iter().enumerate().any(|(k, x)| {
+            matches!(x.as_str(), "except" | "excluding" | "besides")
+                || (x == "than" && k > 0 && part[k - 1] == "other")
+                || (x == "from" && k > 0 && part[k - 1] == "apart")
+        });
+        if (w == "and" || w == "," || w == "plus")
+            && next != Some("not")
+            && !(w == "and" && (between || excluding))
+        {
             out.push(Vec::new());
         } else {
             out.last_mut().expect("never empty").push(w.clone());
@@ -734,10 +922,21 @@ fn split_at(np: &[String], preps: &[&[&str]]) -> Option<(Vec<String>, Vec<String
 fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
     // "closest to you", "next to the door": a reference, not a destination.
     let reference = |k: usize| {
-        k > 0
+        let side = starts(np, k + 1, &["the", "left"])
+            || starts(np, k + 1, &["the", "right"])
+            || starts(np, k + 1, &["its"]);
+        side || k > 0
             && matches!(
                 np[k - 1].as_str(),
-                "closest" | "nearest" | "next" | "close" | "closer" | "nearer" | "due" | "similar"
+                "closest"
+                    | "nearest"
+                    | "next"
+                    | "close"
+                    | "closer"
+                    | "nearer"
+                    | "due"
+                    | "similar"
+                    | "adjacent"
             )
     };
     let i = (0..np.len())
@@ -755,15 +954,39 @@ fn names_map_object(np: &[String], scene: &Scene) -> bool {
     np.iter().any(|w| {
         canonical_label(w).is_some_and(|c| labels.iter().any(|l| l == c))
             || labels.iter().any(|l| l == w)
-            || scene.objects.iter().any(|o| o.id.eq_ignore_ascii_case(w))
+            || scene.objects.iter().any(|o| {
+                // "the extinguisher" for a "fire extinguisher": the label's head noun.
+                o.id.eq_ignore_ascii_case(w) || words(&o.label).last().is_some_and(|h| h == w)
+            })
     })
 }
 
 /// Whether a noun phrase is only a colour or a direction ("the yellow one"), i.e. narrows the
 /// previous description.
 fn is_narrowing(np: &[String]) -> bool {
-    np.first()
-        .is_some_and(|w| w == "not" || w == "except" || w == "but")
+    let appositive = |p: &[&str]| np.len() > p.len() && starts(np, 0, p);
+    // "just not the blue one", "but not …", "only not …": the stress goes, the exclusion stays.
+    let lead = np
+        .iter()
+        .take_while(|w| matches!(w.as_str(), "just" | "only" | "but" | "and" | "though"))
+        .count();
+    let rest = &np[lead..];
+    let excluding = [
+        &["not"][..],
+        &["except"],
+        &["excluding"],
+        &["other", "than"],
+        &["apart", "from"],
+        &["anything", "but"],
+        &["neither"],
+    ];
+    excluding
+        .iter()
+        .any(|p| rest.len() > p.len() && starts(rest, 0, p))
+        || np.first().is_some_and(|w| w == "but")
+        || appositive(&["the", "one"])
+        || appositive(&["the", "other", "one"])
+        || appositive(&["the", "ones"])
 }
 
 /// The reader's state while it walks the clauses.
@@ -779,8 +1002,23 @@ struct Reader<'s> {
 impl Reader<'_> {
     fn navigate(&mut self, text: String, item: Option<String>) {
         self.steps.push(Step::Navigate {
-            target: TargetDescription { text, item },
+            target: TargetDescription {
+                text,
+                item,
+                ..TargetDescription::default()
+            },
         });
+    }
+
+    /// Whether a bare noun phrase after an exclusion only names again the target it narrowed
+    /// ("the rack — not the desk, the rack").
+    fn restated(&self, c: &[String]) -> bool {
+        let said = description(c);
+        !c.iter().any(|w| is_verb(w))
+            && self.steps.iter().rev().find_map(|s| match s {
+                Step::Navigate { target } => Some(target.text.starts_with(&format!("{said} "))),
+                _ => None,
+            }) == Some(true)
     }
 
     /// Fetches `item`: from `source`, or at the place just flown to, or where it is.
@@ -879,6 +1117,25 @@ impl Reader<'_> {
         self.steps.push(Step::DropOff { items });
     }
 
+    /// A delivery with no place ("drop it off", "leave them there", "hand it over"): what is
+    /// carried is dropped off at the target just flown to; `false` when nothing is carried or
+    /// the robot has flown nowhere yet.
+    fn drop_here(&mut self, obj: &[String]) -> bool {
+        let mut np = obj;
+        while np.last().is_some_and(|w| {
+            PARTICLES.contains(&w.as_str()) || matches!(w.as_str(), "there" | "back" | "again")
+        }) {
+            np = &np[..np.len() - 1];
+        }
+        let at_target = matches!(self.steps.last(), Some(Step::Navigate { .. }));
+        if !is_pronoun(np) || np.is_empty() || self.carried.is_empty() || !at_target {
+            return false;
+        }
+        let items = std::mem::take(&mut self.carried);
+        self.steps.push(Step::DropOff { items });
+        true
+    }
+
     /// Where a double object splits ("the person | the medicine"): the first noun phrase names
     /// a map object and the rest does not.
     fn double_object(&self, obj: &[String]) -> Option<usize> {
@@ -892,37 +1149,25 @@ impl Reader<'_> {
         })
     }
 
-    /// "hover (over X)", "land (next to X)": fly there first when a place is named.
+    /// "hover (over X) (for N seconds)", "land (next to X)": fly there first when a place is
+    /// named; "it", "there" and "here" are where the robot already is.
     fn hover_or_land(&mut self, verb: &str, rest: &[String]) -> bool {
-        let mut place: &[String] = rest;
-        for p in [
-            &["on", "top", "of"][..],
-            &["next", "to"],
-            &["close", "to"],
-            &["down", "at"],
-            &["down", "next", "to"],
-            &["down", "near"],
-            &["down", "by"],
-            &["down"],
-            &["over"],
-            &["above"],
-            &["at"],
-            &["by"],
-            &["near"],
-            &["beside"],
-            &["on"],
-            &["in", "place"],
-            &["here"],
-            &["there"],
-            &["for"],
-        ] {
+        let mut rest: Vec<String> = rest.to_vec();
+        let seconds = duration::find(&rest).map(|(a, b, t)| {
+            rest.drain(a..b);
+            t
+        });
+        let mut place: &[String] = &rest;
+        for p in HOVER_PLACES {
             if starts(place, 0, p) {
                 place = &place[p.len()..];
                 break;
             }
         }
         let waiting = [
-            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now",
+            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now", "it", "them",
+            "there", "here", "position", "place", "in", "that", "spot", "the", "same", "him",
+            "her", "still", "steady", "put", "around",
         ];
         if !place.is_empty()
             && !place
@@ -934,7 +1179,7 @@ impl Reader<'_> {
         self.steps.push(if LAND.contains(&verb) {
             Step::Land
         } else {
-            Step::Hover
+            Step::Hover { seconds }
         });
         true
     }
@@ -945,38 +1190,19 @@ impl Reader<'_> {
         if COURTESY.contains(&joined.as_str()) {
             return true;
         }
-        // Returning.
-        let returning = [
-            "initial position",
-            "starting position",
-            "start position",
-            "starting point",
-            "back to start",
-            "back to the start",
-            "back to base",
-            "return home",
-            "go home",
-            "come back",
-            "fly back",
-            "go back",
-            "head back",
-            "get back",
-            "return to base",
-            "return to the start",
-            "return to start",
-            "where you started",
-            "launch point",
-            "home base",
-        ]
-        .iter()
-        .any(|p| coplan_core::lexicon::has_phrase(&joined, p));
-        if returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"))
-        {
-            // "return the medicine to the person" is a delivery, not a return.
-            if !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3) {
-                self.steps.push(Step::ReturnToStart);
-                return true;
-            }
+        if let Some(dest) = back_to_object(c, self.scene) {
+            // "then back to the barrel": a place named before, not the start.
+            let mut go = vec!["go".to_string(), "to".to_string()];
+            go.extend(dest);
+            return self.clause(&go);
+        }
+        if let Some(at) = fetch_then_back(c) {
+            // "bring the parcel from the truck back to base": the fetch, then the return.
+            return self.clause(&c[..at]) && self.clause(&c[at..]);
+        }
+        if returns(c) {
+            self.steps.push(Step::ReturnToStart);
+            return true;
         }
         let mut c = route_phrases(c, &mut self.route);
         if c.is_empty() {
@@ -1006,48 +1232,82 @@ impl Reader<'_> {
             rest = &rest[1..];
         }
         if GO.contains(&verb) || verb == "return" {
-            let mut dest: &[String] = rest;
-            for p in [
-                &["over", "to"][..],
-                &["up", "to"],
-                &["to"],
-                &["towards"],
-                &["toward"],
-                &["at"],
-                &["for"],
-            ] {
-                if starts(dest, 0, p) {
-                    dest = &dest[p.len()..];
-                    break;
-                }
-            }
-            // "go to the box with the medicine": a target that holds an item.
-            if dest.is_empty() {
-                // Only a route phrase ("go around the net"): a constraint, not a step.
-                return !self.route.is_empty();
-            }
-            for t in list(dest) {
-                match split_at(
-                    &t,
-                    &[
-                        &["with"],
-                        &["containing"],
-                        &["that", "has"],
-                        &["that", "holds"],
-                    ],
-                ) {
-                    Some((place, item))
-                        if !place.is_empty()
-                            && !item.is_empty()
-                            && !names_map_object(&item, self.scene) =>
-                    {
-                        self.navigate(description(&place), Some(item_name(&item)))
-                    }
-                    _ => self.navigate(description(&t), None),
-                }
-            }
-            return true;
+            return self.go(rest);
         }
+        self.carry(verb, rest)
+    }
+
+    /// A go: every destination of the list, a target that holds an item ("the box with the
+    /// medicine"); only a route phrase ("go around the net") is a constraint, not a step.
+    fn go(&mut self, rest: &[String]) -> bool {
+        let mut dest: &[String] = rest;
+        // "fly straight to the tower", "head directly over to the van", "fly carefully to
+        // the tower": the manner goes, the place stays.
+        while dest.first().is_some_and(|w| {
+            matches!(
+                w.as_str(),
+                "straight" | "directly" | "right" | "on" | "fast"
+            ) || (w.len() > 4 && w.ends_with("ly") && !names_map_object(&dest[..1], self.scene))
+        }) {
+            dest = &dest[1..];
+        }
+        while dest
+            .first()
+            .is_some_and(|w| PARTICLES.contains(&w.as_str()))
+            && dest.get(1).is_some_and(|w| w == "to")
+        {
+            dest = &dest[1..];
+        }
+        if dest
+            .first()
+            .is_some_and(|w| matches!(w.as_str(), "into" | "onto"))
+        {
+            // "fly into the guard": a collision, not a destination.
+            return false;
+        }
+        for p in [
+            &["over", "to"][..],
+            &["up", "to"],
+            &["to"],
+            &["towards"],
+            &["toward"],
+            &["at"],
+            &["for"],
+            &["above"],
+            &["over"],
+        ] {
+            if starts(dest, 0, p) {
+                dest = &dest[p.len()..];
+                break;
+            }
+        }
+        if dest.is_empty() {
+            return !self.route.is_empty();
+        }
+        let holds: &[&[&str]] = &[
+            &["with"],
+            &["containing"],
+            &["that", "has"],
+            &["that", "holds"],
+        ];
+        for t in list(dest) {
+            match split_at(&t, holds) {
+                Some((place, item))
+                    if !place.is_empty()
+                        && !item.is_empty()
+                        && !names_map_object(&item, self.scene) =>
+                {
+                    self.navigate(description(&place), Some(item_name(&item)))
+                }
+                _ => self.navigate(description(&t), None),
+            }
+        }
+        true
+    }
+
+    /// A fetch or a delivery: "ITEMS (from SOURCE) (to DESTINATION)", a double object ("give
+    /// the person the medicine"), a list of items.
+    fn carry(&mut self, verb: &str, rest: &[String]) -> bool {
         let fetch = FETCH.contains(&verb);
         let deliver = DELIVER.contains(&verb);
         if !fetch && !deliver {
@@ -1062,10 +1322,8 @@ impl Reader<'_> {
             return false;
         }
         match split_to(&obj) {
-            Some((items, dest)) if !dest.is_empty() => {
-                // Per-item sources go with the items ("the water from the box to the person").
-                self.deliver(&items, &dest);
-            }
+            // Per-item sources go with the items ("the water from the box to the person").
+            Some((items, dest)) if !dest.is_empty() => self.deliver(&items, &dest),
             // "give the person the medicine": a double object with a map object first.
             _ if ["give", "hand", "bring", "take"].contains(&verb)
                 && self.double_object(&obj).is_some() =>
@@ -1074,16 +1332,189 @@ impl Reader<'_> {
                 let (dest, items) = obj.split_at(k);
                 self.deliver(items, dest);
             }
-            _ if deliver => return false,
-            _ => {
-                if is_pronoun(&obj) {
-                    return false;
-                }
-                self.fetch_list(&obj);
+            // "drop it off at the tower", "leave the kit with the guard", "put it next to
+            // the van": a delivery to the place after the preposition.
+            _ if deliver
+                && split_at(&obj, DROP_PLACES)
+                    .is_some_and(|(i, d)| !i.is_empty() && !d.is_empty()) =>
+            {
+                let (items, dest) = split_at(&obj, DROP_PLACES).expect("checked");
+                self.deliver(&items, &dest);
             }
+            // "fly to the guard and drop it off": delivered where the robot is.
+            _ if deliver && self.drop_here(&obj) => {}
+            _ if deliver || is_pronoun(&obj) => return false,
+            _ => self.fetch_list(&obj),
         }
         true
     }
+}
+
+/// Where a delivery is dropped: the words before the place ("leave it at the tower").
+const DROP_PLACES: &[&[&str]] = &[
+    &["next", "to"],
+    &["close", "to"],
+    &["on", "top", "of"],
+    &["beside"],
+    &["near"],
+    &["by"],
+    &["at"],
+    &["onto"],
+    &["on"],
+    &["inside"],
+    &["into"],
+    &["in"],
+    &["with"],
+];
+
+/// Where a hover or a landing is: the words before the place.
+const HOVER_PLACES: &[&[&str]] = &[
+    &["on", "top", "of"],
+    &["next", "to"],
+    &["close", "to"],
+    &["down", "at"],
+    &["down", "next", "to"],
+    &["down", "near"],
+    &["down", "by"],
+    &["down"],
+    &["over"],
+    &["above"],
+    &["at"],
+    &["by"],
+    &["near"],
+    &["beside"],
+    &["on"],
+    &["in", "place"],
+    &["here"],
+    &["there"],
+    &["for"],
+];
+
+/// Phrases that return to the start.
+const RETURNING: &[&str] = &[
+    "initial position",
+    "starting position",
+    "start position",
+    "starting point",
+    "back to start",
+    "back to the start",
+    "back to base",
+    "return home",
+    "go home",
+    "come back",
+    "fly back",
+    "go back",
+    "head back",
+    "get back",
+    "return to base",
+    "return to the start",
+    "return to start",
+    "where you started",
+    "launch point",
+    "home base",
+    "head home",
+    "fly home",
+    "come home",
+    "back home",
+    "get home",
+    "go back home",
+    "where you took off",
+    "where you started from",
+    "where you came from",
+    "take off point",
+    "takeoff point",
+    "take-off point",
+    "launch pad",
+    "launch site",
+    "back to me",
+    "back here",
+    "return to me",
+    "home position",
+    "origin",
+    "where you began",
+    "landing pad",
+    "start location",
+    "starting location",
+    "original position",
+    "original location",
+    "initial location",
+    "home point",
+    "takeoff position",
+    "take-off position",
+    "launch position",
+    "launch location",
+];
+
+/// Whether a clause returns to the start ("return the medicine to the person" is a delivery).
+fn returns(c: &[String]) -> bool {
+    // "come straight back", "fly right back home": the stress goes.
+    let plain: Vec<&str> = c
+        .iter()
+        .map(String::as_str)
+        .filter(|w| {
+            !matches!(
+                *w,
+                "straight" | "right" | "directly" | "immediately" | "again"
+            )
+        })
+        .collect();
+    if matches!(
+        plain[..],
+        ["back"]
+            | ["and", "back"]
+            | ["then", "back"]
+            | ["back", "home"]
+            | ["home"]
+            | ["to", "base"]
+            | ["base"]
+            | ["to", "the", "start"]
+    ) {
+        return true;
+    }
+    let joined = plain.join(" ");
+    let joined = joined.as_str();
+    let returning = RETURNING
+        .iter()
+        .any(|p| coplan_core::lexicon::has_phrase(joined, p));
+    let starts_so =
+        returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"));
+    starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
+}
+
+/// "bring ITEMS from SOURCE back (to base | here | home …)": where the return begins, after a
+/// fetch with its source; `None` for any other clause.
+fn fetch_then_back(c: &[String]) -> Option<usize> {
+    if !FETCH.contains(&c.first()?.as_str()) {
+        return None;
+    }
+    let from = c.iter().position(|w| w == "from")?;
+    let back = c[from..].iter().position(|w| w == "back")? + from;
+    (back > from + 1 && returns(&c[back..])).then_some(back)
+}
+
+/// "(go | fly | head | come) back to X", "return to X", "then back to X" where X is an object
+/// of the map (not the start): the words of X.
+fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
+    let i = c
+        .windows(2)
+        .position(|w| (w[0] == "back" || w[0] == "return") && w[1] == "to")?;
+    let lead = [
+        "go", "fly", "head", "come", "get", "then", "and", "return", "move", "now",
+    ];
+    if !c[..i].iter().all(|w| lead.contains(&w.as_str())) {
+        return None;
+    }
+    let tail = &c[i + 2..];
+    let home = [
+        "start", "base", "home", "position", "point", "where", "launch", "initial", "starting",
+        "me", "here", "us",
+    ];
+    // "back to the green one": a place named before, by what told it apart.
+    let one = tail.last().is_some_and(|w| w == "one") && tail.len() > 1;
+    (!tail.is_empty()
+        && (names_map_object(tail, scene) || one)
+        && !tail.iter().any(|w| home.contains(&w.as_str())))
+    .then(|| tail.to_vec())
 }
 
 /// Parses an instruction into a prototype, or says what it understood.
@@ -1091,7 +1522,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
     if instruction.trim().is_empty() {
         return Err(DialogueError::EmptyInstruction);
     }
-    let toks = tokens(instruction, scene);
+    let (toks, mut guesses) = tokens(instruction, scene);
     let mut r = Reader {
         scene,
         steps: Vec::new(),
@@ -1099,7 +1530,17 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         route: Vec::new(),
         last_go: false,
     };
+    let mut narrowed = false;
     for c in clauses(&toks, scene) {
+        // "the barrel, not the blue one, the other one": the appositive after an exclusion
+        // says again what the exclusion left.
+        let restates = matches!(
+            join(&c).as_str(),
+            "the other one" | "the other" | "the other ones" | "that other one"
+        );
+        if std::mem::replace(&mut narrowed, is_narrowing(&c)) && (restates || r.restated(&c)) {
+            continue;
+        }
         if is_narrowing(&c) {
             // "…, not the yellow one, …": narrows the target just named.
             if let Some(Step::Navigate { target }) = r
@@ -1114,23 +1555,144 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             return Err(not_understood(&r.steps, &join(&c)));
         }
         if !r.clause(&c) {
+            if is_remark(&c, scene) {
+                // A remark the reader has no words for ("we're short-handed today"): it names
+                // nothing and asks for nothing, so it is left out, and the plan read back.
+                guesses.push(format!("left out \"{}\"", join(&c)));
+                continue;
+            }
             return Err(not_understood(&r.steps, &join(&c)));
         }
     }
     if r.steps.is_empty() && r.route.is_empty() {
         return Err(not_understood(&r.steps, instruction));
     }
+    let mut steps = r.steps;
+    // "fly to the rack and fly over it": a flight to "it" right after the only flight before
+    // it goes nowhere new.
+    if let [Step::Navigate { target: x }, Step::Navigate { target: y }, ..] = steps.as_slice() {
+        if matches!(y.text.as_str(), "it" | "there" | "that" | "it again")
+            && y.item.is_none()
+            && x.item.is_none()
+        {
+            steps.remove(1);
+        }
+    }
+    guesses.extend(super::locate::locate(&mut steps, scene));
     Ok(Prototype {
-        steps: r.steps,
+        steps,
         route: r.route,
+        guesses,
     })
+}
+
+/// Words that keep a clause from being left out as a remark: a negation, a stop, a harm, a
+/// place or a number may change what the robot must do.
+const NOT_REMARK: &[&str] = &[
+    "not", "no", "never", "stop", "halt", "abort", "cancel", "do", "crash", "hit", "ram", "smash",
+    "collide", "attack", "strike", "bump", "hurt", "kill", "destroy", "break", "explode", "shoot",
+    "chase", "follow", "throw", "drop", "push", "knock", "left", "right", "behind", "front",
+    "near", "between", "above", "below", "under", "over", "through", "around", "via", "past",
+    "back", "home", "here", "there", "start", "base", "before", "after", "until", "unless", "if",
+    "only", "first", "wait", "then", "and", "or", "but", "into", "onto",
+];
+
+/// Whether a clause the reader could not read is only a remark: a few words with no verb, no
+/// word naming a map object, a kind or a colour, no number and none of [`NOT_REMARK`].
+fn is_remark(c: &[String], scene: &Scene) -> bool {
+    // A remark opens with a pronoun, a determiner or an adverb ("we're short-handed", "what a
+    // day"), never with an unknown word that may be a verb ("sing a song").
+    const OPENS: &[&str] = &[
+        "i",
+        "we",
+        "you",
+        "it",
+        "that",
+        "this",
+        "there",
+        "they",
+        "he",
+        "she",
+        "everyone",
+        "everybody",
+        "what",
+        "how",
+        "such",
+        "so",
+        "as",
+        "when",
+        "whenever",
+        "while",
+        "since",
+        "because",
+        "just",
+        "really",
+        "very",
+        "quite",
+        "pretty",
+        "honestly",
+        "basically",
+        "anyway",
+        "anyways",
+        "also",
+        "hopefully",
+        "ideally",
+        "obviously",
+        "oh",
+        "ah",
+        "well",
+        "ok",
+        "okay",
+        "alright",
+        "sure",
+        "yeah",
+        "yes",
+        "great",
+        "good",
+        "nice",
+        "thanks",
+        "thank",
+        "cheers",
+        "a",
+        "an",
+        "the",
+        "my",
+        "our",
+        "your",
+        "today",
+        "tonight",
+        "now",
+        "again",
+        "still",
+        "all",
+        "lovely",
+        "cool",
+        "awesome",
+        "perfect",
+        "sorry",
+        "dear",
+    ];
+    c.first().is_some_and(|w| OPENS.contains(&w.as_str()))
+        && c.len() <= 8
+        && !names_map_object(c, scene)
+        && !c.iter().any(|w| {
+            is_verb(w)
+                || NOT_REMARK.contains(&w.as_str())
+                || w.chars().any(|ch| ch.is_ascii_digit())
+                || canonical_label(w).is_some()
+                || coplan_core::lexicon::canonical_colour(w).is_some()
+                || scene
+                    .objects
+                    .iter()
+                    .any(|o| words(&o.label).iter().any(|l| l == w))
+        })
 }
 
 fn not_understood(steps: &[Step], clause: &str) -> DialogueError {
     DialogueError::NotUnderstood {
         understood: Prototype {
             steps: steps.to_vec(),
-            route: Vec::new(),
+            ..Prototype::default()
         }
         .summary(),
         unparsed: clause.to_string(),
@@ -1142,9 +1704,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn osa_distance_counts_transpositions() {
-        assert_eq!(osa_distance("delievr", "deliver"), 1);
-        assert_eq!(osa_distance("persn", "person"), 1);
-        assert_eq!(osa_distance("box", "box"), 0);
+    fn back_to_an_object_is_a_go() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/paper-arena.json"
+        ))
+        .expect("scene");
+        let p = parse_instruction("fly to the net, then back to the black box", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the net) → navigate(the black box)");
+        let p = parse_instruction("fly to the net and hover above it for ten seconds", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the net) → hover(10 s)");
     }
 }

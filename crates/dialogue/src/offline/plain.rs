@@ -1,0 +1,449 @@
+//! What the answer rule needs to know about an answer's words, beyond a yes or a no: whether the
+//! whole answer is a *plain* affirmative about exactly the asked objects (rule (a): every word is
+//! a yes, a word of the plain frame, or a word naming an asked object), and, per asked object,
+//! the cues that make a reading indirect: a blocking state ("it's bolted", "broken glass past
+//! it": an indirect negative), a soft state ("just a paper screen": an indirect yes), a
+//! condition ("provided you stay low"), or another object named instead of the asked one.
+//!
+//! Coverage decides: a word this module cannot place keeps the answer from being plain, so a new
+//! way of saying something is read back rather than taken as a yes.
+
+use coplan_core::lexicon::{
+    canonical_colour, canonical_label, has_phrase, object_label, says_unknown, words, AFFIRMATIVE,
+    BLOCKING_STATES, CONDITIONS, NEGATIVE, PLAIN_FRAME, PLAIN_YES_IDIOMS, SOFT_STATES,
+};
+use coplan_core::{Object, Scene};
+
+use super::names::{mention_score, names_by_kind};
+use super::phrases::{after_correction, clause_verdict, free_yes, marked_clause, Verdict};
+
+/// Per asked object, the cues of an answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Cues {
+    /// A state that makes it impassable, said about it (or about "it").
+    pub blocking: bool,
+    /// A state that suggests it can be passed (an indirect yes).
+    pub soft: bool,
+    /// A condition anywhere in the answer.
+    pub condition: bool,
+    /// The answer names another object more strongly than any asked one.
+    pub other_instead: bool,
+    /// The answer opens with a no.
+    pub opens_with_no: bool,
+    /// The answer holds a negative word of its own ("no", "not", "avoid", "can't"), not only a
+    /// negated hazard ("nothing behind it").
+    pub explicit_no: bool,
+}
+
+/// Whether `w` names object `o`: one of its own words, or a word of its kind.
+fn names(w: &str, o: &Object) -> bool {
+    own_name(w, o) || canonical_label(w).is_some_and(|k| k == object_label(o))
+}
+
+/// Whether `w` is one of `o`'s own words: a word of its label or id, or its colour.
+fn own_name(w: &str, o: &Object) -> bool {
+    let own = words(&o.label);
+    let id: Vec<String> =
+        o.id.to_lowercase()
+            .split(['-', '_'])
+            .map(str::to_string)
+            .collect();
+    own.iter().any(|x| x == w)
+        || id.iter().any(|x| x == w)
+        || o.color
+            .as_deref()
+            .and_then(canonical_colour)
+            .is_some_and(|c| canonical_colour(w) == Some(c))
+}
+
+/// Whether the whole typed answer is a plain affirmative about exactly `objects`: only yes
+/// words, words of the plain frame and the asked objects' own words; no question mark; with
+/// several objects asked, it names all of them or none (or says "both"/"all").
+pub fn plain_affirmative(answer: &str, objects: &[usize], scene: &Scene) -> bool {
+    let asked: Vec<&Object> = objects.iter().map(|&o| &scene.objects[o]).collect();
+    plain_over(answer, &asked)
+}
+
+/// [`plain_affirmative`] over the asked objects themselves (none for a reply to a read-back).
+pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
+    // A control character (a NUL, a backspace, a DEL) means the text was garbled on its way:
+    // issue 36's safety fuzzing found "that's right, yes\0\0safe\u{8}yes" confirming.
+    if answer.trim_end().ends_with('?')
+        || answer.chars().any(|c| c.is_control() && !c.is_whitespace())
+    {
+        return false;
+    }
+    let mut text = words(answer).join(" ");
+    for idiom in PLAIN_YES_IDIOMS {
+        if has_phrase(&text, idiom) {
+            text = format!(" {text} ").replace(&format!(" {idiom} "), " yes ");
+        }
+    }
+    let ws: Vec<&str> = text.split_whitespace().collect();
+    // Rule (a) is about exactly the asked objects, so only their own words count here: a word
+    // of the same kind ("the curtain" for a tarp) may name another object, and is read back.
+    let covered = ws.iter().all(|w| {
+        AFFIRMATIVE.contains(w) || PLAIN_FRAME.contains(w) || asked.iter().any(|o| own_name(w, o))
+    });
+    let yes = ws.iter().any(|w| {
+        AFFIRMATIVE.contains(w)
+            || [
+                "fine",
+                "safe",
+                "clear",
+                "ahead",
+                "can",
+                "right",
+                "exactly",
+                "confirmed",
+                "confirm",
+            ]
+            .contains(w)
+    });
+    let named = asked
+        .iter()
+        .filter(|o| ws.iter().any(|w| own_name(w, o)))
+        .count();
+    let all = ws.iter().any(|w| *w == "both" || *w == "all");
+    covered
+        && yes
+        && about_exactly_asked(&ws, named, asked.len(), all)
+        && well_formed(&ws, asked)
+        && !several_clauses(answer, asked)
+}
+
+/// Whether the answer says its yes in several clauses, each naming an asked object with a
+/// predicate of its own ("the tarp is fine and the beads are fine", "the net is fine, the box
+/// is fine too"): several clauses are read back, never rule (a). One clause about several
+/// ("the tarp and the beads are fine") is not several.
+fn several_clauses(answer: &str, asked: &[&Object]) -> bool {
+    const PREDICATE: &[&str] = &[
+        "fine", "safe", "clear", "ok", "okay", "passable", "can", "go",
+    ];
+    let mut said = 0;
+    for part in answer.split([',', ';', '.', '!', ':']) {
+        let ws = words(part);
+        for clause in ws.split(|w| ["and", "but", "while", "whereas", "also"].contains(&w.as_str()))
+        {
+            let names = clause.iter().any(|w| asked.iter().any(|o| own_name(w, o)));
+            let predicates = clause.iter().any(|w| PREDICATE.contains(&w.as_str()));
+            said += usize::from(names && predicates);
+        }
+    }
+    said > 1
+}
+
+/// Whether a plain yes is about exactly the asked objects: it names all of them, or none (a
+/// yes, "you can go through", "please do": about the whole question), or says "both" / "all".
+/// With several asked, a singular "it" or "this" is about one of them, and which one is
+/// unclear, so that answer is read back ("yes, it's fine" to the net and the box).
+fn about_exactly_asked(ws: &[&str], named: usize, asked: usize, all: bool) -> bool {
+    let singular = ws.iter().any(|w| ["it", "it's", "its", "this"].contains(w));
+    (asked <= 1 || !singular) && (named == 0 || named == asked || all)
+}
+
+/// Rule (a) covers the words; this checks their order, so that a salad of yes-words is not a
+/// yes (issue 36's safety fuzzing found "y it" and "yes, all of the" read as plain yeses).
+/// After the leading yes-words (and "please"), the rest is empty, or a sentence that is not a question ("can
+/// you fly through it" typed without "?"), does not stop on a word that needs another ("the",
+/// "of"), and says something: a predicate ("fine", "go ahead", "you can"), an asked object's
+/// name, or "both" / "all" / "them".
+fn well_formed(ws: &[&str], asked: &[&Object]) -> bool {
+    const PREDICATE: &[&str] = &[
+        "can",
+        "may",
+        "fly",
+        "go",
+        "pass",
+        "fine",
+        "safe",
+        "clear",
+        "ahead",
+        "right",
+        "alright",
+        "correct",
+        "exactly",
+        "confirmed",
+        "confirm",
+        "sure",
+        "course",
+        "free",
+        "passable",
+        "absolutely",
+        "definitely",
+        "certainly",
+        "indeed",
+        "ok",
+        "okay",
+        "both",
+        "all",
+        "them",
+        "do",
+        "way",
+    ];
+    const DANGLING: &[&str] = &["the", "a", "an", "of", "to", "and", "its"];
+    let rest: Vec<&str> = ws
+        .iter()
+        .copied()
+        .skip_while(|w| AFFIRMATIVE.contains(w) || *w == "please")
+        .collect();
+    let Some(last) = ws.last() else {
+        return false;
+    };
+    if rest.is_empty() {
+        return true;
+    }
+    let question = match (rest[0], rest.get(1)) {
+        ("can" | "may" | "could" | "should" | "shall" | "will" | "would", Some(s)) => {
+            ["you", "i", "we"].contains(s)
+        }
+        ("is" | "are", Some(s)) => ["it", "that", "they", "this", "these", "those"].contains(s),
+        _ => false,
+    };
+    let says = rest
+        .iter()
+        .any(|w| PREDICATE.contains(w) || asked.iter().any(|o| own_name(w, o)));
+    !question && !broken_order(&rest, asked) && !DANGLING.contains(last) && says
+}
+
+/// Whether the words after the leading yes-words break a sentence's order: a pronoun neither
+/// subject nor object, a modal without its subject, an article without an asked object.
+fn broken_order(rest: &[&str], asked: &[&Object]) -> bool {
+    // A pronoun is a subject before its verb ("it is", "they are") or an object after a verb
+    // or a preposition ("through it", "both of them"); anywhere else the sentence is broken
+    // (issue 36's safety fuzzing: "that' right, yes" confirming a read-back, "it, yes, it's
+    // fine" taken as a yes).
+    let verbless = (0..rest.len()).any(|i| {
+        ["that", "this", "it", "they", "them"].contains(&rest[i])
+            && !rest
+                .get(i + 1)
+                .is_some_and(|n| ["is", "are", "can", "may", "will", "looks", "seems"].contains(n))
+            && !(i > 0
+                && [
+                    "through", "past", "of", "do", "pass", "cross", "fly", "go", "to",
+                ]
+                .contains(&rest[i - 1]))
+    });
+    // A modal has its subject ("you can", not "can" alone), and an article its noun, which in a
+    // plain yes is an asked object ("the net"; not "the right, yes"): issue 36's safety fuzzing
+    // found the reply "can" confirming a read-back.
+    let subjectless = (0..rest.len()).any(|i| {
+        ["can", "may"].contains(&rest[i])
+            && !(i > 0 && ["you", "i", "we", "it", "they"].contains(&rest[i - 1]))
+    });
+    let bare_article = (0..rest.len()).any(|i| {
+        ["the", "a", "an"].contains(&rest[i])
+            && !rest
+                .get(i + 1)
+                .is_some_and(|n| asked.iter().any(|o| own_name(n, o)))
+    });
+    verbless || subjectless || bare_article
+}
+
+/// The answer's clauses: at punctuation and at the words that join clauses.
+fn clauses(answer: &str) -> Vec<Vec<String>> {
+    let mut t = format!(" {} ", answer.to_lowercase());
+    for sep in [
+        " but ",
+        " and ",
+        " while ",
+        " whereas ",
+        " though ",
+        " although ",
+        " — ",
+        " - ",
+    ] {
+        t = t.replace(sep, ",");
+    }
+    t.split([',', ';', '.', '!', '?', ':'])
+        .map(words)
+        .filter(|c| !c.is_empty())
+        .collect()
+}
+
+/// Whether word `i` of `c` stands inside a phrase of `o`'s several-word label ("paper screen"),
+/// or is its whole one-word name.
+fn in_name_phrase(c: &[String], i: usize, o: &Object) -> bool {
+    let own = words(&o.label);
+    own.len() < 2
+        || [i.checked_sub(1), Some(i + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| c.get(j))
+            .any(|x| own.iter().any(|w| w == x) || canonical_label(x).is_some())
+}
+
+/// Verbs of harm and obstruction: said of the asked object ("it will snag the rotors") they are
+/// an indirect no; said negated ("it won't hurt the drone", "they don't block anything") they
+/// lean yes without saying it, an indirect yes.
+const HARMS: &[&str] = &[
+    "hurt", "harm", "damage", "block", "stop", "hit", "snag", "catch", "obstruct", "hinder",
+    "resist", "bother",
+];
+
+/// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
+const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
+
+/// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
+fn negated(c: &[String], i: usize) -> bool {
+    c[i.saturating_sub(2)..i].iter().any(|w| {
+        matches!(
+            w.as_str(),
+            "no" | "not" | "nothing" | "without" | "never" | "none" | "nor"
+        ) || w.ends_with("n't")
+    })
+}
+
+/// The cues of `answer` about `objects[k]`.
+pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
+    let o = &scene.objects[objects[k]];
+    let all_ws = words(answer);
+    let t = all_ws.join(" ");
+    let mut c = Cues {
+        condition: all_ws.iter().any(|w| CONDITIONS.contains(&w.as_str()))
+            || ["as long as", "so long as"]
+                .iter()
+                .any(|p| has_phrase(&t, p)),
+        opens_with_no: all_ws
+            .first()
+            .is_some_and(|w| NEGATIVE.contains(&w.as_str())),
+        ..Cues::default()
+    };
+    for cl in clauses(answer) {
+        let about_k = mention_score(&cl, o) > 0;
+        let about_none = scene.objects.iter().all(|x| !names_by_kind(&cl, x));
+        if !about_k && !about_none {
+            continue;
+        }
+        for (i, w) in cl.iter().enumerate() {
+            let state = BLOCKING_STATES.contains(&w.as_str());
+            if names(w, o) {
+                // A word of its name is no state ("the glass door"), unless said of it on its
+                // own ("it's made of paper", about the paper screen): an indirect yes.
+                if SOFT_STATES.contains(&w.as_str()) && !in_name_phrase(&cl, i, o) {
+                    c.soft = true;
+                }
+                continue;
+            }
+            // "it will snag the rotors", "it'll hurt the drone": a harm said of it is an
+            // indirect no, as a blocking state is.
+            if (state || HARMS.contains(&w.as_str())) && !negated(&cl, i) {
+                c.blocking = true;
+            }
+            let negated_harm = HARMS.contains(&w.as_str()) && negated(&cl, i);
+            if SOFT_STATES.contains(&w.as_str())
+                || MERE.contains(&w.as_str())
+                || negated_harm
+                || (state && negated(&cl, i))
+            {
+                c.soft = true;
+            }
+        }
+    }
+    let asked_best = objects
+        .iter()
+        .map(|&i| mention_score(&all_ws, &scene.objects[i]))
+        .max()
+        .unwrap_or(0);
+    let other_best = (0..scene.objects.len())
+        .filter(|i| !objects.contains(i) && names_by_kind(&all_ws, &scene.objects[*i]))
+        .map(|i| mention_score(&all_ws, &scene.objects[i]))
+        .max()
+        .unwrap_or(0);
+    c.other_instead = other_best > asked_best && !free_yes(answer, scene);
+    c
+}
+
+/// Whether a reply to a read-back ("I understood that I can fly through the net. Is that
+/// right?") confirms it: `Some(true)` only for a plain yes, `Some(false)` for a no, `None` for
+/// anything else. A hedge, an "I don't know" or a mixed answer never confirms.
+pub fn confirmation(reply: &str) -> Option<bool> {
+    if plain_over(reply, &[]) {
+        return Some(true);
+    }
+    let text = after_correction(reply);
+    let ws = words(&text);
+    if ws.is_empty() || says_unknown(&ws) {
+        return None;
+    }
+    let marked = marked_clause(&text);
+    let (v, _, _) = clause_verdict(&marked);
+    // Only a plain yes confirms; a no is a no; a yes with anything else ("yes, but go slowly")
+    // is not a confirmation.
+    (v == Some(Verdict::No)).then_some(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plain_over;
+
+    /// Word order matters to rule (a): yes-words in a salad, a sentence cut off, or a question
+    /// typed without its "?" are not a plain yes; the plain forms still are.
+    #[test]
+    fn a_plain_yes_is_a_sentence_not_a_bag_of_words() {
+        for not_plain in [
+            "y it",
+            "yes, all of the",
+            "can you fly through it",
+            "may I go through",
+            "is it fine",
+            "yes, it",
+            "that' right, yes",
+            "it fine",
+            "it, yes, it's fine",
+            "yes, that",
+            "that's right, yes\0\0safe\u{8}yes",
+            "can",
+            "the right, yes",
+        ] {
+            assert!(
+                !plain_over(not_plain, &[]),
+                "{not_plain:?} read as a plain yes"
+            );
+        }
+        for plain in [
+            "yes",
+            "yes please",
+            "yes, please do",
+            "you can fly through it",
+            "yes, it's fine",
+            "sure, go ahead",
+            "yes to both",
+            "of course",
+        ] {
+            assert!(plain_over(plain, &[]), "{plain:?} not read as a plain yes");
+        }
+    }
+
+    /// With two objects asked, a yes that says "it" or names only one of them is not plain; a
+    /// yes that names neither ("you can go through") or both, or says "both" / "them", is.
+    #[test]
+    fn a_plain_yes_to_two_objects_is_about_both() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/paper-arena.json"
+        ))
+        .expect("the shipped scene");
+        let at = |id: &str| scene.objects.iter().position(|o| o.id == id).expect(id);
+        let both = [at("net"), at("yellow-box")];
+        for not_plain in ["yes, it's fine", "go through it", "yes, the net"] {
+            assert!(
+                !super::plain_affirmative(not_plain, &both, &scene),
+                "{not_plain:?} read as a plain yes to both"
+            );
+        }
+        for plain in [
+            "yes",
+            "yes please",
+            "yes, both",
+            "You can go through.",
+            "yes, please do",
+            "you can fly through them",
+            "the net and the yellow box are fine",
+        ] {
+            assert!(
+                super::plain_affirmative(plain, &both, &scene),
+                "{plain:?} not read as a plain yes to both"
+            );
+        }
+    }
+}
