@@ -117,9 +117,6 @@ class ExportTest(unittest.TestCase):
             self.assertNotIn("Traceback", r.stderr)
 
 
-if __name__ == "__main__":
-    unittest.main()
-
 
 class KindHeightsTest(unittest.TestCase):
     def test_the_world_uses_the_planners_heights(self):
@@ -135,3 +132,7 @@ class KindHeightsTest(unittest.TestCase):
         self.assertEqual(rust, world.KIND_HEIGHTS)
         unknown = re.search(r"pub const UNKNOWN_HEIGHT: f64 = ([0-9.]+);", src).group(1)
         self.assertEqual(float(unknown), world.UNKNOWN_HEIGHT)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -3,7 +3,7 @@
 //! Errors are handled once, here: the library's typed error (or an I/O error) is wrapped with
 //! context where it happens and classified into an exit code when `main` reports it.
 //! 0 success, 1 internal or I/O failure (a missing or unreadable file included), 2 bad input,
-//! 3 no safe path, 4 the operator's answers could not be understood (the robot gave up asking).
+//! 3 no safe path (a target enclosed by certain obstacles included), 4 the operator's answers could not be understood (the robot gave up asking).
 
 use std::fmt;
 use std::process::ExitCode;
@@ -73,6 +73,18 @@ impl fmt::Display for NoSafePath {
 }
 
 impl std::error::Error for NoSafePath {}
+
+/// A planning error's class: a target none of whose stand-off points the robot can reach
+/// (certain obstacles enclose it) is "no safe path" (3), naming the target and the obstacles;
+/// every other planning error is bad input (2), naming the object or value.
+pub fn plan_error(e: coplan_core::PlanError) -> anyhow::Error {
+    match e {
+        coplan_core::PlanError::StandOffUnreachable { .. } => {
+            NoSafePath(format!("no safe path: {e}")).into()
+        }
+        e => BadInput::wrap(e),
+    }
+}
 
 /// The dialogue could not settle what the operator meant (the robot gave up asking).
 #[derive(Debug)]

@@ -16,7 +16,7 @@ use coplan_core::{
 };
 use serde_json::json;
 
-use crate::exit::{BadInput, NoSafePath};
+use crate::exit::{plan_error, BadInput, NoSafePath};
 use crate::files::{load_scene, print, read_input};
 use crate::{json, params, terminal};
 
@@ -127,7 +127,7 @@ pub(crate) fn candidates(a: &CandidatesArgs) -> Result<()> {
         None => Endpoint::Point(scene.robot.start),
     };
     let to = endpoint(&scene, &a.to, "to")?;
-    let leg = plan_leg(&scene, from, to, a.planning.limits()).map_err(BadInput::wrap)?;
+    let leg = plan_leg(&scene, from, to, a.planning.limits()).map_err(plan_error)?;
     print(&serde_json::to_value(
         coplan_core::wire::LegCandidates::new(&scene, &leg),
     )?)
@@ -187,7 +187,7 @@ pub(crate) fn navigate(a: &NavigateArgs) -> Result<()> {
         Some(p) => Some(load_truth(&scene, p)?),
         None => None,
     };
-    let mission = Mission::plan(&scene, &route, a.planning.limits()).map_err(BadInput::wrap)?;
+    let mission = Mission::plan(&scene, &route, a.planning.limits()).map_err(plan_error)?;
     for (i, leg) in mission.legs.iter().enumerate() {
         if leg.set.candidates.is_empty() {
             return Err(NoSafePath(format!(

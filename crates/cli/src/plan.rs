@@ -15,7 +15,7 @@ use coplan_dialogue::{
 };
 use serde_json::json;
 
-use crate::exit::{BadInput, NoSafePath, NotUnderstood};
+use crate::exit::{plan_error, BadInput, NoSafePath, NotUnderstood};
 use crate::files::{load_scene, read_input};
 use crate::params::CostArgs;
 
@@ -290,9 +290,13 @@ fn read_recording(path: &Path) -> Result<(String, String, VecDeque<String>)> {
 }
 
 /// The exit code of a dialogue failure: the operator's words the robot could not settle on
-/// a target are 4, input that cannot be planned 2, everything else (I/O, a backend) 1.
+/// a target are 4, a target enclosed by certain obstacles 3, other input that cannot be planned
+/// 2, everything else (I/O, a backend) 1.
 fn classify(e: DialogueError) -> anyhow::Error {
     match e {
+        DialogueError::Plan(p @ coplan_core::PlanError::StandOffUnreachable { .. }) => {
+            plan_error(p)
+        }
         DialogueError::EmptyInstruction
         | DialogueError::NotUnderstood { .. }
         | DialogueError::NoMatch { .. }

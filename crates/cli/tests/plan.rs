@@ -118,27 +118,53 @@ fn bad_instructions_are_explained() {
     bad(&["plan", "--scene", &scene], "", 2, "give the instruction");
 }
 
+/// A room of four walls, with `inside` (an object's JSON) in it and the start outside.
+fn walled(inside: &str) -> String {
+    format!(
+        r#"{{"arena": {{"min": [0, 0], "max": [6, 4]}}, "robot": {{"start": [0.5, 0.5], "radius": 0.2}},
+      "objects": [{inside},
+        {{"id": "w1", "label": "wall", "min": [3.5, 1.5], "max": [5.5, 1.7], "passable": 0}},
+        {{"id": "w2", "label": "wall", "min": [3.5, 3.3], "max": [5.5, 3.5], "passable": 0}},
+        {{"id": "w3", "label": "wall", "min": [3.5, 1.5], "max": [3.7, 3.5], "passable": 0}},
+        {{"id": "w4", "label": "wall", "min": [5.3, 1.5], "max": [5.5, 3.5], "passable": 0}}]}}"#
+    )
+}
+
 #[test]
 fn unreachable_target_has_no_safe_path() {
-    let scene = r#"{"arena": {"min": [0, 0], "max": [6, 4]}, "robot": {"start": [0.5, 0.5], "radius": 0.2},
-      "objects": [
-        {"id": "person", "label": "person", "min": [4.4, 2.4], "max": [4.6, 2.6], "passable": 0},
-        {"id": "w1", "label": "wall", "min": [3.5, 1.5], "max": [5.5, 1.7], "passable": 0},
-        {"id": "w2", "label": "wall", "min": [3.5, 3.3], "max": [5.5, 3.5], "passable": 0},
-        {"id": "w3", "label": "wall", "min": [3.5, 1.5], "max": [3.7, 3.5], "passable": 0},
-        {"id": "w4", "label": "wall", "min": [5.3, 1.5], "max": [5.5, 3.5], "passable": 0}]}"#;
-    let out = run(&["plan", "--scene", "-", "Fly to the person"], scene);
-    assert_eq!(
-        out.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    // A low target (flown over) walled in: its leg's search finds no path.
+    let scene = walled(
+        r#"{"id": "box", "label": "box", "min": [4.4, 2.4], "max": [4.6, 2.6], "passable": 0}"#,
     );
+    let out = run(&["plan", "--scene", "-", "Fly to the box"], &scene);
     let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(
-        err.contains("no safe path for leg 1 (start → person)"),
+        err.contains("no safe path for leg 1 (start → box)"),
         "{err}"
     );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("waypoints"));
+    // A tall one (a person, approached beside): no stand-off point is reachable, and the
+    // error names the person and the walls around it (issue 34). No path is printed.
+    let scene = walled(
+        r#"{"id": "person", "label": "person", "min": [4.4, 2.4], "max": [4.6, 2.6], "passable": 0}"#,
+    );
+    for args in [
+        &["plan", "--scene", "-", "--json", "Fly to the person"][..],
+        &["navigate", "--scene", "-", "--to", "person"][..],
+    ] {
+        let out = run(args, &scene);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{args:?}: {err}");
+        assert!(
+            err.contains(
+                "no safe path: no stand-off point beside `person` is reachable from the robot's \
+                 start: it is enclosed by `w1`, `w2`, `w3`, `w4`"
+            ),
+            "{err}"
+        );
+        assert!(out.stdout.is_empty(), "{args:?} printed a plan");
+    }
 }
 
 #[test]

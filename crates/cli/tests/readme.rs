@@ -387,17 +387,42 @@ fn documented_exit_codes() {
         {"id": "w2", "label": "wall", "min": [3.5, 3.3], "max": [5.5, 3.5], "passable": 0},
         {"id": "w3", "label": "wall", "min": [3.5, 1.5], "max": [3.7, 3.5], "passable": 0},
         {"id": "w4", "label": "wall", "min": [5.3, 1.5], "max": [5.5, 3.5], "passable": 0}]}"#;
+    // A tall target's leg ends beside it (docs/scene-format.md): none of its stand-off points
+    // is reachable, and the message names the person and the walls.
+    let enclosed = "beside `person` is reachable from the robot's start: it is enclosed by `w1`, `w2`, `w3`, `w4`";
     common::fails(
         &["navigate", "--scene", "-", "--to", "person"],
         walled,
         3,
-        "no path",
+        enclosed,
     );
     common::fails(
         &["plan", "--scene", "-", "Fly to the person"],
         walled,
         3,
         "no safe path",
+    );
+    // A low one is flown over: its search finds no path.
+    let walled_box = walled.replace(
+        r#""id": "person", "label": "person""#,
+        r#""id": "box", "label": "box""#,
+    );
+    common::fails(
+        &["navigate", "--scene", "-", "--to", "box"],
+        &walled_box,
+        3,
+        "no path",
+    );
+    // 2: every stand-off point beside the person lies inside another object; both are named.
+    let crated = r#"{"arena": {"min": [0, 0], "max": [6, 4]}, "robot": {"start": [0.5, 2.0], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "person", "label": "person", "min": [3, 1.8], "max": [3.4, 2.2], "passable": 0},
+        {"id": "crate", "label": "wall", "min": [2.5, 1.3], "max": [3.9, 2.7], "height": 3, "passable": 0}]}"#;
+    common::fails(
+        &["navigate", "--scene", "-", "--to", "person"],
+        crated,
+        2,
+        "no stand-off point beside `person`: every point at robot radius + safety margin from it lies inside `crate`",
     );
 }
 

@@ -13,8 +13,12 @@
 //!   point's grid cell is free by the grid's own rule), and the object blocks like any other.
 //!   The stand-off point is the first free, reachable point of that ring (corners and points
 //!   every half metre along its sides) nearest the robot's start, so every leg to or from the
-//!   object uses the same point. If every ring point lies in another certain obstacle or outside
-//!   the arena, or none is reachable from the start, planning fails naming both objects.
+//!   object uses the same point. "Free" means in no other object's grown footprint, whatever
+//!   its prior; "reachable" means from the start, were every uncertain object passable. The
+//!   point is chosen on the scene as mapped, never on one with answers applied, so answers
+//!   change only whether a path to it exists. If every ring point lies in another object or
+//!   outside the arena, or none is reachable from the start, planning fails naming both the
+//!   target and the objects in the way.
 //!
 //! `docs/scene-format.md` documents the rule and the heights.
 
@@ -100,6 +104,12 @@ fn ring(r: Rect, d: f64, step: f64) -> Vec<Point> {
 }
 
 /// The point a leg to or from object `i` ends at (see the module doc).
+///
+/// `scene` is the scene as mapped, uncertain objects with their priors: a stand-off point lies
+/// in no object's grown footprint (certain, uncertain or free), and "reachable" means reachable
+/// were every uncertain object passable. So the point depends on the map only, never on the
+/// answers: once answers block the way to it, the leg's search finds no path ("no safe path"),
+/// which is not this function's error.
 pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, PlanError> {
     let o = &scene.objects[i];
     if approach(scene, o) == Approach::Above {
@@ -112,62 +122,83 @@ pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, Plan
     ring.sort_by(|a, b| {
         crate::scene::distance(*a, start).total_cmp(&crate::scene::distance(*b, start))
     });
-    let mut first_blocker = None;
+    let mut first_cover = None;
     let mut free = Vec::new();
     for p in ring {
-        match grid.cell_of(p) {
-            None => {}
-            Some(c) => match grid.blocker(c) {
-                Some(b) => {
-                    first_blocker.get_or_insert(b);
-                }
-                None => free.push((p, c)),
-            },
+        let Some(c) = grid.cell_of(p) else { continue };
+        match covering(scene, &grid, i, c) {
+            Some(j) => {
+                first_cover.get_or_insert(j);
+            }
+            None => free.push((p, c)),
         }
     }
-    if free.is_empty() {
+    let Some(&(nearest, _)) = free.first() else {
         return Err(PlanError::StandOffBlocked {
             object: o.id.clone(),
-            by: first_blocker.map_or_else(
+            by: first_cover.map_or_else(
                 || "the arena's edge".to_string(),
-                |b| format!("`{}`", scene.objects[b].id),
+                |j| format!("`{}`", scene.objects[j].id),
             ),
         });
-    }
-    let reach = grid.reachable_from(start);
-    free.into_iter()
-        .find(|(_, c)| reach.as_ref().is_some_and(|r| r[grid.index(*c)]))
-        .map(|(p, _)| p)
+    };
+    // A start outside the arena or in an obstacle is the search's error, which names it.
+    let Some(reach) = grid.reachable_from(start) else {
+        return Ok(nearest);
+    };
+    free.iter()
+        .find(|(_, c)| reach[grid.index(*c)])
+        .map(|&(p, _)| p)
         .ok_or_else(|| PlanError::StandOffUnreachable {
             object: o.id.clone(),
-            enclosed_by: grid
-                .cell_of(start)
-                .and_then(|c| grid.blocker(c))
-                .map_or_else(
-                    || enclosing(scene, o).unwrap_or_else(|| "certain obstacles".to_string()),
-                    |b| format!("`{}`", scene.objects[b].id),
-                ),
+            enclosed_by: enclosing(scene, &grid, i, nearest),
         })
 }
 
-/// The certain obstacles nearest `o`'s stand-off ring, named for an error message.
-fn enclosing(scene: &Scene, o: &Object) -> Option<String> {
-    let r = o.rect().inflate(scene.inflation() * 2.0 + 0.5);
-    let mut ids: Vec<String> = scene
-        .objects
-        .iter()
-        .filter(|x| x.id != o.id && x.passable <= 0.0)
-        .filter(|x| {
-            let q = x.rect();
-            q.min[0] <= r.max[0]
-                && q.max[0] >= r.min[0]
-                && q.min[1] <= r.max[1]
-                && q.max[1] >= r.min[1]
-        })
-        .map(|x| format!("`{}`", x.id))
-        .collect();
-    ids.sort();
-    (!ids.is_empty()).then(|| ids.join(", "))
+/// The object other than `i` whose grown footprint covers cell `c` (the grid's rule: the cell's
+/// centre inside the footprint grown by robot radius + safety margin), whatever its prior.
+fn covering(scene: &Scene, grid: &Grid, i: usize, c: crate::grid::Cell) -> Option<usize> {
+    if let Some(b) = grid.blocker(c) {
+        return Some(b);
+    }
+    let centre = grid.centre(c);
+    let grow = scene.inflation();
+    (0..scene.objects.len())
+        .find(|&j| j != i && scene.objects[j].rect().inflate(grow).contains(centre))
+}
+
+/// The certain obstacles (other than the target `i`) that bound the region around the stand-off
+/// point `p`, named for an error message, sorted: the blockers of the cells next to the cells
+/// reachable from `p` (with uncertain objects passable).
+fn enclosing(scene: &Scene, grid: &Grid, i: usize, p: Point) -> String {
+    let Some(region) = grid.reachable_from(p) else {
+        return "certain obstacles".to_string();
+    };
+    let (nx, ny) = (i64::from(grid.nx()), i64::from(grid.ny()));
+    let mut ids: Vec<&str> = Vec::new();
+    for (k, _) in region.iter().enumerate().filter(|(_, &r)| r) {
+        let (x, y) = grid.cell(k);
+        for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+            let (u, v) = (i64::from(x) + dx, i64::from(y) + dy);
+            if u < 0 || v < 0 || u >= nx || v >= ny {
+                continue;
+            }
+            if let Some(b) = grid.blocker((u as u32, v as u32)) {
+                if b != i {
+                    ids.push(&scene.objects[b].id);
+                }
+            }
+        }
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    if ids.is_empty() {
+        return "certain obstacles".to_string();
+    }
+    ids.iter()
+        .map(|id| format!("`{id}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]
@@ -248,9 +279,61 @@ mod tests {
                 enclosed_by,
             } => {
                 assert_eq!(object, "p");
-                assert!(enclosed_by.contains("`w3`"), "{enclosed_by}");
+                assert_eq!(enclosed_by, "`w1`, `w2`, `w3`, `w4`");
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn stand_off_is_in_no_object_whatever_its_prior() {
+        // Smoke (uncertain) and a free mat cover the start side of the person: the stand-off
+        // point goes elsewhere, outside both.
+        let s = scene(
+            r#"{"id":"p","label":"person","min":[3,1.8],"max":[3.4,2.2],"passable":0},
+               {"id":"smoke","label":"smoke","min":[2.0,1.0],"max":[2.6,3.0],"passable":0.5},
+               {"id":"mat","label":"mat","min":[2.6,2.6],"max":[3.8,3.0],"passable":1}"#,
+        );
+        let p = goal_point(&s, 0, u64::MAX).expect("a stand-off point");
+        for o in &s.objects {
+            assert!(
+                !o.rect().inflate(s.inflation()).contains(p),
+                "{p:?} in `{}`",
+                o.id
+            );
+        }
+    }
+
+    #[test]
+    fn answers_change_whether_a_path_exists_not_where_the_leg_ends() {
+        // The person is behind a wall whose only gap is a curtain (uncertain).
+        let map = scene(
+            r#"{"id":"p","label":"person","min":[4.6,1.8],"max":[5.0,2.2],"passable":0},
+               {"id":"w1","label":"wall","min":[3.0,0],"max":[3.2,1.5],"passable":0},
+               {"id":"curtain","label":"curtain","min":[3.0,1.5],"max":[3.2,2.5],"passable":0.5},
+               {"id":"w2","label":"wall","min":[3.0,2.5],"max":[3.2,4],"passable":0}"#,
+        );
+        let p = goal_point(&map, 0, u64::MAX).expect("reachable through the curtain");
+        assert!(p[0] > 3.2, "{p:?}");
+        // The operator said no to the curtain: the same goal, and no path to it.
+        let mut known = map.clone();
+        known.objects[2].passable = 0.0;
+        let route = [
+            crate::mission::Endpoint::Point(map.robot.start),
+            crate::mission::Endpoint::Object(0),
+        ];
+        let m = crate::mission::Mission::plan_on(
+            &map,
+            &known,
+            &route,
+            crate::mission::PlanLimits::default(),
+        )
+        .expect("planned");
+        assert!(m.legs[0].set.candidates.is_empty());
+        // Resolved on the scene with the answer applied, the same goal would be an error.
+        assert!(matches!(
+            goal_point(&known, 0, u64::MAX),
+            Err(PlanError::StandOffUnreachable { .. })
+        ));
     }
 }

@@ -51,7 +51,7 @@ pub mod wire;
 pub use error::{ExecError, ParamError, PlanError, PolicyError, SceneError};
 pub use grid::Grid;
 pub use hyp::Hyp;
-pub use mission::{plan_leg, Endpoint, Leg, Mission, PlanLimits};
+pub use mission::{plan_leg, plan_leg_on, Endpoint, Leg, Mission, PlanLimits};
 pub use policy::{
     execute, Answer, AnswerSource, Belief, Branch, Costs, Execution, Method, PolicyNode, Problem,
     Run, ScriptedSource, Solver, Turn,

@@ -147,10 +147,24 @@ pub fn plan_leg(
     to: Endpoint,
     limits: PlanLimits,
 ) -> Result<Leg, PlanError> {
-    let exempt: Vec<usize> = [from, to].iter().filter_map(|e| e.exempt(scene)).collect();
+    plan_leg_on(scene, scene, from, to, limits)
+}
+
+/// [`plan_leg`] on `scene` (a scene with answers or truth applied) with the endpoints resolved
+/// on `map`, the same scene as mapped (same objects, uncertain ones with their priors): where a
+/// leg to an object ends depends on the map only, so answers change only whether a path to it
+/// exists.
+pub fn plan_leg_on(
+    map: &Scene,
+    scene: &Scene,
+    from: Endpoint,
+    to: Endpoint,
+    limits: PlanLimits,
+) -> Result<Leg, PlanError> {
+    let exempt: Vec<usize> = [from, to].iter().filter_map(|e| e.exempt(map)).collect();
     let grid = Grid::new(scene, &exempt, limits.max_cells)?;
-    let a = from.resolve(scene, limits.max_cells)?;
-    let b = to.resolve(scene, limits.max_cells)?;
+    let a = from.resolve(map, limits.max_cells)?;
+    let b = to.resolve(map, limits.max_cells)?;
     let set = hypothesis_astar(&grid, a, b, limits.max_states)?;
     Ok(Leg {
         from,
@@ -167,9 +181,20 @@ impl Mission {
         route: &[Endpoint],
         limits: PlanLimits,
     ) -> Result<Mission, PlanError> {
+        Mission::plan_on(scene, scene, route, limits)
+    }
+
+    /// [`Mission::plan`] on `scene` (answers applied) with the legs' endpoints resolved on
+    /// `map`, the scene as mapped ([`plan_leg_on`]).
+    pub fn plan_on(
+        map: &Scene,
+        scene: &Scene,
+        route: &[Endpoint],
+        limits: PlanLimits,
+    ) -> Result<Mission, PlanError> {
         let legs = route
             .windows(2)
-            .map(|w| plan_leg(scene, w[0], w[1], limits))
+            .map(|w| plan_leg_on(map, scene, w[0], w[1], limits))
             .collect::<Result<Vec<_>, _>>()?;
         Mission::from_legs(scene, legs)
     }

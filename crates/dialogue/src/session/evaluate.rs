@@ -58,7 +58,8 @@ pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
         .legs
         .iter()
         .map(|l| {
-            coplan_core::plan_leg(
+            coplan_core::plan_leg_on(
+                scene,
                 &oracle,
                 endpoint(&l.from),
                 endpoint(&l.to),

@@ -18,7 +18,7 @@ pub(crate) fn plan_without_assumptions(
     limits: PlanLimits,
 ) -> Result<Vec<LegOut>, DialogueError> {
     let known = scene_with_knowledge(scene, kb, true);
-    let mission = Mission::plan(&known, route, limits).map_err(DialogueError::Plan)?;
+    let mission = Mission::plan_on(scene, &known, route, limits).map_err(DialogueError::Plan)?;
     let outcomes: Vec<Option<usize>> = mission
         .legs
         .iter()

@@ -38,8 +38,8 @@ impl Decide for Optimistic {
         cx.metrics.exact = true;
         loop {
             let known = scene_with_knowledge(scene, &cx.knowledge(), false);
-            let mission =
-                Mission::plan(&known, route, cx.config.limits).map_err(DialogueError::Plan)?;
+            let mission = Mission::plan_on(scene, &known, route, cx.config.limits)
+                .map_err(DialogueError::Plan)?;
             // The first leg whose cheapest route still assumes something: ask about the first
             // uncertain object along it.
             let next = mission.legs.iter().find_map(|leg| {

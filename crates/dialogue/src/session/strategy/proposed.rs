@@ -36,8 +36,8 @@ impl Decide for Proposed {
     ) -> Result<Vec<LegOut>, DialogueError> {
         let scene = cx.scene;
         let known = scene_with_knowledge(scene, &cx.knowledge(), false);
-        let mission =
-            Mission::plan(&known, route, cx.config.limits).map_err(DialogueError::Plan)?;
+        let mission = Mission::plan_on(scene, &known, route, cx.config.limits)
+            .map_err(DialogueError::Plan)?;
         let mut solver = Solver::new(&mission.problem, cx.config.costs)
             .map_err(DialogueError::Policy)?
             .exact_limit(cx.config.exact_limit);
