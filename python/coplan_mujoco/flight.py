@@ -110,6 +110,28 @@ def _rect_distance(p, lo, hi):
     return math.hypot(dx, dy)
 
 
+def goal_inside(m, d, world, point):
+    """The ids of the objects whose MuJoCo geom (box or capsule, as the simulator holds it)
+    contains `point`, colliding or not, sorted: a leg's goal a vehicle cannot reach."""
+    out = []
+    for t in world.things:
+        g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, t.id)
+        if g < 0:
+            continue
+        local = d.geom_xmat[g].reshape(3, 3).T @ (np.asarray(point, float) - d.geom_xpos[g])
+        size = m.geom_size[g]
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            inside = bool(np.all(np.abs(local) < size))
+        elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            z = float(np.clip(local[2], -size[1], size[1]))
+            inside = bool(np.linalg.norm(local - np.array([0.0, 0.0, z])) < size[0])
+        else:
+            inside = False
+        if inside:
+            out.append(t.id)
+    return sorted(out)
+
+
 def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0):
     """Flies the legs in order; returns the flight's measurements (a dict, see report)."""
     start = legs[0].waypoints[0]
@@ -155,6 +177,7 @@ def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0):
         closest = min((math.dist(s[1:4], target) for s in rec.samples if s[5] == li),
                       default=math.inf)
         results.append({"to": leg.to, "target": [round(float(x), 3) for x in target],
+                        "goal_inside": goal_inside(m, d, world, target),
                         "reached": reached_at is not None,
                         "time": None if reached_at is None else round(reached_at, 3),
                         "closest": round(closest, 3),

@@ -1,7 +1,7 @@
 """The flight report: JSON with every measurement, and a top-down SVG of planned against flown.
 
-The JSON (documented in docs/mujoco.md): the legs (target, reached within 0.3 m, when, how
-close), contacts (count, per object, each event with time and place), clearance per object
+The JSON (documented in docs/mujoco.md): the legs (target, the objects whose geom contains it,
+reached within 0.3 m, when, how close), how many legs' goals lie inside an object, contacts (count, per object, each event with time and place), clearance per object
 (minimum distance from the drone's centre and from its surface to the true geom, planar
 distance of the centre to the footprint, whether the geom collides), tracking error against
 the planned path (mean, max, 95th percentile), flight time, top speed, and the model's numbers.
@@ -44,6 +44,7 @@ def build(world, legs, flown, speed, height, scene_name=""):
         "flight_height": height,
         "reach_radius": REACH_RADIUS,
         "all_reached": all(lg["reached"] for lg in flown["legs"]),
+        "goals_inside_objects": sum(1 for lg in flown["legs"] if lg["goal_inside"]),
         "legs": flown["legs"],
         "contacts": {"count": len(rec.events), "by_object": dict(sorted(by_object.items())),
                      "events": rec.events},

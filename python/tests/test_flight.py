@@ -102,6 +102,20 @@ class FlightTest(unittest.TestCase):
             self.assertEqual(r.returncode, 2)
             self.assertIn("waypoints[1]: expected [x, y]", r.stderr)
 
+    def test_a_goal_inside_an_object_is_reported(self):
+        # A standing person (1.75 m, a vertical capsule): a leg ending at its centre ends inside
+        # it at flight height; one ending beside it does not.
+        person = {"id": "person", "label": "person", "min": [1.2, 2.2], "max": [1.6, 2.6],
+                  "passable": 0.0}
+        w = build_world(corridor_scene([person]), None)
+        rep, _ = fly(w, {"legs": [{"to": "person", "waypoints": [[0.5, 1.5], [1.4, 2.4]]},
+                                  {"waypoints": [[1.4, 2.4], [0.8, 1.5]]}]})
+        self.assertEqual(rep["legs"][0]["goal_inside"], ["person"])
+        self.assertEqual(rep["legs"][1]["goal_inside"], [])
+        self.assertEqual(rep["goals_inside_objects"], 1)
+        rep, _ = fly(w, {"waypoints": [[0.5, 1.5], [0.75, 1.75]]})
+        self.assertEqual(rep["goals_inside_objects"], 0)
+
     def test_reference_obeys_speed_limits(self):
         pts = [[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]]
         ref = Reference(pts, 2.0, 1.0, [2.0, 0.5, 2.0])

@@ -95,6 +95,7 @@ fn paper_arena_mission_flown_at_one_metre_a_second_without_contact() {
         &dir,
     );
     assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
     let legs = r["legs"].as_array().expect("legs");
     assert_eq!(legs.len(), 3);
     assert!(legs.iter().all(|l| l["reached"] == true), "{legs:?}");
@@ -114,4 +115,45 @@ fn doorways_mission_flown_at_one_metre_a_second_without_contact() {
     );
     assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
     assert_eq!(r["all_reached"], true);
+    assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
+}
+
+/// At 2.0 m/s a follower holding its cruise speed through the doorways' corners touches
+/// `wall-1c` (docs/mujoco.md); obeying the path's speed limits it keeps clear. The person here
+/// stands (1.75 m): its legs end at a stand-off point beside it, which no geom contains.
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn doorways_at_two_metres_a_second_obeying_speed_limits_with_a_standing_person() {
+    let dir = tmp("mujoco-doorways-fast");
+    let mut scene: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(example("scenes/doorways.json")).expect("scene"),
+    )
+    .expect("json");
+    for o in scene["objects"].as_array_mut().expect("objects") {
+        if o["id"] == "person" {
+            o["height"] = serde_json::json!(1.75);
+        }
+    }
+    let standing = dir.join("doorways-standing.json");
+    std::fs::write(&standing, scene.to_string()).expect("write scene");
+    let r = plan_and_fly(
+        &standing.display().to_string(),
+        &example("truth/doorways.json"),
+        &["person", "start"],
+        "2.0",
+        &dir,
+    );
+    assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    assert_eq!(r["all_reached"], true, "{:#}", r["legs"]);
+    assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
+    let person = r["clearance"]
+        .as_array()
+        .expect("clearance")
+        .iter()
+        .find(|c| c["object"] == "person")
+        .expect("the person");
+    assert!(
+        person["surface"].as_f64().expect("surface") > 0.3,
+        "{person}"
+    );
 }
