@@ -65,7 +65,8 @@ def main(argv=None):
             sys.stdout.write(text)
         if a.plot:
             _write(a.plot, report.svg(world, legs, flown, rep))
-        return 0 if rep["all_reached"] and rep["contacts"]["count"] == 0 else 1
+        clean = rep["contacts"]["count"] == 0 and rep["goals_inside_objects"] == 0
+        return 0 if rep["all_reached"] and clean else 1
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
