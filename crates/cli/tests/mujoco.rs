@@ -157,3 +157,34 @@ fn doorways_at_two_metres_a_second_obeying_speed_limits_with_a_standing_person()
         "{person}"
     );
 }
+
+/// The study over generated sites on their true maps (`python -m coplan_mujoco.study`,
+/// docs/mujoco.md), one seed at 1.0 m/s: it exits 0 only when every leg is reached, with no
+/// contact and no goal inside an object.
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn a_generated_site_flown_on_its_true_map() {
+    let dir = tmp("mujoco-study");
+    let out = py(&[
+        "-m",
+        "coplan_mujoco.study",
+        "--coplan",
+        env!("CARGO_BIN_EXE_coplan"),
+        "--seeds",
+        "0",
+        "--speeds",
+        "1.0",
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("| 0 | (0.5, 0.5) | yes | 1.0 m/s | 3 / 3 | 0 | 0 |"),
+        "{text}"
+    );
+}

@@ -159,7 +159,7 @@ fn unreachable_target_has_no_safe_path() {
         assert!(
             err.contains(
                 "no safe path: no stand-off point beside `person` is reachable from the robot's \
-                 start: it is enclosed by `w1`, `w2`, `w3`, `w4`"
+                 start: `w1`, `w2`, `w3`, `w4` stand between them"
             ),
             "{err}"
         );

@@ -389,7 +389,7 @@ fn documented_exit_codes() {
         {"id": "w4", "label": "wall", "min": [5.3, 1.5], "max": [5.5, 3.5], "passable": 0}]}"#;
     // A tall target's leg ends beside it (docs/scene-format.md): none of its stand-off points
     // is reachable, and the message names the person and the walls.
-    let enclosed = "beside `person` is reachable from the robot's start: it is enclosed by `w1`, `w2`, `w3`, `w4`";
+    let enclosed = "beside `person` is reachable from the robot's start: `w1`, `w2`, `w3`, `w4` stand between them";
     common::fails(
         &["navigate", "--scene", "-", "--to", "person"],
         walled,

@@ -151,7 +151,7 @@ pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, Plan
         .map(|&(p, _)| p)
         .ok_or_else(|| PlanError::StandOffUnreachable {
             object: o.id.clone(),
-            enclosed_by: enclosing(scene, &grid, i, nearest),
+            separated_by: separating(scene, &grid, i, nearest, start),
         })
 }
 
@@ -167,15 +167,36 @@ fn covering(scene: &Scene, grid: &Grid, i: usize, c: crate::grid::Cell) -> Optio
         .find(|&j| j != i && scene.objects[j].rect().inflate(grow).contains(centre))
 }
 
-/// The certain obstacles (other than the target `i`) that bound the region around the stand-off
-/// point `p`, named for an error message, sorted: the blockers of the cells next to the cells
-/// reachable from `p` (with uncertain objects passable).
-fn enclosing(scene: &Scene, grid: &Grid, i: usize, p: Point) -> String {
-    let Some(region) = grid.reachable_from(p) else {
-        return "certain obstacles".to_string();
+/// The certain obstacles (other than the target `i`) that separate the region around the
+/// stand-off point `p` from the robot's region around `start`, named for an error message,
+/// sorted: those bordering both regions (cells reachable with uncertain objects passable);
+/// when none borders both, those bordering `p`'s region.
+fn separating(scene: &Scene, grid: &Grid, i: usize, p: Point, start: Point) -> String {
+    let around_goal = grid.reachable_from(p).map(|r| border(grid, &r, i));
+    let around_start = grid.reachable_from(start).map(|r| border(grid, &r, i));
+    let ids: Vec<usize> = match (around_goal, around_start) {
+        (Some(g), Some(s)) if g.iter().any(|b| s.contains(b)) => {
+            g.into_iter().filter(|b| s.contains(b)).collect()
+        }
+        (Some(g), _) => g,
+        _ => Vec::new(),
     };
+    let mut names: Vec<String> = ids
+        .iter()
+        .map(|&b| format!("`{}`", scene.objects[b].id))
+        .collect();
+    names.sort_unstable();
+    if names.is_empty() {
+        return "certain obstacles".to_string();
+    }
+    names.join(", ")
+}
+
+/// The certain obstacles other than `i` covering a cell next to (4-connected) a cell of
+/// `region`, by scene index, sorted.
+fn border(grid: &Grid, region: &[bool], i: usize) -> Vec<usize> {
     let (nx, ny) = (i64::from(grid.nx()), i64::from(grid.ny()));
-    let mut ids: Vec<&str> = Vec::new();
+    let mut ids = Vec::new();
     for (k, _) in region.iter().enumerate().filter(|(_, &r)| r) {
         let (x, y) = grid.cell(k);
         for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
@@ -185,20 +206,14 @@ fn enclosing(scene: &Scene, grid: &Grid, i: usize, p: Point) -> String {
             }
             if let Some(b) = grid.blocker((u as u32, v as u32)) {
                 if b != i {
-                    ids.push(&scene.objects[b].id);
+                    ids.push(b);
                 }
             }
         }
     }
     ids.sort_unstable();
     ids.dedup();
-    if ids.is_empty() {
-        return "certain obstacles".to_string();
-    }
-    ids.iter()
-        .map(|id| format!("`{id}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    ids
 }
 
 #[cfg(test)]
@@ -276,10 +291,10 @@ mod tests {
         match &e {
             PlanError::StandOffUnreachable {
                 object,
-                enclosed_by,
+                separated_by,
             } => {
                 assert_eq!(object, "p");
-                assert_eq!(enclosed_by, "`w1`, `w2`, `w3`, `w4`");
+                assert_eq!(separated_by, "`w1`, `w2`, `w3`, `w4`");
             }
             other => panic!("{other:?}"),
         }
@@ -335,5 +350,23 @@ mod tests {
             goal_point(&known, 0, u64::MAX),
             Err(PlanError::StandOffUnreachable { .. })
         ));
+    }
+
+    #[test]
+    fn an_enclosed_start_names_the_walls_between_not_everything_around_the_target() {
+        // The start is shut in a corner room by `a` and `b`; the person stands in the open,
+        // with a box nearby that bounds its region but separates nothing.
+        let s = scene(
+            r#"{"id":"p","label":"person","min":[4.0,1.8],"max":[4.4,2.2],"passable":0},
+               {"id":"a","label":"wall","min":[0,3.0],"max":[1.5,3.2],"passable":0},
+               {"id":"b","label":"wall","min":[1.3,0],"max":[1.5,3.2],"passable":0},
+               {"id":"box","label":"box","min":[5.0,0.5],"max":[5.5,1.0],"passable":0}"#,
+        );
+        match goal_point(&s, 0, u64::MAX) {
+            Err(PlanError::StandOffUnreachable { separated_by, .. }) => {
+                assert_eq!(separated_by, "`a`, `b`")
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

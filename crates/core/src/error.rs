@@ -111,13 +111,14 @@ pub enum PlanError {
         by: String,
     },
     /// The stand-off points beside a tall target are free but none is reachable from the
-    /// robot's start.
-    #[error("no stand-off point beside `{object}` is reachable from the robot's start: it is enclosed by {enclosed_by}")]
+    /// robot's start, even with every uncertain object passable.
+    #[error("no stand-off point beside `{object}` is reachable from the robot's start: {separated_by} stand between them")]
     StandOffUnreachable {
         /// The target's id.
         object: String,
-        /// The certain obstacles around it (ids in backquotes).
-        enclosed_by: String,
+        /// The certain obstacles that separate the target's region from the start's (ids in
+        /// backquotes).
+        separated_by: String,
     },
     /// More objects matter to the mission's routes than the query policy handles.
     #[error(
