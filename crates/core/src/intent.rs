@@ -165,8 +165,9 @@ impl IntentParams {
 }
 
 /// How much closer (metres of path) the human must have come to a cooperative task during a
-/// wait window for the look-ahead to keep waiting there.
-const LOOKAHEAD_APPROACH: f64 = 0.5;
+/// wait window for the look-ahead to keep waiting there (the team coordinator's too, with the
+/// nearest human).
+pub const LOOKAHEAD_APPROACH: f64 = 0.5;
 
 /// Hypotheses of the behaviour posterior below this probability are left out of the
 /// look-ahead's expectation (they change it by less than 1 %).
@@ -227,6 +228,15 @@ impl IntentBelief {
     /// The parameters.
     pub fn params(&self) -> IntentParams {
         self.params
+    }
+
+    /// Changes the parameters (checked by [`IntentParams::validate`]; a refused set leaves
+    /// them as they were), keeping the belief: later updates use the new ones. For a node
+    /// whose parameters are set while it runs.
+    pub fn set_params(&mut self, params: IntentParams) -> Result<(), ParamError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
     }
 
     /// The current belief, one entry per task (0 for completed tasks).
@@ -645,6 +655,13 @@ impl Coordinator {
     /// The parameters.
     pub fn params(&self) -> CoordParams {
         self.params
+    }
+
+    /// Changes τ_intent, the confidence needed to switch targets (a node's parameter set while
+    /// it runs); the commitment and everything else stay. `tau` must be in [0, 1]: checked by
+    /// [`IntentParams::validate`] before it comes here.
+    pub fn set_tau(&mut self, tau: f64) {
+        self.params.tau = tau;
     }
 
     /// The nearest remaining task to `from` satisfying `keep`, ties to the lower index.

@@ -25,8 +25,10 @@ use crate::msg::{
     Clock, Odometry, Path, PoseStamped, PoseWithCovariance, TfMessage, Time, TransformStamped,
     Twist, TwistWithCovariance, Vector3,
 };
+use crate::param_server::ParamServer;
+use crate::params::{Changes, Params, Value as ParamValue};
 use crate::planner::node::{Outlets, Wire};
-use crate::transport::{QosCheck, Ros};
+use crate::transport::{QosCheck, Ros, Sub};
 use crate::RosError;
 
 /// Settings of the simulated world.
@@ -463,6 +465,98 @@ fn sim_wire(o: SimOutput) -> (TopicKey, Wire, Option<u8>) {
 /// How long an exiting simulator waits for its subscribers to acknowledge the last samples.
 const EXIT_WAIT: Duration = Duration::from_secs(2);
 
+/// The simulator's parameters, all read-only: the bridge's settings and those it was started
+/// with, by the names of its flags.
+pub fn sim_parameters(config: &RosConfig, options: &SimOptions) -> Params {
+    let mut p = Params::new("sim");
+    p.declare_config(config);
+    let human = options.pattern.map_or("still", Pattern::name);
+    let fixed = [
+        (
+            "human",
+            ParamValue::String(human.into()),
+            "the human's behaviour",
+        ),
+        (
+            "operator",
+            ParamValue::Integer(i64::from(options.operator)),
+            "operator profile",
+        ),
+        (
+            "seed",
+            ParamValue::Integer(i64::try_from(options.seed).unwrap_or(i64::MAX)),
+            "seed of the human model",
+        ),
+        (
+            "exit_when_done",
+            ParamValue::Bool(options.exit_when_done),
+            "exit when every task is done",
+        ),
+        (
+            "use_sim_time",
+            ParamValue::Bool(options.use_sim_time),
+            "stamp with the simulated time",
+        ),
+    ];
+    for (name, v, d) in fixed {
+        p.fixed(name, v, d);
+    }
+    p
+}
+
+/// The simulator's endpoints: its node, the inputs, the publishers and the parameter services.
+struct SimEndpoints {
+    ros: Ros,
+    goal: Sub<PoseStamped>,
+    path: Sub<Path>,
+    outlets: Outlets,
+    params: ParamServer,
+}
+
+impl SimEndpoints {
+    /// Joins the domain with the simulator's endpoints, the inputs first, then the graph and
+    /// the parameter services.
+    fn open(config: &RosConfig, options: &SimOptions) -> Result<SimEndpoints, RosError> {
+        let mut ros = Ros::new(config, "sim")?;
+        let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
+        let path = ros.subscription::<Path>(TopicKey::Path)?;
+        let mut outlets = Outlets::new("sim");
+        for k in [
+            TopicKey::RobotPose,
+            TopicKey::HumanPose,
+            TopicKey::TaskStatus,
+            TopicKey::Tasks,
+            TopicKey::SimStatus,
+            TopicKey::Tf,
+            TopicKey::Odom,
+            TopicKey::Clock,
+        ] {
+            outlets.add(&mut ros, k)?;
+        }
+        ros.join_graph_unannounced()?;
+        let params = ParamServer::open(&mut ros, sim_parameters(config, options))?;
+        Ok(SimEndpoints {
+            ros,
+            goal,
+            path,
+            outlets,
+            params,
+        })
+    }
+}
+
+/// Reliable readers get the last samples before the writers go, a lost one repaired: waits up
+/// to [`EXIT_WAIT`] for them all, and says so if they did not all acknowledge.
+fn wait_for_last_acks(outlets: &Outlets) {
+    if !outlets.wait_for_acks(EXIT_WAIT) {
+        eprintln!(
+            "coplan ros sim: some subscribers had not acknowledged the last samples after {} s; \
+             exiting anyway",
+            EXIT_WAIT.as_secs_f64()
+        );
+    }
+}
+
 /// Runs the simulated world in real time until the episode ends (with `exit_when_done`) or
 /// `stop` returns true; returns the final result.
 pub fn run_sim(
@@ -480,24 +574,13 @@ pub fn run_sim(
     )
     .map_err(|e| RosError::Layout(e.to_string()))?;
     let mut core = SimCore::new(&ep, config.clone(), options);
-    let mut ros = Ros::new(config, "sim")?;
-    let goal = ros.subscription::<PoseStamped>(TopicKey::Goal)?;
-    let path = ros.subscription::<Path>(TopicKey::Path)?;
-    let mut outlets = Outlets::new("sim");
-    for k in [
-        TopicKey::RobotPose,
-        TopicKey::HumanPose,
-        TopicKey::TaskStatus,
-        TopicKey::Tasks,
-        TopicKey::SimStatus,
-        TopicKey::Tf,
-        TopicKey::Odom,
-        TopicKey::Clock,
-    ] {
-        outlets.add(&mut ros, k)?;
-    }
-    ros.join_graph()?;
-    let ros = ros;
+    let SimEndpoints {
+        ros,
+        goal,
+        path,
+        outlets,
+        mut params,
+    } = SimEndpoints::open(config, options)?;
     let publish = |out: Vec<SimOutput>| {
         for o in out {
             let (key, wire, level) = sim_wire(o);
@@ -531,6 +614,8 @@ pub fn run_sim(
                 publish(core.undecodable(topic, n, &why));
             }
         }
+        // Every parameter of the simulator is read-only: a set is refused before it gets here.
+        params.serve(&mut |_: &Changes| Err("the simulator has no live parameters".into()));
         if k % 100 == 0 {
             publish(
                 endpoints
@@ -547,15 +632,7 @@ pub fn run_sim(
         };
         publish(core.step(stamp));
         if (options.exit_when_done && core.finished()) || stop() {
-            // Reliable readers get the last samples before the writers go, a lost one repaired:
-            // up to EXIT_WAIT for them all.
-            if !outlets.wait_for_acks(EXIT_WAIT) {
-                eprintln!(
-                    "coplan ros sim: some subscribers had not acknowledged the last samples \
-                     after {} s; exiting anyway",
-                    EXIT_WAIT.as_secs_f64()
-                );
-            }
+            wait_for_last_acks(&outlets);
             return Ok(core.result_json());
         }
         k += 1;
