@@ -29,6 +29,7 @@
 //! assert_eq!(run.outcomes, vec![Some(1)]); // the net is blocked: the way around
 //! ```
 
+pub mod approach;
 pub mod error;
 pub mod escalate;
 pub mod grid;
@@ -42,6 +43,7 @@ pub mod policy;
 pub mod random;
 pub mod scene;
 pub mod search;
+pub mod speed;
 pub mod task;
 pub mod team;
 pub mod wire;
@@ -49,7 +51,7 @@ pub mod wire;
 pub use error::{ExecError, ParamError, PlanError, PolicyError, SceneError};
 pub use grid::Grid;
 pub use hyp::Hyp;
-pub use mission::{plan_leg, Endpoint, Leg, Mission, PlanLimits};
+pub use mission::{plan_leg, plan_leg_on, Endpoint, Leg, Mission, PlanLimits};
 pub use policy::{
     execute, Answer, AnswerSource, Belief, Branch, Costs, Execution, Method, PolicyNode, Problem,
     Run, ScriptedSource, Solver, Turn,

@@ -2,6 +2,7 @@
 //! passable objects free, known blocked or unknown ones obstacles), and the legs as the session
 //! reports them.
 
+use coplan_core::speed::SpeedModel;
 use coplan_core::{Endpoint, Mission, ObjectKind, PlanLimits, Scene};
 
 use crate::kb::KnowledgeBase;
@@ -17,13 +18,13 @@ pub(crate) fn plan_without_assumptions(
     limits: PlanLimits,
 ) -> Result<Vec<LegOut>, DialogueError> {
     let known = scene_with_knowledge(scene, kb, true);
-    let mission = Mission::plan(&known, route, limits).map_err(DialogueError::Plan)?;
+    let mission = Mission::plan_on(scene, &known, route, limits).map_err(DialogueError::Plan)?;
     let outcomes: Vec<Option<usize>> = mission
         .legs
         .iter()
         .map(|l| l.set.candidates.iter().position(|c| c.hyp.is_empty()))
         .collect();
-    Ok(legs_out(scene, &mission, route, &outcomes))
+    Ok(legs_out(scene, &known, &mission, route, &outcomes))
 }
 
 /// The scene with knowledge applied: known passable objects become free, known blocked or
@@ -47,9 +48,12 @@ pub(crate) fn scene_with_knowledge(scene: &Scene, kb: &KnowledgeBase, all_blocke
     s
 }
 
-/// The legs of `mission` along `route`, each with the candidate path `outcomes` chose.
+/// The legs of `mission` along `route`, each with the candidate path `outcomes` chose. `planned`
+/// is the scene the mission was planned on (knowledge applied): its objects bound the speed
+/// limits, so an object answered passable does not slow the path through it.
 pub(crate) fn legs_out(
     scene: &Scene,
+    planned: &Scene,
     mission: &Mission,
     route: &[Endpoint],
     outcomes: &[Option<usize>],
@@ -77,6 +81,7 @@ pub(crate) fn legs_out(
                         .into_iter()
                         .map(|i| scene.objects[i].id.clone())
                         .collect(),
+                    speed_limits: leg.speed_limits(planned, c, SpeedModel::default()),
                 }
             }),
         })

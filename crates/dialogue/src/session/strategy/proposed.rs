@@ -36,8 +36,8 @@ impl Decide for Proposed {
     ) -> Result<Vec<LegOut>, DialogueError> {
         let scene = cx.scene;
         let known = scene_with_knowledge(scene, &cx.knowledge(), false);
-        let mission =
-            Mission::plan(&known, route, cx.config.limits).map_err(DialogueError::Plan)?;
+        let mission = Mission::plan_on(scene, &known, route, cx.config.limits)
+            .map_err(DialogueError::Plan)?;
         let mut solver = Solver::new(&mission.problem, cx.config.costs)
             .map_err(DialogueError::Policy)?
             .exact_limit(cx.config.exact_limit);
@@ -75,6 +75,6 @@ impl Decide for Proposed {
             .finish()
             .expect("the run ends when every leg is settled")
             .outcomes;
-        Ok(legs_out(scene, &mission, route, &outcomes))
+        Ok(legs_out(scene, &known, &mission, route, &outcomes))
     }
 }
