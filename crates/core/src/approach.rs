@@ -60,11 +60,22 @@ pub enum Approach {
     Beside,
 }
 
-/// The default height of a kind (by the label's head noun), else [`UNKNOWN_HEIGHT`].
+/// The default height of the kinds a label names: the tallest of them ("a man carrying a box"
+/// is as tall as a person, not a box), a kind without a default counting as
+/// [`UNKNOWN_HEIGHT`]; [`UNKNOWN_HEIGHT`] when it names none.
 pub fn default_height(label: &str) -> f64 {
-    lexicon::head_kind(label)
-        .and_then(|k| KIND_HEIGHTS.iter().find(|(l, _)| *l == k.label))
-        .map_or(UNKNOWN_HEIGHT, |&(_, h)| h)
+    let kind_height = |k: &lexicon::Kind| {
+        KIND_HEIGHTS
+            .iter()
+            .find(|(l, _)| *l == k.label)
+            .map_or(UNKNOWN_HEIGHT, |&(_, h)| h)
+    };
+    lexicon::words(label)
+        .iter()
+        .filter_map(|w| lexicon::kind_of_word(w))
+        .map(kind_height)
+        .reduce(f64::max)
+        .unwrap_or(UNKNOWN_HEIGHT)
 }
 
 /// The object's height: the scene's, else its kind's default.
@@ -72,9 +83,11 @@ pub fn height(o: &Object) -> f64 {
     o.height.unwrap_or_else(|| default_height(&o.label))
 }
 
-/// How the vehicle approaches object `o` of `scene`.
+/// How the vehicle approaches object `o` of `scene`: from above only when the object's top,
+/// with the safety margin and the vehicle's own half-size below its centre (its radius, an
+/// upper bound for a flat drone), stays under the flight height.
 pub fn approach(scene: &Scene, o: &Object) -> Approach {
-    if height(o) + scene.safety_margin <= FLIGHT_HEIGHT {
+    if height(o) + scene.safety_margin + scene.robot.radius <= FLIGHT_HEIGHT {
         Approach::Above
     } else {
         Approach::Beside

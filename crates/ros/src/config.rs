@@ -282,7 +282,7 @@ impl Default for RosConfig {
         RosConfig {
             domain: 0,
             frame: "map".into(),
-            height: 1.0,
+            height: coplan_core::approach::FLIGHT_HEIGHT,
             human_timeout: 0.5,
             robot_timeout: 0.5,
             node_name: None,
@@ -406,10 +406,17 @@ impl RosConfig {
         if self.frame.trim().is_empty() {
             return Err(bad("frame", "must not be empty".into()));
         }
-        if !(self.height.is_finite()) {
+        // The planner decides which objects a leg flies over for the core's flight height
+        // (`coplan_core::approach`): a lower flight would fly into what it thinks it clears.
+        let least = coplan_core::approach::FLIGHT_HEIGHT;
+        if !(self.height.is_finite() && self.height >= least) {
             return Err(bad(
                 "height",
-                format!("{} is not a finite number", self.height),
+                format!(
+                    "{} is not a number of at least {least} m (the flight height the planner \
+                     plans over objects for)",
+                    self.height
+                ),
             ));
         }
         if !(self.human_timeout.is_finite() && self.human_timeout > 0.0) {
