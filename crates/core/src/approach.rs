@@ -258,6 +258,24 @@ mod tests {
         assert_eq!(a, vec![Above, Beside, Above, Beside]); // 0.9 + 0.15 > 1.0
     }
 
+    /// Review of issue 34: a label naming several kinds is as tall as the tallest; the vehicle's
+    /// own size counts under it (rubble, 0.8 m + 0.15 + 0.25 > 1.0, is approached from beside).
+    #[test]
+    fn several_kinds_take_the_tallest_and_the_vehicle_counts() {
+        assert_eq!(default_height("man carrying a box"), 1.75);
+        assert_eq!(default_height("person with a backpack bag"), 1.75);
+        assert_eq!(default_height("box on a table"), 0.75);
+        let s = scene(
+            r#"{"id":"r","label":"rubble","min":[2,1],"max":[2.5,1.5],"passable":0},
+               {"id":"m","label":"man carrying a box","min":[4,1.8],"max":[4.4,2.2],"passable":0},
+               {"id":"b","label":"box","min":[2,3],"max":[2.5,3.5],"height":0.55,"passable":0}"#,
+        );
+        let a: Vec<Approach> = s.objects.iter().map(|o| approach(&s, o)).collect();
+        use Approach::*;
+        // 0.55 + 0.15 + 0.25 = 0.95: a box still hovered over.
+        assert_eq!(a, vec![Beside, Beside, Above]);
+    }
+
     #[test]
     fn stand_off_is_outside_the_grown_footprint_on_the_start_side() {
         let s = scene(r#"{"id":"p","label":"person","min":[4,1.8],"max":[4.4,2.2],"passable":0}"#);
