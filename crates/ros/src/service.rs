@@ -186,6 +186,14 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
             let r = handle(q);
             match id {
                 RequestId::Identity(id) => {
+                    // Sized now, not when sent: a reply RustDDS cannot send is never held (a
+                    // request naming 500 000 parameters would otherwise hold tens of MB).
+                    let size = cdr::encode(&r).map_or(0, |b| b.len());
+                    if size > RUSTDDS_MAX_REPLY {
+                        self.unsent.0 += 1;
+                        self.unsent.1 = self.unsent.1.max(size);
+                        continue;
+                    }
                     if self.pending.len() >= MAX_PENDING {
                         self.pending.remove(0);
                         self.overflow += 1;
@@ -268,12 +276,6 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
             let ready = matched.contains(&prefix(id.writer_guid));
             if !ready && since.elapsed() < REPLY_WAIT {
                 keep.push((id, r, since));
-                continue;
-            }
-            let size = cdr::encode(&r).map_or(0, |b| b.len());
-            if size > RUSTDDS_MAX_REPLY {
-                self.unsent.0 += 1;
-                self.unsent.1 = self.unsent.1.max(size);
                 continue;
             }
             let opts = WriteOptionsBuilder::new()
