@@ -23,6 +23,19 @@ pub type Cell = (u32, u32);
 
 const NO_BLOCKER: u32 = u32::MAX;
 
+/// A cell's eight neighbours, as offsets: the four sides, then the four diagonals (the search's
+/// moves and the reachability flood both step this way).
+pub(crate) const NEIGHBOURS: [(i32, i32); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
 /// The rasterised scene.
 #[derive(Debug, Clone)]
 pub struct Grid {
@@ -237,17 +250,8 @@ impl Grid {
         seen[self.index(c)] = true;
         let (nx, ny) = (self.nx as i64, self.ny as i64);
         while let Some((x, y)) = stack.pop() {
-            for (dx, dy) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (u, v) = (x as i64 + dx, y as i64 + dy);
+            for (dx, dy) in NEIGHBOURS {
+                let (u, v) = (x as i64 + i64::from(dx), y as i64 + i64::from(dy));
                 if u < 0 || v < 0 || u >= nx || v >= ny {
                     continue;
                 }

@@ -25,7 +25,7 @@ use std::collections::BinaryHeap;
 use rustc_hash::FxHashMap;
 
 use crate::error::PlanError;
-use crate::grid::{Cell, Grid};
+use crate::grid::{Cell, Grid, NEIGHBOURS};
 use crate::hyp::Hyp;
 use crate::scene::Point;
 
@@ -79,18 +79,8 @@ pub fn octile(a: Cell, b: Cell) -> u64 {
 /// top of the neighbour's own (the side cells of a diagonal). `None` for moves that leave the
 /// grid, enter a blocked cell, or cut a blocked corner.
 fn moves(grid: &Grid, cell: Cell) -> impl Iterator<Item = (Cell, u64, Hyp)> + '_ {
-    const DIRS: [(i32, i32); 8] = [
-        (1, 0),
-        (-1, 0),
-        (0, 1),
-        (0, -1),
-        (1, 1),
-        (1, -1),
-        (-1, 1),
-        (-1, -1),
-    ];
     let (nx, ny) = (grid.nx() as i64, grid.ny() as i64);
-    DIRS.iter().filter_map(move |&(dx, dy)| {
+    NEIGHBOURS.iter().filter_map(move |&(dx, dy)| {
         let x = cell.0 as i64 + dx as i64;
         let y = cell.1 as i64 + dy as i64;
         if x < 0 || y < 0 || x >= nx || y >= ny {
