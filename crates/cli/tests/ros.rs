@@ -83,8 +83,10 @@ fn netns(test: &str, lo_only: bool, drop: Option<u8>) -> bool {
     let test = full.as_str();
     let first = run_in_netns(exe.as_path(), test, lo_only, drop);
     let Err(text) = first else { return false };
-    // COPLAN_NETNS_RERUN=0: no rerun, for measuring how often a test fails.
-    if std::env::var("COPLAN_NETNS_RERUN").as_deref() == Ok("0") {
+    // COPLAN_NETNS_RERUN=0: no rerun, for measuring how often a test fails. A test on a lossy
+    // link is never rerun: repairing lost datagrams is what it checks, and a rerun would hide
+    // exactly the failure it is there to find.
+    if drop.is_some() || std::env::var("COPLAN_NETNS_RERUN").as_deref() == Ok("0") {
         panic!("{test} inside a private network namespace failed {text}");
     }
     // One rerun, said loudly: under CPU starvation RustDDS 0.11 sometimes never repairs a lost
