@@ -77,12 +77,8 @@ pub struct SessionArgs {
 impl SessionArgs {
     /// The session settings, checked.
     pub fn config(&self) -> Result<Config> {
-        if !self.tau.is_finite() || !(0.0..=1.0).contains(&self.tau) {
-            return Err(BadInput::msg(format!(
-                "--tau must be in [0, 1], got {}",
-                self.tau
-            )));
-        }
+        coplan_dialogue::session::check_tau(self.tau)
+            .map_err(|e| BadInput::msg(format!("--{e}")))?;
         Ok(Config {
             strategy: self.strategy,
             tau: self.tau,

@@ -116,6 +116,17 @@ fn bad_instructions_are_explained() {
         "--backend openai",
     );
     bad(&["plan", "--scene", &scene], "", 2, "give the instruction");
+    // τ's rule is the dialogue's (`check_tau`), the one the ROS parameter `tau` uses too.
+    for tau in ["1.5", "-0.1", "NaN"] {
+        let mut v = a("Go to the person");
+        v.push(format!("--tau={tau}"));
+        bad(
+            &v.iter().map(String::as_str).collect::<Vec<_>>(),
+            "",
+            2,
+            &format!("--tau must be in [0, 1], got {tau}"),
+        );
+    }
 }
 
 /// A room of four walls, with `inside` (an object's JSON) in it and the start outside.

@@ -86,6 +86,12 @@ pub fn speed_limits(
             } else {
                 theta.sin()
             };
+            // Straight on (s = 0) carries nothing across the next segment: the cap, said
+            // outright rather than left to √0 / 0 = NaN, which `min` would happen to turn into
+            // the cap too.
+            if s == 0.0 {
+                return SPEED_CAP;
+            }
             let slack = (clearance(scene, waypoints[i], ignore) - scene.robot.radius).max(0.0);
             let v = (2.0 * model.decel * slack).sqrt() / s;
             (v.min(SPEED_CAP) * 1000.0).floor() / 1000.0
@@ -125,6 +131,27 @@ mod tests {
         // farther from the wall: faster
         let far = speed_limits(&s, &[[1.0, 6.4], [4.1, 6.4], [4.1, 9.0]], &[], m)[1];
         assert!(far > v[1]);
+    }
+
+    #[test]
+    fn straight_on_against_a_wall_is_the_cap_and_no_limit_is_nan() {
+        let s = scene();
+        let m = SpeedModel::default();
+        // straight on along the wall's face, closer than the robot's radius: slack 0, sin 0
+        let v = speed_limits(&s, &[[4.3, 1.0], [4.3, 2.0], [4.3, 3.0]], &[], m);
+        assert_eq!(v[1], SPEED_CAP, "{v:?}");
+        // a sharp turn there: slack 0, so 0
+        let v = speed_limits(&s, &[[4.3, 1.0], [4.3, 2.0], [6.0, 2.0]], &[], m);
+        assert_eq!(v[1], 0.0, "{v:?}");
+        for w in [[0.0, 0.0], [4.3, 2.0], [9.9, 9.9]] {
+            let v = speed_limits(
+                &s,
+                &[[1.0, 1.0], w, [2.0, 2.0], [2.0, 2.0], [3.0, 1.0]],
+                &[],
+                m,
+            );
+            assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "{v:?}");
+        }
     }
 
     #[test]

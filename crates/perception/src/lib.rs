@@ -310,7 +310,15 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
             color,
             min: [round(clamp(lo[0], 0)), round(clamp(lo[1], 1))],
             max: [round(clamp(hi[0], 0)), round(clamp(hi[1], 1))],
-            height: Some(round(hi[2].max(0.0))),
+            // The highest point seen is a lower bound on the top (a camera below the top, or an
+            // occluded one, sees less of it), and the planner flies over an object only when its
+            // top is low enough: so never less than the kind's default height (an unknown kind's
+            // is over the flight height). A scene written by hand may still say less.
+            height: Some(round(
+                hi[2]
+                    .max(0.0)
+                    .max(coplan_core::approach::default_height(&label)),
+            )),
             confidence: Some(round(map.object_confidence(i as u32).clamp(0.0, 1.0))),
             passable: *opt
                 .passable

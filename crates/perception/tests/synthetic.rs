@@ -46,8 +46,14 @@ fn fused_map_recovers_boxes_labels_and_confidence() {
                 truth.max
             );
         }
+        // The top seen, but never under the kind's default (a seen top is a lower bound).
         let h = got.height.expect("height");
-        assert!((h - truth.max[2]).abs() <= 0.05, "{} height {h}", got.id);
+        let want = truth.max[2].max(coplan_core::approach::default_height(&truth.label));
+        assert!(
+            (h - want).abs() <= 0.05,
+            "{} height {h}, want {want}",
+            got.id
+        );
     }
     // The wrong label conflicts with the red box, whose confidence then drops and recovers.
     let red = map

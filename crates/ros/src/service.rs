@@ -208,12 +208,6 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
         n
     }
 
-    /// Requests that did not decode since the last call, and the last reason.
-    pub fn take_dropped(&mut self) -> Option<(u64, String)> {
-        let (n, why) = std::mem::take(&mut self.dropped);
-        (n > 0).then_some((n, why))
-    }
-
     /// The requests waiting, at most 100 (a flood cannot starve the node).
     fn take(&mut self) -> Vec<(RequestId, Q)> {
         let mut out = Vec::new();
@@ -289,11 +283,23 @@ impl<Q: RosType + 'static, R: RosType + 'static> Service<Q, R> {
         self.pending = keep;
     }
 
-    /// Says, at most once a second, how many replies were too large to send.
+    /// Says, at most once a second, how many requests did not decode and how many replies were
+    /// too large to send or dropped.
     fn say_unsent(&mut self) {
         let (n, largest, said) = self.unsent;
-        if (n == 0 && self.overflow == 0) || said.is_some_and(|t| t.elapsed() < UNSENT_EVERY) {
+        let quiet = n == 0 && self.overflow == 0 && self.dropped.0 == 0;
+        if quiet || said.is_some_and(|t| t.elapsed() < UNSENT_EVERY) {
             return;
+        }
+        // A request that does not decode is a peer's bug or a hostile sender: said, not
+        // answered (a reply to a request we cannot read would be a guess).
+        let (bad, why) = std::mem::take(&mut self.dropped);
+        if bad > 0 {
+            eprintln!(
+                "coplan ros: {}: {bad} request(s) did not decode and were not answered, the \
+                 last: {why}",
+                self.name
+            );
         }
         if n > 0 {
             eprintln!(

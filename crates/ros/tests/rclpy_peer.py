@@ -127,8 +127,19 @@ def main():
     nodes = set()
     next_look = 0.0
 
+    # Each watched topic's publishers, every one seen while the run lasts (a missing sample is
+    # then either a writer never discovered, or one discovered that delivered nothing). Looked
+    # at throughout, not only at the end: the simulator has left the graph by then.
+    publishers = {}
+
     def look():
         nodes.update(f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces())
+        for name, _ in node.get_topic_names_and_types():
+            if name.startswith("/coplan/") or name == "/clock":
+                publishers.setdefault(name, set()).update(
+                    f"{i.node_namespace.rstrip('/')}/{i.node_name}:{i.qos_profile.reliability.name}"
+                    f",{i.qos_profile.durability.name},{i.qos_profile.depth}"
+                    for i in node.get_publishers_info_by_topic(name))
 
     while not done() and time.time() - start < args.timeout:
         rclpy.spin_once(node, timeout_sec=0.05)
@@ -152,18 +163,9 @@ def main():
         matched = {"instruction": instr.get_subscription_count(),
                    "answer": answer.get_subscription_count(),
                    "task_status": tasks.get_subscription_count()}
-    # What this node's graph knows of each watched topic's publishers (a missing sample is then
-    # either a writer never discovered, or one discovered that delivered nothing), by topic.
-    publishers = {}
-    for name, _ in node.get_topic_names_and_types():
-        if name.startswith("/coplan/") or name == "/clock":
-            publishers[name] = sorted(
-                f"{i.node_namespace.rstrip('/')}/{i.node_name}:{i.qos_profile.reliability.name}"
-                f",{i.qos_profile.durability.name},{i.qos_profile.depth}"
-                for i in node.get_publishers_info_by_topic(name))
     now_ns = time.time_ns()
     out = {
-        "publishers": publishers,
+        "publishers": {k: sorted(v) for k, v in sorted(publishers.items())},
         "done": done(),
         "nodes": sorted(nodes),
         "matched": matched,

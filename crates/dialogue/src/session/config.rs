@@ -12,6 +12,20 @@ use serde::{Deserialize, Serialize};
 /// the same kind.
 pub const DEFAULT_TAU: f64 = 0.5;
 
+/// The rule of every front end's τ (`--tau`, the ROS parameter `tau`): a number in [0, 1].
+pub fn check_tau(tau: f64) -> Result<f64, TauOutOfRange> {
+    if tau.is_finite() && (0.0..=1.0).contains(&tau) {
+        Ok(tau)
+    } else {
+        Err(TauOutOfRange(tau))
+    }
+}
+
+/// A grounding threshold outside [0, 1] ([`check_tau`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("tau must be in [0, 1], got {0}")]
+pub struct TauOutOfRange(pub f64);
+
 /// How many times an unreadable answer is followed by the question in other words.
 pub const MAX_REPHRASE: u8 = 2;
 

@@ -43,7 +43,7 @@ use crate::DialogueError;
 use context::Ctx;
 use readback::Checked;
 
-pub use config::{Config, Strategy, DEFAULT_TAU, MAX_REPHRASE};
+pub use config::{check_tau, Config, Strategy, TauOutOfRange, DEFAULT_TAU, MAX_REPHRASE};
 pub use evaluate::{evaluate, fnv1a64, scene_digest, Evaluation};
 pub use events::{Event, NoRecord, Recorder, SessionInfo};
 pub use outcome::{

@@ -126,10 +126,7 @@ impl Live {
         }
         next.costs.validate().map_err(|e| e.to_string())?;
         next.intent.validate().map_err(|e| e.to_string())?;
-        // The rule of `--tau` and the server's `tau`.
-        if !(next.tau.is_finite() && (0.0..=1.0).contains(&next.tau)) {
-            return Err(format!("tau must be in [0, 1], got {}", next.tau));
-        }
+        coplan_dialogue::session::check_tau(next.tau).map_err(|e| e.to_string())?;
         Ok(next)
     }
 }
