@@ -7,7 +7,7 @@ use std::path::Path;
 use coplan_core::random::{random_scene, SplitMix64};
 use coplan_core::{Costs, ObjectKind, Scene};
 use coplan_dialogue::{
-    evaluate, run_session, Config, KnowledgeBase, NoRecord, Offline, ScriptedHuman, Strategy, Truth,
+    run_session, Config, KnowledgeBase, NoRecord, Offline, ScriptedHuman, Strategy, Truth,
 };
 use serde::{Deserialize, Serialize};
 
@@ -172,7 +172,7 @@ pub fn run_with(s: &Scenario, method: Strategy, seed: u64, base: &Config) -> Run
     };
     match result {
         Ok(o) => {
-            let e = evaluate(&s.scene, &o, &s.truth);
+            let e = coplan_dialogue::session::evaluate_with(&s.scene, &o, &s.truth, config.limits);
             let m = &o.metrics;
             run.success = e.success;
             run.targets_correct = e.targets_correct;

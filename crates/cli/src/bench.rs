@@ -73,6 +73,8 @@ pub struct Mode1Args {
     #[command(flatten)]
     costs: crate::params::CostArgs,
     #[command(flatten)]
+    stand_off: crate::params::StandOffArgs,
+    #[command(flatten)]
     out: OutArgs,
 }
 
@@ -259,6 +261,10 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
     let base = coplan_dialogue::Config {
         costs: a.costs.costs()?,
         exact_limit: a.costs.exact_limit,
+        limits: coplan_core::PlanLimits {
+            stand_off: a.stand_off.stand_off,
+            ..Default::default()
+        },
         ..coplan_dialogue::Config::default()
     };
     let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, &base, j, || pb.inc());

@@ -28,6 +28,8 @@ struct PlanningArgs {
     /// Largest hypothesis search allowed, in ⟨cell, hypothesis⟩ states.
     #[arg(long, default_value_t = coplan_core::search::DEFAULT_MAX_STATES)]
     max_states: u64,
+    #[command(flatten)]
+    stand_off: crate::params::StandOffArgs,
 }
 
 impl PlanningArgs {
@@ -35,6 +37,7 @@ impl PlanningArgs {
         PlanLimits {
             max_cells: self.max_cells,
             max_states: self.max_states,
+            stand_off: self.stand_off.stand_off,
         }
     }
 }

@@ -10,11 +10,23 @@
 
 use anyhow::Result;
 use clap::Args;
+use coplan_core::approach::StandOff;
 use coplan_core::intent::{Evidence, IntentParams};
 use coplan_core::policy::DEFAULT_EXACT_LIMIT;
 use coplan_core::Costs;
 
 use crate::exit::BadInput;
+
+/// Where a tall object's legs end, as a flag (`plan`, `ros planner`, `navigate`, `bench mode1`).
+#[derive(Args, Debug, Clone)]
+pub struct StandOffArgs {
+    /// Which stand-off point a leg to a tall object (a standing person, a shelf) ends at:
+    /// nearest (the free point beside it nearest the start, reachable were every uncertain
+    /// object passable; a "no" on the way can then leave no path) or assured (the nearest one
+    /// reachable whatever the answers, where there is one). docs/scene-format.md.
+    #[arg(long, default_value = "nearest", value_parser = names::<StandOff>(StandOff::NAMES))]
+    pub stand_off: StandOff,
+}
 
 /// The mode-1 cost parameters as flags.
 #[derive(Args, Debug, Clone)]

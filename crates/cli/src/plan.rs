@@ -9,9 +9,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use coplan_core::{PlanLimits, Scene};
 use coplan_dialogue::{
-    evaluate, run_session, scene_digest, Config, DialogueError, Event, Human, HumanError,
-    ImmediateHuman, KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question,
-    Recorder, ScriptedHuman, Speaker, Step, Strategy, Truth,
+    run_session, scene_digest, Config, DialogueError, Event, Human, HumanError, ImmediateHuman,
+    KnowledgeBase, LanguageModel, Offline, OpenAi, OpenAiConfig, Outcome, Question, Recorder,
+    ScriptedHuman, Speaker, Step, Strategy, Truth,
 };
 use serde_json::json;
 
@@ -69,6 +69,8 @@ pub struct SessionArgs {
     pub tau: f64,
     #[command(flatten)]
     pub costs: CostArgs,
+    #[command(flatten)]
+    pub stand_off: crate::params::StandOffArgs,
     /// Seed of the random-choice tool ("any will do").
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -85,7 +87,10 @@ impl SessionArgs {
             costs: self.costs.costs()?,
             exact_limit: self.costs.exact_limit,
             seed: self.seed,
-            limits: PlanLimits::default(),
+            limits: PlanLimits {
+                stand_off: self.stand_off.stand_off,
+                ..PlanLimits::default()
+            },
             ..Config::default()
         })
     }
@@ -407,7 +412,9 @@ pub fn plan(a: &PlanCmd) -> Result<()> {
         m.finish()?;
     }
     let outcome = outcome.map_err(classify)?;
-    let evaluation = truth.as_ref().map(|t| evaluate(&scene, &outcome, t));
+    let evaluation = truth
+        .as_ref()
+        .map(|t| coplan_dialogue::session::evaluate_with(&scene, &outcome, t, config.limits));
     if a.json {
         let mut v = serde_json::to_value(&outcome).context("encoding the outcome")?;
         v["metrics"]["queries"] = json!(outcome.metrics.queries());

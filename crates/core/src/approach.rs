@@ -116,14 +116,54 @@ fn ring(r: Rect, d: f64, step: f64) -> Vec<Point> {
     out
 }
 
-/// The point a leg to or from object `i` ends at (see the module doc).
+/// Which ring point a tall object's legs end at ([`goal_point`]). The paper flies "to" an
+/// object and says no more, so both readings are ours; `docs/scene-format.md` has their
+/// measured effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StandOff {
+    /// The free ring point nearest the start among those reachable were every uncertain object
+    /// passable (the default). A "no" about an object on the way can then leave it with no
+    /// path, although another ring point is reachable: the mission fails (exit 3).
+    #[default]
+    Nearest,
+    /// The free ring point nearest the start among those reachable were every uncertain object
+    /// blocked, so no answer can cut the leg off; where there is none, as
+    /// [`StandOff::Nearest`]. The point may be farther away than the nearest.
+    Assured,
+}
+
+impl StandOff {
+    /// Every rule's name, as the command line spells it.
+    pub const NAMES: &'static [&'static str] = &["nearest", "assured"];
+}
+
+impl std::str::FromStr for StandOff {
+    type Err = crate::error::UnknownName;
+    fn from_str(s: &str) -> Result<StandOff, Self::Err> {
+        match s {
+            "nearest" => Ok(StandOff::Nearest),
+            "assured" => Ok(StandOff::Assured),
+            _ => Err(crate::error::UnknownName {
+                what: "stand-off rule",
+                given: s.to_string(),
+                expected: Self::NAMES,
+            }),
+        }
+    }
+}
+
+/// The point a leg to or from object `i` ends at (see the module doc), by `rule`.
 ///
 /// `scene` is the scene as mapped, uncertain objects with their priors: a stand-off point lies
-/// in no object's grown footprint (certain, uncertain or free), and "reachable" means reachable
-/// were every uncertain object passable. So the point depends on the map only, never on the
-/// answers: once answers block the way to it, the leg's search finds no path ("no safe path"),
-/// which is not this function's error.
-pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, PlanError> {
+/// in no object's grown footprint (certain, uncertain or free), and "reachable" is `rule`'s. So
+/// the point depends on the map only, never on the answers: once answers block the way to it,
+/// the leg's search finds no path ("no safe path"), which is not this function's error.
+pub fn goal_point(
+    scene: &Scene,
+    i: usize,
+    max_cells: u64,
+    rule: StandOff,
+) -> Result<Point, PlanError> {
     let o = &scene.objects[i];
     if approach(scene, o) == Approach::Above {
         return Ok(o.rect().centre());
@@ -155,6 +195,12 @@ pub fn goal_point(scene: &Scene, i: usize, max_cells: u64) -> Result<Point, Plan
             ),
         });
     };
+    if rule == StandOff::Assured {
+        let sure = grid.reachable_under(start, crate::hyp::Hyp::EMPTY);
+        if let Some(&(p, _)) = sure.and_then(|r| free.iter().find(|(_, c)| r[grid.index(*c)])) {
+            return Ok(p);
+        }
+    }
     // A start outside the arena or in an obstacle is the search's error, which names it.
     let Some(reach) = grid.reachable_from(start) else {
         return Ok(nearest);
@@ -279,7 +325,7 @@ mod tests {
     #[test]
     fn stand_off_is_outside_the_grown_footprint_on_the_start_side() {
         let s = scene(r#"{"id":"p","label":"person","min":[4,1.8],"max":[4.4,2.2],"passable":0}"#);
-        let p = goal_point(&s, 0, u64::MAX).expect("a stand-off point");
+        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect("a stand-off point");
         let grown = s.objects[0].rect().inflate(s.inflation());
         assert!(!grown.contains(p), "{p:?} inside {grown:?}");
         assert!(p[0] < 4.0, "on the start's side: {p:?}");
@@ -287,7 +333,10 @@ mod tests {
         assert!(!g.blocked(g.cell_of(p).expect("inside the arena")));
         // the above rule keeps the centre
         let s = scene(r#"{"id":"b","label":"box","min":[2,1],"max":[2.5,1.5],"passable":0}"#);
-        assert_eq!(goal_point(&s, 0, u64::MAX), Ok([2.25, 1.25]));
+        assert_eq!(
+            goal_point(&s, 0, u64::MAX, StandOff::Nearest),
+            Ok([2.25, 1.25])
+        );
     }
 
     #[test]
@@ -297,7 +346,7 @@ mod tests {
             r#"{"id":"p","label":"person","min":[3,1.8],"max":[3.4,2.2],"passable":0},
                {"id":"crate","label":"wall","min":[2.5,1.3],"max":[3.9,2.7],"height":3,"passable":0}"#,
         );
-        let e = goal_point(&s, 0, u64::MAX).expect_err("no stand-off");
+        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect_err("no stand-off");
         assert_eq!(
             e,
             PlanError::StandOffBlocked {
@@ -318,7 +367,7 @@ mod tests {
                {"id":"w3","label":"wall","min":[2.5,0.5],"max":[2.7,3.5],"passable":0},
                {"id":"w4","label":"wall","min":[5.3,0.5],"max":[5.5,3.5],"passable":0}"#,
         );
-        let e = goal_point(&s, 0, u64::MAX).expect_err("unreachable");
+        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect_err("unreachable");
         match &e {
             PlanError::StandOffUnreachable {
                 object,
@@ -340,7 +389,7 @@ mod tests {
                {"id":"smoke","label":"smoke","min":[2.0,1.0],"max":[2.6,3.0],"passable":0.5},
                {"id":"mat","label":"mat","min":[2.6,2.6],"max":[3.8,3.0],"passable":1}"#,
         );
-        let p = goal_point(&s, 0, u64::MAX).expect("a stand-off point");
+        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect("a stand-off point");
         for o in &s.objects {
             assert!(
                 !o.rect().inflate(s.inflation()).contains(p),
@@ -359,7 +408,8 @@ mod tests {
                {"id":"curtain","label":"curtain","min":[3.0,1.5],"max":[3.2,2.5],"passable":0.5},
                {"id":"w2","label":"wall","min":[3.0,2.5],"max":[3.2,4],"passable":0}"#,
         );
-        let p = goal_point(&map, 0, u64::MAX).expect("reachable through the curtain");
+        let p = goal_point(&map, 0, u64::MAX, StandOff::Nearest)
+            .expect("reachable through the curtain");
         assert!(p[0] > 3.2, "{p:?}");
         // The operator said no to the curtain: the same goal, and no path to it.
         let mut known = map.clone();
@@ -378,9 +428,83 @@ mod tests {
         assert!(m.legs[0].set.candidates.is_empty());
         // Resolved on the scene with the answer applied, the same goal would be an error.
         assert!(matches!(
-            goal_point(&known, 0, u64::MAX),
+            goal_point(&known, 0, u64::MAX, StandOff::Nearest),
             Err(PlanError::StandOffUnreachable { .. })
         ));
+    }
+
+    /// A room split by a partition through the person: its west half opens through a net
+    /// (uncertain), its east half through a doorway. The start is west.
+    fn split_room() -> Scene {
+        let wall = |id: &str, min: [f64; 2], max: [f64; 2]| {
+            format!(r#"{{"id":"{id}","label":"wall","min":{min:?},"max":{max:?},"passable":0}}"#)
+        };
+        let objects = [
+            r#"{"id":"p","label":"person","min":[3.8,2.8],"max":[4.2,3.2],"passable":0}"#
+                .to_string(),
+            r#"{"id":"net","label":"net","min":[2.0,2.0],"max":[2.2,4.0],"passable":0.5}"#
+                .to_string(),
+            wall("north", [2.0, 4.8], [6.0, 5.0]),
+            wall("south", [2.0, 1.0], [6.0, 1.2]),
+            wall("w1", [2.0, 1.0], [2.2, 2.0]),
+            wall("w2", [2.0, 4.0], [2.2, 5.0]),
+            wall("e1", [5.8, 1.0], [6.0, 2.0]),
+            wall("e2", [5.8, 4.0], [6.0, 5.0]),
+            wall("part1", [3.9, 1.2], [4.1, 2.8]),
+            wall("part2", [3.9, 3.2], [4.1, 4.8]),
+        ];
+        Scene::from_json(&format!(
+            r#"{{"arena": {{"min": [0, 0], "max": [8, 6]}}, "resolution": 0.1,
+                "robot": {{"start": [0.5, 3.0], "radius": 0.25}}, "safety_margin": 0.15,
+                "objects": [{}]}}"#,
+            objects.join(",")
+        ))
+        .expect("valid test scene")
+    }
+
+    #[test]
+    fn an_assured_stand_off_is_never_cut_off_by_a_no() {
+        let map = split_room();
+        let near = goal_point(&map, 0, u64::MAX, StandOff::Nearest).expect("a point");
+        let sure = goal_point(&map, 0, u64::MAX, StandOff::Assured).expect("a point");
+        assert!(
+            near[0] < 4.0,
+            "nearest is the west side, through the net: {near:?}"
+        );
+        assert!(
+            sure[0] > 4.0,
+            "assured is the east side, through the doorway: {sure:?}"
+        );
+        // The operator said no to the net: the nearest point has no path, the assured one has.
+        let mut known = map.clone();
+        known.objects[1].passable = 0.0;
+        let route = [
+            crate::mission::Endpoint::Point(map.robot.start),
+            crate::mission::Endpoint::Object(0),
+        ];
+        let plan = |rule| {
+            let limits = crate::mission::PlanLimits {
+                stand_off: rule,
+                ..Default::default()
+            };
+            crate::mission::Mission::plan_on(&map, &known, &route, limits).expect("planned")
+        };
+        assert!(plan(StandOff::Nearest).legs[0].set.candidates.is_empty());
+        assert!(!plan(StandOff::Assured).legs[0].set.candidates.is_empty());
+        // With no point reachable whatever the answers, assured is nearest.
+        let mut shut = map.clone();
+        shut.objects.retain(|o| o.id != "e1" && o.id != "e2");
+        shut.objects.push(shut.objects[2].clone());
+        let last = shut.objects.len() - 1;
+        shut.objects[last].id = "east".into();
+        shut.objects[last].min = [5.8, 1.0];
+        shut.objects[last].max = [6.0, 5.0];
+        assert_eq!(
+            goal_point(&shut, 0, u64::MAX, StandOff::Assured),
+            goal_point(&shut, 0, u64::MAX, StandOff::Nearest)
+        );
+        assert_eq!("assured".parse::<StandOff>(), Ok(StandOff::Assured));
+        assert!("safest".parse::<StandOff>().is_err());
     }
 
     #[test]
@@ -393,7 +517,7 @@ mod tests {
                {"id":"b","label":"wall","min":[1.3,0],"max":[1.5,3.2],"passable":0},
                {"id":"box","label":"box","min":[5.0,0.5],"max":[5.5,1.0],"passable":0}"#,
         );
-        match goal_point(&s, 0, u64::MAX) {
+        match goal_point(&s, 0, u64::MAX, StandOff::Nearest) {
             Err(PlanError::StandOffUnreachable { separated_by, .. }) => {
                 assert_eq!(separated_by, "`a`, `b`")
             }

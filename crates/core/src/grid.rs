@@ -241,8 +241,20 @@ impl Grid {
     /// no corner cutting, uncertain objects assumed passable), by flat index; `None` when `p`
     /// lies outside the arena or in a certain obstacle.
     pub fn reachable_from(&self, p: Point) -> Option<Vec<bool>> {
+        self.flood(p, |k| !self.blocked_at(k))
+    }
+
+    /// [`Grid::reachable_from`] with only the uncertain objects in `passable` passable (the
+    /// rest block like certain obstacles); `None` also when such an object covers `p`.
+    pub fn reachable_under(&self, p: Point, passable: Hyp) -> Option<Vec<bool>> {
+        self.flood(p, |k| self.free_under(k, passable))
+    }
+
+    /// The cells reachable from `p` through cells `open` lets through (8-connected, a diagonal
+    /// step only where both cells beside it are open too).
+    fn flood(&self, p: Point, open: impl Fn(usize) -> bool) -> Option<Vec<bool>> {
         let c = self.cell_of(p)?;
-        if self.blocked(c) {
+        if !open(self.index(c)) {
             return None;
         }
         let mut seen = vec![false; self.len()];
@@ -258,9 +270,9 @@ impl Grid {
                 let n = (u as u32, v as u32);
                 let side_blocked = dx != 0
                     && dy != 0
-                    && (self.blocked((u as u32, y)) || self.blocked((x, v as u32)));
+                    && (!open(self.index((u as u32, y))) || !open(self.index((x, v as u32))));
                 let k = self.index(n);
-                if !seen[k] && !self.blocked_at(k) && !side_blocked {
+                if !seen[k] && open(k) && !side_blocked {
                     seen[k] = true;
                     stack.push(n);
                 }

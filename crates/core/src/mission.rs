@@ -36,9 +36,11 @@ impl Endpoint {
 
     /// The point a leg to or from this endpoint ends at: over a low object's centre, beside a
     /// tall one (see [`crate::approach`]).
-    pub fn resolve(&self, scene: &Scene, max_cells: u64) -> Result<Point, PlanError> {
+    pub fn resolve(&self, scene: &Scene, limits: PlanLimits) -> Result<Point, PlanError> {
         match *self {
-            Endpoint::Object(i) => crate::approach::goal_point(scene, i, max_cells),
+            Endpoint::Object(i) => {
+                crate::approach::goal_point(scene, i, limits.max_cells, limits.stand_off)
+            }
             Endpoint::Point(p) => Ok(p),
         }
     }
@@ -81,13 +83,16 @@ impl Endpoint {
     }
 }
 
-/// Limits on planning.
+/// Limits on planning, and the one rule where legs end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanLimits {
     /// Largest grid, in cells (default [`DEFAULT_MAX_CELLS`]).
     pub max_cells: u64,
     /// Largest hypothesis search, in ⟨cell, H⟩ states (default [`DEFAULT_MAX_STATES`]).
     pub max_states: u64,
+    /// Which stand-off point a tall object's legs end at (default
+    /// [`crate::approach::StandOff::Nearest`]).
+    pub stand_off: crate::approach::StandOff,
 }
 
 impl Default for PlanLimits {
@@ -95,6 +100,7 @@ impl Default for PlanLimits {
         PlanLimits {
             max_cells: DEFAULT_MAX_CELLS,
             max_states: DEFAULT_MAX_STATES,
+            stand_off: crate::approach::StandOff::Nearest,
         }
     }
 }
@@ -163,8 +169,8 @@ pub fn plan_leg_on(
 ) -> Result<Leg, PlanError> {
     let exempt: Vec<usize> = [from, to].iter().filter_map(|e| e.exempt(map)).collect();
     let grid = Grid::new(scene, &exempt, limits.max_cells)?;
-    let a = from.resolve(map, limits.max_cells)?;
-    let b = to.resolve(map, limits.max_cells)?;
+    let a = from.resolve(map, limits)?;
+    let b = to.resolve(map, limits)?;
     let set = hypothesis_astar(&grid, a, b, limits.max_states)?;
     Ok(Leg {
         from,

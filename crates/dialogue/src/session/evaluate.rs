@@ -25,6 +25,17 @@ pub struct Evaluation {
 
 /// Scores an outcome against the truth (objects the truth does not mention count as blocked).
 pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
+    evaluate_with(scene, outcome, truth, PlanLimits::default())
+}
+
+/// [`evaluate`] with the oracle's legs planned under `limits` (the session's: where a leg to a
+/// tall object ends is its stand-off rule, and the oracle must end it at the same point).
+pub fn evaluate_with(
+    scene: &Scene,
+    outcome: &Outcome,
+    truth: &Truth,
+    limits: PlanLimits,
+) -> Evaluation {
     let targets_correct = outcome.targets.iter().all(|t| {
         truth
             .target_of(&t.description, t.item.as_deref())
@@ -58,15 +69,9 @@ pub fn evaluate(scene: &Scene, outcome: &Outcome, truth: &Truth) -> Evaluation {
         .legs
         .iter()
         .map(|l| {
-            coplan_core::plan_leg_on(
-                scene,
-                &oracle,
-                endpoint(&l.from),
-                endpoint(&l.to),
-                PlanLimits::default(),
-            )
-            .map(|leg| !leg.set.candidates.is_empty())
-            .unwrap_or(false)
+            coplan_core::plan_leg_on(scene, &oracle, endpoint(&l.from), endpoint(&l.to), limits)
+                .map(|leg| !leg.set.candidates.is_empty())
+                .unwrap_or(false)
         })
         .collect();
     let feasible = feasible_legs.iter().all(|&f| f);

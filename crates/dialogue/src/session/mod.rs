@@ -44,7 +44,7 @@ use context::Ctx;
 use readback::Checked;
 
 pub use config::{check_tau, Config, Strategy, TauOutOfRange, DEFAULT_TAU, MAX_REPHRASE};
-pub use evaluate::{evaluate, fnv1a64, scene_digest, Evaluation};
+pub use evaluate::{evaluate, evaluate_with, fnv1a64, scene_digest, Evaluation};
 pub use events::{Event, NoRecord, Recorder, SessionInfo};
 pub use outcome::{
     About, LegOut, LegSummary, Metrics, Outcome, PathOut, PlanSummary, ResolvedTarget, Speaker,
