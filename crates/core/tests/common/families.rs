@@ -16,6 +16,9 @@ pub const RANDOM_SEEDS: [u64; 8] = [100, 101, 102, 103, 104, 105, 106, 107];
 /// The seeds of [`long_hypotheses`] measured in docs/benchmarks.md (fixed before measuring).
 pub const LONG_SEEDS: [u64; 8] = [300, 301, 302, 303, 304, 305, 306, 307];
 
+/// Draws of a candidate that contains an earlier one before [`long_hypotheses`] makes it smaller.
+const SUPERSET_TRIES: usize = 10_000;
+
 /// Candidates in a [`long_hypotheses`] set.
 pub const LONG_CANDIDATES: usize = 14;
 
@@ -25,6 +28,15 @@ pub const LONG_CANDIDATES: usize = 14;
 /// every object in some candidate, no candidate's objects a superset of an earlier one's (so
 /// all n objects are relevant), priors uniform in [0.05, 0.95], no certain route.
 pub fn long_hypotheses(seed: u64, n: usize) -> Problem {
+    long_hypotheses_legs(seed, n, 1)
+}
+
+/// The candidates of [`long_hypotheses`] for the same seed and `n`, dealt round `legs` legs
+/// (candidate c to leg c mod `legs`, cost order kept within each leg): the same objects and
+/// priors, but several legs to settle at once, so that no truncation keeping every open leg's
+/// cheapest candidate need fit a small exact limit. `legs = 1` is [`long_hypotheses`] itself.
+pub fn long_hypotheses_legs(seed: u64, n: usize, legs: usize) -> Problem {
+    assert!(legs >= 1, "at least one leg");
     assert!(
         (12..=63).contains(&n),
         "long hypotheses need 12 to 63 objects"
@@ -51,7 +63,17 @@ pub fn long_hypotheses(seed: u64, n: usize) -> Problem {
     }
     for c in 0..LONG_CANDIDATES {
         let seeded = leg[c];
+        let mut tries = 0;
         loop {
+            // Near n = 12 a candidate of nearly every object may contain an earlier one
+            // whatever is drawn: after many tries it is made one object smaller. (Where the
+            // draws succeed within the tries, as on every set of 16 objects or more, the set is
+            // the one drawn before this guard.)
+            tries += 1;
+            if tries > SUPERSET_TRIES && sizes[c] > seeded.count_ones() as usize {
+                sizes[c] -= 1;
+                tries = 0;
+            }
             let mut h = seeded;
             while (h.count_ones() as usize) < sizes[c].max(seeded.count_ones() as usize) {
                 h |= 1 << rng.gen_range(0..n);
@@ -65,9 +87,9 @@ pub fn long_hypotheses(seed: u64, n: usize) -> Problem {
     }
     let priors: Vec<f64> = (0..n).map(|_| rng.gen_range(0.05..0.95)).collect();
     let names = (0..n).map(|i| format!("o{i}")).collect();
-    let legs = vec![leg
-        .iter()
-        .map(|&h| (0..n).filter(|&o| h >> o & 1 == 1).collect())
-        .collect()];
-    Problem::new(names, priors, legs).expect("generated priors are probabilities")
+    let mut dealt: Vec<Vec<Vec<usize>>> = vec![Vec::new(); legs];
+    for (c, &h) in leg.iter().enumerate() {
+        dealt[c % legs].push((0..n).filter(|&o| h >> o & 1 == 1).collect());
+    }
+    Problem::new(names, priors, dealt).expect("generated priors are probabilities")
 }
