@@ -1314,22 +1314,22 @@ fn add_conditioned(run: &mut [f64], w: f64, ct: &[f64], gone: u64, m: u64) {
 
 /// The candidates to keep for a truncated problem: per leg a prefix of its residual list in the
 /// tagged key `key`, extended one candidate per leg in turn while the kept residuals' objects
-/// number at most `limit`; `None` when even the first candidate of every open leg does not fit.
+/// number at most `limit`; `None` when no candidate fits at all.
+///
+/// A leg whose cheapest candidate does not fit beside those of the legs before it keeps none
+/// (in the truncated problem it is settled from the start). That is still a relaxation: a
+/// policy that settles the whole problem has settled every kept prefix too (a leg settled on
+/// candidate j has, for each kept candidate before j, a blocked object, and an empty prefix
+/// is settled from the start), so the truncated value stays a lower bound on the optimum.
+/// Requiring every open leg's cheapest candidate instead left no truncation at all once those
+/// together exceeded the limit (three legs of 6–12 objects each against 16), and the solver
+/// fell to the greedy last resort, bounded by one question.
 fn prefix_within(key: &[u64], limit: usize) -> Option<Vec<Vec<usize>>> {
     let legs: Vec<Vec<(usize, u64)>> = key_legs(key).map(|l| leg_pairs(l).collect()).collect();
     let mut kept: Vec<Vec<usize>> = vec![Vec::new(); legs.len()];
     let mut objects = 0u64;
-    for (leg, pairs) in legs.iter().enumerate() {
-        if let Some(&(c, r)) = pairs.first() {
-            objects |= r;
-            kept[leg].push(c);
-        }
-    }
-    if objects.count_ones() as usize > limit {
-        return None;
-    }
     let mut open = vec![true; legs.len()];
-    let mut depth = 1;
+    let mut depth = 0;
     while open.iter().any(|&o| o) {
         for (leg, pairs) in legs.iter().enumerate() {
             if !open[leg] {
@@ -1345,7 +1345,7 @@ fn prefix_within(key: &[u64], limit: usize) -> Option<Vec<Vec<usize>>> {
         }
         depth += 1;
     }
-    Some(kept)
+    kept.iter().any(|k| !k.is_empty()).then_some(kept)
 }
 
 /// The residual structure at `belief` of the problem restricted to the `kept` candidates.
@@ -1828,6 +1828,29 @@ mod tests {
         assert!((lb - 12.0).abs() < 1e-12, "{lb}");
         assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
         assert_eq!(s.gap_side(), "policy");
+    }
+
+    /// Issue 37: three legs whose cheapest candidates (6 objects each) exceed the exact limit of
+    /// 16 together, over 36 objects (more than the search takes, so no weighted search either).
+    /// The truncation used to need every open leg's cheapest candidate, so none fitted and the
+    /// greedy last resort ran, certified by one question (λ1 + λ2 = 11); a truncation keeping
+    /// the first two legs' cheapest candidates fits, and bounds the optimum by their exact value.
+    #[test]
+    fn issue_37_no_greedy_where_a_truncation_of_some_legs_fits() {
+        let n = 36;
+        let priors: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * (i % 5) as f64 / 4.0).collect();
+        let block = |b: usize| (6 * b..6 * b + 6).collect::<Vec<usize>>();
+        let legs = (0..3)
+            .map(|l| vec![block(2 * l), block(2 * l + 1)])
+            .collect();
+        let p = problem(&priors, legs);
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Bounded(_)), "{:?}", s.method());
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!(lb > Costs::default().batch(1) + 1.0, "bound {lb}");
+        assert!(lb <= v, "bound {lb} above the policy's value {v}");
+        assert_eq!(s.certificate_sources().1, "truncated problem");
     }
 
     #[test]
