@@ -66,6 +66,11 @@ const HEURISTIC_WEIGHT: f64 = 2.0;
 /// (`docs/benchmarks.md`).
 const FALLBACK_WEIGHT: f64 = 16.0;
 
+/// The share of the step budget that the bounded policy's tail states (where every kept
+/// candidate of a leg is blocked and what remains fits the exact limit) take for their exact
+/// solves together: one half. Past it a tail takes the greedy batch.
+const TAIL_SHARE: u64 = 2;
+
 /// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
 const LAST_WEIGHT: f64 = 64.0;
 
@@ -507,6 +512,9 @@ struct Truncation {
     /// The tail states (full keys within the exact limit) whose exact solve ran out of budget:
     /// the policy asks them the greedy batch.
     greedy_tails: rustc_hash::FxHashSet<Box<[u64]>>,
+    /// The search steps the tail states' exact solves may still take, together (see
+    /// [`TAIL_SHARE`]).
+    tail_steps: u64,
 }
 
 struct Node {
@@ -881,6 +889,7 @@ impl<'p> Solver<'p> {
                         lower_bound: self.nodes[id as usize].value,
                         memo: FxHashMap::default(),
                         greedy_tails: Default::default(),
+                        tail_steps: self.max_steps / TAIL_SHARE,
                     });
                     return true;
                 }
@@ -943,9 +952,9 @@ impl<'p> Solver<'p> {
         if relevant_of(&s).count_ones() as usize <= self.exact_limit && !self.greedy_tail(&s) {
             // Out of budget here, this state alone takes the greedy batch (the policy and its
             // bound are kept).
-            match self.solve_key(s.clone()) {
-                Ok(id) => return Ok(self.nodes[id as usize].value),
-                Err(_) => {
+            match self.solve_tail(&s) {
+                Some(id) => return Ok(self.nodes[id as usize].value),
+                None => {
                     if let Some(tr) = self.truncation.as_mut() {
                         tr.greedy_tails.insert(s.clone().into_boxed_slice());
                     }
@@ -972,6 +981,35 @@ impl<'p> Solver<'p> {
             tr.memo.insert(pair.into_boxed_slice(), v);
         }
         Ok(v)
+    }
+
+    /// Solves tail state `s` exactly within what is left of the tails' shared step budget
+    /// ([`Truncation::tail_steps`]), charging it the steps taken; `None` when it did not fit.
+    /// Each tail had the whole step budget before: on long hypotheses dealt round three legs
+    /// (n = 24, λ1 = λ2 = 1) hundreds of tails took a minute together.
+    fn solve_tail(&mut self, s: &[u64]) -> Option<u32> {
+        // A state solved already (inside another tail's exact policy) costs nothing, and must
+        // keep its exact batch: the run asks it that one whichever way it is reached.
+        if let Some(&id) = self.index.get(s) {
+            if self.nodes[id as usize].solved {
+                return Some(id);
+            }
+        }
+        let left = self.truncation.as_ref().map_or(0, |tr| tr.tail_steps);
+        if left == 0 {
+            return None;
+        }
+        let full = self.max_steps;
+        self.max_steps = full.min(left);
+        // A state solved before takes no steps (`solve_slice` returns before counting).
+        self.steps = 0;
+        let solved = self.solve_slice(s);
+        let used = self.steps.min(self.max_steps);
+        self.max_steps = full;
+        if let Some(tr) = self.truncation.as_mut() {
+            tr.tail_steps = tr.tail_steps.saturating_sub(used.max(1));
+        }
+        solved.ok()
     }
 
     /// Whether the bounded policy asks tail state `s` the greedy batch (its exact solve ran out

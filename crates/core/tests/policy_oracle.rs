@@ -359,6 +359,37 @@ proptest! {
     }
 
     #[test]
+    fn the_bounded_fallback_on_few_steps_runs_to_its_expected_cost(
+        p in problem_strategy(7),
+        c in costs_strategy(),
+        cut in 1usize..5,
+        steps in 1u64..200,
+    ) {
+        // With few steps the tail states' shared budget (issue 37) runs out part way: the
+        // tails past it take the greedy batch, in the value and in the run alike.
+        let b = p.initial_belief();
+        let k = p.relevant(b).count_ones() as usize;
+        prop_assume!(k >= 2);
+        let limit = k.saturating_sub(cut).max(1);
+        let exact = Solver::new(&p, c).expect("solver").solve(b);
+        let mut s = Solver::new(&p, c)
+            .expect("solver")
+            .exact_limit(limit)
+            .max_search_steps(steps);
+        let ub = s.solve(b);
+        let tol = 1e-9 * (1.0 + exact);
+        prop_assert!(exact <= ub + tol, "policy {} below the optimum {}", ub, exact);
+        let lb = s.lower_bound(b).expect("a bound for the paper's objective");
+        prop_assert!(lb <= exact + tol, "lower bound {} above the optimum {}", lb, exact);
+        let mut mean = 0.0;
+        for (truth, prob, run) in every_truth(&p, &mut s) {
+            prop_assert_eq!(&run.outcomes, &p.truth_outcome(truth));
+            mean += prob * run.cost;
+        }
+        prop_assert!((mean - ub).abs() <= 1e-9 * (1.0 + ub), "mean {} vs expected {}", mean, ub);
+    }
+
+    #[test]
     fn the_search_equals_the_table_dp_and_runs_to_its_value(
         p in wide_problem_strategy(9),
         c in prop_oneof![costs_strategy(), cheap_question_costs()],
