@@ -290,7 +290,15 @@ impl Solver<'_> {
                     lb = lb.max(v);
                     window = (window * 2.0).min(0.5);
                 }
-                Err(_) => window /= 4.0,
+                Err(_) => {
+                    window /= 4.0;
+                    // A batch walk cut short counts the batches it had found on top of its
+                    // visits, up to nine times the steps it was allowed, although it ran no
+                    // longer than they allow: without this the first window too wide used the
+                    // probes' whole share and no narrower one was tried (long hypotheses on
+                    // three legs, n = 24: one probe "took" 2.4 M of 0.8 M steps).
+                    probe.steps = probe.steps.min(probe.max_steps);
+                }
             }
             lb = lb.max(probe.nodes[id as usize].value);
         }
