@@ -29,7 +29,7 @@
 //!
 //! Above a configurable number of relevant objects (or a memory budget) the solver says so and
 //! falls back to the *bounded* policy: exact on a truncated problem (each leg's cheapest
-//! candidates, as many as fit the limit), whose value is a sound lower bound on the optimum, so
+//! candidates, as many as fit the limit, none for a leg whose cheapest does not fit), whose value is a sound lower bound on the optimum, so
 //! the fallback certifies how far from optimal it may be ([`Solver::lower_bound`]). The last
 //! resort is a documented greedy policy: at each step it asks, together, the unknown objects of
 //! every undetermined leg's cheapest still-possible candidate.
@@ -481,7 +481,7 @@ pub enum Method {
     /// Above the exact range: the cheaper (by its exact expected cost) of two policies, the
     /// weighted search's (the search with its lower bounds doubled, within half the step
     /// budget) and the truncated problem's (the exact policy of each leg's cheapest candidates,
-    /// as many as fit in the exact limit, then, should every kept candidate of a leg turn out
+    /// as many as fit in the exact limit, possibly none of a leg's, then, should every kept candidate of a leg turn out
     /// blocked, the exact or greedy policy of what remains), with a sound lower bound on the
     /// optimum: the larger of the truncated problem's exact value and the search's bound at the
     /// root ([`Solver::lower_bound`]).
