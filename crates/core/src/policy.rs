@@ -66,10 +66,13 @@ const HEURISTIC_WEIGHT: f64 = 2.0;
 /// (`docs/benchmarks.md`).
 const FALLBACK_WEIGHT: f64 = 16.0;
 
-/// The share of the step budget that the bounded policy's tail states (where every kept
-/// candidate of a leg is blocked and what remains fits the exact limit) take for their exact
-/// solves together: one half. Past it a tail takes the greedy batch.
-const TAIL_SHARE: u64 = 2;
+/// How many step budgets the bounded policy's tail states (where every kept candidate of a leg
+/// is blocked and what remains fits the exact limit) take for their exact solves together; past
+/// them a tail takes the greedy batch. Half a budget made the policy worse by up to 32 % on long
+/// hypotheses at n = 18–20, λ1 = λ2 = 1, four by up to 31 % on two of sixteen sets, eight on
+/// none, while two and three legs at n = 24 take at most 10 s in all instead of up to 67 s
+/// (under load; `docs/benchmarks.md`).
+const TAIL_BUDGETS: u64 = 8;
 
 /// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
 const LAST_WEIGHT: f64 = 64.0;
@@ -513,7 +516,7 @@ struct Truncation {
     /// the policy asks them the greedy batch.
     greedy_tails: rustc_hash::FxHashSet<Box<[u64]>>,
     /// The search steps the tail states' exact solves may still take, together (see
-    /// [`TAIL_SHARE`]).
+    /// [`TAIL_BUDGETS`]).
     tail_steps: u64,
 }
 
@@ -889,7 +892,7 @@ impl<'p> Solver<'p> {
                         lower_bound: self.nodes[id as usize].value,
                         memo: FxHashMap::default(),
                         greedy_tails: Default::default(),
-                        tail_steps: self.max_steps / TAIL_SHARE,
+                        tail_steps: self.max_steps.saturating_mul(TAIL_BUDGETS),
                     });
                     return true;
                 }
