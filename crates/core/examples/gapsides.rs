@@ -243,7 +243,7 @@ fn main() {
         for &n in &o.ns {
             for seed in o.seeds() {
                 let p = o.problem(seed, n);
-                let (policy, bound, method, seconds) = bounded(&p, c, n - o.below);
+                let (policy, bound, method, seconds) = bounded(&p, c, n.saturating_sub(o.below));
                 let optimum = optimum(&o, seed, n, c);
                 let r = Row {
                     n,
