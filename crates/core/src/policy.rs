@@ -759,9 +759,11 @@ impl<'p> Solver<'p> {
             }
             (tv, None) => tv,
         };
-        if let Some(ub) = chosen {
-            (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
-        }
+        // Where neither fits, the greedy last resort runs; its bound is raised all the same (by
+        // the search's bound at the root and the probes below the greedy policy's value), not
+        // left at one question.
+        let ub = chosen.unwrap_or_else(|| self.greedy_value(key));
+        (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
         self.certified = Some((belief, bound));
         chosen
     }
@@ -797,8 +799,9 @@ impl<'p> Solver<'p> {
     /// optimum itself when the solver is exact; with the bounded fallback, the exact value of
     /// the truncated problem (dropping a leg's most expensive candidates can only make the
     /// outcome easier to settle: any policy for the whole problem settles the truncated one no
-    /// later, asking no more); with the greedy fallback, λ1 + λ2 while some leg is open (at
-    /// least one question about one object). `None` with a price on distance outside the exact
+    /// later, asking no more); with the greedy fallback, the search's bound at the root raised
+    /// by the probes where the bounded fallback was tried and fitted no policy, else λ1 + λ2
+    /// while some leg is open (at least one question about one object). `None` with a price on distance outside the exact
     /// range (no bound is computed there).
     pub fn lower_bound(&mut self, belief: Belief) -> Option<f64> {
         let v = self.solve(belief);
@@ -806,10 +809,10 @@ impl<'p> Solver<'p> {
             Method::Exact => Some(v),
             Method::Bounded(_) => self.certified.filter(|c| c.0 == belief).map(|c| c.1),
             Method::Greedy(_) if self.priced() => None,
-            Method::Greedy(_) => Some(if self.problem.outcomes(belief).is_some() {
-                0.0
-            } else {
-                self.costs.batch(1)
+            Method::Greedy(_) => Some(match self.certified {
+                Some((b, lb)) if b == belief => lb,
+                _ if self.problem.outcomes(belief).is_some() => 0.0,
+                _ => self.costs.batch(1),
             }),
         }
     }
@@ -838,7 +841,8 @@ impl<'p> Solver<'p> {
             ),
             (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
             (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
-            (Method::Greedy(_), _) => ("greedy", "one question"),
+            (Method::Greedy(_), Some(_)) => ("greedy", "search bound"),
+            (Method::Greedy(_), None) => ("greedy", "one question"),
         }
     }
 
@@ -850,7 +854,7 @@ impl<'p> Solver<'p> {
     pub fn gap_side(&self) -> &'static str {
         match (&self.method, self.certified) {
             (Method::Exact, _) => "none",
-            (Method::Bounded(_), Some(_)) if self.optimum_proven => "policy",
+            (Method::Bounded(_) | Method::Greedy(_), Some(_)) if self.optimum_proven => "policy",
             _ => "unknown",
         }
     }
@@ -1892,6 +1896,27 @@ mod tests {
         assert!(lb > Costs::default().batch(1) + 1.0, "bound {lb}");
         assert!(lb <= v, "bound {lb} above the policy's value {v}");
         assert_eq!(s.certificate_sources().1, "truncated problem");
+    }
+
+    /// Issue 37: where no bounded policy fits (every candidate has more objects than the exact
+    /// limit, and 36 objects are more than the search takes), the greedy last resort runs, but
+    /// its bound is the search's at the root, not one question (λ1 + λ2 = 11): the first
+    /// candidate's 9 objects must be verified whenever it holds, and so on.
+    #[test]
+    fn issue_37_the_greedy_last_resort_keeps_the_search_bound() {
+        let n = 36;
+        let priors: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * (i % 5) as f64 / 4.0).collect();
+        let legs = vec![(0..4).map(|b| (9 * b..9 * b + 9).collect()).collect()];
+        let p = problem(&priors, legs);
+        let mut s = Solver::new(&p, Costs::default())
+            .expect("solver")
+            .exact_limit(8);
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Greedy(_)), "{:?}", s.method());
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!(lb > Costs::default().batch(1) + 1.0, "bound {lb}");
+        assert!(lb <= v, "bound {lb} above the policy's value {v}");
+        assert_eq!(s.certificate_sources(), ("greedy", "search bound"));
     }
 
     #[test]
