@@ -29,7 +29,7 @@
 //!
 //! Above a configurable number of relevant objects (or a memory budget) the solver says so and
 //! falls back to the *bounded* policy: exact on a truncated problem (each leg's cheapest
-//! candidates, as many as fit the limit), whose value is a sound lower bound on the optimum, so
+//! candidates, as many as fit the limit, none for a leg whose cheapest does not fit), whose value is a sound lower bound on the optimum, so
 //! the fallback certifies how far from optimal it may be ([`Solver::lower_bound`]). The last
 //! resort is a documented greedy policy: at each step it asks, together, the unknown objects of
 //! every undetermined leg's cheapest still-possible candidate.
@@ -65,6 +65,14 @@ const HEURISTIC_WEIGHT: f64 = 2.0;
 /// long-hypotheses sets, 16 fits in a quarter of the steps more often than 4 or 8 fit in half
 /// (`docs/benchmarks.md`).
 const FALLBACK_WEIGHT: f64 = 16.0;
+
+/// How many step budgets the bounded policy's tail states (where every kept candidate of a leg
+/// is blocked and what remains fits the exact limit) take for their exact solves together; past
+/// them a tail takes the greedy batch. Half a budget made the policy worse by up to 32 % on long
+/// hypotheses at n = 18–20, λ1 = λ2 = 1, four by up to 31 % on two of sixteen sets, eight on
+/// none, while two and three legs at n = 24 take at most 10 s in all instead of up to 67 s
+/// (under load; `docs/benchmarks.md`).
+const TAIL_BUDGETS: u64 = 8;
 
 /// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
 const LAST_WEIGHT: f64 = 64.0;
@@ -476,7 +484,7 @@ pub enum Method {
     /// Above the exact range: the cheaper (by its exact expected cost) of two policies, the
     /// weighted search's (the search with its lower bounds doubled, within half the step
     /// budget) and the truncated problem's (the exact policy of each leg's cheapest candidates,
-    /// as many as fit in the exact limit, then, should every kept candidate of a leg turn out
+    /// as many as fit in the exact limit, possibly none of a leg's, then, should every kept candidate of a leg turn out
     /// blocked, the exact or greedy policy of what remains), with a sound lower bound on the
     /// optimum: the larger of the truncated problem's exact value and the search's bound at the
     /// root ([`Solver::lower_bound`]).
@@ -507,6 +515,9 @@ struct Truncation {
     /// The tail states (full keys within the exact limit) whose exact solve ran out of budget:
     /// the policy asks them the greedy batch.
     greedy_tails: rustc_hash::FxHashSet<Box<[u64]>>,
+    /// The search steps the tail states' exact solves may still take, together (see
+    /// [`TAIL_BUDGETS`]).
+    tail_steps: u64,
 }
 
 struct Node {
@@ -748,9 +759,11 @@ impl<'p> Solver<'p> {
             }
             (tv, None) => tv,
         };
-        if let Some(ub) = chosen {
-            (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
-        }
+        // Where neither fits, the greedy last resort runs; its bound is raised all the same (by
+        // the search's bound at the root and the probes below the greedy policy's value), not
+        // left at one question.
+        let ub = chosen.unwrap_or_else(|| self.greedy_value(key));
+        (bound, self.optimum_proven) = self.probe_bound(key, bound, ub);
         self.certified = Some((belief, bound));
         chosen
     }
@@ -786,8 +799,9 @@ impl<'p> Solver<'p> {
     /// optimum itself when the solver is exact; with the bounded fallback, the exact value of
     /// the truncated problem (dropping a leg's most expensive candidates can only make the
     /// outcome easier to settle: any policy for the whole problem settles the truncated one no
-    /// later, asking no more); with the greedy fallback, λ1 + λ2 while some leg is open (at
-    /// least one question about one object). `None` with a price on distance outside the exact
+    /// later, asking no more); with the greedy fallback, the search's bound at the root raised
+    /// by the probes where the bounded fallback was tried and fitted no policy, else λ1 + λ2
+    /// while some leg is open (at least one question about one object). `None` with a price on distance outside the exact
     /// range (no bound is computed there).
     pub fn lower_bound(&mut self, belief: Belief) -> Option<f64> {
         let v = self.solve(belief);
@@ -795,10 +809,10 @@ impl<'p> Solver<'p> {
             Method::Exact => Some(v),
             Method::Bounded(_) => self.certified.filter(|c| c.0 == belief).map(|c| c.1),
             Method::Greedy(_) if self.priced() => None,
-            Method::Greedy(_) => Some(if self.problem.outcomes(belief).is_some() {
-                0.0
-            } else {
-                self.costs.batch(1)
+            Method::Greedy(_) => Some(match self.certified {
+                Some((b, lb)) if b == belief => lb,
+                _ if self.problem.outcomes(belief).is_some() => 0.0,
+                _ => self.costs.batch(1),
             }),
         }
     }
@@ -827,7 +841,8 @@ impl<'p> Solver<'p> {
             ),
             (Method::Bounded(_), None) => ("truncated problem", "truncated problem"),
             (Method::Greedy(_), _) if self.priced() => ("greedy", "none"),
-            (Method::Greedy(_), _) => ("greedy", "one question"),
+            (Method::Greedy(_), Some(_)) => ("greedy", "search bound"),
+            (Method::Greedy(_), None) => ("greedy", "one question"),
         }
     }
 
@@ -839,7 +854,7 @@ impl<'p> Solver<'p> {
     pub fn gap_side(&self) -> &'static str {
         match (&self.method, self.certified) {
             (Method::Exact, _) => "none",
-            (Method::Bounded(_), Some(_)) if self.optimum_proven => "policy",
+            (Method::Bounded(_) | Method::Greedy(_), Some(_)) if self.optimum_proven => "policy",
             _ => "unknown",
         }
     }
@@ -881,6 +896,7 @@ impl<'p> Solver<'p> {
                         lower_bound: self.nodes[id as usize].value,
                         memo: FxHashMap::default(),
                         greedy_tails: Default::default(),
+                        tail_steps: self.max_steps.saturating_mul(TAIL_BUDGETS),
                     });
                     return true;
                 }
@@ -943,9 +959,9 @@ impl<'p> Solver<'p> {
         if relevant_of(&s).count_ones() as usize <= self.exact_limit && !self.greedy_tail(&s) {
             // Out of budget here, this state alone takes the greedy batch (the policy and its
             // bound are kept).
-            match self.solve_key(s.clone()) {
-                Ok(id) => return Ok(self.nodes[id as usize].value),
-                Err(_) => {
+            match self.solve_tail(&s) {
+                Some(id) => return Ok(self.nodes[id as usize].value),
+                None => {
                     if let Some(tr) = self.truncation.as_mut() {
                         tr.greedy_tails.insert(s.clone().into_boxed_slice());
                     }
@@ -972,6 +988,35 @@ impl<'p> Solver<'p> {
             tr.memo.insert(pair.into_boxed_slice(), v);
         }
         Ok(v)
+    }
+
+    /// Solves tail state `s` exactly within what is left of the tails' shared step budget
+    /// ([`Truncation::tail_steps`]), charging it the steps taken; `None` when it did not fit.
+    /// Each tail had the whole step budget before: on long hypotheses dealt round three legs
+    /// (n = 24, λ1 = λ2 = 1) hundreds of tails took a minute together.
+    fn solve_tail(&mut self, s: &[u64]) -> Option<u32> {
+        // A state solved already (inside another tail's exact policy) costs nothing, and must
+        // keep its exact batch: the run asks it that one whichever way it is reached.
+        if let Some(&id) = self.index.get(s) {
+            if self.nodes[id as usize].solved {
+                return Some(id);
+            }
+        }
+        let left = self.truncation.as_ref().map_or(0, |tr| tr.tail_steps);
+        if left == 0 {
+            return None;
+        }
+        let full = self.max_steps;
+        self.max_steps = full.min(left);
+        // A state solved before takes no steps (`solve_slice` returns before counting).
+        self.steps = 0;
+        let solved = self.solve_slice(s);
+        let used = self.steps.min(self.max_steps);
+        self.max_steps = full;
+        if let Some(tr) = self.truncation.as_mut() {
+            tr.tail_steps = tr.tail_steps.saturating_sub(used.max(1));
+        }
+        solved.ok()
     }
 
     /// Whether the bounded policy asks tail state `s` the greedy batch (its exact solve ran out
@@ -1314,22 +1359,22 @@ fn add_conditioned(run: &mut [f64], w: f64, ct: &[f64], gone: u64, m: u64) {
 
 /// The candidates to keep for a truncated problem: per leg a prefix of its residual list in the
 /// tagged key `key`, extended one candidate per leg in turn while the kept residuals' objects
-/// number at most `limit`; `None` when even the first candidate of every open leg does not fit.
+/// number at most `limit`; `None` when no candidate fits at all.
+///
+/// A leg whose cheapest candidate does not fit beside those of the legs before it keeps none
+/// (in the truncated problem it is settled from the start). That is still a relaxation: a
+/// policy that settles the whole problem has settled every kept prefix too (a leg settled on
+/// candidate j has, for each kept candidate before j, a blocked object, and an empty prefix
+/// is settled from the start), so the truncated value stays a lower bound on the optimum.
+/// Requiring every open leg's cheapest candidate instead left no truncation at all once those
+/// together exceeded the limit (three legs of 6–12 objects each against 16), and the solver
+/// fell to the greedy last resort, bounded by one question.
 fn prefix_within(key: &[u64], limit: usize) -> Option<Vec<Vec<usize>>> {
     let legs: Vec<Vec<(usize, u64)>> = key_legs(key).map(|l| leg_pairs(l).collect()).collect();
     let mut kept: Vec<Vec<usize>> = vec![Vec::new(); legs.len()];
     let mut objects = 0u64;
-    for (leg, pairs) in legs.iter().enumerate() {
-        if let Some(&(c, r)) = pairs.first() {
-            objects |= r;
-            kept[leg].push(c);
-        }
-    }
-    if objects.count_ones() as usize > limit {
-        return None;
-    }
     let mut open = vec![true; legs.len()];
-    let mut depth = 1;
+    let mut depth = 0;
     while open.iter().any(|&o| o) {
         for (leg, pairs) in legs.iter().enumerate() {
             if !open[leg] {
@@ -1345,7 +1390,7 @@ fn prefix_within(key: &[u64], limit: usize) -> Option<Vec<Vec<usize>>> {
         }
         depth += 1;
     }
-    Some(kept)
+    kept.iter().any(|k| !k.is_empty()).then_some(kept)
 }
 
 /// The residual structure at `belief` of the problem restricted to the `kept` candidates.
@@ -1828,6 +1873,50 @@ mod tests {
         assert!((lb - 12.0).abs() < 1e-12, "{lb}");
         assert_eq!(s.batch(p.initial_belief()), vec![0, 1]);
         assert_eq!(s.gap_side(), "policy");
+    }
+
+    /// Issue 37: three legs whose cheapest candidates (6 objects each) exceed the exact limit of
+    /// 16 together, over 36 objects (more than the search takes, so no weighted search either).
+    /// The truncation used to need every open leg's cheapest candidate, so none fitted and the
+    /// greedy last resort ran, certified by one question (λ1 + λ2 = 11); a truncation keeping
+    /// the first two legs' cheapest candidates fits, and bounds the optimum by their exact value.
+    #[test]
+    fn issue_37_no_greedy_where_a_truncation_of_some_legs_fits() {
+        let n = 36;
+        let priors: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * (i % 5) as f64 / 4.0).collect();
+        let block = |b: usize| (6 * b..6 * b + 6).collect::<Vec<usize>>();
+        let legs = (0..3)
+            .map(|l| vec![block(2 * l), block(2 * l + 1)])
+            .collect();
+        let p = problem(&priors, legs);
+        let mut s = Solver::new(&p, Costs::default()).expect("solver");
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Bounded(_)), "{:?}", s.method());
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!(lb > Costs::default().batch(1) + 1.0, "bound {lb}");
+        assert!(lb <= v, "bound {lb} above the policy's value {v}");
+        assert_eq!(s.certificate_sources().1, "truncated problem");
+    }
+
+    /// Issue 37: where no bounded policy fits (every candidate has more objects than the exact
+    /// limit, and 36 objects are more than the search takes), the greedy last resort runs, but
+    /// its bound is the search's at the root, not one question (λ1 + λ2 = 11): the first
+    /// candidate's 9 objects must be verified whenever it holds, and so on.
+    #[test]
+    fn issue_37_the_greedy_last_resort_keeps_the_search_bound() {
+        let n = 36;
+        let priors: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * (i % 5) as f64 / 4.0).collect();
+        let legs = vec![(0..4).map(|b| (9 * b..9 * b + 9).collect()).collect()];
+        let p = problem(&priors, legs);
+        let mut s = Solver::new(&p, Costs::default())
+            .expect("solver")
+            .exact_limit(8);
+        let v = s.solve(p.initial_belief());
+        assert!(matches!(s.method(), Method::Greedy(_)), "{:?}", s.method());
+        let lb = s.lower_bound(p.initial_belief()).expect("a bound");
+        assert!(lb > Costs::default().batch(1) + 1.0, "bound {lb}");
+        assert!(lb <= v, "bound {lb} above the policy's value {v}");
+        assert_eq!(s.certificate_sources(), ("greedy", "search bound"));
     }
 
     #[test]
