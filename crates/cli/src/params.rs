@@ -17,7 +17,8 @@ use coplan_core::Costs;
 
 use crate::exit::BadInput;
 
-/// Where a tall object's legs end, as a flag (`plan`, `ros planner`, `navigate`, `bench mode1`).
+/// Where a tall object's legs end, as a flag (`plan`, `ros planner`, `navigate`, `candidates`,
+/// `bench mode1`).
 #[derive(Args, Debug, Clone)]
 pub struct StandOffArgs {
     /// Which stand-off point a leg to a tall object (a standing person, a shelf) ends at:

@@ -69,6 +69,12 @@ pub struct BuildArgs {
     /// Prior for labels with no rule (0: unknown things are obstacles).
     #[arg(long, default_value_t = 0.0)]
     default_passable: f64,
+    /// Write each object's height as the highest point seen, even under its kind's default
+    /// height (default: never under it, since a seen top is a lower bound and the robot flies
+    /// over only low tops; with this flag it may hover over a person seen lying, or over a kind
+    /// the lexicon does not know, trusting that the whole top was seen).
+    #[arg(long)]
+    seen_heights: bool,
     /// Voxel size of the Gaussian map, metres.
     #[arg(long, default_value_t = 0.04)]
     voxel: f64,
@@ -217,6 +223,7 @@ fn build(a: &BuildArgs) -> Result<()> {
             radius: 0.25,
         },
         default_passable: a.default_passable,
+        kind_height_floor: !a.seen_heights,
         ..SceneOptions::default()
     };
     for rule in &a.passable {

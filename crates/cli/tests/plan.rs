@@ -505,6 +505,18 @@ fn an_assured_stand_off_survives_a_no_that_strands_the_nearest() {
         end[0].as_f64().expect("x") > 4.2,
         "ends east of the person: {v}"
     );
+    // A recording says which rule it was made under, and leaves the default out.
+    for (rule, said) in [("assured", true), ("nearest", false)] {
+        let rec = dir.join(format!("{rule}.jsonl"));
+        let mut a = args(rule).to_vec();
+        a.extend(["--record".to_string(), rec.display().to_string()]);
+        let _ = common::run(&a.iter().map(String::as_str).collect::<Vec<_>>(), "");
+        let text = std::fs::read_to_string(&rec).expect("a recording");
+        let first: Value =
+            serde_json::from_str(text.lines().next().expect("a line")).expect("JSON");
+        assert_eq!(first["event"], "session", "{first}");
+        assert_eq!(first.get("stand_off").is_some(), said, "{first}");
+    }
     bad(
         &[
             "plan",

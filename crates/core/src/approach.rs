@@ -119,15 +119,17 @@ fn ring(r: Rect, d: f64, step: f64) -> Vec<Point> {
 /// Which ring point a tall object's legs end at ([`goal_point`]). The paper flies "to" an
 /// object and says no more, so both readings are ours; `docs/scene-format.md` has their
 /// measured effect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum StandOff {
     /// The free ring point nearest the start among those reachable were every uncertain object
     /// passable (the default). A "no" about an object on the way can then leave it with no
     /// path, although another ring point is reachable: the mission fails (exit 3).
     #[default]
     Nearest,
-    /// The free ring point nearest the start among those reachable were every uncertain object
-    /// blocked, so no answer can cut the leg off; where there is none, as
+    /// The free ring point nearest the start among those reachable from the start were every
+    /// uncertain object blocked, so no answer can cut off a leg from the start's region; where
+    /// there is none, or the start lies in an uncertain object's grown footprint, as
     /// [`StandOff::Nearest`]. The point may be farther away than the nearest.
     Assured,
 }
@@ -135,6 +137,11 @@ pub enum StandOff {
 impl StandOff {
     /// Every rule's name, as the command line spells it.
     pub const NAMES: &'static [&'static str] = &["nearest", "assured"];
+
+    /// Whether this is the default rule (a recording leaves the default out).
+    pub fn is_nearest(&self) -> bool {
+        *self == StandOff::Nearest
+    }
 }
 
 impl std::str::FromStr for StandOff {

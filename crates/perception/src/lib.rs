@@ -218,6 +218,13 @@ pub struct SceneOptions {
     pub default_passable: f64,
     /// Objects with fewer Gaussians are noise and dropped (default 8).
     pub min_gaussians: usize,
+    /// Whether an object's height is never under its kind's default (default true): what a
+    /// camera saw of a top is a lower bound on it (a top above the view, or hidden), and the
+    /// planner flies over an object only when its top is low enough, so the safe reading takes
+    /// the kind's height where the seen top is lower. False: the seen top alone, which lets the
+    /// robot hover over a person seen lying (0.3 m) or an object of a kind the lexicon does not
+    /// know (2 m by default), and trusts that the whole top was seen.
+    pub kind_height_floor: bool,
 }
 
 impl Default for SceneOptions {
@@ -241,6 +248,7 @@ impl Default for SceneOptions {
             passable,
             default_passable: 0.0,
             min_gaussians: 8,
+            kind_height_floor: true,
         }
     }
 }
@@ -310,15 +318,15 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
             color,
             min: [round(clamp(lo[0], 0)), round(clamp(lo[1], 1))],
             max: [round(clamp(hi[0], 0)), round(clamp(hi[1], 1))],
-            // The highest point seen is a lower bound on the top (a camera below the top, or an
-            // occluded one, sees less of it), and the planner flies over an object only when its
-            // top is low enough: so never less than the kind's default height (an unknown kind's
-            // is over the flight height). A scene written by hand may still say less.
-            height: Some(round(
+            // The highest point seen is a lower bound on the top: by default never less than
+            // the kind's height ([`SceneOptions::kind_height_floor`]).
+            height: Some(round(if opt.kind_height_floor {
                 hi[2]
                     .max(0.0)
-                    .max(coplan_core::approach::default_height(&label)),
-            )),
+                    .max(coplan_core::approach::default_height(&label))
+            } else {
+                hi[2].max(0.0)
+            })),
             confidence: Some(round(map.object_confidence(i as u32).clamp(0.0, 1.0))),
             passable: *opt
                 .passable

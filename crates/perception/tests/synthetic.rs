@@ -21,6 +21,13 @@ fn fused_map_recovers_boxes_labels_and_confidence() {
     let built = build_map(&dir, Params::default(), &Default::default()).expect("fuse");
     let (map, reports) = (built.map, built.reports);
     let scene = map_to_scene(&map, &SceneOptions::default());
+    let seen = map_to_scene(
+        &map,
+        &SceneOptions {
+            kind_height_floor: false,
+            ..SceneOptions::default()
+        },
+    );
     assert_eq!(scene.objects.len(), objects.len(), "{:#?}", scene.objects);
     for truth in &objects {
         let c = [
@@ -52,6 +59,18 @@ fn fused_map_recovers_boxes_labels_and_confidence() {
         assert!(
             (h - want).abs() <= 0.05,
             "{} height {h}, want {want}",
+            got.id
+        );
+        // With the floor off, the seen top itself.
+        let h = seen
+            .objects
+            .iter()
+            .find(|o| o.id == got.id)
+            .and_then(|o| o.height)
+            .expect("the same object, with a height");
+        assert!(
+            (h - truth.max[2]).abs() <= 0.05,
+            "{} seen height {h}",
             got.id
         );
     }

@@ -2,6 +2,7 @@
 //! after each change and the final plan, as typed [`Event`]s, and the [`Recorder`] seam they go
 //! through (the `--record` file, a web page, the ROS status topic).
 
+use coplan_core::approach::StandOff;
 use serde::{Deserialize, Serialize};
 
 use crate::human::Question;
@@ -33,6 +34,10 @@ pub struct SessionInfo {
     pub distance_cost: Option<f64>,
     /// Seed of the random-choice tool.
     pub seed: u64,
+    /// Which stand-off point a tall object's legs end at; left out when it is the default
+    /// (`nearest`), so recordings made before the rule existed read the same.
+    #[serde(default, skip_serializing_if = "StandOff::is_nearest")]
+    pub stand_off: StandOff,
 }
 
 /// One event of a session, as recorded (`--record`: one JSON object per line, tagged by

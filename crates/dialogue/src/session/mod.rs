@@ -160,6 +160,7 @@ fn header(cx: &mut Ctx<'_>, instruction: &str) -> Result<(), DialogueError> {
         verify_cost: config.costs.verify,
         distance_cost: config.costs.distance,
         seed: config.seed,
+        stand_off: config.limits.stand_off,
     };
     cx.recorder.record(&Event::Session(info))?;
     cx.say(Speaker::Human, instruction, None)
