@@ -220,6 +220,9 @@ struct Node(Child, PathBuf);
 
 impl Drop for Node {
     fn drop(&mut self) {
+        if std::thread::panicking() {
+            thread_dump(&mut self.0, &self.1);
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
         if std::thread::panicking() {
@@ -229,6 +232,42 @@ impl Drop for Node {
             for l in tail.iter().rev() {
                 eprintln!("{l}");
             }
+        }
+    }
+}
+
+/// When a test fails with a node still running, the node's threads' top frames (gdb, where it
+/// is installed and may attach), so a node whose RustDDS threads are stuck shows where: the
+/// flaky mode-2 failure had a planner whose traffic was dead both ways (docs/ros2.md).
+fn thread_dump(child: &mut Child, log: &std::path::Path) {
+    if !matches!(child.try_wait(), Ok(None)) {
+        return;
+    }
+    let pid = child.id().to_string();
+    let out = Command::new("gdb")
+        .args(["-p", &pid, "-batch", "-nx", "-ex", "thread apply all bt 12"])
+        .stdin(Stdio::null())
+        .output();
+    let Ok(out) = out else {
+        eprintln!("--- {} threads: gdb not available ---", log.display());
+        return;
+    };
+    eprintln!(
+        "--- {} threads (gdb; timer threads left out) ---",
+        log.display()
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    for block in text.split("\nThread ").skip(1) {
+        // mio's timer threads (dozens, all parked) say nothing about a stuck node.
+        if block.contains("spawn_wakeup_thread") {
+            continue;
+        }
+        let mut lines = block.lines();
+        eprintln!("Thread {}", lines.next().unwrap_or(""));
+        for l in lines.filter(|l| l.starts_with('#')) {
+            // "#k 0x… in function (args…) at file": the function's name only.
+            let f = l.split(" in ").nth(1).unwrap_or(l);
+            eprintln!("  {}", f.split(" (").next().unwrap_or(f));
         }
     }
 }
