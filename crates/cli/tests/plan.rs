@@ -436,41 +436,16 @@ fn go_around_is_never_permission_and_a_hedge_is_read_back() {
     );
 }
 
-/// A room split by a partition through the person: its west half opens through a net, its east
-/// half through a doorway; the start is west, and the net is not passable.
-fn split_room(dir: &std::path::Path) -> (String, String) {
-    let wall = |id: &str, min: [f64; 2], max: [f64; 2]| serde_json::json!({"id": id, "label": "wall", "min": min, "max": max, "passable": 0});
-    let objects = vec![
-        serde_json::json!({"id": "p", "label": "person", "min": [3.8, 2.8], "max": [4.2, 3.2], "passable": 0}),
-        serde_json::json!({"id": "net", "label": "net", "min": [2.0, 2.0], "max": [2.2, 4.0], "passable": 0.5}),
-        wall("north", [2.0, 4.8], [6.0, 5.0]),
-        wall("south", [2.0, 1.0], [6.0, 1.2]),
-        wall("w1", [2.0, 1.0], [2.2, 2.0]),
-        wall("w2", [2.0, 4.0], [2.2, 5.0]),
-        wall("e1", [5.8, 1.0], [6.0, 2.0]),
-        wall("e2", [5.8, 4.0], [6.0, 5.0]),
-        wall("part1", [3.9, 1.2], [4.1, 2.8]),
-        wall("part2", [3.9, 3.2], [4.1, 4.8]),
-    ];
-    let scene = serde_json::json!({"arena": {"min": [0, 0], "max": [8, 6]}, "resolution": 0.1,
-        "robot": {"start": [0.5, 3.0], "radius": 0.25}, "safety_margin": 0.15, "objects": objects});
-    let truth = serde_json::json!({"targets": {"the person": "p"}, "passable": {"net": false}});
-    let (s, t) = (
-        dir.join("split-room.json"),
-        dir.join("split-room-answers.json"),
-    );
-    std::fs::write(&s, scene.to_string()).expect("scene");
-    std::fs::write(&t, truth.to_string()).expect("answers");
-    (s.display().to_string(), t.display().to_string())
-}
-
 /// `--stand-off nearest` (the default) ends the leg beside the person on the net's side, so the
 /// operator's "no" leaves no path (exit 3); `--stand-off assured` ends it on the doorway's side,
 /// reachable whatever the answers, and flies there without asking.
 #[test]
 fn an_assured_stand_off_survives_a_no_that_strands_the_nearest() {
     let dir = common::tmp("split-room");
-    let (scene, answers) = split_room(&dir);
+    let (scene, answers) = (
+        path("scenes/split-room.json"),
+        path("truth/split-room-answers.json"),
+    );
     let args = |rule: &str| {
         [
             "plan",

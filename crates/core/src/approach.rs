@@ -443,30 +443,8 @@ mod tests {
     /// A room split by a partition through the person: its west half opens through a net
     /// (uncertain), its east half through a doorway. The start is west.
     fn split_room() -> Scene {
-        let wall = |id: &str, min: [f64; 2], max: [f64; 2]| {
-            format!(r#"{{"id":"{id}","label":"wall","min":{min:?},"max":{max:?},"passable":0}}"#)
-        };
-        let objects = [
-            r#"{"id":"p","label":"person","min":[3.8,2.8],"max":[4.2,3.2],"passable":0}"#
-                .to_string(),
-            r#"{"id":"net","label":"net","min":[2.0,2.0],"max":[2.2,4.0],"passable":0.5}"#
-                .to_string(),
-            wall("north", [2.0, 4.8], [6.0, 5.0]),
-            wall("south", [2.0, 1.0], [6.0, 1.2]),
-            wall("w1", [2.0, 1.0], [2.2, 2.0]),
-            wall("w2", [2.0, 4.0], [2.2, 5.0]),
-            wall("e1", [5.8, 1.0], [6.0, 2.0]),
-            wall("e2", [5.8, 4.0], [6.0, 5.0]),
-            wall("part1", [3.9, 1.2], [4.1, 2.8]),
-            wall("part2", [3.9, 3.2], [4.1, 4.8]),
-        ];
-        Scene::from_json(&format!(
-            r#"{{"arena": {{"min": [0, 0], "max": [8, 6]}}, "resolution": 0.1,
-                "robot": {{"start": [0.5, 3.0], "radius": 0.25}}, "safety_margin": 0.15,
-                "objects": [{}]}}"#,
-            objects.join(",")
-        ))
-        .expect("valid test scene")
+        Scene::from_json(include_str!("../../../examples/scenes/split-room.json"))
+            .expect("valid example scene")
     }
 
     #[test]

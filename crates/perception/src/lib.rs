@@ -253,6 +253,16 @@ impl Default for SceneOptions {
     }
 }
 
+/// The least height a perceived object of `label` is written with: its kind's default height
+/// unless [`SceneOptions::kind_height_floor`] is off, then 0.
+fn height_floor(opt: &SceneOptions, label: &str) -> f64 {
+    if opt.kind_height_floor {
+        coplan_core::approach::default_height(label)
+    } else {
+        0.0
+    }
+}
+
 /// The nearest colour name to an RGB mean (the lexicon's colours).
 pub fn colour_name(rgb: [f64; 3]) -> &'static str {
     coplan_core::lexicon::nearest_colour(rgb)
@@ -320,13 +330,7 @@ pub fn map_to_scene(map: &Map, opt: &SceneOptions) -> Scene {
             max: [round(clamp(hi[0], 0)), round(clamp(hi[1], 1))],
             // The highest point seen is a lower bound on the top: by default never less than
             // the kind's height ([`SceneOptions::kind_height_floor`]).
-            height: Some(round(if opt.kind_height_floor {
-                hi[2]
-                    .max(0.0)
-                    .max(coplan_core::approach::default_height(&label))
-            } else {
-                hi[2].max(0.0)
-            })),
+            height: Some(round(hi[2].max(height_floor(opt, &label)))),
             confidence: Some(round(map.object_confidence(i as u32).clamp(0.0, 1.0))),
             passable: *opt
                 .passable
