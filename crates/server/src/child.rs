@@ -285,12 +285,16 @@ mod tests {
     /// counts as a child under the speech cap): the soak test's cap.
     #[test]
     fn a_dropped_runs_hold_outlasts_its_child() {
-        // A copy of `sleep` under a name of its own, so `/proc/*/comm` finds it (zombie or not).
+        // `sleep` under a name of its own, so `/proc/*/comm` finds it (zombie or not): a symlink,
+        // whose name becomes the comm, not a copy (a copy still open for writing while another
+        // test's thread forks makes the exec fail with ETXTBSY, and the run end at once; seen
+        // once in a plain `cargo test --workspace`).
         let dir = std::env::temp_dir().join(format!("coplan-hold-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
         let name = format!("cph{}", std::process::id() % 1_000_000);
         let exe = dir.join(&name);
-        std::fs::copy("/bin/sleep", &exe).expect("a copy of sleep");
+        let _ = std::fs::remove_file(&exe);
+        std::os::unix::fs::symlink("/bin/sleep", &exe).expect("a link to sleep");
         let program: &'static str = Box::leak(exe.display().to_string().into_boxed_str());
         let there = |name: &str| {
             std::fs::read_dir("/proc")
