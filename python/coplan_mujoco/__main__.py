@@ -2,6 +2,7 @@
 
 import argparse
 import json
+import os
 import sys
 
 from . import InputError
@@ -30,21 +31,61 @@ def _args(argv):
     fl.add_argument("--plot", help="top-down SVG to write")
     fl.add_argument("--ignore-speed-limits", action="store_true",
                     help="fly the cruise speed even where the path carries speed_limits")
+    sv = sub.add_parser("survey", help="fly a survey with a camera rig and write RGB-D frames")
+    sv.add_argument("--scene", required=True, help="the floor plan (also the true geometry)")
+    sv.add_argument("--truth", help="truth file: which uncertain objects are really passable")
+    sv.add_argument("--out", required=True, help="frames folder to write")
+    _survey_args(sv)
+    mi = sub.add_parser("mission", help="survey, map, plan with a scripted operator, fly, report")
+    mi.add_argument("instruction")
+    mi.add_argument("--scene", required=True, help="the site: floor plan and true geometry")
+    mi.add_argument("--answers", required=True,
+                    help="the operator's truth, a `coplan plan --answers` file about the scene's ids")
+    mi.add_argument("--out", required=True, help="folder for frames, map, plan and report")
+    mi.add_argument("--speed", type=float, default=1.0, help="mission cruise speed, m/s (1.0)")
+    _survey_args(mi)
     return ap.parse_args(argv)
 
 
+def _survey_args(p):
+    p.add_argument("--coplan", default="coplan", help="the coplan binary (coplan on PATH)")
+    p.add_argument("--survey-speed", type=float, default=1.0, help="survey cruise speed (1.0)")
+    p.add_argument("--height", type=float, default=1.0, help="flight height, m (1.0)")
+    p.add_argument("--frame-dt", type=float, default=1.0,
+                   help="seconds of flight between two renders of the rig (1.0)")
+    p.add_argument("--width", type=int, default=640, help="image width, px (640)")
+    p.add_argument("--height-px", type=int, default=480, help="image height, px (480)")
+    p.add_argument("--errors", action="store_true",
+                   help="sensor errors on (issue 33's realistic level); none by default")
+    p.add_argument("--noise-seed", type=int, default=0)
+
+
 def _check(a):
-    for name in ("speed", "height", "accel"):
+    for name in ("speed", "height", "accel", "survey_speed", "frame_dt"):
         v = getattr(a, name, None)
         if v is not None and not (v > 0 and v < 100):
-            raise InputError(f"--{name}: must be a positive number below 100, got {v}")
+            flag = name.replace("_", "-")
+            raise InputError(f"--{flag}: must be a positive number below 100, got {v}")
+    for name in ("width", "height_px"):
+        v = getattr(a, name, None)
+        if v is not None and not 16 <= v <= 4096:
+            flag = name.replace("_", "-")
+            raise InputError(f"--{flag}: must be 16 to 4096 pixels, got {v}")
 
 
 def main(argv=None):
     a = _args(argv)
     try:
         _check(a)
+        if a.cmd == "mission":
+            return _mission(a)
         world = load_world(a.scene, a.truth)
+        if a.cmd == "survey":
+            from .survey import survey
+            s = survey(a.coplan, a.scene, world, a.out, a.survey_speed, a.height, a.frame_dt,
+                       a.width, a.height_px, a.errors, a.noise_seed)
+            print(json.dumps({k: v for k, v in s.items() if k != "contact_events"}))
+            return 0 if s["contacts"] == 0 and s["legs_reached"] == s["legs"] else 1
         if a.cmd == "export":
             from . import quadrotor
             xml = mjcf(world, quadrotor.body_xml((*world.start, 1.0)), quadrotor.actuators_xml(),
@@ -70,6 +111,16 @@ def main(argv=None):
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+
+
+def _mission(a):
+    from . import mission
+    rep, ok = mission.run(a.coplan, a.scene, a.answers, a.instruction, a.out, a.errors, a.speed,
+                          a.height, a.survey_speed, a.frame_dt, a.width, a.height_px,
+                          a.noise_seed)
+    _write(os.path.join(a.out, "report.json"), json.dumps(rep, indent=2) + "\n")
+    print(mission.summary(rep))
+    return 0 if ok else 1
 
 
 def _write(path, text):

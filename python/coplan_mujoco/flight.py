@@ -27,10 +27,11 @@ SETTLE_SPEED = 0.3
 SAMPLE_DT = 0.01  # s: 100 Hz samples for clearance, tracking and the flown path
 
 
-def build_model(world, start_xy, height):
-    """The world with the drone in it, hovering at (start_xy, height)."""
+def build_model(world, start_xy, height, cameras=()):
+    """The world with the drone in it, hovering at (start_xy, height); `cameras` go on its
+    body (`quadrotor.camera_xml`)."""
     xml = mjcf(world,
-               quadrotor.body_xml((start_xy[0], start_xy[1], height)) +
+               quadrotor.body_xml((start_xy[0], start_xy[1], height), cameras=cameras) +
                '\n    <body name="probe_holder" mocap="true"><geom name="probe" type="sphere"'
                ' size="0.001" contype="0" conaffinity="0" rgba="0 0 0 0"/></body>',
                quadrotor.actuators_xml(), quadrotor.sensors_xml())
@@ -132,10 +133,13 @@ def goal_inside(m, d, world, point):
     return sorted(out)
 
 
-def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0):
-    """Flies the legs in order; returns the flight's measurements (a dict, see report)."""
+def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0, cameras=(), hook=None,
+        hook_dt=1.0):
+    """Flies the legs in order; returns the flight's measurements (a dict, see report).
+    `hook(m, d)`, when given, is called every `hook_dt` seconds of simulated time (a survey
+    renders its cameras there)."""
     start = legs[0].waypoints[0]
-    m, _ = build_model(world, start, height)
+    m, _ = build_model(world, start, height, cameras)
     d = mujoco.MjData(m)
     hover = quadrotor.PARAMS["mass_kg"] * quadrotor.G / 4
     d.ctrl[:] = hover
@@ -146,6 +150,7 @@ def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0):
     body = m.body("drone").id
     results = []
     next_sample = 0.0
+    next_hook = 0.0
     for li, leg in enumerate(legs):
         ref = Reference(leg.waypoints, speed, accel, leg.speed_limits, m.opt.timestep)
         t0 = d.time
@@ -167,6 +172,9 @@ def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0):
             if d.time >= next_sample:
                 rec.sample(m, d, li, leg.waypoints)
                 next_sample += SAMPLE_DT
+            if hook is not None and d.time >= next_hook:
+                hook(m, d)
+                next_hook += hook_dt
             if tau >= ref.duration:
                 dist = float(np.linalg.norm(d.qpos[:3] - target))
                 if dist <= REACH_RADIUS and np.linalg.norm(d.qvel[:3]) < SETTLE_SPEED:

@@ -52,8 +52,26 @@ def _f(*xs):
     return " ".join(f"{x:.6g}" for x in xs)
 
 
-def body_xml(pos, name="drone"):
-    """The drone's MJCF body at `pos` (x, y, z), with a free joint."""
+# The geom group of the drone's own parts, hidden when its cameras render (`survey.py`) so
+# that a survey's frames see the site, never the rotors.
+DRONE_GROUP = 3
+
+
+def camera_xml(name, yaw_deg, pitch_deg, fovy=60.0):
+    """A camera on the drone's body, turned `yaw_deg` about body z from the nose (x) and
+    pitched `pitch_deg` down, a little under the plate's centre."""
+    yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
+    fwd = np.array([math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw),
+                    -math.sin(pitch)])
+    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
+    up = np.cross(right, fwd)
+    return (f'  <camera name="{name}" pos="0 0 -0.03" xyaxes="{_f(*right, *up)}"'
+            f' fovy="{_f(fovy)}"/>')
+
+
+def body_xml(pos, name="drone", cameras=()):
+    """The drone's MJCF body at `pos` (x, y, z), with a free joint; `cameras` are extra
+    `camera_xml` lines (a survey's rig)."""
     p = PARAMS
     bx, by, bz = p["body_half_size_m"]
     parts = [
@@ -61,18 +79,21 @@ def body_xml(pos, name="drone"):
         '  <freejoint name="drone_root"/>',
         f'  <inertial pos="0 0 0" mass="{p["mass_kg"]}" diaginertia="{_f(*p["inertia_kg_m2"])}"/>',
         f'  <geom name="drone_body" type="box" size="{_f(bx, by, bz)}" rgba="0.15 0.15 0.18 1"'
-        ' mass="0"/>',
+        f' mass="0" group="{DRONE_GROUP}"/>',
         '  <site name="drone_imu" pos="0 0 0"/>',
         '  <camera name="drone_cam" pos="0.09 0 0" xyaxes="0 -1 0 0 0 1" fovy="60"/>',
     ]
     for i, (x, y, _) in enumerate(ROTORS):
         parts.append(
             f'  <geom name="drone_arm{i}" type="capsule" fromto="0 0 0 {_f(x, y)} 0"'
-            ' size="0.008" rgba="0.2 0.2 0.2 1" mass="0" contype="0" conaffinity="0"/>')
+            f' size="0.008" rgba="0.2 0.2 0.2 1" mass="0" contype="0" conaffinity="0"'
+            f' group="{DRONE_GROUP}"/>')
         parts.append(
             f'  <geom name="drone_rotor{i}" type="cylinder" pos="{_f(x, y, bz + 0.005)}"'
-            f' size="{_f(p["rotor_radius_m"], 0.005)}" rgba="0.3 0.5 0.9 0.6" mass="0"/>')
+            f' size="{_f(p["rotor_radius_m"], 0.005)}" rgba="0.3 0.5 0.9 0.6" mass="0"'
+            f' group="{DRONE_GROUP}"/>')
         parts.append(f'  <site name="rotor{i}" pos="{_f(x, y, bz)}"/>')
+    parts.extend(cameras)
     parts.append("</body>")
     return "\n".join("    " + s for s in parts)
 

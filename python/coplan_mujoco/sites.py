@@ -222,13 +222,24 @@ def _quat_xyzw(r):
     return [float(x), float(y), float(z), float(w)]
 
 
+def write_camera(out, width, height, fovy):
+    """Writes `camera.json` for a MuJoCo camera of vertical field of view `fovy` degrees."""
+    os.makedirs(out, exist_ok=True)
+    f = (height / 2) / math.tan(math.radians(fovy) / 2)
+    # OpenCV pixel centres: pixel i's centre at coordinate i, so a centred camera has
+    # cx = (W - 1) / 2 (MuJoCo's image centre, W / 2 in OpenGL window coordinates).
+    cam = {"fx": f, "fy": f, "cx": (width - 1) / 2, "cy": (height - 1) / 2,
+           "width": width, "height": height}
+    with open(os.path.join(out, "camera.json"), "w") as fh:
+        json.dump(cam, fh)
+
+
 def render_site(site, out, width=640, height=480, realistic=False, noise_seed=0,
                 camera_axes="opencv"):
     """Renders `site` into coplan's frames layout under `out` (see README.md). Returns the list
     of frame folders written."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
-    from PIL import Image
 
     model = mujoco.MjModel.from_xml_string(site["mjcf"])
     data = mujoco.MjData(model)
@@ -239,15 +250,7 @@ def render_site(site, out, width=640, height=480, realistic=False, noise_seed=0,
         for g in o["geoms"]:
             geom_object[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g)] = oi
     rng = np.random.default_rng(noise_seed * 7919 + site["seed"])
-    os.makedirs(out, exist_ok=True)
-    fovy = 60.0
-    f = (height / 2) / math.tan(math.radians(fovy) / 2)
-    # OpenCV pixel centres: pixel i's centre at coordinate i, so a centred camera has
-    # cx = (W - 1) / 2 (MuJoCo's image centre, W / 2 in OpenGL window coordinates).
-    cam = {"fx": f, "fy": f, "cx": (width - 1) / 2, "cy": (height - 1) / 2,
-           "width": width, "height": height}
-    with open(os.path.join(out, "camera.json"), "w") as fh:
-        json.dump(cam, fh)
+    write_camera(out, width, height, 60.0)
     with open(os.path.join(out, "truth-scene.json"), "w") as fh:
         json.dump(site["truth"], fh, indent=1)
     with open(os.path.join(out, "site.json"), "w") as fh:
@@ -257,26 +260,50 @@ def render_site(site, out, width=640, height=480, realistic=False, noise_seed=0,
     folders = []
     for i, name in enumerate(site["cameras"]):
         folders.append(_render_frame(site, out, i, name, model, data, renderer, geom_object,
-                                     rng, realistic, camera_axes, Image, mujoco))
+                                     rng, realistic, camera_axes))
     renderer.close()
     return folders
 
 
 def _render_frame(site, out, i, name, model, data, renderer, geom_object, rng, realistic,
-                  camera_axes, Image, mujoco):
-    renderer.update_scene(data, camera=name)
-    rgb = renderer.render().copy()
-    renderer.enable_depth_rendering()
-    renderer.update_scene(data, camera=name)
-    depth = renderer.render().copy()
-    renderer.disable_depth_rendering()
-    renderer.enable_segmentation_rendering()
-    renderer.update_scene(data, camera=name)
-    seg = renderer.render().copy()
-    renderer.disable_segmentation_rendering()
+                  camera_axes):
+    import mujoco
+
+    rgb, depth, seg = capture(renderer, data, name)
     cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
     pos = data.cam_xpos[cid].copy()
     r_gl = data.cam_xmat[cid].reshape(3, 3).copy()  # columns: camera x, y, z in the world
+    labels = [o["label"] for o in site["objects"]]
+    return write_frame(os.path.join(out, f"frame_{i:04d}"), rgb, depth, seg, pos, r_gl,
+                       geom_object, labels, rng, realistic, camera_axes)
+
+
+def capture(renderer, data, camera, scene_option=None):
+    """RGB, depth (metres) and segmentation of one camera (the renderer's three passes)."""
+    renderer.update_scene(data, camera=camera, scene_option=scene_option)
+    rgb = renderer.render().copy()
+    renderer.enable_depth_rendering()
+    renderer.update_scene(data, camera=camera, scene_option=scene_option)
+    depth = renderer.render().copy()
+    renderer.disable_depth_rendering()
+    renderer.enable_segmentation_rendering()
+    renderer.update_scene(data, camera=camera, scene_option=scene_option)
+    seg = renderer.render().copy()
+    renderer.disable_segmentation_rendering()
+    return rgb, depth, seg
+
+
+def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
+                camera_axes="opencv"):
+    """Writes one frame folder of coplan's frames layout: depth in millimetres, RGB, the pose
+    (world from camera, xyzw, in `camera_axes`: OpenCV by default, x right, y down, z forward;
+    `r_gl` is MuJoCo's camera frame, y up, looking along -z) and the detections made from the
+    segmentation buffer (`geom_object` maps a geom id to an index into `labels`). `realistic`
+    adds issue 33's sensor errors, drawn from `rng`. Returns the folder."""
+    import mujoco
+    from PIL import Image
+
+    depth = depth.copy()
     depth[(depth <= 0) | (depth > 25.0)] = 0.0
     if realistic:
         z = depth
@@ -286,7 +313,6 @@ def _render_frame(site, out, i, name, model, data, renderer, geom_object, rng, r
         r_gl = _rot_small(rng, 0.5) @ r_gl
         pos = pos + rng.normal(size=3) * (0.01 / math.sqrt(3))
     r = r_gl if camera_axes == "opengl" else r_gl @ np.diag([1.0, -1.0, -1.0])
-    d = os.path.join(out, f"frame_{i:04d}")
     os.makedirs(d, exist_ok=True)
     Image.fromarray(np.round(depth * 1000).clip(0, 65535).astype(np.uint16)).save(
         os.path.join(d, "depth.png"))
@@ -299,7 +325,7 @@ def _render_frame(site, out, i, name, model, data, renderer, geom_object, rng, r
     obj_img = np.full(ids.shape, -1)
     for g, oi in geom_object.items():
         obj_img[(ids == g) & (types == int(mujoco.mjtObj.mjOBJ_GEOM))] = oi
-    for oi, o in enumerate(site["objects"]):
+    for oi, label in enumerate(labels):
         mask = obj_img == oi
         if mask.sum() < 50:
             continue
@@ -309,7 +335,7 @@ def _render_frame(site, out, i, name, model, data, renderer, geom_object, rng, r
             mask = _grow(mask, int(rng.integers(-3, 4)))
             if mask.sum() < 20:
                 continue
-        dets.append((o["label"], 0.9, mask))
+        dets.append((label, 0.9, mask))
     if realistic and rng.random() < 0.05:
         h, w = ids.shape
         bw, bh = int(rng.integers(30, 120)), int(rng.integers(30, 120))

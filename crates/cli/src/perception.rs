@@ -62,6 +62,16 @@ pub struct BuildArgs {
     /// The robot's start x,y in the scene written.
     #[arg(long, default_value = "0.5,0.5", allow_hyphen_values = true)]
     start: String,
+    /// The robot's radius in the scene written, metres: the robot's, not perceived, so give
+    /// your vehicle's (the planner keeps its centre this far plus the margin from obstacles).
+    #[arg(long, default_value_t = 0.25)]
+    radius: f64,
+    /// The safety margin in the scene written, metres, added to the radius.
+    #[arg(long, default_value_t = 0.1)]
+    safety_margin: f64,
+    /// The planning grid's resolution in the scene written, metres.
+    #[arg(long, default_value_t = 0.1)]
+    resolution: f64,
     /// Passable prior for a label, label=p (repeatable), e.g. --passable net=0.5. Defaults:
     /// person, box, wall, rubble, debris, table 0; net 0.5; curtain 0.6; smoke 0.7; fire 0.1.
     #[arg(long)]
@@ -207,6 +217,18 @@ fn build(a: &BuildArgs) -> Result<()> {
         )));
     }
     let st = numbers(&a.start, 2, "start")?;
+    for (name, v, zero_ok) in [
+        ("radius", a.radius, false),
+        ("safety-margin", a.safety_margin, true),
+        ("resolution", a.resolution, false),
+    ] {
+        if !(v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0))) {
+            let want = if zero_ok { "at least 0" } else { "positive" };
+            return Err(BadInput::msg(format!(
+                "--{name} must be a finite number, {want}, in metres; got {v}"
+            )));
+        }
+    }
     if !(a.voxel.is_finite() && a.voxel > 0.0) {
         return Err(BadInput::msg(format!(
             "--voxel must be positive, got {}",
@@ -220,8 +242,10 @@ fn build(a: &BuildArgs) -> Result<()> {
         },
         robot: Robot {
             start: [st[0], st[1]],
-            radius: 0.25,
+            radius: a.radius,
         },
+        safety_margin: a.safety_margin,
+        resolution: a.resolution,
         default_passable: a.default_passable,
         kind_height_floor: !a.seen_heights,
         ..SceneOptions::default()

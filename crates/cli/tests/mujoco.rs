@@ -188,3 +188,96 @@ fn a_generated_site_flown_on_its_true_map() {
         "{text}"
     );
 }
+
+/// Runs `python -m coplan_mujoco mission` on the paper arena with the paper's first command
+/// (survey, map build, plan with the scripted operator, flight) and returns its report. The
+/// survey renders 320 × 240 every 2 s of flight to keep the test short; the command's defaults
+/// are 640 × 480 every 1 s.
+fn mission(name: &str, errors: bool) -> serde_json::Value {
+    let dir = tmp(name);
+    let mut args = vec![
+        "-m",
+        "coplan_mujoco",
+        "mission",
+        "--coplan",
+        env!("CARGO_BIN_EXE_coplan"),
+        "--scene",
+    ];
+    let (scene, answers) = (
+        example("scenes/paper-arena.json"),
+        example("truth/paper-arena-answers.json"),
+    );
+    let out = dir.display().to_string();
+    args.extend([scene.as_str(), "--answers", answers.as_str(), "--out", &out]);
+    args.extend(["--width", "320", "--height-px", "240", "--frame-dt", "2"]);
+    if errors {
+        args.push("--errors");
+    }
+    args.push("Get the medicine from the box and deliver it to the person");
+    let run = py(&args);
+    let text = std::fs::read_to_string(dir.join("report.json")).unwrap_or_else(|_| {
+        panic!(
+            "no report; python said: {}",
+            String::from_utf8_lossy(&run.stderr)
+        )
+    });
+    let r: serde_json::Value = serde_json::from_str(&text).expect("report is JSON");
+    assert!(
+        run.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(std::fs::read_to_string(dir.join("flight.svg")).is_ok_and(|s| s.starts_with("<svg")));
+    r
+}
+
+/// What tests (a) and (b) both require: the survey touched nothing, every true object is on
+/// the built map, the operator was asked which box and about the net, and the flight reached
+/// both targets (the true black box and person) without a contact or a goal inside an object.
+fn assert_mission_flown(r: &serde_json::Value, min_iou: f64) {
+    assert_eq!(r["survey"]["contacts"], 0, "{:#}", r["survey"]);
+    assert_eq!(r["map"]["missing"], serde_json::json!([]), "{:#}", r["map"]);
+    assert!(
+        r["map"]["mean_iou"].as_f64().expect("iou") >= min_iou,
+        "{:#}",
+        r["map"]
+    );
+    let questions = r["questions"].as_array().expect("questions");
+    assert!(
+        questions
+            .iter()
+            .any(|q| q.as_str().is_some_and(|q| q.contains("net"))),
+        "{questions:?}"
+    );
+    let f = &r["flight"];
+    assert_eq!(f["contacts"]["count"], 0, "{:#}", f["contacts"]);
+    assert_eq!(f["goals_inside_objects"], 0, "{:#}", f["legs"]);
+    assert_eq!(f["all_reached"], true, "{:#}", f["legs"]);
+    let to: Vec<&str> = f["legs"]
+        .as_array()
+        .expect("legs")
+        .iter()
+        .filter_map(|l| l["to"].as_str())
+        .collect();
+    assert_eq!(to, ["black-box", "person"], "{:#}", f["legs"]);
+}
+
+/// Issue 34's test (a): the paper's first command on the paper arena, the map built from the
+/// survey's frames with ideal sensors (poses trusted).
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn paper_arena_surveyed_mapped_planned_and_flown_with_ideal_sensors() {
+    let r = mission("mujoco-mission-ideal", false);
+    assert_mission_flown(&r, 0.75);
+}
+
+/// Issue 34's test (b): the same with the sensor errors on (masks ±3 px, dropped and false
+/// detections, depth noise and holes, pose noise; poses estimated).
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn paper_arena_surveyed_mapped_planned_and_flown_with_sensor_errors() {
+    let r = mission("mujoco-mission-errors", true);
+    assert_eq!(r["errors"], true);
+    assert_mission_flown(&r, 0.5);
+}

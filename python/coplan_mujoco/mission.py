@@ -1,0 +1,191 @@
+"""The whole loop in MuJoCo: survey, map, plan with the operator, fly, report.
+
+1. **Survey** (``survey.py``): the quadrotor flies a loop of viewpoints planned by coplan on the
+   floor plan (uncertain objects blocked) and writes RGB-D frames with detections.
+2. **Map**: ``coplan map build`` fuses them into the scene the planner uses (poses trusted with
+   ideal sensors, estimated with errors on); the robot's radius, safety margin and grid come
+   from the floor plan, since they are the vehicle's, not perceived.
+3. **Plan**: ``coplan plan --answers`` on the built map, the instruction given. The scripted
+   operator knows the site as the truth file says, in terms of the true objects; each map
+   object is matched to the true object whose footprint it overlaps most (footprint IoU at
+   least ``MATCH_IOU``, one to one, as ``eval.rs`` counts "found"), and the answers are carried
+   over: the target is the map object matched to the true target, an uncertain map object is
+   passable only when its true object is passable, and one that matches nothing (a phantom)
+   is answered "no". A true target with no map object cannot be named: the dialogue then ends
+   without a plan, and the report says which object is missing from the map.
+4. **Fly**: the plan's legs on the **true** world (``flight.fly``), obeying its speed limits.
+5. **Report**: ``report.build``'s flight report (targets reached, contacts, clearances, tracking
+   error, flight time) with the survey's summary, the map's match against the truth (IoU per
+   object, missing and spurious ones) and the questions asked; JSON and a top-down SVG.
+
+    python -m coplan_mujoco mission --scene S.json --answers A.json --out DIR "instruction"
+"""
+
+import json
+import os
+import subprocess
+
+from . import InputError, flight, report
+from .path import read_path
+from .survey import survey
+from .world import build_world, load_json
+
+MATCH_IOU = 0.1
+
+
+def _iou(a, b):
+    ix = min(a[1][0], b[1][0]) - max(a[0][0], b[0][0])
+    iy = min(a[1][1], b[1][1]) - max(a[0][1], b[0][1])
+    if ix <= 0 or iy <= 0:
+        return 0.0
+    inter = ix * iy
+    area = lambda r: (r[1][0] - r[0][0]) * (r[1][1] - r[0][1])  # noqa: E731
+    return inter / (area(a) + area(b) - inter)
+
+
+def match(true_objects, built_objects):
+    """One-to-one matches of true to built objects by footprint IoU, best first: a dict
+    true id -> (built id, IoU)."""
+    pairs = []
+    for t in true_objects:
+        for b in built_objects:
+            iou = _iou((t["min"], t["max"]), (b["min"], b["max"]))
+            if iou >= MATCH_IOU:
+                pairs.append((-iou, t["id"], b["id"]))
+    out, used = {}, set()
+    for neg, tid, bid in sorted(pairs):
+        if tid not in out and bid not in used:
+            out[tid] = (bid, -neg)
+            used.add(bid)
+    return out
+
+
+def carry_answers(answers, true_objects, built_objects, matches):
+    """The scripted operator's answers (a ``plan --answers`` document about true ids) about the
+    built map's objects (see the module doc)."""
+    to_built = {tid: bid for tid, (bid, _) in matches.items()}
+    to_true = {bid: tid for tid, bid in to_built.items()}
+    prior = {o["id"]: o.get("passable", 0.0) for o in true_objects}
+    truth = answers.get("passable", {})
+    passable = {}
+    for b in built_objects:
+        if not 0.0 < b.get("passable", 0.0) < 1.0:
+            continue
+        tid = to_true.get(b["id"])
+        if tid is None:
+            passable[b["id"]] = False  # nothing there the operator knows of: no
+        elif tid in truth:
+            passable[b["id"]] = bool(truth[tid])
+        elif prior[tid] in (0.0, 1.0):
+            passable[b["id"]] = prior[tid] == 1.0
+    out = {"passable": passable}
+    for key in ("items", "targets"):
+        out[key] = {k: to_built[v] for k, v in answers.get(key, {}).items() if v in to_built}
+    return out
+
+
+def _run(args, what):
+    r = subprocess.run(args, capture_output=True, text=True)
+    if r.returncode != 0:
+        msg = (r.stderr.strip().splitlines() or ["no message"])[-1]
+        return None, f"{what} exited {r.returncode}: {msg}"
+    return r.stdout, None
+
+
+def build_map(coplan, scene, frames, out_path, errors):
+    (x0, y0), (x1, y1) = scene["arena"]["min"], scene["arena"]["max"]
+    sx, sy = scene["robot"]["start"]
+    args = [coplan, "map", "build", "--frames", frames, "--out", out_path,
+            f"--arena={x0},{y0},{x1},{y1}", f"--start={sx},{sy}",
+            f"--radius={scene['robot']['radius']}",
+            f"--safety-margin={scene.get('safety_margin', 0.0)}",
+            f"--resolution={scene.get('resolution', 0.1)}",
+            "--poses", "estimated" if errors else "trusted"]
+    _, err = _run(args, "coplan map build")
+    return err
+
+
+def map_summary(true_objects, built_objects, matches):
+    per = {t["id"]: {"map_object": matches[t["id"]][0], "iou": round(matches[t["id"]][1], 3)}
+           if t["id"] in matches else {"map_object": None, "iou": 0.0} for t in true_objects}
+    matched = {bid for bid, _ in matches.values()}
+    found = [v["iou"] for v in per.values() if v["map_object"]]
+    return {"objects": per, "missing": sorted(t for t, v in per.items() if not v["map_object"]),
+            "spurious": sorted(b["id"] for b in built_objects if b["id"] not in matched),
+            "mean_iou": round(sum(found) / len(found), 3) if found else 0.0}
+
+
+def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=1.0,
+        height=1.0, survey_speed=1.0, frame_dt=1.0, width=640, height_px=480, noise_seed=0):
+    """The whole mission; returns (report dict, ok)."""
+    scene = load_json(scene_path, "scene")
+    answers = load_json(answers_path, "answers file")
+    if not isinstance(answers, dict):
+        raise InputError(f"answers file {answers_path}: expected a JSON object")
+    world = build_world(scene, answers, f"scene {scene_path}", f"answers file {answers_path}")
+    os.makedirs(out, exist_ok=True)
+    frames = os.path.join(out, "frames")
+    rep = {"instruction": instruction, "scene": scene_path, "errors": errors}
+    rep["survey"] = survey(coplan, scene_path, world, frames, survey_speed, height, frame_dt,
+                           width, height_px, errors, noise_seed)
+    map_path = os.path.join(out, "map.json")
+    err = build_map(coplan, scene, frames, map_path, errors)
+    if err:
+        rep["failure"] = err
+        return rep, False
+    built = load_json(map_path, "built map")["objects"]
+    matches = match(scene["objects"], built)
+    rep["map"] = map_summary(scene["objects"], built, matches)
+    carried = carry_answers(answers, scene["objects"], built, matches)
+    carried_path = os.path.join(out, "operator-answers.json")
+    with open(carried_path, "w", encoding="utf-8") as f:
+        json.dump(carried, f, indent=1)
+    text, err = _run([coplan, "plan", "--scene", map_path, "--answers", carried_path, "--json",
+                      instruction], "coplan plan")
+    if err:
+        rep["failure"] = err
+        return rep, False
+    plan = json.loads(text)
+    with open(os.path.join(out, "plan.json"), "w", encoding="utf-8") as f:
+        f.write(text)
+    rep["questions"] = [t["text"] for t in plan.get("transcript", []) if t.get("speaker") == "robot"]
+    rep["answers"] = [t["text"] for t in plan.get("transcript", [])[1:]
+                      if t.get("speaker") == "human"]
+    legs = read_path(plan, "plan")
+    to_true = {bid: tid for tid, (bid, _) in matches.items()}
+    for leg in legs:  # the report names the true objects the legs go to
+        leg.to = to_true.get(leg.to, leg.to)
+    flown = flight.fly(world, legs, speed, height)
+    rep["flight"] = report.build(world, legs, flown, speed, height, scene_path)
+    with open(os.path.join(out, "flight.svg"), "w", encoding="utf-8") as f:
+        f.write(report.svg(world, legs, flown, rep["flight"]))
+    fl = rep["flight"]
+    ok = fl["all_reached"] and fl["contacts"]["count"] == 0 and fl["goals_inside_objects"] == 0
+    return rep, ok
+
+
+def summary(rep):
+    """The report in a few lines, for the terminal."""
+    s = rep["survey"]
+    lines = [f"survey: {len(s['viewpoints'])} viewpoints ({len(s['skipped'])} skipped), "
+             f"{s['frames']} frames, {s['contacts']} contacts, {s['flight_time']} s"]
+    if "map" in rep:
+        m = rep["map"]
+        lines.append(f"map: {len(m['objects']) - len(m['missing'])}/{len(m['objects'])} objects "
+                     f"found, mean IoU {m['mean_iou']}, missing {m['missing'] or 'none'}, "
+                     f"spurious {m['spurious'] or 'none'}")
+    for q, a in zip(rep.get("questions", []), rep.get("answers", [])):
+        lines.append(f"robot: {q}\n  operator: {a}")
+    if "failure" in rep:
+        lines.append(f"no flight: {rep['failure']}")
+        return "\n".join(lines)
+    f = rep["flight"]
+    for leg in f["legs"]:
+        lines.append(f"leg to {leg['to']}: {'reached' if leg['reached'] else 'MISSED'}"
+                     f" (closest {leg['closest']} m){' GOAL INSIDE ' + ','.join(leg['goal_inside']) if leg['goal_inside'] else ''}")
+    mc = f["min_planar_clearance"] or {}
+    lines.append(f"contacts: {f['contacts']['count']} {f['contacts']['by_object'] or ''}; "
+                 f"min planar clearance {mc.get('planar')} m ({mc.get('object')}); tracking "
+                 f"error mean {f['tracking_error']['mean']} max {f['tracking_error']['max']} m; "
+                 f"flight {f['flight_time']} s")
+    return "\n".join(lines)
