@@ -263,10 +263,56 @@ fn height_floor(opt: &SceneOptions, label: &str) -> f64 {
     }
 }
 
-/// The nearest colour name to an RGB mean (the lexicon's colours).
+/// The colour name of an object's mean RGB (0–255), read so that shading does not change it.
+///
+/// A face turned from the light is a darker shade of the same colour: a blue box's sides
+/// average (15, 30, 90), which is nearer black than blue in plain RGB distance, and a yellow
+/// box's (70, 64, 13) is nearer brown. So a clearly coloured mean (saturation
+/// (max − min) / max of at least [`CHROMATIC_SATURATION`], and brighter than [`TOO_DARK`]) is
+/// named by the lexicon's coloured entry nearest to it once both are scaled to the same
+/// brightness (their largest channel), and a grey-ish or too dark one by the nearest of the
+/// lexicon's greys (black, grey, silver, white) in plain RGB distance: never a hue it may not
+/// have (a dark grey is nearer brown than grey in plain distance).
 pub fn colour_name(rgb: [f64; 3]) -> &'static str {
-    coplan_core::lexicon::nearest_colour(rgb)
+    let hi = rgb.iter().copied().fold(f64::MIN, f64::max);
+    let coloured = hi > TOO_DARK && saturation(rgb) >= CHROMATIC_SATURATION;
+    // Coloured: compare chromaticities (each scaled to its brightest channel); grey: plain RGB.
+    let view = |c: [f64; 3]| {
+        let m = c.iter().copied().fold(f64::MIN, f64::max).max(1e-9);
+        if coloured {
+            c.map(|v| v / m)
+        } else {
+            c
+        }
+    };
+    let seen = view(rgb);
+    let dist = |c: &[f64; 3]| {
+        let u = view(*c);
+        (0..3).map(|i| (u[i] - seen[i]).powi(2)).sum::<f64>()
+    };
+    coplan_core::lexicon::COLOURS
+        .iter()
+        .filter(|(_, c)| (saturation(*c) >= CHROMATIC_SATURATION) == coloured)
+        .min_by(|a, b| dist(&a.1).total_cmp(&dist(&b.1)))
+        .map_or("grey", |c| c.0)
 }
+
+/// (max − min) / max of the channels; 0 for black.
+fn saturation(c: [f64; 3]) -> f64 {
+    let (h, l) = (c[0].max(c[1]).max(c[2]), c[0].min(c[1]).min(c[2]));
+    if h > 0.0 {
+        (h - l) / h
+    } else {
+        0.0
+    }
+}
+
+/// The least saturation, (max − min) / max of the channels, of a colour named by its hue
+/// ([`colour_name`]); below it a colour is named by brightness among the greys.
+pub const CHROMATIC_SATURATION: f64 = 0.3;
+
+/// The brightest channel (0–255) below which a colour is too dark to name by hue: black.
+pub const TOO_DARK: f64 = 30.0;
 
 /// An id stem from a label: lower-case words joined by hyphens ("Cardboard box" →
 /// "cardboard-box"), anything but letters and digits dropped.

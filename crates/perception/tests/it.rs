@@ -3,6 +3,7 @@
 //! per file (docs/benchmarks.md, "The cold test build"). Run one file's tests with
 //! `cargo test -p coplan-perception --test it <file>::`.
 
+mod colour;
 mod formats;
 mod fuzz_replay;
 mod robustness;
