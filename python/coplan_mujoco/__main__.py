@@ -44,6 +44,17 @@ def _args(argv):
     mi.add_argument("--out", required=True, help="folder for frames, map, plan and report")
     mi.add_argument("--speed", type=float, default=1.0, help="mission cruise speed, m/s (1.0)")
     _survey_args(mi)
+    rn = sub.add_parser("rosnode", help="the world as the ROS 2 node /coplan/sim (mode 1)")
+    rn.add_argument("--scene", required=True)
+    rn.add_argument("--truth")
+    rn.add_argument("--speed", type=float, default=1.0, help="cruise speed, m/s (1.0)")
+    rn.add_argument("--height", type=float, default=1.0, help="flight height, m (1.0)")
+    rn.add_argument("--accel", type=float, default=1.0, help="acceleration, m/s^2 (1.0)")
+    rn.add_argument("--duration", type=float, help="stop after this many simulated seconds")
+    rn.add_argument("--exit-when-done", action="store_true",
+                    help="stop once the planner says mission_complete and the drone settled")
+    rn.add_argument("--report", help="flight report JSON to write on exit")
+    rn.add_argument("--plot", help="top-down SVG to write on exit")
     return ap.parse_args(argv)
 
 
@@ -80,6 +91,8 @@ def main(argv=None):
         if a.cmd == "mission":
             return _mission(a)
         world = load_world(a.scene, a.truth)
+        if a.cmd == "rosnode":
+            return _rosnode(a, world)
         if a.cmd == "survey":
             from .survey import survey
             s = survey(a.coplan, a.scene, world, a.out, a.survey_speed, a.height, a.frame_dt,
@@ -111,6 +124,22 @@ def main(argv=None):
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+
+
+def _rosnode(a, world):
+    from . import report, rosnode
+    fl = rosnode.run(world, a.speed, a.height, a.accel, a.duration, a.exit_when_done)
+    flown = fl.measurements()
+    if not fl.legs:
+        print("coplan_mujoco rosnode: no path or goal was received", file=sys.stderr)
+        return 1
+    rep = report.build(world, fl.legs, flown, a.speed, a.height, a.scene)
+    if a.report:
+        _write(a.report, json.dumps(rep, indent=2) + "\n")
+    if a.plot:
+        _write(a.plot, report.svg(world, fl.legs, flown, rep))
+    clean = rep["contacts"]["count"] == 0 and rep["goals_inside_objects"] == 0
+    return 0 if clean else 1
 
 
 def _mission(a):

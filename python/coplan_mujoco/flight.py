@@ -133,23 +133,68 @@ def goal_inside(m, d, world, point):
     return sorted(out)
 
 
+class Drone:
+    """The drone in the world under its controller: `step` advances one physics step
+    tracking a reference point at flight height, recording contacts and (at 100 Hz) samples."""
+
+    def __init__(self, world, start_xy, height, cameras=()):
+        self.m, _ = build_model(world, start_xy, height, cameras)
+        m = self.m
+        self.d = mujoco.MjData(m)
+        hover = quadrotor.PARAMS["mass_kg"] * quadrotor.G / 4
+        self.d.ctrl[:] = hover
+        self.d.act[:] = hover
+        mujoco.mj_forward(m, self.d)
+        self.ctl = quadrotor.Controller()
+        self.rec = Recorder(m, world)
+        self.body = m.body("drone").id
+        self.height = height
+        self.next_sample = 0.0
+
+    def step(self, p_ref, v_ref, a_ref, leg, planned):
+        m, d = self.m, self.d
+        p, v = d.qpos[:3].copy(), d.qvel[:3].copy()
+        R = d.xmat[self.body].reshape(3, 3).copy()
+        omega = d.qvel[3:6].copy()
+        acc = self.ctl.desired_acc(p, v, np.array([*p_ref, self.height]),
+                                   np.array([*v_ref, 0.0]), np.array([*a_ref, 0.0]))
+        d.ctrl[:] = self.ctl.rotor_thrusts(R, omega, acc)
+        force, torque = quadrotor.drag(v, R @ omega)
+        d.xfrc_applied[self.body, :3], d.xfrc_applied[self.body, 3:] = force, torque
+        mujoco.mj_step(m, d)
+        self.rec.contacts(d, leg)
+        if d.time >= self.next_sample:
+            self.rec.sample(m, d, leg, planned)
+            self.next_sample += SAMPLE_DT
+
+    def settled_at(self, target):
+        """Whether the drone is within REACH_RADIUS of `target` (x, y, z) and slow."""
+        d = self.d
+        return (float(np.linalg.norm(d.qpos[:3] - target)) <= REACH_RADIUS
+                and np.linalg.norm(d.qvel[:3]) < SETTLE_SPEED)
+
+
+def leg_result(drone, world, li, leg, ref, target, reached_at):
+    """One leg's entry of the flight's measurements."""
+    closest = min((math.dist(s[1:4], target) for s in drone.rec.samples if s[5] == li),
+                  default=math.inf)
+    return {"to": leg.to, "target": [round(float(x), 3) for x in target],
+            "goal_inside": goal_inside(drone.m, drone.d, world, target),
+            "reached": reached_at is not None,
+            "time": None if reached_at is None else round(reached_at, 3),
+            "closest": round(closest, 3),
+            "planned_length": round(ref.length, 3),
+            "reference_duration": round(ref.duration, 3)}
+
+
 def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0, cameras=(), hook=None,
         hook_dt=1.0):
     """Flies the legs in order; returns the flight's measurements (a dict, see report).
     `hook(m, d)`, when given, is called every `hook_dt` seconds of simulated time (a survey
     renders its cameras there)."""
-    start = legs[0].waypoints[0]
-    m, _ = build_model(world, start, height, cameras)
-    d = mujoco.MjData(m)
-    hover = quadrotor.PARAMS["mass_kg"] * quadrotor.G / 4
-    d.ctrl[:] = hover
-    d.act[:] = hover
-    mujoco.mj_forward(m, d)
-    ctl = quadrotor.Controller()
-    rec = Recorder(m, world)
-    body = m.body("drone").id
+    drone = Drone(world, legs[0].waypoints[0], height, cameras)
+    m, d = drone.m, drone.d
     results = []
-    next_sample = 0.0
     next_hook = 0.0
     for li, leg in enumerate(legs):
         ref = Reference(leg.waypoints, speed, accel, leg.speed_limits, m.opt.timestep)
@@ -158,37 +203,15 @@ def fly(world, legs, speed=1.0, height=1.0, accel=1.0, settle=8.0, cameras=(), h
         reached_at = None
         while True:
             tau = d.time - t0
-            p_ref, v_ref, a_ref = ref.at(tau)
-            p, v = d.qpos[:3].copy(), d.qvel[:3].copy()
-            R = d.xmat[body].reshape(3, 3).copy()
-            omega = d.qvel[3:6].copy()
-            acc = ctl.desired_acc(p, v, np.array([*p_ref, height]), np.array([*v_ref, 0.0]),
-                                  np.array([*a_ref, 0.0]))
-            d.ctrl[:] = ctl.rotor_thrusts(R, omega, acc)
-            force, torque = quadrotor.drag(v, R @ omega)
-            d.xfrc_applied[body, :3], d.xfrc_applied[body, 3:] = force, torque
-            mujoco.mj_step(m, d)
-            rec.contacts(d, li)
-            if d.time >= next_sample:
-                rec.sample(m, d, li, leg.waypoints)
-                next_sample += SAMPLE_DT
+            drone.step(*ref.at(tau), li, leg.waypoints)
             if hook is not None and d.time >= next_hook:
                 hook(m, d)
                 next_hook += hook_dt
             if tau >= ref.duration:
-                dist = float(np.linalg.norm(d.qpos[:3] - target))
-                if dist <= REACH_RADIUS and np.linalg.norm(d.qvel[:3]) < SETTLE_SPEED:
+                if drone.settled_at(target):
                     reached_at = float(d.time)
                     break
                 if tau > ref.duration + settle:
                     break
-        closest = min((math.dist(s[1:4], target) for s in rec.samples if s[5] == li),
-                      default=math.inf)
-        results.append({"to": leg.to, "target": [round(float(x), 3) for x in target],
-                        "goal_inside": goal_inside(m, d, world, target),
-                        "reached": reached_at is not None,
-                        "time": None if reached_at is None else round(reached_at, 3),
-                        "closest": round(closest, 3),
-                        "planned_length": round(ref.length, 3),
-                        "reference_duration": round(ref.duration, 3)})
-    return {"legs": results, "recorder": rec, "flight_time": float(d.time), "model": m}
+        results.append(leg_result(drone, world, li, leg, ref, target, reached_at))
+    return {"legs": results, "recorder": drone.rec, "flight_time": float(d.time), "model": m}

@@ -18,12 +18,14 @@ prints one JSON line per flight and a Markdown table (docs/mujoco.md).
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 
-from . import flight, report
+from . import flight, mission, report
 from .path import read_path
 from .sites import make_site
+from .survey import survey
 from .world import build_world
 
 
@@ -37,8 +39,47 @@ def _plan(coplan, scene_path, truth_path, route):
     return json.loads(r.stdout), None
 
 
-def run_seed(coplan, seed, speeds, out):
-    """The flights of one seed: a list of result rows (dicts)."""
+def _surveyed_plan(coplan, seed, scene, scene_path, truth, out, route, opts):
+    """Survey the site, build its map, and plan `route` (true ids) on the map with the truth
+    carried over (``mission.carry_answers``): (plan or None, info dict with the map's summary,
+    the survey's, and an "error" naming what is missing when there is no plan)."""
+    world = build_world(scene, truth, scene_path, "truth")
+    frames = os.path.join(out, f"site-{seed}-survey")
+    if os.path.isfile(os.path.join(frames, "survey.json")):
+        shutil.rmtree(frames)  # this study's own frames from an earlier run
+    sv = survey(coplan, scene_path, world, frames, 1.0, 1.0, opts["frame_dt"], opts["width"],
+                opts["height_px"], opts["errors"], seed)
+    info = {"survey": {k: sv[k] for k in ("frames", "contacts", "flight_time")}}
+    map_path = os.path.join(out, f"site-{seed}-map.json")
+    err = mission.build_map(coplan, scene, frames, map_path, opts["errors"])
+    if err:
+        return None, {**info, "error": err}
+    with open(map_path, encoding="utf-8") as f:
+        built = json.load(f)["objects"]
+    matches = mission.match(scene["objects"], built)
+    info["map"] = mission.map_summary(scene["objects"], built, matches)
+    missing = [t for t in route if t != "start" and t not in matches]
+    if missing:
+        return None, {**info, "error": f"missing from the map: {', '.join(missing)}"}
+    carried = mission.carry_answers({"passable": truth}, scene["objects"], built, matches)
+    carried_path = os.path.join(out, f"site-{seed}-map-truth.json")
+    with open(carried_path, "w", encoding="utf-8") as f:
+        json.dump(carried["passable"], f)
+    plan, err = _plan(coplan, map_path, carried_path,
+                      [t if t == "start" else matches[t][0] for t in route])
+    if plan is None:
+        return None, {**info, "error": err}
+    to_true = {bid: tid for tid, (bid, _) in matches.items()}
+    for leg in plan["legs"]:  # the report names the true objects the legs go to
+        to = leg.get("to")
+        if isinstance(to, dict) and isinstance(to.get("object"), str):
+            leg["to"] = {**to, "object": to_true.get(to["object"], to["object"])}
+    return plan, info
+
+
+def run_seed(coplan, seed, speeds, out, opts=None):
+    """The flights of one seed: a list of result rows (dicts). With `opts` (the survey's
+    settings) the plan is made on the map built from a survey instead of the true scene."""
     site = make_site(seed, frames=1)
     scene = site["truth"]
     uncertain = [o["id"] for o in scene["objects"] if 0.0 < o["passable"] < 1.0]
@@ -67,6 +108,13 @@ def run_seed(coplan, seed, speeds, out):
     if plan is None:
         return rows
     world = build_world(scene, truth, scene_path, truth_path)
+    info = {}
+    if opts is not None:
+        plan, info = _surveyed_plan(coplan, seed, scene, scene_path, truth, out,
+                                    [box, person, "start"], opts)
+        if plan is None:
+            rows.append({"seed": seed, "start": scene["robot"]["start"], **info})
+            return rows
     for v in speeds:
         legs = read_path(plan, "plan")
         flown = flight.fly(world, legs, v, 1.0, 1.0)
@@ -83,7 +131,7 @@ def run_seed(coplan, seed, speeds, out):
                      "min_planar": mp.get("planar"), "nearest": mp.get("object"),
                      "guarantee": mp.get("planner_guarantee"),
                      "track_max": rep["tracking_error"]["max"],
-                     "flight_time": rep["flight_time"]})
+                     "flight_time": rep["flight_time"], **info})
     return rows
 
 
@@ -94,32 +142,54 @@ def _seeds(text):
     return [int(s) for s in text.split(",")]
 
 
+def _map_cells(r):
+    m = r.get("map")
+    if not m:
+        return " | | |"
+    found = len(m["objects"]) - len(m["missing"])
+    return f" {found} / {len(m['objects'])} | {len(m['spurious'])} | {m['mean_iou']} |"
+
+
+def _table(rows, surveyed):
+    head = ("| seed | start | uncertain passable | cruise | legs reached | goals inside | contacts "
+            "| min planar clearance | tracking max | flight time |")
+    print(head + (" map found | spurious | map IoU |" if surveyed else ""))
+    print("| --- " * (10 + 3 * surveyed) + "|")
+    for r in rows:
+        start = f"({r['start'][0]:g}, {r['start'][1]:g})"
+        cells = _map_cells(r) if surveyed else ""
+        if "error" in r:
+            print(f"| {r['seed']} | {start} | | | refused: {r['error']} | | | | | |{cells}")
+            continue
+        print(f"| {r['seed']} | {start} | {'yes' if all(r['passable'].values()) else 'no'} "
+              f"| {r['speed']} m/s | {r['reached']} / {r['legs']} | {r['goals_inside']} "
+              f"| {r['contacts']} | {r['min_planar']} m ({r['nearest']}) | {r['track_max']} m "
+              f"| {r['flight_time']} s |{cells}")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m coplan_mujoco.study")
     p.add_argument("--coplan", required=True, help="the coplan binary")
     p.add_argument("--seeds", default="0-9")
     p.add_argument("--speeds", default="1.0,2.0")
     p.add_argument("--out", required=True, help="folder for scenes, truths and reports")
+    p.add_argument("--survey", choices=["ideal", "errors"],
+                   help="plan on the map built from a survey flight (ideal sensors, or issue 33's "
+                        "realistic errors) instead of on the true scene")
+    p.add_argument("--frame-dt", type=float, default=1.0)
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height-px", type=int, default=480)
     a = p.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     speeds = [float(s) for s in a.speeds.split(",")]
+    opts = None if a.survey is None else {"errors": a.survey == "errors", "frame_dt": a.frame_dt,
+                                          "width": a.width, "height_px": a.height_px}
     rows = []
     for seed in _seeds(a.seeds):
-        for row in run_seed(a.coplan, seed, speeds, a.out):
+        for row in run_seed(a.coplan, seed, speeds, a.out, opts):
             print(json.dumps(row), flush=True)
             rows.append(row)
-    print("| seed | start | uncertain passable | cruise | legs reached | goals inside | contacts "
-          "| min planar clearance | tracking max | flight time |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r in rows:
-        start = f"({r['start'][0]:g}, {r['start'][1]:g})"
-        if "error" in r:
-            print(f"| {r['seed']} | {start} | | | refused: {r['error']} | | | | | |")
-            continue
-        print(f"| {r['seed']} | {start} | {'yes' if all(r['passable'].values()) else 'no'} "
-              f"| {r['speed']} m/s | {r['reached']} / {r['legs']} | {r['goals_inside']} "
-              f"| {r['contacts']} | {r['min_planar']} m ({r['nearest']}) | {r['track_max']} m "
-              f"| {r['flight_time']} s |")
+    _table(rows, opts is not None)
     flights = [r for r in rows if "error" not in r]
     bad = [r for r in flights if r["contacts"] or r["goals_inside"] or r["reached"] != r["legs"]]
     seeds_flown = {r["seed"] for r in flights}

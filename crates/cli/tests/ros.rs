@@ -287,6 +287,22 @@ fn spawn(name: &'static str, args: &[&str]) -> Node {
     Node(child, log)
 }
 
+/// Starts `python ARGS` (the venv's, with the repository's Python package, offscreen GL) on
+/// domain `d`, its output to a log as `spawn`'s.
+fn spawn_python(name: &'static str, d: &str, args: &[&str]) -> Node {
+    let log = std::env::temp_dir().join(format!("coplan-ros-test-{name}.log"));
+    let child = Command::new(python())
+        .args(args)
+        .env("ROS_DOMAIN_ID", d)
+        .env("PYTHONPATH", root().join("python"))
+        .env("MUJOCO_GL", "egl")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).expect("log file"))
+        .spawn()
+        .expect("python starts");
+    Node(child, log)
+}
+
 fn path(p: &str) -> String {
     root().join(p).display().to_string()
 }
@@ -1123,6 +1139,101 @@ fn rclpy_operator_with_default_qos_flies_the_first_mission_and_sees_our_nodes() 
         return;
     }
     rclpy_first_mission("25");
+}
+
+/// Issue 34: the MuJoCo world (`python -m coplan_mujoco rosnode`, rclpy on Fast DDS) in place
+/// of `coplan ros sim`, the planner on RustDDS, the rclpy operator of the paper's first
+/// mission: the quadrotor flies the legs the planner publishes, with its dynamics, until the
+/// planner says the mission is complete; the world's report counts every contact.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and mujoco: run scripts/test"]
+fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
+    if !in_netns_with(
+        "rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node",
+        "mujoco",
+    ) {
+        return;
+    }
+    let d = "52";
+    let (turns, _) = first_mission_oracle();
+    let table: serde_json::Map<String, Value> = turns
+        .iter()
+        .map(|(q, a)| (q.clone(), Value::String(a.clone())))
+        .collect();
+    let dir = std::env::temp_dir().join("coplan-ros-mujoco");
+    std::fs::create_dir_all(&dir).unwrap();
+    let answers = dir.join("answers.json");
+    std::fs::write(&answers, Value::Object(table).to_string()).unwrap();
+    let report = dir.join("report.json");
+    let _ = std::fs::remove_file(&report);
+    let scene = path("examples/scenes/paper-arena.json");
+    let truth = path("examples/truth/paper-arena.json");
+    let answers = answers.display().to_string();
+    let report_arg = report.display().to_string();
+    let (v, mut nodes) = rclpy_peer(
+        "mission",
+        &["--answers", &answers, "--instruction", INSTRUCTION],
+        d,
+        || {
+            vec![
+                spawn_python(
+                    "mujoco-world",
+                    d,
+                    &[
+                        "-m",
+                        "coplan_mujoco",
+                        "rosnode",
+                        "--scene",
+                        &scene,
+                        "--truth",
+                        &truth,
+                        "--exit-when-done",
+                        "--duration",
+                        "120",
+                        "--report",
+                        &report_arg,
+                    ],
+                ),
+                spawn(
+                    "planner-mujoco",
+                    &["ros", "planner", "--scene", &scene, "--domain", d],
+                ),
+            ]
+        },
+    );
+    let events = v["events"].as_array().unwrap();
+    assert!(events.iter().any(|e| e == "mission_complete"), "{v}");
+    let expected_q: Vec<Value> = turns.iter().map(|(q, _)| Value::from(q.clone())).collect();
+    assert_eq!(v["questions"].as_array().unwrap(), &expected_q, "{v}");
+    // The world exits on its own once the drone has settled after mission_complete.
+    let world = &mut nodes[0].0;
+    let t0 = Instant::now();
+    while world.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let status = world.try_wait().unwrap();
+    assert!(
+        status.is_some(),
+        "the MuJoCo world did not exit after the mission"
+    );
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap_or_else(|_| {
+        panic!(
+            "no report: {}",
+            std::fs::read_to_string(&nodes[0].1).unwrap_or_default()
+        )
+    }))
+    .unwrap();
+    assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
+    assert_eq!(r["all_reached"], true, "{:#}", r["legs"]);
+    let to: Vec<&str> = r["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|l| l["to"].as_str())
+        .collect();
+    assert_eq!(to, ["black-box", "person"], "{:#}", r["legs"]);
+    assert_eq!(status.unwrap().code(), Some(0));
 }
 
 /// The first mission over a link that loses one UDP datagram in ten, both ways: RTPS's

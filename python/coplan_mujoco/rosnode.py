@@ -1,0 +1,233 @@
+"""The MuJoCo world as a ROS 2 node, in place of ``coplan ros sim`` for mode 1.
+
+The node ``/coplan/sim`` (rclpy) holds the scene's world (``world.py``, collision from the truth
+file) and the quadrotor under its cascaded controller (``flight.Drone``), stepped at 500 Hz and
+paced to the wall clock. On the same topics and QoS as ``coplan ros sim`` (docs/ros2.md):
+
+- it takes ``/coplan/path`` (``nav_msgs/Path``; the leg to fly, flown from where the drone is
+  along its poses at the cruise speed, braking to rest at its end) and ``/coplan/goal``
+  (``geometry_msgs/PoseStamped``; flown straight to, unless it is the end of the path being
+  flown); both are read reliable and transient-local, as the planner latches them;
+- it publishes ``/coplan/robot_pose`` (``PoseStamped``, 100 Hz, reliable, volatile, frame
+  ``map``, heading along the velocity), ``/coplan/odom`` (``nav_msgs/Odometry``) and
+  ``/coplan/sim_status`` (``std_msgs/String``, JSON events, reliable, transient-local, depth
+  16): ``{"event": "contact", "object", "t"}`` for each touch of a geom,
+  ``{"event": "leg_flown", "end", "reached", "t"}`` when a path's reference has ended, and
+  ``{"event": "finished", ...}`` with the flight report's summary when the node stops.
+
+``/clock`` carries the simulated time from 0 (``rosgraph_msgs/Clock``); every stamp is the wall
+clock. Not published: ``/tf`` (no ``tf2_msgs`` wheel in the registries' Jazzy set). Mode 2's human (a mocap body) is not here yet.
+
+    python -m coplan_mujoco rosnode --scene S.json --truth T.json [--report R.json]
+        [--exit-when-done] [--duration SECONDS]
+
+``--exit-when-done`` stops once the planner's ``/coplan/status`` says ``mission_complete``
+and the drone has settled; the report (``report.build``'s, over the legs flown) is written on
+exit.
+"""
+
+import json
+import math
+import time
+
+import numpy as np
+
+from .flight import REACH_RADIUS, Drone, leg_result
+from .path import Leg, Reference
+
+RATE_HZ = 100.0
+
+
+class Flight:
+    """The drone and the legs it was told to fly (ROS-free, so the tests can step it)."""
+
+    def __init__(self, world, speed, height, accel):
+        self.world, self.speed, self.height, self.accel = world, speed, height, accel
+        self.drone = Drone(world, world.start, height)
+        self.legs, self.results, self.events = [], [], []
+        self.ref = None
+        self.t0 = 0.0
+        self.hold = tuple(world.start)  # where the drone hovers between legs
+
+    def now(self):
+        return float(self.drone.d.time)
+
+    def position(self):
+        return self.drone.d.qpos[:3].copy(), self.drone.d.qvel[:3].copy()
+
+    def fly(self, points, what):
+        """Starts a leg along `points` (x, y) from where the drone is. A path that arrives just
+        after its own goal (the planner latches both) replaces the goal's straight leg."""
+        if (self.ref is not None and self.legs[-1].to == "goal" and points
+                and math.dist(self.legs[-1].end(), points[-1]) < 0.05
+                and self.now() - self.t0 < 1.0):
+            self.legs.pop()
+            self.ref = None
+        self._close_leg()
+        here = tuple(float(v) for v in self.drone.d.qpos[:2])
+        pts = [here] + [p for p in points if math.dist(p, here) > 1e-6]
+        if len(pts) < 2:
+            return
+        # The report names a leg by the object its end is over (a box, a lying person), so
+        # clearance to the leg's own target is not counted against it.
+        end = pts[-1]
+        under = [t.id for t in self.world.things
+                 if t.min[0] <= end[0] <= t.max[0] and t.min[1] <= end[1] <= t.max[1]]
+        self.legs.append(Leg(pts, under[0] if under else what, None))
+        self.ref = Reference(pts, self.speed, self.accel, None, self.drone.m.opt.timestep)
+        self.t0 = self.now()
+
+    def heading_to(self, goal):
+        """A goal: flown straight to, unless the leg being flown already ends there."""
+        if self.ref is not None and math.dist(self.legs[-1].end(), goal) < 0.05:
+            return
+        self.fly([goal], "goal")
+
+    def step(self):
+        """One physics step; returns the events it produced."""
+        before = len(self.drone.rec.events)
+        li = len(self.legs) - 1
+        if self.ref is None:
+            self.drone.step(self.hold, (0.0, 0.0), (0.0, 0.0), max(li, 0), [self.hold])
+        else:
+            tau = self.now() - self.t0
+            self.drone.step(*self.ref.at(tau), li, self.legs[-1].waypoints)
+            if tau >= self.ref.duration and self.drone.settled_at(self._target()):
+                self.events.append({"event": "leg_flown", "end": list(self.legs[-1].end()),
+                                    "reached": True, "t": round(self.now(), 3)})
+                self._close_leg(reached=True)
+        for e in self.drone.rec.events[before:]:
+            self.events.append({"event": "contact", "object": e["object"], "t": e["time"]})
+
+    def _target(self):
+        return np.array([*self.legs[-1].end(), self.height])
+
+    def _close_leg(self, reached=False):
+        if self.ref is None:
+            return
+        li = len(self.legs) - 1
+        # A leg cut by the next one counts as reached when the drone was within the reach
+        # radius of its end then (the planner moves on at its own arrive radius, 0.25 m).
+        p, _ = self.position()
+        near = math.dist((float(p[0]), float(p[1])), self.legs[li].end()) <= REACH_RADIUS
+        at = self.now() if reached or near else None
+        self.results.append(leg_result(self.drone, self.world, li, self.legs[li], self.ref,
+                                       self._target(), at))
+        # Between legs: hover where the reference stopped (its end, or where a new leg cut it).
+        p, _, _ = self.ref.at(self.now() - self.t0)
+        self.hold = (float(p[0]), float(p[1]))
+        self.ref = None
+
+    def settled(self):
+        return self.ref is None and np.linalg.norm(self.drone.d.qvel[:3]) < 0.3
+
+    def measurements(self):
+        """What `report.build` takes, over the legs flown so far."""
+        self._close_leg()
+        return {"legs": self.results, "recorder": self.drone.rec, "flight_time": self.now(),
+                "model": self.drone.m}
+
+
+def _quat_z(yaw):
+    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=False):
+    """Runs the node until interrupted, `duration` seconds, or the mission's end; returns the
+    Flight."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry, Path
+    from rosgraph_msgs.msg import Clock
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    stream = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+    events_qos = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    rclpy.init()
+    node = rclpy.create_node("sim", namespace="/coplan")
+    fl = Flight(world, speed, height, accel)
+    state = {"done_at": None}
+    pose_pub = node.create_publisher(PoseStamped, "/coplan/robot_pose", stream)
+    odom_pub = node.create_publisher(Odometry, "/coplan/odom", QoSProfile(depth=10))
+    status_pub = node.create_publisher(String, "/coplan/sim_status", events_qos)
+    clock_pub = node.create_publisher(Clock, "/clock", stream)
+
+    def on_path(msg):
+        pts = [(p.pose.position.x, p.pose.position.y) for p in msg.poses]
+        if pts and all(math.isfinite(c) for p in pts for c in p):
+            fl.fly(pts, "path")
+
+    def on_goal(msg):
+        g = (msg.pose.position.x, msg.pose.position.y)
+        if all(math.isfinite(c) for c in g):
+            fl.heading_to(g)
+
+    def on_status(msg):
+        try:
+            if json.loads(msg.data).get("event") == "mission_complete":
+                state["done_at"] = state["done_at"] or time.monotonic()
+        except (ValueError, AttributeError):
+            pass
+
+    node.create_subscription(Path, "/coplan/path", on_path, latched)
+    node.create_subscription(PoseStamped, "/coplan/goal", on_goal, latched)
+    node.create_subscription(String, "/coplan/status", on_status, events_qos)
+    steps = max(1, round(1.0 / (RATE_HZ * world_timestep(fl))))
+    start = time.monotonic()
+    try:
+        while rclpy.ok():
+            tick = start + fl.now() + steps * world_timestep(fl)
+            for _ in range(steps):
+                fl.step()
+            _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height)
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = int(fl.now()), int((fl.now() % 1.0) * 1e9)
+            clock_pub.publish(clock)
+            for e in fl.events:
+                status_pub.publish(String(data=json.dumps(e)))
+            fl.events.clear()
+            rclpy.spin_once(node, timeout_sec=0.0)
+            while (left := tick - time.monotonic()) > 0:  # paced to the wall clock
+                rclpy.spin_once(node, timeout_sec=left)
+            if duration is not None and fl.now() >= duration:
+                break
+            if exit_when_done and state["done_at"] and fl.settled() and \
+                    time.monotonic() - state["done_at"] > 1.0:
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        status_pub.publish(String(data=json.dumps({"event": "finished",
+                                                   "t": round(fl.now(), 3),
+                                                   "contacts": len(fl.drone.rec.events)})))
+        time.sleep(0.5)  # let the last events reach latched subscribers
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return fl
+
+
+def world_timestep(fl):
+    return float(fl.drone.m.opt.timestep)
+
+
+def _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height):
+    p, v = fl.position()
+    yaw = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > 0.05 else 0.0
+    msg = PoseStamped()
+    msg.header.frame_id = "map"
+    msg.header.stamp = node.get_clock().now().to_msg()
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = map(float, p)
+    q = msg.pose.orientation
+    q.x, q.y, q.z, q.w = _quat_z(yaw)
+    pose_pub.publish(msg)
+    od = Odometry()
+    od.header = msg.header
+    od.child_frame_id = "base_link"
+    od.pose.pose = msg.pose
+    od.twist.twist.linear.x = float(math.hypot(v[0], v[1]))
+    odom_pub.publish(od)
