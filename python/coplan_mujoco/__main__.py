@@ -7,7 +7,7 @@ import sys
 
 from . import InputError
 from .path import read_path
-from .world import load_json, load_world, mjcf
+from .world import build_world, load_json, load_world, mjcf
 
 
 def _args(argv):
@@ -44,9 +44,12 @@ def _args(argv):
     mi.add_argument("--out", required=True, help="folder for frames, map, plan and report")
     mi.add_argument("--speed", type=float, default=1.0, help="mission cruise speed, m/s (1.0)")
     _survey_args(mi)
-    rn = sub.add_parser("rosnode", help="the world as the ROS 2 node /coplan/sim (mode 1)")
-    rn.add_argument("--scene", required=True)
+    rn = sub.add_parser("rosnode", help="the world as the ROS 2 node /coplan/sim")
+    rn.add_argument("--scene", help="mode 1: the scene (the world's geometry)")
     rn.add_argument("--truth")
+    rn.add_argument("--layout", help="mode 2: the layout (arena, obstacles, tasks)")
+    rn.add_argument("--human-trajectory",
+                    help="mode 2: the human's walk (coplan sim --trace CSV, or t,x,y)")
     rn.add_argument("--speed", type=float, default=1.0, help="cruise speed, m/s (1.0)")
     rn.add_argument("--height", type=float, default=1.0, help="flight height, m (1.0)")
     rn.add_argument("--accel", type=float, default=1.0, help="acceleration, m/s^2 (1.0)")
@@ -90,9 +93,9 @@ def main(argv=None):
         _check(a)
         if a.cmd == "mission":
             return _mission(a)
-        world = load_world(a.scene, a.truth)
         if a.cmd == "rosnode":
-            return _rosnode(a, world)
+            return _rosnode(a)
+        world = load_world(a.scene, a.truth)
         if a.cmd == "survey":
             from .survey import survey
             s = survey(a.coplan, a.scene, world, a.out, a.survey_speed, a.height, a.frame_dt,
@@ -126,14 +129,32 @@ def main(argv=None):
         return 2
 
 
-def _rosnode(a, world):
-    from . import report, rosnode
-    fl = rosnode.run(world, a.speed, a.height, a.accel, a.duration, a.exit_when_done)
+def _rosnode(a):
+    from . import episode, report, rosnode
+    human = None
+    if a.layout:
+        if a.scene or not a.human_trajectory:
+            raise InputError("--layout (mode 2) takes --human-trajectory and no --scene")
+        layout = load_json(a.layout, "layout")
+        scene = episode.layout_scene(layout, f"layout {a.layout}")
+        world = build_world(scene, None, f"layout {a.layout}")
+        human = (episode.Replay(episode.read_trajectory(a.human_trajectory)),
+                 episode.Tasks(layout))
+    elif a.scene:
+        world = load_world(a.scene, a.truth)
+    else:
+        raise InputError("give --scene (mode 1) or --layout with --human-trajectory (mode 2)")
+    fl = rosnode.run(world, a.speed, a.height, a.accel, a.duration, a.exit_when_done, human)
     flown = fl.measurements()
     if not fl.legs:
         print("coplan_mujoco rosnode: no path or goal was received", file=sys.stderr)
         return 1
-    rep = report.build(world, fl.legs, flown, a.speed, a.height, a.scene)
+    rep = report.build(world, fl.legs, flown, a.speed, a.height, a.scene or a.layout)
+    if human is not None:
+        hc = human[0], human[1]
+        rep["human"] = {"contacts": rep["contacts"]["by_object"].get("human", 0),
+                        "min_planar_clearance": round(fl.human_clearance, 3),
+                        "completions": hc[1].completions, "all_done": hc[1].all_done()}
     if a.report:
         _write(a.report, json.dumps(rep, indent=2) + "\n")
     if a.plot:

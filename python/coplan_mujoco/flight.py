@@ -27,11 +27,12 @@ SETTLE_SPEED = 0.3
 SAMPLE_DT = 0.01  # s: 100 Hz samples for clearance, tracking and the flown path
 
 
-def build_model(world, start_xy, height, cameras=()):
+def build_model(world, start_xy, height, cameras=(), extra_bodies=""):
     """The world with the drone in it, hovering at (start_xy, height); `cameras` go on its
-    body (`quadrotor.camera_xml`)."""
+    body (`quadrotor.camera_xml`), `extra_bodies` (MJCF) into the world (a mocap human)."""
     xml = mjcf(world,
                quadrotor.body_xml((start_xy[0], start_xy[1], height), cameras=cameras) +
+               extra_bodies +
                '\n    <body name="probe_holder" mocap="true"><geom name="probe" type="sphere"'
                ' size="0.001" contype="0" conaffinity="0" rgba="0 0 0 0"/></body>',
                quadrotor.actuators_xml(), quadrotor.sensors_xml())
@@ -137,8 +138,8 @@ class Drone:
     """The drone in the world under its controller: `step` advances one physics step
     tracking a reference point at flight height, recording contacts and (at 100 Hz) samples."""
 
-    def __init__(self, world, start_xy, height, cameras=()):
-        self.m, _ = build_model(world, start_xy, height, cameras)
+    def __init__(self, world, start_xy, height, cameras=(), extra_bodies=""):
+        self.m, _ = build_model(world, start_xy, height, cameras, extra_bodies)
         m = self.m
         self.d = mujoco.MjData(m)
         hover = quadrotor.PARAMS["mass_kg"] * quadrotor.G / 4

@@ -33,17 +33,64 @@ import time
 import numpy as np
 
 from .flight import REACH_RADIUS, Drone, leg_result
+from . import episode
 from .path import Leg, Reference
 
 RATE_HZ = 100.0
+RETARGET = 0.5  # m: a new goal nearer than this to the one flown to re-aims, no new leg
+
+
+class Carrot:
+    """The reference for a goal that may move (mode 2's goal stream, 100 Hz): a point that
+    moves toward the goal at most at the cruise speed, and at most √(2·a·d) at distance d so
+    it comes to rest on it, its velocity changing by at most `accel`; a new goal nearby
+    re-aims it without stopping. The same interface as ``path.Reference`` (``at(tau)``)."""
+
+    def __init__(self, start, goal, speed, accel, v0=(0.0, 0.0)):
+        self.p, self.v = np.array(start, float), np.array(v0, float)
+        self.goal = np.array(goal, float)
+        self.speed, self.accel = speed, accel
+        self.tau = 0.0
+        self.length = float(np.linalg.norm(self.goal - self.p))
+
+    @property
+    def duration(self):
+        return self.tau
+
+    def retarget(self, goal):
+        self.goal = np.array(goal, float)
+
+    def at(self, tau):
+        dt, self.tau = tau - self.tau, max(tau, self.tau)
+        a = np.zeros(2)
+        if dt > 0:
+            d = self.goal - self.p
+            n = float(np.linalg.norm(d))
+            want = d / n * min(self.speed, math.sqrt(2 * self.accel * n)) if n > 1e-6 else 0 * d
+            dv = want - self.v
+            lim = self.accel * dt
+            if np.linalg.norm(dv) > lim:
+                dv *= lim / np.linalg.norm(dv)
+            a = dv / dt
+            self.v = self.v + dv
+            self.p = self.p + self.v * dt
+        return tuple(self.p), tuple(self.v), tuple(a)
+
+    def arrived(self):
+        return np.linalg.norm(self.goal - self.p) < 0.01 and np.linalg.norm(self.v) < 0.05
 
 
 class Flight:
     """The drone and the legs it was told to fly (ROS-free, so the tests can step it)."""
 
-    def __init__(self, world, speed, height, accel):
+    def __init__(self, world, speed, height, accel, human=None):
         self.world, self.speed, self.height, self.accel = world, speed, height, accel
-        self.drone = Drone(world, world.start, height)
+        self.human = human  # mode 2: (episode.Replay, episode.Tasks)
+        extra = "" if human is None else episode.human_xml(human[0].at(0.0))
+        self.drone = Drone(world, world.start, height, extra_bodies=extra)
+        m = self.drone.m
+        self.mocap = None if human is None else int(m.body_mocapid[m.body("human_body").id])
+        self.human_clearance = math.inf
         self.legs, self.results, self.events = [], [], []
         self.ref = None
         self.t0 = 0.0
@@ -58,7 +105,7 @@ class Flight:
     def fly(self, points, what):
         """Starts a leg along `points` (x, y) from where the drone is. A path that arrives just
         after its own goal (the planner latches both) replaces the goal's straight leg."""
-        if (self.ref is not None and self.legs[-1].to == "goal" and points
+        if (self.ref is not None and isinstance(self.ref, Carrot) and points
                 and math.dist(self.legs[-1].end(), points[-1]) < 0.05
                 and self.now() - self.t0 < 1.0):
             self.legs.pop()
@@ -68,36 +115,75 @@ class Flight:
         pts = [here] + [p for p in points if math.dist(p, here) > 1e-6]
         if len(pts) < 2:
             return
-        # The report names a leg by the object its end is over (a box, a lying person), so
-        # clearance to the leg's own target is not counted against it.
-        end = pts[-1]
-        under = [t.id for t in self.world.things
-                 if t.min[0] <= end[0] <= t.max[0] and t.min[1] <= end[1] <= t.max[1]]
-        self.legs.append(Leg(pts, under[0] if under else what, None))
+        self.legs.append(Leg(pts, self._named(pts[-1], what), None))
         self.ref = Reference(pts, self.speed, self.accel, None, self.drone.m.opt.timestep)
         self.t0 = self.now()
 
     def heading_to(self, goal):
-        """A goal: flown straight to, unless the leg being flown already ends there."""
+        """A goal: flown straight to (``Carrot``), unless the path being flown ends there; a
+        goal within ``RETARGET`` of the one being flown to moves it without a new leg."""
         if self.ref is not None and math.dist(self.legs[-1].end(), goal) < 0.05:
             return
-        self.fly([goal], "goal")
+        goal = (float(goal[0]), float(goal[1]))
+        if isinstance(self.ref, Carrot) and math.dist(self.legs[-1].end(), goal) < RETARGET:
+            self.ref.retarget(goal)
+            self.legs[-1].waypoints[-1] = goal
+            return
+        if isinstance(self.ref, Carrot):
+            start, v0 = tuple(self.ref.p), tuple(self.ref.v)
+        else:
+            start, v0 = self.hold, (0.0, 0.0)
+        self._close_leg()
+        self.legs.append(Leg([start, goal], self._named(goal, "goal"), None))
+        self.ref = Carrot(start, goal, self.speed, self.accel, v0)
+        self.t0 = self.now()
+
+    def _named(self, end, what):
+        """The report names a leg by the object its end is over (a box, a lying person), so
+        clearance to the leg's own target is not counted against it."""
+        under = [t.id for t in self.world.things
+                 if t.min[0] <= end[0] <= t.max[0] and t.min[1] <= end[1] <= t.max[1]]
+        return under[0] if under else what
+
+    def human_at(self):
+        return self.human[0].at(self.now())
 
     def step(self):
         """One physics step; returns the events it produced."""
         before = len(self.drone.rec.events)
+        if self.human is not None:
+            hx, hy = self.human_at()
+            self.drone.d.mocap_pos[self.mocap][:2] = (hx, hy)
         li = len(self.legs) - 1
         if self.ref is None:
             self.drone.step(self.hold, (0.0, 0.0), (0.0, 0.0), max(li, 0), [self.hold])
         else:
             tau = self.now() - self.t0
             self.drone.step(*self.ref.at(tau), li, self.legs[-1].waypoints)
-            if tau >= self.ref.duration and self.drone.settled_at(self._target()):
+            ended = self.ref.arrived() if isinstance(self.ref, Carrot) else \
+                tau >= self.ref.duration
+            if ended and self.drone.settled_at(self._target()):
                 self.events.append({"event": "leg_flown", "end": list(self.legs[-1].end()),
                                     "reached": True, "t": round(self.now(), 3)})
                 self._close_leg(reached=True)
         for e in self.drone.rec.events[before:]:
             self.events.append({"event": "contact", "object": e["object"], "t": e["time"]})
+
+    def tick(self, dt):
+        """Mode 2, every publishing tick: the dwell clocks and the least distance from the
+        drone's centre to the human's capsule (planar: the flight height is within its
+        height)."""
+        if self.human is None:
+            return
+        p, _ = self.position()
+        h = self.human_at()
+        self.human_clearance = min(self.human_clearance,
+                                   math.dist((p[0], p[1]), h) - episode.HUMAN_RADIUS)
+        for c in self.human[1].step(self.now(), dt, (float(p[0]), float(p[1])), h):
+            self.events.append({"event": "completed", **c})
+        if self.human[1].all_done() and not getattr(self, "finished_reported", False):
+            self.finished_reported = True
+            self.events.append({"event": "all_done", "t": round(self.now(), 3)})
 
     def _target(self):
         return np.array([*self.legs[-1].end(), self.height])
@@ -119,7 +205,9 @@ class Flight:
         self.ref = None
 
     def settled(self):
-        return self.ref is None and np.linalg.norm(self.drone.d.qvel[:3]) < 0.3
+        """Slow, and flying no path (a goal stream may go on re-aiming a hovering drone)."""
+        return (not isinstance(self.ref, Reference)
+                and np.linalg.norm(self.drone.d.qvel[:3]) < 0.3)
 
     def measurements(self):
         """What `report.build` takes, over the legs flown so far."""
@@ -132,9 +220,10 @@ def _quat_z(yaw):
     return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
 
 
-def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=False):
-    """Runs the node until interrupted, `duration` seconds, or the mission's end; returns the
-    Flight."""
+def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=False,
+        human=None):
+    """Runs the node until interrupted, `duration` seconds, or the mission's end (mode 1) or
+    the last task's completion (mode 2, `human` given); returns the Flight."""
     import rclpy
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Odometry, Path
@@ -150,7 +239,12 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
     rclpy.init()
     node = rclpy.create_node("sim", namespace="/coplan")
-    fl = Flight(world, speed, height, accel)
+    fl = Flight(world, speed, height, accel, human)
+    import secrets
+    epoch = secrets.token_hex(8)
+    human_pub = node.create_publisher(PoseStamped, "/coplan/human_pose", stream)
+    tasks_pub = node.create_publisher(String, "/coplan/task_status", latched)
+    last_tasks = {"t": -math.inf, "n": -1, "seq": 0}
     state = {"done_at": None}
     pose_pub = node.create_publisher(PoseStamped, "/coplan/robot_pose", stream)
     odom_pub = node.create_publisher(Odometry, "/coplan/odom", QoSProfile(depth=10))
@@ -184,7 +278,11 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
             tick = start + fl.now() + steps * world_timestep(fl)
             for _ in range(steps):
                 fl.step()
+            fl.tick(steps * world_timestep(fl))
             _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height)
+            if human is not None:
+                _publish_human(node, fl, human_pub, tasks_pub, PoseStamped, String, epoch,
+                               last_tasks)
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = int(fl.now()), int((fl.now() % 1.0) * 1e9)
             clock_pub.publish(clock)
@@ -196,6 +294,8 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
                 rclpy.spin_once(node, timeout_sec=left)
             if duration is not None and fl.now() >= duration:
                 break
+            if human is not None and human[1].all_done() and state["done_at"] is None:
+                state["done_at"] = time.monotonic()
             if exit_when_done and state["done_at"] and fl.settled() and \
                     time.monotonic() - state["done_at"] > 1.0:
                 break
@@ -209,6 +309,24 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
         node.destroy_node()
         rclpy.try_shutdown()
     return fl
+
+
+def _publish_human(node, fl, human_pub, tasks_pub, PoseStamped, String, epoch, last):
+    """Mode 2: the human's pose every tick; the task status on a change and every second."""
+    hx, hy = fl.human_at()
+    msg = PoseStamped()
+    msg.header.frame_id = "map"
+    msg.header.stamp = node.get_clock().now().to_msg()
+    msg.pose.position.x, msg.pose.position.y = float(hx), float(hy)
+    msg.pose.orientation.w = 1.0
+    human_pub.publish(msg)
+    tasks = fl.human[1]
+    n = sum(tasks.done)
+    if n != last["n"] or fl.now() - last["t"] >= 1.0:
+        last.update(n=n, t=fl.now(), seq=last["seq"] + 1)
+        done = [i for i, d in zip(tasks.ids, tasks.done) if d]
+        tasks_pub.publish(String(data=json.dumps({"t": round(fl.now(), 3), "completed": done,
+                                                  "epoch": epoch, "seq": last["seq"]})))
 
 
 def world_timestep(fl):

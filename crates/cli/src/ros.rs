@@ -154,6 +154,12 @@ pub struct PlannerArgs {
     /// How close the robot must come to a leg's end for the next leg, metres.
     #[arg(long, default_value_t = 0.25)]
     arrive_radius: f64,
+    /// Beyond the paper: in mode 2, keep every goal at least this far from the human's pose,
+    /// metres (a goal nearer moves onto the circle of that radius around the human, at its
+    /// point nearest the goal); must be below the layout's completion radius. 0: the paper's
+    /// goal, the task's point, even with the human standing on it.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    human_clearance: f64,
     /// Stamp plans, paths and mission goals with the time on /clock (0 until it is heard), as a
     /// ROS node with use_sim_time does (pair with `coplan ros sim --use-sim-time`); mode-2 goals
     /// always carry their human pose's stamp.
@@ -305,6 +311,7 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         model: model(&a.llm)?,
         answer_timeout: a.answer_timeout,
         arrive_radius: a.arrive_radius,
+        human_clearance: a.human_clearance,
         ask: a.ask.params()?,
         use_sim_time: a.use_sim_time,
     };

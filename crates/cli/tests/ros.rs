@@ -1236,6 +1236,113 @@ fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
     assert_eq!(status.unwrap().code(), Some(0));
 }
 
+/// Issue 34's test (d): a mode-2 episode in the MuJoCo world node. The human walks the
+/// trajectory coplan's own simulator gives its rational-a model on the layout (a mocap capsule
+/// that collides), the planner on RustDDS coordinates from the human's poses with a clearance
+/// from the human (beyond the paper, `--human-clearance`), and the quadrotor flies its goals.
+/// Every task is completed and the drone never touches the human. The layout is the paper
+/// arena's with a 0.8 m completion radius: at 0.5 m a 0.24 m drone beside a person standing on
+/// a cooperative task's point cannot keep clear of them (docs/mujoco.md).
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and mujoco: run scripts/test"]
+fn a_mode2_episode_in_the_mujoco_world_node_completes_without_touching_the_human() {
+    if !in_netns_with(
+        "a_mode2_episode_in_the_mujoco_world_node_completes_without_touching_the_human",
+        "mujoco",
+    ) {
+        return;
+    }
+    let d = "53";
+    let layout = path("examples/mujoco/paper-arena-drone.json");
+    let dir = std::env::temp_dir().join("coplan-ros-mujoco-mode2");
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("trace.csv").display().to_string();
+    let report = dir.join("report.json");
+    let _ = std::fs::remove_file(&report);
+    let out = Command::new(env!("CARGO_BIN_EXE_coplan"))
+        .args([
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--operator",
+            "1",
+        ])
+        .args(["--policy", "proposed", "--trace", &trace])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report_arg = report.display().to_string();
+    let mut nodes = [
+        spawn_python(
+            "mujoco-world-mode2",
+            d,
+            &[
+                "-m",
+                "coplan_mujoco",
+                "rosnode",
+                "--layout",
+                &layout,
+                "--human-trajectory",
+                &trace,
+                "--accel",
+                "2",
+                "--exit-when-done",
+                "--duration",
+                "60",
+                "--report",
+                &report_arg,
+            ],
+        ),
+        spawn(
+            "planner-mujoco-mode2",
+            &[
+                "ros",
+                "planner",
+                "--layout",
+                &layout,
+                "--human-clearance",
+                "0.7",
+                "--domain",
+                d,
+            ],
+        ),
+    ];
+    let world = &mut nodes[0].0;
+    let t0 = Instant::now();
+    while world.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(90) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(
+        world.try_wait().unwrap().is_some(),
+        "the MuJoCo world did not exit"
+    );
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap_or_else(|_| {
+        panic!(
+            "no report: {}",
+            std::fs::read_to_string(&nodes[0].1).unwrap_or_default()
+        )
+    }))
+    .unwrap();
+    let h = &r["human"];
+    assert_eq!(h["all_done"], true, "{h:#}");
+    assert_eq!(h["contacts"], 0, "{h:#}");
+    assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
+    let done: Vec<&str> = h["completions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["task"].as_str())
+        .collect();
+    assert_eq!(done.len(), 3, "{h:#}");
+    assert!(h["min_planar_clearance"].as_f64().unwrap() > 0.25, "{h:#}");
+}
+
 /// The first mission over a link that loses one UDP datagram in ten, both ways: RTPS's
 /// reliability must repair discovery and every latched and reliable sample. (RustDDS 0.15.1
 /// failed this 4 times in 8; 0.11.8 0 in 8: docs/ros2.md.)

@@ -75,6 +75,7 @@ fn each_planner_value_fits_one_rustdds_reply() {
         model: Box::new(coplan_dialogue::Offline::new()),
         answer_timeout: 5.0,
         arrive_radius: 0.25,
+        human_clearance: 0.0,
         ask: None,
         use_sim_time: false,
     };

@@ -59,6 +59,9 @@ pub struct PlannerOptions {
     pub answer_timeout: f64,
     /// How close the robot must come to a leg's end for the next leg to start, metres.
     pub arrive_radius: f64,
+    /// Beyond the paper: in mode 2, a goal never nearer than this to the human's pose, metres
+    /// (`mode2::keep_clear`); 0: the paper's goal, the task's point, wherever the human is.
+    pub human_clearance: f64,
     /// Beyond the paper: in mode 2, ask the human which task it is taking when the motion cues
     /// stay ambiguous and it pays (`coplan_core::escalate`); `None`: never ask (the paper).
     pub ask: Option<EscalationParams>,
@@ -146,7 +149,13 @@ impl PlannerCore {
         };
         let mode2 = match &options.layout {
             None => None,
-            Some(layout) => Some(Mode2::new(layout, options.policy, intent, options.ask)?),
+            Some(layout) => Some(Mode2::new(
+                layout,
+                options.policy,
+                intent,
+                options.ask,
+                options.human_clearance,
+            )?),
         };
         Ok(PlannerCore {
             config,
@@ -416,6 +425,11 @@ pub fn parameters(config: &RosConfig, options: &PlannerOptions) -> Params {
             "leg end radius, m",
         ),
         (
+            "human_clearance",
+            Value::Double(options.human_clearance),
+            "mode 2: least goal distance from the human, m (beyond the paper)",
+        ),
+        (
             "use_sim_time",
             Value::Bool(options.use_sim_time),
             "stamp with /clock's time",
@@ -446,6 +460,25 @@ fn validate(options: &PlannerOptions) -> Result<(), RosError> {
         return Err(RosError::Config {
             field: format!("ask {f}"),
             reason: "out of range".into(),
+        });
+    }
+    let c = options.human_clearance;
+    if !(c.is_finite() && c >= 0.0) {
+        return Err(RosError::Config {
+            field: "human clearance".into(),
+            reason: format!("{c} must be a number of metres, at least 0"),
+        });
+    }
+    if let Some(l) = options.layout.as_ref().filter(|l| c >= l.completion_radius) {
+        // A cooperative task needs both within the completion radius of its point: with the
+        // human on the point, a robot kept this far away could never complete it.
+        return Err(RosError::Config {
+            field: "human clearance".into(),
+            reason: format!(
+                "{c} m must be below the layout's completion_radius ({} m), or a cooperative \
+                 task with the human on its point could never be done",
+                l.completion_radius
+            ),
         });
     }
     if !(options.arrive_radius.is_finite() && options.arrive_radius > 0.0) {

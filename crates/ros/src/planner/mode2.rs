@@ -44,6 +44,8 @@ pub(super) struct Mode2 {
     question: Option<Ask>,
     /// Whether the wait for a first robot pose has been said.
     started_waiting: bool,
+    /// The least distance of a goal from the human's pose, metres (0: none, the paper).
+    human_clearance: f64,
 }
 
 /// What mode 2 reads of the rest of the node at a pose or a tick: the settings, the robot's
@@ -74,6 +76,7 @@ impl Mode2 {
         policy: Policy,
         intent: IntentParams,
         ask: Option<EscalationParams>,
+        human_clearance: f64,
     ) -> Result<Mode2, RosError> {
         let tasks: Vec<Task> = layout.core_tasks();
         let positions: Vec<Point> = tasks.iter().map(|t| t.pos).collect();
@@ -114,6 +117,7 @@ impl Mode2 {
             escalation: ask.map(Escalation::new),
             question: None,
             started_waiting: false,
+            human_clearance,
         })
     }
 
@@ -304,7 +308,12 @@ impl Mode2 {
         let (target, reason) = m.coord.step(r, xy, &m.belief, &m.completed, dt);
         m.target = target;
         m.reason = reason;
-        let goal = target.map_or(r, |i| m.positions[i]);
+        let goal = keep_clear(
+            target.map_or(r, |i| m.positions[i]),
+            r,
+            xy,
+            m.human_clearance,
+        );
         // The goal carries the stamp of the pose it answers (the ROS convention for derived
         // data), which is also how the latency probe matches goals to poses.
         out.push(Output::Goal(PoseStamped::at(
@@ -441,6 +450,47 @@ impl Mode2 {
         }
         out
     }
+}
+
+/// A goal kept at least `clearance` from the human at `h`, and reachable from the robot at `r`
+/// in a straight line that keeps that clearance too. A goal nearer than that moves onto the
+/// circle of that radius around the human, at its point nearest the goal among those the
+/// robot can fly to straight without entering the circle (the arc facing the robot, up to the
+/// tangents from it); a robot already inside the circle is sent straight out, away from the
+/// human. With the paper's point goals (clearance 0) the robot flies to a cooperative task's
+/// point while the human stands on it, and a goal beside a moving human can flip to its far
+/// side, across it; a vehicle there touches the human (docs/mujoco.md). With a clearance below
+/// the completion radius a cooperative task with the human on its point is still done.
+pub(super) fn keep_clear(goal: Point, r: Point, h: Point, clearance: f64) -> Point {
+    let d = (goal[0] - h[0]).hypot(goal[1] - h[1]);
+    if clearance <= 0.0 || d >= clearance {
+        return goal;
+    }
+    let (rx, ry) = (r[0] - h[0], r[1] - h[1]);
+    let rn = rx.hypot(ry);
+    // The robot's bearing from the human (any, if it is on the human).
+    let toward = if rn > 1e-9 { ry.atan2(rx) } else { 0.0 };
+    if rn <= clearance {
+        return [
+            h[0] + clearance * toward.cos(),
+            h[1] + clearance * toward.sin(),
+        ];
+    }
+    // Points of the circle within this angle of the robot's bearing are seen from the robot
+    // without crossing the circle; the goal's own bearing is clamped into that arc.
+    let arc = (clearance / rn).acos();
+    let want = if d > 1e-9 {
+        (goal[1] - h[1]).atan2(goal[0] - h[0])
+    } else {
+        toward
+    };
+    let off = (want - toward + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    let bearing = toward + off.clamp(-arc, arc);
+    [
+        h[0] + clearance * bearing.cos(),
+        h[1] + clearance * bearing.sin(),
+    ]
 }
 
 /// Starts holding the robot at `r` (its pose now) because the `why` feed is `age` seconds old.
