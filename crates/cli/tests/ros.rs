@@ -12,7 +12,7 @@
 use crate::common;
 
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use coplan_core::Scene;
@@ -1156,14 +1156,10 @@ fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
     }
     let d = "52";
     let (turns, _) = first_mission_oracle();
-    let table: serde_json::Map<String, Value> = turns
-        .iter()
-        .map(|(q, a)| (q.clone(), Value::String(a.clone())))
-        .collect();
     let dir = std::env::temp_dir().join("coplan-ros-mujoco");
     std::fs::create_dir_all(&dir).unwrap();
     let answers = dir.join("answers.json");
-    std::fs::write(&answers, Value::Object(table).to_string()).unwrap();
+    write_answer_table(&turns, &answers);
     let report = dir.join("report.json");
     let _ = std::fs::remove_file(&report);
     let scene = path("examples/scenes/paper-arena.json");
@@ -1206,23 +1202,7 @@ fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
     let expected_q: Vec<Value> = turns.iter().map(|(q, _)| Value::from(q.clone())).collect();
     assert_eq!(v["questions"].as_array().unwrap(), &expected_q, "{v}");
     // The world exits on its own once the drone has settled after mission_complete.
-    let world = &mut nodes[0].0;
-    let t0 = Instant::now();
-    while world.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let status = world.try_wait().unwrap();
-    assert!(
-        status.is_some(),
-        "the MuJoCo world did not exit after the mission"
-    );
-    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap_or_else(|_| {
-        panic!(
-            "no report: {}",
-            std::fs::read_to_string(&nodes[0].1).unwrap_or_default()
-        )
-    }))
-    .unwrap();
+    let (status, r) = world_report(&mut nodes[0], &report, 30);
     assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
     assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
     assert_eq!(r["all_reached"], true, "{:#}", r["legs"]);
@@ -1233,7 +1213,29 @@ fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
         .filter_map(|l| l["to"].as_str())
         .collect();
     assert_eq!(to, ["black-box", "person"], "{:#}", r["legs"]);
-    assert_eq!(status.unwrap().code(), Some(0));
+    assert_eq!(status.code(), Some(0));
+}
+
+/// Writes the rclpy operator's answer table, question → answer, as JSON.
+fn write_answer_table(turns: &[(String, String)], to: &std::path::Path) {
+    let table: serde_json::Map<String, Value> = turns
+        .iter()
+        .map(|(q, a)| (q.clone(), Value::String(a.clone())))
+        .collect();
+    std::fs::write(to, Value::Object(table).to_string()).unwrap();
+}
+
+/// Waits up to `secs` for the MuJoCo world node to exit on its own, then reads its report.
+fn world_report(world: &mut Node, report: &std::path::Path, secs: u64) -> (ExitStatus, Value) {
+    let t0 = Instant::now();
+    while world.0.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(secs) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let status = world.0.try_wait().unwrap();
+    let log = std::fs::read_to_string(&world.1).unwrap_or_default();
+    let status = status.unwrap_or_else(|| panic!("the MuJoCo world did not exit:\n{log}"));
+    let text = std::fs::read_to_string(report).unwrap_or_else(|_| panic!("no report:\n{log}"));
+    (status, serde_json::from_str(&text).unwrap())
 }
 
 /// Issue 34's test (d): a mode-2 episode in the MuJoCo world node. The human walks the
@@ -1313,22 +1315,7 @@ fn a_mode2_episode_in_the_mujoco_world_node_completes_without_touching_the_human
             ],
         ),
     ];
-    let world = &mut nodes[0].0;
-    let t0 = Instant::now();
-    while world.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(90) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    assert!(
-        world.try_wait().unwrap().is_some(),
-        "the MuJoCo world did not exit"
-    );
-    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap_or_else(|_| {
-        panic!(
-            "no report: {}",
-            std::fs::read_to_string(&nodes[0].1).unwrap_or_default()
-        )
-    }))
-    .unwrap();
+    let (_, r) = world_report(&mut nodes[0], &report, 90);
     let h = &r["human"];
     assert_eq!(h["all_done"], true, "{h:#}");
     assert_eq!(h["contacts"], 0, "{h:#}");
@@ -1383,12 +1370,8 @@ fn on_loopback_only_an_rclpy_operator_flies_the_first_mission_and_sees_our_nodes
 /// library's session.
 fn rclpy_first_mission(d: &str) {
     let (turns, want) = first_mission_oracle();
-    let table: serde_json::Map<String, Value> = turns
-        .iter()
-        .map(|(q, a)| (q.clone(), Value::String(a.clone())))
-        .collect();
     let answers = std::env::temp_dir().join("coplan-rclpy-answers.json");
-    std::fs::write(&answers, Value::Object(table).to_string()).unwrap();
+    write_answer_table(&turns, &answers);
     let scene = path("examples/scenes/paper-arena.json");
     let layout = path("examples/layouts/paper-arena.json");
     let answers = answers.display().to_string();

@@ -21,23 +21,23 @@ pub(super) fn core(layout: Option<Layout>) -> PlannerCore {
 }
 
 fn core_with(layout: Option<Layout>, use_sim_time: bool) -> PlannerCore {
-    PlannerCore::new(
-        RosConfig::default(),
-        PlannerOptions {
-            scene: None,
-            layout,
-            policy: Policy::Proposed,
-            intent: Default::default(),
-            session: Config::default(),
-            model: Box::new(Offline::new()),
-            answer_timeout: 5.0,
-            arrive_radius: 0.25,
-            human_clearance: 0.0,
-            ask: None,
-            use_sim_time,
-        },
-    )
-    .unwrap()
+    PlannerCore::new(RosConfig::default(), options(layout, use_sim_time)).unwrap()
+}
+
+fn options(layout: Option<Layout>, use_sim_time: bool) -> PlannerOptions {
+    PlannerOptions {
+        scene: None,
+        layout,
+        policy: Policy::Proposed,
+        intent: Default::default(),
+        session: Config::default(),
+        model: Box::new(Offline::new()),
+        answer_timeout: 5.0,
+        arrive_radius: 0.25,
+        human_clearance: 0.0,
+        ask: None,
+        use_sim_time,
+    }
 }
 
 pub(super) fn pose(p: Point, t: f64) -> PoseStamped {
@@ -459,22 +459,14 @@ fn mode2_asks_when_it_pays_and_the_answer_moves_the_belief() {
         let mut c = PlannerCore::new(
             RosConfig::default(),
             PlannerOptions {
-                scene: None,
-                layout: Some(layout.clone()),
                 policy: Policy::Lookahead,
-                intent: Default::default(),
-                session: Config::default(),
-                model: Box::new(Offline::new()),
-                answer_timeout: 5.0,
-                arrive_radius: 0.25,
-                human_clearance: 0.0,
                 ask: Some(EscalationParams {
                     question_cost: cost,
                     response_delay: 0.0,
                     min_dwell: 0.2,
                     ..EscalationParams::default()
                 }),
-                use_sim_time: false,
+                ..options(Some(layout.clone()), false)
             },
         )
         .unwrap();
@@ -703,17 +695,8 @@ fn a_human_clearance_at_the_completion_radius_is_refused() {
         let r = PlannerCore::new(
             RosConfig::default(),
             PlannerOptions {
-                scene: None,
-                layout: Some(layout()),
-                policy: Policy::Proposed,
-                intent: Default::default(),
-                session: Config::default(),
-                model: Box::new(Offline::new()),
-                answer_timeout: 5.0,
-                arrive_radius: 0.25,
                 human_clearance: c,
-                ask: None,
-                use_sim_time: false,
+                ..options(Some(layout()), false)
             },
         );
         assert_eq!(r.is_ok(), ok, "{c}");
