@@ -208,7 +208,8 @@ fn synth(a: &SynthArgs) -> Result<()> {
     Ok(())
 }
 
-fn build(a: &BuildArgs) -> Result<()> {
+/// The scene's settings from `map build`'s flags, each checked, naming the flag.
+fn scene_options(a: &BuildArgs) -> Result<SceneOptions> {
     let ar = numbers(&a.arena, 4, "arena")?;
     if ar[0] >= ar[2] || ar[1] >= ar[3] {
         return Err(BadInput::msg(format!(
@@ -266,6 +267,11 @@ fn build(a: &BuildArgs) -> Result<()> {
             })?;
         opt.passable.insert(l.trim().to_lowercase(), p);
     }
+    Ok(opt)
+}
+
+fn build(a: &BuildArgs) -> Result<()> {
+    let opt = scene_options(a)?;
     let sigma = numbers(&a.pose_sigma, 2, "pose-sigma")?;
     let pose_sigma = coplan_perception::register::PoseSigma::new(sigma[0], sigma[1])
         .map_err(|e| BadInput::msg(format!("--pose-sigma {}: {e}", a.pose_sigma)))?;

@@ -495,6 +495,9 @@ fn validate(options: &PlannerOptions) -> Result<(), RosError> {
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
+mod clearance_tests;
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod live_tests;
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
