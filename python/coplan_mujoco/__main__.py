@@ -43,6 +43,10 @@ def _args(argv):
                     help="the operator's truth, a `coplan plan --answers` file about the scene's ids")
     mi.add_argument("--out", required=True, help="folder for frames, map, plan and report")
     mi.add_argument("--speed", type=float, default=1.0, help="mission cruise speed, m/s (1.0)")
+    mi.add_argument("--ros", action="store_true",
+                    help="fly over ROS 2: the world as /coplan/sim, coplan ros planner on the "
+                         "built map, a scripted rclpy operator (ROS_DOMAIN_ID from the "
+                         "environment; RustDDS needs a non-loopback interface)")
     _survey_args(mi)
     rn = sub.add_parser("rosnode", help="the world as the ROS 2 node /coplan/sim")
     rn.add_argument("--scene", help="mode 1: the scene (the world's geometry)")
@@ -167,7 +171,7 @@ def _mission(a):
     from . import mission
     rep, ok = mission.run(a.coplan, a.scene, a.answers, a.instruction, a.out, a.errors, a.speed,
                           a.height, a.survey_speed, a.frame_dt, a.width, a.height_px,
-                          a.noise_seed)
+                          a.noise_seed, a.ros)
     _write(os.path.join(a.out, "report.json"), json.dumps(rep, indent=2) + "\n")
     print(mission.summary(rep))
     return 0 if ok else 1

@@ -14,6 +14,10 @@
    is answered "no". A true target with no map object cannot be named: the dialogue then ends
    without a plan, and the report says which object is missing from the map.
 4. **Fly**: the plan's legs on the **true** world (``flight.fly``), obeying its speed limits.
+   With ``--ros`` the flight goes over ROS 2 instead (``fly_over_ros``): the MuJoCo world as
+   the node ``/coplan/sim``, ``coplan ros planner`` on the built map, and a scripted rclpy
+   operator (``operator.py``) that gives the instruction and answers the planner's questions
+   as the scripted operator of step 3 did; the world's own report is the flight's.
 5. **Report**: ``report.build``'s flight report (targets reached, contacts, clearances, tracking
    error, flight time) with the survey's summary, the map's match against the truth (IoU per
    object, missing and spurious ones) and the questions asked; JSON and a top-down SVG.
@@ -24,6 +28,7 @@
 import json
 import os
 import subprocess
+import sys
 
 from . import InputError, flight, report
 from .path import read_path
@@ -115,9 +120,54 @@ def map_summary(true_objects, built_objects, matches):
             "mean_iou": round(sum(found) / len(found), 3) if found else 0.0}
 
 
+def fly_over_ros(coplan, scene_path, answers_path, map_path, plan, instruction, out, speed,
+                 height, rep):
+    """Step 4 over ROS 2: the MuJoCo world as the node ``/coplan/sim`` (the true world),
+    ``coplan ros planner`` on the built map, and the scripted operator (``operator.py``)
+    answering the planner's questions as the dialogue of ``plan`` did. Returns (the world's
+    flight report, or None, and an error)."""
+    from . import operator
+
+    table = {}
+    turns = plan.get("transcript", [])[1:]
+    for q, a in zip(turns, turns[1:]):
+        if q.get("speaker") == "robot" and a.get("speaker") == "human":
+            table[q["text"]] = a["text"]
+    report_path = os.path.join(out, "flight-report.json")
+    logs = {n: open(os.path.join(out, f"{n}.log"), "w", encoding="utf-8")
+            for n in ("world", "planner")}
+    world = subprocess.Popen(
+        [sys.executable, "-m", "coplan_mujoco", "rosnode", "--scene", scene_path, "--truth",
+         answers_path, "--speed", str(speed), "--height", str(height), "--exit-when-done",
+         "--duration", "300", "--report", report_path, "--plot", os.path.join(out, "flight.svg")],
+        stdout=logs["world"], stderr=subprocess.STDOUT)
+    planner = subprocess.Popen([coplan, "ros", "planner", "--scene", map_path],
+                               stdout=logs["planner"], stderr=subprocess.STDOUT)
+    try:
+        seen = operator.run(instruction, table)
+        rep["ros"] = {"questions": seen["questions"], "answers": seen["answers"],
+                      "events": seen["events"]}
+        if not seen["done"]:
+            world.terminate()
+        world.wait(timeout=60)
+    finally:
+        for p in (world, planner):
+            if p.poll() is None:
+                p.terminate()
+                p.wait(timeout=10)
+        for f in logs.values():
+            f.close()
+    if not seen["done"]:
+        return None, (f"the ROS mission did not complete (planner events: {seen['events']}; "
+                      f"logs in {out})")
+    return load_json(report_path, "the MuJoCo world's report"), None
+
+
 def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=1.0,
-        height=1.0, survey_speed=1.0, frame_dt=1.0, width=640, height_px=480, noise_seed=0):
-    """The whole mission; returns (report dict, ok)."""
+        height=1.0, survey_speed=1.0, frame_dt=1.0, width=640, height_px=480, noise_seed=0,
+        ros=False):
+    """The whole mission; returns (report dict, ok). With `ros`, the flight is flown over
+    ROS 2 (``fly_over_ros``) instead of by the offline follower."""
     scene = load_json(scene_path, "scene")
     answers = load_json(answers_path, "answers file")
     if not isinstance(answers, dict):
@@ -151,14 +201,21 @@ def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=
     rep["questions"] = [t["text"] for t in plan.get("transcript", []) if t.get("speaker") == "robot"]
     rep["answers"] = [t["text"] for t in plan.get("transcript", [])[1:]
                       if t.get("speaker") == "human"]
-    legs = read_path(plan, "plan")
-    to_true = {bid: tid for tid, (bid, _) in matches.items()}
-    for leg in legs:  # the report names the true objects the legs go to
-        leg.to = to_true.get(leg.to, leg.to)
-    flown = flight.fly(world, legs, speed, height)
-    rep["flight"] = report.build(world, legs, flown, speed, height, scene_path)
-    with open(os.path.join(out, "flight.svg"), "w", encoding="utf-8") as f:
-        f.write(report.svg(world, legs, flown, rep["flight"]))
+    if ros:
+        rep["flight"], err = fly_over_ros(coplan, scene_path, answers_path, map_path, plan,
+                                          instruction, out, speed, height, rep)
+        if err:
+            rep["failure"] = err
+            return rep, False
+    else:
+        legs = read_path(plan, "plan")
+        to_true = {bid: tid for tid, (bid, _) in matches.items()}
+        for leg in legs:  # the report names the true objects the legs go to
+            leg.to = to_true.get(leg.to, leg.to)
+        flown = flight.fly(world, legs, speed, height)
+        rep["flight"] = report.build(world, legs, flown, speed, height, scene_path)
+        with open(os.path.join(out, "flight.svg"), "w", encoding="utf-8") as f:
+            f.write(report.svg(world, legs, flown, rep["flight"]))
     fl = rep["flight"]
     ok = fl["all_reached"] and fl["contacts"]["count"] == 0 and fl["goals_inside_objects"] == 0
     return rep, ok

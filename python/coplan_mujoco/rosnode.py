@@ -32,11 +32,12 @@ import time
 
 import numpy as np
 
-from .flight import REACH_RADIUS, Drone, leg_result
+from .flight import REACH_RADIUS, Drone, _rect_distance, leg_result
 from . import episode
 from .path import Leg, Reference
 
 RATE_HZ = 100.0
+STAND_OFF_SLACK = 0.25  # m: see Flight._named
 RETARGET = 0.5  # m: a new goal nearer than this to the one flown to re-aims, no new leg
 
 
@@ -103,11 +104,11 @@ class Flight:
         return self.drone.d.qpos[:3].copy(), self.drone.d.qvel[:3].copy()
 
     def fly(self, points, what):
-        """Starts a leg along `points` (x, y) from where the drone is. A path that arrives just
-        after its own goal (the planner latches both) replaces the goal's straight leg."""
+        """Starts a leg along `points` (x, y) from where the drone is. A path that arrives
+        after its own goal (the planner latches both; DDS may deliver them in either order)
+        replaces the goal's straight leg."""
         if (self.ref is not None and isinstance(self.ref, Carrot) and points
-                and math.dist(self.legs[-1].end(), points[-1]) < 0.05
-                and self.now() - self.t0 < 1.0):
+                and math.dist(self.legs[-1].end(), points[-1]) < 0.05):
             self.legs.pop()
             self.ref = None
         self._close_leg()
@@ -139,11 +140,14 @@ class Flight:
         self.t0 = self.now()
 
     def _named(self, end, what):
-        """The report names a leg by the object its end is over (a box, a lying person), so
-        clearance to the leg's own target is not counted against it."""
-        under = [t.id for t in self.world.things
-                 if t.min[0] <= end[0] <= t.max[0] and t.min[1] <= end[1] <= t.max[1]]
-        return under[0] if under else what
+        """The report names a leg by the object its end is over (a box, a lying person), else
+        by the object nearest its end within the stand-off distance of a tall one (robot
+        radius + safety margin, docs/scene-format.md, and ``STAND_OFF_SLACK``), so clearance to
+        the leg's own target is not counted against it; else by `what`."""
+        dist = [(_rect_distance(end, t.min, t.max), t.id) for t in self.world.things]
+        near = [d for d in dist if d[0] <= self.world.radius + self.world.margin
+                + STAND_OFF_SLACK]
+        return min(near)[1] if near else what
 
     def human_at(self):
         return self.human[0].at(self.now())

@@ -1238,6 +1238,70 @@ fn world_report(world: &mut Node, report: &std::path::Path, secs: u64) -> (ExitS
     (status, serde_json::from_str(&text).unwrap())
 }
 
+/// Issue 34's whole loop over ROS 2 (`python -m coplan_mujoco mission --ros`): the survey and
+/// the map as in `mujoco::paper_arena_surveyed_mapped_planned_and_flown_with_ideal_sensors`,
+/// then the MuJoCo world as `/coplan/sim`, `coplan ros planner` on the built map and the
+/// scripted rclpy operator: the planner asks the operator over ROS, the mission completes, and
+/// the world's report has both targets reached without a contact.
+#[test]
+#[ignore = "needs ip, unshare, root or user namespaces, the Jazzy rclpy wheels and mujoco: run scripts/test"]
+fn the_surveyed_paper_arena_mission_flown_over_ros_in_the_mujoco_world() {
+    if !in_netns_with(
+        "the_surveyed_paper_arena_mission_flown_over_ros_in_the_mujoco_world",
+        "mujoco",
+    ) {
+        return;
+    }
+    let dir = std::env::temp_dir().join("coplan-ros-mujoco-mission");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.display().to_string();
+    let (scene, answers) = (
+        path("examples/scenes/paper-arena.json"),
+        path("examples/truth/paper-arena-answers.json"),
+    );
+    let run = Command::new(python())
+        .args(["-m", "coplan_mujoco", "mission", "--ros", "--coplan"])
+        .arg(env!("CARGO_BIN_EXE_coplan"))
+        .args(["--scene", &scene, "--answers", &answers, "--out", &out])
+        .args(["--width", "320", "--height-px", "240", "--frame-dt", "2"])
+        .arg(INSTRUCTION)
+        .env("ROS_DOMAIN_ID", "54")
+        .env("PYTHONPATH", root().join("python"))
+        .env("MUJOCO_GL", "egl")
+        .output()
+        .unwrap();
+    let text = std::fs::read_to_string(dir.join("report.json"))
+        .unwrap_or_else(|_| panic!("no report: {}", String::from_utf8_lossy(&run.stderr)));
+    let r: Value = serde_json::from_str(&text).unwrap();
+    let logs: String = ["world.log", "planner.log"]
+        .iter()
+        .map(|l| std::fs::read_to_string(dir.join(l)).unwrap_or_default())
+        .collect();
+    assert!(
+        run.status.success(),
+        "{}\n{logs}",
+        String::from_utf8_lossy(&run.stdout)
+    );
+    let asked = r["ros"]["questions"].as_array().unwrap();
+    assert!(
+        asked
+            .iter()
+            .any(|q| q.as_str().is_some_and(|q| q.contains("net"))),
+        "{r:#}"
+    );
+    assert_eq!(r["ros"]["questions"], r["questions"], "{r:#}");
+    let f = &r["flight"];
+    assert_eq!(f["contacts"]["count"], 0, "{:#}", f["contacts"]);
+    assert_eq!(f["all_reached"], true, "{:#}", f["legs"]);
+    let to: Vec<&str> = f["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|l| l["to"].as_str())
+        .collect();
+    assert_eq!(to, ["black-box", "person"], "{:#}", f["legs"]);
+}
+
 /// Issue 34's test (d): a mode-2 episode in the MuJoCo world node. The human walks the
 /// trajectory coplan's own simulator gives its rational-a model on the layout (a mocap capsule
 /// that collides), the planner on RustDDS coordinates from the human's poses with a clearance
