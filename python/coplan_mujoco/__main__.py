@@ -47,6 +47,9 @@ def _args(argv):
                     help="fly over ROS 2: the world as /coplan/sim, coplan ros planner on the "
                          "built map, a scripted rclpy operator (ROS_DOMAIN_ID from the "
                          "environment; RustDDS needs a non-loopback interface)")
+    mi.add_argument("--operator", choices=["scripted", "terminal"], default="scripted",
+                    help="who answers: the scripted operator (from --answers), or you at the "
+                         "terminal (with --ros)")
     _survey_args(mi)
     rn = sub.add_parser("rosnode", help="the world as the ROS 2 node /coplan/sim")
     rn.add_argument("--scene", help="mode 1: the scene (the world's geometry)")
@@ -169,9 +172,11 @@ def _rosnode(a):
 
 def _mission(a):
     from . import mission
+    if a.operator == "terminal" and not a.ros:
+        raise InputError("--operator terminal needs --ros (the planner node asks the terminal)")
     rep, ok = mission.run(a.coplan, a.scene, a.answers, a.instruction, a.out, a.errors, a.speed,
                           a.height, a.survey_speed, a.frame_dt, a.width, a.height_px,
-                          a.noise_seed, a.ros)
+                          a.noise_seed, a.ros, a.operator == "terminal")
     _write(os.path.join(a.out, "report.json"), json.dumps(rep, indent=2) + "\n")
     print(mission.summary(rep))
     return 0 if ok else 1

@@ -128,8 +128,8 @@ def fly_over_ros(coplan, scene_path, answers_path, map_path, plan, instruction, 
     flight report, or None, and an error)."""
     from . import operator
 
-    table = {}
-    turns = plan.get("transcript", [])[1:]
+    table = None if plan is None else {}
+    turns = (plan or {}).get("transcript", [])[1:]
     for q, a in zip(turns, turns[1:]):
         if q.get("speaker") == "robot" and a.get("speaker") == "human":
             table[q["text"]] = a["text"]
@@ -165,9 +165,11 @@ def fly_over_ros(coplan, scene_path, answers_path, map_path, plan, instruction, 
 
 def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=1.0,
         height=1.0, survey_speed=1.0, frame_dt=1.0, width=640, height_px=480, noise_seed=0,
-        ros=False):
+        ros=False, terminal=False):
     """The whole mission; returns (report dict, ok). With `ros`, the flight is flown over
-    ROS 2 (``fly_over_ros``) instead of by the offline follower."""
+    ROS 2 (``fly_over_ros``) instead of by the offline follower; with `terminal` too, the
+    person at the terminal is the operator (the answers file then says only what is really
+    passable, for the world)."""
     scene = load_json(scene_path, "scene")
     answers = load_json(answers_path, "answers file")
     if not isinstance(answers, dict):
@@ -190,17 +192,20 @@ def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=
     carried_path = os.path.join(out, "operator-answers.json")
     with open(carried_path, "w", encoding="utf-8") as f:
         json.dump(carried, f, indent=1)
-    text, err = _run([coplan, "plan", "--scene", map_path, "--answers", carried_path, "--json",
-                      instruction], "coplan plan")
-    if err:
-        rep["failure"] = err
-        return rep, False
-    plan = json.loads(text)
-    with open(os.path.join(out, "plan.json"), "w", encoding="utf-8") as f:
-        f.write(text)
-    rep["questions"] = [t["text"] for t in plan.get("transcript", []) if t.get("speaker") == "robot"]
-    rep["answers"] = [t["text"] for t in plan.get("transcript", [])[1:]
-                      if t.get("speaker") == "human"]
+    if terminal:
+        plan = None  # the person answers over ROS; nothing to script
+    else:
+        text, err = _run([coplan, "plan", "--scene", map_path, "--answers", carried_path,
+                          "--json", instruction], "coplan plan")
+        if err:
+            rep["failure"] = err
+            return rep, False
+        plan = json.loads(text)
+        with open(os.path.join(out, "plan.json"), "w", encoding="utf-8") as f:
+            f.write(text)
+    transcript = (plan or {}).get("transcript", [])
+    rep["questions"] = [t["text"] for t in transcript if t.get("speaker") == "robot"]
+    rep["answers"] = [t["text"] for t in transcript[1:] if t.get("speaker") == "human"]
     if ros:
         rep["flight"], err = fly_over_ros(coplan, scene_path, answers_path, map_path, plan,
                                           instruction, out, speed, height, rep)
@@ -231,11 +236,15 @@ def summary(rep):
         lines.append(f"map: {len(m['objects']) - len(m['missing'])}/{len(m['objects'])} objects "
                      f"found, mean IoU {m['mean_iou']}, missing {m['missing'] or 'none'}, "
                      f"spurious {m['spurious'] or 'none'}")
-    for q, a in zip(rep.get("questions", []), rep.get("answers", [])):
+    said = rep.get("ros", rep)  # over ROS: what was asked and answered there
+    for q, a in zip(said.get("questions", []), said.get("answers", [])):
         lines.append(f"robot: {q}\n  operator: {a}")
     if "failure" in rep:
         lines.append(f"no flight: {rep['failure']}")
         return "\n".join(lines)
+    if "ros" in rep:
+        lines.append(f"flown over ROS 2: {len(rep['ros']['questions'])} questions asked by "
+                     f"coplan ros planner, events {', '.join(rep['ros']['events'])}")
     f = rep["flight"]
     for leg in f["legs"]:
         lines.append(f"leg to {leg['to']}: {'reached' if leg['reached'] else 'MISSED'}"

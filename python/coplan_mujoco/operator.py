@@ -16,7 +16,9 @@ import time
 
 
 def run(instruction, table, timeout=120.0):
-    """Runs the operator; returns {"questions", "answers", "events", "done"}."""
+    """Runs the operator; returns {"questions", "answers", "events", "done"}. With `table`
+    None the operator is the person at the terminal: each question is printed and the answer
+    read from standard input (no time-out then)."""
     import rclpy
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_msgs.msg import String
@@ -34,7 +36,14 @@ def run(instruction, table, timeout=120.0):
 
     def on_question(msg):
         seen["questions"].append(msg.data)
-        pending.append(table.get(msg.data, "I don't know."))
+        if table is None:
+            print(f"robot: {msg.data}", flush=True)
+            try:
+                pending.append(input("you: "))
+            except EOFError:
+                pending.append("I don't know.")
+        else:
+            pending.append(table.get(msg.data, "I don't know."))
 
     def on_status(msg):
         try:
@@ -46,7 +55,7 @@ def run(instruction, table, timeout=120.0):
     node.create_subscription(String, "/coplan/status", on_status, status_qos)
     instr.publish(String(data=instruction))
     matched_at = None
-    end = time.monotonic() + timeout
+    end = time.monotonic() + (timeout if table is not None else 24 * 3600.0)
     def over():
         ev = seen["events"]
         if "mission_complete" in ev:
