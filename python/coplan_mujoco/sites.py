@@ -293,15 +293,14 @@ def capture(renderer, data, camera, scene_option=None):
     return rgb, depth, seg
 
 
-def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
-                camera_axes="opencv"):
-    """Writes one frame folder of coplan's frames layout: depth in millimetres, RGB, the pose
-    (world from camera, xyzw, in `camera_axes`: OpenCV by default, x right, y down, z forward;
-    `r_gl` is MuJoCo's camera frame, y up, looking along -z) and the detections made from the
-    segmentation buffer (`geom_object` maps a geom id to an index into `labels`). `realistic`
-    adds issue 33's sensor errors, drawn from `rng`. Returns the folder."""
+def sense(depth, seg, pos, r_gl, geom_object, labels, rng, realistic, camera_axes="opencv"):
+    """What a sensor and a detector give of one rendered view: depth in metres (0: none), the
+    pose (position, rotation world <- camera in `camera_axes`: OpenCV by default, x right, y
+    down, z forward; `r_gl` is MuJoCo's camera frame, y up, looking along -z) and the
+    detections made from the segmentation buffer, [(label, score, mask)] (`geom_object` maps a
+    geom id to an index into `labels`). `realistic` adds issue 33's sensor errors, drawn from
+    `rng`."""
     import mujoco
-    from PIL import Image
 
     depth = depth.copy()
     depth[(depth <= 0) | (depth > 25.0)] = 0.0
@@ -313,12 +312,6 @@ def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realist
         r_gl = _rot_small(rng, 0.5) @ r_gl
         pos = pos + rng.normal(size=3) * (0.01 / math.sqrt(3))
     r = r_gl if camera_axes == "opengl" else r_gl @ np.diag([1.0, -1.0, -1.0])
-    os.makedirs(d, exist_ok=True)
-    Image.fromarray(np.round(depth * 1000).clip(0, 65535).astype(np.uint16)).save(
-        os.path.join(d, "depth.png"))
-    Image.fromarray(rgb).save(os.path.join(d, "rgb.png"))
-    with open(os.path.join(d, "pose.json"), "w") as fh:
-        json.dump({"position": [float(v) for v in pos], "orientation": _quat_xyzw(r)}, fh)
     dets = []
     ids = seg[..., 0]
     types = seg[..., 1]
@@ -343,6 +336,24 @@ def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realist
         m = np.zeros(ids.shape, bool)
         m[y0:y0 + bh, x0:x0 + bw] = True
         dets.append(("box", 0.6, m))
+    return depth, pos, r, dets
+
+
+def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
+                camera_axes="opencv"):
+    """Writes one frame folder of coplan's frames layout (``sense``'s view): depth in
+    millimetres, RGB, the pose (world from camera, xyzw) and the detections as coplan's list
+    with one mask PNG each. Returns the folder."""
+    from PIL import Image
+
+    depth, pos, r, dets = sense(depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
+                                camera_axes)
+    os.makedirs(d, exist_ok=True)
+    Image.fromarray(np.round(depth * 1000).clip(0, 65535).astype(np.uint16)).save(
+        os.path.join(d, "depth.png"))
+    Image.fromarray(rgb).save(os.path.join(d, "rgb.png"))
+    with open(os.path.join(d, "pose.json"), "w") as fh:
+        json.dump({"position": [float(v) for v in pos], "orientation": _quat_xyzw(r)}, fh)
     entries = []
     for j, (label, score, mask) in enumerate(dets):
         Image.fromarray(mask.astype(np.uint8) * 255).save(os.path.join(d, f"mask_{j}.png"))
@@ -350,6 +361,53 @@ def write_frame(d, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realist
     with open(os.path.join(d, "detections.json"), "w") as fh:
         json.dump(entries, fh)
     return d
+
+
+def rle(mask):
+    """COCO run-length encoding of a boolean mask as a plain count list: column-major runs,
+    starting with a (possibly empty) run of 0s."""
+    flat = np.asarray(mask, bool).flatten(order="F")
+    edges = np.flatnonzero(np.diff(flat.astype(np.int8))) + 1
+    bounds = np.concatenate(([0], edges, [flat.size]))
+    counts = np.diff(bounds).tolist()
+    if flat.size and flat[0]:
+        counts = [0] + counts
+    return {"size": [int(mask.shape[0]), int(mask.shape[1])], "counts": counts}
+
+
+def write_tum(out, t, rgb, depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
+              camera_axes="opencv"):
+    """Appends one view to a TUM RGB-D folder (``sense``'s view): `rgb/<t>.png`,
+    `depth/<t>.png` (16-bit, 5000 units per metre, TUM's), a line in `rgb.txt`, `depth.txt`
+    and `groundtruth.txt` (timestamp tx ty tz qx qy qz qw, world <- camera), and
+    `detections/<t>/detections.json` in Grounded-SAM-2's results format (COCO RLE masks)."""
+    from PIL import Image
+
+    depth, pos, r, dets = sense(depth, seg, pos, r_gl, geom_object, labels, rng, realistic,
+                                camera_axes)
+    stamp = f"{t:.6f}"
+    for sub in ("rgb", "depth", os.path.join("detections", stamp)):
+        os.makedirs(os.path.join(out, sub), exist_ok=True)
+    Image.fromarray(rgb).save(os.path.join(out, "rgb", f"{stamp}.png"))
+    Image.fromarray(np.round(depth * 5000).clip(0, 65535).astype(np.uint16)).save(
+        os.path.join(out, "depth", f"{stamp}.png"))
+    q = _quat_xyzw(r)
+    for name, line in (("rgb.txt", f"{stamp} rgb/{stamp}.png"),
+                       ("depth.txt", f"{stamp} depth/{stamp}.png"),
+                       ("groundtruth.txt", f"{stamp} {pos[0]:.6f} {pos[1]:.6f} {pos[2]:.6f} "
+                                           f"{q[0]:.8f} {q[1]:.8f} {q[2]:.8f} {q[3]:.8f}")):
+        with open(os.path.join(out, name), "a", encoding="utf-8") as fh:
+            fh.write(line + "\n")
+    h, w = depth.shape
+    anns = []
+    for label, score, mask in dets:
+        ys, xs = np.nonzero(mask)
+        anns.append({"class_name": label, "score": score,
+                     "bbox": [int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1],
+                     "segmentation": rle(mask)})
+    with open(os.path.join(out, "detections", stamp, "detections.json"), "w") as fh:
+        json.dump({"annotations": anns, "img_width": w, "img_height": h,
+                   "image_path": f"rgb/{stamp}.png", "box_format": "xyxy"}, fh)
 
 
 def main(argv=None):

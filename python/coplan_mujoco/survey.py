@@ -13,14 +13,18 @@ summary; the last leg returns to the start. The legs are flown with the real dyn
 
 The rig. ``RIG``: four cameras a quarter-turn apart about the body's z axis (nose, left, tail,
 right; the controller holds yaw at 0, so they face +x, +y, -x and -y), each pitched
-``RIG_PITCH_DEG`` down, ``RIG_FOVY_DEG`` vertical field of view. Every ``frame_dt`` seconds of
-simulated flight all four render; the drone's own geoms are in a geom group the renderer hides.
-Each frame's pose is its camera's, in OpenCV axes (x right, y down, z forward; the
-``camera_axes`` argument writes MuJoCo's OpenGL axes instead), world from camera, quaternion
-xyzw; depth in millimetres; ``camera.json`` with OpenCV pixel centres, cx = (W - 1) / 2.
+``RIG_PITCH_DEG`` down, ``RIG_FOVY_DEG`` vertical field of view. They fire in turn, one every
+``frame_dt / 4`` seconds of simulated flight, so each camera renders every ``frame_dt`` and
+every image has a time of its own; the drone's own geoms are in a geom group the renderer
+hides. The output is a **TUM RGB-D folder** by default (``sites.write_tum``: ``rgb/``,
+``depth/`` at 5000 units per metre, ``rgb.txt``, ``depth.txt``, ``groundtruth.txt`` with each
+image's camera pose read back from the simulator, world from camera, in OpenCV axes (x right,
+y down, z forward; ``camera_axes="opengl"`` writes MuJoCo's own camera axes, y up, looking
+along -z, instead), quaternion xyzw) with the detections as **Grounded-SAM-2 results JSON**
+(``detections/<timestamp>/detections.json``, COCO RLE masks), or coplan's frames layout
+(``layout="frames"``); ``camera.json`` with OpenCV pixel centres, cx = (W - 1) / 2.
 Detections: one per scene object seen in at least 50 pixels, labelled with its scene label.
-``errors=True`` adds issue 33's "realistic" sensor errors (``sites.write_frame``); none by
-default.
+``errors=True`` adds issue 33's "realistic" sensor errors (``sites.sense``); none by default.
 """
 
 import json
@@ -32,7 +36,7 @@ import numpy as np
 
 from . import InputError, flight, quadrotor
 from .path import read_path
-from .sites import capture, write_camera, write_frame
+from .sites import capture, write_camera, write_frame, write_tum
 
 INSET = 1.0  # m from the arena's edge
 SPACING = 2.5  # m between viewpoints along the inset rectangle
@@ -106,11 +110,11 @@ def plan_route(coplan, scene_path, world, out):
 
 
 class _Camera:
-    """Renders the rig every time it is called, into numbered frame folders."""
+    """Renders the rig's next camera every time it is called (they take turns)."""
 
-    def __init__(self, world, out, width, height, errors, noise_seed, camera_axes):
+    def __init__(self, world, out, width, height, errors, noise_seed, camera_axes, layout):
         self.world, self.out, self.size = world, out, (width, height)
-        self.errors, self.camera_axes = errors, camera_axes
+        self.errors, self.camera_axes, self.layout = errors, camera_axes, layout
         self.rng = np.random.default_rng(noise_seed)
         self.renderer = None
         self.frames = 0
@@ -123,15 +127,18 @@ class _Camera:
             self.geom_object = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, t.id): i
                                 for i, t in enumerate(self.world.things)}
             self.labels = [t.label for t in self.world.things]
-        for name, _ in RIG:
-            rgb, depth, seg = capture(self.renderer, d, name)
-            cid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, name)
-            pos = d.cam_xpos[cid].copy()
-            r_gl = d.cam_xmat[cid].reshape(3, 3).copy()
-            write_frame(os.path.join(self.out, f"frame_{self.frames:04d}"), rgb, depth, seg,
-                        pos, r_gl, self.geom_object, self.labels, self.rng, self.errors,
-                        self.camera_axes)
-            self.frames += 1
+        name = RIG[self.frames % len(RIG)][0]
+        rgb, depth, seg = capture(self.renderer, d, name)
+        cid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        pos = d.cam_xpos[cid].copy()
+        r_gl = d.cam_xmat[cid].reshape(3, 3).copy()
+        view = (rgb, depth, seg, pos, r_gl, self.geom_object, self.labels, self.rng,
+                self.errors, self.camera_axes)
+        if self.layout == "tum":
+            write_tum(self.out, float(d.time), *view)
+        else:
+            write_frame(os.path.join(self.out, f"frame_{self.frames:04d}"), *view)
+        self.frames += 1
 
     def close(self):
         if self.renderer is not None:
@@ -139,7 +146,7 @@ class _Camera:
 
 
 def survey(coplan, scene_path, world, out, speed=1.0, height=1.0, frame_dt=1.0, width=640,
-           height_px=480, errors=False, noise_seed=0, camera_axes="opencv"):
+           height_px=480, errors=False, noise_seed=0, camera_axes="opencv", layout="tum"):
     """Plans and flies the survey, writing frames under `out`; returns its summary (a dict:
     viewpoints flown and skipped, frames written, the flight's contacts and time)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -149,10 +156,11 @@ def survey(coplan, scene_path, world, out, speed=1.0, height=1.0, frame_dt=1.0, 
     os.makedirs(out, exist_ok=True)
     legs, skipped = plan_route(coplan, scene_path, world, out)
     write_camera(out, width, height_px, RIG_FOVY_DEG)
-    cam = _Camera(world, out, width, height_px, errors, noise_seed, camera_axes)
+    cam = _Camera(world, out, width, height_px, errors, noise_seed, camera_axes, layout)
     rig = [quadrotor.camera_xml(n, yaw, RIG_PITCH_DEG, RIG_FOVY_DEG) for n, yaw in RIG]
     try:
-        flown = flight.fly(world, legs, speed, height, cameras=rig, hook=cam, hook_dt=frame_dt)
+        flown = flight.fly(world, legs, speed, height, cameras=rig, hook=cam,
+                           hook_dt=frame_dt / len(RIG))
     finally:
         cam.close()
     rec = flown["recorder"]
@@ -161,6 +169,7 @@ def survey(coplan, scene_path, world, out, speed=1.0, height=1.0, frame_dt=1.0, 
         "skipped": skipped,
         "frames": cam.frames,
         "frame_dt": frame_dt,
+        "layout": layout,
         "image": [width, height_px],
         "errors": errors,
         "legs_reached": sum(1 for r in flown["legs"] if r["reached"]),

@@ -71,5 +71,25 @@ class Viewpoints(unittest.TestCase):
         self.assertEqual(d[0], min(d))
 
 
+class RunLengths(unittest.TestCase):
+    def test_coco_rle_decodes_back_to_the_mask(self):
+        import numpy as np
+
+        from coplan_mujoco.sites import rle
+
+        rng = np.random.default_rng(5)
+        for shape in [(4, 6), (7, 3), (1, 1)]:
+            for _ in range(20):
+                m = rng.random(shape) < 0.4
+                enc = rle(m)
+                self.assertEqual(enc["size"], list(shape))
+                flat, v = [], False
+                for c in enc["counts"]:
+                    flat += [v] * c
+                    v = not v
+                back = np.array(flat, bool).reshape(shape[::-1]).T
+                self.assertTrue((back == m).all())
+
+
 if __name__ == "__main__":
     unittest.main()
