@@ -16,7 +16,8 @@ paced to the wall clock. On the same topics and QoS as ``coplan ros sim`` (docs/
   ``{"event": "finished", ...}`` with the flight report's summary when the node stops.
 
 ``/clock`` carries the simulated time from 0 (``rosgraph_msgs/Clock``); every stamp is the wall
-clock. Not published: ``/tf`` (no ``tf2_msgs`` wheel in the registries' Jazzy set). Mode 2's human (a mocap body) is not here yet.
+clock. ``/tf`` (``map`` -> ``base_link``, and ``map`` -> ``human`` in mode 2) goes out through
+Cyclone DDS (``tf.py``: no ``tf2_msgs`` wheel exists for rclpy), at 100 Hz. Mode 2's human (a mocap body) is not here yet.
 
     python -m coplan_mujoco rosnode --scene S.json --truth T.json [--report R.json]
         [--exit-when-done] [--duration SECONDS]
@@ -28,6 +29,8 @@ exit.
 
 import json
 import math
+import os
+import sys
 import time
 
 import numpy as np
@@ -254,6 +257,13 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
     odom_pub = node.create_publisher(Odometry, "/coplan/odom", QoSProfile(depth=10))
     status_pub = node.create_publisher(String, "/coplan/sim_status", events_qos)
     clock_pub = node.create_publisher(Clock, "/clock", stream)
+    try:
+        from .tf import TfWriter
+
+        tf_out = TfWriter(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    except ImportError as e:  # the Cyclone DDS binding is missing: no /tf, said once
+        print(f"coplan_mujoco rosnode: no /tf ({e}; pip install cyclonedds)", file=sys.stderr)
+        tf_out = None
 
     def on_path(msg):
         pts = [(p.pose.position.x, p.pose.position.y) for p in msg.poses]
@@ -283,7 +293,8 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
             for _ in range(steps):
                 fl.step()
             fl.tick(steps * world_timestep(fl))
-            _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height)
+            msg = _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height)
+            _publish_tf(tf_out, fl, msg)
             if human is not None:
                 _publish_human(node, fl, human_pub, tasks_pub, PoseStamped, String, epoch,
                                last_tasks)
@@ -353,3 +364,16 @@ def _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height):
     od.pose.pose = msg.pose
     od.twist.twist.linear.x = float(math.hypot(v[0], v[1]))
     odom_pub.publish(od)
+    return msg
+
+
+def _publish_tf(tf_out, fl, pose):
+    """``map`` -> ``base_link`` (the drone) and, in mode 2, ``map`` -> ``human``."""
+    if tf_out is None:
+        return
+    p, o = pose.pose.position, pose.pose.orientation
+    frames = [("base_link", (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))]
+    if fl.human is not None:
+        hx, hy = fl.human_at()
+        frames.append(("human", (float(hx), float(hy), 0.0), (0.0, 0.0, 0.0, 1.0)))
+    tf_out.send((pose.header.stamp.sec, pose.header.stamp.nanosec), "map", frames)

@@ -11,6 +11,7 @@
 
 use crate::common;
 
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -20,7 +21,7 @@ use coplan_dialogue::{
     run_session, Config, HumanError, ImmediateHuman, KnowledgeBase, NoRecord, Offline, Question,
     ScriptedHuman, Truth,
 };
-use coplan_ros::msg::{Path, PoseStamped, StringMsg};
+use coplan_ros::msg::{Path, PoseStamped, StringMsg, TfMessage};
 use coplan_ros::{Ros, RosConfig, TopicKey};
 use serde_json::Value;
 
@@ -1344,6 +1345,9 @@ fn a_mode2_episode_in_the_mujoco_world_node_completes_without_touching_the_human
         String::from_utf8_lossy(&out.stderr)
     );
     let report_arg = report.display().to_string();
+    // The world's /tf, written through Cyclone DDS's binding, read by RustDDS.
+    let mut ros = Ros::new(&config(53), "tf_check").unwrap();
+    let tf = ros.subscription::<TfMessage>(TopicKey::Tf).unwrap();
     let mut nodes = [
         spawn_python(
             "mujoco-world-mode2",
@@ -1379,7 +1383,23 @@ fn a_mode2_episode_in_the_mujoco_world_node_completes_without_touching_the_human
             ],
         ),
     ];
-    let (_, r) = world_report(&mut nodes[0], &report, 90);
+    let (t0, mut frames, mut n_tf) = (Instant::now(), BTreeSet::new(), 0);
+    while nodes[0].0.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(90) {
+        for m in tf.drain() {
+            n_tf += 1;
+            for t in &m.transforms {
+                frames.insert((t.header.frame_id.clone(), t.child_frame_id.clone()));
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let (_, r) = world_report(&mut nodes[0], &report, 5);
+    assert!(n_tf > 100, "{n_tf} /tf messages");
+    let want: BTreeSet<(String, String)> = [("map", "base_link"), ("map", "human")]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+    assert_eq!(frames, want);
     let h = &r["human"];
     assert_eq!(h["all_done"], true, "{h:#}");
     assert_eq!(h["contacts"], 0, "{h:#}");
