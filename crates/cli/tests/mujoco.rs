@@ -281,3 +281,78 @@ fn paper_arena_surveyed_mapped_planned_and_flown_with_sensor_errors() {
     assert_eq!(r["errors"], true);
     assert_mission_flown(&r, 0.5);
 }
+
+/// Renders site `seed` of `python -m coplan_mujoco.sites` (ideal or realistic), builds it with
+/// `coplan map build` (`poses`) and evaluates the map against the site's true scene as
+/// `coplan_perception::eval` does (footprint IoU, found, spurious).
+fn rendered_site(seed: u32, realistic: bool, poses: &str) -> coplan_perception::eval::Evaluation {
+    let dir = tmp(&format!("mujoco-site-{seed}-{realistic}"));
+    let frames = dir.join("frames").display().to_string();
+    let seed_arg = seed.to_string();
+    let mut args = vec![
+        "-m",
+        "coplan_mujoco.sites",
+        "--seed",
+        &seed_arg,
+        "--out",
+        &frames,
+    ];
+    if realistic {
+        args.push("--realistic");
+    }
+    let out = py(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let built = dir.join("map.json").display().to_string();
+    let out = common::run(
+        &[
+            "map", "build", "--frames", &frames, "--out", &built, "--poses", poses,
+        ],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read = |p: &str| {
+        coplan_core::Scene::from_json(&std::fs::read_to_string(p).expect("scene")).expect("scene")
+    };
+    let truth = read(&format!("{frames}/truth-scene.json"));
+    coplan_perception::eval::evaluate(&read(&built), &truth)
+}
+
+/// Issue 33's two rendered sites in `scripts/test`'s full run (development seeds 1 and 2 of
+/// `scripts/site-study`; the 8 + 4-site study stays that script's). These are today's levels,
+/// kept from regressing, not the issue's targets (ideal ≥ 0.90 mean IoU, realistic ≥ 0.80:
+/// docs/perception-format.md says where the study stands): ideal data, poses trusted, every
+/// object found, none spurious, mean IoU at least 0.80, the net or curtain at least 0.75;
+/// realistic data, default mode, every object found, at most one spurious, mean IoU at least 0.5.
+#[test]
+#[ignore = "needs mujoco (scripts/test installs it)"]
+fn two_rendered_sites_are_mapped_with_every_object_found() {
+    for seed in [1, 2] {
+        let e = rendered_site(seed, false, "trusted");
+        assert!(
+            e.missed.is_empty() && e.spurious.is_empty(),
+            "ideal {seed}: {e:?}"
+        );
+        assert!(e.mean_iou >= 0.80, "ideal {seed}: {e:?}");
+        for m in e
+            .matches
+            .iter()
+            .filter(|m| m.truth.starts_with("net") || m.truth.starts_with("curtain"))
+        {
+            assert!(m.iou >= 0.75, "ideal {seed}: {m:?}");
+        }
+        let e = rendered_site(seed, true, "estimated");
+        assert!(
+            e.missed.is_empty() && e.spurious.len() <= 1,
+            "realistic {seed}: {e:?}"
+        );
+        assert!(e.mean_iou >= 0.5, "realistic {seed}: {e:?}");
+    }
+}
