@@ -7,8 +7,8 @@
    from the floor plan, since they are the vehicle's, not perceived.
 3. **Plan**: ``coplan plan --answers`` on the built map, the instruction given. The scripted
    operator knows the site as the truth file says, in terms of the true objects; each map
-   object is matched to the true object whose footprint it overlaps most (footprint IoU at
-   least ``MATCH_IOU``, one to one, as ``eval.rs`` counts "found"), and the answers are carried
+   object is matched to a true object by ``coplan map eval`` (perception's ``eval.rs``: one to
+   one, best footprint IoU first, at least 0.1), and the answers are carried
    over: the target is the map object matched to the true target, an uncertain map object is
    passable only when its true object is passable, and one that matches nothing (a phantom)
    is answered "no". A true target with no map object cannot be named: the dialogue then ends
@@ -35,34 +35,20 @@ from .path import read_path
 from .survey import survey
 from .world import build_world, load_json
 
-MATCH_IOU = 0.1
-
-
-def _iou(a, b):
-    ix = min(a[1][0], b[1][0]) - max(a[0][0], b[0][0])
-    iy = min(a[1][1], b[1][1]) - max(a[0][1], b[0][1])
-    if ix <= 0 or iy <= 0:
-        return 0.0
-    inter = ix * iy
-    area = lambda r: (r[1][0] - r[0][0]) * (r[1][1] - r[0][1])  # noqa: E731
-    return inter / (area(a) + area(b) - inter)
-
-
-def match(true_objects, built_objects):
-    """One-to-one matches of true to built objects by footprint IoU, best first: a dict
-    true id -> (built id, IoU)."""
-    pairs = []
-    for t in true_objects:
-        for b in built_objects:
-            iou = _iou((t["min"], t["max"]), (b["min"], b["max"]))
-            if iou >= MATCH_IOU:
-                pairs.append((-iou, t["id"], b["id"]))
-    out, used = {}, set()
-    for neg, tid, bid in sorted(pairs):
-        if tid not in out and bid not in used:
-            out[tid] = (bid, -neg)
-            used.add(bid)
-    return out
+def evaluate(coplan, built_path, truth_path):
+    """``coplan map eval`` of the built map against the true scene (perception's ``eval.rs``:
+    one to one, best footprint IoU first, at least 0.1): (true id -> (map id, IoU) for the
+    objects found, the map's summary for the report)."""
+    text, err = _run([coplan, "map", "eval", built_path, truth_path], "coplan map eval")
+    if err:
+        raise InputError(err)
+    e = json.loads(text)
+    matches = {m["truth"]: (m["built"], m["iou"]) for m in e["matches"] if m["built"]}
+    summary = {"objects": {m["truth"]: {"map_object": m["built"], "iou": round(m["iou"], 3)}
+                           for m in e["matches"]},
+               "missing": sorted(e["missed"]), "spurious": sorted(e["spurious"]),
+               "mean_iou": round(e["mean_iou"], 3)}
+    return matches, summary
 
 
 def carry_answers(answers, true_objects, built_objects, matches):
@@ -108,16 +94,6 @@ def build_map(coplan, scene, frames, out_path, errors):
             "--poses", "estimated" if errors else "trusted"]
     _, err = _run(args, "coplan map build")
     return err
-
-
-def map_summary(true_objects, built_objects, matches):
-    per = {t["id"]: {"map_object": matches[t["id"]][0], "iou": round(matches[t["id"]][1], 3)}
-           if t["id"] in matches else {"map_object": None, "iou": 0.0} for t in true_objects}
-    matched = {bid for bid, _ in matches.values()}
-    found = [v["iou"] for v in per.values() if v["map_object"]]
-    return {"objects": per, "missing": sorted(t for t, v in per.items() if not v["map_object"]),
-            "spurious": sorted(b["id"] for b in built_objects if b["id"] not in matched),
-            "mean_iou": round(sum(found) / len(found), 3) if found else 0.0}
 
 
 def fly_over_ros(coplan, scene_path, answers_path, map_path, plan, instruction, out, speed,
@@ -186,8 +162,7 @@ def run(coplan, scene_path, answers_path, instruction, out, errors=False, speed=
         rep["failure"] = err
         return rep, False
     built = load_json(map_path, "built map")["objects"]
-    matches = match(scene["objects"], built)
-    rep["map"] = map_summary(scene["objects"], built, matches)
+    matches, rep["map"] = evaluate(coplan, map_path, scene_path)
     carried = carry_answers(answers, scene["objects"], built, matches)
     carried_path = os.path.join(out, "operator-answers.json")
     with open(carried_path, "w", encoding="utf-8") as f:

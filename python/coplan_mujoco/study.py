@@ -56,8 +56,7 @@ def _surveyed_plan(coplan, seed, scene, scene_path, truth, out, route, opts):
         return None, {**info, "error": err}
     with open(map_path, encoding="utf-8") as f:
         built = json.load(f)["objects"]
-    matches = mission.match(scene["objects"], built)
-    info["map"] = mission.map_summary(scene["objects"], built, matches)
+    matches, info["map"] = mission.evaluate(coplan, map_path, scene_path)
     missing = [t for t in route if t != "start" and t not in matches]
     if missing:
         return None, {**info, "error": f"missing from the map: {', '.join(missing)}"}

@@ -1,9 +1,9 @@
-"""The mission's bookkeeping: map objects matched to true ones, the operator's answers carried
-over, the survey's viewpoints (no MuJoCo needed for these)."""
+"""The mission's bookkeeping: the operator's answers carried over to the map's objects, the
+survey's viewpoints, the masks' run-length encoding (no MuJoCo needed for these)."""
 
 import unittest
 
-from coplan_mujoco import mission, survey
+from coplan_mujoco import flight, mission, survey
 from coplan_mujoco.world import build_world
 
 from .helpers import corridor_scene
@@ -11,20 +11,6 @@ from .helpers import corridor_scene
 
 def obj(oid, lo, hi, passable=0.0, label="box"):
     return {"id": oid, "label": label, "min": list(lo), "max": list(hi), "passable": passable}
-
-
-class Matching(unittest.TestCase):
-    def test_one_to_one_best_overlap_first(self):
-        true = [obj("a", (0, 0), (1, 1)), obj("b", (0.5, 0), (1.5, 1))]
-        built = [obj("x", (0.45, 0), (1.45, 1)), obj("y", (0, 0), (0.9, 1))]
-        m = mission.match(true, built)
-        self.assertEqual(m["b"][0], "x")
-        self.assertEqual(m["a"][0], "y")
-
-    def test_below_the_found_threshold_is_no_match(self):
-        true = [obj("a", (0, 0), (1, 1))]
-        built = [obj("x", (0.95, 0.95), (2, 2))]
-        self.assertEqual(mission.match(true, built), {})
 
 
 class CarriedAnswers(unittest.TestCase):
@@ -35,7 +21,8 @@ class CarriedAnswers(unittest.TestCase):
                       obj("box-0", (5, 1), (5.5, 1.5), 0.3),
                       obj("smoke-0", (1, 1), (2, 2), 0.7, "smoke"),
                       obj("net-1", (8, 0), (8.2, 1), 0.5, "net")]
-        self.m = mission.match(self.true, self.built)
+        # What `coplan map eval` matches here (tests/map.rs checks the matching itself).
+        self.m = {"net": ("net-0", 1.0), "box": ("box-0", 1.0), "smoke": ("smoke-0", 1.0)}
 
     def test_yes_only_where_the_true_object_is_passable(self):
         a = mission.carry_answers({"passable": {"net": True}, "targets": {"the box": "box"}},
@@ -65,7 +52,7 @@ class Viewpoints(unittest.TestCase):
             self.assertTrue(w.arena_min[0] < p[0] < w.arena_max[0])
             self.assertTrue(w.arena_min[1] < p[1] < w.arena_max[1])
             for t in w.things:
-                self.assertGreaterEqual(survey._rect_distance(p, t.min, t.max), keep)
+                self.assertGreaterEqual(flight.rect_distance(p, t.min, t.max), keep)
         # The first is the one nearest the start.
         d = [((p[0] - w.start[0]) ** 2 + (p[1] - w.start[1]) ** 2) for p in pts]
         self.assertEqual(d[0], min(d))

@@ -22,6 +22,19 @@ pub enum MapCmd {
     /// camera poses) as a frames folder `map build` reads: for trying perception without a
     /// camera (`examples/frames` was made this way).
     Synth(SynthArgs),
+    /// Compare a built scene with the true one: per true object the built object matched to it
+    /// (one to one, best footprint IoU first, at least 0.1) and its IoU, the mean IoU over the
+    /// true objects (a missed one counts 0), the missed and the spurious objects, as JSON.
+    Eval(EvalArgs),
+}
+
+/// `coplan map eval` arguments.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// The scene `map build` wrote.
+    built: PathBuf,
+    /// The true scene (the same format).
+    truth: PathBuf,
 }
 
 /// `coplan map synth` arguments.
@@ -161,7 +174,14 @@ pub fn map(cmd: &MapCmd) -> Result<()> {
         MapCmd::Build(a) => build(a),
         MapCmd::Query(a) => query(a),
         MapCmd::Synth(a) => synth(a),
+        MapCmd::Eval(a) => eval(a),
     }
+}
+
+fn eval(a: &EvalArgs) -> Result<()> {
+    let e = coplan_perception::eval::evaluate(&load_scene(&a.built)?, &load_scene(&a.truth)?);
+    println!("{}", serde_json::to_string_pretty(&e)?);
+    Ok(())
 }
 
 fn synth(a: &SynthArgs) -> Result<()> {

@@ -248,3 +248,49 @@ fn query_refuses_an_embedding_of_the_wrong_dimension_and_bad_scales_are_named() 
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `map eval` compares a built scene with the true one as `coplan_perception::eval` does: here
+/// the paper arena against itself with one box moved away (missed, and spurious where it went)
+/// and one box shifted by a tenth of its width (found, IoU below 1).
+#[test]
+#[allow(clippy::unwrap_used)]
+fn eval_matches_built_objects_to_true_ones() {
+    let dir = tmp("map-eval");
+    let truth = common::example("scenes/paper-arena.json");
+    let mut scene: Value = serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    for o in scene["objects"].as_array_mut().unwrap() {
+        let dx = match o["id"].as_str().unwrap() {
+            "blue-box" => 5.0,
+            "yellow-box" => 0.06,
+            _ => 0.0,
+        };
+        for k in ["min", "max"] {
+            o[k][0] = serde_json::json!(o[k][0].as_f64().unwrap() - dx);
+        }
+    }
+    let built = dir.join("built.json");
+    std::fs::write(&built, scene.to_string()).unwrap();
+    let o = coplan(&["map", "eval", built.to_str().unwrap(), &truth]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["missed"], serde_json::json!(["blue-box"]), "{e:#}");
+    assert_eq!(e["spurious"], serde_json::json!(["blue-box"]), "{e:#}");
+    let iou = |id: &str| {
+        e["matches"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["truth"] == id)
+            .unwrap()["iou"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(iou("black-box"), 1.0);
+    assert!((iou("yellow-box") - 0.54 / 0.66).abs() < 1e-9, "{e:#}");
+    assert_eq!(iou("blue-box"), 0.0);
+    let mean = e["mean_iou"].as_f64().unwrap();
+    assert!(
+        (mean - (4.0 + 0.54 / 0.66 - 1.0) / 5.0).abs() < 1e-9,
+        "{e:#}"
+    );
+}
