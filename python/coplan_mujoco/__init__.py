@@ -10,7 +10,13 @@ The planner side stays coplan's Rust binary; this package is the physics side of
   clearance, tracking error);
 - ``report``: the flight report as JSON and as a top-down SVG plot;
 - ``sites``: a seeded indoor-site generator and its offscreen RGB-D and segmentation renderer
-  (the perception study's sites; see README.md).
+  (the perception study's sites; see README.md), with the frame writers the survey shares;
+- ``survey``: a survey flight with a camera rig writing a TUM RGB-D folder with detections;
+- ``mission``: the whole loop (survey, ``coplan map build``, plan with the operator, flight,
+  report), offline or over ROS 2 (``operator``: a scripted or terminal operator in rclpy);
+- ``rosnode``: the world as the ROS 2 node ``/coplan/sim`` (``episode``: mode 2's replayed
+  human and completions; ``tf``: ``/tf`` through Cyclone DDS);
+- ``study``: flights over seeded sites, on their true maps or on maps built from a survey.
 
 Run ``python -m coplan_mujoco --help``; docs/mujoco.md describes the numbers.
 """

@@ -86,7 +86,7 @@ class Recorder:
         mujoco.mj_kinematics(m, d)
         for oid, g in self.scene_geoms.items():
             t = self.things[oid]
-            planar = _rect_distance(p[:2], t.min, t.max)
+            planar = rect_distance(p[:2], t.min, t.max)
             rec = self.clear[oid]
             # The true geom lies inside its footprint's prism, so neither distance can beat the
             # planar one: skip what cannot improve (the drone reaches 0.25 m from its centre).
@@ -106,7 +106,8 @@ class Recorder:
         self.samples.append((float(d.time), *map(float, p), float(np.linalg.norm(v)), leg, err))
 
 
-def _rect_distance(p, lo, hi):
+def rect_distance(p, lo, hi):
+    """Planar distance from `p` to the rectangle [lo, hi] (0 inside)."""
     dx = max(lo[0] - p[0], 0.0, p[0] - hi[0])
     dy = max(lo[1] - p[1], 0.0, p[1] - hi[1])
     return math.hypot(dx, dy)

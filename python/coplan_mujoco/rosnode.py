@@ -30,12 +30,13 @@ exit.
 import json
 import math
 import os
+import secrets
 import sys
 import time
 
 import numpy as np
 
-from .flight import REACH_RADIUS, Drone, _rect_distance, leg_result
+from .flight import REACH_RADIUS, Drone, leg_result, rect_distance
 from . import episode
 from .path import Leg, Reference
 
@@ -95,6 +96,7 @@ class Flight:
         m = self.drone.m
         self.mocap = None if human is None else int(m.body_mocapid[m.body("human_body").id])
         self.human_clearance = math.inf
+        self.all_done_said = False
         self.legs, self.results, self.events = [], [], []
         self.ref = None
         self.t0 = 0.0
@@ -147,7 +149,7 @@ class Flight:
         by the object nearest its end within the stand-off distance of a tall one (robot
         radius + safety margin, docs/scene-format.md, and ``STAND_OFF_SLACK``), so clearance to
         the leg's own target is not counted against it; else by `what`."""
-        dist = [(_rect_distance(end, t.min, t.max), t.id) for t in self.world.things]
+        dist = [(rect_distance(end, t.min, t.max), t.id) for t in self.world.things]
         near = [d for d in dist if d[0] <= self.world.radius + self.world.margin
                 + STAND_OFF_SLACK]
         return min(near)[1] if near else what
@@ -156,7 +158,7 @@ class Flight:
         return self.human[0].at(self.now())
 
     def step(self):
-        """One physics step; returns the events it produced."""
+        """One physics step; its events (contacts, a leg flown) go to ``self.events``."""
         before = len(self.drone.rec.events)
         if self.human is not None:
             hx, hy = self.human_at()
@@ -188,8 +190,8 @@ class Flight:
                                    math.dist((p[0], p[1]), h) - episode.HUMAN_RADIUS)
         for c in self.human[1].step(self.now(), dt, (float(p[0]), float(p[1])), h):
             self.events.append({"event": "completed", **c})
-        if self.human[1].all_done() and not getattr(self, "finished_reported", False):
-            self.finished_reported = True
+        if self.human[1].all_done() and not self.all_done_said:
+            self.all_done_said = True
             self.events.append({"event": "all_done", "t": round(self.now(), 3)})
 
     def _target(self):
@@ -227,43 +229,125 @@ def _quat_z(yaw):
     return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
 
 
+class _Outlets:
+    """The node's publishers (docs/ros2.md's topics and QoS), and what goes out each tick."""
+
+    def __init__(self, node, mode2):
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import String
+
+        self.node, self.PoseStamped, self.Odometry = node, PoseStamped, Odometry
+        self.Clock, self.String = Clock, String
+        rel = ReliabilityPolicy.RELIABLE
+        self.latched = QoSProfile(depth=1, reliability=rel,
+                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.events_qos = QoSProfile(depth=16, reliability=rel,
+                                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        stream = QoSProfile(depth=1, reliability=rel, durability=DurabilityPolicy.VOLATILE)
+        pub = node.create_publisher
+        self.pose = pub(PoseStamped, "/coplan/robot_pose", stream)
+        self.odom = pub(Odometry, "/coplan/odom", QoSProfile(depth=10))
+        self.status = pub(String, "/coplan/sim_status", self.events_qos)
+        self.clock = pub(Clock, "/clock", stream)
+        self.tf = _tf_writer()
+        if mode2:
+            self.human = pub(PoseStamped, "/coplan/human_pose", stream)
+            self.tasks = pub(String, "/coplan/task_status", self.latched)
+            self.epoch = secrets.token_hex(8)
+            self.last_tasks = {"t": -math.inf, "n": -1, "seq": 0}
+
+    def tick(self, fl):
+        """The robot's pose, odometry and transforms, mode 2's human and task status, the
+        clock, and the events of the tick."""
+        pose = self._robot(fl)
+        if fl.human is not None:
+            self._human(fl)
+        clock = self.Clock()
+        clock.clock.sec, clock.clock.nanosec = int(fl.now()), int((fl.now() % 1.0) * 1e9)
+        self.clock.publish(clock)
+        self._tf(fl, pose)
+        for e in fl.events:
+            self.say(e)
+        fl.events.clear()
+
+    def say(self, event):
+        self.status.publish(self.String(data=json.dumps(event)))
+
+    def _pose(self, x, y, z, q):
+        msg = self.PoseStamped()
+        msg.header.frame_id = "map"
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = q
+        return msg
+
+    def _robot(self, fl):
+        p, v = fl.position()
+        yaw = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > 0.05 else 0.0
+        msg = self._pose(*map(float, p), _quat_z(yaw))
+        self.pose.publish(msg)
+        od = self.Odometry()
+        od.header = msg.header
+        od.child_frame_id = "base_link"
+        od.pose.pose = msg.pose
+        od.twist.twist.linear.x = float(math.hypot(v[0], v[1]))
+        self.odom.publish(od)
+        return msg
+
+    def _human(self, fl):
+        """Mode 2: the human's pose every tick; the task status on a change and every second."""
+        hx, hy = fl.human_at()
+        self.human.publish(self._pose(float(hx), float(hy), 0.0, (0.0, 0.0, 0.0, 1.0)))
+        tasks, last = fl.human[1], self.last_tasks
+        n = sum(tasks.done)
+        if n != last["n"] or fl.now() - last["t"] >= 1.0:
+            last.update(n=n, t=fl.now(), seq=last["seq"] + 1)
+            done = [i for i, d in zip(tasks.ids, tasks.done) if d]
+            self.tasks.publish(self.String(data=json.dumps(
+                {"t": round(fl.now(), 3), "completed": done, "epoch": self.epoch,
+                 "seq": last["seq"]})))
+
+    def _tf(self, fl, pose):
+        """``map`` -> ``base_link`` (the drone) and, in mode 2, ``map`` -> ``human``."""
+        if self.tf is None:
+            return
+        p, o = pose.pose.position, pose.pose.orientation
+        frames = [("base_link", (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))]
+        if fl.human is not None:
+            hx, hy = fl.human_at()
+            frames.append(("human", (float(hx), float(hy), 0.0), (0.0, 0.0, 0.0, 1.0)))
+        self.tf.send((pose.header.stamp.sec, pose.header.stamp.nanosec), "map", frames)
+
+
+def _tf_writer():
+    """The ``/tf`` writer (``tf.py``), or None, said once, without Cyclone DDS's binding."""
+    try:
+        from .tf import TfWriter
+
+        return TfWriter(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    except ImportError as e:
+        print(f"coplan_mujoco rosnode: no /tf ({e}; pip install cyclonedds)", file=sys.stderr)
+        return None
+
+
 def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=False,
         human=None):
     """Runs the node until interrupted, `duration` seconds, or the mission's end (mode 1) or
     the last task's completion (mode 2, `human` given); returns the Flight."""
     import rclpy
     from geometry_msgs.msg import PoseStamped
-    from nav_msgs.msg import Odometry, Path
-    from rosgraph_msgs.msg import Clock
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from nav_msgs.msg import Path
     from std_msgs.msg import String
 
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    stream = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
-    events_qos = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
     rclpy.init()
     node = rclpy.create_node("sim", namespace="/coplan")
     fl = Flight(world, speed, height, accel, human)
-    import secrets
-    epoch = secrets.token_hex(8)
-    human_pub = node.create_publisher(PoseStamped, "/coplan/human_pose", stream)
-    tasks_pub = node.create_publisher(String, "/coplan/task_status", latched)
-    last_tasks = {"t": -math.inf, "n": -1, "seq": 0}
+    out = _Outlets(node, human is not None)
     state = {"done_at": None}
-    pose_pub = node.create_publisher(PoseStamped, "/coplan/robot_pose", stream)
-    odom_pub = node.create_publisher(Odometry, "/coplan/odom", QoSProfile(depth=10))
-    status_pub = node.create_publisher(String, "/coplan/sim_status", events_qos)
-    clock_pub = node.create_publisher(Clock, "/clock", stream)
-    try:
-        from .tf import TfWriter
-
-        tf_out = TfWriter(int(os.environ.get("ROS_DOMAIN_ID", "0")))
-    except ImportError as e:  # the Cyclone DDS binding is missing: no /tf, said once
-        print(f"coplan_mujoco rosnode: no /tf ({e}; pip install cyclonedds)", file=sys.stderr)
-        tf_out = None
 
     def on_path(msg):
         pts = [(p.pose.position.x, p.pose.position.y) for p in msg.poses]
@@ -282,28 +366,19 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
         except (ValueError, AttributeError):
             pass
 
-    node.create_subscription(Path, "/coplan/path", on_path, latched)
-    node.create_subscription(PoseStamped, "/coplan/goal", on_goal, latched)
-    node.create_subscription(String, "/coplan/status", on_status, events_qos)
-    steps = max(1, round(1.0 / (RATE_HZ * world_timestep(fl))))
+    node.create_subscription(Path, "/coplan/path", on_path, out.latched)
+    node.create_subscription(PoseStamped, "/coplan/goal", on_goal, out.latched)
+    node.create_subscription(String, "/coplan/status", on_status, out.events_qos)
+    dt = float(fl.drone.m.opt.timestep)
+    steps = max(1, round(1.0 / (RATE_HZ * dt)))
     start = time.monotonic()
     try:
         while rclpy.ok():
-            tick = start + fl.now() + steps * world_timestep(fl)
+            tick = start + fl.now() + steps * dt
             for _ in range(steps):
                 fl.step()
-            fl.tick(steps * world_timestep(fl))
-            msg = _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height)
-            _publish_tf(tf_out, fl, msg)
-            if human is not None:
-                _publish_human(node, fl, human_pub, tasks_pub, PoseStamped, String, epoch,
-                               last_tasks)
-            clock = Clock()
-            clock.clock.sec, clock.clock.nanosec = int(fl.now()), int((fl.now() % 1.0) * 1e9)
-            clock_pub.publish(clock)
-            for e in fl.events:
-                status_pub.publish(String(data=json.dumps(e)))
-            fl.events.clear()
+            fl.tick(steps * dt)
+            out.tick(fl)
             rclpy.spin_once(node, timeout_sec=0.0)
             while (left := tick - time.monotonic()) > 0:  # paced to the wall clock
                 rclpy.spin_once(node, timeout_sec=left)
@@ -317,63 +392,9 @@ def run(world, speed=1.0, height=1.0, accel=1.0, duration=None, exit_when_done=F
     except KeyboardInterrupt:
         pass
     finally:
-        status_pub.publish(String(data=json.dumps({"event": "finished",
-                                                   "t": round(fl.now(), 3),
-                                                   "contacts": len(fl.drone.rec.events)})))
+        out.say({"event": "finished", "t": round(fl.now(), 3),
+                 "contacts": len(fl.drone.rec.events)})
         time.sleep(0.5)  # let the last events reach latched subscribers
         node.destroy_node()
         rclpy.try_shutdown()
     return fl
-
-
-def _publish_human(node, fl, human_pub, tasks_pub, PoseStamped, String, epoch, last):
-    """Mode 2: the human's pose every tick; the task status on a change and every second."""
-    hx, hy = fl.human_at()
-    msg = PoseStamped()
-    msg.header.frame_id = "map"
-    msg.header.stamp = node.get_clock().now().to_msg()
-    msg.pose.position.x, msg.pose.position.y = float(hx), float(hy)
-    msg.pose.orientation.w = 1.0
-    human_pub.publish(msg)
-    tasks = fl.human[1]
-    n = sum(tasks.done)
-    if n != last["n"] or fl.now() - last["t"] >= 1.0:
-        last.update(n=n, t=fl.now(), seq=last["seq"] + 1)
-        done = [i for i, d in zip(tasks.ids, tasks.done) if d]
-        tasks_pub.publish(String(data=json.dumps({"t": round(fl.now(), 3), "completed": done,
-                                                  "epoch": epoch, "seq": last["seq"]})))
-
-
-def world_timestep(fl):
-    return float(fl.drone.m.opt.timestep)
-
-
-def _publish(node, fl, pose_pub, odom_pub, PoseStamped, Odometry, height):
-    p, v = fl.position()
-    yaw = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > 0.05 else 0.0
-    msg = PoseStamped()
-    msg.header.frame_id = "map"
-    msg.header.stamp = node.get_clock().now().to_msg()
-    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = map(float, p)
-    q = msg.pose.orientation
-    q.x, q.y, q.z, q.w = _quat_z(yaw)
-    pose_pub.publish(msg)
-    od = Odometry()
-    od.header = msg.header
-    od.child_frame_id = "base_link"
-    od.pose.pose = msg.pose
-    od.twist.twist.linear.x = float(math.hypot(v[0], v[1]))
-    odom_pub.publish(od)
-    return msg
-
-
-def _publish_tf(tf_out, fl, pose):
-    """``map`` -> ``base_link`` (the drone) and, in mode 2, ``map`` -> ``human``."""
-    if tf_out is None:
-        return
-    p, o = pose.pose.position, pose.pose.orientation
-    frames = [("base_link", (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))]
-    if fl.human is not None:
-        hx, hy = fl.human_at()
-        frames.append(("human", (float(hx), float(hy), 0.0), (0.0, 0.0, 0.0, 1.0)))
-    tf_out.send((pose.header.stamp.sec, pose.header.stamp.nanosec), "map", frames)

@@ -47,12 +47,6 @@ RIG = [("survey_cam_nose", 0.0), ("survey_cam_left", 90.0), ("survey_cam_tail", 
        ("survey_cam_right", 270.0)]
 
 
-def _rect_distance(p, lo, hi):
-    dx = max(lo[0] - p[0], 0.0, p[0] - hi[0])
-    dy = max(lo[1] - p[1], 0.0, p[1] - hi[1])
-    return math.hypot(dx, dy)
-
-
 def viewpoints(world):
     """The survey's viewpoints, in order around the inset rectangle from the one nearest the
     start (see the module doc)."""
@@ -65,7 +59,7 @@ def viewpoints(world):
         n = max(1, math.ceil(math.dist(a, b) / SPACING))
         pts += [(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n) for k in range(n)]
     keep = world.radius + world.margin + VIEW_CLEARANCE
-    pts = [p for p in pts if all(_rect_distance(p, t.min, t.max) >= keep for t in world.things)]
+    pts = [p for p in pts if all(flight.rect_distance(p, t.min, t.max) >= keep for t in world.things)]
     if not pts:
         return []
     first = min(range(len(pts)), key=lambda i: math.dist(pts[i], world.start))

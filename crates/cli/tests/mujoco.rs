@@ -235,7 +235,7 @@ fn mission(name: &str, errors: bool) -> serde_json::Value {
 /// What tests (a) and (b) both require: the survey touched nothing, every true object is on
 /// the built map, the operator was asked which box and about the net, and the flight reached
 /// both targets (the true black box and person) without a contact or a goal inside an object.
-fn assert_mission_flown(r: &serde_json::Value, min_iou: f64) {
+pub(crate) fn assert_mission_flown(r: &serde_json::Value, min_iou: f64) {
     assert_eq!(r["survey"]["contacts"], 0, "{:#}", r["survey"]);
     assert_eq!(r["map"]["missing"], serde_json::json!([]), "{:#}", r["map"]);
     assert!(
@@ -254,13 +254,17 @@ fn assert_mission_flown(r: &serde_json::Value, min_iou: f64) {
     assert_eq!(f["contacts"]["count"], 0, "{:#}", f["contacts"]);
     assert_eq!(f["goals_inside_objects"], 0, "{:#}", f["legs"]);
     assert_eq!(f["all_reached"], true, "{:#}", f["legs"]);
-    let to: Vec<&str> = f["legs"]
+    assert_eq!(leg_targets(f), ["black-box", "person"], "{:#}", f["legs"]);
+}
+
+/// The objects a flight report's legs went to, in order.
+pub(crate) fn leg_targets(report: &serde_json::Value) -> Vec<&str> {
+    report["legs"]
         .as_array()
         .expect("legs")
         .iter()
         .filter_map(|l| l["to"].as_str())
-        .collect();
-    assert_eq!(to, ["black-box", "person"], "{:#}", f["legs"]);
+        .collect()
 }
 
 /// Issue 34's test (a): the paper's first command on the paper arena, the map built from the

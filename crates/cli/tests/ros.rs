@@ -1207,13 +1207,12 @@ fn rclpy_operator_flies_the_first_mission_in_the_mujoco_world_node() {
     assert_eq!(r["contacts"]["count"], 0, "{:#}", r["contacts"]);
     assert_eq!(r["goals_inside_objects"], 0, "{:#}", r["legs"]);
     assert_eq!(r["all_reached"], true, "{:#}", r["legs"]);
-    let to: Vec<&str> = r["legs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|l| l["to"].as_str())
-        .collect();
-    assert_eq!(to, ["black-box", "person"], "{:#}", r["legs"]);
+    assert_eq!(
+        crate::mujoco::leg_targets(&r),
+        ["black-box", "person"],
+        "{:#}",
+        r["legs"]
+    );
     assert_eq!(status.code(), Some(0));
 }
 
@@ -1283,24 +1282,9 @@ fn the_surveyed_paper_arena_mission_flown_over_ros_in_the_mujoco_world() {
         "{}\n{logs}",
         String::from_utf8_lossy(&run.stdout)
     );
-    let asked = r["ros"]["questions"].as_array().unwrap();
-    assert!(
-        asked
-            .iter()
-            .any(|q| q.as_str().is_some_and(|q| q.contains("net"))),
-        "{r:#}"
-    );
+    // Asked over ROS exactly as in the scripted dialogue, and flown as test (a) requires.
     assert_eq!(r["ros"]["questions"], r["questions"], "{r:#}");
-    let f = &r["flight"];
-    assert_eq!(f["contacts"]["count"], 0, "{:#}", f["contacts"]);
-    assert_eq!(f["all_reached"], true, "{:#}", f["legs"]);
-    let to: Vec<&str> = f["legs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|l| l["to"].as_str())
-        .collect();
-    assert_eq!(to, ["black-box", "person"], "{:#}", f["legs"]);
+    crate::mujoco::assert_mission_flown(&r, 0.75);
 }
 
 /// Issue 34's test (d): a mode-2 episode in the MuJoCo world node. The human walks the
