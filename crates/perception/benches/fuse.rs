@@ -1,10 +1,17 @@
-//! Fusing one 640×480 RGB-D frame with four detections into a map of 500 k Gaussians (target:
-//! under 50 ms). The map is a lattice of Gaussians filling the arena's lower 0.44 m; the frame is
-//! the synthetic sequence's first view, ray-cast exactly.
+//! Fusing one 640×480 RGB-D frame into a map of 500 k Gaussians. The map is a lattice of
+//! Gaussians filling the arena's lower 0.44 m. Two frames:
+//! - the synthetic sequence's first view, ray-cast exactly, with four exact masks, no colour
+//!   and poses as given (issue 19's case; target under 50 ms);
+//! - a frame rendered by MuJoCo (`benches/data/rendered-frame`: development site 3, frame 11, at
+//!   issue 33's realistic level: masks eroded or dilated by up to 3 px, depth noise and holes,
+//!   a false detection), with RGB, eight masks (the seven rendered and their two adjacent boxes
+//!   as one more, overlapping "box" detection, as detectors emit) and registration running
+//!   (issue 33's case; target 33 ms).
 #![allow(missing_docs)]
 
 use coplan_perception::geometry::Intrinsics;
 use coplan_perception::map::{Detection, FrameData, Map, Params, NO_OBJECT};
+use coplan_perception::sequence::{LoadOptions, Sequence};
 use coplan_perception::synthetic::{camera, cast, default_objects};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
@@ -60,9 +67,23 @@ fn frame() -> FrameData {
     }
 }
 
+/// The MuJoCo-rendered frames: the one before (fused into the map beforehand, so registration
+/// has surfaces to pair with, as it has in a survey) and the timed one, with its eight
+/// detections and colour.
+fn rendered_frames() -> (FrameData, FrameData) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/rendered-frame");
+    let seq = Sequence::open(&dir, LoadOptions::default()).expect("the rendered frames' folder");
+    let load = |i| seq.load(i).expect("it loads").expect("it has a pose");
+    let f = load(1);
+    assert_eq!(f.detections.len(), 8);
+    assert!(f.rgb.is_some());
+    (load(0), f)
+}
+
 fn fuse(c: &mut Criterion) {
     let map = big_map();
     let f = frame();
+    let (before, rendered) = rendered_frames();
     let mut g = c.benchmark_group("fuse");
     g.sample_size(10);
     g.bench_function("640x480_into_500k", |b| {
@@ -71,6 +92,25 @@ fn fuse(c: &mut Criterion) {
             |mut m| {
                 let r = m.fuse(&f);
                 assert!(!r.associations.is_empty());
+                m
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    let mut registered = map.clone();
+    registered.fuse_as_given(&before);
+    registered.params.register = true;
+    g.bench_function("rendered_8_masks_rgb_registered_into_500k", |b| {
+        b.iter_batched(
+            || registered.clone(),
+            |mut m| {
+                let r = m.fuse(&rendered);
+                assert_eq!(r.associations.len(), 8);
+                assert!(
+                    r.registration.pairs > 0,
+                    "registration ran: {:?}",
+                    r.registration
+                );
                 m
             },
             BatchSize::LargeInput,

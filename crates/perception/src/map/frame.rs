@@ -116,45 +116,89 @@ pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
         frame.camera.k.width as usize,
         frame.camera.k.height as usize,
     );
-    let mut owner = vec![u16::MAX; w * h];
+    let owner = mask_owners(frame, w * h);
+    let mut out = frame.depth.clone();
+    if w == 0 || h == 0 {
+        return out;
+    }
+    // Two halves of the rows on two threads: every output pixel reads the input only.
+    let split = h.div_ceil(2) * w;
+    let (top, bottom) = out.split_at_mut(split.min(w * h));
+    let rows = (0..h.div_ceil(2), h.div_ceil(2)..h);
+    let input = Window {
+        depth: &frame.depth,
+        owner: &owner,
+        w,
+        h,
+        r: radius,
+    };
+    std::thread::scope(|sc| {
+        sc.spawn(|| input.smooth_rows(rows.1, bottom));
+        input.smooth_rows(rows.0, top);
+    });
+    out
+}
+
+/// Per pixel, the first detection whose mask covers it (`u16::MAX`: none).
+fn mask_owners(frame: &FrameData, n: usize) -> Vec<u16> {
+    let mut owner = vec![u16::MAX; n];
     for (i, d) in frame.detections.iter().enumerate() {
-        for (k, &m) in d.mask.iter().enumerate() {
-            if m && owner[k] == u16::MAX {
-                owner[k] = i.min(u16::MAX as usize - 1) as u16;
+        let i = i.min(u16::MAX as usize - 1) as u16;
+        for (o, &m) in owner.iter_mut().zip(&d.mask) {
+            if m && *o == u16::MAX {
+                *o = i;
             }
         }
     }
-    let valid = |z: f32| z > 0.0 && z.is_finite();
-    let mut out = frame.depth.clone();
-    let r = radius as i64;
-    let mut buf: Vec<f32> = Vec::with_capacity((2 * radius + 1).pow(2));
-    for y in 0..h as i64 {
-        for x in 0..w as i64 {
-            let k = y as usize * w + x as usize;
-            let o = owner[k];
-            if o == u16::MAX || !valid(frame.depth[k]) {
-                continue;
-            }
-            buf.clear();
-            for dy in -r..=r {
-                let ny = y + dy;
-                if ny < 0 || ny >= h as i64 {
+    owner
+}
+
+/// What [`smooth_in_masks`] reads: the depth, the pixels' owners, the image size, the radius.
+struct Window<'a> {
+    depth: &'a [f32],
+    owner: &'a [u16],
+    w: usize,
+    h: usize,
+    r: usize,
+}
+
+impl Window<'_> {
+    /// Smooths `rows` into `out` (those rows of the output, row-major).
+    ///
+    /// A valid depth is positive and finite, so its bits as a `u32` order as the values do
+    /// (IEEE 754): the median is selected among integers, which is exact and cheaper than
+    /// comparing floats with `total_cmp`.
+    fn smooth_rows(&self, rows: std::ops::Range<usize>, out: &mut [f32]) {
+        let (w, r) = (self.w, self.r);
+        let mut buf: Vec<u32> = Vec::with_capacity((2 * r + 1).pow(2));
+        let y0 = rows.start;
+        for y in rows {
+            let (ya, yb) = (y.saturating_sub(r), (y + r).min(self.h - 1));
+            for x in 0..w {
+                let k = y * w + x;
+                let o = self.owner[k];
+                if o == u16::MAX || !valid_depth(self.depth[k]) {
                     continue;
                 }
-                for dx in -r..=r {
-                    let nx = x + dx;
-                    if nx < 0 || nx >= w as i64 {
-                        continue;
-                    }
-                    let j = ny as usize * w + nx as usize;
-                    if owner[j] == o && valid(frame.depth[j]) {
-                        buf.push(frame.depth[j]);
+                let (xa, xb) = (x.saturating_sub(r), (x + r).min(w - 1));
+                buf.clear();
+                for ny in ya..=yb {
+                    let row = ny * w;
+                    let owners = &self.owner[row + xa..=row + xb];
+                    let depths = &self.depth[row + xa..=row + xb];
+                    for (&oj, &z) in owners.iter().zip(depths) {
+                        if oj == o && valid_depth(z) {
+                            buf.push(z.to_bits());
+                        }
                     }
                 }
+                let mid = buf.len() / 2;
+                out[(y - y0) * w + x] = f32::from_bits(*buf.select_nth_unstable(mid).1);
             }
-            let mid = buf.len() / 2;
-            out[k] = *buf.select_nth_unstable_by(mid, f32::total_cmp).1;
         }
     }
-    out
+}
+
+fn valid_depth(z: f32) -> bool {
+    z > 0.0 && z.is_finite()
 }

@@ -318,3 +318,98 @@ fn a_voxel_holding_a_face_and_a_few_side_points_does_not_reach_past_the_face() {
     let (lo, hi) = m.object_bounds(0).expect("bounds");
     assert!((lo[1] - 2.01).abs() < 1e-6, "{lo:?} {hi:?}");
 }
+
+/// The median filter as first written (one thread, floats compared with `total_cmp`): the
+/// oracle for [`smooth_in_masks`].
+fn smooth_reference(frame: &FrameData, radius: usize) -> Vec<f32> {
+    let (w, h) = (
+        frame.camera.k.width as usize,
+        frame.camera.k.height as usize,
+    );
+    let mut owner = vec![u16::MAX; w * h];
+    for (i, d) in frame.detections.iter().enumerate() {
+        for (k, &m) in d.mask.iter().enumerate() {
+            if m && owner[k] == u16::MAX {
+                owner[k] = i as u16;
+            }
+        }
+    }
+    let valid = |z: f32| z > 0.0 && z.is_finite();
+    let mut out = frame.depth.clone();
+    let r = radius as i64;
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let k = y as usize * w + x as usize;
+            if owner[k] == u16::MAX || !valid(frame.depth[k]) {
+                continue;
+            }
+            let mut buf = Vec::new();
+            for ny in (y - r).max(0)..=(y + r).min(h as i64 - 1) {
+                for nx in (x - r).max(0)..=(x + r).min(w as i64 - 1) {
+                    let j = ny as usize * w + nx as usize;
+                    if owner[j] == owner[k] && valid(frame.depth[j]) {
+                        buf.push(frame.depth[j]);
+                    }
+                }
+            }
+            let mid = buf.len() / 2;
+            out[k] = *buf.select_nth_unstable_by(mid, f32::total_cmp).1;
+        }
+    }
+    out
+}
+
+#[test]
+fn smoothing_inside_masks_matches_the_one_thread_reference() {
+    use coplan_core::random::SplitMix64;
+    let mut rng = SplitMix64::new(7);
+    for (case, (w, h)) in [(160u32, 120u32), (33, 7), (1, 1), (5, 2), (2, 9)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut c = cam();
+        (c.k.width, c.k.height) = (w, h);
+        let n = (w * h) as usize;
+        // Depth with holes, NaNs, infinities and zeros; masks as random overlapping blobs.
+        let depth: Vec<f32> = (0..n)
+            .map(|_| match rng.below(20) {
+                0 => 0.0,
+                1 => f32::NAN,
+                2 => f32::INFINITY,
+                3 => -1.0,
+                _ => rng.range(0.3, 8.0) as f32,
+            })
+            .collect();
+        let detections = (0..3)
+            .map(|_| {
+                let (cx, cy) = (rng.range(0.0, w as f64), rng.range(0.0, h as f64));
+                let rad = rng.range(1.0, (w.max(h) as f64) / 2.0);
+                Detection {
+                    label: "box".into(),
+                    score: 0.9,
+                    mask: (0..n)
+                        .map(|k| {
+                            let (x, y) = ((k % w as usize) as f64, (k / w as usize) as f64);
+                            (x - cx).hypot(y - cy) < rad
+                        })
+                        .collect(),
+                    embedding: None,
+                }
+            })
+            .collect();
+        let f = FrameData {
+            camera: c,
+            depth,
+            rgb: None,
+            detections,
+        };
+        for radius in [0, 1, 2, 3] {
+            let (got, want) = (smooth_in_masks(&f, radius), smooth_reference(&f, radius));
+            let same = got
+                .iter()
+                .zip(&want)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "case {case} ({w}×{h}), radius {radius}");
+        }
+    }
+}
