@@ -192,11 +192,16 @@ impl Window<'_> {
                         }
                     }
                 }
-                let mid = buf.len() / 2;
-                out[(y - y0) * w + x] = f32::from_bits(*buf.select_nth_unstable(mid).1);
+                out[(y - y0) * w + x] = f32::from_bits(median_bits(&mut buf));
             }
         }
     }
+}
+
+/// The median (the element at `len / 2` in ascending order) of `v`, reordering it.
+pub(crate) fn median_bits(v: &mut [u32]) -> u32 {
+    let n = v.len();
+    *v.select_nth_unstable(n / 2).1
 }
 
 fn valid_depth(z: f32) -> bool {

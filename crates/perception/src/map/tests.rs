@@ -413,3 +413,19 @@ fn smoothing_inside_masks_matches_the_one_thread_reference() {
         }
     }
 }
+
+#[test]
+fn the_median_network_agrees_with_sorting_for_every_length() {
+    use coplan_core::random::SplitMix64;
+    let mut rng = SplitMix64::new(11);
+    for n in 1..=40 {
+        for _ in 0..200 {
+            // Few distinct values as well as many: ties must not change the answer.
+            let spread = if rng.below(2) == 0 { 4 } else { 1 << 30 };
+            let mut v: Vec<u32> = (0..n).map(|_| rng.below(spread) as u32).collect();
+            let mut sorted = v.clone();
+            sorted.sort_unstable();
+            assert_eq!(super::frame::median_bits(&mut v), sorted[n / 2], "n = {n}");
+        }
+    }
+}
