@@ -1,4 +1,5 @@
-//! Images: reading PNG (8/16-bit, low bit depths, palette indices kept) and NumPy depth arrays,
+//! Images: reading PNG (8/16-bit, low bit depths, palette indices kept), JPEG colour images
+//! (ScanNet exports its colour as JPEG; decoded by `zune-jpeg`) and NumPy depth arrays,
 //! writing the PNGs and arrays the synthetic sequences render. The layouts that use them are in
 //! [`crate::sequence`], the detector formats in [`crate::detections`].
 
@@ -35,6 +36,83 @@ pub struct Image {
 pub(crate) fn read_png(path: &Path) -> Result<Image, PerceptionError> {
     let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
     decode_png(&bytes, path)
+}
+
+/// Reads a colour image, PNG or JPEG, told apart by their signatures (not by the file name's
+/// extension, which exporters get wrong).
+pub(crate) fn read_colour(path: &Path) -> Result<Image, PerceptionError> {
+    let bytes = std::fs::read(path).map_err(|e| PerceptionError::io(path, "cannot open", e))?;
+    if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+        decode_jpeg(&bytes, path)
+    } else if bytes.starts_with(b"\x89PNG") {
+        decode_png(&bytes, path)
+    } else {
+        Err(PerceptionError::file(
+            path,
+            "is neither a PNG nor a JPEG (colour images must be one of them)",
+        ))
+    }
+}
+
+/// Decodes a JPEG held in memory to 8-bit RGB (greyscale and CMYK JPEGs are converted; `path`
+/// names it in errors). At most [`MAX_IMAGE_PIXELS`] pixels, checked from the header before the
+/// image is decoded.
+pub fn decode_jpeg(bytes: &[u8], path: &Path) -> Result<Image, PerceptionError> {
+    use zune_jpeg::zune_core::colorspace::ColorSpace;
+    use zune_jpeg::zune_core::options::DecoderOptions;
+    let side = 1usize << 14;
+    // Strict: a truncated or corrupt file is an error. zune-jpeg's lenient default decodes a
+    // JPEG cut at a third and fills the rest grey, and grey objects are wrong colours to ground
+    // "the red box" on.
+    let options = DecoderOptions::default()
+        .set_strict_mode(true)
+        .jpeg_set_out_colorspace(ColorSpace::RGB)
+        .set_max_width(side)
+        .set_max_height(side);
+    let mut decoder = zune_jpeg::JpegDecoder::new_with_options(bytes, options);
+    let bad = |e: zune_jpeg::errors::DecodeErrors| {
+        PerceptionError::file(path, format!("not a readable JPEG: {e:?}"))
+    };
+    decoder.decode_headers().map_err(bad)?;
+    let (w, h) = decoder
+        .dimensions()
+        .ok_or_else(|| PerceptionError::file(path, "not a readable JPEG: no image size"))?;
+    if (w as u64) * (h as u64) > MAX_IMAGE_PIXELS {
+        return Err(PerceptionError::file(
+            path,
+            format!("is {w} × {h}: more than {MAX_IMAGE_PIXELS} pixels"),
+        ));
+    }
+    // zune-jpeg decodes a file cut short, even in strict mode, filling the rest grey. A whole
+    // file ends its last scan with an end-of-image marker: inside a scan's entropy-coded data a
+    // 0xFF byte is always followed by 0x00 or a restart marker, so the last FF D9 after the
+    // last start-of-scan (FF DA) is the image's own end, not an embedded thumbnail's.
+    let last = |m: [u8; 2]| bytes.windows(2).rposition(|p| p == m);
+    if !matches!((last([0xFF, 0xDA]), last([0xFF, 0xD9])), (Some(sos), Some(eoi)) if eoi > sos) {
+        return Err(PerceptionError::file(
+            path,
+            "not a readable JPEG: it ends before its image does (no end-of-image marker after \
+             the last scan; a file cut short?)",
+        ));
+    }
+    let rgb = decoder.decode().map_err(bad)?;
+    if rgb.len() != w * h * 3 {
+        return Err(PerceptionError::file(
+            path,
+            format!(
+                "not a readable JPEG: {} bytes decoded for {w} × {h} RGB",
+                rgb.len()
+            ),
+        ));
+    }
+    Ok(Image {
+        width: w as u32,
+        height: h as u32,
+        channels: 3,
+        data: rgb.into_iter().map(u16::from).collect(),
+        bits16: false,
+        indexed: false,
+    })
 }
 
 /// Decodes a PNG held in memory (`path` names it in errors); the file readers call this. At

@@ -18,6 +18,7 @@
 //! println!("{}", scene.to_json());
 //! ```
 
+pub mod colour;
 pub mod detections;
 mod error;
 pub mod eval;

@@ -1,13 +1,14 @@
 //! Sequences of RGB-D frames in the layouts people record in, read into [`FrameData`]:
 //!
 //! - **frames** (coplan's own, `docs/perception-format.md`): one folder per frame with
-//!   `depth.png` (or `depth.npy`), `pose.json` (or a 4 × 4 `pose.txt`), optional `rgb.png` and
-//!   the detections;
+//!   `depth.png` (or `depth.npy`), `pose.json` (or a 4 × 4 `pose.txt`), optional `rgb.png` (or
+//!   `rgb.jpg`) and the detections;
 //! - **TUM RGB-D**: `rgb.txt`, `depth.txt` and `groundtruth.txt` (timestamps, files, poses as
 //!   `tx ty tz qx qy qz qw`), depth at 5000 units per metre, frames matched by timestamp and
 //!   poses interpolated;
 //! - **ScanNet** (its exporter's layout): `depth/<i>.png`, `pose/<i>.txt` (4 × 4, world ←
-//!   camera), `color/<i>.png`, `intrinsic/intrinsic_depth.txt`.
+//!   camera), `color/<i>.jpg` (the exporter's JPEG, or `.png`), `intrinsic/intrinsic_depth.txt`
+//!   and, for colour of another size than the depth, `intrinsic/intrinsic_color.txt`.
 //!
 //! In the TUM and ScanNet layouts a frame's detections are in `detections/<stem>/` (the RGB
 //! image's file stem), in any of the shapes [`crate::detections`] reads.
@@ -181,6 +182,8 @@ pub struct Sequence {
     /// Warnings about the input as a whole (frames skipped, colour not read).
     pub warnings: Vec<String>,
     camera: Option<Intrinsics>,
+    /// The colour camera, where it is not the depth camera (ScanNet's `intrinsic_color.txt`).
+    colour: Option<crate::colour::ColourCamera>,
     depth_scale: f64,
     opts: LoadOptions,
 }
@@ -207,6 +210,38 @@ fn optional_camera(path: &Path) -> Result<Option<Intrinsics>, PerceptionError> {
     } else {
         Ok(None)
     }
+}
+
+/// A ScanNet export's colour camera (`intrinsic/intrinsic_color.txt`, a 4 × 4 matrix), if the
+/// export has one.
+fn scannet_colour_camera(
+    dir: &Path,
+) -> Result<Option<crate::colour::ColourCamera>, PerceptionError> {
+    let p = dir.join("intrinsic").join("intrinsic_color.txt");
+    if !p.exists() {
+        return Ok(None);
+    }
+    let m = numbers(&read_text(&p)?).map_err(|e| PerceptionError::file(&p, e))?;
+    if m.len() != 16 {
+        return Err(PerceptionError::file(
+            &p,
+            format!("expected a 4 × 4 matrix, got {} numbers", m.len()),
+        ));
+    }
+    let (fx, fy, cx, cy) = (m[0], m[5], m[2], m[6]);
+    if !(fx > 0.0
+        && fy > 0.0
+        && fx.is_finite()
+        && fy.is_finite()
+        && cx.is_finite()
+        && cy.is_finite())
+    {
+        return Err(PerceptionError::file(
+            &p,
+            "intrinsics need positive, finite fx, fy and finite cx, cy",
+        ));
+    }
+    Ok(Some(crate::colour::ColourCamera { fx, fy, cx, cy }))
 }
 
 /// A unit quaternion `[x, y, z, w]` from the input's four numbers in `order`: normalised if
@@ -457,14 +492,17 @@ impl Sequence {
             } else {
                 PoseSource::Matrix(d.join("pose.txt"))
             };
-            let rgb = d.join("rgb.png");
+            let rgb = ["rgb.png", "rgb.jpg", "rgb.jpeg"]
+                .map(|n| d.join(n))
+                .into_iter()
+                .find(|p| p.exists());
             frames.push(FrameSource {
                 name: d
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default(),
                 depth,
-                rgb: rgb.exists().then_some(rgb),
+                rgb,
                 pose,
                 detections: d.clone(),
                 camera: optional_camera(&d.join("camera.json"))?,
@@ -475,6 +513,7 @@ impl Sequence {
             frames,
             warnings: Vec::new(),
             camera,
+            colour: None,
             depth_scale: opts.depth_scale.unwrap_or(1000.0),
             opts,
         })
@@ -556,6 +595,7 @@ impl Sequence {
             frames,
             warnings,
             camera,
+            colour: None,
             depth_scale: opts.depth_scale.unwrap_or(5000.0),
             opts,
         })
@@ -613,36 +653,28 @@ impl Sequence {
                 )?)
             }
         };
-        let mut warnings = Vec::new();
-        let mut jpeg_only = 0;
         let frames = ids
             .iter()
-            .map(|(_, stem)| {
-                let png = dir.join("color").join(format!("{stem}.png"));
-                if !png.exists() && dir.join("color").join(format!("{stem}.jpg")).exists() {
-                    jpeg_only += 1;
-                }
-                FrameSource {
-                    name: stem.clone(),
-                    depth: depth_dir.join(format!("{stem}.png")),
-                    rgb: png.exists().then_some(png),
-                    pose: PoseSource::Matrix(dir.join("pose").join(format!("{stem}.txt"))),
-                    detections: dir.join("detections").join(stem),
-                    camera: None,
-                }
+            .map(|(_, stem)| FrameSource {
+                name: stem.clone(),
+                depth: depth_dir.join(format!("{stem}.png")),
+                rgb: ["png", "jpg", "jpeg"]
+                    .map(|e| dir.join("color").join(format!("{stem}.{e}")))
+                    .into_iter()
+                    .find(|p| p.exists()),
+                pose: PoseSource::Matrix(dir.join("pose").join(format!("{stem}.txt"))),
+                detections: dir.join("detections").join(stem),
+                camera: None,
             })
             .collect();
-        if jpeg_only > 0 {
-            warnings.push(format!(
-                "{jpeg_only} colour image(s) are JPEG, which coplan does not decode: object \
-                 colours come from PNG colour images only"
-            ));
-        }
+        let colour = scannet_colour_camera(dir)?;
+        let warnings = Vec::new();
         Ok(Sequence {
             layout: Layout::ScanNet,
             frames,
             warnings,
             camera,
+            colour,
             depth_scale: opts.depth_scale.unwrap_or(1000.0),
             opts,
         })
@@ -721,30 +753,8 @@ impl Sequence {
                 format!("is {w}×{h}, the camera is {}×{}", k.width, k.height),
             ));
         }
-        let n = (w * h) as usize;
         let rgb = match &f.rgb {
-            Some(p) => {
-                let im = read_png(p)?;
-                if im.width != k.width || im.height != k.height || im.channels < 3 || im.indexed {
-                    return Err(PerceptionError::file(
-                        p,
-                        format!("must be an RGB image of {}×{}", k.width, k.height),
-                    ));
-                }
-                let scale = |v: u16| if im.bits16 { (v >> 8) as u8 } else { v as u8 };
-                Some(
-                    (0..n)
-                        .map(|i| {
-                            let b = i * im.channels;
-                            [
-                                scale(im.data[b]),
-                                scale(im.data[b + 1]),
-                                scale(im.data[b + 2]),
-                            ]
-                        })
-                        .collect(),
-                )
-            }
+            Some(p) => Some(crate::colour::read_rgb(p, &k, self.colour)?),
             None => None,
         };
         let detections = if f.detections.is_dir() {

@@ -6,6 +6,7 @@
 mod colour;
 mod formats;
 mod fuzz_replay;
+mod jpeg;
 mod robustness;
 mod synthetic;
 
