@@ -77,6 +77,12 @@ const TAIL_BUDGETS: u64 = 8;
 /// The weighted search's third try (an eighth of the steps), where neither of the first two fit.
 const LAST_WEIGHT: f64 = 64.0;
 
+/// The weighted search's fourth try (a sixteenth of the steps), where none of the first three
+/// fit: on the long-hypotheses sets of 32 objects it fits on five of eight, whose policies are
+/// then 3–32 % cheaper than the truncated problem's (`docs/benchmarks.md`, issue 37's fourth
+/// pass).
+const FINAL_WEIGHT: f64 = 256.0;
+
 const SEP: u64 = u64::MAX;
 
 mod products;
@@ -778,6 +784,7 @@ impl<'p> Solver<'p> {
             (HEURISTIC_WEIGHT, 2),
             (FALLBACK_WEIGHT, 4),
             (LAST_WEIGHT, 8),
+            (FINAL_WEIGHT, 16),
         ] {
             let Ok(w) = Solver::new(self.problem, self.costs) else {
                 return None;
