@@ -217,9 +217,15 @@ impl Tickets {
     }
 }
 
-/// The layouts shipped in `examples/layouts/`, compiled in.
+/// The layouts shipped in `examples/layouts/`, then the team layout of `examples/teams/`,
+/// compiled in.
 pub fn builtin_layouts() -> Vec<Layout> {
-    coplan_sim::example_layouts()
+    let mut layouts = coplan_sim::example_layouts();
+    layouts.push(
+        Layout::from_json(include_str!("../../../examples/teams/depot-2h2r.json"))
+            .expect("the shipped team layout is valid"),
+    );
+    layouts
 }
 
 /// The paper's real-world arena, compiled in (the default scene).

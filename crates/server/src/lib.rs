@@ -28,6 +28,7 @@ mod routes;
 mod sims;
 pub mod speech;
 pub mod state;
+mod team;
 pub mod token_file;
 pub mod wav;
 pub mod ws;

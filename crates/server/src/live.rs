@@ -23,7 +23,8 @@ pub struct MissionRun {
 
 /// One episode.
 pub struct Sim {
-    pub(crate) layout: String,
+    /// The layout it runs on.
+    pub(crate) layout: coplan_sim::Layout,
     pub(crate) state: Mutex<SimState>,
     pub(crate) events: broadcast::Sender<String>,
     pub(crate) commands: tokio::sync::mpsc::Sender<HumanCommand>,

@@ -20,7 +20,7 @@ use coplan_core::escalate::{Ask, EscalationParams, Reply};
 use coplan_core::intent::{Evidence, IntentParams, Policy};
 use coplan_core::wire::{completed_ids, IntentReport};
 use coplan_dialogue::intent_question::{ask_text, read_back, read_reply};
-use coplan_sim::{Answers, Asked, Asking, Episode, Pattern, World};
+use coplan_sim::{Answers, Asked, Asking, Episode, Layout, Pattern, SimError, TeamEpisode, World};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::broadcast;
@@ -94,10 +94,51 @@ impl AskReq {
     }
 }
 
+/// `layout` of a request: a layout the server has, by name, or a whole layout file's JSON
+/// (single-agent or team; validated as `coplan sim` validates a file).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum LayoutReq {
+    /// A layout of `GET /api/layouts`, by its name.
+    Name(String),
+    /// A layout file's JSON object.
+    Inline(Box<serde_json::Map<String, Value>>),
+}
+
+impl LayoutReq {
+    /// The layout, or a 400 naming the field (`layout`, or `layout.humans`, …, for an inline one).
+    fn resolve(&self, s: &AppState) -> Result<Layout, ApiError> {
+        match self {
+            LayoutReq::Name(name) => s
+                .config
+                .layouts
+                .iter()
+                .find(|l| &l.name == name)
+                .cloned()
+                .ok_or_else(|| bad(format!("`layout` {name:?}: no such layout"))),
+            LayoutReq::Inline(v) => {
+                let text = Value::Object((**v).clone()).to_string();
+                Layout::from_json(&text).map_err(|e| bad(layout_error(&e)))
+            }
+        }
+    }
+}
+
+/// An inline layout's error with its field under `layout.`.
+fn layout_error(e: &SimError) -> String {
+    match e {
+        SimError::Invalid { field, reason } => format!("`layout.{field}`: {reason}"),
+        SimError::Parse { path, message } if !path.is_empty() && path != "." => {
+            format!("`layout.{path}`: {message}")
+        }
+        other => format!("`layout`: {other}"),
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SimReq {
-    layout: String,
+    layout: LayoutReq,
     human: String,
     #[serde(default = "one")]
     operator: u8,
@@ -147,16 +188,10 @@ impl SimReq {
     }
 }
 
-/// `POST /api/sims`: starts an episode at real speed.
+/// `POST /api/sims`: starts an episode at real speed (a team episode on a team layout).
 pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     let req: SimReq = json_object(&body)?;
-    let layout = s
-        .config
-        .layouts
-        .iter()
-        .find(|l| l.name == req.layout)
-        .cloned()
-        .ok_or_else(|| bad(format!("`layout` {:?}: no such layout", req.layout)))?;
+    let layout = req.layout.resolve(&s)?;
     // `manual` is the one name that is not a behaviour pattern: the page drives the human.
     let manual = req.human == "manual";
     let pattern = if manual {
@@ -171,6 +206,12 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
         .parse::<Policy>()
         .map_err(|e| bad(format!("`policy`: {e}")))?;
     let intent = req.intent(s.config.intent)?;
+    if layout.is_team() {
+        let ep = team_episode(&req, &layout, pattern, policy, intent, manual)?;
+        let (id, sim, _) = register(&s, &layout)?;
+        tokio::spawn(crate::team::run(ep, sim, task_ids(&layout)));
+        return Ok(Json(json!({"id": id})));
+    }
     let ep = Episode::new(&layout, pattern, req.operator, policy, req.seed)
         .and_then(|ep| ep.with_intent(intent))
         .map_err(|e| bad(e.to_string()))?;
@@ -184,6 +225,50 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
                 .with_asking(a.asking()?)
                 .map_err(|e| bad(format!("`ask`: {e}")))?,
         };
+    let (id, sim, rx) = register(&s, &layout)?;
+    tokio::spawn(run(ep, sim, task_ids(&layout), manual, rx));
+    Ok(Json(json!({"id": id})))
+}
+
+fn task_ids(layout: &Layout) -> Vec<String> {
+    layout.tasks.iter().map(|t| t.id.clone()).collect()
+}
+
+/// A team layout's episode: every human with the request's pattern; the one-human features
+/// (a manual human, the robot's questions) refused by name.
+fn team_episode(
+    req: &SimReq,
+    layout: &Layout,
+    pattern: Pattern,
+    policy: Policy,
+    intent: IntentParams,
+    manual: bool,
+) -> Result<TeamEpisode, ApiError> {
+    let (h, r) = (layout.human_starts().len(), layout.robot_starts().len());
+    if manual {
+        return Err(bad(format!(
+            "`human` manual: layout {:?} is a team ({h} humans, {r} robots) whose humans are \
+             simulated; give a behaviour (rational-a, rational-b, ambiguous)",
+            layout.name
+        )));
+    }
+    if req.ask.is_some() {
+        return Err(bad(format!(
+            "`ask`: the robot's questions are for one human and one robot; layout {:?} is a \
+             team ({h} humans, {r} robots)",
+            layout.name
+        )));
+    }
+    TeamEpisode::new(layout, pattern, req.operator, policy, req.seed)
+        .and_then(|ep| ep.with_intent(intent))
+        .map_err(|e| bad(e.to_string()))
+}
+
+type Commands = tokio::sync::mpsc::Receiver<HumanCommand>;
+
+/// Registers a new episode on `layout` (429 beyond the cap of running ones): its id, its
+/// handle, and the receiver of its commands.
+fn register(s: &AppState, layout: &Layout) -> Result<(u64, Arc<Sim>, Commands), ApiError> {
     s.sweep();
     let running = s
         .sims
@@ -202,7 +287,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
     let (events, _) = broadcast::channel(512);
     let (tx, rx) = tokio::sync::mpsc::channel(16);
     let sim = Arc::new(Sim {
-        layout: layout.name.clone(),
+        layout: layout.clone(),
         state: Mutex::new(SimState {
             id,
             kind: Kind::Sim,
@@ -216,9 +301,7 @@ pub async fn start(State(s): St, body: Bytes) -> Result<Json<Value>, ApiError> {
         ended: Mutex::new(None),
     });
     s.sims.lock().expect("sims lock").insert(id, sim.clone());
-    let ids: Vec<String> = layout.tasks.iter().map(|t| t.id.clone()).collect();
-    tokio::spawn(run(ep, sim, ids, manual, rx));
-    Ok(Json(json!({"id": id})))
+    Ok((id, sim, rx))
 }
 
 /// Steps the world every 10 ms and publishes a frame every 40 ms, until the episode ends.
@@ -274,6 +357,7 @@ async fn run(
                     .open_question()
                     .map(|(n, q)| question_view(n, &q, &ep, &ids)),
                 questions: w.questions().len(),
+                team: None,
             };
             let text = StreamEvent::State(frame.clone()).text();
             {
@@ -295,6 +379,8 @@ async fn run(
                 avg_true_prob: r.intent.avg_true_prob,
                 top1: r.intent.top1,
                 questions: r.questions.len(),
+                robot_distances: None,
+                human_distances: None,
             };
             sim.state.lock().expect("sim lock").metrics = Some(metrics.clone());
             *sim.ended.lock().expect("sim lock") = Some(Instant::now());
@@ -494,12 +580,20 @@ pub async fn human(
 ) -> Result<Json<Value>, ApiError> {
     let req: HumanReq = json_object(&body)?;
     let sm = sim(&s, id)?;
-    let layout = s.config.layouts.iter().find(|l| l.name == sm.layout);
+    if sm.layout.is_team() {
+        return Err(ApiError(
+            StatusCode::CONFLICT,
+            format!(
+                "episode {id} is on a team layout: its humans follow their behaviour models and \
+                 cannot be driven"
+            ),
+        ));
+    }
+    let layout = &sm.layout;
     let cmd = match (&req.target, req.point) {
         (Some(_), Some(_)) => return Err(bad("give `target` or `point`, not both")),
         (None, Some(p)) => {
-            let inside =
-                layout.is_some_and(|l| p.iter().all(|v| v.is_finite()) && l.arena.contains(p));
+            let inside = p.iter().all(|v| v.is_finite()) && layout.arena.contains(p);
             if !inside {
                 return Err(bad(format!("`point` {p:?} lies outside the arena")));
             }
@@ -508,7 +602,7 @@ pub async fn human(
         (None, None) => HumanCommand::Goal(None),
         (Some(t), None) => HumanCommand::Goal(Some(
             layout
-                .and_then(|l| l.task_index(t))
+                .task_index(t)
                 .ok_or_else(|| bad(format!("`target` {t:?}: no such task")))?,
         )),
     };
@@ -546,14 +640,20 @@ pub async fn answer(
         )));
     }
     let sm = sim(&s, id)?;
-    let layout = s.config.layouts.iter().find(|l| l.name == sm.layout);
+    if sm.layout.is_team() {
+        return Err(ApiError(
+            StatusCode::CONFLICT,
+            format!("episode {id} is on a team layout: its robots ask no questions"),
+        ));
+    }
+    let layout = &sm.layout;
     let said = match (req.text, &req.task) {
         (Some(_), Some(_)) => return Err(bad("give `text` or `task`, not both")),
         (None, None) => return Err(bad("give `text` (the answer in words) or `task`")),
         (Some(t), None) => Said::Text(t),
         (None, Some(t)) => Said::Task(
             layout
-                .and_then(|l| l.task_index(t))
+                .task_index(t)
                 .ok_or_else(|| bad(format!("`task` {t:?}: no such task")))?,
         ),
     };

@@ -95,6 +95,63 @@ pub struct SimFrame {
     pub question: Option<SimQuestion>,
     /// Questions asked so far.
     pub questions: usize,
+    /// On a team layout (several humans or robots, issue 38, beyond the paper): every agent.
+    /// Absent on a single-agent layout; on a team layout the fields above are human 0's and
+    /// robot 0's, so a reader of one human and one robot still reads a team's first pair.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub team: Option<TeamFrame>,
+}
+
+/// Every agent of a team episode in one frame (`state.team`).
+#[derive(Debug, Clone, Serialize)]
+pub struct TeamFrame {
+    /// Every human, in the layout's order.
+    pub humans: Vec<TeamHuman>,
+    /// Every robot, in the layout's order.
+    pub robots: Vec<TeamRobot>,
+    /// Every finished task with who finished it, in the order they were finished.
+    pub done_by: Vec<TeamDone>,
+}
+
+/// One human of a team frame.
+#[derive(Debug, Clone, Serialize)]
+pub struct TeamHuman {
+    /// `human0`, `human1`, … (the simulator's agent names).
+    pub id: String,
+    /// Its position.
+    pub pos: Point,
+    /// The task it heads for (ground truth, for display).
+    pub goal: Option<String>,
+    /// Its own intent belief, per task id (0 once completed).
+    pub belief: std::collections::BTreeMap<String, f64>,
+    /// Its most likely task.
+    pub human_intent: Option<String>,
+    /// That task's probability.
+    pub confidence: Option<f64>,
+}
+
+/// One robot of a team frame.
+#[derive(Debug, Clone, Serialize)]
+pub struct TeamRobot {
+    /// `robot0`, `robot1`, ….
+    pub id: String,
+    /// Its position.
+    pub pos: Point,
+    /// The task it heads for.
+    pub task: Option<String>,
+    /// Why the coordinator chose it.
+    pub reason: coplan_core::intent::Reason,
+}
+
+/// A finished task of a team episode.
+#[derive(Debug, Clone, Serialize)]
+pub struct TeamDone {
+    /// The task id.
+    pub task: String,
+    /// When, simulated seconds.
+    pub t: f64,
+    /// The agents who finished it (`robot0`, `human1`, …), robots first.
+    pub by: Vec<String>,
 }
 
 /// A mode-2 question waiting for the operator (`--ask`, beyond the paper).
@@ -131,6 +188,13 @@ pub struct SimMetrics {
     pub top1: f64,
     /// Questions the robot asked.
     pub questions: usize,
+    /// On a team layout: each robot's distance, metres (`total_distance` is robots plus
+    /// humans, `human_distance` every human's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_distances: Option<Vec<f64>>,
+    /// On a team layout: each human's distance, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human_distances: Option<Vec<f64>>,
 }
 
 /// An episode's state.

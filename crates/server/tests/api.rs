@@ -8,9 +8,9 @@ use std::time::{Duration, Instant};
 use coplan_server::{default_scene, serve_listener, ServerConfig, Stt, Tts};
 use serde_json::{json, Value};
 
-const TOKEN: &str = "test-token";
+pub(crate) const TOKEN: &str = "test-token";
 
-fn start(stt: Stt) -> String {
+pub(crate) fn start(stt: Stt) -> String {
     let std_listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
     let addr = std_listener.local_addr().expect("addr");
     std_listener.set_nonblocking(true).expect("nonblocking");
@@ -37,7 +37,7 @@ fn start(stt: Stt) -> String {
     format!("http://{addr}")
 }
 
-fn post(base: &str, path: &str, body: Value, token: Option<&str>) -> (u16, Value) {
+pub(crate) fn post(base: &str, path: &str, body: Value, token: Option<&str>) -> (u16, Value) {
     let mut req = ureq::post(&format!("{base}{path}")).set("Content-Type", "application/json");
     if let Some(t) = token {
         req = req.set("Authorization", &format!("Bearer {t}"));
@@ -49,7 +49,7 @@ fn post(base: &str, path: &str, body: Value, token: Option<&str>) -> (u16, Value
     }
 }
 
-fn get(base: &str, path: &str) -> Value {
+pub(crate) fn get(base: &str, path: &str) -> Value {
     ureq::get(&format!("{base}{path}"))
         .set("Authorization", &format!("Bearer {TOKEN}"))
         .call()
@@ -313,9 +313,10 @@ fn token_limits_and_errors() {
 }
 
 /// A test's WebSocket client.
-type Socket = tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>;
+pub(crate) type Socket =
+    tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>;
 
-fn ws(base: &str, path: &str) -> Socket {
+pub(crate) fn ws(base: &str, path: &str) -> Socket {
     // A WebSocket carries a one-time ticket, as the page's do.
     let (_, t) = post(base, "/api/tickets", json!({}), Some(TOKEN));
     let ticket = t["ticket"].as_str().expect("ticket");
@@ -331,7 +332,7 @@ fn ws(base: &str, path: &str) -> Socket {
     sock
 }
 
-fn next_json(sock: &mut Socket) -> Value {
+pub(crate) fn next_json(sock: &mut Socket) -> Value {
     loop {
         match sock.read().expect("ws message") {
             tungstenite::Message::Text(t) => return serde_json::from_str(&t).expect("json"),
@@ -680,7 +681,7 @@ fn a_spoken_yes_is_read_back_before_the_robot_relies_on_it() {
 }
 
 /// Reads a stream until an event of `kind`, within `secs` seconds.
-fn until(sock: &mut Socket, kind: &str, secs: u64) -> Value {
+pub(crate) fn until(sock: &mut Socket, kind: &str, secs: u64) -> Value {
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(secs) {
         let ev = next_json(sock);

@@ -7,6 +7,7 @@ mod api;
 mod browser;
 mod fuzz_replay;
 mod security;
+mod team;
 
 /// `autotests = false` (Cargo.toml): every file beside this one must be a module here, or it would
 /// silently never run.
