@@ -240,10 +240,46 @@ function drawCoop(v) {
     if (st && st.human_goal === t.id) { ctx.strokeStyle = "#f0a030"; ctx.lineWidth = 3; ctx.setLineDash([3, 3]); ctx.beginPath(); ctx.arc(q[0], q[1], r + 9, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]); }
     label(t.id + (done.includes(t.id) ? " ✓" : "") + (t.kind === "cooperative" ? " (together)" : ""), q[0], q[1] + r + 3, { center: true, size: 11, tries: [[0, 0], [0, -2 * r - 20], [r + 16, -r], [-r - 60, -r]] });
   }
+  if (st && st.team) return drawTeam(v, st.team);
   if (st) {
     dot(v, st.robot, "#1f6feb", 7, "robot");
     dot(v, st.human, "#f0a030", 7, "human");
   }
+}
+
+// A team episode (issue 38, beyond the paper): each agent in its own colour, robots in blues
+// and humans in oranges, with its trail, its name, and its target ringed in its colour (a
+// robot's solid, a human's dashed); the one-human view above draws no trails.
+const ROBOT_COLOURS = ["#1f6feb", "#6f42c1", "#0b7285", "#364fc7", "#1864ab", "#5f3dc4", "#087f5b", "#343a40"];
+const HUMAN_COLOURS = ["#f0a030", "#d6336c", "#a0522d", "#e67700", "#c2255c", "#862e9c", "#b08800", "#e8590c"];
+const agentColour = (id) => (id.startsWith("robot") ? ROBOT_COLOURS : HUMAN_COLOURS)[(+id.replace(/\D/g, "")) % 8];
+function teamAgents(team) {
+  return team.robots.map((r) => ({ id: r.id, pos: r.pos, target: r.task, robot: true }))
+    .concat(team.humans.map((h) => ({ id: h.id, pos: h.pos, target: h.goal, robot: false })));
+}
+function drawTeam(v, team) {
+  const l = state.simLayout;
+  for (const a of teamAgents(team)) {
+    const c = agentColour(a.id);
+    const trail = (state.simTrails || {})[a.id] || [];
+    if (trail.length > 1) {
+      ctx.strokeStyle = c; ctx.lineWidth = 2; ctx.globalAlpha = 0.6; ctx.beginPath();
+      trail.forEach((p, i) => { const q = px(v, p); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); });
+      ctx.stroke(); ctx.globalAlpha = 1;
+    }
+    const t = a.target && l.tasks.find((x) => x.id === a.target);
+    if (t) {
+      const q = px(v, t.pos), k = +a.id.replace(/\D/g, "");
+      ctx.strokeStyle = c; ctx.lineWidth = 3; if (!a.robot) ctx.setLineDash([3, 3]);
+      ctx.beginPath(); ctx.arc(q[0], q[1], 15 + 4 * k + (a.robot ? 0 : 2), 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
+    }
+    dot(v, a.pos, c, 7, a.id);
+  }
+}
+// Appends every agent's position to its trail.
+function noteTrails(team) {
+  const trails = state.simTrails || (state.simTrails = {});
+  for (const a of teamAgents(team)) (trails[a.id] = trails[a.id] || []).push(a.pos);
 }
 
 // Zoom (wheel about the pointer, or the buttons) and pan (drag); a drag is not a click.
@@ -631,9 +667,18 @@ document.addEventListener("keydown", (ev) => {
 
 function drawBars(st) {
   const box = $("bars"); box.innerHTML = "";
+  if (st.team) {
+    for (const h of st.team.humans) beliefBars(box, { ...h, completed: st.completed }, `${h.id}'s`, h.id);
+    return;
+  }
+  beliefBars(box, st, "the human's");
+}
+// One bar set: `who`'s belief over its next task (a team's humans each get one, labelled).
+function beliefBars(box, st, who, id) {
   const tau = state.config && state.config.tau !== undefined ? state.config.tau : 0.5;
   const head = document.createElement("div"); head.className = "bar head";
-  head.textContent = `belief over the human's next task (the robot switches above τ = ${tau})`;
+  head.textContent = `belief over ${who} next task (the robot switches above τ = ${tau})`;
+  if (id) { head.dataset.human = id; head.style.borderLeft = `4px solid ${agentColour(id)}`; head.style.paddingLeft = "4px"; }
   box.appendChild(head);
   for (const t of state.simLayout.tasks) {
     const p = st.belief[t.id] || 0;
@@ -645,6 +690,7 @@ function drawBars(st) {
     track.append(fill, line);
     const val = document.createElement("span"); val.textContent = p.toFixed(2) + (st.human_intent === t.id ? " ← most likely" : "");
     row.append(name, track, val);
+    if (id) { row.dataset.human = id; fill.style.background = agentColour(id); }
     box.appendChild(row);
   }
 }
@@ -653,6 +699,8 @@ function drawBars(st) {
 // the robot's (cooperative ones are both's).
 function noteCompletions(st) {
   const seen = state.timeline || (state.timeline = []);
+  // A team frame says who finished each task (`robot0`, `human1`, …).
+  if (st.team) for (const d of st.team.done_by) { if (!seen.some((e) => e.task === d.task)) seen.push({ t: d.t, task: d.task, by: d.by.join(" + ") }); }
   for (const id of st.completed) {
     if (seen.some((e) => e.task === id)) continue;
     const t = state.simLayout.tasks.find((x) => x.id === id);
@@ -715,12 +763,18 @@ function noteSimAnswer(ev) {
   speak(ev.text);
 }
 
+// What the robots head for, for the status line: every robot of a team, else the one robot.
+function robotsSay(st) {
+  if (!st.team) return `robot → ${st.robot_task || "–"} (${st.reason})`;
+  return st.team.robots.map((r) => `${r.id} → ${r.task || "–"} (${r.reason})`).join(", ");
+}
+
 $("start-sim").addEventListener("click", async () => {
   // One episode at a time: Start is off until this one ends, and an old stream is closed.
   if (state.simWs) { state.simWs.close(); state.simWs = null; }
   $("start-sim").disabled = true;
   state.simLayout = state.layouts.find((l) => l.name === $("layout").value);
-  state.simState = null; state.sim = null; state.timeline = [];
+  state.simState = null; state.sim = null; state.timeline = []; state.simTrails = {};
   closeSimQuestion(); $("sim-dialogue").innerHTML = "";
   state.simAnswers = $("human").value === "manual" ? "operator" : $("sim-answers").value;
   const req = { layout: $("layout").value, human: $("human").value, operator: +$("operator").value, policy: $("policy").value };
@@ -738,8 +792,13 @@ $("start-sim").addEventListener("click", async () => {
       if (ev.type === "sim_answer") noteSimAnswer(ev);
       if (ev.type === "snapshot" && ev.state.state && ev.state.state.question) showSimQuestion(ev.state.state.question);
       if (ev.type === "state" && !ev.question && state.simQuestion && state.simAnswers === "operator") closeSimQuestion();
-      if (ev.type === "state") { state.simState = ev; drawBars(ev); noteCompletions(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, robot → ${ev.robot_task || "–"} (${ev.reason}), done: ${ev.completed.join(", ") || "none"}`; draw(); }
-      if (ev.type === "done") {
+      if (ev.type === "state") { state.simState = ev; if (ev.team) noteTrails(ev.team); drawBars(ev); noteCompletions(ev); $("sim-status").textContent = `t = ${ev.t.toFixed(1)} s, ${robotsSay(ev)}, done: ${ev.completed.join(", ") || "none"}`; draw(); }
+      if (ev.type === "done" && ev.robot_distances) {
+        const by = (state.timeline || []).map((e) => `${e.task}: ${e.by}`).join("; ") || "none";
+        $("sim-status").textContent = `Finished in ${ev.completion_time.toFixed(1)} s${ev.timed_out ? " (time limit)" : ""}. ` +
+          `Done by: ${by}. Distances: humans ${ev.human_distances.map((d) => d.toFixed(1)).join(", ")} m, robots ${ev.robot_distances.map((d) => d.toFixed(1)).join(", ")} m. ` +
+          `Intent read right ${(ev.top1 * 100).toFixed(0)} % of the time (mean over the humans).`;
+      } else if (ev.type === "done") {
         const by = (w) => (state.timeline || []).filter((e) => e.by === w).map((e) => e.task).join(", ") || "none";
         $("sim-status").textContent = `Finished in ${ev.completion_time.toFixed(1)} s${ev.timed_out ? " (time limit)" : ""}. ` +
           `Robot: ${by("robot")}; human: ${by("human")}; together: ${by("both")}. ` +
@@ -888,7 +947,11 @@ async function start() {
   $("voice-info").textContent = `language: ${state.config.backend} · speech out: ${state.config.tts} · speech in: ${state.config.stt}`;
   state.scene = await api("GET", "/api/scene");
   state.layouts = await api("GET", "/api/layouts");
-  for (const l of state.layouts) { const o = document.createElement("option"); o.textContent = l.name; $("layout").appendChild(o); }
+  for (const l of state.layouts) {
+    const o = document.createElement("option"); o.value = l.name;
+    o.textContent = l.humans || l.robots ? `${l.name} (team: ${(l.humans || [1]).length} humans, ${(l.robots || [1]).length} robots)` : l.name;
+    $("layout").appendChild(o);
+  }
   updateExecute();
   say("system", "Type or speak an instruction, e.g. \"Get the medicine from the box and deliver it to the person\".");
   draw();

@@ -689,6 +689,94 @@ fn screenshots_of_the_console() {
     );
 }
 
+/// A team episode (issue 38, beyond the paper) in the cooperation view: one labelled belief bar
+/// set per human, a trail per agent, each agent's name on the map, and who finished each task;
+/// then a single-agent episode shows its one bar set, unlabelled, as before.
+#[test]
+#[ignore = "needs Debian's chromium and chromium-driver: scripts/test installs them"]
+fn the_cooperation_view_shows_a_team_agent_by_agent() {
+    let site = start_server();
+    let b = Browser::open(&[]);
+    let d = &b.driver;
+    open_page(d, &site);
+    d.js("document.getElementById('tab-coop').click();
+          document.getElementById('layout').value = 'depot-2h2r';
+          document.getElementById('start-sim').click(); return true;");
+    d.wait_js(
+        "return document.querySelectorAll('#bars .bar.head').length == 2",
+        "two belief bar sets",
+    );
+    let heads = d.js("return Array.from(document.querySelectorAll('#bars .bar.head')).map(e => [e.dataset.human, e.textContent])");
+    let heads = heads.as_array().expect("heads");
+    for (k, h) in heads.iter().enumerate() {
+        assert_eq!(h[0], format!("human{k}"), "{h}");
+        assert!(
+            h[1].as_str()
+                .expect("text")
+                .contains(&format!("human{k}'s next task")),
+            "{h}"
+        );
+    }
+    // Five tasks per human, each row tagged with its human.
+    assert_eq!(
+        d.js("return document.querySelectorAll('#bars .bar[data-human=\"human1\"]:not(.head)').length"),
+        json!(5)
+    );
+    d.wait_js(
+        "return ['robot0','robot1','human0','human1'].every(id => (state.simTrails[id] || []).length > 10)",
+        "a trail per agent",
+    );
+    let status = d.js("return document.getElementById('sim-status').textContent");
+    let status = status.as_str().expect("status");
+    assert!(
+        status.contains("robot0 →") && status.contains("robot1 →"),
+        "{status}"
+    );
+    assert!(screenshot(d, "cooperation-team.png") > 20_000);
+    d.wait_js(
+        "return document.getElementById('sim-status').textContent.startsWith('Finished in')",
+        "the team episode",
+    );
+    let done = d
+        .js("return Array.from(document.querySelectorAll('#timeline li')).map(e => e.textContent)");
+    let done = done.as_array().expect("timeline");
+    assert_eq!(done.len(), 5, "{done:?}");
+    for li in done {
+        let li = li.as_str().expect("li");
+        assert!(
+            li.contains("robot") || li.contains("human"),
+            "{li}: not by agent"
+        );
+    }
+    let summary = d.js("return document.getElementById('sim-status').textContent");
+    assert!(
+        summary.as_str().expect("text").contains("Done by:"),
+        "{summary}"
+    );
+    // A single-agent layout: one bar set, no agent labels, no trails.
+    d.js("document.getElementById('layout').value = 'line';
+          document.getElementById('start-sim').click(); return true;");
+    d.wait_js(
+        "return state.simState && !state.simState.team && state.simLayout.name == 'line'",
+        "the single-agent episode",
+    );
+    let heads = d.js("return Array.from(document.querySelectorAll('#bars .bar.head')).map(e => [e.dataset.human || null, e.textContent])");
+    let heads = heads.as_array().expect("heads");
+    assert_eq!(heads.len(), 1, "{heads:?}");
+    assert!(heads[0][0].is_null(), "{heads:?}");
+    let head = heads[0][1].as_str().expect("text");
+    assert!(
+        head.starts_with("belief over the human's next task (the robot switches above τ = "),
+        "{head}"
+    );
+    assert_eq!(d.js("return Object.keys(state.simTrails).length"), json!(0));
+    assert_eq!(
+        d.js("return window.coplanErrors"),
+        json!([]),
+        "script errors"
+    );
+}
+
 /// A recorded mission (`coplan plan --record`) and a simulation trace (`coplan sim --trace`),
 /// opened in the page and played back with the slider.
 #[test]
