@@ -297,6 +297,9 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         .as_deref()
         .map(crate::mode2::load_layout)
         .transpose()?;
+    if let Some(l) = layout.as_ref().filter(|l| l.is_team()) {
+        return team_planner(a, &config, l, scene.is_some());
+    }
     if scene.is_none() && layout.is_none() {
         eprintln!(
             "coplan ros planner: no --scene or --layout: waiting for a scene on the scene topic"
@@ -322,6 +325,35 @@ fn planner(a: &PlannerArgs) -> Result<()> {
         .transpose()
         .map_err(BadInput::wrap)?;
     run_planner(&config, options, record, a.common.stopper()).map_err(dds_error)
+}
+
+/// `coplan ros planner --layout` on a team layout (issue 38): the team planner over per-agent
+/// topics; the one-robot planner's features it lacks are refused naming their flags.
+fn team_planner(
+    a: &PlannerArgs,
+    config: &coplan_ros::RosConfig,
+    layout: &coplan_sim::Layout,
+    scene: bool,
+) -> Result<()> {
+    let unsupported = [
+        ("--scene", scene),
+        ("--ask", a.ask.params()?.is_some()),
+        ("--human-clearance", a.human_clearance > 0.0),
+        ("--record", a.record.is_some()),
+    ];
+    if let Some((flag, _)) = unsupported.iter().find(|(_, on)| *on) {
+        return Err(BadInput::msg(format!(
+            "{flag}: not available with a team layout (several humans or robots) yet"
+        )));
+    }
+    coplan_ros::planner::team::run_team_planner(
+        config,
+        layout,
+        a.policy,
+        a.intent.params()?,
+        a.common.stopper(),
+    )
+    .map_err(dds_error)
 }
 
 fn sim(a: &SimArgs) -> Result<()> {
@@ -358,7 +390,18 @@ fn sim(a: &SimArgs) -> Result<()> {
         exit_when_done: a.exit_when_done,
         use_sim_time: a.use_sim_time,
     };
-    let result = run_sim(&config, &options, a.common.stopper()).map_err(dds_error)?;
+    let result = if options.layout.is_team() {
+        if options.outage.is_some() {
+            return Err(BadInput::msg(
+                "--human-pose-outage: not available with a team layout (several humans or robots) yet"
+                    .into(),
+            ));
+        }
+        coplan_ros::teamsim::run_team_sim(&config, &options, a.common.stopper())
+    } else {
+        run_sim(&config, &options, a.common.stopper())
+    }
+    .map_err(dds_error)?;
     crate::files::print(&result)
 }
 

@@ -2810,3 +2810,123 @@ fn on_loopback_only_an_rmw_cyclonedds_client_gets_and_sets_our_parameters() {
         .contains("read-only"));
     assert_eq!(r["after"], serde_json::json!([[4, "map"], [3, 2.5]]));
 }
+
+/// Issue 38 (beyond the paper): a 2-human + 2-robot team layout over ROS. The simulator
+/// publishes every agent's pose on its own topic and flies each robot to the goals on its own
+/// goal topic; the planner runs the team coordinator; every task completes, and each robot's
+/// goal topic carried goals.
+#[test]
+#[ignore = "needs ip, unshare and root or user namespaces (private network namespace): run scripts/test"]
+fn a_team_episode_over_ros_completes_with_a_goal_topic_per_robot() {
+    if !in_netns("a_team_episode_over_ros_completes_with_a_goal_topic_per_robot") {
+        return;
+    }
+    let layout = path("examples/teams/depot-2h2r.json");
+    let d = "71";
+    let mut observer = config(71);
+    observer
+        .apply_file(r#"{"topics": {"goal": {"depth": 1000}}}"#, "observer")
+        .unwrap();
+    let mut ros = Ros::new(&observer, "observer").unwrap();
+    let goal_topics: Vec<_> = ["robot0", "robot1"]
+        .iter()
+        .map(|r| {
+            let t = observer.agent_topic(TopicKey::Goal, r).unwrap();
+            assert_eq!(t.name, format!("/coplan/{r}/goal"));
+            ros.subscription_on::<PoseStamped>(TopicKey::Goal, t, 1000)
+                .unwrap()
+        })
+        .collect();
+    let sim_status = ros.subscription::<StringMsg>(TopicKey::SimStatus).unwrap();
+    let intent = ros.subscription::<StringMsg>(TopicKey::Intent).unwrap();
+    let _planner = spawn(
+        "planner-team",
+        &["ros", "planner", "--layout", &layout, "--domain", d],
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    let _sim = spawn(
+        "sim-team",
+        &[
+            "ros",
+            "sim",
+            "--layout",
+            &layout,
+            "--human",
+            "rational-a",
+            "--exit-when-done",
+            "--domain",
+            d,
+        ],
+    );
+    let start = Instant::now();
+    let mut sim_log = Vec::new();
+    let mut goals: Vec<Vec<PoseStamped>> = vec![Vec::new(), Vec::new()];
+    let mut last_intent = Value::Null;
+    while !sim_log
+        .iter()
+        .any(|e: &Value| e["event"] == "team_finished")
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the team episode did not finish: {sim_log:?}, goals {} and {}",
+            goals[0].len(),
+            goals[1].len()
+        );
+        for (r, sub) in goal_topics.iter().enumerate() {
+            goals[r].extend(sub.drain());
+        }
+        if let Some(m) = intent.drain().pop() {
+            last_intent = serde_json::from_str(&m.data).unwrap();
+        }
+        events(&sim_status, &mut sim_log);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let fin = sim_log
+        .iter()
+        .find(|e| e["event"] == "team_finished")
+        .unwrap();
+    assert_eq!(fin["timed_out"], false, "{fin}");
+    let done: Vec<&str> = fin["completions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["task"].as_str().unwrap())
+        .collect();
+    assert_eq!(done.len(), 5, "{fin}");
+    for r in 0..2 {
+        assert!(goals[r].len() > 100, "robot{r}: {} goals", goals[r].len());
+        let distance = fin["robot_distances"][r].as_f64().unwrap();
+        assert!(distance > 1.0, "robot{r} flew {distance} m: {fin}");
+        // Its goals were task positions, not all one point.
+        let first = goals[r][0].xy();
+        assert!(
+            goals[r]
+                .iter()
+                .any(|g| (g.xy()[0] - first[0]).hypot(g.xy()[1] - first[1]) > 0.5),
+            "robot{r}'s goals never changed"
+        );
+    }
+    // Some robot flew a task the planner chose for it: a completion credited to a robot.
+    assert!(
+        fin["completions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["by"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|a| a.as_str().unwrap().starts_with("robot"))),
+        "{fin}"
+    );
+    assert_eq!(
+        last_intent["humans"].as_array().map(Vec::len),
+        Some(2),
+        "{last_intent}"
+    );
+    assert_eq!(
+        last_intent["robots"].as_array().map(Vec::len),
+        Some(2),
+        "{last_intent}"
+    );
+}

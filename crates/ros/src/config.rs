@@ -128,6 +128,17 @@ impl TopicKey {
         )
     }
 
+    /// On a team layout (issue 38), the last name token of an agent's own topic of this kind:
+    /// `pose` for [`TopicKey::HumanPose`] and [`TopicKey::RobotPose`], `goal` for
+    /// [`TopicKey::Goal`]; `None` for a topic the team shares.
+    pub fn agent_suffix(self) -> Option<&'static str> {
+        match self {
+            TopicKey::HumanPose | TopicKey::RobotPose => Some("pose"),
+            TopicKey::Goal => Some("goal"),
+            _ => None,
+        }
+    }
+
     /// The default settings.
     pub fn default_topic(self) -> TopicQos {
         use Durability::*;
@@ -390,6 +401,18 @@ impl RosConfig {
     /// A topic's settings.
     pub fn topic(&self, k: TopicKey) -> &TopicQos {
         &self.topics[&k]
+    }
+
+    /// A team agent's own topic (issue 38): `/coplan/<agent>/pose` for `HumanPose` and
+    /// `RobotPose`, `/coplan/<agent>/goal` for `Goal` (`agent`: `human0`, `robot1`, …, the
+    /// simulator's names), with that key's QoS as configured; `None` for a key the team shares.
+    /// A single-agent layout uses the table's own topics, whose names do not change.
+    pub fn agent_topic(&self, key: TopicKey, agent: &str) -> Option<TopicQos> {
+        let suffix = key.agent_suffix()?;
+        Some(TopicQos {
+            name: format!("/coplan/{agent}/{suffix}"),
+            ..self.topic(key).clone()
+        })
     }
 
     /// Every topic, in table order.

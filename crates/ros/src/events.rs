@@ -300,6 +300,32 @@ pub enum SimEvent {
     },
     /// A peer's QoS does not match one of the simulator's topics'.
     QosIncompatible(crate::transport::QosMismatch),
+    /// On a team layout (issue 38): a task was completed, by these agents.
+    TeamCompleted(TeamCompletion),
+    /// On a team layout: the episode ended.
+    TeamFinished {
+        /// Whether it hit the time limit.
+        timed_out: bool,
+        /// Simulated seconds until the last task was done (or the limit).
+        completion_time: f64,
+        /// Metres each robot flew, in the layout's order.
+        robot_distances: Vec<f64>,
+        /// Metres each human walked.
+        human_distances: Vec<f64>,
+        /// Every completion, in time order.
+        completions: Vec<TeamCompletion>,
+    },
+}
+
+/// A team task's completion, by task id and agent names.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TeamCompletion {
+    /// The task id.
+    pub task: String,
+    /// Simulated time, seconds.
+    pub t: f64,
+    /// The agents who did it (`robot0`, `human1`, …), robots first.
+    pub by: Vec<String>,
 }
 
 /// A task's completion, by task id.

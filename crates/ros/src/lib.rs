@@ -23,6 +23,7 @@ pub mod params;
 pub mod planner;
 pub mod service;
 pub mod simnode;
+pub mod teamsim;
 pub mod transport;
 
 pub use config::{RosConfig, TopicKey};

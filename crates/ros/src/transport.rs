@@ -841,7 +841,12 @@ impl Ros {
 
     /// The DDS name of topic `key`.
     fn dds_name(&self, key: TopicKey) -> Result<String, RosError> {
-        let name: Name = self.config.topic(key).ros_name()?;
+        Self::dds_name_of(self.config.topic(key))
+    }
+
+    /// The DDS name of topic `t`.
+    fn dds_name_of(t: &TopicQos) -> Result<String, RosError> {
+        let name: Name = t.ros_name()?;
         // Absolute names map to `rt/…` whatever the node is called.
         let node = NodeName::new("/", "coplan").map_err(|e| RosError::dds("naming", e))?;
         Ok(name.to_dds_name("rt", &node, ""))
@@ -852,6 +857,12 @@ impl Ros {
         let dds_name = self.dds_name(key)?;
         let t = self.config.topic(key).clone();
         self.writer(&dds_name, &t, None)
+    }
+
+    /// A publisher on topic `t`, outside the table (a team agent's: `RosConfig::agent_topic`).
+    pub fn publisher_on<M: RosType>(&mut self, t: &TopicQos) -> Result<Pub<M>, RosError> {
+        let dds_name = Self::dds_name_of(t)?;
+        self.writer(&dds_name, t, None)
     }
 
     /// A subscription to topic `key`.
@@ -870,8 +881,20 @@ impl Ros {
         key: TopicKey,
         depth: i32,
     ) -> Result<Sub<M>, RosError> {
-        let dds_name = self.dds_name(key)?;
-        let mut t = self.config.topic(key).clone();
+        let t = self.config.topic(key).clone();
+        self.subscription_on(key, t, depth)
+    }
+
+    /// A subscription to topic `t`, read as topic `key`'s are (its kind: a stream, or reliable
+    /// with a companion reader), keeping at least `depth` samples: a team agent's topic
+    /// (`RosConfig::agent_topic`), or `key`'s own.
+    pub fn subscription_on<M: RosType + 'static>(
+        &mut self,
+        key: TopicKey,
+        mut t: TopicQos,
+        depth: i32,
+    ) -> Result<Sub<M>, RosError> {
+        let dds_name = Self::dds_name_of(&t)?;
         t.depth = t.depth.max(depth);
         if key.is_stream() {
             // Publishers of either reliability match a best-effort reader (REP 2003).

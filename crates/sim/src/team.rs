@@ -248,6 +248,8 @@ pub struct TeamWorld<'e> {
     history: Vec<Vec<f64>>,
     step: usize,
     t: f64,
+    /// The robots are driven from outside (a ROS planner's goals), not by the coordinator.
+    external: bool,
 }
 
 impl<'e> TeamWorld<'e> {
@@ -308,7 +310,37 @@ impl<'e> TeamWorld<'e> {
             history: vec![Vec::new(); hs.len()],
             step: 0,
             t: 0.0,
+            external: false,
             tasks,
+        }
+    }
+
+    /// Hands every robot to an outside planner (the ROS team planner): the coordinator is no
+    /// longer consulted, each robot stands still until [`TeamWorld::command_robot_goal`].
+    pub fn drive_robots_externally(&mut self) {
+        self.external = true;
+        for (r, a) in self.r_agents.iter_mut().enumerate() {
+            a.clear_path();
+            self.targets[r] = (None, Reason::Keep);
+        }
+    }
+
+    /// An outside planner's goal for robot `r`: it flies there around the layout's obstacles.
+    /// Returns `false` (and stops the robot) when no path reaches it, or when `r` is not a
+    /// robot of the layout or the robots are not driven externally.
+    pub fn command_robot_goal(&mut self, r: usize, goal: Point) -> bool {
+        if !self.external || r >= self.r_agents.len() {
+            return false;
+        }
+        match self.ep.planner.path(self.r_agents[r].pos, goal) {
+            Some(p) => {
+                self.r_agents[r].set_path(p);
+                true
+            }
+            None => {
+                self.r_agents[r].clear_path();
+                false
+            }
         }
     }
 
@@ -401,6 +433,12 @@ impl<'e> TeamWorld<'e> {
     }
 
     fn step_robots(&mut self) {
+        if self.external {
+            for a in &mut self.r_agents {
+                a.step(DT, 0.0);
+            }
+            return;
+        }
         let ep = self.ep;
         let robots: Vec<Point> = self.r_agents.iter().map(|a| a.pos).collect();
         let humans: Vec<Point> = self.h_agents.iter().map(|a| a.pos).collect();

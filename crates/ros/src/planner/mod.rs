@@ -18,6 +18,7 @@ pub mod io;
 mod mode1;
 mod mode2;
 pub mod node;
+pub mod team;
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
