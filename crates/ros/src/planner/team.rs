@@ -242,8 +242,7 @@ pub fn run_team_planner(
             if let Some(p) = sub
                 .drain()
                 .into_iter()
-                .filter(|p| p.finite() && p.header.frame_id == frame)
-                .last()
+                .rfind(|p| p.finite() && p.header.frame_id == frame)
             {
                 core.robot_pose(r, p.xy());
             }
