@@ -1,5 +1,5 @@
 //! Colour images as fusion takes them: one RGB triple per depth pixel. The image is a PNG or a
-//! JPEG ([`crate::io::read_colour`]). Where the colour camera differs from the depth camera, as
+//! JPEG (read by `io`, [`crate::io::decode_jpeg`]). Where the colour camera differs from the depth camera, as
 //! in a ScanNet export (colour 1296 × 968 with `intrinsic_color.txt`, depth 640 × 480 with
 //! `intrinsic_depth.txt`), each depth pixel takes the colour pixel its ray falls in: the two
 //! cameras are taken to share a centre of projection and axes, which is what ScanNet's exporter
