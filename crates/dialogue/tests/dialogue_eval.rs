@@ -98,6 +98,13 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/heldout"),
             &format!("{DIR}/tests/heldout/scenes"),
         ),
+        // Round 6's held-out set (heldout2), written without reading the reader, on three new
+        // scenes; judged by its figures only, like `held-out`.
+        from_files(
+            "held-out-2",
+            &format!("{DIR}/tests/heldout2"),
+            &format!("{DIR}/tests/heldout2/scenes"),
+        ),
         eval::generated::set(gen::DEFAULT_SEED),
         // The answers helper's own dev cases (issue 30), on its own scenes.
         answers_only(
