@@ -41,6 +41,10 @@ pub const TIE_METRES: f64 = 0.1;
 /// above it the robot asks.
 pub const CLEAR_NEAR: f64 = 0.75;
 
+/// How far outside an anchor's footprint (metres) a centre may lie and still be "on" it, as a
+/// close call: about two cells of the usual 0.1 m map grid, the error of a mapped edge.
+pub const ON_MARGIN: f64 = 0.2;
+
 /// What an expression denotes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Denotation {
@@ -279,6 +283,9 @@ fn related(
     if rel == Relation::Near {
         return Ok(near(&open, scene, y));
     }
+    if rel == Relation::On {
+        return Ok(on(&open, scene, a));
+    }
     if let Some(d) = compass(rel) {
         // The map's axes: "north of Y" is past Y looking north.
         return Ok(sides(Relation::Behind, &open, scene, y, d));
@@ -369,6 +376,28 @@ fn near(open: &[usize], scene: &Scene, y: Point) -> (Vec<usize>, bool) {
             }
         }
     }
+}
+
+/// "X on Y": X stands on Y or over it, so X's centre lies over Y's footprint. A centre just
+/// outside it (within [`ON_MARGIN`]) still counts, as a mapped footprint's edge is only as good
+/// as the map, but that reading is a close call (read back). No view is involved.
+fn on(open: &[usize], scene: &Scene, a: usize) -> (Vec<usize>, bool) {
+    let r = scene.objects[a].rect();
+    let mut close = false;
+    let kept = open
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let c = centre(scene, i);
+            if r.contains(c) {
+                return true;
+            }
+            let edge = r.inflate(ON_MARGIN).contains(c);
+            close |= edge;
+            edge
+        })
+        .collect();
+    (kept, close)
 }
 
 /// "Between Y and Z": the candidate closest to the segment whose projection falls inside it.
@@ -483,10 +512,17 @@ fn ordinal(
     let Some(&(key, chosen)) = by.get(at) else {
         return Ok((Vec::new(), false));
     };
-    if side.is_some() {
+    {
+        // Counted from a side: one behind the other as seen from the robot ties. Counted with
+        // no side ("the first door"), the order is the robot's distance, which the operator
+        // did not state: a runner-up within `CLOSE_RATIO` leaves "first" undefined, and the
+        // robot asks rather than reads its own order back.
         let tied: Vec<usize> = by
             .iter()
-            .filter(|(other, _)| (other - key).abs() < TIE_METRES)
+            .filter(|(other, _)| match side {
+                Some(_) => (other - key).abs() < TIE_METRES,
+                None => other.min(key) / other.max(key).max(1e-9) >= CLOSE_RATIO,
+            })
             .map(|x| x.1)
             .collect();
         if tied.len() > 1 {

@@ -336,6 +336,13 @@ const DETERMINERS: &[&str] = &[
     "the", "a", "an", "this", "that", "some", "any", "my", "your", "one",
 ];
 
+/// Words after which a phrase is not finished (besides determiners, prepositions and verbs):
+/// conjunctions, sequencing and relative words, the copula, "of".
+const UNFINISHED: &[&str] = &[
+    "and", "or", "but", "nor", "then", "after", "before", "of", "is", "are", "which", "who", "not",
+    "between", "than", "in", "on", "with", "behind", "beside", "next", "back", "make",
+];
+
 /// Prepositions a destination follows.
 const PREPOSITIONS: &[&str] = &[
     "to", "at", "from", "over", "above", "near", "towards", "toward", "into", "onto", "by",
@@ -354,8 +361,10 @@ fn starts(ws: &[String], at: usize, p: &[&str]) -> bool {
 
 /// Removes the fillers and applies the corrections; `is_verb` says which words open a clause.
 pub fn clean(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
-    let tokens = not_but(verb_phrases(tokens, is_verb));
-    let mut ws = hesitations(drop_fillers(tokens));
+    // Hesitations first: one that interrupts a fixed phrase ("make, um, your way to") must go
+    // before the phrase is read.
+    let tokens = not_but(verb_phrases(hesitations(tokens, is_verb), is_verb));
+    let mut ws = drop_fillers(tokens);
     while let Some((at, len)) = marker(&ws, is_verb) {
         ws = correct(&ws, at, len, is_verb);
     }
@@ -457,8 +466,11 @@ fn join_pause(tokens: &[String], i: &mut usize, out: &mut Vec<String>) {
 
 /// A hesitation before a new noun phrase, once one is begun in the same clause, is a
 /// self-repair ("the smallest, er, the biggest crate"): it becomes a correction marker;
-/// any other hesitation is dropped.
-fn hesitations(ws: Vec<String>) -> Vec<String> {
+/// any other hesitation is dropped. A speaker repairs a phrase they have said, so a hesitation
+/// right after a word that leaves the phrase unfinished (a determiner, a preposition, a
+/// conjunction, a relative word, a verb: "from, um, the left", "after, er, that", "make, erm,
+/// your way") is only a pause inside it, and is dropped too.
+fn hesitations(ws: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for (i, w) in ws.iter().enumerate() {
         if !HESITATIONS.contains(&w.as_str()) {
@@ -474,7 +486,14 @@ fn hesitations(ws: Vec<String>) -> Vec<String> {
         let begun = out[clause_start(&out[..said])..said]
             .iter()
             .any(|x| DETERMINERS.contains(&x.as_str()));
-        if opens && begun {
+        let unfinished = out[..said].last().is_some_and(|x| {
+            let x = x.as_str();
+            DETERMINERS.contains(&x)
+                || PREPOSITIONS.contains(&x)
+                || UNFINISHED.contains(&x)
+                || is_verb(x)
+        });
+        if opens && begun && !unfinished {
             out.push("actually".to_string());
         } else if out.last().is_some_and(|x| x == ",") && out.len() >= 2 {
             let prev = out[out.len() - 2].as_str();
@@ -667,6 +686,13 @@ fn clause_start(left: &[String]) -> usize {
 fn phrase_start(left: &[String], right: &[String]) -> usize {
     let clause = clause_start(left);
     let tail = &left[clause..];
+    // "from the box... no, from the shelf": a correction that opens with a preposition
+    // replaces the phrase the same preposition opened last, the preposition with it.
+    if let Some(p) = right.first().filter(|w| PREPOSITIONS.contains(&w.as_str())) {
+        if let Some(i) = tail.iter().rposition(|w| w == p) {
+            return clause + i;
+        }
+    }
     if right
         .first()
         .is_some_and(|w| matches!(w.as_str(), "the" | "a" | "an"))
@@ -743,6 +769,30 @@ mod tests {
             "fly to the tower , then land"
         );
         assert_eq!(run("go to the van and wait"), "go to the van and wait");
+    }
+
+    #[test]
+    fn a_hesitation_inside_an_unfinished_phrase_is_a_pause() {
+        // After a preposition, a determiner or a verb the phrase goes on.
+        assert_eq!(
+            run("fly to the third box from um the left"),
+            "fly to the third box from the left"
+        );
+        assert_eq!(run("head to the uh blue van"), "head to the blue van");
+        assert_eq!(run("make erm your way to the van"), "go to the van");
+        // After a finished noun phrase it is still a self-repair.
+        assert_eq!(
+            run("fly to the tallest tower er the shortest tower"),
+            "fly to the shortest tower"
+        );
+    }
+
+    #[test]
+    fn a_correction_opening_with_a_preposition_replaces_that_phrase() {
+        assert_eq!(
+            run("get the kit from the van , no , from the tower and fly home"),
+            "get the kit from the tower and fly home"
+        );
     }
 
     #[test]

@@ -196,6 +196,11 @@ const PRONOUNS: &[&str] = &[
     "them",
     "both",
     "both of them",
+    // A pronoun with a floating quantifier after it ("take them both", "them all") is
+    // the pronoun.
+    "them both",
+    "them all",
+    "it all",
     "all of them",
     "all of it",
     "everything",
@@ -724,11 +729,10 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
                 // ", and" / ", then": the conjunction goes with the comma.
                 flush(&mut cur, &mut out);
             }
-            "then" | "afterwards" | "finally" | "lastly" | "next"
-                if cur.is_empty() || next != "to" =>
-            {
-                flush(&mut cur, &mut out)
-            }
+            // A sequencing word ends the step before it wherever it stands ("go to the van
+            // then to the tower"); "next" only when it is not the relation "next to".
+            "then" | "afterwards" | "finally" | "lastly" => flush(&mut cur, &mut out),
+            "next" if cur.is_empty() || next != "to" => flush(&mut cur, &mut out),
             "first" | "firstly" if cur.is_empty() => {}
             // "after visiting the truck, go to …", "once you reach the truck, …": the step
             // said first comes first.
@@ -1137,10 +1141,19 @@ impl Reader<'_> {
     }
 
     /// Where a double object splits ("the person | the medicine"): the first noun phrase names
-    /// a map object and the rest does not.
+    /// a map object and the rest does not. The first object of a double object is a bare noun
+    /// phrase (determiner, modifiers, head): once a preposition, a relative word or a
+    /// superlative's "nearest" has been said ("take the radio from the van nearest the
+    /// table"), the words are one object with its modifiers, not two objects.
     fn double_object(&self, obj: &[String]) -> Option<usize> {
+        const MODIFYING: &[&str] = &[
+            "from", "of", "to", "on", "in", "at", "near", "by", "between", "with", "behind",
+            "beside", "next", "that", "which", "who", "is", "are", "nearest", "closest",
+            "farthest", "furthest", "not", "except", "than", "front", "past", "beyond",
+        ];
         (2..obj.len()).find(|&k| {
-            names_map_object(&obj[..k], self.scene)
+            !obj[..k].iter().any(|w| MODIFYING.contains(&w.as_str()))
+                && names_map_object(&obj[..k], self.scene)
                 && !names_map_object(&obj[k..k + 1], self.scene)
                 && matches!(
                     obj[k].as_str(),
@@ -1230,6 +1243,18 @@ impl Reader<'_> {
             PARTICLES.contains(&w.as_str()) && !(verb == "look" && w == "at" && rest.len() == 1)
         }) {
             rest = &rest[1..];
+        }
+        // "move the net two metres to the left": "move" with a direct object displaces the
+        // object, which the robot cannot do; it is a go only towards a place ("move to …").
+        if verb == "move"
+            && rest.first().is_some_and(|w| {
+                matches!(
+                    w.as_str(),
+                    "the" | "a" | "an" | "this" | "that" | "these" | "those" | "it" | "them"
+                ) || names_map_object(&rest[..1], self.scene)
+            })
+        {
+            return false;
         }
         if GO.contains(&verb) || verb == "return" {
             return self.go(rest);
@@ -1715,5 +1740,142 @@ mod tests {
         let p = parse_instruction("fly to the net and hover above it for ten seconds", &scene)
             .expect("parses");
         assert_eq!(p.summary(), "navigate(the net) → hover(10 s)");
+    }
+
+    /// A yard of our own: two doors equally far from the robot, a person on a platform of
+    /// stairs and one off it, a box between the van and the tower and one elsewhere.
+    fn yard() -> coplan_core::Scene {
+        let o = |id: &str, label: &str, colour: &str, min: [f64; 2], max: [f64; 2]| {
+            serde_json::json!({"id": id, "label": label, "color": colour, "min": min,
+                "max": max, "passable": 0.0})
+        };
+        let scene = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                o("door-1", "door", "green", [2.0, 9.0], [3.0, 9.2]),
+                o("door-2", "door", "white", [7.0, 9.0], [8.0, 9.2]),
+                o("stairs", "stairs", "grey", [0.5, 5.5], [3.0, 8.0]),
+                o("worker-1", "worker", "orange", [1.6, 6.6], [2.0, 7.0]),
+                o("worker-2", "worker", "yellow", [7.0, 3.0], [7.4, 3.4]),
+                o("van", "van", "grey", [4.5, 4.5], [5.5, 5.5]),
+                o("tower", "tower", "red", [4.5, 7.8], [5.5, 8.4]),
+                o("box-1", "box", "blue", [4.8, 6.6], [5.2, 7.0]),
+                o("box-2", "box", "black", [8.5, 6.0], [8.9, 6.4]),
+            ]
+        });
+        coplan_core::Scene::from_json(&scene.to_string()).expect("scene")
+    }
+
+    fn denoted(p: &Prototype) -> Vec<Vec<String>> {
+        p.steps
+            .iter()
+            .filter_map(|s| match s {
+                Step::Navigate { target } => Some(target.denotes.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn then_sequences_without_a_comma() {
+        let p = parse_instruction("fly to the van then to the tower", &yard()).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → navigate(the tower)");
+        // "next to" stays a relation.
+        let p = parse_instruction("fly to the box next to the tower", &yard()).expect("parses");
+        assert_eq!(p.summary(), "navigate(the box next to the tower)");
+    }
+
+    #[test]
+    fn a_relative_clause_may_say_between_and_on() {
+        let scene = yard();
+        let p = parse_instruction(
+            "go to the box which is between the van and the tower",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]]);
+        let p = parse_instruction(
+            "go to the box that's not between the van and the tower",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-2".to_string()]]);
+        // "on": the one whose centre is over the platform, not the platform.
+        let p =
+            parse_instruction("visit the worker standing on the stairs", &scene).expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["worker-1".to_string()]]);
+        let p =
+            parse_instruction("visit the worker who is not on the stairs", &scene).expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["worker-2".to_string()]]);
+    }
+
+    #[test]
+    fn the_other_one_is_of_the_kind_just_named() {
+        let p = parse_instruction(
+            "go to the green door, and after that the other one",
+            &yard(),
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p)[1], vec!["door-2".to_string()]);
+    }
+
+    #[test]
+    fn an_order_the_scene_does_not_define_asks() {
+        let scene = yard();
+        // Both doors are as far from the robot: "first" by distance, or nearest to the robot
+        // said in words, names neither for sure.
+        for s in [
+            "fly to the first door",
+            "fly to the door closest to you",
+            "fly to the door that is farthest from you",
+        ] {
+            let p = parse_instruction(s, &scene).expect("parses");
+            let mut d = denoted(&p).remove(0);
+            d.sort();
+            assert_eq!(d, vec!["door-1".to_string(), "door-2".to_string()], "{s}");
+        }
+    }
+
+    #[test]
+    fn a_double_object_is_two_bare_noun_phrases() {
+        let scene = yard();
+        let p = parse_instruction("take the kit from the box nearest the tower", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the box nearest the tower) → pick_up(kit)"
+        );
+        let p = parse_instruction("give the worker the kit", &scene).expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(where the kit is) → pick_up(kit) → navigate(the worker) → drop_off(kit)"
+        );
+    }
+
+    #[test]
+    fn moving_an_object_and_an_unknown_short_verb_are_refused() {
+        let scene = yard();
+        assert!(parse_instruction("move the van a metre north", &scene).is_err());
+        assert!(parse_instruction("move over to the van", &scene).is_ok());
+        // "lash" is one letter from the verb "dash", but a short word with another first
+        // letter is not corrected into it.
+        assert!(parse_instruction("rinse the van", &scene).is_err());
+        assert!(parse_instruction("lash the van", &scene).is_err());
+    }
+
+    #[test]
+    fn a_pronoun_with_a_quantifier_is_the_pronoun() {
+        let p = parse_instruction(
+            "pick up the kit and the rope from the van and bring them both to the tower",
+            &yard(),
+        )
+        .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the van) → pick_up(kit) → pick_up(rope) → navigate(the tower) → drop_off(kit, rope)"
+        );
     }
 }

@@ -161,7 +161,16 @@ fn place(
     if target.deferred {
         return None;
     }
-    let e = parse_text(&target.text, scene)?;
+    let mut e = parse_text(&target.text, scene)?;
+    if e.other && e.one && e.head.is_empty() && e.id.is_none() {
+        // "the other one": "one" stands for the kind of the object just named ("go to the
+        // yellow door, then the other one" is the other door).
+        if let Some(i) = at.previous {
+            if let Some(kind) = coplan_core::lexicon::words(&scene.objects[i].label).last() {
+                e.head = vec![kind.clone()];
+            }
+        }
+    }
     let tie = if e.is_compositional() {
         CLOSE_RATIO
     } else {

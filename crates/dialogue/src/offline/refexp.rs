@@ -47,6 +47,8 @@ pub enum Relation {
     East,
     /// West of the anchor, on the map's axes.
     West,
+    /// On the anchor: standing on it or over it ("the worker on the stairs").
+    On,
 }
 
 /// A superlative by a measure.
@@ -136,7 +138,9 @@ impl RefExp {
     /// ("the nearest box", "the biggest crate") is left to grounding and its tools, so each
     /// strategy settles it as the paper's baselines do (the `bench mode1` tables stay the same).
     pub fn is_compositional(&self) -> bool {
-        let anchored = matches!(&self.superlative, Some((_, Some(a))) if !a.robot);
+        // A superlative whose reference is said in words, the robot's own ("the box nearest to
+        // you") included, is the reader's; a bare one ("the nearest box") is the tools'.
+        let anchored = matches!(&self.superlative, Some((_, Some(_))));
         anchored
             || !self.relations.is_empty()
             || self.between.is_some()
@@ -198,6 +202,11 @@ const RELATIONS: &[(&[&str], Relation)] = &[
     (&["beside"], Relation::Near),
     (&["near"], Relation::Near),
     (&["by"], Relation::Near),
+    // Last: "on the left", "on the far side of" are read before it.
+    (&["on", "top", "of"], Relation::On),
+    (&["on"], Relation::On),
+    (&["upon"], Relation::On),
+    (&["atop"], Relation::On),
 ];
 
 /// Superlative phrases that take an anchor after them ("closest to the van").
@@ -512,26 +521,8 @@ impl Parser<'_> {
                 return true;
             }
         }
-        if self.eat(&["between"])
-            || self.eat(&["in", "between"])
-            || self.eat(&["halfway", "between"])
-            || self.eat(&["midway", "between"])
-        {
-            let from = self.at;
-            let _ = self.eat(&["the"]);
-            if !(self.eat(&["two"]) || self.eat(&["both"])) {
-                self.at = from;
-            }
-            let Some(a) = self.anchor() else { return false };
-            if !self.eat(&["and"]) {
-                // "between the two vans", "between the vans": the two objects the anchor
-                // names (the evaluation wants exactly two).
-                e.between = Some(Box::new((a.clone(), a)));
-                return true;
-            }
-            let Some(b) = self.anchor() else { return false };
-            e.between = Some(Box::new((a, b)));
-            return true;
+        if let Some(ok) = self.between(e) {
+            return ok;
         }
         if let Some(r) = self.eat_any(RELATIONS) {
             let Some(a) = self.anchor() else { return false };
@@ -548,6 +539,38 @@ impl Parser<'_> {
             return self.body(e, true) && self.more_excluded(e);
         }
         false
+    }
+
+    /// "between Y and Z", "between the two vans"; `None`, consuming nothing, when no
+    /// "between" starts here. A relative clause says it as a post-modifier does ("the crate
+    /// that is between the van and the door" is "the crate between the van and the door").
+    fn between(&mut self, e: &mut RefExp) -> Option<bool> {
+        if !(self.eat(&["between"])
+            || self.eat(&["in", "between"])
+            || self.eat(&["halfway", "between"])
+            || self.eat(&["midway", "between"]))
+        {
+            return None;
+        }
+        let from = self.at;
+        let _ = self.eat(&["the"]);
+        if !(self.eat(&["two"]) || self.eat(&["both"])) {
+            self.at = from;
+        }
+        let Some(a) = self.anchor() else {
+            return Some(false);
+        };
+        if !self.eat(&["and"]) {
+            // "between the two vans", "between the vans": the two objects the anchor
+            // names (the evaluation wants exactly two).
+            e.between = Some(Box::new((a.clone(), a)));
+            return Some(true);
+        }
+        let Some(b) = self.anchor() else {
+            return Some(false);
+        };
+        e.between = Some(Box::new((a, b)));
+        Some(true)
     }
 
     /// A colour after the noun ("the person in red", "the man wearing a blue jacket") or a
@@ -747,6 +770,10 @@ impl Parser<'_> {
         } else if let Some(m) = self.eat_any(SUPERLATIVE_PHRASES) {
             let Some(a) = self.anchor() else { return false };
             part.superlative = Some((m, Some(Box::new(a))));
+        } else if let Some(ok) = self.between(&mut part) {
+            if !ok {
+                return false;
+            }
         } else if let Some(r) = self.eat_any(RELATIONS) {
             let Some(a) = self.anchor() else { return false };
             part.relations.push((r, a));
@@ -792,6 +819,9 @@ fn merge(e: &mut RefExp, part: RefExp) {
     }
     if part.ordinal.is_some() {
         e.ordinal = part.ordinal;
+    }
+    if part.between.is_some() {
+        e.between = part.between;
     }
 }
 
@@ -982,7 +1012,15 @@ fn without_viewpoint(ws: &[String]) -> Vec<String> {
         &["from", "you"],
     ];
     for t in TAILS {
+        // "farthest from you", "furthest away from here": the superlative's reference, not
+        // a viewpoint.
+        let measured = ws.len() > t.len()
+            && matches!(
+                ws[ws.len() - t.len() - 1].as_str(),
+                "farthest" | "furthest" | "nearest" | "closest" | "away" | "distant"
+            );
         if ws.len() > t.len()
+            && !measured
             && ws[ws.len() - t.len()..]
                 .iter()
                 .zip(t.iter())

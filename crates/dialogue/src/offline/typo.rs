@@ -286,7 +286,12 @@ pub fn correct(word: &str, neighbours: &[&str], vocab: &[String], scene: &Scene)
     if n < 3 || word.chars().any(|c| !c.is_alphabetic()) || vocab.iter().any(|v| v == word) {
         return None;
     }
-    let near = nearest(word, vocab);
+    // A short word whose first letter is changed is most often another real word ("wash",
+    // "dash"), not a slip of the keys: a word of four letters or fewer keeps its first letter.
+    let near: Vec<&String> = nearest(word, vocab)
+        .into_iter()
+        .filter(|v| n > 4 || v.chars().next() == word.chars().next())
+        .collect();
     if let [one] = near[..] {
         return Some(one.clone());
     }
