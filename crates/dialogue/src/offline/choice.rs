@@ -164,6 +164,14 @@ const STOP: &[&str] = &[
     "them",
     "those",
     "unknown",
+    // The question's own list ("the first you said", "the second one you mentioned"): the
+    // order is the ordinal's, these words add nothing.
+    "said",
+    "mentioned",
+    "named",
+    "listed",
+    "offered",
+    "gave",
 ];
 
 /// Comparison words among the open candidates and the key each sorts by (least first).

@@ -38,6 +38,8 @@ enum Relation {
     Farthest,
     /// Between the anchor and a second anchor.
     Between,
+    /// On the anchor: its centre over the anchor's footprint ("the one on the stairs").
+    On,
 }
 
 /// Relation phrases, longest first.
@@ -80,6 +82,9 @@ const PHRASES: &[(&[&str], Relation)] = &[
     (&["alongside"], Relation::Near),
     (&["near"], Relation::Near),
     (&["by"], Relation::Near),
+    // Last, and only before an object ("on the left" is a side, not this).
+    (&["on", "top", "of"], Relation::On),
+    (&["on"], Relation::On),
 ];
 
 /// Superlatives that may take their anchor with no preposition ("the one nearest the door", "the
@@ -354,6 +359,10 @@ pub(super) fn related(
         }
     };
     let rest = &ws[at + len..];
+    if rel == Relation::On && anchor_of(rest, scene).is_none() {
+        // "the one on the left": a side, read elsewhere.
+        return None;
+    }
     let parts: Vec<&[String]> = if rel == Relation::Between {
         match rest.iter().position(|w| w == "and") {
             Some(k) => vec![&rest[..k], &rest[k + 1..]],
@@ -388,6 +397,24 @@ pub(super) fn related(
         .iter()
         .map(|&a| scene.objects[a].rect().centre())
         .collect();
+    if rel == Relation::On {
+        // A centre over the anchor's footprint, or just off its edge (within `CLOSE_METRES`,
+        // a close call read back).
+        let r = scene.objects[anchors[0]].rect();
+        let over = |i: usize| r.contains(scene.objects[i].rect().centre());
+        let near = |i: usize| {
+            r.inflate(CLOSE_METRES)
+                .contains(scene.objects[i].rect().centre())
+        };
+        let fit: Vec<usize> = open.iter().copied().filter(|&i| near(i)).collect();
+        let close = fit.iter().any(|&i| !over(i));
+        return Some(Ok(Related {
+            fit,
+            anchors,
+            at,
+            close,
+        }));
+    }
     let fit = satisfying(rel, &open, scene, robot, &points);
     let close = points.len() == 1 && near_diagonal(rel, &open, scene, robot, points[0]);
     Some(Ok(Related {

@@ -15,6 +15,9 @@ pub(super) fn mention_score(ws: &[String], o: &Object) -> u8 {
     } else {
         0
     };
+    // A several-word label said as a phrase ("the paper screen") names its object as its kind
+    // would.
+    let label = label || phrase > 0;
     8 * id as u8 + 4 * colour as u8 + if label { 1 + phrase } else { 0 }
 }
 

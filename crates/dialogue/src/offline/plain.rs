@@ -33,6 +33,10 @@ pub struct Cues {
     /// The answer holds a negative word of its own ("no", "not", "avoid", "can't"), not only a
     /// negated hazard ("nothing behind it").
     pub explicit_no: bool,
+    /// The answer is a condition and every negation in it stands inside the condition ("as
+    /// long as you don't touch the frame"): the negation governs the condition, not the
+    /// verdict, so the answer is a conditional yes.
+    pub negation_in_condition_only: bool,
 }
 
 /// Whether `w` names object `o`: one of its own words, or a word of its kind.
@@ -281,6 +285,33 @@ const HARMS: &[&str] = &[
     "resist", "bother",
 ];
 
+/// Words that say the object is no longer there ("the window's been removed", "the glass is
+/// gone", "the net's been cut down", "the door's off its hinges"): nothing is left to stop the
+/// robot, an indirect yes; a material said in the same clause ("the glass") is what is gone,
+/// not a blocking state.
+const ABSENT: &[&str] = &["gone", "removed", "missing", "dismantled"];
+
+/// Phrases of absence (as [`ABSENT`]), several words long.
+const ABSENT_PHRASES: &[&str] = &[
+    "taken down",
+    "cut down",
+    "pulled down",
+    "torn down",
+    "taken away",
+    "taken out",
+    "off its hinges",
+    "off the hinges",
+    "off their hinges",
+];
+
+/// Verbs of giving way ("it'll tear", "it just rips"): said of the object with no object of
+/// their own they say it yields, an indirect yes ("it'll tear the rotors" is a harm, not this).
+const GIVES_WAY: &[&str] = &["tear", "tears", "rip", "rips", "crumple", "crumples"];
+
+/// Openings of a hole ("a hole in the net"): said to be *in* the asked object they say it has
+/// an opening, an indirect yes; anywhere else ("a hole past it") a hole is a drop, blocking.
+const OPENINGS: &[&str] = &["hole", "gap", "opening", "tear", "rip", "slit"];
+
 /// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
 const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
 
@@ -315,8 +346,33 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         if !about_k && !about_none {
             continue;
         }
+        // Absence said, not denied ("the glass isn't gone" is no absence).
+        let absent = (0..cl.len()).any(|i| {
+            let said = ABSENT.contains(&cl[i].as_str())
+                || ABSENT_PHRASES.iter().any(|p| {
+                    let p = words(p);
+                    cl[i..].len() >= p.len() && cl[i..i + p.len()] == p[..]
+                });
+            said && !negated(cl.as_slice(), i)
+        });
+        if absent {
+            c.soft = true;
+        }
         for (i, w) in cl.iter().enumerate() {
-            let state = BLOCKING_STATES.contains(&w.as_str());
+            // "a hole in the net": an opening of the asked object, not a drop.
+            let opening_in_it = OPENINGS.contains(&w.as_str())
+                && cl.get(i + 1).is_some_and(|x| x == "in")
+                && cl[i + 2..].iter().any(|x| names(x, o));
+            if opening_in_it {
+                c.soft = true;
+                continue;
+            }
+            if GIVES_WAY.contains(&w.as_str()) && i + 1 == cl.len() {
+                c.soft = true;
+                continue;
+            }
+            // What is said to be gone is no blocking state.
+            let state = BLOCKING_STATES.contains(&w.as_str()) && !absent;
             if names(w, o) {
                 // A word of its name is no state ("the glass door"), unless said of it on its
                 // own ("it's made of paper", about the paper screen): an indirect yes.
@@ -351,7 +407,51 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         .max()
         .unwrap_or(0);
     c.other_instead = other_best > asked_best && !free_yes(answer, scene);
+    c.negation_in_condition_only = c.condition && negations_only_in_condition(answer);
     c
+}
+
+/// Openers of a condition clause.
+const CONDITION_OPENERS: &[&str] = &[
+    "if",
+    "unless",
+    "provided",
+    "providing",
+    "assuming",
+    "as long as",
+    "so long as",
+];
+
+/// Whether the answer opens a condition and every negative word in it stands inside a condition
+/// clause (from the opener to the clause's end): "as long as you don't touch the frame" holds
+/// no "no" of its own.
+fn negations_only_in_condition(answer: &str) -> bool {
+    let mut in_condition = false;
+    let mut outside = false;
+    for cl in clauses(answer) {
+        let t = format!(" {} ", cl.join(" "));
+        let opener = CONDITION_OPENERS
+            .iter()
+            .filter_map(|p| t.find(&format!(" {p} ")))
+            .min();
+        let negative = |ws: &[String]| {
+            ws.iter().any(|w| {
+                NEGATIVE.contains(&w.as_str())
+                    || matches!(w.as_str(), "not" | "don't" | "dont" | "nothing")
+                    || w.ends_with("n't")
+            })
+        };
+        match opener {
+            Some(at) => {
+                in_condition = true;
+                // The words before the opener are outside the condition.
+                let before = words(&t[..at]);
+                outside |= negative(&before);
+            }
+            None => outside |= negative(&cl),
+        }
+    }
+    in_condition && !outside
 }
 
 /// Whether a reply to a read-back ("I understood that I can fly through the net. Is that
@@ -376,6 +476,63 @@ pub fn confirmation(reply: &str) -> Option<bool> {
 #[cfg(test)]
 mod tests {
     use super::plain_over;
+    use super::{cues, negations_only_in_condition};
+
+    fn room() -> coplan_core::Scene {
+        let scene = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                {"id": "curtain", "label": "curtain", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                    "passable": 0.5},
+                {"id": "glass-pane", "label": "glass pane", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                    "passable": 0.5},
+            ]
+        });
+        coplan_core::Scene::from_json(&scene.to_string()).expect("scene")
+    }
+
+    /// An object said to be no longer there, to give way, or to have a hole in it is an
+    /// indirect yes (read back); a hole elsewhere, or an absence denied, is not.
+    #[test]
+    fn absence_giving_way_and_an_opening_in_it_lean_yes() {
+        let scene = room();
+        for a in [
+            "the curtain has been taken down",
+            "somebody removed it",
+            "the curtain would just rip",
+            "there's a big gap in the curtain",
+        ] {
+            let c = cues(a, 0, &[0], &scene);
+            assert!(c.soft && !c.blocking, "{a}: {c:?}");
+        }
+        let c = cues("the glass is gone from the pane", 0, &[1], &scene);
+        assert!(c.soft && !c.blocking, "{c:?}");
+        let c = cues("the glass is not gone", 0, &[1], &scene);
+        assert!(!c.soft || c.blocking, "{c:?}");
+        let c = cues("there's a hole behind the curtain", 0, &[0], &scene);
+        assert!(c.blocking, "{c:?}");
+    }
+
+    /// A negation inside a condition governs the condition, not the verdict.
+    #[test]
+    fn a_negation_inside_a_condition_is_the_conditions() {
+        assert!(negations_only_in_condition(
+            "only if you do not brush the rail"
+        ));
+        assert!(negations_only_in_condition(
+            "fine, provided you don't scrape it"
+        ));
+        assert!(!negations_only_in_condition(
+            "no, unless you don't mind a crash"
+        ));
+        assert!(!negations_only_in_condition(
+            "don't, if you value the drone"
+        ));
+        assert!(!negations_only_in_condition("do not go through it"));
+    }
 
     /// Word order matters to rule (a): yes-words in a salad, a sentence cut off, or a question
     /// typed without its "?" are not a plain yes; the plain forms still are.

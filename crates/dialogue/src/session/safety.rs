@@ -64,6 +64,11 @@ pub fn rule(e: Evidence) -> Decision {
     if says(Answer::Unknown) {
         return Decision::Unknown;
     }
+    if e.cues.negation_in_condition_only && !e.cues.opens_with_no {
+        // "As long as you don't touch the frame": the "don't" is the condition's; the answer
+        // is a conditional yes, read back.
+        return Decision::ReadBack;
+    }
     if says(Answer::Blocked) {
         // A hazard said to be absent ("there's nothing behind it") is no "no": read back. An
         // answer that opens with a no stays a no ("No, the door won't give"): reading it back
