@@ -18,8 +18,9 @@ use crate::geometry::{cross, Camera, Pose, V3};
 use crate::map::frame::FrameData;
 
 /// What registration needs of a map: its surface Gaussians near a point. The map implements it
-/// ([`crate::map::Map`]), so this module does not depend on the map's internals.
-pub trait Surfaces {
+/// ([`crate::map::Map`]), so this module does not depend on the map's internals. It is shared
+/// between the two threads that pair a round's points.
+pub trait Surfaces: Sync {
     /// The voxel edge, metres.
     fn voxel(&self) -> f64;
     /// How many Gaussians the map holds.
@@ -255,6 +256,27 @@ fn sample_points(frame: &FrameData) -> Vec<V3> {
     local
 }
 
+/// `f` of every point, in order: the two halves on two threads (the pairing's hash lookups are
+/// most of registration's time), the results collected in order so that the sums over them are
+/// those of one serial pass.
+fn map_points<T: Send>(local: &[V3], f: impl Fn(V3) -> T + Sync) -> Vec<T> {
+    if local.len() < 256 {
+        return local.iter().map(|&l| f(l)).collect();
+    }
+    let (a, b) = local.split_at(local.len() / 2);
+    let f = &f;
+    let (mut first, second) = std::thread::scope(|sc| {
+        let second = sc.spawn(|| b.iter().map(|&l| f(l)).collect::<Vec<T>>());
+        let first: Vec<T> = a.iter().map(|&l| f(l)).collect();
+        (
+            first,
+            second.join().expect("the pairing thread does not panic"),
+        )
+    });
+    first.extend(second);
+    first
+}
+
 /// One round of point-to-plane ICP at pose (`rot`, `pos`): the 6 × 6 normal equations of the
 /// pairs within `max_d`, how many pairs, and their sum of squared distances.
 fn icp_round(
@@ -264,19 +286,22 @@ fn icp_round(
     pos: V3,
     max_d: f64,
 ) -> ([[f64; 6]; 6], [f64; 6], usize, f64) {
+    let paired = map_points(local, |l| {
+        let c = mat_vec(rot, l);
+        let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
+        let (q, n) = map.nearest_surface(p, max_d)?;
+        let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
+        // As the serial loop had it: a pair is dropped only when farther than `max_d`.
+        if r.abs() > max_d {
+            None
+        } else {
+            Some((p, n, r))
+        }
+    });
     let mut ata = [[0.0f64; 6]; 6];
     let mut atb = [0.0f64; 6];
     let (mut pairs, mut sq) = (0usize, 0.0f64);
-    for l in local {
-        let c = mat_vec(rot, *l);
-        let p = [pos[0] + c[0], pos[1] + c[1], pos[2] + c[2]];
-        let Some((q, n)) = map.nearest_surface(p, max_d) else {
-            continue;
-        };
-        let r = (p[0] - q[0]) * n[0] + (p[1] - q[1]) * n[1] + (p[2] - q[2]) * n[2];
-        if r.abs() > max_d {
-            continue;
-        }
+    for (p, n, r) in paired.into_iter().flatten() {
         let pn = cross(p, n);
         let j = [pn[0], pn[1], pn[2], n[0], n[1], n[2]];
         for a in 0..6 {
@@ -311,10 +336,14 @@ fn truncated_residuals(
     b: (&[[f64; 3]; 3], V3),
     d: f64,
 ) -> (f64, f64) {
+    let both = map_points(local, |l| {
+        (
+            residual2(map, l, a.0, a.1, d),
+            residual2(map, l, b.0, b.1, d),
+        )
+    });
     let (mut sa, mut sb, mut n) = (0.0, 0.0, 0usize);
-    for l in local {
-        let ra = residual2(map, *l, a.0, a.1, d);
-        let rb = residual2(map, *l, b.0, b.1, d);
+    for (ra, rb) in both {
         if ra.is_none() && rb.is_none() {
             continue;
         }

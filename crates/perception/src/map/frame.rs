@@ -166,42 +166,118 @@ impl Window<'_> {
     /// Smooths `rows` into `out` (those rows of the output, row-major).
     ///
     /// A valid depth is positive and finite, so its bits as a `u32` order as the values do
-    /// (IEEE 754): the median is selected among integers, which is exact and cheaper than
-    /// comparing floats with `total_cmp`.
+    /// (IEEE 754): the window is kept sorted as integers. Along a row the window slides: for the
+    /// next pixel of the same mask (a few holes on) the columns passed leave and as many enter,
+    /// merged into the sorted window in one pass, instead of gathering and selecting among all
+    /// its pixels again. The element at `len / 2` of the sorted window is the median the simple
+    /// filter selects.
     fn smooth_rows(&self, rows: std::ops::Range<usize>, out: &mut [f32]) {
         let (w, r) = (self.w, self.r);
-        let mut buf: Vec<u32> = Vec::with_capacity((2 * r + 1).pow(2));
+        let mut win = Sorted::default();
         let y0 = rows.start;
         for y in rows {
-            let (ya, yb) = (y.saturating_sub(r), (y + r).min(self.h - 1));
+            let ys = y.saturating_sub(r)..=(y + r).min(self.h - 1);
+            // The window held: the owner it gathers and the centre column it is at.
+            let mut held: Option<(u16, usize)> = None;
             for x in 0..w {
                 let k = y * w + x;
                 let o = self.owner[k];
                 if o == u16::MAX || !valid_depth(self.depth[k]) {
                     continue;
                 }
-                let (xa, xb) = (x.saturating_sub(r), (x + r).min(w - 1));
-                buf.clear();
-                for ny in ya..=yb {
-                    let row = ny * w;
-                    let owners = &self.owner[row + xa..=row + xb];
-                    let depths = &self.depth[row + xa..=row + xb];
-                    for (&oj, &z) in owners.iter().zip(depths) {
-                        if oj == o && valid_depth(z) {
-                            buf.push(z.to_bits());
+                match held {
+                    Some((ho, hx)) if ho == o && x - hx <= 2 * r + 1 => {
+                        win.gone.clear();
+                        win.new.clear();
+                        for c in
+                            (hx.saturating_sub(r)..x.saturating_sub(r)).filter(|&c| c + r >= hx)
+                        {
+                            self.column(c, ys.clone(), o, &mut win.gone);
                         }
+                        for c in (hx + r + 1..=x + r).filter(|&c| c < w) {
+                            self.column(c, ys.clone(), o, &mut win.new);
+                        }
+                        win.update();
+                    }
+                    _ => {
+                        win.now.clear();
+                        for c in x.saturating_sub(r)..=(x + r).min(w - 1) {
+                            self.column(c, ys.clone(), o, &mut win.now);
+                        }
+                        insertion_sort(&mut win.now);
                     }
                 }
-                out[(y - y0) * w + x] = f32::from_bits(median_bits(&mut buf));
+                held = Some((o, x));
+                out[(y - y0) * w + x] = f32::from_bits(win.now[win.now.len() / 2]);
+            }
+        }
+    }
+
+    /// Appends the depth bits of column `x`'s pixels in `rows` that `owner` owns and that hold
+    /// a valid depth.
+    #[inline]
+    fn column(
+        &self,
+        x: usize,
+        rows: std::ops::RangeInclusive<usize>,
+        owner: u16,
+        to: &mut Vec<u32>,
+    ) {
+        for ny in rows {
+            let j = ny * self.w + x;
+            if self.owner[j] == owner && valid_depth(self.depth[j]) {
+                to.push(self.depth[j].to_bits());
             }
         }
     }
 }
 
-/// The median (the element at `len / 2` in ascending order) of `v`, reordering it.
-pub(crate) fn median_bits(v: &mut [u32]) -> u32 {
-    let n = v.len();
-    *v.select_nth_unstable(n / 2).1
+/// A sliding window's values in ascending order, and the values leaving and entering it.
+#[derive(Default)]
+struct Sorted {
+    now: Vec<u32>,
+    gone: Vec<u32>,
+    new: Vec<u32>,
+    spare: Vec<u32>,
+}
+
+impl Sorted {
+    /// `now` without `gone` (each a value it holds) and with `new`, still sorted: one merge.
+    fn update(&mut self) {
+        insertion_sort(&mut self.gone);
+        insertion_sort(&mut self.new);
+        let next = &mut self.spare;
+        next.clear();
+        let (mut g, mut n) = (0, 0);
+        for &v in &self.now {
+            if g < self.gone.len() && self.gone[g] == v {
+                g += 1;
+                continue;
+            }
+            while n < self.new.len() && self.new[n] < v {
+                next.push(self.new[n]);
+                n += 1;
+            }
+            next.push(v);
+        }
+        next.extend_from_slice(&self.new[n..]);
+        std::mem::swap(&mut self.now, &mut self.spare);
+    }
+}
+
+/// Sorts a short slice (a window's column or its 25 values) in place: for so few, plain
+/// insertion beats the library's general sort.
+#[inline]
+fn insertion_sort(v: &mut [u32]) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && v[j - 1] > x {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 fn valid_depth(z: f32) -> bool {

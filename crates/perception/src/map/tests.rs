@@ -390,7 +390,8 @@ fn smoothing_inside_masks_matches_the_one_thread_reference() {
                     mask: (0..n)
                         .map(|k| {
                             let (x, y) = ((k % w as usize) as f64, (k / w as usize) as f64);
-                            (x - cx).hypot(y - cy) < rad
+                            // Every other case frays the blob: owners change mid-row often.
+                            (x - cx).hypot(y - cy) < rad && (case % 2 == 0 || rng.below(3) > 0)
                         })
                         .collect(),
                     embedding: None,
@@ -414,18 +415,39 @@ fn smoothing_inside_masks_matches_the_one_thread_reference() {
     }
 }
 
-#[test]
-fn the_median_network_agrees_with_sorting_for_every_length() {
-    use coplan_core::random::SplitMix64;
-    let mut rng = SplitMix64::new(11);
-    for n in 1..=40 {
-        for _ in 0..200 {
-            // Few distinct values as well as many: ties must not change the answer.
-            let spread = if rng.below(2) == 0 { 4 } else { 1 << 30 };
-            let mut v: Vec<u32> = (0..n).map(|_| rng.below(spread) as u32).collect();
-            let mut sorted = v.clone();
-            sorted.sort_unstable();
-            assert_eq!(super::frame::median_bits(&mut v), sorted[n / 2], "n = {n}");
-        }
-    }
+/// The benchmark's rendered frame (eight masks, realistic noise and holes) as it comes.
+fn rendered_frame() -> FrameData {
+    use crate::sequence::{LoadOptions, Sequence};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/rendered-frame");
+    let seq = Sequence::open(&dir, LoadOptions::default()).expect("the rendered frames' folder");
+    seq.load(1).expect("it loads").expect("it has a pose")
 }
+
+#[test]
+fn smoothing_a_rendered_frame_matches_the_reference() {
+    let f = rendered_frame();
+    let (got, want) = (smooth_in_masks(&f, 2), smooth_reference(&f, 2));
+    assert!(got
+        .iter()
+        .zip(&want)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(got.iter().zip(&f.depth).any(|(a, b)| a != b), "it smooths");
+}
+
+/// Registration of the benchmark's rendered frame against a map holding the frame before it:
+/// the pose and report, bit for bit those of the serial pairing it was first written with.
+#[test]
+fn registering_a_rendered_frame_gives_the_serial_result() {
+    use crate::sequence::{LoadOptions, Sequence};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/rendered-frame");
+    let seq = Sequence::open(&dir, LoadOptions::default()).expect("the rendered frames' folder");
+    let mut m = Map::new(Params::default());
+    m.fuse_as_given(&seq.load(0).expect("it loads").expect("it has a pose"));
+    let f = rendered_frame();
+    let (pose, reg) = crate::register::register(&m, &f, m.params.pose_sigma);
+    let got = format!("{pose:?} {reg:?}");
+    assert_eq!(got, GOLDEN_REGISTRATION);
+}
+
+/// Printed by the serial pairing (commit 69c2877a) for this test.
+const GOLDEN_REGISTRATION: &str = "Pose { position: [11.614704028883043, 3.1495773477347053, 1.686868171046259], orientation: [0.5954120839074619, 0.5083445840563544, -0.4029750977729222, -0.47400559571849954] } Registration { applied: true, rotation_deg: 0.589226035894119, translation: 0.019343793670147304, pairs: 1035, rms: 0.0064480612412414475, residual_given: 0.0005100145807474043, residual_corrected: 0.0004240111242344557 }";
