@@ -547,7 +547,7 @@ impl SimEndpoints {
 
 /// Reliable readers get the last samples before the writers go, a lost one repaired: waits up
 /// to [`EXIT_WAIT`] for them all, and says so if they did not all acknowledge.
-fn wait_for_last_acks(outlets: &Outlets) {
+pub(crate) fn wait_for_last_acks(outlets: &Outlets) {
     if !outlets.wait_for_acks(EXIT_WAIT) {
         eprintln!(
             "coplan ros sim: some subscribers had not acknowledged the last samples after {} s; \

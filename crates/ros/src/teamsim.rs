@@ -288,9 +288,7 @@ pub fn run_team_sim(
         }
         publish(core.step(Time::now()));
         if (options.exit_when_done && core.finished()) || stop() {
-            if !e.outlets.wait_for_acks(Duration::from_secs(2)) {
-                eprintln!("coplan ros sim: some subscribers had not acknowledged the last samples");
-            }
+            crate::simnode::wait_for_last_acks(&e.outlets);
             return Ok(serde_json::to_value(core.result_event()).expect("status events serialise"));
         }
         k += 1;

@@ -10,7 +10,9 @@ use std::time::Instant;
 use coplan_dialogue::Answerer;
 use tokio::sync::broadcast;
 
-use crate::state::{MissionState, SimReading, SimState};
+use crate::state::{
+    MissionState, SimFrame, SimMetrics, SimReading, SimState, SimStatus, StreamEvent,
+};
 
 /// One mission run by the server: its state, its stream and the channel its answers come on.
 pub struct MissionRun {
@@ -54,4 +56,27 @@ pub(crate) enum Said {
     Text(String),
     /// A task, by index (an answer button).
     Task(usize),
+}
+
+impl Sim {
+    /// Makes `frame` the episode's state (its status done if `done`) and streams it: one
+    /// episode's frames, the single-agent and the team episodes alike.
+    pub(crate) fn publish_frame(&self, frame: SimFrame, done: bool) {
+        let text = StreamEvent::State(frame.clone()).text();
+        {
+            let mut st = self.state.lock().expect("sim lock");
+            st.state = Some(frame);
+            if done {
+                st.status = SimStatus::Done;
+            }
+        }
+        let _ = self.events.send(text);
+    }
+
+    /// Records the ended episode's `metrics` and when it ended, and streams them.
+    pub(crate) fn finish(&self, metrics: SimMetrics) {
+        self.state.lock().expect("sim lock").metrics = Some(metrics.clone());
+        *self.ended.lock().expect("sim lock") = Some(Instant::now());
+        let _ = self.events.send(StreamEvent::Done(metrics).text());
+    }
 }

@@ -359,15 +359,7 @@ async fn run(
                 questions: w.questions().len(),
                 team: None,
             };
-            let text = StreamEvent::State(frame.clone()).text();
-            {
-                let mut st = sim.state.lock().expect("sim lock");
-                st.state = Some(frame);
-                if done {
-                    st.status = SimStatus::Done;
-                }
-            }
-            let _ = sim.events.send(text);
+            sim.publish_frame(frame, done);
         }
         if done {
             let r = w.result();
@@ -382,9 +374,7 @@ async fn run(
                 robot_distances: None,
                 human_distances: None,
             };
-            sim.state.lock().expect("sim lock").metrics = Some(metrics.clone());
-            *sim.ended.lock().expect("sim lock") = Some(Instant::now());
-            let _ = sim.events.send(StreamEvent::Done(metrics).text());
+            sim.finish(metrics);
             return;
         }
     }

@@ -9,15 +9,13 @@
 //! from the page and the robot's questions are one-human features, refused by `sims`.
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use coplan_core::wire::{completed_ids, IntentReport};
 use coplan_sim::{TeamEpisode, TeamWorld};
 
 use crate::live::Sim;
-use crate::state::{
-    SimFrame, SimMetrics, SimStatus, StreamEvent, TeamDone, TeamFrame, TeamHuman, TeamRobot,
-};
+use crate::state::{SimFrame, SimMetrics, TeamDone, TeamFrame, TeamHuman, TeamRobot};
 
 /// The frame of `w` now: human 0 and robot 0 in the one-human fields, every agent in `team`.
 pub(crate) fn frame(w: &TeamWorld<'_>, ids: &[String]) -> SimFrame {
@@ -108,22 +106,10 @@ pub(crate) async fn run(ep: TeamEpisode, sim: Arc<Sim>, ids: Vec<String>) {
         k += 1;
         let done = w.finished();
         if k % 4 == 0 || done {
-            let frame = frame(&w, &ids);
-            let text = StreamEvent::State(frame.clone()).text();
-            {
-                let mut st = sim.state.lock().expect("sim lock");
-                st.state = Some(frame);
-                if done {
-                    st.status = SimStatus::Done;
-                }
-            }
-            let _ = sim.events.send(text);
+            sim.publish_frame(frame(&w, &ids), done);
         }
         if done {
-            let m = metrics(&w);
-            sim.state.lock().expect("sim lock").metrics = Some(m.clone());
-            *sim.ended.lock().expect("sim lock") = Some(Instant::now());
-            let _ = sim.events.send(StreamEvent::Done(m).text());
+            sim.finish(metrics(&w));
             return;
         }
     }
