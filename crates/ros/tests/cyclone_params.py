@@ -3,7 +3,7 @@ binding: each request is the 16-byte header rmw_cyclonedds prepends (the client'
 sequence number) followed by the `rcl_interfaces` request, on `rq/<node>/<srv>Request`, and
 each reply is expected with the same header on `rr/<node>/<srv>Reply`. Gets `frame` and
 `query_cost`, sets `query_cost` to 2.5 and `frame` to `odom`, gets them again, and prints
-one JSON report. Exit 1 on time-out."""
+one JSON report (with how many requests had to be sent again). Exit 1 on time-out."""
 
 import json
 import sys
@@ -103,16 +103,29 @@ def main():
     seq = [0]
 
     def call(svc, make):
+        # Discovery is asymmetric: our writer can match the service's reader before the
+        # service has matched our writer (or its reply writer our reader), and a volatile
+        # request or reply sent in between is lost. So, as a client would, the same request
+        # (same sequence number) is sent again each second without a reply, up to five times;
+        # every request here is idempotent, and a repeated reply is told apart by its number.
         w, r = svc
         seq[0] += 1
-        w.write(make(seq[0]))
+        request = make(seq[0])
+        sent = 0
         end = time.time() + 5
         while time.time() < end:
+            if sent == 0 or time.time() > next_send:
+                w.write(request)
+                sent += 1
+                next_send = time.time() + 1.0
             for s in r.take(N=16):
                 if s.client == CLIENT and s.seq == seq[0]:
+                    report.setdefault("resent", 0)
+                    report["resent"] += sent - 1
                     return s
             time.sleep(0.01)
-        print(json.dumps({"error": f"no reply to request {seq[0]}", **report}))
+        print(json.dumps({"error": f"no reply to request {seq[0]} (sent {sent} times)",
+                          **report}))
         sys.exit(1)
 
     def values(s):
