@@ -119,6 +119,13 @@ fn sets() -> Vec<Set> {
             &format!("{DIR}/tests/dev/reader"),
             &format!("{DIR}/tests/dev/scenes"),
         ),
+        // Round 7's own dev set, written by hand on two new scenes before the reader was changed
+        // for it (`tests/dev2/README.md`): looked at case by case, like `dev`.
+        from_files(
+            "dev-2",
+            &format!("{DIR}/tests/dev2"),
+            &format!("{DIR}/tests/dev2/scenes"),
+        ),
     ]
 }
 
