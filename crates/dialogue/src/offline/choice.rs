@@ -269,6 +269,11 @@ fn scopes(text: &str) -> Scopes {
                     s.excluded.push(std::mem::take(n));
                     neg = None;
                 }
+                // "not the leftmost or the rightmost": a negation scopes over the alternatives
+                // an "or" joins, so each is excluded on its own (as after "nor").
+                Some(n) if w == "or" && !n.is_empty() => {
+                    s.excluded.push(std::mem::take(n));
+                }
                 Some(n) => n.push(w.to_string()),
                 None => s.positive.push(w.to_string()),
             }
@@ -336,6 +341,13 @@ pub fn offline_choice(
     let hedged = marked.iter().any(|w| w == HEDGE) || text.trim_end().ends_with('?');
     let unknown = marked.iter().any(|w| w == UNKNOWN);
     let s = scopes(&text);
+    // An "or" that only joins excluded alternatives ("not the leftmost or the rightmost") is
+    // the exclusion's structure, explained by it; one among the positive words is not.
+    let all: Vec<String> = if s.positive.iter().any(|w| w == "or") {
+        all
+    } else {
+        all.into_iter().filter(|w| w != "or").collect()
+    };
     let mut involved: Vec<usize> = Vec::new();
     let mut excluded: Vec<usize> = Vec::new();
     for phrase in &s.excluded {

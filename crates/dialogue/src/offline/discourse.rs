@@ -398,7 +398,8 @@ fn not_but(ws: Vec<String>) -> Vec<String> {
         return ws;
     }
     let mut out = ws[..n].to_vec();
-    out.extend_from_slice(&ws[b + 1..]);
+    // "not the red crate but the white one": the "one" stands for the excluded phrase's head.
+    out.extend(with_head(&ws[n + 1..b], &ws[b + 1..]));
     not_but(out)
 }
 
@@ -602,6 +603,12 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
 fn with_head(replaced: &[String], right: &[String]) -> Vec<String> {
     let mut out = right.to_vec();
     let n = right.iter().position(|w| w == ",").unwrap_or(right.len());
+    // The head is the last word before the phrase's own post-modifier ("the pallet next to
+    // the forklift": "pallet"), else its last word.
+    let end = (2..replaced.len())
+        .find(|&j| POST_OPENERS.contains(&replaced[j].as_str()))
+        .unwrap_or(replaced.len());
+    let replaced = &replaced[..end];
     let head = replaced
         .last()
         .filter(|h| replaced.len() >= 2 && !matches!(h.as_str(), "one" | "ones" | ","));
@@ -693,6 +700,9 @@ fn phrase_start(left: &[String], right: &[String]) -> usize {
             return clause + i;
         }
     }
+    if let Some(d) = parallel_phrase(tail, right) {
+        return clause + d;
+    }
     if right
         .first()
         .is_some_and(|w| matches!(w.as_str(), "the" | "a" | "an"))
@@ -723,6 +733,35 @@ fn phrase_start(left: &[String], right: &[String]) -> usize {
     tail.iter()
         .rposition(|w| PREPOSITIONS.contains(&w.as_str()))
         .map_or(clause, |i| clause + i + 1)
+}
+
+/// Words that open a noun phrase's post-modifier: a relation, a superlative's measure, a side,
+/// a relative clause.
+const POST_OPENERS: &[&str] = &[
+    "next", "nearest", "closest", "farthest", "furthest", "behind", "beside", "near", "by", "left",
+    "right", "between", "beyond", "past", "in", "on", "that", "which", "who", "from",
+];
+
+/// "the pallet next to the forklift, no, the one closest to the red person": a correction
+/// "the one" + a post-modifier parallels a noun phrase that has a post-modifier of its own,
+/// so it replaces that whole phrase (from its determiner), not the anchor inside it; `None`
+/// when the correction is not of that shape or `tail` holds no such phrase.
+fn parallel_phrase(tail: &[String], right: &[String]) -> Option<usize> {
+    let [det, one, post, ..] = right else {
+        return None;
+    };
+    let shaped = matches!(det.as_str(), "the" | "a" | "an")
+        && matches!(one.as_str(), "one" | "ones")
+        && POST_OPENERS.contains(&post.as_str());
+    if !shaped {
+        return None;
+    }
+    (0..tail.len()).find(|&d| {
+        matches!(tail[d].as_str(), "the" | "a" | "an")
+            && tail
+                .get(d + 2..)
+                .is_some_and(|r| r.iter().any(|w| POST_OPENERS.contains(&w.as_str())))
+    })
 }
 
 /// Collapses repeated commas and trims them at the ends.
@@ -793,6 +832,33 @@ mod tests {
             run("get the kit from the van , no , from the tower and fly home"),
             "get the kit from the tower and fly home"
         );
+    }
+
+    #[test]
+    fn a_correction_by_the_one_with_a_relation_replaces_the_phrase_it_parallels() {
+        // The whole target phrase, not its anchor, is corrected; "one" is its head noun.
+        assert_eq!(
+            run("head to the pallet next to the forklift , no , the one closest to the red person"),
+            "head to the pallet closest to the red person"
+        );
+        // Without a post-modifier of its own the correction is the last noun phrase's, as before.
+        assert_eq!(
+            run("fly to the red person , no , the blue one"),
+            "fly to the blue person"
+        );
+        assert_eq!(
+            run("fly to the crate left of the van , no , the tower"),
+            "fly to the crate left of the tower"
+        );
+    }
+
+    #[test]
+    fn not_x_but_the_y_one_takes_the_head_of_x() {
+        assert_eq!(
+            run("not the red crate but the white one , please"),
+            "the white crate , please"
+        );
+        assert_eq!(run("go not to the van but to the tower"), "go to the tower");
     }
 
     #[test]

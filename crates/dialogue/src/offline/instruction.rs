@@ -56,7 +56,7 @@ const GO: &[&str] = &[
 ];
 const HOVER: &[&str] = &[
     "hover", "wait", "hold", "stay", "loiter", "circle", "orbit", "pause", "remain", "linger",
-    "idle", "spend",
+    "idle", "spend", "hang",
 ];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
@@ -483,6 +483,11 @@ fn expand(w: &str) -> Vec<String> {
         "you'd" => &["you", "would"],
         "you'll" => &["you", "will"],
         "it'll" => &["it", "will"],
+        // A pronoun's "'d" is "would" ("that'd be great", "it'd help"): the courtesy
+        // closers are written with the full words.
+        "that'd" => &["that", "would"],
+        "it'd" => &["it", "would"],
+        "this'd" => &["this", "would"],
         "let's" => &["let", "us"],
         "here's" => &["here", "is"],
         "where's" => &["where", "is"],
@@ -1229,6 +1234,16 @@ impl Reader<'_> {
         if !is_verb(&c[0]) && self.last_go && opens_noun_phrase(&c[0], self.scene) {
             c.insert(0, "go".to_string());
         }
+        // "The white crate.", "the drum left of the truck, fly there": an instruction that
+        // opens with a noun phrase naming a map object, and no verb, is elliptical for a go
+        // (the operator answers "where to?"); a later "go there" is the same place.
+        if matches!(c[0].as_str(), "the" | "a" | "an")
+            && self.steps.is_empty()
+            && !c.iter().any(|w| is_verb(w))
+            && names_map_object(&c, self.scene)
+        {
+            c.splice(0..0, ["go".to_string(), "to".to_string()]);
+        }
         // "get to the person", "make it to the person": a go.
         if (c[0] == "get" || c[0] == "make") && c.get(1).is_some_and(|w| w == "to") {
             c[0] = "go".to_string();
@@ -1853,6 +1868,44 @@ mod tests {
             p.summary(),
             "navigate(where the kit is) → pick_up(kit) → navigate(the worker) → drop_off(kit)"
         );
+    }
+
+    #[test]
+    fn a_noun_phrase_without_a_verb_is_a_go() {
+        let scene = yard();
+        let p = parse_instruction("The van.", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+        // Fronted, and taken up again by "there".
+        let p = parse_instruction("the van, fly there", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+        // A noun phrase that names nothing on the map is no place.
+        assert!(parse_instruction("the moon", &scene).is_err());
+    }
+
+    #[test]
+    fn hang_is_a_hover_and_a_pronouns_d_is_would() {
+        let scene = yard();
+        let p = parse_instruction("fly to the van and hang there for ten seconds", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → hover(10 s)");
+        let p = parse_instruction("fly to the van, that'd be great", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+    }
+
+    #[test]
+    fn an_anchor_keeps_its_colour_and_its_ordinals_side() {
+        let scene = yard();
+        // "in orange" is the worker's, not the box's.
+        let p = parse_instruction("fly to the box nearest the worker in orange", &scene)
+            .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]]);
+        // "from the right" counts the doors, not the workers.
+        let p = parse_instruction(
+            "fly to the worker nearest the second door from the right",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["worker-1".to_string()]]);
     }
 
     #[test]

@@ -299,6 +299,12 @@ mod tests {
             Choice::Object(c[0])
         );
         assert_eq!(choose("the second", &c, &s), Choice::Object(c[1]));
+        // A negation scopes over the alternatives "or" joins: both are excluded.
+        assert_eq!(
+            choose("not the blue one or the black one", &c, &s),
+            Choice::Object(c[2])
+        );
+        assert!(!offline_choice("not the blue one or the black one", &c, &s, s.robot.start).hedged);
         assert_eq!(choose("any of them", &c, &s), Choice::Any);
         assert_eq!(choose("I don't know", &c, &s), Choice::Unknown);
         assert_eq!(choose("the box", &c, &s), Choice::Unreadable);

@@ -315,6 +315,73 @@ const OPENINGS: &[&str] = &["hole", "gap", "opening", "tear", "rip", "slit"];
 /// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
 const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
 
+/// How strongly the words name `o`, for telling which object an answer is about: the mention
+/// score, doubled, plus one when the head noun of its several-word label is said on its own
+/// ("the curtain" for the "strip curtain"). An object's own word names it more strongly than
+/// a synonym of its kind names another ("the curtain" is not about the "plastic sheet", even
+/// if both are curtains to the lexicon), and less strongly than a whole label said exactly.
+fn naming_strength(ws: &[String], o: &Object) -> u16 {
+    let own = words(&o.label);
+    let head_alone = own.len() > 1
+        && own
+            .last()
+            .is_some_and(|h| ws.iter().any(|w| w.strip_suffix("'s").unwrap_or(w) == h));
+    2 * u16::from(mention_score(ws, o)) + u16::from(head_alone)
+}
+
+/// Prepositions that place a thing beyond an object, on the far side of the way through it.
+const BEYOND: &[&str] = &["behind", "past", "beyond", "after"];
+
+/// Whether clause `cl` says that something stands beyond the asked object: an existential
+/// "there is / there are NP" whose place is behind, past, beyond or on the other side of "it"
+/// or the object ("there's a fire behind it", "there's a forklift parked right behind the
+/// curtain"). Whatever stands there, the way through the object ends at it, so this is an
+/// indirect negative, whichever object the NP names; a thing denied ("there's nothing behind
+/// it") or made little ("there's only air past it") is not one.
+fn something_beyond(cl: &[String], o: &Object) -> bool {
+    let Some(t) = (0..cl.len()).find(|&i| {
+        cl[i] == "there's"
+            || (cl[i] == "there"
+                && cl
+                    .get(i + 1)
+                    .is_some_and(|w| matches!(w.as_str(), "is" | "are" | "was" | "were" | "'s")))
+    }) else {
+        return false;
+    };
+    let rest = &cl[t + if cl[t] == "there's" { 1 } else { 2 }..];
+    let place = rest.iter().enumerate().find_map(|(j, w)| {
+        if BEYOND.contains(&w.as_str()) {
+            Some((j, j + 1))
+        } else if w == "side"
+            && j > 0
+            && matches!(rest[j - 1].as_str(), "other" | "far")
+            && rest.get(j + 1).is_some_and(|x| x == "of")
+        {
+            Some((j - 1, j + 2))
+        } else {
+            None
+        }
+    });
+    let Some((p, after)) = place else {
+        return false;
+    };
+    let thing = &rest[..p];
+    let little = |w: &String| {
+        matches!(
+            w.as_str(),
+            "no" | "not" | "nothing" | "nobody" | "none" | "noone" | "air" | "space" | "room"
+        ) || SOFT_STATES.contains(&w.as_str())
+            || MERE.contains(&w.as_str())
+    };
+    if thing.is_empty() || thing.iter().any(little) {
+        return false;
+    }
+    rest[after..]
+        .iter()
+        .take(3)
+        .any(|w| matches!(w.as_str(), "it" | "them" | "that" | "this") || names(w, o))
+}
+
 /// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
 fn negated(c: &[String], i: usize) -> bool {
     c[i.saturating_sub(2)..i].iter().any(|w| {
@@ -341,6 +408,9 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         ..Cues::default()
     };
     for cl in clauses(answer) {
+        if something_beyond(&cl, o) {
+            c.blocking = true;
+        }
         let about_k = mention_score(&cl, o) > 0;
         let about_none = scene.objects.iter().all(|x| !names_by_kind(&cl, x));
         if !about_k && !about_none {
@@ -398,12 +468,12 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
     }
     let asked_best = objects
         .iter()
-        .map(|&i| mention_score(&all_ws, &scene.objects[i]))
+        .map(|&i| naming_strength(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
     let other_best = (0..scene.objects.len())
         .filter(|i| !objects.contains(i) && names_by_kind(&all_ws, &scene.objects[*i]))
-        .map(|i| mention_score(&all_ws, &scene.objects[i]))
+        .map(|i| naming_strength(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
     c.other_instead = other_best > asked_best && !free_yes(answer, scene);
@@ -492,6 +562,44 @@ mod tests {
             ]
         });
         coplan_core::Scene::from_json(&scene.to_string()).expect("scene")
+    }
+
+    /// An answer that names another object by its own word is about that object, even when the
+    /// asked one is of the same kind to the lexicon.
+    #[test]
+    fn another_objects_own_word_is_about_it() {
+        let scene = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                {"id": "sheet", "label": "plastic sheet", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                    "passable": 0.5},
+                {"id": "strips", "label": "strip curtain", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                    "passable": 0.5},
+            ]
+        });
+        let s = coplan_core::Scene::from_json(&scene.to_string()).expect("scene");
+        assert!(cues("you can fly through the curtain", 0, &[0], &s).other_instead);
+        assert!(!cues("you can fly through the curtain", 0, &[1], &s).other_instead);
+        assert!(!cues("you can fly through the sheet", 0, &[0], &s).other_instead);
+    }
+
+    /// Something said to stand beyond the object ("there's a fire behind it") is an indirect
+    /// no, whatever it is; nothing said to be there, or only air, is not.
+    #[test]
+    fn something_beyond_the_object_blocks_it() {
+        let s = room();
+        let blocking = |a: &str| cues(a, 0, &[0], &s).blocking;
+        assert!(blocking("there's a fire behind it"));
+        assert!(blocking(
+            "there is a forklift parked right behind the curtain"
+        ));
+        assert!(blocking("there are boxes on the other side of it"));
+        assert!(!blocking("there's nothing behind it"));
+        assert!(!blocking("there's only air past it"));
+        assert!(!blocking("it's in front of a fire exit"));
     }
 
     /// An object said to be no longer there, to give way, or to have a hole in it is an

@@ -14,7 +14,7 @@
 //!           | ("not" | "but not" | "except" | "other than" | …) body   -- an exclusion
 //!           | "neither" body "nor" body
 //! body     := "not" body | colour | relation anchor | refexp
-//! anchor   := det? pre* head                                  -- no post: no attachment guess
+//! anchor   := det? pre* head colour-post? side?               -- no other post: no attachment guess
 //! relation := "left of" | "to the left of" | "right of" | "behind" | "in front of" | "near"
 //!           | "next to" | "beside" | "by" | "close to"
 //! ```
@@ -448,12 +448,35 @@ impl Parser<'_> {
             _ => {}
         }
         self.core(&mut e);
+        self.anchor_posts(&mut e);
         if e.one && e.head.is_empty() && !self.head.is_empty() && !e.colours.is_empty() {
             // "beside the green one": one of the kind the expression names.
             e.head = self.head.clone();
             e.one = false;
         }
         (!e.head.is_empty() || e.id.is_some()).then_some(e)
+    }
+
+    /// The two post-modifiers an anchor takes, which attach to it and nothing else: a colour
+    /// said after its noun ("closest to the person in blue": a colour phrase attaches to the
+    /// nearest noun, and the expression's own noun stands before the relation), and the side
+    /// of its own ordinal ("behind the second tree from the right": the side completes the
+    /// ordinal it follows). A relation after an anchor stays the expression's (no attachment
+    /// guess).
+    fn anchor_posts(&mut self, e: &mut RefExp) {
+        if e.head.is_empty() && e.id.is_none() {
+            return;
+        }
+        if let Some(c) = self.colour_phrase() {
+            e.colours.push(c);
+        }
+        if e.ordinal.is_some() {
+            if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
+                self.side(e, Side::Left);
+            } else if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
+                self.side(e, Side::Right);
+            }
+        }
     }
 
     /// Post-modifiers until none applies.
