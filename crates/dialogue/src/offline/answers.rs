@@ -12,7 +12,7 @@
 use coplan_core::lexicon::{has_phrase, words};
 use coplan_core::{Answer, Scene};
 
-use super::names::{mention_score, names_by_kind};
+use super::names::{names_by_kind, naming_strength};
 use super::phrases::{after_correction, clause_verdict, clauses_of, marked_clause, Verdict, YES};
 use crate::backend::Reading;
 
@@ -88,7 +88,9 @@ impl Clauses<'_> {
     /// The asked objects a clause names: the best-matching ones (an id beats a colour, a colour
     /// a bare label), so "the grey smoke" does not also name the black smoke.
     fn named(&self, cw: &[String]) -> Vec<usize> {
-        let score = |k: usize| mention_score(cw, &self.scene.objects[self.objects[k]]);
+        // "the curtain's fine, the sheet isn't", about a strip curtain and a plastic sheet of one
+        // kind: each clause is about the object its own word names.
+        let score = |k: usize| naming_strength(cw, &self.scene.objects[self.objects[k]]);
         let best = (0..self.objects.len()).map(score).max().unwrap_or(0);
         if best == 0 {
             return Vec::new();

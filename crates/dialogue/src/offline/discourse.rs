@@ -364,7 +364,7 @@ pub fn clean(tokens: Vec<String>, is_verb: &dyn Fn(&str) -> bool) -> Vec<String>
     // Hesitations first: one that interrupts a fixed phrase ("make, um, your way to") must go
     // before the phrase is read.
     let tokens = not_but(verb_phrases(hesitations(tokens, is_verb), is_verb));
-    let mut ws = drop_fillers(tokens);
+    let mut ws = drop_fillers(closers(tokens));
     while let Some((at, len)) = marker(&ws, is_verb) {
         ws = correct(&ws, at, len, is_verb);
     }
@@ -401,6 +401,36 @@ fn not_but(ws: Vec<String>) -> Vec<String> {
     // "not the red crate but the white one": the "one" stands for the excluded phrase's head.
     out.extend(with_head(&ws[n + 1..b], &ws[b + 1..]));
     not_but(out)
+}
+
+/// Drops an evaluative closer: "that / it / this would be" + one word (and an intensifier
+/// before it) that ends the instruction or its sentence ("…, that would be awesome", "… the
+/// shed that would be really handy"). It judges the request, and asks for nothing; a "that
+/// would be" that goes on ("the box that would be on the left") is a relative clause, kept.
+fn closers(ws: Vec<String>) -> Vec<String> {
+    let n = ws.len();
+    let at = (0..n).find(|&i| {
+        let opens = matches!(ws[i].as_str(), "that" | "it" | "this")
+            && starts(&ws, i + 1, &["would", "be"]);
+        if !opens {
+            return false;
+        }
+        let mut j = i + 3;
+        if ws
+            .get(j)
+            .is_some_and(|w| matches!(w.as_str(), "really" | "so" | "very" | "super" | "most"))
+        {
+            j += 1;
+        }
+        j < n && ws.get(j + 1).is_none_or(|w| w == ",")
+    });
+    let Some(i) = at else {
+        return ws;
+    };
+    let end = (i..n).find(|&k| ws[k] == ",").unwrap_or(n);
+    let mut out = ws[..i].to_vec();
+    out.extend_from_slice(&ws[end..]);
+    closers(out)
 }
 
 /// Drops the fillers; one between two pauses takes a pause with it, so the words around
@@ -859,6 +889,22 @@ mod tests {
             "the white crate , please"
         );
         assert_eq!(run("go not to the van but to the tower"), "go to the tower");
+    }
+
+    #[test]
+    fn an_evaluative_closer_goes_and_a_relative_clause_stays() {
+        assert_eq!(
+            run("head over to the shed that would be awesome"),
+            "head over to the shed"
+        );
+        assert_eq!(
+            run("fly to the van , that would be really handy , thanks"),
+            "fly to the van"
+        );
+        assert_eq!(
+            run("fly to the box that would be on the left"),
+            "fly to the box that would be on the left"
+        );
     }
 
     #[test]

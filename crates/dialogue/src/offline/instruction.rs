@@ -826,7 +826,15 @@ fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> 
                         || ROUTE.iter().any(|(q, _)| starts(c, k, q))
                 })
                 .unwrap_or(c.len());
-            if *p == ["by"] && !(end < c.len() && c[end] == "to") {
+            let destination = end < c.len() && c[end] == "to";
+            if *p == ["by"] && !destination {
+                break;
+            }
+            // "past X" after a noun with no destination after it is the noun's relation ("the
+            // tree just past the crate"); after the verb ("fly past the van") or before a
+            // destination it is the route's.
+            let after_verb = i == 0 || is_verb(&c[i - 1]) || PARTICLES.contains(&c[i - 1].as_str());
+            if *p == ["past"] && !destination && !after_verb {
                 break;
             }
             let object: Vec<String> = c[j..end].to_vec();
@@ -1121,7 +1129,16 @@ impl Reader<'_> {
             out
         };
         for target in list(dest) {
-            self.navigate(description(&target), None);
+            if matches!(
+                join(&target).as_str(),
+                "me" | "us" | "here" | "to me" | "to us"
+            ) {
+                // "bring it to me": the operator stands where the robot started, so a
+                // delivery to the speaker is a return, as "bring it back here" is.
+                self.steps.push(Step::ReturnToStart);
+            } else {
+                self.navigate(description(&target), None);
+            }
         }
         self.steps.push(Step::DropOff { items });
     }
@@ -1206,6 +1223,19 @@ impl Reader<'_> {
     fn clause(&mut self, c: &[String]) -> bool {
         let joined = join(c);
         if COURTESY.contains(&joined.as_str()) {
+            return true;
+        }
+        // "when you get there, hover": reaching the place just flown to adds no step (the
+        // temporal clause's "when you" has gone with `clauses`).
+        let arrive = matches!(
+            c.first().map(String::as_str),
+            Some("get" | "arrive" | "reach" | "are")
+        );
+        if arrive
+            && c.len() == 2
+            && matches!(c[1].as_str(), "there" | "here")
+            && matches!(self.steps.last(), Some(Step::Navigate { .. }))
+        {
             return true;
         }
         if let Some(dest) = back_to_object(c, self.scene) {
@@ -1513,9 +1543,19 @@ fn returns(c: &[String]) -> bool {
     }
     let joined = plain.join(" ");
     let joined = joined.as_str();
-    let returning = RETURNING
-        .iter()
-        .any(|p| coplan_core::lexicon::has_phrase(joined, p));
+    // "the spot you started at", "the place you took off from": a place described by the
+    // robot's own starting is the start, whatever noun names it.
+    let said_start = plain.windows(2).any(|w| {
+        w[0] == "you"
+            && matches!(
+                w[1],
+                "start" | "started" | "begin" | "began" | "launch" | "launched" | "took" | "take"
+            )
+    });
+    let returning = said_start
+        || RETURNING
+            .iter()
+            .any(|p| coplan_core::lexicon::has_phrase(joined, p));
     let starts_so =
         returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"));
     starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
@@ -1906,6 +1946,55 @@ mod tests {
         )
         .expect("parses");
         assert_eq!(denoted(&p), vec![vec!["worker-1".to_string()]]);
+    }
+
+    #[test]
+    fn the_back_of_and_past_after_a_noun_are_relations() {
+        let scene = yard();
+        for said in [
+            "fly to the box round the back of the van",
+            "fly to the box just past the van",
+        ] {
+            let p = parse_instruction(said, &scene).expect("parses");
+            assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]], "{said}");
+        }
+        // After the verb, "past" is still the route's.
+        let p = parse_instruction("fly past the van to the tower", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the tower)");
+    }
+
+    #[test]
+    fn one_stands_for_the_kind_named_before() {
+        let scene = yard();
+        let p = parse_instruction("fly to the orange worker, then the yellow one", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the orange worker) → navigate(the yellow worker)"
+        );
+    }
+
+    #[test]
+    fn arriving_the_speaker_and_where_you_started() {
+        let scene = yard();
+        let p = parse_instruction(
+            "fly to the van. When you get there, hover for ten seconds",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → hover(10 s)");
+        let p = parse_instruction("pick up the kit from the van and bring it to me", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the van) → pick_up(kit) → return_to_start → drop_off(kit)"
+        );
+        let p = parse_instruction(
+            "fly to the van, then return to the spot you started at",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → return_to_start");
     }
 
     #[test]

@@ -12,7 +12,7 @@ use coplan_core::scene::Point;
 use coplan_core::Scene;
 
 use super::denote::{denote, Context, Denotation, CLOSE_RATIO, TIE_RATIO};
-use super::refexp::parse_text;
+use super::refexp::{parse_text, RefExp};
 use crate::prototype::{Step, TargetDescription};
 
 /// Descriptions that stand for the place of the target named before.
@@ -161,16 +161,7 @@ fn place(
     if target.deferred {
         return None;
     }
-    let mut e = parse_text(&target.text, scene)?;
-    if e.other && e.one && e.head.is_empty() && e.id.is_none() {
-        // "the other one": "one" stands for the kind of the object just named ("go to the
-        // yellow door, then the other one" is the other door).
-        if let Some(i) = at.previous {
-            if let Some(kind) = coplan_core::lexicon::words(&scene.objects[i].label).last() {
-                e.head = vec![kind.clone()];
-            }
-        }
-    }
+    let e = expression(target, scene, at)?;
     let tie = if e.is_compositional() {
         CLOSE_RATIO
     } else {
@@ -244,6 +235,76 @@ fn place(
             None
         }
     }
+}
+
+/// The target's referring expression, with the head a bare "one" stands for filled in ("the
+/// other one", "the red one"); `None` when the description does not parse.
+fn expression(target: &mut TargetDescription, scene: &Scene, at: &At) -> Option<RefExp> {
+    let mut e = parse_text(&target.text, scene)?;
+    if e.other && e.one && e.head.is_empty() && e.id.is_none() {
+        // "the other one": "one" stands for the kind of the object just named ("go to the
+        // yellow door, then the other one" is the other door).
+        if let Some(i) = at.previous {
+            if let Some(kind) = coplan_core::lexicon::words(&scene.objects[i].label).last() {
+                e.head = vec![kind.clone()];
+            }
+        }
+    }
+    if let Some((text, with_head)) = one_antecedent(&target.text, &e, scene, at) {
+        target.text = text;
+        e = with_head;
+    }
+    Some(e)
+}
+
+/// "the green person, then the red one": a "one" with no head of its own stands for the kind
+/// of the latest object named whose kind the rest of the description fits (English
+/// one-anaphora takes the nearest antecedent that makes sense: "the green crate, the tower,
+/// then back to the green one" is the crate). The description with that head, and its text;
+/// `None` when no object was named before, or no kind named before fits.
+fn one_antecedent(text: &str, e: &RefExp, scene: &Scene, at: &At) -> Option<(String, RefExp)> {
+    if e.other || !e.one || !e.head.is_empty() || e.id.is_some() {
+        return None;
+    }
+    let cx = Context {
+        robot: at.robot,
+        named: &at.named,
+        tie: CLOSE_RATIO,
+        previous: at.previous,
+        before: at.before,
+    };
+    let latest = at
+        .previous
+        .into_iter()
+        .chain(at.named.iter().rev().copied());
+    for i in latest {
+        let kind = coplan_core::lexicon::words(&scene.objects[i].label)
+            .last()?
+            .clone();
+        let mut replaced = false;
+        let with: Vec<String> = coplan_core::lexicon::words(text)
+            .into_iter()
+            .map(|w| {
+                if w == "one" && !replaced {
+                    replaced = true;
+                    kind.clone()
+                } else {
+                    w
+                }
+            })
+            .collect();
+        let with = with.join(" ");
+        let Some(h) = parse_text(&with, scene) else {
+            continue;
+        };
+        if matches!(
+            denote(&h, scene, cx),
+            Denotation::One { .. } | Denotation::Several(_)
+        ) {
+            return Some((with, h));
+        }
+    }
+    None
 }
 
 /// A relation, an ordinal or an exclusion the reader parsed but could not place on the map

@@ -311,6 +311,33 @@ mod tests {
         assert_eq!(choose("purple elephants", &c, &s), Choice::Unreadable);
     }
 
+    /// "round the back of Y", "at the rear of Y": the place behind Y, in a target answer too.
+    #[test]
+    fn the_back_of_an_anchor_is_behind_it() {
+        let o = |id: &str, label: &str, min: [f64; 2], max: [f64; 2]| serde_json::json!({"id": id, "label": label, "min": min, "max": max, "passable": 0.0});
+        let scene = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                o("van", "van", [4.5, 4.5], [5.5, 5.5]),
+                o("box-1", "box", [4.8, 6.6], [5.2, 7.0]),
+                o("box-2", "box", [8.5, 6.0], [8.9, 6.4]),
+            ]
+        });
+        let s = Scene::from_json(&scene.to_string()).expect("scene");
+        let c = vec![1, 2];
+        for said in [
+            "the one round the back of the van",
+            "the one at the rear of the van",
+        ] {
+            let r = offline_choice(said, &c, &s, s.robot.start);
+            assert_eq!(r.choice, Choice::Object(1), "{said}");
+            assert!(!r.hedged, "{said}");
+        }
+    }
+
     #[test]
     fn reads_passability() {
         let s = arena();

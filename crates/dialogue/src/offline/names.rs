@@ -21,6 +21,20 @@ pub(super) fn mention_score(ws: &[String], o: &Object) -> u8 {
     8 * id as u8 + 4 * colour as u8 + if label { 1 + phrase } else { 0 }
 }
 
+/// How strongly the words name `o`, for telling which object an answer is about: the mention
+/// score, doubled, plus one when the head noun of its several-word label is said on its own
+/// ("the curtain" for the "strip curtain"). An object's own word names it more strongly than
+/// a synonym of its kind names another ("the curtain" is not about the "plastic sheet", even
+/// if both are curtains to the lexicon), and less strongly than a whole label said exactly.
+pub(super) fn naming_strength(ws: &[String], o: &Object) -> u16 {
+    let own = words(&o.label);
+    let head_alone = own.len() > 1
+        && own
+            .last()
+            .is_some_and(|h| ws.iter().any(|w| w.strip_suffix("'s").unwrap_or(w) == h));
+    2 * u16::from(mention_score(ws, o)) + u16::from(head_alone)
+}
+
 /// Words that name object `o`: its id (with `-` as spaces), colour and label. Words that name
 /// another colour than `o`'s do not name `o` ("the blue box" is not the yellow box).
 pub(super) fn mentions(answer_words: &[String], o: &Object) -> (bool, bool, bool) {

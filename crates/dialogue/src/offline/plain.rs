@@ -14,7 +14,7 @@ use coplan_core::lexicon::{
 };
 use coplan_core::{Object, Scene};
 
-use super::names::{mention_score, names_by_kind};
+use super::names::{mention_score, names_by_kind, naming_strength};
 use super::phrases::{after_correction, clause_verdict, free_yes, marked_clause, Verdict};
 
 /// Per asked object, the cues of an answer.
@@ -285,6 +285,69 @@ const HARMS: &[&str] = &[
     "resist", "bother",
 ];
 
+/// Hazards that make the way through an object impassable when said of it ("that smoke is
+/// from a fire"), besides the lexicon's blocking states.
+const HAZARDS: &[&str] = &["fire", "fires", "blaze", "sparks", "explosion", "acid"];
+
+/// Whether word `i` of `cl` is a hazard said as a noun of its own: a [`HAZARDS`] word that
+/// ends its phrase ("a fire", "a fire behind it"), not one that modifies the noun after it ("a
+/// fire exit", "the fire door").
+fn hazard(cl: &[String], i: usize) -> bool {
+    HAZARDS.contains(&cl[i].as_str())
+        && cl.get(i + 1).is_none_or(|n| {
+            matches!(
+                n.as_str(),
+                "and"
+                    | "or"
+                    | "behind"
+                    | "past"
+                    | "beyond"
+                    | "there"
+                    | "on"
+                    | "in"
+                    | "near"
+                    | "next"
+                    | "inside"
+                    | "nearby"
+                    | "just"
+                    | "right"
+            )
+        })
+}
+
+/// Whether `w` is a verb of [`HARMS`] in any of its forms ("snagged", "blocks", "catching",
+/// "caught").
+fn harm(w: &str) -> bool {
+    if HARMS.contains(&w) || w == "caught" {
+        return true;
+    }
+    ["ed", "es", "s", "ing"].iter().any(|suffix| {
+        w.strip_suffix(suffix).is_some_and(|stem| {
+            let undoubled = stem
+                .len()
+                .checked_sub(1)
+                .filter(|&k| k > 0 && stem.as_bytes()[k] == stem.as_bytes()[k - 1])
+                .map(|k| &stem[..k]);
+            HARMS.contains(&stem)
+                || undoubled.is_some_and(|u| HARMS.contains(&u))
+                || HARMS.contains(&format!("{stem}e").as_str())
+        })
+    })
+}
+
+/// Indefinite pronouns: they name no particular object ("someone propped it open" is not
+/// about either person on the map), though the lexicon reads them as a kind.
+const INDEFINITE: &[&str] = &[
+    "someone",
+    "somebody",
+    "anyone",
+    "anybody",
+    "everyone",
+    "everybody",
+    "nobody",
+    "one",
+];
+
 /// Words that say the object is no longer there ("the window's been removed", "the glass is
 /// gone", "the net's been cut down", "the door's off its hinges"): nothing is left to stop the
 /// robot, an indirect yes; a material said in the same clause ("the glass") is what is gone,
@@ -314,20 +377,6 @@ const OPENINGS: &[&str] = &["hole", "gap", "opening", "tear", "rip", "slit"];
 
 /// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
 const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
-
-/// How strongly the words name `o`, for telling which object an answer is about: the mention
-/// score, doubled, plus one when the head noun of its several-word label is said on its own
-/// ("the curtain" for the "strip curtain"). An object's own word names it more strongly than
-/// a synonym of its kind names another ("the curtain" is not about the "plastic sheet", even
-/// if both are curtains to the lexicon), and less strongly than a whole label said exactly.
-fn naming_strength(ws: &[String], o: &Object) -> u16 {
-    let own = words(&o.label);
-    let head_alone = own.len() > 1
-        && own
-            .last()
-            .is_some_and(|h| ws.iter().any(|w| w.strip_suffix("'s").unwrap_or(w) == h));
-    2 * u16::from(mention_score(ws, o)) + u16::from(head_alone)
-}
 
 /// Prepositions that place a thing beyond an object, on the far side of the way through it.
 const BEYOND: &[&str] = &["behind", "past", "beyond", "after"];
@@ -412,7 +461,12 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
             c.blocking = true;
         }
         let about_k = mention_score(&cl, o) > 0;
-        let about_none = scene.objects.iter().all(|x| !names_by_kind(&cl, x));
+        let definite: Vec<String> = cl
+            .iter()
+            .filter(|w| !INDEFINITE.contains(&w.as_str()))
+            .cloned()
+            .collect();
+        let about_none = scene.objects.iter().all(|x| !names_by_kind(&definite, x));
         if !about_k && !about_none {
             continue;
         }
@@ -451,12 +505,14 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
                 }
                 continue;
             }
-            // "it will snag the rotors", "it'll hurt the drone": a harm said of it is an
-            // indirect no, as a blocking state is.
-            if (state || HARMS.contains(&w.as_str())) && !negated(&cl, i) {
+            // "it will snag the rotors", "it'll hurt the drone", "the rotors would get
+            // caught": a harm said of it, in any form of the verb, is an indirect no, as a
+            // blocking state or a hazard is.
+            let state = state || hazard(&cl, i);
+            if (state || harm(w)) && !negated(&cl, i) {
                 c.blocking = true;
             }
-            let negated_harm = HARMS.contains(&w.as_str()) && negated(&cl, i);
+            let negated_harm = harm(w) && negated(&cl, i);
             if SOFT_STATES.contains(&w.as_str())
                 || MERE.contains(&w.as_str())
                 || negated_harm
@@ -471,9 +527,14 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         .map(|&i| naming_strength(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
+    let definite: Vec<String> = all_ws
+        .iter()
+        .filter(|w| !INDEFINITE.contains(&w.as_str()))
+        .cloned()
+        .collect();
     let other_best = (0..scene.objects.len())
-        .filter(|i| !objects.contains(i) && names_by_kind(&all_ws, &scene.objects[*i]))
-        .map(|i| naming_strength(&all_ws, &scene.objects[i]))
+        .filter(|i| !objects.contains(i) && names_by_kind(&definite, &scene.objects[*i]))
+        .map(|i| naming_strength(&definite, &scene.objects[i]))
         .max()
         .unwrap_or(0);
     c.other_instead = other_best > asked_best && !free_yes(answer, scene);
@@ -584,6 +645,33 @@ mod tests {
         assert!(cues("you can fly through the curtain", 0, &[0], &s).other_instead);
         assert!(!cues("you can fly through the curtain", 0, &[1], &s).other_instead);
         assert!(!cues("you can fly through the sheet", 0, &[0], &s).other_instead);
+    }
+
+    /// A harm in any form of its verb, or a hazard, said of the object is an indirect no; an
+    /// indefinite pronoun names no other object.
+    #[test]
+    fn harms_in_any_form_and_hazards_block_and_someone_is_nobody_in_particular() {
+        let s = room();
+        let blocking = |a: &str| cues(a, 0, &[0], &s).blocking;
+        assert!(blocking("the rotors would get caught"));
+        assert!(blocking("it snagged the last drone"));
+        assert!(blocking("that curtain is in front of a fire"));
+        assert!(!blocking("it won't catch anything"));
+        let person = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                {"id": "gate", "label": "gate", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                    "passable": 0.5},
+                {"id": "worker", "label": "person", "min": [6.0, 5.0], "max": [6.5, 5.5],
+                    "passable": 0.0},
+            ]
+        });
+        let p = coplan_core::Scene::from_json(&person.to_string()).expect("scene");
+        assert!(!cues("someone propped it open", 0, &[0], &p).other_instead);
+        assert!(cues("the person is fine", 0, &[0], &p).other_instead);
     }
 
     /// Something said to stand beyond the object ("there's a fire behind it") is an indirect

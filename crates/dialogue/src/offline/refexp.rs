@@ -896,6 +896,19 @@ fn normalise(ws: &[String]) -> Vec<String> {
         }
         let w = ws[i].as_str();
         let next = ws.get(i + 1).map(String::as_str);
+        // "round the back of the van", "at the rear of it": the back of Y is the place behind
+        // Y, whichever preposition leads to it.
+        if matches!(w, "round" | "around" | "at" | "to")
+            && next == Some("the")
+            && ws
+                .get(i + 2)
+                .is_some_and(|x| matches!(x.as_str(), "back" | "rear"))
+            && ws.get(i + 3).is_some_and(|x| x == "of")
+        {
+            out.push("behind".to_string());
+            i += 4;
+            continue;
+        }
         let stress = matches!(
             w,
             "located"
