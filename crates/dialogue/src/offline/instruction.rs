@@ -1964,6 +1964,18 @@ mod tests {
     }
 
     #[test]
+    fn an_excluded_ordinal_counts_from_the_side_it_contrasts_with() {
+        let scene = yard();
+        // From the start the doors are, left to right, door-1 then door-2; by distance they tie.
+        let p = parse_instruction(
+            "fly to the door that is second from the right, not the first",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["door-1".to_string()]]);
+    }
+
+    #[test]
     fn one_stands_for_the_kind_named_before() {
         let scene = yard();
         let p = parse_instruction("fly to the orange worker, then the yellow one", &scene)

@@ -831,6 +831,28 @@ impl Parser<'_> {
     }
 }
 
+/// "the second from the right, not the first": an excluded ordinal with nothing else, said
+/// beside the expression's own ordinal, contrasts with it in the same count (the same row, from
+/// the same side); it names what the ordinal already leaves out, so it excludes nothing more.
+/// (Evaluated as an exclusion it would remove one object first and shift the count.) One that
+/// says the same ordinal as the expression ("the second, not the second") is kept: nothing fits.
+fn drop_contrasting_ordinals(e: &mut RefExp) {
+    let Some((own, Some(_))) = e.ordinal else {
+        return;
+    };
+    e.exclusions.retain(|x| {
+        let only_ordinal = x.relations.is_empty()
+            && x.colours.is_empty()
+            && x.label_words.is_empty()
+            && x.superlative.is_none()
+            && x.between.is_none()
+            && x.exclusions.is_empty()
+            && x.id.is_none()
+            && (x.head.is_empty() || x.head == e.head);
+        !matches!(x.ordinal, Some((k, _)) if only_ordinal && k != own)
+    });
+}
+
 /// Adds what a relative clause said to the expression it modifies.
 fn merge(e: &mut RefExp, part: RefExp) {
     e.colours.extend(part.colours);
@@ -1084,6 +1106,7 @@ pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
     if !p.posts(&mut e) || p.at != ws.len() {
         return None;
     }
+    drop_contrasting_ordinals(&mut e);
     // "the behind the truck" names a place, not an object: a kind, an id or "one" is needed.
     let named = !e.head.is_empty() || e.id.is_some() || e.one || !e.colours.is_empty();
     named.then_some(e)
