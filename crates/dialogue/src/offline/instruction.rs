@@ -188,6 +188,11 @@ const TRAILERS: &[&str] = &[
     "safely",
     "slowly",
     "gently",
+    // Focus words after a noun phrase ("then the shed again", "not the white one either"):
+    // they stress what is said and name nothing.
+    "again",
+    "either",
+    "too",
 ];
 
 /// Phrases that stand for the items already carried.
@@ -1001,6 +1006,7 @@ fn is_narrowing(np: &[String]) -> bool {
         .iter()
         .any(|p| rest.len() > p.len() && starts(rest, 0, p))
         || np.first().is_some_and(|w| w == "but")
+        || appositive(&["that", "is"])
         || appositive(&["the", "one"])
         || appositive(&["the", "other", "one"])
         || appositive(&["the", "ones"])
@@ -1597,6 +1603,105 @@ fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
     .then(|| tail.to_vec())
 }
 
+/// Clauses that only introduce a place ("there's a drum behind the truck", "you see the
+/// truck?", "do you see the van") carry no step: the place they introduce is what the next
+/// clause's "it" stands for ("…, can you go to it?", "go to the drum behind it"), and, once
+/// introduced, it is definite ("a drum" becomes "the drum"). A clause that introduces nothing
+/// the map has stays as it is.
+fn introductions(cs: Vec<Vec<String>>, scene: &Scene) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = Vec::new();
+    // The place introduced, and the clause that introduced it (kept if nothing takes it up).
+    let mut introduced: Option<(Vec<String>, Vec<String>)> = None;
+    for c in cs {
+        let lead = [
+            &["there", "is"][..],
+            &["there", "are"],
+            &["there", "was"],
+            &["do", "you", "see"],
+            &["can", "you", "see"],
+            &["you", "see"],
+            &["see"],
+        ]
+        .into_iter()
+        .find(|p| c.len() > p.len() && starts(&c, 0, p));
+        if let Some(p) = lead {
+            let mut np = c[p.len()..].to_vec();
+            if matches!(np[0].as_str(), "a" | "an") {
+                np[0] = "the".to_string();
+            }
+            if names_map_object(&np, scene) {
+                out.extend(introduced.take().map(|(_, said)| said));
+                introduced = Some((np, c));
+                continue;
+            }
+        }
+        if let Some(said) = predicate_of_last(&c, out.is_empty()) {
+            // "fly to the tank, it's right of the tractor": said of the target just named.
+            out.push(said);
+            continue;
+        }
+        match introduced.take() {
+            Some((np, _)) if c.iter().any(|w| w == "it") => {
+                let at = c.iter().position(|w| w == "it").unwrap_or(0);
+                let mut with = c[..at].to_vec();
+                with.extend(np);
+                with.extend_from_slice(&c[at + 1..]);
+                out.push(with);
+            }
+            other => {
+                // Taken up by nothing: the clause stays, to be read (or refused) as before.
+                out.extend(other.map(|(_, said)| said));
+                out.push(c);
+            }
+        }
+    }
+    out.extend(introduced.map(|(_, said)| said));
+    out
+}
+
+/// "…, it's to the right of the tractor", "…, it is the red one": a clause "it is" + a
+/// relation, a side or a colour, after a clause that named a place, says where or what that
+/// place is: a relative clause of it ("that is to the right of the tractor"), read as a
+/// narrowing of the target just named. `None` for any other clause, or with nothing before.
+fn predicate_of_last(c: &[String], first: bool) -> Option<Vec<String>> {
+    if first || !starts(c, 0, &["it", "is"]) {
+        return None;
+    }
+    let next = c.get(2)?.as_str();
+    let predicative = matches!(
+        next,
+        "to" | "on"
+            | "left"
+            | "right"
+            | "behind"
+            | "in"
+            | "next"
+            | "near"
+            | "by"
+            | "beside"
+            | "between"
+            | "past"
+            | "beyond"
+            | "north"
+            | "south"
+            | "east"
+            | "west"
+            | "the"
+            | "closest"
+            | "nearest"
+            | "farthest"
+            | "furthest"
+            | "just"
+            | "directly"
+    ) || coplan_core::lexicon::canonical_colour(next).is_some();
+    if !predicative {
+        return None;
+    }
+    let mut out = vec!["that".to_string(), "is".to_string()];
+    out.extend_from_slice(&c[2..]);
+    Some(out)
+}
+
 /// Parses an instruction into a prototype, or says what it understood.
 pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, DialogueError> {
     if instruction.trim().is_empty() {
@@ -1611,7 +1716,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         last_go: false,
     };
     let mut narrowed = false;
-    for c in clauses(&toks, scene) {
+    for c in introductions(clauses(&toks, scene), scene) {
         // "the barrel, not the blue one, the other one": the appositive after an exclusion
         // says again what the exclusion left.
         let restates = matches!(
@@ -1973,6 +2078,33 @@ mod tests {
         )
         .expect("parses");
         assert_eq!(denoted(&p), vec![vec!["door-1".to_string()]]);
+    }
+
+    #[test]
+    fn an_introduced_place_is_what_it_stands_for() {
+        let scene = yard();
+        for said in [
+            "so there's a box behind the van, can you go to it?",
+            "you see the van? go to the box behind it",
+        ] {
+            let p = parse_instruction(said, &scene).expect("parses");
+            assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]], "{said}");
+        }
+        // "it is" + a relation after a place says where that place is.
+        let p =
+            parse_instruction("fly to the box, it's just behind the van", &scene).expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]]);
+        // An introduction nothing takes up stays a clause to read, as before.
+        assert!(parse_instruction("there is a dragon behind the van", &scene).is_err());
+        let p = parse_instruction("there is a fire behind the van, fly to the tower", &scene);
+        assert!(p.is_err() || p.is_ok_and(|p| !p.guesses.is_empty()));
+        // Focus words name nothing.
+        let p = parse_instruction("fly to the van, then the tower, then the van again", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the van) → navigate(the tower) → navigate(the van)"
+        );
     }
 
     #[test]
