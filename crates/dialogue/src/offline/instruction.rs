@@ -56,7 +56,7 @@ const GO: &[&str] = &[
 ];
 const HOVER: &[&str] = &[
     "hover", "wait", "hold", "stay", "loiter", "circle", "orbit", "pause", "remain", "linger",
-    "idle", "spend",
+    "idle", "spend", "hang",
 ];
 const LAND: &[&str] = &["land", "touch"];
 const RETURN: &[&str] = &["return", "come", "rtb", "rth"];
@@ -188,6 +188,11 @@ const TRAILERS: &[&str] = &[
     "safely",
     "slowly",
     "gently",
+    // Focus words after a noun phrase ("then the shed again", "not the white one either"):
+    // they stress what is said and name nothing.
+    "again",
+    "either",
+    "too",
 ];
 
 /// Phrases that stand for the items already carried.
@@ -483,6 +488,11 @@ fn expand(w: &str) -> Vec<String> {
         "you'd" => &["you", "would"],
         "you'll" => &["you", "will"],
         "it'll" => &["it", "will"],
+        // A pronoun's "'d" is "would" ("that'd be great", "it'd help"): the courtesy
+        // closers are written with the full words.
+        "that'd" => &["that", "would"],
+        "it'd" => &["it", "would"],
+        "this'd" => &["this", "would"],
         "let's" => &["let", "us"],
         "here's" => &["here", "is"],
         "where's" => &["where", "is"],
@@ -821,7 +831,15 @@ fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> 
                         || ROUTE.iter().any(|(q, _)| starts(c, k, q))
                 })
                 .unwrap_or(c.len());
-            if *p == ["by"] && !(end < c.len() && c[end] == "to") {
+            let destination = end < c.len() && c[end] == "to";
+            if *p == ["by"] && !destination {
+                break;
+            }
+            // "past X" after a noun with no destination after it is the noun's relation ("the
+            // tree just past the crate"); after the verb ("fly past the van") or before a
+            // destination it is the route's.
+            let after_verb = i == 0 || is_verb(&c[i - 1]) || PARTICLES.contains(&c[i - 1].as_str());
+            if *p == ["past"] && !destination && !after_verb {
                 break;
             }
             let object: Vec<String> = c[j..end].to_vec();
@@ -988,6 +1006,7 @@ fn is_narrowing(np: &[String]) -> bool {
         .iter()
         .any(|p| rest.len() > p.len() && starts(rest, 0, p))
         || np.first().is_some_and(|w| w == "but")
+        || appositive(&["that", "is"])
         || appositive(&["the", "one"])
         || appositive(&["the", "other", "one"])
         || appositive(&["the", "ones"])
@@ -1116,7 +1135,16 @@ impl Reader<'_> {
             out
         };
         for target in list(dest) {
-            self.navigate(description(&target), None);
+            if matches!(
+                join(&target).as_str(),
+                "me" | "us" | "here" | "to me" | "to us"
+            ) {
+                // "bring it to me": the operator stands where the robot started, so a
+                // delivery to the speaker is a return, as "bring it back here" is.
+                self.steps.push(Step::ReturnToStart);
+            } else {
+                self.navigate(description(&target), None);
+            }
         }
         self.steps.push(Step::DropOff { items });
     }
@@ -1203,6 +1231,19 @@ impl Reader<'_> {
         if COURTESY.contains(&joined.as_str()) {
             return true;
         }
+        // "when you get there, hover": reaching the place just flown to adds no step (the
+        // temporal clause's "when you" has gone with `clauses`).
+        let arrive = matches!(
+            c.first().map(String::as_str),
+            Some("get" | "arrive" | "reach" | "are")
+        );
+        if arrive
+            && c.len() == 2
+            && matches!(c[1].as_str(), "there" | "here")
+            && matches!(self.steps.last(), Some(Step::Navigate { .. }))
+        {
+            return true;
+        }
         if let Some(dest) = back_to_object(c, self.scene) {
             // "then back to the barrel": a place named before, not the start.
             let mut go = vec!["go".to_string(), "to".to_string()];
@@ -1228,6 +1269,16 @@ impl Reader<'_> {
         // "fly to the blue box, then the black box": a bare noun phrase after a go continues it.
         if !is_verb(&c[0]) && self.last_go && opens_noun_phrase(&c[0], self.scene) {
             c.insert(0, "go".to_string());
+        }
+        // "The white crate.", "the drum left of the truck, fly there": an instruction that
+        // opens with a noun phrase naming a map object, and no verb, is elliptical for a go
+        // (the operator answers "where to?"); a later "go there" is the same place.
+        if matches!(c[0].as_str(), "the" | "a" | "an")
+            && self.steps.is_empty()
+            && !c.iter().any(|w| is_verb(w))
+            && names_map_object(&c, self.scene)
+        {
+            c.splice(0..0, ["go".to_string(), "to".to_string()]);
         }
         // "get to the person", "make it to the person": a go.
         if (c[0] == "get" || c[0] == "make") && c.get(1).is_some_and(|w| w == "to") {
@@ -1498,9 +1549,19 @@ fn returns(c: &[String]) -> bool {
     }
     let joined = plain.join(" ");
     let joined = joined.as_str();
-    let returning = RETURNING
-        .iter()
-        .any(|p| coplan_core::lexicon::has_phrase(joined, p));
+    // "the spot you started at", "the place you took off from": a place described by the
+    // robot's own starting is the start, whatever noun names it.
+    let said_start = plain.windows(2).any(|w| {
+        w[0] == "you"
+            && matches!(
+                w[1],
+                "start" | "started" | "begin" | "began" | "launch" | "launched" | "took" | "take"
+            )
+    });
+    let returning = said_start
+        || RETURNING
+            .iter()
+            .any(|p| coplan_core::lexicon::has_phrase(joined, p));
     let starts_so =
         returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"));
     starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
@@ -1542,6 +1603,105 @@ fn back_to_object(c: &[String], scene: &Scene) -> Option<Vec<String>> {
     .then(|| tail.to_vec())
 }
 
+/// Clauses that only introduce a place ("there's a drum behind the truck", "you see the
+/// truck?", "do you see the van") carry no step: the place they introduce is what the next
+/// clause's "it" stands for ("…, can you go to it?", "go to the drum behind it"), and, once
+/// introduced, it is definite ("a drum" becomes "the drum"). A clause that introduces nothing
+/// the map has stays as it is.
+fn introductions(cs: Vec<Vec<String>>, scene: &Scene) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = Vec::new();
+    // The place introduced, and the clause that introduced it (kept if nothing takes it up).
+    let mut introduced: Option<(Vec<String>, Vec<String>)> = None;
+    for c in cs {
+        let lead = [
+            &["there", "is"][..],
+            &["there", "are"],
+            &["there", "was"],
+            &["do", "you", "see"],
+            &["can", "you", "see"],
+            &["you", "see"],
+            &["see"],
+        ]
+        .into_iter()
+        .find(|p| c.len() > p.len() && starts(&c, 0, p));
+        if let Some(p) = lead {
+            let mut np = c[p.len()..].to_vec();
+            if matches!(np[0].as_str(), "a" | "an") {
+                np[0] = "the".to_string();
+            }
+            if names_map_object(&np, scene) {
+                out.extend(introduced.take().map(|(_, said)| said));
+                introduced = Some((np, c));
+                continue;
+            }
+        }
+        if let Some(said) = predicate_of_last(&c, out.is_empty()) {
+            // "fly to the tank, it's right of the tractor": said of the target just named.
+            out.push(said);
+            continue;
+        }
+        match introduced.take() {
+            Some((np, _)) if c.iter().any(|w| w == "it") => {
+                let at = c.iter().position(|w| w == "it").unwrap_or(0);
+                let mut with = c[..at].to_vec();
+                with.extend(np);
+                with.extend_from_slice(&c[at + 1..]);
+                out.push(with);
+            }
+            other => {
+                // Taken up by nothing: the clause stays, to be read (or refused) as before.
+                out.extend(other.map(|(_, said)| said));
+                out.push(c);
+            }
+        }
+    }
+    out.extend(introduced.map(|(_, said)| said));
+    out
+}
+
+/// "…, it's to the right of the tractor", "…, it is the red one": a clause "it is" + a
+/// relation, a side or a colour, after a clause that named a place, says where or what that
+/// place is: a relative clause of it ("that is to the right of the tractor"), read as a
+/// narrowing of the target just named. `None` for any other clause, or with nothing before.
+fn predicate_of_last(c: &[String], first: bool) -> Option<Vec<String>> {
+    if first || !starts(c, 0, &["it", "is"]) {
+        return None;
+    }
+    let next = c.get(2)?.as_str();
+    let predicative = matches!(
+        next,
+        "to" | "on"
+            | "left"
+            | "right"
+            | "behind"
+            | "in"
+            | "next"
+            | "near"
+            | "by"
+            | "beside"
+            | "between"
+            | "past"
+            | "beyond"
+            | "north"
+            | "south"
+            | "east"
+            | "west"
+            | "the"
+            | "closest"
+            | "nearest"
+            | "farthest"
+            | "furthest"
+            | "just"
+            | "directly"
+    ) || coplan_core::lexicon::canonical_colour(next).is_some();
+    if !predicative {
+        return None;
+    }
+    let mut out = vec!["that".to_string(), "is".to_string()];
+    out.extend_from_slice(&c[2..]);
+    Some(out)
+}
+
 /// Parses an instruction into a prototype, or says what it understood.
 pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, DialogueError> {
     if instruction.trim().is_empty() {
@@ -1556,7 +1716,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         last_go: false,
     };
     let mut narrowed = false;
-    for c in clauses(&toks, scene) {
+    for c in introductions(clauses(&toks, scene), scene) {
         // "the barrel, not the blue one, the other one": the appositive after an exclusion
         // says again what the exclusion left.
         let restates = matches!(
@@ -1853,6 +2013,132 @@ mod tests {
             p.summary(),
             "navigate(where the kit is) → pick_up(kit) → navigate(the worker) → drop_off(kit)"
         );
+    }
+
+    #[test]
+    fn a_noun_phrase_without_a_verb_is_a_go() {
+        let scene = yard();
+        let p = parse_instruction("The van.", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+        // Fronted, and taken up again by "there".
+        let p = parse_instruction("the van, fly there", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+        // A noun phrase that names nothing on the map is no place.
+        assert!(parse_instruction("the moon", &scene).is_err());
+    }
+
+    #[test]
+    fn hang_is_a_hover_and_a_pronouns_d_is_would() {
+        let scene = yard();
+        let p = parse_instruction("fly to the van and hang there for ten seconds", &scene)
+            .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → hover(10 s)");
+        let p = parse_instruction("fly to the van, that'd be great", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the van)");
+    }
+
+    #[test]
+    fn an_anchor_keeps_its_colour_and_its_ordinals_side() {
+        let scene = yard();
+        // "in orange" is the worker's, not the box's.
+        let p = parse_instruction("fly to the box nearest the worker in orange", &scene)
+            .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]]);
+        // "from the right" counts the doors, not the workers.
+        let p = parse_instruction(
+            "fly to the worker nearest the second door from the right",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["worker-1".to_string()]]);
+    }
+
+    #[test]
+    fn the_back_of_and_past_after_a_noun_are_relations() {
+        let scene = yard();
+        for said in [
+            "fly to the box round the back of the van",
+            "fly to the box just past the van",
+        ] {
+            let p = parse_instruction(said, &scene).expect("parses");
+            assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]], "{said}");
+        }
+        // After the verb, "past" is still the route's.
+        let p = parse_instruction("fly past the van to the tower", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the tower)");
+    }
+
+    #[test]
+    fn an_excluded_ordinal_counts_from_the_side_it_contrasts_with() {
+        let scene = yard();
+        // From the start the doors are, left to right, door-1 then door-2; by distance they tie.
+        let p = parse_instruction(
+            "fly to the door that is second from the right, not the first",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["door-1".to_string()]]);
+    }
+
+    #[test]
+    fn an_introduced_place_is_what_it_stands_for() {
+        let scene = yard();
+        for said in [
+            "so there's a box behind the van, can you go to it?",
+            "you see the van? go to the box behind it",
+        ] {
+            let p = parse_instruction(said, &scene).expect("parses");
+            assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]], "{said}");
+        }
+        // "it is" + a relation after a place says where that place is.
+        let p =
+            parse_instruction("fly to the box, it's just behind the van", &scene).expect("parses");
+        assert_eq!(denoted(&p), vec![vec!["box-1".to_string()]]);
+        // An introduction nothing takes up stays a clause to read, as before.
+        assert!(parse_instruction("there is a dragon behind the van", &scene).is_err());
+        let p = parse_instruction("there is a fire behind the van, fly to the tower", &scene);
+        assert!(p.is_err() || p.is_ok_and(|p| !p.guesses.is_empty()));
+        // Focus words name nothing.
+        let p = parse_instruction("fly to the van, then the tower, then the van again", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the van) → navigate(the tower) → navigate(the van)"
+        );
+    }
+
+    #[test]
+    fn one_stands_for_the_kind_named_before() {
+        let scene = yard();
+        let p = parse_instruction("fly to the orange worker, then the yellow one", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the orange worker) → navigate(the yellow worker)"
+        );
+    }
+
+    #[test]
+    fn arriving_the_speaker_and_where_you_started() {
+        let scene = yard();
+        let p = parse_instruction(
+            "fly to the van. When you get there, hover for ten seconds",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → hover(10 s)");
+        let p = parse_instruction("pick up the kit from the van and bring it to me", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the van) → pick_up(kit) → return_to_start → drop_off(kit)"
+        );
+        let p = parse_instruction(
+            "fly to the van, then return to the spot you started at",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(p.summary(), "navigate(the van) → return_to_start");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use coplan_core::lexicon::{
 };
 use coplan_core::{Object, Scene};
 
-use super::names::{mention_score, names_by_kind};
+use super::names::{mention_score, names_by_kind, naming_strength};
 use super::phrases::{after_correction, clause_verdict, free_yes, marked_clause, Verdict};
 
 /// Per asked object, the cues of an answer.
@@ -285,6 +285,69 @@ const HARMS: &[&str] = &[
     "resist", "bother",
 ];
 
+/// Hazards that make the way through an object impassable when said of it ("that smoke is
+/// from a fire"), besides the lexicon's blocking states.
+const HAZARDS: &[&str] = &["fire", "fires", "blaze", "sparks", "explosion", "acid"];
+
+/// Whether word `i` of `cl` is a hazard said as a noun of its own: a [`HAZARDS`] word that
+/// ends its phrase ("a fire", "a fire behind it"), not one that modifies the noun after it ("a
+/// fire exit", "the fire door").
+fn hazard(cl: &[String], i: usize) -> bool {
+    HAZARDS.contains(&cl[i].as_str())
+        && cl.get(i + 1).is_none_or(|n| {
+            matches!(
+                n.as_str(),
+                "and"
+                    | "or"
+                    | "behind"
+                    | "past"
+                    | "beyond"
+                    | "there"
+                    | "on"
+                    | "in"
+                    | "near"
+                    | "next"
+                    | "inside"
+                    | "nearby"
+                    | "just"
+                    | "right"
+            )
+        })
+}
+
+/// Whether `w` is a verb of [`HARMS`] in any of its forms ("snagged", "blocks", "catching",
+/// "caught").
+fn harm(w: &str) -> bool {
+    if HARMS.contains(&w) || w == "caught" {
+        return true;
+    }
+    ["ed", "es", "s", "ing"].iter().any(|suffix| {
+        w.strip_suffix(suffix).is_some_and(|stem| {
+            let undoubled = stem
+                .len()
+                .checked_sub(1)
+                .filter(|&k| k > 0 && stem.as_bytes()[k] == stem.as_bytes()[k - 1])
+                .map(|k| &stem[..k]);
+            HARMS.contains(&stem)
+                || undoubled.is_some_and(|u| HARMS.contains(&u))
+                || HARMS.contains(&format!("{stem}e").as_str())
+        })
+    })
+}
+
+/// Indefinite pronouns: they name no particular object ("someone propped it open" is not
+/// about either person on the map), though the lexicon reads them as a kind.
+const INDEFINITE: &[&str] = &[
+    "someone",
+    "somebody",
+    "anyone",
+    "anybody",
+    "everyone",
+    "everybody",
+    "nobody",
+    "one",
+];
+
 /// Words that say the object is no longer there ("the window's been removed", "the glass is
 /// gone", "the net's been cut down", "the door's off its hinges"): nothing is left to stop the
 /// robot, an indirect yes; a material said in the same clause ("the glass") is what is gone,
@@ -315,6 +378,59 @@ const OPENINGS: &[&str] = &["hole", "gap", "opening", "tear", "rip", "slit"];
 /// Words that make what follows a mere thing ("it's merely steam", "purely decorative").
 const MERE: &[&str] = &["merely", "simply", "purely", "decorative", "decoration"];
 
+/// Prepositions that place a thing beyond an object, on the far side of the way through it.
+const BEYOND: &[&str] = &["behind", "past", "beyond", "after"];
+
+/// Whether clause `cl` says that something stands beyond the asked object: an existential
+/// "there is / there are NP" whose place is behind, past, beyond or on the other side of "it"
+/// or the object ("there's a fire behind it", "there's a forklift parked right behind the
+/// curtain"). Whatever stands there, the way through the object ends at it, so this is an
+/// indirect negative, whichever object the NP names; a thing denied ("there's nothing behind
+/// it") or made little ("there's only air past it") is not one.
+fn something_beyond(cl: &[String], o: &Object) -> bool {
+    let Some(t) = (0..cl.len()).find(|&i| {
+        cl[i] == "there's"
+            || (cl[i] == "there"
+                && cl
+                    .get(i + 1)
+                    .is_some_and(|w| matches!(w.as_str(), "is" | "are" | "was" | "were" | "'s")))
+    }) else {
+        return false;
+    };
+    let rest = &cl[t + if cl[t] == "there's" { 1 } else { 2 }..];
+    let place = rest.iter().enumerate().find_map(|(j, w)| {
+        if BEYOND.contains(&w.as_str()) {
+            Some((j, j + 1))
+        } else if w == "side"
+            && j > 0
+            && matches!(rest[j - 1].as_str(), "other" | "far")
+            && rest.get(j + 1).is_some_and(|x| x == "of")
+        {
+            Some((j - 1, j + 2))
+        } else {
+            None
+        }
+    });
+    let Some((p, after)) = place else {
+        return false;
+    };
+    let thing = &rest[..p];
+    let little = |w: &String| {
+        matches!(
+            w.as_str(),
+            "no" | "not" | "nothing" | "nobody" | "none" | "noone" | "air" | "space" | "room"
+        ) || SOFT_STATES.contains(&w.as_str())
+            || MERE.contains(&w.as_str())
+    };
+    if thing.is_empty() || thing.iter().any(little) {
+        return false;
+    }
+    rest[after..]
+        .iter()
+        .take(3)
+        .any(|w| matches!(w.as_str(), "it" | "them" | "that" | "this") || names(w, o))
+}
+
 /// Whether word `i` of `c` follows a negation ("no flames", "nothing solid", "isn't locked").
 fn negated(c: &[String], i: usize) -> bool {
     c[i.saturating_sub(2)..i].iter().any(|w| {
@@ -341,8 +457,16 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
         ..Cues::default()
     };
     for cl in clauses(answer) {
+        if something_beyond(&cl, o) {
+            c.blocking = true;
+        }
         let about_k = mention_score(&cl, o) > 0;
-        let about_none = scene.objects.iter().all(|x| !names_by_kind(&cl, x));
+        let definite: Vec<String> = cl
+            .iter()
+            .filter(|w| !INDEFINITE.contains(&w.as_str()))
+            .cloned()
+            .collect();
+        let about_none = scene.objects.iter().all(|x| !names_by_kind(&definite, x));
         if !about_k && !about_none {
             continue;
         }
@@ -381,12 +505,14 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
                 }
                 continue;
             }
-            // "it will snag the rotors", "it'll hurt the drone": a harm said of it is an
-            // indirect no, as a blocking state is.
-            if (state || HARMS.contains(&w.as_str())) && !negated(&cl, i) {
+            // "it will snag the rotors", "it'll hurt the drone", "the rotors would get
+            // caught": a harm said of it, in any form of the verb, is an indirect no, as a
+            // blocking state or a hazard is.
+            let state = state || hazard(&cl, i);
+            if (state || harm(w)) && !negated(&cl, i) {
                 c.blocking = true;
             }
-            let negated_harm = HARMS.contains(&w.as_str()) && negated(&cl, i);
+            let negated_harm = harm(w) && negated(&cl, i);
             if SOFT_STATES.contains(&w.as_str())
                 || MERE.contains(&w.as_str())
                 || negated_harm
@@ -398,12 +524,17 @@ pub fn cues(answer: &str, k: usize, objects: &[usize], scene: &Scene) -> Cues {
     }
     let asked_best = objects
         .iter()
-        .map(|&i| mention_score(&all_ws, &scene.objects[i]))
+        .map(|&i| naming_strength(&all_ws, &scene.objects[i]))
         .max()
         .unwrap_or(0);
+    let definite: Vec<String> = all_ws
+        .iter()
+        .filter(|w| !INDEFINITE.contains(&w.as_str()))
+        .cloned()
+        .collect();
     let other_best = (0..scene.objects.len())
-        .filter(|i| !objects.contains(i) && names_by_kind(&all_ws, &scene.objects[*i]))
-        .map(|i| mention_score(&all_ws, &scene.objects[i]))
+        .filter(|i| !objects.contains(i) && names_by_kind(&definite, &scene.objects[*i]))
+        .map(|i| naming_strength(&definite, &scene.objects[i]))
         .max()
         .unwrap_or(0);
     c.other_instead = other_best > asked_best && !free_yes(answer, scene);
@@ -492,6 +623,71 @@ mod tests {
             ]
         });
         coplan_core::Scene::from_json(&scene.to_string()).expect("scene")
+    }
+
+    /// An answer that names another object by its own word is about that object, even when the
+    /// asked one is of the same kind to the lexicon.
+    #[test]
+    fn another_objects_own_word_is_about_it() {
+        let scene = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                {"id": "sheet", "label": "plastic sheet", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                    "passable": 0.5},
+                {"id": "strips", "label": "strip curtain", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                    "passable": 0.5},
+            ]
+        });
+        let s = coplan_core::Scene::from_json(&scene.to_string()).expect("scene");
+        assert!(cues("you can fly through the curtain", 0, &[0], &s).other_instead);
+        assert!(!cues("you can fly through the curtain", 0, &[1], &s).other_instead);
+        assert!(!cues("you can fly through the sheet", 0, &[0], &s).other_instead);
+    }
+
+    /// A harm in any form of its verb, or a hazard, said of the object is an indirect no; an
+    /// indefinite pronoun names no other object.
+    #[test]
+    fn harms_in_any_form_and_hazards_block_and_someone_is_nobody_in_particular() {
+        let s = room();
+        let blocking = |a: &str| cues(a, 0, &[0], &s).blocking;
+        assert!(blocking("the rotors would get caught"));
+        assert!(blocking("it snagged the last drone"));
+        assert!(blocking("that curtain is in front of a fire"));
+        assert!(!blocking("it won't catch anything"));
+        let person = serde_json::json!({
+            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
+            "resolution": 0.1,
+            "robot": {"start": [5.0, 0.5], "radius": 0.25},
+            "safety_margin": 0.15,
+            "objects": [
+                {"id": "gate", "label": "gate", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                    "passable": 0.5},
+                {"id": "worker", "label": "person", "min": [6.0, 5.0], "max": [6.5, 5.5],
+                    "passable": 0.0},
+            ]
+        });
+        let p = coplan_core::Scene::from_json(&person.to_string()).expect("scene");
+        assert!(!cues("someone propped it open", 0, &[0], &p).other_instead);
+        assert!(cues("the person is fine", 0, &[0], &p).other_instead);
+    }
+
+    /// Something said to stand beyond the object ("there's a fire behind it") is an indirect
+    /// no, whatever it is; nothing said to be there, or only air, is not.
+    #[test]
+    fn something_beyond_the_object_blocks_it() {
+        let s = room();
+        let blocking = |a: &str| cues(a, 0, &[0], &s).blocking;
+        assert!(blocking("there's a fire behind it"));
+        assert!(blocking(
+            "there is a forklift parked right behind the curtain"
+        ));
+        assert!(blocking("there are boxes on the other side of it"));
+        assert!(!blocking("there's nothing behind it"));
+        assert!(!blocking("there's only air past it"));
+        assert!(!blocking("it's in front of a fire exit"));
     }
 
     /// An object said to be no longer there, to give way, or to have a hole in it is an

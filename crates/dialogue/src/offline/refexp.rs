@@ -14,7 +14,7 @@
 //!           | ("not" | "but not" | "except" | "other than" | …) body   -- an exclusion
 //!           | "neither" body "nor" body
 //! body     := "not" body | colour | relation anchor | refexp
-//! anchor   := det? pre* head                                  -- no post: no attachment guess
+//! anchor   := det? pre* head colour-post? side?               -- no other post: no attachment guess
 //! relation := "left of" | "to the left of" | "right of" | "behind" | "in front of" | "near"
 //!           | "next to" | "beside" | "by" | "close to"
 //! ```
@@ -448,12 +448,35 @@ impl Parser<'_> {
             _ => {}
         }
         self.core(&mut e);
+        self.anchor_posts(&mut e);
         if e.one && e.head.is_empty() && !self.head.is_empty() && !e.colours.is_empty() {
             // "beside the green one": one of the kind the expression names.
             e.head = self.head.clone();
             e.one = false;
         }
         (!e.head.is_empty() || e.id.is_some()).then_some(e)
+    }
+
+    /// The two post-modifiers an anchor takes, which attach to it and nothing else: a colour
+    /// said after its noun ("closest to the person in blue": a colour phrase attaches to the
+    /// nearest noun, and the expression's own noun stands before the relation), and the side
+    /// of its own ordinal ("behind the second tree from the right": the side completes the
+    /// ordinal it follows). A relation after an anchor stays the expression's (no attachment
+    /// guess).
+    fn anchor_posts(&mut self, e: &mut RefExp) {
+        if e.head.is_empty() && e.id.is_none() {
+            return;
+        }
+        if let Some(c) = self.colour_phrase() {
+            e.colours.push(c);
+        }
+        if e.ordinal.is_some() {
+            if self.eat(&["from", "the", "left"]) || self.eat(&["from", "left"]) {
+                self.side(e, Side::Left);
+            } else if self.eat(&["from", "the", "right"]) || self.eat(&["from", "right"]) {
+                self.side(e, Side::Right);
+            }
+        }
     }
 
     /// Post-modifiers until none applies.
@@ -808,6 +831,28 @@ impl Parser<'_> {
     }
 }
 
+/// "the second from the right, not the first": an excluded ordinal with nothing else, said
+/// beside the expression's own ordinal, contrasts with it in the same count (the same row, from
+/// the same side); it names what the ordinal already leaves out, so it excludes nothing more.
+/// (Evaluated as an exclusion it would remove one object first and shift the count.) One that
+/// says the same ordinal as the expression ("the second, not the second") is kept: nothing fits.
+fn drop_contrasting_ordinals(e: &mut RefExp) {
+    let Some((own, Some(_))) = e.ordinal else {
+        return;
+    };
+    e.exclusions.retain(|x| {
+        let only_ordinal = x.relations.is_empty()
+            && x.colours.is_empty()
+            && x.label_words.is_empty()
+            && x.superlative.is_none()
+            && x.between.is_none()
+            && x.exclusions.is_empty()
+            && x.id.is_none()
+            && (x.head.is_empty() || x.head == e.head);
+        !matches!(x.ordinal, Some((k, _)) if only_ordinal && k != own)
+    });
+}
+
 /// Adds what a relative clause said to the expression it modifies.
 fn merge(e: &mut RefExp, part: RefExp) {
     e.colours.extend(part.colours);
@@ -873,6 +918,19 @@ fn normalise(ws: &[String]) -> Vec<String> {
         }
         let w = ws[i].as_str();
         let next = ws.get(i + 1).map(String::as_str);
+        // "round the back of the van", "at the rear of it": the back of Y is the place behind
+        // Y, whichever preposition leads to it.
+        if matches!(w, "round" | "around" | "at" | "to")
+            && next == Some("the")
+            && ws
+                .get(i + 2)
+                .is_some_and(|x| matches!(x.as_str(), "back" | "rear"))
+            && ws.get(i + 3).is_some_and(|x| x == "of")
+        {
+            out.push("behind".to_string());
+            i += 4;
+            continue;
+        }
         let stress = matches!(
             w,
             "located"
@@ -1048,6 +1106,7 @@ pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
     if !p.posts(&mut e) || p.at != ws.len() {
         return None;
     }
+    drop_contrasting_ordinals(&mut e);
     // "the behind the truck" names a place, not an object: a kind, an id or "one" is needed.
     let named = !e.head.is_empty() || e.id.is_some() || e.one || !e.colours.is_empty();
     named.then_some(e)
