@@ -11,7 +11,7 @@ use coplan_core::random::SplitMix64;
 use serde::Serialize;
 
 use crate::geometry::{cross, norm, V3};
-use crate::map::frame::FrameData;
+use crate::map::frame::FrameRef;
 
 /// A plane n·p + d = 0 with n the unit normal pointing up.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -46,7 +46,7 @@ const RANSAC_INLIER: f64 = 0.05;
 
 /// Fits the floor of `frame`; `min_gate` is the least gate. `None` when too few points lie low
 /// enough, or no plane near level holds enough of them.
-pub fn fit(frame: &FrameData, min_gate: f64) -> Option<Plane> {
+pub fn fit(frame: &FrameRef, min_gate: f64) -> Option<Plane> {
     let cam = &frame.camera;
     let (w, h) = (cam.k.width as usize, cam.k.height as usize);
     let step = (w.max(h) / 100).max(1);

@@ -31,6 +31,34 @@ pub struct FrameData {
     pub detections: Vec<Detection>,
 }
 
+/// A frame as fusion's phases read it: the masks and colour borrowed from a [`FrameData`], with
+/// a camera and depth that may be other than the frame's. Registration's corrected pose and the
+/// smoothed depth stand in for the frame's this way without a copy of the rest (a 640×480 frame
+/// with eight masks and colour is 4.5 MB, and each of the two was such a clone per fusion).
+#[derive(Debug, Clone, Copy)]
+pub struct FrameRef<'a> {
+    /// The camera.
+    pub camera: Camera,
+    /// Depth per pixel, metres (0 or non-finite: no reading).
+    pub depth: &'a [f32],
+    /// Optional RGB per pixel.
+    pub rgb: Option<&'a [[u8; 3]]>,
+    /// Detections.
+    pub detections: &'a [Detection],
+}
+
+impl FrameData {
+    /// The frame as fusion reads it, as it is.
+    pub fn view(&self) -> FrameRef<'_> {
+        FrameRef {
+            camera: self.camera,
+            depth: &self.depth,
+            rgb: self.rgb.as_deref(),
+            detections: &self.detections,
+        }
+    }
+}
+
 /// A detection's map-independent data for one frame.
 pub struct Prepared {
     /// Mask pixels with a valid depth.
@@ -44,7 +72,7 @@ pub struct Prepared {
 }
 
 /// The detection's map-independent data (`None` when no mask pixel has a valid depth).
-pub fn prepare(frame: &FrameData, d: &Detection) -> Option<Prepared> {
+pub fn prepare(frame: &FrameRef, d: &Detection) -> Option<Prepared> {
     let (w, h) = (
         frame.camera.k.width as usize,
         frame.camera.k.height as usize,
@@ -73,7 +101,7 @@ pub fn prepare(frame: &FrameData, d: &Detection) -> Option<Prepared> {
 }
 
 /// [`prepare`] for every detection of the frame, in order, split over two threads.
-pub fn prepare_detections(frame: &FrameData) -> Vec<Option<Prepared>> {
+pub fn prepare_detections(frame: &FrameRef) -> Vec<Option<Prepared>> {
     let n = frame.detections.len();
     if n < 2 {
         return frame.detections.iter().map(|d| prepare(frame, d)).collect();
@@ -111,13 +139,13 @@ pub fn prepare_detections(frame: &FrameData) -> Vec<Option<Prepared>> {
 /// The frame's depth with every pixel of a detection's mask replaced by the median of the valid
 /// depths of the same mask within `radius` pixels (the first detection covering a pixel owns
 /// it). Pixels outside every mask are unchanged.
-pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
+pub fn smooth_in_masks(frame: &FrameRef, radius: usize) -> Vec<f32> {
     let (w, h) = (
         frame.camera.k.width as usize,
         frame.camera.k.height as usize,
     );
     let owner = mask_owners(frame, w * h);
-    let mut out = frame.depth.clone();
+    let mut out = frame.depth.to_vec();
     if w == 0 || h == 0 {
         return out;
     }
@@ -126,7 +154,7 @@ pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
     let (top, bottom) = out.split_at_mut(split.min(w * h));
     let rows = (0..h.div_ceil(2), h.div_ceil(2)..h);
     let input = Window {
-        depth: &frame.depth,
+        depth: frame.depth,
         owner: &owner,
         w,
         h,
@@ -140,7 +168,7 @@ pub fn smooth_in_masks(frame: &FrameData, radius: usize) -> Vec<f32> {
 }
 
 /// Per pixel, the first detection whose mask covers it (`u16::MAX`: none).
-fn mask_owners(frame: &FrameData, n: usize) -> Vec<u16> {
+fn mask_owners(frame: &FrameRef, n: usize) -> Vec<u16> {
     let mut owner = vec![u16::MAX; n];
     for (i, d) in frame.detections.iter().enumerate() {
         let i = i.min(u16::MAX as usize - 1) as u16;

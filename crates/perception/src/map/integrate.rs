@@ -6,7 +6,7 @@
 use rustc_hash::FxHashMap;
 
 use super::buffers::{floor_fast, Run, VoxelRun};
-use super::frame::{Detection, FrameData, Prepared};
+use super::frame::{Detection, FrameRef, Prepared};
 use super::render::Render;
 use super::{
     cosine, label_similarity, FuseReport, Map, MapObject, Scratch, FLOOR, MAX_WEIGHT, NO_OBJECT,
@@ -66,7 +66,7 @@ impl Map {
         &mut self,
         d: &Detection,
         pixels: &[usize],
-        frame: &FrameData,
+        frame: &FrameRef,
         render: &Render,
         shown: &[Option<Shown>],
         measured_sigma: f64,
@@ -132,7 +132,7 @@ impl Map {
     }
 
     /// Object statistics from one detection: label votes, the running mean embedding, colour.
-    pub(super) fn observe(&mut self, obj: u32, d: &Detection, pixels: &[usize], frame: &FrameData) {
+    pub(super) fn observe(&mut self, obj: u32, d: &Detection, pixels: &[usize], frame: &FrameRef) {
         let hit = self.params.hit;
         let o = &mut self.objects[obj as usize];
         o.observations += 1;
@@ -172,7 +172,7 @@ impl Map {
         obj: u32,
         new: bool,
         prep: &Prepared,
-        frame: &FrameData,
+        frame: &FrameRef,
         render: &Render,
         measured_sigma: f64,
         scratch: &mut Scratch,
@@ -245,7 +245,7 @@ impl Map {
     /// free).
     pub(super) fn add_points(
         &mut self,
-        frame: &FrameData,
+        frame: &FrameRef,
         scratch: &Scratch,
         floor_plane: Option<crate::floor::Plane>,
         bufs: &mut (Vec<VoxelRun>, Vec<VoxelRun>),
@@ -354,7 +354,7 @@ impl FloorCut {
 /// voxel's Gaussian looked up there and then: the lookups miss the cache, and on two cores they
 /// cost half.
 fn runs_of_rows(
-    frame: &FrameData,
+    frame: &FrameRef,
     pixel_object: &[u32],
     floor: FloorCut,
     index: &crate::voxels::VoxelIndex,

@@ -2,7 +2,7 @@
 //! that sees an object's surface, unoccluded, and does not detect it lowers its existence) and
 //! the merging of duplicates (the same physical object started twice).
 
-use super::frame::FrameData;
+use super::frame::FrameRef;
 use super::freespace::Refusal;
 use super::render::Render;
 use super::{cosine, label_similarity, FuseReport, Map, MapObject, Scratch};
@@ -15,7 +15,7 @@ impl Map {
     /// object's existence.
     pub(super) fn negative_evidence(
         &mut self,
-        frame: &FrameData,
+        frame: &FrameRef,
         render: &Render,
         scratch: &Scratch,
         report: &mut FuseReport,

@@ -29,7 +29,7 @@ use rustc_hash::FxHashMap;
 
 use crate::geometry::{Camera, V3};
 use buffers::{give_back, take_buffers, Run};
-pub use frame::{smooth_in_masks, Detection, FrameData};
+pub use frame::{smooth_in_masks, Detection, FrameData, FrameRef};
 pub use render::Render;
 use render::Splat;
 
@@ -506,14 +506,11 @@ impl Map {
             return self.fuse_as_given(frame);
         }
         let (pose, reg) = crate::register::register(&*self, frame, self.params.pose_sigma);
-        let mut report = if reg.applied {
-            self.fuse_as_given(&FrameData {
-                camera: crate::geometry::Camera::new(frame.camera.k, pose),
-                ..frame.clone()
-            })
-        } else {
-            self.fuse_as_given(frame)
-        };
+        let mut view = frame.view();
+        if reg.applied {
+            view.camera = crate::geometry::Camera::new(frame.camera.k, pose);
+        }
+        let mut report = self.fuse_view(view);
         report.registration = reg;
         report
     }
@@ -521,9 +518,14 @@ impl Map {
     /// [`Map::fuse`] at the frame's pose as given, without registration (poses trusted, or
     /// corrected beforehand against another map).
     pub fn fuse_as_given(&mut self, frame: &FrameData) -> FuseReport {
+        self.fuse_view(frame.view())
+    }
+
+    /// [`Map::fuse_as_given`] of a frame as borrowed, at its camera.
+    fn fuse_view(&mut self, frame_in: FrameRef) -> FuseReport {
         let (w, h) = (
-            frame.camera.k.width as usize,
-            frame.camera.k.height as usize,
+            frame_in.camera.k.width as usize,
+            frame_in.camera.k.height as usize,
         );
         let mut report = FuseReport::default();
         let mut scratch = Scratch {
@@ -534,28 +536,27 @@ impl Map {
         let mut buffers = take_buffers();
         let (render, spare) = render::render_into(
             &self.splats,
-            &frame.camera,
+            &frame_in.camera,
             std::mem::take(&mut buffers.zbuf),
         );
-        let smoothed;
-        let frame_in = frame;
         // The floor's fit residuals measure this frame's depth noise: smooth only noisy depth
         // (on clean depth the median rounds corners and edges for nothing).
-        let floor = crate::floor::fit(frame_in, self.params.floor);
+        let floor = crate::floor::fit(&frame_in, self.params.floor);
         let noisy = floor.is_some_and(|f| f.sigma > SMOOTH_ABOVE_SIGMA);
-        let frame: &FrameData = if noisy && self.params.smooth > 0 && !frame.detections.is_empty() {
-            smoothed = FrameData {
-                depth: smooth_in_masks(frame, self.params.smooth),
-                ..frame.clone()
-            };
-            &smoothed
+        let smoothed;
+        let frame = if noisy && self.params.smooth > 0 && !frame_in.detections.is_empty() {
+            smoothed = smooth_in_masks(&frame_in, self.params.smooth);
+            FrameRef {
+                depth: &smoothed,
+                ..frame_in
+            }
         } else {
-            frame
+            frame_in
         };
         // What each detection needs that does not depend on the map (its valid pixels, their
         // median depth, the mask's distance transform) is computed on both cores first; the
         // association and updates then run in order, as the paper's loop does.
-        let prepared = frame::prepare_detections(frame);
+        let prepared = frame::prepare_detections(&frame);
         let shown = if frame.detections.is_empty() {
             Vec::new()
         } else {
@@ -566,16 +567,16 @@ impl Map {
                 continue;
             };
             let measured = floor.map_or(0.0, |f| f.sigma);
-            let (obj, new) = self.associate(d, &prep.pixels, frame, &render, &shown, measured);
+            let (obj, new) = self.associate(d, &prep.pixels, &frame, &render, &shown, measured);
             report.associations.push((obj, new));
             scratch.detections.push((obj, d.label.clone(), d.score));
-            self.observe(obj, d, &prep.pixels, frame);
-            self.assign_pixels(obj, new, prep, frame, &render, measured, &mut scratch);
+            self.observe(obj, d, &prep.pixels, &frame);
+            self.assign_pixels(obj, new, prep, &frame, &render, measured, &mut scratch);
         }
         self.fuse_labels(&render, &scratch, &mut report);
-        self.negative_evidence(frame_in, &render, &scratch, &mut report);
+        self.negative_evidence(&frame_in, &render, &scratch, &mut report);
         report.floor = floor;
-        self.add_points(frame, &scratch, floor, &mut buffers.runs);
+        self.add_points(&frame, &scratch, floor, &mut buffers.runs);
         buffers.zbuf = (render.pixels, spare);
         give_back(buffers);
         report

@@ -405,7 +405,10 @@ fn smoothing_inside_masks_matches_the_one_thread_reference() {
             detections,
         };
         for radius in [0, 1, 2, 3] {
-            let (got, want) = (smooth_in_masks(&f, radius), smooth_reference(&f, radius));
+            let (got, want) = (
+                smooth_in_masks(&f.view(), radius),
+                smooth_reference(&f, radius),
+            );
             let same = got
                 .iter()
                 .zip(&want)
@@ -426,7 +429,7 @@ fn rendered_frame() -> FrameData {
 #[test]
 fn smoothing_a_rendered_frame_matches_the_reference() {
     let f = rendered_frame();
-    let (got, want) = (smooth_in_masks(&f, 2), smooth_reference(&f, 2));
+    let (got, want) = (smooth_in_masks(&f.view(), 2), smooth_reference(&f, 2));
     assert!(got
         .iter()
         .zip(&want)
@@ -451,3 +454,46 @@ fn registering_a_rendered_frame_gives_the_serial_result() {
 
 /// Printed by the serial pairing (commit 69c2877a) for this test.
 const GOLDEN_REGISTRATION: &str = "Pose { position: [11.614704028883043, 3.1495773477347053, 1.686868171046259], orientation: [0.5954120839074619, 0.5083445840563544, -0.4029750977729222, -0.47400559571849954] } Registration { applied: true, rotation_deg: 0.589226035894119, translation: 0.019343793670147304, pairs: 1035, rms: 0.0064480612412414475, residual_given: 0.0005100145807474043, residual_corrected: 0.0004240111242344557 }";
+
+/// FNV-1a over formatted text, so a map's whole state is compared without building its text.
+struct Fnv(u64);
+
+impl std::fmt::Write for Fnv {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        for b in s.bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+        Ok(())
+    }
+}
+
+/// Fusing the benchmark's rendered frame with registration (a correction applied) and the
+/// in-mask smoothing (its depth is noisy enough) leaves the map and report bit for bit as the
+/// fusion that cloned the frame for each did: the digest of every Gaussian, object and the
+/// report was printed by d31f2f33 for this test.
+#[test]
+fn fusing_a_rendered_frame_registered_and_smoothed_gives_the_cloning_result() {
+    use crate::sequence::{LoadOptions, Sequence};
+    use std::fmt::Write;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/rendered-frame");
+    let seq = Sequence::open(&dir, LoadOptions::default()).expect("the rendered frames' folder");
+    let mut m = Map::new(Params::default());
+    m.fuse_as_given(&seq.load(0).expect("it loads").expect("it has a pose"));
+    m.params.register = true;
+    let r = m.fuse(&rendered_frame());
+    assert!(r.registration.applied, "{:?}", r.registration);
+    assert!(
+        r.floor.is_some_and(|f| f.sigma > SMOOTH_ABOVE_SIGMA),
+        "{:?}",
+        r.floor
+    );
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    for g in m.gaussians.iter() {
+        write!(h, "{g:?}").expect("hashing does not fail");
+    }
+    write!(h, "{:?} {r:?}", m.objects).expect("hashing does not fail");
+    assert_eq!((m.gaussians.len(), h.0), GOLDEN_FUSION);
+}
+
+/// Printed by d31f2f33 (each of registration and smoothing cloning the frame).
+const GOLDEN_FUSION: (usize, u64) = (43_849, 7_457_267_759_043_166_404);
