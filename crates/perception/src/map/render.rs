@@ -33,6 +33,23 @@ fn ceil32(x: f32) -> f32 {
     }
 }
 
+/// `x.ceil()` as an integer, with [`ceil32`]'s value wherever the result can land inside the
+/// image (|x| < 2²⁴, where an f32 holds every integer; beyond, both are far outside it, and
+/// the caller's clamp to the splat's box, within 0 ..= width − 1, treats them alike). NaN gives
+/// 0, as [`ceil32`] does; beyond ±2³¹ it saturates rather than wrapping.
+#[inline]
+fn ceil_i32(x: f32) -> i32 {
+    let t = x as i32;
+    t.saturating_add(((t as f32) < x) as i32)
+}
+
+/// `x.floor()` as an integer, as [`ceil_i32`] is to [`floor32`].
+#[inline]
+fn floor_i32(x: f32) -> i32 {
+    let t = x as i32;
+    t.saturating_sub(((t as f32) > x) as i32)
+}
+
 /// A Gaussian as the renderer draws it: its mean and an isotropic σ (from the trace of its
 /// covariance, clamped to a quarter voxel .. one voxel); σ = 0 for a Gaussian of fewer than two
 /// points, which is not drawn.
@@ -176,24 +193,180 @@ pub fn splat(splats: &Paged<Splat>, camera: &Camera, from: usize, to: usize, zbu
         }
         let r2 = r * r + 0.5;
         let id = gi as u32;
+        let (xa, xb) = (x0 as i32, x1 as i32);
         for py in y0 as usize..=y1 as usize {
             // The disk's span on this row: the pixels whose centre is within it, solved
-            // for directly rather than tested one by one.
-            let dy = py as f32 + 0.5 - v;
+            // for directly rather than tested one by one. In integers once the square root
+            // is taken: a float's rounding to a pixel and the clamps to the box cost a third
+            // of the row's instructions when done in floats and converted to an index.
+            let dy = py as u32 as f32 + 0.5 - v;
             let rest = r2 - dy * dy;
             if rest < 0.0 {
                 continue;
             }
             let s = rest.sqrt();
-            let a = ceil32(u - 0.5 - s).max(x0);
-            let b = floor32(u - 0.5 + s).min(x1);
+            let a = ceil_i32(u - 0.5 - s).max(xa);
+            let b = floor_i32(u - 0.5 + s).min(xb);
             if a > b {
                 continue;
             }
-            for px in &mut zbuf[py * w + a as usize..=py * w + b as usize] {
+            let row = py * w;
+            for px in &mut zbuf[row + a as usize..=row + b as usize] {
                 let nearer = z < px.0;
                 px.0 = if nearer { z } else { px.0 };
                 px.1 = if nearer { id } else { px.1 };
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Intrinsics, Pose};
+
+    /// The serial splatting as d31f2f33 had it (spans in floats), kept as the reference the
+    /// renderer must match bit for bit.
+    fn old_splat(splats: &Paged<Splat>, camera: &Camera) -> ZBuffer {
+        let (w, h) = (camera.k.width as usize, camera.k.height as usize);
+        let mut zbuf = vec![(f32::INFINITY, u32::MAX); w * h];
+        let (wf, hf) = (w as f32 - 1.0, h as f32 - 1.0);
+        let k = &camera.k;
+        let (fx, fy, cx, cy) = (k.fx as f32, k.fy as f32, k.cx as f32, k.cy as f32);
+        let f = fx.max(fy);
+        let cr = camera.rotation();
+        let rot = [0, 1, 2].map(|i| [cr[0][i] as f32, cr[1][i] as f32, cr[2][i] as f32]);
+        let origin = camera.pose.position.map(|x| x as f32);
+        for (gi, sp) in splats.range(0, splats.len()) {
+            if sp.sigma == 0.0 {
+                continue;
+            }
+            let d = [0, 1, 2].map(|i| sp.mean[i] - origin[i]);
+            let dot = |r: [f32; 3]| r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
+            let z = dot(rot[2]);
+            if z <= 1e-6 {
+                continue;
+            }
+            let iz = 1.0 / z;
+            let (u, v) = (fx * dot(rot[0]) * iz + cx, fy * dot(rot[1]) * iz + cy);
+            let r = (1.5 * sp.sigma * f * iz).max(0.5);
+            let (x0, x1) = (floor32(u - r).max(0.0), ceil32(u + r).min(wf));
+            let (y0, y1) = (floor32(v - r).max(0.0), ceil32(v + r).min(hf));
+            if x0 > x1 || y0 > y1 {
+                continue;
+            }
+            let r2 = r * r + 0.5;
+            for py in y0 as usize..=y1 as usize {
+                let dy = py as f32 + 0.5 - v;
+                let rest = r2 - dy * dy;
+                if rest < 0.0 {
+                    continue;
+                }
+                let s = rest.sqrt();
+                let a = ceil32(u - 0.5 - s).max(x0);
+                let b = floor32(u - 0.5 + s).min(x1);
+                if a > b {
+                    continue;
+                }
+                for px in &mut zbuf[py * w + a as usize..=py * w + b as usize] {
+                    if z < px.0 {
+                        *px = (z, gi as u32);
+                    }
+                }
+            }
+        }
+        for px in zbuf.iter_mut() {
+            if px.0 == f32::INFINITY {
+                px.0 = 0.0;
+            }
+        }
+        zbuf
+    }
+
+    /// Random splats around and behind a 640×470 camera (some near enough to cover a large
+    /// part of the image, some off it or straddling its edges, some σ = 0) and a lattice
+    /// repeated in the second half with larger disks (equal depths across the two threads'
+    /// halves, where only index order decides) render exactly as the old serial pass did.
+    #[test]
+    fn the_render_matches_the_old_serial_splatting() {
+        let k = Intrinsics {
+            fx: 520.0,
+            fy: 520.0,
+            cx: 320.0,
+            cy: 240.0,
+            width: 640,
+            height: 470,
+        };
+        let camera = Camera::new(k, Pose::look_at([0.0, 0.0, 1.2], [3.0, 0.5, 0.3]));
+        let mut rng = coplan_core::random::SplitMix64::new(11);
+        let mut splats = Paged::new();
+        for i in 0..90_000 {
+            let sp = if i % 3 == 0 {
+                let j = (i % 45_000) / 3;
+                let (a, b) = (j % 150, j / 150);
+                Splat {
+                    mean: [0.5 + 0.04 * a as f32, -3.0 + 0.04 * b as f32, 0.2],
+                    sigma: if i < 45_000 { 0.01 } else { 0.02 },
+                }
+            } else {
+                let mean = [0, 1, 2].map(|_| rng.range(-2.0, 6.0) as f32);
+                let sigma = if i % 17 == 0 {
+                    0.0
+                } else {
+                    rng.range(0.01, 0.04) as f32
+                };
+                Splat { mean, sigma }
+            };
+            splats.push(sp);
+        }
+        let want = old_splat(&splats, &camera);
+        assert!(want.iter().filter(|p| p.1 != u32::MAX).count() > 100_000);
+        let got = render_into(&splats, &camera, (Vec::new(), Vec::new())).0;
+        let differ = |got: &[(f32, u32)]| {
+            got.iter()
+                .zip(&want)
+                .filter(|(a, b)| a.0.to_bits() != b.0.to_bits() || a.1 != b.1)
+                .count()
+        };
+        assert_eq!(differ(&got.pixels), 0, "pixels differing from the old pass");
+    }
+
+    /// The integer roundings agree with the float ones wherever a pixel can be, and clamp
+    /// alike beyond.
+    #[test]
+    fn integer_roundings_match_the_float_ones() {
+        let mut rng = coplan_core::random::SplitMix64::new(5);
+        let mut xs: Vec<f32> = (0..100_000)
+            .map(|_| rng.range(-2000.0, 2000.0) as f32)
+            .collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            639.0,
+            639.5,
+            f32::NAN,
+            3e9,
+            -3e9,
+            1e20,
+        ]);
+        xs.extend([
+            16_777_217.0,
+            -16_777_217.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ]);
+        for x in xs {
+            for (i, f) in [(ceil_i32(x), ceil32(x)), (floor_i32(x), floor32(x))] {
+                let clamp_f = f.clamp(0.0, 639.0);
+                let clamp_i = i.clamp(0, 639);
+                assert_eq!(clamp_i as f32, clamp_f, "{x}");
+                if x.abs() < 16_777_216.0 {
+                    assert_eq!(i as f32, f, "{x}");
+                }
             }
         }
     }
