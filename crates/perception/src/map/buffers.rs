@@ -100,6 +100,8 @@ pub struct VoxelRun {
 pub struct FrameBuffers {
     pub runs: (Vec<VoxelRun>, Vec<VoxelRun>),
     pub zbuf: (ZBuffer, ZBuffer),
+    /// Per pixel, the rendered object ([`super::render::Render::objects`]).
+    pub objects: Vec<u32>,
 }
 
 thread_local! {

@@ -25,12 +25,34 @@ impl Map {
         }
     }
 
+    /// Fills `render.objects` (reusing `into`): per pixel the object of the Gaussian it shows.
+    /// Looked up once per frame, on two cores, because the lookups miss the cache (the
+    /// Gaussians are 50 MB at 500 k) and the phases up to the points' merge read them for
+    /// every pixel several times; no Gaussian changes its object before that merge.
+    pub(super) fn see_objects(&self, render: &mut Render, mut into: Vec<u32>) {
+        let object_of = |px: &[(f32, u32)], out: &mut [u32]| {
+            for (o, &(_, g)) in out.iter_mut().zip(px) {
+                *o = match g {
+                    u32::MAX => NO_OBJECT,
+                    g => self.gaussians[g as usize].object,
+                };
+            }
+        };
+        into.clear();
+        into.resize(render.pixels.len(), NO_OBJECT);
+        let mid = render.pixels.len() / 2;
+        let (top, bottom) = into.split_at_mut(mid);
+        let (above, below) = render.pixels.split_at(mid);
+        std::thread::scope(|sc| {
+            sc.spawn(|| object_of(below, bottom));
+            object_of(above, top);
+        });
+        render.objects = into;
+    }
+
     /// The object whose Gaussian `render` shows at pixel `k`, or [`NO_OBJECT`].
     fn object_at(&self, render: &Render, k: usize) -> u32 {
-        match render.gaussian(k) {
-            u32::MAX => NO_OBJECT,
-            g => self.gaussians[g as usize].object,
-        }
+        render.objects[k]
     }
 
     /// Per object, the box of its surface as `render` shows it (each shown pixel back-projected
@@ -212,7 +234,7 @@ impl Map {
             if gi == u32::MAX {
                 continue;
             }
-            let g_obj = self.gaussians[gi as usize].object;
+            let g_obj = render.objects[k];
             if g_obj == NO_OBJECT || g_obj as usize >= self.objects.len() {
                 continue;
             }

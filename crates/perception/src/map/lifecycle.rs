@@ -29,7 +29,7 @@ impl Map {
             if g == u32::MAX {
                 continue;
             }
-            let o = self.gaussians[g as usize].object;
+            let o = render.objects[k];
             if o as usize >= visible.len() {
                 continue;
             }

@@ -493,7 +493,9 @@ impl Map {
     /// Splats the map into `camera`: each Gaussian with at least 2 points is a disk of radius
     /// 1.5 σ (σ from its covariance, at least a quarter voxel) at its mean's depth.
     pub fn render(&self, camera: &Camera) -> Render {
-        render::render_into(&self.splats, camera, (Vec::new(), Vec::new())).0
+        let mut r = render::render_into(&self.splats, camera, (Vec::new(), Vec::new())).0;
+        self.see_objects(&mut r, Vec::new());
+        r
     }
 
     /// Fuses one frame, in the paper's order: per detection, association (semantic similarity,
@@ -534,11 +536,9 @@ impl Map {
             detections: Vec::new(),
         };
         let mut buffers = take_buffers();
-        let (render, spare) = render::render_into(
-            &self.splats,
-            &frame_in.camera,
-            std::mem::take(&mut buffers.zbuf),
-        );
+        let zbuf = std::mem::take(&mut buffers.zbuf);
+        let (mut render, spare) = render::render_into(&self.splats, &frame_in.camera, zbuf);
+        self.see_objects(&mut render, std::mem::take(&mut buffers.objects));
         // The floor's fit residuals measure this frame's depth noise: smooth only noisy depth
         // (on clean depth the median rounds corners and edges for nothing).
         let floor = crate::floor::fit(&frame_in, self.params.floor);
@@ -577,7 +577,7 @@ impl Map {
         self.negative_evidence(&frame_in, &render, &scratch, &mut report);
         report.floor = floor;
         self.add_points(&frame, &scratch, floor, &mut buffers.runs);
-        buffers.zbuf = (render.pixels, spare);
+        (buffers.zbuf, buffers.objects) = ((render.pixels, spare), render.objects);
         give_back(buffers);
         report
     }

@@ -88,6 +88,9 @@ pub struct Render {
     /// Per pixel, row-major: the depth in metres (0: empty) and the front Gaussian
     /// (`u32::MAX`: none), side by side as the splatting writes them.
     pub pixels: Vec<(f32, u32)>,
+    /// Per pixel, the front Gaussian's object ([`super::NO_OBJECT`]: none), filled in by the
+    /// map that rendered it (empty until then).
+    pub objects: Vec<u32>,
 }
 
 impl Render {
@@ -146,6 +149,7 @@ pub fn render_into(
             width: w,
             height: h,
             pixels: first,
+            objects: Vec::new(),
         },
         second,
     )

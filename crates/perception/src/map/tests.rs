@@ -474,7 +474,6 @@ impl std::fmt::Write for Fnv {
 #[test]
 fn fusing_a_rendered_frame_registered_and_smoothed_gives_the_cloning_result() {
     use crate::sequence::{LoadOptions, Sequence};
-    use std::fmt::Write;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/rendered-frame");
     let seq = Sequence::open(&dir, LoadOptions::default()).expect("the rendered frames' folder");
     let mut m = Map::new(Params::default());
@@ -487,13 +486,49 @@ fn fusing_a_rendered_frame_registered_and_smoothed_gives_the_cloning_result() {
         "{:?}",
         r.floor
     );
+    assert_eq!(digest(&m, &[r]), GOLDEN_FUSION);
+}
+
+/// The number of Gaussians and a digest of every Gaussian, object and report.
+fn digest(m: &Map, reports: &[FuseReport]) -> (usize, u64) {
+    use std::fmt::Write;
     let mut h = Fnv(0xcbf2_9ce4_8422_2325);
     for g in m.gaussians.iter() {
         write!(h, "{g:?}").expect("hashing does not fail");
     }
-    write!(h, "{:?} {r:?}", m.objects).expect("hashing does not fail");
-    assert_eq!((m.gaussians.len(), h.0), GOLDEN_FUSION);
+    write!(h, "{:?} {reports:?}", m.objects).expect("hashing does not fail");
+    (m.gaussians.len(), h.0)
 }
 
+/// Eight room frames with registration, a detection dropped in turn from every other frame (so
+/// objects in view go undetected: negative evidence) leave the map and reports bit for bit as
+/// d31f2f33 left them (before fusion borrowed the frame and looked each pixel's object up once).
+#[test]
+fn fusing_room_frames_with_misses_gives_the_earlier_result() {
+    let mut m = Map::new(Params {
+        register: true,
+        ..Params::default()
+    });
+    let mut reports = Vec::new();
+    for (i, mut f) in room_frames(8).into_iter().enumerate() {
+        if i % 2 == 1 && !f.detections.is_empty() {
+            f.detections.remove(i % f.detections.len());
+        }
+        reports.push(m.fuse(&f));
+    }
+    assert!(
+        reports.iter().any(|r| !r.missed.is_empty()),
+        "negative evidence counted"
+    );
+    assert!(
+        reports.iter().any(|r| r.agree > 0 && r.conflict > 0),
+        "labels fused"
+    );
+    assert_eq!(digest(&m, &reports), GOLDEN_ROOM);
+}
+
+/// Printed by d31f2f33 for this test.
+const GOLDEN_ROOM: (usize, u64) = (165_875, 2_961_854_575_955_741_653);
+
 /// Printed by d31f2f33 (each of registration and smoothing cloning the frame).
-const GOLDEN_FUSION: (usize, u64) = (43_849, 7_457_267_759_043_166_404);
+const GOLDEN_FUSION: (usize, u64) = (43_849, 7_206_975_163_290_130_274);
