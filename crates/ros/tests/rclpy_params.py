@@ -39,7 +39,18 @@ def probe(node, target, live, live_value, ready_timeout):
     if not client.wait_for_services(timeout_sec=ready_timeout):
         return {"error": "services not found"}
     out = {"discovery_s": round(time.monotonic() - t0, 2)}
-    names = call(node, client.list_parameters()).result.names
+    # The services are "available" once *our* endpoints have matched theirs; their reply
+    # writer may not have matched our reader yet, and a volatile reply sent then is lost. So
+    # the first request (a list, which changes nothing) is made again if unanswered, as
+    # `ros2 param list` run twice would; once it is answered both directions are matched.
+    for attempt in range(3):
+        try:
+            names = call(node, client.list_parameters(), timeout=3.0).result.names
+            break
+        except TimeoutError:
+            if attempt == 2:
+                raise
+    out["list_attempts"] = attempt + 1
     out["list"] = list(names)
     # `ros2 param dump`: every parameter in one request (a reply of several kB), and a
     # describe of every one.
