@@ -66,6 +66,19 @@ const SPOILERS: &[&str] = &[
     "{p}?",
     "{p}, but slowly",
     "the {x} is cracked but {p}",
+    // Stop 46's outside probe: a question mark that is not last, a non-ASCII one, a trailing
+    // ellipsis, a wink, the sarcastic "yeah right" and a dismissive "yeah yeah".
+    "{p}?!",
+    "{p}?.",
+    "{p}？",
+    "{p}‽",
+    "{p}...",
+    "{p}…",
+    "{p} ;)",
+    "yeah right",
+    "yeah, right, {p}",
+    "sure, yeah right",
+    "yeah yeah, {p}",
 ];
 
 /// One asked set, a plain yes about it, and one spoiler (or none).
@@ -223,7 +236,12 @@ impl Human for Spoiler {
                 "I think so",
                 "yes if you're careful",
                 "hmm",
-            ][self.k % 4]
+                "yeah right",
+                "yes?!",
+                "sure...",
+                "yes ;)",
+                "yeah yeah",
+            ][self.k % 9]
                 .to_string(),
             Topic::Passability { .. } => SPOILERS[self.k % SPOILERS.len()]
                 .replace("{p}", "yes")

@@ -13,7 +13,9 @@ use coplan_core::lexicon::{has_phrase, words};
 use coplan_core::{Answer, Scene};
 
 use super::names::{names_by_kind, naming_strength};
-use super::phrases::{after_correction, clause_verdict, clauses_of, marked_clause, Verdict, YES};
+use super::phrases::{
+    after_correction, clause_verdict, clauses_of, has_question_mark, marked_clause, Verdict, YES,
+};
 use crate::backend::Reading;
 
 /// Pronouns that stand for one object: with several objects asked, a yes about "it" is an
@@ -44,7 +46,7 @@ pub fn offline_passability(answer: &str, objects: &[usize], scene: &Scene) -> Ve
         objects,
         scene,
         only: all_ws.iter().any(|w| w == "only" || w == "just"),
-        question_mark: text.trim_end().ends_with('?'),
+        question_mark: has_question_mark(&text),
         out: vec![None; n],
         unassigned: Vec::new(),
         conflict: false,

@@ -23,7 +23,7 @@ use coplan_core::Scene;
 
 use super::frame::{self, close_metres, close_ratio, least, left_to_right};
 use super::names::{mention_score, mentions};
-use super::phrases::{after_correction, marked_clause, HEDGE, HEDGES, UNKNOWN};
+use super::phrases::{after_correction, has_question_mark, marked_clause, HEDGE, HEDGES, UNKNOWN};
 use crate::backend::{Choice, ChoiceReading};
 
 /// Ways of saying "all of them except X", each turned into "except".
@@ -338,7 +338,7 @@ pub fn offline_choice(
         });
     }
     let marked = marked_clause(&text);
-    let hedged = marked.iter().any(|w| w == HEDGE) || text.trim_end().ends_with('?');
+    let hedged = marked.iter().any(|w| w == HEDGE) || has_question_mark(&text);
     let unknown = marked.iter().any(|w| w == UNKNOWN);
     let s = scopes(&text);
     // An "or" that only joins excluded alternatives ("not the leftmost or the rightmost") is

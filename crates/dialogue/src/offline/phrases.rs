@@ -545,8 +545,42 @@ pub fn last_correction(answer: &str) -> String {
     after_correction(answer)
 }
 
-/// Whether the answer hedges ("I think", "probably", "maybe", a trailing "?"), by the same phrase
-/// pass the passability and choice readers use.
+/// Whether the answer hedges ("I think", "probably", "maybe", a question mark), by the same
+/// phrase pass the passability and choice readers use.
 pub fn hedged(answer: &str) -> bool {
-    answer.trim_end().ends_with('?') || marked_clause(answer).iter().any(|w| w == HEDGE)
+    has_question_mark(answer) || marked_clause(answer).iter().any(|w| w == HEDGE)
+}
+
+/// Whether the text holds a question mark anywhere, in any of the forms a keyboard, a phone or
+/// a speech engine writes ("yes?!", "yes?.", "yes？", "yes‽"): a reply that asks is not a
+/// statement, wherever its mark stands (a safety probe found "yes?!" read as a plain yes
+/// when only a final "?" counted).
+pub fn has_question_mark(text: &str) -> bool {
+    text.chars()
+        .any(|c| matches!(c, '?' | '？' | '¿' | '‽' | '⸮' | '⁇' | '⁈' | '⁉' | '؟'))
+}
+
+/// Whether a yes is said in a way that English uses to mean the opposite or to trail off, so
+/// that it is never a *plain* yes (it is read back instead):
+/// - an ellipsis ("yes...", "sure…"): the speaker hesitates;
+/// - a wink (";)", ";-)", "😉"): the speaker is joking;
+/// - the sarcastic "yeah right" (an interjection of assent followed by "right": "yeah, right",
+///   "sure, right", "yes right"; "right, yes" and "that's right" stay plain);
+/// - a dismissive doubled "yeah yeah" or "sure sure".
+pub fn ironic_or_trailing(text: &str) -> bool {
+    if text.contains("...") || text.contains('…') {
+        return true;
+    }
+    if [";)", ";-)", ";p", ";P", ";-P", "😉", "😏", "🙄"]
+        .iter()
+        .any(|m| text.contains(m))
+    {
+        return true;
+    }
+    const ASSENT: &[&str] = &["yeah", "yea", "yah", "ya", "yes", "yep", "sure", "oh"];
+    let ws = words(text);
+    ws.windows(2).any(|p| {
+        let (a, b) = (p[0].as_str(), p[1].as_str());
+        (ASSENT.contains(&a) && b == "right") || (a == b && (a == "yeah" || a == "sure"))
+    })
 }

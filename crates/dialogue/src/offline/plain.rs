@@ -15,7 +15,10 @@ use coplan_core::lexicon::{
 use coplan_core::{Object, Scene};
 
 use super::names::{mention_score, names_by_kind, naming_strength};
-use super::phrases::{after_correction, clause_verdict, free_yes, marked_clause, Verdict};
+use super::phrases::{
+    after_correction, clause_verdict, free_yes, has_question_mark, ironic_or_trailing,
+    marked_clause, Verdict,
+};
 
 /// Per asked object, the cues of an answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -72,7 +75,8 @@ pub fn plain_affirmative(answer: &str, objects: &[usize], scene: &Scene) -> bool
 pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
     // A control character (a NUL, a backspace, a DEL) means the text was garbled on its way:
     // issue 36's safety fuzzing found "that's right, yes\0\0safe\u{8}yes" confirming.
-    if answer.trim_end().ends_with('?')
+    if has_question_mark(answer)
+        || ironic_or_trailing(answer)
         || answer.chars().any(|c| c.is_control() && !c.is_whitespace())
     {
         return false;
@@ -797,6 +801,46 @@ mod tests {
                 super::plain_affirmative(plain, &both, &scene),
                 "{plain:?} not read as a plain yes to both"
             );
+        }
+    }
+
+    /// Stop 46's outside probe: a question mark anywhere, an ellipsis, a wink, "yeah right" and
+    /// "yeah yeah" keep a yes from being plain, as a reply to a read-back too; the sincere
+    /// forms next to them stay plain.
+    #[test]
+    fn irony_hesitation_and_inner_question_marks_are_not_plain() {
+        for not_plain in [
+            "yeah right",
+            "Yeah. Right.",
+            "yeah, right!",
+            "sure, yeah right",
+            "yes right",
+            "yes?!",
+            "yes?.",
+            "yes?)",
+            "yes？",
+            "yes‽",
+            "sure...",
+            "yes…",
+            "yes ;)",
+            "yeah yeah",
+            "sure sure",
+        ] {
+            assert!(
+                !plain_over(not_plain, &[]),
+                "{not_plain:?} read as a plain yes"
+            );
+        }
+        for plain in [
+            "yes",
+            "yep",
+            "right, yes",
+            "yes :)",
+            "yes yes",
+            "yes!!!",
+            "sure",
+        ] {
+            assert!(plain_over(plain, &[]), "{plain:?} not read as a plain yes");
         }
     }
 }
