@@ -120,8 +120,7 @@ def main():
                 next_send = time.time() + 1.0
             for s in r.take(N=16):
                 if s.client == CLIENT and s.seq == seq[0]:
-                    report.setdefault("resent", 0)
-                    report["resent"] += sent - 1
+                    report["resent"] = report.get("resent", 0) + sent - 1
                     return s
             time.sleep(0.01)
         print(json.dumps({"error": f"no reply to request {seq[0]} (sent {sent} times)",

@@ -613,39 +613,37 @@ mod tests {
     use super::plain_over;
     use super::{cues, negations_only_in_condition};
 
-    fn room() -> coplan_core::Scene {
+    /// A 10 m room with the robot at its south wall and `objects` (scene-file JSON).
+    fn scene_with(objects: serde_json::Value) -> coplan_core::Scene {
         let scene = serde_json::json!({
             "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
             "resolution": 0.1,
             "robot": {"start": [5.0, 0.5], "radius": 0.25},
             "safety_margin": 0.15,
-            "objects": [
-                {"id": "curtain", "label": "curtain", "min": [2.0, 5.0], "max": [3.0, 5.2],
-                    "passable": 0.5},
-                {"id": "glass-pane", "label": "glass pane", "min": [6.0, 5.0], "max": [7.0, 5.2],
-                    "passable": 0.5},
-            ]
+            "objects": objects,
         });
         coplan_core::Scene::from_json(&scene.to_string()).expect("scene")
+    }
+
+    fn room() -> coplan_core::Scene {
+        scene_with(serde_json::json!([
+            {"id": "curtain", "label": "curtain", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                "passable": 0.5},
+            {"id": "glass-pane", "label": "glass pane", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                "passable": 0.5},
+        ]))
     }
 
     /// An answer that names another object by its own word is about that object, even when the
     /// asked one is of the same kind to the lexicon.
     #[test]
     fn another_objects_own_word_is_about_it() {
-        let scene = serde_json::json!({
-            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
-            "resolution": 0.1,
-            "robot": {"start": [5.0, 0.5], "radius": 0.25},
-            "safety_margin": 0.15,
-            "objects": [
-                {"id": "sheet", "label": "plastic sheet", "min": [2.0, 5.0], "max": [3.0, 5.2],
-                    "passable": 0.5},
-                {"id": "strips", "label": "strip curtain", "min": [6.0, 5.0], "max": [7.0, 5.2],
-                    "passable": 0.5},
-            ]
-        });
-        let s = coplan_core::Scene::from_json(&scene.to_string()).expect("scene");
+        let s = scene_with(serde_json::json!([
+            {"id": "sheet", "label": "plastic sheet", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                "passable": 0.5},
+            {"id": "strips", "label": "strip curtain", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                "passable": 0.5},
+        ]));
         assert!(cues("you can fly through the curtain", 0, &[0], &s).other_instead);
         assert!(!cues("you can fly through the curtain", 0, &[1], &s).other_instead);
         assert!(!cues("you can fly through the sheet", 0, &[0], &s).other_instead);
@@ -661,19 +659,12 @@ mod tests {
         assert!(blocking("it snagged the last drone"));
         assert!(blocking("that curtain is in front of a fire"));
         assert!(!blocking("it won't catch anything"));
-        let person = serde_json::json!({
-            "arena": {"min": [0.0, 0.0], "max": [10.0, 10.0]},
-            "resolution": 0.1,
-            "robot": {"start": [5.0, 0.5], "radius": 0.25},
-            "safety_margin": 0.15,
-            "objects": [
-                {"id": "gate", "label": "gate", "min": [2.0, 5.0], "max": [3.0, 5.2],
-                    "passable": 0.5},
-                {"id": "worker", "label": "person", "min": [6.0, 5.0], "max": [6.5, 5.5],
-                    "passable": 0.0},
-            ]
-        });
-        let p = coplan_core::Scene::from_json(&person.to_string()).expect("scene");
+        let p = scene_with(serde_json::json!([
+            {"id": "gate", "label": "gate", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                "passable": 0.5},
+            {"id": "worker", "label": "person", "min": [6.0, 5.0], "max": [6.5, 5.5],
+                "passable": 0.0},
+        ]));
         assert!(!cues("someone propped it open", 0, &[0], &p).other_instead);
         assert!(cues("the person is fine", 0, &[0], &p).other_instead);
     }
