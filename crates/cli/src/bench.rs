@@ -261,10 +261,7 @@ fn run_mode1(a: &Mode1Args) -> Result<()> {
     let base = coplan_dialogue::Config {
         costs: a.costs.costs()?,
         exact_limit: a.costs.exact_limit,
-        limits: coplan_core::PlanLimits {
-            stand_off: a.stand_off.stand_off,
-            ..Default::default()
-        },
+        limits: a.stand_off.apply(coplan_core::PlanLimits::default())?,
         ..coplan_dialogue::Config::default()
     };
     let runs = mode1::run_all(&scenarios, &mode1::METHODS, &seeds, &base, j, || pb.inc());

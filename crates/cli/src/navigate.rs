@@ -33,12 +33,12 @@ struct PlanningArgs {
 }
 
 impl PlanningArgs {
-    fn limits(&self) -> PlanLimits {
-        PlanLimits {
+    fn limits(&self) -> Result<PlanLimits> {
+        self.stand_off.apply(PlanLimits {
             max_cells: self.max_cells,
             max_states: self.max_states,
-            stand_off: self.stand_off.stand_off,
-        }
+            ..PlanLimits::default()
+        })
     }
 }
 
@@ -130,7 +130,7 @@ pub(crate) fn candidates(a: &CandidatesArgs) -> Result<()> {
         None => Endpoint::Point(scene.robot.start),
     };
     let to = endpoint(&scene, &a.to, "to")?;
-    let leg = plan_leg(&scene, from, to, a.planning.limits()).map_err(plan_error)?;
+    let leg = plan_leg(&scene, from, to, a.planning.limits()?).map_err(plan_error)?;
     print(&serde_json::to_value(
         coplan_core::wire::LegCandidates::new(&scene, &leg),
     )?)
@@ -190,7 +190,7 @@ pub(crate) fn navigate(a: &NavigateArgs) -> Result<()> {
         Some(p) => Some(load_truth(&scene, p)?),
         None => None,
     };
-    let mission = Mission::plan(&scene, &route, a.planning.limits()).map_err(plan_error)?;
+    let mission = Mission::plan(&scene, &route, a.planning.limits()?).map_err(plan_error)?;
     for (i, leg) in mission.legs.iter().enumerate() {
         if leg.set.candidates.is_empty() {
             return Err(NoSafePath(format!(

@@ -10,10 +10,10 @@
 
 use anyhow::Result;
 use clap::Args;
-use coplan_core::approach::StandOff;
+use coplan_core::approach::{StandOff, STAND_OFF_REACH};
 use coplan_core::intent::{Evidence, IntentParams};
 use coplan_core::policy::DEFAULT_EXACT_LIMIT;
-use coplan_core::Costs;
+use coplan_core::{Costs, PlanLimits};
 
 use crate::exit::BadInput;
 
@@ -27,6 +27,24 @@ pub struct StandOffArgs {
     /// reachable whatever the answers, where there is one). docs/scene-format.md.
     #[arg(long, default_value = "nearest", value_parser = names::<StandOff>(StandOff::NAMES))]
     pub stand_off: StandOff,
+    /// How much farther out than radius + safety margin a stand-off point may lie, metres,
+    /// when every point of the first ring is inside another object (a worker on stairs taller
+    /// than the flight height: the leg ends at the stairs' foot). 0: no stand-off point then
+    /// (exit 2). docs/scene-format.md.
+    #[arg(long, value_name = "METRES", default_value_t = STAND_OFF_REACH, allow_negative_numbers = true)]
+    pub stand_off_reach: f64,
+}
+
+impl StandOffArgs {
+    /// `limits` with this rule and reach, the reach checked by the core (the error names it).
+    pub fn apply(&self, limits: PlanLimits) -> Result<PlanLimits> {
+        coplan_core::approach::validate_reach(self.stand_off_reach).map_err(BadInput::wrap)?;
+        Ok(PlanLimits {
+            stand_off: self.stand_off,
+            stand_off_reach: self.stand_off_reach,
+            ..limits
+        })
+    }
 }
 
 /// The mode-1 cost parameters as flags.

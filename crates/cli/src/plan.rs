@@ -87,10 +87,7 @@ impl SessionArgs {
             costs: self.costs.costs()?,
             exact_limit: self.costs.exact_limit,
             seed: self.seed,
-            limits: PlanLimits {
-                stand_off: self.stand_off.stand_off,
-                ..PlanLimits::default()
-            },
+            limits: self.stand_off.apply(PlanLimits::default())?,
             ..Config::default()
         })
     }

@@ -506,3 +506,52 @@ fn an_assured_stand_off_survives_a_no_that_strands_the_nearest() {
         "safest",
     );
 }
+
+#[test]
+fn a_worker_on_stairs_is_flown_to_at_the_foot_of_the_stairs() {
+    // Stairs 1.5 m high (above the 1.0 m flight height) with a worker on them: every point of
+    // the first stand-off ring lies on the stairs, so the leg ends on a wider ring, beside the
+    // stairs and outside every grown footprint. With no reach, that is bad input (exit 2).
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "stairs", "label": "stairs", "min": [3.0, 1.8], "max": [5.2, 3.2], "height": 1.5, "passable": 0},
+        {"id": "worker", "label": "worker", "min": [4.05, 2.25], "max": [4.55, 2.75], "passable": 0}]}"#;
+    let v = common::ok_json(
+        &[
+            "plan",
+            "--scene",
+            "-",
+            "--json",
+            "Fly to the worker on the stairs",
+        ],
+        scene,
+    );
+    assert_eq!(v["metrics"]["queries"], 0, "{v}");
+    let end = v["legs"][0]["path"]["waypoints"]
+        .as_array()
+        .and_then(|w| w.last())
+        .cloned()
+        .expect("a waypoint");
+    let (x, y) = (end[0].as_f64().expect("x"), end[1].as_f64().expect("y"));
+    // Outside the stairs grown by radius + margin (0.4 m), within 1 m of that edge.
+    let outside = !(2.6..=5.6).contains(&x) || !(1.4..=3.6).contains(&y);
+    let near = (1.6..=6.6).contains(&x) && (0.4..=4.6).contains(&y);
+    assert!(
+        outside && near,
+        "ends at the foot of the stairs: ({x}, {y}) {v}"
+    );
+    common::fails(
+        &[
+            "navigate",
+            "--scene",
+            "-",
+            "--to",
+            "worker",
+            "--stand-off-reach",
+            "0",
+        ],
+        scene,
+        2,
+        "no stand-off point beside `worker`",
+    );
+}

@@ -17,8 +17,12 @@
 //!   its prior; "reachable" means from the start, were every uncertain object passable. The
 //!   point is chosen on the scene as mapped, never on one with answers applied, so answers
 //!   change only whether a path to it exists. If every ring point lies in another object or
-//!   outside the arena, or none is reachable from the start, planning fails naming both the
-//!   target and the objects in the way.
+//!   outside the arena (a worker standing on stairs taller than the flight height), the ring
+//!   is widened in steps of [`REACH_STEP`] up to `reach` metres farther out
+//!   ([`STAND_OFF_REACH`] by default, the flag `--stand-off-reach`), and the nearest ring
+//!   with a free point is used: the leg ends at the foot of the stairs. If even that ring is
+//!   covered, or no point is reachable from the start, planning fails naming both the target
+//!   and the objects in the way.
 //!
 //! `docs/scene-format.md` documents the rule and the heights.
 
@@ -29,6 +33,25 @@ use crate::scene::{Object, Point, Rect, Scene};
 
 /// The height the vehicle flies at, metres (the ROS bridge's goals carry the same 1.0 m).
 pub const FLIGHT_HEIGHT: f64 = 1.0;
+
+/// How much farther out than the first ring a stand-off point may lie when every point of that
+/// ring is covered, metres (the default of `--stand-off-reach`; 0 keeps to the first ring).
+pub const STAND_OFF_REACH: f64 = 1.0;
+
+/// The step by which a covered ring is widened, metres.
+pub const REACH_STEP: f64 = 0.25;
+
+/// Checks a stand-off reach: finite and ≥ 0 (the error names `stand_off_reach`).
+pub fn validate_reach(reach: f64) -> Result<(), crate::error::ParamError> {
+    if reach.is_finite() && reach >= 0.0 {
+        return Ok(());
+    }
+    Err(crate::error::ParamError {
+        name: "stand_off_reach",
+        value: reach,
+        expected: "a finite number of metres ≥ 0",
+    })
+}
 
 /// Height of an object whose scene entry gives none and whose kind is unknown, metres: taller
 /// than the flight height, so an unknown object is never assumed low enough to fly over.
@@ -159,7 +182,8 @@ impl std::str::FromStr for StandOff {
     }
 }
 
-/// The point a leg to or from object `i` ends at (see the module doc), by `rule`.
+/// The point a leg to or from object `i` ends at (see the module doc), by `rule`, widening a
+/// covered ring by up to `reach` metres.
 ///
 /// `scene` is the scene as mapped, uncertain objects with their priors: a stand-off point lies
 /// in no object's grown footprint (certain, uncertain or free), and "reachable" is `rule`'s. So
@@ -170,6 +194,7 @@ pub fn goal_point(
     i: usize,
     max_cells: u64,
     rule: StandOff,
+    reach: f64,
 ) -> Result<Point, PlanError> {
     let o = &scene.objects[i];
     if approach(scene, o) == Approach::Above {
@@ -178,19 +203,17 @@ pub fn goal_point(
     let d = scene.inflation() + 0.5 * scene.resolution * (1.0 + 1e-3);
     let grid = Grid::new(scene, &[], max_cells)?;
     let start = scene.robot.start;
-    let mut ring = ring(o.rect(), d, 0.5);
-    ring.sort_by(|a, b| {
-        crate::scene::distance(*a, start).total_cmp(&crate::scene::distance(*b, start))
-    });
+    let widenings = (reach.max(0.0) / REACH_STEP + 1e-9).floor() as usize;
     let mut first_cover = None;
     let mut free = Vec::new();
-    for p in ring {
-        let Some(c) = grid.cell_of(p) else { continue };
-        match covering(scene, &grid, i, c) {
-            Some(j) => {
-                first_cover.get_or_insert(j);
-            }
-            None => free.push((p, c)),
+    for k in 0..=widenings {
+        let (f, cover) = free_ring_points(scene, &grid, i, d + k as f64 * REACH_STEP);
+        if first_cover.is_none() {
+            first_cover = cover;
+        }
+        if !f.is_empty() {
+            free = f;
+            break;
         }
     }
     let Some(&(nearest, _)) = free.first() else {
@@ -200,6 +223,7 @@ pub fn goal_point(
                 || "the arena's edge".to_string(),
                 |j| format!("`{}`", scene.objects[j].id),
             ),
+            reach,
         });
     };
     if rule == StandOff::Assured {
@@ -209,16 +233,43 @@ pub fn goal_point(
         }
     }
     // A start outside the arena or in an obstacle is the search's error, which names it.
-    let Some(reach) = grid.reachable_from(start) else {
+    let Some(reachable) = grid.reachable_from(start) else {
         return Ok(nearest);
     };
     free.iter()
-        .find(|(_, c)| reach[grid.index(*c)])
+        .find(|(_, c)| reachable[grid.index(*c)])
         .map(|&(p, _)| p)
         .ok_or_else(|| PlanError::StandOffUnreachable {
             object: o.id.clone(),
             separated_by: separating(scene, &grid, i, nearest, start),
         })
+}
+
+/// The free points of object `i`'s ring at distance `d`, nearest the robot's start first, with
+/// their cells; and the object covering the nearest covered one, if any.
+fn free_ring_points(
+    scene: &Scene,
+    grid: &Grid,
+    i: usize,
+    d: f64,
+) -> (Vec<(Point, crate::grid::Cell)>, Option<usize>) {
+    let start = scene.robot.start;
+    let mut points = ring(scene.objects[i].rect(), d, 0.5);
+    points.sort_by(|a, b| {
+        crate::scene::distance(*a, start).total_cmp(&crate::scene::distance(*b, start))
+    });
+    let mut first_cover = None;
+    let mut free = Vec::new();
+    for p in points {
+        let Some(c) = grid.cell_of(p) else { continue };
+        match covering(scene, grid, i, c) {
+            Some(j) => {
+                first_cover.get_or_insert(j);
+            }
+            None => free.push((p, c)),
+        }
+    }
+    (free, first_cover)
 }
 
 /// The object other than `i` whose grown footprint covers cell `c` (the grid's rule: the cell's
@@ -332,7 +383,8 @@ mod tests {
     #[test]
     fn stand_off_is_outside_the_grown_footprint_on_the_start_side() {
         let s = scene(r#"{"id":"p","label":"person","min":[4,1.8],"max":[4.4,2.2],"passable":0}"#);
-        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect("a stand-off point");
+        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
+            .expect("a stand-off point");
         let grown = s.objects[0].rect().inflate(s.inflation());
         assert!(!grown.contains(p), "{p:?} inside {grown:?}");
         assert!(p[0] < 4.0, "on the start's side: {p:?}");
@@ -341,27 +393,80 @@ mod tests {
         // the above rule keeps the centre
         let s = scene(r#"{"id":"b","label":"box","min":[2,1],"max":[2.5,1.5],"passable":0}"#);
         assert_eq!(
-            goal_point(&s, 0, u64::MAX, StandOff::Nearest),
+            goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH),
             Ok([2.25, 1.25])
         );
     }
 
     #[test]
     fn stand_off_inside_other_objects_is_an_error_naming_both() {
-        // A person in a tight crate of walls: every ring point is in a wall.
+        // A person in a wide crate of walls: every ring point, out to the widest, is in a wall.
         let s = scene(
             r#"{"id":"p","label":"person","min":[3,1.8],"max":[3.4,2.2],"passable":0},
-               {"id":"crate","label":"wall","min":[2.5,1.3],"max":[3.9,2.7],"height":3,"passable":0}"#,
+               {"id":"crate","label":"wall","min":[1.5,0.3],"max":[4.9,3.7],"height":3,"passable":0}"#,
         );
-        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect_err("no stand-off");
+        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
+            .expect_err("no stand-off");
         assert_eq!(
             e,
             PlanError::StandOffBlocked {
                 object: "p".into(),
-                by: "`crate`".into()
+                by: "`crate`".into(),
+                reach: STAND_OFF_REACH,
             }
         );
         assert!(e.to_string().contains("`p`") && e.to_string().contains("`crate`"));
+    }
+
+    #[test]
+    fn a_person_on_stairs_is_approached_at_the_foot_of_the_stairs() {
+        // Stairs 1.5 m high, above the flight height, with a worker standing on them: the
+        // first ring lies on the stairs, so the leg ends on the nearest wider ring with a free
+        // point, outside both grown footprints; with no reach, that is an error naming both.
+        let s = scene(
+            r#"{"id":"w","label":"worker","min":[3.05,1.75],"max":[3.55,2.25],"passable":0},
+               {"id":"stairs","label":"stairs","min":[2.0,1.3],"max":[4.2,2.7],"height":1.5,"passable":0}"#,
+        );
+        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH).expect("a point");
+        for o in &s.objects {
+            assert!(
+                !o.rect().inflate(s.inflation()).contains(p),
+                "{p:?} in `{}`",
+                o.id
+            );
+        }
+        let first = s.inflation() + 0.5 * s.resolution;
+        let off = s.objects[0].rect().inflate(first + STAND_OFF_REACH);
+        assert!(off.contains(p), "{p:?} within the reach");
+        assert!(
+            s.objects[1].rect().inflate(s.inflation() + 0.3).contains(p),
+            "at the foot: {p:?}"
+        );
+        let g = Grid::new(&s, &[], u64::MAX).expect("grid");
+        assert!(!g.blocked(g.cell_of(p).expect("inside the arena")));
+        assert_eq!(
+            goal_point(&s, 0, u64::MAX, StandOff::Nearest, 0.0),
+            Err(PlanError::StandOffBlocked {
+                object: "w".into(),
+                by: "`stairs`".into(),
+                reach: 0.0,
+            })
+        );
+        // The widest ring is the nearest that has a free point: a reach twice as long gives
+        // the same point.
+        assert_eq!(
+            goal_point(&s, 0, u64::MAX, StandOff::Nearest, 2.0 * STAND_OFF_REACH),
+            Ok(p)
+        );
+    }
+
+    #[test]
+    fn a_reach_is_finite_and_not_negative() {
+        assert!(validate_reach(0.0).is_ok() && validate_reach(2.5).is_ok());
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            let e = validate_reach(bad).expect_err("refused");
+            assert_eq!(e.name, "stand_off_reach");
+        }
     }
 
     #[test]
@@ -374,7 +479,8 @@ mod tests {
                {"id":"w3","label":"wall","min":[2.5,0.5],"max":[2.7,3.5],"passable":0},
                {"id":"w4","label":"wall","min":[5.3,0.5],"max":[5.5,3.5],"passable":0}"#,
         );
-        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect_err("unreachable");
+        let e = goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
+            .expect_err("unreachable");
         match &e {
             PlanError::StandOffUnreachable {
                 object,
@@ -396,7 +502,8 @@ mod tests {
                {"id":"smoke","label":"smoke","min":[2.0,1.0],"max":[2.6,3.0],"passable":0.5},
                {"id":"mat","label":"mat","min":[2.6,2.6],"max":[3.8,3.0],"passable":1}"#,
         );
-        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest).expect("a stand-off point");
+        let p = goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
+            .expect("a stand-off point");
         for o in &s.objects {
             assert!(
                 !o.rect().inflate(s.inflation()).contains(p),
@@ -415,7 +522,7 @@ mod tests {
                {"id":"curtain","label":"curtain","min":[3.0,1.5],"max":[3.2,2.5],"passable":0.5},
                {"id":"w2","label":"wall","min":[3.0,2.5],"max":[3.2,4],"passable":0}"#,
         );
-        let p = goal_point(&map, 0, u64::MAX, StandOff::Nearest)
+        let p = goal_point(&map, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
             .expect("reachable through the curtain");
         assert!(p[0] > 3.2, "{p:?}");
         // The operator said no to the curtain: the same goal, and no path to it.
@@ -435,7 +542,7 @@ mod tests {
         assert!(m.legs[0].set.candidates.is_empty());
         // Resolved on the scene with the answer applied, the same goal would be an error.
         assert!(matches!(
-            goal_point(&known, 0, u64::MAX, StandOff::Nearest),
+            goal_point(&known, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH),
             Err(PlanError::StandOffUnreachable { .. })
         ));
     }
@@ -450,8 +557,10 @@ mod tests {
     #[test]
     fn an_assured_stand_off_is_never_cut_off_by_a_no() {
         let map = split_room();
-        let near = goal_point(&map, 0, u64::MAX, StandOff::Nearest).expect("a point");
-        let sure = goal_point(&map, 0, u64::MAX, StandOff::Assured).expect("a point");
+        let near =
+            goal_point(&map, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH).expect("a point");
+        let sure =
+            goal_point(&map, 0, u64::MAX, StandOff::Assured, STAND_OFF_REACH).expect("a point");
         assert!(
             near[0] < 4.0,
             "nearest is the west side, through the net: {near:?}"
@@ -485,8 +594,8 @@ mod tests {
         shut.objects[last].min = [5.8, 1.0];
         shut.objects[last].max = [6.0, 5.0];
         assert_eq!(
-            goal_point(&shut, 0, u64::MAX, StandOff::Assured),
-            goal_point(&shut, 0, u64::MAX, StandOff::Nearest)
+            goal_point(&shut, 0, u64::MAX, StandOff::Assured, STAND_OFF_REACH),
+            goal_point(&shut, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
         );
         assert_eq!("assured".parse::<StandOff>(), Ok(StandOff::Assured));
         assert!("safest".parse::<StandOff>().is_err());
@@ -502,7 +611,7 @@ mod tests {
                {"id":"b","label":"wall","min":[1.3,0],"max":[1.5,3.2],"passable":0},
                {"id":"box","label":"box","min":[5.0,0.5],"max":[5.5,1.0],"passable":0}"#,
         );
-        match goal_point(&s, 0, u64::MAX, StandOff::Nearest) {
+        match goal_point(&s, 0, u64::MAX, StandOff::Nearest, STAND_OFF_REACH) {
             Err(PlanError::StandOffUnreachable { separated_by, .. }) => {
                 assert_eq!(separated_by, "`a`, `b`")
             }

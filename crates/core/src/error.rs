@@ -100,15 +100,17 @@ pub enum PlanError {
         /// The obstacle's id.
         object: String,
     },
-    /// Every stand-off point beside a tall target lies in another certain obstacle or outside
-    /// the arena (see `approach`).
-    #[error("no stand-off point beside `{object}`: every point at robot radius + safety margin from it lies inside {by}")]
+    /// Every stand-off point beside a tall target, out to the widest ring, lies in another
+    /// object or outside the arena (see `approach`).
+    #[error("no stand-off point beside `{object}`: every point at robot radius + safety margin from it, and up to {reach} m farther out, lies inside {by}")]
     StandOffBlocked {
         /// The target's id.
         object: String,
-        /// The obstacle covering the nearest stand-off point (its id in backquotes), or the
-        /// arena's edge.
+        /// The obstacle covering the nearest point of the first ring (its id in backquotes),
+        /// or the arena's edge.
         by: String,
+        /// How much farther out the ring was widened, metres (`stand_off_reach`).
+        reach: f64,
     },
     /// The stand-off points beside a tall target are free but none is reachable from the
     /// robot's start, even with every uncertain object passable.

@@ -38,9 +38,13 @@ impl Endpoint {
     /// tall one (see [`crate::approach`]).
     pub fn resolve(&self, scene: &Scene, limits: PlanLimits) -> Result<Point, PlanError> {
         match *self {
-            Endpoint::Object(i) => {
-                crate::approach::goal_point(scene, i, limits.max_cells, limits.stand_off)
-            }
+            Endpoint::Object(i) => crate::approach::goal_point(
+                scene,
+                i,
+                limits.max_cells,
+                limits.stand_off,
+                limits.stand_off_reach,
+            ),
             Endpoint::Point(p) => Ok(p),
         }
     }
@@ -93,6 +97,10 @@ pub struct PlanLimits {
     /// Which stand-off point a tall object's legs end at (default
     /// [`crate::approach::StandOff::Nearest`]).
     pub stand_off: crate::approach::StandOff,
+    /// How much farther out a stand-off point may lie when the first ring is covered, metres
+    /// (default [`crate::approach::STAND_OFF_REACH`]; checked by
+    /// [`crate::approach::validate_reach`]).
+    pub stand_off_reach: f64,
 }
 
 impl Default for PlanLimits {
@@ -101,6 +109,7 @@ impl Default for PlanLimits {
             max_cells: DEFAULT_MAX_CELLS,
             max_states: DEFAULT_MAX_STATES,
             stand_off: crate::approach::StandOff::Nearest,
+            stand_off_reach: crate::approach::STAND_OFF_REACH,
         }
     }
 }

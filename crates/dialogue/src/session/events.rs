@@ -38,6 +38,10 @@ pub struct SessionInfo {
     /// (`nearest`), so recordings made before the rule existed read the same.
     #[serde(default, skip_serializing_if = "StandOff::is_nearest")]
     pub stand_off: StandOff,
+    /// How much farther out a covered stand-off ring may be widened, metres; left out when it
+    /// is the default ([`coplan_core::approach::STAND_OFF_REACH`]), as `stand_off` is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stand_off_reach: Option<f64>,
 }
 
 /// One event of a session, as recorded (`--record`: one JSON object per line, tagged by

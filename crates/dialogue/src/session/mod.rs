@@ -161,6 +161,8 @@ fn header(cx: &mut Ctx<'_>, instruction: &str) -> Result<(), DialogueError> {
         distance_cost: config.costs.distance,
         seed: config.seed,
         stand_off: config.limits.stand_off,
+        stand_off_reach: (config.limits.stand_off_reach != coplan_core::approach::STAND_OFF_REACH)
+            .then_some(config.limits.stand_off_reach),
     };
     cx.recorder.record(&Event::Session(info))?;
     cx.say(Speaker::Human, instruction, None)
