@@ -1225,6 +1225,28 @@ impl Reader<'_> {
         true
     }
 
+    /// A clause that is only a duration ("…, not the yellow one, for ten seconds", "hover
+    /// there — about a minute") times the hover just read, when that hover has no duration yet;
+    /// `true` when it did.
+    fn timed_hover(&mut self, c: &[String]) -> bool {
+        let Some(Step::Hover { seconds: None }) = self.steps.last() else {
+            return false;
+        };
+        let Some((a, b, t)) = duration::find(c) else {
+            return false;
+        };
+        let around = |ws: &[String]| {
+            ws.iter()
+                .all(|w| matches!(w.as_str(), "and" | "then" | "please" | "just" | "only"))
+        };
+        if !(around(&c[..a]) && around(&c[b..])) {
+            return false;
+        }
+        self.steps.pop();
+        self.steps.push(Step::Hover { seconds: Some(t) });
+        true
+    }
+
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
         let joined = join(c);
@@ -1739,6 +1761,9 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             }
             return Err(not_understood(&r.steps, &join(&c)));
         }
+        if r.timed_hover(&c) {
+            continue;
+        }
         if !r.clause(&c) {
             if is_remark(&c, scene) {
                 // A remark the reader has no words for ("we're short-handed today"): it names
@@ -1887,6 +1912,38 @@ fn not_understood(steps: &[Step], clause: &str) -> DialogueError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_duration_in_a_clause_of_its_own_times_the_hover_before_it() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/warehouse.json"
+        ))
+        .expect("scene");
+        for (text, want) in [
+            (
+                "hover over the crate, not the red one, for ten seconds",
+                Some(10),
+            ),
+            (
+                "fly to the shelf and hover there, for about a minute",
+                Some(60),
+            ),
+            ("hover above the shelf. 5 seconds please.", Some(5)),
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(
+                p.steps.last(),
+                Some(&Step::Hover { seconds: want }),
+                "{text}: {}",
+                p.summary()
+            );
+        }
+        // A hover already timed keeps its time; a duration with nothing to time is not read.
+        let p = parse_instruction("hover for 3 seconds, for ten seconds", &scene);
+        assert!(p.is_err(), "{p:?}");
+        let p = parse_instruction("fly to the shelf, for ten seconds", &scene);
+        assert!(p.is_err(), "{p:?}");
+    }
 
     #[test]
     fn back_to_an_object_is_a_go() {
