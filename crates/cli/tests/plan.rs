@@ -555,3 +555,33 @@ fn a_worker_on_stairs_is_flown_to_at_the_foot_of_the_stairs() {
         "no stand-off point beside `worker`",
     );
 }
+
+#[test]
+fn a_box_on_a_shelf_is_fetched_from_beside_the_shelf() {
+    // The box (0.5 m) stands in the shelf's footprint: no stopping over it, so the leg ends
+    // beside the shelf (before, "the goal lies inside certain obstacle `shelf`", exit 2).
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "shelf", "label": "shelf", "min": [4.0, 1.5], "max": [5.0, 3.5], "passable": 0},
+        {"id": "box", "label": "box", "min": [4.3, 2.3], "max": [4.7, 2.7], "passable": 0}]}"#;
+    let v = common::ok_json(
+        &[
+            "plan",
+            "--scene",
+            "-",
+            "--json",
+            "Fetch the medkit from the box on the shelf",
+        ],
+        scene,
+    );
+    let end = v["legs"][0]["path"]["waypoints"]
+        .as_array()
+        .and_then(|w| w.last())
+        .cloned()
+        .expect("a waypoint");
+    let x = end[0].as_f64().expect("x");
+    assert!(
+        (2.5..=3.6).contains(&x),
+        "beside the shelf, on the start's side: {v}"
+    );
+}

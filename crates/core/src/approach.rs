@@ -7,7 +7,9 @@
 //!
 //! - an object at most `FLIGHT_HEIGHT − safety_margin` high is approached [`Approach::Above`]:
 //!   the leg ends over its centre (hover over a box to pick up), and the object does not block
-//!   its own leg (the vehicle passes over it);
+//!   its own leg (the vehicle passes over it); unless that centre lies in another certain
+//!   obstacle's grown footprint (a box on a shelf, or against a wall), where the vehicle may
+//!   not stop, and the object is approached beside, as a tall one is;
 //! - a taller one is approached [`Approach::Beside`]: the leg ends at a stand-off point outside
 //!   the object's footprint grown by robot radius + safety margin (half a cell more, so that the
 //!   point's grid cell is free by the grid's own rule), and the object blocks like any other.
@@ -108,9 +110,19 @@ pub fn height(o: &Object) -> f64 {
 
 /// How the vehicle approaches object `o` of `scene`: from above only when the object's top,
 /// with the safety margin and the vehicle's own half-size below its centre (its radius, an
-/// upper bound for a flat drone), stays under the flight height.
+/// upper bound for a flat drone), stays under the flight height, and its centre is clear of
+/// every other certain obstacle's grown footprint. A box on a shelf, or pushed against a wall,
+/// has no point above it the vehicle may stop at, so it is approached beside, like a tall one.
 pub fn approach(scene: &Scene, o: &Object) -> Approach {
-    if height(o) + scene.safety_margin + scene.robot.radius <= FLIGHT_HEIGHT {
+    let low = height(o) + scene.safety_margin + scene.robot.radius <= FLIGHT_HEIGHT;
+    let centre = o.rect().centre();
+    let grow = scene.inflation();
+    let hemmed = scene.objects.iter().any(|other| {
+        other.id != o.id
+            && other.kind() == crate::scene::ObjectKind::Obstacle
+            && other.rect().inflate(grow).contains(centre)
+    });
+    if low && !hemmed {
         Approach::Above
     } else {
         Approach::Beside
@@ -458,6 +470,40 @@ mod tests {
             goal_point(&s, 0, u64::MAX, StandOff::Nearest, 2.0 * STAND_OFF_REACH),
             Ok(p)
         );
+    }
+
+    #[test]
+    fn a_box_on_a_shelf_or_against_a_wall_is_approached_beside() {
+        // The box's centre lies in the shelf's grown footprint: no stopping over it, so the leg
+        // ends beside the shelf, outside every grown footprint. An uncertain neighbour (smoke)
+        // does not count: the leg may end in it once the operator clears it.
+        let s = scene(
+            r#"{"id":"box","label":"box","min":[4.3,1.8],"max":[4.7,2.2],"passable":0},
+               {"id":"shelf","label":"shelf","min":[4.0,1.0],"max":[5.0,3.0],"passable":0},
+               {"id":"low","label":"box","min":[1.8,0.3],"max":[2.2,0.7],"passable":0},
+               {"id":"wall","label":"wall","min":[1.0,0.0],"max":[3.0,0.2],"passable":0},
+               {"id":"free","label":"box","min":[2.8,3.0],"max":[3.2,3.4],"passable":0},
+               {"id":"smoke","label":"smoke","min":[2.6,3.2],"max":[3.4,3.9],"passable":0.5}"#,
+        );
+        let a: Vec<Approach> = s.objects.iter().map(|o| approach(&s, o)).collect();
+        assert_eq!(a[0], Approach::Beside, "on the shelf");
+        assert_eq!(a[2], Approach::Beside, "against the wall");
+        assert_eq!(a[4], Approach::Above, "in smoke, uncertain");
+        for i in [0, 2] {
+            let p = goal_point(&s, i, u64::MAX, StandOff::Nearest, STAND_OFF_REACH)
+                .expect("a point beside");
+            for o in s
+                .objects
+                .iter()
+                .filter(|o| o.kind() == crate::scene::ObjectKind::Obstacle)
+            {
+                assert!(
+                    !o.rect().inflate(s.inflation()).contains(p),
+                    "{p:?} in `{}`",
+                    o.id
+                );
+            }
+        }
     }
 
     #[test]
