@@ -585,3 +585,44 @@ fn a_box_on_a_shelf_is_fetched_from_beside_the_shelf() {
         "beside the shelf, on the start's side: {v}"
     );
 }
+
+#[test]
+fn a_second_target_counted_from_a_side_or_nearest_is_another_object() {
+    // Three shelves in a row ahead of the robot, two workers. Standing at one shelf, the robot
+    // counts the row from where it came from (not from inside it), and "the nearest worker"
+    // after a worker is another worker: no leg of 0 m to where the robot already is.
+    let scene = r#"{"arena": {"min": [0, 0], "max": [10, 8]}, "robot": {"start": [5.0, 0.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "shelf-w", "label": "shelf", "min": [1.0, 5.0], "max": [2.0, 5.6], "passable": 0},
+        {"id": "shelf-m", "label": "shelf", "min": [4.5, 5.0], "max": [5.5, 5.6], "color": "white", "passable": 0},
+        {"id": "shelf-e", "label": "shelf", "min": [8.0, 5.0], "max": [9.0, 5.6], "passable": 0},
+        {"id": "worker-a", "label": "worker", "min": [2.0, 2.0], "max": [2.5, 2.5], "passable": 0},
+        {"id": "worker-b", "label": "worker", "min": [7.5, 2.5], "max": [8.0, 3.0], "passable": 0}]}"#;
+    for (text, want) in [
+        (
+            "go to the leftmost shelf and then the rightmost one",
+            ["shelf-w", "shelf-e"],
+        ),
+        (
+            "go to the white shelf and then the leftmost shelf",
+            ["shelf-m", "shelf-w"],
+        ),
+        (
+            "go to the rightmost shelf, then the second shelf from the right",
+            ["shelf-e", "shelf-m"],
+        ),
+        (
+            "go to the worker on the left, then the nearest worker",
+            ["worker-a", "worker-b"],
+        ),
+    ] {
+        let v = common::ok_json(&["plan", "--scene", "-", "--json", text], scene);
+        let got: Vec<&str> = v["targets"]
+            .as_array()
+            .expect("targets")
+            .iter()
+            .map(|t| t["object"].as_str().expect("id"))
+            .collect();
+        assert_eq!(got, want, "{text}: {v}");
+    }
+}

@@ -45,7 +45,17 @@ pub(crate) fn apply_tool(
         Tool::None => return None,
         Tool::Nearest { from } => {
             let r = reference(from);
-            (key(&|i| dist(centre(i), r)), "tool:nearest".into())
+            // Never the candidate the robot stands at (the target of the step before) while
+            // another is left: "then the nearest worker" means another one.
+            let here = |i: usize| from.is_none() && cands.len() > 1 && dist(centre(i), r) < 1e-9;
+            let d = |i: usize| {
+                if here(i) {
+                    f64::INFINITY
+                } else {
+                    dist(centre(i), r)
+                }
+            };
+            (key(&d), "tool:nearest".into())
         }
         Tool::Farthest { from } => {
             let r = reference(from);
