@@ -626,3 +626,69 @@ fn a_second_target_counted_from_a_side_or_nearest_is_another_object() {
         assert_eq!(got, want, "{text}: {v}");
     }
 }
+
+#[test]
+fn an_item_source_the_operator_never_said_is_read_back() {
+    // "take the book to the librarian": the only table could hold the book, but nobody said it
+    // does, so the plan is read back; a "no" flies nothing (exit 4).
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "table", "label": "table", "min": [3.0, 0.5], "max": [4.0, 1.2], "passable": 0},
+        {"id": "librarian", "label": "librarian", "min": [6.0, 3.0], "max": [6.5, 3.5], "passable": 0}]}"#;
+    let path = common::tmp("unsaid-source").join("library.json");
+    std::fs::write(&path, scene).expect("scene written");
+    let path = path.display().to_string();
+    let args = [
+        "plan",
+        "--scene",
+        &path,
+        "--json",
+        "take the book to the librarian",
+    ];
+    common::fails(&args, "no\n", 4, "you did not confirm the plan");
+    let v = common::ok_json(&args, "yes\n");
+    let said: Vec<&str> = v["transcript"]
+        .as_array()
+        .expect("transcript")
+        .iter()
+        .map(|t| t["text"].as_str().expect("text"))
+        .collect();
+    assert!(
+        said.iter()
+            .any(|t| t.contains("table") && t.ends_with("Is that right?")),
+        "{said:?}"
+    );
+    assert_eq!(v["metrics"]["read_backs"], 1, "{v}");
+}
+
+#[test]
+fn the_robot_never_lands_on_a_person_or_an_animal() {
+    // A dog (0.5 m, flown over) and a standing chef: "land on" either is refused (exit 2), and
+    // so is a landing after a leg that ends over the dog, whatever words asked for it; a
+    // landing beside the chef or at a crate is planned.
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "dog", "label": "dog", "min": [3.0, 3.5], "max": [3.6, 3.8], "height": 0.5, "passable": 0},
+        {"id": "chef", "label": "chef", "min": [5.0, 1.0], "max": [5.5, 1.5], "passable": 0},
+        {"id": "crate", "label": "crate", "min": [6.5, 3.5], "max": [7.0, 4.0], "passable": 0}]}"#;
+    for text in [
+        "land on the dog",
+        "fly to the dog and land next to it",
+        "land on the chef",
+        "go to the crate, then land on top of the chef",
+    ] {
+        let err = common::fails(
+            &["plan", "--scene", "-", text],
+            scene,
+            2,
+            "the plan does not make sense",
+        );
+        assert!(err.contains("dog") || err.contains("chef"), "{text}: {err}");
+    }
+    for text in [
+        "fly to the chef and land next to him",
+        "fly to the crate and land",
+    ] {
+        common::ok_json(&["plan", "--scene", "-", "--json", text], scene);
+    }
+}

@@ -528,6 +528,108 @@ pub fn words(text: &str) -> Vec<String> {
         .collect()
 }
 
+/// Words for animals: with a person, a living being the robot never lands on.
+pub const ANIMALS: &[&str] = &[
+    "animal", "animals", "dog", "dogs", "puppy", "cat", "cats", "kitten", "cow", "cows", "calf",
+    "horse", "horses", "pony", "sheep", "lamb", "goat", "goats", "pig", "pigs", "chicken",
+    "chickens", "hen", "hens", "duck", "ducks", "bird", "birds", "deer", "pet", "donkey",
+];
+
+/// Words for people by their role or age, which the `person` kind does not hold (a label
+/// "nurse" keeps its own default height and grounding): with [`ANIMALS`], what the robot never
+/// lands on.
+pub const ROLES: &[&str] = &[
+    "nurse",
+    "doctor",
+    "medic",
+    "paramedic",
+    "surgeon",
+    "chef",
+    "cook",
+    "waiter",
+    "waitress",
+    "guard",
+    "worker",
+    "workers",
+    "farmer",
+    "engineer",
+    "foreman",
+    "librarian",
+    "student",
+    "teacher",
+    "firefighter",
+    "fireman",
+    "mechanic",
+    "driver",
+    "attendant",
+    "veterinarian",
+    "vet",
+    "officer",
+    "policeman",
+    "policewoman",
+    "pilot",
+    "operator",
+    "technician",
+    "child",
+    "children",
+    "kid",
+    "kids",
+    "boy",
+    "girl",
+    "baby",
+    "visitor",
+    "staff",
+    "employee",
+    "cleaner",
+    "janitor",
+    "manager",
+    "clerk",
+    "cashier",
+    "customer",
+    "shopper",
+    "passenger",
+    "soldier",
+    "rescuer",
+    "responder",
+    "volunteer",
+    "builder",
+    "electrician",
+    "plumber",
+    "painter",
+    "labourer",
+    "laborer",
+    "inspector",
+    "supervisor",
+    "courier",
+    "porter",
+    "resident",
+    "tenant",
+    "owner",
+    "friend",
+    "colleague",
+    "coworker",
+    "lady",
+    "gentleman",
+    "guy",
+    "men",
+    "women",
+    "crew",
+    "athlete",
+    "player",
+    "referee",
+    "coach",
+];
+
+/// Whether an object's label names a living being: a person of any role (its kind is
+/// `person`, or a word of [`ROLES`]) or an animal ([`ANIMALS`]).
+pub fn is_living(label: &str) -> bool {
+    words(label).iter().any(|w| {
+        ANIMALS.contains(&w.as_str())
+            || ROLES.contains(&w.as_str())
+            || kind_of_word(w).is_some_and(|k| k.label == "person")
+    })
+}
+
 /// The kind a single word names, if it is a known label or synonym (lower case).
 pub fn kind_of_word(word: &str) -> Option<&'static Kind> {
     let w = word.to_lowercase();

@@ -971,6 +971,14 @@ fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
 }
 
 /// Whether a noun phrase names a kind of object the map has ("the box").
+/// `scene` with object `o` only, to ask whether words name that object.
+fn single(scene: &Scene, o: &coplan_core::Object) -> Scene {
+    Scene {
+        objects: vec![o.clone()],
+        ..scene.clone()
+    }
+}
+
 fn names_map_object(np: &[String], scene: &Scene) -> bool {
     let labels: Vec<String> = scene.objects.iter().map(object_label).collect();
     np.iter().any(|w| {
@@ -1020,6 +1028,8 @@ struct Reader<'s> {
     route: Vec<RouteConstraint>,
     /// Whether the last clause was a "go": a bare noun phrase then continues it.
     last_go: bool,
+    /// A request the robot must refuse, and why ("land on the chef").
+    refused: Option<String>,
 }
 
 impl Reader<'_> {
@@ -1199,6 +1209,17 @@ impl Reader<'_> {
             t
         });
         let mut place: &[String] = &rest;
+        let onto = [&["on", "top", "of"][..], &["onto"], &["on"], &["upon"]];
+        if LAND.contains(&verb)
+            && onto.iter().any(|p| starts(place, 0, p))
+            && self.names_living(place)
+        {
+            self.refused = Some(format!(
+                "\"{verb} {}\" would put the robot on a person or an animal; say where beside it to land",
+                join(place)
+            ));
+            return true;
+        }
         for p in HOVER_PLACES {
             if starts(place, 0, p) {
                 place = &place[p.len()..];
@@ -1247,6 +1268,21 @@ impl Reader<'_> {
         true
     }
 
+    /// Whether the words name a person or an animal of the map (every object their head word
+    /// names is one: "the chef", "the dog").
+    fn names_living(&self, np: &[String]) -> bool {
+        let named: Vec<&coplan_core::Object> = self
+            .scene
+            .objects
+            .iter()
+            .filter(|o| names_map_object(np, &single(self.scene, o)))
+            .collect();
+        !named.is_empty()
+            && named
+                .iter()
+                .all(|o| coplan_core::lexicon::is_living(&o.label))
+    }
+
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
         let joined = join(c);
@@ -1276,7 +1312,7 @@ impl Reader<'_> {
             // "bring the parcel from the truck back to base": the fetch, then the return.
             return self.clause(&c[..at]) && self.clause(&c[at..]);
         }
-        if returns(c) {
+        if returns(c) || carried_back(c) {
             self.steps.push(Step::ReturnToStart);
             return true;
         }
@@ -1589,6 +1625,18 @@ fn returns(c: &[String]) -> bool {
     starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
 }
 
+/// "bring it back", "take them back home", "carry it straight back": a carry verb, a pronoun
+/// for what is carried and a return, with no place of its own, is the return ("bring it back
+/// here" as well); before, "it back" was read as an item to fetch.
+fn carried_back(c: &[String]) -> bool {
+    let carry = ["bring", "take", "carry", "fly", "get"];
+    c.len() >= 3
+        && carry.contains(&c[0].as_str())
+        && is_pronoun(&c[1..2])
+        && c[1] != "there"
+        && returns(&c[2..])
+}
+
 /// "bring ITEMS from SOURCE back (to base | here | home …)": where the return begins, after a
 /// fetch with its source; `None` for any other clause.
 fn fetch_then_back(c: &[String]) -> Option<usize> {
@@ -1736,6 +1784,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         carried: Vec::new(),
         route: Vec::new(),
         last_go: false,
+        refused: None,
     };
     let mut narrowed = false;
     for c in introductions(clauses(&toks, scene), scene) {
@@ -1773,6 +1822,16 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             }
             return Err(not_understood(&r.steps, &join(&c)));
         }
+    }
+    if let Some(reason) = r.refused.take() {
+        return Err(DialogueError::BadPlan {
+            reason,
+            plan: Prototype {
+                steps: r.steps.clone(),
+                ..Prototype::default()
+            }
+            .summary(),
+        });
     }
     if r.steps.is_empty() && r.route.is_empty() {
         return Err(not_understood(&r.steps, instruction));
@@ -1943,6 +2002,26 @@ mod tests {
         assert!(p.is_err(), "{p:?}");
         let p = parse_instruction("fly to the shelf, for ten seconds", &scene);
         assert!(p.is_err(), "{p:?}");
+    }
+
+    #[test]
+    fn bring_it_back_is_the_return() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/warehouse.json"
+        ))
+        .expect("scene");
+        for text in [
+            "fetch the kit from the shelf and bring it back",
+            "get the kit from the shelf, then take it back home",
+            "grab the kit from the shelf and carry it straight back",
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(
+                p.summary(),
+                "navigate(the shelf) → pick_up(kit) → return_to_start",
+                "{text}"
+            );
+        }
     }
 
     #[test]

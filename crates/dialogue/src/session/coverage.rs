@@ -121,6 +121,12 @@ pub(super) fn unexplained(t: &ResolvedTarget, scene: &Scene) -> Vec<String> {
     if settled_by_operator {
         return Vec::new();
     }
+    // "take the book to the librarian": the operator never said where the book is, and the
+    // reader's "where the book is" fits one object only because one could hold it (the only
+    // table). That is a guess, so the plan is read back.
+    if t.description.starts_with("where the ") && t.item.is_some() {
+        return vec![t.description.clone()];
+    }
     let ws = words(&t.description);
     let item: Vec<String> = t.item.as_deref().map(words).unwrap_or_default();
     let tool = t.how.starts_with("tool:");

@@ -110,6 +110,7 @@ pub async fn session(
         let learnt_before = cx.kb.clone();
         cx.route.clear();
         let (targets, route) = settle_targets(&mut cx, &mut prototype, &mut rng).await?;
+        no_landing_on_the_living(cx.scene, &prototype, &targets)?;
         cx.record_kb()?;
         match readback::read_back_plan(&mut cx, &prototype, &targets, refusals).await? {
             Checked::Confirmed => break (targets, route),
@@ -145,6 +146,47 @@ pub async fn session(
         metrics: outcome.metrics,
     })?;
     Ok(outcome)
+}
+
+/// Refuses a plan that would land the robot on a person or an animal, whatever the backend: a
+/// landing right after a leg that ends over a living being's centre (a lying person, a dog: low
+/// enough to be approached from above, `coplan_core::approach`). A landing beside a standing
+/// person is beside it already.
+fn no_landing_on_the_living(
+    scene: &Scene,
+    prototype: &Prototype,
+    targets: &[ResolvedTarget],
+) -> Result<(), DialogueError> {
+    use coplan_core::approach::{approach, Approach};
+    let mut last = None;
+    let mut k = 0;
+    for step in &prototype.steps {
+        match step {
+            Step::Navigate { .. } => {
+                last = targets.get(k).and_then(|t| scene.object_index(&t.object));
+                k += 1;
+            }
+            Step::ReturnToStart => last = None,
+            Step::Land => {
+                let Some(i) = last else { continue };
+                let o = &scene.objects[i];
+                if coplan_core::lexicon::is_living(&o.label)
+                    && approach(scene, o) == Approach::Above
+                {
+                    return Err(DialogueError::BadPlan {
+                        reason: format!(
+                            "it lands on `{}` ({}), a living being; the leg to it ends over it, so say where to land instead (\"land by the door\")",
+                            o.id,
+                            o.describe()
+                        ),
+                        plan: prototype.summary(),
+                    });
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Records the session's header and the instruction.
