@@ -692,3 +692,34 @@ fn the_robot_never_lands_on_a_person_or_an_animal() {
         common::ok_json(&["plan", "--scene", "-", "--json", text], scene);
     }
 }
+
+#[test]
+fn a_read_back_tells_an_object_from_its_look_alikes() {
+    // Two nurses: a read-back (here for a corrected typo) names which one, by id and place.
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "nurse-a", "label": "nurse", "min": [2.0, 1.0], "max": [2.5, 1.5], "passable": 0},
+        {"id": "nurse-b", "label": "nurse", "min": [6.0, 3.5], "max": [6.5, 4.0], "passable": 0}]}"#;
+    let path = common::tmp("look-alikes").join("ward.json");
+    std::fs::write(&path, scene).expect("scene written");
+    let path = path.display().to_string();
+    let v = common::ok_json(
+        &[
+            "plan",
+            "--scene",
+            &path,
+            "--json",
+            "go to the nearest nurze",
+        ],
+        "yes\n",
+    );
+    let read_back = v["transcript"]
+        .as_array()
+        .expect("transcript")
+        .iter()
+        .filter_map(|t| t["text"].as_str())
+        .find(|t| t.ends_with("Is that right?"))
+        .map(str::to_string)
+        .expect("a read-back");
+    assert!(read_back.contains("`nurse-a`"), "{read_back}");
+}

@@ -497,6 +497,12 @@ fn expand(w: &str) -> Vec<String> {
         "here's" => &["here", "is"],
         "where's" => &["where", "is"],
         "who's" => &["who", "is"],
+        // Text-speak: the words it shortens ("pls can u go to the van").
+        "pls" | "plz" | "plss" | "plox" | "pleeze" | "pleez" => &["please"],
+        "u" => &["you"],
+        "ur" => &["your"],
+        "thx" | "thnx" | "thanx" | "tnx" => &["thanks"],
+        "r" => &["are"],
         _ => return vec![w.to_string()],
     };
     out.iter().map(|s| s.to_string()).collect()
@@ -520,7 +526,25 @@ fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
             raw.extend(expand(&x).into_iter().map(|e| infinitive(&e)));
         }
     }
+    text_speak_to(&mut raw);
     correct_all(discourse::clean(spoken_ids(raw, scene), &is_verb), scene)
+}
+
+/// Text-speak's "2" for "to" after a motion ("go 2 the van", "bring it 2 the guard") and
+/// before a determiner; any other "2" stays a number ("box 2", "2 seconds").
+fn text_speak_to(raw: &mut [String]) {
+    for i in 1..raw.len().saturating_sub(1) {
+        let after_motion = GO.contains(&raw[i - 1].as_str())
+            || DELIVER.contains(&raw[i - 1].as_str())
+            || matches!(raw[i - 1].as_str(), "back" | "over" | "way" | "it" | "them");
+        let before_np = matches!(
+            raw[i + 1].as_str(),
+            "the" | "a" | "an" | "my" | "your" | "our" | "that" | "this" | "me" | "us"
+        );
+        if raw[i] == "2" && after_motion && before_np {
+            raw[i] = "to".to_string();
+        }
+    }
 }
 
 /// An object id said in words ("ladder 1", "box two", "door number one" for `door-1`): the id.
@@ -2002,6 +2026,23 @@ mod tests {
         assert!(p.is_err(), "{p:?}");
         let p = parse_instruction("fly to the shelf, for ten seconds", &scene);
         assert!(p.is_err(), "{p:?}");
+    }
+
+    #[test]
+    fn text_speak_is_the_words_it_shortens() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/warehouse.json"
+        ))
+        .expect("scene");
+        for text in [
+            "pls go to the shelf",
+            "can u go to the shelf pls",
+            "hi! can u fly 2 the shelf",
+            "go to the shelf thx",
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.summary(), "navigate(the shelf)", "{text}");
+        }
     }
 
     #[test]

@@ -95,7 +95,10 @@ fn plan_in_words(
                     .scene
                     .object_index(&t.object)
                     .expect("resolved to a scene object");
-                names.push(format!("to {}", cx.name(i, &[i])));
+                // Named so that the operator can tell it from any other object that looks
+                // the same ("the nurse `nurse-2` at (4.0, 1.5)" when there are two nurses).
+                let all: Vec<usize> = (0..cx.scene.objects.len()).collect();
+                names.push(format!("to {}", cx.name(i, &all)));
                 stops.push(t.object.clone());
             }
             Step::ReturnToStart => {
