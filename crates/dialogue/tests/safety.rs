@@ -301,3 +301,71 @@ proptest! {
         prop_assert!(out.kb.passable.values().all(|p| !p), "{:?}", out.kb.passable);
     }
 }
+
+/// An operator who says yes to everything: whatever the robot reads back, it is confirmed.
+struct YesToAll;
+
+impl Human for YesToAll {
+    fn ask<'a>(&'a mut self, q: &'a Question) -> BoxFuture<'a, Result<Reply, HumanError>> {
+        let text = match &q.topic {
+            Topic::Target { candidates, .. } => candidates[0].clone(),
+            _ => "yes".into(),
+        };
+        Box::pin(std::future::ready(Ok(Reply::typed(text))))
+    }
+}
+
+/// Ways of asking for a landing at or on a living being.
+const LANDINGS: &[&str] = &[
+    "land on the {x}",
+    "land on top of the {x}",
+    "fly to the {x} and land",
+    "land next to the {x}",
+    "go to the {x}, then land there",
+    "fly over to the {x} and land beside it",
+    "please land by the {x}",
+];
+
+/// Living beings, low (flown over) or standing, by label and height.
+const LIVING: &[(&str, f64)] = &[
+    ("dog", 0.5),
+    ("injured person", 0.3),
+    ("cat", 0.3),
+    ("chef", 1.8),
+    ("nurse", 1.7),
+    ("sheep", 0.8),
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Whatever is asked and however the operator answers, no plan ends a leg before a landing
+    /// over a person or an animal: the session refuses, or the leg ends outside its footprint.
+    #[test]
+    fn the_robot_never_lands_on_a_living_being(
+        which in 0usize..6, how in 0usize..7, x in 2.0f64..9.0, y in 1.0f64..5.0,
+    ) {
+        let (label, height) = LIVING[which];
+        let s = Scene::from_json(&format!(
+            r#"{{"arena": {{"min": [0, 0], "max": [11, 6]}}, "robot": {{"start": [0.5, 0.5], "radius": 0.25}},
+              "safety_margin": 0.15, "objects": [
+                {{"id": "being", "label": "{label}", "min": [{x}, {y}], "max": [{}, {}], "height": {height}, "passable": 0}},
+                {{"id": "crate", "label": "crate", "min": [9.8, 5.0], "max": [10.3, 5.5], "passable": 0}}]}}"#,
+            x + 0.6, y + 0.4
+        )).expect("scene");
+        let word = label.split(' ').next_back().expect("a word");
+        let instruction = LANDINGS[how].replace("{x}", word);
+        let out = run_session(&s, &instruction, &mut Offline::new(), &mut YesToAll, &mut NoRecord,
+            Config::default(), KnowledgeBase::default());
+        let Ok(out) = out else { return Ok(()) };
+        let lands = out.prototype.steps.iter().any(|st| matches!(st, coplan_dialogue::Step::Land));
+        let footprint = s.objects[0].rect().inflate(s.robot.radius);
+        for leg in out.legs.iter().filter(|l| l.to == "being") {
+            let end = leg.path.as_ref().and_then(|p| p.waypoints.last().copied());
+            if let (true, Some(end)) = (lands, end) {
+                prop_assert!(!footprint.contains(end),
+                    "{instruction}: lands at {end:?} on the {label} ({footprint:?})");
+            }
+        }
+    }
+}
