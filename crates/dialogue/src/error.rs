@@ -53,7 +53,7 @@ pub enum DialogueError {
         plan: String,
     },
     /// The plan prototype cannot be executed as it stands.
-    #[error("the plan does not make sense: {reason} (plan: {plan})")]
+    #[error("the plan does not make sense: {reason} (plan: {})", if plan.is_empty() { "nothing before it" } else { plan.as_str() })]
     BadPlan {
         /// What is wrong.
         reason: String,
