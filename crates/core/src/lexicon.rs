@@ -620,10 +620,11 @@ pub const ROLES: &[&str] = &[
     "coach",
 ];
 
-/// Whether an object's label names a living being: a person of any role (its kind is
-/// `person`, or a word of [`ROLES`]) or an animal ([`ANIMALS`]).
+/// Whether an object's label names a living being by its head noun (the last word: "police
+/// officer", "injured person", but not "guard rail" or "pet carrier"): a person of any role
+/// (the `person` kind, or a word of [`ROLES`]) or an animal ([`ANIMALS`]).
 pub fn is_living(label: &str) -> bool {
-    words(label).iter().any(|w| {
+    words(label).last().is_some_and(|w| {
         ANIMALS.contains(&w.as_str())
             || ROLES.contains(&w.as_str())
             || kind_of_word(w).is_some_and(|k| k.label == "person")
@@ -848,6 +849,31 @@ pub fn recogniser_vocabulary(scene: &Scene) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn living_beings_by_their_head_noun() {
+        for l in [
+            "dog",
+            "injured person",
+            "police officer",
+            "nurse",
+            "black cat",
+            "worker",
+        ] {
+            assert!(is_living(l), "{l}");
+        }
+        for l in [
+            "guard rail",
+            "pet carrier",
+            "worker's toolbox",
+            "dog kennel",
+            "box",
+            "crew van",
+        ] {
+            assert!(!is_living(l), "{l}");
+        }
+    }
+
     use super::*;
 
     #[test]
