@@ -676,6 +676,9 @@ fn the_robot_never_lands_on_a_person_or_an_animal() {
         "fly to the dog and land next to it",
         "land on the chef",
         "go to the crate, then land on top of the chef",
+        "land on the chef next to the crate",
+        "fly thru the chef",
+        "fly through the dog near the crate",
     ] {
         let err = common::fails(
             &["plan", "--scene", "-", text],

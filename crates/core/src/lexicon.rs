@@ -532,7 +532,9 @@ pub fn words(text: &str) -> Vec<String> {
 pub const ANIMALS: &[&str] = &[
     "animal", "animals", "dog", "dogs", "puppy", "cat", "cats", "kitten", "cow", "cows", "calf",
     "horse", "horses", "pony", "sheep", "lamb", "goat", "goats", "pig", "pigs", "chicken",
-    "chickens", "hen", "hens", "duck", "ducks", "bird", "birds", "deer", "pet", "donkey",
+    "chickens", "hen", "hens", "duck", "ducks", "bird", "birds", "deer", "pet", "donkey", "pigeon",
+    "pigeons", "seagull", "gull", "crow", "parrot", "owl", "rabbit", "mouse", "rat", "fox",
+    "squirrel",
 ];
 
 /// Words for people by their role or age, which the `person` kind does not hold (a label

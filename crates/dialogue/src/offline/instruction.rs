@@ -497,6 +497,7 @@ fn expand(w: &str) -> Vec<String> {
         "here's" => &["here", "is"],
         "where's" => &["where", "is"],
         "who's" => &["who", "is"],
+        "goto" => &["go", "to"],
         // Text-speak: the words it shortens ("pls can u go to the van").
         "pls" | "plz" | "plss" | "plox" | "pleeze" | "pleez" => &["please"],
         "u" => &["you"],
@@ -1054,6 +1055,10 @@ struct Reader<'s> {
     last_go: bool,
     /// A request the robot must refuse, and why ("land on the chef").
     refused: Option<String>,
+    /// Whether something was fetched for the speaker ("bring me the kit").
+    for_speaker: bool,
+    /// Readings that are guesses, so the plan is read back ("land on the tower": beside it).
+    guesses: Vec<String>,
 }
 
 impl Reader<'_> {
@@ -1234,15 +1239,26 @@ impl Reader<'_> {
         });
         let mut place: &[String] = &rest;
         let onto = [&["on", "top", "of"][..], &["onto"], &["on"], &["upon"]];
-        if LAND.contains(&verb)
-            && onto.iter().any(|p| starts(place, 0, p))
-            && self.names_living(place)
+        if let Some(p) = onto
+            .iter()
+            .find(|p| LAND.contains(&verb) && starts(place, 0, p))
         {
-            self.refused = Some(format!(
-                "\"{verb} {}\" would put the robot on a person or an animal; say where beside it to land",
-                join(place)
-            ));
-            return true;
+            match self.no_landing_on(&place[p.len()..]) {
+                Some(what @ "a person or an animal") => {
+                    self.refused = Some(format!(
+                        "\"{verb} {}\" would put the robot on {what}; say where beside it to land",
+                        join(place)
+                    ));
+                    return true;
+                }
+                // Too tall to land on: the robot lands beside it, which is not what was said,
+                // so the plan is read back first.
+                Some(_) => self.guesses.push(format!(
+                    "\"{verb} {}\" → beside it (too tall to land on)",
+                    join(place)
+                )),
+                None => {}
+            }
         }
         for p in HOVER_PLACES {
             if starts(place, 0, p) {
@@ -1292,23 +1308,72 @@ impl Reader<'_> {
         true
     }
 
-    /// Whether the words name a person or an animal of the map (every object their head word
-    /// names is one: "the chef", "the dog").
-    fn names_living(&self, np: &[String]) -> bool {
-        let named: Vec<&coplan_core::Object> = self
-            .scene
+    /// "fly through the manager", "go into the dog": a flight into a person or an animal,
+    /// never a flight to them, is refused (`true` when it was).
+    fn into_the_living(&mut self, c: &[String]) -> bool {
+        let into = c.len() > 2
+            && GO.contains(&c[0].as_str())
+            && matches!(c[1].as_str(), "through" | "thru" | "into");
+        if into && self.no_landing_on(&c[2..]) == Some("a person or an animal") {
+            self.refused = Some(format!(
+                "\"{}\" would fly the robot into a person or an animal",
+                join(c)
+            ));
+        }
+        self.refused.is_some()
+    }
+
+    /// The objects of the map the head noun phrase of `np` names (the words before its first
+    /// relation or posture word: "the worker on the dock" names the workers, not the dock).
+    fn head_objects(&self, np: &[String]) -> Vec<&coplan_core::Object> {
+        const BREAKS: &[&str] = &[
+            "on", "onto", "next", "near", "by", "beside", "behind", "in", "at", "lying",
+            "standing", "sitting", "that", "who", "which", "with", "left", "right", "between",
+            "from", "close", "under", "over", "above", "below", "against", "opposite", "across",
+            "nearest", "closest", "farthest", "furthest", "past", "beyond", "inside", "outside",
+        ];
+        let k = np
+            .iter()
+            .position(|w| BREAKS.contains(&w.as_str()))
+            .unwrap_or(np.len());
+        let head = &np[..k];
+        self.scene
             .objects
             .iter()
-            .filter(|o| names_map_object(np, &single(self.scene, o)))
-            .collect();
-        !named.is_empty()
-            && named
-                .iter()
-                .all(|o| coplan_core::lexicon::is_living(&o.label))
+            .filter(|o| names_map_object(head, &single(self.scene, o)))
+            .collect()
+    }
+
+    /// Why the robot may not come down on what `np` names, if it may not: every object its head
+    /// names is a person or an animal (the robot would land on it), or too tall to land on (its
+    /// top is above the flight height; an unknown kind counts as tall, so an "intern" or a
+    /// "pigeon" of unknown height is never landed on).
+    fn no_landing_on(&self, np: &[String]) -> Option<&'static str> {
+        let named = self.head_objects(np);
+        if named.is_empty() {
+            return None;
+        }
+        if named
+            .iter()
+            .all(|o| coplan_core::lexicon::is_living(&o.label))
+        {
+            return Some("a person or an animal");
+        }
+        let beside = |o: &&coplan_core::Object| {
+            coplan_core::approach::approach(self.scene, o)
+                == coplan_core::approach::Approach::Beside
+        };
+        named
+            .iter()
+            .all(beside)
+            .then_some("an object taller than the robot flies, or one it does not know")
     }
 
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
+        if self.into_the_living(c) {
+            return true;
+        }
         let joined = join(c);
         if COURTESY.contains(&joined.as_str()) {
             return true;
@@ -1332,7 +1397,7 @@ impl Reader<'_> {
             go.extend(dest);
             return self.clause(&go);
         }
-        if let Some(at) = fetch_then_back(c) {
+        if let Some(at) = fetch_then_back(c, self.scene) {
             // "bring the parcel from the truck back to base": the fetch, then the return.
             return self.clause(&c[..at]) && self.clause(&c[at..]);
         }
@@ -1475,6 +1540,9 @@ impl Reader<'_> {
         let mut obj: Vec<String> = rest.to_vec();
         if obj.first().is_some_and(|w| w == "me" || w == "us") {
             obj.remove(0);
+            // "bring me the kit": for the speaker, who stands where the robot started; what
+            // is still carried at the end is brought back there.
+            self.for_speaker = true;
         }
         if obj.is_empty() {
             return false;
@@ -1663,13 +1731,18 @@ fn carried_back(c: &[String]) -> bool {
 
 /// "bring ITEMS from SOURCE back (to base | here | home …)": where the return begins, after a
 /// fetch with its source; `None` for any other clause.
-fn fetch_then_back(c: &[String]) -> Option<usize> {
+fn fetch_then_back(c: &[String], scene: &Scene) -> Option<usize> {
     if !FETCH.contains(&c.first()?.as_str()) {
         return None;
     }
-    let from = c.iter().position(|w| w == "from")?;
+    // "bring the red ball back to me": with no source, what is fetched comes before "back",
+    // and names an object of the map.
+    let said_from = c.iter().position(|w| w == "from");
+    let from = said_from.unwrap_or(0);
     let back = c[from..].iter().position(|w| w == "back")? + from;
-    (back > from + 1 && returns(&c[back..])).then_some(back)
+    let fetched = &c[from + 1..back];
+    let named = said_from.is_some() || names_map_object(fetched, scene);
+    (back > from + 1 && named && returns(&c[back..])).then_some(back)
 }
 
 /// "(go | fly | head | come) back to X", "return to X", "then back to X" where X is an object
@@ -1809,6 +1882,8 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         route: Vec::new(),
         last_go: false,
         refused: None,
+        for_speaker: false,
+        guesses: Vec::new(),
     };
     let mut narrowed = false;
     for c in introductions(clauses(&toks, scene), scene) {
@@ -1846,6 +1921,13 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             }
             return Err(not_understood(&r.steps, &join(&c)));
         }
+    }
+    guesses.append(&mut r.guesses);
+    let back_already = matches!(r.steps.last(), Some(Step::ReturnToStart));
+    if r.for_speaker && !r.carried.is_empty() && !back_already {
+        r.steps.push(Step::ReturnToStart);
+        let items = std::mem::take(&mut r.carried);
+        r.steps.push(Step::DropOff { items });
     }
     if let Some(reason) = r.refused.take() {
         return Err(DialogueError::BadPlan {
@@ -2043,6 +2125,35 @@ mod tests {
             let p = parse_instruction(text, &scene).expect(text);
             assert_eq!(p.summary(), "navigate(the shelf)", "{text}");
         }
+    }
+
+    #[test]
+    fn what_is_brought_to_the_speaker_comes_back() {
+        let scene = coplan_core::Scene::from_json(include_str!(
+            "../../../../examples/scenes/warehouse.json"
+        ))
+        .expect("scene");
+        for (text, want) in [
+            (
+                "bring me the red crate",
+                "navigate(the red crate) → pick_up(red crate) → return_to_start → drop_off(red crate)",
+            ),
+            (
+                "please bring the red crate back to me",
+                "navigate(the red crate) → pick_up(red crate) → return_to_start",
+            ),
+            ("goto the shelf", "navigate(the shelf)"),
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.summary(), want, "{text}");
+        }
+        // Delivered to someone else, nothing comes back.
+        let p = parse_instruction(
+            "get me the kit from the shelf and take it to the worker",
+            &scene,
+        )
+        .expect("parses");
+        assert!(!p.summary().contains("return_to_start"), "{}", p.summary());
     }
 
     #[test]
