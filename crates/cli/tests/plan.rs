@@ -617,14 +617,38 @@ fn a_second_target_counted_from_a_side_or_nearest_is_another_object() {
         ),
     ] {
         let v = common::ok_json(&["plan", "--scene", "-", "--json", text], scene);
-        let got: Vec<&str> = v["targets"]
-            .as_array()
-            .expect("targets")
-            .iter()
-            .map(|t| t["object"].as_str().expect("id"))
-            .collect();
-        assert_eq!(got, want, "{text}: {v}");
+        assert_eq!(targets(&v), want, "{text}: {v}");
     }
+    // After a return the robot counts from the start again; a target settled by a question
+    // ("which shelf?": the white one) is where the next count is made from.
+    let path = common::tmp("rows").join("rows.json");
+    std::fs::write(&path, scene).expect("scene written");
+    let path = path.display().to_string();
+    for (text, answers, want) in [
+        (
+            "go to the leftmost shelf, come back, then go to the rightmost shelf",
+            "",
+            ["shelf-w", "shelf-e"],
+        ),
+        (
+            "go to the shelf, then the rightmost shelf",
+            "the white one\n",
+            ["shelf-m", "shelf-e"],
+        ),
+    ] {
+        let v = common::ok_json(&["plan", "--scene", &path, "--json", text], answers);
+        assert_eq!(targets(&v), want, "{text}: {v}");
+    }
+}
+
+/// The objects a plan's targets settled on, in order.
+fn targets(v: &Value) -> Vec<String> {
+    v["targets"]
+        .as_array()
+        .expect("targets")
+        .iter()
+        .map(|t| t["object"].as_str().expect("id").to_string())
+        .collect()
 }
 
 #[test]

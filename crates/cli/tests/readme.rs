@@ -413,17 +413,17 @@ fn documented_exit_codes() {
         3,
         "no path",
     );
-    // 2: every stand-off point beside the person, out to the widest ring, lies inside another
-    // object; both are named, and so is the reach.
+    // 2: every stand-off point beside the person lies inside the walls around it (a ring is
+    // never widened past a wall); both are named.
     let crated = r#"{"arena": {"min": [0, 0], "max": [6, 4]}, "robot": {"start": [0.5, 2.0], "radius": 0.25},
       "safety_margin": 0.15, "objects": [
         {"id": "person", "label": "person", "min": [3, 1.8], "max": [3.4, 2.2], "passable": 0},
         {"id": "crate", "label": "wall", "min": [2.5, 1.3], "max": [3.9, 2.7], "height": 3, "passable": 0}]}"#;
     common::fails(
-        &["navigate", "--scene", "-", "--to", "person", "--stand-off-reach", "0"],
+        &["navigate", "--scene", "-", "--to", "person"],
         crated,
         2,
-        "no stand-off point beside `person`: every point at robot radius + safety margin from it, and up to 0 m farther out, lies inside `crate`",
+        "no stand-off point beside `person`: every point at robot radius + safety margin from it lies inside `crate`",
     );
     // 2: a reach that is not a length is named.
     common::fails(
@@ -438,7 +438,7 @@ fn documented_exit_codes() {
         ],
         crated,
         2,
-        "`stand_off_reach` must be a finite number of metres ≥ 0, got -1",
+        "`stand_off_reach` must be a number of metres from 0 to 5, got -1",
     );
 }
 

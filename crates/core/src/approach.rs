@@ -22,7 +22,8 @@
 //!   outside the arena (a worker standing on stairs taller than the flight height), the ring
 //!   is widened in steps of [`REACH_STEP`] up to `reach` metres farther out
 //!   ([`STAND_OFF_REACH`] by default, the flag `--stand-off-reach`), and the nearest ring
-//!   with a free point is used: the leg ends at the foot of the stairs. If even that ring is
+//!   with a free point is used: the leg ends at the foot of the stairs. A ring covered by a wall
+//!   or a door is never widened (beyond it is another room). If even the widest ring is
 //!   covered, or no point is reachable from the start, planning fails naming both the target
 //!   and the objects in the way.
 //!
@@ -43,16 +44,30 @@ pub const STAND_OFF_REACH: f64 = 1.0;
 /// The step by which a covered ring is widened, metres.
 pub const REACH_STEP: f64 = 0.25;
 
-/// Checks a stand-off reach: finite and ≥ 0 (the error names `stand_off_reach`).
+/// The largest stand-off reach, metres: a point farther out is not beside the target, and the
+/// rings' work grows with the square of the reach.
+pub const MAX_REACH: f64 = 5.0;
+
+/// Checks a stand-off reach: between 0 and [`MAX_REACH`] metres (the error names
+/// `stand_off_reach`).
 pub fn validate_reach(reach: f64) -> Result<(), crate::error::ParamError> {
-    if reach.is_finite() && reach >= 0.0 {
+    if (0.0..=MAX_REACH).contains(&reach) {
         return Ok(());
     }
     Err(crate::error::ParamError {
         name: "stand_off_reach",
         value: reach,
-        expected: "a finite number of metres ≥ 0",
+        expected: "a number of metres from 0 to 5",
     })
+}
+
+/// Whether object `o` walls a target in: a wall or a door, past which a point is in another
+/// room, not beside the target.
+fn walls_in(o: &Object) -> bool {
+    lexicon::words(&o.label)
+        .iter()
+        .filter_map(|w| lexicon::kind_of_word(w))
+        .any(|k| k.label == "wall" || k.label == "door")
 }
 
 /// Height of an object whose scene entry gives none and whose kind is unknown, metres: taller
@@ -116,7 +131,9 @@ pub fn height(o: &Object) -> f64 {
 pub fn approach(scene: &Scene, o: &Object) -> Approach {
     let low = height(o) + scene.safety_margin + scene.robot.radius <= FLIGHT_HEIGHT;
     let centre = o.rect().centre();
-    let grow = scene.inflation();
+    // The grid blocks a cell whose centre is in a grown footprint, so a centre within half a
+    // cell's diagonal of one may already lie in a blocked cell.
+    let grow = scene.inflation() + 0.5 * scene.resolution * std::f64::consts::SQRT_2;
     let hemmed = scene.objects.iter().any(|other| {
         other.id != o.id
             && other.kind() == crate::scene::ObjectKind::Obstacle
@@ -215,16 +232,30 @@ pub fn goal_point(
     let d = scene.inflation() + 0.5 * scene.resolution * (1.0 + 1e-3);
     let grid = Grid::new(scene, &[], max_cells)?;
     let start = scene.robot.start;
-    let widenings = (reach.max(0.0) / REACH_STEP + 1e-9).floor() as usize;
+    // A reach outside its domain (the front ends refuse one, `validate_reach`) tries the first
+    // ring only, and no reach goes past MAX_REACH.
+    let reach = if reach.is_finite() {
+        reach.clamp(0.0, MAX_REACH)
+    } else {
+        0.0
+    };
+    let widenings = (reach / REACH_STEP + 1e-9).floor() as usize;
     let mut first_cover = None;
     let mut free = Vec::new();
+    let mut tried = 0.0;
     for k in 0..=widenings {
         let (f, cover) = free_ring_points(scene, &grid, i, d + k as f64 * REACH_STEP);
         if first_cover.is_none() {
             first_cover = cover;
         }
+        tried = k as f64 * REACH_STEP;
         if !f.is_empty() {
             free = f;
+            break;
+        }
+        // Walled in (a wall or a door covers the ring): a point beyond it is on the wall's
+        // other side, not beside the target, so the ring is not widened.
+        if first_cover.is_some_and(|j| walls_in(&scene.objects[j])) {
             break;
         }
     }
@@ -235,7 +266,7 @@ pub fn goal_point(
                 || "the arena's edge".to_string(),
                 |j| format!("`{}`", scene.objects[j].id),
             ),
-            reach,
+            reach: tried,
         });
     };
     if rule == StandOff::Assured {
@@ -412,7 +443,8 @@ mod tests {
 
     #[test]
     fn stand_off_inside_other_objects_is_an_error_naming_both() {
-        // A person in a wide crate of walls: every ring point, out to the widest, is in a wall.
+        // A person in a crate of walls: every ring point is in a wall, and a ring is never
+        // widened past a wall (beyond it is another room).
         let s = scene(
             r#"{"id":"p","label":"person","min":[3,1.8],"max":[3.4,2.2],"passable":0},
                {"id":"crate","label":"wall","min":[1.5,0.3],"max":[4.9,3.7],"height":3,"passable":0}"#,
@@ -424,7 +456,7 @@ mod tests {
             PlanError::StandOffBlocked {
                 object: "p".into(),
                 by: "`crate`".into(),
-                reach: STAND_OFF_REACH,
+                reach: 0.0,
             }
         );
         assert!(e.to_string().contains("`p`") && e.to_string().contains("`crate`"));
@@ -509,7 +541,7 @@ mod tests {
     #[test]
     fn a_reach_is_finite_and_not_negative() {
         assert!(validate_reach(0.0).is_ok() && validate_reach(2.5).is_ok());
-        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        for bad in [-0.1, f64::NAN, f64::INFINITY, 5.5, 1e9] {
             let e = validate_reach(bad).expect_err("refused");
             assert_eq!(e.name, "stand_off_reach");
         }

@@ -102,14 +102,15 @@ pub enum PlanError {
     },
     /// Every stand-off point beside a tall target, out to the widest ring, lies in another
     /// object or outside the arena (see `approach`).
-    #[error("no stand-off point beside `{object}`: every point at robot radius + safety margin from it, and up to {reach} m farther out, lies inside {by}")]
+    #[error("no stand-off point beside `{object}`: every point at robot radius + safety margin from it{} lies inside {by}", if *reach > 0.0 { format!(", and up to {reach} m farther out,") } else { String::new() })]
     StandOffBlocked {
         /// The target's id.
         object: String,
         /// The obstacle covering the nearest point of the first ring (its id in backquotes),
         /// or the arena's edge.
         by: String,
-        /// How much farther out the ring was widened, metres (`stand_off_reach`).
+        /// How much farther out the ring was widened, metres (up to `stand_off_reach`; 0 when
+        /// a wall or a door covers it, since beyond that is another room).
         reach: f64,
     },
     /// The stand-off points beside a tall target are free but none is reachable from the

@@ -544,6 +544,19 @@ pub const ROLES: &[&str] = &[
     "nurse",
     "doctor",
     "medic",
+    "toddler",
+    "infant",
+    "intern",
+    "trainee",
+    "agent",
+    "conductor",
+    "gardener",
+    "botanist",
+    "scientist",
+    "researcher",
+    "guest",
+    "patron",
+    "pedestrian",
     "paramedic",
     "surgeon",
     "chef",
@@ -626,7 +639,21 @@ pub const ROLES: &[&str] = &[
 /// officer", "injured person", but not "guard rail" or "pet carrier"): a person of any role
 /// (the `person` kind, or a word of [`ROLES`]) or an animal ([`ANIMALS`]).
 pub fn is_living(label: &str) -> bool {
-    words(label).last().is_some_and(|w| {
+    // The head noun: the last word that is not a number ("nurse 2" is a nurse).
+    let ws = words(label);
+    let Some(w) = ws
+        .iter()
+        .rev()
+        .find(|w| w.chars().any(|c| c.is_alphabetic()))
+    else {
+        return false;
+    };
+    // A plural is its singular ("puppies", "nurses").
+    let singular = w
+        .strip_suffix("ies")
+        .map(|s| format!("{s}y"))
+        .or_else(|| w.strip_suffix('s').map(str::to_string));
+    [Some(w.clone()), singular].iter().flatten().any(|w| {
         ANIMALS.contains(&w.as_str())
             || ROLES.contains(&w.as_str())
             || kind_of_word(w).is_some_and(|k| k.label == "person")

@@ -357,7 +357,15 @@ proptest! {
         let instruction = LANDINGS[how].replace("{x}", word);
         let out = run_session(&s, &instruction, &mut Offline::new(), &mut YesToAll, &mut NoRecord,
             Config::default(), KnowledgeBase::default());
-        let Ok(out) = out else { return Ok(()) };
+        // A refusal is the plan's own ("it lands on a living being"), never another failure.
+        let out = match out {
+            Ok(out) => out,
+            Err(e) => {
+                prop_assert!(matches!(e, coplan_dialogue::DialogueError::BadPlan { .. }),
+                    "{instruction}: {e}");
+                return Ok(());
+            }
+        };
         let lands = out.prototype.steps.iter().any(|st| matches!(st, coplan_dialogue::Step::Land));
         let footprint = s.objects[0].rect().inflate(s.robot.radius);
         for leg in out.legs.iter().filter(|l| l.to == "being") {

@@ -195,13 +195,19 @@ fn select(
             Some(a) if !a.robot => each_anchor(a, scene, cx, &mut |o| {
                 superlative(*m, &set, scene, Some(centre(scene, o)), cx.tie)
             })?,
-            _ => superlative(*m, &away_from_here(&set, *m, cx), scene, cx.robot, cx.tie)?,
+            _ => superlative(
+                *m,
+                &away_from_here(&set, *m, scene, cx),
+                scene,
+                cx.robot,
+                cx.tie,
+            )?,
         };
         set = kept;
         close |= c;
     }
     if let Some((k, side)) = e.ordinal {
-        let (kept, c) = ordinal(k, side, &set, scene, viewpoint(&set, side, cx))?;
+        let (kept, c) = ordinal(k, side, &set, scene, viewpoint(&set, side, scene, cx))?;
         set = kept;
         close |= c;
     }
@@ -443,11 +449,18 @@ fn best_of(by: &[(f64, usize)], tie: f64) -> (Vec<usize>, bool) {
     }
 }
 
+/// The object the robot stands at: the target of the step before, when the robot is still at
+/// its centre (not after a return, say).
+fn standing_at(scene: &Scene, cx: Context<'_>) -> Option<usize> {
+    let (p, robot) = (cx.previous?, cx.robot?);
+    (distance(centre(scene, p), robot) < 1e-9).then_some(p)
+}
+
 /// The candidates of "the nearest X" measured from the robot: never the X the robot stands at
-/// (the target of the step before) while another X is left, since "go to the worker on the
-/// scaffold, then the nearest worker" means another one.
-fn away_from_here(set: &[usize], m: Measure, cx: Context<'_>) -> Vec<usize> {
-    match cx.previous {
+/// while another X is left, since "go to the worker on the scaffold, then the nearest worker"
+/// means another one.
+fn away_from_here(set: &[usize], m: Measure, scene: &Scene, cx: Context<'_>) -> Vec<usize> {
+    match standing_at(scene, cx) {
         Some(p) if m == Measure::Nearest && set.len() > 1 && set.contains(&p) => {
             set.iter().copied().filter(|&i| i != p).collect()
         }
@@ -456,11 +469,11 @@ fn away_from_here(set: &[usize], m: Measure, cx: Context<'_>) -> Vec<usize> {
 }
 
 /// Where a count from a side is seen from: the robot's position, unless the robot stands at
-/// one of the candidates (the target of the step before). From inside the row no side is
-/// defined, so the row is seen from where the robot came from, as the operator saw it: "the
-/// leftmost bookshelf, then the rightmost one" counts both from the same place.
-fn viewpoint(set: &[usize], side: Option<Side>, cx: Context<'_>) -> Option<Point> {
-    match (cx.previous, side) {
+/// one of the candidates. From inside the row no side is defined, so the row is seen from
+/// where the robot came from, as the operator saw it: "the leftmost bookshelf, then the
+/// rightmost one" counts both from the same place. With no such place known, from the robot.
+fn viewpoint(set: &[usize], side: Option<Side>, scene: &Scene, cx: Context<'_>) -> Option<Point> {
+    match (standing_at(scene, cx), side) {
         (Some(p), Some(_)) if set.contains(&p) => cx.before.or(cx.robot),
         _ => cx.robot,
     }

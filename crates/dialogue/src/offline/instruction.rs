@@ -500,10 +500,7 @@ fn expand(w: &str) -> Vec<String> {
         "goto" => &["go", "to"],
         // Text-speak: the words it shortens ("pls can u go to the van").
         "pls" | "plz" | "plss" | "plox" | "pleeze" | "pleez" => &["please"],
-        "u" => &["you"],
-        "ur" => &["your"],
         "thx" | "thnx" | "thanx" | "tnx" => &["thanks"],
-        "r" => &["are"],
         _ => return vec![w.to_string()],
     };
     out.iter().map(|s| s.to_string()).collect()
@@ -527,13 +524,31 @@ fn tokens(instruction: &str, scene: &Scene) -> (Vec<String>, Vec<String>) {
             raw.extend(expand(&x).into_iter().map(|e| infinitive(&e)));
         }
     }
-    text_speak_to(&mut raw);
+    text_speak_to(&mut raw, scene);
     correct_all(discourse::clean(spoken_ids(raw, scene), &is_verb), scene)
 }
 
-/// Text-speak's "2" for "to" after a motion ("go 2 the van", "bring it 2 the guard") and
-/// before a determiner; any other "2" stays a number ("box 2", "2 seconds").
-fn text_speak_to(raw: &mut [String]) {
+/// Text-speak's "u", "ur" and "r" for "you", "your" and "are", unless the map names an object
+/// so ("go to r"); and its "2" for "to" after a motion ("go 2 the van", "bring it 2 the guard")
+/// and before a determiner; any other "2" stays a number ("box 2", "2 seconds").
+fn text_speak_to(raw: &mut [String], scene: &Scene) {
+    let named = |w: &str| {
+        scene
+            .objects
+            .iter()
+            .any(|o| o.id.eq_ignore_ascii_case(w) || words(&o.label).iter().any(|l| l == w))
+    };
+    for w in raw.iter_mut() {
+        let full = match w.as_str() {
+            "u" => "you",
+            "ur" => "your",
+            "r" => "are",
+            _ => continue,
+        };
+        if !named(w) {
+            *w = full.to_string();
+        }
+    }
     for i in 1..raw.len().saturating_sub(1) {
         let after_motion = GO.contains(&raw[i - 1].as_str())
             || DELIVER.contains(&raw[i - 1].as_str())
@@ -995,7 +1010,6 @@ fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
     Some((np[..i].to_vec(), np[i + 1..].to_vec()))
 }
 
-/// Whether a noun phrase names a kind of object the map has ("the box").
 /// `scene` with object `o` only, to ask whether words name that object.
 fn single(scene: &Scene, o: &coplan_core::Object) -> Scene {
     Scene {
@@ -1004,6 +1018,7 @@ fn single(scene: &Scene, o: &coplan_core::Object) -> Scene {
     }
 }
 
+/// Whether a noun phrase names a kind of object the map has ("the box").
 fn names_map_object(np: &[String], scene: &Scene) -> bool {
     let labels: Vec<String> = scene.objects.iter().map(object_label).collect();
     np.iter().any(|w| {
@@ -1243,7 +1258,11 @@ impl Reader<'_> {
             .iter()
             .find(|p| LAND.contains(&verb) && starts(place, 0, p))
         {
-            match self.no_landing_on(&place[p.len()..]) {
+            // "land on the left of the chef" is a side of it, not on top of it.
+            let side = ["left", "right", "far", "other", "near"];
+            let np = &place[p.len()..];
+            let on_a_side = np.iter().take(2).any(|w| side.contains(&w.as_str()));
+            match self.no_landing_on(np).filter(|_| !on_a_side) {
                 Some(what @ "a person or an animal") => {
                     self.refused = Some(format!(
                         "\"{verb} {}\" would put the robot on {what}; say where beside it to land",
@@ -1310,7 +1329,7 @@ impl Reader<'_> {
 
     /// "fly through the manager", "go into the dog": a flight into a person or an animal,
     /// never a flight to them, is refused (`true` when it was).
-    fn into_the_living(&mut self, c: &[String]) -> bool {
+    fn flies_into_the_living(&mut self, c: &[String]) -> bool {
         let into = c.len() > 2
             && GO.contains(&c[0].as_str())
             && matches!(c[1].as_str(), "through" | "thru" | "into");
@@ -1371,7 +1390,7 @@ impl Reader<'_> {
 
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
-        if self.into_the_living(c) {
+        if self.flies_into_the_living(c) {
             return true;
         }
         let joined = join(c);
@@ -1401,7 +1420,7 @@ impl Reader<'_> {
             // "bring the parcel from the truck back to base": the fetch, then the return.
             return self.clause(&c[..at]) && self.clause(&c[at..]);
         }
-        if returns(c) || carried_back(c) {
+        if returns(c) || carried_back(c, self.scene) {
             self.steps.push(Step::ReturnToStart);
             return true;
         }
@@ -1720,13 +1739,16 @@ fn returns(c: &[String]) -> bool {
 /// "bring it back", "take them back home", "carry it straight back": a carry verb, a pronoun
 /// for what is carried and a return, with no place of its own, is the return ("bring it back
 /// here" as well); before, "it back" was read as an item to fetch.
-fn carried_back(c: &[String]) -> bool {
+fn carried_back(c: &[String], scene: &Scene) -> bool {
     let carry = ["bring", "take", "carry", "fly", "get"];
     c.len() >= 3
         && carry.contains(&c[0].as_str())
         && is_pronoun(&c[1..2])
         && c[1] != "there"
         && returns(&c[2..])
+        // "bring it back to the guard" is a delivery to the guard, not the return.
+        && back_to_object(&c[2..], scene).is_none()
+        && !names_map_object(&c[2..], scene)
 }
 
 /// "bring ITEMS from SOURCE back (to base | here | home …)": where the return begins, after a
@@ -1886,7 +1908,14 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         guesses: Vec::new(),
     };
     let mut narrowed = false;
-    for c in introductions(clauses(&toks, scene), scene) {
+    let all = introductions(clauses(&toks, scene), scene);
+    for (k, c) in all.clone().into_iter().enumerate() {
+        // "hover over A, then, for ten seconds, hover over B": a duration before a hover is
+        // that hover's, never the one before.
+        let hover_next = all
+            .get(k + 1)
+            .and_then(|n| n.iter().find(|w| !matches!(w.as_str(), "then" | "and")))
+            .is_some_and(|w| HOVER.contains(&w.as_str()));
         // "the barrel, not the blue one, the other one": the appositive after an exclusion
         // says again what the exclusion left.
         let restates = matches!(
@@ -1909,7 +1938,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             }
             return Err(not_understood(&r.steps, &join(&c)));
         }
-        if r.timed_hover(&c) {
+        if !hover_next && r.timed_hover(&c) {
             continue;
         }
         if !r.clause(&c) {
@@ -2103,7 +2132,18 @@ mod tests {
                 p.summary()
             );
         }
-        // A hover already timed keeps its time; a duration with nothing to time is not read.
+        // A hover already timed keeps its time; a duration with nothing to time is not read;
+        // a duration before a hover is not the hover before it.
+        let p = parse_instruction(
+            "hover above the shelf, then, for ten seconds, hover above the red crate",
+            &scene,
+        );
+        assert!(
+            p.as_ref().map_or(true, |p| !p
+                .summary()
+                .starts_with("navigate(the shelf) → hover(10 s)")),
+            "{p:?}"
+        );
         let p = parse_instruction("hover for 3 seconds, for ten seconds", &scene);
         assert!(p.is_err(), "{p:?}");
         let p = parse_instruction("fly to the shelf, for ten seconds", &scene);
@@ -2125,6 +2165,13 @@ mod tests {
             let p = parse_instruction(text, &scene).expect(text);
             assert_eq!(p.summary(), "navigate(the shelf)", "{text}");
         }
+        // A "2" that is a number stays one, and a one-letter id stays the object.
+        let p = parse_instruction("hover over the shelf for 2 minutes", &scene).expect("hover");
+        assert!(p.summary().ends_with("hover(120 s)"), "{}", p.summary());
+        let mut lettered = scene.clone();
+        lettered.objects[0].id = "u".into();
+        let p = parse_instruction("go to u", &lettered).expect("the object u");
+        assert!(!p.summary().contains("you"), "{}", p.summary());
     }
 
     #[test]

@@ -96,6 +96,7 @@ pub fn relocate(
     target: &TargetDescription,
     scene: &Scene,
     robot: Point,
+    before: Option<Point>,
     previous: Option<usize>,
     named: &[usize],
 ) -> (TargetDescription, Vec<String>) {
@@ -108,7 +109,7 @@ pub fn relocate(
         robot: Some(robot),
         previous,
         named: named.to_vec(),
-        before: None,
+        before,
     };
     let mut guesses = Vec::new();
     place(&mut t, scene, &at, &mut guesses);

@@ -235,6 +235,7 @@ async fn settle_targets(
     route_facts::route_facts(cx, prototype).await?;
     let mut pre = grounded.into_iter();
     let mut previous: Option<usize> = None;
+    let mut before: Option<coplan_core::scene::Point> = None;
     let mut named: Vec<usize> = Vec::new();
     for k in 0..prototype.steps.len() {
         match &prototype.steps[k] {
@@ -243,7 +244,7 @@ async fn settle_targets(
                 let mut first = pre.next().flatten();
                 if target.deferred {
                     let (read, guesses) =
-                        crate::offline::relocate(&target, scene, here, previous, &named);
+                        crate::offline::relocate(&target, scene, here, before, previous, &named);
                     prototype.guesses.extend(guesses);
                     prototype.steps[k] = Step::Navigate {
                         target: read.clone(),
@@ -255,6 +256,7 @@ async fn settle_targets(
                 let idx = scene
                     .object_index(&t.object)
                     .expect("resolved to a scene object");
+                before = Some(here);
                 here = scene.objects[idx].rect().centre();
                 previous = Some(idx);
                 named.push(idx);
@@ -262,6 +264,7 @@ async fn settle_targets(
                 targets.push(t);
             }
             Step::ReturnToStart => {
+                before = Some(here);
                 here = scene.robot.start;
                 route.push(Endpoint::Point(scene.robot.start));
             }
