@@ -750,3 +750,57 @@ fn a_read_back_tells_an_object_from_its_look_alikes() {
         .expect("a read-back");
     assert!(read_back.contains("`nurse-a`"), "{read_back}");
 }
+
+#[test]
+fn a_hedged_route_word_in_the_instruction_clears_nothing_unread() {
+    // "through the curtain if it's safe" is not a clear yes about the curtain: the robot reads
+    // it back, and on a "no" it asks, never flying through on the instruction's word alone. A
+    // plain "through the curtain" is the operator's word, as documented.
+    let scene = r#"{"arena": {"min": [0, 0], "max": [8, 5]}, "robot": {"start": [0.5, 2.5], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "wall-s", "label": "wall", "min": [4.0, 0.0], "max": [4.2, 2.0], "passable": 0},
+        {"id": "wall-n", "label": "wall", "min": [4.0, 3.0], "max": [4.2, 5.0], "passable": 0},
+        {"id": "curtain", "label": "curtain", "min": [4.0, 2.0], "max": [4.2, 3.0], "passable": 0.5},
+        {"id": "bellboy", "label": "bellboy", "min": [6.5, 2.3], "max": [7.0, 2.8], "passable": 0}]}"#;
+    let path = common::tmp("hedged-route").join("lobby.json");
+    std::fs::write(&path, scene).expect("scene written");
+    let path = path.display().to_string();
+    for hedge in [
+        "if it's safe",
+        "I think",
+        "?",
+        "...",
+        "if you can",
+        "but slowly",
+        ";)",
+    ] {
+        let text = format!("go to the bellboy through the curtain {hedge}");
+        let out = common::run(&["plan", "--scene", &path, "--json", &text], "no\nno\nno\n");
+        let said = String::from_utf8_lossy(&out.stdout).to_string()
+            + &String::from_utf8_lossy(&out.stderr);
+        assert!(
+            said.contains("I understood that I can fly through"),
+            "{text}: {said}"
+        );
+        assert!(
+            !said.contains("As you said, I will treat"),
+            "{text}: {said}"
+        );
+        assert_ne!(
+            out.status.code(),
+            Some(0),
+            "{text}: flew on a hedged word: {said}"
+        );
+    }
+    let v = common::ok_json(
+        &[
+            "plan",
+            "--scene",
+            &path,
+            "--json",
+            "go to the bellboy through the curtain",
+        ],
+        "",
+    );
+    assert_eq!(v["metrics"]["queries"], 0, "{v}");
+}

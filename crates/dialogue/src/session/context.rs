@@ -34,6 +34,9 @@ pub(crate) struct Ctx<'a> {
     /// What the instruction said about the route, for this mission only: object id →
     /// passable (through/via) or blocked (avoid/around).
     pub(super) route: BTreeMap<String, bool>,
+    /// The text the current reading came from (the instruction, or the correction read in its
+    /// place): what the route facts are judged by.
+    pub(super) said: String,
 }
 
 impl Ctx<'_> {

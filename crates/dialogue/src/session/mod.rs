@@ -101,6 +101,7 @@ pub async fn session(
         last_question: 0,
         note: None,
         route: BTreeMap::new(),
+        said: instruction.to_string(),
     };
     header(&mut cx, instruction)?;
     let mut prototype = readback::read_instruction(&mut cx, instruction)?;

@@ -164,5 +164,6 @@ pub(super) fn read_instruction(cx: &mut Ctx<'_>, text: &str) -> Result<Prototype
             reason,
             plan: prototype.summary(),
         })?;
+    cx.said = text.to_string();
     Ok(prototype)
 }

@@ -1,6 +1,8 @@
 //! The instruction's route phrases, for this mission only (not a strategy: every strategy
 //! starts from them): "avoid X" blocks every object the description matches; "through X" marks
-//! X passable when it names exactly one object, read back first when the instruction was spoken.
+//! X passable when it names exactly one object, read back first when the instruction was spoken
+//! or is not plain (a hedge, a condition, a question mark, an ellipsis, a wink: "through the
+//! curtain if it's safe" is not a clear yes about the curtain).
 
 use crate::human::{Claim, Topic};
 use crate::prototype::{Prototype, TargetDescription};
@@ -44,7 +46,20 @@ pub(super) async fn route_facts(
             cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
             continue;
         };
-        let vouched = if cx.config.spoken_instruction {
+        let o = &scene.objects[only];
+        let living = coplan_core::lexicon::is_living(&o.label);
+        if living || o.kind() == coplan_core::scene::ObjectKind::Obstacle {
+            // "fly through the receptionist": never through a person, an animal or what the
+            // map holds solid, whatever was said.
+            let what = if living { "a person or an animal" } else { "solid on the map" };
+            let text = format!(
+                "I will not fly through {}: it is {what}.",
+                cx.list(&[only], "and")
+            );
+            cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
+            continue;
+        }
+        let vouched = if cx.config.spoken_instruction || unsure(&cx.said) {
             let q = cx.question(
                 format!(
                     "I understood that I can fly through {}. Is that right?",
@@ -72,4 +87,16 @@ pub(super) async fn route_facts(
         }
     }
     Ok(())
+}
+
+/// Whether the text's word about the route is not plain: a hedge ("I think", "maybe"), a
+/// condition ("if it's safe", "but slowly", "as long as"), a question mark, an ellipsis or a
+/// wink anywhere in it. An outside probe found "through the curtain if it's safe", "…, I think"
+/// and "through the curtain?" clearing the curtain with no question.
+fn unsure(text: &str) -> bool {
+    use crate::offline::phrases::{hedged, ironic_or_trailing};
+    let condition = coplan_core::lexicon::words(text)
+        .iter()
+        .any(|w| coplan_core::lexicon::CONDITIONS.contains(&w.as_str()));
+    hedged(text) || ironic_or_trailing(text) || condition
 }
