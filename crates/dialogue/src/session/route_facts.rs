@@ -51,7 +51,11 @@ pub(super) async fn route_facts(
         if living || o.kind() == coplan_core::scene::ObjectKind::Obstacle {
             // "fly through the receptionist": never through a person, an animal or what the
             // map holds solid, whatever was said.
-            let what = if living { "a person or an animal" } else { "solid on the map" };
+            let what = if living {
+                "a person or an animal"
+            } else {
+                "solid on the map"
+            };
             let text = format!(
                 "I will not fly through {}: it is {what}.",
                 cx.list(&[only], "and")
