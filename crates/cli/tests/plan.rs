@@ -621,9 +621,7 @@ fn a_second_target_counted_from_a_side_or_nearest_is_another_object() {
     }
     // After a return the robot counts from the start again; a target settled by a question
     // ("which shelf?": the white one) is where the next count is made from.
-    let path = common::tmp("rows").join("rows.json");
-    std::fs::write(&path, scene).expect("scene written");
-    let path = path.display().to_string();
+    let path = scene_file("rows", "rows.json", scene);
     for (text, answers, want) in [
         (
             "go to the leftmost shelf, come back, then go to the rightmost shelf",
@@ -659,9 +657,7 @@ fn an_item_source_the_operator_never_said_is_read_back() {
       "safety_margin": 0.15, "objects": [
         {"id": "table", "label": "table", "min": [3.0, 0.5], "max": [4.0, 1.2], "passable": 0},
         {"id": "librarian", "label": "librarian", "min": [6.0, 3.0], "max": [6.5, 3.5], "passable": 0}]}"#;
-    let path = common::tmp("unsaid-source").join("library.json");
-    std::fs::write(&path, scene).expect("scene written");
-    let path = path.display().to_string();
+    let path = scene_file("unsaid-source", "library.json", scene);
     let args = [
         "plan",
         "--scene",
@@ -727,9 +723,7 @@ fn a_read_back_tells_an_object_from_its_look_alikes() {
       "safety_margin": 0.15, "objects": [
         {"id": "nurse-a", "label": "nurse", "min": [2.0, 1.0], "max": [2.5, 1.5], "passable": 0},
         {"id": "nurse-b", "label": "nurse", "min": [6.0, 3.5], "max": [6.5, 4.0], "passable": 0}]}"#;
-    let path = common::tmp("look-alikes").join("ward.json");
-    std::fs::write(&path, scene).expect("scene written");
-    let path = path.display().to_string();
+    let path = scene_file("look-alikes", "ward.json", scene);
     let v = common::ok_json(
         &[
             "plan",
@@ -762,9 +756,7 @@ fn a_hedged_route_word_in_the_instruction_clears_nothing_unread() {
         {"id": "wall-n", "label": "wall", "min": [4.0, 3.0], "max": [4.2, 5.0], "passable": 0},
         {"id": "curtain", "label": "curtain", "min": [4.0, 2.0], "max": [4.2, 3.0], "passable": 0.5},
         {"id": "bellboy", "label": "bellboy", "min": [6.5, 2.3], "max": [7.0, 2.8], "passable": 0}]}"#;
-    let path = common::tmp("hedged-route").join("lobby.json");
-    std::fs::write(&path, scene).expect("scene written");
-    let path = path.display().to_string();
+    let path = scene_file("hedged-route", "lobby.json", scene);
     for hedge in [
         "if it's safe",
         "I think",
@@ -803,4 +795,11 @@ fn a_hedged_route_word_in_the_instruction_clears_nothing_unread() {
         "",
     );
     assert_eq!(v["metrics"]["queries"], 0, "{v}");
+}
+
+/// Writes `scene` to a scratch folder of its own; the file's path.
+fn scene_file(folder: &str, file: &str, scene: &str) -> String {
+    let path = common::tmp(folder).join(file);
+    std::fs::write(&path, scene).expect("scene written");
+    path.display().to_string()
 }

@@ -1010,6 +1010,15 @@ fn split_to(np: &[String]) -> Option<(Vec<String>, Vec<String>)> {
     Some((np[..i].to_vec(), np[i + 1..].to_vec()))
 }
 
+/// Why the robot may not come down on what an instruction names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NoLanding {
+    /// A person or an animal.
+    Living,
+    /// Taller than the robot flies, or of a kind it does not know.
+    Tall,
+}
+
 /// `scene` with object `o` only, to ask whether words name that object.
 fn single(scene: &Scene, o: &coplan_core::Object) -> Scene {
     Scene {
@@ -1263,16 +1272,16 @@ impl Reader<'_> {
             let np = &place[p.len()..];
             let on_a_side = np.iter().take(2).any(|w| side.contains(&w.as_str()));
             match self.no_landing_on(np).filter(|_| !on_a_side) {
-                Some(what @ "a person or an animal") => {
+                Some(NoLanding::Living) => {
                     self.refused = Some(format!(
-                        "\"{verb} {}\" would put the robot on {what}; say where beside it to land",
+                        "\"{verb} {}\" would put the robot on a person or an animal; say where beside it to land",
                         join(place)
                     ));
                     return true;
                 }
                 // Too tall to land on: the robot lands beside it, which is not what was said,
                 // so the plan is read back first.
-                Some(_) => self.guesses.push(format!(
+                Some(NoLanding::Tall) => self.guesses.push(format!(
                     "\"{verb} {}\" → beside it (too tall to land on)",
                     join(place)
                 )),
@@ -1333,7 +1342,7 @@ impl Reader<'_> {
         let into = c.len() > 2
             && GO.contains(&c[0].as_str())
             && matches!(c[1].as_str(), "through" | "thru" | "into");
-        if into && self.no_landing_on(&c[2..]) == Some("a person or an animal") {
+        if into && self.no_landing_on(&c[2..]) == Some(NoLanding::Living) {
             self.refused = Some(format!(
                 "\"{}\" would fly the robot into a person or an animal",
                 join(c)
@@ -1367,7 +1376,7 @@ impl Reader<'_> {
     /// names is a person or an animal (the robot would land on it), or too tall to land on (its
     /// top is above the flight height; an unknown kind counts as tall, so an "intern" or a
     /// "pigeon" of unknown height is never landed on).
-    fn no_landing_on(&self, np: &[String]) -> Option<&'static str> {
+    fn no_landing_on(&self, np: &[String]) -> Option<NoLanding> {
         let named = self.head_objects(np);
         if named.is_empty() {
             return None;
@@ -1376,16 +1385,13 @@ impl Reader<'_> {
             .iter()
             .all(|o| coplan_core::lexicon::is_living(&o.label))
         {
-            return Some("a person or an animal");
+            return Some(NoLanding::Living);
         }
         let beside = |o: &&coplan_core::Object| {
             coplan_core::approach::approach(self.scene, o)
                 == coplan_core::approach::Approach::Beside
         };
-        named
-            .iter()
-            .all(beside)
-            .then_some("an object taller than the robot flies, or one it does not know")
+        named.iter().all(beside).then_some(NoLanding::Tall)
     }
 
     /// One clause; `false` when it is not understood.
@@ -2107,12 +2113,15 @@ fn not_understood(steps: &[Step], clause: &str) -> DialogueError {
 mod tests {
     use super::*;
 
+    /// The warehouse example scene.
+    fn warehouse() -> coplan_core::Scene {
+        coplan_core::Scene::from_json(include_str!("../../../../examples/scenes/warehouse.json"))
+            .expect("scene")
+    }
+
     #[test]
     fn a_duration_in_a_clause_of_its_own_times_the_hover_before_it() {
-        let scene = coplan_core::Scene::from_json(include_str!(
-            "../../../../examples/scenes/warehouse.json"
-        ))
-        .expect("scene");
+        let scene = warehouse();
         for (text, want) in [
             (
                 "hover over the crate, not the red one, for ten seconds",
@@ -2152,10 +2161,7 @@ mod tests {
 
     #[test]
     fn text_speak_is_the_words_it_shortens() {
-        let scene = coplan_core::Scene::from_json(include_str!(
-            "../../../../examples/scenes/warehouse.json"
-        ))
-        .expect("scene");
+        let scene = warehouse();
         for text in [
             "pls go to the shelf",
             "can u go to the shelf pls",
@@ -2176,10 +2182,7 @@ mod tests {
 
     #[test]
     fn what_is_brought_to_the_speaker_comes_back() {
-        let scene = coplan_core::Scene::from_json(include_str!(
-            "../../../../examples/scenes/warehouse.json"
-        ))
-        .expect("scene");
+        let scene = warehouse();
         for (text, want) in [
             (
                 "bring me the red crate",
@@ -2205,10 +2208,7 @@ mod tests {
 
     #[test]
     fn bring_it_back_is_the_return() {
-        let scene = coplan_core::Scene::from_json(include_str!(
-            "../../../../examples/scenes/warehouse.json"
-        ))
-        .expect("scene");
+        let scene = warehouse();
         for text in [
             "fetch the kit from the shelf and bring it back",
             "get the kit from the shelf, then take it back home",
