@@ -117,6 +117,10 @@ fn fuse(c: &mut Criterion) {
         )
     });
     g.bench_function("render_640x480_500k", |b| b.iter(|| map.render(&f.camera)));
+    // The in-mask median of the rendered frame (its depth is noisy enough that fusion runs it).
+    g.bench_function("smooth_rendered_8_masks", |b| {
+        b.iter(|| coplan_perception::map::smooth_in_masks(&rendered.view(), 2))
+    });
     g.finish();
 }
 

@@ -3,6 +3,7 @@
 //! depth, the mask's distance transform, and the depth median-filtered inside masks for noisy
 //! frames. Everything here reads the frame only, so it runs before (and apart from) the map.
 
+use super::median::{Image, Median, LANES};
 use crate::geometry::Camera;
 
 /// One detection as fusion sees it.
@@ -172,10 +173,9 @@ fn mask_owners(frame: &FrameRef, n: usize) -> Vec<u16> {
     let mut owner = vec![u16::MAX; n];
     for (i, d) in frame.detections.iter().enumerate() {
         let i = i.min(u16::MAX as usize - 1) as u16;
+        // Branch-free, so the compiler can take sixteen pixels at a time.
         for (o, &m) in owner.iter_mut().zip(&d.mask) {
-            if m && *o == u16::MAX {
-                *o = i;
-            }
+            *o = if m & (*o == u16::MAX) { i } else { *o };
         }
     }
     owner
@@ -192,6 +192,51 @@ struct Window<'a> {
 
 impl Window<'_> {
     /// Smooths `rows` into `out` (those rows of the output, row-major).
+    fn smooth_rows(&self, rows: std::ops::Range<usize>, out: &mut [f32]) {
+        match Median::new(self.r) {
+            Some(mut m) => self.smooth_rows_in_blocks(&mut m, rows, out),
+            None => self.smooth_rows_sliding(rows, out),
+        }
+    }
+
+    /// [`Window::smooth_rows`] through the sorting network, [`LANES`] pixels at a time; the
+    /// pixels near the left and right edges, whose windows the image cuts, one at a time.
+    fn smooth_rows_in_blocks(&self, m: &mut Median, rows: std::ops::Range<usize>, out: &mut [f32]) {
+        let w = self.w;
+        let img = Image {
+            depth: self.depth,
+            owner: self.owner,
+            w,
+            h: self.h,
+        };
+        let y0 = rows.start;
+        let mut buf = Vec::new();
+        for y in rows {
+            let row = &mut out[(y - y0) * w..(y - y0 + 1) * w];
+            let mut x = 0;
+            while x < w {
+                if m.fits(x, w) {
+                    m.block(&img, y, x, &mut row[x..x + LANES]);
+                    x += LANES;
+                    continue;
+                }
+                let k = y * w + x;
+                let o = self.owner[k];
+                if o != u16::MAX && valid_depth(self.depth[k]) {
+                    buf.clear();
+                    let ys = y.saturating_sub(self.r)..=(y + self.r).min(self.h - 1);
+                    for c in x.saturating_sub(self.r)..=(x + self.r).min(w - 1) {
+                        self.column(c, ys.clone(), o, &mut buf);
+                    }
+                    insertion_sort(&mut buf);
+                    row[x] = f32::from_bits(buf[buf.len() / 2]);
+                }
+                x += 1;
+            }
+        }
+    }
+
+    /// [`Window::smooth_rows`] by a sliding window, for radii too wide for a network.
     ///
     /// A valid depth is positive and finite, so its bits as a `u32` order as the values do
     /// (IEEE 754): the window is kept sorted as integers. Along a row the window slides: for the
@@ -199,7 +244,7 @@ impl Window<'_> {
     /// merged into the sorted window in one pass, instead of gathering and selecting among all
     /// its pixels again. The element at `len / 2` of the sorted window is the median the simple
     /// filter selects.
-    fn smooth_rows(&self, rows: std::ops::Range<usize>, out: &mut [f32]) {
+    fn smooth_rows_sliding(&self, rows: std::ops::Range<usize>, out: &mut [f32]) {
         let (w, r) = (self.w, self.r);
         let mut win = Sorted::default();
         let y0 = rows.start;

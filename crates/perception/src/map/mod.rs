@@ -9,13 +9,12 @@
 //! copies of a 256-float vector would not fit the frame budget). Rendering the map into a camera
 //! (splatting each Gaussian as a disk with a z-buffer) gives the depth and object images used to
 //! validate associations and to gate fusion.
-
 //!
-//! One concept per file: [`frame`] is a frame as fusion takes it, [`render`] the splatting,
-//! `integrate` the phases that add a frame's evidence (association, geometry, label fusion,
-//! points), `lifecycle` what the map does to objects beyond that (negative evidence, duplicate
-//! merging), [`freespace`] the floor seen free that no merge may cover, `buffers` the per-thread
-//! scratch. This file holds the map's data and
+//! One concept per file: [`frame`] is a frame as fusion takes it (`median` its in-mask median
+//! filter), [`render`] the splatting, `integrate` the phases that add a frame's evidence
+//! (association, geometry, label fusion, points), `lifecycle` what the map does to objects
+//! beyond that (negative evidence, duplicate merging), [`freespace`] the floor seen free that no
+//! merge may cover, `buffers` the per-thread scratch. This file holds the map's data and
 //! [`Map::fuse`], the list of phases in order.
 
 mod buffers;
@@ -23,6 +22,7 @@ pub mod frame;
 pub mod freespace;
 mod integrate;
 mod lifecycle;
+mod median;
 pub mod render;
 
 use rustc_hash::FxHashMap;

@@ -404,7 +404,7 @@ fn smoothing_inside_masks_matches_the_one_thread_reference() {
             rgb: None,
             detections,
         };
-        for radius in [0, 1, 2, 3] {
+        for radius in [0, 1, 2, 3, 4] {
             let (got, want) = (
                 smooth_in_masks(&f.view(), radius),
                 smooth_reference(&f, radius),
