@@ -1107,6 +1107,43 @@ impl Reader<'_> {
             }) == Some(true)
     }
 
+    /// The last target is anyone of its matches ("the crate" → "any crate"), after a clause
+    /// of indifference; `false` when no target comes before it.
+    fn leave_choice(&mut self) -> bool {
+        let Some(Step::Navigate { target }) = self
+            .steps
+            .iter_mut()
+            .rev()
+            .find(|s| matches!(s, Step::Navigate { .. }))
+        else {
+            return false;
+        };
+        let rest = ["the ", "a ", "an "]
+            .iter()
+            .find_map(|d| target.text.strip_prefix(d));
+        if let Some(rest) = rest {
+            target.text = format!("any {rest}");
+        }
+        target.text.starts_with("any ")
+    }
+
+    /// "fly to the red crate and pick it up": a pronoun picked up is what was just flown to.
+    /// `false` when no object was (or something is already picked up there).
+    fn pick_up_here(&mut self) -> bool {
+        let Some(Step::Navigate { target }) = self.steps.last_mut() else {
+            return false;
+        };
+        if target.item.is_some() || target.text.starts_with("where ") {
+            return false;
+        }
+        let said: Vec<String> = target.text.split_whitespace().map(str::to_string).collect();
+        let item = item_name(&said);
+        target.item = Some(item.clone());
+        self.steps.push(Step::PickUp { item: item.clone() });
+        self.carried.push(item);
+        true
+    }
+
     /// Fetches `item`: from `source`, or at the place just flown to, or where it is.
     fn fetch(&mut self, item_np: &[String], source: Option<&[String]>) {
         let item = item_name(item_np);
@@ -1572,6 +1609,24 @@ impl Reader<'_> {
         if obj.is_empty() {
             return false;
         }
+        // "bring the kit from the truck": with no place to take it to, it is brought to the
+        // speaker, where the robot started. ("Fetch" and "retrieve" are read as the pick-up
+        // alone, as the generated corpus's own semantics reads them: docs/dialogue.md.)
+        if verb == "bring" {
+            self.for_speaker = true;
+        }
+        if fetch {
+            // "pick it up", "grab them off": the particle goes with the verb.
+            while obj.len() > 1 && obj.last().is_some_and(|w| PARTICLES.contains(&w.as_str())) {
+                obj.pop();
+            }
+            if matches!(
+                join(&obj).as_str(),
+                "it" | "them" | "this" | "that" | "those"
+            ) {
+                return self.pick_up_here();
+            }
+        }
         match split_to(&obj) {
             // Per-item sources go with the items ("the water from the box to the person").
             Some((items, dest)) if !dest.is_empty() => self.deliver(&items, &dest),
@@ -1897,6 +1952,92 @@ fn predicate_of_last(c: &[String], first: bool) -> Option<Vec<String>> {
     Some(out)
 }
 
+/// "it doesn't matter which one", "I don't care which", "any of them will do", "whichever
+/// you like", "your call": a clause that leaves the choice among the target's matches to the
+/// robot. It names no object and gives no other order.
+fn indifferent(c: &[String], scene: &Scene) -> bool {
+    let has = |w: &str| c.iter().any(|x| x == w);
+    let negated = has("not") || has("no") || has("never");
+    let caring = [
+        "matter", "matters", "care", "mind", "fussy", "picky", "bothered",
+    ]
+    .iter()
+    .any(|w| has(w));
+    // The words such a clause is made of, beyond its negated "matter" or "care".
+    const FREE: &[&str] = &[
+        "it",
+        "i",
+        "we",
+        "you",
+        "does",
+        "do",
+        "not",
+        "no",
+        "never",
+        "really",
+        "much",
+        "which",
+        "what",
+        "one",
+        "ones",
+        "of",
+        "them",
+        "those",
+        "is",
+        "are",
+        "will",
+        "would",
+        "works",
+        "fine",
+        "ok",
+        "okay",
+        "good",
+        "like",
+        "want",
+        "prefer",
+        "choose",
+        "pick",
+        "decide",
+        "your",
+        "choice",
+        "call",
+        "up",
+        "to",
+        "whichever",
+        "whatever",
+        "any",
+        "either",
+        "just",
+        "matter",
+        "matters",
+        "care",
+        "mind",
+        "fussy",
+        "picky",
+        "bothered",
+        "am",
+        "all",
+        "same",
+        "me",
+        "for",
+        "the",
+    ];
+    let only_free = c.iter().all(|w| FREE.contains(&w.as_str()));
+    let opens_free = matches!(
+        c.first().map(String::as_str),
+        Some("any" | "whichever" | "whatever" | "either" | "your" | "up")
+    );
+    let choice = [
+        "choice", "call", "choose", "pick", "decide", "like", "want", "prefer",
+    ]
+    .iter()
+    .any(|w| has(w));
+    only_free
+        && c.len() <= 8
+        && !names_map_object(c, scene)
+        && ((negated && caring) || (opens_free && (choice || c.len() <= 4)))
+}
+
 /// Parses an instruction into a prototype, or says what it understood.
 pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, DialogueError> {
     if instruction.trim().is_empty() {
@@ -1922,6 +2063,10 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             .get(k + 1)
             .and_then(|n| n.iter().find(|w| !matches!(w.as_str(), "then" | "and")))
             .is_some_and(|w| HOVER.contains(&w.as_str()));
+        // "a crate, it doesn't matter which one": the choice among its matches is the robot's.
+        if indifferent(&c, scene) && r.leave_choice() {
+            continue;
+        }
         // "the barrel, not the blue one, the other one": the appositive after an exclusion
         // says again what the exclusion left.
         let restates = matches!(
@@ -2497,6 +2642,59 @@ mod tests {
         assert_eq!(
             p.summary(),
             "navigate(the van) → pick_up(kit) → pick_up(rope) → navigate(the tower) → drop_off(kit, rope)"
+        );
+    }
+
+    #[test]
+    fn a_pronoun_picked_up_is_what_was_just_flown_to() {
+        let scene = warehouse();
+        for text in [
+            "fly to the red crate, pick it up and bring it to the worker",
+            "go to the red crate, grab it, then take it to the worker",
+            "head for the red crate and pick up it, then deliver it to the worker",
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(
+                p.summary(),
+                "navigate(the red crate) → pick_up(red crate) → navigate(the worker) → drop_off(red crate)",
+                "{text}"
+            );
+        }
+        // Nothing flown to: nothing for "it" to be.
+        assert!(parse_instruction("pick it up", &scene).is_err());
+    }
+
+    #[test]
+    fn a_clause_of_indifference_leaves_the_choice_to_the_robot() {
+        let scene = warehouse();
+        for text in [
+            "fly to a crate, it doesn't matter which one",
+            "go to the crate, I don't care which",
+            "fly to a crate, any one will do",
+            "fly to a crate, whichever you like",
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.summary(), "navigate(any crate)", "{text}");
+        }
+        // A negation that is an order, not indifference, stays what it was.
+        let p = parse_instruction("fly to a crate, not the red one", &scene).expect("parses");
+        assert_ne!(p.summary(), "navigate(any crate)");
+    }
+
+    #[test]
+    fn bring_without_a_destination_brings_it_to_the_speaker() {
+        let scene = warehouse();
+        let p = parse_instruction("bring the medkit from the table", &scene).expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the table) → pick_up(medkit) → return_to_start → drop_off(medkit)"
+        );
+        // With a destination it goes there, and no further.
+        let p = parse_instruction("bring the medkit from the table to the worker", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the table) → pick_up(medkit) → navigate(the worker) → drop_off(medkit)"
         );
     }
 }

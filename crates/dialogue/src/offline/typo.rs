@@ -207,6 +207,17 @@ const COMMON: &[&str] = &[
     "slowly",
     "safe",
     "safely",
+    // The words of indifference ("I don't care which", "it doesn't matter"): "care" is an
+    // edit from "case", "matter" two from "mattress".
+    "care",
+    "matter",
+    "matters",
+    "choice",
+    "call",
+    "decide",
+    "choose",
+    "fussy",
+    "picky",
 ];
 
 /// Whether `w` is a common word, never corrected.
