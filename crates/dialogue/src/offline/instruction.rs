@@ -2063,7 +2063,6 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
             .get(k + 1)
             .and_then(|n| n.iter().find(|w| !matches!(w.as_str(), "then" | "and")))
             .is_some_and(|w| HOVER.contains(&w.as_str()));
-        // "a crate, it doesn't matter which one": the choice among its matches is the robot's.
         if indifferent(&c, scene) && r.leave_choice() {
             continue;
         }
