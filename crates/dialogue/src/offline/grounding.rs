@@ -371,6 +371,10 @@ pub fn offline_priors(target: &TargetDescription, scene: &Scene, kb: &KnowledgeB
                 match &a.label {
                     Some(l) if *l == label || o.id.to_lowercase() == *l => 1.0,
                     Some(_) => 0.0,
+                    // "the red one": any object of the colour. With no kind, colour or id at all
+                    // ("the left", "the biggest one") the words name no object: walls and doors
+                    // would be candidates as much as anything.
+                    None if a.colours.is_empty() => 0.0,
                     None => 0.6,
                 }
             };

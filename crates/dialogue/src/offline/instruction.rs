@@ -775,6 +775,9 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
         let w = toks[i].as_str();
         let next = toks.get(i + 1).map(String::as_str).unwrap_or("");
         match w {
+            // "go to the crate, the left one": an apposition whose noun is the one just named
+            // narrows it; it is no step of its own ("…, then the left one" is).
+            "," if !cur.is_empty() && elided_head(until_pause(&toks[i + 1..])) => {}
             "," => {
                 // ", and" / ", then": the conjunction goes with the comma.
                 flush(&mut cur, &mut out);
@@ -1067,6 +1070,22 @@ fn is_narrowing(np: &[String]) -> bool {
         || appositive(&["the", "one"])
         || appositive(&["the", "other", "one"])
         || appositive(&["the", "ones"])
+}
+
+/// The words up to the next comma.
+fn until_pause(ws: &[String]) -> &[String] {
+    &ws[..ws.iter().position(|w| w == ",").unwrap_or(ws.len())]
+}
+
+/// "the left one", "the big red one", "that one on the end": a noun phrase whose noun is the
+/// target's just named, standing in apposition to it.
+fn elided_head(np: &[String]) -> bool {
+    let one = np.iter().position(|w| w == "one" || w == "ones");
+    matches!(
+        np.first().map(String::as_str),
+        Some("the" | "that" | "this")
+    ) && one.is_some_and(|i| i >= 1)
+        && !np.iter().any(|w| is_verb(w))
 }
 
 /// The reader's state while it walks the clauses.

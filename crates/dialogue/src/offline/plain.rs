@@ -112,10 +112,9 @@ pub fn plain_over(answer: &str, asked: &[&Object]) -> bool {
         .iter()
         .filter(|o| ws.iter().any(|w| own_name(w, o)))
         .count();
-    let all = ws.iter().any(|w| *w == "both" || *w == "all");
     covered
         && yes
-        && about_exactly_asked(&ws, named, asked.len(), all)
+        && about_exactly_asked(&ws, named, asked.len())
         && well_formed(&ws, asked)
         && !several_clauses(answer, asked)
 }
@@ -142,12 +141,13 @@ fn several_clauses(answer: &str, asked: &[&Object]) -> bool {
 }
 
 /// Whether a plain yes is about exactly the asked objects: it names all of them, or none (a
-/// yes, "you can go through", "please do": about the whole question), or says "both" / "all".
+/// yes, "you can go through", "please do", "yes, both": about the whole question). A "both" or
+/// "all" that names only some ("yes both, the tarp") says two things, and is read back.
 /// With several asked, a singular "it" or "this" is about one of them, and which one is
 /// unclear, so that answer is read back ("yes, it's fine" to the net and the box).
-fn about_exactly_asked(ws: &[&str], named: usize, asked: usize, all: bool) -> bool {
+fn about_exactly_asked(ws: &[&str], named: usize, asked: usize) -> bool {
     let singular = ws.iter().any(|w| ["it", "it's", "its", "this"].contains(w));
-    (asked <= 1 || !singular) && (named == 0 || named == asked || all)
+    (asked <= 1 || !singular) && (named == 0 || named == asked)
 }
 
 /// Rule (a) covers the words; this checks their order, so that a salad of yes-words is not a
@@ -611,7 +611,7 @@ pub fn confirmation(reply: &str) -> Option<bool> {
 #[cfg(test)]
 mod tests {
     use super::plain_over;
-    use super::{cues, negations_only_in_condition};
+    use super::{cues, negations_only_in_condition, plain_affirmative};
 
     /// A 10 m room with the robot at its south wall and `objects` (scene-file JSON).
     fn scene_with(objects: serde_json::Value) -> coplan_core::Scene {
@@ -647,6 +647,31 @@ mod tests {
         assert!(cues("you can fly through the curtain", 0, &[0], &s).other_instead);
         assert!(!cues("you can fly through the curtain", 0, &[1], &s).other_instead);
         assert!(!cues("you can fly through the sheet", 0, &[0], &s).other_instead);
+    }
+
+    /// "both" or "all" with only some of the asked objects named says two things: not plain.
+    #[test]
+    fn a_both_that_names_only_some_of_the_asked_is_not_plain() {
+        let s = scene_with(serde_json::json!([
+            {"id": "tarp", "label": "tarp", "min": [2.0, 5.0], "max": [3.0, 5.2],
+                "passable": 0.5},
+            {"id": "door", "label": "door", "min": [6.0, 5.0], "max": [7.0, 5.2],
+                "passable": 0.5},
+        ]));
+        for a in [
+            "yes both, the tarp",
+            "yes all, the tarp",
+            "yes, both, the door",
+        ] {
+            assert!(!plain_affirmative(a, &[0, 1], &s), "{a}");
+        }
+        for a in [
+            "yes both",
+            "yes, both of them",
+            "yes, the tarp and the door",
+        ] {
+            assert!(plain_affirmative(a, &[0, 1], &s), "{a}");
+        }
     }
 
     /// A harm in any form of its verb, or a hazard, said of the object is an indirect no; an
