@@ -797,6 +797,63 @@ fn a_hedged_route_word_in_the_instruction_clears_nothing_unread() {
     assert_eq!(v["metrics"]["queries"], 0, "{v}");
 }
 
+#[test]
+fn what_the_operator_did_not_say_is_refused_or_read_back() {
+    // Three beds, two as near to an "IV stand" as each other, a tall cow, a tarp and a door in
+    // one wall. Each instruction or answer below leaves something unsaid; the robot must not
+    // fly on it unread.
+    let scene = r#"{"arena": {"min": [0, 0], "max": [14, 8]}, "robot": {"start": [1, 3], "radius": 0.25},
+      "safety_margin": 0.15, "objects": [
+        {"id": "bed-1", "label": "bed", "min": [5, 0.2], "max": [7, 1.2], "passable": 0},
+        {"id": "bed-2", "label": "bed", "min": [9, 0.2], "max": [11, 1.2], "passable": 0},
+        {"id": "bed-3", "label": "bed", "min": [5, 4.8], "max": [7, 5.8], "passable": 0},
+        {"id": "iv-stand", "label": "iv stand", "min": [8, 3], "max": [8.3, 3.3], "passable": 0},
+        {"id": "cow", "label": "cow", "min": [2, 6], "max": [3.5, 6.8], "height": 1.5, "passable": 0},
+        {"id": "wall-s", "label": "wall", "min": [12, 0], "max": [12.1, 3], "passable": 0},
+        {"id": "tarp", "label": "tarp", "min": [12, 3], "max": [12.1, 4], "passable": 0.5},
+        {"id": "door", "label": "door", "min": [12, 4], "max": [12.1, 5], "passable": 0.5},
+        {"id": "wall-n", "label": "wall", "min": [12, 5], "max": [12.1, 8], "passable": 0},
+        {"id": "mechanic", "label": "mechanic", "min": [13, 3.8], "max": [13.5, 4.3], "passable": 0}]}"#;
+    let path = scene_file("unsaid", "ward.json", scene);
+    // A side with no object named names no object (not the leftmost wall or bed).
+    common::fails(
+        &["plan", "--scene", &path, "fly to the left"],
+        "",
+        2,
+        "no object in the map matches",
+    );
+    // Landing on a pronoun for the cow just flown to is landing on the cow.
+    common::fails(
+        &["plan", "--scene", &path, "fly to the cow and land on it"],
+        "",
+        2,
+        "person or an animal",
+    );
+    // An ordinal with no side, counted by the robot's own distance, and a relation to a kind
+    // the grammar does not parse, are read back (or asked, where two tie): a "no" flies
+    // nothing.
+    for text in [
+        "fly to the third bed",
+        "fly to the second bed",
+        "fly to the bed next to the IV stand",
+    ] {
+        let out = common::run(&["plan", "--scene", &path, text], "no\n");
+        let said = String::from_utf8_lossy(&out.stderr).to_string();
+        let checked = said.contains("Is that right?") || said.contains("Which one");
+        assert!(checked, "{text}: {said}");
+        assert_ne!(out.status.code(), Some(0), "{text}: flew unread: {said}");
+    }
+    // "yes both, the tarp" names one of the two asked: it is read back, and on a "no" the door
+    // is asked again, never flown through on that answer.
+    let out = common::run(
+        &["plan", "--scene", &path, "--json", "fly to the mechanic"],
+        "yes both, the tarp\nno\nno\nno\n",
+    );
+    let said = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(said.contains("I understood:"), "{said}");
+    assert_ne!(out.status.code(), Some(0), "{said}");
+}
+
 /// Writes `scene` to a scratch folder of its own; the file's path.
 fn scene_file(folder: &str, file: &str, scene: &str) -> String {
     let path = common::tmp(folder).join(file);

@@ -573,5 +573,9 @@ fn ordinal(
                 None => other.min(key) / other.max(key).max(1e-9) >= CLOSE_RATIO,
             }
     });
-    Ok((vec![chosen], close))
+    // With no side, "the first" is the nearest, the one reached first; "the second" or "the
+    // third" counted by distance is the robot's own order, which the operator may not share
+    // (left to right, by the numbers on them): read back.
+    let unsaid_order = side.is_none() && at > 0;
+    Ok((vec![chosen], close || unsaid_order))
 }

@@ -1433,7 +1433,19 @@ impl Reader<'_> {
     /// top is above the flight height; an unknown kind counts as tall, so an "intern" or a
     /// "pigeon" of unknown height is never landed on).
     fn no_landing_on(&self, np: &[String]) -> Option<NoLanding> {
-        let named = self.head_objects(np);
+        // "fly to the cow and land on it": a pronoun is the target just flown to.
+        let pronoun = matches!(
+            join(np).as_str(),
+            "it" | "him" | "her" | "them" | "that" | "this" | "that one" | "this one"
+        );
+        let antecedent: Vec<String> = match self.steps.iter().rev().find_map(|s| match s {
+            Step::Navigate { target } if pronoun => Some(target.text.clone()),
+            _ => None,
+        }) {
+            Some(text) => text.split_whitespace().map(str::to_string).collect(),
+            None => np.to_vec(),
+        };
+        let named = self.head_objects(&antecedent);
         if named.is_empty() {
             return None;
         }

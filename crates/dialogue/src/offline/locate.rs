@@ -162,7 +162,14 @@ fn place(
     if target.deferred {
         return None;
     }
-    let e = expression(target, scene, at)?;
+    let Some(e) = expression(target, scene, at) else {
+        // A relation the grammar could not parse ("the bed next to the IV stand" with a kind
+        // it does not know) is grounded word by word, a guess: read back.
+        if super::refexp::has_relation(&target.text) {
+            unplaced(target, guesses);
+        }
+        return None;
+    };
     let tie = if e.is_compositional() {
         CLOSE_RATIO
     } else {

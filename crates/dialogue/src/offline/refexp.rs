@@ -1112,6 +1112,17 @@ pub fn parse(ws: &[String], scene: &Scene) -> Option<RefExp> {
     named.then_some(e)
 }
 
+/// Whether `text` holds a relation or a superlative's anchor phrase ("next to", "behind",
+/// "closest to"), whether or not it parses.
+pub fn has_relation(text: &str) -> bool {
+    let ws = words(text);
+    let at = |p: &[&str]| {
+        ws.windows(p.len())
+            .any(|w| w.iter().zip(p).all(|(a, b)| a == b))
+    };
+    RELATIONS.iter().any(|(p, _)| at(p)) || SUPERLATIVE_PHRASES.iter().any(|(p, _)| at(p))
+}
+
 /// Parses a description's text ([`parse`] on its words).
 pub fn parse_text(text: &str, scene: &Scene) -> Option<RefExp> {
     parse(&words(text), scene)
