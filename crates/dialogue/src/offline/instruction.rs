@@ -889,6 +889,10 @@ fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> 
             if object.is_empty() {
                 break;
             }
+            // "do not pass through X", "never go via X", "you must not cross through X": a
+            // negated "through" is an avoid, whatever verb it takes; its words go with it.
+            let negated = *passable == Some(true) && negation_before(&mut out);
+            let passable = if negated { &Some(false) } else { passable };
             if let Some(pass) = passable {
                 for o in list(&object) {
                     route.push(RouteConstraint {
@@ -905,6 +909,34 @@ fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> 
         i += 1;
     }
     out
+}
+
+/// Whether the words just before a route word negate it ("do not pass", "never", "you must
+/// not go"): a negation with only verbs of motion and auxiliaries between. If so, those words
+/// are taken off `out`.
+fn negation_before(out: &mut Vec<String>) -> bool {
+    const BETWEEN: &[&str] = &[
+        "go", "fly", "pass", "move", "travel", "head", "get", "cut", "come", "cross", "ever",
+        "please", "you", "should", "must", "can", "will", "do", "does", "did", "try", "to",
+        "going", "flying", "passing", "straight", "directly",
+    ];
+    let k = out
+        .iter()
+        .rposition(|w| !BETWEEN.contains(&w.as_str()))
+        .filter(|&k| matches!(out[k].as_str(), "not" | "never" | "no" | "without"));
+    match k {
+        Some(k) => {
+            // "do not", "you must not": the auxiliary before the negation goes too.
+            let mut from = k;
+            while from > 0 && BETWEEN.contains(&out[from - 1].as_str()) && !is_verb(&out[from - 1])
+            {
+                from -= 1;
+            }
+            out.truncate(from);
+            true
+        }
+        None => false,
+    }
 }
 
 /// A target description from a noun phrase: its words, with an article.
@@ -2726,5 +2758,21 @@ mod tests {
             p.summary(),
             "navigate(the table) → pick_up(medkit) → navigate(the worker) → drop_off(medkit)"
         );
+    }
+
+    #[test]
+    fn a_negated_through_is_an_avoid() {
+        let scene = warehouse();
+        for text in [
+            "fly to the worker but do not pass through the curtain",
+            "fly to the worker, never through the curtain",
+            "go to the worker, you must not go through the curtain",
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.route.len(), 1, "{text}");
+            assert!(!p.route[0].passable, "{text}: {:?}", p.route);
+        }
+        let p = parse_instruction("go to the worker through the curtain", &scene).expect("parses");
+        assert!(p.route[0].passable);
     }
 }
