@@ -1085,6 +1085,14 @@ fn is_narrowing(np: &[String]) -> bool {
         .take_while(|w| matches!(w.as_str(), "just" | "only" | "but" | "and" | "though"))
         .count();
     let rest = &np[lead..];
+    // "not go through the curtain", "never fly over it": a negated order, not an exclusion.
+    if rest.len() > 1
+        && matches!(rest[0].as_str(), "not" | "never")
+        && (GO.contains(&rest[1].as_str())
+            || ["pass", "cross", "enter"].contains(&rest[1].as_str()))
+    {
+        return false;
+    }
     let excluding = [
         &["not"][..],
         &["except"],
