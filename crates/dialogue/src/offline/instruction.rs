@@ -1535,6 +1535,11 @@ impl Reader<'_> {
             return self.clause(&c[..at]) && self.clause(&c[at..]);
         }
         if returns(c) || carried_back(c, self.scene) {
+            // "fly to the toolbox and bring it back": with nothing carried yet, "it" is the
+            // object just flown to, picked up before the return.
+            if carried_back(c, self.scene) && self.carried.is_empty() && !self.pick_up_here() {
+                return false;
+            }
             self.steps.push(Step::ReturnToStart);
             return true;
         }
@@ -2765,6 +2770,24 @@ mod tests {
         assert_eq!(
             p.summary(),
             "navigate(the table) → pick_up(medkit) → navigate(the worker) → drop_off(medkit)"
+        );
+    }
+
+    #[test]
+    fn bringing_back_what_was_flown_to_picks_it_up() {
+        let scene = warehouse();
+        let p = parse_instruction("fly to the red crate and then bring it back to me", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the red crate) → pick_up(red crate) → return_to_start"
+        );
+        // Carried already: only the return.
+        let p = parse_instruction("get the kit from the table and bring it back", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the table) → pick_up(kit) → return_to_start"
         );
     }
 

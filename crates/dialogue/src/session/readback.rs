@@ -77,7 +77,9 @@ pub(super) async fn read_back_plan(
     Ok(Checked::Refused { plan, reply })
 }
 
-/// The plan in one sentence ("I'll fly to the white van, then back to the start") and its stops.
+/// The plan in one sentence, every step in it ("I'll fly to the white van, then pick up the
+/// kit, then fly back to the start, then drop off the kit"), and its stops. A step the reading
+/// added or lost (a hover, a landing, a pick-up) is there for the operator to catch.
 fn plan_in_words(
     cx: &Ctx<'_>,
     prototype: &Prototype,
@@ -98,17 +100,21 @@ fn plan_in_words(
                 // Named so that the operator can tell it from any other object that looks
                 // the same ("the nurse `nurse-2` at (4.0, 1.5)" when there are two nurses).
                 let all: Vec<usize> = (0..cx.scene.objects.len()).collect();
-                names.push(format!("to {}", cx.name(i, &all)));
+                names.push(format!("fly to {}", cx.name(i, &all)));
                 stops.push(t.object.clone());
             }
             Step::ReturnToStart => {
-                names.push("back to the start".into());
+                names.push("fly back to the start".into());
                 stops.push("start".into());
             }
-            _ => {}
+            Step::PickUp { item } => names.push(format!("pick up the {item}")),
+            Step::DropOff { items } => names.push(format!("drop off the {}", items.join(" and "))),
+            Step::Hover { seconds: Some(s) } => names.push(format!("hover there for {s} s")),
+            Step::Hover { seconds: None } => names.push("hover there".into()),
+            Step::Land => names.push("land there".into()),
         }
     }
-    (format!("I'll fly {}", names.join(", then ")), stops)
+    (format!("I'll {}", names.join(", then ")), stops)
 }
 
 /// The prototype to read next after a refused read-back: the correction in the reply read as an
