@@ -356,6 +356,15 @@ mod tests {
         assert_eq!(p("No."), vec![Some(Blocked), Some(Blocked)]);
         assert_eq!(p("neither"), vec![Some(Blocked), Some(Blocked)]);
         assert_eq!(p("yes, both"), vec![Some(Passable), Some(Passable)]);
+        // An exclusion after a yes is a no about what it names; the rest is an inference.
+        for a in [
+            "yes except the net",
+            "all but the net",
+            "fine, apart from the net",
+        ] {
+            assert_eq!(p(a), vec![Some(Blocked), Some(Passable)], "{a}");
+            assert!(offline_passability(a, &o, &s)[1].hedged, "{a}");
+        }
         assert_eq!(
             p("the net yes, the yellow box no"),
             vec![Some(Passable), Some(Blocked)]

@@ -424,7 +424,7 @@ pub(super) fn clause_verdict(ws: &[String]) -> (Option<Verdict>, bool, bool) {
 
 /// The answer's clauses, at punctuation and at the words that join clauses.
 pub(super) fn clauses_of(text: &str) -> Vec<String> {
-    let mut t = text.to_lowercase();
+    let mut t = exclusions(&text.to_lowercase());
     for sep in [
         ";",
         " but ",
@@ -441,6 +441,57 @@ pub(super) fn clauses_of(text: &str) -> Vec<String> {
         .flat_map(at_verdicts)
         .filter(|c| !words(c).is_empty())
         .collect()
+}
+
+/// "yes except the sheet", "all but the sheet", "fine, apart from the door": after a yes (and
+/// no negative before it), an exclusion is a "not" about what follows, as "yes, but not the
+/// sheet" is. After a no, or with no yes, it is left as said (and read as such, or asked).
+fn exclusions(t: &str) -> String {
+    const MARKERS: &[&str] = &[
+        " except for ",
+        " except ",
+        " apart from ",
+        " other than ",
+        " excluding ",
+        " aside from ",
+        " but for ",
+        " all but ",
+        " everything but ",
+        " everything except ",
+    ];
+    const YESES: &[&str] = &[
+        "yes",
+        "yeah",
+        "yep",
+        "sure",
+        "ok",
+        "okay",
+        "fine",
+        "all",
+        "both",
+        "everything",
+        "safe",
+        "go",
+    ];
+    const NOES: &[&str] = &["no", "not", "none", "nothing", "never", "nope", "neither"];
+    let padded = format!(" {t} ");
+    for m in MARKERS {
+        let Some(p) = padded.find(m) else { continue };
+        let before = words(&padded[..p + m.len()]);
+        let yes = before.iter().any(|w| YESES.contains(&w.as_str()));
+        let no = before.iter().any(|w| NOES.contains(&w.as_str()));
+        if yes && !no {
+            let keep = if m.starts_with(" all") || m.starts_with(" every") {
+                " yes to all, not "
+            } else {
+                ", not "
+            };
+            return format!("{}{keep}{}", &padded[..p], &padded[p + m.len()..])
+                .trim()
+                .to_string();
+        }
+    }
+    t.to_string()
 }
 
 /// A clause cut after each bare yes or no word that more words follow, when it holds two or more
