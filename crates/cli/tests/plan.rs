@@ -784,6 +784,19 @@ fn a_hedged_route_word_in_the_instruction_clears_nothing_unread() {
             "{text}: flew on a hedged word: {said}"
         );
     }
+    // A state said of the curtain ("the curtain is fine") is an indirect word: read back.
+    for text in [
+        "go to the bellboy, the curtain is fine",
+        "go to the bellboy. The curtain is probably ok",
+    ] {
+        let out = common::run(&["plan", "--scene", &path, text], "no\nno\nno\n");
+        let said = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(
+            said.contains("I understood that I can fly through"),
+            "{text}: {said}"
+        );
+        assert_ne!(out.status.code(), Some(0), "{text}: {said}");
+    }
     let v = common::ok_json(
         &[
             "plan",

@@ -303,6 +303,7 @@ fn parse_route(v: &Value) -> Result<Vec<RouteConstraint>, String> {
         route.push(RouteConstraint {
             description: object.to_string(),
             passable,
+            indirect: false,
         });
     }
     Ok(route)

@@ -112,6 +112,10 @@ pub struct RouteConstraint {
     pub description: String,
     /// True for through/via, false for avoid/around.
     pub passable: bool,
+    /// Said as a state of the object ("the tarp is fine"), not as a route: an indirect word,
+    /// read back before the robot relies on it when it is passable.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub indirect: bool,
 }
 
 /// A plan prototype.

@@ -898,6 +898,7 @@ fn route_phrases(c: &[String], route: &mut Vec<RouteConstraint>) -> Vec<String> 
                     route.push(RouteConstraint {
                         description: description(&o),
                         passable: *pass,
+                        indirect: false,
                     });
                 }
             }
@@ -1502,9 +1503,69 @@ impl Reader<'_> {
         named.iter().all(beside).then_some(NoLanding::Tall)
     }
 
+    /// "the tarp is probably fine", "the door is locked": a state said of a map object is a
+    /// route fact, not a step; a passable one is indirect, read back before it is relied on.
+    fn stated_state(&mut self, c: &[String]) -> bool {
+        const PASSABLE: &[&str] = &[
+            "fine", "ok", "okay", "safe", "passable", "clear", "open", "harmless", "flimsy",
+        ];
+        const BLOCKED: &[&str] = &[
+            "closed",
+            "locked",
+            "bolted",
+            "blocked",
+            "shut",
+            "dangerous",
+            "unsafe",
+            "solid",
+            "sealed",
+            "jammed",
+            "impassable",
+        ];
+        let Some(is) = c.iter().position(|w| w == "is" || w == "are") else {
+            return false;
+        };
+        let (np, rest) = (&c[..is], &c[is + 1..]);
+        let Some(state) = rest.last().map(String::as_str) else {
+            return false;
+        };
+        let hedges = [
+            "probably",
+            "definitely",
+            "totally",
+            "surely",
+            "likely",
+            "really",
+            "all",
+        ];
+        let between_ok = rest[..rest.len() - 1]
+            .iter()
+            .all(|w| hedges.contains(&w.as_str()) || w == "not");
+        let known = PASSABLE.contains(&state) || BLOCKED.contains(&state);
+        // The subject is a plain noun phrase ("the blue tarp"), not a clause ("go … if it").
+        let phrase = matches!(
+            np.first().map(String::as_str),
+            Some("the" | "that" | "this")
+        ) && np.len() <= 5
+            && !np.iter().any(|w| {
+                is_verb(w) || ["if", "to", "through", "when", "it", "unless"].contains(&w.as_str())
+            });
+        if !phrase || !between_ok || !known || !names_map_object(np, self.scene) {
+            return false;
+        }
+        let negated = rest.iter().any(|w| w == "not");
+        let passable = PASSABLE.contains(&state) != negated;
+        self.route.push(RouteConstraint {
+            description: description(np),
+            passable,
+            indirect: passable,
+        });
+        true
+    }
+
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
-        if self.flies_into_the_living(c) {
+        if self.flies_into_the_living(c) || self.stated_state(c) {
             return true;
         }
         let joined = join(c);

@@ -63,7 +63,7 @@ pub(super) async fn route_facts(
             cx.say(Speaker::Robot, &text, Some(About::Obstacle))?;
             continue;
         }
-        let vouched = if cx.config.spoken_instruction || unsure(&cx.said) {
+        let vouched = if cx.config.spoken_instruction || c.indirect || unsure(&cx.said) {
             let q = cx.question(
                 format!(
                     "I understood that I can fly through {}. Is that right?",
