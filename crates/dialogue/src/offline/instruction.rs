@@ -1563,6 +1563,85 @@ impl Reader<'_> {
         true
     }
 
+    /// "so what I need you to do is fly to the nurse", "I guess go to the nurse", "ok so like
+    /// go to the cart": a lead-in of words that give no order (no negation, no condition), then
+    /// a clause that reads. The lead-in is left out; the plan is read back when it hedges.
+    fn after_lead_in(&mut self, c: &[String]) -> bool {
+        const LEAD: &[&str] = &[
+            "so",
+            "what",
+            "i",
+            "we",
+            "you",
+            "need",
+            "want",
+            "would",
+            "like",
+            "is",
+            "for",
+            "to",
+            "do",
+            "ok",
+            "okay",
+            "well",
+            "guess",
+            "think",
+            "suppose",
+            "maybe",
+            "perhaps",
+            "just",
+            "basically",
+            "um",
+            "uh",
+            "er",
+            "erm",
+            "hmm",
+            "right",
+            "alright",
+            "now",
+            "then",
+            "all",
+            "really",
+            "kind",
+            "of",
+            "sort",
+            "yeah",
+            "actually",
+            "honestly",
+            "can",
+            "could",
+            "will",
+            "please",
+            "it",
+            "that",
+            "this",
+        ];
+        let Some(j) = (1..c.len()).find(|&j| is_verb(&c[j]) && c[j] != "then") else {
+            return false;
+        };
+        if !c[..j].iter().all(|w| LEAD.contains(&w.as_str())) {
+            return false;
+        }
+        // A clause that does not read may have written some of its parts: undo them.
+        let before = (self.steps.len(), self.route.len(), self.carried.len());
+        let guessed = self.guesses.len();
+        if !self.clause(&c[j..]) {
+            self.steps.truncate(before.0);
+            self.route.truncate(before.1);
+            self.carried.truncate(before.2);
+            self.guesses.truncate(guessed);
+            return false;
+        }
+        // A lead-in that hedges ("maybe", "I guess", "kind of") makes the order uncertain.
+        let hedges = [
+            "maybe", "perhaps", "guess", "think", "suppose", "kind", "sort",
+        ];
+        if c[..j].iter().any(|w| hedges.contains(&w.as_str())) {
+            self.guesses.push(format!("left out \"{}\"", join(&c[..j])));
+        }
+        true
+    }
+
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
         if self.flies_into_the_living(c) || self.stated_state(c) {
@@ -2228,7 +2307,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         if !hover_next && r.timed_hover(&c) {
             continue;
         }
-        if !r.clause(&c) {
+        if !r.clause(&c) && !r.after_lead_in(&c) {
             if is_remark(&c, scene) {
                 // A remark the reader has no words for ("we're short-handed today"): it names
                 // nothing and asks for nothing, so it is left out, and the plan read back.
@@ -2850,6 +2929,24 @@ mod tests {
             p.summary(),
             "navigate(the table) → pick_up(kit) → return_to_start"
         );
+    }
+
+    #[test]
+    fn a_lead_in_that_gives_no_order_is_left_out() {
+        let scene = warehouse();
+        for (text, hedged) in [
+            ("so what I need you to do is fly to the worker", false),
+            ("what I want is for you to go to the worker", false),
+            ("I guess fly to the worker", true),
+            ("maybe go to the worker", true),
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.summary(), "navigate(the worker)", "{text}");
+            assert_eq!(!p.guesses.is_empty(), hedged, "{text}: {:?}", p.guesses);
+        }
+        // A negation or a condition in it is no lead-in.
+        assert!(parse_instruction("I do not want you to fly to the worker", &scene).is_err());
+        assert!(parse_instruction("if the curtain is open fly to the worker", &scene).is_err());
     }
 
     #[test]
