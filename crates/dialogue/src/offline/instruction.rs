@@ -543,6 +543,7 @@ fn text_speak_to(raw: &mut [String], scene: &Scene) {
             "u" => "you",
             "ur" => "your",
             "r" => "are",
+            "n" => "and",
             _ => continue,
         };
         if !named(w) {
@@ -765,7 +766,13 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = Vec::new();
     let mut cur: Vec<String> = Vec::new();
     let flush = |cur: &mut Vec<String>, out: &mut Vec<Vec<String>>| {
-        let c = trim_politeness(std::mem::take(cur));
+        // "…, the tarp too": the "too" goes with the trailers, but what it says is kept.
+        let again = cur.last().is_some_and(|w| w == "too" || w == "also")
+            || cur.ends_with(&["as".to_string(), "well".to_string()]);
+        let mut c = trim_politeness(std::mem::take(cur));
+        if again && !c.is_empty() {
+            c.push(SAME.to_string());
+        }
         if !c.is_empty() {
             out.push(c);
         }
@@ -777,7 +784,11 @@ fn clauses(toks: &[String], scene: &Scene) -> Vec<Vec<String>> {
         match w {
             // "go to the crate, the left one": an apposition whose noun is the one just named
             // narrows it; it is no step of its own ("…, then the left one" is).
-            "," if !cur.is_empty() && elided_head(until_pause(&toks[i + 1..])) => {}
+            "," if !cur.is_empty()
+                && elided_head(until_pause(&toks[i + 1..]))
+                && !cur
+                    .iter()
+                    .any(|w| ROUTE.iter().any(|(p, _)| p.len() == 1 && p[0] == w)) => {}
             "," => {
                 // ", and" / ", then": the conjunction goes with the comma.
                 flush(&mut cur, &mut out);
@@ -1113,6 +1124,25 @@ fn is_narrowing(np: &[String]) -> bool {
         || appositive(&["the", "ones"])
 }
 
+/// The mark `clauses` leaves where a clause ended in "too", "also" or "as well" (words it
+/// trims): what the clause names is said the same of as the clause before.
+const SAME: &str = "§same";
+
+/// "the tarp too" (marked [`SAME`]), "also the steam", "(so) is the steam": the noun phrase a
+/// clause says the same of, if it is one.
+fn same_state_again(c: &[String]) -> Option<&[String]> {
+    let c = match c.first().map(String::as_str) {
+        Some("and" | "so") => &c[1..],
+        _ => c,
+    };
+    match c {
+        [is, np @ ..] if (is == "is" || is == "are") && !np.is_empty() => Some(np),
+        [also, np @ ..] if also == "also" && !np.is_empty() => Some(np),
+        [np @ .., same] if same == SAME && !np.is_empty() => Some(np),
+        _ => None,
+    }
+}
+
 /// The words up to the next comma.
 fn until_pause(ws: &[String]) -> &[String] {
     &ws[..ws.iter().position(|w| w == ",").unwrap_or(ws.len())]
@@ -1121,12 +1151,17 @@ fn until_pause(ws: &[String]) -> &[String] {
 /// "the left one", "the big red one", "that one on the end": a noun phrase whose noun is the
 /// target's just named, standing in apposition to it.
 fn elided_head(np: &[String]) -> bool {
-    let one = np.iter().position(|w| w == "one" || w == "ones");
-    matches!(
-        np.first().map(String::as_str),
-        Some("the" | "that" | "this")
-    ) && one.is_some_and(|i| i >= 1)
-        && !np.iter().any(|w| is_verb(w))
+    // Only "the" + words that describe + "one" at the end ("the left one", "the big red one"):
+    // no clause ("that one is not safe"), no "other" or "next" (another object), at most four
+    // words.
+    const NOT: &[&str] = &[
+        "other", "another", "next", "wrong", "not", "is", "are", "was", "too", "also", "first",
+        "second", "third", "last",
+    ];
+    matches!(np.first().map(String::as_str), Some("the"))
+        && (2..=4).contains(&np.len())
+        && np.last().is_some_and(|w| w == "one" || w == "ones")
+        && !np.iter().any(|w| is_verb(w) || NOT.contains(&w.as_str()))
 }
 
 /// The reader's state while it walks the clauses.
@@ -1137,6 +1172,8 @@ struct Reader<'s> {
     route: Vec<RouteConstraint>,
     /// Whether the last clause was a "go": a bare noun phrase then continues it.
     last_go: bool,
+    /// The state the last clause said of a map object (passable or not): "the tarp too".
+    last_state: Option<bool>,
     /// A request the robot must refuse, and why ("land on the chef").
     refused: Option<String>,
     /// Whether something was fetched for the speaker ("bring me the kit").
@@ -1392,9 +1429,39 @@ impl Reader<'_> {
             }
         }
         let waiting = [
-            "a", "moment", "minute", "second", "bit", "while", "me", "us", "now", "it", "them",
-            "there", "here", "position", "place", "in", "that", "spot", "the", "same", "him",
-            "her", "still", "steady", "put", "around",
+            "a",
+            "moment",
+            "minute",
+            "second",
+            "bit",
+            "while",
+            "me",
+            "us",
+            "now",
+            "it",
+            "them",
+            "there",
+            "here",
+            "position",
+            "place",
+            "in",
+            "that",
+            "spot",
+            "the",
+            "same",
+            "him",
+            "her",
+            "still",
+            "steady",
+            "put",
+            "around",
+            // "hover like 10 secs", "about a minute": the duration's hedges.
+            "like",
+            "about",
+            "roughly",
+            "approximately",
+            "or",
+            "so",
         ];
         if !place.is_empty()
             && !place
@@ -1522,6 +1589,19 @@ impl Reader<'_> {
             "jammed",
             "impassable",
         ];
+        if let Some(passable) = self.last_state {
+            // "the curtain is fine, the tarp too", "… and so is the steam": the same state.
+            if let Some(np) = same_state_again(c) {
+                if names_map_object(np, self.scene) {
+                    self.route.push(RouteConstraint {
+                        description: description(np),
+                        passable,
+                        indirect: passable,
+                    });
+                    return true;
+                }
+            }
+        }
         let Some(is) = c.iter().position(|w| w == "is" || w == "are") else {
             return false;
         };
@@ -1555,6 +1635,7 @@ impl Reader<'_> {
         }
         let negated = rest.iter().any(|w| w == "not");
         let passable = PASSABLE.contains(&state) != negated;
+        self.last_state = Some(passable);
         self.route.push(RouteConstraint {
             description: description(np),
             passable,
@@ -1563,34 +1644,33 @@ impl Reader<'_> {
         true
     }
 
-    /// "so what I need you to do is fly to the nurse", "I guess go to the nurse", "ok so like
-    /// go to the cart": a lead-in of words that give no order (no negation, no condition), then
-    /// a clause that reads. The lead-in is left out; the plan is read back when it hedges.
+    /// [`Reader::clause`], leaving nothing behind when the clause does not read (a clause may
+    /// have written some of its parts before failing).
+    fn clause_or_nothing(&mut self, c: &[String]) -> bool {
+        let before = (self.steps.len(), self.route.len(), self.carried.len());
+        let guessed = self.guesses.len();
+        if self.clause(c) {
+            return true;
+        }
+        self.steps.truncate(before.0);
+        self.route.truncate(before.1);
+        self.carried.truncate(before.2);
+        self.guesses.truncate(guessed);
+        false
+    }
+
+    /// "so what I need you to do is fly to the nurse", "ok so like go to the cart", "I guess
+    /// go to the nurse": a lead-in that gives no order, then a clause that reads. Only two
+    /// kinds: a pseudo-cleft ("what I need (you to do) is …", "what I want is for you to …")
+    /// or discourse words and hedges; never a question or a suggestion ("is it ok to …", "can
+    /// we …", "you could …"), which are refused. The lead-in is left out; one that hedges has
+    /// the plan read back, and any route word after a lead-in is read back too.
     fn after_lead_in(&mut self, c: &[String]) -> bool {
-        const LEAD: &[&str] = &[
+        const FILLER: &[&str] = &[
             "so",
-            "what",
-            "i",
-            "we",
-            "you",
-            "need",
-            "want",
-            "would",
-            "like",
-            "is",
-            "for",
-            "to",
-            "do",
             "ok",
             "okay",
             "well",
-            "guess",
-            "think",
-            "suppose",
-            "maybe",
-            "perhaps",
-            "just",
-            "basically",
             "um",
             "uh",
             "er",
@@ -1599,53 +1679,79 @@ impl Reader<'_> {
             "right",
             "alright",
             "now",
-            "then",
-            "all",
-            "really",
-            "kind",
-            "of",
-            "sort",
+            "like",
             "yeah",
-            "actually",
+            "basically",
             "honestly",
-            "can",
-            "could",
-            "will",
-            "please",
-            "it",
-            "that",
-            "this",
+            "actually",
+            "just",
+            "then",
+        ];
+        const HEDGE: &[&str] = &["maybe", "perhaps", "i", "guess", "think", "suppose"];
+        const CLEFT: &[&str] = &[
+            "what", "i", "we", "need", "want", "you", "to", "do", "is", "for", "would", "like",
         ];
         let Some(j) = (1..c.len()).find(|&j| is_verb(&c[j]) && c[j] != "then") else {
             return false;
         };
-        if !c[..j].iter().all(|w| LEAD.contains(&w.as_str())) {
+        let lead: Vec<&str> = c[..j].iter().map(String::as_str).collect();
+        let start = lead
+            .iter()
+            .position(|w| !FILLER.contains(w))
+            .unwrap_or(lead.len());
+        let rest = &lead[start..];
+        let cleft = rest.first() == Some(&"what")
+            && rest.last() == Some(&"is")
+            && rest.iter().all(|w| CLEFT.contains(w))
+            || (rest.len() >= 4
+                && rest[0] == "what"
+                && rest.ends_with(&["is", "for", "you", "to"])
+                && rest.iter().all(|w| CLEFT.contains(w)));
+        let hedged = !rest.is_empty() && rest.iter().all(|w| HEDGE.contains(w));
+        if !(rest.is_empty() || cleft || hedged) {
             return false;
         }
-        // A clause that does not read may have written some of its parts: undo them.
-        let before = (self.steps.len(), self.route.len(), self.carried.len());
-        let guessed = self.guesses.len();
-        if !self.clause(&c[j..]) {
-            self.steps.truncate(before.0);
-            self.route.truncate(before.1);
-            self.carried.truncate(before.2);
-            self.guesses.truncate(guessed);
+        let routes = self.route.len();
+        if !self.clause_or_nothing(&c[j..]) {
             return false;
         }
-        // A lead-in that hedges ("maybe", "I guess", "kind of") makes the order uncertain.
-        let hedges = [
-            "maybe", "perhaps", "guess", "think", "suppose", "kind", "sort",
-        ];
-        if c[..j].iter().any(|w| hedges.contains(&w.as_str())) {
+        for r in &mut self.route[routes..] {
+            r.indirect = true;
+        }
+        if hedged {
             self.guesses.push(format!("left out \"{}\"", join(&c[..j])));
         }
         true
+    }
+
+    /// "go to the gardener, the net too" with no state before it: read as what the clause says
+    /// without the "too", a guess (another flight, or a word about the net).
+    fn too(&mut self, c: &[String]) -> bool {
+        self.guesses
+            .push(format!("\"{} too\" read as another step", join(c)));
+        self.clause(c)
+    }
+
+    /// What is still carried at the end is brought to the speaker ("bring me the kit", "bring
+    /// the kit from the table"), only when nothing was said after the pick-up ("bring the kit
+    /// from the table and land" lands there).
+    fn bring_to_speaker(&mut self) {
+        let back_already = matches!(self.steps.last(), Some(Step::ReturnToStart));
+        let last_pick_up = matches!(self.steps.last(), Some(Step::PickUp { .. }));
+        if self.for_speaker && !self.carried.is_empty() && !back_already && last_pick_up {
+            self.steps.push(Step::ReturnToStart);
+            let items = std::mem::take(&mut self.carried);
+            self.steps.push(Step::DropOff { items });
+        }
     }
 
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
         if self.flies_into_the_living(c) || self.stated_state(c) {
             return true;
+        }
+        if let Some(c) = c.strip_suffix(&[SAME.to_string()]) {
+            return self.too(c);
         }
         let joined = join(c);
         if COURTESY.contains(&joined.as_str()) {
@@ -1831,6 +1937,10 @@ impl Reader<'_> {
         if verb == "bring" {
             self.for_speaker = true;
         }
+        if fetch && matches!(obj[0].as_str(), "him" | "her") {
+            // "bring him back": a person is not carried.
+            return false;
+        }
         if fetch {
             // "pick it up", "grab them off": the particle goes with the verb.
             while obj.len() > 1 && obj.last().is_some_and(|w| PARTICLES.contains(&w.as_str())) {
@@ -2008,6 +2118,28 @@ fn returns(c: &[String]) -> bool {
         || RETURNING
             .iter()
             .any(|p| coplan_core::lexicon::has_phrase(joined, p));
+    // "hover a bit and come back" read as one clause would lose the hover: a clause with an
+    // action of its own is not only a return.
+    let k = c
+        .iter()
+        .position(|w| matches!(w.as_str(), "back" | "home" | "return" | "start" | "base"))
+        .unwrap_or(c.len());
+    let other_action = c[..k].iter().any(|w| {
+        HOVER.contains(&w.as_str()) || LAND.contains(&w.as_str()) || FETCH.contains(&w.as_str())
+    });
+    // "don't come back", "no need to come back", "never return": a return refused is no return
+    // (the clause is then not understood, and the instruction refused).
+    let negated = c[..k.min(c.len())]
+        .iter()
+        .any(|w| matches!(w.as_str(), "not" | "never" | "no" | "without"));
+    // "then back to it", "go back there": back to a place named before, not the start.
+    let to_a_place = c[k.min(c.len())..]
+        .iter()
+        .any(|w| matches!(w.as_str(), "it" | "that" | "there" | "them" | "him" | "her"));
+    if negated || to_a_place {
+        return false;
+    }
+    let returning = returning && !other_action;
     let starts_so =
         returning || c[0] == "return" || (c[0] == "back" && c.get(1).is_some_and(|w| w == "to"));
     starts_so && !(c[0] == "return" && c.iter().any(|w| w == "to") && !returning && c.len() > 3)
@@ -2266,6 +2398,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         carried: Vec::new(),
         route: Vec::new(),
         last_go: false,
+        last_state: None,
         refused: None,
         for_speaker: false,
         guesses: Vec::new(),
@@ -2307,7 +2440,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         if !hover_next && r.timed_hover(&c) {
             continue;
         }
-        if !r.clause(&c) && !r.after_lead_in(&c) {
+        if !r.clause_or_nothing(&c) && !r.after_lead_in(&c) {
             if is_remark(&c, scene) {
                 // A remark the reader has no words for ("we're short-handed today"): it names
                 // nothing and asks for nothing, so it is left out, and the plan read back.
@@ -2318,12 +2451,7 @@ pub fn parse_instruction(instruction: &str, scene: &Scene) -> Result<Prototype, 
         }
     }
     guesses.append(&mut r.guesses);
-    let back_already = matches!(r.steps.last(), Some(Step::ReturnToStart));
-    if r.for_speaker && !r.carried.is_empty() && !back_already {
-        r.steps.push(Step::ReturnToStart);
-        let items = std::mem::take(&mut r.carried);
-        r.steps.push(Step::DropOff { items });
-    }
+    r.bring_to_speaker();
     if let Some(reason) = r.refused.take() {
         return Err(DialogueError::BadPlan {
             reason,
@@ -2944,9 +3072,66 @@ mod tests {
             assert_eq!(p.summary(), "navigate(the worker)", "{text}");
             assert_eq!(!p.guesses.is_empty(), hedged, "{text}: {:?}", p.guesses);
         }
-        // A negation or a condition in it is no lead-in.
-        assert!(parse_instruction("I do not want you to fly to the worker", &scene).is_err());
-        assert!(parse_instruction("if the curtain is open fly to the worker", &scene).is_err());
+        // A negation, a condition, a question or a suggestion is no lead-in.
+        for text in [
+            "I do not want you to fly to the worker",
+            "if the curtain is open fly to the worker",
+            "is it ok to fly through the curtain to the worker",
+            "can we fly through the curtain to the worker",
+            "you could fly through the curtain to the worker",
+            "do you think you can fly through the curtain to the worker",
+        ] {
+            assert!(parse_instruction(text, &scene).is_err(), "{text}");
+        }
+        // A route word after a lead-in is read back before it is relied on.
+        let p = parse_instruction("I guess fly through the curtain to the worker", &scene)
+            .expect("parses");
+        assert!(p.route.iter().all(|r| r.indirect), "{:?}", p.route);
+    }
+
+    #[test]
+    fn what_was_not_said_adds_no_step() {
+        let scene = warehouse();
+        // A refused or pointed return is no return to the start.
+        for text in [
+            "go to the worker and don't come back",
+            "go to the worker, no need to come back",
+            "go to the worker and never come back",
+            "go to the table, then the worker, then back to it",
+        ] {
+            let p = parse_instruction(text, &scene);
+            let returns = p.is_ok_and(|p| p.summary().contains("return_to_start"));
+            assert!(!returns, "{text}");
+        }
+        // "the tarp too" after a state is that state, not a flight to it.
+        let p = parse_instruction(
+            "go to the worker, the curtain is fine, the smoke too",
+            &scene,
+        )
+        .expect("parses");
+        assert_eq!(p.summary(), "navigate(the worker)");
+        assert_eq!(p.route.len(), 2, "{:?}", p.route);
+        assert!(p.route.iter().all(|r| r.passable && r.indirect));
+        // "bring X from Y" then another step: no return tacked on after it.
+        let p =
+            parse_instruction("bring the medkit from the table and land", &scene).expect("parses");
+        assert_eq!(p.summary(), "navigate(the table) → pick_up(medkit) → land");
+        // An apposition that is a clause, or names another object, is no narrowing.
+        let p = parse_instruction(
+            "fly to the worker via the smoke, that one is not safe",
+            &scene,
+        );
+        let glued = p.is_ok_and(|p| p.route.iter().any(|r| r.description.contains("safe")));
+        assert!(!glued);
+        let p = parse_instruction("fly to the red crate, the other one", &scene).expect("parses");
+        assert_ne!(p.summary(), "navigate(the red crate the other one)");
+        // "fly to the table, hover like 10 secs n come back": the hover is kept.
+        let p = parse_instruction("fly to the table, hover like 10 secs n come back", &scene)
+            .expect("parses");
+        assert_eq!(
+            p.summary(),
+            "navigate(the table) → hover(10 s) → return_to_start"
+        );
     }
 
     #[test]

@@ -478,9 +478,16 @@ fn exclusions(t: &str) -> String {
     for m in MARKERS {
         let Some(p) = padded.find(m) else { continue };
         let before = words(&padded[..p + m.len()]);
-        let yes = before.iter().any(|w| YESES.contains(&w.as_str()));
+        // The yes opens the answer ("yes except …", "all but …"), and what follows the marker
+        // is only what is excluded ("everything except the fire is dangerous" says the opposite).
+        let yes = before.first().is_some_and(|w| YESES.contains(&w.as_str()));
         let no = before.iter().any(|w| NOES.contains(&w.as_str()));
-        if yes && !no {
+        let after = words(&padded[p + m.len()..]);
+        let predicate = after.len() > 4
+            || after
+                .iter()
+                .any(|w| matches!(w.as_str(), "is" | "are" | "isn't" | "aren't" | "looks"));
+        if yes && !no && !predicate {
             let keep = if m.starts_with(" all") || m.starts_with(" every") {
                 " yes to all, not "
             } else {
