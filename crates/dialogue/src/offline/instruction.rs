@@ -1602,8 +1602,19 @@ impl Reader<'_> {
                 }
             }
         }
-        let Some(is) = c.iter().position(|w| w == "is" || w == "are") else {
-            return false;
+        // "tarp's fine" is "tarp is fine"; "tarp ok", "vines fine" leave the verb out.
+        let mut c: Vec<String> = c.to_vec();
+        if let Some(k) = c.iter().position(|w| w.ends_with("'s") && w.len() > 2) {
+            let w = c[k].trim_end_matches("'s").to_string();
+            c.splice(k..=k, [w, "is".to_string()]);
+        }
+        let is = match c.iter().position(|w| w == "is" || w == "are") {
+            Some(is) => is,
+            None if c.len() >= 2 && !c.iter().any(|w| w == "not") => {
+                c.insert(c.len() - 1, "is".to_string());
+                c.len() - 2
+            }
+            None => return false,
         };
         let (np, rest) = (&c[..is], &c[is + 1..]);
         let Some(state) = rest.last().map(String::as_str) else {
@@ -1623,10 +1634,8 @@ impl Reader<'_> {
             .all(|w| hedges.contains(&w.as_str()) || w == "not");
         let known = PASSABLE.contains(&state) || BLOCKED.contains(&state);
         // The subject is a plain noun phrase ("the blue tarp"), not a clause ("go … if it").
-        let phrase = matches!(
-            np.first().map(String::as_str),
-            Some("the" | "that" | "this")
-        ) && np.len() <= 5
+        let phrase = !np.is_empty()
+            && np.len() <= 5
             && !np.iter().any(|w| {
                 is_verb(w) || ["if", "to", "through", "when", "it", "unless"].contains(&w.as_str())
             });
