@@ -7,6 +7,10 @@
 //! ("go to the van. Scratch that, go to the tower"); otherwise it replaces X's last noun phrase
 //! ("fly to the red — no, the green crate"). The words of this module are never typo-corrected.
 
+/// What an instruction becomes when its last words take it back ("…, never mind"): the
+/// reader refuses it, and nothing is flown.
+pub const TAKEN_BACK: &str = "§taken-back";
+
 /// Phrases that carry no step, removed wherever they stand.
 const FILLERS: &[&[&str]] = &[
     // Longer courtesy and urgency formulas first: the first phrase that matches is dropped.
@@ -611,6 +615,35 @@ fn correct(ws: &[String], at: usize, len: usize, is_verb: &dyn Fn(&str) -> bool)
         k += 2;
     }
     let right = &ws[k..];
+    // "fly to the crate, never mind", "…, scratch that": taken back, with nothing instead.
+    let retraction: &[&[&str]] = &[
+        &["never", "mind"],
+        &["nevermind"],
+        &["scratch", "that"],
+        &["forget", "it"],
+        &["forget", "that"],
+        &["cancel", "that"],
+        &["ignore", "that"],
+        &["disregard", "that"],
+        &["i", "take", "that", "back"],
+    ];
+    // ("…, sorry" at the end is an apology, and "…, nope" alone a no to the words before: they
+    // keep what was said, as before.)
+    let retracted = retraction.iter().any(|p| starts(ws, at, p))
+        || (starts(ws, at, &["actually"]) && ws.get(at + 1).is_some_and(|w| w == "no"));
+    if right.is_empty() && !left.is_empty() && retracted {
+        return vec![TAKEN_BACK.to_string()];
+    }
+    // "never mind the curtain, fly to the table": the phrase waved aside goes, unread.
+    if left.is_empty()
+        && (starts(ws, at, &["never", "mind"]) || starts(ws, at, &["forget"]))
+        && right
+            .first()
+            .is_some_and(|w| DETERMINERS.contains(&w.as_str()))
+    {
+        let pause = right.iter().position(|w| w == ",").unwrap_or(right.len());
+        return right[(pause + 1).min(right.len())..].to_vec();
+    }
     if let Some(out) = one_word(&left, right) {
         return out;
     }

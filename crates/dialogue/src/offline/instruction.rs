@@ -1754,9 +1754,21 @@ impl Reader<'_> {
         }
     }
 
+    /// "…, never mind": the instruction taken back with nothing instead is refused.
+    fn taken_back(&mut self, c: &[String]) -> bool {
+        let back = c.iter().any(|w| w == super::discourse::TAKEN_BACK);
+        if back {
+            self.refused = Some(
+                "the instruction was taken back (\"never mind\", \"scratch that\") with nothing said instead"
+                    .into(),
+            );
+        }
+        back
+    }
+
     /// One clause; `false` when it is not understood.
     fn clause(&mut self, c: &[String]) -> bool {
-        if self.flies_into_the_living(c) || self.stated_state(c) {
+        if self.taken_back(c) || self.flies_into_the_living(c) || self.stated_state(c) {
             return true;
         }
         if let Some(c) = c.strip_suffix(&[SAME.to_string()]) {
@@ -3141,6 +3153,37 @@ mod tests {
             p.summary(),
             "navigate(the table) → hover(10 s) → return_to_start"
         );
+    }
+
+    #[test]
+    fn an_instruction_taken_back_flies_nothing() {
+        let scene = warehouse();
+        for text in [
+            "fly to the red crate, never mind",
+            "fly to the red crate. Scratch that.",
+            "fly to the red crate, actually no",
+        ] {
+            let err = parse_instruction(text, &scene).expect_err(text).to_string();
+            assert!(err.contains("taken back"), "{text}: {err}");
+        }
+        // Something said instead is the instruction; a phrase waved aside is left out.
+        for (text, want) in [
+            (
+                "fly to the red crate, never mind, fly to the table",
+                "navigate(the table)",
+            ),
+            (
+                "never mind the curtain, fly to the table",
+                "navigate(the table)",
+            ),
+            (
+                "fly to the red crate, nope, the table, sorry",
+                "navigate(the table)",
+            ),
+        ] {
+            let p = parse_instruction(text, &scene).expect(text);
+            assert_eq!(p.summary(), want, "{text}");
+        }
     }
 
     #[test]
