@@ -1593,11 +1593,7 @@ impl Reader<'_> {
             // "the curtain is fine, the tarp too", "… and so is the steam": the same state.
             if let Some(np) = same_state_again(c) {
                 if names_map_object(np, self.scene) {
-                    self.route.push(RouteConstraint {
-                        description: description(np),
-                        passable,
-                        indirect: passable,
-                    });
+                    self.state_fact(np, passable);
                     return true;
                 }
             }
@@ -1645,12 +1641,17 @@ impl Reader<'_> {
         let negated = rest.iter().any(|w| w == "not");
         let passable = PASSABLE.contains(&state) != negated;
         self.last_state = Some(passable);
+        self.state_fact(np, passable);
+        true
+    }
+
+    /// A state said of `np`: a route fact, indirect when passable (read back first).
+    fn state_fact(&mut self, np: &[String], passable: bool) {
         self.route.push(RouteConstraint {
             description: description(np),
             passable,
             indirect: passable,
         });
-        true
     }
 
     /// [`Reader::clause`], leaving nothing behind when the clause does not read (a clause may
@@ -2150,11 +2151,11 @@ fn returns(c: &[String]) -> bool {
     });
     // "don't come back", "no need to come back", "never return": a return refused is no return
     // (the clause is then not understood, and the instruction refused).
-    let negated = c[..k.min(c.len())]
+    let negated = c[..k]
         .iter()
         .any(|w| matches!(w.as_str(), "not" | "never" | "no" | "without"));
     // "then back to it", "go back there": back to a place named before, not the start.
-    let to_a_place = c[k.min(c.len())..]
+    let to_a_place = c[k..]
         .iter()
         .any(|w| matches!(w.as_str(), "it" | "that" | "there" | "them" | "him" | "her"));
     if negated || to_a_place {
